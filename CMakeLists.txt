@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.20)
+project(anim VERSION 0.1.0 LANGUAGES CXX)
+
+# Options default on only when anim is the top-level project, so add_subdirectory users get
+# just the library target.
+set(ANIM_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(ANIM_TOP_LEVEL ON)
+endif()
+option(ANIM_BUILD_TESTS "Build the anim test suite" ${ANIM_TOP_LEVEL})
+option(ANIM_BUILD_BENCHMARKS "Build the anim benchmarks (needs Google Benchmark)" ${ANIM_TOP_LEVEL})
+option(ANIM_BUILD_EXAMPLES "Build the anim examples" ${ANIM_TOP_LEVEL})
+option(ANIM_INSTALL "Generate the install target" ${ANIM_TOP_LEVEL})
+
+find_package(glm CONFIG QUIET)
+find_package(Boost 1.70 REQUIRED)
+
+add_library(anim INTERFACE)
+add_library(anim::anim ALIAS anim)
+target_compile_features(anim INTERFACE cxx_std_20)
+target_include_directories(anim INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+if(TARGET glm::glm)
+  target_link_libraries(anim INTERFACE glm::glm)
+endif()
+target_link_libraries(anim INTERFACE Boost::headers)
+
+# Warnings are errors in the project's own targets, never forced on consumers.
+add_library(anim_warnings INTERFACE)
+target_compile_options(anim_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-Wall -Wextra -Wpedantic -Werror>
+  $<$<CXX_COMPILER_ID:MSVC>:/W4 /WX>)
+
+if(ANIM_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS anim EXPORT animTargets)
+  install(DIRECTORY include/anim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT animTargets NAMESPACE anim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anim)
+  configure_package_config_file(cmake/animConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/animConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anim)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/animConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/animConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/animConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anim)
+endif()
+
+if(ANIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ANIM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(ANIM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()

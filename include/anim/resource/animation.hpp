@@ -1,0 +1,172 @@
+#pragma once
+// The Animation resource: a name, a length and two families of named tracks. It has no
+// playback logic; it only samples. Share it as std::shared_ptr<const basic_animation> and do
+// not modify it while it plays.
+
+#include <anim/core/hash.hpp>
+#include <anim/core/math.hpp>
+#include <anim/core/status.hpp>
+#include <anim/core/type_list.hpp>
+#include <anim/resource/transform_track.hpp>
+#include <anim/resource/trigger.hpp>
+#include <anim/resource/variant_track.hpp>
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <string_view>
+
+namespace anim {
+
+/// The value types variant tracks, node variables and attributes support by default. Extend
+/// it with `default_value_types::append<my_type>`.
+using default_value_types = type_list<float, double, int, std::int64_t, bool, glm::vec2, glm::vec3, glm::vec4,
+                                      glm::ivec2, glm::ivec3, glm::quat, colour, std::string>;
+
+template <class ValueTypes = default_value_types>
+class basic_animation {
+    static_assert(is_type_list<ValueTypes>::value, "ValueTypes must be an anim::type_list<...>");
+
+public:
+    using value_types = ValueTypes;
+    using value_type = typename ValueTypes::variant;
+    using variant_track = basic_variant_track<ValueTypes>;
+    using trigger_type = trigger<value_type>;
+
+    basic_animation() = default;
+    explicit basic_animation(std::string name) : name_(std::move(name)), hash_(hash_name(name_)) {}
+
+    const std::string& name() const noexcept { return name_; }
+    name_hash hash() const noexcept { return hash_; }
+    void set_name(std::string name) {
+        name_ = std::move(name);
+        hash_ = hash_name(name_);
+    }
+
+    float length() const noexcept { return length_; }
+    status set_length(float length) {
+        if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
+        if (length < 0.0f)
+            return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+        length_ = length;
+        return {};
+    }
+
+    // --- transform tracks --------------------------------------------------------------
+
+    /// Creates the track, or returns the existing one of that name. References stay valid
+    /// while tracks are added.
+    transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all) {
+        if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
+        return transform_tracks_.emplace_back(std::string(name), channels);
+    }
+    const transform_track* find_transform_track(std::string_view name) const {
+        return find_in(transform_tracks_, hash_name(name), name);
+    }
+    const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
+    transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
+        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
+    }
+    const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
+    std::deque<transform_track>& transform_tracks() noexcept { return transform_tracks_; }
+
+    // --- variant tracks ----------------------------------------------------------------
+
+    /// Creates a track of type T (or returns the existing one of that name and type). A
+    /// track of another type with that name is an error.
+    template <class T>
+    result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
+                                                                     interpolation mode = interpolation::linear) {
+        static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
+        auto track = add_variant_track(name, ValueTypes::template index_of<T>, mode);
+        if (!track) return track.error();
+        return typed_variant_track<T, variant_track>(*track);
+    }
+
+    /// Run-time typed variant: `type_index` is the position in the value type list.
+    result<variant_track*> add_variant_track(std::string_view name, std::size_t type_index,
+                                             interpolation mode = interpolation::linear) {
+        if (type_index >= ValueTypes::size)
+            return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
+                                                  std::to_string(type_index) + " is not in the value type list"};
+        const name_hash hash = hash_name(name);
+        if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
+            if (existing->type_index() != type_index)
+                return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
+                                                        existing->type_name() + ", requested " +
+                                                        variant_track::type_name_of(type_index)};
+            return existing;
+        }
+        return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+    }
+    const variant_track* find_variant_track(std::string_view name) const {
+        return find_in(variant_tracks_, hash_name(name), name);
+    }
+    const variant_track* find_variant_track(name_hash hash) const { return find_in(variant_tracks_, hash); }
+    const std::deque<variant_track>& variant_tracks() const noexcept { return variant_tracks_; }
+    std::deque<variant_track>& variant_tracks() noexcept { return variant_tracks_; }
+
+    // --- triggers ------------------------------------------------------------------------
+
+    status add_trigger(float time, value_type payload) {
+        if (!is_finite(time))
+            return {errc::non_finite, "animation '" + name_ + "': trigger #" + std::to_string(triggers_.size()) +
+                                          " has a non-finite time"};
+        auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
+                                   [](float t, const trigger_type& tr) { return t < tr.time; });
+        triggers_.insert(at, trigger_type{time, std::move(payload)});
+        return {};
+    }
+    std::span<const trigger_type> triggers() const noexcept { return triggers_; }
+
+    /// Checks the whole resource: every track has keys and every key time and trigger lies
+    /// in [0, length]. Returns the first problem found, naming the track and key.
+    status validate() const {
+        for (const auto& t : transform_tracks_)
+            if (auto s = check_times("transform track", t.name(), t.times()); !s) return s;
+        for (const auto& t : variant_tracks_)
+            if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
+        for (std::size_t i = 0; i < triggers_.size(); ++i)
+            if (triggers_[i].time < 0.0f || triggers_[i].time > length_)
+                return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
+                                                std::to_string(triggers_[i].time) + " lies outside [0, " +
+                                                std::to_string(length_) + "]"};
+        return {};
+    }
+
+private:
+    status check_times(const char* family, const std::string& track, std::span<const float> times) const {
+        const std::string where = std::string(family) + " '" + track + "' of animation '" + name_ + "'";
+        if (times.empty()) return {errc::empty_track, where + " has no keys"};
+        for (std::size_t i = 0; i < times.size(); ++i)
+            if (times[i] < 0.0f || times[i] > length_)
+                return {errc::out_of_range, where + ": key #" + std::to_string(i) + " at time " + std::to_string(times[i]) +
+                                                " lies outside [0, " + std::to_string(length_) + "]"};
+        return {};
+    }
+
+    template <class Track>
+    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash, std::string_view name) {
+        for (const auto& t : tracks)
+            if (t.hash() == hash && t.name() == name) return &t;
+        return nullptr;
+    }
+    template <class Track>
+    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash) {
+        for (const auto& t : tracks)
+            if (t.hash() == hash) return &t;
+        return nullptr;
+    }
+
+    std::string name_;
+    name_hash hash_ = hash_name("");
+    float length_ = 0.0f;
+    std::deque<transform_track> transform_tracks_;
+    std::deque<variant_track> variant_tracks_;
+    std::vector<trigger_type> triggers_;
+};
+
+using animation = basic_animation<>;
+
+}  // namespace anim
