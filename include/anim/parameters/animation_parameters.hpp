@@ -1,0 +1,132 @@
+#pragma once
+// How one instance of an animation plays (SPEC §2). Plain data with chainable builders; the
+// controller validates it when it is added or updated.
+
+#include <anim/core/config.hpp>
+#include <anim/core/hash.hpp>
+#include <anim/core/status.hpp>
+#include <anim/parameters/blend_mode.hpp>
+#include <anim/resource/animation.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <ostream>
+#include <string>
+
+namespace anim {
+
+template <class Animation>
+class basic_animation_parameters {
+public:
+    using animation_type = Animation;
+    using animation_ptr = std::shared_ptr<const Animation>;
+
+    basic_animation_parameters() = default;
+    /// Plays `animation` with the defaults of SPEC §2; the time range is [0, length].
+    explicit basic_animation_parameters(animation_ptr animation)
+        : animation_(std::move(animation)),
+          animation_name_hash_(animation_ ? animation_->hash() : hash_name("")),
+          time_max_(animation_ ? animation_->length() : 0.0f) {}
+
+    const animation_ptr& animation() const noexcept { return animation_; }
+    name_hash animation_name_hash() const noexcept { return animation_name_hash_; }
+
+    // --- fields (SPEC §2; defaults in the initialisers) ----------------------------------
+    std::size_t instance_index = 0;  ///< assigned by the controller
+    bool looped = false;
+    bool remove_on_completion = true;
+    unsigned layer = 0;
+    anim::blend_mode blend_mode = anim::blend_mode::lerp;
+    std::string start_bone;
+    float auto_fade_out_time = 0.0f;
+    float speed = 1.0f;
+    bool remove_on_zero_weight = true;
+    float weight = 1.0f;
+    float target_weight = 1.0f;
+    float target_weight_delay = 0.0f;
+
+    // --- time, always inside [time_min, time_max] ------------------------------------------
+    float get_time() const noexcept { return time_; }
+    float time_min() const noexcept { return time_min_; }
+    float time_max() const noexcept { return time_max_; }
+
+    /// Sets the time clamped into [time_min, time_max].
+    basic_animation_parameters& set_time(float t) noexcept {
+        time_ = std::isnan(t) ? t : std::clamp(t, time_min_, time_max_);
+        return *this;
+    }
+    /// Sets the range (given in either order) and clamps the time into it.
+    basic_animation_parameters& set_time_range(float min, float max) noexcept {
+        if (min > max) std::swap(min, max);
+        time_min_ = min;
+        time_max_ = max;
+        return set_time(time_);
+    }
+
+    // --- chainable builders (SPEC §7) ----------------------------------------------------
+    basic_animation_parameters& set_looped(bool value = true) noexcept { return looped = value, *this; }
+    basic_animation_parameters& set_layer(unsigned value) noexcept { return layer = value, *this; }
+    basic_animation_parameters& set_additive(bool value = true) noexcept {
+        return blend_mode = value ? anim::blend_mode::additive : anim::blend_mode::lerp, *this;
+    }
+    /// Sets both the weight and the target weight.
+    basic_animation_parameters& set_weight(float value) noexcept {
+        weight = target_weight = value;
+        return *this;
+    }
+    basic_animation_parameters& set_speed(float value) noexcept { return speed = value, *this; }
+    basic_animation_parameters& set_start_bone(std::string name) { return start_bone = std::move(name), *this; }
+    basic_animation_parameters& set_auto_fade_out(float seconds) noexcept { return auto_fade_out_time = seconds, *this; }
+    basic_animation_parameters& set_keep_on_completion(bool value = true) noexcept {
+        return remove_on_completion = !value, *this;
+    }
+    basic_animation_parameters& set_keep_on_zero_weight(bool value = true) noexcept {
+        return remove_on_zero_weight = !value, *this;
+    }
+
+    /// Checks every field; the controller calls it before accepting parameters.
+    status validate() const {
+        const std::string who = "animation parameters of '" + (animation_ ? animation_->name() : std::string()) + "': ";
+        auto finite = [&](float v, const char* field) -> status {
+            if (std::isfinite(v)) return {};
+            return {errc::non_finite, who + field + " is not finite"};
+        };
+        if (!animation_) return {errc::invalid_argument, who + "animation is null"};
+        for (auto [v, field] : {std::pair{time_, "time"}, {time_min_, "time min"}, {time_max_, "time max"},
+                                {speed, "speed"}, {weight, "weight"}, {target_weight, "target weight"},
+                                {target_weight_delay, "target weight delay"}, {auto_fade_out_time, "auto fade-out time"}})
+            if (auto s = finite(v, field); !s) return s;
+        if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
+        if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
+        return {};
+    }
+
+    friend bool operator==(const basic_animation_parameters&, const basic_animation_parameters&) = default;
+
+    friend std::ostream& operator<<(std::ostream& os, const basic_animation_parameters& p) {
+        os << "{animation=" << (p.animation_ ? "'" + p.animation_->name() + "'" : std::string("null"))
+           << " instance_index=" << p.instance_index << " looped=" << p.looped
+           << " remove_on_completion=" << p.remove_on_completion << " layer=" << p.layer
+           << " blend_mode=" << p.blend_mode << " start_bone='" << p.start_bone << "'"
+           << " auto_fade_out_time=" << p.auto_fade_out_time << " time=" << p.time_ << " [" << p.time_min_ << ", "
+           << p.time_max_ << "] speed=" << p.speed << " remove_on_zero_weight=" << p.remove_on_zero_weight
+           << " weight=" << p.weight << " target_weight=" << p.target_weight
+           << " target_weight_delay=" << p.target_weight_delay << "}";
+        return os;
+    }
+
+private:
+    template <class, class>
+    friend class basic_animation_controller;
+
+    animation_ptr animation_;
+    name_hash animation_name_hash_ = hash_name("");
+    float time_ = 0.0f;
+    float time_min_ = 0.0f;
+    float time_max_ = 0.0f;
+};
+
+using animation_parameters = basic_animation_parameters<animation>;
+
+}  // namespace anim

@@ -1,0 +1,17 @@
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+
+namespace anim {
+
+/// How an instance combines with what earlier instances produced (SPEC §5).
+enum class blend_mode : std::uint8_t {
+    lerp,      ///< move toward the sample by the weight; the first writer sets the value
+    additive,  ///< add (sample - first key) * weight; no effect without an earlier writer
+};
+
+inline const char* to_string(blend_mode mode) noexcept { return mode == blend_mode::lerp ? "lerp" : "additive"; }
+inline std::ostream& operator<<(std::ostream& os, blend_mode mode) { return os << to_string(mode); }
+
+}  // namespace anim

@@ -1,0 +1,75 @@
+#pragma once
+// Scheduling policy: how one instance's time advances in update(dt) (SPEC §3 step 1).
+// A replacement provides the same static `advance` and `order` functions.
+
+#include <algorithm>
+#include <cmath>
+
+namespace anim {
+
+/// What one time step did; the controller uses it for completion, auto fade-out and triggers.
+struct time_step {
+    float from = 0.0f;       ///< time before the step
+    float to = 0.0f;         ///< time after the step
+    bool moved = false;      ///< time changed or wrapped
+    bool forward = true;     ///< direction of travel
+    bool wrapped = false;    ///< crossed the loop seam
+    bool full_cycle = false; ///< travelled at least one whole loop
+    bool completed = false;  ///< non-looped instance reached its end in this step
+    float overtime = 0.0f;   ///< real seconds past the end (unscaled by speed)
+};
+
+struct default_scheduling {
+    /// Advances the time of `p` by dt * speed. Looped time wraps in O(1) with fmod in double
+    /// precision, so huge steps neither loop nor lose the fractional part.
+    template <class Params>
+    static time_step advance(Params& p, float dt) {
+        time_step step;
+        step.from = step.to = p.get_time();
+        const double s = static_cast<double>(dt) * static_cast<double>(p.speed);
+        if (s == 0.0) return step;
+        step.forward = s > 0.0;
+        const double min = p.time_min(), max = p.time_max();
+        const double range = max - min;
+        const double t = static_cast<double>(p.get_time()) + s;
+        if (p.looped) {
+            if (range <= 1e-6) return step;  // degenerate range: time stays
+            double next = t;
+            if (s > 0.0 && t >= max) {
+                next = min + std::fmod(t - min, range);
+                step.wrapped = true;
+            } else if (s < 0.0 && t <= min) {
+                next = max - std::fmod(max - t, range);
+                step.wrapped = true;
+            }
+            step.full_cycle = std::abs(s) >= range;
+            p.set_time(static_cast<float>(next));
+        } else {
+            if (s > 0.0 && t >= max) {
+                step.completed = true;
+                step.overtime = static_cast<float>((t - max) / std::abs(static_cast<double>(p.speed)));
+            } else if (s < 0.0 && t <= min) {
+                step.completed = true;
+                step.overtime = static_cast<float>((min - t) / std::abs(static_cast<double>(p.speed)));
+            }
+            p.set_time(static_cast<float>(std::clamp(t, min, max)));
+        }
+        step.to = p.get_time();
+        step.moved = step.wrapped || step.to != step.from;
+        return step;
+    }
+
+    /// Application order: stable by layer, so insertion order is kept within a layer.
+    /// Insertion sort by rotation: stable, in place and allocation-free (std::stable_sort may
+    /// allocate), and O(n) for the usual already-sorted list.
+    template <class Instances, class LayerOf>
+    static void order(Instances& instances, LayerOf layer_of) {
+        const auto less = [&](const auto& a, const auto& b) { return layer_of(a) < layer_of(b); };
+        for (auto it = instances.begin(); it != instances.end(); ++it) {
+            const auto pos = std::upper_bound(instances.begin(), it, *it, less);
+            if (pos != it) std::rotate(pos, it, it + 1);
+        }
+    }
+};
+
+}  // namespace anim
