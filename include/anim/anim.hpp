@@ -14,3 +14,23 @@
 #include <anim/resource/trigger.hpp>
 #include <anim/resource/value_traits.hpp>
 #include <anim/resource/variant_track.hpp>
+
+#include <anim/parameters/animation_parameters.hpp>
+#include <anim/parameters/blend_mode.hpp>
+
+#include <anim/policies/blending.hpp>
+#include <anim/policies/default_policies.hpp>
+#include <anim/policies/fading.hpp>
+#include <anim/policies/scheduling.hpp>
+
+#include <anim/executors/serial_executor.hpp>
+
+#include <anim/scene/attribute_path.hpp>
+#include <anim/scene/scene_adapter.hpp>
+#include <anim/scene/embedded_scene.hpp>
+#include <anim/scene/embedded_adapter.hpp>
+
+#include <anim/controller/animation_ref.hpp>
+#include <anim/controller/binding.hpp>
+#include <anim/controller/basic_animation_controller.hpp>
+#include <anim/controller/animation_controller.hpp>
