@@ -54,6 +54,11 @@ public:
     /// Animates `node` and its descendants through `adapter`.
     basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {}
 
+    /// Convenience for adapters built from a scene object: `controller(scene, node)`.
+    template <class Scene, class Node>
+        requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
+    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {}
+
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
 
