@@ -1,0 +1,279 @@
+#pragma once
+// The scene adapter for the embedded scene graph (embedded_scene.hpp). It is also the
+// reference for writing adapters of foreign scene graphs: see docs/scene_adapter.md.
+//
+// Variant targets are resolved once into an attribute_handle that points straight at the
+// stored value (node, variable, component attribute or animated model + morph index), so
+// writing a frame's value never looks up a string.
+
+#include <anim/core/config.hpp>
+#include <anim/core/math.hpp>
+#include <anim/core/status.hpp>
+#include <anim/scene/attribute_path.hpp>
+#include <anim/scene/embedded_scene.hpp>
+#include <anim/scene/scene_adapter.hpp>
+
+#include <charconv>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <variant>
+
+namespace anim {
+
+/// What a variant track writes to, resolved from its attribute path.
+template <class ValueTypes>
+struct embedded_attribute_handle {
+    enum class kind : std::uint8_t {
+        none,      ///< unresolved; writes do nothing
+        position,  ///< node's local position (vec3)
+        rotation,  ///< node's local rotation (quat)
+        scale,     ///< node's local scale (vec3)
+        name,      ///< node's name (string); a changed name bumps the structure version
+        value,     ///< a node variable or a component attribute, via `value`
+        morph,     ///< morph weight `index` of `model` (float)
+    };
+
+    kind target = kind::none;
+    std::size_t type_index = 0;                           ///< position in ValueTypes of the value written
+    basic_scene_node<ValueTypes>* node = nullptr;         ///< position, rotation, scale, name
+    typename ValueTypes::variant* value = nullptr;        ///< value
+    basic_animated_model<ValueTypes>* model = nullptr;    ///< morph
+    std::size_t index = 0;                                ///< morph
+
+    friend bool operator==(const embedded_attribute_handle&, const embedded_attribute_handle&) = default;
+};
+
+template <class ValueTypes>
+class basic_embedded_adapter {
+public:
+    using value_types = ValueTypes;
+    using value_type = typename ValueTypes::variant;
+    using scene_type = basic_scene<ValueTypes>;
+    using node_type = basic_scene_node<ValueTypes>;
+    using component_type = basic_component<ValueTypes>;
+    using animated_model_type = basic_animated_model<ValueTypes>;
+
+    using node_handle = node_type*;
+    using skeleton_handle = animated_model_type*;
+    using attribute_handle = embedded_attribute_handle<ValueTypes>;
+
+    /// The adapter refers to `scene`, which must outlive it. Cheap to copy.
+    explicit basic_embedded_adapter(scene_type& scene) noexcept : scene_(&scene) {}
+
+    scene_type& scene() const noexcept { return *scene_; }
+    node_handle root() const noexcept { return &scene_->root(); }
+
+    // --- hierarchy (all node handles must be non-null) -----------------------------------
+
+    std::string_view name(node_handle n) const noexcept { return n->name(); }
+    node_handle parent(node_handle n) const noexcept { return n->parent(); }
+    std::size_t child_count(node_handle n) const noexcept { return n->child_count(); }
+    node_handle child(node_handle n, std::size_t i) const noexcept { return &n->child(i); }
+
+    transform local_transform(node_handle n) const noexcept { return n->local_transform(); }
+    void set_local_transform(node_handle n, const transform& t) const noexcept { n->set_local_transform(t); }
+
+    // --- skeletons -------------------------------------------------------------------------
+
+    /// The animated model component of node n, or null.
+    skeleton_handle skeleton(node_handle n) const noexcept { return n->animated_model_component(); }
+    std::size_t bone_count(skeleton_handle s) const noexcept { return s->bone_count(); }
+    node_handle bone_node(skeleton_handle s, std::size_t i) const noexcept { return &s->bone_node(i); }
+    /// A bone's pose is its node's local transform.
+    transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->bone_node(i).local_transform(); }
+    /// Touches only bone i's node, so different skeletons can be posed concurrently.
+    void set_bone_pose(skeleton_handle s, std::size_t i, const transform& t) const noexcept {
+        s->bone_node(i).set_local_transform(t);
+    }
+
+    // --- variant attributes ----------------------------------------------------------------
+
+    /// Resolves `path` on node n (path.nodes is ignored: the caller has walked it). Node
+    /// attributes: Position (vec3), Rotation (quat), Scale (vec3), Name (string) and
+    /// Variables/NAME (created with the default of the track's type if missing). Component
+    /// "AnimatedModel": Morphs/N (float). Any component: its attribute of that name.
+    result<attribute_handle> resolve_attribute(node_handle n, const attribute_path& path, std::size_t type_index) {
+        if (!n) return status{errc::unresolved_binding, "no target node"};
+        if (type_index >= ValueTypes::size)
+            return status{errc::type_mismatch, "type index " + std::to_string(type_index) + " is not in the value type list"};
+        if (path.component.empty()) return resolve_node_attribute(*n, path, type_index);
+
+        component_type* c = n->find_component(path.component, path.component_index);
+        if (!c) {
+            const std::size_t have = n->component_count(path.component);
+            return status{errc::unresolved_binding,
+                          "node '" + n->name() + "' has no component " + describe(path.component, path.component_index) +
+                              " (it has " + std::to_string(have) + " of that type)"};
+        }
+        const std::string where = "component " + describe(path.component, path.component_index) + " of node '" +
+                                  n->name() + "'";
+        if (c == n->animated_model_component() && path.attribute == "Morphs")
+            return resolve_morph(*n->animated_model_component(), path, type_index, where);
+
+        if (!path.sub.empty()) return no_sub_attribute(path, where);
+        value_type* v = c->find_attribute_mutable(path.attribute);
+        if (!v)
+            return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
+        if (v->index() != type_index)
+            return mismatch("attribute '" + std::string(path.attribute) + "' of " + where, v->index(), type_index);
+        return value_handle(*v, type_index);
+    }
+
+    /// Writes `value` (of the resolved type) through h. A value whose type no longer matches
+    /// the target (the user changed an attribute's type since resolution) is dropped.
+    void write_attribute(const attribute_handle& h, const value_type& value) const {
+        using kind = typename attribute_handle::kind;
+        switch (h.target) {
+        case kind::none: return;
+        case kind::position:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* p = std::get_if<glm::vec3>(&value)) h.node->set_position(*p);
+            return;
+        case kind::rotation:
+            if constexpr (ValueTypes::template contains<glm::quat>)
+                if (const auto* q = std::get_if<glm::quat>(&value)) h.node->set_rotation(*q);
+            return;
+        case kind::scale:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* s = std::get_if<glm::vec3>(&value)) h.node->set_scale(*s);
+            return;
+        case kind::name:
+            if constexpr (ValueTypes::template contains<std::string>)
+                if (const auto* s = std::get_if<std::string>(&value)) h.node->set_name(*s);
+            return;
+        case kind::value:
+            if (h.value->index() == value.index()) *h.value = value;
+            return;
+        case kind::morph:
+            if constexpr (ValueTypes::template contains<float>) {
+                // Bounds-checked because morph_weights() can be resized without a version bump.
+                auto& weights = h.model->morph_weights();
+                if (const auto* w = std::get_if<float>(&value); w && h.index < weights.size()) weights[h.index] = *w;
+            }
+            return;
+        }
+    }
+
+    std::uint64_t structure_version() const noexcept { return scene_->structure_version(); }
+
+private:
+    result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
+        using kind = typename attribute_handle::kind;
+        const std::string where = "node '" + n.name() + "'";
+        const std::string_view attr = path.attribute;
+        if (attr == "Variables") return resolve_variable(n, path, type_index, where);
+        if (!path.sub.empty() && (attr == "Position" || attr == "Rotation" || attr == "Scale" || attr == "Name"))
+            return no_sub_attribute(path, where);
+        if (attr == "Position") return node_handle_of<glm::vec3>(n, kind::position, type_index, where);
+        if (attr == "Rotation") return node_handle_of<glm::quat>(n, kind::rotation, type_index, where);
+        if (attr == "Scale") return node_handle_of<glm::vec3>(n, kind::scale, type_index, where);
+        if (attr == "Name") return node_handle_of<std::string>(n, kind::name, type_index, where);
+        return status{errc::unresolved_binding, where + " has no attribute '" + std::string(attr) +
+                                                    "' (node attributes: Position, Rotation, Scale, Name, Variables)"};
+    }
+
+    result<attribute_handle> resolve_variable(node_type& n, const attribute_path& path, std::size_t type_index,
+                                              const std::string& where) {
+        if (path.sub.empty())
+            return status{errc::unresolved_binding, "attribute 'Variables' of " + where + " needs a variable name"};
+        value_type& v = n.ensure_variable(path.sub, type_index);
+        if (v.index() != type_index)
+            return mismatch("variable '" + std::string(path.sub) + "' of " + where, v.index(), type_index);
+        return value_handle(v, type_index);
+    }
+
+    result<attribute_handle> resolve_morph(animated_model_type& model, const attribute_path& path,
+                                           std::size_t type_index, const std::string& where) {
+        if (path.sub.empty())
+            return status{errc::unresolved_binding, "attribute 'Morphs' of " + where + " needs a morph index"};
+        std::size_t index = 0;
+        const char* first = path.sub.data();
+        const char* last = first + path.sub.size();
+        const auto [end, ec] = std::from_chars(first, last, index);
+        if (ec != std::errc{} || end != last)
+            return status{errc::unresolved_binding,
+                          "morph index '" + std::string(path.sub) + "' of " + where + " is not a decimal number"};
+        if (index >= model.morph_count())
+            return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
+                                                        std::to_string(model.morph_count()) + ")"};
+        if (auto s = expect<float>("morph " + std::to_string(index) + " of " + where, type_index); !s) return s;
+        attribute_handle h;
+        h.target = attribute_handle::kind::morph;
+        h.type_index = type_index;
+        h.model = &model;
+        h.index = index;
+        return h;
+    }
+
+    template <class T>
+    static result<attribute_handle> node_handle_of(node_type& n, typename attribute_handle::kind k,
+                                                   std::size_t type_index, const std::string& where) {
+        if (auto s = expect<T>("attribute '" + std::string(kind_name(k)) + "' of " + where, type_index); !s) return s;
+        attribute_handle h;
+        h.target = k;
+        h.type_index = type_index;
+        h.node = &n;
+        return h;
+    }
+
+    static attribute_handle value_handle(value_type& v, std::size_t type_index) {
+        attribute_handle h;
+        h.target = attribute_handle::kind::value;
+        h.type_index = type_index;
+        h.value = &v;
+        return h;
+    }
+
+    /// The target holds a T; the track must too.
+    template <class T>
+    static status expect(const std::string& what, std::size_t type_index) {
+        if constexpr (!ValueTypes::template contains<T>) {
+            return {errc::type_mismatch, what + " has type " + std::string(value_type_name<T>()) +
+                                             ", which is not in the value type list"};
+        } else {
+            if (type_index == ValueTypes::template index_of<T>) return {};
+            return mismatch(what, ValueTypes::template index_of<T>, type_index);
+        }
+    }
+
+    static status mismatch(const std::string& what, std::size_t have, std::size_t want) {
+        return {errc::type_mismatch, what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
+    }
+
+    static status no_sub_attribute(const attribute_path& path, const std::string& where) {
+        return {errc::unresolved_binding, "attribute '" + std::string(path.attribute) + "' of " + where +
+                                              " has no sub-attribute '" + std::string(path.sub) + "'"};
+    }
+
+    static std::string type_name(std::size_t index) {
+        return detail::type_name_at(static_cast<const ValueTypes*>(nullptr), index);
+    }
+
+    static std::string describe(std::string_view component_name, std::size_t index) {
+        return "'" + std::string(component_name) + "' #" + std::to_string(index);
+    }
+
+    static const char* kind_name(typename attribute_handle::kind k) noexcept {
+        using kind = typename attribute_handle::kind;
+        switch (k) {
+        case kind::position: return "Position";
+        case kind::rotation: return "Rotation";
+        case kind::scale: return "Scale";
+        case kind::name: return "Name";
+        case kind::value: return "value";
+        case kind::morph: return "Morphs";
+        case kind::none: break;
+        }
+        return "none";
+    }
+
+    scene_type* scene_;
+};
+
+using embedded_adapter = basic_embedded_adapter<>;
+
+static_assert(scene_adapter<embedded_adapter>, "the embedded adapter must satisfy anim::scene_adapter");
+
+}  // namespace anim
