@@ -12,6 +12,12 @@ option(ANIM_BUILD_BENCHMARKS "Build the anim benchmarks (needs Google Benchmark)
 option(ANIM_BUILD_EXAMPLES "Build the anim examples" ${ANIM_TOP_LEVEL})
 option(ANIM_INSTALL "Generate the install target" ${ANIM_TOP_LEVEL})
 
+# GNUInstallDirs must come before CMAKE_INSTALL_INCLUDEDIR is used below (an empty value would
+# export an install interface without include directory).
+include(GNUInstallDirs)
+
+# GLM: its CMake package when there is one, else the headers must be on the default include
+# path (as with Debian's libglm-dev). The installed package config repeats the same choice.
 find_package(glm CONFIG QUIET)
 find_package(Boost 1.70 REQUIRED)
 
@@ -21,8 +27,10 @@ target_compile_features(anim INTERFACE cxx_std_20)
 target_include_directories(anim INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set(ANIM_USES_GLM_TARGET OFF)
 if(TARGET glm::glm)
   target_link_libraries(anim INTERFACE glm::glm)
+  set(ANIM_USES_GLM_TARGET ON)
 endif()
 target_link_libraries(anim INTERFACE Boost::headers)
 
@@ -33,7 +41,6 @@ target_compile_options(anim_warnings INTERFACE
   $<$<CXX_COMPILER_ID:MSVC>:/W4 /WX>)
 
 if(ANIM_INSTALL)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   install(TARGETS anim EXPORT animTargets)
   install(DIRECTORY include/anim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -6,3 +6,104 @@ add_executable(anim_tests main.cpp ${ANIM_TEST_SOURCES})
 target_link_libraries(anim_tests PRIVATE anim::anim anim_warnings doctest::doctest)
 target_include_directories(anim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME anim_tests COMMAND anim_tests)
+
+# --- Repository infrastructure ---------------------------------------------------------------
+# These tests keep the generated single header, the README and the install rules honest.
+
+set(ANIM_ROOT_DIR ${PROJECT_SOURCE_DIR})
+
+# (a) single_include/anim/anim.hpp must be what scripts/amalgamate.cmake generates from the
+# current headers. `cmake --build <dir> --target anim_amalgamate` regenerates it.
+add_test(NAME single_include_fresh
+         COMMAND ${CMAKE_COMMAND} -DCHECK=ON -P ${ANIM_ROOT_DIR}/scripts/amalgamate.cmake)
+add_custom_target(anim_amalgamate
+                  COMMAND ${CMAKE_COMMAND} -P ${ANIM_ROOT_DIR}/scripts/amalgamate.cmake
+                  WORKING_DIRECTORY ${ANIM_ROOT_DIR}
+                  COMMENT "Regenerating single_include/anim/anim.hpp"
+                  VERBATIM)
+
+# (b) A program that sees only single_include/ (not include/) plus GLM and Boost, built once
+# as is and once with exceptions disabled (the library must not need them).
+function(anim_single_header_program name)
+  add_executable(${name} single_include/single_header_program.cpp)
+  target_compile_features(${name} PRIVATE cxx_std_20)
+  target_compile_options(${name} PRIVATE ${ARGN})
+  target_include_directories(${name} PRIVATE ${ANIM_ROOT_DIR}/single_include)
+  if(TARGET glm::glm)
+    target_link_libraries(${name} PRIVATE glm::glm)
+  endif()
+  target_link_libraries(${name} PRIVATE Boost::headers anim_warnings)
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+anim_single_header_program(single_header_program)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  anim_single_header_program(single_header_program_noexcept -fno-exceptions)
+endif()
+
+# (c) The README's first ```cpp block, extracted at configure time, compiled and run. Editing
+# README.md re-runs the configure step; #line maps compiler messages back to README.md.
+set(ANIM_README ${ANIM_ROOT_DIR}/README.md)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ANIM_README})
+file(READ ${ANIM_README} anim_readme)
+string(REPLACE "\r\n" "\n" anim_readme "${anim_readme}")
+string(REGEX MATCH "(^|\n)```cpp[ \t]*\n" anim_fence "${anim_readme}")
+if(anim_fence STREQUAL "")
+  message(FATAL_ERROR "README.md has no ```cpp code block for the readme_example test")
+endif()
+string(FIND "${anim_readme}" "${anim_fence}" anim_fence_at)
+string(LENGTH "${anim_fence}" anim_fence_len)
+math(EXPR anim_code_at "${anim_fence_at} + ${anim_fence_len}")
+string(SUBSTRING "${anim_readme}" ${anim_code_at} -1 anim_code)
+string(FIND "${anim_code}" "\n```" anim_code_end)
+if(anim_code_end EQUAL -1)
+  message(FATAL_ERROR "README.md: the first ```cpp code block is not closed")
+endif()
+math(EXPR anim_code_end "${anim_code_end} + 1")
+string(SUBSTRING "${anim_code}" 0 ${anim_code_end} anim_code)
+string(SUBSTRING "${anim_readme}" 0 ${anim_code_at} anim_before_code)
+string(REGEX MATCHALL "\n" anim_newlines "${anim_before_code}")
+list(LENGTH anim_newlines anim_code_line)
+math(EXPR anim_code_line "${anim_code_line} + 1")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp.in
+     "#line ${anim_code_line} \"${ANIM_README}\"\n${anim_code}")
+# configure_file only touches the output when the text changed: no needless rebuilds.
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp
+               COPYONLY)
+add_executable(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
+target_link_libraries(readme_example PRIVATE anim::anim anim_warnings)
+add_test(NAME readme_example COMMAND readme_example)
+
+# (d) Consumers: find_package(anim) against an installed copy, and add_subdirectory.
+set(ANIM_CONSUMER_ARGS
+    -DANIM_SOURCE_DIR=${ANIM_ROOT_DIR}
+    -DANIM_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
+    -DCONFIG=$<CONFIG>
+    "-DGENERATOR=${CMAKE_GENERATOR}"
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER})
+if(CMAKE_MAKE_PROGRAM)
+  list(APPEND ANIM_CONSUMER_ARGS -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM})
+endif()
+if(CMAKE_PREFIX_PATH)
+  # Forwarded so the consumer finds GLM/Boost where this build did ('|' survives ctest).
+  string(REPLACE ";" "|" anim_prefix_path "${CMAKE_PREFIX_PATH}")
+  list(APPEND ANIM_CONSUMER_ARGS "-DPREFIX_PATH=${anim_prefix_path}")
+endif()
+if(ANIM_INSTALL)
+  add_test(NAME package_config
+           COMMAND ${CMAKE_COMMAND} ${ANIM_CONSUMER_ARGS} -DMODE=package
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_config
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run_consumer.cmake)
+  set_tests_properties(package_config PROPERTIES TIMEOUT 600)
+endif()
+add_test(NAME package_subdirectory
+         COMMAND ${CMAKE_COMMAND} ${ANIM_CONSUMER_ARGS} -DMODE=subdirectory
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_subdirectory
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run_consumer.cmake)
+set_tests_properties(package_subdirectory PROPERTIES TIMEOUT 600)
+
+# The hand-written example must keep running (the examples directory is added after this one;
+# add_test resolves the target name at generate time).
+if(ANIM_BUILD_EXAMPLES AND EXISTS ${ANIM_ROOT_DIR}/examples/sample_animation.cpp)
+  add_test(NAME example_sample_animation COMMAND sample_animation)
+endif()
