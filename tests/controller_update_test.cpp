@@ -265,3 +265,14 @@ TEST_CASE_FIXTURE(trigger_fixture, "trigger callbacks run after the pass and may
     REQUIRE(controller.get_num_animations() == 1);
     CHECK(at(0).animation() == other);
 }
+
+TEST_CASE_FIXTURE(trigger_fixture, "a trigger callback may update the controller; nested events fire after the outer ones") {
+    int depth = 0;
+    controller.set_trigger_callback([&](anim::animation_controller& c, const auto& event) {
+        fired.push_back(std::get<std::string>(event.trigger->payload));
+        if (depth++ == 0) CHECK(c.update(0.5f));  // 0.75 -> 1.25: crosses "zero" and "quarter"
+    });
+    play(params().set_looped().set_time(0.5f));
+    CHECK(step(0.25f) == list{"three quarters", "zero", "quarter"});
+    CHECK(at(0).get_time() == doctest::Approx(0.25f));
+}

@@ -89,6 +89,7 @@ public:
         p.instance_index = free_instance_index(p.animation().get());
         instances_.emplace_back(std::move(p));
         bind(instances_.back());
+        reserve_trigger_events();
         return instances_.size() - 1;
     }
 
@@ -245,7 +246,7 @@ public:
         using scheduling = typename Policies::scheduling;
         using fading = typename Policies::fading;
 
-        pending_triggers_.clear();
+        if (!firing_) pending_triggers_.clear();
         for (auto& inst : instances_) {
             parameters& p = inst.params;
             const time_step step = scheduling::advance(p, dt);
@@ -262,11 +263,17 @@ public:
 
         apply();
 
-        // Callbacks may change the controller (even update it), so they run from a copy.
-        if (!pending_triggers_.empty() && on_trigger_) {
-            firing_triggers_.swap(pending_triggers_);
-            for (const auto& event : firing_triggers_) on_trigger_(*this, event);
-            firing_triggers_.clear();
+        // Callbacks may change the controller, even update it: they run from a second buffer,
+        // and events of a nested update() are fired by this outer loop once it finishes.
+        if (!firing_ && on_trigger_) {
+            firing_ = true;
+            while (!pending_triggers_.empty()) {
+                firing_triggers_.swap(pending_triggers_);
+                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) on_trigger_(*this, firing_triggers_[k]);
+                firing_triggers_.clear();
+            }
+            firing_ = false;
+            reserve_trigger_events();
         }
         return {};
     }
@@ -353,6 +360,15 @@ private:
         return count;
     }
 
+    /// A step reports each trigger of each instance at most once, so this capacity keeps
+    /// update() free of allocations.
+    void reserve_trigger_events() {
+        std::size_t total = 0;
+        for (const auto& inst : instances_) total += inst.params.animation()->triggers().size();
+        pending_triggers_.reserve(total);
+        if (!firing_) firing_triggers_.reserve(total);  // never while it is being iterated
+    }
+
     void collect_triggers(const parameters& p, const time_step& step) {
         const auto& animation = p.animation();
         if (animation->triggers().empty()) return;
@@ -367,6 +383,7 @@ private:
     std::vector<instance_type> instances_;
     bindings_type bindings_;
     std::vector<trigger_event> pending_triggers_, firing_triggers_;
+    bool firing_ = false;
     trigger_callback on_trigger_;
     error_callback on_error_;
     status last_error_;

@@ -68,11 +68,14 @@ public:
     bool empty() const noexcept { return times_.empty(); }
     std::span<const float> times() const noexcept { return times_; }
 
-    /// Typed view of the values; precondition holds<T>().
+    /// Typed view of the values; precondition holds<T>(). For bool this is the
+    /// std::vector<bool> itself: it is bit-packed, so no span can view it.
     template <class T>
-    std::span<const T> values() const noexcept {
+    decltype(auto) values() const noexcept {
         static_assert(holds_type<T>, "T is not in this track's value type list");
-        return std::get<std::vector<T>>(values_);
+        const auto& v = std::get<std::vector<T>>(values_);
+        if constexpr (std::is_same_v<T, bool>) return (v);
+        else return std::span<const T>(v);
     }
 
     value_type value(std::size_t i) const {
@@ -111,7 +114,12 @@ public:
             [&]<class T>(const std::vector<T>& values) {
                 T* slot = std::get_if<T>(&out);
                 if (!slot) slot = &out.template emplace<T>();
-                *slot = sample_typed<T>(values, seg, looped);
+                // Copy-assigning a key reuses the slot's storage (strings); building a new
+                // value through sample_typed would allocate every frame.
+                if (seg.first == seg.second || effective_interpolation<T>(mode_) == interpolation::step)
+                    *slot = values[seg.first];
+                else
+                    *slot = sample_typed<T>(values, seg, looped);
             },
             values_);
     }
@@ -140,10 +148,17 @@ public:
 private:
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
-        std::span<const T> in, out;
-        if (const auto* tin = std::get_if<std::vector<T>>(&in_tangents_)) in = *tin;
-        if (const auto* tout = std::get_if<std::vector<T>>(&out_tangents_)) out = *tout;
-        return sample_channel<T>(values, in, out, effective_interpolation<T>(mode_), tension_, looped, seg);
+        // std::vector<bool> is bit-packed and cannot become a span; bool always samples as
+        // step, which is the key at the segment start.
+        if constexpr (std::is_same_v<T, bool>) {
+            (void)looped;
+            return values[seg.first];
+        } else {
+            std::span<const T> in, out;
+            if (const auto* tin = std::get_if<std::vector<T>>(&in_tangents_)) in = *tin;
+            if (const auto* tout = std::get_if<std::vector<T>>(&out_tangents_)) out = *tout;
+            return sample_channel<T>(values, in, out, effective_interpolation<T>(mode_), tension_, looped, seg);
+        }
     }
 
     void emplace_storage(std::size_t index) {

@@ -1,0 +1,69 @@
+// The steady-state per-frame path (update + apply) must not touch the heap. Global operator
+// new is replaced for this test executable to count allocations while a flag is set.
+
+#include <anim/anim.hpp>
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <string>
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<std::size_t> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+    if (counting.load(std::memory_order_relaxed)) { allocations.fetch_add(1, std::memory_order_relaxed); if (std::getenv("ANIM_TRAP_ALLOC")) __builtin_trap(); }
+    if (void* p = std::malloc(size ? size : 1)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+TEST_CASE("update() allocates nothing in steady state: transforms, bones, variants, strings, triggers") {
+    anim::scene scene;
+    auto& actor = scene.root().create_child("Actor");
+    auto& hips = actor.create_child("Hips");
+    auto& spine = hips.create_child("Spine");
+    actor.add_animated_model().set_bones({&hips, &spine});
+    actor.create_child("Prop");
+
+    auto make = [](const char* name) {
+        auto a = std::make_shared<anim::animation>(name);
+        REQUIRE(a->set_length(1.0f));
+        for (const char* track : {"", "Hips", "Spine", "Prop"}) {
+            auto& t = a->add_transform_track(track);
+            for (int k = 0; k < 10; ++k)
+                REQUIRE(t.add_key({k * 0.1f, glm::vec3(static_cast<float>(k)), glm::angleAxis(k * 0.1f, glm::vec3(0, 1, 0))}));
+        }
+        auto f = a->add_variant_track<float>("@/Variables/F");
+        auto s = a->add_variant_track<std::string>("@/Variables/S");
+        for (int k = 0; k < 10; ++k) {
+            REQUIRE(f->add_key(k * 0.1f, static_cast<float>(k)));
+            REQUIRE(s->add_key(k * 0.1f, std::string("a fairly long string value number ") + std::to_string(k)));
+        }
+        REQUIRE(a->add_trigger(0.5f, std::string("step")));
+        return a;
+    };
+    auto walk = make("walk");
+    auto run = make("run");
+    anim::animation_controller controller(scene, actor);
+    std::size_t triggers = 0;
+    controller.set_trigger_callback([&](auto&, const auto&) { ++triggers; });
+    REQUIRE(controller.play_new(anim::animation_parameters(walk).set_looped(), 0.0f) == 0);
+    REQUIRE(controller.play_new(anim::animation_parameters(run).set_looped().set_weight(0.5f), 0.0f) == 1);
+    REQUIRE(controller.play_new(anim::animation_parameters(run).set_looped().set_additive().set_layer(1), 0.0f) == 2);
+    for (int i = 0; i < 30; ++i) REQUIRE(controller.update(1.0f / 30.0f));  // warm-up: capacities settle
+
+    allocations = 0;
+    counting = true;
+    bool ok = true;
+    for (int i = 0; i < 300; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
+    counting = false;
+    CHECK(ok);
+    CHECK(allocations.load() == 0);
+    CHECK(triggers >= 3 * 10);  // 10 s of looping at 1 s per loop, 3 instances
+}
