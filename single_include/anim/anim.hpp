@@ -1067,11 +1067,14 @@ public:
     bool empty() const noexcept { return times_.empty(); }
     std::span<const float> times() const noexcept { return times_; }
 
-    /// Typed view of the values; precondition holds<T>().
+    /// Typed view of the values; precondition holds<T>(). For bool this is the
+    /// std::vector<bool> itself: it is bit-packed, so no span can view it.
     template <class T>
-    std::span<const T> values() const noexcept {
+    decltype(auto) values() const noexcept {
         static_assert(holds_type<T>, "T is not in this track's value type list");
-        return std::get<std::vector<T>>(values_);
+        const auto& v = std::get<std::vector<T>>(values_);
+        if constexpr (std::is_same_v<T, bool>) return (v);
+        else return std::span<const T>(v);
     }
 
     value_type value(std::size_t i) const {
@@ -1110,7 +1113,12 @@ public:
             [&]<class T>(const std::vector<T>& values) {
                 T* slot = std::get_if<T>(&out);
                 if (!slot) slot = &out.template emplace<T>();
-                *slot = sample_typed<T>(values, seg, looped);
+                // Copy-assigning a key reuses the slot's storage (strings); building a new
+                // value through sample_typed would allocate every frame.
+                if (seg.first == seg.second || effective_interpolation<T>(mode_) == interpolation::step)
+                    *slot = values[seg.first];
+                else
+                    *slot = sample_typed<T>(values, seg, looped);
             },
             values_);
     }
@@ -1139,10 +1147,17 @@ public:
 private:
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
-        std::span<const T> in, out;
-        if (const auto* tin = std::get_if<std::vector<T>>(&in_tangents_)) in = *tin;
-        if (const auto* tout = std::get_if<std::vector<T>>(&out_tangents_)) out = *tout;
-        return sample_channel<T>(values, in, out, effective_interpolation<T>(mode_), tension_, looped, seg);
+        // std::vector<bool> is bit-packed and cannot become a span; bool always samples as
+        // step, which is the key at the segment start.
+        if constexpr (std::is_same_v<T, bool>) {
+            (void)looped;
+            return values[seg.first];
+        } else {
+            std::span<const T> in, out;
+            if (const auto* tin = std::get_if<std::vector<T>>(&in_tangents_)) in = *tin;
+            if (const auto* tout = std::get_if<std::vector<T>>(&out_tangents_)) out = *tout;
+            return sample_channel<T>(values, in, out, effective_interpolation<T>(mode_), tension_, looped, seg);
+        }
     }
 
     void emplace_storage(std::size_t index) {
@@ -3153,6 +3168,7 @@ public:
         p.instance_index = free_instance_index(p.animation().get());
         instances_.emplace_back(std::move(p));
         bind(instances_.back());
+        reserve_trigger_events();
         return instances_.size() - 1;
     }
 
@@ -3309,7 +3325,7 @@ public:
         using scheduling = typename Policies::scheduling;
         using fading = typename Policies::fading;
 
-        pending_triggers_.clear();
+        if (!firing_) pending_triggers_.clear();
         for (auto& inst : instances_) {
             parameters& p = inst.params;
             const time_step step = scheduling::advance(p, dt);
@@ -3326,11 +3342,17 @@ public:
 
         apply();
 
-        // Callbacks may change the controller (even update it), so they run from a copy.
-        if (!pending_triggers_.empty() && on_trigger_) {
-            firing_triggers_.swap(pending_triggers_);
-            for (const auto& event : firing_triggers_) on_trigger_(*this, event);
-            firing_triggers_.clear();
+        // Callbacks may change the controller, even update it: they run from a second buffer,
+        // and events of a nested update() are fired by this outer loop once it finishes.
+        if (!firing_ && on_trigger_) {
+            firing_ = true;
+            while (!pending_triggers_.empty()) {
+                firing_triggers_.swap(pending_triggers_);
+                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) on_trigger_(*this, firing_triggers_[k]);
+                firing_triggers_.clear();
+            }
+            firing_ = false;
+            reserve_trigger_events();
         }
         return {};
     }
@@ -3417,6 +3439,15 @@ private:
         return count;
     }
 
+    /// A step reports each trigger of each instance at most once, so this capacity keeps
+    /// update() free of allocations.
+    void reserve_trigger_events() {
+        std::size_t total = 0;
+        for (const auto& inst : instances_) total += inst.params.animation()->triggers().size();
+        pending_triggers_.reserve(total);
+        if (!firing_) firing_triggers_.reserve(total);  // never while it is being iterated
+    }
+
     void collect_triggers(const parameters& p, const time_step& step) {
         const auto& animation = p.animation();
         if (animation->triggers().empty()) return;
@@ -3431,6 +3462,7 @@ private:
     std::vector<instance_type> instances_;
     bindings_type bindings_;
     std::vector<trigger_event> pending_triggers_, firing_triggers_;
+    bool firing_ = false;
     trigger_callback on_trigger_;
     error_callback on_error_;
     status last_error_;
