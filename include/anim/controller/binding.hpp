@@ -203,6 +203,7 @@ private:
     template <class Blending, class Params>
     static void blend_transform(transform& acc, channel& written, const transform_track& track, frame_hint& hint,
                                 const Params& p, float w) {
+        if (track.empty()) return;  // contributes nothing, not even as a first writer
         const channel mask = track.channels();
         transform sample = acc;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
