@@ -4,7 +4,8 @@
 # Works on a fresh Debian machine: missing packages are installed with apt-get.
 #
 #   bash scripts/test.sh
-# Environment: ANIM_BUILD_DIR (default build-test), ANIM_BUILD_TYPE (default Debug).
+# Environment: ANIM_BUILD_DIR (default build-test), ANIM_BUILD_TYPE (default Release, the
+# configuration demo.sh and the benchmarks use, so optimiser-only warnings fail here too).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -12,7 +13,7 @@ anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenc
 
 build_dir="${ANIM_BUILD_DIR:-build-test}"
 jobs="$(anim_jobs)"
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${ANIM_BUILD_TYPE:-Debug}" \
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${ANIM_BUILD_TYPE:-Release}" \
     -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=ON -DANIM_BUILD_BENCHMARKS=ON -DANIM_INSTALL=ON
 cmake --build "$build_dir" -j "$jobs"
 cd "$build_dir"
