@@ -82,7 +82,8 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
     key_segment seg;
     const std::size_t n = times.size();
     if (n <= 1) return seg;
-    t = std::clamp(t, 0.0f, length);
+    // Written so that NaN lands on 0 (std::clamp would pass it through into the factor).
+    t = t > 0.0f ? std::min(t, length) : 0.0f;
     const std::size_t last = n - 1;
     const std::size_t k = detail::find_key(times, t, hint);
 

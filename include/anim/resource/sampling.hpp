@@ -21,6 +21,27 @@ constexpr interpolation effective_interpolation(interpolation requested) noexcep
 
 namespace detail {
 
+template <class T>
+T align_hemisphere(const T& reference, const T& v) {
+    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -v : v;
+    else {
+        (void)reference;
+        return v;
+    }
+}
+
+/// The tangent `m` of key `v`, for when `v` is moved into the hemisphere of `reference`: a
+/// tangent belongs to its key's sign, so it flips with it (q and -q are the same rotation and
+/// must give the same curve).
+template <class T>
+T align_tangent(const T& reference, const T& v, const T& m) {
+    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -m : m;
+    else {
+        (void)reference, (void)v;
+        return m;
+    }
+}
+
 /// Tension-spline tangent at key i, in units of "value per segment": tension * (next - prev).
 /// Open (non-looped) curves get zero tangents at their end keys; looped curves use the keys
 /// across the wrap as neighbours.
@@ -41,16 +62,9 @@ T spline_tangent(std::span<const T> values, std::size_t i, float tension, bool l
         prev = i - 1;
         next = i + 1;
     }
-    return static_cast<T>((values[next] - values[prev]) * tension);
-}
-
-template <class T>
-T align_hemisphere(const T& reference, const T& v) {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -v : v;
-    else {
-        (void)reference;
-        return v;
-    }
+    // Neighbours in key i's hemisphere, so that the tangent does not depend on their signs.
+    return static_cast<T>((align_hemisphere(values[i], values[next]) - align_hemisphere(values[i], values[prev])) *
+                          tension);
 }
 
 }  // namespace detail
@@ -75,14 +89,16 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
             // glTF 2.0: tangents are per second, so they are scaled by the key interval.
             return traits::hermite(a, static_cast<T>(out_tangents[seg.first] * seg.duration),
                                    detail::align_hemisphere(a, b),
-                                   static_cast<T>(in_tangents[seg.second] * seg.duration), seg.factor);
+                                   static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration),
+                                   seg.factor);
         }
         break;
     case interpolation::tension_spline:
         if constexpr (traits::cubic) {
             return traits::hermite(a, detail::spline_tangent(values, seg.first, tension, looped),
                                    detail::align_hemisphere(a, b),
-                                   detail::spline_tangent(values, seg.second, tension, looped), seg.factor);
+                                   detail::align_tangent(a, b, detail::spline_tangent(values, seg.second, tension, looped)),
+                                   seg.factor);
         }
         break;
     case interpolation::step: break;

@@ -53,7 +53,7 @@ public:
     void set_interpolation(interpolation mode) noexcept { mode_ = mode; }
     float tension() const noexcept { return tension_; }
     status set_tension(float tension) {
-        if (!is_finite(tension)) return error("tension", "is not finite");
+        if (!is_finite(tension)) return error("tension", "is not finite", errc::non_finite);
         tension_ = tension;
         return {};
     }
@@ -135,8 +135,9 @@ private:
         return c == channel::rotation ? 1 : c == channel::scale ? 2 : 0;
     }
 
-    status error(std::string_view what, std::string_view why) const {
-        return {errc::invalid_argument, "transform track '" + name_ + "': " + std::string(what) + " " + std::string(why)};
+    // Non-finite input reports errc::non_finite, as everywhere else in the library.
+    status error(std::string_view what, std::string_view why, errc code = errc::invalid_argument) const {
+        return {code, "transform track '" + name_ + "': " + std::string(what) + " " + std::string(why)};
     }
 
     status key_error(errc code, std::string_view why, float time) const {
@@ -172,7 +173,9 @@ private:
         positions_.insert(pos(positions_), k.position);
         rotations_.insert(pos(rotations_), k.rotation / len);
         scales_.insert(pos(scales_), k.scale);
-        if (has_tangents()) {
+        // `t` too: on an empty track the resize above leaves the arrays empty, so
+        // has_tangents() alone would drop the first key's tangents.
+        if (t || has_tangents()) {
             const transform_tangents tk = t ? *t : transform_tangents{};
             position_tangents_.in.insert(pos(position_tangents_.in), tk.in_position);
             position_tangents_.out.insert(pos(position_tangents_.out), tk.out_position);
