@@ -412,7 +412,8 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
     key_segment seg;
     const std::size_t n = times.size();
     if (n <= 1) return seg;
-    t = std::clamp(t, 0.0f, length);
+    // Written so that NaN lands on 0 (std::clamp would pass it through into the factor).
+    t = t > 0.0f ? std::min(t, length) : 0.0f;
     const std::size_t last = n - 1;
     const std::size_t k = detail::find_key(times, t, hint);
 
@@ -691,6 +692,27 @@ constexpr interpolation effective_interpolation(interpolation requested) noexcep
 
 namespace detail {
 
+template <class T>
+T align_hemisphere(const T& reference, const T& v) {
+    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -v : v;
+    else {
+        (void)reference;
+        return v;
+    }
+}
+
+/// The tangent `m` of key `v`, for when `v` is moved into the hemisphere of `reference`: a
+/// tangent belongs to its key's sign, so it flips with it (q and -q are the same rotation and
+/// must give the same curve).
+template <class T>
+T align_tangent(const T& reference, const T& v, const T& m) {
+    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -m : m;
+    else {
+        (void)reference, (void)v;
+        return m;
+    }
+}
+
 /// Tension-spline tangent at key i, in units of "value per segment": tension * (next - prev).
 /// Open (non-looped) curves get zero tangents at their end keys; looped curves use the keys
 /// across the wrap as neighbours.
@@ -711,16 +733,9 @@ T spline_tangent(std::span<const T> values, std::size_t i, float tension, bool l
         prev = i - 1;
         next = i + 1;
     }
-    return static_cast<T>((values[next] - values[prev]) * tension);
-}
-
-template <class T>
-T align_hemisphere(const T& reference, const T& v) {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -v : v;
-    else {
-        (void)reference;
-        return v;
-    }
+    // Neighbours in key i's hemisphere, so that the tangent does not depend on their signs.
+    return static_cast<T>((align_hemisphere(values[i], values[next]) - align_hemisphere(values[i], values[prev])) *
+                          tension);
 }
 
 }  // namespace detail
@@ -745,14 +760,16 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
             // glTF 2.0: tangents are per second, so they are scaled by the key interval.
             return traits::hermite(a, static_cast<T>(out_tangents[seg.first] * seg.duration),
                                    detail::align_hemisphere(a, b),
-                                   static_cast<T>(in_tangents[seg.second] * seg.duration), seg.factor);
+                                   static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration),
+                                   seg.factor);
         }
         break;
     case interpolation::tension_spline:
         if constexpr (traits::cubic) {
             return traits::hermite(a, detail::spline_tangent(values, seg.first, tension, looped),
                                    detail::align_hemisphere(a, b),
-                                   detail::spline_tangent(values, seg.second, tension, looped), seg.factor);
+                                   detail::align_tangent(a, b, detail::spline_tangent(values, seg.second, tension, looped)),
+                                   seg.factor);
         }
         break;
     case interpolation::step: break;
@@ -809,7 +826,7 @@ public:
     void set_interpolation(interpolation mode) noexcept { mode_ = mode; }
     float tension() const noexcept { return tension_; }
     status set_tension(float tension) {
-        if (!is_finite(tension)) return error("tension", "is not finite");
+        if (!is_finite(tension)) return error("tension", "is not finite", errc::non_finite);
         tension_ = tension;
         return {};
     }
@@ -891,8 +908,9 @@ private:
         return c == channel::rotation ? 1 : c == channel::scale ? 2 : 0;
     }
 
-    status error(std::string_view what, std::string_view why) const {
-        return {errc::invalid_argument, "transform track '" + name_ + "': " + std::string(what) + " " + std::string(why)};
+    // Non-finite input reports errc::non_finite, as everywhere else in the library.
+    status error(std::string_view what, std::string_view why, errc code = errc::invalid_argument) const {
+        return {code, "transform track '" + name_ + "': " + std::string(what) + " " + std::string(why)};
     }
 
     status key_error(errc code, std::string_view why, float time) const {
@@ -928,7 +946,9 @@ private:
         positions_.insert(pos(positions_), k.position);
         rotations_.insert(pos(rotations_), k.rotation / len);
         scales_.insert(pos(scales_), k.scale);
-        if (has_tangents()) {
+        // `t` too: on an empty track the resize above leaves the arrays empty, so
+        // has_tangents() alone would drop the first key's tangents.
+        if (t || has_tangents()) {
             const transform_tangents tk = t ? *t : transform_tangents{};
             position_tangents_.in.insert(pos(position_tangents_.in), tk.in_position);
             position_tangents_.out.insert(pos(position_tangents_.out), tk.out_position);
@@ -2912,6 +2932,7 @@ private:
     template <class Blending, class Params>
     static void blend_transform(transform& acc, channel& written, const transform_track& track, frame_hint& hint,
                                 const Params& p, float w) {
+        if (track.empty()) return;  // contributes nothing, not even as a first writer
         const channel mask = track.channels();
         transform sample = acc;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
