@@ -10,6 +10,11 @@
 #include <new>
 #include <string>
 
+// The replacements pair malloc with free on purpose; g++ cannot see that across inlining.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<std::size_t> allocations{0};

@@ -504,8 +504,9 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
         REQUIRE(size.ok());
         anim::component& shape1 = *some.find_component("CollisionShape", 1);
         for (int i = 0; i < 200; ++i) {
-            some.set_variable("v" + std::to_string(i), i);
-            shape1.set_attribute("a" + std::to_string(i), float(i));
+            // std::string(...).append: g++ 12 reports a false -Wrestrict for "v" + to_string at -O2.
+            some.set_variable(std::string("v").append(std::to_string(i)), i);
+            shape1.set_attribute(std::string("a").append(std::to_string(i)), float(i));
         }
         adapter.write_attribute(*var, 5);
         adapter.write_attribute(*size, glm::vec3(5));
