@@ -2682,7 +2682,10 @@ private:
     }
 
     static std::string describe(std::string_view component_name, std::size_t index) {
-        return "'" + std::string(component_name) + "' #" + std::to_string(index);
+        // Built by appending: g++ 12 reports a false -Wrestrict on "'" + std::string(...) at -O2+.
+        std::string text;
+        text.append("'").append(component_name).append("' #").append(std::to_string(index));
+        return text;
     }
 
     static const char* kind_name(typename attribute_handle::kind k) noexcept {
