@@ -58,7 +58,7 @@ inline glm::quat slerp_shortest(const glm::quat& a, glm::quat b, float t) noexce
     }
     if (cos_theta > 0.9995f) return glm::normalize(a + (b - a) * t);
     const float theta = std::acos(cos_theta);
-    const float sin_theta = std::sin(theta);
+    const float sin_theta = std::sqrt(1.0f - cos_theta * cos_theta);  // saves a sin() call
     const float wa = std::sin((1.0f - t) * theta) / sin_theta;
     const float wb = std::sin(t * theta) / sin_theta;
     return a * wa + b * wb;

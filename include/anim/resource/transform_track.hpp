@@ -106,6 +106,10 @@ public:
         if (times_.empty()) return;
         const key_segment seg = find_segment(times_, t, length, looped, hint);
         mask = mask & channels_;
+        if (mode_ == interpolation::linear || mode_ == interpolation::step || seg.first == seg.second) {
+            sample_linear(seg, mask, out);  // the common case, kept free of the generic dispatch
+            return;
+        }
         if (has_channel(mask, channel::position))
             out.position = sample_channel<glm::vec3>(positions_, position_tangents_.in, position_tangents_.out,
                                                      effective_interpolation<glm::vec3>(mode_), tension_, looped, seg);
@@ -131,6 +135,20 @@ public:
     }
 
 private:
+    void sample_linear(const key_segment& seg, channel_mask mask, transform& out) const {
+        const std::size_t i = seg.first, j = seg.second;
+        if (i == j || mode_ == interpolation::step) {
+            if (has_channel(mask, channel::position)) out.position = positions_[i];
+            if (has_channel(mask, channel::rotation)) out.rotation = rotations_[i];
+            if (has_channel(mask, channel::scale)) out.scale = scales_[i];
+            return;
+        }
+        const float f = seg.factor;
+        if (has_channel(mask, channel::position)) out.position = positions_[i] + (positions_[j] - positions_[i]) * f;
+        if (has_channel(mask, channel::rotation)) out.rotation = slerp_shortest(rotations_[i], rotations_[j], f);
+        if (has_channel(mask, channel::scale)) out.scale = scales_[i] + (scales_[j] - scales_[i]) * f;
+    }
+
     static constexpr std::size_t slot(channel c) noexcept {
         return c == channel::rotation ? 1 : c == channel::scale ? 2 : 0;
     }
