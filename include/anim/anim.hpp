@@ -24,6 +24,7 @@
 #include <anim/policies/scheduling.hpp>
 
 #include <anim/executors/serial_executor.hpp>
+#include <anim/executors/evaluate_bones.hpp>
 
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>

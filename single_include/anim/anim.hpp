@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (28 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (29 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -114,7 +114,7 @@ inline glm::quat slerp_shortest(const glm::quat& a, glm::quat b, float t) noexce
     }
     if (cos_theta > 0.9995f) return glm::normalize(a + (b - a) * t);
     const float theta = std::acos(cos_theta);
-    const float sin_theta = std::sin(theta);
+    const float sin_theta = std::sqrt(1.0f - cos_theta * cos_theta);  // saves a sin() call
     const float wa = std::sin((1.0f - t) * theta) / sin_theta;
     const float wb = std::sin(t * theta) / sin_theta;
     return a * wa + b * wb;
@@ -879,6 +879,10 @@ public:
         if (times_.empty()) return;
         const key_segment seg = find_segment(times_, t, length, looped, hint);
         mask = mask & channels_;
+        if (mode_ == interpolation::linear || mode_ == interpolation::step || seg.first == seg.second) {
+            sample_linear(seg, mask, out);  // the common case, kept free of the generic dispatch
+            return;
+        }
         if (has_channel(mask, channel::position))
             out.position = sample_channel<glm::vec3>(positions_, position_tangents_.in, position_tangents_.out,
                                                      effective_interpolation<glm::vec3>(mode_), tension_, looped, seg);
@@ -904,6 +908,20 @@ public:
     }
 
 private:
+    void sample_linear(const key_segment& seg, channel_mask mask, transform& out) const {
+        const std::size_t i = seg.first, j = seg.second;
+        if (i == j || mode_ == interpolation::step) {
+            if (has_channel(mask, channel::position)) out.position = positions_[i];
+            if (has_channel(mask, channel::rotation)) out.rotation = rotations_[i];
+            if (has_channel(mask, channel::scale)) out.scale = scales_[i];
+            return;
+        }
+        const float f = seg.factor;
+        if (has_channel(mask, channel::position)) out.position = positions_[i] + (positions_[j] - positions_[i]) * f;
+        if (has_channel(mask, channel::rotation)) out.rotation = slerp_shortest(rotations_[i], rotations_[j], f);
+        if (has_channel(mask, channel::scale)) out.scale = scales_[i] + (scales_[j] - scales_[i]) * f;
+    }
+
     static constexpr std::size_t slot(channel c) noexcept {
         return c == channel::rotation ? 1 : c == channel::scale ? 2 : 0;
     }
@@ -1746,6 +1764,44 @@ struct default_policies {
 }  // namespace anim
 // ---- end anim/policies/default_policies.hpp ----
 
+// ---- begin anim/executors/evaluate_bones.hpp ----
+// Evaluates the bone tracks of many controllers through an executor, e.g. a thread pool.
+//
+// An executor is any object with `run(count, job)` that calls job(i) exactly once for every
+// i in [0, count) and returns when all calls have finished; the calls may run concurrently.
+// Each controller's evaluate_bones() reads only its own instances and writes only its own
+// skeleton, so the result is identical to serial evaluation whatever the schedule.
+
+
+#include <cstddef>
+#include <iterator>
+#include <memory>
+#include <type_traits>
+
+namespace anim {
+
+template <class E>
+concept bone_executor = requires(E& e, void (*job)(std::size_t)) { e.run(std::size_t{}, job); };
+
+namespace detail {
+template <class T>
+decltype(auto) deref(T& v) {
+    if constexpr (std::is_pointer_v<std::remove_cvref_t<T>> || requires { v.get(); *v; }) return *v;
+    else return (v);
+}
+}  // namespace detail
+
+/// `controllers`: a random-access range of controllers, pointers or smart pointers to them
+/// (typically of controllers whose policies set defer_bone_evaluation).
+template <class Range, class Executor = serial_executor>
+void evaluate_bones(Range& controllers, Executor&& executor = {}) {
+    const auto first = std::begin(controllers);
+    const auto count = static_cast<std::size_t>(std::size(controllers));
+    executor.run(count, [&](std::size_t i) { detail::deref(first[static_cast<std::ptrdiff_t>(i)]).evaluate_bones(); });
+}
+
+}  // namespace anim
+// ---- end anim/executors/evaluate_bones.hpp ----
 
 // ---- begin anim/scene/attribute_path.hpp ----
 // Parses variant track names of the form

@@ -1,0 +1,110 @@
+#pragma once
+// A plain std::thread pool and the anim executor adapter for it. Engines have their own job
+// systems; this shows the whole contract an adapter has to meet: run(count, job) calls
+// job(i) once for each i and returns when all are done.
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace example {
+
+class thread_pool {
+public:
+    explicit thread_pool(unsigned workers = std::max(1u, std::thread::hardware_concurrency())) {
+        for (unsigned i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
+    }
+    ~thread_pool() {
+        {
+            std::lock_guard lock(mutex_);
+            stopping_ = true;
+        }
+        wake_.notify_all();
+        for (auto& t : threads_) t.join();
+    }
+    thread_pool(const thread_pool&) = delete;
+    thread_pool& operator=(const thread_pool&) = delete;
+
+    std::size_t size() const noexcept { return threads_.size(); }
+
+    /// Runs job(i) for i in [0, count) on the workers and the calling thread; blocks until done.
+    void parallel_for(std::size_t count, const std::function<void(std::size_t)>& job) {
+        if (count == 0) return;
+        {
+            std::lock_guard lock(mutex_);
+            job_ = &job;
+            count_ = count;
+            next_.store(0);
+            pending_ = count;
+            ++generation_;
+        }
+        wake_.notify_all();
+        const std::size_t finished = drain(job, count);
+        std::unique_lock lock(mutex_);
+        pending_ -= finished;
+        // Also wait for workers still inside drain(), so none can touch `job` after we return.
+        done_.wait(lock, [this] { return pending_ == 0 && active_ == 0; });
+        job_ = nullptr;
+    }
+
+private:
+    std::size_t drain(const std::function<void(std::size_t)>& job, std::size_t count) {
+        std::size_t finished = 0;
+        for (std::size_t i; (i = next_.fetch_add(1)) < count;) {
+            job(i);
+            ++finished;
+        }
+        return finished;
+    }
+
+    void work() {
+        std::size_t seen = 0;
+        for (;;) {
+            const std::function<void(std::size_t)>* job;
+            std::size_t count;
+            {
+                std::unique_lock lock(mutex_);
+                wake_.wait(lock, [&] { return stopping_ || (generation_ != seen && job_ != nullptr); });
+                if (stopping_) return;
+                seen = generation_;
+                job = job_;
+                count = count_;
+                ++active_;
+            }
+            const std::size_t finished = drain(*job, count);
+            std::lock_guard lock(mutex_);
+            pending_ -= finished;
+            --active_;
+            if (pending_ == 0 && active_ == 0) done_.notify_all();
+        }
+    }
+
+    std::vector<std::thread> threads_;
+    std::mutex mutex_;
+    std::condition_variable wake_, done_;
+    const std::function<void(std::size_t)>* job_ = nullptr;
+    std::size_t count_ = 0;
+    std::atomic<std::size_t> next_{0};
+    std::size_t pending_ = 0;
+    std::size_t active_ = 0;
+    std::size_t generation_ = 0;
+    bool stopping_ = false;
+};
+
+/// anim executor adapter: anim::evaluate_bones(controllers, thread_pool_executor{pool}).
+struct thread_pool_executor {
+    thread_pool& pool;
+
+    template <class Job>
+    void run(std::size_t count, Job&& job) const {
+        const std::function<void(std::size_t)> f = [&job](std::size_t i) { job(i); };
+        pool.parallel_for(count, f);
+    }
+};
+
+}  // namespace example

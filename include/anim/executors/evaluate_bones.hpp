@@ -1,0 +1,38 @@
+#pragma once
+// Evaluates the bone tracks of many controllers through an executor, e.g. a thread pool.
+//
+// An executor is any object with `run(count, job)` that calls job(i) exactly once for every
+// i in [0, count) and returns when all calls have finished; the calls may run concurrently.
+// Each controller's evaluate_bones() reads only its own instances and writes only its own
+// skeleton, so the result is identical to serial evaluation whatever the schedule.
+
+#include <anim/executors/serial_executor.hpp>
+
+#include <cstddef>
+#include <iterator>
+#include <memory>
+#include <type_traits>
+
+namespace anim {
+
+template <class E>
+concept bone_executor = requires(E& e, void (*job)(std::size_t)) { e.run(std::size_t{}, job); };
+
+namespace detail {
+template <class T>
+decltype(auto) deref(T& v) {
+    if constexpr (std::is_pointer_v<std::remove_cvref_t<T>> || requires { v.get(); *v; }) return *v;
+    else return (v);
+}
+}  // namespace detail
+
+/// `controllers`: a random-access range of controllers, pointers or smart pointers to them
+/// (typically of controllers whose policies set defer_bone_evaluation).
+template <class Range, class Executor = serial_executor>
+void evaluate_bones(Range& controllers, Executor&& executor = {}) {
+    const auto first = std::begin(controllers);
+    const auto count = static_cast<std::size_t>(std::size(controllers));
+    executor.run(count, [&](std::size_t i) { detail::deref(first[static_cast<std::ptrdiff_t>(i)]).evaluate_bones(); });
+}
+
+}  // namespace anim
