@@ -103,8 +103,12 @@ add_test(NAME package_subdirectory
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run_consumer.cmake)
 set_tests_properties(package_subdirectory PROPERTIES TIMEOUT 600)
 
-# The hand-written example must keep running (the examples directory is added after this one;
+# The examples must keep running (the examples directory is added after this one;
 # add_test resolves the target name at generate time).
-if(ANIM_BUILD_EXAMPLES AND EXISTS ${ANIM_ROOT_DIR}/examples/sample_animation.cpp)
-  add_test(NAME example_sample_animation COMMAND sample_animation)
+if(ANIM_BUILD_EXAMPLES)
+  foreach(example sample_animation demo parallel_bones)
+    if(EXISTS ${ANIM_ROOT_DIR}/examples/${example}.cpp)
+      add_test(NAME example_${example} COMMAND ${example})
+    endif()
+  endforeach()
 endif()
