@@ -374,3 +374,21 @@ TEST_CASE("additive rotation: slerp(identity, sample * inverse(first key), w) * 
     CHECK(q.y == doctest::Approx(-0.5f));
     CHECK(q.z == doctest::Approx(0.5f));
 }
+
+TEST_CASE("bindings are resolved lazily: a node created after play but before update binds without error") {
+    anim::scene scene;
+    auto& actor = scene.root().create_child("Actor");
+    auto a = make("A");
+    key_position(*a, "Arm", {1, 2, 3});
+    key_value(*a, "Arm/@/Variables/V", 4.0f);
+    anim::animation_controller controller(scene, actor);
+    std::size_t errors = 0;
+    controller.set_error_callback([&](const anim::status&) { ++errors; });
+    REQUIRE(controller.play_new(anim::animation_parameters(a).set_looped()) == 0);
+    auto& arm = actor.create_child("Arm");
+    REQUIRE(controller.update(0.1f));
+    CHECK(errors == 0);
+    CHECK(controller.binding_errors().empty());
+    CHECK(arm.position() == glm::vec3(1, 2, 3));
+    CHECK(std::get<float>(*arm.variable("V")) == 4.0f);
+}

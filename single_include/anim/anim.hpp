@@ -2817,6 +2817,7 @@ struct controller_instance {
 
     Parameters params;
     bool remove = false;
+    bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
     std::vector<frame_hint> transform_hints, variant_hints;
     std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
     std::vector<std::uint32_t> variant_targets;
@@ -2836,27 +2837,25 @@ public:
 
     const std::vector<status>& errors() const noexcept { return errors_; }
 
-    /// True when cached bindings may be stale: the scene's structure changed or an
-    /// animation's track lists no longer match the cached ones.
+    /// Brings the bindings up to date: everything is re-resolved when the scene's structure
+    /// changed; otherwise only instances that are new, changed their start bone or blend
+    /// mode, or whose animation's track lists no longer match the cached ones.
     template <class Instances>
-    bool needs_rebind(const Adapter& a, node_handle, const Instances& instances) const {
-        if (!initialised_ || a.structure_version() != version_) return true;
-        for (const auto& inst : instances) {
-            const auto& animation = *inst.params.animation();
-            if (inst.transform_targets.size() != animation.transform_tracks().size() ||
-                inst.variant_targets.size() != animation.variant_tracks().size())
-                return true;
+    void refresh(Adapter& a, node_handle root, Instances& instances) {
+        if (!initialised_ || a.structure_version() != version_) {
+            nodes_.clear();
+            bones_.clear();
+            variants_.clear();
+            initialised_ = false;
+            for (auto& inst : instances) bind(a, root, inst);
+            return;
         }
-        return false;
-    }
-
-    template <class Instances>
-    void rebind_all(Adapter& a, node_handle root, Instances& instances) {
-        nodes_.clear();
-        bones_.clear();
-        variants_.clear();
-        initialised_ = false;
-        for (auto& inst : instances) bind(a, root, inst);
+        for (auto& inst : instances) {
+            const auto& animation = *inst.params.animation();
+            if (!inst.bound || inst.transform_targets.size() != animation.transform_tracks().size() ||
+                inst.variant_targets.size() != animation.variant_tracks().size())
+                bind(a, root, inst);
+        }
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once.
@@ -2876,6 +2875,7 @@ public:
         inst.transform_targets.assign(transform_count, no_target);
         inst.variant_targets.assign(variant_count, no_target);
         inst.variant_references.assign(variant_count, value_type{});
+        inst.bound = true;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
         node_handle search_root = root;
@@ -3246,8 +3246,7 @@ public:
     std::size_t add_animation(parameters p) {
         if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
         p.instance_index = free_instance_index(p.animation().get());
-        instances_.emplace_back(std::move(p));
-        bind(instances_.back());
+        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
         reserve_trigger_events();
         return instances_.size() - 1;
     }
@@ -3266,7 +3265,7 @@ public:
         if (auto s = p.validate(); !s) return fail(std::move(s));
         const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
         inst.params = p;
-        if (rebind) bind(inst);
+        if (rebind) inst.bound = false;
         return {};
     }
 
@@ -3439,11 +3438,9 @@ public:
 
     /// Applies the current state to the scene without advancing time.
     void apply() {
-        if (bindings_.needs_rebind(adapter_, node_, instances_)) {
-            const std::size_t known = bindings_.errors().size();
-            bindings_.rebind_all(adapter_, node_, instances_);
-            forward_binding_errors(known);
-        }
+        const std::size_t known = bindings_.errors().size();
+        bindings_.refresh(adapter_, node_, instances_);
+        forward_binding_errors(known);
         bindings_.template apply_nodes<Policies>(adapter_, instances_);
         if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
     }
@@ -3474,11 +3471,6 @@ private:
         return {};
     }
 
-    void bind(instance_type& inst) {
-        const std::size_t known = bindings_.errors().size();
-        bindings_.bind(adapter_, node_, inst);
-        forward_binding_errors(known);
-    }
     void forward_binding_errors(std::size_t from) {
         for (std::size_t i = from; i < bindings_.errors().size(); ++i) report_error(bindings_.errors()[i]);
     }

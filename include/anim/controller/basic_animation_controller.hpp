@@ -87,8 +87,7 @@ public:
     std::size_t add_animation(parameters p) {
         if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
         p.instance_index = free_instance_index(p.animation().get());
-        instances_.emplace_back(std::move(p));
-        bind(instances_.back());
+        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
         reserve_trigger_events();
         return instances_.size() - 1;
     }
@@ -107,7 +106,7 @@ public:
         if (auto s = p.validate(); !s) return fail(std::move(s));
         const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
         inst.params = p;
-        if (rebind) bind(inst);
+        if (rebind) inst.bound = false;
         return {};
     }
 
@@ -280,11 +279,9 @@ public:
 
     /// Applies the current state to the scene without advancing time.
     void apply() {
-        if (bindings_.needs_rebind(adapter_, node_, instances_)) {
-            const std::size_t known = bindings_.errors().size();
-            bindings_.rebind_all(adapter_, node_, instances_);
-            forward_binding_errors(known);
-        }
+        const std::size_t known = bindings_.errors().size();
+        bindings_.refresh(adapter_, node_, instances_);
+        forward_binding_errors(known);
         bindings_.template apply_nodes<Policies>(adapter_, instances_);
         if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
     }
@@ -315,11 +312,6 @@ private:
         return {};
     }
 
-    void bind(instance_type& inst) {
-        const std::size_t known = bindings_.errors().size();
-        bindings_.bind(adapter_, node_, inst);
-        forward_binding_errors(known);
-    }
     void forward_binding_errors(std::size_t from) {
         for (std::size_t i = from; i < bindings_.errors().size(); ++i) report_error(bindings_.errors()[i]);
     }

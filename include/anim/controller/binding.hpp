@@ -29,6 +29,7 @@ struct controller_instance {
 
     Parameters params;
     bool remove = false;
+    bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
     std::vector<frame_hint> transform_hints, variant_hints;
     std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
     std::vector<std::uint32_t> variant_targets;
@@ -48,27 +49,25 @@ public:
 
     const std::vector<status>& errors() const noexcept { return errors_; }
 
-    /// True when cached bindings may be stale: the scene's structure changed or an
-    /// animation's track lists no longer match the cached ones.
+    /// Brings the bindings up to date: everything is re-resolved when the scene's structure
+    /// changed; otherwise only instances that are new, changed their start bone or blend
+    /// mode, or whose animation's track lists no longer match the cached ones.
     template <class Instances>
-    bool needs_rebind(const Adapter& a, node_handle, const Instances& instances) const {
-        if (!initialised_ || a.structure_version() != version_) return true;
-        for (const auto& inst : instances) {
-            const auto& animation = *inst.params.animation();
-            if (inst.transform_targets.size() != animation.transform_tracks().size() ||
-                inst.variant_targets.size() != animation.variant_tracks().size())
-                return true;
+    void refresh(Adapter& a, node_handle root, Instances& instances) {
+        if (!initialised_ || a.structure_version() != version_) {
+            nodes_.clear();
+            bones_.clear();
+            variants_.clear();
+            initialised_ = false;
+            for (auto& inst : instances) bind(a, root, inst);
+            return;
         }
-        return false;
-    }
-
-    template <class Instances>
-    void rebind_all(Adapter& a, node_handle root, Instances& instances) {
-        nodes_.clear();
-        bones_.clear();
-        variants_.clear();
-        initialised_ = false;
-        for (auto& inst : instances) bind(a, root, inst);
+        for (auto& inst : instances) {
+            const auto& animation = *inst.params.animation();
+            if (!inst.bound || inst.transform_targets.size() != animation.transform_tracks().size() ||
+                inst.variant_targets.size() != animation.variant_tracks().size())
+                bind(a, root, inst);
+        }
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once.
@@ -88,6 +87,7 @@ public:
         inst.transform_targets.assign(transform_count, no_target);
         inst.variant_targets.assign(variant_count, no_target);
         inst.variant_references.assign(variant_count, value_type{});
+        inst.bound = true;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
         node_handle search_root = root;
