@@ -2004,6 +2004,53 @@ std::variant<Ts...> default_value_at(const type_list<Ts...>*, std::size_t index)
     return out;
 }
 
+/// Values by name, shared by node variables and component attributes. Ordered and
+/// node-based, so the adapter's pointers to values survive insertions.
+template <class Value>
+class named_values {
+public:
+    using map = std::map<std::string, Value, std::less<>>;
+
+    /// Creates or overwrites; true when an existing entry changed its type, which the owner
+    /// reports as a structure change (bindings were type-checked against the old type).
+    bool set(std::string name, Value value) {
+        if (auto it = values_.find(name); it != values_.end()) {
+            const bool retyped = it->second.index() != value.index();
+            it->second = std::move(value);
+            return retyped;
+        }
+        values_.emplace(std::move(name), std::move(value));
+        return false;
+    }
+    const Value* find(std::string_view name) const {
+        const auto it = values_.find(name);
+        return it == values_.end() ? nullptr : &it->second;
+    }
+    Value* find(std::string_view name) { return const_cast<Value*>(std::as_const(*this).find(name)); }
+    template <class T>
+    const T* find_as(std::string_view name) const {
+        const Value* v = find(name);
+        return v ? std::get_if<T>(v) : nullptr;
+    }
+    /// True when something was removed (a structure change: bindings may point at it).
+    bool erase(std::string_view name) {
+        const auto it = values_.find(name);
+        if (it == values_.end()) return false;
+        values_.erase(it);
+        return true;
+    }
+    /// The entry, created as `make()` if missing.
+    template <class Make>
+    Value& ensure(std::string_view name, Make make) {
+        if (Value* v = find(name)) return *v;
+        return values_.emplace(std::string(name), make()).first->second;
+    }
+    const map& entries() const noexcept { return values_; }
+
+private:
+    map values_;
+};
+
 /// T * R * S as a matrix.
 inline glm::mat4 to_matrix(const transform& t) noexcept {
     glm::mat4 m = glm::mat4_cast(t.rotation);
@@ -2086,8 +2133,7 @@ public:
     using value_types = ValueTypes;
     using value_type = typename ValueTypes::variant;
     using node_type = basic_scene_node<ValueTypes>;
-    /// Ordered and node-based, so the adapter's pointers to values survive insertions.
-    using attribute_map = std::map<std::string, value_type, std::less<>>;
+    using attribute_map = typename detail::named_values<value_type>::map;
 
     basic_component(const basic_component&) = delete;
     basic_component& operator=(const basic_component&) = delete;
@@ -2098,35 +2144,23 @@ public:
     node_type& node() noexcept { return *node_; }
     const node_type& node() const noexcept { return *node_; }
 
-    /// Creates or overwrites. Changing an existing attribute's type bumps the structure
-    /// version, because resolved bindings were type-checked against the old type.
+    /// Creates or overwrites. Changing an existing attribute's type bumps the structure version.
     void set_attribute(std::string name, value_type value) {
-        if (auto it = attributes_.find(name); it != attributes_.end()) {
-            if (it->second.index() != value.index()) node_->bump_structure();
-            it->second = std::move(value);
-        } else {
-            attributes_.emplace(std::move(name), std::move(value));
-        }
+        if (attributes_.set(std::move(name), std::move(value))) node_->bump_structure();
     }
-    const value_type* attribute(std::string_view name) const {
-        const auto it = attributes_.find(name);
-        return it == attributes_.end() ? nullptr : &it->second;
-    }
+    const value_type* attribute(std::string_view name) const { return attributes_.find(name); }
     /// The attribute if it holds a T, else null.
     template <class T>
     const T* attribute_as(std::string_view name) const {
-        const value_type* v = attribute(name);
-        return v ? std::get_if<T>(v) : nullptr;
+        return attributes_.template find_as<T>(name);
     }
     /// Bumps the structure version: bindings may point at the removed value.
     bool remove_attribute(std::string_view name) {
-        const auto it = attributes_.find(name);
-        if (it == attributes_.end()) return false;
-        attributes_.erase(it);
+        if (!attributes_.erase(name)) return false;
         node_->bump_structure();
         return true;
     }
-    const attribute_map& attributes() const noexcept { return attributes_; }
+    const attribute_map& attributes() const noexcept { return attributes_.entries(); }
 
 protected:
     basic_component(node_type& node, std::string type_name) : node_(&node), type_name_(std::move(type_name)) {}
@@ -2135,14 +2169,11 @@ private:
     friend class basic_scene_node<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
 
-    value_type* find_attribute_mutable(std::string_view name) {
-        const auto it = attributes_.find(name);
-        return it == attributes_.end() ? nullptr : &it->second;
-    }
+    value_type* find_attribute_mutable(std::string_view name) { return attributes_.find(name); }
 
     node_type* node_;
     std::string type_name_;
-    attribute_map attributes_;
+    detail::named_values<value_type> attributes_;
 };
 
 /// The "AnimatedModel" component: a skeleton whose bones are scene nodes (usually
@@ -2220,7 +2251,7 @@ public:
     using scene_type = basic_scene<ValueTypes>;
     using component_type = basic_component<ValueTypes>;
     using animated_model_type = basic_animated_model<ValueTypes>;
-    using variable_map = std::map<std::string, value_type, std::less<>>;
+    using variable_map = typename detail::named_values<value_type>::map;
 
     basic_scene_node(const basic_scene_node&) = delete;
     basic_scene_node& operator=(const basic_scene_node&) = delete;
@@ -2334,30 +2365,19 @@ public:
 
     /// Creates or overwrites. Changing an existing variable's type bumps the structure version.
     void set_variable(std::string name, value_type value) {
-        if (auto it = variables_.find(name); it != variables_.end()) {
-            if (it->second.index() != value.index()) bump_structure();
-            it->second = std::move(value);
-        } else {
-            variables_.emplace(std::move(name), std::move(value));
-        }
+        if (variables_.set(std::move(name), std::move(value))) bump_structure();
     }
-    const value_type* variable(std::string_view name) const {
-        const auto it = variables_.find(name);
-        return it == variables_.end() ? nullptr : &it->second;
-    }
+    const value_type* variable(std::string_view name) const { return variables_.find(name); }
     template <class T>
     const T* variable_as(std::string_view name) const {
-        const value_type* v = variable(name);
-        return v ? std::get_if<T>(v) : nullptr;
+        return variables_.template find_as<T>(name);
     }
     bool remove_variable(std::string_view name) {
-        const auto it = variables_.find(name);
-        if (it == variables_.end()) return false;
-        variables_.erase(it);
+        if (!variables_.erase(name)) return false;
         bump_structure();
         return true;
     }
-    const variable_map& variables() const noexcept { return variables_; }
+    const variable_map& variables() const noexcept { return variables_.entries(); }
 
     // --- components ------------------------------------------------------------------------
 
@@ -2429,16 +2449,10 @@ private:
         for (const auto& c : children_) c->forget_bones(dying);
     }
 
-    value_type* find_variable_mutable(std::string_view name) {
-        const auto it = variables_.find(name);
-        return it == variables_.end() ? nullptr : &it->second;
-    }
+    value_type* find_variable_mutable(std::string_view name) { return variables_.find(name); }
     /// The variable, created with the default of type `type_index` if missing.
     value_type& ensure_variable(std::string_view name, std::size_t type_index) {
-        if (value_type* v = find_variable_mutable(name)) return *v;
-        return variables_
-            .emplace(std::string(name), detail::default_value_at(static_cast<const ValueTypes*>(nullptr), type_index))
-            .first->second;
+        return variables_.ensure(name, [&] { return detail::default_value_at(static_cast<const ValueTypes*>(nullptr), type_index); });
     }
 
     scene_type* scene_;
@@ -2446,7 +2460,7 @@ private:
     std::string name_;
     transform local_;
     std::vector<std::unique_ptr<basic_scene_node>> children_;
-    variable_map variables_;
+    detail::named_values<value_type> variables_;
     std::vector<std::unique_ptr<component_type>> components_;
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
 };
