@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Builds everything (library tests, infrastructure tests, examples, benchmarks) in
-# ./build-test and runs the whole ctest suite. This is what CI runs.
+# ./build-test and runs the whole ctest suite, then the doctest suite again under
+# ASan/UBSan in ./build-test-asan. This is what CI runs.
 # Works on a fresh Debian machine: missing packages are installed with apt-get.
 #
 #   bash scripts/test.sh
 # Environment: ANIM_BUILD_DIR (default build-test), ANIM_BUILD_TYPE (default Release, the
-# configuration demo.sh and the benchmarks use, so optimiser-only warnings fail here too).
+# configuration demo.sh and the benchmarks use, so optimiser-only warnings fail here too),
+# ANIM_SANITIZE=0 to skip the sanitizer pass.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -18,3 +20,16 @@ cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${ANIM_BUILD_TYPE:-Release}" \
 cmake --build "$build_dir" -j "$jobs"
 cd "$build_dir"
 ctest --output-on-failure -j "$jobs"
+cd "$ANIM_ROOT"
+
+# The doctest suite once more under AddressSanitizer and UndefinedBehaviorSanitizer (Debug),
+# so memory errors and UB fail the run even where the optimised build happens to pass.
+# ANIM_SANITIZE=0 skips it.
+if [ "${ANIM_SANITIZE:-1}" != "0" ]; then
+    asan_dir="${build_dir}-asan"
+    cmake -S . -B "$asan_dir" -DCMAKE_BUILD_TYPE=Debug \
+        -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
+        -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
+    cmake --build "$asan_dir" -j "$jobs" --target anim_tests
+    "$asan_dir/tests/anim_tests"
+fi
