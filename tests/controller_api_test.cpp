@@ -349,3 +349,20 @@ TEST_CASE_FIXTURE(api_fixture, "instances are ordered by layer, stably, on updat
     CHECK(at(3).animation() == a);
     CHECK(at(3).instance_index == 1);
 }
+
+TEST_CASE_FIXTURE(api_fixture, "parameter lookups read like the parameters and like an optional") {
+    REQUIRE(controller.add_animation(params(a).set_weight(0.5f)) == 0);
+    const auto found = controller.get_animation_parameters(0);
+    CHECK(found.has_value());
+    CHECK(static_cast<bool>(found));
+    CHECK(found.weight == 0.5f);
+    CHECK(found->weight == 0.5f);
+    CHECK((*found).weight == 0.5f);
+    CHECK(found == params(a).set_weight(0.5f));
+    const auto none = controller.get_animation_parameters(3);
+    CHECK_FALSE(none.has_value());
+    CHECK_FALSE(static_cast<bool>(none));
+    CHECK(none.animation() == nullptr);
+    CHECK_FALSE(controller.get_last_animation_parameters(b));
+    CHECK(controller.get_last_animation_parameters(a)->weight == 0.5f);
+}

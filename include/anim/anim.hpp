@@ -17,6 +17,7 @@
 
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/blend_mode.hpp>
+#include <anim/parameters/parameters_lookup.hpp>
 
 #include <anim/policies/blending.hpp>
 #include <anim/policies/default_policies.hpp>

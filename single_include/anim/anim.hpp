@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (29 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (30 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -194,7 +194,7 @@ private:
 };
 #endif
 
-class [[nodiscard]] status {
+class status {
 public:
     status() = default;
     status(errc code, std::string message) : code_(code), message_(std::move(message)) {}
@@ -222,7 +222,7 @@ private:
 
 /// A value or the status explaining why there is none.
 template <class T>
-class [[nodiscard]] result {
+class result {
 public:
     result(T value) : value_(std::move(value)), has_value_(true) {}
     result(status error) : status_(std::move(error)) {}
@@ -1590,6 +1590,33 @@ using animation_parameters = basic_animation_parameters<animation>;
 
 }  // namespace anim
 // ---- end anim/parameters/animation_parameters.hpp ----
+// ---- begin anim/parameters/parameters_lookup.hpp ----
+// The result of looking up an instance's parameters: the parameters, or "none" when nothing
+// plays at that index. It reads both like the parameters themselves (`p.weight`) and like
+// an optional (`p.has_value()`, `if (p)`, `*p`, `p->weight`), so either habit works. "None"
+// holds default parameters with a null animation, never garbage.
+
+namespace anim {
+
+template <class Parameters>
+class parameters_lookup : public Parameters {
+public:
+    /// "None".
+    parameters_lookup() = default;
+    explicit parameters_lookup(const Parameters& found) : Parameters(found), found_(true) {}
+
+    bool has_value() const noexcept { return found_; }
+    explicit operator bool() const noexcept { return found_; }
+    const Parameters& value() const noexcept { return *this; }
+    const Parameters& operator*() const noexcept { return *this; }
+    const Parameters* operator->() const noexcept { return this; }
+
+private:
+    bool found_ = false;
+};
+
+}  // namespace anim
+// ---- end anim/parameters/parameters_lookup.hpp ----
 
 // ---- begin anim/policies/blending.hpp ----
 // Blending policy: how a sampled value combines with what earlier instances wrote (SPEC §5).
@@ -3191,7 +3218,6 @@ private:
 #include <cmath>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -3249,10 +3275,11 @@ public:
 
     std::size_t get_num_animations() const noexcept { return instances_.size(); }
 
-    /// The parameters at list position `index`, or nullopt when out of range.
-    std::optional<parameters> get_animation_parameters(std::size_t index) const {
-        if (index >= instances_.size()) return std::nullopt;
-        return instances_[index].params;
+    /// The parameters at list position `index`, or "none" (has_value() false, null
+    /// animation) when out of range.
+    parameters_lookup<parameters> get_animation_parameters(std::size_t index) const {
+        if (index >= instances_.size()) return {};
+        return parameters_lookup<parameters>(instances_[index].params);
     }
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
@@ -3305,7 +3332,7 @@ public:
                 return i;
         return npos;
     }
-    std::optional<parameters> get_last_animation_parameters(ref animation) const {
+    parameters_lookup<parameters> get_last_animation_parameters(ref animation) const {
         return get_animation_parameters(find_last_animation(animation));
     }
     bool is_playing(ref animation) const noexcept { return find_last_animation(animation) != npos; }

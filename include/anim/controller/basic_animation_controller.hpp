@@ -10,6 +10,7 @@
 #include <anim/controller/binding.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
+#include <anim/parameters/parameters_lookup.hpp>
 #include <anim/policies/default_policies.hpp>
 #include <anim/resource/animation.hpp>
 #include <anim/scene/scene_adapter.hpp>
@@ -18,7 +19,6 @@
 #include <cmath>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -76,10 +76,11 @@ public:
 
     std::size_t get_num_animations() const noexcept { return instances_.size(); }
 
-    /// The parameters at list position `index`, or nullopt when out of range.
-    std::optional<parameters> get_animation_parameters(std::size_t index) const {
-        if (index >= instances_.size()) return std::nullopt;
-        return instances_[index].params;
+    /// The parameters at list position `index`, or "none" (has_value() false, null
+    /// animation) when out of range.
+    parameters_lookup<parameters> get_animation_parameters(std::size_t index) const {
+        if (index >= instances_.size()) return {};
+        return parameters_lookup<parameters>(instances_[index].params);
     }
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
@@ -132,7 +133,7 @@ public:
                 return i;
         return npos;
     }
-    std::optional<parameters> get_last_animation_parameters(ref animation) const {
+    parameters_lookup<parameters> get_last_animation_parameters(ref animation) const {
         return get_animation_parameters(find_last_animation(animation));
     }
     bool is_playing(ref animation) const noexcept { return find_last_animation(animation) != npos; }

@@ -54,7 +54,7 @@ private:
 };
 #endif
 
-class [[nodiscard]] status {
+class status {
 public:
     status() = default;
     status(errc code, std::string message) : code_(code), message_(std::move(message)) {}
@@ -82,7 +82,7 @@ private:
 
 /// A value or the status explaining why there is none.
 template <class T>
-class [[nodiscard]] result {
+class result {
 public:
     result(T value) : value_(std::move(value)), has_value_(true) {}
     result(status error) : status_(std::move(error)) {}
