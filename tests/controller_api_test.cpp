@@ -366,3 +366,19 @@ TEST_CASE_FIXTURE(api_fixture, "parameter lookups read like the parameters and l
     CHECK_FALSE(controller.get_last_animation_parameters(b));
     CHECK(controller.get_last_animation_parameters(a)->weight == 0.5f);
 }
+
+TEST_CASE("a controller is built from a scene and a node, a node handle, or an adapter") {
+    anim::scene scene;
+    auto& node = scene.root().create_child("Actor");
+    auto a = make_animation("A");
+    anim::animation_controller by_ref(scene, node);
+    anim::animation_controller by_handle(scene, &node);
+    anim::animation_controller by_adapter(anim::embedded_adapter(scene), &node);
+    for (auto* c : {&by_ref, &by_handle, &by_adapter}) {
+        CHECK(c->node() == &node);
+        node.set_position({0, 0, 0});
+        REQUIRE(c->add_animation(anim::animation_parameters(a)) == 0);
+        REQUIRE(c->update(0.0f));
+        CHECK(node.position() == glm::vec3(1, 2, 3));
+    }
+}

@@ -58,6 +58,10 @@ public:
     template <class Scene, class Node>
         requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
     basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {}
+    /// Same, with the node given as a handle: `controller(scene, &node)`.
+    template <class Scene>
+        requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
+    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {}
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
