@@ -104,3 +104,15 @@ TEST_CASE("with deferred bone evaluation, update() leaves bones to evaluate_bone
     CHECK(c.bones[0]->position().x == doctest::Approx(0.2f));
     CHECK(c.bones[1]->position().x == doctest::Approx(1.2f));  // lerp(1, 2, 0.2)
 }
+
+TEST_CASE("deferred evaluate_bones before the first update, or after the skeleton changed, is safe") {
+    crowd c;
+    const auto rest = c.pose();
+    anim::evaluate_bones(c.controllers);  // nothing bound yet: no effect, no crash
+    CHECK(std::memcmp(rest.data(), c.pose().data(), rest.size() * sizeof(anim::transform)) == 0);
+    c.step();
+    auto& model = *c.scene.root().child(0).animated_model_component();
+    model.set_bones({});  // skeleton emptied after update, before the pose step
+    anim::evaluate_bones(c.controllers);
+    CHECK(c.bones[0]->position() == rest[0].position);
+}

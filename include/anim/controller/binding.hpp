@@ -152,12 +152,16 @@ public:
     /// Blends every instance's bone tracks into the skeleton pose.
     template <class Policies, class Instances>
     void apply_bones(Adapter& a, Instances& instances) {
-        if (bones_.empty()) return;
+        // Deferred evaluation may run after the scene changed or before new instances were
+        // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
+        if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
         for (auto& t : bones_) t.written = channel::none;
         using blending = typename Policies::blending;
         for (auto& inst : instances) {
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f)) continue;
+            if (!(w > 0.0f) || !inst.bound ||
+                inst.transform_targets.size() != inst.params.animation()->transform_tracks().size())
+                continue;
             std::size_t j = 0;
             for (const auto& track : inst.params.animation()->transform_tracks()) {
                 const std::uint32_t target = inst.transform_targets[j];
