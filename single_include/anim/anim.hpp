@@ -1821,6 +1821,7 @@ decltype(auto) deref(T& v) {
 /// `controllers`: a random-access range of controllers, pointers or smart pointers to them
 /// (typically of controllers whose policies set defer_bone_evaluation).
 template <class Range, class Executor = serial_executor>
+    requires bone_executor<std::remove_cvref_t<Executor>>
 void evaluate_bones(Range& controllers, Executor&& executor = {}) {
     const auto first = std::begin(controllers);
     const auto count = static_cast<std::size_t>(std::size(controllers));
