@@ -73,7 +73,8 @@ int main() {
 
         const glm::vec3 p = actor.position();
         const float lean_deg = glm::degrees(2.0f * std::asin(glm::clamp(-actor.rotation().z, -1.0f, 1.0f)));
-        std::printf(" %5.2fs | (%6.3f, %6.3f, %6.3f) | %8.2f |", now, p.x, p.y, p.z, lean_deg);
+        // + 0.0f turns -0 into 0 for the printout.
+        std::printf(" %5.2fs | (%6.3f, %6.3f, %6.3f) | %8.2f |", now, p.x + 0.0f, p.y + 0.0f, p.z + 0.0f, lean_deg + 0.0f);
         for (std::size_t i = 0; i < controller.get_num_animations(); ++i) {
             const auto params = *controller.get_animation_parameters(i);
             std::printf("  %s %.2f", params.animation()->name().c_str(), params.weight);
