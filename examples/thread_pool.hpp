@@ -102,8 +102,16 @@ struct thread_pool_executor {
 
     template <class Job>
     void run(std::size_t count, Job&& job) const {
-        const std::function<void(std::size_t)> f = [&job](std::size_t i) { job(i); };
-        pool.parallel_for(count, f);
+        // A few chunks per thread: one std::function call and one atomic per chunk rather
+        // than per skeleton, while still balancing uneven skeletons.
+        const std::size_t chunks = std::min(count, (pool.size() + 1) * 4);
+        if (chunks == 0) return;
+        const std::size_t per_chunk = (count + chunks - 1) / chunks;
+        const std::function<void(std::size_t)> f = [&](std::size_t c) {
+            const std::size_t end = std::min(count, (c + 1) * per_chunk);
+            for (std::size_t i = c * per_chunk; i < end; ++i) job(i);
+        };
+        pool.parallel_for(chunks, f);
     }
 };
 

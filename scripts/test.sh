@@ -11,7 +11,8 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenchmark-dev
+# libtbb-dev is optional for users; installed here so the oneTBB executor adapter is tested.
+anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenchmark-dev libtbb-dev
 
 build_dir="${ANIM_BUILD_DIR:-build-test}"
 jobs="$(anim_jobs)"
