@@ -1298,7 +1298,7 @@ using default_value_types = type_list<float, double, int, std::int64_t, bool, gl
 
 template <class ValueTypes = default_value_types>
 class basic_animation {
-    static_assert(is_type_list<ValueTypes>::value, "ValueTypes must be an anim::type_list<...>");
+    static_assert(value_type_list<ValueTypes>, "ValueTypes must be an anim::type_list<...> without duplicates");
 
 public:
     using value_types = ValueTypes;
