@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Builds everything (library tests, infrastructure tests, examples, benchmarks) in
 # ./build-test and runs the whole ctest suite, then the doctest suite again under
-# ASan/UBSan in ./build-test-asan. This is what CI runs.
+# ASan/UBSan in ./build-test-asan and built by clang in ./build-test-clang. This is what CI runs.
 # Works on a fresh Debian machine: missing packages are installed with apt-get.
 #
 #   bash scripts/test.sh
 # Environment: ANIM_BUILD_DIR (default build-test), ANIM_BUILD_TYPE (default Release, the
 # configuration demo.sh and the benchmarks use, so optimiser-only warnings fail here too),
-# ANIM_SANITIZE=0 to skip the sanitizer pass.
+# ANIM_SANITIZE=0 / ANIM_CLANG=0 to skip the sanitizer / clang pass.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -33,4 +33,15 @@ if [ "${ANIM_SANITIZE:-1}" != "0" ]; then
         -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
     cmake --build "$asan_dir" -j "$jobs" --target anim_tests
     "$asan_dir/tests/anim_tests"
+fi
+
+# The doctest suite once more built by clang (warnings as errors there too), so the headers
+# stay portable beyond g++. ANIM_CLANG=0 skips it.
+if [ "${ANIM_CLANG:-1}" != "0" ]; then
+    anim_require_packages clang
+    clang_dir="${build_dir}-clang"
+    CXX=clang++ cmake -S . -B "$clang_dir" -DCMAKE_BUILD_TYPE=Release \
+        -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
+    cmake --build "$clang_dir" -j "$jobs" --target anim_tests
+    "$clang_dir/tests/anim_tests"
 fi
