@@ -21,7 +21,11 @@ std::atomic<std::size_t> allocations{0};
 }  // namespace
 
 void* operator new(std::size_t size) {
-    if (counting.load(std::memory_order_relaxed)) { allocations.fetch_add(1, std::memory_order_relaxed); if (std::getenv("ANIM_TRAP_ALLOC")) __builtin_trap(); }
+    if (counting.load(std::memory_order_relaxed)) {
+        allocations.fetch_add(1, std::memory_order_relaxed);
+        // ANIM_TRAP_ALLOC=1 stops at the offending allocation, so a debugger shows who made it.
+        if (std::getenv("ANIM_TRAP_ALLOC")) __builtin_trap();
+    }
     if (void* p = std::malloc(size ? size : 1)) return p;
     throw std::bad_alloc();
 }
