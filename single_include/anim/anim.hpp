@@ -3041,24 +3041,32 @@ private:
         const channel mask = track.channels();
         transform sample = acc;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
-        const bool additive = p.blend_mode == blend_mode::additive;
-        const transform reference = additive ? track.reference() : transform{};
-        auto blend = [&](channel c, auto& value, const auto& sampled, const auto& ref) {
-            if (!has_channel(mask, c)) return;
-            const float cw = w * track.weight(c);
-            if (!(cw > 0.0f)) return;
-            if (additive) {
-                if (has_channel(written, c)) Blending::add(value, sampled, ref, cw);
-            } else if (!has_channel(written, c)) {
+        const float weights[3] = {w * track.weight(channel::position), w * track.weight(channel::rotation),
+                                  w * track.weight(channel::scale)};
+        // Only channels this track has and whose weight is positive take part.
+        const auto active = [&](channel c, int slot) { return has_channel(mask, c) && weights[slot] > 0.0f; };
+        if (p.blend_mode == blend_mode::additive) {
+            // Additive needs something written before; the reference is the first key.
+            const transform reference = track.reference();
+            if (active(channel::position, 0) && has_channel(written, channel::position))
+                Blending::add(acc.position, sample.position, reference.position, weights[0]);
+            if (active(channel::rotation, 1) && has_channel(written, channel::rotation))
+                Blending::add(acc.rotation, sample.rotation, reference.rotation, weights[1]);
+            if (active(channel::scale, 2) && has_channel(written, channel::scale))
+                Blending::add(acc.scale, sample.scale, reference.scale, weights[2]);
+            return;
+        }
+        const auto lerp = [&](channel c, auto& value, const auto& sampled, float cw) {
+            if (!has_channel(written, c)) {
                 value = sampled;  // the first writer sets the value at full weight
                 written = written | c;
             } else {
                 Blending::lerp(value, sampled, cw, false);
             }
         };
-        blend(channel::position, acc.position, sample.position, reference.position);
-        blend(channel::rotation, acc.rotation, sample.rotation, reference.rotation);
-        blend(channel::scale, acc.scale, sample.scale, reference.scale);
+        if (active(channel::position, 0)) lerp(channel::position, acc.position, sample.position, weights[0]);
+        if (active(channel::rotation, 1)) lerp(channel::rotation, acc.rotation, sample.rotation, weights[1]);
+        if (active(channel::scale, 2)) lerp(channel::scale, acc.scale, sample.scale, weights[2]);
     }
 
     template <class Blending, class Track, class Params>
