@@ -673,6 +673,13 @@ constexpr const char* value_type_name() {
     else return value_traits<T>::name;
 }
 
+/// Name of the type at `index` of a type list, for error messages.
+template <class... Ts>
+const char* value_type_name_at(const type_list<Ts...>*, std::size_t index) noexcept {
+    static constexpr const char* names[] = {value_type_name<Ts>()...};
+    return index < sizeof...(Ts) ? names[index] : "invalid type";
+}
+
 }  // namespace anim
 // ---- end anim/resource/value_traits.hpp ----
 
@@ -1178,8 +1185,7 @@ public:
     value_type reference() const { return times_.empty() ? value_type{} : value(0); }
 
     static const char* type_name_of(std::size_t index) noexcept {
-        static constexpr const char* names[] = {value_type_name<Ts>()...};
-        return index < sizeof...(Ts) ? names[index] : "invalid type";
+        return value_type_name_at(static_cast<const value_types*>(nullptr), index);
     }
 
 private:
@@ -2008,13 +2014,6 @@ class basic_embedded_adapter;
 
 namespace detail {
 
-/// Name of the type at `index` of a type list, for error messages.
-template <class... Ts>
-const char* type_name_at(const type_list<Ts...>*, std::size_t index) noexcept {
-    static constexpr const char* names[] = {value_type_name<Ts>()...};
-    return index < sizeof...(Ts) ? names[index] : "invalid type";
-}
-
 template <class T>
 T default_value() {
     // A zero quaternion is not a rotation; identity is the neutral default.
@@ -2776,7 +2775,7 @@ private:
     }
 
     static std::string type_name(std::size_t index) {
-        return detail::type_name_at(static_cast<const ValueTypes*>(nullptr), index);
+        return value_type_name_at(static_cast<const ValueTypes*>(nullptr), index);
     }
 
     static std::string describe(std::string_view component_name, std::size_t index) {

@@ -15,6 +15,7 @@
 //   static constexpr const char* name;
 
 #include <anim/core/math.hpp>
+#include <anim/core/type_list.hpp>
 
 #include <cmath>
 #include <concepts>
@@ -222,6 +223,13 @@ template <class T>
 constexpr const char* value_type_name() {
     if constexpr (detail::glm_name<T> != nullptr) return detail::glm_name<T>;
     else return value_traits<T>::name;
+}
+
+/// Name of the type at `index` of a type list, for error messages.
+template <class... Ts>
+const char* value_type_name_at(const type_list<Ts...>*, std::size_t index) noexcept {
+    static constexpr const char* names[] = {value_type_name<Ts>()...};
+    return index < sizeof...(Ts) ? names[index] : "invalid type";
 }
 
 }  // namespace anim

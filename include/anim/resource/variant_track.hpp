@@ -141,8 +141,7 @@ public:
     value_type reference() const { return times_.empty() ? value_type{} : value(0); }
 
     static const char* type_name_of(std::size_t index) noexcept {
-        static constexpr const char* names[] = {value_type_name<Ts>()...};
-        return index < sizeof...(Ts) ? names[index] : "invalid type";
+        return value_type_name_at(static_cast<const value_types*>(nullptr), index);
     }
 
 private:

@@ -248,7 +248,7 @@ private:
     }
 
     static std::string type_name(std::size_t index) {
-        return detail::type_name_at(static_cast<const ValueTypes*>(nullptr), index);
+        return value_type_name_at(static_cast<const ValueTypes*>(nullptr), index);
     }
 
     static std::string describe(std::string_view component_name, std::size_t index) {

@@ -51,13 +51,6 @@ class basic_embedded_adapter;
 
 namespace detail {
 
-/// Name of the type at `index` of a type list, for error messages.
-template <class... Ts>
-const char* type_name_at(const type_list<Ts...>*, std::size_t index) noexcept {
-    static constexpr const char* names[] = {value_type_name<Ts>()...};
-    return index < sizeof...(Ts) ? names[index] : "invalid type";
-}
-
 template <class T>
 T default_value() {
     // A zero quaternion is not a rotation; identity is the neutral default.
