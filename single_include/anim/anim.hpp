@@ -1512,13 +1512,18 @@ public:
     float target_weight_delay = 0.0f;
 
     // --- time, always inside [time_min, time_max] ------------------------------------------
-    float get_time() const noexcept { return time_; }
+    // Kept in double so that hours of playback in small steps advance exactly; get_time()
+    // rounds to float, get_time_precise() is the stored value (docs/controller.md, "Time").
+    float get_time() const noexcept { return static_cast<float>(time_); }
+    double get_time_precise() const noexcept { return time_; }
     float time_min() const noexcept { return time_min_; }
     float time_max() const noexcept { return time_max_; }
 
     /// Sets the time clamped into [time_min, time_max].
-    basic_animation_parameters& set_time(float t) noexcept {
-        time_ = std::isnan(t) ? t : std::clamp(t, time_min_, time_max_);
+    basic_animation_parameters& set_time(float t) noexcept { return set_time_precise(static_cast<double>(t)); }
+    /// Same, keeping double precision (what the scheduling policy and snapshots use).
+    basic_animation_parameters& set_time_precise(double t) noexcept {
+        time_ = std::isnan(t) ? t : std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_));
         return *this;
     }
     /// Sets the range (given in either order) and clamps the time into it.
@@ -1526,7 +1531,7 @@ public:
         if (min > max) std::swap(min, max);
         time_min_ = min;
         time_max_ = max;
-        return set_time(time_);
+        return set_time_precise(time_);
     }
 
     // --- chainable builders (SPEC §7) ----------------------------------------------------
@@ -1558,7 +1563,8 @@ public:
             return {errc::non_finite, who + field + " is not finite"};
         };
         if (!animation_) return {errc::invalid_argument, who + "animation is null"};
-        for (auto [v, field] : {std::pair{time_, "time"}, {time_min_, "time min"}, {time_max_, "time max"},
+        if (!std::isfinite(time_)) return {errc::non_finite, who + "time is not finite"};
+        for (auto [v, field] : {std::pair{time_min_, "time min"}, {time_max_, "time max"},
                                 {speed, "speed"}, {weight, "weight"}, {target_weight, "target weight"},
                                 {target_weight_delay, "target weight delay"}, {auto_fade_out_time, "auto fade-out time"}})
             if (auto s = finite(v, field); !s) return s;
@@ -1587,7 +1593,7 @@ private:
 
     animation_ptr animation_;
     name_hash animation_name_hash_ = hash_name("");
-    float time_ = 0.0f;
+    double time_ = 0.0;
     float time_min_ = 0.0f;
     float time_max_ = 0.0f;
 };
@@ -1733,37 +1739,46 @@ struct default_scheduling {
     template <class Params>
     static time_step advance(Params& p, float dt) {
         time_step step;
-        step.from = step.to = p.get_time();
+        const double now = p.get_time_precise();
+        step.from = step.to = static_cast<float>(now);
         const double s = static_cast<double>(dt) * static_cast<double>(p.speed);
         if (s == 0.0) return step;
         step.forward = s > 0.0;
         const double min = p.time_min(), max = p.time_max();
         const double range = max - min;
-        const double t = static_cast<double>(p.get_time()) + s;
+        const double t = now + s;
+        // The end is reached when the result, as the float get_time() reports, is at the end:
+        // a step that lands on max up to float rounding wraps or completes in that step.
+        const bool past_max = s > 0.0 && static_cast<float>(t) >= p.time_max();
+        const bool past_min = s < 0.0 && static_cast<float>(t) <= p.time_min();
         if (p.looped) {
             if (range <= 1e-6) return step;  // degenerate range: time stays
             double next = t;
-            if (s > 0.0 && t >= max) {
-                next = min + std::fmod(t - min, range);
+            if (past_max) {
+                next = min + std::fmod(std::max(0.0, t - max), range);
                 step.wrapped = true;
-            } else if (s < 0.0 && t <= min) {
-                next = max - std::fmod(max - t, range);
+            } else if (past_min) {
+                next = max - std::fmod(std::max(0.0, min - t), range);
                 step.wrapped = true;
             }
             step.full_cycle = std::abs(s) >= range;
-            p.set_time(static_cast<float>(next));
+            p.set_time_precise(next);
         } else {
-            if (s > 0.0 && t >= max) {
+            const double rate = std::abs(static_cast<double>(p.speed));
+            if (past_max) {
                 step.completed = true;
-                step.overtime = static_cast<float>((t - max) / std::abs(static_cast<double>(p.speed)));
-            } else if (s < 0.0 && t <= min) {
+                step.overtime = static_cast<float>(std::max(0.0, t - max) / rate);
+                p.set_time_precise(max);
+            } else if (past_min) {
                 step.completed = true;
-                step.overtime = static_cast<float>((min - t) / std::abs(static_cast<double>(p.speed)));
+                step.overtime = static_cast<float>(std::max(0.0, min - t) / rate);
+                p.set_time_precise(min);
+            } else {
+                p.set_time_precise(std::clamp(t, min, max));
             }
-            p.set_time(static_cast<float>(std::clamp(t, min, max)));
         }
         step.to = p.get_time();
-        step.moved = step.wrapped || step.to != step.from;
+        step.moved = step.wrapped || p.get_time_precise() != now;
         return step;
     }
 

@@ -47,13 +47,18 @@ public:
     float target_weight_delay = 0.0f;
 
     // --- time, always inside [time_min, time_max] ------------------------------------------
-    float get_time() const noexcept { return time_; }
+    // Kept in double so that hours of playback in small steps advance exactly; get_time()
+    // rounds to float, get_time_precise() is the stored value (docs/controller.md, "Time").
+    float get_time() const noexcept { return static_cast<float>(time_); }
+    double get_time_precise() const noexcept { return time_; }
     float time_min() const noexcept { return time_min_; }
     float time_max() const noexcept { return time_max_; }
 
     /// Sets the time clamped into [time_min, time_max].
-    basic_animation_parameters& set_time(float t) noexcept {
-        time_ = std::isnan(t) ? t : std::clamp(t, time_min_, time_max_);
+    basic_animation_parameters& set_time(float t) noexcept { return set_time_precise(static_cast<double>(t)); }
+    /// Same, keeping double precision (what the scheduling policy and snapshots use).
+    basic_animation_parameters& set_time_precise(double t) noexcept {
+        time_ = std::isnan(t) ? t : std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_));
         return *this;
     }
     /// Sets the range (given in either order) and clamps the time into it.
@@ -61,7 +66,7 @@ public:
         if (min > max) std::swap(min, max);
         time_min_ = min;
         time_max_ = max;
-        return set_time(time_);
+        return set_time_precise(time_);
     }
 
     // --- chainable builders (SPEC §7) ----------------------------------------------------
@@ -93,7 +98,8 @@ public:
             return {errc::non_finite, who + field + " is not finite"};
         };
         if (!animation_) return {errc::invalid_argument, who + "animation is null"};
-        for (auto [v, field] : {std::pair{time_, "time"}, {time_min_, "time min"}, {time_max_, "time max"},
+        if (!std::isfinite(time_)) return {errc::non_finite, who + "time is not finite"};
+        for (auto [v, field] : {std::pair{time_min_, "time min"}, {time_max_, "time max"},
                                 {speed, "speed"}, {weight, "weight"}, {target_weight, "target weight"},
                                 {target_weight_delay, "target weight delay"}, {auto_fade_out_time, "auto fade-out time"}})
             if (auto s = finite(v, field); !s) return s;
@@ -122,7 +128,7 @@ private:
 
     animation_ptr animation_;
     name_hash animation_name_hash_ = hash_name("");
-    float time_ = 0.0f;
+    double time_ = 0.0;
     float time_min_ = 0.0f;
     float time_max_ = 0.0f;
 };

@@ -25,37 +25,46 @@ struct default_scheduling {
     template <class Params>
     static time_step advance(Params& p, float dt) {
         time_step step;
-        step.from = step.to = p.get_time();
+        const double now = p.get_time_precise();
+        step.from = step.to = static_cast<float>(now);
         const double s = static_cast<double>(dt) * static_cast<double>(p.speed);
         if (s == 0.0) return step;
         step.forward = s > 0.0;
         const double min = p.time_min(), max = p.time_max();
         const double range = max - min;
-        const double t = static_cast<double>(p.get_time()) + s;
+        const double t = now + s;
+        // The end is reached when the result, as the float get_time() reports, is at the end:
+        // a step that lands on max up to float rounding wraps or completes in that step.
+        const bool past_max = s > 0.0 && static_cast<float>(t) >= p.time_max();
+        const bool past_min = s < 0.0 && static_cast<float>(t) <= p.time_min();
         if (p.looped) {
             if (range <= 1e-6) return step;  // degenerate range: time stays
             double next = t;
-            if (s > 0.0 && t >= max) {
-                next = min + std::fmod(t - min, range);
+            if (past_max) {
+                next = min + std::fmod(std::max(0.0, t - max), range);
                 step.wrapped = true;
-            } else if (s < 0.0 && t <= min) {
-                next = max - std::fmod(max - t, range);
+            } else if (past_min) {
+                next = max - std::fmod(std::max(0.0, min - t), range);
                 step.wrapped = true;
             }
             step.full_cycle = std::abs(s) >= range;
-            p.set_time(static_cast<float>(next));
+            p.set_time_precise(next);
         } else {
-            if (s > 0.0 && t >= max) {
+            const double rate = std::abs(static_cast<double>(p.speed));
+            if (past_max) {
                 step.completed = true;
-                step.overtime = static_cast<float>((t - max) / std::abs(static_cast<double>(p.speed)));
-            } else if (s < 0.0 && t <= min) {
+                step.overtime = static_cast<float>(std::max(0.0, t - max) / rate);
+                p.set_time_precise(max);
+            } else if (past_min) {
                 step.completed = true;
-                step.overtime = static_cast<float>((min - t) / std::abs(static_cast<double>(p.speed)));
+                step.overtime = static_cast<float>(std::max(0.0, min - t) / rate);
+                p.set_time_precise(min);
+            } else {
+                p.set_time_precise(std::clamp(t, min, max));
             }
-            p.set_time(static_cast<float>(std::clamp(t, min, max)));
         }
         step.to = p.get_time();
-        step.moved = step.wrapped || step.to != step.from;
+        step.moved = step.wrapped || p.get_time_precise() != now;
         return step;
     }
 
