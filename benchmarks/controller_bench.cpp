@@ -69,7 +69,7 @@ void BM_hand_written(benchmark::State& state) {
         walk_tracks.push_back(&f.walk->transform_tracks()[static_cast<std::size_t>(n)]);
         run_tracks.push_back(&f.run->transform_tracks()[static_cast<std::size_t>(n)]);
     }
-    std::vector<anim::frame_hint> walk_hints(nodes), run_hints(nodes);
+    std::vector<anim::transform_hint> walk_hints(nodes), run_hints(nodes);
     float time = 0.0f;
     for (auto _ : state) {
         time = std::fmod(time + dt, 1.0f);

@@ -126,7 +126,8 @@ struct fixture {
 
     /// Both sides compute the same thing, or the comparison means nothing.
     void check() const {
-        anim::frame_hint th, fh;
+        anim::transform_hint th;
+        anim::frame_hint fh;
         const auto close = [](float a, float b) { return std::fabs(a - b) <= 1e-4f; };
         for (float t = -0.1f; t <= length + 0.1f; t += dt) {
             for (bool looped : {false, true}) {
@@ -153,7 +154,7 @@ const fixture& data() {
 
 void BM_transform_forward_hinted(benchmark::State& state) {
     const auto& d = data();
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     anim::transform out;
     float t = 0.0f;
     for (auto _ : state) {
@@ -182,7 +183,7 @@ void BM_transform_random_fresh_hint(benchmark::State& state) {
     anim::transform out;
     std::size_t i = 0;
     for (auto _ : state) {
-        anim::frame_hint hint;
+        anim::transform_hint hint;
         d.transform->sample(d.random_times[i], length, true, hint, out);
         benchmark::DoNotOptimize(out);
         i = (i + 1) & (random_count - 1);
@@ -192,7 +193,7 @@ BENCHMARK(BM_transform_random_fresh_hint);
 
 void BM_transform_random_reused_hint(benchmark::State& state) {
     const auto& d = data();
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     anim::transform out;
     std::size_t i = 0;
     for (auto _ : state) {

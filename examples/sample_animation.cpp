@@ -64,7 +64,8 @@ int main() {
 
     for (const bool looped : {false, true}) {
         // One hint per track and playing instance keeps forward playback O(1).
-        anim::frame_hint hips_hint, weight_hint, phase_hint;
+        anim::transform_hint hips_hint;
+        anim::frame_hint weight_hint, phase_hint;
         for (const float t : {0.0f, 0.5f, 1.0f, 1.25f, 1.5f, 1.75f, 2.0f}) {
             const anim::transform pose = hips.sample(t, walk.length(), looped, hips_hint);
             const float w = weight->track().sample_as<float>(t, walk.length(), looped, weight_hint);

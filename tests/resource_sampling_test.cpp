@@ -160,7 +160,7 @@ TEST_CASE("slerp takes the shortest path across 180 degrees") {
     anim::transform_track tr("bone", anim::channel::rotation);
     REQUIRE(tr.add_key({0.0f, {}, about_z(170.0f)}).ok());
     REQUIRE(tr.add_key({1.0f, {}, about_z(-170.0f)}).ok());
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     const auto at = [&](float t) { return tr.sample(t, 1.0f, false, hint).rotation; };
 
     // Midpoint: 180 deg about Z, quaternion +-(w=0, z=1). Not identity.
@@ -196,7 +196,7 @@ TEST_CASE("slerp between nearly equal and exactly opposite-sign keys") {
     // q and -q: the same rotation, so every sample is that rotation.
     REQUIRE(tr.add_key({0.0f, {}, about_z(40.0f)}).ok());
     REQUIRE(tr.add_key({1.0f, {}, -about_z(40.0f)}).ok());
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     for (float t : {0.0f, 0.25f, 0.5f, 0.9f}) CHECK(same_rotation(tr.sample(t, 1.0f, false, hint).rotation, about_z(40.0f)));
 
     // 0.01 deg apart: the nlerp fallback; the midpoint is 0.005 deg.
@@ -216,7 +216,7 @@ TEST_CASE("rotation keys are stored normalised") {
     CHECK(r[1] == glm::quat(0.0f, 0.0f, 0.0f, 1.0f));
     CHECK(near(r[2].w, std::sqrt(0.5f)));
     CHECK(near(r[2].x, std::sqrt(0.5f)));
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     // Between identity and 180 deg about Z: 90 deg about Z; unit length.
     const glm::quat s = tr.sample(0.5f, 2.0f, false, hint).rotation;
     CHECK(near(glm::length(s), 1.0f));
@@ -300,8 +300,8 @@ TEST_CASE("glTF cubic spline on transform position, rotation and scale") {
     REQUIRE(tr.add_key({2.5f, {0, 1, 0}, id, {1, 1, 1}}, t2).ok());
     REQUIRE(tr.has_tangents());
     // The first key's tangents are kept (it was added with tangents to an empty track).
-    CHECK(tr.tangents(0).out_position == glm::vec3(2, 1, 0));
-    anim::frame_hint hint;
+    CHECK(tr.position_keys().out_tangents[0] == glm::vec3(2, 1, 0));
+    anim::transform_hint hint;
     const anim::transform s1 = tr.sample(1.0f, 3.0f, false, hint);
     CHECK(near(s1.position, glm::vec3(2.75f, 0.75f, 0.0f)));
     CHECK(near(s1.scale, glm::vec3(1.25f)));
@@ -327,7 +327,7 @@ TEST_CASE("glTF cubic rotation follows the formula and does not depend on key si
         tk1.in_rotation = a1 * sign;
         REQUIRE(tr.add_key({0.0f, {}, glm::quat(1, 0, 0, 0)}, anim::transform_tangents{}).ok());
         REQUIRE(tr.add_key({1.0f, {}, p1 * sign}, tk1).ok());
-        anim::frame_hint hint;
+        anim::transform_hint hint;
         CHECK(same_rotation(tr.sample(0.5f, 1.0f, false, hint).rotation, expected));
         CHECK(near(glm::length(tr.sample(0.3f, 1.0f, false, hint).rotation), 1.0f));
 
@@ -399,7 +399,7 @@ TEST_CASE("tension spline on transform position and rotation") {
     const float ts[] = {0, 1, 3, 4};
     for (int i = 0; i < 4; ++i)
         REQUIRE(tr.add_key({ts[i], {xs[i], 0, 0}, about_z(60.0f * static_cast<float>(std::min(i, 2)))}).ok());
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     CHECK(near(tr.sample(2.0f, 4.0f, false, hint).position.x, 2.75f));
 
     const glm::quat q0(1, 0, 0, 0), q1 = about_z(60.0f), q2 = about_z(120.0f);
@@ -639,7 +639,7 @@ TEST_CASE("transform channel masks limit what is written") {
     anim::transform_track tr("node", anim::channel::position | anim::channel::scale);
     REQUIRE(tr.add_key({0.0f, {0, 0, 0}, about_z(0.0f), {1, 1, 1}}).ok());
     REQUIRE(tr.add_key({1.0f, {2, 0, 0}, about_z(90.0f), {3, 3, 3}}).ok());
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     anim::transform out;
     out.rotation = about_z(10.0f);
     tr.sample(0.5f, 1.0f, false, hint, out);

@@ -84,17 +84,18 @@ TEST_CASE("transform keys added out of order end sorted; equal times keep insert
     REQUIRE(tr.add_key({1.0f, {10, 0, 0}, identity}).ok());
     REQUIRE(tr.add_key({1.0f, {11, 0, 0}, identity}).ok());
     REQUIRE(tr.add_key({0.5f, {5, 0, 0}, identity}).ok());
-    REQUIRE(tr.size() == 5);
-    const std::vector<float> times(tr.times().begin(), tr.times().end());
-    CHECK(times == std::vector<float>{0.0f, 0.5f, 1.0f, 1.0f, 2.0f});
+    // add_key keys every channel in the mask (all three here).
+    for (auto c : {anim::channel::position, anim::channel::rotation, anim::channel::scale}) {
+        CHECK(tr.size(c) == 5);
+        const std::vector<float> times(tr.times(c).begin(), tr.times(c).end());
+        CHECK(times == std::vector<float>{0.0f, 0.5f, 1.0f, 1.0f, 2.0f});
+    }
     std::vector<float> xs;
     for (const auto& p : tr.positions()) xs.push_back(p.x);
     CHECK(xs == std::vector<float>{0, 5, 10, 11, 20});
-    CHECK(tr.key(2).position.x == 10.0f);
-    CHECK(tr.key(3).time == 1.0f);
     // Step at t=1: the last key at or before t is the later-inserted one.
     tr.set_interpolation(interpolation::step);
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     CHECK(tr.sample(1.0f, 2.0f, false, hint).position.x == 11.0f);
     // Linear just before 1: between (0.5,5) and the first key at 1 (10): 5 + 5*0.5 at t=0.75.
     tr.set_interpolation(interpolation::linear);
@@ -102,6 +103,20 @@ TEST_CASE("transform keys added out of order end sorted; equal times keep insert
     // Just after 1: from the second key at 1 (11) towards (2,20): 11 + 9*0.5 at t=1.5.
     CHECK(tr.sample(1.5f, 2.0f, false, hint).position.x == doctest::Approx(15.5f));
     CHECK(tr.reference().position.x == 0.0f);  // the first key by time, not by insertion
+}
+
+TEST_CASE("add_key keys only the channels in the track's mask") {
+    anim::transform_track tr("node", anim::channel::position | anim::channel::scale);
+    REQUIRE(tr.add_key({0.0f, {1, 0, 0}, identity, {2, 2, 2}}).ok());
+    CHECK(tr.size(anim::channel::position) == 1);
+    CHECK(tr.size(anim::channel::rotation) == 0);
+    CHECK(tr.size(anim::channel::scale) == 1);
+    CHECK(tr.keyed_channels() == (anim::channel::position | anim::channel::scale));
+    // A per-channel adder keys a channel outside the mask but does not widen the mask.
+    REQUIRE(tr.add_rotation_key(0.0f, identity).ok());
+    CHECK(tr.size(anim::channel::rotation) == 1);
+    CHECK(tr.channels() == (anim::channel::position | anim::channel::scale));
+    CHECK(tr.keyed_channels() == (anim::channel::position | anim::channel::scale));
 }
 
 TEST_CASE("tangents move with their keys when inserted out of order") {
@@ -113,25 +128,67 @@ TEST_CASE("tangents move with their keys when inserted out of order") {
     REQUIRE(tr.add_key({2.0f, {}, identity}, c).ok());
     REQUIRE(tr.add_key({0.0f, {}, identity}, a).ok());
     REQUIRE(tr.add_key({1.0f, {}, identity}, b).ok());
-    CHECK(tr.tangents(0).out_position.x == 1.0f);
-    CHECK(tr.tangents(1).out_position.x == 2.0f);
-    CHECK(tr.tangents(2).out_position.x == 3.0f);
+    const auto out_x = [&](std::size_t i) { return tr.position_keys().out_tangents[i].x; };
+    CHECK(out_x(0) == 1.0f);
+    CHECK(out_x(1) == 2.0f);
+    CHECK(out_x(2) == 3.0f);
     // A key without tangents after keys with them gets zero tangents.
     REQUIRE(tr.add_key({0.5f, {}, identity}).ok());
-    CHECK(tr.tangents(1).out_position == glm::vec3(0));
-    CHECK(tr.tangents(2).out_position.x == 2.0f);
+    CHECK(out_x(1) == 0.0f);
+    CHECK(out_x(2) == 2.0f);
+    CHECK(tr.rotation_keys().out_tangents.size() == 4);
     // Keys without tangents before the first key with tangents also get zeros.
     anim::transform_track late("late");
     REQUIRE(late.add_key({0.0f, {}, identity}).ok());
     CHECK_FALSE(late.has_tangents());
     REQUIRE(late.add_key({1.0f, {}, identity}, b).ok());
     REQUIRE(late.has_tangents());
-    CHECK(late.tangents(0).out_position == glm::vec3(0));
-    CHECK(late.tangents(0).in_rotation == glm::quat(0, 0, 0, 0));
-    CHECK(late.tangents(1).out_position.x == 2.0f);
+    CHECK(late.position_keys().out_tangents[0] == glm::vec3(0));
+    CHECK(late.rotation_keys().in_tangents[0] == glm::quat(0, 0, 0, 0));
+    CHECK(late.position_keys().out_tangents[1].x == 2.0f);
     late.clear();
     CHECK(late.empty());
     CHECK_FALSE(late.has_tangents());
+}
+
+TEST_CASE("per-channel keys: each channel keeps its own sorted times and tangents") {
+    anim::transform_track tr("node");
+    REQUIRE(tr.add_position_key(1.0f, {1, 0, 0}).ok());
+    REQUIRE(tr.add_position_key(0.0f, {0, 0, 0}).ok());
+    REQUIRE(tr.add_rotation_key(0.5f, identity).ok());
+    REQUIRE(tr.add_scale_key(0.25f, {1, 1, 1}, {0, 0, 0}, {3, 0, 0}).ok());
+    REQUIRE(tr.add_scale_key(0.75f, {2, 2, 2}).ok());
+    CHECK(std::vector<float>(tr.position_times().begin(), tr.position_times().end()) == std::vector<float>{0.0f, 1.0f});
+    CHECK(std::vector<float>(tr.rotation_times().begin(), tr.rotation_times().end()) == std::vector<float>{0.5f});
+    CHECK(std::vector<float>(tr.scale_times().begin(), tr.scale_times().end()) == std::vector<float>{0.25f, 0.75f});
+    CHECK(tr.positions()[1] == glm::vec3(1, 0, 0));
+    CHECK_FALSE(tr.has_tangents(anim::channel::position));
+    CHECK_FALSE(tr.has_tangents(anim::channel::rotation));
+    REQUIRE(tr.has_tangents(anim::channel::scale));
+    CHECK(tr.scale_keys().out_tangents[0] == glm::vec3(3, 0, 0));
+    CHECK(tr.scale_keys().out_tangents[1] == glm::vec3(0));  // added without: zero
+    CHECK(tr.size(anim::channel::all) == 2);
+    CHECK_FALSE(tr.empty());
+
+    // Interpolation per channel; set_interpolation(mode) sets all three.
+    tr.set_interpolation(anim::channel::scale, interpolation::cubic);
+    CHECK(tr.mode(anim::channel::scale) == interpolation::cubic);
+    CHECK(tr.mode(anim::channel::position) == interpolation::linear);
+    CHECK(tr.mode(anim::channel::rotation) == interpolation::linear);
+    CHECK(tr.scale_keys().mode == interpolation::cubic);
+    tr.set_interpolation(interpolation::step);
+    for (auto c : {anim::channel::position, anim::channel::rotation, anim::channel::scale}) CHECK(tr.mode(c) == interpolation::step);
+
+    // The reference pose is the first key of each channel.
+    REQUIRE(tr.add_rotation_key(0.1f, glm::angleAxis(1.0f, glm::vec3(0, 0, 1))).ok());
+    const anim::transform ref = tr.reference();
+    CHECK(ref.position == glm::vec3(0, 0, 0));
+    CHECK(ref.rotation == glm::angleAxis(1.0f, glm::vec3(0, 0, 1)));
+    CHECK(ref.scale == glm::vec3(1, 1, 1));
+    // An unkeyed channel contributes identity to the reference.
+    anim::transform_track only_pos("p");
+    REQUIRE(only_pos.add_position_key(0.0f, {4, 5, 6}).ok());
+    CHECK(only_pos.reference() == anim::transform{{4, 5, 6}, identity, glm::vec3(1)});
 }
 
 TEST_CASE("variant keys added out of order end sorted, with their tangents") {
@@ -173,12 +230,12 @@ TEST_CASE("transform track lookup by name and hash, iteration, get-or-create") {
     // References stay valid while more tracks are added.
     for (int i = 0; i < 100; ++i) (void)a.add_transform_track("bone" + std::to_string(i));
     CHECK(hips.name() == "hips");
-    CHECK(hips.size() == 1);
+    CHECK(hips.size(anim::channel::rotation) == 1);
     // Creating again returns the same track, channels and keys untouched.
     auto& again = a.add_transform_track("hips", anim::channel::all);
     CHECK(&again == &hips);
     CHECK(again.channels() == anim::channel::rotation);
-    CHECK(again.size() == 1);
+    CHECK(again.size(anim::channel::rotation) == 1);
     CHECK(a.transform_tracks().size() == 102);
     // By name and by hash.
     CHECK(a.find_transform_track("hips") == &hips);
@@ -252,7 +309,8 @@ TEST_CASE("weights and tension defaults") {
     CHECK(tr.weight(anim::channel::scale) == 0.5f);
     CHECK(tr.weight(anim::channel::rotation) == 0.5f);
     CHECK(tr.tension() == 0.5f);
-    CHECK(tr.mode() == interpolation::linear);
+    for (auto c : {anim::channel::position, anim::channel::rotation, anim::channel::scale})
+        CHECK(tr.mode(c) == interpolation::linear);
 
     anim::animation a("a");
     auto f = a.add_variant_track<float>("f");

@@ -22,16 +22,25 @@ bool mentions(const anim::status& s, const std::string& text) { return s.message
 
 /// Everything observable about a transform track's keys, to check "unchanged".
 struct transform_snapshot {
-    std::vector<float> times;
-    std::vector<glm::vec3> positions, scales;
-    std::vector<glm::quat> rotations;
-    bool tangents;
+    std::vector<float> position_times, rotation_times, scale_times;
+    std::vector<glm::vec3> positions, scales, position_tangents, scale_tangents;
+    std::vector<glm::quat> rotations, rotation_tangents;
     explicit transform_snapshot(const anim::transform_track& t)
-        : times(t.times().begin(), t.times().end()),
+        : position_times(t.position_times().begin(), t.position_times().end()),
+          rotation_times(t.rotation_times().begin(), t.rotation_times().end()),
+          scale_times(t.scale_times().begin(), t.scale_times().end()),
           positions(t.positions().begin(), t.positions().end()),
           scales(t.scales().begin(), t.scales().end()),
+          position_tangents(both(t.position_keys())),
+          scale_tangents(both(t.scale_keys())),
           rotations(t.rotations().begin(), t.rotations().end()),
-          tangents(t.has_tangents()) {}
+          rotation_tangents(both(t.rotation_keys())) {}
+    template <class T>
+    static std::vector<T> both(const anim::channel_keys<T>& k) {
+        std::vector<T> v(k.in_tangents.begin(), k.in_tangents.end());
+        v.insert(v.end(), k.out_tangents.begin(), k.out_tangents.end());
+        return v;
+    }
     bool operator==(const transform_snapshot&) const = default;
 };
 
@@ -143,7 +152,7 @@ TEST_CASE("transform track: non-finite key data is rejected and the track is unc
     expect_rejected(tr.add_key({0.5f, {}, glm::quat(0, 0, 0, 0)}), errc::invalid_argument, "zero rotation");
     // After all that, a good key still goes in.
     REQUIRE(tr.add_key({0.5f, {}, identity}).ok());
-    CHECK(tr.size() == 2);
+    CHECK(tr.size(anim::channel::all) == 2);
 }
 
 TEST_CASE("transform track: tension and weights") {

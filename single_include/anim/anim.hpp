@@ -322,8 +322,9 @@ concept value_type_list = is_type_list<List>::value && [] {
 // not modify it while it plays.
 
 // ---- begin anim/resource/transform_track.hpp ----
-// Transform track: keyed position / rotation / scale of one node or bone. Keys are stored as
-// structure-of-arrays so sampling touches only the channels it needs.
+// Transform track: keyed position / rotation / scale of one node or bone. Each channel has its
+// own key times, values, optional tangents and interpolation mode, as glTF, FBX and assimp key
+// them; sampling searches each channel with its own cached hint. See docs/resource.md.
 
 // ---- begin anim/resource/sampling.hpp ----
 // Evaluates one channel of keys at a segment found by find_segment. Shared by transform and
@@ -465,6 +466,7 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
 //   static constexpr const char* name;
 
 
+#include <algorithm>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -489,6 +491,17 @@ constexpr void hermite_weights(float s, T& h00, T& h10, T& h01, T& h11) {
     h10 = s3 - T(2) * s2 + s;
     h01 = T(-2) * s3 + T(3) * s2;
     h11 = s3 - s2;
+}
+
+/// q scaled to unit length; q must be finite and non-zero. Quaternions whose squared length
+/// overflows or underflows (components near 3e38 or 1e-20) are first scaled by their largest
+/// component, so (3e38, 0, 0, 0) becomes (1, 0, 0, 0) instead of 0 / inf.
+inline glm::quat normalize_rotation(const glm::quat& q) noexcept {
+    const float len2 = glm::dot(q, q);
+    if (std::isfinite(len2) && len2 > 1e-30f) return q / std::sqrt(len2);
+    const float m = std::max(std::max(std::fabs(q.w), std::fabs(q.x)), std::max(std::fabs(q.y), std::fabs(q.z)));
+    const glm::quat s = q / m;  // largest component now +-1, so the length lies in [1, 2]
+    return s / glm::length(s);
 }
 
 template <class T>
@@ -788,8 +801,12 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
 // ---- end anim/resource/sampling.hpp ----
 
 #include <algorithm>
+#include <cstdint>
+#include <numeric>
+#include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace anim {
@@ -804,6 +821,7 @@ constexpr channel operator&(channel a, channel b) noexcept {
 }
 constexpr bool has_channel(channel mask, channel c) noexcept { return (mask & c) != channel::none; }
 
+/// One key on all three channels at once (see transform_track::add_key).
 struct transform_key {
     float time = 0.0f;
     glm::vec3 position{0.0f};
@@ -818,6 +836,76 @@ struct transform_tangents {
     glm::vec3 in_scale{0.0f}, out_scale{0.0f};
 };
 
+/// Per-instance cache of the last key found on each channel of a transform track: forward
+/// playback costs O(1) per channel.
+struct transform_hint {
+    frame_hint position, rotation, scale;
+};
+
+/// Read-only view of one channel's keys. Tangent spans are empty when the channel has none.
+template <class T>
+struct channel_keys {
+    std::span<const float> times;
+    std::span<const T> values;
+    std::span<const T> in_tangents, out_tangents;
+    interpolation mode = interpolation::linear;
+
+    std::size_t size() const noexcept { return times.size(); }
+    bool empty() const noexcept { return times.empty(); }
+    bool has_tangents() const noexcept { return !in_tangents.empty(); }
+};
+
+namespace detail {
+
+template <class T>
+T zero_tangent() {
+    if constexpr (std::is_same_v<T, glm::quat>) return glm::quat(0.0f, 0.0f, 0.0f, 0.0f);
+    else return T(0.0f);
+}
+
+/// Storage of one channel: times sorted ascending, values (and tangents, if any) parallel.
+template <class T>
+struct key_channel {
+    std::vector<float> times;
+    std::vector<T> values;
+    std::vector<T> in, out;  // empty, or one per key
+    interpolation mode = interpolation::linear;
+
+    bool has_tangents() const noexcept { return !in.empty(); }
+
+    /// Inserts after the keys at the same time. Pass both tangents or neither.
+    void insert(float time, const T& value, const T* in_tangent, const T* out_tangent) {
+        // Appending in time order is the common case; test the end first to keep it O(1).
+        const std::size_t at =
+            times.empty() || times.back() <= time
+                ? times.size()
+                : static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), time) - times.begin());
+        const auto pos = [at](auto& v) { return v.begin() + static_cast<std::ptrdiff_t>(at); };
+        if (in_tangent && !has_tangents()) {
+            // Keys added before the first tangent get zero tangents.
+            in.assign(times.size(), zero_tangent<T>());
+            out.assign(times.size(), zero_tangent<T>());
+        }
+        if (in_tangent || has_tangents()) {
+            in.insert(pos(in), in_tangent ? *in_tangent : zero_tangent<T>());
+            out.insert(pos(out), out_tangent ? *out_tangent : zero_tangent<T>());
+        }
+        times.insert(pos(times), time);
+        values.insert(pos(values), value);
+    }
+
+    void clear() noexcept {
+        times.clear();
+        values.clear();
+        in.clear();
+        out.clear();
+    }
+
+    channel_keys<T> view() const noexcept { return {times, values, in, out, mode}; }
+};
+
+}  // namespace detail
+
 class transform_track {
 public:
     explicit transform_track(std::string name, channel_mask channels = channel::all)
@@ -826,11 +914,33 @@ public:
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
 
+    /// The channels this track applies. Per-channel adders do not change it.
     channel_mask channels() const noexcept { return channels_; }
     void set_channels(channel_mask mask) noexcept { channels_ = mask; }
+    /// The channels that are applied and have at least one key: what sampling writes.
+    channel_mask keyed_channels() const noexcept {
+        channel m = channel::none;
+        if (!position_.times.empty()) m = m | channel::position;
+        if (!rotation_.times.empty()) m = m | channel::rotation;
+        if (!scale_.times.empty()) m = m | channel::scale;
+        return m & channels_;
+    }
 
-    interpolation mode() const noexcept { return mode_; }
-    void set_interpolation(interpolation mode) noexcept { mode_ = mode; }
+    /// Sets the interpolation of every channel.
+    void set_interpolation(interpolation mode) noexcept { position_.mode = rotation_.mode = scale_.mode = mode; }
+    /// Sets the interpolation of the channels in `c` (glTF samplers differ per channel).
+    void set_interpolation(channel c, interpolation mode) noexcept {
+        if (has_channel(c, channel::position)) position_.mode = mode;
+        if (has_channel(c, channel::rotation)) rotation_.mode = mode;
+        if (has_channel(c, channel::scale)) scale_.mode = mode;
+    }
+    /// The interpolation of channel `c` (of the first channel in `c` for a combined mask).
+    interpolation mode(channel c) const noexcept {
+        if (has_channel(c, channel::position)) return position_.mode;
+        if (has_channel(c, channel::rotation)) return rotation_.mode;
+        return scale_.mode;
+    }
+
     float tension() const noexcept { return tension_; }
     status set_tension(float tension) {
         if (!is_finite(tension)) return error("tension", "is not finite", errc::non_finite);
@@ -847,157 +957,262 @@ public:
         return {};
     }
 
-    std::size_t size() const noexcept { return times_.size(); }
-    bool empty() const noexcept { return times_.empty(); }
-    bool has_tangents() const noexcept { return !position_tangents_.in.empty(); }
-
-    std::span<const float> times() const noexcept { return times_; }
-    std::span<const glm::vec3> positions() const noexcept { return positions_; }
-    std::span<const glm::quat> rotations() const noexcept { return rotations_; }
-    std::span<const glm::vec3> scales() const noexcept { return scales_; }
-
-    transform_key key(std::size_t i) const {
-        return {times_[i], positions_[i], rotations_[i], scales_[i]};
+    /// True when no channel has a key.
+    bool empty() const noexcept { return position_.times.empty() && rotation_.times.empty() && scale_.times.empty(); }
+    /// Number of keys of channel `c` (the largest among the channels of a combined mask).
+    std::size_t size(channel c) const noexcept {
+        std::size_t n = 0;
+        if (has_channel(c, channel::position)) n = std::max(n, position_.times.size());
+        if (has_channel(c, channel::rotation)) n = std::max(n, rotation_.times.size());
+        if (has_channel(c, channel::scale)) n = std::max(n, scale_.times.size());
+        return n;
     }
-    transform_tangents tangents(std::size_t i) const {
-        if (!has_tangents()) return {};
-        return {position_tangents_.in[i], position_tangents_.out[i], rotation_tangents_.in[i],
-                rotation_tangents_.out[i],  scale_tangents_.in[i],    scale_tangents_.out[i]};
-    }
-
-    /// Inserts a key keeping keys sorted by time (a key at an existing time goes after it).
-    /// Rejects non-finite components and zero rotations; the track is unchanged on error.
-    status add_key(const transform_key& k) { return insert(k, nullptr); }
-    status add_key(const transform_key& k, const transform_tangents& t) { return insert(k, &t); }
-
-    void clear() {
-        times_.clear();
-        positions_.clear();
-        rotations_.clear();
-        scales_.clear();
-        position_tangents_ = {};
-        rotation_tangents_ = {};
-        scale_tangents_ = {};
+    /// Whether any channel in `c` has tangents.
+    bool has_tangents(channel c = channel::all) const noexcept {
+        return (has_channel(c, channel::position) && position_.has_tangents()) ||
+               (has_channel(c, channel::rotation) && rotation_.has_tangents()) ||
+               (has_channel(c, channel::scale) && scale_.has_tangents());
     }
 
-    /// Samples the channels in `mask` into `out`; others are left untouched.
-    void sample(float t, float length, bool looped, frame_hint& hint, transform& out,
+    std::span<const float> position_times() const noexcept { return position_.times; }
+    std::span<const glm::vec3> positions() const noexcept { return position_.values; }
+    std::span<const float> rotation_times() const noexcept { return rotation_.times; }
+    std::span<const glm::quat> rotations() const noexcept { return rotation_.values; }
+    std::span<const float> scale_times() const noexcept { return scale_.times; }
+    std::span<const glm::vec3> scales() const noexcept { return scale_.values; }
+    /// The times of one channel (`c` must be a single channel).
+    std::span<const float> times(channel c) const noexcept {
+        return c == channel::rotation ? rotation_times() : c == channel::scale ? scale_times() : position_times();
+    }
+
+    channel_keys<glm::vec3> position_keys() const noexcept { return position_.view(); }
+    channel_keys<glm::quat> rotation_keys() const noexcept { return rotation_.view(); }
+    channel_keys<glm::vec3> scale_keys() const noexcept { return scale_.view(); }
+
+    /// Adds one key at k.time to every channel in channels(), keeping each sorted (a key at
+    /// an existing time goes after it). Rejects non-finite components and zero rotations;
+    /// the track is unchanged on error.
+    status add_key(const transform_key& k) { return insert_all(k, nullptr); }
+    status add_key(const transform_key& k, const transform_tangents& t) { return insert_all(k, &t); }
+
+    /// One key on one channel. Rotations are normalised on entry.
+    status add_position_key(float time, const glm::vec3& value) {
+        return insert_one(position_, "position", time, value, nullptr, nullptr);
+    }
+    status add_position_key(float time, const glm::vec3& value, const glm::vec3& in_tangent,
+                            const glm::vec3& out_tangent) {
+        return insert_one(position_, "position", time, value, &in_tangent, &out_tangent);
+    }
+    status add_rotation_key(float time, const glm::quat& value) {
+        return insert_one(rotation_, "rotation", time, value, nullptr, nullptr);
+    }
+    status add_rotation_key(float time, const glm::quat& value, const glm::quat& in_tangent,
+                            const glm::quat& out_tangent) {
+        return insert_one(rotation_, "rotation", time, value, &in_tangent, &out_tangent);
+    }
+    status add_scale_key(float time, const glm::vec3& value) {
+        return insert_one(scale_, "scale", time, value, nullptr, nullptr);
+    }
+    status add_scale_key(float time, const glm::vec3& value, const glm::vec3& in_tangent, const glm::vec3& out_tangent) {
+        return insert_one(scale_, "scale", time, value, &in_tangent, &out_tangent);
+    }
+
+    /// Replaces one channel's keys. Input in any order: stable-sorted by time and validated
+    /// once (O(n log n)); on any error nothing changes. Tangent spans are empty (no tangents;
+    /// if only one is empty it means zeros) or as long as `times`.
+    status set_position_keys(std::span<const float> times, std::span<const glm::vec3> values,
+                             std::span<const glm::vec3> in_tangents = {}, std::span<const glm::vec3> out_tangents = {}) {
+        return assign(position_, "position", times, values, in_tangents, out_tangents);
+    }
+    status set_rotation_keys(std::span<const float> times, std::span<const glm::quat> values,
+                             std::span<const glm::quat> in_tangents = {}, std::span<const glm::quat> out_tangents = {}) {
+        return assign(rotation_, "rotation", times, values, in_tangents, out_tangents);
+    }
+    status set_scale_keys(std::span<const float> times, std::span<const glm::vec3> values,
+                          std::span<const glm::vec3> in_tangents = {}, std::span<const glm::vec3> out_tangents = {}) {
+        return assign(scale_, "scale", times, values, in_tangents, out_tangents);
+    }
+
+    /// Removes every key of every channel (modes, weights and the mask stay).
+    void clear() noexcept {
+        position_.clear();
+        rotation_.clear();
+        scale_.clear();
+    }
+
+    /// Samples the channels in `mask` that this track applies and that have keys into `out`;
+    /// others are left untouched. Each channel finds its own segment (docs/resource.md).
+    void sample(float t, float length, bool looped, transform_hint& hint, transform& out,
                 channel_mask mask = channel::all) const {
-        if (times_.empty()) return;
-        const key_segment seg = find_segment(times_, t, length, looped, hint);
         mask = mask & channels_;
-        if (mode_ == interpolation::linear || mode_ == interpolation::step || seg.first == seg.second) {
-            sample_linear(seg, mask, out);  // the common case, kept free of the generic dispatch
-            return;
-        }
-        if (has_channel(mask, channel::position))
-            out.position = sample_channel<glm::vec3>(positions_, position_tangents_.in, position_tangents_.out,
-                                                     effective_interpolation<glm::vec3>(mode_), tension_, looped, seg);
-        if (has_channel(mask, channel::rotation))
-            out.rotation = sample_channel<glm::quat>(rotations_, rotation_tangents_.in, rotation_tangents_.out,
-                                                     effective_interpolation<glm::quat>(mode_), tension_, looped, seg);
-        if (has_channel(mask, channel::scale))
-            out.scale = sample_channel<glm::vec3>(scales_, scale_tangents_.in, scale_tangents_.out,
-                                                  effective_interpolation<glm::vec3>(mode_), tension_, looped, seg);
+        if (has_channel(mask, channel::position) && !position_.times.empty())
+            out.position = sample_keys(position_, t, length, looped, hint.position);
+        if (has_channel(mask, channel::rotation) && !rotation_.times.empty())
+            out.rotation = sample_keys(rotation_, t, length, looped, hint.rotation);
+        if (has_channel(mask, channel::scale) && !scale_.times.empty())
+            out.scale = sample_keys(scale_, t, length, looped, hint.scale);
     }
 
-    transform sample(float t, float length, bool looped, frame_hint& hint) const {
+    transform sample(float t, float length, bool looped, transform_hint& hint) const {
         transform out;
         sample(t, length, looped, hint, out);
         return out;
     }
 
-    /// The first key: the reference pose that additive blending subtracts.
+    /// The first key of each channel: the reference pose that additive blending subtracts.
+    /// A channel without keys contributes the identity value.
     transform reference() const {
         transform r;
-        if (!times_.empty()) r = {positions_[0], rotations_[0], scales_[0]};
+        if (!position_.values.empty()) r.position = position_.values.front();
+        if (!rotation_.values.empty()) r.rotation = rotation_.values.front();
+        if (!scale_.values.empty()) r.scale = scale_.values.front();
         return r;
     }
 
 private:
-    void sample_linear(const key_segment& seg, channel_mask mask, transform& out) const {
-        const std::size_t i = seg.first, j = seg.second;
-        if (i == j || mode_ == interpolation::step) {
-            if (has_channel(mask, channel::position)) out.position = positions_[i];
-            if (has_channel(mask, channel::rotation)) out.rotation = rotations_[i];
-            if (has_channel(mask, channel::scale)) out.scale = scales_[i];
-            return;
+    template <class T>
+    T sample_keys(const detail::key_channel<T>& c, float t, float length, bool looped, frame_hint& hint) const {
+        const key_segment seg = find_segment(c.times, t, length, looped, hint);
+        const T& a = c.values[seg.first];
+        if (seg.first == seg.second || c.mode == interpolation::step) return a;
+        if (c.mode == interpolation::linear) {
+            // The common case, kept free of the generic dispatch.
+            if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(a, c.values[seg.second], seg.factor);
+            else return a + (c.values[seg.second] - a) * seg.factor;
         }
-        const float f = seg.factor;
-        if (has_channel(mask, channel::position)) out.position = positions_[i] + (positions_[j] - positions_[i]) * f;
-        if (has_channel(mask, channel::rotation)) out.rotation = slerp_shortest(rotations_[i], rotations_[j], f);
-        if (has_channel(mask, channel::scale)) out.scale = scales_[i] + (scales_[j] - scales_[i]) * f;
+        return sample_channel<T>(c.values, c.in, c.out, c.mode, tension_, looped, seg);
     }
 
     static constexpr std::size_t slot(channel c) noexcept {
         return c == channel::rotation ? 1 : c == channel::scale ? 2 : 0;
     }
 
-    // Non-finite input reports errc::non_finite, as everywhere else in the library.
     status error(std::string_view what, std::string_view why, errc code = errc::invalid_argument) const {
         return {code, "transform track '" + name_ + "': " + std::string(what) + " " + std::string(why)};
     }
 
-    status key_error(errc code, std::string_view why, float time) const {
-        return {code, "transform track '" + name_ + "': key #" + std::to_string(times_.size()) + " (time " +
-                          std::to_string(time) + ") " + std::string(why)};
+    /// "transform track 'hips': rotation key #3 (time 0.5) has a zero rotation quaternion"
+    status key_error(errc code, std::string_view which, std::size_t index, float time, std::string_view why) const {
+        std::string where = "transform track '" + name_ + "': ";
+        if (!which.empty()) where += std::string(which) + " ";
+        where += "key #" + std::to_string(index);
+        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
+        return {code, where + " " + std::string(why)};
+    }
+
+    // Why a key is unacceptable, or nullptr. `kind` names the channel.
+    static const char* check_time(float time) noexcept { return is_finite(time) ? nullptr : "has a non-finite time"; }
+    static const char* check_value(const glm::vec3& v, const char* kind) noexcept {
+        if (is_finite(v)) return nullptr;
+        return kind[0] == 's' ? "has a non-finite scale" : "has a non-finite position";
+    }
+    static const char* check_value(const glm::quat& q, const char*) noexcept {
+        if (!is_finite(q)) return "has a non-finite rotation";
+        if (q.w == 0.0f && q.x == 0.0f && q.y == 0.0f && q.z == 0.0f) return "has a zero rotation quaternion";
+        return nullptr;
+    }
+    template <class T>
+    static const char* check_tangents(const T* in, const T* out) noexcept {
+        if ((in && !is_finite(*in)) || (out && !is_finite(*out))) return "has a non-finite tangent";
+        return nullptr;
+    }
+
+    static glm::vec3 stored(const glm::vec3& v) noexcept { return v; }
+    static glm::quat stored(const glm::quat& q) noexcept { return detail::normalize_rotation(q); }
+
+    template <class T>
+    status insert_one(detail::key_channel<T>& c, const char* kind, float time, const T& value,
+                      const std::type_identity_t<T>* in, const std::type_identity_t<T>* out) {
+        const char* why = check_time(time);
+        if (!why) why = check_value(value, kind);
+        if (!why) why = check_tangents(in, out);
+        if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
+        c.insert(time, stored(value), in, out);
+        return {};
+    }
+
+    status insert_all(const transform_key& k, const transform_tangents* t) {
+        // The index reported is the key's number on the first channel it goes to.
+        const std::size_t index = size(first_channel(channels_));
+        const char* why = check_time(k.time);
+        if (!why) why = check_value(k.position, "position");
+        if (!why) why = check_value(k.rotation, "rotation");
+        if (!why) why = check_value(k.scale, "scale");
+        if (!why && t) why = check_tangents(&t->in_position, &t->out_position);
+        if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
+        if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
+        if (why) return key_error(errc_of(why), "", index, k.time, why);
+        if (has_channel(channels_, channel::position))
+            position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
+        if (has_channel(channels_, channel::rotation))
+            rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
+        if (has_channel(channels_, channel::scale))
+            scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
+        return {};
     }
 
     template <class T>
-    struct channel_tangents {
-        std::vector<T> in, out;
-    };
-
-    status insert(const transform_key& k, const transform_tangents* t) {
-        if (!is_finite(k.time)) return key_error(errc::non_finite, "has a non-finite time", k.time);
-        if (!is_finite(k.position)) return key_error(errc::non_finite, "has a non-finite position", k.time);
-        if (!is_finite(k.rotation)) return key_error(errc::non_finite, "has a non-finite rotation", k.time);
-        if (!is_finite(k.scale)) return key_error(errc::non_finite, "has a non-finite scale", k.time);
-        const float len = glm::length(k.rotation);
-        if (!(len > 1e-6f)) return key_error(errc::invalid_argument, "has a zero rotation quaternion", k.time);
-        if (t && !(is_finite(t->in_position) && is_finite(t->out_position) && is_finite(t->in_rotation) &&
-                   is_finite(t->out_rotation) && is_finite(t->in_scale) && is_finite(t->out_scale)))
-            return key_error(errc::non_finite, "has a non-finite tangent", k.time);
-
-        const auto at = static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), k.time) - times_.begin());
-        const auto pos = [at](auto& v) { return v.begin() + static_cast<std::ptrdiff_t>(at); };
-        if (t && !has_tangents()) {
-            // Keys added before the first tangent get zero tangents.
-            for (auto* c : {&position_tangents_, &scale_tangents_}) c->in.resize(times_.size()), c->out.resize(times_.size());
-            rotation_tangents_.in.resize(times_.size(), glm::quat(0, 0, 0, 0));
-            rotation_tangents_.out.resize(times_.size(), glm::quat(0, 0, 0, 0));
+    status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times,
+                  std::span<const T> values, std::span<const T> in, std::span<const T> out) {
+        const std::size_t n = times.size();
+        if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
+            return error(std::string(kind) + " keys:",
+                         std::to_string(n) + " times, " + std::to_string(values.size()) + " values, " +
+                             std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
+                             " out tangents (tangents must be absent or one per key)");
+        if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
+        // Validate in input order, so the error names the key as the caller numbered it.
+        for (std::size_t i = 0; i < n; ++i) {
+            const char* why = check_time(times[i]);
+            if (!why) why = check_value(values[i], kind);
+            if (!why) why = check_tangents(in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
+            if (why) return key_error(errc_of(why), kind, i, times[i], why);
         }
-        times_.insert(pos(times_), k.time);
-        positions_.insert(pos(positions_), k.position);
-        rotations_.insert(pos(rotations_), k.rotation / len);
-        scales_.insert(pos(scales_), k.scale);
-        // `t` too: on an empty track the resize above leaves the arrays empty, so
-        // has_tangents() alone would drop the first key's tangents.
-        if (t || has_tangents()) {
-            const transform_tangents tk = t ? *t : transform_tangents{};
-            position_tangents_.in.insert(pos(position_tangents_.in), tk.in_position);
-            position_tangents_.out.insert(pos(position_tangents_.out), tk.out_position);
-            rotation_tangents_.in.insert(pos(rotation_tangents_.in), tk.in_rotation);
-            rotation_tangents_.out.insert(pos(rotation_tangents_.out), tk.out_rotation);
-            scale_tangents_.in.insert(pos(scale_tangents_.in), tk.in_scale);
-            scale_tangents_.out.insert(pos(scale_tangents_.out), tk.out_scale);
+        // Sort a permutation once (stable: keys at equal times keep their input order).
+        std::vector<std::uint32_t> order(n);
+        std::iota(order.begin(), order.end(), 0u);
+        if (!std::is_sorted(times.begin(), times.end()))
+            std::stable_sort(order.begin(), order.end(),
+                             [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
+        detail::key_channel<T> next;
+        next.mode = c.mode;
+        next.times.reserve(n);
+        next.values.reserve(n);
+        const bool tangents = !in.empty() || !out.empty();
+        if (tangents) {
+            next.in.reserve(n);
+            next.out.reserve(n);
         }
+        for (const std::uint32_t i : order) {
+            next.times.push_back(times[i]);
+            next.values.push_back(stored(values[i]));
+            if (tangents) {
+                next.in.push_back(in.empty() ? detail::zero_tangent<T>() : in[i]);
+                next.out.push_back(out.empty() ? detail::zero_tangent<T>() : out[i]);
+            }
+        }
+        c = std::move(next);
         return {};
+    }
+
+    static errc errc_of(const char* why) noexcept {
+        return std::string_view(why).find("non-finite") != std::string_view::npos ? errc::non_finite
+                                                                                  : errc::invalid_argument;
+    }
+    static channel first_channel(channel mask) noexcept {
+        return has_channel(mask, channel::position) ? channel::position
+               : has_channel(mask, channel::rotation) ? channel::rotation
+                                                      : channel::scale;
     }
 
     std::string name_;
     name_hash hash_;
     channel_mask channels_;
-    interpolation mode_ = interpolation::linear;
     float tension_ = 0.5f;
     float weights_[3] = {1.0f, 1.0f, 1.0f};
-    std::vector<float> times_;
-    std::vector<glm::vec3> positions_;
-    std::vector<glm::quat> rotations_;
-    std::vector<glm::vec3> scales_;
-    channel_tangents<glm::vec3> position_tangents_;
-    channel_tangents<glm::quat> rotation_tangents_;
-    channel_tangents<glm::vec3> scale_tangents_;
+    detail::key_channel<glm::vec3> position_;
+    detail::key_channel<glm::quat> rotation_;
+    detail::key_channel<glm::vec3> scale_;
 };
 
 }  // namespace anim
@@ -1398,11 +1613,14 @@ public:
     }
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
-    /// Checks the whole resource: every track has keys and every key time and trigger lies
-    /// in [0, length]. Returns the first problem found, naming the track and key.
+    /// Checks the whole resource: every track has keys (a transform track on at least one
+    /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const {
-        for (const auto& t : transform_tracks_)
-            if (auto s = check_times("transform track", t.name(), t.times()); !s) return s;
+        for (const auto& t : transform_tracks_) {
+            if (t.empty()) return {errc::empty_track, "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
+            for (const channel c : {channel::position, channel::rotation, channel::scale})
+                if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
+        }
         for (const auto& t : variant_tracks_)
             if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
         for (std::size_t i = 0; i < triggers_.size(); ++i)
@@ -1414,13 +1632,21 @@ public:
     }
 
 private:
-    status check_times(const char* family, const std::string& track, std::span<const float> times) const {
+    static const char* channel_label(channel c) noexcept {
+        return c == channel::rotation ? "rotation " : c == channel::scale ? "scale " : "position ";
+    }
+
+    /// `keys` prefixes the key number ("rotation " for a transform channel, "" otherwise);
+    /// an empty list is an error only when `keys` is empty (a transform channel may be unkeyed).
+    status check_times(const char* family, const std::string& track, std::span<const float> times,
+                       const char* keys = "") const {
         const std::string where = std::string(family) + " '" + track + "' of animation '" + name_ + "'";
-        if (times.empty()) return {errc::empty_track, where + " has no keys"};
+        if (times.empty() && keys[0] == '\0') return {errc::empty_track, where + " has no keys"};
         for (std::size_t i = 0; i < times.size(); ++i)
             if (times[i] < 0.0f || times[i] > length_)
-                return {errc::out_of_range, where + ": key #" + std::to_string(i) + " at time " + std::to_string(times[i]) +
-                                                " lies outside [0, " + std::to_string(length_) + "]"};
+                return {errc::out_of_range, where + ": " + keys + "key #" + std::to_string(i) + " at time " +
+                                                std::to_string(times[i]) + " lies outside [0, " + std::to_string(length_) +
+                                                "]"};
         return {};
     }
 
@@ -2874,7 +3100,8 @@ struct controller_instance {
     Parameters params;
     bool remove = false;
     bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
-    std::vector<frame_hint> transform_hints, variant_hints;
+    std::vector<transform_hint> transform_hints;
+    std::vector<frame_hint> variant_hints;
     std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
     std::vector<std::uint32_t> variant_targets;
     std::vector<value_type> variant_references;    ///< first keys, for additive blending
@@ -2926,7 +3153,7 @@ public:
         const auto& animation = *params.animation();
         const std::size_t transform_count = animation.transform_tracks().size();
         const std::size_t variant_count = animation.variant_tracks().size();
-        inst.transform_hints.assign(transform_count, frame_hint{});
+        inst.transform_hints.assign(transform_count, transform_hint{});
         inst.variant_hints.assign(variant_count, frame_hint{});
         inst.transform_targets.assign(transform_count, no_target);
         inst.variant_targets.assign(variant_count, no_target);
@@ -3049,10 +3276,10 @@ private:
     }
 
     template <class Blending, class Params>
-    static void blend_transform(transform& acc, channel& written, const transform_track& track, frame_hint& hint,
+    static void blend_transform(transform& acc, channel& written, const transform_track& track, transform_hint& hint,
                                 const Params& p, float w) {
         if (track.empty()) return;  // contributes nothing, not even as a first writer
-        const channel mask = track.channels();
+        const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
         transform sample = acc;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
         const float weights[3] = {w * track.weight(channel::position), w * track.weight(channel::rotation),

@@ -37,12 +37,13 @@ int main() {
     const glm::quat turn = glm::angleAxis(glm::radians(90.0f), glm::vec3(0, 1, 0));
     check(hips.add_key({1.0f, {0, 2, 0}, turn}).ok(), "add key at 1");
     check(hips.add_key({0.0f, {0, 0, 0}}).ok(), "add key at 0 (out of order)");
-    check(hips.size() == 2 && hips.times()[0] == 0.0f && hips.times()[1] == 1.0f, "keys sorted by time");
+    check(hips.size(anim::channel::position) == 2 && hips.position_times()[0] == 0.0f && hips.position_times()[1] == 1.0f,
+          "keys sorted by time");
     check(&a.add_transform_track("Hips") == &hips, "same name returns the existing track");
     check(!hips.add_key({NAN, {0, 0, 0}}).ok(), "non-finite key time rejected");
-    check(hips.size() == 2, "track unchanged after a rejected key");
+    check(hips.size(anim::channel::all) == 2, "track unchanged after a rejected key");
 
-    anim::frame_hint h;
+    anim::transform_hint h;
     check(near(hips.sample(0.5f, 2.0f, false, h).position, {0, 1, 0}), "linear position at 0.5");
     check(near(hips.sample(0.5f, 2.0f, false, h).rotation, glm::angleAxis(glm::radians(45.0f), glm::vec3(0, 1, 0))),
           "slerped rotation at 0.5");

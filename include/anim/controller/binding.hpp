@@ -30,7 +30,8 @@ struct controller_instance {
     Parameters params;
     bool remove = false;
     bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
-    std::vector<frame_hint> transform_hints, variant_hints;
+    std::vector<transform_hint> transform_hints;
+    std::vector<frame_hint> variant_hints;
     std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
     std::vector<std::uint32_t> variant_targets;
     std::vector<value_type> variant_references;    ///< first keys, for additive blending
@@ -82,7 +83,7 @@ public:
         const auto& animation = *params.animation();
         const std::size_t transform_count = animation.transform_tracks().size();
         const std::size_t variant_count = animation.variant_tracks().size();
-        inst.transform_hints.assign(transform_count, frame_hint{});
+        inst.transform_hints.assign(transform_count, transform_hint{});
         inst.variant_hints.assign(variant_count, frame_hint{});
         inst.transform_targets.assign(transform_count, no_target);
         inst.variant_targets.assign(variant_count, no_target);
@@ -205,10 +206,10 @@ private:
     }
 
     template <class Blending, class Params>
-    static void blend_transform(transform& acc, channel& written, const transform_track& track, frame_hint& hint,
+    static void blend_transform(transform& acc, channel& written, const transform_track& track, transform_hint& hint,
                                 const Params& p, float w) {
         if (track.empty()) return;  // contributes nothing, not even as a first writer
-        const channel mask = track.channels();
+        const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
         transform sample = acc;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
         const float weights[3] = {w * track.weight(channel::position), w * track.weight(channel::rotation),

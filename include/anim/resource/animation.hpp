@@ -120,11 +120,14 @@ public:
     }
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
-    /// Checks the whole resource: every track has keys and every key time and trigger lies
-    /// in [0, length]. Returns the first problem found, naming the track and key.
+    /// Checks the whole resource: every track has keys (a transform track on at least one
+    /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const {
-        for (const auto& t : transform_tracks_)
-            if (auto s = check_times("transform track", t.name(), t.times()); !s) return s;
+        for (const auto& t : transform_tracks_) {
+            if (t.empty()) return {errc::empty_track, "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
+            for (const channel c : {channel::position, channel::rotation, channel::scale})
+                if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
+        }
         for (const auto& t : variant_tracks_)
             if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
         for (std::size_t i = 0; i < triggers_.size(); ++i)
@@ -136,13 +139,21 @@ public:
     }
 
 private:
-    status check_times(const char* family, const std::string& track, std::span<const float> times) const {
+    static const char* channel_label(channel c) noexcept {
+        return c == channel::rotation ? "rotation " : c == channel::scale ? "scale " : "position ";
+    }
+
+    /// `keys` prefixes the key number ("rotation " for a transform channel, "" otherwise);
+    /// an empty list is an error only when `keys` is empty (a transform channel may be unkeyed).
+    status check_times(const char* family, const std::string& track, std::span<const float> times,
+                       const char* keys = "") const {
         const std::string where = std::string(family) + " '" + track + "' of animation '" + name_ + "'";
-        if (times.empty()) return {errc::empty_track, where + " has no keys"};
+        if (times.empty() && keys[0] == '\0') return {errc::empty_track, where + " has no keys"};
         for (std::size_t i = 0; i < times.size(); ++i)
             if (times[i] < 0.0f || times[i] > length_)
-                return {errc::out_of_range, where + ": key #" + std::to_string(i) + " at time " + std::to_string(times[i]) +
-                                                " lies outside [0, " + std::to_string(length_) + "]"};
+                return {errc::out_of_range, where + ": " + keys + "key #" + std::to_string(i) + " at time " +
+                                                std::to_string(times[i]) + " lies outside [0, " + std::to_string(length_) +
+                                                "]"};
         return {};
     }
 

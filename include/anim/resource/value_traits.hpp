@@ -17,6 +17,7 @@
 #include <anim/core/math.hpp>
 #include <anim/core/type_list.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -41,6 +42,17 @@ constexpr void hermite_weights(float s, T& h00, T& h10, T& h01, T& h11) {
     h10 = s3 - T(2) * s2 + s;
     h01 = T(-2) * s3 + T(3) * s2;
     h11 = s3 - s2;
+}
+
+/// q scaled to unit length; q must be finite and non-zero. Quaternions whose squared length
+/// overflows or underflows (components near 3e38 or 1e-20) are first scaled by their largest
+/// component, so (3e38, 0, 0, 0) becomes (1, 0, 0, 0) instead of 0 / inf.
+inline glm::quat normalize_rotation(const glm::quat& q) noexcept {
+    const float len2 = glm::dot(q, q);
+    if (std::isfinite(len2) && len2 > 1e-30f) return q / std::sqrt(len2);
+    const float m = std::max(std::max(std::fabs(q.w), std::fabs(q.x)), std::max(std::fabs(q.y), std::fabs(q.z)));
+    const glm::quat s = q / m;  // largest component now +-1, so the length lies in [1, 2]
+    return s / glm::length(s);
 }
 
 template <class T>
