@@ -1268,7 +1268,10 @@ void for_each_crossed(std::span<const trigger<Payload>> triggers, float from, fl
 
 
 #include <algorithm>
+#include <cstdint>
+#include <span>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -1364,6 +1367,16 @@ public:
         return insert<std::string>(time, std::string(text), nullptr, nullptr);
     }
 
+    /// Replaces all keys with `times` / `values` (and optional tangents, empty or one per
+    /// key). Input in any order: stable-sorted by time and validated once (O(n log n)); on
+    /// any error nothing changes and the message names the key by its index in the input.
+    template <class T>
+        requires holds_type<T>
+    status set_keys(std::span<const float> times, std::span<const T> values, std::span<const T> in_tangents = {},
+                    std::span<const T> out_tangents = {}) {
+        return assign<T>(times, values, in_tangents, out_tangents);
+    }
+
     /// Samples into `out`, reusing its storage when it already holds the track's type (no
     /// allocation per frame for strings once their capacity suffices).
     void sample(float t, float length, bool looped, frame_hint& hint, value_type& out) const {
@@ -1427,19 +1440,106 @@ private:
         }(std::index_sequence_for<Ts...>{});
     }
 
-    template <class T>
-    status insert(float time, const T& value, const T* in_tangent, const T* out_tangent) {
-        const std::string where = "variant track '" + name_ + "': key #" + std::to_string(times_.size());
-        auto* values = std::get_if<std::vector<T>>(&values_);
-        if (!values)
-            return {errc::type_mismatch, where + " has type " + std::string(value_type_name<T>()) +
-                                             " but the track holds " + type_name()};
-        if (!is_finite(time)) return {errc::non_finite, where + " has a non-finite time"};
-        if (!value_traits<T>::finite(value)) return {errc::non_finite, where + " (time " + std::to_string(time) + ") has a non-finite value"};
-        if ((in_tangent && !value_traits<T>::finite(*in_tangent)) || (out_tangent && !value_traits<T>::finite(*out_tangent)))
-            return {errc::non_finite, where + " (time " + std::to_string(time) + ") has a non-finite tangent"};
+    /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
+    status key_error(errc code, std::size_t index, float time, std::string_view why) const {
+        std::string where = "variant track '" + name_ + "': key #" + std::to_string(index);
+        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
+        return {code, where + " " + std::string(why)};
+    }
 
-        const auto at = static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
+    template <class T>
+    status type_error(std::size_t index) const {
+        return {errc::type_mismatch, "variant track '" + name_ + "': key #" + std::to_string(index) + " has type " +
+                                         std::string(value_type_name<T>()) + " but the track holds " + type_name()};
+    }
+
+    /// The first problem of one key, or ok.
+    template <class T>
+    status check_key(std::size_t index, float time, const T& value, const T* in_tangent, const T* out_tangent) const {
+        if (!is_finite(time)) return key_error(errc::non_finite, index, time, "has a non-finite time");
+        if (!value_traits<T>::finite(value)) return key_error(errc::non_finite, index, time, "has a non-finite value");
+        if constexpr (std::is_same_v<T, glm::quat>)
+            if (value == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
+                return key_error(errc::invalid_argument, index, time, "has a zero rotation quaternion");
+        if ((in_tangent && !value_traits<T>::finite(*in_tangent)) || (out_tangent && !value_traits<T>::finite(*out_tangent)))
+            return key_error(errc::non_finite, index, time, "has a non-finite tangent");
+        return {};
+    }
+
+    /// The value as stored: rotations are normalised, everything else is kept.
+    template <class T>
+    static T stored(const T& value) {
+        if constexpr (std::is_same_v<T, glm::quat>) return detail::normalize_rotation(value);
+        else return value;
+    }
+
+    template <class T>
+    status assign(std::span<const float> times, std::span<const T> values, std::span<const T> in,
+                  std::span<const T> out) {
+        auto* current = std::get_if<std::vector<T>>(&values_);
+        if (!current) return type_error<T>(0);
+        const std::size_t n = times.size();
+        if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
+            return {errc::invalid_argument, "variant track '" + name_ + "': set_keys got " + std::to_string(n) +
+                                                " times, " + std::to_string(values.size()) + " values, " +
+                                                std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
+                                                " out tangents (tangents must be absent or one per key)"};
+        if (n > 0xFFFFFFFEu)
+            return {errc::invalid_argument, "variant track '" + name_ + "': too many keys for 32-bit key indices"};
+        for (std::size_t i = 0; i < n; ++i)
+            if (auto s = check_key<T>(i, times[i], values[i], in.empty() ? nullptr : &in[i],
+                                      out.empty() ? nullptr : &out[i]);
+                !s)
+                return s;
+        // One stable sort of a permutation: keys at equal times keep their input order.
+        std::vector<std::uint32_t> order(n);
+        for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+        if (!std::is_sorted(times.begin(), times.end()))
+            std::stable_sort(order.begin(), order.end(),
+                             [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
+        std::vector<float> new_times;
+        std::vector<T> new_values;
+        new_times.reserve(n);
+        new_values.reserve(n);
+        for (const std::uint32_t i : order) {
+            new_times.push_back(times[i]);
+            new_values.push_back(stored(values[i]));
+        }
+        const bool tangents = !in.empty() || !out.empty();
+        std::vector<T> new_in, new_out;
+        if (tangents) {
+            new_in.reserve(n);
+            new_out.reserve(n);
+            for (const std::uint32_t i : order) {
+                new_in.push_back(in.empty() ? zero_of(values[i]) : in[i]);
+                new_out.push_back(out.empty() ? zero_of(values[i]) : out[i]);
+            }
+        }
+        // Everything is built: commit.
+        times_ = std::move(new_times);
+        *current = std::move(new_values);
+        if (tangents) {
+            in_tangents_.template emplace<std::vector<T>>(std::move(new_in));
+            out_tangents_.template emplace<std::vector<T>>(std::move(new_out));
+        } else {
+            in_tangents_.template emplace<std::monostate>();
+            out_tangents_.template emplace<std::monostate>();
+        }
+        return {};
+    }
+
+    template <class T>
+    status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent) {
+        auto* values = std::get_if<std::vector<T>>(&values_);
+        if (!values) return type_error<T>(times_.size());
+        if (auto s = check_key<T>(times_.size(), time, value_in, in_tangent, out_tangent); !s) return s;
+        const T value = stored(value_in);
+
+        // Appending in time order is the common case; test the end first to keep it O(1).
+        const auto at = times_.empty() || times_.back() <= time
+                            ? static_cast<std::ptrdiff_t>(times_.size())
+                            : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) -
+                                                          times_.begin());
         const bool with_tangents = in_tangent != nullptr;
         auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
         if (with_tangents && !ins) {
@@ -1492,6 +1592,12 @@ public:
         requires std::same_as<std::remove_cvref_t<U>, T>
     status add_key(float time, U&& value, const T& in_tangent, const T& out_tangent) {
         return track_->template add_key<T>(time, value, in_tangent, out_tangent);
+    }
+
+    /// Bulk path: replaces all keys (see basic_variant_track::set_keys).
+    status set_keys(std::span<const float> times, std::span<const T> values, std::span<const T> in_tangents = {},
+                    std::span<const T> out_tangents = {}) {
+        return track_->template set_keys<T>(times, values, in_tangents, out_tangents);
     }
 
     Track& track() const noexcept { return *track_; }
