@@ -471,10 +471,40 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
 #include <concepts>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 
 namespace anim {
 
+/// Largest magnitude of a key time or animation length, in seconds. With it, key intervals
+/// and wrap durations stay far from overflow (docs/resource.md, "Limits").
+inline constexpr float max_key_time = 1e9f;
+/// Largest magnitude of each component of a floating-point key value (except rotations,
+/// which are normalised) and of every tangent. Tangent x interval stays below 2e27 and
+/// blends of any practical number of layers stay finite.
+inline constexpr float max_key_magnitude = 1e18f;
+
 namespace detail {
+
+inline bool within_time_bound(float t) noexcept { return std::fabs(t) <= max_key_time; }
+
+/// Whether every floating-point component of v lies within +-max_key_magnitude. Types the
+/// library does not know (user types, integers, strings) have no bound.
+template <class T>
+bool within_key_bound(const T& v) noexcept {
+    constexpr auto ok = [](auto x) { return std::fabs(x) <= static_cast<decltype(x)>(max_key_magnitude); };
+    if constexpr (std::is_floating_point_v<T>) return ok(v);
+    else if constexpr (std::is_same_v<T, glm::quat>) return ok(v.w) && ok(v.x) && ok(v.y) && ok(v.z);
+    else if constexpr (std::is_same_v<T, colour>) return ok(v.r) && ok(v.g) && ok(v.b) && ok(v.a);
+    else if constexpr (requires { typename T::value_type; T::length(); }) {
+        if constexpr (std::is_floating_point_v<typename T::value_type>) {
+            for (glm::length_t i = 0; i < T::length(); ++i)
+                if (!ok(v[i])) return false;
+        }
+        return true;
+    } else {
+        return true;
+    }
+}
 
 template <class T>
 concept linear_space = requires(const T& a, const T& b, float s) {
@@ -630,8 +660,9 @@ struct value_traits<glm::quat> {
         float h00, h10, h01, h11;
         detail::hermite_weights(s, h00, h10, h01, h11);
         const glm::quat q = p0 * h00 + m0 * h10 + p1 * h01 + m1 * h11;
-        const float len = glm::length(q);
-        return len > 0.0f ? q / len : p0;
+        // Large tangents make |q|^2 overflow; normalize_rotation scales first.
+        if (!is_finite(q) || q == glm::quat(0.0f, 0.0f, 0.0f, 0.0f)) return p0;
+        return detail::normalize_rotation(q);
     }
     static glm::quat add_difference(const glm::quat& base, const glm::quat& sample, const glm::quat& reference,
                                     float w) {
@@ -948,10 +979,10 @@ public:
         return {};
     }
 
-    /// Blend weight of one channel (default 1); scales the instance weight when applied.
+    /// Blend weight of one channel in [0, 1] (default 1); scales the instance weight.
     float weight(channel c) const noexcept { return weights_[slot(c)]; }
     status set_weight(channel c, float w) {
-        if (!is_finite(w) || w < 0.0f) return error("weight", "must be finite and >= 0");
+        if (!(w >= 0.0f && w <= 1.0f)) return error("weight", "must lie in [0, 1]");  // also rejects NaN
         if (c == channel::all) weights_[0] = weights_[1] = weights_[2] = w;
         else weights_[slot(c)] = w;
         return {};
@@ -1100,20 +1131,29 @@ private:
         return {code, where + " " + std::string(why)};
     }
 
-    // Why a key is unacceptable, or nullptr. `kind` names the channel.
-    static const char* check_time(float time) noexcept { return is_finite(time) ? nullptr : "has a non-finite time"; }
+    // Why a key is unacceptable, or nullptr. `kind` names the channel. The bounds keep every
+    // product sampling and blending form finite (docs/resource.md, "Limits").
+    static const char* check_time(float time) noexcept {
+        if (!is_finite(time)) return "has a non-finite time";
+        return detail::within_time_bound(time) ? nullptr : "has a time beyond +-1e9 s";
+    }
     static const char* check_value(const glm::vec3& v, const char* kind) noexcept {
-        if (is_finite(v)) return nullptr;
-        return kind[0] == 's' ? "has a non-finite scale" : "has a non-finite position";
+        const bool scale = kind[0] == 's';
+        if (!is_finite(v)) return scale ? "has a non-finite scale" : "has a non-finite position";
+        if (!detail::within_key_bound(v))
+            return scale ? "has a scale component beyond +-1e18" : "has a position component beyond +-1e18";
+        return nullptr;
     }
     static const char* check_value(const glm::quat& q, const char*) noexcept {
         if (!is_finite(q)) return "has a non-finite rotation";
         if (q.w == 0.0f && q.x == 0.0f && q.y == 0.0f && q.z == 0.0f) return "has a zero rotation quaternion";
-        return nullptr;
+        return nullptr;  // any other finite quaternion normalises safely
     }
     template <class T>
     static const char* check_tangents(const T* in, const T* out) noexcept {
         if ((in && !is_finite(*in)) || (out && !is_finite(*out))) return "has a non-finite tangent";
+        if ((in && !detail::within_key_bound(*in)) || (out && !detail::within_key_bound(*out)))
+            return "has a tangent component beyond +-1e18";
         return nullptr;
     }
 
@@ -1196,8 +1236,10 @@ private:
     }
 
     static errc errc_of(const char* why) noexcept {
-        return std::string_view(why).find("non-finite") != std::string_view::npos ? errc::non_finite
-                                                                                  : errc::invalid_argument;
+        const std::string_view w(why);
+        if (w.find("non-finite") != std::string_view::npos) return errc::non_finite;
+        if (w.find("beyond") != std::string_view::npos) return errc::out_of_range;
+        return errc::invalid_argument;
     }
     static channel first_channel(channel mask) noexcept {
         return has_channel(mask, channel::position) ? channel::position
@@ -1320,8 +1362,8 @@ public:
 
     float weight() const noexcept { return weight_; }
     status set_weight(float w) {
-        if (!is_finite(w) || w < 0.0f)
-            return {errc::invalid_argument, "variant track '" + name_ + "': weight must be finite and >= 0"};
+        if (!(w >= 0.0f && w <= 1.0f))  // also rejects NaN
+            return {errc::invalid_argument, "variant track '" + name_ + "': weight must lie in [0, 1]"};
         weight_ = w;
         return {};
     }
@@ -1456,13 +1498,20 @@ private:
     /// The first problem of one key, or ok.
     template <class T>
     status check_key(std::size_t index, float time, const T& value, const T* in_tangent, const T* out_tangent) const {
+        // The bounds keep every product sampling and blending form finite (docs/resource.md).
         if (!is_finite(time)) return key_error(errc::non_finite, index, time, "has a non-finite time");
+        if (!detail::within_time_bound(time)) return key_error(errc::out_of_range, index, time, "has a time beyond +-1e9 s");
         if (!value_traits<T>::finite(value)) return key_error(errc::non_finite, index, time, "has a non-finite value");
-        if constexpr (std::is_same_v<T, glm::quat>)
+        if constexpr (std::is_same_v<T, glm::quat>) {
             if (value == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
                 return key_error(errc::invalid_argument, index, time, "has a zero rotation quaternion");
+        } else if (!detail::within_key_bound(value)) {
+            return key_error(errc::out_of_range, index, time, "has a value component beyond +-1e18");
+        }
         if ((in_tangent && !value_traits<T>::finite(*in_tangent)) || (out_tangent && !value_traits<T>::finite(*out_tangent)))
             return key_error(errc::non_finite, index, time, "has a non-finite tangent");
+        if ((in_tangent && !detail::within_key_bound(*in_tangent)) || (out_tangent && !detail::within_key_bound(*out_tangent)))
+            return key_error(errc::out_of_range, index, time, "has a tangent component beyond +-1e18");
         return {};
     }
 
@@ -1648,6 +1697,9 @@ public:
         if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
         if (length < 0.0f)
             return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+        if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
+            return {errc::out_of_range, "animation '" + name_ + "': length " + std::to_string(length) +
+                                            " is beyond 1e9 s"};
         length_ = length;
         return {};
     }

@@ -49,6 +49,9 @@ public:
         if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
         if (length < 0.0f)
             return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+        if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
+            return {errc::out_of_range, "animation '" + name_ + "': length " + std::to_string(length) +
+                                            " is beyond 1e9 s"};
         length_ = length;
         return {};
     }

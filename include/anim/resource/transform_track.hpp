@@ -156,10 +156,10 @@ public:
         return {};
     }
 
-    /// Blend weight of one channel (default 1); scales the instance weight when applied.
+    /// Blend weight of one channel in [0, 1] (default 1); scales the instance weight.
     float weight(channel c) const noexcept { return weights_[slot(c)]; }
     status set_weight(channel c, float w) {
-        if (!is_finite(w) || w < 0.0f) return error("weight", "must be finite and >= 0");
+        if (!(w >= 0.0f && w <= 1.0f)) return error("weight", "must lie in [0, 1]");  // also rejects NaN
         if (c == channel::all) weights_[0] = weights_[1] = weights_[2] = w;
         else weights_[slot(c)] = w;
         return {};
@@ -308,20 +308,29 @@ private:
         return {code, where + " " + std::string(why)};
     }
 
-    // Why a key is unacceptable, or nullptr. `kind` names the channel.
-    static const char* check_time(float time) noexcept { return is_finite(time) ? nullptr : "has a non-finite time"; }
+    // Why a key is unacceptable, or nullptr. `kind` names the channel. The bounds keep every
+    // product sampling and blending form finite (docs/resource.md, "Limits").
+    static const char* check_time(float time) noexcept {
+        if (!is_finite(time)) return "has a non-finite time";
+        return detail::within_time_bound(time) ? nullptr : "has a time beyond +-1e9 s";
+    }
     static const char* check_value(const glm::vec3& v, const char* kind) noexcept {
-        if (is_finite(v)) return nullptr;
-        return kind[0] == 's' ? "has a non-finite scale" : "has a non-finite position";
+        const bool scale = kind[0] == 's';
+        if (!is_finite(v)) return scale ? "has a non-finite scale" : "has a non-finite position";
+        if (!detail::within_key_bound(v))
+            return scale ? "has a scale component beyond +-1e18" : "has a position component beyond +-1e18";
+        return nullptr;
     }
     static const char* check_value(const glm::quat& q, const char*) noexcept {
         if (!is_finite(q)) return "has a non-finite rotation";
         if (q.w == 0.0f && q.x == 0.0f && q.y == 0.0f && q.z == 0.0f) return "has a zero rotation quaternion";
-        return nullptr;
+        return nullptr;  // any other finite quaternion normalises safely
     }
     template <class T>
     static const char* check_tangents(const T* in, const T* out) noexcept {
         if ((in && !is_finite(*in)) || (out && !is_finite(*out))) return "has a non-finite tangent";
+        if ((in && !detail::within_key_bound(*in)) || (out && !detail::within_key_bound(*out)))
+            return "has a tangent component beyond +-1e18";
         return nullptr;
     }
 
@@ -404,8 +413,10 @@ private:
     }
 
     static errc errc_of(const char* why) noexcept {
-        return std::string_view(why).find("non-finite") != std::string_view::npos ? errc::non_finite
-                                                                                  : errc::invalid_argument;
+        const std::string_view w(why);
+        if (w.find("non-finite") != std::string_view::npos) return errc::non_finite;
+        if (w.find("beyond") != std::string_view::npos) return errc::out_of_range;
+        return errc::invalid_argument;
     }
     static channel first_channel(channel mask) noexcept {
         return has_channel(mask, channel::position) ? channel::position

@@ -22,10 +22,40 @@
 #include <concepts>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 
 namespace anim {
 
+/// Largest magnitude of a key time or animation length, in seconds. With it, key intervals
+/// and wrap durations stay far from overflow (docs/resource.md, "Limits").
+inline constexpr float max_key_time = 1e9f;
+/// Largest magnitude of each component of a floating-point key value (except rotations,
+/// which are normalised) and of every tangent. Tangent x interval stays below 2e27 and
+/// blends of any practical number of layers stay finite.
+inline constexpr float max_key_magnitude = 1e18f;
+
 namespace detail {
+
+inline bool within_time_bound(float t) noexcept { return std::fabs(t) <= max_key_time; }
+
+/// Whether every floating-point component of v lies within +-max_key_magnitude. Types the
+/// library does not know (user types, integers, strings) have no bound.
+template <class T>
+bool within_key_bound(const T& v) noexcept {
+    constexpr auto ok = [](auto x) { return std::fabs(x) <= static_cast<decltype(x)>(max_key_magnitude); };
+    if constexpr (std::is_floating_point_v<T>) return ok(v);
+    else if constexpr (std::is_same_v<T, glm::quat>) return ok(v.w) && ok(v.x) && ok(v.y) && ok(v.z);
+    else if constexpr (std::is_same_v<T, colour>) return ok(v.r) && ok(v.g) && ok(v.b) && ok(v.a);
+    else if constexpr (requires { typename T::value_type; T::length(); }) {
+        if constexpr (std::is_floating_point_v<typename T::value_type>) {
+            for (glm::length_t i = 0; i < T::length(); ++i)
+                if (!ok(v[i])) return false;
+        }
+        return true;
+    } else {
+        return true;
+    }
+}
 
 template <class T>
 concept linear_space = requires(const T& a, const T& b, float s) {
@@ -181,8 +211,9 @@ struct value_traits<glm::quat> {
         float h00, h10, h01, h11;
         detail::hermite_weights(s, h00, h10, h01, h11);
         const glm::quat q = p0 * h00 + m0 * h10 + p1 * h01 + m1 * h11;
-        const float len = glm::length(q);
-        return len > 0.0f ? q / len : p0;
+        // Large tangents make |q|^2 overflow; normalize_rotation scales first.
+        if (!is_finite(q) || q == glm::quat(0.0f, 0.0f, 0.0f, 0.0f)) return p0;
+        return detail::normalize_rotation(q);
     }
     static glm::quat add_difference(const glm::quat& base, const glm::quat& sample, const glm::quat& reference,
                                     float w) {

@@ -61,8 +61,8 @@ public:
 
     float weight() const noexcept { return weight_; }
     status set_weight(float w) {
-        if (!is_finite(w) || w < 0.0f)
-            return {errc::invalid_argument, "variant track '" + name_ + "': weight must be finite and >= 0"};
+        if (!(w >= 0.0f && w <= 1.0f))  // also rejects NaN
+            return {errc::invalid_argument, "variant track '" + name_ + "': weight must lie in [0, 1]"};
         weight_ = w;
         return {};
     }
@@ -197,13 +197,20 @@ private:
     /// The first problem of one key, or ok.
     template <class T>
     status check_key(std::size_t index, float time, const T& value, const T* in_tangent, const T* out_tangent) const {
+        // The bounds keep every product sampling and blending form finite (docs/resource.md).
         if (!is_finite(time)) return key_error(errc::non_finite, index, time, "has a non-finite time");
+        if (!detail::within_time_bound(time)) return key_error(errc::out_of_range, index, time, "has a time beyond +-1e9 s");
         if (!value_traits<T>::finite(value)) return key_error(errc::non_finite, index, time, "has a non-finite value");
-        if constexpr (std::is_same_v<T, glm::quat>)
+        if constexpr (std::is_same_v<T, glm::quat>) {
             if (value == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
                 return key_error(errc::invalid_argument, index, time, "has a zero rotation quaternion");
+        } else if (!detail::within_key_bound(value)) {
+            return key_error(errc::out_of_range, index, time, "has a value component beyond +-1e18");
+        }
         if ((in_tangent && !value_traits<T>::finite(*in_tangent)) || (out_tangent && !value_traits<T>::finite(*out_tangent)))
             return key_error(errc::non_finite, index, time, "has a non-finite tangent");
+        if ((in_tangent && !detail::within_key_bound(*in_tangent)) || (out_tangent && !detail::within_key_bound(*out_tangent)))
+            return key_error(errc::out_of_range, index, time, "has a tangent component beyond +-1e18");
         return {};
     }
 
