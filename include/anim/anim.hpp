@@ -9,7 +9,7 @@
 
 #include <anim/resource/animation.hpp>
 #include <anim/resource/interpolation.hpp>
-#include <anim/resource/sampling.hpp>
+#include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_track.hpp>
 #include <anim/resource/trigger.hpp>
 #include <anim/resource/value_traits.hpp>

@@ -326,12 +326,14 @@ concept value_type_list = is_type_list<List>::value && [] {
 // own key times, values, optional tangents and interpolation mode, as glTF, FBX and assimp key
 // them; sampling searches each channel with its own cached hint. See docs/resource.md.
 
-// ---- begin anim/resource/sampling.hpp ----
-// Evaluates one channel of keys at a segment found by find_segment. Shared by transform and
-// variant tracks so that every value type interpolates by the same rules.
-
 // ---- begin anim/resource/interpolation.hpp ----
-// Interpolation modes and the key-segment search shared by all track kinds.
+// Interpolation modes and the evaluation of one channel of keys at a segment found by
+// find_segment. Shared by transform and variant tracks so that every value type
+// interpolates by the same rules (docs/resource.md).
+
+// ---- begin anim/resource/key_search.hpp ----
+// The key search shared by all track kinds: which two keys surround a sample time, with a
+// per-instance hint that makes forward playback O(1). Looping rules in docs/resource.md.
 
 
 #include <algorithm>
@@ -339,23 +341,6 @@ concept value_type_list = is_type_list<List>::value && [] {
 #include <span>
 
 namespace anim {
-
-enum class interpolation : std::uint8_t {
-    step,            ///< value of the key at or before t
-    linear,          ///< lerp; shortest-path slerp for rotations
-    cubic,           ///< Hermite with explicit tangents, glTF 2.0 convention (tangent * key interval)
-    tension_spline,  ///< Hermite with tangents derived from neighbours: tension * (next - prev)
-};
-
-inline const char* to_string(interpolation mode) noexcept {
-    switch (mode) {
-    case interpolation::step: return "step";
-    case interpolation::linear: return "linear";
-    case interpolation::cubic: return "cubic";
-    case interpolation::tension_spline: return "tension_spline";
-    }
-    return "unknown";
-}
 
 /// Per-instance cache of the last key found on a track: makes forward playback O(1).
 struct frame_hint {
@@ -448,7 +433,7 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
 }
 
 }  // namespace anim
-// ---- end anim/resource/interpolation.hpp ----
+// ---- end anim/resource/key_search.hpp ----
 // ---- begin anim/resource/value_traits.hpp ----
 // The customisation point for value types. Sampling and blending ask value_traits<T> how to
 // interpolate, blend and add values of T. Specialise anim::value_traits for your own type to
@@ -727,9 +712,27 @@ const char* value_type_name_at(const type_list<Ts...>*, std::size_t index) noexc
 }  // namespace anim
 // ---- end anim/resource/value_traits.hpp ----
 
+#include <cstdint>
 #include <span>
 
 namespace anim {
+
+enum class interpolation : std::uint8_t {
+    step,            ///< value of the key at or before t
+    linear,          ///< lerp; shortest-path slerp for rotations
+    cubic,           ///< Hermite with explicit tangents, glTF 2.0 convention (tangent * key interval)
+    tension_spline,  ///< Hermite with tangents derived from neighbours: tension * (next - prev)
+};
+
+inline const char* to_string(interpolation mode) noexcept {
+    switch (mode) {
+    case interpolation::step: return "step";
+    case interpolation::linear: return "linear";
+    case interpolation::cubic: return "cubic";
+    case interpolation::tension_spline: return "tension_spline";
+    }
+    return "unknown";
+}
 
 /// The mode a track of T really uses: types that cannot interpolate fall back to step, and
 /// types without a meaningful cubic (integers) fall back to step for the cubic modes.
@@ -829,7 +832,7 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
 }
 
 }  // namespace anim
-// ---- end anim/resource/sampling.hpp ----
+// ---- end anim/resource/interpolation.hpp ----
 
 #include <algorithm>
 #include <cstdint>

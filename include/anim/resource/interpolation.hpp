@@ -1,9 +1,11 @@
 #pragma once
-// Interpolation modes and the key-segment search shared by all track kinds.
+// Interpolation modes and the evaluation of one channel of keys at a segment found by
+// find_segment. Shared by transform and variant tracks so that every value type
+// interpolates by the same rules (docs/resource.md).
 
-#include <anim/core/config.hpp>
+#include <anim/resource/key_search.hpp>
+#include <anim/resource/value_traits.hpp>
 
-#include <algorithm>
 #include <cstdint>
 #include <span>
 
@@ -26,94 +28,101 @@ inline const char* to_string(interpolation mode) noexcept {
     return "unknown";
 }
 
-/// Per-instance cache of the last key found on a track: makes forward playback O(1).
-struct frame_hint {
-    std::uint32_t index = 0;
-};
-
-/// The two keys around a sample time and how far between them the time lies.
-struct key_segment {
-    std::uint32_t first = 0;
-    std::uint32_t second = 0;
-    float factor = 0.0f;    ///< 0 at `first`, 1 at `second`
-    float duration = 0.0f;  ///< seconds between the keys (through `length` for the wrap segment)
-    bool wraps = false;     ///< the looped segment from the last key to the first
-};
+/// The mode a track of T really uses: types that cannot interpolate fall back to step, and
+/// types without a meaningful cubic (integers) fall back to step for the cubic modes.
+template <class T>
+constexpr interpolation effective_interpolation(interpolation requested) noexcept {
+    using traits = value_traits<T>;
+    if (requested == interpolation::step || !traits::interpolable) return interpolation::step;
+    if (requested == interpolation::linear) return interpolation::linear;
+    return traits::cubic ? requested : interpolation::step;
+}
 
 namespace detail {
 
-/// Index of the last key whose time is <= t, or npos when t precedes every key. Uses and
-/// updates the hint: forward steps and small backward steps cost O(1), jumps O(log n).
-inline std::size_t find_key(std::span<const float> times, float t, frame_hint& hint) noexcept {
-    const std::size_t n = times.size();
-    if (n == 0 || t < times[0]) {
-        hint.index = 0;
-        return npos;
+template <class T>
+T align_hemisphere(const T& reference, const T& v) {
+    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -v : v;
+    else {
+        (void)reference;
+        return v;
     }
-    std::size_t k = std::min<std::size_t>(hint.index, n - 1);
-    if (times[k] <= t) {
-        // Forward playback advances by at most a couple of keys per frame.
-        for (int step = 0; step < 2; ++step) {
-            if (k + 1 < n && times[k + 1] <= t) ++k;
-            else {
-                hint.index = static_cast<std::uint32_t>(k);
-                return k;
-            }
-        }
-        if (k + 1 < n && times[k + 1] <= t)
-            k = static_cast<std::size_t>(std::upper_bound(times.begin() + static_cast<std::ptrdiff_t>(k), times.end(), t) -
-                                         times.begin()) - 1;
-    } else if (k > 0 && times[k - 1] <= t) {
-        --k;
+}
+
+/// The tangent `m` of key `v`, for when `v` is moved into the hemisphere of `reference`: a
+/// tangent belongs to its key's sign, so it flips with it (q and -q are the same rotation and
+/// must give the same curve).
+template <class T>
+T align_tangent(const T& reference, const T& v, const T& m) {
+    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -m : m;
+    else {
+        (void)reference, (void)v;
+        return m;
+    }
+}
+
+/// Tension-spline tangent at key i, in units of "value per segment": tension * (next - prev).
+/// Open (non-looped) curves get zero tangents at their end keys; looped curves use the keys
+/// across the wrap as neighbours.
+template <class T>
+T spline_tangent(std::span<const T> values, std::size_t i, float tension, bool looped) {
+    const std::size_t n = values.size();
+    const T zero = static_cast<T>(values[i] - values[i]);
+    std::size_t prev, next;
+    if (i == 0) {
+        if (!looped) return zero;
+        prev = n - 1;
+        next = 1 % n;
+    } else if (i == n - 1) {
+        if (!looped) return zero;
+        prev = i - 1;
+        next = 0;
     } else {
-        k = static_cast<std::size_t>(std::upper_bound(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(k), t) -
-                                     times.begin()) - 1;
+        prev = i - 1;
+        next = i + 1;
     }
-    hint.index = static_cast<std::uint32_t>(k);
-    return k;
+    // Neighbours in key i's hemisphere, so that the tangent does not depend on their signs.
+    return static_cast<T>((align_hemisphere(values[i], values[next]) - align_hemisphere(values[i], values[prev])) *
+                          tension);
 }
 
 }  // namespace detail
 
-/// Finds the segment to interpolate at time t (clamped to [0, length]). Looped tracks wrap
-/// from the last key through `length` to the first key; non-looped tracks hold the end keys.
-inline key_segment find_segment(std::span<const float> times, float t, float length, bool looped,
-                                frame_hint& hint) noexcept {
-    key_segment seg;
-    const std::size_t n = times.size();
-    if (n <= 1) return seg;
-    // Written so that NaN lands on 0 (std::clamp would pass it through into the factor).
-    t = t > 0.0f ? std::min(t, length) : 0.0f;
-    const std::size_t last = n - 1;
-    const std::size_t k = detail::find_key(times, t, hint);
-
-    auto wrap_segment = [&](float elapsed) {
-        const float duration = (length - times[last]) + times[0];
-        seg.first = static_cast<std::uint32_t>(last);
-        if (!(duration > 0.0f)) {
-            seg.second = seg.first;
-            return;
+/// Value of a channel at `seg`. `in_tangents`/`out_tangents` are only read for
+/// interpolation::cubic and may be empty (then treated as zero tangents).
+template <class T>
+T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std::span<const T> out_tangents,
+                 interpolation mode, float tension, bool looped, const key_segment& seg) {
+    using traits = value_traits<T>;
+    const T& a = values[seg.first];
+    if (seg.first == seg.second || mode == interpolation::step) return a;
+    const T& b = values[seg.second];
+    switch (mode) {
+    case interpolation::linear: return traits::lerp(a, b, seg.factor);
+    case interpolation::cubic:
+        if constexpr (traits::cubic) {
+            if (in_tangents.empty() || out_tangents.empty()) {
+                const T zero = static_cast<T>(a - a);
+                return traits::hermite(a, zero, detail::align_hemisphere(a, b), zero, seg.factor);
+            }
+            // glTF 2.0: tangents are per second, so they are scaled by the key interval.
+            return traits::hermite(a, static_cast<T>(out_tangents[seg.first] * seg.duration),
+                                   detail::align_hemisphere(a, b),
+                                   static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration),
+                                   seg.factor);
         }
-        seg.second = 0;
-        seg.duration = duration;
-        seg.wraps = true;
-        seg.factor = std::clamp(elapsed / duration, 0.0f, 1.0f);
-    };
-
-    if (k == npos) {  // before the first key
-        if (looped) wrap_segment(t + (length - times[last]));
-        return seg;   // otherwise hold the first key: first = second = 0
+        break;
+    case interpolation::tension_spline:
+        if constexpr (traits::cubic) {
+            return traits::hermite(a, detail::spline_tangent(values, seg.first, tension, looped),
+                                   detail::align_hemisphere(a, b),
+                                   detail::align_tangent(a, b, detail::spline_tangent(values, seg.second, tension, looped)),
+                                   seg.factor);
+        }
+        break;
+    case interpolation::step: break;
     }
-    if (k == last) {  // at or after the last key
-        if (looped && t > times[last]) wrap_segment(t - times[last]);
-        else seg.first = seg.second = static_cast<std::uint32_t>(last);
-        return seg;
-    }
-    seg.first = static_cast<std::uint32_t>(k);
-    seg.second = static_cast<std::uint32_t>(k + 1);
-    seg.duration = times[k + 1] - times[k];
-    seg.factor = seg.duration > 0.0f ? (t - times[k]) / seg.duration : 0.0f;
-    return seg;
+    return a;
 }
 
 }  // namespace anim

@@ -6,7 +6,7 @@
 #include <anim/core/hash.hpp>
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
-#include <anim/resource/sampling.hpp>
+#include <anim/resource/interpolation.hpp>
 
 #include <algorithm>
 #include <cstdint>

@@ -6,7 +6,7 @@
 #include <anim/core/hash.hpp>
 #include <anim/core/status.hpp>
 #include <anim/core/type_list.hpp>
-#include <anim/resource/sampling.hpp>
+#include <anim/resource/interpolation.hpp>
 
 #include <algorithm>
 #include <cstdint>
