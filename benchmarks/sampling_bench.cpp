@@ -292,4 +292,68 @@ void BM_float_random_naive(benchmark::State& state) {
 }
 BENCHMARK(BM_float_random_naive);
 
+// --- rotation interpolation: fast_slerp (default) against exact slerp -------------------------
+
+/// Random unit quaternion pairs and factors, the same for both functions.
+struct rotation_pairs {
+    std::vector<glm::quat> a, b;
+    std::vector<float> t;
+    rotation_pairs() {
+        std::mt19937 rng(7);
+        std::normal_distribution<float> n(0.0f, 1.0f);
+        std::uniform_real_distribution<float> f(0.0f, 1.0f);
+        for (std::size_t i = 0; i < random_count; ++i) {
+            a.push_back(glm::normalize(glm::quat(n(rng), n(rng), n(rng), n(rng))));
+            b.push_back(glm::normalize(glm::quat(n(rng), n(rng), n(rng), n(rng))));
+            t.push_back(f(rng));
+        }
+    }
+};
+
+const rotation_pairs& pairs() {
+    static const rotation_pairs p;
+    return p;
+}
+
+void BM_rotation_exact_slerp(benchmark::State& state) {
+    const auto& p = pairs();
+    std::size_t i = 0;
+    for (auto _ : state) {
+        glm::quat q = anim::slerp_shortest(p.a[i], p.b[i], p.t[i]);
+        benchmark::DoNotOptimize(q);
+        i = (i + 1) & (random_count - 1);
+    }
+}
+BENCHMARK(BM_rotation_exact_slerp);
+
+void BM_rotation_fast_slerp(benchmark::State& state) {
+    const auto& p = pairs();
+    std::size_t i = 0;
+    for (auto _ : state) {
+        glm::quat q = anim::fast_slerp(p.a[i], p.b[i], p.t[i]);
+        benchmark::DoNotOptimize(q);
+        i = (i + 1) & (random_count - 1);
+    }
+}
+BENCHMARK(BM_rotation_fast_slerp);
+
+/// The transform track of BM_transform_forward_hinted with exact slerp on its rotation channel.
+void BM_transform_forward_hinted_exact_slerp(benchmark::State& state) {
+    static const anim::transform_track exact = [] {
+        anim::transform_track t = *data().transform;
+        t.set_interpolation(anim::channel::rotation, anim::interpolation::linear_exact);
+        return t;
+    }();
+    anim::transform_hint hint;
+    anim::transform out;
+    float t = 0.0f;
+    for (auto _ : state) {
+        t += dt;
+        if (t >= length) t -= length;
+        exact.sample(t, length, true, hint, out);
+        benchmark::DoNotOptimize(out);
+    }
+}
+BENCHMARK(BM_transform_forward_hinted_exact_slerp);
+
 }  // namespace

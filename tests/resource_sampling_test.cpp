@@ -169,12 +169,18 @@ TEST_CASE("slerp takes the shortest path across 180 degrees") {
     CHECK(std::fabs(mid.w) < 1e-5f);
     // Rotating +X by 180 deg about Z gives -X.
     CHECK(near(mid * glm::vec3(1, 0, 0), glm::vec3(-1, 0, 0)));
-    // t = 0.25: 170 + 20*0.25 = 175 deg -> +X goes to (cos 175, sin 175, 0).
+    // t = 0.25: 170 + 20*0.25 = 175 deg -> +X goes to (cos 175, sin 175, 0). The default
+    // (fast_slerp) is within its documented angle bound, which bounds how far a unit vector
+    // moves; interpolation::linear_exact is exact slerp.
     const float r175 = glm::radians(175.0f);
-    CHECK(near(at(0.25f) * glm::vec3(1, 0, 0), glm::vec3(std::cos(r175), std::sin(r175), 0.0f)));
-    // t = 0.75: 185 deg.
     const float r185 = glm::radians(185.0f);
+    const float fast_tol = glm::radians(anim::fast_slerp_max_error_degrees) + eps;
+    CHECK(near(at(0.25f) * glm::vec3(1, 0, 0), glm::vec3(std::cos(r175), std::sin(r175), 0.0f), fast_tol));
+    CHECK(near(at(0.75f) * glm::vec3(1, 0, 0), glm::vec3(std::cos(r185), std::sin(r185), 0.0f), fast_tol));
+    tr.set_interpolation(interpolation::linear_exact);
+    CHECK(near(at(0.25f) * glm::vec3(1, 0, 0), glm::vec3(std::cos(r175), std::sin(r175), 0.0f)));
     CHECK(near(at(0.75f) * glm::vec3(1, 0, 0), glm::vec3(std::cos(r185), std::sin(r185), 0.0f)));
+    tr.set_interpolation(interpolation::linear);
     // Ends are the keys.
     CHECK(same_rotation(at(0.0f), about_z(170.0f)));
     CHECK(same_rotation(at(1.0f), about_z(-170.0f)));

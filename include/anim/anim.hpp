@@ -8,6 +8,7 @@
 #include <anim/core/type_list.hpp>
 
 #include <anim/resource/animation.hpp>
+#include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/interpolation.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_track.hpp>

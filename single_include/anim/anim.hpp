@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (30 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (31 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -450,6 +450,50 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
 //   static bool finite(const T&);
 //   static constexpr const char* name;
 
+// ---- begin anim/resource/fast_slerp.hpp ----
+// Fast shortest-path rotation interpolation: a normalised lerp whose factor is corrected so
+// that the result follows slerp's constant angular velocity, without acos or sin. Its error
+// against exact slerp is bounded for every pair of unit quaternions and factor in [0, 1];
+// the bound, how it was found and how it is tested are in docs/resource.md.
+
+
+#include <cmath>
+
+namespace anim {
+
+/// Largest rotation error of fast_slerp against exact slerp over all pairs of unit
+/// quaternions and factors in [0, 1], in degrees (measured; tests/resource_fast_slerp_test.cpp
+/// checks it). The accuracy contract is 0.05 degrees.
+inline constexpr float fast_slerp_max_error_degrees = 0.004f;
+
+/// Shortest-path interpolation of unit quaternions a and b at t in [0, 1].
+///
+/// nlerp(a, b, t') equals slerp(a, b, t) when t' = sin(t th) / (sin(t th) + sin((1-t) th)),
+/// th = acos|a.b|. That t' is approximated by t + t (t - 1/2)(t - 1) k(u^2, d), u = t - 1/2,
+/// d = |a.b|: exact at t = 0, 1/2 and 1 and symmetric under t -> 1-t, with k a polynomial
+/// of degree 3 in d and 2 in u^2 whose coefficients were fitted (weighted minimax) to the
+/// rotation angle error over d in [0, 1].
+inline glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
+    float d = glm::dot(a, b_in);
+    const float sign = d < 0.0f ? -1.0f : 1.0f;
+    d *= sign;
+    const float u = t - 0.5f;
+    const float u2 = u * u;
+    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
+    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
+    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
+    const float k = k0 + u2 * (k1 + u2 * k2);
+    const float tc = t + t * u * (t - 1.0f) * k;
+    const float wa = 1.0f - tc;
+    const float wb = tc * sign;
+    const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
+    // |q| >= cos(45 deg) for unit inputs (the chord midpoint at the widest angle), so the
+    // division is safe.
+    return q * (1.0f / std::sqrt(glm::dot(q, q)));
+}
+
+}  // namespace anim
+// ---- end anim/resource/fast_slerp.hpp ----
 
 #include <algorithm>
 #include <cmath>
@@ -630,8 +674,10 @@ struct value_traits<glm::vec<L, int, Q>> {
     static bool finite(const V&) { return true; }
 };
 
-/// Rotations: shortest-path slerp, normalised Hermite, additive as
-/// slerp(identity, sample * inverse(reference), w) * base.
+/// Rotations: shortest-path fast_slerp (within fast_slerp_max_error_degrees of exact slerp),
+/// normalised Hermite, additive as slerp(identity, sample * inverse(reference), w) * base.
+/// exact_lerp / exact_add_difference are the acos/sin versions (interpolation::linear_exact,
+/// anim::exact_rotation_blending).
 template <>
 struct value_traits<glm::quat> {
     static constexpr bool interpolable = true;
@@ -639,7 +685,8 @@ struct value_traits<glm::quat> {
     static constexpr bool additive = true;
     static constexpr const char* name = "quat";
 
-    static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return slerp_shortest(a, b, t); }
+    static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return fast_slerp(a, b, t); }
+    static glm::quat exact_lerp(const glm::quat& a, const glm::quat& b, float t) { return slerp_shortest(a, b, t); }
     static glm::quat hermite(const glm::quat& p0, const glm::quat& m0, const glm::quat& p1, const glm::quat& m1,
                              float s) {
         float h00, h10, h01, h11;
@@ -651,6 +698,11 @@ struct value_traits<glm::quat> {
     }
     static glm::quat add_difference(const glm::quat& base, const glm::quat& sample, const glm::quat& reference,
                                     float w) {
+        const glm::quat delta = sample * glm::inverse(reference);
+        return glm::normalize(fast_slerp(identity_rotation(), delta, w) * base);
+    }
+    static glm::quat exact_add_difference(const glm::quat& base, const glm::quat& sample, const glm::quat& reference,
+                                          float w) {
         const glm::quat delta = sample * glm::inverse(reference);
         return glm::normalize(slerp_shortest(identity_rotation(), delta, w) * base);
     }
@@ -719,9 +771,10 @@ namespace anim {
 
 enum class interpolation : std::uint8_t {
     step,            ///< value of the key at or before t
-    linear,          ///< lerp; shortest-path slerp for rotations
+    linear,          ///< lerp; rotations: shortest-path fast_slerp (bounded error, no acos/sin)
     cubic,           ///< Hermite with explicit tangents, glTF 2.0 convention (tangent * key interval)
     tension_spline,  ///< Hermite with tangents derived from neighbours: tension * (next - prev)
+    linear_exact,    ///< like linear, but rotations use exact slerp (acos/sin)
 };
 
 inline const char* to_string(interpolation mode) noexcept {
@@ -730,6 +783,7 @@ inline const char* to_string(interpolation mode) noexcept {
     case interpolation::linear: return "linear";
     case interpolation::cubic: return "cubic";
     case interpolation::tension_spline: return "tension_spline";
+    case interpolation::linear_exact: return "linear_exact";
     }
     return "unknown";
 }
@@ -741,6 +795,8 @@ constexpr interpolation effective_interpolation(interpolation requested) noexcep
     using traits = value_traits<T>;
     if (requested == interpolation::step || !traits::interpolable) return interpolation::step;
     if (requested == interpolation::linear) return interpolation::linear;
+    if (requested == interpolation::linear_exact)
+        return std::is_same_v<T, glm::quat> ? interpolation::linear_exact : interpolation::linear;
     return traits::cubic ? requested : interpolation::step;
 }
 
@@ -805,6 +861,9 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
     const T& b = values[seg.second];
     switch (mode) {
     case interpolation::linear: return traits::lerp(a, b, seg.factor);
+    case interpolation::linear_exact:
+        if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(a, b, seg.factor);
+        else return traits::lerp(a, b, seg.factor);
     case interpolation::cubic:
         if constexpr (traits::cubic) {
             if (in_tangents.empty() || out_tangents.empty()) {
@@ -1111,7 +1170,7 @@ private:
         if (seg.first == seg.second || c.mode == interpolation::step) return a;
         if (c.mode == interpolation::linear) {
             // The common case, kept free of the generic dispatch.
-            if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(a, c.values[seg.second], seg.factor);
+            if constexpr (std::is_same_v<T, glm::quat>) return fast_slerp(a, c.values[seg.second], seg.factor);
             else return a + (c.values[seg.second] - a) * seg.factor;
         }
         return sample_channel<T>(c.values, c.in, c.out, c.mode, tension_, looped, seg);
@@ -2022,6 +2081,8 @@ private:
 // The default defers to value_traits<T>, the customisation point for user types.
 
 
+#include <type_traits>
+
 namespace anim {
 
 struct default_blending {
@@ -2038,6 +2099,27 @@ struct default_blending {
     template <class T>
     static void add(T& current, const T& sample, const T& reference, float weight) {
         if constexpr (value_traits<T>::additive) current = value_traits<T>::add_difference(current, sample, reference, weight);
+    }
+};
+
+/// default_blending with exact slerp for rotations (the default uses fast_slerp, see
+/// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
+/// anim::exact_rotation_blending; };`
+struct exact_rotation_blending : default_blending {
+    template <class T>
+    static void lerp(T& current, const T& sample, float weight, bool step) {
+        if constexpr (std::is_same_v<T, glm::quat>) {
+            if (weight >= 1.0f || step) current = sample;
+            else current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
+        } else {
+            default_blending::lerp(current, sample, weight, step);
+        }
+    }
+    template <class T>
+    static void add(T& current, const T& sample, const T& reference, float weight) {
+        if constexpr (std::is_same_v<T, glm::quat>)
+            current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
+        else default_blending::add(current, sample, reference, weight);
     }
 };
 

@@ -4,6 +4,8 @@
 
 #include <anim/resource/value_traits.hpp>
 
+#include <type_traits>
+
 namespace anim {
 
 struct default_blending {
@@ -20,6 +22,27 @@ struct default_blending {
     template <class T>
     static void add(T& current, const T& sample, const T& reference, float weight) {
         if constexpr (value_traits<T>::additive) current = value_traits<T>::add_difference(current, sample, reference, weight);
+    }
+};
+
+/// default_blending with exact slerp for rotations (the default uses fast_slerp, see
+/// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
+/// anim::exact_rotation_blending; };`
+struct exact_rotation_blending : default_blending {
+    template <class T>
+    static void lerp(T& current, const T& sample, float weight, bool step) {
+        if constexpr (std::is_same_v<T, glm::quat>) {
+            if (weight >= 1.0f || step) current = sample;
+            else current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
+        } else {
+            default_blending::lerp(current, sample, weight, step);
+        }
+    }
+    template <class T>
+    static void add(T& current, const T& sample, const T& reference, float weight) {
+        if constexpr (std::is_same_v<T, glm::quat>)
+            current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
+        else default_blending::add(current, sample, reference, weight);
     }
 };
 

@@ -13,9 +13,10 @@ namespace anim {
 
 enum class interpolation : std::uint8_t {
     step,            ///< value of the key at or before t
-    linear,          ///< lerp; shortest-path slerp for rotations
+    linear,          ///< lerp; rotations: shortest-path fast_slerp (bounded error, no acos/sin)
     cubic,           ///< Hermite with explicit tangents, glTF 2.0 convention (tangent * key interval)
     tension_spline,  ///< Hermite with tangents derived from neighbours: tension * (next - prev)
+    linear_exact,    ///< like linear, but rotations use exact slerp (acos/sin)
 };
 
 inline const char* to_string(interpolation mode) noexcept {
@@ -24,6 +25,7 @@ inline const char* to_string(interpolation mode) noexcept {
     case interpolation::linear: return "linear";
     case interpolation::cubic: return "cubic";
     case interpolation::tension_spline: return "tension_spline";
+    case interpolation::linear_exact: return "linear_exact";
     }
     return "unknown";
 }
@@ -35,6 +37,8 @@ constexpr interpolation effective_interpolation(interpolation requested) noexcep
     using traits = value_traits<T>;
     if (requested == interpolation::step || !traits::interpolable) return interpolation::step;
     if (requested == interpolation::linear) return interpolation::linear;
+    if (requested == interpolation::linear_exact)
+        return std::is_same_v<T, glm::quat> ? interpolation::linear_exact : interpolation::linear;
     return traits::cubic ? requested : interpolation::step;
 }
 
@@ -99,6 +103,9 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
     const T& b = values[seg.second];
     switch (mode) {
     case interpolation::linear: return traits::lerp(a, b, seg.factor);
+    case interpolation::linear_exact:
+        if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(a, b, seg.factor);
+        else return traits::lerp(a, b, seg.factor);
     case interpolation::cubic:
         if constexpr (traits::cubic) {
             if (in_tangents.empty() || out_tangents.empty()) {

@@ -285,7 +285,7 @@ private:
         if (seg.first == seg.second || c.mode == interpolation::step) return a;
         if (c.mode == interpolation::linear) {
             // The common case, kept free of the generic dispatch.
-            if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(a, c.values[seg.second], seg.factor);
+            if constexpr (std::is_same_v<T, glm::quat>) return fast_slerp(a, c.values[seg.second], seg.factor);
             else return a + (c.values[seg.second] - a) * seg.factor;
         }
         return sample_channel<T>(c.values, c.in, c.out, c.mode, tension_, looped, seg);

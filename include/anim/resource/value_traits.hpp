@@ -16,6 +16,7 @@
 
 #include <anim/core/math.hpp>
 #include <anim/core/type_list.hpp>
+#include <anim/resource/fast_slerp.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -196,8 +197,10 @@ struct value_traits<glm::vec<L, int, Q>> {
     static bool finite(const V&) { return true; }
 };
 
-/// Rotations: shortest-path slerp, normalised Hermite, additive as
-/// slerp(identity, sample * inverse(reference), w) * base.
+/// Rotations: shortest-path fast_slerp (within fast_slerp_max_error_degrees of exact slerp),
+/// normalised Hermite, additive as slerp(identity, sample * inverse(reference), w) * base.
+/// exact_lerp / exact_add_difference are the acos/sin versions (interpolation::linear_exact,
+/// anim::exact_rotation_blending).
 template <>
 struct value_traits<glm::quat> {
     static constexpr bool interpolable = true;
@@ -205,7 +208,8 @@ struct value_traits<glm::quat> {
     static constexpr bool additive = true;
     static constexpr const char* name = "quat";
 
-    static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return slerp_shortest(a, b, t); }
+    static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return fast_slerp(a, b, t); }
+    static glm::quat exact_lerp(const glm::quat& a, const glm::quat& b, float t) { return slerp_shortest(a, b, t); }
     static glm::quat hermite(const glm::quat& p0, const glm::quat& m0, const glm::quat& p1, const glm::quat& m1,
                              float s) {
         float h00, h10, h01, h11;
@@ -217,6 +221,11 @@ struct value_traits<glm::quat> {
     }
     static glm::quat add_difference(const glm::quat& base, const glm::quat& sample, const glm::quat& reference,
                                     float w) {
+        const glm::quat delta = sample * glm::inverse(reference);
+        return glm::normalize(fast_slerp(identity_rotation(), delta, w) * base);
+    }
+    static glm::quat exact_add_difference(const glm::quat& base, const glm::quat& sample, const glm::quat& reference,
+                                          float w) {
         const glm::quat delta = sample * glm::inverse(reference);
         return glm::normalize(slerp_shortest(identity_rotation(), delta, w) * base);
     }
