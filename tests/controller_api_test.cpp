@@ -334,19 +334,19 @@ TEST_CASE_FIXTURE(api_fixture, "bad input is rejected with a clear error and cha
     CHECK(reported.size() == 11);  // 4 dt values + 5 parameter errors + 2 fade errors
 }
 
-TEST_CASE_FIXTURE(api_fixture, "instances are ordered by layer, stably, on update") {
+TEST_CASE_FIXTURE(api_fixture, "update keeps the list in insertion order whatever the layers") {
     REQUIRE(controller.add_animation(params(a).set_layer(1)) == 0);
     REQUIRE(controller.add_animation(params(b).set_layer(0)) == 1);
     REQUIRE(controller.add_animation(params(a).set_layer(1)) == 2);
     REQUIRE(controller.add_animation(params(b).set_layer(0)) == 3);
     REQUIRE(controller.update(0.0f));
-    CHECK(at(0).animation() == b);
+    CHECK(at(0).animation() == a);
     CHECK(at(0).instance_index == 0);
     CHECK(at(1).animation() == b);
-    CHECK(at(1).instance_index == 1);
+    CHECK(at(1).instance_index == 0);
     CHECK(at(2).animation() == a);
-    CHECK(at(2).instance_index == 0);
-    CHECK(at(3).animation() == a);
+    CHECK(at(2).instance_index == 1);
+    CHECK(at(3).animation() == b);
     CHECK(at(3).instance_index == 1);
 }
 

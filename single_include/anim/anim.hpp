@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (30 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (31 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1782,14 +1782,15 @@ struct default_scheduling {
         return step;
     }
 
-    /// Application order: stable by layer, so insertion order is kept within a layer.
-    /// Insertion sort by rotation: stable, in place and allocation-free (std::stable_sort may
-    /// allocate), and O(n) for the usual already-sorted list.
-    template <class Instances, class LayerOf>
-    static void order(Instances& instances, LayerOf layer_of) {
+    /// Application order: sorts `order` (the controller passes positions into its instance
+    /// list, which itself is never reordered) stably by layer_of(element), so insertion
+    /// order is kept within a layer. Insertion sort by rotation: stable, in place and
+    /// allocation-free (std::stable_sort may allocate), and O(n) for an already-sorted range.
+    template <class Order, class LayerOf>
+    static void order(Order& order, LayerOf layer_of) {
         const auto less = [&](const auto& a, const auto& b) { return layer_of(a) < layer_of(b); };
-        for (auto it = instances.begin(); it != instances.end(); ++it) {
-            const auto pos = std::upper_bound(instances.begin(), it, *it, less);
+        for (auto it = order.begin(); it != order.end(); ++it) {
+            const auto pos = std::upper_bound(order.begin(), it, *it, less);
             if (pos != it) std::rotate(pos, it, it + 1);
         }
     }
@@ -2959,15 +2960,17 @@ public:
         }
     }
 
-    /// Blends every instance's plain-node and variant tracks and writes the results.
-    template <class Policies, class Instances>
-    void apply_nodes(Adapter& a, Instances& instances) {
+    /// Blends every instance's plain-node and variant tracks, in the application order
+    /// `order` (positions in `instances`), and writes the results.
+    template <class Policies, class Instances, class Order>
+    void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
         for (auto& t : nodes_) t.written = channel::none;
         for (auto& t : variants_) t.written = false;
         using blending = typename Policies::blending;
-        for (auto& inst : instances) {
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f)) continue;
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
             const auto& animation = *inst.params.animation();
             std::size_t j = 0;
             for (const auto& track : animation.transform_tracks()) {
@@ -2994,18 +2997,17 @@ public:
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.
-    template <class Policies, class Instances>
-    void apply_bones(Adapter& a, Instances& instances) {
+    template <class Policies, class Instances, class Order>
+    void apply_bones(Adapter& a, Instances& instances, const Order& order) {
         // Deferred evaluation may run after the scene changed or before new instances were
         // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
         if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
         for (auto& t : bones_) t.written = channel::none;
         using blending = typename Policies::blending;
-        for (auto& inst : instances) {
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !inst.bound ||
-                inst.transform_targets.size() != inst.params.animation()->transform_tracks().size())
-                continue;
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
             std::size_t j = 0;
             for (const auto& track : inst.params.animation()->transform_tracks()) {
                 const std::uint32_t target = inst.transform_targets[j];
@@ -3022,6 +3024,18 @@ public:
     }
 
 private:
+    /// Whether the instance's cached targets match its animation's track lists. An instance
+    /// added by a callback during apply, or whose animation gained tracks, is not yet bound:
+    /// it is skipped until the next refresh binds it.
+    template <class Instance>
+    static bool is_bound(const Instance& inst) noexcept {
+        const auto& animation = *inst.params.animation();
+        return inst.bound && inst.transform_targets.size() == animation.transform_tracks().size() &&
+               inst.variant_targets.size() == animation.variant_tracks().size() &&
+               inst.transform_hints.size() == inst.transform_targets.size() &&
+               inst.variant_hints.size() == inst.variant_targets.size();
+    }
+
     struct node_target {
         node_handle node;
         transform value;
@@ -3240,6 +3254,86 @@ private:
 // Errors never throw: calls that can fail return a status, npos or false, remember the
 // status in last_error() and pass it to the error callback if one is set.
 
+// ---- begin anim/controller/instance_index_pool.hpp ----
+// Instance indices per animation: the smallest non-negative integer no other playing
+// instance of the same animation uses, in O(log n) (docs/controller.md, "Instance list and
+// indices"). Scanning the instance list for each candidate made adding n instances O(n^3).
+
+#include <algorithm>
+#include <cstddef>
+#include <functional>
+#include <unordered_map>
+#include <vector>
+
+namespace anim {
+
+template <class Key>
+class instance_index_pool {
+public:
+    /// Takes the smallest free index of `key`.
+    std::size_t acquire(const Key* key) {
+        auto& e = entries_[key];
+        ++e.live;
+        if (e.free.empty()) {
+            // Room for every index in use, so release() never allocates (it runs in update()).
+            e.free.reserve(e.next + 1);
+            return e.next++;
+        }
+        std::pop_heap(e.free.begin(), e.free.end(), std::greater<>{});
+        const std::size_t index = e.free.back();
+        e.free.pop_back();
+        return index;
+    }
+
+    /// Gives `index` of `key` back. The key is forgotten when its last index goes, so a
+    /// new animation at a reused address starts from 0.
+    void release(const Key* key, std::size_t index) {
+        const auto it = entries_.find(key);
+        if (it == entries_.end()) return;
+        auto& e = it->second;
+        if (--e.live == 0) {
+            entries_.erase(it);
+            return;
+        }
+        e.free.push_back(index);
+        std::push_heap(e.free.begin(), e.free.end(), std::greater<>{});
+    }
+
+    /// Rebuilds from the (key, index) pairs of every playing instance, for code that sets
+    /// instance indices itself (restoring or replacing the whole list).
+    template <class Range, class KeyOf, class IndexOf>
+    void rebuild(const Range& instances, KeyOf key_of, IndexOf index_of) {
+        entries_.clear();
+        std::unordered_map<const Key*, std::vector<std::size_t>> used;
+        for (const auto& inst : instances) used[key_of(inst)].push_back(index_of(inst));
+        for (auto& [key, indices] : used) {
+            std::sort(indices.begin(), indices.end());
+            auto& e = entries_[key];
+            e.live = indices.size();
+            e.next = indices.back() + 1;
+            e.free.reserve(e.next);
+            std::size_t expected = 0;
+            for (const std::size_t i : indices) {
+                for (; expected < i; ++expected) e.free.push_back(expected);
+                expected = i + 1;
+            }
+            std::make_heap(e.free.begin(), e.free.end(), std::greater<>{});
+        }
+    }
+
+    void clear() noexcept { entries_.clear(); }
+
+private:
+    struct entry {
+        std::size_t next = 0;           ///< every index >= next is free
+        std::size_t live = 0;           ///< indices in use
+        std::vector<std::size_t> free;  ///< min-heap of the free indices below next
+    };
+    std::unordered_map<const Key*, entry> entries_;
+};
+
+}  // namespace anim
+// ---- end anim/controller/instance_index_pool.hpp ----
 
 #include <algorithm>
 #include <cmath>
@@ -3317,8 +3411,10 @@ public:
     /// or npos if the parameters are invalid.
     std::size_t add_animation(parameters p) {
         if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        p.instance_index = free_instance_index(p.animation().get());
+        p.instance_index = instance_indices_.acquire(p.animation().get());
         instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
+        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
+        order_dirty_ = true;
         reserve_trigger_events();
         return instances_.size() - 1;
     }
@@ -3336,6 +3432,7 @@ public:
                                                      " and cannot change to " + std::to_string(p.instance_index)});
         if (auto s = p.validate(); !s) return fail(std::move(s));
         const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
+        if (p.layer != inst.params.layer) order_dirty_ = true;
         inst.params = p;
         if (rebind) inst.bound = false;
         return {};
@@ -3344,7 +3441,9 @@ public:
     /// Removes instance `index` at once.
     status remove_animation(std::size_t index) {
         if (index >= instances_.size()) return fail(out_of_range("remove_animation", index));
+        release_instance_index(instances_[index]);
         instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
+        order_dirty_ = true;
         return {};
     }
 
@@ -3488,8 +3587,11 @@ public:
                 p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
             inst.remove = completed_removal || zero_weight_removal;
         }
-        std::erase_if(instances_, [](const instance_type& inst) { return inst.remove; });
-        scheduling::order(instances_, [](const instance_type& inst) { return inst.params.layer; });
+        const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
+            if (inst.remove) release_instance_index(inst);
+            return inst.remove;
+        });
+        if (removed > 0) order_dirty_ = true;
 
         apply();
 
@@ -3510,16 +3612,22 @@ public:
 
     /// Applies the current state to the scene without advancing time.
     void apply() {
-        const std::size_t known = bindings_.errors().size();
         bindings_.refresh(adapter_, node_, instances_);
-        forward_binding_errors(known);
-        bindings_.template apply_nodes<Policies>(adapter_, instances_);
+        forward_binding_errors();
+        // The error callback may have changed the list or the scene: bring the bindings up
+        // to date again (cheap when nothing changed); what this finds is reported next time.
+        bindings_.refresh(adapter_, node_, instances_);
+        update_order();  // after the callbacks, which may have changed the list
+        bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
         if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
     }
 
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
     /// instances and skeleton, so different controllers may run it concurrently.
-    void evaluate_bones() { bindings_.template apply_bones<Policies>(adapter_, instances_); }
+    void evaluate_bones() {
+        update_order();
+        bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    }
 
 private:
     using instance_type = controller_instance<parameters>;
@@ -3543,8 +3651,10 @@ private:
         return {};
     }
 
-    void forward_binding_errors(std::size_t from) {
-        for (std::size_t i = from; i < bindings_.errors().size(); ++i) report_error(bindings_.errors()[i]);
+    /// Passes binding errors not yet reported to the error callback. A member counter, so a
+    /// callback that re-enters apply() does not report an error twice.
+    void forward_binding_errors() {
+        while (forwarded_errors_ < bindings_.errors().size()) report_error(bindings_.errors()[forwarded_errors_++]);
     }
 
     parameters* last_params(ref animation) {
@@ -3552,14 +3662,31 @@ private:
         return index == npos ? nullptr : &instances_[index].params;
     }
 
-    /// Smallest non-negative integer not used by another instance of the same animation.
-    std::size_t free_instance_index(const animation_type* animation) const {
-        for (std::size_t candidate = 0;; ++candidate) {
-            const bool used = std::any_of(instances_.begin(), instances_.end(), [&](const instance_type& inst) {
-                return inst.params.animation().get() == animation && inst.params.instance_index == candidate;
-            });
-            if (!used) return candidate;
-        }
+    void release_instance_index(const instance_type& inst) {
+        instance_indices_.release(inst.params.animation().get(), inst.params.instance_index);
+    }
+
+    /// For code that rewrites instances_ wholesale (replacing or restoring the list) rather
+    /// than through add_animation/remove_animation: instance indices must already be unique
+    /// per animation; this re-derives the free indices and the application order.
+    void instances_rewritten() {
+        instance_indices_.rebuild(
+            instances_, [](const instance_type& inst) { return inst.params.animation().get(); },
+            [](const instance_type& inst) { return inst.params.instance_index; });
+        order_.reserve(instances_.size());
+        order_dirty_ = true;
+        reserve_trigger_events();
+    }
+
+    /// Application order (docs/controller.md, "Instance list and indices"): positions in
+    /// instances_, stable-sorted by layer. Rebuilt only when membership or a layer changed,
+    /// in place (capacity reserved by add_animation), so it never allocates per frame.
+    void update_order() {
+        if (!order_dirty_ && order_.size() == instances_.size()) return;
+        order_.resize(instances_.size());
+        for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+        Policies::scheduling::order(order_, [this](std::size_t i) { return instances_[i].params.layer; });
+        order_dirty_ = false;
     }
 
     /// "Remove delayed": fade to zero and go; an instance already fading to zero keeps the
@@ -3603,9 +3730,13 @@ private:
 
     Adapter adapter_;
     node_handle node_;
-    std::vector<instance_type> instances_;
+    std::vector<instance_type> instances_;  ///< insertion order; update() never reorders it
+    std::vector<std::size_t> order_;         ///< application order, see update_order()
+    bool order_dirty_ = true;
+    instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
     std::vector<trigger_event> pending_triggers_, firing_triggers_;
+    std::size_t forwarded_errors_ = 0;
     bool firing_ = false;
     trigger_callback on_trigger_;
     error_callback on_error_;

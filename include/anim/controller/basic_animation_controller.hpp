@@ -8,6 +8,7 @@
 
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
+#include <anim/controller/instance_index_pool.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
@@ -91,8 +92,10 @@ public:
     /// or npos if the parameters are invalid.
     std::size_t add_animation(parameters p) {
         if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        p.instance_index = free_instance_index(p.animation().get());
+        p.instance_index = instance_indices_.acquire(p.animation().get());
         instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
+        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
+        order_dirty_ = true;
         reserve_trigger_events();
         return instances_.size() - 1;
     }
@@ -110,6 +113,7 @@ public:
                                                      " and cannot change to " + std::to_string(p.instance_index)});
         if (auto s = p.validate(); !s) return fail(std::move(s));
         const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
+        if (p.layer != inst.params.layer) order_dirty_ = true;
         inst.params = p;
         if (rebind) inst.bound = false;
         return {};
@@ -118,7 +122,9 @@ public:
     /// Removes instance `index` at once.
     status remove_animation(std::size_t index) {
         if (index >= instances_.size()) return fail(out_of_range("remove_animation", index));
+        release_instance_index(instances_[index]);
         instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
+        order_dirty_ = true;
         return {};
     }
 
@@ -262,8 +268,11 @@ public:
                 p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
             inst.remove = completed_removal || zero_weight_removal;
         }
-        std::erase_if(instances_, [](const instance_type& inst) { return inst.remove; });
-        scheduling::order(instances_, [](const instance_type& inst) { return inst.params.layer; });
+        const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
+            if (inst.remove) release_instance_index(inst);
+            return inst.remove;
+        });
+        if (removed > 0) order_dirty_ = true;
 
         apply();
 
@@ -284,16 +293,22 @@ public:
 
     /// Applies the current state to the scene without advancing time.
     void apply() {
-        const std::size_t known = bindings_.errors().size();
         bindings_.refresh(adapter_, node_, instances_);
-        forward_binding_errors(known);
-        bindings_.template apply_nodes<Policies>(adapter_, instances_);
+        forward_binding_errors();
+        // The error callback may have changed the list or the scene: bring the bindings up
+        // to date again (cheap when nothing changed); what this finds is reported next time.
+        bindings_.refresh(adapter_, node_, instances_);
+        update_order();  // after the callbacks, which may have changed the list
+        bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
         if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
     }
 
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
     /// instances and skeleton, so different controllers may run it concurrently.
-    void evaluate_bones() { bindings_.template apply_bones<Policies>(adapter_, instances_); }
+    void evaluate_bones() {
+        update_order();
+        bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    }
 
 private:
     using instance_type = controller_instance<parameters>;
@@ -317,8 +332,10 @@ private:
         return {};
     }
 
-    void forward_binding_errors(std::size_t from) {
-        for (std::size_t i = from; i < bindings_.errors().size(); ++i) report_error(bindings_.errors()[i]);
+    /// Passes binding errors not yet reported to the error callback. A member counter, so a
+    /// callback that re-enters apply() does not report an error twice.
+    void forward_binding_errors() {
+        while (forwarded_errors_ < bindings_.errors().size()) report_error(bindings_.errors()[forwarded_errors_++]);
     }
 
     parameters* last_params(ref animation) {
@@ -326,14 +343,31 @@ private:
         return index == npos ? nullptr : &instances_[index].params;
     }
 
-    /// Smallest non-negative integer not used by another instance of the same animation.
-    std::size_t free_instance_index(const animation_type* animation) const {
-        for (std::size_t candidate = 0;; ++candidate) {
-            const bool used = std::any_of(instances_.begin(), instances_.end(), [&](const instance_type& inst) {
-                return inst.params.animation().get() == animation && inst.params.instance_index == candidate;
-            });
-            if (!used) return candidate;
-        }
+    void release_instance_index(const instance_type& inst) {
+        instance_indices_.release(inst.params.animation().get(), inst.params.instance_index);
+    }
+
+    /// For code that rewrites instances_ wholesale (replacing or restoring the list) rather
+    /// than through add_animation/remove_animation: instance indices must already be unique
+    /// per animation; this re-derives the free indices and the application order.
+    void instances_rewritten() {
+        instance_indices_.rebuild(
+            instances_, [](const instance_type& inst) { return inst.params.animation().get(); },
+            [](const instance_type& inst) { return inst.params.instance_index; });
+        order_.reserve(instances_.size());
+        order_dirty_ = true;
+        reserve_trigger_events();
+    }
+
+    /// Application order (docs/controller.md, "Instance list and indices"): positions in
+    /// instances_, stable-sorted by layer. Rebuilt only when membership or a layer changed,
+    /// in place (capacity reserved by add_animation), so it never allocates per frame.
+    void update_order() {
+        if (!order_dirty_ && order_.size() == instances_.size()) return;
+        order_.resize(instances_.size());
+        for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+        Policies::scheduling::order(order_, [this](std::size_t i) { return instances_[i].params.layer; });
+        order_dirty_ = false;
     }
 
     /// "Remove delayed": fade to zero and go; an instance already fading to zero keeps the
@@ -377,9 +411,13 @@ private:
 
     Adapter adapter_;
     node_handle node_;
-    std::vector<instance_type> instances_;
+    std::vector<instance_type> instances_;  ///< insertion order; update() never reorders it
+    std::vector<std::size_t> order_;         ///< application order, see update_order()
+    bool order_dirty_ = true;
+    instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
     std::vector<trigger_event> pending_triggers_, firing_triggers_;
+    std::size_t forwarded_errors_ = 0;
     bool firing_ = false;
     trigger_callback on_trigger_;
     error_callback on_error_;

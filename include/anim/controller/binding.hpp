@@ -115,15 +115,17 @@ public:
         }
     }
 
-    /// Blends every instance's plain-node and variant tracks and writes the results.
-    template <class Policies, class Instances>
-    void apply_nodes(Adapter& a, Instances& instances) {
+    /// Blends every instance's plain-node and variant tracks, in the application order
+    /// `order` (positions in `instances`), and writes the results.
+    template <class Policies, class Instances, class Order>
+    void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
         for (auto& t : nodes_) t.written = channel::none;
         for (auto& t : variants_) t.written = false;
         using blending = typename Policies::blending;
-        for (auto& inst : instances) {
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f)) continue;
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
             const auto& animation = *inst.params.animation();
             std::size_t j = 0;
             for (const auto& track : animation.transform_tracks()) {
@@ -150,18 +152,17 @@ public:
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.
-    template <class Policies, class Instances>
-    void apply_bones(Adapter& a, Instances& instances) {
+    template <class Policies, class Instances, class Order>
+    void apply_bones(Adapter& a, Instances& instances, const Order& order) {
         // Deferred evaluation may run after the scene changed or before new instances were
         // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
         if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
         for (auto& t : bones_) t.written = channel::none;
         using blending = typename Policies::blending;
-        for (auto& inst : instances) {
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !inst.bound ||
-                inst.transform_targets.size() != inst.params.animation()->transform_tracks().size())
-                continue;
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
             std::size_t j = 0;
             for (const auto& track : inst.params.animation()->transform_tracks()) {
                 const std::uint32_t target = inst.transform_targets[j];
@@ -178,6 +179,18 @@ public:
     }
 
 private:
+    /// Whether the instance's cached targets match its animation's track lists. An instance
+    /// added by a callback during apply, or whose animation gained tracks, is not yet bound:
+    /// it is skipped until the next refresh binds it.
+    template <class Instance>
+    static bool is_bound(const Instance& inst) noexcept {
+        const auto& animation = *inst.params.animation();
+        return inst.bound && inst.transform_targets.size() == animation.transform_tracks().size() &&
+               inst.variant_targets.size() == animation.variant_tracks().size() &&
+               inst.transform_hints.size() == inst.transform_targets.size() &&
+               inst.variant_hints.size() == inst.variant_targets.size();
+    }
+
     struct node_target {
         node_handle node;
         transform value;

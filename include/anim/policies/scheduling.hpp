@@ -68,14 +68,15 @@ struct default_scheduling {
         return step;
     }
 
-    /// Application order: stable by layer, so insertion order is kept within a layer.
-    /// Insertion sort by rotation: stable, in place and allocation-free (std::stable_sort may
-    /// allocate), and O(n) for the usual already-sorted list.
-    template <class Instances, class LayerOf>
-    static void order(Instances& instances, LayerOf layer_of) {
+    /// Application order: sorts `order` (the controller passes positions into its instance
+    /// list, which itself is never reordered) stably by layer_of(element), so insertion
+    /// order is kept within a layer. Insertion sort by rotation: stable, in place and
+    /// allocation-free (std::stable_sort may allocate), and O(n) for an already-sorted range.
+    template <class Order, class LayerOf>
+    static void order(Order& order, LayerOf layer_of) {
         const auto less = [&](const auto& a, const auto& b) { return layer_of(a) < layer_of(b); };
-        for (auto it = instances.begin(); it != instances.end(); ++it) {
-            const auto pos = std::upper_bound(instances.begin(), it, *it, less);
+        for (auto it = order.begin(); it != order.end(); ++it) {
+            const auto pos = std::upper_bound(order.begin(), it, *it, less);
             if (pos != it) std::rotate(pos, it, it + 1);
         }
     }
