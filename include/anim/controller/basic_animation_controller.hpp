@@ -4,7 +4,9 @@
 // to the scene graph) and a policy bundle (scheduling, fading, blending, bone evaluation).
 //
 // Errors never throw: calls that can fail return a status, npos or false, remember the
-// status in last_error() and pass it to the error callback if one is set.
+// status in last_error() and pass it to the error callback if one is set. Exceptions thrown
+// by callbacks pass through and leave the controller consistent (docs/controller.md,
+// "Callbacks").
 
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
@@ -18,8 +20,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,24 +49,37 @@ public:
     struct trigger_event {
         animation_ptr animation;        ///< keeps the payload alive even if the instance is gone
         std::size_t instance_index = 0; ///< the instance's instance_index (not its list position)
+        /// Points into animation->triggers(); valid during the callback unless the callback
+        /// adds triggers to that animation.
         const trigger_type* trigger = nullptr;
     };
     using trigger_callback = std::function<void(basic_animation_controller&, const trigger_event&)>;
     using error_callback = std::function<void(const status&)>;
 
     static constexpr std::size_t npos = anim::npos;
+    /// How many update() calls callbacks may make during one outermost update(); later ones
+    /// fail (docs/controller.md, "Callbacks"). Bounds a callback that updates on every trigger.
+    static constexpr std::size_t max_nested_updates = 16;
 
-    /// Animates `node` and its descendants through `adapter`.
-    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {}
+    /// Animates `node` and its descendants through `adapter`. A null node, or one the
+    /// adapter says is not in its scene, leaves the controller detached: node_status() and
+    /// last_error() say why, and update(), apply() and add_animation() fail.
+    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {
+        attach();
+    }
 
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
         requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
-    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {}
+    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {
+        attach();
+    }
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
         requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
-    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {}
+    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {
+        attach();
+    }
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
@@ -70,10 +87,20 @@ public:
     Adapter& adapter() noexcept { return adapter_; }
     node_handle node() const noexcept { return node_; }
 
-    void set_trigger_callback(trigger_callback callback) { on_trigger_ = std::move(callback); }
-    void set_error_callback(error_callback callback) { on_error_ = std::move(callback); }
+    /// Callbacks may replace or clear themselves while they run: the running one is kept
+    /// alive until it returns, the new one is used from the next event.
+    void set_trigger_callback(trigger_callback callback) {
+        on_trigger_ = callback ? std::make_shared<const trigger_callback>(std::move(callback)) : nullptr;
+    }
+    void set_error_callback(error_callback callback) {
+        on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
+    }
     /// The status of the most recent failed call (ok if none failed yet).
     const status& last_error() const noexcept { return last_error_; }
+    /// Ok while the controller's node is usable: not null, in the adapter's scene and not
+    /// removed from it (checked when the scene's structure changes, if the adapter offers
+    /// node_id; see docs/scene_adapter.md). Once not ok, it stays so.
+    const status& node_status() const noexcept { return node_status_; }
     /// Track bindings that could not be resolved, each reported once (track name and reason).
     const std::vector<status>& binding_errors() const noexcept { return bindings_.errors(); }
 
@@ -91,6 +118,7 @@ public:
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.
     std::size_t add_animation(parameters p) {
+        if (!node_status_) return report_error(detached("add_animation")), npos;
         if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
         p.instance_index = instance_indices_.acquire(p.animation().get());
         instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
@@ -253,6 +281,18 @@ public:
     status update(float dt) {
         if (!std::isfinite(dt) || dt < 0.0f)
             return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
+        if (update_depth_ == 0) {
+            nested_updates_ = 0;
+        } else if (nested_updates_ >= max_nested_updates) {
+            return fail({errc::invalid_state, "update: called from callbacks more than " +
+                                                  std::to_string(max_nested_updates) +
+                                                  " times during one update; ignored"});
+        } else {
+            ++nested_updates_;
+        }
+        if (auto s = check_node("update"); !s) return s;
+        ++update_depth_;
+        const scope_exit leave{[this] { --update_depth_; }};
         using scheduling = typename Policies::scheduling;
         using fading = typename Policies::fading;
 
@@ -274,38 +314,50 @@ public:
         });
         if (removed > 0) order_dirty_ = true;
 
-        apply();
+        const status applied = apply();
 
         // Callbacks may change the controller, even update it: they run from a second buffer,
         // and events of a nested update() are fired by this outer loop once it finishes.
-        if (!firing_ && on_trigger_) {
+        if (!firing_) {
             firing_ = true;
+            // Also when a callback throws: the batch is dropped and later triggers fire.
+            const scope_exit done{[this] {
+                firing_ = false;
+                firing_triggers_.clear();
+                pending_triggers_.clear();
+            }};
             while (!pending_triggers_.empty()) {
                 firing_triggers_.swap(pending_triggers_);
-                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) on_trigger_(*this, firing_triggers_[k]);
+                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) fire(firing_triggers_[k]);
                 firing_triggers_.clear();
             }
-            firing_ = false;
-            reserve_trigger_events();
         }
-        return {};
+        if (!firing_) reserve_trigger_events();
+        return applied;
     }
 
-    /// Applies the current state to the scene without advancing time.
-    void apply() {
+    /// Applies the current state to the scene without advancing time. Fails (writing
+    /// nothing) when the controller's node is gone.
+    status apply() {
+        if (auto s = check_node("apply"); !s) return s;
         bindings_.refresh(adapter_, node_, instances_);
         forward_binding_errors();
-        // The error callback may have changed the list or the scene: bring the bindings up
-        // to date again (cheap when nothing changed); what this finds is reported next time.
+        // The error callback may have changed the list or the scene, even removed our node:
+        // check again and bring the bindings up to date (cheap when nothing changed).
+        if (auto s = check_node("apply"); !s) return s;
         bindings_.refresh(adapter_, node_, instances_);
         update_order();  // after the callbacks, which may have changed the list
         bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+        forward_binding_errors();
         if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
+        return {};
     }
 
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
-    /// instances and skeleton, so different controllers may run it concurrently.
+    /// instances and skeleton, so different controllers may run it concurrently (it calls
+    /// no callback; problems it finds are reported by the next apply()).
     void evaluate_bones() {
+        if (!node_status_) return;
         update_order();
         bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
     }
@@ -315,14 +367,60 @@ private:
     using bindings_type = binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
 
+    /// Runs a function when the scope ends, also by an exception.
+    template <class F>
+    struct scope_exit {
+        F f;
+        ~scope_exit() { f(); }
+    };
+    template <class F>
+    scope_exit(F) -> scope_exit<F>;
+
+    /// The callback gets its own copy of the status (not last_error_, which it may change
+    /// by calling us); errors raised while the error callback runs are recorded but not
+    /// passed to it again, so a failing call inside it cannot recurse without end.
     void report_error(status s) {
-        last_error_ = std::move(s);
-        if (on_error_) on_error_(last_error_);
+        last_error_ = s;
+        if (!on_error_ || in_error_callback_) return;
+        const std::shared_ptr<const error_callback> callback = on_error_;  // survives replacement
+        in_error_callback_ = true;
+        const scope_exit leave{[this] { in_error_callback_ = false; }};
+        (*callback)(s);
     }
     status fail(status s) {
         report_error(s);
         return s;
     }
+    void attach() {
+        if (node_ == node_handle{}) {
+            node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
+        } else if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+            node_id_ = adapter_.node_id(node_);
+            checked_version_ = adapter_.structure_version();
+            if (node_id_ == 0)
+                node_status_ = {errc::invalid_argument,
+                                "animation controller: the node is not a node of the adapter's scene"};
+        }
+        last_error_ = node_status_;
+    }
+
+    /// Whether the controller's node is still usable; asked again only when the scene's
+    /// structure changed, so it costs one comparison per frame.
+    status check_node(const char* where) {
+        if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+            if (node_status_ && adapter_.structure_version() != checked_version_) {
+                checked_version_ = adapter_.structure_version();
+                if (adapter_.node_id(node_) != node_id_)
+                    node_status_ = {errc::invalid_state, "animation controller: its node was removed from the scene"};
+            }
+        }
+        if (node_status_) return {};
+        return fail(detached(where));
+    }
+    status detached(const char* where) const {
+        return {node_status_.code(), std::string(where) + ": " + node_status_.message()};
+    }
+
     static status out_of_range(const char* where, std::size_t index) {
         return {errc::out_of_range, std::string(where) + ": index " + std::to_string(index) + " is out of range"};
     }
@@ -400,13 +498,44 @@ private:
         if (!firing_) firing_triggers_.reserve(total);  // never while it is being iterated
     }
 
+    /// Pending events name their trigger by time and rank among the triggers of that time,
+    /// not by pointer: a callback may add triggers to the animation (reallocating the list)
+    /// before the event fires. Triggers of equal time keep their order on insertion, so the
+    /// rank still finds the same trigger; a trigger that is no longer there is skipped.
+    struct pending_trigger {
+        animation_ptr animation;
+        std::size_t instance_index = 0;
+        float time = 0.0f;
+        std::size_t rank = 0;
+    };
+
+    static std::size_t first_at_or_after(std::span<const trigger_type> triggers, float time) {
+        return static_cast<std::size_t>(
+            std::lower_bound(triggers.begin(), triggers.end(), time,
+                             [](const trigger_type& tr, float t) { return tr.time < t; }) -
+            triggers.begin());
+    }
+
     void collect_triggers(const parameters& p, const time_step& step) {
         const auto& animation = p.animation();
-        if (animation->triggers().empty()) return;
-        detail::for_each_crossed(animation->triggers(), step.from, step.to, step.forward, step.wrapped,
-                                 step.full_cycle, p.time_min(), p.time_max(), [&](const trigger_type& tr) {
-                                     pending_triggers_.push_back({animation, p.instance_index, &tr});
+        const auto triggers = animation->triggers();
+        if (triggers.empty()) return;
+        detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
+                                 p.time_min(), p.time_max(), [&](const trigger_type& tr) {
+                                     const auto at = static_cast<std::size_t>(&tr - triggers.data());
+                                     pending_triggers_.push_back(
+                                         {animation, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
                                  });
+    }
+
+    void fire(const pending_trigger& pending) {
+        const std::shared_ptr<const trigger_callback> callback = on_trigger_;  // survives replacement
+        if (!callback) return;
+        const auto triggers = pending.animation->triggers();
+        const std::size_t at = first_at_or_after(triggers, pending.time) + pending.rank;
+        if (at >= triggers.size() || triggers[at].time != pending.time) return;
+        const trigger_event event{pending.animation, pending.instance_index, &triggers[at]};
+        (*callback)(*this, event);
     }
 
     Adapter adapter_;
@@ -416,12 +545,18 @@ private:
     bool order_dirty_ = true;
     instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
-    std::vector<trigger_event> pending_triggers_, firing_triggers_;
+    std::vector<pending_trigger> pending_triggers_, firing_triggers_;
     std::size_t forwarded_errors_ = 0;
     bool firing_ = false;
-    trigger_callback on_trigger_;
-    error_callback on_error_;
+    bool in_error_callback_ = false;
+    std::size_t update_depth_ = 0;    ///< update() calls on the stack
+    std::size_t nested_updates_ = 0;  ///< update() calls from callbacks in the outermost one
+    std::shared_ptr<const trigger_callback> on_trigger_;
+    std::shared_ptr<const error_callback> on_error_;
     status last_error_;
+    status node_status_;
+    std::uint64_t node_id_ = 0;
+    std::uint64_t checked_version_ = 0;
 };
 
 }  // namespace anim

@@ -33,7 +33,6 @@ struct controller_instance {
     std::vector<frame_hint> transform_hints, variant_hints;
     std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
     std::vector<std::uint32_t> variant_targets;
-    std::vector<value_type> variant_references;    ///< first keys, for additive blending
 };
 
 template <class Adapter>
@@ -86,7 +85,6 @@ public:
         inst.variant_hints.assign(variant_count, frame_hint{});
         inst.transform_targets.assign(transform_count, no_target);
         inst.variant_targets.assign(variant_count, no_target);
-        inst.variant_references.assign(variant_count, value_type{});
         inst.bound = true;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
@@ -110,7 +108,6 @@ public:
         j = 0;
         for (const auto& track : animation.variant_tracks()) {
             inst.variant_targets[j] = bind_variant(a, root, track.name(), track.type_index());
-            if (params.blend_mode == blend_mode::additive) inst.variant_references[j] = track.reference();
             ++j;
         }
     }
@@ -140,8 +137,7 @@ public:
             for (const auto& track : animation.variant_tracks()) {
                 const std::uint32_t target = inst.variant_targets[j];
                 if (target != no_target)
-                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.variant_references[j],
-                                            inst.params, w);
+                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
                 ++j;
             }
         }
@@ -253,8 +249,7 @@ private:
     }
 
     template <class Blending, class Track, class Params>
-    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const value_type& reference,
-                              const Params& p, float w) {
+    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
         if (!(cw > 0.0f) || track.empty()) return;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
@@ -264,7 +259,15 @@ private:
             [&]<class T>(const T& sampled) {
                 T* value = std::get_if<T>(&t.value);
                 if (additive) {
-                    if (t.written && value) Blending::add(*value, sampled, std::get<T>(reference), cw);
+                    // The reference is the track's first key, read now rather than cached at
+                    // bind time: keys added later (even to a track that was empty) count.
+                    if (t.written && value) {
+                        if constexpr (std::is_same_v<T, bool>) {
+                            (void)track;  // bool has no difference to add
+                        } else {
+                            Blending::add(*value, sampled, track.template values<T>()[0], cw);
+                        }
+                    }
                 } else if (!t.written || !value) {
                     if (value) *value = sampled;
                     else t.value.template emplace<T>(sampled);

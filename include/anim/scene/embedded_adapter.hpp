@@ -158,6 +158,11 @@ public:
 
     std::uint64_t structure_version() const noexcept { return scene_->structure_version(); }
 
+    /// Optional adapter member (docs/scene_adapter.md): non-zero while n is a live node of
+    /// this adapter's scene, never reused; the controller uses it to refuse a node of another
+    /// scene and to notice that its own node was removed.
+    std::uint64_t node_id(node_handle n) const { return scene_->node_id(n); }
+
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
         using kind = typename attribute_handle::kind;

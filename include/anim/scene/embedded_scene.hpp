@@ -32,6 +32,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <unordered_map>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -349,6 +350,7 @@ public:
     /// Appends a child. Names need not be unique (find_child returns the first).
     basic_scene_node& create_child(std::string name) {
         children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
+        scene_->register_node(*children_.back());
         bump_structure();
         return *children_.back();
     }
@@ -365,6 +367,7 @@ public:
         std::sort(dying.begin(), dying.end());
         std::unique_ptr<basic_scene_node> doomed = std::move(*it);
         children_.erase(it);
+        for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
         scene_->root().forget_bones(dying);
         bump_structure();
         return true;
@@ -541,7 +544,9 @@ public:
     using component_type = basic_component<ValueTypes>;
     using animated_model_type = basic_animated_model<ValueTypes>;
 
-    explicit basic_scene(std::string root_name = {}) : root_(new node_type(*this, nullptr, std::move(root_name))) {}
+    explicit basic_scene(std::string root_name = {}) : root_(new node_type(*this, nullptr, std::move(root_name))) {
+        register_node(*root_);
+    }
     basic_scene(const basic_scene&) = delete;
     basic_scene& operator=(const basic_scene&) = delete;
 
@@ -553,10 +558,22 @@ public:
     /// change of one. Never by transform, variable or attribute value writes.
     std::uint64_t structure_version() const noexcept { return structure_version_; }
 
+    /// A non-zero identifier of node `n` while it is a live node of this scene, never reused
+    /// within the scene; 0 for a removed node, a node of another scene or null. `n` is only
+    /// compared, never dereferenced, so a dangling pointer is fine to ask about.
+    std::uint64_t node_id(const node_type* n) const {
+        const auto it = live_nodes_.find(n);
+        return it == live_nodes_.end() ? 0 : it->second;
+    }
+
 private:
     friend class basic_scene_node<ValueTypes>;
 
+    void register_node(const node_type& n) { live_nodes_.emplace(&n, ++last_node_id_); }
+
     std::uint64_t structure_version_ = 0;
+    std::uint64_t last_node_id_ = 0;
+    std::unordered_map<const node_type*, std::uint64_t> live_nodes_;
     // Declared last so that the tree dies while the scene's members still exist.
     std::unique_ptr<node_type> root_;
 };
