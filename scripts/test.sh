@@ -7,7 +7,8 @@
 #   bash scripts/test.sh
 # Environment: ANIM_BUILD_DIR (default build-test), ANIM_BUILD_TYPE (default Release, the
 # configuration demo.sh and the benchmarks use, so optimiser-only warnings fail here too),
-# ANIM_SANITIZE=0 / ANIM_CLANG=0 to skip the sanitizer / clang pass.
+# ANIM_SANITIZE=0 / ANIM_CLANG=0 to skip the sanitizer / clang pass, ANIM_FUZZ_SECONDS
+# (default 20) for the fuzzers' budget each, 0 to skip them.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -44,4 +45,21 @@ if [ "${ANIM_CLANG:-1}" != "0" ]; then
         -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
     cmake --build "$clang_dir" -j "$jobs" --target anim_tests
     "$clang_dir/tests/anim_tests"
+fi
+
+# The libFuzzer targets (fuzz/, clang only), each for a short fixed budget from an empty
+# corpus: a crash or broken invariant fails the run. Long runs are by hand (docs/fuzzing.md).
+fuzz_seconds="${ANIM_FUZZ_SECONDS:-20}"
+if [ "${ANIM_CLANG:-1}" != "0" ] && [ "$fuzz_seconds" != "0" ]; then
+    anim_require_packages clang libclang-rt-14-dev
+    fuzz_dir="${build_dir}-fuzz"
+    CXX=clang++ cmake -S . -B "$fuzz_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANIM_BUILD_FUZZERS=ON \
+        -DANIM_BUILD_TESTS=OFF -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
+    cmake --build "$fuzz_dir" -j "$jobs"
+    for fuzzer in "$fuzz_dir"/fuzz/*_fuzz; do
+        [ -x "$fuzzer" ] || continue
+        corpus="$fuzz_dir/corpus/$(basename "$fuzzer")"
+        mkdir -p "$corpus"
+        "$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$corpus"
+    done
 fi

@@ -1519,11 +1519,12 @@ public:
     float time_min() const noexcept { return time_min_; }
     float time_max() const noexcept { return time_max_; }
 
-    /// Sets the time clamped into [time_min, time_max].
+    /// Sets the time clamped into [time_min, time_max]. A non-finite time is kept as given,
+    /// not clamped, so that the controller rejects the parameters (validate() names it).
     basic_animation_parameters& set_time(float t) noexcept { return set_time_precise(static_cast<double>(t)); }
     /// Same, keeping double precision (what the scheduling policy and snapshots use).
     basic_animation_parameters& set_time_precise(double t) noexcept {
-        time_ = std::isnan(t) ? t : std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_));
+        time_ = std::isfinite(t) ? std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_)) : t;
         return *this;
     }
     /// Sets the range (given in either order) and clamps the time into it.
@@ -1693,8 +1694,13 @@ struct linear_fading {
             p.weight = p.target_weight;
             return;
         }
-        const float f = std::min(1.0f, dt / p.target_weight_delay);
-        p.weight = p.weight + (p.target_weight - p.weight) * f;
+        const double f = std::min(1.0, static_cast<double>(dt) / static_cast<double>(p.target_weight_delay));
+        // In double: target - weight overflows float for weights near +-3e38; the result lies
+        // between weight and target, so it is a finite float again.
+        const double w = static_cast<double>(p.weight);
+        p.weight = static_cast<float>(std::clamp(w + (static_cast<double>(p.target_weight) - w) * f,
+                                                 std::min(w, static_cast<double>(p.target_weight)),
+                                                 std::max(w, static_cast<double>(p.target_weight))));
         p.target_weight_delay = std::max(0.0f, p.target_weight_delay - dt);
     }
 
@@ -1718,6 +1724,7 @@ struct linear_fading {
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace anim {
 
@@ -1765,13 +1772,17 @@ struct default_scheduling {
             p.set_time_precise(next);
         } else {
             const double rate = std::abs(static_cast<double>(p.speed));
+            // Seconds past the end; a tiny speed could make it exceed the float range.
+            const auto overtime = [rate](double past) {
+                return static_cast<float>(std::min(past / rate, static_cast<double>(std::numeric_limits<float>::max())));
+            };
             if (past_max) {
                 step.completed = true;
-                step.overtime = static_cast<float>(std::max(0.0, t - max) / rate);
+                step.overtime = overtime(std::max(0.0, t - max));
                 p.set_time_precise(max);
             } else if (past_min) {
                 step.completed = true;
-                step.overtime = static_cast<float>(std::max(0.0, min - t) / rate);
+                step.overtime = overtime(std::max(0.0, min - t));
                 p.set_time_precise(min);
             } else {
                 p.set_time_precise(std::clamp(t, min, max));
@@ -2011,6 +2022,7 @@ concept scene_adapter =
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <unordered_map>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -2328,6 +2340,7 @@ public:
     /// Appends a child. Names need not be unique (find_child returns the first).
     basic_scene_node& create_child(std::string name) {
         children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
+        scene_->register_node(*children_.back());
         bump_structure();
         return *children_.back();
     }
@@ -2344,6 +2357,7 @@ public:
         std::sort(dying.begin(), dying.end());
         std::unique_ptr<basic_scene_node> doomed = std::move(*it);
         children_.erase(it);
+        for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
         scene_->root().forget_bones(dying);
         bump_structure();
         return true;
@@ -2520,7 +2534,9 @@ public:
     using component_type = basic_component<ValueTypes>;
     using animated_model_type = basic_animated_model<ValueTypes>;
 
-    explicit basic_scene(std::string root_name = {}) : root_(new node_type(*this, nullptr, std::move(root_name))) {}
+    explicit basic_scene(std::string root_name = {}) : root_(new node_type(*this, nullptr, std::move(root_name))) {
+        register_node(*root_);
+    }
     basic_scene(const basic_scene&) = delete;
     basic_scene& operator=(const basic_scene&) = delete;
 
@@ -2532,10 +2548,22 @@ public:
     /// change of one. Never by transform, variable or attribute value writes.
     std::uint64_t structure_version() const noexcept { return structure_version_; }
 
+    /// A non-zero identifier of node `n` while it is a live node of this scene, never reused
+    /// within the scene; 0 for a removed node, a node of another scene or null. `n` is only
+    /// compared, never dereferenced, so a dangling pointer is fine to ask about.
+    std::uint64_t node_id(const node_type* n) const {
+        const auto it = live_nodes_.find(n);
+        return it == live_nodes_.end() ? 0 : it->second;
+    }
+
 private:
     friend class basic_scene_node<ValueTypes>;
 
+    void register_node(const node_type& n) { live_nodes_.emplace(&n, ++last_node_id_); }
+
     std::uint64_t structure_version_ = 0;
+    std::uint64_t last_node_id_ = 0;
+    std::unordered_map<const node_type*, std::uint64_t> live_nodes_;
     // Declared last so that the tree dies while the scene's members still exist.
     std::unique_ptr<node_type> root_;
 };
@@ -2701,6 +2729,11 @@ public:
 
     std::uint64_t structure_version() const noexcept { return scene_->structure_version(); }
 
+    /// Optional adapter member (docs/scene_adapter.md): non-zero while n is a live node of
+    /// this adapter's scene, never reused; the controller uses it to refuse a node of another
+    /// scene and to notice that its own node was removed.
+    std::uint64_t node_id(node_handle n) const { return scene_->node_id(n); }
+
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
         using kind = typename attribute_handle::kind;
@@ -2856,6 +2889,7 @@ private:
 
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -2878,7 +2912,6 @@ struct controller_instance {
     std::vector<frame_hint> transform_hints, variant_hints;
     std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
     std::vector<std::uint32_t> variant_targets;
-    std::vector<value_type> variant_references;    ///< first keys, for additive blending
 };
 
 template <class Adapter>
@@ -2931,7 +2964,6 @@ public:
         inst.variant_hints.assign(variant_count, frame_hint{});
         inst.transform_targets.assign(transform_count, no_target);
         inst.variant_targets.assign(variant_count, no_target);
-        inst.variant_references.assign(variant_count, value_type{});
         inst.bound = true;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
@@ -2955,7 +2987,6 @@ public:
         j = 0;
         for (const auto& track : animation.variant_tracks()) {
             inst.variant_targets[j] = bind_variant(a, root, track.name(), track.type_index());
-            if (params.blend_mode == blend_mode::additive) inst.variant_references[j] = track.reference();
             ++j;
         }
     }
@@ -2985,15 +3016,21 @@ public:
             for (const auto& track : animation.variant_tracks()) {
                 const std::uint32_t target = inst.variant_targets[j];
                 if (target != no_target)
-                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.variant_references[j],
-                                            inst.params, w);
+                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
                 ++j;
             }
         }
-        for (auto& t : nodes_)
+        for (auto& t : nodes_) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported)
+                report_non_finite(t.reported, "node '" + std::string(a.name(t.node)) + "'");
             if (t.written != channel::none) a.set_local_transform(t.node, merge(a.local_transform(t.node), t.value, t.written));
-        for (auto& t : variants_)
-            if (t.written) a.write_attribute(t.handle, t.value);
+        }
+        for (auto& t : variants_) {
+            if (!t.written) continue;
+            if (sanitise(t.value)) a.write_attribute(t.handle, t.value);
+            else if (!t.reported) report_non_finite(t.reported, "variant track '" + t.key + "'");
+        }
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.
@@ -3018,9 +3055,13 @@ public:
                 ++j;
             }
         }
-        for (auto& t : bones_)
+        for (auto& t : bones_) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported)
+                report_non_finite(t.reported, "bone " + std::to_string(t.bone));
             if (t.written != channel::none)
                 a.set_bone_pose(skeleton_, t.bone, merge(a.bone_pose(skeleton_, t.bone), t.value, t.written));
+        }
     }
 
 private:
@@ -3040,11 +3081,13 @@ private:
         node_handle node;
         transform value;
         channel written = channel::none;
+        bool reported = false;  ///< a non-finite result was reported already
     };
     struct bone_target {
         std::size_t bone;
         transform value;
         channel written = channel::none;
+        bool reported = false;
     };
     struct variant_target {
         std::string key;
@@ -3053,7 +3096,52 @@ private:
         value_type value;
         value_type scratch;
         bool written = false;
+        bool reported = false;
     };
+
+    // --- the final guard: only finite values and unit quaternions reach the scene ------------
+    // Huge but finite keys and weights can still overflow while blending (lerp of 3e38 toward
+    // -3e38); such a result is not written, and reported once per target
+    // (docs/controller.md, "Applying to the scene").
+
+    /// Scales q to unit length; false if it has none (zero or not finite).
+    static bool normalise(glm::quat& q) noexcept {
+        if (!is_finite(q)) return false;
+        const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
+        if (!(big > 0.0f)) return false;
+        q = q / big;  // so that the squared length cannot overflow or underflow
+        q = q / std::sqrt(glm::dot(q, q));
+        return is_finite(q);
+    }
+
+    /// Drops the written channels whose value is not finite; false if any was dropped.
+    static bool sanitise(transform& value, channel& written) noexcept {
+        bool ok = true;
+        const auto drop = [&](channel c) {
+            written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
+            ok = false;
+        };
+        if (has_channel(written, channel::position) && !is_finite(value.position)) drop(channel::position);
+        if (has_channel(written, channel::rotation) && !normalise(value.rotation)) drop(channel::rotation);
+        if (has_channel(written, channel::scale) && !is_finite(value.scale)) drop(channel::scale);
+        return ok;
+    }
+
+    /// Whether a blended variant value may be written; quaternions are renormalised.
+    static bool sanitise(value_type& value) noexcept {
+        return std::visit(
+            []<class T>(T& v) {
+                if constexpr (std::is_same_v<T, glm::quat>) return normalise(v);
+                else return value_traits<T>::finite(v);
+            },
+            value);
+    }
+
+    void report_non_finite(bool& reported, std::string what) {
+        reported = true;
+        errors_.push_back({errc::non_finite, what + ": the blended value is not finite; it is not written "
+                                                     "(reported once)"});
+    }
 
     static transform merge(transform current, const transform& value, channel written) {
         if (has_channel(written, channel::position)) current.position = value.position;
@@ -3098,8 +3186,7 @@ private:
     }
 
     template <class Blending, class Track, class Params>
-    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const value_type& reference,
-                              const Params& p, float w) {
+    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
         if (!(cw > 0.0f) || track.empty()) return;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
@@ -3109,7 +3196,15 @@ private:
             [&]<class T>(const T& sampled) {
                 T* value = std::get_if<T>(&t.value);
                 if (additive) {
-                    if (t.written && value) Blending::add(*value, sampled, std::get<T>(reference), cw);
+                    // The reference is the track's first key, read now rather than cached at
+                    // bind time: keys added later (even to a track that was empty) count.
+                    if (t.written && value) {
+                        if constexpr (std::is_same_v<T, bool>) {
+                            (void)track;  // bool has no difference to add
+                        } else {
+                            Blending::add(*value, sampled, track.template values<T>()[0], cw);
+                        }
+                    }
                 } else if (!t.written || !value) {
                     if (value) *value = sampled;
                     else t.value.template emplace<T>(sampled);
@@ -3246,14 +3341,6 @@ private:
 
 }  // namespace anim
 // ---- end anim/controller/binding.hpp ----
-// ---- begin anim/controller/basic_animation_controller.hpp ----
-// The animation controller: schedules, fades, layers and blends animation instances on the
-// sub-tree of one scene node (SPEC §3–§5). It is a template over a scene adapter (how to talk
-// to the scene graph) and a policy bundle (scheduling, fading, blending, bone evaluation).
-//
-// Errors never throw: calls that can fail return a status, npos or false, remember the
-// status in last_error() and pass it to the error callback if one is set.
-
 // ---- begin anim/controller/instance_index_pool.hpp ----
 // Instance indices per animation: the smallest non-negative integer no other playing
 // instance of the same animation uses, in O(log n) (docs/controller.md, "Instance list and
@@ -3334,11 +3421,23 @@ private:
 
 }  // namespace anim
 // ---- end anim/controller/instance_index_pool.hpp ----
+// ---- begin anim/controller/basic_animation_controller.hpp ----
+// The animation controller: schedules, fades, layers and blends animation instances on the
+// sub-tree of one scene node (SPEC §3–§5). It is a template over a scene adapter (how to talk
+// to the scene graph) and a policy bundle (scheduling, fading, blending, bone evaluation).
+//
+// Errors never throw: calls that can fail return a status, npos or false, remember the
+// status in last_error() and pass it to the error callback if one is set. Exceptions thrown
+// by callbacks pass through and leave the controller consistent (docs/controller.md,
+// "Callbacks").
+
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -3364,24 +3463,37 @@ public:
     struct trigger_event {
         animation_ptr animation;        ///< keeps the payload alive even if the instance is gone
         std::size_t instance_index = 0; ///< the instance's instance_index (not its list position)
+        /// Points into animation->triggers(); valid during the callback unless the callback
+        /// adds triggers to that animation.
         const trigger_type* trigger = nullptr;
     };
     using trigger_callback = std::function<void(basic_animation_controller&, const trigger_event&)>;
     using error_callback = std::function<void(const status&)>;
 
     static constexpr std::size_t npos = anim::npos;
+    /// How many update() calls callbacks may make during one outermost update(); later ones
+    /// fail (docs/controller.md, "Callbacks"). Bounds a callback that updates on every trigger.
+    static constexpr std::size_t max_nested_updates = 16;
 
-    /// Animates `node` and its descendants through `adapter`.
-    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {}
+    /// Animates `node` and its descendants through `adapter`. A null node, or one the
+    /// adapter says is not in its scene, leaves the controller detached: node_status() and
+    /// last_error() say why, and update(), apply() and add_animation() fail.
+    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {
+        attach();
+    }
 
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
         requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
-    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {}
+    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {
+        attach();
+    }
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
         requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
-    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {}
+    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {
+        attach();
+    }
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
@@ -3389,10 +3501,20 @@ public:
     Adapter& adapter() noexcept { return adapter_; }
     node_handle node() const noexcept { return node_; }
 
-    void set_trigger_callback(trigger_callback callback) { on_trigger_ = std::move(callback); }
-    void set_error_callback(error_callback callback) { on_error_ = std::move(callback); }
+    /// Callbacks may replace or clear themselves while they run: the running one is kept
+    /// alive until it returns, the new one is used from the next event.
+    void set_trigger_callback(trigger_callback callback) {
+        on_trigger_ = callback ? std::make_shared<const trigger_callback>(std::move(callback)) : nullptr;
+    }
+    void set_error_callback(error_callback callback) {
+        on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
+    }
     /// The status of the most recent failed call (ok if none failed yet).
     const status& last_error() const noexcept { return last_error_; }
+    /// Ok while the controller's node is usable: not null, in the adapter's scene and not
+    /// removed from it (checked when the scene's structure changes, if the adapter offers
+    /// node_id; see docs/scene_adapter.md). Once not ok, it stays so.
+    const status& node_status() const noexcept { return node_status_; }
     /// Track bindings that could not be resolved, each reported once (track name and reason).
     const std::vector<status>& binding_errors() const noexcept { return bindings_.errors(); }
 
@@ -3409,15 +3531,7 @@ public:
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.
-    std::size_t add_animation(parameters p) {
-        if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        p.instance_index = instance_indices_.acquire(p.animation().get());
-        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
-        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
-        order_dirty_ = true;
-        reserve_trigger_events();
-        return instances_.size() - 1;
-    }
+    std::size_t add_animation(parameters p) { return add_as("add_animation", std::move(p)); }
 
     /// Replaces the parameters of instance `index`; animation and instance index must stay.
     status update_animation(std::size_t index, const parameters& p) {
@@ -3469,41 +3583,21 @@ public:
 
     /// Appends a new instance; with fade > 0 it starts at weight 0 and reaches its target
     /// weight in `fade` seconds.
-    std::size_t play_new(parameters p, float fade = 0.0f) {
-        if (auto s = check_fade("play_new", fade); !s) return report_error(std::move(s)), npos;
-        if (fade > 0.0f) {
-            p.weight = 0.0f;
-            p.target_weight_delay = fade;
-        }
-        return add_animation(std::move(p));
-    }
+    std::size_t play_new(parameters p, float fade = 0.0f) { return play_new_as("play_new", std::move(p), fade); }
 
     std::size_t play_new_exclusive(parameters p, float fade = 0.0f) {
         const unsigned layer = p.layer;
-        const std::size_t index = play_new(std::move(p), fade);
+        const std::size_t index = play_new_as("play_new_exclusive", std::move(p), fade);
         if (index != npos) stop_layer_except(layer, index, fade);
         return index;
     }
 
     /// Reuses the last instance of p's animation in p's layer (taking p's speed, its
     /// remove-on-zero-weight flag and fading to its target weight), or plays a new one.
-    std::size_t play_existing(const parameters& p, float fade = 0.0f) {
-        if (auto s = check_fade("play_existing", fade); !s) return report_error(std::move(s)), npos;
-        if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        const std::size_t index = find_last_animation(p.animation().get(), p.layer);
-        if (index == npos) return play_new(p, fade);
-        auto& existing = instances_[index].params;
-        existing.speed = p.speed;
-        existing.remove_on_zero_weight = p.remove_on_zero_weight;
-        if (existing.target_weight != p.target_weight) {
-            existing.target_weight = p.target_weight;
-            existing.target_weight_delay = fade;
-        }
-        return index;
-    }
+    std::size_t play_existing(const parameters& p, float fade = 0.0f) { return play_existing_as("play_existing", p, fade); }
 
     std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f) {
-        const std::size_t index = play_existing(p, fade);
+        const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
         if (index != npos) stop_layer_except(p.layer, index, fade);
         return index;
     }
@@ -3528,8 +3622,10 @@ public:
     }
     /// Fades out and removes every instance in `layer`; returns how many.
     std::size_t stop_layer(unsigned layer, float fade = 0.0f) { return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; }); }
-    /// Like stop_layer but keeps the instance at list position `except`.
+    /// Like stop_layer but keeps the instance at list position `except`, which must exist
+    /// (out of range is an error and stops nothing).
     std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
+        if (except >= instances_.size()) return report_error(out_of_range("stop_layer_except", except)), 0;
         return stop_if("stop_layer_except", fade,
                        [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
     }
@@ -3572,6 +3668,18 @@ public:
     status update(float dt) {
         if (!std::isfinite(dt) || dt < 0.0f)
             return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
+        if (update_depth_ == 0) {
+            nested_updates_ = 0;
+        } else if (nested_updates_ >= max_nested_updates) {
+            return fail({errc::invalid_state, "update: called from callbacks more than " +
+                                                  std::to_string(max_nested_updates) +
+                                                  " times during one update; ignored"});
+        } else {
+            ++nested_updates_;
+        }
+        if (auto s = check_node("update"); !s) return s;
+        ++update_depth_;
+        const scope_exit leave{[this] { --update_depth_; }};
         using scheduling = typename Policies::scheduling;
         using fading = typename Policies::fading;
 
@@ -3593,38 +3701,50 @@ public:
         });
         if (removed > 0) order_dirty_ = true;
 
-        apply();
+        const status applied = apply();
 
         // Callbacks may change the controller, even update it: they run from a second buffer,
         // and events of a nested update() are fired by this outer loop once it finishes.
-        if (!firing_ && on_trigger_) {
+        if (!firing_) {
             firing_ = true;
+            // Also when a callback throws: the batch is dropped and later triggers fire.
+            const scope_exit done{[this] {
+                firing_ = false;
+                firing_triggers_.clear();
+                pending_triggers_.clear();
+            }};
             while (!pending_triggers_.empty()) {
                 firing_triggers_.swap(pending_triggers_);
-                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) on_trigger_(*this, firing_triggers_[k]);
+                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) fire(firing_triggers_[k]);
                 firing_triggers_.clear();
             }
-            firing_ = false;
-            reserve_trigger_events();
         }
-        return {};
+        if (!firing_) reserve_trigger_events();
+        return applied;
     }
 
-    /// Applies the current state to the scene without advancing time.
-    void apply() {
+    /// Applies the current state to the scene without advancing time. Fails (writing
+    /// nothing) when the controller's node is gone.
+    status apply() {
+        if (auto s = check_node("apply"); !s) return s;
         bindings_.refresh(adapter_, node_, instances_);
         forward_binding_errors();
-        // The error callback may have changed the list or the scene: bring the bindings up
-        // to date again (cheap when nothing changed); what this finds is reported next time.
+        // The error callback may have changed the list or the scene, even removed our node:
+        // check again and bring the bindings up to date (cheap when nothing changed).
+        if (auto s = check_node("apply"); !s) return s;
         bindings_.refresh(adapter_, node_, instances_);
         update_order();  // after the callbacks, which may have changed the list
         bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+        forward_binding_errors();
         if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
+        return {};
     }
 
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
-    /// instances and skeleton, so different controllers may run it concurrently.
+    /// instances and skeleton, so different controllers may run it concurrently (it calls
+    /// no callback; problems it finds are reported by the next apply()).
     void evaluate_bones() {
+        if (!node_status_) return;
         update_order();
         bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
     }
@@ -3634,14 +3754,100 @@ private:
     using bindings_type = binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
 
+    /// add_animation, with errors naming `where` (the public call the user made).
+    std::size_t add_as(const char* where, parameters p) {
+        if (!node_status_) return report_error(detached(where)), npos;
+        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        p.instance_index = instance_indices_.acquire(p.animation().get());
+        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
+        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
+        order_dirty_ = true;
+        reserve_trigger_events();
+        return instances_.size() - 1;
+    }
+
+    std::size_t play_new_as(const char* where, parameters p, float fade) {
+        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (fade > 0.0f) {
+            p.weight = 0.0f;
+            p.target_weight_delay = fade;
+        }
+        return add_as(where, std::move(p));
+    }
+
+    std::size_t play_existing_as(const char* where, const parameters& p, float fade) {
+        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        const std::size_t index = find_last_animation(p.animation().get(), p.layer);
+        if (index == npos) return play_new_as(where, p, fade);
+        auto& existing = instances_[index].params;
+        existing.speed = p.speed;
+        existing.remove_on_zero_weight = p.remove_on_zero_weight;
+        if (existing.target_weight != p.target_weight) {
+            existing.target_weight = p.target_weight;
+            existing.target_weight_delay = fade;
+        }
+        return index;
+    }
+
+    static status prefixed(const char* where, const status& s) {
+        return {s.code(), std::string(where) + ": " + s.message()};
+    }
+
+    /// Runs a function when the scope ends, also by an exception.
+    template <class F>
+    struct scope_exit {
+        F f;
+        ~scope_exit() { f(); }
+    };
+    template <class F>
+    scope_exit(F) -> scope_exit<F>;
+
+    /// The callback gets its own copy of the status (not last_error_, which it may change
+    /// by calling us); errors raised while the error callback runs are recorded but not
+    /// passed to it again, so a failing call inside it cannot recurse without end.
     void report_error(status s) {
-        last_error_ = std::move(s);
-        if (on_error_) on_error_(last_error_);
+        last_error_ = s;
+        if (!on_error_ || in_error_callback_) return;
+        const std::shared_ptr<const error_callback> callback = on_error_;  // survives replacement
+        in_error_callback_ = true;
+        const scope_exit leave{[this] { in_error_callback_ = false; }};
+        (*callback)(s);
     }
     status fail(status s) {
         report_error(s);
         return s;
     }
+    void attach() {
+        if (node_ == node_handle{}) {
+            node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
+        } else if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+            node_id_ = adapter_.node_id(node_);
+            checked_version_ = adapter_.structure_version();
+            if (node_id_ == 0)
+                node_status_ = {errc::invalid_argument,
+                                "animation controller: the node is not a node of the adapter's scene"};
+        }
+        last_error_ = node_status_;
+    }
+
+    /// Whether the controller's node is still usable; asked again only when the scene's
+    /// structure changed, so it costs one comparison per frame.
+    status check_node(const char* where) {
+        if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+            if (node_status_ && adapter_.structure_version() != checked_version_) {
+                checked_version_ = adapter_.structure_version();
+                if (adapter_.node_id(node_) != node_id_)
+                    node_status_ = {errc::invalid_state, "animation controller: its node was removed from the scene"};
+            }
+        }
+        if (node_status_) return {};
+        return fail(detached(where));
+    }
+    status detached(const char* where) const {
+        return {node_status_.code(), std::string(where) + ": " + node_status_.message()};
+    }
+
     static status out_of_range(const char* where, std::size_t index) {
         return {errc::out_of_range, std::string(where) + ": index " + std::to_string(index) + " is out of range"};
     }
@@ -3719,13 +3925,44 @@ private:
         if (!firing_) firing_triggers_.reserve(total);  // never while it is being iterated
     }
 
+    /// Pending events name their trigger by time and rank among the triggers of that time,
+    /// not by pointer: a callback may add triggers to the animation (reallocating the list)
+    /// before the event fires. Triggers of equal time keep their order on insertion, so the
+    /// rank still finds the same trigger; a trigger that is no longer there is skipped.
+    struct pending_trigger {
+        animation_ptr animation;
+        std::size_t instance_index = 0;
+        float time = 0.0f;
+        std::size_t rank = 0;
+    };
+
+    static std::size_t first_at_or_after(std::span<const trigger_type> triggers, float time) {
+        return static_cast<std::size_t>(
+            std::lower_bound(triggers.begin(), triggers.end(), time,
+                             [](const trigger_type& tr, float t) { return tr.time < t; }) -
+            triggers.begin());
+    }
+
     void collect_triggers(const parameters& p, const time_step& step) {
         const auto& animation = p.animation();
-        if (animation->triggers().empty()) return;
-        detail::for_each_crossed(animation->triggers(), step.from, step.to, step.forward, step.wrapped,
-                                 step.full_cycle, p.time_min(), p.time_max(), [&](const trigger_type& tr) {
-                                     pending_triggers_.push_back({animation, p.instance_index, &tr});
+        const auto triggers = animation->triggers();
+        if (triggers.empty()) return;
+        detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
+                                 p.time_min(), p.time_max(), [&](const trigger_type& tr) {
+                                     const auto at = static_cast<std::size_t>(&tr - triggers.data());
+                                     pending_triggers_.push_back(
+                                         {animation, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
                                  });
+    }
+
+    void fire(const pending_trigger& pending) {
+        const std::shared_ptr<const trigger_callback> callback = on_trigger_;  // survives replacement
+        if (!callback) return;
+        const auto triggers = pending.animation->triggers();
+        const std::size_t at = first_at_or_after(triggers, pending.time) + pending.rank;
+        if (at >= triggers.size() || triggers[at].time != pending.time) return;
+        const trigger_event event{pending.animation, pending.instance_index, &triggers[at]};
+        (*callback)(*this, event);
     }
 
     Adapter adapter_;
@@ -3735,12 +3972,18 @@ private:
     bool order_dirty_ = true;
     instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
-    std::vector<trigger_event> pending_triggers_, firing_triggers_;
+    std::vector<pending_trigger> pending_triggers_, firing_triggers_;
     std::size_t forwarded_errors_ = 0;
     bool firing_ = false;
-    trigger_callback on_trigger_;
-    error_callback on_error_;
+    bool in_error_callback_ = false;
+    std::size_t update_depth_ = 0;    ///< update() calls on the stack
+    std::size_t nested_updates_ = 0;  ///< update() calls from callbacks in the outermost one
+    std::shared_ptr<const trigger_callback> on_trigger_;
+    std::shared_ptr<const error_callback> on_error_;
     status last_error_;
+    status node_status_;
+    std::uint64_t node_id_ = 0;
+    std::uint64_t checked_version_ = 0;
 };
 
 }  // namespace anim

@@ -117,16 +117,7 @@ public:
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.
-    std::size_t add_animation(parameters p) {
-        if (!node_status_) return report_error(detached("add_animation")), npos;
-        if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        p.instance_index = instance_indices_.acquire(p.animation().get());
-        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
-        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
-        order_dirty_ = true;
-        reserve_trigger_events();
-        return instances_.size() - 1;
-    }
+    std::size_t add_animation(parameters p) { return add_as("add_animation", std::move(p)); }
 
     /// Replaces the parameters of instance `index`; animation and instance index must stay.
     status update_animation(std::size_t index, const parameters& p) {
@@ -178,41 +169,21 @@ public:
 
     /// Appends a new instance; with fade > 0 it starts at weight 0 and reaches its target
     /// weight in `fade` seconds.
-    std::size_t play_new(parameters p, float fade = 0.0f) {
-        if (auto s = check_fade("play_new", fade); !s) return report_error(std::move(s)), npos;
-        if (fade > 0.0f) {
-            p.weight = 0.0f;
-            p.target_weight_delay = fade;
-        }
-        return add_animation(std::move(p));
-    }
+    std::size_t play_new(parameters p, float fade = 0.0f) { return play_new_as("play_new", std::move(p), fade); }
 
     std::size_t play_new_exclusive(parameters p, float fade = 0.0f) {
         const unsigned layer = p.layer;
-        const std::size_t index = play_new(std::move(p), fade);
+        const std::size_t index = play_new_as("play_new_exclusive", std::move(p), fade);
         if (index != npos) stop_layer_except(layer, index, fade);
         return index;
     }
 
     /// Reuses the last instance of p's animation in p's layer (taking p's speed, its
     /// remove-on-zero-weight flag and fading to its target weight), or plays a new one.
-    std::size_t play_existing(const parameters& p, float fade = 0.0f) {
-        if (auto s = check_fade("play_existing", fade); !s) return report_error(std::move(s)), npos;
-        if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        const std::size_t index = find_last_animation(p.animation().get(), p.layer);
-        if (index == npos) return play_new(p, fade);
-        auto& existing = instances_[index].params;
-        existing.speed = p.speed;
-        existing.remove_on_zero_weight = p.remove_on_zero_weight;
-        if (existing.target_weight != p.target_weight) {
-            existing.target_weight = p.target_weight;
-            existing.target_weight_delay = fade;
-        }
-        return index;
-    }
+    std::size_t play_existing(const parameters& p, float fade = 0.0f) { return play_existing_as("play_existing", p, fade); }
 
     std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f) {
-        const std::size_t index = play_existing(p, fade);
+        const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
         if (index != npos) stop_layer_except(p.layer, index, fade);
         return index;
     }
@@ -237,8 +208,10 @@ public:
     }
     /// Fades out and removes every instance in `layer`; returns how many.
     std::size_t stop_layer(unsigned layer, float fade = 0.0f) { return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; }); }
-    /// Like stop_layer but keeps the instance at list position `except`.
+    /// Like stop_layer but keeps the instance at list position `except`, which must exist
+    /// (out of range is an error and stops nothing).
     std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
+        if (except >= instances_.size()) return report_error(out_of_range("stop_layer_except", except)), 0;
         return stop_if("stop_layer_except", fade,
                        [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
     }
@@ -366,6 +339,46 @@ private:
     using instance_type = controller_instance<parameters>;
     using bindings_type = binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
+
+    /// add_animation, with errors naming `where` (the public call the user made).
+    std::size_t add_as(const char* where, parameters p) {
+        if (!node_status_) return report_error(detached(where)), npos;
+        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        p.instance_index = instance_indices_.acquire(p.animation().get());
+        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
+        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
+        order_dirty_ = true;
+        reserve_trigger_events();
+        return instances_.size() - 1;
+    }
+
+    std::size_t play_new_as(const char* where, parameters p, float fade) {
+        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (fade > 0.0f) {
+            p.weight = 0.0f;
+            p.target_weight_delay = fade;
+        }
+        return add_as(where, std::move(p));
+    }
+
+    std::size_t play_existing_as(const char* where, const parameters& p, float fade) {
+        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        const std::size_t index = find_last_animation(p.animation().get(), p.layer);
+        if (index == npos) return play_new_as(where, p, fade);
+        auto& existing = instances_[index].params;
+        existing.speed = p.speed;
+        existing.remove_on_zero_weight = p.remove_on_zero_weight;
+        if (existing.target_weight != p.target_weight) {
+            existing.target_weight = p.target_weight;
+            existing.target_weight_delay = fade;
+        }
+        return index;
+    }
+
+    static status prefixed(const char* where, const status& s) {
+        return {s.code(), std::string(where) + ": " + s.message()};
+    }
 
     /// Runs a function when the scope ends, also by an exception.
     template <class F>

@@ -7,10 +7,12 @@
 #include <anim/core/status.hpp>
 #include <anim/parameters/blend_mode.hpp>
 #include <anim/resource/transform_track.hpp>
+#include <anim/resource/value_traits.hpp>
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -141,10 +143,17 @@ public:
                 ++j;
             }
         }
-        for (auto& t : nodes_)
+        for (auto& t : nodes_) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported)
+                report_non_finite(t.reported, "node '" + std::string(a.name(t.node)) + "'");
             if (t.written != channel::none) a.set_local_transform(t.node, merge(a.local_transform(t.node), t.value, t.written));
-        for (auto& t : variants_)
-            if (t.written) a.write_attribute(t.handle, t.value);
+        }
+        for (auto& t : variants_) {
+            if (!t.written) continue;
+            if (sanitise(t.value)) a.write_attribute(t.handle, t.value);
+            else if (!t.reported) report_non_finite(t.reported, "variant track '" + t.key + "'");
+        }
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.
@@ -169,9 +178,13 @@ public:
                 ++j;
             }
         }
-        for (auto& t : bones_)
+        for (auto& t : bones_) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported)
+                report_non_finite(t.reported, "bone " + std::to_string(t.bone));
             if (t.written != channel::none)
                 a.set_bone_pose(skeleton_, t.bone, merge(a.bone_pose(skeleton_, t.bone), t.value, t.written));
+        }
     }
 
 private:
@@ -191,11 +204,13 @@ private:
         node_handle node;
         transform value;
         channel written = channel::none;
+        bool reported = false;  ///< a non-finite result was reported already
     };
     struct bone_target {
         std::size_t bone;
         transform value;
         channel written = channel::none;
+        bool reported = false;
     };
     struct variant_target {
         std::string key;
@@ -204,7 +219,52 @@ private:
         value_type value;
         value_type scratch;
         bool written = false;
+        bool reported = false;
     };
+
+    // --- the final guard: only finite values and unit quaternions reach the scene ------------
+    // Huge but finite keys and weights can still overflow while blending (lerp of 3e38 toward
+    // -3e38); such a result is not written, and reported once per target
+    // (docs/controller.md, "Applying to the scene").
+
+    /// Scales q to unit length; false if it has none (zero or not finite).
+    static bool normalise(glm::quat& q) noexcept {
+        if (!is_finite(q)) return false;
+        const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
+        if (!(big > 0.0f)) return false;
+        q = q / big;  // so that the squared length cannot overflow or underflow
+        q = q / std::sqrt(glm::dot(q, q));
+        return is_finite(q);
+    }
+
+    /// Drops the written channels whose value is not finite; false if any was dropped.
+    static bool sanitise(transform& value, channel& written) noexcept {
+        bool ok = true;
+        const auto drop = [&](channel c) {
+            written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
+            ok = false;
+        };
+        if (has_channel(written, channel::position) && !is_finite(value.position)) drop(channel::position);
+        if (has_channel(written, channel::rotation) && !normalise(value.rotation)) drop(channel::rotation);
+        if (has_channel(written, channel::scale) && !is_finite(value.scale)) drop(channel::scale);
+        return ok;
+    }
+
+    /// Whether a blended variant value may be written; quaternions are renormalised.
+    static bool sanitise(value_type& value) noexcept {
+        return std::visit(
+            []<class T>(T& v) {
+                if constexpr (std::is_same_v<T, glm::quat>) return normalise(v);
+                else return value_traits<T>::finite(v);
+            },
+            value);
+    }
+
+    void report_non_finite(bool& reported, std::string what) {
+        reported = true;
+        errors_.push_back({errc::non_finite, what + ": the blended value is not finite; it is not written "
+                                                     "(reported once)"});
+    }
 
     static transform merge(transform current, const transform& value, channel written) {
         if (has_channel(written, channel::position)) current.position = value.position;

@@ -54,11 +54,12 @@ public:
     float time_min() const noexcept { return time_min_; }
     float time_max() const noexcept { return time_max_; }
 
-    /// Sets the time clamped into [time_min, time_max].
+    /// Sets the time clamped into [time_min, time_max]. A non-finite time is kept as given,
+    /// not clamped, so that the controller rejects the parameters (validate() names it).
     basic_animation_parameters& set_time(float t) noexcept { return set_time_precise(static_cast<double>(t)); }
     /// Same, keeping double precision (what the scheduling policy and snapshots use).
     basic_animation_parameters& set_time_precise(double t) noexcept {
-        time_ = std::isnan(t) ? t : std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_));
+        time_ = std::isfinite(t) ? std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_)) : t;
         return *this;
     }
     /// Sets the range (given in either order) and clamps the time into it.

@@ -14,8 +14,13 @@ struct linear_fading {
             p.weight = p.target_weight;
             return;
         }
-        const float f = std::min(1.0f, dt / p.target_weight_delay);
-        p.weight = p.weight + (p.target_weight - p.weight) * f;
+        const double f = std::min(1.0, static_cast<double>(dt) / static_cast<double>(p.target_weight_delay));
+        // In double: target - weight overflows float for weights near +-3e38; the result lies
+        // between weight and target, so it is a finite float again.
+        const double w = static_cast<double>(p.weight);
+        p.weight = static_cast<float>(std::clamp(w + (static_cast<double>(p.target_weight) - w) * f,
+                                                 std::min(w, static_cast<double>(p.target_weight)),
+                                                 std::max(w, static_cast<double>(p.target_weight))));
         p.target_weight_delay = std::max(0.0f, p.target_weight_delay - dt);
     }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace anim {
 
@@ -51,13 +52,17 @@ struct default_scheduling {
             p.set_time_precise(next);
         } else {
             const double rate = std::abs(static_cast<double>(p.speed));
+            // Seconds past the end; a tiny speed could make it exceed the float range.
+            const auto overtime = [rate](double past) {
+                return static_cast<float>(std::min(past / rate, static_cast<double>(std::numeric_limits<float>::max())));
+            };
             if (past_max) {
                 step.completed = true;
-                step.overtime = static_cast<float>(std::max(0.0, t - max) / rate);
+                step.overtime = overtime(std::max(0.0, t - max));
                 p.set_time_precise(max);
             } else if (past_min) {
                 step.completed = true;
-                step.overtime = static_cast<float>(std::max(0.0, min - t) / rate);
+                step.overtime = overtime(std::max(0.0, min - t));
                 p.set_time_precise(min);
             } else {
                 p.set_time_precise(std::clamp(t, min, max));
