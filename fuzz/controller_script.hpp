@@ -158,7 +158,7 @@ private:
     anim::animation_parameters read_parameters(byte_reader& in) {
         anim::animation_parameters p(pick_animation(in));
         const std::uint8_t bits = in.byte();
-        p.set_looped((bits & 1) != 0).set_layer(in.below(4)).set_additive((bits & 2) != 0);
+        p.set_looped((bits & 1) != 0).set_layer(static_cast<unsigned>(in.below(4))).set_additive((bits & 2) != 0);
         if (bits & 4) p.set_time_range(in.real(), in.real());
         if (bits & 8) p.set_time(in.real());
         if (bits & 16) p.set_speed(in.real());
