@@ -4,10 +4,13 @@
 // to the scene graph) and a policy bundle (scheduling, fading, blending, bone evaluation).
 //
 // Errors never throw: calls that can fail return a status, npos or false, remember the
-// status in last_error() and pass it to the error callback if one is set.
+// status in last_error() and pass it to the error callback if one is set. Exceptions thrown
+// by callbacks pass through and leave the controller consistent (docs/controller.md,
+// "Callbacks").
 
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
+#include <anim/controller/instance_index_pool.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
@@ -17,8 +20,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -44,24 +49,37 @@ public:
     struct trigger_event {
         animation_ptr animation;        ///< keeps the payload alive even if the instance is gone
         std::size_t instance_index = 0; ///< the instance's instance_index (not its list position)
+        /// Points into animation->triggers(); valid during the callback unless the callback
+        /// adds triggers to that animation.
         const trigger_type* trigger = nullptr;
     };
     using trigger_callback = std::function<void(basic_animation_controller&, const trigger_event&)>;
     using error_callback = std::function<void(const status&)>;
 
     static constexpr std::size_t npos = anim::npos;
+    /// How many update() calls callbacks may make during one outermost update(); later ones
+    /// fail (docs/controller.md, "Callbacks"). Bounds a callback that updates on every trigger.
+    static constexpr std::size_t max_nested_updates = 16;
 
-    /// Animates `node` and its descendants through `adapter`.
-    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {}
+    /// Animates `node` and its descendants through `adapter`. A null node, or one the
+    /// adapter says is not in its scene, leaves the controller detached: node_status() and
+    /// last_error() say why, and update(), apply() and add_animation() fail.
+    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {
+        attach();
+    }
 
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
         requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
-    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {}
+    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {
+        attach();
+    }
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
         requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
-    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {}
+    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {
+        attach();
+    }
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
@@ -69,10 +87,20 @@ public:
     Adapter& adapter() noexcept { return adapter_; }
     node_handle node() const noexcept { return node_; }
 
-    void set_trigger_callback(trigger_callback callback) { on_trigger_ = std::move(callback); }
-    void set_error_callback(error_callback callback) { on_error_ = std::move(callback); }
+    /// Callbacks may replace or clear themselves while they run: the running one is kept
+    /// alive until it returns, the new one is used from the next event.
+    void set_trigger_callback(trigger_callback callback) {
+        on_trigger_ = callback ? std::make_shared<const trigger_callback>(std::move(callback)) : nullptr;
+    }
+    void set_error_callback(error_callback callback) {
+        on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
+    }
     /// The status of the most recent failed call (ok if none failed yet).
     const status& last_error() const noexcept { return last_error_; }
+    /// Ok while the controller's node is usable: not null, in the adapter's scene and not
+    /// removed from it (checked when the scene's structure changes, if the adapter offers
+    /// node_id; see docs/scene_adapter.md). Once not ok, it stays so.
+    const status& node_status() const noexcept { return node_status_; }
     /// Track bindings that could not be resolved, each reported once (track name and reason).
     const std::vector<status>& binding_errors() const noexcept { return bindings_.errors(); }
 
@@ -89,13 +117,7 @@ public:
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.
-    std::size_t add_animation(parameters p) {
-        if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        p.instance_index = free_instance_index(p.animation().get());
-        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
-        reserve_trigger_events();
-        return instances_.size() - 1;
-    }
+    std::size_t add_animation(parameters p) { return add_as("add_animation", std::move(p)); }
 
     /// Replaces the parameters of instance `index`; animation and instance index must stay.
     status update_animation(std::size_t index, const parameters& p) {
@@ -110,6 +132,7 @@ public:
                                                      " and cannot change to " + std::to_string(p.instance_index)});
         if (auto s = p.validate(); !s) return fail(std::move(s));
         const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
+        if (p.layer != inst.params.layer) order_dirty_ = true;
         inst.params = p;
         if (rebind) inst.bound = false;
         return {};
@@ -118,7 +141,9 @@ public:
     /// Removes instance `index` at once.
     status remove_animation(std::size_t index) {
         if (index >= instances_.size()) return fail(out_of_range("remove_animation", index));
+        release_instance_index(instances_[index]);
         instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
+        order_dirty_ = true;
         return {};
     }
 
@@ -144,41 +169,21 @@ public:
 
     /// Appends a new instance; with fade > 0 it starts at weight 0 and reaches its target
     /// weight in `fade` seconds.
-    std::size_t play_new(parameters p, float fade = 0.0f) {
-        if (auto s = check_fade("play_new", fade); !s) return report_error(std::move(s)), npos;
-        if (fade > 0.0f) {
-            p.weight = 0.0f;
-            p.target_weight_delay = fade;
-        }
-        return add_animation(std::move(p));
-    }
+    std::size_t play_new(parameters p, float fade = 0.0f) { return play_new_as("play_new", std::move(p), fade); }
 
     std::size_t play_new_exclusive(parameters p, float fade = 0.0f) {
         const unsigned layer = p.layer;
-        const std::size_t index = play_new(std::move(p), fade);
+        const std::size_t index = play_new_as("play_new_exclusive", std::move(p), fade);
         if (index != npos) stop_layer_except(layer, index, fade);
         return index;
     }
 
     /// Reuses the last instance of p's animation in p's layer (taking p's speed, its
     /// remove-on-zero-weight flag and fading to its target weight), or plays a new one.
-    std::size_t play_existing(const parameters& p, float fade = 0.0f) {
-        if (auto s = check_fade("play_existing", fade); !s) return report_error(std::move(s)), npos;
-        if (auto s = p.validate(); !s) return report_error(std::move(s)), npos;
-        const std::size_t index = find_last_animation(p.animation().get(), p.layer);
-        if (index == npos) return play_new(p, fade);
-        auto& existing = instances_[index].params;
-        existing.speed = p.speed;
-        existing.remove_on_zero_weight = p.remove_on_zero_weight;
-        if (existing.target_weight != p.target_weight) {
-            existing.target_weight = p.target_weight;
-            existing.target_weight_delay = fade;
-        }
-        return index;
-    }
+    std::size_t play_existing(const parameters& p, float fade = 0.0f) { return play_existing_as("play_existing", p, fade); }
 
     std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f) {
-        const std::size_t index = play_existing(p, fade);
+        const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
         if (index != npos) stop_layer_except(p.layer, index, fade);
         return index;
     }
@@ -203,8 +208,10 @@ public:
     }
     /// Fades out and removes every instance in `layer`; returns how many.
     std::size_t stop_layer(unsigned layer, float fade = 0.0f) { return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; }); }
-    /// Like stop_layer but keeps the instance at list position `except`.
+    /// Like stop_layer but keeps the instance at list position `except`, which must exist
+    /// (out of range is an error and stops nothing).
     std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
+        if (except >= instances_.size()) return report_error(out_of_range("stop_layer_except", except)), 0;
         return stop_if("stop_layer_except", fade,
                        [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
     }
@@ -247,6 +254,18 @@ public:
     status update(float dt) {
         if (!std::isfinite(dt) || dt < 0.0f)
             return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
+        if (update_depth_ == 0) {
+            nested_updates_ = 0;
+        } else if (nested_updates_ >= max_nested_updates) {
+            return fail({errc::invalid_state, "update: called from callbacks more than " +
+                                                  std::to_string(max_nested_updates) +
+                                                  " times during one update; ignored"});
+        } else {
+            ++nested_updates_;
+        }
+        if (auto s = check_node("update"); !s) return s;
+        ++update_depth_;
+        const scope_exit leave{[this] { --update_depth_; }};
         using scheduling = typename Policies::scheduling;
         using fading = typename Policies::fading;
 
@@ -262,52 +281,159 @@ public:
                 p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
             inst.remove = completed_removal || zero_weight_removal;
         }
-        std::erase_if(instances_, [](const instance_type& inst) { return inst.remove; });
-        scheduling::order(instances_, [](const instance_type& inst) { return inst.params.layer; });
+        const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
+            if (inst.remove) release_instance_index(inst);
+            return inst.remove;
+        });
+        if (removed > 0) order_dirty_ = true;
 
-        apply();
+        const status applied = apply();
 
         // Callbacks may change the controller, even update it: they run from a second buffer,
         // and events of a nested update() are fired by this outer loop once it finishes.
-        if (!firing_ && on_trigger_) {
+        if (!firing_) {
             firing_ = true;
+            // Also when a callback throws: the batch is dropped and later triggers fire.
+            const scope_exit done{[this] {
+                firing_ = false;
+                firing_triggers_.clear();
+                pending_triggers_.clear();
+            }};
             while (!pending_triggers_.empty()) {
                 firing_triggers_.swap(pending_triggers_);
-                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) on_trigger_(*this, firing_triggers_[k]);
+                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) fire(firing_triggers_[k]);
                 firing_triggers_.clear();
             }
-            firing_ = false;
-            reserve_trigger_events();
         }
+        if (!firing_) reserve_trigger_events();
+        return applied;
+    }
+
+    /// Applies the current state to the scene without advancing time. Fails (writing
+    /// nothing) when the controller's node is gone.
+    status apply() {
+        if (auto s = check_node("apply"); !s) return s;
+        bindings_.refresh(adapter_, node_, instances_);
+        forward_binding_errors();
+        // The error callback may have changed the list or the scene, even removed our node:
+        // check again and bring the bindings up to date (cheap when nothing changed).
+        if (auto s = check_node("apply"); !s) return s;
+        bindings_.refresh(adapter_, node_, instances_);
+        update_order();  // after the callbacks, which may have changed the list
+        bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+        forward_binding_errors();
+        if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
         return {};
     }
 
-    /// Applies the current state to the scene without advancing time.
-    void apply() {
-        const std::size_t known = bindings_.errors().size();
-        bindings_.refresh(adapter_, node_, instances_);
-        forward_binding_errors(known);
-        bindings_.template apply_nodes<Policies>(adapter_, instances_);
-        if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
-    }
-
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
-    /// instances and skeleton, so different controllers may run it concurrently.
-    void evaluate_bones() { bindings_.template apply_bones<Policies>(adapter_, instances_); }
+    /// instances and skeleton, so different controllers may run it concurrently (it calls
+    /// no callback; problems it finds are reported by the next apply()).
+    void evaluate_bones() {
+        if (!node_status_) return;
+        update_order();
+        bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    }
 
 private:
     using instance_type = controller_instance<parameters>;
     using bindings_type = binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
 
+    /// add_animation, with errors naming `where` (the public call the user made).
+    std::size_t add_as(const char* where, parameters p) {
+        if (!node_status_) return report_error(detached(where)), npos;
+        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        p.instance_index = instance_indices_.acquire(p.animation().get());
+        instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
+        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
+        order_dirty_ = true;
+        reserve_trigger_events();
+        return instances_.size() - 1;
+    }
+
+    std::size_t play_new_as(const char* where, parameters p, float fade) {
+        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (fade > 0.0f) {
+            p.weight = 0.0f;
+            p.target_weight_delay = fade;
+        }
+        return add_as(where, std::move(p));
+    }
+
+    std::size_t play_existing_as(const char* where, const parameters& p, float fade) {
+        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        const std::size_t index = find_last_animation(p.animation().get(), p.layer);
+        if (index == npos) return play_new_as(where, p, fade);
+        auto& existing = instances_[index].params;
+        existing.speed = p.speed;
+        existing.remove_on_zero_weight = p.remove_on_zero_weight;
+        if (existing.target_weight != p.target_weight) {
+            existing.target_weight = p.target_weight;
+            existing.target_weight_delay = fade;
+        }
+        return index;
+    }
+
+    static status prefixed(const char* where, const status& s) {
+        return {s.code(), std::string(where) + ": " + s.message()};
+    }
+
+    /// Runs a function when the scope ends, also by an exception.
+    template <class F>
+    struct scope_exit {
+        F f;
+        ~scope_exit() { f(); }
+    };
+    template <class F>
+    scope_exit(F) -> scope_exit<F>;
+
+    /// The callback gets its own copy of the status (not last_error_, which it may change
+    /// by calling us); errors raised while the error callback runs are recorded but not
+    /// passed to it again, so a failing call inside it cannot recurse without end.
     void report_error(status s) {
-        last_error_ = std::move(s);
-        if (on_error_) on_error_(last_error_);
+        last_error_ = s;
+        if (!on_error_ || in_error_callback_) return;
+        const std::shared_ptr<const error_callback> callback = on_error_;  // survives replacement
+        in_error_callback_ = true;
+        const scope_exit leave{[this] { in_error_callback_ = false; }};
+        (*callback)(s);
     }
     status fail(status s) {
         report_error(s);
         return s;
     }
+    void attach() {
+        if (node_ == node_handle{}) {
+            node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
+        } else if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+            node_id_ = adapter_.node_id(node_);
+            checked_version_ = adapter_.structure_version();
+            if (node_id_ == 0)
+                node_status_ = {errc::invalid_argument,
+                                "animation controller: the node is not a node of the adapter's scene"};
+        }
+        last_error_ = node_status_;
+    }
+
+    /// Whether the controller's node is still usable; asked again only when the scene's
+    /// structure changed, so it costs one comparison per frame.
+    status check_node(const char* where) {
+        if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+            if (node_status_ && adapter_.structure_version() != checked_version_) {
+                checked_version_ = adapter_.structure_version();
+                if (adapter_.node_id(node_) != node_id_)
+                    node_status_ = {errc::invalid_state, "animation controller: its node was removed from the scene"};
+            }
+        }
+        if (node_status_) return {};
+        return fail(detached(where));
+    }
+    status detached(const char* where) const {
+        return {node_status_.code(), std::string(where) + ": " + node_status_.message()};
+    }
+
     static status out_of_range(const char* where, std::size_t index) {
         return {errc::out_of_range, std::string(where) + ": index " + std::to_string(index) + " is out of range"};
     }
@@ -317,8 +443,10 @@ private:
         return {};
     }
 
-    void forward_binding_errors(std::size_t from) {
-        for (std::size_t i = from; i < bindings_.errors().size(); ++i) report_error(bindings_.errors()[i]);
+    /// Passes binding errors not yet reported to the error callback. A member counter, so a
+    /// callback that re-enters apply() does not report an error twice.
+    void forward_binding_errors() {
+        while (forwarded_errors_ < bindings_.errors().size()) report_error(bindings_.errors()[forwarded_errors_++]);
     }
 
     parameters* last_params(ref animation) {
@@ -326,14 +454,31 @@ private:
         return index == npos ? nullptr : &instances_[index].params;
     }
 
-    /// Smallest non-negative integer not used by another instance of the same animation.
-    std::size_t free_instance_index(const animation_type* animation) const {
-        for (std::size_t candidate = 0;; ++candidate) {
-            const bool used = std::any_of(instances_.begin(), instances_.end(), [&](const instance_type& inst) {
-                return inst.params.animation().get() == animation && inst.params.instance_index == candidate;
-            });
-            if (!used) return candidate;
-        }
+    void release_instance_index(const instance_type& inst) {
+        instance_indices_.release(inst.params.animation().get(), inst.params.instance_index);
+    }
+
+    /// For code that rewrites instances_ wholesale (replacing or restoring the list) rather
+    /// than through add_animation/remove_animation: instance indices must already be unique
+    /// per animation; this re-derives the free indices and the application order.
+    void instances_rewritten() {
+        instance_indices_.rebuild(
+            instances_, [](const instance_type& inst) { return inst.params.animation().get(); },
+            [](const instance_type& inst) { return inst.params.instance_index; });
+        order_.reserve(instances_.size());
+        order_dirty_ = true;
+        reserve_trigger_events();
+    }
+
+    /// Application order (docs/controller.md, "Instance list and indices"): positions in
+    /// instances_, stable-sorted by layer. Rebuilt only when membership or a layer changed,
+    /// in place (capacity reserved by add_animation), so it never allocates per frame.
+    void update_order() {
+        if (!order_dirty_ && order_.size() == instances_.size()) return;
+        order_.resize(instances_.size());
+        for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+        Policies::scheduling::order(order_, [this](std::size_t i) { return instances_[i].params.layer; });
+        order_dirty_ = false;
     }
 
     /// "Remove delayed": fade to zero and go; an instance already fading to zero keeps the
@@ -366,24 +511,65 @@ private:
         if (!firing_) firing_triggers_.reserve(total);  // never while it is being iterated
     }
 
+    /// Pending events name their trigger by time and rank among the triggers of that time,
+    /// not by pointer: a callback may add triggers to the animation (reallocating the list)
+    /// before the event fires. Triggers of equal time keep their order on insertion, so the
+    /// rank still finds the same trigger; a trigger that is no longer there is skipped.
+    struct pending_trigger {
+        animation_ptr animation;
+        std::size_t instance_index = 0;
+        float time = 0.0f;
+        std::size_t rank = 0;
+    };
+
+    static std::size_t first_at_or_after(std::span<const trigger_type> triggers, float time) {
+        return static_cast<std::size_t>(
+            std::lower_bound(triggers.begin(), triggers.end(), time,
+                             [](const trigger_type& tr, float t) { return tr.time < t; }) -
+            triggers.begin());
+    }
+
     void collect_triggers(const parameters& p, const time_step& step) {
         const auto& animation = p.animation();
-        if (animation->triggers().empty()) return;
-        detail::for_each_crossed(animation->triggers(), step.from, step.to, step.forward, step.wrapped,
-                                 step.full_cycle, p.time_min(), p.time_max(), [&](const trigger_type& tr) {
-                                     pending_triggers_.push_back({animation, p.instance_index, &tr});
+        const auto triggers = animation->triggers();
+        if (triggers.empty()) return;
+        detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
+                                 p.time_min(), p.time_max(), [&](const trigger_type& tr) {
+                                     const auto at = static_cast<std::size_t>(&tr - triggers.data());
+                                     pending_triggers_.push_back(
+                                         {animation, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
                                  });
+    }
+
+    void fire(const pending_trigger& pending) {
+        const std::shared_ptr<const trigger_callback> callback = on_trigger_;  // survives replacement
+        if (!callback) return;
+        const auto triggers = pending.animation->triggers();
+        const std::size_t at = first_at_or_after(triggers, pending.time) + pending.rank;
+        if (at >= triggers.size() || triggers[at].time != pending.time) return;
+        const trigger_event event{pending.animation, pending.instance_index, &triggers[at]};
+        (*callback)(*this, event);
     }
 
     Adapter adapter_;
     node_handle node_;
-    std::vector<instance_type> instances_;
+    std::vector<instance_type> instances_;  ///< insertion order; update() never reorders it
+    std::vector<std::size_t> order_;         ///< application order, see update_order()
+    bool order_dirty_ = true;
+    instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
-    std::vector<trigger_event> pending_triggers_, firing_triggers_;
+    std::vector<pending_trigger> pending_triggers_, firing_triggers_;
+    std::size_t forwarded_errors_ = 0;
     bool firing_ = false;
-    trigger_callback on_trigger_;
-    error_callback on_error_;
+    bool in_error_callback_ = false;
+    std::size_t update_depth_ = 0;    ///< update() calls on the stack
+    std::size_t nested_updates_ = 0;  ///< update() calls from callbacks in the outermost one
+    std::shared_ptr<const trigger_callback> on_trigger_;
+    std::shared_ptr<const error_callback> on_error_;
     status last_error_;
+    status node_status_;
+    std::uint64_t node_id_ = 0;
+    std::uint64_t checked_version_ = 0;
 };
 
 }  // namespace anim

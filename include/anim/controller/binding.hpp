@@ -7,10 +7,12 @@
 #include <anim/core/status.hpp>
 #include <anim/parameters/blend_mode.hpp>
 #include <anim/resource/transform_track.hpp>
+#include <anim/resource/value_traits.hpp>
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -34,7 +36,6 @@ struct controller_instance {
     std::vector<frame_hint> variant_hints;
     std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
     std::vector<std::uint32_t> variant_targets;
-    std::vector<value_type> variant_references;    ///< first keys, for additive blending
 };
 
 template <class Adapter>
@@ -87,7 +88,6 @@ public:
         inst.variant_hints.assign(variant_count, frame_hint{});
         inst.transform_targets.assign(transform_count, no_target);
         inst.variant_targets.assign(variant_count, no_target);
-        inst.variant_references.assign(variant_count, value_type{});
         inst.bound = true;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
@@ -111,20 +111,21 @@ public:
         j = 0;
         for (const auto& track : animation.variant_tracks()) {
             inst.variant_targets[j] = bind_variant(a, root, track.name(), track.type_index());
-            if (params.blend_mode == blend_mode::additive) inst.variant_references[j] = track.reference();
             ++j;
         }
     }
 
-    /// Blends every instance's plain-node and variant tracks and writes the results.
-    template <class Policies, class Instances>
-    void apply_nodes(Adapter& a, Instances& instances) {
+    /// Blends every instance's plain-node and variant tracks, in the application order
+    /// `order` (positions in `instances`), and writes the results.
+    template <class Policies, class Instances, class Order>
+    void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
         for (auto& t : nodes_) t.written = channel::none;
         for (auto& t : variants_) t.written = false;
         using blending = typename Policies::blending;
-        for (auto& inst : instances) {
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f)) continue;
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
             const auto& animation = *inst.params.animation();
             std::size_t j = 0;
             for (const auto& track : animation.transform_tracks()) {
@@ -139,30 +140,35 @@ public:
             for (const auto& track : animation.variant_tracks()) {
                 const std::uint32_t target = inst.variant_targets[j];
                 if (target != no_target)
-                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.variant_references[j],
-                                            inst.params, w);
+                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
                 ++j;
             }
         }
-        for (auto& t : nodes_)
+        for (auto& t : nodes_) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported)
+                report_non_finite(t.reported, "node '" + std::string(a.name(t.node)) + "'");
             if (t.written != channel::none) a.set_local_transform(t.node, merge(a.local_transform(t.node), t.value, t.written));
-        for (auto& t : variants_)
-            if (t.written) a.write_attribute(t.handle, t.value);
+        }
+        for (auto& t : variants_) {
+            if (!t.written) continue;
+            if (sanitise(t.value)) a.write_attribute(t.handle, t.value);
+            else if (!t.reported) report_non_finite(t.reported, "variant track '" + t.key + "'");
+        }
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.
-    template <class Policies, class Instances>
-    void apply_bones(Adapter& a, Instances& instances) {
+    template <class Policies, class Instances, class Order>
+    void apply_bones(Adapter& a, Instances& instances, const Order& order) {
         // Deferred evaluation may run after the scene changed or before new instances were
         // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
         if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
         for (auto& t : bones_) t.written = channel::none;
         using blending = typename Policies::blending;
-        for (auto& inst : instances) {
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !inst.bound ||
-                inst.transform_targets.size() != inst.params.animation()->transform_tracks().size())
-                continue;
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
             std::size_t j = 0;
             for (const auto& track : inst.params.animation()->transform_tracks()) {
                 const std::uint32_t target = inst.transform_targets[j];
@@ -173,21 +179,39 @@ public:
                 ++j;
             }
         }
-        for (auto& t : bones_)
+        for (auto& t : bones_) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported)
+                report_non_finite(t.reported, "bone " + std::to_string(t.bone));
             if (t.written != channel::none)
                 a.set_bone_pose(skeleton_, t.bone, merge(a.bone_pose(skeleton_, t.bone), t.value, t.written));
+        }
     }
 
 private:
+    /// Whether the instance's cached targets match its animation's track lists. An instance
+    /// added by a callback during apply, or whose animation gained tracks, is not yet bound:
+    /// it is skipped until the next refresh binds it.
+    template <class Instance>
+    static bool is_bound(const Instance& inst) noexcept {
+        const auto& animation = *inst.params.animation();
+        return inst.bound && inst.transform_targets.size() == animation.transform_tracks().size() &&
+               inst.variant_targets.size() == animation.variant_tracks().size() &&
+               inst.transform_hints.size() == inst.transform_targets.size() &&
+               inst.variant_hints.size() == inst.variant_targets.size();
+    }
+
     struct node_target {
         node_handle node;
         transform value;
         channel written = channel::none;
+        bool reported = false;  ///< a non-finite result was reported already
     };
     struct bone_target {
         std::size_t bone;
         transform value;
         channel written = channel::none;
+        bool reported = false;
     };
     struct variant_target {
         std::string key;
@@ -196,7 +220,52 @@ private:
         value_type value;
         value_type scratch;
         bool written = false;
+        bool reported = false;
     };
+
+    // --- the final guard: only finite values and unit quaternions reach the scene ------------
+    // Huge but finite keys and weights can still overflow while blending (lerp of 3e38 toward
+    // -3e38); such a result is not written, and reported once per target
+    // (docs/controller.md, "Applying to the scene").
+
+    /// Scales q to unit length; false if it has none (zero or not finite).
+    static bool normalise(glm::quat& q) noexcept {
+        if (!is_finite(q)) return false;
+        const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
+        if (!(big > 0.0f)) return false;
+        q = q / big;  // so that the squared length cannot overflow or underflow
+        q = q / std::sqrt(glm::dot(q, q));
+        return is_finite(q);
+    }
+
+    /// Drops the written channels whose value is not finite; false if any was dropped.
+    static bool sanitise(transform& value, channel& written) noexcept {
+        bool ok = true;
+        const auto drop = [&](channel c) {
+            written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
+            ok = false;
+        };
+        if (has_channel(written, channel::position) && !is_finite(value.position)) drop(channel::position);
+        if (has_channel(written, channel::rotation) && !normalise(value.rotation)) drop(channel::rotation);
+        if (has_channel(written, channel::scale) && !is_finite(value.scale)) drop(channel::scale);
+        return ok;
+    }
+
+    /// Whether a blended variant value may be written; quaternions are renormalised.
+    static bool sanitise(value_type& value) noexcept {
+        return std::visit(
+            []<class T>(T& v) {
+                if constexpr (std::is_same_v<T, glm::quat>) return normalise(v);
+                else return value_traits<T>::finite(v);
+            },
+            value);
+    }
+
+    void report_non_finite(bool& reported, std::string what) {
+        reported = true;
+        errors_.push_back({errc::non_finite, what + ": the blended value is not finite; it is not written "
+                                                     "(reported once)"});
+    }
 
     static transform merge(transform current, const transform& value, channel written) {
         if (has_channel(written, channel::position)) current.position = value.position;
@@ -241,8 +310,7 @@ private:
     }
 
     template <class Blending, class Track, class Params>
-    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const value_type& reference,
-                              const Params& p, float w) {
+    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
         if (!(cw > 0.0f) || track.empty()) return;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
@@ -252,7 +320,15 @@ private:
             [&]<class T>(const T& sampled) {
                 T* value = std::get_if<T>(&t.value);
                 if (additive) {
-                    if (t.written && value) Blending::add(*value, sampled, std::get<T>(reference), cw);
+                    // The reference is the track's first key, read now rather than cached at
+                    // bind time: keys added later (even to a track that was empty) count.
+                    if (t.written && value) {
+                        if constexpr (std::is_same_v<T, bool>) {
+                            (void)track;  // bool has no difference to add
+                        } else {
+                            Blending::add(*value, sampled, track.template values<T>()[0], cw);
+                        }
+                    }
                 } else if (!t.written || !value) {
                     if (value) *value = sampled;
                     else t.value.template emplace<T>(sampled);

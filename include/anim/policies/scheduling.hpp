@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace anim {
 
@@ -51,13 +52,17 @@ struct default_scheduling {
             p.set_time_precise(next);
         } else {
             const double rate = std::abs(static_cast<double>(p.speed));
+            // Seconds past the end; a tiny speed could make it exceed the float range.
+            const auto overtime = [rate](double past) {
+                return static_cast<float>(std::min(past / rate, static_cast<double>(std::numeric_limits<float>::max())));
+            };
             if (past_max) {
                 step.completed = true;
-                step.overtime = static_cast<float>(std::max(0.0, t - max) / rate);
+                step.overtime = overtime(std::max(0.0, t - max));
                 p.set_time_precise(max);
             } else if (past_min) {
                 step.completed = true;
-                step.overtime = static_cast<float>(std::max(0.0, min - t) / rate);
+                step.overtime = overtime(std::max(0.0, min - t));
                 p.set_time_precise(min);
             } else {
                 p.set_time_precise(std::clamp(t, min, max));
@@ -68,14 +73,15 @@ struct default_scheduling {
         return step;
     }
 
-    /// Application order: stable by layer, so insertion order is kept within a layer.
-    /// Insertion sort by rotation: stable, in place and allocation-free (std::stable_sort may
-    /// allocate), and O(n) for the usual already-sorted list.
-    template <class Instances, class LayerOf>
-    static void order(Instances& instances, LayerOf layer_of) {
+    /// Application order: sorts `order` (the controller passes positions into its instance
+    /// list, which itself is never reordered) stably by layer_of(element), so insertion
+    /// order is kept within a layer. Insertion sort by rotation: stable, in place and
+    /// allocation-free (std::stable_sort may allocate), and O(n) for an already-sorted range.
+    template <class Order, class LayerOf>
+    static void order(Order& order, LayerOf layer_of) {
         const auto less = [&](const auto& a, const auto& b) { return layer_of(a) < layer_of(b); };
-        for (auto it = instances.begin(); it != instances.end(); ++it) {
-            const auto pos = std::upper_bound(instances.begin(), it, *it, less);
+        for (auto it = order.begin(); it != order.end(); ++it) {
+            const auto pos = std::upper_bound(order.begin(), it, *it, less);
             if (pos != it) std::rotate(pos, it, it + 1);
         }
     }
