@@ -17,6 +17,7 @@
 
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/blend_mode.hpp>
+#include <anim/parameters/identical.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
 
 #include <anim/policies/blending.hpp>
@@ -34,5 +35,6 @@
 
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
+#include <anim/controller/replace_animations.hpp>
 #include <anim/controller/basic_animation_controller.hpp>
 #include <anim/controller/animation_controller.hpp>

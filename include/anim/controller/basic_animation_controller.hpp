@@ -8,6 +8,7 @@
 
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
+#include <anim/controller/replace_animations.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
@@ -18,7 +19,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <initializer_list>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -294,6 +297,60 @@ public:
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
     /// instances and skeleton, so different controllers may run it concurrently.
     void evaluate_bones() { bindings_.template apply_bones<Policies>(adapter_, instances_); }
+
+    // --- replication and snapshots ---------------------------------------------------------
+    // Rules in docs/controller.md, "Replication: replace_animations" and "Snapshots".
+
+    /// Merges an external list of parameters (a server's state, a recorded frame) into the
+    /// running instances of every layer. Each entry first advances by `elapsed` as in
+    /// update(elapsed); entries continue the running instance with the same animation and
+    /// instance index, keeping its weight and fading to the new target over at least `fade`;
+    /// running instances without an entry fade out over `fade`; new entries fade in from 0.
+    /// With elapsed == 0 and fade == 0 the instance list becomes exactly `list`. Afterwards
+    /// the list holds the unmatched old instances (old order), then the entries (list order).
+    /// Invalid input is rejected with nothing changed.
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade) {
+        return replace_in_layers(list, elapsed, fade, detail::affected_layers{});
+    }
+    /// Same, but only instances in `layers` are matched, faded out or replaced; the others
+    /// stay as they are. Every entry must lie in one of `layers`.
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade,
+                              std::span<const unsigned> layers) {
+        return replace_in_layers(list, elapsed, fade, detail::affected_layers{layers});
+    }
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade,
+                              std::initializer_list<unsigned> layers) {
+        return replace_animations(list, elapsed, fade, std::span<const unsigned>(layers.begin(), layers.size()));
+    }
+
+    /// Every instance's parameters in list order: what a snapshot stores and what
+    /// replace_animations(list, 0, 0) restores.
+    std::vector<parameters> get_all_animation_parameters() const {
+        std::vector<parameters> all;
+        all.reserve(instances_.size());
+        for (const auto& inst : instances_) all.push_back(inst.params);
+        return all;
+    }
+
+private:
+    status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
+                             const detail::affected_layers& layers) {
+        if (auto s = detail::validate_replacement(list, elapsed, fade, layers); !s) return fail(std::move(s));
+        std::vector<instance_type> merged;
+        const std::vector<std::size_t> needs_index = detail::merge_replacement<Policies>(
+            instances_, merged, list, elapsed, fade, layers, zero_weight,
+            [](parameters& p, float time) { remove_delayed(p, time); });
+        instances_.swap(merged);
+        // An entry whose identity an instance outside the affected layers holds gets the
+        // smallest free instance index instead (indices stay unique per animation).
+        for (std::size_t position : needs_index) {
+            auto& p = instances_[position].params;
+            p.instance_index = free_instance_index(p.animation().get());
+        }
+        reserve_trigger_events();
+        return {};
+    }
+    // --- end of replication and snapshots ----------------------------------------------------
 
 private:
     using instance_type = controller_instance<parameters>;
