@@ -38,3 +38,5 @@
 #include <anim/controller/replace_animations.hpp>
 #include <anim/controller/basic_animation_controller.hpp>
 #include <anim/controller/animation_controller.hpp>
+
+#include <anim/io/snapshot.hpp>

@@ -1,0 +1,377 @@
+// Controller snapshots (docs/controller.md, "Snapshots"): bit-identical restore in both
+// forms, the byte and text layouts written out by hand, and rejection of broken input with
+// the controller left unchanged.
+
+#include <anim/anim.hpp>
+#include <doctest/doctest.h>
+
+#include <bit>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+using params = anim::animation_parameters;
+
+std::shared_ptr<anim::animation> line_animation(const std::string& name, float length, glm::vec3 to) {
+    auto a = std::make_shared<anim::animation>(name);
+    REQUIRE(a->set_length(length));
+    auto& track = a->add_transform_track("", anim::channel::position);
+    REQUIRE(track.add_key({0.0f, {0, 0, 0}}));
+    REQUIRE(track.add_key({length, to}));
+    return a;
+}
+
+struct library {
+    std::map<std::string, std::shared_ptr<const anim::animation>> by_name;
+    void add(const std::shared_ptr<anim::animation>& a) { by_name[a->name()] = a; }
+    std::shared_ptr<const anim::animation> operator()(const std::string& name) const {
+        const auto it = by_name.find(name);
+        return it == by_name.end() ? nullptr : it->second;
+    }
+};
+
+void check_identical(const std::vector<params>& expected, const std::vector<params>& actual) {
+    REQUIRE(expected.size() == actual.size());
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+        INFO("instance " << i << ": expected " << expected[i] << " got " << actual[i]);
+        CHECK(anim::identical(expected[i], actual[i]));
+    }
+}
+
+bool same_bits(glm::vec3 a, glm::vec3 b) {
+    return std::bit_cast<std::uint32_t>(a.x) == std::bit_cast<std::uint32_t>(b.x) &&
+           std::bit_cast<std::uint32_t>(a.y) == std::bit_cast<std::uint32_t>(b.y) &&
+           std::bit_cast<std::uint32_t>(a.z) == std::bit_cast<std::uint32_t>(b.z);
+}
+
+std::string bytes(std::initializer_list<int> values) {
+    std::string s;
+    for (int v : values) s.push_back(static_cast<char>(v));
+    return s;
+}
+
+struct snapshot_fixture {
+    library lib;
+    std::shared_ptr<anim::animation> walk = line_animation("walk", 1.0f, {1, 0, 0});
+    std::shared_ptr<anim::animation> wave = line_animation("wave \"big\"\n\\", 0.8f, {0, 1, 0});
+    std::shared_ptr<anim::animation> nod = line_animation("nod", 2.0f, {0, 0, 1});
+    anim::scene scene;
+    anim::scene_node& actor = scene.root().create_child("Actor");
+    anim::animation_controller controller{scene, actor};
+
+    snapshot_fixture() {
+        lib.add(walk);
+        lib.add(wave);
+        lib.add(nod);
+    }
+
+    /// Overlapping fades, layers, additive, odd ranges, negative speed, -0 and a mid-fade step.
+    void play_something() {
+        REQUIRE(controller.play_new(params(walk).set_looped().set_speed(1.3f), 0.3f) != anim::npos);
+        REQUIRE(controller.update(1.0f / 60.0f));
+        REQUIRE(controller.play_new(params(wave).set_looped().set_layer(2).set_additive().set_weight(0.7f)
+                                        .set_start_bone("Spine \"upper\"")) != anim::npos);
+        REQUIRE(controller.play_new(params(nod).set_time_range(0.25f, 1.75f).set_time(1.0f).set_speed(-0.5f)
+                                        .set_auto_fade_out(0.4f).set_keep_on_zero_weight()) != anim::npos);
+        REQUIRE(controller.play_new(params(walk).set_keep_on_completion().set_speed(-0.0f)) != anim::npos);
+        for (int i = 0; i < 7; ++i) REQUIRE(controller.update(0.0371f));
+        REQUIRE(controller.fade(nod, 0.2f, 0.25f));
+        REQUIRE(controller.update(0.01f));
+        REQUIRE(controller.get_num_animations() == 4);
+    }
+};
+
+}  // namespace
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: binary and text restore bit for bit and play on identically") {
+    play_something();
+    const auto state = controller.get_all_animation_parameters();
+    for (const auto format : {anim::snapshot_format::binary, anim::snapshot_format::text}) {
+        CAPTURE(static_cast<int>(format));
+        const auto saved = anim::save_snapshot(controller, format);
+        REQUIRE(saved);
+
+        anim::scene other_scene;
+        anim::scene_node& other_actor = other_scene.root().create_child("Actor");
+        anim::animation_controller other(other_scene, other_actor);
+        REQUIRE(other.play_new(params(nod).set_looped()) == 0);  // replaced by the snapshot
+        const anim::status loaded = anim::load_snapshot(other, *saved, lib);
+        REQUIRE_MESSAGE(loaded, loaded.message());
+        check_identical(state, other.get_all_animation_parameters());
+
+        // Saving the restored state gives the same bytes.
+        const auto again = anim::save_snapshot(other, format);
+        REQUIRE(again);
+        CHECK(*again == *saved);
+
+        // Both play on identically (a copy of the source is advanced alongside).
+        anim::scene source_scene;
+        anim::scene_node& source_actor = source_scene.root().create_child("Actor");
+        anim::animation_controller source(source_scene, source_actor);
+        REQUIRE(source.replace_animations(state, 0.0f, 0.0f));
+        for (int frame = 0; frame < 40; ++frame) {
+            REQUIRE(source.update(0.029f));
+            REQUIRE(other.update(0.029f));
+            CHECK(same_bits(source_actor.position(), other_actor.position()));
+            check_identical(source.get_all_animation_parameters(), other.get_all_animation_parameters());
+        }
+    }
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte") {
+    params p = params(walk).set_looped().set_layer(3).set_additive().set_time(0.5f).set_speed(2.0f);
+    p.instance_index = 258;
+    p.weight = 0.25f;
+    p.target_weight_delay = 1.0f;
+    const auto saved = anim::write_snapshot_binary(std::vector<params>{p});
+    REQUIRE(saved);
+    const std::string expected =
+        std::string("ANIMSNAP", 8) + bytes({1, 0}) + bytes({1, 0, 0, 0}) +  // version 1, 1 instance
+        bytes({4, 0, 0, 0}) + "walk" +                                       // animation name
+        bytes({2, 1, 0, 0, 0, 0, 0, 0}) +                                    // instance_index 258
+        bytes({3, 0, 0, 0}) +                                                // layer 3
+        bytes({1 | 2 | 4}) + bytes({1}) +                                    // flags, blend mode additive
+        bytes({0, 0, 0, 0}) +                                                // start bone ""
+        bytes({0, 0, 0, 0, 0, 0, 0xE0, 0x3F}) +                              // time 0.5 (double)
+        bytes({0, 0, 0, 0}) + bytes({0, 0, 0x80, 0x3F}) +                    // time_min 0, time_max 1
+        bytes({0, 0, 0, 0x40}) +                                             // speed 2
+        bytes({0, 0, 0x80, 0x3E}) + bytes({0, 0, 0x80, 0x3F}) +              // weight 0.25, target 1
+        bytes({0, 0, 0x80, 0x3F}) + bytes({0, 0, 0, 0});                     // delay 1, auto fade-out 0
+    CHECK(saved->size() == 14 + 58 + 4);  // header, fixed record part, "walk"
+    CHECK(*saved == expected);
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the text layout") {
+    params p = params(wave).set_start_bone("Spine").set_time(0.1f).set_weight(0.3f);
+    p.target_weight = 1.0f;
+    p.target_weight_delay = 0.5f;
+    p.speed = -0.0f;
+    const auto saved = anim::write_snapshot_text(std::vector<params>{p});
+    REQUIRE(saved);
+    // 0.1f prints as 0.10000000149011612 in double (the time is kept in double).
+    CHECK(*saved ==
+          "anim-snapshot 1 instances=1\n"
+          "animation=\"wave \\\"big\\\"\\n\\\\\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"Spine\" "
+          "looped=false remove_on_completion=true remove_on_zero_weight=true time=0.10000000149011612 time_min=0 "
+          "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0\n");
+    const auto back = anim::read_snapshot_text(*saved, lib);
+    REQUIRE_MESSAGE(back, back.error().message());
+    check_identical({p}, *back);
+    CHECK(std::bit_cast<std::uint32_t>((*back)[0].speed) == 0x80000000u);  // -0 survives
+
+    // Keys in another order and extra blanks read the same.
+    const std::string shuffled =
+        "anim-snapshot 1 instances=1\n"
+        "auto_fade_out_time=0  target_weight_delay=0.5 target_weight=1 weight=0.3 speed=-0 time_max=0.8 "
+        "time_min=0 time=0.10000000149011612 remove_on_zero_weight=true remove_on_completion=true looped=false "
+        "start_bone=\"Spine\" blend_mode=lerp layer=0 instance_index=0 animation=\"wave \\x22big\\x22\\n\\\\\"";
+    const auto reordered = anim::read_snapshot_text(shuffled, lib);
+    REQUIRE_MESSAGE(reordered, reordered.error().message());
+    check_identical({p}, *reordered);
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken binary input is rejected with its byte offset, the controller unchanged") {
+    play_something();
+    const auto before = controller.get_all_animation_parameters();
+    params p = params(walk);
+    const std::string good = *anim::write_snapshot_binary(std::vector<params>{p});
+    REQUIRE(good.size() == 76);
+    // Offsets in `good`: header 0-13, name 14-21, instance_index 22, layer 30, flags 34,
+    // blend 35, start bone 36, time 40, time_min 48, max 52, speed 56, weight 60, ...
+    std::string data = good, expected;
+    const auto put32 = [&](std::size_t at, std::uint32_t v) {
+        for (int i = 0; i < 4; ++i) data[at + static_cast<std::size_t>(i)] = static_cast<char>(v >> (8 * i));
+    };
+    SUBCASE("bad magic") {
+        data[3] = 'X';
+        expected = "binary snapshot: byte 0: bad magic: not an anim binary snapshot";
+    }
+    SUBCASE("unsupported version") {
+        data[8] = 2;
+        expected = "binary snapshot: byte 8: version 2 is not supported (this reader reads version 1)";
+    }
+    SUBCASE("instance count larger than the data") {
+        put32(10, 2);
+        expected = "binary snapshot: byte 10: instance count 2 needs at least 116 bytes, 62 left";
+    }
+    SUBCASE("name length past the end") {
+        put32(14, 1000);
+        expected = "binary snapshot: byte 14: truncated: animation name of 1000 bytes, 58 left";
+    }
+    SUBCASE("unknown animation") {
+        data[19] = 'x';  // "walk" -> "wxlk"
+        expected = "binary snapshot: byte 14: instance 0: unknown animation 'wxlk'";
+    }
+    SUBCASE("unknown flag bits") {
+        data[34] = 8 | 2 | 4;
+        expected = "binary snapshot: byte 34: instance 0: unknown flag bits 14";
+    }
+    SUBCASE("bad blend mode") {
+        data[35] = 2;
+        expected = "binary snapshot: byte 14: instance 0: blend mode 2 is not 0 (lerp) or 1 (additive)";
+    }
+    SUBCASE("non-finite weight") {
+        put32(60, 0x7FC00000u);
+        expected = "binary snapshot: byte 14: instance 0: weight is not finite";
+    }
+    SUBCASE("time_min above time_max") {
+        put32(48, 0x3F800000u);  // time_min 1
+        put32(52, 0x3F000000u);  // time_max 0.5
+        expected = "binary snapshot: byte 14: instance 0: time_min is greater than time_max";
+    }
+    SUBCASE("time outside its range") {
+        data[47] = 0x40;  // time 2.0 in [0, 1]
+        expected = "binary snapshot: byte 14: instance 0: time lies outside [time_min, time_max]";
+    }
+    SUBCASE("negative delay") {
+        put32(68, 0xBF800000u);
+        expected = "binary snapshot: byte 14: instance 0: target_weight_delay is negative";
+    }
+    SUBCASE("trailing garbage") {
+        data += "xy";
+        expected = "binary snapshot: byte 76: 2 bytes of trailing garbage after the last instance";
+    }
+    SUBCASE("a repeated instance") {
+        put32(10, 2);
+        data += good.substr(14);
+        expected = "binary snapshot: byte 76: instance 1: animation 'walk' instance_index 0 appears twice";
+    }
+    const anim::status s = anim::load_snapshot(controller, data, lib);
+    CHECK_FALSE(s);
+    CHECK(s.message() == expected);
+    check_identical(before, controller.get_all_animation_parameters());
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: every truncation of a binary snapshot is rejected") {
+    play_something();
+    const auto before = controller.get_all_animation_parameters();
+    const std::string good = *anim::save_snapshot(controller, anim::snapshot_format::binary);
+    for (std::size_t size = 0; size < good.size(); ++size) {
+        CAPTURE(size);
+        const anim::status s = anim::load_snapshot(controller, std::string_view(good).substr(0, size), lib);
+        REQUIRE_FALSE(s);
+        const bool says_where = s.message().rfind("binary snapshot: byte ", 0) == 0 || s.message().rfind("text snapshot: line ", 0) == 0;
+        CHECK(says_where);
+    }
+    check_identical(before, controller.get_all_animation_parameters());
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken text input is rejected with line and column, the controller unchanged") {
+    play_something();
+    const auto before = controller.get_all_animation_parameters();
+    const std::string header = "anim-snapshot 1 instances=1\n";
+    const std::string line =
+        "animation=\"walk\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"\" looped=false "
+        "remove_on_completion=true remove_on_zero_weight=true time=0 time_min=0 time_max=1 speed=1 weight=1 "
+        "target_weight=1 target_weight_delay=0 auto_fade_out_time=0";
+    REQUIRE(anim::read_snapshot_text(header + line, lib));
+    const auto replace = [&](std::string text, const std::string& from, const std::string& to) {
+        const auto at = text.find(from);
+        REQUIRE(at != std::string::npos);
+        return text.replace(at, from.size(), to);
+    };
+    std::string data, expected;
+    SUBCASE("bad magic") {
+        data = "anim-snapshots 1 instances=1\n" + line;
+        expected = "text snapshot: line 1, column 1: bad magic: not an anim text snapshot";
+    }
+    SUBCASE("unsupported version") {
+        data = "anim-snapshot 7 instances=1\n" + line;
+        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads version 1)";
+    }
+    SUBCASE("count with garbage") {
+        data = "anim-snapshot 1 instances=1x\n" + line;
+        expected = "text snapshot: line 1, column 27: expected an unsigned integer, found '1x'";
+    }
+    SUBCASE("count larger than the lines") {
+        data = "anim-snapshot 1 instances=2\n" + line + "\n";
+        expected = "text snapshot: line 3: truncated: instance 1 of 2 is missing";
+    }
+    SUBCASE("absurd count") {
+        data = "anim-snapshot 1 instances=18446744073709551615\n" + line;
+        expected = "text snapshot: line 1, column 27: instance count 18446744073709551615 exceeds what the input can hold";
+    }
+    SUBCASE("unknown key") {
+        data = header + line + " colour=1";
+        expected = "text snapshot: line 2, column 244: unknown key 'colour'";
+    }
+    SUBCASE("missing key") {
+        data = header + replace(line, " speed=1", "");
+        expected = "text snapshot: line 2, column 235: missing key 'speed'";
+    }
+    SUBCASE("key twice") {
+        data = header + line + " layer=2";
+        expected = "text snapshot: line 2, column 244: key 'layer' given twice";
+    }
+    SUBCASE("bad boolean") {
+        data = header + replace(line, "looped=false", "looped=0");
+        expected = "text snapshot: line 2, column 80: expected true or false, found '0'";
+    }
+    SUBCASE("bad blend mode") {
+        data = header + replace(line, "blend_mode=lerp", "blend_mode=mix");
+        expected = "text snapshot: line 2, column 54: blend_mode must be lerp or additive, found 'mix'";
+    }
+    SUBCASE("not a number") {
+        data = header + replace(line, "weight=1 ", "weight=one ");
+        expected = "text snapshot: line 2, column 183: expected a number, found 'one'";
+    }
+    SUBCASE("non-finite") {
+        data = header + replace(line, "speed=1", "speed=inf");
+        expected = "text snapshot: line 2: instance 0: speed is not finite";
+    }
+    SUBCASE("unterminated string") {
+        data = header + replace(line, "start_bone=\"\"", "start_bone=\"");
+        data = data.substr(0, data.find("start_bone=") + 12);
+        expected = "text snapshot: line 2, column 71: unterminated string";
+    }
+    SUBCASE("unknown escape") {
+        data = header + replace(line, "\"walk\"", "\"wa\\qk\"");
+        expected = "text snapshot: line 2, column 14: unknown escape '\\q'";
+    }
+    SUBCASE("unknown animation") {
+        data = header + replace(line, "\"walk\"", "\"run\"");
+        expected = "text snapshot: line 2: instance 0: unknown animation 'run'";
+    }
+    SUBCASE("trailing garbage") {
+        data = header + line + "\n\n";
+        expected = "text snapshot: line 3: trailing garbage after the last instance";
+    }
+    SUBCASE("a repeated instance") {
+        data = "anim-snapshot 1 instances=2\n" + line + "\n" + line + "\n";
+        expected = "text snapshot: line 3: instance 1: animation 'walk' instance_index 0 appears twice";
+    }
+    SUBCASE("empty") {
+        expected = "text snapshot: line 1: empty input";
+    }
+    const anim::status s = anim::load_snapshot(controller, data, lib);
+    CHECK_FALSE(s);
+    CHECK(s.message() == expected);
+    check_identical(before, controller.get_all_animation_parameters());
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: truncations of a text snapshot are rejected, only the final newline is optional") {
+    play_something();
+    const std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
+    REQUIRE(good.back() == '\n');
+    for (std::size_t size = 0; size + 1 < good.size(); ++size) {
+        CAPTURE(size);
+        CHECK_FALSE(anim::read_snapshot_text(std::string_view(good).substr(0, size), lib));
+    }
+    CHECK(anim::read_snapshot_text(std::string_view(good).substr(0, good.size() - 1), lib));
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: writing refuses parameters a reader would reject") {
+    params p(walk);
+    p.weight = std::numeric_limits<float>::infinity();
+    const auto binary = anim::write_snapshot_binary(std::vector<params>{params(nod), p});
+    REQUIRE_FALSE(binary);
+    CHECK(binary.error().message() == "write_snapshot_binary: instance 1: animation parameters of 'walk': weight is not finite");
+    const auto text = anim::write_snapshot_text(std::vector<params>{params()});
+    REQUIRE_FALSE(text);
+    CHECK(text.error().message() == "write_snapshot_text: instance 0: animation parameters of '': animation is null");
+}
