@@ -189,7 +189,10 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken binary input is rejected w
     };
     SUBCASE("bad magic") {
         data[3] = 'X';
-        expected = "binary snapshot: byte 0: bad magic: not an anim binary snapshot";
+        const auto direct = anim::read_snapshot_binary(data, lib);
+        REQUIRE_FALSE(direct);
+        CHECK(direct.error().message() == "binary snapshot: byte 0: bad magic: not an anim binary snapshot");
+        expected = "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) or \"anim-snapshot\" (text)";
     }
     SUBCASE("unsupported version") {
         data[8] = 2;
@@ -255,8 +258,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: every truncation of a binary snap
         CAPTURE(size);
         const anim::status s = anim::load_snapshot(controller, std::string_view(good).substr(0, size), lib);
         REQUIRE_FALSE(s);
-        const bool says_where = s.message().rfind("binary snapshot: byte ", 0) == 0 || s.message().rfind("text snapshot: line ", 0) == 0;
-        CHECK(says_where);
+        // Shorter than the magic: no form is recognised, which is also reported at byte 0.
+        CHECK(s.message().rfind(size < 8 ? "snapshot: byte 0: unknown format" : "binary snapshot: byte ", 0) == 0);
     }
     check_identical(before, controller.get_all_animation_parameters());
 }
@@ -346,7 +349,10 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken text input is rejected wit
         expected = "text snapshot: line 3: instance 1: animation 'walk' instance_index 0 appears twice";
     }
     SUBCASE("empty") {
-        expected = "text snapshot: line 1: empty input";
+        const auto direct = anim::read_snapshot_text(data, lib);
+        REQUIRE_FALSE(direct);
+        CHECK(direct.error().message() == "text snapshot: line 1: empty input");
+        expected = "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) or \"anim-snapshot\" (text)";
     }
     const anim::status s = anim::load_snapshot(controller, data, lib);
     CHECK_FALSE(s);

@@ -621,9 +621,11 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
 
 /// Either form, told apart by its first bytes.
 template <class Resolver>
-auto read_snapshot(std::string_view data, Resolver&& resolve) {
+auto read_snapshot(std::string_view data, Resolver&& resolve) -> decltype(read_snapshot_binary(data, resolve)) {
     if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic) return read_snapshot_binary(data, resolve);
-    return read_snapshot_text(data, resolve);
+    if (data.substr(0, snapshot_text_magic.size()) == snapshot_text_magic) return read_snapshot_text(data, resolve);
+    return status{errc::parse_error, "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
+                                     "or \"anim-snapshot\" (text)"};
 }
 
 // --- controllers --------------------------------------------------------------------------

@@ -1,0 +1,120 @@
+// libFuzzer target for the snapshot readers (binary and text, docs/controller.md,
+// "Snapshots"). The input is tried as both forms. Checked on every input:
+// - nothing crashes, leaks or hits UB (build with -fsanitize=fuzzer,address,undefined);
+// - a rejected snapshot has a message saying where, and load_snapshot leaves the controller
+//   exactly as it was;
+// - an accepted snapshot re-serialises to an equivalent state: writing it in either form and
+//   reading that back gives the same parameters bit for bit, a binary input is reproduced
+//   byte for byte, and a controller restored from it holds exactly those parameters and
+//   keeps updating with finite values.
+
+#include <anim/anim.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace {
+
+using params = anim::animation_parameters;
+
+[[noreturn]] void violated(const char* what, const std::string& detail = {}) {
+    std::fprintf(stderr, "snapshot_fuzz: invariant violated: %s %s\n", what, detail.c_str());
+    std::abort();
+}
+
+struct world {
+    std::vector<std::shared_ptr<anim::animation>> animations;
+    anim::scene scene;
+    anim::scene_node& actor = scene.root().create_child("Actor");
+
+    world() {
+        for (const char* name : {"walk", "run", "a", "wave \"big\"\n"}) {
+            auto a = std::make_shared<anim::animation>(name);
+            if (!a->set_length(1.0f)) violated("set_length");
+            auto& track = a->add_transform_track("", anim::channel::position);
+            if (!track.add_key({0.0f, {0, 0, 0}}) || !track.add_key({1.0f, {1, 2, 3}})) violated("add_key");
+            if (!a->add_trigger(0.5f, 1.0f)) violated("add_trigger");
+            animations.push_back(std::move(a));
+        }
+        actor.create_child("Spine");
+    }
+    std::shared_ptr<const anim::animation> operator()(const std::string& name) const {
+        for (const auto& a : animations)
+            if (a->name() == name) return a;
+        return nullptr;
+    }
+};
+
+world& the_world() {
+    static world w;
+    return w;
+}
+
+void check_same(const std::vector<params>& a, const std::vector<params>& b, const char* what) {
+    if (a.size() != b.size()) violated(what, "instance count differs");
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (!anim::identical(a[i], b[i])) violated(what, "instance " + std::to_string(i));
+}
+
+void check_error(const anim::status& s) {
+    const std::string& m = s.message();
+    if (s.ok() || (m.find("byte ") == std::string::npos && m.find("line ") == std::string::npos))
+        violated("error without a position", m);
+}
+
+void accepted(const std::vector<params>& state, std::string_view input, bool binary_input) {
+    world& w = the_world();
+    const auto binary = anim::write_snapshot_binary(state);
+    const auto text = anim::write_snapshot_text(state);
+    if (!binary || !text) violated("accepted state does not serialise");
+    if (binary_input && *binary != input) violated("binary snapshot not reproduced byte for byte");
+    const auto from_binary = anim::read_snapshot_binary(*binary, w);
+    const auto from_text = anim::read_snapshot_text(*text, w);
+    if (!from_binary) violated("re-read binary", from_binary.error().message());
+    if (!from_text) violated("re-read text", from_text.error().message());
+    check_same(state, *from_binary, "binary round trip");
+    check_same(state, *from_text, "text round trip");
+
+    anim::animation_controller controller(w.scene, w.actor);
+    controller.set_trigger_callback([](anim::animation_controller& c, const auto&) { c.stop_all(0.1f); });
+    if (!anim::load_snapshot(controller, input, w)) violated("load_snapshot rejects what the reader accepted");
+    check_same(state, controller.get_all_animation_parameters(), "restored controller");
+    for (int frame = 0; frame < 4; ++frame) {
+        if (!controller.update(0.25f)) violated("update after restore");
+        const glm::vec3 p = w.actor.position();
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) violated("non-finite scene output");
+    }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    world& w = the_world();
+    const std::string_view input(reinterpret_cast<const char*>(data), size);
+
+    const auto binary = anim::read_snapshot_binary(input, w);
+    if (binary) accepted(*binary, input, true);
+    else check_error(binary.error());
+
+    const auto text = anim::read_snapshot_text(input, w);
+    if (text) accepted(*text, input, false);
+    else check_error(text.error());
+
+    // A failed load leaves a running controller exactly as it was.
+    if (!binary && !text) {
+        anim::animation_controller controller(w.scene, w.actor);
+        controller.play_new(params(w.animations[0]).set_looped(), 0.2f);
+        controller.play_new(params(w.animations[1]).set_layer(1).set_speed(-1.0f));
+        const auto before = controller.get_all_animation_parameters();
+        const anim::status s = anim::load_snapshot(controller, input, w);
+        if (s) violated("load_snapshot accepts what both readers rejected");
+        check_same(before, controller.get_all_animation_parameters(), "controller after a rejected load");
+    }
+    return 0;
+}
