@@ -381,3 +381,35 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: writing refuses parameters a read
     REQUIRE_FALSE(text);
     CHECK(text.error().message() == "write_snapshot_text: instance 0: animation parameters of '': animation is null");
 }
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values round-trip in both forms") {
+    params p(walk);
+    p.weight = std::numeric_limits<float>::denorm_min();
+    p.target_weight = -std::numeric_limits<float>::max();
+    p.speed = std::numeric_limits<float>::min();
+    p.target_weight_delay = 3.0e38f;
+    p.set_time_range(-std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
+    p.set_time_precise(std::numeric_limits<double>::denorm_min());
+    p.layer = std::numeric_limits<unsigned>::max();
+    p.instance_index = std::numeric_limits<std::size_t>::max();
+    const std::vector<params> state{p};
+    const auto text = anim::write_snapshot_text(state);
+    const auto binary = anim::write_snapshot_binary(state);
+    REQUIRE(text);
+    REQUIRE(binary);
+    CHECK(text->find(" time=5e-324 ") != std::string::npos);
+    CHECK(text->find(" weight=1e-45 ") != std::string::npos);
+    const auto from_text = anim::read_snapshot_text(*text, lib);
+    const auto from_binary = anim::read_snapshot_binary(*binary, lib);
+    REQUIRE_MESSAGE(from_text, from_text.error().message());
+    REQUIRE_MESSAGE(from_binary, from_binary.error().message());
+    check_identical(state, *from_text);
+    check_identical(state, *from_binary);
+
+    // One past the largest layer is out of range.
+    std::string big = *text;
+    big.replace(big.find("layer=4294967295"), 16, "layer=4294967296");
+    const auto rejected = anim::read_snapshot_text(big, lib);
+    REQUIRE_FALSE(rejected);
+    CHECK(rejected.error().message() == "text snapshot: line 2: instance 0: layer 4294967296 does not fit an unsigned int");
+}

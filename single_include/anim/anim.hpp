@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (30 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (33 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1602,6 +1602,31 @@ using animation_parameters = basic_animation_parameters<animation>;
 
 }  // namespace anim
 // ---- end anim/parameters/animation_parameters.hpp ----
+// ---- begin anim/parameters/identical.hpp ----
+// Bit-for-bit equality of two parameter sets: what "restores bit-identically" means for
+// snapshots and replication. Unlike operator== it tells -0 from +0 and compares time at
+// double precision.
+
+#include <bit>
+#include <cstdint>
+
+namespace anim {
+
+template <class Parameters>
+bool identical(const Parameters& a, const Parameters& b) noexcept {
+    const auto same = [](float x, float y) { return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y); };
+    return a.animation() == b.animation() && a.animation_name_hash() == b.animation_name_hash() &&
+           a.instance_index == b.instance_index && a.looped == b.looped &&
+           a.remove_on_completion == b.remove_on_completion && a.layer == b.layer && a.blend_mode == b.blend_mode &&
+           a.start_bone == b.start_bone && same(a.auto_fade_out_time, b.auto_fade_out_time) &&
+           std::bit_cast<std::uint64_t>(a.get_time_precise()) == std::bit_cast<std::uint64_t>(b.get_time_precise()) &&
+           same(a.time_min(), b.time_min()) && same(a.time_max(), b.time_max()) && same(a.speed, b.speed) &&
+           a.remove_on_zero_weight == b.remove_on_zero_weight && same(a.weight, b.weight) &&
+           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay);
+}
+
+}  // namespace anim
+// ---- end anim/parameters/identical.hpp ----
 // ---- begin anim/parameters/parameters_lookup.hpp ----
 // The result of looking up an instance's parameters: the parameters, or "none" when nothing
 // plays at that index. It reads both like the parameters themselves (`p.weight`) and like
@@ -3232,6 +3257,192 @@ private:
 
 }  // namespace anim
 // ---- end anim/controller/binding.hpp ----
+// ---- begin anim/controller/replace_animations.hpp ----
+// The merge behind basic_animation_controller::replace_animations: an external list of
+// parameters (a server's state, a recorded frame, a snapshot) becomes the controller's
+// instance list, smoothly when a fade time is given. The rules are in docs/controller.md,
+// "Replication: replace_animations". These functions work on the instance list only; the
+// controller validates first, so a rejected call changes nothing.
+
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace anim::detail {
+
+/// Which layers a replacement affects: all of them, or the ones listed.
+class affected_layers {
+public:
+    affected_layers() = default;  // all layers
+    explicit affected_layers(std::span<const unsigned> layers) : layers_(layers), all_(false) {}
+
+    bool contains(unsigned layer) const noexcept {
+        return all_ || std::find(layers_.begin(), layers_.end(), layer) != layers_.end();
+    }
+
+private:
+    std::span<const unsigned> layers_;
+    bool all_ = true;
+};
+
+/// Identity of an instance across controllers: the animation played and its instance index.
+template <class Animation>
+struct instance_key {
+    const Animation* animation = nullptr;
+    std::size_t instance_index = 0;
+    std::size_t position = 0;  ///< where it came from (list entry or instance list position)
+
+    friend bool operator<(const instance_key& a, const instance_key& b) noexcept {
+        if (a.animation != b.animation) return std::less<const Animation*>{}(a.animation, b.animation);
+        if (a.instance_index != b.instance_index) return a.instance_index < b.instance_index;
+        return a.position < b.position;
+    }
+    bool same_instance(const instance_key& other) const noexcept {
+        return animation == other.animation && instance_index == other.instance_index;
+    }
+};
+
+/// Checks the arguments of replace_animations; the message names the call and the entry.
+template <class Parameters>
+status validate_replacement(std::span<const Parameters> list, float elapsed, float fade, const affected_layers& layers) {
+    using key = instance_key<typename Parameters::animation_type>;
+    const std::string who = "replace_animations: ";
+    if (!std::isfinite(elapsed)) return {errc::non_finite, who + "elapsed time is not finite"};
+    if (elapsed < 0.0f) return {errc::invalid_argument, who + "elapsed time " + std::to_string(elapsed) + " is negative"};
+    if (!std::isfinite(fade)) return {errc::non_finite, who + "fade time is not finite"};
+    if (fade < 0.0f) return {errc::invalid_argument, who + "fade time " + std::to_string(fade) + " is negative"};
+    std::vector<key> keys;
+    keys.reserve(list.size());
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        const Parameters& p = list[i];
+        if (auto s = p.validate(); !s) return {s.code(), who + "entry " + std::to_string(i) + ": " + s.message()};
+        if (!layers.contains(p.layer))
+            return {errc::invalid_argument, who + "entry " + std::to_string(i) + ": layer " + std::to_string(p.layer) +
+                                                " is not among the layers the replacement affects"};
+        keys.push_back({p.animation().get(), p.instance_index, i});
+    }
+    // Sorted by (animation, instance index, entry): duplicates are neighbours. The reported
+    // entry is the earliest one that repeats an earlier entry.
+    std::sort(keys.begin(), keys.end());
+    std::size_t repeat = list.size();
+    for (std::size_t k = 1; k < keys.size(); ++k)
+        if (keys[k].same_instance(keys[k - 1])) repeat = std::min(repeat, keys[k].position);
+    if (repeat != list.size()) {
+        // The run's first key holds the earliest entry with this identity.
+        const auto it = std::lower_bound(keys.begin(), keys.end(),
+                                         key{list[repeat].animation().get(), list[repeat].instance_index, 0});
+        const std::size_t first = it->position;
+        return {errc::invalid_argument, who + "entry " + std::to_string(repeat) + " repeats animation '" +
+                                            list[repeat].animation()->name() + "' instance index " +
+                                            std::to_string(list[repeat].instance_index) + " of entry " +
+                                            std::to_string(first)};
+    }
+    return {};
+}
+
+/// Advances one entry by `elapsed` as update(elapsed) advances an instance: time, weight ramp
+/// and auto fade-out. Returns false when that step would remove it. Fires no triggers: the
+/// sender reported its own. elapsed == 0 leaves the entry exactly as it is.
+template <class Policies, class Parameters>
+bool advance_entry(Parameters& p, float elapsed, float zero_weight) {
+    if (elapsed == 0.0f) return true;
+    using scheduling = typename Policies::scheduling;
+    using fading = typename Policies::fading;
+    const time_step step = scheduling::advance(p, elapsed);
+    fading::update_weight(p, elapsed);
+    if (step.completed) fading::begin_auto_fade_out(p, step.overtime);
+    const bool completed_removal = step.completed && p.remove_on_completion && p.auto_fade_out_time == 0.0f;
+    const bool zero_weight_removal = p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
+    return !(completed_removal || zero_weight_removal);
+}
+
+/// Builds the merged instance list in `out` from the validated `list` and the running
+/// `instances` (whose matched and kept elements are moved from). `remove_delayed` is the
+/// controller's fade-out rule. Returns the positions in `out` of new entries whose identity an
+/// untouched instance (outside the affected layers) already uses: they need a free index.
+template <class Policies, class Instance, class Parameters, class RemoveDelayed>
+std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std::vector<Instance>& out,
+                                           std::span<const Parameters> list, float elapsed, float fade,
+                                           const affected_layers& layers, float zero_weight,
+                                           RemoveDelayed remove_delayed) {
+    using key = instance_key<typename Parameters::animation_type>;
+    constexpr std::size_t none = static_cast<std::size_t>(-1);
+
+    std::vector<Parameters> entries(list.begin(), list.end());
+    std::vector<bool> survives(entries.size());
+    for (std::size_t i = 0; i < entries.size(); ++i)
+        survives[i] = advance_entry<Policies>(entries[i], elapsed, zero_weight);
+
+    std::vector<key> running;
+    running.reserve(instances.size());
+    for (std::size_t i = 0; i < instances.size(); ++i)
+        running.push_back({instances[i].params.animation().get(), instances[i].params.instance_index, i});
+    std::sort(running.begin(), running.end());
+
+    // For each entry: the running instance it continues, or none.
+    std::vector<std::size_t> match(entries.size(), none);
+    std::vector<bool> matched(instances.size(), false);
+    std::vector<bool> collides(entries.size(), false);
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+        if (!survives[i]) continue;
+        const key wanted{entries[i].animation().get(), entries[i].instance_index, 0};
+        const auto it = std::lower_bound(running.begin(), running.end(), wanted);
+        if (it == running.end() || !it->same_instance(wanted)) continue;
+        if (layers.contains(instances[it->position].params.layer)) {
+            match[i] = it->position;
+            matched[it->position] = true;
+        } else {
+            collides[i] = true;
+        }
+    }
+
+    out.clear();
+    out.reserve(instances.size() + entries.size());
+    // Unmatched running instances first, in their order: untouched outside the affected
+    // layers, faded out inside them (removed at once without a fade).
+    for (std::size_t i = 0; i < instances.size(); ++i) {
+        if (matched[i]) continue;
+        if (layers.contains(instances[i].params.layer)) {
+            if (fade == 0.0f) continue;
+            remove_delayed(instances[i].params, fade);
+        }
+        out.push_back(std::move(instances[i]));
+    }
+    std::vector<std::size_t> needs_index;
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+        if (!survives[i]) continue;
+        Parameters& p = entries[i];
+        if (match[i] != none) {
+            Instance& old = instances[match[i]];
+            if (fade > 0.0f) {
+                // Continue from the weight on screen; a new target is reached no sooner than `fade`.
+                const bool retarget = p.target_weight != old.params.target_weight;
+                p.weight = old.params.weight;
+                if (retarget) p.target_weight_delay = std::max(p.target_weight_delay, fade);
+            }
+            const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
+            old.params = std::move(p);
+            if (rebind) old.bound = false;
+            out.push_back(std::move(old));
+        } else {
+            if (fade > 0.0f) {
+                p.weight = 0.0f;
+                p.target_weight_delay = fade;
+            }
+            if (collides[i]) needs_index.push_back(out.size());
+            out.emplace_back(std::move(p));
+        }
+    }
+    return needs_index;
+}
+
+}  // namespace anim::detail
+// ---- end anim/controller/replace_animations.hpp ----
 // ---- begin anim/controller/basic_animation_controller.hpp ----
 // The animation controller: schedules, fades, layers and blends animation instances on the
 // sub-tree of one scene node (SPEC §3–§5). It is a template over a scene adapter (how to talk
@@ -3244,7 +3455,9 @@ private:
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <initializer_list>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -3521,6 +3734,60 @@ public:
     /// instances and skeleton, so different controllers may run it concurrently.
     void evaluate_bones() { bindings_.template apply_bones<Policies>(adapter_, instances_); }
 
+    // --- replication and snapshots ---------------------------------------------------------
+    // Rules in docs/controller.md, "Replication: replace_animations" and "Snapshots".
+
+    /// Merges an external list of parameters (a server's state, a recorded frame) into the
+    /// running instances of every layer. Each entry first advances by `elapsed` as in
+    /// update(elapsed); entries continue the running instance with the same animation and
+    /// instance index, keeping its weight and fading to the new target over at least `fade`;
+    /// running instances without an entry fade out over `fade`; new entries fade in from 0.
+    /// With elapsed == 0 and fade == 0 the instance list becomes exactly `list`. Afterwards
+    /// the list holds the unmatched old instances (old order), then the entries (list order).
+    /// Invalid input is rejected with nothing changed.
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade) {
+        return replace_in_layers(list, elapsed, fade, detail::affected_layers{});
+    }
+    /// Same, but only instances in `layers` are matched, faded out or replaced; the others
+    /// stay as they are. Every entry must lie in one of `layers`.
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade,
+                              std::span<const unsigned> layers) {
+        return replace_in_layers(list, elapsed, fade, detail::affected_layers{layers});
+    }
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade,
+                              std::initializer_list<unsigned> layers) {
+        return replace_animations(list, elapsed, fade, std::span<const unsigned>(layers.begin(), layers.size()));
+    }
+
+    /// Every instance's parameters in list order: what a snapshot stores and what
+    /// replace_animations(list, 0, 0) restores.
+    std::vector<parameters> get_all_animation_parameters() const {
+        std::vector<parameters> all;
+        all.reserve(instances_.size());
+        for (const auto& inst : instances_) all.push_back(inst.params);
+        return all;
+    }
+
+private:
+    status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
+                             const detail::affected_layers& layers) {
+        if (auto s = detail::validate_replacement(list, elapsed, fade, layers); !s) return fail(std::move(s));
+        std::vector<instance_type> merged;
+        const std::vector<std::size_t> needs_index = detail::merge_replacement<Policies>(
+            instances_, merged, list, elapsed, fade, layers, zero_weight,
+            [](parameters& p, float time) { remove_delayed(p, time); });
+        instances_.swap(merged);
+        // An entry whose identity an instance outside the affected layers holds gets the
+        // smallest free instance index instead (indices stay unique per animation).
+        for (std::size_t position : needs_index) {
+            auto& p = instances_[position].params;
+            p.instance_index = free_instance_index(p.animation().get());
+        }
+        reserve_trigger_events();
+        return {};
+    }
+    // --- end of replication and snapshots ----------------------------------------------------
+
 private:
     using instance_type = controller_instance<parameters>;
     using bindings_type = binding_table<Adapter>;
@@ -3629,4 +3896,652 @@ using animation_controller = basic_embedded_controller<>;
 
 }  // namespace anim
 // ---- end anim/controller/animation_controller.hpp ----
+
+// ---- begin anim/io/snapshot.hpp ----
+// Snapshots of a controller's whole state: every instance with every parameter field, in a
+// compact binary form and a readable text form, both restoring bit for bit. Animations are
+// stored by name and found again through a resolver the caller supplies. Layouts, versioning
+// and error rules: docs/controller.md, "Snapshots".
+//
+//   auto bytes = anim::save_snapshot(controller, anim::snapshot_format::binary);
+//   anim::status s = anim::load_snapshot(other, *bytes, [&](const std::string& name) { return library.find(name); });
+
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace anim {
+
+enum class snapshot_format : std::uint8_t {
+    binary,  ///< little-endian fixed-width fields, floats as IEEE-754 bits
+    text,    ///< one instance per line, key=value, shortest round-trip decimal numbers
+};
+
+/// The format version written and the only one read (docs/controller.md, "Versioning").
+inline constexpr std::uint16_t snapshot_version = 1;
+/// First bytes of a binary snapshot.
+inline constexpr std::string_view snapshot_binary_magic{"ANIMSNAP", 8};
+/// First word of a text snapshot.
+inline constexpr std::string_view snapshot_text_magic{"anim-snapshot"};
+
+namespace detail {
+
+/// Fields of one record after decoding, before the animation is resolved.
+struct snapshot_record {
+    std::string animation;
+    std::uint64_t instance_index = 0;
+    std::uint64_t layer = 0;
+    std::uint8_t blend = 0;
+    bool looped = false, remove_on_completion = true, remove_on_zero_weight = true;
+    std::string start_bone;
+    double time = 0.0;
+    float time_min = 0.0f, time_max = 0.0f, speed = 1.0f, weight = 1.0f, target_weight = 1.0f,
+          target_weight_delay = 0.0f, auto_fade_out_time = 0.0f;
+};
+
+template <class Parameters>
+snapshot_record to_record(const Parameters& p) {
+    snapshot_record r;
+    r.animation = p.animation()->name();
+    r.instance_index = p.instance_index;
+    r.layer = p.layer;
+    r.blend = static_cast<std::uint8_t>(p.blend_mode);
+    r.looped = p.looped;
+    r.remove_on_completion = p.remove_on_completion;
+    r.remove_on_zero_weight = p.remove_on_zero_weight;
+    r.start_bone = p.start_bone;
+    r.time = p.get_time_precise();
+    r.time_min = p.time_min();
+    r.time_max = p.time_max();
+    r.speed = p.speed;
+    r.weight = p.weight;
+    r.target_weight = p.target_weight;
+    r.target_weight_delay = p.target_weight_delay;
+    r.auto_fade_out_time = p.auto_fade_out_time;
+    return r;
+}
+
+/// The value checks both readers apply; the message says which field and why.
+inline status check_record(const snapshot_record& r) {
+    if (r.layer > std::numeric_limits<unsigned>::max())
+        return {errc::out_of_range, "layer " + std::to_string(r.layer) + " does not fit an unsigned int"};
+    if (r.instance_index > std::numeric_limits<std::size_t>::max())
+        return {errc::out_of_range, "instance_index does not fit a size_t"};
+    if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
+        return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
+    if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
+    const std::pair<float, const char*> floats[] = {
+        {r.time_min, "time_min"}, {r.time_max, "time_max"}, {r.speed, "speed"}, {r.weight, "weight"},
+        {r.target_weight, "target_weight"}, {r.target_weight_delay, "target_weight_delay"},
+        {r.auto_fade_out_time, "auto_fade_out_time"}};
+    for (const auto& [value, field] : floats)
+        if (!std::isfinite(value)) return {errc::non_finite, std::string(field) + " is not finite"};
+    if (r.time_min > r.time_max) return {errc::invalid_argument, "time_min is greater than time_max"};
+    if (r.time < static_cast<double>(r.time_min) || r.time > static_cast<double>(r.time_max))
+        return {errc::invalid_argument, "time lies outside [time_min, time_max]"};
+    if (r.target_weight_delay < 0.0f) return {errc::invalid_argument, "target_weight_delay is negative"};
+    if (r.auto_fade_out_time < 0.0f) return {errc::invalid_argument, "auto_fade_out_time is negative"};
+    return {};
+}
+
+template <class Resolver>
+using resolved_animation_t = typename std::remove_cvref_t<std::invoke_result_t<Resolver&, const std::string&>>::element_type;
+
+/// Turns checked records into parameters: resolves every name and rejects repeated
+/// (animation, instance index) pairs. `where(i)` names record i's position in the input.
+template <class Animation, class Resolver, class Where>
+result<std::vector<basic_animation_parameters<Animation>>> build_parameters(const std::vector<snapshot_record>& records,
+                                                                            Resolver& resolve, Where where) {
+    using parameters = basic_animation_parameters<Animation>;
+    std::vector<parameters> out;
+    out.reserve(records.size());
+    for (std::size_t i = 0; i < records.size(); ++i) {
+        const snapshot_record& r = records[i];
+        std::shared_ptr<const Animation> animation = resolve(r.animation);
+        if (!animation) return status{errc::invalid_argument, where(i) + "unknown animation '" + r.animation + "'"};
+        parameters p(std::move(animation));
+        p.instance_index = static_cast<std::size_t>(r.instance_index);
+        p.layer = static_cast<unsigned>(r.layer);
+        p.blend_mode = static_cast<anim::blend_mode>(r.blend);
+        p.looped = r.looped;
+        p.remove_on_completion = r.remove_on_completion;
+        p.remove_on_zero_weight = r.remove_on_zero_weight;
+        p.start_bone = r.start_bone;
+        p.set_time_range(r.time_min, r.time_max);
+        p.set_time_precise(r.time);
+        p.speed = r.speed;
+        p.weight = r.weight;
+        p.target_weight = r.target_weight;
+        p.target_weight_delay = r.target_weight_delay;
+        p.auto_fade_out_time = r.auto_fade_out_time;
+        if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};
+        out.push_back(std::move(p));
+    }
+    std::vector<instance_key<Animation>> keys;
+    keys.reserve(out.size());
+    for (std::size_t i = 0; i < out.size(); ++i) keys.push_back({out[i].animation().get(), out[i].instance_index, i});
+    std::sort(keys.begin(), keys.end());
+    std::size_t repeat = out.size();
+    for (std::size_t k = 1; k < keys.size(); ++k)
+        if (keys[k].same_instance(keys[k - 1])) repeat = std::min(repeat, keys[k].position);
+    if (repeat != out.size())
+        return status{errc::invalid_argument, where(repeat) + "animation '" + records[repeat].animation +
+                                                  "' instance_index " + std::to_string(out[repeat].instance_index) +
+                                                  " appears twice"};
+    return out;
+}
+
+template <class Parameters>
+status check_writable(std::span<const Parameters> instances, const char* who) {
+    for (std::size_t i = 0; i < instances.size(); ++i) {
+        if (auto s = instances[i].validate(); !s)
+            return {s.code(), std::string(who) + ": instance " + std::to_string(i) + ": " + s.message()};
+        if (auto s = check_record(to_record(instances[i])); !s)
+            return {s.code(), std::string(who) + ": instance " + std::to_string(i) + ": " + s.message()};
+    }
+    return {};
+}
+
+// --- binary -------------------------------------------------------------------------------
+
+/// Bytes of one record without its two strings.
+inline constexpr std::size_t binary_record_fixed_size = 4 + 8 + 4 + 1 + 1 + 4 + 8 + 7 * 4;
+inline constexpr std::size_t binary_header_size = 8 + 2 + 4;
+
+class binary_writer {
+public:
+    void bytes(std::string_view s) { out_.append(s); }
+    void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
+    void u16(std::uint16_t v) { little_endian(v, 2); }
+    void u32(std::uint32_t v) { little_endian(v, 4); }
+    void u64(std::uint64_t v) { little_endian(v, 8); }
+    void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+    void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+    void str(std::string_view s) {
+        u32(static_cast<std::uint32_t>(s.size()));
+        bytes(s);
+    }
+    std::string take() { return std::move(out_); }
+
+private:
+    void little_endian(std::uint64_t v, int count) {
+        for (int i = 0; i < count; ++i) out_.push_back(static_cast<char>(static_cast<std::uint8_t>(v >> (8 * i))));
+    }
+    std::string out_;
+};
+
+/// Bounds-checked little-endian reads; the first failure sticks and keeps its byte offset.
+class binary_reader {
+public:
+    explicit binary_reader(std::string_view data) : data_(data) {}
+
+    std::size_t offset() const noexcept { return at_; }
+    std::size_t remaining() const noexcept { return data_.size() - at_; }
+    bool ok() const noexcept { return error_.ok(); }
+    const status& error() const noexcept { return error_; }
+
+    void fail(std::size_t offset, errc code, const std::string& what) {
+        if (error_.ok()) error_ = {code, "binary snapshot: byte " + std::to_string(offset) + ": " + what};
+    }
+    bool need(std::size_t n, const char* what) {
+        if (!ok()) return false;
+        if (remaining() >= n) return true;
+        fail(at_, errc::parse_error,
+             std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " left");
+        return false;
+    }
+    std::uint64_t uint(int count, const char* what) {
+        if (!need(static_cast<std::size_t>(count), what)) return 0;
+        std::uint64_t v = 0;
+        for (int i = 0; i < count; ++i) v |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(data_[at_ + static_cast<std::size_t>(i)])) << (8 * i);
+        at_ += static_cast<std::size_t>(count);
+        return v;
+    }
+    float f32(const char* what) { return std::bit_cast<float>(static_cast<std::uint32_t>(uint(4, what))); }
+    double f64(const char* what) { return std::bit_cast<double>(uint(8, what)); }
+    std::string str(const char* what) {
+        const std::size_t at = at_;
+        const std::uint64_t size = uint(4, what);
+        if (!ok()) return {};
+        if (size > remaining()) {
+            fail(at, errc::parse_error,
+                 std::string("truncated: ") + what + " of " + std::to_string(size) + " bytes, " + std::to_string(remaining()) + " left");
+            return {};
+        }
+        std::string s(data_.substr(at_, static_cast<std::size_t>(size)));
+        at_ += static_cast<std::size_t>(size);
+        return s;
+    }
+
+private:
+    std::string_view data_;
+    std::size_t at_ = 0;
+    status error_;
+};
+
+// --- text ---------------------------------------------------------------------------------
+
+inline void append_quoted(std::string& out, std::string_view s) {
+    static constexpr char hex[] = "0123456789abcdef";
+    out.push_back('"');
+    for (char c : s) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '"' || c == '\\') {
+            out.push_back('\\');
+            out.push_back(c);
+        } else if (c == '\n') {
+            out.append("\\n");
+        } else if (c == '\t') {
+            out.append("\\t");
+        } else if (u < 0x20 || u == 0x7f) {
+            out.append("\\x");
+            out.push_back(hex[u >> 4]);
+            out.push_back(hex[u & 0xf]);
+        } else {
+            out.push_back(c);
+        }
+    }
+    out.push_back('"');
+}
+
+/// Shortest decimal that reads back to the same bits (std::to_chars: locale-independent).
+template <class Float>
+void append_number(std::string& out, Float v) {
+    char buffer[64];
+    const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
+    out.append(buffer, r.ptr);
+}
+
+inline constexpr const char* text_keys[] = {
+    "animation", "instance_index", "layer", "blend_mode", "start_bone", "looped", "remove_on_completion",
+    "remove_on_zero_weight", "time", "time_min", "time_max", "speed", "weight", "target_weight",
+    "target_weight_delay", "auto_fade_out_time"};
+inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
+
+/// Reads one line of the text form; errors name the line and column (both from 1).
+class text_line_reader {
+public:
+    text_line_reader(std::string_view line, std::size_t line_number) : line_(line), number_(line_number) {}
+
+    bool ok() const noexcept { return error_.ok(); }
+    const status& error() const noexcept { return error_; }
+    bool at_end() const noexcept { return at_ == line_.size(); }
+    std::size_t column() const noexcept { return at_ + 1; }
+
+    void fail(std::size_t column, errc code, const std::string& what) {
+        if (error_.ok())
+            error_ = {code, "text snapshot: line " + std::to_string(number_) + ", column " + std::to_string(column) + ": " + what};
+    }
+    void fail(errc code, const std::string& what) { fail(column(), code, what); }
+
+    /// Skips at least one blank unless the line ends here.
+    bool separator() {
+        if (at_end()) return true;
+        if (line_[at_] != ' ' && line_[at_] != '\t') return fail(errc::parse_error, "expected a space"), false;
+        while (!at_end() && (line_[at_] == ' ' || line_[at_] == '\t')) ++at_;
+        return true;
+    }
+    std::string_view word() {
+        const std::size_t from = at_;
+        while (!at_end() && line_[at_] != ' ' && line_[at_] != '\t' && line_[at_] != '=') ++at_;
+        return line_.substr(from, at_ - from);
+    }
+    bool expect(char c) {
+        if (!at_end() && line_[at_] == c) return ++at_, true;
+        fail(errc::parse_error, std::string("expected '") + c + "'");
+        return false;
+    }
+    bool quoted(std::string& out) {
+        if (!expect('"')) return false;
+        out.clear();
+        while (!at_end()) {
+            const char c = line_[at_++];
+            if (c == '"') return true;
+            if (c != '\\') {
+                out.push_back(c);
+                continue;
+            }
+            if (at_end()) break;
+            const char e = line_[at_++];
+            if (e == '"' || e == '\\') out.push_back(e);
+            else if (e == 'n') out.push_back('\n');
+            else if (e == 't') out.push_back('\t');
+            else if (e == 'x') {
+                unsigned value = 0;
+                for (int k = 0; k < 2; ++k) {
+                    const int digit = at_end() ? -1 : hex_digit(line_[at_]);
+                    if (digit < 0) return fail(errc::parse_error, "\\x needs two hex digits"), false;
+                    value = value * 16 + static_cast<unsigned>(digit);
+                    ++at_;
+                }
+                out.push_back(static_cast<char>(value));
+            } else {
+                return fail(at_ - 1, errc::parse_error, std::string("unknown escape '\\") + e + "'"), false;
+            }
+        }
+        fail(errc::parse_error, "unterminated string");
+        return false;
+    }
+    bool unsigned_number(std::uint64_t& out) {
+        const std::string_view w = value_word();
+        const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
+        if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
+            return fail(column() - w.size(), errc::parse_error, "expected an unsigned integer, found '" + std::string(w) + "'"), false;
+        return true;
+    }
+    template <class Float>
+    bool number(Float& out) {
+        const std::string_view w = value_word();
+        const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
+        if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
+            return fail(column() - w.size(), errc::parse_error, "expected a number, found '" + std::string(w) + "'"), false;
+        return true;
+    }
+    bool boolean(bool& out) {
+        const std::string_view w = value_word();
+        if (w == "true") return out = true, true;
+        if (w == "false") return out = false, true;
+        return fail(column() - w.size(), errc::parse_error, "expected true or false, found '" + std::string(w) + "'"), false;
+    }
+    bool blend(std::uint8_t& out) {
+        const std::string_view w = value_word();
+        if (w == "lerp") return out = 0, true;
+        if (w == "additive") return out = 1, true;
+        return fail(column() - w.size(), errc::invalid_argument, "blend_mode must be lerp or additive, found '" + std::string(w) + "'"), false;
+    }
+
+private:
+    static int hex_digit(char c) noexcept {
+        if (c >= '0' && c <= '9') return c - '0';
+        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+        return -1;
+    }
+    std::string_view value_word() {
+        const std::size_t from = at_;
+        while (!at_end() && line_[at_] != ' ' && line_[at_] != '\t') ++at_;
+        return line_.substr(from, at_ - from);
+    }
+
+    std::string_view line_;
+    std::size_t number_;
+    std::size_t at_ = 0;
+    status error_;
+};
+
+inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
+    bool seen[text_key_count] = {};
+    while (in.ok() && !in.at_end()) {
+        const std::size_t key_column = in.column();
+        const std::string_view key = in.word();
+        std::size_t k = 0;
+        while (k < text_key_count && key != text_keys[k]) ++k;
+        if (k == text_key_count) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
+        seen[k] = true;
+        if (!in.expect('=')) return false;
+        bool good = false;
+        switch (k) {
+        case 0: good = in.quoted(r.animation); break;
+        case 1: good = in.unsigned_number(r.instance_index); break;
+        case 2: good = in.unsigned_number(r.layer); break;
+        case 3: good = in.blend(r.blend); break;
+        case 4: good = in.quoted(r.start_bone); break;
+        case 5: good = in.boolean(r.looped); break;
+        case 6: good = in.boolean(r.remove_on_completion); break;
+        case 7: good = in.boolean(r.remove_on_zero_weight); break;
+        case 8: good = in.number(r.time); break;
+        case 9: good = in.number(r.time_min); break;
+        case 10: good = in.number(r.time_max); break;
+        case 11: good = in.number(r.speed); break;
+        case 12: good = in.number(r.weight); break;
+        case 13: good = in.number(r.target_weight); break;
+        case 14: good = in.number(r.target_weight_delay); break;
+        default: good = in.number(r.auto_fade_out_time); break;
+        }
+        if (!good || !in.separator()) return false;
+    }
+    for (std::size_t k = 0; k < text_key_count; ++k)
+        if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
+    return in.ok();
+}
+
+}  // namespace detail
+
+// --- writing ------------------------------------------------------------------------------
+
+/// The binary form of `instances` (for example controller.get_all_animation_parameters()).
+/// Fails, naming the instance, on parameters a reader would reject (null animation,
+/// non-finite fields, time outside its range).
+template <class Parameters>
+result<std::string> write_snapshot_binary(std::span<const Parameters> instances) {
+    if (auto s = detail::check_writable(instances, "write_snapshot_binary"); !s) return s;
+    if (instances.size() > std::numeric_limits<std::uint32_t>::max())
+        return status{errc::out_of_range, "write_snapshot_binary: too many instances"};
+    detail::binary_writer w;
+    w.bytes(snapshot_binary_magic);
+    w.u16(snapshot_version);
+    w.u32(static_cast<std::uint32_t>(instances.size()));
+    for (const Parameters& p : instances) {
+        const detail::snapshot_record r = detail::to_record(p);
+        if (r.animation.size() > std::numeric_limits<std::uint32_t>::max() ||
+            r.start_bone.size() > std::numeric_limits<std::uint32_t>::max())
+            return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
+        w.str(r.animation);
+        w.u64(r.instance_index);
+        w.u32(static_cast<std::uint32_t>(r.layer));
+        w.u8(static_cast<std::uint8_t>((r.looped ? 1u : 0u) | (r.remove_on_completion ? 2u : 0u) |
+                                       (r.remove_on_zero_weight ? 4u : 0u)));
+        w.u8(r.blend);
+        w.str(r.start_bone);
+        w.f64(r.time);
+        for (float v : {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay,
+                        r.auto_fade_out_time})
+            w.f32(v);
+    }
+    return w.take();
+}
+template <class Parameters>
+result<std::string> write_snapshot_binary(const std::vector<Parameters>& instances) {
+    return write_snapshot_binary(std::span<const Parameters>(instances));
+}
+
+/// The text form of `instances`: a header line, then one line per instance.
+template <class Parameters>
+result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
+    if (auto s = detail::check_writable(instances, "write_snapshot_text"); !s) return s;
+    std::string out(snapshot_text_magic);
+    out += " " + std::to_string(snapshot_version) + " instances=" + std::to_string(instances.size()) + "\n";
+    for (const Parameters& p : instances) {
+        const detail::snapshot_record r = detail::to_record(p);
+        const auto key = [&](const char* name) { out.append(out.back() == '\n' ? "" : " ").append(name).push_back('='); };
+        key("animation"), detail::append_quoted(out, r.animation);
+        key("instance_index"), out += std::to_string(r.instance_index);
+        key("layer"), out += std::to_string(r.layer);
+        key("blend_mode"), out += to_string(static_cast<blend_mode>(r.blend));
+        key("start_bone"), detail::append_quoted(out, r.start_bone);
+        key("looped"), out += r.looped ? "true" : "false";
+        key("remove_on_completion"), out += r.remove_on_completion ? "true" : "false";
+        key("remove_on_zero_weight"), out += r.remove_on_zero_weight ? "true" : "false";
+        key("time"), detail::append_number(out, r.time);
+        key("time_min"), detail::append_number(out, r.time_min);
+        key("time_max"), detail::append_number(out, r.time_max);
+        key("speed"), detail::append_number(out, r.speed);
+        key("weight"), detail::append_number(out, r.weight);
+        key("target_weight"), detail::append_number(out, r.target_weight);
+        key("target_weight_delay"), detail::append_number(out, r.target_weight_delay);
+        key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
+        out.push_back('\n');
+    }
+    return out;
+}
+template <class Parameters>
+result<std::string> write_snapshot_text(const std::vector<Parameters>& instances) {
+    return write_snapshot_text(std::span<const Parameters>(instances));
+}
+
+// --- reading ------------------------------------------------------------------------------
+// `resolve` is called as resolve(const std::string& name) and returns a shared_ptr to the
+// animation of that name, or null when there is none (the snapshot is then rejected).
+
+template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(std::string_view data,
+                                                                                                     Resolver&& resolve) {
+    using animation_type = std::remove_const_t<Animation>;
+    detail::binary_reader in(data);
+    if (in.need(snapshot_binary_magic.size(), "magic") &&
+        data.substr(0, snapshot_binary_magic.size()) != snapshot_binary_magic)
+        in.fail(0, errc::parse_error, "bad magic: not an anim binary snapshot");
+    if (!in.ok()) return in.error();
+    in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
+    const std::uint64_t version = in.uint(2, "version");
+    if (in.ok() && version != snapshot_version)
+        in.fail(8, errc::parse_error,
+                "version " + std::to_string(version) + " is not supported (this reader reads version " +
+                    std::to_string(snapshot_version) + ")");
+    const std::uint64_t count = in.uint(4, "instance count");
+    if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
+        in.fail(10, errc::parse_error,
+                "instance count " + std::to_string(count) + " needs at least " +
+                    std::to_string(count * detail::binary_record_fixed_size) + " bytes, " +
+                    std::to_string(in.remaining()) + " left");
+    if (!in.ok()) return in.error();
+
+    std::vector<detail::snapshot_record> records(static_cast<std::size_t>(count));
+    std::vector<std::size_t> offsets(records.size());
+    for (std::size_t i = 0; i < records.size() && in.ok(); ++i) {
+        detail::snapshot_record& r = records[i];
+        offsets[i] = in.offset();
+        r.animation = in.str("animation name");
+        r.instance_index = in.uint(8, "instance_index");
+        r.layer = in.uint(4, "layer");
+        const std::size_t flags_at = in.offset();
+        const std::uint64_t flags = in.uint(1, "flags");
+        if (in.ok() && (flags & ~std::uint64_t{7}) != 0)
+            in.fail(flags_at, errc::invalid_argument, "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
+        r.looped = (flags & 1u) != 0;
+        r.remove_on_completion = (flags & 2u) != 0;
+        r.remove_on_zero_weight = (flags & 4u) != 0;
+        r.blend = static_cast<std::uint8_t>(in.uint(1, "blend mode"));
+        r.start_bone = in.str("start bone");
+        r.time = in.f64("time");
+        for (float* v : {&r.time_min, &r.time_max, &r.speed, &r.weight, &r.target_weight, &r.target_weight_delay,
+                         &r.auto_fade_out_time})
+            *v = in.f32("float field");
+        if (!in.ok()) break;
+        if (auto s = detail::check_record(r); !s) in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
+    }
+    if (in.ok() && in.remaining() != 0)
+        in.fail(in.offset(), errc::parse_error, std::to_string(in.remaining()) + " bytes of trailing garbage after the last instance");
+    if (!in.ok()) return in.error();
+    return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
+        return "binary snapshot: byte " + std::to_string(offsets[i]) + ": instance " + std::to_string(i) + ": ";
+    });
+}
+
+template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(std::string_view data,
+                                                                                                   Resolver&& resolve) {
+    using animation_type = std::remove_const_t<Animation>;
+    std::vector<detail::snapshot_record> records;
+    std::vector<std::size_t> lines;
+    std::size_t at = 0, line_number = 0;
+    // Next line without its '\n'; the last line may lack one.
+    const auto next_line = [&](std::string_view& line) {
+        if (at >= data.size()) return false;
+        const std::size_t end = std::min(data.find('\n', at), data.size());
+        line = data.substr(at, end - at);
+        at = end + 1;
+        ++line_number;
+        return true;
+    };
+    std::string_view line;
+    if (!next_line(line)) return status{errc::parse_error, "text snapshot: line 1: empty input"};
+    {
+        detail::text_line_reader in(line, line_number);
+        const std::string_view magic = in.word();
+        if (magic != snapshot_text_magic) return status{errc::parse_error, "text snapshot: line 1, column 1: bad magic: not an anim text snapshot"};
+        std::uint64_t version = 0, count = 0;
+        in.separator();
+        const std::size_t version_column = in.column();
+        if (in.ok() && in.unsigned_number(version) && version != snapshot_version)
+            in.fail(version_column, errc::parse_error, "version " + std::to_string(version) + " is not supported (this reader reads version " +
+                                           std::to_string(snapshot_version) + ")");
+        if (in.ok() && in.separator()) {
+            const std::size_t column = in.column();
+            if (in.word() != "instances") in.fail(column, errc::parse_error, "expected instances=N");
+        }
+        std::size_t count_column = 0;
+        if (in.ok() && in.expect('=') && (count_column = in.column(), in.unsigned_number(count)) && !in.at_end())
+            in.fail(errc::parse_error, "unexpected text after the instance count");
+        // Every instance line holds at least the sixteen "key=" words (over 64 bytes).
+        if (in.ok() && count > (data.size() - std::min(at, data.size())) / 64 + 1)
+            in.fail(count_column, errc::parse_error, "instance count " + std::to_string(count) + " exceeds what the input can hold");
+        if (!in.ok()) return in.error();
+        records.resize(static_cast<std::size_t>(count));
+        lines.resize(records.size());
+    }
+    for (std::size_t i = 0; i < records.size(); ++i) {
+        if (!next_line(line))
+            return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
+                                                 ": truncated: instance " + std::to_string(i) + " of " +
+                                                 std::to_string(records.size()) + " is missing"};
+        lines[i] = line_number;
+        detail::text_line_reader in(line, line_number);
+        if (!detail::parse_text_record(in, records[i])) return in.error();
+        if (auto s = detail::check_record(records[i]); !s)
+            return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
+                                        std::to_string(i) + ": " + s.message()};
+    }
+    if (at < data.size())
+        return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
+                                             ": trailing garbage after the last instance"};
+    return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
+        return "text snapshot: line " + std::to_string(lines[i]) + ": instance " + std::to_string(i) + ": ";
+    });
+}
+
+/// Either form, told apart by its first bytes.
+template <class Resolver>
+auto read_snapshot(std::string_view data, Resolver&& resolve) -> decltype(read_snapshot_binary(data, resolve)) {
+    if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic) return read_snapshot_binary(data, resolve);
+    if (data.substr(0, snapshot_text_magic.size()) == snapshot_text_magic) return read_snapshot_text(data, resolve);
+    return status{errc::parse_error, "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
+                                     "or \"anim-snapshot\" (text)"};
+}
+
+// --- controllers --------------------------------------------------------------------------
+
+/// The whole state of `controller` in `format`.
+template <class Controller>
+result<std::string> save_snapshot(const Controller& controller, snapshot_format format = snapshot_format::binary) {
+    const auto all = controller.get_all_animation_parameters();
+    return format == snapshot_format::binary ? write_snapshot_binary(all) : write_snapshot_text(all);
+}
+
+/// Replaces the whole state of `controller` with the snapshot in `data` (either form): the
+/// instance list becomes exactly the stored one. On any error nothing changes.
+template <class Controller, class Resolver>
+status load_snapshot(Controller& controller, std::string_view data, Resolver&& resolve) {
+    auto decoded = read_snapshot(data, resolve);
+    if (!decoded) return decoded.error();
+    const std::vector<typename Controller::parameters>& list = *decoded;
+    return controller.replace_animations(list, 0.0f, 0.0f);
+}
+
+}  // namespace anim
+// ---- end anim/io/snapshot.hpp ----
 // ---- end anim/anim.hpp ----
