@@ -45,3 +45,21 @@ if [ "${ANIM_CLANG:-1}" != "0" ]; then
     cmake --build "$clang_dir" -j "$jobs" --target anim_tests
     "$clang_dir/tests/anim_tests"
 fi
+
+# --- snapshot reader fuzzer: short run (clang only) -----------------------------------------
+# libFuzzer on the binary and text snapshot readers (fuzz/snapshot_fuzz.cpp) for
+# ANIM_FUZZ_SECONDS (default 60) from the committed seeds in fuzz/corpus/snapshot; a crash or
+# a broken invariant fails the run. Skipped without clang++ or with ANIM_FUZZ=0. The long run
+# by hand is described in docs/fuzzing-snapshot.md.
+if [ "${ANIM_FUZZ:-1}" != "0" ] && command -v clang++ >/dev/null 2>&1; then
+    clang_major="$(clang++ -dumpversion | cut -d. -f1)"
+    anim_require_packages "libclang-rt-${clang_major}-dev"  # the libFuzzer runtime
+    fuzz_dir="${build_dir}-fuzz"
+    mkdir -p "$fuzz_dir/snapshot-corpus"
+    clang++ -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+        -fno-omit-frame-pointer -Wall -Wextra -Wpedantic -Werror -Iinclude \
+        fuzz/snapshot_fuzz.cpp -o "$fuzz_dir/anim_snapshot_fuzz"
+    "$fuzz_dir/anim_snapshot_fuzz" -max_total_time="${ANIM_FUZZ_SECONDS:-60}" -print_final_stats=1 \
+        -artifact_prefix="$fuzz_dir/" \
+        "$fuzz_dir/snapshot-corpus" fuzz/corpus/snapshot
+fi

@@ -323,6 +323,10 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken text input is rejected wit
         data = header + replace(line, "weight=1 ", "weight=one ");
         expected = "text snapshot: line 2, column 183: expected a number, found 'one'";
     }
+    SUBCASE("number out of range") {
+        data = header + replace(line, "speed=1", "speed=1e39");
+        expected = "text snapshot: line 2, column 174: '1e39' is out of range";
+    }
     SUBCASE("non-finite") {
         data = header + replace(line, "speed=1", "speed=inf");
         expected = "text snapshot: line 2: instance 0: speed is not finite";

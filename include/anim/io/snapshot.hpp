@@ -351,6 +351,8 @@ public:
     bool number(Float& out) {
         const std::string_view w = value_word();
         const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
+        if (!w.empty() && r.ec == std::errc::result_out_of_range && r.ptr == w.data() + w.size())
+            return fail(column() - w.size(), errc::out_of_range, "'" + std::string(w) + "' is out of range"), false;
         if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
             return fail(column() - w.size(), errc::parse_error, "expected a number, found '" + std::string(w) + "'"), false;
         return true;
