@@ -9,3 +9,4 @@ function(anim_add_fuzzer name source)
 endfunction()
 
 anim_add_fuzzer(controller_fuzz controller_fuzz.cpp)
+anim_add_fuzzer(snapshot_fuzz snapshot_fuzz.cpp)

@@ -60,6 +60,10 @@ if [ "${ANIM_CLANG:-1}" != "0" ] && [ "$fuzz_seconds" != "0" ]; then
         [ -x "$fuzzer" ] || continue
         corpus="$fuzz_dir/corpus/$(basename "$fuzzer")"
         mkdir -p "$corpus"
-        "$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$corpus"
+        # Committed seeds (fuzz/corpus/<name>) start the search where the format is valid.
+        seeds="fuzz/corpus/$(basename "$fuzzer" _fuzz)"
+        [ -d "$seeds" ] || seeds=""
+        "$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 -artifact_prefix="$fuzz_dir/" \
+            "$corpus" ${seeds:+"$seeds"}
     done
 fi
