@@ -7,6 +7,8 @@ add_executable(anim_tests main.cpp ${ANIM_TEST_SOURCES})
 target_link_libraries(anim_tests PRIVATE anim::anim anim_warnings doctest::doctest Threads::Threads)
 target_include_directories(anim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME anim_tests COMMAND anim_tests)
+# Importers (anim/io) and their optional dependencies.
+include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake)
 
 # --- Repository infrastructure ---------------------------------------------------------------
 # These tests keep the generated single header, the README and the install rules honest.

@@ -1,0 +1,385 @@
+#pragma once
+// Urho3D / Rebel Fork (rbfx) binary animations (.ani): read and write. No dependency beyond
+// the core. Versions, the optional anim extension block and every limit are in docs/io.md.
+
+#include <anim/io/detail/byte_reader.hpp>
+#include <anim/io/detail/byte_writer.hpp>
+#include <anim/io/detail/urho_variant.hpp>
+#include <anim/resource/animation.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim::io {
+
+/// The layouts of the binary format. `urho3d` is the original "UANI" file; the others start
+/// with "UAN2" and a version number.
+enum class ani_version : std::uint32_t {
+    urho3d = 1,               ///< transform tracks only
+    rbfx_variant_tracks = 2,  ///< + variant tracks
+    rbfx_track_weights = 3,   ///< + a weight per transform and per variant track (rbfx's current)
+};
+
+namespace detail {
+
+inline constexpr std::string_view ani_extension_id = "AEXT";
+inline constexpr std::uint32_t ani_extension_version = 1;
+
+inline interpolation interpolation_from_urho(std::uint8_t v) noexcept {
+    switch (v) {
+    case 0: return interpolation::step;
+    case 2: return interpolation::tension_spline;
+    case 3: return interpolation::cubic;
+    default: return interpolation::linear;
+    }
+}
+inline std::uint8_t interpolation_to_urho(interpolation m) noexcept {
+    switch (m) {
+    case interpolation::step: return 0;
+    case interpolation::linear: return 1;
+    case interpolation::tension_spline: return 2;
+    case interpolation::cubic: return 3;
+    }
+    return 1;
+}
+
+inline std::size_t transform_key_bytes(std::uint8_t mask) noexcept {
+    return 4 + ((mask & 1) ? 12u : 0u) + ((mask & 2) ? 16u : 0u) + ((mask & 4) ? 12u : 0u);
+}
+
+/// Builds the animation in a local object; the caller only ever sees a complete one.
+inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> bytes, std::string_view source) {
+    byte_reader in(bytes, source);
+    char id[4] = {};
+    in.read_bytes(id, 4, "file id");
+    if (in.failed()) return in.error();
+    const std::string_view file_id(id, 4);
+    std::uint32_t version = 1;
+    if (file_id == "UAN2") {
+        version = in.u32("version");
+        if (in.failed()) return in.error();
+        if (version < 2 || version > 3) {
+            in.fail("unknown version " + std::to_string(version) + " (this reader knows UANI and UAN2 versions 2 and 3)");
+            return in.error();
+        }
+    } else if (file_id != "UANI") {
+        in.fail("not an animation file: the file id is not UANI or UAN2");
+        return in.error();
+    }
+
+    auto anim_ptr = std::make_shared<animation>(in.cstring("animation name"));
+    animation& a = *anim_ptr;
+    const float length = in.finite_f32("animation length");
+    if (in.failed()) return in.error();
+    if (auto s = a.set_length(length); !s) {
+        in.fail(s.message());
+        return in.error();
+    }
+
+    const auto fail_at = [&](std::string where, const status& s) -> status {
+        in.fail(where + ": " + s.message());
+        return in.error();
+    };
+
+    // Smallest possible track: empty name, mask, (weight), zero key count.
+    const std::uint32_t track_count = in.count("transform track count", version >= 3 ? 10 : 6);
+    std::vector<transform_track*> tracks_by_index;
+    tracks_by_index.reserve(track_count);
+    for (std::uint32_t i = 0; i < track_count && !in.failed(); ++i) {
+        const std::string where = "transform track #" + std::to_string(i);
+        std::string name = in.cstring(where + " name");
+        const std::uint8_t mask = in.u8(where + " channel mask");
+        if (in.failed()) break;
+        const std::string named = where + " '" + name + "'";
+        if (mask & ~7u) {
+            in.fail(named + ": channel mask " + std::to_string(mask) + " has bits other than position (1), rotation (2), scale (4)");
+            break;
+        }
+        float weight = 1.0f;
+        if (version >= 3) weight = in.finite_f32(named + " weight");
+        const std::uint32_t keys = in.count(named + " key count", transform_key_bytes(mask));
+        if (in.failed()) break;
+        if (a.find_transform_track(name)) {
+            in.fail(named + ": a transform track of that name already exists");
+            break;
+        }
+        transform_track& t = a.add_transform_track(name, static_cast<channel>(mask));
+        tracks_by_index.push_back(&t);
+        if (auto s = t.set_weight(channel::all, weight); !s) return fail_at(named, s);
+        for (std::uint32_t k = 0; k < keys && !in.failed(); ++k) {
+            const std::string key_what = named + " key #" + std::to_string(k);
+            transform_key key;
+            key.time = in.finite_f32(key_what + " time");
+            if (mask & 1) key.position = read_vec3(in, key_what + " position");
+            if (mask & 2) key.rotation = read_quat(in, key_what + " rotation");
+            if (mask & 4) key.scale = read_vec3(in, key_what + " scale");
+            if (in.failed()) break;
+            if (auto s = t.add_key(key); !s) return fail_at(named, s);
+        }
+    }
+    if (in.failed()) return in.error();
+
+    if (version >= 2) {
+        // Smallest variant track: name, type, interpolation, tension, (weight), key count.
+        const std::uint32_t variant_count = in.count("variant track count", version >= 3 ? 15 : 11);
+        for (std::uint32_t i = 0; i < variant_count && !in.failed(); ++i) {
+            const std::string where = "variant track #" + std::to_string(i);
+            std::string name = in.cstring(where + " name");
+            const std::string named = where + " '" + name + "'";
+            const std::uint8_t type_id = in.u8(named + " value type");
+            const std::uint8_t interp = in.u8(named + " interpolation");
+            const float tension = in.finite_f32(named + " spline tension");
+            float weight = 1.0f;
+            if (version >= 3) weight = in.finite_f32(named + " weight");
+            if (in.failed()) break;
+            const std::size_t type_index = value_index_of(type_id);
+            if (type_index == npos) {
+                in.fail(named + ": value type " + std::to_string(type_id) + " (" + urho_type_name(type_id) +
+                        ") has no anim equivalent");
+                break;
+            }
+            if (interp > 3) {
+                in.fail(named + ": unknown interpolation " + std::to_string(interp) + " (0..3 are defined)");
+                break;
+            }
+            const interpolation mode = interpolation_from_urho(interp);
+            const bool tangents = mode == interpolation::cubic;
+            const std::size_t value_bytes = min_value_bytes(type_index);
+            const std::uint32_t keys = in.count(named + " key count", 4 + value_bytes * (tangents ? 3 : 1));
+            if (in.failed()) break;
+            if (a.find_variant_track(name)) {
+                in.fail(named + ": a variant track of that name already exists");
+                break;
+            }
+            auto added = a.add_variant_track(name, type_index, mode);
+            if (!added) return fail_at(named, added.error());
+            auto& track = **added;
+            if (auto s = track.set_tension(tension); !s) return fail_at(named, s);
+            if (auto s = track.set_weight(weight); !s) return fail_at(named, s);
+            std::vector<float> times(keys);
+            std::vector<default_value_types::variant> values(keys);
+            for (std::uint32_t k = 0; k < keys && !in.failed(); ++k) {
+                const std::string key_what = named + " key #" + std::to_string(k);
+                times[k] = in.finite_f32(key_what + " time");
+                values[k] = read_value(in, type_index, key_what + " value");
+            }
+            if (in.failed()) break;
+            if (tangents) {
+                // The tangents follow all keys, in and out per key.
+                for (std::uint32_t k = 0; k < keys && !in.failed(); ++k) {
+                    const std::string key_what = named + " key #" + std::to_string(k);
+                    auto tin = read_value(in, type_index, key_what + " in-tangent");
+                    auto tout = read_value(in, type_index, key_what + " out-tangent");
+                    if (in.failed()) break;
+                    status s = std::visit(
+                        [&]<class T>(const T& v) -> status {
+                            return track.template add_key<T>(times[k], v, std::get<T>(tin), std::get<T>(tout));
+                        },
+                        values[k]);
+                    if (!s) return fail_at(named, s);
+                }
+            } else {
+                for (std::uint32_t k = 0; k < keys; ++k)
+                    if (auto s = track.add_key(times[k], values[k]); !s) return fail_at(named, s);
+            }
+        }
+        if (in.failed()) return in.error();
+    }
+
+    // anim's own extension (docs/io.md): per-channel weights and triggers. Engines that
+    // read only the rbfx layout stop before it.
+    if (in.remaining() == 0) return anim_ptr;
+    char ext[4] = {};
+    in.read_bytes(ext, 4, "extension id");
+    if (std::string_view(ext, 4) != ani_extension_id) {
+        in.fail("unexpected " + std::to_string(in.remaining() + 4) + " bytes after the last track");
+        return in.error();
+    }
+    const std::uint32_t ext_version = in.u32("extension version");
+    if (!in.failed() && ext_version != ani_extension_version) {
+        in.fail("unknown extension version " + std::to_string(ext_version) + " (this reader knows 1)");
+        return in.error();
+    }
+    const std::uint32_t weight_count = in.count("channel weight record count", 16);
+    for (std::uint32_t i = 0; i < weight_count && !in.failed(); ++i) {
+        const std::string where = "channel weight record #" + std::to_string(i);
+        const std::uint32_t track_index = in.u32(where + " track index");
+        const float wp = in.finite_f32(where + " position weight");
+        const float wr = in.finite_f32(where + " rotation weight");
+        const float ws = in.finite_f32(where + " scale weight");
+        if (in.failed()) break;
+        if (track_index >= tracks_by_index.size()) {
+            in.fail(where + ": track index " + std::to_string(track_index) + " but the file has " +
+                    std::to_string(tracks_by_index.size()) + " transform tracks");
+            break;
+        }
+        transform_track& t = *tracks_by_index[track_index];
+        for (auto [c, w] : {std::pair{channel::position, wp}, std::pair{channel::rotation, wr}, std::pair{channel::scale, ws}})
+            if (auto s = t.set_weight(c, w); !s) return fail_at(where, s);
+    }
+    const std::uint32_t trigger_count = in.count("trigger count", 6);
+    for (std::uint32_t i = 0; i < trigger_count && !in.failed(); ++i) {
+        const std::string where = "trigger #" + std::to_string(i);
+        const float time = in.finite_f32(where + " time");
+        const std::uint8_t type_id = in.u8(where + " value type");
+        if (in.failed()) break;
+        const std::size_t type_index = value_index_of(type_id);
+        if (type_index == npos) {
+            in.fail(where + ": value type " + std::to_string(type_id) + " (" + urho_type_name(type_id) + ") has no anim equivalent");
+            break;
+        }
+        auto payload = read_value(in, type_index, where + " payload");
+        if (in.failed()) break;
+        if (auto s = a.add_trigger(time, std::move(payload)); !s) return fail_at(where, s);
+    }
+    if (in.failed()) return in.error();
+    if (in.remaining() != 0) {
+        in.fail("unexpected " + std::to_string(in.remaining()) + " bytes after the extension block");
+        return in.error();
+    }
+    return anim_ptr;
+}
+
+}  // namespace detail
+
+/// Reads a .ani file image. `source_name` (usually the path) starts every error message.
+inline result<std::shared_ptr<animation>> read_ani(std::span<const std::byte> bytes, std::string_view source_name) {
+    return detail::parse_ani(bytes, source_name);
+}
+
+/// Reads the whole file at `path`, then read_ani.
+inline result<std::shared_ptr<animation>> load_ani(const std::string& path) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) return status{errc::invalid_argument, path + ": cannot open the file"};
+    std::vector<char> chars((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    if (file.bad()) return status{errc::invalid_argument, path + ": reading the file failed"};
+    return read_ani(std::as_bytes(std::span<const char>(chars)), path);
+}
+
+/// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
+/// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
+/// that need the extension block are written there (docs/io.md).
+inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version version = ani_version::rbfx_track_weights) {
+    const auto v = static_cast<std::uint32_t>(version);
+    if (v < 1 || v > 3)
+        return status{errc::invalid_argument, "write_ani: unknown version " + std::to_string(v)};
+    const std::string who = "write_ani('" + a.name() + "')";
+    detail::byte_writer out;
+    if (version == ani_version::urho3d) {
+        out.raw("UANI");
+    } else {
+        out.raw("UAN2");
+        out.u32(v);
+    }
+    out.cstring(a.name());
+    out.f32(a.length());
+
+    struct weight_record {
+        std::uint32_t index;
+        float p, r, s;
+    };
+    std::vector<weight_record> weight_records;
+    out.u32(static_cast<std::uint32_t>(a.transform_tracks().size()));
+    std::uint32_t index = 0;
+    for (const transform_track& t : a.transform_tracks()) {
+        const std::string where = who + ": transform track '" + t.name() + "'";
+        if (t.mode() != interpolation::linear)
+            return status{errc::invalid_argument, where + " uses " + std::string(to_string(t.mode())) +
+                                                      " interpolation; .ani transform tracks are always linear"};
+        const auto mask = static_cast<std::uint8_t>(t.channels());
+        out.cstring(t.name());
+        out.u8(mask);
+        const float wp = t.weight(channel::position), wr = t.weight(channel::rotation), ws = t.weight(channel::scale);
+        const bool uniform = wp == wr && wr == ws;
+        if (version == ani_version::rbfx_track_weights) out.f32(uniform ? wp : 1.0f);
+        if (!(uniform && (version == ani_version::rbfx_track_weights || wp == 1.0f)))
+            weight_records.push_back({index, wp, wr, ws});
+        out.u32(static_cast<std::uint32_t>(t.size()));
+        for (std::size_t k = 0; k < t.size(); ++k) {
+            const transform_key key = t.key(k);
+            out.f32(key.time);
+            if (mask & 1) detail::write_vec3(out, key.position);
+            if (mask & 2) detail::write_quat(out, key.rotation);
+            if (mask & 4) detail::write_vec3(out, key.scale);
+        }
+        ++index;
+    }
+
+    if (version == ani_version::urho3d) {
+        if (!a.variant_tracks().empty())
+            return status{errc::invalid_argument, who + ": variant track '" + a.variant_tracks().front().name() +
+                                                      "' needs version rbfx_variant_tracks or later"};
+    } else {
+        out.u32(static_cast<std::uint32_t>(a.variant_tracks().size()));
+        for (const auto& t : a.variant_tracks()) {
+            const std::string where = who + ": variant track '" + t.name() + "'";
+            if (t.mode() == interpolation::cubic)
+                return status{errc::invalid_argument,
+                              where + " uses cubic interpolation; its tangents cannot be read back from the track"};
+            if (t.weight() != 1.0f && version != ani_version::rbfx_track_weights)
+                return status{errc::invalid_argument, where + " has weight " + std::to_string(t.weight()) +
+                                                          "; weights need version rbfx_track_weights"};
+            const auto first = t.size() ? t.value(0) : animation::value_type{};
+            const std::uint8_t type_id = detail::urho_type_of_value(t.size() ? first : animation::value_type{});
+            if (t.size() && type_id == 0)
+                return status{errc::invalid_argument, where + ": type " + t.type_name() + " has no .ani equivalent"};
+            // An empty track has no value to take the type from; the type index decides.
+            std::uint8_t stored_type = type_id;
+            if (!t.size()) {
+                animation::value_type probe;
+                [&]<std::size_t... I>(std::index_sequence<I...>) {
+                    ((I == t.type_index() ? (void)probe.template emplace<I>() : (void)0), ...);
+                }(std::make_index_sequence<default_value_types::size>{});
+                stored_type = detail::urho_type_of_value(probe);
+            }
+            out.cstring(t.name());
+            out.u8(stored_type);
+            out.u8(detail::interpolation_to_urho(t.mode()));
+            out.f32(t.tension());
+            if (version == ani_version::rbfx_track_weights) out.f32(t.weight());
+            out.u32(static_cast<std::uint32_t>(t.size()));
+            for (std::size_t k = 0; k < t.size(); ++k) {
+                out.f32(t.times()[k]);
+                detail::write_value(out, t.value(k));
+            }
+        }
+    }
+
+    if (!weight_records.empty() || !a.triggers().empty()) {
+        out.raw(detail::ani_extension_id);
+        out.u32(detail::ani_extension_version);
+        out.u32(static_cast<std::uint32_t>(weight_records.size()));
+        for (const auto& r : weight_records) out.u32(r.index), out.f32(r.p), out.f32(r.r), out.f32(r.s);
+        out.u32(static_cast<std::uint32_t>(a.triggers().size()));
+        for (const auto& tr : a.triggers()) {
+            const std::uint8_t type_id = detail::urho_type_of_value(tr.payload);
+            if (type_id == 0)
+                return status{errc::invalid_argument, who + ": a trigger at time " + std::to_string(tr.time) +
+                                                          " has a payload type with no .ani equivalent"};
+            out.f32(tr.time);
+            out.u8(type_id);
+            detail::write_value(out, tr.payload);
+        }
+    }
+    return std::move(out.bytes());
+}
+
+/// write_ani, then the bytes to `path`.
+inline status save_ani(const animation& a, const std::string& path, ani_version version = ani_version::rbfx_track_weights) {
+    auto bytes = write_ani(a, version);
+    if (!bytes) return bytes.error();
+    std::ofstream file(path, std::ios::binary | std::ios::trunc);
+    if (!file) return {errc::invalid_argument, path + ": cannot open the file for writing"};
+    file.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+    if (!file) return {errc::invalid_argument, path + ": writing the file failed"};
+    return {};
+}
+
+}  // namespace anim::io
