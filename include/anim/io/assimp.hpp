@@ -1,0 +1,205 @@
+#pragma once
+// Import through assimp (any format it reads: BVH, FBX, Collada, glTF, ...): every
+// aiAnimation with per-channel keys in seconds, the node tree, bones and morph weights into
+// the embedded scene. Needs libassimp (link assimp::assimp). Rules in docs/io.md.
+
+#include <anim/io/detail/imported_animation.hpp>
+#include <anim/io/detail/scene_plan.hpp>
+#include <anim/io/import.hpp>
+
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <string>
+#include <unordered_map>
+
+namespace anim::io {
+
+namespace detail {
+
+inline glm::vec3 to_glm(const aiVector3D& v) { return {v.x, v.y, v.z}; }
+inline glm::quat to_glm(const aiQuaternion& q) { return {q.w, q.x, q.y, q.z}; }
+
+inline transform decompose(const aiMatrix4x4& m) {
+    aiVector3D s, p;
+    aiQuaternion r;
+    m.Decompose(s, r, p);
+    return {to_glm(p), to_glm(r), to_glm(s)};
+}
+
+// assimp keeps an animation's time in ticks; 0 ticks per second means "unspecified".
+inline double ticks_per_second(const aiAnimation& a) {
+    return a.mTicksPerSecond > 0.0 ? a.mTicksPerSecond : 25.0;
+}
+
+template <class Key, class T, class Convert>
+status read_assimp_keys(const Key* keys, unsigned count, double tps, imported_channel<T>& out, float& last,
+                        const std::string& where, Convert convert) {
+    out.times.reserve(count);
+    out.values.reserve(count);
+    for (unsigned k = 0; k < count; ++k) {
+        const auto t = static_cast<float>(keys[k].mTime / tps);
+        if (!is_finite(t)) return {errc::non_finite, where + " key #" + std::to_string(k) + " has a non-finite time"};
+        out.times.push_back(t);
+        out.values.push_back(convert(keys[k].mValue));
+        last = std::max(last, t);
+    }
+    return {};
+}
+
+}  // namespace detail
+
+/// Imports `path` with assimp. On error nothing is created and the message starts with the
+/// path.
+inline result<import_result> import_assimp(const std::string& path, scene& /*scene*/, scene_node& parent,
+                                           const import_options& options = {}) {
+    Assimp::Importer importer;
+    // Without this FBX files get "$AssimpFbx$" helper nodes between a bone and its parent,
+    // and the tracks would target those helpers instead of the bones.
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+    const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+    if (!ai) return status{errc::parse_error, path + ": assimp: " + importer.GetErrorString()};
+    if (!ai->mRootNode) return status{errc::parse_error, path + ": the file has no node tree"};
+
+    // --- node tree (planned first, created at the end) ---
+    detail::scene_plan plan;
+    std::vector<const aiNode*> ai_nodes;  // parallel to plan.nodes
+    std::vector<std::pair<const aiNode*, std::size_t>> stack{{ai->mRootNode, npos}};
+    // Depth-first, children in file order (reverse push keeps the order).
+    while (!stack.empty()) {
+        auto [node, parent_index] = stack.back();
+        stack.pop_back();
+        const std::size_t i = plan.add(node->mName.C_Str(), detail::decompose(node->mTransformation), parent_index);
+        ai_nodes.push_back(node);
+        for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], i});
+    }
+    // Parents must precede children for commit(); depth-first pre-order gives that.
+    std::unordered_map<std::string, std::size_t> by_original_name;
+    // A repeated name refers to its first node (depth-first order), as binding does.
+    for (std::size_t i = 0; i < ai_nodes.size(); ++i) by_original_name.emplace(ai_nodes[i]->mName.C_Str(), i);
+    const std::vector<std::string> original_names = [&] {
+        std::vector<std::string> names(plan.nodes.size());
+        for (std::size_t i = 0; i < names.size(); ++i) names[i] = plan.nodes[i].name;
+        return names;
+    }();
+    plan.make_names_unique();
+    const auto node_named = [&](const std::string& name) -> std::size_t {
+        auto it = by_original_name.find(name);
+        return it == by_original_name.end() ? npos : it->second;
+    };
+
+    // Meshes: the node carrying a mesh gets the animated model (bones, morph targets).
+    for (std::size_t i = 0; i < ai_nodes.size(); ++i) {
+        const aiNode* node = ai_nodes[i];
+        for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+            if (node->mMeshes[m] >= ai->mNumMeshes)
+                return status{errc::parse_error, path + ": node '" + original_names[i] + "' refers to mesh #" +
+                                                     std::to_string(node->mMeshes[m]) + " of " + std::to_string(ai->mNumMeshes)};
+            const aiMesh* mesh = ai->mMeshes[node->mMeshes[m]];
+            if (mesh->mNumBones == 0 && mesh->mNumAnimMeshes == 0) continue;
+            auto& planned = plan.nodes[i];
+            planned.has_model = true;
+            for (unsigned b = 0; b < mesh->mNumBones; ++b) {
+                const std::size_t bone = node_named(mesh->mBones[b]->mName.C_Str());
+                if (bone == npos)
+                    return status{errc::parse_error, path + ": mesh '" + mesh->mName.C_Str() + "' has bone '" +
+                                                         mesh->mBones[b]->mName.C_Str() + "' with no node of that name"};
+                if (std::find(planned.bones.begin(), planned.bones.end(), bone) == planned.bones.end())
+                    planned.bones.push_back(bone);
+            }
+            if (planned.morph_weights.size() < mesh->mNumAnimMeshes) {
+                planned.morph_weights.resize(mesh->mNumAnimMeshes, 0.0f);
+                for (unsigned k = 0; k < mesh->mNumAnimMeshes; ++k)
+                    planned.morph_weights[k] = mesh->mAnimMeshes[k]->mWeight;
+            }
+        }
+    }
+
+    // --- animations ---
+    std::vector<std::shared_ptr<animation>> animations;
+    if (options.import_animations) {
+        for (unsigned a = 0; a < ai->mNumAnimations; ++a) {
+            const aiAnimation& src = *ai->mAnimations[a];
+            detail::imported_animation anim_in;
+            anim_in.name = src.mName.length ? src.mName.C_Str() : "animation" + std::to_string(a);
+            const double tps = detail::ticks_per_second(src);
+            float last = 0.0f;
+            for (unsigned c = 0; c < src.mNumChannels; ++c) {
+                const aiNodeAnim& ch = *src.mChannels[c];
+                const std::size_t node = node_named(ch.mNodeName.C_Str());
+                detail::imported_transform_track t;
+                // Tracks carry the name the node has in the scene (made unique above).
+                t.name = node == npos ? std::string(ch.mNodeName.C_Str()) : plan.nodes[node].name;
+                const std::string where = path + ": animation '" + anim_in.name + "' channel '" + t.name + "'";
+                if (auto s = detail::read_assimp_keys(ch.mPositionKeys, ch.mNumPositionKeys, tps, t.position, last,
+                                                      where + " position", [](const aiVector3D& v) { return detail::to_glm(v); });
+                    !s)
+                    return s;
+                if (auto s = detail::read_assimp_keys(ch.mRotationKeys, ch.mNumRotationKeys, tps, t.rotation, last,
+                                                      where + " rotation", [](const aiQuaternion& q) { return detail::to_glm(q); });
+                    !s)
+                    return s;
+                if (auto s = detail::read_assimp_keys(ch.mScalingKeys, ch.mNumScalingKeys, tps, t.scale, last,
+                                                      where + " scale", [](const aiVector3D& v) { return detail::to_glm(v); });
+                    !s)
+                    return s;
+                anim_in.transforms.push_back(std::move(t));
+            }
+            for (unsigned c = 0; c < src.mNumMorphMeshChannels; ++c) {
+                const aiMeshMorphAnim& ch = *src.mMorphMeshChannels[c];
+                // assimp names the channel after the node carrying the mesh (glTF and FBX
+                // readers may append "*<mesh index>"); the weights go to that node's model.
+                std::string target = ch.mName.C_Str();
+                if (auto star = target.find('*'); star != std::string::npos) target.resize(star);
+                const std::size_t node = node_named(target);
+                const std::string where = path + ": animation '" + anim_in.name + "' morph channel '" + target + "'";
+                if (node == npos) return status{errc::parse_error, where + ": no node of that name"};
+                std::size_t targets = plan.nodes[node].morph_weights.size();
+                for (unsigned k = 0; k < ch.mNumKeys; ++k)
+                    for (unsigned v = 0; v < ch.mKeys[k].mNumValuesAndWeights; ++v) {
+                        const std::size_t target_index = ch.mKeys[k].mValues[v];
+                        // The mesh's own count when it has one; a sane bound otherwise.
+                        const std::size_t limit = plan.nodes[node].morph_weights.empty() ? 1024 : plan.nodes[node].morph_weights.size();
+                        if (target_index >= limit)
+                            return status{errc::parse_error, where + " key #" + std::to_string(k) + ": morph target " +
+                                                                 std::to_string(target_index) + " but the mesh has " +
+                                                                 std::to_string(plan.nodes[node].morph_weights.size())};
+                        targets = std::max(targets, target_index + 1);
+                    }
+                if (plan.nodes[node].morph_weights.size() < targets) {
+                    plan.nodes[node].morph_weights.resize(targets, 0.0f);
+                    plan.nodes[node].has_model = true;
+                }
+                const std::string prefix = plan.path_from_root(node) + "@AnimatedModel/Morphs/";
+                std::vector<detail::imported_float_track> tracks(targets);
+                for (std::size_t m = 0; m < targets; ++m) tracks[m].name = prefix + std::to_string(m);
+                for (unsigned k = 0; k < ch.mNumKeys; ++k) {
+                    const aiMeshMorphKey& key = ch.mKeys[k];
+                    const auto t = static_cast<float>(key.mTime / tps);
+                    if (!is_finite(t))
+                        return status{errc::non_finite, where + " key #" + std::to_string(k) + " has a non-finite time"};
+                    last = std::max(last, t);
+                    // A key lists only some targets; the others are 0 at that time.
+                    for (auto& tr : tracks) tr.keys.times.push_back(t), tr.keys.values.push_back(0.0f);
+                    for (unsigned v = 0; v < key.mNumValuesAndWeights; ++v)
+                        tracks[key.mValues[v]].keys.values.back() = static_cast<float>(key.mWeights[v]);
+                }
+                for (auto& tr : tracks) anim_in.floats.push_back(std::move(tr));
+            }
+            anim_in.length = std::max(static_cast<float>(src.mDuration / tps), last);
+            auto built = detail::build_animation(anim_in, path);
+            if (!built) return built.error();
+            animations.push_back(std::move(*built));
+        }
+    }
+
+    import_result out;
+    out.animations = std::move(animations);
+    if (options.import_hierarchy) out.root = plan.commit(parent, out.models);
+    return out;
+}
+
+}  // namespace anim::io

@@ -1,0 +1,415 @@
+#pragma once
+// glTF 2.0 import (.gltf and .glb) through tinygltf: every animation with per-channel keys
+// and the sampler's interpolation (STEP / LINEAR / CUBICSPLINE), morph weights as float
+// tracks "<path>/@AnimatedModel/Morphs/N", the node hierarchy and skins into the embedded
+// scene. Needs tinygltf (Debian: libtinygltf-dev; link TinyGLTF::TinyGLTF). See docs/io.md.
+
+#include <anim/io/detail/imported_animation.hpp>
+#include <anim/io/detail/scene_plan.hpp>
+#include <anim/io/import.hpp>
+
+#include <tiny_gltf.h>
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim::io {
+
+namespace detail {
+
+// Images are irrelevant to animation: accept them undecoded (no stb work, nothing to fail).
+inline bool skip_gltf_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                            void*) {
+    return true;
+}
+
+/// Reads accessor `index` as float elements of `components` each (FLOAT, or normalised
+/// integers where glTF allows them), every byte bounds-checked.
+inline status read_gltf_floats(const tinygltf::Model& m, int index, int components, std::vector<float>& out,
+                               const std::string& where) {
+    auto fail = [&](std::string why) { return status{errc::parse_error, where + ": " + std::move(why)}; };
+    if (index < 0 || static_cast<std::size_t>(index) >= m.accessors.size())
+        return fail("accessor #" + std::to_string(index) + " does not exist (" + std::to_string(m.accessors.size()) +
+                    " accessors)");
+    const tinygltf::Accessor& acc = m.accessors[static_cast<std::size_t>(index)];
+    const std::string acc_name = "accessor #" + std::to_string(index);
+    if (acc.sparse.isSparse) return fail(acc_name + " is sparse, which this importer does not read");
+    if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != components)
+        return fail(acc_name + " has " + std::to_string(tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type))) +
+                    " components per element, expected " + std::to_string(components));
+    const int comp_size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(acc.componentType));
+    const bool is_float = acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+    const bool is_normalised_int = acc.normalized && (acc.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                                                      acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                                      acc.componentType == TINYGLTF_COMPONENT_TYPE_SHORT ||
+                                                      acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+    if (!is_float && !is_normalised_int)
+        return fail(acc_name + " has component type " + std::to_string(acc.componentType) +
+                    " (animation data must be FLOAT or normalised integers)");
+    const std::size_t count = acc.count;
+    const std::size_t total = count * static_cast<std::size_t>(components);
+    if (count > (std::size_t{1} << 28)) return fail(acc_name + " has an implausible count " + std::to_string(count));
+    out.assign(total, 0.0f);
+    if (acc.bufferView < 0) return {};  // glTF: no buffer view means all zeros
+    if (static_cast<std::size_t>(acc.bufferView) >= m.bufferViews.size())
+        return fail(acc_name + " refers to buffer view #" + std::to_string(acc.bufferView) + " which does not exist");
+    const tinygltf::BufferView& view = m.bufferViews[static_cast<std::size_t>(acc.bufferView)];
+    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= m.buffers.size())
+        return fail("buffer view #" + std::to_string(acc.bufferView) + " refers to buffer #" + std::to_string(view.buffer) +
+                    " which does not exist");
+    const std::vector<unsigned char>& data = m.buffers[static_cast<std::size_t>(view.buffer)].data;
+    const std::size_t element = static_cast<std::size_t>(comp_size) * static_cast<std::size_t>(components);
+    const std::size_t stride = view.byteStride ? view.byteStride : element;
+    if (stride < element) return fail("buffer view #" + std::to_string(acc.bufferView) + " has a stride smaller than an element");
+    if (count == 0) return {};
+    const std::size_t view_end = view.byteOffset + view.byteLength;
+    const std::size_t first = view.byteOffset + acc.byteOffset;
+    const std::size_t need_end = first + stride * (count - 1) + element;
+    if (view_end < view.byteOffset || need_end < first || need_end > view_end || view_end > data.size())
+        return fail(acc_name + " reaches byte " + std::to_string(need_end) + " but its buffer view ends at " +
+                    std::to_string(view_end) + " and the buffer holds " + std::to_string(data.size()) + " bytes");
+    for (std::size_t e = 0; e < count; ++e) {
+        const unsigned char* p = data.data() + first + e * stride;
+        for (int c = 0; c < components; ++c) {
+            const unsigned char* q = p + c * comp_size;
+            float v = 0.0f;
+            switch (acc.componentType) {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, q, 4); break;
+            case TINYGLTF_COMPONENT_TYPE_BYTE: {
+                std::int8_t i;
+                std::memcpy(&i, q, 1);
+                v = std::max(static_cast<float>(i) / 127.0f, -1.0f);
+                break;
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = static_cast<float>(*q) / 255.0f; break;
+            case TINYGLTF_COMPONENT_TYPE_SHORT: {
+                std::int16_t i;
+                std::memcpy(&i, q, 2);
+                v = std::max(static_cast<float>(i) / 32767.0f, -1.0f);
+                break;
+            }
+            default: {
+                std::uint16_t i;
+                std::memcpy(&i, q, 2);
+                v = static_cast<float>(i) / 65535.0f;
+                break;
+            }
+            }
+            out[e * static_cast<std::size_t>(components) + static_cast<std::size_t>(c)] = v;
+        }
+    }
+    return {};
+}
+
+inline transform gltf_local_transform(const tinygltf::Node& n) {
+    transform t;
+    if (n.matrix.size() == 16) {
+        // Column-major 4x4 without shear: translation, then per-axis scale, then rotation.
+        glm::mat4 m;
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) m[c][r] = static_cast<float>(n.matrix[static_cast<std::size_t>(c * 4 + r)]);
+        t.position = glm::vec3(m[3]);
+        glm::mat3 rs(m);
+        t.scale = {glm::length(rs[0]), glm::length(rs[1]), glm::length(rs[2])};
+        if (glm::determinant(rs) < 0.0f) t.scale.x = -t.scale.x;
+        for (int c = 0; c < 3; ++c)
+            if (t.scale[c] != 0.0f) rs[c] /= t.scale[c];
+        t.rotation = glm::normalize(glm::quat_cast(rs));
+        return t;
+    }
+    if (n.translation.size() == 3)
+        t.position = {static_cast<float>(n.translation[0]), static_cast<float>(n.translation[1]),
+                      static_cast<float>(n.translation[2])};
+    if (n.rotation.size() == 4)  // glTF stores x, y, z, w
+        t.rotation = {static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]), static_cast<float>(n.rotation[1]),
+                      static_cast<float>(n.rotation[2])};
+    if (n.scale.size() == 3)
+        t.scale = {static_cast<float>(n.scale[0]), static_cast<float>(n.scale[1]), static_cast<float>(n.scale[2])};
+    return t;
+}
+
+inline std::size_t gltf_morph_count(const tinygltf::Model& m, const tinygltf::Node& n) {
+    if (n.mesh < 0 || static_cast<std::size_t>(n.mesh) >= m.meshes.size()) return 0;
+    const tinygltf::Mesh& mesh = m.meshes[static_cast<std::size_t>(n.mesh)];
+    std::size_t count = mesh.weights.size();
+    for (const auto& p : mesh.primitives) count = std::max(count, p.targets.size());
+    return count;
+}
+
+template <class T>
+void split_cubic(const std::vector<T>& raw, imported_channel<T>& out) {
+    // CUBICSPLINE output: per key in-tangent, value, out-tangent.
+    const std::size_t n = raw.size() / 3;
+    out.in_tangents.resize(n), out.values.resize(n), out.out_tangents.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        out.in_tangents[k] = raw[3 * k];
+        out.values[k] = raw[3 * k + 1];
+        out.out_tangents[k] = raw[3 * k + 2];
+    }
+}
+
+inline std::string file_stem(std::string_view path) {
+    const std::size_t slash = path.find_last_of("/\\");
+    std::string_view name = slash == std::string_view::npos ? path : path.substr(slash + 1);
+    const std::size_t dot = name.find_last_of('.');
+    if (dot != std::string_view::npos && dot > 0) name = name.substr(0, dot);
+    return std::string(name);
+}
+
+/// Everything after tinygltf has parsed the file: checked and planned, then committed.
+inline result<import_result> import_gltf_model(const tinygltf::Model& m, const std::string& source, scene_node& parent,
+                                               const import_options& options) {
+    auto fail = [&](std::string why) { return status{errc::parse_error, source + ": " + std::move(why)}; };
+    const std::size_t node_count = m.nodes.size();
+    auto node_label = [&](std::size_t i) {
+        return "node #" + std::to_string(i) + (m.nodes[i].name.empty() ? std::string() : " '" + m.nodes[i].name + "'");
+    };
+
+    // Scene roots: the default scene, else the first, else every node without a parent.
+    std::vector<int> roots;
+    std::string root_name = file_stem(source);
+    const int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
+    if (scene_index >= 0) {
+        if (static_cast<std::size_t>(scene_index) >= m.scenes.size())
+            return fail("the default scene #" + std::to_string(scene_index) + " does not exist");
+        roots = m.scenes[static_cast<std::size_t>(scene_index)].nodes;
+        if (!m.scenes[static_cast<std::size_t>(scene_index)].name.empty())
+            root_name = m.scenes[static_cast<std::size_t>(scene_index)].name;
+    }
+    std::vector<int> parent_of(node_count, -1);
+    for (std::size_t i = 0; i < node_count; ++i)
+        for (int c : m.nodes[i].children) {
+            if (c < 0 || static_cast<std::size_t>(c) >= node_count)
+                return fail(node_label(i) + " has child #" + std::to_string(c) + " which does not exist");
+            if (parent_of[static_cast<std::size_t>(c)] != -1 || static_cast<std::size_t>(c) == i)
+                return fail(node_label(static_cast<std::size_t>(c)) + " has more than one parent");
+            parent_of[static_cast<std::size_t>(c)] = static_cast<int>(i);
+        }
+    if (scene_index < 0)
+        for (std::size_t i = 0; i < node_count; ++i)
+            if (parent_of[i] < 0) roots.push_back(static_cast<int>(i));
+
+    // Plan: a root node for the file, then the scene's nodes depth-first.
+    scene_plan plan;
+    plan.add(root_name, transform{}, npos);
+    std::vector<std::size_t> plan_of(node_count, npos);
+    std::vector<std::pair<int, std::size_t>> stack;
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, 0});
+    while (!stack.empty()) {
+        auto [gi, parent_plan] = stack.back();
+        stack.pop_back();
+        if (gi < 0 || static_cast<std::size_t>(gi) >= node_count)
+            return fail("the scene refers to node #" + std::to_string(gi) + " which does not exist");
+        const auto g = static_cast<std::size_t>(gi);
+        if (plan_of[g] != npos) return fail(node_label(g) + " appears twice in the scene (a cycle or a shared node)");
+        const tinygltf::Node& n = m.nodes[g];
+        std::string name = n.name.empty() ? "node" + std::to_string(g) : n.name;
+        plan_of[g] = plan.add(std::move(name), gltf_local_transform(n), parent_plan);
+        for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.push_back({*c, plan_of[g]});
+    }
+    plan.make_names_unique();
+    auto track_name = [&](std::size_t g) {
+        return plan_of[g] != npos ? plan.nodes[plan_of[g]].name
+                                  : (m.nodes[g].name.empty() ? "node" + std::to_string(g) : m.nodes[g].name);
+    };
+
+    // Models: skins (joints become bones) and morph targets on the node carrying the mesh.
+    for (std::size_t g = 0; g < node_count; ++g) {
+        if (plan_of[g] == npos) continue;
+        const tinygltf::Node& n = m.nodes[g];
+        if (n.mesh >= 0 && static_cast<std::size_t>(n.mesh) >= m.meshes.size())
+            return fail(node_label(g) + " refers to mesh #" + std::to_string(n.mesh) + " which does not exist");
+        planned_node& p = plan.nodes[plan_of[g]];
+        const std::size_t morphs = gltf_morph_count(m, n);
+        if (morphs > 0) {
+            p.has_model = true;
+            p.morph_weights.assign(morphs, 0.0f);
+            const auto& initial = n.weights.empty() ? m.meshes[static_cast<std::size_t>(n.mesh)].weights : n.weights;
+            for (std::size_t k = 0; k < std::min(morphs, initial.size()); ++k)
+                p.morph_weights[k] = static_cast<float>(initial[k]);
+        }
+        if (n.skin >= 0) {
+            if (static_cast<std::size_t>(n.skin) >= m.skins.size())
+                return fail(node_label(g) + " refers to skin #" + std::to_string(n.skin) + " which does not exist");
+            p.has_model = true;
+            for (int j : m.skins[static_cast<std::size_t>(n.skin)].joints) {
+                if (j < 0 || static_cast<std::size_t>(j) >= node_count || plan_of[static_cast<std::size_t>(j)] == npos)
+                    return fail("skin #" + std::to_string(n.skin) + " has joint #" + std::to_string(j) +
+                                " which is not a node of the scene");
+                p.bones.push_back(plan_of[static_cast<std::size_t>(j)]);
+            }
+        }
+    }
+
+    std::vector<std::shared_ptr<animation>> animations;
+    if (options.import_animations) {
+        for (std::size_t ai = 0; ai < m.animations.size(); ++ai) {
+            const tinygltf::Animation& src = m.animations[ai];
+            imported_animation out;
+            out.name = src.name.empty() ? "animation" + std::to_string(ai) : src.name;
+            std::vector<std::size_t> track_of(node_count, npos);
+            float last = 0.0f;
+            for (std::size_t ci = 0; ci < src.channels.size(); ++ci) {
+                const tinygltf::AnimationChannel& ch = src.channels[ci];
+                const std::string where = "animation '" + out.name + "' channel #" + std::to_string(ci);
+                if (ch.target_node < 0 || static_cast<std::size_t>(ch.target_node) >= node_count)
+                    return fail(where + " targets node #" + std::to_string(ch.target_node) + " which does not exist");
+                if (ch.sampler < 0 || static_cast<std::size_t>(ch.sampler) >= src.samplers.size())
+                    return fail(where + " uses sampler #" + std::to_string(ch.sampler) + " which does not exist");
+                const auto g = static_cast<std::size_t>(ch.target_node);
+                const tinygltf::AnimationSampler& s = src.samplers[static_cast<std::size_t>(ch.sampler)];
+                interpolation mode;
+                if (s.interpolation == "LINEAR" || s.interpolation.empty()) mode = interpolation::linear;
+                else if (s.interpolation == "STEP") mode = interpolation::step;
+                else if (s.interpolation == "CUBICSPLINE") mode = interpolation::cubic;
+                else return fail(where + ": unknown interpolation '" + s.interpolation + "'");
+                const std::size_t per_key = mode == interpolation::cubic ? 3 : 1;
+
+                std::vector<float> times;
+                if (auto st = read_gltf_floats(m, s.input, 1, times, source + ": " + where + " input"); !st) return st;
+                for (std::size_t k = 0; k < times.size(); ++k) {
+                    if (!is_finite(times[k]) || times[k] < 0.0f)
+                        return fail(where + " input key #" + std::to_string(k) + " has time " + std::to_string(times[k]) +
+                                    " (must be finite and >= 0)");
+                    last = std::max(last, times[k]);
+                }
+                const std::string& path = ch.target_path;
+                if (path == "weights") {
+                    const std::size_t morphs = gltf_morph_count(m, m.nodes[g]);
+                    if (morphs == 0) return fail(where + " animates the weights of " + node_label(g) + " which has no morph targets");
+                    std::vector<float> raw;
+                    if (auto st = read_gltf_floats(m, s.output, 1, raw, source + ": " + where + " output"); !st) return st;
+                    if (raw.size() != times.size() * per_key * morphs)
+                        return fail(where + " output has " + std::to_string(raw.size()) + " values, expected " +
+                                    std::to_string(times.size() * per_key * morphs) + " (" + std::to_string(times.size()) +
+                                    " keys x " + std::to_string(morphs) + " morph targets" + (per_key == 3 ? " x 3)" : ")"));
+                    if (plan_of[g] == npos) continue;  // not in the scene: no model to drive
+                    const std::string prefix = plan.path_from_root(plan_of[g]) + "@AnimatedModel/Morphs/";
+                    for (std::size_t t = 0; t < morphs; ++t) {
+                        imported_float_track track;
+                        track.name = prefix + std::to_string(t);
+                        track.keys.mode = mode;
+                        track.keys.times = times;
+                        std::vector<float> column(times.size() * per_key);
+                        // Layout: per key (per element of the cubic triple) all targets.
+                        for (std::size_t k = 0; k < times.size() * per_key; ++k) column[k] = raw[k * morphs + t];
+                        if (mode == interpolation::cubic) split_cubic(column, track.keys);
+                        else track.keys.values = std::move(column);
+                        out.floats.push_back(std::move(track));
+                    }
+                    continue;
+                }
+                const bool is_rotation = path == "rotation";
+                if (!is_rotation && path != "translation" && path != "scale")
+                    return fail(where + ": unknown target path '" + path + "'");
+                std::vector<float> raw;
+                const int comps = is_rotation ? 4 : 3;
+                if (auto st = read_gltf_floats(m, s.output, comps, raw, source + ": " + where + " output"); !st) return st;
+                if (raw.size() != times.size() * per_key * static_cast<std::size_t>(comps))
+                    return fail(where + " output has " + std::to_string(raw.size() / static_cast<std::size_t>(comps)) +
+                                " elements for " + std::to_string(times.size()) + " keys" +
+                                (per_key == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+                if (track_of[g] == npos) {
+                    track_of[g] = out.transforms.size();
+                    out.transforms.emplace_back();
+                    out.transforms.back().name = track_name(g);
+                }
+                imported_transform_track& track = out.transforms[track_of[g]];
+                auto fill = [&](auto& channel, auto convert) -> status {
+                    if (channel.present())
+                        return fail(where + ": a second channel animates " + path + " of " + node_label(g));
+                    using T = typename std::decay_t<decltype(channel.values)>::value_type;
+                    std::vector<T> values(raw.size() / static_cast<std::size_t>(comps));
+                    for (std::size_t e = 0; e < values.size(); ++e) values[e] = convert(&raw[e * static_cast<std::size_t>(comps)]);
+                    channel.mode = mode;
+                    channel.times = times;
+                    if (mode == interpolation::cubic) split_cubic(values, channel);
+                    else channel.values = std::move(values);
+                    return {};
+                };
+                auto vec3 = [](const float* p) { return glm::vec3(p[0], p[1], p[2]); };
+                status st;
+                if (is_rotation) st = fill(track.rotation, [](const float* p) { return glm::quat(p[3], p[0], p[1], p[2]); });
+                else if (path == "translation") st = fill(track.position, vec3);
+                else st = fill(track.scale, vec3);
+                if (!st) return st;
+            }
+            out.length = last;
+            auto built = build_animation(out, source);
+            if (!built) return built.error();
+            animations.push_back(std::move(*built));
+        }
+    }
+
+    import_result result_out;
+    result_out.animations = std::move(animations);
+    if (options.import_hierarchy) result_out.root = plan.commit(parent, result_out.models);
+    return result_out;
+}
+
+// The GLB container checked before tinygltf sees it: header, version 2, declared length
+// within the data, and a first chunk that is JSON and fits.
+inline status check_glb_container(std::span<const std::byte> bytes, const std::string& source) {
+    auto fail = [&](std::string why) { return status{errc::parse_error, source + ": " + std::move(why)}; };
+    auto u32 = [&](std::size_t at) {
+        std::uint32_t v = 0;
+        for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<std::uint32_t>(bytes[at + static_cast<std::size_t>(i)]);
+        return v;
+    };
+    if (bytes.size() < 20) return fail("truncated: a GLB file needs at least 20 bytes, it has " + std::to_string(bytes.size()));
+    if (std::memcmp(bytes.data(), "glTF", 4) != 0) return fail("not a GLB file (no 'glTF' magic)");
+    if (u32(4) != 2) return fail("GLB version " + std::to_string(u32(4)) + " (only 2 is glTF 2.0)");
+    const std::uint32_t length = u32(8);
+    if (length > bytes.size())
+        return fail("truncated: the header declares " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
+    const std::uint32_t json_length = u32(12);
+    if (u32(16) != 0x4E4F534Au) return fail("the first GLB chunk is not JSON");
+    if (json_length > length - 20) return fail("the JSON chunk declares " + std::to_string(json_length) + " bytes, more than the file holds");
+    return {};
+}
+
+}  // namespace detail
+
+/// Imports a glTF 2.0 file image held in memory; `source_name` prefixes errors, `base_dir`
+/// resolves external buffer URIs (.gltf). Binary (GLB) when it starts with "glTF".
+inline result<import_result> import_gltf_memory(std::span<const std::byte> bytes, const std::string& source_name,
+                                                const std::string& base_dir, scene& /*scene*/, scene_node& parent,
+                                                const import_options& options = {}) {
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(&detail::skip_gltf_image, nullptr);
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok;
+    const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+    if (binary) {
+        if (auto s = detail::check_glb_container(bytes, source_name); !s) return s;
+        ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                         static_cast<unsigned int>(bytes.size()), base_dir);
+    } else {
+        const std::string text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+        ok = loader.LoadASCIIFromString(&model, &err, &warn, text.c_str(), static_cast<unsigned int>(text.size()), base_dir);
+    }
+    if (!ok) {
+        while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+        return status{errc::parse_error, source_name + ": tinygltf: " + (err.empty() ? std::string("cannot parse the file") : err)};
+    }
+    return detail::import_gltf_model(model, source_name, parent, options);
+}
+
+/// Imports a .gltf (with its buffers) or .glb file.
+inline result<import_result> import_gltf(const std::string& path, scene& scene, scene_node& parent,
+                                         const import_options& options = {}) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) return status{errc::invalid_argument, path + ": cannot open the file"};
+    std::vector<char> chars((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    const std::size_t slash = path.find_last_of("/\\");
+    const std::string base_dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+    return import_gltf_memory(std::as_bytes(std::span<const char>(chars)), path, base_dir, scene, parent, options);
+}
+
+}  // namespace anim::io
