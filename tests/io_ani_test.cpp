@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -63,12 +64,15 @@ TEST_CASE("ani: a legacy UANI file gives its name, length, channel mask and keys
     const anim::transform_track* t = a.find_transform_track("Hips");
     REQUIRE(t);
     CHECK(t->channels() == (anim::channel::position | anim::channel::rotation));
-    REQUIRE(t->size() == 2);
-    CHECK(t->key(0).position == glm::vec3(1, 2, 3));
-    CHECK(t->key(1).position == glm::vec3(3, 2, 1));
-    CHECK(t->key(1).rotation == glm::quat(0, 0, 1, 0));
+    REQUIRE(t->position_times().size() == 2);
+    REQUIRE(t->rotation_times().size() == 2);
+    CHECK(t->scale_times().empty());
+    CHECK(t->rotation_times()[1] == 2.0f);
+    CHECK(t->positions()[0] == glm::vec3(1, 2, 3));
+    CHECK(t->positions()[1] == glm::vec3(3, 2, 1));
+    CHECK(t->rotations()[1] == glm::quat(0, 0, 1, 0));
     CHECK(t->weight(anim::channel::rotation) == 1.0f);
-    anim::frame_hint hint;
+    anim::transform_hint hint;
     // Halfway: position lerp (2, 2, 2); rotation 90 degrees about y.
     const anim::transform mid = t->sample(1.0f, 2.0f, false, hint);
     CHECK(mid.position.x == doctest::Approx(2.0f));
@@ -91,7 +95,8 @@ TEST_CASE("ani: UAN2 version 3 carries track weights and variant tracks with int
     CHECK(panel->channels() == anim::channel::scale);
     CHECK(panel->weight(anim::channel::position) == 0.5f);
     CHECK(panel->weight(anim::channel::scale) == 0.5f);
-    CHECK(panel->key(0).scale == glm::vec3(2));
+    CHECK(panel->scales()[0] == glm::vec3(2));
+    CHECK(panel->position_times().empty());
     const auto* light = a.find_variant_track("@Light/Brightness");
     REQUIRE(light);
     CHECK(light->holds<float>());
@@ -111,7 +116,7 @@ TEST_CASE("ani: write then read gives the same animation (every value type, weig
     anim::animation a("Everything");
     REQUIRE(a.set_length(3.0f));
     auto& hips = a.add_transform_track("Hips", anim::channel::all);
-    REQUIRE(hips.add_key({0.0f, {1, 2, 3}, glm::normalize(glm::quat(0.9f, 0.1f, 0.2f, 0.3f)), {1, 1, 1}}));
+    REQUIRE(hips.add_key({0.0f, {1, 2, 3}, glm::quat(0.5f, 0.5f, 0.5f, 0.5f), {1, 1, 1}}));
     REQUIRE(hips.add_key({3.0f, {4, 5, 6}, glm::quat(1, 0, 0, 0), {2, 2, 2}}));
     REQUIRE(hips.set_weight(anim::channel::rotation, 0.25f));  // non-uniform: extension block
     auto& arm = a.add_transform_track("Arm", anim::channel::rotation);
@@ -152,14 +157,12 @@ TEST_CASE("ani: write then read gives the same animation (every value type, weig
         CHECK(tb->channels() == ta.channels());
         for (auto c : {anim::channel::position, anim::channel::rotation, anim::channel::scale})
             CHECK(tb->weight(c) == ta.weight(c));
-        REQUIRE(tb->size() == ta.size());
-        for (std::size_t k = 0; k < ta.size(); ++k) {
-            const auto ka = ta.key(k), kb = tb->key(k);
-            CHECK(kb.time == ka.time);
-            if (anim::has_channel(ta.channels(), anim::channel::position)) CHECK(kb.position == ka.position);
-            if (anim::has_channel(ta.channels(), anim::channel::rotation)) CHECK(kb.rotation == ka.rotation);
-            if (anim::has_channel(ta.channels(), anim::channel::scale)) CHECK(kb.scale == ka.scale);
-        }
+        CHECK(std::ranges::equal(tb->position_times(), ta.position_times()));
+        CHECK(std::ranges::equal(tb->rotation_times(), ta.rotation_times()));
+        CHECK(std::ranges::equal(tb->scale_times(), ta.scale_times()));
+        CHECK(std::ranges::equal(tb->positions(), ta.positions()));
+        CHECK(std::ranges::equal(tb->rotations(), ta.rotations()));
+        CHECK(std::ranges::equal(tb->scales(), ta.scales()));
     }
     REQUIRE(b.variant_tracks().size() == a.variant_tracks().size());
     for (const auto& va : a.variant_tracks()) {
@@ -290,6 +293,6 @@ TEST_CASE("ani: load_ani and save_ani go through a file; a missing file names th
     REQUIRE(anim::io::save_ani(**a, path));
     auto b = anim::io::load_ani(path);
     REQUIRE_MESSAGE(b.ok(), b.error().message());
-    CHECK((*b)->find_transform_track("Hips")->key(1).position == glm::vec3(3, 2, 1));
+    CHECK((*b)->find_transform_track("Hips")->positions()[1] == glm::vec3(3, 2, 1));
     std::remove(path.c_str());
 }

@@ -7,6 +7,7 @@
 #include <anim/io/detail/urho_variant.hpp>
 #include <anim/resource/animation.hpp>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <fstream>
@@ -290,10 +291,20 @@ inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version 
     std::uint32_t index = 0;
     for (const transform_track& t : a.transform_tracks()) {
         const std::string where = who + ": transform track '" + t.name() + "'";
-        if (t.mode() != interpolation::linear)
-            return status{errc::invalid_argument, where + " uses " + std::string(to_string(t.mode())) +
-                                                      " interpolation; .ani transform tracks are always linear"};
         const auto mask = static_cast<std::uint8_t>(t.channels());
+        // One time per key for all channels: the channels in the mask must share their times.
+        std::span<const float> times;
+        bool first = true;
+        for (channel c : {channel::position, channel::rotation, channel::scale}) {
+            if (!has_channel(t.channels(), c)) continue;
+            if (t.mode(c) != interpolation::linear)
+                return status{errc::invalid_argument, where + " uses " + std::string(to_string(t.mode(c))) +
+                                                          " interpolation; .ani transform tracks are always linear"};
+            if (first) times = t.times(c), first = false;
+            else if (!std::equal(times.begin(), times.end(), t.times(c).begin(), t.times(c).end()))
+                return status{errc::invalid_argument,
+                              where + ": its channels have different key times; .ani stores one time per key"};
+        }
         out.cstring(t.name());
         out.u8(mask);
         const float wp = t.weight(channel::position), wr = t.weight(channel::rotation), ws = t.weight(channel::scale);
@@ -301,13 +312,12 @@ inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version 
         if (version == ani_version::rbfx_track_weights) out.f32(uniform ? wp : 1.0f);
         if (!(uniform && (version == ani_version::rbfx_track_weights || wp == 1.0f)))
             weight_records.push_back({index, wp, wr, ws});
-        out.u32(static_cast<std::uint32_t>(t.size()));
-        for (std::size_t k = 0; k < t.size(); ++k) {
-            const transform_key key = t.key(k);
-            out.f32(key.time);
-            if (mask & 1) detail::write_vec3(out, key.position);
-            if (mask & 2) detail::write_quat(out, key.rotation);
-            if (mask & 4) detail::write_vec3(out, key.scale);
+        out.u32(static_cast<std::uint32_t>(times.size()));
+        for (std::size_t k = 0; k < times.size(); ++k) {
+            out.f32(times[k]);
+            if (mask & 1) detail::write_vec3(out, t.positions()[k]);
+            if (mask & 2) detail::write_quat(out, t.rotations()[k]);
+            if (mask & 4) detail::write_vec3(out, t.scales()[k]);
         }
         ++index;
     }

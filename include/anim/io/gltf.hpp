@@ -10,6 +10,7 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -153,12 +154,9 @@ void split_cubic(const std::vector<T>& raw, imported_channel<T>& out) {
     }
 }
 
-inline std::string file_stem(std::string_view path) {
+inline std::string file_name(std::string_view path) {
     const std::size_t slash = path.find_last_of("/\\");
-    std::string_view name = slash == std::string_view::npos ? path : path.substr(slash + 1);
-    const std::size_t dot = name.find_last_of('.');
-    if (dot != std::string_view::npos && dot > 0) name = name.substr(0, dot);
-    return std::string(name);
+    return std::string(slash == std::string_view::npos ? path : path.substr(slash + 1));
 }
 
 /// Everything after tinygltf has parsed the file: checked and planned, then committed.
@@ -172,14 +170,17 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
 
     // Scene roots: the default scene, else the first, else every node without a parent.
     std::vector<int> roots;
-    std::string root_name = file_stem(source);
+    // The file's root node: named after the scene, or after the file (extension included,
+    // so that it does not take the name of the node the file is about).
+    std::string root_name = file_name(source);
     const int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
     if (scene_index >= 0) {
         if (static_cast<std::size_t>(scene_index) >= m.scenes.size())
             return fail("the default scene #" + std::to_string(scene_index) + " does not exist");
         roots = m.scenes[static_cast<std::size_t>(scene_index)].nodes;
-        if (!m.scenes[static_cast<std::size_t>(scene_index)].name.empty())
-            root_name = m.scenes[static_cast<std::size_t>(scene_index)].name;
+        const std::string& scene_name = m.scenes[static_cast<std::size_t>(scene_index)].name;
+        const bool taken = std::any_of(m.nodes.begin(), m.nodes.end(), [&](const tinygltf::Node& n) { return n.name == scene_name; });
+        if (!scene_name.empty() && !taken) root_name = scene_name;
     }
     std::vector<int> parent_of(node_count, -1);
     for (std::size_t i = 0; i < node_count; ++i)

@@ -47,91 +47,27 @@ struct imported_animation {
     std::vector<imported_float_track> floats;
 };
 
-template <class Track>
-concept has_per_channel_keys = requires(Track& t, std::span<const float> times, std::span<const glm::vec3> v) {
-    t.set_position_keys(times, v, v, v);
-};
-
-// Linear / step value of one channel at time t (used only by the shared-times fallback).
-template <class T>
-T channel_value_at(const imported_channel<T>& c, float t) {
-    const auto& ts = c.times;
-    std::size_t i = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
-    if (i == 0) return c.values.front();
-    if (i == ts.size()) return c.values.back();
-    --i;
-    const float span = ts[i + 1] - ts[i];
-    const float f = span > 0.0f ? (t - ts[i]) / span : 0.0f;
-    if (c.mode == interpolation::step) return c.values[i];
-    if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(c.values[i], c.values[i + 1], f);
-    else return c.values[i] + (c.values[i + 1] - c.values[i]) * f;
-}
-
-template <class Track>
-status fill_transform_track(Track& track, const imported_transform_track& in) {
-    if constexpr (has_per_channel_keys<Track>) {
-        if (in.position.present()) {
-            track.set_interpolation(channel::position, in.position.mode);
-            if (auto s = track.set_position_keys(in.position.times, in.position.values, in.position.in_tangents,
-                                                 in.position.out_tangents);
-                !s)
-                return s;
-        }
-        if (in.rotation.present()) {
-            track.set_interpolation(channel::rotation, in.rotation.mode);
-            if (auto s = track.set_rotation_keys(in.rotation.times, in.rotation.values, in.rotation.in_tangents,
-                                                 in.rotation.out_tangents);
-                !s)
-                return s;
-        }
-        if (in.scale.present()) {
-            track.set_interpolation(channel::scale, in.scale.mode);
-            if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents);
-                !s)
-                return s;
-        }
-        return {};
-    } else {
-        // Shared key times: the union of the channels' times, each channel evaluated there
-        // (exact at its own keys). Cubic channels must share their times.
-        std::vector<float> times;
-        for (const auto* ts : {&in.position.times, &in.rotation.times, &in.scale.times})
-            times.insert(times.end(), ts->begin(), ts->end());
-        std::sort(times.begin(), times.end());
-        times.erase(std::unique(times.begin(), times.end()), times.end());
-        interpolation mode = interpolation::linear;
-        bool cubic = false;
-        for (auto m : {in.position.mode, in.rotation.mode, in.scale.mode}) cubic = cubic || m == interpolation::cubic;
-        if (cubic) mode = interpolation::cubic;
-        else if ((!in.position.present() || in.position.mode == interpolation::step) &&
-                 (!in.rotation.present() || in.rotation.mode == interpolation::step) &&
-                 (!in.scale.present() || in.scale.mode == interpolation::step))
-            mode = interpolation::step;
-        track.set_interpolation(mode);
-        for (std::size_t k = 0; k < times.size(); ++k) {
-            transform_key key;
-            key.time = times[k];
-            if (in.position.present()) key.position = channel_value_at(in.position, times[k]);
-            if (in.rotation.present()) key.rotation = channel_value_at(in.rotation, times[k]);
-            if (in.scale.present()) key.scale = channel_value_at(in.scale, times[k]);
-            status s;
-            if (cubic) {
-                transform_tangents tg;
-                auto pick = [&](const auto& c, auto& tin, auto& tout) {
-                    if (c.mode != interpolation::cubic || c.times.size() != times.size()) return;
-                    tin = c.in_tangents[k], tout = c.out_tangents[k];
-                };
-                pick(in.position, tg.in_position, tg.out_position);
-                pick(in.rotation, tg.in_rotation, tg.out_rotation);
-                pick(in.scale, tg.in_scale, tg.out_scale);
-                s = track.add_key(key, tg);
-            } else {
-                s = track.add_key(key);
-            }
-            if (!s) return s;
-        }
-        return {};
+inline status fill_transform_track(transform_track& track, const imported_transform_track& in) {
+    if (in.position.present()) {
+        track.set_interpolation(channel::position, in.position.mode);
+        if (auto s = track.set_position_keys(in.position.times, in.position.values, in.position.in_tangents,
+                                             in.position.out_tangents);
+            !s)
+            return s;
     }
+    if (in.rotation.present()) {
+        track.set_interpolation(channel::rotation, in.rotation.mode);
+        if (auto s = track.set_rotation_keys(in.rotation.times, in.rotation.values, in.rotation.in_tangents,
+                                             in.rotation.out_tangents);
+            !s)
+            return s;
+    }
+    if (in.scale.present()) {
+        track.set_interpolation(channel::scale, in.scale.mode);
+        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents); !s)
+            return s;
+    }
+    return {};
 }
 
 /// Builds the finished animation; `source` (the file) prefixes any error.

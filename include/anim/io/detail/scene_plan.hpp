@@ -34,9 +34,10 @@ struct scene_plan {
         std::unordered_map<std::string, std::size_t> seen;
         for (std::size_t i = 0; i < nodes.size(); ++i) {
             auto& n = nodes[i];
-            if (n.name.empty()) n.name = "node" + std::to_string(i);
+            // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
+            if (n.name.empty()) n.name.append("node").append(std::to_string(i));
             if (!seen.emplace(n.name, i).second) {
-                n.name += "~" + std::to_string(i);
+                n.name.append("~").append(std::to_string(i));
                 seen.emplace(n.name, i);
             }
         }
