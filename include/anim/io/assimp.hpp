@@ -52,16 +52,11 @@ status read_assimp_keys(const Key* keys, unsigned count, double tps, imported_ch
 
 }  // namespace detail
 
-/// Imports `path` with assimp. On error nothing is created and the message starts with the
-/// path.
-inline result<import_result> import_assimp(const std::string& path, scene& /*scene*/, scene_node& parent,
-                                           const import_options& options = {}) {
-    Assimp::Importer importer;
-    // Without this FBX files get "$AssimpFbx$" helper nodes between a bone and its parent,
-    // and the tracks would target those helpers instead of the bones.
-    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-    const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure);
-    if (!ai) return status{errc::parse_error, path + ": assimp: " + importer.GetErrorString()};
+/// Converts a scene assimp has already read (for callers with their own Assimp::Importer
+/// settings). `path` names the source in errors. On error nothing is created.
+inline result<import_result> import_assimp_scene(const aiScene& scene_in, const std::string& path, scene_node& parent,
+                                                 const import_options& options = {}) {
+    const aiScene* ai = &scene_in;
     if (!ai->mRootNode) return status{errc::parse_error, path + ": the file has no node tree"};
 
     // --- node tree (planned first, created at the end) ---
@@ -200,6 +195,19 @@ inline result<import_result> import_assimp(const std::string& path, scene& /*sce
     out.animations = std::move(animations);
     if (options.import_hierarchy) out.root = plan.commit(parent, out.models);
     return out;
+}
+
+/// Imports `path` with assimp. On error nothing is created and the message starts with the
+/// path.
+inline result<import_result> import_assimp(const std::string& path, scene& /*scene*/, scene_node& parent,
+                                           const import_options& options = {}) {
+    Assimp::Importer importer;
+    // Without this FBX files get "$AssimpFbx$" helper nodes between a bone and its parent,
+    // and the tracks would target those helpers instead of the bones.
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+    const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+    if (!ai) return status{errc::parse_error, path + ": assimp: " + importer.GetErrorString()};
+    return import_assimp_scene(*ai, path, parent, options);
 }
 
 }  // namespace anim::io
