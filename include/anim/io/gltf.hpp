@@ -366,6 +366,7 @@ inline status check_glb_container(std::span<const std::byte> bytes, const std::s
     if (std::memcmp(bytes.data(), "glTF", 4) != 0) return fail("not a GLB file (no 'glTF' magic)");
     if (u32(4) != 2) return fail("GLB version " + std::to_string(u32(4)) + " (only 2 is glTF 2.0)");
     const std::uint32_t length = u32(8);
+    if (length < 20) return fail("the header declares " + std::to_string(length) + " bytes, less than a header and a chunk");
     if (length > bytes.size())
         return fail("truncated: the header declares " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
     const std::uint32_t json_length = u32(12);
