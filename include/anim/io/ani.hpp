@@ -114,14 +114,16 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
         transform_track& t = a.add_transform_track(name, static_cast<channel>(mask));
         tracks_by_index.push_back(&t);
         if (auto s = t.set_weight(channel::all, weight); !s) return fail_at(named, s);
-        for (std::uint32_t k = 0; k < keys && !in.failed(); ++k) {
-            const std::string key_what = named + " key #" + std::to_string(k);
+        for (std::uint32_t k = 0; k < keys; ++k) {
             transform_key key;
-            key.time = in.finite_f32(key_what + " time");
-            if (mask & 1) key.position = read_vec3(in, key_what + " position");
-            if (mask & 2) key.rotation = read_quat(in, key_what + " rotation");
-            if (mask & 4) key.scale = read_vec3(in, key_what + " scale");
-            if (in.failed()) break;
+            key.time = in.finite_f32("time");
+            if (mask & 1) key.position = read_vec3(in, "position");
+            if (mask & 2) key.rotation = read_quat(in, "rotation");
+            if (mask & 4) key.scale = read_vec3(in, "scale");
+            if (in.failed()) {
+                in.add_context(named + " key #" + std::to_string(k));
+                break;
+            }
             if (auto s = t.add_key(key); !s) return fail_at(named, s);
         }
     }
@@ -166,19 +168,24 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
             if (auto s = track.set_weight(weight); !s) return fail_at(named, s);
             std::vector<float> times(keys);
             std::vector<default_value_types::variant> values(keys);
-            for (std::uint32_t k = 0; k < keys && !in.failed(); ++k) {
-                const std::string key_what = named + " key #" + std::to_string(k);
-                times[k] = in.finite_f32(key_what + " time");
-                values[k] = read_value(in, type_index, key_what + " value");
+            for (std::uint32_t k = 0; k < keys; ++k) {
+                times[k] = in.finite_f32("time");
+                values[k] = read_value(in, type_index, "value");
+                if (in.failed()) {
+                    in.add_context(named + " key #" + std::to_string(k));
+                    break;
+                }
             }
             if (in.failed()) break;
             if (tangents) {
                 // The tangents follow all keys, in and out per key.
-                for (std::uint32_t k = 0; k < keys && !in.failed(); ++k) {
-                    const std::string key_what = named + " key #" + std::to_string(k);
-                    auto tin = read_value(in, type_index, key_what + " in-tangent");
-                    auto tout = read_value(in, type_index, key_what + " out-tangent");
-                    if (in.failed()) break;
+                for (std::uint32_t k = 0; k < keys; ++k) {
+                    auto tin = read_value(in, type_index, "in-tangent");
+                    auto tout = read_value(in, type_index, "out-tangent");
+                    if (in.failed()) {
+                        in.add_context(named + " key #" + std::to_string(k));
+                        break;
+                    }
                     status s = std::visit(
                         [&]<class T>(const T& v) -> status {
                             return track.template add_key<T>(times[k], v, std::get<T>(tin), std::get<T>(tout));

@@ -22,20 +22,32 @@ public:
 
     std::size_t offset() const noexcept { return offset_; }
     std::size_t remaining() const noexcept { return bytes_.size() - offset_; }
-    bool failed() const noexcept { return !error_.ok(); }
-    const status& error() const noexcept { return error_; }
+    bool failed() const noexcept { return failed_; }
+    /// "<source>: offset <n>: <kind><context><what>", built only when asked for.
+    status error() const {
+        if (!failed_) return {};
+        return {errc::parse_error, source_ + ": offset " + std::to_string(fail_offset_) + ": " + kind_ + description_};
+    }
 
     /// Records the first error only: later reads after a failure return zeros and stay quiet.
-    void fail(std::string what) {
-        if (failed()) return;
-        error_ = {errc::parse_error, source_ + ": offset " + std::to_string(offset_) + ": " + std::move(what)};
+    void fail(std::string what, std::string kind = {}) {
+        if (failed_) return;
+        failed_ = true;
+        fail_offset_ = offset_;
+        kind_ = std::move(kind);
+        description_ = std::move(what);
+    }
+    /// Names the record a failed read belonged to (cheap reads in loops pass short names and
+    /// add the record's name only when something went wrong).
+    void add_context(std::string_view context) {
+        if (failed_) description_.insert(0, std::string(context) + " ");
     }
 
     bool read_bytes(void* out, std::size_t n, std::string_view what) {
         if (failed()) return false;
         if (n > remaining()) {
-            fail("truncated: " + std::string(what) + " needs " + std::to_string(n) + " bytes, " +
-                 std::to_string(remaining()) + " left");
+            fail(std::string(what) + " needs " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " left",
+                 "truncated: ");
             return false;
         }
         std::memcpy(out, bytes_.data() + offset_, n);
@@ -76,7 +88,7 @@ public:
         const auto* begin = reinterpret_cast<const char*>(bytes_.data() + offset_);
         const auto* end = static_cast<const char*>(std::memchr(begin, 0, remaining()));
         if (!end) {
-            fail("truncated: " + std::string(what) + " has no terminating zero byte");
+            fail(std::string(what) + " has no terminating zero byte", "truncated: ");
             return {};
         }
         std::string s(begin, end);
@@ -92,9 +104,9 @@ public:
         if (failed()) return 0;
         if (min_record_bytes > 0 && n > remaining() / min_record_bytes) {
             offset_ = at;
-            fail("bad count: " + std::string(what) + " is " + std::to_string(n) + " but only " +
-                 std::to_string(remaining() - 4) + " bytes follow (at least " + std::to_string(min_record_bytes) +
-                 " per record)");
+            fail(std::string(what) + " is " + std::to_string(n) + " but only " + std::to_string(remaining() - 4) +
+                     " bytes follow (at least " + std::to_string(min_record_bytes) + " per record)",
+                 "bad count: ");
             offset_ = at + 4;
             return 0;
         }
@@ -105,7 +117,9 @@ private:
     std::span<const std::byte> bytes_;
     std::string source_;
     std::size_t offset_ = 0;
-    status error_;
+    bool failed_ = false;
+    std::size_t fail_offset_ = 0;
+    std::string kind_, description_;
 };
 
 }  // namespace anim::io::detail
