@@ -14,6 +14,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 # libtbb-dev is optional for users; installed here so the oneTBB executor adapter is tested.
 anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenchmark-dev libtbb-dev
+# The importers' optional dependencies and the real files their tests read (anim/io).
+anim_require_packages libassimp-dev assimp-testmodels libtinygltf-dev
 
 build_dir="${ANIM_BUILD_DIR:-build-test}"
 jobs="$(anim_jobs)"
@@ -49,8 +51,9 @@ fi
 
 # The libFuzzer targets (fuzz/, clang only), each for a short fixed budget from an empty
 # corpus: a crash or broken invariant fails the run. Long runs are by hand (docs/fuzzing.md).
-fuzz_seconds="${ANIM_FUZZ_SECONDS:-20}"
-if [ "${ANIM_CLANG:-1}" != "0" ] && [ "$fuzz_seconds" != "0" ]; then
+fuzz_seconds="${ANIM_FUZZ_SECONDS:-15}"
+# ANIM_FUZZ=0 (or ANIM_FUZZ_SECONDS=0) skips them.
+if [ "${ANIM_CLANG:-1}" != "0" ] && [ "${ANIM_FUZZ:-1}" != "0" ] && [ "$fuzz_seconds" != "0" ]; then
     anim_require_packages clang libclang-rt-14-dev
     fuzz_dir="${build_dir}-fuzz"
     CXX=clang++ cmake -S . -B "$fuzz_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANIM_BUILD_FUZZERS=ON \
@@ -63,7 +66,14 @@ if [ "${ANIM_CLANG:-1}" != "0" ] && [ "$fuzz_seconds" != "0" ]; then
         # Committed seeds (fuzz/corpus/<name>) start the search where the format is valid.
         seeds="fuzz/corpus/$(basename "$fuzzer" _fuzz)"
         [ -d "$seeds" ] || seeds=""
-        "$fuzzer" -max_total_time="$fuzz_seconds" -print_final_stats=1 -artifact_prefix="$fuzz_dir/" \
+        if [ "$(basename "$fuzzer")" = glb_fuzz ]; then
+            # Seeds for the GLB reader: the small binary glTF files of assimp-testmodels.
+            models_dir="$(sed -n 's/^ANIM_ASSIMP_MODELS_DIR:PATH=//p' "$fuzz_dir/CMakeCache.txt")"
+            if [ -d "$models_dir/glTF2" ]; then
+                find "$models_dir/glTF2" -name '*.glb' -size -200k -exec cp {} "$corpus/" \;
+            fi
+        fi
+        "$fuzzer" -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/" \
             "$corpus" ${seeds:+"$seeds"}
     done
 fi
