@@ -129,6 +129,41 @@ TEST_CASE("transform binding: start bone restricts the search to its sub-hierarc
     }
 }
 
+TEST_CASE("transform binding: a track named like the controller's node binds to that node") {
+    //   Hips           <- controller; "Hips" binds here (an imported clip's root track)
+    //     Spine        <- start bone in the second subcase
+    //       Hips       <- a descendant of the same name; found only below a start bone
+    anim::scene scene;
+    auto& hips = scene.root().create_child("Hips");
+    auto& spine = hips.create_child("Spine");
+    auto& inner_hips = spine.create_child("Hips");
+    for (auto* n : {&hips, &spine, &inner_hips}) n->set_position(untouched);
+
+    auto a = make("A");
+    key_position(*a, "Hips", {1, 2, 3});
+    key_position(*a, "Spine", {4, 5, 6});
+
+    SUBCASE("without a start bone: the controller's node, not the descendant") {
+        anim::animation_controller controller(scene, hips);
+        REQUIRE(controller.add_animation(anim::animation_parameters(a)) == 0);
+        REQUIRE(controller.update(0.0f));
+        CHECK(hips.position() == glm::vec3(1, 2, 3));
+        CHECK(inner_hips.position() == untouched);
+        CHECK(spine.position() == glm::vec3(4, 5, 6));
+        CHECK(hips.scale() == glm::vec3(1, 1, 1));  // only the position channel is animated
+        CHECK(controller.binding_errors().empty());
+    }
+    SUBCASE("with a start bone the track stays inside the start bone's sub-hierarchy") {
+        anim::animation_controller controller(scene, hips);
+        REQUIRE(controller.add_animation(anim::animation_parameters(a).set_start_bone("Spine")) == 0);
+        REQUIRE(controller.update(0.0f));
+        CHECK(hips.position() == untouched);
+        CHECK(inner_hips.position() == glm::vec3(1, 2, 3));
+        CHECK(spine.position() == glm::vec3(4, 5, 6));
+        CHECK(controller.binding_errors().empty());
+    }
+}
+
 namespace {
 
 // Actor carries an animated model whose skeleton is Hips > Spine > Head and Hips > LegL. A
