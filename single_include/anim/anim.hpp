@@ -3170,12 +3170,15 @@ private:
     }
 
     /// Empty name: the controller's node. A track named like the start bone: the start bone.
+    /// Without a start bone, a track named like the controller's node: that node (imported
+    /// clips name their root track after the file's root, docs/scene_adapter.md).
     /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
     /// else the first descendant of that name, depth-first pre-order.
     std::uint32_t bind_transform(const Adapter& a, node_handle root, node_handle search_root,
                                  const std::string& start_bone, const std::string& name) {
         if (name.empty()) return node_target_for(a, root);
         if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
+        if (start_bone.empty() && std::string_view(a.name(root)) == name) return node_target_for(a, root);
         if (const std::size_t bone = find_bone(a, name); bone != npos) {
             if (start_bone.empty() || is_within(a, a.bone_node(skeleton_, bone), search_root))
                 return bone_target_for(bone);
