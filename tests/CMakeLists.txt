@@ -8,6 +8,19 @@ target_link_libraries(anim_tests PRIVATE anim::anim anim_warnings doctest::docte
 target_include_directories(anim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME anim_tests COMMAND anim_tests)
 
+# Optional foreign scene graphs: their adapter tests are compiled in when the library is found.
+find_package(assimp CONFIG QUIET)
+if(TARGET assimp::assimp)
+  target_link_libraries(anim_tests PRIVATE assimp::assimp)
+  target_compile_definitions(anim_tests PRIVATE ANIM_HAVE_ASSIMP)
+endif()
+find_package(OpenSceneGraph QUIET COMPONENTS osg)
+if(OpenSceneGraph_FOUND)
+  target_include_directories(anim_tests SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE_DIRS})
+  target_link_libraries(anim_tests PRIVATE ${OPENSCENEGRAPH_LIBRARIES})
+  target_compile_definitions(anim_tests PRIVATE ANIM_HAVE_OSG)
+endif()
+
 # --- Repository infrastructure ---------------------------------------------------------------
 # These tests keep the generated single header, the README and the install rules honest.
 
