@@ -119,9 +119,16 @@ set_tests_properties(package_subdirectory PROPERTIES TIMEOUT 600)
 # The examples must keep running (the examples directory is added after this one;
 # add_test resolves the target name at generate time).
 if(ANIM_BUILD_EXAMPLES)
-  foreach(example sample_animation demo parallel_bones)
+  foreach(example sample_animation synthetic_demo parallel_bones)
     if(EXISTS ${ANIM_ROOT_DIR}/examples/${example}.cpp)
       add_test(NAME example_${example} COMMAND ${example})
     endif()
   endforeach()
+  # Built only when their dependency is found (examples/CMakeLists.txt decides the same way).
+  if(TARGET assimp::assimp)
+    add_test(NAME example_assimp_scene COMMAND assimp_scene)
+  endif()
+  if(OpenSceneGraph_FOUND)
+    add_test(NAME example_osg_scene COMMAND osg_scene)
+  endif()
 endif()
