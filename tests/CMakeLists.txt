@@ -124,11 +124,5 @@ if(ANIM_BUILD_EXAMPLES)
       add_test(NAME example_${example} COMMAND ${example})
     endif()
   endforeach()
-  # Built only when their dependency is found (examples/CMakeLists.txt decides the same way).
-  if(TARGET assimp::assimp)
-    add_test(NAME example_assimp_scene COMMAND assimp_scene)
-  endif()
-  if(OpenSceneGraph_FOUND)
-    add_test(NAME example_osg_scene COMMAND osg_scene)
-  endif()
+  # Examples with optional dependencies register their tests in examples/CMakeLists.txt.
 endif()
