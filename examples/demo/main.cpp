@@ -273,13 +273,14 @@ int main(int argc, char** argv) {
     const int total_frames = static_cast<int>(std::lround(end_time / frame_dt));
     for (int frame = 0; frame <= total_frames; ++frame) {
         const float now = static_cast<float>(frame) * frame_dt;
+        if (!controller.update(frame == 0 ? 0.0f : frame_dt)) return 1;
+        // Events after the frame's update, so a column shows the instant a fade starts.
         if (frame == 90)  // 3 s
             controller.play_new_exclusive(
                 anim::animation_parameters(mocap).set_looped().set_time_range(12.0f, 16.0f).set_time(12.0f), 1.5f);
         if (frame == 150)  // 5 s
             controller.play_new(anim::animation_parameters(lean).set_additive().set_layer(1).set_speed(0).set_time(1.0f), 1.0f);
         if (frame == 210) controller.stop(lean, 1.0f);  // 7 s
-        if (!controller.update(frame == 0 ? 0.0f : frame_dt)) return 1;
 
         const auto states = instances_of(controller);
         for (float instant : pose_instants)
