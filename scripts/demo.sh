@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
-# Builds anim's examples in Release mode in ./build and runs the demo.
-# Works on a fresh Debian machine: missing packages are installed with apt-get.
+# Builds anim's examples in Release mode in ./build and runs the demo: a motion-capture clip
+# (01_01.bvh from assimp-testmodels) cross-faded and layered, drawn into PNG pictures in
+# ./build/demo-output. Works on a fresh Debian machine: missing packages are installed with
+# apt-get.
 #
 #   bash scripts/demo.sh
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-anim_require_packages cmake make g++ libglm-dev libboost-dev
+# assimp reads the clip, assimp-testmodels ships it, stb writes the PNGs.
+anim_require_packages cmake make g++ libglm-dev libboost-dev libassimp-dev assimp-testmodels libstb-dev
 
 build_dir="${ANIM_BUILD_DIR:-build}"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release \
     -DANIM_BUILD_EXAMPLES=ON -DANIM_BUILD_TESTS=OFF -DANIM_BUILD_BENCHMARKS=OFF
 cmake --build "$build_dir" -j "$(anim_jobs)"
 
-for demo in demo sample_animation; do
+# Without the demo's dependencies the synthetic demo (hand-made keys, text only) runs instead.
+for demo in demo synthetic_demo; do
     if [ -x "$build_dir/examples/$demo" ]; then
         echo "== $build_dir/examples/$demo"
         exec "$build_dir/examples/$demo"

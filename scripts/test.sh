@@ -12,7 +12,10 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 # libtbb-dev is optional for users; installed here so the oneTBB executor adapter is tested.
-anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenchmark-dev libtbb-dev
+# So are assimp and OpenSceneGraph (their scene adapters) and libstb-dev plus
+# assimp-testmodels (the demo's clip and pictures, run by ctest as example_demo).
+anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenchmark-dev libtbb-dev \
+    libassimp-dev libopenscenegraph-dev libstb-dev assimp-testmodels
 
 build_dir="${ANIM_BUILD_DIR:-build-test}"
 jobs="$(anim_jobs)"
