@@ -16,6 +16,9 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenchmark-dev libtbb-dev
 # The importers' optional dependencies and the real files their tests read (anim/io).
 anim_require_packages libassimp-dev assimp-testmodels libtinygltf-dev
+# OpenSceneGraph (its scene adapter) and libstb-dev (the demo's pictures, run by ctest as
+# example_demo).
+anim_require_packages libopenscenegraph-dev libstb-dev
 
 build_dir="${ANIM_BUILD_DIR:-build-test}"
 jobs="$(anim_jobs)"

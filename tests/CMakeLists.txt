@@ -10,6 +10,19 @@ add_test(NAME anim_tests COMMAND anim_tests)
 # Importers (anim/io) and their optional dependencies.
 include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake)
 
+# Optional foreign scene graphs: their adapter tests are compiled in when the library is found.
+find_package(assimp CONFIG QUIET)
+if(TARGET assimp::assimp)
+  target_link_libraries(anim_tests PRIVATE assimp::assimp)
+  target_compile_definitions(anim_tests PRIVATE ANIM_HAVE_ASSIMP)
+endif()
+find_package(OpenSceneGraph QUIET COMPONENTS osg)
+if(OpenSceneGraph_FOUND)
+  target_include_directories(anim_tests SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE_DIRS})
+  target_link_libraries(anim_tests PRIVATE ${OPENSCENEGRAPH_LIBRARIES})
+  target_compile_definitions(anim_tests PRIVATE ANIM_HAVE_OSG)
+endif()
+
 # --- Repository infrastructure ---------------------------------------------------------------
 # These tests keep the generated single header, the README and the install rules honest.
 
@@ -108,9 +121,10 @@ set_tests_properties(package_subdirectory PROPERTIES TIMEOUT 600)
 # The examples must keep running (the examples directory is added after this one;
 # add_test resolves the target name at generate time).
 if(ANIM_BUILD_EXAMPLES)
-  foreach(example sample_animation demo parallel_bones)
+  foreach(example sample_animation synthetic_demo parallel_bones)
     if(EXISTS ${ANIM_ROOT_DIR}/examples/${example}.cpp)
       add_test(NAME example_${example} COMMAND ${example})
     endif()
   endforeach()
+  # Examples with optional dependencies register their tests in examples/CMakeLists.txt.
 endif()
