@@ -23,6 +23,11 @@ cd "$build_dir"
 ctest --output-on-failure -j "$jobs"
 cd "$ANIM_ROOT"
 
+# The API reference: Doxygen over the public headers, warnings as errors (docs/Doxyfile).
+anim_require_packages doxygen
+doxygen docs/Doxyfile
+echo "API reference: $ANIM_ROOT/build-docs/html/index.html"
+
 # The doctest suite once more under AddressSanitizer and UndefinedBehaviorSanitizer (Debug),
 # so memory errors and UB fail the run even where the optimised build happens to pass.
 # ANIM_SANITIZE=0 skips it.
