@@ -122,3 +122,24 @@ add_test(NAME configure_without_doctest
 set_tests_properties(configure_without_doctest PROPERTIES
                      PASS_REGULAR_EXPRESSION "doctest not found, tests disabled"
                      FAIL_REGULAR_EXPRESSION "CMake Error")
+
+# (f) Every public header compiles as its own translation unit under strict warnings, so a
+# header that misses an include, or warns in a user's stricter build, fails here. Optional
+# integration headers (io/, scene/adapters/) need their libraries and are checked where
+# those are built.
+file(GLOB_RECURSE anim_public_headers RELATIVE ${ANIM_ROOT_DIR}/include CONFIGURE_DEPENDS
+     ${ANIM_ROOT_DIR}/include/anim/*.hpp)
+list(FILTER anim_public_headers EXCLUDE REGEX "^anim/(io|scene/adapters)/")
+set(anim_header_check_sources "")
+foreach(header IN LISTS anim_public_headers)
+  string(MAKE_C_IDENTIFIER "${header}" id)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+  file(CONFIGURE OUTPUT ${source} CONTENT "#include <${header}>\n#include <${header}>  // include guard\n")
+  list(APPEND anim_header_check_sources ${source})
+endforeach()
+add_library(anim_header_check OBJECT ${anim_header_check_sources})
+target_link_libraries(anim_header_check PRIVATE anim::anim)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(anim_header_check PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                         -Wdouble-promotion -Wold-style-cast -Werror)
+endif()
