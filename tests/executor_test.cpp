@@ -116,3 +116,31 @@ TEST_CASE("deferred evaluate_bones before the first update, or after the skeleto
     anim::evaluate_bones(c.controllers);
     CHECK(c.bones[0]->position() == rest[0].position);
 }
+
+namespace {
+/// Accepts only plain function pointers: evaluate_bones hands out a capturing lambda, so this
+/// executor must fail the concept instead of failing deep inside evaluate_bones.
+struct function_pointer_executor {
+    void run(std::size_t count, void (*job)(std::size_t)) const {
+        for (std::size_t i = 0; i < count; ++i) job(i);
+    }
+};
+struct no_run_executor {};
+struct generic_executor {
+    template <class Job>
+    void run(std::size_t count, Job&& job) const {
+        for (std::size_t i = 0; i < count; ++i) job(i);
+    }
+};
+}  // namespace
+
+TEST_CASE("bone_executor accepts executors that take a capturing callable, rejects the rest") {
+    static_assert(anim::bone_executor<anim::serial_executor>);
+    static_assert(anim::bone_executor<generic_executor>);
+    static_assert(!anim::bone_executor<function_pointer_executor>);
+    static_assert(!anim::bone_executor<no_run_executor>);
+    // The concept's probe job is what evaluate_bones passes in spirit: a callable with state.
+    std::size_t total = 0;
+    generic_executor{}.run(4, [&](std::size_t i) { total += i; });
+    CHECK(total == 6);
+}

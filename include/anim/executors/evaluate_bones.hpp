@@ -15,8 +15,19 @@
 
 namespace anim {
 
+namespace detail {
+/// The kind of job evaluate_bones hands out: a lambda with captures, not a function pointer,
+/// so an executor whose run() takes only `void (*)(std::size_t)` is rejected here.
+struct capturing_bone_job {
+    void* state;
+    void operator()(std::size_t) const noexcept {}
+};
+}  // namespace detail
+
+/// An executor: `run(count, job)` calls job(i) once for each i in [0, count) and returns when
+/// all calls are done (docs/design.md, "Bone evaluation"). The job is a callable with state.
 template <class E>
-concept bone_executor = requires(E& e, void (*job)(std::size_t)) { e.run(std::size_t{}, job); };
+concept bone_executor = requires(E& e, const detail::capturing_bone_job& job) { e.run(std::size_t{}, job); };
 
 namespace detail {
 template <class T>
