@@ -106,7 +106,7 @@ set_tests_properties(package_subdirectory PROPERTIES TIMEOUT 600)
 # The examples must keep running (the examples directory is added after this one;
 # add_test resolves the target name at generate time).
 if(ANIM_BUILD_EXAMPLES)
-  foreach(example sample_animation demo parallel_bones)
+  foreach(example sample_animation demo parallel_bones reflected_component)
     if(EXISTS ${ANIM_ROOT_DIR}/examples/${example}.cpp)
       add_test(NAME example_${example} COMMAND ${example})
     endif()

@@ -29,6 +29,7 @@
 
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>
+#include <anim/scene/reflected_member.hpp>
 #include <anim/scene/embedded_scene.hpp>
 #include <anim/scene/embedded_adapter.hpp>
 

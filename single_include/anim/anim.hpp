@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (30 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (31 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1828,8 +1828,19 @@ struct default_policies {
 
 namespace anim {
 
+namespace detail {
+/// The kind of job evaluate_bones hands out: a lambda with captures, not a function pointer,
+/// so an executor whose run() takes only `void (*)(std::size_t)` is rejected here.
+struct capturing_bone_job {
+    void* state;
+    void operator()(std::size_t) const noexcept {}
+};
+}  // namespace detail
+
+/// An executor: `run(count, job)` calls job(i) once for each i in [0, count) and returns when
+/// all calls are done (docs/design.md, "Bone evaluation"). The job is a callable with state.
 template <class E>
-concept bone_executor = requires(E& e, void (*job)(std::size_t)) { e.run(std::size_t{}, job); };
+concept bone_executor = requires(E& e, const detail::capturing_bone_job& job) { e.run(std::size_t{}, job); };
 
 namespace detail {
 template <class T>
@@ -1981,6 +1992,101 @@ concept scene_adapter =
 
 }  // namespace anim
 // ---- end anim/scene/scene_adapter.hpp ----
+// ---- begin anim/scene/reflected_member.hpp ----
+// Animating the members of a user's own struct by name, through Boost.Hana reflection: a
+// struct declared with BOOST_HANA_DEFINE_STRUCT (or adapted with BOOST_HANA_ADAPT_STRUCT)
+// needs no hand-written attribute resolver. The embedded scene uses it for reflected
+// components; foreign adapters call anim::reflect_member in their resolve_attribute
+// (docs/scene_adapter.md, "Reflected structs").
+
+
+#include <boost/hana/accessors.hpp>
+#include <boost/hana/concept/struct.hpp>
+#include <boost/hana/first.hpp>
+#include <boost/hana/for_each.hpp>
+#include <boost/hana/second.hpp>
+#include <boost/hana/string.hpp>
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <variant>
+
+namespace anim {
+
+/// A struct whose members Boost.Hana can enumerate by name.
+template <class S>
+concept reflected_struct = boost::hana::Struct<S>::value;
+
+/// One member of a reflected struct, resolved once at bind time: its address and a writer for
+/// its type, so a frame's write is an indirect call with no name lookup.
+template <class ValueTypes>
+struct reflected_member {
+    using value_type = typename ValueTypes::variant;
+
+    void* address = nullptr;
+    std::size_t type_index = 0;  ///< position of the member's type in ValueTypes
+    void (*write)(void* address, const value_type& value) noexcept = nullptr;
+
+    /// Writes `value` if it holds the member's type; other values are dropped.
+    void assign(const value_type& value) const noexcept {
+        if (address && write) write(address, value);
+    }
+    friend bool operator==(const reflected_member&, const reflected_member&) = default;
+};
+
+namespace detail {
+template <class ValueTypes, class Member>
+void write_member(void* address, const typename ValueTypes::variant& value) noexcept {
+    if (const auto* v = std::get_if<Member>(&value)) *static_cast<Member*>(address) = *v;
+}
+}  // namespace detail
+
+/// The names of the members of S, comma-separated (for error messages).
+template <reflected_struct S>
+std::string reflected_member_names() {
+    std::string names;
+    boost::hana::for_each(boost::hana::accessors<S>(), [&](auto pair) {
+        if (!names.empty()) names += ", ";
+        names += boost::hana::to<const char*>(boost::hana::first(pair));
+    });
+    return names;
+}
+
+/// Resolves member `name` of `object` for a track whose value type is at `type_index` in
+/// ValueTypes. Errors: no member of that name (the message lists the members), a member type
+/// that is not in ValueTypes, or a type other than the track's. `what` names the object in
+/// messages (e.g. "component 'Light' #0 of node 'Lamp'").
+template <class ValueTypes, reflected_struct S>
+result<reflected_member<ValueTypes>> reflect_member(S& object, std::string_view name, std::size_t type_index,
+                                                    std::string_view what = "struct") {
+    result<reflected_member<ValueTypes>> found =
+        status{errc::unresolved_binding, std::string(what) + " has no member '" + std::string(name) +
+                                             "' (members: " + reflected_member_names<S>() + ")"};
+    boost::hana::for_each(boost::hana::accessors<S>(), [&](auto pair) {
+        if (std::string_view(boost::hana::to<const char*>(boost::hana::first(pair))) != name) return;
+        auto& member = boost::hana::second(pair)(object);
+        using member_type = std::remove_cvref_t<decltype(member)>;
+        const std::string where = "member '" + std::string(name) + "' of " + std::string(what);
+        if constexpr (!ValueTypes::template contains<member_type>) {
+            found = status{errc::type_mismatch, where + " has type " + std::string(value_type_name<member_type>()) +
+                                                    ", which is not in the value type list"};
+        } else if (ValueTypes::template index_of<member_type> != type_index) {
+            found = status{errc::type_mismatch,
+                           where + " has type " + std::string(value_type_name<member_type>()) +
+                               " but the track has type " +
+                               value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+        } else {
+            found = reflected_member<ValueTypes>{static_cast<void*>(&member), type_index,
+                                                 &detail::write_member<ValueTypes, member_type>};
+        }
+    });
+    return found;
+}
+
+}  // namespace anim
+// ---- end anim/scene/reflected_member.hpp ----
 // ---- begin anim/scene/embedded_scene.hpp ----
 // The embedded default scene graph, for users who have none of their own (and for the
 // library's tests and examples). A scene owns a tree of named nodes; each node has a local
@@ -2204,6 +2310,15 @@ public:
     }
     const attribute_map& attributes() const noexcept { return attributes_.entries(); }
 
+    /// True for components that hold a reflected struct (basic_reflected_component).
+    virtual bool reflected() const noexcept { return false; }
+    /// The struct member `name` for a track of type `type_index`; only reflected components
+    /// have members.
+    virtual result<reflected_member<ValueTypes>> reflect(std::string_view name, std::size_t /*type_index*/,
+                                                         std::string_view what) {
+        return status{errc::unresolved_binding, std::string(what) + " has no member '" + std::string(name) + "'"};
+    }
+
 protected:
     basic_component(node_type& node, std::string type_name) : node_(&node), type_name_(std::move(type_name)) {}
 
@@ -2216,6 +2331,33 @@ private:
     node_type* node_;
     std::string type_name_;
     detail::named_values<value_type> attributes_;
+};
+
+/// A component that holds a user struct reflected with Boost.Hana (BOOST_HANA_DEFINE_STRUCT or
+/// BOOST_HANA_ADAPT_STRUCT): tracks animate its members by name, `Node/@Light/Color`, with the
+/// member's type checked against the track's at bind time (docs/scene_adapter.md).
+template <class ValueTypes, reflected_struct S>
+class basic_reflected_component : public basic_component<ValueTypes> {
+    using base = basic_component<ValueTypes>;
+
+public:
+    using struct_type = S;
+
+    S& data() noexcept { return data_; }
+    const S& data() const noexcept { return data_; }
+
+    bool reflected() const noexcept override { return true; }
+    result<reflected_member<ValueTypes>> reflect(std::string_view name, std::size_t type_index,
+                                                 std::string_view what) override {
+        return reflect_member<ValueTypes>(data_, name, type_index, what);
+    }
+
+private:
+    friend class basic_scene_node<ValueTypes>;
+    basic_reflected_component(basic_scene_node<ValueTypes>& node, std::string type_name, S data)
+        : base(node, std::move(type_name)), data_(std::move(data)) {}
+
+    S data_;
 };
 
 /// The "AnimatedModel" component: a skeleton whose bones are scene nodes (usually
@@ -2428,6 +2570,17 @@ public:
         bump_structure();
         return *components_.back();
     }
+    /// A component holding `data`, a struct reflected with Boost.Hana; its members are
+    /// animatable by name (`@TypeName/Member`).
+    template <reflected_struct S>
+    basic_reflected_component<ValueTypes, S>& add_reflected_component(std::string type_name, S data = {}) {
+        auto c = std::unique_ptr<basic_reflected_component<ValueTypes, S>>(
+            new basic_reflected_component<ValueTypes, S>(*this, std::move(type_name), std::move(data)));
+        auto& ref = *c;
+        components_.push_back(std::move(c));
+        bump_structure();
+        return ref;
+    }
     /// A node has at most one animated model; a second call returns the existing one.
     animated_model_type& add_animated_model() {
         if (animated_model_) return *animated_model_;
@@ -2543,6 +2696,8 @@ using scene = basic_scene<>;
 using scene_node = basic_scene_node<>;
 using component = basic_component<>;
 using animated_model = basic_animated_model<>;
+template <reflected_struct S>
+using reflected_component = basic_reflected_component<default_value_types, S>;
 
 }  // namespace anim
 // ---- end anim/scene/embedded_scene.hpp ----
@@ -2575,6 +2730,7 @@ struct embedded_attribute_handle {
         name,      ///< node's name (string); a changed name bumps the structure version
         value,     ///< a node variable or a component attribute, via `value`
         morph,     ///< morph weight `index` of `model` (float)
+        member,    ///< a member of a reflected component's struct, via `member`
     };
 
     kind target = kind::none;
@@ -2583,6 +2739,7 @@ struct embedded_attribute_handle {
     typename ValueTypes::variant* value = nullptr;        ///< value
     basic_animated_model<ValueTypes>* model = nullptr;    ///< morph
     std::size_t index = 0;                                ///< morph
+    reflected_member<ValueTypes> member{};                ///< member
 
     friend bool operator==(const embedded_attribute_handle&, const embedded_attribute_handle&) = default;
 };
@@ -2655,6 +2812,15 @@ public:
             return resolve_morph(*n->animated_model_component(), path, type_index, where);
 
         if (!path.sub.empty()) return no_sub_attribute(path, where);
+        if (c->reflected()) {
+            auto member = c->reflect(path.attribute, type_index, where);
+            if (!member) return member.error();
+            attribute_handle h;
+            h.target = attribute_handle::kind::member;
+            h.type_index = type_index;
+            h.member = *member;
+            return h;
+        }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
             return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
@@ -2695,6 +2861,7 @@ public:
                 if (const auto* w = std::get_if<float>(&value); w && h.index < weights.size()) weights[h.index] = *w;
             }
             return;
+        case kind::member: h.member.assign(value); return;
         }
     }
 
@@ -2809,6 +2976,7 @@ private:
         case kind::name: return "Name";
         case kind::value: return "value";
         case kind::morph: return "Morphs";
+        case kind::member: return "member";
         case kind::none: break;
         }
         return "none";

@@ -33,6 +33,7 @@ struct embedded_attribute_handle {
         name,      ///< node's name (string); a changed name bumps the structure version
         value,     ///< a node variable or a component attribute, via `value`
         morph,     ///< morph weight `index` of `model` (float)
+        member,    ///< a member of a reflected component's struct, via `member`
     };
 
     kind target = kind::none;
@@ -41,6 +42,7 @@ struct embedded_attribute_handle {
     typename ValueTypes::variant* value = nullptr;        ///< value
     basic_animated_model<ValueTypes>* model = nullptr;    ///< morph
     std::size_t index = 0;                                ///< morph
+    reflected_member<ValueTypes> member{};                ///< member
 
     friend bool operator==(const embedded_attribute_handle&, const embedded_attribute_handle&) = default;
 };
@@ -113,6 +115,15 @@ public:
             return resolve_morph(*n->animated_model_component(), path, type_index, where);
 
         if (!path.sub.empty()) return no_sub_attribute(path, where);
+        if (c->reflected()) {
+            auto member = c->reflect(path.attribute, type_index, where);
+            if (!member) return member.error();
+            attribute_handle h;
+            h.target = attribute_handle::kind::member;
+            h.type_index = type_index;
+            h.member = *member;
+            return h;
+        }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
             return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
@@ -153,6 +164,7 @@ public:
                 if (const auto* w = std::get_if<float>(&value); w && h.index < weights.size()) weights[h.index] = *w;
             }
             return;
+        case kind::member: h.member.assign(value); return;
         }
     }
 
@@ -267,6 +279,7 @@ private:
         case kind::name: return "Name";
         case kind::value: return "value";
         case kind::morph: return "Morphs";
+        case kind::member: return "member";
         case kind::none: break;
         }
         return "none";

@@ -19,6 +19,7 @@
 #include <anim/core/type_list.hpp>
 #include <anim/resource/animation.hpp>
 #include <anim/resource/value_traits.hpp>
+#include <anim/scene/reflected_member.hpp>
 
 #include <algorithm>
 #include <cassert>
@@ -226,6 +227,15 @@ public:
     }
     const attribute_map& attributes() const noexcept { return attributes_.entries(); }
 
+    /// True for components that hold a reflected struct (basic_reflected_component).
+    virtual bool reflected() const noexcept { return false; }
+    /// The struct member `name` for a track of type `type_index`; only reflected components
+    /// have members.
+    virtual result<reflected_member<ValueTypes>> reflect(std::string_view name, std::size_t /*type_index*/,
+                                                         std::string_view what) {
+        return status{errc::unresolved_binding, std::string(what) + " has no member '" + std::string(name) + "'"};
+    }
+
 protected:
     basic_component(node_type& node, std::string type_name) : node_(&node), type_name_(std::move(type_name)) {}
 
@@ -238,6 +248,33 @@ private:
     node_type* node_;
     std::string type_name_;
     detail::named_values<value_type> attributes_;
+};
+
+/// A component that holds a user struct reflected with Boost.Hana (BOOST_HANA_DEFINE_STRUCT or
+/// BOOST_HANA_ADAPT_STRUCT): tracks animate its members by name, `Node/@Light/Color`, with the
+/// member's type checked against the track's at bind time (docs/scene_adapter.md).
+template <class ValueTypes, reflected_struct S>
+class basic_reflected_component : public basic_component<ValueTypes> {
+    using base = basic_component<ValueTypes>;
+
+public:
+    using struct_type = S;
+
+    S& data() noexcept { return data_; }
+    const S& data() const noexcept { return data_; }
+
+    bool reflected() const noexcept override { return true; }
+    result<reflected_member<ValueTypes>> reflect(std::string_view name, std::size_t type_index,
+                                                 std::string_view what) override {
+        return reflect_member<ValueTypes>(data_, name, type_index, what);
+    }
+
+private:
+    friend class basic_scene_node<ValueTypes>;
+    basic_reflected_component(basic_scene_node<ValueTypes>& node, std::string type_name, S data)
+        : base(node, std::move(type_name)), data_(std::move(data)) {}
+
+    S data_;
 };
 
 /// The "AnimatedModel" component: a skeleton whose bones are scene nodes (usually
@@ -450,6 +487,17 @@ public:
         bump_structure();
         return *components_.back();
     }
+    /// A component holding `data`, a struct reflected with Boost.Hana; its members are
+    /// animatable by name (`@TypeName/Member`).
+    template <reflected_struct S>
+    basic_reflected_component<ValueTypes, S>& add_reflected_component(std::string type_name, S data = {}) {
+        auto c = std::unique_ptr<basic_reflected_component<ValueTypes, S>>(
+            new basic_reflected_component<ValueTypes, S>(*this, std::move(type_name), std::move(data)));
+        auto& ref = *c;
+        components_.push_back(std::move(c));
+        bump_structure();
+        return ref;
+    }
     /// A node has at most one animated model; a second call returns the existing one.
     animated_model_type& add_animated_model() {
         if (animated_model_) return *animated_model_;
@@ -565,5 +613,7 @@ using scene = basic_scene<>;
 using scene_node = basic_scene_node<>;
 using component = basic_component<>;
 using animated_model = basic_animated_model<>;
+template <reflected_struct S>
+using reflected_component = basic_reflected_component<default_value_types, S>;
 
 }  // namespace anim
