@@ -143,3 +143,18 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(anim_header_check PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                          -Wdouble-promotion -Wold-style-cast -Werror)
 endif()
+
+# (g) Contracts as code: a broken policy bundle is rejected at the controller's declaration,
+# with the first error naming what is missing.
+set(anim_compile_fail_flags "-I${ANIM_ROOT_DIR}/include")
+foreach(name_and_message
+        "bad_blending_policy|blending policy needs 'static void lerp"
+        "missing_fading_policy|the policy bundle has no member type 'fading'")
+  string(REPLACE "|" ";" parts "${name_and_message}")
+  list(GET parts 0 name)
+  list(GET parts 1 expected)
+  add_test(NAME compile_fail_${name}
+           COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${name}.cpp
+                   "-DEXPECT=${expected}" "-DFLAGS=${anim_compile_fail_flags}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/expect_error.cmake)
+endforeach()

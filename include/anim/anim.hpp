@@ -23,6 +23,7 @@
 #include <anim/policies/default_policies.hpp>
 #include <anim/policies/fading.hpp>
 #include <anim/policies/scheduling.hpp>
+#include <anim/policies/policy_concepts.hpp>
 
 #include <anim/executors/serial_executor.hpp>
 #include <anim/executors/evaluate_bones.hpp>

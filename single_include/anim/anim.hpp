@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (31 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (32 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1811,6 +1811,122 @@ struct default_policies {
 
 }  // namespace anim
 // ---- end anim/policies/default_policies.hpp ----
+// ---- begin anim/policies/policy_concepts.hpp ----
+// Concepts for the controller's policy bundle and each policy in it (docs/design.md,
+// "Policies"). The controller checks its bundle where it is declared, so a policy with a
+// wrong signature fails with one message naming the missing member, not deep inside the
+// blending code.
+
+
+#include <concepts>
+#include <cstddef>
+#include <vector>
+
+namespace anim {
+
+/// Time stepping: `static time_step advance(Params&, float dt)` and
+/// `static void order(std::vector<std::size_t>& order, LayerOf layer_of)` (stable by layer).
+template <class P, class Params>
+concept scheduling_policy = requires(Params& p, float dt, std::vector<std::size_t>& order,
+                                     unsigned (*layer_of)(std::size_t)) {
+    { P::advance(p, dt) } -> std::same_as<time_step>;
+    P::order(order, layer_of);
+};
+
+/// The weight ramp: `static void update_weight(Params&, float dt)` and
+/// `static void begin_auto_fade_out(Params&, float overtime)`.
+template <class P, class Params>
+concept fading_policy = requires(Params& p, float dt) {
+    P::update_weight(p, dt);
+    P::begin_auto_fade_out(p, dt);
+};
+
+/// Blending of one value type T: `static void lerp(T& current, const T& sample, float weight,
+/// bool step)` and `static void add(T& current, const T& sample, const T& reference, float weight)`.
+template <class P, class T>
+concept blends = requires(T& current, const T& value, float weight, bool step) {
+    P::lerp(current, value, weight, step);
+    P::add(current, value, value, weight);
+};
+
+namespace detail {
+template <class P, class List>
+struct blends_all;
+template <class P, class... Ts>
+struct blends_all<P, type_list<Ts...>> {
+    static constexpr bool value = (blends<P, Ts> && ...);
+};
+}  // namespace detail
+
+/// Blending of every value type of variant tracks (ValueTypes) and of the transform channels
+/// (glm::vec3 for position and scale, glm::quat for rotation).
+template <class P, class ValueTypes>
+concept blending_policy =
+    blends<P, glm::vec3> && blends<P, glm::quat> && detail::blends_all<P, ValueTypes>::value;
+
+/// A complete bundle: member types `scheduling`, `fading`, `blending` and a
+/// `static constexpr bool defer_bone_evaluation`.
+template <class P, class Params, class ValueTypes>
+concept controller_policies = requires {
+    typename P::scheduling;
+    typename P::fading;
+    typename P::blending;
+    { P::defer_bone_evaluation } -> std::convertible_to<bool>;
+} && scheduling_policy<typename P::scheduling, Params> && fading_policy<typename P::fading, Params> &&
+                              blending_policy<typename P::blending, ValueTypes>;
+
+namespace detail {
+template <class>
+inline constexpr bool dependent_false = false;
+
+/// One static_assert per requirement, each saying what is missing; `if constexpr` stops at
+/// the first failure so a missing member type does not cascade into further errors.
+template <class P, class Params, class ValueTypes>
+constexpr bool check_policies() {
+    if constexpr (!requires { typename P::scheduling; }) {
+        static_assert(dependent_false<P>, "anim: the policy bundle has no member type 'scheduling'");
+    } else if constexpr (!requires { typename P::fading; }) {
+        static_assert(dependent_false<P>, "anim: the policy bundle has no member type 'fading'");
+    } else if constexpr (!requires { typename P::blending; }) {
+        static_assert(dependent_false<P>, "anim: the policy bundle has no member type 'blending'");
+    } else if constexpr (!requires { { P::defer_bone_evaluation } -> std::convertible_to<bool>; }) {
+        static_assert(dependent_false<P>, "anim: the policy bundle has no 'static constexpr bool defer_bone_evaluation'");
+    } else if constexpr (!requires(Params& p, float dt) {
+                             { P::scheduling::advance(p, dt) } -> std::same_as<time_step>;
+                         }) {
+        static_assert(dependent_false<P>, "anim: scheduling policy needs 'static time_step advance(Params&, float dt)'");
+    } else if constexpr (!requires(std::vector<std::size_t>& order, unsigned (*layer_of)(std::size_t)) {
+                             P::scheduling::order(order, layer_of);
+                         }) {
+        static_assert(dependent_false<P>,
+                      "anim: scheduling policy needs 'static void order(std::vector<std::size_t>&, LayerOf)'");
+    } else if constexpr (!requires(Params& p, float dt) { P::fading::update_weight(p, dt); }) {
+        static_assert(dependent_false<P>, "anim: fading policy needs 'static void update_weight(Params&, float dt)'");
+    } else if constexpr (!requires(Params& p, float t) { P::fading::begin_auto_fade_out(p, t); }) {
+        static_assert(dependent_false<P>,
+                      "anim: fading policy needs 'static void begin_auto_fade_out(Params&, float overtime)'");
+    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w, bool s) {
+                             P::blending::lerp(c, v, w, s);
+                         } ||
+                         !requires(glm::quat& c, const glm::quat& v, float w, bool s) {
+                             P::blending::lerp(c, v, w, s);
+                         }) {
+        static_assert(dependent_false<P>, "anim: blending policy needs 'static void lerp(T& current, const T& "
+                                          "sample, float weight, bool step)' for glm::vec3 and glm::quat");
+    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) { P::blending::add(c, v, v, w); } ||
+                         !requires(glm::quat& c, const glm::quat& v, float w) { P::blending::add(c, v, v, w); }) {
+        static_assert(dependent_false<P>, "anim: blending policy needs 'static void add(T& current, const T& "
+                                          "sample, const T& reference, float weight)' for glm::vec3 and glm::quat");
+    } else if constexpr (!detail::blends_all<typename P::blending, ValueTypes>::value) {
+        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool) and "
+                                          "add(T&, const T&, const T&, float) for every type of the value type list");
+    }
+    return true;
+}
+}  // namespace detail
+
+}  // namespace anim
+// ---- end anim/policies/policy_concepts.hpp ----
 
 // ---- begin anim/executors/evaluate_bones.hpp ----
 // Evaluates the bone tracks of many controllers through an executor, e.g. a thread pool.
@@ -3431,6 +3547,7 @@ public:
     using animation_type = basic_animation<value_types>;
     using animation_ptr = std::shared_ptr<const animation_type>;
     using parameters = basic_animation_parameters<animation_type>;
+    static_assert(detail::check_policies<Policies, parameters, value_types>());
     using trigger_type = typename animation_type::trigger_type;
     using ref = animation_ref<animation_type>;
 

@@ -12,6 +12,7 @@
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
 #include <anim/policies/default_policies.hpp>
+#include <anim/policies/policy_concepts.hpp>
 #include <anim/resource/animation.hpp>
 #include <anim/scene/scene_adapter.hpp>
 
@@ -37,6 +38,7 @@ public:
     using animation_type = basic_animation<value_types>;
     using animation_ptr = std::shared_ptr<const animation_type>;
     using parameters = basic_animation_parameters<animation_type>;
+    static_assert(detail::check_policies<Policies, parameters, value_types>());
     using trigger_type = typename animation_type::trigger_type;
     using ref = animation_ref<animation_type>;
 
