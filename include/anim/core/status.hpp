@@ -82,7 +82,7 @@ private:
 
 /// A value or the status explaining why there is none.
 template <class T>
-class result {
+class [[nodiscard]] result {
 public:
     result(T value) : value_(std::move(value)), has_value_(true) {}
     result(status error) : status_(std::move(error)) {}
