@@ -121,10 +121,56 @@ set_tests_properties(package_subdirectory PROPERTIES TIMEOUT 600)
 # The examples must keep running (the examples directory is added after this one;
 # add_test resolves the target name at generate time).
 if(ANIM_BUILD_EXAMPLES)
-  foreach(example sample_animation synthetic_demo parallel_bones)
+  foreach(example sample_animation synthetic_demo parallel_bones reflected_component)
     if(EXISTS ${ANIM_ROOT_DIR}/examples/${example}.cpp)
       add_test(NAME example_${example} COMMAND ${example})
     endif()
   endforeach()
   # Examples with optional dependencies register their tests in examples/CMakeLists.txt.
 endif()
+
+# (e) Configuring anim as the top-level project must work without doctest: the test option
+# then defaults to off (with a message) instead of failing.
+add_test(NAME configure_without_doctest
+         COMMAND ${CMAKE_COMMAND} -S ${ANIM_ROOT_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/configure_without_doctest
+                 -DCMAKE_DISABLE_FIND_PACKAGE_doctest=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_INSTALL=OFF
+                 -DANIM_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")
+set_tests_properties(configure_without_doctest PROPERTIES
+                     PASS_REGULAR_EXPRESSION "doctest not found, tests disabled"
+                     FAIL_REGULAR_EXPRESSION "CMake Error")
+
+# (f) Every public header compiles as its own translation unit under strict warnings, so a
+# header that misses an include, or warns in a user's stricter build, fails here. Optional
+# integration headers (io/, scene/adapters/) need their libraries and are checked where
+# those are built.
+file(GLOB_RECURSE anim_public_headers RELATIVE ${ANIM_ROOT_DIR}/include CONFIGURE_DEPENDS
+     ${ANIM_ROOT_DIR}/include/anim/*.hpp)
+list(FILTER anim_public_headers EXCLUDE REGEX "^anim/(io|scene/adapters)/")
+set(anim_header_check_sources "")
+foreach(header IN LISTS anim_public_headers)
+  string(MAKE_C_IDENTIFIER "${header}" id)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+  file(CONFIGURE OUTPUT ${source} CONTENT "#include <${header}>\n#include <${header}>  // include guard\n")
+  list(APPEND anim_header_check_sources ${source})
+endforeach()
+add_library(anim_header_check OBJECT ${anim_header_check_sources})
+target_link_libraries(anim_header_check PRIVATE anim::anim)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(anim_header_check PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                         -Wdouble-promotion -Wold-style-cast -Werror)
+endif()
+
+# (g) Contracts as code: a broken policy bundle is rejected at the controller's declaration,
+# with the first error naming what is missing.
+set(anim_compile_fail_flags "-I${ANIM_ROOT_DIR}/include")
+foreach(name_and_message
+        "bad_blending_policy|blending policy needs 'static void lerp"
+        "missing_fading_policy|the policy bundle has no member type 'fading'")
+  string(REPLACE "|" ";" parts "${name_and_message}")
+  list(GET parts 0 name)
+  list(GET parts 1 expected)
+  add_test(NAME compile_fail_${name}
+           COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${name}.cpp
+                   "-DEXPECT=${expected}" "-DFLAGS=${anim_compile_fail_flags}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/expect_error.cmake)
+endforeach()

@@ -25,12 +25,14 @@
 #include <anim/policies/default_policies.hpp>
 #include <anim/policies/fading.hpp>
 #include <anim/policies/scheduling.hpp>
+#include <anim/policies/policy_concepts.hpp>
 
 #include <anim/executors/serial_executor.hpp>
 #include <anim/executors/evaluate_bones.hpp>
 
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>
+#include <anim/scene/reflected_member.hpp>
 #include <anim/scene/embedded_scene.hpp>
 #include <anim/scene/embedded_adapter.hpp>
 
