@@ -194,8 +194,11 @@ private:
             });
             break;
         case 4:
+            // Bounded: a callback adding a trigger per trigger fired doubles the list on
+            // every full loop, which exhausts memory however careful the controller is.
             c.set_trigger_callback([this](auto&, const auto&) {
-                (void)animations_[0]->add_trigger(0.25f, std::string("added"));
+                if (animations_[0]->triggers().size() < 64)
+                    (void)animations_[0]->add_trigger(0.25f, std::string("added"));
             });
             break;
         default: c.set_trigger_callback([](auto&, const auto&) { throw std::runtime_error("trigger callback"); });
