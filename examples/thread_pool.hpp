@@ -2,12 +2,17 @@
 // A plain std::thread pool and the anim executor adapter for it. Engines have their own job
 // systems; this shows the whole contract an adapter has to meet: run(count, job) calls
 // job(i) once for each i and returns when all are done.
+//
+// No allocation per call: the pool keeps a pointer to the caller's job and a plain function
+// that knows its type (the job lives on the caller's stack and outlives the call, because
+// run() waits for every worker). A std::function would allocate once per frame as soon as
+// the job's captures exceed its small-buffer size.
 
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
-#include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -33,18 +38,20 @@ public:
     std::size_t size() const noexcept { return threads_.size(); }
 
     /// Runs job(i) for i in [0, count) on the workers and the calling thread; blocks until done.
-    void parallel_for(std::size_t count, const std::function<void(std::size_t)>& job) {
+    template <class Job>
+    void parallel_for(std::size_t count, const Job& job) {
         if (count == 0) return;
+        const erased_job erased{std::addressof(job), [](const void* j, std::size_t i) { (*static_cast<const Job*>(j))(i); }};
         {
             std::lock_guard lock(mutex_);
-            job_ = &job;
+            job_ = &erased;
             count_ = count;
             next_.store(0);
             pending_ = count;
             ++generation_;
         }
         wake_.notify_all();
-        const std::size_t finished = drain(job, count);
+        const std::size_t finished = drain(erased, count);
         std::unique_lock lock(mutex_);
         pending_ -= finished;
         // Also wait for workers still inside drain(), so none can touch `job` after we return.
@@ -53,10 +60,16 @@ public:
     }
 
 private:
-    std::size_t drain(const std::function<void(std::size_t)>& job, std::size_t count) {
+    /// The caller's job without its type: an object pointer and a function that restores it.
+    struct erased_job {
+        const void* object;
+        void (*call)(const void*, std::size_t);
+    };
+
+    std::size_t drain(const erased_job& job, std::size_t count) {
         std::size_t finished = 0;
         for (std::size_t i; (i = next_.fetch_add(1)) < count;) {
-            job(i);
+            job.call(job.object, i);
             ++finished;
         }
         return finished;
@@ -65,7 +78,7 @@ private:
     void work() {
         std::size_t seen = 0;
         for (;;) {
-            const std::function<void(std::size_t)>* job;
+            const erased_job* job;
             std::size_t count;
             {
                 std::unique_lock lock(mutex_);
@@ -87,7 +100,7 @@ private:
     std::vector<std::thread> threads_;
     std::mutex mutex_;
     std::condition_variable wake_, done_;
-    const std::function<void(std::size_t)>* job_ = nullptr;
+    const erased_job* job_ = nullptr;
     std::size_t count_ = 0;
     std::atomic<std::size_t> next_{0};
     std::size_t pending_ = 0;
@@ -102,12 +115,12 @@ struct thread_pool_executor {
 
     template <class Job>
     void run(std::size_t count, Job&& job) const {
-        // A few chunks per thread: one std::function call and one atomic per chunk rather
-        // than per skeleton, while still balancing uneven skeletons.
+        // A few chunks per thread: one indirect call and one atomic per chunk rather than
+        // per skeleton, while still balancing uneven skeletons.
         const std::size_t chunks = std::min(count, (pool.size() + 1) * 4);
         if (chunks == 0) return;
         const std::size_t per_chunk = (count + chunks - 1) / chunks;
-        const std::function<void(std::size_t)> f = [&](std::size_t c) {
+        const auto f = [&](std::size_t c) {
             const std::size_t end = std::min(count, (c + 1) * per_chunk);
             for (std::size_t i = c * per_chunk; i < end; ++i) job(i);
         };

@@ -4,6 +4,8 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "allocation_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <memory>
@@ -19,6 +21,10 @@ namespace {
 std::atomic<bool> counting{false};
 std::atomic<std::size_t> allocations{0};
 }  // namespace
+
+// Shared with the other allocation tests (one executable, one operator new).
+std::atomic<bool>& anim_test::counting_allocations() noexcept { return counting; }
+std::atomic<std::size_t>& anim_test::allocation_count() noexcept { return allocations; }
 
 void* operator new(std::size_t size) {
     if (counting.load(std::memory_order_relaxed)) {

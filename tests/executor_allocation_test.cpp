@@ -1,0 +1,90 @@
+// The example thread pool (examples/thread_pool.hpp) must not touch the heap per frame:
+// anim::evaluate_bones through it, in steady state, allocates nothing on any thread.
+
+#include <anim/anim.hpp>
+#include <doctest/doctest.h>
+
+#include "../examples/thread_pool.hpp"
+#include "allocation_counter.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct deferred_bones : anim::default_policies {
+    static constexpr bool defer_bone_evaluation = true;
+};
+using deferred_controller = anim::basic_embedded_controller<anim::default_value_types, deferred_bones>;
+
+/// Counts the allocations made while `work` runs.
+template <class Work>
+std::size_t allocations_during(Work&& work) {
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    work();
+    anim_test::counting_allocations() = false;
+    return anim_test::allocation_count().load();
+}
+
+}  // namespace
+
+TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady state") {
+    constexpr int characters = 16;
+    constexpr int bones = 3;
+    auto wave = std::make_shared<anim::animation>("wave");
+    REQUIRE(wave->set_length(1.0f));
+    for (int b = 0; b < bones; ++b) {
+        auto& track = wave->add_transform_track("bone" + std::to_string(b));
+        for (int k = 0; k < 5; ++k)
+            REQUIRE(track.add_key({k * 0.25f, glm::vec3(static_cast<float>(k), 0.0f, 0.0f),
+                                   glm::angleAxis(k * 0.25f, glm::vec3(0, 0, 1))}));
+    }
+
+    anim::scene scene;
+    std::vector<std::unique_ptr<deferred_controller>> controllers;
+    std::vector<anim::scene_node*> first_bones;
+    for (int c = 0; c < characters; ++c) {
+        auto& actor = scene.root().create_child("character" + std::to_string(c));
+        auto& model = actor.add_animated_model();
+        anim::scene_node* parent = &actor;
+        for (int b = 0; b < bones; ++b) {
+            parent = &parent->create_child("bone" + std::to_string(b));
+            model.add_bone(*parent);
+            if (b == 0) first_bones.push_back(parent);
+        }
+        auto& ctrl = *controllers.emplace_back(std::make_unique<deferred_controller>(scene, actor));
+        ctrl.play_new(anim::animation_parameters(wave).set_looped());
+    }
+
+    example::thread_pool pool(2);
+    const example::thread_pool_executor executor{pool};
+    const auto frame = [&] {
+        bool ok = true;
+        for (auto& c : controllers) ok = c->update(0.125f).ok() && ok;
+        anim::evaluate_bones(controllers, executor);
+        return ok;
+    };
+    for (int i = 0; i < 10; ++i) REQUIRE(frame());  // warm-up: bindings resolved, capacities settled
+
+    // The counter sees allocations made on the pool's workers, so a zero below means zero.
+    std::atomic<int> on_workers{0};
+    const std::size_t job_allocations = allocations_during([&] {
+        pool.parallel_for(64, [&](std::size_t) {
+            delete new int(1);
+            ++on_workers;
+        });
+    });
+    REQUIRE(on_workers.load() == 64);
+    CHECK(job_allocations == 64);
+
+    bool ok = true;
+    const std::size_t frame_allocations = allocations_during([&] {
+        for (int i = 0; i < 200; ++i) ok = frame() && ok;
+    });
+    CHECK(ok);
+    CHECK(frame_allocations == 0);
+    // 210 frames of 1/8 s (exact in binary) on a 1 s loop end at time 0.25: key 1, x = 1.
+    for (const auto* bone : first_bones) CHECK(bone->local_transform().position.x == doctest::Approx(1.0f));
+}
