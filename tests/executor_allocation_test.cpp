@@ -69,13 +69,16 @@ TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady sta
     for (int i = 0; i < 10; ++i) REQUIRE(frame());  // warm-up: bindings resolved, capacities settled
 
     // The counter sees allocations made on the pool's workers, so a zero below means zero.
+    // (The pointer escapes through an atomic, so the compiler cannot elide the new/delete pair.)
     std::atomic<int> on_workers{0};
+    std::atomic<int*> escaped{nullptr};
     const std::size_t job_allocations = allocations_during([&] {
         pool.parallel_for(64, [&](std::size_t) {
-            delete new int(1);
+            delete escaped.exchange(new int(1));
             ++on_workers;
         });
     });
+    delete escaped.exchange(nullptr);
     REQUIRE(on_workers.load() == 64);
     CHECK(job_allocations == 64);
 
