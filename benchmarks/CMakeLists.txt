@@ -3,9 +3,50 @@ if(NOT benchmark_FOUND)
   message(STATUS "anim: Google Benchmark not found, benchmarks skipped")
   return()
 endif()
-file(GLOB ANIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
-foreach(src ${ANIM_BENCH_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+find_package(Threads REQUIRED)
+
+# Micro-benchmarks: one file each, Google Benchmark's own main().
+foreach(name sampling_bench controller_bench)
+  add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE anim::anim anim_warnings benchmark::benchmark benchmark::benchmark_main)
 endforeach()
+
+# Scenario benchmarks: their own main() prints ns per item and ratios to the in-run peer
+# (ratio_report.hpp). See docs/benchmarks.md.
+add_executable(crowd_bench crowd_bench.cpp)
+target_link_libraries(crowd_bench PRIVATE anim::anim anim_warnings benchmark::benchmark Threads::Threads)
+target_include_directories(crowd_bench PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+
+# The node scenario's peers are optional and found through pkg-config; each one is its own
+# translation unit so that its headers (system includes, not held to our warnings) stay apart.
+add_executable(node_scenario_bench node_scenario_bench.cpp)
+target_link_libraries(node_scenario_bench PRIVATE anim::anim anim_warnings benchmark::benchmark)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(ANIM_OGRE QUIET IMPORTED_TARGET OGRE>=1.12)
+  pkg_check_modules(ANIM_OSG QUIET IMPORTED_TARGET openscenegraph-osgAnimation>=3.6 openscenegraph-osgUtil openscenegraph-osg)
+endif()
+if(ANIM_OGRE_FOUND)
+  target_sources(node_scenario_bench PRIVATE node_scenario_ogre.cpp)
+  target_link_libraries(node_scenario_bench PRIVATE PkgConfig::ANIM_OGRE)
+  target_compile_definitions(node_scenario_bench PRIVATE ANIM_BENCH_HAS_OGRE)
+else()
+  message(STATUS "anim: Ogre 1.12 (pkg-config OGRE) not found, node_scenario_bench runs without it")
+endif()
+if(ANIM_OSG_FOUND)
+  target_sources(node_scenario_bench PRIVATE node_scenario_osg.cpp)
+  target_link_libraries(node_scenario_bench PRIVATE PkgConfig::ANIM_OSG)
+  target_compile_definitions(node_scenario_bench PRIVATE ANIM_BENCH_HAS_OSG)
+else()
+  message(STATUS "anim: osgAnimation 3.6 (pkg-config openscenegraph-osgAnimation) not found, node_scenario_bench runs without it")
+endif()
+
+# One translation unit that includes the single header and instantiates one controller; built
+# by scripts/compile_time.sh to measure compile time, not part of the default build.
+add_library(anim_compile_time_tu OBJECT EXCLUDE_FROM_ALL compile_time_tu.cpp)
+target_include_directories(anim_compile_time_tu PRIVATE ${PROJECT_SOURCE_DIR}/single_include)
+target_link_libraries(anim_compile_time_tu PRIVATE anim_warnings Boost::headers)
+if(TARGET glm::glm)
+  target_link_libraries(anim_compile_time_tu PRIVATE glm::glm)
+endif()
+target_compile_features(anim_compile_time_tu PRIVATE cxx_std_20)

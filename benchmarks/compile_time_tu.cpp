@@ -1,0 +1,22 @@
+// The translation unit whose compile time scripts/compile_time.sh measures (docs/benchmarks.md):
+// the single header and one controller on the embedded scene, with play_new, update and
+// evaluate_bones instantiated, as a typical user's file would.
+
+#include <anim/anim.hpp>
+
+#include <memory>
+
+int compile_time_unit() {
+    anim::scene scene;
+    auto& actor = scene.root().create_child("actor");
+    actor.create_child("hips");
+    auto clip = std::make_shared<anim::animation>("walk");
+    if (!clip->set_length(1.0f)) return 1;
+    auto& track = clip->add_transform_track("hips");
+    if (!track.add_key({0.0f, glm::vec3(0.0f), glm::quat(1, 0, 0, 0), glm::vec3(1.0f)})) return 1;
+    anim::animation_controller controller(scene, actor);
+    controller.play_new(anim::animation_parameters(clip).set_looped());
+    if (!controller.update(1.0f / 60.0f)) return 1;
+    controller.evaluate_bones();
+    return 0;
+}

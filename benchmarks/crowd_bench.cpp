@@ -1,0 +1,380 @@
+// Crowd (docs/benchmarks.md): characters with a 67-joint human skeleton, each sampling two
+// looped clips of dense 30 Hz keys (41 and 25 keys per track) at its own time and blending
+// them 50/50 into its local pose. 100, 1,000 and 10,000 characters, 1 and 2 threads. Three
+// variants measured in the same run:
+//   embedded       anim controllers on the embedded scene graph (one node per joint)
+//   pose_array     anim controllers on a minimal adapter whose skeletons are flat pose arrays
+//   reference_loop a hand-written loop: clip keys in per-channel arrays, one cursor per clip
+//                  and character, lerp/nlerp, blend into a pose array (the in-run peer,
+//                  standing in for ozz-animation, which is not installable here)
+// One iteration is one frame: update() every controller, then anim::evaluate_bones through a
+// thread-pool executor (controllers defer bone evaluation). The summary prints ns per
+// joint-instance (characters x 67 joints x 2 clip instances) and ms per frame.
+
+#include "ratio_report.hpp"
+#include "thread_pool.hpp"
+
+#include <anim/anim.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace {
+
+// --- skeleton and clips ----------------------------------------------------------------------
+
+struct joint_def {
+    const char* name;
+    int parent;  ///< index into the table, -1 for the root
+};
+
+/// A humanoid skeleton: spine and head, two arms with five three-segment fingers and end
+/// joints, two legs. Built once from the table below.
+std::vector<joint_def> make_skeleton() {
+    std::vector<joint_def> j = {{"Hips", -1},   {"Spine", 0},     {"Spine1", 1},      {"Spine2", 2},   {"Neck", 3},
+                                {"Head", 4},    {"HeadTop_End", 5}, {"LeftEye", 5},   {"RightEye", 5}};
+    static const char* const sides[] = {"Left", "Right"};
+    static const char* const fingers[] = {"Thumb", "Index", "Middle", "Ring", "Pinky"};
+    static std::vector<std::string> names;  // the table points into these
+    names.reserve(80);
+    const auto add = [&](std::string name, int parent) {
+        names.push_back(std::move(name));
+        j.push_back({names.back().c_str(), parent});
+        return static_cast<int>(j.size()) - 1;
+    };
+    for (const char* side : sides) {
+        const std::string s(side);
+        const int shoulder = add(s + "Shoulder", 3);
+        const int arm = add(s + "Arm", shoulder);
+        const int fore = add(s + "ForeArm", arm);
+        const int hand = add(s + "Hand", fore);
+        for (const char* finger : fingers) {
+            int parent = hand;
+            for (int seg = 1; seg <= 4; ++seg) parent = add(s + "Hand" + finger + std::to_string(seg), parent);
+        }
+    }
+    for (const char* side : sides) {
+        const std::string s(side);
+        const int up = add(s + "UpLeg", 0);
+        const int leg = add(s + "Leg", up);
+        const int foot = add(s + "Foot", leg);
+        const int toe = add(s + "ToeBase", foot);
+        add(s + "Toe_End", toe);
+    }
+    return j;
+}
+
+const std::vector<joint_def>& joints() {
+    static const std::vector<joint_def> s = make_skeleton();
+    return s;
+}
+constexpr std::size_t joint_count = 67;
+constexpr int clip_keys[2] = {41, 25};
+constexpr float key_rate = 30.0f;
+constexpr float dt = 1.0f / 60.0f;
+
+float clip_length(int clip) { return static_cast<float>(clip_keys[clip] - 1) / key_rate; }
+
+/// Key k of joint j in clip c: a bone offset with a small sway, a rotation of up to 0.6 rad
+/// about a per-joint axis, a scale near 1. The last key repeats the first (seamless loop).
+anim::transform clip_key(int c, std::size_t j, int k) {
+    const int kk = k == clip_keys[c] - 1 ? 0 : k;
+    const float phase = 6.2831853f * static_cast<float>(kk) / static_cast<float>(clip_keys[c] - 1);
+    const float fj = static_cast<float>(j), fc = static_cast<float>(c);
+    const glm::vec3 axis = glm::normalize(glm::vec3(std::sin(fj), 1.0f + fc, std::cos(0.7f * fj)));
+    return {glm::vec3(0.02f * std::sin(phase + fj), 0.1f + 0.01f * fj, 0.03f * std::cos(phase + fc)),
+            glm::angleAxis(0.6f * std::sin(phase + 0.3f * fj + fc), axis),
+            glm::vec3(1.0f + 0.01f * std::sin(phase + fj))};
+}
+
+std::shared_ptr<anim::animation> make_clip(int c) {
+    auto clip = std::make_shared<anim::animation>(c == 0 ? "walk" : "run");
+    clip->set_length(clip_length(c)).ignore();
+    for (std::size_t j = 0; j < joint_count; ++j) {
+        auto& track = clip->add_transform_track(joints()[j].name);
+        for (int k = 0; k < clip_keys[c]; ++k) {
+            const anim::transform t = clip_key(c, j, k);
+            track.add_key({static_cast<float>(k) / key_rate, t.position, t.rotation, t.scale}).ignore();
+        }
+    }
+    return clip;
+}
+
+const std::array<std::shared_ptr<anim::animation>, 2>& clips() {
+    static const std::array<std::shared_ptr<anim::animation>, 2> c{make_clip(0), make_clip(1)};
+    return c;
+}
+
+/// Character i's start time in clip c: spread over the clip so characters differ.
+float start_time(std::size_t i, int c) {
+    return clip_length(c) * static_cast<float>((i * 7919u + static_cast<std::size_t>(c) * 104729u) % 1000u) / 1000.0f;
+}
+
+struct deferred_bones : anim::default_policies {
+    static constexpr bool defer_bone_evaluation = true;
+};
+
+// --- a minimal adapter: skeletons are flat pose arrays ---------------------------------------
+
+struct pose_character {
+    std::array<anim::transform, joint_count> pose{};
+};
+
+/// Each character is a root node (joint -1) with the skeleton's joints below it; a joint's
+/// pose lives in its character's array. No per-node objects, no names stored per character.
+class pose_array_adapter {
+public:
+    struct node_handle {
+        pose_character* character = nullptr;
+        int joint = -1;
+        friend bool operator==(const node_handle&, const node_handle&) = default;
+    };
+    using skeleton_handle = pose_character*;
+    using attribute_handle = int;
+    using value_types = anim::default_value_types;
+
+    std::string_view name(node_handle n) const noexcept {
+        return n.joint < 0 ? std::string_view("character") : std::string_view(joints()[static_cast<std::size_t>(n.joint)].name);
+    }
+    node_handle parent(node_handle n) const noexcept {
+        if (n.joint < 0) return {};
+        return {n.character, joints()[static_cast<std::size_t>(n.joint)].parent};
+    }
+    std::size_t child_count(node_handle n) const noexcept { return children()[index(n)].size(); }
+    node_handle child(node_handle n, std::size_t i) const noexcept { return {n.character, children()[index(n)][i]}; }
+    anim::transform local_transform(node_handle n) const noexcept {
+        return n.joint < 0 ? anim::transform{} : n.character->pose[static_cast<std::size_t>(n.joint)];
+    }
+    void set_local_transform(node_handle n, const anim::transform& t) const noexcept {
+        if (n.joint >= 0) n.character->pose[static_cast<std::size_t>(n.joint)] = t;
+    }
+    skeleton_handle skeleton(node_handle n) const noexcept { return n.joint < 0 ? n.character : nullptr; }
+    std::size_t bone_count(skeleton_handle) const noexcept { return joint_count; }
+    node_handle bone_node(skeleton_handle s, std::size_t i) const noexcept { return {s, static_cast<int>(i)}; }
+    anim::transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->pose[i]; }
+    void set_bone_pose(skeleton_handle s, std::size_t i, const anim::transform& t) const noexcept { s->pose[i] = t; }
+    anim::result<attribute_handle> resolve_attribute(node_handle, const anim::attribute_path&, std::size_t) const {
+        return anim::status{anim::errc::unresolved_binding, "the pose-array adapter has no attributes"};
+    }
+    void write_attribute(attribute_handle, const value_types::variant&) const noexcept {}
+    std::uint64_t structure_version() const noexcept { return 0; }
+
+private:
+    /// Children per joint (index 0 is the character root, joint j is index j + 1).
+    static const std::vector<std::vector<int>>& children() {
+        static const std::vector<std::vector<int>> c = [] {
+            std::vector<std::vector<int>> out(joint_count + 1);
+            for (std::size_t j = 0; j < joint_count; ++j)
+                out[static_cast<std::size_t>(joints()[j].parent + 1)].push_back(static_cast<int>(j));
+            return out;
+        }();
+        return c;
+    }
+    static std::size_t index(node_handle n) noexcept { return static_cast<std::size_t>(n.joint + 1); }
+};
+static_assert(anim::scene_adapter<pose_array_adapter>);
+
+// --- fixtures (one kept alive at a time: building 10,000 characters is not free) -------------
+
+struct crowd {
+    virtual ~crowd() = default;
+    virtual void frame(const example::thread_pool_executor* pool) = 0;
+    virtual const anim::transform& probe() const = 0;
+};
+
+template <class Controller>
+void play_both(Controller& ctrl, std::size_t i) {
+    for (int c = 0; c < 2; ++c)
+        ctrl.play_new(anim::animation_parameters(clips()[static_cast<std::size_t>(c)])
+                          .set_looped()
+                          .set_weight(0.5f)
+                          .set_time(start_time(i, c)));
+}
+
+template <class Controllers>
+void step_frame(Controllers& controllers, const example::thread_pool_executor* pool) {
+    for (auto& c : controllers) c->update(dt).ignore();
+    if (pool) anim::evaluate_bones(controllers, *pool);
+    else anim::evaluate_bones(controllers);
+}
+
+struct embedded_crowd final : crowd {
+    using controller = anim::basic_embedded_controller<anim::default_value_types, deferred_bones>;
+    anim::scene scene;
+    std::vector<std::unique_ptr<controller>> controllers;
+    anim::scene_node* last = nullptr;
+
+    explicit embedded_crowd(std::size_t count) {
+        for (std::size_t i = 0; i < count; ++i) {
+            auto& actor = scene.root().create_child("character" + std::to_string(i));
+            auto& model = actor.add_animated_model();
+            std::vector<anim::scene_node*> nodes;
+            for (const joint_def& j : joints()) {
+                anim::scene_node& parent = j.parent < 0 ? actor : *nodes[static_cast<std::size_t>(j.parent)];
+                nodes.push_back(&parent.create_child(j.name));
+                model.add_bone(*nodes.back());
+            }
+            last = nodes.back();
+            play_both(*controllers.emplace_back(std::make_unique<controller>(scene, actor)), i);
+        }
+        step_frame(controllers, nullptr);  // binds outside the timed loop
+    }
+    void frame(const example::thread_pool_executor* pool) override { step_frame(controllers, pool); }
+    const anim::transform& probe() const override { return last->local_transform(); }
+};
+
+struct pose_array_crowd final : crowd {
+    using controller = anim::basic_animation_controller<pose_array_adapter, deferred_bones>;
+    std::vector<pose_character> characters;
+    std::vector<std::unique_ptr<controller>> controllers;
+
+    explicit pose_array_crowd(std::size_t count) : characters(count) {
+        for (std::size_t i = 0; i < count; ++i)
+            play_both(*controllers.emplace_back(
+                          std::make_unique<controller>(pose_array_adapter{}, pose_array_adapter::node_handle{&characters[i], -1})),
+                      i);
+        step_frame(controllers, nullptr);
+    }
+    void frame(const example::thread_pool_executor* pool) override { step_frame(controllers, pool); }
+    const anim::transform& probe() const override { return characters.back().pose[joint_count - 1]; }
+};
+
+/// The hand-written peer. Keys of a clip: one time array (all tracks share it) and, per
+/// channel, values laid out joint-major; a forward cursor per clip and character.
+struct reference_crowd final : crowd {
+    struct clip_data {
+        std::vector<float> times;
+        std::vector<glm::vec3> positions, scales;  // [joint * keys + key]
+        std::vector<glm::quat> rotations;
+        float length = 0.0f;
+        std::size_t keys = 0;
+    };
+    struct cursor {
+        double time = 0.0;
+        std::size_t key = 0;  ///< times[key] <= time < times[key + 1]
+    };
+    std::array<clip_data, 2> data;
+    std::vector<std::array<cursor, 2>> cursors;
+    std::vector<pose_character> characters;
+
+    explicit reference_crowd(std::size_t count) : cursors(count), characters(count) {
+        for (int c = 0; c < 2; ++c) {
+            clip_data& d = data[static_cast<std::size_t>(c)];
+            d.keys = static_cast<std::size_t>(clip_keys[c]);
+            d.length = clip_length(c);
+            for (std::size_t k = 0; k < d.keys; ++k) d.times.push_back(static_cast<float>(k) / key_rate);
+            for (std::size_t j = 0; j < joint_count; ++j)
+                for (int k = 0; k < clip_keys[c]; ++k) {
+                    const anim::transform t = clip_key(c, j, k);
+                    d.positions.push_back(t.position);
+                    d.rotations.push_back(t.rotation);
+                    d.scales.push_back(t.scale);
+                }
+        }
+        for (std::size_t i = 0; i < count; ++i)
+            for (int c = 0; c < 2; ++c) cursors[i][static_cast<std::size_t>(c)].time = start_time(i, c);
+        frame(nullptr);
+    }
+
+    static float advance_cursor(const clip_data& d, cursor& cur) {
+        cur.time += dt;
+        if (cur.time >= d.length) cur.time -= d.length;
+        const float t = static_cast<float>(cur.time);
+        if (t < d.times[cur.key]) cur.key = 0;  // wrapped
+        while (cur.key + 2 < d.keys && d.times[cur.key + 1] <= t) ++cur.key;
+        return (t - d.times[cur.key]) / (d.times[cur.key + 1] - d.times[cur.key]);
+    }
+
+    static glm::quat nlerp(const glm::quat& a, const glm::quat& b, float f) {
+        const float sign = glm::dot(a, b) < 0.0f ? -1.0f : 1.0f;
+        return glm::normalize(a * (1.0f - f) + b * (sign * f));
+    }
+
+    void character(std::size_t i) {
+        float f[2];
+        std::size_t base[2];
+        for (std::size_t c = 0; c < 2; ++c) {
+            f[c] = advance_cursor(data[c], cursors[i][c]);
+            base[c] = cursors[i][c].key;
+        }
+        anim::transform* pose = characters[i].pose.data();
+        for (std::size_t j = 0; j < joint_count; ++j) {
+            anim::transform s[2];
+            for (std::size_t c = 0; c < 2; ++c) {
+                const clip_data& d = data[c];
+                const std::size_t k = j * d.keys + base[c];
+                s[c].position = glm::mix(d.positions[k], d.positions[k + 1], f[c]);
+                s[c].rotation = nlerp(d.rotations[k], d.rotations[k + 1], f[c]);
+                s[c].scale = glm::mix(d.scales[k], d.scales[k + 1], f[c]);
+            }
+            pose[j] = {glm::mix(s[0].position, s[1].position, 0.5f), nlerp(s[0].rotation, s[1].rotation, 0.5f),
+                       glm::mix(s[0].scale, s[1].scale, 0.5f)};
+        }
+    }
+
+    void frame(const example::thread_pool_executor* pool) override {
+        if (pool) pool->run(characters.size(), [this](std::size_t i) { character(i); });
+        else
+            for (std::size_t i = 0; i < characters.size(); ++i) character(i);
+    }
+    const anim::transform& probe() const override { return characters.back().pose[joint_count - 1]; }
+};
+
+std::unique_ptr<crowd> make_crowd(std::string_view variant, std::size_t count) {
+    if (variant == "embedded") return std::make_unique<embedded_crowd>(count);
+    if (variant == "pose_array") return std::make_unique<pose_array_crowd>(count);
+    return std::make_unique<reference_crowd>(count);
+}
+
+/// The fixture of the last (variant, count) asked for; benchmarks are registered so that the
+/// thread counts of one fixture follow each other.
+crowd& fixture(std::string_view variant, std::size_t count) {
+    static std::unique_ptr<crowd> current;
+    static std::string current_variant;
+    static std::size_t current_count = 0;
+    if (!current || current_variant != variant || current_count != count) {
+        current.reset();
+        current = make_crowd(variant, count);
+        current_variant = std::string(variant);
+        current_count = count;
+    }
+    return *current;
+}
+
+example::thread_pool& pool() {
+    static example::thread_pool p(1);  // one worker + the calling thread = 2 threads
+    return p;
+}
+
+void run_crowd(benchmark::State& state, std::string variant) {
+    const auto count = static_cast<std::size_t>(state.range(0));
+    const bool two_threads = state.range(1) == 2;
+    crowd& c = fixture(variant, count);
+    const example::thread_pool_executor executor{pool()};
+    for (auto _ : state) {
+        c.frame(two_threads ? &executor : nullptr);
+        benchmark::DoNotOptimize(c.probe());
+    }
+    state.counters["items"] = static_cast<double>(count * joint_count * 2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    for (const char* variant : {"embedded", "pose_array", "reference_loop"})
+        for (int count : {100, 1000, 10000})
+            benchmark::RegisterBenchmark(variant, run_crowd, std::string(variant))
+                ->ArgNames({"chars", "threads"})
+                ->Args({count, 1})
+                ->Args({count, 2})
+                ->UseRealTime()
+                ->Unit(benchmark::kMicrosecond);
+    return anim_bench::run_with_ratios(argc, argv, "reference_loop");
+}
