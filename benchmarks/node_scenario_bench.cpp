@@ -57,7 +57,7 @@ void anim_node_scenario(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(anim_node_scenario)->Name("anim/node_scenario")->UseRealTime();
+BENCHMARK(anim_node_scenario)->Name("anim/node_scenario");
 
 int main(int argc, char** argv) {
 #if !defined(ANIM_BENCH_HAS_OGRE)

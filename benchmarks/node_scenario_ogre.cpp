@@ -80,4 +80,4 @@ void ogre_node_scenario(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(ogre_node_scenario)->Name("ogre/node_scenario")->UseRealTime();
+BENCHMARK(ogre_node_scenario)->Name("ogre/node_scenario");

@@ -102,4 +102,4 @@ void osg_node_scenario(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(osg_node_scenario)->Name("osg/node_scenario")->UseRealTime();
+BENCHMARK(osg_node_scenario)->Name("osg/node_scenario");

@@ -3,7 +3,8 @@
 // of every variant to a reference variant measured in the same run. Benchmarks are named
 // "<variant>/<case>" and report counter "items" (work items per iteration: track-instances,
 // joint-instances); with --benchmark_repetitions the medians are compared, else the single run.
-// Wall time is used throughout (multi-threaded variants would under-report CPU time).
+// Benchmarks marked UseRealTime() are compared by wall time (multi-threaded ones must be: CPU
+// time counts the calling thread only), the others by CPU time, steadier on a loaded machine.
 
 #include <benchmark/benchmark.h>
 
@@ -32,7 +33,9 @@ public:
             // A median replaces the single repetitions; otherwise the first single run counts.
             if (!median && e.set) continue;
             const auto items = run.counters.find("items");
-            e.ns_per_frame = run.GetAdjustedRealTime() * to_ns(run.time_unit);
+            const bool wall = run.run_name.time_type == "real_time";
+            e.ns_per_frame = (wall ? run.GetAdjustedRealTime() : run.GetAdjustedCPUTime()) * to_ns(run.time_unit);
+            e.wall = wall;
             e.items = items == run.counters.end() ? 1.0 : items->second.value;
             e.set = true;
             e.median = median;
@@ -41,19 +44,20 @@ public:
 
     void Finalize() override {
         ConsoleReporter::Finalize();
-        std::printf("\nSummary (%s wall time; ratio = variant / %s, > 1 means slower than %s):\n",
-                    any_median() ? "median" : "single-run", reference_.c_str(), reference_.c_str());
-        std::printf("%-28s %-18s %12s %12s %8s\n", "case", "variant", "ms/frame", "ns/item", "ratio");
+        std::printf("\nSummary (%s; ratio = variant / %s, > 1 means slower than %s):\n",
+                    any_median() ? "medians" : "single runs", reference_.c_str(), reference_.c_str());
+        std::printf("%-30s %-16s %5s %12s %12s %8s\n", "case", "variant", "time", "ms/frame", "ns/item", "ratio");
         for (const auto& [case_name, variants] : results_) {
             const auto ref = variants.find(reference_);
             for (const auto& [variant, e] : variants) {
                 const double ns_item = e.ns_per_frame / e.items;
+                const char* clock = e.wall ? "wall" : "cpu";
                 if (ref != variants.end())
-                    std::printf("%-28s %-18s %12.4f %12.2f %8.2f\n", case_name.c_str(), variant.c_str(), e.ns_per_frame * 1e-6,
-                                ns_item, ns_item / (ref->second.ns_per_frame / ref->second.items));
+                    std::printf("%-30s %-16s %5s %12.4f %12.2f %8.2f\n", case_name.c_str(), variant.c_str(), clock,
+                                e.ns_per_frame * 1e-6, ns_item, ns_item / (ref->second.ns_per_frame / ref->second.items));
                 else
-                    std::printf("%-28s %-18s %12.4f %12.2f %8s\n", case_name.c_str(), variant.c_str(), e.ns_per_frame * 1e-6,
-                                ns_item, "-");
+                    std::printf("%-30s %-16s %5s %12.4f %12.2f %8s\n", case_name.c_str(), variant.c_str(), clock,
+                                e.ns_per_frame * 1e-6, ns_item, "-");
             }
         }
         std::fflush(stdout);
@@ -65,6 +69,7 @@ private:
         double items = 1.0;
         bool set = false;
         bool median = false;
+        bool wall = false;
     };
 
     static double to_ns(benchmark::TimeUnit unit) {
