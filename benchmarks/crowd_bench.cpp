@@ -209,11 +209,12 @@ struct embedded_crowd final : crowd {
     using controller = anim::basic_embedded_controller<anim::default_value_types, deferred_bones>;
     anim::scene scene;
     std::vector<std::unique_ptr<controller>> controllers;
+    std::vector<anim::scene_node*> actors;
     anim::scene_node* last = nullptr;
 
     explicit embedded_crowd(std::size_t count) {
         for (std::size_t i = 0; i < count; ++i) {
-            auto& actor = scene.root().create_child("character" + std::to_string(i));
+            auto& actor = *actors.emplace_back(&scene.root().create_child("character" + std::to_string(i)));
             auto& model = actor.add_animated_model();
             std::vector<anim::scene_node*> nodes;
             for (const joint_def& j : joints()) {
@@ -365,9 +366,41 @@ void run_crowd(benchmark::State& state, std::string variant) {
     state.counters["items"] = static_cast<double>(count * joint_count * 2);
 }
 
+/// The variants must compute the same poses, or the comparison means nothing: a few frames
+/// of a small crowd, every joint compared (the reference blends rotations by nlerp, anim by
+/// slerp; at a factor of 0.5 they differ by far less than the tolerance).
+bool variants_agree() {
+    constexpr std::size_t count = 8;
+    embedded_crowd embedded(count);
+    pose_array_crowd array(count);
+    reference_crowd reference(count);
+    for (int f = 0; f < 45; ++f) {
+        embedded.frame(nullptr);
+        array.frame(nullptr);
+        reference.frame(nullptr);
+    }
+    const auto close = [](const anim::transform& a, const anim::transform& b) {
+        return glm::length(a.position - b.position) < 1e-4f && std::abs(glm::dot(a.rotation, b.rotation)) > 1.0f - 1e-5f &&
+               glm::length(a.scale - b.scale) < 1e-4f;
+    };
+    for (std::size_t i = 0; i < count; ++i)
+        for (std::size_t j = 0; j < joint_count; ++j) {
+            const anim::transform& r = reference.characters[i].pose[j];
+            const anim::transform& a = array.characters[i].pose[j];
+            const anim::transform& e = embedded.controllers[i]->adapter().bone_pose(embedded.controllers[i]->adapter().skeleton(embedded.actors[i]), j);
+            if (!close(r, a) || !close(r, e)) {
+                std::fprintf(stderr, "crowd_bench: character %zu joint %zu (%s) differs between variants\n", i, j,
+                             joints()[j].name);
+                return false;
+            }
+        }
+    return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (!variants_agree()) return 1;
     for (const char* variant : {"embedded", "pose_array", "reference_loop"})
         for (int count : {100, 1000, 10000})
             benchmark::RegisterBenchmark(variant, run_crowd, std::string(variant))
