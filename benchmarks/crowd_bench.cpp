@@ -21,6 +21,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -366,6 +369,26 @@ void run_crowd(benchmark::State& state, std::string variant) {
     state.counters["items"] = static_cast<double>(count * joint_count * 2);
 }
 
+// Instruction counting (callgrind): one function per variant, so that
+// --toggle-collect='*measured_frame*' counts exactly the per-frame work (docs/benchmarks.md).
+[[gnu::noinline]] void measured_frame_embedded(crowd& c) { c.frame(nullptr); }
+[[gnu::noinline]] void measured_frame_pose_array(crowd& c) { c.frame(nullptr); }
+[[gnu::noinline]] void measured_frame_reference_loop(crowd& c) { c.frame(nullptr); }
+
+void run_frames(std::size_t count, int frames) {
+    for (const char* variant : {"embedded", "pose_array", "reference_loop"}) {
+        const auto c = make_crowd(variant, count);
+        const std::string_view v(variant);
+        for (int f = 0; f < frames; ++f) {
+            if (v == "embedded") measured_frame_embedded(*c);
+            else if (v == "pose_array") measured_frame_pose_array(*c);
+            else measured_frame_reference_loop(*c);
+        }
+        benchmark::DoNotOptimize(c->probe());
+    }
+    std::printf("%d frames x %zu joint-instances per variant, 1 thread\n", frames, count * joint_count * 2);
+}
+
 /// The variants must compute the same poses, or the comparison means nothing: a few frames
 /// of a small crowd, every joint compared (the reference blends rotations by nlerp, anim by
 /// slerp; at a factor of 0.5 they differ by far less than the tolerance).
@@ -401,6 +424,12 @@ bool variants_agree() {
 
 int main(int argc, char** argv) {
     if (!variants_agree()) return 1;
+    // --frames=N [--chars=C]: no timing, N serial frames of each variant for callgrind.
+    if (argc >= 2 && std::strncmp(argv[1], "--frames=", 9) == 0) {
+        const bool chars_given = argc >= 3 && std::strncmp(argv[2], "--chars=", 8) == 0;
+        run_frames(chars_given ? static_cast<std::size_t>(std::atol(argv[2] + 8)) : 100, std::atoi(argv[1] + 9));
+        return 0;
+    }
     for (const char* variant : {"embedded", "pose_array", "reference_loop"})
         for (int count : {100, 1000, 10000})
             benchmark::RegisterBenchmark(variant, run_crowd, std::string(variant))

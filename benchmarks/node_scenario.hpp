@@ -45,6 +45,13 @@ inline key make_key(int a, int n, int k) {
                {std::cos(0.5f * angle), axis[0] * s, axis[1] * s, axis[2] * s}};
 }
 
+/// Instruction counting (callgrind): build the scenario, then run `frames` frames, each through
+/// a function named measured_frame_* so that `--toggle-collect='*measured_frame*'` counts
+/// exactly the per-frame work. One per library; the peers' only when built.
+void run_frames_anim(int frames);
+void run_frames_ogre(int frames);
+void run_frames_osg(int frames);
+
 inline std::string node_name(int n) { return std::string("n").append(std::to_string(n)); }
 inline std::string character_name(int c) { return std::string("character").append(std::to_string(c)); }
 inline std::string animation_name(int a) { return std::string("anim").append(std::to_string(a)); }

@@ -10,6 +10,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -32,32 +35,51 @@ std::shared_ptr<anim::animation> make_animation(int a) {
     return anim_res;
 }
 
-void anim_node_scenario(benchmark::State& state) {
+struct anim_scene {
     anim::scene scene;
     std::vector<std::shared_ptr<anim::animation>> clips;
-    for (int a = 0; a < animations; ++a) clips.push_back(make_animation(a));
     std::vector<std::unique_ptr<anim::animation_controller>> controllers;
     anim::scene_node* probe = nullptr;
-    for (int c = 0; c < characters; ++c) {
-        auto& actor = scene.root().create_child(character_name(c));
-        for (int n = 0; n < nodes; ++n) probe = &actor.create_child(node_name(n));
-        auto& ctrl = *controllers.emplace_back(std::make_unique<anim::animation_controller>(scene, actor));
-        for (int a = 0; a < animations; ++a)
-            ctrl.play_new(anim::animation_parameters(clips[static_cast<std::size_t>(a)])
-                              .set_looped()
-                              .set_weight(weights[static_cast<std::size_t>(a)]));
-        ctrl.update(0.0f).ignore();  // binds the tracks outside the timed loop
+
+    anim_scene() {
+        for (int a = 0; a < animations; ++a) clips.push_back(make_animation(a));
+        for (int c = 0; c < characters; ++c) {
+            auto& actor = scene.root().create_child(character_name(c));
+            for (int n = 0; n < nodes; ++n) probe = &actor.create_child(node_name(n));
+            auto& ctrl = *controllers.emplace_back(std::make_unique<anim::animation_controller>(scene, actor));
+            for (int a = 0; a < animations; ++a)
+                ctrl.play_new(anim::animation_parameters(clips[static_cast<std::size_t>(a)])
+                                  .set_looped()
+                                  .set_weight(weights[static_cast<std::size_t>(a)]));
+            ctrl.update(0.0f).ignore();  // binds the tracks outside the measured frames
+        }
     }
+};
+
+[[gnu::noinline]] void measured_frame_anim(anim_scene& s) {
+    for (auto& ctrl : s.controllers) ctrl->update(dt).ignore();
+}
+
+void anim_node_scenario(benchmark::State& state) {
+    anim_scene s;
     for (auto _ : state) {
-        for (auto& ctrl : controllers) ctrl->update(dt).ignore();
-        benchmark::DoNotOptimize(probe->local_transform());
+        measured_frame_anim(s);
+        benchmark::DoNotOptimize(s.probe->local_transform());
     }
     state.counters["items"] = track_instances;
 }
 
 }  // namespace
 
+void node_scenario::run_frames_anim(int frames) {
+    anim_scene s;
+    for (int f = 0; f < frames; ++f) measured_frame_anim(s);
+    benchmark::DoNotOptimize(s.probe->local_transform());
+}
+
 BENCHMARK(anim_node_scenario)->Name("anim/node_scenario");
+
+using node_scenario::track_instances;
 
 int main(int argc, char** argv) {
 #if !defined(ANIM_BENCH_HAS_OGRE)
@@ -66,5 +88,18 @@ int main(int argc, char** argv) {
 #if !defined(ANIM_BENCH_HAS_OSG)
     std::printf("node_scenario_bench: osgAnimation not found at configure time, its peer is skipped\n");
 #endif
+    // --frames=N: no timing, N frames of each library for callgrind (docs/benchmarks.md).
+    if (argc == 2 && std::strncmp(argv[1], "--frames=", 9) == 0) {
+        const int frames = std::atoi(argv[1] + 9);
+        node_scenario::run_frames_anim(frames);
+#if defined(ANIM_BENCH_HAS_OGRE)
+        node_scenario::run_frames_ogre(frames);
+#endif
+#if defined(ANIM_BENCH_HAS_OSG)
+        node_scenario::run_frames_osg(frames);
+#endif
+        std::printf("%d frames x %d track-instances per library\n", frames, track_instances);
+        return 0;
+    }
     return anim_bench::run_with_ratios(argc, argv, "anim");
 }

@@ -68,16 +68,26 @@ struct ogre_scene {
     ogre_scene& operator=(const ogre_scene&) = delete;
 };
 
+[[gnu::noinline]] void measured_frame_ogre(ogre_scene& s) {
+    for (Ogre::AnimationState* st : s.states) st->addTime(dt);
+    s.scene->_applySceneAnimations();
+}
+
 void ogre_node_scenario(benchmark::State& state) {
     ogre_scene s;
     for (auto _ : state) {
-        for (Ogre::AnimationState* st : s.states) st->addTime(dt);
-        s.scene->_applySceneAnimations();
+        measured_frame_ogre(s);
         benchmark::DoNotOptimize(s.probe->getPosition());
     }
     state.counters["items"] = track_instances;
 }
 
 }  // namespace
+
+void node_scenario::run_frames_ogre(int frames) {
+    ogre_scene s;
+    for (int f = 0; f < frames; ++f) measured_frame_ogre(s);
+    benchmark::DoNotOptimize(s.probe->getPosition());
+}
 
 BENCHMARK(ogre_node_scenario)->Name("ogre/node_scenario");

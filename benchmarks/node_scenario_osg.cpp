@@ -91,15 +91,23 @@ struct osg_scene {
     }
 };
 
+[[gnu::noinline]] void measured_frame_osg(osg_scene& s) { s.step(dt); }
+
 void osg_node_scenario(benchmark::State& state) {
     osg_scene s;
     for (auto _ : state) {
-        s.step(dt);
+        measured_frame_osg(s);
         benchmark::DoNotOptimize(s.probe->getMatrix());
     }
     state.counters["items"] = track_instances;
 }
 
 }  // namespace
+
+void node_scenario::run_frames_osg(int frames) {
+    osg_scene s;
+    for (int f = 0; f < frames; ++f) measured_frame_osg(s);
+    benchmark::DoNotOptimize(s.probe->getMatrix());
+}
 
 BENCHMARK(osg_node_scenario)->Name("osg/node_scenario");
