@@ -369,11 +369,12 @@ void run_crowd(benchmark::State& state, std::string variant) {
     state.counters["items"] = static_cast<double>(count * joint_count * 2);
 }
 
-// Instruction counting (callgrind): one function per variant, so that
+// Instruction counting (callgrind): one function per variant (noipa: identical bodies must
+// not be folded into one symbol), so that
 // --toggle-collect='*measured_frame*' counts exactly the per-frame work (docs/benchmarks.md).
-[[gnu::noinline]] void measured_frame_embedded(crowd& c) { c.frame(nullptr); }
-[[gnu::noinline]] void measured_frame_pose_array(crowd& c) { c.frame(nullptr); }
-[[gnu::noinline]] void measured_frame_reference_loop(crowd& c) { c.frame(nullptr); }
+[[gnu::noipa]] void measured_frame_embedded(crowd& c) { c.frame(nullptr); }
+[[gnu::noipa]] void measured_frame_pose_array(crowd& c) { c.frame(nullptr); }
+[[gnu::noipa]] void measured_frame_reference_loop(crowd& c) { c.frame(nullptr); }
 
 void run_frames(std::size_t count, int frames) {
     for (const char* variant : {"embedded", "pose_array", "reference_loop"}) {

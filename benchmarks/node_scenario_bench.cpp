@@ -56,7 +56,7 @@ struct anim_scene {
     }
 };
 
-[[gnu::noinline]] void measured_frame_anim(anim_scene& s) {
+[[gnu::noipa]] void measured_frame_anim(anim_scene& s) {
     for (auto& ctrl : s.controllers) ctrl->update(dt).ignore();
 }
 

@@ -68,7 +68,7 @@ struct ogre_scene {
     ogre_scene& operator=(const ogre_scene&) = delete;
 };
 
-[[gnu::noinline]] void measured_frame_ogre(ogre_scene& s) {
+[[gnu::noipa]] void measured_frame_ogre(ogre_scene& s) {
     for (Ogre::AnimationState* st : s.states) st->addTime(dt);
     s.scene->_applySceneAnimations();
 }

@@ -91,7 +91,7 @@ struct osg_scene {
     }
 };
 
-[[gnu::noinline]] void measured_frame_osg(osg_scene& s) { s.step(dt); }
+[[gnu::noipa]] void measured_frame_osg(osg_scene& s) { s.step(dt); }
 
 void osg_node_scenario(benchmark::State& state) {
     osg_scene s;
