@@ -31,15 +31,26 @@ median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] 
     echo "unit: $tu ($("$cxx" -std=c++20 -Isingle_include -E -P "$tu" | wc -l) preprocessed lines)"
 } | tee "$report"
 
+# Wall time, and the compiler's CPU time (user + system), which a loaded machine inflates far
+# less: both are reported, medians of 5 runs.
 times=()
+cpu=()
+TIMEFORMAT='%U %S'
 for run in 1 2 3 4 5; do
     start=$(now)
-    "$cxx" "${flags[@]}" -o "$out_dir/tu.o"
+    if ! user_sys=$( { time "$cxx" "${flags[@]}" -o "$out_dir/tu.o" 2>"$out_dir/tu_errors.txt"; } 2>&1 ); then
+        cat "$out_dir/tu_errors.txt" >&2
+        exit 1
+    fi
     times+=("$(awk -v a="$(now)" -v b="$start" 'BEGIN { print a - b }')")
+    cpu+=("$(echo "$user_sys" | awk '{ print $1 + $2 }')")
 done
 printf '%s\n' "${times[@]}" > "$out_dir/tu_times.txt"
-printf '%s -O2, 5 runs (s): %s\n' "$cxx" "$(printf '%.2f ' "${times[@]}")" | tee -a "$report"
-printf '%s -O2, median (s): %.2f\n' "$cxx" "$(median < "$out_dir/tu_times.txt")" | tee -a "$report"
+printf '%s\n' "${cpu[@]}" > "$out_dir/tu_cpu.txt"
+printf '%s -O2, 5 runs, wall (s): %s\n' "$cxx" "$(printf '%.2f ' "${times[@]}")" | tee -a "$report"
+printf '%s -O2, 5 runs, cpu (s): %s\n' "$cxx" "$(printf '%.2f ' "${cpu[@]}")" | tee -a "$report"
+printf '%s -O2, median wall %.2f s, median cpu %.2f s\n' "$cxx" "$(median < "$out_dir/tu_times.txt")" \
+    "$(median < "$out_dir/tu_cpu.txt")" | tee -a "$report"
 
 clang=""
 for candidate in clang++ clang++-14; do
@@ -69,8 +80,9 @@ if [ "$suite" = 1 ]; then
     cmake -S . -B "$suite_dir" -DCMAKE_BUILD_TYPE=Release -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF \
         -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF >/dev/null
     start=$(now)
-    cmake --build "$suite_dir" -j "$(anim_jobs)" --target anim_tests >/dev/null
-    printf 'test suite (anim_tests, Release, -j%s, from scratch): %.1f s\n' "$(anim_jobs)" "$(awk -v a="$(now)" -v b="$start" 'BEGIN { print a - b }')" \
+    user_sys=$( { time cmake --build "$suite_dir" -j "$(anim_jobs)" --target anim_tests >/dev/null; } 2>&1 )
+    printf 'test suite (anim_tests, Release, -j%s, from scratch): wall %.1f s, cpu %.1f s\n' "$(anim_jobs)" \
+        "$(awk -v a="$(now)" -v b="$start" 'BEGIN { print a - b }')" "$(echo "$user_sys" | tail -n1 | awk '{ print $1 + $2 }')" \
         | tee -a "$report"
 fi
 echo "written: $report"
