@@ -38,8 +38,8 @@ TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady sta
     for (int b = 0; b < bones; ++b) {
         auto& track = wave->add_transform_track("bone" + std::to_string(b));
         for (int k = 0; k < 5; ++k)
-            REQUIRE(track.add_key({k * 0.25f, glm::vec3(static_cast<float>(k), 0.0f, 0.0f),
-                                   glm::angleAxis(k * 0.25f, glm::vec3(0, 0, 1))}));
+            REQUIRE(track.add_key({static_cast<float>(k) * 0.25f, glm::vec3(static_cast<float>(k), 0.0f, 0.0f),
+                                   glm::angleAxis(static_cast<float>(k) * 0.25f, glm::vec3(0, 0, 1))}));
     }
 
     anim::scene scene;
