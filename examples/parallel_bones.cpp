@@ -1,4 +1,4 @@
-// Bone evaluation for many characters on a thread pool (SPEC §6).
+// Bone evaluation for many characters on a thread pool (docs/design.md, "Bone evaluation").
 //
 // 512 characters, each with a 24-bone chain and its own controller whose policies defer bone
 // evaluation. Every frame: update() all controllers (time, weights, plain nodes), then

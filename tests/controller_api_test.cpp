@@ -1,4 +1,4 @@
-// SPEC §4: the low- and medium-level controller API, and its rejection of bad input.
+// docs/controller_api.md: the low- and medium-level controller API, and its rejection of bad input.
 
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
@@ -36,7 +36,7 @@ constexpr float inf = std::numeric_limits<float>::infinity();
 
 }  // namespace
 
-TEST_CASE("animation_parameters defaults, builders and equality (SPEC §2, §7)") {
+TEST_CASE("animation_parameters defaults, builders and equality (docs/parameters.md)") {
     auto a = make_animation("A", 2.0f);
     anim::animation_parameters p(a);
     CHECK(p.animation() == a);

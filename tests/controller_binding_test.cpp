@@ -1,4 +1,4 @@
-// SPEC §5: binding tracks to the scene and blending instances into it.
+// docs/scene_adapter.md and docs/controller.md: binding tracks to the scene and blending instances into it.
 
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
@@ -33,7 +33,7 @@ const glm::vec3 untouched{9, 9, 9};
 }  // namespace
 
 TEST_CASE("transform binding: empty name is the controller's node; search is depth-first pre-order (Child B)") {
-    // The seed's hierarchy:
+    // The "Child B" hierarchy (docs/scene_adapter.md):
     //   Parent
     //     Child A
     //       Parent

@@ -1,4 +1,4 @@
-// The six transition diagrams of seed/diagrams/*.png, every cell. Set-up (SPEC §4): X sets
+// The six transition examples of docs/transitions.md, every cell. Set-up: X sets
 // the node position to (1,0,0), Y to (0,1,0), both looped with length 1 s; steps of 0.1 s;
 // fade time 0.5 s. Base state: Y (index 0) at time 0.5, weight 0.5 heading to 0 with 0.5 s
 // left; X (index 1) at time 0.5, weight 0.5 heading to 1 with 0.5 s left. The "non

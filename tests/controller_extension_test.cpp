@@ -1,4 +1,4 @@
-// SPEC §6: the controller drives a foreign scene graph through a user adapter, animates a
+// docs/scene_adapter.md and docs/controller.md, "Policies": the controller drives a foreign scene graph through a user adapter, animates a
 // user value type through a value_traits specialisation, and takes a replaced policy while
 // the others stay the defaults.
 

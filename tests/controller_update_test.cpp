@@ -1,4 +1,4 @@
-// SPEC §3: one update of an instance — time, weight, auto fade-out, removal, triggers.
+// docs/controller_api.md, "One update": one update of an instance — time, weight, auto fade-out, removal, triggers.
 
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>

@@ -1,4 +1,4 @@
-// SPEC §6: bone evaluation through an executor gives the same poses as serial evaluation,
+// docs/design.md, "Bone evaluation": bone evaluation through an executor gives the same poses as serial evaluation,
 // and deferring it leaves the skeleton alone until evaluate_bones runs.
 
 #include <anim/anim.hpp>

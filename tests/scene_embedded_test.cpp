@@ -115,7 +115,7 @@ TEST_CASE("scene: nodes keep creation order, parents and stable addresses") {
 }
 
 TEST_CASE("scene: duplicate names resolve depth-first, pre-order, children in order") {
-    // The seed's "Child B" hierarchy: Parent{ Child A, Parent{ Child A, Child B }, Child B }.
+    // The "Child B" hierarchy of docs/scene_adapter.md: Parent{ Child A, Parent{ Child A, Child B }, Child B }.
     anim::scene s;
     anim::scene_node& parent = s.root().create_child("Parent");
     parent.create_child("Child A");

@@ -641,12 +641,12 @@ struct value_traits<T> {
     static constexpr const char* name = sizeof(T) == 8 ? "int64" : "int";
 
     static T lerp(T a, T b, float t) {
-        return detail::round_to<T>(static_cast<double>(a) + (static_cast<double>(b) - static_cast<double>(a)) * t);
+        return detail::round_to<T>(static_cast<double>(a) + (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
     }
     static T hermite(T p0, T, T, T, float) { return p0; }
     static T add_difference(T base, T sample, T reference, float w) {
         return detail::round_to<T>(static_cast<double>(base) +
-                                   (static_cast<double>(sample) - static_cast<double>(reference)) * w);
+                                   (static_cast<double>(sample) - static_cast<double>(reference)) * static_cast<double>(w));
     }
     static bool finite(T) { return true; }
 };
@@ -1897,7 +1897,7 @@ using animation = basic_animation<>;
 // ---- end anim/resource/animation.hpp ----
 
 // ---- begin anim/parameters/animation_parameters.hpp ----
-// How one instance of an animation plays (SPEC §2). Plain data with chainable builders; the
+// How one instance of an animation plays (docs/parameters.md). Plain data with chainable builders; the
 // controller validates it when it is added or updated.
 
 // ---- begin anim/parameters/blend_mode.hpp ----
@@ -1907,7 +1907,7 @@ using animation = basic_animation<>;
 
 namespace anim {
 
-/// How an instance combines with what earlier instances produced (SPEC §5).
+/// How an instance combines with what earlier instances produced (docs/controller.md, "Applying to the scene").
 enum class blend_mode : std::uint8_t {
     lerp,      ///< move toward the sample by the weight; the first writer sets the value
     additive,  ///< add (sample - first key) * weight; no effect without an earlier writer
@@ -1934,7 +1934,7 @@ public:
     using animation_ptr = std::shared_ptr<const Animation>;
 
     basic_animation_parameters() = default;
-    /// Plays `animation` with the defaults of SPEC §2; the time range is [0, length].
+    /// Plays `animation` with the defaults of docs/parameters.md; the time range is [0, length].
     explicit basic_animation_parameters(animation_ptr animation)
         : animation_(std::move(animation)),
           animation_name_hash_(animation_ ? animation_->hash() : hash_name("")),
@@ -1943,7 +1943,7 @@ public:
     const animation_ptr& animation() const noexcept { return animation_; }
     name_hash animation_name_hash() const noexcept { return animation_name_hash_; }
 
-    // --- fields (SPEC §2; defaults in the initialisers) ----------------------------------
+    // --- fields (docs/parameters.md; defaults in the initialisers) ----------------------------------
     std::size_t instance_index = 0;  ///< assigned by the controller
     bool looped = false;
     bool remove_on_completion = true;
@@ -1981,7 +1981,7 @@ public:
         return set_time_precise(time_);
     }
 
-    // --- chainable builders (SPEC §7) ----------------------------------------------------
+    // --- chainable builders (docs/parameters.md, "Builders") ----------------------------------------------------
     basic_animation_parameters& set_looped(bool value = true) noexcept { return looped = value, *this; }
     basic_animation_parameters& set_layer(unsigned value) noexcept { return layer = value, *this; }
     basic_animation_parameters& set_additive(bool value = true) noexcept {
@@ -2103,7 +2103,7 @@ private:
 // ---- end anim/parameters/parameters_lookup.hpp ----
 
 // ---- begin anim/policies/blending.hpp ----
-// Blending policy: how a sampled value combines with what earlier instances wrote (SPEC §5).
+// Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
 // The default defers to value_traits<T>, the customisation point for user types.
 
 
@@ -2173,7 +2173,7 @@ struct serial_executor {
 }  // namespace anim
 // ---- end anim/executors/serial_executor.hpp ----
 // ---- begin anim/policies/fading.hpp ----
-// Fading policy: the weight ramp (SPEC §3 steps 2 and 3).
+// Fading policy: the weight ramp (docs/controller_api.md, "One update", steps 2 and 3).
 
 #include <algorithm>
 
@@ -2213,7 +2213,7 @@ struct linear_fading {
 }  // namespace anim
 // ---- end anim/policies/fading.hpp ----
 // ---- begin anim/policies/scheduling.hpp ----
-// Scheduling policy: how one instance's time advances in update(dt) (SPEC §3 step 1).
+// Scheduling policy: how one instance's time advances in update(dt) (docs/controller_api.md, "One update", step 1).
 // A replacement provides the same static `advance` and `order` functions.
 
 #include <algorithm>
@@ -3646,11 +3646,11 @@ namespace anim {
 template <class Animation>
 class animation_ref {
 public:
-    animation_ref(const Animation* animation) noexcept : ptr_(animation) {}
-    animation_ref(const Animation& animation) noexcept : ptr_(&animation) {}
+    animation_ref(const Animation* clip) noexcept : ptr_(clip) {}
+    animation_ref(const Animation& clip) noexcept : ptr_(&clip) {}
     template <class A>
         requires std::is_convertible_v<A*, const Animation*>
-    animation_ref(const std::shared_ptr<A>& animation) noexcept : ptr_(animation.get()) {}
+    animation_ref(const std::shared_ptr<A>& clip) noexcept : ptr_(clip.get()) {}
 
     const Animation* get() const noexcept { return ptr_; }
 
@@ -3663,7 +3663,7 @@ private:
 // ---- begin anim/controller/binding.hpp ----
 // Track bindings: which scene target each track of each playing instance writes, resolved
 // once (names, paths and searches happen here, never per frame) and the per-frame blending
-// of all instances into those targets (SPEC §5).
+// of all instances into those targets (docs/controller.md, "Applying to the scene").
 
 
 #include <algorithm>
@@ -3720,9 +3720,9 @@ public:
             return;
         }
         for (auto& inst : instances) {
-            const auto& animation = *inst.params.animation();
-            if (!inst.bound || inst.transform_targets.size() != animation.transform_tracks().size() ||
-                inst.variant_targets.size() != animation.variant_tracks().size())
+            const auto& clip = *inst.params.animation();
+            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
+                inst.variant_targets.size() != clip.variant_tracks().size())
                 bind(a, root, inst);
         }
     }
@@ -3736,9 +3736,9 @@ public:
             initialised_ = true;
         }
         const auto& params = inst.params;
-        const auto& animation = *params.animation();
-        const std::size_t transform_count = animation.transform_tracks().size();
-        const std::size_t variant_count = animation.variant_tracks().size();
+        const auto& clip = *params.animation();
+        const std::size_t transform_count = clip.transform_tracks().size();
+        const std::size_t variant_count = clip.variant_tracks().size();
         inst.transform_hints.assign(transform_count, transform_hint{});
         inst.variant_hints.assign(variant_count, frame_hint{});
         inst.transform_targets.assign(transform_count, no_target);
@@ -3753,18 +3753,18 @@ public:
             if (search_root == node_handle{}) {
                 start_ok = false;
                 report("start bone '" + params.start_bone + "'",
-                       {errc::unresolved_binding, "animation '" + animation.name() + "': start bone '" +
+                       {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
                                                       params.start_bone + "' not found; its transform tracks are skipped"});
             }
         }
 
         std::size_t j = 0;
-        for (const auto& track : animation.transform_tracks()) {
+        for (const auto& track : clip.transform_tracks()) {
             if (start_ok) inst.transform_targets[j] = bind_transform(a, root, search_root, params.start_bone, track.name());
             ++j;
         }
         j = 0;
-        for (const auto& track : animation.variant_tracks()) {
+        for (const auto& track : clip.variant_tracks()) {
             inst.variant_targets[j] = bind_variant(a, root, track.name(), track.type_index());
             ++j;
         }
@@ -3781,9 +3781,9 @@ public:
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !is_bound(inst)) continue;
-            const auto& animation = *inst.params.animation();
+            const auto& clip = *inst.params.animation();
             std::size_t j = 0;
-            for (const auto& track : animation.transform_tracks()) {
+            for (const auto& track : clip.transform_tracks()) {
                 const std::uint32_t target = inst.transform_targets[j];
                 if (target != no_target && !(target & bone_flag)) {
                     auto& t = nodes_[target];
@@ -3792,7 +3792,7 @@ public:
                 ++j;
             }
             j = 0;
-            for (const auto& track : animation.variant_tracks()) {
+            for (const auto& track : clip.variant_tracks()) {
                 const std::uint32_t target = inst.variant_targets[j];
                 if (target != no_target)
                     blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
@@ -3849,9 +3849,9 @@ private:
     /// it is skipped until the next refresh binds it.
     template <class Instance>
     static bool is_bound(const Instance& inst) noexcept {
-        const auto& animation = *inst.params.animation();
-        return inst.bound && inst.transform_targets.size() == animation.transform_tracks().size() &&
-               inst.variant_targets.size() == animation.variant_tracks().size() &&
+        const auto& clip = *inst.params.animation();
+        return inst.bound && inst.transform_targets.size() == clip.transform_tracks().size() &&
+               inst.variant_targets.size() == clip.variant_tracks().size() &&
                inst.transform_hints.size() == inst.transform_targets.size() &&
                inst.variant_hints.size() == inst.variant_targets.size();
     }
@@ -4391,7 +4391,7 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
 // ---- end anim/controller/replace_animations.hpp ----
 // ---- begin anim/controller/basic_animation_controller.hpp ----
 // The animation controller: schedules, fades, layers and blends animation instances on the
-// sub-tree of one scene node (SPEC §3–§5). It is a template over a scene adapter (how to talk
+// sub-tree of one scene node (docs/controller.md, docs/controller_api.md). It is a template over a scene adapter (how to talk
 // to the scene graph) and a policy bundle (scheduling, fading, blending, bone evaluation).
 //
 // Errors never throw: calls that can fail return a status, npos or false, remember the
@@ -4455,13 +4455,13 @@ public:
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
         requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
-    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {
+    basic_animation_controller(Scene& scene_graph, Node& node) : adapter_(scene_graph), node_(&node) {
         attach();
     }
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
         requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
-    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {
+    basic_animation_controller(Scene& scene_graph, node_handle node) : adapter_(scene_graph), node_(node) {
         attach();
     }
 
@@ -4534,22 +4534,22 @@ public:
     // --- medium-level API --------------------------------------------------------------
 
     /// Highest list position playing `animation`, or npos.
-    std::size_t find_last_animation(ref animation) const noexcept {
+    std::size_t find_last_animation(ref clip) const noexcept {
         for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == animation.get()) return i;
+            if (instances_[i].params.animation().get() == clip.get()) return i;
         return npos;
     }
     /// Highest list position playing `animation` in `layer`, or npos.
-    std::size_t find_last_animation(ref animation, unsigned layer) const noexcept {
+    std::size_t find_last_animation(ref clip, unsigned layer) const noexcept {
         for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == animation.get() && instances_[i].params.layer == layer)
+            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer)
                 return i;
         return npos;
     }
-    parameters_lookup<parameters> get_last_animation_parameters(ref animation) const {
-        return get_animation_parameters(find_last_animation(animation));
+    parameters_lookup<parameters> get_last_animation_parameters(ref clip) const {
+        return get_animation_parameters(find_last_animation(clip));
     }
-    bool is_playing(ref animation) const noexcept { return find_last_animation(animation) != npos; }
+    bool is_playing(ref clip) const noexcept { return find_last_animation(clip) != npos; }
 
     /// Appends a new instance; with fade > 0 it starts at weight 0 and reaches its target
     /// weight in `fade` seconds.
@@ -4573,10 +4573,10 @@ public:
     }
 
     /// Fades the last instance of `animation` to `weight` over `time` seconds.
-    bool fade(ref animation, float weight, float time) {
+    bool fade(ref clip, float weight, float time) {
         if (!std::isfinite(weight)) return report_error({errc::non_finite, "fade: weight is not finite"}), false;
         if (auto s = check_fade("fade", time); !s) return report_error(std::move(s)), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (!p) return false;
         p->target_weight = weight;
         p->target_weight_delay = time;
@@ -4584,9 +4584,9 @@ public:
     }
 
     /// Fades out and removes the last instance of `animation`.
-    bool stop(ref animation, float fade = 0.0f) {
+    bool stop(ref clip, float fade = 0.0f) {
         if (auto s = check_fade("stop", fade); !s) return report_error(std::move(s)), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (p) remove_delayed(*p, fade);
         return p != nullptr;
     }
@@ -4603,17 +4603,17 @@ public:
         return stop_if("stop_all", fade, [](std::size_t) { return true; });
     }
 
-    bool update_animation_time(ref animation, float time) {
+    bool update_animation_time(ref clip, float time) {
         if (!std::isfinite(time)) return report_error({errc::non_finite, "update_animation_time: time is not finite"}), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (p) p->set_time(time);
         return p != nullptr;
     }
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
-    bool update_animation_weight(ref animation, float weight, float fade = 0.0f) {
+    bool update_animation_weight(ref clip, float weight, float fade = 0.0f) {
         if (!std::isfinite(weight)) return report_error({errc::non_finite, "update_animation_weight: weight is not finite"}), false;
         if (auto s = check_fade("update_animation_weight", fade); !s) return report_error(std::move(s)), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (!p) return false;
         if (fade > 0.0f) {
             p->target_weight = weight;
@@ -4624,16 +4624,16 @@ public:
         }
         return true;
     }
-    bool update_animation_speed(ref animation, float speed) {
+    bool update_animation_speed(ref clip, float speed) {
         if (!std::isfinite(speed)) return report_error({errc::non_finite, "update_animation_speed: speed is not finite"}), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (p) p->speed = speed;
         return p != nullptr;
     }
 
     // --- update ----------------------------------------------------------------------------
 
-    /// Advances every instance by dt seconds (SPEC §3), applies them to the scene (§5) and then
+    /// Advances every instance by dt seconds (docs/controller_api.md, "One update"), applies them to the scene and then
     /// reports crossed triggers. dt must be finite and >= 0; otherwise nothing changes.
     status update(float dt) {
         if (!std::isfinite(dt) || dt < 0.0f)
@@ -4899,8 +4899,8 @@ private:
         while (forwarded_errors_ < bindings_.errors().size()) report_error(bindings_.errors()[forwarded_errors_++]);
     }
 
-    parameters* last_params(ref animation) {
-        const std::size_t index = find_last_animation(animation);
+    parameters* last_params(ref clip) {
+        const std::size_t index = find_last_animation(clip);
         return index == npos ? nullptr : &instances_[index].params;
     }
 
@@ -4980,14 +4980,14 @@ private:
     }
 
     void collect_triggers(const parameters& p, const time_step& step) {
-        const auto& animation = p.animation();
-        const auto triggers = animation->triggers();
+        const auto& clip = p.animation();
+        const auto triggers = clip->triggers();
         if (triggers.empty()) return;
         detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
                                  p.time_min(), p.time_max(), [&](const trigger_type& tr) {
                                      const auto at = static_cast<std::size_t>(&tr - triggers.data());
                                      pending_triggers_.push_back(
-                                         {animation, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
+                                         {clip, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
                                  });
     }
 

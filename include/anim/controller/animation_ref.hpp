@@ -8,11 +8,11 @@ namespace anim {
 template <class Animation>
 class animation_ref {
 public:
-    animation_ref(const Animation* animation) noexcept : ptr_(animation) {}
-    animation_ref(const Animation& animation) noexcept : ptr_(&animation) {}
+    animation_ref(const Animation* clip) noexcept : ptr_(clip) {}
+    animation_ref(const Animation& clip) noexcept : ptr_(&clip) {}
     template <class A>
         requires std::is_convertible_v<A*, const Animation*>
-    animation_ref(const std::shared_ptr<A>& animation) noexcept : ptr_(animation.get()) {}
+    animation_ref(const std::shared_ptr<A>& clip) noexcept : ptr_(clip.get()) {}
 
     const Animation* get() const noexcept { return ptr_; }
 

@@ -1,6 +1,6 @@
 #pragma once
 // The animation controller: schedules, fades, layers and blends animation instances on the
-// sub-tree of one scene node (SPEC §3–§5). It is a template over a scene adapter (how to talk
+// sub-tree of one scene node (docs/controller.md, docs/controller_api.md). It is a template over a scene adapter (how to talk
 // to the scene graph) and a policy bundle (scheduling, fading, blending, bone evaluation).
 //
 // Errors never throw: calls that can fail return a status, npos or false, remember the
@@ -75,13 +75,13 @@ public:
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
         requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
-    basic_animation_controller(Scene& scene, Node& node) : adapter_(scene), node_(&node) {
+    basic_animation_controller(Scene& scene_graph, Node& node) : adapter_(scene_graph), node_(&node) {
         attach();
     }
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
         requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
-    basic_animation_controller(Scene& scene, node_handle node) : adapter_(scene), node_(node) {
+    basic_animation_controller(Scene& scene_graph, node_handle node) : adapter_(scene_graph), node_(node) {
         attach();
     }
 
@@ -154,22 +154,22 @@ public:
     // --- medium-level API --------------------------------------------------------------
 
     /// Highest list position playing `animation`, or npos.
-    std::size_t find_last_animation(ref animation) const noexcept {
+    std::size_t find_last_animation(ref clip) const noexcept {
         for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == animation.get()) return i;
+            if (instances_[i].params.animation().get() == clip.get()) return i;
         return npos;
     }
     /// Highest list position playing `animation` in `layer`, or npos.
-    std::size_t find_last_animation(ref animation, unsigned layer) const noexcept {
+    std::size_t find_last_animation(ref clip, unsigned layer) const noexcept {
         for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == animation.get() && instances_[i].params.layer == layer)
+            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer)
                 return i;
         return npos;
     }
-    parameters_lookup<parameters> get_last_animation_parameters(ref animation) const {
-        return get_animation_parameters(find_last_animation(animation));
+    parameters_lookup<parameters> get_last_animation_parameters(ref clip) const {
+        return get_animation_parameters(find_last_animation(clip));
     }
-    bool is_playing(ref animation) const noexcept { return find_last_animation(animation) != npos; }
+    bool is_playing(ref clip) const noexcept { return find_last_animation(clip) != npos; }
 
     /// Appends a new instance; with fade > 0 it starts at weight 0 and reaches its target
     /// weight in `fade` seconds.
@@ -193,10 +193,10 @@ public:
     }
 
     /// Fades the last instance of `animation` to `weight` over `time` seconds.
-    bool fade(ref animation, float weight, float time) {
+    bool fade(ref clip, float weight, float time) {
         if (!std::isfinite(weight)) return report_error({errc::non_finite, "fade: weight is not finite"}), false;
         if (auto s = check_fade("fade", time); !s) return report_error(std::move(s)), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (!p) return false;
         p->target_weight = weight;
         p->target_weight_delay = time;
@@ -204,9 +204,9 @@ public:
     }
 
     /// Fades out and removes the last instance of `animation`.
-    bool stop(ref animation, float fade = 0.0f) {
+    bool stop(ref clip, float fade = 0.0f) {
         if (auto s = check_fade("stop", fade); !s) return report_error(std::move(s)), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (p) remove_delayed(*p, fade);
         return p != nullptr;
     }
@@ -223,17 +223,17 @@ public:
         return stop_if("stop_all", fade, [](std::size_t) { return true; });
     }
 
-    bool update_animation_time(ref animation, float time) {
+    bool update_animation_time(ref clip, float time) {
         if (!std::isfinite(time)) return report_error({errc::non_finite, "update_animation_time: time is not finite"}), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (p) p->set_time(time);
         return p != nullptr;
     }
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
-    bool update_animation_weight(ref animation, float weight, float fade = 0.0f) {
+    bool update_animation_weight(ref clip, float weight, float fade = 0.0f) {
         if (!std::isfinite(weight)) return report_error({errc::non_finite, "update_animation_weight: weight is not finite"}), false;
         if (auto s = check_fade("update_animation_weight", fade); !s) return report_error(std::move(s)), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (!p) return false;
         if (fade > 0.0f) {
             p->target_weight = weight;
@@ -244,16 +244,16 @@ public:
         }
         return true;
     }
-    bool update_animation_speed(ref animation, float speed) {
+    bool update_animation_speed(ref clip, float speed) {
         if (!std::isfinite(speed)) return report_error({errc::non_finite, "update_animation_speed: speed is not finite"}), false;
-        auto* p = last_params(animation);
+        auto* p = last_params(clip);
         if (p) p->speed = speed;
         return p != nullptr;
     }
 
     // --- update ----------------------------------------------------------------------------
 
-    /// Advances every instance by dt seconds (SPEC §3), applies them to the scene (§5) and then
+    /// Advances every instance by dt seconds (docs/controller_api.md, "One update"), applies them to the scene and then
     /// reports crossed triggers. dt must be finite and >= 0; otherwise nothing changes.
     status update(float dt) {
         if (!std::isfinite(dt) || dt < 0.0f)
@@ -519,8 +519,8 @@ private:
         while (forwarded_errors_ < bindings_.errors().size()) report_error(bindings_.errors()[forwarded_errors_++]);
     }
 
-    parameters* last_params(ref animation) {
-        const std::size_t index = find_last_animation(animation);
+    parameters* last_params(ref clip) {
+        const std::size_t index = find_last_animation(clip);
         return index == npos ? nullptr : &instances_[index].params;
     }
 
@@ -600,14 +600,14 @@ private:
     }
 
     void collect_triggers(const parameters& p, const time_step& step) {
-        const auto& animation = p.animation();
-        const auto triggers = animation->triggers();
+        const auto& clip = p.animation();
+        const auto triggers = clip->triggers();
         if (triggers.empty()) return;
         detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
                                  p.time_min(), p.time_max(), [&](const trigger_type& tr) {
                                      const auto at = static_cast<std::size_t>(&tr - triggers.data());
                                      pending_triggers_.push_back(
-                                         {animation, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
+                                         {clip, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
                                  });
     }
 

@@ -1,7 +1,7 @@
 #pragma once
 // Track bindings: which scene target each track of each playing instance writes, resolved
 // once (names, paths and searches happen here, never per frame) and the per-frame blending
-// of all instances into those targets (SPEC §5).
+// of all instances into those targets (docs/controller.md, "Applying to the scene").
 
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
@@ -65,9 +65,9 @@ public:
             return;
         }
         for (auto& inst : instances) {
-            const auto& animation = *inst.params.animation();
-            if (!inst.bound || inst.transform_targets.size() != animation.transform_tracks().size() ||
-                inst.variant_targets.size() != animation.variant_tracks().size())
+            const auto& clip = *inst.params.animation();
+            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
+                inst.variant_targets.size() != clip.variant_tracks().size())
                 bind(a, root, inst);
         }
     }
@@ -81,9 +81,9 @@ public:
             initialised_ = true;
         }
         const auto& params = inst.params;
-        const auto& animation = *params.animation();
-        const std::size_t transform_count = animation.transform_tracks().size();
-        const std::size_t variant_count = animation.variant_tracks().size();
+        const auto& clip = *params.animation();
+        const std::size_t transform_count = clip.transform_tracks().size();
+        const std::size_t variant_count = clip.variant_tracks().size();
         inst.transform_hints.assign(transform_count, transform_hint{});
         inst.variant_hints.assign(variant_count, frame_hint{});
         inst.transform_targets.assign(transform_count, no_target);
@@ -98,18 +98,18 @@ public:
             if (search_root == node_handle{}) {
                 start_ok = false;
                 report("start bone '" + params.start_bone + "'",
-                       {errc::unresolved_binding, "animation '" + animation.name() + "': start bone '" +
+                       {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
                                                       params.start_bone + "' not found; its transform tracks are skipped"});
             }
         }
 
         std::size_t j = 0;
-        for (const auto& track : animation.transform_tracks()) {
+        for (const auto& track : clip.transform_tracks()) {
             if (start_ok) inst.transform_targets[j] = bind_transform(a, root, search_root, params.start_bone, track.name());
             ++j;
         }
         j = 0;
-        for (const auto& track : animation.variant_tracks()) {
+        for (const auto& track : clip.variant_tracks()) {
             inst.variant_targets[j] = bind_variant(a, root, track.name(), track.type_index());
             ++j;
         }
@@ -126,9 +126,9 @@ public:
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !is_bound(inst)) continue;
-            const auto& animation = *inst.params.animation();
+            const auto& clip = *inst.params.animation();
             std::size_t j = 0;
-            for (const auto& track : animation.transform_tracks()) {
+            for (const auto& track : clip.transform_tracks()) {
                 const std::uint32_t target = inst.transform_targets[j];
                 if (target != no_target && !(target & bone_flag)) {
                     auto& t = nodes_[target];
@@ -137,7 +137,7 @@ public:
                 ++j;
             }
             j = 0;
-            for (const auto& track : animation.variant_tracks()) {
+            for (const auto& track : clip.variant_tracks()) {
                 const std::uint32_t target = inst.variant_targets[j];
                 if (target != no_target)
                     blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
@@ -194,9 +194,9 @@ private:
     /// it is skipped until the next refresh binds it.
     template <class Instance>
     static bool is_bound(const Instance& inst) noexcept {
-        const auto& animation = *inst.params.animation();
-        return inst.bound && inst.transform_targets.size() == animation.transform_tracks().size() &&
-               inst.variant_targets.size() == animation.variant_tracks().size() &&
+        const auto& clip = *inst.params.animation();
+        return inst.bound && inst.transform_targets.size() == clip.transform_tracks().size() &&
+               inst.variant_targets.size() == clip.variant_tracks().size() &&
                inst.transform_hints.size() == inst.transform_targets.size() &&
                inst.variant_hints.size() == inst.variant_targets.size();
     }

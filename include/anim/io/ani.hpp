@@ -45,6 +45,7 @@ inline std::uint8_t interpolation_to_urho(interpolation m) noexcept {
     switch (m) {
     case interpolation::step: return 0;
     case interpolation::linear: return 1;
+    case interpolation::linear_exact: return 1;  // the format has one linear mode
     case interpolation::tension_spline: return 2;
     case interpolation::cubic: return 3;
     }

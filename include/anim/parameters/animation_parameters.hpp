@@ -1,5 +1,5 @@
 #pragma once
-// How one instance of an animation plays (SPEC §2). Plain data with chainable builders; the
+// How one instance of an animation plays (docs/parameters.md). Plain data with chainable builders; the
 // controller validates it when it is added or updated.
 
 #include <anim/core/config.hpp>
@@ -23,7 +23,7 @@ public:
     using animation_ptr = std::shared_ptr<const Animation>;
 
     basic_animation_parameters() = default;
-    /// Plays `animation` with the defaults of SPEC §2; the time range is [0, length].
+    /// Plays `animation` with the defaults of docs/parameters.md; the time range is [0, length].
     explicit basic_animation_parameters(animation_ptr animation)
         : animation_(std::move(animation)),
           animation_name_hash_(animation_ ? animation_->hash() : hash_name("")),
@@ -32,7 +32,7 @@ public:
     const animation_ptr& animation() const noexcept { return animation_; }
     name_hash animation_name_hash() const noexcept { return animation_name_hash_; }
 
-    // --- fields (SPEC §2; defaults in the initialisers) ----------------------------------
+    // --- fields (docs/parameters.md; defaults in the initialisers) ----------------------------------
     std::size_t instance_index = 0;  ///< assigned by the controller
     bool looped = false;
     bool remove_on_completion = true;
@@ -70,7 +70,7 @@ public:
         return set_time_precise(time_);
     }
 
-    // --- chainable builders (SPEC §7) ----------------------------------------------------
+    // --- chainable builders (docs/parameters.md, "Builders") ----------------------------------------------------
     basic_animation_parameters& set_looped(bool value = true) noexcept { return looped = value, *this; }
     basic_animation_parameters& set_layer(unsigned value) noexcept { return layer = value, *this; }
     basic_animation_parameters& set_additive(bool value = true) noexcept {

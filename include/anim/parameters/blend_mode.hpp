@@ -5,7 +5,7 @@
 
 namespace anim {
 
-/// How an instance combines with what earlier instances produced (SPEC §5).
+/// How an instance combines with what earlier instances produced (docs/controller.md, "Applying to the scene").
 enum class blend_mode : std::uint8_t {
     lerp,      ///< move toward the sample by the weight; the first writer sets the value
     additive,  ///< add (sample - first key) * weight; no effect without an earlier writer

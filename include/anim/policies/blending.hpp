@@ -1,5 +1,5 @@
 #pragma once
-// Blending policy: how a sampled value combines with what earlier instances wrote (SPEC §5).
+// Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
 // The default defers to value_traits<T>, the customisation point for user types.
 
 #include <anim/resource/value_traits.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// Fading policy: the weight ramp (SPEC §3 steps 2 and 3).
+// Fading policy: the weight ramp (docs/controller_api.md, "One update", steps 2 and 3).
 
 #include <algorithm>
 

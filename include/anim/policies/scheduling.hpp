@@ -1,5 +1,5 @@
 #pragma once
-// Scheduling policy: how one instance's time advances in update(dt) (SPEC §3 step 1).
+// Scheduling policy: how one instance's time advances in update(dt) (docs/controller_api.md, "One update", step 1).
 // A replacement provides the same static `advance` and `order` functions.
 
 #include <algorithm>

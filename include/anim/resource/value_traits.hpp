@@ -164,12 +164,12 @@ struct value_traits<T> {
     static constexpr const char* name = sizeof(T) == 8 ? "int64" : "int";
 
     static T lerp(T a, T b, float t) {
-        return detail::round_to<T>(static_cast<double>(a) + (static_cast<double>(b) - static_cast<double>(a)) * t);
+        return detail::round_to<T>(static_cast<double>(a) + (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
     }
     static T hermite(T p0, T, T, T, float) { return p0; }
     static T add_difference(T base, T sample, T reference, float w) {
         return detail::round_to<T>(static_cast<double>(base) +
-                                   (static_cast<double>(sample) - static_cast<double>(reference)) * w);
+                                   (static_cast<double>(sample) - static_cast<double>(reference)) * static_cast<double>(w));
     }
     static bool finite(T) { return true; }
 };
