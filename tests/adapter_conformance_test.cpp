@@ -231,7 +231,11 @@ TEST_CASE_TEMPLATE_DEFINE("adapter conformance: hierarchy, cross-fade, additive 
     {
         const glm::vec3 w = fixture.world_origin(2);
         INFO("world origin of B ", w);
-        CHECK(near(w, {5.3826834f, -0.3477591f, 0.6628301f}));
+        // The rotations were blended by the default rotation interpolation, which stays within
+        // 0.004 degrees of exact slerp (docs/resource.md): at a lever arm of 2 that is up to
+        // 1.4e-4 in position, hence the wider tolerance here.
+        CHECK(glm::all(glm::lessThanEqual(glm::abs(w - glm::vec3(5.3826834f, -0.3477591f, 0.6628301f)),
+                                          glm::vec3(3e-4f))));
     }
 
     // Many more frames: the untouched channels do not drift through the matrix round trips.

@@ -5,7 +5,7 @@
 // existing" diagrams start from X alone at weight 1.
 //
 // Each cell is asserted twice: against the exact value the rules give (worked out in the
-// comments) and against the one-decimal value printed in the diagram (within 0.05).
+// comments) and against the one-decimal value shown in docs/transitions.md (within 0.05).
 
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>

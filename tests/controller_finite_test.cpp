@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 
 namespace {
 
@@ -17,6 +18,23 @@ constexpr float inf = std::numeric_limits<float>::infinity();
 const float nan = std::numeric_limits<float>::quiet_NaN();
 
 bool unit(const glm::quat& q) { return std::abs(glm::length(q) - 1.0f) < 1e-5f; }
+
+// Keys beyond the resource's limits are rejected where they enter (docs/resource.md,
+// "Limits"), so blending built-in types cannot overflow any more. A user blending policy still
+// can; this one overflows every float and vec3 lerp, so the controller's final guard is what
+// keeps the scene finite.
+struct overflowing_blending : anim::default_blending {
+    template <class T>
+    static void lerp(T& current, const T& sample, float weight, bool step) {
+        if constexpr (std::is_same_v<T, float> || std::is_same_v<T, glm::vec3>)
+            current = current + (sample - current) * (weight * 1e30f * 1e30f);
+        else anim::default_blending::lerp(current, sample, weight, step);
+    }
+};
+struct overflowing_policies : anim::default_policies {
+    using blending = overflowing_blending;
+};
+using overflowing_controller = anim::basic_embedded_controller<anim::default_value_types, overflowing_policies>;
 
 struct finite_fixture {
     anim::scene scene;
@@ -56,39 +74,53 @@ TEST_CASE_FIXTURE(finite_fixture, "weights of 3e38 fading to -3e38 stay finite a
 }
 
 TEST_CASE_FIXTURE(finite_fixture, "a blend that overflows is not written and is reported once") {
-    // First writer sets x = 3e38, a later lerp at weight 0.5 toward -3e38 computes
-    // 3e38 + (-6e38) * 0.5: -6e38 overflows to -inf, so the result is not finite.
-    auto a = constant("A", glm::vec3(huge, 1.0f, 1.0f), anim::identity_rotation());
-    auto b = constant("B", glm::vec3(-huge, 1.0f, 1.0f), glm::angleAxis(1.0f, glm::vec3(0, 0, 1)));
-    REQUIRE(controller.play_new(anim::animation_parameters(a).set_looped()) == 0);
-    REQUIRE(controller.play_new(anim::animation_parameters(b).set_looped().set_weight(0.5f)) == 1);
+    // Built-in keys cannot be that large: 3e38 is rejected at entry.
+    auto rejected = std::make_shared<anim::animation>("R");
+    CHECK(rejected->add_transform_track("").add_key({0.0f, glm::vec3(huge, 1.0f, 1.0f)}).code() ==
+          anim::errc::out_of_range);
+    // First writer sets x = 1e18; the later lerp at weight 0.5 toward -1e18 goes through the
+    // overflowing policy: -2e18 * 0.5e60 overflows to -inf, so the result is not finite.
+    auto a = constant("A", glm::vec3(1e18f, 1.0f, 1.0f), anim::identity_rotation());
+    auto b = constant("B", glm::vec3(-1e18f, 1.0f, 1.0f), glm::angleAxis(1.0f, glm::vec3(0, 0, 1)));
+    overflowing_controller overflowing{scene, node};
+    overflowing.set_error_callback([this](const anim::status& s) { errors.push_back(s); });
+    REQUIRE(overflowing.play_new(anim::animation_parameters(a).set_looped()) == 0);
+    REQUIRE(overflowing.play_new(anim::animation_parameters(b).set_looped().set_weight(0.5f)) == 1);
     node.set_position(glm::vec3(7.0f));
-    REQUIRE(controller.update(0.1f));
+    REQUIRE(overflowing.update(0.1f));
     CHECK(node.position() == glm::vec3(7.0f));  // position dropped: not finite
     CHECK(unit(node.rotation()));               // rotation written, unit length
-    CHECK(node.rotation().z == doctest::Approx(std::sin(0.25f)));  // halfway to 1 rad about z
+    // Halfway to 1 rad about z; the default rotation lerp is within 0.004 degrees of slerp.
+    CHECK(node.rotation().z == doctest::Approx(std::sin(0.25f)).epsilon(5e-4));
     REQUIRE(errors.size() == 1);
     CHECK(errors[0].code() == anim::errc::non_finite);
     CHECK(errors[0].message() == "node 'Actor': the blended value is not finite; it is not written (reported once)");
-    REQUIRE(controller.update(0.1f));
+    REQUIRE(overflowing.update(0.1f));
     CHECK(errors.size() == 1);  // once
-    CHECK(controller.binding_errors().size() == 1);
+    CHECK(overflowing.binding_errors().size() == 1);
 }
 
 TEST_CASE_FIXTURE(finite_fixture, "variant values that overflow are not written; quaternions reach the scene unit") {
     auto a = std::make_shared<anim::animation>("A");
     REQUIRE(a->set_length(1.0f));
-    REQUIRE(a->add_variant_track<float>("@/Variables/F")->add_key(0.0f, huge));
+    CHECK(a->add_variant_track<float>("@/Variables/F")->add_key(0.0f, huge).code() == anim::errc::out_of_range);
+    REQUIRE(a->add_variant_track<float>("@/Variables/F")->add_key(0.0f, 1e18f));
     auto b = std::make_shared<anim::animation>("B");
     REQUIRE(b->set_length(1.0f));
-    REQUIRE(b->add_variant_track<float>("@/Variables/F")->add_key(0.0f, -huge));
-    REQUIRE(controller.play_new(anim::animation_parameters(a).set_looped()) == 0);
-    REQUIRE(controller.play_new(anim::animation_parameters(b).set_looped().set_weight(0.5f)) == 1);
-    node.set_variable("F", 5.0f);
-    REQUIRE(controller.update(0.1f));
-    CHECK(*node.variable_as<float>("F") == 5.0f);
-    REQUIRE(errors.size() == 1);
-    CHECK(errors[0].message() == "variant track '@/Variables/F': the blended value is not finite; it is not written (reported once)");
+    REQUIRE(b->add_variant_track<float>("@/Variables/F")->add_key(0.0f, -1e18f));
+    {
+        overflowing_controller overflowing{scene, node};
+        overflowing.set_error_callback([this](const anim::status& s) { errors.push_back(s); });
+        REQUIRE(overflowing.play_new(anim::animation_parameters(a).set_looped()) == 0);
+        REQUIRE(overflowing.play_new(anim::animation_parameters(b).set_looped().set_weight(0.5f)) == 1);
+        node.set_variable("F", 5.0f);
+        REQUIRE(overflowing.update(0.1f));
+        CHECK(*node.variable_as<float>("F") == 5.0f);
+        REQUIRE(errors.size() == 1);
+        CHECK(errors[0].message() ==
+              "variant track '@/Variables/F': the blended value is not finite; it is not written (reported once)");
+    }
+    errors.clear();
 
     // Additive rotations on top of a lerp one stay unit length.
     auto r = std::make_shared<anim::animation>("R");
@@ -96,7 +128,7 @@ TEST_CASE_FIXTURE(finite_fixture, "variant values that overflow are not written;
     auto& track = r->add_transform_track("", anim::channel::rotation);
     REQUIRE(track.add_key({0.0f, {}, anim::identity_rotation()}));
     REQUIRE(track.add_key({1.0f, {}, glm::angleAxis(3.0f, glm::normalize(glm::vec3(1, 2, 3)))}));
-    REQUIRE(controller.play_new(anim::animation_parameters(r).set_looped().set_time(0.3f)) == 2);
+    REQUIRE(controller.play_new(anim::animation_parameters(r).set_looped().set_time(0.3f)) == 0);
     for (int i = 0; i < 5; ++i)
         REQUIRE(controller.play_new(anim::animation_parameters(r).set_looped().set_additive().set_time(0.1f * i)) != anim::npos);
     for (int i = 0; i < 50; ++i) {
