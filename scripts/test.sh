@@ -53,7 +53,7 @@ if [ "${ANIM_CLANG:-1}" != "0" ]; then
     clang_dir="${build_dir}-clang"
     CXX=clang++ cmake -S . -B "$clang_dir" -DCMAKE_BUILD_TYPE=Release \
         -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
-    cmake --build "$clang_dir" -j "$jobs" --target anim_tests
+    cmake --build "$clang_dir" -j "$jobs" --target anim_tests anim_header_check
     "$clang_dir/tests/anim_tests"
 fi
 
