@@ -81,7 +81,9 @@ if [ "${ANIM_CLANG:-1}" != "0" ] && [ "${ANIM_FUZZ:-1}" != "0" ] && [ "$fuzz_sec
                 find "$models_dir/glTF2" -name '*.glb' -size -200k -exec cp {} "$corpus/" \;
             fi
         fi
-        "$fuzzer" -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/" \
+        # A fixed seed makes the short run repeatable: the same inputs in the same order on
+        # every machine (a slower one stops earlier in the same sequence).
+        "$fuzzer" -seed=1 -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/" \
             "$corpus" ${seeds:+"$seeds"}
     done
 fi

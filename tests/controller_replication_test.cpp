@@ -289,6 +289,10 @@ TEST_CASE_FIXTURE(replication_fixture, "replace_animations: invalid input is rej
         list[1] = params();
         expected = "replace_animations: entry 1: animation parameters of '': animation is null";
     }
+    SUBCASE("instance index beyond the limit (a fuzzed snapshot asked for 2^28)") {
+        list[1].instance_index = std::size_t{1} << 28;
+        expected = "replace_animations: entry 1: instance index 268435456 exceeds the limit 1048575";
+    }
     SUBCASE("non-finite weight") {
         list[1].weight = nan;
         expected = "replace_animations: entry 1: animation parameters of 'A': weight is not finite";

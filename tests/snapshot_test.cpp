@@ -395,7 +395,11 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values roun
     p.set_time_range(-std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
     p.set_time_precise(std::numeric_limits<double>::denorm_min());
     p.layer = std::numeric_limits<unsigned>::max();
-    p.instance_index = std::numeric_limits<std::size_t>::max();
+    // The largest instance index a snapshot may carry (docs/controller.md, "Replication");
+    // one more is refused by the writer as the readers would refuse it.
+    p.instance_index = (std::size_t{1} << 20);
+    CHECK_FALSE(anim::write_snapshot_binary(std::vector<params>{p}));
+    p.instance_index = (std::size_t{1} << 20) - 1;
     const std::vector<params> state{p};
     const auto text = anim::write_snapshot_text(state);
     const auto binary = anim::write_snapshot_binary(state);

@@ -4253,6 +4253,10 @@ struct instance_key {
     }
 };
 
+/// Largest instance index an external list (replace_animations, snapshots) may carry. Indices
+/// the controller assigns itself never exceed the number of simultaneous instances.
+inline constexpr std::size_t max_replicated_instance_index = (std::size_t{1} << 20) - 1;
+
 /// Checks the arguments of replace_animations; the message names the call and the entry.
 template <class Parameters>
 status validate_replacement(std::span<const Parameters> list, float elapsed, float fade, const affected_layers& layers) {
@@ -4270,6 +4274,12 @@ status validate_replacement(std::span<const Parameters> list, float elapsed, flo
         if (!layers.contains(p.layer))
             return {errc::invalid_argument, who + "entry " + std::to_string(i) + ": layer " + std::to_string(p.layer) +
                                                 " is not among the layers the replacement affects"};
+        // The controller keeps the free indices below the largest one in use, so an external
+        // index must stay bounded (docs/controller.md, "Replication").
+        if (p.instance_index > max_replicated_instance_index)
+            return {errc::out_of_range, who + "entry " + std::to_string(i) + ": instance index " +
+                                            std::to_string(p.instance_index) + " exceeds the limit " +
+                                            std::to_string(max_replicated_instance_index)};
         keys.push_back({p.animation().get(), p.instance_index, i});
     }
     // Sorted by (animation, instance index, entry): duplicates are neighbours. The reported
@@ -5121,8 +5131,9 @@ snapshot_record to_record(const Parameters& p) {
 inline status check_record(const snapshot_record& r) {
     if (r.layer > std::numeric_limits<unsigned>::max())
         return {errc::out_of_range, "layer " + std::to_string(r.layer) + " does not fit an unsigned int"};
-    if (r.instance_index > std::numeric_limits<std::size_t>::max())
-        return {errc::out_of_range, "instance_index does not fit a size_t"};
+    if (r.instance_index > detail::max_replicated_instance_index)
+        return {errc::out_of_range, "instance_index " + std::to_string(r.instance_index) + " exceeds the limit " +
+                                        std::to_string(detail::max_replicated_instance_index)};
     if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
         return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
     if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};

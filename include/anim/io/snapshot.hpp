@@ -83,8 +83,9 @@ snapshot_record to_record(const Parameters& p) {
 inline status check_record(const snapshot_record& r) {
     if (r.layer > std::numeric_limits<unsigned>::max())
         return {errc::out_of_range, "layer " + std::to_string(r.layer) + " does not fit an unsigned int"};
-    if (r.instance_index > std::numeric_limits<std::size_t>::max())
-        return {errc::out_of_range, "instance_index does not fit a size_t"};
+    if (r.instance_index > detail::max_replicated_instance_index)
+        return {errc::out_of_range, "instance_index " + std::to_string(r.instance_index) + " exceeds the limit " +
+                                        std::to_string(detail::max_replicated_instance_index)};
     if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
         return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
     if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
