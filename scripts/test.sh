@@ -71,17 +71,17 @@ if [ "${ANIM_CLANG:-1}" != "0" ] && [ "${ANIM_FUZZ:-1}" != "0" ] && [ "$fuzz_sec
         [ -x "$fuzzer" ] || continue
         corpus="$fuzz_dir/corpus/$(basename "$fuzzer")"
         mkdir -p "$corpus"
-        # Committed seeds (fuzz/corpus/<name>) start the search where the format is valid.
+        # Committed starting inputs (fuzz/corpus/<name>) start the search where the format is valid.
         seeds="fuzz/corpus/$(basename "$fuzzer" _fuzz)"
         [ -d "$seeds" ] || seeds=""
         if [ "$(basename "$fuzzer")" = glb_fuzz ]; then
-            # Seeds for the GLB reader: the small binary glTF files of assimp-testmodels.
+            # Starting inputs for the GLB reader: the small binary glTF files of assimp-testmodels.
             models_dir="$(sed -n 's/^ANIM_ASSIMP_MODELS_DIR:PATH=//p' "$fuzz_dir/CMakeCache.txt")"
             if [ -d "$models_dir/glTF2" ]; then
                 find "$models_dir/glTF2" -name '*.glb' -size -200k -exec cp {} "$corpus/" \;
             fi
         fi
-        # A fixed seed makes the short run repeatable: the same inputs in the same order on
+        # A fixed random start value (-seed=1) makes the short run repeatable: the same inputs in the same order on
         # every machine (a slower one stops earlier in the same sequence).
         "$fuzzer" -seed=1 -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/" \
             "$corpus" ${seeds:+"$seeds"}

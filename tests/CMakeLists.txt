@@ -132,9 +132,10 @@ endif()
 # (e) Configuring anim as the top-level project must work without doctest: the test option
 # then defaults to off (with a message) instead of failing.
 add_test(NAME configure_without_doctest
-         COMMAND ${CMAKE_COMMAND} -S ${ANIM_ROOT_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/configure_without_doctest
-                 -DCMAKE_DISABLE_FIND_PACKAGE_doctest=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_INSTALL=OFF
-                 -DANIM_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${ANIM_ROOT_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/configure_without_doctest
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/configure_without_doctest.cmake)
 set_tests_properties(configure_without_doctest PROPERTIES
                      PASS_REGULAR_EXPRESSION "doctest not found, tests disabled"
                      FAIL_REGULAR_EXPRESSION "CMake Error")

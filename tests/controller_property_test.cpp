@@ -1,4 +1,4 @@
-// Property test: 100,000 random operations (fixed seed) on controllers, animations and the
+// Property test: 100,000 random operations (a fixed random start value) on controllers, animations and the
 // scene, with the fuzzer's invariants checked after every one (fuzz/controller_script.hpp,
 // docs/fuzzing.md). The scripts are short so that fresh states are explored too.
 
@@ -11,7 +11,7 @@
 #include <vector>
 
 TEST_CASE("property: 100,000 random operations keep every controller invariant") {
-    std::mt19937 random(20261214u);  // fixed seed: the same operations on every run
+    std::mt19937 random(20261214u);  // fixed start value: the same operations on every run
     constexpr int scripts = 200;
     constexpr int operations_per_script = 500;
     std::vector<std::uint8_t> bytes(operations_per_script * 40);
