@@ -39,6 +39,7 @@
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
 #include <anim/controller/instance_index_pool.hpp>
+#include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>
 #include <anim/controller/basic_animation_controller.hpp>
 #include <anim/controller/animation_controller.hpp>

@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (37 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (38 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -4203,6 +4203,35 @@ private:
 
 }  // namespace anim
 // ---- end anim/controller/instance_index_pool.hpp ----
+// ---- begin anim/controller/instance_step.hpp ----
+// One instance's step of update(dt): time, weight ramp, auto fade-out and the removal
+// decision (docs/controller_api.md, "One update"). Shared by update() and by
+// replace_animations, which advances incoming entries exactly as update() would.
+
+
+namespace anim::detail {
+
+struct instance_step_result {
+    time_step step;
+    bool remove = false;  ///< completed with remove-on-completion, or reached zero weight
+};
+
+template <class Policies, class Parameters>
+instance_step_result step_instance(Parameters& p, float dt, float zero_weight) {
+    using scheduling = typename Policies::scheduling;
+    using fading = typename Policies::fading;
+    instance_step_result r;
+    r.step = scheduling::advance(p, dt);
+    fading::update_weight(p, dt);
+    if (r.step.completed) fading::begin_auto_fade_out(p, r.step.overtime);
+    const bool completed_removal = r.step.completed && p.remove_on_completion && p.auto_fade_out_time == 0.0f;
+    const bool zero_weight_removal = p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
+    r.remove = completed_removal || zero_weight_removal;
+    return r;
+}
+
+}  // namespace anim::detail
+// ---- end anim/controller/instance_step.hpp ----
 // ---- begin anim/controller/replace_animations.hpp ----
 // The merge behind basic_animation_controller::replace_animations: an external list of
 // parameters (a server's state, a recorded frame, a snapshot) becomes the controller's
@@ -4307,14 +4336,7 @@ status validate_replacement(std::span<const Parameters> list, float elapsed, flo
 template <class Policies, class Parameters>
 bool advance_entry(Parameters& p, float elapsed, float zero_weight) {
     if (elapsed == 0.0f) return true;
-    using scheduling = typename Policies::scheduling;
-    using fading = typename Policies::fading;
-    const time_step step = scheduling::advance(p, elapsed);
-    fading::update_weight(p, elapsed);
-    if (step.completed) fading::begin_auto_fade_out(p, step.overtime);
-    const bool completed_removal = step.completed && p.remove_on_completion && p.auto_fade_out_time == 0.0f;
-    const bool zero_weight_removal = p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
-    return !(completed_removal || zero_weight_removal);
+    return !step_instance<Policies>(p, elapsed, zero_weight).remove;
 }
 
 /// Builds the merged instance list in `out` from the validated `list` and the running
@@ -4660,20 +4682,11 @@ public:
         if (auto s = check_node("update"); !s) return s;
         ++update_depth_;
         const scope_exit leave{[this] { --update_depth_; }};
-        using scheduling = typename Policies::scheduling;
-        using fading = typename Policies::fading;
-
         if (!firing_) pending_triggers_.clear();
         for (auto& inst : instances_) {
-            parameters& p = inst.params;
-            const time_step step = scheduling::advance(p, dt);
-            fading::update_weight(p, dt);
-            if (step.completed) fading::begin_auto_fade_out(p, step.overtime);
-            if (step.moved) collect_triggers(p, step);
-            const bool completed_removal = step.completed && p.remove_on_completion && p.auto_fade_out_time == 0.0f;
-            const bool zero_weight_removal =
-                p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
-            inst.remove = completed_removal || zero_weight_removal;
+            const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
+            if (result.step.moved) collect_triggers(inst.params, result.step);
+            inst.remove = result.remove;
         }
         const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
             if (inst.remove) release_instance_index(inst);

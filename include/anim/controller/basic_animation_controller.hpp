@@ -11,6 +11,7 @@
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
 #include <anim/controller/instance_index_pool.hpp>
+#include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
@@ -270,20 +271,11 @@ public:
         if (auto s = check_node("update"); !s) return s;
         ++update_depth_;
         const scope_exit leave{[this] { --update_depth_; }};
-        using scheduling = typename Policies::scheduling;
-        using fading = typename Policies::fading;
-
         if (!firing_) pending_triggers_.clear();
         for (auto& inst : instances_) {
-            parameters& p = inst.params;
-            const time_step step = scheduling::advance(p, dt);
-            fading::update_weight(p, dt);
-            if (step.completed) fading::begin_auto_fade_out(p, step.overtime);
-            if (step.moved) collect_triggers(p, step);
-            const bool completed_removal = step.completed && p.remove_on_completion && p.auto_fade_out_time == 0.0f;
-            const bool zero_weight_removal =
-                p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
-            inst.remove = completed_removal || zero_weight_removal;
+            const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
+            if (result.step.moved) collect_triggers(inst.params, result.step);
+            inst.remove = result.remove;
         }
         const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
             if (inst.remove) release_instance_index(inst);

@@ -5,6 +5,7 @@
 // "Replication: replace_animations". These functions work on the instance list only; the
 // controller validates first, so a rejected call changes nothing.
 
+#include <anim/controller/instance_step.hpp>
 #include <anim/core/status.hpp>
 #include <anim/policies/scheduling.hpp>
 
@@ -104,14 +105,7 @@ status validate_replacement(std::span<const Parameters> list, float elapsed, flo
 template <class Policies, class Parameters>
 bool advance_entry(Parameters& p, float elapsed, float zero_weight) {
     if (elapsed == 0.0f) return true;
-    using scheduling = typename Policies::scheduling;
-    using fading = typename Policies::fading;
-    const time_step step = scheduling::advance(p, elapsed);
-    fading::update_weight(p, elapsed);
-    if (step.completed) fading::begin_auto_fade_out(p, step.overtime);
-    const bool completed_removal = step.completed && p.remove_on_completion && p.auto_fade_out_time == 0.0f;
-    const bool zero_weight_removal = p.remove_on_zero_weight && p.weight < zero_weight && p.target_weight < zero_weight;
-    return !(completed_removal || zero_weight_removal);
+    return !step_instance<Policies>(p, elapsed, zero_weight).remove;
 }
 
 /// Builds the merged instance list in `out` from the validated `list` and the running
