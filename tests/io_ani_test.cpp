@@ -189,6 +189,54 @@ TEST_CASE("ani: write then read gives the same animation (every value type, weig
     CHECK(*again == *bytes);
 }
 
+TEST_CASE("ani: cubic variant tracks are written with their tangents and read back exactly") {
+    anim::animation a("Glow");
+    REQUIRE(a.set_length(2.0f));
+    auto light = a.add_variant_track<float>("@Light/Brightness", anim::interpolation::cubic);
+    REQUIRE(light);
+    REQUIRE(light->add_key(0.0f, 1.0f, 0.0f, 2.0f));
+    REQUIRE(light->add_key(2.0f, 3.0f, 4.0f, 5.0f));
+    // A cubic track whose keys came without tangents: its tangents are zero.
+    auto offset = a.add_variant_track<glm::vec3>("@/Variables/Offset", anim::interpolation::cubic);
+    REQUIRE(offset);
+    REQUIRE(offset->add_key(0.0f, glm::vec3(1, 2, 3)));
+    CHECK_FALSE(offset->track().has_tangents());
+    CHECK(std::get<glm::vec3>(offset->track().in_tangent(0)) == glm::vec3(0));
+
+    // The layout: per key time + value, then per key the in- and out-tangent.
+    image expected;
+    expected.raw("UAN2").u32(3).str("Glow").f(2.0f).u32(0).u32(2);
+    expected.str("@Light/Brightness").u8(3).u8(3).f(0.5f).f(1.0f).u32(2);
+    expected.f(0.0f).f(1.0f).f(2.0f).f(3.0f);  // keys
+    expected.f(0.0f).f(2.0f).f(4.0f).f(5.0f);  // tangents: in 0, out 2; in 4, out 5
+    expected.str("@/Variables/Offset").u8(5).u8(3).f(0.5f).f(1.0f).u32(1);
+    expected.f(0.0f).f(1).f(2).f(3);
+    expected.f(0).f(0).f(0).f(0).f(0).f(0);
+    auto bytes = anim::io::write_ani(a);
+    REQUIRE_MESSAGE(bytes.ok(), bytes.error().message());
+    CHECK(*bytes == expected.b);
+
+    auto back = anim::io::read_ani(*bytes, "glow.ani");
+    REQUIRE_MESSAGE(back.ok(), back.error().message());
+    const auto* t = (*back)->find_variant_track("@Light/Brightness");
+    REQUIRE(t);
+    CHECK(t->mode() == anim::interpolation::cubic);
+    REQUIRE(t->has_tangents());
+    CHECK(std::get<float>(t->in_tangent(0)) == 0.0f);
+    CHECK(std::get<float>(t->out_tangent(0)) == 2.0f);
+    CHECK(std::get<float>(t->in_tangent(1)) == 4.0f);
+    CHECK(std::get<float>(t->out_tangent(1)) == 5.0f);
+    // Hermite at the middle of [0, 2] (interval h = 2, s = 1/2): basis 1/2, 1/8, 1/2, -1/8:
+    // 1/2 * 1 + 1/8 * 2 * 2 + 1/2 * 3 - 1/8 * 2 * 4 = 1.5.
+    anim::frame_hint hint;
+    CHECK(t->sample_as<float>(1.0f, 2.0f, false, hint) == doctest::Approx(1.5f));
+    const auto* o = (*back)->find_variant_track("@/Variables/Offset");
+    REQUIRE(o);
+    CHECK(o->mode() == anim::interpolation::cubic);
+    CHECK(std::get<glm::vec3>(o->value(0)) == glm::vec3(1, 2, 3));
+    CHECK(std::get<glm::vec3>(o->out_tangent(0)) == glm::vec3(0));
+}
+
 TEST_CASE("ani: the legacy layout round-trips transform tracks and refuses what it cannot hold") {
     auto first = read(legacy_file());
     REQUIRE(first.ok());

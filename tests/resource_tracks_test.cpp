@@ -205,6 +205,11 @@ TEST_CASE("variant keys added out of order end sorted, with their tangents") {
     CHECK(times == std::vector<float>{0.0f, 2.0f, 2.5f});
     const auto v = t.values<float>();
     CHECK(std::vector<float>(v.begin(), v.end()) == std::vector<float>{1.0f, 3.0f, 0.0f});
+    // The tangents moved with their keys.
+    REQUIRE(t.has_tangents());
+    CHECK(std::get<float>(t.in_tangent(1)) == -1.0f);
+    CHECK(std::get<float>(t.out_tangent(1)) == 4.0f);
+    CHECK(std::get<float>(t.in_tangent(2)) == 6.0f);
     anim::frame_hint hint;
     // t=1: dt=2, s=0.5: 0.5*1 + 0.125*2*2 + 0.5*3 - 0.125*2*(-1) = 2.75
     CHECK(t.sample_as<float>(1.0f, 3.0f, false, hint) == doctest::Approx(2.75f));

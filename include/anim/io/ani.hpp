@@ -338,9 +338,6 @@ inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version 
         out.u32(static_cast<std::uint32_t>(a.variant_tracks().size()));
         for (const auto& t : a.variant_tracks()) {
             const std::string where = who + ": variant track '" + t.name() + "'";
-            if (t.mode() == interpolation::cubic)
-                return status{errc::invalid_argument,
-                              where + " uses cubic interpolation; its tangents cannot be read back from the track"};
             if (t.weight() != 1.0f && version != ani_version::rbfx_track_weights)
                 return status{errc::invalid_argument, where + " has weight " + std::to_string(t.weight()) +
                                                           "; weights need version rbfx_track_weights"};
@@ -367,6 +364,13 @@ inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version 
                 out.f32(t.times()[k]);
                 detail::write_value(out, t.value(k));
             }
+            // Cubic tracks: the tangents follow all keys, in and out per key (zero when the
+            // keys were added without tangents, as sampling treats them).
+            if (t.mode() == interpolation::cubic)
+                for (std::size_t k = 0; k < t.size(); ++k) {
+                    detail::write_value(out, t.in_tangent(k));
+                    detail::write_value(out, t.out_tangent(k));
+                }
         }
     }
 

@@ -85,6 +85,13 @@ public:
         return std::visit([i](const auto& v) { return value_type(v[i]); }, values_);
     }
 
+    /// True once a key was added with tangents (interpolation::cubic uses them).
+    bool has_tangents() const noexcept { return in_tangents_.index() != 0; }
+    /// Tangents of key `i` (value per second), read-only; a track without tangents gives the
+    /// type's zero, which is what cubic sampling uses for it. Precondition: i < size().
+    value_type in_tangent(std::size_t i) const { return tangent_at(in_tangents_, i); }
+    value_type out_tangent(std::size_t i) const { return tangent_at(out_tangents_, i); }
+
     /// Adds a key of statically known type; a run-time type mismatch is an error.
     template <class T>
         requires holds_type<T>
@@ -158,6 +165,15 @@ public:
     }
 
 private:
+    value_type tangent_at(const std::variant<std::monostate, std::vector<Ts>...>& tangents, std::size_t i) const {
+        return std::visit(
+            [&]<class T>(const std::vector<T>& values) {
+                if (const auto* t = std::get_if<std::vector<T>>(&tangents)) return value_type(T((*t)[i]));
+                return value_type(zero_of(T(values[i])));
+            },
+            values_);
+    }
+
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
         // std::vector<bool> is bit-packed and cannot become a span; bool always samples as
