@@ -1,10 +1,12 @@
 // Import of a 20 MB motion-capture file: 01_01.bvh (assimp-testmodels) with its frames
 // repeated until the file is about 20 MB, generated once in the benchmark's setup.
 // BM_import_assimp_bvh_20mb: the whole import_assimp (assimp's parser included);
+// BM_import_bvh_20mb: the same file through anim's own reader (anim/io/bvh.hpp), whole file;
 // BM_convert_assimp_bvh_20mb: only anim's part (aiScene -> animation + nodes).
 // BM_read_ani_20mb: the same motion written as .ani and read back.
 #include <anim/io/ani.hpp>
 #include <anim/io/assimp.hpp>
+#include <anim/io/bvh.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -51,6 +53,17 @@ void BM_import_assimp_bvh_20mb(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_import_assimp_bvh_20mb)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_import_bvh_20mb(benchmark::State& state) {
+    const std::string& path = big_bvh_path();
+    for (auto _ : state) {
+        anim::scene scene;
+        auto r = anim::io::import_bvh(path, scene, scene.root());
+        if (!r.ok()) state.SkipWithError(r.error().message().c_str());
+        benchmark::DoNotOptimize(r);
+    }
+}
+BENCHMARK(BM_import_bvh_20mb)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 void BM_convert_assimp_bvh_20mb(benchmark::State& state) {
     Assimp::Importer importer;

@@ -91,6 +91,12 @@ public:
         return true;
     }
 
+    /// At the start of something that looks like a number (after skipping whitespace).
+    bool at_number() noexcept {
+        skip_space();
+        return p_ != end_ && ((*p_ >= '0' && *p_ <= '9') || *p_ == '-' || *p_ == '+' || *p_ == '.');
+    }
+
     std::string_view token_here() noexcept {
         skip_blanks();
         return token_at(p_);
@@ -198,7 +204,6 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
         open_node& top = open.back();
         const std::string what = top.joint == npos ? "End Site of '" + out.plan.nodes[out.plan.nodes[top.node].parent].name + "'"
                                                    : "joint '" + out.plan.nodes[top.node].name + "'";
-        const std::size_t keyword_line = in.line();
         const std::string_view keyword = in.word();
         if (keyword == "OFFSET") {
             if (top.has_offset) return in.fail(what + " has a second OFFSET");
@@ -216,6 +221,8 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
             if (count > 6) return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + "; at most 6 exist (X/Y/Z position and rotation)");
             for (unsigned c = 0; c < count; ++c) {
                 const std::string_view channel_name = in.token_here();
+                if (channel_name.empty())
+                    return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but lists " + std::to_string(c));
                 const int kind = bvh_channel_kind(channel_name);
                 if (kind < 0)
                     return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but channel #" +
@@ -246,7 +253,7 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
         } else if (keyword.empty()) {
             return in.fail_at(top.line, "the file ends inside " + what + " (a '}' is missing)");
         } else {
-            return in.fail_at(keyword_line, "unexpected '" + std::string(keyword) + "' in " + what +
+            return in.fail("unexpected '" + std::string(keyword) + "' in " + what +
                                                 " (expected OFFSET, CHANNELS, JOINT, End Site or '}')");
         }
     }
@@ -254,11 +261,10 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
 }
 
 inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
-    const std::size_t motion_line = in.line();
     const std::string_view motion = in.word();
     if (motion.empty()) return in.fail("the MOTION section is missing (the file ends after the hierarchy)");
-    if (motion == "ROOT") return in.fail_at(motion_line, "a second ROOT: only one hierarchy per file is supported");
-    if (motion != "MOTION") return in.fail_at(motion_line, "expected MOTION after the hierarchy, found '" + std::string(motion) + "'");
+    if (motion == "ROOT") return in.fail("a second ROOT: only one hierarchy per file is supported");
+    if (motion != "MOTION") return in.fail("expected MOTION after the hierarchy, found '" + std::string(motion) + "'");
     std::string why;
     if (in.word() != "Frames:") return in.fail("expected 'Frames: <count>' after MOTION");
     std::uint64_t frames = 0;
@@ -355,8 +361,12 @@ inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
     }
     // Real files sometimes hold more frame lines than Frames announces (assimp-testmodels'
     // Boxing_Toes.bvh: one more). Frames decides; the extra lines must still be whole frames.
-    for (std::uint64_t f = frames; !in.at_end(); ++f)
+    for (std::uint64_t f = frames; !in.at_end(); ++f) {
+        if (!in.at_number())
+            return in.fail("unexpected '" + std::string(in.token_here()) + "' after the " + std::to_string(frames) +
+                           " frames (a BVH file holds one hierarchy and its motion)");
         if (auto s = read_frame(f, false); !s) return s;
+    }
     return {};
 }
 
