@@ -11,8 +11,9 @@ endfunction()
 anim_add_fuzzer(controller_fuzz controller_fuzz.cpp)
 anim_add_fuzzer(snapshot_fuzz snapshot_fuzz.cpp)
 
-# The binary readers of anim/io; the GLB reader needs tinygltf.
+# The readers of anim/io (binary .ani, BVH text); the GLB reader needs tinygltf.
 anim_add_fuzzer(ani_fuzz ani_fuzz.cpp)
+anim_add_fuzzer(bvh_fuzz bvh_fuzz.cpp)
 include(${PROJECT_SOURCE_DIR}/cmake/anim_io_dependencies.cmake)
 if(ANIM_HAVE_TINYGLTF)
   anim_add_fuzzer(glb_fuzz glb_fuzz.cpp)

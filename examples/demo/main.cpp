@@ -1,5 +1,5 @@
 // The demo: a real motion-capture clip (CMU 01_01.bvh, from Debian's assimp-testmodels) is
-// imported into the embedded scene graph with anim::io::import_assimp and played in two parts
+// imported into the embedded scene graph with anim::io::import_bvh and played in two parts
 // with a cross-fade, plus an additive lean on the spine. It writes two pictures:
 //   poses.png     the skeleton at several instants, front (x-y) and side (z-y) projections
 //   timeline.png  every instance's time and weight per step, stacked like the diagrams in
@@ -16,7 +16,7 @@
 #include "canvas.hpp"
 
 #include <anim/anim.hpp>
-#include <anim/io/assimp.hpp>
+#include <anim/io/bvh.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -229,7 +229,9 @@ int main(int argc, char** argv) {
     }
 
     anim::scene scene;
-    auto imported = anim::io::import_assimp(clip, scene, scene.root());
+    // anim's own BVH reader; anim::io::import_assimp (anim/io/assimp.hpp) reads the same clip
+    // into the same nodes and track names (docs/io.md), and any other format assimp knows.
+    auto imported = anim::io::import_bvh(clip, scene, scene.root());
     if (!imported) {
         std::fprintf(stderr, "error: %s\n", imported.error().message().c_str());
         return 1;

@@ -73,8 +73,9 @@ public:
         const auto [stop, ec] = std::from_chars(p_, end_, out);
         if (ec != std::errc{} || (stop != end_ && !is_space(*stop)) || !number_is_finite(out)) {
             p_ = start;
-            why = "'" + std::string(token_at(start)) +
-                  (std::is_floating_point_v<T> ? "' is not a finite number" : "' is not a count (a whole number >= 0)");
+            // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
+            why.assign(1, '\'').append(token_at(start));
+            why.append(std::is_floating_point_v<T> ? "' is not a finite number" : "' is not a count (a whole number >= 0)");
             return false;
         }
         p_ = stop;
