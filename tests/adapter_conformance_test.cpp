@@ -6,6 +6,8 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #ifdef ANIM_HAVE_ASSIMP
 #include <anim/scene/adapters/assimp_adapter.hpp>
 #endif
@@ -136,12 +138,6 @@ void check_transform(const Adapter& adapter, typename Adapter::node_handle n, co
     CHECK(near(t.scale, expected.scale));
 }
 
-std::shared_ptr<anim::animation> make(const char* name, float length) {
-    auto a = std::make_shared<anim::animation>(name);
-    REQUIRE(a->set_length(length));
-    return a;
-}
-
 }  // namespace
 
 TEST_CASE_TEMPLATE_DEFINE("adapter conformance: hierarchy, cross-fade, additive layer, untouched channels, errors", F,
@@ -155,7 +151,7 @@ TEST_CASE_TEMPLATE_DEFINE("adapter conformance: hierarchy, cross-fade, additive 
 
     // "walk", 1 s looped: Root (the controller's own node, by name) moves x 1 -> 3, A turns
     // 0 -> 90 deg about x, B scales 1 -> 3; a track for a node that does not exist.
-    auto walk = make("walk", 1.0f);
+    auto walk = anim_test::empty_animation("walk", 1.0f);
     auto& walk_root = walk->add_transform_track("Root", channel::position);
     REQUIRE(walk_root.add_key({0.0f, {1, 0, 0}}));
     REQUIRE(walk_root.add_key({1.0f, {3, 0, 0}}));
@@ -168,13 +164,13 @@ TEST_CASE_TEMPLATE_DEFINE("adapter conformance: hierarchy, cross-fade, additive 
     REQUIRE(walk->add_transform_track("Missing", channel::position).add_key({0.0f, {7, 7, 7}}));
 
     // "run": holds Root at x 5 and B at scale 5.
-    auto run = make("run", 1.0f);
+    auto run = anim_test::empty_animation("run", 1.0f);
     REQUIRE(run->add_transform_track("Root", channel::position).add_key({0.0f, {5, 0, 0}}));
     REQUIRE(run->add_transform_track("B", channel::scale).add_key({0.0f, {}, glm::quat(1, 0, 0, 0), {5, 5, 5}}));
 
     // "lean", additive on layer 1: Root y 0 -> 2 over 1 s (held at 0.5 s: +1 at full weight);
     // A's position, which no lerp instance writes, so the additive layer leaves it alone.
-    auto lean = make("lean", 1.0f);
+    auto lean = anim_test::empty_animation("lean", 1.0f);
     auto& lean_root = lean->add_transform_track("", channel::position);
     REQUIRE(lean_root.add_key({0.0f, {0, 0, 0}}));
     REQUIRE(lean_root.add_key({1.0f, {0, 2, 0}}));

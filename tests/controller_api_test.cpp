@@ -3,6 +3,8 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -11,18 +13,13 @@
 
 namespace {
 
-std::shared_ptr<anim::animation> make_animation(const char* name, float length = 1.0f) {
-    auto a = std::make_shared<anim::animation>(name);
-    REQUIRE(a->set_length(length));
-    REQUIRE(a->add_transform_track("", anim::channel::position).add_key({0.0f, {1, 2, 3}}));
-    return a;
-}
+using anim_test::constant_position;
 
 struct api_fixture {
     anim::scene scene;
     anim::scene_node& node = scene.root().create_child("Actor");
-    std::shared_ptr<anim::animation> a = make_animation("A");
-    std::shared_ptr<anim::animation> b = make_animation("B");
+    std::shared_ptr<anim::animation> a = constant_position("A", {1, 2, 3});
+    std::shared_ptr<anim::animation> b = constant_position("B", {1, 2, 3});
     anim::animation_controller controller{scene, node};
 
     anim::animation_parameters params(const std::shared_ptr<anim::animation>& animation) const {
@@ -37,7 +34,7 @@ constexpr float inf = std::numeric_limits<float>::infinity();
 }  // namespace
 
 TEST_CASE("animation_parameters defaults, builders and equality (docs/parameters.md)") {
-    auto a = make_animation("A", 2.0f);
+    auto a = constant_position("A", {1, 2, 3}, 2.0f);
     anim::animation_parameters p(a);
     CHECK(p.animation() == a);
     CHECK(p.animation_name_hash() == anim::hash_name("A"));
@@ -370,7 +367,7 @@ TEST_CASE_FIXTURE(api_fixture, "parameter lookups read like the parameters and l
 TEST_CASE("a controller is built from a scene and a node, a node handle, or an adapter") {
     anim::scene scene;
     auto& node = scene.root().create_child("Actor");
-    auto a = make_animation("A");
+    auto a = constant_position("A", {1, 2, 3});
     anim::animation_controller by_ref(scene, node);
     anim::animation_controller by_handle(scene, &node);
     anim::animation_controller by_adapter(anim::embedded_adapter(scene), &node);

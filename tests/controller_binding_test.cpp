@@ -3,18 +3,16 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include <memory>
 #include <string>
 
 namespace {
 
-using anim::channel;
+using anim_test::empty_animation;
 
-std::shared_ptr<anim::animation> make(const char* name, float length = 1.0f) {
-    auto a = std::make_shared<anim::animation>(name);
-    REQUIRE(a->set_length(length));
-    return a;
-}
+using anim::channel;
 
 void key_position(anim::animation& a, const char* track, glm::vec3 p) {
     REQUIRE(a.add_transform_track(track, channel::position).add_key({0.0f, p}));
@@ -49,7 +47,7 @@ TEST_CASE("transform binding: empty name is the controller's node; search is dep
     auto& near_b = parent.create_child("Child B");
     for (auto* n : {&parent, &child_a, &inner_parent, &inner_a, &deep_b, &near_b}) n->set_position(untouched);
 
-    auto a = make("A");
+    auto a = empty_animation("A");
     key_position(*a, "", {1, 0, 0});
     key_position(*a, "Child B", {2, 0, 0});
     key_position(*a, "Child A", {3, 0, 0});
@@ -68,7 +66,7 @@ TEST_CASE("transform binding: only the animated channels change") {
     anim::scene scene;
     auto& node = scene.root().create_child("Actor");
     node.set_local_transform({{9, 9, 9}, glm::angleAxis(1.0f, glm::vec3(0, 0, 1)), {2, 2, 2}});
-    auto a = make("A");
+    auto a = empty_animation("A");
     REQUIRE(a->add_transform_track("", channel::scale).add_key({0.0f, {}, glm::quat(1, 0, 0, 0), {3, 3, 3}}));
     anim::animation_controller controller(scene, node);
     REQUIRE(controller.add_animation(anim::animation_parameters(a)) == 0);
@@ -94,7 +92,7 @@ TEST_CASE("transform binding: start bone restricts the search to its sub-hierarc
     auto& leg_hand = legs.create_child("Hand");
     for (auto* n : {&actor, &torso, &arm, &arm_hand, &legs, &leg_hand}) n->set_position(untouched);
 
-    auto a = make("A");
+    auto a = empty_animation("A");
     key_position(*a, "Hand", {1, 0, 0});
     key_position(*a, "Arm", {2, 0, 0});
     key_position(*a, "Legs", {3, 0, 0});
@@ -139,7 +137,7 @@ TEST_CASE("transform binding: a track named like the controller's node binds to 
     auto& inner_hips = spine.create_child("Hips");
     for (auto* n : {&hips, &spine, &inner_hips}) n->set_position(untouched);
 
-    auto a = make("A");
+    auto a = empty_animation("A");
     key_position(*a, "Hips", {1, 2, 3});
     key_position(*a, "Spine", {4, 5, 6});
 
@@ -177,7 +175,7 @@ struct skeleton_fixture {
     anim::scene_node& spine = hips.create_child("Spine");
     anim::scene_node& head = spine.create_child("Head");
     anim::scene_node& leg = hips.create_child("LegL");
-    std::shared_ptr<anim::animation> a = make("A");
+    std::shared_ptr<anim::animation> a = empty_animation("A");
 
     skeleton_fixture() {
         auto& model = actor.add_animated_model();
@@ -240,7 +238,7 @@ TEST_CASE("variant binding: every path form") {
     model.set_morph_count(4);
     some.set_variable("Variable Name", 1.5f);
 
-    auto a = make("A");
+    auto a = empty_animation("A");
     key_value(*a, "@/Position", glm::vec3(7, 8, 9));
     key_value(*a, "Body/@CollisionShape#1/Size", glm::vec3(4, 5, 6));
     key_value(*a, "Some Node/Child Node/@UserComponent/Attribute Name", 42);
@@ -267,7 +265,7 @@ TEST_CASE("variant binding: unresolvable paths are reported once with name and r
     auto& actor = scene.root().create_child("Actor");
     actor.add_component("CollisionShape").set_attribute("Size", glm::vec3(1, 1, 1));
     actor.add_animated_model().set_morph_count(2);
-    auto a = make("A");
+    auto a = empty_animation("A");
     key_value(*a, "Missing/@/Position", glm::vec3(1, 2, 3));
     key_value(*a, "@Nope/Attr", 1.0f);
     key_value(*a, "@CollisionShape#5/Size", glm::vec3(1, 2, 3));
@@ -301,7 +299,7 @@ TEST_CASE("variant binding: unresolvable paths are reported once with name and r
 TEST_CASE("bindings are re-resolved when the scene's structure changes") {
     anim::scene scene;
     auto& actor = scene.root().create_child("Actor");
-    auto a = make("A");
+    auto a = empty_animation("A");
     key_position(*a, "Late", {1, 2, 3});
     anim::animation_controller controller(scene, actor);
     REQUIRE(controller.add_animation(anim::animation_parameters(a).set_looped()) == 0);
@@ -316,18 +314,18 @@ TEST_CASE("bindings are re-resolved when the scene's structure changes") {
 TEST_CASE("blending three layered instances: lerp, lerp at 0.5, additive at 0.5 on float, int, string, vec3") {
     anim::scene scene;
     auto& actor = scene.root().create_child("Actor");
-    auto base = make("Base");
+    auto base = empty_animation("Base");
     key_value(*base, "@/Variables/F", 10.0f);
     key_value(*base, "@/Variables/I", 10);
     key_value(*base, "@/Variables/S", std::string("base"));
     key_value(*base, "@/Variables/V", glm::vec3(1, 2, 3));
-    auto over = make("Over");
+    auto over = empty_animation("Over");
     key_value(*over, "@/Variables/F", 20.0f);
     key_value(*over, "@/Variables/I", 21);
     key_value(*over, "@/Variables/S", std::string("over"));
     key_value(*over, "@/Variables/V", glm::vec3(3, 4, 5));
     // Additive: played at t = 1; difference to the first key is what gets added.
-    auto add = make("Add");
+    auto add = empty_animation("Add");
     auto f = add->add_variant_track<float>("@/Variables/F");
     REQUIRE(f->add_key(0.0f, 1.0f));
     REQUIRE(f->add_key(1.0f, 5.0f));
@@ -362,7 +360,7 @@ TEST_CASE("additive with nothing written before does nothing; weights are clampe
     anim::scene scene;
     auto& actor = scene.root().create_child("Actor");
     actor.set_position(untouched);
-    auto add = make("Add");
+    auto add = empty_animation("Add");
     auto& t = add->add_transform_track("", channel::position);
     REQUIRE(t.add_key({0.0f, {0, 0, 0}}));
     REQUIRE(t.add_key({1.0f, {1, 1, 1}}));
@@ -371,10 +369,10 @@ TEST_CASE("additive with nothing written before does nothing; weights are clampe
     REQUIRE(controller.update(0.0f));
     CHECK(actor.position() == untouched);
 
-    auto base = make("Base");
+    auto base = empty_animation("Base");
     auto& bt = base->add_transform_track("", channel::position);
     REQUIRE(bt.add_key({0.0f, {2, 0, 0}}));
-    auto over = make("Over");
+    auto over = empty_animation("Over");
     auto& ot = over->add_transform_track("", channel::position);
     REQUIRE(ot.add_key({0.0f, {4, 0, 0}}));
     REQUIRE(ot.set_weight(channel::position, 0.5f));
@@ -392,9 +390,9 @@ TEST_CASE("additive rotation: slerp(identity, sample * inverse(first key), w) * 
     auto& actor = scene.root().create_child("Actor");
     const float h = std::sqrt(0.5f);
     const glm::quat rot_z90(h, 0, 0, h), rot_x90(h, h, 0, 0);
-    auto base = make("Base");
+    auto base = empty_animation("Base");
     REQUIRE(base->add_transform_track("", channel::rotation).add_key({0.0f, {}, rot_z90}));
-    auto add = make("Add");
+    auto add = empty_animation("Add");
     auto& t = add->add_transform_track("", channel::rotation);
     REQUIRE(t.add_key({0.0f, {}, glm::quat(1, 0, 0, 0)}));
     REQUIRE(t.add_key({1.0f, {}, rot_x90}));
@@ -413,7 +411,7 @@ TEST_CASE("additive rotation: slerp(identity, sample * inverse(first key), w) * 
 TEST_CASE("bindings are resolved lazily: a node created after play but before update binds without error") {
     anim::scene scene;
     auto& actor = scene.root().create_child("Actor");
-    auto a = make("A");
+    auto a = empty_animation("A");
     key_position(*a, "Arm", {1, 2, 3});
     key_value(*a, "Arm/@/Variables/V", 4.0f);
     anim::animation_controller controller(scene, actor);

@@ -5,24 +5,21 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include <algorithm>
 #include <memory>
 #include <vector>
 
 namespace {
 
-std::shared_ptr<anim::animation> constant(const char* name, glm::vec3 position) {
-    auto a = std::make_shared<anim::animation>(name);
-    REQUIRE(a->set_length(1.0f));
-    REQUIRE(a->add_transform_track("", anim::channel::position).add_key({0.0f, position}));
-    return a;
-}
+using anim_test::constant_position;
 
 struct order_fixture {
     anim::scene scene;
     anim::scene_node& node = scene.root().create_child("Actor");
-    std::shared_ptr<anim::animation> a = constant("A", {1, 0, 0});
-    std::shared_ptr<anim::animation> b = constant("B", {0, 1, 0});
+    std::shared_ptr<anim::animation> a = constant_position("A", {1, 0, 0});
+    std::shared_ptr<anim::animation> b = constant_position("B", {0, 1, 0});
     anim::animation_controller controller{scene, node};
 
     anim::animation_parameters at(std::size_t i) const { return *controller.get_animation_parameters(i); }

@@ -3,23 +3,20 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace {
 
-std::shared_ptr<anim::animation> make_animation(const char* name, float length = 1.0f) {
-    auto a = std::make_shared<anim::animation>(name);
-    REQUIRE(a->set_length(length));
-    REQUIRE(a->add_transform_track("", anim::channel::position).add_key({0.0f, {1, 0, 0}}));
-    return a;
-}
+using anim_test::constant_position;
 
 struct update_fixture {
     anim::scene scene;
     anim::scene_node& node = scene.root().create_child("Actor");
-    std::shared_ptr<anim::animation> a = make_animation("A");
+    std::shared_ptr<anim::animation> a = constant_position("A", {1, 0, 0});
     anim::animation_controller controller{scene, node};
 
     anim::animation_parameters at(std::size_t i) const { return *controller.get_animation_parameters(i); }
@@ -201,7 +198,7 @@ struct trigger_fixture : update_fixture {
     std::vector<std::string> fired;
 
     trigger_fixture() {
-        a = make_animation("T");
+        a = constant_position("T", {1, 0, 0});
         REQUIRE(a->add_trigger(0.0f, std::string("zero")));
         REQUIRE(a->add_trigger(0.25f, std::string("quarter")));
         REQUIRE(a->add_trigger(0.75f, std::string("three quarters")));
@@ -245,7 +242,7 @@ TEST_CASE_FIXTURE(trigger_fixture, "a non-looped instance reports the trigger at
 }
 
 TEST_CASE_FIXTURE(trigger_fixture, "trigger callbacks run after the pass and may stop and play animations") {
-    auto other = make_animation("Other");
+    auto other = constant_position("Other", {1, 0, 0});
     std::size_t seen_count = 0;
     controller.set_trigger_callback([&](anim::animation_controller& c, const auto& event) {
         fired.push_back(std::get<std::string>(event.trigger->payload));

@@ -4,6 +4,8 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include "../examples/thread_pool.hpp"
 #include "allocation_counter.hpp"
 
@@ -46,15 +48,9 @@ TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady sta
     std::vector<std::unique_ptr<deferred_controller>> controllers;
     std::vector<anim::scene_node*> first_bones;
     for (int c = 0; c < characters; ++c) {
-        auto& actor = scene.root().create_child("character" + std::to_string(c));
-        auto& model = actor.add_animated_model();
-        anim::scene_node* parent = &actor;
-        for (int b = 0; b < bones; ++b) {
-            parent = &parent->create_child("bone" + std::to_string(b));
-            model.add_bone(*parent);
-            if (b == 0) first_bones.push_back(parent);
-        }
-        auto& ctrl = *controllers.emplace_back(std::make_unique<deferred_controller>(scene, actor));
+        const anim_test::character character = anim_test::make_character(scene, "character" + std::to_string(c), bones);
+        first_bones.push_back(character.bones[0]);
+        auto& ctrl = *controllers.emplace_back(std::make_unique<deferred_controller>(scene, *character.actor));
         ctrl.play_new(anim::animation_parameters(wave).set_looped());
     }
 

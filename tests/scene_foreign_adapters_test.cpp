@@ -4,6 +4,8 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #ifdef ANIM_HAVE_ASSIMP
 #include <anim/scene/adapters/assimp_adapter.hpp>
 #endif
@@ -15,12 +17,6 @@
 #include <string>
 
 namespace {
-
-[[maybe_unused]] std::shared_ptr<anim::animation> make(const char* name) {
-    auto a = std::make_shared<anim::animation>(name);
-    REQUIRE(a->set_length(1.0f));
-    return a;
-}
 
 struct deferred_bones : anim::default_policies {
     static constexpr bool defer_bone_evaluation = true;
@@ -78,7 +74,7 @@ TEST_CASE("assimp adapter: mesh bones form the skeleton of their node; bone trac
     CHECK(adapter.bone_node(skeleton, 1) == m.hips);
     CHECK(adapter.skeleton(m.hips) == nullptr);
 
-    auto a = make("A");
+    auto a = anim_test::empty_animation("A");
     REQUIRE(a->add_transform_track("Spine", anim::channel::position).add_key({0.0f, {1, 2, 3}}));
     REQUIRE(a->add_transform_track("Prop", anim::channel::position).add_key({0.0f, {4, 5, 6}}));
     anim::basic_animation_controller<anim::assimp_adapter, deferred_bones> controller(adapter, m.model);
@@ -93,7 +89,7 @@ TEST_CASE("assimp adapter: mesh bones form the skeleton of their node; bone trac
 
 TEST_CASE("assimp adapter: morph weights and node attributes; unresolvable paths are reported") {
     assimp_model m;
-    auto a = make("A");
+    auto a = anim_test::empty_animation("A");
     REQUIRE(a->add_variant_track<float>("@AnimatedModel/Morphs/1")->add_key(0.0f, 0.75f));
     REQUIRE(a->add_variant_track<glm::vec3>("Prop/@/Position")->add_key(0.0f, glm::vec3(7, 8, 9)));
     REQUIRE(a->add_variant_track<glm::quat>("Prop/@/Rotation")->add_key(0.0f, glm::quat(0, 0, 0, 1)));
@@ -122,7 +118,7 @@ TEST_CASE("assimp adapter: morph weights and node attributes; unresolvable paths
 TEST_CASE("assimp adapter: structure changes are announced, then bindings follow") {
     assimp_model m;
     anim::assimp_adapter adapter(*m.scene);
-    auto a = make("A");
+    auto a = anim_test::empty_animation("A");
     REQUIRE(a->add_transform_track("Late", anim::channel::position).add_key({0.0f, {1, 1, 1}}));
     anim::basic_animation_controller<anim::assimp_adapter> controller(adapter, m.model);
     REQUIRE(controller.add_animation(anim::animation_parameters(a)) == 0);
@@ -160,7 +156,7 @@ TEST_CASE("OpenSceneGraph adapter: transform attributes on transform nodes; plai
     CHECK(adapter.child_count(prop.get()) == 0);
     CHECK(adapter.local_transform(folder.get()) == anim::transform{});
 
-    auto a = make("A");
+    auto a = anim_test::empty_animation("A");
     REQUIRE(a->add_variant_track<glm::vec3>("@/Scale")->add_key(0.0f, glm::vec3(2, 3, 4)));
     REQUIRE(a->add_variant_track<glm::vec3>("Folder/Prop/@/Position")->add_key(0.0f, glm::vec3(1, 2, 3)));
     REQUIRE(a->add_variant_track<glm::vec3>("Folder/@/Position")->add_key(0.0f, glm::vec3(1, 2, 3)));

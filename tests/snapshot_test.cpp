@@ -5,6 +5,8 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "test_support.hpp"
+
 #include <bit>
 #include <cstdint>
 #include <limits>
@@ -15,16 +17,9 @@
 
 namespace {
 
-using params = anim::animation_parameters;
+using anim_test::line_animation;
 
-std::shared_ptr<anim::animation> line_animation(const std::string& name, float length, glm::vec3 to) {
-    auto a = std::make_shared<anim::animation>(name);
-    REQUIRE(a->set_length(length));
-    auto& track = a->add_transform_track("", anim::channel::position);
-    REQUIRE(track.add_key({0.0f, {0, 0, 0}}));
-    REQUIRE(track.add_key({length, to}));
-    return a;
-}
+using params = anim::animation_parameters;
 
 struct library {
     std::map<std::string, std::shared_ptr<const anim::animation>> by_name;
