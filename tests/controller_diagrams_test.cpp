@@ -67,7 +67,7 @@ struct diagram_fixture {
 
     void check(const column& expected, int step) {
         CAPTURE(step);
-        controller.apply();
+        REQUIRE(controller.apply());
         REQUIRE(controller.get_num_animations() == expected.instances.size());
         for (std::size_t i = 0; i < expected.instances.size(); ++i) {
             CAPTURE(i);

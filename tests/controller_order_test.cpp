@@ -70,7 +70,7 @@ TEST_CASE_FIXTURE(order_fixture, "layers decide the application order: a higher 
     // apply() without an update uses the new order too.
     pb.layer = 0;
     REQUIRE(controller.update_animation(1, pb));
-    controller.apply();
+    REQUIRE(controller.apply());
     CHECK(node.position() == glm::vec3(1, 0, 0));
 }
 

@@ -383,7 +383,7 @@ TEST_CASE("replace_animations: replaying recorded states reproduces the sender b
         REQUIRE(sender.update(dt));
         max_instances = std::max(max_instances, sender.get_num_animations());
         replicate(frame);
-        receiver.apply();
+        REQUIRE(receiver.apply());
         CHECK(std::bit_cast<std::uint32_t>(node_a.position().x) == std::bit_cast<std::uint32_t>(node_b.position().x));
         CHECK(std::bit_cast<std::uint32_t>(node_a.position().y) == std::bit_cast<std::uint32_t>(node_b.position().y));
         CHECK(std::bit_cast<std::uint32_t>(node_a.position().z) == std::bit_cast<std::uint32_t>(node_b.position().z));

@@ -194,7 +194,9 @@ private:
 };
 #endif
 
-class status {
+/// [[nodiscard]]: dropping a status silently drops an error; `.ignore()` says it is meant
+/// (docs/design.md).
+class [[nodiscard]] status {
 public:
     status() = default;
     status(errc code, std::string message) : code_(code), message_(std::move(message)) {}
