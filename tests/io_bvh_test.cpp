@@ -236,6 +236,24 @@ TEST_CASE("bvh: broken files are clear errors naming the file and line, and noth
         CHECK(holder.child_count() == 0);
     }
 
+    // 1000 levels of nesting are accepted, 1001 are not (the root is level 1).
+    const auto nested = [](int depth) {
+        std::string text = "HIERARCHY\nROOT j0\n{\n";
+        for (int i = 1; i < depth; ++i) text += "JOINT j" + std::to_string(i) + "\n{\n";
+        for (int i = 0; i < depth; ++i) text += "}\n";
+        return text + "MOTION\nFrames: 0\nFrame Time: 0.1\n";
+    };
+    {
+        anim::scene scene;
+        auto deep = import_text(nested(1000), scene, scene.root());
+        REQUIRE_MESSAGE(deep.ok(), deep.error().message());
+        CHECK(deep->animations[0]->transform_tracks().empty());  // no channels, no tracks
+        auto deeper = import_text(nested(1001), scene, scene.root());
+        REQUIRE_FALSE(deeper.ok());
+        // Line 3 + 2 * 1000 - 1: the name line of the 1001st joint, j1000.
+        CHECK(deeper.error().message() == "small.bvh: line 2002: joints nested deeper than 1000 levels");
+    }
+
     anim::scene scene;
     auto missing = anim::io::import_bvh("no/such/file.bvh", scene, scene.root());
     REQUIRE_FALSE(missing.ok());

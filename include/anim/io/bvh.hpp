@@ -129,6 +129,9 @@ private:
     std::size_t line_ = 1;
 };
 
+/// Deepest nesting of joints and End Sites accepted (docs/io.md).
+inline constexpr std::size_t bvh_max_depth = 1000;
+
 /// One joint's channels in file order: 0..2 position x/y/z, 3..5 rotation about x/y/z.
 struct bvh_joint {
     std::size_t node = 0;   // index in the scene plan
@@ -172,6 +175,10 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
                 return in.fail("expected '{' after " + std::string(end_site ? "End Site" : name) + ", found '" +
                                std::string(brace) + "'");
         }
+        // Scene nodes are destroyed recursively; a bound on the nesting keeps a hostile
+        // file from exhausting the stack there (real skeletons are a few dozen deep).
+        if (open.size() >= bvh_max_depth)
+            return in.fail("joints nested deeper than " + std::to_string(bvh_max_depth) + " levels");
         const std::size_t parent = open.empty() ? npos : open.back().node;
         std::string node_name = end_site ? "EndSite_" + out.plan.nodes[parent].name : std::string(name);
         const std::size_t node = out.plan.add(std::move(node_name), transform{}, parent);
