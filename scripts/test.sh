@@ -57,8 +57,9 @@ if [ "${ANIM_CLANG:-1}" != "0" ]; then
     "$clang_dir/tests/anim_tests"
 fi
 
-# The libFuzzer targets (fuzz/, clang only), each for a short fixed budget from an empty
-# corpus: a crash or broken invariant fails the run. Long runs are by hand (docs/fuzzing.md).
+# The libFuzzer targets (fuzz/, clang only: controller, snapshot, ani, bvh, glb), each for a
+# short fixed budget from an empty corpus plus the committed starting inputs: a crash or
+# broken invariant fails the run. Long runs are by hand (docs/fuzzing.md).
 fuzz_seconds="${ANIM_FUZZ_SECONDS:-15}"
 # ANIM_FUZZ=0 (or ANIM_FUZZ_SECONDS=0) skips them.
 if [ "${ANIM_CLANG:-1}" != "0" ] && [ "${ANIM_FUZZ:-1}" != "0" ] && [ "$fuzz_seconds" != "0" ]; then
