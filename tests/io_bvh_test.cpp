@@ -171,6 +171,30 @@ TEST_CASE("bvh: a small file gives its hierarchy, channels and keys (rotations i
     CHECK(tail->positions()[1] == glm::vec3(1, -1.5f, 3));
 }
 
+TEST_CASE("bvh: import_options choose animations, hierarchy or both") {
+    anim::scene scene;
+    anim::io::import_options only_motion;
+    only_motion.import_hierarchy = false;
+    auto m = anim::io::import_bvh_text(small_bvh, "small.bvh", scene, scene.root(), only_motion);
+    REQUIRE_MESSAGE(m.ok(), m.error().message());
+    CHECK(m->root == nullptr);
+    CHECK(scene.root().child_count() == 0);
+    REQUIRE(m->animations.size() == 1);
+    CHECK(m->animations[0]->transform_tracks().size() == 3);
+
+    anim::io::import_options only_tree;
+    only_tree.import_animations = false;
+    auto t = anim::io::import_bvh_text(small_bvh, "small.bvh", scene, scene.root(), only_tree);
+    REQUIRE_MESSAGE(t.ok(), t.error().message());
+    CHECK(t->animations.empty());
+    REQUIRE(t->root);
+    CHECK(t->root->name() == "Hips");
+    // The motion is still checked.
+    auto bad = anim::io::import_bvh_text(small_bvh + "1 2\n", "small.bvh", scene, scene.root(), only_tree);
+    REQUIRE_FALSE(bad.ok());
+    CHECK(bad.error().message() == "small.bvh: line 26: frame #2 has 2 values, expected 10");
+}
+
 TEST_CASE("bvh: the root track binds to the imported root; halfway between frames is the interpolation") {
     anim::scene scene;
     auto r = import_text(small_bvh, scene, scene.root());
