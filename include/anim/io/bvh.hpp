@@ -170,15 +170,15 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
     // Opens a joint or End Site: its name has been read; the brace may end the name's line.
     const auto open_joint = [&](std::string_view name, bool end_site, bool brace_read) -> status {
         const std::size_t line = in.line();
+        // Scene nodes are destroyed recursively; a bound on the nesting keeps a hostile
+        // file from exhausting the stack there (real skeletons are a few dozen deep).
+        if (open.size() >= bvh_max_depth)
+            return in.fail("joints nested deeper than " + std::to_string(bvh_max_depth) + " levels");
         if (!brace_read) {
             if (const auto brace = in.word(); brace != "{")
                 return in.fail("expected '{' after " + std::string(end_site ? "End Site" : name) + ", found '" +
                                std::string(brace) + "'");
         }
-        // Scene nodes are destroyed recursively; a bound on the nesting keeps a hostile
-        // file from exhausting the stack there (real skeletons are a few dozen deep).
-        if (open.size() >= bvh_max_depth)
-            return in.fail("joints nested deeper than " + std::to_string(bvh_max_depth) + " levels");
         const std::size_t parent = open.empty() ? npos : open.back().node;
         std::string node_name = end_site ? "EndSite_" + out.plan.nodes[parent].name : std::string(name);
         const std::size_t node = out.plan.add(std::move(node_name), transform{}, parent);
