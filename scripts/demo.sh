@@ -8,7 +8,8 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-# assimp reads the clip, assimp-testmodels ships it, stb writes the PNGs.
+# assimp-testmodels ships the clip (read by anim/io/bvh.hpp), stb writes the PNGs; assimp
+# builds the assimp_scene example next to it.
 anim_require_packages cmake make g++ libglm-dev libboost-dev libassimp-dev assimp-testmodels libstb-dev
 
 build_dir="${ANIM_BUILD_DIR:-build}"
