@@ -141,12 +141,12 @@ set_tests_properties(configure_without_doctest PROPERTIES
                      FAIL_REGULAR_EXPRESSION "CMake Error")
 
 # (f) Every public header compiles as its own translation unit under strict warnings, so a
-# header that misses an include, or warns in a user's stricter build, fails here. Optional
-# integration headers (io/, scene/adapters/) need their libraries and are checked where
-# those are built.
+# header that misses an include, or warns in a user's stricter build, fails here. The
+# integration headers over assimp, tinygltf and OpenSceneGraph need those libraries and are
+# compiled by their tests and examples instead.
 file(GLOB_RECURSE anim_public_headers RELATIVE ${ANIM_ROOT_DIR}/include CONFIGURE_DEPENDS
      ${ANIM_ROOT_DIR}/include/anim/*.hpp)
-list(FILTER anim_public_headers EXCLUDE REGEX "^anim/(io|scene/adapters)/")
+list(FILTER anim_public_headers EXCLUDE REGEX "^anim/(io/(assimp|gltf)|scene/adapters/(assimp|osg)_adapter)\\.hpp$")
 set(anim_header_check_sources "")
 foreach(header IN LISTS anim_public_headers)
   string(MAKE_C_IDENTIFIER "${header}" id)
