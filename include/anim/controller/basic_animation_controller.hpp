@@ -398,8 +398,8 @@ private:
     // --- end of replication and snapshots ----------------------------------------------------
 
 private:
-    using instance_type = controller_instance<parameters>;
-    using bindings_type = binding_table<Adapter>;
+    using instance_type = detail::controller_instance<parameters>;
+    using bindings_type = detail::binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
 
     /// add_animation, with errors naming `where` (the public call the user made).

@@ -19,7 +19,15 @@
 #include <variant>
 #include <vector>
 
-namespace anim {
+namespace anim::detail {
+
+/// What one track writes: a plain node, a skeleton bone or an attribute, by its index in the
+/// binding table's list of that kind; `none` when the track did not resolve.
+enum class target_kind : std::uint8_t { none, node, bone, variant };
+struct target_handle {
+    target_kind kind = target_kind::none;
+    std::uint32_t index = 0;
+};
 
 /// One playing instance: its parameters plus the cached bindings and key hints of its tracks
 /// (parallel to the animation's track lists).
@@ -34,8 +42,8 @@ struct controller_instance {
     bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
     std::vector<transform_hint> transform_hints;
     std::vector<frame_hint> variant_hints;
-    std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
-    std::vector<std::uint32_t> variant_targets;
+    std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
+    std::vector<target_handle> variant_targets;
 };
 
 template <class Adapter>
@@ -45,9 +53,6 @@ public:
     using skeleton_handle = typename Adapter::skeleton_handle;
     using attribute_handle = typename Adapter::attribute_handle;
     using value_type = typename Adapter::value_types::variant;
-
-    static constexpr std::uint32_t no_target = 0xFFFFFFFFu;
-    static constexpr std::uint32_t bone_flag = 0x80000000u;
 
     const std::vector<status>& errors() const noexcept { return errors_; }
 
@@ -86,8 +91,8 @@ public:
         const std::size_t variant_count = clip.variant_tracks().size();
         inst.transform_hints.assign(transform_count, transform_hint{});
         inst.variant_hints.assign(variant_count, frame_hint{});
-        inst.transform_targets.assign(transform_count, no_target);
-        inst.variant_targets.assign(variant_count, no_target);
+        inst.transform_targets.assign(transform_count, target_handle{});
+        inst.variant_targets.assign(variant_count, target_handle{});
         inst.bound = true;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
@@ -119,37 +124,25 @@ public:
     /// `order` (positions in `instances`), and writes the results.
     template <class Policies, class Instances, class Order>
     void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
-        for (auto& t : nodes_) t.written = channel::none;
-        for (auto& t : variants_) t.written = false;
         using blending = typename Policies::blending;
+        accumulate<blending>(target_kind::node, nodes_, instances, order);
+        for (auto& t : variants_) t.written = false;
         for (const std::size_t i : order) {
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !is_bound(inst)) continue;
-            const auto& clip = *inst.params.animation();
             std::size_t j = 0;
-            for (const auto& track : clip.transform_tracks()) {
-                const std::uint32_t target = inst.transform_targets[j];
-                if (target != no_target && !(target & bone_flag)) {
-                    auto& t = nodes_[target];
-                    blend_transform<blending>(t.value, t.written, track, inst.transform_hints[j], inst.params, w);
-                }
-                ++j;
-            }
-            j = 0;
-            for (const auto& track : clip.variant_tracks()) {
-                const std::uint32_t target = inst.variant_targets[j];
-                if (target != no_target)
-                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
+            for (const auto& track : inst.params.animation()->variant_tracks()) {
+                const target_handle target = inst.variant_targets[j];
+                if (target.kind == target_kind::variant)
+                    blend_variant<blending>(variants_[target.index], track, inst.variant_hints[j], inst.params, w);
                 ++j;
             }
         }
-        for (auto& t : nodes_) {
-            if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported)
-                report_non_finite(t.reported, "node '" + std::string(a.name(t.node)) + "'");
-            if (t.written != channel::none) a.set_local_transform(t.node, merge(a.local_transform(t.node), t.value, t.written));
-        }
+        write_poses(
+            nodes_, [&](const node_target& t) { return "node '" + std::string(a.name(t.node)) + "'"; },
+            [&](const node_target& t) { return transform(a.local_transform(t.node)); },
+            [&](const node_target& t, const transform& v) { a.set_local_transform(t.node, v); });
         for (auto& t : variants_) {
             if (!t.written) continue;
             if (sanitise(t.value)) a.write_attribute(t.handle, t.value);
@@ -163,29 +156,11 @@ public:
         // Deferred evaluation may run after the scene changed or before new instances were
         // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
         if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
-        for (auto& t : bones_) t.written = channel::none;
-        using blending = typename Policies::blending;
-        for (const std::size_t i : order) {
-            auto& inst = instances[i];
-            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !is_bound(inst)) continue;
-            std::size_t j = 0;
-            for (const auto& track : inst.params.animation()->transform_tracks()) {
-                const std::uint32_t target = inst.transform_targets[j];
-                if (target != no_target && (target & bone_flag)) {
-                    auto& t = bones_[target & ~bone_flag];
-                    blend_transform<blending>(t.value, t.written, track, inst.transform_hints[j], inst.params, w);
-                }
-                ++j;
-            }
-        }
-        for (auto& t : bones_) {
-            if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported)
-                report_non_finite(t.reported, "bone " + std::to_string(t.bone));
-            if (t.written != channel::none)
-                a.set_bone_pose(skeleton_, t.bone, merge(a.bone_pose(skeleton_, t.bone), t.value, t.written));
-        }
+        accumulate<typename Policies::blending>(target_kind::bone, bones_, instances, order);
+        write_poses(
+            bones_, [](const bone_target& t) { return "bone " + std::to_string(t.bone); },
+            [&](const bone_target& t) { return transform(a.bone_pose(skeleton_, t.bone)); },
+            [&](const bone_target& t, const transform& v) { a.set_bone_pose(skeleton_, t.bone, v); });
     }
 
 private:
@@ -201,18 +176,56 @@ private:
                inst.variant_hints.size() == inst.variant_targets.size();
     }
 
-    struct node_target {
-        node_handle node;
+    /// One target's pose being accumulated this pass: the blended value and which channels
+    /// some track wrote (only those reach the scene).
+    struct pose_slot {
         transform value;
         channel written = channel::none;
         bool reported = false;  ///< a non-finite result was reported already
     };
-    struct bone_target {
-        std::size_t bone;
-        transform value;
-        channel written = channel::none;
-        bool reported = false;
+    struct node_target : pose_slot {
+        node_target(node_handle n) : node(n) {}
+        node_handle node;
     };
+    struct bone_target : pose_slot {
+        bone_target(std::size_t b) : bone(b) {}
+        std::size_t bone;
+    };
+
+    /// The one blending loop of nodes and bones: every bound instance's transform tracks
+    /// whose target is of `kind`, in application order, into `slots`.
+    template <class Blending, class Slots, class Instances, class Order>
+    static void accumulate(target_kind kind, Slots& slots, Instances& instances, const Order& order) {
+        for (auto& t : slots) t.written = channel::none;
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
+            const auto& clip = *inst.params.animation();
+            const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
+                                   inst.params.blend_mode == blend_mode::additive, w};
+            segment_memo memo;
+            const target_handle* target = inst.transform_targets.data();
+            transform_hint* hint = inst.transform_hints.data();
+            for (const auto& track : clip.transform_tracks()) {
+                if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
+                ++target;
+                ++hint;
+            }
+        }
+    }
+
+    /// Writes every slot some track wrote, once. The current transform is read back only
+    /// when a channel is missing (an adapter may pay a matrix decomposition for it).
+    template <class Slots, class Name, class Read, class Write>
+    void write_poses(Slots& slots, const Name& name, const Read& read, const Write& write) {
+        for (auto& t : slots) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(t.reported, name(t));
+            if (t.written == channel::all) write(t, t.value);
+            else if (t.written != channel::none) write(t, merge(read(t), t.value, t.written));
+        }
+    }
     struct variant_target {
         std::string key;
         std::size_t type_index;
@@ -230,6 +243,11 @@ private:
 
     /// Scales q to unit length; false if it has none (zero or not finite).
     static bool normalise(glm::quat& q) noexcept {
+        const float length2 = glm::dot(q, q);
+        if (length2 > 1e-6f && length2 < 1e6f) {  // the usual case: no overflow or underflow possible
+            q = q * (1.0f / std::sqrt(length2));
+            return true;
+        }
         if (!is_finite(q)) return false;
         const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
         if (!(big > 0.0f)) return false;
@@ -274,29 +292,38 @@ private:
         return current;
     }
 
-    template <class Blending, class Params>
-    static void blend_transform(transform& acc, channel& written, const transform_track& track, transform_hint& hint,
-                                const Params& p, float w) {
-        if (track.empty()) return;  // contributes nothing, not even as a first writer
+    /// What every track of one instance is sampled with in one pass.
+    struct sample_pass {
+        float time, length;
+        bool looped, additive;
+        float weight;  ///< the instance weight, in (0, 1]
+    };
+
+    template <class Blending>
+    static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
+                                const sample_pass& pass, segment_memo& memo) {
         const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
-        transform sample = acc;
-        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
-        const float weights[3] = {w * track.weight(channel::position), w * track.weight(channel::rotation),
-                                  w * track.weight(channel::scale)};
+        if (mask == channel::none) return;  // contributes nothing, not even as a first writer
+        transform sample;
+        track.sample(pass.time, pass.length, pass.looped, hint, sample, mask, memo);
+        const float w = pass.weight;
         // Only channels this track has and whose weight is positive take part.
-        const auto active = [&](channel c, int slot) { return has_channel(mask, c) && weights[slot] > 0.0f; };
-        if (p.blend_mode == blend_mode::additive) {
-            // Additive needs something written before; the reference is the first key.
-            const transform reference = track.reference();
-            if (active(channel::position, 0) && has_channel(written, channel::position))
-                Blending::add(acc.position, sample.position, reference.position, weights[0]);
-            if (active(channel::rotation, 1) && has_channel(written, channel::rotation))
-                Blending::add(acc.rotation, sample.rotation, reference.rotation, weights[1]);
-            if (active(channel::scale, 2) && has_channel(written, channel::scale))
-                Blending::add(acc.scale, sample.scale, reference.scale, weights[2]);
+        const float wp = has_channel(mask, channel::position) ? w * track.weight(channel::position) : 0.0f;
+        const float wr = has_channel(mask, channel::rotation) ? w * track.weight(channel::rotation) : 0.0f;
+        const float ws = has_channel(mask, channel::scale) ? w * track.weight(channel::scale) : 0.0f;
+        channel& written = acc.written;
+        if (pass.additive) {
+            // Additive needs something written before; the reference is the first key, read
+            // now (keys added later count).
+            if (wp > 0.0f && has_channel(written, channel::position))
+                Blending::add(acc.value.position, sample.position, track.positions().front(), wp);
+            if (wr > 0.0f && has_channel(written, channel::rotation))
+                Blending::add(acc.value.rotation, sample.rotation, track.rotations().front(), wr);
+            if (ws > 0.0f && has_channel(written, channel::scale))
+                Blending::add(acc.value.scale, sample.scale, track.scales().front(), ws);
             return;
         }
-        const auto lerp = [&](channel c, auto& value, const auto& sampled, float cw) {
+        const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw) {
             if (!has_channel(written, c)) {
                 value = sampled;  // the first writer sets the value at full weight
                 written = written | c;
@@ -304,9 +331,9 @@ private:
                 Blending::lerp(value, sampled, cw, false);
             }
         };
-        if (active(channel::position, 0)) lerp(channel::position, acc.position, sample.position, weights[0]);
-        if (active(channel::rotation, 1)) lerp(channel::rotation, acc.rotation, sample.rotation, weights[1]);
-        if (active(channel::scale, 2)) lerp(channel::scale, acc.scale, sample.scale, weights[2]);
+        if (wp > 0.0f) lerp(channel::position, acc.value.position, sample.position, wp);
+        if (wr > 0.0f) lerp(channel::rotation, acc.value.rotation, sample.rotation, wr);
+        if (ws > 0.0f) lerp(channel::scale, acc.value.scale, sample.scale, ws);
     }
 
     template <class Blending, class Track, class Params>
@@ -387,19 +414,19 @@ private:
         return find_descendant(a, root, name);
     }
 
-    std::uint32_t node_target_for(const Adapter& a, node_handle n) {
+    target_handle node_target_for(const Adapter& a, node_handle n) {
         if (const std::size_t bone = bone_of_node(a, n); bone != npos) return bone_target_for(bone);
         for (std::size_t i = 0; i < nodes_.size(); ++i)
-            if (nodes_[i].node == n) return static_cast<std::uint32_t>(i);
-        nodes_.push_back({n, a.local_transform(n), channel::none});
-        return static_cast<std::uint32_t>(nodes_.size() - 1);
+            if (nodes_[i].node == n) return {target_kind::node, static_cast<std::uint32_t>(i)};
+        nodes_.emplace_back(n);
+        return {target_kind::node, static_cast<std::uint32_t>(nodes_.size() - 1)};
     }
 
-    std::uint32_t bone_target_for(std::size_t bone) {
+    target_handle bone_target_for(std::size_t bone) {
         for (std::size_t i = 0; i < bones_.size(); ++i)
-            if (bones_[i].bone == bone) return static_cast<std::uint32_t>(i) | bone_flag;
-        bones_.push_back({bone, transform{}, channel::none});
-        return static_cast<std::uint32_t>(bones_.size() - 1) | bone_flag;
+            if (bones_[i].bone == bone) return {target_kind::bone, static_cast<std::uint32_t>(i)};
+        bones_.emplace_back(bone);
+        return {target_kind::bone, static_cast<std::uint32_t>(bones_.size() - 1)};
     }
 
     /// Empty name: the controller's node. A track named like the start bone: the start bone.
@@ -407,7 +434,7 @@ private:
     /// clips name their root track after the file's root, docs/scene_adapter.md).
     /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
     /// else the first descendant of that name, depth-first pre-order.
-    std::uint32_t bind_transform(const Adapter& a, node_handle root, node_handle search_root,
+    target_handle bind_transform(const Adapter& a, node_handle root, node_handle search_root,
                                  const std::string& start_bone, const std::string& name) {
         if (name.empty()) return node_target_for(a, root);
         if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
@@ -421,33 +448,34 @@ private:
         report("transform track '" + name + "'",
                {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
                                               std::string(a.name(search_root)) + "'"});
-        return no_target;
+        return {};
     }
 
-    std::uint32_t bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
+    target_handle bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
         for (std::size_t i = 0; i < variants_.size(); ++i)
-            if (variants_[i].key == name && variants_[i].type_index == type_index) return static_cast<std::uint32_t>(i);
+            if (variants_[i].key == name && variants_[i].type_index == type_index)
+                return {target_kind::variant, static_cast<std::uint32_t>(i)};
         const std::string who = "variant track '" + name + "'";
         auto path = parse_attribute_path(name);
         if (!path) {
             report(who, path.error());
-            return no_target;
+            return {};
         }
         node_handle n = root;
         for (std::string_view part : path->nodes) {
             n = find_child(a, n, part);
             if (n == node_handle{}) {
                 report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
-                return no_target;
+                return {};
             }
         }
         auto handle = a.resolve_attribute(n, *path, type_index);
         if (!handle) {
             report(who, {handle.error().code(), who + ": " + handle.error().message()});
-            return no_target;
+            return {};
         }
         variants_.push_back({name, type_index, *handle, value_type{}, value_type{}, false});
-        return static_cast<std::uint32_t>(variants_.size() - 1);
+        return {target_kind::variant, static_cast<std::uint32_t>(variants_.size() - 1)};
     }
 
     void report(std::string key, status s) {
@@ -466,4 +494,4 @@ private:
     std::vector<status> errors_;
 };
 
-}  // namespace anim
+}  // namespace anim::detail

@@ -7,6 +7,19 @@
 #define ANIM_HAS_EXCEPTIONS 0
 #endif
 
+// Hot per-frame helpers that the optimiser should inline, and rare paths it should keep out
+// of them (docs/benchmarks.md explains where each pays).
+#if defined(__GNUC__) || defined(__clang__)
+#define ANIM_INLINE inline __attribute__((always_inline))
+#define ANIM_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define ANIM_INLINE __forceinline
+#define ANIM_NOINLINE __declspec(noinline)
+#else
+#define ANIM_INLINE inline
+#define ANIM_NOINLINE
+#endif
+
 #include <cstddef>
 #include <cstdint>
 

@@ -100,4 +100,39 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
     return seg;
 }
 
+/// The last segment found during one sampling pass (one instance, one time), offered to the
+/// next channel: channels and tracks of a clip usually share their key times, and then one
+/// search serves them all (docs/benchmarks.md, "Sharing the key search"). Reuse is checked,
+/// not assumed: the times must agree at every key the segment depends on.
+struct segment_memo {
+    const float* times = nullptr;  ///< the array the segment was found on; nullptr: none yet
+    std::size_t size = 0;
+    float t = 0.0f, length = 0.0f;
+    bool looped = false;
+    std::uint32_t hint_index = 0;
+    key_segment seg;
+};
+
+/// find_segment, reusing `memo` when it was found at the same time on an array whose times
+/// equal these at the first and last keys and at the segment's keys. Since the times are
+/// sorted, those keys alone decide the search (the last key <= t), so the result and the
+/// hint are exactly what find_segment would give.
+ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, float length, bool looped,
+                                     frame_hint& hint, segment_memo& memo) noexcept {
+    const std::size_t n = times.size();
+    if (memo.times && memo.size == n && memo.t == t && memo.length == length && memo.looped == looped) {
+        const float* other = memo.times;
+        const float* own = times.data();
+        if (own == other || (own[0] == other[0] && own[n - 1] == other[n - 1] &&
+                             own[memo.seg.first] == other[memo.seg.first] &&
+                             own[memo.seg.second] == other[memo.seg.second])) {
+            hint.index = memo.hint_index;
+            return memo.seg;
+        }
+    }
+    const key_segment seg = find_segment(times, t, length, looped, hint);
+    if (n > 1) memo = {times.data(), n, t, length, looped, hint.index, seg};
+    return seg;
+}
+
 }  // namespace anim

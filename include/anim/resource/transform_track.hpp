@@ -126,13 +126,7 @@ public:
     channel_mask channels() const noexcept { return channels_; }
     void set_channels(channel_mask mask) noexcept { channels_ = mask; }
     /// The channels that are applied and have at least one key: what sampling writes.
-    channel_mask keyed_channels() const noexcept {
-        channel m = channel::none;
-        if (!position_.times.empty()) m = m | channel::position;
-        if (!rotation_.times.empty()) m = m | channel::rotation;
-        if (!scale_.times.empty()) m = m | channel::scale;
-        return m & channels_;
-    }
+    channel_mask keyed_channels() const noexcept { return keyed_ & channels_; }
 
     /// Sets the interpolation of every channel.
     void set_interpolation(interpolation mode) noexcept { position_.mode = rotation_.mode = scale_.mode = mode; }
@@ -246,19 +240,50 @@ public:
         position_.clear();
         rotation_.clear();
         scale_.clear();
+        shared_times_ = true;
+        keyed_ = channel::none;
     }
 
     /// Samples the channels in `mask` that this track applies and that have keys into `out`;
     /// others are left untouched. Each channel finds its own segment (docs/resource.md).
     void sample(float t, float length, bool looped, transform_hint& hint, transform& out,
                 channel_mask mask = channel::all) const {
+        segment_memo memo;
+        sample(t, length, looped, hint, out, mask, memo);
+    }
+
+    /// Same, offering each channel the segment found last (on this track or, within one
+    /// sampling pass at one time, on an earlier one): channels keyed at the same times share
+    /// one key search.
+    void sample(float t, float length, bool looped, transform_hint& hint, transform& out, channel_mask mask,
+                segment_memo& memo) const {
         mask = mask & channels_;
+        if (shared_times_) {
+            // Every keyed channel has the same times: one search serves all three.
+            const mask_keys keyed = keyed_in(mask);
+            if (keyed.times == nullptr) return;
+            const key_segment seg = find_segment(*keyed.times, t, length, looped, *keyed_hint(hint, keyed.first), memo);
+            const std::uint32_t index = keyed_hint(hint, keyed.first)->index;
+            if (has_channel(keyed.mask, channel::position)) {
+                hint.position.index = index;
+                out.position = interpolate(position_, seg, looped);
+            }
+            if (has_channel(keyed.mask, channel::rotation)) {
+                hint.rotation.index = index;
+                out.rotation = interpolate(rotation_, seg, looped);
+            }
+            if (has_channel(keyed.mask, channel::scale)) {
+                hint.scale.index = index;
+                out.scale = interpolate(scale_, seg, looped);
+            }
+            return;
+        }
         if (has_channel(mask, channel::position) && !position_.times.empty())
-            out.position = sample_keys(position_, t, length, looped, hint.position);
+            out.position = sample_keys(position_, t, length, looped, hint.position, memo);
         if (has_channel(mask, channel::rotation) && !rotation_.times.empty())
-            out.rotation = sample_keys(rotation_, t, length, looped, hint.rotation);
+            out.rotation = sample_keys(rotation_, t, length, looped, hint.rotation, memo);
         if (has_channel(mask, channel::scale) && !scale_.times.empty())
-            out.scale = sample_keys(scale_, t, length, looped, hint.scale);
+            out.scale = sample_keys(scale_, t, length, looped, hint.scale, memo);
     }
 
     transform sample(float t, float length, bool looped, transform_hint& hint) const {
@@ -279,8 +304,13 @@ public:
 
 private:
     template <class T>
-    T sample_keys(const detail::key_channel<T>& c, float t, float length, bool looped, frame_hint& hint) const {
-        const key_segment seg = find_segment(c.times, t, length, looped, hint);
+    T sample_keys(const detail::key_channel<T>& c, float t, float length, bool looped, frame_hint& hint,
+                  segment_memo& memo) const {
+        return interpolate(c, find_segment(c.times, t, length, looped, hint, memo), looped);
+    }
+
+    template <class T>
+    ANIM_INLINE T interpolate(const detail::key_channel<T>& c, const key_segment& seg, bool looped) const {
         const T& a = c.values[seg.first];
         if (seg.first == seg.second || c.mode == interpolation::step) return a;
         if (c.mode == interpolation::linear) {
@@ -288,7 +318,56 @@ private:
             if constexpr (std::is_same_v<T, glm::quat>) return fast_slerp(a, c.values[seg.second], seg.factor);
             else return a + (c.values[seg.second] - a) * seg.factor;
         }
+        return interpolate_generic(c, seg, looped);
+    }
+    template <class T>
+    ANIM_NOINLINE T interpolate_generic(const detail::key_channel<T>& c, const key_segment& seg, bool looped) const {
         return sample_channel<T>(c.values, c.in, c.out, c.mode, tension_, looped, seg);
+    }
+
+    /// The keyed channels among `mask`, the first of them and its times.
+    struct mask_keys {
+        channel mask = channel::none;
+        channel first = channel::none;
+        const std::vector<float>* times = nullptr;
+    };
+    mask_keys keyed_in(channel mask) const noexcept {
+        mask_keys k;
+        k.mask = mask & keyed_;
+        k.first = has_channel(k.mask, channel::position)   ? channel::position
+                  : has_channel(k.mask, channel::rotation) ? channel::rotation
+                  : has_channel(k.mask, channel::scale)    ? channel::scale
+                                                           : channel::none;
+        if (k.first != channel::none) k.times = &times_of(k.first);
+        return k;
+    }
+    const std::vector<float>& times_of(channel c) const noexcept {
+        return c == channel::rotation ? rotation_.times : c == channel::scale ? scale_.times : position_.times;
+    }
+    void update_keyed() noexcept {
+        keyed_ = channel::none;
+        if (!position_.times.empty()) keyed_ = keyed_ | channel::position;
+        if (!rotation_.times.empty()) keyed_ = keyed_ | channel::rotation;
+        if (!scale_.times.empty()) keyed_ = keyed_ | channel::scale;
+    }
+    static frame_hint* keyed_hint(transform_hint& hint, channel c) noexcept {
+        return c == channel::rotation ? &hint.rotation : c == channel::scale ? &hint.scale : &hint.position;
+    }
+
+    /// Whether every channel with keys has the same key times (kept up to date by every
+    /// change of keys; false may also mean "not known", which only costs separate searches).
+    bool keyed_times_equal() const noexcept {
+        const std::vector<float>* first = nullptr;
+        for (const std::vector<float>* t : {&position_.times, &rotation_.times, &scale_.times}) {
+            if (t->empty()) continue;
+            if (!first) first = t;
+            else if (*t != *first) return false;
+        }
+        return true;
+    }
+    std::size_t keyed_count() const noexcept {
+        return std::size_t{!position_.times.empty()} + std::size_t{!rotation_.times.empty()} +
+               std::size_t{!scale_.times.empty()};
     }
 
     static constexpr std::size_t slot(channel c) noexcept {
@@ -345,6 +424,8 @@ private:
         if (!why) why = check_tangents(in, out);
         if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
         c.insert(time, stored(value), in, out);
+        update_keyed();
+        shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
         return {};
     }
 
@@ -359,12 +440,18 @@ private:
         if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
         if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
         if (why) return key_error(errc_of(why), "", index, k.time, why);
+        // Equal time arrays stay equal when the same time goes into each of them.
+        const channel keyed_before = keyed_;
+        const bool stays_shared =
+            shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
         if (has_channel(channels_, channel::position))
             position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
         if (has_channel(channels_, channel::rotation))
             rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
         if (has_channel(channels_, channel::scale))
             scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
+        update_keyed();
+        shared_times_ = stays_shared || keyed_count() <= 1;
         return {};
     }
 
@@ -409,6 +496,8 @@ private:
             }
         }
         c = std::move(next);
+        update_keyed();
+        shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
         return {};
     }
 
@@ -432,6 +521,8 @@ private:
     detail::key_channel<glm::vec3> position_;
     detail::key_channel<glm::quat> rotation_;
     detail::key_channel<glm::vec3> scale_;
+    bool shared_times_ = true;      ///< see keyed_times_equal()
+    channel keyed_ = channel::none;  ///< the channels with at least one key
 };
 
 }  // namespace anim
