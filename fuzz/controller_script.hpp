@@ -261,7 +261,7 @@ private:
         case 19: c.evaluate_bones(); break;
         case 20: {  // resource: a transform key, sometimes with tangents
             auto& a = *pick_animation(in);
-            auto& track = a.transform_tracks()[in.below(a.transform_tracks().size())];
+            auto& track = a.add_transform_track(a.transform_tracks()[in.below(a.transform_tracks().size())].name());
             const anim::transform_key k{in.real(), read_vec3(in), read_quat(in), read_vec3(in)};
             if (in.flag()) {
                 anim::transform_tangents t;
@@ -277,7 +277,8 @@ private:
         }
         case 21: {  // resource: a variant key
             auto& a = *pick_animation(in);
-            auto& track = a.variant_tracks()[in.below(a.variant_tracks().size())];
+            const auto& chosen = a.variant_tracks()[in.below(a.variant_tracks().size())];
+            auto& track = **a.add_variant_track(chosen.name(), chosen.type_index());
             const float time = in.real();
             switch (track.type_index()) {
             case anim::default_value_types::index_of<float>: (void)track.add_key(time, in.real()); break;
@@ -291,11 +292,12 @@ private:
         case 23: (void)pick_animation(in)->set_length(in.real()); break;
         case 24: {  // resource: interpolation and weights
             auto& a = *pick_animation(in);
-            auto& track = a.transform_tracks()[in.below(a.transform_tracks().size())];
+            auto& track = a.add_transform_track(a.transform_tracks()[in.below(a.transform_tracks().size())].name());
             track.set_interpolation(static_cast<anim::interpolation>(in.below(4)));
             (void)track.set_tension(in.real());
             (void)track.set_weight(anim::channel::all, in.real());
-            auto& vt = a.variant_tracks()[in.below(a.variant_tracks().size())];
+            const auto& chosen = a.variant_tracks()[in.below(a.variant_tracks().size())];
+            auto& vt = **a.add_variant_track(chosen.name(), chosen.type_index());
             vt.set_interpolation(static_cast<anim::interpolation>(in.below(4)));
             (void)vt.set_weight(in.real());
             break;

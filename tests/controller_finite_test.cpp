@@ -24,11 +24,11 @@ bool unit(const glm::quat& q) { return std::abs(glm::length(q) - 1.0f) < 1e-5f; 
 // can; this one overflows every float and vec3 lerp, so the controller's final guard is what
 // keeps the scene finite.
 struct overflowing_blending : anim::default_blending {
-    template <class T>
-    static void lerp(T& current, const T& sample, float weight, bool step) {
+    template <class T, class Channel>
+    static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
         if constexpr (std::is_same_v<T, float> || std::is_same_v<T, glm::vec3>)
             current = current + (sample - current) * (weight * 1e30f * 1e30f);
-        else anim::default_blending::lerp(current, sample, weight, step);
+        else anim::default_blending::lerp(current, sample, weight, step, c);
     }
 };
 struct overflowing_policies : anim::default_policies {

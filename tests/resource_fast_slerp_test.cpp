@@ -86,6 +86,23 @@ TEST_CASE("fast_slerp: ends, midpoint and unit length") {
     CHECK(glm::length(anim::fast_slerp(a, b, 0.3f)) == doctest::Approx(1.0f).epsilon(1e-6));
 }
 
+TEST_CASE("fast_slerp: the plain nlerp used for close keys stays within the bound at its threshold") {
+    // Below a quaternion-space angle of acos(0.995) (5.73 degrees) fast_slerp skips its
+    // correction; plain nlerp's error grows with the angle, so the threshold is the worst case:
+    // sweep angles just below and above it, densely in the factor.
+    std::mt19937 rng(7);
+    double worst = 0.0;
+    const double threshold = std::acos(0.995);
+    for (int i = -50; i <= 50; ++i) {
+        const double half = threshold * (1.0 + static_cast<double>(i) * 1e-3);
+        const glm::quat a = random_unit(rng);
+        worst = std::max(worst, max_error(a, at_angle(a, half, rng), 512));
+    }
+    MESSAGE("fast_slerp max error around the nlerp threshold: " << worst << " degrees");
+    CHECK(worst <= anim::fast_slerp_max_error_degrees);
+    CHECK(worst > 0.0005);  // plain nlerp's own error there (0.0018 degrees), so the sweep hit it
+}
+
 TEST_CASE("fast_slerp: within the documented bound of exact slerp for any pair and factor") {
     std::mt19937 rng(20261214);
     double worst = 0.0;
@@ -122,18 +139,18 @@ TEST_CASE("exact slerp stays selectable: interpolation::linear_exact and exact_r
     const glm::quat b = glm::angleAxis(2.7f, glm::normalize(glm::vec3(1, 1, 0)));
     // Blending: the default uses fast_slerp, the exact policy uses slerp_shortest.
     glm::quat fast = a, exact = a;
-    anim::default_blending::lerp(fast, b, 0.3f, false);
-    anim::exact_rotation_blending::lerp(exact, b, 0.3f, false);
+    anim::default_blending::lerp(fast, b, 0.3f, false, anim::rotation_tag{});
+    anim::exact_rotation_blending::lerp(exact, b, 0.3f, false, anim::rotation_tag{});
     CHECK(fast == anim::fast_slerp(a, b, 0.3f));
     CHECK(exact == anim::slerp_shortest(a, b, 0.3f));
     // Non-rotation values blend as with the default.
     glm::vec3 v(0), w(0);
-    anim::exact_rotation_blending::lerp(v, glm::vec3(2), 0.25f, false);
-    anim::default_blending::lerp(w, glm::vec3(2), 0.25f, false);
+    anim::exact_rotation_blending::lerp(v, glm::vec3(2), 0.25f, false, anim::position_tag{});
+    anim::default_blending::lerp(w, glm::vec3(2), 0.25f, false, anim::position_tag{});
     CHECK(v == w);
     // Additive: exact = normalize(slerp(identity, sample * inverse(reference), w) * base).
     glm::quat base = a;
-    anim::exact_rotation_blending::add(base, b, glm::quat(1, 0, 0, 0), 0.5f);
+    anim::exact_rotation_blending::add(base, b, glm::quat(1, 0, 0, 0), 0.5f, anim::rotation_tag{});
     CHECK(base == glm::normalize(anim::slerp_shortest(glm::quat(1, 0, 0, 0), b, 0.5f) * a));
 
     // Sampling: a quat variant track in linear_exact samples slerp_shortest; other types

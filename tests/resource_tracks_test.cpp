@@ -244,7 +244,7 @@ TEST_CASE("transform track lookup by name and hash, iteration, get-or-create") {
     CHECK(a.find_transform_track("bone42") == &a.transform_tracks()[44]);
     CHECK(a.find_transform_track("nope") == nullptr);
     CHECK(a.find_transform_track(anim::hash_name("nope")) == nullptr);
-    CHECK(a.find_transform_track_mutable(anim::hash_name("hips"), "hips") == &hips);
+    CHECK(&a.add_transform_track("hips") == &hips);  // the one way to change an existing track
     CHECK(hips.hash() == anim::hash_name("hips"));
     // Iteration is in creation order.
     std::vector<std::string> names;

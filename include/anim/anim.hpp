@@ -22,6 +22,7 @@
 #include <anim/parameters/parameters_lookup.hpp>
 
 #include <anim/policies/blending.hpp>
+#include <anim/policies/channel_tag.hpp>
 #include <anim/policies/default_policies.hpp>
 #include <anim/policies/fading.hpp>
 #include <anim/policies/scheduling.hpp>

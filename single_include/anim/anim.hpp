@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (38 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (39 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -20,6 +20,19 @@
 #define ANIM_HAS_EXCEPTIONS 1
 #else
 #define ANIM_HAS_EXCEPTIONS 0
+#endif
+
+// Hot per-frame helpers that the optimiser should inline, and rare paths it should keep out
+// of them (docs/benchmarks.md explains where each pays).
+#if defined(__GNUC__) || defined(__clang__)
+#define ANIM_INLINE inline __attribute__((always_inline))
+#define ANIM_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define ANIM_INLINE __forceinline
+#define ANIM_NOINLINE __declspec(noinline)
+#else
+#define ANIM_INLINE inline
+#define ANIM_NOINLINE
 #endif
 
 #include <cstddef>
@@ -319,7 +332,8 @@ concept value_type_list = is_type_list<List>::value && [] {
 // ---- begin anim/resource/animation.hpp ----
 // The Animation resource: a name, a length and two families of named tracks. It has no
 // playback logic; it only samples. Share it as std::shared_ptr<const basic_animation> and do
-// not modify it while it plays.
+// not modify it while it plays. Tracks are read through const views; the only way to change
+// one is the reference add_*_track returns (docs/resource.md).
 
 // ---- begin anim/resource/transform_track.hpp ----
 // Transform track: keyed position / rotation / scale of one node or bone. Each channel has its
@@ -432,6 +446,41 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
     return seg;
 }
 
+/// The last segment found during one sampling pass (one instance, one time), offered to the
+/// next channel: channels and tracks of a clip usually share their key times, and then one
+/// search serves them all (docs/benchmarks.md, "Sharing the key search"). Reuse is checked,
+/// not assumed: the times must agree at every key the segment depends on.
+struct segment_memo {
+    const float* times = nullptr;  ///< the array the segment was found on; nullptr: none yet
+    std::size_t size = 0;
+    float t = 0.0f, length = 0.0f;
+    bool looped = false;
+    std::uint32_t hint_index = 0;
+    key_segment seg;
+};
+
+/// find_segment, reusing `memo` when it was found at the same time on an array whose times
+/// equal these at the first and last keys and at the segment's keys. Since the times are
+/// sorted, those keys alone decide the search (the last key <= t), so the result and the
+/// hint are exactly what find_segment would give.
+ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, float length, bool looped,
+                                     frame_hint& hint, segment_memo& memo) noexcept {
+    const std::size_t n = times.size();
+    if (memo.times && memo.size == n && memo.t == t && memo.length == length && memo.looped == looped) {
+        const float* other = memo.times;
+        const float* own = times.data();
+        if (own == other || (own[0] == other[0] && own[n - 1] == other[n - 1] &&
+                             own[memo.seg.first] == other[memo.seg.first] &&
+                             own[memo.seg.second] == other[memo.seg.second])) {
+            hint.index = memo.hint_index;
+            return memo.seg;
+        }
+    }
+    const key_segment seg = find_segment(times, t, length, looped, hint);
+    if (n > 1) memo = {times.data(), n, t, length, looped, hint.index, seg};
+    return seg;
+}
+
 }  // namespace anim
 // ---- end anim/resource/key_search.hpp ----
 // ---- begin anim/resource/value_traits.hpp ----
@@ -472,18 +521,23 @@ inline constexpr float fast_slerp_max_error_degrees = 0.004f;
 /// th = acos|a.b|. That t' is approximated by t + t (t - 1/2)(t - 1) k(u^2, d), u = t - 1/2,
 /// d = |a.b|: exact at t = 0, 1/2 and 1 and symmetric under t -> 1-t, with k a polynomial
 /// of degree 3 in d and 2 in u^2 whose coefficients were fitted (weighted minimax) to the
-/// rotation angle error over d in [0, 1].
-inline glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
+/// rotation angle error over d in [0, 1]. Keys close together (d >= 0.995, rotations up to
+/// 11.4 degrees apart, the usual case between neighbouring keys) skip the correction: plain
+/// nlerp is within 0.0019 degrees there, inside the same bound (docs/resource.md).
+ANIM_INLINE glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
     float d = glm::dot(a, b_in);
     const float sign = d < 0.0f ? -1.0f : 1.0f;
     d *= sign;
-    const float u = t - 0.5f;
-    const float u2 = u * u;
-    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
-    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
-    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
-    const float k = k0 + u2 * (k1 + u2 * k2);
-    const float tc = t + t * u * (t - 1.0f) * k;
+    float tc = t;
+    if (d < 0.995f) {
+        const float u = t - 0.5f;
+        const float u2 = u * u;
+        const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
+        const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
+        const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
+        const float k = k0 + u2 * (k1 + u2 * k2);
+        tc = t + t * u * (t - 1.0f) * k;
+    }
     const float wa = 1.0f - tc;
     const float wb = tc * sign;
     const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
@@ -685,7 +739,7 @@ struct value_traits<glm::quat> {
     static constexpr bool additive = true;
     static constexpr const char* name = "quat";
 
-    static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return fast_slerp(a, b, t); }
+    ANIM_INLINE static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return fast_slerp(a, b, t); }
     static glm::quat exact_lerp(const glm::quat& a, const glm::quat& b, float t) { return slerp_shortest(a, b, t); }
     static glm::quat hermite(const glm::quat& p0, const glm::quat& m0, const glm::quat& p1, const glm::quat& m1,
                              float s) {
@@ -1011,13 +1065,7 @@ public:
     channel_mask channels() const noexcept { return channels_; }
     void set_channels(channel_mask mask) noexcept { channels_ = mask; }
     /// The channels that are applied and have at least one key: what sampling writes.
-    channel_mask keyed_channels() const noexcept {
-        channel m = channel::none;
-        if (!position_.times.empty()) m = m | channel::position;
-        if (!rotation_.times.empty()) m = m | channel::rotation;
-        if (!scale_.times.empty()) m = m | channel::scale;
-        return m & channels_;
-    }
+    channel_mask keyed_channels() const noexcept { return keyed_ & channels_; }
 
     /// Sets the interpolation of every channel.
     void set_interpolation(interpolation mode) noexcept { position_.mode = rotation_.mode = scale_.mode = mode; }
@@ -1131,19 +1179,50 @@ public:
         position_.clear();
         rotation_.clear();
         scale_.clear();
+        shared_times_ = true;
+        keyed_ = channel::none;
     }
 
     /// Samples the channels in `mask` that this track applies and that have keys into `out`;
     /// others are left untouched. Each channel finds its own segment (docs/resource.md).
     void sample(float t, float length, bool looped, transform_hint& hint, transform& out,
                 channel_mask mask = channel::all) const {
+        segment_memo memo;
+        sample(t, length, looped, hint, out, mask, memo);
+    }
+
+    /// Same, offering each channel the segment found last (on this track or, within one
+    /// sampling pass at one time, on an earlier one): channels keyed at the same times share
+    /// one key search.
+    ANIM_INLINE void sample(float t, float length, bool looped, transform_hint& hint, transform& out, channel_mask mask,
+                            segment_memo& memo) const {
         mask = mask & channels_;
+        if (shared_times_) {
+            // Every keyed channel has the same times: one search serves all three.
+            const mask_keys keyed = keyed_in(mask);
+            if (keyed.times == nullptr) return;
+            const key_segment seg = find_segment(*keyed.times, t, length, looped, *keyed_hint(hint, keyed.first), memo);
+            const std::uint32_t index = keyed_hint(hint, keyed.first)->index;
+            if (has_channel(keyed.mask, channel::position)) {
+                hint.position.index = index;
+                out.position = interpolate(position_, seg, looped);
+            }
+            if (has_channel(keyed.mask, channel::rotation)) {
+                hint.rotation.index = index;
+                out.rotation = interpolate(rotation_, seg, looped);
+            }
+            if (has_channel(keyed.mask, channel::scale)) {
+                hint.scale.index = index;
+                out.scale = interpolate(scale_, seg, looped);
+            }
+            return;
+        }
         if (has_channel(mask, channel::position) && !position_.times.empty())
-            out.position = sample_keys(position_, t, length, looped, hint.position);
+            out.position = sample_keys(position_, t, length, looped, hint.position, memo);
         if (has_channel(mask, channel::rotation) && !rotation_.times.empty())
-            out.rotation = sample_keys(rotation_, t, length, looped, hint.rotation);
+            out.rotation = sample_keys(rotation_, t, length, looped, hint.rotation, memo);
         if (has_channel(mask, channel::scale) && !scale_.times.empty())
-            out.scale = sample_keys(scale_, t, length, looped, hint.scale);
+            out.scale = sample_keys(scale_, t, length, looped, hint.scale, memo);
     }
 
     transform sample(float t, float length, bool looped, transform_hint& hint) const {
@@ -1164,8 +1243,13 @@ public:
 
 private:
     template <class T>
-    T sample_keys(const detail::key_channel<T>& c, float t, float length, bool looped, frame_hint& hint) const {
-        const key_segment seg = find_segment(c.times, t, length, looped, hint);
+    T sample_keys(const detail::key_channel<T>& c, float t, float length, bool looped, frame_hint& hint,
+                  segment_memo& memo) const {
+        return interpolate(c, find_segment(c.times, t, length, looped, hint, memo), looped);
+    }
+
+    template <class T>
+    ANIM_INLINE T interpolate(const detail::key_channel<T>& c, const key_segment& seg, bool looped) const {
         const T& a = c.values[seg.first];
         if (seg.first == seg.second || c.mode == interpolation::step) return a;
         if (c.mode == interpolation::linear) {
@@ -1173,7 +1257,56 @@ private:
             if constexpr (std::is_same_v<T, glm::quat>) return fast_slerp(a, c.values[seg.second], seg.factor);
             else return a + (c.values[seg.second] - a) * seg.factor;
         }
+        return interpolate_generic(c, seg, looped);
+    }
+    template <class T>
+    ANIM_NOINLINE T interpolate_generic(const detail::key_channel<T>& c, const key_segment& seg, bool looped) const {
         return sample_channel<T>(c.values, c.in, c.out, c.mode, tension_, looped, seg);
+    }
+
+    /// The keyed channels among `mask`, the first of them and its times.
+    struct mask_keys {
+        channel mask = channel::none;
+        channel first = channel::none;
+        const std::vector<float>* times = nullptr;
+    };
+    mask_keys keyed_in(channel mask) const noexcept {
+        mask_keys k;
+        k.mask = mask & keyed_;
+        k.first = has_channel(k.mask, channel::position)   ? channel::position
+                  : has_channel(k.mask, channel::rotation) ? channel::rotation
+                  : has_channel(k.mask, channel::scale)    ? channel::scale
+                                                           : channel::none;
+        if (k.first != channel::none) k.times = &times_of(k.first);
+        return k;
+    }
+    const std::vector<float>& times_of(channel c) const noexcept {
+        return c == channel::rotation ? rotation_.times : c == channel::scale ? scale_.times : position_.times;
+    }
+    void update_keyed() noexcept {
+        keyed_ = channel::none;
+        if (!position_.times.empty()) keyed_ = keyed_ | channel::position;
+        if (!rotation_.times.empty()) keyed_ = keyed_ | channel::rotation;
+        if (!scale_.times.empty()) keyed_ = keyed_ | channel::scale;
+    }
+    static frame_hint* keyed_hint(transform_hint& hint, channel c) noexcept {
+        return c == channel::rotation ? &hint.rotation : c == channel::scale ? &hint.scale : &hint.position;
+    }
+
+    /// Whether every channel with keys has the same key times (kept up to date by every
+    /// change of keys; false may also mean "not known", which only costs separate searches).
+    bool keyed_times_equal() const noexcept {
+        const std::vector<float>* first = nullptr;
+        for (const std::vector<float>* t : {&position_.times, &rotation_.times, &scale_.times}) {
+            if (t->empty()) continue;
+            if (!first) first = t;
+            else if (*t != *first) return false;
+        }
+        return true;
+    }
+    std::size_t keyed_count() const noexcept {
+        return std::size_t{!position_.times.empty()} + std::size_t{!rotation_.times.empty()} +
+               std::size_t{!scale_.times.empty()};
     }
 
     static constexpr std::size_t slot(channel c) noexcept {
@@ -1230,6 +1363,8 @@ private:
         if (!why) why = check_tangents(in, out);
         if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
         c.insert(time, stored(value), in, out);
+        update_keyed();
+        shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
         return {};
     }
 
@@ -1244,12 +1379,18 @@ private:
         if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
         if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
         if (why) return key_error(errc_of(why), "", index, k.time, why);
+        // Equal time arrays stay equal when the same time goes into each of them.
+        const channel keyed_before = keyed_;
+        const bool stays_shared =
+            shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
         if (has_channel(channels_, channel::position))
             position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
         if (has_channel(channels_, channel::rotation))
             rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
         if (has_channel(channels_, channel::scale))
             scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
+        update_keyed();
+        shared_times_ = stays_shared || keyed_count() <= 1;
         return {};
     }
 
@@ -1294,6 +1435,8 @@ private:
             }
         }
         c = std::move(next);
+        update_keyed();
+        shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
         return {};
     }
 
@@ -1317,6 +1460,8 @@ private:
     detail::key_channel<glm::vec3> position_;
     detail::key_channel<glm::quat> rotation_;
     detail::key_channel<glm::vec3> scale_;
+    bool shared_times_ = true;      ///< see keyed_times_equal()
+    channel keyed_ = channel::none;  ///< the channels with at least one key
 };
 
 }  // namespace anim
@@ -1778,11 +1923,7 @@ public:
         return find_in(transform_tracks_, hash_name(name), name);
     }
     const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
-    transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
-        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
-    }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
-    std::deque<transform_track>& transform_tracks() noexcept { return transform_tracks_; }
 
     // --- variant tracks ----------------------------------------------------------------
 
@@ -1818,7 +1959,6 @@ public:
     }
     const variant_track* find_variant_track(name_hash hash) const { return find_in(variant_tracks_, hash); }
     const std::deque<variant_track>& variant_tracks() const noexcept { return variant_tracks_; }
-    std::deque<variant_track>& variant_tracks() noexcept { return variant_tracks_; }
 
     // --- triggers ------------------------------------------------------------------------
 
@@ -1852,6 +1992,10 @@ public:
     }
 
 private:
+    transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
+        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
+    }
+
     static const char* channel_label(channel c) noexcept {
         return c == channel::rotation ? "rotation " : c == channel::scale ? "scale " : "position ";
     }
@@ -2106,24 +2250,40 @@ private:
 // Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
 // The default defers to value_traits<T>, the customisation point for user types.
 
+// ---- begin anim/policies/channel_tag.hpp ----
+// Which channel a blending policy is combining: position and scale are both glm::vec3, so the
+// policy receives one of these tags as its last argument and may treat them differently
+// (docs/controller.md, "Policies").
+
+namespace anim {
+
+struct position_tag {};  ///< a transform track's position
+struct rotation_tag {};  ///< a transform track's rotation
+struct scale_tag {};     ///< a transform track's scale
+struct variant_tag {};   ///< a variant track's value (any type of the value type list)
+
+}  // namespace anim
+// ---- end anim/policies/channel_tag.hpp ----
 
 #include <type_traits>
 
 namespace anim {
 
+/// Every function takes the channel's tag (channel_tag.hpp) last; the defaults treat all
+/// channels alike.
 struct default_blending {
     /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
     /// weight is positive, like step tracks.
-    template <class T>
-    static void lerp(T& current, const T& sample, float weight, bool step) {
+    template <class T, class Channel>
+    static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
         if (weight >= 1.0f || step || !value_traits<T>::interpolable) current = sample;
         else current = value_traits<T>::lerp(current, sample, weight);
     }
 
     /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
     /// addition (bool, string) are left unchanged.
-    template <class T>
-    static void add(T& current, const T& sample, const T& reference, float weight) {
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
         if constexpr (value_traits<T>::additive) current = value_traits<T>::add_difference(current, sample, reference, weight);
     }
 };
@@ -2132,20 +2292,20 @@ struct default_blending {
 /// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
 /// anim::exact_rotation_blending; };`
 struct exact_rotation_blending : default_blending {
-    template <class T>
-    static void lerp(T& current, const T& sample, float weight, bool step) {
+    template <class T, class Channel>
+    static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>) {
             if (weight >= 1.0f || step) current = sample;
             else current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
         } else {
-            default_blending::lerp(current, sample, weight, step);
+            default_blending::lerp(current, sample, weight, step, c);
         }
     }
-    template <class T>
-    static void add(T& current, const T& sample, const T& reference, float weight) {
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>)
             current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
-        else default_blending::add(current, sample, reference, weight);
+        else default_blending::add(current, sample, reference, weight, c);
     }
 };
 
@@ -2347,12 +2507,13 @@ concept fading_policy = requires(Params& p, float dt) {
     P::begin_auto_fade_out(p, dt);
 };
 
-/// Blending of one value type T: `static void lerp(T& current, const T& sample, float weight,
-/// bool step)` and `static void add(T& current, const T& sample, const T& reference, float weight)`.
-template <class P, class T>
+/// Blending of one value type T on one channel (its tag, channel_tag.hpp):
+/// `static void lerp(T& current, const T& sample, float weight, bool step, Channel)` and
+/// `static void add(T& current, const T& sample, const T& reference, float weight, Channel)`.
+template <class P, class T, class Channel = variant_tag>
 concept blends = requires(T& current, const T& value, float weight, bool step) {
-    P::lerp(current, value, weight, step);
-    P::add(current, value, value, weight);
+    P::lerp(current, value, weight, step, Channel{});
+    P::add(current, value, value, weight, Channel{});
 };
 
 namespace detail {
@@ -2364,11 +2525,11 @@ struct blends_all<P, type_list<Ts...>> {
 };
 }  // namespace detail
 
-/// Blending of every value type of variant tracks (ValueTypes) and of the transform channels
-/// (glm::vec3 for position and scale, glm::quat for rotation).
+/// Blending of every value type of variant tracks (ValueTypes, variant_tag) and of the
+/// transform channels (glm::vec3 with position_tag and scale_tag, glm::quat with rotation_tag).
 template <class P, class ValueTypes>
-concept blending_policy =
-    blends<P, glm::vec3> && blends<P, glm::quat> && detail::blends_all<P, ValueTypes>::value;
+concept blending_policy = blends<P, glm::vec3, position_tag> && blends<P, glm::vec3, scale_tag> &&
+                          blends<P, glm::quat, rotation_tag> && detail::blends_all<P, ValueTypes>::value;
 
 /// A complete bundle: member types `scheduling`, `fading`, `blending` and a
 /// `static constexpr bool defer_bone_evaluation`.
@@ -2412,20 +2573,29 @@ constexpr bool check_policies() {
         static_assert(dependent_false<P>,
                       "anim: fading policy needs 'static void begin_auto_fade_out(Params&, float overtime)'");
     } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s);
+                             P::blending::lerp(c, v, w, s, position_tag{});
+                             P::blending::lerp(c, v, w, s, scale_tag{});
                          } ||
                          !requires(glm::quat& c, const glm::quat& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s);
+                             P::blending::lerp(c, v, w, s, rotation_tag{});
                          }) {
         static_assert(dependent_false<P>, "anim: blending policy needs 'static void lerp(T& current, const T& "
-                                          "sample, float weight, bool step)' for glm::vec3 and glm::quat");
-    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) { P::blending::add(c, v, v, w); } ||
-                         !requires(glm::quat& c, const glm::quat& v, float w) { P::blending::add(c, v, v, w); }) {
+                                          "sample, float weight, bool step, Channel)' for glm::vec3 with "
+                                          "position_tag and scale_tag and glm::quat with rotation_tag");
+    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) {
+                             P::blending::add(c, v, v, w, position_tag{});
+                             P::blending::add(c, v, v, w, scale_tag{});
+                         } ||
+                         !requires(glm::quat& c, const glm::quat& v, float w) {
+                             P::blending::add(c, v, v, w, rotation_tag{});
+                         }) {
         static_assert(dependent_false<P>, "anim: blending policy needs 'static void add(T& current, const T& "
-                                          "sample, const T& reference, float weight)' for glm::vec3 and glm::quat");
+                                          "sample, const T& reference, float weight, Channel)' for glm::vec3 with "
+                                          "position_tag and scale_tag and glm::quat with rotation_tag");
     } else if constexpr (!detail::blends_all<typename P::blending, ValueTypes>::value) {
-        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool) and "
-                                          "add(T&, const T&, const T&, float) for every type of the value type list");
+        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool, variant_tag) "
+                                          "and add(T&, const T&, const T&, float, variant_tag) for every type of "
+                                          "the value type list");
     }
     return true;
 }
@@ -3674,7 +3844,15 @@ private:
 #include <variant>
 #include <vector>
 
-namespace anim {
+namespace anim::detail {
+
+/// What one track writes: a plain node, a skeleton bone or an attribute, by its index in the
+/// binding table's list of that kind; `none` when the track did not resolve.
+enum class target_kind : std::uint8_t { none, node, bone, variant };
+struct target_handle {
+    target_kind kind = target_kind::none;
+    std::uint32_t index = 0;
+};
 
 /// One playing instance: its parameters plus the cached bindings and key hints of its tracks
 /// (parallel to the animation's track lists).
@@ -3689,8 +3867,8 @@ struct controller_instance {
     bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
     std::vector<transform_hint> transform_hints;
     std::vector<frame_hint> variant_hints;
-    std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
-    std::vector<std::uint32_t> variant_targets;
+    std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
+    std::vector<target_handle> variant_targets;
 };
 
 template <class Adapter>
@@ -3700,9 +3878,6 @@ public:
     using skeleton_handle = typename Adapter::skeleton_handle;
     using attribute_handle = typename Adapter::attribute_handle;
     using value_type = typename Adapter::value_types::variant;
-
-    static constexpr std::uint32_t no_target = 0xFFFFFFFFu;
-    static constexpr std::uint32_t bone_flag = 0x80000000u;
 
     const std::vector<status>& errors() const noexcept { return errors_; }
 
@@ -3741,8 +3916,8 @@ public:
         const std::size_t variant_count = clip.variant_tracks().size();
         inst.transform_hints.assign(transform_count, transform_hint{});
         inst.variant_hints.assign(variant_count, frame_hint{});
-        inst.transform_targets.assign(transform_count, no_target);
-        inst.variant_targets.assign(variant_count, no_target);
+        inst.transform_targets.assign(transform_count, target_handle{});
+        inst.variant_targets.assign(variant_count, target_handle{});
         inst.bound = true;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
@@ -3774,37 +3949,25 @@ public:
     /// `order` (positions in `instances`), and writes the results.
     template <class Policies, class Instances, class Order>
     void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
-        for (auto& t : nodes_) t.written = channel::none;
-        for (auto& t : variants_) t.written = false;
         using blending = typename Policies::blending;
+        accumulate<blending>(target_kind::node, nodes_, instances, order);
+        for (auto& t : variants_) t.written = false;
         for (const std::size_t i : order) {
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !is_bound(inst)) continue;
-            const auto& clip = *inst.params.animation();
             std::size_t j = 0;
-            for (const auto& track : clip.transform_tracks()) {
-                const std::uint32_t target = inst.transform_targets[j];
-                if (target != no_target && !(target & bone_flag)) {
-                    auto& t = nodes_[target];
-                    blend_transform<blending>(t.value, t.written, track, inst.transform_hints[j], inst.params, w);
-                }
-                ++j;
-            }
-            j = 0;
-            for (const auto& track : clip.variant_tracks()) {
-                const std::uint32_t target = inst.variant_targets[j];
-                if (target != no_target)
-                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
+            for (const auto& track : inst.params.animation()->variant_tracks()) {
+                const target_handle target = inst.variant_targets[j];
+                if (target.kind == target_kind::variant)
+                    blend_variant<blending>(variants_[target.index], track, inst.variant_hints[j], inst.params, w);
                 ++j;
             }
         }
-        for (auto& t : nodes_) {
-            if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported)
-                report_non_finite(t.reported, "node '" + std::string(a.name(t.node)) + "'");
-            if (t.written != channel::none) a.set_local_transform(t.node, merge(a.local_transform(t.node), t.value, t.written));
-        }
+        write_poses(
+            nodes_, [&](const node_target& t) { return "node '" + std::string(a.name(t.node)) + "'"; },
+            [&](const node_target& t) { return transform(a.local_transform(t.node)); },
+            [&](const node_target& t, const transform& v) { a.set_local_transform(t.node, v); });
         for (auto& t : variants_) {
             if (!t.written) continue;
             if (sanitise(t.value)) a.write_attribute(t.handle, t.value);
@@ -3818,29 +3981,11 @@ public:
         // Deferred evaluation may run after the scene changed or before new instances were
         // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
         if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
-        for (auto& t : bones_) t.written = channel::none;
-        using blending = typename Policies::blending;
-        for (const std::size_t i : order) {
-            auto& inst = instances[i];
-            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !is_bound(inst)) continue;
-            std::size_t j = 0;
-            for (const auto& track : inst.params.animation()->transform_tracks()) {
-                const std::uint32_t target = inst.transform_targets[j];
-                if (target != no_target && (target & bone_flag)) {
-                    auto& t = bones_[target & ~bone_flag];
-                    blend_transform<blending>(t.value, t.written, track, inst.transform_hints[j], inst.params, w);
-                }
-                ++j;
-            }
-        }
-        for (auto& t : bones_) {
-            if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported)
-                report_non_finite(t.reported, "bone " + std::to_string(t.bone));
-            if (t.written != channel::none)
-                a.set_bone_pose(skeleton_, t.bone, merge(a.bone_pose(skeleton_, t.bone), t.value, t.written));
-        }
+        accumulate<typename Policies::blending>(target_kind::bone, bones_, instances, order);
+        write_poses(
+            bones_, [](const bone_target& t) { return "bone " + std::to_string(t.bone); },
+            [&](const bone_target& t) { return transform(a.bone_pose(skeleton_, t.bone)); },
+            [&](const bone_target& t, const transform& v) { a.set_bone_pose(skeleton_, t.bone, v); });
     }
 
 private:
@@ -3856,18 +4001,56 @@ private:
                inst.variant_hints.size() == inst.variant_targets.size();
     }
 
-    struct node_target {
-        node_handle node;
+    /// One target's pose being accumulated this pass: the blended value and which channels
+    /// some track wrote (only those reach the scene).
+    struct pose_slot {
         transform value;
         channel written = channel::none;
         bool reported = false;  ///< a non-finite result was reported already
     };
-    struct bone_target {
-        std::size_t bone;
-        transform value;
-        channel written = channel::none;
-        bool reported = false;
+    struct node_target : pose_slot {
+        node_target(node_handle n) : node(n) {}
+        node_handle node;
     };
+    struct bone_target : pose_slot {
+        bone_target(std::size_t b) : bone(b) {}
+        std::size_t bone;
+    };
+
+    /// The one blending loop of nodes and bones: every bound instance's transform tracks
+    /// whose target is of `kind`, in application order, into `slots`.
+    template <class Blending, class Slots, class Instances, class Order>
+    static void accumulate(target_kind kind, Slots& slots, Instances& instances, const Order& order) {
+        for (auto& t : slots) t.written = channel::none;
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !is_bound(inst)) continue;
+            const auto& clip = *inst.params.animation();
+            const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
+                                   inst.params.blend_mode == blend_mode::additive, w};
+            segment_memo memo;
+            const target_handle* target = inst.transform_targets.data();
+            transform_hint* hint = inst.transform_hints.data();
+            for (const auto& track : clip.transform_tracks()) {
+                if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
+                ++target;
+                ++hint;
+            }
+        }
+    }
+
+    /// Writes every slot some track wrote, once. The current transform is read back only
+    /// when a channel is missing (an adapter may pay a matrix decomposition for it).
+    template <class Slots, class Name, class Read, class Write>
+    void write_poses(Slots& slots, const Name& name, const Read& read, const Write& write) {
+        for (auto& t : slots) {
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(t.reported, name(t));
+            if (t.written == channel::all) write(t, t.value);
+            else if (t.written != channel::none) write(t, merge(read(t), t.value, t.written));
+        }
+    }
     struct variant_target {
         std::string key;
         std::size_t type_index;
@@ -3885,6 +4068,11 @@ private:
 
     /// Scales q to unit length; false if it has none (zero or not finite).
     static bool normalise(glm::quat& q) noexcept {
+        const float length2 = glm::dot(q, q);
+        if (length2 > 1e-6f && length2 < 1e6f) {  // the usual case: no overflow or underflow possible
+            q = q * (1.0f / std::sqrt(length2));
+            return true;
+        }
         if (!is_finite(q)) return false;
         const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
         if (!(big > 0.0f)) return false;
@@ -3929,39 +4117,48 @@ private:
         return current;
     }
 
-    template <class Blending, class Params>
-    static void blend_transform(transform& acc, channel& written, const transform_track& track, transform_hint& hint,
-                                const Params& p, float w) {
-        if (track.empty()) return;  // contributes nothing, not even as a first writer
+    /// What every track of one instance is sampled with in one pass.
+    struct sample_pass {
+        float time, length;
+        bool looped, additive;
+        float weight;  ///< the instance weight, in (0, 1]
+    };
+
+    template <class Blending>
+    ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
+                                const sample_pass& pass, segment_memo& memo) {
         const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
-        transform sample = acc;
-        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
-        const float weights[3] = {w * track.weight(channel::position), w * track.weight(channel::rotation),
-                                  w * track.weight(channel::scale)};
+        if (mask == channel::none) return;  // contributes nothing, not even as a first writer
+        transform sample;
+        track.sample(pass.time, pass.length, pass.looped, hint, sample, mask, memo);
+        const float w = pass.weight;
         // Only channels this track has and whose weight is positive take part.
-        const auto active = [&](channel c, int slot) { return has_channel(mask, c) && weights[slot] > 0.0f; };
-        if (p.blend_mode == blend_mode::additive) {
-            // Additive needs something written before; the reference is the first key.
-            const transform reference = track.reference();
-            if (active(channel::position, 0) && has_channel(written, channel::position))
-                Blending::add(acc.position, sample.position, reference.position, weights[0]);
-            if (active(channel::rotation, 1) && has_channel(written, channel::rotation))
-                Blending::add(acc.rotation, sample.rotation, reference.rotation, weights[1]);
-            if (active(channel::scale, 2) && has_channel(written, channel::scale))
-                Blending::add(acc.scale, sample.scale, reference.scale, weights[2]);
+        const float wp = has_channel(mask, channel::position) ? w * track.weight(channel::position) : 0.0f;
+        const float wr = has_channel(mask, channel::rotation) ? w * track.weight(channel::rotation) : 0.0f;
+        const float ws = has_channel(mask, channel::scale) ? w * track.weight(channel::scale) : 0.0f;
+        channel& written = acc.written;
+        if (pass.additive) {
+            // Additive needs something written before; the reference is the first key, read
+            // now (keys added later count).
+            if (wp > 0.0f && has_channel(written, channel::position))
+                Blending::add(acc.value.position, sample.position, track.positions().front(), wp, position_tag{});
+            if (wr > 0.0f && has_channel(written, channel::rotation))
+                Blending::add(acc.value.rotation, sample.rotation, track.rotations().front(), wr, rotation_tag{});
+            if (ws > 0.0f && has_channel(written, channel::scale))
+                Blending::add(acc.value.scale, sample.scale, track.scales().front(), ws, scale_tag{});
             return;
         }
-        const auto lerp = [&](channel c, auto& value, const auto& sampled, float cw) {
+        const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw, auto tag) {
             if (!has_channel(written, c)) {
                 value = sampled;  // the first writer sets the value at full weight
                 written = written | c;
             } else {
-                Blending::lerp(value, sampled, cw, false);
+                Blending::lerp(value, sampled, cw, false, tag);
             }
         };
-        if (active(channel::position, 0)) lerp(channel::position, acc.position, sample.position, weights[0]);
-        if (active(channel::rotation, 1)) lerp(channel::rotation, acc.rotation, sample.rotation, weights[1]);
-        if (active(channel::scale, 2)) lerp(channel::scale, acc.scale, sample.scale, weights[2]);
+        if (wp > 0.0f) lerp(channel::position, acc.value.position, sample.position, wp, position_tag{});
+        if (wr > 0.0f) lerp(channel::rotation, acc.value.rotation, sample.rotation, wr, rotation_tag{});
+        if (ws > 0.0f) lerp(channel::scale, acc.value.scale, sample.scale, ws, scale_tag{});
     }
 
     template <class Blending, class Track, class Params>
@@ -3981,7 +4178,7 @@ private:
                         if constexpr (std::is_same_v<T, bool>) {
                             (void)track;  // bool has no difference to add
                         } else {
-                            Blending::add(*value, sampled, track.template values<T>()[0], cw);
+                            Blending::add(*value, sampled, track.template values<T>()[0], cw, variant_tag{});
                         }
                     }
                 } else if (!t.written || !value) {
@@ -3989,7 +4186,7 @@ private:
                     else t.value.template emplace<T>(sampled);
                     t.written = true;
                 } else {
-                    Blending::lerp(*value, sampled, cw, step);
+                    Blending::lerp(*value, sampled, cw, step, variant_tag{});
                 }
             },
             t.scratch);
@@ -4042,19 +4239,19 @@ private:
         return find_descendant(a, root, name);
     }
 
-    std::uint32_t node_target_for(const Adapter& a, node_handle n) {
+    target_handle node_target_for(const Adapter& a, node_handle n) {
         if (const std::size_t bone = bone_of_node(a, n); bone != npos) return bone_target_for(bone);
         for (std::size_t i = 0; i < nodes_.size(); ++i)
-            if (nodes_[i].node == n) return static_cast<std::uint32_t>(i);
-        nodes_.push_back({n, a.local_transform(n), channel::none});
-        return static_cast<std::uint32_t>(nodes_.size() - 1);
+            if (nodes_[i].node == n) return {target_kind::node, static_cast<std::uint32_t>(i)};
+        nodes_.emplace_back(n);
+        return {target_kind::node, static_cast<std::uint32_t>(nodes_.size() - 1)};
     }
 
-    std::uint32_t bone_target_for(std::size_t bone) {
+    target_handle bone_target_for(std::size_t bone) {
         for (std::size_t i = 0; i < bones_.size(); ++i)
-            if (bones_[i].bone == bone) return static_cast<std::uint32_t>(i) | bone_flag;
-        bones_.push_back({bone, transform{}, channel::none});
-        return static_cast<std::uint32_t>(bones_.size() - 1) | bone_flag;
+            if (bones_[i].bone == bone) return {target_kind::bone, static_cast<std::uint32_t>(i)};
+        bones_.emplace_back(bone);
+        return {target_kind::bone, static_cast<std::uint32_t>(bones_.size() - 1)};
     }
 
     /// Empty name: the controller's node. A track named like the start bone: the start bone.
@@ -4062,7 +4259,7 @@ private:
     /// clips name their root track after the file's root, docs/scene_adapter.md).
     /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
     /// else the first descendant of that name, depth-first pre-order.
-    std::uint32_t bind_transform(const Adapter& a, node_handle root, node_handle search_root,
+    target_handle bind_transform(const Adapter& a, node_handle root, node_handle search_root,
                                  const std::string& start_bone, const std::string& name) {
         if (name.empty()) return node_target_for(a, root);
         if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
@@ -4076,33 +4273,34 @@ private:
         report("transform track '" + name + "'",
                {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
                                               std::string(a.name(search_root)) + "'"});
-        return no_target;
+        return {};
     }
 
-    std::uint32_t bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
+    target_handle bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
         for (std::size_t i = 0; i < variants_.size(); ++i)
-            if (variants_[i].key == name && variants_[i].type_index == type_index) return static_cast<std::uint32_t>(i);
+            if (variants_[i].key == name && variants_[i].type_index == type_index)
+                return {target_kind::variant, static_cast<std::uint32_t>(i)};
         const std::string who = "variant track '" + name + "'";
         auto path = parse_attribute_path(name);
         if (!path) {
             report(who, path.error());
-            return no_target;
+            return {};
         }
         node_handle n = root;
         for (std::string_view part : path->nodes) {
             n = find_child(a, n, part);
             if (n == node_handle{}) {
                 report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
-                return no_target;
+                return {};
             }
         }
         auto handle = a.resolve_attribute(n, *path, type_index);
         if (!handle) {
             report(who, {handle.error().code(), who + ": " + handle.error().message()});
-            return no_target;
+            return {};
         }
         variants_.push_back({name, type_index, *handle, value_type{}, value_type{}, false});
-        return static_cast<std::uint32_t>(variants_.size() - 1);
+        return {target_kind::variant, static_cast<std::uint32_t>(variants_.size() - 1)};
     }
 
     void report(std::string key, status s) {
@@ -4121,7 +4319,7 @@ private:
     std::vector<status> errors_;
 };
 
-}  // namespace anim
+}  // namespace anim::detail
 // ---- end anim/controller/binding.hpp ----
 // ---- begin anim/controller/instance_index_pool.hpp ----
 // Instance indices per animation: the smallest non-negative integer no other playing
@@ -4809,8 +5007,8 @@ private:
     // --- end of replication and snapshots ----------------------------------------------------
 
 private:
-    using instance_type = controller_instance<parameters>;
-    using bindings_type = binding_table<Adapter>;
+    using instance_type = detail::controller_instance<parameters>;
+    using bindings_type = detail::binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
 
     /// add_animation, with errors naming `where` (the public call the user made).

@@ -6,6 +6,7 @@
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/blend_mode.hpp>
+#include <anim/policies/channel_tag.hpp>
 #include <anim/resource/transform_track.hpp>
 #include <anim/resource/value_traits.hpp>
 #include <anim/scene/attribute_path.hpp>
@@ -300,7 +301,7 @@ private:
     };
 
     template <class Blending>
-    static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
+    ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
                                 const sample_pass& pass, segment_memo& memo) {
         const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
         if (mask == channel::none) return;  // contributes nothing, not even as a first writer
@@ -316,24 +317,24 @@ private:
             // Additive needs something written before; the reference is the first key, read
             // now (keys added later count).
             if (wp > 0.0f && has_channel(written, channel::position))
-                Blending::add(acc.value.position, sample.position, track.positions().front(), wp);
+                Blending::add(acc.value.position, sample.position, track.positions().front(), wp, position_tag{});
             if (wr > 0.0f && has_channel(written, channel::rotation))
-                Blending::add(acc.value.rotation, sample.rotation, track.rotations().front(), wr);
+                Blending::add(acc.value.rotation, sample.rotation, track.rotations().front(), wr, rotation_tag{});
             if (ws > 0.0f && has_channel(written, channel::scale))
-                Blending::add(acc.value.scale, sample.scale, track.scales().front(), ws);
+                Blending::add(acc.value.scale, sample.scale, track.scales().front(), ws, scale_tag{});
             return;
         }
-        const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw) {
+        const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw, auto tag) {
             if (!has_channel(written, c)) {
                 value = sampled;  // the first writer sets the value at full weight
                 written = written | c;
             } else {
-                Blending::lerp(value, sampled, cw, false);
+                Blending::lerp(value, sampled, cw, false, tag);
             }
         };
-        if (wp > 0.0f) lerp(channel::position, acc.value.position, sample.position, wp);
-        if (wr > 0.0f) lerp(channel::rotation, acc.value.rotation, sample.rotation, wr);
-        if (ws > 0.0f) lerp(channel::scale, acc.value.scale, sample.scale, ws);
+        if (wp > 0.0f) lerp(channel::position, acc.value.position, sample.position, wp, position_tag{});
+        if (wr > 0.0f) lerp(channel::rotation, acc.value.rotation, sample.rotation, wr, rotation_tag{});
+        if (ws > 0.0f) lerp(channel::scale, acc.value.scale, sample.scale, ws, scale_tag{});
     }
 
     template <class Blending, class Track, class Params>
@@ -353,7 +354,7 @@ private:
                         if constexpr (std::is_same_v<T, bool>) {
                             (void)track;  // bool has no difference to add
                         } else {
-                            Blending::add(*value, sampled, track.template values<T>()[0], cw);
+                            Blending::add(*value, sampled, track.template values<T>()[0], cw, variant_tag{});
                         }
                     }
                 } else if (!t.written || !value) {
@@ -361,7 +362,7 @@ private:
                     else t.value.template emplace<T>(sampled);
                     t.written = true;
                 } else {
-                    Blending::lerp(*value, sampled, cw, step);
+                    Blending::lerp(*value, sampled, cw, step, variant_tag{});
                 }
             },
             t.scratch);

@@ -6,6 +6,7 @@
 
 #include <anim/core/math.hpp>
 #include <anim/core/type_list.hpp>
+#include <anim/policies/channel_tag.hpp>
 #include <anim/policies/scheduling.hpp>
 
 #include <concepts>
@@ -31,12 +32,13 @@ concept fading_policy = requires(Params& p, float dt) {
     P::begin_auto_fade_out(p, dt);
 };
 
-/// Blending of one value type T: `static void lerp(T& current, const T& sample, float weight,
-/// bool step)` and `static void add(T& current, const T& sample, const T& reference, float weight)`.
-template <class P, class T>
+/// Blending of one value type T on one channel (its tag, channel_tag.hpp):
+/// `static void lerp(T& current, const T& sample, float weight, bool step, Channel)` and
+/// `static void add(T& current, const T& sample, const T& reference, float weight, Channel)`.
+template <class P, class T, class Channel = variant_tag>
 concept blends = requires(T& current, const T& value, float weight, bool step) {
-    P::lerp(current, value, weight, step);
-    P::add(current, value, value, weight);
+    P::lerp(current, value, weight, step, Channel{});
+    P::add(current, value, value, weight, Channel{});
 };
 
 namespace detail {
@@ -48,11 +50,11 @@ struct blends_all<P, type_list<Ts...>> {
 };
 }  // namespace detail
 
-/// Blending of every value type of variant tracks (ValueTypes) and of the transform channels
-/// (glm::vec3 for position and scale, glm::quat for rotation).
+/// Blending of every value type of variant tracks (ValueTypes, variant_tag) and of the
+/// transform channels (glm::vec3 with position_tag and scale_tag, glm::quat with rotation_tag).
 template <class P, class ValueTypes>
-concept blending_policy =
-    blends<P, glm::vec3> && blends<P, glm::quat> && detail::blends_all<P, ValueTypes>::value;
+concept blending_policy = blends<P, glm::vec3, position_tag> && blends<P, glm::vec3, scale_tag> &&
+                          blends<P, glm::quat, rotation_tag> && detail::blends_all<P, ValueTypes>::value;
 
 /// A complete bundle: member types `scheduling`, `fading`, `blending` and a
 /// `static constexpr bool defer_bone_evaluation`.
@@ -96,20 +98,29 @@ constexpr bool check_policies() {
         static_assert(dependent_false<P>,
                       "anim: fading policy needs 'static void begin_auto_fade_out(Params&, float overtime)'");
     } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s);
+                             P::blending::lerp(c, v, w, s, position_tag{});
+                             P::blending::lerp(c, v, w, s, scale_tag{});
                          } ||
                          !requires(glm::quat& c, const glm::quat& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s);
+                             P::blending::lerp(c, v, w, s, rotation_tag{});
                          }) {
         static_assert(dependent_false<P>, "anim: blending policy needs 'static void lerp(T& current, const T& "
-                                          "sample, float weight, bool step)' for glm::vec3 and glm::quat");
-    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) { P::blending::add(c, v, v, w); } ||
-                         !requires(glm::quat& c, const glm::quat& v, float w) { P::blending::add(c, v, v, w); }) {
+                                          "sample, float weight, bool step, Channel)' for glm::vec3 with "
+                                          "position_tag and scale_tag and glm::quat with rotation_tag");
+    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) {
+                             P::blending::add(c, v, v, w, position_tag{});
+                             P::blending::add(c, v, v, w, scale_tag{});
+                         } ||
+                         !requires(glm::quat& c, const glm::quat& v, float w) {
+                             P::blending::add(c, v, v, w, rotation_tag{});
+                         }) {
         static_assert(dependent_false<P>, "anim: blending policy needs 'static void add(T& current, const T& "
-                                          "sample, const T& reference, float weight)' for glm::vec3 and glm::quat");
+                                          "sample, const T& reference, float weight, Channel)' for glm::vec3 with "
+                                          "position_tag and scale_tag and glm::quat with rotation_tag");
     } else if constexpr (!detail::blends_all<typename P::blending, ValueTypes>::value) {
-        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool) and "
-                                          "add(T&, const T&, const T&, float) for every type of the value type list");
+        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool, variant_tag) "
+                                          "and add(T&, const T&, const T&, float, variant_tag) for every type of "
+                                          "the value type list");
     }
     return true;
 }

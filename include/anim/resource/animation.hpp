@@ -1,7 +1,8 @@
 #pragma once
 // The Animation resource: a name, a length and two families of named tracks. It has no
 // playback logic; it only samples. Share it as std::shared_ptr<const basic_animation> and do
-// not modify it while it plays.
+// not modify it while it plays. Tracks are read through const views; the only way to change
+// one is the reference add_*_track returns (docs/resource.md).
 
 #include <anim/core/hash.hpp>
 #include <anim/core/math.hpp>
@@ -68,11 +69,7 @@ public:
         return find_in(transform_tracks_, hash_name(name), name);
     }
     const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
-    transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
-        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
-    }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
-    std::deque<transform_track>& transform_tracks() noexcept { return transform_tracks_; }
 
     // --- variant tracks ----------------------------------------------------------------
 
@@ -108,7 +105,6 @@ public:
     }
     const variant_track* find_variant_track(name_hash hash) const { return find_in(variant_tracks_, hash); }
     const std::deque<variant_track>& variant_tracks() const noexcept { return variant_tracks_; }
-    std::deque<variant_track>& variant_tracks() noexcept { return variant_tracks_; }
 
     // --- triggers ------------------------------------------------------------------------
 
@@ -142,6 +138,10 @@ public:
     }
 
 private:
+    transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
+        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
+    }
+
     static const char* channel_label(channel c) noexcept {
         return c == channel::rotation ? "rotation " : c == channel::scale ? "scale " : "position ";
     }

@@ -3,6 +3,7 @@
 // own key times, values, optional tangents and interpolation mode, as glTF, FBX and assimp key
 // them; sampling searches each channel with its own cached hint. See docs/resource.md.
 
+#include <anim/core/config.hpp>
 #include <anim/core/hash.hpp>
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
@@ -255,8 +256,8 @@ public:
     /// Same, offering each channel the segment found last (on this track or, within one
     /// sampling pass at one time, on an earlier one): channels keyed at the same times share
     /// one key search.
-    void sample(float t, float length, bool looped, transform_hint& hint, transform& out, channel_mask mask,
-                segment_memo& memo) const {
+    ANIM_INLINE void sample(float t, float length, bool looped, transform_hint& hint, transform& out, channel_mask mask,
+                            segment_memo& memo) const {
         mask = mask & channels_;
         if (shared_times_) {
             // Every keyed channel has the same times: one search serves all three.
