@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (39 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (43 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -3831,31 +3831,39 @@ private:
 }  // namespace anim
 // ---- end anim/controller/animation_ref.hpp ----
 // ---- begin anim/controller/binding.hpp ----
-// Track bindings: which scene target each track of each playing instance writes, resolved
-// once (names, paths and searches happen here, never per frame) and the per-frame blending
-// of all instances into those targets (docs/controller.md, "Applying to the scene").
+// Track bindings of one controller: resolution (target_resolver.hpp, bind time only) and the
+// per-frame pose accumulation (pose_accumulator.hpp), kept in step: re-resolved when the
+// scene's structure or an instance's binding inputs change (docs/controller.md, "Binding"
+// and "Applying to the scene").
 
+// ---- begin anim/controller/controller_instance.hpp ----
+// One playing instance inside a controller: its parameters plus the cached targets and key
+// hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
-#include <algorithm>
-#include <cmath>
+// ---- begin anim/controller/target_handle.hpp ----
+// What one bound track writes: a plain node, a skeleton bone or an attribute, as an index into
+// the controller's list of targets of that kind (docs/controller.md, "Binding").
+
 #include <cstdint>
-#include <string>
-#include <string_view>
-#include <variant>
-#include <vector>
 
 namespace anim::detail {
 
-/// What one track writes: a plain node, a skeleton bone or an attribute, by its index in the
-/// binding table's list of that kind; `none` when the track did not resolve.
 enum class target_kind : std::uint8_t { none, node, bone, variant };
+
+/// `none` when the track did not resolve.
 struct target_handle {
     target_kind kind = target_kind::none;
     std::uint32_t index = 0;
 };
 
-/// One playing instance: its parameters plus the cached bindings and key hints of its tracks
-/// (parallel to the animation's track lists).
+}  // namespace anim::detail
+// ---- end anim/controller/target_handle.hpp ----
+
+#include <utility>
+#include <vector>
+
+namespace anim::detail {
+
 template <class Parameters>
 struct controller_instance {
     using value_type = typename Parameters::animation_type::value_type;
@@ -3869,163 +3877,249 @@ struct controller_instance {
     std::vector<frame_hint> variant_hints;
     std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
     std::vector<target_handle> variant_targets;
+
+    /// Whether the cached targets match the animation's track lists. An instance added by a
+    /// callback during apply, or whose animation gained tracks, is not yet bound: it is
+    /// skipped until the next refresh binds it.
+    bool is_bound() const noexcept {
+        const auto& clip = *params.animation();
+        return bound && transform_targets.size() == clip.transform_tracks().size() &&
+               variant_targets.size() == clip.variant_tracks().size() &&
+               transform_hints.size() == transform_targets.size() && variant_hints.size() == variant_targets.size();
+    }
 };
 
+}  // namespace anim::detail
+// ---- end anim/controller/controller_instance.hpp ----
+// ---- begin anim/controller/pose_accumulator.hpp ----
+// Pose accumulation, the per-frame side of bindings: every bound instance's samples blended
+// into contiguous per-node, per-bone and per-attribute slots in application order, then one
+// write per target through the adapter (docs/controller.md, "Applying to the scene"). Which
+// slot a track feeds was decided by target_resolver.hpp at bind time.
+
+// ---- begin anim/controller/target_resolver.hpp ----
+// Binding resolution: which node, bone or attribute each track name means, decided when an
+// instance is bound (names, paths and searches happen here only, never per frame;
+// docs/controller.md, "Binding"). The per-frame side is pose_accumulator.hpp.
+
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim::detail {
+
 template <class Adapter>
-class binding_table {
+class target_resolver {
 public:
     using node_handle = typename Adapter::node_handle;
     using skeleton_handle = typename Adapter::skeleton_handle;
     using attribute_handle = typename Adapter::attribute_handle;
-    using value_type = typename Adapter::value_types::variant;
+
+    /// A resolved attribute: the track name and type it was resolved for, and the handle.
+    struct variant_binding {
+        std::string key;
+        std::size_t type_index;
+        attribute_handle handle;
+    };
+
+    /// Forgets every target (the scene's structure changed); begin() starts over.
+    void reset() noexcept {
+        nodes_.clear();
+        bones_.clear();
+        variants_.clear();
+        initialised_ = false;
+    }
+    /// Records the skeleton and structure version the targets are resolved against.
+    void begin(const Adapter& a, node_handle root) {
+        if (initialised_) return;
+        skeleton_ = a.skeleton(root);
+        version_ = a.structure_version();
+        initialised_ = true;
+    }
+    /// Whether the targets were resolved against the scene's current structure.
+    bool current(const Adapter& a) const { return initialised_ && a.structure_version() == version_; }
+
+    const std::vector<node_handle>& nodes() const noexcept { return nodes_; }
+    const std::vector<std::size_t>& bones() const noexcept { return bones_; }
+    const std::vector<variant_binding>& variants() const noexcept { return variants_; }
+    skeleton_handle skeleton() const noexcept { return skeleton_; }
 
     const std::vector<status>& errors() const noexcept { return errors_; }
+    /// Reports a problem once per key (a track or start bone name).
+    void report(std::string key, status s) {
+        if (std::find(reported_.begin(), reported_.end(), key) != reported_.end()) return;
+        reported_.push_back(std::move(key));
+        errors_.push_back(std::move(s));
+    }
+    /// Reports a problem every time (callers keep their own once-only flag).
+    void add_error(status s) { errors_.push_back(std::move(s)); }
 
-    /// Brings the bindings up to date: everything is re-resolved when the scene's structure
-    /// changed; otherwise only instances that are new, changed their start bone or blend
-    /// mode, or whose animation's track lists no longer match the cached ones.
-    template <class Instances>
-    void refresh(Adapter& a, node_handle root, Instances& instances) {
-        if (!initialised_ || a.structure_version() != version_) {
-            nodes_.clear();
-            bones_.clear();
-            variants_.clear();
-            initialised_ = false;
-            for (auto& inst : instances) bind(a, root, inst);
-            return;
-        }
-        for (auto& inst : instances) {
-            const auto& clip = *inst.params.animation();
-            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
-                inst.variant_targets.size() != clip.variant_tracks().size())
-                bind(a, root, inst);
-        }
+    /// The start bone's node: a bone of the skeleton, else the controller's node or a node
+    /// below it; a null handle if none has that name.
+    node_handle find_start(const Adapter& a, node_handle root, std::string_view name) const {
+        if (const std::size_t bone = find_bone(a, name); bone != npos) return a.bone_node(skeleton_, bone);
+        if (std::string_view(a.name(root)) == name) return root;
+        return find_descendant(a, root, name);
     }
 
-    /// Resolves every track of one instance. Unresolvable tracks are reported once.
-    template <class Instance>
-    void bind(Adapter& a, node_handle root, Instance& inst) {
-        if (!initialised_) {
-            skeleton_ = a.skeleton(root);
-            version_ = a.structure_version();
-            initialised_ = true;
+    /// Empty name: the controller's node. A track named like the start bone: the start bone.
+    /// Without a start bone, a track named like the controller's node: that node (imported
+    /// clips name their root track after the file's root, docs/scene_adapter.md).
+    /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
+    /// else the first descendant of that name, depth-first pre-order.
+    target_handle bind_transform(const Adapter& a, node_handle root, node_handle search_root,
+                                 const std::string& start_bone, const std::string& name) {
+        if (name.empty()) return node_target_for(a, root);
+        if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
+        if (start_bone.empty() && std::string_view(a.name(root)) == name) return node_target_for(a, root);
+        if (const std::size_t bone = find_bone(a, name); bone != npos) {
+            if (start_bone.empty() || is_within(a, a.bone_node(skeleton_, bone), search_root))
+                return bone_target_for(bone);
         }
-        const auto& params = inst.params;
-        const auto& clip = *params.animation();
-        const std::size_t transform_count = clip.transform_tracks().size();
-        const std::size_t variant_count = clip.variant_tracks().size();
-        inst.transform_hints.assign(transform_count, transform_hint{});
-        inst.variant_hints.assign(variant_count, frame_hint{});
-        inst.transform_targets.assign(transform_count, target_handle{});
-        inst.variant_targets.assign(variant_count, target_handle{});
-        inst.bound = true;
+        if (const node_handle n = find_descendant(a, search_root, name); n != node_handle{})
+            return node_target_for(a, n);
+        report("transform track '" + name + "'",
+               {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
+                                              std::string(a.name(search_root)) + "'"});
+        return {};
+    }
 
-        // Start bone: a bone of the skeleton, else a node below the controller's node.
-        node_handle search_root = root;
-        bool start_ok = true;
-        if (!params.start_bone.empty()) {
-            search_root = find_start(a, root, params.start_bone);
-            if (search_root == node_handle{}) {
-                start_ok = false;
-                report("start bone '" + params.start_bone + "'",
-                       {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
-                                                      params.start_bone + "' not found; its transform tracks are skipped"});
+    target_handle bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
+        for (std::size_t i = 0; i < variants_.size(); ++i)
+            if (variants_[i].key == name && variants_[i].type_index == type_index)
+                return {target_kind::variant, static_cast<std::uint32_t>(i)};
+        const std::string who = "variant track '" + name + "'";
+        auto path = parse_attribute_path(name);
+        if (!path) {
+            report(who, path.error());
+            return {};
+        }
+        node_handle n = root;
+        for (std::string_view part : path->nodes) {
+            n = find_child(a, n, part);
+            if (n == node_handle{}) {
+                report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
+                return {};
             }
         }
-
-        std::size_t j = 0;
-        for (const auto& track : clip.transform_tracks()) {
-            if (start_ok) inst.transform_targets[j] = bind_transform(a, root, search_root, params.start_bone, track.name());
-            ++j;
+        auto handle = a.resolve_attribute(n, *path, type_index);
+        if (!handle) {
+            report(who, {handle.error().code(), who + ": " + handle.error().message()});
+            return {};
         }
-        j = 0;
-        for (const auto& track : clip.variant_tracks()) {
-            inst.variant_targets[j] = bind_variant(a, root, track.name(), track.type_index());
-            ++j;
-        }
-    }
-
-    /// Blends every instance's plain-node and variant tracks, in the application order
-    /// `order` (positions in `instances`), and writes the results.
-    template <class Policies, class Instances, class Order>
-    void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
-        using blending = typename Policies::blending;
-        accumulate<blending>(target_kind::node, nodes_, instances, order);
-        for (auto& t : variants_) t.written = false;
-        for (const std::size_t i : order) {
-            auto& inst = instances[i];
-            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !is_bound(inst)) continue;
-            std::size_t j = 0;
-            for (const auto& track : inst.params.animation()->variant_tracks()) {
-                const target_handle target = inst.variant_targets[j];
-                if (target.kind == target_kind::variant)
-                    blend_variant<blending>(variants_[target.index], track, inst.variant_hints[j], inst.params, w);
-                ++j;
-            }
-        }
-        write_poses(
-            nodes_, [&](const node_target& t) { return "node '" + std::string(a.name(t.node)) + "'"; },
-            [&](const node_target& t) { return transform(a.local_transform(t.node)); },
-            [&](const node_target& t, const transform& v) { a.set_local_transform(t.node, v); });
-        for (auto& t : variants_) {
-            if (!t.written) continue;
-            if (sanitise(t.value)) a.write_attribute(t.handle, t.value);
-            else if (!t.reported) report_non_finite(t.reported, "variant track '" + t.key + "'");
-        }
-    }
-
-    /// Blends every instance's bone tracks into the skeleton pose.
-    template <class Policies, class Instances, class Order>
-    void apply_bones(Adapter& a, Instances& instances, const Order& order) {
-        // Deferred evaluation may run after the scene changed or before new instances were
-        // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
-        if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
-        accumulate<typename Policies::blending>(target_kind::bone, bones_, instances, order);
-        write_poses(
-            bones_, [](const bone_target& t) { return "bone " + std::to_string(t.bone); },
-            [&](const bone_target& t) { return transform(a.bone_pose(skeleton_, t.bone)); },
-            [&](const bone_target& t, const transform& v) { a.set_bone_pose(skeleton_, t.bone, v); });
+        variants_.push_back({name, type_index, *handle});
+        return {target_kind::variant, static_cast<std::uint32_t>(variants_.size() - 1)};
     }
 
 private:
-    /// Whether the instance's cached targets match its animation's track lists. An instance
-    /// added by a callback during apply, or whose animation gained tracks, is not yet bound:
-    /// it is skipped until the next refresh binds it.
-    template <class Instance>
-    static bool is_bound(const Instance& inst) noexcept {
-        const auto& clip = *inst.params.animation();
-        return inst.bound && inst.transform_targets.size() == clip.transform_tracks().size() &&
-               inst.variant_targets.size() == clip.variant_tracks().size() &&
-               inst.transform_hints.size() == inst.transform_targets.size() &&
-               inst.variant_hints.size() == inst.variant_targets.size();
+    static node_handle find_descendant(const Adapter& a, node_handle parent, std::string_view name) {
+        const std::size_t count = a.child_count(parent);
+        for (std::size_t i = 0; i < count; ++i) {
+            const node_handle child = a.child(parent, i);
+            if (std::string_view(a.name(child)) == name) return child;
+            if (const node_handle found = find_descendant(a, child, name); found != node_handle{}) return found;
+        }
+        return {};
     }
 
-    /// One target's pose being accumulated this pass: the blended value and which channels
-    /// some track wrote (only those reach the scene).
-    struct pose_slot {
-        transform value;
-        channel written = channel::none;
-        bool reported = false;  ///< a non-finite result was reported already
-    };
-    struct node_target : pose_slot {
-        node_target(node_handle n) : node(n) {}
-        node_handle node;
-    };
-    struct bone_target : pose_slot {
-        bone_target(std::size_t b) : bone(b) {}
-        std::size_t bone;
-    };
+    static node_handle find_child(const Adapter& a, node_handle parent, std::string_view name) {
+        const std::size_t count = a.child_count(parent);
+        for (std::size_t i = 0; i < count; ++i)
+            if (const node_handle child = a.child(parent, i); std::string_view(a.name(child)) == name) return child;
+        return {};
+    }
+
+    static bool is_within(const Adapter& a, node_handle n, node_handle ancestor) {
+        for (; n != node_handle{}; n = a.parent(n))
+            if (n == ancestor) return true;
+        return false;
+    }
+
+    std::size_t find_bone(const Adapter& a, std::string_view name) const {
+        if (skeleton_ == skeleton_handle{}) return npos;
+        const std::size_t count = a.bone_count(skeleton_);
+        for (std::size_t i = 0; i < count; ++i)
+            if (std::string_view(a.name(a.bone_node(skeleton_, i))) == name) return i;
+        return npos;
+    }
+
+    std::size_t bone_of_node(const Adapter& a, node_handle n) const {
+        if (skeleton_ == skeleton_handle{}) return npos;
+        const std::size_t count = a.bone_count(skeleton_);
+        for (std::size_t i = 0; i < count; ++i)
+            if (a.bone_node(skeleton_, i) == n) return i;
+        return npos;
+    }
+
+    target_handle node_target_for(const Adapter& a, node_handle n) {
+        if (const std::size_t bone = bone_of_node(a, n); bone != npos) return bone_target_for(bone);
+        for (std::size_t i = 0; i < nodes_.size(); ++i)
+            if (nodes_[i] == n) return {target_kind::node, static_cast<std::uint32_t>(i)};
+        nodes_.push_back(n);
+        return {target_kind::node, static_cast<std::uint32_t>(nodes_.size() - 1)};
+    }
+
+    target_handle bone_target_for(std::size_t bone) {
+        for (std::size_t i = 0; i < bones_.size(); ++i)
+            if (bones_[i] == bone) return {target_kind::bone, static_cast<std::uint32_t>(i)};
+        bones_.push_back(bone);
+        return {target_kind::bone, static_cast<std::uint32_t>(bones_.size() - 1)};
+    }
+
+    std::vector<node_handle> nodes_;
+    std::vector<std::size_t> bones_;
+    std::vector<variant_binding> variants_;
+    skeleton_handle skeleton_{};
+    std::uint64_t version_ = 0;
+    bool initialised_ = false;
+    std::vector<std::string> reported_;
+    std::vector<status> errors_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/target_resolver.hpp ----
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+namespace anim::detail {
+
+template <class Adapter>
+class pose_accumulator {
+public:
+    using resolver_type = target_resolver<Adapter>;
+    using value_type = typename Adapter::value_types::variant;
+
+    /// Gives every resolved target a slot (bind time only; existing slots keep their state).
+    void match(const resolver_type& r) {
+        node_pose_.resize(r.nodes().size());
+        bone_pose_.resize(r.bones().size());
+        variant_values_.resize(r.variants().size());
+    }
+    void clear() noexcept {
+        node_pose_.clear();
+        bone_pose_.clear();
+        variant_values_.clear();
+    }
 
     /// The one blending loop of nodes and bones: every bound instance's transform tracks
-    /// whose target is of `kind`, in application order, into `slots`.
-    template <class Blending, class Slots, class Instances, class Order>
-    static void accumulate(target_kind kind, Slots& slots, Instances& instances, const Order& order) {
+    /// whose target is of `kind`, in application order (`order`: positions in `instances`).
+    template <class Blending, class Instances, class Order>
+    void blend_transforms(target_kind kind, Instances& instances, const Order& order) {
+        auto& slots = kind == target_kind::bone ? bone_pose_ : node_pose_;
         for (auto& t : slots) t.written = channel::none;
         for (const std::size_t i : order) {
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !is_bound(inst)) continue;
+            if (!(w > 0.0f) || !inst.is_bound()) continue;
             const auto& clip = *inst.params.animation();
             const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
                                    inst.params.blend_mode == blend_mode::additive, w};
@@ -4040,26 +4134,74 @@ private:
         }
     }
 
-    /// Writes every slot some track wrote, once. The current transform is read back only
-    /// when a channel is missing (an adapter may pay a matrix decomposition for it).
-    template <class Slots, class Name, class Read, class Write>
-    void write_poses(Slots& slots, const Name& name, const Read& read, const Write& write) {
-        for (auto& t : slots) {
-            if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(t.reported, name(t));
-            if (t.written == channel::all) write(t, t.value);
-            else if (t.written != channel::none) write(t, merge(read(t), t.value, t.written));
+    /// Every bound instance's variant tracks, in application order.
+    template <class Blending, class Instances, class Order>
+    void blend_variants(Instances& instances, const Order& order) {
+        for (auto& t : variant_values_) t.written = false;
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !inst.is_bound()) continue;
+            std::size_t j = 0;
+            for (const auto& track : inst.params.animation()->variant_tracks()) {
+                const target_handle target = inst.variant_targets[j];
+                if (target.kind == target_kind::variant)
+                    blend_variant<Blending>(variant_values_[target.index], track, inst.variant_hints[j], inst.params, w);
+                ++j;
+            }
         }
     }
-    struct variant_target {
-        std::string key;
-        std::size_t type_index;
-        attribute_handle handle;
+
+    void write_nodes(Adapter& a, resolver_type& r) {
+        write_poses(
+            node_pose_, r, [&](std::size_t i) { return "node '" + std::string(a.name(r.nodes()[i])) + "'"; },
+            [&](std::size_t i) { return transform(a.local_transform(r.nodes()[i])); },
+            [&](std::size_t i, const transform& v) { a.set_local_transform(r.nodes()[i], v); });
+    }
+    void write_bones(Adapter& a, resolver_type& r) {
+        const auto skeleton = r.skeleton();
+        write_poses(
+            bone_pose_, r, [&](std::size_t i) { return "bone " + std::to_string(r.bones()[i]); },
+            [&](std::size_t i) { return transform(a.bone_pose(skeleton, r.bones()[i])); },
+            [&](std::size_t i, const transform& v) { a.set_bone_pose(skeleton, r.bones()[i], v); });
+    }
+    void write_variants(Adapter& a, resolver_type& r) {
+        for (std::size_t i = 0; i < variant_values_.size(); ++i) {
+            auto& t = variant_values_[i];
+            if (!t.written) continue;
+            if (sanitise(t.value)) a.write_attribute(r.variants()[i].handle, t.value);
+            else if (!t.reported) report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
+        }
+    }
+
+private:
+    /// One target's pose being accumulated this pass: the blended value and which channels
+    /// some track wrote (only those reach the scene).
+    struct pose_slot {
+        transform value;
+        channel written = channel::none;
+        bool reported = false;  ///< a non-finite result was reported already
+    };
+    struct variant_slot {
         value_type value;
         value_type scratch;
         bool written = false;
         bool reported = false;
     };
+
+    /// Writes every slot some track wrote, once. The current transform is read back only
+    /// when a channel is missing (an adapter may pay a matrix decomposition for it).
+    template <class Name, class Read, class Write>
+    static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name, const Read& read,
+                            const Write& write) {
+        for (std::size_t i = 0; i < slots.size(); ++i) {
+            auto& t = slots[i];
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
+            if (t.written == channel::all) write(i, t.value);
+            else if (t.written != channel::none) write(i, merge(read(i), t.value, t.written));
+        }
+    }
 
     // --- the final guard: only finite values and unit quaternions reach the scene ------------
     // Huge but finite keys and weights can still overflow while blending (lerp of 3e38 toward
@@ -4104,10 +4246,10 @@ private:
             value);
     }
 
-    void report_non_finite(bool& reported, std::string what) {
+    static void report_non_finite(resolver_type& r, bool& reported, std::string what) {
         reported = true;
-        errors_.push_back({errc::non_finite, what + ": the blended value is not finite; it is not written "
-                                                     "(reported once)"});
+        r.add_error({errc::non_finite, what + ": the blended value is not finite; it is not written "
+                                              "(reported once)"});
     }
 
     static transform merge(transform current, const transform& value, channel written) {
@@ -4162,7 +4304,7 @@ private:
     }
 
     template <class Blending, class Track, class Params>
-    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const Params& p, float w) {
+    static void blend_variant(variant_slot& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
         if (!(cw > 0.0f) || track.empty()) return;
         track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
@@ -4192,131 +4334,112 @@ private:
             t.scratch);
     }
 
-    // --- resolution (bind time only) ---------------------------------------------------------
+    std::vector<pose_slot> node_pose_;
+    std::vector<pose_slot> bone_pose_;
+    std::vector<variant_slot> variant_values_;
+};
 
-    static node_handle find_descendant(const Adapter& a, node_handle parent, std::string_view name) {
-        const std::size_t count = a.child_count(parent);
-        for (std::size_t i = 0; i < count; ++i) {
-            const node_handle child = a.child(parent, i);
-            if (std::string_view(a.name(child)) == name) return child;
-            if (const node_handle found = find_descendant(a, child, name); found != node_handle{}) return found;
+}  // namespace anim::detail
+// ---- end anim/controller/pose_accumulator.hpp ----
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace anim::detail {
+
+template <class Adapter>
+class binding_table {
+public:
+    using node_handle = typename Adapter::node_handle;
+
+    const std::vector<status>& errors() const noexcept { return resolver_.errors(); }
+
+    /// Brings the bindings up to date: everything is re-resolved when the scene's structure
+    /// changed; otherwise only instances that are new, changed their start bone or blend
+    /// mode, or whose animation's track lists no longer match the cached ones.
+    template <class Instances>
+    void refresh(Adapter& a, node_handle root, Instances& instances) {
+        if (!resolver_.current(a)) {
+            resolver_.reset();
+            pose_.clear();
+            for (auto& inst : instances) bind(a, root, inst);
+            return;
         }
-        return {};
-    }
-
-    static node_handle find_child(const Adapter& a, node_handle parent, std::string_view name) {
-        const std::size_t count = a.child_count(parent);
-        for (std::size_t i = 0; i < count; ++i)
-            if (const node_handle child = a.child(parent, i); std::string_view(a.name(child)) == name) return child;
-        return {};
-    }
-
-    static bool is_within(const Adapter& a, node_handle n, node_handle ancestor) {
-        for (; n != node_handle{}; n = a.parent(n))
-            if (n == ancestor) return true;
-        return false;
-    }
-
-    std::size_t find_bone(const Adapter& a, std::string_view name) const {
-        if (skeleton_ == skeleton_handle{}) return npos;
-        const std::size_t count = a.bone_count(skeleton_);
-        for (std::size_t i = 0; i < count; ++i)
-            if (std::string_view(a.name(a.bone_node(skeleton_, i))) == name) return i;
-        return npos;
-    }
-
-    std::size_t bone_of_node(const Adapter& a, node_handle n) const {
-        if (skeleton_ == skeleton_handle{}) return npos;
-        const std::size_t count = a.bone_count(skeleton_);
-        for (std::size_t i = 0; i < count; ++i)
-            if (a.bone_node(skeleton_, i) == n) return i;
-        return npos;
-    }
-
-    node_handle find_start(const Adapter& a, node_handle root, std::string_view name) const {
-        if (const std::size_t bone = find_bone(a, name); bone != npos) return a.bone_node(skeleton_, bone);
-        if (std::string_view(a.name(root)) == name) return root;
-        return find_descendant(a, root, name);
-    }
-
-    target_handle node_target_for(const Adapter& a, node_handle n) {
-        if (const std::size_t bone = bone_of_node(a, n); bone != npos) return bone_target_for(bone);
-        for (std::size_t i = 0; i < nodes_.size(); ++i)
-            if (nodes_[i].node == n) return {target_kind::node, static_cast<std::uint32_t>(i)};
-        nodes_.emplace_back(n);
-        return {target_kind::node, static_cast<std::uint32_t>(nodes_.size() - 1)};
-    }
-
-    target_handle bone_target_for(std::size_t bone) {
-        for (std::size_t i = 0; i < bones_.size(); ++i)
-            if (bones_[i].bone == bone) return {target_kind::bone, static_cast<std::uint32_t>(i)};
-        bones_.emplace_back(bone);
-        return {target_kind::bone, static_cast<std::uint32_t>(bones_.size() - 1)};
-    }
-
-    /// Empty name: the controller's node. A track named like the start bone: the start bone.
-    /// Without a start bone, a track named like the controller's node: that node (imported
-    /// clips name their root track after the file's root, docs/scene_adapter.md).
-    /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
-    /// else the first descendant of that name, depth-first pre-order.
-    target_handle bind_transform(const Adapter& a, node_handle root, node_handle search_root,
-                                 const std::string& start_bone, const std::string& name) {
-        if (name.empty()) return node_target_for(a, root);
-        if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
-        if (start_bone.empty() && std::string_view(a.name(root)) == name) return node_target_for(a, root);
-        if (const std::size_t bone = find_bone(a, name); bone != npos) {
-            if (start_bone.empty() || is_within(a, a.bone_node(skeleton_, bone), search_root))
-                return bone_target_for(bone);
+        for (auto& inst : instances) {
+            const auto& clip = *inst.params.animation();
+            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
+                inst.variant_targets.size() != clip.variant_tracks().size())
+                bind(a, root, inst);
         }
-        if (const node_handle n = find_descendant(a, search_root, name); n != node_handle{})
-            return node_target_for(a, n);
-        report("transform track '" + name + "'",
-               {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
-                                              std::string(a.name(search_root)) + "'"});
-        return {};
     }
 
-    target_handle bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
-        for (std::size_t i = 0; i < variants_.size(); ++i)
-            if (variants_[i].key == name && variants_[i].type_index == type_index)
-                return {target_kind::variant, static_cast<std::uint32_t>(i)};
-        const std::string who = "variant track '" + name + "'";
-        auto path = parse_attribute_path(name);
-        if (!path) {
-            report(who, path.error());
-            return {};
-        }
-        node_handle n = root;
-        for (std::string_view part : path->nodes) {
-            n = find_child(a, n, part);
-            if (n == node_handle{}) {
-                report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
-                return {};
+    /// Resolves every track of one instance. Unresolvable tracks are reported once.
+    template <class Instance>
+    void bind(Adapter& a, node_handle root, Instance& inst) {
+        resolver_.begin(a, root);
+        const auto& params = inst.params;
+        const auto& clip = *params.animation();
+        const std::size_t transform_count = clip.transform_tracks().size();
+        const std::size_t variant_count = clip.variant_tracks().size();
+        inst.transform_hints.assign(transform_count, transform_hint{});
+        inst.variant_hints.assign(variant_count, frame_hint{});
+        inst.transform_targets.assign(transform_count, target_handle{});
+        inst.variant_targets.assign(variant_count, target_handle{});
+        inst.bound = true;
+
+        // Start bone: a bone of the skeleton, else a node below the controller's node.
+        node_handle search_root = root;
+        bool start_ok = true;
+        if (!params.start_bone.empty()) {
+            search_root = resolver_.find_start(a, root, params.start_bone);
+            if (search_root == node_handle{}) {
+                start_ok = false;
+                resolver_.report("start bone '" + params.start_bone + "'",
+                                 {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
+                                                                params.start_bone +
+                                                                "' not found; its transform tracks are skipped"});
             }
         }
-        auto handle = a.resolve_attribute(n, *path, type_index);
-        if (!handle) {
-            report(who, {handle.error().code(), who + ": " + handle.error().message()});
-            return {};
+
+        std::size_t j = 0;
+        for (const auto& track : clip.transform_tracks()) {
+            if (start_ok)
+                inst.transform_targets[j] = resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+            ++j;
         }
-        variants_.push_back({name, type_index, *handle, value_type{}, value_type{}, false});
-        return {target_kind::variant, static_cast<std::uint32_t>(variants_.size() - 1)};
+        j = 0;
+        for (const auto& track : clip.variant_tracks()) {
+            inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index());
+            ++j;
+        }
+        pose_.match(resolver_);
     }
 
-    void report(std::string key, status s) {
-        if (std::find(reported_.begin(), reported_.end(), key) != reported_.end()) return;
-        reported_.push_back(std::move(key));
-        errors_.push_back(std::move(s));
+    /// Blends every instance's plain-node and variant tracks, in the application order
+    /// `order` (positions in `instances`), and writes the results.
+    template <class Policies, class Instances, class Order>
+    void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
+        using blending = typename Policies::blending;
+        pose_.template blend_transforms<blending>(target_kind::node, instances, order);
+        pose_.template blend_variants<blending>(instances, order);
+        pose_.write_nodes(a, resolver_);
+        pose_.write_variants(a, resolver_);
     }
 
-    std::vector<node_target> nodes_;
-    std::vector<bone_target> bones_;
-    std::vector<variant_target> variants_;
-    skeleton_handle skeleton_{};
-    std::uint64_t version_ = 0;
-    bool initialised_ = false;
-    std::vector<std::string> reported_;
-    std::vector<status> errors_;
+    /// Blends every instance's bone tracks into the skeleton pose.
+    template <class Policies, class Instances, class Order>
+    void apply_bones(Adapter& a, Instances& instances, const Order& order) {
+        // Deferred evaluation may run after the scene changed or before new instances were
+        // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
+        if (resolver_.bones().empty() || !resolver_.current(a)) return;
+        pose_.template blend_transforms<typename Policies::blending>(target_kind::bone, instances, order);
+        pose_.write_bones(a, resolver_);
+    }
+
+private:
+    target_resolver<Adapter> resolver_;
+    pose_accumulator<Adapter> pose_;
 };
 
 }  // namespace anim::detail

@@ -1,0 +1,39 @@
+#pragma once
+// One playing instance inside a controller: its parameters plus the cached targets and key
+// hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
+
+#include <anim/controller/target_handle.hpp>
+#include <anim/resource/key_search.hpp>
+#include <anim/resource/transform_track.hpp>
+
+#include <utility>
+#include <vector>
+
+namespace anim::detail {
+
+template <class Parameters>
+struct controller_instance {
+    using value_type = typename Parameters::animation_type::value_type;
+
+    explicit controller_instance(Parameters p) : params(std::move(p)) {}
+
+    Parameters params;
+    bool remove = false;
+    bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
+    std::vector<transform_hint> transform_hints;
+    std::vector<frame_hint> variant_hints;
+    std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
+    std::vector<target_handle> variant_targets;
+
+    /// Whether the cached targets match the animation's track lists. An instance added by a
+    /// callback during apply, or whose animation gained tracks, is not yet bound: it is
+    /// skipped until the next refresh binds it.
+    bool is_bound() const noexcept {
+        const auto& clip = *params.animation();
+        return bound && transform_targets.size() == clip.transform_tracks().size() &&
+               variant_targets.size() == clip.variant_tracks().size() &&
+               transform_hints.size() == transform_targets.size() && variant_hints.size() == variant_targets.size();
+    }
+};
+
+}  // namespace anim::detail
