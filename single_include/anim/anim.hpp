@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (38 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (43 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -20,6 +20,19 @@
 #define ANIM_HAS_EXCEPTIONS 1
 #else
 #define ANIM_HAS_EXCEPTIONS 0
+#endif
+
+// Hot per-frame helpers that the optimiser should inline, and rare paths it should keep out
+// of them (docs/benchmarks.md explains where each pays).
+#if defined(__GNUC__) || defined(__clang__)
+#define ANIM_INLINE inline __attribute__((always_inline))
+#define ANIM_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define ANIM_INLINE __forceinline
+#define ANIM_NOINLINE __declspec(noinline)
+#else
+#define ANIM_INLINE inline
+#define ANIM_NOINLINE
 #endif
 
 #include <cstddef>
@@ -321,7 +334,8 @@ concept value_type_list = is_type_list<List>::value && [] {
 // ---- begin anim/resource/animation.hpp ----
 // The Animation resource: a name, a length and two families of named tracks. It has no
 // playback logic; it only samples. Share it as std::shared_ptr<const basic_animation> and do
-// not modify it while it plays.
+// not modify it while it plays. Tracks are read through const views; the only way to change
+// one is the reference add_*_track returns (docs/resource.md).
 
 // ---- begin anim/resource/transform_track.hpp ----
 // Transform track: keyed position / rotation / scale of one node or bone. Each channel has its
@@ -434,6 +448,41 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
     return seg;
 }
 
+/// The last segment found during one sampling pass (one instance, one time), offered to the
+/// next channel: channels and tracks of a clip usually share their key times, and then one
+/// search serves them all (docs/benchmarks.md, "Sharing the key search"). Reuse is checked,
+/// not assumed: the times must agree at every key the segment depends on.
+struct segment_memo {
+    const float* times = nullptr;  ///< the array the segment was found on; nullptr: none yet
+    std::size_t size = 0;
+    float t = 0.0f, length = 0.0f;
+    bool looped = false;
+    std::uint32_t hint_index = 0;
+    key_segment seg;
+};
+
+/// find_segment, reusing `memo` when it was found at the same time on an array whose times
+/// equal these at the first and last keys and at the segment's keys. Since the times are
+/// sorted, those keys alone decide the search (the last key <= t), so the result and the
+/// hint are exactly what find_segment would give.
+ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, float length, bool looped,
+                                     frame_hint& hint, segment_memo& memo) noexcept {
+    const std::size_t n = times.size();
+    if (memo.times && memo.size == n && memo.t == t && memo.length == length && memo.looped == looped) {
+        const float* other = memo.times;
+        const float* own = times.data();
+        if (own == other || (own[0] == other[0] && own[n - 1] == other[n - 1] &&
+                             own[memo.seg.first] == other[memo.seg.first] &&
+                             own[memo.seg.second] == other[memo.seg.second])) {
+            hint.index = memo.hint_index;
+            return memo.seg;
+        }
+    }
+    const key_segment seg = find_segment(times, t, length, looped, hint);
+    if (n > 1) memo = {times.data(), n, t, length, looped, hint.index, seg};
+    return seg;
+}
+
 }  // namespace anim
 // ---- end anim/resource/key_search.hpp ----
 // ---- begin anim/resource/value_traits.hpp ----
@@ -474,18 +523,23 @@ inline constexpr float fast_slerp_max_error_degrees = 0.004f;
 /// th = acos|a.b|. That t' is approximated by t + t (t - 1/2)(t - 1) k(u^2, d), u = t - 1/2,
 /// d = |a.b|: exact at t = 0, 1/2 and 1 and symmetric under t -> 1-t, with k a polynomial
 /// of degree 3 in d and 2 in u^2 whose coefficients were fitted (weighted minimax) to the
-/// rotation angle error over d in [0, 1].
-inline glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
+/// rotation angle error over d in [0, 1]. Keys close together (d >= 0.995, rotations up to
+/// 11.4 degrees apart, the usual case between neighbouring keys) skip the correction: plain
+/// nlerp is within 0.0019 degrees there, inside the same bound (docs/resource.md).
+ANIM_INLINE glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
     float d = glm::dot(a, b_in);
     const float sign = d < 0.0f ? -1.0f : 1.0f;
     d *= sign;
-    const float u = t - 0.5f;
-    const float u2 = u * u;
-    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
-    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
-    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
-    const float k = k0 + u2 * (k1 + u2 * k2);
-    const float tc = t + t * u * (t - 1.0f) * k;
+    float tc = t;
+    if (d < 0.995f) {
+        const float u = t - 0.5f;
+        const float u2 = u * u;
+        const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
+        const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
+        const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
+        const float k = k0 + u2 * (k1 + u2 * k2);
+        tc = t + t * u * (t - 1.0f) * k;
+    }
     const float wa = 1.0f - tc;
     const float wb = tc * sign;
     const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
@@ -687,7 +741,7 @@ struct value_traits<glm::quat> {
     static constexpr bool additive = true;
     static constexpr const char* name = "quat";
 
-    static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return fast_slerp(a, b, t); }
+    ANIM_INLINE static glm::quat lerp(const glm::quat& a, const glm::quat& b, float t) { return fast_slerp(a, b, t); }
     static glm::quat exact_lerp(const glm::quat& a, const glm::quat& b, float t) { return slerp_shortest(a, b, t); }
     static glm::quat hermite(const glm::quat& p0, const glm::quat& m0, const glm::quat& p1, const glm::quat& m1,
                              float s) {
@@ -1013,13 +1067,7 @@ public:
     channel_mask channels() const noexcept { return channels_; }
     void set_channels(channel_mask mask) noexcept { channels_ = mask; }
     /// The channels that are applied and have at least one key: what sampling writes.
-    channel_mask keyed_channels() const noexcept {
-        channel m = channel::none;
-        if (!position_.times.empty()) m = m | channel::position;
-        if (!rotation_.times.empty()) m = m | channel::rotation;
-        if (!scale_.times.empty()) m = m | channel::scale;
-        return m & channels_;
-    }
+    channel_mask keyed_channels() const noexcept { return keyed_ & channels_; }
 
     /// Sets the interpolation of every channel.
     void set_interpolation(interpolation mode) noexcept { position_.mode = rotation_.mode = scale_.mode = mode; }
@@ -1133,19 +1181,50 @@ public:
         position_.clear();
         rotation_.clear();
         scale_.clear();
+        shared_times_ = true;
+        keyed_ = channel::none;
     }
 
     /// Samples the channels in `mask` that this track applies and that have keys into `out`;
     /// others are left untouched. Each channel finds its own segment (docs/resource.md).
     void sample(float t, float length, bool looped, transform_hint& hint, transform& out,
                 channel_mask mask = channel::all) const {
+        segment_memo memo;
+        sample(t, length, looped, hint, out, mask, memo);
+    }
+
+    /// Same, offering each channel the segment found last (on this track or, within one
+    /// sampling pass at one time, on an earlier one): channels keyed at the same times share
+    /// one key search.
+    ANIM_INLINE void sample(float t, float length, bool looped, transform_hint& hint, transform& out, channel_mask mask,
+                            segment_memo& memo) const {
         mask = mask & channels_;
+        if (shared_times_) {
+            // Every keyed channel has the same times: one search serves all three.
+            const mask_keys keyed = keyed_in(mask);
+            if (keyed.times == nullptr) return;
+            const key_segment seg = find_segment(*keyed.times, t, length, looped, *keyed_hint(hint, keyed.first), memo);
+            const std::uint32_t index = keyed_hint(hint, keyed.first)->index;
+            if (has_channel(keyed.mask, channel::position)) {
+                hint.position.index = index;
+                out.position = interpolate(position_, seg, looped);
+            }
+            if (has_channel(keyed.mask, channel::rotation)) {
+                hint.rotation.index = index;
+                out.rotation = interpolate(rotation_, seg, looped);
+            }
+            if (has_channel(keyed.mask, channel::scale)) {
+                hint.scale.index = index;
+                out.scale = interpolate(scale_, seg, looped);
+            }
+            return;
+        }
         if (has_channel(mask, channel::position) && !position_.times.empty())
-            out.position = sample_keys(position_, t, length, looped, hint.position);
+            out.position = sample_keys(position_, t, length, looped, hint.position, memo);
         if (has_channel(mask, channel::rotation) && !rotation_.times.empty())
-            out.rotation = sample_keys(rotation_, t, length, looped, hint.rotation);
+            out.rotation = sample_keys(rotation_, t, length, looped, hint.rotation, memo);
         if (has_channel(mask, channel::scale) && !scale_.times.empty())
-            out.scale = sample_keys(scale_, t, length, looped, hint.scale);
+            out.scale = sample_keys(scale_, t, length, looped, hint.scale, memo);
     }
 
     transform sample(float t, float length, bool looped, transform_hint& hint) const {
@@ -1166,8 +1245,13 @@ public:
 
 private:
     template <class T>
-    T sample_keys(const detail::key_channel<T>& c, float t, float length, bool looped, frame_hint& hint) const {
-        const key_segment seg = find_segment(c.times, t, length, looped, hint);
+    T sample_keys(const detail::key_channel<T>& c, float t, float length, bool looped, frame_hint& hint,
+                  segment_memo& memo) const {
+        return interpolate(c, find_segment(c.times, t, length, looped, hint, memo), looped);
+    }
+
+    template <class T>
+    ANIM_INLINE T interpolate(const detail::key_channel<T>& c, const key_segment& seg, bool looped) const {
         const T& a = c.values[seg.first];
         if (seg.first == seg.second || c.mode == interpolation::step) return a;
         if (c.mode == interpolation::linear) {
@@ -1175,7 +1259,56 @@ private:
             if constexpr (std::is_same_v<T, glm::quat>) return fast_slerp(a, c.values[seg.second], seg.factor);
             else return a + (c.values[seg.second] - a) * seg.factor;
         }
+        return interpolate_generic(c, seg, looped);
+    }
+    template <class T>
+    ANIM_NOINLINE T interpolate_generic(const detail::key_channel<T>& c, const key_segment& seg, bool looped) const {
         return sample_channel<T>(c.values, c.in, c.out, c.mode, tension_, looped, seg);
+    }
+
+    /// The keyed channels among `mask`, the first of them and its times.
+    struct mask_keys {
+        channel mask = channel::none;
+        channel first = channel::none;
+        const std::vector<float>* times = nullptr;
+    };
+    mask_keys keyed_in(channel mask) const noexcept {
+        mask_keys k;
+        k.mask = mask & keyed_;
+        k.first = has_channel(k.mask, channel::position)   ? channel::position
+                  : has_channel(k.mask, channel::rotation) ? channel::rotation
+                  : has_channel(k.mask, channel::scale)    ? channel::scale
+                                                           : channel::none;
+        if (k.first != channel::none) k.times = &times_of(k.first);
+        return k;
+    }
+    const std::vector<float>& times_of(channel c) const noexcept {
+        return c == channel::rotation ? rotation_.times : c == channel::scale ? scale_.times : position_.times;
+    }
+    void update_keyed() noexcept {
+        keyed_ = channel::none;
+        if (!position_.times.empty()) keyed_ = keyed_ | channel::position;
+        if (!rotation_.times.empty()) keyed_ = keyed_ | channel::rotation;
+        if (!scale_.times.empty()) keyed_ = keyed_ | channel::scale;
+    }
+    static frame_hint* keyed_hint(transform_hint& hint, channel c) noexcept {
+        return c == channel::rotation ? &hint.rotation : c == channel::scale ? &hint.scale : &hint.position;
+    }
+
+    /// Whether every channel with keys has the same key times (kept up to date by every
+    /// change of keys; false may also mean "not known", which only costs separate searches).
+    bool keyed_times_equal() const noexcept {
+        const std::vector<float>* first = nullptr;
+        for (const std::vector<float>* t : {&position_.times, &rotation_.times, &scale_.times}) {
+            if (t->empty()) continue;
+            if (!first) first = t;
+            else if (*t != *first) return false;
+        }
+        return true;
+    }
+    std::size_t keyed_count() const noexcept {
+        return std::size_t{!position_.times.empty()} + std::size_t{!rotation_.times.empty()} +
+               std::size_t{!scale_.times.empty()};
     }
 
     static constexpr std::size_t slot(channel c) noexcept {
@@ -1232,6 +1365,8 @@ private:
         if (!why) why = check_tangents(in, out);
         if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
         c.insert(time, stored(value), in, out);
+        update_keyed();
+        shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
         return {};
     }
 
@@ -1246,12 +1381,18 @@ private:
         if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
         if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
         if (why) return key_error(errc_of(why), "", index, k.time, why);
+        // Equal time arrays stay equal when the same time goes into each of them.
+        const channel keyed_before = keyed_;
+        const bool stays_shared =
+            shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
         if (has_channel(channels_, channel::position))
             position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
         if (has_channel(channels_, channel::rotation))
             rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
         if (has_channel(channels_, channel::scale))
             scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
+        update_keyed();
+        shared_times_ = stays_shared || keyed_count() <= 1;
         return {};
     }
 
@@ -1296,6 +1437,8 @@ private:
             }
         }
         c = std::move(next);
+        update_keyed();
+        shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
         return {};
     }
 
@@ -1319,6 +1462,8 @@ private:
     detail::key_channel<glm::vec3> position_;
     detail::key_channel<glm::quat> rotation_;
     detail::key_channel<glm::vec3> scale_;
+    bool shared_times_ = true;      ///< see keyed_times_equal()
+    channel keyed_ = channel::none;  ///< the channels with at least one key
 };
 
 }  // namespace anim
@@ -1796,11 +1941,7 @@ public:
         return find_in(transform_tracks_, hash_name(name), name);
     }
     const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
-    transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
-        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
-    }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
-    std::deque<transform_track>& transform_tracks() noexcept { return transform_tracks_; }
 
     // --- variant tracks ----------------------------------------------------------------
 
@@ -1836,7 +1977,6 @@ public:
     }
     const variant_track* find_variant_track(name_hash hash) const { return find_in(variant_tracks_, hash); }
     const std::deque<variant_track>& variant_tracks() const noexcept { return variant_tracks_; }
-    std::deque<variant_track>& variant_tracks() noexcept { return variant_tracks_; }
 
     // --- triggers ------------------------------------------------------------------------
 
@@ -1870,6 +2010,10 @@ public:
     }
 
 private:
+    transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
+        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
+    }
+
     static const char* channel_label(channel c) noexcept {
         return c == channel::rotation ? "rotation " : c == channel::scale ? "scale " : "position ";
     }
@@ -2124,24 +2268,40 @@ private:
 // Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
 // The default defers to value_traits<T>, the customisation point for user types.
 
+// ---- begin anim/policies/channel_tag.hpp ----
+// Which channel a blending policy is combining: position and scale are both glm::vec3, so the
+// policy receives one of these tags as its last argument and may treat them differently
+// (docs/controller.md, "Policies").
+
+namespace anim {
+
+struct position_tag {};  ///< a transform track's position
+struct rotation_tag {};  ///< a transform track's rotation
+struct scale_tag {};     ///< a transform track's scale
+struct variant_tag {};   ///< a variant track's value (any type of the value type list)
+
+}  // namespace anim
+// ---- end anim/policies/channel_tag.hpp ----
 
 #include <type_traits>
 
 namespace anim {
 
+/// Every function takes the channel's tag (channel_tag.hpp) last; the defaults treat all
+/// channels alike.
 struct default_blending {
     /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
     /// weight is positive, like step tracks.
-    template <class T>
-    static void lerp(T& current, const T& sample, float weight, bool step) {
+    template <class T, class Channel>
+    static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
         if (weight >= 1.0f || step || !value_traits<T>::interpolable) current = sample;
         else current = value_traits<T>::lerp(current, sample, weight);
     }
 
     /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
     /// addition (bool, string) are left unchanged.
-    template <class T>
-    static void add(T& current, const T& sample, const T& reference, float weight) {
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
         if constexpr (value_traits<T>::additive) current = value_traits<T>::add_difference(current, sample, reference, weight);
     }
 };
@@ -2150,20 +2310,20 @@ struct default_blending {
 /// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
 /// anim::exact_rotation_blending; };`
 struct exact_rotation_blending : default_blending {
-    template <class T>
-    static void lerp(T& current, const T& sample, float weight, bool step) {
+    template <class T, class Channel>
+    static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>) {
             if (weight >= 1.0f || step) current = sample;
             else current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
         } else {
-            default_blending::lerp(current, sample, weight, step);
+            default_blending::lerp(current, sample, weight, step, c);
         }
     }
-    template <class T>
-    static void add(T& current, const T& sample, const T& reference, float weight) {
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>)
             current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
-        else default_blending::add(current, sample, reference, weight);
+        else default_blending::add(current, sample, reference, weight, c);
     }
 };
 
@@ -2365,12 +2525,13 @@ concept fading_policy = requires(Params& p, float dt) {
     P::begin_auto_fade_out(p, dt);
 };
 
-/// Blending of one value type T: `static void lerp(T& current, const T& sample, float weight,
-/// bool step)` and `static void add(T& current, const T& sample, const T& reference, float weight)`.
-template <class P, class T>
+/// Blending of one value type T on one channel (its tag, channel_tag.hpp):
+/// `static void lerp(T& current, const T& sample, float weight, bool step, Channel)` and
+/// `static void add(T& current, const T& sample, const T& reference, float weight, Channel)`.
+template <class P, class T, class Channel = variant_tag>
 concept blends = requires(T& current, const T& value, float weight, bool step) {
-    P::lerp(current, value, weight, step);
-    P::add(current, value, value, weight);
+    P::lerp(current, value, weight, step, Channel{});
+    P::add(current, value, value, weight, Channel{});
 };
 
 namespace detail {
@@ -2382,11 +2543,11 @@ struct blends_all<P, type_list<Ts...>> {
 };
 }  // namespace detail
 
-/// Blending of every value type of variant tracks (ValueTypes) and of the transform channels
-/// (glm::vec3 for position and scale, glm::quat for rotation).
+/// Blending of every value type of variant tracks (ValueTypes, variant_tag) and of the
+/// transform channels (glm::vec3 with position_tag and scale_tag, glm::quat with rotation_tag).
 template <class P, class ValueTypes>
-concept blending_policy =
-    blends<P, glm::vec3> && blends<P, glm::quat> && detail::blends_all<P, ValueTypes>::value;
+concept blending_policy = blends<P, glm::vec3, position_tag> && blends<P, glm::vec3, scale_tag> &&
+                          blends<P, glm::quat, rotation_tag> && detail::blends_all<P, ValueTypes>::value;
 
 /// A complete bundle: member types `scheduling`, `fading`, `blending` and a
 /// `static constexpr bool defer_bone_evaluation`.
@@ -2430,20 +2591,29 @@ constexpr bool check_policies() {
         static_assert(dependent_false<P>,
                       "anim: fading policy needs 'static void begin_auto_fade_out(Params&, float overtime)'");
     } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s);
+                             P::blending::lerp(c, v, w, s, position_tag{});
+                             P::blending::lerp(c, v, w, s, scale_tag{});
                          } ||
                          !requires(glm::quat& c, const glm::quat& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s);
+                             P::blending::lerp(c, v, w, s, rotation_tag{});
                          }) {
         static_assert(dependent_false<P>, "anim: blending policy needs 'static void lerp(T& current, const T& "
-                                          "sample, float weight, bool step)' for glm::vec3 and glm::quat");
-    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) { P::blending::add(c, v, v, w); } ||
-                         !requires(glm::quat& c, const glm::quat& v, float w) { P::blending::add(c, v, v, w); }) {
+                                          "sample, float weight, bool step, Channel)' for glm::vec3 with "
+                                          "position_tag and scale_tag and glm::quat with rotation_tag");
+    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) {
+                             P::blending::add(c, v, v, w, position_tag{});
+                             P::blending::add(c, v, v, w, scale_tag{});
+                         } ||
+                         !requires(glm::quat& c, const glm::quat& v, float w) {
+                             P::blending::add(c, v, v, w, rotation_tag{});
+                         }) {
         static_assert(dependent_false<P>, "anim: blending policy needs 'static void add(T& current, const T& "
-                                          "sample, const T& reference, float weight)' for glm::vec3 and glm::quat");
+                                          "sample, const T& reference, float weight, Channel)' for glm::vec3 with "
+                                          "position_tag and scale_tag and glm::quat with rotation_tag");
     } else if constexpr (!detail::blends_all<typename P::blending, ValueTypes>::value) {
-        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool) and "
-                                          "add(T&, const T&, const T&, float) for every type of the value type list");
+        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool, variant_tag) "
+                                          "and add(T&, const T&, const T&, float, variant_tag) for every type of "
+                                          "the value type list");
     }
     return true;
 }
@@ -3679,23 +3849,39 @@ private:
 }  // namespace anim
 // ---- end anim/controller/animation_ref.hpp ----
 // ---- begin anim/controller/binding.hpp ----
-// Track bindings: which scene target each track of each playing instance writes, resolved
-// once (names, paths and searches happen here, never per frame) and the per-frame blending
-// of all instances into those targets (docs/controller.md, "Applying to the scene").
+// Track bindings of one controller: resolution (target_resolver.hpp, bind time only) and the
+// per-frame pose accumulation (pose_accumulator.hpp), kept in step: re-resolved when the
+// scene's structure or an instance's binding inputs change (docs/controller.md, "Binding"
+// and "Applying to the scene").
 
+// ---- begin anim/controller/controller_instance.hpp ----
+// One playing instance inside a controller: its parameters plus the cached targets and key
+// hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
-#include <algorithm>
-#include <cmath>
+// ---- begin anim/controller/target_handle.hpp ----
+// What one bound track writes: a plain node, a skeleton bone or an attribute, as an index into
+// the controller's list of targets of that kind (docs/controller.md, "Binding").
+
 #include <cstdint>
-#include <string>
-#include <string_view>
-#include <variant>
+
+namespace anim::detail {
+
+enum class target_kind : std::uint8_t { none, node, bone, variant };
+
+/// `none` when the track did not resolve.
+struct target_handle {
+    target_kind kind = target_kind::none;
+    std::uint32_t index = 0;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/target_handle.hpp ----
+
+#include <utility>
 #include <vector>
 
-namespace anim {
+namespace anim::detail {
 
-/// One playing instance: its parameters plus the cached bindings and key hints of its tracks
-/// (parallel to the animation's track lists).
 template <class Parameters>
 struct controller_instance {
     using value_type = typename Parameters::animation_type::value_type;
@@ -3707,314 +3893,146 @@ struct controller_instance {
     bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
     std::vector<transform_hint> transform_hints;
     std::vector<frame_hint> variant_hints;
-    std::vector<std::uint32_t> transform_targets;  ///< node target, bone_flag | bone target, or no_target
-    std::vector<std::uint32_t> variant_targets;
+    std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
+    std::vector<target_handle> variant_targets;
+
+    /// Whether the cached targets match the animation's track lists. An instance added by a
+    /// callback during apply, or whose animation gained tracks, is not yet bound: it is
+    /// skipped until the next refresh binds it.
+    bool is_bound() const noexcept {
+        const auto& clip = *params.animation();
+        return bound && transform_targets.size() == clip.transform_tracks().size() &&
+               variant_targets.size() == clip.variant_tracks().size() &&
+               transform_hints.size() == transform_targets.size() && variant_hints.size() == variant_targets.size();
+    }
 };
 
+}  // namespace anim::detail
+// ---- end anim/controller/controller_instance.hpp ----
+// ---- begin anim/controller/pose_accumulator.hpp ----
+// Pose accumulation, the per-frame side of bindings: every bound instance's samples blended
+// into contiguous per-node, per-bone and per-attribute slots in application order, then one
+// write per target through the adapter (docs/controller.md, "Applying to the scene"). Which
+// slot a track feeds was decided by target_resolver.hpp at bind time.
+
+// ---- begin anim/controller/target_resolver.hpp ----
+// Binding resolution: which node, bone or attribute each track name means, decided when an
+// instance is bound (names, paths and searches happen here only, never per frame;
+// docs/controller.md, "Binding"). The per-frame side is pose_accumulator.hpp.
+
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim::detail {
+
 template <class Adapter>
-class binding_table {
+class target_resolver {
 public:
     using node_handle = typename Adapter::node_handle;
     using skeleton_handle = typename Adapter::skeleton_handle;
     using attribute_handle = typename Adapter::attribute_handle;
-    using value_type = typename Adapter::value_types::variant;
 
-    static constexpr std::uint32_t no_target = 0xFFFFFFFFu;
-    static constexpr std::uint32_t bone_flag = 0x80000000u;
-
-    const std::vector<status>& errors() const noexcept { return errors_; }
-
-    /// Brings the bindings up to date: everything is re-resolved when the scene's structure
-    /// changed; otherwise only instances that are new, changed their start bone or blend
-    /// mode, or whose animation's track lists no longer match the cached ones.
-    template <class Instances>
-    void refresh(Adapter& a, node_handle root, Instances& instances) {
-        if (!initialised_ || a.structure_version() != version_) {
-            nodes_.clear();
-            bones_.clear();
-            variants_.clear();
-            initialised_ = false;
-            for (auto& inst : instances) bind(a, root, inst);
-            return;
-        }
-        for (auto& inst : instances) {
-            const auto& clip = *inst.params.animation();
-            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
-                inst.variant_targets.size() != clip.variant_tracks().size())
-                bind(a, root, inst);
-        }
-    }
-
-    /// Resolves every track of one instance. Unresolvable tracks are reported once.
-    template <class Instance>
-    void bind(Adapter& a, node_handle root, Instance& inst) {
-        if (!initialised_) {
-            skeleton_ = a.skeleton(root);
-            version_ = a.structure_version();
-            initialised_ = true;
-        }
-        const auto& params = inst.params;
-        const auto& clip = *params.animation();
-        const std::size_t transform_count = clip.transform_tracks().size();
-        const std::size_t variant_count = clip.variant_tracks().size();
-        inst.transform_hints.assign(transform_count, transform_hint{});
-        inst.variant_hints.assign(variant_count, frame_hint{});
-        inst.transform_targets.assign(transform_count, no_target);
-        inst.variant_targets.assign(variant_count, no_target);
-        inst.bound = true;
-
-        // Start bone: a bone of the skeleton, else a node below the controller's node.
-        node_handle search_root = root;
-        bool start_ok = true;
-        if (!params.start_bone.empty()) {
-            search_root = find_start(a, root, params.start_bone);
-            if (search_root == node_handle{}) {
-                start_ok = false;
-                report("start bone '" + params.start_bone + "'",
-                       {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
-                                                      params.start_bone + "' not found; its transform tracks are skipped"});
-            }
-        }
-
-        std::size_t j = 0;
-        for (const auto& track : clip.transform_tracks()) {
-            if (start_ok) inst.transform_targets[j] = bind_transform(a, root, search_root, params.start_bone, track.name());
-            ++j;
-        }
-        j = 0;
-        for (const auto& track : clip.variant_tracks()) {
-            inst.variant_targets[j] = bind_variant(a, root, track.name(), track.type_index());
-            ++j;
-        }
-    }
-
-    /// Blends every instance's plain-node and variant tracks, in the application order
-    /// `order` (positions in `instances`), and writes the results.
-    template <class Policies, class Instances, class Order>
-    void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
-        for (auto& t : nodes_) t.written = channel::none;
-        for (auto& t : variants_) t.written = false;
-        using blending = typename Policies::blending;
-        for (const std::size_t i : order) {
-            auto& inst = instances[i];
-            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !is_bound(inst)) continue;
-            const auto& clip = *inst.params.animation();
-            std::size_t j = 0;
-            for (const auto& track : clip.transform_tracks()) {
-                const std::uint32_t target = inst.transform_targets[j];
-                if (target != no_target && !(target & bone_flag)) {
-                    auto& t = nodes_[target];
-                    blend_transform<blending>(t.value, t.written, track, inst.transform_hints[j], inst.params, w);
-                }
-                ++j;
-            }
-            j = 0;
-            for (const auto& track : clip.variant_tracks()) {
-                const std::uint32_t target = inst.variant_targets[j];
-                if (target != no_target)
-                    blend_variant<blending>(variants_[target], track, inst.variant_hints[j], inst.params, w);
-                ++j;
-            }
-        }
-        for (auto& t : nodes_) {
-            if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported)
-                report_non_finite(t.reported, "node '" + std::string(a.name(t.node)) + "'");
-            if (t.written != channel::none) a.set_local_transform(t.node, merge(a.local_transform(t.node), t.value, t.written));
-        }
-        for (auto& t : variants_) {
-            if (!t.written) continue;
-            if (sanitise(t.value)) a.write_attribute(t.handle, t.value);
-            else if (!t.reported) report_non_finite(t.reported, "variant track '" + t.key + "'");
-        }
-    }
-
-    /// Blends every instance's bone tracks into the skeleton pose.
-    template <class Policies, class Instances, class Order>
-    void apply_bones(Adapter& a, Instances& instances, const Order& order) {
-        // Deferred evaluation may run after the scene changed or before new instances were
-        // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
-        if (bones_.empty() || !initialised_ || a.structure_version() != version_) return;
-        for (auto& t : bones_) t.written = channel::none;
-        using blending = typename Policies::blending;
-        for (const std::size_t i : order) {
-            auto& inst = instances[i];
-            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !is_bound(inst)) continue;
-            std::size_t j = 0;
-            for (const auto& track : inst.params.animation()->transform_tracks()) {
-                const std::uint32_t target = inst.transform_targets[j];
-                if (target != no_target && (target & bone_flag)) {
-                    auto& t = bones_[target & ~bone_flag];
-                    blend_transform<blending>(t.value, t.written, track, inst.transform_hints[j], inst.params, w);
-                }
-                ++j;
-            }
-        }
-        for (auto& t : bones_) {
-            if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported)
-                report_non_finite(t.reported, "bone " + std::to_string(t.bone));
-            if (t.written != channel::none)
-                a.set_bone_pose(skeleton_, t.bone, merge(a.bone_pose(skeleton_, t.bone), t.value, t.written));
-        }
-    }
-
-private:
-    /// Whether the instance's cached targets match its animation's track lists. An instance
-    /// added by a callback during apply, or whose animation gained tracks, is not yet bound:
-    /// it is skipped until the next refresh binds it.
-    template <class Instance>
-    static bool is_bound(const Instance& inst) noexcept {
-        const auto& clip = *inst.params.animation();
-        return inst.bound && inst.transform_targets.size() == clip.transform_tracks().size() &&
-               inst.variant_targets.size() == clip.variant_tracks().size() &&
-               inst.transform_hints.size() == inst.transform_targets.size() &&
-               inst.variant_hints.size() == inst.variant_targets.size();
-    }
-
-    struct node_target {
-        node_handle node;
-        transform value;
-        channel written = channel::none;
-        bool reported = false;  ///< a non-finite result was reported already
-    };
-    struct bone_target {
-        std::size_t bone;
-        transform value;
-        channel written = channel::none;
-        bool reported = false;
-    };
-    struct variant_target {
+    /// A resolved attribute: the track name and type it was resolved for, and the handle.
+    struct variant_binding {
         std::string key;
         std::size_t type_index;
         attribute_handle handle;
-        value_type value;
-        value_type scratch;
-        bool written = false;
-        bool reported = false;
     };
 
-    // --- the final guard: only finite values and unit quaternions reach the scene ------------
-    // Huge but finite keys and weights can still overflow while blending (lerp of 3e38 toward
-    // -3e38); such a result is not written, and reported once per target
-    // (docs/controller.md, "Applying to the scene").
+    /// Forgets every target (the scene's structure changed); begin() starts over.
+    void reset() noexcept {
+        nodes_.clear();
+        bones_.clear();
+        variants_.clear();
+        initialised_ = false;
+    }
+    /// Records the skeleton and structure version the targets are resolved against.
+    void begin(const Adapter& a, node_handle root) {
+        if (initialised_) return;
+        skeleton_ = a.skeleton(root);
+        version_ = a.structure_version();
+        initialised_ = true;
+    }
+    /// Whether the targets were resolved against the scene's current structure.
+    bool current(const Adapter& a) const { return initialised_ && a.structure_version() == version_; }
 
-    /// Scales q to unit length; false if it has none (zero or not finite).
-    static bool normalise(glm::quat& q) noexcept {
-        if (!is_finite(q)) return false;
-        const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
-        if (!(big > 0.0f)) return false;
-        q = q / big;  // so that the squared length cannot overflow or underflow
-        q = q / std::sqrt(glm::dot(q, q));
-        return is_finite(q);
+    const std::vector<node_handle>& nodes() const noexcept { return nodes_; }
+    const std::vector<std::size_t>& bones() const noexcept { return bones_; }
+    const std::vector<variant_binding>& variants() const noexcept { return variants_; }
+    skeleton_handle skeleton() const noexcept { return skeleton_; }
+
+    const std::vector<status>& errors() const noexcept { return errors_; }
+    /// Reports a problem once per key (a track or start bone name).
+    void report(std::string key, status s) {
+        if (std::find(reported_.begin(), reported_.end(), key) != reported_.end()) return;
+        reported_.push_back(std::move(key));
+        errors_.push_back(std::move(s));
+    }
+    /// Reports a problem every time (callers keep their own once-only flag).
+    void add_error(status s) { errors_.push_back(std::move(s)); }
+
+    /// The start bone's node: a bone of the skeleton, else the controller's node or a node
+    /// below it; a null handle if none has that name.
+    node_handle find_start(const Adapter& a, node_handle root, std::string_view name) const {
+        if (const std::size_t bone = find_bone(a, name); bone != npos) return a.bone_node(skeleton_, bone);
+        if (std::string_view(a.name(root)) == name) return root;
+        return find_descendant(a, root, name);
     }
 
-    /// Drops the written channels whose value is not finite; false if any was dropped.
-    static bool sanitise(transform& value, channel& written) noexcept {
-        bool ok = true;
-        const auto drop = [&](channel c) {
-            written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
-            ok = false;
-        };
-        if (has_channel(written, channel::position) && !is_finite(value.position)) drop(channel::position);
-        if (has_channel(written, channel::rotation) && !normalise(value.rotation)) drop(channel::rotation);
-        if (has_channel(written, channel::scale) && !is_finite(value.scale)) drop(channel::scale);
-        return ok;
-    }
-
-    /// Whether a blended variant value may be written; quaternions are renormalised.
-    static bool sanitise(value_type& value) noexcept {
-        return std::visit(
-            []<class T>(T& v) {
-                if constexpr (std::is_same_v<T, glm::quat>) return normalise(v);
-                else return value_traits<T>::finite(v);
-            },
-            value);
-    }
-
-    void report_non_finite(bool& reported, std::string what) {
-        reported = true;
-        errors_.push_back({errc::non_finite, what + ": the blended value is not finite; it is not written "
-                                                     "(reported once)"});
-    }
-
-    static transform merge(transform current, const transform& value, channel written) {
-        if (has_channel(written, channel::position)) current.position = value.position;
-        if (has_channel(written, channel::rotation)) current.rotation = value.rotation;
-        if (has_channel(written, channel::scale)) current.scale = value.scale;
-        return current;
-    }
-
-    template <class Blending, class Params>
-    static void blend_transform(transform& acc, channel& written, const transform_track& track, transform_hint& hint,
-                                const Params& p, float w) {
-        if (track.empty()) return;  // contributes nothing, not even as a first writer
-        const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
-        transform sample = acc;
-        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, sample, mask);
-        const float weights[3] = {w * track.weight(channel::position), w * track.weight(channel::rotation),
-                                  w * track.weight(channel::scale)};
-        // Only channels this track has and whose weight is positive take part.
-        const auto active = [&](channel c, int slot) { return has_channel(mask, c) && weights[slot] > 0.0f; };
-        if (p.blend_mode == blend_mode::additive) {
-            // Additive needs something written before; the reference is the first key.
-            const transform reference = track.reference();
-            if (active(channel::position, 0) && has_channel(written, channel::position))
-                Blending::add(acc.position, sample.position, reference.position, weights[0]);
-            if (active(channel::rotation, 1) && has_channel(written, channel::rotation))
-                Blending::add(acc.rotation, sample.rotation, reference.rotation, weights[1]);
-            if (active(channel::scale, 2) && has_channel(written, channel::scale))
-                Blending::add(acc.scale, sample.scale, reference.scale, weights[2]);
-            return;
+    /// Empty name: the controller's node. A track named like the start bone: the start bone.
+    /// Without a start bone, a track named like the controller's node: that node (imported
+    /// clips name their root track after the file's root, docs/scene_adapter.md).
+    /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
+    /// else the first descendant of that name, depth-first pre-order.
+    target_handle bind_transform(const Adapter& a, node_handle root, node_handle search_root,
+                                 const std::string& start_bone, const std::string& name) {
+        if (name.empty()) return node_target_for(a, root);
+        if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
+        if (start_bone.empty() && std::string_view(a.name(root)) == name) return node_target_for(a, root);
+        if (const std::size_t bone = find_bone(a, name); bone != npos) {
+            if (start_bone.empty() || is_within(a, a.bone_node(skeleton_, bone), search_root))
+                return bone_target_for(bone);
         }
-        const auto lerp = [&](channel c, auto& value, const auto& sampled, float cw) {
-            if (!has_channel(written, c)) {
-                value = sampled;  // the first writer sets the value at full weight
-                written = written | c;
-            } else {
-                Blending::lerp(value, sampled, cw, false);
+        if (const node_handle n = find_descendant(a, search_root, name); n != node_handle{})
+            return node_target_for(a, n);
+        report("transform track '" + name + "'",
+               {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
+                                              std::string(a.name(search_root)) + "'"});
+        return {};
+    }
+
+    target_handle bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
+        for (std::size_t i = 0; i < variants_.size(); ++i)
+            if (variants_[i].key == name && variants_[i].type_index == type_index)
+                return {target_kind::variant, static_cast<std::uint32_t>(i)};
+        const std::string who = "variant track '" + name + "'";
+        auto path = parse_attribute_path(name);
+        if (!path) {
+            report(who, path.error());
+            return {};
+        }
+        node_handle n = root;
+        for (std::string_view part : path->nodes) {
+            n = find_child(a, n, part);
+            if (n == node_handle{}) {
+                report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
+                return {};
             }
-        };
-        if (active(channel::position, 0)) lerp(channel::position, acc.position, sample.position, weights[0]);
-        if (active(channel::rotation, 1)) lerp(channel::rotation, acc.rotation, sample.rotation, weights[1]);
-        if (active(channel::scale, 2)) lerp(channel::scale, acc.scale, sample.scale, weights[2]);
+        }
+        auto handle = a.resolve_attribute(n, *path, type_index);
+        if (!handle) {
+            report(who, {handle.error().code(), who + ": " + handle.error().message()});
+            return {};
+        }
+        variants_.push_back({name, type_index, *handle});
+        return {target_kind::variant, static_cast<std::uint32_t>(variants_.size() - 1)};
     }
 
-    template <class Blending, class Track, class Params>
-    static void blend_variant(variant_target& t, const Track& track, frame_hint& hint, const Params& p, float w) {
-        const float cw = w * track.weight();
-        if (!(cw > 0.0f) || track.empty()) return;
-        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
-        const bool additive = p.blend_mode == blend_mode::additive;
-        const bool step = track.effective_mode() == interpolation::step;
-        std::visit(
-            [&]<class T>(const T& sampled) {
-                T* value = std::get_if<T>(&t.value);
-                if (additive) {
-                    // The reference is the track's first key, read now rather than cached at
-                    // bind time: keys added later (even to a track that was empty) count.
-                    if (t.written && value) {
-                        if constexpr (std::is_same_v<T, bool>) {
-                            (void)track;  // bool has no difference to add
-                        } else {
-                            Blending::add(*value, sampled, track.template values<T>()[0], cw);
-                        }
-                    }
-                } else if (!t.written || !value) {
-                    if (value) *value = sampled;
-                    else t.value.template emplace<T>(sampled);
-                    t.written = true;
-                } else {
-                    Blending::lerp(*value, sampled, cw, step);
-                }
-            },
-            t.scratch);
-    }
-
-    // --- resolution (bind time only) ---------------------------------------------------------
-
+private:
     static node_handle find_descendant(const Adapter& a, node_handle parent, std::string_view name) {
         const std::size_t count = a.child_count(parent);
         for (std::size_t i = 0; i < count; ++i) {
@@ -4054,84 +4072,24 @@ private:
         return npos;
     }
 
-    node_handle find_start(const Adapter& a, node_handle root, std::string_view name) const {
-        if (const std::size_t bone = find_bone(a, name); bone != npos) return a.bone_node(skeleton_, bone);
-        if (std::string_view(a.name(root)) == name) return root;
-        return find_descendant(a, root, name);
-    }
-
-    std::uint32_t node_target_for(const Adapter& a, node_handle n) {
+    target_handle node_target_for(const Adapter& a, node_handle n) {
         if (const std::size_t bone = bone_of_node(a, n); bone != npos) return bone_target_for(bone);
         for (std::size_t i = 0; i < nodes_.size(); ++i)
-            if (nodes_[i].node == n) return static_cast<std::uint32_t>(i);
-        nodes_.push_back({n, a.local_transform(n), channel::none});
-        return static_cast<std::uint32_t>(nodes_.size() - 1);
+            if (nodes_[i] == n) return {target_kind::node, static_cast<std::uint32_t>(i)};
+        nodes_.push_back(n);
+        return {target_kind::node, static_cast<std::uint32_t>(nodes_.size() - 1)};
     }
 
-    std::uint32_t bone_target_for(std::size_t bone) {
+    target_handle bone_target_for(std::size_t bone) {
         for (std::size_t i = 0; i < bones_.size(); ++i)
-            if (bones_[i].bone == bone) return static_cast<std::uint32_t>(i) | bone_flag;
-        bones_.push_back({bone, transform{}, channel::none});
-        return static_cast<std::uint32_t>(bones_.size() - 1) | bone_flag;
+            if (bones_[i] == bone) return {target_kind::bone, static_cast<std::uint32_t>(i)};
+        bones_.push_back(bone);
+        return {target_kind::bone, static_cast<std::uint32_t>(bones_.size() - 1)};
     }
 
-    /// Empty name: the controller's node. A track named like the start bone: the start bone.
-    /// Without a start bone, a track named like the controller's node: that node (imported
-    /// clips name their root track after the file's root, docs/scene_adapter.md).
-    /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
-    /// else the first descendant of that name, depth-first pre-order.
-    std::uint32_t bind_transform(const Adapter& a, node_handle root, node_handle search_root,
-                                 const std::string& start_bone, const std::string& name) {
-        if (name.empty()) return node_target_for(a, root);
-        if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
-        if (start_bone.empty() && std::string_view(a.name(root)) == name) return node_target_for(a, root);
-        if (const std::size_t bone = find_bone(a, name); bone != npos) {
-            if (start_bone.empty() || is_within(a, a.bone_node(skeleton_, bone), search_root))
-                return bone_target_for(bone);
-        }
-        if (const node_handle n = find_descendant(a, search_root, name); n != node_handle{})
-            return node_target_for(a, n);
-        report("transform track '" + name + "'",
-               {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
-                                              std::string(a.name(search_root)) + "'"});
-        return no_target;
-    }
-
-    std::uint32_t bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
-        for (std::size_t i = 0; i < variants_.size(); ++i)
-            if (variants_[i].key == name && variants_[i].type_index == type_index) return static_cast<std::uint32_t>(i);
-        const std::string who = "variant track '" + name + "'";
-        auto path = parse_attribute_path(name);
-        if (!path) {
-            report(who, path.error());
-            return no_target;
-        }
-        node_handle n = root;
-        for (std::string_view part : path->nodes) {
-            n = find_child(a, n, part);
-            if (n == node_handle{}) {
-                report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
-                return no_target;
-            }
-        }
-        auto handle = a.resolve_attribute(n, *path, type_index);
-        if (!handle) {
-            report(who, {handle.error().code(), who + ": " + handle.error().message()});
-            return no_target;
-        }
-        variants_.push_back({name, type_index, *handle, value_type{}, value_type{}, false});
-        return static_cast<std::uint32_t>(variants_.size() - 1);
-    }
-
-    void report(std::string key, status s) {
-        if (std::find(reported_.begin(), reported_.end(), key) != reported_.end()) return;
-        reported_.push_back(std::move(key));
-        errors_.push_back(std::move(s));
-    }
-
-    std::vector<node_target> nodes_;
-    std::vector<bone_target> bones_;
-    std::vector<variant_target> variants_;
+    std::vector<node_handle> nodes_;
+    std::vector<std::size_t> bones_;
+    std::vector<variant_binding> variants_;
     skeleton_handle skeleton_{};
     std::uint64_t version_ = 0;
     bool initialised_ = false;
@@ -4139,7 +4097,370 @@ private:
     std::vector<status> errors_;
 };
 
-}  // namespace anim
+}  // namespace anim::detail
+// ---- end anim/controller/target_resolver.hpp ----
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+namespace anim::detail {
+
+template <class Adapter>
+class pose_accumulator {
+public:
+    using resolver_type = target_resolver<Adapter>;
+    using value_type = typename Adapter::value_types::variant;
+
+    /// Gives every resolved target a slot (bind time only; existing slots keep their state).
+    void match(const resolver_type& r) {
+        node_pose_.resize(r.nodes().size());
+        bone_pose_.resize(r.bones().size());
+        variant_values_.resize(r.variants().size());
+    }
+    void clear() noexcept {
+        node_pose_.clear();
+        bone_pose_.clear();
+        variant_values_.clear();
+    }
+
+    /// The one blending loop of nodes and bones: every bound instance's transform tracks
+    /// whose target is of `kind`, in application order (`order`: positions in `instances`).
+    template <class Blending, class Instances, class Order>
+    void blend_transforms(target_kind kind, Instances& instances, const Order& order) {
+        auto& slots = kind == target_kind::bone ? bone_pose_ : node_pose_;
+        for (auto& t : slots) t.written = channel::none;
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !inst.is_bound()) continue;
+            const auto& clip = *inst.params.animation();
+            const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
+                                   inst.params.blend_mode == blend_mode::additive, w};
+            segment_memo memo;
+            const target_handle* target = inst.transform_targets.data();
+            transform_hint* hint = inst.transform_hints.data();
+            for (const auto& track : clip.transform_tracks()) {
+                if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
+                ++target;
+                ++hint;
+            }
+        }
+    }
+
+    /// Every bound instance's variant tracks, in application order.
+    template <class Blending, class Instances, class Order>
+    void blend_variants(Instances& instances, const Order& order) {
+        for (auto& t : variant_values_) t.written = false;
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !inst.is_bound()) continue;
+            std::size_t j = 0;
+            for (const auto& track : inst.params.animation()->variant_tracks()) {
+                const target_handle target = inst.variant_targets[j];
+                if (target.kind == target_kind::variant)
+                    blend_variant<Blending>(variant_values_[target.index], track, inst.variant_hints[j], inst.params, w);
+                ++j;
+            }
+        }
+    }
+
+    void write_nodes(Adapter& a, resolver_type& r) {
+        write_poses(
+            node_pose_, r, [&](std::size_t i) { return "node '" + std::string(a.name(r.nodes()[i])) + "'"; },
+            [&](std::size_t i) { return transform(a.local_transform(r.nodes()[i])); },
+            [&](std::size_t i, const transform& v) { a.set_local_transform(r.nodes()[i], v); });
+    }
+    void write_bones(Adapter& a, resolver_type& r) {
+        const auto skeleton = r.skeleton();
+        write_poses(
+            bone_pose_, r, [&](std::size_t i) { return "bone " + std::to_string(r.bones()[i]); },
+            [&](std::size_t i) { return transform(a.bone_pose(skeleton, r.bones()[i])); },
+            [&](std::size_t i, const transform& v) { a.set_bone_pose(skeleton, r.bones()[i], v); });
+    }
+    void write_variants(Adapter& a, resolver_type& r) {
+        for (std::size_t i = 0; i < variant_values_.size(); ++i) {
+            auto& t = variant_values_[i];
+            if (!t.written) continue;
+            if (sanitise(t.value)) a.write_attribute(r.variants()[i].handle, t.value);
+            else if (!t.reported) report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
+        }
+    }
+
+private:
+    /// One target's pose being accumulated this pass: the blended value and which channels
+    /// some track wrote (only those reach the scene).
+    struct pose_slot {
+        transform value;
+        channel written = channel::none;
+        bool reported = false;  ///< a non-finite result was reported already
+    };
+    struct variant_slot {
+        value_type value;
+        value_type scratch;
+        bool written = false;
+        bool reported = false;
+    };
+
+    /// Writes every slot some track wrote, once. The current transform is read back only
+    /// when a channel is missing (an adapter may pay a matrix decomposition for it).
+    template <class Name, class Read, class Write>
+    static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name, const Read& read,
+                            const Write& write) {
+        for (std::size_t i = 0; i < slots.size(); ++i) {
+            auto& t = slots[i];
+            if (t.written == channel::none) continue;
+            if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
+            if (t.written == channel::all) write(i, t.value);
+            else if (t.written != channel::none) write(i, merge(read(i), t.value, t.written));
+        }
+    }
+
+    // --- the final guard: only finite values and unit quaternions reach the scene ------------
+    // Huge but finite keys and weights can still overflow while blending (lerp of 3e38 toward
+    // -3e38); such a result is not written, and reported once per target
+    // (docs/controller.md, "Applying to the scene").
+
+    /// Scales q to unit length; false if it has none (zero or not finite).
+    static bool normalise(glm::quat& q) noexcept {
+        const float length2 = glm::dot(q, q);
+        if (length2 > 1e-6f && length2 < 1e6f) {  // the usual case: no overflow or underflow possible
+            q = q * (1.0f / std::sqrt(length2));
+            return true;
+        }
+        if (!is_finite(q)) return false;
+        const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
+        if (!(big > 0.0f)) return false;
+        q = q / big;  // so that the squared length cannot overflow or underflow
+        q = q / std::sqrt(glm::dot(q, q));
+        return is_finite(q);
+    }
+
+    /// Drops the written channels whose value is not finite; false if any was dropped.
+    static bool sanitise(transform& value, channel& written) noexcept {
+        bool ok = true;
+        const auto drop = [&](channel c) {
+            written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
+            ok = false;
+        };
+        if (has_channel(written, channel::position) && !is_finite(value.position)) drop(channel::position);
+        if (has_channel(written, channel::rotation) && !normalise(value.rotation)) drop(channel::rotation);
+        if (has_channel(written, channel::scale) && !is_finite(value.scale)) drop(channel::scale);
+        return ok;
+    }
+
+    /// Whether a blended variant value may be written; quaternions are renormalised.
+    static bool sanitise(value_type& value) noexcept {
+        return std::visit(
+            []<class T>(T& v) {
+                if constexpr (std::is_same_v<T, glm::quat>) return normalise(v);
+                else return value_traits<T>::finite(v);
+            },
+            value);
+    }
+
+    static void report_non_finite(resolver_type& r, bool& reported, std::string what) {
+        reported = true;
+        r.add_error({errc::non_finite, what + ": the blended value is not finite; it is not written "
+                                              "(reported once)"});
+    }
+
+    static transform merge(transform current, const transform& value, channel written) {
+        if (has_channel(written, channel::position)) current.position = value.position;
+        if (has_channel(written, channel::rotation)) current.rotation = value.rotation;
+        if (has_channel(written, channel::scale)) current.scale = value.scale;
+        return current;
+    }
+
+    /// What every track of one instance is sampled with in one pass.
+    struct sample_pass {
+        float time, length;
+        bool looped, additive;
+        float weight;  ///< the instance weight, in (0, 1]
+    };
+
+    template <class Blending>
+    ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
+                                const sample_pass& pass, segment_memo& memo) {
+        const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
+        if (mask == channel::none) return;  // contributes nothing, not even as a first writer
+        transform sample;
+        track.sample(pass.time, pass.length, pass.looped, hint, sample, mask, memo);
+        const float w = pass.weight;
+        // Only channels this track has and whose weight is positive take part.
+        const float wp = has_channel(mask, channel::position) ? w * track.weight(channel::position) : 0.0f;
+        const float wr = has_channel(mask, channel::rotation) ? w * track.weight(channel::rotation) : 0.0f;
+        const float ws = has_channel(mask, channel::scale) ? w * track.weight(channel::scale) : 0.0f;
+        channel& written = acc.written;
+        if (pass.additive) {
+            // Additive needs something written before; the reference is the first key, read
+            // now (keys added later count).
+            if (wp > 0.0f && has_channel(written, channel::position))
+                Blending::add(acc.value.position, sample.position, track.positions().front(), wp, position_tag{});
+            if (wr > 0.0f && has_channel(written, channel::rotation))
+                Blending::add(acc.value.rotation, sample.rotation, track.rotations().front(), wr, rotation_tag{});
+            if (ws > 0.0f && has_channel(written, channel::scale))
+                Blending::add(acc.value.scale, sample.scale, track.scales().front(), ws, scale_tag{});
+            return;
+        }
+        const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw, auto tag) {
+            if (!has_channel(written, c)) {
+                value = sampled;  // the first writer sets the value at full weight
+                written = written | c;
+            } else {
+                Blending::lerp(value, sampled, cw, false, tag);
+            }
+        };
+        if (wp > 0.0f) lerp(channel::position, acc.value.position, sample.position, wp, position_tag{});
+        if (wr > 0.0f) lerp(channel::rotation, acc.value.rotation, sample.rotation, wr, rotation_tag{});
+        if (ws > 0.0f) lerp(channel::scale, acc.value.scale, sample.scale, ws, scale_tag{});
+    }
+
+    template <class Blending, class Track, class Params>
+    static void blend_variant(variant_slot& t, const Track& track, frame_hint& hint, const Params& p, float w) {
+        const float cw = w * track.weight();
+        if (!(cw > 0.0f) || track.empty()) return;
+        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
+        const bool additive = p.blend_mode == blend_mode::additive;
+        const bool step = track.effective_mode() == interpolation::step;
+        std::visit(
+            [&]<class T>(const T& sampled) {
+                T* value = std::get_if<T>(&t.value);
+                if (additive) {
+                    // The reference is the track's first key, read now rather than cached at
+                    // bind time: keys added later (even to a track that was empty) count.
+                    if (t.written && value) {
+                        if constexpr (std::is_same_v<T, bool>) {
+                            (void)track;  // bool has no difference to add
+                        } else {
+                            Blending::add(*value, sampled, track.template values<T>()[0], cw, variant_tag{});
+                        }
+                    }
+                } else if (!t.written || !value) {
+                    if (value) *value = sampled;
+                    else t.value.template emplace<T>(sampled);
+                    t.written = true;
+                } else {
+                    Blending::lerp(*value, sampled, cw, step, variant_tag{});
+                }
+            },
+            t.scratch);
+    }
+
+    std::vector<pose_slot> node_pose_;
+    std::vector<pose_slot> bone_pose_;
+    std::vector<variant_slot> variant_values_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/pose_accumulator.hpp ----
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace anim::detail {
+
+template <class Adapter>
+class binding_table {
+public:
+    using node_handle = typename Adapter::node_handle;
+
+    const std::vector<status>& errors() const noexcept { return resolver_.errors(); }
+
+    /// Brings the bindings up to date: everything is re-resolved when the scene's structure
+    /// changed; otherwise only instances that are new, changed their start bone or blend
+    /// mode, or whose animation's track lists no longer match the cached ones.
+    template <class Instances>
+    void refresh(Adapter& a, node_handle root, Instances& instances) {
+        if (!resolver_.current(a)) {
+            resolver_.reset();
+            pose_.clear();
+            for (auto& inst : instances) bind(a, root, inst);
+            return;
+        }
+        for (auto& inst : instances) {
+            const auto& clip = *inst.params.animation();
+            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
+                inst.variant_targets.size() != clip.variant_tracks().size())
+                bind(a, root, inst);
+        }
+    }
+
+    /// Resolves every track of one instance. Unresolvable tracks are reported once.
+    template <class Instance>
+    void bind(Adapter& a, node_handle root, Instance& inst) {
+        resolver_.begin(a, root);
+        const auto& params = inst.params;
+        const auto& clip = *params.animation();
+        const std::size_t transform_count = clip.transform_tracks().size();
+        const std::size_t variant_count = clip.variant_tracks().size();
+        inst.transform_hints.assign(transform_count, transform_hint{});
+        inst.variant_hints.assign(variant_count, frame_hint{});
+        inst.transform_targets.assign(transform_count, target_handle{});
+        inst.variant_targets.assign(variant_count, target_handle{});
+        inst.bound = true;
+
+        // Start bone: a bone of the skeleton, else a node below the controller's node.
+        node_handle search_root = root;
+        bool start_ok = true;
+        if (!params.start_bone.empty()) {
+            search_root = resolver_.find_start(a, root, params.start_bone);
+            if (search_root == node_handle{}) {
+                start_ok = false;
+                resolver_.report("start bone '" + params.start_bone + "'",
+                                 {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
+                                                                params.start_bone +
+                                                                "' not found; its transform tracks are skipped"});
+            }
+        }
+
+        std::size_t j = 0;
+        for (const auto& track : clip.transform_tracks()) {
+            if (start_ok)
+                inst.transform_targets[j] = resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+            ++j;
+        }
+        j = 0;
+        for (const auto& track : clip.variant_tracks()) {
+            inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index());
+            ++j;
+        }
+        pose_.match(resolver_);
+    }
+
+    /// Blends every instance's plain-node and variant tracks, in the application order
+    /// `order` (positions in `instances`), and writes the results.
+    template <class Policies, class Instances, class Order>
+    void apply_nodes(Adapter& a, Instances& instances, const Order& order) {
+        using blending = typename Policies::blending;
+        pose_.template blend_transforms<blending>(target_kind::node, instances, order);
+        pose_.template blend_variants<blending>(instances, order);
+        pose_.write_nodes(a, resolver_);
+        pose_.write_variants(a, resolver_);
+    }
+
+    /// Blends every instance's bone tracks into the skeleton pose.
+    template <class Policies, class Instances, class Order>
+    void apply_bones(Adapter& a, Instances& instances, const Order& order) {
+        // Deferred evaluation may run after the scene changed or before new instances were
+        // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
+        if (resolver_.bones().empty() || !resolver_.current(a)) return;
+        pose_.template blend_transforms<typename Policies::blending>(target_kind::bone, instances, order);
+        pose_.write_bones(a, resolver_);
+    }
+
+private:
+    target_resolver<Adapter> resolver_;
+    pose_accumulator<Adapter> pose_;
+};
+
+}  // namespace anim::detail
 // ---- end anim/controller/binding.hpp ----
 // ---- begin anim/controller/instance_index_pool.hpp ----
 // Instance indices per animation: the smallest non-negative integer no other playing
@@ -4827,8 +5148,8 @@ private:
     // --- end of replication and snapshots ----------------------------------------------------
 
 private:
-    using instance_type = controller_instance<parameters>;
-    using bindings_type = binding_table<Adapter>;
+    using instance_type = detail::controller_instance<parameters>;
+    using bindings_type = detail::binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
 
     /// add_animation, with errors naming `where` (the public call the user made).
