@@ -20,6 +20,10 @@ anim_require_packages libassimp-dev assimp-testmodels libtinygltf-dev
 # example_demo).
 anim_require_packages libopenscenegraph-dev libstb-dev
 
+# Formatting first: it takes seconds and names the files to fix (scripts/format.sh).
+anim_require_packages clang-format
+bash scripts/format.sh --check
+
 build_dir="${ANIM_BUILD_DIR:-build-test}"
 jobs="$(anim_jobs)"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${ANIM_BUILD_TYPE:-Release}" \
