@@ -57,11 +57,19 @@ constexpr name_hash hash_name(std::string_view name) noexcept {
 // ---- begin anim/core/math.hpp ----
 // Math types (GLM) plus the few helpers every part of the library shares.
 
-#include <glm/glm.hpp>
+// Only the GLM parts the library uses (vectors, 3x3/4x4 matrices and their functions,
+// quaternions), not all of <glm/glm.hpp>: see docs/benchmarks.md, "Compile time".
+#include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <cmath>
-#include <ostream>
+#include <iosfwd>
 
 namespace anim {
 
@@ -74,7 +82,10 @@ struct colour {
     friend constexpr colour operator*(colour x, float s) noexcept { return {x.r * s, x.g * s, x.b * s, x.a * s}; }
     friend constexpr colour operator*(float s, colour x) noexcept { return x * s; }
     friend constexpr bool operator==(colour, colour) noexcept = default;
-    friend std::ostream& operator<<(std::ostream& os, colour c) {
+    // A template on the stream so that only <iosfwd> is needed here; the body is compiled
+    // where a program prints, which has <ostream> by then.
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, colour c) {
         return os << "colour(" << c.r << ", " << c.g << ", " << c.b << ", " << c.a << ")";
     }
 };
@@ -127,14 +138,14 @@ inline constexpr glm::quat identity_rotation() noexcept { return glm::quat(1.0f,
 
 namespace glm {
 // doctest and iostream-based diagnostics print GLM values through these.
-template <length_t L, class T, qualifier Q>
-std::ostream& operator<<(std::ostream& os, const vec<L, T, Q>& v) {
+template <class Char, class Traits, length_t L, class T, qualifier Q>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const vec<L, T, Q>& v) {
     os << "vec" << L << "(";
     for (length_t i = 0; i < L; ++i) os << (i ? ", " : "") << v[i];
     return os << ")";
 }
-template <class T, qualifier Q>
-std::ostream& operator<<(std::ostream& os, const qua<T, Q>& q) {
+template <class Char, class Traits, class T, qualifier Q>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const qua<T, Q>& q) {
     return os << "quat(w=" << q.w << ", " << q.x << ", " << q.y << ", " << q.z << ")";
 }
 }  // namespace glm
@@ -262,23 +273,27 @@ private:
 // ---- begin anim/core/type_list.hpp ----
 // Compile-time list of value types that variant tracks, node variables and attributes use.
 
-#include <boost/hana/contains.hpp>
-#include <boost/hana/index_if.hpp>
-#include <boost/hana/length.hpp>
-#include <boost/hana/equal.hpp>
-#include <boost/hana/type.hpp>
-#include <boost/hana/tuple.hpp>
-#include <boost/hana/unique.hpp>
-#include <boost/hana/sort.hpp>
+// Plain folds rather than Boost.Hana: the list is on every translation unit's path, and Hana's
+// headers cost about a quarter of a second per unit (docs/benchmarks.md, "Compile time").
 
 #include <cstddef>
+#include <type_traits>
 #include <variant>
 
 namespace anim {
 
+namespace detail {
+/// Position of the first `true` in `matches`, or the number of entries when there is none.
+template <std::size_t N>
+constexpr std::size_t first_match(const bool (&matches)[N]) noexcept {
+    for (std::size_t i = 0; i < N; ++i)
+        if (matches[i]) return i;
+    return N;
+}
+}  // namespace detail
+
 template <class... Ts>
 struct type_list {
-    static constexpr auto types = boost::hana::tuple_t<Ts...>;
     static constexpr std::size_t size = sizeof...(Ts);
 
     using variant = std::variant<Ts...>;
@@ -286,11 +301,16 @@ struct type_list {
     template <class T>
     static constexpr bool contains = (std::is_same_v<T, Ts> || ...);
 
-    /// Position of T in the list; only valid when contains<T>.
+    /// Position of T in the list (its first occurrence); the list's size when T is absent.
     template <class T>
-    static constexpr std::size_t index_of =
-        boost::hana::index_if(types, boost::hana::equal.to(boost::hana::type_c<T>)).value_or(
-            boost::hana::size_c<sizeof...(Ts)>);
+    static constexpr std::size_t index_of = [] {
+        if constexpr (sizeof...(Ts) == 0) {
+            return std::size_t{0};
+        } else {
+            constexpr bool matches[] = {std::is_same_v<T, Ts>...};
+            return detail::first_match(matches);
+        }
+    }();
 
     /// The list extended by user types: `anim::default_value_types::append<my_type>`.
     template <class... Us>
@@ -1903,7 +1923,7 @@ using animation = basic_animation<>;
 // ---- begin anim/parameters/blend_mode.hpp ----
 
 #include <cstdint>
-#include <ostream>
+#include <iosfwd>
 
 namespace anim {
 
@@ -1914,7 +1934,11 @@ enum class blend_mode : std::uint8_t {
 };
 
 inline const char* to_string(blend_mode mode) noexcept { return mode == blend_mode::lerp ? "lerp" : "additive"; }
-inline std::ostream& operator<<(std::ostream& os, blend_mode mode) { return os << to_string(mode); }
+// A template on the stream so that <iosfwd> suffices here (docs/benchmarks.md, "Compile time").
+template <class Char, class Traits>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, blend_mode mode) {
+    return os << to_string(mode);
+}
 
 }  // namespace anim
 // ---- end anim/parameters/blend_mode.hpp ----
@@ -1922,7 +1946,7 @@ inline std::ostream& operator<<(std::ostream& os, blend_mode mode) { return os <
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <ostream>
+#include <iosfwd>
 #include <string>
 
 namespace anim {
@@ -2022,7 +2046,9 @@ public:
 
     friend bool operator==(const basic_animation_parameters&, const basic_animation_parameters&) = default;
 
-    friend std::ostream& operator<<(std::ostream& os, const basic_animation_parameters& p) {
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os,
+                                                        const basic_animation_parameters& p) {
         os << "{animation=" << (p.animation_ ? "'" + p.animation_->name() + "'" : std::string("null"))
            << " instance_index=" << p.instance_index << " looped=" << p.looped
            << " remove_on_completion=" << p.remove_on_completion << " layer=" << p.layer

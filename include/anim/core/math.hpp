@@ -1,11 +1,19 @@
 #pragma once
 // Math types (GLM) plus the few helpers every part of the library shares.
 
-#include <glm/glm.hpp>
+// Only the GLM parts the library uses (vectors, 3x3/4x4 matrices and their functions,
+// quaternions), not all of <glm/glm.hpp>: see docs/benchmarks.md, "Compile time".
+#include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <cmath>
-#include <ostream>
+#include <iosfwd>
 
 namespace anim {
 
@@ -18,7 +26,10 @@ struct colour {
     friend constexpr colour operator*(colour x, float s) noexcept { return {x.r * s, x.g * s, x.b * s, x.a * s}; }
     friend constexpr colour operator*(float s, colour x) noexcept { return x * s; }
     friend constexpr bool operator==(colour, colour) noexcept = default;
-    friend std::ostream& operator<<(std::ostream& os, colour c) {
+    // A template on the stream so that only <iosfwd> is needed here; the body is compiled
+    // where a program prints, which has <ostream> by then.
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, colour c) {
         return os << "colour(" << c.r << ", " << c.g << ", " << c.b << ", " << c.a << ")";
     }
 };
@@ -71,14 +82,14 @@ inline constexpr glm::quat identity_rotation() noexcept { return glm::quat(1.0f,
 
 namespace glm {
 // doctest and iostream-based diagnostics print GLM values through these.
-template <length_t L, class T, qualifier Q>
-std::ostream& operator<<(std::ostream& os, const vec<L, T, Q>& v) {
+template <class Char, class Traits, length_t L, class T, qualifier Q>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const vec<L, T, Q>& v) {
     os << "vec" << L << "(";
     for (length_t i = 0; i < L; ++i) os << (i ? ", " : "") << v[i];
     return os << ")";
 }
-template <class T, qualifier Q>
-std::ostream& operator<<(std::ostream& os, const qua<T, Q>& q) {
+template <class Char, class Traits, class T, qualifier Q>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const qua<T, Q>& q) {
     return os << "quat(w=" << q.w << ", " << q.x << ", " << q.y << ", " << q.z << ")";
 }
 }  // namespace glm

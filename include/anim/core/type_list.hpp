@@ -1,23 +1,27 @@
 #pragma once
 // Compile-time list of value types that variant tracks, node variables and attributes use.
 
-#include <boost/hana/contains.hpp>
-#include <boost/hana/index_if.hpp>
-#include <boost/hana/length.hpp>
-#include <boost/hana/equal.hpp>
-#include <boost/hana/type.hpp>
-#include <boost/hana/tuple.hpp>
-#include <boost/hana/unique.hpp>
-#include <boost/hana/sort.hpp>
+// Plain folds rather than Boost.Hana: the list is on every translation unit's path, and Hana's
+// headers cost about a quarter of a second per unit (docs/benchmarks.md, "Compile time").
 
 #include <cstddef>
+#include <type_traits>
 #include <variant>
 
 namespace anim {
 
+namespace detail {
+/// Position of the first `true` in `matches`, or the number of entries when there is none.
+template <std::size_t N>
+constexpr std::size_t first_match(const bool (&matches)[N]) noexcept {
+    for (std::size_t i = 0; i < N; ++i)
+        if (matches[i]) return i;
+    return N;
+}
+}  // namespace detail
+
 template <class... Ts>
 struct type_list {
-    static constexpr auto types = boost::hana::tuple_t<Ts...>;
     static constexpr std::size_t size = sizeof...(Ts);
 
     using variant = std::variant<Ts...>;
@@ -25,11 +29,16 @@ struct type_list {
     template <class T>
     static constexpr bool contains = (std::is_same_v<T, Ts> || ...);
 
-    /// Position of T in the list; only valid when contains<T>.
+    /// Position of T in the list (its first occurrence); the list's size when T is absent.
     template <class T>
-    static constexpr std::size_t index_of =
-        boost::hana::index_if(types, boost::hana::equal.to(boost::hana::type_c<T>)).value_or(
-            boost::hana::size_c<sizeof...(Ts)>);
+    static constexpr std::size_t index_of = [] {
+        if constexpr (sizeof...(Ts) == 0) {
+            return std::size_t{0};
+        } else {
+            constexpr bool matches[] = {std::is_same_v<T, Ts>...};
+            return detail::first_match(matches);
+        }
+    }();
 
     /// The list extended by user types: `anim::default_value_types::append<my_type>`.
     template <class... Us>

@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <ostream>
+#include <iosfwd>
 #include <string>
 
 namespace anim {
@@ -111,7 +111,9 @@ public:
 
     friend bool operator==(const basic_animation_parameters&, const basic_animation_parameters&) = default;
 
-    friend std::ostream& operator<<(std::ostream& os, const basic_animation_parameters& p) {
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os,
+                                                        const basic_animation_parameters& p) {
         os << "{animation=" << (p.animation_ ? "'" + p.animation_->name() + "'" : std::string("null"))
            << " instance_index=" << p.instance_index << " looped=" << p.looped
            << " remove_on_completion=" << p.remove_on_completion << " layer=" << p.layer

@@ -1,7 +1,7 @@
 #pragma once
 
 #include <cstdint>
-#include <ostream>
+#include <iosfwd>
 
 namespace anim {
 
@@ -12,6 +12,10 @@ enum class blend_mode : std::uint8_t {
 };
 
 inline const char* to_string(blend_mode mode) noexcept { return mode == blend_mode::lerp ? "lerp" : "additive"; }
-inline std::ostream& operator<<(std::ostream& os, blend_mode mode) { return os << to_string(mode); }
+// A template on the stream so that <iosfwd> suffices here (docs/benchmarks.md, "Compile time").
+template <class Char, class Traits>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, blend_mode mode) {
+    return os << to_string(mode);
+}
 
 }  // namespace anim
