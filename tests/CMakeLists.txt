@@ -7,6 +7,13 @@ add_executable(anim_tests main.cpp ${ANIM_TEST_SOURCES})
 target_link_libraries(anim_tests PRIVATE anim::anim anim_warnings doctest::doctest Threads::Threads)
 target_include_directories(anim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME anim_tests COMMAND anim_tests)
+# Every test unit includes the umbrella header and doctest: parse them once for all units
+# (docs/benchmarks.md, "Compile time"). main.cpp compiles doctest's implementation instead.
+option(ANIM_TESTS_PRECOMPILED_HEADERS "Precompile anim.hpp and doctest for anim_tests" ON)
+if(ANIM_TESTS_PRECOMPILED_HEADERS)
+  target_precompile_headers(anim_tests PRIVATE <anim/anim.hpp> <doctest/doctest.h>)
+  set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endif()
 # Importers (anim/io) and their optional dependencies.
 include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake)
 

@@ -13,13 +13,16 @@
 #include <ranges>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 namespace {
 
 using anim::errc;
 using handle = anim::embedded_adapter::attribute_handle;
-using kind = handle::kind;
+using node_target = anim::embedded_target::node_attribute_target<anim::default_value_types>;
+using value_target = anim::embedded_target::stored_value<anim::default_value_types>;
+using morph_target = anim::embedded_target::morph_weight<anim::default_value_types>;
 
 constexpr float eps = 1e-5f;
 
@@ -398,8 +401,9 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
     SUBCASE("node transform attributes") {
         auto pos = resolve(adapter, root, "@/Position", type_of<glm::vec3>);
         REQUIRE(pos.ok());
-        CHECK(pos->target == kind::position);
-        CHECK(pos->node == &root);
+        REQUIRE(std::holds_alternative<node_target>(*pos));
+        CHECK(std::get<node_target>(*pos).attribute == anim::node_attribute::position);
+        CHECK(std::get<node_target>(*pos).node == &root);
         adapter.write_attribute(*pos, glm::vec3(1, 2, 3));
         CHECK(root.position() == glm::vec3(1, 2, 3));
 
@@ -410,7 +414,9 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
 
         auto scale = resolve(adapter, root, "Parent Node/Child Node/@/Scale", type_of<glm::vec3>);
         REQUIRE(scale.ok());
-        CHECK(scale->node == &child);
+        REQUIRE(std::holds_alternative<node_target>(*scale));
+        CHECK(std::get<node_target>(*scale).attribute == anim::node_attribute::scale);
+        CHECK(std::get<node_target>(*scale).node == &child);
         adapter.write_attribute(*scale, glm::vec3(4, 5, 6));
         CHECK(child.scale() == glm::vec3(4, 5, 6));
         CHECK(child.position() == glm::vec3(0));
@@ -428,7 +434,7 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
     SUBCASE("component with index and an attribute name with spaces") {
         auto size = resolve(adapter, root, "Some Node/@CollisionShape#3/Size", type_of<glm::vec3>);
         REQUIRE(size.ok());
-        CHECK(size->target == kind::value);
+        REQUIRE(std::holds_alternative<value_target>(*size));
         adapter.write_attribute(*size, glm::vec3(7, 8, 9));
         CHECK(*some.find_component("CollisionShape", 3)->attribute_as<glm::vec3>("Size") == glm::vec3(7, 8, 9));
         CHECK(*some.find_component("CollisionShape", 2)->attribute_as<glm::vec3>("Size") == glm::vec3(2));
@@ -437,8 +443,8 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
         auto zero = resolve(adapter, root, "Some Node/@CollisionShape#0/Size", type_of<glm::vec3>);
         REQUIRE(first.ok());
         REQUIRE(zero.ok());
-        CHECK(first->value == zero->value);
-        CHECK(first->value == some.find_component("CollisionShape", 0)->attribute("Size"));
+        CHECK(std::get<value_target>(*first).value == std::get<value_target>(*zero).value);
+        CHECK(std::get<value_target>(*first).value == some.find_component("CollisionShape", 0)->attribute("Size"));
 
         auto shadows = resolve(adapter, root, "Some Node/@AnimatedModel/Cast Shadows", type_of<bool>);
         REQUIRE(shadows.ok());
@@ -454,7 +460,7 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
     SUBCASE("existing variable") {
         auto var = resolve(adapter, root, "Some Node/@/Variables/Variable Name", type_of<int>);
         REQUIRE(var.ok());
-        CHECK(var->value == some.variable("Variable Name"));
+        CHECK(std::get<value_target>(*var).value == some.variable("Variable Name"));
         adapter.write_attribute(*var, 42);
         CHECK(*some.variable_as<int>("Variable Name") == 42);
     }
@@ -472,7 +478,7 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
         // Resolving again finds the same storage; writes land there.
         auto again = resolve(adapter, some, "@/Variables/Blend Amount", type_of<float>);
         REQUIRE(again.ok());
-        CHECK(again->value == f->value);
+        CHECK(std::get<value_target>(*again).value == std::get<value_target>(*f).value);
         adapter.write_attribute(*f, 0.75f);
         CHECK(*some.variable_as<float>("Blend Amount") == 0.75f);
         // A variable name may itself contain a slash: everything after "Variables/" is the name.
@@ -483,9 +489,9 @@ TEST_CASE("scene adapter: every attribute path form resolves and writes") {
     SUBCASE("morph weights") {
         auto morph = resolve(adapter, root, "Some Node/@AnimatedModel/Morphs/3", type_of<float>);
         REQUIRE(morph.ok());
-        CHECK(morph->target == kind::morph);
-        CHECK(morph->model == &model);
-        CHECK(morph->index == 3);
+        REQUIRE(std::holds_alternative<morph_target>(*morph));
+        CHECK(std::get<morph_target>(*morph).model == &model);
+        CHECK(std::get<morph_target>(*morph).index == 3);
         adapter.write_attribute(*morph, 0.6f);
         CHECK(model.morph_weights() == std::vector<float>{0, 0, 0, 0.6f});
         auto first = resolve(adapter, some, "@AnimatedModel/Morphs/0", type_of<float>);

@@ -5,6 +5,7 @@
 #include <anim/core/hash.hpp>
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
+#include <anim/core/transform_math.hpp>
 #include <anim/core/type_list.hpp>
 
 #include <anim/resource/animation.hpp>
@@ -33,7 +34,15 @@
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>
 #include <anim/scene/reflected_member.hpp>
+#include <anim/scene/node_attribute.hpp>
+#include <anim/scene/scene_fwd.hpp>
+#include <anim/scene/component.hpp>
+#include <anim/scene/reflected_component.hpp>
+#include <anim/scene/animated_model.hpp>
+#include <anim/scene/scene_node.hpp>
+#include <anim/scene/scene.hpp>
 #include <anim/scene/embedded_scene.hpp>
+#include <anim/scene/embedded_attribute_handle.hpp>
 #include <anim/scene/embedded_adapter.hpp>
 
 #include <anim/controller/animation_ref.hpp>

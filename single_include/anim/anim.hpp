@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (38 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (50 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -270,6 +270,35 @@ private:
 
 }  // namespace anim
 // ---- end anim/core/status.hpp ----
+// ---- begin anim/core/transform_math.hpp ----
+// Matrix maths on anim::transform: the T * R * S matrix of a local transform and the
+// component-wise composition of a parent's transform with a child's (docs/scene_adapter.md).
+
+
+namespace anim::detail {
+
+/// T * R * S as a matrix.
+inline glm::mat4 to_matrix(const transform& t) noexcept {
+    glm::mat4 m = glm::mat4_cast(t.rotation);
+    m[0] *= t.scale.x;
+    m[1] *= t.scale.y;
+    m[2] *= t.scale.z;
+    m[3] = glm::vec4(t.position, 1.0f);
+    return m;
+}
+
+/// `child` expressed in the space `parent` lives in, component-wise. Exact when the parent's
+/// scale is uniform (otherwise a rotated child would need shear, which a transform cannot hold).
+inline transform compose(const transform& parent, const transform& child) noexcept {
+    transform out;
+    out.position = parent.position + parent.rotation * (parent.scale * child.position);
+    out.rotation = parent.rotation * child.rotation;
+    out.scale = parent.scale * child.scale;
+    return out;
+}
+
+}  // namespace anim::detail
+// ---- end anim/core/transform_math.hpp ----
 // ---- begin anim/core/type_list.hpp ----
 // Compile-time list of value types that variant tracks, node variables and attributes use.
 
@@ -2735,39 +2764,149 @@ result<reflected_member<ValueTypes>> reflect_member(S& object, std::string_view 
 
 }  // namespace anim
 // ---- end anim/scene/reflected_member.hpp ----
-// ---- begin anim/scene/embedded_scene.hpp ----
-// The embedded default scene graph, for users who have none of their own (and for the
-// library's tests and examples). A scene owns a tree of named nodes; each node has a local
-// transform, named variables and components. Components are a type name plus named
-// attributes; the animated model component adds a skeleton (bones are scene nodes) and morph
-// weights. basic_embedded_adapter (embedded_adapter.hpp) connects it to the controller.
-//
-// Addresses are stable: nodes, components, variables and attributes are never moved once
-// created, so the adapter resolves a track once to a pointer and writes through it every
-// frame. Anything that can invalidate such a pointer or change what a path resolves to bumps
-// scene::structure_version(), which tells the controller to re-resolve.
-//
-// World transforms are computed on demand from the parent chain rather than cached, so
-// writing the local transforms of different nodes from different threads is race-free (bone
-// pose evaluation of different skeletons runs concurrently).
+// ---- begin anim/scene/node_attribute.hpp ----
+// The attributes a node has by itself, without a component (`@/Position`, `@/Rotation`,
+// `@/Scale`, `@/Name`): their path names, in one table, and their value types. Adapters
+// resolve the node part of an attribute path with resolve_node_attribute and check the
+// track's type with check_node_attribute_type, so every adapter spells and reports them
+// alike (docs/scene_adapter.md, "Node attributes").
 
 
-#include <algorithm>
-#include <cassert>
-#include <compare>
 #include <cstddef>
 #include <cstdint>
-#include <functional>
-#include <iterator>
-#include <map>
-#include <memory>
 #include <string>
 #include <string_view>
-#include <type_traits>
-#include <unordered_map>
-#include <utility>
-#include <variant>
-#include <vector>
+
+namespace anim {
+
+enum class node_attribute : std::uint8_t {
+    position,  ///< local position, glm::vec3
+    rotation,  ///< local rotation, glm::quat
+    scale,     ///< local scale, glm::vec3
+    name,      ///< the node's name, std::string
+};
+
+/// A set of node attributes, for adapters that support only some (bit i = enumerator i).
+using node_attribute_set = std::uint8_t;
+
+constexpr node_attribute_set node_attribute_bit(node_attribute a) noexcept {
+    return static_cast<node_attribute_set>(1u << static_cast<unsigned>(a));
+}
+/// Position, rotation and scale: what every scene graph with local transforms has.
+inline constexpr node_attribute_set transform_attributes = node_attribute_bit(node_attribute::position) |
+                                                          node_attribute_bit(node_attribute::rotation) |
+                                                          node_attribute_bit(node_attribute::scale);
+inline constexpr node_attribute_set all_node_attributes =
+    transform_attributes | node_attribute_bit(node_attribute::name);
+
+struct node_attribute_entry {
+    std::string_view name;  ///< as written in attribute paths
+    node_attribute attribute;
+};
+
+/// The one place where node attribute names are spelt.
+inline constexpr node_attribute_entry node_attribute_table[] = {
+    {"Position", node_attribute::position},
+    {"Rotation", node_attribute::rotation},
+    {"Scale", node_attribute::scale},
+    {"Name", node_attribute::name},
+};
+
+/// The entry called `name`, or null.
+constexpr const node_attribute_entry* find_node_attribute(std::string_view name) noexcept {
+    for (const node_attribute_entry& e : node_attribute_table)
+        if (e.name == name) return &e;
+    return nullptr;
+}
+
+constexpr std::string_view node_attribute_name(node_attribute a) noexcept {
+    for (const node_attribute_entry& e : node_attribute_table)
+        if (e.attribute == a) return e.name;
+    return "none";
+}
+
+/// The value type of each node attribute.
+template <node_attribute A>
+struct node_attribute_value {
+    using type = glm::vec3;
+};
+template <>
+struct node_attribute_value<node_attribute::rotation> {
+    using type = glm::quat;
+};
+template <>
+struct node_attribute_value<node_attribute::name> {
+    using type = std::string;
+};
+
+namespace detail {
+
+/// "attribute 'Position' of node 'x'": how errors name a node attribute.
+inline std::string describe_node_attribute(std::string_view attribute, std::string_view where) {
+    std::string text = "attribute '";
+    text.append(attribute).append("' of ").append(where);
+    return text;
+}
+
+template <class T, class ValueTypes>
+status check_value_type(std::string_view attribute, std::string_view where, std::size_t type_index) {
+    if constexpr (!ValueTypes::template contains<T>) {
+        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
+                                         std::string(value_type_name<T>()) + ", which is not in the value type list"};
+    } else {
+        if (type_index == ValueTypes::template index_of<T>) return {};
+        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
+                                         std::string(value_type_name<T>()) + " but the track has type " +
+                                         value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+    }
+}
+
+}  // namespace detail
+
+/// The node attribute that `path` names (its component must be empty), if it is one of
+/// `supported`. `where` names the node in messages ("node 'Hips'"); `listing` says what the
+/// node has instead, e.g. "node attributes: Position, Rotation, Scale".
+inline result<node_attribute> resolve_node_attribute(const attribute_path& path, std::string_view where,
+                                                     node_attribute_set supported, std::string_view listing) {
+    const node_attribute_entry* e = find_node_attribute(path.attribute);
+    if (!e || !(supported & node_attribute_bit(e->attribute))) {
+        std::string text(where);
+        text.append(" has no attribute '").append(path.attribute).append("' (").append(listing).append(")");
+        return status{errc::unresolved_binding, std::move(text)};
+    }
+    if (!path.sub.empty())
+        return status{errc::unresolved_binding, detail::describe_node_attribute(path.attribute, where) +
+                                                    " has no sub-attribute '" + std::string(path.sub) + "'"};
+    return e->attribute;
+}
+
+/// Whether a track whose type is at `type_index` in ValueTypes may animate attribute `a`.
+template <class ValueTypes>
+status check_node_attribute_type(node_attribute a, std::string_view where, std::size_t type_index) {
+    const std::string_view name = node_attribute_name(a);
+    switch (a) {
+    case node_attribute::position:
+        return detail::check_value_type<node_attribute_value<node_attribute::position>::type, ValueTypes>(name, where,
+                                                                                                           type_index);
+    case node_attribute::rotation:
+        return detail::check_value_type<node_attribute_value<node_attribute::rotation>::type, ValueTypes>(name, where,
+                                                                                                           type_index);
+    case node_attribute::scale:
+        return detail::check_value_type<node_attribute_value<node_attribute::scale>::type, ValueTypes>(name, where,
+                                                                                                        type_index);
+    case node_attribute::name:
+        return detail::check_value_type<node_attribute_value<node_attribute::name>::type, ValueTypes>(name, where,
+                                                                                                       type_index);
+    }
+    return {errc::invalid_argument, "unknown node attribute"};
+}
+
+}  // namespace anim
+// ---- end anim/scene/node_attribute.hpp ----
+// ---- begin anim/scene/scene_fwd.hpp ----
+// Declarations of the embedded scene's classes (their default value types are declared once,
+// here): scene.hpp, scene_node.hpp, component.hpp, animated_model.hpp, embedded_adapter.hpp.
+
 
 namespace anim {
 
@@ -2782,24 +2921,21 @@ class basic_animated_model;
 template <class ValueTypes = default_value_types>
 class basic_embedded_adapter;
 
-namespace detail {
+}  // namespace anim
+// ---- end anim/scene/scene_fwd.hpp ----
+// ---- begin anim/scene/component.hpp ----
+// A node's generic component of the embedded scene: a type name plus named attributes.
 
-template <class T>
-T default_value() {
-    // A zero quaternion is not a rotation; identity is the neutral default.
-    if constexpr (std::is_same_v<T, glm::quat>) return identity_rotation();
-    else return T{};
-}
+// ---- begin anim/scene/detail/named_values.hpp ----
+// Values by name with stable addresses: node variables and component attributes.
 
-/// A value holding the default of the type at `index` (precondition: index < size).
-template <class... Ts>
-std::variant<Ts...> default_value_at(const type_list<Ts...>*, std::size_t index) {
-    std::variant<Ts...> out;
-    [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((I == index ? (void)out.template emplace<I>(default_value<Ts>()) : (void)0), ...);
-    }(std::index_sequence_for<Ts...>{});
-    return out;
-}
+#include <map>  // also declares std::less<>, the transparent comparator used here
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+namespace anim::detail {
 
 /// Values by name, shared by node variables and component attributes. Ordered and
 /// node-based, so the adapter's pointers to values survive insertions.
@@ -2848,79 +2984,15 @@ private:
     map values_;
 };
 
-/// T * R * S as a matrix.
-inline glm::mat4 to_matrix(const transform& t) noexcept {
-    glm::mat4 m = glm::mat4_cast(t.rotation);
-    m[0] *= t.scale.x;
-    m[1] *= t.scale.y;
-    m[2] *= t.scale.z;
-    m[3] = glm::vec4(t.position, 1.0f);
-    return m;
-}
+}  // namespace anim::detail
+// ---- end anim/scene/detail/named_values.hpp ----
 
-/// `child` expressed in the space `parent` lives in, component-wise. Exact when the parent's
-/// scale is uniform (otherwise a rotated child would need shear, which a transform cannot hold).
-inline transform compose(const transform& parent, const transform& child) noexcept {
-    transform out;
-    out.position = parent.position + parent.rotation * (parent.scale * child.position);
-    out.rotation = parent.rotation * child.rotation;
-    out.scale = parent.scale * child.scale;
-    return out;
-}
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
 
-/// A random-access range of T& over an array of owning pointers, so callers see nodes and
-/// components rather than how they are stored. Hand-written instead of std::views::transform
-/// because some compiler/library pairs (clang 14 with libstdc++ 12) reject that in headers.
-template <class T, class Holder>
-class pointee_range {
-public:
-    class iterator {
-    public:
-        using iterator_concept = std::random_access_iterator_tag;
-        using iterator_category = std::random_access_iterator_tag;
-        using value_type = std::remove_const_t<T>;
-        using difference_type = std::ptrdiff_t;
-        using pointer = T*;
-        using reference = T&;
-
-        iterator() = default;
-        explicit iterator(const Holder* at) noexcept : at_(at) {}
-
-        reference operator*() const noexcept { return **at_; }
-        pointer operator->() const noexcept { return at_->get(); }
-        reference operator[](difference_type n) const noexcept { return *at_[n]; }
-        iterator& operator++() noexcept { ++at_; return *this; }
-        iterator operator++(int) noexcept { iterator old = *this; ++at_; return old; }
-        iterator& operator--() noexcept { --at_; return *this; }
-        iterator operator--(int) noexcept { iterator old = *this; --at_; return old; }
-        iterator& operator+=(difference_type n) noexcept { at_ += n; return *this; }
-        iterator& operator-=(difference_type n) noexcept { at_ -= n; return *this; }
-        friend iterator operator+(iterator i, difference_type n) noexcept { return i += n; }
-        friend iterator operator+(difference_type n, iterator i) noexcept { return i += n; }
-        friend iterator operator-(iterator i, difference_type n) noexcept { return i -= n; }
-        friend difference_type operator-(iterator a, iterator b) noexcept { return a.at_ - b.at_; }
-        friend bool operator==(iterator, iterator) = default;
-        friend auto operator<=>(iterator, iterator) = default;
-
-    private:
-        const Holder* at_ = nullptr;
-    };
-
-    pointee_range(const Holder* first, std::size_t count) noexcept : first_(first), count_(count) {}
-    iterator begin() const noexcept { return iterator(first_); }
-    iterator end() const noexcept { return iterator(first_ + count_); }
-    std::size_t size() const noexcept { return count_; }
-    bool empty() const noexcept { return count_ == 0; }
-    T& operator[](std::size_t i) const noexcept { return *first_[i]; }
-    T& front() const noexcept { return *first_[0]; }
-    T& back() const noexcept { return *first_[count_ - 1]; }
-
-private:
-    const Holder* first_;
-    std::size_t count_;
-};
-
-}  // namespace detail
+namespace anim {
 
 /// A generic component: a type name ("CollisionShape", "Light", ...) plus named attributes of
 /// the scene's value types. Attribute names may contain spaces.
@@ -2982,6 +3054,21 @@ private:
     detail::named_values<value_type> attributes_;
 };
 
+using component = basic_component<>;
+
+}  // namespace anim
+// ---- end anim/scene/component.hpp ----
+// ---- begin anim/scene/reflected_component.hpp ----
+// A component of the embedded scene that holds a user struct reflected with Boost.Hana.
+
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace anim {
+
 /// A component that holds a user struct reflected with Boost.Hana (BOOST_HANA_DEFINE_STRUCT or
 /// BOOST_HANA_ADAPT_STRUCT): tracks animate its members by name, `Node/@Light/Color`, with the
 /// member's type checked against the track's at bind time (docs/scene_adapter.md).
@@ -3008,6 +3095,26 @@ private:
 
     S data_;
 };
+
+template <reflected_struct S>
+using reflected_component = basic_reflected_component<default_value_types, S>;
+
+}  // namespace anim
+// ---- end anim/scene/reflected_component.hpp ----
+// ---- begin anim/scene/animated_model.hpp ----
+// The "AnimatedModel" component of the embedded scene: a skeleton of scene nodes plus morph
+// weights.
+
+
+#include <algorithm>
+#include <cassert>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace anim {
 
 /// The "AnimatedModel" component: a skeleton whose bones are scene nodes (usually
 /// descendants of the model's node) plus morph weights. A bone's pose is its node's local
@@ -3073,6 +3180,120 @@ private:
     std::vector<node_type*> bones_;
     std::vector<float> morph_weights_;
 };
+
+using animated_model = basic_animated_model<>;
+
+}  // namespace anim
+// ---- end anim/scene/animated_model.hpp ----
+// ---- begin anim/scene/scene_node.hpp ----
+// A named node of the embedded scene: hierarchy, local transform, variables, components.
+
+// ---- begin anim/scene/detail/default_value.hpp ----
+// The value a node variable starts with when a track creates it: the type's default, except
+// identity for rotations.
+
+
+#include <cstddef>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+namespace anim::detail {
+
+template <class T>
+T default_value() {
+    // A zero quaternion is not a rotation; identity is the neutral default.
+    if constexpr (std::is_same_v<T, glm::quat>) return identity_rotation();
+    else return T{};
+}
+
+/// A value holding the default of the type at `index` (precondition: index < size).
+template <class... Ts>
+std::variant<Ts...> default_value_at(const type_list<Ts...>*, std::size_t index) {
+    std::variant<Ts...> out;
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+        ((I == index ? (void)out.template emplace<I>(default_value<Ts>()) : (void)0), ...);
+    }(std::index_sequence_for<Ts...>{});
+    return out;
+}
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/default_value.hpp ----
+// ---- begin anim/scene/detail/pointee_range.hpp ----
+// A range of references over an array of owning pointers (how nodes hand out children and
+// components).
+
+#include <compare>
+#include <cstddef>
+#include <iterator>
+#include <type_traits>
+
+namespace anim::detail {
+
+/// A random-access range of T& over an array of owning pointers, so callers see nodes and
+/// components rather than how they are stored. Hand-written instead of std::views::transform
+/// because some compiler/library pairs (clang 14 with libstdc++ 12) reject that in headers.
+template <class T, class Holder>
+class pointee_range {
+public:
+    class iterator {
+    public:
+        using iterator_concept = std::random_access_iterator_tag;
+        using iterator_category = std::random_access_iterator_tag;
+        using value_type = std::remove_const_t<T>;
+        using difference_type = std::ptrdiff_t;
+        using pointer = T*;
+        using reference = T&;
+
+        iterator() = default;
+        explicit iterator(const Holder* at) noexcept : at_(at) {}
+
+        reference operator*() const noexcept { return **at_; }
+        pointer operator->() const noexcept { return at_->get(); }
+        reference operator[](difference_type n) const noexcept { return *at_[n]; }
+        iterator& operator++() noexcept { ++at_; return *this; }
+        iterator operator++(int) noexcept { iterator old = *this; ++at_; return old; }
+        iterator& operator--() noexcept { --at_; return *this; }
+        iterator operator--(int) noexcept { iterator old = *this; --at_; return old; }
+        iterator& operator+=(difference_type n) noexcept { at_ += n; return *this; }
+        iterator& operator-=(difference_type n) noexcept { at_ -= n; return *this; }
+        friend iterator operator+(iterator i, difference_type n) noexcept { return i += n; }
+        friend iterator operator+(difference_type n, iterator i) noexcept { return i += n; }
+        friend iterator operator-(iterator i, difference_type n) noexcept { return i -= n; }
+        friend difference_type operator-(iterator a, iterator b) noexcept { return a.at_ - b.at_; }
+        friend bool operator==(iterator, iterator) = default;
+        friend auto operator<=>(iterator, iterator) = default;
+
+    private:
+        const Holder* at_ = nullptr;
+    };
+
+    pointee_range(const Holder* first, std::size_t count) noexcept : first_(first), count_(count) {}
+    iterator begin() const noexcept { return iterator(first_); }
+    iterator end() const noexcept { return iterator(first_ + count_); }
+    std::size_t size() const noexcept { return count_; }
+    bool empty() const noexcept { return count_ == 0; }
+    T& operator[](std::size_t i) const noexcept { return *first_[i]; }
+    T& front() const noexcept { return *first_[0]; }
+    T& back() const noexcept { return *first_[count_ - 1]; }
+
+private:
+    const Holder* first_;
+    std::size_t count_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/pointee_range.hpp ----
+
+#include <algorithm>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace anim {
 
 /// A named node. Created only through basic_scene::root() and create_child(); its address
 /// stays valid until it (or an ancestor) is removed.
@@ -3311,6 +3532,22 @@ private:
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
 };
 
+using scene_node = basic_scene_node<>;
+
+}  // namespace anim
+// ---- end anim/scene/scene_node.hpp ----
+// ---- begin anim/scene/scene.hpp ----
+// The embedded scene: owns the node tree and counts structure changes.
+
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+namespace anim {
+
 /// Owns the node tree. Neither copyable nor movable: nodes point back to their scene.
 template <class ValueTypes>
 class basic_scene {
@@ -3358,14 +3595,83 @@ private:
 };
 
 using scene = basic_scene<>;
-using scene_node = basic_scene_node<>;
-using component = basic_component<>;
-using animated_model = basic_animated_model<>;
-template <reflected_struct S>
-using reflected_component = basic_reflected_component<default_value_types, S>;
 
 }  // namespace anim
+// ---- end anim/scene/scene.hpp ----
+// ---- begin anim/scene/embedded_scene.hpp ----
+// The embedded default scene graph, for users who have none of their own (and for the
+// library's tests and examples). A scene owns a tree of named nodes; each node has a local
+// transform, named variables and components. Components are a type name plus named
+// attributes; the animated model component adds a skeleton (bones are scene nodes) and morph
+// weights. basic_embedded_adapter (embedded_adapter.hpp) connects it to the controller.
+//
+// Addresses are stable: nodes, components, variables and attributes are never moved once
+// created, so the adapter resolves a track once to a pointer and writes through it every
+// frame. Anything that can invalidate such a pointer or change what a path resolves to bumps
+// scene::structure_version(), which tells the controller to re-resolve.
+//
+// World transforms are computed on demand from the parent chain rather than cached, so
+// writing the local transforms of different nodes from different threads is race-free (bone
+// pose evaluation of different skeletons runs concurrently).
+//
+// Each class has its own header; this one gathers them.
+
 // ---- end anim/scene/embedded_scene.hpp ----
+// ---- begin anim/scene/embedded_attribute_handle.hpp ----
+// What a variant track of the embedded scene writes to, resolved once from its attribute path
+// by basic_embedded_adapter::resolve_attribute: one alternative per kind of target, each
+// holding exactly what a write needs (docs/scene_adapter.md, "The embedded adapter").
+
+
+#include <cstddef>
+#include <variant>
+
+namespace anim {
+
+namespace embedded_target {
+
+/// A node's own attribute: Position, Rotation, Scale or Name. A write of another name bumps
+/// the structure version (bindings are by name).
+template <class ValueTypes>
+struct node_attribute_target {
+    basic_scene_node<ValueTypes>* node = nullptr;
+    node_attribute attribute = node_attribute::position;
+    friend bool operator==(const node_attribute_target&, const node_attribute_target&) = default;
+};
+
+/// A node variable or a component attribute, written in place.
+template <class ValueTypes>
+struct stored_value {
+    typename ValueTypes::variant* value = nullptr;
+    friend bool operator==(const stored_value&, const stored_value&) = default;
+};
+
+/// Morph weight `index` of an animated model (float).
+template <class ValueTypes>
+struct morph_weight {
+    basic_animated_model<ValueTypes>* model = nullptr;
+    std::size_t index = 0;
+    friend bool operator==(const morph_weight&, const morph_weight&) = default;
+};
+
+/// A member of a reflected component's struct.
+template <class ValueTypes>
+struct struct_member {
+    reflected_member<ValueTypes> member{};
+    friend bool operator==(const struct_member&, const struct_member&) = default;
+};
+
+}  // namespace embedded_target
+
+/// Empty (std::monostate, the default) means unresolved: writes do nothing.
+template <class ValueTypes>
+using embedded_attribute_handle =
+    std::variant<std::monostate, embedded_target::node_attribute_target<ValueTypes>,
+                 embedded_target::stored_value<ValueTypes>, embedded_target::morph_weight<ValueTypes>,
+                 embedded_target::struct_member<ValueTypes>>;
+
+}  // namespace anim
+// ---- end anim/scene/embedded_attribute_handle.hpp ----
 // ---- begin anim/scene/embedded_adapter.hpp ----
 // The scene adapter for the embedded scene graph (embedded_scene.hpp). It is also the
 // reference for writing adapters of foreign scene graphs: see docs/scene_adapter.md.
@@ -3379,35 +3685,11 @@ using reflected_component = basic_reflected_component<default_value_types, S>;
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <string_view>
 #include <variant>
 
 namespace anim {
-
-/// What a variant track writes to, resolved from its attribute path.
-template <class ValueTypes>
-struct embedded_attribute_handle {
-    enum class kind : std::uint8_t {
-        none,      ///< unresolved; writes do nothing
-        position,  ///< node's local position (vec3)
-        rotation,  ///< node's local rotation (quat)
-        scale,     ///< node's local scale (vec3)
-        name,      ///< node's name (string); a changed name bumps the structure version
-        value,     ///< a node variable or a component attribute, via `value`
-        morph,     ///< morph weight `index` of `model` (float)
-        member,    ///< a member of a reflected component's struct, via `member`
-    };
-
-    kind target = kind::none;
-    std::size_t type_index = 0;                           ///< position in ValueTypes of the value written
-    basic_scene_node<ValueTypes>* node = nullptr;         ///< position, rotation, scale, name
-    typename ValueTypes::variant* value = nullptr;        ///< value
-    basic_animated_model<ValueTypes>* model = nullptr;    ///< morph
-    std::size_t index = 0;                                ///< morph
-    reflected_member<ValueTypes> member{};                ///< member
-
-    friend bool operator==(const embedded_attribute_handle&, const embedded_attribute_handle&) = default;
-};
 
 template <class ValueTypes>
 class basic_embedded_adapter {
@@ -3480,53 +3762,31 @@ public:
         if (c->reflected()) {
             auto member = c->reflect(path.attribute, type_index, where);
             if (!member) return member.error();
-            attribute_handle h;
-            h.target = attribute_handle::kind::member;
-            h.type_index = type_index;
-            h.member = *member;
-            return h;
+            return attribute_handle{embedded_target::struct_member<ValueTypes>{*member}};
         }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
             return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
         if (v->index() != type_index)
             return mismatch("attribute '" + std::string(path.attribute) + "' of " + where, v->index(), type_index);
-        return value_handle(*v, type_index);
+        return attribute_handle{embedded_target::stored_value<ValueTypes>{v}};
     }
 
     /// Writes `value` (of the resolved type) through h. A value whose type no longer matches
     /// the target (the user changed an attribute's type since resolution) is dropped.
     void write_attribute(const attribute_handle& h, const value_type& value) const {
-        using kind = typename attribute_handle::kind;
-        switch (h.target) {
-        case kind::none: return;
-        case kind::position:
-            if constexpr (ValueTypes::template contains<glm::vec3>)
-                if (const auto* p = std::get_if<glm::vec3>(&value)) h.node->set_position(*p);
-            return;
-        case kind::rotation:
-            if constexpr (ValueTypes::template contains<glm::quat>)
-                if (const auto* q = std::get_if<glm::quat>(&value)) h.node->set_rotation(*q);
-            return;
-        case kind::scale:
-            if constexpr (ValueTypes::template contains<glm::vec3>)
-                if (const auto* s = std::get_if<glm::vec3>(&value)) h.node->set_scale(*s);
-            return;
-        case kind::name:
-            if constexpr (ValueTypes::template contains<std::string>)
-                if (const auto* s = std::get_if<std::string>(&value)) h.node->set_name(*s);
-            return;
-        case kind::value:
-            if (h.value->index() == value.index()) *h.value = value;
-            return;
-        case kind::morph:
+        if (const auto* n = std::get_if<embedded_target::node_attribute_target<ValueTypes>>(&h)) {
+            write_node_attribute(*n, value);
+        } else if (const auto* v = std::get_if<embedded_target::stored_value<ValueTypes>>(&h)) {
+            if (v->value->index() == value.index()) *v->value = value;
+        } else if (const auto* m = std::get_if<embedded_target::morph_weight<ValueTypes>>(&h)) {
             if constexpr (ValueTypes::template contains<float>) {
                 // Bounds-checked because morph_weights() can be resized without a version bump.
-                auto& weights = h.model->morph_weights();
-                if (const auto* w = std::get_if<float>(&value); w && h.index < weights.size()) weights[h.index] = *w;
+                auto& weights = m->model->morph_weights();
+                if (const auto* w = std::get_if<float>(&value); w && m->index < weights.size()) weights[m->index] = *w;
             }
-            return;
-        case kind::member: h.member.assign(value); return;
+        } else if (const auto* r = std::get_if<embedded_target::struct_member<ValueTypes>>(&h)) {
+            r->member.assign(value);
         }
     }
 
@@ -3539,18 +3799,35 @@ public:
 
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
-        using kind = typename attribute_handle::kind;
         const std::string where = "node '" + n.name() + "'";
-        const std::string_view attr = path.attribute;
-        if (attr == "Variables") return resolve_variable(n, path, type_index, where);
-        if (!path.sub.empty() && (attr == "Position" || attr == "Rotation" || attr == "Scale" || attr == "Name"))
-            return no_sub_attribute(path, where);
-        if (attr == "Position") return node_handle_of<glm::vec3>(n, kind::position, type_index, where);
-        if (attr == "Rotation") return node_handle_of<glm::quat>(n, kind::rotation, type_index, where);
-        if (attr == "Scale") return node_handle_of<glm::vec3>(n, kind::scale, type_index, where);
-        if (attr == "Name") return node_handle_of<std::string>(n, kind::name, type_index, where);
-        return status{errc::unresolved_binding, where + " has no attribute '" + std::string(attr) +
-                                                    "' (node attributes: Position, Rotation, Scale, Name, Variables)"};
+        if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
+        const auto attribute = anim::resolve_node_attribute(path, where, all_node_attributes,
+                                                            "node attributes: Position, Rotation, Scale, Name, Variables");
+        if (!attribute) return attribute.error();
+        if (auto s = check_node_attribute_type<ValueTypes>(*attribute, where, type_index); !s) return s;
+        return attribute_handle{embedded_target::node_attribute_target<ValueTypes>{&n, *attribute}};
+    }
+
+    static void write_node_attribute(const embedded_target::node_attribute_target<ValueTypes>& target,
+                                     const value_type& value) {
+        switch (target.attribute) {
+        case node_attribute::position:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* p = std::get_if<glm::vec3>(&value)) target.node->set_position(*p);
+            return;
+        case node_attribute::rotation:
+            if constexpr (ValueTypes::template contains<glm::quat>)
+                if (const auto* q = std::get_if<glm::quat>(&value)) target.node->set_rotation(*q);
+            return;
+        case node_attribute::scale:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* sc = std::get_if<glm::vec3>(&value)) target.node->set_scale(*sc);
+            return;
+        case node_attribute::name:
+            if constexpr (ValueTypes::template contains<std::string>)
+                if (const auto* text = std::get_if<std::string>(&value)) target.node->set_name(*text);
+            return;
+        }
     }
 
     result<attribute_handle> resolve_variable(node_type& n, const attribute_path& path, std::size_t type_index,
@@ -3560,7 +3837,7 @@ private:
         value_type& v = n.ensure_variable(path.sub, type_index);
         if (v.index() != type_index)
             return mismatch("variable '" + std::string(path.sub) + "' of " + where, v.index(), type_index);
-        return value_handle(v, type_index);
+        return attribute_handle{embedded_target::stored_value<ValueTypes>{&v}};
     }
 
     result<attribute_handle> resolve_morph(animated_model_type& model, const attribute_path& path,
@@ -3578,31 +3855,7 @@ private:
             return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
                                                         std::to_string(model.morph_count()) + ")"};
         if (auto s = expect<float>("morph " + std::to_string(index) + " of " + where, type_index); !s) return s;
-        attribute_handle h;
-        h.target = attribute_handle::kind::morph;
-        h.type_index = type_index;
-        h.model = &model;
-        h.index = index;
-        return h;
-    }
-
-    template <class T>
-    static result<attribute_handle> node_handle_of(node_type& n, typename attribute_handle::kind k,
-                                                   std::size_t type_index, const std::string& where) {
-        if (auto s = expect<T>("attribute '" + std::string(kind_name(k)) + "' of " + where, type_index); !s) return s;
-        attribute_handle h;
-        h.target = k;
-        h.type_index = type_index;
-        h.node = &n;
-        return h;
-    }
-
-    static attribute_handle value_handle(value_type& v, std::size_t type_index) {
-        attribute_handle h;
-        h.target = attribute_handle::kind::value;
-        h.type_index = type_index;
-        h.value = &v;
-        return h;
+        return attribute_handle{embedded_target::morph_weight<ValueTypes>{&model, index}};
     }
 
     /// The target holds a T; the track must too.
@@ -3635,21 +3888,6 @@ private:
         std::string text;
         text.append("'").append(component_name).append("' #").append(std::to_string(index));
         return text;
-    }
-
-    static const char* kind_name(typename attribute_handle::kind k) noexcept {
-        using kind = typename attribute_handle::kind;
-        switch (k) {
-        case kind::position: return "Position";
-        case kind::rotation: return "Rotation";
-        case kind::scale: return "Scale";
-        case kind::name: return "Name";
-        case kind::value: return "value";
-        case kind::morph: return "Morphs";
-        case kind::member: return "member";
-        case kind::none: break;
-        }
-        return "none";
     }
 
     scene_type* scene_;

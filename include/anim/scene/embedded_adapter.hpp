@@ -10,42 +10,20 @@
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
 #include <anim/scene/attribute_path.hpp>
+#include <anim/scene/embedded_attribute_handle.hpp>
 #include <anim/scene/embedded_scene.hpp>
+#include <anim/scene/node_attribute.hpp>
 #include <anim/scene/scene_adapter.hpp>
 
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <string_view>
 #include <variant>
 
 namespace anim {
-
-/// What a variant track writes to, resolved from its attribute path.
-template <class ValueTypes>
-struct embedded_attribute_handle {
-    enum class kind : std::uint8_t {
-        none,      ///< unresolved; writes do nothing
-        position,  ///< node's local position (vec3)
-        rotation,  ///< node's local rotation (quat)
-        scale,     ///< node's local scale (vec3)
-        name,      ///< node's name (string); a changed name bumps the structure version
-        value,     ///< a node variable or a component attribute, via `value`
-        morph,     ///< morph weight `index` of `model` (float)
-        member,    ///< a member of a reflected component's struct, via `member`
-    };
-
-    kind target = kind::none;
-    std::size_t type_index = 0;                           ///< position in ValueTypes of the value written
-    basic_scene_node<ValueTypes>* node = nullptr;         ///< position, rotation, scale, name
-    typename ValueTypes::variant* value = nullptr;        ///< value
-    basic_animated_model<ValueTypes>* model = nullptr;    ///< morph
-    std::size_t index = 0;                                ///< morph
-    reflected_member<ValueTypes> member{};                ///< member
-
-    friend bool operator==(const embedded_attribute_handle&, const embedded_attribute_handle&) = default;
-};
 
 template <class ValueTypes>
 class basic_embedded_adapter {
@@ -118,53 +96,31 @@ public:
         if (c->reflected()) {
             auto member = c->reflect(path.attribute, type_index, where);
             if (!member) return member.error();
-            attribute_handle h;
-            h.target = attribute_handle::kind::member;
-            h.type_index = type_index;
-            h.member = *member;
-            return h;
+            return attribute_handle{embedded_target::struct_member<ValueTypes>{*member}};
         }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
             return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
         if (v->index() != type_index)
             return mismatch("attribute '" + std::string(path.attribute) + "' of " + where, v->index(), type_index);
-        return value_handle(*v, type_index);
+        return attribute_handle{embedded_target::stored_value<ValueTypes>{v}};
     }
 
     /// Writes `value` (of the resolved type) through h. A value whose type no longer matches
     /// the target (the user changed an attribute's type since resolution) is dropped.
     void write_attribute(const attribute_handle& h, const value_type& value) const {
-        using kind = typename attribute_handle::kind;
-        switch (h.target) {
-        case kind::none: return;
-        case kind::position:
-            if constexpr (ValueTypes::template contains<glm::vec3>)
-                if (const auto* p = std::get_if<glm::vec3>(&value)) h.node->set_position(*p);
-            return;
-        case kind::rotation:
-            if constexpr (ValueTypes::template contains<glm::quat>)
-                if (const auto* q = std::get_if<glm::quat>(&value)) h.node->set_rotation(*q);
-            return;
-        case kind::scale:
-            if constexpr (ValueTypes::template contains<glm::vec3>)
-                if (const auto* s = std::get_if<glm::vec3>(&value)) h.node->set_scale(*s);
-            return;
-        case kind::name:
-            if constexpr (ValueTypes::template contains<std::string>)
-                if (const auto* s = std::get_if<std::string>(&value)) h.node->set_name(*s);
-            return;
-        case kind::value:
-            if (h.value->index() == value.index()) *h.value = value;
-            return;
-        case kind::morph:
+        if (const auto* n = std::get_if<embedded_target::node_attribute_target<ValueTypes>>(&h)) {
+            write_node_attribute(*n, value);
+        } else if (const auto* v = std::get_if<embedded_target::stored_value<ValueTypes>>(&h)) {
+            if (v->value->index() == value.index()) *v->value = value;
+        } else if (const auto* m = std::get_if<embedded_target::morph_weight<ValueTypes>>(&h)) {
             if constexpr (ValueTypes::template contains<float>) {
                 // Bounds-checked because morph_weights() can be resized without a version bump.
-                auto& weights = h.model->morph_weights();
-                if (const auto* w = std::get_if<float>(&value); w && h.index < weights.size()) weights[h.index] = *w;
+                auto& weights = m->model->morph_weights();
+                if (const auto* w = std::get_if<float>(&value); w && m->index < weights.size()) weights[m->index] = *w;
             }
-            return;
-        case kind::member: h.member.assign(value); return;
+        } else if (const auto* r = std::get_if<embedded_target::struct_member<ValueTypes>>(&h)) {
+            r->member.assign(value);
         }
     }
 
@@ -177,18 +133,35 @@ public:
 
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
-        using kind = typename attribute_handle::kind;
         const std::string where = "node '" + n.name() + "'";
-        const std::string_view attr = path.attribute;
-        if (attr == "Variables") return resolve_variable(n, path, type_index, where);
-        if (!path.sub.empty() && (attr == "Position" || attr == "Rotation" || attr == "Scale" || attr == "Name"))
-            return no_sub_attribute(path, where);
-        if (attr == "Position") return node_handle_of<glm::vec3>(n, kind::position, type_index, where);
-        if (attr == "Rotation") return node_handle_of<glm::quat>(n, kind::rotation, type_index, where);
-        if (attr == "Scale") return node_handle_of<glm::vec3>(n, kind::scale, type_index, where);
-        if (attr == "Name") return node_handle_of<std::string>(n, kind::name, type_index, where);
-        return status{errc::unresolved_binding, where + " has no attribute '" + std::string(attr) +
-                                                    "' (node attributes: Position, Rotation, Scale, Name, Variables)"};
+        if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
+        const auto attribute = anim::resolve_node_attribute(path, where, all_node_attributes,
+                                                            "node attributes: Position, Rotation, Scale, Name, Variables");
+        if (!attribute) return attribute.error();
+        if (auto s = check_node_attribute_type<ValueTypes>(*attribute, where, type_index); !s) return s;
+        return attribute_handle{embedded_target::node_attribute_target<ValueTypes>{&n, *attribute}};
+    }
+
+    static void write_node_attribute(const embedded_target::node_attribute_target<ValueTypes>& target,
+                                     const value_type& value) {
+        switch (target.attribute) {
+        case node_attribute::position:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* p = std::get_if<glm::vec3>(&value)) target.node->set_position(*p);
+            return;
+        case node_attribute::rotation:
+            if constexpr (ValueTypes::template contains<glm::quat>)
+                if (const auto* q = std::get_if<glm::quat>(&value)) target.node->set_rotation(*q);
+            return;
+        case node_attribute::scale:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* sc = std::get_if<glm::vec3>(&value)) target.node->set_scale(*sc);
+            return;
+        case node_attribute::name:
+            if constexpr (ValueTypes::template contains<std::string>)
+                if (const auto* text = std::get_if<std::string>(&value)) target.node->set_name(*text);
+            return;
+        }
     }
 
     result<attribute_handle> resolve_variable(node_type& n, const attribute_path& path, std::size_t type_index,
@@ -198,7 +171,7 @@ private:
         value_type& v = n.ensure_variable(path.sub, type_index);
         if (v.index() != type_index)
             return mismatch("variable '" + std::string(path.sub) + "' of " + where, v.index(), type_index);
-        return value_handle(v, type_index);
+        return attribute_handle{embedded_target::stored_value<ValueTypes>{&v}};
     }
 
     result<attribute_handle> resolve_morph(animated_model_type& model, const attribute_path& path,
@@ -216,31 +189,7 @@ private:
             return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
                                                         std::to_string(model.morph_count()) + ")"};
         if (auto s = expect<float>("morph " + std::to_string(index) + " of " + where, type_index); !s) return s;
-        attribute_handle h;
-        h.target = attribute_handle::kind::morph;
-        h.type_index = type_index;
-        h.model = &model;
-        h.index = index;
-        return h;
-    }
-
-    template <class T>
-    static result<attribute_handle> node_handle_of(node_type& n, typename attribute_handle::kind k,
-                                                   std::size_t type_index, const std::string& where) {
-        if (auto s = expect<T>("attribute '" + std::string(kind_name(k)) + "' of " + where, type_index); !s) return s;
-        attribute_handle h;
-        h.target = k;
-        h.type_index = type_index;
-        h.node = &n;
-        return h;
-    }
-
-    static attribute_handle value_handle(value_type& v, std::size_t type_index) {
-        attribute_handle h;
-        h.target = attribute_handle::kind::value;
-        h.type_index = type_index;
-        h.value = &v;
-        return h;
+        return attribute_handle{embedded_target::morph_weight<ValueTypes>{&model, index}};
     }
 
     /// The target holds a T; the track must too.
@@ -273,21 +222,6 @@ private:
         std::string text;
         text.append("'").append(component_name).append("' #").append(std::to_string(index));
         return text;
-    }
-
-    static const char* kind_name(typename attribute_handle::kind k) noexcept {
-        using kind = typename attribute_handle::kind;
-        switch (k) {
-        case kind::position: return "Position";
-        case kind::rotation: return "Rotation";
-        case kind::scale: return "Scale";
-        case kind::name: return "Name";
-        case kind::value: return "value";
-        case kind::morph: return "Morphs";
-        case kind::member: return "member";
-        case kind::none: break;
-        }
-        return "none";
     }
 
     scene_type* scene_;

@@ -13,6 +13,7 @@
 #include <anim/resource/value_traits.hpp>
 #include <anim/scene/adapters/matrix_transform.hpp>
 #include <anim/scene/attribute_path.hpp>
+#include <anim/scene/node_attribute.hpp>
 #include <anim/scene/scene_adapter.hpp>
 
 #include <assimp/scene.h>
@@ -116,20 +117,13 @@ public:
         if (!n) return status{errc::unresolved_binding, "no target node"};
         const std::string where = "node '" + std::string(name(n)) + "'";
         if (path.component.empty()) {
-            kind k = kind::none;
-            if (path.attribute == "Position") k = kind::position;
-            else if (path.attribute == "Rotation") k = kind::rotation;
-            else if (path.attribute == "Scale") k = kind::scale;
-            if (k == kind::none)
-                return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) +
-                                                            "' (an aiNode has Position, Rotation, Scale)"};
-            if (!path.sub.empty())
-                return status{errc::unresolved_binding, "attribute '" + std::string(path.attribute) + "' of " + where +
-                                                            " has no sub-attribute '" + std::string(path.sub) + "'"};
-            if (auto s = k == kind::rotation ? expect<glm::quat>(path.attribute, where, type_index)
-                                             : expect<glm::vec3>(path.attribute, where, type_index);
-                !s)
-                return s;
+            const auto attribute =
+                resolve_node_attribute(path, where, transform_attributes, "an aiNode has Position, Rotation, Scale");
+            if (!attribute) return attribute.error();
+            if (auto s = check_node_attribute_type<ValueTypes>(*attribute, where, type_index); !s) return s;
+            const kind k = *attribute == node_attribute::rotation ? kind::rotation
+                           : *attribute == node_attribute::scale  ? kind::scale
+                                                                  : kind::position;
             return attribute_handle{k, n, 0};
         }
         if (path.component != "AnimatedModel" || path.component_index != 0)
@@ -150,7 +144,7 @@ public:
         if (index >= have)
             return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
                                                         std::to_string(have) + ")"};
-        if (auto s = expect<float>("Morphs", where, type_index); !s) return s;
+        if (auto s = detail::check_value_type<float, ValueTypes>("Morphs", where, type_index); !s) return s;
         return attribute_handle{kind::morph, n, index};
     }
 
@@ -254,19 +248,6 @@ private:
             st.skeletons.push_back(std::move(sk));
         }
         for (unsigned c = 0; c < n->mNumChildren; ++c) visit(n->mChildren[c]);
-    }
-
-    template <class T>
-    static status expect(std::string_view attribute, const std::string& where, std::size_t type_index) {
-        if constexpr (!ValueTypes::template contains<T>) {
-            return {errc::type_mismatch, "attribute '" + std::string(attribute) + "' of " + where + " has type " +
-                                             std::string(value_type_name<T>()) + ", which is not in the value type list"};
-        } else {
-            if (type_index == ValueTypes::template index_of<T>) return {};
-            return {errc::type_mismatch, "attribute '" + std::string(attribute) + "' of " + where + " has type " +
-                                             std::string(value_type_name<T>()) + " but the track has type " +
-                                             value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
-        }
     }
 
     std::shared_ptr<state> state_;

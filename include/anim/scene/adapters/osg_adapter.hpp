@@ -14,6 +14,7 @@
 #include <anim/resource/value_traits.hpp>
 #include <anim/scene/adapters/matrix_transform.hpp>
 #include <anim/scene/attribute_path.hpp>
+#include <anim/scene/node_attribute.hpp>
 #include <anim/scene/scene_adapter.hpp>
 
 #include <osg/Group>
@@ -126,26 +127,17 @@ public:
         if (!path.component.empty())
             return status{errc::unresolved_binding, where + " has no component '" + std::string(path.component) +
                                                         "' (OSG nodes expose only Position, Rotation, Scale)"};
-        kind k = kind::none;
-        if (path.attribute == "Position") k = kind::position;
-        else if (path.attribute == "Rotation") k = kind::rotation;
-        else if (path.attribute == "Scale") k = kind::scale;
-        if (k == kind::none)
-            return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) +
-                                                        "' (OSG nodes expose only Position, Rotation, Scale)"};
-        if (!path.sub.empty())
-            return status{errc::unresolved_binding, "attribute '" + std::string(path.attribute) + "' of " + where +
-                                                        " has no sub-attribute '" + std::string(path.sub) + "'"};
+        const auto attribute =
+            resolve_node_attribute(path, where, transform_attributes, "OSG nodes expose only Position, Rotation, Scale");
+        if (!attribute) return attribute.error();
         if (!as_pat(n) && !as_matrix(n))
             return status{errc::unresolved_binding,
                           where + " is a " + std::string(n->className()) +
                               ", not a MatrixTransform or PositionAttitudeTransform: it has no transform"};
-        const bool is_quat = k == kind::rotation;
-        const std::size_t want = is_quat ? index_or_npos<glm::quat>() : index_or_npos<glm::vec3>();
-        if (type_index != want)
-            return status{errc::type_mismatch, "attribute '" + std::string(path.attribute) + "' of " + where +
-                                                   " has type " + (is_quat ? "quat" : "vec3") + " but the track has type " +
-                                                   value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+        if (auto s = check_node_attribute_type<ValueTypes>(*attribute, where, type_index); !s) return s;
+        const kind k = *attribute == node_attribute::rotation ? kind::rotation
+                       : *attribute == node_attribute::scale  ? kind::scale
+                                                              : kind::position;
         return attribute_handle{k, n};
     }
 
@@ -208,12 +200,6 @@ private:
         // One entry per MatrixTransform, created here so that per-frame writes never insert.
         std::unordered_map<const osg::Node*, cached_transform> transforms;
     };
-
-    template <class T>
-    static constexpr std::size_t index_or_npos() noexcept {
-        if constexpr (ValueTypes::template contains<T>) return ValueTypes::template index_of<T>;
-        else return static_cast<std::size_t>(-1);
-    }
 
     void rebuild() {
         state_->transforms.clear();

@@ -1,0 +1,86 @@
+#pragma once
+// The "AnimatedModel" component of the embedded scene: a skeleton of scene nodes plus morph
+// weights.
+
+#include <anim/core/config.hpp>
+#include <anim/scene/component.hpp>
+#include <anim/scene/scene_fwd.hpp>
+
+#include <algorithm>
+#include <cassert>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace anim {
+
+/// The "AnimatedModel" component: a skeleton whose bones are scene nodes (usually
+/// descendants of the model's node) plus morph weights. A bone's pose is its node's local
+/// transform, so evaluating bone tracks writes the bone nodes.
+template <class ValueTypes>
+class basic_animated_model : public basic_component<ValueTypes> {
+    using base = basic_component<ValueTypes>;
+
+public:
+    using node_type = basic_scene_node<ValueTypes>;
+    static constexpr std::string_view component_type_name = "AnimatedModel";
+
+    /// Appends a bone and returns its index. Precondition: `bone` belongs to the same scene.
+    std::size_t add_bone(node_type& bone) {
+        assert(&bone.scene() == &this->node().scene() && "bones must be nodes of the model's scene");
+        bones_.push_back(&bone);
+        this->node().bump_structure();
+        return bones_.size() - 1;
+    }
+    /// Replaces the whole bone list. Precondition: no null entries, all of the same scene.
+    void set_bones(std::vector<node_type*> bones) {
+        assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
+        bones_ = std::move(bones);
+        this->node().bump_structure();
+    }
+    std::size_t bone_count() const noexcept { return bones_.size(); }
+    /// Precondition: i < bone_count().
+    node_type& bone_node(std::size_t i) noexcept { return *bones_[i]; }
+    const node_type& bone_node(std::size_t i) const noexcept { return *bones_[i]; }
+    /// Index of the first bone whose node has this name, or npos.
+    std::size_t find_bone(std::string_view name) const noexcept {
+        for (std::size_t i = 0; i < bones_.size(); ++i)
+            if (bones_[i]->name() == name) return i;
+        return npos;
+    }
+
+    /// Resizing through this reference does not bump the structure version; prefer
+    /// set_morph_count. Writes through the adapter are bounds-checked either way.
+    std::vector<float>& morph_weights() noexcept { return morph_weights_; }
+    const std::vector<float>& morph_weights() const noexcept { return morph_weights_; }
+    std::size_t morph_count() const noexcept { return morph_weights_.size(); }
+    /// New weights start at 0. A change of count bumps the structure version (morph
+    /// bindings were range-checked against the old count).
+    void set_morph_count(std::size_t n) {
+        if (n == morph_weights_.size()) return;
+        morph_weights_.resize(n, 0.0f);
+        this->node().bump_structure();
+    }
+
+private:
+    friend class basic_scene_node<ValueTypes>;
+    friend class basic_embedded_adapter<ValueTypes>;
+
+    explicit basic_animated_model(node_type& node) : base(node, std::string(component_type_name)) {}
+
+    /// Drops bones that are about to be destroyed; `dying` is sorted.
+    bool forget_bones(const std::vector<const node_type*>& dying) {
+        const auto before = bones_.size();
+        std::erase_if(bones_, [&](const node_type* b) { return std::binary_search(dying.begin(), dying.end(), b); });
+        return bones_.size() != before;
+    }
+
+    std::vector<node_type*> bones_;
+    std::vector<float> morph_weights_;
+};
+
+using animated_model = basic_animated_model<>;
+
+}  // namespace anim
