@@ -7,12 +7,28 @@ add_executable(anim_tests main.cpp ${ANIM_TEST_SOURCES})
 target_link_libraries(anim_tests PRIVATE anim::anim anim_warnings doctest::doctest Threads::Threads)
 target_include_directories(anim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME anim_tests COMMAND anim_tests)
-# Every test unit includes the umbrella header and doctest: parse them once for all units
-# (docs/benchmarks.md, "Compile time"). main.cpp compiles doctest's implementation instead.
-option(ANIM_TESTS_PRECOMPILED_HEADERS "Precompile anim.hpp and doctest for anim_tests" ON)
-if(ANIM_TESTS_PRECOMPILED_HEADERS)
-  target_precompile_headers(anim_tests PRIVATE <anim/anim.hpp> <doctest/doctest.h>)
-  set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+# Unity groups (docs/benchmarks.md, "Compile time"): every test file instantiates the same
+# controller, so compiling a few files per unit does that work once per group instead of once
+# per file, which halves the suite's build. Files in one group must not define the same
+# file-local name; a file in no group (a new one, say) is compiled on its own.
+option(ANIM_TESTS_UNITY_BUILD "Compile the anim_tests sources in a few unity groups" ON)
+if(ANIM_TESTS_UNITY_BUILD)
+  set_target_properties(anim_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set(anim_test_groups
+      "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order"
+      "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety"
+      "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf"
+      "resource_sampling executor resource_validation resource_fast_slerp scene_reflection")
+  set(anim_group_number 0)
+  foreach(group IN LISTS anim_test_groups)
+    math(EXPR anim_group_number "${anim_group_number} + 1")
+    string(REPLACE " " ";" group "${group}")
+    foreach(name IN LISTS group)
+      if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}_test.cpp)
+        set_source_files_properties(${name}_test.cpp PROPERTIES UNITY_GROUP anim_tests_${anim_group_number})
+      endif()
+    endforeach()
+  endforeach()
 endif()
 # Importers (anim/io) and their optional dependencies.
 include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake)
