@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (50 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (51 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -4695,6 +4695,43 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
 // by callbacks pass through and leave the controller consistent (docs/controller.md,
 // "Callbacks").
 
+// ---- begin anim/controller/detail/call_errors.hpp ----
+// The errors the controller's calls return for bad arguments, each naming the call. Plain
+// inline functions rather than members of the controller template, so they are compiled once
+// per program instead of once per controller type (docs/benchmarks.md, "Compile time").
+
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+namespace anim::detail {
+
+/// `s` with "where: " in front of its message.
+inline status prefixed(const char* where, const status& s) {
+    return {s.code(), std::string(where) + ": " + s.message()};
+}
+
+inline status out_of_range(const char* where, std::size_t index) {
+    return {errc::out_of_range, std::string(where) + ": index " + std::to_string(index) + " is out of range"};
+}
+
+/// A non_finite error "where: what is not finite" unless `value` is finite.
+inline status check_finite(const char* where, const char* what, float value) {
+    if (std::isfinite(value)) return {};
+    return {errc::non_finite, std::string(where) + ": " + what + " is not finite"};
+}
+
+/// Fade times must be finite and >= 0.
+inline status check_fade(const char* where, float fade) {
+    if (!std::isfinite(fade)) return {errc::non_finite, std::string(where) + ": fade time is not finite"};
+    if (fade < 0.0f)
+        return {errc::invalid_argument, std::string(where) + ": fade time " + std::to_string(fade) + " is negative"};
+    return {};
+}
+
+}  // namespace anim::detail
+// ---- end anim/controller/detail/call_errors.hpp ----
 
 #include <algorithm>
 #include <cmath>
@@ -4801,7 +4838,7 @@ public:
 
     /// Replaces the parameters of instance `index`; animation and instance index must stay.
     status update_animation(std::size_t index, const parameters& p) {
-        if (index >= instances_.size()) return fail(out_of_range("update_animation", index));
+        if (index >= instances_.size()) return fail(detail::out_of_range("update_animation", index));
         auto& inst = instances_[index];
         if (p.animation() != inst.params.animation())
             return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
@@ -4820,7 +4857,7 @@ public:
 
     /// Removes instance `index` at once.
     status remove_animation(std::size_t index) {
-        if (index >= instances_.size()) return fail(out_of_range("remove_animation", index));
+        if (index >= instances_.size()) return fail(detail::out_of_range("remove_animation", index));
         release_instance_index(instances_[index]);
         instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
         order_dirty_ = true;
@@ -4870,8 +4907,8 @@ public:
 
     /// Fades the last instance of `animation` to `weight` over `time` seconds.
     bool fade(ref clip, float weight, float time) {
-        if (!std::isfinite(weight)) return report_error({errc::non_finite, "fade: weight is not finite"}), false;
-        if (auto s = check_fade("fade", time); !s) return report_error(std::move(s)), false;
+        if (auto s = detail::check_finite("fade", "weight", weight); !s) return failed(std::move(s), false);
+        if (auto s = detail::check_fade("fade", time); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (!p) return false;
         p->target_weight = weight;
@@ -4881,7 +4918,7 @@ public:
 
     /// Fades out and removes the last instance of `animation`.
     bool stop(ref clip, float fade = 0.0f) {
-        if (auto s = check_fade("stop", fade); !s) return report_error(std::move(s)), false;
+        if (auto s = detail::check_fade("stop", fade); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) remove_delayed(*p, fade);
         return p != nullptr;
@@ -4891,7 +4928,7 @@ public:
     /// Like stop_layer but keeps the instance at list position `except`, which must exist
     /// (out of range is an error and stops nothing).
     std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
-        if (except >= instances_.size()) return report_error(out_of_range("stop_layer_except", except)), 0;
+        if (except >= instances_.size()) return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
         return stop_if("stop_layer_except", fade,
                        [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
     }
@@ -4900,15 +4937,16 @@ public:
     }
 
     bool update_animation_time(ref clip, float time) {
-        if (!std::isfinite(time)) return report_error({errc::non_finite, "update_animation_time: time is not finite"}), false;
+        if (auto s = detail::check_finite("update_animation_time", "time", time); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->set_time(time);
         return p != nullptr;
     }
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
     bool update_animation_weight(ref clip, float weight, float fade = 0.0f) {
-        if (!std::isfinite(weight)) return report_error({errc::non_finite, "update_animation_weight: weight is not finite"}), false;
-        if (auto s = check_fade("update_animation_weight", fade); !s) return report_error(std::move(s)), false;
+        if (auto s = detail::check_finite("update_animation_weight", "weight", weight); !s)
+            return failed(std::move(s), false);
+        if (auto s = detail::check_fade("update_animation_weight", fade); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (!p) return false;
         if (fade > 0.0f) {
@@ -4921,7 +4959,7 @@ public:
         return true;
     }
     bool update_animation_speed(ref clip, float speed) {
-        if (!std::isfinite(speed)) return report_error({errc::non_finite, "update_animation_speed: speed is not finite"}), false;
+        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->speed = speed;
         return p != nullptr;
@@ -5079,8 +5117,8 @@ private:
 
     /// add_animation, with errors naming `where` (the public call the user made).
     std::size_t add_as(const char* where, parameters p) {
-        if (!node_status_) return report_error(detached(where)), npos;
-        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        if (!node_status_) return failed(detached(where), npos);
+        if (auto s = p.validate(); !s) return failed(detail::prefixed(where, s), npos);
         p.instance_index = instance_indices_.acquire(p.animation().get());
         instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
         order_.reserve(instances_.size());       // so that rebuilding the order never allocates
@@ -5090,7 +5128,7 @@ private:
     }
 
     std::size_t play_new_as(const char* where, parameters p, float fade) {
-        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (auto s = detail::check_fade(where, fade); !s) return failed(std::move(s), npos);
         if (fade > 0.0f) {
             p.weight = 0.0f;
             p.target_weight_delay = fade;
@@ -5099,8 +5137,8 @@ private:
     }
 
     std::size_t play_existing_as(const char* where, const parameters& p, float fade) {
-        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
-        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        if (auto s = detail::check_fade(where, fade); !s) return failed(std::move(s), npos);
+        if (auto s = p.validate(); !s) return failed(detail::prefixed(where, s), npos);
         const std::size_t index = find_last_animation(p.animation().get(), p.layer);
         if (index == npos) return play_new_as(where, p, fade);
         auto& existing = instances_[index].params;
@@ -5111,10 +5149,6 @@ private:
             existing.target_weight_delay = fade;
         }
         return index;
-    }
-
-    static status prefixed(const char* where, const status& s) {
-        return {s.code(), std::string(where) + ": " + s.message()};
     }
 
     /// Runs a function when the scope ends, also by an exception.
@@ -5140,6 +5174,12 @@ private:
     status fail(status s) {
         report_error(s);
         return s;
+    }
+    /// Reports `s` and returns `value`, the call's failure value (false, 0 or npos).
+    template <class T>
+    T failed(status s, T value) {
+        report_error(std::move(s));
+        return value;
     }
     void attach() {
         if (node_ == node_handle{}) {
@@ -5167,18 +5207,7 @@ private:
         if (node_status_) return {};
         return fail(detached(where));
     }
-    status detached(const char* where) const {
-        return {node_status_.code(), std::string(where) + ": " + node_status_.message()};
-    }
-
-    static status out_of_range(const char* where, std::size_t index) {
-        return {errc::out_of_range, std::string(where) + ": index " + std::to_string(index) + " is out of range"};
-    }
-    static status check_fade(const char* where, float fade) {
-        if (!std::isfinite(fade)) return {errc::non_finite, std::string(where) + ": fade time is not finite"};
-        if (fade < 0.0f) return {errc::invalid_argument, std::string(where) + ": fade time " + std::to_string(fade) + " is negative"};
-        return {};
-    }
+    status detached(const char* where) const { return detail::prefixed(where, node_status_); }
 
     /// Passes binding errors not yet reported to the error callback. A member counter, so a
     /// callback that re-enters apply() does not report an error twice.
@@ -5232,10 +5261,13 @@ private:
 
     template <class Pred>
     std::size_t stop_if(const char* where, float fade, Pred pred) {
-        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), 0;
+        if (auto s = detail::check_fade(where, fade); !s) return failed(std::move(s), std::size_t{0});
         std::size_t count = 0;
-        for (std::size_t i = 0; i < instances_.size(); ++i)
-            if (pred(i)) remove_delayed(instances_[i].params, fade), ++count;
+        for (std::size_t i = 0; i < instances_.size(); ++i) {
+            if (!pred(i)) continue;
+            remove_delayed(instances_[i].params, fade);
+            ++count;
+        }
         return count;
     }
 
