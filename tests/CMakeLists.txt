@@ -9,8 +9,8 @@ target_include_directories(anim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME anim_tests COMMAND anim_tests)
 # Unity groups (docs/benchmarks.md, "Compile time"): every test file instantiates the same
 # controller, so compiling a few files per unit does that work once per group instead of once
-# per file; the suite builds in about a third of the CPU time. Files in one group must not define the same
-# file-local name; a file in no group (a new one, say) is compiled on its own.
+# per file: the suite builds in about a third of the CPU time. Files in one group must not
+# define the same file-local name; a file in no group (a new one, say) is compiled on its own.
 option(ANIM_TESTS_UNITY_BUILD "Compile the anim_tests sources in a few unity groups" ON)
 if(ANIM_TESTS_UNITY_BUILD)
   set_target_properties(anim_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
