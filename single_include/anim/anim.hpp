@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (43 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (56 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -70,11 +70,19 @@ constexpr name_hash hash_name(std::string_view name) noexcept {
 // ---- begin anim/core/math.hpp ----
 // Math types (GLM) plus the few helpers every part of the library shares.
 
-#include <glm/glm.hpp>
+// Only the GLM parts the library uses (vectors, 3x3/4x4 matrices and their functions,
+// quaternions), not all of <glm/glm.hpp>: see docs/benchmarks.md, "Compile time".
+#include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <cmath>
-#include <ostream>
+#include <iosfwd>
 
 namespace anim {
 
@@ -87,7 +95,10 @@ struct colour {
     friend constexpr colour operator*(colour x, float s) noexcept { return {x.r * s, x.g * s, x.b * s, x.a * s}; }
     friend constexpr colour operator*(float s, colour x) noexcept { return x * s; }
     friend constexpr bool operator==(colour, colour) noexcept = default;
-    friend std::ostream& operator<<(std::ostream& os, colour c) {
+    // A template on the stream so that only <iosfwd> is needed here; the body is compiled
+    // where a program prints, which has <ostream> by then.
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, colour c) {
         return os << "colour(" << c.r << ", " << c.g << ", " << c.b << ", " << c.a << ")";
     }
 };
@@ -140,14 +151,14 @@ inline constexpr glm::quat identity_rotation() noexcept { return glm::quat(1.0f,
 
 namespace glm {
 // doctest and iostream-based diagnostics print GLM values through these.
-template <length_t L, class T, qualifier Q>
-std::ostream& operator<<(std::ostream& os, const vec<L, T, Q>& v) {
+template <class Char, class Traits, length_t L, class T, qualifier Q>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const vec<L, T, Q>& v) {
     os << "vec" << L << "(";
     for (length_t i = 0; i < L; ++i) os << (i ? ", " : "") << v[i];
     return os << ")";
 }
-template <class T, qualifier Q>
-std::ostream& operator<<(std::ostream& os, const qua<T, Q>& q) {
+template <class Char, class Traits, class T, qualifier Q>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const qua<T, Q>& q) {
     return os << "quat(w=" << q.w << ", " << q.x << ", " << q.y << ", " << q.z << ")";
 }
 }  // namespace glm
@@ -274,26 +285,59 @@ private:
 
 }  // namespace anim
 // ---- end anim/core/status.hpp ----
+// ---- begin anim/core/transform_math.hpp ----
+// Matrix maths on anim::transform: the T * R * S matrix of a local transform and the
+// component-wise composition of a parent's transform with a child's (docs/scene_adapter.md).
+
+
+namespace anim::detail {
+
+/// T * R * S as a matrix.
+inline glm::mat4 to_matrix(const transform& t) noexcept {
+    glm::mat4 m = glm::mat4_cast(t.rotation);
+    m[0] *= t.scale.x;
+    m[1] *= t.scale.y;
+    m[2] *= t.scale.z;
+    m[3] = glm::vec4(t.position, 1.0f);
+    return m;
+}
+
+/// `child` expressed in the space `parent` lives in, component-wise. Exact when the parent's
+/// scale is uniform (otherwise a rotated child would need shear, which a transform cannot hold).
+inline transform compose(const transform& parent, const transform& child) noexcept {
+    transform out;
+    out.position = parent.position + parent.rotation * (parent.scale * child.position);
+    out.rotation = parent.rotation * child.rotation;
+    out.scale = parent.scale * child.scale;
+    return out;
+}
+
+}  // namespace anim::detail
+// ---- end anim/core/transform_math.hpp ----
 // ---- begin anim/core/type_list.hpp ----
 // Compile-time list of value types that variant tracks, node variables and attributes use.
 
-#include <boost/hana/contains.hpp>
-#include <boost/hana/index_if.hpp>
-#include <boost/hana/length.hpp>
-#include <boost/hana/equal.hpp>
-#include <boost/hana/type.hpp>
-#include <boost/hana/tuple.hpp>
-#include <boost/hana/unique.hpp>
-#include <boost/hana/sort.hpp>
+// Plain folds rather than Boost.Hana: the list is on every translation unit's path, and Hana's
+// headers cost about a quarter of a second per unit (docs/benchmarks.md, "Compile time").
 
 #include <cstddef>
+#include <type_traits>
 #include <variant>
 
 namespace anim {
 
+namespace detail {
+/// Position of the first `true` in `matches`, or the number of entries when there is none.
+template <std::size_t N>
+constexpr std::size_t first_match(const bool (&matches)[N]) noexcept {
+    for (std::size_t i = 0; i < N; ++i)
+        if (matches[i]) return i;
+    return N;
+}
+}  // namespace detail
+
 template <class... Ts>
 struct type_list {
-    static constexpr auto types = boost::hana::tuple_t<Ts...>;
     static constexpr std::size_t size = sizeof...(Ts);
 
     using variant = std::variant<Ts...>;
@@ -301,11 +345,16 @@ struct type_list {
     template <class T>
     static constexpr bool contains = (std::is_same_v<T, Ts> || ...);
 
-    /// Position of T in the list; only valid when contains<T>.
+    /// Position of T in the list (its first occurrence); the list's size when T is absent.
     template <class T>
-    static constexpr std::size_t index_of =
-        boost::hana::index_if(types, boost::hana::equal.to(boost::hana::type_c<T>)).value_or(
-            boost::hana::size_c<sizeof...(Ts)>);
+    static constexpr std::size_t index_of = [] {
+        if constexpr (sizeof...(Ts) == 0) {
+            return std::size_t{0};
+        } else {
+            constexpr bool matches[] = {std::is_same_v<T, Ts>...};
+            return detail::first_match(matches);
+        }
+    }();
 
     /// The list extended by user types: `anim::default_value_types::append<my_type>`.
     template <class... Us>
@@ -2065,7 +2114,7 @@ using animation = basic_animation<>;
 // ---- begin anim/parameters/blend_mode.hpp ----
 
 #include <cstdint>
-#include <ostream>
+#include <iosfwd>
 
 namespace anim {
 
@@ -2076,7 +2125,11 @@ enum class blend_mode : std::uint8_t {
 };
 
 inline const char* to_string(blend_mode mode) noexcept { return mode == blend_mode::lerp ? "lerp" : "additive"; }
-inline std::ostream& operator<<(std::ostream& os, blend_mode mode) { return os << to_string(mode); }
+// A template on the stream so that <iosfwd> suffices here (docs/benchmarks.md, "Compile time").
+template <class Char, class Traits>
+std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, blend_mode mode) {
+    return os << to_string(mode);
+}
 
 }  // namespace anim
 // ---- end anim/parameters/blend_mode.hpp ----
@@ -2084,7 +2137,7 @@ inline std::ostream& operator<<(std::ostream& os, blend_mode mode) { return os <
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <ostream>
+#include <iosfwd>
 #include <string>
 
 namespace anim {
@@ -2184,7 +2237,9 @@ public:
 
     friend bool operator==(const basic_animation_parameters&, const basic_animation_parameters&) = default;
 
-    friend std::ostream& operator<<(std::ostream& os, const basic_animation_parameters& p) {
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os,
+                                                        const basic_animation_parameters& p) {
         os << "{animation=" << (p.animation_ ? "'" + p.animation_->name() + "'" : std::string("null"))
            << " instance_index=" << p.instance_index << " looped=" << p.looped
            << " remove_on_completion=" << p.remove_on_completion << " layer=" << p.layer
@@ -2897,39 +2952,149 @@ result<reflected_member<ValueTypes>> reflect_member(S& object, std::string_view 
 
 }  // namespace anim
 // ---- end anim/scene/reflected_member.hpp ----
-// ---- begin anim/scene/embedded_scene.hpp ----
-// The embedded default scene graph, for users who have none of their own (and for the
-// library's tests and examples). A scene owns a tree of named nodes; each node has a local
-// transform, named variables and components. Components are a type name plus named
-// attributes; the animated model component adds a skeleton (bones are scene nodes) and morph
-// weights. basic_embedded_adapter (embedded_adapter.hpp) connects it to the controller.
-//
-// Addresses are stable: nodes, components, variables and attributes are never moved once
-// created, so the adapter resolves a track once to a pointer and writes through it every
-// frame. Anything that can invalidate such a pointer or change what a path resolves to bumps
-// scene::structure_version(), which tells the controller to re-resolve.
-//
-// World transforms are computed on demand from the parent chain rather than cached, so
-// writing the local transforms of different nodes from different threads is race-free (bone
-// pose evaluation of different skeletons runs concurrently).
+// ---- begin anim/scene/node_attribute.hpp ----
+// The attributes a node has by itself, without a component (`@/Position`, `@/Rotation`,
+// `@/Scale`, `@/Name`): their path names, in one table, and their value types. Adapters
+// resolve the node part of an attribute path with resolve_node_attribute and check the
+// track's type with check_node_attribute_type, so every adapter spells and reports them
+// alike (docs/scene_adapter.md, "Node attributes").
 
 
-#include <algorithm>
-#include <cassert>
-#include <compare>
 #include <cstddef>
 #include <cstdint>
-#include <functional>
-#include <iterator>
-#include <map>
-#include <memory>
 #include <string>
 #include <string_view>
-#include <type_traits>
-#include <unordered_map>
-#include <utility>
-#include <variant>
-#include <vector>
+
+namespace anim {
+
+enum class node_attribute : std::uint8_t {
+    position,  ///< local position, glm::vec3
+    rotation,  ///< local rotation, glm::quat
+    scale,     ///< local scale, glm::vec3
+    name,      ///< the node's name, std::string
+};
+
+/// A set of node attributes, for adapters that support only some (bit i = enumerator i).
+using node_attribute_set = std::uint8_t;
+
+constexpr node_attribute_set node_attribute_bit(node_attribute a) noexcept {
+    return static_cast<node_attribute_set>(1u << static_cast<unsigned>(a));
+}
+/// Position, rotation and scale: what every scene graph with local transforms has.
+inline constexpr node_attribute_set transform_attributes = node_attribute_bit(node_attribute::position) |
+                                                          node_attribute_bit(node_attribute::rotation) |
+                                                          node_attribute_bit(node_attribute::scale);
+inline constexpr node_attribute_set all_node_attributes =
+    transform_attributes | node_attribute_bit(node_attribute::name);
+
+struct node_attribute_entry {
+    std::string_view name;  ///< as written in attribute paths
+    node_attribute attribute;
+};
+
+/// The one place where node attribute names are spelt.
+inline constexpr node_attribute_entry node_attribute_table[] = {
+    {"Position", node_attribute::position},
+    {"Rotation", node_attribute::rotation},
+    {"Scale", node_attribute::scale},
+    {"Name", node_attribute::name},
+};
+
+/// The entry called `name`, or null.
+constexpr const node_attribute_entry* find_node_attribute(std::string_view name) noexcept {
+    for (const node_attribute_entry& e : node_attribute_table)
+        if (e.name == name) return &e;
+    return nullptr;
+}
+
+constexpr std::string_view node_attribute_name(node_attribute a) noexcept {
+    for (const node_attribute_entry& e : node_attribute_table)
+        if (e.attribute == a) return e.name;
+    return "none";
+}
+
+/// The value type of each node attribute.
+template <node_attribute A>
+struct node_attribute_value {
+    using type = glm::vec3;
+};
+template <>
+struct node_attribute_value<node_attribute::rotation> {
+    using type = glm::quat;
+};
+template <>
+struct node_attribute_value<node_attribute::name> {
+    using type = std::string;
+};
+
+namespace detail {
+
+/// "attribute 'Position' of node 'x'": how errors name a node attribute.
+inline std::string describe_node_attribute(std::string_view attribute, std::string_view where) {
+    std::string text = "attribute '";
+    text.append(attribute).append("' of ").append(where);
+    return text;
+}
+
+template <class T, class ValueTypes>
+status check_value_type(std::string_view attribute, std::string_view where, std::size_t type_index) {
+    if constexpr (!ValueTypes::template contains<T>) {
+        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
+                                         std::string(value_type_name<T>()) + ", which is not in the value type list"};
+    } else {
+        if (type_index == ValueTypes::template index_of<T>) return {};
+        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
+                                         std::string(value_type_name<T>()) + " but the track has type " +
+                                         value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+    }
+}
+
+}  // namespace detail
+
+/// The node attribute that `path` names (its component must be empty), if it is one of
+/// `supported`. `where` names the node in messages ("node 'Hips'"); `listing` says what the
+/// node has instead, e.g. "node attributes: Position, Rotation, Scale".
+inline result<node_attribute> resolve_node_attribute(const attribute_path& path, std::string_view where,
+                                                     node_attribute_set supported, std::string_view listing) {
+    const node_attribute_entry* e = find_node_attribute(path.attribute);
+    if (!e || !(supported & node_attribute_bit(e->attribute))) {
+        std::string text(where);
+        text.append(" has no attribute '").append(path.attribute).append("' (").append(listing).append(")");
+        return status{errc::unresolved_binding, std::move(text)};
+    }
+    if (!path.sub.empty())
+        return status{errc::unresolved_binding, detail::describe_node_attribute(path.attribute, where) +
+                                                    " has no sub-attribute '" + std::string(path.sub) + "'"};
+    return e->attribute;
+}
+
+/// Whether a track whose type is at `type_index` in ValueTypes may animate attribute `a`.
+template <class ValueTypes>
+status check_node_attribute_type(node_attribute a, std::string_view where, std::size_t type_index) {
+    const std::string_view name = node_attribute_name(a);
+    switch (a) {
+    case node_attribute::position:
+        return detail::check_value_type<node_attribute_value<node_attribute::position>::type, ValueTypes>(name, where,
+                                                                                                           type_index);
+    case node_attribute::rotation:
+        return detail::check_value_type<node_attribute_value<node_attribute::rotation>::type, ValueTypes>(name, where,
+                                                                                                           type_index);
+    case node_attribute::scale:
+        return detail::check_value_type<node_attribute_value<node_attribute::scale>::type, ValueTypes>(name, where,
+                                                                                                        type_index);
+    case node_attribute::name:
+        return detail::check_value_type<node_attribute_value<node_attribute::name>::type, ValueTypes>(name, where,
+                                                                                                       type_index);
+    }
+    return {errc::invalid_argument, "unknown node attribute"};
+}
+
+}  // namespace anim
+// ---- end anim/scene/node_attribute.hpp ----
+// ---- begin anim/scene/scene_fwd.hpp ----
+// Declarations of the embedded scene's classes (their default value types are declared once,
+// here): scene.hpp, scene_node.hpp, component.hpp, animated_model.hpp, embedded_adapter.hpp.
+
 
 namespace anim {
 
@@ -2944,24 +3109,21 @@ class basic_animated_model;
 template <class ValueTypes = default_value_types>
 class basic_embedded_adapter;
 
-namespace detail {
+}  // namespace anim
+// ---- end anim/scene/scene_fwd.hpp ----
+// ---- begin anim/scene/component.hpp ----
+// A node's generic component of the embedded scene: a type name plus named attributes.
 
-template <class T>
-T default_value() {
-    // A zero quaternion is not a rotation; identity is the neutral default.
-    if constexpr (std::is_same_v<T, glm::quat>) return identity_rotation();
-    else return T{};
-}
+// ---- begin anim/scene/detail/named_values.hpp ----
+// Values by name with stable addresses: node variables and component attributes.
 
-/// A value holding the default of the type at `index` (precondition: index < size).
-template <class... Ts>
-std::variant<Ts...> default_value_at(const type_list<Ts...>*, std::size_t index) {
-    std::variant<Ts...> out;
-    [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((I == index ? (void)out.template emplace<I>(default_value<Ts>()) : (void)0), ...);
-    }(std::index_sequence_for<Ts...>{});
-    return out;
-}
+#include <map>  // also declares std::less<>, the transparent comparator used here
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+namespace anim::detail {
 
 /// Values by name, shared by node variables and component attributes. Ordered and
 /// node-based, so the adapter's pointers to values survive insertions.
@@ -3010,79 +3172,15 @@ private:
     map values_;
 };
 
-/// T * R * S as a matrix.
-inline glm::mat4 to_matrix(const transform& t) noexcept {
-    glm::mat4 m = glm::mat4_cast(t.rotation);
-    m[0] *= t.scale.x;
-    m[1] *= t.scale.y;
-    m[2] *= t.scale.z;
-    m[3] = glm::vec4(t.position, 1.0f);
-    return m;
-}
+}  // namespace anim::detail
+// ---- end anim/scene/detail/named_values.hpp ----
 
-/// `child` expressed in the space `parent` lives in, component-wise. Exact when the parent's
-/// scale is uniform (otherwise a rotated child would need shear, which a transform cannot hold).
-inline transform compose(const transform& parent, const transform& child) noexcept {
-    transform out;
-    out.position = parent.position + parent.rotation * (parent.scale * child.position);
-    out.rotation = parent.rotation * child.rotation;
-    out.scale = parent.scale * child.scale;
-    return out;
-}
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
 
-/// A random-access range of T& over an array of owning pointers, so callers see nodes and
-/// components rather than how they are stored. Hand-written instead of std::views::transform
-/// because some compiler/library pairs (clang 14 with libstdc++ 12) reject that in headers.
-template <class T, class Holder>
-class pointee_range {
-public:
-    class iterator {
-    public:
-        using iterator_concept = std::random_access_iterator_tag;
-        using iterator_category = std::random_access_iterator_tag;
-        using value_type = std::remove_const_t<T>;
-        using difference_type = std::ptrdiff_t;
-        using pointer = T*;
-        using reference = T&;
-
-        iterator() = default;
-        explicit iterator(const Holder* at) noexcept : at_(at) {}
-
-        reference operator*() const noexcept { return **at_; }
-        pointer operator->() const noexcept { return at_->get(); }
-        reference operator[](difference_type n) const noexcept { return *at_[n]; }
-        iterator& operator++() noexcept { ++at_; return *this; }
-        iterator operator++(int) noexcept { iterator old = *this; ++at_; return old; }
-        iterator& operator--() noexcept { --at_; return *this; }
-        iterator operator--(int) noexcept { iterator old = *this; --at_; return old; }
-        iterator& operator+=(difference_type n) noexcept { at_ += n; return *this; }
-        iterator& operator-=(difference_type n) noexcept { at_ -= n; return *this; }
-        friend iterator operator+(iterator i, difference_type n) noexcept { return i += n; }
-        friend iterator operator+(difference_type n, iterator i) noexcept { return i += n; }
-        friend iterator operator-(iterator i, difference_type n) noexcept { return i -= n; }
-        friend difference_type operator-(iterator a, iterator b) noexcept { return a.at_ - b.at_; }
-        friend bool operator==(iterator, iterator) = default;
-        friend auto operator<=>(iterator, iterator) = default;
-
-    private:
-        const Holder* at_ = nullptr;
-    };
-
-    pointee_range(const Holder* first, std::size_t count) noexcept : first_(first), count_(count) {}
-    iterator begin() const noexcept { return iterator(first_); }
-    iterator end() const noexcept { return iterator(first_ + count_); }
-    std::size_t size() const noexcept { return count_; }
-    bool empty() const noexcept { return count_ == 0; }
-    T& operator[](std::size_t i) const noexcept { return *first_[i]; }
-    T& front() const noexcept { return *first_[0]; }
-    T& back() const noexcept { return *first_[count_ - 1]; }
-
-private:
-    const Holder* first_;
-    std::size_t count_;
-};
-
-}  // namespace detail
+namespace anim {
 
 /// A generic component: a type name ("CollisionShape", "Light", ...) plus named attributes of
 /// the scene's value types. Attribute names may contain spaces.
@@ -3144,6 +3242,21 @@ private:
     detail::named_values<value_type> attributes_;
 };
 
+using component = basic_component<>;
+
+}  // namespace anim
+// ---- end anim/scene/component.hpp ----
+// ---- begin anim/scene/reflected_component.hpp ----
+// A component of the embedded scene that holds a user struct reflected with Boost.Hana.
+
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace anim {
+
 /// A component that holds a user struct reflected with Boost.Hana (BOOST_HANA_DEFINE_STRUCT or
 /// BOOST_HANA_ADAPT_STRUCT): tracks animate its members by name, `Node/@Light/Color`, with the
 /// member's type checked against the track's at bind time (docs/scene_adapter.md).
@@ -3170,6 +3283,26 @@ private:
 
     S data_;
 };
+
+template <reflected_struct S>
+using reflected_component = basic_reflected_component<default_value_types, S>;
+
+}  // namespace anim
+// ---- end anim/scene/reflected_component.hpp ----
+// ---- begin anim/scene/animated_model.hpp ----
+// The "AnimatedModel" component of the embedded scene: a skeleton of scene nodes plus morph
+// weights.
+
+
+#include <algorithm>
+#include <cassert>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace anim {
 
 /// The "AnimatedModel" component: a skeleton whose bones are scene nodes (usually
 /// descendants of the model's node) plus morph weights. A bone's pose is its node's local
@@ -3235,6 +3368,120 @@ private:
     std::vector<node_type*> bones_;
     std::vector<float> morph_weights_;
 };
+
+using animated_model = basic_animated_model<>;
+
+}  // namespace anim
+// ---- end anim/scene/animated_model.hpp ----
+// ---- begin anim/scene/scene_node.hpp ----
+// A named node of the embedded scene: hierarchy, local transform, variables, components.
+
+// ---- begin anim/scene/detail/default_value.hpp ----
+// The value a node variable starts with when a track creates it: the type's default, except
+// identity for rotations.
+
+
+#include <cstddef>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+namespace anim::detail {
+
+template <class T>
+T default_value() {
+    // A zero quaternion is not a rotation; identity is the neutral default.
+    if constexpr (std::is_same_v<T, glm::quat>) return identity_rotation();
+    else return T{};
+}
+
+/// A value holding the default of the type at `index` (precondition: index < size).
+template <class... Ts>
+std::variant<Ts...> default_value_at(const type_list<Ts...>*, std::size_t index) {
+    std::variant<Ts...> out;
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+        ((I == index ? (void)out.template emplace<I>(default_value<Ts>()) : (void)0), ...);
+    }(std::index_sequence_for<Ts...>{});
+    return out;
+}
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/default_value.hpp ----
+// ---- begin anim/scene/detail/pointee_range.hpp ----
+// A range of references over an array of owning pointers (how nodes hand out children and
+// components).
+
+#include <compare>
+#include <cstddef>
+#include <iterator>
+#include <type_traits>
+
+namespace anim::detail {
+
+/// A random-access range of T& over an array of owning pointers, so callers see nodes and
+/// components rather than how they are stored. Hand-written instead of std::views::transform
+/// because some compiler/library pairs (clang 14 with libstdc++ 12) reject that in headers.
+template <class T, class Holder>
+class pointee_range {
+public:
+    class iterator {
+    public:
+        using iterator_concept = std::random_access_iterator_tag;
+        using iterator_category = std::random_access_iterator_tag;
+        using value_type = std::remove_const_t<T>;
+        using difference_type = std::ptrdiff_t;
+        using pointer = T*;
+        using reference = T&;
+
+        iterator() = default;
+        explicit iterator(const Holder* at) noexcept : at_(at) {}
+
+        reference operator*() const noexcept { return **at_; }
+        pointer operator->() const noexcept { return at_->get(); }
+        reference operator[](difference_type n) const noexcept { return *at_[n]; }
+        iterator& operator++() noexcept { ++at_; return *this; }
+        iterator operator++(int) noexcept { iterator old = *this; ++at_; return old; }
+        iterator& operator--() noexcept { --at_; return *this; }
+        iterator operator--(int) noexcept { iterator old = *this; --at_; return old; }
+        iterator& operator+=(difference_type n) noexcept { at_ += n; return *this; }
+        iterator& operator-=(difference_type n) noexcept { at_ -= n; return *this; }
+        friend iterator operator+(iterator i, difference_type n) noexcept { return i += n; }
+        friend iterator operator+(difference_type n, iterator i) noexcept { return i += n; }
+        friend iterator operator-(iterator i, difference_type n) noexcept { return i -= n; }
+        friend difference_type operator-(iterator a, iterator b) noexcept { return a.at_ - b.at_; }
+        friend bool operator==(iterator, iterator) = default;
+        friend auto operator<=>(iterator, iterator) = default;
+
+    private:
+        const Holder* at_ = nullptr;
+    };
+
+    pointee_range(const Holder* first, std::size_t count) noexcept : first_(first), count_(count) {}
+    iterator begin() const noexcept { return iterator(first_); }
+    iterator end() const noexcept { return iterator(first_ + count_); }
+    std::size_t size() const noexcept { return count_; }
+    bool empty() const noexcept { return count_ == 0; }
+    T& operator[](std::size_t i) const noexcept { return *first_[i]; }
+    T& front() const noexcept { return *first_[0]; }
+    T& back() const noexcept { return *first_[count_ - 1]; }
+
+private:
+    const Holder* first_;
+    std::size_t count_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/pointee_range.hpp ----
+
+#include <algorithm>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace anim {
 
 /// A named node. Created only through basic_scene::root() and create_child(); its address
 /// stays valid until it (or an ancestor) is removed.
@@ -3473,6 +3720,22 @@ private:
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
 };
 
+using scene_node = basic_scene_node<>;
+
+}  // namespace anim
+// ---- end anim/scene/scene_node.hpp ----
+// ---- begin anim/scene/scene.hpp ----
+// The embedded scene: owns the node tree and counts structure changes.
+
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+namespace anim {
+
 /// Owns the node tree. Neither copyable nor movable: nodes point back to their scene.
 template <class ValueTypes>
 class basic_scene {
@@ -3520,14 +3783,83 @@ private:
 };
 
 using scene = basic_scene<>;
-using scene_node = basic_scene_node<>;
-using component = basic_component<>;
-using animated_model = basic_animated_model<>;
-template <reflected_struct S>
-using reflected_component = basic_reflected_component<default_value_types, S>;
 
 }  // namespace anim
+// ---- end anim/scene/scene.hpp ----
+// ---- begin anim/scene/embedded_scene.hpp ----
+// The embedded default scene graph, for users who have none of their own (and for the
+// library's tests and examples). A scene owns a tree of named nodes; each node has a local
+// transform, named variables and components. Components are a type name plus named
+// attributes; the animated model component adds a skeleton (bones are scene nodes) and morph
+// weights. basic_embedded_adapter (embedded_adapter.hpp) connects it to the controller.
+//
+// Addresses are stable: nodes, components, variables and attributes are never moved once
+// created, so the adapter resolves a track once to a pointer and writes through it every
+// frame. Anything that can invalidate such a pointer or change what a path resolves to bumps
+// scene::structure_version(), which tells the controller to re-resolve.
+//
+// World transforms are computed on demand from the parent chain rather than cached, so
+// writing the local transforms of different nodes from different threads is race-free (bone
+// pose evaluation of different skeletons runs concurrently).
+//
+// Each class has its own header; this one gathers them.
+
 // ---- end anim/scene/embedded_scene.hpp ----
+// ---- begin anim/scene/embedded_attribute_handle.hpp ----
+// What a variant track of the embedded scene writes to, resolved once from its attribute path
+// by basic_embedded_adapter::resolve_attribute: one alternative per kind of target, each
+// holding exactly what a write needs (docs/scene_adapter.md, "The embedded adapter").
+
+
+#include <cstddef>
+#include <variant>
+
+namespace anim {
+
+namespace embedded_target {
+
+/// A node's own attribute: Position, Rotation, Scale or Name. A write of another name bumps
+/// the structure version (bindings are by name).
+template <class ValueTypes>
+struct node_attribute_target {
+    basic_scene_node<ValueTypes>* node = nullptr;
+    node_attribute attribute = node_attribute::position;
+    friend bool operator==(const node_attribute_target&, const node_attribute_target&) = default;
+};
+
+/// A node variable or a component attribute, written in place.
+template <class ValueTypes>
+struct stored_value {
+    typename ValueTypes::variant* value = nullptr;
+    friend bool operator==(const stored_value&, const stored_value&) = default;
+};
+
+/// Morph weight `index` of an animated model (float).
+template <class ValueTypes>
+struct morph_weight {
+    basic_animated_model<ValueTypes>* model = nullptr;
+    std::size_t index = 0;
+    friend bool operator==(const morph_weight&, const morph_weight&) = default;
+};
+
+/// A member of a reflected component's struct.
+template <class ValueTypes>
+struct struct_member {
+    reflected_member<ValueTypes> member{};
+    friend bool operator==(const struct_member&, const struct_member&) = default;
+};
+
+}  // namespace embedded_target
+
+/// Empty (std::monostate, the default) means unresolved: writes do nothing.
+template <class ValueTypes>
+using embedded_attribute_handle =
+    std::variant<std::monostate, embedded_target::node_attribute_target<ValueTypes>,
+                 embedded_target::stored_value<ValueTypes>, embedded_target::morph_weight<ValueTypes>,
+                 embedded_target::struct_member<ValueTypes>>;
+
+}  // namespace anim
+// ---- end anim/scene/embedded_attribute_handle.hpp ----
 // ---- begin anim/scene/embedded_adapter.hpp ----
 // The scene adapter for the embedded scene graph (embedded_scene.hpp). It is also the
 // reference for writing adapters of foreign scene graphs: see docs/scene_adapter.md.
@@ -3541,35 +3873,11 @@ using reflected_component = basic_reflected_component<default_value_types, S>;
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <string_view>
 #include <variant>
 
 namespace anim {
-
-/// What a variant track writes to, resolved from its attribute path.
-template <class ValueTypes>
-struct embedded_attribute_handle {
-    enum class kind : std::uint8_t {
-        none,      ///< unresolved; writes do nothing
-        position,  ///< node's local position (vec3)
-        rotation,  ///< node's local rotation (quat)
-        scale,     ///< node's local scale (vec3)
-        name,      ///< node's name (string); a changed name bumps the structure version
-        value,     ///< a node variable or a component attribute, via `value`
-        morph,     ///< morph weight `index` of `model` (float)
-        member,    ///< a member of a reflected component's struct, via `member`
-    };
-
-    kind target = kind::none;
-    std::size_t type_index = 0;                           ///< position in ValueTypes of the value written
-    basic_scene_node<ValueTypes>* node = nullptr;         ///< position, rotation, scale, name
-    typename ValueTypes::variant* value = nullptr;        ///< value
-    basic_animated_model<ValueTypes>* model = nullptr;    ///< morph
-    std::size_t index = 0;                                ///< morph
-    reflected_member<ValueTypes> member{};                ///< member
-
-    friend bool operator==(const embedded_attribute_handle&, const embedded_attribute_handle&) = default;
-};
 
 template <class ValueTypes>
 class basic_embedded_adapter {
@@ -3642,53 +3950,31 @@ public:
         if (c->reflected()) {
             auto member = c->reflect(path.attribute, type_index, where);
             if (!member) return member.error();
-            attribute_handle h;
-            h.target = attribute_handle::kind::member;
-            h.type_index = type_index;
-            h.member = *member;
-            return h;
+            return attribute_handle{embedded_target::struct_member<ValueTypes>{*member}};
         }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
             return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
         if (v->index() != type_index)
             return mismatch("attribute '" + std::string(path.attribute) + "' of " + where, v->index(), type_index);
-        return value_handle(*v, type_index);
+        return attribute_handle{embedded_target::stored_value<ValueTypes>{v}};
     }
 
     /// Writes `value` (of the resolved type) through h. A value whose type no longer matches
     /// the target (the user changed an attribute's type since resolution) is dropped.
     void write_attribute(const attribute_handle& h, const value_type& value) const {
-        using kind = typename attribute_handle::kind;
-        switch (h.target) {
-        case kind::none: return;
-        case kind::position:
-            if constexpr (ValueTypes::template contains<glm::vec3>)
-                if (const auto* p = std::get_if<glm::vec3>(&value)) h.node->set_position(*p);
-            return;
-        case kind::rotation:
-            if constexpr (ValueTypes::template contains<glm::quat>)
-                if (const auto* q = std::get_if<glm::quat>(&value)) h.node->set_rotation(*q);
-            return;
-        case kind::scale:
-            if constexpr (ValueTypes::template contains<glm::vec3>)
-                if (const auto* s = std::get_if<glm::vec3>(&value)) h.node->set_scale(*s);
-            return;
-        case kind::name:
-            if constexpr (ValueTypes::template contains<std::string>)
-                if (const auto* s = std::get_if<std::string>(&value)) h.node->set_name(*s);
-            return;
-        case kind::value:
-            if (h.value->index() == value.index()) *h.value = value;
-            return;
-        case kind::morph:
+        if (const auto* n = std::get_if<embedded_target::node_attribute_target<ValueTypes>>(&h)) {
+            write_node_attribute(*n, value);
+        } else if (const auto* v = std::get_if<embedded_target::stored_value<ValueTypes>>(&h)) {
+            if (v->value->index() == value.index()) *v->value = value;
+        } else if (const auto* m = std::get_if<embedded_target::morph_weight<ValueTypes>>(&h)) {
             if constexpr (ValueTypes::template contains<float>) {
                 // Bounds-checked because morph_weights() can be resized without a version bump.
-                auto& weights = h.model->morph_weights();
-                if (const auto* w = std::get_if<float>(&value); w && h.index < weights.size()) weights[h.index] = *w;
+                auto& weights = m->model->morph_weights();
+                if (const auto* w = std::get_if<float>(&value); w && m->index < weights.size()) weights[m->index] = *w;
             }
-            return;
-        case kind::member: h.member.assign(value); return;
+        } else if (const auto* r = std::get_if<embedded_target::struct_member<ValueTypes>>(&h)) {
+            r->member.assign(value);
         }
     }
 
@@ -3701,18 +3987,35 @@ public:
 
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
-        using kind = typename attribute_handle::kind;
         const std::string where = "node '" + n.name() + "'";
-        const std::string_view attr = path.attribute;
-        if (attr == "Variables") return resolve_variable(n, path, type_index, where);
-        if (!path.sub.empty() && (attr == "Position" || attr == "Rotation" || attr == "Scale" || attr == "Name"))
-            return no_sub_attribute(path, where);
-        if (attr == "Position") return node_handle_of<glm::vec3>(n, kind::position, type_index, where);
-        if (attr == "Rotation") return node_handle_of<glm::quat>(n, kind::rotation, type_index, where);
-        if (attr == "Scale") return node_handle_of<glm::vec3>(n, kind::scale, type_index, where);
-        if (attr == "Name") return node_handle_of<std::string>(n, kind::name, type_index, where);
-        return status{errc::unresolved_binding, where + " has no attribute '" + std::string(attr) +
-                                                    "' (node attributes: Position, Rotation, Scale, Name, Variables)"};
+        if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
+        const auto attribute = anim::resolve_node_attribute(path, where, all_node_attributes,
+                                                            "node attributes: Position, Rotation, Scale, Name, Variables");
+        if (!attribute) return attribute.error();
+        if (auto s = check_node_attribute_type<ValueTypes>(*attribute, where, type_index); !s) return s;
+        return attribute_handle{embedded_target::node_attribute_target<ValueTypes>{&n, *attribute}};
+    }
+
+    static void write_node_attribute(const embedded_target::node_attribute_target<ValueTypes>& target,
+                                     const value_type& value) {
+        switch (target.attribute) {
+        case node_attribute::position:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* p = std::get_if<glm::vec3>(&value)) target.node->set_position(*p);
+            return;
+        case node_attribute::rotation:
+            if constexpr (ValueTypes::template contains<glm::quat>)
+                if (const auto* q = std::get_if<glm::quat>(&value)) target.node->set_rotation(*q);
+            return;
+        case node_attribute::scale:
+            if constexpr (ValueTypes::template contains<glm::vec3>)
+                if (const auto* sc = std::get_if<glm::vec3>(&value)) target.node->set_scale(*sc);
+            return;
+        case node_attribute::name:
+            if constexpr (ValueTypes::template contains<std::string>)
+                if (const auto* text = std::get_if<std::string>(&value)) target.node->set_name(*text);
+            return;
+        }
     }
 
     result<attribute_handle> resolve_variable(node_type& n, const attribute_path& path, std::size_t type_index,
@@ -3722,7 +4025,7 @@ private:
         value_type& v = n.ensure_variable(path.sub, type_index);
         if (v.index() != type_index)
             return mismatch("variable '" + std::string(path.sub) + "' of " + where, v.index(), type_index);
-        return value_handle(v, type_index);
+        return attribute_handle{embedded_target::stored_value<ValueTypes>{&v}};
     }
 
     result<attribute_handle> resolve_morph(animated_model_type& model, const attribute_path& path,
@@ -3740,31 +4043,7 @@ private:
             return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
                                                         std::to_string(model.morph_count()) + ")"};
         if (auto s = expect<float>("morph " + std::to_string(index) + " of " + where, type_index); !s) return s;
-        attribute_handle h;
-        h.target = attribute_handle::kind::morph;
-        h.type_index = type_index;
-        h.model = &model;
-        h.index = index;
-        return h;
-    }
-
-    template <class T>
-    static result<attribute_handle> node_handle_of(node_type& n, typename attribute_handle::kind k,
-                                                   std::size_t type_index, const std::string& where) {
-        if (auto s = expect<T>("attribute '" + std::string(kind_name(k)) + "' of " + where, type_index); !s) return s;
-        attribute_handle h;
-        h.target = k;
-        h.type_index = type_index;
-        h.node = &n;
-        return h;
-    }
-
-    static attribute_handle value_handle(value_type& v, std::size_t type_index) {
-        attribute_handle h;
-        h.target = attribute_handle::kind::value;
-        h.type_index = type_index;
-        h.value = &v;
-        return h;
+        return attribute_handle{embedded_target::morph_weight<ValueTypes>{&model, index}};
     }
 
     /// The target holds a T; the track must too.
@@ -3797,21 +4076,6 @@ private:
         std::string text;
         text.append("'").append(component_name).append("' #").append(std::to_string(index));
         return text;
-    }
-
-    static const char* kind_name(typename attribute_handle::kind k) noexcept {
-        using kind = typename attribute_handle::kind;
-        switch (k) {
-        case kind::position: return "Position";
-        case kind::rotation: return "Rotation";
-        case kind::scale: return "Scale";
-        case kind::name: return "Name";
-        case kind::value: return "value";
-        case kind::morph: return "Morphs";
-        case kind::member: return "member";
-        case kind::none: break;
-        }
-        return "none";
     }
 
     scene_type* scene_;
@@ -4770,6 +5034,43 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
 // by callbacks pass through and leave the controller consistent (docs/controller.md,
 // "Callbacks").
 
+// ---- begin anim/controller/detail/call_errors.hpp ----
+// The errors the controller's calls return for bad arguments, each naming the call. Plain
+// inline functions rather than members of the controller template, so they are compiled once
+// per program instead of once per controller type (docs/benchmarks.md, "Compile time").
+
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+namespace anim::detail {
+
+/// `s` with "where: " in front of its message.
+inline status prefixed(const char* where, const status& s) {
+    return {s.code(), std::string(where) + ": " + s.message()};
+}
+
+inline status out_of_range(const char* where, std::size_t index) {
+    return {errc::out_of_range, std::string(where) + ": index " + std::to_string(index) + " is out of range"};
+}
+
+/// A non_finite error "where: what is not finite" unless `value` is finite.
+inline status check_finite(const char* where, const char* what, float value) {
+    if (std::isfinite(value)) return {};
+    return {errc::non_finite, std::string(where) + ": " + what + " is not finite"};
+}
+
+/// Fade times must be finite and >= 0.
+inline status check_fade(const char* where, float fade) {
+    if (!std::isfinite(fade)) return {errc::non_finite, std::string(where) + ": fade time is not finite"};
+    if (fade < 0.0f)
+        return {errc::invalid_argument, std::string(where) + ": fade time " + std::to_string(fade) + " is negative"};
+    return {};
+}
+
+}  // namespace anim::detail
+// ---- end anim/controller/detail/call_errors.hpp ----
 
 #include <algorithm>
 #include <cmath>
@@ -4876,7 +5177,7 @@ public:
 
     /// Replaces the parameters of instance `index`; animation and instance index must stay.
     status update_animation(std::size_t index, const parameters& p) {
-        if (index >= instances_.size()) return fail(out_of_range("update_animation", index));
+        if (index >= instances_.size()) return fail(detail::out_of_range("update_animation", index));
         auto& inst = instances_[index];
         if (p.animation() != inst.params.animation())
             return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
@@ -4895,7 +5196,7 @@ public:
 
     /// Removes instance `index` at once.
     status remove_animation(std::size_t index) {
-        if (index >= instances_.size()) return fail(out_of_range("remove_animation", index));
+        if (index >= instances_.size()) return fail(detail::out_of_range("remove_animation", index));
         release_instance_index(instances_[index]);
         instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
         order_dirty_ = true;
@@ -4945,8 +5246,8 @@ public:
 
     /// Fades the last instance of `animation` to `weight` over `time` seconds.
     bool fade(ref clip, float weight, float time) {
-        if (!std::isfinite(weight)) return report_error({errc::non_finite, "fade: weight is not finite"}), false;
-        if (auto s = check_fade("fade", time); !s) return report_error(std::move(s)), false;
+        if (auto s = detail::check_finite("fade", "weight", weight); !s) return failed(std::move(s), false);
+        if (auto s = detail::check_fade("fade", time); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (!p) return false;
         p->target_weight = weight;
@@ -4956,7 +5257,7 @@ public:
 
     /// Fades out and removes the last instance of `animation`.
     bool stop(ref clip, float fade = 0.0f) {
-        if (auto s = check_fade("stop", fade); !s) return report_error(std::move(s)), false;
+        if (auto s = detail::check_fade("stop", fade); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) remove_delayed(*p, fade);
         return p != nullptr;
@@ -4966,7 +5267,7 @@ public:
     /// Like stop_layer but keeps the instance at list position `except`, which must exist
     /// (out of range is an error and stops nothing).
     std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
-        if (except >= instances_.size()) return report_error(out_of_range("stop_layer_except", except)), 0;
+        if (except >= instances_.size()) return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
         return stop_if("stop_layer_except", fade,
                        [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
     }
@@ -4975,15 +5276,16 @@ public:
     }
 
     bool update_animation_time(ref clip, float time) {
-        if (!std::isfinite(time)) return report_error({errc::non_finite, "update_animation_time: time is not finite"}), false;
+        if (auto s = detail::check_finite("update_animation_time", "time", time); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->set_time(time);
         return p != nullptr;
     }
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
     bool update_animation_weight(ref clip, float weight, float fade = 0.0f) {
-        if (!std::isfinite(weight)) return report_error({errc::non_finite, "update_animation_weight: weight is not finite"}), false;
-        if (auto s = check_fade("update_animation_weight", fade); !s) return report_error(std::move(s)), false;
+        if (auto s = detail::check_finite("update_animation_weight", "weight", weight); !s)
+            return failed(std::move(s), false);
+        if (auto s = detail::check_fade("update_animation_weight", fade); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (!p) return false;
         if (fade > 0.0f) {
@@ -4996,7 +5298,7 @@ public:
         return true;
     }
     bool update_animation_speed(ref clip, float speed) {
-        if (!std::isfinite(speed)) return report_error({errc::non_finite, "update_animation_speed: speed is not finite"}), false;
+        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s) return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->speed = speed;
         return p != nullptr;
@@ -5154,8 +5456,8 @@ private:
 
     /// add_animation, with errors naming `where` (the public call the user made).
     std::size_t add_as(const char* where, parameters p) {
-        if (!node_status_) return report_error(detached(where)), npos;
-        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        if (!node_status_) return failed(detached(where), npos);
+        if (auto s = p.validate(); !s) return failed(detail::prefixed(where, s), npos);
         p.instance_index = instance_indices_.acquire(p.animation().get());
         instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
         order_.reserve(instances_.size());       // so that rebuilding the order never allocates
@@ -5165,7 +5467,7 @@ private:
     }
 
     std::size_t play_new_as(const char* where, parameters p, float fade) {
-        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
+        if (auto s = detail::check_fade(where, fade); !s) return failed(std::move(s), npos);
         if (fade > 0.0f) {
             p.weight = 0.0f;
             p.target_weight_delay = fade;
@@ -5174,8 +5476,8 @@ private:
     }
 
     std::size_t play_existing_as(const char* where, const parameters& p, float fade) {
-        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), npos;
-        if (auto s = p.validate(); !s) return report_error(prefixed(where, s)), npos;
+        if (auto s = detail::check_fade(where, fade); !s) return failed(std::move(s), npos);
+        if (auto s = p.validate(); !s) return failed(detail::prefixed(where, s), npos);
         const std::size_t index = find_last_animation(p.animation().get(), p.layer);
         if (index == npos) return play_new_as(where, p, fade);
         auto& existing = instances_[index].params;
@@ -5186,10 +5488,6 @@ private:
             existing.target_weight_delay = fade;
         }
         return index;
-    }
-
-    static status prefixed(const char* where, const status& s) {
-        return {s.code(), std::string(where) + ": " + s.message()};
     }
 
     /// Runs a function when the scope ends, also by an exception.
@@ -5215,6 +5513,12 @@ private:
     status fail(status s) {
         report_error(s);
         return s;
+    }
+    /// Reports `s` and returns `value`, the call's failure value (false, 0 or npos).
+    template <class T>
+    T failed(status s, T value) {
+        report_error(std::move(s));
+        return value;
     }
     void attach() {
         if (node_ == node_handle{}) {
@@ -5242,18 +5546,7 @@ private:
         if (node_status_) return {};
         return fail(detached(where));
     }
-    status detached(const char* where) const {
-        return {node_status_.code(), std::string(where) + ": " + node_status_.message()};
-    }
-
-    static status out_of_range(const char* where, std::size_t index) {
-        return {errc::out_of_range, std::string(where) + ": index " + std::to_string(index) + " is out of range"};
-    }
-    static status check_fade(const char* where, float fade) {
-        if (!std::isfinite(fade)) return {errc::non_finite, std::string(where) + ": fade time is not finite"};
-        if (fade < 0.0f) return {errc::invalid_argument, std::string(where) + ": fade time " + std::to_string(fade) + " is negative"};
-        return {};
-    }
+    status detached(const char* where) const { return detail::prefixed(where, node_status_); }
 
     /// Passes binding errors not yet reported to the error callback. A member counter, so a
     /// callback that re-enters apply() does not report an error twice.
@@ -5307,10 +5600,13 @@ private:
 
     template <class Pred>
     std::size_t stop_if(const char* where, float fade, Pred pred) {
-        if (auto s = check_fade(where, fade); !s) return report_error(std::move(s)), 0;
+        if (auto s = detail::check_fade(where, fade); !s) return failed(std::move(s), std::size_t{0});
         std::size_t count = 0;
-        for (std::size_t i = 0; i < instances_.size(); ++i)
-            if (pred(i)) remove_delayed(instances_[i].params, fade), ++count;
+        for (std::size_t i = 0; i < instances_.size(); ++i) {
+            if (!pred(i)) continue;
+            remove_delayed(instances_[i].params, fade);
+            ++count;
+        }
         return count;
     }
 
