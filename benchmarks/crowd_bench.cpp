@@ -41,8 +41,8 @@ struct joint_def {
 /// A humanoid skeleton: spine and head, two arms with five three-segment fingers and end
 /// joints, two legs. Built once from the table below.
 std::vector<joint_def> make_skeleton() {
-    std::vector<joint_def> j = {{"Hips", -1},   {"Spine", 0},     {"Spine1", 1},      {"Spine2", 2},   {"Neck", 3},
-                                {"Head", 4},    {"HeadTop_End", 5}, {"LeftEye", 5},   {"RightEye", 5}};
+    std::vector<joint_def> j = {{"Hips", -1}, {"Spine", 0},       {"Spine1", 1},  {"Spine2", 2},  {"Neck", 3},
+                                {"Head", 4},  {"HeadTop_End", 5}, {"LeftEye", 5}, {"RightEye", 5}};
     static const char* const sides[] = {"Left", "Right"};
     static const char* const fingers[] = {"Thumb", "Index", "Middle", "Ring", "Pinky"};
     static std::vector<std::string> names;  // the table points into these
@@ -144,7 +144,8 @@ public:
     using value_types = anim::default_value_types;
 
     std::string_view name(node_handle n) const noexcept {
-        return n.joint < 0 ? std::string_view("character") : std::string_view(joints()[static_cast<std::size_t>(n.joint)].name);
+        return n.joint < 0 ? std::string_view("character")
+                           : std::string_view(joints()[static_cast<std::size_t>(n.joint)].name);
     }
     node_handle parent(node_handle n) const noexcept {
         if (n.joint < 0) return {};
@@ -204,8 +205,10 @@ void play_both(Controller& ctrl, std::size_t i) {
 template <class Controllers>
 void step_frame(Controllers& controllers, const example::thread_pool_executor* pool) {
     for (auto& c : controllers) c->update(dt).ignore();
-    if (pool) anim::evaluate_bones(controllers, *pool);
-    else anim::evaluate_bones(controllers);
+    if (pool)
+        anim::evaluate_bones(controllers, *pool);
+    else
+        anim::evaluate_bones(controllers);
 }
 
 struct embedded_crowd final : crowd {
@@ -241,8 +244,8 @@ struct pose_array_crowd final : crowd {
 
     explicit pose_array_crowd(std::size_t count) : characters(count) {
         for (std::size_t i = 0; i < count; ++i)
-            play_both(*controllers.emplace_back(
-                          std::make_unique<controller>(pose_array_adapter{}, pose_array_adapter::node_handle{&characters[i], -1})),
+            play_both(*controllers.emplace_back(std::make_unique<controller>(
+                          pose_array_adapter{}, pose_array_adapter::node_handle{&characters[i], -1})),
                       i);
         step_frame(controllers, nullptr);
     }
@@ -324,7 +327,8 @@ struct reference_crowd final : crowd {
     }
 
     void frame(const example::thread_pool_executor* pool) override {
-        if (pool) pool->run(characters.size(), [this](std::size_t i) { character(i); });
+        if (pool)
+            pool->run(characters.size(), [this](std::size_t i) { character(i); });
         else
             for (std::size_t i = 0; i < characters.size(); ++i) character(i);
     }
@@ -381,9 +385,12 @@ void run_frames(std::size_t count, int frames) {
         const auto c = make_crowd(variant, count);
         const std::string_view v(variant);
         for (int f = 0; f < frames; ++f) {
-            if (v == "embedded") measured_frame_embedded(*c);
-            else if (v == "pose_array") measured_frame_pose_array(*c);
-            else measured_frame_reference_loop(*c);
+            if (v == "embedded")
+                measured_frame_embedded(*c);
+            else if (v == "pose_array")
+                measured_frame_pose_array(*c);
+            else
+                measured_frame_reference_loop(*c);
         }
         benchmark::DoNotOptimize(c->probe());
     }
@@ -404,14 +411,15 @@ bool variants_agree() {
         reference.frame(nullptr);
     }
     const auto close = [](const anim::transform& a, const anim::transform& b) {
-        return glm::length(a.position - b.position) < 1e-4f && std::abs(glm::dot(a.rotation, b.rotation)) > 1.0f - 1e-5f &&
-               glm::length(a.scale - b.scale) < 1e-4f;
+        return glm::length(a.position - b.position) < 1e-4f &&
+               std::abs(glm::dot(a.rotation, b.rotation)) > 1.0f - 1e-5f && glm::length(a.scale - b.scale) < 1e-4f;
     };
     for (std::size_t i = 0; i < count; ++i)
         for (std::size_t j = 0; j < joint_count; ++j) {
             const anim::transform& r = reference.characters[i].pose[j];
             const anim::transform& a = array.characters[i].pose[j];
-            const anim::transform& e = embedded.controllers[i]->adapter().bone_pose(embedded.controllers[i]->adapter().skeleton(embedded.actors[i]), j);
+            const anim::transform& e = embedded.controllers[i]->adapter().bone_pose(
+                embedded.controllers[i]->adapter().skeleton(embedded.actors[i]), j);
             if (!close(r, a) || !close(r, e)) {
                 std::fprintf(stderr, "crowd_bench: character %zu joint %zu (%s) differs between variants\n", i, j,
                              joints()[j].name);

@@ -24,15 +24,16 @@ const std::string& big_bvh_path() {
         text << in.rdbuf();
         const std::string src = text.str();
         const std::size_t motion = src.find("MOTION");
-        const std::size_t frames_line = src.find('\n', motion) + 1;             // "Frames: N"
-        const std::size_t time_line = src.find('\n', frames_line) + 1;          // "Frame Time: ..."
+        const std::size_t frames_line = src.find('\n', motion) + 1;     // "Frames: N"
+        const std::size_t time_line = src.find('\n', frames_line) + 1;  // "Frame Time: ..."
         const std::size_t data_at = src.find('\n', time_line) + 1;
         const std::string frame_time = src.substr(time_line, data_at - time_line);
         std::string frames = src.substr(data_at);
         if (!frames.empty() && frames.back() != '\n') frames += '\n';
         const std::size_t per_copy = static_cast<std::size_t>(std::count(frames.begin(), frames.end(), '\n'));
         const std::size_t copies = (20u << 20) / frames.size() + 1;
-        std::string out = src.substr(0, motion) + "MOTION\nFrames: " + std::to_string(per_copy * copies) + "\n" + frame_time;
+        std::string out =
+            src.substr(0, motion) + "MOTION\nFrames: " + std::to_string(per_copy * copies) + "\n" + frame_time;
         for (std::size_t i = 0; i < copies; ++i) out += frames;
         const std::string p = "import_bench_20mb.bvh";
         std::ofstream(p, std::ios::binary) << out;

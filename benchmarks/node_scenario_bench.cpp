@@ -27,8 +27,9 @@ std::shared_ptr<anim::animation> make_animation(int a) {
         auto& track = anim_res->add_transform_track(node_name(n), anim::channel::position | anim::channel::rotation);
         for (int k = 0; k < keys; ++k) {
             const key in = make_key(a, n, k);
-            track.add_key({in.time, glm::vec3(in.position[0], in.position[1], in.position[2]),
-                           glm::quat(in.rotation[0], in.rotation[1], in.rotation[2], in.rotation[3])})
+            track
+                .add_key({in.time, glm::vec3(in.position[0], in.position[1], in.position[2]),
+                          glm::quat(in.rotation[0], in.rotation[1], in.rotation[2], in.rotation[3])})
                 .ignore();
         }
     }

@@ -48,7 +48,8 @@ struct ogre_scene {
                         const key in = make_key(a, n, k);
                         Ogre::TransformKeyFrame* frame = track->createNodeKeyFrame(in.time);
                         frame->setTranslate(Ogre::Vector3(in.position[0], in.position[1], in.position[2]));
-                        frame->setRotation(Ogre::Quaternion(in.rotation[0], in.rotation[1], in.rotation[2], in.rotation[3]));
+                        frame->setRotation(
+                            Ogre::Quaternion(in.rotation[0], in.rotation[1], in.rotation[2], in.rotation[3]));
                     }
                 }
                 Ogre::AnimationState* state = scene->createAnimationState(name);

@@ -39,7 +39,8 @@ struct osg_scene {
             for (int n = 0; n < nodes; ++n) {
                 osg::ref_ptr<osg::MatrixTransform> child = new osg::MatrixTransform;
                 child->setName(node_name(n));
-                osg::ref_ptr<osgAnimation::UpdateMatrixTransform> update = new osgAnimation::UpdateMatrixTransform(node_name(n));
+                osg::ref_ptr<osgAnimation::UpdateMatrixTransform> update =
+                    new osgAnimation::UpdateMatrixTransform(node_name(n));
                 update->getStackedTransforms().push_back(new osgAnimation::StackedTranslateElement("position"));
                 update->getStackedTransforms().push_back(new osgAnimation::StackedQuaternionElement("quaternion"));
                 child->setUpdateCallback(update);
@@ -55,14 +56,16 @@ struct osg_scene {
                     osg::ref_ptr<osgAnimation::Vec3LinearChannel> position = new osgAnimation::Vec3LinearChannel;
                     position->setName("position");
                     position->setTargetName(node_name(n));
-                    osg::ref_ptr<osgAnimation::QuatSphericalLinearChannel> rotation = new osgAnimation::QuatSphericalLinearChannel;
+                    osg::ref_ptr<osgAnimation::QuatSphericalLinearChannel> rotation =
+                        new osgAnimation::QuatSphericalLinearChannel;
                     rotation->setName("quaternion");
                     rotation->setTargetName(node_name(n));
                     auto* positions = position->getOrCreateSampler()->getOrCreateKeyframeContainer();
                     auto* rotations = rotation->getOrCreateSampler()->getOrCreateKeyframeContainer();
                     for (int k = 0; k < keys; ++k) {
                         const key in = make_key(a, n, k);
-                        positions->push_back(osgAnimation::Vec3Keyframe(in.time, osg::Vec3(in.position[0], in.position[1], in.position[2])));
+                        positions->push_back(osgAnimation::Vec3Keyframe(
+                            in.time, osg::Vec3(in.position[0], in.position[1], in.position[2])));
                         // osg::Quat takes x, y, z, w.
                         rotations->push_back(osgAnimation::QuatKeyframe(
                             in.time, osg::Quat(in.rotation[1], in.rotation[2], in.rotation[3], in.rotation[0])));

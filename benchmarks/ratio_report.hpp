@@ -54,7 +54,8 @@ public:
                 const char* clock = e.wall ? "wall" : "cpu";
                 if (ref != variants.end())
                     std::printf("%-30s %-16s %5s %12.4f %12.2f %8.2f\n", case_name.c_str(), variant.c_str(), clock,
-                                e.ns_per_frame * 1e-6, ns_item, ns_item / (ref->second.ns_per_frame / ref->second.items));
+                                e.ns_per_frame * 1e-6, ns_item,
+                                ns_item / (ref->second.ns_per_frame / ref->second.items));
                 else
                     std::printf("%-30s %-16s %5s %12.4f %12.2f %8s\n", case_name.c_str(), variant.c_str(), clock,
                                 e.ns_per_frame * 1e-6, ns_item, "-");

@@ -26,7 +26,7 @@ namespace {
 
 constexpr int key_count = 30;
 constexpr float length = 1.0f;
-constexpr float dt = 1.0f / 600.0f;  // ~20 samples per key interval: forward playback
+constexpr float dt = 1.0f / 600.0f;         // ~20 samples per key interval: forward playback
 constexpr std::size_t random_count = 4096;  // power of two
 
 /// Key times: roughly even, slightly irregular, last key before `length` so the wrap is used.

@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
     auto clip = std::make_shared<anim::animation>("raise arm");
     if (!clip->set_length(2.0f)) return 1;
     auto& arm = clip->add_transform_track("RightArm", anim::channel::rotation);
-    const anim::transform rest_arm = anim::assimp_adapter(*scene).local_transform(scene->mRootNode->FindNode("RightArm"));
+    const anim::transform rest_arm =
+        anim::assimp_adapter(*scene).local_transform(scene->mRootNode->FindNode("RightArm"));
     const glm::quat raised = glm::angleAxis(glm::radians(-80.0f), glm::vec3(0, 0, 1)) * rest_arm.rotation;
     if (!arm.add_key({0.0f, {}, rest_arm.rotation}) || !arm.add_key({1.0f, {}, raised}) ||
         !arm.add_key({2.0f, {}, rest_arm.rotation}))

@@ -32,8 +32,10 @@ int main() {
     auto& wheel_track = drive->add_transform_track("Wheel", anim::channel::rotation);
     bool ok = cart_track.add_key({0.0f, {0, 0, 0}}) && cart_track.add_key({1.0f, {4, 0, 0}});
     for (int k = 0; k <= 4; ++k)  // a full turn about y in quarter turns
-        ok = ok && wheel_track.add_key({0.25f * static_cast<float>(k), {},
-                                        glm::angleAxis(glm::radians(-90.0f * static_cast<float>(k)), glm::vec3(0, 1, 0))});
+        ok = ok &&
+             wheel_track.add_key({0.25f * static_cast<float>(k),
+                                  {},
+                                  glm::angleAxis(glm::radians(-90.0f * static_cast<float>(k)), glm::vec3(0, 1, 0))});
     ok = ok && park->add_transform_track("Cart", anim::channel::position).add_key({0.0f, {6, 0, 0}});
     if (!ok) return 1;
 
@@ -44,7 +46,8 @@ int main() {
         if (frame == 8) controller.play_new_exclusive(anim::animation_parameters(park).set_looped(), 0.5f);
         if (!controller.update(frame == 0 ? 0.0f : 0.1f)) return 1;
         const osg::Vec3d w = osg::Vec3d(0, 0, 0.5) * osg::computeLocalToWorld(wheel->getParentalNodePaths()[0]);
-        std::printf(" %4.1fs | %7.3f | (%7.3f, %7.3f, %7.3f)  |", 0.1 * frame, cart->getPosition().x(), w.x(), w.y(), w.z());
+        std::printf(" %4.1fs | %7.3f | (%7.3f, %7.3f, %7.3f)  |", 0.1 * frame, cart->getPosition().x(), w.x(), w.y(),
+                    w.z());
         for (std::size_t i = 0; i < controller.get_num_animations(); ++i) {
             const auto p = *controller.get_animation_parameters(i);
             std::printf(" %s %.2f", p.animation()->name().c_str(), p.weight);

@@ -45,7 +45,8 @@ std::shared_ptr<anim::animation> make_wave() {
     auto a = std::make_shared<anim::animation>("wave");
     a->set_length(1.0f).ignore();
     for (int b = 0; b < bones; ++b) {
-        auto& track = a->add_transform_track("bone" + std::to_string(b), anim::channel::rotation | anim::channel::position);
+        auto& track =
+            a->add_transform_track("bone" + std::to_string(b), anim::channel::rotation | anim::channel::position);
         for (int k = 0; k < keys; ++k) {
             const float t = static_cast<float>(k) / (keys - 1);
             const float angle = 0.3f * std::sin(6.2831853f * t + 0.4f * static_cast<float>(b));
@@ -84,7 +85,9 @@ int main() {
         }
         auto& ctrl = *controllers.emplace_back(std::make_unique<controller>(scene, actor));
         // Each character starts at another phase and speed so the work differs per skeleton.
-        ctrl.play_new(anim::animation_parameters(wave).set_looped().set_time(static_cast<float>(c % 17) / 17.0f)
+        ctrl.play_new(anim::animation_parameters(wave)
+                          .set_looped()
+                          .set_time(static_cast<float>(c % 17) / 17.0f)
                           .set_speed(0.5f + static_cast<float>(c % 5) * 0.25f));
     }
 
@@ -98,7 +101,8 @@ int main() {
             evaluate();
             total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         }
-        std::printf("%-22s %8.3f ms per frame for %d skeletons x %d bones\n", name, total_ms / frames, characters, bones);
+        std::printf("%-22s %8.3f ms per frame for %d skeletons x %d bones\n", name, total_ms / frames, characters,
+                    bones);
         return poses(bone_nodes);
     };
 
@@ -110,9 +114,8 @@ int main() {
     reset();
     const auto serial = time_frames("serial", [&] { anim::evaluate_bones(controllers); });
     reset();
-    const auto pooled = time_frames("std::thread pool", [&] {
-        anim::evaluate_bones(controllers, example::thread_pool_executor{pool});
-    });
+    const auto pooled = time_frames("std::thread pool",
+                                    [&] { anim::evaluate_bones(controllers, example::thread_pool_executor{pool}); });
     bool ok = same_bits(serial, pooled);
 #if defined(ANIM_EXAMPLE_HAS_TBB)
     reset();

@@ -19,9 +19,7 @@ bool failed(const anim::status& s) {
 }
 
 /// Rotation about +Y in degrees, for printing.
-float yaw_degrees(const glm::quat& q) {
-    return 2.0f * std::atan2(q.y, q.w) * 57.29578f;
-}
+float yaw_degrees(const glm::quat& q) { return 2.0f * std::atan2(q.y, q.w) * 57.29578f; }
 
 }  // namespace
 
@@ -33,8 +31,7 @@ int main() {
     // the interval [1.5, 2] shows the difference between holding and wrapping.
     anim::transform_track& hips = walk.add_transform_track("Hips");
     const glm::quat quarter_turn = glm::angleAxis(glm::radians(90.0f), glm::vec3(0, 1, 0));
-    if (failed(hips.add_key({0.0f, {0, 0, 0}})) ||
-        failed(hips.add_key({1.0f, {0, 1, 0}, quarter_turn})) ||
+    if (failed(hips.add_key({0.0f, {0, 0, 0}})) || failed(hips.add_key({1.0f, {0, 1, 0}, quarter_turn})) ||
         failed(hips.add_key({1.5f, {1, 1, 0}, quarter_turn})))
         return 1;
 
@@ -70,8 +67,8 @@ int main() {
             const anim::transform pose = hips.sample(t, walk.length(), looped, hips_hint);
             const float w = weight->track().sample_as<float>(t, walk.length(), looped, weight_hint);
             const std::string p = phase->track().sample_as<std::string>(t, walk.length(), looped, phase_hint);
-            std::printf("%-7s %5.2f | %6.2f %6.2f %6.2f %7.1f | %6.2f  %s\n", looped ? "yes" : "no", t,
-                        pose.position.x, pose.position.y, pose.position.z, yaw_degrees(pose.rotation), w, p.c_str());
+            std::printf("%-7s %5.2f | %6.2f %6.2f %6.2f %7.1f | %6.2f  %s\n", looped ? "yes" : "no", t, pose.position.x,
+                        pose.position.y, pose.position.z, yaw_degrees(pose.rotation), w, p.c_str());
         }
     }
     return 0;

@@ -66,15 +66,17 @@ int main() {
         const float now = frame * dt;
         if (frame == 10) controller.play_existing_exclusive(anim::animation_parameters(run).set_looped(), 0.5f);
         if (frame == 15)
-            controller.play_new(anim::animation_parameters(lean).set_additive().set_layer(1).set_weight(0.5f)
-                                    .set_time(1.0f).set_speed(0.0f),
-                                0.5f);
+            controller.play_new(
+                anim::animation_parameters(lean).set_additive().set_layer(1).set_weight(0.5f).set_time(1.0f).set_speed(
+                    0.0f),
+                0.5f);
         if (!controller.update(frame == 0 ? 0.0f : dt)) return 1;
 
         const glm::vec3 p = actor.position();
         const float lean_deg = glm::degrees(2.0f * std::asin(glm::clamp(-actor.rotation().z, -1.0f, 1.0f)));
         // + 0.0f turns -0 into 0 for the printout.
-        std::printf(" %5.2fs | (%6.3f, %6.3f, %6.3f) | %8.2f |", now, p.x + 0.0f, p.y + 0.0f, p.z + 0.0f, lean_deg + 0.0f);
+        std::printf(" %5.2fs | (%6.3f, %6.3f, %6.3f) | %8.2f |", now, p.x + 0.0f, p.y + 0.0f, p.z + 0.0f,
+                    lean_deg + 0.0f);
         for (std::size_t i = 0; i < controller.get_num_animations(); ++i) {
             const auto params = *controller.get_animation_parameters(i);
             std::printf("  %s %.2f", params.animation()->name().c_str(), params.weight);

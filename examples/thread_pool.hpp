@@ -41,7 +41,8 @@ public:
     template <class Job>
     void parallel_for(std::size_t count, const Job& job) {
         if (count == 0) return;
-        const erased_job erased{std::addressof(job), [](const void* j, std::size_t i) { (*static_cast<const Job*>(j))(i); }};
+        const erased_job erased{std::addressof(job),
+                                [](const void* j, std::size_t i) { (*static_cast<const Job*>(j))(i); }};
         {
             std::lock_guard lock(mutex_);
             job_ = &erased;

@@ -33,10 +33,30 @@ public:
     /// A float: one of the values that break arithmetic, a small ordinary value, or raw bits.
     float real() noexcept {
         static constexpr float inf = std::numeric_limits<float>::infinity();
-        static const float special[] = {std::numeric_limits<float>::quiet_NaN(), inf, -inf, 3e38f, -3e38f,
-                                        std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
-                                        0.0f, -0.0f, 1.0f, -1.0f, 0.5f, 0.1f, 1e-38f, -1e-38f, 1e-45f, 2.0f,
-                                        1.0f / 60.0f, 1e9f, -1e9f, 1e-6f, 0.999999f, 1.000001f, 1e4f};
+        static const float special[] = {std::numeric_limits<float>::quiet_NaN(),
+                                        inf,
+                                        -inf,
+                                        3e38f,
+                                        -3e38f,
+                                        std::numeric_limits<float>::max(),
+                                        -std::numeric_limits<float>::max(),
+                                        0.0f,
+                                        -0.0f,
+                                        1.0f,
+                                        -1.0f,
+                                        0.5f,
+                                        0.1f,
+                                        1e-38f,
+                                        -1e-38f,
+                                        1e-45f,
+                                        2.0f,
+                                        1.0f / 60.0f,
+                                        1e9f,
+                                        -1e9f,
+                                        1e-6f,
+                                        0.999999f,
+                                        1.000001f,
+                                        1e4f};
         const std::uint8_t sel = byte();
         constexpr std::size_t count = sizeof(special) / sizeof(special[0]);
         if (sel < count) return special[sel];
@@ -146,8 +166,10 @@ private:
         else if (!unit(t.rotation))
             why = "node '" + node.name() + "' has a rotation that is not unit length";
         for (const auto& [name, value] : node.variables()) {
-            if (const auto* f = std::get_if<float>(&value); f && !std::isfinite(*f)) why = "variable " + name + " not finite";
-            if (const auto* v = std::get_if<glm::vec3>(&value); v && !anim::is_finite(*v)) why = "variable " + name + " not finite";
+            if (const auto* f = std::get_if<float>(&value); f && !std::isfinite(*f))
+                why = "variable " + name + " not finite";
+            if (const auto* v = std::get_if<glm::vec3>(&value); v && !anim::is_finite(*v))
+                why = "variable " + name + " not finite";
             if (const auto* q = std::get_if<glm::quat>(&value); q && !unit(*q)) why = "variable " + name + " not unit";
         }
         for (const auto& child : node.children()) check_node(child, why);
@@ -225,11 +247,21 @@ private:
         auto& c = *controller_;
         const bool room = c.get_num_animations() < max_instances;
         switch (op) {
-        case 0: if (room) (void)c.add_animation(read_parameters(in)); break;
-        case 1: if (room) (void)c.play_new(read_parameters(in), in.real()); break;
-        case 2: if (room) (void)c.play_new_exclusive(read_parameters(in), in.real()); break;
-        case 3: if (room) (void)c.play_existing(read_parameters(in), in.real()); break;
-        case 4: if (room) (void)c.play_existing_exclusive(read_parameters(in), in.real()); break;
+        case 0:
+            if (room) (void)c.add_animation(read_parameters(in));
+            break;
+        case 1:
+            if (room) (void)c.play_new(read_parameters(in), in.real());
+            break;
+        case 2:
+            if (room) (void)c.play_new_exclusive(read_parameters(in), in.real());
+            break;
+        case 3:
+            if (room) (void)c.play_existing(read_parameters(in), in.real());
+            break;
+        case 4:
+            if (room) (void)c.play_existing_exclusive(read_parameters(in), in.real());
+            break;
         case 5:
         case 6:
         case 7: (void)c.update(in.real()); break;
@@ -252,7 +284,10 @@ private:
         case 10: (void)c.fade(pick_animation(in), in.real(), in.real()); break;
         case 11: (void)c.stop(pick_animation(in), in.real()); break;
         case 12: (void)c.stop_layer(static_cast<unsigned>(in.below(4)), in.real()); break;
-        case 13: (void)c.stop_layer_except(static_cast<unsigned>(in.below(4)), in.below(c.get_num_animations() + 2), in.real()); break;
+        case 13:
+            (void)c.stop_layer_except(static_cast<unsigned>(in.below(4)), in.below(c.get_num_animations() + 2),
+                                      in.real());
+            break;
         case 14: (void)c.stop_all(in.real()); break;
         case 15: (void)c.update_animation_time(pick_animation(in), in.real()); break;
         case 16: (void)c.update_animation_weight(pick_animation(in), in.real(), in.real()); break;

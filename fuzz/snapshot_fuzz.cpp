@@ -99,12 +99,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string_view input(reinterpret_cast<const char*>(data), size);
 
     const auto binary = anim::read_snapshot_binary(input, w);
-    if (binary) accepted(*binary, input, true);
-    else check_error(binary.error());
+    if (binary)
+        accepted(*binary, input, true);
+    else
+        check_error(binary.error());
 
     const auto text = anim::read_snapshot_text(input, w);
-    if (text) accepted(*text, input, false);
-    else check_error(text.error());
+    if (text)
+        accepted(*text, input, false);
+    else
+        check_error(text.error());
 
     // A failed load leaves a running controller exactly as it was.
     if (!binary && !text) {

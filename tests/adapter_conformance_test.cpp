@@ -132,7 +132,8 @@ bool near(glm::quat x, glm::quat y) { return std::abs(std::abs(glm::dot(x, y)) -
 template <class Adapter>
 void check_transform(const Adapter& adapter, typename Adapter::node_handle n, const anim::transform& expected) {
     const anim::transform t = adapter.local_transform(n);
-    INFO("node '", std::string(adapter.name(n)), "' position ", t.position, " rotation ", t.rotation, " scale ", t.scale);
+    INFO("node '", std::string(adapter.name(n)), "' position ", t.position, " rotation ", t.rotation, " scale ",
+         t.scale);
     CHECK(near(t.position, expected.position));
     CHECK(near(t.rotation, expected.rotation));
     CHECK(near(t.scale, expected.scale));
@@ -196,8 +197,8 @@ TEST_CASE_TEMPLATE_DEFINE("adapter conformance: hierarchy, cross-fade, additive 
     // Cross-fade to run over 0.5 s, plus the additive lean at weight 0.5.
     REQUIRE(controller.play_new_exclusive(anim::animation_parameters(run).set_looped(), 0.5f) == 1);
     REQUIRE(controller.add_animation(
-                anim::animation_parameters(lean).set_additive().set_layer(1).set_speed(0).set_time(0.5f).set_weight(0.5f)) ==
-            2);
+                anim::animation_parameters(lean).set_additive().set_layer(1).set_speed(0).set_time(0.5f).set_weight(
+                    0.5f)) == 2);
 
     // 0.25 s later: walk at 0.75 with weight 0.5, run at 0.25 with weight 0.5.
     //   Root x: walk 1 + 2 * 0.75 = 2.5; run moves it halfway to 5 -> 3.75; lean adds
@@ -230,8 +231,8 @@ TEST_CASE_TEMPLATE_DEFINE("adapter conformance: hierarchy, cross-fade, additive 
         // The rotations were blended by the default rotation interpolation, which stays within
         // 0.004 degrees of exact slerp (docs/resource.md): at a lever arm of 2 that is up to
         // 1.4e-4 in position, hence the wider tolerance here.
-        CHECK(glm::all(glm::lessThanEqual(glm::abs(w - glm::vec3(5.3826834f, -0.3477591f, 0.6628301f)),
-                                          glm::vec3(3e-4f))));
+        CHECK(glm::all(
+            glm::lessThanEqual(glm::abs(w - glm::vec3(5.3826834f, -0.3477591f, 0.6628301f)), glm::vec3(3e-4f))));
     }
 
     // Many more frames: the untouched channels do not drift through the matrix round trips.

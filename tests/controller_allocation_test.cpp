@@ -59,7 +59,8 @@ TEST_CASE("update() allocates nothing in steady state: transforms, bones, varian
         for (const char* track : {"", "Hips", "Spine", "Prop"}) {
             auto& t = a->add_transform_track(track);
             for (int k = 0; k < 10; ++k)
-                REQUIRE(t.add_key({k * 0.1f, glm::vec3(static_cast<float>(k)), glm::angleAxis(k * 0.1f, glm::vec3(0, 1, 0))}));
+                REQUIRE(t.add_key(
+                    {k * 0.1f, glm::vec3(static_cast<float>(k)), glm::angleAxis(k * 0.1f, glm::vec3(0, 1, 0))}));
         }
         auto f = a->add_variant_track<float>("@/Variables/F");
         auto s = a->add_variant_track<std::string>("@/Variables/S");

@@ -56,8 +56,16 @@ TEST_CASE("animation_parameters defaults, builders and equality (docs/parameters
 
     anim::animation_parameters q(a);
     CHECK(p == q);
-    q.set_looped().set_layer(3).set_additive().set_weight(0.25f).set_speed(-2.0f).set_start_bone("Spine")
-        .set_auto_fade_out(0.5f).set_time(1.5f).set_keep_on_completion().set_keep_on_zero_weight();
+    q.set_looped()
+        .set_layer(3)
+        .set_additive()
+        .set_weight(0.25f)
+        .set_speed(-2.0f)
+        .set_start_bone("Spine")
+        .set_auto_fade_out(0.5f)
+        .set_time(1.5f)
+        .set_keep_on_completion()
+        .set_keep_on_zero_weight();
     CHECK(q.looped);
     CHECK(q.layer == 3);
     CHECK(q.blend_mode == anim::blend_mode::additive);
@@ -129,7 +137,8 @@ TEST_CASE_FIXTURE(api_fixture, "get_animation_parameters and remove_animation re
     CHECK(controller.get_num_animations() == 0);
 }
 
-TEST_CASE_FIXTURE(api_fixture, "update_animation replaces parameters at once but never the animation or instance index") {
+TEST_CASE_FIXTURE(api_fixture,
+                  "update_animation replaces parameters at once but never the animation or instance index") {
     REQUIRE(controller.add_animation(params(a)) == 0);
     REQUIRE(controller.add_animation(params(a)) == 1);
     auto p = at(1);
@@ -242,7 +251,8 @@ TEST_CASE_FIXTURE(api_fixture, "fade sets the target of the last instance of any
     CHECK(at(1).target_weight == 0.5f);
 }
 
-TEST_CASE_FIXTURE(api_fixture, "stop family: remove delayed, keeping the shorter delay of an instance already fading out") {
+TEST_CASE_FIXTURE(api_fixture,
+                  "stop family: remove delayed, keeping the shorter delay of an instance already fading out") {
     REQUIRE(controller.add_animation(params(a).set_keep_on_zero_weight()) == 0);
     auto fading = params(b);
     fading.target_weight = 0.0f;

@@ -112,7 +112,7 @@ TEST_CASE("transform binding: start bone restricts the search to its sub-hierarc
         REQUIRE(controller.update(0.0f));
         CHECK(leg_hand.position() == glm::vec3(1, 0, 0));
         CHECK(arm_hand.position() == untouched);
-        CHECK(arm.position() == untouched);  // outside the start bone: skipped and reported
+        CHECK(arm.position() == untouched);            // outside the start bone: skipped and reported
         CHECK(legs.position() == glm::vec3(3, 0, 0));  // named like the start bone: the start bone
         REQUIRE(controller.binding_errors().size() == 1);
         CHECK(controller.binding_errors()[0].message().find("'Arm'") != std::string::npos);
@@ -285,7 +285,7 @@ TEST_CASE("variant binding: unresolvable paths are reported once with name and r
     const auto& errors = controller.binding_errors();
     REQUIRE(errors.size() == 6);
     CHECK(callbacks == 6);
-    const char* names[] = {"Missing/@/Position", "@Nope/Attr", "@CollisionShape#5/Size", "@CollisionShape/Size",
+    const char* names[] = {"Missing/@/Position",      "@Nope/Attr", "@CollisionShape#5/Size", "@CollisionShape/Size",
                            "@AnimatedModel/Morphs/9", "no at sign"};
     for (std::size_t i = 0; i < 6; ++i) {
         CAPTURE(errors[i].message());
@@ -341,9 +341,11 @@ TEST_CASE("blending three layered instances: lerp, lerp at 0.5, additive at 0.5 
 
     anim::animation_controller controller(scene, actor);
     // Added in reverse so the stable layer sort has work to do.
-    REQUIRE(controller.add_animation(anim::animation_parameters(add).set_layer(2).set_additive().set_weight(0.5f)
-                                         .set_time(1.0f).set_speed(0.0f)) == 0);
-    REQUIRE(controller.add_animation(anim::animation_parameters(over).set_layer(1).set_weight(0.5f).set_speed(0.0f)) == 1);
+    REQUIRE(controller.add_animation(
+                anim::animation_parameters(add).set_layer(2).set_additive().set_weight(0.5f).set_time(1.0f).set_speed(
+                    0.0f)) == 0);
+    REQUIRE(controller.add_animation(anim::animation_parameters(over).set_layer(1).set_weight(0.5f).set_speed(0.0f)) ==
+            1);
     REQUIRE(controller.add_animation(anim::animation_parameters(base).set_speed(0.0f)) == 2);
     REQUIRE(controller.update(0.0f));
     // float: 10 -> lerp(10, 20, .5) = 15 -> 15 + (5 - 1) * .5 = 17

@@ -29,7 +29,8 @@ struct anim::value_traits<game::temperature> {
     static game::temperature lerp(game::temperature a, game::temperature b, float t) {
         return {a.kelvin + (b.kelvin - a.kelvin) * t};
     }
-    static game::temperature hermite(game::temperature p0, game::temperature, game::temperature, game::temperature, float) {
+    static game::temperature hermite(game::temperature p0, game::temperature, game::temperature, game::temperature,
+                                     float) {
         return p0;
     }
     static game::temperature add_difference(game::temperature base, game::temperature s, game::temperature r, float w) {
@@ -95,13 +96,16 @@ struct world_adapter {
     anim::result<attribute_handle> resolve_attribute(node_handle n, const anim::attribute_path& path,
                                                      std::size_t type_index) {
         if (!path.component.empty()) return anim::status{anim::errc::unresolved_binding, "entities have no components"};
-        if (path.attribute == "Heat" && type_index == value_types::index_of<temperature>) return attribute_handle{n, true};
+        if (path.attribute == "Heat" && type_index == value_types::index_of<temperature>)
+            return attribute_handle{n, true};
         if (path.attribute == "Glow" && type_index == value_types::index_of<float>) return attribute_handle{n, false};
         return anim::status{anim::errc::unresolved_binding, "no attribute '" + std::string(path.attribute) + "'"};
     }
     void write_attribute(const attribute_handle& h, const value_types::variant& v) {
-        if (h.heat) at(h.entity).heat = std::get<temperature>(v);
-        else at(h.entity).glow = std::get<float>(v);
+        if (h.heat)
+            at(h.entity).heat = std::get<temperature>(v);
+        else
+            at(h.entity).glow = std::get<float>(v);
     }
     std::uint64_t structure_version() const { return w->version; }
 };
@@ -156,7 +160,10 @@ TEST_CASE("a user adapter over a foreign scene graph, with a user value type") {
     REQUIRE(h2->add_key(0.0f, game::temperature{300.0f}));
     REQUIRE(h2->add_key(1.0f, game::temperature{450.0f}));
     REQUIRE(controller.add_animation(anim::basic_animation_parameters<animation>(hotter)
-                                         .set_additive().set_weight(0.5f).set_time(1.0f).set_speed(0.0f)) == 1);
+                                         .set_additive()
+                                         .set_weight(0.5f)
+                                         .set_time(1.0f)
+                                         .set_speed(0.0f)) == 1);
     REQUIRE(controller.update_animation_speed(warm, 0.0f));
     REQUIRE(controller.update(0.1f));
     CHECK(world.entities[static_cast<std::size_t>(flame)].heat.kelvin == doctest::Approx(475.0f));
@@ -172,7 +179,7 @@ TEST_CASE("replacing the fading policy leaves scheduling and blending as they we
     REQUIRE(controller.play_new(anim::animation_parameters(a).set_looped(), 1.0f) == 0);
     REQUIRE(controller.update(0.25f));
     const auto p = *controller.get_animation_parameters(0);
-    CHECK(p.weight == 1.0f);                  // snapped, not 0.25
-    CHECK(p.get_time() == 0.25f);             // default scheduling
+    CHECK(p.weight == 1.0f);       // snapped, not 0.25
+    CHECK(p.get_time() == 0.25f);  // default scheduling
     CHECK(actor.position() == glm::vec3(2, 0, 0));
 }

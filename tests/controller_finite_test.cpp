@@ -28,7 +28,8 @@ struct overflowing_blending : anim::default_blending {
     static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
         if constexpr (std::is_same_v<T, float> || std::is_same_v<T, glm::vec3>)
             current = current + (sample - current) * (weight * 1e30f * 1e30f);
-        else anim::default_blending::lerp(current, sample, weight, step, c);
+        else
+            anim::default_blending::lerp(current, sample, weight, step, c);
     }
 };
 struct overflowing_policies : anim::default_policies {
@@ -130,7 +131,8 @@ TEST_CASE_FIXTURE(finite_fixture, "variant values that overflow are not written;
     REQUIRE(track.add_key({1.0f, {}, glm::angleAxis(3.0f, glm::normalize(glm::vec3(1, 2, 3)))}));
     REQUIRE(controller.play_new(anim::animation_parameters(r).set_looped().set_time(0.3f)) == 0);
     for (int i = 0; i < 5; ++i)
-        REQUIRE(controller.play_new(anim::animation_parameters(r).set_looped().set_additive().set_time(0.1f * i)) != anim::npos);
+        REQUIRE(controller.play_new(anim::animation_parameters(r).set_looped().set_additive().set_time(0.1f * i)) !=
+                anim::npos);
     for (int i = 0; i < 50; ++i) {
         REQUIRE(controller.update(0.037f));
         REQUIRE(unit(node.rotation()));
@@ -172,7 +174,8 @@ TEST_CASE_FIXTURE(finite_fixture, "errors of the exclusive plays name the exclus
     CHECK(controller.play_new_exclusive(anim::animation_parameters(a), -1.0f) == anim::npos);
     CHECK(controller.last_error().message().rfind("play_new_exclusive: fade time", 0) == 0);
     CHECK(controller.play_existing_exclusive(anim::animation_parameters(a).set_speed(inf)) == anim::npos);
-    CHECK(controller.last_error().message() == "play_existing_exclusive: animation parameters of 'A': speed is not finite");
+    CHECK(controller.last_error().message() ==
+          "play_existing_exclusive: animation parameters of 'A': speed is not finite");
     CHECK(controller.play_existing_exclusive(anim::animation_parameters(a), nan) == anim::npos);
     CHECK(controller.last_error().message() == "play_existing_exclusive: fade time is not finite");
     CHECK(controller.get_num_animations() == 0);
@@ -194,7 +197,8 @@ TEST_CASE_FIXTURE(finite_fixture, "stop_layer_except with an index out of range 
 
 TEST_CASE_FIXTURE(finite_fixture, "a huge step with a tiny speed completes with a finite overtime that ends the fade") {
     auto a = constant("A", glm::vec3(1.0f), anim::identity_rotation());
-    REQUIRE(controller.play_new(anim::animation_parameters(a).set_time(1.0f).set_speed(1e-38f).set_auto_fade_out(1.0f)) == 0);
+    REQUIRE(controller.play_new(
+                anim::animation_parameters(a).set_time(1.0f).set_speed(1e-38f).set_auto_fade_out(1.0f)) == 0);
     REQUIRE(controller.update(huge));  // 3e38 * 1e-38 = 3 s of animation time past the end
     // Overtime = 3 / 1e-38 = 3e38 real seconds (finite), longer than the 1 s fade: weight 0.
     CHECK(controller.get_num_animations() == 0);

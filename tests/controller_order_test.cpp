@@ -49,7 +49,8 @@ TEST_CASE_FIXTURE(order_fixture, "update() keeps the list in insertion order; th
     CHECK(at(1).layer == 2u);
 }
 
-TEST_CASE_FIXTURE(order_fixture, "layers decide the application order: a higher layer is applied last, whatever its index") {
+TEST_CASE_FIXTURE(order_fixture,
+                  "layers decide the application order: a higher layer is applied last, whatever its index") {
     // A (layer 1, index 0) sets x, B (layer 0, index 1) sets y; both at full weight, so the
     // one applied last wins: A, though it was added first.
     REQUIRE(controller.play_new(anim::animation_parameters(a).set_looped().set_layer(1)) == 0);
@@ -84,9 +85,11 @@ TEST_CASE_FIXTURE(order_fixture, "within a layer, insertion order decides: the l
     CHECK(node.position().y == doctest::Approx(0.5f));
 }
 
-TEST_CASE_FIXTURE(order_fixture, "4000 instances of one animation get indices 0..3999; the smallest free one is reused") {
+TEST_CASE_FIXTURE(order_fixture,
+                  "4000 instances of one animation get indices 0..3999; the smallest free one is reused") {
     constexpr std::size_t n = 4000;
-    for (std::size_t i = 0; i < n; ++i) REQUIRE(controller.add_animation(anim::animation_parameters(a).set_looped()) == i);
+    for (std::size_t i = 0; i < n; ++i)
+        REQUIRE(controller.add_animation(anim::animation_parameters(a).set_looped()) == i);
     for (std::size_t i = 0; i < n; ++i) REQUIRE(at(i).instance_index == i);
     // Another animation has its own numbering.
     REQUIRE(controller.add_animation(anim::animation_parameters(b).set_looped()) == n);

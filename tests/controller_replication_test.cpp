@@ -42,7 +42,8 @@ void check_identical(const std::vector<params>& expected, const std::vector<para
 
 }  // namespace
 
-TEST_CASE_FIXTURE(replication_fixture, "replace_animations: a matched instance keeps its weight and fades to the entry's target") {
+TEST_CASE_FIXTURE(replication_fixture,
+                  "replace_animations: a matched instance keeps its weight and fades to the entry's target") {
     REQUIRE(controller.play_new(params(a).set_looped()) == 0);
     REQUIRE(controller.update_animation_weight(a, 0.5f));  // weight = target = 0.5
 
@@ -66,7 +67,9 @@ TEST_CASE_FIXTURE(replication_fixture, "replace_animations: a matched instance k
     CHECK(at(0).target_weight_delay == 0.0f);
 }
 
-TEST_CASE_FIXTURE(replication_fixture, "replace_animations: changed target gets at least the fade, unchanged target keeps the entry's delay") {
+TEST_CASE_FIXTURE(
+    replication_fixture,
+    "replace_animations: changed target gets at least the fade, unchanged target keeps the entry's delay") {
     REQUIRE(controller.play_new(params(a).set_looped(), 0.5f) == 0);  // weight 0 -> 1 over 0.5 s
     REQUIRE(controller.update(0.15f));
     REQUIRE(at(0).weight == 0.3f);
@@ -140,7 +143,8 @@ TEST_CASE_FIXTURE(replication_fixture, "replace_animations: unmatched running in
     }
 }
 
-TEST_CASE_FIXTURE(replication_fixture, "replace_animations: new entries fade in from 0, or appear at their weight without a fade") {
+TEST_CASE_FIXTURE(replication_fixture,
+                  "replace_animations: new entries fade in from 0, or appear at their weight without a fade") {
     const std::vector<params> list{params(a).set_looped().set_weight(0.8f)};
     SUBCASE("fade 0.5") {
         REQUIRE(controller.replace_animations(list, 0.0f, 0.5f));
@@ -206,7 +210,8 @@ TEST_CASE_FIXTURE(replication_fixture, "replace_animations: the elapsed step dro
     }
 }
 
-TEST_CASE_FIXTURE(replication_fixture, "replace_animations: unmatched old instances first in old order, then the entries in list order") {
+TEST_CASE_FIXTURE(replication_fixture,
+                  "replace_animations: unmatched old instances first in old order, then the entries in list order") {
     REQUIRE(controller.play_new(params(a).set_looped()) == 0);  // (A, 0)
     REQUIRE(controller.play_new(params(b).set_looped()) == 1);  // (B, 0)
     REQUIRE(controller.play_new(params(a).set_looped()) == 2);  // (A, 1)
@@ -230,9 +235,9 @@ TEST_CASE_FIXTURE(replication_fixture, "replace_animations: unmatched old instan
 }
 
 TEST_CASE_FIXTURE(replication_fixture, "replace_animations: a layer filter leaves the other layers alone") {
-    REQUIRE(controller.play_new(params(a).set_looped()) == 0);              // layer 0
-    REQUIRE(controller.play_new(params(b).set_looped().set_layer(1)) == 1); // layer 1
-    REQUIRE(controller.play_new(params(c).set_looped().set_layer(1)) == 2); // layer 1
+    REQUIRE(controller.play_new(params(a).set_looped()) == 0);               // layer 0
+    REQUIRE(controller.play_new(params(b).set_looped().set_layer(1)) == 1);  // layer 1
+    REQUIRE(controller.play_new(params(c).set_looped().set_layer(1)) == 2);  // layer 1
     const std::vector<unsigned> layer1{1};
 
     SUBCASE("only layer 1 is matched and faded") {

@@ -131,7 +131,8 @@ TEST_CASE("removing the controller's own node, then update(): a clear error, not
     CHECK(controller.apply().code() == anim::errc::invalid_state);
     controller.evaluate_bones();  // does nothing
     CHECK(controller.add_animation(anim::animation_parameters(a)) == anim::npos);
-    CHECK(controller.last_error().message() == "add_animation: animation controller: its node was removed from the scene");
+    CHECK(controller.last_error().message() ==
+          "add_animation: animation controller: its node was removed from the scene");
     // The instance list is still there to be inspected or cleared.
     CHECK(controller.get_num_animations() == 1);
     CHECK(controller.remove_animation(0));
@@ -167,11 +168,10 @@ TEST_CASE_FIXTURE(safety_fixture, "a throwing trigger callback leaves the contro
 
     std::vector<std::string> fired;
     controller.set_trigger_callback([&](auto&, const auto& e) { fired.push_back(payload_of(e)); });
-    for (int i = 0; i < 100; ++i) CHECK_THROWS_AS((controller.set_trigger_callback([](auto&, const auto&) {
-                                                       throw std::runtime_error("again");
-                                                   }),
-                                                   controller.update(1.0f)),
-                                                  std::runtime_error);
+    for (int i = 0; i < 100; ++i)
+        CHECK_THROWS_AS((controller.set_trigger_callback([](auto&, const auto&) { throw std::runtime_error("again"); }),
+                         controller.update(1.0f)),
+                        std::runtime_error);
     controller.set_trigger_callback([&](auto&, const auto& e) { fired.push_back(payload_of(e)); });
     REQUIRE(controller.update(0.2f));  // 0.6 -> 0.8: only "three quarters", nothing stale
     CHECK(fired == std::vector<std::string>{"three quarters"});

@@ -85,7 +85,10 @@ TEST_CASE_FIXTURE(time_fixture, "negative speed: a step that lands on min up to 
     REQUIRE(a->add_trigger(1.0f, std::string("min")));
     REQUIRE(a->add_trigger(2.0f, std::string("max")));
     // Range [1, 2]; 1.1f - 0.1f in double is 1.0000000223..., which rounds to 1.0f.
-    REQUIRE(controller.play_new(anim::animation_parameters(a).set_looped().set_time_range(1.0f, 2.0f).set_time(1.1f).set_speed(-1.0f)) == 0);
+    REQUIRE(
+        controller.play_new(
+            anim::animation_parameters(a).set_looped().set_time_range(1.0f, 2.0f).set_time(1.1f).set_speed(-1.0f)) ==
+        0);
     REQUIRE(controller.update(0.1f));
     CHECK(at(0).get_time() == 2.0f);  // reaching min gives max
     CHECK(fired == std::vector<std::string>{"min", "max"});
@@ -95,7 +98,8 @@ TEST_CASE_FIXTURE(time_fixture, "negative speed: a step that lands on min up to 
     CHECK(fired.empty());  // 2 was the start of this step: excluded
     REQUIRE(controller.remove_animation(0));
 
-    REQUIRE(controller.play_new(anim::animation_parameters(a).set_time_range(1.0f, 2.0f).set_time(1.1f).set_speed(-1.0f)) == 0);
+    REQUIRE(controller.play_new(
+                anim::animation_parameters(a).set_time_range(1.0f, 2.0f).set_time(1.1f).set_speed(-1.0f)) == 0);
     REQUIRE(controller.update(0.1f));
     CHECK(controller.get_num_animations() == 0);  // completed, removed
     CHECK(fired == std::vector<std::string>{"min"});

@@ -202,9 +202,8 @@ struct trigger_fixture : update_fixture {
         REQUIRE(a->add_trigger(0.0f, std::string("zero")));
         REQUIRE(a->add_trigger(0.25f, std::string("quarter")));
         REQUIRE(a->add_trigger(0.75f, std::string("three quarters")));
-        controller.set_trigger_callback([this](auto&, const auto& event) {
-            fired.push_back(std::get<std::string>(event.trigger->payload));
-        });
+        controller.set_trigger_callback(
+            [this](auto&, const auto& event) { fired.push_back(std::get<std::string>(event.trigger->payload)); });
     }
     std::vector<std::string> step(float dt) {
         fired.clear();
@@ -219,19 +218,19 @@ struct trigger_fixture : update_fixture {
 TEST_CASE_FIXTURE(trigger_fixture, "triggers fire forward: start excluded, end included, across the wrap") {
     play(params().set_looped().set_time(0.5f));
     CHECK(step(0.25f) == list{"three quarters"});  // (0.5, 0.75]
-    CHECK(step(0.125f).empty());                    // (0.75, 0.875]: start excluded
-    CHECK(step(0.25f) == list{"zero"});             // (0.875, 1] + [0, 0.125]
-    CHECK(step(0.125f) == list{"quarter"});         // (0.125, 0.25]
+    CHECK(step(0.125f).empty());                   // (0.75, 0.875]: start excluded
+    CHECK(step(0.25f) == list{"zero"});            // (0.875, 1] + [0, 0.125]
+    CHECK(step(0.125f) == list{"quarter"});        // (0.125, 0.25]
     CHECK(step(0.0f).empty());
     CHECK(step(3.0f) == list{"zero", "quarter", "three quarters"});  // whole loops: each once
 }
 
 TEST_CASE_FIXTURE(trigger_fixture, "triggers fire backward across the wrap") {
     play(params().set_looped().set_time(0.125f).set_speed(-1.0f));
-    CHECK(step(0.25f) == list{"zero"});            // [0, 0.125) then [0.875, 1]
-    CHECK(step(0.125f) == list{"three quarters"}); // [0.75, 0.875)
-    CHECK(step(0.25f).empty());                    // [0.5, 0.75): start excluded
-    CHECK(step(0.25f) == list{"quarter"});         // [0.25, 0.5)
+    CHECK(step(0.25f) == list{"zero"});             // [0, 0.125) then [0.875, 1]
+    CHECK(step(0.125f) == list{"three quarters"});  // [0.75, 0.875)
+    CHECK(step(0.25f).empty());                     // [0.5, 0.75): start excluded
+    CHECK(step(0.25f) == list{"quarter"});          // [0.25, 0.5)
 }
 
 TEST_CASE_FIXTURE(trigger_fixture, "a non-looped instance reports the trigger at its end once, even when removed") {
@@ -263,7 +262,8 @@ TEST_CASE_FIXTURE(trigger_fixture, "trigger callbacks run after the pass and may
     CHECK(at(0).animation() == other);
 }
 
-TEST_CASE_FIXTURE(trigger_fixture, "a trigger callback may update the controller; nested events fire after the outer ones") {
+TEST_CASE_FIXTURE(trigger_fixture,
+                  "a trigger callback may update the controller; nested events fire after the outer ones") {
     int depth = 0;
     controller.set_trigger_callback([&](anim::animation_controller& c, const auto& event) {
         fired.push_back(std::get<std::string>(event.trigger->payload));

@@ -61,7 +61,8 @@ struct crowd {
                 bones.push_back(parent);
             }
             auto& ctrl = *controllers.emplace_back(std::make_unique<controller>(scene, actor));
-            REQUIRE(ctrl.play_new(anim::animation_parameters(wave).set_looped().set_time(0.01f * static_cast<float>(c))) == 0);
+            REQUIRE(ctrl.play_new(
+                        anim::animation_parameters(wave).set_looped().set_time(0.01f * static_cast<float>(c))) == 0);
         }
     }
     void step() {

@@ -43,14 +43,12 @@ image legacy_file() {
     image i;
     i.raw("UANI").str("Walk").f(2.0f).u32(1);
     i.str("Hips").u8(3).u32(2);
-    i.f(0.0f).f(1).f(2).f(3).f(1).f(0).f(0).f(0);         // time, pos xyz, rot wxyz
-    i.f(2.0f).f(3).f(2).f(1).f(0).f(0).f(1).f(0);         // 180 degrees about y
+    i.f(0.0f).f(1).f(2).f(3).f(1).f(0).f(0).f(0);  // time, pos xyz, rot wxyz
+    i.f(2.0f).f(3).f(2).f(1).f(0).f(0).f(1).f(0);  // 180 degrees about y
     return i;
 }
 
-anim::result<std::shared_ptr<anim::animation>> read(const image& i) {
-    return anim::io::read_ani(i.b, "test.ani");
-}
+anim::result<std::shared_ptr<anim::animation>> read(const image& i) { return anim::io::read_ani(i.b, "test.ani"); }
 
 }  // namespace
 
@@ -287,16 +285,19 @@ TEST_CASE("ani: broken files are clear errors naming the file and the problem") 
         CHECK(m.find("channel mask 9") != std::string::npos);
     }
     SUBCASE("a NaN key time") {
-        const auto m = message_of(image{}.raw("UANI").str("x").f(1).u32(1).str("Hips").u8(1).u32(1).f(NAN).f(0).f(0).f(0));
+        const auto m =
+            message_of(image{}.raw("UANI").str("x").f(1).u32(1).str("Hips").u8(1).u32(1).f(NAN).f(0).f(0).f(0));
         CHECK(m.find("key #0 time is not finite") != std::string::npos);
     }
     SUBCASE("a zero rotation") {
-        const auto m = message_of(image{}.raw("UANI").str("x").f(1).u32(1).str("Hips").u8(2).u32(1).f(0).f(0).f(0).f(0).f(0));
+        const auto m =
+            message_of(image{}.raw("UANI").str("x").f(1).u32(1).str("Hips").u8(2).u32(1).f(0).f(0).f(0).f(0).f(0));
         CHECK(m.find("zero rotation") != std::string::npos);
         CHECK(m.find("'Hips'") != std::string::npos);
     }
     SUBCASE("a variant type anim does not have") {
-        const auto m = message_of(image{}.raw("UAN2").u32(2).str("x").f(1).u32(0).u32(1).str("@/M").u8(21).u8(1).f(0.5f).u32(0));
+        const auto m =
+            message_of(image{}.raw("UAN2").u32(2).str("x").f(1).u32(0).u32(1).str("@/M").u8(21).u8(1).f(0.5f).u32(0));
         CHECK(m.find("value type 21 (Matrix4)") != std::string::npos);
     }
     SUBCASE("junk after the last track") {
@@ -310,7 +311,8 @@ TEST_CASE("ani: every truncation of a valid file is an error, never a crash or a
     auto& t = a.add_transform_track("Hips");
     REQUIRE(t.add_key({0.0f, {1, 2, 3}, glm::quat(1, 0, 0, 0), {1, 1, 1}}));
     REQUIRE(t.set_weight(anim::channel::scale, 0.5f));
-    REQUIRE(a.add_variant_track<std::string>("@/Variables/S", anim::interpolation::step)->add_key(0.5f, std::string("abc")));
+    REQUIRE(a.add_variant_track<std::string>("@/Variables/S", anim::interpolation::step)
+                ->add_key(0.5f, std::string("abc")));
     REQUIRE(a.add_trigger(0.5f, anim::animation::value_type(1.0f)));
     auto bytes = anim::io::write_ani(a);
     REQUIRE(bytes.ok());

@@ -46,17 +46,19 @@ void check_tree(const aiNode* raw, const anim::scene_node& node, const glm::mat4
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r)
             if (std::abs(w[c][r] - raw_world[c][r]) > 1e-3f * std::max(1.0f, std::abs(raw_world[c][r]))) {
-                if (mismatches++ == 0) MESSAGE("world matrix of '" << node.name() << "' differs at [" << c << "][" << r << "]");
+                if (mismatches++ == 0)
+                    MESSAGE("world matrix of '" << node.name() << "' differs at [" << c << "][" << r << "]");
                 return;
             }
-    for (unsigned i = 0; i < raw->mNumChildren; ++i) check_tree(raw->mChildren[i], node.child(i), raw_world, mismatches);
+    for (unsigned i = 0; i < raw->mNumChildren; ++i)
+        check_tree(raw->mChildren[i], node.child(i), raw_world, mismatches);
 }
 
 // Every raw key: at its time the sample is the key; halfway to the next key it is the
 // interpolation computed by hand. Counts the mismatches (one assertion per channel).
 template <class RawKey, class Sample, class Convert, class Between, class Same>
-int check_channel(const RawKey* keys, unsigned n, double tps, float length, Sample sample, Convert convert, Between between,
-                  Same same, const std::string& what) {
+int check_channel(const RawKey* keys, unsigned n, double tps, float length, Sample sample, Convert convert,
+                  Between between, Same same, const std::string& what) {
     int bad = 0;
     for (unsigned k = 0; k < n; ++k) {
         const float t = static_cast<float>(keys[k].mTime / tps);
@@ -67,7 +69,8 @@ int check_channel(const RawKey* keys, unsigned n, double tps, float length, Samp
             const float mid = 0.5f * (t + t1);
             const float f = (mid - t) / (t1 - t);
             const auto expected_mid = between(expected, convert(keys[k + 1].mValue), f);
-            if (!same(sample(mid), expected_mid) && bad++ == 0) MESSAGE(what << " between keys #" << k << " and #" << k + 1);
+            if (!same(sample(mid), expected_mid) && bad++ == 0)
+                MESSAGE(what << " between keys #" << k << " and #" << k + 1);
         }
     }
     (void)length;
@@ -95,7 +98,8 @@ anim::io::import_result check_against_raw(const std::string& relative, anim::sce
         for (unsigned m = 0; m < n->mNumMeshes; ++m) {
             const aiMesh* mesh = raw.scene->mMeshes[n->mMeshes[m]];
             if (!mesh->mNumBones) continue;
-            const anim::scene_node* node = r.root->name() == n->mName.C_Str() ? r.root : r.root->find_descendant(n->mName.C_Str());
+            const anim::scene_node* node =
+                r.root->name() == n->mName.C_Str() ? r.root : r.root->find_descendant(n->mName.C_Str());
             REQUIRE(node);
             const anim::animated_model* model = node->animated_model_component();
             REQUIRE(model);
@@ -134,14 +138,17 @@ anim::io::import_result check_against_raw(const std::string& relative, anim::sce
             // Positions in file units (centimetres in BVH): 1e-4 relative is float rounding.
             auto same_vec = [](glm::vec3 x, glm::vec3 y) { return io_test::near(x, y, 1e-4f); };
             const std::string name = ch.mNodeName.C_Str();
-            CHECK(check_channel(ch.mPositionKeys, ch.mNumPositionKeys, tps, anim_a.length(),
-                                [&](float t) { return sample(t).position; }, vec, lerp, same_vec, name + " position") == 0);
-            CHECK(check_channel(ch.mRotationKeys, ch.mNumRotationKeys, tps, anim_a.length(),
-                                [&](float t) { return sample(t).rotation; },
-                                [](const aiQuaternion& q) { return glm::quat(q.w, q.x, q.y, q.z); }, io_test::slerp_by_hand,
-                                [](glm::quat x, glm::quat y) { return same_rotation(x, y); }, name + " rotation") == 0);
-            CHECK(check_channel(ch.mScalingKeys, ch.mNumScalingKeys, tps, anim_a.length(),
-                                [&](float t) { return sample(t).scale; }, vec, lerp, same_vec, name + " scale") == 0);
+            CHECK(check_channel(
+                      ch.mPositionKeys, ch.mNumPositionKeys, tps, anim_a.length(),
+                      [&](float t) { return sample(t).position; }, vec, lerp, same_vec, name + " position") == 0);
+            CHECK(check_channel(
+                      ch.mRotationKeys, ch.mNumRotationKeys, tps, anim_a.length(),
+                      [&](float t) { return sample(t).rotation; },
+                      [](const aiQuaternion& q) { return glm::quat(q.w, q.x, q.y, q.z); }, io_test::slerp_by_hand,
+                      [](glm::quat x, glm::quat y) { return same_rotation(x, y); }, name + " rotation") == 0);
+            CHECK(check_channel(
+                      ch.mScalingKeys, ch.mNumScalingKeys, tps, anim_a.length(),
+                      [&](float t) { return sample(t).scale; }, vec, lerp, same_vec, name + " scale") == 0);
         }
     }
     return std::move(*imported);

@@ -26,7 +26,9 @@ glm::quat rotation_by_hand(const std::vector<std::string>& channels, const std::
     for (std::size_t c = 0; c < channels.size(); ++c) {
         const std::string& ch = channels[c];
         if (ch.find("rotation") == std::string::npos) continue;
-        const glm::dvec3 axis = ch[0] == 'X' ? glm::dvec3(1, 0, 0) : ch[0] == 'Y' ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+        const glm::dvec3 axis = ch[0] == 'X'   ? glm::dvec3(1, 0, 0)
+                                : ch[0] == 'Y' ? glm::dvec3(0, 1, 0)
+                                               : glm::dvec3(0, 0, 1);
         m = m * glm::rotate(glm::dmat4(1.0), glm::radians(values[c]), axis);
     }
     return glm::quat(glm::quat_cast(m));
@@ -117,7 +119,8 @@ const std::string small_bvh =
     "1 2 3 90 0 0 0 0 0 7\n"
     "4 5 6 0 90 0 90 90 0 -1.5\n";
 
-anim::result<anim::io::import_result> import_text(const std::string& text, anim::scene& scene, anim::scene_node& parent) {
+anim::result<anim::io::import_result> import_text(const std::string& text, anim::scene& scene,
+                                                  anim::scene_node& parent) {
     return anim::io::import_bvh_text(text, "small.bvh", scene, parent);
 }
 
@@ -204,7 +207,8 @@ TEST_CASE("bvh: the root track binds to the imported root; halfway between frame
     REQUIRE(controller.update(0.25f));
     CHECK(io_test::near(r->root->position(), glm::vec3(2.5f, 3.5f, 4.5f), 1e-6f));
     const float h = std::sqrt(0.5f);
-    CHECK(same_rotation(r->root->rotation(), io_test::slerp_by_hand(glm::quat(h, 0, 0, h), glm::quat(h, h, 0, 0), 0.5f)));
+    CHECK(
+        same_rotation(r->root->rotation(), io_test::slerp_by_hand(glm::quat(h, 0, 0, h), glm::quat(h, h, 0, 0), 0.5f)));
     CHECK(io_test::near(r->root->child(1).position(), glm::vec3(1, 2.75f, 3), 1e-6f));
 }
 
@@ -223,22 +227,30 @@ TEST_CASE("bvh: broken files are clear errors naming the file and line, and noth
          "line 9: CHANNELS of joint 'Chest' says 4 but lists 3"},
         {replaced(small_bvh, "CHANNELS 3 Yrotation Xrotation Zrotation", "CHANNELS 2 Yrotation Xrotation Zrotation"),
          "line 9: CHANNELS of joint 'Chest' says 2 but lists more ('Zrotation')"},
-        {replaced(small_bvh, "CHANNELS 1 Yposition", "CHANNELS 1 Wposition"), "line 18: CHANNELS of joint 'Tail' says 1 but channel #0 is 'Wposition'"},
-        {replaced(small_bvh, "4 5 6 0 90", "4 5 6x 0 90"), "line 25: frame #1 value #2 (Hips): '6x' is not a finite number"},
-        {replaced(small_bvh, "OFFSET 0 5 0", "OFFSET 0 nan 0"), "line 8: OFFSET of joint 'Chest': 'nan' is not a finite number"},
-        {replaced(small_bvh, "MOTION\nFrames: 2\nFrame Time: 0.5\n1 2 3 90 0 0 0 0 0 7\n4 5 6 0 90 0 90 90 0 -1.5\n", ""),
+        {replaced(small_bvh, "CHANNELS 1 Yposition", "CHANNELS 1 Wposition"),
+         "line 18: CHANNELS of joint 'Tail' says 1 but channel #0 is 'Wposition'"},
+        {replaced(small_bvh, "4 5 6 0 90", "4 5 6x 0 90"),
+         "line 25: frame #1 value #2 (Hips): '6x' is not a finite number"},
+        {replaced(small_bvh, "OFFSET 0 5 0", "OFFSET 0 nan 0"),
+         "line 8: OFFSET of joint 'Chest': 'nan' is not a finite number"},
+        {replaced(small_bvh, "MOTION\nFrames: 2\nFrame Time: 0.5\n1 2 3 90 0 0 0 0 0 7\n4 5 6 0 90 0 90 90 0 -1.5\n",
+                  ""),
          "line 21: the MOTION section is missing"},
-        {replaced(small_bvh, "4 5 6 0 90 0 90 90 0 -1.5", "4 5 6 0 90 0 90 90 0"), "line 25: frame #1 has 9 values, expected 10"},
+        {replaced(small_bvh, "4 5 6 0 90 0 90 90 0 -1.5", "4 5 6 0 90 0 90 90 0"),
+         "line 25: frame #1 has 9 values, expected 10"},
         {replaced(small_bvh, "4 5 6 0 90 0 90 90 0 -1.5", "4 5 6 0 90 0 90 90 0 -1.5 8"),
          "line 25: frame #1 has more than the 10 values the channels need ('8')"},
-        {replaced(small_bvh, "Frames: 2", "Frames: 3"), "line 26: frame #2 is missing: Frames says 3 but the file ends after 2"},
+        {replaced(small_bvh, "Frames: 2", "Frames: 3"),
+         "line 26: frame #2 is missing: Frames says 3 but the file ends after 2"},
         {replaced(small_bvh, "Frame Time: 0.5", "Frame Time: 0"), "line 23: Frame Time must be positive"},
         {replaced(small_bvh, "Frames: 2", "Frames: -2"), "line 22: Frames: '-2' is not a count"},
         {replaced(small_bvh, "  JOINT Tail", "  Joint Tail"), "line 15: unexpected 'Joint' in joint 'Hips'"},
         {replaced(small_bvh, "HIERARCHY", "HIERARCHIE"), "line 1: the file does not start with HIERARCHY"},
         // One '}' fewer: Tail becomes Chest's child and MOTION (now line 20) lands inside Hips.
-        {replaced(small_bvh, "    }\n  }\n  JOINT Tail", "    }\n  JOINT Tail"), "line 20: unexpected 'MOTION' in joint 'Hips'"},
-        {small_bvh.substr(0, small_bvh.find("  JOINT Tail")), "line 2: the file ends inside joint 'Hips' (a '}' is missing)"},
+        {replaced(small_bvh, "    }\n  }\n  JOINT Tail", "    }\n  JOINT Tail"),
+         "line 20: unexpected 'MOTION' in joint 'Hips'"},
+        {small_bvh.substr(0, small_bvh.find("  JOINT Tail")),
+         "line 2: the file ends inside joint 'Hips' (a '}' is missing)"},
         {small_bvh + "ROOT Other\n", "line 26: unexpected 'ROOT'"},
         {replaced(small_bvh, "JOINT Tail", "JOINT Chest"), ""},  // a repeated name is not an error (renamed)
     };
@@ -358,8 +370,9 @@ TEST_CASE("bvh: 01_01.bvh - hierarchy and sampled keys equal the file's numbers"
             const anim::transform_track* track = a.find_transform_track(j.name);
             REQUIRE(track);
             const auto values_at = [&](std::size_t frame) {
-                return std::vector<double>(raw.frames[frame].begin() + static_cast<std::ptrdiff_t>(at),
-                                           raw.frames[frame].begin() + static_cast<std::ptrdiff_t>(at + j.channels.size()));
+                return std::vector<double>(
+                    raw.frames[frame].begin() + static_cast<std::ptrdiff_t>(at),
+                    raw.frames[frame].begin() + static_cast<std::ptrdiff_t>(at + j.channels.size()));
             };
             const auto position_at = [&](std::size_t frame) {
                 glm::vec3 p = j.offset;
@@ -380,7 +393,8 @@ TEST_CASE("bvh: 01_01.bvh - hierarchy and sampled keys equal the file's numbers"
                 const float t1 = static_cast<float>(static_cast<double>(f + 1) * raw.frame_time);
                 const anim::transform mid = track->sample(0.5f * (t + t1), a.length(), false, hint);
                 const float frac = (0.5f * (t + t1) - t) / (t1 - t);
-                CHECK(same_rotation(mid.rotation, io_test::slerp_by_hand(q, rotation_by_hand(j.channels, values_at(f + 1)), frac)));
+                CHECK(same_rotation(mid.rotation,
+                                    io_test::slerp_by_hand(q, rotation_by_hand(j.channels, values_at(f + 1)), frac)));
                 if (positioned) {
                     const glm::vec3 p0 = position_at(f), p1 = position_at(f + 1);
                     CHECK(io_test::near(mid.position, p0 + (p1 - p0) * frac, 1e-5f));
@@ -432,7 +446,8 @@ TEST_CASE("bvh: 01_01.bvh agrees with the assimp import (names, tree, every key 
         REQUIRE(ta.rotation_times().size() == tb.rotation_times().size());
         for (std::size_t k = 0; k < tb.rotations().size(); ++k)
             if (!same_rotation(ta.rotations()[k], tb.rotations()[k]) ||
-                std::abs(ta.rotation_times()[k] - tb.rotation_times()[k]) > 1e-6f * std::max(1.0f, tb.rotation_times()[k]))
+                std::abs(ta.rotation_times()[k] - tb.rotation_times()[k]) >
+                    1e-6f * std::max(1.0f, tb.rotation_times()[k]))
                 if (key_mismatches++ == 0) MESSAGE("rotation key #" << k);
         if (has_channel(ta.channels(), anim::channel::position)) {
             REQUIRE(ta.positions().size() == tb.positions().size());

@@ -29,7 +29,8 @@ std::vector<float> raw_floats(const tinygltf::Model& m, int accessor) {
     for (std::size_t e = 0; e < acc.count; ++e)
         for (int c = 0; c < comps; ++c) {
             float v;
-            std::memcpy(&v, buf.data() + view.byteOffset + acc.byteOffset + e * stride + static_cast<std::size_t>(c) * 4, 4);
+            std::memcpy(
+                &v, buf.data() + view.byteOffset + acc.byteOffset + e * stride + static_cast<std::size_t>(c) * 4, 4);
             out.push_back(v);
         }
     return out;
@@ -74,27 +75,35 @@ struct synthetic {
     std::vector<unsigned char> bin;
     std::string json(bool embedded_buffer) const {
         auto view = [](std::size_t off, std::size_t len) {
-            return "{\"buffer\":0,\"byteOffset\":" + std::to_string(off) + ",\"byteLength\":" + std::to_string(len) + "}";
+            return "{\"buffer\":0,\"byteOffset\":" + std::to_string(off) + ",\"byteLength\":" + std::to_string(len) +
+                   "}";
         };
         auto acc = [](int v, std::size_t n, const char* type) {
             return "{\"bufferView\":" + std::to_string(v) + ",\"componentType\":5126,\"count\":" + std::to_string(n) +
                    ",\"type\":\"" + type + "\"}";
         };
-        std::string j = "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"name\":\"Synthetic\",\"nodes\":[0]}],";
+        std::string j =
+            "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"name\":\"Synthetic\",\"nodes\":[0]}],";
         j += "\"nodes\":[{\"name\":\"Body\",\"mesh\":0,\"children\":[1],\"translation\":[0,1,0]},{\"name\":\"Arm\"}],";
-        j += "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":8},\"targets\":[{\"POSITION\":8},{\"POSITION\":8}]}],"
+        j += "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":8},\"targets\":[{\"POSITION\":8},{"
+             "\"POSITION\":8}]}],"
              "\"weights\":[0.25,0.5]}],";
         j += "\"buffers\":[{\"byteLength\":" + std::to_string(bin.size()) +
-             (embedded_buffer ? ",\"uri\":\"data:application/octet-stream;base64," + base64(bin) + "\"" : std::string()) + "}],";
+             (embedded_buffer ? ",\"uri\":\"data:application/octet-stream;base64," + base64(bin) + "\""
+                              : std::string()) +
+             "}],";
         j += "\"bufferViews\":[" + view(0, 8) + "," + view(8, 24) + "," + view(32, 12) + "," + view(44, 48) + "," +
              view(92, 8) + "," + view(100, 72) + "," + view(172, 8) + "," + view(180, 16) + "," + view(196, 36) + "],";
-        j += "\"accessors\":[" + acc(0, 2, "SCALAR") + "," + acc(1, 2, "VEC3") + "," + acc(2, 3, "SCALAR") + "," +
-             acc(3, 3, "VEC4") + "," + acc(4, 2, "SCALAR") + "," + acc(5, 6, "VEC3") + "," + acc(6, 2, "SCALAR") + "," +
-             acc(7, 4, "SCALAR") + "," +
-             "{\"bufferView\":8,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}],";
+        j +=
+            "\"accessors\":[" + acc(0, 2, "SCALAR") + "," + acc(1, 2, "VEC3") + "," + acc(2, 3, "SCALAR") + "," +
+            acc(3, 3, "VEC4") + "," + acc(4, 2, "SCALAR") + "," + acc(5, 6, "VEC3") + "," + acc(6, 2, "SCALAR") + "," +
+            acc(7, 4, "SCALAR") + "," +
+            "{\"bufferView\":8,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}],";
         j += "\"animations\":[{\"name\":\"Wave\",\"samplers\":["
-             "{\"input\":0,\"output\":1,\"interpolation\":\"LINEAR\"},{\"input\":2,\"output\":3,\"interpolation\":\"STEP\"},"
-             "{\"input\":4,\"output\":5,\"interpolation\":\"CUBICSPLINE\"},{\"input\":6,\"output\":7,\"interpolation\":\"STEP\"}],"
+             "{\"input\":0,\"output\":1,\"interpolation\":\"LINEAR\"},{\"input\":2,\"output\":3,\"interpolation\":"
+             "\"STEP\"},"
+             "{\"input\":4,\"output\":5,\"interpolation\":\"CUBICSPLINE\"},{\"input\":6,\"output\":7,\"interpolation\":"
+             "\"STEP\"}],"
              "\"channels\":[{\"sampler\":0,\"target\":{\"node\":1,\"path\":\"translation\"}},"
              "{\"sampler\":1,\"target\":{\"node\":1,\"path\":\"rotation\"}},"
              "{\"sampler\":2,\"target\":{\"node\":1,\"path\":\"scale\"}},"
@@ -102,16 +111,16 @@ struct synthetic {
         return j;
     }
     synthetic() {
-        put(bin, {0, 1});                                      // 0: translation times
-        put(bin, {0, 0, 0, 2, 4, 6});                          // 8: translations
-        put(bin, {0, 0.5f, 2});                                // 32: rotation times
-        put(bin, {0, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0});        // 44: rotations x y z w
-        put(bin, {0, 2});                                      // 92: scale times
-        put(bin, {0, 0, 0, 1, 1, 1, 3, 0, 0,                   // 100: key 0 in, value, out
-                  0, 0, 0, 2, 2, 2, 0, 0, 0});                 //      key 1 in, value, out
-        put(bin, {0, 1});                                      // 172: weight times
-        put(bin, {0.1f, 0.2f, 0.9f, 0.8f});                    // 180: weights per key, per target
-        put(bin, {0, 0, 0, 1, 0, 0, 0, 1, 0});                 // 196: positions of the mesh
+        put(bin, {0, 1});                                // 0: translation times
+        put(bin, {0, 0, 0, 2, 4, 6});                    // 8: translations
+        put(bin, {0, 0.5f, 2});                          // 32: rotation times
+        put(bin, {0, 0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0});  // 44: rotations x y z w
+        put(bin, {0, 2});                                // 92: scale times
+        put(bin, {0, 0, 0, 1, 1, 1, 3, 0, 0,             // 100: key 0 in, value, out
+                  0, 0, 0, 2, 2, 2, 0, 0, 0});           //      key 1 in, value, out
+        put(bin, {0, 1});                                // 172: weight times
+        put(bin, {0.1f, 0.2f, 0.9f, 0.8f});              // 180: weights per key, per target
+        put(bin, {0, 0, 0, 1, 0, 0, 0, 1, 0});           // 196: positions of the mesh
     }
     std::vector<std::byte> glb() const {
         std::string j = json(false);
@@ -131,9 +140,10 @@ struct synthetic {
     }
 };
 
-anim::result<anim::io::import_result> import_text(const std::string& json, anim::scene& scene, anim::scene_node& parent) {
-    return anim::io::import_gltf_memory(std::as_bytes(std::span(json.data(), json.size())), "synthetic.gltf", ".", scene,
-                                        parent);
+anim::result<anim::io::import_result> import_text(const std::string& json, anim::scene& scene,
+                                                  anim::scene_node& parent) {
+    return anim::io::import_gltf_memory(std::as_bytes(std::span(json.data(), json.size())), "synthetic.gltf", ".",
+                                        scene, parent);
 }
 
 void check_synthetic(const anim::io::import_result& r) {
@@ -165,10 +175,10 @@ void check_synthetic(const anim::io::import_result& r) {
 
     anim::transform_hint hint;
     const anim::transform at_half = arm->sample(0.5f, a.length(), false, hint);
-    CHECK(at_half.position == glm::vec3(1, 2, 3));                        // lerp halfway
-    CHECK(same_rotation(at_half.rotation, glm::quat(0, 0, 1, 0)));      // STEP: the key at 0.5 (x y z w = 0 1 0 0)
+    CHECK(at_half.position == glm::vec3(1, 2, 3));                  // lerp halfway
+    CHECK(same_rotation(at_half.rotation, glm::quat(0, 0, 1, 0)));  // STEP: the key at 0.5 (x y z w = 0 1 0 0)
     const anim::transform at_quarter = arm->sample(0.25f, a.length(), false, hint);
-    CHECK(same_rotation(at_quarter.rotation, glm::quat(1, 0, 0, 0)));   // STEP holds key 0
+    CHECK(same_rotation(at_quarter.rotation, glm::quat(1, 0, 0, 0)));  // STEP holds key 0
     // CUBICSPLINE scale at t = 1 (s = 0.5 of the 2 s interval): Hermite with tangents times
     // the interval (glTF): p0 = 1, m0 = 3 * 2, p1 = 2, m1 = 0 * 2.
     const float s = 0.5f, h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s,
@@ -247,7 +257,8 @@ TEST_CASE("glTF: inconsistent files are errors naming the file and the problem; 
 }
 
 TEST_CASE("glTF: AnimatedMorphCube - morph weights keyed as in the file reach the model through a controller") {
-    const std::string path = io_test::models_dir() + "/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+    const std::string path =
+        io_test::models_dir() + "/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
     if (io_test::models_dir().empty()) return;
     const tinygltf::Model raw = raw_model(path);
     anim::scene scene;
@@ -333,7 +344,8 @@ TEST_CASE("glTF: simple_skin - unnamed nodes, the skin's joints become the model
         if (!same_rotation(t->sample(times[k], a.length(), false, hint).rotation, raw_q(k))) ++bad;
         if (k + 1 < times.size()) {
             const float mid = 0.5f * (times[k] + times[k + 1]);
-            if (!same_rotation(t->sample(mid, a.length(), false, hint).rotation, io_test::slerp_by_hand(raw_q(k), raw_q(k + 1), 0.5f)))
+            if (!same_rotation(t->sample(mid, a.length(), false, hint).rotation,
+                               io_test::slerp_by_hand(raw_q(k), raw_q(k + 1), 0.5f)))
                 ++bad;
         }
     }

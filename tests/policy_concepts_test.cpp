@@ -44,7 +44,8 @@ struct vec3_only_blending {
 struct all_but_scale_blending : anim::default_blending {
     template <class T, class Channel>
     static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
-        if constexpr (!std::is_same_v<Channel, anim::scale_tag>) anim::default_blending::lerp(current, sample, weight, step, c);
+        if constexpr (!std::is_same_v<Channel, anim::scale_tag>)
+            anim::default_blending::lerp(current, sample, weight, step, c);
     }
     template <class T, class Channel>
     static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {

@@ -27,7 +27,8 @@ TEST_CASE("per-channel keys: an additive track keyed only on position leaves rot
 
     anim::animation_controller controller(scene, node);
     REQUIRE(controller.add_animation(anim::animation_parameters(base)) == 0);
-    REQUIRE(controller.add_animation(anim::animation_parameters(add).set_layer(1).set_additive().set_time(1.0f).set_speed(0)) == 1);
+    REQUIRE(controller.add_animation(
+                anim::animation_parameters(add).set_layer(1).set_additive().set_time(1.0f).set_speed(0)) == 1);
     REQUIRE(controller.update(0.0f));
     // position: (1,0,0) + ((2,0,0) - first key (0,0,0)) * 1 = (3,0,0)
     CHECK(node.position() == glm::vec3(3, 0, 0));

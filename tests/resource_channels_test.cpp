@@ -91,8 +91,10 @@ TEST_CASE("per-channel keys: the looped wrap runs from each channel's last key t
 TEST_CASE("per-channel keys: forward playback keeps each hint moving by at most a key") {
     // position keys every 0.1 s, rotation keys every 0.5 s, over 2 s; step 1/60 s.
     anim::transform_track tr("node");
-    for (int i = 0; i <= 20; ++i) REQUIRE(tr.add_position_key(0.1f * static_cast<float>(i), {static_cast<float>(i), 0, 0}).ok());
-    for (int i = 0; i <= 4; ++i) REQUIRE(tr.add_rotation_key(0.5f * static_cast<float>(i), about_z(10.0f * static_cast<float>(i))).ok());
+    for (int i = 0; i <= 20; ++i)
+        REQUIRE(tr.add_position_key(0.1f * static_cast<float>(i), {static_cast<float>(i), 0, 0}).ok());
+    for (int i = 0; i <= 4; ++i)
+        REQUIRE(tr.add_rotation_key(0.5f * static_cast<float>(i), about_z(10.0f * static_cast<float>(i))).ok());
     anim::transform_hint hint;
     std::uint32_t last_p = 0, last_r = 0;
     for (int frame = 0; frame <= 120; ++frame) {
@@ -209,9 +211,9 @@ TEST_CASE("bulk: stable for equal times, tangents follow their keys, rotations n
     for (const auto& p : tr.positions()) xs.push_back(p.x);
     for (const auto& p : tr.position_keys().out_tangents) out_x.push_back(p.x);
     for (const auto& p : tr.position_keys().in_tangents) in_x.push_back(p.x);
-    CHECK(xs == std::vector<float>{0, 5, 10, 11});    // 10 before 11: input order kept at t=1
+    CHECK(xs == std::vector<float>{0, 5, 10, 11});  // 10 before 11: input order kept at t=1
     CHECK(out_x == std::vector<float>{2, 4, 1, 3});
-    CHECK(in_x == std::vector<float>{0, 0, 0, 0});    // absent in-tangents are zeros
+    CHECK(in_x == std::vector<float>{0, 0, 0, 0});  // absent in-tangents are zeros
 
     const std::vector<float> rt = {1.0f, 0.0f};
     const std::vector<glm::quat> rq = {glm::quat(0, 0, 0, 4), glm::quat(2, 0, 0, 0)};
@@ -311,7 +313,8 @@ TEST_CASE("variant bulk set_keys: any order in, sorted once, atomic") {
     REQUIRE(track.size() == n);
     bool ok = true;
     for (std::size_t i = 0; i < n; ++i)
-        if (track.times()[i] != static_cast<float>(i) * 0.01f || track.values<float>()[i] != static_cast<float>(i)) ok = false;
+        if (track.times()[i] != static_cast<float>(i) * 0.01f || track.values<float>()[i] != static_cast<float>(i))
+            ok = false;
     CHECK(ok);
 
     // Error in the middle: nothing changes.

@@ -120,7 +120,8 @@ TEST_CASE("fast_slerp: within the documented bound of exact slerp for any pair a
     for (int i = 0; i < 20000; ++i) {
         const glm::quat a = random_unit(rng), b = random_unit(rng);
         const float t = f(rng);
-        worst = std::max(worst, rotation_error_degrees(to_d(anim::fast_slerp(a, b, t)), exact_slerp(to_d(a), to_d(b), t)));
+        worst =
+            std::max(worst, rotation_error_degrees(to_d(anim::fast_slerp(a, b, t)), exact_slerp(to_d(a), to_d(b), t)));
     }
     // Exactly opposite rotations (180 degrees apart, dot 0) and identical ones.
     const glm::quat id(1, 0, 0, 0), half_turn(0, 0, 0, 1);

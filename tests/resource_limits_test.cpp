@@ -37,7 +37,8 @@ TEST_CASE("limits: position and scale components beyond 1e18 are rejected at ent
         CHECK(tr.positions()[0] == glm::vec3(1, 2, 3));
     };
     expect(tr.add_key({0.5f, {huge, 0, 0}, identity}), "key #1 (time 0.500000) has a position component beyond +-1e18");
-    expect(tr.add_key({0.5f, {}, identity, {1, -huge, 1}}), "key #1 (time 0.500000) has a scale component beyond +-1e18");
+    expect(tr.add_key({0.5f, {}, identity, {1, -huge, 1}}),
+           "key #1 (time 0.500000) has a scale component beyond +-1e18");
     expect(tr.add_position_key(0.5f, {0, 0, -huge}), "position key #1 (time 0.500000) has a position component");
     expect(tr.add_scale_key(0.5f, {2e18f, 1, 1}), "scale key #1 (time 0.500000) has a scale component");
     const std::vector<float> times = {0.0f, 1.0f, 2.0f};
@@ -144,7 +145,8 @@ TEST_CASE("limits: variant quaternion keys: zero rejected, others normalised") {
     CHECK(v[0] == glm::quat(0, 0, 0, 1));
     CHECK(v[1] == identity);
     // Through the run-time entry point and the bulk path as well.
-    CHECK(q->track().add_key(0.5f, anim::animation::value_type(glm::quat(0, 0, 0, 0))).code() == errc::invalid_argument);
+    CHECK(q->track().add_key(0.5f, anim::animation::value_type(glm::quat(0, 0, 0, 0))).code() ==
+          errc::invalid_argument);
     const std::vector<float> times = {1.0f, 0.0f};
     const std::vector<glm::quat> bad = {identity, glm::quat(0, 0, 0, 0)};
     const auto b = q->set_keys(times, bad);

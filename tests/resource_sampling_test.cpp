@@ -135,8 +135,8 @@ TEST_CASE("a key at length - epsilon and a different key at length") {
 
     // Without the key at length, looped wraps from (1-e,5) to (0,0) in e seconds.
     float_fixture g(1.0f, {{0.0f, 0.0f}, {1.0f - e, 5.0f}}, interpolation::linear);
-    CHECK(near(g.at(1.0f - e / 2, true), 2.5f));  // factor (e/2)/e = 0.5 -> 5 + (0-5)*0.5
-    CHECK(near(g.at(1.0f, true), 0.0f));          // factor 1 -> first key
+    CHECK(near(g.at(1.0f - e / 2, true), 2.5f));   // factor (e/2)/e = 0.5 -> 5 + (0-5)*0.5
+    CHECK(near(g.at(1.0f, true), 0.0f));           // factor 1 -> first key
     CHECK(near(g.at(1.0f - e / 2, false), 5.0f));  // non-looped holds
     CHECK(near(g.at(1.0f, false), 5.0f));
 }
@@ -203,7 +203,8 @@ TEST_CASE("slerp between nearly equal and exactly opposite-sign keys") {
     REQUIRE(tr.add_key({0.0f, {}, about_z(40.0f)}).ok());
     REQUIRE(tr.add_key({1.0f, {}, -about_z(40.0f)}).ok());
     anim::transform_hint hint;
-    for (float t : {0.0f, 0.25f, 0.5f, 0.9f}) CHECK(same_rotation(tr.sample(t, 1.0f, false, hint).rotation, about_z(40.0f)));
+    for (float t : {0.0f, 0.25f, 0.5f, 0.9f})
+        CHECK(same_rotation(tr.sample(t, 1.0f, false, hint).rotation, about_z(40.0f)));
 
     // 0.01 deg apart: the nlerp fallback; the midpoint is 0.005 deg.
     anim::transform_track near_tr("bone");
@@ -214,9 +215,9 @@ TEST_CASE("slerp between nearly equal and exactly opposite-sign keys") {
 
 TEST_CASE("rotation keys are stored normalised") {
     anim::transform_track tr("bone");
-    REQUIRE(tr.add_key({0.0f, {}, glm::quat(2.0f, 0.0f, 0.0f, 0.0f)}).ok());   // |q| = 2 -> identity
-    REQUIRE(tr.add_key({1.0f, {}, glm::quat(0.0f, 0.0f, 0.0f, 3.0f)}).ok());   // -> (0,0,0,1)
-    REQUIRE(tr.add_key({2.0f, {}, glm::quat(1.0f, 1.0f, 0.0f, 0.0f)}).ok());   // -> (1,1,0,0)/sqrt 2
+    REQUIRE(tr.add_key({0.0f, {}, glm::quat(2.0f, 0.0f, 0.0f, 0.0f)}).ok());  // |q| = 2 -> identity
+    REQUIRE(tr.add_key({1.0f, {}, glm::quat(0.0f, 0.0f, 0.0f, 3.0f)}).ok());  // -> (0,0,0,1)
+    REQUIRE(tr.add_key({2.0f, {}, glm::quat(1.0f, 1.0f, 0.0f, 0.0f)}).ok());  // -> (1,1,0,0)/sqrt 2
     const auto r = tr.rotations();
     CHECK(r[0] == glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
     CHECK(r[1] == glm::quat(0.0f, 0.0f, 0.0f, 1.0f));

@@ -25,7 +25,9 @@ using runtime_track = anim::animation::variant_track;
 /// Whether `track.add_key(0.0f, args...)` compiles. A concept, so that the call is checked in
 /// an immediate context (a plain non-dependent requires-expression would be a hard error).
 template <class Track, class... Args>
-concept can_add_key = requires(Track& track, Args&&... args) { track.add_key(0.0f, static_cast<Args&&>(args)...); };
+concept can_add_key = requires(Track& track, Args&&... args) {
+    track.add_key(0.0f, static_cast<Args&&>(args)...);
+};
 
 // A typed float track accepts exactly float...
 static_assert(can_add_key<float_track, float>);
@@ -177,7 +179,8 @@ TEST_CASE("per-channel keys: each channel keeps its own sorted times and tangent
     CHECK(tr.mode(anim::channel::rotation) == interpolation::linear);
     CHECK(tr.scale_keys().mode == interpolation::cubic);
     tr.set_interpolation(interpolation::step);
-    for (auto c : {anim::channel::position, anim::channel::rotation, anim::channel::scale}) CHECK(tr.mode(c) == interpolation::step);
+    for (auto c : {anim::channel::position, anim::channel::rotation, anim::channel::scale})
+        CHECK(tr.mode(c) == interpolation::step);
 
     // The reference pose is the first key of each channel.
     REQUIRE(tr.add_rotation_key(0.1f, glm::angleAxis(1.0f, glm::vec3(0, 0, 1))).ok());

@@ -22,7 +22,9 @@ struct deferred_bones : anim::default_policies {
     static constexpr bool defer_bone_evaluation = true;
 };
 
-[[maybe_unused]] bool contains(const std::string& text, const char* part) { return text.find(part) != std::string::npos; }
+[[maybe_unused]] bool contains(const std::string& text, const char* part) {
+    return text.find(part) != std::string::npos;
+}
 
 }  // namespace
 
@@ -48,19 +50,21 @@ struct assimp_model {
         model->addChildren(2, top);
         hips->addChildren(1, &spine);
         scene->mNumMeshes = 1;
-        scene->mMeshes = new aiMesh*[1]{mesh};
+        scene->mMeshes = new aiMesh* [1] { mesh };
         model->mNumMeshes = 1;
         model->mMeshes = new unsigned[1]{0};
         mesh->mNumBones = 2;
-        mesh->mBones = new aiBone*[2]{new aiBone, new aiBone};
+        mesh->mBones = new aiBone* [2] { new aiBone, new aiBone };
         mesh->mBones[0]->mName = aiString("Spine");
         mesh->mBones[1]->mName = aiString("Hips");
         mesh->mNumAnimMeshes = 2;
-        mesh->mAnimMeshes = new aiAnimMesh*[2]{new aiAnimMesh, new aiAnimMesh};
+        mesh->mAnimMeshes = new aiAnimMesh* [2] { new aiAnimMesh, new aiAnimMesh };
     }
 };
 
-aiVector3D position_of(const aiNode* n) { return {n->mTransformation.a4, n->mTransformation.b4, n->mTransformation.c4}; }
+aiVector3D position_of(const aiNode* n) {
+    return {n->mTransformation.a4, n->mTransformation.b4, n->mTransformation.c4};
+}
 
 }  // namespace
 

@@ -90,7 +90,9 @@ TEST_CASE("reflected component: wrong type, unknown member and unsupported membe
     REQUIRE(controller.update(0.1f));
     const auto& errors = controller.binding_errors();
     REQUIRE(errors.size() == 3);
-    const auto has = [&](std::size_t i, const char* text) { return errors[i].message().find(text) != std::string::npos; };
+    const auto has = [&](std::size_t i, const char* text) {
+        return errors[i].message().find(text) != std::string::npos;
+    };
     CHECK(errors[0].code() == anim::errc::type_mismatch);
     CHECK(has(0, "member 'Intensity'"));
     CHECK(has(0, "has type float but the track has type int"));

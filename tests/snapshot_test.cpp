@@ -69,10 +69,15 @@ struct snapshot_fixture {
     void play_something() {
         REQUIRE(controller.play_new(params(walk).set_looped().set_speed(1.3f), 0.3f) != anim::npos);
         REQUIRE(controller.update(1.0f / 60.0f));
-        REQUIRE(controller.play_new(params(wave).set_looped().set_layer(2).set_additive().set_weight(0.7f)
-                                        .set_start_bone("Spine \"upper\"")) != anim::npos);
-        REQUIRE(controller.play_new(params(nod).set_time_range(0.25f, 1.75f).set_time(1.0f).set_speed(-0.5f)
-                                        .set_auto_fade_out(0.4f).set_keep_on_zero_weight()) != anim::npos);
+        REQUIRE(
+            controller.play_new(params(wave).set_looped().set_layer(2).set_additive().set_weight(0.7f).set_start_bone(
+                "Spine \"upper\"")) != anim::npos);
+        REQUIRE(controller.play_new(params(nod)
+                                        .set_time_range(0.25f, 1.75f)
+                                        .set_time(1.0f)
+                                        .set_speed(-0.5f)
+                                        .set_auto_fade_out(0.4f)
+                                        .set_keep_on_zero_weight()) != anim::npos);
         REQUIRE(controller.play_new(params(walk).set_keep_on_completion().set_speed(-0.0f)) != anim::npos);
         for (int i = 0; i < 7; ++i) REQUIRE(controller.update(0.0371f));
         REQUIRE(controller.fade(nod, 0.2f, 0.25f));
@@ -125,18 +130,18 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte")
     p.target_weight_delay = 1.0f;
     const auto saved = anim::write_snapshot_binary(std::vector<params>{p});
     REQUIRE(saved);
-    const std::string expected =
-        std::string("ANIMSNAP", 8) + bytes({1, 0}) + bytes({1, 0, 0, 0}) +  // version 1, 1 instance
-        bytes({4, 0, 0, 0}) + "walk" +                                       // animation name
-        bytes({2, 1, 0, 0, 0, 0, 0, 0}) +                                    // instance_index 258
-        bytes({3, 0, 0, 0}) +                                                // layer 3
-        bytes({1 | 2 | 4}) + bytes({1}) +                                    // flags, blend mode additive
-        bytes({0, 0, 0, 0}) +                                                // start bone ""
-        bytes({0, 0, 0, 0, 0, 0, 0xE0, 0x3F}) +                              // time 0.5 (double)
-        bytes({0, 0, 0, 0}) + bytes({0, 0, 0x80, 0x3F}) +                    // time_min 0, time_max 1
-        bytes({0, 0, 0, 0x40}) +                                             // speed 2
-        bytes({0, 0, 0x80, 0x3E}) + bytes({0, 0, 0x80, 0x3F}) +              // weight 0.25, target 1
-        bytes({0, 0, 0x80, 0x3F}) + bytes({0, 0, 0, 0});                     // delay 1, auto fade-out 0
+    const std::string expected = std::string("ANIMSNAP", 8) + bytes({1, 0}) +
+                                 bytes({1, 0, 0, 0}) +                                    // version 1, 1 instance
+                                 bytes({4, 0, 0, 0}) + "walk" +                           // animation name
+                                 bytes({2, 1, 0, 0, 0, 0, 0, 0}) +                        // instance_index 258
+                                 bytes({3, 0, 0, 0}) +                                    // layer 3
+                                 bytes({1 | 2 | 4}) + bytes({1}) +                        // flags, blend mode additive
+                                 bytes({0, 0, 0, 0}) +                                    // start bone ""
+                                 bytes({0, 0, 0, 0, 0, 0, 0xE0, 0x3F}) +                  // time 0.5 (double)
+                                 bytes({0, 0, 0, 0}) + bytes({0, 0, 0x80, 0x3F}) +        // time_min 0, time_max 1
+                                 bytes({0, 0, 0, 0x40}) +                                 // speed 2
+                                 bytes({0, 0, 0x80, 0x3E}) + bytes({0, 0, 0x80, 0x3F}) +  // weight 0.25, target 1
+                                 bytes({0, 0, 0x80, 0x3F}) + bytes({0, 0, 0, 0});         // delay 1, auto fade-out 0
     CHECK(saved->size() == 14 + 58 + 4);  // header, fixed record part, "walk"
     CHECK(*saved == expected);
 }
@@ -170,7 +175,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the text layout") {
     check_identical({p}, *reordered);
 }
 
-TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken binary input is rejected with its byte offset, the controller unchanged") {
+TEST_CASE_FIXTURE(snapshot_fixture,
+                  "snapshot: broken binary input is rejected with its byte offset, the controller unchanged") {
     play_something();
     const auto before = controller.get_all_animation_parameters();
     params p = params(walk);
@@ -187,7 +193,9 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken binary input is rejected w
         const auto direct = anim::read_snapshot_binary(data, lib);
         REQUIRE_FALSE(direct);
         CHECK(direct.error().message() == "binary snapshot: byte 0: bad magic: not an anim binary snapshot");
-        expected = "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) or \"anim-snapshot\" (text)";
+        expected =
+            "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) or \"anim-snapshot\" "
+            "(text)";
     }
     SUBCASE("unsupported version") {
         data[8] = 2;
@@ -259,7 +267,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: every truncation of a binary snap
     check_identical(before, controller.get_all_animation_parameters());
 }
 
-TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken text input is rejected with line and column, the controller unchanged") {
+TEST_CASE_FIXTURE(snapshot_fixture,
+                  "snapshot: broken text input is rejected with line and column, the controller unchanged") {
     play_something();
     const auto before = controller.get_all_animation_parameters();
     const std::string header = "anim-snapshot 1 instances=1\n";
@@ -292,7 +301,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken text input is rejected wit
     }
     SUBCASE("absurd count") {
         data = "anim-snapshot 1 instances=18446744073709551615\n" + line;
-        expected = "text snapshot: line 1, column 27: instance count 18446744073709551615 exceeds what the input can hold";
+        expected =
+            "text snapshot: line 1, column 27: instance count 18446744073709551615 exceeds what the input can hold";
     }
     SUBCASE("unknown key") {
         data = header + line + " colour=1";
@@ -351,7 +361,9 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken text input is rejected wit
         const auto direct = anim::read_snapshot_text(data, lib);
         REQUIRE_FALSE(direct);
         CHECK(direct.error().message() == "text snapshot: line 1: empty input");
-        expected = "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) or \"anim-snapshot\" (text)";
+        expected =
+            "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) or \"anim-snapshot\" "
+            "(text)";
     }
     const anim::status s = anim::load_snapshot(controller, data, lib);
     CHECK_FALSE(s);
@@ -359,7 +371,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: broken text input is rejected wit
     check_identical(before, controller.get_all_animation_parameters());
 }
 
-TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: truncations of a text snapshot are rejected, only the final newline is optional") {
+TEST_CASE_FIXTURE(snapshot_fixture,
+                  "snapshot: truncations of a text snapshot are rejected, only the final newline is optional") {
     play_something();
     const std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
     REQUIRE(good.back() == '\n');
@@ -375,7 +388,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: writing refuses parameters a read
     p.weight = std::numeric_limits<float>::infinity();
     const auto binary = anim::write_snapshot_binary(std::vector<params>{params(nod), p});
     REQUIRE_FALSE(binary);
-    CHECK(binary.error().message() == "write_snapshot_binary: instance 1: animation parameters of 'walk': weight is not finite");
+    CHECK(binary.error().message() ==
+          "write_snapshot_binary: instance 1: animation parameters of 'walk': weight is not finite");
     const auto text = anim::write_snapshot_text(std::vector<params>{params()});
     REQUIRE_FALSE(text);
     CHECK(text.error().message() == "write_snapshot_text: instance 0: animation parameters of '': animation is null");
@@ -414,5 +428,6 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values roun
     big.replace(big.find("layer=4294967295"), 16, "layer=4294967296");
     const auto rejected = anim::read_snapshot_text(big, lib);
     REQUIRE_FALSE(rejected);
-    CHECK(rejected.error().message() == "text snapshot: line 2: instance 0: layer 4294967296 does not fit an unsigned int");
+    CHECK(rejected.error().message() ==
+          "text snapshot: line 2: instance 0: layer 4294967296 does not fit an unsigned int");
 }

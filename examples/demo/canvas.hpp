@@ -18,7 +18,8 @@ struct rgb {
 
 inline rgb mix(rgb a, rgb b, float t) {
     const auto f = [t](std::uint8_t x, std::uint8_t y) {
-        return static_cast<std::uint8_t>(std::lround(static_cast<float>(x) + (static_cast<float>(y) - static_cast<float>(x)) * t));
+        return static_cast<std::uint8_t>(
+            std::lround(static_cast<float>(x) + (static_cast<float>(y) - static_cast<float>(x)) * t));
     };
     return {f(a.r, b.r), f(a.g, b.g), f(a.b, b.b)};
 }
@@ -66,7 +67,8 @@ public:
 
     void rect(int x0, int y0, int x1, int y1, rgb c) {
         for (int y = std::max(0, y0); y < std::min(height_, y1); ++y)
-            for (int x = std::max(0, x0); x < std::min(width_, x1); ++x) pixels_[static_cast<std::size_t>(y * width_ + x)] = c;
+            for (int x = std::max(0, x0); x < std::min(width_, x1); ++x)
+                pixels_[static_cast<std::size_t>(y * width_ + x)] = c;
     }
 
     /// Text in the 5x7 font, upper case, each font pixel `scale` pixels; returns the width.
@@ -78,7 +80,8 @@ public:
                 for (int col = 0; col < 5; ++col)
                     if (rows && (rows[row] >> (4 - col) & 1u))
                         for (int sy = 0; sy < scale; ++sy)
-                            for (int sx = 0; sx < scale; ++sx) blend(cx + col * scale + sx, y + row * scale + sy, c, 1.0f);
+                            for (int sx = 0; sx < scale; ++sx)
+                                blend(cx + col * scale + sx, y + row * scale + sy, c, 1.0f);
             cx += 6 * scale;
         }
         return cx - x;
@@ -90,7 +93,8 @@ private:
     /// centre: 1 px wide smooth edge.
     template <class Distance>
     void cover(float x0, float y0, float x1, float y1, rgb c, Distance d) {
-        const int ix0 = std::max(0, static_cast<int>(std::floor(x0 - 1))), iy0 = std::max(0, static_cast<int>(std::floor(y0 - 1)));
+        const int ix0 = std::max(0, static_cast<int>(std::floor(x0 - 1))),
+                  iy0 = std::max(0, static_cast<int>(std::floor(y0 - 1)));
         const int ix1 = std::min(width_ - 1, static_cast<int>(std::ceil(x1 + 1)));
         const int iy1 = std::min(height_ - 1, static_cast<int>(std::ceil(y1 + 1)));
         for (int y = iy0; y <= iy1; ++y)

@@ -107,7 +107,8 @@ const demo::rgb white{255, 255, 255}, ink{40, 40, 48}, grey{150, 150, 160}, ligh
 const demo::rgb instance_colours[3] = {{110, 110, 255}, {90, 215, 90}, {255, 160, 60}};
 const demo::rgb side_colours[3] = {{45, 95, 215}, {55, 55, 65}, {215, 55, 55}};
 
-demo::canvas draw_poses(const std::vector<joint>& joints, const std::vector<snapshot>& shots, const std::string& title) {
+demo::canvas draw_poses(const std::vector<joint>& joints, const std::vector<snapshot>& shots,
+                        const std::string& title) {
     constexpr int panel_w = 250, panel_h = 300, gap = 14, margin = 24, title_h = 44, label_h = 74;
     const int columns = static_cast<int>(shots.size());
     const int width = margin * 2 + columns * panel_w + (columns - 1) * gap;
@@ -134,10 +135,12 @@ demo::canvas draw_poses(const std::vector<joint>& joints, const std::vector<snap
             img.rounded_rect(static_cast<float>(left), static_cast<float>(top), static_cast<float>(left + panel_w),
                              static_cast<float>(top + panel_h), 14.0f, {245, 245, 250});
             const float ground = static_cast<float>(top + panel_h - 20);
-            img.line(static_cast<float>(left + 16), ground + 4, static_cast<float>(left + panel_w - 16), ground + 4, 2.0f, light);
+            img.line(static_cast<float>(left + 16), ground + 4, static_cast<float>(left + panel_w - 16), ground + 4,
+                     2.0f, light);
             const auto project = [&](const glm::vec3& p) {
                 const float h = view == 0 ? p.x - s.positions[0].x : p.z - s.positions[0].z;
-                return std::pair<float, float>{static_cast<float>(left) + panel_w * 0.5f + h * scale, ground - (p.y - ymin) * scale};
+                return std::pair<float, float>{static_cast<float>(left) + panel_w * 0.5f + h * scale,
+                                               ground - (p.y - ymin) * scale};
             };
             // Centre line first, then the far side, so the near limbs are drawn on top.
             for (int pass : {0, -1, 1})
@@ -161,7 +164,8 @@ demo::canvas draw_poses(const std::vector<joint>& joints, const std::vector<snap
             for (const auto& inst : s.instances) {
                 if (ly > top + panel_h + label_h - 16) break;
                 img.rect(left + 4, ly + 2, left + 14, ly + 12, instance_colours[inst.colour]);
-                img.text(left + 20, ly, format("%s %.2f", inst.label.c_str(), static_cast<double>(inst.weight)), ink, 2);
+                img.text(left + 20, ly, format("%s %.2f", inst.label.c_str(), static_cast<double>(inst.weight)), ink,
+                         2);
                 ly += 16;
             }
         }
@@ -194,12 +198,13 @@ demo::canvas draw_timeline(const std::vector<step>& steps, const std::string& ti
             img.text(left + 10, top + 10, inst.label, ink, 2);
             img.text(left + 10, top + 34, format("time=%.2f", static_cast<double>(inst.time)), ink, 2);
             img.text(left + 10, top + 56, format("weight=%.2f", static_cast<double>(inst.weight)), ink, 2);
-            img.rounded_rect(static_cast<float>(left + 10), static_cast<float>(top + 80), static_cast<float>(left + box_w - 10),
-                             static_cast<float>(top + 92), 6.0f, demo::mix(white, colour, 0.25f));
+            img.rounded_rect(static_cast<float>(left + 10), static_cast<float>(top + 80),
+                             static_cast<float>(left + box_w - 10), static_cast<float>(top + 92), 6.0f,
+                             demo::mix(white, colour, 0.25f));
             if (w > 0.0f)
                 img.rounded_rect(static_cast<float>(left + 10), static_cast<float>(top + 80),
-                                 static_cast<float>(left + 10) + std::max(12.0f, (box_w - 20) * w), static_cast<float>(top + 92),
-                                 6.0f, demo::mix(colour, ink, 0.25f));
+                                 static_cast<float>(left + 10) + std::max(12.0f, (box_w - 20) * w),
+                                 static_cast<float>(top + 92), 6.0f, demo::mix(colour, ink, 0.25f));
         }
     }
     return img;
@@ -265,7 +270,8 @@ int main(int argc, char** argv) {
 
     // The controller sits on the imported root: the clip's root track "Hips" binds to it.
     anim::animation_controller controller(scene, root);
-    controller.set_error_callback([](const anim::status& s) { std::fprintf(stderr, "error: %s\n", s.message().c_str()); });
+    controller.set_error_callback(
+        [](const anim::status& s) { std::fprintf(stderr, "error: %s\n", s.message().c_str()); });
     controller.play_new(anim::animation_parameters(mocap).set_looped().set_time_range(2.0f, 6.0f).set_time(2.0f));
 
     const float pose_instants[] = {1.5f, 3.0f, 3.75f, 4.5f, 6.0f, 8.0f};
@@ -281,7 +287,8 @@ int main(int argc, char** argv) {
             controller.play_new_exclusive(
                 anim::animation_parameters(mocap).set_looped().set_time_range(12.0f, 16.0f).set_time(12.0f), 1.5f);
         if (frame == 150)  // 5 s
-            controller.play_new(anim::animation_parameters(lean).set_additive().set_layer(1).set_speed(0).set_time(1.0f), 1.0f);
+            controller.play_new(
+                anim::animation_parameters(lean).set_additive().set_layer(1).set_speed(0).set_time(1.0f), 1.0f);
         if (frame == 210) controller.stop(lean, 1.0f);  // 7 s
 
         const auto states = instances_of(controller);
@@ -295,7 +302,8 @@ int main(int argc, char** argv) {
             if (now >= 2.0f - 1e-4f) steps.push_back({now, states});
             std::printf(" %5.2f | %11.2f |", static_cast<double>(now), static_cast<double>(root.world_matrix()[3].y));
             for (const auto& s : states)
-                std::printf("  %s (%.2f, %.2f)", s.label.c_str(), static_cast<double>(s.time), static_cast<double>(s.weight));
+                std::printf("  %s (%.2f, %.2f)", s.label.c_str(), static_cast<double>(s.time),
+                            static_cast<double>(s.weight));
             std::printf("\n");
         }
     }

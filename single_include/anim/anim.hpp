@@ -90,8 +90,12 @@ namespace anim {
 struct colour {
     float r = 0.0f, g = 0.0f, b = 0.0f, a = 1.0f;
 
-    friend constexpr colour operator+(colour x, colour y) noexcept { return {x.r + y.r, x.g + y.g, x.b + y.b, x.a + y.a}; }
-    friend constexpr colour operator-(colour x, colour y) noexcept { return {x.r - y.r, x.g - y.g, x.b - y.b, x.a - y.a}; }
+    friend constexpr colour operator+(colour x, colour y) noexcept {
+        return {x.r + y.r, x.g + y.g, x.b + y.b, x.a + y.a};
+    }
+    friend constexpr colour operator-(colour x, colour y) noexcept {
+        return {x.r - y.r, x.g - y.g, x.b - y.b, x.a - y.a};
+    }
     friend constexpr colour operator*(colour x, float s) noexcept { return {x.r * s, x.g * s, x.b * s, x.a * s}; }
     friend constexpr colour operator*(float s, colour x) noexcept { return x * s; }
     friend constexpr bool operator==(colour, colour) noexcept = default;
@@ -179,15 +183,15 @@ namespace anim {
 
 enum class errc : std::uint8_t {
     ok = 0,
-    invalid_argument,   ///< a value is outside its allowed domain (negative length, fade, ...)
-    non_finite,         ///< NaN or infinity where a finite number is required
-    out_of_range,       ///< index past the end
-    type_mismatch,      ///< a value of another type than the track/attribute holds
-    duplicate_name,     ///< a track of another type already uses the name
-    empty_track,        ///< a track without keys
-    invalid_state,      ///< the call is not allowed in the current state
-    unresolved_binding, ///< a track name that does not resolve in the scene
-    parse_error,        ///< malformed text or file
+    invalid_argument,    ///< a value is outside its allowed domain (negative length, fade, ...)
+    non_finite,          ///< NaN or infinity where a finite number is required
+    out_of_range,        ///< index past the end
+    type_mismatch,       ///< a value of another type than the track/attribute holds
+    duplicate_name,      ///< a track of another type already uses the name
+    empty_track,         ///< a track without keys
+    invalid_state,       ///< the call is not allowed in the current state
+    unresolved_binding,  ///< a track name that does not resolve in the scene
+    parse_error,         ///< malformed text or file
 };
 
 inline const char* to_string(errc code) noexcept {
@@ -435,20 +439,23 @@ inline std::size_t find_key(std::span<const float> times, float t, frame_hint& h
     if (times[k] <= t) {
         // Forward playback advances by at most a couple of keys per frame.
         for (int step = 0; step < 2; ++step) {
-            if (k + 1 < n && times[k + 1] <= t) ++k;
+            if (k + 1 < n && times[k + 1] <= t)
+                ++k;
             else {
                 hint.index = static_cast<std::uint32_t>(k);
                 return k;
             }
         }
         if (k + 1 < n && times[k + 1] <= t)
-            k = static_cast<std::size_t>(std::upper_bound(times.begin() + static_cast<std::ptrdiff_t>(k), times.end(), t) -
-                                         times.begin()) - 1;
+            k = static_cast<std::size_t>(
+                    std::upper_bound(times.begin() + static_cast<std::ptrdiff_t>(k), times.end(), t) - times.begin()) -
+                1;
     } else if (k > 0 && times[k - 1] <= t) {
         --k;
     } else {
-        k = static_cast<std::size_t>(std::upper_bound(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(k), t) -
-                                     times.begin()) - 1;
+        k = static_cast<std::size_t>(
+                std::upper_bound(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(k), t) - times.begin()) -
+            1;
     }
     hint.index = static_cast<std::uint32_t>(k);
     return k;
@@ -483,11 +490,13 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
 
     if (k == npos) {  // before the first key
         if (looped) wrap_segment(t + (length - times[last]));
-        return seg;   // otherwise hold the first key: first = second = 0
+        return seg;  // otherwise hold the first key: first = second = 0
     }
     if (k == last) {  // at or after the last key
-        if (looped && t > times[last]) wrap_segment(t - times[last]);
-        else seg.first = seg.second = static_cast<std::uint32_t>(last);
+        if (looped && t > times[last])
+            wrap_segment(t - times[last]);
+        else
+            seg.first = seg.second = static_cast<std::uint32_t>(last);
         return seg;
     }
     seg.first = static_cast<std::uint32_t>(k);
@@ -514,15 +523,15 @@ struct segment_memo {
 /// equal these at the first and last keys and at the segment's keys. Since the times are
 /// sorted, those keys alone decide the search (the last key <= t), so the result and the
 /// hint are exactly what find_segment would give.
-ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, float length, bool looped,
-                                     frame_hint& hint, segment_memo& memo) noexcept {
+ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, float length, bool looped, frame_hint& hint,
+                                     segment_memo& memo) noexcept {
     const std::size_t n = times.size();
     if (memo.times && memo.size == n && memo.t == t && memo.length == length && memo.looped == looped) {
         const float* other = memo.times;
         const float* own = times.data();
-        if (own == other || (own[0] == other[0] && own[n - 1] == other[n - 1] &&
-                             own[memo.seg.first] == other[memo.seg.first] &&
-                             own[memo.seg.second] == other[memo.seg.second])) {
+        if (own == other ||
+            (own[0] == other[0] && own[n - 1] == other[n - 1] && own[memo.seg.first] == other[memo.seg.first] &&
+             own[memo.seg.second] == other[memo.seg.second])) {
             hint.index = memo.hint_index;
             return memo.seg;
         }
@@ -626,10 +635,16 @@ inline bool within_time_bound(float t) noexcept { return std::fabs(t) <= max_key
 template <class T>
 bool within_key_bound(const T& v) noexcept {
     constexpr auto ok = [](auto x) { return std::fabs(x) <= static_cast<decltype(x)>(max_key_magnitude); };
-    if constexpr (std::is_floating_point_v<T>) return ok(v);
-    else if constexpr (std::is_same_v<T, glm::quat>) return ok(v.w) && ok(v.x) && ok(v.y) && ok(v.z);
-    else if constexpr (std::is_same_v<T, colour>) return ok(v.r) && ok(v.g) && ok(v.b) && ok(v.a);
-    else if constexpr (requires { typename T::value_type; T::length(); }) {
+    if constexpr (std::is_floating_point_v<T>)
+        return ok(v);
+    else if constexpr (std::is_same_v<T, glm::quat>)
+        return ok(v.w) && ok(v.x) && ok(v.y) && ok(v.z);
+    else if constexpr (std::is_same_v<T, colour>)
+        return ok(v.r) && ok(v.g) && ok(v.b) && ok(v.a);
+    else if constexpr (requires {
+                           typename T::value_type;
+                           T::length();
+                       }) {
         if constexpr (std::is_floating_point_v<typename T::value_type>) {
             for (glm::length_t i = 0; i < T::length(); ++i)
                 if (!ok(v[i])) return false;
@@ -644,7 +659,7 @@ template <class T>
 concept linear_space = requires(const T& a, const T& b, float s) {
     { a + b } -> std::convertible_to<T>;
     { a - b } -> std::convertible_to<T>;
-    { a * s } -> std::convertible_to<T>;
+    { a* s } -> std::convertible_to<T>;
 };
 
 template <class T>
@@ -670,8 +685,10 @@ inline glm::quat normalize_rotation(const glm::quat& q) noexcept {
 
 template <class T>
 bool finite_value(const T& v) {
-    if constexpr (requires { anim::is_finite(v); }) return anim::is_finite(v);
-    else return true;
+    if constexpr (requires { anim::is_finite(v); })
+        return anim::is_finite(v);
+    else
+        return true;
 }
 
 }  // namespace detail
@@ -686,8 +703,10 @@ struct value_traits {
     static constexpr const char* name = "user type";
 
     static T lerp(const T& a, const T& b, float t) {
-        if constexpr (interpolable) return static_cast<T>(a + (b - a) * t);
-        else return t < 1.0f ? a : b;
+        if constexpr (interpolable)
+            return static_cast<T>(a + (b - a) * t);
+        else
+            return t < 1.0f ? a : b;
     }
     static T hermite(const T& p0, const T& m0, const T& p1, const T& m1, float s) {
         if constexpr (cubic) {
@@ -700,7 +719,8 @@ struct value_traits {
         }
     }
     static T add_difference(const T& base, const T& sample, const T& reference, float w) {
-        if constexpr (additive) return static_cast<T>(base + (sample - reference) * w);
+        if constexpr (additive)
+            return static_cast<T>(base + (sample - reference) * w);
         else {
             (void)sample, (void)reference, (void)w;
             return base;
@@ -738,20 +758,21 @@ I round_to(double v) {
 
 /// Integers interpolate linearly and round half away from zero; cubic falls back to step.
 template <class T>
-    requires(std::integral<T> && !std::same_as<T, bool>)
-struct value_traits<T> {
+requires(std::integral<T> && !std::same_as<T, bool>) struct value_traits<T> {
     static constexpr bool interpolable = true;
     static constexpr bool cubic = false;
     static constexpr bool additive = true;
     static constexpr const char* name = sizeof(T) == 8 ? "int64" : "int";
 
     static T lerp(T a, T b, float t) {
-        return detail::round_to<T>(static_cast<double>(a) + (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
+        return detail::round_to<T>(static_cast<double>(a) +
+                                   (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
     }
     static T hermite(T p0, T, T, T, float) { return p0; }
     static T add_difference(T base, T sample, T reference, float w) {
         return detail::round_to<T>(static_cast<double>(base) +
-                                   (static_cast<double>(sample) - static_cast<double>(reference)) * static_cast<double>(w));
+                                   (static_cast<double>(sample) - static_cast<double>(reference)) *
+                                       static_cast<double>(w));
     }
     static bool finite(T) { return true; }
 };
@@ -773,7 +794,8 @@ struct value_traits<glm::vec<L, int, Q>> {
     static V hermite(const V& p0, const V&, const V&, const V&, float) { return p0; }
     static V add_difference(const V& base, const V& sample, const V& reference, float w) {
         V r;
-        for (glm::length_t i = 0; i < L; ++i) r[i] = value_traits<int>::add_difference(base[i], sample[i], reference[i], w);
+        for (glm::length_t i = 0; i < L; ++i)
+            r[i] = value_traits<int>::add_difference(base[i], sample[i], reference[i], w);
         return r;
     }
     static bool finite(const V&) { return true; }
@@ -833,30 +855,36 @@ struct value_traits<std::string> {
     static constexpr bool additive = false;
     static constexpr const char* name = "string";
     static const std::string& lerp(const std::string& a, const std::string& b, float t) { return t < 1.0f ? a : b; }
-    static const std::string& hermite(const std::string& p0, const std::string&, const std::string&,
-                                      const std::string&, float) {
+    static const std::string& hermite(const std::string& p0, const std::string&, const std::string&, const std::string&,
+                                      float) {
         return p0;
     }
-    static const std::string& add_difference(const std::string& base, const std::string&, const std::string&,
-                                             float) {
+    static const std::string& add_difference(const std::string& base, const std::string&, const std::string&, float) {
         return base;
     }
     static bool finite(const std::string&) { return true; }
 };
 
 namespace detail {
-template <class T> inline constexpr const char* glm_name = nullptr;
-template <> inline constexpr const char* glm_name<glm::vec2> = "vec2";
-template <> inline constexpr const char* glm_name<glm::vec3> = "vec3";
-template <> inline constexpr const char* glm_name<glm::vec4> = "vec4";
-template <> inline constexpr const char* glm_name<colour> = "colour";
+template <class T>
+inline constexpr const char* glm_name = nullptr;
+template <>
+inline constexpr const char* glm_name<glm::vec2> = "vec2";
+template <>
+inline constexpr const char* glm_name<glm::vec3> = "vec3";
+template <>
+inline constexpr const char* glm_name<glm::vec4> = "vec4";
+template <>
+inline constexpr const char* glm_name<colour> = "colour";
 }  // namespace detail
 
 /// Human-readable type name for error messages.
 template <class T>
 constexpr const char* value_type_name() {
-    if constexpr (detail::glm_name<T> != nullptr) return detail::glm_name<T>;
-    else return value_traits<T>::name;
+    if constexpr (detail::glm_name<T> != nullptr)
+        return detail::glm_name<T>;
+    else
+        return value_traits<T>::name;
 }
 
 /// Name of the type at `index` of a type list, for error messages.
@@ -909,7 +937,8 @@ namespace detail {
 
 template <class T>
 T align_hemisphere(const T& reference, const T& v) {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -v : v;
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return glm::dot(reference, v) < 0.0f ? -v : v;
     else {
         (void)reference;
         return v;
@@ -921,7 +950,8 @@ T align_hemisphere(const T& reference, const T& v) {
 /// must give the same curve).
 template <class T>
 T align_tangent(const T& reference, const T& v, const T& m) {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -m : m;
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return glm::dot(reference, v) < 0.0f ? -m : m;
     else {
         (void)reference, (void)v;
         return m;
@@ -967,8 +997,10 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
     switch (mode) {
     case interpolation::linear: return traits::lerp(a, b, seg.factor);
     case interpolation::linear_exact:
-        if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(a, b, seg.factor);
-        else return traits::lerp(a, b, seg.factor);
+        if constexpr (std::is_same_v<T, glm::quat>)
+            return slerp_shortest(a, b, seg.factor);
+        else
+            return traits::lerp(a, b, seg.factor);
     case interpolation::cubic:
         if constexpr (traits::cubic) {
             if (in_tangents.empty() || out_tangents.empty()) {
@@ -976,18 +1008,16 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
                 return traits::hermite(a, zero, detail::align_hemisphere(a, b), zero, seg.factor);
             }
             // glTF 2.0: tangents are per second, so they are scaled by the key interval.
-            return traits::hermite(a, static_cast<T>(out_tangents[seg.first] * seg.duration),
-                                   detail::align_hemisphere(a, b),
-                                   static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration),
-                                   seg.factor);
+            return traits::hermite(
+                a, static_cast<T>(out_tangents[seg.first] * seg.duration), detail::align_hemisphere(a, b),
+                static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration), seg.factor);
         }
         break;
     case interpolation::tension_spline:
         if constexpr (traits::cubic) {
-            return traits::hermite(a, detail::spline_tangent(values, seg.first, tension, looped),
-                                   detail::align_hemisphere(a, b),
-                                   detail::align_tangent(a, b, detail::spline_tangent(values, seg.second, tension, looped)),
-                                   seg.factor);
+            return traits::hermite(
+                a, detail::spline_tangent(values, seg.first, tension, looped), detail::align_hemisphere(a, b),
+                detail::align_tangent(a, b, detail::spline_tangent(values, seg.second, tension, looped)), seg.factor);
         }
         break;
     case interpolation::step: break;
@@ -1057,8 +1087,10 @@ namespace detail {
 
 template <class T>
 T zero_tangent() {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::quat(0.0f, 0.0f, 0.0f, 0.0f);
-    else return T(0.0f);
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return glm::quat(0.0f, 0.0f, 0.0f, 0.0f);
+    else
+        return T(0.0f);
 }
 
 /// Storage of one channel: times sorted ascending, values (and tangents, if any) parallel.
@@ -1144,8 +1176,10 @@ public:
     float weight(channel c) const noexcept { return weights_[slot(c)]; }
     status set_weight(channel c, float w) {
         if (!(w >= 0.0f && w <= 1.0f)) return error("weight", "must lie in [0, 1]");  // also rejects NaN
-        if (c == channel::all) weights_[0] = weights_[1] = weights_[2] = w;
-        else weights_[slot(c)] = w;
+        if (c == channel::all)
+            weights_[0] = weights_[1] = weights_[2] = w;
+        else
+            weights_[slot(c)] = w;
         return {};
     }
 
@@ -1205,7 +1239,8 @@ public:
     status add_scale_key(float time, const glm::vec3& value) {
         return insert_one(scale_, "scale", time, value, nullptr, nullptr);
     }
-    status add_scale_key(float time, const glm::vec3& value, const glm::vec3& in_tangent, const glm::vec3& out_tangent) {
+    status add_scale_key(float time, const glm::vec3& value, const glm::vec3& in_tangent,
+                         const glm::vec3& out_tangent) {
         return insert_one(scale_, "scale", time, value, &in_tangent, &out_tangent);
     }
 
@@ -1213,11 +1248,13 @@ public:
     /// once (O(n log n)); on any error nothing changes. Tangent spans are empty (no tangents;
     /// if only one is empty it means zeros) or as long as `times`.
     status set_position_keys(std::span<const float> times, std::span<const glm::vec3> values,
-                             std::span<const glm::vec3> in_tangents = {}, std::span<const glm::vec3> out_tangents = {}) {
+                             std::span<const glm::vec3> in_tangents = {},
+                             std::span<const glm::vec3> out_tangents = {}) {
         return assign(position_, "position", times, values, in_tangents, out_tangents);
     }
     status set_rotation_keys(std::span<const float> times, std::span<const glm::quat> values,
-                             std::span<const glm::quat> in_tangents = {}, std::span<const glm::quat> out_tangents = {}) {
+                             std::span<const glm::quat> in_tangents = {},
+                             std::span<const glm::quat> out_tangents = {}) {
         return assign(rotation_, "rotation", times, values, in_tangents, out_tangents);
     }
     status set_scale_keys(std::span<const float> times, std::span<const glm::vec3> values,
@@ -1305,8 +1342,10 @@ private:
         if (seg.first == seg.second || c.mode == interpolation::step) return a;
         if (c.mode == interpolation::linear) {
             // The common case, kept free of the generic dispatch.
-            if constexpr (std::is_same_v<T, glm::quat>) return fast_slerp(a, c.values[seg.second], seg.factor);
-            else return a + (c.values[seg.second] - a) * seg.factor;
+            if constexpr (std::is_same_v<T, glm::quat>)
+                return fast_slerp(a, c.values[seg.second], seg.factor);
+            else
+                return a + (c.values[seg.second] - a) * seg.factor;
         }
         return interpolate_generic(c, seg, looped);
     }
@@ -1350,8 +1389,10 @@ private:
         const std::vector<float>* first = nullptr;
         for (const std::vector<float>* t : {&position_.times, &rotation_.times, &scale_.times}) {
             if (t->empty()) continue;
-            if (!first) first = t;
-            else if (*t != *first) return false;
+            if (!first)
+                first = t;
+            else if (*t != *first)
+                return false;
         }
         return true;
     }
@@ -1446,14 +1487,14 @@ private:
     }
 
     template <class T>
-    status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times,
-                  std::span<const T> values, std::span<const T> in, std::span<const T> out) {
+    status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times, std::span<const T> values,
+                  std::span<const T> in, std::span<const T> out) {
         const std::size_t n = times.size();
         if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
-            return error(std::string(kind) + " keys:",
-                         std::to_string(n) + " times, " + std::to_string(values.size()) + " values, " +
-                             std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
-                             " out tangents (tangents must be absent or one per key)");
+            return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
+                                                           " values, " + std::to_string(in.size()) + " in and " +
+                                                           std::to_string(out.size()) +
+                                                           " out tangents (tangents must be absent or one per key)");
         if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
         // Validate in input order, so the error names the key as the caller numbered it.
         for (std::size_t i = 0; i < n; ++i) {
@@ -1498,7 +1539,7 @@ private:
         return errc::invalid_argument;
     }
     static channel first_channel(channel mask) noexcept {
-        return has_channel(mask, channel::position) ? channel::position
+        return has_channel(mask, channel::position)   ? channel::position
                : has_channel(mask, channel::rotation) ? channel::rotation
                                                       : channel::scale;
     }
@@ -1511,7 +1552,7 @@ private:
     detail::key_channel<glm::vec3> position_;
     detail::key_channel<glm::quat> rotation_;
     detail::key_channel<glm::vec3> scale_;
-    bool shared_times_ = true;      ///< see keyed_times_equal()
+    bool shared_times_ = true;       ///< see keyed_times_equal()
     channel keyed_ = channel::none;  ///< the channels with at least one key
 };
 
@@ -1636,8 +1677,10 @@ public:
     decltype(auto) values() const noexcept {
         static_assert(holds_type<T>, "T is not in this track's value type list");
         const auto& v = std::get<std::vector<T>>(values_);
-        if constexpr (std::is_same_v<T, bool>) return (v);
-        else return std::span<const T>(v);
+        if constexpr (std::is_same_v<T, bool>)
+            return (v);
+        else
+            return std::span<const T>(v);
     }
 
     value_type value(std::size_t i) const {
@@ -1653,14 +1696,12 @@ public:
 
     /// Adds a key of statically known type; a run-time type mismatch is an error.
     template <class T>
-        requires holds_type<T>
-    status add_key(float time, const T& value) {
+    requires holds_type<T> status add_key(float time, const T& value) {
         return insert<T>(time, value, nullptr, nullptr);
     }
     /// Adds a key with glTF-style in/out tangents (per second) for interpolation::cubic.
     template <class T>
-        requires holds_type<T>
-    status add_key(float time, const T& value, const T& in_tangent, const T& out_tangent) {
+    requires holds_type<T> status add_key(float time, const T& value, const T& in_tangent, const T& out_tangent) {
         return insert<T>(time, value, &in_tangent, &out_tangent);
     }
     /// Adds a key whose type is known only at run time.
@@ -1668,9 +1709,7 @@ public:
         return std::visit([&]<class T>(const T& v) { return insert<T>(time, v, nullptr, nullptr); }, value);
     }
     /// Convenience for string tracks.
-    status add_key(float time, const char* text)
-        requires holds_type<std::string>
-    {
+    status add_key(float time, const char* text) requires holds_type<std::string> {
         return insert<std::string>(time, std::string(text), nullptr, nullptr);
     }
 
@@ -1678,9 +1717,8 @@ public:
     /// key). Input in any order: stable-sorted by time and validated once (O(n log n)); on
     /// any error nothing changes and the message names the key by its index in the input.
     template <class T>
-        requires holds_type<T>
-    status set_keys(std::span<const float> times, std::span<const T> values, std::span<const T> in_tangents = {},
-                    std::span<const T> out_tangents = {}) {
+    requires holds_type<T> status set_keys(std::span<const float> times, std::span<const T> values,
+                                           std::span<const T> in_tangents = {}, std::span<const T> out_tangents = {}) {
         return assign<T>(times, values, in_tangents, out_tangents);
     }
 
@@ -1753,7 +1791,8 @@ private:
         if (index >= sizeof...(Ts)) index = 0;
         [&]<std::size_t... I>(std::index_sequence<I...>) {
             ((I == index ? (void)values_.template emplace<I>() : (void)0), ...);
-        }(std::index_sequence_for<Ts...>{});
+        }
+        (std::index_sequence_for<Ts...>{});
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -1774,7 +1813,8 @@ private:
     status check_key(std::size_t index, float time, const T& value, const T* in_tangent, const T* out_tangent) const {
         // The bounds keep every product sampling and blending form finite (docs/resource.md).
         if (!is_finite(time)) return key_error(errc::non_finite, index, time, "has a non-finite time");
-        if (!detail::within_time_bound(time)) return key_error(errc::out_of_range, index, time, "has a time beyond +-1e9 s");
+        if (!detail::within_time_bound(time))
+            return key_error(errc::out_of_range, index, time, "has a time beyond +-1e9 s");
         if (!value_traits<T>::finite(value)) return key_error(errc::non_finite, index, time, "has a non-finite value");
         if constexpr (std::is_same_v<T, glm::quat>) {
             if (value == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
@@ -1782,9 +1822,11 @@ private:
         } else if (!detail::within_key_bound(value)) {
             return key_error(errc::out_of_range, index, time, "has a value component beyond +-1e18");
         }
-        if ((in_tangent && !value_traits<T>::finite(*in_tangent)) || (out_tangent && !value_traits<T>::finite(*out_tangent)))
+        if ((in_tangent && !value_traits<T>::finite(*in_tangent)) ||
+            (out_tangent && !value_traits<T>::finite(*out_tangent)))
             return key_error(errc::non_finite, index, time, "has a non-finite tangent");
-        if ((in_tangent && !detail::within_key_bound(*in_tangent)) || (out_tangent && !detail::within_key_bound(*out_tangent)))
+        if ((in_tangent && !detail::within_key_bound(*in_tangent)) ||
+            (out_tangent && !detail::within_key_bound(*out_tangent)))
             return key_error(errc::out_of_range, index, time, "has a tangent component beyond +-1e18");
         return {};
     }
@@ -1792,8 +1834,10 @@ private:
     /// The value as stored: rotations are normalised, everything else is kept.
     template <class T>
     static T stored(const T& value) {
-        if constexpr (std::is_same_v<T, glm::quat>) return detail::normalize_rotation(value);
-        else return value;
+        if constexpr (std::is_same_v<T, glm::quat>)
+            return detail::normalize_rotation(value);
+        else
+            return value;
     }
 
     template <class T>
@@ -1859,10 +1903,10 @@ private:
         const T value = stored(value_in);
 
         // Appending in time order is the common case; test the end first to keep it O(1).
-        const auto at = times_.empty() || times_.back() <= time
-                            ? static_cast<std::ptrdiff_t>(times_.size())
-                            : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) -
-                                                          times_.begin());
+        const auto at =
+            times_.empty() || times_.back() <= time
+                ? static_cast<std::ptrdiff_t>(times_.size())
+                : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
         const bool with_tangents = in_tangent != nullptr;
         auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
         if (with_tangents && !ins) {
@@ -1884,8 +1928,10 @@ private:
 
     template <class T>
     static T zero_of(const T& v) {
-        if constexpr (detail::linear_space<T>) return static_cast<T>(v - v);
-        else return T{};
+        if constexpr (detail::linear_space<T>)
+            return static_cast<T>(v - v);
+        else
+            return T{};
     }
 
     std::string name_;
@@ -1907,13 +1953,12 @@ public:
     explicit typed_variant_track(Track* track = nullptr) noexcept : track_(track) {}
 
     template <class U>
-        requires std::same_as<std::remove_cvref_t<U>, T>
-    status add_key(float time, U&& value) {
+    requires std::same_as<std::remove_cvref_t<U>, T> status add_key(float time, U&& value) {
         return track_->template add_key<T>(time, value);
     }
     template <class U>
-        requires std::same_as<std::remove_cvref_t<U>, T>
-    status add_key(float time, U&& value, const T& in_tangent, const T& out_tangent) {
+    requires std::same_as<std::remove_cvref_t<U>, T> status add_key(float time, U&& value, const T& in_tangent,
+                                                                    const T& out_tangent) {
         return track_->template add_key<T>(time, value, in_tangent, out_tangent);
     }
 
@@ -1970,10 +2015,11 @@ public:
     status set_length(float length) {
         if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
         if (length < 0.0f)
-            return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+            return {errc::invalid_argument,
+                    "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
         if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
-            return {errc::out_of_range, "animation '" + name_ + "': length " + std::to_string(length) +
-                                            " is beyond 1e9 s"};
+            return {errc::out_of_range,
+                    "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
         length_ = length;
         return {};
     }
@@ -1998,7 +2044,7 @@ public:
     /// track of another type with that name is an error.
     template <class T>
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
-                                                                     interpolation mode = interpolation::linear) {
+                                                                    interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
         auto track = add_variant_track(name, ValueTypes::template index_of<T>, mode);
         if (!track) return track.error();
@@ -2014,9 +2060,9 @@ public:
         const name_hash hash = hash_name(name);
         if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
             if (existing->type_index() != type_index)
-                return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
-                                                        existing->type_name() + ", requested " +
-                                                        variant_track::type_name_of(type_index)};
+                return status{errc::duplicate_name, "variant track '" + std::string(name) +
+                                                        "' already exists with type " + existing->type_name() +
+                                                        ", requested " + variant_track::type_name_of(type_index)};
             return existing;
         }
         return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
@@ -2044,7 +2090,9 @@ public:
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const {
         for (const auto& t : transform_tracks_) {
-            if (t.empty()) return {errc::empty_track, "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
+            if (t.empty())
+                return {errc::empty_track,
+                        "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
             for (const channel c : {channel::position, channel::rotation, channel::scale})
                 if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
         }
@@ -2076,8 +2124,8 @@ private:
         for (std::size_t i = 0; i < times.size(); ++i)
             if (times[i] < 0.0f || times[i] > length_)
                 return {errc::out_of_range, where + ": " + keys + "key #" + std::to_string(i) + " at time " +
-                                                std::to_string(times[i]) + " lies outside [0, " + std::to_string(length_) +
-                                                "]"};
+                                                std::to_string(times[i]) + " lies outside [0, " +
+                                                std::to_string(length_) + "]"};
         return {};
     }
 
@@ -2209,7 +2257,9 @@ public:
     }
     basic_animation_parameters& set_speed(float value) noexcept { return speed = value, *this; }
     basic_animation_parameters& set_start_bone(std::string name) { return start_bone = std::move(name), *this; }
-    basic_animation_parameters& set_auto_fade_out(float seconds) noexcept { return auto_fade_out_time = seconds, *this; }
+    basic_animation_parameters& set_auto_fade_out(float seconds) noexcept {
+        return auto_fade_out_time = seconds, *this;
+    }
     basic_animation_parameters& set_keep_on_completion(bool value = true) noexcept {
         return remove_on_completion = !value, *this;
     }
@@ -2226,9 +2276,13 @@ public:
         };
         if (!animation_) return {errc::invalid_argument, who + "animation is null"};
         if (!std::isfinite(time_)) return {errc::non_finite, who + "time is not finite"};
-        for (auto [v, field] : {std::pair{time_min_, "time min"}, {time_max_, "time max"},
-                                {speed, "speed"}, {weight, "weight"}, {target_weight, "target weight"},
-                                {target_weight_delay, "target weight delay"}, {auto_fade_out_time, "auto fade-out time"}})
+        for (auto [v, field] : {std::pair{time_min_, "time min"},
+                                {time_max_, "time max"},
+                                {speed, "speed"},
+                                {weight, "weight"},
+                                {target_weight, "target weight"},
+                                {target_weight_delay, "target weight delay"},
+                                {auto_fade_out_time, "auto fade-out time"}})
             if (auto s = finite(v, field); !s) return s;
         if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
         if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
@@ -2278,7 +2332,9 @@ namespace anim {
 
 template <class Parameters>
 bool identical(const Parameters& a, const Parameters& b) noexcept {
-    const auto same = [](float x, float y) { return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y); };
+    const auto same = [](float x, float y) {
+        return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y);
+    };
     return a.animation() == b.animation() && a.animation_name_hash() == b.animation_name_hash() &&
            a.instance_index == b.instance_index && a.looped == b.looped &&
            a.remove_on_completion == b.remove_on_completion && a.layer == b.layer && a.blend_mode == b.blend_mode &&
@@ -2349,15 +2405,18 @@ struct default_blending {
     /// weight is positive, like step tracks.
     template <class T, class Channel>
     static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
-        if (weight >= 1.0f || step || !value_traits<T>::interpolable) current = sample;
-        else current = value_traits<T>::lerp(current, sample, weight);
+        if (weight >= 1.0f || step || !value_traits<T>::interpolable)
+            current = sample;
+        else
+            current = value_traits<T>::lerp(current, sample, weight);
     }
 
     /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
     /// addition (bool, string) are left unchanged.
     template <class T, class Channel>
     static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
-        if constexpr (value_traits<T>::additive) current = value_traits<T>::add_difference(current, sample, reference, weight);
+        if constexpr (value_traits<T>::additive)
+            current = value_traits<T>::add_difference(current, sample, reference, weight);
     }
 };
 
@@ -2368,8 +2427,10 @@ struct exact_rotation_blending : default_blending {
     template <class T, class Channel>
     static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>) {
-            if (weight >= 1.0f || step) current = sample;
-            else current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
+            if (weight >= 1.0f || step)
+                current = sample;
+            else
+                current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
         } else {
             default_blending::lerp(current, sample, weight, step, c);
         }
@@ -2378,7 +2439,8 @@ struct exact_rotation_blending : default_blending {
     static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>)
             current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
-        else default_blending::add(current, sample, reference, weight, c);
+        else
+            default_blending::add(current, sample, reference, weight, c);
     }
 };
 
@@ -2457,14 +2519,14 @@ namespace anim {
 
 /// What one time step did; the controller uses it for completion, auto fade-out and triggers.
 struct time_step {
-    float from = 0.0f;       ///< time before the step
-    float to = 0.0f;         ///< time after the step
-    bool moved = false;      ///< time changed or wrapped
-    bool forward = true;     ///< direction of travel
-    bool wrapped = false;    ///< crossed the loop seam
-    bool full_cycle = false; ///< travelled at least one whole loop
-    bool completed = false;  ///< non-looped instance reached its end in this step
-    float overtime = 0.0f;   ///< real seconds past the end (unscaled by speed)
+    float from = 0.0f;        ///< time before the step
+    float to = 0.0f;          ///< time after the step
+    bool moved = false;       ///< time changed or wrapped
+    bool forward = true;      ///< direction of travel
+    bool wrapped = false;     ///< crossed the loop seam
+    bool full_cycle = false;  ///< travelled at least one whole loop
+    bool completed = false;   ///< non-looped instance reached its end in this step
+    float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
 };
 
 struct default_scheduling {
@@ -2501,7 +2563,8 @@ struct default_scheduling {
             const double rate = std::abs(static_cast<double>(p.speed));
             // Seconds past the end; a tiny speed could make it exceed the float range.
             const auto overtime = [rate](double past) {
-                return static_cast<float>(std::min(past / rate, static_cast<double>(std::numeric_limits<float>::max())));
+                return static_cast<float>(
+                    std::min(past / rate, static_cast<double>(std::numeric_limits<float>::max())));
             };
             if (past_max) {
                 step.completed = true;
@@ -2602,7 +2665,7 @@ struct blends_all<P, type_list<Ts...>> {
 /// transform channels (glm::vec3 with position_tag and scale_tag, glm::quat with rotation_tag).
 template <class P, class ValueTypes>
 concept blending_policy = blends<P, glm::vec3, position_tag> && blends<P, glm::vec3, scale_tag> &&
-                          blends<P, glm::quat, rotation_tag> && detail::blends_all<P, ValueTypes>::value;
+    blends<P, glm::quat, rotation_tag> && detail::blends_all<P, ValueTypes>::value;
 
 /// A complete bundle: member types `scheduling`, `fading`, `blending` and a
 /// `static constexpr bool defer_bone_evaluation`.
@@ -2612,8 +2675,9 @@ concept controller_policies = requires {
     typename P::fading;
     typename P::blending;
     { P::defer_bone_evaluation } -> std::convertible_to<bool>;
-} && scheduling_policy<typename P::scheduling, Params> && fading_policy<typename P::fading, Params> &&
-                              blending_policy<typename P::blending, ValueTypes>;
+}
+&&scheduling_policy<typename P::scheduling, Params>&& fading_policy<typename P::fading, Params>&&
+    blending_policy<typename P::blending, ValueTypes>;
 
 namespace detail {
 template <class>
@@ -2629,46 +2693,53 @@ constexpr bool check_policies() {
         static_assert(dependent_false<P>, "anim: the policy bundle has no member type 'fading'");
     } else if constexpr (!requires { typename P::blending; }) {
         static_assert(dependent_false<P>, "anim: the policy bundle has no member type 'blending'");
-    } else if constexpr (!requires { { P::defer_bone_evaluation } -> std::convertible_to<bool>; }) {
-        static_assert(dependent_false<P>, "anim: the policy bundle has no 'static constexpr bool defer_bone_evaluation'");
-    } else if constexpr (!requires(Params& p, float dt) {
+    } else if constexpr (!requires {
+                             { P::defer_bone_evaluation } -> std::convertible_to<bool>;
+                         }) {
+        static_assert(dependent_false<P>,
+                      "anim: the policy bundle has no 'static constexpr bool defer_bone_evaluation'");
+    } else if constexpr (!requires(Params & p, float dt) {
                              { P::scheduling::advance(p, dt) } -> std::same_as<time_step>;
                          }) {
-        static_assert(dependent_false<P>, "anim: scheduling policy needs 'static time_step advance(Params&, float dt)'");
-    } else if constexpr (!requires(std::vector<std::size_t>& order, unsigned (*layer_of)(std::size_t)) {
+        static_assert(dependent_false<P>,
+                      "anim: scheduling policy needs 'static time_step advance(Params&, float dt)'");
+    } else if constexpr (!requires(std::vector<std::size_t> & order, unsigned (*layer_of)(std::size_t)) {
                              P::scheduling::order(order, layer_of);
                          }) {
         static_assert(dependent_false<P>,
                       "anim: scheduling policy needs 'static void order(std::vector<std::size_t>&, LayerOf)'");
-    } else if constexpr (!requires(Params& p, float dt) { P::fading::update_weight(p, dt); }) {
+    } else if constexpr (!requires(Params & p, float dt) { P::fading::update_weight(p, dt); }) {
         static_assert(dependent_false<P>, "anim: fading policy needs 'static void update_weight(Params&, float dt)'");
-    } else if constexpr (!requires(Params& p, float t) { P::fading::begin_auto_fade_out(p, t); }) {
+    } else if constexpr (!requires(Params & p, float t) { P::fading::begin_auto_fade_out(p, t); }) {
         static_assert(dependent_false<P>,
                       "anim: fading policy needs 'static void begin_auto_fade_out(Params&, float overtime)'");
-    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s, position_tag{});
-                             P::blending::lerp(c, v, w, s, scale_tag{});
-                         } ||
-                         !requires(glm::quat& c, const glm::quat& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s, rotation_tag{});
-                         }) {
-        static_assert(dependent_false<P>, "anim: blending policy needs 'static void lerp(T& current, const T& "
-                                          "sample, float weight, bool step, Channel)' for glm::vec3 with "
-                                          "position_tag and scale_tag and glm::quat with rotation_tag");
-    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) {
-                             P::blending::add(c, v, v, w, position_tag{});
-                             P::blending::add(c, v, v, w, scale_tag{});
-                         } ||
-                         !requires(glm::quat& c, const glm::quat& v, float w) {
-                             P::blending::add(c, v, v, w, rotation_tag{});
-                         }) {
-        static_assert(dependent_false<P>, "anim: blending policy needs 'static void add(T& current, const T& "
-                                          "sample, const T& reference, float weight, Channel)' for glm::vec3 with "
-                                          "position_tag and scale_tag and glm::quat with rotation_tag");
+    } else if constexpr (
+        !requires(glm::vec3 & c, const glm::vec3& v, float w, bool s) {
+            P::blending::lerp(c, v, w, s, position_tag{});
+            P::blending::lerp(c, v, w, s, scale_tag{});
+        } ||
+        !requires(glm::quat & c, const glm::quat& v, float w, bool s) {
+            P::blending::lerp(c, v, w, s, rotation_tag{});
+        }) {
+        static_assert(dependent_false<P>,
+                      "anim: blending policy needs 'static void lerp(T& current, const T& "
+                      "sample, float weight, bool step, Channel)' for glm::vec3 with "
+                      "position_tag and scale_tag and glm::quat with rotation_tag");
+    } else if constexpr (
+        !requires(glm::vec3 & c, const glm::vec3& v, float w) {
+            P::blending::add(c, v, v, w, position_tag{});
+            P::blending::add(c, v, v, w, scale_tag{});
+        } ||
+        !requires(glm::quat & c, const glm::quat& v, float w) { P::blending::add(c, v, v, w, rotation_tag{}); }) {
+        static_assert(dependent_false<P>,
+                      "anim: blending policy needs 'static void add(T& current, const T& "
+                      "sample, const T& reference, float weight, Channel)' for glm::vec3 with "
+                      "position_tag and scale_tag and glm::quat with rotation_tag");
     } else if constexpr (!detail::blends_all<typename P::blending, ValueTypes>::value) {
-        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool, variant_tag) "
-                                          "and add(T&, const T&, const T&, float, variant_tag) for every type of "
-                                          "the value type list");
+        static_assert(dependent_false<P>,
+                      "anim: blending policy needs lerp(T&, const T&, float, bool, variant_tag) "
+                      "and add(T&, const T&, const T&, float, variant_tag) for every type of "
+                      "the value type list");
     }
     return true;
 }
@@ -2705,20 +2776,27 @@ struct capturing_bone_job {
 /// An executor: `run(count, job)` calls job(i) once for each i in [0, count) and returns when
 /// all calls are done (docs/design.md, "Bone evaluation"). The job is a callable with state.
 template <class E>
-concept bone_executor = requires(E& e, const detail::capturing_bone_job& job) { e.run(std::size_t{}, job); };
+concept bone_executor = requires(E& e, const detail::capturing_bone_job& job) {
+    e.run(std::size_t{}, job);
+};
 
 namespace detail {
 template <class T>
 decltype(auto) deref(T& v) {
-    if constexpr (std::is_pointer_v<std::remove_cvref_t<T>> || requires { v.get(); *v; }) return *v;
-    else return (v);
+    if constexpr (std::is_pointer_v<std::remove_cvref_t<T>> || requires {
+                      v.get();
+                      *v;
+                  })
+        return *v;
+    else
+        return (v);
 }
 }  // namespace detail
 
 /// `controllers`: a random-access range of controllers, pointers or smart pointers to them
 /// (typically of controllers whose policies set defer_bone_evaluation).
 template <class Range, class Executor = serial_executor>
-    requires bone_executor<std::remove_cvref_t<Executor>>
+requires bone_executor<std::remove_cvref_t<Executor>>
 void evaluate_bones(Range& controllers, Executor&& executor = {}) {
     const auto first = std::begin(controllers);
     const auto count = static_cast<std::size_t>(std::size(controllers));
@@ -2831,29 +2909,31 @@ inline result<attribute_path> parse_attribute_path(std::string_view name) {
 namespace anim {
 
 template <class A>
-concept scene_adapter =
-    requires { typename A::node_handle; typename A::skeleton_handle; typename A::attribute_handle; typename A::value_types; } &&
-    is_type_list<typename A::value_types>::value &&
-    std::regular<typename A::node_handle> && std::equality_comparable<typename A::skeleton_handle> &&
-    std::copyable<typename A::attribute_handle> &&
-    requires(A& a, const A& ca, typename A::node_handle n, typename A::skeleton_handle s, typename A::attribute_handle h,
-             std::size_t i, const transform& t, const attribute_path& path,
-             const typename A::value_types::variant& value) {
-        { ca.name(n) } -> std::convertible_to<std::string_view>;
-        { ca.parent(n) } -> std::same_as<typename A::node_handle>;
-        { ca.child_count(n) } -> std::convertible_to<std::size_t>;
-        { ca.child(n, i) } -> std::same_as<typename A::node_handle>;
-        { ca.local_transform(n) } -> std::convertible_to<transform>;
-        a.set_local_transform(n, t);
-        { ca.skeleton(n) } -> std::same_as<typename A::skeleton_handle>;
-        { ca.bone_count(s) } -> std::convertible_to<std::size_t>;
-        { ca.bone_node(s, i) } -> std::same_as<typename A::node_handle>;
-        { ca.bone_pose(s, i) } -> std::convertible_to<transform>;
-        a.set_bone_pose(s, i, t);
-        { a.resolve_attribute(n, path, i) } -> std::same_as<result<typename A::attribute_handle>>;
-        a.write_attribute(h, value);
-        { ca.structure_version() } -> std::convertible_to<std::uint64_t>;
-    };
+concept scene_adapter = requires {
+    typename A::node_handle;
+    typename A::skeleton_handle;
+    typename A::attribute_handle;
+    typename A::value_types;
+}
+&&is_type_list<typename A::value_types>::value&& std::regular<typename A::node_handle>&&
+    std::equality_comparable<typename A::skeleton_handle>&& std::copyable<typename A::attribute_handle>&& requires(
+        A& a, const A& ca, typename A::node_handle n, typename A::skeleton_handle s, typename A::attribute_handle h,
+        std::size_t i, const transform& t, const attribute_path& path, const typename A::value_types::variant& value) {
+    { ca.name(n) } -> std::convertible_to<std::string_view>;
+    { ca.parent(n) } -> std::same_as<typename A::node_handle>;
+    { ca.child_count(n) } -> std::convertible_to<std::size_t>;
+    { ca.child(n, i) } -> std::same_as<typename A::node_handle>;
+    { ca.local_transform(n) } -> std::convertible_to<transform>;
+    a.set_local_transform(n, t);
+    { ca.skeleton(n) } -> std::same_as<typename A::skeleton_handle>;
+    { ca.bone_count(s) } -> std::convertible_to<std::size_t>;
+    { ca.bone_node(s, i) } -> std::same_as<typename A::node_handle>;
+    { ca.bone_pose(s, i) } -> std::convertible_to<transform>;
+    a.set_bone_pose(s, i, t);
+    { a.resolve_attribute(n, path, i) } -> std::same_as<result<typename A::attribute_handle>>;
+    a.write_attribute(h, value);
+    { ca.structure_version() } -> std::convertible_to<std::uint64_t>;
+};
 
 }  // namespace anim
 // ---- end anim/scene/scene_adapter.hpp ----
@@ -2938,10 +3018,10 @@ result<reflected_member<ValueTypes>> reflect_member(S& object, std::string_view 
             found = status{errc::type_mismatch, where + " has type " + std::string(value_type_name<member_type>()) +
                                                     ", which is not in the value type list"};
         } else if (ValueTypes::template index_of<member_type> != type_index) {
-            found = status{errc::type_mismatch,
-                           where + " has type " + std::string(value_type_name<member_type>()) +
-                               " but the track has type " +
-                               value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+            found =
+                status{errc::type_mismatch,
+                       where + " has type " + std::string(value_type_name<member_type>()) + " but the track has type " +
+                           value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
         } else {
             found = reflected_member<ValueTypes>{static_cast<void*>(&member), type_index,
                                                  &detail::write_member<ValueTypes, member_type>};
@@ -2982,8 +3062,8 @@ constexpr node_attribute_set node_attribute_bit(node_attribute a) noexcept {
 }
 /// Position, rotation and scale: what every scene graph with local transforms has.
 inline constexpr node_attribute_set transform_attributes = node_attribute_bit(node_attribute::position) |
-                                                          node_attribute_bit(node_attribute::rotation) |
-                                                          node_attribute_bit(node_attribute::scale);
+                                                           node_attribute_bit(node_attribute::rotation) |
+                                                           node_attribute_bit(node_attribute::scale);
 inline constexpr node_attribute_set all_node_attributes =
     transform_attributes | node_attribute_bit(node_attribute::name);
 
@@ -3075,16 +3155,16 @@ status check_node_attribute_type(node_attribute a, std::string_view where, std::
     switch (a) {
     case node_attribute::position:
         return detail::check_value_type<node_attribute_value<node_attribute::position>::type, ValueTypes>(name, where,
-                                                                                                           type_index);
+                                                                                                          type_index);
     case node_attribute::rotation:
         return detail::check_value_type<node_attribute_value<node_attribute::rotation>::type, ValueTypes>(name, where,
-                                                                                                           type_index);
+                                                                                                          type_index);
     case node_attribute::scale:
         return detail::check_value_type<node_attribute_value<node_attribute::scale>::type, ValueTypes>(name, where,
-                                                                                                        type_index);
+                                                                                                       type_index);
     case node_attribute::name:
         return detail::check_value_type<node_attribute_value<node_attribute::name>::type, ValueTypes>(name, where,
-                                                                                                       type_index);
+                                                                                                      type_index);
     }
     return {errc::invalid_argument, "unknown node attribute"};
 }
@@ -3391,8 +3471,10 @@ namespace anim::detail {
 template <class T>
 T default_value() {
     // A zero quaternion is not a rotation; identity is the neutral default.
-    if constexpr (std::is_same_v<T, glm::quat>) return identity_rotation();
-    else return T{};
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return identity_rotation();
+    else
+        return T{};
 }
 
 /// A value holding the default of the type at `index` (precondition: index < size).
@@ -3401,7 +3483,8 @@ std::variant<Ts...> default_value_at(const type_list<Ts...>*, std::size_t index)
     std::variant<Ts...> out;
     [&]<std::size_t... I>(std::index_sequence<I...>) {
         ((I == index ? (void)out.template emplace<I>(default_value<Ts>()) : (void)0), ...);
-    }(std::index_sequence_for<Ts...>{});
+    }
+    (std::index_sequence_for<Ts...>{});
     return out;
 }
 
@@ -3439,12 +3522,32 @@ public:
         reference operator*() const noexcept { return **at_; }
         pointer operator->() const noexcept { return at_->get(); }
         reference operator[](difference_type n) const noexcept { return *at_[n]; }
-        iterator& operator++() noexcept { ++at_; return *this; }
-        iterator operator++(int) noexcept { iterator old = *this; ++at_; return old; }
-        iterator& operator--() noexcept { --at_; return *this; }
-        iterator operator--(int) noexcept { iterator old = *this; --at_; return old; }
-        iterator& operator+=(difference_type n) noexcept { at_ += n; return *this; }
-        iterator& operator-=(difference_type n) noexcept { at_ -= n; return *this; }
+        iterator& operator++() noexcept {
+            ++at_;
+            return *this;
+        }
+        iterator operator++(int) noexcept {
+            iterator old = *this;
+            ++at_;
+            return old;
+        }
+        iterator& operator--() noexcept {
+            --at_;
+            return *this;
+        }
+        iterator operator--(int) noexcept {
+            iterator old = *this;
+            --at_;
+            return old;
+        }
+        iterator& operator+=(difference_type n) noexcept {
+            at_ += n;
+            return *this;
+        }
+        iterator& operator-=(difference_type n) noexcept {
+            at_ -= n;
+            return *this;
+        }
         friend iterator operator+(iterator i, difference_type n) noexcept { return i += n; }
         friend iterator operator+(difference_type n, iterator i) noexcept { return i += n; }
         friend iterator operator-(iterator i, difference_type n) noexcept { return i -= n; }
@@ -3707,7 +3810,8 @@ private:
     value_type* find_variable_mutable(std::string_view name) { return variables_.find(name); }
     /// The variable, created with the default of type `type_index` if missing.
     value_type& ensure_variable(std::string_view name, std::size_t type_index) {
-        return variables_.ensure(name, [&] { return detail::default_value_at(static_cast<const ValueTypes*>(nullptr), type_index); });
+        return variables_.ensure(
+            name, [&] { return detail::default_value_at(static_cast<const ValueTypes*>(nullptr), type_index); });
     }
 
     scene_type* scene_;
@@ -3931,18 +4035,19 @@ public:
     result<attribute_handle> resolve_attribute(node_handle n, const attribute_path& path, std::size_t type_index) {
         if (!n) return status{errc::unresolved_binding, "no target node"};
         if (type_index >= ValueTypes::size)
-            return status{errc::type_mismatch, "type index " + std::to_string(type_index) + " is not in the value type list"};
+            return status{errc::type_mismatch,
+                          "type index " + std::to_string(type_index) + " is not in the value type list"};
         if (path.component.empty()) return resolve_node_attribute(*n, path, type_index);
 
         component_type* c = n->find_component(path.component, path.component_index);
         if (!c) {
             const std::size_t have = n->component_count(path.component);
-            return status{errc::unresolved_binding,
-                          "node '" + n->name() + "' has no component " + describe(path.component, path.component_index) +
-                              " (it has " + std::to_string(have) + " of that type)"};
+            return status{errc::unresolved_binding, "node '" + n->name() + "' has no component " +
+                                                        describe(path.component, path.component_index) + " (it has " +
+                                                        std::to_string(have) + " of that type)"};
         }
-        const std::string where = "component " + describe(path.component, path.component_index) + " of node '" +
-                                  n->name() + "'";
+        const std::string where =
+            "component " + describe(path.component, path.component_index) + " of node '" + n->name() + "'";
         if (c == n->animated_model_component() && path.attribute == "Morphs")
             return resolve_morph(*n->animated_model_component(), path, type_index, where);
 
@@ -3989,8 +4094,8 @@ private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
         const std::string where = "node '" + n.name() + "'";
         if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
-        const auto attribute = anim::resolve_node_attribute(path, where, all_node_attributes,
-                                                            "node attributes: Position, Rotation, Scale, Name, Variables");
+        const auto attribute = anim::resolve_node_attribute(
+            path, where, all_node_attributes, "node attributes: Position, Rotation, Scale, Name, Variables");
         if (!attribute) return attribute.error();
         if (auto s = check_node_attribute_type<ValueTypes>(*attribute, where, type_index); !s) return s;
         return attribute_handle{embedded_target::node_attribute_target<ValueTypes>{&n, *attribute}};
@@ -4050,8 +4155,8 @@ private:
     template <class T>
     static status expect(const std::string& what, std::size_t type_index) {
         if constexpr (!ValueTypes::template contains<T>) {
-            return {errc::type_mismatch, what + " has type " + std::string(value_type_name<T>()) +
-                                             ", which is not in the value type list"};
+            return {errc::type_mismatch,
+                    what + " has type " + std::string(value_type_name<T>()) + ", which is not in the value type list"};
         } else {
             if (type_index == ValueTypes::template index_of<T>) return {};
             return mismatch(what, ValueTypes::template index_of<T>, type_index);
@@ -4059,7 +4164,8 @@ private:
     }
 
     static status mismatch(const std::string& what, std::size_t have, std::size_t want) {
-        return {errc::type_mismatch, what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
+        return {errc::type_mismatch,
+                what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
     }
 
     static status no_sub_attribute(const attribute_path& path, const std::string& where) {
@@ -4101,8 +4207,8 @@ public:
     animation_ref(const Animation* clip) noexcept : ptr_(clip) {}
     animation_ref(const Animation& clip) noexcept : ptr_(&clip) {}
     template <class A>
-        requires std::is_convertible_v<A*, const Animation*>
-    animation_ref(const std::shared_ptr<A>& clip) noexcept : ptr_(clip.get()) {}
+    requires std::is_convertible_v<A*, const Animation*> animation_ref(const std::shared_ptr<A>& clip)
+    noexcept : ptr_(clip.get()) {}
 
     const Animation* get() const noexcept { return ptr_; }
 
@@ -4428,7 +4534,8 @@ public:
             for (const auto& track : inst.params.animation()->variant_tracks()) {
                 const target_handle target = inst.variant_targets[j];
                 if (target.kind == target_kind::variant)
-                    blend_variant<Blending>(variant_values_[target.index], track, inst.variant_hints[j], inst.params, w);
+                    blend_variant<Blending>(variant_values_[target.index], track, inst.variant_hints[j], inst.params,
+                                            w);
                 ++j;
             }
         }
@@ -4451,8 +4558,10 @@ public:
         for (std::size_t i = 0; i < variant_values_.size(); ++i) {
             auto& t = variant_values_[i];
             if (!t.written) continue;
-            if (sanitise(t.value)) a.write_attribute(r.variants()[i].handle, t.value);
-            else if (!t.reported) report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
+            if (sanitise(t.value))
+                a.write_attribute(r.variants()[i].handle, t.value);
+            else if (!t.reported)
+                report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
         }
     }
 
@@ -4480,8 +4589,10 @@ private:
             auto& t = slots[i];
             if (t.written == channel::none) continue;
             if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
-            if (t.written == channel::all) write(i, t.value);
-            else if (t.written != channel::none) write(i, merge(read(i), t.value, t.written));
+            if (t.written == channel::all)
+                write(i, t.value);
+            else if (t.written != channel::none)
+                write(i, merge(read(i), t.value, t.written));
         }
     }
 
@@ -4522,8 +4633,10 @@ private:
     static bool sanitise(value_type& value) noexcept {
         return std::visit(
             []<class T>(T& v) {
-                if constexpr (std::is_same_v<T, glm::quat>) return normalise(v);
-                else return value_traits<T>::finite(v);
+                if constexpr (std::is_same_v<T, glm::quat>)
+                    return normalise(v);
+                else
+                    return value_traits<T>::finite(v);
             },
             value);
     }
@@ -4550,9 +4663,9 @@ private:
 
     template <class Blending>
     ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
-                                const sample_pass& pass, segment_memo& memo) {
+                                            const sample_pass& pass, segment_memo& memo) {
         const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
-        if (mask == channel::none) return;  // contributes nothing, not even as a first writer
+        if (mask == channel::none) return;            // contributes nothing, not even as a first writer
         transform sample;
         track.sample(pass.time, pass.length, pass.looped, hint, sample, mask, memo);
         const float w = pass.weight;
@@ -4606,8 +4719,10 @@ private:
                         }
                     }
                 } else if (!t.written || !value) {
-                    if (value) *value = sampled;
-                    else t.value.template emplace<T>(sampled);
+                    if (value)
+                        *value = sampled;
+                    else
+                        t.value.template emplace<T>(sampled);
                     t.written = true;
                 } else {
                     Blending::lerp(*value, sampled, cw, step, variant_tag{});
@@ -4677,17 +4792,18 @@ public:
             search_root = resolver_.find_start(a, root, params.start_bone);
             if (search_root == node_handle{}) {
                 start_ok = false;
-                resolver_.report("start bone '" + params.start_bone + "'",
-                                 {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
-                                                                params.start_bone +
-                                                                "' not found; its transform tracks are skipped"});
+                resolver_.report(
+                    "start bone '" + params.start_bone + "'",
+                    {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" + params.start_bone +
+                                                   "' not found; its transform tracks are skipped"});
             }
         }
 
         std::size_t j = 0;
         for (const auto& track : clip.transform_tracks()) {
             if (start_ok)
-                inst.transform_targets[j] = resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+                inst.transform_targets[j] =
+                    resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
             ++j;
         }
         j = 0;
@@ -4891,11 +5007,13 @@ inline constexpr std::size_t max_replicated_instance_index = (std::size_t{1} << 
 
 /// Checks the arguments of replace_animations; the message names the call and the entry.
 template <class Parameters>
-status validate_replacement(std::span<const Parameters> list, float elapsed, float fade, const affected_layers& layers) {
+status validate_replacement(std::span<const Parameters> list, float elapsed, float fade,
+                            const affected_layers& layers) {
     using key = instance_key<typename Parameters::animation_type>;
     const std::string who = "replace_animations: ";
     if (!std::isfinite(elapsed)) return {errc::non_finite, who + "elapsed time is not finite"};
-    if (elapsed < 0.0f) return {errc::invalid_argument, who + "elapsed time " + std::to_string(elapsed) + " is negative"};
+    if (elapsed < 0.0f)
+        return {errc::invalid_argument, who + "elapsed time " + std::to_string(elapsed) + " is negative"};
     if (!std::isfinite(fade)) return {errc::non_finite, who + "fade time is not finite"};
     if (fade < 0.0f) return {errc::invalid_argument, who + "fade time " + std::to_string(fade) + " is negative"};
     std::vector<key> keys;
@@ -5103,8 +5221,8 @@ public:
 
     /// A trigger crossed during update(); reported after all instances were updated.
     struct trigger_event {
-        animation_ptr animation;        ///< keeps the payload alive even if the instance is gone
-        std::size_t instance_index = 0; ///< the instance's instance_index (not its list position)
+        animation_ptr animation;         ///< keeps the payload alive even if the instance is gone
+        std::size_t instance_index = 0;  ///< the instance's instance_index (not its list position)
         /// Points into animation->triggers(); valid during the callback unless the callback
         /// adds triggers to that animation.
         const trigger_type* trigger = nullptr;
@@ -5126,14 +5244,16 @@ public:
 
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
-        requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
-    basic_animation_controller(Scene& scene_graph, Node& node) : adapter_(scene_graph), node_(&node) {
+    requires(std::constructible_from<Adapter, Scene&>&& std::convertible_to<Node*, node_handle>)
+        basic_animation_controller(Scene& scene_graph, Node& node)
+        : adapter_(scene_graph), node_(&node) {
         attach();
     }
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
-        requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
-    basic_animation_controller(Scene& scene_graph, node_handle node) : adapter_(scene_graph), node_(node) {
+    requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
+        basic_animation_controller(Scene& scene_graph, node_handle node)
+        : adapter_(scene_graph), node_(node) {
         attach();
     }
 
@@ -5183,8 +5303,9 @@ public:
             return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
                                                      " plays another animation; the animation cannot change"});
         if (p.instance_index != inst.params.instance_index)
-            return fail({errc::invalid_argument, "update_animation: instance index of instance " + std::to_string(index) +
-                                                     " is " + std::to_string(inst.params.instance_index) +
+            return fail({errc::invalid_argument, "update_animation: instance index of instance " +
+                                                     std::to_string(index) + " is " +
+                                                     std::to_string(inst.params.instance_index) +
                                                      " and cannot change to " + std::to_string(p.instance_index)});
         if (auto s = p.validate(); !s) return fail(std::move(s));
         const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
@@ -5214,8 +5335,7 @@ public:
     /// Highest list position playing `animation` in `layer`, or npos.
     std::size_t find_last_animation(ref clip, unsigned layer) const noexcept {
         for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer)
-                return i;
+            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer) return i;
         return npos;
     }
     parameters_lookup<parameters> get_last_animation_parameters(ref clip) const {
@@ -5236,7 +5356,9 @@ public:
 
     /// Reuses the last instance of p's animation in p's layer (taking p's speed, its
     /// remove-on-zero-weight flag and fading to its target weight), or plays a new one.
-    std::size_t play_existing(const parameters& p, float fade = 0.0f) { return play_existing_as("play_existing", p, fade); }
+    std::size_t play_existing(const parameters& p, float fade = 0.0f) {
+        return play_existing_as("play_existing", p, fade);
+    }
 
     std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f) {
         const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
@@ -5263,11 +5385,14 @@ public:
         return p != nullptr;
     }
     /// Fades out and removes every instance in `layer`; returns how many.
-    std::size_t stop_layer(unsigned layer, float fade = 0.0f) { return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; }); }
+    std::size_t stop_layer(unsigned layer, float fade = 0.0f) {
+        return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; });
+    }
     /// Like stop_layer but keeps the instance at list position `except`, which must exist
     /// (out of range is an error and stops nothing).
     std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
-        if (except >= instances_.size()) return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
+        if (except >= instances_.size())
+            return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
         return stop_if("stop_layer_except", fade,
                        [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
     }
@@ -5276,7 +5401,8 @@ public:
     }
 
     bool update_animation_time(ref clip, float time) {
-        if (auto s = detail::check_finite("update_animation_time", "time", time); !s) return failed(std::move(s), false);
+        if (auto s = detail::check_finite("update_animation_time", "time", time); !s)
+            return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->set_time(time);
         return p != nullptr;
@@ -5298,7 +5424,8 @@ public:
         return true;
     }
     bool update_animation_speed(ref clip, float speed) {
-        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s) return failed(std::move(s), false);
+        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s)
+            return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->speed = speed;
         return p != nullptr;
@@ -5423,9 +5550,9 @@ private:
         if (!node_status_) return fail(detached("replace_animations"));
         if (auto s = detail::validate_replacement(list, elapsed, fade, layers); !s) return fail(std::move(s));
         std::vector<instance_type> merged;
-        const std::vector<std::size_t> needs_index = detail::merge_replacement<Policies>(
-            instances_, merged, list, elapsed, fade, layers, zero_weight,
-            [](parameters& p, float time) { remove_delayed(p, time); });
+        const std::vector<std::size_t> needs_index =
+            detail::merge_replacement<Policies>(instances_, merged, list, elapsed, fade, layers, zero_weight,
+                                                [](parameters& p, float time) { remove_delayed(p, time); });
         instances_.swap(merged);
         // An entry whose identity an instance outside the affected layers holds gets the
         // smallest free instance index instead (indices stay unique per animation): the pool
@@ -5460,7 +5587,7 @@ private:
         if (auto s = p.validate(); !s) return failed(detail::prefixed(where, s), npos);
         p.instance_index = instance_indices_.acquire(p.animation().get());
         instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
-        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
+        order_.reserve(instances_.size());      // so that rebuilding the order never allocates
         order_dirty_ = true;
         reserve_trigger_events();
         return instances_.size() - 1;
@@ -5523,7 +5650,9 @@ private:
     void attach() {
         if (node_ == node_handle{}) {
             node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
-        } else if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+        } else if constexpr (requires {
+                                 { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
+                             }) {
             node_id_ = adapter_.node_id(node_);
             checked_version_ = adapter_.structure_version();
             if (node_id_ == 0)
@@ -5536,7 +5665,9 @@ private:
     /// Whether the controller's node is still usable; asked again only when the scene's
     /// structure changed, so it costs one comparison per frame.
     status check_node(const char* where) {
-        if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+        if constexpr (requires {
+                          { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
+                      }) {
             if (node_status_ && adapter_.structure_version() != checked_version_) {
                 checked_version_ = adapter_.structure_version();
                 if (adapter_.node_id(node_) != node_id_)
@@ -5631,10 +5762,9 @@ private:
     };
 
     static std::size_t first_at_or_after(std::span<const trigger_type> triggers, float time) {
-        return static_cast<std::size_t>(
-            std::lower_bound(triggers.begin(), triggers.end(), time,
-                             [](const trigger_type& tr, float t) { return tr.time < t; }) -
-            triggers.begin());
+        return static_cast<std::size_t>(std::lower_bound(triggers.begin(), triggers.end(), time,
+                                                         [](const trigger_type& tr, float t) { return tr.time < t; }) -
+                                        triggers.begin());
     }
 
     void collect_triggers(const parameters& p, const time_step& step) {
@@ -5662,7 +5792,7 @@ private:
     Adapter adapter_;
     node_handle node_;
     std::vector<instance_type> instances_;  ///< insertion order; update() never reorders it
-    std::vector<std::size_t> order_;         ///< application order, see update_order()
+    std::vector<std::size_t> order_;        ///< application order, see update_order()
     bool order_dirty_ = true;
     instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
@@ -5785,10 +5915,13 @@ inline status check_record(const snapshot_record& r) {
     if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
         return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
     if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
-    const std::pair<float, const char*> floats[] = {
-        {r.time_min, "time_min"}, {r.time_max, "time_max"}, {r.speed, "speed"}, {r.weight, "weight"},
-        {r.target_weight, "target_weight"}, {r.target_weight_delay, "target_weight_delay"},
-        {r.auto_fade_out_time, "auto_fade_out_time"}};
+    const std::pair<float, const char*> floats[] = {{r.time_min, "time_min"},
+                                                    {r.time_max, "time_max"},
+                                                    {r.speed, "speed"},
+                                                    {r.weight, "weight"},
+                                                    {r.target_weight, "target_weight"},
+                                                    {r.target_weight_delay, "target_weight_delay"},
+                                                    {r.auto_fade_out_time, "auto_fade_out_time"}};
     for (const auto& [value, field] : floats)
         if (!std::isfinite(value)) return {errc::non_finite, std::string(field) + " is not finite"};
     if (r.time_min > r.time_max) return {errc::invalid_argument, "time_min is greater than time_max"};
@@ -5800,7 +5933,8 @@ inline status check_record(const snapshot_record& r) {
 }
 
 template <class Resolver>
-using resolved_animation_t = typename std::remove_cvref_t<std::invoke_result_t<Resolver&, const std::string&>>::element_type;
+using resolved_animation_t =
+    typename std::remove_cvref_t<std::invoke_result_t<Resolver&, const std::string&>>::element_type;
 
 /// Turns checked records into parameters: resolves every name and rejects repeated
 /// (animation, instance index) pairs. `where(i)` names record i's position in the input.
@@ -5902,13 +6036,16 @@ public:
         if (!ok()) return false;
         if (remaining() >= n) return true;
         fail(at_, errc::parse_error,
-             std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " left");
+             std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, " +
+                 std::to_string(remaining()) + " left");
         return false;
     }
     std::uint64_t uint(int count, const char* what) {
         if (!need(static_cast<std::size_t>(count), what)) return 0;
         std::uint64_t v = 0;
-        for (int i = 0; i < count; ++i) v |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(data_[at_ + static_cast<std::size_t>(i)])) << (8 * i);
+        for (int i = 0; i < count; ++i)
+            v |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(data_[at_ + static_cast<std::size_t>(i)]))
+                 << (8 * i);
         at_ += static_cast<std::size_t>(count);
         return v;
     }
@@ -5920,7 +6057,8 @@ public:
         if (!ok()) return {};
         if (size > remaining()) {
             fail(at, errc::parse_error,
-                 std::string("truncated: ") + what + " of " + std::to_string(size) + " bytes, " + std::to_string(remaining()) + " left");
+                 std::string("truncated: ") + what + " of " + std::to_string(size) + " bytes, " +
+                     std::to_string(remaining()) + " left");
             return {};
         }
         std::string s(data_.substr(at_, static_cast<std::size_t>(size)));
@@ -5967,10 +6105,22 @@ void append_number(std::string& out, Float v) {
     out.append(buffer, r.ptr);
 }
 
-inline constexpr const char* text_keys[] = {
-    "animation", "instance_index", "layer", "blend_mode", "start_bone", "looped", "remove_on_completion",
-    "remove_on_zero_weight", "time", "time_min", "time_max", "speed", "weight", "target_weight",
-    "target_weight_delay", "auto_fade_out_time"};
+inline constexpr const char* text_keys[] = {"animation",
+                                            "instance_index",
+                                            "layer",
+                                            "blend_mode",
+                                            "start_bone",
+                                            "looped",
+                                            "remove_on_completion",
+                                            "remove_on_zero_weight",
+                                            "time",
+                                            "time_min",
+                                            "time_max",
+                                            "speed",
+                                            "weight",
+                                            "target_weight",
+                                            "target_weight_delay",
+                                            "auto_fade_out_time"};
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -5985,7 +6135,8 @@ public:
 
     void fail(std::size_t column, errc code, const std::string& what) {
         if (error_.ok())
-            error_ = {code, "text snapshot: line " + std::to_string(number_) + ", column " + std::to_string(column) + ": " + what};
+            error_ = {code, "text snapshot: line " + std::to_string(number_) + ", column " + std::to_string(column) +
+                                ": " + what};
     }
     void fail(errc code, const std::string& what) { fail(column(), code, what); }
 
@@ -6018,9 +6169,12 @@ public:
             }
             if (at_end()) break;
             const char e = line_[at_++];
-            if (e == '"' || e == '\\') out.push_back(e);
-            else if (e == 'n') out.push_back('\n');
-            else if (e == 't') out.push_back('\t');
+            if (e == '"' || e == '\\')
+                out.push_back(e);
+            else if (e == 'n')
+                out.push_back('\n');
+            else if (e == 't')
+                out.push_back('\t');
             else if (e == 'x') {
                 unsigned value = 0;
                 for (int k = 0; k < 2; ++k) {
@@ -6041,7 +6195,9 @@ public:
         const std::string_view w = value_word();
         const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
         if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
-            return fail(column() - w.size(), errc::parse_error, "expected an unsigned integer, found '" + std::string(w) + "'"), false;
+            return fail(column() - w.size(), errc::parse_error,
+                        "expected an unsigned integer, found '" + std::string(w) + "'"),
+                   false;
         return true;
     }
     template <class Float>
@@ -6051,20 +6207,24 @@ public:
         if (!w.empty() && r.ec == std::errc::result_out_of_range && r.ptr == w.data() + w.size())
             return fail(column() - w.size(), errc::out_of_range, "'" + std::string(w) + "' is out of range"), false;
         if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
-            return fail(column() - w.size(), errc::parse_error, "expected a number, found '" + std::string(w) + "'"), false;
+            return fail(column() - w.size(), errc::parse_error, "expected a number, found '" + std::string(w) + "'"),
+                   false;
         return true;
     }
     bool boolean(bool& out) {
         const std::string_view w = value_word();
         if (w == "true") return out = true, true;
         if (w == "false") return out = false, true;
-        return fail(column() - w.size(), errc::parse_error, "expected true or false, found '" + std::string(w) + "'"), false;
+        return fail(column() - w.size(), errc::parse_error, "expected true or false, found '" + std::string(w) + "'"),
+               false;
     }
     bool blend(std::uint8_t& out) {
         const std::string_view w = value_word();
         if (w == "lerp") return out = 0, true;
         if (w == "additive") return out = 1, true;
-        return fail(column() - w.size(), errc::invalid_argument, "blend_mode must be lerp or additive, found '" + std::string(w) + "'"), false;
+        return fail(column() - w.size(), errc::invalid_argument,
+                    "blend_mode must be lerp or additive, found '" + std::string(w) + "'"),
+               false;
     }
 
 private:
@@ -6093,7 +6253,8 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
         const std::string_view key = in.word();
         std::size_t k = 0;
         while (k < text_key_count && key != text_keys[k]) ++k;
-        if (k == text_key_count) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        if (k == text_key_count)
+            return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
         if (!in.expect('=')) return false;
@@ -6152,8 +6313,8 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
         w.u8(r.blend);
         w.str(r.start_bone);
         w.f64(r.time);
-        for (float v : {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay,
-                        r.auto_fade_out_time})
+        for (float v :
+             {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
             w.f32(v);
     }
     return w.take();
@@ -6171,7 +6332,9 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
     out += " " + std::to_string(snapshot_version) + " instances=" + std::to_string(instances.size()) + "\n";
     for (const Parameters& p : instances) {
         const detail::snapshot_record r = detail::to_record(p);
-        const auto key = [&](const char* name) { out.append(out.back() == '\n' ? "" : " ").append(name).push_back('='); };
+        const auto key = [&](const char* name) {
+            out.append(out.back() == '\n' ? "" : " ").append(name).push_back('=');
+        };
         key("animation"), detail::append_quoted(out, r.animation);
         key("instance_index"), out += std::to_string(r.instance_index);
         key("layer"), out += std::to_string(r.layer);
@@ -6202,8 +6365,8 @@ result<std::string> write_snapshot_text(const std::vector<Parameters>& instances
 // animation of that name, or null when there is none (the snapshot is then rejected).
 
 template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
-result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(std::string_view data,
-                                                                                                     Resolver&& resolve) {
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(
+    std::string_view data, Resolver&& resolve) {
     using animation_type = std::remove_const_t<Animation>;
     detail::binary_reader in(data);
     if (in.need(snapshot_binary_magic.size(), "magic") &&
@@ -6235,7 +6398,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         const std::size_t flags_at = in.offset();
         const std::uint64_t flags = in.uint(1, "flags");
         if (in.ok() && (flags & ~std::uint64_t{7}) != 0)
-            in.fail(flags_at, errc::invalid_argument, "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
+            in.fail(flags_at, errc::invalid_argument,
+                    "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
         r.looped = (flags & 1u) != 0;
         r.remove_on_completion = (flags & 2u) != 0;
         r.remove_on_zero_weight = (flags & 4u) != 0;
@@ -6246,10 +6410,12 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                          &r.auto_fade_out_time})
             *v = in.f32("float field");
         if (!in.ok()) break;
-        if (auto s = detail::check_record(r); !s) in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
+        if (auto s = detail::check_record(r); !s)
+            in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
     }
     if (in.ok() && in.remaining() != 0)
-        in.fail(in.offset(), errc::parse_error, std::to_string(in.remaining()) + " bytes of trailing garbage after the last instance");
+        in.fail(in.offset(), errc::parse_error,
+                std::to_string(in.remaining()) + " bytes of trailing garbage after the last instance");
     if (!in.ok()) return in.error();
     return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
         return "binary snapshot: byte " + std::to_string(offsets[i]) + ": instance " + std::to_string(i) + ": ";
@@ -6257,8 +6423,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
 }
 
 template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
-result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(std::string_view data,
-                                                                                                   Resolver&& resolve) {
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(
+    std::string_view data, Resolver&& resolve) {
     using animation_type = std::remove_const_t<Animation>;
     std::vector<detail::snapshot_record> records;
     std::vector<std::size_t> lines;
@@ -6277,13 +6443,15 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     {
         detail::text_line_reader in(line, line_number);
         const std::string_view magic = in.word();
-        if (magic != snapshot_text_magic) return status{errc::parse_error, "text snapshot: line 1, column 1: bad magic: not an anim text snapshot"};
+        if (magic != snapshot_text_magic)
+            return status{errc::parse_error, "text snapshot: line 1, column 1: bad magic: not an anim text snapshot"};
         std::uint64_t version = 0, count = 0;
         in.separator();
         const std::size_t version_column = in.column();
         if (in.ok() && in.unsigned_number(version) && version != snapshot_version)
-            in.fail(version_column, errc::parse_error, "version " + std::to_string(version) + " is not supported (this reader reads version " +
-                                           std::to_string(snapshot_version) + ")");
+            in.fail(version_column, errc::parse_error,
+                    "version " + std::to_string(version) + " is not supported (this reader reads version " +
+                        std::to_string(snapshot_version) + ")");
         if (in.ok() && in.separator()) {
             const std::size_t column = in.column();
             if (in.word() != "instances") in.fail(column, errc::parse_error, "expected instances=N");
@@ -6293,7 +6461,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
             in.fail(errc::parse_error, "unexpected text after the instance count");
         // Every instance line holds at least the sixteen "key=" words (over 64 bytes).
         if (in.ok() && count > (data.size() - std::min(at, data.size())) / 64 + 1)
-            in.fail(count_column, errc::parse_error, "instance count " + std::to_string(count) + " exceeds what the input can hold");
+            in.fail(count_column, errc::parse_error,
+                    "instance count " + std::to_string(count) + " exceeds what the input can hold");
         if (!in.ok()) return in.error();
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
@@ -6321,10 +6490,12 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
 /// Either form, told apart by its first bytes.
 template <class Resolver>
 auto read_snapshot(std::string_view data, Resolver&& resolve) -> decltype(read_snapshot_binary(data, resolve)) {
-    if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic) return read_snapshot_binary(data, resolve);
+    if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic)
+        return read_snapshot_binary(data, resolve);
     if (data.substr(0, snapshot_text_magic.size()) == snapshot_text_magic) return read_snapshot_text(data, resolve);
-    return status{errc::parse_error, "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
-                                     "or \"anim-snapshot\" (text)"};
+    return status{errc::parse_error,
+                  "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
+                  "or \"anim-snapshot\" (text)"};
 }
 
 // --- controllers --------------------------------------------------------------------------

@@ -4,7 +4,9 @@
 
 struct two_argument_blending {
     template <class T>
-    static void lerp(T& current, const T& sample, float weight) { current = weight > 0.5f ? sample : current; }
+    static void lerp(T& current, const T& sample, float weight) {
+        current = weight > 0.5f ? sample : current;
+    }
     template <class T, class Channel>
     static void add(T&, const T&, const T&, float, Channel) {}
 };

@@ -37,8 +37,9 @@ int main() {
     const glm::quat turn = glm::angleAxis(glm::radians(90.0f), glm::vec3(0, 1, 0));
     check(hips.add_key({1.0f, {0, 2, 0}, turn}).ok(), "add key at 1");
     check(hips.add_key({0.0f, {0, 0, 0}}).ok(), "add key at 0 (out of order)");
-    check(hips.size(anim::channel::position) == 2 && hips.position_times()[0] == 0.0f && hips.position_times()[1] == 1.0f,
-          "keys sorted by time");
+    check(
+        hips.size(anim::channel::position) == 2 && hips.position_times()[0] == 0.0f && hips.position_times()[1] == 1.0f,
+        "keys sorted by time");
     check(&a.add_transform_track("Hips") == &hips, "same name returns the existing track");
     check(!hips.add_key({NAN, {0, 0, 0}}).ok(), "non-finite key time rejected");
     check(hips.size(anim::channel::all) == 2, "track unchanged after a rejected key");

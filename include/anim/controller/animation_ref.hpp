@@ -11,8 +11,8 @@ public:
     animation_ref(const Animation* clip) noexcept : ptr_(clip) {}
     animation_ref(const Animation& clip) noexcept : ptr_(&clip) {}
     template <class A>
-        requires std::is_convertible_v<A*, const Animation*>
-    animation_ref(const std::shared_ptr<A>& clip) noexcept : ptr_(clip.get()) {}
+    requires std::is_convertible_v<A*, const Animation*> animation_ref(const std::shared_ptr<A>& clip)
+    noexcept : ptr_(clip.get()) {}
 
     const Animation* get() const noexcept { return ptr_; }
 

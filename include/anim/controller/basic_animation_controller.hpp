@@ -53,8 +53,8 @@ public:
 
     /// A trigger crossed during update(); reported after all instances were updated.
     struct trigger_event {
-        animation_ptr animation;        ///< keeps the payload alive even if the instance is gone
-        std::size_t instance_index = 0; ///< the instance's instance_index (not its list position)
+        animation_ptr animation;         ///< keeps the payload alive even if the instance is gone
+        std::size_t instance_index = 0;  ///< the instance's instance_index (not its list position)
         /// Points into animation->triggers(); valid during the callback unless the callback
         /// adds triggers to that animation.
         const trigger_type* trigger = nullptr;
@@ -76,14 +76,16 @@ public:
 
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
-        requires(std::constructible_from<Adapter, Scene&> && std::convertible_to<Node*, node_handle>)
-    basic_animation_controller(Scene& scene_graph, Node& node) : adapter_(scene_graph), node_(&node) {
+    requires(std::constructible_from<Adapter, Scene&>&& std::convertible_to<Node*, node_handle>)
+        basic_animation_controller(Scene& scene_graph, Node& node)
+        : adapter_(scene_graph), node_(&node) {
         attach();
     }
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
-        requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
-    basic_animation_controller(Scene& scene_graph, node_handle node) : adapter_(scene_graph), node_(node) {
+    requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
+        basic_animation_controller(Scene& scene_graph, node_handle node)
+        : adapter_(scene_graph), node_(node) {
         attach();
     }
 
@@ -133,8 +135,9 @@ public:
             return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
                                                      " plays another animation; the animation cannot change"});
         if (p.instance_index != inst.params.instance_index)
-            return fail({errc::invalid_argument, "update_animation: instance index of instance " + std::to_string(index) +
-                                                     " is " + std::to_string(inst.params.instance_index) +
+            return fail({errc::invalid_argument, "update_animation: instance index of instance " +
+                                                     std::to_string(index) + " is " +
+                                                     std::to_string(inst.params.instance_index) +
                                                      " and cannot change to " + std::to_string(p.instance_index)});
         if (auto s = p.validate(); !s) return fail(std::move(s));
         const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
@@ -164,8 +167,7 @@ public:
     /// Highest list position playing `animation` in `layer`, or npos.
     std::size_t find_last_animation(ref clip, unsigned layer) const noexcept {
         for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer)
-                return i;
+            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer) return i;
         return npos;
     }
     parameters_lookup<parameters> get_last_animation_parameters(ref clip) const {
@@ -186,7 +188,9 @@ public:
 
     /// Reuses the last instance of p's animation in p's layer (taking p's speed, its
     /// remove-on-zero-weight flag and fading to its target weight), or plays a new one.
-    std::size_t play_existing(const parameters& p, float fade = 0.0f) { return play_existing_as("play_existing", p, fade); }
+    std::size_t play_existing(const parameters& p, float fade = 0.0f) {
+        return play_existing_as("play_existing", p, fade);
+    }
 
     std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f) {
         const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
@@ -213,11 +217,14 @@ public:
         return p != nullptr;
     }
     /// Fades out and removes every instance in `layer`; returns how many.
-    std::size_t stop_layer(unsigned layer, float fade = 0.0f) { return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; }); }
+    std::size_t stop_layer(unsigned layer, float fade = 0.0f) {
+        return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; });
+    }
     /// Like stop_layer but keeps the instance at list position `except`, which must exist
     /// (out of range is an error and stops nothing).
     std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
-        if (except >= instances_.size()) return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
+        if (except >= instances_.size())
+            return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
         return stop_if("stop_layer_except", fade,
                        [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
     }
@@ -226,7 +233,8 @@ public:
     }
 
     bool update_animation_time(ref clip, float time) {
-        if (auto s = detail::check_finite("update_animation_time", "time", time); !s) return failed(std::move(s), false);
+        if (auto s = detail::check_finite("update_animation_time", "time", time); !s)
+            return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->set_time(time);
         return p != nullptr;
@@ -248,7 +256,8 @@ public:
         return true;
     }
     bool update_animation_speed(ref clip, float speed) {
-        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s) return failed(std::move(s), false);
+        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s)
+            return failed(std::move(s), false);
         auto* p = last_params(clip);
         if (p) p->speed = speed;
         return p != nullptr;
@@ -373,9 +382,9 @@ private:
         if (!node_status_) return fail(detached("replace_animations"));
         if (auto s = detail::validate_replacement(list, elapsed, fade, layers); !s) return fail(std::move(s));
         std::vector<instance_type> merged;
-        const std::vector<std::size_t> needs_index = detail::merge_replacement<Policies>(
-            instances_, merged, list, elapsed, fade, layers, zero_weight,
-            [](parameters& p, float time) { remove_delayed(p, time); });
+        const std::vector<std::size_t> needs_index =
+            detail::merge_replacement<Policies>(instances_, merged, list, elapsed, fade, layers, zero_weight,
+                                                [](parameters& p, float time) { remove_delayed(p, time); });
         instances_.swap(merged);
         // An entry whose identity an instance outside the affected layers holds gets the
         // smallest free instance index instead (indices stay unique per animation): the pool
@@ -410,7 +419,7 @@ private:
         if (auto s = p.validate(); !s) return failed(detail::prefixed(where, s), npos);
         p.instance_index = instance_indices_.acquire(p.animation().get());
         instances_.emplace_back(std::move(p));  // bound lazily, on the next update or apply
-        order_.reserve(instances_.size());       // so that rebuilding the order never allocates
+        order_.reserve(instances_.size());      // so that rebuilding the order never allocates
         order_dirty_ = true;
         reserve_trigger_events();
         return instances_.size() - 1;
@@ -473,7 +482,9 @@ private:
     void attach() {
         if (node_ == node_handle{}) {
             node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
-        } else if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+        } else if constexpr (requires {
+                                 { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
+                             }) {
             node_id_ = adapter_.node_id(node_);
             checked_version_ = adapter_.structure_version();
             if (node_id_ == 0)
@@ -486,7 +497,9 @@ private:
     /// Whether the controller's node is still usable; asked again only when the scene's
     /// structure changed, so it costs one comparison per frame.
     status check_node(const char* where) {
-        if constexpr (requires { { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>; }) {
+        if constexpr (requires {
+                          { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
+                      }) {
             if (node_status_ && adapter_.structure_version() != checked_version_) {
                 checked_version_ = adapter_.structure_version();
                 if (adapter_.node_id(node_) != node_id_)
@@ -581,10 +594,9 @@ private:
     };
 
     static std::size_t first_at_or_after(std::span<const trigger_type> triggers, float time) {
-        return static_cast<std::size_t>(
-            std::lower_bound(triggers.begin(), triggers.end(), time,
-                             [](const trigger_type& tr, float t) { return tr.time < t; }) -
-            triggers.begin());
+        return static_cast<std::size_t>(std::lower_bound(triggers.begin(), triggers.end(), time,
+                                                         [](const trigger_type& tr, float t) { return tr.time < t; }) -
+                                        triggers.begin());
     }
 
     void collect_triggers(const parameters& p, const time_step& step) {
@@ -612,7 +624,7 @@ private:
     Adapter adapter_;
     node_handle node_;
     std::vector<instance_type> instances_;  ///< insertion order; update() never reorders it
-    std::vector<std::size_t> order_;         ///< application order, see update_order()
+    std::vector<std::size_t> order_;        ///< application order, see update_order()
     bool order_dirty_ = true;
     instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;

@@ -65,17 +65,18 @@ public:
             search_root = resolver_.find_start(a, root, params.start_bone);
             if (search_root == node_handle{}) {
                 start_ok = false;
-                resolver_.report("start bone '" + params.start_bone + "'",
-                                 {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" +
-                                                                params.start_bone +
-                                                                "' not found; its transform tracks are skipped"});
+                resolver_.report(
+                    "start bone '" + params.start_bone + "'",
+                    {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" + params.start_bone +
+                                                   "' not found; its transform tracks are skipped"});
             }
         }
 
         std::size_t j = 0;
         for (const auto& track : clip.transform_tracks()) {
             if (start_ok)
-                inst.transform_targets[j] = resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+                inst.transform_targets[j] =
+                    resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
             ++j;
         }
         j = 0;

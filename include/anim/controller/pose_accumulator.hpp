@@ -79,7 +79,8 @@ public:
             for (const auto& track : inst.params.animation()->variant_tracks()) {
                 const target_handle target = inst.variant_targets[j];
                 if (target.kind == target_kind::variant)
-                    blend_variant<Blending>(variant_values_[target.index], track, inst.variant_hints[j], inst.params, w);
+                    blend_variant<Blending>(variant_values_[target.index], track, inst.variant_hints[j], inst.params,
+                                            w);
                 ++j;
             }
         }
@@ -102,8 +103,10 @@ public:
         for (std::size_t i = 0; i < variant_values_.size(); ++i) {
             auto& t = variant_values_[i];
             if (!t.written) continue;
-            if (sanitise(t.value)) a.write_attribute(r.variants()[i].handle, t.value);
-            else if (!t.reported) report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
+            if (sanitise(t.value))
+                a.write_attribute(r.variants()[i].handle, t.value);
+            else if (!t.reported)
+                report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
         }
     }
 
@@ -131,8 +134,10 @@ private:
             auto& t = slots[i];
             if (t.written == channel::none) continue;
             if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
-            if (t.written == channel::all) write(i, t.value);
-            else if (t.written != channel::none) write(i, merge(read(i), t.value, t.written));
+            if (t.written == channel::all)
+                write(i, t.value);
+            else if (t.written != channel::none)
+                write(i, merge(read(i), t.value, t.written));
         }
     }
 
@@ -173,8 +178,10 @@ private:
     static bool sanitise(value_type& value) noexcept {
         return std::visit(
             []<class T>(T& v) {
-                if constexpr (std::is_same_v<T, glm::quat>) return normalise(v);
-                else return value_traits<T>::finite(v);
+                if constexpr (std::is_same_v<T, glm::quat>)
+                    return normalise(v);
+                else
+                    return value_traits<T>::finite(v);
             },
             value);
     }
@@ -201,9 +208,9 @@ private:
 
     template <class Blending>
     ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
-                                const sample_pass& pass, segment_memo& memo) {
+                                            const sample_pass& pass, segment_memo& memo) {
         const channel mask = track.keyed_channels();  // an unkeyed channel must not blend
-        if (mask == channel::none) return;  // contributes nothing, not even as a first writer
+        if (mask == channel::none) return;            // contributes nothing, not even as a first writer
         transform sample;
         track.sample(pass.time, pass.length, pass.looped, hint, sample, mask, memo);
         const float w = pass.weight;
@@ -257,8 +264,10 @@ private:
                         }
                     }
                 } else if (!t.written || !value) {
-                    if (value) *value = sampled;
-                    else t.value.template emplace<T>(sampled);
+                    if (value)
+                        *value = sampled;
+                    else
+                        t.value.template emplace<T>(sampled);
                     t.written = true;
                 } else {
                     Blending::lerp(*value, sampled, cw, step, variant_tag{});

@@ -57,11 +57,13 @@ inline constexpr std::size_t max_replicated_instance_index = (std::size_t{1} << 
 
 /// Checks the arguments of replace_animations; the message names the call and the entry.
 template <class Parameters>
-status validate_replacement(std::span<const Parameters> list, float elapsed, float fade, const affected_layers& layers) {
+status validate_replacement(std::span<const Parameters> list, float elapsed, float fade,
+                            const affected_layers& layers) {
     using key = instance_key<typename Parameters::animation_type>;
     const std::string who = "replace_animations: ";
     if (!std::isfinite(elapsed)) return {errc::non_finite, who + "elapsed time is not finite"};
-    if (elapsed < 0.0f) return {errc::invalid_argument, who + "elapsed time " + std::to_string(elapsed) + " is negative"};
+    if (elapsed < 0.0f)
+        return {errc::invalid_argument, who + "elapsed time " + std::to_string(elapsed) + " is negative"};
     if (!std::isfinite(fade)) return {errc::non_finite, who + "fade time is not finite"};
     if (fade < 0.0f) return {errc::invalid_argument, who + "fade time " + std::to_string(fade) + " is negative"};
     std::vector<key> keys;

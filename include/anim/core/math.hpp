@@ -21,8 +21,12 @@ namespace anim {
 struct colour {
     float r = 0.0f, g = 0.0f, b = 0.0f, a = 1.0f;
 
-    friend constexpr colour operator+(colour x, colour y) noexcept { return {x.r + y.r, x.g + y.g, x.b + y.b, x.a + y.a}; }
-    friend constexpr colour operator-(colour x, colour y) noexcept { return {x.r - y.r, x.g - y.g, x.b - y.b, x.a - y.a}; }
+    friend constexpr colour operator+(colour x, colour y) noexcept {
+        return {x.r + y.r, x.g + y.g, x.b + y.b, x.a + y.a};
+    }
+    friend constexpr colour operator-(colour x, colour y) noexcept {
+        return {x.r - y.r, x.g - y.g, x.b - y.b, x.a - y.a};
+    }
     friend constexpr colour operator*(colour x, float s) noexcept { return {x.r * s, x.g * s, x.b * s, x.a * s}; }
     friend constexpr colour operator*(float s, colour x) noexcept { return x * s; }
     friend constexpr bool operator==(colour, colour) noexcept = default;

@@ -15,15 +15,15 @@ namespace anim {
 
 enum class errc : std::uint8_t {
     ok = 0,
-    invalid_argument,   ///< a value is outside its allowed domain (negative length, fade, ...)
-    non_finite,         ///< NaN or infinity where a finite number is required
-    out_of_range,       ///< index past the end
-    type_mismatch,      ///< a value of another type than the track/attribute holds
-    duplicate_name,     ///< a track of another type already uses the name
-    empty_track,        ///< a track without keys
-    invalid_state,      ///< the call is not allowed in the current state
-    unresolved_binding, ///< a track name that does not resolve in the scene
-    parse_error,        ///< malformed text or file
+    invalid_argument,    ///< a value is outside its allowed domain (negative length, fade, ...)
+    non_finite,          ///< NaN or infinity where a finite number is required
+    out_of_range,        ///< index past the end
+    type_mismatch,       ///< a value of another type than the track/attribute holds
+    duplicate_name,      ///< a track of another type already uses the name
+    empty_track,         ///< a track without keys
+    invalid_state,       ///< the call is not allowed in the current state
+    unresolved_binding,  ///< a track name that does not resolve in the scene
+    parse_error,         ///< malformed text or file
 };
 
 inline const char* to_string(errc code) noexcept {

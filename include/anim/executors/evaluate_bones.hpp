@@ -27,20 +27,27 @@ struct capturing_bone_job {
 /// An executor: `run(count, job)` calls job(i) once for each i in [0, count) and returns when
 /// all calls are done (docs/design.md, "Bone evaluation"). The job is a callable with state.
 template <class E>
-concept bone_executor = requires(E& e, const detail::capturing_bone_job& job) { e.run(std::size_t{}, job); };
+concept bone_executor = requires(E& e, const detail::capturing_bone_job& job) {
+    e.run(std::size_t{}, job);
+};
 
 namespace detail {
 template <class T>
 decltype(auto) deref(T& v) {
-    if constexpr (std::is_pointer_v<std::remove_cvref_t<T>> || requires { v.get(); *v; }) return *v;
-    else return (v);
+    if constexpr (std::is_pointer_v<std::remove_cvref_t<T>> || requires {
+                      v.get();
+                      *v;
+                  })
+        return *v;
+    else
+        return (v);
 }
 }  // namespace detail
 
 /// `controllers`: a random-access range of controllers, pointers or smart pointers to them
 /// (typically of controllers whose policies set defer_bone_evaluation).
 template <class Range, class Executor = serial_executor>
-    requires bone_executor<std::remove_cvref_t<Executor>>
+requires bone_executor<std::remove_cvref_t<Executor>>
 void evaluate_bones(Range& controllers, Executor&& executor = {}) {
     const auto first = std::begin(controllers);
     const auto count = static_cast<std::size_t>(std::size(controllers));

@@ -68,7 +68,8 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
         version = in.u32("version");
         if (in.failed()) return in.error();
         if (version < 2 || version > 3) {
-            in.fail("unknown version " + std::to_string(version) + " (this reader knows UANI and UAN2 versions 2 and 3)");
+            in.fail("unknown version " + std::to_string(version) +
+                    " (this reader knows UANI and UAN2 versions 2 and 3)");
             return in.error();
         }
     } else if (file_id != "UANI") {
@@ -101,7 +102,8 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
         if (in.failed()) break;
         const std::string named = where + " '" + name + "'";
         if (mask & ~7u) {
-            in.fail(named + ": channel mask " + std::to_string(mask) + " has bits other than position (1), rotation (2), scale (4)");
+            in.fail(named + ": channel mask " + std::to_string(mask) +
+                    " has bits other than position (1), rotation (2), scale (4)");
             break;
         }
         float weight = 1.0f;
@@ -230,7 +232,8 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
             break;
         }
         transform_track& t = *tracks_by_index[track_index];
-        for (auto [c, w] : {std::pair{channel::position, wp}, std::pair{channel::rotation, wr}, std::pair{channel::scale, ws}})
+        for (auto [c, w] :
+             {std::pair{channel::position, wp}, std::pair{channel::rotation, wr}, std::pair{channel::scale, ws}})
             if (auto s = t.set_weight(c, w); !s) return fail_at(where, s);
     }
     const std::uint32_t trigger_count = in.count("trigger count", 6);
@@ -241,7 +244,8 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
         if (in.failed()) break;
         const std::size_t type_index = value_index_of(type_id);
         if (type_index == npos) {
-            in.fail(where + ": value type " + std::to_string(type_id) + " (" + urho_type_name(type_id) + ") has no anim equivalent");
+            in.fail(where + ": value type " + std::to_string(type_id) + " (" + urho_type_name(type_id) +
+                    ") has no anim equivalent");
             break;
         }
         auto payload = read_value(in, type_index, where + " payload");
@@ -275,10 +279,10 @@ inline result<std::shared_ptr<animation>> load_ani(const std::string& path) {
 /// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
 /// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
 /// that need the extension block are written there (docs/io.md).
-inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version version = ani_version::rbfx_track_weights) {
+inline result<std::vector<std::byte>> write_ani(const animation& a,
+                                                ani_version version = ani_version::rbfx_track_weights) {
     const auto v = static_cast<std::uint32_t>(version);
-    if (v < 1 || v > 3)
-        return status{errc::invalid_argument, "write_ani: unknown version " + std::to_string(v)};
+    if (v < 1 || v > 3) return status{errc::invalid_argument, "write_ani: unknown version " + std::to_string(v)};
     const std::string who = "write_ani('" + a.name() + "')";
     detail::byte_writer out;
     if (version == ani_version::urho3d) {
@@ -308,7 +312,8 @@ inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version 
             if (t.mode(c) != interpolation::linear)
                 return status{errc::invalid_argument, where + " uses " + std::string(to_string(t.mode(c))) +
                                                           " interpolation; .ani transform tracks are always linear"};
-            if (first) times = t.times(c), first = false;
+            if (first)
+                times = t.times(c), first = false;
             else if (!std::equal(times.begin(), times.end(), t.times(c).begin(), t.times(c).end()))
                 return status{errc::invalid_argument,
                               where + ": its channels have different key times; .ani stores one time per key"};
@@ -351,7 +356,8 @@ inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version 
                 animation::value_type probe;
                 [&]<std::size_t... I>(std::index_sequence<I...>) {
                     ((I == t.type_index() ? (void)probe.template emplace<I>() : (void)0), ...);
-                }(std::make_index_sequence<default_value_types::size>{});
+                }
+                (std::make_index_sequence<default_value_types::size>{});
                 stored_type = detail::urho_type_of_value(probe);
             }
             out.cstring(t.name());
@@ -394,7 +400,8 @@ inline result<std::vector<std::byte>> write_ani(const animation& a, ani_version 
 }
 
 /// write_ani, then the bytes to `path`.
-inline status save_ani(const animation& a, const std::string& path, ani_version version = ani_version::rbfx_track_weights) {
+inline status save_ani(const animation& a, const std::string& path,
+                       ani_version version = ani_version::rbfx_track_weights) {
     auto bytes = write_ani(a, version);
     if (!bytes) return bytes.error();
     std::ofstream file(path, std::ios::binary | std::ios::trunc);

@@ -31,9 +31,7 @@ inline transform decompose(const aiMatrix4x4& m) {
 }
 
 // assimp keeps an animation's time in ticks; 0 ticks per second means "unspecified".
-inline double ticks_per_second(const aiAnimation& a) {
-    return a.mTicksPerSecond > 0.0 ? a.mTicksPerSecond : 25.0;
-}
+inline double ticks_per_second(const aiAnimation& a) { return a.mTicksPerSecond > 0.0 ? a.mTicksPerSecond : 25.0; }
 
 template <class Key, class T, class Convert>
 status read_assimp_keys(const Key* keys, unsigned count, double tps, imported_channel<T>& out, float& last,
@@ -92,7 +90,8 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
         for (unsigned m = 0; m < node->mNumMeshes; ++m) {
             if (node->mMeshes[m] >= ai->mNumMeshes)
                 return status{errc::parse_error, path + ": node '" + original_names[i] + "' refers to mesh #" +
-                                                     std::to_string(node->mMeshes[m]) + " of " + std::to_string(ai->mNumMeshes)};
+                                                     std::to_string(node->mMeshes[m]) + " of " +
+                                                     std::to_string(ai->mNumMeshes)};
             const aiMesh* mesh = ai->mMeshes[node->mMeshes[m]];
             if (mesh->mNumBones == 0 && mesh->mNumAnimMeshes == 0) continue;
             auto& planned = plan.nodes[i];
@@ -101,7 +100,8 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
                 const std::size_t bone = node_named(mesh->mBones[b]->mName.C_Str());
                 if (bone == npos)
                     return status{errc::parse_error, path + ": mesh '" + mesh->mName.C_Str() + "' has bone '" +
-                                                         mesh->mBones[b]->mName.C_Str() + "' with no node of that name"};
+                                                         mesh->mBones[b]->mName.C_Str() +
+                                                         "' with no node of that name"};
                 if (std::find(planned.bones.begin(), planned.bones.end(), bone) == planned.bones.end())
                     planned.bones.push_back(bone);
             }
@@ -130,15 +130,18 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
                 t.name = node == npos ? std::string(ch.mNodeName.C_Str()) : plan.nodes[node].name;
                 const std::string where = path + ": animation '" + anim_in.name + "' channel '" + t.name + "'";
                 if (auto s = detail::read_assimp_keys(ch.mPositionKeys, ch.mNumPositionKeys, tps, t.position, last,
-                                                      where + " position", [](const aiVector3D& v) { return detail::to_glm(v); });
+                                                      where + " position",
+                                                      [](const aiVector3D& v) { return detail::to_glm(v); });
                     !s)
                     return s;
                 if (auto s = detail::read_assimp_keys(ch.mRotationKeys, ch.mNumRotationKeys, tps, t.rotation, last,
-                                                      where + " rotation", [](const aiQuaternion& q) { return detail::to_glm(q); });
+                                                      where + " rotation",
+                                                      [](const aiQuaternion& q) { return detail::to_glm(q); });
                     !s)
                     return s;
                 if (auto s = detail::read_assimp_keys(ch.mScalingKeys, ch.mNumScalingKeys, tps, t.scale, last,
-                                                      where + " scale", [](const aiVector3D& v) { return detail::to_glm(v); });
+                                                      where + " scale",
+                                                      [](const aiVector3D& v) { return detail::to_glm(v); });
                     !s)
                     return s;
                 anim_in.transforms.push_back(std::move(t));
@@ -157,7 +160,8 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
                     for (unsigned v = 0; v < ch.mKeys[k].mNumValuesAndWeights; ++v) {
                         const std::size_t target_index = ch.mKeys[k].mValues[v];
                         // The mesh's own count when it has one; a sane bound otherwise.
-                        const std::size_t limit = plan.nodes[node].morph_weights.empty() ? 1024 : plan.nodes[node].morph_weights.size();
+                        const std::size_t limit =
+                            plan.nodes[node].morph_weights.empty() ? 1024 : plan.nodes[node].morph_weights.size();
                         if (target_index >= limit)
                             return status{errc::parse_error, where + " key #" + std::to_string(k) + ": morph target " +
                                                                  std::to_string(target_index) + " but the mesh has " +
@@ -175,7 +179,8 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
                     const aiMeshMorphKey& key = ch.mKeys[k];
                     const auto t = static_cast<float>(key.mTime / tps);
                     if (!is_finite(t))
-                        return status{errc::non_finite, where + " key #" + std::to_string(k) + " has a non-finite time"};
+                        return status{errc::non_finite,
+                                      where + " key #" + std::to_string(k) + " has a non-finite time"};
                     last = std::max(last, t);
                     // A key lists only some targets; the others are 0 at that time.
                     for (auto& tr : tracks) tr.keys.times.push_back(t), tr.keys.values.push_back(0.0f);

@@ -62,8 +62,10 @@ public:
     /// Reads a finite number that ends at whitespace; on failure `why` says what was found.
     template <class T>
     bool number(T& out, std::string& why, bool same_line = false) {
-        if (same_line) skip_blanks();
-        else skip_space();
+        if (same_line)
+            skip_blanks();
+        else
+            skip_space();
         if (p_ == end_ || *p_ == '\n') {
             why = "a number is missing";
             return false;
@@ -75,7 +77,8 @@ public:
             p_ = start;
             // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
             why.assign(1, '\'').append(token_at(start));
-            why.append(std::is_floating_point_v<T> ? "' is not a finite number" : "' is not a count (a whole number >= 0)");
+            why.append(std::is_floating_point_v<T> ? "' is not a finite number"
+                                                   : "' is not a count (a whole number >= 0)");
             return false;
         }
         p_ = stop;
@@ -104,11 +107,15 @@ public:
     }
 
 private:
-    static bool is_space(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
+    static bool is_space(char c) noexcept {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+    }
     template <class T>
     static bool number_is_finite(T v) noexcept {
-        if constexpr (std::is_floating_point_v<T>) return std::isfinite(v);
-        else return true;
+        if constexpr (std::is_floating_point_v<T>)
+            return std::isfinite(v);
+        else
+            return true;
     }
     std::string_view token_at(const char* start) const noexcept {
         const char* stop = start;
@@ -210,14 +217,16 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
     std::string why;
     while (!open.empty()) {
         open_node& top = open.back();
-        const std::string what = top.joint == npos ? "End Site of '" + out.plan.nodes[out.plan.nodes[top.node].parent].name + "'"
-                                                   : "joint '" + out.plan.nodes[top.node].name + "'";
+        const std::string what = top.joint == npos
+                                     ? "End Site of '" + out.plan.nodes[out.plan.nodes[top.node].parent].name + "'"
+                                     : "joint '" + out.plan.nodes[top.node].name + "'";
         const std::string_view keyword = in.word();
         if (keyword == "OFFSET") {
             if (top.has_offset) return in.fail(what + " has a second OFFSET");
             glm::vec3& offset = out.plan.nodes[top.node].local.position;
             for (int axis = 0; axis < 3; ++axis)
-                if (!in.number(offset[axis], why, true)) return in.fail("OFFSET of " + what + ": " + why + " (3 expected)");
+                if (!in.number(offset[axis], why, true))
+                    return in.fail("OFFSET of " + what + ": " + why + " (3 expected)");
             if (!in.end_of_line()) return in.fail("OFFSET of " + what + " has more than 3 numbers");
             top.has_offset = true;
         } else if (keyword == "CHANNELS") {
@@ -226,11 +235,14 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
             if (j.count != 0) return in.fail(what + " has a second CHANNELS line");
             unsigned count = 0;
             if (!in.number(count, why, true)) return in.fail("CHANNELS of " + what + ": " + why);
-            if (count > 6) return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + "; at most 6 exist (X/Y/Z position and rotation)");
+            if (count > 6)
+                return in.fail("CHANNELS of " + what + " says " + std::to_string(count) +
+                               "; at most 6 exist (X/Y/Z position and rotation)");
             for (unsigned c = 0; c < count; ++c) {
                 const std::string_view channel_name = in.token_here();
                 if (channel_name.empty())
-                    return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but lists " + std::to_string(c));
+                    return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but lists " +
+                                   std::to_string(c));
                 const int kind = bvh_channel_kind(channel_name);
                 if (kind < 0)
                     return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but channel #" +
@@ -238,7 +250,8 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
                                    "' (expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation)");
                 (void)in.word();
                 for (unsigned k = 0; k < c; ++k)
-                    if (j.kinds[k] == kind) return in.fail(what + " lists channel " + std::string(channel_name) + " twice");
+                    if (j.kinds[k] == kind)
+                        return in.fail(what + " lists channel " + std::string(channel_name) + " twice");
                 j.kinds[c] = static_cast<std::uint8_t>(kind);
                 (kind < 3 ? j.has_position : j.has_rotation) = true;
             }
@@ -262,7 +275,7 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
             return in.fail_at(top.line, "the file ends inside " + what + " (a '}' is missing)");
         } else {
             return in.fail("unexpected '" + std::string(keyword) + "' in " + what +
-                                                " (expected OFFSET, CHANNELS, JOINT, End Site or '}')");
+                           " (expected OFFSET, CHANNELS, JOINT, End Site or '}')");
         }
     }
     return {};
@@ -326,8 +339,8 @@ inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
                     if (why == "a number is missing")
                         return in.fail_at(frame_line, "frame #" + std::to_string(f) + " has " + std::to_string(read) +
                                                           " values, expected " + std::to_string(per_frame));
-                    return in.fail_at(frame_line, "frame #" + std::to_string(f) + " value #" + std::to_string(read) + " (" +
-                                                      out.plan.nodes[j.node].name + "): " + why);
+                    return in.fail_at(frame_line, "frame #" + std::to_string(f) + " value #" + std::to_string(read) +
+                                                      " (" + out.plan.nodes[j.node].name + "): " + why);
                 }
             if (!store) continue;
             auto& t = tracks[j.track];
@@ -352,13 +365,15 @@ inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
             }
         }
         if (!in.end_of_line())
-            return in.fail_at(frame_line, "frame #" + std::to_string(f) + " has more than the " + std::to_string(per_frame) +
-                                              " values the channels need ('" + std::string(in.token_here()) + "')");
+            return in.fail_at(frame_line, "frame #" + std::to_string(f) + " has more than the " +
+                                              std::to_string(per_frame) + " values the channels need ('" +
+                                              std::string(in.token_here()) + "')");
         return {};
     };
     if (per_frame == 0) {
         // Frames of zero values are empty lines: nothing may follow.
-        if (!in.at_end()) return in.fail("unexpected '" + std::string(in.token_here()) + "': the joints have no channels");
+        if (!in.at_end())
+            return in.fail("unexpected '" + std::string(in.token_here()) + "': the joints have no channels");
         return {};
     }
     for (std::uint64_t f = 0; f < frames; ++f) {

@@ -24,8 +24,8 @@ namespace anim::io {
 namespace detail {
 
 // Images are irrelevant to animation: accept them undecoded (no stb work, nothing to fail).
-inline bool skip_gltf_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-                            void*) {
+inline bool skip_gltf_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
+                            int, void*) {
     return true;
 }
 
@@ -41,7 +41,8 @@ inline status read_gltf_floats(const tinygltf::Model& m, int index, int componen
     const std::string acc_name = "accessor #" + std::to_string(index);
     if (acc.sparse.isSparse) return fail(acc_name + " is sparse, which this importer does not read");
     if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type)) != components)
-        return fail(acc_name + " has " + std::to_string(tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type))) +
+        return fail(acc_name + " has " +
+                    std::to_string(tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(acc.type))) +
                     " components per element, expected " + std::to_string(components));
     const int comp_size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(acc.componentType));
     const bool is_float = acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
@@ -61,12 +62,13 @@ inline status read_gltf_floats(const tinygltf::Model& m, int index, int componen
         return fail(acc_name + " refers to buffer view #" + std::to_string(acc.bufferView) + " which does not exist");
     const tinygltf::BufferView& view = m.bufferViews[static_cast<std::size_t>(acc.bufferView)];
     if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= m.buffers.size())
-        return fail("buffer view #" + std::to_string(acc.bufferView) + " refers to buffer #" + std::to_string(view.buffer) +
-                    " which does not exist");
+        return fail("buffer view #" + std::to_string(acc.bufferView) + " refers to buffer #" +
+                    std::to_string(view.buffer) + " which does not exist");
     const std::vector<unsigned char>& data = m.buffers[static_cast<std::size_t>(view.buffer)].data;
     const std::size_t element = static_cast<std::size_t>(comp_size) * static_cast<std::size_t>(components);
     const std::size_t stride = view.byteStride ? view.byteStride : element;
-    if (stride < element) return fail("buffer view #" + std::to_string(acc.bufferView) + " has a stride smaller than an element");
+    if (stride < element)
+        return fail("buffer view #" + std::to_string(acc.bufferView) + " has a stride smaller than an element");
     if (count == 0) return {};
     const std::size_t view_end = view.byteOffset + view.byteLength;
     const std::size_t first = view.byteOffset + acc.byteOffset;
@@ -127,8 +129,8 @@ inline transform gltf_local_transform(const tinygltf::Node& n) {
         t.position = {static_cast<float>(n.translation[0]), static_cast<float>(n.translation[1]),
                       static_cast<float>(n.translation[2])};
     if (n.rotation.size() == 4)  // glTF stores x, y, z, w
-        t.rotation = {static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]), static_cast<float>(n.rotation[1]),
-                      static_cast<float>(n.rotation[2])};
+        t.rotation = {static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]),
+                      static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2])};
     if (n.scale.size() == 3)
         t.scale = {static_cast<float>(n.scale[0]), static_cast<float>(n.scale[1]), static_cast<float>(n.scale[2])};
     return t;
@@ -179,7 +181,8 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
             return fail("the default scene #" + std::to_string(scene_index) + " does not exist");
         roots = m.scenes[static_cast<std::size_t>(scene_index)].nodes;
         const std::string& scene_name = m.scenes[static_cast<std::size_t>(scene_index)].name;
-        const bool taken = std::any_of(m.nodes.begin(), m.nodes.end(), [&](const tinygltf::Node& n) { return n.name == scene_name; });
+        const bool taken =
+            std::any_of(m.nodes.begin(), m.nodes.end(), [&](const tinygltf::Node& n) { return n.name == scene_name; });
         if (!scene_name.empty() && !taken) root_name = scene_name;
     }
     std::vector<int> parent_of(node_count, -1);
@@ -265,30 +268,38 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                 const auto g = static_cast<std::size_t>(ch.target_node);
                 const tinygltf::AnimationSampler& s = src.samplers[static_cast<std::size_t>(ch.sampler)];
                 interpolation mode;
-                if (s.interpolation == "LINEAR" || s.interpolation.empty()) mode = interpolation::linear;
-                else if (s.interpolation == "STEP") mode = interpolation::step;
-                else if (s.interpolation == "CUBICSPLINE") mode = interpolation::cubic;
-                else return fail(where + ": unknown interpolation '" + s.interpolation + "'");
+                if (s.interpolation == "LINEAR" || s.interpolation.empty())
+                    mode = interpolation::linear;
+                else if (s.interpolation == "STEP")
+                    mode = interpolation::step;
+                else if (s.interpolation == "CUBICSPLINE")
+                    mode = interpolation::cubic;
+                else
+                    return fail(where + ": unknown interpolation '" + s.interpolation + "'");
                 const std::size_t per_key = mode == interpolation::cubic ? 3 : 1;
 
                 std::vector<float> times;
                 if (auto st = read_gltf_floats(m, s.input, 1, times, source + ": " + where + " input"); !st) return st;
                 for (std::size_t k = 0; k < times.size(); ++k) {
                     if (!is_finite(times[k]) || times[k] < 0.0f)
-                        return fail(where + " input key #" + std::to_string(k) + " has time " + std::to_string(times[k]) +
-                                    " (must be finite and >= 0)");
+                        return fail(where + " input key #" + std::to_string(k) + " has time " +
+                                    std::to_string(times[k]) + " (must be finite and >= 0)");
                     last = std::max(last, times[k]);
                 }
                 const std::string& path = ch.target_path;
                 if (path == "weights") {
                     const std::size_t morphs = gltf_morph_count(m, m.nodes[g]);
-                    if (morphs == 0) return fail(where + " animates the weights of " + node_label(g) + " which has no morph targets");
+                    if (morphs == 0)
+                        return fail(where + " animates the weights of " + node_label(g) +
+                                    " which has no morph targets");
                     std::vector<float> raw;
-                    if (auto st = read_gltf_floats(m, s.output, 1, raw, source + ": " + where + " output"); !st) return st;
+                    if (auto st = read_gltf_floats(m, s.output, 1, raw, source + ": " + where + " output"); !st)
+                        return st;
                     if (raw.size() != times.size() * per_key * morphs)
                         return fail(where + " output has " + std::to_string(raw.size()) + " values, expected " +
-                                    std::to_string(times.size() * per_key * morphs) + " (" + std::to_string(times.size()) +
-                                    " keys x " + std::to_string(morphs) + " morph targets" + (per_key == 3 ? " x 3)" : ")"));
+                                    std::to_string(times.size() * per_key * morphs) + " (" +
+                                    std::to_string(times.size()) + " keys x " + std::to_string(morphs) +
+                                    " morph targets" + (per_key == 3 ? " x 3)" : ")"));
                     if (plan_of[g] == npos) continue;  // not in the scene: no model to drive
                     const std::string prefix = plan.path_from_root(plan_of[g]) + "@AnimatedModel/Morphs/";
                     for (std::size_t t = 0; t < morphs; ++t) {
@@ -299,8 +310,10 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                         std::vector<float> column(times.size() * per_key);
                         // Layout: per key (per element of the cubic triple) all targets.
                         for (std::size_t k = 0; k < times.size() * per_key; ++k) column[k] = raw[k * morphs + t];
-                        if (mode == interpolation::cubic) split_cubic(column, track.keys);
-                        else track.keys.values = std::move(column);
+                        if (mode == interpolation::cubic)
+                            split_cubic(column, track.keys);
+                        else
+                            track.keys.values = std::move(column);
                         out.floats.push_back(std::move(track));
                     }
                     continue;
@@ -310,7 +323,8 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                     return fail(where + ": unknown target path '" + path + "'");
                 std::vector<float> raw;
                 const int comps = is_rotation ? 4 : 3;
-                if (auto st = read_gltf_floats(m, s.output, comps, raw, source + ": " + where + " output"); !st) return st;
+                if (auto st = read_gltf_floats(m, s.output, comps, raw, source + ": " + where + " output"); !st)
+                    return st;
                 if (raw.size() != times.size() * per_key * static_cast<std::size_t>(comps))
                     return fail(where + " output has " + std::to_string(raw.size() / static_cast<std::size_t>(comps)) +
                                 " elements for " + std::to_string(times.size()) + " keys" +
@@ -326,18 +340,24 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                         return fail(where + ": a second channel animates " + path + " of " + node_label(g));
                     using T = typename std::decay_t<decltype(channel.values)>::value_type;
                     std::vector<T> values(raw.size() / static_cast<std::size_t>(comps));
-                    for (std::size_t e = 0; e < values.size(); ++e) values[e] = convert(&raw[e * static_cast<std::size_t>(comps)]);
+                    for (std::size_t e = 0; e < values.size(); ++e)
+                        values[e] = convert(&raw[e * static_cast<std::size_t>(comps)]);
                     channel.mode = mode;
                     channel.times = times;
-                    if (mode == interpolation::cubic) split_cubic(values, channel);
-                    else channel.values = std::move(values);
+                    if (mode == interpolation::cubic)
+                        split_cubic(values, channel);
+                    else
+                        channel.values = std::move(values);
                     return {};
                 };
                 auto vec3 = [](const float* p) { return glm::vec3(p[0], p[1], p[2]); };
                 status st;
-                if (is_rotation) st = fill(track.rotation, [](const float* p) { return glm::quat(p[3], p[0], p[1], p[2]); });
-                else if (path == "translation") st = fill(track.position, vec3);
-                else st = fill(track.scale, vec3);
+                if (is_rotation)
+                    st = fill(track.rotation, [](const float* p) { return glm::quat(p[3], p[0], p[1], p[2]); });
+                else if (path == "translation")
+                    st = fill(track.position, vec3);
+                else
+                    st = fill(track.scale, vec3);
                 if (!st) return st;
             }
             out.length = last;
@@ -362,16 +382,20 @@ inline status check_glb_container(std::span<const std::byte> bytes, const std::s
         for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<std::uint32_t>(bytes[at + static_cast<std::size_t>(i)]);
         return v;
     };
-    if (bytes.size() < 20) return fail("truncated: a GLB file needs at least 20 bytes, it has " + std::to_string(bytes.size()));
+    if (bytes.size() < 20)
+        return fail("truncated: a GLB file needs at least 20 bytes, it has " + std::to_string(bytes.size()));
     if (std::memcmp(bytes.data(), "glTF", 4) != 0) return fail("not a GLB file (no 'glTF' magic)");
     if (u32(4) != 2) return fail("GLB version " + std::to_string(u32(4)) + " (only 2 is glTF 2.0)");
     const std::uint32_t length = u32(8);
-    if (length < 20) return fail("the header declares " + std::to_string(length) + " bytes, less than a header and a chunk");
+    if (length < 20)
+        return fail("the header declares " + std::to_string(length) + " bytes, less than a header and a chunk");
     if (length > bytes.size())
-        return fail("truncated: the header declares " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
+        return fail("truncated: the header declares " + std::to_string(length) + " bytes, the file has " +
+                    std::to_string(bytes.size()));
     const std::uint32_t json_length = u32(12);
     if (u32(16) != 0x4E4F534Au) return fail("the first GLB chunk is not JSON");
-    if (json_length > length - 20) return fail("the JSON chunk declares " + std::to_string(json_length) + " bytes, more than the file holds");
+    if (json_length > length - 20)
+        return fail("the JSON chunk declares " + std::to_string(json_length) + " bytes, more than the file holds");
     return {};
 }
 
@@ -394,11 +418,13 @@ inline result<import_result> import_gltf_memory(std::span<const std::byte> bytes
                                          static_cast<unsigned int>(bytes.size()), base_dir);
     } else {
         const std::string text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-        ok = loader.LoadASCIIFromString(&model, &err, &warn, text.c_str(), static_cast<unsigned int>(text.size()), base_dir);
+        ok = loader.LoadASCIIFromString(&model, &err, &warn, text.c_str(), static_cast<unsigned int>(text.size()),
+                                        base_dir);
     }
     if (!ok) {
         while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
-        return status{errc::parse_error, source_name + ": tinygltf: " + (err.empty() ? std::string("cannot parse the file") : err)};
+        return status{errc::parse_error,
+                      source_name + ": tinygltf: " + (err.empty() ? std::string("cannot parse the file") : err)};
     }
     return detail::import_gltf_model(model, source_name, parent, options);
 }

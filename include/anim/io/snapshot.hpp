@@ -89,10 +89,13 @@ inline status check_record(const snapshot_record& r) {
     if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
         return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
     if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
-    const std::pair<float, const char*> floats[] = {
-        {r.time_min, "time_min"}, {r.time_max, "time_max"}, {r.speed, "speed"}, {r.weight, "weight"},
-        {r.target_weight, "target_weight"}, {r.target_weight_delay, "target_weight_delay"},
-        {r.auto_fade_out_time, "auto_fade_out_time"}};
+    const std::pair<float, const char*> floats[] = {{r.time_min, "time_min"},
+                                                    {r.time_max, "time_max"},
+                                                    {r.speed, "speed"},
+                                                    {r.weight, "weight"},
+                                                    {r.target_weight, "target_weight"},
+                                                    {r.target_weight_delay, "target_weight_delay"},
+                                                    {r.auto_fade_out_time, "auto_fade_out_time"}};
     for (const auto& [value, field] : floats)
         if (!std::isfinite(value)) return {errc::non_finite, std::string(field) + " is not finite"};
     if (r.time_min > r.time_max) return {errc::invalid_argument, "time_min is greater than time_max"};
@@ -104,7 +107,8 @@ inline status check_record(const snapshot_record& r) {
 }
 
 template <class Resolver>
-using resolved_animation_t = typename std::remove_cvref_t<std::invoke_result_t<Resolver&, const std::string&>>::element_type;
+using resolved_animation_t =
+    typename std::remove_cvref_t<std::invoke_result_t<Resolver&, const std::string&>>::element_type;
 
 /// Turns checked records into parameters: resolves every name and rejects repeated
 /// (animation, instance index) pairs. `where(i)` names record i's position in the input.
@@ -206,13 +210,16 @@ public:
         if (!ok()) return false;
         if (remaining() >= n) return true;
         fail(at_, errc::parse_error,
-             std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " left");
+             std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes, " +
+                 std::to_string(remaining()) + " left");
         return false;
     }
     std::uint64_t uint(int count, const char* what) {
         if (!need(static_cast<std::size_t>(count), what)) return 0;
         std::uint64_t v = 0;
-        for (int i = 0; i < count; ++i) v |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(data_[at_ + static_cast<std::size_t>(i)])) << (8 * i);
+        for (int i = 0; i < count; ++i)
+            v |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(data_[at_ + static_cast<std::size_t>(i)]))
+                 << (8 * i);
         at_ += static_cast<std::size_t>(count);
         return v;
     }
@@ -224,7 +231,8 @@ public:
         if (!ok()) return {};
         if (size > remaining()) {
             fail(at, errc::parse_error,
-                 std::string("truncated: ") + what + " of " + std::to_string(size) + " bytes, " + std::to_string(remaining()) + " left");
+                 std::string("truncated: ") + what + " of " + std::to_string(size) + " bytes, " +
+                     std::to_string(remaining()) + " left");
             return {};
         }
         std::string s(data_.substr(at_, static_cast<std::size_t>(size)));
@@ -271,10 +279,22 @@ void append_number(std::string& out, Float v) {
     out.append(buffer, r.ptr);
 }
 
-inline constexpr const char* text_keys[] = {
-    "animation", "instance_index", "layer", "blend_mode", "start_bone", "looped", "remove_on_completion",
-    "remove_on_zero_weight", "time", "time_min", "time_max", "speed", "weight", "target_weight",
-    "target_weight_delay", "auto_fade_out_time"};
+inline constexpr const char* text_keys[] = {"animation",
+                                            "instance_index",
+                                            "layer",
+                                            "blend_mode",
+                                            "start_bone",
+                                            "looped",
+                                            "remove_on_completion",
+                                            "remove_on_zero_weight",
+                                            "time",
+                                            "time_min",
+                                            "time_max",
+                                            "speed",
+                                            "weight",
+                                            "target_weight",
+                                            "target_weight_delay",
+                                            "auto_fade_out_time"};
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -289,7 +309,8 @@ public:
 
     void fail(std::size_t column, errc code, const std::string& what) {
         if (error_.ok())
-            error_ = {code, "text snapshot: line " + std::to_string(number_) + ", column " + std::to_string(column) + ": " + what};
+            error_ = {code, "text snapshot: line " + std::to_string(number_) + ", column " + std::to_string(column) +
+                                ": " + what};
     }
     void fail(errc code, const std::string& what) { fail(column(), code, what); }
 
@@ -322,9 +343,12 @@ public:
             }
             if (at_end()) break;
             const char e = line_[at_++];
-            if (e == '"' || e == '\\') out.push_back(e);
-            else if (e == 'n') out.push_back('\n');
-            else if (e == 't') out.push_back('\t');
+            if (e == '"' || e == '\\')
+                out.push_back(e);
+            else if (e == 'n')
+                out.push_back('\n');
+            else if (e == 't')
+                out.push_back('\t');
             else if (e == 'x') {
                 unsigned value = 0;
                 for (int k = 0; k < 2; ++k) {
@@ -345,7 +369,9 @@ public:
         const std::string_view w = value_word();
         const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
         if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
-            return fail(column() - w.size(), errc::parse_error, "expected an unsigned integer, found '" + std::string(w) + "'"), false;
+            return fail(column() - w.size(), errc::parse_error,
+                        "expected an unsigned integer, found '" + std::string(w) + "'"),
+                   false;
         return true;
     }
     template <class Float>
@@ -355,20 +381,24 @@ public:
         if (!w.empty() && r.ec == std::errc::result_out_of_range && r.ptr == w.data() + w.size())
             return fail(column() - w.size(), errc::out_of_range, "'" + std::string(w) + "' is out of range"), false;
         if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
-            return fail(column() - w.size(), errc::parse_error, "expected a number, found '" + std::string(w) + "'"), false;
+            return fail(column() - w.size(), errc::parse_error, "expected a number, found '" + std::string(w) + "'"),
+                   false;
         return true;
     }
     bool boolean(bool& out) {
         const std::string_view w = value_word();
         if (w == "true") return out = true, true;
         if (w == "false") return out = false, true;
-        return fail(column() - w.size(), errc::parse_error, "expected true or false, found '" + std::string(w) + "'"), false;
+        return fail(column() - w.size(), errc::parse_error, "expected true or false, found '" + std::string(w) + "'"),
+               false;
     }
     bool blend(std::uint8_t& out) {
         const std::string_view w = value_word();
         if (w == "lerp") return out = 0, true;
         if (w == "additive") return out = 1, true;
-        return fail(column() - w.size(), errc::invalid_argument, "blend_mode must be lerp or additive, found '" + std::string(w) + "'"), false;
+        return fail(column() - w.size(), errc::invalid_argument,
+                    "blend_mode must be lerp or additive, found '" + std::string(w) + "'"),
+               false;
     }
 
 private:
@@ -397,7 +427,8 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
         const std::string_view key = in.word();
         std::size_t k = 0;
         while (k < text_key_count && key != text_keys[k]) ++k;
-        if (k == text_key_count) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        if (k == text_key_count)
+            return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
         if (!in.expect('=')) return false;
@@ -456,8 +487,8 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
         w.u8(r.blend);
         w.str(r.start_bone);
         w.f64(r.time);
-        for (float v : {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay,
-                        r.auto_fade_out_time})
+        for (float v :
+             {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
             w.f32(v);
     }
     return w.take();
@@ -475,7 +506,9 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
     out += " " + std::to_string(snapshot_version) + " instances=" + std::to_string(instances.size()) + "\n";
     for (const Parameters& p : instances) {
         const detail::snapshot_record r = detail::to_record(p);
-        const auto key = [&](const char* name) { out.append(out.back() == '\n' ? "" : " ").append(name).push_back('='); };
+        const auto key = [&](const char* name) {
+            out.append(out.back() == '\n' ? "" : " ").append(name).push_back('=');
+        };
         key("animation"), detail::append_quoted(out, r.animation);
         key("instance_index"), out += std::to_string(r.instance_index);
         key("layer"), out += std::to_string(r.layer);
@@ -506,8 +539,8 @@ result<std::string> write_snapshot_text(const std::vector<Parameters>& instances
 // animation of that name, or null when there is none (the snapshot is then rejected).
 
 template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
-result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(std::string_view data,
-                                                                                                     Resolver&& resolve) {
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(
+    std::string_view data, Resolver&& resolve) {
     using animation_type = std::remove_const_t<Animation>;
     detail::binary_reader in(data);
     if (in.need(snapshot_binary_magic.size(), "magic") &&
@@ -539,7 +572,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         const std::size_t flags_at = in.offset();
         const std::uint64_t flags = in.uint(1, "flags");
         if (in.ok() && (flags & ~std::uint64_t{7}) != 0)
-            in.fail(flags_at, errc::invalid_argument, "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
+            in.fail(flags_at, errc::invalid_argument,
+                    "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
         r.looped = (flags & 1u) != 0;
         r.remove_on_completion = (flags & 2u) != 0;
         r.remove_on_zero_weight = (flags & 4u) != 0;
@@ -550,10 +584,12 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                          &r.auto_fade_out_time})
             *v = in.f32("float field");
         if (!in.ok()) break;
-        if (auto s = detail::check_record(r); !s) in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
+        if (auto s = detail::check_record(r); !s)
+            in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
     }
     if (in.ok() && in.remaining() != 0)
-        in.fail(in.offset(), errc::parse_error, std::to_string(in.remaining()) + " bytes of trailing garbage after the last instance");
+        in.fail(in.offset(), errc::parse_error,
+                std::to_string(in.remaining()) + " bytes of trailing garbage after the last instance");
     if (!in.ok()) return in.error();
     return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
         return "binary snapshot: byte " + std::to_string(offsets[i]) + ": instance " + std::to_string(i) + ": ";
@@ -561,8 +597,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
 }
 
 template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
-result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(std::string_view data,
-                                                                                                   Resolver&& resolve) {
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(
+    std::string_view data, Resolver&& resolve) {
     using animation_type = std::remove_const_t<Animation>;
     std::vector<detail::snapshot_record> records;
     std::vector<std::size_t> lines;
@@ -581,13 +617,15 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     {
         detail::text_line_reader in(line, line_number);
         const std::string_view magic = in.word();
-        if (magic != snapshot_text_magic) return status{errc::parse_error, "text snapshot: line 1, column 1: bad magic: not an anim text snapshot"};
+        if (magic != snapshot_text_magic)
+            return status{errc::parse_error, "text snapshot: line 1, column 1: bad magic: not an anim text snapshot"};
         std::uint64_t version = 0, count = 0;
         in.separator();
         const std::size_t version_column = in.column();
         if (in.ok() && in.unsigned_number(version) && version != snapshot_version)
-            in.fail(version_column, errc::parse_error, "version " + std::to_string(version) + " is not supported (this reader reads version " +
-                                           std::to_string(snapshot_version) + ")");
+            in.fail(version_column, errc::parse_error,
+                    "version " + std::to_string(version) + " is not supported (this reader reads version " +
+                        std::to_string(snapshot_version) + ")");
         if (in.ok() && in.separator()) {
             const std::size_t column = in.column();
             if (in.word() != "instances") in.fail(column, errc::parse_error, "expected instances=N");
@@ -597,7 +635,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
             in.fail(errc::parse_error, "unexpected text after the instance count");
         // Every instance line holds at least the sixteen "key=" words (over 64 bytes).
         if (in.ok() && count > (data.size() - std::min(at, data.size())) / 64 + 1)
-            in.fail(count_column, errc::parse_error, "instance count " + std::to_string(count) + " exceeds what the input can hold");
+            in.fail(count_column, errc::parse_error,
+                    "instance count " + std::to_string(count) + " exceeds what the input can hold");
         if (!in.ok()) return in.error();
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
@@ -625,10 +664,12 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
 /// Either form, told apart by its first bytes.
 template <class Resolver>
 auto read_snapshot(std::string_view data, Resolver&& resolve) -> decltype(read_snapshot_binary(data, resolve)) {
-    if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic) return read_snapshot_binary(data, resolve);
+    if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic)
+        return read_snapshot_binary(data, resolve);
     if (data.substr(0, snapshot_text_magic.size()) == snapshot_text_magic) return read_snapshot_text(data, resolve);
-    return status{errc::parse_error, "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
-                                     "or \"anim-snapshot\" (text)"};
+    return status{errc::parse_error,
+                  "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
+                  "or \"anim-snapshot\" (text)"};
 }
 
 // --- controllers --------------------------------------------------------------------------

@@ -83,7 +83,9 @@ public:
     }
     basic_animation_parameters& set_speed(float value) noexcept { return speed = value, *this; }
     basic_animation_parameters& set_start_bone(std::string name) { return start_bone = std::move(name), *this; }
-    basic_animation_parameters& set_auto_fade_out(float seconds) noexcept { return auto_fade_out_time = seconds, *this; }
+    basic_animation_parameters& set_auto_fade_out(float seconds) noexcept {
+        return auto_fade_out_time = seconds, *this;
+    }
     basic_animation_parameters& set_keep_on_completion(bool value = true) noexcept {
         return remove_on_completion = !value, *this;
     }
@@ -100,9 +102,13 @@ public:
         };
         if (!animation_) return {errc::invalid_argument, who + "animation is null"};
         if (!std::isfinite(time_)) return {errc::non_finite, who + "time is not finite"};
-        for (auto [v, field] : {std::pair{time_min_, "time min"}, {time_max_, "time max"},
-                                {speed, "speed"}, {weight, "weight"}, {target_weight, "target weight"},
-                                {target_weight_delay, "target weight delay"}, {auto_fade_out_time, "auto fade-out time"}})
+        for (auto [v, field] : {std::pair{time_min_, "time min"},
+                                {time_max_, "time max"},
+                                {speed, "speed"},
+                                {weight, "weight"},
+                                {target_weight, "target weight"},
+                                {target_weight_delay, "target weight delay"},
+                                {auto_fade_out_time, "auto fade-out time"}})
             if (auto s = finite(v, field); !s) return s;
         if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
         if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};

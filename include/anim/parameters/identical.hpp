@@ -10,7 +10,9 @@ namespace anim {
 
 template <class Parameters>
 bool identical(const Parameters& a, const Parameters& b) noexcept {
-    const auto same = [](float x, float y) { return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y); };
+    const auto same = [](float x, float y) {
+        return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y);
+    };
     return a.animation() == b.animation() && a.animation_name_hash() == b.animation_name_hash() &&
            a.instance_index == b.instance_index && a.looped == b.looped &&
            a.remove_on_completion == b.remove_on_completion && a.layer == b.layer && a.blend_mode == b.blend_mode &&

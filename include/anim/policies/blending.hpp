@@ -16,15 +16,18 @@ struct default_blending {
     /// weight is positive, like step tracks.
     template <class T, class Channel>
     static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
-        if (weight >= 1.0f || step || !value_traits<T>::interpolable) current = sample;
-        else current = value_traits<T>::lerp(current, sample, weight);
+        if (weight >= 1.0f || step || !value_traits<T>::interpolable)
+            current = sample;
+        else
+            current = value_traits<T>::lerp(current, sample, weight);
     }
 
     /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
     /// addition (bool, string) are left unchanged.
     template <class T, class Channel>
     static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
-        if constexpr (value_traits<T>::additive) current = value_traits<T>::add_difference(current, sample, reference, weight);
+        if constexpr (value_traits<T>::additive)
+            current = value_traits<T>::add_difference(current, sample, reference, weight);
     }
 };
 
@@ -35,8 +38,10 @@ struct exact_rotation_blending : default_blending {
     template <class T, class Channel>
     static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>) {
-            if (weight >= 1.0f || step) current = sample;
-            else current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
+            if (weight >= 1.0f || step)
+                current = sample;
+            else
+                current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
         } else {
             default_blending::lerp(current, sample, weight, step, c);
         }
@@ -45,7 +50,8 @@ struct exact_rotation_blending : default_blending {
     static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
         if constexpr (std::is_same_v<T, glm::quat>)
             current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
-        else default_blending::add(current, sample, reference, weight, c);
+        else
+            default_blending::add(current, sample, reference, weight, c);
     }
 };
 

@@ -54,7 +54,7 @@ struct blends_all<P, type_list<Ts...>> {
 /// transform channels (glm::vec3 with position_tag and scale_tag, glm::quat with rotation_tag).
 template <class P, class ValueTypes>
 concept blending_policy = blends<P, glm::vec3, position_tag> && blends<P, glm::vec3, scale_tag> &&
-                          blends<P, glm::quat, rotation_tag> && detail::blends_all<P, ValueTypes>::value;
+    blends<P, glm::quat, rotation_tag> && detail::blends_all<P, ValueTypes>::value;
 
 /// A complete bundle: member types `scheduling`, `fading`, `blending` and a
 /// `static constexpr bool defer_bone_evaluation`.
@@ -64,8 +64,9 @@ concept controller_policies = requires {
     typename P::fading;
     typename P::blending;
     { P::defer_bone_evaluation } -> std::convertible_to<bool>;
-} && scheduling_policy<typename P::scheduling, Params> && fading_policy<typename P::fading, Params> &&
-                              blending_policy<typename P::blending, ValueTypes>;
+}
+&&scheduling_policy<typename P::scheduling, Params>&& fading_policy<typename P::fading, Params>&&
+    blending_policy<typename P::blending, ValueTypes>;
 
 namespace detail {
 template <class>
@@ -81,46 +82,53 @@ constexpr bool check_policies() {
         static_assert(dependent_false<P>, "anim: the policy bundle has no member type 'fading'");
     } else if constexpr (!requires { typename P::blending; }) {
         static_assert(dependent_false<P>, "anim: the policy bundle has no member type 'blending'");
-    } else if constexpr (!requires { { P::defer_bone_evaluation } -> std::convertible_to<bool>; }) {
-        static_assert(dependent_false<P>, "anim: the policy bundle has no 'static constexpr bool defer_bone_evaluation'");
-    } else if constexpr (!requires(Params& p, float dt) {
+    } else if constexpr (!requires {
+                             { P::defer_bone_evaluation } -> std::convertible_to<bool>;
+                         }) {
+        static_assert(dependent_false<P>,
+                      "anim: the policy bundle has no 'static constexpr bool defer_bone_evaluation'");
+    } else if constexpr (!requires(Params & p, float dt) {
                              { P::scheduling::advance(p, dt) } -> std::same_as<time_step>;
                          }) {
-        static_assert(dependent_false<P>, "anim: scheduling policy needs 'static time_step advance(Params&, float dt)'");
-    } else if constexpr (!requires(std::vector<std::size_t>& order, unsigned (*layer_of)(std::size_t)) {
+        static_assert(dependent_false<P>,
+                      "anim: scheduling policy needs 'static time_step advance(Params&, float dt)'");
+    } else if constexpr (!requires(std::vector<std::size_t> & order, unsigned (*layer_of)(std::size_t)) {
                              P::scheduling::order(order, layer_of);
                          }) {
         static_assert(dependent_false<P>,
                       "anim: scheduling policy needs 'static void order(std::vector<std::size_t>&, LayerOf)'");
-    } else if constexpr (!requires(Params& p, float dt) { P::fading::update_weight(p, dt); }) {
+    } else if constexpr (!requires(Params & p, float dt) { P::fading::update_weight(p, dt); }) {
         static_assert(dependent_false<P>, "anim: fading policy needs 'static void update_weight(Params&, float dt)'");
-    } else if constexpr (!requires(Params& p, float t) { P::fading::begin_auto_fade_out(p, t); }) {
+    } else if constexpr (!requires(Params & p, float t) { P::fading::begin_auto_fade_out(p, t); }) {
         static_assert(dependent_false<P>,
                       "anim: fading policy needs 'static void begin_auto_fade_out(Params&, float overtime)'");
-    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s, position_tag{});
-                             P::blending::lerp(c, v, w, s, scale_tag{});
-                         } ||
-                         !requires(glm::quat& c, const glm::quat& v, float w, bool s) {
-                             P::blending::lerp(c, v, w, s, rotation_tag{});
-                         }) {
-        static_assert(dependent_false<P>, "anim: blending policy needs 'static void lerp(T& current, const T& "
-                                          "sample, float weight, bool step, Channel)' for glm::vec3 with "
-                                          "position_tag and scale_tag and glm::quat with rotation_tag");
-    } else if constexpr (!requires(glm::vec3& c, const glm::vec3& v, float w) {
-                             P::blending::add(c, v, v, w, position_tag{});
-                             P::blending::add(c, v, v, w, scale_tag{});
-                         } ||
-                         !requires(glm::quat& c, const glm::quat& v, float w) {
-                             P::blending::add(c, v, v, w, rotation_tag{});
-                         }) {
-        static_assert(dependent_false<P>, "anim: blending policy needs 'static void add(T& current, const T& "
-                                          "sample, const T& reference, float weight, Channel)' for glm::vec3 with "
-                                          "position_tag and scale_tag and glm::quat with rotation_tag");
+    } else if constexpr (
+        !requires(glm::vec3 & c, const glm::vec3& v, float w, bool s) {
+            P::blending::lerp(c, v, w, s, position_tag{});
+            P::blending::lerp(c, v, w, s, scale_tag{});
+        } ||
+        !requires(glm::quat & c, const glm::quat& v, float w, bool s) {
+            P::blending::lerp(c, v, w, s, rotation_tag{});
+        }) {
+        static_assert(dependent_false<P>,
+                      "anim: blending policy needs 'static void lerp(T& current, const T& "
+                      "sample, float weight, bool step, Channel)' for glm::vec3 with "
+                      "position_tag and scale_tag and glm::quat with rotation_tag");
+    } else if constexpr (
+        !requires(glm::vec3 & c, const glm::vec3& v, float w) {
+            P::blending::add(c, v, v, w, position_tag{});
+            P::blending::add(c, v, v, w, scale_tag{});
+        } ||
+        !requires(glm::quat & c, const glm::quat& v, float w) { P::blending::add(c, v, v, w, rotation_tag{}); }) {
+        static_assert(dependent_false<P>,
+                      "anim: blending policy needs 'static void add(T& current, const T& "
+                      "sample, const T& reference, float weight, Channel)' for glm::vec3 with "
+                      "position_tag and scale_tag and glm::quat with rotation_tag");
     } else if constexpr (!detail::blends_all<typename P::blending, ValueTypes>::value) {
-        static_assert(dependent_false<P>, "anim: blending policy needs lerp(T&, const T&, float, bool, variant_tag) "
-                                          "and add(T&, const T&, const T&, float, variant_tag) for every type of "
-                                          "the value type list");
+        static_assert(dependent_false<P>,
+                      "anim: blending policy needs lerp(T&, const T&, float, bool, variant_tag) "
+                      "and add(T&, const T&, const T&, float, variant_tag) for every type of "
+                      "the value type list");
     }
     return true;
 }

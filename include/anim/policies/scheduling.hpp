@@ -10,14 +10,14 @@ namespace anim {
 
 /// What one time step did; the controller uses it for completion, auto fade-out and triggers.
 struct time_step {
-    float from = 0.0f;       ///< time before the step
-    float to = 0.0f;         ///< time after the step
-    bool moved = false;      ///< time changed or wrapped
-    bool forward = true;     ///< direction of travel
-    bool wrapped = false;    ///< crossed the loop seam
-    bool full_cycle = false; ///< travelled at least one whole loop
-    bool completed = false;  ///< non-looped instance reached its end in this step
-    float overtime = 0.0f;   ///< real seconds past the end (unscaled by speed)
+    float from = 0.0f;        ///< time before the step
+    float to = 0.0f;          ///< time after the step
+    bool moved = false;       ///< time changed or wrapped
+    bool forward = true;      ///< direction of travel
+    bool wrapped = false;     ///< crossed the loop seam
+    bool full_cycle = false;  ///< travelled at least one whole loop
+    bool completed = false;   ///< non-looped instance reached its end in this step
+    float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
 };
 
 struct default_scheduling {
@@ -54,7 +54,8 @@ struct default_scheduling {
             const double rate = std::abs(static_cast<double>(p.speed));
             // Seconds past the end; a tiny speed could make it exceed the float range.
             const auto overtime = [rate](double past) {
-                return static_cast<float>(std::min(past / rate, static_cast<double>(std::numeric_limits<float>::max())));
+                return static_cast<float>(
+                    std::min(past / rate, static_cast<double>(std::numeric_limits<float>::max())));
             };
             if (past_max) {
                 step.completed = true;

@@ -49,10 +49,11 @@ public:
     status set_length(float length) {
         if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
         if (length < 0.0f)
-            return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+            return {errc::invalid_argument,
+                    "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
         if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
-            return {errc::out_of_range, "animation '" + name_ + "': length " + std::to_string(length) +
-                                            " is beyond 1e9 s"};
+            return {errc::out_of_range,
+                    "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
         length_ = length;
         return {};
     }
@@ -77,7 +78,7 @@ public:
     /// track of another type with that name is an error.
     template <class T>
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
-                                                                     interpolation mode = interpolation::linear) {
+                                                                    interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
         auto track = add_variant_track(name, ValueTypes::template index_of<T>, mode);
         if (!track) return track.error();
@@ -93,9 +94,9 @@ public:
         const name_hash hash = hash_name(name);
         if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
             if (existing->type_index() != type_index)
-                return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
-                                                        existing->type_name() + ", requested " +
-                                                        variant_track::type_name_of(type_index)};
+                return status{errc::duplicate_name, "variant track '" + std::string(name) +
+                                                        "' already exists with type " + existing->type_name() +
+                                                        ", requested " + variant_track::type_name_of(type_index)};
             return existing;
         }
         return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
@@ -123,7 +124,9 @@ public:
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const {
         for (const auto& t : transform_tracks_) {
-            if (t.empty()) return {errc::empty_track, "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
+            if (t.empty())
+                return {errc::empty_track,
+                        "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
             for (const channel c : {channel::position, channel::rotation, channel::scale})
                 if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
         }
@@ -155,8 +158,8 @@ private:
         for (std::size_t i = 0; i < times.size(); ++i)
             if (times[i] < 0.0f || times[i] > length_)
                 return {errc::out_of_range, where + ": " + keys + "key #" + std::to_string(i) + " at time " +
-                                                std::to_string(times[i]) + " lies outside [0, " + std::to_string(length_) +
-                                                "]"};
+                                                std::to_string(times[i]) + " lies outside [0, " +
+                                                std::to_string(length_) + "]"};
         return {};
     }
 

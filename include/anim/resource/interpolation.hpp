@@ -46,7 +46,8 @@ namespace detail {
 
 template <class T>
 T align_hemisphere(const T& reference, const T& v) {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -v : v;
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return glm::dot(reference, v) < 0.0f ? -v : v;
     else {
         (void)reference;
         return v;
@@ -58,7 +59,8 @@ T align_hemisphere(const T& reference, const T& v) {
 /// must give the same curve).
 template <class T>
 T align_tangent(const T& reference, const T& v, const T& m) {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::dot(reference, v) < 0.0f ? -m : m;
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return glm::dot(reference, v) < 0.0f ? -m : m;
     else {
         (void)reference, (void)v;
         return m;
@@ -104,8 +106,10 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
     switch (mode) {
     case interpolation::linear: return traits::lerp(a, b, seg.factor);
     case interpolation::linear_exact:
-        if constexpr (std::is_same_v<T, glm::quat>) return slerp_shortest(a, b, seg.factor);
-        else return traits::lerp(a, b, seg.factor);
+        if constexpr (std::is_same_v<T, glm::quat>)
+            return slerp_shortest(a, b, seg.factor);
+        else
+            return traits::lerp(a, b, seg.factor);
     case interpolation::cubic:
         if constexpr (traits::cubic) {
             if (in_tangents.empty() || out_tangents.empty()) {
@@ -113,18 +117,16 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
                 return traits::hermite(a, zero, detail::align_hemisphere(a, b), zero, seg.factor);
             }
             // glTF 2.0: tangents are per second, so they are scaled by the key interval.
-            return traits::hermite(a, static_cast<T>(out_tangents[seg.first] * seg.duration),
-                                   detail::align_hemisphere(a, b),
-                                   static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration),
-                                   seg.factor);
+            return traits::hermite(
+                a, static_cast<T>(out_tangents[seg.first] * seg.duration), detail::align_hemisphere(a, b),
+                static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration), seg.factor);
         }
         break;
     case interpolation::tension_spline:
         if constexpr (traits::cubic) {
-            return traits::hermite(a, detail::spline_tangent(values, seg.first, tension, looped),
-                                   detail::align_hemisphere(a, b),
-                                   detail::align_tangent(a, b, detail::spline_tangent(values, seg.second, tension, looped)),
-                                   seg.factor);
+            return traits::hermite(
+                a, detail::spline_tangent(values, seg.first, tension, looped), detail::align_hemisphere(a, b),
+                detail::align_tangent(a, b, detail::spline_tangent(values, seg.second, tension, looped)), seg.factor);
         }
         break;
     case interpolation::step: break;

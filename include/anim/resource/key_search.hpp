@@ -38,20 +38,23 @@ inline std::size_t find_key(std::span<const float> times, float t, frame_hint& h
     if (times[k] <= t) {
         // Forward playback advances by at most a couple of keys per frame.
         for (int step = 0; step < 2; ++step) {
-            if (k + 1 < n && times[k + 1] <= t) ++k;
+            if (k + 1 < n && times[k + 1] <= t)
+                ++k;
             else {
                 hint.index = static_cast<std::uint32_t>(k);
                 return k;
             }
         }
         if (k + 1 < n && times[k + 1] <= t)
-            k = static_cast<std::size_t>(std::upper_bound(times.begin() + static_cast<std::ptrdiff_t>(k), times.end(), t) -
-                                         times.begin()) - 1;
+            k = static_cast<std::size_t>(
+                    std::upper_bound(times.begin() + static_cast<std::ptrdiff_t>(k), times.end(), t) - times.begin()) -
+                1;
     } else if (k > 0 && times[k - 1] <= t) {
         --k;
     } else {
-        k = static_cast<std::size_t>(std::upper_bound(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(k), t) -
-                                     times.begin()) - 1;
+        k = static_cast<std::size_t>(
+                std::upper_bound(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(k), t) - times.begin()) -
+            1;
     }
     hint.index = static_cast<std::uint32_t>(k);
     return k;
@@ -86,11 +89,13 @@ inline key_segment find_segment(std::span<const float> times, float t, float len
 
     if (k == npos) {  // before the first key
         if (looped) wrap_segment(t + (length - times[last]));
-        return seg;   // otherwise hold the first key: first = second = 0
+        return seg;  // otherwise hold the first key: first = second = 0
     }
     if (k == last) {  // at or after the last key
-        if (looped && t > times[last]) wrap_segment(t - times[last]);
-        else seg.first = seg.second = static_cast<std::uint32_t>(last);
+        if (looped && t > times[last])
+            wrap_segment(t - times[last]);
+        else
+            seg.first = seg.second = static_cast<std::uint32_t>(last);
         return seg;
     }
     seg.first = static_cast<std::uint32_t>(k);
@@ -117,15 +122,15 @@ struct segment_memo {
 /// equal these at the first and last keys and at the segment's keys. Since the times are
 /// sorted, those keys alone decide the search (the last key <= t), so the result and the
 /// hint are exactly what find_segment would give.
-ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, float length, bool looped,
-                                     frame_hint& hint, segment_memo& memo) noexcept {
+ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, float length, bool looped, frame_hint& hint,
+                                     segment_memo& memo) noexcept {
     const std::size_t n = times.size();
     if (memo.times && memo.size == n && memo.t == t && memo.length == length && memo.looped == looped) {
         const float* other = memo.times;
         const float* own = times.data();
-        if (own == other || (own[0] == other[0] && own[n - 1] == other[n - 1] &&
-                             own[memo.seg.first] == other[memo.seg.first] &&
-                             own[memo.seg.second] == other[memo.seg.second])) {
+        if (own == other ||
+            (own[0] == other[0] && own[n - 1] == other[n - 1] && own[memo.seg.first] == other[memo.seg.first] &&
+             own[memo.seg.second] == other[memo.seg.second])) {
             hint.index = memo.hint_index;
             return memo.seg;
         }

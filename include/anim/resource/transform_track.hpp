@@ -68,8 +68,10 @@ namespace detail {
 
 template <class T>
 T zero_tangent() {
-    if constexpr (std::is_same_v<T, glm::quat>) return glm::quat(0.0f, 0.0f, 0.0f, 0.0f);
-    else return T(0.0f);
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return glm::quat(0.0f, 0.0f, 0.0f, 0.0f);
+    else
+        return T(0.0f);
 }
 
 /// Storage of one channel: times sorted ascending, values (and tangents, if any) parallel.
@@ -155,8 +157,10 @@ public:
     float weight(channel c) const noexcept { return weights_[slot(c)]; }
     status set_weight(channel c, float w) {
         if (!(w >= 0.0f && w <= 1.0f)) return error("weight", "must lie in [0, 1]");  // also rejects NaN
-        if (c == channel::all) weights_[0] = weights_[1] = weights_[2] = w;
-        else weights_[slot(c)] = w;
+        if (c == channel::all)
+            weights_[0] = weights_[1] = weights_[2] = w;
+        else
+            weights_[slot(c)] = w;
         return {};
     }
 
@@ -216,7 +220,8 @@ public:
     status add_scale_key(float time, const glm::vec3& value) {
         return insert_one(scale_, "scale", time, value, nullptr, nullptr);
     }
-    status add_scale_key(float time, const glm::vec3& value, const glm::vec3& in_tangent, const glm::vec3& out_tangent) {
+    status add_scale_key(float time, const glm::vec3& value, const glm::vec3& in_tangent,
+                         const glm::vec3& out_tangent) {
         return insert_one(scale_, "scale", time, value, &in_tangent, &out_tangent);
     }
 
@@ -224,11 +229,13 @@ public:
     /// once (O(n log n)); on any error nothing changes. Tangent spans are empty (no tangents;
     /// if only one is empty it means zeros) or as long as `times`.
     status set_position_keys(std::span<const float> times, std::span<const glm::vec3> values,
-                             std::span<const glm::vec3> in_tangents = {}, std::span<const glm::vec3> out_tangents = {}) {
+                             std::span<const glm::vec3> in_tangents = {},
+                             std::span<const glm::vec3> out_tangents = {}) {
         return assign(position_, "position", times, values, in_tangents, out_tangents);
     }
     status set_rotation_keys(std::span<const float> times, std::span<const glm::quat> values,
-                             std::span<const glm::quat> in_tangents = {}, std::span<const glm::quat> out_tangents = {}) {
+                             std::span<const glm::quat> in_tangents = {},
+                             std::span<const glm::quat> out_tangents = {}) {
         return assign(rotation_, "rotation", times, values, in_tangents, out_tangents);
     }
     status set_scale_keys(std::span<const float> times, std::span<const glm::vec3> values,
@@ -316,8 +323,10 @@ private:
         if (seg.first == seg.second || c.mode == interpolation::step) return a;
         if (c.mode == interpolation::linear) {
             // The common case, kept free of the generic dispatch.
-            if constexpr (std::is_same_v<T, glm::quat>) return fast_slerp(a, c.values[seg.second], seg.factor);
-            else return a + (c.values[seg.second] - a) * seg.factor;
+            if constexpr (std::is_same_v<T, glm::quat>)
+                return fast_slerp(a, c.values[seg.second], seg.factor);
+            else
+                return a + (c.values[seg.second] - a) * seg.factor;
         }
         return interpolate_generic(c, seg, looped);
     }
@@ -361,8 +370,10 @@ private:
         const std::vector<float>* first = nullptr;
         for (const std::vector<float>* t : {&position_.times, &rotation_.times, &scale_.times}) {
             if (t->empty()) continue;
-            if (!first) first = t;
-            else if (*t != *first) return false;
+            if (!first)
+                first = t;
+            else if (*t != *first)
+                return false;
         }
         return true;
     }
@@ -457,14 +468,14 @@ private:
     }
 
     template <class T>
-    status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times,
-                  std::span<const T> values, std::span<const T> in, std::span<const T> out) {
+    status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times, std::span<const T> values,
+                  std::span<const T> in, std::span<const T> out) {
         const std::size_t n = times.size();
         if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
-            return error(std::string(kind) + " keys:",
-                         std::to_string(n) + " times, " + std::to_string(values.size()) + " values, " +
-                             std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
-                             " out tangents (tangents must be absent or one per key)");
+            return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
+                                                           " values, " + std::to_string(in.size()) + " in and " +
+                                                           std::to_string(out.size()) +
+                                                           " out tangents (tangents must be absent or one per key)");
         if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
         // Validate in input order, so the error names the key as the caller numbered it.
         for (std::size_t i = 0; i < n; ++i) {
@@ -509,7 +520,7 @@ private:
         return errc::invalid_argument;
     }
     static channel first_channel(channel mask) noexcept {
-        return has_channel(mask, channel::position) ? channel::position
+        return has_channel(mask, channel::position)   ? channel::position
                : has_channel(mask, channel::rotation) ? channel::rotation
                                                       : channel::scale;
     }
@@ -522,7 +533,7 @@ private:
     detail::key_channel<glm::vec3> position_;
     detail::key_channel<glm::quat> rotation_;
     detail::key_channel<glm::vec3> scale_;
-    bool shared_times_ = true;      ///< see keyed_times_equal()
+    bool shared_times_ = true;       ///< see keyed_times_equal()
     channel keyed_ = channel::none;  ///< the channels with at least one key
 };
 

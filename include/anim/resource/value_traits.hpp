@@ -44,10 +44,16 @@ inline bool within_time_bound(float t) noexcept { return std::fabs(t) <= max_key
 template <class T>
 bool within_key_bound(const T& v) noexcept {
     constexpr auto ok = [](auto x) { return std::fabs(x) <= static_cast<decltype(x)>(max_key_magnitude); };
-    if constexpr (std::is_floating_point_v<T>) return ok(v);
-    else if constexpr (std::is_same_v<T, glm::quat>) return ok(v.w) && ok(v.x) && ok(v.y) && ok(v.z);
-    else if constexpr (std::is_same_v<T, colour>) return ok(v.r) && ok(v.g) && ok(v.b) && ok(v.a);
-    else if constexpr (requires { typename T::value_type; T::length(); }) {
+    if constexpr (std::is_floating_point_v<T>)
+        return ok(v);
+    else if constexpr (std::is_same_v<T, glm::quat>)
+        return ok(v.w) && ok(v.x) && ok(v.y) && ok(v.z);
+    else if constexpr (std::is_same_v<T, colour>)
+        return ok(v.r) && ok(v.g) && ok(v.b) && ok(v.a);
+    else if constexpr (requires {
+                           typename T::value_type;
+                           T::length();
+                       }) {
         if constexpr (std::is_floating_point_v<typename T::value_type>) {
             for (glm::length_t i = 0; i < T::length(); ++i)
                 if (!ok(v[i])) return false;
@@ -62,7 +68,7 @@ template <class T>
 concept linear_space = requires(const T& a, const T& b, float s) {
     { a + b } -> std::convertible_to<T>;
     { a - b } -> std::convertible_to<T>;
-    { a * s } -> std::convertible_to<T>;
+    { a* s } -> std::convertible_to<T>;
 };
 
 template <class T>
@@ -88,8 +94,10 @@ inline glm::quat normalize_rotation(const glm::quat& q) noexcept {
 
 template <class T>
 bool finite_value(const T& v) {
-    if constexpr (requires { anim::is_finite(v); }) return anim::is_finite(v);
-    else return true;
+    if constexpr (requires { anim::is_finite(v); })
+        return anim::is_finite(v);
+    else
+        return true;
 }
 
 }  // namespace detail
@@ -104,8 +112,10 @@ struct value_traits {
     static constexpr const char* name = "user type";
 
     static T lerp(const T& a, const T& b, float t) {
-        if constexpr (interpolable) return static_cast<T>(a + (b - a) * t);
-        else return t < 1.0f ? a : b;
+        if constexpr (interpolable)
+            return static_cast<T>(a + (b - a) * t);
+        else
+            return t < 1.0f ? a : b;
     }
     static T hermite(const T& p0, const T& m0, const T& p1, const T& m1, float s) {
         if constexpr (cubic) {
@@ -118,7 +128,8 @@ struct value_traits {
         }
     }
     static T add_difference(const T& base, const T& sample, const T& reference, float w) {
-        if constexpr (additive) return static_cast<T>(base + (sample - reference) * w);
+        if constexpr (additive)
+            return static_cast<T>(base + (sample - reference) * w);
         else {
             (void)sample, (void)reference, (void)w;
             return base;
@@ -156,20 +167,21 @@ I round_to(double v) {
 
 /// Integers interpolate linearly and round half away from zero; cubic falls back to step.
 template <class T>
-    requires(std::integral<T> && !std::same_as<T, bool>)
-struct value_traits<T> {
+requires(std::integral<T> && !std::same_as<T, bool>) struct value_traits<T> {
     static constexpr bool interpolable = true;
     static constexpr bool cubic = false;
     static constexpr bool additive = true;
     static constexpr const char* name = sizeof(T) == 8 ? "int64" : "int";
 
     static T lerp(T a, T b, float t) {
-        return detail::round_to<T>(static_cast<double>(a) + (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
+        return detail::round_to<T>(static_cast<double>(a) +
+                                   (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
     }
     static T hermite(T p0, T, T, T, float) { return p0; }
     static T add_difference(T base, T sample, T reference, float w) {
         return detail::round_to<T>(static_cast<double>(base) +
-                                   (static_cast<double>(sample) - static_cast<double>(reference)) * static_cast<double>(w));
+                                   (static_cast<double>(sample) - static_cast<double>(reference)) *
+                                       static_cast<double>(w));
     }
     static bool finite(T) { return true; }
 };
@@ -191,7 +203,8 @@ struct value_traits<glm::vec<L, int, Q>> {
     static V hermite(const V& p0, const V&, const V&, const V&, float) { return p0; }
     static V add_difference(const V& base, const V& sample, const V& reference, float w) {
         V r;
-        for (glm::length_t i = 0; i < L; ++i) r[i] = value_traits<int>::add_difference(base[i], sample[i], reference[i], w);
+        for (glm::length_t i = 0; i < L; ++i)
+            r[i] = value_traits<int>::add_difference(base[i], sample[i], reference[i], w);
         return r;
     }
     static bool finite(const V&) { return true; }
@@ -251,30 +264,36 @@ struct value_traits<std::string> {
     static constexpr bool additive = false;
     static constexpr const char* name = "string";
     static const std::string& lerp(const std::string& a, const std::string& b, float t) { return t < 1.0f ? a : b; }
-    static const std::string& hermite(const std::string& p0, const std::string&, const std::string&,
-                                      const std::string&, float) {
+    static const std::string& hermite(const std::string& p0, const std::string&, const std::string&, const std::string&,
+                                      float) {
         return p0;
     }
-    static const std::string& add_difference(const std::string& base, const std::string&, const std::string&,
-                                             float) {
+    static const std::string& add_difference(const std::string& base, const std::string&, const std::string&, float) {
         return base;
     }
     static bool finite(const std::string&) { return true; }
 };
 
 namespace detail {
-template <class T> inline constexpr const char* glm_name = nullptr;
-template <> inline constexpr const char* glm_name<glm::vec2> = "vec2";
-template <> inline constexpr const char* glm_name<glm::vec3> = "vec3";
-template <> inline constexpr const char* glm_name<glm::vec4> = "vec4";
-template <> inline constexpr const char* glm_name<colour> = "colour";
+template <class T>
+inline constexpr const char* glm_name = nullptr;
+template <>
+inline constexpr const char* glm_name<glm::vec2> = "vec2";
+template <>
+inline constexpr const char* glm_name<glm::vec3> = "vec3";
+template <>
+inline constexpr const char* glm_name<glm::vec4> = "vec4";
+template <>
+inline constexpr const char* glm_name<colour> = "colour";
 }  // namespace detail
 
 /// Human-readable type name for error messages.
 template <class T>
 constexpr const char* value_type_name() {
-    if constexpr (detail::glm_name<T> != nullptr) return detail::glm_name<T>;
-    else return value_traits<T>::name;
+    if constexpr (detail::glm_name<T> != nullptr)
+        return detail::glm_name<T>;
+    else
+        return value_traits<T>::name;
 }
 
 /// Name of the type at `index` of a type list, for error messages.

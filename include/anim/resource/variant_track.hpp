@@ -77,8 +77,10 @@ public:
     decltype(auto) values() const noexcept {
         static_assert(holds_type<T>, "T is not in this track's value type list");
         const auto& v = std::get<std::vector<T>>(values_);
-        if constexpr (std::is_same_v<T, bool>) return (v);
-        else return std::span<const T>(v);
+        if constexpr (std::is_same_v<T, bool>)
+            return (v);
+        else
+            return std::span<const T>(v);
     }
 
     value_type value(std::size_t i) const {
@@ -94,14 +96,12 @@ public:
 
     /// Adds a key of statically known type; a run-time type mismatch is an error.
     template <class T>
-        requires holds_type<T>
-    status add_key(float time, const T& value) {
+    requires holds_type<T> status add_key(float time, const T& value) {
         return insert<T>(time, value, nullptr, nullptr);
     }
     /// Adds a key with glTF-style in/out tangents (per second) for interpolation::cubic.
     template <class T>
-        requires holds_type<T>
-    status add_key(float time, const T& value, const T& in_tangent, const T& out_tangent) {
+    requires holds_type<T> status add_key(float time, const T& value, const T& in_tangent, const T& out_tangent) {
         return insert<T>(time, value, &in_tangent, &out_tangent);
     }
     /// Adds a key whose type is known only at run time.
@@ -109,9 +109,7 @@ public:
         return std::visit([&]<class T>(const T& v) { return insert<T>(time, v, nullptr, nullptr); }, value);
     }
     /// Convenience for string tracks.
-    status add_key(float time, const char* text)
-        requires holds_type<std::string>
-    {
+    status add_key(float time, const char* text) requires holds_type<std::string> {
         return insert<std::string>(time, std::string(text), nullptr, nullptr);
     }
 
@@ -119,9 +117,8 @@ public:
     /// key). Input in any order: stable-sorted by time and validated once (O(n log n)); on
     /// any error nothing changes and the message names the key by its index in the input.
     template <class T>
-        requires holds_type<T>
-    status set_keys(std::span<const float> times, std::span<const T> values, std::span<const T> in_tangents = {},
-                    std::span<const T> out_tangents = {}) {
+    requires holds_type<T> status set_keys(std::span<const float> times, std::span<const T> values,
+                                           std::span<const T> in_tangents = {}, std::span<const T> out_tangents = {}) {
         return assign<T>(times, values, in_tangents, out_tangents);
     }
 
@@ -194,7 +191,8 @@ private:
         if (index >= sizeof...(Ts)) index = 0;
         [&]<std::size_t... I>(std::index_sequence<I...>) {
             ((I == index ? (void)values_.template emplace<I>() : (void)0), ...);
-        }(std::index_sequence_for<Ts...>{});
+        }
+        (std::index_sequence_for<Ts...>{});
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -215,7 +213,8 @@ private:
     status check_key(std::size_t index, float time, const T& value, const T* in_tangent, const T* out_tangent) const {
         // The bounds keep every product sampling and blending form finite (docs/resource.md).
         if (!is_finite(time)) return key_error(errc::non_finite, index, time, "has a non-finite time");
-        if (!detail::within_time_bound(time)) return key_error(errc::out_of_range, index, time, "has a time beyond +-1e9 s");
+        if (!detail::within_time_bound(time))
+            return key_error(errc::out_of_range, index, time, "has a time beyond +-1e9 s");
         if (!value_traits<T>::finite(value)) return key_error(errc::non_finite, index, time, "has a non-finite value");
         if constexpr (std::is_same_v<T, glm::quat>) {
             if (value == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
@@ -223,9 +222,11 @@ private:
         } else if (!detail::within_key_bound(value)) {
             return key_error(errc::out_of_range, index, time, "has a value component beyond +-1e18");
         }
-        if ((in_tangent && !value_traits<T>::finite(*in_tangent)) || (out_tangent && !value_traits<T>::finite(*out_tangent)))
+        if ((in_tangent && !value_traits<T>::finite(*in_tangent)) ||
+            (out_tangent && !value_traits<T>::finite(*out_tangent)))
             return key_error(errc::non_finite, index, time, "has a non-finite tangent");
-        if ((in_tangent && !detail::within_key_bound(*in_tangent)) || (out_tangent && !detail::within_key_bound(*out_tangent)))
+        if ((in_tangent && !detail::within_key_bound(*in_tangent)) ||
+            (out_tangent && !detail::within_key_bound(*out_tangent)))
             return key_error(errc::out_of_range, index, time, "has a tangent component beyond +-1e18");
         return {};
     }
@@ -233,8 +234,10 @@ private:
     /// The value as stored: rotations are normalised, everything else is kept.
     template <class T>
     static T stored(const T& value) {
-        if constexpr (std::is_same_v<T, glm::quat>) return detail::normalize_rotation(value);
-        else return value;
+        if constexpr (std::is_same_v<T, glm::quat>)
+            return detail::normalize_rotation(value);
+        else
+            return value;
     }
 
     template <class T>
@@ -300,10 +303,10 @@ private:
         const T value = stored(value_in);
 
         // Appending in time order is the common case; test the end first to keep it O(1).
-        const auto at = times_.empty() || times_.back() <= time
-                            ? static_cast<std::ptrdiff_t>(times_.size())
-                            : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) -
-                                                          times_.begin());
+        const auto at =
+            times_.empty() || times_.back() <= time
+                ? static_cast<std::ptrdiff_t>(times_.size())
+                : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
         const bool with_tangents = in_tangent != nullptr;
         auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
         if (with_tangents && !ins) {
@@ -325,8 +328,10 @@ private:
 
     template <class T>
     static T zero_of(const T& v) {
-        if constexpr (detail::linear_space<T>) return static_cast<T>(v - v);
-        else return T{};
+        if constexpr (detail::linear_space<T>)
+            return static_cast<T>(v - v);
+        else
+            return T{};
     }
 
     std::string name_;
@@ -348,13 +353,12 @@ public:
     explicit typed_variant_track(Track* track = nullptr) noexcept : track_(track) {}
 
     template <class U>
-        requires std::same_as<std::remove_cvref_t<U>, T>
-    status add_key(float time, U&& value) {
+    requires std::same_as<std::remove_cvref_t<U>, T> status add_key(float time, U&& value) {
         return track_->template add_key<T>(time, value);
     }
     template <class U>
-        requires std::same_as<std::remove_cvref_t<U>, T>
-    status add_key(float time, U&& value, const T& in_tangent, const T& out_tangent) {
+    requires std::same_as<std::remove_cvref_t<U>, T> status add_key(float time, U&& value, const T& in_tangent,
+                                                                    const T& out_tangent) {
         return track_->template add_key<T>(time, value, in_tangent, out_tangent);
     }
 

@@ -77,18 +77,19 @@ public:
     result<attribute_handle> resolve_attribute(node_handle n, const attribute_path& path, std::size_t type_index) {
         if (!n) return status{errc::unresolved_binding, "no target node"};
         if (type_index >= ValueTypes::size)
-            return status{errc::type_mismatch, "type index " + std::to_string(type_index) + " is not in the value type list"};
+            return status{errc::type_mismatch,
+                          "type index " + std::to_string(type_index) + " is not in the value type list"};
         if (path.component.empty()) return resolve_node_attribute(*n, path, type_index);
 
         component_type* c = n->find_component(path.component, path.component_index);
         if (!c) {
             const std::size_t have = n->component_count(path.component);
-            return status{errc::unresolved_binding,
-                          "node '" + n->name() + "' has no component " + describe(path.component, path.component_index) +
-                              " (it has " + std::to_string(have) + " of that type)"};
+            return status{errc::unresolved_binding, "node '" + n->name() + "' has no component " +
+                                                        describe(path.component, path.component_index) + " (it has " +
+                                                        std::to_string(have) + " of that type)"};
         }
-        const std::string where = "component " + describe(path.component, path.component_index) + " of node '" +
-                                  n->name() + "'";
+        const std::string where =
+            "component " + describe(path.component, path.component_index) + " of node '" + n->name() + "'";
         if (c == n->animated_model_component() && path.attribute == "Morphs")
             return resolve_morph(*n->animated_model_component(), path, type_index, where);
 
@@ -135,8 +136,8 @@ private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
         const std::string where = "node '" + n.name() + "'";
         if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
-        const auto attribute = anim::resolve_node_attribute(path, where, all_node_attributes,
-                                                            "node attributes: Position, Rotation, Scale, Name, Variables");
+        const auto attribute = anim::resolve_node_attribute(
+            path, where, all_node_attributes, "node attributes: Position, Rotation, Scale, Name, Variables");
         if (!attribute) return attribute.error();
         if (auto s = check_node_attribute_type<ValueTypes>(*attribute, where, type_index); !s) return s;
         return attribute_handle{embedded_target::node_attribute_target<ValueTypes>{&n, *attribute}};
@@ -196,8 +197,8 @@ private:
     template <class T>
     static status expect(const std::string& what, std::size_t type_index) {
         if constexpr (!ValueTypes::template contains<T>) {
-            return {errc::type_mismatch, what + " has type " + std::string(value_type_name<T>()) +
-                                             ", which is not in the value type list"};
+            return {errc::type_mismatch,
+                    what + " has type " + std::string(value_type_name<T>()) + ", which is not in the value type list"};
         } else {
             if (type_index == ValueTypes::template index_of<T>) return {};
             return mismatch(what, ValueTypes::template index_of<T>, type_index);
@@ -205,7 +206,8 @@ private:
     }
 
     static status mismatch(const std::string& what, std::size_t have, std::size_t want) {
-        return {errc::type_mismatch, what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
+        return {errc::type_mismatch,
+                what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
     }
 
     static status no_sub_attribute(const attribute_path& path, const std::string& where) {

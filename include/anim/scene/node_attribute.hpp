@@ -33,8 +33,8 @@ constexpr node_attribute_set node_attribute_bit(node_attribute a) noexcept {
 }
 /// Position, rotation and scale: what every scene graph with local transforms has.
 inline constexpr node_attribute_set transform_attributes = node_attribute_bit(node_attribute::position) |
-                                                          node_attribute_bit(node_attribute::rotation) |
-                                                          node_attribute_bit(node_attribute::scale);
+                                                           node_attribute_bit(node_attribute::rotation) |
+                                                           node_attribute_bit(node_attribute::scale);
 inline constexpr node_attribute_set all_node_attributes =
     transform_attributes | node_attribute_bit(node_attribute::name);
 
@@ -126,16 +126,16 @@ status check_node_attribute_type(node_attribute a, std::string_view where, std::
     switch (a) {
     case node_attribute::position:
         return detail::check_value_type<node_attribute_value<node_attribute::position>::type, ValueTypes>(name, where,
-                                                                                                           type_index);
+                                                                                                          type_index);
     case node_attribute::rotation:
         return detail::check_value_type<node_attribute_value<node_attribute::rotation>::type, ValueTypes>(name, where,
-                                                                                                           type_index);
+                                                                                                          type_index);
     case node_attribute::scale:
         return detail::check_value_type<node_attribute_value<node_attribute::scale>::type, ValueTypes>(name, where,
-                                                                                                        type_index);
+                                                                                                       type_index);
     case node_attribute::name:
         return detail::check_value_type<node_attribute_value<node_attribute::name>::type, ValueTypes>(name, where,
-                                                                                                       type_index);
+                                                                                                      type_index);
     }
     return {errc::invalid_argument, "unknown node attribute"};
 }

@@ -81,10 +81,10 @@ result<reflected_member<ValueTypes>> reflect_member(S& object, std::string_view 
             found = status{errc::type_mismatch, where + " has type " + std::string(value_type_name<member_type>()) +
                                                     ", which is not in the value type list"};
         } else if (ValueTypes::template index_of<member_type> != type_index) {
-            found = status{errc::type_mismatch,
-                           where + " has type " + std::string(value_type_name<member_type>()) +
-                               " but the track has type " +
-                               value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+            found =
+                status{errc::type_mismatch,
+                       where + " has type " + std::string(value_type_name<member_type>()) + " but the track has type " +
+                           value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
         } else {
             found = reflected_member<ValueTypes>{static_cast<void*>(&member), type_index,
                                                  &detail::write_member<ValueTypes, member_type>};

@@ -39,28 +39,30 @@
 namespace anim {
 
 template <class A>
-concept scene_adapter =
-    requires { typename A::node_handle; typename A::skeleton_handle; typename A::attribute_handle; typename A::value_types; } &&
-    is_type_list<typename A::value_types>::value &&
-    std::regular<typename A::node_handle> && std::equality_comparable<typename A::skeleton_handle> &&
-    std::copyable<typename A::attribute_handle> &&
-    requires(A& a, const A& ca, typename A::node_handle n, typename A::skeleton_handle s, typename A::attribute_handle h,
-             std::size_t i, const transform& t, const attribute_path& path,
-             const typename A::value_types::variant& value) {
-        { ca.name(n) } -> std::convertible_to<std::string_view>;
-        { ca.parent(n) } -> std::same_as<typename A::node_handle>;
-        { ca.child_count(n) } -> std::convertible_to<std::size_t>;
-        { ca.child(n, i) } -> std::same_as<typename A::node_handle>;
-        { ca.local_transform(n) } -> std::convertible_to<transform>;
-        a.set_local_transform(n, t);
-        { ca.skeleton(n) } -> std::same_as<typename A::skeleton_handle>;
-        { ca.bone_count(s) } -> std::convertible_to<std::size_t>;
-        { ca.bone_node(s, i) } -> std::same_as<typename A::node_handle>;
-        { ca.bone_pose(s, i) } -> std::convertible_to<transform>;
-        a.set_bone_pose(s, i, t);
-        { a.resolve_attribute(n, path, i) } -> std::same_as<result<typename A::attribute_handle>>;
-        a.write_attribute(h, value);
-        { ca.structure_version() } -> std::convertible_to<std::uint64_t>;
-    };
+concept scene_adapter = requires {
+    typename A::node_handle;
+    typename A::skeleton_handle;
+    typename A::attribute_handle;
+    typename A::value_types;
+}
+&&is_type_list<typename A::value_types>::value&& std::regular<typename A::node_handle>&&
+    std::equality_comparable<typename A::skeleton_handle>&& std::copyable<typename A::attribute_handle>&& requires(
+        A& a, const A& ca, typename A::node_handle n, typename A::skeleton_handle s, typename A::attribute_handle h,
+        std::size_t i, const transform& t, const attribute_path& path, const typename A::value_types::variant& value) {
+    { ca.name(n) } -> std::convertible_to<std::string_view>;
+    { ca.parent(n) } -> std::same_as<typename A::node_handle>;
+    { ca.child_count(n) } -> std::convertible_to<std::size_t>;
+    { ca.child(n, i) } -> std::same_as<typename A::node_handle>;
+    { ca.local_transform(n) } -> std::convertible_to<transform>;
+    a.set_local_transform(n, t);
+    { ca.skeleton(n) } -> std::same_as<typename A::skeleton_handle>;
+    { ca.bone_count(s) } -> std::convertible_to<std::size_t>;
+    { ca.bone_node(s, i) } -> std::same_as<typename A::node_handle>;
+    { ca.bone_pose(s, i) } -> std::convertible_to<transform>;
+    a.set_bone_pose(s, i, t);
+    { a.resolve_attribute(n, path, i) } -> std::same_as<result<typename A::attribute_handle>>;
+    a.write_attribute(h, value);
+    { ca.structure_version() } -> std::convertible_to<std::uint64_t>;
+};
 
 }  // namespace anim

@@ -246,7 +246,8 @@ private:
     value_type* find_variable_mutable(std::string_view name) { return variables_.find(name); }
     /// The variable, created with the default of type `type_index` if missing.
     value_type& ensure_variable(std::string_view name, std::size_t type_index) {
-        return variables_.ensure(name, [&] { return detail::default_value_at(static_cast<const ValueTypes*>(nullptr), type_index); });
+        return variables_.ensure(
+            name, [&] { return detail::default_value_at(static_cast<const ValueTypes*>(nullptr), type_index); });
     }
 
     scene_type* scene_;

@@ -64,7 +64,8 @@ inline status fill_transform_track(transform_track& track, const imported_transf
     }
     if (in.scale.present()) {
         track.set_interpolation(channel::scale, in.scale.mode);
-        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents); !s)
+        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents);
+            !s)
             return s;
     }
     return {};
@@ -88,7 +89,8 @@ inline result<std::shared_ptr<animation>> build_animation(const imported_animati
         if (!track) return status{track.error().code(), where + ": " + track.error().message()};
         const bool tangents = !t.keys.in_tangents.empty();
         for (std::size_t k = 0; k < t.keys.times.size(); ++k) {
-            status s = tangents ? track->add_key(t.keys.times[k], t.keys.values[k], t.keys.in_tangents[k], t.keys.out_tangents[k])
+            status s = tangents ? track->add_key(t.keys.times[k], t.keys.values[k], t.keys.in_tangents[k],
+                                                 t.keys.out_tangents[k])
                                 : track->add_key(t.keys.times[k], t.keys.values[k]);
             if (!s) return status{s.code(), where + ": " + s.message()};
         }

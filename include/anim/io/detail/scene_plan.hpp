@@ -13,8 +13,8 @@ namespace anim::io::detail {
 struct planned_node {
     std::string name;
     transform local;
-    std::size_t parent = npos;  // index in scene_plan::nodes; npos for the root
-    std::vector<std::size_t> bones;  // node indices; bones of the animated model on this node
+    std::size_t parent = npos;         // index in scene_plan::nodes; npos for the root
+    std::vector<std::size_t> bones;    // node indices; bones of the animated model on this node
     std::vector<float> morph_weights;  // initial weights; size = morph count
     bool has_model = false;
 };

@@ -15,8 +15,20 @@ namespace anim::io::detail {
 
 // Urho3D's VariantType numbering (the ids stored in the file).
 enum class urho_type : std::uint8_t {
-    none = 0, int32 = 1, boolean = 2, float32 = 3, vector2 = 4, vector3 = 5, vector4 = 6, quaternion = 7,
-    colour = 8, string = 9, int_vector2 = 17, float64 = 22, int_vector3 = 25, int64 = 26,
+    none = 0,
+    int32 = 1,
+    boolean = 2,
+    float32 = 3,
+    vector2 = 4,
+    vector3 = 5,
+    vector4 = 6,
+    quaternion = 7,
+    colour = 8,
+    string = 9,
+    int_vector2 = 17,
+    float64 = 22,
+    int_vector3 = 25,
+    int64 = 26,
 };
 
 inline const char* urho_type_name(std::uint8_t id) noexcept {
@@ -74,20 +86,34 @@ inline std::size_t value_index_of(std::uint8_t id) noexcept {
 
 template <class T>
 constexpr urho_type urho_type_of() noexcept {
-    if constexpr (std::is_same_v<T, int>) return urho_type::int32;
-    else if constexpr (std::is_same_v<T, bool>) return urho_type::boolean;
-    else if constexpr (std::is_same_v<T, float>) return urho_type::float32;
-    else if constexpr (std::is_same_v<T, glm::vec2>) return urho_type::vector2;
-    else if constexpr (std::is_same_v<T, glm::vec3>) return urho_type::vector3;
-    else if constexpr (std::is_same_v<T, glm::vec4>) return urho_type::vector4;
-    else if constexpr (std::is_same_v<T, glm::quat>) return urho_type::quaternion;
-    else if constexpr (std::is_same_v<T, colour>) return urho_type::colour;
-    else if constexpr (std::is_same_v<T, std::string>) return urho_type::string;
-    else if constexpr (std::is_same_v<T, glm::ivec2>) return urho_type::int_vector2;
-    else if constexpr (std::is_same_v<T, double>) return urho_type::float64;
-    else if constexpr (std::is_same_v<T, glm::ivec3>) return urho_type::int_vector3;
-    else if constexpr (std::is_same_v<T, std::int64_t>) return urho_type::int64;
-    else return urho_type::none;
+    if constexpr (std::is_same_v<T, int>)
+        return urho_type::int32;
+    else if constexpr (std::is_same_v<T, bool>)
+        return urho_type::boolean;
+    else if constexpr (std::is_same_v<T, float>)
+        return urho_type::float32;
+    else if constexpr (std::is_same_v<T, glm::vec2>)
+        return urho_type::vector2;
+    else if constexpr (std::is_same_v<T, glm::vec3>)
+        return urho_type::vector3;
+    else if constexpr (std::is_same_v<T, glm::vec4>)
+        return urho_type::vector4;
+    else if constexpr (std::is_same_v<T, glm::quat>)
+        return urho_type::quaternion;
+    else if constexpr (std::is_same_v<T, colour>)
+        return urho_type::colour;
+    else if constexpr (std::is_same_v<T, std::string>)
+        return urho_type::string;
+    else if constexpr (std::is_same_v<T, glm::ivec2>)
+        return urho_type::int_vector2;
+    else if constexpr (std::is_same_v<T, double>)
+        return urho_type::float64;
+    else if constexpr (std::is_same_v<T, glm::ivec3>)
+        return urho_type::int_vector3;
+    else if constexpr (std::is_same_v<T, std::int64_t>)
+        return urho_type::int64;
+    else
+        return urho_type::none;
 }
 
 inline glm::vec3 read_vec3(byte_reader& in, std::string_view what) {
@@ -103,9 +129,7 @@ inline glm::quat read_quat(byte_reader& in, std::string_view what) {
 inline void write_vec3(byte_writer& out, const glm::vec3& v) {
     for (int i = 0; i < 3; ++i) out.f32(v[i]);
 }
-inline void write_quat(byte_writer& out, const glm::quat& q) {
-    out.f32(q.w), out.f32(q.x), out.f32(q.y), out.f32(q.z);
-}
+inline void write_quat(byte_writer& out, const glm::quat& q) { out.f32(q.w), out.f32(q.x), out.f32(q.y), out.f32(q.z); }
 
 /// Reads one value of the anim type at `type_index` (from value_index_of).
 inline default_value_types::variant read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
@@ -169,20 +193,34 @@ template <class Variant>
 bool write_value(byte_writer& out, const Variant& value) {
     return std::visit(
         [&]<class T>(const T& v) {
-            if constexpr (std::is_same_v<T, int>) out.i32(v);
-            else if constexpr (std::is_same_v<T, bool>) out.u8(v ? 1 : 0);
-            else if constexpr (std::is_same_v<T, float>) out.f32(v);
-            else if constexpr (std::is_same_v<T, glm::vec2>) out.f32(v.x), out.f32(v.y);
-            else if constexpr (std::is_same_v<T, glm::vec3>) write_vec3(out, v);
-            else if constexpr (std::is_same_v<T, glm::vec4>) out.f32(v.x), out.f32(v.y), out.f32(v.z), out.f32(v.w);
-            else if constexpr (std::is_same_v<T, glm::quat>) write_quat(out, v);
-            else if constexpr (std::is_same_v<T, colour>) out.f32(v.r), out.f32(v.g), out.f32(v.b), out.f32(v.a);
-            else if constexpr (std::is_same_v<T, std::string>) out.cstring(v);
-            else if constexpr (std::is_same_v<T, glm::ivec2>) out.i32(v.x), out.i32(v.y);
-            else if constexpr (std::is_same_v<T, double>) out.f64(v);
-            else if constexpr (std::is_same_v<T, glm::ivec3>) out.i32(v.x), out.i32(v.y), out.i32(v.z);
-            else if constexpr (std::is_same_v<T, std::int64_t>) out.u64(static_cast<std::uint64_t>(v));
-            else return false;
+            if constexpr (std::is_same_v<T, int>)
+                out.i32(v);
+            else if constexpr (std::is_same_v<T, bool>)
+                out.u8(v ? 1 : 0);
+            else if constexpr (std::is_same_v<T, float>)
+                out.f32(v);
+            else if constexpr (std::is_same_v<T, glm::vec2>)
+                out.f32(v.x), out.f32(v.y);
+            else if constexpr (std::is_same_v<T, glm::vec3>)
+                write_vec3(out, v);
+            else if constexpr (std::is_same_v<T, glm::vec4>)
+                out.f32(v.x), out.f32(v.y), out.f32(v.z), out.f32(v.w);
+            else if constexpr (std::is_same_v<T, glm::quat>)
+                write_quat(out, v);
+            else if constexpr (std::is_same_v<T, colour>)
+                out.f32(v.r), out.f32(v.g), out.f32(v.b), out.f32(v.a);
+            else if constexpr (std::is_same_v<T, std::string>)
+                out.cstring(v);
+            else if constexpr (std::is_same_v<T, glm::ivec2>)
+                out.i32(v.x), out.i32(v.y);
+            else if constexpr (std::is_same_v<T, double>)
+                out.f64(v);
+            else if constexpr (std::is_same_v<T, glm::ivec3>)
+                out.i32(v.x), out.i32(v.y), out.i32(v.z);
+            else if constexpr (std::is_same_v<T, std::int64_t>)
+                out.u64(static_cast<std::uint64_t>(v));
+            else
+                return false;
             return true;
         },
         value);

@@ -127,23 +127,23 @@ public:
             return attribute_handle{k, n, 0};
         }
         if (path.component != "AnimatedModel" || path.component_index != 0)
-            return status{errc::unresolved_binding, where + " has no component '" + std::string(path.component) + "' #" +
-                                                        std::to_string(path.component_index) +
+            return status{errc::unresolved_binding, where + " has no component '" + std::string(path.component) +
+                                                        "' #" + std::to_string(path.component_index) +
                                                         " (an aiNode has only AnimatedModel #0, its meshes' morphs)"};
         if (path.attribute != "Morphs")
-            return status{errc::unresolved_binding,
-                          "component 'AnimatedModel' of " + where + " has no attribute '" + std::string(path.attribute) + "'"};
+            return status{errc::unresolved_binding, "component 'AnimatedModel' of " + where + " has no attribute '" +
+                                                        std::string(path.attribute) + "'"};
         std::size_t index = 0;
         const char* first = path.sub.data();
         const char* last = first + path.sub.size();
         const auto [end, ec] = std::from_chars(first, last, index);
         if (path.sub.empty() || ec != std::errc{} || end != last)
-            return status{errc::unresolved_binding, "morph index '" + std::string(path.sub) + "' of " + where +
-                                                        " is not a decimal number"};
+            return status{errc::unresolved_binding,
+                          "morph index '" + std::string(path.sub) + "' of " + where + " is not a decimal number"};
         const std::size_t have = morph_count(n);
         if (index >= have)
-            return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
-                                                        std::to_string(have) + ")"};
+            return status{errc::unresolved_binding,
+                          where + " has no morph " + std::to_string(index) + " (it has " + std::to_string(have) + ")"};
         if (auto s = detail::check_value_type<float, ValueTypes>("Morphs", where, type_index); !s) return s;
         return attribute_handle{kind::morph, n, index};
     }
@@ -185,8 +185,8 @@ public:
 
     static glm::dmat4 to_glm(const aiMatrix4x4& m) noexcept {
         // aiMatrix4x4 is row-major with column vectors: row r is a..d, column c is 1..4.
-        const float rows[4][4] = {{m.a1, m.a2, m.a3, m.a4}, {m.b1, m.b2, m.b3, m.b4},
-                                  {m.c1, m.c2, m.c3, m.c4}, {m.d1, m.d2, m.d3, m.d4}};
+        const float rows[4][4] = {
+            {m.a1, m.a2, m.a3, m.a4}, {m.b1, m.b2, m.b3, m.b4}, {m.c1, m.c2, m.c3, m.c4}, {m.d1, m.d2, m.d3, m.d4}};
         glm::dmat4 g(1.0);
         for (int c = 0; c < 4; ++c)
             for (int r = 0; r < 4; ++r) g[c][r] = static_cast<double>(rows[r][c]);
@@ -240,7 +240,8 @@ private:
             const aiMesh* mesh = st.scene->mMeshes[n->mMeshes[m]];
             for (unsigned b = 0; b < mesh->mNumBones; ++b) {
                 aiNode* bone = st.scene->mRootNode->FindNode(mesh->mBones[b]->mName);
-                if (bone && std::find(sk.bones.begin(), sk.bones.end(), bone) == sk.bones.end()) sk.bones.push_back(bone);
+                if (bone && std::find(sk.bones.begin(), sk.bones.end(), bone) == sk.bones.end())
+                    sk.bones.push_back(bone);
             }
         }
         if (!sk.bones.empty()) {

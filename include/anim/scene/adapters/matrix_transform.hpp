@@ -31,16 +31,21 @@ inline transform decompose_matrix(const glm::dmat4& m) noexcept {
     if (glm::dot(glm::cross(axis[0], axis[1]), axis[2]) < 0.0) s[0] = -s[0];
     int zero = 0;
     for (int c = 0; c < 3; ++c) {
-        if (s[c] != 0.0) axis[c] /= s[c];
-        else ++zero;
+        if (s[c] != 0.0)
+            axis[c] /= s[c];
+        else
+            ++zero;
     }
     if (zero == 0) {
         t.rotation = glm::quat(glm::normalize(glm::quat_cast(glm::dmat3(axis[0], axis[1], axis[2]))));
     } else if (zero == 1) {
         // Rebuild the missing axis from the other two so the rotation stays orthonormal.
-        if (s[0] == 0.0) axis[0] = glm::cross(axis[1], axis[2]);
-        else if (s[1] == 0.0) axis[1] = glm::cross(axis[2], axis[0]);
-        else axis[2] = glm::cross(axis[0], axis[1]);
+        if (s[0] == 0.0)
+            axis[0] = glm::cross(axis[1], axis[2]);
+        else if (s[1] == 0.0)
+            axis[1] = glm::cross(axis[2], axis[0]);
+        else
+            axis[2] = glm::cross(axis[0], axis[1]);
         t.rotation = glm::quat(glm::normalize(glm::quat_cast(glm::dmat3(axis[0], axis[1], axis[2]))));
     }
     t.scale = glm::vec3(static_cast<float>(s[0]), static_cast<float>(s[1]), static_cast<float>(s[2]));

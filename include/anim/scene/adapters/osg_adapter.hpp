@@ -83,8 +83,8 @@ public:
             const osg::Vec3d& p = pat->getPosition();
             const osg::Quat& q = pat->getAttitude();
             const osg::Vec3d& s = pat->getScale();
-            return {glm::vec3(glm::dvec3(p.x(), p.y(), p.z())),
-                    glm::quat(glm::dquat(q.w(), q.x(), q.y(), q.z())), glm::vec3(glm::dvec3(s.x(), s.y(), s.z()))};
+            return {glm::vec3(glm::dvec3(p.x(), p.y(), p.z())), glm::quat(glm::dquat(q.w(), q.x(), q.y(), q.z())),
+                    glm::vec3(glm::dvec3(s.x(), s.y(), s.z()))};
         }
         if (const auto* mt = as_matrix(n)) {
             // The transform this adapter composed the current matrix from, if it still is.
@@ -127,8 +127,8 @@ public:
         if (!path.component.empty())
             return status{errc::unresolved_binding, where + " has no component '" + std::string(path.component) +
                                                         "' (OSG nodes expose only Position, Rotation, Scale)"};
-        const auto attribute =
-            resolve_node_attribute(path, where, transform_attributes, "OSG nodes expose only Position, Rotation, Scale");
+        const auto attribute = resolve_node_attribute(path, where, transform_attributes,
+                                                      "OSG nodes expose only Position, Rotation, Scale");
         if (!attribute) return attribute.error();
         if (!as_pat(n) && !as_matrix(n))
             return status{errc::unresolved_binding,
@@ -147,9 +147,12 @@ public:
         transform t = local_transform(h.node);
         if constexpr (ValueTypes::template contains<glm::vec3>) {
             if (const auto* v = std::get_if<glm::vec3>(&value)) {
-                if (h.target == kind::position) t.position = *v;
-                else if (h.target == kind::scale) t.scale = *v;
-                else return;
+                if (h.target == kind::position)
+                    t.position = *v;
+                else if (h.target == kind::scale)
+                    t.scale = *v;
+                else
+                    return;
             }
         }
         if constexpr (ValueTypes::template contains<glm::quat>) {

@@ -15,8 +15,10 @@ namespace anim::detail {
 template <class T>
 T default_value() {
     // A zero quaternion is not a rotation; identity is the neutral default.
-    if constexpr (std::is_same_v<T, glm::quat>) return identity_rotation();
-    else return T{};
+    if constexpr (std::is_same_v<T, glm::quat>)
+        return identity_rotation();
+    else
+        return T{};
 }
 
 /// A value holding the default of the type at `index` (precondition: index < size).
@@ -25,7 +27,8 @@ std::variant<Ts...> default_value_at(const type_list<Ts...>*, std::size_t index)
     std::variant<Ts...> out;
     [&]<std::size_t... I>(std::index_sequence<I...>) {
         ((I == index ? (void)out.template emplace<I>(default_value<Ts>()) : (void)0), ...);
-    }(std::index_sequence_for<Ts...>{});
+    }
+    (std::index_sequence_for<Ts...>{});
     return out;
 }
 

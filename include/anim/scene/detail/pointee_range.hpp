@@ -30,12 +30,32 @@ public:
         reference operator*() const noexcept { return **at_; }
         pointer operator->() const noexcept { return at_->get(); }
         reference operator[](difference_type n) const noexcept { return *at_[n]; }
-        iterator& operator++() noexcept { ++at_; return *this; }
-        iterator operator++(int) noexcept { iterator old = *this; ++at_; return old; }
-        iterator& operator--() noexcept { --at_; return *this; }
-        iterator operator--(int) noexcept { iterator old = *this; --at_; return old; }
-        iterator& operator+=(difference_type n) noexcept { at_ += n; return *this; }
-        iterator& operator-=(difference_type n) noexcept { at_ -= n; return *this; }
+        iterator& operator++() noexcept {
+            ++at_;
+            return *this;
+        }
+        iterator operator++(int) noexcept {
+            iterator old = *this;
+            ++at_;
+            return old;
+        }
+        iterator& operator--() noexcept {
+            --at_;
+            return *this;
+        }
+        iterator operator--(int) noexcept {
+            iterator old = *this;
+            --at_;
+            return old;
+        }
+        iterator& operator+=(difference_type n) noexcept {
+            at_ += n;
+            return *this;
+        }
+        iterator& operator-=(difference_type n) noexcept {
+            at_ -= n;
+            return *this;
+        }
         friend iterator operator+(iterator i, difference_type n) noexcept { return i += n; }
         friend iterator operator+(difference_type n, iterator i) noexcept { return i += n; }
         friend iterator operator-(iterator i, difference_type n) noexcept { return i -= n; }
