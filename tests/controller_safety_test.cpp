@@ -161,7 +161,7 @@ TEST_CASE_FIXTURE(safety_fixture, "a throwing trigger callback leaves the contro
     auto a = with_triggers("A", {{0.25f, "quarter"}, {0.5f, "half"}, {0.75f, "three quarters"}});
     REQUIRE(controller.play_new(anim::animation_parameters(a).set_looped()) == 0);
     controller.set_trigger_callback([](auto&, const auto&) { throw std::runtime_error("callback failed"); });
-    CHECK_THROWS_AS(controller.update(0.6f), std::runtime_error);  // quarter threw, half dropped
+    CHECK_THROWS_AS((void)controller.update(0.6f), std::runtime_error);  // quarter threw, half dropped
     CHECK(controller.get_num_animations() == 1);
     CHECK(controller.get_animation_parameters(0).get_time() == doctest::Approx(0.6f));
     CHECK(node.position().x == doctest::Approx(2.2f));  // applied before the triggers fired
@@ -170,7 +170,7 @@ TEST_CASE_FIXTURE(safety_fixture, "a throwing trigger callback leaves the contro
     controller.set_trigger_callback([&](auto&, const auto& e) { fired.push_back(payload_of(e)); });
     for (int i = 0; i < 100; ++i)
         CHECK_THROWS_AS((controller.set_trigger_callback([](auto&, const auto&) { throw std::runtime_error("again"); }),
-                         controller.update(1.0f)),
+                         (void)controller.update(1.0f)),
                         std::runtime_error);
     controller.set_trigger_callback([&](auto&, const auto& e) { fired.push_back(payload_of(e)); });
     REQUIRE(controller.update(0.2f));  // 0.6 -> 0.8: only "three quarters", nothing stale
@@ -183,7 +183,7 @@ TEST_CASE_FIXTURE(safety_fixture, "a throwing error callback leaves the controll
     controller.set_error_callback([](const anim::status&) { throw std::runtime_error("error callback failed"); });
     REQUIRE(controller.play_new(anim::animation_parameters(fine)) == 0);
     REQUIRE(controller.play_new(anim::animation_parameters(broken)) == 1);
-    CHECK_THROWS_AS(controller.update(0.5f), std::runtime_error);
+    CHECK_THROWS_AS((void)controller.update(0.5f), std::runtime_error);
     std::vector<std::string> seen;
     controller.set_error_callback([&](const anim::status& s) { seen.push_back(s.message()); });
     REQUIRE(controller.update(0.0f));
