@@ -1287,19 +1287,21 @@ public:
         mask = mask & channels_;
         if (shared_times_) {
             // Every keyed channel has the same times: one search serves all three.
-            const mask_keys keyed = keyed_in(mask);
-            if (keyed.times == nullptr) return;
-            const key_segment seg = find_segment(*keyed.times, t, length, looped, *keyed_hint(hint, keyed.first), memo);
-            const std::uint32_t index = keyed_hint(hint, keyed.first)->index;
-            if (has_channel(keyed.mask, channel::position)) {
+            const channel keyed = mask & keyed_;
+            if (keyed == channel::none) return;
+            const channel first = first_channel(keyed);
+            frame_hint& first_hint = hint_of(hint, first);
+            const key_segment seg = find_segment(times(first), t, length, looped, first_hint, memo);
+            const std::uint32_t index = first_hint.index;
+            if (has_channel(keyed, channel::position)) {
                 hint.position.index = index;
                 out.position = interpolate(position_, seg, looped);
             }
-            if (has_channel(keyed.mask, channel::rotation)) {
+            if (has_channel(keyed, channel::rotation)) {
                 hint.rotation.index = index;
                 out.rotation = interpolate(rotation_, seg, looped);
             }
-            if (has_channel(keyed.mask, channel::scale)) {
+            if (has_channel(keyed, channel::scale)) {
                 hint.scale.index = index;
                 out.scale = interpolate(scale_, seg, looped);
             }
@@ -1354,33 +1356,14 @@ private:
         return sample_channel<T>(c.values, c.in, c.out, c.mode, tension_, looped, seg);
     }
 
-    /// The keyed channels among `mask`, the first of them and its times.
-    struct mask_keys {
-        channel mask = channel::none;
-        channel first = channel::none;
-        const std::vector<float>* times = nullptr;
-    };
-    mask_keys keyed_in(channel mask) const noexcept {
-        mask_keys k;
-        k.mask = mask & keyed_;
-        k.first = has_channel(k.mask, channel::position)   ? channel::position
-                  : has_channel(k.mask, channel::rotation) ? channel::rotation
-                  : has_channel(k.mask, channel::scale)    ? channel::scale
-                                                           : channel::none;
-        if (k.first != channel::none) k.times = &times_of(k.first);
-        return k;
-    }
-    const std::vector<float>& times_of(channel c) const noexcept {
-        return c == channel::rotation ? rotation_.times : c == channel::scale ? scale_.times : position_.times;
-    }
     void update_keyed() noexcept {
         keyed_ = channel::none;
         if (!position_.times.empty()) keyed_ = keyed_ | channel::position;
         if (!rotation_.times.empty()) keyed_ = keyed_ | channel::rotation;
         if (!scale_.times.empty()) keyed_ = keyed_ | channel::scale;
     }
-    static frame_hint* keyed_hint(transform_hint& hint, channel c) noexcept {
-        return c == channel::rotation ? &hint.rotation : c == channel::scale ? &hint.scale : &hint.position;
+    static frame_hint& hint_of(transform_hint& hint, channel c) noexcept {
+        return c == channel::rotation ? hint.rotation : c == channel::scale ? hint.scale : hint.position;
     }
 
     /// Whether every channel with keys has the same key times (kept up to date by every
@@ -4763,12 +4746,8 @@ public:
             for (auto& inst : instances) bind(a, root, inst);
             return;
         }
-        for (auto& inst : instances) {
-            const auto& clip = *inst.params.animation();
-            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
-                inst.variant_targets.size() != clip.variant_tracks().size())
-                bind(a, root, inst);
-        }
+        for (auto& inst : instances)
+            if (!inst.is_bound()) bind(a, root, inst);
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once.

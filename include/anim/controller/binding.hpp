@@ -36,12 +36,8 @@ public:
             for (auto& inst : instances) bind(a, root, inst);
             return;
         }
-        for (auto& inst : instances) {
-            const auto& clip = *inst.params.animation();
-            if (!inst.bound || inst.transform_targets.size() != clip.transform_tracks().size() ||
-                inst.variant_targets.size() != clip.variant_tracks().size())
-                bind(a, root, inst);
-        }
+        for (auto& inst : instances)
+            if (!inst.is_bound()) bind(a, root, inst);
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once.

@@ -4,14 +4,13 @@
 
 #include <anim/io/detail/byte_reader.hpp>
 #include <anim/io/detail/byte_writer.hpp>
+#include <anim/io/detail/file_bytes.hpp>
 #include <anim/io/detail/urho_variant.hpp>
 #include <anim/resource/animation.hpp>
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <span>
 #include <string>
@@ -269,11 +268,9 @@ inline result<std::shared_ptr<animation>> read_ani(std::span<const std::byte> by
 
 /// Reads the whole file at `path`, then read_ani.
 inline result<std::shared_ptr<animation>> load_ani(const std::string& path) {
-    std::ifstream file(path, std::ios::binary);
-    if (!file) return status{errc::invalid_argument, path + ": cannot open the file"};
-    std::vector<char> chars((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-    if (file.bad()) return status{errc::invalid_argument, path + ": reading the file failed"};
-    return read_ani(std::as_bytes(std::span<const char>(chars)), path);
+    const auto bytes = detail::read_file_bytes(path);
+    if (!bytes) return bytes.error();
+    return read_ani(std::as_bytes(std::span<const char>(*bytes)), path);
 }
 
 /// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the

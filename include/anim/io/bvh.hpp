@@ -3,6 +3,7 @@
 // animation with per-channel keys. No dependency beyond the core. The grammar accepted, the
 // naming (the same as the assimp path) and every limit are in docs/io.md.
 
+#include <anim/io/detail/file_bytes.hpp>
 #include <anim/io/detail/imported_animation.hpp>
 #include <anim/io/detail/scene_plan.hpp>
 #include <anim/io/import.hpp>
@@ -13,7 +14,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <fstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -420,15 +420,9 @@ inline result<import_result> import_bvh_text(std::string_view text, const std::s
 /// Reads the whole file at `path`, then import_bvh_text.
 inline result<import_result> import_bvh(const std::string& path, scene& scene, scene_node& parent,
                                         const import_options& options = {}) {
-    std::ifstream file(path, std::ios::binary | std::ios::ate);
-    if (!file) return status{errc::invalid_argument, path + ": cannot open the file"};
-    const std::streamoff size = file.tellg();
-    if (size < 0) return status{errc::invalid_argument, path + ": cannot read the file's size"};
-    std::string text(static_cast<std::size_t>(size), '\0');
-    file.seekg(0);
-    if (!file.read(text.data(), static_cast<std::streamsize>(size)))
-        return status{errc::invalid_argument, path + ": reading the file failed"};
-    return import_bvh_text(text, path, scene, parent, options);
+    const auto text = detail::read_file_bytes(path);
+    if (!text) return text.error();
+    return import_bvh_text(*text, path, scene, parent, options);
 }
 
 }  // namespace anim::io

@@ -4,6 +4,7 @@
 // tracks "<path>/@AnimatedModel/Morphs/N", the node hierarchy and skins into the embedded
 // scene. Needs tinygltf (Debian: libtinygltf-dev; link TinyGLTF::TinyGLTF). See docs/io.md.
 
+#include <anim/io/detail/file_bytes.hpp>
 #include <anim/io/detail/imported_animation.hpp>
 #include <anim/io/detail/scene_plan.hpp>
 #include <anim/io/import.hpp>
@@ -12,8 +13,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <span>
 #include <string>
 #include <string_view>
@@ -432,12 +431,11 @@ inline result<import_result> import_gltf_memory(std::span<const std::byte> bytes
 /// Imports a .gltf (with its buffers) or .glb file.
 inline result<import_result> import_gltf(const std::string& path, scene& scene, scene_node& parent,
                                          const import_options& options = {}) {
-    std::ifstream file(path, std::ios::binary);
-    if (!file) return status{errc::invalid_argument, path + ": cannot open the file"};
-    std::vector<char> chars((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    const auto bytes = detail::read_file_bytes(path);
+    if (!bytes) return bytes.error();
     const std::size_t slash = path.find_last_of("/\\");
     const std::string base_dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-    return import_gltf_memory(std::as_bytes(std::span<const char>(chars)), path, base_dir, scene, parent, options);
+    return import_gltf_memory(std::as_bytes(std::span<const char>(*bytes)), path, base_dir, scene, parent, options);
 }
 
 }  // namespace anim::io
