@@ -20,6 +20,25 @@ add_executable(crowd_bench crowd_bench.cpp)
 target_link_libraries(crowd_bench PRIVATE anim::anim anim_warnings benchmark::benchmark Threads::Threads)
 target_include_directories(crowd_bench PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
+# ozz-animation, the crowd's peer, has no Debian package: build it yourself and point
+# ANIM_OZZ_ROOT at its install prefix (include/ozz, lib/libozz_animation*), see
+# docs/benchmarks.md, "ozz-animation as a peer". Its headers are SYSTEM includes, so that our
+# warnings-as-errors do not apply to them.
+set(ANIM_OZZ_ROOT "" CACHE PATH "install prefix of ozz-animation for crowd_bench (optional)")
+find_path(ANIM_OZZ_INCLUDE_DIR ozz/animation/runtime/sampling_job.h HINTS ${ANIM_OZZ_ROOT} PATH_SUFFIXES include)
+find_library(ANIM_OZZ_ANIMATION_LIBRARY ozz_animation HINTS ${ANIM_OZZ_ROOT} PATH_SUFFIXES lib lib64)
+find_library(ANIM_OZZ_OFFLINE_LIBRARY ozz_animation_offline HINTS ${ANIM_OZZ_ROOT} PATH_SUFFIXES lib lib64)
+find_library(ANIM_OZZ_BASE_LIBRARY ozz_base HINTS ${ANIM_OZZ_ROOT} PATH_SUFFIXES lib lib64)
+if(ANIM_OZZ_INCLUDE_DIR AND ANIM_OZZ_ANIMATION_LIBRARY AND ANIM_OZZ_OFFLINE_LIBRARY AND ANIM_OZZ_BASE_LIBRARY)
+  target_sources(crowd_bench PRIVATE crowd_ozz.cpp)
+  target_include_directories(crowd_bench SYSTEM PRIVATE ${ANIM_OZZ_INCLUDE_DIR})
+  target_link_libraries(crowd_bench PRIVATE ${ANIM_OZZ_OFFLINE_LIBRARY} ${ANIM_OZZ_ANIMATION_LIBRARY} ${ANIM_OZZ_BASE_LIBRARY})
+  target_compile_definitions(crowd_bench PRIVATE ANIM_BENCH_HAS_OZZ)
+  message(STATUS "anim: ozz-animation found in ${ANIM_OZZ_INCLUDE_DIR}, crowd_bench measures it")
+else()
+  message(STATUS "anim: ozz-animation not found (set ANIM_OZZ_ROOT), crowd_bench runs without it")
+endif()
+
 # The node scenario's peers are optional and found through pkg-config; each one is its own
 # translation unit so that its headers (system includes, not held to our warnings) stay apart.
 add_executable(node_scenario_bench node_scenario_bench.cpp)

@@ -6,12 +6,17 @@
 //   pose_array     anim controllers on a minimal adapter whose skeletons are flat pose arrays
 //   reference_loop a hand-written loop: clip keys in per-channel arrays, one cursor per clip
 //                  and character, lerp/nlerp, blend into a pose array (the in-run peer,
-//                  standing in for ozz-animation, which is not installable here)
+//                  standing in for ozz-animation where ozz is not built)
+//   ozz            ozz-animation's SamplingJob and BlendingJob (crowd_ozz.cpp), only when
+//                  CMake finds ozz (ANIM_OZZ_ROOT, docs/benchmarks.md)
 // One iteration is one frame: update() every controller, then anim::evaluate_bones through a
 // thread-pool executor (controllers defer bone evaluation). The summary prints ns per
 // joint-instance (characters x 67 joints x 2 clip instances) and ms per frame.
 
 #include "crowd_data.hpp"
+#ifdef ANIM_BENCH_HAS_OZZ
+#include "crowd_ozz.hpp"
+#endif
 #include "ratio_report.hpp"
 #include "thread_pool.hpp"
 
@@ -249,7 +254,25 @@ struct reference_crowd final : crowd {
     const anim::transform& probe() const override { return characters.back().pose[joint_count - 1]; }
 };
 
+#ifdef ANIM_BENCH_HAS_OZZ
+/// ozz-animation's jobs (crowd_ozz.cpp). probe() converts one joint out of ozz's SoA pose.
+struct ozz_crowd final : crowd {
+    std::unique_ptr<crowd_ozz::crowd_fixture> impl;
+    std::size_t count;
+    mutable anim::transform probed{};
+    explicit ozz_crowd(std::size_t n) : impl(crowd_ozz::make_crowd_fixture(n)), count(n) {}
+    void frame(const example::thread_pool_executor* pool) override { impl->frame(pool); }
+    const anim::transform& probe() const override {
+        probed = impl->joint_pose(count - 1, joint_count - 1);
+        return probed;
+    }
+};
+#endif
+
 std::unique_ptr<crowd> make_crowd(std::string_view variant, std::size_t count) {
+#ifdef ANIM_BENCH_HAS_OZZ
+    if (variant == "ozz") return std::make_unique<ozz_crowd>(count);
+#endif
     if (variant == "embedded") return std::make_unique<embedded_crowd>(count);
     if (variant == "pose_array") return std::make_unique<pose_array_crowd>(count);
     return std::make_unique<reference_crowd>(count);
@@ -293,6 +316,9 @@ void run_crowd(benchmark::State& state, std::string variant) {
 [[gnu::noipa]] void measured_frame_embedded(crowd& c) { c.frame(nullptr); }
 [[gnu::noipa]] void measured_frame_pose_array(crowd& c) { c.frame(nullptr); }
 [[gnu::noipa]] void measured_frame_reference_loop(crowd& c) { c.frame(nullptr); }
+#ifdef ANIM_BENCH_HAS_OZZ
+[[gnu::noipa]] void measured_frame_ozz(crowd& c) { c.frame(nullptr); }
+#endif
 
 void run_frames(std::size_t count, int frames) {
     for (const char* variant : {"embedded", "pose_array", "reference_loop"}) {
@@ -308,6 +334,13 @@ void run_frames(std::size_t count, int frames) {
         }
         benchmark::DoNotOptimize(c->probe());
     }
+#ifdef ANIM_BENCH_HAS_OZZ
+    {
+        const auto c = make_crowd("ozz", count);
+        for (int f = 0; f < frames; ++f) measured_frame_ozz(*c);
+        benchmark::DoNotOptimize(c->probe());
+    }
+#endif
     std::printf("%d frames x %zu joint-instances per variant, 1 thread\n", frames, count * joint_count * 2);
 }
 
@@ -340,6 +373,24 @@ bool variants_agree() {
                 return false;
             }
         }
+#ifdef ANIM_BENCH_HAS_OZZ
+    // ozz stores translations and scales as half floats and rotations as 16-bit integers
+    // (its documented key compression), so positions and scales get a wider tolerance.
+    const auto ozz = crowd_ozz::make_crowd_fixture(count);
+    for (int f = 0; f < 45; ++f) ozz->frame(nullptr);
+    for (std::size_t i = 0; i < count; ++i)
+        for (std::size_t j = 0; j < joint_count; ++j) {
+            const anim::transform& r = reference.characters[i].pose[j];
+            const anim::transform o = ozz->joint_pose(i, j);
+            if (glm::length(r.position - o.position) > 1e-3f ||
+                std::abs(glm::dot(r.rotation, o.rotation)) < 1.0f - 1e-5f || glm::length(r.scale - o.scale) > 1e-3f) {
+                std::fprintf(stderr,
+                             "crowd_bench: character %zu joint %zu (%s) differs between ozz and the reference\n", i, j,
+                             joints()[j].name);
+                return false;
+            }
+        }
+#endif
     return true;
 }
 
@@ -361,5 +412,14 @@ int main(int argc, char** argv) {
                 ->Args({count, 2})
                 ->UseRealTime()
                 ->Unit(benchmark::kMicrosecond);
+#ifdef ANIM_BENCH_HAS_OZZ
+    for (int count : {100, 1000, 10000})
+        benchmark::RegisterBenchmark("ozz", run_crowd, std::string("ozz"))
+            ->ArgNames({"chars", "threads"})
+            ->Args({count, 1})
+            ->Args({count, 2})
+            ->UseRealTime()
+            ->Unit(benchmark::kMicrosecond);
+#endif
     return anim_bench::run_with_ratios(argc, argv, "reference_loop");
 }
