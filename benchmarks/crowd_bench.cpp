@@ -1,7 +1,7 @@
 // Crowd (docs/benchmarks.md): characters with a 67-joint human skeleton, each sampling two
 // looped clips of dense 30 Hz keys (41 and 25 keys per track) at its own time and blending
 // them 50/50 into its local pose. 100, 1,000 and 10,000 characters, 1 and 2 threads. Three
-// variants measured in the same run:
+// variants (four with ozz) measured in the same run:
 //   embedded       anim controllers on the embedded scene graph (one node per joint)
 //   pose_array     anim controllers on a minimal adapter whose skeletons are flat pose arrays
 //   reference_loop a hand-written loop: clip keys in per-channel arrays, one cursor per clip
