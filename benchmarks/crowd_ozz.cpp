@@ -18,16 +18,55 @@
 #include <ozz/base/maths/soa_transform.h>
 
 #include <array>
+#include <concepts>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
 #include <vector>
 
+// ozz 0.14 renamed SamplingCache to SamplingJob::Context (job member `context`) and the bind
+// pose to the rest pose. Both spellings are accepted so that this file builds against the
+// measured copy and a current release alike (only the first is tested here).
+namespace ozz::animation {
+class SamplingCache;
+}
+
 namespace crowd_ozz {
 namespace {
 
 using namespace crowd_data;
+
+template <class Job>
+concept job_has_context = requires(Job job) {
+    job.context;
+};
+
+template <class Job, bool = job_has_context<Job>>
+struct sampling_state_of {
+    using type = typename Job::Context;
+};
+template <class Job>
+struct sampling_state_of<Job, false> {
+    using type = ozz::animation::SamplingCache;
+};
+using sampling_state = sampling_state_of<ozz::animation::SamplingJob>::type;
+
+template <class Job>
+void attach(Job& job, sampling_state& state) {
+    if constexpr (job_has_context<Job>)
+        job.context = &state;
+    else
+        job.cache = &state;
+}
+
+template <class Job, class Skeleton>
+void set_rest_pose(Job& job, const Skeleton& skeleton) {
+    if constexpr (requires { job.rest_pose = skeleton.joint_rest_poses(); })
+        job.rest_pose = skeleton.joint_rest_poses();
+    else
+        job.bind_pose = skeleton.joint_bind_poses();
+}
 
 constexpr std::size_t soa_joints = (joint_count + 3) / 4;
 
@@ -127,7 +166,7 @@ private:
     /// One clip instance: its time and the sampling cache ozz keeps between frames.
     struct layer {
         double time = 0.0;
-        ozz::animation::SamplingCache cache;
+        sampling_state cache;
     };
     struct character_state {
         std::array<layer, 2> layers;
@@ -147,7 +186,7 @@ private:
             if (l.time >= length) l.time -= length;
             ozz::animation::SamplingJob sampling;
             sampling.animation = clips_[c].get();
-            sampling.cache = &l.cache;
+            attach(sampling, l.cache);
             sampling.ratio = static_cast<float>(l.time) / length;
             sampling.output = ozz::make_span(sampled[c]);
             if (!sampling.Run()) fail("SamplingJob failed");
@@ -156,7 +195,7 @@ private:
         }
         ozz::animation::BlendingJob blending;
         blending.layers = ozz::make_span(blend_layers);
-        blending.bind_pose = skeleton_->joint_bind_poses();
+        set_rest_pose(blending, *skeleton_);
         blending.output = ozz::make_span(ch.pose);
         if (!blending.Run()) fail("BlendingJob failed");
     }
