@@ -16,7 +16,7 @@ if(ANIM_TESTS_UNITY_BUILD)
   set_target_properties(anim_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   set(anim_test_groups
       "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order"
-      "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety"
+      "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan"
       "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf"
       "resource_sampling executor resource_validation resource_fast_slerp scene_reflection")
   set(anim_group_number 0)

@@ -36,8 +36,14 @@ public:
             for (auto& inst : instances) bind(a, root, inst);
             return;
         }
-        for (auto& inst : instances)
-            if (!inst.is_bound()) bind(a, root, inst);
+        for (auto& inst : instances) {
+            if (!inst.is_bound()) {
+                bind(a, root, inst);
+            } else if (inst.plan_stale) {
+                inst.plan = inst.params.animation()->sampling_plan();
+                inst.plan_stale = false;
+            }
+        }
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once.
@@ -53,6 +59,8 @@ public:
         inst.transform_targets.assign(transform_count, target_handle{});
         inst.variant_targets.assign(variant_count, target_handle{});
         inst.bound = true;
+        inst.plan = clip.sampling_plan();
+        inst.plan_stale = false;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
         node_handle search_root = root;
@@ -74,6 +82,11 @@ public:
                 inst.transform_targets[j] =
                     resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
             ++j;
+        }
+        inst.node_tracks = inst.bone_tracks = 0;
+        for (const target_handle& t : inst.transform_targets) {
+            if (t.kind == target_kind::node) ++inst.node_tracks;
+            if (t.kind == target_kind::bone) ++inst.bone_tracks;
         }
         j = 0;
         for (const auto& track : clip.variant_tracks()) {

@@ -4,8 +4,11 @@
 
 #include <anim/controller/target_handle.hpp>
 #include <anim/resource/key_search.hpp>
+#include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
 
+#include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -24,6 +27,14 @@ struct controller_instance {
     std::vector<frame_hint> variant_hints;
     std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
     std::vector<target_handle> variant_targets;
+    /// The animation's sampling plan as of binding; when a track changed since, the tracks
+    /// that changed are sampled by themselves and `plan_stale` asks the next refresh for a
+    /// new plan (docs/controller.md, "Binding").
+    std::shared_ptr<const transform_plan> plan;
+    bool plan_stale = false;
+    /// How many transform tracks target nodes and bones: a pass over one kind skips the
+    /// instances with none (set with the targets at bind time).
+    std::uint32_t node_tracks = 0, bone_tracks = 0;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is

@@ -11,13 +11,16 @@
 #include <anim/core/status.hpp>
 #include <anim/parameters/blend_mode.hpp>
 #include <anim/policies/channel_tag.hpp>
+#include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/key_search.hpp>
+#include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
 #include <anim/resource/value_traits.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -53,12 +56,18 @@ public:
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound()) continue;
+            if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0) continue;
             const auto& clip = *inst.params.animation();
             const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
                                    inst.params.blend_mode == blend_mode::additive, w};
-            segment_memo memo;
             const target_handle* target = inst.transform_targets.data();
             transform_hint* hint = inst.transform_hints.data();
+            if (!pass.additive && inst.plan && inst.plan->tracks.size() == inst.transform_targets.size()) {
+                blend_planned<Blending>(slots, kind, clip.transform_tracks(), *inst.plan, target, hint, pass,
+                                        inst.plan_stale);
+                continue;
+            }
+            segment_memo memo;
             for (const auto& track : clip.transform_tracks()) {
                 if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
                 ++target;
@@ -161,6 +170,10 @@ private:
         return is_finite(q);
     }
 
+    /// is_finite without a branch per component: x - x is 0 for every finite x and NaN for
+    /// infinities and NaN, and NaN spreads through the sum.
+    static bool finite(const glm::vec3& v) noexcept { return (v.x - v.x) + (v.y - v.y) + (v.z - v.z) == 0.0f; }
+
     /// Drops the written channels whose value is not finite; false if any was dropped.
     static bool sanitise(transform& value, channel& written) noexcept {
         bool ok = true;
@@ -168,9 +181,9 @@ private:
             written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
             ok = false;
         };
-        if (has_channel(written, channel::position) && !is_finite(value.position)) drop(channel::position);
+        if (has_channel(written, channel::position) && !finite(value.position)) drop(channel::position);
         if (has_channel(written, channel::rotation) && !normalise(value.rotation)) drop(channel::rotation);
-        if (has_channel(written, channel::scale) && !is_finite(value.scale)) drop(channel::scale);
+        if (has_channel(written, channel::scale) && !finite(value.scale)) drop(channel::scale);
         return ok;
     }
 
@@ -241,6 +254,82 @@ private:
         if (wp > 0.0f) lerp(channel::position, acc.value.position, sample.position, wp, position_tag{});
         if (wr > 0.0f) lerp(channel::rotation, acc.value.rotation, sample.rotation, wr, rotation_tag{});
         if (ws > 0.0f) lerp(channel::scale, acc.value.scale, sample.scale, ws, scale_tag{});
+    }
+
+    /// blend_transforms for one non-additive instance through its animation's sampling plan:
+    /// direct tracks are sampled here, one key search per run of tracks with equal times;
+    /// other tracks, and tracks changed since the plan was made (`stale` is then set so that
+    /// the next refresh fetches a new plan), sample themselves as in blend_transform.
+    template <class Blending, class Tracks>
+    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const Tracks& tracks,
+                              const transform_plan& plan, const target_handle* target, transform_hint* hint,
+                              const sample_pass& pass, bool& stale) {
+        const planned_track* p = plan.tracks.data();
+        std::uint32_t group = 0xFFFFFFFFu;  // the run whose segment `seg` holds; none yet
+        std::uint32_t group_key = 0;
+        key_segment seg;
+        segment_memo memo;
+        for (const auto& track : tracks) {
+            if (target->kind == kind) {
+                pose_slot& acc = slots[target->index];
+                const bool current = p->current(track);
+                if (!current) stale = true;
+                if (!current || !p->direct) {
+                    blend_transform<Blending>(acc, track, *hint, pass, memo);
+                } else {
+                    if (p->times_group != group) {
+                        seg = find_segment(std::span<const float>(p->times, p->key_count), pass.time, pass.length,
+                                           pass.looped, hint->position);
+                        group = p->times_group;
+                        group_key = hint->position.index;
+                    }
+                    hint->position.index = hint->rotation.index = hint->scale.index = group_key;
+                    blend_direct<Blending>(acc, *p, seg, pass.weight);
+                }
+            }
+            ++target;
+            ++hint;
+            ++p;
+        }
+    }
+
+    /// One direct track of the plan at `seg`, blended as blend_transform does.
+    template <class Blending>
+    ANIM_INLINE static void blend_direct(pose_slot& acc, const planned_track& p, const key_segment& seg, float w) {
+        const bool hold = seg.first == seg.second;
+        const float f = seg.factor;
+        channel& written = acc.written;
+        const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw, auto tag) {
+            if (!has_channel(written, c)) {
+                value = sampled;  // the first writer sets the value at full weight
+                written = written | c;
+            } else {
+                Blending::lerp(value, sampled, cw, false, tag);
+            }
+        };
+        if (p.positions) {
+            const float cw = w * p.position_weight;
+            if (cw > 0.0f) {
+                const glm::vec3& a = p.positions[seg.first];
+                lerp(channel::position, acc.value.position, hold ? a : a + (p.positions[seg.second] - a) * f, cw,
+                     position_tag{});
+            }
+        }
+        if (p.rotations) {
+            const float cw = w * p.rotation_weight;
+            if (cw > 0.0f) {
+                const glm::quat& a = p.rotations[seg.first];
+                lerp(channel::rotation, acc.value.rotation, hold ? a : fast_slerp(a, p.rotations[seg.second], f), cw,
+                     rotation_tag{});
+            }
+        }
+        if (p.scales) {
+            const float cw = w * p.scale_weight;
+            if (cw > 0.0f) {
+                const glm::vec3& a = p.scales[seg.first];
+                lerp(channel::scale, acc.value.scale, hold ? a : a + (p.scales[seg.second] - a) * f, cw, scale_tag{});
+            }
+        }
     }
 
     template <class Blending, class Track, class Params>

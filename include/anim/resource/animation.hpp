@@ -8,6 +8,7 @@
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
 #include <anim/core/type_list.hpp>
+#include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
 #include <anim/resource/trigger.hpp>
 #include <anim/resource/variant_track.hpp>
@@ -71,6 +72,9 @@ public:
     }
     const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
+    /// What controllers sample the transform tracks through (resource/transform_plan.hpp):
+    /// made on first use and again after a track changed; safe to call from several threads.
+    std::shared_ptr<const detail::transform_plan> sampling_plan() const { return plan_cache_.get(transform_tracks_); }
 
     // --- variant tracks ----------------------------------------------------------------
 
@@ -182,6 +186,7 @@ private:
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
     std::vector<trigger_type> triggers_;
+    detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
 
 using animation = basic_animation<>;

@@ -10,6 +10,7 @@
 #include <anim/resource/interpolation.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <numeric>
 #include <span>
@@ -65,6 +66,28 @@ struct channel_keys {
 };
 
 namespace detail {
+
+/// Identifies one state of a track: a new number, unique in the program, after every change
+/// and for every copy, so that a cache made from a track (transform_plan.hpp) can tell cheaply
+/// whether it still describes it (docs/resource.md, "Revisions").
+class track_revision {
+public:
+    track_revision() noexcept : value_(next()) {}
+    track_revision(const track_revision&) noexcept : value_(next()) {}
+    track_revision& operator=(const track_revision&) noexcept {
+        value_ = next();
+        return *this;
+    }
+    void bump() noexcept { value_ = next(); }
+    std::uint64_t value() const noexcept { return value_; }
+
+private:
+    static std::uint64_t next() noexcept {
+        static std::atomic<std::uint64_t> counter{0};
+        return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+    }
+    std::uint64_t value_;
+};
 
 template <class T>
 T zero_tangent() {
@@ -127,17 +150,30 @@ public:
 
     /// The channels this track applies. Per-channel adders do not change it.
     channel_mask channels() const noexcept { return channels_; }
-    void set_channels(channel_mask mask) noexcept { channels_ = mask; }
+    void set_channels(channel_mask mask) noexcept {
+        channels_ = mask;
+        revision_.bump();
+    }
+    /// Changes with every modification of the track (keys, modes, weights, channels) and for
+    /// every copy; equal values mean an unchanged track (docs/resource.md, "Revisions").
+    std::uint64_t revision() const noexcept { return revision_.value(); }
+    /// Whether every channel with keys has the same key times (false may also mean "not
+    /// known"): then one key search serves all channels.
+    bool keyed_channels_share_times() const noexcept { return shared_times_; }
     /// The channels that are applied and have at least one key: what sampling writes.
     channel_mask keyed_channels() const noexcept { return keyed_ & channels_; }
 
     /// Sets the interpolation of every channel.
-    void set_interpolation(interpolation mode) noexcept { position_.mode = rotation_.mode = scale_.mode = mode; }
+    void set_interpolation(interpolation mode) noexcept {
+        position_.mode = rotation_.mode = scale_.mode = mode;
+        revision_.bump();
+    }
     /// Sets the interpolation of the channels in `c` (glTF samplers differ per channel).
     void set_interpolation(channel c, interpolation mode) noexcept {
         if (has_channel(c, channel::position)) position_.mode = mode;
         if (has_channel(c, channel::rotation)) rotation_.mode = mode;
         if (has_channel(c, channel::scale)) scale_.mode = mode;
+        revision_.bump();
     }
     /// The interpolation of channel `c` (of the first channel in `c` for a combined mask).
     interpolation mode(channel c) const noexcept {
@@ -150,6 +186,7 @@ public:
     status set_tension(float tension) {
         if (!is_finite(tension)) return error("tension", "is not finite", errc::non_finite);
         tension_ = tension;
+        revision_.bump();
         return {};
     }
 
@@ -161,6 +198,7 @@ public:
             weights_[0] = weights_[1] = weights_[2] = w;
         else
             weights_[slot(c)] = w;
+        revision_.bump();
         return {};
     }
 
@@ -250,6 +288,7 @@ public:
         scale_.clear();
         shared_times_ = true;
         keyed_ = channel::none;
+        revision_.bump();
     }
 
     /// Samples the channels in `mask` that this track applies and that have keys into `out`;
@@ -338,6 +377,7 @@ private:
     }
 
     void update_keyed() noexcept {
+        revision_.bump();  // every change of keys comes through here
         keyed_ = channel::none;
         if (!position_.times.empty()) keyed_ = keyed_ | channel::position;
         if (!rotation_.times.empty()) keyed_ = keyed_ | channel::rotation;
@@ -518,6 +558,7 @@ private:
     detail::key_channel<glm::vec3> scale_;
     bool shared_times_ = true;       ///< see keyed_times_equal()
     channel keyed_ = channel::none;  ///< the channels with at least one key
+    detail::track_revision revision_;
 };
 
 }  // namespace anim
