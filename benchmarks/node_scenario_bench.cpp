@@ -52,8 +52,10 @@ struct anim_scene {
                 ctrl.play_new(anim::animation_parameters(clips[static_cast<std::size_t>(a)])
                                   .set_looped()
                                   .set_weight(weights[static_cast<std::size_t>(a)]));
-            ctrl.update(0.0f).ignore();  // binds the tracks outside the measured frames
         }
+        // Binds the tracks outside the measured frames; after the last character was added,
+        // since every new node changes the scene's structure and so asks for a new binding.
+        for (auto& ctrl : controllers) ctrl->update(0.0f).ignore();
     }
 };
 
