@@ -2,6 +2,7 @@
 // Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
 // The default defers to value_traits<T>, the customisation point for user types.
 
+#include <anim/core/config.hpp>
 #include <anim/policies/channel_tag.hpp>
 #include <anim/resource/value_traits.hpp>
 
@@ -15,7 +16,7 @@ struct default_blending {
     /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
     /// weight is positive, like step tracks.
     template <class T, class Channel>
-    static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
+    ANIM_INLINE static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
         if (weight >= 1.0f || step || !value_traits<T>::interpolable)
             current = sample;
         else
