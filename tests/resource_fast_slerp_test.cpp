@@ -132,6 +132,25 @@ TEST_CASE("fast_slerp: within the documented bound of exact slerp for any pair a
     CHECK(worst <= 0.05);  // the accuracy contract
 }
 
+TEST_CASE("fast_slerp: the SIMD form agrees with the scalar fallback, which keeps the bound too") {
+    // On x86-64 fast_slerp runs on SSE2; other targets use detail::fast_slerp_scalar. Both
+    // do the same arithmetic, summed in another order, so they agree to a few float ulps.
+    std::mt19937 rng(151);
+    std::uniform_real_distribution<float> f(0.0f, 1.0f);
+    float worst_difference = 0.0f;
+    double worst_error = 0.0;
+    for (int i = 0; i < 20000; ++i) {
+        const glm::quat a = random_unit(rng);
+        const glm::quat b = i % 2 ? random_unit(rng) : at_angle(a, 0.1 * f(rng), rng);  // also close keys
+        const float t = f(rng);
+        const glm::quat v = anim::fast_slerp(a, b, t), s = anim::detail::fast_slerp_scalar(a, b, t);
+        for (int c = 0; c < 4; ++c) worst_difference = std::max(worst_difference, std::fabs(v[c] - s[c]));
+        worst_error = std::max(worst_error, rotation_error_degrees(to_d(s), exact_slerp(to_d(a), to_d(b), t)));
+    }
+    CHECK(worst_difference < 1e-6f);
+    CHECK(worst_error <= anim::fast_slerp_max_error_degrees);
+}
+
 #include <anim/policies/blending.hpp>
 #include <anim/resource/animation.hpp>
 

@@ -9,12 +9,53 @@
 
 #include <cmath>
 
+#if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
+#include <emmintrin.h>
+#define ANIM_FAST_SLERP_SSE 1
+#else
+#define ANIM_FAST_SLERP_SSE 0
+#endif
+
 namespace anim {
 
 /// Largest rotation error of fast_slerp against exact slerp over all pairs of unit
 /// quaternions and factors in [0, 1], in degrees (measured; tests/resource_fast_slerp_test.cpp
 /// checks it). The accuracy contract is 0.05 degrees.
 inline constexpr float fast_slerp_max_error_degrees = 0.004f;
+
+namespace detail {
+
+/// The corrected factor t' of fast_slerp for |a.b| = d (see fast_slerp).
+ANIM_INLINE float fast_slerp_factor(float d, float t) noexcept {
+    if (!(d < 0.995f)) return t;
+    const float u = t - 0.5f;
+    const float u2 = u * u;
+    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
+    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
+    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
+    const float k = k0 + u2 * (k1 + u2 * k2);
+    return t + t * u * (t - 1.0f) * k;
+}
+
+/// fast_slerp without SIMD: the fallback, and the reference the SIMD form is tested against.
+ANIM_INLINE glm::quat fast_slerp_scalar(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
+    const float d = glm::dot(a, b_in);
+    const float tc = detail::fast_slerp_factor(std::fabs(d), t);
+    const float wa = 1.0f - tc;
+    const float wb = d < 0.0f ? -tc : tc;
+    const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
+    return q * (1.0f / std::sqrt(glm::dot(q, q)));
+}
+
+#if ANIM_FAST_SLERP_SSE
+/// The sum of the four lanes, in every lane.
+ANIM_INLINE __m128 sum_lanes(__m128 v) noexcept {
+    v = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+}
+#endif
+
+}  // namespace detail
 
 /// Shortest-path interpolation of unit quaternions a and b at t in [0, 1].
 ///
@@ -26,25 +67,26 @@ inline constexpr float fast_slerp_max_error_degrees = 0.004f;
 /// 11.4 degrees apart, the usual case between neighbouring keys) skip the correction: plain
 /// nlerp is within 0.0019 degrees there, inside the same bound (docs/resource.md).
 ANIM_INLINE glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
-    float d = glm::dot(a, b_in);
-    const float sign = d < 0.0f ? -1.0f : 1.0f;
-    d *= sign;
-    float tc = t;
-    if (d < 0.995f) {
-        const float u = t - 0.5f;
-        const float u2 = u * u;
-        const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
-        const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
-        const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
-        const float k = k0 + u2 * (k1 + u2 * k2);
-        tc = t + t * u * (t - 1.0f) * k;
-    }
-    const float wa = 1.0f - tc;
-    const float wb = tc * sign;
-    const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
+#if ANIM_FAST_SLERP_SSE
+    // The same arithmetic on the four components at once (the order of the components in
+    // memory does not matter: every step is per component or a sum over all four).
+    static_assert(sizeof(glm::quat) == 4 * sizeof(float));
+    const __m128 va = _mm_loadu_ps(reinterpret_cast<const float*>(&a));
+    const __m128 vb = _mm_loadu_ps(reinterpret_cast<const float*>(&b_in));
+    const float cosine = _mm_cvtss_f32(detail::sum_lanes(_mm_mul_ps(va, vb)));
+    const float tc = detail::fast_slerp_factor(std::fabs(cosine), t);
+    const __m128 wa = _mm_set1_ps(1.0f - tc);
+    const __m128 wb = _mm_set1_ps(cosine < 0.0f ? -tc : tc);
+    const __m128 q = _mm_add_ps(_mm_mul_ps(wa, va), _mm_mul_ps(wb, vb));
     // |q| >= cos(45 deg) for unit inputs (the chord midpoint at the widest angle), so the
     // division is safe.
-    return q * (1.0f / std::sqrt(glm::dot(q, q)));
+    const __m128 r = _mm_div_ps(q, _mm_sqrt_ps(detail::sum_lanes(_mm_mul_ps(q, q))));
+    glm::quat out;
+    _mm_storeu_ps(reinterpret_cast<float*>(&out), r);
+    return out;
+#else
+    return detail::fast_slerp_scalar(a, b_in, t);
+#endif
 }
 
 }  // namespace anim
