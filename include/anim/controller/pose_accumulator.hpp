@@ -266,7 +266,6 @@ private:
                               const sample_pass& pass, bool& stale) {
         const planned_track* p = plan.tracks.data();
         std::uint32_t group = 0xFFFFFFFFu;  // the run whose segment `seg` holds; none yet
-        std::uint32_t group_key = 0;
         key_segment seg;
         segment_memo memo;
         for (const auto& track : tracks) {
@@ -278,12 +277,13 @@ private:
                     blend_transform<Blending>(acc, track, *hint, pass, memo);
                 } else {
                     if (p->times_group != group) {
+                        // Only the track that searches keeps its hint current: the others
+                        // are only searched with theirs once they leave the run, and a
+                        // stale hint costs one search, never a wrong key.
                         seg = find_segment(std::span<const float>(p->times, p->key_count), pass.time, pass.length,
                                            pass.looped, hint->position);
                         group = p->times_group;
-                        group_key = hint->position.index;
                     }
-                    hint->position.index = hint->rotation.index = hint->scale.index = group_key;
                     blend_direct<Blending>(acc, *p, seg, pass.weight);
                 }
             }
