@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (56 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (57 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -390,6 +390,15 @@ concept value_type_list = is_type_list<List>::value && [] {
 // not modify it while it plays. Tracks are read through const views; the only way to change
 // one is the reference add_*_track returns (docs/resource.md).
 
+// ---- begin anim/resource/transform_plan.hpp ----
+// The per-frame digest of an animation's transform tracks, shared by every instance that
+// plays it: which tracks the controller may sample directly (every sampled channel linear,
+// one set of key times), the arrays and weights they are sampled from, and which tracks have
+// the same key times as the one before, so that one key search serves a run of them. Made
+// lazily from the tracks and checked against their revisions before use, so a track changed
+// while it plays is never read through a stale digest (docs/benchmarks.md, "What changed,
+// and why this way"; docs/resource.md, "Revisions").
+
 // ---- begin anim/resource/transform_track.hpp ----
 // Transform track: keyed position / rotation / scale of one node or bone. Each channel has its
 // own key times, values, optional tangents and interpolation mode, as glTF, FBX and assimp key
@@ -568,12 +577,53 @@ ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, floa
 
 #include <cmath>
 
+#if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
+#include <emmintrin.h>
+#define ANIM_FAST_SLERP_SSE 1
+#else
+#define ANIM_FAST_SLERP_SSE 0
+#endif
+
 namespace anim {
 
 /// Largest rotation error of fast_slerp against exact slerp over all pairs of unit
 /// quaternions and factors in [0, 1], in degrees (measured; tests/resource_fast_slerp_test.cpp
 /// checks it). The accuracy contract is 0.05 degrees.
 inline constexpr float fast_slerp_max_error_degrees = 0.004f;
+
+namespace detail {
+
+/// The corrected factor t' of fast_slerp for |a.b| = d (see fast_slerp).
+ANIM_INLINE float fast_slerp_factor(float d, float t) noexcept {
+    if (!(d < 0.995f)) return t;
+    const float u = t - 0.5f;
+    const float u2 = u * u;
+    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
+    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
+    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
+    const float k = k0 + u2 * (k1 + u2 * k2);
+    return t + t * u * (t - 1.0f) * k;
+}
+
+/// fast_slerp without SIMD: the fallback, and the reference the SIMD form is tested against.
+ANIM_INLINE glm::quat fast_slerp_scalar(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
+    const float d = glm::dot(a, b_in);
+    const float tc = detail::fast_slerp_factor(std::fabs(d), t);
+    const float wa = 1.0f - tc;
+    const float wb = d < 0.0f ? -tc : tc;
+    const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
+    return q * (1.0f / std::sqrt(glm::dot(q, q)));
+}
+
+#if ANIM_FAST_SLERP_SSE
+/// The sum of the four lanes, in every lane.
+ANIM_INLINE __m128 sum_lanes(__m128 v) noexcept {
+    v = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+}
+#endif
+
+}  // namespace detail
 
 /// Shortest-path interpolation of unit quaternions a and b at t in [0, 1].
 ///
@@ -585,25 +635,26 @@ inline constexpr float fast_slerp_max_error_degrees = 0.004f;
 /// 11.4 degrees apart, the usual case between neighbouring keys) skip the correction: plain
 /// nlerp is within 0.0019 degrees there, inside the same bound (docs/resource.md).
 ANIM_INLINE glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
-    float d = glm::dot(a, b_in);
-    const float sign = d < 0.0f ? -1.0f : 1.0f;
-    d *= sign;
-    float tc = t;
-    if (d < 0.995f) {
-        const float u = t - 0.5f;
-        const float u2 = u * u;
-        const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
-        const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
-        const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
-        const float k = k0 + u2 * (k1 + u2 * k2);
-        tc = t + t * u * (t - 1.0f) * k;
-    }
-    const float wa = 1.0f - tc;
-    const float wb = tc * sign;
-    const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
+#if ANIM_FAST_SLERP_SSE
+    // The same arithmetic on the four components at once (the order of the components in
+    // memory does not matter: every step is per component or a sum over all four).
+    static_assert(sizeof(glm::quat) == 4 * sizeof(float));
+    const __m128 va = _mm_loadu_ps(reinterpret_cast<const float*>(&a));
+    const __m128 vb = _mm_loadu_ps(reinterpret_cast<const float*>(&b_in));
+    const float cosine = _mm_cvtss_f32(detail::sum_lanes(_mm_mul_ps(va, vb)));
+    const float tc = detail::fast_slerp_factor(std::fabs(cosine), t);
+    const __m128 wa = _mm_set1_ps(1.0f - tc);
+    const __m128 wb = _mm_set1_ps(cosine < 0.0f ? -tc : tc);
+    const __m128 q = _mm_add_ps(_mm_mul_ps(wa, va), _mm_mul_ps(wb, vb));
     // |q| >= cos(45 deg) for unit inputs (the chord midpoint at the widest angle), so the
     // division is safe.
-    return q * (1.0f / std::sqrt(glm::dot(q, q)));
+    const __m128 r = _mm_div_ps(q, _mm_sqrt_ps(detail::sum_lanes(_mm_mul_ps(q, q))));
+    glm::quat out;
+    _mm_storeu_ps(reinterpret_cast<float*>(&out), r);
+    return out;
+#else
+    return detail::fast_slerp_scalar(a, b_in, t);
+#endif
 }
 
 }  // namespace anim
@@ -1029,6 +1080,7 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
 // ---- end anim/resource/interpolation.hpp ----
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <numeric>
 #include <span>
@@ -1084,6 +1136,28 @@ struct channel_keys {
 };
 
 namespace detail {
+
+/// Identifies one state of a track: a new number, unique in the program, after every change
+/// and for every copy, so that a cache made from a track (transform_plan.hpp) can tell cheaply
+/// whether it still describes it (docs/resource.md, "Revisions").
+class track_revision {
+public:
+    track_revision() noexcept : value_(next()) {}
+    track_revision(const track_revision&) noexcept : value_(next()) {}
+    track_revision& operator=(const track_revision&) noexcept {
+        value_ = next();
+        return *this;
+    }
+    void bump() noexcept { value_ = next(); }
+    std::uint64_t value() const noexcept { return value_; }
+
+private:
+    static std::uint64_t next() noexcept {
+        static std::atomic<std::uint64_t> counter{0};
+        return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+    }
+    std::uint64_t value_;
+};
 
 template <class T>
 T zero_tangent() {
@@ -1146,17 +1220,30 @@ public:
 
     /// The channels this track applies. Per-channel adders do not change it.
     channel_mask channels() const noexcept { return channels_; }
-    void set_channels(channel_mask mask) noexcept { channels_ = mask; }
+    void set_channels(channel_mask mask) noexcept {
+        channels_ = mask;
+        revision_.bump();
+    }
+    /// Changes with every modification of the track (keys, modes, weights, channels) and for
+    /// every copy; equal values mean an unchanged track (docs/resource.md, "Revisions").
+    std::uint64_t revision() const noexcept { return revision_.value(); }
+    /// Whether every channel with keys has the same key times (false may also mean "not
+    /// known"): then one key search serves all channels.
+    bool keyed_channels_share_times() const noexcept { return shared_times_; }
     /// The channels that are applied and have at least one key: what sampling writes.
     channel_mask keyed_channels() const noexcept { return keyed_ & channels_; }
 
     /// Sets the interpolation of every channel.
-    void set_interpolation(interpolation mode) noexcept { position_.mode = rotation_.mode = scale_.mode = mode; }
+    void set_interpolation(interpolation mode) noexcept {
+        position_.mode = rotation_.mode = scale_.mode = mode;
+        revision_.bump();
+    }
     /// Sets the interpolation of the channels in `c` (glTF samplers differ per channel).
     void set_interpolation(channel c, interpolation mode) noexcept {
         if (has_channel(c, channel::position)) position_.mode = mode;
         if (has_channel(c, channel::rotation)) rotation_.mode = mode;
         if (has_channel(c, channel::scale)) scale_.mode = mode;
+        revision_.bump();
     }
     /// The interpolation of channel `c` (of the first channel in `c` for a combined mask).
     interpolation mode(channel c) const noexcept {
@@ -1169,6 +1256,7 @@ public:
     status set_tension(float tension) {
         if (!is_finite(tension)) return error("tension", "is not finite", errc::non_finite);
         tension_ = tension;
+        revision_.bump();
         return {};
     }
 
@@ -1180,6 +1268,7 @@ public:
             weights_[0] = weights_[1] = weights_[2] = w;
         else
             weights_[slot(c)] = w;
+        revision_.bump();
         return {};
     }
 
@@ -1269,6 +1358,7 @@ public:
         scale_.clear();
         shared_times_ = true;
         keyed_ = channel::none;
+        revision_.bump();
     }
 
     /// Samples the channels in `mask` that this track applies and that have keys into `out`;
@@ -1357,6 +1447,7 @@ private:
     }
 
     void update_keyed() noexcept {
+        revision_.bump();  // every change of keys comes through here
         keyed_ = channel::none;
         if (!position_.times.empty()) keyed_ = keyed_ | channel::position;
         if (!rotation_.times.empty()) keyed_ = keyed_ | channel::rotation;
@@ -1537,10 +1628,128 @@ private:
     detail::key_channel<glm::vec3> scale_;
     bool shared_times_ = true;       ///< see keyed_times_equal()
     channel keyed_ = channel::none;  ///< the channels with at least one key
+    detail::track_revision revision_;
 };
 
 }  // namespace anim
 // ---- end anim/resource/transform_track.hpp ----
+
+#include <algorithm>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+namespace anim::detail {
+
+/// One track as the plan sees it, valid while the track's revision equals `revision`.
+struct planned_track {
+    const transform_track* track = nullptr;
+    std::uint64_t revision = 0;
+    /// True when the plan's loop may sample the track: all sampled channels linear (fast_slerp
+    /// for rotations) on one set of key times. Otherwise the track samples itself.
+    bool direct = false;
+    /// Index of the first track of the run of consecutive direct tracks with the same key
+    /// times as this one (its own index when it starts the run): one search per run.
+    std::uint32_t times_group = 0;
+    const float* times = nullptr;
+    std::uint32_t key_count = 0;
+    /// Values of the sampled channels; nullptr for a channel that is not sampled (unkeyed,
+    /// not applied or of weight 0).
+    const glm::vec3* positions = nullptr;
+    const glm::quat* rotations = nullptr;
+    const glm::vec3* scales = nullptr;
+    float position_weight = 0.0f, rotation_weight = 0.0f, scale_weight = 0.0f;
+
+    bool current(const transform_track& t) const noexcept { return track == &t && revision == t.revision(); }
+};
+
+struct transform_plan {
+    std::vector<planned_track> tracks;
+
+    static planned_track plan_one(const transform_track& t) {
+        planned_track p;
+        p.track = &t;
+        p.revision = t.revision();
+        const channel keyed = t.keyed_channels();
+        if (keyed == channel::none || !t.keyed_channels_share_times()) return p;
+        for (const channel c : {channel::position, channel::rotation, channel::scale})
+            if (has_channel(keyed, c) && t.mode(c) != interpolation::linear) return p;
+        p.direct = true;
+        // Every keyed channel has the same times; the first one's serve all.
+        const channel first = has_channel(keyed, channel::position)   ? channel::position
+                              : has_channel(keyed, channel::rotation) ? channel::rotation
+                                                                      : channel::scale;
+        const auto times = t.times(first);
+        p.times = times.data();
+        p.key_count = static_cast<std::uint32_t>(times.size());
+        if (has_channel(keyed, channel::position) && t.weight(channel::position) > 0.0f) {
+            p.positions = t.positions().data();
+            p.position_weight = t.weight(channel::position);
+        }
+        if (has_channel(keyed, channel::rotation) && t.weight(channel::rotation) > 0.0f) {
+            p.rotations = t.rotations().data();
+            p.rotation_weight = t.weight(channel::rotation);
+        }
+        if (has_channel(keyed, channel::scale) && t.weight(channel::scale) > 0.0f) {
+            p.scales = t.scales().data();
+            p.scale_weight = t.weight(channel::scale);
+        }
+        return p;
+    }
+
+    explicit transform_plan(const std::deque<transform_track>& all) {
+        tracks.reserve(all.size());
+        for (const auto& t : all) {
+            planned_track p = plan_one(t);
+            p.times_group = static_cast<std::uint32_t>(tracks.size());
+            if (p.direct && !tracks.empty()) {
+                const planned_track& before = tracks.back();
+                if (before.direct && before.key_count == p.key_count &&
+                    (before.times == p.times || std::equal(p.times, p.times + p.key_count, before.times)))
+                    p.times_group = before.times_group;
+            }
+            tracks.push_back(p);
+        }
+    }
+
+    /// Whether the plan still describes `all` exactly.
+    bool current(const std::deque<transform_track>& all) const noexcept {
+        if (all.size() != tracks.size()) return false;
+        const planned_track* p = tracks.data();
+        for (const auto& t : all)
+            if (!(p++)->current(t)) return false;
+        return true;
+    }
+};
+
+/// An animation's plan, made on first request and again after a track changed. Requests from
+/// several threads (controllers updating in parallel) are serialised; a plan handed out stays
+/// alive while an instance holds it. Copies of the cache start empty.
+class transform_plan_cache {
+public:
+    transform_plan_cache() = default;
+    transform_plan_cache(const transform_plan_cache&) noexcept {}
+    transform_plan_cache& operator=(const transform_plan_cache&) noexcept {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        plan_.reset();
+        return *this;
+    }
+
+    std::shared_ptr<const transform_plan> get(const std::deque<transform_track>& tracks) const {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        if (!plan_ || !plan_->current(tracks)) plan_ = std::make_shared<const transform_plan>(tracks);
+        return plan_;
+    }
+
+private:
+    mutable std::mutex mutex_;
+    mutable std::shared_ptr<const transform_plan> plan_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/resource/transform_plan.hpp ----
 // ---- begin anim/resource/trigger.hpp ----
 // Trigger points: payloads attached to times that fire when playback crosses them.
 
@@ -2020,6 +2229,9 @@ public:
     }
     const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
+    /// What controllers sample the transform tracks through (resource/transform_plan.hpp):
+    /// made on first use and again after a track changed; safe to call from several threads.
+    std::shared_ptr<const detail::transform_plan> sampling_plan() const { return plan_cache_.get(transform_tracks_); }
 
     // --- variant tracks ----------------------------------------------------------------
 
@@ -2131,6 +2343,7 @@ private:
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
     std::vector<trigger_type> triggers_;
+    detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
 
 using animation = basic_animation<>;
@@ -2387,7 +2600,7 @@ struct default_blending {
     /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
     /// weight is positive, like step tracks.
     template <class T, class Channel>
-    static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
+    ANIM_INLINE static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
         if (weight >= 1.0f || step || !value_traits<T>::interpolable)
             current = sample;
         else
@@ -4230,6 +4443,8 @@ struct target_handle {
 }  // namespace anim::detail
 // ---- end anim/controller/target_handle.hpp ----
 
+#include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -4248,6 +4463,14 @@ struct controller_instance {
     std::vector<frame_hint> variant_hints;
     std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
     std::vector<target_handle> variant_targets;
+    /// The animation's sampling plan as of binding; when a track changed since, the tracks
+    /// that changed are sampled by themselves and `plan_stale` asks the next refresh for a
+    /// new plan (docs/controller.md, "Binding").
+    std::shared_ptr<const transform_plan> plan;
+    bool plan_stale = false;
+    /// How many transform tracks target nodes and bones: a pass over one kind skips the
+    /// instances with none (set with the targets at bind time).
+    std::uint32_t node_tracks = 0, bone_tracks = 0;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is
@@ -4456,6 +4679,7 @@ private:
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -4491,12 +4715,18 @@ public:
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound()) continue;
+            if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0) continue;
             const auto& clip = *inst.params.animation();
             const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
                                    inst.params.blend_mode == blend_mode::additive, w};
-            segment_memo memo;
             const target_handle* target = inst.transform_targets.data();
             transform_hint* hint = inst.transform_hints.data();
+            if (!pass.additive && inst.plan && inst.plan->tracks.size() == inst.transform_targets.size()) {
+                blend_planned<Blending>(slots, kind, clip.transform_tracks(), *inst.plan, target, hint, pass,
+                                        inst.plan_stale);
+                continue;
+            }
+            segment_memo memo;
             for (const auto& track : clip.transform_tracks()) {
                 if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
                 ++target;
@@ -4599,6 +4829,10 @@ private:
         return is_finite(q);
     }
 
+    /// is_finite without a branch per component: x - x is 0 for every finite x and NaN for
+    /// infinities and NaN, and NaN spreads through the sum.
+    static bool finite(const glm::vec3& v) noexcept { return (v.x - v.x) + (v.y - v.y) + (v.z - v.z) == 0.0f; }
+
     /// Drops the written channels whose value is not finite; false if any was dropped.
     static bool sanitise(transform& value, channel& written) noexcept {
         bool ok = true;
@@ -4606,9 +4840,9 @@ private:
             written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
             ok = false;
         };
-        if (has_channel(written, channel::position) && !is_finite(value.position)) drop(channel::position);
+        if (has_channel(written, channel::position) && !finite(value.position)) drop(channel::position);
         if (has_channel(written, channel::rotation) && !normalise(value.rotation)) drop(channel::rotation);
-        if (has_channel(written, channel::scale) && !is_finite(value.scale)) drop(channel::scale);
+        if (has_channel(written, channel::scale) && !finite(value.scale)) drop(channel::scale);
         return ok;
     }
 
@@ -4681,6 +4915,82 @@ private:
         if (ws > 0.0f) lerp(channel::scale, acc.value.scale, sample.scale, ws, scale_tag{});
     }
 
+    /// blend_transforms for one non-additive instance through its animation's sampling plan:
+    /// direct tracks are sampled here, one key search per run of tracks with equal times;
+    /// other tracks, and tracks changed since the plan was made (`stale` is then set so that
+    /// the next refresh fetches a new plan), sample themselves as in blend_transform.
+    template <class Blending, class Tracks>
+    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const Tracks& tracks,
+                              const transform_plan& plan, const target_handle* target, transform_hint* hint,
+                              const sample_pass& pass, bool& stale) {
+        const planned_track* p = plan.tracks.data();
+        std::uint32_t group = 0xFFFFFFFFu;  // the run whose segment `seg` holds; none yet
+        key_segment seg;
+        segment_memo memo;
+        for (const auto& track : tracks) {
+            if (target->kind == kind) {
+                pose_slot& acc = slots[target->index];
+                const bool current = p->current(track);
+                if (!current) stale = true;
+                if (!current || !p->direct) {
+                    blend_transform<Blending>(acc, track, *hint, pass, memo);
+                } else {
+                    if (p->times_group != group) {
+                        // Only the track that searches keeps its hint current: the others
+                        // are only searched with theirs once they leave the run, and a
+                        // stale hint costs one search, never a wrong key.
+                        seg = find_segment(std::span<const float>(p->times, p->key_count), pass.time, pass.length,
+                                           pass.looped, hint->position);
+                        group = p->times_group;
+                    }
+                    blend_direct<Blending>(acc, *p, seg, pass.weight);
+                }
+            }
+            ++target;
+            ++hint;
+            ++p;
+        }
+    }
+
+    /// One direct track of the plan at `seg`, blended as blend_transform does.
+    template <class Blending>
+    ANIM_INLINE static void blend_direct(pose_slot& acc, const planned_track& p, const key_segment& seg, float w) {
+        const bool hold = seg.first == seg.second;
+        const float f = seg.factor;
+        channel& written = acc.written;
+        const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw, auto tag) {
+            if (!has_channel(written, c)) {
+                value = sampled;  // the first writer sets the value at full weight
+                written = written | c;
+            } else {
+                Blending::lerp(value, sampled, cw, false, tag);
+            }
+        };
+        if (p.positions) {
+            const float cw = w * p.position_weight;
+            if (cw > 0.0f) {
+                const glm::vec3& a = p.positions[seg.first];
+                lerp(channel::position, acc.value.position, hold ? a : a + (p.positions[seg.second] - a) * f, cw,
+                     position_tag{});
+            }
+        }
+        if (p.rotations) {
+            const float cw = w * p.rotation_weight;
+            if (cw > 0.0f) {
+                const glm::quat& a = p.rotations[seg.first];
+                lerp(channel::rotation, acc.value.rotation, hold ? a : fast_slerp(a, p.rotations[seg.second], f), cw,
+                     rotation_tag{});
+            }
+        }
+        if (p.scales) {
+            const float cw = w * p.scale_weight;
+            if (cw > 0.0f) {
+                const glm::vec3& a = p.scales[seg.first];
+                lerp(channel::scale, acc.value.scale, hold ? a : a + (p.scales[seg.second] - a) * f, cw, scale_tag{});
+            }
+        }
+    }
+
     template <class Blending, class Track, class Params>
     static void blend_variant(variant_slot& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
@@ -4746,8 +5056,14 @@ public:
             for (auto& inst : instances) bind(a, root, inst);
             return;
         }
-        for (auto& inst : instances)
-            if (!inst.is_bound()) bind(a, root, inst);
+        for (auto& inst : instances) {
+            if (!inst.is_bound()) {
+                bind(a, root, inst);
+            } else if (inst.plan_stale) {
+                inst.plan = inst.params.animation()->sampling_plan();
+                inst.plan_stale = false;
+            }
+        }
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once.
@@ -4763,6 +5079,8 @@ public:
         inst.transform_targets.assign(transform_count, target_handle{});
         inst.variant_targets.assign(variant_count, target_handle{});
         inst.bound = true;
+        inst.plan = clip.sampling_plan();
+        inst.plan_stale = false;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
         node_handle search_root = root;
@@ -4784,6 +5102,11 @@ public:
                 inst.transform_targets[j] =
                     resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
             ++j;
+        }
+        inst.node_tracks = inst.bone_tracks = 0;
+        for (const target_handle& t : inst.transform_targets) {
+            if (t.kind == target_kind::node) ++inst.node_tracks;
+            if (t.kind == target_kind::bone) ++inst.bone_tracks;
         }
         j = 0;
         for (const auto& track : clip.variant_tracks()) {
