@@ -5,6 +5,7 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
 
 #include <memory>
@@ -198,4 +199,30 @@ TEST_CASE_FIXTURE(plan_fixture, "tracks with equal key times share a search and 
     CHECK(na.local_transform().position == glm::vec3(1.5f, 0, 0));
     CHECK(nb.local_transform().position == glm::vec3(7, 0, 0));  // 10 + (4 - 10) * 0.5
     CHECK(position() == glm::vec3(0, 6, 0));
+}
+
+TEST_CASE_FIXTURE(plan_fixture,
+                  "after a track changed, one update fetches a new plan and later ones allocate nothing") {
+    auto& track = clip->add_transform_track("", channel::position | channel::rotation);
+    for (int k = 0; k <= 10; ++k)
+        REQUIRE(track.add_key({0.1f * static_cast<float>(k), {static_cast<float>(k), 0, 0}, glm::quat(1, 0, 0, 0)}));
+    REQUIRE(controller.add_animation(anim::animation_parameters(clip).set_looped()) != anim::npos);
+    for (int i = 0; i < 10; ++i) REQUIRE(controller.update(0.01f));
+    REQUIRE(track.set_weight(channel::rotation, 0.5f));  // a change of the plan's inputs only
+    auto& counting = anim_test::counting_allocations();
+    auto& allocations = anim_test::allocation_count();
+    REQUIRE(controller.update(0.01f));  // samples the changed track by itself
+    REQUIRE(controller.update(0.01f));  // its refresh fetches the new plan (that allocates)
+    allocations = 0;
+    counting = true;
+    bool ok = true;
+    for (int i = 0; i < 100; ++i) ok = controller.update(0.01f).ok() && ok;
+    counting = false;
+    CHECK(ok);
+    CHECK(allocations.load() == 0);
+    // The instance holds the animation's current plan: the cache, the instance and this copy.
+    CHECK(clip->sampling_plan().use_count() == 3);
+    // Looped at 0.01 s per update: 112 updates, 1.12 s, wrapped to 0.12 s, a fifth of the
+    // way from the key at 0.1 s (x = 1) to the one at 0.2 s (x = 2).
+    CHECK(position().x == doctest::Approx(1.2f));
 }
