@@ -4816,11 +4816,24 @@ private:
 
     /// Scales q to unit length; false if it has none (zero or not finite).
     static bool normalise(glm::quat& q) noexcept {
+#if ANIM_FAST_SLERP_SSE
+        // glm::dot's sum, (w w + x x) + (y y + z z), on SSE2 (float addition commutes, so the
+        // result is the same to the bit), then the same scaling.
+        const __m128 v = _mm_loadu_ps(reinterpret_cast<const float*>(&q));
+        const __m128 squares = _mm_mul_ps(v, v);
+        const __m128 pairs = _mm_add_ps(squares, _mm_shuffle_ps(squares, squares, _MM_SHUFFLE(2, 1, 0, 3)));
+        const float length2 = _mm_cvtss_f32(_mm_add_ss(pairs, _mm_movehl_ps(pairs, pairs)));
+        if (length2 > 1e-6f && length2 < 1e6f) {  // the usual case: no overflow or underflow possible
+            _mm_storeu_ps(reinterpret_cast<float*>(&q), _mm_mul_ps(v, _mm_set1_ps(1.0f / std::sqrt(length2))));
+            return true;
+        }
+#else
         const float length2 = glm::dot(q, q);
         if (length2 > 1e-6f && length2 < 1e6f) {  // the usual case: no overflow or underflow possible
             q = q * (1.0f / std::sqrt(length2));
             return true;
         }
+#endif
         if (!is_finite(q)) return false;
         const float big = std::max(std::max(std::abs(q.w), std::abs(q.x)), std::max(std::abs(q.y), std::abs(q.z)));
         if (!(big > 0.0f)) return false;
@@ -4835,6 +4848,24 @@ private:
 
     /// Drops the written channels whose value is not finite; false if any was dropped.
     static bool sanitise(transform& value, channel& written) noexcept {
+#if ANIM_FAST_SLERP_SSE
+        // The usual case, all three channels written and finite, in one test of the ten floats
+        // (x - x is 0 only for finite x); then only the rotation may still fail.
+        static_assert(sizeof(transform) == 10 * sizeof(float));
+        if (written == channel::all) {
+            const float* f = reinterpret_cast<const float*>(&value);
+            const __m128 a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 4), c = _mm_loadu_ps(f + 6);
+            const __m128 zero = _mm_setzero_ps();
+            const __m128 finite_lanes =
+                _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(a, a), zero), _mm_cmpeq_ps(_mm_sub_ps(b, b), zero)),
+                           _mm_cmpeq_ps(_mm_sub_ps(c, c), zero));
+            if (_mm_movemask_ps(finite_lanes) == 0xF) {
+                if (normalise(value.rotation)) return true;
+                written = channel::position | channel::scale;
+                return false;
+            }
+        }
+#endif
         bool ok = true;
         const auto drop = [&](channel c) {
             written = static_cast<channel>(static_cast<std::uint8_t>(written) & ~static_cast<std::uint8_t>(c));
