@@ -9,6 +9,7 @@
 #include "../examples/thread_pool.hpp"
 #include "allocation_counter.hpp"
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,5 +86,53 @@ TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady sta
     CHECK(ok);
     CHECK(frame_allocations == 0);
     // 210 frames of 1/8 s (exact in binary) on a 1 s loop end at time 0.25: key 1, x = 1.
+    for (const auto* bone : first_bones) CHECK(bone->local_transform().position.x == doctest::Approx(1.0f));
+}
+
+TEST_CASE("thread pool: update_controllers and update_and_evaluate_bones allocate nothing per frame") {
+    constexpr int characters = 24;
+    constexpr int bones = 3;
+    auto wave = std::make_shared<anim::animation>("wave");
+    REQUIRE(wave->set_length(1.0f));
+    for (int b = 0; b < bones; ++b) {
+        auto& track = wave->add_transform_track("bone" + std::to_string(b));
+        for (int k = 0; k < 5; ++k)
+            REQUIRE(track.add_key({static_cast<float>(k) * 0.25f, glm::vec3(static_cast<float>(k), 0.0f, 0.0f),
+                                   glm::angleAxis(static_cast<float>(k) * 0.25f, glm::vec3(0, 0, 1))}));
+    }
+    REQUIRE(wave->add_trigger(0.5f, 1.0f));  // fired events must not allocate either
+
+    anim::scene scene;
+    std::vector<std::unique_ptr<deferred_controller>> controllers;
+    std::vector<anim::scene_node*> first_bones;
+    std::atomic<int> fired{0};
+    for (int c = 0; c < characters; ++c) {
+        const anim_test::character character = anim_test::make_character(scene, "character" + std::to_string(c), bones);
+        first_bones.push_back(character.bones[0]);
+        auto& ctrl = *controllers.emplace_back(std::make_unique<deferred_controller>(scene, *character.actor));
+        ctrl.play_new(anim::animation_parameters(wave).set_looped());
+        ctrl.set_trigger_callback(
+            [&fired](deferred_controller&, const deferred_controller::trigger_event&) { ++fired; });
+    }
+
+    example::thread_pool pool(1);  // one worker + the calling thread
+    const example::thread_pool_executor executor{pool};
+    const auto frame = [&](int i) {
+        // Alternate the two entry points; each frame advances every controller once.
+        if (i % 2 == 0) return anim::update_and_evaluate_bones(controllers, 0.125f, executor).ok();
+        const bool ok = anim::update_controllers(controllers, 0.125f, executor).ok();
+        anim::evaluate_bones(controllers, executor);
+        return ok;
+    };
+    for (int i = 0; i < 10; ++i) REQUIRE(frame(i));  // warm-up
+
+    bool ok = true;
+    const std::size_t frame_allocations = allocations_during([&] {
+        for (int i = 0; i < 200; ++i) ok = frame(i) && ok;
+    });
+    CHECK(ok);
+    CHECK(frame_allocations == 0);
+    // 210 frames of 1/8 s on a 1 s loop from 0: time 26.25, the trigger at 0.5 crossed 26 times.
+    CHECK(fired.load() == 26 * characters);
     for (const auto* bone : first_bones) CHECK(bone->local_transform().position.x == doctest::Approx(1.0f));
 }

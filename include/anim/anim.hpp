@@ -31,6 +31,8 @@
 
 #include <anim/executors/serial_executor.hpp>
 #include <anim/executors/evaluate_bones.hpp>
+#include <anim/executors/update_report.hpp>
+#include <anim/executors/update_controllers.hpp>
 
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>
