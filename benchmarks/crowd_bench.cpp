@@ -7,8 +7,9 @@
 //   reference_loop a hand-written loop: clip keys in per-channel arrays, one cursor per clip
 //                  and character, lerp/nlerp, blend into a pose array (the in-run peer,
 //                  standing in for ozz-animation, which is not installable here)
-// One iteration is one frame: update() every controller, then anim::evaluate_bones through a
-// thread-pool executor (controllers defer bone evaluation). The summary prints ns per
+// One iteration is one frame: anim::update_and_evaluate_bones, i.e. update() and then the
+// deferred bone evaluation of each character as one job, serially or through a thread-pool
+// executor. The summary prints ns per
 // joint-instance (characters x 67 joints x 2 clip instances) and ms per frame.
 
 #include "crowd_data.hpp"
@@ -116,13 +117,13 @@ void play_both(Controller& ctrl, std::size_t i) {
                           .set_time(start_time(i, c)));
 }
 
+/// One frame: each character is one job, update() and then its bones, on the calling thread
+/// (serial executor) or spread over the pool in chunks of characters.
 template <class Controllers>
 void step_frame(Controllers& controllers, const example::thread_pool_executor* pool) {
-    for (auto& c : controllers) c->update(dt).ignore();
-    if (pool)
-        anim::evaluate_bones(controllers, *pool);
-    else
-        anim::evaluate_bones(controllers);
+    const anim::update_report report = pool ? anim::update_and_evaluate_bones(controllers, dt, *pool)
+                                            : anim::update_and_evaluate_bones(controllers, dt);
+    if (!report) std::fprintf(stderr, "crowd_bench: %s\n", report.first_error().message().c_str());
 }
 
 struct embedded_crowd final : crowd {
@@ -337,6 +338,27 @@ bool variants_agree() {
             if (!close(r, a) || !close(r, e)) {
                 std::fprintf(stderr, "crowd_bench: character %zu joint %zu (%s) differs between variants\n", i, j,
                              joints()[j].name);
+                return false;
+            }
+        }
+    // The 2-thread frame must give the serial frame's poses bit for bit.
+    const example::thread_pool_executor executor{pool()};
+    embedded_crowd embedded_threaded(count);
+    pose_array_crowd array_threaded(count);
+    for (int f = 0; f < 45; ++f) {
+        embedded_threaded.frame(&executor);
+        array_threaded.frame(&executor);
+    }
+    for (std::size_t i = 0; i < count; ++i)
+        for (std::size_t j = 0; j < joint_count; ++j) {
+            const auto pose_of = [&](embedded_crowd& e) {
+                return e.controllers[i]->adapter().bone_pose(e.controllers[i]->adapter().skeleton(e.actors[i]), j);
+            };
+            const anim::transform serial = pose_of(embedded), threaded = pose_of(embedded_threaded);
+            if (std::memcmp(&serial, &threaded, sizeof serial) != 0 ||
+                std::memcmp(&array.characters[i].pose[j], &array_threaded.characters[i].pose[j],
+                            sizeof(anim::transform)) != 0) {
+                std::fprintf(stderr, "crowd_bench: character %zu joint %zu differs between 1 and 2 threads\n", i, j);
                 return false;
             }
         }

@@ -96,10 +96,6 @@ void check_hand_values(const Crowd& c, int frames) {
     }
 }
 
-}  // namespace executor_update_test
-
-using namespace executor_update_test;
-
 TEST_CASE("update_controllers on a 2-thread pool leaves every node as serial updates do, bit for bit") {
     constexpr int characters = 48, frames = 10;
     example::thread_pool pool(1);  // one worker + the calling thread
@@ -221,3 +217,5 @@ TEST_CASE("update_controllers on an empty range does nothing and reports success
     CHECK(r.first_failed() == anim::npos);
     CHECK(r.first_error().ok());
 }
+
+}  // namespace executor_update_test

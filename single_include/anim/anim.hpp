@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (56 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (58 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -2788,6 +2788,143 @@ void evaluate_bones(Range& controllers, Executor&& executor = {}) {
 
 }  // namespace anim
 // ---- end anim/executors/evaluate_bones.hpp ----
+// ---- begin anim/executors/update_report.hpp ----
+// What updating many controllers at once reports (docs/design.md, "Updating many
+// controllers"): how many update() calls failed and the error of the failing controller with
+// the lowest position in the range, which does not depend on how the jobs were scheduled.
+
+
+#include <atomic>
+#include <cstddef>
+#include <utility>
+
+namespace anim {
+
+namespace detail {
+struct update_collector;
+}
+
+class [[nodiscard]] update_report {
+public:
+    /// ok() when every controller's update() succeeded.
+    bool ok() const noexcept { return failed_ == 0; }
+    explicit operator bool() const noexcept { return ok(); }
+    /// How many controllers' update() returned an error.
+    std::size_t failed() const noexcept { return failed_; }
+    /// Position in the range of the failing controller that comes first, npos if none failed.
+    std::size_t first_failed() const noexcept { return first_failed_; }
+    /// The status that controller's update() returned (ok if none failed).
+    const status& first_error() const noexcept { return first_error_; }
+    /// Says that ignoring the outcome is meant (each controller also keeps its own error in
+    /// last_error() and passes it to its error callback).
+    void ignore() const noexcept {}
+
+private:
+    friend struct detail::update_collector;
+
+    std::size_t failed_ = 0;
+    std::size_t first_failed_ = npos;
+    status first_error_;
+};
+
+namespace detail {
+
+/// Collects the failures of concurrent update() calls without allocating: a counter, and a
+/// spin lock held only while the lowest failing position and its status are moved in.
+struct update_collector {
+    std::atomic<std::size_t> failed{0};
+    std::atomic_flag busy = ATOMIC_FLAG_INIT;
+    std::size_t first = npos;
+    status error;
+
+    void record(std::size_t position, status s) noexcept {
+        failed.fetch_add(1, std::memory_order_relaxed);
+        while (busy.test_and_set(std::memory_order_acquire)) busy.wait(true, std::memory_order_relaxed);
+        if (position < first) {
+            first = position;
+            error = std::move(s);
+        }
+        busy.clear(std::memory_order_release);
+        busy.notify_one();
+    }
+
+    /// Only once every job has finished (the executor's run() has returned).
+    update_report report() noexcept {
+        update_report r;
+        r.failed_ = failed.load(std::memory_order_relaxed);
+        r.first_failed_ = first;
+        r.first_error_ = std::move(error);
+        return r;
+    }
+};
+
+}  // namespace detail
+}  // namespace anim
+// ---- end anim/executors/update_report.hpp ----
+// ---- begin anim/executors/update_controllers.hpp ----
+// Updates many controllers through an executor, e.g. a thread pool (docs/design.md,
+// "Updating many controllers"), optionally evaluating each one's bones in the same job so
+// that a character is one job and its data stays in one core's cache.
+//
+// Concurrent updates are safe only for controllers that animate disjoint parts of the scene
+// and while nothing else changes the scene's structure or the animations they play; the rule
+// is spelled out in the docs. Failures are counted, the others still update.
+
+
+#include <cstddef>
+#include <iterator>
+#include <type_traits>
+
+namespace anim {
+
+namespace detail {
+/// Whether update_and_evaluate_bones has to call evaluate_bones() itself: not for controllers
+/// whose update() already evaluates the bones (their policies do not defer it).
+template <class Controller>
+constexpr bool evaluates_bones_separately() {
+    if constexpr (requires { Controller::policies::defer_bone_evaluation; })
+        return Controller::policies::defer_bone_evaluation;
+    else
+        return true;
+}
+
+template <bool WithBones, class Range, class Executor>
+update_report update_each(Range& controllers, float dt, Executor& executor) {
+    const auto first = std::begin(controllers);
+    const auto count = static_cast<std::size_t>(std::size(controllers));
+    update_collector failures;
+    executor.run(count, [&](std::size_t i) {
+        auto& controller = deref(first[static_cast<std::ptrdiff_t>(i)]);
+        if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
+        if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
+            controller.evaluate_bones();
+    });
+    return failures.report();
+}
+}  // namespace detail
+
+/// Calls update(dt) once on every controller of `controllers` (a random-access range of
+/// controllers, or of pointers or smart pointers to them), through `executor`. A controller
+/// whose update() fails changes as that call documents (usually not at all) and the others
+/// still update; the report counts the failures and holds the error of the first failing
+/// position.
+template <class Range, class Executor = serial_executor>
+requires bone_executor<std::remove_cvref_t<Executor>> update_report update_controllers(Range& controllers, float dt,
+                                                                                       Executor&& executor = {}) {
+    return detail::update_each<false>(controllers, dt, executor);
+}
+
+/// update(dt) and then evaluate_bones() for each controller in one job: the same poses as
+/// update_controllers followed by evaluate_bones (bones are evaluated also when update()
+/// failed, as evaluate_bones would), with one pass over the range instead of two.
+template <class Range, class Executor = serial_executor>
+requires bone_executor<std::remove_cvref_t<Executor>> update_report
+update_and_evaluate_bones(Range& controllers, float dt, Executor&& executor = {}) {
+    return detail::update_each<true>(controllers, dt, executor);
+}
+
+}  // namespace anim
+// ---- end anim/executors/update_controllers.hpp ----
 
 // ---- begin anim/scene/attribute_path.hpp ----
 // Parses variant track names of the form
