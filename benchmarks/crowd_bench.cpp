@@ -20,6 +20,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -29,7 +30,10 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
+
+#include <time.h>
 
 namespace {
 
@@ -312,6 +316,71 @@ void run_frames(std::size_t count, int frames) {
     std::printf("%d frames x %zu joint-instances per variant, 1 thread\n", frames, count * joint_count * 2);
 }
 
+// --- where a 2-thread frame's time goes (docs/benchmarks.md, "Parallel frame") -------------
+
+double thread_cpu_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+/// Like thread_pool_executor, but adds each chunk's CPU time to its thread's account (slot 0
+/// the calling thread, slot 1 the worker). CPU time does not count time the thread spent
+/// preempted, so the busiest thread's account estimates a 2-thread frame on 2 free cores.
+struct cpu_accounting_executor {
+    std::thread::id caller;
+    std::array<double, 2>* account;
+    template <class Job>
+    void run(std::size_t count, Job&& job) const {
+        const std::size_t chunks = std::min<std::size_t>(count, (pool().size() + 1) * 4);
+        if (chunks == 0) return;
+        const std::size_t per_chunk = (count + chunks - 1) / chunks;
+        pool().parallel_for(chunks, [&](std::size_t c) {
+            const double start = thread_cpu_ms();
+            for (std::size_t i = c * per_chunk; i < std::min(count, (c + 1) * per_chunk); ++i) job(i);
+            (*account)[std::this_thread::get_id() == caller ? 0 : 1] += thread_cpu_ms() - start;
+        });
+    }
+};
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+/// Per-thread CPU time of `frames` frames of `count` characters, medians: the serial frame,
+/// the former frame structure (update() of every controller on the calling thread, then
+/// evaluate_bones over the pool) and the current one (update_and_evaluate_bones on the pool).
+template <class Crowd>
+void print_thread_split(const char* variant, std::size_t count, int frames) {
+    Crowd c(count);
+    std::vector<double> serial, before_busiest, before_total, now_busiest, now_total;
+    for (int f = 0; f < frames; ++f) {
+        double start = thread_cpu_ms();
+        c.frame(nullptr);
+        serial.push_back(thread_cpu_ms() - start);
+
+        std::array<double, 2> account{};
+        const cpu_accounting_executor executor{std::this_thread::get_id(), &account};
+        start = thread_cpu_ms();
+        for (auto& controller : c.controllers) controller->update(dt).ignore();
+        const double update = thread_cpu_ms() - start;
+        anim::evaluate_bones(c.controllers, executor);
+        before_busiest.push_back(update + std::max(account[0], account[1]));
+        before_total.push_back(update + account[0] + account[1]);
+
+        account = {};
+        anim::update_and_evaluate_bones(c.controllers, dt, executor).ignore();
+        now_busiest.push_back(std::max(account[0], account[1]));
+        now_total.push_back(account[0] + account[1]);
+    }
+    std::printf(
+        "%-10s %6zu chars: serial frame %.1f ms CPU | 2 threads, update loop then bones: busiest thread %.1f "
+        "ms (total %.1f) | update_and_evaluate_bones: busiest thread %.1f ms (total %.1f)\n",
+        variant, count, median(serial), median(before_busiest), median(before_total), median(now_busiest),
+        median(now_total));
+}
+
 /// The variants must compute the same poses, or the comparison means nothing: a few frames
 /// of a small crowd, every joint compared (the reference blends rotations by nlerp, anim by
 /// slerp; at a factor of 0.5 they differ by far less than the tolerance).
@@ -369,6 +438,13 @@ bool variants_agree() {
 
 int main(int argc, char** argv) {
     if (!variants_agree()) return 1;
+    // --thread-split[=C]: per-thread CPU time of the 2-thread frame (docs/benchmarks.md).
+    if (argc >= 2 && std::strncmp(argv[1], "--thread-split", 14) == 0) {
+        const auto count = argv[1][14] == '=' ? static_cast<std::size_t>(std::atol(argv[1] + 15)) : 10000;
+        print_thread_split<embedded_crowd>("embedded", count, 21);
+        print_thread_split<pose_array_crowd>("pose_array", count, 21);
+        return 0;
+    }
     // --frames=N [--chars=C]: no timing, N serial frames of each variant for callgrind.
     if (argc >= 2 && std::strncmp(argv[1], "--frames=", 9) == 0) {
         const bool chars_given = argc >= 3 && std::strncmp(argv[2], "--chars=", 8) == 0;
