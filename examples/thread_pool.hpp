@@ -7,14 +7,21 @@
 // that knows its type (the job lives on the caller's stack and outlives the call, because
 // run() waits for every worker). A std::function would allocate once per frame as soon as
 // the job's captures exceed its small-buffer size.
+//
+// A job that throws (built with exceptions): the jobs not started yet are skipped, run() waits
+// for the running ones and then rethrows the first exception on the calling thread, and the
+// pool stays usable. Without this a throw on the calling thread would leave the workers
+// running a job that no longer exists, and one on a worker would end the program.
 
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace example {
@@ -48,6 +55,7 @@ public:
             job_ = &erased;
             count_ = count;
             next_.store(0);
+            failed_.store(false);
             pending_ = count;
             ++generation_;
         }
@@ -58,6 +66,9 @@ public:
         // Also wait for workers still inside drain(), so none can touch `job` after we return.
         done_.wait(lock, [this] { return pending_ == 0 && active_ == 0; });
         job_ = nullptr;
+#if defined(__cpp_exceptions)
+        if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+#endif
     }
 
 private:
@@ -67,13 +78,29 @@ private:
         void (*call)(const void*, std::size_t);
     };
 
-    std::size_t drain(const erased_job& job, std::size_t count) {
+    /// Runs the indices it claims; returns how many it claimed, run or skipped after a throw,
+    /// so that the pending count still reaches zero.
+    std::size_t drain(const erased_job& job, std::size_t count) noexcept {
         std::size_t finished = 0;
         for (std::size_t i; (i = next_.fetch_add(1)) < count;) {
-            job.call(job.object, i);
+            if (!failed_.load(std::memory_order_relaxed)) run_one(job, i);
             ++finished;
         }
         return finished;
+    }
+
+    void run_one(const erased_job& job, std::size_t i) noexcept {
+#if defined(__cpp_exceptions)
+        try {
+            job.call(job.object, i);
+        } catch (...) {
+            failed_.store(true, std::memory_order_relaxed);
+            std::lock_guard lock(mutex_);
+            if (!error_) error_ = std::current_exception();
+        }
+#else
+        job.call(job.object, i);
+#endif
     }
 
     void work() {
@@ -104,6 +131,8 @@ private:
     const erased_job* job_ = nullptr;
     std::size_t count_ = 0;
     std::atomic<std::size_t> next_{0};
+    std::atomic<bool> failed_{false};  ///< a job of the current call threw: skip the rest
+    std::exception_ptr error_;         ///< the first exception of the current call (guarded by mutex_)
     std::size_t pending_ = 0;
     std::size_t active_ = 0;
     std::size_t generation_ = 0;

@@ -8,9 +8,12 @@
 
 #include "../examples/thread_pool.hpp"
 
+#include <atomic>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace executor_update_test {
@@ -216,6 +219,62 @@ TEST_CASE("update_controllers on an empty range does nothing and reports success
     CHECK(r.failed() == 0);
     CHECK(r.first_failed() == anim::npos);
     CHECK(r.first_error().ok());
+}
+
+TEST_CASE("an exception from a callback on a pool thread reaches the caller, and the pool stays usable") {
+    constexpr int characters = 32;
+    example::thread_pool pool(1);
+    const example::thread_pool_executor executor{pool};
+    crowd<deferred_controller> c(characters);
+    // Character 29 (in the last chunk, which either thread may take) throws at the trigger.
+    int thrown = 0;
+    c.controllers[29]->set_trigger_callback([&](deferred_controller&, const deferred_controller::trigger_event&) {
+        ++thrown;
+        throw std::runtime_error("trigger callback of character 29");
+    });
+    bool caught = false;
+    for (int f = 0; f < 10 && !caught; ++f) {
+        try {
+            anim::update_and_evaluate_bones(c.controllers, dt, executor).ignore();
+        } catch (const std::runtime_error& e) {
+            caught = true;
+            CHECK(std::string(e.what()) == "trigger callback of character 29");
+        }
+    }
+    CHECK(caught);
+    CHECK(thrown == 1);
+    // The pool and the controllers go on: with the callback gone every update succeeds, and
+    // character 29 (whose update threw after moving its instances) shows its new time.
+    c.controllers[29]->set_trigger_callback(nullptr);
+    const double before = c.controllers[29]->get_animation_parameters(0)->get_time_precise();
+    CHECK(anim::update_and_evaluate_bones(c.controllers, dt, executor).ok());
+    CHECK(c.controllers[29]->get_animation_parameters(0)->get_time_precise() == doctest::Approx(before + dt));
+}
+
+TEST_CASE("the example pool rethrows on the caller when jobs on both threads throw") {
+    example::thread_pool pool(1);
+    std::atomic<int> inside{0};
+    std::atomic<int> ran{0};
+    const auto job = [&](std::size_t i) {
+        ++ran;
+        ++inside;
+        while (inside.load() < 2) std::this_thread::yield();  // both threads are in a job
+        throw std::runtime_error("job " + std::to_string(i));
+    };
+    bool caught = false;
+    try {
+        pool.parallel_for(2, job);
+    } catch (const std::runtime_error& e) {
+        caught = true;
+        const std::string what = e.what();
+        CHECK((what == "job 0" || what == "job 1"));
+    }
+    CHECK(caught);
+    CHECK(ran.load() == 2);
+    // Still usable, and a call after a failed one runs every job again.
+    std::atomic<int> sum{0};
+    pool.parallel_for(100, [&](std::size_t i) { sum += static_cast<int>(i); });
+    CHECK(sum.load() == 4950);
 }
 
 }  // namespace executor_update_test
