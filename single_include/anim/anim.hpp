@@ -5217,9 +5217,7 @@ public:
     /// Animates `node` and its descendants through `adapter`. A null node, or one the
     /// adapter says is not in its scene, leaves the controller detached: node_status() and
     /// last_error() say why, and update(), apply() and add_animation() fail.
-    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {
-        attach();
-    }
+    basic_animation_controller(Adapter adapter, node_handle node);
 
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
@@ -5238,18 +5236,15 @@ public:
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
+    ~basic_animation_controller();
 
     Adapter& adapter() noexcept { return adapter_; }
     node_handle node() const noexcept { return node_; }
 
     /// Callbacks may replace or clear themselves while they run: the running one is kept
     /// alive until it returns, the new one is used from the next event.
-    void set_trigger_callback(trigger_callback callback) {
-        on_trigger_ = callback ? std::make_shared<const trigger_callback>(std::move(callback)) : nullptr;
-    }
-    void set_error_callback(error_callback callback) {
-        on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
-    }
+    void set_trigger_callback(trigger_callback callback);
+    void set_error_callback(error_callback callback);
     /// The status of the most recent failed call (ok if none failed yet).
     const status& last_error() const noexcept { return last_error_; }
     /// Ok while the controller's node is usable: not null, in the adapter's scene and not
@@ -5265,58 +5260,24 @@ public:
 
     /// The parameters at list position `index`, or "none" (has_value() false, null
     /// animation) when out of range.
-    parameters_lookup<parameters> get_animation_parameters(std::size_t index) const {
-        if (index >= instances_.size()) return {};
-        return parameters_lookup<parameters>(instances_[index].params);
-    }
+    parameters_lookup<parameters> get_animation_parameters(std::size_t index) const;
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.
-    std::size_t add_animation(parameters p) { return add_as("add_animation", std::move(p)); }
+    std::size_t add_animation(parameters p);
 
     /// Replaces the parameters of instance `index`; animation and instance index must stay.
-    status update_animation(std::size_t index, const parameters& p) {
-        if (index >= instances_.size()) return fail(detail::out_of_range("update_animation", index));
-        auto& inst = instances_[index];
-        if (p.animation() != inst.params.animation())
-            return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
-                                                     " plays another animation; the animation cannot change"});
-        if (p.instance_index != inst.params.instance_index)
-            return fail({errc::invalid_argument, "update_animation: instance index of instance " +
-                                                     std::to_string(index) + " is " +
-                                                     std::to_string(inst.params.instance_index) +
-                                                     " and cannot change to " + std::to_string(p.instance_index)});
-        if (auto s = p.validate(); !s) return fail(std::move(s));
-        const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
-        if (p.layer != inst.params.layer) order_dirty_ = true;
-        inst.params = p;
-        if (rebind) inst.bound = false;
-        return {};
-    }
+    status update_animation(std::size_t index, const parameters& p);
 
     /// Removes instance `index` at once.
-    status remove_animation(std::size_t index) {
-        if (index >= instances_.size()) return fail(detail::out_of_range("remove_animation", index));
-        release_instance_index(instances_[index]);
-        instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
-        order_dirty_ = true;
-        return {};
-    }
+    status remove_animation(std::size_t index);
 
     // --- medium-level API --------------------------------------------------------------
 
     /// Highest list position playing `animation`, or npos.
-    std::size_t find_last_animation(ref clip) const noexcept {
-        for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == clip.get()) return i;
-        return npos;
-    }
+    std::size_t find_last_animation(ref clip) const noexcept;
     /// Highest list position playing `animation` in `layer`, or npos.
-    std::size_t find_last_animation(ref clip, unsigned layer) const noexcept {
-        for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer) return i;
-        return npos;
-    }
+    std::size_t find_last_animation(ref clip, unsigned layer) const noexcept;
     parameters_lookup<parameters> get_last_animation_parameters(ref clip) const {
         return get_animation_parameters(find_last_animation(clip));
     }
@@ -5324,170 +5285,47 @@ public:
 
     /// Appends a new instance; with fade > 0 it starts at weight 0 and reaches its target
     /// weight in `fade` seconds.
-    std::size_t play_new(parameters p, float fade = 0.0f) { return play_new_as("play_new", std::move(p), fade); }
+    std::size_t play_new(parameters p, float fade = 0.0f);
 
-    std::size_t play_new_exclusive(parameters p, float fade = 0.0f) {
-        const unsigned layer = p.layer;
-        const std::size_t index = play_new_as("play_new_exclusive", std::move(p), fade);
-        if (index != npos) stop_layer_except(layer, index, fade);
-        return index;
-    }
+    std::size_t play_new_exclusive(parameters p, float fade = 0.0f);
 
     /// Reuses the last instance of p's animation in p's layer (taking p's speed, its
     /// remove-on-zero-weight flag and fading to its target weight), or plays a new one.
-    std::size_t play_existing(const parameters& p, float fade = 0.0f) {
-        return play_existing_as("play_existing", p, fade);
-    }
+    std::size_t play_existing(const parameters& p, float fade = 0.0f);
 
-    std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f) {
-        const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
-        if (index != npos) stop_layer_except(p.layer, index, fade);
-        return index;
-    }
+    std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f);
 
     /// Fades the last instance of `animation` to `weight` over `time` seconds.
-    bool fade(ref clip, float weight, float time) {
-        if (auto s = detail::check_finite("fade", "weight", weight); !s) return failed(std::move(s), false);
-        if (auto s = detail::check_fade("fade", time); !s) return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (!p) return false;
-        p->target_weight = weight;
-        p->target_weight_delay = time;
-        return true;
-    }
+    bool fade(ref clip, float weight, float time);
 
     /// Fades out and removes the last instance of `animation`.
-    bool stop(ref clip, float fade = 0.0f) {
-        if (auto s = detail::check_fade("stop", fade); !s) return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (p) remove_delayed(*p, fade);
-        return p != nullptr;
-    }
+    bool stop(ref clip, float fade = 0.0f);
     /// Fades out and removes every instance in `layer`; returns how many.
-    std::size_t stop_layer(unsigned layer, float fade = 0.0f) {
-        return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; });
-    }
+    std::size_t stop_layer(unsigned layer, float fade = 0.0f);
     /// Like stop_layer but keeps the instance at list position `except`, which must exist
     /// (out of range is an error and stops nothing).
-    std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
-        if (except >= instances_.size())
-            return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
-        return stop_if("stop_layer_except", fade,
-                       [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
-    }
-    std::size_t stop_all(float fade = 0.0f) {
-        return stop_if("stop_all", fade, [](std::size_t) { return true; });
-    }
+    std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f);
+    std::size_t stop_all(float fade = 0.0f);
 
-    bool update_animation_time(ref clip, float time) {
-        if (auto s = detail::check_finite("update_animation_time", "time", time); !s)
-            return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (p) p->set_time(time);
-        return p != nullptr;
-    }
+    bool update_animation_time(ref clip, float time);
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
-    bool update_animation_weight(ref clip, float weight, float fade = 0.0f) {
-        if (auto s = detail::check_finite("update_animation_weight", "weight", weight); !s)
-            return failed(std::move(s), false);
-        if (auto s = detail::check_fade("update_animation_weight", fade); !s) return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (!p) return false;
-        if (fade > 0.0f) {
-            p->target_weight = weight;
-            p->target_weight_delay = fade;
-        } else {
-            p->weight = p->target_weight = weight;
-            p->target_weight_delay = 0.0f;
-        }
-        return true;
-    }
-    bool update_animation_speed(ref clip, float speed) {
-        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s)
-            return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (p) p->speed = speed;
-        return p != nullptr;
-    }
+    bool update_animation_weight(ref clip, float weight, float fade = 0.0f);
+    bool update_animation_speed(ref clip, float speed);
 
     // --- update ----------------------------------------------------------------------------
 
     /// Advances every instance by dt seconds (docs/controller_api.md, "One update"), applies them to the scene and then
     /// reports crossed triggers. dt must be finite and >= 0; otherwise nothing changes.
-    status update(float dt) {
-        if (!std::isfinite(dt) || dt < 0.0f)
-            return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
-        if (update_depth_ == 0) {
-            nested_updates_ = 0;
-        } else if (nested_updates_ >= max_nested_updates) {
-            return fail({errc::invalid_state, "update: called from callbacks more than " +
-                                                  std::to_string(max_nested_updates) +
-                                                  " times during one update; ignored"});
-        } else {
-            ++nested_updates_;
-        }
-        if (auto s = check_node("update"); !s) return s;
-        ++update_depth_;
-        const scope_exit leave{[this] { --update_depth_; }};
-        if (!firing_) pending_triggers_.clear();
-        for (auto& inst : instances_) {
-            const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
-            if (result.step.moved) collect_triggers(inst.params, result.step);
-            inst.remove = result.remove;
-        }
-        const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
-            if (inst.remove) release_instance_index(inst);
-            return inst.remove;
-        });
-        if (removed > 0) order_dirty_ = true;
-
-        const status applied = apply();
-
-        // Callbacks may change the controller, even update it: they run from a second buffer,
-        // and events of a nested update() are fired by this outer loop once it finishes.
-        if (!firing_) {
-            firing_ = true;
-            // Also when a callback throws: the batch is dropped and later triggers fire.
-            const scope_exit done{[this] {
-                firing_ = false;
-                firing_triggers_.clear();
-                pending_triggers_.clear();
-            }};
-            while (!pending_triggers_.empty()) {
-                firing_triggers_.swap(pending_triggers_);
-                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) fire(firing_triggers_[k]);
-                firing_triggers_.clear();
-            }
-        }
-        if (!firing_) reserve_trigger_events();
-        return applied;
-    }
+    status update(float dt);
 
     /// Applies the current state to the scene without advancing time. Fails (writing
     /// nothing) when the controller's node is gone.
-    status apply() {
-        if (auto s = check_node("apply"); !s) return s;
-        bindings_.refresh(adapter_, node_, instances_);
-        forward_binding_errors();
-        // The error callback may have changed the list or the scene, even removed our node:
-        // check again and bring the bindings up to date (cheap when nothing changed).
-        if (auto s = check_node("apply"); !s) return s;
-        bindings_.refresh(adapter_, node_, instances_);
-        update_order();  // after the callbacks, which may have changed the list
-        bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
-        forward_binding_errors();
-        if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
-        return {};
-    }
+    status apply();
 
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
     /// instances and skeleton, so different controllers may run it concurrently (it calls
     /// no callback; problems it finds are reported by the next apply()).
-    void evaluate_bones() {
-        if (!node_status_) return;
-        update_order();
-        bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
-    }
+    void evaluate_bones();
 
     // --- replication and snapshots ---------------------------------------------------------
     // Rules in docs/controller.md, "Replication: replace_animations" and "Snapshots".
@@ -5500,28 +5338,17 @@ public:
     /// With elapsed == 0 and fade == 0 the instance list becomes exactly `list`. Afterwards
     /// the list holds the unmatched old instances (old order), then the entries (list order).
     /// Invalid input is rejected with nothing changed.
-    status replace_animations(std::span<const parameters> list, float elapsed, float fade) {
-        return replace_in_layers(list, elapsed, fade, detail::affected_layers{});
-    }
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade);
     /// Same, but only instances in `layers` are matched, faded out or replaced; the others
     /// stay as they are. Every entry must lie in one of `layers`.
     status replace_animations(std::span<const parameters> list, float elapsed, float fade,
-                              std::span<const unsigned> layers) {
-        return replace_in_layers(list, elapsed, fade, detail::affected_layers{layers});
-    }
+                              std::span<const unsigned> layers);
     status replace_animations(std::span<const parameters> list, float elapsed, float fade,
-                              std::initializer_list<unsigned> layers) {
-        return replace_animations(list, elapsed, fade, std::span<const unsigned>(layers.begin(), layers.size()));
-    }
+                              std::initializer_list<unsigned> layers);
 
     /// Every instance's parameters in list order: what a snapshot stores and what
     /// replace_animations(list, 0, 0) restores.
-    std::vector<parameters> get_all_animation_parameters() const {
-        std::vector<parameters> all;
-        all.reserve(instances_.size());
-        for (const auto& inst : instances_) all.push_back(inst.params);
-        return all;
-    }
+    std::vector<parameters> get_all_animation_parameters() const;
 
 private:
     status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
@@ -5626,20 +5453,7 @@ private:
         report_error(std::move(s));
         return value;
     }
-    void attach() {
-        if (node_ == node_handle{}) {
-            node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
-        } else if constexpr (requires {
-                                 { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
-                             }) {
-            node_id_ = adapter_.node_id(node_);
-            checked_version_ = adapter_.structure_version();
-            if (node_id_ == 0)
-                node_status_ = {errc::invalid_argument,
-                                "animation controller: the node is not a node of the adapter's scene"};
-        }
-        last_error_ = node_status_;
-    }
+    void attach();
 
     /// Whether the controller's node is still usable; asked again only when the scene's
     /// structure changed, so it costs one comparison per frame.
@@ -5788,6 +5602,297 @@ private:
     std::uint64_t node_id_ = 0;
     std::uint64_t checked_version_ = 0;
 };
+
+// The calls that do work are defined out of the class body, not inline: with the controller
+// declared `extern template` (separate compilation, docs/build_modes.md) compilers then leave
+// their instantiation to the one implementation unit, whereas GCC still instantiates members
+// defined inside the class body in every unit that calls them.
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::basic_animation_controller(Adapter adapter, node_handle node)
+    : adapter_(std::move(adapter)), node_(node) {
+    attach();
+}
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::~basic_animation_controller() = default;
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::set_trigger_callback(trigger_callback callback) {
+    on_trigger_ = callback ? std::make_shared<const trigger_callback>(std::move(callback)) : nullptr;
+}
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::set_error_callback(error_callback callback) {
+    on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
+}
+
+template <class Adapter, class Policies>
+auto basic_animation_controller<Adapter, Policies>::get_animation_parameters(std::size_t index) const
+    -> parameters_lookup<parameters> {
+    if (index >= instances_.size()) return {};
+    return parameters_lookup<parameters>(instances_[index].params);
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::add_animation(parameters p) {
+    return add_as("add_animation", std::move(p));
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::update_animation(std::size_t index, const parameters& p) {
+    if (index >= instances_.size()) return fail(detail::out_of_range("update_animation", index));
+    auto& inst = instances_[index];
+    if (p.animation() != inst.params.animation())
+        return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
+                                                 " plays another animation; the animation cannot change"});
+    if (p.instance_index != inst.params.instance_index)
+        return fail({errc::invalid_argument, "update_animation: instance index of instance " + std::to_string(index) +
+                                                 " is " + std::to_string(inst.params.instance_index) +
+                                                 " and cannot change to " + std::to_string(p.instance_index)});
+    if (auto s = p.validate(); !s) return fail(std::move(s));
+    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
+    if (p.layer != inst.params.layer) order_dirty_ = true;
+    inst.params = p;
+    if (rebind) inst.bound = false;
+    return {};
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::remove_animation(std::size_t index) {
+    if (index >= instances_.size()) return fail(detail::out_of_range("remove_animation", index));
+    release_instance_index(instances_[index]);
+    instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
+    order_dirty_ = true;
+    return {};
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::find_last_animation(ref clip) const noexcept {
+    for (std::size_t i = instances_.size(); i-- > 0;)
+        if (instances_[i].params.animation().get() == clip.get()) return i;
+    return npos;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::find_last_animation(ref clip,
+                                                                               unsigned layer) const noexcept {
+    for (std::size_t i = instances_.size(); i-- > 0;)
+        if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer) return i;
+    return npos;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_new(parameters p, float fade) {
+    return play_new_as("play_new", std::move(p), fade);
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_new_exclusive(parameters p, float fade) {
+    const unsigned layer = p.layer;
+    const std::size_t index = play_new_as("play_new_exclusive", std::move(p), fade);
+    if (index != npos) stop_layer_except(layer, index, fade);
+    return index;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_existing(const parameters& p, float fade) {
+    return play_existing_as("play_existing", p, fade);
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_existing_exclusive(const parameters& p, float fade) {
+    const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
+    if (index != npos) stop_layer_except(p.layer, index, fade);
+    return index;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::fade(ref clip, float weight, float time) {
+    if (auto s = detail::check_finite("fade", "weight", weight); !s) return failed(std::move(s), false);
+    if (auto s = detail::check_fade("fade", time); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (!p) return false;
+    p->target_weight = weight;
+    p->target_weight_delay = time;
+    return true;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::stop(ref clip, float fade) {
+    if (auto s = detail::check_fade("stop", fade); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (p) remove_delayed(*p, fade);
+    return p != nullptr;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::stop_layer(unsigned layer, float fade) {
+    return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; });
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::stop_layer_except(unsigned layer, std::size_t except,
+                                                                             float fade) {
+    if (except >= instances_.size()) return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
+    return stop_if("stop_layer_except", fade,
+                   [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::stop_all(float fade) {
+    return stop_if("stop_all", fade, [](std::size_t) { return true; });
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::update_animation_time(ref clip, float time) {
+    if (auto s = detail::check_finite("update_animation_time", "time", time); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (p) p->set_time(time);
+    return p != nullptr;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::update_animation_weight(ref clip, float weight, float fade) {
+    if (auto s = detail::check_finite("update_animation_weight", "weight", weight); !s)
+        return failed(std::move(s), false);
+    if (auto s = detail::check_fade("update_animation_weight", fade); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (!p) return false;
+    if (fade > 0.0f) {
+        p->target_weight = weight;
+        p->target_weight_delay = fade;
+    } else {
+        p->weight = p->target_weight = weight;
+        p->target_weight_delay = 0.0f;
+    }
+    return true;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::update_animation_speed(ref clip, float speed) {
+    if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (p) p->speed = speed;
+    return p != nullptr;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::update(float dt) {
+    if (!std::isfinite(dt) || dt < 0.0f)
+        return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
+    if (update_depth_ == 0) {
+        nested_updates_ = 0;
+    } else if (nested_updates_ >= max_nested_updates) {
+        return fail({errc::invalid_state, "update: called from callbacks more than " +
+                                              std::to_string(max_nested_updates) +
+                                              " times during one update; ignored"});
+    } else {
+        ++nested_updates_;
+    }
+    if (auto s = check_node("update"); !s) return s;
+    ++update_depth_;
+    const scope_exit leave{[this] { --update_depth_; }};
+    if (!firing_) pending_triggers_.clear();
+    for (auto& inst : instances_) {
+        const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
+        if (result.step.moved) collect_triggers(inst.params, result.step);
+        inst.remove = result.remove;
+    }
+    const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
+        if (inst.remove) release_instance_index(inst);
+        return inst.remove;
+    });
+    if (removed > 0) order_dirty_ = true;
+
+    const status applied = apply();
+
+    // Callbacks may change the controller, even update it: they run from a second buffer,
+    // and events of a nested update() are fired by this outer loop once it finishes.
+    if (!firing_) {
+        firing_ = true;
+        // Also when a callback throws: the batch is dropped and later triggers fire.
+        const scope_exit done{[this] {
+            firing_ = false;
+            firing_triggers_.clear();
+            pending_triggers_.clear();
+        }};
+        while (!pending_triggers_.empty()) {
+            firing_triggers_.swap(pending_triggers_);
+            for (std::size_t k = 0; k < firing_triggers_.size(); ++k) fire(firing_triggers_[k]);
+            firing_triggers_.clear();
+        }
+    }
+    if (!firing_) reserve_trigger_events();
+    return applied;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::apply() {
+    if (auto s = check_node("apply"); !s) return s;
+    bindings_.refresh(adapter_, node_, instances_);
+    forward_binding_errors();
+    // The error callback may have changed the list or the scene, even removed our node:
+    // check again and bring the bindings up to date (cheap when nothing changed).
+    if (auto s = check_node("apply"); !s) return s;
+    bindings_.refresh(adapter_, node_, instances_);
+    update_order();  // after the callbacks, which may have changed the list
+    bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+    forward_binding_errors();
+    if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
+    return {};
+}
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
+    if (!node_status_) return;
+    update_order();
+    bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::replace_animations(std::span<const parameters> list,
+                                                                         float elapsed, float fade) {
+    return replace_in_layers(list, elapsed, fade, detail::affected_layers{});
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::replace_animations(std::span<const parameters> list,
+                                                                         float elapsed, float fade,
+                                                                         std::span<const unsigned> layers) {
+    return replace_in_layers(list, elapsed, fade, detail::affected_layers{layers});
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::replace_animations(std::span<const parameters> list,
+                                                                         float elapsed, float fade,
+                                                                         std::initializer_list<unsigned> layers) {
+    return replace_animations(list, elapsed, fade, std::span<const unsigned>(layers.begin(), layers.size()));
+}
+
+template <class Adapter, class Policies>
+auto basic_animation_controller<Adapter, Policies>::get_all_animation_parameters() const -> std::vector<parameters> {
+    std::vector<parameters> all;
+    all.reserve(instances_.size());
+    for (const auto& inst : instances_) all.push_back(inst.params);
+    return all;
+}
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::attach() {
+    if (node_ == node_handle{}) {
+        node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
+    } else if constexpr (requires {
+                             { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
+                         }) {
+        node_id_ = adapter_.node_id(node_);
+        checked_version_ = adapter_.structure_version();
+        if (node_id_ == 0)
+            node_status_ = {errc::invalid_argument,
+                            "animation controller: the node is not a node of the adapter's scene"};
+    }
+    last_error_ = node_status_;
+}
 
 }  // namespace anim
 // ---- end anim/controller/basic_animation_controller.hpp ----
