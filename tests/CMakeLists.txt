@@ -198,3 +198,7 @@ foreach(name_and_message
                    "-DEXPECT=${expected}" "-DFLAGS=${anim_compile_fail_flags}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/expect_error.cmake)
 endforeach()
+
+# (h) Separate compilation: units built with ANIM_SEPARATE_COMPILATION against anim::anim_compiled
+# and against an implementation unit of the single header (docs/build_modes.md).
+add_subdirectory(separate_compilation)

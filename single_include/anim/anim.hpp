@@ -35,6 +35,17 @@
 #define ANIM_NOINLINE
 #endif
 
+// Build modes (docs/build_modes.md). Header-only by default. With ANIM_SEPARATE_COMPILATION
+// defined in every unit, the headers declare the instantiations for the default value types
+// and policies `extern template`; the one unit that defines ANIM_IMPLEMENTATION instantiates
+// them (the anim::anim_compiled CMake target builds that unit). ANIM_DEFAULT_INSTANTIATION is
+// what precedes each of those instantiations, and is undefined in header-only mode.
+#if defined(ANIM_IMPLEMENTATION)
+#define ANIM_DEFAULT_INSTANTIATION template
+#elif defined(ANIM_SEPARATE_COMPILATION)
+#define ANIM_DEFAULT_INSTANTIATION extern template
+#endif
+
 #include <cstddef>
 #include <cstdint>
 
@@ -5908,6 +5919,11 @@ template <class ValueTypes = default_value_types, class Policies = default_polic
 using basic_embedded_controller = basic_animation_controller<basic_embedded_adapter<ValueTypes>, Policies>;
 
 using animation_controller = basic_embedded_controller<>;
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_animation_controller<basic_embedded_adapter<default_value_types>,
+                                                            default_policies>;
+#endif
 
 }  // namespace anim
 // ---- end anim/controller/animation_controller.hpp ----

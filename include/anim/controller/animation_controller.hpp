@@ -4,6 +4,7 @@
 //   anim::animation_controller controller(scene, actor);
 
 #include <anim/controller/basic_animation_controller.hpp>
+#include <anim/core/config.hpp>
 #include <anim/scene/embedded_adapter.hpp>
 
 namespace anim {
@@ -12,5 +13,10 @@ template <class ValueTypes = default_value_types, class Policies = default_polic
 using basic_embedded_controller = basic_animation_controller<basic_embedded_adapter<ValueTypes>, Policies>;
 
 using animation_controller = basic_embedded_controller<>;
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_animation_controller<basic_embedded_adapter<default_value_types>,
+                                                            default_policies>;
+#endif
 
 }  // namespace anim
