@@ -1443,88 +1443,16 @@ private:
 
     template <class T>
     status insert_one(detail::key_channel<T>& c, const char* kind, float time, const T& value,
-                      const std::type_identity_t<T>* in, const std::type_identity_t<T>* out) {
-        const char* why = check_time(time);
-        if (!why) why = check_value(value, kind);
-        if (!why) why = check_tangents(in, out);
-        if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
-        c.insert(time, stored(value), in, out);
-        update_keyed();
-        shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
-        return {};
-    }
+                      const std::type_identity_t<T>* in, const std::type_identity_t<T>* out);
 
-    status insert_all(const transform_key& k, const transform_tangents* t) {
-        // The index reported is the key's number on the first channel it goes to.
-        const std::size_t index = size(first_channel(channels_));
-        const char* why = check_time(k.time);
-        if (!why) why = check_value(k.position, "position");
-        if (!why) why = check_value(k.rotation, "rotation");
-        if (!why) why = check_value(k.scale, "scale");
-        if (!why && t) why = check_tangents(&t->in_position, &t->out_position);
-        if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
-        if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
-        if (why) return key_error(errc_of(why), "", index, k.time, why);
-        // Equal time arrays stay equal when the same time goes into each of them.
-        const channel keyed_before = keyed_;
-        const bool stays_shared =
-            shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
-        if (has_channel(channels_, channel::position))
-            position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
-        if (has_channel(channels_, channel::rotation))
-            rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
-        if (has_channel(channels_, channel::scale))
-            scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
-        update_keyed();
-        shared_times_ = stays_shared || keyed_count() <= 1;
-        return {};
-    }
+    // A template only so that separate compilation can declare its instantiation extern
+    // (docs/build_modes.md); Key is always transform_key.
+    template <class Key>
+    status insert_all(const Key& k, const transform_tangents* t);
 
     template <class T>
     status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times, std::span<const T> values,
-                  std::span<const T> in, std::span<const T> out) {
-        const std::size_t n = times.size();
-        if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
-            return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
-                                                           " values, " + std::to_string(in.size()) + " in and " +
-                                                           std::to_string(out.size()) +
-                                                           " out tangents (tangents must be absent or one per key)");
-        if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
-        // Validate in input order, so the error names the key as the caller numbered it.
-        for (std::size_t i = 0; i < n; ++i) {
-            const char* why = check_time(times[i]);
-            if (!why) why = check_value(values[i], kind);
-            if (!why) why = check_tangents(in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
-            if (why) return key_error(errc_of(why), kind, i, times[i], why);
-        }
-        // Sort a permutation once (stable: keys at equal times keep their input order).
-        std::vector<std::uint32_t> order(n);
-        std::iota(order.begin(), order.end(), 0u);
-        if (!std::is_sorted(times.begin(), times.end()))
-            std::stable_sort(order.begin(), order.end(),
-                             [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
-        detail::key_channel<T> next;
-        next.mode = c.mode;
-        next.times.reserve(n);
-        next.values.reserve(n);
-        const bool tangents = !in.empty() || !out.empty();
-        if (tangents) {
-            next.in.reserve(n);
-            next.out.reserve(n);
-        }
-        for (const std::uint32_t i : order) {
-            next.times.push_back(times[i]);
-            next.values.push_back(stored(values[i]));
-            if (tangents) {
-                next.in.push_back(in.empty() ? detail::zero_tangent<T>() : in[i]);
-                next.out.push_back(out.empty() ? detail::zero_tangent<T>() : out[i]);
-            }
-        }
-        c = std::move(next);
-        update_keyed();
-        shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
-        return {};
-    }
+                  std::span<const T> in, std::span<const T> out);
 
     static errc errc_of(const char* why) noexcept {
         const std::string_view w(why);
@@ -1549,6 +1477,113 @@ private:
     bool shared_times_ = true;       ///< see keyed_times_equal()
     channel keyed_ = channel::none;  ///< the channels with at least one key
 };
+
+// Adding keys is defined out of the class body, so that separate compilation can leave it to
+// the implementation unit (docs/build_modes.md).
+template <class T>
+status transform_track::insert_one(detail::key_channel<T>& c, const char* kind, float time, const T& value,
+                                   const std::type_identity_t<T>* in, const std::type_identity_t<T>* out) {
+    const char* why = check_time(time);
+    if (!why) why = check_value(value, kind);
+    if (!why) why = check_tangents(in, out);
+    if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
+    c.insert(time, stored(value), in, out);
+    update_keyed();
+    shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
+    return {};
+}
+
+template <class Key>
+status transform_track::insert_all(const Key& k, const transform_tangents* t) {
+    // The index reported is the key's number on the first channel it goes to.
+    const std::size_t index = size(first_channel(channels_));
+    const char* why = check_time(k.time);
+    if (!why) why = check_value(k.position, "position");
+    if (!why) why = check_value(k.rotation, "rotation");
+    if (!why) why = check_value(k.scale, "scale");
+    if (!why && t) why = check_tangents(&t->in_position, &t->out_position);
+    if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
+    if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
+    if (why) return key_error(errc_of(why), "", index, k.time, why);
+    // Equal time arrays stay equal when the same time goes into each of them.
+    const channel keyed_before = keyed_;
+    const bool stays_shared =
+        shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
+    if (has_channel(channels_, channel::position))
+        position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
+    if (has_channel(channels_, channel::rotation))
+        rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
+    if (has_channel(channels_, channel::scale))
+        scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
+    update_keyed();
+    shared_times_ = stays_shared || keyed_count() <= 1;
+    return {};
+}
+
+template <class T>
+status transform_track::assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times,
+                               std::span<const T> values, std::span<const T> in, std::span<const T> out) {
+    const std::size_t n = times.size();
+    if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
+        return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
+                                                       " values, " + std::to_string(in.size()) + " in and " +
+                                                       std::to_string(out.size()) +
+                                                       " out tangents (tangents must be absent or one per key)");
+    if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
+    // Validate in input order, so the error names the key as the caller numbered it.
+    for (std::size_t i = 0; i < n; ++i) {
+        const char* why = check_time(times[i]);
+        if (!why) why = check_value(values[i], kind);
+        if (!why) why = check_tangents(in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
+        if (why) return key_error(errc_of(why), kind, i, times[i], why);
+    }
+    // Sort a permutation once (stable: keys at equal times keep their input order).
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    if (!std::is_sorted(times.begin(), times.end()))
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
+    detail::key_channel<T> next;
+    next.mode = c.mode;
+    next.times.reserve(n);
+    next.values.reserve(n);
+    const bool tangents = !in.empty() || !out.empty();
+    if (tangents) {
+        next.in.reserve(n);
+        next.out.reserve(n);
+    }
+    for (const std::uint32_t i : order) {
+        next.times.push_back(times[i]);
+        next.values.push_back(stored(values[i]));
+        if (tangents) {
+            next.in.push_back(in.empty() ? detail::zero_tangent<T>() : in[i]);
+            next.out.push_back(out.empty() ? detail::zero_tangent<T>() : out[i]);
+        }
+    }
+    c = std::move(next);
+    update_keyed();
+    shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
+    return {};
+}
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_all<transform_key>(const transform_key&,
+                                                                             const transform_tangents*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_one<glm::vec3>(detail::key_channel<glm::vec3>&, const char*,
+                                                                         float, const glm::vec3&, const glm::vec3*,
+                                                                         const glm::vec3*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_one<glm::quat>(detail::key_channel<glm::quat>&, const char*,
+                                                                         float, const glm::quat&, const glm::quat*,
+                                                                         const glm::quat*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::vec3>(detail::key_channel<glm::vec3>&, const char*,
+                                                                     std::span<const float>, std::span<const glm::vec3>,
+                                                                     std::span<const glm::vec3>,
+                                                                     std::span<const glm::vec3>);
+ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::quat>(detail::key_channel<glm::quat>&, const char*,
+                                                                     std::span<const float>, std::span<const glm::quat>,
+                                                                     std::span<const glm::quat>,
+                                                                     std::span<const glm::quat>);
+#endif
 
 }  // namespace anim
 // ---- end anim/resource/transform_track.hpp ----
@@ -1996,7 +2031,12 @@ public:
     using trigger_type = trigger<value_type>;
 
     basic_animation() = default;
-    explicit basic_animation(std::string name) : name_(std::move(name)), hash_(hash_name(name_)) {}
+    explicit basic_animation(std::string name);
+    basic_animation(const basic_animation&) = default;
+    basic_animation(basic_animation&&) = default;
+    basic_animation& operator=(const basic_animation&) = default;
+    basic_animation& operator=(basic_animation&&) = default;
+    ~basic_animation();
 
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
@@ -2006,26 +2046,13 @@ public:
     }
 
     float length() const noexcept { return length_; }
-    status set_length(float length) {
-        if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
-        if (length < 0.0f)
-            return {errc::invalid_argument,
-                    "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
-        if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
-            return {errc::out_of_range,
-                    "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
-        length_ = length;
-        return {};
-    }
+    status set_length(float length);
 
     // --- transform tracks --------------------------------------------------------------
 
     /// Creates the track, or returns the existing one of that name. References stay valid
     /// while tracks are added.
-    transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all) {
-        if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
-        return transform_tracks_.emplace_back(std::string(name), channels);
-    }
+    transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all);
     const transform_track* find_transform_track(std::string_view name) const {
         return find_in(transform_tracks_, hash_name(name), name);
     }
@@ -2047,20 +2074,7 @@ public:
 
     /// Run-time typed variant: `type_index` is the position in the value type list.
     result<variant_track*> add_variant_track(std::string_view name, std::size_t type_index,
-                                             interpolation mode = interpolation::linear) {
-        if (type_index >= ValueTypes::size)
-            return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
-                                                  std::to_string(type_index) + " is not in the value type list"};
-        const name_hash hash = hash_name(name);
-        if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
-            if (existing->type_index() != type_index)
-                return status{errc::duplicate_name, "variant track '" + std::string(name) +
-                                                        "' already exists with type " + existing->type_name() +
-                                                        ", requested " + variant_track::type_name_of(type_index)};
-            return existing;
-        }
-        return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
-    }
+                                             interpolation mode = interpolation::linear);
     const variant_track* find_variant_track(std::string_view name) const {
         return find_in(variant_tracks_, hash_name(name), name);
     }
@@ -2069,36 +2083,12 @@ public:
 
     // --- triggers ------------------------------------------------------------------------
 
-    status add_trigger(float time, value_type payload) {
-        if (!is_finite(time))
-            return {errc::non_finite, "animation '" + name_ + "': trigger #" + std::to_string(triggers_.size()) +
-                                          " has a non-finite time"};
-        auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
-                                   [](float t, const trigger_type& tr) { return t < tr.time; });
-        triggers_.insert(at, trigger_type{time, std::move(payload)});
-        return {};
-    }
+    status add_trigger(float time, value_type payload);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
     /// Checks the whole resource: every track has keys (a transform track on at least one
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
-    status validate() const {
-        for (const auto& t : transform_tracks_) {
-            if (t.empty())
-                return {errc::empty_track,
-                        "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
-            for (const channel c : {channel::position, channel::rotation, channel::scale})
-                if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
-        }
-        for (const auto& t : variant_tracks_)
-            if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
-        for (std::size_t i = 0; i < triggers_.size(); ++i)
-            if (triggers_[i].time < 0.0f || triggers_[i].time > length_)
-                return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
-                                                std::to_string(triggers_[i].time) + " lies outside [0, " +
-                                                std::to_string(length_) + "]"};
-        return {};
-    }
+    status validate() const;
 
 private:
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
@@ -2144,7 +2134,83 @@ private:
     std::vector<trigger_type> triggers_;
 };
 
+// Defined out of the class body, like the other calls that do work below, so that separate
+// compilation leaves them to the implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_animation<ValueTypes>::basic_animation(std::string name) : name_(std::move(name)), hash_(hash_name(name_)) {}
+
+template <class ValueTypes>
+basic_animation<ValueTypes>::~basic_animation() = default;
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::set_length(float length) {
+    if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
+    if (length < 0.0f)
+        return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+    if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
+        return {errc::out_of_range, "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
+    length_ = length;
+    return {};
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_transform_track(std::string_view name, channel_mask channels)
+    -> transform_track& {
+    if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
+    return transform_tracks_.emplace_back(std::string(name), channels);
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::add_trigger(float time, value_type payload) {
+    if (!is_finite(time))
+        return {errc::non_finite,
+                "animation '" + name_ + "': trigger #" + std::to_string(triggers_.size()) + " has a non-finite time"};
+    auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
+                               [](float t, const trigger_type& tr) { return t < tr.time; });
+    triggers_.insert(at, trigger_type{time, std::move(payload)});
+    return {};
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::validate() const {
+    for (const auto& t : transform_tracks_) {
+        if (t.empty())
+            return {errc::empty_track, "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
+        for (const channel c : {channel::position, channel::rotation, channel::scale})
+            if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
+    }
+    for (const auto& t : variant_tracks_)
+        if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
+    for (std::size_t i = 0; i < triggers_.size(); ++i)
+        if (triggers_[i].time < 0.0f || triggers_[i].time > length_)
+            return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
+                                            std::to_string(triggers_[i].time) + " lies outside [0, " +
+                                            std::to_string(length_) + "]"};
+    return {};
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
+    -> result<variant_track*> {
+    if (type_index >= ValueTypes::size)
+        return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
+                                              std::to_string(type_index) + " is not in the value type list"};
+    const name_hash hash = hash_name(name);
+    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
+        if (existing->type_index() != type_index)
+            return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
+                                                    existing->type_name() + ", requested " +
+                                                    variant_track::type_name_of(type_index)};
+        return existing;
+    }
+    return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+}
+
 using animation = basic_animation<>;
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
+#endif
 
 }  // namespace anim
 // ---- end anim/resource/animation.hpp ----
@@ -3594,6 +3660,7 @@ public:
 
     basic_scene_node(const basic_scene_node&) = delete;
     basic_scene_node& operator=(const basic_scene_node&) = delete;
+    ~basic_scene_node();
 
     scene_type& scene() const noexcept { return *scene_; }
 
@@ -3601,11 +3668,7 @@ public:
 
     const std::string& name() const noexcept { return name_; }
     /// A real rename bumps the structure version (bindings are by name); the same name does not.
-    void set_name(std::string name) {
-        if (name == name_) return;
-        name_ = std::move(name);
-        bump_structure();
-    }
+    void set_name(std::string name);
 
     basic_scene_node* parent() noexcept { return parent_; }
     const basic_scene_node* parent() const noexcept { return parent_; }
@@ -3622,30 +3685,12 @@ public:
     const basic_scene_node& child(std::size_t i) const noexcept { return *children_[i]; }
 
     /// Appends a child. Names need not be unique (find_child returns the first).
-    basic_scene_node& create_child(std::string name) {
-        children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
-        scene_->register_node(*children_.back());
-        bump_structure();
-        return *children_.back();
-    }
+    basic_scene_node& create_child(std::string name);
 
     /// Destroys a direct child and its subtree; bones of animated models elsewhere in the
     /// scene that lived in that subtree are dropped from their bone lists. Returns false
     /// (and does nothing) if `child` is not a direct child.
-    bool remove_child(basic_scene_node& child) {
-        const auto it = std::find_if(children_.begin(), children_.end(),
-                                     [&](const std::unique_ptr<basic_scene_node>& c) { return c.get() == &child; });
-        if (it == children_.end()) return false;
-        std::vector<const basic_scene_node*> dying;
-        child.collect_subtree(dying);
-        std::sort(dying.begin(), dying.end());
-        std::unique_ptr<basic_scene_node> doomed = std::move(*it);
-        children_.erase(it);
-        for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
-        scene_->root().forget_bones(dying);
-        bump_structure();
-        return true;
-    }
+    bool remove_child(basic_scene_node& child);
 
     /// First direct child with this name, or null.
     const basic_scene_node* find_child(std::string_view name) const noexcept {
@@ -3705,9 +3750,7 @@ public:
     // --- variables -------------------------------------------------------------------------
 
     /// Creates or overwrites. Changing an existing variable's type bumps the structure version.
-    void set_variable(std::string name, value_type value) {
-        if (variables_.set(std::move(name), std::move(value))) bump_structure();
-    }
+    void set_variable(std::string name, value_type value);
     const value_type* variable(std::string_view name) const { return variables_.find(name); }
     template <class T>
     const T* variable_as(std::string_view name) const {
@@ -3722,11 +3765,7 @@ public:
 
     // --- components ------------------------------------------------------------------------
 
-    component_type& add_component(std::string type_name) {
-        components_.push_back(std::unique_ptr<component_type>(new component_type(*this, std::move(type_name))));
-        bump_structure();
-        return *components_.back();
-    }
+    component_type& add_component(std::string type_name);
     /// A component holding `data`, a struct reflected with Boost.Hana; its members are
     /// animatable by name (`@TypeName/Member`).
     template <reflected_struct S>
@@ -3739,14 +3778,7 @@ public:
         return ref;
     }
     /// A node has at most one animated model; a second call returns the existing one.
-    animated_model_type& add_animated_model() {
-        if (animated_model_) return *animated_model_;
-        auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
-        animated_model_ = model.get();
-        components_.push_back(std::move(model));
-        bump_structure();
-        return *animated_model_;
-    }
+    animated_model_type& add_animated_model();
     /// Destroys a component of this node. Returns false if it is not one.
     bool remove_component(component_type& c) {
         const auto it = std::find_if(components_.begin(), components_.end(),
@@ -3818,6 +3850,64 @@ private:
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
 };
 
+// The calls that do work are defined out of the class body, so that separate compilation
+// leaves them to the implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_scene_node<ValueTypes>::~basic_scene_node() = default;
+
+template <class ValueTypes>
+void basic_scene_node<ValueTypes>::set_name(std::string name) {
+    if (name == name_) return;
+    name_ = std::move(name);
+    bump_structure();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::create_child(std::string name) -> basic_scene_node& {
+    children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
+    scene_->register_node(*children_.back());
+    bump_structure();
+    return *children_.back();
+}
+
+template <class ValueTypes>
+bool basic_scene_node<ValueTypes>::remove_child(basic_scene_node& child) {
+    const auto it = std::find_if(children_.begin(), children_.end(),
+                                 [&](const std::unique_ptr<basic_scene_node>& c) { return c.get() == &child; });
+    if (it == children_.end()) return false;
+    std::vector<const basic_scene_node*> dying;
+    child.collect_subtree(dying);
+    std::sort(dying.begin(), dying.end());
+    std::unique_ptr<basic_scene_node> doomed = std::move(*it);
+    children_.erase(it);
+    for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
+    scene_->root().forget_bones(dying);
+    bump_structure();
+    return true;
+}
+
+template <class ValueTypes>
+void basic_scene_node<ValueTypes>::set_variable(std::string name, value_type value) {
+    if (variables_.set(std::move(name), std::move(value))) bump_structure();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::add_component(std::string type_name) -> component_type& {
+    components_.push_back(std::unique_ptr<component_type>(new component_type(*this, std::move(type_name))));
+    bump_structure();
+    return *components_.back();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::add_animated_model() -> animated_model_type& {
+    if (animated_model_) return *animated_model_;
+    auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
+    animated_model_ = model.get();
+    components_.push_back(std::move(model));
+    bump_structure();
+    return *animated_model_;
+}
+
 using scene_node = basic_scene_node<>;
 
 }  // namespace anim
@@ -3846,9 +3936,8 @@ public:
     using component_type = basic_component<ValueTypes>;
     using animated_model_type = basic_animated_model<ValueTypes>;
 
-    explicit basic_scene(std::string root_name = {}) : root_(new node_type(*this, nullptr, std::move(root_name))) {
-        register_node(*root_);
-    }
+    explicit basic_scene(std::string root_name = {});
+    ~basic_scene();
     basic_scene(const basic_scene&) = delete;
     basic_scene& operator=(const basic_scene&) = delete;
 
@@ -3880,7 +3969,24 @@ private:
     std::unique_ptr<node_type> root_;
 };
 
+// Defined out of the class body, so that separate compilation leaves them to the
+// implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_scene<ValueTypes>::basic_scene(std::string root_name)
+    : root_(new node_type(*this, nullptr, std::move(root_name))) {
+    register_node(*root_);
+}
+
+template <class ValueTypes>
+basic_scene<ValueTypes>::~basic_scene() = default;
+
 using scene = basic_scene<>;
+
+// Here rather than in scene_node.hpp: instantiating a node needs the complete scene.
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_scene<default_value_types>;
+ANIM_DEFAULT_INSTANTIATION class basic_scene_node<default_value_types>;
+#endif
 
 }  // namespace anim
 // ---- end anim/scene/scene.hpp ----
@@ -5234,16 +5340,12 @@ public:
     template <class Scene, class Node>
     requires(std::constructible_from<Adapter, Scene&>&& std::convertible_to<Node*, node_handle>)
         basic_animation_controller(Scene& scene_graph, Node& node)
-        : adapter_(scene_graph), node_(&node) {
-        attach();
-    }
+        : basic_animation_controller(adapter_maker::of(scene_graph), node_handle(&node)) {}
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
     requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
         basic_animation_controller(Scene& scene_graph, node_handle node)
-        : adapter_(scene_graph), node_(node) {
-        attach();
-    }
+        : basic_animation_controller(adapter_maker::of(scene_graph), node) {}
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
@@ -5394,6 +5496,22 @@ private:
     // --- end of replication and snapshots ----------------------------------------------------
 
 private:
+    /// Builds the adapter from a scene object in place (no copy or move of the adapter). The
+    /// scene constructors above delegate through it to one constructor that is not a template,
+    /// so that separate compilation leaves constructing the members to the implementation unit
+    /// (docs/build_modes.md).
+    struct adapter_maker {
+        Adapter (*make)(void* scene_graph);
+        void* scene_graph;
+
+        template <class Scene>
+        static adapter_maker of(Scene& scene_graph) noexcept {
+            return {[](void* s) -> Adapter { return Adapter(*static_cast<Scene*>(s)); },
+                    const_cast<void*>(static_cast<const void*>(std::addressof(scene_graph)))};
+        }
+    };
+    basic_animation_controller(adapter_maker maker, node_handle node);
+
     using instance_type = detail::controller_instance<parameters>;
     using bindings_type = detail::binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
@@ -5622,6 +5740,12 @@ private:
 template <class Adapter, class Policies>
 basic_animation_controller<Adapter, Policies>::basic_animation_controller(Adapter adapter, node_handle node)
     : adapter_(std::move(adapter)), node_(node) {
+    attach();
+}
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::basic_animation_controller(adapter_maker maker, node_handle node)
+    : adapter_(maker.make(maker.scene_graph)), node_(node) {
     attach();
 }
 

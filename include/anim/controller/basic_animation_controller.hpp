@@ -76,16 +76,12 @@ public:
     template <class Scene, class Node>
     requires(std::constructible_from<Adapter, Scene&>&& std::convertible_to<Node*, node_handle>)
         basic_animation_controller(Scene& scene_graph, Node& node)
-        : adapter_(scene_graph), node_(&node) {
-        attach();
-    }
+        : basic_animation_controller(adapter_maker::of(scene_graph), node_handle(&node)) {}
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
     requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
         basic_animation_controller(Scene& scene_graph, node_handle node)
-        : adapter_(scene_graph), node_(node) {
-        attach();
-    }
+        : basic_animation_controller(adapter_maker::of(scene_graph), node) {}
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
@@ -236,6 +232,22 @@ private:
     // --- end of replication and snapshots ----------------------------------------------------
 
 private:
+    /// Builds the adapter from a scene object in place (no copy or move of the adapter). The
+    /// scene constructors above delegate through it to one constructor that is not a template,
+    /// so that separate compilation leaves constructing the members to the implementation unit
+    /// (docs/build_modes.md).
+    struct adapter_maker {
+        Adapter (*make)(void* scene_graph);
+        void* scene_graph;
+
+        template <class Scene>
+        static adapter_maker of(Scene& scene_graph) noexcept {
+            return {[](void* s) -> Adapter { return Adapter(*static_cast<Scene*>(s)); },
+                    const_cast<void*>(static_cast<const void*>(std::addressof(scene_graph)))};
+        }
+    };
+    basic_animation_controller(adapter_maker maker, node_handle node);
+
     using instance_type = detail::controller_instance<parameters>;
     using bindings_type = detail::binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
@@ -464,6 +476,12 @@ private:
 template <class Adapter, class Policies>
 basic_animation_controller<Adapter, Policies>::basic_animation_controller(Adapter adapter, node_handle node)
     : adapter_(std::move(adapter)), node_(node) {
+    attach();
+}
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::basic_animation_controller(adapter_maker maker, node_handle node)
+    : adapter_(maker.make(maker.scene_graph)), node_(node) {
     attach();
 }
 

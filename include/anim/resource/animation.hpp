@@ -4,6 +4,7 @@
 // not modify it while it plays. Tracks are read through const views; the only way to change
 // one is the reference add_*_track returns (docs/resource.md).
 
+#include <anim/core/config.hpp>
 #include <anim/core/hash.hpp>
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
@@ -36,7 +37,12 @@ public:
     using trigger_type = trigger<value_type>;
 
     basic_animation() = default;
-    explicit basic_animation(std::string name) : name_(std::move(name)), hash_(hash_name(name_)) {}
+    explicit basic_animation(std::string name);
+    basic_animation(const basic_animation&) = default;
+    basic_animation(basic_animation&&) = default;
+    basic_animation& operator=(const basic_animation&) = default;
+    basic_animation& operator=(basic_animation&&) = default;
+    ~basic_animation();
 
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
@@ -46,26 +52,13 @@ public:
     }
 
     float length() const noexcept { return length_; }
-    status set_length(float length) {
-        if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
-        if (length < 0.0f)
-            return {errc::invalid_argument,
-                    "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
-        if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
-            return {errc::out_of_range,
-                    "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
-        length_ = length;
-        return {};
-    }
+    status set_length(float length);
 
     // --- transform tracks --------------------------------------------------------------
 
     /// Creates the track, or returns the existing one of that name. References stay valid
     /// while tracks are added.
-    transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all) {
-        if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
-        return transform_tracks_.emplace_back(std::string(name), channels);
-    }
+    transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all);
     const transform_track* find_transform_track(std::string_view name) const {
         return find_in(transform_tracks_, hash_name(name), name);
     }
@@ -87,20 +80,7 @@ public:
 
     /// Run-time typed variant: `type_index` is the position in the value type list.
     result<variant_track*> add_variant_track(std::string_view name, std::size_t type_index,
-                                             interpolation mode = interpolation::linear) {
-        if (type_index >= ValueTypes::size)
-            return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
-                                                  std::to_string(type_index) + " is not in the value type list"};
-        const name_hash hash = hash_name(name);
-        if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
-            if (existing->type_index() != type_index)
-                return status{errc::duplicate_name, "variant track '" + std::string(name) +
-                                                        "' already exists with type " + existing->type_name() +
-                                                        ", requested " + variant_track::type_name_of(type_index)};
-            return existing;
-        }
-        return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
-    }
+                                             interpolation mode = interpolation::linear);
     const variant_track* find_variant_track(std::string_view name) const {
         return find_in(variant_tracks_, hash_name(name), name);
     }
@@ -109,36 +89,12 @@ public:
 
     // --- triggers ------------------------------------------------------------------------
 
-    status add_trigger(float time, value_type payload) {
-        if (!is_finite(time))
-            return {errc::non_finite, "animation '" + name_ + "': trigger #" + std::to_string(triggers_.size()) +
-                                          " has a non-finite time"};
-        auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
-                                   [](float t, const trigger_type& tr) { return t < tr.time; });
-        triggers_.insert(at, trigger_type{time, std::move(payload)});
-        return {};
-    }
+    status add_trigger(float time, value_type payload);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
     /// Checks the whole resource: every track has keys (a transform track on at least one
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
-    status validate() const {
-        for (const auto& t : transform_tracks_) {
-            if (t.empty())
-                return {errc::empty_track,
-                        "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
-            for (const channel c : {channel::position, channel::rotation, channel::scale})
-                if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
-        }
-        for (const auto& t : variant_tracks_)
-            if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
-        for (std::size_t i = 0; i < triggers_.size(); ++i)
-            if (triggers_[i].time < 0.0f || triggers_[i].time > length_)
-                return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
-                                                std::to_string(triggers_[i].time) + " lies outside [0, " +
-                                                std::to_string(length_) + "]"};
-        return {};
-    }
+    status validate() const;
 
 private:
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
@@ -184,6 +140,82 @@ private:
     std::vector<trigger_type> triggers_;
 };
 
+// Defined out of the class body, like the other calls that do work below, so that separate
+// compilation leaves them to the implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_animation<ValueTypes>::basic_animation(std::string name) : name_(std::move(name)), hash_(hash_name(name_)) {}
+
+template <class ValueTypes>
+basic_animation<ValueTypes>::~basic_animation() = default;
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::set_length(float length) {
+    if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
+    if (length < 0.0f)
+        return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+    if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
+        return {errc::out_of_range, "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
+    length_ = length;
+    return {};
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_transform_track(std::string_view name, channel_mask channels)
+    -> transform_track& {
+    if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
+    return transform_tracks_.emplace_back(std::string(name), channels);
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::add_trigger(float time, value_type payload) {
+    if (!is_finite(time))
+        return {errc::non_finite,
+                "animation '" + name_ + "': trigger #" + std::to_string(triggers_.size()) + " has a non-finite time"};
+    auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
+                               [](float t, const trigger_type& tr) { return t < tr.time; });
+    triggers_.insert(at, trigger_type{time, std::move(payload)});
+    return {};
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::validate() const {
+    for (const auto& t : transform_tracks_) {
+        if (t.empty())
+            return {errc::empty_track, "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
+        for (const channel c : {channel::position, channel::rotation, channel::scale})
+            if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
+    }
+    for (const auto& t : variant_tracks_)
+        if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
+    for (std::size_t i = 0; i < triggers_.size(); ++i)
+        if (triggers_[i].time < 0.0f || triggers_[i].time > length_)
+            return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
+                                            std::to_string(triggers_[i].time) + " lies outside [0, " +
+                                            std::to_string(length_) + "]"};
+    return {};
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
+    -> result<variant_track*> {
+    if (type_index >= ValueTypes::size)
+        return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
+                                              std::to_string(type_index) + " is not in the value type list"};
+    const name_hash hash = hash_name(name);
+    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
+        if (existing->type_index() != type_index)
+            return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
+                                                    existing->type_name() + ", requested " +
+                                                    variant_track::type_name_of(type_index)};
+        return existing;
+    }
+    return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+}
+
 using animation = basic_animation<>;
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
+#endif
 
 }  // namespace anim

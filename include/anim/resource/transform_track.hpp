@@ -413,88 +413,16 @@ private:
 
     template <class T>
     status insert_one(detail::key_channel<T>& c, const char* kind, float time, const T& value,
-                      const std::type_identity_t<T>* in, const std::type_identity_t<T>* out) {
-        const char* why = check_time(time);
-        if (!why) why = check_value(value, kind);
-        if (!why) why = check_tangents(in, out);
-        if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
-        c.insert(time, stored(value), in, out);
-        update_keyed();
-        shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
-        return {};
-    }
+                      const std::type_identity_t<T>* in, const std::type_identity_t<T>* out);
 
-    status insert_all(const transform_key& k, const transform_tangents* t) {
-        // The index reported is the key's number on the first channel it goes to.
-        const std::size_t index = size(first_channel(channels_));
-        const char* why = check_time(k.time);
-        if (!why) why = check_value(k.position, "position");
-        if (!why) why = check_value(k.rotation, "rotation");
-        if (!why) why = check_value(k.scale, "scale");
-        if (!why && t) why = check_tangents(&t->in_position, &t->out_position);
-        if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
-        if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
-        if (why) return key_error(errc_of(why), "", index, k.time, why);
-        // Equal time arrays stay equal when the same time goes into each of them.
-        const channel keyed_before = keyed_;
-        const bool stays_shared =
-            shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
-        if (has_channel(channels_, channel::position))
-            position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
-        if (has_channel(channels_, channel::rotation))
-            rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
-        if (has_channel(channels_, channel::scale))
-            scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
-        update_keyed();
-        shared_times_ = stays_shared || keyed_count() <= 1;
-        return {};
-    }
+    // A template only so that separate compilation can declare its instantiation extern
+    // (docs/build_modes.md); Key is always transform_key.
+    template <class Key>
+    status insert_all(const Key& k, const transform_tangents* t);
 
     template <class T>
     status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times, std::span<const T> values,
-                  std::span<const T> in, std::span<const T> out) {
-        const std::size_t n = times.size();
-        if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
-            return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
-                                                           " values, " + std::to_string(in.size()) + " in and " +
-                                                           std::to_string(out.size()) +
-                                                           " out tangents (tangents must be absent or one per key)");
-        if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
-        // Validate in input order, so the error names the key as the caller numbered it.
-        for (std::size_t i = 0; i < n; ++i) {
-            const char* why = check_time(times[i]);
-            if (!why) why = check_value(values[i], kind);
-            if (!why) why = check_tangents(in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
-            if (why) return key_error(errc_of(why), kind, i, times[i], why);
-        }
-        // Sort a permutation once (stable: keys at equal times keep their input order).
-        std::vector<std::uint32_t> order(n);
-        std::iota(order.begin(), order.end(), 0u);
-        if (!std::is_sorted(times.begin(), times.end()))
-            std::stable_sort(order.begin(), order.end(),
-                             [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
-        detail::key_channel<T> next;
-        next.mode = c.mode;
-        next.times.reserve(n);
-        next.values.reserve(n);
-        const bool tangents = !in.empty() || !out.empty();
-        if (tangents) {
-            next.in.reserve(n);
-            next.out.reserve(n);
-        }
-        for (const std::uint32_t i : order) {
-            next.times.push_back(times[i]);
-            next.values.push_back(stored(values[i]));
-            if (tangents) {
-                next.in.push_back(in.empty() ? detail::zero_tangent<T>() : in[i]);
-                next.out.push_back(out.empty() ? detail::zero_tangent<T>() : out[i]);
-            }
-        }
-        c = std::move(next);
-        update_keyed();
-        shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
-        return {};
-    }
+                  std::span<const T> in, std::span<const T> out);
 
     static errc errc_of(const char* why) noexcept {
         const std::string_view w(why);
@@ -519,5 +447,112 @@ private:
     bool shared_times_ = true;       ///< see keyed_times_equal()
     channel keyed_ = channel::none;  ///< the channels with at least one key
 };
+
+// Adding keys is defined out of the class body, so that separate compilation can leave it to
+// the implementation unit (docs/build_modes.md).
+template <class T>
+status transform_track::insert_one(detail::key_channel<T>& c, const char* kind, float time, const T& value,
+                                   const std::type_identity_t<T>* in, const std::type_identity_t<T>* out) {
+    const char* why = check_time(time);
+    if (!why) why = check_value(value, kind);
+    if (!why) why = check_tangents(in, out);
+    if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
+    c.insert(time, stored(value), in, out);
+    update_keyed();
+    shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
+    return {};
+}
+
+template <class Key>
+status transform_track::insert_all(const Key& k, const transform_tangents* t) {
+    // The index reported is the key's number on the first channel it goes to.
+    const std::size_t index = size(first_channel(channels_));
+    const char* why = check_time(k.time);
+    if (!why) why = check_value(k.position, "position");
+    if (!why) why = check_value(k.rotation, "rotation");
+    if (!why) why = check_value(k.scale, "scale");
+    if (!why && t) why = check_tangents(&t->in_position, &t->out_position);
+    if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
+    if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
+    if (why) return key_error(errc_of(why), "", index, k.time, why);
+    // Equal time arrays stay equal when the same time goes into each of them.
+    const channel keyed_before = keyed_;
+    const bool stays_shared =
+        shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
+    if (has_channel(channels_, channel::position))
+        position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
+    if (has_channel(channels_, channel::rotation))
+        rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
+    if (has_channel(channels_, channel::scale))
+        scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
+    update_keyed();
+    shared_times_ = stays_shared || keyed_count() <= 1;
+    return {};
+}
+
+template <class T>
+status transform_track::assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times,
+                               std::span<const T> values, std::span<const T> in, std::span<const T> out) {
+    const std::size_t n = times.size();
+    if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
+        return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
+                                                       " values, " + std::to_string(in.size()) + " in and " +
+                                                       std::to_string(out.size()) +
+                                                       " out tangents (tangents must be absent or one per key)");
+    if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
+    // Validate in input order, so the error names the key as the caller numbered it.
+    for (std::size_t i = 0; i < n; ++i) {
+        const char* why = check_time(times[i]);
+        if (!why) why = check_value(values[i], kind);
+        if (!why) why = check_tangents(in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
+        if (why) return key_error(errc_of(why), kind, i, times[i], why);
+    }
+    // Sort a permutation once (stable: keys at equal times keep their input order).
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    if (!std::is_sorted(times.begin(), times.end()))
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
+    detail::key_channel<T> next;
+    next.mode = c.mode;
+    next.times.reserve(n);
+    next.values.reserve(n);
+    const bool tangents = !in.empty() || !out.empty();
+    if (tangents) {
+        next.in.reserve(n);
+        next.out.reserve(n);
+    }
+    for (const std::uint32_t i : order) {
+        next.times.push_back(times[i]);
+        next.values.push_back(stored(values[i]));
+        if (tangents) {
+            next.in.push_back(in.empty() ? detail::zero_tangent<T>() : in[i]);
+            next.out.push_back(out.empty() ? detail::zero_tangent<T>() : out[i]);
+        }
+    }
+    c = std::move(next);
+    update_keyed();
+    shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
+    return {};
+}
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_all<transform_key>(const transform_key&,
+                                                                             const transform_tangents*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_one<glm::vec3>(detail::key_channel<glm::vec3>&, const char*,
+                                                                         float, const glm::vec3&, const glm::vec3*,
+                                                                         const glm::vec3*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_one<glm::quat>(detail::key_channel<glm::quat>&, const char*,
+                                                                         float, const glm::quat&, const glm::quat*,
+                                                                         const glm::quat*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::vec3>(detail::key_channel<glm::vec3>&, const char*,
+                                                                     std::span<const float>, std::span<const glm::vec3>,
+                                                                     std::span<const glm::vec3>,
+                                                                     std::span<const glm::vec3>);
+ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::quat>(detail::key_channel<glm::quat>&, const char*,
+                                                                     std::span<const float>, std::span<const glm::quat>,
+                                                                     std::span<const glm::quat>,
+                                                                     std::span<const glm::quat>);
+#endif
 
 }  // namespace anim

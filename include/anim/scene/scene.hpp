@@ -1,6 +1,7 @@
 #pragma once
 // The embedded scene: owns the node tree and counts structure changes.
 
+#include <anim/core/config.hpp>
 #include <anim/core/type_list.hpp>
 #include <anim/scene/scene_fwd.hpp>
 #include <anim/scene/scene_node.hpp>
@@ -25,9 +26,8 @@ public:
     using component_type = basic_component<ValueTypes>;
     using animated_model_type = basic_animated_model<ValueTypes>;
 
-    explicit basic_scene(std::string root_name = {}) : root_(new node_type(*this, nullptr, std::move(root_name))) {
-        register_node(*root_);
-    }
+    explicit basic_scene(std::string root_name = {});
+    ~basic_scene();
     basic_scene(const basic_scene&) = delete;
     basic_scene& operator=(const basic_scene&) = delete;
 
@@ -59,6 +59,23 @@ private:
     std::unique_ptr<node_type> root_;
 };
 
+// Defined out of the class body, so that separate compilation leaves them to the
+// implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_scene<ValueTypes>::basic_scene(std::string root_name)
+    : root_(new node_type(*this, nullptr, std::move(root_name))) {
+    register_node(*root_);
+}
+
+template <class ValueTypes>
+basic_scene<ValueTypes>::~basic_scene() = default;
+
 using scene = basic_scene<>;
+
+// Here rather than in scene_node.hpp: instantiating a node needs the complete scene.
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_scene<default_value_types>;
+ANIM_DEFAULT_INSTANTIATION class basic_scene_node<default_value_types>;
+#endif
 
 }  // namespace anim

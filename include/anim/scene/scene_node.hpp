@@ -36,6 +36,7 @@ public:
 
     basic_scene_node(const basic_scene_node&) = delete;
     basic_scene_node& operator=(const basic_scene_node&) = delete;
+    ~basic_scene_node();
 
     scene_type& scene() const noexcept { return *scene_; }
 
@@ -43,11 +44,7 @@ public:
 
     const std::string& name() const noexcept { return name_; }
     /// A real rename bumps the structure version (bindings are by name); the same name does not.
-    void set_name(std::string name) {
-        if (name == name_) return;
-        name_ = std::move(name);
-        bump_structure();
-    }
+    void set_name(std::string name);
 
     basic_scene_node* parent() noexcept { return parent_; }
     const basic_scene_node* parent() const noexcept { return parent_; }
@@ -64,30 +61,12 @@ public:
     const basic_scene_node& child(std::size_t i) const noexcept { return *children_[i]; }
 
     /// Appends a child. Names need not be unique (find_child returns the first).
-    basic_scene_node& create_child(std::string name) {
-        children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
-        scene_->register_node(*children_.back());
-        bump_structure();
-        return *children_.back();
-    }
+    basic_scene_node& create_child(std::string name);
 
     /// Destroys a direct child and its subtree; bones of animated models elsewhere in the
     /// scene that lived in that subtree are dropped from their bone lists. Returns false
     /// (and does nothing) if `child` is not a direct child.
-    bool remove_child(basic_scene_node& child) {
-        const auto it = std::find_if(children_.begin(), children_.end(),
-                                     [&](const std::unique_ptr<basic_scene_node>& c) { return c.get() == &child; });
-        if (it == children_.end()) return false;
-        std::vector<const basic_scene_node*> dying;
-        child.collect_subtree(dying);
-        std::sort(dying.begin(), dying.end());
-        std::unique_ptr<basic_scene_node> doomed = std::move(*it);
-        children_.erase(it);
-        for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
-        scene_->root().forget_bones(dying);
-        bump_structure();
-        return true;
-    }
+    bool remove_child(basic_scene_node& child);
 
     /// First direct child with this name, or null.
     const basic_scene_node* find_child(std::string_view name) const noexcept {
@@ -147,9 +126,7 @@ public:
     // --- variables -------------------------------------------------------------------------
 
     /// Creates or overwrites. Changing an existing variable's type bumps the structure version.
-    void set_variable(std::string name, value_type value) {
-        if (variables_.set(std::move(name), std::move(value))) bump_structure();
-    }
+    void set_variable(std::string name, value_type value);
     const value_type* variable(std::string_view name) const { return variables_.find(name); }
     template <class T>
     const T* variable_as(std::string_view name) const {
@@ -164,11 +141,7 @@ public:
 
     // --- components ------------------------------------------------------------------------
 
-    component_type& add_component(std::string type_name) {
-        components_.push_back(std::unique_ptr<component_type>(new component_type(*this, std::move(type_name))));
-        bump_structure();
-        return *components_.back();
-    }
+    component_type& add_component(std::string type_name);
     /// A component holding `data`, a struct reflected with Boost.Hana; its members are
     /// animatable by name (`@TypeName/Member`).
     template <reflected_struct S>
@@ -181,14 +154,7 @@ public:
         return ref;
     }
     /// A node has at most one animated model; a second call returns the existing one.
-    animated_model_type& add_animated_model() {
-        if (animated_model_) return *animated_model_;
-        auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
-        animated_model_ = model.get();
-        components_.push_back(std::move(model));
-        bump_structure();
-        return *animated_model_;
-    }
+    animated_model_type& add_animated_model();
     /// Destroys a component of this node. Returns false if it is not one.
     bool remove_component(component_type& c) {
         const auto it = std::find_if(components_.begin(), components_.end(),
@@ -259,6 +225,64 @@ private:
     std::vector<std::unique_ptr<component_type>> components_;
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
 };
+
+// The calls that do work are defined out of the class body, so that separate compilation
+// leaves them to the implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_scene_node<ValueTypes>::~basic_scene_node() = default;
+
+template <class ValueTypes>
+void basic_scene_node<ValueTypes>::set_name(std::string name) {
+    if (name == name_) return;
+    name_ = std::move(name);
+    bump_structure();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::create_child(std::string name) -> basic_scene_node& {
+    children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
+    scene_->register_node(*children_.back());
+    bump_structure();
+    return *children_.back();
+}
+
+template <class ValueTypes>
+bool basic_scene_node<ValueTypes>::remove_child(basic_scene_node& child) {
+    const auto it = std::find_if(children_.begin(), children_.end(),
+                                 [&](const std::unique_ptr<basic_scene_node>& c) { return c.get() == &child; });
+    if (it == children_.end()) return false;
+    std::vector<const basic_scene_node*> dying;
+    child.collect_subtree(dying);
+    std::sort(dying.begin(), dying.end());
+    std::unique_ptr<basic_scene_node> doomed = std::move(*it);
+    children_.erase(it);
+    for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
+    scene_->root().forget_bones(dying);
+    bump_structure();
+    return true;
+}
+
+template <class ValueTypes>
+void basic_scene_node<ValueTypes>::set_variable(std::string name, value_type value) {
+    if (variables_.set(std::move(name), std::move(value))) bump_structure();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::add_component(std::string type_name) -> component_type& {
+    components_.push_back(std::unique_ptr<component_type>(new component_type(*this, std::move(type_name))));
+    bump_structure();
+    return *components_.back();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::add_animated_model() -> animated_model_type& {
+    if (animated_model_) return *animated_model_;
+    auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
+    animated_model_ = model.get();
+    components_.push_back(std::move(model));
+    bump_structure();
+    return *animated_model_;
+}
 
 using scene_node = basic_scene_node<>;
 
