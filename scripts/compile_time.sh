@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Compile-time figures (docs/benchmarks.md):
 #   1. benchmarks/compile_time_tu.cpp (the single header + one controller: play_new, update,
-#      evaluate_bones) compiled at -O2 by g++, median of 5 runs; its preprocessed line count;
+#      evaluate_bones) compiled at -O2 by g++, median of 5 runs, header-only and with
+#      -DANIM_SEPARATE_COMPILATION (alternating); its preprocessed line count; the one-off cost
+#      of the implementation unit of separate compilation (median of 3);
 #   2. with clang++ available, one -ftime-trace of the same unit, summarised (frontend /
 #      backend, parsing, template instantiation, code generation);
 #   3. unless --no-suite, the whole test suite (target anim_tests) built from scratch with
@@ -32,25 +34,47 @@ median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] 
 } | tee "$report"
 
 # Wall time, and the compiler's CPU time (user + system), which a loaded machine inflates far
-# less: both are reported, medians of 5 runs.
-times=()
-cpu=()
+# less: both are reported, medians of 5 runs. The two build modes (docs/build_modes.md) are
+# compiled alternately, so that both see the same load: header-only, and the same unit with
+# -DANIM_SEPARATE_COMPILATION (the controller, animation, tracks and scene left to the
+# implementation unit).
 TIMEFORMAT='%U %S'
-for run in 1 2 3 4 5; do
+# compile <tag> <flags...>: one compile; appends wall and cpu seconds to <out_dir>/<tag>_{times,cpu}.txt
+compile() {
+    local tag="$1" start user_sys
+    shift
     start=$(now)
-    if ! user_sys=$( { time "$cxx" "${flags[@]}" -o "$out_dir/tu.o" 2>"$out_dir/tu_errors.txt"; } 2>&1 ); then
-        cat "$out_dir/tu_errors.txt" >&2
+    if ! user_sys=$( { time "$cxx" "$@" 2>"$out_dir/${tag}_errors.txt"; } 2>&1 ); then
+        cat "$out_dir/${tag}_errors.txt" >&2
         exit 1
     fi
-    times+=("$(awk -v a="$(now)" -v b="$start" 'BEGIN { print a - b }')")
-    cpu+=("$(echo "$user_sys" | awk '{ print $1 + $2 }')")
+    awk -v a="$(now)" -v b="$start" 'BEGIN { print a - b }' >> "$out_dir/${tag}_times.txt"
+    echo "$user_sys" | awk '{ print $1 + $2 }' >> "$out_dir/${tag}_cpu.txt"
+}
+report() {
+    local tag="$1" label="$2"
+    printf '%s, %s runs, wall (s): %s\n' "$label" "$(wc -l < "$out_dir/${tag}_cpu.txt")" \
+        "$(xargs printf '%.2f ' < "$out_dir/${tag}_times.txt")" | tee -a "$report"
+    printf '%s, %s runs, cpu (s): %s\n' "$label" "$(wc -l < "$out_dir/${tag}_cpu.txt")" \
+        "$(xargs printf '%.2f ' < "$out_dir/${tag}_cpu.txt")" | tee -a "$report"
+    printf '%s: median wall %.2f s, median cpu %.2f s\n' "$label" "$(median < "$out_dir/${tag}_times.txt")" \
+        "$(median < "$out_dir/${tag}_cpu.txt")" | tee -a "$report"
+}
+rm -f "$out_dir"/{tu,tu_separate,implementation}_{times,cpu}.txt
+for run in 1 2 3 4 5; do
+    compile tu "${flags[@]}" -o "$out_dir/tu.o"
+    compile tu_separate "${flags[@]}" -DANIM_SEPARATE_COMPILATION -o "$out_dir/tu_separate.o"
 done
-printf '%s\n' "${times[@]}" > "$out_dir/tu_times.txt"
-printf '%s\n' "${cpu[@]}" > "$out_dir/tu_cpu.txt"
-printf '%s -O2, 5 runs, wall (s): %s\n' "$cxx" "$(printf '%.2f ' "${times[@]}")" | tee -a "$report"
-printf '%s -O2, 5 runs, cpu (s): %s\n' "$cxx" "$(printf '%.2f ' "${cpu[@]}")" | tee -a "$report"
-printf '%s -O2, median wall %.2f s, median cpu %.2f s\n' "$cxx" "$(median < "$out_dir/tu_times.txt")" \
-    "$(median < "$out_dir/tu_cpu.txt")" | tee -a "$report"
+report tu "$cxx -O2, header-only"
+report tu_separate "$cxx -O2, -DANIM_SEPARATE_COMPILATION"
+# The one-off cost of separate compilation: the implementation unit (what anim::anim_compiled
+# compiles), 3 runs.
+printf '#define ANIM_IMPLEMENTATION\n#include <anim/anim.hpp>\n' > "$out_dir/implementation_unit.cpp"
+for run in 1 2 3; do
+    compile implementation -std=c++20 -O2 -DNDEBUG -Isingle_include -c "$out_dir/implementation_unit.cpp" \
+        -o "$out_dir/implementation_unit.o"
+done
+report implementation "$cxx -O2, the implementation unit (ANIM_IMPLEMENTATION, once per program)"
 
 clang=""
 for candidate in clang++ clang++-14; do

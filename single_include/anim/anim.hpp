@@ -6030,6 +6030,14 @@ void basic_animation_controller<Adapter, Policies>::attach() {
 }
 
 }  // namespace anim
+
+/// Separate compilation of a controller over your own adapter or policy bundle
+/// (docs/build_modes.md): `ANIM_EXTERN_CONTROLLER(my_adapter, my_policies);` in a header the
+/// users of that controller include, `ANIM_INSTANTIATE_CONTROLLER(my_adapter, my_policies);` in
+/// exactly one unit. The arguments are the controller's template arguments; use them at
+/// namespace scope.
+#define ANIM_EXTERN_CONTROLLER(...) extern template class ::anim::basic_animation_controller<__VA_ARGS__>
+#define ANIM_INSTANTIATE_CONTROLLER(...) template class ::anim::basic_animation_controller<__VA_ARGS__>
 // ---- end anim/controller/basic_animation_controller.hpp ----
 // ---- begin anim/controller/animation_controller.hpp ----
 // The controller on the library's embedded scene graph: what most users start with.

@@ -1,12 +1,14 @@
 # Separate compilation (docs/build_modes.md), tested three ways:
 #  - anim_separate_compilation: two user units in separate mode linked against
-#    anim::anim_compiled, next to a header-only unit computing the same scenarios;
+#    anim::anim_compiled, next to a header-only unit computing the same scenarios, and a
+#    controller over the user's own policies (ANIM_EXTERN_CONTROLLER / ANIM_INSTANTIATE_CONTROLLER);
 #  - anim_separate_compilation_single: the same units built from single_include/ only, with
 #    this directory's implementation_unit.cpp instead of the CMake target;
 #  - separate_compilation_needs_implementation: a separate-mode unit linked without any
 #    implementation unit must fail to link for want of the controller, proving that the
 #    separate-mode units really leave the controller to the implementation unit.
-set(anim_separate_user_units walk_unit.cpp blend_unit.cpp header_only_unit.cpp separate_compilation_test.cpp)
+set(anim_separate_user_units walk_unit.cpp blend_unit.cpp custom_unit.cpp custom_controller.cpp header_only_unit.cpp
+                             separate_compilation_test.cpp)
 set_source_files_properties(header_only_unit.cpp PROPERTIES COMPILE_OPTIONS "-UANIM_SEPARATE_COMPILATION")
 
 add_executable(anim_separate_compilation ${anim_separate_user_units})

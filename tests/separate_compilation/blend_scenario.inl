@@ -1,5 +1,6 @@
 // The blend scenario's body, shared by blend_unit.cpp (the executable's build mode) and
-// header_only_unit.cpp (header-only). Included inside a namespace.
+// header_only_unit.cpp (header-only). Included inside a namespace that names the controller
+// type `controller_type`.
 
 blend_result blend() {
     blend_result r;
@@ -17,7 +18,7 @@ blend_result blend() {
     if (!a || !b) return r;
     auto speed = a->add_variant_track<float>("@/Variables/speed");
     if (!speed || !speed->add_key(0.0f, 0.0f) || !speed->add_key(1.0f, 10.0f)) return r;
-    anim::animation_controller controller(scene, actor);
+    controller_type controller(scene, actor);
     if (controller.play_new(anim::animation_parameters(a)) == anim::npos) return r;
     if (controller.play_new(anim::animation_parameters(b).set_weight(0.5f)) == anim::npos) return r;
     if (!controller.update(0.5f)) return r;

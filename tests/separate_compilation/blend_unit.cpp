@@ -8,5 +8,6 @@
 #include <memory>
 
 namespace scenario {
+using controller_type = anim::animation_controller;
 #include "blend_scenario.inl"
 }  // namespace scenario

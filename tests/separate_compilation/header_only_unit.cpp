@@ -12,6 +12,7 @@
 #include <memory>
 
 namespace scenario::header_only {
+using controller_type = anim::animation_controller;
 #include "blend_scenario.inl"
 #include "walk_scenario.inl"
 }  // namespace scenario::header_only

@@ -34,4 +34,10 @@ walk_result walk();
 blend_result blend();
 }  // namespace header_only
 
+/// The walk on a controller with the user's own policy bundle, declared extern with
+/// ANIM_EXTERN_CONTROLLER (custom_controller.hpp) and instantiated in custom_controller.cpp.
+namespace custom {
+walk_result walk();
+}  // namespace custom
+
 }  // namespace scenario

@@ -50,3 +50,11 @@ TEST_CASE("separate compilation: the same results as header-only units") {
     CHECK(near(separate_blend.position, header_blend.position));
     CHECK(separate_blend.speed == header_blend.speed);
 }
+
+TEST_CASE("separate compilation: a controller over the user's own policies, instantiated by the user") {
+    const scenario::walk_result r = scenario::custom::walk();
+    REQUIRE(r.ok);
+    CHECK(near(r.position_at_quarter, {1.0f, 0.0f, 0.0f}));
+    CHECK(near(r.position_at_three_quarters, {3.0f, 0.0f, 0.0f}));
+    CHECK(near(r.rotation_at_quarter, glm::angleAxis(glm::radians(22.5f), glm::vec3(0, 0, 1))));
+}

@@ -1,5 +1,6 @@
 // The walk scenario's body, shared by walk_unit.cpp (the executable's build mode) and
-// header_only_unit.cpp (header-only). Included inside a namespace.
+// header_only_unit.cpp (header-only). Included inside a namespace that names the controller
+// type `controller_type`.
 
 walk_result walk() {
     walk_result r;
@@ -12,7 +13,7 @@ walk_result walk() {
     const glm::quat quarter_turn = glm::angleAxis(glm::radians(90.0f), glm::vec3(0, 0, 1));
     if (!track.add_key({0.0f, glm::vec3(0.0f), glm::quat(1, 0, 0, 0), glm::vec3(1.0f)})) return r;
     if (!track.add_key({1.0f, glm::vec3(4.0f, 0.0f, 0.0f), quarter_turn, glm::vec3(1.0f)})) return r;
-    anim::animation_controller controller(scene, actor);
+    controller_type controller(scene, actor);
     if (controller.play_new(anim::animation_parameters(clip).set_looped()) != 0) return r;
     if (!controller.update(0.25f)) return r;
     r.position_at_quarter = hips.position();

@@ -7,5 +7,6 @@
 #include <memory>
 
 namespace scenario {
+using controller_type = anim::animation_controller;
 #include "walk_scenario.inl"
 }  // namespace scenario
