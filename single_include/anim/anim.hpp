@@ -1871,89 +1871,10 @@ private:
 
     template <class T>
     status assign(std::span<const float> times, std::span<const T> values, std::span<const T> in,
-                  std::span<const T> out) {
-        auto* current = std::get_if<std::vector<T>>(&values_);
-        if (!current) return type_error<T>(0);
-        const std::size_t n = times.size();
-        if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
-            return {errc::invalid_argument, "variant track '" + name_ + "': set_keys got " + std::to_string(n) +
-                                                " times, " + std::to_string(values.size()) + " values, " +
-                                                std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
-                                                " out tangents (tangents must be absent or one per key)"};
-        if (n > 0xFFFFFFFEu)
-            return {errc::invalid_argument, "variant track '" + name_ + "': too many keys for 32-bit key indices"};
-        for (std::size_t i = 0; i < n; ++i)
-            if (auto s = check_key<T>(i, times[i], values[i], in.empty() ? nullptr : &in[i],
-                                      out.empty() ? nullptr : &out[i]);
-                !s)
-                return s;
-        // One stable sort of a permutation: keys at equal times keep their input order.
-        std::vector<std::uint32_t> order(n);
-        for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
-        if (!std::is_sorted(times.begin(), times.end()))
-            std::stable_sort(order.begin(), order.end(),
-                             [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
-        std::vector<float> new_times;
-        std::vector<T> new_values;
-        new_times.reserve(n);
-        new_values.reserve(n);
-        for (const std::uint32_t i : order) {
-            new_times.push_back(times[i]);
-            new_values.push_back(stored(values[i]));
-        }
-        const bool tangents = !in.empty() || !out.empty();
-        std::vector<T> new_in, new_out;
-        if (tangents) {
-            new_in.reserve(n);
-            new_out.reserve(n);
-            for (const std::uint32_t i : order) {
-                new_in.push_back(in.empty() ? zero_of(values[i]) : in[i]);
-                new_out.push_back(out.empty() ? zero_of(values[i]) : out[i]);
-            }
-        }
-        // Everything is built: commit.
-        times_ = std::move(new_times);
-        *current = std::move(new_values);
-        if (tangents) {
-            in_tangents_.template emplace<std::vector<T>>(std::move(new_in));
-            out_tangents_.template emplace<std::vector<T>>(std::move(new_out));
-        } else {
-            in_tangents_.template emplace<std::monostate>();
-            out_tangents_.template emplace<std::monostate>();
-        }
-        return {};
-    }
+                  std::span<const T> out);
 
     template <class T>
-    status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent) {
-        auto* values = std::get_if<std::vector<T>>(&values_);
-        if (!values) return type_error<T>(times_.size());
-        if (auto s = check_key<T>(times_.size(), time, value_in, in_tangent, out_tangent); !s) return s;
-        const T value = stored(value_in);
-
-        // Appending in time order is the common case; test the end first to keep it O(1).
-        const auto at =
-            times_.empty() || times_.back() <= time
-                ? static_cast<std::ptrdiff_t>(times_.size())
-                : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
-        const bool with_tangents = in_tangent != nullptr;
-        auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
-        if (with_tangents && !ins) {
-            // First key with tangents: earlier keys get zero tangents.
-            const T zero = zero_of(value);
-            in_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-            out_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-            ins = std::get_if<std::vector<T>>(&in_tangents_);
-        }
-        times_.insert(times_.begin() + at, time);
-        values->insert(values->begin() + at, value);
-        if (ins) {
-            auto& outs = std::get<std::vector<T>>(out_tangents_);
-            ins->insert(ins->begin() + at, in_tangent ? *in_tangent : zero_of(value));
-            outs.insert(outs.begin() + at, out_tangent ? *out_tangent : zero_of(value));
-        }
-        return {};
-    }
+    status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent);
 
     template <class T>
     static T zero_of(const T& v) {
@@ -1973,6 +1894,97 @@ private:
     // Tangents exist only once a key was added with them (same alternative as values_).
     std::variant<std::monostate, std::vector<Ts>...> in_tangents_, out_tangents_;
 };
+
+// Adding keys is defined out of the class body, so that separate compilation can leave it to
+// the implementation unit for the default value types (docs/build_modes.md).
+template <class... Ts>
+template <class T>
+status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> times, std::span<const T> values,
+                                                     std::span<const T> in, std::span<const T> out) {
+    auto* current = std::get_if<std::vector<T>>(&values_);
+    if (!current) return type_error<T>(0);
+    const std::size_t n = times.size();
+    if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
+        return {errc::invalid_argument, "variant track '" + name_ + "': set_keys got " + std::to_string(n) +
+                                            " times, " + std::to_string(values.size()) + " values, " +
+                                            std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
+                                            " out tangents (tangents must be absent or one per key)"};
+    if (n > 0xFFFFFFFEu)
+        return {errc::invalid_argument, "variant track '" + name_ + "': too many keys for 32-bit key indices"};
+    for (std::size_t i = 0; i < n; ++i)
+        if (auto s =
+                check_key<T>(i, times[i], values[i], in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
+            !s)
+            return s;
+    // One stable sort of a permutation: keys at equal times keep their input order.
+    std::vector<std::uint32_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+    if (!std::is_sorted(times.begin(), times.end()))
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
+    std::vector<float> new_times;
+    std::vector<T> new_values;
+    new_times.reserve(n);
+    new_values.reserve(n);
+    for (const std::uint32_t i : order) {
+        new_times.push_back(times[i]);
+        new_values.push_back(stored(values[i]));
+    }
+    const bool tangents = !in.empty() || !out.empty();
+    std::vector<T> new_in, new_out;
+    if (tangents) {
+        new_in.reserve(n);
+        new_out.reserve(n);
+        for (const std::uint32_t i : order) {
+            new_in.push_back(in.empty() ? zero_of(values[i]) : in[i]);
+            new_out.push_back(out.empty() ? zero_of(values[i]) : out[i]);
+        }
+    }
+    // Everything is built: commit.
+    times_ = std::move(new_times);
+    *current = std::move(new_values);
+    if (tangents) {
+        in_tangents_.template emplace<std::vector<T>>(std::move(new_in));
+        out_tangents_.template emplace<std::vector<T>>(std::move(new_out));
+    } else {
+        in_tangents_.template emplace<std::monostate>();
+        out_tangents_.template emplace<std::monostate>();
+    }
+    return {};
+}
+
+template <class... Ts>
+template <class T>
+status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_in, const T* in_tangent,
+                                                     const T* out_tangent) {
+    auto* values = std::get_if<std::vector<T>>(&values_);
+    if (!values) return type_error<T>(times_.size());
+    if (auto s = check_key<T>(times_.size(), time, value_in, in_tangent, out_tangent); !s) return s;
+    const T value = stored(value_in);
+
+    // Appending in time order is the common case; test the end first to keep it O(1).
+    const auto at =
+        times_.empty() || times_.back() <= time
+            ? static_cast<std::ptrdiff_t>(times_.size())
+            : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
+    const bool with_tangents = in_tangent != nullptr;
+    auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
+    if (with_tangents && !ins) {
+        // First key with tangents: earlier keys get zero tangents.
+        const T zero = zero_of(value);
+        in_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
+        out_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
+        ins = std::get_if<std::vector<T>>(&in_tangents_);
+    }
+    times_.insert(times_.begin() + at, time);
+    values->insert(values->begin() + at, value);
+    if (ins) {
+        auto& outs = std::get<std::vector<T>>(out_tangents_);
+        ins->insert(ins->begin() + at, in_tangent ? *in_tangent : zero_of(value));
+        outs.insert(outs.begin() + at, out_tangent ? *out_tangent : zero_of(value));
+    }
+    return {};
+}
 
 /// A variant track whose value type is known at compile time: add_key only accepts exactly
 /// T, so adding a key of another type does not compile.
@@ -2210,6 +2222,29 @@ using animation = basic_animation<>;
 
 #ifdef ANIM_DEFAULT_INSTANTIATION
 ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
+ANIM_DEFAULT_INSTANTIATION class basic_variant_track<default_value_types>;
+// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>); the list
+// repeats default_value_types above.
+static_assert(default_value_types::size == 13, "list every default value type below");
+#define ANIM_VARIANT_TRACK_KEYS(T)                                                                                   \
+    ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
+                                                                                          const T*);                 \
+    ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>)
+ANIM_VARIANT_TRACK_KEYS(float);
+ANIM_VARIANT_TRACK_KEYS(double);
+ANIM_VARIANT_TRACK_KEYS(int);
+ANIM_VARIANT_TRACK_KEYS(std::int64_t);
+ANIM_VARIANT_TRACK_KEYS(bool);
+ANIM_VARIANT_TRACK_KEYS(glm::vec2);
+ANIM_VARIANT_TRACK_KEYS(glm::vec3);
+ANIM_VARIANT_TRACK_KEYS(glm::vec4);
+ANIM_VARIANT_TRACK_KEYS(glm::ivec2);
+ANIM_VARIANT_TRACK_KEYS(glm::ivec3);
+ANIM_VARIANT_TRACK_KEYS(glm::quat);
+ANIM_VARIANT_TRACK_KEYS(colour);
+ANIM_VARIANT_TRACK_KEYS(std::string);
+#undef ANIM_VARIANT_TRACK_KEYS
 #endif
 
 }  // namespace anim

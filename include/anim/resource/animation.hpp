@@ -216,6 +216,29 @@ using animation = basic_animation<>;
 
 #ifdef ANIM_DEFAULT_INSTANTIATION
 ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
+ANIM_DEFAULT_INSTANTIATION class basic_variant_track<default_value_types>;
+// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>); the list
+// repeats default_value_types above.
+static_assert(default_value_types::size == 13, "list every default value type below");
+#define ANIM_VARIANT_TRACK_KEYS(T)                                                                                   \
+    ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
+                                                                                          const T*);                 \
+    ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>)
+ANIM_VARIANT_TRACK_KEYS(float);
+ANIM_VARIANT_TRACK_KEYS(double);
+ANIM_VARIANT_TRACK_KEYS(int);
+ANIM_VARIANT_TRACK_KEYS(std::int64_t);
+ANIM_VARIANT_TRACK_KEYS(bool);
+ANIM_VARIANT_TRACK_KEYS(glm::vec2);
+ANIM_VARIANT_TRACK_KEYS(glm::vec3);
+ANIM_VARIANT_TRACK_KEYS(glm::vec4);
+ANIM_VARIANT_TRACK_KEYS(glm::ivec2);
+ANIM_VARIANT_TRACK_KEYS(glm::ivec3);
+ANIM_VARIANT_TRACK_KEYS(glm::quat);
+ANIM_VARIANT_TRACK_KEYS(colour);
+ANIM_VARIANT_TRACK_KEYS(std::string);
+#undef ANIM_VARIANT_TRACK_KEYS
 #endif
 
 }  // namespace anim
