@@ -35,6 +35,17 @@
 #define ANIM_NOINLINE
 #endif
 
+// Build modes (docs/build_modes.md). Header-only by default. With ANIM_SEPARATE_COMPILATION
+// defined in every unit, the headers declare the instantiations for the default value types
+// and policies `extern template`; the one unit that defines ANIM_IMPLEMENTATION instantiates
+// them (the anim::anim_compiled CMake target builds that unit). ANIM_DEFAULT_INSTANTIATION is
+// what precedes each of those instantiations, and is undefined in header-only mode.
+#if defined(ANIM_IMPLEMENTATION)
+#define ANIM_DEFAULT_INSTANTIATION template
+#elif defined(ANIM_SEPARATE_COMPILATION)
+#define ANIM_DEFAULT_INSTANTIATION extern template
+#endif
+
 #include <cstddef>
 #include <cstdint>
 
@@ -1523,88 +1534,16 @@ private:
 
     template <class T>
     status insert_one(detail::key_channel<T>& c, const char* kind, float time, const T& value,
-                      const std::type_identity_t<T>* in, const std::type_identity_t<T>* out) {
-        const char* why = check_time(time);
-        if (!why) why = check_value(value, kind);
-        if (!why) why = check_tangents(in, out);
-        if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
-        c.insert(time, stored(value), in, out);
-        update_keyed();
-        shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
-        return {};
-    }
+                      const std::type_identity_t<T>* in, const std::type_identity_t<T>* out);
 
-    status insert_all(const transform_key& k, const transform_tangents* t) {
-        // The index reported is the key's number on the first channel it goes to.
-        const std::size_t index = size(first_channel(channels_));
-        const char* why = check_time(k.time);
-        if (!why) why = check_value(k.position, "position");
-        if (!why) why = check_value(k.rotation, "rotation");
-        if (!why) why = check_value(k.scale, "scale");
-        if (!why && t) why = check_tangents(&t->in_position, &t->out_position);
-        if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
-        if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
-        if (why) return key_error(errc_of(why), "", index, k.time, why);
-        // Equal time arrays stay equal when the same time goes into each of them.
-        const channel keyed_before = keyed_;
-        const bool stays_shared =
-            shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
-        if (has_channel(channels_, channel::position))
-            position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
-        if (has_channel(channels_, channel::rotation))
-            rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
-        if (has_channel(channels_, channel::scale))
-            scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
-        update_keyed();
-        shared_times_ = stays_shared || keyed_count() <= 1;
-        return {};
-    }
+    // A template only so that separate compilation can declare its instantiation extern
+    // (docs/build_modes.md); Key is always transform_key.
+    template <class Key>
+    status insert_all(const Key& k, const transform_tangents* t);
 
     template <class T>
     status assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times, std::span<const T> values,
-                  std::span<const T> in, std::span<const T> out) {
-        const std::size_t n = times.size();
-        if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
-            return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
-                                                           " values, " + std::to_string(in.size()) + " in and " +
-                                                           std::to_string(out.size()) +
-                                                           " out tangents (tangents must be absent or one per key)");
-        if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
-        // Validate in input order, so the error names the key as the caller numbered it.
-        for (std::size_t i = 0; i < n; ++i) {
-            const char* why = check_time(times[i]);
-            if (!why) why = check_value(values[i], kind);
-            if (!why) why = check_tangents(in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
-            if (why) return key_error(errc_of(why), kind, i, times[i], why);
-        }
-        // Sort a permutation once (stable: keys at equal times keep their input order).
-        std::vector<std::uint32_t> order(n);
-        std::iota(order.begin(), order.end(), 0u);
-        if (!std::is_sorted(times.begin(), times.end()))
-            std::stable_sort(order.begin(), order.end(),
-                             [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
-        detail::key_channel<T> next;
-        next.mode = c.mode;
-        next.times.reserve(n);
-        next.values.reserve(n);
-        const bool tangents = !in.empty() || !out.empty();
-        if (tangents) {
-            next.in.reserve(n);
-            next.out.reserve(n);
-        }
-        for (const std::uint32_t i : order) {
-            next.times.push_back(times[i]);
-            next.values.push_back(stored(values[i]));
-            if (tangents) {
-                next.in.push_back(in.empty() ? detail::zero_tangent<T>() : in[i]);
-                next.out.push_back(out.empty() ? detail::zero_tangent<T>() : out[i]);
-            }
-        }
-        c = std::move(next);
-        update_keyed();
-        shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
-        return {};
-    }
+                  std::span<const T> in, std::span<const T> out);
 
     static errc errc_of(const char* why) noexcept {
         const std::string_view w(why);
@@ -1630,6 +1569,113 @@ private:
     channel keyed_ = channel::none;  ///< the channels with at least one key
     detail::track_revision revision_;
 };
+
+// Adding keys is defined out of the class body, so that separate compilation can leave it to
+// the implementation unit (docs/build_modes.md).
+template <class T>
+status transform_track::insert_one(detail::key_channel<T>& c, const char* kind, float time, const T& value,
+                                   const std::type_identity_t<T>* in, const std::type_identity_t<T>* out) {
+    const char* why = check_time(time);
+    if (!why) why = check_value(value, kind);
+    if (!why) why = check_tangents(in, out);
+    if (why) return key_error(errc_of(why), kind, c.times.size(), time, why);
+    c.insert(time, stored(value), in, out);
+    update_keyed();
+    shared_times_ = keyed_count() <= 1;  // conservative: an exact check would cost O(n) per key
+    return {};
+}
+
+template <class Key>
+status transform_track::insert_all(const Key& k, const transform_tangents* t) {
+    // The index reported is the key's number on the first channel it goes to.
+    const std::size_t index = size(first_channel(channels_));
+    const char* why = check_time(k.time);
+    if (!why) why = check_value(k.position, "position");
+    if (!why) why = check_value(k.rotation, "rotation");
+    if (!why) why = check_value(k.scale, "scale");
+    if (!why && t) why = check_tangents(&t->in_position, &t->out_position);
+    if (!why && t) why = check_tangents(&t->in_rotation, &t->out_rotation);
+    if (!why && t) why = check_tangents(&t->in_scale, &t->out_scale);
+    if (why) return key_error(errc_of(why), "", index, k.time, why);
+    // Equal time arrays stay equal when the same time goes into each of them.
+    const channel keyed_before = keyed_;
+    const bool stays_shared =
+        shared_times_ && (keyed_before == channel::none || keyed_before == (channels_ & channel::all));
+    if (has_channel(channels_, channel::position))
+        position_.insert(k.time, k.position, t ? &t->in_position : nullptr, t ? &t->out_position : nullptr);
+    if (has_channel(channels_, channel::rotation))
+        rotation_.insert(k.time, stored(k.rotation), t ? &t->in_rotation : nullptr, t ? &t->out_rotation : nullptr);
+    if (has_channel(channels_, channel::scale))
+        scale_.insert(k.time, k.scale, t ? &t->in_scale : nullptr, t ? &t->out_scale : nullptr);
+    update_keyed();
+    shared_times_ = stays_shared || keyed_count() <= 1;
+    return {};
+}
+
+template <class T>
+status transform_track::assign(detail::key_channel<T>& c, const char* kind, std::span<const float> times,
+                               std::span<const T> values, std::span<const T> in, std::span<const T> out) {
+    const std::size_t n = times.size();
+    if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
+        return error(std::string(kind) + " keys:", std::to_string(n) + " times, " + std::to_string(values.size()) +
+                                                       " values, " + std::to_string(in.size()) + " in and " +
+                                                       std::to_string(out.size()) +
+                                                       " out tangents (tangents must be absent or one per key)");
+    if (n > 0xFFFFFFFEu) return error(std::string(kind) + " keys:", "too many keys for 32-bit key indices");
+    // Validate in input order, so the error names the key as the caller numbered it.
+    for (std::size_t i = 0; i < n; ++i) {
+        const char* why = check_time(times[i]);
+        if (!why) why = check_value(values[i], kind);
+        if (!why) why = check_tangents(in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
+        if (why) return key_error(errc_of(why), kind, i, times[i], why);
+    }
+    // Sort a permutation once (stable: keys at equal times keep their input order).
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    if (!std::is_sorted(times.begin(), times.end()))
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
+    detail::key_channel<T> next;
+    next.mode = c.mode;
+    next.times.reserve(n);
+    next.values.reserve(n);
+    const bool tangents = !in.empty() || !out.empty();
+    if (tangents) {
+        next.in.reserve(n);
+        next.out.reserve(n);
+    }
+    for (const std::uint32_t i : order) {
+        next.times.push_back(times[i]);
+        next.values.push_back(stored(values[i]));
+        if (tangents) {
+            next.in.push_back(in.empty() ? detail::zero_tangent<T>() : in[i]);
+            next.out.push_back(out.empty() ? detail::zero_tangent<T>() : out[i]);
+        }
+    }
+    c = std::move(next);
+    update_keyed();
+    shared_times_ = keyed_times_equal();  // O(n), within the O(n log n) of the bulk path
+    return {};
+}
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_all<transform_key>(const transform_key&,
+                                                                             const transform_tangents*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_one<glm::vec3>(detail::key_channel<glm::vec3>&, const char*,
+                                                                         float, const glm::vec3&, const glm::vec3*,
+                                                                         const glm::vec3*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::insert_one<glm::quat>(detail::key_channel<glm::quat>&, const char*,
+                                                                         float, const glm::quat&, const glm::quat*,
+                                                                         const glm::quat*);
+ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::vec3>(detail::key_channel<glm::vec3>&, const char*,
+                                                                     std::span<const float>, std::span<const glm::vec3>,
+                                                                     std::span<const glm::vec3>,
+                                                                     std::span<const glm::vec3>);
+ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::quat>(detail::key_channel<glm::quat>&, const char*,
+                                                                     std::span<const float>, std::span<const glm::quat>,
+                                                                     std::span<const glm::quat>,
+                                                                     std::span<const glm::quat>);
+#endif
 
 }  // namespace anim
 // ---- end anim/resource/transform_track.hpp ----
@@ -2034,89 +2080,10 @@ private:
 
     template <class T>
     status assign(std::span<const float> times, std::span<const T> values, std::span<const T> in,
-                  std::span<const T> out) {
-        auto* current = std::get_if<std::vector<T>>(&values_);
-        if (!current) return type_error<T>(0);
-        const std::size_t n = times.size();
-        if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
-            return {errc::invalid_argument, "variant track '" + name_ + "': set_keys got " + std::to_string(n) +
-                                                " times, " + std::to_string(values.size()) + " values, " +
-                                                std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
-                                                " out tangents (tangents must be absent or one per key)"};
-        if (n > 0xFFFFFFFEu)
-            return {errc::invalid_argument, "variant track '" + name_ + "': too many keys for 32-bit key indices"};
-        for (std::size_t i = 0; i < n; ++i)
-            if (auto s = check_key<T>(i, times[i], values[i], in.empty() ? nullptr : &in[i],
-                                      out.empty() ? nullptr : &out[i]);
-                !s)
-                return s;
-        // One stable sort of a permutation: keys at equal times keep their input order.
-        std::vector<std::uint32_t> order(n);
-        for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
-        if (!std::is_sorted(times.begin(), times.end()))
-            std::stable_sort(order.begin(), order.end(),
-                             [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
-        std::vector<float> new_times;
-        std::vector<T> new_values;
-        new_times.reserve(n);
-        new_values.reserve(n);
-        for (const std::uint32_t i : order) {
-            new_times.push_back(times[i]);
-            new_values.push_back(stored(values[i]));
-        }
-        const bool tangents = !in.empty() || !out.empty();
-        std::vector<T> new_in, new_out;
-        if (tangents) {
-            new_in.reserve(n);
-            new_out.reserve(n);
-            for (const std::uint32_t i : order) {
-                new_in.push_back(in.empty() ? zero_of(values[i]) : in[i]);
-                new_out.push_back(out.empty() ? zero_of(values[i]) : out[i]);
-            }
-        }
-        // Everything is built: commit.
-        times_ = std::move(new_times);
-        *current = std::move(new_values);
-        if (tangents) {
-            in_tangents_.template emplace<std::vector<T>>(std::move(new_in));
-            out_tangents_.template emplace<std::vector<T>>(std::move(new_out));
-        } else {
-            in_tangents_.template emplace<std::monostate>();
-            out_tangents_.template emplace<std::monostate>();
-        }
-        return {};
-    }
+                  std::span<const T> out);
 
     template <class T>
-    status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent) {
-        auto* values = std::get_if<std::vector<T>>(&values_);
-        if (!values) return type_error<T>(times_.size());
-        if (auto s = check_key<T>(times_.size(), time, value_in, in_tangent, out_tangent); !s) return s;
-        const T value = stored(value_in);
-
-        // Appending in time order is the common case; test the end first to keep it O(1).
-        const auto at =
-            times_.empty() || times_.back() <= time
-                ? static_cast<std::ptrdiff_t>(times_.size())
-                : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
-        const bool with_tangents = in_tangent != nullptr;
-        auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
-        if (with_tangents && !ins) {
-            // First key with tangents: earlier keys get zero tangents.
-            const T zero = zero_of(value);
-            in_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-            out_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-            ins = std::get_if<std::vector<T>>(&in_tangents_);
-        }
-        times_.insert(times_.begin() + at, time);
-        values->insert(values->begin() + at, value);
-        if (ins) {
-            auto& outs = std::get<std::vector<T>>(out_tangents_);
-            ins->insert(ins->begin() + at, in_tangent ? *in_tangent : zero_of(value));
-            outs.insert(outs.begin() + at, out_tangent ? *out_tangent : zero_of(value));
-        }
-        return {};
-    }
+    status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent);
 
     template <class T>
     static T zero_of(const T& v) {
@@ -2136,6 +2103,97 @@ private:
     // Tangents exist only once a key was added with them (same alternative as values_).
     std::variant<std::monostate, std::vector<Ts>...> in_tangents_, out_tangents_;
 };
+
+// Adding keys is defined out of the class body, so that separate compilation can leave it to
+// the implementation unit for the default value types (docs/build_modes.md).
+template <class... Ts>
+template <class T>
+status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> times, std::span<const T> values,
+                                                     std::span<const T> in, std::span<const T> out) {
+    auto* current = std::get_if<std::vector<T>>(&values_);
+    if (!current) return type_error<T>(0);
+    const std::size_t n = times.size();
+    if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
+        return {errc::invalid_argument, "variant track '" + name_ + "': set_keys got " + std::to_string(n) +
+                                            " times, " + std::to_string(values.size()) + " values, " +
+                                            std::to_string(in.size()) + " in and " + std::to_string(out.size()) +
+                                            " out tangents (tangents must be absent or one per key)"};
+    if (n > 0xFFFFFFFEu)
+        return {errc::invalid_argument, "variant track '" + name_ + "': too many keys for 32-bit key indices"};
+    for (std::size_t i = 0; i < n; ++i)
+        if (auto s =
+                check_key<T>(i, times[i], values[i], in.empty() ? nullptr : &in[i], out.empty() ? nullptr : &out[i]);
+            !s)
+            return s;
+    // One stable sort of a permutation: keys at equal times keep their input order.
+    std::vector<std::uint32_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+    if (!std::is_sorted(times.begin(), times.end()))
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
+    std::vector<float> new_times;
+    std::vector<T> new_values;
+    new_times.reserve(n);
+    new_values.reserve(n);
+    for (const std::uint32_t i : order) {
+        new_times.push_back(times[i]);
+        new_values.push_back(stored(values[i]));
+    }
+    const bool tangents = !in.empty() || !out.empty();
+    std::vector<T> new_in, new_out;
+    if (tangents) {
+        new_in.reserve(n);
+        new_out.reserve(n);
+        for (const std::uint32_t i : order) {
+            new_in.push_back(in.empty() ? zero_of(values[i]) : in[i]);
+            new_out.push_back(out.empty() ? zero_of(values[i]) : out[i]);
+        }
+    }
+    // Everything is built: commit.
+    times_ = std::move(new_times);
+    *current = std::move(new_values);
+    if (tangents) {
+        in_tangents_.template emplace<std::vector<T>>(std::move(new_in));
+        out_tangents_.template emplace<std::vector<T>>(std::move(new_out));
+    } else {
+        in_tangents_.template emplace<std::monostate>();
+        out_tangents_.template emplace<std::monostate>();
+    }
+    return {};
+}
+
+template <class... Ts>
+template <class T>
+status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_in, const T* in_tangent,
+                                                     const T* out_tangent) {
+    auto* values = std::get_if<std::vector<T>>(&values_);
+    if (!values) return type_error<T>(times_.size());
+    if (auto s = check_key<T>(times_.size(), time, value_in, in_tangent, out_tangent); !s) return s;
+    const T value = stored(value_in);
+
+    // Appending in time order is the common case; test the end first to keep it O(1).
+    const auto at =
+        times_.empty() || times_.back() <= time
+            ? static_cast<std::ptrdiff_t>(times_.size())
+            : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
+    const bool with_tangents = in_tangent != nullptr;
+    auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
+    if (with_tangents && !ins) {
+        // First key with tangents: earlier keys get zero tangents.
+        const T zero = zero_of(value);
+        in_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
+        out_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
+        ins = std::get_if<std::vector<T>>(&in_tangents_);
+    }
+    times_.insert(times_.begin() + at, time);
+    values->insert(values->begin() + at, value);
+    if (ins) {
+        auto& outs = std::get<std::vector<T>>(out_tangents_);
+        ins->insert(ins->begin() + at, in_tangent ? *in_tangent : zero_of(value));
+        outs.insert(outs.begin() + at, out_tangent ? *out_tangent : zero_of(value));
+    }
+    return {};
+}
 
 /// A variant track whose value type is known at compile time: add_key only accepts exactly
 /// T, so adding a key of another type does not compile.
@@ -2194,7 +2252,12 @@ public:
     using trigger_type = trigger<value_type>;
 
     basic_animation() = default;
-    explicit basic_animation(std::string name) : name_(std::move(name)), hash_(hash_name(name_)) {}
+    explicit basic_animation(std::string name);
+    basic_animation(const basic_animation&) = default;
+    basic_animation(basic_animation&&) = default;
+    basic_animation& operator=(const basic_animation&) = default;
+    basic_animation& operator=(basic_animation&&) = default;
+    ~basic_animation();
 
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
@@ -2204,26 +2267,13 @@ public:
     }
 
     float length() const noexcept { return length_; }
-    status set_length(float length) {
-        if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
-        if (length < 0.0f)
-            return {errc::invalid_argument,
-                    "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
-        if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
-            return {errc::out_of_range,
-                    "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
-        length_ = length;
-        return {};
-    }
+    status set_length(float length);
 
     // --- transform tracks --------------------------------------------------------------
 
     /// Creates the track, or returns the existing one of that name. References stay valid
     /// while tracks are added.
-    transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all) {
-        if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
-        return transform_tracks_.emplace_back(std::string(name), channels);
-    }
+    transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all);
     const transform_track* find_transform_track(std::string_view name) const {
         return find_in(transform_tracks_, hash_name(name), name);
     }
@@ -2248,20 +2298,7 @@ public:
 
     /// Run-time typed variant: `type_index` is the position in the value type list.
     result<variant_track*> add_variant_track(std::string_view name, std::size_t type_index,
-                                             interpolation mode = interpolation::linear) {
-        if (type_index >= ValueTypes::size)
-            return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
-                                                  std::to_string(type_index) + " is not in the value type list"};
-        const name_hash hash = hash_name(name);
-        if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
-            if (existing->type_index() != type_index)
-                return status{errc::duplicate_name, "variant track '" + std::string(name) +
-                                                        "' already exists with type " + existing->type_name() +
-                                                        ", requested " + variant_track::type_name_of(type_index)};
-            return existing;
-        }
-        return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
-    }
+                                             interpolation mode = interpolation::linear);
     const variant_track* find_variant_track(std::string_view name) const {
         return find_in(variant_tracks_, hash_name(name), name);
     }
@@ -2270,36 +2307,12 @@ public:
 
     // --- triggers ------------------------------------------------------------------------
 
-    status add_trigger(float time, value_type payload) {
-        if (!is_finite(time))
-            return {errc::non_finite, "animation '" + name_ + "': trigger #" + std::to_string(triggers_.size()) +
-                                          " has a non-finite time"};
-        auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
-                                   [](float t, const trigger_type& tr) { return t < tr.time; });
-        triggers_.insert(at, trigger_type{time, std::move(payload)});
-        return {};
-    }
+    status add_trigger(float time, value_type payload);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
     /// Checks the whole resource: every track has keys (a transform track on at least one
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
-    status validate() const {
-        for (const auto& t : transform_tracks_) {
-            if (t.empty())
-                return {errc::empty_track,
-                        "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
-            for (const channel c : {channel::position, channel::rotation, channel::scale})
-                if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
-        }
-        for (const auto& t : variant_tracks_)
-            if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
-        for (std::size_t i = 0; i < triggers_.size(); ++i)
-            if (triggers_[i].time < 0.0f || triggers_[i].time > length_)
-                return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
-                                                std::to_string(triggers_[i].time) + " lies outside [0, " +
-                                                std::to_string(length_) + "]"};
-        return {};
-    }
+    status validate() const;
 
 private:
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
@@ -2346,7 +2359,106 @@ private:
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
 
+// Defined out of the class body, like the other calls that do work below, so that separate
+// compilation leaves them to the implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_animation<ValueTypes>::basic_animation(std::string name) : name_(std::move(name)), hash_(hash_name(name_)) {}
+
+template <class ValueTypes>
+basic_animation<ValueTypes>::~basic_animation() = default;
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::set_length(float length) {
+    if (!is_finite(length)) return {errc::non_finite, "animation '" + name_ + "': length is not finite"};
+    if (length < 0.0f)
+        return {errc::invalid_argument, "animation '" + name_ + "': length " + std::to_string(length) + " is negative"};
+    if (length > max_key_time)  // the bound of key times (docs/resource.md, "Limits")
+        return {errc::out_of_range, "animation '" + name_ + "': length " + std::to_string(length) + " is beyond 1e9 s"};
+    length_ = length;
+    return {};
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_transform_track(std::string_view name, channel_mask channels)
+    -> transform_track& {
+    if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
+    return transform_tracks_.emplace_back(std::string(name), channels);
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::add_trigger(float time, value_type payload) {
+    if (!is_finite(time))
+        return {errc::non_finite,
+                "animation '" + name_ + "': trigger #" + std::to_string(triggers_.size()) + " has a non-finite time"};
+    auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
+                               [](float t, const trigger_type& tr) { return t < tr.time; });
+    triggers_.insert(at, trigger_type{time, std::move(payload)});
+    return {};
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::validate() const {
+    for (const auto& t : transform_tracks_) {
+        if (t.empty())
+            return {errc::empty_track, "transform track '" + t.name() + "' of animation '" + name_ + "' has no keys"};
+        for (const channel c : {channel::position, channel::rotation, channel::scale})
+            if (auto s = check_times("transform track", t.name(), t.times(c), channel_label(c)); !s) return s;
+    }
+    for (const auto& t : variant_tracks_)
+        if (auto s = check_times("variant track", t.name(), t.times()); !s) return s;
+    for (std::size_t i = 0; i < triggers_.size(); ++i)
+        if (triggers_[i].time < 0.0f || triggers_[i].time > length_)
+            return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
+                                            std::to_string(triggers_[i].time) + " lies outside [0, " +
+                                            std::to_string(length_) + "]"};
+    return {};
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
+    -> result<variant_track*> {
+    if (type_index >= ValueTypes::size)
+        return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
+                                              std::to_string(type_index) + " is not in the value type list"};
+    const name_hash hash = hash_name(name);
+    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
+        if (existing->type_index() != type_index)
+            return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
+                                                    existing->type_name() + ", requested " +
+                                                    variant_track::type_name_of(type_index)};
+        return existing;
+    }
+    return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+}
+
 using animation = basic_animation<>;
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
+ANIM_DEFAULT_INSTANTIATION class basic_variant_track<default_value_types>;
+// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>); the list
+// repeats default_value_types above.
+static_assert(default_value_types::size == 13, "list every default value type below");
+#define ANIM_VARIANT_TRACK_KEYS(T)                                                                                   \
+    ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
+                                                                                          const T*);                 \
+    ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>)
+ANIM_VARIANT_TRACK_KEYS(float);
+ANIM_VARIANT_TRACK_KEYS(double);
+ANIM_VARIANT_TRACK_KEYS(int);
+ANIM_VARIANT_TRACK_KEYS(std::int64_t);
+ANIM_VARIANT_TRACK_KEYS(bool);
+ANIM_VARIANT_TRACK_KEYS(glm::vec2);
+ANIM_VARIANT_TRACK_KEYS(glm::vec3);
+ANIM_VARIANT_TRACK_KEYS(glm::vec4);
+ANIM_VARIANT_TRACK_KEYS(glm::ivec2);
+ANIM_VARIANT_TRACK_KEYS(glm::ivec3);
+ANIM_VARIANT_TRACK_KEYS(glm::quat);
+ANIM_VARIANT_TRACK_KEYS(colour);
+ANIM_VARIANT_TRACK_KEYS(std::string);
+#undef ANIM_VARIANT_TRACK_KEYS
+#endif
 
 }  // namespace anim
 // ---- end anim/resource/animation.hpp ----
@@ -3933,6 +4045,7 @@ public:
 
     basic_scene_node(const basic_scene_node&) = delete;
     basic_scene_node& operator=(const basic_scene_node&) = delete;
+    ~basic_scene_node();
 
     scene_type& scene() const noexcept { return *scene_; }
 
@@ -3940,11 +4053,7 @@ public:
 
     const std::string& name() const noexcept { return name_; }
     /// A real rename bumps the structure version (bindings are by name); the same name does not.
-    void set_name(std::string name) {
-        if (name == name_) return;
-        name_ = std::move(name);
-        bump_structure();
-    }
+    void set_name(std::string name);
 
     basic_scene_node* parent() noexcept { return parent_; }
     const basic_scene_node* parent() const noexcept { return parent_; }
@@ -3961,30 +4070,12 @@ public:
     const basic_scene_node& child(std::size_t i) const noexcept { return *children_[i]; }
 
     /// Appends a child. Names need not be unique (find_child returns the first).
-    basic_scene_node& create_child(std::string name) {
-        children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
-        scene_->register_node(*children_.back());
-        bump_structure();
-        return *children_.back();
-    }
+    basic_scene_node& create_child(std::string name);
 
     /// Destroys a direct child and its subtree; bones of animated models elsewhere in the
     /// scene that lived in that subtree are dropped from their bone lists. Returns false
     /// (and does nothing) if `child` is not a direct child.
-    bool remove_child(basic_scene_node& child) {
-        const auto it = std::find_if(children_.begin(), children_.end(),
-                                     [&](const std::unique_ptr<basic_scene_node>& c) { return c.get() == &child; });
-        if (it == children_.end()) return false;
-        std::vector<const basic_scene_node*> dying;
-        child.collect_subtree(dying);
-        std::sort(dying.begin(), dying.end());
-        std::unique_ptr<basic_scene_node> doomed = std::move(*it);
-        children_.erase(it);
-        for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
-        scene_->root().forget_bones(dying);
-        bump_structure();
-        return true;
-    }
+    bool remove_child(basic_scene_node& child);
 
     /// First direct child with this name, or null.
     const basic_scene_node* find_child(std::string_view name) const noexcept {
@@ -4044,9 +4135,7 @@ public:
     // --- variables -------------------------------------------------------------------------
 
     /// Creates or overwrites. Changing an existing variable's type bumps the structure version.
-    void set_variable(std::string name, value_type value) {
-        if (variables_.set(std::move(name), std::move(value))) bump_structure();
-    }
+    void set_variable(std::string name, value_type value);
     const value_type* variable(std::string_view name) const { return variables_.find(name); }
     template <class T>
     const T* variable_as(std::string_view name) const {
@@ -4061,11 +4150,7 @@ public:
 
     // --- components ------------------------------------------------------------------------
 
-    component_type& add_component(std::string type_name) {
-        components_.push_back(std::unique_ptr<component_type>(new component_type(*this, std::move(type_name))));
-        bump_structure();
-        return *components_.back();
-    }
+    component_type& add_component(std::string type_name);
     /// A component holding `data`, a struct reflected with Boost.Hana; its members are
     /// animatable by name (`@TypeName/Member`).
     template <reflected_struct S>
@@ -4078,14 +4163,7 @@ public:
         return ref;
     }
     /// A node has at most one animated model; a second call returns the existing one.
-    animated_model_type& add_animated_model() {
-        if (animated_model_) return *animated_model_;
-        auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
-        animated_model_ = model.get();
-        components_.push_back(std::move(model));
-        bump_structure();
-        return *animated_model_;
-    }
+    animated_model_type& add_animated_model();
     /// Destroys a component of this node. Returns false if it is not one.
     bool remove_component(component_type& c) {
         const auto it = std::find_if(components_.begin(), components_.end(),
@@ -4157,6 +4235,64 @@ private:
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
 };
 
+// The calls that do work are defined out of the class body, so that separate compilation
+// leaves them to the implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_scene_node<ValueTypes>::~basic_scene_node() = default;
+
+template <class ValueTypes>
+void basic_scene_node<ValueTypes>::set_name(std::string name) {
+    if (name == name_) return;
+    name_ = std::move(name);
+    bump_structure();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::create_child(std::string name) -> basic_scene_node& {
+    children_.push_back(std::unique_ptr<basic_scene_node>(new basic_scene_node(*scene_, this, std::move(name))));
+    scene_->register_node(*children_.back());
+    bump_structure();
+    return *children_.back();
+}
+
+template <class ValueTypes>
+bool basic_scene_node<ValueTypes>::remove_child(basic_scene_node& child) {
+    const auto it = std::find_if(children_.begin(), children_.end(),
+                                 [&](const std::unique_ptr<basic_scene_node>& c) { return c.get() == &child; });
+    if (it == children_.end()) return false;
+    std::vector<const basic_scene_node*> dying;
+    child.collect_subtree(dying);
+    std::sort(dying.begin(), dying.end());
+    std::unique_ptr<basic_scene_node> doomed = std::move(*it);
+    children_.erase(it);
+    for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
+    scene_->root().forget_bones(dying);
+    bump_structure();
+    return true;
+}
+
+template <class ValueTypes>
+void basic_scene_node<ValueTypes>::set_variable(std::string name, value_type value) {
+    if (variables_.set(std::move(name), std::move(value))) bump_structure();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::add_component(std::string type_name) -> component_type& {
+    components_.push_back(std::unique_ptr<component_type>(new component_type(*this, std::move(type_name))));
+    bump_structure();
+    return *components_.back();
+}
+
+template <class ValueTypes>
+auto basic_scene_node<ValueTypes>::add_animated_model() -> animated_model_type& {
+    if (animated_model_) return *animated_model_;
+    auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
+    animated_model_ = model.get();
+    components_.push_back(std::move(model));
+    bump_structure();
+    return *animated_model_;
+}
+
 using scene_node = basic_scene_node<>;
 
 }  // namespace anim
@@ -4185,9 +4321,8 @@ public:
     using component_type = basic_component<ValueTypes>;
     using animated_model_type = basic_animated_model<ValueTypes>;
 
-    explicit basic_scene(std::string root_name = {}) : root_(new node_type(*this, nullptr, std::move(root_name))) {
-        register_node(*root_);
-    }
+    explicit basic_scene(std::string root_name = {});
+    ~basic_scene();
     basic_scene(const basic_scene&) = delete;
     basic_scene& operator=(const basic_scene&) = delete;
 
@@ -4219,7 +4354,24 @@ private:
     std::unique_ptr<node_type> root_;
 };
 
+// Defined out of the class body, so that separate compilation leaves them to the
+// implementation unit (docs/build_modes.md).
+template <class ValueTypes>
+basic_scene<ValueTypes>::basic_scene(std::string root_name)
+    : root_(new node_type(*this, nullptr, std::move(root_name))) {
+    register_node(*root_);
+}
+
+template <class ValueTypes>
+basic_scene<ValueTypes>::~basic_scene() = default;
+
 using scene = basic_scene<>;
+
+// Here rather than in scene_node.hpp: instantiating a node needs the complete scene.
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_scene<default_value_types>;
+ANIM_DEFAULT_INSTANTIATION class basic_scene_node<default_value_types>;
+#endif
 
 }  // namespace anim
 // ---- end anim/scene/scene.hpp ----
@@ -5708,39 +5860,30 @@ public:
     /// Animates `node` and its descendants through `adapter`. A null node, or one the
     /// adapter says is not in its scene, leaves the controller detached: node_status() and
     /// last_error() say why, and update(), apply() and add_animation() fail.
-    basic_animation_controller(Adapter adapter, node_handle node) : adapter_(std::move(adapter)), node_(node) {
-        attach();
-    }
+    basic_animation_controller(Adapter adapter, node_handle node);
 
     /// Convenience for adapters built from a scene object: `controller(scene, node)`.
     template <class Scene, class Node>
     requires(std::constructible_from<Adapter, Scene&>&& std::convertible_to<Node*, node_handle>)
         basic_animation_controller(Scene& scene_graph, Node& node)
-        : adapter_(scene_graph), node_(&node) {
-        attach();
-    }
+        : basic_animation_controller(adapter_maker::of(scene_graph), node_handle(&node)) {}
     /// Same, with the node given as a handle: `controller(scene, &node)`.
     template <class Scene>
     requires(std::constructible_from<Adapter, Scene&> && !std::same_as<std::remove_cv_t<Scene>, Adapter>)
         basic_animation_controller(Scene& scene_graph, node_handle node)
-        : adapter_(scene_graph), node_(node) {
-        attach();
-    }
+        : basic_animation_controller(adapter_maker::of(scene_graph), node) {}
 
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
+    ~basic_animation_controller();
 
     Adapter& adapter() noexcept { return adapter_; }
     node_handle node() const noexcept { return node_; }
 
     /// Callbacks may replace or clear themselves while they run: the running one is kept
     /// alive until it returns, the new one is used from the next event.
-    void set_trigger_callback(trigger_callback callback) {
-        on_trigger_ = callback ? std::make_shared<const trigger_callback>(std::move(callback)) : nullptr;
-    }
-    void set_error_callback(error_callback callback) {
-        on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
-    }
+    void set_trigger_callback(trigger_callback callback);
+    void set_error_callback(error_callback callback);
     /// The status of the most recent failed call (ok if none failed yet).
     const status& last_error() const noexcept { return last_error_; }
     /// Ok while the controller's node is usable: not null, in the adapter's scene and not
@@ -5756,58 +5899,24 @@ public:
 
     /// The parameters at list position `index`, or "none" (has_value() false, null
     /// animation) when out of range.
-    parameters_lookup<parameters> get_animation_parameters(std::size_t index) const {
-        if (index >= instances_.size()) return {};
-        return parameters_lookup<parameters>(instances_[index].params);
-    }
+    parameters_lookup<parameters> get_animation_parameters(std::size_t index) const;
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.
-    std::size_t add_animation(parameters p) { return add_as("add_animation", std::move(p)); }
+    std::size_t add_animation(parameters p);
 
     /// Replaces the parameters of instance `index`; animation and instance index must stay.
-    status update_animation(std::size_t index, const parameters& p) {
-        if (index >= instances_.size()) return fail(detail::out_of_range("update_animation", index));
-        auto& inst = instances_[index];
-        if (p.animation() != inst.params.animation())
-            return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
-                                                     " plays another animation; the animation cannot change"});
-        if (p.instance_index != inst.params.instance_index)
-            return fail({errc::invalid_argument, "update_animation: instance index of instance " +
-                                                     std::to_string(index) + " is " +
-                                                     std::to_string(inst.params.instance_index) +
-                                                     " and cannot change to " + std::to_string(p.instance_index)});
-        if (auto s = p.validate(); !s) return fail(std::move(s));
-        const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
-        if (p.layer != inst.params.layer) order_dirty_ = true;
-        inst.params = p;
-        if (rebind) inst.bound = false;
-        return {};
-    }
+    status update_animation(std::size_t index, const parameters& p);
 
     /// Removes instance `index` at once.
-    status remove_animation(std::size_t index) {
-        if (index >= instances_.size()) return fail(detail::out_of_range("remove_animation", index));
-        release_instance_index(instances_[index]);
-        instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
-        order_dirty_ = true;
-        return {};
-    }
+    status remove_animation(std::size_t index);
 
     // --- medium-level API --------------------------------------------------------------
 
     /// Highest list position playing `animation`, or npos.
-    std::size_t find_last_animation(ref clip) const noexcept {
-        for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == clip.get()) return i;
-        return npos;
-    }
+    std::size_t find_last_animation(ref clip) const noexcept;
     /// Highest list position playing `animation` in `layer`, or npos.
-    std::size_t find_last_animation(ref clip, unsigned layer) const noexcept {
-        for (std::size_t i = instances_.size(); i-- > 0;)
-            if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer) return i;
-        return npos;
-    }
+    std::size_t find_last_animation(ref clip, unsigned layer) const noexcept;
     parameters_lookup<parameters> get_last_animation_parameters(ref clip) const {
         return get_animation_parameters(find_last_animation(clip));
     }
@@ -5815,170 +5924,47 @@ public:
 
     /// Appends a new instance; with fade > 0 it starts at weight 0 and reaches its target
     /// weight in `fade` seconds.
-    std::size_t play_new(parameters p, float fade = 0.0f) { return play_new_as("play_new", std::move(p), fade); }
+    std::size_t play_new(parameters p, float fade = 0.0f);
 
-    std::size_t play_new_exclusive(parameters p, float fade = 0.0f) {
-        const unsigned layer = p.layer;
-        const std::size_t index = play_new_as("play_new_exclusive", std::move(p), fade);
-        if (index != npos) stop_layer_except(layer, index, fade);
-        return index;
-    }
+    std::size_t play_new_exclusive(parameters p, float fade = 0.0f);
 
     /// Reuses the last instance of p's animation in p's layer (taking p's speed, its
     /// remove-on-zero-weight flag and fading to its target weight), or plays a new one.
-    std::size_t play_existing(const parameters& p, float fade = 0.0f) {
-        return play_existing_as("play_existing", p, fade);
-    }
+    std::size_t play_existing(const parameters& p, float fade = 0.0f);
 
-    std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f) {
-        const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
-        if (index != npos) stop_layer_except(p.layer, index, fade);
-        return index;
-    }
+    std::size_t play_existing_exclusive(const parameters& p, float fade = 0.0f);
 
     /// Fades the last instance of `animation` to `weight` over `time` seconds.
-    bool fade(ref clip, float weight, float time) {
-        if (auto s = detail::check_finite("fade", "weight", weight); !s) return failed(std::move(s), false);
-        if (auto s = detail::check_fade("fade", time); !s) return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (!p) return false;
-        p->target_weight = weight;
-        p->target_weight_delay = time;
-        return true;
-    }
+    bool fade(ref clip, float weight, float time);
 
     /// Fades out and removes the last instance of `animation`.
-    bool stop(ref clip, float fade = 0.0f) {
-        if (auto s = detail::check_fade("stop", fade); !s) return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (p) remove_delayed(*p, fade);
-        return p != nullptr;
-    }
+    bool stop(ref clip, float fade = 0.0f);
     /// Fades out and removes every instance in `layer`; returns how many.
-    std::size_t stop_layer(unsigned layer, float fade = 0.0f) {
-        return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; });
-    }
+    std::size_t stop_layer(unsigned layer, float fade = 0.0f);
     /// Like stop_layer but keeps the instance at list position `except`, which must exist
     /// (out of range is an error and stops nothing).
-    std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f) {
-        if (except >= instances_.size())
-            return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
-        return stop_if("stop_layer_except", fade,
-                       [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
-    }
-    std::size_t stop_all(float fade = 0.0f) {
-        return stop_if("stop_all", fade, [](std::size_t) { return true; });
-    }
+    std::size_t stop_layer_except(unsigned layer, std::size_t except, float fade = 0.0f);
+    std::size_t stop_all(float fade = 0.0f);
 
-    bool update_animation_time(ref clip, float time) {
-        if (auto s = detail::check_finite("update_animation_time", "time", time); !s)
-            return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (p) p->set_time(time);
-        return p != nullptr;
-    }
+    bool update_animation_time(ref clip, float time);
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
-    bool update_animation_weight(ref clip, float weight, float fade = 0.0f) {
-        if (auto s = detail::check_finite("update_animation_weight", "weight", weight); !s)
-            return failed(std::move(s), false);
-        if (auto s = detail::check_fade("update_animation_weight", fade); !s) return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (!p) return false;
-        if (fade > 0.0f) {
-            p->target_weight = weight;
-            p->target_weight_delay = fade;
-        } else {
-            p->weight = p->target_weight = weight;
-            p->target_weight_delay = 0.0f;
-        }
-        return true;
-    }
-    bool update_animation_speed(ref clip, float speed) {
-        if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s)
-            return failed(std::move(s), false);
-        auto* p = last_params(clip);
-        if (p) p->speed = speed;
-        return p != nullptr;
-    }
+    bool update_animation_weight(ref clip, float weight, float fade = 0.0f);
+    bool update_animation_speed(ref clip, float speed);
 
     // --- update ----------------------------------------------------------------------------
 
     /// Advances every instance by dt seconds (docs/controller_api.md, "One update"), applies them to the scene and then
     /// reports crossed triggers. dt must be finite and >= 0; otherwise nothing changes.
-    status update(float dt) {
-        if (!std::isfinite(dt) || dt < 0.0f)
-            return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
-        if (update_depth_ == 0) {
-            nested_updates_ = 0;
-        } else if (nested_updates_ >= max_nested_updates) {
-            return fail({errc::invalid_state, "update: called from callbacks more than " +
-                                                  std::to_string(max_nested_updates) +
-                                                  " times during one update; ignored"});
-        } else {
-            ++nested_updates_;
-        }
-        if (auto s = check_node("update"); !s) return s;
-        ++update_depth_;
-        const scope_exit leave{[this] { --update_depth_; }};
-        if (!firing_) pending_triggers_.clear();
-        for (auto& inst : instances_) {
-            const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
-            if (result.step.moved) collect_triggers(inst.params, result.step);
-            inst.remove = result.remove;
-        }
-        const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
-            if (inst.remove) release_instance_index(inst);
-            return inst.remove;
-        });
-        if (removed > 0) order_dirty_ = true;
-
-        const status applied = apply();
-
-        // Callbacks may change the controller, even update it: they run from a second buffer,
-        // and events of a nested update() are fired by this outer loop once it finishes.
-        if (!firing_) {
-            firing_ = true;
-            // Also when a callback throws: the batch is dropped and later triggers fire.
-            const scope_exit done{[this] {
-                firing_ = false;
-                firing_triggers_.clear();
-                pending_triggers_.clear();
-            }};
-            while (!pending_triggers_.empty()) {
-                firing_triggers_.swap(pending_triggers_);
-                for (std::size_t k = 0; k < firing_triggers_.size(); ++k) fire(firing_triggers_[k]);
-                firing_triggers_.clear();
-            }
-        }
-        if (!firing_) reserve_trigger_events();
-        return applied;
-    }
+    status update(float dt);
 
     /// Applies the current state to the scene without advancing time. Fails (writing
     /// nothing) when the controller's node is gone.
-    status apply() {
-        if (auto s = check_node("apply"); !s) return s;
-        bindings_.refresh(adapter_, node_, instances_);
-        forward_binding_errors();
-        // The error callback may have changed the list or the scene, even removed our node:
-        // check again and bring the bindings up to date (cheap when nothing changed).
-        if (auto s = check_node("apply"); !s) return s;
-        bindings_.refresh(adapter_, node_, instances_);
-        update_order();  // after the callbacks, which may have changed the list
-        bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
-        forward_binding_errors();
-        if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
-        return {};
-    }
+    status apply();
 
     /// Evaluates bone tracks into the skeleton's pose. Touches only this controller's
     /// instances and skeleton, so different controllers may run it concurrently (it calls
     /// no callback; problems it finds are reported by the next apply()).
-    void evaluate_bones() {
-        if (!node_status_) return;
-        update_order();
-        bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
-    }
+    void evaluate_bones();
 
     // --- replication and snapshots ---------------------------------------------------------
     // Rules in docs/controller.md, "Replication: replace_animations" and "Snapshots".
@@ -5991,28 +5977,17 @@ public:
     /// With elapsed == 0 and fade == 0 the instance list becomes exactly `list`. Afterwards
     /// the list holds the unmatched old instances (old order), then the entries (list order).
     /// Invalid input is rejected with nothing changed.
-    status replace_animations(std::span<const parameters> list, float elapsed, float fade) {
-        return replace_in_layers(list, elapsed, fade, detail::affected_layers{});
-    }
+    status replace_animations(std::span<const parameters> list, float elapsed, float fade);
     /// Same, but only instances in `layers` are matched, faded out or replaced; the others
     /// stay as they are. Every entry must lie in one of `layers`.
     status replace_animations(std::span<const parameters> list, float elapsed, float fade,
-                              std::span<const unsigned> layers) {
-        return replace_in_layers(list, elapsed, fade, detail::affected_layers{layers});
-    }
+                              std::span<const unsigned> layers);
     status replace_animations(std::span<const parameters> list, float elapsed, float fade,
-                              std::initializer_list<unsigned> layers) {
-        return replace_animations(list, elapsed, fade, std::span<const unsigned>(layers.begin(), layers.size()));
-    }
+                              std::initializer_list<unsigned> layers);
 
     /// Every instance's parameters in list order: what a snapshot stores and what
     /// replace_animations(list, 0, 0) restores.
-    std::vector<parameters> get_all_animation_parameters() const {
-        std::vector<parameters> all;
-        all.reserve(instances_.size());
-        for (const auto& inst : instances_) all.push_back(inst.params);
-        return all;
-    }
+    std::vector<parameters> get_all_animation_parameters() const;
 
 private:
     status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
@@ -6047,6 +6022,22 @@ private:
     // --- end of replication and snapshots ----------------------------------------------------
 
 private:
+    /// Builds the adapter from a scene object in place (no copy or move of the adapter). The
+    /// scene constructors above delegate through it to one constructor that is not a template,
+    /// so that separate compilation leaves constructing the members to the implementation unit
+    /// (docs/build_modes.md).
+    struct adapter_maker {
+        Adapter (*make)(void* scene_graph);
+        void* scene_graph;
+
+        template <class Scene>
+        static adapter_maker of(Scene& scene_graph) noexcept {
+            return {[](void* s) -> Adapter { return Adapter(*static_cast<Scene*>(s)); },
+                    const_cast<void*>(static_cast<const void*>(std::addressof(scene_graph)))};
+        }
+    };
+    basic_animation_controller(adapter_maker maker, node_handle node);
+
     using instance_type = detail::controller_instance<parameters>;
     using bindings_type = detail::binding_table<Adapter>;
     static constexpr float zero_weight = 1e-4f;
@@ -6117,20 +6108,7 @@ private:
         report_error(std::move(s));
         return value;
     }
-    void attach() {
-        if (node_ == node_handle{}) {
-            node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
-        } else if constexpr (requires {
-                                 { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
-                             }) {
-            node_id_ = adapter_.node_id(node_);
-            checked_version_ = adapter_.structure_version();
-            if (node_id_ == 0)
-                node_status_ = {errc::invalid_argument,
-                                "animation controller: the node is not a node of the adapter's scene"};
-        }
-        last_error_ = node_status_;
-    }
+    void attach();
 
     /// Whether the controller's node is still usable; asked again only when the scene's
     /// structure changed, so it costs one comparison per frame.
@@ -6280,7 +6258,312 @@ private:
     std::uint64_t checked_version_ = 0;
 };
 
+// The calls that do work are defined out of the class body, not inline: with the controller
+// declared `extern template` (separate compilation, docs/build_modes.md) compilers then leave
+// their instantiation to the one implementation unit, whereas GCC still instantiates members
+// defined inside the class body in every unit that calls them.
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::basic_animation_controller(Adapter adapter, node_handle node)
+    : adapter_(std::move(adapter)), node_(node) {
+    attach();
+}
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::basic_animation_controller(adapter_maker maker, node_handle node)
+    : adapter_(maker.make(maker.scene_graph)), node_(node) {
+    attach();
+}
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::~basic_animation_controller() = default;
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::set_trigger_callback(trigger_callback callback) {
+    on_trigger_ = callback ? std::make_shared<const trigger_callback>(std::move(callback)) : nullptr;
+}
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::set_error_callback(error_callback callback) {
+    on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
+}
+
+template <class Adapter, class Policies>
+auto basic_animation_controller<Adapter, Policies>::get_animation_parameters(std::size_t index) const
+    -> parameters_lookup<parameters> {
+    if (index >= instances_.size()) return {};
+    return parameters_lookup<parameters>(instances_[index].params);
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::add_animation(parameters p) {
+    return add_as("add_animation", std::move(p));
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::update_animation(std::size_t index, const parameters& p) {
+    if (index >= instances_.size()) return fail(detail::out_of_range("update_animation", index));
+    auto& inst = instances_[index];
+    if (p.animation() != inst.params.animation())
+        return fail({errc::invalid_argument, "update_animation: instance " + std::to_string(index) +
+                                                 " plays another animation; the animation cannot change"});
+    if (p.instance_index != inst.params.instance_index)
+        return fail({errc::invalid_argument, "update_animation: instance index of instance " + std::to_string(index) +
+                                                 " is " + std::to_string(inst.params.instance_index) +
+                                                 " and cannot change to " + std::to_string(p.instance_index)});
+    if (auto s = p.validate(); !s) return fail(std::move(s));
+    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
+    if (p.layer != inst.params.layer) order_dirty_ = true;
+    inst.params = p;
+    if (rebind) inst.bound = false;
+    return {};
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::remove_animation(std::size_t index) {
+    if (index >= instances_.size()) return fail(detail::out_of_range("remove_animation", index));
+    release_instance_index(instances_[index]);
+    instances_.erase(instances_.begin() + static_cast<std::ptrdiff_t>(index));
+    order_dirty_ = true;
+    return {};
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::find_last_animation(ref clip) const noexcept {
+    for (std::size_t i = instances_.size(); i-- > 0;)
+        if (instances_[i].params.animation().get() == clip.get()) return i;
+    return npos;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::find_last_animation(ref clip,
+                                                                               unsigned layer) const noexcept {
+    for (std::size_t i = instances_.size(); i-- > 0;)
+        if (instances_[i].params.animation().get() == clip.get() && instances_[i].params.layer == layer) return i;
+    return npos;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_new(parameters p, float fade) {
+    return play_new_as("play_new", std::move(p), fade);
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_new_exclusive(parameters p, float fade) {
+    const unsigned layer = p.layer;
+    const std::size_t index = play_new_as("play_new_exclusive", std::move(p), fade);
+    if (index != npos) stop_layer_except(layer, index, fade);
+    return index;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_existing(const parameters& p, float fade) {
+    return play_existing_as("play_existing", p, fade);
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::play_existing_exclusive(const parameters& p, float fade) {
+    const std::size_t index = play_existing_as("play_existing_exclusive", p, fade);
+    if (index != npos) stop_layer_except(p.layer, index, fade);
+    return index;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::fade(ref clip, float weight, float time) {
+    if (auto s = detail::check_finite("fade", "weight", weight); !s) return failed(std::move(s), false);
+    if (auto s = detail::check_fade("fade", time); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (!p) return false;
+    p->target_weight = weight;
+    p->target_weight_delay = time;
+    return true;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::stop(ref clip, float fade) {
+    if (auto s = detail::check_fade("stop", fade); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (p) remove_delayed(*p, fade);
+    return p != nullptr;
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::stop_layer(unsigned layer, float fade) {
+    return stop_if("stop_layer", fade, [&](std::size_t i) { return instances_[i].params.layer == layer; });
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::stop_layer_except(unsigned layer, std::size_t except,
+                                                                             float fade) {
+    if (except >= instances_.size()) return failed(detail::out_of_range("stop_layer_except", except), std::size_t{0});
+    return stop_if("stop_layer_except", fade,
+                   [&](std::size_t i) { return i != except && instances_[i].params.layer == layer; });
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::stop_all(float fade) {
+    return stop_if("stop_all", fade, [](std::size_t) { return true; });
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::update_animation_time(ref clip, float time) {
+    if (auto s = detail::check_finite("update_animation_time", "time", time); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (p) p->set_time(time);
+    return p != nullptr;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::update_animation_weight(ref clip, float weight, float fade) {
+    if (auto s = detail::check_finite("update_animation_weight", "weight", weight); !s)
+        return failed(std::move(s), false);
+    if (auto s = detail::check_fade("update_animation_weight", fade); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (!p) return false;
+    if (fade > 0.0f) {
+        p->target_weight = weight;
+        p->target_weight_delay = fade;
+    } else {
+        p->weight = p->target_weight = weight;
+        p->target_weight_delay = 0.0f;
+    }
+    return true;
+}
+
+template <class Adapter, class Policies>
+bool basic_animation_controller<Adapter, Policies>::update_animation_speed(ref clip, float speed) {
+    if (auto s = detail::check_finite("update_animation_speed", "speed", speed); !s) return failed(std::move(s), false);
+    auto* p = last_params(clip);
+    if (p) p->speed = speed;
+    return p != nullptr;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::update(float dt) {
+    if (!std::isfinite(dt) || dt < 0.0f)
+        return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
+    if (update_depth_ == 0) {
+        nested_updates_ = 0;
+    } else if (nested_updates_ >= max_nested_updates) {
+        return fail({errc::invalid_state, "update: called from callbacks more than " +
+                                              std::to_string(max_nested_updates) +
+                                              " times during one update; ignored"});
+    } else {
+        ++nested_updates_;
+    }
+    if (auto s = check_node("update"); !s) return s;
+    ++update_depth_;
+    const scope_exit leave{[this] { --update_depth_; }};
+    if (!firing_) pending_triggers_.clear();
+    for (auto& inst : instances_) {
+        const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
+        if (result.step.moved) collect_triggers(inst.params, result.step);
+        inst.remove = result.remove;
+    }
+    const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
+        if (inst.remove) release_instance_index(inst);
+        return inst.remove;
+    });
+    if (removed > 0) order_dirty_ = true;
+
+    const status applied = apply();
+
+    // Callbacks may change the controller, even update it: they run from a second buffer,
+    // and events of a nested update() are fired by this outer loop once it finishes.
+    if (!firing_) {
+        firing_ = true;
+        // Also when a callback throws: the batch is dropped and later triggers fire.
+        const scope_exit done{[this] {
+            firing_ = false;
+            firing_triggers_.clear();
+            pending_triggers_.clear();
+        }};
+        while (!pending_triggers_.empty()) {
+            firing_triggers_.swap(pending_triggers_);
+            for (std::size_t k = 0; k < firing_triggers_.size(); ++k) fire(firing_triggers_[k]);
+            firing_triggers_.clear();
+        }
+    }
+    if (!firing_) reserve_trigger_events();
+    return applied;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::apply() {
+    if (auto s = check_node("apply"); !s) return s;
+    bindings_.refresh(adapter_, node_, instances_);
+    forward_binding_errors();
+    // The error callback may have changed the list or the scene, even removed our node:
+    // check again and bring the bindings up to date (cheap when nothing changed).
+    if (auto s = check_node("apply"); !s) return s;
+    bindings_.refresh(adapter_, node_, instances_);
+    update_order();  // after the callbacks, which may have changed the list
+    bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+    forward_binding_errors();
+    if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
+    return {};
+}
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
+    if (!node_status_) return;
+    update_order();
+    bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::replace_animations(std::span<const parameters> list,
+                                                                         float elapsed, float fade) {
+    return replace_in_layers(list, elapsed, fade, detail::affected_layers{});
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::replace_animations(std::span<const parameters> list,
+                                                                         float elapsed, float fade,
+                                                                         std::span<const unsigned> layers) {
+    return replace_in_layers(list, elapsed, fade, detail::affected_layers{layers});
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::replace_animations(std::span<const parameters> list,
+                                                                         float elapsed, float fade,
+                                                                         std::initializer_list<unsigned> layers) {
+    return replace_animations(list, elapsed, fade, std::span<const unsigned>(layers.begin(), layers.size()));
+}
+
+template <class Adapter, class Policies>
+auto basic_animation_controller<Adapter, Policies>::get_all_animation_parameters() const -> std::vector<parameters> {
+    std::vector<parameters> all;
+    all.reserve(instances_.size());
+    for (const auto& inst : instances_) all.push_back(inst.params);
+    return all;
+}
+
+template <class Adapter, class Policies>
+void basic_animation_controller<Adapter, Policies>::attach() {
+    if (node_ == node_handle{}) {
+        node_status_ = {errc::invalid_argument, "animation controller: the node is null"};
+    } else if constexpr (requires {
+                             { adapter_.node_id(node_) } -> std::convertible_to<std::uint64_t>;
+                         }) {
+        node_id_ = adapter_.node_id(node_);
+        checked_version_ = adapter_.structure_version();
+        if (node_id_ == 0)
+            node_status_ = {errc::invalid_argument,
+                            "animation controller: the node is not a node of the adapter's scene"};
+    }
+    last_error_ = node_status_;
+}
+
 }  // namespace anim
+
+/// Separate compilation of a controller over your own adapter or policy bundle
+/// (docs/build_modes.md): `ANIM_EXTERN_CONTROLLER(my_adapter, my_policies);` in a header the
+/// users of that controller include, `ANIM_INSTANTIATE_CONTROLLER(my_adapter, my_policies);` in
+/// exactly one unit. The arguments are the controller's template arguments; use them at
+/// namespace scope.
+#define ANIM_EXTERN_CONTROLLER(...) extern template class ::anim::basic_animation_controller<__VA_ARGS__>
+#define ANIM_INSTANTIATE_CONTROLLER(...) template class ::anim::basic_animation_controller<__VA_ARGS__>
 // ---- end anim/controller/basic_animation_controller.hpp ----
 // ---- begin anim/controller/animation_controller.hpp ----
 // The controller on the library's embedded scene graph: what most users start with.
@@ -6294,6 +6577,11 @@ template <class ValueTypes = default_value_types, class Policies = default_polic
 using basic_embedded_controller = basic_animation_controller<basic_embedded_adapter<ValueTypes>, Policies>;
 
 using animation_controller = basic_embedded_controller<>;
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+ANIM_DEFAULT_INSTANTIATION class basic_animation_controller<basic_embedded_adapter<default_value_types>,
+                                                            default_policies>;
+#endif
 
 }  // namespace anim
 // ---- end anim/controller/animation_controller.hpp ----
