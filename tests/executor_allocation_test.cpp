@@ -31,11 +31,9 @@ std::size_t allocations_during(Work&& work) {
     return anim_test::allocation_count().load();
 }
 
-}  // namespace
-
-TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady state") {
-    constexpr int characters = 16;
-    constexpr int bones = 3;
+/// A 1 s clip with one track per bone ("bone0", ...): five keys 0.25 s apart, key k at
+/// x = k, rotated k / 4 rad about z.
+std::shared_ptr<anim::animation> make_wave(int bones) {
     auto wave = std::make_shared<anim::animation>("wave");
     REQUIRE(wave->set_length(1.0f));
     for (int b = 0; b < bones; ++b) {
@@ -44,6 +42,15 @@ TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady sta
             REQUIRE(track.add_key({static_cast<float>(k) * 0.25f, glm::vec3(static_cast<float>(k), 0.0f, 0.0f),
                                    glm::angleAxis(static_cast<float>(k) * 0.25f, glm::vec3(0, 0, 1))}));
     }
+    return wave;
+}
+
+}  // namespace
+
+TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady state") {
+    constexpr int characters = 16;
+    constexpr int bones = 3;
+    const auto wave = make_wave(bones);
 
     anim::scene scene;
     std::vector<std::unique_ptr<deferred_controller>> controllers;
@@ -92,14 +99,7 @@ TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady sta
 TEST_CASE("thread pool: update_controllers and update_and_evaluate_bones allocate nothing per frame") {
     constexpr int characters = 24;
     constexpr int bones = 3;
-    auto wave = std::make_shared<anim::animation>("wave");
-    REQUIRE(wave->set_length(1.0f));
-    for (int b = 0; b < bones; ++b) {
-        auto& track = wave->add_transform_track("bone" + std::to_string(b));
-        for (int k = 0; k < 5; ++k)
-            REQUIRE(track.add_key({static_cast<float>(k) * 0.25f, glm::vec3(static_cast<float>(k), 0.0f, 0.0f),
-                                   glm::angleAxis(static_cast<float>(k) * 0.25f, glm::vec3(0, 0, 1))}));
-    }
+    const auto wave = make_wave(bones);
     REQUIRE(wave->add_trigger(0.5f, 1.0f));  // fired events must not allocate either
 
     anim::scene scene;

@@ -275,12 +275,7 @@ private:
             return;
         }
         const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw, auto tag) {
-            if (!has_channel(written, c)) {
-                value = sampled;  // the first writer sets the value at full weight
-                written = written | c;
-            } else {
-                Blending::lerp(value, sampled, cw, false, tag);
-            }
+            accumulate<Blending>(written, c, value, sampled, cw, tag);
         };
         if (wp > 0.0f) lerp(channel::position, acc.value.position, sample.position, wp, position_tag{});
         if (wr > 0.0f) lerp(channel::rotation, acc.value.rotation, sample.rotation, wr, rotation_tag{});
@@ -325,18 +320,25 @@ private:
     }
 
     /// One direct track of the plan at `seg`, blended as blend_transform does.
+    /// One channel of one track into its slot: the first writer sets the value at full
+    /// weight, later ones blend toward their sample by their weight.
+    template <class Blending, class T, class Tag>
+    ANIM_INLINE static void accumulate(channel& written, channel c, T& value, const T& sampled, float w, Tag tag) {
+        if (!has_channel(written, c)) {
+            value = sampled;
+            written = written | c;
+        } else {
+            Blending::lerp(value, sampled, w, false, tag);
+        }
+    }
+
     template <class Blending>
     ANIM_INLINE static void blend_direct(pose_slot& acc, const planned_track& p, const key_segment& seg, float w) {
         const bool hold = seg.first == seg.second;
         const float f = seg.factor;
         channel& written = acc.written;
         const auto lerp = [&written](channel c, auto& value, const auto& sampled, float cw, auto tag) {
-            if (!has_channel(written, c)) {
-                value = sampled;  // the first writer sets the value at full weight
-                written = written | c;
-            } else {
-                Blending::lerp(value, sampled, cw, false, tag);
-            }
+            accumulate<Blending>(written, c, value, sampled, cw, tag);
         };
         if (p.positions) {
             const float cw = w * p.position_weight;
