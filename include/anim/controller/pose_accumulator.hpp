@@ -319,7 +319,6 @@ private:
         }
     }
 
-    /// One direct track of the plan at `seg`, blended as blend_transform does.
     /// One channel of one track into its slot: the first writer sets the value at full
     /// weight, later ones blend toward their sample by their weight.
     template <class Blending, class T, class Tag>
@@ -332,6 +331,7 @@ private:
         }
     }
 
+    /// One direct track of the plan at `seg`, blended as blend_transform does.
     template <class Blending>
     ANIM_INLINE static void blend_direct(pose_slot& acc, const planned_track& p, const key_segment& seg, float w) {
         const bool hold = seg.first == seg.second;
