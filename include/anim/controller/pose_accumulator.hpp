@@ -10,6 +10,7 @@
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/blend_mode.hpp>
+#include <anim/policies/blending.hpp>
 #include <anim/policies/channel_tag.hpp>
 #include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/key_search.hpp>
@@ -20,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -283,41 +285,292 @@ private:
     }
 
     /// blend_transforms for one non-additive instance through its animation's sampling plan:
-    /// direct tracks are sampled here, one key search per run of tracks with equal times;
-    /// other tracks, and tracks changed since the plan was made (`stale` is then set so that
-    /// the next refresh fetches a new plan), sample themselves as in blend_transform.
+    /// direct tracks are sampled here, one key search per run of tracks with equal times, four
+    /// tracks at once where the plan has blocks (blend_block); other tracks, and tracks changed
+    /// since the plan was made (`stale` is then set so that the next refresh fetches a new
+    /// plan), sample themselves as in blend_transform.
     template <class Blending, class Tracks>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const Tracks& tracks,
                               const transform_plan& plan, const target_handle* target, transform_hint* hint,
                               const sample_pass& pass, bool& stale) {
         const planned_track* p = plan.tracks.data();
-        std::uint32_t group = 0xFFFFFFFFu;  // the run whose segment `seg` holds; none yet
-        key_segment seg;
-        segment_memo memo;
-        for (const auto& track : tracks) {
-            if (target->kind == kind) {
-                pose_slot& acc = slots[target->index];
-                const bool current = p->current(track);
-                if (!current) stale = true;
-                if (!current || !p->direct) {
-                    blend_transform<Blending>(acc, track, *hint, pass, memo);
-                } else {
-                    if (p->times_group != group) {
-                        // Only the track that searches keeps its hint current: the others
-                        // are only searched with theirs once they leave the run, and a
-                        // stale hint costs one search, never a wrong key.
-                        seg = find_segment(std::span<const float>(p->times, p->key_count), pass.time, pass.length,
-                                           pass.looped, hint->position);
-                        group = p->times_group;
-                    }
-                    blend_direct<Blending>(acc, *p, seg, pass.weight);
-                }
+        planned_cursor cursor;
+        const auto end = tracks.end();
+        for (auto it = tracks.begin(); it != end;) {
+#if ANIM_FAST_SLERP_SSE
+            if (p->block != planned_track::no_block) {
+                const soa_block& b = plan.blocks[p->block];
+                it = blend_block<Blending>(slots, kind, plan, b, it, p, target, hint, pass, stale, cursor);
+                p += b.lanes;
+                target += b.lanes;
+                hint += b.lanes;
+                continue;
             }
+#endif
+            blend_planned_one<Blending>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+            ++it;
             ++target;
             ++hint;
             ++p;
         }
     }
+
+    /// What blend_planned carries from track to track: the run whose segment `seg` holds
+    /// (none yet), the memo of tracks that sample themselves, and a slot that takes the lanes
+    /// of a block whose target is of the other kind.
+    struct planned_cursor {
+        std::uint32_t group = 0xFFFFFFFFu;
+        key_segment seg;
+        segment_memo memo;
+        pose_slot unused;
+    };
+
+    /// One track of blend_planned, on its own.
+    template <class Blending>
+    ANIM_INLINE static void blend_planned_one(std::vector<pose_slot>& slots, target_kind kind,
+                                              const transform_track& track, const planned_track& p,
+                                              const target_handle& target, transform_hint& hint,
+                                              const sample_pass& pass, bool& stale, planned_cursor& cursor) {
+        if (target.kind != kind) return;
+        pose_slot& acc = slots[target.index];
+        const bool current = p.current(track);
+        if (!current) stale = true;
+        if (!current || !p.direct) {
+            blend_transform<Blending>(acc, track, hint, pass, cursor.memo);
+            return;
+        }
+        if (p.times_group != cursor.group) {
+            // Only the track that searches keeps its hint current: the others are only
+            // searched with theirs once they leave the run, and a stale hint costs one
+            // search, never a wrong key.
+            cursor.seg = find_segment(std::span<const float>(p.times, p.key_count), pass.time, pass.length,
+                                      pass.looped, hint.position);
+            cursor.group = p.times_group;
+        }
+        blend_direct<Blending>(acc, p, cursor.seg, pass.weight);
+    }
+
+#if ANIM_FAST_SLERP_SSE
+    /// Three coordinates of four vectors, one vector per lane.
+    struct vec3x4 {
+        __m128 x, y, z;
+    };
+    /// Four transforms, one per lane (a block's samples, or four slots' values).
+    struct transform4 {
+        vec3x4 position;
+        quat4 rotation;
+        vec3x4 scale;
+    };
+
+    ANIM_INLINE static transform4 load_key(const soa_row* k) noexcept {
+        const auto row = [k](int r) { return _mm_load_ps(k[r].lane); };
+        return {{row(0), row(1), row(2)}, {{row(3), row(4), row(5), row(6)}}, {row(7), row(8), row(9)}};
+    }
+    /// a + (b - a) f per coordinate, as glm's vec3 arithmetic computes it.
+    ANIM_INLINE static vec3x4 lerp4(const vec3x4& a, const vec3x4& b, __m128 f) noexcept {
+        const auto one = [f](__m128 u, __m128 v) { return _mm_add_ps(u, _mm_mul_ps(_mm_sub_ps(v, u), f)); };
+        return {one(a.x, b.x), one(a.y, b.y), one(a.z, b.z)};
+    }
+    /// Per lane: `yes` where `mask` is set, otherwise `no`.
+    ANIM_INLINE static __m128 select(__m128 mask, __m128 yes, __m128 no) noexcept {
+        return _mm_or_ps(_mm_and_ps(mask, yes), _mm_andnot_ps(mask, no));
+    }
+    ANIM_INLINE static vec3x4 select(__m128 mask, const vec3x4& yes, const vec3x4& no) noexcept {
+        return {select(mask, yes.x, no.x), select(mask, yes.y, no.y), select(mask, yes.z, no.z)};
+    }
+    ANIM_INLINE static quat4 select(__m128 mask, const quat4& yes, const quat4& no) noexcept {
+        return {{select(mask, yes.c[0], no.c[0]), select(mask, yes.c[1], no.c[1]), select(mask, yes.c[2], no.c[2]),
+                 select(mask, yes.c[3], no.c[3])}};
+    }
+
+    /// The four slots' transforms as lanes: floats 0-3, 4-7 and 6-9 of each, transposed.
+    ANIM_INLINE static transform4 gather(float* const (&f)[4]) noexcept {
+        __m128 a0 = _mm_loadu_ps(f[0]), a1 = _mm_loadu_ps(f[1]), a2 = _mm_loadu_ps(f[2]), a3 = _mm_loadu_ps(f[3]);
+        _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
+        __m128 b0 = _mm_loadu_ps(f[0] + 4), b1 = _mm_loadu_ps(f[1] + 4), b2 = _mm_loadu_ps(f[2] + 4),
+               b3 = _mm_loadu_ps(f[3] + 4);
+        _MM_TRANSPOSE4_PS(b0, b1, b2, b3);
+        __m128 c0 = _mm_loadu_ps(f[0] + 6), c1 = _mm_loadu_ps(f[1] + 6), c2 = _mm_loadu_ps(f[2] + 6),
+               c3 = _mm_loadu_ps(f[3] + 6);
+        _MM_TRANSPOSE4_PS(c0, c1, c2, c3);
+        return {{a0, a1, a2}, {{a3, b0, b1, b2}}, {b3, c2, c3}};
+    }
+    /// gather's inverse, in the same three overlapping pieces (floats 6 and 7 are written
+    /// twice, with the same values).
+    ANIM_INLINE static void scatter(const transform4& v, float* const (&f)[4]) noexcept {
+        __m128 a0 = v.position.x, a1 = v.position.y, a2 = v.position.z, a3 = v.rotation.c[0];
+        _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
+        __m128 b0 = v.rotation.c[1], b1 = v.rotation.c[2], b2 = v.rotation.c[3], b3 = v.scale.x;
+        _MM_TRANSPOSE4_PS(b0, b1, b2, b3);
+        __m128 c0 = v.rotation.c[3], c1 = v.scale.x, c2 = v.scale.y, c3 = v.scale.z;
+        _MM_TRANSPOSE4_PS(c0, c1, c2, c3);
+        _mm_storeu_ps(f[0], a0);
+        _mm_storeu_ps(f[1], a1);
+        _mm_storeu_ps(f[2], a2);
+        _mm_storeu_ps(f[3], a3);
+        _mm_storeu_ps(f[0] + 4, b0);
+        _mm_storeu_ps(f[1] + 4, b1);
+        _mm_storeu_ps(f[2] + 4, b2);
+        _mm_storeu_ps(f[3] + 4, b3);
+        _mm_storeu_ps(f[0] + 6, c0);
+        _mm_storeu_ps(f[1] + 6, c1);
+        _mm_storeu_ps(f[2] + 6, c2);
+        _mm_storeu_ps(f[3] + 6, c3);
+    }
+
+    /// The four tracks of a plan block (soa_block) sampled and blended at once, lane by lane
+    /// the same arithmetic as blend_direct and default_blending, so the results are the same
+    /// to the bit. Only the default policy blends in lanes: any other gets its own lerp
+    /// calls, track by track, with the samples of the lanes. A block with a changed track,
+    /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
+    /// Returns `it` advanced past the block.
+    template <class Blending, class TrackIt>
+    static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
+                               const soa_block& b, TrackIt it, const planned_track* p, const target_handle* target,
+                               transform_hint* hint, const sample_pass& pass, bool& stale, planned_cursor& cursor) {
+        constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
+        pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
+        unsigned active = 0;
+        bool current = true;
+        const TrackIt first = it;
+        for (std::uint32_t l = 0; l < b.lanes; ++l, ++it) {
+            if (target[l].kind != kind) continue;
+            current = current && p[l].current(*it);
+            lane_slot[l] = &slots[target[l].index];
+            active |= 1u << l;
+        }
+        if (active == 0) return it;
+        bool distinct = true;
+        if constexpr (lanes_blend) {
+            // Tracks usually come in the order of their targets: then three comparisons do.
+            if (active != 0xFu || !(lane_slot[0] < lane_slot[1] && lane_slot[1] < lane_slot[2] &&
+                                    lane_slot[2] < lane_slot[3]))
+                for (int l = 0; l < 3; ++l)
+                    for (int m = l + 1; m < 4; ++m)
+                        distinct = distinct && (lane_slot[l] != lane_slot[m] || lane_slot[l] == &cursor.unused);
+        }
+        if (!current || !distinct) {
+            TrackIt track = first;
+            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track)
+                blend_planned_one<Blending>(slots, kind, *track, p[l], target[l], hint[l], pass, stale, cursor);
+            return it;
+        }
+        if (b.times_group != cursor.group) {
+            cursor.seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count),
+                                      pass.time, pass.length, pass.looped, hint->position);
+            cursor.group = b.times_group;
+        }
+        const key_segment& seg = cursor.seg;
+
+        const soa_row* keys = plan.block_keys.data() + b.keys;
+        transform4 sample = load_key(keys + std::size_t{10} * seg.first);
+        if (seg.first != seg.second) {
+            const transform4 next = load_key(keys + std::size_t{10} * seg.second);
+            const __m128 f = _mm_set1_ps(seg.factor);
+            sample.position = lerp4(sample.position, next.position, f);
+            sample.rotation = fast_slerp4(sample.rotation, next.rotation, f);
+            sample.scale = lerp4(sample.scale, next.scale, f);
+        }
+
+        if constexpr (lanes_blend) {
+            blend_lanes(lane_slot, active, b, sample, pass.weight);
+        } else {
+            alignas(16) float rows[10][4];
+            _mm_store_ps(rows[0], sample.position.x);
+            _mm_store_ps(rows[1], sample.position.y);
+            _mm_store_ps(rows[2], sample.position.z);
+            for (int r = 0; r < 4; ++r) _mm_store_ps(rows[3 + r], sample.rotation.c[r]);
+            _mm_store_ps(rows[7], sample.scale.x);
+            _mm_store_ps(rows[8], sample.scale.y);
+            _mm_store_ps(rows[9], sample.scale.z);
+            for (std::uint32_t l = 0; l < b.lanes; ++l) {
+                if (!(active & (1u << l))) continue;
+                pose_slot& acc = *lane_slot[l];
+                const float wp = pass.weight * b.weights[0].lane[l];
+                const float wr = pass.weight * b.weights[1].lane[l];
+                const float ws = pass.weight * b.weights[2].lane[l];
+                if (wp > 0.0f)
+                    accumulate<Blending>(acc.written, channel::position, acc.value.position,
+                                         glm::vec3(rows[0][l], rows[1][l], rows[2][l]), wp, position_tag{});
+                if (wr > 0.0f) {
+                    const float c[4] = {rows[3][l], rows[4][l], rows[5][l], rows[6][l]};
+                    glm::quat q;
+                    std::memcpy(&q, c, sizeof q);
+                    accumulate<Blending>(acc.written, channel::rotation, acc.value.rotation, q, wr, rotation_tag{});
+                }
+                if (ws > 0.0f)
+                    accumulate<Blending>(acc.written, channel::scale, acc.value.scale,
+                                         glm::vec3(rows[7][l], rows[8][l], rows[9][l]), ws, scale_tag{});
+            }
+        }
+        return it;
+    }
+
+    /// accumulate with default_blending for the four lanes of a block: per lane and channel,
+    /// nothing when its weight is not positive, the sample when the slot's channel was not
+    /// written yet or the weight is 1 or more, otherwise the lerp (fast_slerp for rotations)
+    /// from the slot's value toward the sample by the weight. Lanes not in `active` write
+    /// only to the unused slot.
+    ANIM_INLINE static void blend_lanes(pose_slot* const (&lane_slot)[4], unsigned active, const soa_block& b,
+                                        const transform4& sample, float weight) {
+        const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
+        const __m128 in_use = _mm_castsi128_ps(
+            _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
+        const __m128i was =
+            _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
+                           static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
+        const __m128 w = _mm_set1_ps(weight);
+        __m128i now = was;
+        struct lanes {
+            __m128 cw, on, take;
+            int sample_only, lerp_only;  // lane bits that take the sample, that take the lerp
+        };
+        const auto decide = [&](channel c, const soa_row& weights) {
+            const __m128i bit = _mm_set1_epi32(static_cast<int>(c));
+            const __m128 written = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(was, bit), bit));
+            lanes d;
+            d.cw = _mm_mul_ps(w, _mm_load_ps(weights.lane));
+            d.on = _mm_and_ps(in_use, _mm_cmpgt_ps(d.cw, _mm_setzero_ps()));
+            d.take = _mm_or_ps(_mm_andnot_ps(written, _mm_castsi128_ps(_mm_set1_epi32(-1))),
+                               _mm_cmpge_ps(d.cw, _mm_set1_ps(1.0f)));
+            d.sample_only = _mm_movemask_ps(_mm_and_ps(d.on, d.take));
+            d.lerp_only = _mm_movemask_ps(_mm_andnot_ps(d.take, d.on));
+            now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(d.on), bit));
+            return d;
+        };
+        const lanes dp = decide(channel::position, b.weights[0]);
+        const lanes dr = decide(channel::rotation, b.weights[1]);
+        const lanes ds = decide(channel::scale, b.weights[2]);
+        float* f[4];
+        for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+        const int used = static_cast<int>(active);
+        if ((dp.sample_only & dr.sample_only & ds.sample_only) == used) {
+            scatter(sample, f);  // first writers only: the slots need not be read
+        } else {
+            transform4 value = gather(f);
+            // One channel: the lerp where every used lane lerps (a later instance, the usual
+            // case), otherwise a choice per lane.
+            const auto blend = [used](const lanes& d, auto& current, const auto& sampled, const auto& lerp) {
+                if (d.sample_only == used) {
+                    current = sampled;
+                } else if (d.lerp_only == used) {
+                    current = lerp();
+                } else if ((d.sample_only | d.lerp_only) != 0) {
+                    const auto blended = d.lerp_only != 0 ? lerp() : sampled;
+                    current = select(d.on, select(d.take, sampled, blended), current);
+                }
+            };
+            blend(dp, value.position, sample.position, [&] { return lerp4(value.position, sample.position, dp.cw); });
+            blend(dr, value.rotation, sample.rotation,
+                  [&] { return fast_slerp4(value.rotation, sample.rotation, dr.cw); });
+            blend(ds, value.scale, sample.scale, [&] { return lerp4(value.scale, sample.scale, ds.cw); });
+            scatter(value, f);
+        }
+        alignas(16) std::int32_t written[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
+        for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
+    }
+#endif
 
     /// One channel of one track into its slot: the first writer sets the value at full
     /// weight, later ones blend toward their sample by their weight.

@@ -9,11 +9,18 @@
 
 #include <cmath>
 
+// ANIM_FAST_SLERP_SSE selects the SSE2 forms here and the 4-wide sampling of
+// pose_accumulator.hpp; defining it to 0 before the first include forces the scalar forms
+// (they give the same results; the tests run both, docs/resource.md).
+#ifndef ANIM_FAST_SLERP_SSE
 #if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
-#include <emmintrin.h>
 #define ANIM_FAST_SLERP_SSE 1
 #else
 #define ANIM_FAST_SLERP_SSE 0
+#endif
+#endif
+#if ANIM_FAST_SLERP_SSE
+#include <emmintrin.h>
 #endif
 
 namespace anim {
@@ -52,6 +59,47 @@ ANIM_INLINE glm::quat fast_slerp_scalar(const glm::quat& a, const glm::quat& b_i
 ANIM_INLINE __m128 sum_lanes(__m128 v) noexcept {
     v = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
     return _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+}
+
+/// Four quaternions, one per lane: c[i] holds component i (in glm::quat's memory order) of
+/// each of them.
+struct quat4 {
+    __m128 c[4];
+};
+
+/// fast_slerp on four pairs at once, lane by lane, with a factor per lane. Every step is
+/// the one fast_slerp takes, in the same order (the dot product as (c0 c0' + c1 c1') +
+/// (c2 c2' + c3 c3'), then fast_slerp_factor, the weighted sum and the division by the
+/// length), so each lane's result equals fast_slerp's to the bit.
+ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept {
+    const __m128 cosine = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.c[0], b.c[0]), _mm_mul_ps(a.c[1], b.c[1])),
+                                     _mm_add_ps(_mm_mul_ps(a.c[2], b.c[2]), _mm_mul_ps(a.c[3], b.c[3])));
+    const __m128 sign = _mm_set1_ps(-0.0f);
+    const __m128 d = _mm_andnot_ps(sign, cosine);
+    const __m128 u = _mm_sub_ps(t, _mm_set1_ps(0.5f));
+    const __m128 u2 = _mm_mul_ps(u, u);
+    // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it.
+    const auto cubic = [d](float p0, float p1, float p2, float p3) {
+        __m128 r = _mm_add_ps(_mm_set1_ps(p2), _mm_mul_ps(d, _mm_set1_ps(p3)));
+        r = _mm_add_ps(_mm_set1_ps(p1), _mm_mul_ps(d, r));
+        return _mm_add_ps(_mm_set1_ps(p0), _mm_mul_ps(d, r));
+    };
+    const __m128 k0 = cubic(0.85936787f, -1.14297405f, 0.39747871f, -0.11704061f);
+    const __m128 k1 = cubic(0.81026364f, -1.94222283f, 1.40866326f, -0.26526471f);
+    const __m128 k2 = cubic(1.21045540f, -5.00042990f, 7.37278594f, -3.71430529f);
+    const __m128 k = _mm_add_ps(k0, _mm_mul_ps(u2, _mm_add_ps(k1, _mm_mul_ps(u2, k2))));
+    const __m128 corrected =
+        _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, _mm_set1_ps(1.0f))), k));
+    const __m128 far = _mm_cmplt_ps(d, _mm_set1_ps(0.995f));  // false for NaN, as in the scalar test
+    const __m128 tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
+    const __m128 wa = _mm_sub_ps(_mm_set1_ps(1.0f), tc);
+    const __m128 wb = _mm_xor_ps(tc, _mm_and_ps(_mm_cmplt_ps(cosine, _mm_setzero_ps()), sign));
+    quat4 q;
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm_add_ps(_mm_mul_ps(wa, a.c[i]), _mm_mul_ps(wb, b.c[i]));
+    const __m128 length = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(q.c[0], q.c[0]), _mm_mul_ps(q.c[1], q.c[1])),
+                                                 _mm_add_ps(_mm_mul_ps(q.c[2], q.c[2]), _mm_mul_ps(q.c[3], q.c[3]))));
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm_div_ps(q.c[i], length);
+    return q;
 }
 #endif
 

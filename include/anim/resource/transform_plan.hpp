@@ -8,10 +8,12 @@
 // and why this way"; docs/resource.md, "Revisions").
 
 #include <anim/core/math.hpp>
+#include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/transform_track.hpp>
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -37,12 +39,41 @@ struct planned_track {
     const glm::quat* rotations = nullptr;
     const glm::vec3* scales = nullptr;
     float position_weight = 0.0f, rotation_weight = 0.0f, scale_weight = 0.0f;
+    /// On the first track of a block (soa_block), the block's index in transform_plan::blocks;
+    /// no_block on every other track.
+    std::uint32_t block = no_block;
+    static constexpr std::uint32_t no_block = 0xFFFFFFFFu;
 
     bool current(const transform_track& t) const noexcept { return track == &t && revision == t.revision(); }
 };
 
+/// One row of a block's keys: one float of each of four tracks (a lane per track).
+struct alignas(16) soa_row {
+    float lane[4];
+};
+
+/// Up to four consecutive direct tracks of one run (equal key times), sampled and blended
+/// four at once (docs/benchmarks.md, "What changed, and why this way"). Their keys are the
+/// plan's own copy, transposed: key k is the ten rows keys + 10 k .. keys + 10 k + 9, row r
+/// holding float r of anim::transform (position, rotation in glm::quat's memory order,
+/// scale) of each lane. Lanes past `lanes`, and channels a lane does not sample, hold the
+/// identity and weight 0.
+struct soa_block {
+    std::uint32_t first_track = 0;  ///< index in transform_plan::tracks of lane 0
+    std::uint32_t lanes = 0;        ///< 1 to 4
+    std::uint32_t times_group = 0;  ///< the run's times_group
+    std::uint32_t key_count = 0;
+    std::size_t times = 0;  ///< offset of the run's key times in transform_plan::block_times
+    std::size_t keys = 0;   ///< offset of key 0's first row in transform_plan::block_keys
+    /// Channel weights per lane (position, rotation, scale); 0 where the channel is not sampled.
+    soa_row weights[3] = {};
+};
+
 struct transform_plan {
     std::vector<planned_track> tracks;
+    std::vector<soa_block> blocks;
+    std::vector<float> block_times;   ///< a copy of each run's key times
+    std::vector<soa_row> block_keys;  ///< the blocks' transposed keys
 
     static planned_track plan_one(const transform_track& t) {
         planned_track p;
@@ -87,6 +118,71 @@ struct transform_plan {
                     p.times_group = before.times_group;
             }
             tracks.push_back(p);
+        }
+#if ANIM_FAST_SLERP_SSE
+        make_blocks();  // only the SSE2 path samples blocks
+#endif
+    }
+
+    /// Cuts every run of direct tracks into blocks of four and copies their keys. The copy
+    /// doubles the key memory of direct tracks; it is what lets one plan serve any number of
+    /// instances from contiguous rows (docs/resource.md, "Revisions and the sampling plan").
+    void make_blocks() {
+        std::size_t rows = 0, times_total = 0;
+        for (std::size_t i = 0; i < tracks.size(); ++i)
+            if (tracks[i].direct) {
+                if (tracks[i].times_group == i) times_total += tracks[i].key_count;
+                const std::size_t in_run = i - tracks[i].times_group;
+                if (in_run % 4 == 0) rows += std::size_t{10} * tracks[i].key_count;
+            }
+        block_keys.reserve(rows);
+        block_times.reserve(times_total);
+        for (std::size_t i = 0; i < tracks.size();) {
+            if (!tracks[i].direct) {
+                ++i;
+                continue;
+            }
+            const std::uint32_t group = tracks[i].times_group;
+            const std::size_t times_at = block_times.size();
+            block_times.insert(block_times.end(), tracks[i].times, tracks[i].times + tracks[i].key_count);
+            for (; i < tracks.size() && tracks[i].direct && tracks[i].times_group == group;) {
+                soa_block b;
+                b.first_track = static_cast<std::uint32_t>(i);
+                b.times_group = group;
+                b.key_count = tracks[i].key_count;
+                b.times = times_at;
+                b.keys = block_keys.size();
+                while (b.lanes < 4 && i + b.lanes < tracks.size() && tracks[i + b.lanes].direct &&
+                       tracks[i + b.lanes].times_group == group)
+                    ++b.lanes;
+                const transform identity;
+                block_keys.resize(block_keys.size() + std::size_t{10} * b.key_count);
+                for (std::uint32_t lane = 0; lane < b.lanes; ++lane) {
+                    const planned_track& p = tracks[i + lane];
+                    b.weights[0].lane[lane] = p.positions ? p.position_weight : 0.0f;
+                    b.weights[1].lane[lane] = p.rotations ? p.rotation_weight : 0.0f;
+                    b.weights[2].lane[lane] = p.scales ? p.scale_weight : 0.0f;
+                }
+                for (std::uint32_t k = 0; k < b.key_count; ++k) {
+                    soa_row* key = block_keys.data() + b.keys + std::size_t{10} * k;
+                    for (std::uint32_t lane = 0; lane < 4; ++lane) {
+                        transform value = identity;
+                        if (lane < b.lanes) {
+                            const planned_track& p = tracks[i + lane];
+                            if (p.positions) value.position = p.positions[k];
+                            if (p.rotations) value.rotation = p.rotations[k];
+                            if (p.scales) value.scale = p.scales[k];
+                        }
+                        float f[10];
+                        static_assert(sizeof(transform) == sizeof f);
+                        std::memcpy(f, &value, sizeof f);
+                        for (int r = 0; r < 10; ++r) key[r].lane[lane] = f[r];
+                    }
+                }
+                tracks[i].block = static_cast<std::uint32_t>(blocks.size());
+                blocks.push_back(b);
+                i += b.lanes;
+            }
         }
     }
 
