@@ -418,6 +418,18 @@ private:
         _mm_storeu_ps(f[3] + 6, c3);
     }
 
+    /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
+    /// still the one planned.
+    ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
+                                       const planned_track& p, const target_handle& target,
+                                       std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
+                                       bool& current) noexcept {
+        if (target.kind != kind) return;
+        current = current && p.current(track);
+        lane_slot[l] = &slots[target.index];
+        active |= 1u << l;
+    }
+
     /// The four tracks of a plan block (soa_block) sampled and blended at once, lane by lane
     /// the same arithmetic as blend_direct and default_blending, so the results are the same
     /// to the bit. Only the default policy blends in lanes: any other gets its own lerp
@@ -425,7 +437,7 @@ private:
     /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
     /// Returns `it` advanced past the block.
     template <class Blending, class TrackIt>
-    static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
+    ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                                const soa_block& b, TrackIt it, const planned_track* p, const target_handle* target,
                                transform_hint* hint, const sample_pass& pass, bool& stale, planned_cursor& cursor) {
         constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
@@ -433,12 +445,11 @@ private:
         unsigned active = 0;
         bool current = true;
         const TrackIt first = it;
-        for (std::uint32_t l = 0; l < b.lanes; ++l, ++it) {
-            if (target[l].kind != kind) continue;
-            current = current && p[l].current(*it);
-            lane_slot[l] = &slots[target[l].index];
-            active |= 1u << l;
-        }
+        // Written out, so that the four lanes compile to straight code.
+        block_lane(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+        for (std::uint32_t l = 1; l < 4; ++l)
+            if (l < b.lanes) block_lane(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+        ++it;
         if (active == 0) return it;
         bool distinct = true;
         if constexpr (lanes_blend) {

@@ -76,22 +76,25 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
                                      _mm_add_ps(_mm_mul_ps(a.c[2], b.c[2]), _mm_mul_ps(a.c[3], b.c[3])));
     const __m128 sign = _mm_set1_ps(-0.0f);
     const __m128 d = _mm_andnot_ps(sign, cosine);
-    const __m128 u = _mm_sub_ps(t, _mm_set1_ps(0.5f));
-    const __m128 u2 = _mm_mul_ps(u, u);
-    // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it.
-    const auto cubic = [d](float p0, float p1, float p2, float p3) {
-        __m128 r = _mm_add_ps(_mm_set1_ps(p2), _mm_mul_ps(d, _mm_set1_ps(p3)));
-        r = _mm_add_ps(_mm_set1_ps(p1), _mm_mul_ps(d, r));
-        return _mm_add_ps(_mm_set1_ps(p0), _mm_mul_ps(d, r));
-    };
-    const __m128 k0 = cubic(0.85936787f, -1.14297405f, 0.39747871f, -0.11704061f);
-    const __m128 k1 = cubic(0.81026364f, -1.94222283f, 1.40866326f, -0.26526471f);
-    const __m128 k2 = cubic(1.21045540f, -5.00042990f, 7.37278594f, -3.71430529f);
-    const __m128 k = _mm_add_ps(k0, _mm_mul_ps(u2, _mm_add_ps(k1, _mm_mul_ps(u2, k2))));
-    const __m128 corrected =
-        _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, _mm_set1_ps(1.0f))), k));
     const __m128 far = _mm_cmplt_ps(d, _mm_set1_ps(0.995f));  // false for NaN, as in the scalar test
-    const __m128 tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
+    __m128 tc = t;
+    if (_mm_movemask_ps(far) != 0) {  // keys close together (every lane near) need no correction
+        const __m128 u = _mm_sub_ps(t, _mm_set1_ps(0.5f));
+        const __m128 u2 = _mm_mul_ps(u, u);
+        // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it.
+        const auto cubic = [d](float p0, float p1, float p2, float p3) {
+            __m128 r = _mm_add_ps(_mm_set1_ps(p2), _mm_mul_ps(d, _mm_set1_ps(p3)));
+            r = _mm_add_ps(_mm_set1_ps(p1), _mm_mul_ps(d, r));
+            return _mm_add_ps(_mm_set1_ps(p0), _mm_mul_ps(d, r));
+        };
+        const __m128 k0 = cubic(0.85936787f, -1.14297405f, 0.39747871f, -0.11704061f);
+        const __m128 k1 = cubic(0.81026364f, -1.94222283f, 1.40866326f, -0.26526471f);
+        const __m128 k2 = cubic(1.21045540f, -5.00042990f, 7.37278594f, -3.71430529f);
+        const __m128 k = _mm_add_ps(k0, _mm_mul_ps(u2, _mm_add_ps(k1, _mm_mul_ps(u2, k2))));
+        const __m128 corrected =
+            _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, _mm_set1_ps(1.0f))), k));
+        tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
+    }
     const __m128 wa = _mm_sub_ps(_mm_set1_ps(1.0f), tc);
     const __m128 wb = _mm_xor_ps(tc, _mm_and_ps(_mm_cmplt_ps(cosine, _mm_setzero_ps()), sign));
     quat4 q;
