@@ -535,6 +535,7 @@ private:
         struct lanes {
             __m128 cw, on, take;
             int sample_only, lerp_only;  // lane bits that take the sample, that take the lerp
+            int unread;  // lane bits whose slot value this channel does not need
         };
         const auto decide = [&](channel c, const soa_row& weights) {
             const __m128i bit = _mm_set1_epi32(static_cast<int>(c));
@@ -546,6 +547,8 @@ private:
                                _mm_cmpge_ps(d.cw, _mm_set1_ps(1.0f)));
             d.sample_only = _mm_movemask_ps(_mm_and_ps(d.on, d.take));
             d.lerp_only = _mm_movemask_ps(_mm_andnot_ps(d.take, d.on));
+            // A channel no track wrote is never read (write_poses merges only written ones).
+            d.unread = d.sample_only | _mm_movemask_ps(_mm_andnot_ps(_mm_or_ps(d.on, written), in_use));
             now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(d.on), bit));
             return d;
         };
@@ -555,7 +558,7 @@ private:
         float* f[4];
         for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
         const int used = static_cast<int>(active);
-        if ((dp.sample_only & dr.sample_only & ds.sample_only) == used) {
+        if ((dp.unread & dr.unread & ds.unread) == used) {
             scatter(sample, f);  // first writers only: the slots need not be read
         } else {
             transform4 value = gather(f);
