@@ -18,7 +18,7 @@ if(ANIM_TESTS_UNITY_BUILD)
       "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order"
       "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan"
       "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf"
-      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection")
+      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection soa_sampling")
   set(anim_group_number 0)
   foreach(group IN LISTS anim_test_groups)
     math(EXPR anim_group_number "${anim_group_number} + 1")
@@ -30,6 +30,13 @@ if(ANIM_TESTS_UNITY_BUILD)
     endforeach()
   endforeach()
 endif()
+# The scalar fallback of the SSE2 paths (fast_slerp, the 4-wide plan blocks), forced on x86
+# too, against the same expectations (docs/benchmarks.md, "What changed, and why this way").
+add_executable(anim_tests_scalar main.cpp soa_sampling_test.cpp resource_fast_slerp_test.cpp)
+target_link_libraries(anim_tests_scalar PRIVATE anim::anim anim_warnings doctest::doctest Threads::Threads)
+target_include_directories(anim_tests_scalar PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(anim_tests_scalar PRIVATE ANIM_FAST_SLERP_SSE=0)
+add_test(NAME anim_tests_scalar COMMAND anim_tests_scalar)
 # Importers (anim/io) and their optional dependencies.
 include(${CMAKE_CURRENT_SOURCE_DIR}/io.cmake)
 
