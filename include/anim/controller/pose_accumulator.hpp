@@ -580,9 +580,11 @@ private:
             blend(ds, value.scale, sample.scale, [&] { return lerp4(value.scale, sample.scale, ds.cw); });
             scatter(value, f);
         }
-        alignas(16) std::int32_t written[4];
-        _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
-        for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
+        if (_mm_movemask_epi8(_mm_cmpeq_epi32(now, was)) != 0xFFFF) {  // some lane wrote a channel first
+            alignas(16) std::int32_t written[4];
+            _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
+            for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
+        }
     }
 #endif
 
