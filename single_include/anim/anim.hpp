@@ -410,6 +410,148 @@ concept value_type_list = is_type_list<List>::value && [] {
 // while it plays is never read through a stale digest (docs/benchmarks.md, "What changed,
 // and why this way"; docs/resource.md, "Revisions").
 
+// ---- begin anim/resource/fast_slerp.hpp ----
+// Fast shortest-path rotation interpolation: a normalised lerp whose factor is corrected so
+// that the result follows slerp's constant angular velocity, without acos or sin. Its error
+// against exact slerp is bounded for every pair of unit quaternions and factor in [0, 1];
+// the bound, how it was found and how it is tested are in docs/resource.md.
+
+
+#include <cmath>
+
+// ANIM_FAST_SLERP_SSE selects the SSE2 forms here and the 4-wide sampling of
+// pose_accumulator.hpp; defining it to 0 before the first include forces the scalar forms
+// (they give the same results; the tests run both, docs/resource.md).
+#ifndef ANIM_FAST_SLERP_SSE
+#if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
+#define ANIM_FAST_SLERP_SSE 1
+#else
+#define ANIM_FAST_SLERP_SSE 0
+#endif
+#endif
+#if ANIM_FAST_SLERP_SSE
+#include <emmintrin.h>
+#endif
+
+namespace anim {
+
+/// Largest rotation error of fast_slerp against exact slerp over all pairs of unit
+/// quaternions and factors in [0, 1], in degrees (measured; tests/resource_fast_slerp_test.cpp
+/// checks it). The accuracy contract is 0.05 degrees.
+inline constexpr float fast_slerp_max_error_degrees = 0.004f;
+
+namespace detail {
+
+/// The corrected factor t' of fast_slerp for |a.b| = d (see fast_slerp).
+ANIM_INLINE float fast_slerp_factor(float d, float t) noexcept {
+    if (!(d < 0.995f)) return t;
+    const float u = t - 0.5f;
+    const float u2 = u * u;
+    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
+    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
+    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
+    const float k = k0 + u2 * (k1 + u2 * k2);
+    return t + t * u * (t - 1.0f) * k;
+}
+
+/// fast_slerp without SIMD: the fallback, and the reference the SIMD form is tested against.
+ANIM_INLINE glm::quat fast_slerp_scalar(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
+    const float d = glm::dot(a, b_in);
+    const float tc = detail::fast_slerp_factor(std::fabs(d), t);
+    const float wa = 1.0f - tc;
+    const float wb = d < 0.0f ? -tc : tc;
+    const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
+    return q * (1.0f / std::sqrt(glm::dot(q, q)));
+}
+
+#if ANIM_FAST_SLERP_SSE
+/// The sum of the four lanes, in every lane.
+ANIM_INLINE __m128 sum_lanes(__m128 v) noexcept {
+    v = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+}
+
+/// Four quaternions, one per lane: c[i] holds component i (in glm::quat's memory order) of
+/// each of them.
+struct quat4 {
+    __m128 c[4];
+};
+
+/// fast_slerp on four pairs at once, lane by lane, with a factor per lane. Every step is
+/// the one fast_slerp takes, in the same order (the dot product as (c0 c0' + c1 c1') +
+/// (c2 c2' + c3 c3'), then fast_slerp_factor, the weighted sum and the division by the
+/// length), so each lane's result equals fast_slerp's to the bit.
+ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept {
+    const __m128 cosine = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.c[0], b.c[0]), _mm_mul_ps(a.c[1], b.c[1])),
+                                     _mm_add_ps(_mm_mul_ps(a.c[2], b.c[2]), _mm_mul_ps(a.c[3], b.c[3])));
+    const __m128 sign = _mm_set1_ps(-0.0f);
+    const __m128 d = _mm_andnot_ps(sign, cosine);
+    const __m128 far = _mm_cmplt_ps(d, _mm_set1_ps(0.995f));  // false for NaN, as in the scalar test
+    __m128 tc = t;
+    if (_mm_movemask_ps(far) != 0) {  // keys close together (every lane near) need no correction
+        const __m128 u = _mm_sub_ps(t, _mm_set1_ps(0.5f));
+        const __m128 u2 = _mm_mul_ps(u, u);
+        // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it.
+        const auto cubic = [d](float p0, float p1, float p2, float p3) {
+            __m128 r = _mm_add_ps(_mm_set1_ps(p2), _mm_mul_ps(d, _mm_set1_ps(p3)));
+            r = _mm_add_ps(_mm_set1_ps(p1), _mm_mul_ps(d, r));
+            return _mm_add_ps(_mm_set1_ps(p0), _mm_mul_ps(d, r));
+        };
+        const __m128 k0 = cubic(0.85936787f, -1.14297405f, 0.39747871f, -0.11704061f);
+        const __m128 k1 = cubic(0.81026364f, -1.94222283f, 1.40866326f, -0.26526471f);
+        const __m128 k2 = cubic(1.21045540f, -5.00042990f, 7.37278594f, -3.71430529f);
+        const __m128 k = _mm_add_ps(k0, _mm_mul_ps(u2, _mm_add_ps(k1, _mm_mul_ps(u2, k2))));
+        const __m128 corrected =
+            _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, _mm_set1_ps(1.0f))), k));
+        tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
+    }
+    const __m128 wa = _mm_sub_ps(_mm_set1_ps(1.0f), tc);
+    const __m128 wb = _mm_xor_ps(tc, _mm_and_ps(_mm_cmplt_ps(cosine, _mm_setzero_ps()), sign));
+    quat4 q;
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm_add_ps(_mm_mul_ps(wa, a.c[i]), _mm_mul_ps(wb, b.c[i]));
+    const __m128 length = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(q.c[0], q.c[0]), _mm_mul_ps(q.c[1], q.c[1])),
+                                                 _mm_add_ps(_mm_mul_ps(q.c[2], q.c[2]), _mm_mul_ps(q.c[3], q.c[3]))));
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm_div_ps(q.c[i], length);
+    return q;
+}
+#endif
+
+}  // namespace detail
+
+/// Shortest-path interpolation of unit quaternions a and b at t in [0, 1].
+///
+/// nlerp(a, b, t') equals slerp(a, b, t) when t' = sin(t th) / (sin(t th) + sin((1-t) th)),
+/// th = acos|a.b|. That t' is approximated by t + t (t - 1/2)(t - 1) k(u^2, d), u = t - 1/2,
+/// d = |a.b|: exact at t = 0, 1/2 and 1 and symmetric under t -> 1-t, with k a polynomial
+/// of degree 3 in d and 2 in u^2 whose coefficients were fitted (weighted minimax) to the
+/// rotation angle error over d in [0, 1]. Keys close together (d >= 0.995, rotations up to
+/// 11.4 degrees apart, the usual case between neighbouring keys) skip the correction: plain
+/// nlerp is within 0.0019 degrees there, inside the same bound (docs/resource.md).
+ANIM_INLINE glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
+#if ANIM_FAST_SLERP_SSE
+    // The same arithmetic on the four components at once (the order of the components in
+    // memory does not matter: every step is per component or a sum over all four).
+    static_assert(sizeof(glm::quat) == 4 * sizeof(float));
+    const __m128 va = _mm_loadu_ps(reinterpret_cast<const float*>(&a));
+    const __m128 vb = _mm_loadu_ps(reinterpret_cast<const float*>(&b_in));
+    const float cosine = _mm_cvtss_f32(detail::sum_lanes(_mm_mul_ps(va, vb)));
+    const float tc = detail::fast_slerp_factor(std::fabs(cosine), t);
+    const __m128 wa = _mm_set1_ps(1.0f - tc);
+    const __m128 wb = _mm_set1_ps(cosine < 0.0f ? -tc : tc);
+    const __m128 q = _mm_add_ps(_mm_mul_ps(wa, va), _mm_mul_ps(wb, vb));
+    // |q| >= cos(45 deg) for unit inputs (the chord midpoint at the widest angle), so the
+    // division is safe.
+    const __m128 r = _mm_div_ps(q, _mm_sqrt_ps(detail::sum_lanes(_mm_mul_ps(q, q))));
+    glm::quat out;
+    _mm_storeu_ps(reinterpret_cast<float*>(&out), r);
+    return out;
+#else
+    return detail::fast_slerp_scalar(a, b_in, t);
+#endif
+}
+
+}  // namespace anim
+// ---- end anim/resource/fast_slerp.hpp ----
 // ---- begin anim/resource/transform_track.hpp ----
 // Transform track: keyed position / rotation / scale of one node or bone. Each channel has its
 // own key times, values, optional tangents and interpolation mode, as glTF, FBX and assimp key
@@ -579,97 +721,6 @@ ANIM_INLINE key_segment find_segment(std::span<const float> times, float t, floa
 //   static bool finite(const T&);
 //   static constexpr const char* name;
 
-// ---- begin anim/resource/fast_slerp.hpp ----
-// Fast shortest-path rotation interpolation: a normalised lerp whose factor is corrected so
-// that the result follows slerp's constant angular velocity, without acos or sin. Its error
-// against exact slerp is bounded for every pair of unit quaternions and factor in [0, 1];
-// the bound, how it was found and how it is tested are in docs/resource.md.
-
-
-#include <cmath>
-
-#if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
-#include <emmintrin.h>
-#define ANIM_FAST_SLERP_SSE 1
-#else
-#define ANIM_FAST_SLERP_SSE 0
-#endif
-
-namespace anim {
-
-/// Largest rotation error of fast_slerp against exact slerp over all pairs of unit
-/// quaternions and factors in [0, 1], in degrees (measured; tests/resource_fast_slerp_test.cpp
-/// checks it). The accuracy contract is 0.05 degrees.
-inline constexpr float fast_slerp_max_error_degrees = 0.004f;
-
-namespace detail {
-
-/// The corrected factor t' of fast_slerp for |a.b| = d (see fast_slerp).
-ANIM_INLINE float fast_slerp_factor(float d, float t) noexcept {
-    if (!(d < 0.995f)) return t;
-    const float u = t - 0.5f;
-    const float u2 = u * u;
-    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
-    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
-    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
-    const float k = k0 + u2 * (k1 + u2 * k2);
-    return t + t * u * (t - 1.0f) * k;
-}
-
-/// fast_slerp without SIMD: the fallback, and the reference the SIMD form is tested against.
-ANIM_INLINE glm::quat fast_slerp_scalar(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
-    const float d = glm::dot(a, b_in);
-    const float tc = detail::fast_slerp_factor(std::fabs(d), t);
-    const float wa = 1.0f - tc;
-    const float wb = d < 0.0f ? -tc : tc;
-    const glm::quat q(wa * a.w + wb * b_in.w, wa * a.x + wb * b_in.x, wa * a.y + wb * b_in.y, wa * a.z + wb * b_in.z);
-    return q * (1.0f / std::sqrt(glm::dot(q, q)));
-}
-
-#if ANIM_FAST_SLERP_SSE
-/// The sum of the four lanes, in every lane.
-ANIM_INLINE __m128 sum_lanes(__m128 v) noexcept {
-    v = _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
-    return _mm_add_ps(v, _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
-}
-#endif
-
-}  // namespace detail
-
-/// Shortest-path interpolation of unit quaternions a and b at t in [0, 1].
-///
-/// nlerp(a, b, t') equals slerp(a, b, t) when t' = sin(t th) / (sin(t th) + sin((1-t) th)),
-/// th = acos|a.b|. That t' is approximated by t + t (t - 1/2)(t - 1) k(u^2, d), u = t - 1/2,
-/// d = |a.b|: exact at t = 0, 1/2 and 1 and symmetric under t -> 1-t, with k a polynomial
-/// of degree 3 in d and 2 in u^2 whose coefficients were fitted (weighted minimax) to the
-/// rotation angle error over d in [0, 1]. Keys close together (d >= 0.995, rotations up to
-/// 11.4 degrees apart, the usual case between neighbouring keys) skip the correction: plain
-/// nlerp is within 0.0019 degrees there, inside the same bound (docs/resource.md).
-ANIM_INLINE glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, float t) noexcept {
-#if ANIM_FAST_SLERP_SSE
-    // The same arithmetic on the four components at once (the order of the components in
-    // memory does not matter: every step is per component or a sum over all four).
-    static_assert(sizeof(glm::quat) == 4 * sizeof(float));
-    const __m128 va = _mm_loadu_ps(reinterpret_cast<const float*>(&a));
-    const __m128 vb = _mm_loadu_ps(reinterpret_cast<const float*>(&b_in));
-    const float cosine = _mm_cvtss_f32(detail::sum_lanes(_mm_mul_ps(va, vb)));
-    const float tc = detail::fast_slerp_factor(std::fabs(cosine), t);
-    const __m128 wa = _mm_set1_ps(1.0f - tc);
-    const __m128 wb = _mm_set1_ps(cosine < 0.0f ? -tc : tc);
-    const __m128 q = _mm_add_ps(_mm_mul_ps(wa, va), _mm_mul_ps(wb, vb));
-    // |q| >= cos(45 deg) for unit inputs (the chord midpoint at the widest angle), so the
-    // division is safe.
-    const __m128 r = _mm_div_ps(q, _mm_sqrt_ps(detail::sum_lanes(_mm_mul_ps(q, q))));
-    glm::quat out;
-    _mm_storeu_ps(reinterpret_cast<float*>(&out), r);
-    return out;
-#else
-    return detail::fast_slerp_scalar(a, b_in, t);
-#endif
-}
-
-}  // namespace anim
-// ---- end anim/resource/fast_slerp.hpp ----
 
 #include <algorithm>
 #include <cmath>
@@ -1682,6 +1733,7 @@ ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::quat>(detail::key
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -1707,12 +1759,41 @@ struct planned_track {
     const glm::quat* rotations = nullptr;
     const glm::vec3* scales = nullptr;
     float position_weight = 0.0f, rotation_weight = 0.0f, scale_weight = 0.0f;
+    /// On the first track of a block (soa_block), the block's index in transform_plan::blocks;
+    /// no_block on every other track.
+    std::uint32_t block = no_block;
+    static constexpr std::uint32_t no_block = 0xFFFFFFFFu;
 
     bool current(const transform_track& t) const noexcept { return track == &t && revision == t.revision(); }
 };
 
+/// One row of a block's keys: one float of each of four tracks (a lane per track).
+struct alignas(16) soa_row {
+    float lane[4];
+};
+
+/// Up to four consecutive direct tracks of one run (equal key times), sampled and blended
+/// four at once (docs/benchmarks.md, "What changed, and why this way"). Their keys are the
+/// plan's own copy, transposed: key k is the ten rows keys + 10 k .. keys + 10 k + 9, row r
+/// holding float r of anim::transform (position, rotation in glm::quat's memory order,
+/// scale) of each lane. Lanes past `lanes`, and channels a lane does not sample, hold the
+/// identity and weight 0.
+struct soa_block {
+    std::uint32_t first_track = 0;  ///< index in transform_plan::tracks of lane 0
+    std::uint32_t lanes = 0;        ///< 1 to 4
+    std::uint32_t times_group = 0;  ///< the run's times_group
+    std::uint32_t key_count = 0;
+    std::size_t times = 0;  ///< offset of the run's key times in transform_plan::block_times
+    std::size_t keys = 0;   ///< offset of key 0's first row in transform_plan::block_keys
+    /// Channel weights per lane (position, rotation, scale); 0 where the channel is not sampled.
+    soa_row weights[3] = {};
+};
+
 struct transform_plan {
     std::vector<planned_track> tracks;
+    std::vector<soa_block> blocks;
+    std::vector<float> block_times;   ///< a copy of each run's key times
+    std::vector<soa_row> block_keys;  ///< the blocks' transposed keys
 
     static planned_track plan_one(const transform_track& t) {
         planned_track p;
@@ -1757,6 +1838,71 @@ struct transform_plan {
                     p.times_group = before.times_group;
             }
             tracks.push_back(p);
+        }
+#if ANIM_FAST_SLERP_SSE
+        make_blocks();  // only the SSE2 path samples blocks
+#endif
+    }
+
+    /// Cuts every run of direct tracks into blocks of four and copies their keys. The copy
+    /// doubles the key memory of direct tracks; it is what lets one plan serve any number of
+    /// instances from contiguous rows (docs/resource.md, "Revisions and the sampling plan").
+    void make_blocks() {
+        std::size_t rows = 0, times_total = 0;
+        for (std::size_t i = 0; i < tracks.size(); ++i)
+            if (tracks[i].direct) {
+                if (tracks[i].times_group == i) times_total += tracks[i].key_count;
+                const std::size_t in_run = i - tracks[i].times_group;
+                if (in_run % 4 == 0) rows += std::size_t{10} * tracks[i].key_count;
+            }
+        block_keys.reserve(rows);
+        block_times.reserve(times_total);
+        for (std::size_t i = 0; i < tracks.size();) {
+            if (!tracks[i].direct) {
+                ++i;
+                continue;
+            }
+            const std::uint32_t group = tracks[i].times_group;
+            const std::size_t times_at = block_times.size();
+            block_times.insert(block_times.end(), tracks[i].times, tracks[i].times + tracks[i].key_count);
+            for (; i < tracks.size() && tracks[i].direct && tracks[i].times_group == group;) {
+                soa_block b;
+                b.first_track = static_cast<std::uint32_t>(i);
+                b.times_group = group;
+                b.key_count = tracks[i].key_count;
+                b.times = times_at;
+                b.keys = block_keys.size();
+                while (b.lanes < 4 && i + b.lanes < tracks.size() && tracks[i + b.lanes].direct &&
+                       tracks[i + b.lanes].times_group == group)
+                    ++b.lanes;
+                const transform identity;
+                block_keys.resize(block_keys.size() + std::size_t{10} * b.key_count);
+                for (std::uint32_t lane = 0; lane < b.lanes; ++lane) {
+                    const planned_track& p = tracks[i + lane];
+                    b.weights[0].lane[lane] = p.positions ? p.position_weight : 0.0f;
+                    b.weights[1].lane[lane] = p.rotations ? p.rotation_weight : 0.0f;
+                    b.weights[2].lane[lane] = p.scales ? p.scale_weight : 0.0f;
+                }
+                for (std::uint32_t k = 0; k < b.key_count; ++k) {
+                    soa_row* key = block_keys.data() + b.keys + std::size_t{10} * k;
+                    for (std::uint32_t lane = 0; lane < 4; ++lane) {
+                        transform value = identity;
+                        if (lane < b.lanes) {
+                            const planned_track& p = tracks[i + lane];
+                            if (p.positions) value.position = p.positions[k];
+                            if (p.rotations) value.rotation = p.rotations[k];
+                            if (p.scales) value.scale = p.scales[k];
+                        }
+                        float f[10];
+                        static_assert(sizeof(transform) == sizeof f);
+                        std::memcpy(f, &value, sizeof f);
+                        for (int r = 0; r < 10; ++r) key[r].lane[lane] = f[r];
+                    }
+                }
+                tracks[i].block = static_cast<std::uint32_t>(blocks.size());
+                blocks.push_back(b);
+                i += b.lanes;
+            }
         }
     }
 
@@ -4968,6 +5114,7 @@ private:
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -5231,41 +5378,308 @@ private:
     }
 
     /// blend_transforms for one non-additive instance through its animation's sampling plan:
-    /// direct tracks are sampled here, one key search per run of tracks with equal times;
-    /// other tracks, and tracks changed since the plan was made (`stale` is then set so that
-    /// the next refresh fetches a new plan), sample themselves as in blend_transform.
+    /// direct tracks are sampled here, one key search per run of tracks with equal times, four
+    /// tracks at once where the plan has blocks (blend_block); other tracks, and tracks changed
+    /// since the plan was made (`stale` is then set so that the next refresh fetches a new
+    /// plan), sample themselves as in blend_transform.
     template <class Blending, class Tracks>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const Tracks& tracks,
                               const transform_plan& plan, const target_handle* target, transform_hint* hint,
                               const sample_pass& pass, bool& stale) {
         const planned_track* p = plan.tracks.data();
-        std::uint32_t group = 0xFFFFFFFFu;  // the run whose segment `seg` holds; none yet
-        key_segment seg;
-        segment_memo memo;
-        for (const auto& track : tracks) {
-            if (target->kind == kind) {
-                pose_slot& acc = slots[target->index];
-                const bool current = p->current(track);
-                if (!current) stale = true;
-                if (!current || !p->direct) {
-                    blend_transform<Blending>(acc, track, *hint, pass, memo);
-                } else {
-                    if (p->times_group != group) {
-                        // Only the track that searches keeps its hint current: the others
-                        // are only searched with theirs once they leave the run, and a
-                        // stale hint costs one search, never a wrong key.
-                        seg = find_segment(std::span<const float>(p->times, p->key_count), pass.time, pass.length,
-                                           pass.looped, hint->position);
-                        group = p->times_group;
-                    }
-                    blend_direct<Blending>(acc, *p, seg, pass.weight);
-                }
+        planned_cursor cursor;
+        const auto end = tracks.end();
+        for (auto it = tracks.begin(); it != end;) {
+#if ANIM_FAST_SLERP_SSE
+            if (p->block != planned_track::no_block) {
+                const soa_block& b = plan.blocks[p->block];
+                it = blend_block<Blending>(slots, kind, plan, b, it, p, target, hint, pass, stale, cursor);
+                p += b.lanes;
+                target += b.lanes;
+                hint += b.lanes;
+                continue;
             }
+#endif
+            blend_planned_one<Blending>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+            ++it;
             ++target;
             ++hint;
             ++p;
         }
     }
+
+    /// What blend_planned carries from track to track: the run whose segment `seg` holds
+    /// (none yet), the memo of tracks that sample themselves, and a slot that takes the lanes
+    /// of a block whose target is of the other kind.
+    struct planned_cursor {
+        std::uint32_t group = 0xFFFFFFFFu;
+        key_segment seg;
+        segment_memo memo;
+        pose_slot unused;
+    };
+
+    /// One track of blend_planned, on its own.
+    template <class Blending>
+    ANIM_INLINE static void blend_planned_one(std::vector<pose_slot>& slots, target_kind kind,
+                                              const transform_track& track, const planned_track& p,
+                                              const target_handle& target, transform_hint& hint,
+                                              const sample_pass& pass, bool& stale, planned_cursor& cursor) {
+        if (target.kind != kind) return;
+        pose_slot& acc = slots[target.index];
+        const bool current = p.current(track);
+        if (!current) stale = true;
+        if (!current || !p.direct) {
+            blend_transform<Blending>(acc, track, hint, pass, cursor.memo);
+            return;
+        }
+        if (p.times_group != cursor.group) {
+            // Only the track that searches keeps its hint current: the others are only
+            // searched with theirs once they leave the run, and a stale hint costs one
+            // search, never a wrong key.
+            cursor.seg = find_segment(std::span<const float>(p.times, p.key_count), pass.time, pass.length,
+                                      pass.looped, hint.position);
+            cursor.group = p.times_group;
+        }
+        blend_direct<Blending>(acc, p, cursor.seg, pass.weight);
+    }
+
+#if ANIM_FAST_SLERP_SSE
+    /// Three coordinates of four vectors, one vector per lane.
+    struct vec3x4 {
+        __m128 x, y, z;
+    };
+    /// Four transforms, one per lane (a block's samples, or four slots' values).
+    struct transform4 {
+        vec3x4 position;
+        quat4 rotation;
+        vec3x4 scale;
+    };
+
+    ANIM_INLINE static transform4 load_key(const soa_row* k) noexcept {
+        const auto row = [k](int r) { return _mm_load_ps(k[r].lane); };
+        return {{row(0), row(1), row(2)}, {{row(3), row(4), row(5), row(6)}}, {row(7), row(8), row(9)}};
+    }
+    /// a + (b - a) f per coordinate, as glm's vec3 arithmetic computes it.
+    ANIM_INLINE static vec3x4 lerp4(const vec3x4& a, const vec3x4& b, __m128 f) noexcept {
+        const auto one = [f](__m128 u, __m128 v) { return _mm_add_ps(u, _mm_mul_ps(_mm_sub_ps(v, u), f)); };
+        return {one(a.x, b.x), one(a.y, b.y), one(a.z, b.z)};
+    }
+    /// Per lane: `yes` where `mask` is set, otherwise `no`.
+    ANIM_INLINE static __m128 select(__m128 mask, __m128 yes, __m128 no) noexcept {
+        return _mm_or_ps(_mm_and_ps(mask, yes), _mm_andnot_ps(mask, no));
+    }
+    ANIM_INLINE static vec3x4 select(__m128 mask, const vec3x4& yes, const vec3x4& no) noexcept {
+        return {select(mask, yes.x, no.x), select(mask, yes.y, no.y), select(mask, yes.z, no.z)};
+    }
+    ANIM_INLINE static quat4 select(__m128 mask, const quat4& yes, const quat4& no) noexcept {
+        return {{select(mask, yes.c[0], no.c[0]), select(mask, yes.c[1], no.c[1]), select(mask, yes.c[2], no.c[2]),
+                 select(mask, yes.c[3], no.c[3])}};
+    }
+
+    /// The four slots' transforms as lanes: floats 0-3, 4-7 and 6-9 of each, transposed.
+    ANIM_INLINE static transform4 gather(float* const (&f)[4]) noexcept {
+        __m128 a0 = _mm_loadu_ps(f[0]), a1 = _mm_loadu_ps(f[1]), a2 = _mm_loadu_ps(f[2]), a3 = _mm_loadu_ps(f[3]);
+        _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
+        __m128 b0 = _mm_loadu_ps(f[0] + 4), b1 = _mm_loadu_ps(f[1] + 4), b2 = _mm_loadu_ps(f[2] + 4),
+               b3 = _mm_loadu_ps(f[3] + 4);
+        _MM_TRANSPOSE4_PS(b0, b1, b2, b3);
+        __m128 c0 = _mm_loadu_ps(f[0] + 6), c1 = _mm_loadu_ps(f[1] + 6), c2 = _mm_loadu_ps(f[2] + 6),
+               c3 = _mm_loadu_ps(f[3] + 6);
+        _MM_TRANSPOSE4_PS(c0, c1, c2, c3);
+        return {{a0, a1, a2}, {{a3, b0, b1, b2}}, {b3, c2, c3}};
+    }
+    /// gather's inverse, in the same three overlapping pieces (floats 6 and 7 are written
+    /// twice, with the same values).
+    ANIM_INLINE static void scatter(const transform4& v, float* const (&f)[4]) noexcept {
+        __m128 a0 = v.position.x, a1 = v.position.y, a2 = v.position.z, a3 = v.rotation.c[0];
+        _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
+        __m128 b0 = v.rotation.c[1], b1 = v.rotation.c[2], b2 = v.rotation.c[3], b3 = v.scale.x;
+        _MM_TRANSPOSE4_PS(b0, b1, b2, b3);
+        __m128 c0 = v.rotation.c[3], c1 = v.scale.x, c2 = v.scale.y, c3 = v.scale.z;
+        _MM_TRANSPOSE4_PS(c0, c1, c2, c3);
+        _mm_storeu_ps(f[0], a0);
+        _mm_storeu_ps(f[1], a1);
+        _mm_storeu_ps(f[2], a2);
+        _mm_storeu_ps(f[3], a3);
+        _mm_storeu_ps(f[0] + 4, b0);
+        _mm_storeu_ps(f[1] + 4, b1);
+        _mm_storeu_ps(f[2] + 4, b2);
+        _mm_storeu_ps(f[3] + 4, b3);
+        _mm_storeu_ps(f[0] + 6, c0);
+        _mm_storeu_ps(f[1] + 6, c1);
+        _mm_storeu_ps(f[2] + 6, c2);
+        _mm_storeu_ps(f[3] + 6, c3);
+    }
+
+    /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
+    /// still the one planned.
+    ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
+                                       const planned_track& p, const target_handle& target,
+                                       std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
+                                       bool& current) noexcept {
+        if (target.kind != kind) return;
+        current = current && p.current(track);
+        lane_slot[l] = &slots[target.index];
+        active |= 1u << l;
+    }
+
+    /// The four tracks of a plan block (soa_block) sampled and blended at once, lane by lane
+    /// the same arithmetic as blend_direct and default_blending, so the results are the same
+    /// to the bit. Only the default policy blends in lanes: any other gets its own lerp
+    /// calls, track by track, with the samples of the lanes. A block with a changed track,
+    /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
+    /// Returns `it` advanced past the block.
+    template <class Blending, class TrackIt>
+    ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
+                               const soa_block& b, TrackIt it, const planned_track* p, const target_handle* target,
+                               transform_hint* hint, const sample_pass& pass, bool& stale, planned_cursor& cursor) {
+        constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
+        pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
+        unsigned active = 0;
+        bool current = true;
+        const TrackIt first = it;
+        // Written out, so that the four lanes compile to straight code.
+        block_lane(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+        for (std::uint32_t l = 1; l < 4; ++l)
+            if (l < b.lanes) block_lane(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+        ++it;
+        if (active == 0) return it;
+        bool distinct = true;
+        if constexpr (lanes_blend) {
+            // Tracks usually come in the order of their targets: then three comparisons do.
+            if (active != 0xFu || !(lane_slot[0] < lane_slot[1] && lane_slot[1] < lane_slot[2] &&
+                                    lane_slot[2] < lane_slot[3]))
+                for (int l = 0; l < 3; ++l)
+                    for (int m = l + 1; m < 4; ++m)
+                        distinct = distinct && (lane_slot[l] != lane_slot[m] || lane_slot[l] == &cursor.unused);
+        }
+        if (!current || !distinct) {
+            TrackIt track = first;
+            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track)
+                blend_planned_one<Blending>(slots, kind, *track, p[l], target[l], hint[l], pass, stale, cursor);
+            return it;
+        }
+        if (b.times_group != cursor.group) {
+            cursor.seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count),
+                                      pass.time, pass.length, pass.looped, hint->position);
+            cursor.group = b.times_group;
+        }
+        const key_segment& seg = cursor.seg;
+
+        const soa_row* keys = plan.block_keys.data() + b.keys;
+        transform4 sample = load_key(keys + std::size_t{10} * seg.first);
+        if (seg.first != seg.second) {
+            const transform4 next = load_key(keys + std::size_t{10} * seg.second);
+            const __m128 f = _mm_set1_ps(seg.factor);
+            sample.position = lerp4(sample.position, next.position, f);
+            sample.rotation = fast_slerp4(sample.rotation, next.rotation, f);
+            sample.scale = lerp4(sample.scale, next.scale, f);
+        }
+
+        if constexpr (lanes_blend) {
+            blend_lanes(lane_slot, active, b, sample, pass.weight);
+        } else {
+            alignas(16) float rows[10][4];
+            _mm_store_ps(rows[0], sample.position.x);
+            _mm_store_ps(rows[1], sample.position.y);
+            _mm_store_ps(rows[2], sample.position.z);
+            for (int r = 0; r < 4; ++r) _mm_store_ps(rows[3 + r], sample.rotation.c[r]);
+            _mm_store_ps(rows[7], sample.scale.x);
+            _mm_store_ps(rows[8], sample.scale.y);
+            _mm_store_ps(rows[9], sample.scale.z);
+            for (std::uint32_t l = 0; l < b.lanes; ++l) {
+                if (!(active & (1u << l))) continue;
+                pose_slot& acc = *lane_slot[l];
+                const float wp = pass.weight * b.weights[0].lane[l];
+                const float wr = pass.weight * b.weights[1].lane[l];
+                const float ws = pass.weight * b.weights[2].lane[l];
+                if (wp > 0.0f)
+                    accumulate<Blending>(acc.written, channel::position, acc.value.position,
+                                         glm::vec3(rows[0][l], rows[1][l], rows[2][l]), wp, position_tag{});
+                if (wr > 0.0f) {
+                    const float c[4] = {rows[3][l], rows[4][l], rows[5][l], rows[6][l]};
+                    glm::quat q;
+                    std::memcpy(&q, c, sizeof q);
+                    accumulate<Blending>(acc.written, channel::rotation, acc.value.rotation, q, wr, rotation_tag{});
+                }
+                if (ws > 0.0f)
+                    accumulate<Blending>(acc.written, channel::scale, acc.value.scale,
+                                         glm::vec3(rows[7][l], rows[8][l], rows[9][l]), ws, scale_tag{});
+            }
+        }
+        return it;
+    }
+
+    /// accumulate with default_blending for the four lanes of a block: per lane and channel,
+    /// nothing when its weight is not positive, the sample when the slot's channel was not
+    /// written yet or the weight is 1 or more, otherwise the lerp (fast_slerp for rotations)
+    /// from the slot's value toward the sample by the weight. Lanes not in `active` write
+    /// only to the unused slot.
+    ANIM_INLINE static void blend_lanes(pose_slot* const (&lane_slot)[4], unsigned active, const soa_block& b,
+                                        const transform4& sample, float weight) {
+        const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
+        const __m128 in_use = _mm_castsi128_ps(
+            _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
+        const __m128i was =
+            _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
+                           static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
+        const __m128 w = _mm_set1_ps(weight);
+        __m128i now = was;
+        struct lanes {
+            __m128 cw, on, take;
+            int sample_only, lerp_only;  // lane bits that take the sample, that take the lerp
+            int unread;  // lane bits whose slot value this channel does not need
+        };
+        const auto decide = [&](channel c, const soa_row& weights) {
+            const __m128i bit = _mm_set1_epi32(static_cast<int>(c));
+            const __m128 written = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(was, bit), bit));
+            lanes d;
+            d.cw = _mm_mul_ps(w, _mm_load_ps(weights.lane));
+            d.on = _mm_and_ps(in_use, _mm_cmpgt_ps(d.cw, _mm_setzero_ps()));
+            d.take = _mm_or_ps(_mm_andnot_ps(written, _mm_castsi128_ps(_mm_set1_epi32(-1))),
+                               _mm_cmpge_ps(d.cw, _mm_set1_ps(1.0f)));
+            d.sample_only = _mm_movemask_ps(_mm_and_ps(d.on, d.take));
+            d.lerp_only = _mm_movemask_ps(_mm_andnot_ps(d.take, d.on));
+            // A channel no track wrote is never read (write_poses merges only written ones).
+            d.unread = d.sample_only | _mm_movemask_ps(_mm_andnot_ps(_mm_or_ps(d.on, written), in_use));
+            now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(d.on), bit));
+            return d;
+        };
+        const lanes dp = decide(channel::position, b.weights[0]);
+        const lanes dr = decide(channel::rotation, b.weights[1]);
+        const lanes ds = decide(channel::scale, b.weights[2]);
+        float* f[4];
+        for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+        const int used = static_cast<int>(active);
+        if ((dp.unread & dr.unread & ds.unread) == used) {
+            scatter(sample, f);  // first writers only: the slots need not be read
+        } else {
+            transform4 value = gather(f);
+            // One channel: the lerp where every used lane lerps (a later instance, the usual
+            // case), otherwise a choice per lane.
+            const auto blend = [used](const lanes& d, auto& current, const auto& sampled, const auto& lerp) {
+                if (d.sample_only == used) {
+                    current = sampled;
+                } else if (d.lerp_only == used) {
+                    current = lerp();
+                } else if ((d.sample_only | d.lerp_only) != 0) {
+                    const auto blended = d.lerp_only != 0 ? lerp() : sampled;
+                    current = select(d.on, select(d.take, sampled, blended), current);
+                }
+            };
+            blend(dp, value.position, sample.position, [&] { return lerp4(value.position, sample.position, dp.cw); });
+            blend(dr, value.rotation, sample.rotation,
+                  [&] { return fast_slerp4(value.rotation, sample.rotation, dr.cw); });
+            blend(ds, value.scale, sample.scale, [&] { return lerp4(value.scale, sample.scale, ds.cw); });
+            scatter(value, f);
+        }
+        if (_mm_movemask_epi8(_mm_cmpeq_epi32(now, was)) != 0xFFFF) {  // some lane wrote a channel first
+            alignas(16) std::int32_t written[4];
+            _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
+            for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
+        }
+    }
+#endif
 
     /// One channel of one track into its slot: the first writer sets the value at full
     /// weight, later ones blend toward their sample by their weight.
