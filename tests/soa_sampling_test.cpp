@@ -17,7 +17,9 @@
 #include <iomanip>
 #include <sstream>
 #include <memory>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -31,7 +33,8 @@ anim::transform soa_key(int c, int j, int k) {
     const float fj = static_cast<float>(j), fk = static_cast<float>(k), fc = static_cast<float>(c);
     const float step = j % 2 == 0 ? 0.7f : 0.05f;
     const glm::vec3 axis = glm::normalize(glm::vec3(1.0f + fj, 2.0f - fc, 0.5f * fk + 1.0f));
-    return {glm::vec3(fj + fk, 2.0f * fk - fj, 3.0f * fc + 0.5f * fk), glm::angleAxis(0.3f * fj + 0.9f * fc + step * fk, axis),
+    return {glm::vec3(fj + fk, 2.0f * fk - fj, 3.0f * fc + 0.5f * fk),
+            glm::angleAxis(0.3f * fj + 0.9f * fc + step * fk, axis),
             glm::vec3(1.0f + 0.25f * fk, 1.0f + 0.5f * fj, 2.0f - 0.25f * fk + fc)};
 }
 
@@ -44,7 +47,8 @@ anim::transform soa_sample(const anim::animation& clip, int j, float t) {
     const float f = t - static_cast<float>(k);
     const glm::vec3 p0 = track.positions()[k], p1 = track.positions()[k + 1];
     const glm::vec3 s0 = track.scales()[k], s1 = track.scales()[k + 1];
-    return {p0 + (p1 - p0) * f, anim::fast_slerp(track.rotations()[k], track.rotations()[k + 1], f), s0 + (s1 - s0) * f};
+    return {p0 + (p1 - p0) * f, anim::fast_slerp(track.rotations()[k], track.rotations()[k + 1], f),
+            s0 + (s1 - s0) * f};
 }
 
 /// What the controller writes for a slot: the rotation renormalised as documented.
@@ -138,7 +142,8 @@ TEST_CASE("plan blocks: runs of 1 to 9 tracks give the track-by-track results to
             for (int j = 0; j < n; ++j) {
                 CAPTURE(j);
                 CAPTURE(t0);
-                CHECK(soa_same(nodes[static_cast<std::size_t>(j)]->local_transform(), soa_blend(*first, *second, j, t0, t1, 0.5f)));
+                CHECK(soa_same(nodes[static_cast<std::size_t>(j)]->local_transform(),
+                               soa_blend(*first, *second, j, t0, t1, 0.5f)));
             }
         }
     }
@@ -183,12 +188,12 @@ TEST_CASE("plan blocks: a track changed while playing is sampled anew from the n
     const float times[] = {0.0f, 1.0f};
     const glm::vec3 values[] = {{8, 0, 0}, {16, 0, 0}};
     REQUIRE(clip->add_transform_track("n2").set_position_keys(times, values));  // the existing track
-    REQUIRE(controller.update(0.25f));  // the stale plan: the block goes track by track
+    REQUIRE(controller.update(0.25f));                       // the stale plan: the block goes track by track
     CHECK(nodes[0]->local_transform().position.x == 2.0f);   // 4 * 0.5
     CHECK(nodes[1]->local_transform().position.x == 4.0f);   // 8 * 0.5
     CHECK(nodes[2]->local_transform().position.x == 12.0f);  // 8 + (16 - 8) * 0.5
     CHECK(nodes[3]->local_transform().position.x == 8.0f);   // 16 * 0.5
-    REQUIRE(controller.update(0.25f));  // the new plan, in blocks again
+    REQUIRE(controller.update(0.25f));                       // the new plan, in blocks again
     CHECK(nodes[0]->local_transform().position.x == 3.0f);
     CHECK(nodes[2]->local_transform().position.x == 14.0f);  // 8 + 8 * 0.75
     CHECK(nodes[3]->local_transform().position.x == 12.0f);
@@ -215,7 +220,8 @@ TEST_CASE("plan blocks: a blending policy of the user's gets its lerp call for e
     // The first instance only sets; the second blends three channels of five tracks.
     CHECK(counting_blending::lerps == 15);
     for (int j = 0; j < 5; ++j)
-        CHECK(soa_same(nodes[static_cast<std::size_t>(j)]->local_transform(), soa_blend(*first, *second, j, 0.75f, 0.75f, 0.5f)));
+        CHECK(soa_same(nodes[static_cast<std::size_t>(j)]->local_transform(),
+                       soa_blend(*first, *second, j, 0.75f, 0.75f, 0.5f)));
 }
 
 TEST_CASE("plan blocks: the first writer of each channel sets it, later instances blend toward theirs") {
@@ -284,3 +290,69 @@ TEST_CASE("plan blocks: an additive instance is blended track by track onto the 
         CHECK(nodes[static_cast<std::size_t>(j)]->local_transform().position ==
               glm::vec3(1.5f, 0, 0.25f * static_cast<float>(j)));
 }
+
+TEST_CASE("plan blocks: two tracks of one block feeding one target keep their order") {
+    // "" and "Actor" both resolve to the controller's node: the block falls back to track
+    // order, so the first sets and the second blends toward its sample by its weight.
+    anim::scene scene;
+    anim::scene_node& actor = scene.root().create_child("Actor");
+    anim::scene_node& n1 = actor.create_child("n1");
+    auto clip = anim_test::empty_animation("clip", 2.0f);
+    const std::pair<const char*, float> tracks[] = {{"", 4.0f}, {"Actor", 12.0f}, {"n1", 8.0f}, {"n2", 1.0f}};
+    for (const auto& [name, x] : tracks) {
+        auto& t = clip->add_transform_track(name, channel::position);
+        REQUIRE(t.add_key({0.0f, {0, 0, 0}}));
+        REQUIRE(t.add_key({1.0f, {x, 0, 0}}));
+    }
+    anim::animation_controller controller(scene, actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(clip).set_weight(0.5f)) != anim::npos);
+    REQUIRE(controller.update(0.5f));
+    CHECK(actor.local_transform().position == glm::vec3(4, 0, 0));  // 2 + (6 - 2) * 0.5
+    CHECK(n1.local_transform().position == glm::vec3(4, 0, 0));     // first writer: 8 * 0.5
+}
+
+#if ANIM_FAST_SLERP_SSE
+TEST_CASE("fast_slerp4: every lane equals fast_slerp to the bit") {
+    std::mt19937 rng(20261215);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f), factor(0.0f, 1.0f);
+    const auto random_rotation = [&] { return glm::normalize(glm::quat(unit(rng), unit(rng), unit(rng), unit(rng))); };
+    int mixed = 0;  // blocks with close and distant pairs side by side
+    for (int round = 0; round < 4000; ++round) {
+        glm::quat a[4], b[4];
+        float t[4];
+        int close = 0;
+        for (int l = 0; l < 4; ++l) {
+            a[l] = random_rotation();
+            // Every other pair close together (no correction), some in opposite hemispheres.
+            b[l] = (round + l) % 2 == 0 ? glm::normalize(a[l] * glm::angleAxis(0.05f * factor(rng), glm::vec3(0, 0, 1)))
+                                        : random_rotation();
+            if ((round + l) % 2 == 0) ++close;
+            if (round % 3 == 0) b[l] = -b[l];
+            t[l] = round % 17 == 0 ? static_cast<float>(l) / 3.0f : factor(rng);  // 0 and 1 too
+        }
+        if (close > 0 && close < 4) ++mixed;
+        anim::detail::quat4 qa, qb;
+        for (int c = 0; c < 4; ++c) {
+            float la[4], lb[4];
+            for (int l = 0; l < 4; ++l) {
+                la[l] = reinterpret_cast<const float*>(&a[l])[c];
+                lb[l] = reinterpret_cast<const float*>(&b[l])[c];
+            }
+            qa.c[c] = _mm_loadu_ps(la);
+            qb.c[c] = _mm_loadu_ps(lb);
+        }
+        const anim::detail::quat4 r = anim::detail::fast_slerp4(qa, qb, _mm_loadu_ps(t));
+        for (int l = 0; l < 4; ++l) {
+            float lanes[4];
+            for (int c = 0; c < 4; ++c) {
+                float row[4];
+                _mm_storeu_ps(row, r.c[c]);
+                lanes[c] = row[l];
+            }
+            const glm::quat expected = anim::fast_slerp(a[l], b[l], t[l]);
+            CHECK(std::memcmp(lanes, &expected, sizeof lanes) == 0);
+        }
+    }
+    CHECK(mixed > 0);
+}
+#endif

@@ -5436,8 +5436,8 @@ private:
             // Only the track that searches keeps its hint current: the others are only
             // searched with theirs once they leave the run, and a stale hint costs one
             // search, never a wrong key.
-            cursor.seg = find_segment(std::span<const float>(p.times, p.key_count), pass.time, pass.length,
-                                      pass.looped, hint.position);
+            cursor.seg = find_segment(std::span<const float>(p.times, p.key_count), pass.time, pass.length, pass.looped,
+                                      hint.position);
             cursor.group = p.times_group;
         }
         blend_direct<Blending>(acc, p, cursor.seg, pass.weight);
@@ -5531,8 +5531,9 @@ private:
     /// Returns `it` advanced past the block.
     template <class Blending, class TrackIt>
     ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
-                               const soa_block& b, TrackIt it, const planned_track* p, const target_handle* target,
-                               transform_hint* hint, const sample_pass& pass, bool& stale, planned_cursor& cursor) {
+                                           const soa_block& b, TrackIt it, const planned_track* p,
+                                           const target_handle* target, transform_hint* hint, const sample_pass& pass,
+                                           bool& stale, planned_cursor& cursor) {
         constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
@@ -5547,8 +5548,8 @@ private:
         bool distinct = true;
         if constexpr (lanes_blend) {
             // Tracks usually come in the order of their targets: then three comparisons do.
-            if (active != 0xFu || !(lane_slot[0] < lane_slot[1] && lane_slot[1] < lane_slot[2] &&
-                                    lane_slot[2] < lane_slot[3]))
+            if (active != 0xFu ||
+                !(lane_slot[0] < lane_slot[1] && lane_slot[1] < lane_slot[2] && lane_slot[2] < lane_slot[3]))
                 for (int l = 0; l < 3; ++l)
                     for (int m = l + 1; m < 4; ++m)
                         distinct = distinct && (lane_slot[l] != lane_slot[m] || lane_slot[l] == &cursor.unused);
@@ -5560,8 +5561,8 @@ private:
             return it;
         }
         if (b.times_group != cursor.group) {
-            cursor.seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count),
-                                      pass.time, pass.length, pass.looped, hint->position);
+            cursor.seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count), pass.time,
+                                      pass.length, pass.looped, hint->position);
             cursor.group = b.times_group;
         }
         const key_segment& seg = cursor.seg;
@@ -5628,7 +5629,7 @@ private:
         struct lanes {
             __m128 cw, on, take;
             int sample_only, lerp_only;  // lane bits that take the sample, that take the lerp
-            int unread;  // lane bits whose slot value this channel does not need
+            int unread;                  // lane bits whose slot value this channel does not need
         };
         const auto decide = [&](channel c, const soa_row& weights) {
             const __m128i bit = _mm_set1_epi32(static_cast<int>(c));
