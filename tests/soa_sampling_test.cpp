@@ -65,6 +65,14 @@ anim::transform soa_blend(const anim::animation& first, const anim::animation& s
                         a.scale + (b.scale - a.scale) * w});
 }
 
+/// "n0", "n1", ... (appended, not `"n" + std::to_string(j)`: GCC 12 at -O3 warns about that
+/// one, -Wrestrict, wrongly).
+std::string soa_name(int j) {
+    std::string name = "n";
+    name += std::to_string(j);
+    return name;
+}
+
 bool soa_same(const anim::transform& a, const anim::transform& b) {
     const bool same = a == b;
     if (!same) {
@@ -115,7 +123,7 @@ TEST_CASE("plan blocks: runs of 1 to 9 tracks give the track-by-track results to
         std::vector<std::string> names;
         std::vector<anim::scene_node*> nodes;
         for (int j = 0; j < n; ++j) {
-            names.push_back("n" + std::to_string(j));
+            names.push_back(soa_name(j));
             nodes.push_back(&actor.create_child(names.back()));
         }
         const auto first = soa_clip(0, names), second = soa_clip(1, names);
@@ -174,7 +182,7 @@ TEST_CASE("plan blocks: a track changed while playing is sampled anew from the n
     std::vector<anim::scene_node*> nodes;
     auto clip = anim_test::empty_animation("clip", 2.0f);
     for (int j = 0; j < 4; ++j) {
-        const std::string name = "n" + std::to_string(j);
+        const std::string name = soa_name(j);
         nodes.push_back(&actor.create_child(name));
         auto& track = clip->add_transform_track(name, channel::position);
         REQUIRE(track.add_key({0.0f, {0, 0, 0}}));
@@ -208,7 +216,7 @@ TEST_CASE("plan blocks: a blending policy of the user's gets its lerp call for e
     std::vector<std::string> names;
     std::vector<anim::scene_node*> nodes;
     for (int j = 0; j < 5; ++j) {
-        names.push_back("n" + std::to_string(j));
+        names.push_back(soa_name(j));
         nodes.push_back(&actor.create_child(names.back()));
     }
     const auto first = soa_clip(0, names), second = soa_clip(1, names);
@@ -234,7 +242,7 @@ TEST_CASE("plan blocks: the first writer of each channel sets it, later instance
     auto a = anim_test::empty_animation("a", 2.0f);
     auto b = anim_test::empty_animation("b", 2.0f);
     for (int j = 0; j < 4; ++j) {
-        const std::string name = "n" + std::to_string(j);
+        const std::string name = soa_name(j);
         nodes.push_back(&actor.create_child(name));
         if (j % 2 == 0) {
             auto& ta = a->add_transform_track(name, channel::position);
@@ -272,7 +280,7 @@ TEST_CASE("plan blocks: an additive instance is blended track by track onto the 
     auto base = anim_test::empty_animation("base", 2.0f);
     auto add = anim_test::empty_animation("add", 2.0f);
     for (int j = 0; j < 4; ++j) {
-        const std::string name = "n" + std::to_string(j);
+        const std::string name = soa_name(j);
         nodes.push_back(&actor.create_child(name));
         auto& tb = base->add_transform_track(name, channel::position);
         REQUIRE(tb.add_key({0.0f, {1, 0, 0}}));
