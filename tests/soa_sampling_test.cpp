@@ -132,7 +132,7 @@ TEST_CASE("plan blocks: runs of 1 to 9 tracks give the track-by-track results to
         // ceil(n / 4) blocks; the last holds what is left.
         REQUIRE(plan->blocks.size() == static_cast<std::size_t>((n + 3) / 4));
         CHECK(plan->blocks.back().lanes == static_cast<std::uint32_t>(n - 4 * ((n - 1) / 4)));
-        CHECK(plan->tracks[4 * ((n - 1) / 4)].block == plan->blocks.size() - 1);
+        CHECK(plan->tracks[static_cast<std::size_t>(4 * ((n - 1) / 4))].block == plan->blocks.size() - 1);
 #else
         CHECK(plan->blocks.empty());
 #endif
@@ -191,7 +191,8 @@ TEST_CASE("plan blocks: a track changed while playing is sampled anew from the n
     anim::animation_controller controller(scene, actor);
     REQUIRE(controller.add_animation(anim::animation_parameters(clip)) != anim::npos);
     REQUIRE(controller.update(0.25f));
-    for (int j = 0; j < 4; ++j) CHECK(nodes[static_cast<std::size_t>(j)]->local_transform().position.x == 1.0f + j);
+    for (int j = 0; j < 4; ++j)
+        CHECK(nodes[static_cast<std::size_t>(j)]->local_transform().position.x == 1.0f + static_cast<float>(j));
     // Track 2 (a lane in the middle of the block) gets new keys.
     const float times[] = {0.0f, 1.0f};
     const glm::vec3 values[] = {{8, 0, 0}, {16, 0, 0}};
