@@ -64,7 +64,10 @@ public:
                                    inst.params.blend_mode == blend_mode::additive, w};
             const target_handle* target = inst.transform_targets.data();
             transform_hint* hint = inst.transform_hints.data();
-            if (!pass.additive && inst.plan && inst.plan->tracks.size() == inst.transform_targets.size()) {
+            // The plan's blocks step over several tracks at once: it must match the tracks
+            // as well as the targets in number.
+            if (!pass.additive && inst.plan && inst.plan->tracks.size() == inst.transform_targets.size() &&
+                inst.plan->tracks.size() == clip.transform_tracks().size()) {
                 blend_planned<Blending>(slots, kind, clip.transform_tracks(), *inst.plan, target, hint, pass,
                                         inst.plan_stale);
                 continue;
