@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (59 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (60 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1843,14 +1843,156 @@ void for_each_crossed(std::span<const trigger<Payload>> triggers, float from, fl
 // ---- begin anim/resource/variant_track.hpp ----
 // Variant track: keys {time, value} whose values all share one type from a compile-time list.
 // Values live in one contiguous std::vector<T> inside a std::variant of vectors, so a track
-// costs one allocation per array and sampling never converts types.
+// costs one allocation per array and sampling never converts types. The work that depends on
+// the value type (sampling, blending, reading keys) goes through a small table of functions
+// per type, made where a track of that type is created: a unit that never creates a string
+// track never compiles string sampling (docs/benchmarks.md, "Compile time").
 
+// ---- begin anim/resource/variant_blend.hpp ----
+// Blending one sampled variant-track value into the slot of its target: the step every
+// variant track takes per frame, written once for one value type. Variant tracks call it
+// through their per-type operations (resource/variant_track.hpp), so a unit compiles it only
+// for the value types whose tracks it creates (docs/benchmarks.md, "Compile time").
+
+// ---- begin anim/policies/blending.hpp ----
+// Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
+// The default defers to value_traits<T>, the customisation point for user types.
+
+// ---- begin anim/policies/channel_tag.hpp ----
+// Which channel a blending policy is combining: position and scale are both glm::vec3, so the
+// policy receives one of these tags as its last argument and may treat them differently
+// (docs/controller.md, "Policies").
+
+namespace anim {
+
+struct position_tag {};  ///< a transform track's position
+struct rotation_tag {};  ///< a transform track's rotation
+struct scale_tag {};     ///< a transform track's scale
+struct variant_tag {};   ///< a variant track's value (any type of the value type list)
+
+}  // namespace anim
+// ---- end anim/policies/channel_tag.hpp ----
+
+#include <type_traits>
+
+namespace anim {
+
+/// Every function takes the channel's tag (channel_tag.hpp) last; the defaults treat all
+/// channels alike.
+struct default_blending {
+    /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
+    /// weight is positive, like step tracks.
+    template <class T, class Channel>
+    ANIM_INLINE static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
+        if (weight >= 1.0f || step || !value_traits<T>::interpolable)
+            current = sample;
+        else
+            current = value_traits<T>::lerp(current, sample, weight);
+    }
+
+    /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
+    /// addition (bool, string) are left unchanged.
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
+        if constexpr (value_traits<T>::additive)
+            current = value_traits<T>::add_difference(current, sample, reference, weight);
+    }
+};
+
+/// default_blending with exact slerp for rotations (the default uses fast_slerp, see
+/// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
+/// anim::exact_rotation_blending; };`
+struct exact_rotation_blending : default_blending {
+    template <class T, class Channel>
+    static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
+        if constexpr (std::is_same_v<T, glm::quat>) {
+            if (weight >= 1.0f || step)
+                current = sample;
+            else
+                current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
+        } else {
+            default_blending::lerp(current, sample, weight, step, c);
+        }
+    }
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
+        if constexpr (std::is_same_v<T, glm::quat>)
+            current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
+        else
+            default_blending::add(current, sample, reference, weight, c);
+    }
+};
+
+}  // namespace anim
+// ---- end anim/policies/blending.hpp ----
+
+#include <type_traits>
+#include <variant>
+
+namespace anim::detail {
+
+/// One variant target's value being accumulated this pass.
+template <class Value>
+struct variant_slot {
+    Value value;
+    Value scratch;  ///< the sampled value; kept across frames so strings keep their storage
+    /// value_traits<T>::finite for the type `value` holds, set by the track that wrote it.
+    bool (*finite)(const Value&) = nullptr;
+    bool written = false;
+    bool reported = false;  ///< a non-finite result was reported already
+};
+
+/// value_traits<T>::finite of a variant that holds a T.
+template <class T, class Value>
+bool variant_value_finite(const Value& v) {
+    return value_traits<T>::finite(*std::get_if<T>(&v));
+}
+
+/// The blending policies whose variant blending the tracks' per-type operations carry
+/// (index into them); -1 for any other policy, which the controller dispatches itself.
+template <class Blending>
+inline constexpr int builtin_blending_index = -1;
+template <>
+inline constexpr int builtin_blending_index<default_blending> = 0;
+template <>
+inline constexpr int builtin_blending_index<exact_rotation_blending> = 1;
+inline constexpr int builtin_blending_count = 2;
+
+/// Blends `sampled` into the slot: the pass's first writer (or a writer of another type)
+/// copies, later ones blend with the policy's lerp; additive tracks add sample - reference
+/// to what an earlier track wrote. `reference` is the track's first key (unused for bool).
+template <class Blending, class T, class Value>
+void blend_variant_value(variant_slot<Value>& t, const T& sampled, const T* reference, float weight, bool additive,
+                         bool step) {
+    T* value = std::get_if<T>(&t.value);
+    if (additive) {
+        if (t.written && value) {
+            if constexpr (std::is_same_v<T, bool>)
+                (void)reference;  // bool has no difference to add
+            else
+                Blending::add(*value, sampled, *reference, weight, variant_tag{});
+        }
+    } else if (!t.written || !value) {
+        if (value)
+            *value = sampled;
+        else
+            t.value.template emplace<T>(sampled);
+        t.finite = &variant_value_finite<T, Value>;
+        t.written = true;
+    } else {
+        Blending::lerp(*value, sampled, weight, step, variant_tag{});
+    }
+}
+
+}  // namespace anim::detail
+// ---- end anim/resource/variant_blend.hpp ----
 
 #include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -1868,11 +2010,21 @@ public:
     template <class T>
     static constexpr bool holds_type = value_types::template contains<T>;
 
-    /// Creates a track whose keys have the type at `type_index` in the list.
+    /// Creates a track whose keys have the type at `type_index` in the list (every type's
+    /// operations are compiled where this is used; prefer the typed constructor).
     basic_variant_track(std::string name, std::size_t type_index, interpolation mode = interpolation::linear)
         : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode) {
         emplace_storage(type_index);
     }
+    /// Creates a track whose keys have type T.
+    template <class T>
+    requires holds_type<T> basic_variant_track(std::string name, std::in_place_type_t<T>,
+                                               interpolation mode = interpolation::linear)
+        : name_(std::move(name)),
+          hash_(hash_name(name_)),
+          mode_(mode),
+          values_(std::in_place_type<std::vector<T>>),
+          ops_(&ops_of<T>) {}
 
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
@@ -1886,10 +2038,7 @@ public:
     interpolation mode() const noexcept { return mode_; }
     void set_interpolation(interpolation mode) noexcept { mode_ = mode; }
     /// The mode used after falling back for types that cannot interpolate.
-    interpolation effective_mode() const noexcept {
-        return std::visit([this]<class T>(const std::vector<T>&) { return effective_interpolation<T>(mode_); },
-                          values_);
-    }
+    interpolation effective_mode() const noexcept { return ops_->effective_mode(mode_); }
     float tension() const noexcept { return tension_; }
     status set_tension(float tension) {
         if (!is_finite(tension)) return {errc::non_finite, "variant track '" + name_ + "': tension is not finite"};
@@ -1921,16 +2070,14 @@ public:
             return std::span<const T>(v);
     }
 
-    value_type value(std::size_t i) const {
-        return std::visit([i](const auto& v) { return value_type(v[i]); }, values_);
-    }
+    value_type value(std::size_t i) const { return ops_->value(*this, i); }
 
     /// True once a key was added with tangents (interpolation::cubic uses them).
     bool has_tangents() const noexcept { return in_tangents_.index() != 0; }
     /// Tangents of key `i` (value per second), read-only; a track without tangents gives the
     /// type's zero, which is what cubic sampling uses for it. Precondition: i < size().
-    value_type in_tangent(std::size_t i) const { return tangent_at(in_tangents_, i); }
-    value_type out_tangent(std::size_t i) const { return tangent_at(out_tangents_, i); }
+    value_type in_tangent(std::size_t i) const { return ops_->tangent(*this, in_tangents_, i); }
+    value_type out_tangent(std::size_t i) const { return ops_->tangent(*this, out_tangents_, i); }
 
     /// Adds a key of statically known type; a run-time type mismatch is an error.
     template <class T>
@@ -1964,19 +2111,15 @@ public:
     /// allocation per frame for strings once their capacity suffices).
     void sample(float t, float length, bool looped, frame_hint& hint, value_type& out) const {
         if (times_.empty()) return;
-        const key_segment seg = find_segment(times_, t, length, looped, hint);
-        std::visit(
-            [&]<class T>(const std::vector<T>& values) {
-                T* slot = std::get_if<T>(&out);
-                if (!slot) slot = &out.template emplace<T>();
-                // Copy-assigning a key reuses the slot's storage (strings); building a new
-                // value through sample_typed would allocate every frame.
-                if (seg.first == seg.second || effective_interpolation<T>(mode_) == interpolation::step)
-                    *slot = values[seg.first];
-                else
-                    *slot = sample_typed<T>(values, seg, looped);
-            },
-            values_);
+        ops_->sample(*this, find_segment(times_, t, length, looped, hint), looped, out);
+    }
+
+    /// What the controller calls per frame and track: samples at `t` and blends the value
+    /// into `slot` with the built-in blending policy `blending`
+    /// (detail::builtin_blending_index). Precondition: !empty().
+    void blend_into(int blending, float t, float length, bool looped, frame_hint& hint,
+                    detail::variant_slot<value_type>& slot, float weight, bool additive) const {
+        ops_->blend[blending](*this, find_segment(times_, t, length, looped, hint), looped, slot, weight, additive);
     }
 
     template <class T>
@@ -2000,14 +2143,75 @@ public:
     }
 
 private:
-    value_type tangent_at(const std::variant<std::monostate, std::vector<Ts>...>& tangents, std::size_t i) const {
-        return std::visit(
-            [&]<class T>(const std::vector<T>& values) {
-                if (const auto* t = std::get_if<std::vector<T>>(&tangents)) return value_type(T((*t)[i]));
-                return value_type(zero_of(T(values[i])));
-            },
-            values_);
+    using tangent_storage = std::variant<std::monostate, std::vector<Ts>...>;
+
+    /// The operations that depend on the track's value type, one table per type.
+    struct ops_type {
+        interpolation (*effective_mode)(interpolation requested) noexcept;
+        void (*sample)(const basic_variant_track&, const key_segment&, bool looped, value_type& out);
+        value_type (*value)(const basic_variant_track&, std::size_t i);
+        value_type (*tangent)(const basic_variant_track&, const tangent_storage&, std::size_t i);
+        void (*blend[detail::builtin_blending_count])(const basic_variant_track&, const key_segment&, bool looped,
+                                                      detail::variant_slot<value_type>&, float weight,
+                                                      bool additive);
+    };
+
+    template <class T>
+    const std::vector<T>& typed_values() const noexcept {
+        return *std::get_if<std::vector<T>>(&values_);
     }
+
+    template <class T>
+    static interpolation effective_mode_of(interpolation requested) noexcept {
+        return effective_interpolation<T>(requested);
+    }
+    template <class T>
+    static void sample_of(const basic_variant_track& track, const key_segment& seg, bool looped, value_type& out) {
+        const auto& values = track.typed_values<T>();
+        T* slot = std::get_if<T>(&out);
+        if (!slot) slot = &out.template emplace<T>();
+        // Copy-assigning a key reuses the slot's storage (strings); building a new value
+        // through sample_typed would allocate every frame.
+        if (seg.first == seg.second || effective_interpolation<T>(track.mode_) == interpolation::step)
+            *slot = values[seg.first];
+        else
+            *slot = track.sample_typed<T>(values, seg, looped);
+    }
+    template <class T>
+    static value_type value_of(const basic_variant_track& track, std::size_t i) {
+        return value_type(std::in_place_type<T>, track.typed_values<T>()[i]);
+    }
+    template <class T>
+    static value_type tangent_of(const basic_variant_track& track, const tangent_storage& tangents, std::size_t i) {
+        if (const auto* t = std::get_if<std::vector<T>>(&tangents))
+            return value_type(std::in_place_type<T>, T((*t)[i]));
+        return value_type(std::in_place_type<T>, zero_of(T(track.typed_values<T>()[i])));
+    }
+    template <class Blending, class T>
+    static void blend_of(const basic_variant_track& track, const key_segment& seg, bool looped,
+                         detail::variant_slot<value_type>& slot, float weight, bool additive) {
+        sample_of<T>(track, seg, looped, slot.scratch);
+        const T* reference = nullptr;
+        if constexpr (!std::is_same_v<T, bool>) reference = track.typed_values<T>().data();
+        detail::blend_variant_value<Blending>(slot, *std::get_if<T>(&slot.scratch), reference, weight, additive,
+                                              effective_interpolation<T>(track.mode_) == interpolation::step);
+    }
+    /// exact_rotation_blending differs from the default only for rotations.
+    template <class T>
+    static constexpr auto exact_blend_of() noexcept {
+        if constexpr (std::is_same_v<T, glm::quat>)
+            return &blend_of<exact_rotation_blending, T>;
+        else
+            return &blend_of<default_blending, T>;
+    }
+    static_assert(detail::builtin_blending_index<default_blending> == 0 &&
+                  detail::builtin_blending_index<exact_rotation_blending> == 1);
+    template <class T>
+    static constexpr ops_type ops_of{&effective_mode_of<T>,
+                                     &sample_of<T>,
+                                     &value_of<T>,
+                                     &tangent_of<T>,
+                                     {&blend_of<default_blending, T>, exact_blend_of<T>()}};
 
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
@@ -2031,6 +2235,8 @@ private:
             ((I == index ? (void)values_.template emplace<I>() : (void)0), ...);
         }
         (std::index_sequence_for<Ts...>{});
+        static constexpr const ops_type* all[] = {&ops_of<Ts>...};
+        ops_ = all[index];
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -2101,7 +2307,8 @@ private:
     std::vector<float> times_;
     std::variant<std::vector<Ts>...> values_;
     // Tangents exist only once a key was added with them (same alternative as values_).
-    std::variant<std::monostate, std::vector<Ts>...> in_tangents_, out_tangents_;
+    tangent_storage in_tangents_, out_tangents_;
+    const ops_type* ops_ = nullptr;  ///< of the type values_ holds
 };
 
 // Adding keys is defined out of the class body, so that separate compilation can leave it to
@@ -2233,6 +2440,7 @@ private:
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace anim {
 
@@ -2291,9 +2499,12 @@ public:
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
                                                                     interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
-        auto track = add_variant_track(name, ValueTypes::template index_of<T>, mode);
-        if (!track) return track.error();
-        return typed_variant_track<T, variant_track>(*track);
+        auto existing = existing_variant_track(name, ValueTypes::template index_of<T>);
+        if (!existing) return existing.error();
+        // Built with its static type, so that only T's sampling and blending are compiled here.
+        variant_track* track =
+            *existing ? *existing : &variant_tracks_.emplace_back(std::string(name), std::in_place_type<T>, mode);
+        return typed_variant_track<T, variant_track>(track);
     }
 
     /// Run-time typed variant: `type_index` is the position in the value type list.
@@ -2355,6 +2566,10 @@ private:
     float length_ = 0.0f;
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
+
+    /// The track named `name` if it has the type at `type_index`, nullptr if there is none,
+    /// an error if the index is out of range or the track has another type.
+    result<variant_track*> existing_variant_track(std::string_view name, std::size_t type_index);
     std::vector<trigger_type> triggers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
@@ -2415,7 +2630,7 @@ status basic_animation<ValueTypes>::validate() const {
 }
 
 template <class ValueTypes>
-auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
+auto basic_animation<ValueTypes>::existing_variant_track(std::string_view name, std::size_t type_index)
     -> result<variant_track*> {
     if (type_index >= ValueTypes::size)
         return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
@@ -2428,6 +2643,14 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
+    return static_cast<variant_track*>(nullptr);
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
+    -> result<variant_track*> {
+    auto existing = existing_variant_track(name, type_index);
+    if (!existing || *existing) return existing;
     return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
 }
 
@@ -2683,77 +2906,6 @@ private:
 }  // namespace anim
 // ---- end anim/parameters/parameters_lookup.hpp ----
 
-// ---- begin anim/policies/blending.hpp ----
-// Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
-// The default defers to value_traits<T>, the customisation point for user types.
-
-// ---- begin anim/policies/channel_tag.hpp ----
-// Which channel a blending policy is combining: position and scale are both glm::vec3, so the
-// policy receives one of these tags as its last argument and may treat them differently
-// (docs/controller.md, "Policies").
-
-namespace anim {
-
-struct position_tag {};  ///< a transform track's position
-struct rotation_tag {};  ///< a transform track's rotation
-struct scale_tag {};     ///< a transform track's scale
-struct variant_tag {};   ///< a variant track's value (any type of the value type list)
-
-}  // namespace anim
-// ---- end anim/policies/channel_tag.hpp ----
-
-#include <type_traits>
-
-namespace anim {
-
-/// Every function takes the channel's tag (channel_tag.hpp) last; the defaults treat all
-/// channels alike.
-struct default_blending {
-    /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
-    /// weight is positive, like step tracks.
-    template <class T, class Channel>
-    ANIM_INLINE static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
-        if (weight >= 1.0f || step || !value_traits<T>::interpolable)
-            current = sample;
-        else
-            current = value_traits<T>::lerp(current, sample, weight);
-    }
-
-    /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
-    /// addition (bool, string) are left unchanged.
-    template <class T, class Channel>
-    static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
-        if constexpr (value_traits<T>::additive)
-            current = value_traits<T>::add_difference(current, sample, reference, weight);
-    }
-};
-
-/// default_blending with exact slerp for rotations (the default uses fast_slerp, see
-/// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
-/// anim::exact_rotation_blending; };`
-struct exact_rotation_blending : default_blending {
-    template <class T, class Channel>
-    static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
-        if constexpr (std::is_same_v<T, glm::quat>) {
-            if (weight >= 1.0f || step)
-                current = sample;
-            else
-                current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
-        } else {
-            default_blending::lerp(current, sample, weight, step, c);
-        }
-    }
-    template <class T, class Channel>
-    static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
-        if constexpr (std::is_same_v<T, glm::quat>)
-            current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
-        else
-            default_blending::add(current, sample, reference, weight, c);
-    }
-};
-
-}  // namespace anim
-// ---- end anim/policies/blending.hpp ----
 // ---- begin anim/policies/default_policies.hpp ----
 // The policy bundle a controller is templated on. Replace one policy by deriving:
 //   struct my_policies : anim::default_policies { using fading = my_fading; };
@@ -5060,7 +5212,7 @@ public:
         for (std::size_t i = 0; i < variant_values_.size(); ++i) {
             auto& t = variant_values_[i];
             if (!t.written) continue;
-            if (sanitise(t.value))
+            if (sanitise(t))
                 a.write_attribute(r.variants()[i].handle, t.value);
             else if (!t.reported)
                 report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
@@ -5075,12 +5227,7 @@ private:
         channel written = channel::none;
         bool reported = false;  ///< a non-finite result was reported already
     };
-    struct variant_slot {
-        value_type value;
-        value_type scratch;
-        bool written = false;
-        bool reported = false;
-    };
+    using variant_slot = detail::variant_slot<value_type>;
 
     /// Writes every slot some track wrote, once. The current transform is read back only
     /// when a channel is missing (an adapter may pay a matrix decomposition for it).
@@ -5166,16 +5313,12 @@ private:
         return ok;
     }
 
-    /// Whether a blended variant value may be written; quaternions are renormalised.
-    static bool sanitise(value_type& value) noexcept {
-        return std::visit(
-            []<class T>(T& v) {
-                if constexpr (std::is_same_v<T, glm::quat>)
-                    return normalise(v);
-                else
-                    return value_traits<T>::finite(v);
-            },
-            value);
+    /// Whether a blended variant value may be written; quaternions are renormalised. The
+    /// finite check is the one of the slot's type, set by the track that wrote it.
+    static bool sanitise(variant_slot& t) noexcept {
+        if constexpr (Adapter::value_types::template contains<glm::quat>)
+            if (auto* q = std::get_if<glm::quat>(&t.value)) return normalise(*q);
+        return t.finite(t.value);
     }
 
     static void report_non_finite(resolver_type& r, bool& reported, std::string what) {
@@ -5313,37 +5456,30 @@ private:
         }
     }
 
+    /// One variant track into its slot. The additive reference is the track's first key,
+    /// read now rather than cached at bind time: keys added later (even to a track that was
+    /// empty) count. The built-in blending policies go through the track's per-type
+    /// operations (one indirect call, compiled only for the types of the tracks a program
+    /// creates); another policy is dispatched here over every value type.
     template <class Blending, class Track, class Params>
     static void blend_variant(variant_slot& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
         if (!(cw > 0.0f) || track.empty()) return;
-        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
         const bool additive = p.blend_mode == blend_mode::additive;
-        const bool step = track.effective_mode() == interpolation::step;
-        std::visit(
-            [&]<class T>(const T& sampled) {
-                T* value = std::get_if<T>(&t.value);
-                if (additive) {
-                    // The reference is the track's first key, read now rather than cached at
-                    // bind time: keys added later (even to a track that was empty) count.
-                    if (t.written && value) {
-                        if constexpr (std::is_same_v<T, bool>) {
-                            (void)track;  // bool has no difference to add
-                        } else {
-                            Blending::add(*value, sampled, track.template values<T>()[0], cw, variant_tag{});
-                        }
-                    }
-                } else if (!t.written || !value) {
-                    if (value)
-                        *value = sampled;
-                    else
-                        t.value.template emplace<T>(sampled);
-                    t.written = true;
-                } else {
-                    Blending::lerp(*value, sampled, cw, step, variant_tag{});
-                }
-            },
-            t.scratch);
+        if constexpr (builtin_blending_index<Blending> >= 0) {
+            track.blend_into(builtin_blending_index<Blending>, p.get_time(), p.animation()->length(), p.looped, hint, t,
+                             cw, additive);
+        } else {
+            track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
+            const bool step = track.effective_mode() == interpolation::step;
+            std::visit(
+                [&]<class T>(const T& sampled) {
+                    const T* reference = nullptr;
+                    if constexpr (!std::is_same_v<T, bool>) reference = track.template values<T>().data();
+                    blend_variant_value<Blending>(t, sampled, reference, cw, additive, step);
+                },
+                t.scratch);
+        }
     }
 
     std::vector<pose_slot> node_pose_;

@@ -16,6 +16,7 @@
 #include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
 #include <anim/resource/value_traits.hpp>
+#include <anim/resource/variant_blend.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -112,7 +113,7 @@ public:
         for (std::size_t i = 0; i < variant_values_.size(); ++i) {
             auto& t = variant_values_[i];
             if (!t.written) continue;
-            if (sanitise(t.value))
+            if (sanitise(t))
                 a.write_attribute(r.variants()[i].handle, t.value);
             else if (!t.reported)
                 report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
@@ -127,12 +128,7 @@ private:
         channel written = channel::none;
         bool reported = false;  ///< a non-finite result was reported already
     };
-    struct variant_slot {
-        value_type value;
-        value_type scratch;
-        bool written = false;
-        bool reported = false;
-    };
+    using variant_slot = detail::variant_slot<value_type>;
 
     /// Writes every slot some track wrote, once. The current transform is read back only
     /// when a channel is missing (an adapter may pay a matrix decomposition for it).
@@ -218,16 +214,12 @@ private:
         return ok;
     }
 
-    /// Whether a blended variant value may be written; quaternions are renormalised.
-    static bool sanitise(value_type& value) noexcept {
-        return std::visit(
-            []<class T>(T& v) {
-                if constexpr (std::is_same_v<T, glm::quat>)
-                    return normalise(v);
-                else
-                    return value_traits<T>::finite(v);
-            },
-            value);
+    /// Whether a blended variant value may be written; quaternions are renormalised. The
+    /// finite check is the one of the slot's type, set by the track that wrote it.
+    static bool sanitise(variant_slot& t) noexcept {
+        if constexpr (Adapter::value_types::template contains<glm::quat>)
+            if (auto* q = std::get_if<glm::quat>(&t.value)) return normalise(*q);
+        return t.finite(t.value);
     }
 
     static void report_non_finite(resolver_type& r, bool& reported, std::string what) {
@@ -365,37 +357,30 @@ private:
         }
     }
 
+    /// One variant track into its slot. The additive reference is the track's first key,
+    /// read now rather than cached at bind time: keys added later (even to a track that was
+    /// empty) count. The built-in blending policies go through the track's per-type
+    /// operations (one indirect call, compiled only for the types of the tracks a program
+    /// creates); another policy is dispatched here over every value type.
     template <class Blending, class Track, class Params>
     static void blend_variant(variant_slot& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
         if (!(cw > 0.0f) || track.empty()) return;
-        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
         const bool additive = p.blend_mode == blend_mode::additive;
-        const bool step = track.effective_mode() == interpolation::step;
-        std::visit(
-            [&]<class T>(const T& sampled) {
-                T* value = std::get_if<T>(&t.value);
-                if (additive) {
-                    // The reference is the track's first key, read now rather than cached at
-                    // bind time: keys added later (even to a track that was empty) count.
-                    if (t.written && value) {
-                        if constexpr (std::is_same_v<T, bool>) {
-                            (void)track;  // bool has no difference to add
-                        } else {
-                            Blending::add(*value, sampled, track.template values<T>()[0], cw, variant_tag{});
-                        }
-                    }
-                } else if (!t.written || !value) {
-                    if (value)
-                        *value = sampled;
-                    else
-                        t.value.template emplace<T>(sampled);
-                    t.written = true;
-                } else {
-                    Blending::lerp(*value, sampled, cw, step, variant_tag{});
-                }
-            },
-            t.scratch);
+        if constexpr (builtin_blending_index<Blending> >= 0) {
+            track.blend_into(builtin_blending_index<Blending>, p.get_time(), p.animation()->length(), p.looped, hint, t,
+                             cw, additive);
+        } else {
+            track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
+            const bool step = track.effective_mode() == interpolation::step;
+            std::visit(
+                [&]<class T>(const T& sampled) {
+                    const T* reference = nullptr;
+                    if constexpr (!std::is_same_v<T, bool>) reference = track.template values<T>().data();
+                    blend_variant_value<Blending>(t, sampled, reference, cw, additive, step);
+                },
+                t.scratch);
+        }
     }
 
     std::vector<pose_slot> node_pose_;

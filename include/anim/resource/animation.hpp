@@ -19,6 +19,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace anim {
 
@@ -77,9 +78,12 @@ public:
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
                                                                     interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
-        auto track = add_variant_track(name, ValueTypes::template index_of<T>, mode);
-        if (!track) return track.error();
-        return typed_variant_track<T, variant_track>(*track);
+        auto existing = existing_variant_track(name, ValueTypes::template index_of<T>);
+        if (!existing) return existing.error();
+        // Built with its static type, so that only T's sampling and blending are compiled here.
+        variant_track* track =
+            *existing ? *existing : &variant_tracks_.emplace_back(std::string(name), std::in_place_type<T>, mode);
+        return typed_variant_track<T, variant_track>(track);
     }
 
     /// Run-time typed variant: `type_index` is the position in the value type list.
@@ -141,6 +145,10 @@ private:
     float length_ = 0.0f;
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
+
+    /// The track named `name` if it has the type at `type_index`, nullptr if there is none,
+    /// an error if the index is out of range or the track has another type.
+    result<variant_track*> existing_variant_track(std::string_view name, std::size_t type_index);
     std::vector<trigger_type> triggers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
@@ -201,7 +209,7 @@ status basic_animation<ValueTypes>::validate() const {
 }
 
 template <class ValueTypes>
-auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
+auto basic_animation<ValueTypes>::existing_variant_track(std::string_view name, std::size_t type_index)
     -> result<variant_track*> {
     if (type_index >= ValueTypes::size)
         return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
@@ -214,6 +222,14 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
+    return static_cast<variant_track*>(nullptr);
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
+    -> result<variant_track*> {
+    auto existing = existing_variant_track(name, type_index);
+    if (!existing || *existing) return existing;
     return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
 }
 

@@ -1,18 +1,23 @@
 #pragma once
 // Variant track: keys {time, value} whose values all share one type from a compile-time list.
 // Values live in one contiguous std::vector<T> inside a std::variant of vectors, so a track
-// costs one allocation per array and sampling never converts types.
+// costs one allocation per array and sampling never converts types. The work that depends on
+// the value type (sampling, blending, reading keys) goes through a small table of functions
+// per type, made where a track of that type is created: a unit that never creates a string
+// track never compiles string sampling (docs/benchmarks.md, "Compile time").
 
 #include <anim/core/hash.hpp>
 #include <anim/core/status.hpp>
 #include <anim/core/type_list.hpp>
 #include <anim/resource/interpolation.hpp>
+#include <anim/resource/variant_blend.hpp>
 
 #include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -30,11 +35,21 @@ public:
     template <class T>
     static constexpr bool holds_type = value_types::template contains<T>;
 
-    /// Creates a track whose keys have the type at `type_index` in the list.
+    /// Creates a track whose keys have the type at `type_index` in the list (every type's
+    /// operations are compiled where this is used; prefer the typed constructor).
     basic_variant_track(std::string name, std::size_t type_index, interpolation mode = interpolation::linear)
         : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode) {
         emplace_storage(type_index);
     }
+    /// Creates a track whose keys have type T.
+    template <class T>
+    requires holds_type<T> basic_variant_track(std::string name, std::in_place_type_t<T>,
+                                               interpolation mode = interpolation::linear)
+        : name_(std::move(name)),
+          hash_(hash_name(name_)),
+          mode_(mode),
+          values_(std::in_place_type<std::vector<T>>),
+          ops_(&ops_of<T>) {}
 
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
@@ -48,10 +63,7 @@ public:
     interpolation mode() const noexcept { return mode_; }
     void set_interpolation(interpolation mode) noexcept { mode_ = mode; }
     /// The mode used after falling back for types that cannot interpolate.
-    interpolation effective_mode() const noexcept {
-        return std::visit([this]<class T>(const std::vector<T>&) { return effective_interpolation<T>(mode_); },
-                          values_);
-    }
+    interpolation effective_mode() const noexcept { return ops_->effective_mode(mode_); }
     float tension() const noexcept { return tension_; }
     status set_tension(float tension) {
         if (!is_finite(tension)) return {errc::non_finite, "variant track '" + name_ + "': tension is not finite"};
@@ -83,16 +95,14 @@ public:
             return std::span<const T>(v);
     }
 
-    value_type value(std::size_t i) const {
-        return std::visit([i](const auto& v) { return value_type(v[i]); }, values_);
-    }
+    value_type value(std::size_t i) const { return ops_->value(*this, i); }
 
     /// True once a key was added with tangents (interpolation::cubic uses them).
     bool has_tangents() const noexcept { return in_tangents_.index() != 0; }
     /// Tangents of key `i` (value per second), read-only; a track without tangents gives the
     /// type's zero, which is what cubic sampling uses for it. Precondition: i < size().
-    value_type in_tangent(std::size_t i) const { return tangent_at(in_tangents_, i); }
-    value_type out_tangent(std::size_t i) const { return tangent_at(out_tangents_, i); }
+    value_type in_tangent(std::size_t i) const { return ops_->tangent(*this, in_tangents_, i); }
+    value_type out_tangent(std::size_t i) const { return ops_->tangent(*this, out_tangents_, i); }
 
     /// Adds a key of statically known type; a run-time type mismatch is an error.
     template <class T>
@@ -126,19 +136,15 @@ public:
     /// allocation per frame for strings once their capacity suffices).
     void sample(float t, float length, bool looped, frame_hint& hint, value_type& out) const {
         if (times_.empty()) return;
-        const key_segment seg = find_segment(times_, t, length, looped, hint);
-        std::visit(
-            [&]<class T>(const std::vector<T>& values) {
-                T* slot = std::get_if<T>(&out);
-                if (!slot) slot = &out.template emplace<T>();
-                // Copy-assigning a key reuses the slot's storage (strings); building a new
-                // value through sample_typed would allocate every frame.
-                if (seg.first == seg.second || effective_interpolation<T>(mode_) == interpolation::step)
-                    *slot = values[seg.first];
-                else
-                    *slot = sample_typed<T>(values, seg, looped);
-            },
-            values_);
+        ops_->sample(*this, find_segment(times_, t, length, looped, hint), looped, out);
+    }
+
+    /// What the controller calls per frame and track: samples at `t` and blends the value
+    /// into `slot` with the built-in blending policy `blending`
+    /// (detail::builtin_blending_index). Precondition: !empty().
+    void blend_into(int blending, float t, float length, bool looped, frame_hint& hint,
+                    detail::variant_slot<value_type>& slot, float weight, bool additive) const {
+        ops_->blend[blending](*this, find_segment(times_, t, length, looped, hint), looped, slot, weight, additive);
     }
 
     template <class T>
@@ -162,14 +168,75 @@ public:
     }
 
 private:
-    value_type tangent_at(const std::variant<std::monostate, std::vector<Ts>...>& tangents, std::size_t i) const {
-        return std::visit(
-            [&]<class T>(const std::vector<T>& values) {
-                if (const auto* t = std::get_if<std::vector<T>>(&tangents)) return value_type(T((*t)[i]));
-                return value_type(zero_of(T(values[i])));
-            },
-            values_);
+    using tangent_storage = std::variant<std::monostate, std::vector<Ts>...>;
+
+    /// The operations that depend on the track's value type, one table per type.
+    struct ops_type {
+        interpolation (*effective_mode)(interpolation requested) noexcept;
+        void (*sample)(const basic_variant_track&, const key_segment&, bool looped, value_type& out);
+        value_type (*value)(const basic_variant_track&, std::size_t i);
+        value_type (*tangent)(const basic_variant_track&, const tangent_storage&, std::size_t i);
+        void (*blend[detail::builtin_blending_count])(const basic_variant_track&, const key_segment&, bool looped,
+                                                      detail::variant_slot<value_type>&, float weight,
+                                                      bool additive);
+    };
+
+    template <class T>
+    const std::vector<T>& typed_values() const noexcept {
+        return *std::get_if<std::vector<T>>(&values_);
     }
+
+    template <class T>
+    static interpolation effective_mode_of(interpolation requested) noexcept {
+        return effective_interpolation<T>(requested);
+    }
+    template <class T>
+    static void sample_of(const basic_variant_track& track, const key_segment& seg, bool looped, value_type& out) {
+        const auto& values = track.typed_values<T>();
+        T* slot = std::get_if<T>(&out);
+        if (!slot) slot = &out.template emplace<T>();
+        // Copy-assigning a key reuses the slot's storage (strings); building a new value
+        // through sample_typed would allocate every frame.
+        if (seg.first == seg.second || effective_interpolation<T>(track.mode_) == interpolation::step)
+            *slot = values[seg.first];
+        else
+            *slot = track.sample_typed<T>(values, seg, looped);
+    }
+    template <class T>
+    static value_type value_of(const basic_variant_track& track, std::size_t i) {
+        return value_type(std::in_place_type<T>, track.typed_values<T>()[i]);
+    }
+    template <class T>
+    static value_type tangent_of(const basic_variant_track& track, const tangent_storage& tangents, std::size_t i) {
+        if (const auto* t = std::get_if<std::vector<T>>(&tangents))
+            return value_type(std::in_place_type<T>, T((*t)[i]));
+        return value_type(std::in_place_type<T>, zero_of(T(track.typed_values<T>()[i])));
+    }
+    template <class Blending, class T>
+    static void blend_of(const basic_variant_track& track, const key_segment& seg, bool looped,
+                         detail::variant_slot<value_type>& slot, float weight, bool additive) {
+        sample_of<T>(track, seg, looped, slot.scratch);
+        const T* reference = nullptr;
+        if constexpr (!std::is_same_v<T, bool>) reference = track.typed_values<T>().data();
+        detail::blend_variant_value<Blending>(slot, *std::get_if<T>(&slot.scratch), reference, weight, additive,
+                                              effective_interpolation<T>(track.mode_) == interpolation::step);
+    }
+    /// exact_rotation_blending differs from the default only for rotations.
+    template <class T>
+    static constexpr auto exact_blend_of() noexcept {
+        if constexpr (std::is_same_v<T, glm::quat>)
+            return &blend_of<exact_rotation_blending, T>;
+        else
+            return &blend_of<default_blending, T>;
+    }
+    static_assert(detail::builtin_blending_index<default_blending> == 0 &&
+                  detail::builtin_blending_index<exact_rotation_blending> == 1);
+    template <class T>
+    static constexpr ops_type ops_of{&effective_mode_of<T>,
+                                     &sample_of<T>,
+                                     &value_of<T>,
+                                     &tangent_of<T>,
+                                     {&blend_of<default_blending, T>, exact_blend_of<T>()}};
 
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
@@ -193,6 +260,8 @@ private:
             ((I == index ? (void)values_.template emplace<I>() : (void)0), ...);
         }
         (std::index_sequence_for<Ts...>{});
+        static constexpr const ops_type* all[] = {&ops_of<Ts>...};
+        ops_ = all[index];
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -263,7 +332,8 @@ private:
     std::vector<float> times_;
     std::variant<std::vector<Ts>...> values_;
     // Tangents exist only once a key was added with them (same alternative as values_).
-    std::variant<std::monostate, std::vector<Ts>...> in_tangents_, out_tangents_;
+    tangent_storage in_tangents_, out_tangents_;
+    const ops_type* ops_ = nullptr;  ///< of the type values_ holds
 };
 
 // Adding keys is defined out of the class body, so that separate compilation can leave it to
