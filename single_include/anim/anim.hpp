@@ -1846,7 +1846,10 @@ void for_each_crossed(std::span<const trigger<Payload>> triggers, float from, fl
 // costs one allocation per array and sampling never converts types. The work that depends on
 // the value type (sampling, blending, reading keys) goes through a small table of functions
 // per type, made where a track of that type is created: a unit that never creates a string
-// track never compiles string sampling (docs/benchmarks.md, "Compile time").
+// track never compiles string sampling (docs/benchmarks.md, "Compile time"). For the same
+// reason the key arrays are not a std::variant of vectors: they live in raw storage that the
+// table creates, copies and destroys, so destroying an animation does not compile the
+// destruction of 13 kinds of vector either.
 
 // ---- begin anim/resource/variant_blend.hpp ----
 // Blending one sampled variant-track value into the slot of its target: the step every
@@ -1989,6 +1992,8 @@ void blend_variant_value(variant_slot<Value>& t, const T& sampled, const T* refe
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <span>
 #include <string>
 #include <string_view>
@@ -2013,8 +2018,8 @@ public:
     /// Creates a track whose keys have the type at `type_index` in the list (every type's
     /// operations are compiled where this is used; prefer the typed constructor).
     basic_variant_track(std::string name, std::size_t type_index, interpolation mode = interpolation::linear)
-        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode) {
-        emplace_storage(type_index);
+        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode), ops_(ops_at(type_index)) {
+        ops_->construct(*this);
     }
     /// Creates a track whose keys have type T.
     template <class T>
@@ -2023,16 +2028,24 @@ public:
         : name_(std::move(name)),
           hash_(hash_name(name_)),
           mode_(mode),
-          values_(std::in_place_type<std::vector<T>>),
-          ops_(&ops_of<T>) {}
+          ops_(&ops_of<T>) {
+        ops_->construct(*this);
+    }
+
+    basic_variant_track(const basic_variant_track& other);
+    basic_variant_track(basic_variant_track&& other) noexcept;
+    basic_variant_track& operator=(const basic_variant_track& other);
+    basic_variant_track& operator=(basic_variant_track&& other) noexcept;
+    ~basic_variant_track() { ops_->destroy(*this); }
 
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
-    std::size_t type_index() const noexcept { return values_.index(); }
-    const char* type_name() const noexcept { return type_name_of(values_.index()); }
+    std::size_t type_index() const noexcept { return ops_->index; }
+    const char* type_name() const noexcept { return type_name_of(ops_->index); }
     template <class T>
     bool holds() const noexcept {
-        return std::holds_alternative<std::vector<T>>(values_);
+        static_assert(holds_type<T>, "T is not in this track's value type list");
+        return ops_->index == value_types::template index_of<T>;
     }
 
     interpolation mode() const noexcept { return mode_; }
@@ -2063,7 +2076,8 @@ public:
     template <class T>
     decltype(auto) values() const noexcept {
         static_assert(holds_type<T>, "T is not in this track's value type list");
-        const auto& v = std::get<std::vector<T>>(values_);
+        if (!holds<T>()) bad_type_access();
+        const auto& v = typed_values<T>();
         if constexpr (std::is_same_v<T, bool>)
             return (v);
         else
@@ -2073,7 +2087,7 @@ public:
     value_type value(std::size_t i) const { return ops_->value(*this, i); }
 
     /// True once a key was added with tangents (interpolation::cubic uses them).
-    bool has_tangents() const noexcept { return in_tangents_.index() != 0; }
+    bool has_tangents() const noexcept { return has_tangents_; }
     /// Tangents of key `i` (value per second), read-only; a track without tangents gives the
     /// type's zero, which is what cubic sampling uses for it. Precondition: i < size().
     value_type in_tangent(std::size_t i) const { return ops_->tangent(*this, in_tangents_, i); }
@@ -2125,7 +2139,8 @@ public:
     template <class T>
     T sample_as(float t, float length, bool looped, frame_hint& hint) const {
         static_assert(holds_type<T>, "T is not in this track's value type list");
-        const auto& values = std::get<std::vector<T>>(values_);
+        if (!holds<T>()) bad_type_access();
+        const auto& values = typed_values<T>();
         return sample_typed<T>(values, find_segment(times_, t, length, looped, hint), looped);
     }
 
@@ -2143,10 +2158,38 @@ public:
     }
 
 private:
-    using tangent_storage = std::variant<std::monostate, std::vector<Ts>...>;
+    /// Room for one std::vector<T> of the track's type, built and destroyed by ops_.
+    struct vector_storage {
+        alignas(std::max({alignof(std::vector<Ts>)...})) unsigned char bytes[std::max({sizeof(std::vector<Ts>)...})];
+    };
+    using tangent_storage = vector_storage;
+
+    template <class T>
+    static std::vector<T>& as(vector_storage& s) noexcept {
+        return *std::launder(reinterpret_cast<std::vector<T>*>(s.bytes));
+    }
+    template <class T>
+    static const std::vector<T>& as(const vector_storage& s) noexcept {
+        return *std::launder(reinterpret_cast<const std::vector<T>*>(s.bytes));
+    }
+
+    /// What std::get does for a type the variant does not hold.
+    [[noreturn]] static void bad_type_access() {
+#if ANIM_HAS_EXCEPTIONS
+        throw std::bad_variant_access();
+#else
+        std::abort();
+#endif
+    }
 
     /// The operations that depend on the track's value type, one table per type.
     struct ops_type {
+        std::size_t index;  ///< of the type in the list
+        void (*construct)(basic_variant_track&);  ///< empty keys, no tangents
+        /// Builds `to`'s arrays as copies of `from`'s (has_tangents_ already copied).
+        void (*copy)(basic_variant_track& to, const basic_variant_track& from);
+        void (*move)(basic_variant_track& to, basic_variant_track& from) noexcept;
+        void (*destroy)(basic_variant_track&) noexcept;
         interpolation (*effective_mode)(interpolation requested) noexcept;
         void (*sample)(const basic_variant_track&, const key_segment&, bool looped, value_type& out);
         value_type (*value)(const basic_variant_track&, std::size_t i);
@@ -2158,7 +2201,43 @@ private:
 
     template <class T>
     const std::vector<T>& typed_values() const noexcept {
-        return *std::get_if<std::vector<T>>(&values_);
+        return as<T>(values_);
+    }
+
+    template <class T>
+    static void construct_of(basic_variant_track& track) {
+        ::new (static_cast<void*>(track.values_.bytes)) std::vector<T>();
+    }
+    template <class T>
+    static void copy_of(basic_variant_track& to, const basic_variant_track& from) {
+        // Copies first, so that a failed allocation leaves nothing half built.
+        std::vector<T> values(as<T>(from.values_)), in, out;
+        if (from.has_tangents_) {
+            in = as<T>(from.in_tangents_);
+            out = as<T>(from.out_tangents_);
+        }
+        ::new (static_cast<void*>(to.values_.bytes)) std::vector<T>(std::move(values));
+        if (from.has_tangents_) {
+            ::new (static_cast<void*>(to.in_tangents_.bytes)) std::vector<T>(std::move(in));
+            ::new (static_cast<void*>(to.out_tangents_.bytes)) std::vector<T>(std::move(out));
+        }
+    }
+    template <class T>
+    static void move_of(basic_variant_track& to, basic_variant_track& from) noexcept {
+        ::new (static_cast<void*>(to.values_.bytes)) std::vector<T>(std::move(as<T>(from.values_)));
+        if (from.has_tangents_) {
+            ::new (static_cast<void*>(to.in_tangents_.bytes)) std::vector<T>(std::move(as<T>(from.in_tangents_)));
+            ::new (static_cast<void*>(to.out_tangents_.bytes)) std::vector<T>(std::move(as<T>(from.out_tangents_)));
+        }
+    }
+    template <class T>
+    static void destroy_of(basic_variant_track& track) noexcept {
+        using vector = std::vector<T>;
+        as<T>(track.values_).~vector();
+        if (track.has_tangents_) {
+            as<T>(track.in_tangents_).~vector();
+            as<T>(track.out_tangents_).~vector();
+        }
     }
 
     template <class T>
@@ -2183,8 +2262,7 @@ private:
     }
     template <class T>
     static value_type tangent_of(const basic_variant_track& track, const tangent_storage& tangents, std::size_t i) {
-        if (const auto* t = std::get_if<std::vector<T>>(&tangents))
-            return value_type(std::in_place_type<T>, T((*t)[i]));
+        if (track.has_tangents_) return value_type(std::in_place_type<T>, T(as<T>(tangents)[i]));
         return value_type(std::in_place_type<T>, zero_of(T(track.typed_values<T>()[i])));
     }
     template <class Blending, class T>
@@ -2207,7 +2285,12 @@ private:
     static_assert(detail::builtin_blending_index<default_blending> == 0 &&
                   detail::builtin_blending_index<exact_rotation_blending> == 1);
     template <class T>
-    static constexpr ops_type ops_of{&effective_mode_of<T>,
+    static constexpr ops_type ops_of{value_types::template index_of<T>,
+                                     &construct_of<T>,
+                                     &copy_of<T>,
+                                     &move_of<T>,
+                                     &destroy_of<T>,
+                                     &effective_mode_of<T>,
                                      &sample_of<T>,
                                      &value_of<T>,
                                      &tangent_of<T>,
@@ -2222,21 +2305,18 @@ private:
             return values[seg.first];
         } else {
             std::span<const T> in, out;
-            if (const auto* tin = std::get_if<std::vector<T>>(&in_tangents_)) in = *tin;
-            if (const auto* tout = std::get_if<std::vector<T>>(&out_tangents_)) out = *tout;
+            if (has_tangents_) {
+                in = as<T>(in_tangents_);
+                out = as<T>(out_tangents_);
+            }
             return sample_channel<T>(values, in, out, effective_interpolation<T>(mode_), tension_, looped, seg);
         }
     }
 
-    void emplace_storage(std::size_t index) {
+    static const ops_type* ops_at(std::size_t index) noexcept {
         // Reaching an index past the list is a programming error: fall back to the first type.
-        if (index >= sizeof...(Ts)) index = 0;
-        [&]<std::size_t... I>(std::index_sequence<I...>) {
-            ((I == index ? (void)values_.template emplace<I>() : (void)0), ...);
-        }
-        (std::index_sequence_for<Ts...>{});
         static constexpr const ops_type* all[] = {&ops_of<Ts>...};
-        ops_ = all[index];
+        return all[index < sizeof...(Ts) ? index : 0];
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -2305,11 +2385,60 @@ private:
     float tension_ = 0.5f;
     float weight_ = 1.0f;
     std::vector<float> times_;
-    std::variant<std::vector<Ts>...> values_;
-    // Tangents exist only once a key was added with them (same alternative as values_).
-    tangent_storage in_tangents_, out_tangents_;
-    const ops_type* ops_ = nullptr;  ///< of the type values_ holds
+    const ops_type* ops_;  ///< of the track's value type; builds and destroys the arrays below
+    vector_storage values_;
+    // Tangents exist only once a key was added with them (same type as values_).
+    vector_storage in_tangents_, out_tangents_;
+    bool has_tangents_ = false;
 };
+
+template <class... Ts>
+basic_variant_track<type_list<Ts...>>::basic_variant_track(const basic_variant_track& other)
+    : name_(other.name_),
+      hash_(other.hash_),
+      mode_(other.mode_),
+      tension_(other.tension_),
+      weight_(other.weight_),
+      times_(other.times_),
+      ops_(other.ops_),
+      has_tangents_(other.has_tangents_) {
+    ops_->copy(*this, other);
+}
+
+template <class... Ts>
+basic_variant_track<type_list<Ts...>>::basic_variant_track(basic_variant_track&& other) noexcept
+    : name_(std::move(other.name_)),
+      hash_(other.hash_),
+      mode_(other.mode_),
+      tension_(other.tension_),
+      weight_(other.weight_),
+      times_(std::move(other.times_)),
+      ops_(other.ops_),
+      has_tangents_(other.has_tangents_) {
+    ops_->move(*this, other);
+}
+
+template <class... Ts>
+auto basic_variant_track<type_list<Ts...>>::operator=(const basic_variant_track& other) -> basic_variant_track& {
+    if (this != &other) *this = basic_variant_track(other);
+    return *this;
+}
+
+template <class... Ts>
+auto basic_variant_track<type_list<Ts...>>::operator=(basic_variant_track&& other) noexcept -> basic_variant_track& {
+    if (this == &other) return *this;
+    ops_->destroy(*this);
+    name_ = std::move(other.name_);
+    hash_ = other.hash_;
+    mode_ = other.mode_;
+    tension_ = other.tension_;
+    weight_ = other.weight_;
+    times_ = std::move(other.times_);
+    ops_ = other.ops_;
+    has_tangents_ = other.has_tangents_;
+    ops_->move(*this, other);
+    return *this;
+}
 
 // Adding keys is defined out of the class body, so that separate compilation can leave it to
 // the implementation unit for the default value types (docs/build_modes.md).
@@ -2317,8 +2446,8 @@ template <class... Ts>
 template <class T>
 status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> times, std::span<const T> values,
                                                      std::span<const T> in, std::span<const T> out) {
-    auto* current = std::get_if<std::vector<T>>(&values_);
-    if (!current) return type_error<T>(0);
+    if (!holds<T>()) return type_error<T>(0);
+    auto* current = &as<T>(values_);
     const std::size_t n = times.size();
     if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
         return {errc::invalid_argument, "variant track '" + name_ + "': set_keys got " + std::to_string(n) +
@@ -2359,12 +2488,18 @@ status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> time
     // Everything is built: commit.
     times_ = std::move(new_times);
     *current = std::move(new_values);
-    if (tangents) {
-        in_tangents_.template emplace<std::vector<T>>(std::move(new_in));
-        out_tangents_.template emplace<std::vector<T>>(std::move(new_out));
-    } else {
-        in_tangents_.template emplace<std::monostate>();
-        out_tangents_.template emplace<std::monostate>();
+    if (tangents && has_tangents_) {
+        as<T>(in_tangents_) = std::move(new_in);
+        as<T>(out_tangents_) = std::move(new_out);
+    } else if (tangents) {
+        ::new (static_cast<void*>(in_tangents_.bytes)) std::vector<T>(std::move(new_in));
+        ::new (static_cast<void*>(out_tangents_.bytes)) std::vector<T>(std::move(new_out));
+        has_tangents_ = true;
+    } else if (has_tangents_) {
+        using vector = std::vector<T>;
+        as<T>(in_tangents_).~vector();
+        as<T>(out_tangents_).~vector();
+        has_tangents_ = false;
     }
     return {};
 }
@@ -2373,8 +2508,8 @@ template <class... Ts>
 template <class T>
 status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_in, const T* in_tangent,
                                                      const T* out_tangent) {
-    auto* values = std::get_if<std::vector<T>>(&values_);
-    if (!values) return type_error<T>(times_.size());
+    if (!holds<T>()) return type_error<T>(times_.size());
+    auto* values = &as<T>(values_);
     if (auto s = check_key<T>(times_.size(), time, value_in, in_tangent, out_tangent); !s) return s;
     const T value = stored(value_in);
 
@@ -2384,18 +2519,19 @@ status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_
             ? static_cast<std::ptrdiff_t>(times_.size())
             : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
     const bool with_tangents = in_tangent != nullptr;
-    auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
-    if (with_tangents && !ins) {
+    if (with_tangents && !has_tangents_) {
         // First key with tangents: earlier keys get zero tangents.
         const T zero = zero_of(value);
-        in_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-        out_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-        ins = std::get_if<std::vector<T>>(&in_tangents_);
+        std::vector<T> in(times_.size(), zero), out(times_.size(), zero);
+        ::new (static_cast<void*>(in_tangents_.bytes)) std::vector<T>(std::move(in));
+        ::new (static_cast<void*>(out_tangents_.bytes)) std::vector<T>(std::move(out));
+        has_tangents_ = true;
     }
+    auto* ins = has_tangents_ ? &as<T>(in_tangents_) : nullptr;
     times_.insert(times_.begin() + at, time);
     values->insert(values->begin() + at, value);
     if (ins) {
-        auto& outs = std::get<std::vector<T>>(out_tangents_);
+        auto& outs = as<T>(out_tangents_);
         ins->insert(ins->begin() + at, in_tangent ? *in_tangent : zero_of(value));
         outs.insert(outs.begin() + at, out_tangent ? *out_tangent : zero_of(value));
     }
