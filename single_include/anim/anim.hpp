@@ -2008,6 +2008,8 @@ class basic_variant_track;
 
 template <class... Ts>
 class basic_variant_track<type_list<Ts...>> {
+    struct ops_type;  // the operations of one value type (below)
+
 public:
     using value_types = type_list<Ts...>;
     using value_type = std::variant<Ts...>;
@@ -2018,19 +2020,34 @@ public:
     /// Creates a track whose keys have the type at `type_index` in the list (every type's
     /// operations are compiled where this is used; prefer the typed constructor).
     basic_variant_track(std::string name, std::size_t type_index, interpolation mode = interpolation::linear)
-        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode), ops_(ops_at(type_index)) {
+        : basic_variant_track(std::move(name), value_kind::at(type_index), mode) {}
+
+    /// One type of the list, as a run-time value that carries the type's operations:
+    /// value_kind::of<T>() compiles only T's, value_kind::at(index) every type's.
+    class value_kind {
+    public:
+        template <class T>
+        requires holds_type<T>
+        static value_kind of() noexcept { return value_kind(ops_for<T>()); }
+        /// An index past the list gives the first type (a programming error).
+        static value_kind at(std::size_t index) noexcept { return value_kind(ops_at(index)); }
+        std::size_t index() const noexcept { return ops_->index; }
+
+    private:
+        friend basic_variant_track;
+        explicit value_kind(const ops_type* ops) noexcept : ops_(ops) {}
+        const ops_type* ops_;
+    };
+    /// Creates a track whose keys have the type `kind` names.
+    basic_variant_track(std::string name, value_kind kind, interpolation mode = interpolation::linear)
+        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode), ops_(kind.ops_) {
         ops_->construct(*this);
     }
     /// Creates a track whose keys have type T.
     template <class T>
     requires holds_type<T> basic_variant_track(std::string name, std::in_place_type_t<T>,
                                                interpolation mode = interpolation::linear)
-        : name_(std::move(name)),
-          hash_(hash_name(name_)),
-          mode_(mode),
-          ops_(&ops_of<T>) {
-        ops_->construct(*this);
-    }
+        : basic_variant_track(std::move(name), value_kind::template of<T>(), mode) {}
 
     basic_variant_track(const basic_variant_track& other);
     basic_variant_track(basic_variant_track&& other) noexcept;
@@ -2284,17 +2301,11 @@ private:
     }
     static_assert(detail::builtin_blending_index<default_blending> == 0 &&
                   detail::builtin_blending_index<exact_rotation_blending> == 1);
+    /// The table of T. A function defined out of the class body, so that separate
+    /// compilation can declare it extern for the default value types (resource/animation.hpp):
+    /// a unit that creates a track then compiles none of its functions (docs/build_modes.md).
     template <class T>
-    static constexpr ops_type ops_of{value_types::template index_of<T>,
-                                     &construct_of<T>,
-                                     &copy_of<T>,
-                                     &move_of<T>,
-                                     &destroy_of<T>,
-                                     &effective_mode_of<T>,
-                                     &sample_of<T>,
-                                     &value_of<T>,
-                                     &tangent_of<T>,
-                                     {&blend_of<default_blending, T>, exact_blend_of<T>()}};
+    static const ops_type* ops_for() noexcept;
 
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
@@ -2315,8 +2326,11 @@ private:
 
     static const ops_type* ops_at(std::size_t index) noexcept {
         // Reaching an index past the list is a programming error: fall back to the first type.
-        static constexpr const ops_type* all[] = {&ops_of<Ts>...};
-        return all[index < sizeof...(Ts) ? index : 0];
+        if (index >= sizeof...(Ts)) index = 0;
+        const ops_type* found = nullptr;
+        std::size_t i = 0;
+        ((found = i++ == index ? ops_for<Ts>() : found), ...);
+        return found;
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -2391,6 +2405,22 @@ private:
     vector_storage in_tangents_, out_tangents_;
     bool has_tangents_ = false;
 };
+
+template <class... Ts>
+template <class T>
+auto basic_variant_track<type_list<Ts...>>::ops_for() noexcept -> const ops_type* {
+    static constexpr ops_type ops{value_types::template index_of<T>,
+                                  &construct_of<T>,
+                                  &copy_of<T>,
+                                  &move_of<T>,
+                                  &destroy_of<T>,
+                                  &effective_mode_of<T>,
+                                  &sample_of<T>,
+                                  &value_of<T>,
+                                  &tangent_of<T>,
+                                  {&blend_of<default_blending, T>, exact_blend_of<T>()}};
+    return &ops;
+}
 
 template <class... Ts>
 basic_variant_track<type_list<Ts...>>::basic_variant_track(const basic_variant_track& other)
@@ -2576,7 +2606,6 @@ private:
 #include <memory>
 #include <string>
 #include <string_view>
-#include <utility>
 
 namespace anim {
 
@@ -2635,12 +2664,10 @@ public:
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
                                                                     interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
-        auto existing = existing_variant_track(name, ValueTypes::template index_of<T>);
-        if (!existing) return existing.error();
-        // Built with its static type, so that only T's sampling and blending are compiled here.
-        variant_track* track =
-            *existing ? *existing : &variant_tracks_.emplace_back(std::string(name), std::in_place_type<T>, mode);
-        return typed_variant_track<T, variant_track>(track);
+        // Only T's sampling and blending are compiled here (resource/variant_track.hpp).
+        auto track = add_variant_track_of_kind(name, variant_track::value_kind::template of<T>(), mode);
+        if (!track) return track.error();
+        return typed_variant_track<T, variant_track>(*track);
     }
 
     /// Run-time typed variant: `type_index` is the position in the value type list.
@@ -2703,9 +2730,8 @@ private:
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
 
-    /// The track named `name` if it has the type at `type_index`, nullptr if there is none,
-    /// an error if the index is out of range or the track has another type.
-    result<variant_track*> existing_variant_track(std::string_view name, std::size_t type_index);
+    result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
+                                                     interpolation mode);
     std::vector<trigger_type> triggers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
@@ -2766,11 +2792,19 @@ status basic_animation<ValueTypes>::validate() const {
 }
 
 template <class ValueTypes>
-auto basic_animation<ValueTypes>::existing_variant_track(std::string_view name, std::size_t type_index)
+auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
     -> result<variant_track*> {
     if (type_index >= ValueTypes::size)
         return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
                                               std::to_string(type_index) + " is not in the value type list"};
+    return add_variant_track_of_kind(name, variant_track::value_kind::at(type_index), mode);
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view name,
+                                                            typename variant_track::value_kind kind,
+                                                            interpolation mode) -> result<variant_track*> {
+    const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
     if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
         if (existing->type_index() != type_index)
@@ -2779,15 +2813,7 @@ auto basic_animation<ValueTypes>::existing_variant_track(std::string_view name, 
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
-    return static_cast<variant_track*>(nullptr);
-}
-
-template <class ValueTypes>
-auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
-    -> result<variant_track*> {
-    auto existing = existing_variant_track(name, type_index);
-    if (!existing || *existing) return existing;
-    return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+    return &variant_tracks_.emplace_back(std::string(name), kind, mode);
 }
 
 using animation = basic_animation<>;
@@ -2795,14 +2821,16 @@ using animation = basic_animation<>;
 #ifdef ANIM_DEFAULT_INSTANTIATION
 ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
 ANIM_DEFAULT_INSTANTIATION class basic_variant_track<default_value_types>;
-// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>); the list
-// repeats default_value_types above.
+// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>), and the
+// table of each type's sampling and blending; the list repeats default_value_types above.
 static_assert(default_value_types::size == 13, "list every default value type below");
 #define ANIM_VARIANT_TRACK_KEYS(T)                                                                                   \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
                                                                                           const T*);                 \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
-        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>)
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                     \
+    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                         \
+    basic_variant_track<default_value_types>::ops_for<T>() noexcept
 ANIM_VARIANT_TRACK_KEYS(float);
 ANIM_VARIANT_TRACK_KEYS(double);
 ANIM_VARIANT_TRACK_KEYS(int);

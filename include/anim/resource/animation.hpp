@@ -19,7 +19,6 @@
 #include <memory>
 #include <string>
 #include <string_view>
-#include <utility>
 
 namespace anim {
 
@@ -78,12 +77,10 @@ public:
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
                                                                     interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
-        auto existing = existing_variant_track(name, ValueTypes::template index_of<T>);
-        if (!existing) return existing.error();
-        // Built with its static type, so that only T's sampling and blending are compiled here.
-        variant_track* track =
-            *existing ? *existing : &variant_tracks_.emplace_back(std::string(name), std::in_place_type<T>, mode);
-        return typed_variant_track<T, variant_track>(track);
+        // Only T's sampling and blending are compiled here (resource/variant_track.hpp).
+        auto track = add_variant_track_of_kind(name, variant_track::value_kind::template of<T>(), mode);
+        if (!track) return track.error();
+        return typed_variant_track<T, variant_track>(*track);
     }
 
     /// Run-time typed variant: `type_index` is the position in the value type list.
@@ -146,9 +143,8 @@ private:
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
 
-    /// The track named `name` if it has the type at `type_index`, nullptr if there is none,
-    /// an error if the index is out of range or the track has another type.
-    result<variant_track*> existing_variant_track(std::string_view name, std::size_t type_index);
+    result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
+                                                     interpolation mode);
     std::vector<trigger_type> triggers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
@@ -209,11 +205,19 @@ status basic_animation<ValueTypes>::validate() const {
 }
 
 template <class ValueTypes>
-auto basic_animation<ValueTypes>::existing_variant_track(std::string_view name, std::size_t type_index)
+auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
     -> result<variant_track*> {
     if (type_index >= ValueTypes::size)
         return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
                                               std::to_string(type_index) + " is not in the value type list"};
+    return add_variant_track_of_kind(name, variant_track::value_kind::at(type_index), mode);
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view name,
+                                                            typename variant_track::value_kind kind,
+                                                            interpolation mode) -> result<variant_track*> {
+    const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
     if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
         if (existing->type_index() != type_index)
@@ -222,15 +226,7 @@ auto basic_animation<ValueTypes>::existing_variant_track(std::string_view name, 
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
-    return static_cast<variant_track*>(nullptr);
-}
-
-template <class ValueTypes>
-auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::size_t type_index, interpolation mode)
-    -> result<variant_track*> {
-    auto existing = existing_variant_track(name, type_index);
-    if (!existing || *existing) return existing;
-    return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+    return &variant_tracks_.emplace_back(std::string(name), kind, mode);
 }
 
 using animation = basic_animation<>;
@@ -238,14 +234,16 @@ using animation = basic_animation<>;
 #ifdef ANIM_DEFAULT_INSTANTIATION
 ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
 ANIM_DEFAULT_INSTANTIATION class basic_variant_track<default_value_types>;
-// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>); the list
-// repeats default_value_types above.
+// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>), and the
+// table of each type's sampling and blending; the list repeats default_value_types above.
 static_assert(default_value_types::size == 13, "list every default value type below");
 #define ANIM_VARIANT_TRACK_KEYS(T)                                                                                   \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
                                                                                           const T*);                 \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
-        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>)
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                     \
+    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                         \
+    basic_variant_track<default_value_types>::ops_for<T>() noexcept
 ANIM_VARIANT_TRACK_KEYS(float);
 ANIM_VARIANT_TRACK_KEYS(double);
 ANIM_VARIANT_TRACK_KEYS(int);

@@ -34,6 +34,8 @@ class basic_variant_track;
 
 template <class... Ts>
 class basic_variant_track<type_list<Ts...>> {
+    struct ops_type;  // the operations of one value type (below)
+
 public:
     using value_types = type_list<Ts...>;
     using value_type = std::variant<Ts...>;
@@ -44,19 +46,34 @@ public:
     /// Creates a track whose keys have the type at `type_index` in the list (every type's
     /// operations are compiled where this is used; prefer the typed constructor).
     basic_variant_track(std::string name, std::size_t type_index, interpolation mode = interpolation::linear)
-        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode), ops_(ops_at(type_index)) {
+        : basic_variant_track(std::move(name), value_kind::at(type_index), mode) {}
+
+    /// One type of the list, as a run-time value that carries the type's operations:
+    /// value_kind::of<T>() compiles only T's, value_kind::at(index) every type's.
+    class value_kind {
+    public:
+        template <class T>
+        requires holds_type<T>
+        static value_kind of() noexcept { return value_kind(ops_for<T>()); }
+        /// An index past the list gives the first type (a programming error).
+        static value_kind at(std::size_t index) noexcept { return value_kind(ops_at(index)); }
+        std::size_t index() const noexcept { return ops_->index; }
+
+    private:
+        friend basic_variant_track;
+        explicit value_kind(const ops_type* ops) noexcept : ops_(ops) {}
+        const ops_type* ops_;
+    };
+    /// Creates a track whose keys have the type `kind` names.
+    basic_variant_track(std::string name, value_kind kind, interpolation mode = interpolation::linear)
+        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode), ops_(kind.ops_) {
         ops_->construct(*this);
     }
     /// Creates a track whose keys have type T.
     template <class T>
     requires holds_type<T> basic_variant_track(std::string name, std::in_place_type_t<T>,
                                                interpolation mode = interpolation::linear)
-        : name_(std::move(name)),
-          hash_(hash_name(name_)),
-          mode_(mode),
-          ops_(&ops_of<T>) {
-        ops_->construct(*this);
-    }
+        : basic_variant_track(std::move(name), value_kind::template of<T>(), mode) {}
 
     basic_variant_track(const basic_variant_track& other);
     basic_variant_track(basic_variant_track&& other) noexcept;
@@ -310,17 +327,11 @@ private:
     }
     static_assert(detail::builtin_blending_index<default_blending> == 0 &&
                   detail::builtin_blending_index<exact_rotation_blending> == 1);
+    /// The table of T. A function defined out of the class body, so that separate
+    /// compilation can declare it extern for the default value types (resource/animation.hpp):
+    /// a unit that creates a track then compiles none of its functions (docs/build_modes.md).
     template <class T>
-    static constexpr ops_type ops_of{value_types::template index_of<T>,
-                                     &construct_of<T>,
-                                     &copy_of<T>,
-                                     &move_of<T>,
-                                     &destroy_of<T>,
-                                     &effective_mode_of<T>,
-                                     &sample_of<T>,
-                                     &value_of<T>,
-                                     &tangent_of<T>,
-                                     {&blend_of<default_blending, T>, exact_blend_of<T>()}};
+    static const ops_type* ops_for() noexcept;
 
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
@@ -341,8 +352,11 @@ private:
 
     static const ops_type* ops_at(std::size_t index) noexcept {
         // Reaching an index past the list is a programming error: fall back to the first type.
-        static constexpr const ops_type* all[] = {&ops_of<Ts>...};
-        return all[index < sizeof...(Ts) ? index : 0];
+        if (index >= sizeof...(Ts)) index = 0;
+        const ops_type* found = nullptr;
+        std::size_t i = 0;
+        ((found = i++ == index ? ops_for<Ts>() : found), ...);
+        return found;
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -417,6 +431,22 @@ private:
     vector_storage in_tangents_, out_tangents_;
     bool has_tangents_ = false;
 };
+
+template <class... Ts>
+template <class T>
+auto basic_variant_track<type_list<Ts...>>::ops_for() noexcept -> const ops_type* {
+    static constexpr ops_type ops{value_types::template index_of<T>,
+                                  &construct_of<T>,
+                                  &copy_of<T>,
+                                  &move_of<T>,
+                                  &destroy_of<T>,
+                                  &effective_mode_of<T>,
+                                  &sample_of<T>,
+                                  &value_of<T>,
+                                  &tangent_of<T>,
+                                  {&blend_of<default_blending, T>, exact_blend_of<T>()}};
+    return &ops;
+}
 
 template <class... Ts>
 basic_variant_track<type_list<Ts...>>::basic_variant_track(const basic_variant_track& other)
