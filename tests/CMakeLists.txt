@@ -10,7 +10,8 @@ add_test(NAME anim_tests COMMAND anim_tests)
 # Unity groups (docs/benchmarks.md, "Compile time"): every test file instantiates the same
 # controller, so compiling a few files per unit does that work once per group instead of once
 # per file: the suite builds in about a third of the CPU time. Files in one group must not
-# define the same file-local name; a file in no group (a new one, say) is compiled on its own.
+# define the same file-local name; a file in no group (a new one, say) is compiled on its own
+# (variant_kinds_test is in none on purpose: it plays tracks created only in another unit).
 option(ANIM_TESTS_UNITY_BUILD "Compile the anim_tests sources in a few unity groups" ON)
 if(ANIM_TESTS_UNITY_BUILD)
   set_target_properties(anim_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
@@ -18,7 +19,7 @@ if(ANIM_TESTS_UNITY_BUILD)
       "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order"
       "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan"
       "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf"
-      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection")
+      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip")
   set(anim_group_number 0)
   foreach(group IN LISTS anim_test_groups)
     math(EXPR anim_group_number "${anim_group_number} + 1")

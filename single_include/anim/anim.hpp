@@ -2201,7 +2201,7 @@ private:
 
     /// The operations that depend on the track's value type, one table per type.
     struct ops_type {
-        std::size_t index;  ///< of the type in the list
+        std::size_t index;                        ///< of the type in the list
         void (*construct)(basic_variant_track&);  ///< empty keys, no tangents
         /// Builds `to`'s arrays as copies of `from`'s (has_tangents_ already copied).
         void (*copy)(basic_variant_track& to, const basic_variant_track& from);
@@ -2212,8 +2212,7 @@ private:
         value_type (*value)(const basic_variant_track&, std::size_t i);
         value_type (*tangent)(const basic_variant_track&, const tangent_storage&, std::size_t i);
         void (*blend[detail::builtin_blending_count])(const basic_variant_track&, const key_segment&, bool looped,
-                                                      detail::variant_slot<value_type>&, float weight,
-                                                      bool additive);
+                                                      detail::variant_slot<value_type>&, float weight, bool additive);
     };
 
     template <class T>
@@ -2802,8 +2801,8 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
 
 template <class ValueTypes>
 auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view name,
-                                                            typename variant_track::value_kind kind,
-                                                            interpolation mode) -> result<variant_track*> {
+                                                            typename variant_track::value_kind kind, interpolation mode)
+    -> result<variant_track*> {
     const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
     if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
@@ -2828,8 +2827,8 @@ static_assert(default_value_types::size == 13, "list every default value type be
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
                                                                                           const T*);                 \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
-        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                     \
-    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                         \
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                         \
+    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                             \
     basic_variant_track<default_value_types>::ops_for<T>() noexcept
 ANIM_VARIANT_TRACK_KEYS(float);
 ANIM_VARIANT_TRACK_KEYS(double);

@@ -215,8 +215,8 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
 
 template <class ValueTypes>
 auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view name,
-                                                            typename variant_track::value_kind kind,
-                                                            interpolation mode) -> result<variant_track*> {
+                                                            typename variant_track::value_kind kind, interpolation mode)
+    -> result<variant_track*> {
     const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
     if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
@@ -241,8 +241,8 @@ static_assert(default_value_types::size == 13, "list every default value type be
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
                                                                                           const T*);                 \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
-        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                     \
-    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                         \
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                         \
+    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                             \
     basic_variant_track<default_value_types>::ops_for<T>() noexcept
 ANIM_VARIANT_TRACK_KEYS(float);
 ANIM_VARIANT_TRACK_KEYS(double);

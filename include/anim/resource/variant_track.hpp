@@ -227,7 +227,7 @@ private:
 
     /// The operations that depend on the track's value type, one table per type.
     struct ops_type {
-        std::size_t index;  ///< of the type in the list
+        std::size_t index;                        ///< of the type in the list
         void (*construct)(basic_variant_track&);  ///< empty keys, no tangents
         /// Builds `to`'s arrays as copies of `from`'s (has_tangents_ already copied).
         void (*copy)(basic_variant_track& to, const basic_variant_track& from);
@@ -238,8 +238,7 @@ private:
         value_type (*value)(const basic_variant_track&, std::size_t i);
         value_type (*tangent)(const basic_variant_track&, const tangent_storage&, std::size_t i);
         void (*blend[detail::builtin_blending_count])(const basic_variant_track&, const key_segment&, bool looped,
-                                                      detail::variant_slot<value_type>&, float weight,
-                                                      bool additive);
+                                                      detail::variant_slot<value_type>&, float weight, bool additive);
     };
 
     template <class T>
