@@ -4,6 +4,7 @@
 #      evaluate_bones) compiled at -O2 by g++, median of 5 runs, header-only and with
 #      -DANIM_SEPARATE_COMPILATION (alternating); its preprocessed line count; the one-off cost
 #      of the implementation unit of separate compilation (median of 3);
+#      the functions left in each object file (nm: count, bytes, std::variant machinery);
 #   2. with clang++ available, one -ftime-trace of the same unit, summarised (frontend /
 #      backend, parsing, template instantiation, code generation);
 #   3. unless --no-suite, the whole test suite (target anim_tests) built from scratch with
@@ -75,6 +76,18 @@ for run in 1 2 3; do
         -o "$out_dir/implementation_unit.o"
 done
 report implementation "$cxx -O2, the implementation unit (ANIM_IMPLEMENTATION, once per program)"
+
+# What the compiler still generated (deterministic, unlike the times): functions in each
+# object file, their bytes, and how many of those bytes are the value variant's machinery
+# (std::visit tables, variant special members), the per-value-type code that variant tracks
+# keep out of units that do not use it (docs/benchmarks.md, "Compile time").
+if command -v nm >/dev/null 2>&1; then
+    for object in tu tu_separate implementation_unit; do
+        nm -C -S -t d "$out_dir/$object.o" | awk -v name="$object.o" '
+            $3 ~ /^[tTwW]$/ { bytes += $2; n++; if ($0 ~ /__variant|std::visit/) variant += $2 }
+            END { printf "%s: %d functions, %d bytes of code, %d of them std::variant machinery\n", name, n, bytes, variant }'
+    done | tee -a "$report"
+fi
 
 clang=""
 for candidate in clang++ clang++-14; do
