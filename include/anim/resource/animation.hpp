@@ -77,7 +77,8 @@ public:
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
                                                                     interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
-        auto track = add_variant_track(name, ValueTypes::template index_of<T>, mode);
+        // Only T's sampling and blending are compiled here (resource/variant_track.hpp).
+        auto track = add_variant_track_of_kind(name, variant_track::value_kind::template of<T>(), mode);
         if (!track) return track.error();
         return typed_variant_track<T, variant_track>(*track);
     }
@@ -141,6 +142,9 @@ private:
     float length_ = 0.0f;
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
+
+    result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
+                                                     interpolation mode);
     std::vector<trigger_type> triggers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
@@ -206,6 +210,14 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
     if (type_index >= ValueTypes::size)
         return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
                                               std::to_string(type_index) + " is not in the value type list"};
+    return add_variant_track_of_kind(name, variant_track::value_kind::at(type_index), mode);
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view name,
+                                                            typename variant_track::value_kind kind, interpolation mode)
+    -> result<variant_track*> {
+    const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
     if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
         if (existing->type_index() != type_index)
@@ -214,7 +226,7 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
-    return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+    return &variant_tracks_.emplace_back(std::string(name), kind, mode);
 }
 
 using animation = basic_animation<>;
@@ -222,14 +234,16 @@ using animation = basic_animation<>;
 #ifdef ANIM_DEFAULT_INSTANTIATION
 ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
 ANIM_DEFAULT_INSTANTIATION class basic_variant_track<default_value_types>;
-// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>); the list
-// repeats default_value_types above.
+// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>), and the
+// table of each type's sampling and blending; the list repeats default_value_types above.
 static_assert(default_value_types::size == 13, "list every default value type below");
 #define ANIM_VARIANT_TRACK_KEYS(T)                                                                                   \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
                                                                                           const T*);                 \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
-        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>)
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                         \
+    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                             \
+    basic_variant_track<default_value_types>::ops_for<T>() noexcept
 ANIM_VARIANT_TRACK_KEYS(float);
 ANIM_VARIANT_TRACK_KEYS(double);
 ANIM_VARIANT_TRACK_KEYS(int);
