@@ -3,6 +3,7 @@
 // weights.
 
 #include <anim/core/config.hpp>
+#include <anim/core/math.hpp>
 #include <anim/scene/component.hpp>
 #include <anim/scene/scene_fwd.hpp>
 
@@ -31,6 +32,7 @@ public:
     std::size_t add_bone(node_type& bone) {
         assert(&bone.scene() == &this->node().scene() && "bones must be nodes of the model's scene");
         bones_.push_back(&bone);
+        bone_transforms_.push_back(bone.local_);
         this->node().bump_structure();
         return bones_.size() - 1;
     }
@@ -38,6 +40,8 @@ public:
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
+        bone_transforms_.resize(bones_.size());
+        for (std::size_t i = 0; i < bones_.size(); ++i) bone_transforms_[i] = bones_[i]->local_;
         this->node().bump_structure();
     }
     std::size_t bone_count() const noexcept { return bones_.size(); }
@@ -74,10 +78,19 @@ private:
     bool forget_bones(const std::vector<const node_type*>& dying) {
         const auto before = bones_.size();
         std::erase_if(bones_, [&](const node_type* b) { return std::binary_search(dying.begin(), dying.end(), b); });
-        return bones_.size() != before;
+        if (bones_.size() == before) return false;
+        bone_transforms_.resize(bones_.size());
+        for (std::size_t i = 0; i < bones_.size(); ++i) bone_transforms_[i] = bones_[i]->local_;
+        return true;
     }
 
+    /// Bone i's local transform, written without touching its node object (the adapter's
+    /// per-frame write, docs/scene_adapter.md "Memory layout"). Precondition: i < bone_count().
+    transform& bone_transform(std::size_t i) noexcept { return *bone_transforms_[i]; }
+
     std::vector<node_type*> bones_;
+    // bones_[i]->local_, kept in step with bones_: a node's slot never moves while it lives.
+    std::vector<transform*> bone_transforms_;
     std::vector<float> morph_weights_;
 };
 

@@ -62,10 +62,12 @@ public:
     std::size_t bone_count(skeleton_handle s) const noexcept { return s->bone_count(); }
     node_handle bone_node(skeleton_handle s, std::size_t i) const noexcept { return &s->bone_node(i); }
     /// A bone's pose is its node's local transform.
-    transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->bone_node(i).local_transform(); }
-    /// Touches only bone i's node, so different skeletons can be posed concurrently.
+    transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->bone_transform(i); }
+    /// Touches only bone i's transform, so different skeletons can be posed concurrently.
+    /// Goes straight to the transform slot, not through the node (docs/scene_adapter.md,
+    /// "Memory layout").
     void set_bone_pose(skeleton_handle s, std::size_t i, const transform& t) const noexcept {
-        s->bone_node(i).set_local_transform(t);
+        s->bone_transform(i) = t;
     }
 
     // --- variant attributes ----------------------------------------------------------------

@@ -3,6 +3,7 @@
 
 #include <anim/core/config.hpp>
 #include <anim/core/type_list.hpp>
+#include <anim/scene/detail/transform_storage.hpp>
 #include <anim/scene/scene_fwd.hpp>
 #include <anim/scene/scene_node.hpp>
 
@@ -55,6 +56,8 @@ private:
     std::uint64_t structure_version_ = 0;
     std::uint64_t last_node_id_ = 0;
     std::unordered_map<const node_type*, std::uint64_t> live_nodes_;
+    // Every node's local transform, in creation order (docs/scene_adapter.md, "Memory layout").
+    detail::transform_storage transforms_;
     // Declared last so that the tree dies while the scene's members still exist.
     std::unique_ptr<node_type> root_;
 };

@@ -98,17 +98,19 @@ public:
 
     // --- transform -----------------------------------------------------------------------
 
-    const glm::vec3& position() const noexcept { return local_.position; }
-    void set_position(const glm::vec3& p) noexcept { local_.position = p; }
-    const glm::quat& rotation() const noexcept { return local_.rotation; }
-    void set_rotation(const glm::quat& q) noexcept { local_.rotation = q; }
-    const glm::vec3& scale() const noexcept { return local_.scale; }
-    void set_scale(const glm::vec3& s) noexcept { local_.scale = s; }
-    const transform& local_transform() const noexcept { return local_; }
-    void set_local_transform(const transform& t) noexcept { local_ = t; }
+    // The transform lives in the scene's contiguous storage, not in the node
+    // (docs/scene_adapter.md, "Memory layout"); references stay valid until the node dies.
+    const glm::vec3& position() const noexcept { return local_->position; }
+    void set_position(const glm::vec3& p) noexcept { local_->position = p; }
+    const glm::quat& rotation() const noexcept { return local_->rotation; }
+    void set_rotation(const glm::quat& q) noexcept { local_->rotation = q; }
+    const glm::vec3& scale() const noexcept { return local_->scale; }
+    void set_scale(const glm::vec3& s) noexcept { local_->scale = s; }
+    const transform& local_transform() const noexcept { return *local_; }
+    void set_local_transform(const transform& t) noexcept { *local_ = t; }
 
     /// T * R * S of this node.
-    glm::mat4 local_matrix() const noexcept { return detail::to_matrix(local_); }
+    glm::mat4 local_matrix() const noexcept { return detail::to_matrix(*local_); }
     /// Product of the local matrices from the root down to this node.
     glm::mat4 world_matrix() const noexcept {
         glm::mat4 m = local_matrix();
@@ -118,8 +120,8 @@ public:
     /// World position, rotation and scale composed component-wise; equals world_matrix()
     /// whenever no ancestor combines a non-uniform scale with a rotated child (shear).
     transform world_transform() const noexcept {
-        transform t = local_;
-        for (const basic_scene_node* p = parent_; p; p = p->parent_) t = detail::compose(p->local_, t);
+        transform t = *local_;
+        for (const basic_scene_node* p = parent_; p; p = p->parent_) t = detail::compose(*p->local_, t);
         return t;
     }
 
@@ -195,8 +197,7 @@ private:
     friend class basic_animated_model<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
 
-    basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name)
-        : scene_(&scene), parent_(parent), name_(std::move(name)) {}
+    basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name);
 
     void bump_structure() noexcept { ++scene_->structure_version_; }
 
@@ -219,7 +220,7 @@ private:
     scene_type* scene_;
     basic_scene_node* parent_;
     std::string name_;
-    transform local_;
+    transform* local_;  // a slot of scene_->transforms_, released by the destructor
     std::vector<std::unique_ptr<basic_scene_node>> children_;
     detail::named_values<value_type> variables_;
     std::vector<std::unique_ptr<component_type>> components_;
@@ -229,7 +230,15 @@ private:
 // The calls that do work are defined out of the class body, so that separate compilation
 // leaves them to the implementation unit (docs/build_modes.md).
 template <class ValueTypes>
-basic_scene_node<ValueTypes>::~basic_scene_node() = default;
+basic_scene_node<ValueTypes>::basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name)
+    : scene_(&scene), parent_(parent), name_(std::move(name)), local_(scene.transforms_.acquire()) {}
+
+template <class ValueTypes>
+basic_scene_node<ValueTypes>::~basic_scene_node() {
+    // The scene's storage outlives the tree (scene.hpp declares it before the root). Nothing
+    // the members' destructors run reads this node's transform.
+    scene_->transforms_.release(local_);
+}
 
 template <class ValueTypes>
 void basic_scene_node<ValueTypes>::set_name(std::string name) {
