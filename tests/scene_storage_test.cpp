@@ -84,9 +84,9 @@ TEST_SUITE("scene storage") {
         const anim::transform& ref = first.local_transform();
         const glm::vec3& position = first.position();
 
-        // 1,000 more nodes: four more blocks.
+        // 3,000 more nodes: three more blocks.
         std::vector<anim::scene_node*> nodes;
-        for (int i = 0; i < 1000; ++i) {
+        for (int i = 0; i < 3000; ++i) {
             nodes.push_back(&scene.root().create_child("n" + std::to_string(i)));
             nodes.back()->set_local_transform(numbered(static_cast<float>(i)));
         }
@@ -94,7 +94,7 @@ TEST_SUITE("scene storage") {
         CHECK(&position == &first.position());
         CHECK(ref.position == glm::vec3(7.0f, 14.0f, -7.0f));
         CHECK(ref.scale == glm::vec3(8.0f, 1.0f, 0.5f));
-        for (int i = 0; i < 1000; ++i) {
+        for (int i = 0; i < 3000; ++i) {
             const float f = static_cast<float>(i);
             CHECK(nodes[static_cast<std::size_t>(i)]->position() == glm::vec3(f, 2.0f * f, -f));
             CHECK(nodes[static_cast<std::size_t>(i)]->scale() == glm::vec3(f + 1.0f, 1.0f, 0.5f));
@@ -206,12 +206,71 @@ TEST_SUITE("scene storage") {
         CHECK(adapter.bone_pose(&model, 0) == numbered(6.0f));
     }
 
+    TEST_CASE("scene storage: bone writes are right whether or not the bones' transforms lie in a row") {
+        anim::scene scene;                                             // slot 0: root
+        anim::scene_node& actor = scene.root().create_child("actor");  // slot 1
+        // Filler so that the chain below straddles the first block's end: slots 2 .. 1019.
+        for (std::size_t i = 2; i < anim::detail::transform_storage::block_size - 4; ++i)
+            (void)scene.root().create_child("filler");
+        std::vector<anim::scene_node*> chain;  // slots 1020 .. 1023, then the second block
+        anim::scene_node* parent = &actor;
+        for (int j = 0; j < 8; ++j) chain.push_back(parent = &parent->create_child("c" + std::to_string(j)));
+        CHECK(&chain[3]->local_transform() == &chain[0]->local_transform() + 3);
+        CHECK(&chain[4]->local_transform() != &chain[3]->local_transform() + 1);
+
+        anim::embedded_adapter adapter(scene);
+        const auto write_all = [&](anim::animated_model& m, float base) {
+            for (std::size_t i = 0; i < m.bone_count(); ++i)
+                adapter.set_bone_pose(&m, i, numbered(base + static_cast<float>(i)));
+        };
+
+        // Bones in a row (chain 4..7, all in the second block).
+        anim::animated_model& model = actor.add_animated_model();
+        for (std::size_t j = 4; j < 8; ++j) model.add_bone(*chain[j]);
+        write_all(model, 10.0f);
+        for (std::size_t j = 4; j < 8; ++j)
+            CHECK(chain[j]->local_transform() == numbered(6.0f + static_cast<float>(j)));
+
+        // Across the block boundary (chain 0..7).
+        model.set_bones({chain.begin(), chain.end()});
+        write_all(model, 20.0f);
+        for (std::size_t j = 0; j < 8; ++j)
+            CHECK(chain[j]->local_transform() == numbered(20.0f + static_cast<float>(j)));
+
+        // In a row again (chain 0..3), then one bone out of order appended (chain 2).
+        model.set_bones({chain[0], chain[1], chain[2], chain[3]});
+        write_all(model, 30.0f);
+        for (std::size_t j = 0; j < 4; ++j)
+            CHECK(chain[j]->local_transform() == numbered(30.0f + static_cast<float>(j)));
+        CHECK(chain[4]->local_transform() == numbered(24.0f));
+        CHECK(model.add_bone(*chain[6]) == 4);
+        write_all(model, 40.0f);
+        for (std::size_t j = 0; j < 4; ++j)
+            CHECK(chain[j]->local_transform() == numbered(40.0f + static_cast<float>(j)));
+        CHECK(chain[5]->local_transform() == numbered(25.0f));
+        CHECK(chain[6]->local_transform() == numbered(44.0f));
+
+        // Reverse order.
+        model.set_bones({chain[3], chain[2], chain[1], chain[0]});
+        write_all(model, 50.0f);
+        for (std::size_t j = 0; j < 4; ++j)
+            CHECK(chain[j]->local_transform() == numbered(53.0f - static_cast<float>(j)));
+
+        // Removing bone chain 2 (with its subtree 3..7) leaves bones chain 0 and 1.
+        model.set_bones({chain[0], chain[1], chain[2]});
+        REQUIRE(chain[1]->remove_child(*chain[2]));
+        REQUIRE(model.bone_count() == 2);
+        write_all(model, 60.0f);
+        CHECK(chain[0]->local_transform() == numbered(60.0f));
+        CHECK(chain[1]->local_transform() == numbered(61.0f));
+    }
+
     TEST_CASE("scene storage: a scene with removed and live nodes over several blocks is destroyed cleanly") {
         // Run under AddressSanitizer by scripts/test.sh: every slot is released into storage
         // that is still alive, and each block is freed once.
         auto scene = std::make_unique<anim::scene>("root");
         std::vector<anim::scene_node*> actors;
-        for (int i = 0; i < 20; ++i) {
+        for (int i = 0; i < 40; ++i) {
             anim::scene_node& actor = scene->root().create_child("actor" + std::to_string(i));
             anim::animated_model& model = actor.add_animated_model();
             anim::scene_node* parent = &actor;
@@ -222,7 +281,7 @@ TEST_SUITE("scene storage") {
             actors.push_back(&actor);
         }
         for (std::size_t i = 0; i < actors.size(); i += 3) REQUIRE(scene->root().remove_child(*actors[i]));
-        CHECK(scene->root().child_count() == 13);  // 20 minus actors 0, 3, 6, 9, 12, 15, 18
+        CHECK(scene->root().child_count() == 26);  // 40 minus actors 0, 3, ..., 39 (14 of them)
         CHECK(actors[1]->animated_model_component()->bone_count() == 30);
         scene.reset();
         CHECK(scene == nullptr);

@@ -33,6 +33,10 @@ public:
         assert(&bone.scene() == &this->node().scene() && "bones must be nodes of the model's scene");
         bones_.push_back(&bone);
         bone_transforms_.push_back(bone.local_);
+        if (bones_.size() == 1)
+            bone_run_ = bone.local_;
+        else if (bone_run_ && bone.local_ != bone_run_ + (bones_.size() - 1))
+            bone_run_ = nullptr;
         this->node().bump_structure();
         return bones_.size() - 1;
     }
@@ -40,8 +44,7 @@ public:
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
-        bone_transforms_.resize(bones_.size());
-        for (std::size_t i = 0; i < bones_.size(); ++i) bone_transforms_[i] = bones_[i]->local_;
+        refresh_bone_transforms();
         this->node().bump_structure();
     }
     std::size_t bone_count() const noexcept { return bones_.size(); }
@@ -79,20 +82,34 @@ private:
         const auto before = bones_.size();
         std::erase_if(bones_, [&](const node_type* b) { return std::binary_search(dying.begin(), dying.end(), b); });
         if (bones_.size() == before) return false;
-        bone_transforms_.resize(bones_.size());
-        for (std::size_t i = 0; i < bones_.size(); ++i) bone_transforms_[i] = bones_[i]->local_;
+        refresh_bone_transforms();
         return true;
     }
 
-    /// Bone i's local transform, written without touching its node object (the adapter's
-    /// per-frame write, docs/scene_adapter.md "Memory layout"). Precondition: i < bone_count().
-    transform& bone_transform(std::size_t i) noexcept { return *bone_transforms_[i]; }
+    /// Bone i's local transform, reached without touching its node object: the adapter's
+    /// per-frame write (docs/scene_adapter.md, "Memory layout"). Precondition: i < bone_count().
+    transform& bone_transform(std::size_t i) noexcept { return bone_run_ ? bone_run_[i] : *bone_transforms_[i]; }
+
+    void refresh_bone_transforms();
 
     std::vector<node_type*> bones_;
     // bones_[i]->local_, kept in step with bones_: a node's slot never moves while it lives.
     std::vector<transform*> bone_transforms_;
+    // &bone 0's transform when bone i's transform is at bone_run_ + i for every i (bones
+    // created in a row, in bone order), else null: then a pose write reads no pointer array.
+    transform* bone_run_ = nullptr;
     std::vector<float> morph_weights_;
 };
+
+template <class ValueTypes>
+void basic_animated_model<ValueTypes>::refresh_bone_transforms() {
+    bone_transforms_.resize(bones_.size());
+    bone_run_ = bones_.empty() ? nullptr : bones_.front()->local_;
+    for (std::size_t i = 0; i < bones_.size(); ++i) {
+        bone_transforms_[i] = bones_[i]->local_;
+        if (bone_run_ && bone_transforms_[i] != bone_run_ + i) bone_run_ = nullptr;
+    }
+}
 
 using animated_model = basic_animated_model<>;
 

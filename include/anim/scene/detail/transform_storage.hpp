@@ -20,9 +20,11 @@ namespace anim::detail {
 /// release) and are reused first.
 class transform_storage {
 public:
-    /// 256 transforms of 40 bytes: 10 KiB blocks, small enough not to waste much for a small
-    /// scene, large enough that a 67-joint skeleton rarely straddles two blocks.
-    static constexpr std::size_t block_size = 256;
+    /// 1,024 transforms of 40 bytes: 40 KiB blocks. Few enough bytes for a small scene to
+    /// waste; enough slots that a skeleton's joints rarely straddle two blocks (a 68-node
+    /// character does in about 1 case of 15), which would cost its bone writes a pointer array
+    /// (animated_model.hpp).
+    static constexpr std::size_t block_size = 1024;
 
     transform_storage() = default;
     transform_storage(const transform_storage&) = delete;
