@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (59 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (60 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -3844,6 +3844,11 @@ public:
     std::size_t add_bone(node_type& bone) {
         assert(&bone.scene() == &this->node().scene() && "bones must be nodes of the model's scene");
         bones_.push_back(&bone);
+        bone_transforms_.push_back(bone.local_);
+        if (bones_.size() == 1)
+            bone_run_ = bone.local_;
+        else if (bone_run_ && bone.local_ != bone_run_ + (bones_.size() - 1))
+            bone_run_ = nullptr;
         this->node().bump_structure();
         return bones_.size() - 1;
     }
@@ -3851,6 +3856,7 @@ public:
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
+        refresh_bone_transforms();
         this->node().bump_structure();
     }
     std::size_t bone_count() const noexcept { return bones_.size(); }
@@ -3887,12 +3893,35 @@ private:
     bool forget_bones(const std::vector<const node_type*>& dying) {
         const auto before = bones_.size();
         std::erase_if(bones_, [&](const node_type* b) { return std::binary_search(dying.begin(), dying.end(), b); });
-        return bones_.size() != before;
+        if (bones_.size() == before) return false;
+        refresh_bone_transforms();
+        return true;
     }
 
+    /// Bone i's local transform, reached without touching its node object: the adapter's
+    /// per-frame write (docs/scene_adapter.md, "Memory layout"). Precondition: i < bone_count().
+    transform& bone_transform(std::size_t i) noexcept { return bone_run_ ? bone_run_[i] : *bone_transforms_[i]; }
+
+    void refresh_bone_transforms();
+
     std::vector<node_type*> bones_;
+    // bones_[i]->local_, kept in step with bones_: a node's slot never moves while it lives.
+    std::vector<transform*> bone_transforms_;
+    // &bone 0's transform when bone i's transform is at bone_run_ + i for every i (bones
+    // created in a row, in bone order), else null: then a pose write reads no pointer array.
+    transform* bone_run_ = nullptr;
     std::vector<float> morph_weights_;
 };
+
+template <class ValueTypes>
+void basic_animated_model<ValueTypes>::refresh_bone_transforms() {
+    bone_transforms_.resize(bones_.size());
+    bone_run_ = bones_.empty() ? nullptr : bones_.front()->local_;
+    for (std::size_t i = 0; i < bones_.size(); ++i) {
+        bone_transforms_[i] = bones_[i]->local_;
+        if (bone_run_ && bone_transforms_[i] != bone_run_ + i) bone_run_ = nullptr;
+    }
+}
 
 using animated_model = basic_animated_model<>;
 
@@ -4107,17 +4136,19 @@ public:
 
     // --- transform -----------------------------------------------------------------------
 
-    const glm::vec3& position() const noexcept { return local_.position; }
-    void set_position(const glm::vec3& p) noexcept { local_.position = p; }
-    const glm::quat& rotation() const noexcept { return local_.rotation; }
-    void set_rotation(const glm::quat& q) noexcept { local_.rotation = q; }
-    const glm::vec3& scale() const noexcept { return local_.scale; }
-    void set_scale(const glm::vec3& s) noexcept { local_.scale = s; }
-    const transform& local_transform() const noexcept { return local_; }
-    void set_local_transform(const transform& t) noexcept { local_ = t; }
+    // The transform lives in the scene's contiguous storage, not in the node
+    // (docs/scene_adapter.md, "Memory layout"); references stay valid until the node dies.
+    const glm::vec3& position() const noexcept { return local_->position; }
+    void set_position(const glm::vec3& p) noexcept { local_->position = p; }
+    const glm::quat& rotation() const noexcept { return local_->rotation; }
+    void set_rotation(const glm::quat& q) noexcept { local_->rotation = q; }
+    const glm::vec3& scale() const noexcept { return local_->scale; }
+    void set_scale(const glm::vec3& s) noexcept { local_->scale = s; }
+    const transform& local_transform() const noexcept { return *local_; }
+    void set_local_transform(const transform& t) noexcept { *local_ = t; }
 
     /// T * R * S of this node.
-    glm::mat4 local_matrix() const noexcept { return detail::to_matrix(local_); }
+    glm::mat4 local_matrix() const noexcept { return detail::to_matrix(*local_); }
     /// Product of the local matrices from the root down to this node.
     glm::mat4 world_matrix() const noexcept {
         glm::mat4 m = local_matrix();
@@ -4127,8 +4158,8 @@ public:
     /// World position, rotation and scale composed component-wise; equals world_matrix()
     /// whenever no ancestor combines a non-uniform scale with a rotated child (shear).
     transform world_transform() const noexcept {
-        transform t = local_;
-        for (const basic_scene_node* p = parent_; p; p = p->parent_) t = detail::compose(p->local_, t);
+        transform t = *local_;
+        for (const basic_scene_node* p = parent_; p; p = p->parent_) t = detail::compose(*p->local_, t);
         return t;
     }
 
@@ -4204,8 +4235,7 @@ private:
     friend class basic_animated_model<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
 
-    basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name)
-        : scene_(&scene), parent_(parent), name_(std::move(name)) {}
+    basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name);
 
     void bump_structure() noexcept { ++scene_->structure_version_; }
 
@@ -4228,7 +4258,7 @@ private:
     scene_type* scene_;
     basic_scene_node* parent_;
     std::string name_;
-    transform local_;
+    transform* local_;  // a slot of scene_->transforms_, released by the destructor
     std::vector<std::unique_ptr<basic_scene_node>> children_;
     detail::named_values<value_type> variables_;
     std::vector<std::unique_ptr<component_type>> components_;
@@ -4238,7 +4268,15 @@ private:
 // The calls that do work are defined out of the class body, so that separate compilation
 // leaves them to the implementation unit (docs/build_modes.md).
 template <class ValueTypes>
-basic_scene_node<ValueTypes>::~basic_scene_node() = default;
+basic_scene_node<ValueTypes>::basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name)
+    : scene_(&scene), parent_(parent), name_(std::move(name)), local_(scene.transforms_.acquire()) {}
+
+template <class ValueTypes>
+basic_scene_node<ValueTypes>::~basic_scene_node() {
+    // The scene's storage outlives the tree (scene.hpp declares it before the root). Nothing
+    // the members' destructors run reads this node's transform.
+    scene_->transforms_.release(local_);
+}
 
 template <class ValueTypes>
 void basic_scene_node<ValueTypes>::set_name(std::string name) {
@@ -4300,6 +4338,88 @@ using scene_node = basic_scene_node<>;
 // ---- begin anim/scene/scene.hpp ----
 // The embedded scene: owns the node tree and counts structure changes.
 
+// ---- begin anim/scene/detail/transform_storage.hpp ----
+// Where an embedded scene keeps its nodes' local transforms: contiguous blocks owned by the
+// scene, handed out in creation order (docs/scene_adapter.md, "Memory layout").
+
+
+#include <cstddef>
+#include <memory>
+#include <new>
+#include <type_traits>
+#include <vector>
+
+namespace anim::detail {
+
+/// Fixed-size blocks of transform slots. A slot never moves while it is in use, so a node
+/// can hand out `const transform&` to its own slot. Fresh slots are taken in order from the
+/// last block, so nodes created one after another (a character's joints) get adjacent
+/// transforms and a frame that writes them streams through memory instead of visiting one
+/// heap object per node. Released slots go on an intrusive free list (no allocation on
+/// release) and are reused first.
+class transform_storage {
+public:
+    /// 1,024 transforms of 40 bytes: 40 KiB blocks. Few enough bytes for a small scene to
+    /// waste; enough slots that a skeleton's joints rarely straddle two blocks (a 68-node
+    /// character does in about 1 case of 15), which would cost its bone writes a pointer array
+    /// (animated_model.hpp).
+    static constexpr std::size_t block_size = 1024;
+
+    transform_storage() = default;
+    transform_storage(const transform_storage&) = delete;
+    transform_storage& operator=(const transform_storage&) = delete;
+
+    /// A slot holding the identity transform.
+    transform* acquire();
+    /// Gives `t` (from acquire(), not released since) back for reuse.
+    void release(transform* t) noexcept;
+
+    /// Slots in use.
+    std::size_t size() const noexcept { return in_use_; }
+    /// Slots allocated (in use or free).
+    std::size_t capacity() const noexcept { return blocks_.size() * block_size; }
+
+private:
+    // A free slot holds the link to the next free slot instead of a transform. transform is
+    // trivially destructible, so switching the active member needs no destructor call.
+    union slot {
+        transform value;
+        slot* next_free;
+        slot() noexcept : next_free(nullptr) {}
+    };
+    static_assert(std::is_trivially_destructible_v<transform>);
+
+    std::vector<std::unique_ptr<slot[]>> blocks_;
+    std::size_t used_in_last_block_ = block_size;  // no block yet: the next acquire allocates
+    slot* free_ = nullptr;
+    std::size_t in_use_ = 0;
+};
+
+inline transform* transform_storage::acquire() {
+    slot* s = free_;
+    if (s) {
+        free_ = s->next_free;
+    } else {
+        if (used_in_last_block_ == block_size) {
+            blocks_.push_back(std::unique_ptr<slot[]>(new slot[block_size]));
+            used_in_last_block_ = 0;
+        }
+        s = &blocks_.back()[used_in_last_block_++];
+    }
+    ++in_use_;
+    return ::new (static_cast<void*>(&s->value)) transform{};
+}
+
+inline void transform_storage::release(transform* t) noexcept {
+    // value is the union's first member, so the slot starts where the transform does.
+    slot* s = reinterpret_cast<slot*>(t);
+    s->next_free = free_;
+    free_ = s;
+    --in_use_;
+}
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/transform_storage.hpp ----
 
 #include <cstdint>
 #include <memory>
@@ -4350,6 +4470,8 @@ private:
     std::uint64_t structure_version_ = 0;
     std::uint64_t last_node_id_ = 0;
     std::unordered_map<const node_type*, std::uint64_t> live_nodes_;
+    // Every node's local transform, in creation order (docs/scene_adapter.md, "Memory layout").
+    detail::transform_storage transforms_;
     // Declared last so that the tree dies while the scene's members still exist.
     std::unique_ptr<node_type> root_;
 };
@@ -4505,10 +4627,12 @@ public:
     std::size_t bone_count(skeleton_handle s) const noexcept { return s->bone_count(); }
     node_handle bone_node(skeleton_handle s, std::size_t i) const noexcept { return &s->bone_node(i); }
     /// A bone's pose is its node's local transform.
-    transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->bone_node(i).local_transform(); }
-    /// Touches only bone i's node, so different skeletons can be posed concurrently.
+    transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->bone_transform(i); }
+    /// Touches only bone i's transform, so different skeletons can be posed concurrently.
+    /// Goes straight to the transform slot, not through the node (docs/scene_adapter.md,
+    /// "Memory layout").
     void set_bone_pose(skeleton_handle s, std::size_t i, const transform& t) const noexcept {
-        s->bone_node(i).set_local_transform(t);
+        s->bone_transform(i) = t;
     }
 
     // --- variant attributes ----------------------------------------------------------------
