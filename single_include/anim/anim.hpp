@@ -4504,9 +4504,10 @@ ANIM_DEFAULT_INSTANTIATION class basic_scene_node<default_value_types>;
 // attributes; the animated model component adds a skeleton (bones are scene nodes) and morph
 // weights. basic_embedded_adapter (embedded_adapter.hpp) connects it to the controller.
 //
-// Addresses are stable: nodes, components, variables and attributes are never moved once
-// created, so the adapter resolves a track once to a pointer and writes through it every
-// frame. Anything that can invalidate such a pointer or change what a path resolves to bumps
+// Addresses are stable: nodes, their transforms, components, variables and attributes are
+// never moved once created, so the adapter resolves a track once to a pointer and writes
+// through it every frame. The transforms live in per-scene blocks in creation order rather
+// than in the nodes (docs/scene_adapter.md, "Memory layout"). Anything that can invalidate such a pointer or change what a path resolves to bumps
 // scene::structure_version(), which tells the controller to re-resolve.
 //
 // World transforms are computed on demand from the parent chain rather than cached, so
