@@ -18,6 +18,13 @@ namespace {
 
 using storage = anim::detail::transform_storage;
 
+// Built by appending: g++ 12 reports a false -Wrestrict on "text" + std::to_string at -O2.
+std::string name(const char* prefix, int i) {
+    std::string text(prefix);
+    text.append(std::to_string(i));
+    return text;
+}
+
 anim::transform numbered(float i) {
     anim::transform t;
     t.position = {i, 2.0f * i, -i};
@@ -68,7 +75,7 @@ TEST_SUITE("scene storage") {
         std::vector<anim::scene_node*> joints;
         anim::scene_node* parent = &actor;
         for (int j = 0; j < 67; ++j) {
-            joints.push_back(&parent->create_child("joint" + std::to_string(j)));
+            joints.push_back(&parent->create_child(name("joint", j)));
             parent = joints.back();
         }
         // Root and actor take the first two slots of the first block, so all 67 fit in it.
@@ -87,7 +94,7 @@ TEST_SUITE("scene storage") {
         // 3,000 more nodes: three more blocks.
         std::vector<anim::scene_node*> nodes;
         for (int i = 0; i < 3000; ++i) {
-            nodes.push_back(&scene.root().create_child("n" + std::to_string(i)));
+            nodes.push_back(&scene.root().create_child(name("n", i)));
             nodes.back()->set_local_transform(numbered(static_cast<float>(i)));
         }
         CHECK(&ref == &first.local_transform());
@@ -134,7 +141,7 @@ TEST_SUITE("scene storage") {
         std::vector<const anim::transform*> doomed_slots{&doomed.local_transform()};
         anim::scene_node* parent = &doomed;
         for (int j = 0; j < 10; ++j) {
-            parent = &parent->create_child("j" + std::to_string(j));
+            parent = &parent->create_child(name("j", j));
             parent->set_position({static_cast<float>(j), 0.0f, 0.0f});
             doomed_slots.push_back(&parent->local_transform());
         }
@@ -150,7 +157,7 @@ TEST_SUITE("scene storage") {
         // the twelfth gets the slot after "after".
         std::vector<const anim::transform*> reused;
         for (int i = 0; i < 11; ++i) {
-            const anim::scene_node& n = scene.root().create_child("new" + std::to_string(i));
+            const anim::scene_node& n = scene.root().create_child(name("new", i));
             CHECK(n.local_transform() == anim::transform{});
             reused.push_back(&n.local_transform());
         }
@@ -214,7 +221,7 @@ TEST_SUITE("scene storage") {
             (void)scene.root().create_child("filler");
         std::vector<anim::scene_node*> chain;  // slots 1020 .. 1023, then the second block
         anim::scene_node* parent = &actor;
-        for (int j = 0; j < 8; ++j) chain.push_back(parent = &parent->create_child("c" + std::to_string(j)));
+        for (int j = 0; j < 8; ++j) chain.push_back(parent = &parent->create_child(name("c", j)));
         CHECK(&chain[3]->local_transform() == &chain[0]->local_transform() + 3);
         CHECK(&chain[4]->local_transform() != &chain[3]->local_transform() + 1);
 
@@ -271,7 +278,7 @@ TEST_SUITE("scene storage") {
         auto scene = std::make_unique<anim::scene>("root");
         std::vector<anim::scene_node*> actors;
         for (int i = 0; i < 40; ++i) {
-            anim::scene_node& actor = scene->root().create_child("actor" + std::to_string(i));
+            anim::scene_node& actor = scene->root().create_child(name("actor", i));
             anim::animated_model& model = actor.add_animated_model();
             anim::scene_node* parent = &actor;
             for (int j = 0; j < 30; ++j) {
