@@ -4507,8 +4507,9 @@ ANIM_DEFAULT_INSTANTIATION class basic_scene_node<default_value_types>;
 // Addresses are stable: nodes, their transforms, components, variables and attributes are
 // never moved once created, so the adapter resolves a track once to a pointer and writes
 // through it every frame. The transforms live in per-scene blocks in creation order rather
-// than in the nodes (docs/scene_adapter.md, "Memory layout"). Anything that can invalidate such a pointer or change what a path resolves to bumps
-// scene::structure_version(), which tells the controller to re-resolve.
+// than in the nodes (docs/scene_adapter.md, "Memory layout"). Anything that can invalidate
+// such a pointer or change what a path resolves to bumps scene::structure_version(), which
+// tells the controller to re-resolve.
 //
 // World transforms are computed on demand from the parent chain rather than cached, so
 // writing the local transforms of different nodes from different threads is race-free (bone
