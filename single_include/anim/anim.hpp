@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (60 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (61 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
