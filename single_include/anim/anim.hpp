@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (59 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (61 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1989,14 +1989,161 @@ void for_each_crossed(std::span<const trigger<Payload>> triggers, float from, fl
 // ---- begin anim/resource/variant_track.hpp ----
 // Variant track: keys {time, value} whose values all share one type from a compile-time list.
 // Values live in one contiguous std::vector<T> inside a std::variant of vectors, so a track
-// costs one allocation per array and sampling never converts types.
+// costs one allocation per array and sampling never converts types. The work that depends on
+// the value type (sampling, blending, reading keys) goes through a small table of functions
+// per type, made where a track of that type is created: a unit that never creates a string
+// track never compiles string sampling (docs/benchmarks.md, "Compile time"). For the same
+// reason the key arrays are not a std::variant of vectors: they live in raw storage that the
+// table creates, copies and destroys, so destroying an animation does not compile the
+// destruction of 13 kinds of vector either.
 
+// ---- begin anim/resource/variant_blend.hpp ----
+// Blending one sampled variant-track value into the slot of its target: the step every
+// variant track takes per frame, written once for one value type. Variant tracks call it
+// through their per-type operations (resource/variant_track.hpp), so a unit compiles it only
+// for the value types whose tracks it creates (docs/benchmarks.md, "Compile time").
+
+// ---- begin anim/policies/blending.hpp ----
+// Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
+// The default defers to value_traits<T>, the customisation point for user types.
+
+// ---- begin anim/policies/channel_tag.hpp ----
+// Which channel a blending policy is combining: position and scale are both glm::vec3, so the
+// policy receives one of these tags as its last argument and may treat them differently
+// (docs/controller.md, "Policies").
+
+namespace anim {
+
+struct position_tag {};  ///< a transform track's position
+struct rotation_tag {};  ///< a transform track's rotation
+struct scale_tag {};     ///< a transform track's scale
+struct variant_tag {};   ///< a variant track's value (any type of the value type list)
+
+}  // namespace anim
+// ---- end anim/policies/channel_tag.hpp ----
+
+#include <type_traits>
+
+namespace anim {
+
+/// Every function takes the channel's tag (channel_tag.hpp) last; the defaults treat all
+/// channels alike.
+struct default_blending {
+    /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
+    /// weight is positive, like step tracks.
+    template <class T, class Channel>
+    ANIM_INLINE static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
+        if (weight >= 1.0f || step || !value_traits<T>::interpolable)
+            current = sample;
+        else
+            current = value_traits<T>::lerp(current, sample, weight);
+    }
+
+    /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
+    /// addition (bool, string) are left unchanged.
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
+        if constexpr (value_traits<T>::additive)
+            current = value_traits<T>::add_difference(current, sample, reference, weight);
+    }
+};
+
+/// default_blending with exact slerp for rotations (the default uses fast_slerp, see
+/// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
+/// anim::exact_rotation_blending; };`
+struct exact_rotation_blending : default_blending {
+    template <class T, class Channel>
+    static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
+        if constexpr (std::is_same_v<T, glm::quat>) {
+            if (weight >= 1.0f || step)
+                current = sample;
+            else
+                current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
+        } else {
+            default_blending::lerp(current, sample, weight, step, c);
+        }
+    }
+    template <class T, class Channel>
+    static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
+        if constexpr (std::is_same_v<T, glm::quat>)
+            current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
+        else
+            default_blending::add(current, sample, reference, weight, c);
+    }
+};
+
+}  // namespace anim
+// ---- end anim/policies/blending.hpp ----
+
+#include <type_traits>
+#include <variant>
+
+namespace anim::detail {
+
+/// One variant target's value being accumulated this pass.
+template <class Value>
+struct variant_slot {
+    Value value;
+    Value scratch;  ///< the sampled value; kept across frames so strings keep their storage
+    /// value_traits<T>::finite for the type `value` holds, set by the track that wrote it.
+    bool (*finite)(const Value&) = nullptr;
+    bool written = false;
+    bool reported = false;  ///< a non-finite result was reported already
+};
+
+/// value_traits<T>::finite of a variant that holds a T.
+template <class T, class Value>
+bool variant_value_finite(const Value& v) {
+    return value_traits<T>::finite(*std::get_if<T>(&v));
+}
+
+/// The blending policies whose variant blending the tracks' per-type operations carry
+/// (index into them); -1 for any other policy, which the controller dispatches itself.
+template <class Blending>
+inline constexpr int builtin_blending_index = -1;
+template <>
+inline constexpr int builtin_blending_index<default_blending> = 0;
+template <>
+inline constexpr int builtin_blending_index<exact_rotation_blending> = 1;
+inline constexpr int builtin_blending_count = 2;
+
+/// Blends `sampled` into the slot: the pass's first writer (or a writer of another type)
+/// copies, later ones blend with the policy's lerp; additive tracks add sample - reference
+/// to what an earlier track wrote. `reference` is the track's first key (unused for bool).
+template <class Blending, class T, class Value>
+void blend_variant_value(variant_slot<Value>& t, const T& sampled, const T* reference, float weight, bool additive,
+                         bool step) {
+    T* value = std::get_if<T>(&t.value);
+    if (additive) {
+        if (t.written && value) {
+            if constexpr (std::is_same_v<T, bool>)
+                (void)reference;  // bool has no difference to add
+            else
+                Blending::add(*value, sampled, *reference, weight, variant_tag{});
+        }
+    } else if (!t.written || !value) {
+        if (value)
+            *value = sampled;
+        else
+            t.value.template emplace<T>(sampled);
+        t.finite = &variant_value_finite<T, Value>;
+        t.written = true;
+    } else {
+        Blending::lerp(*value, sampled, weight, step, variant_tag{});
+    }
+}
+
+}  // namespace anim::detail
+// ---- end anim/resource/variant_blend.hpp ----
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -2007,6 +2154,8 @@ class basic_variant_track;
 
 template <class... Ts>
 class basic_variant_track<type_list<Ts...>> {
+    struct ops_type;  // the operations of one value type (below)
+
 public:
     using value_types = type_list<Ts...>;
     using value_type = std::variant<Ts...>;
@@ -2014,28 +2163,58 @@ public:
     template <class T>
     static constexpr bool holds_type = value_types::template contains<T>;
 
-    /// Creates a track whose keys have the type at `type_index` in the list.
+    /// Creates a track whose keys have the type at `type_index` in the list (every type's
+    /// operations are compiled where this is used; prefer the typed constructor).
     basic_variant_track(std::string name, std::size_t type_index, interpolation mode = interpolation::linear)
-        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode) {
-        emplace_storage(type_index);
+        : basic_variant_track(std::move(name), value_kind::at(type_index), mode) {}
+
+    /// One type of the list, as a run-time value that carries the type's operations:
+    /// value_kind::of<T>() compiles only T's, value_kind::at(index) every type's.
+    class value_kind {
+    public:
+        template <class T>
+        requires holds_type<T>
+        static value_kind of() noexcept { return value_kind(ops_for<T>()); }
+        /// An index past the list gives the first type (a programming error).
+        static value_kind at(std::size_t index) noexcept { return value_kind(ops_at(index)); }
+        std::size_t index() const noexcept { return ops_->index; }
+
+    private:
+        friend basic_variant_track;
+        explicit value_kind(const ops_type* ops) noexcept : ops_(ops) {}
+        const ops_type* ops_;
+    };
+    /// Creates a track whose keys have the type `kind` names.
+    basic_variant_track(std::string name, value_kind kind, interpolation mode = interpolation::linear)
+        : name_(std::move(name)), hash_(hash_name(name_)), mode_(mode), ops_(kind.ops_) {
+        ops_->construct(*this);
     }
+    /// Creates a track whose keys have type T.
+    template <class T>
+    requires holds_type<T> basic_variant_track(std::string name, std::in_place_type_t<T>,
+                                               interpolation mode = interpolation::linear)
+        : basic_variant_track(std::move(name), value_kind::template of<T>(), mode) {}
+
+    basic_variant_track(const basic_variant_track& other);
+    basic_variant_track(basic_variant_track&& other) noexcept;
+    basic_variant_track& operator=(const basic_variant_track& other);
+    basic_variant_track& operator=(basic_variant_track&& other) noexcept;
+    ~basic_variant_track() { ops_->destroy(*this); }
 
     const std::string& name() const noexcept { return name_; }
     name_hash hash() const noexcept { return hash_; }
-    std::size_t type_index() const noexcept { return values_.index(); }
-    const char* type_name() const noexcept { return type_name_of(values_.index()); }
+    std::size_t type_index() const noexcept { return ops_->index; }
+    const char* type_name() const noexcept { return type_name_of(ops_->index); }
     template <class T>
     bool holds() const noexcept {
-        return std::holds_alternative<std::vector<T>>(values_);
+        static_assert(holds_type<T>, "T is not in this track's value type list");
+        return ops_->index == value_types::template index_of<T>;
     }
 
     interpolation mode() const noexcept { return mode_; }
     void set_interpolation(interpolation mode) noexcept { mode_ = mode; }
     /// The mode used after falling back for types that cannot interpolate.
-    interpolation effective_mode() const noexcept {
-        return std::visit([this]<class T>(const std::vector<T>&) { return effective_interpolation<T>(mode_); },
-                          values_);
-    }
+    interpolation effective_mode() const noexcept { return ops_->effective_mode(mode_); }
     float tension() const noexcept { return tension_; }
     status set_tension(float tension) {
         if (!is_finite(tension)) return {errc::non_finite, "variant track '" + name_ + "': tension is not finite"};
@@ -2060,23 +2239,22 @@ public:
     template <class T>
     decltype(auto) values() const noexcept {
         static_assert(holds_type<T>, "T is not in this track's value type list");
-        const auto& v = std::get<std::vector<T>>(values_);
+        if (!holds<T>()) bad_type_access();
+        const auto& v = typed_values<T>();
         if constexpr (std::is_same_v<T, bool>)
             return (v);
         else
             return std::span<const T>(v);
     }
 
-    value_type value(std::size_t i) const {
-        return std::visit([i](const auto& v) { return value_type(v[i]); }, values_);
-    }
+    value_type value(std::size_t i) const { return ops_->value(*this, i); }
 
     /// True once a key was added with tangents (interpolation::cubic uses them).
-    bool has_tangents() const noexcept { return in_tangents_.index() != 0; }
+    bool has_tangents() const noexcept { return has_tangents_; }
     /// Tangents of key `i` (value per second), read-only; a track without tangents gives the
     /// type's zero, which is what cubic sampling uses for it. Precondition: i < size().
-    value_type in_tangent(std::size_t i) const { return tangent_at(in_tangents_, i); }
-    value_type out_tangent(std::size_t i) const { return tangent_at(out_tangents_, i); }
+    value_type in_tangent(std::size_t i) const { return ops_->tangent(*this, in_tangents_, i); }
+    value_type out_tangent(std::size_t i) const { return ops_->tangent(*this, out_tangents_, i); }
 
     /// Adds a key of statically known type; a run-time type mismatch is an error.
     template <class T>
@@ -2110,25 +2288,22 @@ public:
     /// allocation per frame for strings once their capacity suffices).
     void sample(float t, float length, bool looped, frame_hint& hint, value_type& out) const {
         if (times_.empty()) return;
-        const key_segment seg = find_segment(times_, t, length, looped, hint);
-        std::visit(
-            [&]<class T>(const std::vector<T>& values) {
-                T* slot = std::get_if<T>(&out);
-                if (!slot) slot = &out.template emplace<T>();
-                // Copy-assigning a key reuses the slot's storage (strings); building a new
-                // value through sample_typed would allocate every frame.
-                if (seg.first == seg.second || effective_interpolation<T>(mode_) == interpolation::step)
-                    *slot = values[seg.first];
-                else
-                    *slot = sample_typed<T>(values, seg, looped);
-            },
-            values_);
+        ops_->sample(*this, find_segment(times_, t, length, looped, hint), looped, out);
+    }
+
+    /// What the controller calls per frame and track: samples at `t` and blends the value
+    /// into `slot` with the built-in blending policy `blending`
+    /// (detail::builtin_blending_index). Precondition: !empty().
+    void blend_into(int blending, float t, float length, bool looped, frame_hint& hint,
+                    detail::variant_slot<value_type>& slot, float weight, bool additive) const {
+        ops_->blend[blending](*this, find_segment(times_, t, length, looped, hint), looped, slot, weight, additive);
     }
 
     template <class T>
     T sample_as(float t, float length, bool looped, frame_hint& hint) const {
         static_assert(holds_type<T>, "T is not in this track's value type list");
-        const auto& values = std::get<std::vector<T>>(values_);
+        if (!holds<T>()) bad_type_access();
+        const auto& values = typed_values<T>();
         return sample_typed<T>(values, find_segment(times_, t, length, looped, hint), looped);
     }
 
@@ -2146,14 +2321,136 @@ public:
     }
 
 private:
-    value_type tangent_at(const std::variant<std::monostate, std::vector<Ts>...>& tangents, std::size_t i) const {
-        return std::visit(
-            [&]<class T>(const std::vector<T>& values) {
-                if (const auto* t = std::get_if<std::vector<T>>(&tangents)) return value_type(T((*t)[i]));
-                return value_type(zero_of(T(values[i])));
-            },
-            values_);
+    /// Room for one std::vector<T> of the track's type, built and destroyed by ops_.
+    struct vector_storage {
+        alignas(std::max({alignof(std::vector<Ts>)...})) unsigned char bytes[std::max({sizeof(std::vector<Ts>)...})];
+    };
+    using tangent_storage = vector_storage;
+
+    template <class T>
+    static std::vector<T>& as(vector_storage& s) noexcept {
+        return *std::launder(reinterpret_cast<std::vector<T>*>(s.bytes));
     }
+    template <class T>
+    static const std::vector<T>& as(const vector_storage& s) noexcept {
+        return *std::launder(reinterpret_cast<const std::vector<T>*>(s.bytes));
+    }
+
+    /// What std::get does for a type the variant does not hold.
+    [[noreturn]] static void bad_type_access() {
+#if ANIM_HAS_EXCEPTIONS
+        throw std::bad_variant_access();
+#else
+        std::abort();
+#endif
+    }
+
+    /// The operations that depend on the track's value type, one table per type.
+    struct ops_type {
+        std::size_t index;                        ///< of the type in the list
+        void (*construct)(basic_variant_track&);  ///< empty keys, no tangents
+        /// Builds `to`'s arrays as copies of `from`'s (has_tangents_ already copied).
+        void (*copy)(basic_variant_track& to, const basic_variant_track& from);
+        void (*move)(basic_variant_track& to, basic_variant_track& from) noexcept;
+        void (*destroy)(basic_variant_track&) noexcept;
+        interpolation (*effective_mode)(interpolation requested) noexcept;
+        void (*sample)(const basic_variant_track&, const key_segment&, bool looped, value_type& out);
+        value_type (*value)(const basic_variant_track&, std::size_t i);
+        value_type (*tangent)(const basic_variant_track&, const tangent_storage&, std::size_t i);
+        void (*blend[detail::builtin_blending_count])(const basic_variant_track&, const key_segment&, bool looped,
+                                                      detail::variant_slot<value_type>&, float weight, bool additive);
+    };
+
+    template <class T>
+    const std::vector<T>& typed_values() const noexcept {
+        return as<T>(values_);
+    }
+
+    template <class T>
+    static void construct_of(basic_variant_track& track) {
+        ::new (static_cast<void*>(track.values_.bytes)) std::vector<T>();
+    }
+    template <class T>
+    static void copy_of(basic_variant_track& to, const basic_variant_track& from) {
+        // Copies first, so that a failed allocation leaves nothing half built.
+        std::vector<T> values(as<T>(from.values_)), in, out;
+        if (from.has_tangents_) {
+            in = as<T>(from.in_tangents_);
+            out = as<T>(from.out_tangents_);
+        }
+        ::new (static_cast<void*>(to.values_.bytes)) std::vector<T>(std::move(values));
+        if (from.has_tangents_) {
+            ::new (static_cast<void*>(to.in_tangents_.bytes)) std::vector<T>(std::move(in));
+            ::new (static_cast<void*>(to.out_tangents_.bytes)) std::vector<T>(std::move(out));
+        }
+    }
+    template <class T>
+    static void move_of(basic_variant_track& to, basic_variant_track& from) noexcept {
+        ::new (static_cast<void*>(to.values_.bytes)) std::vector<T>(std::move(as<T>(from.values_)));
+        if (from.has_tangents_) {
+            ::new (static_cast<void*>(to.in_tangents_.bytes)) std::vector<T>(std::move(as<T>(from.in_tangents_)));
+            ::new (static_cast<void*>(to.out_tangents_.bytes)) std::vector<T>(std::move(as<T>(from.out_tangents_)));
+        }
+    }
+    template <class T>
+    static void destroy_of(basic_variant_track& track) noexcept {
+        using vector = std::vector<T>;
+        as<T>(track.values_).~vector();
+        if (track.has_tangents_) {
+            as<T>(track.in_tangents_).~vector();
+            as<T>(track.out_tangents_).~vector();
+        }
+    }
+
+    template <class T>
+    static interpolation effective_mode_of(interpolation requested) noexcept {
+        return effective_interpolation<T>(requested);
+    }
+    template <class T>
+    static void sample_of(const basic_variant_track& track, const key_segment& seg, bool looped, value_type& out) {
+        const auto& values = track.typed_values<T>();
+        T* slot = std::get_if<T>(&out);
+        if (!slot) slot = &out.template emplace<T>();
+        // Copy-assigning a key reuses the slot's storage (strings); building a new value
+        // through sample_typed would allocate every frame.
+        if (seg.first == seg.second || effective_interpolation<T>(track.mode_) == interpolation::step)
+            *slot = values[seg.first];
+        else
+            *slot = track.sample_typed<T>(values, seg, looped);
+    }
+    template <class T>
+    static value_type value_of(const basic_variant_track& track, std::size_t i) {
+        return value_type(std::in_place_type<T>, track.typed_values<T>()[i]);
+    }
+    template <class T>
+    static value_type tangent_of(const basic_variant_track& track, const tangent_storage& tangents, std::size_t i) {
+        if (track.has_tangents_) return value_type(std::in_place_type<T>, T(as<T>(tangents)[i]));
+        return value_type(std::in_place_type<T>, zero_of(T(track.typed_values<T>()[i])));
+    }
+    template <class Blending, class T>
+    static void blend_of(const basic_variant_track& track, const key_segment& seg, bool looped,
+                         detail::variant_slot<value_type>& slot, float weight, bool additive) {
+        sample_of<T>(track, seg, looped, slot.scratch);
+        const T* reference = nullptr;
+        if constexpr (!std::is_same_v<T, bool>) reference = track.typed_values<T>().data();
+        detail::blend_variant_value<Blending>(slot, *std::get_if<T>(&slot.scratch), reference, weight, additive,
+                                              effective_interpolation<T>(track.mode_) == interpolation::step);
+    }
+    /// exact_rotation_blending differs from the default only for rotations.
+    template <class T>
+    static constexpr auto exact_blend_of() noexcept {
+        if constexpr (std::is_same_v<T, glm::quat>)
+            return &blend_of<exact_rotation_blending, T>;
+        else
+            return &blend_of<default_blending, T>;
+    }
+    static_assert(detail::builtin_blending_index<default_blending> == 0 &&
+                  detail::builtin_blending_index<exact_rotation_blending> == 1);
+    /// The table of T. A function defined out of the class body, so that separate
+    /// compilation can declare it extern for the default value types (resource/animation.hpp):
+    /// a unit that creates a track then compiles none of its functions (docs/build_modes.md).
+    template <class T>
+    static const ops_type* ops_for() noexcept;
 
     template <class T>
     T sample_typed(const std::vector<T>& values, const key_segment& seg, bool looped) const {
@@ -2164,19 +2461,21 @@ private:
             return values[seg.first];
         } else {
             std::span<const T> in, out;
-            if (const auto* tin = std::get_if<std::vector<T>>(&in_tangents_)) in = *tin;
-            if (const auto* tout = std::get_if<std::vector<T>>(&out_tangents_)) out = *tout;
+            if (has_tangents_) {
+                in = as<T>(in_tangents_);
+                out = as<T>(out_tangents_);
+            }
             return sample_channel<T>(values, in, out, effective_interpolation<T>(mode_), tension_, looped, seg);
         }
     }
 
-    void emplace_storage(std::size_t index) {
+    static const ops_type* ops_at(std::size_t index) noexcept {
         // Reaching an index past the list is a programming error: fall back to the first type.
         if (index >= sizeof...(Ts)) index = 0;
-        [&]<std::size_t... I>(std::index_sequence<I...>) {
-            ((I == index ? (void)values_.template emplace<I>() : (void)0), ...);
-        }
-        (std::index_sequence_for<Ts...>{});
+        const ops_type* found = nullptr;
+        std::size_t i = 0;
+        ((found = i++ == index ? ops_for<Ts>() : found), ...);
+        return found;
     }
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
@@ -2245,10 +2544,76 @@ private:
     float tension_ = 0.5f;
     float weight_ = 1.0f;
     std::vector<float> times_;
-    std::variant<std::vector<Ts>...> values_;
-    // Tangents exist only once a key was added with them (same alternative as values_).
-    std::variant<std::monostate, std::vector<Ts>...> in_tangents_, out_tangents_;
+    const ops_type* ops_;  ///< of the track's value type; builds and destroys the arrays below
+    vector_storage values_;
+    // Tangents exist only once a key was added with them (same type as values_).
+    vector_storage in_tangents_, out_tangents_;
+    bool has_tangents_ = false;
 };
+
+template <class... Ts>
+template <class T>
+auto basic_variant_track<type_list<Ts...>>::ops_for() noexcept -> const ops_type* {
+    static constexpr ops_type ops{value_types::template index_of<T>,
+                                  &construct_of<T>,
+                                  &copy_of<T>,
+                                  &move_of<T>,
+                                  &destroy_of<T>,
+                                  &effective_mode_of<T>,
+                                  &sample_of<T>,
+                                  &value_of<T>,
+                                  &tangent_of<T>,
+                                  {&blend_of<default_blending, T>, exact_blend_of<T>()}};
+    return &ops;
+}
+
+template <class... Ts>
+basic_variant_track<type_list<Ts...>>::basic_variant_track(const basic_variant_track& other)
+    : name_(other.name_),
+      hash_(other.hash_),
+      mode_(other.mode_),
+      tension_(other.tension_),
+      weight_(other.weight_),
+      times_(other.times_),
+      ops_(other.ops_),
+      has_tangents_(other.has_tangents_) {
+    ops_->copy(*this, other);
+}
+
+template <class... Ts>
+basic_variant_track<type_list<Ts...>>::basic_variant_track(basic_variant_track&& other) noexcept
+    : name_(std::move(other.name_)),
+      hash_(other.hash_),
+      mode_(other.mode_),
+      tension_(other.tension_),
+      weight_(other.weight_),
+      times_(std::move(other.times_)),
+      ops_(other.ops_),
+      has_tangents_(other.has_tangents_) {
+    ops_->move(*this, other);
+}
+
+template <class... Ts>
+auto basic_variant_track<type_list<Ts...>>::operator=(const basic_variant_track& other) -> basic_variant_track& {
+    if (this != &other) *this = basic_variant_track(other);
+    return *this;
+}
+
+template <class... Ts>
+auto basic_variant_track<type_list<Ts...>>::operator=(basic_variant_track&& other) noexcept -> basic_variant_track& {
+    if (this == &other) return *this;
+    ops_->destroy(*this);
+    name_ = std::move(other.name_);
+    hash_ = other.hash_;
+    mode_ = other.mode_;
+    tension_ = other.tension_;
+    weight_ = other.weight_;
+    times_ = std::move(other.times_);
+    ops_ = other.ops_;
+    has_tangents_ = other.has_tangents_;
+    ops_->move(*this, other);
+    return *this;
+}
 
 // Adding keys is defined out of the class body, so that separate compilation can leave it to
 // the implementation unit for the default value types (docs/build_modes.md).
@@ -2256,8 +2621,8 @@ template <class... Ts>
 template <class T>
 status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> times, std::span<const T> values,
                                                      std::span<const T> in, std::span<const T> out) {
-    auto* current = std::get_if<std::vector<T>>(&values_);
-    if (!current) return type_error<T>(0);
+    if (!holds<T>()) return type_error<T>(0);
+    auto* current = &as<T>(values_);
     const std::size_t n = times.size();
     if (values.size() != n || (!in.empty() && in.size() != n) || (!out.empty() && out.size() != n))
         return {errc::invalid_argument, "variant track '" + name_ + "': set_keys got " + std::to_string(n) +
@@ -2298,12 +2663,18 @@ status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> time
     // Everything is built: commit.
     times_ = std::move(new_times);
     *current = std::move(new_values);
-    if (tangents) {
-        in_tangents_.template emplace<std::vector<T>>(std::move(new_in));
-        out_tangents_.template emplace<std::vector<T>>(std::move(new_out));
-    } else {
-        in_tangents_.template emplace<std::monostate>();
-        out_tangents_.template emplace<std::monostate>();
+    if (tangents && has_tangents_) {
+        as<T>(in_tangents_) = std::move(new_in);
+        as<T>(out_tangents_) = std::move(new_out);
+    } else if (tangents) {
+        ::new (static_cast<void*>(in_tangents_.bytes)) std::vector<T>(std::move(new_in));
+        ::new (static_cast<void*>(out_tangents_.bytes)) std::vector<T>(std::move(new_out));
+        has_tangents_ = true;
+    } else if (has_tangents_) {
+        using vector = std::vector<T>;
+        as<T>(in_tangents_).~vector();
+        as<T>(out_tangents_).~vector();
+        has_tangents_ = false;
     }
     return {};
 }
@@ -2312,8 +2683,8 @@ template <class... Ts>
 template <class T>
 status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_in, const T* in_tangent,
                                                      const T* out_tangent) {
-    auto* values = std::get_if<std::vector<T>>(&values_);
-    if (!values) return type_error<T>(times_.size());
+    if (!holds<T>()) return type_error<T>(times_.size());
+    auto* values = &as<T>(values_);
     if (auto s = check_key<T>(times_.size(), time, value_in, in_tangent, out_tangent); !s) return s;
     const T value = stored(value_in);
 
@@ -2323,18 +2694,19 @@ status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_
             ? static_cast<std::ptrdiff_t>(times_.size())
             : static_cast<std::ptrdiff_t>(std::upper_bound(times_.begin(), times_.end(), time) - times_.begin());
     const bool with_tangents = in_tangent != nullptr;
-    auto* ins = std::get_if<std::vector<T>>(&in_tangents_);
-    if (with_tangents && !ins) {
+    if (with_tangents && !has_tangents_) {
         // First key with tangents: earlier keys get zero tangents.
         const T zero = zero_of(value);
-        in_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-        out_tangents_.template emplace<std::vector<T>>(times_.size(), zero);
-        ins = std::get_if<std::vector<T>>(&in_tangents_);
+        std::vector<T> in(times_.size(), zero), out(times_.size(), zero);
+        ::new (static_cast<void*>(in_tangents_.bytes)) std::vector<T>(std::move(in));
+        ::new (static_cast<void*>(out_tangents_.bytes)) std::vector<T>(std::move(out));
+        has_tangents_ = true;
     }
+    auto* ins = has_tangents_ ? &as<T>(in_tangents_) : nullptr;
     times_.insert(times_.begin() + at, time);
     values->insert(values->begin() + at, value);
     if (ins) {
-        auto& outs = std::get<std::vector<T>>(out_tangents_);
+        auto& outs = as<T>(out_tangents_);
         ins->insert(ins->begin() + at, in_tangent ? *in_tangent : zero_of(value));
         outs.insert(outs.begin() + at, out_tangent ? *out_tangent : zero_of(value));
     }
@@ -2437,7 +2809,8 @@ public:
     result<typed_variant_track<T, variant_track>> add_variant_track(std::string_view name,
                                                                     interpolation mode = interpolation::linear) {
         static_assert(ValueTypes::template contains<T>, "T is not in the animation's value type list");
-        auto track = add_variant_track(name, ValueTypes::template index_of<T>, mode);
+        // Only T's sampling and blending are compiled here (resource/variant_track.hpp).
+        auto track = add_variant_track_of_kind(name, variant_track::value_kind::template of<T>(), mode);
         if (!track) return track.error();
         return typed_variant_track<T, variant_track>(*track);
     }
@@ -2501,6 +2874,9 @@ private:
     float length_ = 0.0f;
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
+
+    result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
+                                                     interpolation mode);
     std::vector<trigger_type> triggers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
@@ -2566,6 +2942,14 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
     if (type_index >= ValueTypes::size)
         return status{errc::out_of_range, "variant track '" + std::string(name) + "': type index " +
                                               std::to_string(type_index) + " is not in the value type list"};
+    return add_variant_track_of_kind(name, variant_track::value_kind::at(type_index), mode);
+}
+
+template <class ValueTypes>
+auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view name,
+                                                            typename variant_track::value_kind kind, interpolation mode)
+    -> result<variant_track*> {
+    const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
     if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
         if (existing->type_index() != type_index)
@@ -2574,7 +2958,7 @@ auto basic_animation<ValueTypes>::add_variant_track(std::string_view name, std::
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
-    return &variant_tracks_.emplace_back(std::string(name), type_index, mode);
+    return &variant_tracks_.emplace_back(std::string(name), kind, mode);
 }
 
 using animation = basic_animation<>;
@@ -2582,14 +2966,16 @@ using animation = basic_animation<>;
 #ifdef ANIM_DEFAULT_INSTANTIATION
 ANIM_DEFAULT_INSTANTIATION class basic_animation<default_value_types>;
 ANIM_DEFAULT_INSTANTIATION class basic_variant_track<default_value_types>;
-// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>); the list
-// repeats default_value_types above.
+// Adding keys of each default value type to a variant track (add_key<T>, set_keys<T>), and the
+// table of each type's sampling and blending; the list repeats default_value_types above.
 static_assert(default_value_types::size == 13, "list every default value type below");
 #define ANIM_VARIANT_TRACK_KEYS(T)                                                                                   \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::insert<T>(float, const T&, const T*, \
                                                                                           const T*);                 \
     ANIM_DEFAULT_INSTANTIATION status basic_variant_track<default_value_types>::assign<T>(                           \
-        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>)
+        std::span<const float>, std::span<const T>, std::span<const T>, std::span<const T>);                         \
+    ANIM_DEFAULT_INSTANTIATION const basic_variant_track<default_value_types>::ops_type*                             \
+    basic_variant_track<default_value_types>::ops_for<T>() noexcept
 ANIM_VARIANT_TRACK_KEYS(float);
 ANIM_VARIANT_TRACK_KEYS(double);
 ANIM_VARIANT_TRACK_KEYS(int);
@@ -2829,77 +3215,6 @@ private:
 }  // namespace anim
 // ---- end anim/parameters/parameters_lookup.hpp ----
 
-// ---- begin anim/policies/blending.hpp ----
-// Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
-// The default defers to value_traits<T>, the customisation point for user types.
-
-// ---- begin anim/policies/channel_tag.hpp ----
-// Which channel a blending policy is combining: position and scale are both glm::vec3, so the
-// policy receives one of these tags as its last argument and may treat them differently
-// (docs/controller.md, "Policies").
-
-namespace anim {
-
-struct position_tag {};  ///< a transform track's position
-struct rotation_tag {};  ///< a transform track's rotation
-struct scale_tag {};     ///< a transform track's scale
-struct variant_tag {};   ///< a variant track's value (any type of the value type list)
-
-}  // namespace anim
-// ---- end anim/policies/channel_tag.hpp ----
-
-#include <type_traits>
-
-namespace anim {
-
-/// Every function takes the channel's tag (channel_tag.hpp) last; the defaults treat all
-/// channels alike.
-struct default_blending {
-    /// Lerp blend of a later instance. Values that cannot interpolate are replaced whenever the
-    /// weight is positive, like step tracks.
-    template <class T, class Channel>
-    ANIM_INLINE static void lerp(T& current, const T& sample, float weight, bool step, Channel) {
-        if (weight >= 1.0f || step || !value_traits<T>::interpolable)
-            current = sample;
-        else
-            current = value_traits<T>::lerp(current, sample, weight);
-    }
-
-    /// Additive blend: current + (sample - reference) * weight. Types without a meaningful
-    /// addition (bool, string) are left unchanged.
-    template <class T, class Channel>
-    static void add(T& current, const T& sample, const T& reference, float weight, Channel) {
-        if constexpr (value_traits<T>::additive)
-            current = value_traits<T>::add_difference(current, sample, reference, weight);
-    }
-};
-
-/// default_blending with exact slerp for rotations (the default uses fast_slerp, see
-/// docs/resource.md): `struct my_policies : anim::default_policies { using blending =
-/// anim::exact_rotation_blending; };`
-struct exact_rotation_blending : default_blending {
-    template <class T, class Channel>
-    static void lerp(T& current, const T& sample, float weight, bool step, Channel c) {
-        if constexpr (std::is_same_v<T, glm::quat>) {
-            if (weight >= 1.0f || step)
-                current = sample;
-            else
-                current = value_traits<glm::quat>::exact_lerp(current, sample, weight);
-        } else {
-            default_blending::lerp(current, sample, weight, step, c);
-        }
-    }
-    template <class T, class Channel>
-    static void add(T& current, const T& sample, const T& reference, float weight, Channel c) {
-        if constexpr (std::is_same_v<T, glm::quat>)
-            current = value_traits<glm::quat>::exact_add_difference(current, sample, reference, weight);
-        else
-            default_blending::add(current, sample, reference, weight, c);
-    }
-};
-
-}  // namespace anim
-// ---- end anim/policies/blending.hpp ----
 // ---- begin anim/policies/default_policies.hpp ----
 // The policy bundle a controller is templated on. Replace one policy by deriving:
 //   struct my_policies : anim::default_policies { using fading = my_fading; };
@@ -3990,6 +4305,11 @@ public:
     std::size_t add_bone(node_type& bone) {
         assert(&bone.scene() == &this->node().scene() && "bones must be nodes of the model's scene");
         bones_.push_back(&bone);
+        bone_transforms_.push_back(bone.local_);
+        if (bones_.size() == 1)
+            bone_run_ = bone.local_;
+        else if (bone_run_ && bone.local_ != bone_run_ + (bones_.size() - 1))
+            bone_run_ = nullptr;
         this->node().bump_structure();
         return bones_.size() - 1;
     }
@@ -3997,6 +4317,7 @@ public:
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
+        refresh_bone_transforms();
         this->node().bump_structure();
     }
     std::size_t bone_count() const noexcept { return bones_.size(); }
@@ -4033,12 +4354,35 @@ private:
     bool forget_bones(const std::vector<const node_type*>& dying) {
         const auto before = bones_.size();
         std::erase_if(bones_, [&](const node_type* b) { return std::binary_search(dying.begin(), dying.end(), b); });
-        return bones_.size() != before;
+        if (bones_.size() == before) return false;
+        refresh_bone_transforms();
+        return true;
     }
 
+    /// Bone i's local transform, reached without touching its node object: the adapter's
+    /// per-frame write (docs/scene_adapter.md, "Memory layout"). Precondition: i < bone_count().
+    transform& bone_transform(std::size_t i) noexcept { return bone_run_ ? bone_run_[i] : *bone_transforms_[i]; }
+
+    void refresh_bone_transforms();
+
     std::vector<node_type*> bones_;
+    // bones_[i]->local_, kept in step with bones_: a node's slot never moves while it lives.
+    std::vector<transform*> bone_transforms_;
+    // &bone 0's transform when bone i's transform is at bone_run_ + i for every i (bones
+    // created in a row, in bone order), else null: then a pose write reads no pointer array.
+    transform* bone_run_ = nullptr;
     std::vector<float> morph_weights_;
 };
+
+template <class ValueTypes>
+void basic_animated_model<ValueTypes>::refresh_bone_transforms() {
+    bone_transforms_.resize(bones_.size());
+    bone_run_ = bones_.empty() ? nullptr : bones_.front()->local_;
+    for (std::size_t i = 0; i < bones_.size(); ++i) {
+        bone_transforms_[i] = bones_[i]->local_;
+        if (bone_run_ && bone_transforms_[i] != bone_run_ + i) bone_run_ = nullptr;
+    }
+}
 
 using animated_model = basic_animated_model<>;
 
@@ -4253,17 +4597,19 @@ public:
 
     // --- transform -----------------------------------------------------------------------
 
-    const glm::vec3& position() const noexcept { return local_.position; }
-    void set_position(const glm::vec3& p) noexcept { local_.position = p; }
-    const glm::quat& rotation() const noexcept { return local_.rotation; }
-    void set_rotation(const glm::quat& q) noexcept { local_.rotation = q; }
-    const glm::vec3& scale() const noexcept { return local_.scale; }
-    void set_scale(const glm::vec3& s) noexcept { local_.scale = s; }
-    const transform& local_transform() const noexcept { return local_; }
-    void set_local_transform(const transform& t) noexcept { local_ = t; }
+    // The transform lives in the scene's contiguous storage, not in the node
+    // (docs/scene_adapter.md, "Memory layout"); references stay valid until the node dies.
+    const glm::vec3& position() const noexcept { return local_->position; }
+    void set_position(const glm::vec3& p) noexcept { local_->position = p; }
+    const glm::quat& rotation() const noexcept { return local_->rotation; }
+    void set_rotation(const glm::quat& q) noexcept { local_->rotation = q; }
+    const glm::vec3& scale() const noexcept { return local_->scale; }
+    void set_scale(const glm::vec3& s) noexcept { local_->scale = s; }
+    const transform& local_transform() const noexcept { return *local_; }
+    void set_local_transform(const transform& t) noexcept { *local_ = t; }
 
     /// T * R * S of this node.
-    glm::mat4 local_matrix() const noexcept { return detail::to_matrix(local_); }
+    glm::mat4 local_matrix() const noexcept { return detail::to_matrix(*local_); }
     /// Product of the local matrices from the root down to this node.
     glm::mat4 world_matrix() const noexcept {
         glm::mat4 m = local_matrix();
@@ -4273,8 +4619,8 @@ public:
     /// World position, rotation and scale composed component-wise; equals world_matrix()
     /// whenever no ancestor combines a non-uniform scale with a rotated child (shear).
     transform world_transform() const noexcept {
-        transform t = local_;
-        for (const basic_scene_node* p = parent_; p; p = p->parent_) t = detail::compose(p->local_, t);
+        transform t = *local_;
+        for (const basic_scene_node* p = parent_; p; p = p->parent_) t = detail::compose(*p->local_, t);
         return t;
     }
 
@@ -4350,8 +4696,7 @@ private:
     friend class basic_animated_model<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
 
-    basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name)
-        : scene_(&scene), parent_(parent), name_(std::move(name)) {}
+    basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name);
 
     void bump_structure() noexcept { ++scene_->structure_version_; }
 
@@ -4374,7 +4719,7 @@ private:
     scene_type* scene_;
     basic_scene_node* parent_;
     std::string name_;
-    transform local_;
+    transform* local_;  // a slot of scene_->transforms_, released by the destructor
     std::vector<std::unique_ptr<basic_scene_node>> children_;
     detail::named_values<value_type> variables_;
     std::vector<std::unique_ptr<component_type>> components_;
@@ -4384,7 +4729,15 @@ private:
 // The calls that do work are defined out of the class body, so that separate compilation
 // leaves them to the implementation unit (docs/build_modes.md).
 template <class ValueTypes>
-basic_scene_node<ValueTypes>::~basic_scene_node() = default;
+basic_scene_node<ValueTypes>::basic_scene_node(scene_type& scene, basic_scene_node* parent, std::string name)
+    : scene_(&scene), parent_(parent), name_(std::move(name)), local_(scene.transforms_.acquire()) {}
+
+template <class ValueTypes>
+basic_scene_node<ValueTypes>::~basic_scene_node() {
+    // The scene's storage outlives the tree (scene.hpp declares it before the root). Nothing
+    // the members' destructors run reads this node's transform.
+    scene_->transforms_.release(local_);
+}
 
 template <class ValueTypes>
 void basic_scene_node<ValueTypes>::set_name(std::string name) {
@@ -4446,6 +4799,88 @@ using scene_node = basic_scene_node<>;
 // ---- begin anim/scene/scene.hpp ----
 // The embedded scene: owns the node tree and counts structure changes.
 
+// ---- begin anim/scene/detail/transform_storage.hpp ----
+// Where an embedded scene keeps its nodes' local transforms: contiguous blocks owned by the
+// scene, handed out in creation order (docs/scene_adapter.md, "Memory layout").
+
+
+#include <cstddef>
+#include <memory>
+#include <new>
+#include <type_traits>
+#include <vector>
+
+namespace anim::detail {
+
+/// Fixed-size blocks of transform slots. A slot never moves while it is in use, so a node
+/// can hand out `const transform&` to its own slot. Fresh slots are taken in order from the
+/// last block, so nodes created one after another (a character's joints) get adjacent
+/// transforms and a frame that writes them streams through memory instead of visiting one
+/// heap object per node. Released slots go on an intrusive free list (no allocation on
+/// release) and are reused first.
+class transform_storage {
+public:
+    /// 1,024 transforms of 40 bytes: 40 KiB blocks. Few enough bytes for a small scene to
+    /// waste; enough slots that a skeleton's joints rarely straddle two blocks (a 68-node
+    /// character does in about 1 case of 15), which would cost its bone writes a pointer array
+    /// (animated_model.hpp).
+    static constexpr std::size_t block_size = 1024;
+
+    transform_storage() = default;
+    transform_storage(const transform_storage&) = delete;
+    transform_storage& operator=(const transform_storage&) = delete;
+
+    /// A slot holding the identity transform.
+    transform* acquire();
+    /// Gives `t` (from acquire(), not released since) back for reuse.
+    void release(transform* t) noexcept;
+
+    /// Slots in use.
+    std::size_t size() const noexcept { return in_use_; }
+    /// Slots allocated (in use or free).
+    std::size_t capacity() const noexcept { return blocks_.size() * block_size; }
+
+private:
+    // A free slot holds the link to the next free slot instead of a transform. transform is
+    // trivially destructible, so switching the active member needs no destructor call.
+    union slot {
+        transform value;
+        slot* next_free;
+        slot() noexcept : next_free(nullptr) {}
+    };
+    static_assert(std::is_trivially_destructible_v<transform>);
+
+    std::vector<std::unique_ptr<slot[]>> blocks_;
+    std::size_t used_in_last_block_ = block_size;  // no block yet: the next acquire allocates
+    slot* free_ = nullptr;
+    std::size_t in_use_ = 0;
+};
+
+inline transform* transform_storage::acquire() {
+    slot* s = free_;
+    if (s) {
+        free_ = s->next_free;
+    } else {
+        if (used_in_last_block_ == block_size) {
+            blocks_.push_back(std::unique_ptr<slot[]>(new slot[block_size]));
+            used_in_last_block_ = 0;
+        }
+        s = &blocks_.back()[used_in_last_block_++];
+    }
+    ++in_use_;
+    return ::new (static_cast<void*>(&s->value)) transform{};
+}
+
+inline void transform_storage::release(transform* t) noexcept {
+    // value is the union's first member, so the slot starts where the transform does.
+    slot* s = reinterpret_cast<slot*>(t);
+    s->next_free = free_;
+    free_ = s;
+    --in_use_;
+}
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/transform_storage.hpp ----
 
 #include <cstdint>
 #include <memory>
@@ -4496,6 +4931,8 @@ private:
     std::uint64_t structure_version_ = 0;
     std::uint64_t last_node_id_ = 0;
     std::unordered_map<const node_type*, std::uint64_t> live_nodes_;
+    // Every node's local transform, in creation order (docs/scene_adapter.md, "Memory layout").
+    detail::transform_storage transforms_;
     // Declared last so that the tree dies while the scene's members still exist.
     std::unique_ptr<node_type> root_;
 };
@@ -4528,10 +4965,12 @@ ANIM_DEFAULT_INSTANTIATION class basic_scene_node<default_value_types>;
 // attributes; the animated model component adds a skeleton (bones are scene nodes) and morph
 // weights. basic_embedded_adapter (embedded_adapter.hpp) connects it to the controller.
 //
-// Addresses are stable: nodes, components, variables and attributes are never moved once
-// created, so the adapter resolves a track once to a pointer and writes through it every
-// frame. Anything that can invalidate such a pointer or change what a path resolves to bumps
-// scene::structure_version(), which tells the controller to re-resolve.
+// Addresses are stable: nodes, their transforms, components, variables and attributes are
+// never moved once created, so the adapter resolves a track once to a pointer and writes
+// through it every frame. The transforms live in per-scene blocks in creation order rather
+// than in the nodes (docs/scene_adapter.md, "Memory layout"). Anything that can invalidate
+// such a pointer or change what a path resolves to bumps scene::structure_version(), which
+// tells the controller to re-resolve.
 //
 // World transforms are computed on demand from the parent chain rather than cached, so
 // writing the local transforms of different nodes from different threads is race-free (bone
@@ -4651,10 +5090,12 @@ public:
     std::size_t bone_count(skeleton_handle s) const noexcept { return s->bone_count(); }
     node_handle bone_node(skeleton_handle s, std::size_t i) const noexcept { return &s->bone_node(i); }
     /// A bone's pose is its node's local transform.
-    transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->bone_node(i).local_transform(); }
-    /// Touches only bone i's node, so different skeletons can be posed concurrently.
+    transform bone_pose(skeleton_handle s, std::size_t i) const noexcept { return s->bone_transform(i); }
+    /// Touches only bone i's transform, so different skeletons can be posed concurrently.
+    /// Goes straight to the transform slot, not through the node (docs/scene_adapter.md,
+    /// "Memory layout").
     void set_bone_pose(skeleton_handle s, std::size_t i, const transform& t) const noexcept {
-        s->bone_node(i).set_local_transform(t);
+        s->bone_transform(i) = t;
     }
 
     // --- variant attributes ----------------------------------------------------------------
@@ -5210,7 +5651,7 @@ public:
         for (std::size_t i = 0; i < variant_values_.size(); ++i) {
             auto& t = variant_values_[i];
             if (!t.written) continue;
-            if (sanitise(t.value))
+            if (sanitise(t))
                 a.write_attribute(r.variants()[i].handle, t.value);
             else if (!t.reported)
                 report_non_finite(r, t.reported, "variant track '" + r.variants()[i].key + "'");
@@ -5225,12 +5666,7 @@ private:
         channel written = channel::none;
         bool reported = false;  ///< a non-finite result was reported already
     };
-    struct variant_slot {
-        value_type value;
-        value_type scratch;
-        bool written = false;
-        bool reported = false;
-    };
+    using variant_slot = detail::variant_slot<value_type>;
 
     /// Writes every slot some track wrote, once. The current transform is read back only
     /// when a channel is missing (an adapter may pay a matrix decomposition for it).
@@ -5316,16 +5752,12 @@ private:
         return ok;
     }
 
-    /// Whether a blended variant value may be written; quaternions are renormalised.
-    static bool sanitise(value_type& value) noexcept {
-        return std::visit(
-            []<class T>(T& v) {
-                if constexpr (std::is_same_v<T, glm::quat>)
-                    return normalise(v);
-                else
-                    return value_traits<T>::finite(v);
-            },
-            value);
+    /// Whether a blended variant value may be written; quaternions are renormalised. The
+    /// finite check is the one of the slot's type, set by the track that wrote it.
+    static bool sanitise(variant_slot& t) noexcept {
+        if constexpr (Adapter::value_types::template contains<glm::quat>)
+            if (auto* q = std::get_if<glm::quat>(&t.value)) return normalise(*q);
+        return t.finite(t.value);
     }
 
     static void report_non_finite(resolver_type& r, bool& reported, std::string what) {
@@ -5731,37 +6163,30 @@ private:
         }
     }
 
+    /// One variant track into its slot. The additive reference is the track's first key,
+    /// read now rather than cached at bind time: keys added later (even to a track that was
+    /// empty) count. The built-in blending policies go through the track's per-type
+    /// operations (one indirect call, compiled only for the types of the tracks a program
+    /// creates); another policy is dispatched here over every value type.
     template <class Blending, class Track, class Params>
     static void blend_variant(variant_slot& t, const Track& track, frame_hint& hint, const Params& p, float w) {
         const float cw = w * track.weight();
         if (!(cw > 0.0f) || track.empty()) return;
-        track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
         const bool additive = p.blend_mode == blend_mode::additive;
-        const bool step = track.effective_mode() == interpolation::step;
-        std::visit(
-            [&]<class T>(const T& sampled) {
-                T* value = std::get_if<T>(&t.value);
-                if (additive) {
-                    // The reference is the track's first key, read now rather than cached at
-                    // bind time: keys added later (even to a track that was empty) count.
-                    if (t.written && value) {
-                        if constexpr (std::is_same_v<T, bool>) {
-                            (void)track;  // bool has no difference to add
-                        } else {
-                            Blending::add(*value, sampled, track.template values<T>()[0], cw, variant_tag{});
-                        }
-                    }
-                } else if (!t.written || !value) {
-                    if (value)
-                        *value = sampled;
-                    else
-                        t.value.template emplace<T>(sampled);
-                    t.written = true;
-                } else {
-                    Blending::lerp(*value, sampled, cw, step, variant_tag{});
-                }
-            },
-            t.scratch);
+        if constexpr (builtin_blending_index<Blending> >= 0) {
+            track.blend_into(builtin_blending_index<Blending>, p.get_time(), p.animation()->length(), p.looped, hint, t,
+                             cw, additive);
+        } else {
+            track.sample(p.get_time(), p.animation()->length(), p.looped, hint, t.scratch);
+            const bool step = track.effective_mode() == interpolation::step;
+            std::visit(
+                [&]<class T>(const T& sampled) {
+                    const T* reference = nullptr;
+                    if constexpr (!std::is_same_v<T, bool>) reference = track.template values<T>().data();
+                    blend_variant_value<Blending>(t, sampled, reference, cw, additive, step);
+                },
+                t.scratch);
+        }
     }
 
     std::vector<pose_slot> node_pose_;
