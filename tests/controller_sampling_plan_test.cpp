@@ -72,6 +72,80 @@ TEST_CASE("transform_track::revision changes with every modification and for eve
     CHECK(other.revision() != copy.revision());
 }
 
+TEST_CASE("track_revision::latest moves when any track is made, changed, copied or destroyed, not while playing") {
+    using anim::detail::track_revision;
+    std::uint64_t last = track_revision::latest();
+    const auto moved = [&] {
+        const std::uint64_t now = track_revision::latest();
+        const bool m = now > last;
+        last = now;
+        return m;
+    };
+    auto clip = anim_test::empty_animation("clip");
+    auto& t = clip->add_transform_track("", channel::position);  // "": the controller's node
+    CHECK(moved());
+    REQUIRE(t.add_key({0.0f, {0, 0, 0}}));
+    CHECK(moved());
+    REQUIRE(t.add_key({1.0f, {4, 0, 0}}));
+    CHECK(moved());
+    {
+        const anim::transform_track copy = t;
+        CHECK(moved());
+    }
+    CHECK(moved());  // the copy's end
+    anim::scene scene;
+    anim::scene_node& actor = scene.root().create_child("Actor");
+    anim::animation_controller controller{scene, actor};
+    REQUIRE(controller.add_animation(anim::animation_parameters(clip).set_looped(true)) != anim::npos);
+    REQUIRE(controller.update(0.25f));
+    CHECK(actor.local_transform().position == glm::vec3(1, 0, 0));
+    last = track_revision::latest();
+    for (int i = 0; i < 5; ++i) REQUIRE(controller.update(0.125f));
+    CHECK(actor.local_transform().position == glm::vec3(3.5f, 0, 0));  // 0.875 s of 0..4 over 1 s
+    CHECK_FALSE(moved());                                              // sampling, blending and writing change no track
+}
+
+TEST_CASE("a plan found current is used unchecked only until a track anywhere changes") {
+    // Two controllers share one animation; between their frames tracks of an unrelated
+    // animation come and go, and the shared one changes after many frames on the unchecked
+    // path: each change counts at the next update, on both.
+    anim::scene scene;
+    anim::scene_node& a = scene.root().create_child("A");
+    anim::scene_node& b = scene.root().create_child("B");
+    auto clip = anim_test::empty_animation("clip");
+    auto& track = clip->add_transform_track("", channel::position);
+    REQUIRE(track.add_key({0.0f, {0, 0, 0}}));
+    REQUIRE(track.add_key({1.0f, {8, 0, 0}}));
+    anim::animation_controller ca{scene, a}, cb{scene, b};
+    REQUIRE(ca.add_animation(anim::animation_parameters(clip)) != anim::npos);
+    REQUIRE(cb.add_animation(anim::animation_parameters(clip)) != anim::npos);
+    for (int i = 0; i < 4; ++i) {
+        REQUIRE(ca.update(0.0625f));
+        REQUIRE(cb.update(0.125f));
+    }
+    CHECK(a.local_transform().position == glm::vec3(2, 0, 0));  // 0.25 s
+    CHECK(b.local_transform().position == glm::vec3(4, 0, 0));  // 0.5 s
+    {
+        auto other = anim_test::empty_animation("other");
+        REQUIRE(other->add_transform_track("x", channel::position).add_key({0.0f, {9, 9, 9}}));
+        REQUIRE(ca.update(0.0625f));
+        CHECK(a.local_transform().position == glm::vec3(2.5f, 0, 0));
+    }
+    REQUIRE(cb.update(0.125f));
+    CHECK(b.local_transform().position == glm::vec3(5, 0, 0));
+    // Replacing the keys frees the arrays the plan pointed at: read through the old plan,
+    // this would be a use after free (ASan) or the old values.
+    const float times[] = {0.0f, 1.0f};
+    const glm::vec3 values[] = {{16, 0, 0}, {32, 0, 0}};
+    REQUIRE(track.set_position_keys(times, values));
+    REQUIRE(ca.update(0.0f));
+    REQUIRE(cb.update(0.0f));
+    CHECK(a.local_transform().position == glm::vec3(21, 0, 0));  // 16 + 16 * 0.3125
+    CHECK(b.local_transform().position == glm::vec3(26, 0, 0));  // 16 + 16 * 0.625
+    for (int i = 0; i < 3; ++i) REQUIRE(ca.update(0.0625f));
+    CHECK(a.local_transform().position == glm::vec3(24, 0, 0));  // 0.5 s
+}
+
 TEST_CASE("animation::sampling_plan is kept while the tracks are unchanged and remade after a change") {
     auto clip = anim_test::empty_animation("clip");
     auto& a = clip->add_transform_track("a", channel::position);

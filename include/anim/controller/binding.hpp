@@ -42,6 +42,7 @@ public:
             } else if (inst.plan_stale) {
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
+                inst.plan_checked = 0;
             }
         }
     }
@@ -61,6 +62,7 @@ public:
         inst.bound = true;
         inst.plan = clip.sampling_plan();
         inst.plan_stale = false;
+        inst.plan_checked = 0;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node.
         node_handle search_root = root;

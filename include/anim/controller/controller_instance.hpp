@@ -32,6 +32,10 @@ struct controller_instance {
     /// new plan (docs/controller.md, "Binding").
     std::shared_ptr<const transform_plan> plan;
     bool plan_stale = false;
+    /// The program's latest track revision when every track was last found current against
+    /// `plan`; while it is still the latest, no track anywhere changed and the per-frame loop
+    /// skips the checks (0: not checked since the plan was fetched).
+    std::uint64_t plan_checked = 0;
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;

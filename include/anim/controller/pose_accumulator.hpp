@@ -69,8 +69,19 @@ public:
             // as well as the targets in number.
             if (!pass.additive && inst.plan && inst.plan->tracks.size() == inst.transform_targets.size() &&
                 inst.plan->tracks.size() == clip.transform_tracks().size()) {
-                blend_planned<Blending>(slots, kind, clip.transform_tracks(), *inst.plan, target, hint, pass,
-                                        inst.plan_stale);
+                const auto& tracks = clip.transform_tracks();
+                const transform_plan& plan = *inst.plan;
+                // One load instead of a revision check per track: while no track in the
+                // program changed since every track was found current, none of these did.
+                const std::uint64_t latest = track_revision::latest();
+                if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
+                if (inst.plan_checked == latest)
+                    blend_planned<Blending, false>(slots, kind, plan_tracks{plan.tracks.data()},
+                                                   plan_tracks{plan.tracks.data() + plan.tracks.size()}, plan, target,
+                                                   hint, pass, inst.plan_stale);
+                else
+                    blend_planned<Blending, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint, pass,
+                                                  inst.plan_stale);
                 continue;
             }
             segment_memo memo;
@@ -284,25 +295,26 @@ private:
     /// tracks at once where the plan has blocks (blend_block); other tracks, and tracks changed
     /// since the plan was made (`stale` is then set so that the next refresh fetches a new
     /// plan), sample themselves as in blend_transform.
-    template <class Blending, class Tracks>
-    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const Tracks& tracks,
+    /// `Check`: whether each track must still be compared with its plan entry; without it the
+    /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
+    template <class Blending, bool Check, class TrackIt>
+    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
                               const transform_plan& plan, const target_handle* target, transform_hint* hint,
                               const sample_pass& pass, bool& stale) {
         const planned_track* p = plan.tracks.data();
         planned_cursor cursor;
-        const auto end = tracks.end();
-        for (auto it = tracks.begin(); it != end;) {
+        while (it != end) {
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                it = blend_block<Blending>(slots, kind, plan, b, it, p, target, hint, pass, stale, cursor);
+                it = blend_block<Blending, Check>(slots, kind, plan, b, it, p, target, hint, pass, stale, cursor);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
                 continue;
             }
 #endif
-            blend_planned_one<Blending>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+            blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
             ++it;
             ++target;
             ++hint;
@@ -320,15 +332,26 @@ private:
         pose_slot unused;
     };
 
+    /// The tracks of a plan known to be current, walked through the plan's own pointers.
+    struct plan_tracks {
+        const planned_track* p;
+        const transform_track& operator*() const noexcept { return *p->track; }
+        plan_tracks& operator++() noexcept {
+            ++p;
+            return *this;
+        }
+        bool operator!=(const plan_tracks& other) const noexcept { return p != other.p; }
+    };
+
     /// One track of blend_planned, on its own.
-    template <class Blending>
+    template <class Blending, bool Check>
     ANIM_INLINE static void blend_planned_one(std::vector<pose_slot>& slots, target_kind kind,
                                               const transform_track& track, const planned_track& p,
                                               const target_handle& target, transform_hint& hint,
                                               const sample_pass& pass, bool& stale, planned_cursor& cursor) {
         if (target.kind != kind) return;
         pose_slot& acc = slots[target.index];
-        const bool current = p.current(track);
+        const bool current = !Check || p.current(track);
         if (!current) stale = true;
         if (!current || !p.direct) {
             blend_transform<Blending>(acc, track, hint, pass, cursor.memo);
@@ -415,12 +438,13 @@ private:
 
     /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
     /// still the one planned.
+    template <bool Check>
     ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
                                        const planned_track& p, const target_handle& target,
                                        std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
                                        bool& current) noexcept {
         if (target.kind != kind) return;
-        current = current && p.current(track);
+        if constexpr (Check) current = current && p.current(track);
         lane_slot[l] = &slots[target.index];
         active |= 1u << l;
     }
@@ -431,7 +455,7 @@ private:
     /// calls, track by track, with the samples of the lanes. A block with a changed track,
     /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
     /// Returns `it` advanced past the block.
-    template <class Blending, class TrackIt>
+    template <class Blending, bool Check, class TrackIt>
     ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                                            const soa_block& b, TrackIt it, const planned_track* p,
                                            const target_handle* target, transform_hint* hint, const sample_pass& pass,
@@ -442,9 +466,9 @@ private:
         bool current = true;
         const TrackIt first = it;
         // Written out, so that the four lanes compile to straight code.
-        block_lane(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+        block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
         for (std::uint32_t l = 1; l < 4; ++l)
-            if (l < b.lanes) block_lane(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+            if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
         ++it;
         if (active == 0) return it;
         bool distinct = true;
@@ -459,7 +483,7 @@ private:
         if (!current || !distinct) {
             TrackIt track = first;
             for (std::uint32_t l = 0; l < b.lanes; ++l, ++track)
-                blend_planned_one<Blending>(slots, kind, *track, p[l], target[l], hint[l], pass, stale, cursor);
+                blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale, cursor);
             return it;
         }
         if (b.times_group != cursor.group) {

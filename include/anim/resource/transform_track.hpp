@@ -78,14 +78,22 @@ public:
         value_ = next();
         return *this;
     }
+    /// A track's end counts as a change too, so that while latest() stays the same no track
+    /// anywhere was made, changed or destroyed.
+    ~track_revision() { (void)next(); }
     void bump() noexcept { value_ = next(); }
     std::uint64_t value() const noexcept { return value_; }
 
+    /// The newest revision handed out in the program: a controller that found its plan
+    /// current at this value need not check the tracks again until it moves.
+    static std::uint64_t latest() noexcept { return counter().load(std::memory_order_relaxed); }
+
 private:
-    static std::uint64_t next() noexcept {
-        static std::atomic<std::uint64_t> counter{0};
-        return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+    static std::atomic<std::uint64_t>& counter() noexcept {
+        static std::atomic<std::uint64_t> value{0};
+        return value;
     }
+    static std::uint64_t next() noexcept { return counter().fetch_add(1, std::memory_order_relaxed) + 1; }
     std::uint64_t value_;
 };
 
