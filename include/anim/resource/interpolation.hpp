@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 namespace anim {
 
@@ -57,6 +58,15 @@ T align_hemisphere(const T& reference, const T& v) {
 /// The tangent `m` of key `v`, for when `v` is moved into the hemisphere of `reference`: a
 /// tangent belongs to its key's sign, so it flips with it (q and -q are the same rotation and
 /// must give the same curve).
+/// v * f without a silent float-to-double promotion when T is double.
+template <class T>
+T scaled(const T& v, float f) {
+    if constexpr (std::is_floating_point_v<T>)
+        return v * static_cast<T>(f);
+    else
+        return static_cast<T>(v * f);
+}
+
 template <class T>
 T align_tangent(const T& reference, const T& v, const T& m) {
     if constexpr (std::is_same_v<T, glm::quat>)
@@ -88,8 +98,8 @@ T spline_tangent(std::span<const T> values, std::size_t i, float tension, bool l
         next = i + 1;
     }
     // Neighbours in key i's hemisphere, so that the tangent does not depend on their signs.
-    return static_cast<T>((align_hemisphere(values[i], values[next]) - align_hemisphere(values[i], values[prev])) *
-                          tension);
+    return scaled(static_cast<T>(align_hemisphere(values[i], values[next]) - align_hemisphere(values[i], values[prev])),
+                  tension);
 }
 
 }  // namespace detail
@@ -118,8 +128,8 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
             }
             // glTF 2.0: tangents are per second, so they are scaled by the key interval.
             return traits::hermite(
-                a, static_cast<T>(out_tangents[seg.first] * seg.duration), detail::align_hemisphere(a, b),
-                static_cast<T>(detail::align_tangent(a, b, in_tangents[seg.second]) * seg.duration), seg.factor);
+                a, detail::scaled(out_tangents[seg.first], seg.duration), detail::align_hemisphere(a, b),
+                detail::scaled(detail::align_tangent(a, b, in_tangents[seg.second]), seg.duration), seg.factor);
         }
         break;
     case interpolation::tension_spline:

@@ -72,7 +72,7 @@ concept linear_space = requires(const T& a, const T& b, float s) {
 };
 
 template <class T>
-constexpr void hermite_weights(float s, T& h00, T& h10, T& h01, T& h11) {
+constexpr void hermite_weights(T s, T& h00, T& h10, T& h01, T& h11) {
     const T s2 = s * s;
     const T s3 = s2 * s;
     h00 = T(2) * s3 - T(3) * s2 + T(1);
