@@ -118,6 +118,10 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp.in ${CMAKE_CURRENT
                COPYONLY)
 add_executable(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
 target_link_libraries(readme_example PRIVATE anim::anim anim_warnings)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  # Users paste it into stricter builds than ours: the header check's warnings.
+  target_compile_options(readme_example PRIVATE -Wshadow -Wconversion -Wold-style-cast)
+endif()
 add_test(NAME readme_example COMMAND readme_example)
 
 # (d) Consumers: find_package(anim) against an installed copy, and add_subdirectory.
@@ -191,6 +195,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(anim_header_check PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                          -Wdouble-promotion -Wold-style-cast -Werror)
 endif()
+
+# (f2) Every code block of docs/ compiles (tests/doc_snippets/doc_snippets.cmake).
+include(${CMAKE_CURRENT_SOURCE_DIR}/doc_snippets/doc_snippets.cmake)
+
+add_test(NAME docs_index COMMAND ${CMAKE_COMMAND} -DROOT=${ANIM_ROOT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs_index.cmake)
 
 # (g) Contracts as code: a broken policy bundle is rejected at the controller's declaration,
 # with the first error naming what is missing.

@@ -1,0 +1,177 @@
+# Every ```cpp block of docs/*.md is compiled (this comment says how a block is marked).
+# At configure time each document becomes one generated source in
+# <build>/tests/doc_snippets/, with `#line` directives so errors name the document and line;
+# the object library anim_doc_snippets compiles them under the header check's strict
+# warnings, so a snippet that no longer compiles, or drops a [[nodiscard]] status, fails the
+# build.
+#
+# A block is a function body unless the HTML comment on the line before its fence says
+# otherwise:
+#   <!-- snippet: file -->                 namespace-scope code (declarations, whole units)
+#   <!-- snippet: synopsis NS... -->       a listing of declarations, compiled in a namespace
+#                                          of its own that sees ::anim and the namespaces NS
+#   <!-- snippet: covered-by TEST -->      compiled by the named test instead (reason: the
+#                                          block is a whole program configuration)
+# and any of them may add `requires=assimp|gltf|osg` (skipped with a message when missing).
+# Names a function-body block uses without declaring come from namespace doc_context of
+# tests/doc_snippets/<document>.hpp.
+
+set(anim_doc_dir ${ANIM_ROOT_DIR}/docs)
+set(anim_doc_out ${CMAKE_CURRENT_BINARY_DIR}/doc_snippets)
+file(GLOB anim_docs CONFIGURE_DEPENDS ${anim_doc_dir}/*.md)
+set(anim_doc_sources "")
+set(anim_doc_libraries "")
+set(anim_doc_block_count 0)
+
+function(anim_doc_count_lines out text)
+  string(REGEX MATCHALL "\n" newlines "${text}")
+  list(LENGTH newlines n)
+  set(${out} ${n} PARENT_SCOPE)
+endfunction()
+
+foreach(doc IN LISTS anim_docs)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${doc})
+  get_filename_component(doc_name ${doc} NAME_WE)
+  file(READ ${doc} text)
+  string(REPLACE "\r\n" "\n" text "${text}")
+  set(rest "\n${text}")
+  set(line 0)  # lines of the document before `rest`
+  set(hoisted "")
+  set(body "")
+  set(block 0)
+  while(TRUE)
+    string(REGEX MATCH "\n([ ]*)```cpp[^\n]*\n" fence "${rest}")
+    if(fence STREQUAL "")
+      break()
+    endif()
+    set(indent "${CMAKE_MATCH_1}")
+    string(FIND "${rest}" "${fence}" at)
+    string(SUBSTRING "${rest}" 0 ${at} before)
+    string(LENGTH "${fence}" fence_length)
+    math(EXPR code_at "${at} + ${fence_length}")
+    string(SUBSTRING "${rest}" ${code_at} -1 rest)
+    string(FIND "${rest}" "\n${indent}```" code_end)
+    if(code_end EQUAL -1)
+      message(FATAL_ERROR "${doc}: a ```cpp block is not closed")
+    endif()
+    math(EXPR code_end "${code_end} + 1")
+    string(SUBSTRING "${rest}" 0 ${code_end} code)
+    string(SUBSTRING "${rest}" ${code_end} -1 rest)
+    anim_doc_count_lines(before_lines "${before}")
+    # `before` starts with the newline that ends the previous line: the fence is on line
+    # line + before_lines + 1 and the code starts on the line after it.
+    math(EXPR code_line "${line} + ${before_lines} + 2")
+    anim_doc_count_lines(code_lines "${code}")
+    math(EXPR line "${code_line} + ${code_lines} - 1")
+    math(EXPR block "${block} + 1")
+    math(EXPR anim_doc_block_count "${anim_doc_block_count} + 1")
+
+    set(kind body)
+    set(words "")
+    if(before MATCHES "<!-- snippet: ([^>]*) -->[ \t]*$")
+      string(REGEX REPLACE "[ \t]+" ";" words "${CMAKE_MATCH_1}")
+      list(GET words 0 first)
+      if(NOT first MATCHES "^requires=")
+        list(POP_FRONT words kind)
+      endif()
+    endif()
+    set(needs "")
+    set(namespaces "")
+    foreach(word IN LISTS words)
+      if(word MATCHES "^requires=(.*)$")
+        list(APPEND needs ${CMAKE_MATCH_1})
+      else()
+        list(APPEND namespaces ${word})
+      endif()
+    endforeach()
+    set(missing "")
+    foreach(need IN LISTS needs)
+      if(need STREQUAL "assimp" AND NOT TARGET assimp::assimp)
+        set(missing assimp)
+      elseif(need STREQUAL "gltf" AND NOT TARGET TinyGLTF::TinyGLTF)
+        set(missing tinygltf)
+      elseif(need STREQUAL "osg" AND NOT OpenSceneGraph_FOUND)
+        set(missing OpenSceneGraph)
+      elseif(NOT need MATCHES "^(assimp|gltf|osg)$")
+        message(FATAL_ERROR "${doc}:${code_line}: unknown requirement '${need}'")
+      endif()
+    endforeach()
+    if(missing)
+      message(STATUS "anim: ${doc_name}.md block ${block} needs ${missing}: not compiled")
+      continue()
+    endif()
+    list(APPEND anim_doc_libraries ${needs})
+
+    if(indent)
+      string(REGEX REPLACE "\n${indent}" "\n" code "\n${code}")
+      string(SUBSTRING "${code}" 1 -1 code)
+    endif()
+    set(where "#line ${code_line} \"docs/${doc_name}.md\"\n")
+    if(kind STREQUAL "body")
+      # Includes cannot stay inside a function: they move to the top of the unit, and a
+      # comment keeps the line numbers.
+      string(REGEX MATCHALL "\n[ \t]*#[ \t]*include[^\n]*" includes "\n${code}")
+      foreach(include IN LISTS includes)
+        string(APPEND hoisted "${include}")
+      endforeach()
+      string(REGEX REPLACE "\n[ \t]*#[ \t]*include[^\n]*" "\n// (include moved up)" code "\n${code}")
+      string(SUBSTRING "${code}" 1 -1 code)
+      string(APPEND body "\n[[maybe_unused]] static void doc_${doc_name}_${block}() {\nusing namespace ::doc_context;\n${where}${code}}\n")
+    elseif(kind STREQUAL "file")
+      # A unit's own quoted includes ("my_controller.hpp") name files of the example itself.
+      string(REGEX REPLACE "\n[ \t]*#[ \t]*include[ \t]*\"[^\n]*" "\n// (the example's own header)" code "\n${code}")
+      string(SUBSTRING "${code}" 1 -1 code)
+      string(APPEND body "\n${where}${code}\n")
+    elseif(kind STREQUAL "synopsis")
+      set(uses "using namespace ::anim;")
+      foreach(ns IN LISTS namespaces)
+        string(APPEND uses " using namespace ::${ns};")
+      endforeach()
+      string(APPEND body "\nnamespace doc_${doc_name}_${block} {\n${uses}\n${where}${code}}\n")
+    elseif(kind STREQUAL "covered-by")
+      if(NOT namespaces)
+        message(FATAL_ERROR "${doc}:${code_line}: 'covered-by' names no test")
+      endif()
+    else()
+      message(FATAL_ERROR "${doc}:${code_line}: unknown snippet kind '${kind}'")
+    endif()
+  endwhile()
+  if(body STREQUAL "")
+    continue()
+  endif()
+  set(context "")
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/doc_snippets/${doc_name}.hpp)
+    set(context "#include \"doc_snippets/${doc_name}.hpp\"\n")
+  endif()
+  set(source ${anim_doc_out}/${doc_name}.cpp)
+  # Blocks that are function bodies see the context's names (namespace doc_context).
+  string(PREPEND body "\nnamespace doc_context {}\n")
+  # Written through configure_file so an unchanged document rebuilds nothing.
+  file(WRITE ${source}.in
+       "// Generated from docs/${doc_name}.md by tests/doc_snippets/doc_snippets.cmake.\n${hoisted}\n${context}${body}")
+  configure_file(${source}.in ${source} COPYONLY)
+  list(APPEND anim_doc_sources ${source})
+endforeach()
+
+if(anim_doc_sources)
+  add_library(anim_doc_snippets OBJECT ${anim_doc_sources})
+  target_link_libraries(anim_doc_snippets PRIVATE anim::anim)
+  target_include_directories(anim_doc_snippets PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    # The header check's warnings, less two: a snippet may name a variable only to show it,
+    # and its local `scene` or `controller` may hide the context's.
+    target_compile_options(anim_doc_snippets PRIVATE -Wall -Wextra -Wpedantic -Wconversion
+                           -Wdouble-promotion -Wold-style-cast -Werror -Wno-unused-variable
+                           -Wno-unused-but-set-variable)
+  endif()
+  if("assimp" IN_LIST anim_doc_libraries)
+    target_link_libraries(anim_doc_snippets PRIVATE assimp::assimp)
+  endif()
+  if("gltf" IN_LIST anim_doc_libraries)
+    target_link_libraries(anim_doc_snippets PRIVATE TinyGLTF::TinyGLTF)
+  endif()
+  if("osg" IN_LIST anim_doc_libraries)
+    target_include_directories(anim_doc_snippets SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE_DIRS})
+  endif()
+endif()
+message(STATUS "anim: ${anim_doc_block_count} code blocks in docs/")

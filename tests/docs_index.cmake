@@ -1,0 +1,13 @@
+# docs/api/mainpage.md (the API reference's first page) names every guide in docs/.
+file(READ ${ROOT}/docs/api/mainpage.md mainpage)
+file(GLOB guides RELATIVE ${ROOT} ${ROOT}/docs/*.md)
+set(missing "")
+foreach(guide IN LISTS guides)
+  string(FIND "${mainpage}" "`${guide}`" at)
+  if(at EQUAL -1)
+    list(APPEND missing ${guide})
+  endif()
+endforeach()
+if(missing)
+  message(FATAL_ERROR "docs/api/mainpage.md does not list: ${missing}")
+endif()
