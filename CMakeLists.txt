@@ -81,6 +81,7 @@ if(ANIM_INSTALL)
   include(CMakePackageConfigHelpers)
   install(TARGETS anim EXPORT animTargets)
   install(DIRECTORY include/anim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
   install(EXPORT animTargets NAMESPACE anim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anim)
   configure_package_config_file(cmake/animConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/animConfig.cmake

@@ -5,9 +5,10 @@
 #
 # Every `#include <anim/...>` (or `#include "..."` naming a file of the library) is replaced by
 # the text of that header the first time it is met and dropped afterwards, so headers appear
-# in dependency order (depth first, in include order). `#pragma once` lines of inlined headers
-# are dropped; system and third-party includes are kept as written. The output depends only
-# on the headers' contents, so it is byte-for-byte reproducible on every platform.
+# in dependency order (depth first, in include order). `#pragma once` and licence lines of
+# inlined headers are dropped (the banner carries the licence line once); system and
+# third-party includes are kept as written. The output depends only on the headers'
+# contents, so it is byte-for-byte reproducible on every platform.
 #
 # Optional variables: OUTPUT (where to write, default single_include/anim/anim.hpp),
 # CHECK (ON: compare instead of writing).
@@ -72,6 +73,8 @@ function(anim_expand out file)
     string(APPEND text "\n")
   endif()
   string(REGEX REPLACE "\n[ \t]*#[ \t]*pragma[ \t]+once[^\n]*" "" text "${text}")
+  # Each header's licence line; the banner carries it once for the whole file.
+  string(REGEX REPLACE "\n// SPDX-License-Identifier:[^\n]*" "" text "${text}")
 
   set(result "\n// ---- begin ${rel} ----")
   while(TRUE)
@@ -119,7 +122,9 @@ anim_expand(body "${ANIM_ENTRY}")
 get_property(seen GLOBAL PROPERTY ANIM_SEEN)
 list(LENGTH seen header_count)
 
-set(amalgamated "// anim ${ANIM_VERSION} - header-only C++20 animation playback, single-header edition.
+set(amalgamated "// SPDX-License-Identifier: MIT
+// anim ${ANIM_VERSION} - header-only C++20 animation playback, single-header edition.
+// Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
 // GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (${header_count} headers)
 // by running, from the repository root:

@@ -199,6 +199,7 @@ endif()
 # (f2) Every code block of docs/ compiles (tests/doc_snippets/doc_snippets.cmake).
 include(${CMAKE_CURRENT_SOURCE_DIR}/doc_snippets/doc_snippets.cmake)
 
+add_test(NAME spdx_headers COMMAND ${CMAKE_COMMAND} -DROOT=${ANIM_ROOT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/spdx_headers.cmake)
 add_test(NAME docs_index COMMAND ${CMAKE_COMMAND} -DROOT=${ANIM_ROOT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs_index.cmake)
 
 # (g) Contracts as code: a broken policy bundle is rejected at the controller's declaration,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // anim: header-only animation playback for game engines. Umbrella header.
 

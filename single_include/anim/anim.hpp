@@ -1,4 +1,6 @@
+// SPDX-License-Identifier: MIT
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
+// Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
 // GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (61 headers)
 // by running, from the repository root:

@@ -23,4 +23,3 @@ inline anim::animation_controller controller(scene, actor);
 inline anim::animation_controller other(scene, actor.create_child("Other"));
 inline std::string path = "walk.fbx";
 }  // namespace doc_context
-

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The controller on the library's embedded scene graph: what most users start with.
 //   anim::scene scene; auto& actor = scene.root().create_child("Actor");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Lets the medium-level API take an animation as a raw pointer, a reference or a shared_ptr.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The animation controller: schedules, fades, layers and blends animation instances on the
 // sub-tree of one scene node (docs/controller.md, docs/controller_api.md). It is a template over a scene adapter (how to talk

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Track bindings of one controller: resolution (target_resolver.hpp, bind time only) and the
 // per-frame pose accumulation (pose_accumulator.hpp), kept in step: re-resolved when the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One playing instance inside a controller: its parameters plus the cached targets and key
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").

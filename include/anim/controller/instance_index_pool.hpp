@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Instance indices per animation: the smallest non-negative integer no other playing
 // instance of the same animation uses, in O(log n) (docs/controller.md, "Instance list and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One instance's step of update(dt): time, weight ramp, auto fade-out and the removal
 // decision (docs/controller_api.md, "One update"). Shared by update() and by

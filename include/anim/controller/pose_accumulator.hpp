@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Pose accumulation, the per-frame side of bindings: every bound instance's samples blended
 // into contiguous per-node, per-bone and per-attribute slots in application order, then one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The merge behind basic_animation_controller::replace_animations: an external list of
 // parameters (a server's state, a recorded frame, a snapshot) becomes the controller's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What one bound track writes: a plain node, a skeleton bone or an attribute, as an index into
 // the controller's list of targets of that kind (docs/controller.md, "Binding").

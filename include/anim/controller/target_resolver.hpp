@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Binding resolution: which node, bone or attribute each track name means, decided when an
 // instance is bound (names, paths and searches happen here only, never per frame;

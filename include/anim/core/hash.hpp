@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Precomputed name hashes so that nothing hashes strings per frame.
 

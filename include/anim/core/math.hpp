@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Math types (GLM) plus the few helpers every part of the library shares.
 

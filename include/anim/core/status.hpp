@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Error reporting that works with and without exceptions: every fallible call returns a
 // status (or result<T>) carrying a code and a message that says what and where.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Matrix maths on anim::transform: the T * R * S matrix of a local transform and the
 // component-wise composition of a parent's transform with a child's (docs/scene_adapter.md).

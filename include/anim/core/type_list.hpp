@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Compile-time list of value types that variant tracks, node variables and attributes use.
 

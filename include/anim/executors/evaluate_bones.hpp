@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Evaluates the bone tracks of many controllers through an executor, e.g. a thread pool.
 //

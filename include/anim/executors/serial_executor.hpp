@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Bone-evaluation executors run independent jobs [0, count). The serial default runs them in
 // order on the calling thread; a thread-pool executor only has to provide the same call.

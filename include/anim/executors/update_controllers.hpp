@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Updates many controllers through an executor, e.g. a thread pool (docs/design.md,
 // "Updating many controllers"), optionally evaluating each one's bones in the same job so

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What updating many controllers at once reports (docs/design.md, "Updating many
 // controllers"): how many update() calls failed and the error of the failing controller with

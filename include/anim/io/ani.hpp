@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Urho3D / Rebel Fork (rbfx) binary animations (.ani): read and write. No dependency beyond
 // the core. Versions, the optional anim extension block and every limit are in docs/io.md.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Import through assimp (any format it reads: BVH, FBX, Collada, glTF, ...): every
 // aiAnimation with per-channel keys in seconds, the node tree, bones and morph weights into

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Biovision BVH motion capture (text): the joint hierarchy into the embedded scene and one
 // animation with per-channel keys. No dependency beyond the core. The grammar accepted, the

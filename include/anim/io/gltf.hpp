@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // glTF 2.0 import (.gltf and .glb) through tinygltf: every animation with per-channel keys
 // and the sampler's interpolation (STEP / LINEAR / CUBICSPLINE), morph weights as float

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What every scene importer in anim/io takes and gives back (docs/io.md).
 

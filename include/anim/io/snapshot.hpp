@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Snapshots of a controller's whole state: every instance with every parameter field, in a
 // compact binary form and a readable text form, both restoring bit for bit. Animations are

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // How one instance of an animation plays (docs/parameters.md). Plain data with chainable builders; the
 // controller validates it when it is added or updated.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Bit-for-bit equality of two parameter sets: what "restores bit-identically" means for
 // snapshots and replication. Unlike operator== it tells -0 from +0 and compares time at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The result of looking up an instance's parameters: the parameters, or "none" when nothing
 // plays at that index. It reads both like the parameters themselves (`p.weight`) and like

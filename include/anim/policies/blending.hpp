@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Blending policy: how a sampled value combines with what earlier instances wrote (docs/controller.md, "Applying to the scene").
 // The default defers to value_traits<T>, the customisation point for user types.

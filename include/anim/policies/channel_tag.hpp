@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Which channel a blending policy is combining: position and scale are both glm::vec3, so the
 // policy receives one of these tags as its last argument and may treat them differently

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The policy bundle a controller is templated on. Replace one policy by deriving:
 //   struct my_policies : anim::default_policies { using fading = my_fading; };

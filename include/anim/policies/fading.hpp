@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Fading policy: the weight ramp (docs/controller_api.md, "One update", steps 2 and 3).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Concepts for the controller's policy bundle and each policy in it (docs/design.md,
 // "Policies"). The controller checks its bundle where it is declared, so a policy with a

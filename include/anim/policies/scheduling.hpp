@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Scheduling policy: how one instance's time advances in update(dt) (docs/controller_api.md, "One update", step 1).
 // A replacement provides the same static `advance` and `order` functions.

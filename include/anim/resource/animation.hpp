@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The Animation resource: a name, a length and two families of named tracks. It has no
 // playback logic; it only samples. Share it as std::shared_ptr<const basic_animation> and do

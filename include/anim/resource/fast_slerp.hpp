@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Fast shortest-path rotation interpolation: a normalised lerp whose factor is corrected so
 // that the result follows slerp's constant angular velocity, without acos or sin. Its error

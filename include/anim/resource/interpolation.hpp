@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Interpolation modes and the evaluation of one channel of keys at a segment found by
 // find_segment. Shared by transform and variant tracks so that every value type

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The key search shared by all track kinds: which two keys surround a sample time, with a
 // per-instance hint that makes forward playback O(1). Looping rules in docs/resource.md.

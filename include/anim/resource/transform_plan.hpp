@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The per-frame digest of an animation's transform tracks, shared by every instance that
 // plays it: which tracks the controller may sample directly (every sampled channel linear,

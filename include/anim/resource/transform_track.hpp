@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Transform track: keyed position / rotation / scale of one node or bone. Each channel has its
 // own key times, values, optional tangents and interpolation mode, as glTF, FBX and assimp key

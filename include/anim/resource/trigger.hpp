@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Trigger points: payloads attached to times that fire when playback crosses them.
 

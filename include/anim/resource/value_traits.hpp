@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The customisation point for value types. Sampling and blending ask value_traits<T> how to
 // interpolate, blend and add values of T. Specialise anim::value_traits for your own type to

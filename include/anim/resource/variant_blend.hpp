@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Blending one sampled variant-track value into the slot of its target: the step every
 // variant track takes per frame, written once for one value type. Variant tracks call it

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Variant track: keys {time, value} whose values all share one type from a compile-time list.
 // Values live in one contiguous std::vector<T> inside a std::variant of vectors, so a track

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The "AnimatedModel" component of the embedded scene: a skeleton of scene nodes plus morph
 // weights.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Parses variant track names of the form
 //   [path/to/node/]@[Component[#Index]]/Attribute[/sub...]

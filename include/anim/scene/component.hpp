@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A node's generic component of the embedded scene: a type name plus named attributes.
 

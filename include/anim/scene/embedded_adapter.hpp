@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The scene adapter for the embedded scene graph (embedded_scene.hpp). It is also the
 // reference for writing adapters of foreign scene graphs: see docs/scene_adapter.md.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What a variant track of the embedded scene writes to, resolved once from its attribute path
 // by basic_embedded_adapter::resolve_attribute: one alternative per kind of target, each

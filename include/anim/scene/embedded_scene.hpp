@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The embedded default scene graph, for users who have none of their own (and for the
 // library's tests and examples). A scene owns a tree of named nodes; each node has a local

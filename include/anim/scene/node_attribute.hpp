@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The attributes a node has by itself, without a component (`@/Position`, `@/Rotation`,
 // `@/Scale`, `@/Name`): their path names, in one table, and their value types. Adapters

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A component of the embedded scene that holds a user struct reflected with Boost.Hana.
 

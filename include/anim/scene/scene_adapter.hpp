@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The scene-adapter concept: everything the controller needs from a scene graph. Write an
 // adapter for your engine's scene graph and the controller drives it; the library's own

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Declarations of the embedded scene's classes (their default value types are declared once,
 // here): scene.hpp, scene_node.hpp, component.hpp, animated_model.hpp, embedded_adapter.hpp.

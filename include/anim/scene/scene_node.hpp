@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A named node of the embedded scene: hierarchy, local transform, variables, components.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The errors the controller's calls return for bad arguments, each naming the call. Plain
 // inline functions rather than members of the controller template, so they are compiled once

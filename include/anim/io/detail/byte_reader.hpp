@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Bounds-checked little-endian reading of a byte span: every read either succeeds or records
 // one error that names the source, the byte offset and what was being read. Used by the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Little-endian writing into a growing byte vector; the counterpart of byte_reader.
 

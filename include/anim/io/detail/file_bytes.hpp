@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Reads a whole file into memory for the readers that parse from a buffer (.ani, BVH, glTF);
 // the error starts with the path, as every reader's errors do (docs/io.md).

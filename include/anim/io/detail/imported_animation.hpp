@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Importer-side form of an animation: per-channel key arrays as the file stores them, built
 // into an anim::animation in one step once the whole file has been read (so a failure never

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Importer-side form of a node tree: read completely and checked first, then created in the
 // embedded scene in one pass that cannot fail (no half-built scene after a broken file).

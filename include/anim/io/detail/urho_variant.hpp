@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The value types of Urho3D / rbfx variant tracks and triggers in the binary .ani format: a
 // one-byte type id followed by the value's data. Maps those ids onto anim's value types.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Scene adapter over assimp's own node tree: the controller animates an aiScene in place
 // (needs libassimp; not part of <anim/anim.hpp>). What it maps and what it does not is in

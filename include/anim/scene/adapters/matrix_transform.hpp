@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Local transform <-> 4x4 matrix, for adapters of scene graphs that store a node's transform
 // as a matrix (assimp's aiNode, osg::MatrixTransform). Matrices are GLM's column-major,

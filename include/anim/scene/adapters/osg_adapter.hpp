@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Scene adapter over an OpenSceneGraph node graph (needs libopenscenegraph; not part of
 // <anim/anim.hpp>). osg::MatrixTransform and osg::PositionAttitudeTransform nodes carry the

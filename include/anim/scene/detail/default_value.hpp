@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The value a node variable starts with when a track creates it: the type's default, except
 // identity for rotations.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Values by name with stable addresses: node variables and component attributes.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A range of references over an array of owning pointers (how nodes hand out children and
 // components).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Where an embedded scene keeps its nodes' local transforms: contiguous blocks owned by the
 // scene, handed out in creation order (docs/scene_adapter.md, "Memory layout").
