@@ -8,4 +8,6 @@
 namespace anim_test {
 std::atomic<bool>& counting_allocations() noexcept;
 std::atomic<std::size_t>& allocation_count() noexcept;
+/// Bytes requested by the allocations allocation_count() counts.
+std::atomic<std::size_t>& allocation_bytes() noexcept;
 }  // namespace anim_test

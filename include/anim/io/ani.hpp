@@ -116,18 +116,32 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
         transform_track& t = a.add_transform_track(name, static_cast<channel>(mask));
         tracks_by_index.push_back(&t);
         if (auto s = t.set_weight(channel::all, weight); !s) return fail_at(named, s);
+        // Read whole, then stored through the bulk path: sorted once, so keys in any order
+        // cost O(n log n) (docs/io.md). `keys` fits in the rest of the file (in.count).
+        std::vector<float> times;
+        std::vector<glm::vec3> positions, scales;
+        std::vector<glm::quat> rotations;
+        times.reserve(keys);
+        if (mask & 1) positions.reserve(keys);
+        if (mask & 2) rotations.reserve(keys);
+        if (mask & 4) scales.reserve(keys);
         for (std::uint32_t k = 0; k < keys; ++k) {
-            transform_key key;
-            key.time = in.finite_f32("time");
-            if (mask & 1) key.position = read_vec3(in, "position");
-            if (mask & 2) key.rotation = read_quat(in, "rotation");
-            if (mask & 4) key.scale = read_vec3(in, "scale");
+            times.push_back(in.finite_f32("time"));
+            if (mask & 1) positions.push_back(read_vec3(in, "position"));
+            if (mask & 2) rotations.push_back(read_quat(in, "rotation"));
+            if (mask & 4) scales.push_back(read_vec3(in, "scale"));
             if (in.failed()) {
                 in.add_context(named + " key #" + std::to_string(k));
                 break;
             }
-            if (auto s = t.add_key(key); !s) return fail_at(named, s);
         }
+        if (in.failed()) break;
+        if (mask & 1)
+            if (auto s = t.set_position_keys(times, positions); !s) return fail_at(named, s);
+        if (mask & 2)
+            if (auto s = t.set_rotation_keys(times, rotations); !s) return fail_at(named, s);
+        if (mask & 4)
+            if (auto s = t.set_scale_keys(times, scales); !s) return fail_at(named, s);
     }
     if (in.failed()) return in.error();
 
@@ -179,26 +193,23 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
                 }
             }
             if (in.failed()) break;
+            std::vector<default_value_types::variant> in_tangents, out_tangents;
             if (tangents) {
                 // The tangents follow all keys, in and out per key.
+                in_tangents.resize(keys);
+                out_tangents.resize(keys);
                 for (std::uint32_t k = 0; k < keys; ++k) {
-                    auto tin = read_value(in, type_index, "in-tangent");
-                    auto tout = read_value(in, type_index, "out-tangent");
+                    in_tangents[k] = read_value(in, type_index, "in-tangent");
+                    out_tangents[k] = read_value(in, type_index, "out-tangent");
                     if (in.failed()) {
                         in.add_context(named + " key #" + std::to_string(k));
                         break;
                     }
-                    status s = std::visit(
-                        [&]<class T>(const T& v) -> status {
-                            return track.template add_key<T>(times[k], v, std::get<T>(tin), std::get<T>(tout));
-                        },
-                        values[k]);
-                    if (!s) return fail_at(named, s);
                 }
-            } else {
-                for (std::uint32_t k = 0; k < keys; ++k)
-                    if (auto s = track.add_key(times[k], values[k]); !s) return fail_at(named, s);
+                if (in.failed()) break;
             }
+            // The bulk path sorts once: keys in any order cost O(n log n) (docs/io.md).
+            if (auto s = track.set_keys(times, values, in_tangents, out_tangents); !s) return fail_at(named, s);
         }
         if (in.failed()) return in.error();
     }
@@ -236,6 +247,8 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
             if (auto s = t.set_weight(c, w); !s) return fail_at(where, s);
     }
     const std::uint32_t trigger_count = in.count("trigger count", 6);
+    std::vector<animation::trigger_type> triggers;
+    triggers.reserve(trigger_count);  // fits in the rest of the file (in.count)
     for (std::uint32_t i = 0; i < trigger_count && !in.failed(); ++i) {
         const std::string where = "trigger #" + std::to_string(i);
         const float time = in.finite_f32(where + " time");
@@ -249,9 +262,11 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
         }
         auto payload = read_value(in, type_index, where + " payload");
         if (in.failed()) break;
-        if (auto s = a.add_trigger(time, std::move(payload)); !s) return fail_at(where, s);
+        triggers.push_back({time, std::move(payload)});
     }
     if (in.failed()) return in.error();
+    // Sorted once however the file orders them (docs/io.md).
+    if (auto s = a.add_triggers(std::move(triggers)); !s) return fail_at("triggers", s);
     if (in.remaining() != 0) {
         in.fail("unexpected " + std::to_string(in.remaining()) + " bytes after the extension block");
         return in.error();

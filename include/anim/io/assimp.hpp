@@ -60,14 +60,24 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
     // --- node tree (planned first, created at the end) ---
     detail::scene_plan plan;
     std::vector<const aiNode*> ai_nodes;  // parallel to plan.nodes
-    std::vector<std::pair<const aiNode*, std::size_t>> stack{{ai->mRootNode, npos}};
+    struct pending {
+        const aiNode* node;
+        std::size_t parent_index;
+        std::size_t level;  // 1 for the root
+    };
+    std::vector<pending> stack{{ai->mRootNode, npos, 1}};
     // Depth-first, children in file order (reverse push keeps the order).
     while (!stack.empty()) {
-        auto [node, parent_index] = stack.back();
+        const auto [node, parent_index, level] = stack.back();
         stack.pop_back();
+        // The same bound as every reader's (docs/io.md, "Limits").
+        if (level > detail::max_node_depth)
+            return status{errc::parse_error, path + ": node '" + std::string(node->mName.C_Str()) +
+                                                 "' is nested deeper than " + std::to_string(detail::max_node_depth) +
+                                                 " levels"};
         const std::size_t i = plan.add(node->mName.C_Str(), detail::decompose(node->mTransformation), parent_index);
         ai_nodes.push_back(node);
-        for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], i});
+        for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], i, level + 1});
     }
     // Parents must precede children for commit(); depth-first pre-order gives that.
     std::unordered_map<std::string, std::size_t> by_original_name;

@@ -136,8 +136,8 @@ private:
     std::size_t line_ = 1;
 };
 
-/// Deepest nesting of joints and End Sites accepted (docs/io.md).
-inline constexpr std::size_t bvh_max_depth = 1000;
+/// Deepest nesting of joints and End Sites accepted: the bound of every reader (docs/io.md).
+inline constexpr std::size_t bvh_max_depth = max_node_depth;
 
 /// One joint's channels in file order: 0..2 position x/y/z, 3..5 rotation about x/y/z.
 struct bvh_joint {
@@ -177,8 +177,7 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
     // Opens a joint or End Site: its name has been read; the brace may end the name's line.
     const auto open_joint = [&](std::string_view name, bool end_site, bool brace_read) -> status {
         const std::size_t line = in.line();
-        // Scene nodes are destroyed recursively; a bound on the nesting keeps a hostile
-        // file from exhausting the stack there (real skeletons are a few dozen deep).
+        // A bound on the nesting, as in every reader (scene_plan.hpp, max_node_depth).
         if (open.size() >= bvh_max_depth)
             return in.fail("joints nested deeper than " + std::to_string(bvh_max_depth) + " levels");
         if (!brace_read) {

@@ -12,6 +12,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <span>
 #include <string>
@@ -29,10 +30,13 @@ inline bool skip_gltf_image(tinygltf::Image*, const int, std::string*, std::stri
 }
 
 /// Reads accessor `index` as float elements of `components` each (FLOAT, or normalised
-/// integers where glTF allows them), every byte bounds-checked.
+/// integers where glTF allows them), every byte bounds-checked. Nothing is allocated before
+/// the count is known to be backed by the file: by the buffer view's bytes, or, for an
+/// accessor without a buffer view (zeros in glTF), by `input_bytes` (docs/io.md, "Limits").
 inline status read_gltf_floats(const tinygltf::Model& m, int index, int components, std::vector<float>& out,
-                               const std::string& where) {
+                               const std::string& where, std::size_t input_bytes) {
     auto fail = [&](std::string why) { return status{errc::parse_error, where + ": " + std::move(why)}; };
+    out.clear();
     if (index < 0 || static_cast<std::size_t>(index) >= m.accessors.size())
         return fail("accessor #" + std::to_string(index) + " does not exist (" + std::to_string(m.accessors.size()) +
                     " accessors)");
@@ -53,10 +57,19 @@ inline status read_gltf_floats(const tinygltf::Model& m, int index, int componen
         return fail(acc_name + " has component type " + std::to_string(acc.componentType) +
                     " (animation data must be FLOAT or normalised integers)");
     const std::size_t count = acc.count;
+    const std::size_t element = static_cast<std::size_t>(comp_size) * static_cast<std::size_t>(components);
     const std::size_t total = count * static_cast<std::size_t>(components);
     if (count > (std::size_t{1} << 28)) return fail(acc_name + " has an implausible count " + std::to_string(count));
-    out.assign(total, 0.0f);
-    if (acc.bufferView < 0) return {};  // glTF: no buffer view means all zeros
+    if (acc.bufferView < 0) {
+        // glTF: all zeros. Such an array is as long as the file says, not as the file is: it
+        // may not need more bytes than the whole input holds.
+        if (count * element > input_bytes)
+            return fail(acc_name + " has no buffer view and a count of " + std::to_string(count) + " (" +
+                        std::to_string(count * element) + " bytes), more than the " + std::to_string(input_bytes) +
+                        " bytes of the file and its buffers can back");
+        out.assign(total, 0.0f);
+        return {};
+    }
     if (static_cast<std::size_t>(acc.bufferView) >= m.bufferViews.size())
         return fail(acc_name + " refers to buffer view #" + std::to_string(acc.bufferView) + " which does not exist");
     const tinygltf::BufferView& view = m.bufferViews[static_cast<std::size_t>(acc.bufferView)];
@@ -64,17 +77,24 @@ inline status read_gltf_floats(const tinygltf::Model& m, int index, int componen
         return fail("buffer view #" + std::to_string(acc.bufferView) + " refers to buffer #" +
                     std::to_string(view.buffer) + " which does not exist");
     const std::vector<unsigned char>& data = m.buffers[static_cast<std::size_t>(view.buffer)].data;
-    const std::size_t element = static_cast<std::size_t>(comp_size) * static_cast<std::size_t>(components);
     const std::size_t stride = view.byteStride ? view.byteStride : element;
     if (stride < element)
         return fail("buffer view #" + std::to_string(acc.bufferView) + " has a stride smaller than an element");
     if (count == 0) return {};
-    const std::size_t view_end = view.byteOffset + view.byteLength;
-    const std::size_t first = view.byteOffset + acc.byteOffset;
-    const std::size_t need_end = first + stride * (count - 1) + element;
-    if (view_end < view.byteOffset || need_end < first || need_end > view_end || view_end > data.size())
-        return fail(acc_name + " reaches byte " + std::to_string(need_end) + " but its buffer view ends at " +
-                    std::to_string(view_end) + " and the buffer holds " + std::to_string(data.size()) + " bytes");
+    // Every sum and product below is checked against the buffer before it could wrap.
+    const std::size_t size = data.size();
+    const bool view_fits = view.byteOffset <= size && view.byteLength <= size - view.byteOffset;
+    const std::size_t view_end = view_fits ? view.byteOffset + view.byteLength : size;
+    const bool start_fits = view_fits && acc.byteOffset <= view.byteLength;
+    const std::size_t first = start_fits ? view.byteOffset + acc.byteOffset : view_end;
+    const std::size_t room = view_end - first;
+    const bool fits = start_fits && element <= room && (count - 1) <= (room - element) / stride;
+    if (!fits)
+        return fail(acc_name + " needs " + std::to_string(count) + " elements of " + std::to_string(element) +
+                    " bytes (stride " + std::to_string(stride) + ") from byte " + std::to_string(view.byteOffset) +
+                    " + " + std::to_string(acc.byteOffset) + " but its buffer view holds " +
+                    std::to_string(view.byteLength) + " bytes and the buffer " + std::to_string(size));
+    out.assign(total, 0.0f);
     for (std::size_t e = 0; e < count; ++e) {
         const unsigned char* p = data.data() + first + e * stride;
         for (int c = 0; c < components; ++c) {
@@ -108,9 +128,27 @@ inline status read_gltf_floats(const tinygltf::Model& m, int index, int componen
     return {};
 }
 
-inline transform gltf_local_transform(const tinygltf::Node& n) {
-    transform t;
+/// Why a node's transform or weight `v` cannot be stored (the rule of key values,
+/// docs/resource.md "Limits"), or nullptr.
+inline const char* gltf_bad_number(double v) noexcept {
+    if (!std::isfinite(v) || !is_finite(static_cast<float>(v))) return "is not a finite float";
+    if (std::fabs(v) > static_cast<double>(max_key_magnitude)) return "lies beyond +-1e18";
+    return nullptr;
+}
+
+/// The node's local transform, every number checked as key values are: `label` names the
+/// node in the error.
+inline status gltf_local_transform(const tinygltf::Node& n, const std::string& label, transform& t) {
+    const auto check = [&](const std::vector<double>& values, const char* field) -> status {
+        for (std::size_t i = 0; i < values.size(); ++i)
+            if (const char* why = gltf_bad_number(values[i]))
+                return {errc::parse_error, label + ": " + field + "[" + std::to_string(i) +
+                                               "] = " + std::to_string(values[i]) + " " + why};
+        return {};
+    };
+    t = transform{};
     if (n.matrix.size() == 16) {
+        if (auto s = check(n.matrix, "matrix"); !s) return s;
         // Column-major 4x4 without shear: translation, then per-axis scale, then rotation.
         glm::mat4 m;
         for (int c = 0; c < 4; ++c)
@@ -119,20 +157,40 @@ inline transform gltf_local_transform(const tinygltf::Node& n) {
         glm::mat3 rs(m);
         t.scale = {glm::length(rs[0]), glm::length(rs[1]), glm::length(rs[2])};
         if (glm::determinant(rs) < 0.0f) t.scale.x = -t.scale.x;
-        for (int c = 0; c < 3; ++c)
-            if (t.scale[c] != 0.0f) rs[c] /= t.scale[c];
-        t.rotation = glm::normalize(glm::quat_cast(rs));
-        return t;
+        bool flat = false;  // an axis of scale 0 leaves the rotation undetermined
+        for (int c = 0; c < 3; ++c) {
+            if (t.scale[c] != 0.0f)
+                rs[c] /= t.scale[c];
+            else
+                flat = true;
+        }
+        const glm::quat q = glm::quat_cast(rs);
+        if (is_finite(q) && q != glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
+            t.rotation = detail::normalize_rotation(q);
+        else if (flat)
+            t.rotation = glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+        else
+            return {errc::parse_error, label + ": matrix does not decompose into a rotation"};
+        if (!is_finite(t.scale) || !detail::within_key_bound(t.scale))
+            return {errc::parse_error, label + ": matrix has an axis longer than 1e18"};
+        return {};
     }
+    if (auto s = check(n.translation, "translation"); !s) return s;
+    if (auto s = check(n.rotation, "rotation"); !s) return s;
+    if (auto s = check(n.scale, "scale"); !s) return s;
     if (n.translation.size() == 3)
         t.position = {static_cast<float>(n.translation[0]), static_cast<float>(n.translation[1]),
                       static_cast<float>(n.translation[2])};
-    if (n.rotation.size() == 4)  // glTF stores x, y, z, w
-        t.rotation = {static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]),
-                      static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2])};
+    if (n.rotation.size() == 4) {  // glTF stores x, y, z, w
+        const glm::quat q(static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]),
+                          static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2]));
+        if (q == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
+            return {errc::parse_error, label + ": rotation is the zero quaternion"};
+        t.rotation = detail::normalize_rotation(q);
+    }
     if (n.scale.size() == 3)
         t.scale = {static_cast<float>(n.scale[0]), static_cast<float>(n.scale[1]), static_cast<float>(n.scale[2])};
-    return t;
+    return {};
 }
 
 inline std::size_t gltf_morph_count(const tinygltf::Model& m, const tinygltf::Node& n) {
@@ -161,10 +219,14 @@ inline std::string file_name(std::string_view path) {
 }
 
 /// Everything after tinygltf has parsed the file: checked and planned, then committed.
+/// `file_bytes`: the size of the file image tinygltf parsed (with its buffers, what the file
+/// can back: see read_gltf_floats).
 inline result<import_result> import_gltf_model(const tinygltf::Model& m, const std::string& source, scene_node& parent,
-                                               const import_options& options) {
+                                               const import_options& options, std::size_t file_bytes) {
     auto fail = [&](std::string why) { return status{errc::parse_error, source + ": " + std::move(why)}; };
     const std::size_t node_count = m.nodes.size();
+    std::size_t input_bytes = file_bytes;
+    for (const auto& b : m.buffers) input_bytes += b.data.size();
     auto node_label = [&](std::size_t i) {
         return "node #" + std::to_string(i) + (m.nodes[i].name.empty() ? std::string() : " '" + m.nodes[i].name + "'");
     };
@@ -201,19 +263,29 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
     scene_plan plan;
     plan.add(root_name, transform{}, npos);
     std::vector<std::size_t> plan_of(node_count, npos);
-    std::vector<std::pair<int, std::size_t>> stack;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, 0});
+    struct pending {
+        int node;
+        std::size_t parent_plan;
+        std::size_t level;  // 1 for a root of the scene
+    };
+    std::vector<pending> stack;
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, 0, 1});
     while (!stack.empty()) {
-        auto [gi, parent_plan] = stack.back();
+        const auto [gi, parent_plan, level] = stack.back();
         stack.pop_back();
         if (gi < 0 || static_cast<std::size_t>(gi) >= node_count)
             return fail("the scene refers to node #" + std::to_string(gi) + " which does not exist");
         const auto g = static_cast<std::size_t>(gi);
         if (plan_of[g] != npos) return fail(node_label(g) + " appears twice in the scene (a cycle or a shared node)");
+        // The same bound as every reader's (docs/io.md, "Limits").
+        if (level > max_node_depth)
+            return fail(node_label(g) + " is nested deeper than " + std::to_string(max_node_depth) + " levels");
         const tinygltf::Node& n = m.nodes[g];
-        std::string name = n.name.empty() ? "node" + std::to_string(g) : n.name;
-        plan_of[g] = plan.add(std::move(name), gltf_local_transform(n), parent_plan);
-        for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.push_back({*c, plan_of[g]});
+        transform local;
+        if (auto st = gltf_local_transform(n, source + ": " + node_label(g), local); !st) return st;
+        // Unnamed: "node<g>", made unique with the other names (scene_plan::make_names_unique).
+        plan_of[g] = plan.add(n.name, local, parent_plan, g);
+        for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.push_back({*c, plan_of[g], level + 1});
     }
     plan.make_names_unique();
     auto track_name = [&](std::size_t g) {
@@ -233,8 +305,13 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
             p.has_model = true;
             p.morph_weights.assign(morphs, 0.0f);
             const auto& initial = n.weights.empty() ? m.meshes[static_cast<std::size_t>(n.mesh)].weights : n.weights;
-            for (std::size_t k = 0; k < std::min(morphs, initial.size()); ++k)
+            for (std::size_t k = 0; k < std::min(morphs, initial.size()); ++k) {
+                if (const char* why = gltf_bad_number(initial[k]))
+                    return fail(node_label(g) + ": morph weight #" + std::to_string(k) + " = " +
+                                std::to_string(initial[k]) + " " + why +
+                                (n.weights.empty() ? " (the weights of its mesh)" : ""));
                 p.morph_weights[k] = static_cast<float>(initial[k]);
+            }
         }
         if (n.skin >= 0) {
             if (static_cast<std::size_t>(n.skin) >= m.skins.size())
@@ -278,7 +355,9 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                 const std::size_t per_key = mode == interpolation::cubic ? 3 : 1;
 
                 std::vector<float> times;
-                if (auto st = read_gltf_floats(m, s.input, 1, times, source + ": " + where + " input"); !st) return st;
+                if (auto st = read_gltf_floats(m, s.input, 1, times, source + ": " + where + " input", input_bytes);
+                    !st)
+                    return st;
                 for (std::size_t k = 0; k < times.size(); ++k) {
                     if (!is_finite(times[k]) || times[k] < 0.0f)
                         return fail(where + " input key #" + std::to_string(k) + " has time " +
@@ -292,7 +371,8 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                         return fail(where + " animates the weights of " + node_label(g) +
                                     " which has no morph targets");
                     std::vector<float> raw;
-                    if (auto st = read_gltf_floats(m, s.output, 1, raw, source + ": " + where + " output"); !st)
+                    if (auto st = read_gltf_floats(m, s.output, 1, raw, source + ": " + where + " output", input_bytes);
+                        !st)
                         return st;
                     if (raw.size() != times.size() * per_key * morphs)
                         return fail(where + " output has " + std::to_string(raw.size()) + " values, expected " +
@@ -322,7 +402,8 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                     return fail(where + ": unknown target path '" + path + "'");
                 std::vector<float> raw;
                 const int comps = is_rotation ? 4 : 3;
-                if (auto st = read_gltf_floats(m, s.output, comps, raw, source + ": " + where + " output"); !st)
+                if (auto st = read_gltf_floats(m, s.output, comps, raw, source + ": " + where + " output", input_bytes);
+                    !st)
                     return st;
                 if (raw.size() != times.size() * per_key * static_cast<std::size_t>(comps))
                     return fail(where + " output has " + std::to_string(raw.size() / static_cast<std::size_t>(comps)) +
@@ -425,7 +506,7 @@ inline result<import_result> import_gltf_memory(std::span<const std::byte> bytes
         return status{errc::parse_error,
                       source_name + ": tinygltf: " + (err.empty() ? std::string("cannot parse the file") : err)};
     }
-    return detail::import_gltf_model(model, source_name, parent, options);
+    return detail::import_gltf_model(model, source_name, parent, options, bytes.size());
 }
 
 /// Imports a .gltf (with its buffers) or .glb file.

@@ -10,15 +10,21 @@
 #include <anim/core/status.hpp>
 #include <anim/core/type_list.hpp>
 #include <anim/resource/transform_plan.hpp>
+#include <anim/resource/track_name_index.hpp>
 #include <anim/resource/transform_track.hpp>
 #include <anim/resource/trigger.hpp>
 #include <anim/resource/variant_track.hpp>
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace anim {
 
@@ -61,9 +67,11 @@ public:
     /// while tracks are added.
     transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all);
     const transform_track* find_transform_track(std::string_view name) const {
-        return find_in(transform_tracks_, hash_name(name), name);
+        return find_in(transform_tracks_, transform_index_, hash_name(name), name);
     }
-    const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
+    const transform_track* find_transform_track(name_hash hash) const {
+        return find_in(transform_tracks_, transform_index_, hash);
+    }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
     /// What controllers sample the transform tracks through (resource/transform_plan.hpp):
     /// made on first use and again after a track changed; safe to call from several threads.
@@ -87,14 +95,21 @@ public:
     result<variant_track*> add_variant_track(std::string_view name, std::size_t type_index,
                                              interpolation mode = interpolation::linear);
     const variant_track* find_variant_track(std::string_view name) const {
-        return find_in(variant_tracks_, hash_name(name), name);
+        return find_in(variant_tracks_, variant_index_, hash_name(name), name);
     }
-    const variant_track* find_variant_track(name_hash hash) const { return find_in(variant_tracks_, hash); }
+    const variant_track* find_variant_track(name_hash hash) const {
+        return find_in(variant_tracks_, variant_index_, hash);
+    }
     const std::deque<variant_track>& variant_tracks() const noexcept { return variant_tracks_; }
 
     // --- triggers ------------------------------------------------------------------------
 
     status add_trigger(float time, value_type payload);
+    /// Bulk path: adds all of `triggers` in one step, sorted once (O(n log n) for any input
+    /// order). The result equals adding them one by one in input order: at equal times the
+    /// existing triggers come first, then the new ones in input order. Atomic: on an error
+    /// (naming the trigger by its index in `triggers`) nothing changes.
+    status add_triggers(std::vector<trigger_type> triggers);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
     /// Checks the whole resource: every track has keys (a transform track on at least one
@@ -103,7 +118,7 @@ public:
 
 private:
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
-        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
+        return const_cast<transform_track*>(find_in(transform_tracks_, transform_index_, hash, name));
     }
 
     static const char* channel_label(channel c) noexcept {
@@ -124,17 +139,34 @@ private:
         return {};
     }
 
+    // O(1) through the index, whatever the number of tracks (docs/resource.md).
     template <class Track>
-    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash, std::string_view name) {
-        for (const auto& t : tracks)
-            if (t.hash() == hash && t.name() == name) return &t;
+    static const Track* find_in(const std::deque<Track>& tracks, const detail::track_name_index& index, name_hash hash,
+                                std::string_view name) {
+        for (auto i = index.first(hash); i != detail::track_name_index::none; i = index.next(i))
+            if (tracks[i].name() == name) return &tracks[i];
         return nullptr;
     }
     template <class Track>
-    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash) {
-        for (const auto& t : tracks)
-            if (t.hash() == hash) return &t;
-        return nullptr;
+    static const Track* find_in(const std::deque<Track>& tracks, const detail::track_name_index& index,
+                                name_hash hash) {
+        const auto i = index.first(hash);
+        return i == detail::track_name_index::none ? nullptr : &tracks[i];
+    }
+    /// Appends a track and indexes it; on failure neither changes.
+    template <class Track, class... Args>
+    static Track& append(std::deque<Track>& tracks, detail::track_name_index& index, name_hash hash, Args&&... args) {
+        index.add(hash);
+#if ANIM_HAS_EXCEPTIONS
+        try {
+            return tracks.emplace_back(std::forward<Args>(args)...);
+        } catch (...) {
+            index.remove_last(hash);
+            throw;
+        }
+#else
+        return tracks.emplace_back(std::forward<Args>(args)...);
+#endif
     }
 
     std::string name_;
@@ -142,6 +174,7 @@ private:
     float length_ = 0.0f;
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
+    detail::track_name_index transform_index_, variant_index_;  ///< positions in the deques by name hash
 
     result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
                                                      interpolation mode);
@@ -171,8 +204,9 @@ status basic_animation<ValueTypes>::set_length(float length) {
 template <class ValueTypes>
 auto basic_animation<ValueTypes>::add_transform_track(std::string_view name, channel_mask channels)
     -> transform_track& {
-    if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
-    return transform_tracks_.emplace_back(std::string(name), channels);
+    const name_hash hash = hash_name(name);
+    if (auto* existing = find_transform_track_mutable(hash, name)) return *existing;
+    return append(transform_tracks_, transform_index_, hash, std::string(name), channels);
 }
 
 template <class ValueTypes>
@@ -183,6 +217,22 @@ status basic_animation<ValueTypes>::add_trigger(float time, value_type payload) 
     auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
                                [](float t, const trigger_type& tr) { return t < tr.time; });
     triggers_.insert(at, trigger_type{time, std::move(payload)});
+    return {};
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::add_triggers(std::vector<trigger_type> triggers) {
+    for (std::size_t i = 0; i < triggers.size(); ++i)
+        if (!is_finite(triggers[i].time))
+            return {errc::non_finite, "animation '" + name_ + "': add_triggers: trigger #" + std::to_string(i) +
+                                          " has a non-finite time"};
+    const auto by_time = [](const trigger_type& a, const trigger_type& b) { return a.time < b.time; };
+    std::stable_sort(triggers.begin(), triggers.end(), by_time);
+    triggers_.reserve(triggers_.size() + triggers.size());  // the only step that may fail
+    const auto old_end = static_cast<std::ptrdiff_t>(triggers_.size());
+    std::move(triggers.begin(), triggers.end(), std::back_inserter(triggers_));
+    // Stable: at equal times the existing triggers stay before the new ones.
+    std::inplace_merge(triggers_.begin(), triggers_.begin() + old_end, triggers_.end(), by_time);
     return {};
 }
 
@@ -219,14 +269,14 @@ auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view nam
     -> result<variant_track*> {
     const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
-    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
+    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, variant_index_, hash, name))) {
         if (existing->type_index() != type_index)
             return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
                                                     existing->type_name() + ", requested " +
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
-    return &variant_tracks_.emplace_back(std::string(name), kind, mode);
+    return &append(variant_tracks_, variant_index_, hash, std::string(name), kind, mode);
 }
 
 using animation = basic_animation<>;

@@ -19,7 +19,9 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <memory>
 #include <new>
+#include <type_traits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -163,6 +165,11 @@ public:
                                            std::span<const T> in_tangents = {}, std::span<const T> out_tangents = {}) {
         return assign<T>(times, values, in_tangents, out_tangents);
     }
+    /// The same bulk path for values whose type is known only at run time (a reader's): every
+    /// value and tangent must hold the track's type, else errc::type_mismatch naming the key.
+    /// Compiles every type's key adding, like add_key(float, const value_type&).
+    status set_keys(std::span<const float> times, std::span<const value_type> values,
+                    std::span<const value_type> in_tangents = {}, std::span<const value_type> out_tangents = {});
 
     /// Samples into `out`, reusing its storage when it already holds the track's type (no
     /// allocation per frame for strings once their capacity suffices).
@@ -411,6 +418,10 @@ private:
     status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent);
 
     template <class T>
+    status assign_variants(std::span<const float> times, std::span<const value_type> values,
+                           std::span<const value_type> in, std::span<const value_type> out);
+
+    template <class T>
     static T zero_of(const T& v) {
         if constexpr (detail::linear_space<T>)
             return static_cast<T>(v - v);
@@ -557,6 +568,57 @@ status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> time
         has_tangents_ = false;
     }
     return {};
+}
+
+template <class... Ts>
+status basic_variant_track<type_list<Ts...>>::set_keys(std::span<const float> times, std::span<const value_type> values,
+                                                       std::span<const value_type> in,
+                                                       std::span<const value_type> out) {
+    status result;
+    const std::size_t index = ops_->index;
+    std::size_t i = 0;
+    ((i++ == index ? (void)(result = assign_variants<Ts>(times, values, in, out)) : (void)0), ...);
+    return result;
+}
+
+template <class... Ts>
+template <class T>
+status basic_variant_track<type_list<Ts...>>::assign_variants(std::span<const float> times,
+                                                              std::span<const value_type> values,
+                                                              std::span<const value_type> in,
+                                                              std::span<const value_type> out) {
+    // Unpacked into typed arrays (one copy, O(n)), then the typed bulk path checks the rest.
+    // bool has no contiguous std::vector, so its arrays are plain ones.
+    using array = std::conditional_t<std::is_same_v<T, bool>, std::unique_ptr<bool[]>, std::vector<T>>;
+    const auto unpack = [&](std::span<const value_type> from, array& to, const char* what) -> status {
+        if constexpr (std::is_same_v<T, bool>)
+            to = std::make_unique<bool[]>(from.size());
+        else
+            to.reserve(from.size());
+        for (std::size_t k = 0; k < from.size(); ++k) {
+            const T* v = std::get_if<T>(&from[k]);
+            if (!v)
+                return {errc::type_mismatch, "variant track '" + name_ + "': " + what + " #" + std::to_string(k) +
+                                                 " has type " + type_name_of(from[k].index()) +
+                                                 " but the track holds " + type_name()};
+            if constexpr (std::is_same_v<T, bool>)
+                to[k] = *v;
+            else
+                to.push_back(*v);
+        }
+        return {};
+    };
+    const auto view = [](const array& a, std::size_t n) {
+        if constexpr (std::is_same_v<T, bool>)
+            return std::span<const bool>(a.get(), n);
+        else
+            return std::span<const T>(a);
+    };
+    array typed_values, typed_in, typed_out;
+    if (auto s = unpack(values, typed_values, "key"); !s) return s;
+    if (auto s = unpack(in, typed_in, "key in-tangent"); !s) return s;
+    if (auto s = unpack(out, typed_out, "key out-tangent"); !s) return s;
+    return assign<T>(times, view(typed_values, values.size()), view(typed_in, in.size()), view(typed_out, out.size()));
 }
 
 template <class... Ts>

@@ -87,13 +87,9 @@ inline result<std::shared_ptr<animation>> build_animation(const imported_animati
     for (const auto& t : in.floats) {
         auto track = out->add_variant_track<float>(t.name, t.keys.mode);
         if (!track) return status{track.error().code(), where + ": " + track.error().message()};
-        const bool tangents = !t.keys.in_tangents.empty();
-        for (std::size_t k = 0; k < t.keys.times.size(); ++k) {
-            status s = tangents ? track->add_key(t.keys.times[k], t.keys.values[k], t.keys.in_tangents[k],
-                                                 t.keys.out_tangents[k])
-                                : track->add_key(t.keys.times[k], t.keys.values[k]);
-            if (!s) return status{s.code(), where + ": " + s.message()};
-        }
+        // The bulk path: sorted once, O(n log n) in any key order.
+        if (auto s = track->set_keys(t.keys.times, t.keys.values, t.keys.in_tangents, t.keys.out_tangents); !s)
+            return status{s.code(), where + ": " + s.message()};
     }
     return out;
 }

@@ -5,10 +5,16 @@
 #include <anim/io/import.hpp>
 
 #include <string>
-#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace anim::io::detail {
+
+/// Deepest nesting of nodes any reader accepts, counted from a root of the file (level 1).
+/// Real skeletons are a few dozen levels deep; the bound keeps a hostile file from building a
+/// scene whose depth recursive code (an engine's, a user's) and per-node paths (O(depth)
+/// each) would pay for (docs/io.md, "Limits").
+inline constexpr std::size_t max_node_depth = 1000;
 
 struct planned_node {
     std::string name;
@@ -17,29 +23,43 @@ struct planned_node {
     std::vector<std::size_t> bones;    // node indices; bones of the animated model on this node
     std::vector<float> morph_weights;  // initial weights; size = morph count
     bool has_model = false;
+    std::size_t number = npos;  // what an unnamed node is numbered by (its index in the file), else npos
 };
 
 struct scene_plan {
     std::vector<planned_node> nodes;  // parents before children, children in file order
 
-    std::size_t add(std::string name, const transform& local, std::size_t parent) {
-        nodes.push_back({std::move(name), local, parent, {}, {}, false});
+    std::size_t add(std::string name, const transform& local, std::size_t parent, std::size_t number = npos) {
+        nodes.push_back({std::move(name), local, parent, {}, {}, false, number});
         return nodes.size() - 1;
     }
 
-    /// Names unique within the file: an unnamed node is "node<i>", a repeated name gets
-    /// "~<i>" appended (i = the node's index in the plan). Tracks bind by name, so two
-    /// nodes of one name could not be animated separately otherwise (docs/io.md).
+    /// Names unique within the file: an unnamed node is "node<n>" (n = `number`, else the
+    /// node's index in the plan), a repeated name gets "~<i>" appended on the later node (i =
+    /// its index in the plan). A generated name never takes a name the file gives any node (or
+    /// one generated before): then "~2", "~3", ... is appended until it is free. Tracks bind
+    /// by name, so two nodes of one name could not be animated separately otherwise
+    /// (docs/io.md). Linear in the total length of the names.
     void make_names_unique() {
-        std::unordered_map<std::string, std::size_t> seen;
+        std::unordered_set<std::string> given;
+        for (const auto& n : nodes)
+            if (!n.name.empty()) given.insert(n.name);
+        std::unordered_set<std::string> used;
         for (std::size_t i = 0; i < nodes.size(); ++i) {
             auto& n = nodes[i];
+            // Generated names avoid every given one, so a given name is free until its first node.
+            if (!n.name.empty() && used.insert(n.name).second) continue;
             // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
-            if (n.name.empty()) n.name.append("node").append(std::to_string(i));
-            if (!seen.emplace(n.name, i).second) {
-                n.name.append("~").append(std::to_string(i));
-                seen.emplace(n.name, i);
-            }
+            std::string base;
+            if (n.name.empty())
+                base.append("node").append(std::to_string(n.number != npos ? n.number : i));
+            else
+                base.append(n.name).append("~").append(std::to_string(i));
+            std::string candidate = base;
+            for (std::size_t k = 2; given.count(candidate) != 0 || used.count(candidate) != 0; ++k)
+                candidate = std::string(base).append("~").append(std::to_string(k));
+            used.insert(candidate);
+            n.name = std::move(candidate);
         }
     }
 
