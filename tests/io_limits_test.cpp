@@ -38,7 +38,7 @@ double limits_best_time(F&& f) {
 // 4x the input must cost well under the 16x of quadratic work (8x leaves room for noise and
 // n log n); a few milliseconds of slack absorb timer noise on tiny runs.
 void limits_check_linear(double small, double large, const char* what) {
-    INFO(what << ": " << small << " s for N, " << large << " s for 4N");
+    INFO(std::string(what) << ": " << small << " s for N, " << large << " s for 4N");
     CHECK(large < 8.0 * small + 0.005);
 }
 
@@ -152,7 +152,7 @@ TEST_CASE("limits: add_triggers sorts once; equal times keep the existing ones f
     REQUIRE(a.add_trigger(2.0f, 20));
     std::vector<anim::animation::trigger_type> more{{2.0f, 21}, {0.5f, 5}, {1.0f, 11}, {2.0f, 22}};
     REQUIRE(a.add_triggers(std::move(more)));
-    const std::vector<std::pair<float, int>> expected{{0.5f, 5}, {1.0f, 10}, {1.0f, 11},
+    const std::vector<std::pair<float, int>> expected{{0.5f, 5},  {1.0f, 10}, {1.0f, 11},
                                                       {2.0f, 20}, {2.0f, 21}, {2.0f, 22}};
     REQUIRE(a.triggers().size() == expected.size());
     for (std::size_t i = 0; i < expected.size(); ++i) {
@@ -305,8 +305,8 @@ TEST_CASE("limits: BVH joints nested 1000 levels are read, 1001 are an error") {
 namespace {
 
 anim::result<anim::io::import_result> limits_gltf(const std::string& json, anim::scene& scene) {
-    return anim::io::import_gltf_memory(std::as_bytes(std::span<const char>(json.data(), json.size())), "t.gltf",
-                                        ".", scene, scene.root());
+    return anim::io::import_gltf_memory(std::as_bytes(std::span<const char>(json.data(), json.size())), "t.gltf", ".",
+                                        scene, scene.root());
 }
 
 // One node "A" whose translation is animated by `input` (times) and `output` (vec3) accessors.

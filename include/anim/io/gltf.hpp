@@ -166,12 +166,12 @@ inline status gltf_local_transform(const tinygltf::Node& n, const std::string& l
         }
         const glm::quat q = glm::quat_cast(rs);
         if (is_finite(q) && q != glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
-            t.rotation = detail::normalize_rotation(q);
+            t.rotation = anim::detail::normalize_rotation(q);
         else if (flat)
             t.rotation = glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
         else
             return {errc::parse_error, label + ": matrix does not decompose into a rotation"};
-        if (!is_finite(t.scale) || !detail::within_key_bound(t.scale))
+        if (!is_finite(t.scale) || !anim::detail::within_key_bound(t.scale))
             return {errc::parse_error, label + ": matrix has an axis longer than 1e18"};
         return {};
     }
@@ -186,7 +186,7 @@ inline status gltf_local_transform(const tinygltf::Node& n, const std::string& l
                           static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2]));
         if (q == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
             return {errc::parse_error, label + ": rotation is the zero quaternion"};
-        t.rotation = detail::normalize_rotation(q);
+        t.rotation = anim::detail::normalize_rotation(q);
     }
     if (n.scale.size() == 3)
         t.scale = {static_cast<float>(n.scale[0]), static_cast<float>(n.scale[1]), static_cast<float>(n.scale[2])};
@@ -328,11 +328,16 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
 
     std::vector<std::shared_ptr<animation>> animations;
     if (options.import_animations) {
+        // Track of each node in the current animation; made once and reset per animation
+        // where it was set, so many animations over many nodes stay linear in the file.
+        std::vector<std::size_t> track_of(node_count, npos);
+        std::vector<std::size_t> tracked;
         for (std::size_t ai = 0; ai < m.animations.size(); ++ai) {
             const tinygltf::Animation& src = m.animations[ai];
             imported_animation out;
             out.name = src.name.empty() ? "animation" + std::to_string(ai) : src.name;
-            std::vector<std::size_t> track_of(node_count, npos);
+            for (const std::size_t g : tracked) track_of[g] = npos;
+            tracked.clear();
             float last = 0.0f;
             for (std::size_t ci = 0; ci < src.channels.size(); ++ci) {
                 const tinygltf::AnimationChannel& ch = src.channels[ci];
@@ -411,6 +416,7 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                                 (per_key == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
                 if (track_of[g] == npos) {
                     track_of[g] = out.transforms.size();
+                    tracked.push_back(g);
                     out.transforms.emplace_back();
                     out.transforms.back().name = track_name(g);
                 }

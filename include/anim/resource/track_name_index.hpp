@@ -31,7 +31,8 @@ public:
     /// first and links last, so a failed allocation leaves the index as it was.
     void add(name_hash h) {
         const auto i = static_cast<std::uint32_t>(next_.size());
-        next_.reserve(next_.size() + 1);
+        // Geometric growth (reserving one more each time would copy the array per track).
+        if (next_.size() == next_.capacity()) next_.reserve(next_.empty() ? 8 : 2 * next_.size());
         const auto [it, created] = chains_.try_emplace(h, chain{i, i});
         next_.push_back(none);
         if (!created) {

@@ -609,10 +609,12 @@ status basic_variant_track<type_list<Ts...>>::assign_variants(std::span<const fl
         return {};
     };
     const auto view = [](const array& a, std::size_t n) {
-        if constexpr (std::is_same_v<T, bool>)
+        if constexpr (std::is_same_v<T, bool>) {
             return std::span<const bool>(a.get(), n);
-        else
+        } else {
+            (void)n;
             return std::span<const T>(a);
+        }
     };
     array typed_values, typed_in, typed_out;
     if (auto s = unpack(values, typed_values, "key"); !s) return s;
