@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (61 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (62 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1960,6 +1960,75 @@ private:
 
 }  // namespace anim::detail
 // ---- end anim/resource/transform_plan.hpp ----
+// ---- begin anim/resource/track_name_index.hpp ----
+// Lookup of an animation's tracks by name hash in O(1), so that building an animation of n
+// tracks (an importer adds them one by one, each first looking for its name) is O(n), not
+// O(n^2) (docs/resource.md, "Tracks and storage").
+
+
+#include <cstddef>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+namespace anim::detail {
+
+/// Positions of tracks in their family's list, chained per hash in the order they were added
+/// (names whose hashes collide keep that order, so the first track of a hash stays the one a
+/// lookup by hash alone finds).
+class track_name_index {
+public:
+    static constexpr std::uint32_t none = 0xFFFFFFFFu;
+
+    /// The first track with hash `h`, or `none`.
+    std::uint32_t first(name_hash h) const {
+        const auto it = chains_.find(h);
+        return it == chains_.end() ? none : it->second.head;
+    }
+    /// The track after `i` with the same hash, or `none`.
+    std::uint32_t next(std::uint32_t i) const noexcept { return next_[i]; }
+
+    /// Records the track at position size() (the one just appended) under `h`. Allocates
+    /// first and links last, so a failed allocation leaves the index as it was.
+    void add(name_hash h) {
+        const auto i = static_cast<std::uint32_t>(next_.size());
+        // Geometric growth (reserving one more each time would copy the array per track).
+        if (next_.size() == next_.capacity()) next_.reserve(next_.empty() ? 8 : 2 * next_.size());
+        const auto [it, created] = chains_.try_emplace(h, chain{i, i});
+        next_.push_back(none);
+        if (!created) {
+            next_[it->second.tail] = i;
+            it->second.tail = i;
+        }
+    }
+    /// Forgets the track added last (rolls back an add whose track could not be appended).
+    void remove_last(name_hash h) noexcept {
+        const auto i = static_cast<std::uint32_t>(next_.size() - 1);
+        next_.pop_back();
+        const auto it = chains_.find(h);
+        if (it->second.head == i) {
+            chains_.erase(it);
+            return;
+        }
+        // The chain is in position order: its element before `i` is the new tail.
+        std::uint32_t p = it->second.head;
+        while (next_[p] != i) p = next_[p];
+        next_[p] = none;
+        it->second.tail = p;
+    }
+
+    std::size_t size() const noexcept { return next_.size(); }
+
+private:
+    struct chain {
+        std::uint32_t head, tail;
+    };
+    std::unordered_map<name_hash, chain> chains_;
+    std::vector<std::uint32_t> next_;  ///< per track
+};
+
+}  // namespace anim::detail
+// ---- end anim/resource/track_name_index.hpp ----
 // ---- begin anim/resource/trigger.hpp ----
 // Trigger points: payloads attached to times that fire when playback crosses them.
 
@@ -2157,7 +2226,9 @@ void blend_variant_value(variant_slot<Value>& t, const T& sampled, const T* refe
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <memory>
 #include <new>
+#include <type_traits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -2301,6 +2372,11 @@ public:
                                            std::span<const T> in_tangents = {}, std::span<const T> out_tangents = {}) {
         return assign<T>(times, values, in_tangents, out_tangents);
     }
+    /// The same bulk path for values whose type is known only at run time (a reader's): every
+    /// value and tangent must hold the track's type, else errc::type_mismatch naming the key.
+    /// Compiles every type's key adding, like add_key(float, const value_type&).
+    status set_keys(std::span<const float> times, std::span<const value_type> values,
+                    std::span<const value_type> in_tangents = {}, std::span<const value_type> out_tangents = {});
 
     /// Samples into `out`, reusing its storage when it already holds the track's type (no
     /// allocation per frame for strings once their capacity suffices).
@@ -2549,6 +2625,10 @@ private:
     status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent);
 
     template <class T>
+    status assign_variants(std::span<const float> times, std::span<const value_type> values,
+                           std::span<const value_type> in, std::span<const value_type> out);
+
+    template <class T>
     static T zero_of(const T& v) {
         if constexpr (detail::linear_space<T>)
             return static_cast<T>(v - v);
@@ -2698,6 +2778,59 @@ status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> time
 }
 
 template <class... Ts>
+status basic_variant_track<type_list<Ts...>>::set_keys(std::span<const float> times, std::span<const value_type> values,
+                                                       std::span<const value_type> in,
+                                                       std::span<const value_type> out) {
+    status result;
+    const std::size_t index = ops_->index;
+    std::size_t i = 0;
+    ((i++ == index ? (void)(result = assign_variants<Ts>(times, values, in, out)) : (void)0), ...);
+    return result;
+}
+
+template <class... Ts>
+template <class T>
+status basic_variant_track<type_list<Ts...>>::assign_variants(std::span<const float> times,
+                                                              std::span<const value_type> values,
+                                                              std::span<const value_type> in,
+                                                              std::span<const value_type> out) {
+    // Unpacked into typed arrays (one copy, O(n)), then the typed bulk path checks the rest.
+    // bool has no contiguous std::vector, so its arrays are plain ones.
+    using array = std::conditional_t<std::is_same_v<T, bool>, std::unique_ptr<bool[]>, std::vector<T>>;
+    const auto unpack = [&](std::span<const value_type> from, array& to, const char* what) -> status {
+        if constexpr (std::is_same_v<T, bool>)
+            to = std::make_unique<bool[]>(from.size());
+        else
+            to.reserve(from.size());
+        for (std::size_t k = 0; k < from.size(); ++k) {
+            const T* v = std::get_if<T>(&from[k]);
+            if (!v)
+                return {errc::type_mismatch, "variant track '" + name_ + "': " + what + " #" + std::to_string(k) +
+                                                 " has type " + type_name_of(from[k].index()) +
+                                                 " but the track holds " + type_name()};
+            if constexpr (std::is_same_v<T, bool>)
+                to[k] = *v;
+            else
+                to.push_back(*v);
+        }
+        return {};
+    };
+    const auto view = [](const array& a, std::size_t n) {
+        if constexpr (std::is_same_v<T, bool>) {
+            return std::span<const bool>(a.get(), n);
+        } else {
+            (void)n;
+            return std::span<const T>(a);
+        }
+    };
+    array typed_values, typed_in, typed_out;
+    if (auto s = unpack(values, typed_values, "key"); !s) return s;
+    if (auto s = unpack(in, typed_in, "key in-tangent"); !s) return s;
+    if (auto s = unpack(out, typed_out, "key out-tangent"); !s) return s;
+    return assign<T>(times, view(typed_values, values.size()), view(typed_in, in.size()), view(typed_out, out.size()));
+}
+
+template <class... Ts>
 template <class T>
 status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_in, const T* in_tangent,
                                                      const T* out_tangent) {
@@ -2764,11 +2897,16 @@ private:
 }  // namespace anim
 // ---- end anim/resource/variant_track.hpp ----
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace anim {
 
@@ -2811,9 +2949,11 @@ public:
     /// while tracks are added.
     transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all);
     const transform_track* find_transform_track(std::string_view name) const {
-        return find_in(transform_tracks_, hash_name(name), name);
+        return find_in(transform_tracks_, transform_index_, hash_name(name), name);
     }
-    const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
+    const transform_track* find_transform_track(name_hash hash) const {
+        return find_in(transform_tracks_, transform_index_, hash);
+    }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
     /// What controllers sample the transform tracks through (resource/transform_plan.hpp):
     /// made on first use and again after a track changed; safe to call from several threads.
@@ -2837,14 +2977,21 @@ public:
     result<variant_track*> add_variant_track(std::string_view name, std::size_t type_index,
                                              interpolation mode = interpolation::linear);
     const variant_track* find_variant_track(std::string_view name) const {
-        return find_in(variant_tracks_, hash_name(name), name);
+        return find_in(variant_tracks_, variant_index_, hash_name(name), name);
     }
-    const variant_track* find_variant_track(name_hash hash) const { return find_in(variant_tracks_, hash); }
+    const variant_track* find_variant_track(name_hash hash) const {
+        return find_in(variant_tracks_, variant_index_, hash);
+    }
     const std::deque<variant_track>& variant_tracks() const noexcept { return variant_tracks_; }
 
     // --- triggers ------------------------------------------------------------------------
 
     status add_trigger(float time, value_type payload);
+    /// Bulk path: adds all of `triggers` in one step, sorted once (O(n log n) for any input
+    /// order). The result equals adding them one by one in input order: at equal times the
+    /// existing triggers come first, then the new ones in input order. Atomic: on an error
+    /// (naming the trigger by its index in `triggers`) nothing changes.
+    status add_triggers(std::vector<trigger_type> triggers);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
     /// Checks the whole resource: every track has keys (a transform track on at least one
@@ -2853,7 +3000,7 @@ public:
 
 private:
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
-        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
+        return const_cast<transform_track*>(find_in(transform_tracks_, transform_index_, hash, name));
     }
 
     static const char* channel_label(channel c) noexcept {
@@ -2874,17 +3021,34 @@ private:
         return {};
     }
 
+    // O(1) through the index, whatever the number of tracks (docs/resource.md).
     template <class Track>
-    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash, std::string_view name) {
-        for (const auto& t : tracks)
-            if (t.hash() == hash && t.name() == name) return &t;
+    static const Track* find_in(const std::deque<Track>& tracks, const detail::track_name_index& index, name_hash hash,
+                                std::string_view name) {
+        for (auto i = index.first(hash); i != detail::track_name_index::none; i = index.next(i))
+            if (tracks[i].name() == name) return &tracks[i];
         return nullptr;
     }
     template <class Track>
-    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash) {
-        for (const auto& t : tracks)
-            if (t.hash() == hash) return &t;
-        return nullptr;
+    static const Track* find_in(const std::deque<Track>& tracks, const detail::track_name_index& index,
+                                name_hash hash) {
+        const auto i = index.first(hash);
+        return i == detail::track_name_index::none ? nullptr : &tracks[i];
+    }
+    /// Appends a track and indexes it; on failure neither changes.
+    template <class Track, class... Args>
+    static Track& append(std::deque<Track>& tracks, detail::track_name_index& index, name_hash hash, Args&&... args) {
+        index.add(hash);
+#if ANIM_HAS_EXCEPTIONS
+        try {
+            return tracks.emplace_back(std::forward<Args>(args)...);
+        } catch (...) {
+            index.remove_last(hash);
+            throw;
+        }
+#else
+        return tracks.emplace_back(std::forward<Args>(args)...);
+#endif
     }
 
     std::string name_;
@@ -2892,6 +3056,7 @@ private:
     float length_ = 0.0f;
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
+    detail::track_name_index transform_index_, variant_index_;  ///< positions in the deques by name hash
 
     result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
                                                      interpolation mode);
@@ -2921,8 +3086,9 @@ status basic_animation<ValueTypes>::set_length(float length) {
 template <class ValueTypes>
 auto basic_animation<ValueTypes>::add_transform_track(std::string_view name, channel_mask channels)
     -> transform_track& {
-    if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
-    return transform_tracks_.emplace_back(std::string(name), channels);
+    const name_hash hash = hash_name(name);
+    if (auto* existing = find_transform_track_mutable(hash, name)) return *existing;
+    return append(transform_tracks_, transform_index_, hash, std::string(name), channels);
 }
 
 template <class ValueTypes>
@@ -2933,6 +3099,22 @@ status basic_animation<ValueTypes>::add_trigger(float time, value_type payload) 
     auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
                                [](float t, const trigger_type& tr) { return t < tr.time; });
     triggers_.insert(at, trigger_type{time, std::move(payload)});
+    return {};
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::add_triggers(std::vector<trigger_type> triggers) {
+    for (std::size_t i = 0; i < triggers.size(); ++i)
+        if (!is_finite(triggers[i].time))
+            return {errc::non_finite, "animation '" + name_ + "': add_triggers: trigger #" + std::to_string(i) +
+                                          " has a non-finite time"};
+    const auto by_time = [](const trigger_type& a, const trigger_type& b) { return a.time < b.time; };
+    std::stable_sort(triggers.begin(), triggers.end(), by_time);
+    triggers_.reserve(triggers_.size() + triggers.size());  // the only step that may fail
+    const auto old_end = static_cast<std::ptrdiff_t>(triggers_.size());
+    std::move(triggers.begin(), triggers.end(), std::back_inserter(triggers_));
+    // Stable: at equal times the existing triggers stay before the new ones.
+    std::inplace_merge(triggers_.begin(), triggers_.begin() + old_end, triggers_.end(), by_time);
     return {};
 }
 
@@ -2969,14 +3151,14 @@ auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view nam
     -> result<variant_track*> {
     const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
-    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
+    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, variant_index_, hash, name))) {
         if (existing->type_index() != type_index)
             return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
                                                     existing->type_name() + ", requested " +
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
-    return &variant_tracks_.emplace_back(std::string(name), kind, mode);
+    return &append(variant_tracks_, variant_index_, hash, std::string(name), kind, mode);
 }
 
 using animation = basic_animation<>;
