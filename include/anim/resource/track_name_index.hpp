@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Lookup of an animation's tracks by name hash in O(1), so that building an animation of n
 // tracks (an importer adds them one by one, each first looking for its name) is O(n), not
