@@ -87,6 +87,7 @@ public:
         actor_->create_child("Prop").create_child("Hips");  // a second "Hips", found later
         actor_->add_animated_model().set_bones({&hips, &spine});
         controller_ = std::make_unique<controller_type>(scene_, *actor_);
+        receiver_ = std::make_unique<controller_type>(receiver_scene_, receiver_scene_.root().create_child("Actor"));
         for (std::size_t i = 0; i < animation_count; ++i) {
             auto a = std::make_shared<anim::animation>("anim" + std::to_string(i));
             (void)a->set_length(1.0f + static_cast<float>(i));
@@ -109,12 +110,18 @@ public:
     /// holds, else a description of the first one broken.
     std::string step(byte_reader& in) {
         const std::uint8_t op = in.byte();
-        last_op_ = op % 30;
+        last_op_ = op % 34;
+        broken_.clear();
         try {
             run(last_op_, in);
         } catch (const std::runtime_error&) {
             // Thrown by a "throwing" callback on purpose; the controller must stay consistent.
         }
+        if (!broken_.empty()) return broken_;
+        std::string why;
+        check_node(receiver_scene_.root(), why);
+        if (!why.empty()) return "receiver: " + why;
+        if (why = check_instances(*receiver_, "receiver: "); !why.empty()) return why;
         return check();
     }
 
@@ -126,23 +133,9 @@ public:
         std::string why;
         check_node(scene_.root(), why);
         if (!why.empty()) return why;
+        if (why = check_instances(*controller_, ""); !why.empty()) return why;
         const auto& c = *controller_;
         const std::size_t n = c.get_num_animations();
-        if (c.get_animation_parameters(n).has_value()) return "get_animation_parameters(n) has a value";
-        std::set<std::pair<const anim::animation*, std::size_t>> indices;
-        for (std::size_t i = 0; i < n; ++i) {
-            const auto p = c.get_animation_parameters(i);
-            if (!p.has_value() || !p.animation()) return "instance " + std::to_string(i) + " has no parameters";
-            if (!std::isfinite(p.weight) || !std::isfinite(p.target_weight) || !std::isfinite(p.target_weight_delay))
-                return "instance " + std::to_string(i) + " has a non-finite weight";
-            if (!(p.target_weight_delay >= 0.0f)) return "negative weight delay";
-            const double t = p.get_time_precise();
-            if (!std::isfinite(t) || t < p.time_min() || t > p.time_max())
-                return "instance " + std::to_string(i) + " time " + std::to_string(t) + " outside [" +
-                       std::to_string(p.time_min()) + ", " + std::to_string(p.time_max()) + "]";
-            if (!indices.insert({p.animation().get(), p.instance_index}).second)
-                return "instance index " + std::to_string(p.instance_index) + " used twice";
-        }
         for (const auto& a : animations_) {
             std::size_t last = anim::npos;
             for (std::size_t i = 0; i < n; ++i)
@@ -154,6 +147,27 @@ public:
     }
 
 private:
+    /// Per-instance invariants of `c`, for the controller and the receiver of its lists.
+    static std::string check_instances(const controller_type& c, const std::string& who) {
+        const std::size_t n = c.get_num_animations();
+        if (c.get_animation_parameters(n).has_value()) return who + "get_animation_parameters(n) has a value";
+        std::set<std::pair<const anim::animation*, std::size_t>> indices;
+        for (std::size_t i = 0; i < n; ++i) {
+            const auto p = c.get_animation_parameters(i);
+            if (!p.has_value() || !p.animation()) return who + "instance " + std::to_string(i) + " has no parameters";
+            if (!std::isfinite(p.weight) || !std::isfinite(p.target_weight) || !std::isfinite(p.target_weight_delay))
+                return who + "instance " + std::to_string(i) + " has a non-finite weight";
+            if (!(p.target_weight_delay >= 0.0f)) return who + "negative weight delay";
+            const double t = p.get_time_precise();
+            if (!std::isfinite(t) || t < p.time_min() || t > p.time_max())
+                return who + "instance " + std::to_string(i) + " time " + std::to_string(t) + " outside [" +
+                       std::to_string(p.time_min()) + ", " + std::to_string(p.time_max()) + "]";
+            if (!indices.insert({p.animation().get(), p.instance_index}).second)
+                return who + "instance index " + std::to_string(p.instance_index) + " used twice";
+        }
+        return {};
+    }
+
     static bool unit(const glm::quat& q) {
         return anim::is_finite(q) && std::abs(std::sqrt(glm::dot(q, q)) - 1.0f) < 1e-3f;
     }
@@ -229,6 +243,7 @@ private:
 
     void install_error_callback(std::uint8_t mode) {
         auto& c = *controller_;
+        error_callback_changes_ = mode % 5 >= 2;
         switch (mode % 5) {
         case 0: c.set_error_callback(nullptr); break;
         case 1: c.set_error_callback([](const anim::status& s) { (void)s.message().size(); }); break;
@@ -358,12 +373,173 @@ private:
         }
         case 27: install_trigger_callback(in.byte(), in.real()); break;
         case 28: install_error_callback(in.byte()); break;
+        case 30: replace_from_list(in); break;
+        case 31: snapshot_round_trip(in); break;
+        case 32: rename_node(in); break;
+        case 33: replicate(in); break;
         default: {  // a value written into the scene by the user: keeps "untouched" channels honest
             if (!live_actor()) break;
             actor_->set_position(glm::vec3(in.real() > 0.0f ? 1.0f : -1.0f));
             break;
         }
         }
+    }
+
+    /// An instance index as a peer might send one: small, near or past the accepted limit.
+    static std::size_t read_instance_index(byte_reader& in) {
+        constexpr std::size_t limit = anim::detail::max_replicated_instance_index;
+        switch (in.below(4)) {
+        case 0: return in.below(4);
+        case 1: return limit - in.below(8);
+        case 2: return limit + 1 + in.below(2);
+        default: {
+            const std::size_t high = in.byte();
+            return (high << 12) | in.byte();
+        }
+        }
+    }
+
+    /// A replication list made from the controller's own state, edited: entries removed,
+    /// repeated, retargeted, moved to other instance indices, new ones added; then merged back
+    /// with arbitrary elapsed and fade times, sometimes for a few layers only. Invalid lists
+    /// must be rejected with nothing changed.
+    void replace_from_list(byte_reader& in) {
+        auto& c = *controller_;
+        std::vector<anim::animation_parameters> list = c.get_all_animation_parameters();
+        const std::size_t edits = in.below(6);
+        for (std::size_t k = 0; k < edits; ++k) {
+            const std::size_t i = in.below(list.size() + 1);
+            switch (in.below(6)) {
+            case 0:  // removal
+                if (i < list.size()) list.erase(list.begin() + static_cast<std::ptrdiff_t>(i));
+                break;
+            case 1:  // repeated identity (rejected) or a copy under another index
+                if (i < list.size()) {
+                    list.push_back(list[i]);
+                    if (in.flag()) list.back().instance_index = read_instance_index(in);
+                }
+                break;
+            case 2:
+                if (i < list.size()) list[i].instance_index = read_instance_index(in);
+                break;
+            case 3:
+                if (i < list.size()) {
+                    list[i].target_weight = in.real();
+                    list[i].target_weight_delay = in.real();
+                }
+                break;
+            case 4:
+                if (i < list.size()) {
+                    list[i].set_time(in.real());
+                    list[i].set_speed(in.real()).set_layer(static_cast<unsigned>(in.below(4)));
+                }
+                break;
+            default:
+                if (list.size() < max_instances) {
+                    list.push_back(read_parameters(in));
+                    list.back().instance_index = read_instance_index(in);
+                }
+                break;
+            }
+        }
+        const float elapsed = in.real(), fade = in.real();
+        const auto before = c.get_all_animation_parameters();
+        anim::status s;
+        if (in.flag()) {
+            const unsigned layers[] = {static_cast<unsigned>(in.below(4)), static_cast<unsigned>(in.below(4))};
+            s = c.replace_animations(list, elapsed, fade, std::span<const unsigned>(layers, 1 + in.below(2)));
+        } else {
+            s = c.replace_animations(list, elapsed, fade);
+        }
+        if (!s) {
+            if (s.message().rfind("replace_animations: ", 0) != 0 && s.message().rfind("animation controller", 0) != 0)
+                broken_ = "replace_animations error does not name the call: " + s.message();
+            else if (!error_callback_changes_ && !same_state(before, c.get_all_animation_parameters()))
+                broken_ = "a rejected replace_animations changed the controller";
+            return;
+        }
+        // Exact replacement: the list becomes the controller's state.
+        if (elapsed == 0.0f && fade == 0.0f && c.get_num_animations() == list.size() &&
+            !same_state(list, c.get_all_animation_parameters()))
+            broken_ = "replace_animations(list, 0, 0) did not take the list as it is";
+    }
+
+    static bool same_state(const std::vector<anim::animation_parameters>& a,
+                           const std::vector<anim::animation_parameters>& b) {
+        if (a.size() != b.size()) return false;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            if (!anim::identical(a[i], b[i])) return false;
+        return true;
+    }
+
+    std::shared_ptr<const anim::animation> resolve(const std::string& name) const {
+        for (const auto& a : animations_)
+            if (a->name() == name) return a;
+        return nullptr;
+    }
+
+    /// Saves the controller in either form, loads it into the receiver (which must then hold
+    /// exactly the saved state), then loads a damaged copy: rejected with nothing changed, or
+    /// accepted as a valid state.
+    void snapshot_round_trip(byte_reader& in) {
+        const auto format = in.flag() ? anim::snapshot_format::text : anim::snapshot_format::binary;
+        const auto saved = anim::save_snapshot(*controller_, format);
+        if (!saved) {
+            broken_ = "save_snapshot refused the controller's own state: " + saved.error().message();
+            return;
+        }
+        const auto resolver = [this](const std::string& name) { return resolve(name); };
+        const anim::status loaded = anim::load_snapshot(*receiver_, *saved, resolver);
+        if (!loaded) {
+            broken_ = "load_snapshot refused what save_snapshot wrote: " + loaded.message();
+            return;
+        }
+        if (!same_state(controller_->get_all_animation_parameters(), receiver_->get_all_animation_parameters())) {
+            broken_ = "a loaded snapshot differs from the saved state";
+            return;
+        }
+        std::string damaged = *saved;
+        const std::size_t damage = in.below(4);
+        for (std::size_t k = 0; k < damage && !damaged.empty(); ++k) {
+            const std::size_t high = in.byte();
+            const std::size_t at = ((high << 8) | in.byte()) % damaged.size();
+            if (in.flag())
+                damaged[at] = static_cast<char>(in.byte());
+            else
+                damaged.resize(at);  // a cut
+        }
+        const auto before = receiver_->get_all_animation_parameters();
+        const anim::status s = anim::load_snapshot(*receiver_, damaged, resolver);
+        if (!s) {
+            if (!same_state(before, receiver_->get_all_animation_parameters()))
+                broken_ = "a rejected snapshot changed the controller";
+            else if (receiver_->last_error().message() != s.message())
+                broken_ = "a rejected snapshot was not reported through last_error()";
+        }
+    }
+
+    /// Renames a node below (or, rarely, at) the actor, in the sender's scene, to a name
+    /// tracks use or to a new one.
+    void rename_node(byte_reader& in) {
+        if (!live_actor()) return;
+        static const char* names[] = {"Hips", "Spine", "Prop", "Extra", "Actor", ""};
+        anim::scene_node* node = actor_;
+        for (std::size_t depth = in.below(4); depth > 0 && node->child_count() > 0; --depth)
+            node = &node->child(in.below(node->child_count()));
+        node->set_name(names[in.below(6)]);
+    }
+
+    /// Sends the controller's state to the receiver as a network would: exact with elapsed
+    /// and fade 0 (the lists must then be identical), or caught up and faded.
+    void replicate(byte_reader& in) {
+        const auto state = controller_->get_all_animation_parameters();
+        const bool exact = in.flag();
+        const float elapsed = exact ? 0.0f : in.real(), fade = exact ? 0.0f : in.real();
+        const anim::status s = receiver_->replace_animations(state, elapsed, fade);
+        if (exact && !s) broken_ = "the receiver refused the sender's own state: " + s.message();
+        if (exact && s && !same_state(state, receiver_->get_all_animation_parameters()))
+            broken_ = "an exact replication differs from the sender";
+        if (in.flag()) (void)receiver_->update(in.real());
     }
 
     bool live_actor() const { return actor_ != nullptr; }
@@ -373,6 +549,10 @@ private:
     std::size_t scene_nodes_ = 0;
     std::vector<std::shared_ptr<anim::animation>> animations_;
     std::unique_ptr<controller_type> controller_;
+    anim::scene receiver_scene_;
+    std::unique_ptr<controller_type> receiver_;  ///< gets the controller's lists and snapshots
+    std::string broken_;                         ///< an invariant an operation itself found broken
+    bool error_callback_changes_ = false;        ///< the error callback plays, updates or throws
     std::uint8_t last_op_ = 0;
 };
 

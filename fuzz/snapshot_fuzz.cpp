@@ -5,8 +5,10 @@
 //   exactly as it was;
 // - an accepted snapshot re-serialises to an equivalent state: writing it in either form and
 //   reading that back gives the same parameters bit for bit, a binary input is reproduced
-//   byte for byte, and a controller restored from it holds exactly those parameters and
-//   keeps updating with finite values.
+//   byte for byte (but for the version, which the writer brings up to date), and a
+//   controller restored from it holds exactly those parameters and keeps updating with
+//   finite values while its nodes are renamed and removed and its instances removed, and
+//   every state on the way saves and loads back exactly.
 
 #include <anim/anim.hpp>
 
@@ -73,7 +75,15 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
     const auto binary = anim::write_snapshot_binary(state);
     const auto text = anim::write_snapshot_text(state);
     if (!binary || !text) violated("accepted state does not serialise");
-    if (binary_input && *binary != input) violated("binary snapshot not reproduced byte for byte");
+    if (binary_input) {
+        // A version 1 input is written back as the current version, same layout.
+        std::string expected(input);
+        if (expected.size() >= 10) {
+            expected[8] = static_cast<char>(anim::snapshot_version & 0xff);
+            expected[9] = static_cast<char>(anim::snapshot_version >> 8);
+        }
+        if (*binary != expected) violated("binary snapshot not reproduced byte for byte");
+    }
     const auto from_binary = anim::read_snapshot_binary(*binary, w);
     const auto from_text = anim::read_snapshot_text(*text, w);
     if (!from_binary) violated("re-read binary", from_binary.error().message());
@@ -81,14 +91,43 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
     check_same(state, *from_binary, "binary round trip");
     check_same(state, *from_text, "text round trip");
 
-    anim::animation_controller controller(w.scene, w.actor);
+    // A scene of its own: the steps below rename and remove its nodes.
+    anim::scene scene;
+    anim::scene_node& actor = scene.root().create_child("Actor");
+    actor.create_child("Spine").create_child("Hand");
+    anim::animation_controller controller(scene, actor);
     controller.set_trigger_callback([](anim::animation_controller& c, const auto&) { c.stop_all(0.1f); });
     if (!anim::load_snapshot(controller, input, w)) violated("load_snapshot rejects what the reader accepted");
     check_same(state, controller.get_all_animation_parameters(), "restored controller");
-    for (int frame = 0; frame < 4; ++frame) {
+    for (std::size_t frame = 0; frame < 4; ++frame) {
+        // Between updates, chosen by the input's bytes: a rename, a removed node or instance.
+        const auto choice = static_cast<unsigned char>(input[(frame * 7919) % input.size()]);
+        switch (choice % 5) {
+        case 0: actor.set_name(choice & 8 ? "Spine" : ""); break;
+        case 1:
+            if (actor.child_count() > 0) actor.child(0).set_name(choice & 8 ? "Actor" : "Hand");
+            break;
+        case 2:
+            if (actor.child_count() > 0) actor.remove_child(actor.child(0));
+            break;
+        case 3:
+            if (controller.get_num_animations() > 0)
+                (void)controller.remove_animation(choice % controller.get_num_animations());
+            break;
+        default: break;
+        }
         if (!controller.update(0.25f)) violated("update after restore");
-        const glm::vec3 p = w.actor.position();
+        const glm::vec3 p = actor.position();
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) violated("non-finite scene output");
+        // Whatever happened, the state saves and loads back exactly, in both forms.
+        const auto now = controller.get_all_animation_parameters();
+        for (auto format : {anim::snapshot_format::binary, anim::snapshot_format::text}) {
+            const auto saved = anim::save_snapshot(controller, format);
+            if (!saved) violated("save_snapshot refused a running state", saved.error().message());
+            anim::animation_controller copy(w.scene, w.actor);
+            if (!anim::load_snapshot(copy, *saved, w)) violated("load_snapshot refused what save_snapshot wrote");
+            check_same(now, copy.get_all_animation_parameters(), "saved and loaded state");
+        }
     }
 }
 
@@ -118,6 +157,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto before = controller.get_all_animation_parameters();
         const anim::status s = anim::load_snapshot(controller, input, w);
         if (s) violated("load_snapshot accepts what both readers rejected");
+        if (controller.last_error().message() != s.message()) violated("a rejected load bypassed last_error()");
         check_same(before, controller.get_all_animation_parameters(), "controller after a rejected load");
     }
     return 0;

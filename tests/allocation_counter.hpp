@@ -8,4 +8,6 @@
 namespace anim_test {
 std::atomic<bool>& counting_allocations() noexcept;
 std::atomic<std::size_t>& allocation_count() noexcept;
+/// Bytes requested by those allocations (frees are not subtracted): bounds what a call allocates.
+std::atomic<std::size_t>& allocated_bytes() noexcept;
 }  // namespace anim_test

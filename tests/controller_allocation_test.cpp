@@ -20,15 +20,18 @@
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<std::size_t> allocations{0};
+std::atomic<std::size_t> bytes{0};
 }  // namespace
 
 // Shared with the other allocation tests (one executable, one operator new).
 std::atomic<bool>& anim_test::counting_allocations() noexcept { return counting; }
 std::atomic<std::size_t>& anim_test::allocation_count() noexcept { return allocations; }
+std::atomic<std::size_t>& anim_test::allocated_bytes() noexcept { return bytes; }
 
 void* operator new(std::size_t size) {
     if (counting.load(std::memory_order_relaxed)) {
         allocations.fetch_add(1, std::memory_order_relaxed);
+        bytes.fetch_add(size, std::memory_order_relaxed);
         // ANIM_TRAP_ALLOC=1 stops at the offending allocation, so a debugger shows who made it.
         if (std::getenv("ANIM_TRAP_ALLOC")) __builtin_trap();
     }
@@ -38,7 +41,10 @@ void* operator new(std::size_t size) {
 // The nothrow form too (std::stable_sort's temporary buffer uses it): every form whose
 // memory reaches the deletes above must come from malloc, or sanitizers report a mismatch.
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-    if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+    if (counting.load(std::memory_order_relaxed)) {
+        allocations.fetch_add(1, std::memory_order_relaxed);
+        bytes.fetch_add(size, std::memory_order_relaxed);
+    }
     return std::malloc(size ? size : 1);
 }
 void operator delete(void* p) noexcept { std::free(p); }

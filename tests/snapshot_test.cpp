@@ -5,6 +5,7 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
 
 #include <bit>
@@ -130,8 +131,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte")
     p.target_weight_delay = 1.0f;
     const auto saved = anim::write_snapshot_binary(std::vector<params>{p});
     REQUIRE(saved);
-    const std::string expected = std::string("ANIMSNAP", 8) + bytes({1, 0}) +
-                                 bytes({1, 0, 0, 0}) +                                    // version 1, 1 instance
+    const std::string expected = std::string("ANIMSNAP", 8) + bytes({2, 0}) +
+                                 bytes({1, 0, 0, 0}) +                                    // version 2, 1 instance
                                  bytes({4, 0, 0, 0}) + "walk" +                           // animation name
                                  bytes({2, 1, 0, 0, 0, 0, 0, 0}) +                        // instance_index 258
                                  bytes({3, 0, 0, 0}) +                                    // layer 3
@@ -155,10 +156,11 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the text layout") {
     REQUIRE(saved);
     // 0.1f prints as 0.10000000149011612 in double (the time is kept in double).
     CHECK(*saved ==
-          "anim-snapshot 1 instances=1\n"
+          "anim-snapshot 2 instances=1\n"
           "animation=\"wave \\\"big\\\"\\n\\\\\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"Spine\" "
           "looped=false remove_on_completion=true remove_on_zero_weight=true time=0.10000000149011612 time_min=0 "
-          "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0\n");
+          "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0\n"
+          "end\n");
     const auto back = anim::read_snapshot_text(*saved, lib);
     REQUIRE_MESSAGE(back, back.error().message());
     check_identical({p}, *back);
@@ -166,10 +168,11 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the text layout") {
 
     // Keys in another order and extra blanks read the same.
     const std::string shuffled =
-        "anim-snapshot 1 instances=1\n"
+        "anim-snapshot 2 instances=1\n"
         "auto_fade_out_time=0  target_weight_delay=0.5 target_weight=1 weight=0.3 speed=-0 time_max=0.8 "
         "time_min=0 time=0.10000000149011612 remove_on_zero_weight=true remove_on_completion=true looped=false "
-        "start_bone=\"Spine\" blend_mode=lerp layer=0 instance_index=0 animation=\"wave \\x22big\\x22\\n\\\\\"";
+        "start_bone=\"Spine\" blend_mode=lerp layer=0 instance_index=0 animation=\"wave \\x22big\\x22\\n\\\\\"\n"
+        "end";
     const auto reordered = anim::read_snapshot_text(shuffled, lib);
     REQUIRE_MESSAGE(reordered, reordered.error().message());
     check_identical({p}, *reordered);
@@ -198,8 +201,8 @@ TEST_CASE_FIXTURE(snapshot_fixture,
             "(text)";
     }
     SUBCASE("unsupported version") {
-        data[8] = 2;
-        expected = "binary snapshot: byte 8: version 2 is not supported (this reader reads version 1)";
+        data[8] = 3;
+        expected = "binary snapshot: byte 8: version 3 is not supported (this reader reads versions 1 to 2)";
     }
     SUBCASE("instance count larger than the data") {
         put32(10, 2);
@@ -247,9 +250,14 @@ TEST_CASE_FIXTURE(snapshot_fixture,
         data += good.substr(14);
         expected = "binary snapshot: byte 76: instance 1: animation 'walk' instance_index 0 appears twice";
     }
+    std::string seen;
+    controller.set_error_callback([&](const anim::status& e) { seen = e.message(); });
     const anim::status s = anim::load_snapshot(controller, data, lib);
     CHECK_FALSE(s);
     CHECK(s.message() == expected);
+    // Decode errors go where the controller's own errors go.
+    CHECK(seen == expected);
+    CHECK(controller.last_error().message() == expected);
     check_identical(before, controller.get_all_animation_parameters());
 }
 
@@ -271,12 +279,13 @@ TEST_CASE_FIXTURE(snapshot_fixture,
                   "snapshot: broken text input is rejected with line and column, the controller unchanged") {
     play_something();
     const auto before = controller.get_all_animation_parameters();
-    const std::string header = "anim-snapshot 1 instances=1\n";
+    const std::string header = "anim-snapshot 2 instances=1\n";
+    const std::string end = "\nend";
     const std::string line =
         "animation=\"walk\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"\" looped=false "
         "remove_on_completion=true remove_on_zero_weight=true time=0 time_min=0 time_max=1 speed=1 weight=1 "
         "target_weight=1 target_weight_delay=0 auto_fade_out_time=0";
-    REQUIRE(anim::read_snapshot_text(header + line, lib));
+    REQUIRE(anim::read_snapshot_text(header + line + end, lib));
     const auto replace = [&](std::string text, const std::string& from, const std::string& to) {
         const auto at = text.find(from);
         REQUIRE(at != std::string::npos);
@@ -284,56 +293,68 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     };
     std::string data, expected;
     SUBCASE("bad magic") {
-        data = "anim-snapshots 1 instances=1\n" + line;
+        data = "anim-snapshots 2 instances=1\n" + line + end;
         expected = "text snapshot: line 1, column 1: bad magic: not an anim text snapshot";
     }
     SUBCASE("unsupported version") {
-        data = "anim-snapshot 7 instances=1\n" + line;
-        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads version 1)";
+        data = "anim-snapshot 7 instances=1\n" + line + end;
+        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads versions 1 to 2)";
     }
     SUBCASE("count with garbage") {
-        data = "anim-snapshot 1 instances=1x\n" + line;
+        data = "anim-snapshot 2 instances=1x\n" + line + end;
         expected = "text snapshot: line 1, column 27: expected an unsigned integer, found '1x'";
     }
     SUBCASE("count larger than the lines") {
-        data = "anim-snapshot 1 instances=2\n" + line + "\n";
+        data = "anim-snapshot 2 instances=2\n" + line + "\n";
         expected = "text snapshot: line 3: truncated: instance 1 of 2 is missing";
     }
+    SUBCASE("count larger than the lines, with the end line") {
+        data = "anim-snapshot 2 instances=2\n" + line + end;
+        expected = "text snapshot: line 3: the snapshot ends after 1 of 2 instances";
+    }
+    SUBCASE("the end line missing") {
+        data = header + line + "\n";
+        expected = "text snapshot: line 3: truncated: the line 'end' after the last instance is missing";
+    }
+    SUBCASE("another line instead of the end line") {
+        data = header + line + "\nfin\n";
+        expected = "text snapshot: line 3, column 1: expected 'end' after the last instance";
+    }
     SUBCASE("absurd count") {
-        data = "anim-snapshot 1 instances=18446744073709551615\n" + line;
+        data = "anim-snapshot 2 instances=18446744073709551615\n" + line + end;
         expected =
             "text snapshot: line 1, column 27: instance count 18446744073709551615 exceeds what the input can hold";
     }
     SUBCASE("unknown key") {
-        data = header + line + " colour=1";
+        data = header + line + " colour=1" + end;
         expected = "text snapshot: line 2, column 244: unknown key 'colour'";
     }
     SUBCASE("missing key") {
-        data = header + replace(line, " speed=1", "");
+        data = header + replace(line, " speed=1", "") + end;
         expected = "text snapshot: line 2, column 235: missing key 'speed'";
     }
     SUBCASE("key twice") {
-        data = header + line + " layer=2";
+        data = header + line + " layer=2" + end;
         expected = "text snapshot: line 2, column 244: key 'layer' given twice";
     }
     SUBCASE("bad boolean") {
-        data = header + replace(line, "looped=false", "looped=0");
+        data = header + replace(line, "looped=false", "looped=0") + end;
         expected = "text snapshot: line 2, column 80: expected true or false, found '0'";
     }
     SUBCASE("bad blend mode") {
-        data = header + replace(line, "blend_mode=lerp", "blend_mode=mix");
+        data = header + replace(line, "blend_mode=lerp", "blend_mode=mix") + end;
         expected = "text snapshot: line 2, column 54: blend_mode must be lerp or additive, found 'mix'";
     }
     SUBCASE("not a number") {
-        data = header + replace(line, "weight=1 ", "weight=one ");
+        data = header + replace(line, "weight=1 ", "weight=one ") + end;
         expected = "text snapshot: line 2, column 183: expected a number, found 'one'";
     }
     SUBCASE("number out of range") {
-        data = header + replace(line, "speed=1", "speed=1e39");
+        data = header + replace(line, "speed=1", "speed=1e39") + end;
         expected = "text snapshot: line 2, column 174: '1e39' is out of range";
     }
     SUBCASE("non-finite") {
-        data = header + replace(line, "speed=1", "speed=inf");
+        data = header + replace(line, "speed=1", "speed=inf") + end;
         expected = "text snapshot: line 2: instance 0: speed is not finite";
     }
     SUBCASE("unterminated string") {
@@ -342,19 +363,19 @@ TEST_CASE_FIXTURE(snapshot_fixture,
         expected = "text snapshot: line 2, column 71: unterminated string";
     }
     SUBCASE("unknown escape") {
-        data = header + replace(line, "\"walk\"", "\"wa\\qk\"");
+        data = header + replace(line, "\"walk\"", "\"wa\\qk\"") + end;
         expected = "text snapshot: line 2, column 14: unknown escape '\\q'";
     }
     SUBCASE("unknown animation") {
-        data = header + replace(line, "\"walk\"", "\"run\"");
+        data = header + replace(line, "\"walk\"", "\"run\"") + end;
         expected = "text snapshot: line 2: instance 0: unknown animation 'run'";
     }
     SUBCASE("trailing garbage") {
-        data = header + line + "\n\n";
-        expected = "text snapshot: line 3: trailing garbage after the last instance";
+        data = header + line + end + "\n\n";
+        expected = "text snapshot: line 4: trailing garbage after the end line";
     }
     SUBCASE("a repeated instance") {
-        data = "anim-snapshot 1 instances=2\n" + line + "\n" + line + "\n";
+        data = "anim-snapshot 2 instances=2\n" + line + "\n" + line + end;
         expected = "text snapshot: line 3: instance 1: animation 'walk' instance_index 0 appears twice";
     }
     SUBCASE("empty") {
@@ -365,9 +386,14 @@ TEST_CASE_FIXTURE(snapshot_fixture,
             "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) or \"anim-snapshot\" "
             "(text)";
     }
+    std::string seen;
+    controller.set_error_callback([&](const anim::status& e) { seen = e.message(); });
     const anim::status s = anim::load_snapshot(controller, data, lib);
     CHECK_FALSE(s);
     CHECK(s.message() == expected);
+    // Decode errors go where the controller's own errors go.
+    CHECK(seen == expected);
+    CHECK(controller.last_error().message() == expected);
     check_identical(before, controller.get_all_animation_parameters());
 }
 
@@ -430,4 +456,123 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values roun
     REQUIRE_FALSE(rejected);
     CHECK(rejected.error().message() ==
           "text snapshot: line 2: instance 0: layer 4294967296 does not fit an unsigned int");
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: a text snapshot cut inside its last number is rejected") {
+    REQUIRE(controller.play_new(params(nod).set_auto_fade_out(0.25f)) != anim::npos);
+    const std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
+    const std::string field = "auto_fade_out_time=0.25\n";
+    const auto at = good.rfind(field);
+    REQUIRE(at != std::string::npos);
+    const std::string cut = good.substr(0, at + field.size() - 3);  // "...auto_fade_out_time=0."
+    REQUIRE(cut.substr(cut.size() - 21) == "auto_fade_out_time=0.");
+    const auto read = anim::read_snapshot_text(cut, lib);
+    REQUIRE_FALSE(read);
+    CHECK(read.error().message() ==
+          "text snapshot: line 3: truncated: the line 'end' after the last instance is missing");
+    // Cut after the whole last line but before the end line: also incomplete.
+    CHECK_FALSE(anim::read_snapshot_text(good.substr(0, at + field.size()), lib));
+    CHECK(anim::read_snapshot_text(good, lib));
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still read") {
+    // Version 1: the same binary layout, a text form without the end line.
+    const std::string text =
+        "anim-snapshot 1 instances=1\n"
+        "animation=\"walk\" instance_index=3 layer=1 blend_mode=lerp start_bone=\"\" looped=true "
+        "remove_on_completion=true remove_on_zero_weight=true time=0.5 time_min=0 time_max=1 speed=2 weight=1 "
+        "target_weight=1 target_weight_delay=0 auto_fade_out_time=0\n";
+    const auto from_text = anim::read_snapshot_text(text, lib);
+    REQUIRE_MESSAGE(from_text, from_text.error().message());
+    REQUIRE(from_text->size() == 1);
+    CHECK((*from_text)[0].instance_index == 3);
+    CHECK((*from_text)[0].get_time_precise() == 0.5);
+    CHECK((*from_text)[0].speed == 2.0f);
+
+    std::string binary = *anim::write_snapshot_binary(*from_text);
+    REQUIRE(binary[8] == 2);
+    binary[8] = 1;
+    const auto from_binary = anim::read_snapshot_binary(binary, lib);
+    REQUIRE_MESSAGE(from_binary, from_binary.error().message());
+    check_identical(*from_text, *from_binary);
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: writing refuses two different animations of one name") {
+    // Both unnamed: a reader resolves '' to one animation and finds (that, 0) twice.
+    auto first = std::make_shared<anim::animation>("");
+    auto second = std::make_shared<anim::animation>("");
+    REQUIRE(first->set_length(1.0f));
+    REQUIRE(second->set_length(1.0f));
+    REQUIRE(controller.play_new(params(walk)) == 0);
+    REQUIRE(controller.play_new(params(first)) == 1);
+    REQUIRE(controller.play_new(params(second)) == 2);
+    const std::string expected_tail =
+        ": instance 2: animation '' is not the animation of that name at instance 1; a snapshot stores "
+        "animations by name, so different animations need different names";
+    const auto binary = anim::save_snapshot(controller, anim::snapshot_format::binary);
+    REQUIRE_FALSE(binary);
+    CHECK(binary.error().message() == "write_snapshot_binary" + expected_tail);
+    const auto text = anim::save_snapshot(controller, anim::snapshot_format::text);
+    REQUIRE_FALSE(text);
+    CHECK(text.error().message() == "write_snapshot_text" + expected_tail);
+
+    // Different instances of one animation share its name and do round-trip, unnamed too.
+    REQUIRE(controller.remove_animation(2));
+    REQUIRE(controller.play_new(params(first)) == 2);
+    REQUIRE(controller.get_animation_parameters(2).instance_index == 1);
+    library unnamed = lib;
+    unnamed.by_name[""] = first;
+    for (auto format : {anim::snapshot_format::binary, anim::snapshot_format::text}) {
+        const auto saved = anim::save_snapshot(controller, format);
+        REQUIRE_MESSAGE(saved, saved.error().message());
+        anim::scene other_scene;
+        anim::animation_controller other(other_scene, other_scene.root().create_child("Actor"));
+        REQUIRE(anim::load_snapshot(other, *saved, unnamed));
+        check_identical(controller.get_all_animation_parameters(), other.get_all_animation_parameters());
+    }
+
+    // Two animations named "walk": the later instance is named.
+    auto impostor = line_animation("walk", 1.0f, {0, 0, 5});
+    REQUIRE(controller.play_new(params(impostor)) == 3);
+    const auto clash = anim::save_snapshot(controller, anim::snapshot_format::text);
+    REQUIRE_FALSE(clash);
+    CHECK(clash.error().message().rfind("write_snapshot_text: instance 3: animation 'walk' is not the animation of "
+                                        "that name at instance 0",
+                                        0) == 0);
+}
+
+TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: 256 records at the largest instance index load in bounded memory") {
+    // 16 animations x 16 records (about 16 KB) at instance indices near 1,048,575: the
+    // controller's free indices are runs, so this costs kilobytes, not gigabytes.
+    std::vector<std::shared_ptr<anim::animation>> clips;
+    for (int i = 0; i < 16; ++i) {
+        clips.push_back(line_animation("clip" + std::to_string(i), 1.0f, {1, 0, 0}));
+        lib.add(clips.back());
+    }
+    std::vector<params> state;
+    for (const auto& clip : clips)
+        for (std::size_t k = 0; k < 16; ++k) {
+            params p = params(clip).set_looped();
+            p.instance_index = anim::detail::max_replicated_instance_index - 2 * k;
+            state.push_back(p);
+        }
+    const auto saved = anim::write_snapshot_binary(state);
+    REQUIRE(saved);
+    CHECK(saved->size() < 20 * 1024);
+    anim_test::allocated_bytes() = 0;
+    anim_test::counting_allocations() = true;
+    const anim::status loaded = anim::load_snapshot(controller, *saved, lib);
+    anim_test::counting_allocations() = false;
+    REQUIRE(loaded);
+    // Decoding and merging 256 records: a few hundred bytes each (names, parameters, lists).
+    CHECK(anim_test::allocated_bytes() < 1024 * 1024);
+    // Below them every index is free: the next instance of clip0 gets 0.
+    const std::size_t i = controller.add_animation(params(clips[0]));
+    REQUIRE(i == 256);
+    CHECK(controller.get_animation_parameters(i).instance_index == 0);
+    check_identical(state, [&] {
+        auto all = controller.get_all_animation_parameters();
+        all.pop_back();
+        return all;
+    }());
 }

@@ -96,6 +96,10 @@ public:
     void set_error_callback(error_callback callback);
     /// The status of the most recent failed call (ok if none failed yet).
     const status& last_error() const noexcept { return last_error_; }
+    /// Reports `s` as the controller's own calls report their errors: stores it in
+    /// last_error() and passes it to the error callback. Returns `s`; an ok status is only
+    /// returned. For functions outside the class that act on a controller (load_snapshot).
+    status report(status s);
     /// Ok while the controller's node is usable: not null, in the adapter's scene and not
     /// removed from it (checked when the scene's structure changes, if the adapter offers
     /// node_id; see docs/scene_adapter.md). Once not ok, it stays so.
@@ -212,11 +216,12 @@ private:
         // An entry whose identity an instance outside the affected layers holds gets the
         // smallest free instance index instead (indices stay unique per animation): the pool
         // is rebuilt from everything else, then those entries acquire theirs.
+        std::vector<bool> unsettled(instances_.size(), false);
+        for (std::size_t position : needs_index) unsettled[position] = true;
         std::vector<const instance_type*> settled;
         settled.reserve(instances_.size());
         for (std::size_t i = 0; i < instances_.size(); ++i)
-            if (std::find(needs_index.begin(), needs_index.end(), i) == needs_index.end())
-                settled.push_back(&instances_[i]);
+            if (!unsettled[i]) settled.push_back(&instances_[i]);
         instance_indices_.rebuild(
             settled, [](const instance_type* inst) { return inst->params.animation().get(); },
             [](const instance_type* inst) { return inst->params.instance_index; });
@@ -496,6 +501,12 @@ void basic_animation_controller<Adapter, Policies>::set_trigger_callback(trigger
 template <class Adapter, class Policies>
 void basic_animation_controller<Adapter, Policies>::set_error_callback(error_callback callback) {
     on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::report(status s) {
+    if (s.ok()) return s;
+    return fail(std::move(s));
 }
 
 template <class Adapter, class Policies>

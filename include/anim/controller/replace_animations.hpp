@@ -169,10 +169,14 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
         if (match[i] != none) {
             Instance& old = instances[match[i]];
             if (fade > 0.0f) {
-                // Continue from the weight on screen; a new target is reached no sooner than `fade`.
-                const bool retarget = p.target_weight != old.params.target_weight;
+                // Continue from the weight on screen; a new target is reached no sooner than
+                // `fade`. An unchanged target keeps the running ramp: the caught-up entry's
+                // delay has already run down by `elapsed`, so taking it would make the weight
+                // jump (docs/controller.md, "Replication", step 3).
                 p.weight = old.params.weight;
-                if (retarget) p.target_weight_delay = std::max(p.target_weight_delay, fade);
+                p.target_weight_delay = p.target_weight != old.params.target_weight
+                                            ? std::max(p.target_weight_delay, fade)
+                                            : old.params.target_weight_delay;
             }
             const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
             old.params = std::move(p);

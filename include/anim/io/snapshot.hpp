@@ -35,12 +35,17 @@ enum class snapshot_format : std::uint8_t {
     text,    ///< one instance per line, key=value, shortest round-trip decimal numbers
 };
 
-/// The format version written and the only one read (docs/controller.md, "Versioning").
-inline constexpr std::uint16_t snapshot_version = 1;
+/// The format version written (docs/controller.md, "Versioning"). Readers also read version
+/// 1, whose text form has no end line.
+inline constexpr std::uint16_t snapshot_version = 2;
+/// The oldest version the readers read.
+inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
 inline constexpr std::string_view snapshot_binary_magic{"ANIMSNAP", 8};
 /// First word of a text snapshot.
 inline constexpr std::string_view snapshot_text_magic{"anim-snapshot"};
+/// The line that ends a text snapshot from version 2 on: a cut file misses it.
+inline constexpr std::string_view snapshot_text_end{"end"};
 
 namespace detail {
 
@@ -154,15 +159,49 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
     return out;
 }
 
+/// What a reader would reject, refused before anything is written: invalid fields, and two
+/// different animations under one name (a snapshot names animations, so the reader would
+/// resolve both to one and find its instance twice, or restore another state).
 template <class Parameters>
 status check_writable(std::span<const Parameters> instances, const char* who) {
+    const auto prefix = [who](std::size_t i) { return std::string(who) + ": instance " + std::to_string(i) + ": "; };
     for (std::size_t i = 0; i < instances.size(); ++i) {
-        if (auto s = instances[i].validate(); !s)
-            return {s.code(), std::string(who) + ": instance " + std::to_string(i) + ": " + s.message()};
-        if (auto s = check_record(to_record(instances[i])); !s)
-            return {s.code(), std::string(who) + ": instance " + std::to_string(i) + ": " + s.message()};
+        if (auto s = instances[i].validate(); !s) return {s.code(), prefix(i) + s.message()};
+        if (auto s = check_record(to_record(instances[i])); !s) return {s.code(), prefix(i) + s.message()};
     }
+    // Sorted by name, then position: a name's instances are neighbours, the first one first.
+    std::vector<std::size_t> by_name(instances.size());
+    for (std::size_t i = 0; i < by_name.size(); ++i) by_name[i] = i;
+    const auto name = [&](std::size_t i) -> const std::string& { return instances[i].animation()->name(); };
+    std::sort(by_name.begin(), by_name.end(), [&](std::size_t a, std::size_t b) {
+        const int c = name(a).compare(name(b));
+        return c != 0 ? c < 0 : a < b;
+    });
+    std::size_t clash = instances.size(), first = 0;
+    for (std::size_t k = 1, run = 0; k < by_name.size(); ++k) {
+        if (name(by_name[k]) != name(by_name[run])) {
+            run = k;
+            continue;
+        }
+        if (instances[by_name[k]].animation() != instances[by_name[run]].animation() && by_name[k] < clash) {
+            clash = by_name[k];
+            first = by_name[run];
+        }
+    }
+    if (clash != instances.size())
+        return {errc::invalid_argument, prefix(clash) + "animation '" + name(clash) +
+                                            "' is not the animation of that name at instance " + std::to_string(first) +
+                                            "; a snapshot stores animations by name, so different animations "
+                                            "need different names"};
     return {};
+}
+
+inline bool known_version(std::uint64_t version) noexcept {
+    return version >= snapshot_oldest_version && version <= snapshot_version;
+}
+inline std::string unsupported_version(std::uint64_t version) {
+    return "version " + std::to_string(version) + " is not supported (this reader reads versions " +
+           std::to_string(snapshot_oldest_version) + " to " + std::to_string(snapshot_version) + ")";
 }
 
 // --- binary -------------------------------------------------------------------------------
@@ -498,7 +537,7 @@ result<std::string> write_snapshot_binary(const std::vector<Parameters>& instanc
     return write_snapshot_binary(std::span<const Parameters>(instances));
 }
 
-/// The text form of `instances`: a header line, then one line per instance.
+/// The text form of `instances`: a header line, one line per instance, then the line `end`.
 template <class Parameters>
 result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
     if (auto s = detail::check_writable(instances, "write_snapshot_text"); !s) return s;
@@ -527,6 +566,7 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
         out.push_back('\n');
     }
+    out.append(snapshot_text_end).push_back('\n');
     return out;
 }
 template <class Parameters>
@@ -549,10 +589,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    if (in.ok() && version != snapshot_version)
-        in.fail(8, errc::parse_error,
-                "version " + std::to_string(version) + " is not supported (this reader reads version " +
-                    std::to_string(snapshot_version) + ")");
+    // Versions 1 and 2 share the binary layout.
+    if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
         in.fail(10, errc::parse_error,
@@ -603,6 +641,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     std::vector<detail::snapshot_record> records;
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
+    bool has_end_line = true;
     // Next line without its '\n'; the last line may lack one.
     const auto next_line = [&](std::string_view& line) {
         if (at >= data.size()) return false;
@@ -622,10 +661,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         std::uint64_t version = 0, count = 0;
         in.separator();
         const std::size_t version_column = in.column();
-        if (in.ok() && in.unsigned_number(version) && version != snapshot_version)
-            in.fail(version_column, errc::parse_error,
-                    "version " + std::to_string(version) + " is not supported (this reader reads version " +
-                        std::to_string(snapshot_version) + ")");
+        if (in.ok() && in.unsigned_number(version) && !detail::known_version(version))
+            in.fail(version_column, errc::parse_error, detail::unsupported_version(version));
         if (in.ok() && in.separator()) {
             const std::size_t column = in.column();
             if (in.word() != "instances") in.fail(column, errc::parse_error, "expected instances=N");
@@ -640,6 +677,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         if (!in.ok()) return in.error();
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
+        has_end_line = version >= 2;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
         if (!next_line(line))
@@ -647,15 +685,32 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                                                  ": truncated: instance " + std::to_string(i) + " of " +
                                                  std::to_string(records.size()) + " is missing"};
         lines[i] = line_number;
+        if (has_end_line && line == snapshot_text_end)
+            return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number) +
+                                                 ": the snapshot ends after " + std::to_string(i) + " of " +
+                                                 std::to_string(records.size()) + " instances"};
         detail::text_line_reader in(line, line_number);
         if (!detail::parse_text_record(in, records[i])) return in.error();
         if (auto s = detail::check_record(records[i]); !s)
             return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
                                         std::to_string(i) + ": " + s.message()};
     }
+    // The end line tells a complete snapshot from one cut inside its last instance, whose
+    // prefix may still read as a valid line (a number cut to "0.").
+    if (has_end_line) {
+        if (!next_line(line))
+            return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
+                                                 ": truncated: the line '" + std::string(snapshot_text_end) +
+                                                 "' after the last instance is missing"};
+        if (line != snapshot_text_end)
+            return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number) +
+                                                 ", column 1: expected '" + std::string(snapshot_text_end) +
+                                                 "' after the last instance"};
+    }
     if (at < data.size())
         return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
-                                             ": trailing garbage after the last instance"};
+                                             ": trailing garbage after the " +
+                                             (has_end_line ? "end line" : "last instance")};
     return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
         return "text snapshot: line " + std::to_string(lines[i]) + ": instance " + std::to_string(i) + ": ";
     });
@@ -682,11 +737,13 @@ result<std::string> save_snapshot(const Controller& controller, snapshot_format 
 }
 
 /// Replaces the whole state of `controller` with the snapshot in `data` (either form): the
-/// instance list becomes exactly the stored one. On any error nothing changes.
+/// instance list becomes exactly the stored one. On any error nothing changes; the error is
+/// reported through the controller (last_error() and its error callback) and returned.
 template <class Controller, class Resolver>
 status load_snapshot(Controller& controller, std::string_view data, Resolver&& resolve) {
     auto decoded = read_snapshot(data, resolve);
-    if (!decoded) return decoded.error();
+    // Reported like the controller's own errors: last_error() and the error callback.
+    if (!decoded) return controller.report(decoded.error());
     const std::vector<typename Controller::parameters>& list = *decoded;
     return controller.replace_animations(list, 0.0f, 0.0f);
 }
