@@ -6361,6 +6361,8 @@ private:
 // Instance indices per animation: the smallest non-negative integer no other playing
 // instance of the same animation uses, in O(log n) (docs/controller.md, "Instance list and
 // indices"). Scanning the instance list for each candidate made adding n instances O(n^3).
+// Free indices are kept as runs [first, last), so a replicated index far above the others
+// costs one run, not one entry per index below it.
 
 #include <algorithm>
 #include <cstddef>
@@ -6377,19 +6379,25 @@ public:
     std::size_t acquire(const Key* key) {
         auto& e = entries_[key];
         ++e.live;
+        std::size_t index = 0;
         if (e.free.empty()) {
-            // Room for every index in use, so release() never allocates (it runs in update()).
-            e.free.reserve(e.next + 1);
-            return e.next++;
+            index = e.next++;
+        } else {
+            // The runs are disjoint, so the smallest one stays the smallest when it shrinks
+            // from the front: no re-heaping unless it empties.
+            run& smallest = e.free.front();
+            index = smallest.first++;
+            if (smallest.first == smallest.last) {
+                std::pop_heap(e.free.begin(), e.free.end(), later);
+                e.free.pop_back();
+            }
         }
-        std::pop_heap(e.free.begin(), e.free.end(), std::greater<>{});
-        const std::size_t index = e.free.back();
-        e.free.pop_back();
+        e.keep_release_room();
         return index;
     }
 
     /// Gives `index` of `key` back. The key is forgotten when its last index goes, so a
-    /// new animation at a reused address starts from 0.
+    /// new animation at a reused address starts from 0. Never allocates (it runs in update()).
     void release(const Key* key, std::size_t index) {
         const auto it = entries_.find(key);
         if (it == entries_.end()) return;
@@ -6398,12 +6406,13 @@ public:
             entries_.erase(it);
             return;
         }
-        e.free.push_back(index);
-        std::push_heap(e.free.begin(), e.free.end(), std::greater<>{});
+        e.free.push_back({index, index + 1});
+        std::push_heap(e.free.begin(), e.free.end(), later);
     }
 
     /// Rebuilds from the (key, index) pairs of every playing instance, for code that sets
-    /// instance indices itself (restoring or replacing the whole list).
+    /// instance indices itself (restoring or replacing the whole list). Costs O(n log n) in
+    /// the number of instances, whatever the indices.
     template <class Range, class KeyOf, class IndexOf>
     void rebuild(const Range& instances, KeyOf key_of, IndexOf index_of) {
         entries_.clear();
@@ -6411,26 +6420,43 @@ public:
         for (const auto& inst : instances) used[key_of(inst)].push_back(index_of(inst));
         for (auto& [key, indices] : used) {
             std::sort(indices.begin(), indices.end());
+            indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
             auto& e = entries_[key];
             e.live = indices.size();
             e.next = indices.back() + 1;
-            e.free.reserve(e.next);
             std::size_t expected = 0;
             for (const std::size_t i : indices) {
-                for (; expected < i; ++expected) e.free.push_back(expected);
+                if (expected < i) e.free.push_back({expected, i});
                 expected = i + 1;
             }
-            std::make_heap(e.free.begin(), e.free.end(), std::greater<>{});
+            // Ascending starts already form a min-heap under `later`.
+            e.keep_release_room();
         }
     }
 
     void clear() noexcept { entries_.clear(); }
 
 private:
+    struct run {
+        std::size_t first = 0;  ///< smallest free index of the run
+        std::size_t last = 0;   ///< one past its largest
+    };
+    /// Heap order for a min-heap of runs by their first index.
+    static bool later(const run& a, const run& b) noexcept { return a.first > b.first; }
+
     struct entry {
-        std::size_t next = 0;           ///< every index >= next is free
-        std::size_t live = 0;           ///< indices in use
-        std::vector<std::size_t> free;  ///< min-heap of the free indices below next
+        std::size_t next = 0;   ///< every index >= next is free
+        std::size_t live = 0;   ///< indices in use
+        std::vector<run> free;  ///< min-heap of the free runs below next, disjoint
+
+        /// Every release adds at most one run, and at most `live` releases can come, so with
+        /// this capacity release() never allocates. Free runs come from gaps between indices
+        /// in use and from released indices, which acquire() handed out as the smallest free
+        /// ones, so there are at most about twice as many as instances: memory O(instances).
+        void keep_release_room() {
+            const std::size_t needed = free.size() + live;
+            if (free.capacity() < needed) free.reserve(std::max(needed, 2 * free.capacity()));
+        }
     };
     std::unordered_map<const Key*, entry> entries_;
 };
@@ -6634,10 +6660,14 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
         if (match[i] != none) {
             Instance& old = instances[match[i]];
             if (fade > 0.0f) {
-                // Continue from the weight on screen; a new target is reached no sooner than `fade`.
-                const bool retarget = p.target_weight != old.params.target_weight;
+                // Continue from the weight on screen; a new target is reached no sooner than
+                // `fade`. An unchanged target keeps the running ramp: the caught-up entry's
+                // delay has already run down by `elapsed`, so taking it would make the weight
+                // jump (docs/controller.md, "Replication", step 3).
                 p.weight = old.params.weight;
-                if (retarget) p.target_weight_delay = std::max(p.target_weight_delay, fade);
+                p.target_weight_delay = p.target_weight != old.params.target_weight
+                                            ? std::max(p.target_weight_delay, fade)
+                                            : old.params.target_weight_delay;
             }
             const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
             old.params = std::move(p);
@@ -6779,6 +6809,10 @@ public:
     void set_error_callback(error_callback callback);
     /// The status of the most recent failed call (ok if none failed yet).
     const status& last_error() const noexcept { return last_error_; }
+    /// Reports `s` as the controller's own calls report their errors: stores it in
+    /// last_error() and passes it to the error callback. Returns `s`; an ok status is only
+    /// returned. For functions outside the class that act on a controller (load_snapshot).
+    status report(status s);
     /// Ok while the controller's node is usable: not null, in the adapter's scene and not
     /// removed from it (checked when the scene's structure changes, if the adapter offers
     /// node_id; see docs/scene_adapter.md). Once not ok, it stays so.
@@ -6895,11 +6929,12 @@ private:
         // An entry whose identity an instance outside the affected layers holds gets the
         // smallest free instance index instead (indices stay unique per animation): the pool
         // is rebuilt from everything else, then those entries acquire theirs.
+        std::vector<bool> unsettled(instances_.size(), false);
+        for (std::size_t position : needs_index) unsettled[position] = true;
         std::vector<const instance_type*> settled;
         settled.reserve(instances_.size());
         for (std::size_t i = 0; i < instances_.size(); ++i)
-            if (std::find(needs_index.begin(), needs_index.end(), i) == needs_index.end())
-                settled.push_back(&instances_[i]);
+            if (!unsettled[i]) settled.push_back(&instances_[i]);
         instance_indices_.rebuild(
             settled, [](const instance_type* inst) { return inst->params.animation().get(); },
             [](const instance_type* inst) { return inst->params.instance_index; });
@@ -7179,6 +7214,12 @@ void basic_animation_controller<Adapter, Policies>::set_trigger_callback(trigger
 template <class Adapter, class Policies>
 void basic_animation_controller<Adapter, Policies>::set_error_callback(error_callback callback) {
     on_error_ = callback ? std::make_shared<const error_callback>(std::move(callback)) : nullptr;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::report(status s) {
+    if (s.ok()) return s;
+    return fail(std::move(s));
 }
 
 template <class Adapter, class Policies>
@@ -7512,12 +7553,17 @@ enum class snapshot_format : std::uint8_t {
     text,    ///< one instance per line, key=value, shortest round-trip decimal numbers
 };
 
-/// The format version written and the only one read (docs/controller.md, "Versioning").
-inline constexpr std::uint16_t snapshot_version = 1;
+/// The format version written (docs/controller.md, "Versioning"). Readers also read version
+/// 1, whose text form has no end line.
+inline constexpr std::uint16_t snapshot_version = 2;
+/// The oldest version the readers read.
+inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
 inline constexpr std::string_view snapshot_binary_magic{"ANIMSNAP", 8};
 /// First word of a text snapshot.
 inline constexpr std::string_view snapshot_text_magic{"anim-snapshot"};
+/// The line that ends a text snapshot from version 2 on: a cut file misses it.
+inline constexpr std::string_view snapshot_text_end{"end"};
 
 namespace detail {
 
@@ -7631,15 +7677,49 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
     return out;
 }
 
+/// What a reader would reject, refused before anything is written: invalid fields, and two
+/// different animations under one name (a snapshot names animations, so the reader would
+/// resolve both to one and find its instance twice, or restore another state).
 template <class Parameters>
 status check_writable(std::span<const Parameters> instances, const char* who) {
+    const auto prefix = [who](std::size_t i) { return std::string(who) + ": instance " + std::to_string(i) + ": "; };
     for (std::size_t i = 0; i < instances.size(); ++i) {
-        if (auto s = instances[i].validate(); !s)
-            return {s.code(), std::string(who) + ": instance " + std::to_string(i) + ": " + s.message()};
-        if (auto s = check_record(to_record(instances[i])); !s)
-            return {s.code(), std::string(who) + ": instance " + std::to_string(i) + ": " + s.message()};
+        if (auto s = instances[i].validate(); !s) return {s.code(), prefix(i) + s.message()};
+        if (auto s = check_record(to_record(instances[i])); !s) return {s.code(), prefix(i) + s.message()};
     }
+    // Sorted by name, then position: a name's instances are neighbours, the first one first.
+    std::vector<std::size_t> by_name(instances.size());
+    for (std::size_t i = 0; i < by_name.size(); ++i) by_name[i] = i;
+    const auto name = [&](std::size_t i) -> const std::string& { return instances[i].animation()->name(); };
+    std::sort(by_name.begin(), by_name.end(), [&](std::size_t a, std::size_t b) {
+        const int c = name(a).compare(name(b));
+        return c != 0 ? c < 0 : a < b;
+    });
+    std::size_t clash = instances.size(), first = 0;
+    for (std::size_t k = 1, run = 0; k < by_name.size(); ++k) {
+        if (name(by_name[k]) != name(by_name[run])) {
+            run = k;
+            continue;
+        }
+        if (instances[by_name[k]].animation() != instances[by_name[run]].animation() && by_name[k] < clash) {
+            clash = by_name[k];
+            first = by_name[run];
+        }
+    }
+    if (clash != instances.size())
+        return {errc::invalid_argument, prefix(clash) + "animation '" + name(clash) +
+                                            "' is not the animation of that name at instance " + std::to_string(first) +
+                                            "; a snapshot stores animations by name, so different animations "
+                                            "need different names"};
     return {};
+}
+
+inline bool known_version(std::uint64_t version) noexcept {
+    return version >= snapshot_oldest_version && version <= snapshot_version;
+}
+inline std::string unsupported_version(std::uint64_t version) {
+    return "version " + std::to_string(version) + " is not supported (this reader reads versions " +
+           std::to_string(snapshot_oldest_version) + " to " + std::to_string(snapshot_version) + ")";
 }
 
 // --- binary -------------------------------------------------------------------------------
@@ -7975,7 +8055,7 @@ result<std::string> write_snapshot_binary(const std::vector<Parameters>& instanc
     return write_snapshot_binary(std::span<const Parameters>(instances));
 }
 
-/// The text form of `instances`: a header line, then one line per instance.
+/// The text form of `instances`: a header line, one line per instance, then the line `end`.
 template <class Parameters>
 result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
     if (auto s = detail::check_writable(instances, "write_snapshot_text"); !s) return s;
@@ -8004,6 +8084,7 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
         out.push_back('\n');
     }
+    out.append(snapshot_text_end).push_back('\n');
     return out;
 }
 template <class Parameters>
@@ -8026,10 +8107,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    if (in.ok() && version != snapshot_version)
-        in.fail(8, errc::parse_error,
-                "version " + std::to_string(version) + " is not supported (this reader reads version " +
-                    std::to_string(snapshot_version) + ")");
+    // Versions 1 and 2 share the binary layout.
+    if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
         in.fail(10, errc::parse_error,
@@ -8080,6 +8159,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     std::vector<detail::snapshot_record> records;
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
+    bool has_end_line = true;
     // Next line without its '\n'; the last line may lack one.
     const auto next_line = [&](std::string_view& line) {
         if (at >= data.size()) return false;
@@ -8099,10 +8179,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         std::uint64_t version = 0, count = 0;
         in.separator();
         const std::size_t version_column = in.column();
-        if (in.ok() && in.unsigned_number(version) && version != snapshot_version)
-            in.fail(version_column, errc::parse_error,
-                    "version " + std::to_string(version) + " is not supported (this reader reads version " +
-                        std::to_string(snapshot_version) + ")");
+        if (in.ok() && in.unsigned_number(version) && !detail::known_version(version))
+            in.fail(version_column, errc::parse_error, detail::unsupported_version(version));
         if (in.ok() && in.separator()) {
             const std::size_t column = in.column();
             if (in.word() != "instances") in.fail(column, errc::parse_error, "expected instances=N");
@@ -8117,6 +8195,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         if (!in.ok()) return in.error();
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
+        has_end_line = version >= 2;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
         if (!next_line(line))
@@ -8124,15 +8203,32 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                                                  ": truncated: instance " + std::to_string(i) + " of " +
                                                  std::to_string(records.size()) + " is missing"};
         lines[i] = line_number;
+        if (has_end_line && line == snapshot_text_end)
+            return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number) +
+                                                 ": the snapshot ends after " + std::to_string(i) + " of " +
+                                                 std::to_string(records.size()) + " instances"};
         detail::text_line_reader in(line, line_number);
         if (!detail::parse_text_record(in, records[i])) return in.error();
         if (auto s = detail::check_record(records[i]); !s)
             return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
                                         std::to_string(i) + ": " + s.message()};
     }
+    // The end line tells a complete snapshot from one cut inside its last instance, whose
+    // prefix may still read as a valid line (a number cut to "0.").
+    if (has_end_line) {
+        if (!next_line(line))
+            return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
+                                                 ": truncated: the line '" + std::string(snapshot_text_end) +
+                                                 "' after the last instance is missing"};
+        if (line != snapshot_text_end)
+            return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number) +
+                                                 ", column 1: expected '" + std::string(snapshot_text_end) +
+                                                 "' after the last instance"};
+    }
     if (at < data.size())
         return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
-                                             ": trailing garbage after the last instance"};
+                                             ": trailing garbage after the " +
+                                             (has_end_line ? "end line" : "last instance")};
     return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
         return "text snapshot: line " + std::to_string(lines[i]) + ": instance " + std::to_string(i) + ": ";
     });
@@ -8159,11 +8255,13 @@ result<std::string> save_snapshot(const Controller& controller, snapshot_format 
 }
 
 /// Replaces the whole state of `controller` with the snapshot in `data` (either form): the
-/// instance list becomes exactly the stored one. On any error nothing changes.
+/// instance list becomes exactly the stored one. On any error nothing changes; the error is
+/// reported through the controller (last_error() and its error callback) and returned.
 template <class Controller, class Resolver>
 status load_snapshot(Controller& controller, std::string_view data, Resolver&& resolve) {
     auto decoded = read_snapshot(data, resolve);
-    if (!decoded) return decoded.error();
+    // Reported like the controller's own errors: last_error() and the error callback.
+    if (!decoded) return controller.report(decoded.error());
     const std::vector<typename Controller::parameters>& list = *decoded;
     return controller.replace_animations(list, 0.0f, 0.0f);
 }
