@@ -8,6 +8,8 @@
 namespace anim_test {
 std::atomic<bool>& counting_allocations() noexcept;
 std::atomic<std::size_t>& allocation_count() noexcept;
-/// Bytes requested by the allocations allocation_count() counts.
+/// Bytes requested by the allocations allocation_count() counts (frees are not subtracted):
+/// bounds what a call allocates. Two names for one counter (both are used by the tests).
 std::atomic<std::size_t>& allocation_bytes() noexcept;
+std::atomic<std::size_t>& allocated_bytes() noexcept;
 }  // namespace anim_test
