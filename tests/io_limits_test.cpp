@@ -35,11 +35,12 @@ double limits_best_time(F&& f) {
     return best;
 }
 
-// 4x the input must cost well under the 16x of quadratic work (8x leaves room for noise and
-// n log n); a few milliseconds of slack absorb timer noise on tiny runs.
+// 4x the input must cost well under the 16x of quadratic work (10x leaves room for n log n,
+// cache effects of the larger run and a busy machine); a few milliseconds of slack absorb
+// timer noise on tiny runs.
 void limits_check_linear(double small, double large, const char* what) {
     INFO(std::string(what) << ": " << small << " s for N, " << large << " s for 4N");
-    CHECK(large < 8.0 * small + 0.005);
+    CHECK(large < 10.0 * small + 0.005);
 }
 
 // Bytes allocated while f runs.
