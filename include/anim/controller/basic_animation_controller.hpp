@@ -720,6 +720,11 @@ void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
     if (!node_status_) return;
     update_order();
     bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    // An output of the pose step (docs/scene_adapter.md, "Skinning"), for adapters that offer it.
+    if constexpr (requires(typename Adapter::skeleton_handle s) { adapter_.update_skinning(s); }) {
+        if (const auto s = bindings_.current_skeleton(adapter_); s != typename Adapter::skeleton_handle{})
+            adapter_.update_skinning(s);
+    }
 }
 
 template <class Adapter, class Policies>

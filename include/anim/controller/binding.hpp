@@ -34,6 +34,8 @@ public:
         if (!resolver_.current(a)) {
             resolver_.reset();
             pose_.clear();
+            // Also with no instance: the skeleton is then known for skinning updates.
+            resolver_.begin(a, root);
             for (auto& inst : instances) bind(a, root, inst);
             return;
         }
@@ -108,6 +110,12 @@ public:
         pose_.template blend_variants<blending>(instances, order);
         pose_.write_nodes(a, resolver_);
         pose_.write_variants(a, resolver_);
+    }
+
+    /// The skeleton on the controller's node if the bindings were resolved against the
+    /// scene's current structure (so the handle is live), else a null handle.
+    typename Adapter::skeleton_handle current_skeleton(const Adapter& a) const {
+        return resolver_.current(a) ? resolver_.skeleton() : typename Adapter::skeleton_handle{};
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.

@@ -24,6 +24,15 @@ namespace detail {
 inline glm::vec3 to_glm(const aiVector3D& v) { return {v.x, v.y, v.z}; }
 inline glm::quat to_glm(const aiQuaternion& q) { return {q.w, q.x, q.y, q.z}; }
 
+// aiMatrix4x4 is row-major (a1..a4 is the first row), glm column-major.
+inline glm::mat4 to_glm(const aiMatrix4x4& m) {
+    glm::mat4 r;
+    for (unsigned row = 0; row < 4; ++row)
+        for (unsigned col = 0; col < 4; ++col)
+            r[static_cast<glm::length_t>(col)][static_cast<glm::length_t>(row)] = m[row][col];
+    return r;
+}
+
 inline transform decompose(const aiMatrix4x4& m) {
     aiVector3D s, p;
     aiQuaternion r;
@@ -113,8 +122,18 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
                     return status{errc::parse_error, path + ": mesh '" + mesh->mName.C_Str() + "' has bone '" +
                                                          mesh->mBones[b]->mName.C_Str() +
                                                          "' with no node of that name"};
-                if (std::find(planned.bones.begin(), planned.bones.end(), bone) == planned.bones.end())
-                    planned.bones.push_back(bone);
+                if (std::find(planned.bones.begin(), planned.bones.end(), bone) != planned.bones.end()) continue;
+                // The offset matrix maps the mesh's space to the bone's in the bind pose: the
+                // inverse bind matrix (docs/io.md, "Skinning"). A bone shared by two meshes of
+                // one node keeps the first mesh's.
+                const glm::mat4 offset = detail::to_glm(mesh->mBones[b]->mOffsetMatrix);
+                for (glm::length_t c = 0; c < 4; ++c)
+                    if (!is_finite(offset[c]))
+                        return status{errc::non_finite, path + ": mesh '" + mesh->mName.C_Str() + "' bone '" +
+                                                            mesh->mBones[b]->mName.C_Str() +
+                                                            "' has a non-finite offset matrix"};
+                planned.bones.push_back(bone);
+                planned.inverse_binds.push_back(offset);
             }
             if (planned.morph_weights.size() < mesh->mNumAnimMeshes) {
                 planned.morph_weights.resize(mesh->mNumAnimMeshes, 0.0f);

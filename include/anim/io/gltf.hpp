@@ -167,12 +167,12 @@ inline status gltf_local_transform(const tinygltf::Node& n, const std::string& l
         }
         const glm::quat q = glm::quat_cast(rs);
         if (is_finite(q) && q != glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
-            t.rotation = detail::normalize_rotation(q);
+            t.rotation = anim::detail::normalize_rotation(q);
         else if (flat)
             t.rotation = glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
         else
             return {errc::parse_error, label + ": matrix does not decompose into a rotation"};
-        if (!is_finite(t.scale) || !detail::within_key_bound(t.scale))
+        if (!is_finite(t.scale) || !anim::detail::within_key_bound(t.scale))
             return {errc::parse_error, label + ": matrix has an axis longer than 1e18"};
         return {};
     }
@@ -187,7 +187,7 @@ inline status gltf_local_transform(const tinygltf::Node& n, const std::string& l
                           static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2]));
         if (q == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
             return {errc::parse_error, label + ": rotation is the zero quaternion"};
-        t.rotation = detail::normalize_rotation(q);
+        t.rotation = anim::detail::normalize_rotation(q);
     }
     if (n.scale.size() == 3)
         t.scale = {static_cast<float>(n.scale[0]), static_cast<float>(n.scale[1]), static_cast<float>(n.scale[2])};
@@ -212,6 +212,37 @@ void split_cubic(const std::vector<T>& raw, imported_channel<T>& out) {
         out.values[k] = raw[3 * k + 1];
         out.out_tangents[k] = raw[3 * k + 2];
     }
+}
+
+/// Skin `skin`'s inverse bind matrices, one per joint: identity without an accessor (glTF
+/// 2.0), else a FLOAT MAT4 accessor of exactly as many elements, all finite (docs/io.md).
+inline status gltf_inverse_binds(const tinygltf::Model& m, int skin_index, const std::string& source,
+                                 std::size_t input_bytes, std::vector<glm::mat4>& out) {
+    const tinygltf::Skin& skin = m.skins[static_cast<std::size_t>(skin_index)];
+    const std::string where =
+        source + ": skin #" + std::to_string(skin_index) + (skin.name.empty() ? "" : " '" + skin.name + "'");
+    out.assign(skin.joints.size(), glm::mat4(1.0f));
+    if (skin.inverseBindMatrices < 0) return {};
+    std::vector<float> raw;
+    if (auto st = read_gltf_floats(m, skin.inverseBindMatrices, 16, raw, where + " inverseBindMatrices", input_bytes);
+        !st)
+        return st;
+    if (m.accessors[static_cast<std::size_t>(skin.inverseBindMatrices)].componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+        return {errc::parse_error, where + ": inverseBindMatrices must be FLOAT"};
+    if (raw.size() != 16 * skin.joints.size())
+        return {errc::parse_error, where + ": " + std::to_string(raw.size() / 16) + " inverse bind matrices for " +
+                                       std::to_string(skin.joints.size()) + " joints"};
+    for (std::size_t j = 0; j < out.size(); ++j)
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) {
+                const float v = raw[16 * j + static_cast<std::size_t>(c * 4 + r)];  // column-major
+                if (!is_finite(v))
+                    return {errc::non_finite, where + ": inverse bind matrix #" + std::to_string(j) +
+                                                  " (joint node #" + std::to_string(skin.joints[j]) +
+                                                  ") is not finite"};
+                out[j][c][r] = v;
+            }
+    return {};
 }
 
 inline std::string file_name(std::string_view path) {
@@ -318,12 +349,14 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
             if (static_cast<std::size_t>(n.skin) >= m.skins.size())
                 return fail(node_label(g) + " refers to skin #" + std::to_string(n.skin) + " which does not exist");
             p.has_model = true;
-            for (int j : m.skins[static_cast<std::size_t>(n.skin)].joints) {
+            const tinygltf::Skin& skin = m.skins[static_cast<std::size_t>(n.skin)];
+            for (int j : skin.joints) {
                 if (j < 0 || static_cast<std::size_t>(j) >= node_count || plan_of[static_cast<std::size_t>(j)] == npos)
                     return fail("skin #" + std::to_string(n.skin) + " has joint #" + std::to_string(j) +
                                 " which is not a node of the scene");
                 p.bones.push_back(plan_of[static_cast<std::size_t>(j)]);
             }
+            if (auto st = gltf_inverse_binds(m, n.skin, source, input_bytes, p.inverse_binds); !st) return st;
         }
     }
 

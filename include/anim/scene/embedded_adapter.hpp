@@ -70,6 +70,9 @@ public:
     void set_bone_pose(skeleton_handle s, std::size_t i, const transform& t) const noexcept {
         s->bone_transform(i) = t;
     }
+    /// Optional adapter member (docs/scene_adapter.md, "Skinning"): called by the controller
+    /// after it evaluated the bones; touches only this skeleton's matrices.
+    void update_skinning(skeleton_handle s) const { s->update_skinning_matrices(); }
 
     // --- variant attributes ----------------------------------------------------------------
 

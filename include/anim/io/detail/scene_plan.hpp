@@ -5,6 +5,7 @@
 
 #include <anim/io/import.hpp>
 
+#include <cassert>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -25,13 +26,15 @@ struct planned_node {
     std::vector<float> morph_weights;  // initial weights; size = morph count
     bool has_model = false;
     std::size_t number = npos;  // what an unnamed node is numbered by (its index in the file), else npos
+    // Empty, or one per bone, checked finite (docs/io.md, "Skinning").
+    std::vector<glm::mat4> inverse_binds;
 };
 
 struct scene_plan {
     std::vector<planned_node> nodes;  // parents before children, children in file order
 
     std::size_t add(std::string name, const transform& local, std::size_t parent, std::size_t number = npos) {
-        nodes.push_back({std::move(name), local, parent, {}, {}, false, number});
+        nodes.push_back({std::move(name), local, parent, {}, {}, false, number, {}});
         return nodes.size() - 1;
     }
 
@@ -89,6 +92,9 @@ struct scene_plan {
             std::vector<scene_node*> bones;
             for (std::size_t b : nodes[i].bones) bones.push_back(created[b]);
             m.set_bones(std::move(bones));
+            // Checked when planned (count and finiteness), so this cannot fail.
+            [[maybe_unused]] const status skin = m.set_inverse_bind_matrices(nodes[i].inverse_binds);
+            assert(skin.ok());
             m.set_morph_count(nodes[i].morph_weights.size());
             m.morph_weights() = nodes[i].morph_weights;
             models.push_back(&m);
