@@ -57,6 +57,10 @@ std::pair<std::size_t, float> bracket(const std::vector<float>& times, float t) 
 
 namespace {
 
+glm::vec3 skin_vec3(const std::vector<double>& v) {
+    return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
 std::vector<float> skin_raw_floats(const tinygltf::Model& m, int accessor) {
     const auto& acc = m.accessors[static_cast<std::size_t>(accessor)];
     const auto& view = m.bufferViews[static_cast<std::size_t>(acc.bufferView)];
@@ -85,9 +89,11 @@ std::vector<glm::mat4> simple_skin_expected(const tinygltf::Model& m, float t) {
         const auto& n = m.nodes[i];
         glm::vec3 p(0.0f), s(1.0f);
         glm::quat r(1.0f, 0.0f, 0.0f, 0.0f);
-        if (n.translation.size() == 3) p = {n.translation[0], n.translation[1], n.translation[2]};
-        if (n.rotation.size() == 4) r = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
-        if (n.scale.size() == 3) s = {n.scale[0], n.scale[1], n.scale[2]};
+        if (n.translation.size() == 3) p = skin_vec3(n.translation);
+        if (n.rotation.size() == 4)
+            r = glm::quat(static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]),
+                          static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2]));
+        if (n.scale.size() == 3) s = skin_vec3(n.scale);
         local[i] = trs(p, r, s);
         for (int c : n.children) parent[static_cast<std::size_t>(c)] = static_cast<int>(i);
     }
@@ -104,7 +110,7 @@ std::vector<glm::mat4> simple_skin_expected(const tinygltf::Model& m, float t) {
     const glm::quat r = f == 0.0f ? key(k) : io_test::slerp_by_hand(key(k), key(k + 1), f);
     const auto& target = m.nodes[static_cast<std::size_t>(channel.target_node)];
     glm::vec3 p(0.0f);
-    if (target.translation.size() == 3) p = {target.translation[0], target.translation[1], target.translation[2]};
+    if (target.translation.size() == 3) p = skin_vec3(target.translation);
     local[static_cast<std::size_t>(channel.target_node)] = trs(p, glm::normalize(r), glm::vec3(1.0f));
 
     const auto world = [&](int i) {
@@ -153,7 +159,8 @@ TEST_CASE("glTF simple_skin: skinning matrices at time t match the file's joints
     for (std::size_t j = 0; j < model.bone_count(); ++j)
         for (int c = 0; c < 4; ++c)
             for (int row = 0; row < 4; ++row)
-                CHECK(model.inverse_bind_matrices()[j][c][row] == binds[16 * j + static_cast<std::size_t>(4 * c + row)]);
+                CHECK(model.inverse_bind_matrices()[j][c][row] ==
+                      binds[16 * j + static_cast<std::size_t>(4 * c + row)]);
 
     // 1e-5 of the largest element: the file's floats through a few products and one slerp.
     const float tolerance = 1e-5f;
@@ -167,7 +174,8 @@ TEST_CASE("glTF simple_skin: skinning matrices at time t match the file's joints
             REQUIRE(ctrl.update(0.0f));
             const auto expected = simple_skin_expected(raw, t);
             REQUIRE(model.skinning_matrices().size() == expected.size());
-            for (std::size_t j = 0; j < expected.size(); ++j) CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
+            for (std::size_t j = 0; j < expected.size(); ++j)
+                CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
         }
     }
     SUBCASE("controller on result.root: the joints are plain nodes, the matrices updated by hand") {
@@ -176,7 +184,8 @@ TEST_CASE("glTF simple_skin: skinning matrices at time t match the file's joints
         REQUIRE(ctrl.update(0.0f));
         model.update_skinning_matrices();
         const auto expected = simple_skin_expected(raw, 1.3f);
-        for (std::size_t j = 0; j < expected.size(); ++j) CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
+        for (std::size_t j = 0; j < expected.size(); ++j)
+            CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
     }
 }
 #endif
@@ -205,12 +214,17 @@ std::string skinned_gltf(const std::vector<glm::mat4>& matrices, bool with_acces
     std::string json = R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],)"
                        R"("nodes":[{"name":"M","skin":0,"children":[1]},{"name":"J","translation":[0,2,0]}],)";
     if (!with_accessor) return json + R"("skins":[{"name":"S","joints":[1]}]})";
-    json += R"("skins":[{"name":"S","joints":[1],"inverseBindMatrices":0}],)";
-    json += R"("accessors":[{"bufferView":0,"componentType":5126,"count":)" + std::to_string(matrices.size()) +
-            R"(,"type":"MAT4"}],)";
-    json += R"("bufferViews":[{"buffer":0,"byteLength":)" + std::to_string(bytes.size()) + "}],";
-    json += R"("buffers":[{"byteLength":)" + std::to_string(bytes.size()) +
-            R"(,"uri":"data:application/octet-stream;base64,)" + skin_base64(bytes) + R"("}]})";
+    // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + std::string.
+    json.append(R"("skins":[{"name":"S","joints":[1],"inverseBindMatrices":0}],)");
+    json.append(R"("accessors":[{"bufferView":0,"componentType":5126,"count":)")
+        .append(std::to_string(matrices.size()))
+        .append(R"(,"type":"MAT4"}],)");
+    json.append(R"("bufferViews":[{"buffer":0,"byteLength":)").append(std::to_string(bytes.size())).append("}],");
+    json.append(R"("buffers":[{"byteLength":)")
+        .append(std::to_string(bytes.size()))
+        .append(R"(,"uri":"data:application/octet-stream;base64,)")
+        .append(skin_base64(bytes))
+        .append(R"("}]})");
     return json;
 }
 
@@ -388,8 +402,7 @@ TEST_CASE("FBX skin through assimp: skinning matrices match assimp's node transf
         std::vector<std::pair<std::string, glm::mat4>> worlds;
         raw_worlds(*raw, *raw->mAnimations[0], t, raw->mRootNode, glm::mat4(1.0f), worlds);
         const auto world_of = [&](const std::string& name) {
-            const auto it =
-                std::find_if(worlds.begin(), worlds.end(), [&](const auto& w) { return w.first == name; });
+            const auto it = std::find_if(worlds.begin(), worlds.end(), [&](const auto& w) { return w.first == name; });
             REQUIRE(it != worlds.end());
             return it->second;
         };

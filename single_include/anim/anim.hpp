@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (61 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (63 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1962,6 +1962,74 @@ private:
 
 }  // namespace anim::detail
 // ---- end anim/resource/transform_plan.hpp ----
+// ---- begin anim/resource/track_name_index.hpp ----
+// Lookup of an animation's tracks by name hash in O(1), so that building an animation of n
+// tracks (an importer adds them one by one, each first looking for its name) is O(n), not
+// O(n^2) (docs/resource.md, "Tracks and storage").
+
+
+#include <cstddef>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+namespace anim::detail {
+
+/// Positions of tracks in their family's list, chained per hash in the order they were added
+/// (names whose hashes collide keep that order, so the first track of a hash stays the one a
+/// lookup by hash alone finds).
+class track_name_index {
+public:
+    static constexpr std::uint32_t none = 0xFFFFFFFFu;
+
+    /// The first track with hash `h`, or `none`.
+    std::uint32_t first(name_hash h) const {
+        const auto it = chains_.find(h);
+        return it == chains_.end() ? none : it->second.head;
+    }
+    /// The track after `i` with the same hash, or `none`.
+    std::uint32_t next(std::uint32_t i) const noexcept { return next_[i]; }
+
+    /// Records the track at position size() (the one just appended) under `h`. Allocates
+    /// first and links last, so a failed allocation leaves the index as it was.
+    void add(name_hash h) {
+        const auto i = static_cast<std::uint32_t>(next_.size());
+        next_.reserve(next_.size() + 1);
+        const auto [it, created] = chains_.try_emplace(h, chain{i, i});
+        next_.push_back(none);
+        if (!created) {
+            next_[it->second.tail] = i;
+            it->second.tail = i;
+        }
+    }
+    /// Forgets the track added last (rolls back an add whose track could not be appended).
+    void remove_last(name_hash h) noexcept {
+        const auto i = static_cast<std::uint32_t>(next_.size() - 1);
+        next_.pop_back();
+        const auto it = chains_.find(h);
+        if (it->second.head == i) {
+            chains_.erase(it);
+            return;
+        }
+        // The chain is in position order: its element before `i` is the new tail.
+        std::uint32_t p = it->second.head;
+        while (next_[p] != i) p = next_[p];
+        next_[p] = none;
+        it->second.tail = p;
+    }
+
+    std::size_t size() const noexcept { return next_.size(); }
+
+private:
+    struct chain {
+        std::uint32_t head, tail;
+    };
+    std::unordered_map<name_hash, chain> chains_;
+    std::vector<std::uint32_t> next_;  ///< per track
+};
+
+}  // namespace anim::detail
+// ---- end anim/resource/track_name_index.hpp ----
 // ---- begin anim/resource/trigger.hpp ----
 // Trigger points: payloads attached to times that fire when playback crosses them.
 
@@ -2159,7 +2227,9 @@ void blend_variant_value(variant_slot<Value>& t, const T& sampled, const T* refe
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <memory>
 #include <new>
+#include <type_traits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -2303,6 +2373,11 @@ public:
                                            std::span<const T> in_tangents = {}, std::span<const T> out_tangents = {}) {
         return assign<T>(times, values, in_tangents, out_tangents);
     }
+    /// The same bulk path for values whose type is known only at run time (a reader's): every
+    /// value and tangent must hold the track's type, else errc::type_mismatch naming the key.
+    /// Compiles every type's key adding, like add_key(float, const value_type&).
+    status set_keys(std::span<const float> times, std::span<const value_type> values,
+                    std::span<const value_type> in_tangents = {}, std::span<const value_type> out_tangents = {});
 
     /// Samples into `out`, reusing its storage when it already holds the track's type (no
     /// allocation per frame for strings once their capacity suffices).
@@ -2551,6 +2626,10 @@ private:
     status insert(float time, const T& value_in, const T* in_tangent, const T* out_tangent);
 
     template <class T>
+    status assign_variants(std::span<const float> times, std::span<const value_type> values,
+                           std::span<const value_type> in, std::span<const value_type> out);
+
+    template <class T>
     static T zero_of(const T& v) {
         if constexpr (detail::linear_space<T>)
             return static_cast<T>(v - v);
@@ -2700,6 +2779,57 @@ status basic_variant_track<type_list<Ts...>>::assign(std::span<const float> time
 }
 
 template <class... Ts>
+status basic_variant_track<type_list<Ts...>>::set_keys(std::span<const float> times, std::span<const value_type> values,
+                                                       std::span<const value_type> in,
+                                                       std::span<const value_type> out) {
+    status result;
+    const std::size_t index = ops_->index;
+    std::size_t i = 0;
+    ((i++ == index ? (void)(result = assign_variants<Ts>(times, values, in, out)) : (void)0), ...);
+    return result;
+}
+
+template <class... Ts>
+template <class T>
+status basic_variant_track<type_list<Ts...>>::assign_variants(std::span<const float> times,
+                                                              std::span<const value_type> values,
+                                                              std::span<const value_type> in,
+                                                              std::span<const value_type> out) {
+    // Unpacked into typed arrays (one copy, O(n)), then the typed bulk path checks the rest.
+    // bool has no contiguous std::vector, so its arrays are plain ones.
+    using array = std::conditional_t<std::is_same_v<T, bool>, std::unique_ptr<bool[]>, std::vector<T>>;
+    const auto unpack = [&](std::span<const value_type> from, array& to, const char* what) -> status {
+        if constexpr (std::is_same_v<T, bool>)
+            to = std::make_unique<bool[]>(from.size());
+        else
+            to.reserve(from.size());
+        for (std::size_t k = 0; k < from.size(); ++k) {
+            const T* v = std::get_if<T>(&from[k]);
+            if (!v)
+                return {errc::type_mismatch, "variant track '" + name_ + "': " + what + " #" + std::to_string(k) +
+                                                 " has type " + type_name_of(from[k].index()) +
+                                                 " but the track holds " + type_name()};
+            if constexpr (std::is_same_v<T, bool>)
+                to[k] = *v;
+            else
+                to.push_back(*v);
+        }
+        return {};
+    };
+    const auto view = [](const array& a, std::size_t n) {
+        if constexpr (std::is_same_v<T, bool>)
+            return std::span<const bool>(a.get(), n);
+        else
+            return std::span<const T>(a);
+    };
+    array typed_values, typed_in, typed_out;
+    if (auto s = unpack(values, typed_values, "key"); !s) return s;
+    if (auto s = unpack(in, typed_in, "key in-tangent"); !s) return s;
+    if (auto s = unpack(out, typed_out, "key out-tangent"); !s) return s;
+    return assign<T>(times, view(typed_values, values.size()), view(typed_in, in.size()), view(typed_out, out.size()));
+}
+
+template <class... Ts>
 template <class T>
 status basic_variant_track<type_list<Ts...>>::insert(float time, const T& value_in, const T* in_tangent,
                                                      const T* out_tangent) {
@@ -2766,11 +2896,16 @@ private:
 }  // namespace anim
 // ---- end anim/resource/variant_track.hpp ----
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace anim {
 
@@ -2813,9 +2948,11 @@ public:
     /// while tracks are added.
     transform_track& add_transform_track(std::string_view name, channel_mask channels = channel::all);
     const transform_track* find_transform_track(std::string_view name) const {
-        return find_in(transform_tracks_, hash_name(name), name);
+        return find_in(transform_tracks_, transform_index_, hash_name(name), name);
     }
-    const transform_track* find_transform_track(name_hash hash) const { return find_in(transform_tracks_, hash); }
+    const transform_track* find_transform_track(name_hash hash) const {
+        return find_in(transform_tracks_, transform_index_, hash);
+    }
     const std::deque<transform_track>& transform_tracks() const noexcept { return transform_tracks_; }
     /// What controllers sample the transform tracks through (resource/transform_plan.hpp):
     /// made on first use and again after a track changed; safe to call from several threads.
@@ -2839,14 +2976,21 @@ public:
     result<variant_track*> add_variant_track(std::string_view name, std::size_t type_index,
                                              interpolation mode = interpolation::linear);
     const variant_track* find_variant_track(std::string_view name) const {
-        return find_in(variant_tracks_, hash_name(name), name);
+        return find_in(variant_tracks_, variant_index_, hash_name(name), name);
     }
-    const variant_track* find_variant_track(name_hash hash) const { return find_in(variant_tracks_, hash); }
+    const variant_track* find_variant_track(name_hash hash) const {
+        return find_in(variant_tracks_, variant_index_, hash);
+    }
     const std::deque<variant_track>& variant_tracks() const noexcept { return variant_tracks_; }
 
     // --- triggers ------------------------------------------------------------------------
 
     status add_trigger(float time, value_type payload);
+    /// Bulk path: adds all of `triggers` in one step, sorted once (O(n log n) for any input
+    /// order). The result equals adding them one by one in input order: at equal times the
+    /// existing triggers come first, then the new ones in input order. Atomic: on an error
+    /// (naming the trigger by its index in `triggers`) nothing changes.
+    status add_triggers(std::vector<trigger_type> triggers);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
     /// Checks the whole resource: every track has keys (a transform track on at least one
@@ -2855,7 +2999,7 @@ public:
 
 private:
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
-        return const_cast<transform_track*>(find_in(transform_tracks_, hash, name));
+        return const_cast<transform_track*>(find_in(transform_tracks_, transform_index_, hash, name));
     }
 
     static const char* channel_label(channel c) noexcept {
@@ -2876,17 +3020,34 @@ private:
         return {};
     }
 
+    // O(1) through the index, whatever the number of tracks (docs/resource.md).
     template <class Track>
-    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash, std::string_view name) {
-        for (const auto& t : tracks)
-            if (t.hash() == hash && t.name() == name) return &t;
+    static const Track* find_in(const std::deque<Track>& tracks, const detail::track_name_index& index, name_hash hash,
+                                std::string_view name) {
+        for (auto i = index.first(hash); i != detail::track_name_index::none; i = index.next(i))
+            if (tracks[i].name() == name) return &tracks[i];
         return nullptr;
     }
     template <class Track>
-    static const Track* find_in(const std::deque<Track>& tracks, name_hash hash) {
-        for (const auto& t : tracks)
-            if (t.hash() == hash) return &t;
-        return nullptr;
+    static const Track* find_in(const std::deque<Track>& tracks, const detail::track_name_index& index,
+                                name_hash hash) {
+        const auto i = index.first(hash);
+        return i == detail::track_name_index::none ? nullptr : &tracks[i];
+    }
+    /// Appends a track and indexes it; on failure neither changes.
+    template <class Track, class... Args>
+    static Track& append(std::deque<Track>& tracks, detail::track_name_index& index, name_hash hash, Args&&... args) {
+        index.add(hash);
+#if ANIM_HAS_EXCEPTIONS
+        try {
+            return tracks.emplace_back(std::forward<Args>(args)...);
+        } catch (...) {
+            index.remove_last(hash);
+            throw;
+        }
+#else
+        return tracks.emplace_back(std::forward<Args>(args)...);
+#endif
     }
 
     std::string name_;
@@ -2894,6 +3055,7 @@ private:
     float length_ = 0.0f;
     std::deque<transform_track> transform_tracks_;
     std::deque<variant_track> variant_tracks_;
+    detail::track_name_index transform_index_, variant_index_;  ///< positions in the deques by name hash
 
     result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
                                                      interpolation mode);
@@ -2923,8 +3085,9 @@ status basic_animation<ValueTypes>::set_length(float length) {
 template <class ValueTypes>
 auto basic_animation<ValueTypes>::add_transform_track(std::string_view name, channel_mask channels)
     -> transform_track& {
-    if (auto* existing = find_transform_track_mutable(hash_name(name), name)) return *existing;
-    return transform_tracks_.emplace_back(std::string(name), channels);
+    const name_hash hash = hash_name(name);
+    if (auto* existing = find_transform_track_mutable(hash, name)) return *existing;
+    return append(transform_tracks_, transform_index_, hash, std::string(name), channels);
 }
 
 template <class ValueTypes>
@@ -2935,6 +3098,22 @@ status basic_animation<ValueTypes>::add_trigger(float time, value_type payload) 
     auto at = std::upper_bound(triggers_.begin(), triggers_.end(), time,
                                [](float t, const trigger_type& tr) { return t < tr.time; });
     triggers_.insert(at, trigger_type{time, std::move(payload)});
+    return {};
+}
+
+template <class ValueTypes>
+status basic_animation<ValueTypes>::add_triggers(std::vector<trigger_type> triggers) {
+    for (std::size_t i = 0; i < triggers.size(); ++i)
+        if (!is_finite(triggers[i].time))
+            return {errc::non_finite, "animation '" + name_ + "': add_triggers: trigger #" + std::to_string(i) +
+                                          " has a non-finite time"};
+    const auto by_time = [](const trigger_type& a, const trigger_type& b) { return a.time < b.time; };
+    std::stable_sort(triggers.begin(), triggers.end(), by_time);
+    triggers_.reserve(triggers_.size() + triggers.size());  // the only step that may fail
+    const auto old_end = static_cast<std::ptrdiff_t>(triggers_.size());
+    std::move(triggers.begin(), triggers.end(), std::back_inserter(triggers_));
+    // Stable: at equal times the existing triggers stay before the new ones.
+    std::inplace_merge(triggers_.begin(), triggers_.begin() + old_end, triggers_.end(), by_time);
     return {};
 }
 
@@ -2971,14 +3150,14 @@ auto basic_animation<ValueTypes>::add_variant_track_of_kind(std::string_view nam
     -> result<variant_track*> {
     const std::size_t type_index = kind.index();
     const name_hash hash = hash_name(name);
-    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, hash, name))) {
+    if (auto* existing = const_cast<variant_track*>(find_in(variant_tracks_, variant_index_, hash, name))) {
         if (existing->type_index() != type_index)
             return status{errc::duplicate_name, "variant track '" + std::string(name) + "' already exists with type " +
                                                     existing->type_name() + ", requested " +
                                                     variant_track::type_name_of(type_index)};
         return existing;
     }
-    return &variant_tracks_.emplace_back(std::string(name), kind, mode);
+    return &append(variant_tracks_, variant_index_, hash, std::string(name), kind, mode);
 }
 
 using animation = basic_animation<>;
@@ -4299,10 +4478,113 @@ using reflected_component = basic_reflected_component<default_value_types, S>;
 // The "AnimatedModel" component of the embedded scene: a skeleton of scene nodes plus morph
 // weights.
 
+// ---- begin anim/scene/detail/skinning_plan.hpp ----
+// The cached structure behind an animated model's skinning matrices: which nodes lie between
+// the model's node and its bones, and in which order to multiply their local matrices
+// (docs/scene_adapter.md, "Skinning").
+
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+namespace anim::detail {
+
+/// Every node needed to bring the bones into the model node's space, each once, parents
+/// first. Only the nodes between the model node, the bones and their lowest common ancestor
+/// take part: what lies above that ancestor cancels out of inverse(world(model)) x
+/// world(bone), so it is neither read nor multiplied.
+template <class Node>
+class skinning_plan {
+public:
+    bool built_for(std::uint64_t version) const noexcept { return built_ && version_ == version; }
+    void invalidate() noexcept { built_ = false; }
+
+    /// Precondition: every bone is a node of the model's scene (the tree has one root).
+    void build(const Node& model, std::span<Node* const> bones, std::uint64_t version) {
+        steps_.clear();
+        bone_entry_.clear();
+        std::vector<const Node*> up;  // the model node, its parent, ... the root
+        std::unordered_map<const Node*, std::size_t> up_index;
+        for (const Node* n = &model; n; n = n->parent()) {
+            up_index.emplace(n, up.size());
+            up.push_back(n);
+        }
+        // The lowest common ancestor: the highest node of the model's chain a bone reaches.
+        std::size_t top = 0;
+        {
+            std::unordered_set<const Node*> seen;
+            for (const Node* bone : bones)
+                for (const Node* n = bone; n; n = n->parent()) {
+                    if (const auto it = up_index.find(n); it != up_index.end()) {
+                        top = std::max(top, it->second);
+                        break;
+                    }
+                    if (!seen.insert(n).second) break;  // this path was walked already
+                }
+        }
+        std::unordered_map<const Node*, std::uint32_t> entry;
+        steps_.push_back({nullptr, 0, false});  // the model node: identity
+        entry.emplace(up[0], 0u);
+        // Going up: the parent's matrix in model space is the child's times inverse(child local).
+        for (std::size_t j = 1; j <= top; ++j) {
+            entry.emplace(up[j], static_cast<std::uint32_t>(j));
+            steps_.push_back({&up[j - 1]->local_transform(), static_cast<std::uint32_t>(j - 1), true});
+        }
+        std::vector<const Node*> path;
+        for (const Node* bone : bones) {
+            path.clear();
+            for (const Node* n = bone; !entry.contains(n); n = n->parent()) path.push_back(n);
+            for (auto it = path.rbegin(); it != path.rend(); ++it) {
+                entry.emplace(*it, static_cast<std::uint32_t>(steps_.size()));
+                steps_.push_back({&(*it)->local_transform(), entry.at((*it)->parent()), false});
+            }
+            bone_entry_.push_back(entry.at(bone));
+        }
+        space_.assign(steps_.size(), glm::mat4(1.0f));
+        version_ = version;
+        built_ = true;
+    }
+
+    /// out[i] = (bone i in model space) x inverse_binds[i]. No allocation.
+    /// Precondition: built; both spans have one element per bone.
+    void evaluate(std::span<const glm::mat4> inverse_binds, std::span<glm::mat4> out) {
+        for (std::size_t k = 1; k < steps_.size(); ++k) {
+            const step& s = steps_[k];
+            const glm::mat4 local = to_matrix(*s.local);
+            space_[k] = space_[s.from] * (s.up ? glm::inverse(local) : local);
+        }
+        for (std::size_t i = 0; i < bone_entry_.size(); ++i) out[i] = space_[bone_entry_[i]] * inverse_binds[i];
+    }
+
+    /// How many nodes take part (the model node included): the per-frame work.
+    std::size_t node_count() const noexcept { return steps_.size(); }
+
+private:
+    struct step {
+        const transform* local;  // the node's own local transform, or (up) its child's on the model's chain
+        std::uint32_t from;      // the entry this one is derived from
+        bool up;
+    };
+    std::vector<step> steps_;  // entry 0 is the model node
+    std::vector<std::uint32_t> bone_entry_;
+    std::vector<glm::mat4> space_;  // per entry: the node's matrix in the model node's space
+    std::uint64_t version_ = 0;
+    bool built_ = false;
+};
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/skinning_plan.hpp ----
 
 #include <algorithm>
 #include <cassert>
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -4330,13 +4612,22 @@ public:
             bone_run_ = bone.local_;
         else if (bone_run_ && bone.local_ != bone_run_ + (bones_.size() - 1))
             bone_run_ = nullptr;
+        if (!inverse_binds_.empty()) {
+            // The pairing with inverse binds survives: the new bone starts with identity.
+            inverse_binds_.emplace_back(1.0f);
+            skinning_.emplace_back(1.0f);
+        }
+        skin_plan_.invalidate();
         this->node().bump_structure();
         return bones_.size() - 1;
     }
-    /// Replaces the whole bone list. Precondition: no null entries, all of the same scene.
+    /// Replaces the whole bone list and clears the inverse bind matrices (they belonged to the
+    /// old list). Precondition: no null entries, all of the same scene.
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
+        inverse_binds_.clear();
+        skinning_.clear();
         refresh_bone_transforms();
         this->node().bump_structure();
     }
@@ -4364,6 +4655,22 @@ public:
         this->node().bump_structure();
     }
 
+    // --- skinning (docs/scene_adapter.md, "Skinning") --------------------------------------
+
+    /// One matrix per bone (bind-pose model space to bone space), or none to switch skinning
+    /// off. Fails, changing nothing, on a count other than bone_count() or a non-finite
+    /// matrix (the error names the bone). On success the skinning matrices are computed.
+    status set_inverse_bind_matrices(std::vector<glm::mat4> matrices);
+    const std::vector<glm::mat4>& inverse_bind_matrices() const noexcept { return inverse_binds_; }
+    /// Per bone: inverse(world(model node)) x world(bone node) x inverse bind, as of the last
+    /// update_skinning_matrices(); empty without inverse binds.
+    const std::vector<glm::mat4>& skinning_matrices() const noexcept { return skinning_; }
+    /// Recomputes the skinning matrices from the current node transforms. Without inverse
+    /// binds it returns at once; otherwise it allocates only after a structure change.
+    void update_skinning_matrices() {
+        if (!inverse_binds_.empty()) compute_skinning();
+    }
+
 private:
     friend class basic_scene_node<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
@@ -4373,8 +4680,23 @@ private:
     /// Drops bones that are about to be destroyed; `dying` is sorted.
     bool forget_bones(const std::vector<const node_type*>& dying) {
         const auto before = bones_.size();
-        std::erase_if(bones_, [&](const node_type* b) { return std::binary_search(dying.begin(), dying.end(), b); });
-        if (bones_.size() == before) return false;
+        const bool skinned = !inverse_binds_.empty();
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < before; ++i) {
+            if (std::binary_search(dying.begin(), dying.end(), bones_[i])) continue;
+            // A bone's inverse bind leaves with it, so the rest stay paired with their bones.
+            if (skinned) {
+                inverse_binds_[kept] = inverse_binds_[i];
+                skinning_[kept] = skinning_[i];
+            }
+            bones_[kept++] = bones_[i];
+        }
+        if (kept == before) return false;
+        bones_.resize(kept);
+        if (skinned) {
+            inverse_binds_.resize(kept);
+            skinning_.resize(kept);
+        }
         refresh_bone_transforms();
         return true;
     }
@@ -4384,6 +4706,7 @@ private:
     transform& bone_transform(std::size_t i) noexcept { return bone_run_ ? bone_run_[i] : *bone_transforms_[i]; }
 
     void refresh_bone_transforms();
+    void compute_skinning();
 
     std::vector<node_type*> bones_;
     // bones_[i]->local_, kept in step with bones_: a node's slot never moves while it lives.
@@ -4392,6 +4715,9 @@ private:
     // created in a row, in bone order), else null: then a pose write reads no pointer array.
     transform* bone_run_ = nullptr;
     std::vector<float> morph_weights_;
+    std::vector<glm::mat4> inverse_binds_;  // empty, or one per bone
+    std::vector<glm::mat4> skinning_;       // as many as inverse_binds_
+    detail::skinning_plan<node_type> skin_plan_;
 };
 
 template <class ValueTypes>
@@ -4402,6 +4728,36 @@ void basic_animated_model<ValueTypes>::refresh_bone_transforms() {
         bone_transforms_[i] = bones_[i]->local_;
         if (bone_run_ && bone_transforms_[i] != bone_run_ + i) bone_run_ = nullptr;
     }
+    skin_plan_.invalidate();
+}
+
+template <class ValueTypes>
+status basic_animated_model<ValueTypes>::set_inverse_bind_matrices(std::vector<glm::mat4> matrices) {
+    const auto where = [&] { return "animated model of node '" + this->node().name() + "'"; };
+    if (!matrices.empty() && matrices.size() != bones_.size())
+        return {errc::invalid_argument, where() + ": " + std::to_string(matrices.size()) +
+                                            " inverse bind matrices for " + std::to_string(bones_.size()) + " bones"};
+    for (std::size_t i = 0; i < matrices.size(); ++i)
+        for (glm::length_t c = 0; c < 4; ++c)
+            if (!is_finite(matrices[i][c]))
+                return {errc::non_finite, where() + ": the inverse bind matrix of bone " + std::to_string(i) + " ('" +
+                                              bones_[i]->name() + "') is not finite (column " + std::to_string(c) +
+                                              ")"};
+    inverse_binds_ = std::move(matrices);
+    skinning_.assign(inverse_binds_.size(), glm::mat4(1.0f));
+    skin_plan_.invalidate();
+    update_skinning_matrices();
+    return {};
+}
+
+template <class ValueTypes>
+void basic_animated_model<ValueTypes>::compute_skinning() {
+    // The plan holds node addresses: rebuilt after any structure change (one comparison to
+    // notice) besides the bone-list changes that invalidate it directly.
+    const std::uint64_t version = this->node().scene().structure_version();
+    if (!skin_plan_.built_for(version))
+        skin_plan_.build(this->node(), std::span<node_type* const>(bones_.data(), bones_.size()), version);
+    skin_plan_.evaluate(inverse_binds_, skinning_);
 }
 
 using animated_model = basic_animated_model<>;
@@ -5117,6 +5473,9 @@ public:
     void set_bone_pose(skeleton_handle s, std::size_t i, const transform& t) const noexcept {
         s->bone_transform(i) = t;
     }
+    /// Optional adapter member (docs/scene_adapter.md, "Skinning"): called by the controller
+    /// after it evaluated the bones; touches only this skeleton's matrices.
+    void update_skinning(skeleton_handle s) const { s->update_skinning_matrices(); }
 
     // --- variant attributes ----------------------------------------------------------------
 
@@ -6266,6 +6625,8 @@ public:
         if (!resolver_.current(a)) {
             resolver_.reset();
             pose_.clear();
+            // Also with no instance: the skeleton is then known for skinning updates.
+            resolver_.begin(a, root);
             for (auto& inst : instances) bind(a, root, inst);
             return;
         }
@@ -6340,6 +6701,12 @@ public:
         pose_.template blend_variants<blending>(instances, order);
         pose_.write_nodes(a, resolver_);
         pose_.write_variants(a, resolver_);
+    }
+
+    /// The skeleton on the controller's node if the bindings were resolved against the
+    /// scene's current structure (so the handle is live), else a null handle.
+    typename Adapter::skeleton_handle current_skeleton(const Adapter& a) const {
+        return resolver_.current(a) ? resolver_.skeleton() : typename Adapter::skeleton_handle{};
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.
@@ -7404,6 +7771,11 @@ void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
     if (!node_status_) return;
     update_order();
     bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    // An output of the pose step (docs/scene_adapter.md, "Skinning"), for adapters that offer it.
+    if constexpr (requires(typename Adapter::skeleton_handle s) { adapter_.update_skinning(s); }) {
+        if (const auto s = bindings_.current_skeleton(adapter_); s != typename Adapter::skeleton_handle{})
+            adapter_.update_skinning(s);
+    }
 }
 
 template <class Adapter, class Policies>

@@ -237,9 +237,8 @@ inline status gltf_inverse_binds(const tinygltf::Model& m, int skin_index, const
             for (int r = 0; r < 4; ++r) {
                 const float v = raw[16 * j + static_cast<std::size_t>(c * 4 + r)];  // column-major
                 if (!is_finite(v))
-                    return {errc::non_finite, where + ": inverse bind matrix #" + std::to_string(j) +
-                                                  " (joint node #" + std::to_string(skin.joints[j]) +
-                                                  ") is not finite"};
+                    return {errc::non_finite, where + ": inverse bind matrix #" + std::to_string(j) + " (joint node #" +
+                                                  std::to_string(skin.joints[j]) + ") is not finite"};
                 out[j][c][r] = v;
             }
     return {};
