@@ -214,6 +214,36 @@ void split_cubic(const std::vector<T>& raw, imported_channel<T>& out) {
     }
 }
 
+/// Skin `skin`'s inverse bind matrices, one per joint: identity without an accessor (glTF
+/// 2.0), else a FLOAT MAT4 accessor of exactly as many elements, all finite (docs/io.md).
+inline status gltf_inverse_binds(const tinygltf::Model& m, int skin_index, const std::string& source,
+                                 std::size_t input_bytes, std::vector<glm::mat4>& out) {
+    const tinygltf::Skin& skin = m.skins[static_cast<std::size_t>(skin_index)];
+    const std::string where =
+        source + ": skin #" + std::to_string(skin_index) + (skin.name.empty() ? "" : " '" + skin.name + "'");
+    out.assign(skin.joints.size(), glm::mat4(1.0f));
+    if (skin.inverseBindMatrices < 0) return {};
+    std::vector<float> raw;
+    if (auto st = read_gltf_floats(m, skin.inverseBindMatrices, 16, raw, where + " inverseBindMatrices", input_bytes);
+        !st)
+        return st;
+    if (m.accessors[static_cast<std::size_t>(skin.inverseBindMatrices)].componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+        return {errc::parse_error, where + ": inverseBindMatrices must be FLOAT"};
+    if (raw.size() != 16 * skin.joints.size())
+        return {errc::parse_error, where + ": " + std::to_string(raw.size() / 16) + " inverse bind matrices for " +
+                                       std::to_string(skin.joints.size()) + " joints"};
+    for (std::size_t j = 0; j < out.size(); ++j)
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) {
+                const float v = raw[16 * j + static_cast<std::size_t>(c * 4 + r)];  // column-major
+                if (!is_finite(v))
+                    return {errc::non_finite, where + ": inverse bind matrix #" + std::to_string(j) + " (joint node #" +
+                                                  std::to_string(skin.joints[j]) + ") is not finite"};
+                out[j][c][r] = v;
+            }
+    return {};
+}
+
 inline std::string file_name(std::string_view path) {
     const std::size_t slash = path.find_last_of("/\\");
     return std::string(slash == std::string_view::npos ? path : path.substr(slash + 1));
@@ -318,12 +348,14 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
             if (static_cast<std::size_t>(n.skin) >= m.skins.size())
                 return fail(node_label(g) + " refers to skin #" + std::to_string(n.skin) + " which does not exist");
             p.has_model = true;
-            for (int j : m.skins[static_cast<std::size_t>(n.skin)].joints) {
+            const tinygltf::Skin& skin = m.skins[static_cast<std::size_t>(n.skin)];
+            for (int j : skin.joints) {
                 if (j < 0 || static_cast<std::size_t>(j) >= node_count || plan_of[static_cast<std::size_t>(j)] == npos)
                     return fail("skin #" + std::to_string(n.skin) + " has joint #" + std::to_string(j) +
                                 " which is not a node of the scene");
                 p.bones.push_back(plan_of[static_cast<std::size_t>(j)]);
             }
+            if (auto st = gltf_inverse_binds(m, n.skin, source, input_bytes, p.inverse_binds); !st) return st;
         }
     }
 
