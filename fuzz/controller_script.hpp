@@ -99,6 +99,14 @@ public:
             (void)a->add_variant_track<glm::quat>("Prop/@/Rotation");
             (void)a->add_variant_track<int>("@/Variables/I");
             (void)a->add_trigger(0.5f, std::string("half"));
+            // Renames from tracks: the prop's label, and (one clip) the actor's own name.
+            if (auto label = a->add_variant_track<std::string>("Prop/@/Name", anim::interpolation::step)) {
+                (void)label->add_key(0.0f, std::string("Prop"));
+                (void)label->add_key(0.5f, std::string("Prop (busy)"));
+            }
+            if (i == 0)
+                if (auto name = a->add_variant_track<std::string>("@/Name", anim::interpolation::step))
+                    (void)name->add_key(0.25f, std::string("Actor (running)"));
             animations_.push_back(std::move(a));
         }
     }
@@ -109,7 +117,7 @@ public:
     /// holds, else a description of the first one broken.
     std::string step(byte_reader& in) {
         const std::uint8_t op = in.byte();
-        last_op_ = op % 30;
+        last_op_ = op % 32;
         try {
             run(last_op_, in);
         } catch (const std::runtime_error&) {
@@ -358,6 +366,19 @@ private:
         }
         case 27: install_trigger_callback(in.byte(), in.real()); break;
         case 28: install_error_callback(in.byte()); break;
+        case 29: {  // scene: a rename by hand, of the actor or a node below it
+            if (!live_actor()) break;
+            static const char* names[] = {"Hips", "Spine", "Prop", "Actor", "Hips (running)", ""};
+            anim::scene_node* n = actor_;
+            while (n->child_count() > 0 && in.flag()) n = &n->child(in.below(n->child_count()));
+            n->set_name(names[in.below(6)]);
+            break;
+        }
+        case 30: {  // the controller moves (bindings, instances and callbacks go along)
+            auto moved = std::make_unique<controller_type>(std::move(*controller_));
+            controller_ = std::move(moved);
+            break;
+        }
         default: {  // a value written into the scene by the user: keeps "untouched" channels honest
             if (!live_actor()) break;
             actor_->set_position(glm::vec3(in.real() > 0.0f ? 1.0f : -1.0f));

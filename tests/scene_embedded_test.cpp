@@ -297,10 +297,13 @@ TEST_SUITE("scene embedded") {
         CHECK(bumped());
         anim::scene_node& b = a.create_child("B");
         CHECK(bumped());
-        a.set_name("A2");
-        CHECK(bumped());
+        const std::uint64_t names = s.name_version();
+        a.set_name("A2");  // a rename invalidates no binding: only the name version moves
+        CHECK(unchanged());
+        CHECK(s.name_version() == names + 1);
         a.set_name("A2");  // not a rename
         CHECK(unchanged());
+        CHECK(s.name_version() == names + 1);
         anim::component& shape = a.add_component("CollisionShape");
         CHECK(bumped());
         anim::animated_model& model = a.add_animated_model();
@@ -396,6 +399,7 @@ TEST_SUITE("scene embedded") {
         model.set_morph_count(4);
         model.set_attribute("Cast Shadows", true);
         const std::uint64_t version = s.structure_version();
+        const std::uint64_t names = s.name_version();
 
         SUBCASE("node transform attributes") {
             auto pos = resolve(adapter, root, "@/Position", type_of<glm::vec3>);
@@ -426,9 +430,11 @@ TEST_SUITE("scene embedded") {
             REQUIRE(name.ok());
             adapter.write_attribute(*name, std::string("Renamed"));
             CHECK(parent.name() == "Renamed");
-            CHECK(s.structure_version() == version + 1);  // names drive bindings
+            // Bindings hold nodes: a rename moves the name version only (docs/controller.md).
+            CHECK(s.structure_version() == version);
+            CHECK(s.name_version() == names + 1);
             adapter.write_attribute(*name, std::string("Renamed"));
-            CHECK(s.structure_version() == version + 1);
+            CHECK(s.name_version() == names + 1);
         }
         SUBCASE("component with index and an attribute name with spaces") {
             auto size = resolve(adapter, root, "Some Node/@CollisionShape#3/Size", type_of<glm::vec3>);

@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (61 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (62 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -4324,6 +4324,7 @@ public:
         assert(&bone.scene() == &this->node().scene() && "bones must be nodes of the model's scene");
         bones_.push_back(&bone);
         bone_transforms_.push_back(bone.local_);
+        bone.was_bone_ = true;
         if (bones_.size() == 1)
             bone_run_ = bone.local_;
         else if (bone_run_ && bone.local_ != bone_run_ + (bones_.size() - 1))
@@ -4335,6 +4336,7 @@ public:
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
+        for (node_type* b : bones_) b->was_bone_ = true;
         refresh_bone_transforms();
         this->node().bump_structure();
     }
@@ -4363,6 +4365,7 @@ public:
     }
 
 private:
+    friend class basic_scene<ValueTypes>;
     friend class basic_scene_node<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
 
@@ -4560,7 +4563,8 @@ public:
     // --- name and hierarchy --------------------------------------------------------------
 
     const std::string& name() const noexcept { return name_; }
-    /// A real rename bumps the structure version (bindings are by name); the same name does not.
+    /// A real rename bumps the scene's name version, not its structure version: bindings
+    /// hold nodes, not names, so nothing resolved goes stale (docs/controller.md, "Binding").
     void set_name(std::string name);
 
     basic_scene_node* parent() noexcept { return parent_; }
@@ -4582,7 +4586,9 @@ public:
 
     /// Destroys a direct child and its subtree; bones of animated models elsewhere in the
     /// scene that lived in that subtree are dropped from their bone lists. Returns false
-    /// (and does nothing) if `child` is not a direct child.
+    /// (and does nothing) if `child` is not a direct child. Costs O(subtree), plus O(bones
+    /// of the scene's models) when a node of the subtree is a bone; no recursion, so any
+    /// depth of nesting is fine (docs/scene_adapter.md, "The embedded scene graph").
     bool remove_child(basic_scene_node& child);
 
     /// First direct child with this name, or null.
@@ -4595,16 +4601,31 @@ public:
         return const_cast<basic_scene_node*>(std::as_const(*this).find_child(name));
     }
     /// First descendant with this name, depth-first, pre-order, children in order (the
-    /// search order the controller uses for transform tracks). Excludes this node.
-    const basic_scene_node* find_descendant(std::string_view name) const noexcept {
-        for (const auto& c : children_) {
-            if (c->name_ == name) return c.get();
-            if (const auto* found = std::as_const(*c).find_descendant(name)) return found;
-        }
-        return nullptr;
+    /// search order the controller uses for transform tracks). Excludes this node. Iterative:
+    /// the depth of the tree does not matter.
+    const basic_scene_node* find_descendant(std::string_view name) const {
+        const basic_scene_node* found = nullptr;
+        for_each_descendant([&](const basic_scene_node& n) {
+            if (n.name_ == name) found = &n;
+            return found == nullptr;
+        });
+        return found;
     }
-    basic_scene_node* find_descendant(std::string_view name) noexcept {
+    basic_scene_node* find_descendant(std::string_view name) {
         return const_cast<basic_scene_node*>(std::as_const(*this).find_descendant(name));
+    }
+    /// Calls f(node) for every descendant, depth-first, pre-order, children in order, until
+    /// f returns false. Iterative (an explicit stack), so a deep chain cannot overflow.
+    template <class F>
+    void for_each_descendant(F&& f) const {
+        std::vector<const basic_scene_node*> stack;
+        for (std::size_t i = children_.size(); i-- > 0;) stack.push_back(children_[i].get());
+        while (!stack.empty()) {
+            const basic_scene_node* n = stack.back();
+            stack.pop_back();
+            if (!f(*n)) return;
+            for (std::size_t i = n->children_.size(); i-- > 0;) stack.push_back(n->children_[i].get());
+        }
     }
     /// Whether this node is `other` or lies below it.
     bool is_in_subtree_of(const basic_scene_node& other) const noexcept {
@@ -4679,7 +4700,10 @@ public:
         const auto it = std::find_if(components_.begin(), components_.end(),
                                      [&](const std::unique_ptr<component_type>& p) { return p.get() == &c; });
         if (it == components_.end()) return false;
-        if (it->get() == animated_model_) animated_model_ = nullptr;
+        if (it->get() == animated_model_) {
+            scene_->forget_model(*animated_model_);
+            animated_model_ = nullptr;
+        }
         components_.erase(it);
         bump_structure();
         return true;
@@ -4720,11 +4744,10 @@ private:
 
     void collect_subtree(std::vector<const basic_scene_node*>& out) const {
         out.push_back(this);
-        for (const auto& c : children_) c->collect_subtree(out);
-    }
-    void forget_bones(const std::vector<const basic_scene_node*>& dying) {
-        if (animated_model_) animated_model_->forget_bones(dying);
-        for (const auto& c : children_) c->forget_bones(dying);
+        for_each_descendant([&](const basic_scene_node& n) {
+            out.push_back(&n);
+            return true;
+        });
     }
 
     value_type* find_variable_mutable(std::string_view name) { return variables_.find(name); }
@@ -4742,6 +4765,9 @@ private:
     detail::named_values<value_type> variables_;
     std::vector<std::unique_ptr<component_type>> components_;
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
+    // Set when the node is made a bone of some model, never cleared: a removal whose subtree
+    // holds no such node skips the scene's models (a stale true only costs that scan).
+    bool was_bone_ = false;
 };
 
 // The calls that do work are defined out of the class body, so that separate compilation
@@ -4752,6 +4778,15 @@ basic_scene_node<ValueTypes>::basic_scene_node(scene_type& scene, basic_scene_no
 
 template <class ValueTypes>
 basic_scene_node<ValueTypes>::~basic_scene_node() {
+    // Descendants are destroyed here one by one, each after its children were moved out, so
+    // no destructor recurses: a chain of any depth cannot overflow the stack.
+    std::vector<std::unique_ptr<basic_scene_node>> pending = std::move(children_);
+    while (!pending.empty()) {
+        std::unique_ptr<basic_scene_node> n = std::move(pending.back());
+        pending.pop_back();
+        for (auto& c : n->children_) pending.push_back(std::move(c));
+        n->children_.clear();
+    }
     // The scene's storage outlives the tree (scene.hpp declares it before the root). Nothing
     // the members' destructors run reads this node's transform.
     scene_->transforms_.release(local_);
@@ -4761,7 +4796,7 @@ template <class ValueTypes>
 void basic_scene_node<ValueTypes>::set_name(std::string name) {
     if (name == name_) return;
     name_ = std::move(name);
-    bump_structure();
+    ++scene_->name_version_;
 }
 
 template <class ValueTypes>
@@ -4779,11 +4814,14 @@ bool basic_scene_node<ValueTypes>::remove_child(basic_scene_node& child) {
     if (it == children_.end()) return false;
     std::vector<const basic_scene_node*> dying;
     child.collect_subtree(dying);
+    const bool had_bones =
+        std::any_of(dying.begin(), dying.end(), [](const basic_scene_node* n) { return n->was_bone_; });
     std::sort(dying.begin(), dying.end());
     std::unique_ptr<basic_scene_node> doomed = std::move(*it);
     children_.erase(it);
     for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
-    scene_->root().forget_bones(dying);
+    // Only the scene's models can list these nodes as bones; the rest of the tree is not walked.
+    scene_->forget_dying(dying, had_bones);
     bump_structure();
     return true;
 }
@@ -4804,8 +4842,10 @@ template <class ValueTypes>
 auto basic_scene_node<ValueTypes>::add_animated_model() -> animated_model_type& {
     if (animated_model_) return *animated_model_;
     auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
-    animated_model_ = model.get();
+    scene_->models_.reserve(scene_->models_.size() + 1);  // so that nothing below can throw
     components_.push_back(std::move(model));
+    animated_model_ = static_cast<animated_model_type*>(components_.back().get());
+    scene_->models_.push_back(animated_model_);
     bump_structure();
     return *animated_model_;
 }
@@ -4900,11 +4940,13 @@ inline void transform_storage::release(transform* t) noexcept {
 }  // namespace anim::detail
 // ---- end anim/scene/detail/transform_storage.hpp ----
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <unordered_map>
 #include <utility>
+#include <vector>
 
 namespace anim {
 
@@ -4928,10 +4970,13 @@ public:
     node_type& root() noexcept { return *root_; }
     const node_type& root() const noexcept { return *root_; }
 
-    /// Incremented on every add/remove/rename of a node, add/remove of a component, change
-    /// of a skeleton's bone list or morph count, removal of a variable or attribute and type
-    /// change of one. Never by transform, variable or attribute value writes.
+    /// Incremented on every add/remove of a node, add/remove of a component, change of a
+    /// skeleton's bone list or morph count, removal of a variable or attribute and type
+    /// change of one. Never by renames, transform, variable or attribute value writes.
     std::uint64_t structure_version() const noexcept { return structure_version_; }
+    /// Incremented on every real rename of a node. A rename invalidates nothing resolved
+    /// (bindings hold nodes), so it is counted apart (docs/controller.md, "Binding").
+    std::uint64_t name_version() const noexcept { return name_version_; }
 
     /// A non-zero identifier of node `n` while it is a live node of this scene, never reused
     /// within the scene; 0 for a removed node, a node of another scene or null. `n` is only
@@ -4946,9 +4991,26 @@ private:
 
     void register_node(const node_type& n) { live_nodes_.emplace(&n, ++last_node_id_); }
 
+    void forget_model(const animated_model_type& m) noexcept {
+        const auto it = std::find(models_.begin(), models_.end(), &m);
+        if (it != models_.end()) models_.erase(it);
+    }
+    /// `dying` (sorted) is about to be destroyed: its models leave the registry and, when
+    /// some of its nodes were bones, the other models drop them from their bone lists.
+    void forget_dying(const std::vector<const node_type*>& dying, bool had_bones) {
+        std::erase_if(models_, [&](const animated_model_type* m) {
+            return std::binary_search(dying.begin(), dying.end(), &m->node());
+        });
+        if (had_bones)
+            for (animated_model_type* m : models_) m->forget_bones(dying);
+    }
+
     std::uint64_t structure_version_ = 0;
+    std::uint64_t name_version_ = 0;
     std::uint64_t last_node_id_ = 0;
     std::unordered_map<const node_type*, std::uint64_t> live_nodes_;
+    // Every animated model of the scene, so that a removal need not walk the tree for them.
+    std::vector<animated_model_type*> models_;
     // Every node's local transform, in creation order (docs/scene_adapter.md, "Memory layout").
     detail::transform_storage transforms_;
     // Declared last so that the tree dies while the scene's members still exist.
@@ -5174,6 +5236,10 @@ public:
     }
 
     std::uint64_t structure_version() const noexcept { return scene_->structure_version(); }
+    /// Optional adapter member (docs/scene_adapter.md): changes on renames, which
+    /// structure_version() leaves out; the controller then retries only names that had not
+    /// resolved.
+    std::uint64_t name_version() const noexcept { return scene_->name_version(); }
 
     /// Optional adapter member (docs/scene_adapter.md): non-zero while n is a live node of
     /// this adapter's scene, never reused; the controller uses it to refuse a node of another
@@ -5394,11 +5460,67 @@ struct controller_instance {
 // instance is bound (names, paths and searches happen here only, never per frame;
 // docs/controller.md, "Binding"). The per-frame side is pose_accumulator.hpp.
 
+// ---- begin anim/controller/detail/handle_map.hpp ----
+// A map keyed by an adapter's handle type, for bind-time indices (docs/controller.md,
+// "Binding"): hashed when std::hash knows the handle (pointers, integers), otherwise a
+// linear list, since the adapter concept only asks handles to be regular.
 
-#include <algorithm>
+#include <cstddef>
+#include <concepts>
+#include <functional>
+#include <type_traits>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace anim::detail {
+
+template <class Handle>
+concept hashable_handle = requires(const Handle& h) {
+    { std::hash<Handle>{}(h) } -> std::convertible_to<std::size_t>;
+};
+
+template <class Handle, class Value>
+class handle_map {
+public:
+    /// The value stored for h, or null.
+    const Value* find(const Handle& h) const {
+        if constexpr (hashable_handle<Handle>) {
+            const auto it = map_.find(h);
+            return it == map_.end() ? nullptr : &it->second;
+        } else {
+            for (const auto& [key, value] : map_)
+                if (key == h) return &value;
+            return nullptr;
+        }
+    }
+    /// Stores v for h unless h is there already (the first entry wins).
+    void emplace(const Handle& h, Value v) {
+        if constexpr (hashable_handle<Handle>) {
+            map_.emplace(h, std::move(v));
+        } else {
+            if (!find(h)) map_.emplace_back(h, std::move(v));
+        }
+    }
+    bool empty() const noexcept { return map_.empty(); }
+    void clear() noexcept { map_.clear(); }
+
+private:
+    std::conditional_t<hashable_handle<Handle>, std::unordered_map<Handle, Value>, std::vector<std::pair<Handle, Value>>>
+        map_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/detail/handle_map.hpp ----
+
+#include <concepts>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
 namespace anim::detail {
@@ -5410,29 +5532,78 @@ public:
     using skeleton_handle = typename Adapter::skeleton_handle;
     using attribute_handle = typename Adapter::attribute_handle;
 
-    /// A resolved attribute: the track name and type it was resolved for, and the handle.
+    /// With node_id (docs/scene_adapter.md) a binding can tell that the node it holds is still
+    /// the same live node, and keeps it through renames and re-resolutions.
+    static constexpr bool has_node_ids = requires(const Adapter& a, node_handle n) {
+        { a.node_id(n) } -> std::convertible_to<std::uint64_t>;
+    };
+    static constexpr bool has_name_versions = requires(const Adapter& a) {
+        { a.name_version() } -> std::convertible_to<std::uint64_t>;
+    };
+
+    /// The node a binding resolved to, with its node_id (0 without node_id).
+    struct held_node {
+        node_handle node{};
+        std::uint64_t id = 0;
+    };
+
+    /// A resolved attribute: the track name and type it was resolved for, the handle and the
+    /// node the path led to.
     struct variant_binding {
         std::string key;
         std::size_t type_index;
         attribute_handle handle;
+        held_node target;
     };
 
     /// Forgets every target (the scene's structure changed); begin() starts over.
     void reset() noexcept {
         nodes_.clear();
+        node_ids_.clear();
         bones_.clear();
+        bone_nodes_.clear();
         variants_.clear();
+        unresolved_ = false;
         initialised_ = false;
+        end_bind();
     }
-    /// Records the skeleton and structure version the targets are resolved against.
+    /// Records the skeleton and the versions the targets are resolved against; the first
+    /// call also records the name of the controller's node (see bind_transform).
     void begin(const Adapter& a, node_handle root) {
         if (initialised_) return;
         skeleton_ = a.skeleton(root);
         version_ = a.structure_version();
+        if constexpr (has_name_versions) names_ = a.name_version();
+        if (!root_name_known_) {
+            root_name_ = std::string(std::string_view(a.name(root)));
+            root_name_known_ = true;
+        }
         initialised_ = true;
     }
     /// Whether the targets were resolved against the scene's current structure.
     bool current(const Adapter& a) const { return initialised_ && a.structure_version() == version_; }
+    /// Whether names changed since the last resolution while some name had not resolved (it
+    /// may now). Resolved bindings hold their nodes, so a rename alone never needs them again.
+    bool retry_names(const Adapter& a) {
+        if constexpr (has_name_versions) {
+            if (!initialised_ || a.name_version() == names_) return false;
+            names_ = a.name_version();
+            return unresolved_;
+        } else {
+            (void)a;
+            return false;
+        }
+    }
+    /// Frees the indices built while binding; they are only valid within one refresh.
+    void end_bind() noexcept {
+        search_indices_.clear();
+        bone_names_.clear();
+        bone_of_node_.clear();
+        bone_index_built_ = false;
+        node_slots_.clear();
+        bone_slots_.clear();
+        variant_slots_.clear();
+    }
 
     const std::vector<node_handle>& nodes() const noexcept { return nodes_; }
     const std::vector<std::size_t>& bones() const noexcept { return bones_; }
@@ -5442,36 +5613,58 @@ public:
     const std::vector<status>& errors() const noexcept { return errors_; }
     /// Reports a problem once per key (a track or start bone name).
     void report(std::string key, status s) {
-        if (std::find(reported_.begin(), reported_.end(), key) != reported_.end()) return;
-        reported_.push_back(std::move(key));
+        unresolved_ = true;
+        if (!reported_.insert(std::move(key)).second) return;
         errors_.push_back(std::move(s));
     }
     /// Reports a problem every time (callers keep their own once-only flag).
     void add_error(status s) { errors_.push_back(std::move(s)); }
 
+    /// The node target `t` resolved to, to carry it over a re-resolution.
+    held_node held_of(target_handle t) const {
+        switch (t.kind) {
+        case target_kind::node: return {nodes_[t.index], has_node_ids ? node_ids_[t.index] : 0};
+        case target_kind::bone: return bone_nodes_[t.index];
+        case target_kind::variant: return variants_[t.index].target;
+        case target_kind::none: break;
+        }
+        return {};
+    }
+    /// Whether `h` is still the live node it was when resolved (never without node_id).
+    bool alive(const Adapter& a, const held_node& h) const {
+        if constexpr (has_node_ids)
+            return h.id != 0 && h.node != node_handle{} && static_cast<std::uint64_t>(a.node_id(h.node)) == h.id;
+        else {
+            (void)a;
+            (void)h;
+            return false;
+        }
+    }
+
     /// The start bone's node: a bone of the skeleton, else the controller's node or a node
     /// below it; a null handle if none has that name.
-    node_handle find_start(const Adapter& a, node_handle root, std::string_view name) const {
+    node_handle find_start(const Adapter& a, node_handle root, const std::string& name) {
         if (const std::size_t bone = find_bone(a, name); bone != npos) return a.bone_node(skeleton_, bone);
-        if (std::string_view(a.name(root)) == name) return root;
-        return find_descendant(a, root, name);
+        if (is_root_name(a, root, name)) return root;
+        return search(a, root).first_named(name);
     }
 
     /// Empty name: the controller's node. A track named like the start bone: the start bone.
-    /// Without a start bone, a track named like the controller's node: that node (imported
-    /// clips name their root track after the file's root, docs/scene_adapter.md).
-    /// Otherwise a skeleton bone of that name (inside the start bone's sub-tree, if any) wins;
-    /// else the first descendant of that name, depth-first pre-order.
+    /// Without a start bone, a track named like the controller's node (now, or when it was
+    /// first bound): that node (imported clips name their root track after the file's root,
+    /// docs/scene_adapter.md). Otherwise a skeleton bone of that name (inside the start
+    /// bone's sub-tree, if any) wins; else the first descendant of that name, depth-first
+    /// pre-order. Each name costs O(1) after one pass over the sub-tree per refresh.
     target_handle bind_transform(const Adapter& a, node_handle root, node_handle search_root,
                                  const std::string& start_bone, const std::string& name) {
         if (name.empty()) return node_target_for(a, root);
         if (!start_bone.empty() && name == start_bone) return node_target_for(a, search_root);
-        if (start_bone.empty() && std::string_view(a.name(root)) == name) return node_target_for(a, root);
+        if (start_bone.empty() && is_root_name(a, root, name)) return node_target_for(a, root);
         if (const std::size_t bone = find_bone(a, name); bone != npos) {
-            if (start_bone.empty() || is_within(a, a.bone_node(skeleton_, bone), search_root))
-                return bone_target_for(bone);
+            if (start_bone.empty() || search(a, search_root).contains(a.bone_node(skeleton_, bone)))
+                return bone_target_for(a, bone);
         }
-        if (const node_handle n = find_descendant(a, search_root, name); n != node_handle{})
+        if (const node_handle n = search(a, search_root).first_named(name); n != node_handle{})
             return node_target_for(a, n);
         report("transform track '" + name + "'",
                {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
@@ -5479,10 +5672,29 @@ public:
         return {};
     }
 
-    target_handle bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index) {
-        for (std::size_t i = 0; i < variants_.size(); ++i)
-            if (variants_[i].key == name && variants_[i].type_index == type_index)
-                return {target_kind::variant, static_cast<std::uint32_t>(i)};
+    /// The node `n` as a target: its bone if it is a bone of the skeleton, else a plain node.
+    target_handle node_target_for(const Adapter& a, node_handle n) {
+        if (const std::size_t bone = bone_of_node(a, n); bone != npos) return bone_target_for(a, bone);
+        if (node_slots_.empty())
+            for (std::size_t i = 0; i < nodes_.size(); ++i)
+                node_slots_.emplace(nodes_[i], static_cast<std::uint32_t>(i));
+        if (const std::uint32_t* slot = node_slots_.find(n)) return {target_kind::node, *slot};
+        nodes_.push_back(n);
+        if constexpr (has_node_ids) node_ids_.push_back(static_cast<std::uint64_t>(a.node_id(n)));
+        node_slots_.emplace(n, static_cast<std::uint32_t>(nodes_.size() - 1));
+        return {target_kind::node, static_cast<std::uint32_t>(nodes_.size() - 1)};
+    }
+
+    /// Resolves a variant track; `held` (if still alive) is the node its path led to before,
+    /// which the path then need not find by name again.
+    target_handle bind_variant(Adapter& a, node_handle root, const std::string& name, std::size_t type_index,
+                               const held_node& held = {}) {
+        if (variant_slots_.empty())
+            for (std::size_t i = 0; i < variants_.size(); ++i)
+                variant_slots_.emplace(std::pair{variants_[i].key, variants_[i].type_index},
+                                       static_cast<std::uint32_t>(i));
+        if (const auto it = variant_slots_.find(std::pair{name, type_index}); it != variant_slots_.end())
+            return {target_kind::variant, it->second};
         const std::string who = "variant track '" + name + "'";
         auto path = parse_attribute_path(name);
         if (!path) {
@@ -5490,11 +5702,15 @@ public:
             return {};
         }
         node_handle n = root;
-        for (std::string_view part : path->nodes) {
-            n = find_child(a, n, part);
-            if (n == node_handle{}) {
-                report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
-                return {};
+        if (alive(a, held)) {
+            n = held.node;
+        } else {
+            for (std::string_view part : path->nodes) {
+                n = find_child(a, n, part);
+                if (n == node_handle{}) {
+                    report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
+                    return {};
+                }
             }
         }
         auto handle = a.resolve_attribute(n, *path, type_index);
@@ -5502,19 +5718,46 @@ public:
             report(who, {handle.error().code(), who + ": " + handle.error().message()});
             return {};
         }
-        variants_.push_back({name, type_index, *handle});
-        return {target_kind::variant, static_cast<std::uint32_t>(variants_.size() - 1)};
+        variants_.push_back({name, type_index, *handle, hold(a, n)});
+        const auto slot = static_cast<std::uint32_t>(variants_.size() - 1);
+        variant_slots_.emplace(std::pair{name, type_index}, slot);
+        return {target_kind::variant, slot};
     }
 
 private:
-    static node_handle find_descendant(const Adapter& a, node_handle parent, std::string_view name) {
-        const std::size_t count = a.child_count(parent);
-        for (std::size_t i = 0; i < count; ++i) {
-            const node_handle child = a.child(parent, i);
-            if (std::string_view(a.name(child)) == name) return child;
-            if (const node_handle found = find_descendant(a, child, name); found != node_handle{}) return found;
+    /// The first node of each name below one search root (depth-first, pre-order, children
+    /// in order: the first one met wins) and the set of those nodes, built in one iterative
+    /// pass, so binding n tracks costs O(sub-tree + n), whatever the depth.
+    struct search_index {
+        node_handle root{};
+        std::unordered_map<std::string, node_handle> first;
+        handle_map<node_handle, bool> members;
+
+        node_handle first_named(const std::string& name) const {
+            const auto it = first.find(name);
+            return it == first.end() ? node_handle{} : it->second;
         }
-        return {};
+        bool contains(node_handle n) const { return n == root || members.find(n) != nullptr; }
+    };
+
+    const search_index& search(const Adapter& a, node_handle root) {
+        for (const search_index& s : search_indices_)
+            if (s.root == root) return s;
+        search_index& s = search_indices_.emplace_back();
+        s.root = root;
+        std::vector<node_handle> stack;
+        const auto push_children = [&](node_handle n) {
+            for (std::size_t i = a.child_count(n); i-- > 0;) stack.push_back(a.child(n, i));
+        };
+        push_children(root);
+        while (!stack.empty()) {
+            const node_handle n = stack.back();
+            stack.pop_back();
+            s.first.emplace(std::string(std::string_view(a.name(n))), n);
+            s.members.emplace(n, true);
+            push_children(n);
+        }
+        return s;
     }
 
     static node_handle find_child(const Adapter& a, node_handle parent, std::string_view name) {
@@ -5524,51 +5767,80 @@ private:
         return {};
     }
 
-    static bool is_within(const Adapter& a, node_handle n, node_handle ancestor) {
-        for (; n != node_handle{}; n = a.parent(n))
-            if (n == ancestor) return true;
-        return false;
+    bool is_root_name(const Adapter& a, node_handle root, const std::string& name) const {
+        return std::string_view(a.name(root)) == name || (root_name_known_ && name == root_name_);
     }
 
-    std::size_t find_bone(const Adapter& a, std::string_view name) const {
-        if (skeleton_ == skeleton_handle{}) return npos;
+    held_node hold(const Adapter& a, node_handle n) const {
+        if constexpr (has_node_ids)
+            return {n, static_cast<std::uint64_t>(a.node_id(n))};
+        else {
+            (void)a;
+            return {n, 0};
+        }
+    }
+
+    void build_bone_index(const Adapter& a) {
+        if (bone_index_built_) return;
+        bone_index_built_ = true;
+        if (skeleton_ == skeleton_handle{}) return;
         const std::size_t count = a.bone_count(skeleton_);
-        for (std::size_t i = 0; i < count; ++i)
-            if (std::string_view(a.name(a.bone_node(skeleton_, i))) == name) return i;
-        return npos;
+        for (std::size_t i = 0; i < count; ++i) {
+            const node_handle n = a.bone_node(skeleton_, i);
+            bone_names_.emplace(std::string(std::string_view(a.name(n))), i);  // the first bone wins
+            bone_of_node_.emplace(n, i);
+        }
     }
 
-    std::size_t bone_of_node(const Adapter& a, node_handle n) const {
-        if (skeleton_ == skeleton_handle{}) return npos;
-        const std::size_t count = a.bone_count(skeleton_);
-        for (std::size_t i = 0; i < count; ++i)
-            if (a.bone_node(skeleton_, i) == n) return i;
-        return npos;
+    std::size_t find_bone(const Adapter& a, const std::string& name) {
+        build_bone_index(a);
+        const auto it = bone_names_.find(name);
+        return it == bone_names_.end() ? npos : it->second;
     }
 
-    target_handle node_target_for(const Adapter& a, node_handle n) {
-        if (const std::size_t bone = bone_of_node(a, n); bone != npos) return bone_target_for(bone);
-        for (std::size_t i = 0; i < nodes_.size(); ++i)
-            if (nodes_[i] == n) return {target_kind::node, static_cast<std::uint32_t>(i)};
-        nodes_.push_back(n);
-        return {target_kind::node, static_cast<std::uint32_t>(nodes_.size() - 1)};
+    std::size_t bone_of_node(const Adapter& a, node_handle n) {
+        build_bone_index(a);
+        const std::size_t* bone = bone_of_node_.find(n);
+        return bone ? *bone : npos;
     }
 
-    target_handle bone_target_for(std::size_t bone) {
-        for (std::size_t i = 0; i < bones_.size(); ++i)
-            if (bones_[i] == bone) return {target_kind::bone, static_cast<std::uint32_t>(i)};
+    target_handle bone_target_for(const Adapter& a, std::size_t bone) {
+        if (bone_slots_.empty()) {
+            bone_slots_.assign(a.bone_count(skeleton_), npos32);
+            for (std::size_t i = 0; i < bones_.size(); ++i) bone_slots_[bones_[i]] = static_cast<std::uint32_t>(i);
+        }
+        if (bone_slots_[bone] != npos32) return {target_kind::bone, bone_slots_[bone]};
         bones_.push_back(bone);
-        return {target_kind::bone, static_cast<std::uint32_t>(bones_.size() - 1)};
+        bone_nodes_.push_back(hold(a, a.bone_node(skeleton_, bone)));
+        bone_slots_[bone] = static_cast<std::uint32_t>(bones_.size() - 1);
+        return {target_kind::bone, bone_slots_[bone]};
     }
+
+    static constexpr std::uint32_t npos32 = ~std::uint32_t{0};
 
     std::vector<node_handle> nodes_;
+    std::vector<std::uint64_t> node_ids_;  ///< parallel to nodes_ when the adapter has node_id
     std::vector<std::size_t> bones_;
+    std::vector<held_node> bone_nodes_;  ///< parallel to bones_
     std::vector<variant_binding> variants_;
     skeleton_handle skeleton_{};
     std::uint64_t version_ = 0;
+    std::uint64_t names_ = 0;
     bool initialised_ = false;
-    std::vector<std::string> reported_;
+    bool unresolved_ = false;  ///< some name did not resolve since the last reset
+    bool root_name_known_ = false;
+    std::string root_name_;
+    std::unordered_set<std::string> reported_;
     std::vector<status> errors_;
+
+    // Bind-time indices (end_bind frees them): built on first use within one refresh.
+    std::vector<search_index> search_indices_;
+    std::unordered_map<std::string, std::size_t> bone_names_;
+    handle_map<node_handle, std::size_t> bone_of_node_;
+    bool bone_index_built_ = false;
+    handle_map<node_handle, std::uint32_t> node_slots_;
+    std::vector<std::uint32_t> bone_slots_;
+    std::map<std::pair<std::string, std::size_t>, std::uint32_t> variant_slots_;
 };
 
 }  // namespace anim::detail
@@ -6244,6 +6516,7 @@ private:
 // ---- end anim/controller/pose_accumulator.hpp ----
 
 #include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -6253,18 +6526,39 @@ template <class Adapter>
 class binding_table {
 public:
     using node_handle = typename Adapter::node_handle;
+    using held_node = typename target_resolver<Adapter>::held_node;
 
     const std::vector<status>& errors() const noexcept { return resolver_.errors(); }
 
     /// Brings the bindings up to date: everything is re-resolved when the scene's structure
-    /// changed; otherwise only instances that are new, changed their start bone or blend
-    /// mode, or whose animation's track lists no longer match the cached ones.
+    /// changed (or names changed while some name had not resolved); otherwise only instances
+    /// that are new, changed their start bone or blend mode, or whose animation's track lists
+    /// no longer match the cached ones. A re-resolved track keeps the node it held while that
+    /// node lives (docs/controller.md, "Binding").
     template <class Instances>
     void refresh(Adapter& a, node_handle root, Instances& instances) {
-        if (!resolver_.current(a)) {
+        if (!resolver_.current(a) || resolver_.retry_names(a)) {
+            // What each track held, in instance order (transform tracks, then variant tracks).
+            std::vector<held_node> held;
+            for (auto& inst : instances) {
+                if (!inst.bound) continue;
+                for (const target_handle& t : inst.transform_targets) held.push_back(resolver_.held_of(t));
+                for (const target_handle& t : inst.variant_targets) held.push_back(resolver_.held_of(t));
+            }
             resolver_.reset();
             pose_.clear();
-            for (auto& inst : instances) bind(a, root, inst);
+            std::size_t at = 0;
+            for (auto& inst : instances) {
+                if (!inst.bound) {
+                    bind(a, root, inst);
+                    continue;
+                }
+                const std::size_t transforms = inst.transform_targets.size(), variants = inst.variant_targets.size();
+                bind(a, root, inst, std::span<const held_node>(held.data() + at, transforms),
+                     std::span<const held_node>(held.data() + at + transforms, variants));
+                at += transforms + variants;
+            }
+            resolver_.end_bind();
             return;
         }
         for (auto& inst : instances) {
@@ -6276,11 +6570,14 @@ public:
                 inst.plan_checked = 0;
             }
         }
+        resolver_.end_bind();
     }
 
-    /// Resolves every track of one instance. Unresolvable tracks are reported once.
+    /// Resolves every track of one instance. Unresolvable tracks are reported once. Track j
+    /// whose held node (`held_transforms[j]`, `held_variants[j]`) is still alive keeps it.
     template <class Instance>
-    void bind(Adapter& a, node_handle root, Instance& inst) {
+    void bind(Adapter& a, node_handle root, Instance& inst, std::span<const held_node> held_transforms = {},
+              std::span<const held_node> held_variants = {}) {
         resolver_.begin(a, root);
         const auto& params = inst.params;
         const auto& clip = *params.animation();
@@ -6295,25 +6592,33 @@ public:
         inst.plan_stale = false;
         inst.plan_checked = 0;
 
-        // Start bone: a bone of the skeleton, else a node below the controller's node.
+        // Start bone: a bone of the skeleton, else a node below the controller's node; looked
+        // up only when some track has no live held node.
         node_handle search_root = root;
-        bool start_ok = true;
-        if (!params.start_bone.empty()) {
-            search_root = resolver_.find_start(a, root, params.start_bone);
-            if (search_root == node_handle{}) {
-                start_ok = false;
-                resolver_.report(
-                    "start bone '" + params.start_bone + "'",
-                    {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" + params.start_bone +
-                                                   "' not found; its transform tracks are skipped"});
-            }
-        }
+        enum class start {
+            unknown,
+            found,
+            missing
+        } start_state = params.start_bone.empty() ? start::found : start::unknown;
 
         std::size_t j = 0;
         for (const auto& track : clip.transform_tracks()) {
-            if (start_ok)
-                inst.transform_targets[j] =
-                    resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+            if (j < held_transforms.size() && resolver_.alive(a, held_transforms[j])) {
+                inst.transform_targets[j] = resolver_.node_target_for(a, held_transforms[j].node);
+            } else {
+                if (start_state == start::unknown) {
+                    search_root = resolver_.find_start(a, root, params.start_bone);
+                    start_state = search_root == node_handle{} ? start::missing : start::found;
+                    if (start_state == start::missing)
+                        resolver_.report("start bone '" + params.start_bone + "'",
+                                         {errc::unresolved_binding,
+                                          "animation '" + clip.name() + "': start bone '" + params.start_bone +
+                                              "' not found; its transform tracks are skipped"});
+                }
+                if (start_state == start::found)
+                    inst.transform_targets[j] =
+                        resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+            }
             ++j;
         }
         inst.node_tracks = inst.bone_tracks = 0;
@@ -6323,7 +6628,8 @@ public:
         }
         j = 0;
         for (const auto& track : clip.variant_tracks()) {
-            inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index());
+            const held_node held = j < held_variants.size() ? held_variants[j] : held_node{};
+            inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index(), held);
             ++j;
         }
         pose_.match(resolver_);
@@ -6766,8 +7072,14 @@ public:
         basic_animation_controller(Scene& scene_graph, node_handle node)
         : basic_animation_controller(adapter_maker::of(scene_graph), node) {}
 
+    /// Not copyable: two controllers driving the same nodes would fight over them. Movable,
+    /// so controllers can live in containers; the moved-from controller is detached (its
+    /// calls fail as for a null node). Never move a controller while one of its calls or
+    /// callbacks runs (docs/controller.md, "Ownership and moving").
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
+    basic_animation_controller(basic_animation_controller&& other) noexcept;
+    basic_animation_controller& operator=(basic_animation_controller&& other) noexcept;
     ~basic_animation_controller();
 
     Adapter& adapter() noexcept { return adapter_; }
@@ -7002,6 +7314,15 @@ private:
         return value;
     }
     void attach();
+    /// What a move leaves behind: no instances and a node status that makes every call fail.
+    void detach_moved_from() noexcept {
+        instances_.clear();
+        order_.clear();
+        order_dirty_ = true;
+        on_trigger_.reset();
+        on_error_.reset();
+        node_status_ = {errc::invalid_state, "animation controller: it was moved from"};
+    }
 
     /// Whether the controller's node is still usable; asked again only when the scene's
     /// structure changed, so it costs one comparison per frame.
@@ -7166,6 +7487,51 @@ template <class Adapter, class Policies>
 basic_animation_controller<Adapter, Policies>::basic_animation_controller(adapter_maker maker, node_handle node)
     : adapter_(maker.make(maker.scene_graph)), node_(node) {
     attach();
+}
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::basic_animation_controller(basic_animation_controller&& other) noexcept
+    : adapter_(std::move(other.adapter_)),
+      node_(other.node_),
+      instances_(std::move(other.instances_)),
+      order_(std::move(other.order_)),
+      order_dirty_(other.order_dirty_),
+      instance_indices_(std::move(other.instance_indices_)),
+      bindings_(std::move(other.bindings_)),
+      pending_triggers_(std::move(other.pending_triggers_)),
+      firing_triggers_(std::move(other.firing_triggers_)),
+      forwarded_errors_(other.forwarded_errors_),
+      on_trigger_(std::move(other.on_trigger_)),
+      on_error_(std::move(other.on_error_)),
+      last_error_(std::move(other.last_error_)),
+      node_status_(std::move(other.node_status_)),
+      node_id_(other.node_id_),
+      checked_version_(other.checked_version_) {
+    other.detach_moved_from();
+}
+
+template <class Adapter, class Policies>
+auto basic_animation_controller<Adapter, Policies>::operator=(basic_animation_controller&& other) noexcept
+    -> basic_animation_controller& {
+    if (this == &other) return *this;
+    adapter_ = std::move(other.adapter_);
+    node_ = other.node_;
+    instances_ = std::move(other.instances_);
+    order_ = std::move(other.order_);
+    order_dirty_ = other.order_dirty_;
+    instance_indices_ = std::move(other.instance_indices_);
+    bindings_ = std::move(other.bindings_);
+    pending_triggers_ = std::move(other.pending_triggers_);
+    firing_triggers_ = std::move(other.firing_triggers_);
+    forwarded_errors_ = other.forwarded_errors_;
+    on_trigger_ = std::move(other.on_trigger_);
+    on_error_ = std::move(other.on_error_);
+    last_error_ = std::move(other.last_error_);
+    node_status_ = std::move(other.node_status_);
+    node_id_ = other.node_id_;
+    checked_version_ = other.checked_version_;
+    other.detach_moved_from();
+    return *this;
 }
 
 template <class Adapter, class Policies>

@@ -83,8 +83,14 @@ public:
         basic_animation_controller(Scene& scene_graph, node_handle node)
         : basic_animation_controller(adapter_maker::of(scene_graph), node) {}
 
+    /// Not copyable: two controllers driving the same nodes would fight over them. Movable,
+    /// so controllers can live in containers; the moved-from controller is detached (its
+    /// calls fail as for a null node). Never move a controller while one of its calls or
+    /// callbacks runs (docs/controller.md, "Ownership and moving").
     basic_animation_controller(const basic_animation_controller&) = delete;
     basic_animation_controller& operator=(const basic_animation_controller&) = delete;
+    basic_animation_controller(basic_animation_controller&& other) noexcept;
+    basic_animation_controller& operator=(basic_animation_controller&& other) noexcept;
     ~basic_animation_controller();
 
     Adapter& adapter() noexcept { return adapter_; }
@@ -319,6 +325,15 @@ private:
         return value;
     }
     void attach();
+    /// What a move leaves behind: no instances and a node status that makes every call fail.
+    void detach_moved_from() noexcept {
+        instances_.clear();
+        order_.clear();
+        order_dirty_ = true;
+        on_trigger_.reset();
+        on_error_.reset();
+        node_status_ = {errc::invalid_state, "animation controller: it was moved from"};
+    }
 
     /// Whether the controller's node is still usable; asked again only when the scene's
     /// structure changed, so it costs one comparison per frame.
@@ -483,6 +498,51 @@ template <class Adapter, class Policies>
 basic_animation_controller<Adapter, Policies>::basic_animation_controller(adapter_maker maker, node_handle node)
     : adapter_(maker.make(maker.scene_graph)), node_(node) {
     attach();
+}
+
+template <class Adapter, class Policies>
+basic_animation_controller<Adapter, Policies>::basic_animation_controller(basic_animation_controller&& other) noexcept
+    : adapter_(std::move(other.adapter_)),
+      node_(other.node_),
+      instances_(std::move(other.instances_)),
+      order_(std::move(other.order_)),
+      order_dirty_(other.order_dirty_),
+      instance_indices_(std::move(other.instance_indices_)),
+      bindings_(std::move(other.bindings_)),
+      pending_triggers_(std::move(other.pending_triggers_)),
+      firing_triggers_(std::move(other.firing_triggers_)),
+      forwarded_errors_(other.forwarded_errors_),
+      on_trigger_(std::move(other.on_trigger_)),
+      on_error_(std::move(other.on_error_)),
+      last_error_(std::move(other.last_error_)),
+      node_status_(std::move(other.node_status_)),
+      node_id_(other.node_id_),
+      checked_version_(other.checked_version_) {
+    other.detach_moved_from();
+}
+
+template <class Adapter, class Policies>
+auto basic_animation_controller<Adapter, Policies>::operator=(basic_animation_controller&& other) noexcept
+    -> basic_animation_controller& {
+    if (this == &other) return *this;
+    adapter_ = std::move(other.adapter_);
+    node_ = other.node_;
+    instances_ = std::move(other.instances_);
+    order_ = std::move(other.order_);
+    order_dirty_ = other.order_dirty_;
+    instance_indices_ = std::move(other.instance_indices_);
+    bindings_ = std::move(other.bindings_);
+    pending_triggers_ = std::move(other.pending_triggers_);
+    firing_triggers_ = std::move(other.firing_triggers_);
+    forwarded_errors_ = other.forwarded_errors_;
+    on_trigger_ = std::move(other.on_trigger_);
+    on_error_ = std::move(other.on_error_);
+    last_error_ = std::move(other.last_error_);
+    node_status_ = std::move(other.node_status_);
+    node_id_ = other.node_id_;
+    checked_version_ = other.checked_version_;
+    other.detach_moved_from();
+    return *this;
 }
 
 template <class Adapter, class Policies>

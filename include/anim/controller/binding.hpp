@@ -13,6 +13,7 @@
 #include <anim/resource/transform_track.hpp>
 
 #include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -22,18 +23,39 @@ template <class Adapter>
 class binding_table {
 public:
     using node_handle = typename Adapter::node_handle;
+    using held_node = typename target_resolver<Adapter>::held_node;
 
     const std::vector<status>& errors() const noexcept { return resolver_.errors(); }
 
     /// Brings the bindings up to date: everything is re-resolved when the scene's structure
-    /// changed; otherwise only instances that are new, changed their start bone or blend
-    /// mode, or whose animation's track lists no longer match the cached ones.
+    /// changed (or names changed while some name had not resolved); otherwise only instances
+    /// that are new, changed their start bone or blend mode, or whose animation's track lists
+    /// no longer match the cached ones. A re-resolved track keeps the node it held while that
+    /// node lives (docs/controller.md, "Binding").
     template <class Instances>
     void refresh(Adapter& a, node_handle root, Instances& instances) {
-        if (!resolver_.current(a)) {
+        if (!resolver_.current(a) || resolver_.retry_names(a)) {
+            // What each track held, in instance order (transform tracks, then variant tracks).
+            std::vector<held_node> held;
+            for (auto& inst : instances) {
+                if (!inst.bound) continue;
+                for (const target_handle& t : inst.transform_targets) held.push_back(resolver_.held_of(t));
+                for (const target_handle& t : inst.variant_targets) held.push_back(resolver_.held_of(t));
+            }
             resolver_.reset();
             pose_.clear();
-            for (auto& inst : instances) bind(a, root, inst);
+            std::size_t at = 0;
+            for (auto& inst : instances) {
+                if (!inst.bound) {
+                    bind(a, root, inst);
+                    continue;
+                }
+                const std::size_t transforms = inst.transform_targets.size(), variants = inst.variant_targets.size();
+                bind(a, root, inst, std::span<const held_node>(held.data() + at, transforms),
+                     std::span<const held_node>(held.data() + at + transforms, variants));
+                at += transforms + variants;
+            }
+            resolver_.end_bind();
             return;
         }
         for (auto& inst : instances) {
@@ -45,11 +67,14 @@ public:
                 inst.plan_checked = 0;
             }
         }
+        resolver_.end_bind();
     }
 
-    /// Resolves every track of one instance. Unresolvable tracks are reported once.
+    /// Resolves every track of one instance. Unresolvable tracks are reported once. Track j
+    /// whose held node (`held_transforms[j]`, `held_variants[j]`) is still alive keeps it.
     template <class Instance>
-    void bind(Adapter& a, node_handle root, Instance& inst) {
+    void bind(Adapter& a, node_handle root, Instance& inst, std::span<const held_node> held_transforms = {},
+              std::span<const held_node> held_variants = {}) {
         resolver_.begin(a, root);
         const auto& params = inst.params;
         const auto& clip = *params.animation();
@@ -64,25 +89,33 @@ public:
         inst.plan_stale = false;
         inst.plan_checked = 0;
 
-        // Start bone: a bone of the skeleton, else a node below the controller's node.
+        // Start bone: a bone of the skeleton, else a node below the controller's node; looked
+        // up only when some track has no live held node.
         node_handle search_root = root;
-        bool start_ok = true;
-        if (!params.start_bone.empty()) {
-            search_root = resolver_.find_start(a, root, params.start_bone);
-            if (search_root == node_handle{}) {
-                start_ok = false;
-                resolver_.report(
-                    "start bone '" + params.start_bone + "'",
-                    {errc::unresolved_binding, "animation '" + clip.name() + "': start bone '" + params.start_bone +
-                                                   "' not found; its transform tracks are skipped"});
-            }
-        }
+        enum class start {
+            unknown,
+            found,
+            missing
+        } start_state = params.start_bone.empty() ? start::found : start::unknown;
 
         std::size_t j = 0;
         for (const auto& track : clip.transform_tracks()) {
-            if (start_ok)
-                inst.transform_targets[j] =
-                    resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+            if (j < held_transforms.size() && resolver_.alive(a, held_transforms[j])) {
+                inst.transform_targets[j] = resolver_.node_target_for(a, held_transforms[j].node);
+            } else {
+                if (start_state == start::unknown) {
+                    search_root = resolver_.find_start(a, root, params.start_bone);
+                    start_state = search_root == node_handle{} ? start::missing : start::found;
+                    if (start_state == start::missing)
+                        resolver_.report("start bone '" + params.start_bone + "'",
+                                         {errc::unresolved_binding,
+                                          "animation '" + clip.name() + "': start bone '" + params.start_bone +
+                                              "' not found; its transform tracks are skipped"});
+                }
+                if (start_state == start::found)
+                    inst.transform_targets[j] =
+                        resolver_.bind_transform(a, root, search_root, params.start_bone, track.name());
+            }
             ++j;
         }
         inst.node_tracks = inst.bone_tracks = 0;
@@ -92,7 +125,8 @@ public:
         }
         j = 0;
         for (const auto& track : clip.variant_tracks()) {
-            inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index());
+            const held_node held = j < held_variants.size() ? held_variants[j] : held_node{};
+            inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index(), held);
             ++j;
         }
         pose_.match(resolver_);

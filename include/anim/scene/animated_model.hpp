@@ -33,6 +33,7 @@ public:
         assert(&bone.scene() == &this->node().scene() && "bones must be nodes of the model's scene");
         bones_.push_back(&bone);
         bone_transforms_.push_back(bone.local_);
+        bone.was_bone_ = true;
         if (bones_.size() == 1)
             bone_run_ = bone.local_;
         else if (bone_run_ && bone.local_ != bone_run_ + (bones_.size() - 1))
@@ -44,6 +45,7 @@ public:
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
+        for (node_type* b : bones_) b->was_bone_ = true;
         refresh_bone_transforms();
         this->node().bump_structure();
     }
@@ -72,6 +74,7 @@ public:
     }
 
 private:
+    friend class basic_scene<ValueTypes>;
     friend class basic_scene_node<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
 

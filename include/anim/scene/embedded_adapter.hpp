@@ -128,6 +128,10 @@ public:
     }
 
     std::uint64_t structure_version() const noexcept { return scene_->structure_version(); }
+    /// Optional adapter member (docs/scene_adapter.md): changes on renames, which
+    /// structure_version() leaves out; the controller then retries only names that had not
+    /// resolved.
+    std::uint64_t name_version() const noexcept { return scene_->name_version(); }
 
     /// Optional adapter member (docs/scene_adapter.md): non-zero while n is a live node of
     /// this adapter's scene, never reused; the controller uses it to refuse a node of another

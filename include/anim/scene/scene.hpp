@@ -7,11 +7,13 @@
 #include <anim/scene/scene_fwd.hpp>
 #include <anim/scene/scene_node.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <unordered_map>
 #include <utility>
+#include <vector>
 
 namespace anim {
 
@@ -35,10 +37,13 @@ public:
     node_type& root() noexcept { return *root_; }
     const node_type& root() const noexcept { return *root_; }
 
-    /// Incremented on every add/remove/rename of a node, add/remove of a component, change
-    /// of a skeleton's bone list or morph count, removal of a variable or attribute and type
-    /// change of one. Never by transform, variable or attribute value writes.
+    /// Incremented on every add/remove of a node, add/remove of a component, change of a
+    /// skeleton's bone list or morph count, removal of a variable or attribute and type
+    /// change of one. Never by renames, transform, variable or attribute value writes.
     std::uint64_t structure_version() const noexcept { return structure_version_; }
+    /// Incremented on every real rename of a node. A rename invalidates nothing resolved
+    /// (bindings hold nodes), so it is counted apart (docs/controller.md, "Binding").
+    std::uint64_t name_version() const noexcept { return name_version_; }
 
     /// A non-zero identifier of node `n` while it is a live node of this scene, never reused
     /// within the scene; 0 for a removed node, a node of another scene or null. `n` is only
@@ -53,9 +58,26 @@ private:
 
     void register_node(const node_type& n) { live_nodes_.emplace(&n, ++last_node_id_); }
 
+    void forget_model(const animated_model_type& m) noexcept {
+        const auto it = std::find(models_.begin(), models_.end(), &m);
+        if (it != models_.end()) models_.erase(it);
+    }
+    /// `dying` (sorted) is about to be destroyed: its models leave the registry and, when
+    /// some of its nodes were bones, the other models drop them from their bone lists.
+    void forget_dying(const std::vector<const node_type*>& dying, bool had_bones) {
+        std::erase_if(models_, [&](const animated_model_type* m) {
+            return std::binary_search(dying.begin(), dying.end(), &m->node());
+        });
+        if (had_bones)
+            for (animated_model_type* m : models_) m->forget_bones(dying);
+    }
+
     std::uint64_t structure_version_ = 0;
+    std::uint64_t name_version_ = 0;
     std::uint64_t last_node_id_ = 0;
     std::unordered_map<const node_type*, std::uint64_t> live_nodes_;
+    // Every animated model of the scene, so that a removal need not walk the tree for them.
+    std::vector<animated_model_type*> models_;
     // Every node's local transform, in creation order (docs/scene_adapter.md, "Memory layout").
     detail::transform_storage transforms_;
     // Declared last so that the tree dies while the scene's members still exist.

@@ -43,7 +43,8 @@ public:
     // --- name and hierarchy --------------------------------------------------------------
 
     const std::string& name() const noexcept { return name_; }
-    /// A real rename bumps the structure version (bindings are by name); the same name does not.
+    /// A real rename bumps the scene's name version, not its structure version: bindings
+    /// hold nodes, not names, so nothing resolved goes stale (docs/controller.md, "Binding").
     void set_name(std::string name);
 
     basic_scene_node* parent() noexcept { return parent_; }
@@ -65,7 +66,9 @@ public:
 
     /// Destroys a direct child and its subtree; bones of animated models elsewhere in the
     /// scene that lived in that subtree are dropped from their bone lists. Returns false
-    /// (and does nothing) if `child` is not a direct child.
+    /// (and does nothing) if `child` is not a direct child. Costs O(subtree), plus O(bones
+    /// of the scene's models) when a node of the subtree is a bone; no recursion, so any
+    /// depth of nesting is fine (docs/scene_adapter.md, "The embedded scene graph").
     bool remove_child(basic_scene_node& child);
 
     /// First direct child with this name, or null.
@@ -78,16 +81,31 @@ public:
         return const_cast<basic_scene_node*>(std::as_const(*this).find_child(name));
     }
     /// First descendant with this name, depth-first, pre-order, children in order (the
-    /// search order the controller uses for transform tracks). Excludes this node.
-    const basic_scene_node* find_descendant(std::string_view name) const noexcept {
-        for (const auto& c : children_) {
-            if (c->name_ == name) return c.get();
-            if (const auto* found = std::as_const(*c).find_descendant(name)) return found;
-        }
-        return nullptr;
+    /// search order the controller uses for transform tracks). Excludes this node. Iterative:
+    /// the depth of the tree does not matter.
+    const basic_scene_node* find_descendant(std::string_view name) const {
+        const basic_scene_node* found = nullptr;
+        for_each_descendant([&](const basic_scene_node& n) {
+            if (n.name_ == name) found = &n;
+            return found == nullptr;
+        });
+        return found;
     }
-    basic_scene_node* find_descendant(std::string_view name) noexcept {
+    basic_scene_node* find_descendant(std::string_view name) {
         return const_cast<basic_scene_node*>(std::as_const(*this).find_descendant(name));
+    }
+    /// Calls f(node) for every descendant, depth-first, pre-order, children in order, until
+    /// f returns false. Iterative (an explicit stack), so a deep chain cannot overflow.
+    template <class F>
+    void for_each_descendant(F&& f) const {
+        std::vector<const basic_scene_node*> stack;
+        for (std::size_t i = children_.size(); i-- > 0;) stack.push_back(children_[i].get());
+        while (!stack.empty()) {
+            const basic_scene_node* n = stack.back();
+            stack.pop_back();
+            if (!f(*n)) return;
+            for (std::size_t i = n->children_.size(); i-- > 0;) stack.push_back(n->children_[i].get());
+        }
     }
     /// Whether this node is `other` or lies below it.
     bool is_in_subtree_of(const basic_scene_node& other) const noexcept {
@@ -162,7 +180,10 @@ public:
         const auto it = std::find_if(components_.begin(), components_.end(),
                                      [&](const std::unique_ptr<component_type>& p) { return p.get() == &c; });
         if (it == components_.end()) return false;
-        if (it->get() == animated_model_) animated_model_ = nullptr;
+        if (it->get() == animated_model_) {
+            scene_->forget_model(*animated_model_);
+            animated_model_ = nullptr;
+        }
         components_.erase(it);
         bump_structure();
         return true;
@@ -203,11 +224,10 @@ private:
 
     void collect_subtree(std::vector<const basic_scene_node*>& out) const {
         out.push_back(this);
-        for (const auto& c : children_) c->collect_subtree(out);
-    }
-    void forget_bones(const std::vector<const basic_scene_node*>& dying) {
-        if (animated_model_) animated_model_->forget_bones(dying);
-        for (const auto& c : children_) c->forget_bones(dying);
+        for_each_descendant([&](const basic_scene_node& n) {
+            out.push_back(&n);
+            return true;
+        });
     }
 
     value_type* find_variable_mutable(std::string_view name) { return variables_.find(name); }
@@ -225,6 +245,9 @@ private:
     detail::named_values<value_type> variables_;
     std::vector<std::unique_ptr<component_type>> components_;
     animated_model_type* animated_model_ = nullptr;  // also owned by components_
+    // Set when the node is made a bone of some model, never cleared: a removal whose subtree
+    // holds no such node skips the scene's models (a stale true only costs that scan).
+    bool was_bone_ = false;
 };
 
 // The calls that do work are defined out of the class body, so that separate compilation
@@ -235,6 +258,15 @@ basic_scene_node<ValueTypes>::basic_scene_node(scene_type& scene, basic_scene_no
 
 template <class ValueTypes>
 basic_scene_node<ValueTypes>::~basic_scene_node() {
+    // Descendants are destroyed here one by one, each after its children were moved out, so
+    // no destructor recurses: a chain of any depth cannot overflow the stack.
+    std::vector<std::unique_ptr<basic_scene_node>> pending = std::move(children_);
+    while (!pending.empty()) {
+        std::unique_ptr<basic_scene_node> n = std::move(pending.back());
+        pending.pop_back();
+        for (auto& c : n->children_) pending.push_back(std::move(c));
+        n->children_.clear();
+    }
     // The scene's storage outlives the tree (scene.hpp declares it before the root). Nothing
     // the members' destructors run reads this node's transform.
     scene_->transforms_.release(local_);
@@ -244,7 +276,7 @@ template <class ValueTypes>
 void basic_scene_node<ValueTypes>::set_name(std::string name) {
     if (name == name_) return;
     name_ = std::move(name);
-    bump_structure();
+    ++scene_->name_version_;
 }
 
 template <class ValueTypes>
@@ -262,11 +294,14 @@ bool basic_scene_node<ValueTypes>::remove_child(basic_scene_node& child) {
     if (it == children_.end()) return false;
     std::vector<const basic_scene_node*> dying;
     child.collect_subtree(dying);
+    const bool had_bones =
+        std::any_of(dying.begin(), dying.end(), [](const basic_scene_node* n) { return n->was_bone_; });
     std::sort(dying.begin(), dying.end());
     std::unique_ptr<basic_scene_node> doomed = std::move(*it);
     children_.erase(it);
     for (const basic_scene_node* n : dying) scene_->live_nodes_.erase(n);
-    scene_->root().forget_bones(dying);
+    // Only the scene's models can list these nodes as bones; the rest of the tree is not walked.
+    scene_->forget_dying(dying, had_bones);
     bump_structure();
     return true;
 }
@@ -287,8 +322,10 @@ template <class ValueTypes>
 auto basic_scene_node<ValueTypes>::add_animated_model() -> animated_model_type& {
     if (animated_model_) return *animated_model_;
     auto model = std::unique_ptr<animated_model_type>(new animated_model_type(*this));
-    animated_model_ = model.get();
+    scene_->models_.reserve(scene_->models_.size() + 1);  // so that nothing below can throw
     components_.push_back(std::move(model));
+    animated_model_ = static_cast<animated_model_type*>(components_.back().get());
+    scene_->models_.push_back(animated_model_);
     bump_structure();
     return *animated_model_;
 }
