@@ -100,6 +100,14 @@ public:
             (void)a->add_variant_track<glm::quat>("Prop/@/Rotation");
             (void)a->add_variant_track<int>("@/Variables/I");
             (void)a->add_trigger(0.5f, std::string("half"));
+            // Renames from tracks: the prop's label, and (one clip) the actor's own name.
+            if (auto label = a->add_variant_track<std::string>("Prop/@/Name", anim::interpolation::step)) {
+                (void)label->add_key(0.0f, std::string("Prop"));
+                (void)label->add_key(0.5f, std::string("Prop (busy)"));
+            }
+            if (i == 0)
+                if (auto name = a->add_variant_track<std::string>("@/Name", anim::interpolation::step))
+                    (void)name->add_key(0.25f, std::string("Actor (running)"));
             animations_.push_back(std::move(a));
         }
     }
@@ -110,7 +118,7 @@ public:
     /// holds, else a description of the first one broken.
     std::string step(byte_reader& in) {
         const std::uint8_t op = in.byte();
-        last_op_ = op % 34;
+        last_op_ = op % 36;
         broken_.clear();
         try {
             run(last_op_, in);
@@ -377,6 +385,19 @@ private:
         case 31: snapshot_round_trip(in); break;
         case 32: rename_node(in); break;
         case 33: replicate(in); break;
+        case 34: {  // scene: a rename by hand, of the actor or a node below it
+            if (!live_actor()) break;
+            static const char* names[] = {"Hips", "Spine", "Prop", "Actor", "Hips (running)", ""};
+            anim::scene_node* n = actor_;
+            while (n->child_count() > 0 && in.flag()) n = &n->child(in.below(n->child_count()));
+            n->set_name(names[in.below(6)]);
+            break;
+        }
+        case 35: {  // the controller moves (bindings, instances and callbacks go along)
+            auto moved = std::make_unique<controller_type>(std::move(*controller_));
+            controller_ = std::move(moved);
+            break;
+        }
         default: {  // a value written into the scene by the user: keeps "untouched" channels honest
             if (!live_actor()) break;
             actor_->set_position(glm::vec3(in.real() > 0.0f ? 1.0f : -1.0f));
