@@ -5,6 +5,7 @@
 
 #include "test_support.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -426,4 +427,40 @@ TEST_CASE("bindings are resolved lazily: a node created after play but before up
     CHECK(controller.binding_errors().empty());
     CHECK(arm.position() == glm::vec3(1, 2, 3));
     CHECK(std::get<float>(*arm.variable("V")) == 4.0f);
+}
+
+TEST_CASE("integer values blend saturated and int64 values exactly through the controller") {
+    anim::scene scene;
+    auto& actor = scene.root().create_child("Actor");
+    constexpr std::int64_t big = (std::int64_t{1} << 53) + 1;  // 9,007,199,254,740,993
+    auto base = empty_animation("Base");
+    key_value(*base, "@/Variables/I", 2147483637);
+    key_value(*base, "@/Variables/J", -2147483640);
+    key_value(*base, "@/Variables/L", big);
+    key_value(*base, "@/Variables/M", big);
+    // Same constant at weight 0.5: lerp(v, v, 0.5) must give v back.
+    auto over = empty_animation("Over");
+    key_value(*over, "@/Variables/M", big);
+    // Additive, played at t = 1 with weight 1: differences 50, -50 and 2.
+    auto add = empty_animation("Add");
+    auto ramp = [&](const char* name, auto first, auto last) {
+        auto t = add->add_variant_track<decltype(first)>(name);
+        REQUIRE(t->add_key(0.0f, first));
+        REQUIRE(t->add_key(1.0f, last));
+    };
+    ramp("@/Variables/I", 0, 50);
+    ramp("@/Variables/J", 0, -50);
+    ramp("@/Variables/L", std::int64_t{0}, std::int64_t{2});
+
+    anim::animation_controller controller(scene, actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(base).set_speed(0.0f)) == 0);
+    REQUIRE(controller.add_animation(anim::animation_parameters(over).set_layer(1).set_weight(0.5f).set_speed(0.0f)) ==
+            1);
+    REQUIRE(controller.add_animation(
+                anim::animation_parameters(add).set_layer(2).set_additive().set_time(1.0f).set_speed(0.0f)) == 2);
+    REQUIRE(controller.update(0.0f));
+    CHECK(std::get<int>(*actor.variable("I")) == 2147483647);                 // 2,147,483,637 + 50, saturated
+    CHECK(std::get<int>(*actor.variable("J")) == -2147483647 - 1);            // -2,147,483,640 - 50, saturated
+    CHECK(std::get<std::int64_t>(*actor.variable("L")) == 9007199254740995);  // 2^53 + 1 + 2
+    CHECK(std::get<std::int64_t>(*actor.variable("M")) == 9007199254740993);  // unchanged 2^53 + 1
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <string>
@@ -665,4 +666,75 @@ TEST_CASE("transform channel masks limit what is written") {
     untouched.position = glm::vec3(5);
     empty.sample(0.5f, 1.0f, false, hint, untouched);
     CHECK(untouched.position == glm::vec3(5));
+}
+
+TEST_CASE("integer lerp rounds half away from zero without a round trip through double") {
+    using anim::value_traits;
+    // Half-way values on both sides of zero, in both directions of travel.
+    CHECK(value_traits<int>::lerp(-1, 0, 0.5f) == -1);   // -0.5 -> -1
+    CHECK(value_traits<int>::lerp(0, -1, 0.5f) == -1);   // -0.5 -> -1
+    CHECK(value_traits<int>::lerp(1, 2, 0.5f) == 2);     // 1.5 -> 2
+    CHECK(value_traits<int>::lerp(2, 1, 0.5f) == 2);     // 1.5 -> 2
+    CHECK(value_traits<int>::lerp(-2, -1, 0.5f) == -2);  // -1.5 -> -2
+    CHECK(value_traits<int>::lerp(1, -1, 0.5f) == 0);
+    // The ends are the keys themselves, also across the whole range of the type.
+    constexpr std::int64_t lo = std::numeric_limits<std::int64_t>::min();
+    constexpr std::int64_t hi = std::numeric_limits<std::int64_t>::max();
+    CHECK(value_traits<std::int64_t>::lerp(lo, hi, 1.0f) == hi);
+    CHECK(value_traits<std::int64_t>::lerp(lo, hi, 0.0f) == lo);
+    CHECK(value_traits<std::int64_t>::lerp(hi, lo, 1.0f) == lo);
+    // -2^62 .. 2^62 at one half: the midpoint, 0.
+    CHECK(value_traits<std::int64_t>::lerp(-(std::int64_t{1} << 62), std::int64_t{1} << 62, 0.5f) == 0);
+    // 2^53 + 1 between equal keys stays 2^53 + 1 (a double holds only 2^53 or 2^53 + 2).
+    constexpr std::int64_t big = (std::int64_t{1} << 53) + 1;  // 9,007,199,254,740,993
+    CHECK(value_traits<std::int64_t>::lerp(big, big, 0.5f) == 9007199254740993);
+    // Unsigned types: 250 + 5 * 0.5 = 252.5 -> 253.
+    CHECK(value_traits<std::uint8_t>::lerp(250, 255, 0.5f) == 253);
+    CHECK(value_traits<std::uint64_t>::lerp(0, std::numeric_limits<std::uint64_t>::max(), 1.0f) ==
+          std::numeric_limits<std::uint64_t>::max());
+}
+
+TEST_CASE("integer additive blending saturates to the type's range and is exact at weight 1") {
+    using anim::value_traits;
+    // 2,147,483,637 + (50 - 0) * 1 saturates to 2,147,483,647 instead of wrapping.
+    CHECK(value_traits<int>::add_difference(2147483637, 50, 0, 1.0f) == 2147483647);
+    // -2,147,483,640 + (-50) saturates to -2,147,483,648.
+    CHECK(value_traits<int>::add_difference(-2147483640, 0, 50, 1.0f) == std::numeric_limits<int>::min());
+    // 10 + (3 - 0) * 0.5 = 11.5 -> 12; 10 + (0 - 3) * 0.5 = 8.5 -> 9.
+    CHECK(value_traits<int>::add_difference(10, 3, 0, 0.5f) == 12);
+    CHECK(value_traits<int>::add_difference(10, 0, 3, 0.5f) == 9);
+    // -10 + (0 - 3) * 0.5 = -11.5 -> -12.
+    CHECK(value_traits<int>::add_difference(-10, 0, 3, 0.5f) == -12);
+    // int64: (2^53 + 1) + 2 = 2^53 + 3 exactly; (2^53 + 1) + 3 * 0.5 = 2^53 + 2.5 -> 2^53 + 3.
+    constexpr std::int64_t big = (std::int64_t{1} << 53) + 1;
+    CHECK(value_traits<std::int64_t>::add_difference(big, 2, 0, 1.0f) == 9007199254740995);
+    CHECK(value_traits<std::int64_t>::add_difference(big, 3, 0, 0.5f) == 9007199254740995);
+    constexpr std::int64_t hi = std::numeric_limits<std::int64_t>::max();
+    constexpr std::int64_t lo = std::numeric_limits<std::int64_t>::min();
+    CHECK(value_traits<std::int64_t>::add_difference(hi - 1, 10, 0, 1.0f) == hi);
+    CHECK(value_traits<std::int64_t>::add_difference(hi - 1, 10, 0, 0.5f) == hi);
+    // A difference of the whole range (hi - lo = 2^64 - 1) added to lo gives hi.
+    CHECK(value_traits<std::int64_t>::add_difference(lo, hi, lo, 1.0f) == hi);
+    CHECK(value_traits<std::int64_t>::add_difference(hi, lo, hi, 1.0f) == lo);
+    // Unsigned: 250 + 10 saturates to 255, 5 - 10 to 0.
+    CHECK(value_traits<std::uint8_t>::add_difference(250, 10, 0, 1.0f) == 255);
+    CHECK(value_traits<std::uint8_t>::add_difference(5, 0, 10, 1.0f) == 0);
+    // Integer vectors saturate per component.
+    CHECK(value_traits<glm::ivec2>::add_difference(glm::ivec2(2147483637, 1), glm::ivec2(50, 50), glm::ivec2(0, 0),
+                                                   1.0f) == glm::ivec2(2147483647, 51));
+}
+
+TEST_CASE("int64 tracks sample exactly above 2^53") {
+    anim::animation a("a");
+    REQUIRE(a.set_length(1.0f));
+    constexpr std::int64_t big = (std::int64_t{1} << 53) + 1;  // 9,007,199,254,740,993
+    auto constant = a.add_variant_track<std::int64_t>("constant");
+    REQUIRE(constant->add_key(0.0f, big));
+    REQUIRE(constant->add_key(1.0f, big));
+    CHECK(sample_typed<std::int64_t>(constant->track(), 0.5f, 1.0f) == 9007199254740993);
+    // (2^53 + 1) + 4 * 0.25 = 2^53 + 2 (through double it would be 2^53).
+    auto ramp = a.add_variant_track<std::int64_t>("ramp");
+    REQUIRE(ramp->add_key(0.0f, big));
+    REQUIRE(ramp->add_key(1.0f, big + 4));
+    CHECK(sample_typed<std::int64_t>(ramp->track(), 0.25f, 1.0f) == 9007199254740994);
 }

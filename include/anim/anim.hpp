@@ -3,6 +3,7 @@
 
 #include <anim/core/config.hpp>
 #include <anim/core/hash.hpp>
+#include <anim/core/integer_blend.hpp>
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
 #include <anim/core/transform_math.hpp>

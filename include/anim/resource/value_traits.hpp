@@ -14,6 +14,7 @@
 //   static bool finite(const T&);
 //   static constexpr const char* name;
 
+#include <anim/core/integer_blend.hpp>
 #include <anim/core/math.hpp>
 #include <anim/core/type_list.hpp>
 #include <anim/resource/fast_slerp.hpp>
@@ -158,14 +159,9 @@ struct value_traits<T> {
     static bool finite(T v) { return std::isfinite(v); }
 };
 
-namespace detail {
-template <class I>
-I round_to(double v) {
-    return static_cast<I>(std::llround(v));
-}
-}  // namespace detail
-
-/// Integers interpolate linearly and round half away from zero; cubic falls back to step.
+/// Integers interpolate linearly and round half away from zero; additive blending saturates
+/// to the type's range; cubic falls back to step. Exact wherever the result is (whole steps
+/// never go through double, see core/integer_blend.hpp).
 template <class T>
 requires(std::integral<T> && !std::same_as<T, bool>) struct value_traits<T> {
     static constexpr bool interpolable = true;
@@ -173,15 +169,10 @@ requires(std::integral<T> && !std::same_as<T, bool>) struct value_traits<T> {
     static constexpr bool additive = true;
     static constexpr const char* name = sizeof(T) == 8 ? "int64" : "int";
 
-    static T lerp(T a, T b, float t) {
-        return detail::round_to<T>(static_cast<double>(a) +
-                                   (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
-    }
+    static T lerp(T a, T b, float t) { return detail::integer_lerp(a, b, t); }
     static T hermite(T p0, T, T, T, float) { return p0; }
     static T add_difference(T base, T sample, T reference, float w) {
-        return detail::round_to<T>(static_cast<double>(base) +
-                                   (static_cast<double>(sample) - static_cast<double>(reference)) *
-                                       static_cast<double>(w));
+        return detail::integer_add_difference(base, sample, reference, w);
     }
     static bool finite(T) { return true; }
 };
