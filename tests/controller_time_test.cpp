@@ -144,3 +144,84 @@ TEST_CASE_FIXTURE(time_fixture, "a looped 1 s range drifts less than 1 ms in pha
     // Starting at 0, -16666.6675 s is 1 - 0.6675... in phase.
     CHECK(std::abs(at(1).get_time_precise() - (1.0 - expected)) < 1e-3);
 }
+
+TEST_CASE_FIXTURE(time_fixture, "a time range outside [0, length] is rejected by the call that receives it") {
+    auto a = make(2.0f);
+    std::vector<std::string> reported;
+    controller.set_error_callback([&](const anim::status& s) { reported.push_back(s.message()); });
+    // The builder keeps what it is given; it cannot fail (docs/parameters.md, "Validation").
+    const auto late = anim::animation_parameters(a).set_looped().set_time_range(1.0f, 5.0f);
+    CHECK(late.time_min() == 1.0f);
+    CHECK(late.time_max() == 5.0f);
+    CHECK(late.get_time() == 1.0f);  // clamped into the range as given
+    CHECK(late.validate().code() == anim::errc::out_of_range);
+
+    CHECK(controller.add_animation(late) == anim::animation_controller::npos);
+    CHECK(controller.last_error().code() == anim::errc::out_of_range);
+    CHECK(controller.last_error().message() ==
+          "add_animation: animation parameters of 'A': time range [1.000000, 5.000000] lies outside the "
+          "animation's [0, 2.000000]");
+    const auto negative = anim::animation_parameters(a).set_looped().set_time_range(-3.0f, -1.0f);
+    CHECK(controller.play_new(negative, 0.5f) == anim::animation_controller::npos);
+    CHECK(controller.last_error().message() ==
+          "play_new: animation parameters of 'A': time range [-3.000000, -1.000000] lies outside the "
+          "animation's [0, 2.000000]");
+    // Bounds in the wrong order are not swapped: the time could not be clamped into them.
+    const auto reversed = anim::animation_parameters(a).set_time(0.75f).set_time_range(1.5f, 0.5f);
+    CHECK(reversed.get_time() == 0.75f);
+    CHECK(controller.play_existing_exclusive(reversed, 0.0f) == anim::animation_controller::npos);
+    CHECK(controller.last_error().code() == anim::errc::invalid_argument);
+    CHECK(controller.last_error().message() ==
+          "play_existing_exclusive: animation parameters of 'A': time range [1.500000, 0.500000] has its minimum "
+          "above its maximum");
+    const auto nan = anim::animation_parameters(a).set_time_range(std::nanf(""), 1.0f);
+    CHECK(controller.play_new_exclusive(nan, 0.0f) == anim::animation_controller::npos);
+    CHECK(controller.last_error().message() ==
+          "play_new_exclusive: animation parameters of 'A': time min is not finite");
+    CHECK(reported.size() == 4);
+    CHECK(controller.get_num_animations() == 0);
+
+    // The whole length and an empty range at either end are accepted.
+    REQUIRE(controller.add_animation(anim::animation_parameters(a).set_looped().set_time_range(0.0f, 2.0f)) == 0);
+    REQUIRE(controller.add_animation(anim::animation_parameters(a).set_time_range(2.0f, 2.0f)) == 1);
+    REQUIRE(controller.add_animation(anim::animation_parameters(a).set_time_range(0.0f, 0.0f)) == 2);
+
+    // update_animation and replace_animations name themselves and change nothing.
+    const auto before = controller.get_all_animation_parameters();
+    auto widened = at(0);
+    widened.set_time_range(0.0f, 2.5f);
+    CHECK_FALSE(controller.update_animation(0, widened));
+    CHECK(controller.last_error().message() ==
+          "update_animation: animation parameters of 'A': time range [0.000000, 2.500000] lies outside the "
+          "animation's [0, 2.000000]");
+    std::vector<anim::animation_parameters> list = before;
+    list[1].set_time_range(-1.0f, 2.0f);
+    CHECK_FALSE(controller.replace_animations(list, 0.0f, 0.0f));
+    CHECK(controller.last_error().message() ==
+          "replace_animations: entry 1: animation parameters of 'A': time range [-1.000000, 2.000000] lies outside "
+          "the animation's [0, 2.000000]");
+    CHECK(controller.get_all_animation_parameters() == before);
+    CHECK(reported.size() == 6);
+}
+
+TEST_CASE_FIXTURE(time_fixture, "snapshots refuse to write and to read a time range outside [0, length]") {
+    auto a = make(2.0f);
+    auto p = anim::animation_parameters(a).set_looped().set_time_range(1.0f, 5.0f);
+    const std::vector<anim::animation_parameters> state{p};
+    const auto text = anim::write_snapshot_text(state);
+    REQUIRE_FALSE(text);
+    CHECK(text.error().message() ==
+          "write_snapshot_text: instance 0: animation parameters of 'A': time range [1.000000, 5.000000] lies outside "
+          "the animation's [0, 2.000000]");
+    CHECK_FALSE(anim::write_snapshot_binary(state));
+    // A text snapshot written for a longer clip of the same name is refused when read.
+    auto longer = make(5.0f);
+    const auto written = anim::write_snapshot_text(std::vector<anim::animation_parameters>{
+        anim::animation_parameters(longer).set_looped().set_time_range(1.0f, 5.0f)});
+    REQUIRE(written);
+    const auto read = anim::read_snapshot_text(*written, [&](const std::string&) { return a; });
+    REQUIRE_FALSE(read);
+    CHECK(read.error().code() == anim::errc::out_of_range);
+    CHECK(read.error().message().find("time range [1.000000, 5.000000] lies outside the animation's [0, 2.000000]") !=
+          std::string::npos);
+}

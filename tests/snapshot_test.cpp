@@ -401,7 +401,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values roun
     p.target_weight = -std::numeric_limits<float>::max();
     p.speed = std::numeric_limits<float>::min();
     p.target_weight_delay = 3.0e38f;
-    p.set_time_range(-std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
+    // A range must lie within [0, length]: the smallest one above zero, a subnormal.
+    p.set_time_range(0.0f, std::numeric_limits<float>::denorm_min());
     p.set_time_precise(std::numeric_limits<double>::denorm_min());
     p.layer = std::numeric_limits<unsigned>::max();
     // The largest instance index a snapshot may carry (docs/controller.md, "Replication");

@@ -521,7 +521,7 @@ status basic_animation_controller<Adapter, Policies>::update_animation(std::size
         return fail({errc::invalid_argument, "update_animation: instance index of instance " + std::to_string(index) +
                                                  " is " + std::to_string(inst.params.instance_index) +
                                                  " and cannot change to " + std::to_string(p.instance_index)});
-    if (auto s = p.validate(); !s) return fail(std::move(s));
+    if (auto s = p.validate(); !s) return fail(detail::prefixed("update_animation", s));
     const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
     if (p.layer != inst.params.layer) order_dirty_ = true;
     inst.params = p;

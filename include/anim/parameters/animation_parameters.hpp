@@ -59,15 +59,19 @@ public:
     basic_animation_parameters& set_time(float t) noexcept { return set_time_precise(static_cast<double>(t)); }
     /// Same, keeping double precision (what the scheduling policy and snapshots use).
     basic_animation_parameters& set_time_precise(double t) noexcept {
-        time_ = std::isfinite(t) ? std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_)) : t;
+        const bool clamp = std::isfinite(t) && time_min_ <= time_max_;  // else validate() rejects
+        time_ = clamp ? std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_)) : t;
         return *this;
     }
-    /// Sets the range (given in either order) and clamps the time into it.
+    /// Sets the range and clamps the time into it. A range the animation cannot play (not
+    /// within [0, length], min > max, not finite) is kept as given and the time is left
+    /// alone, so that the call that later receives the parameters rejects them, naming itself
+    /// (docs/parameters.md, "Validation"); builders cannot fail.
     basic_animation_parameters& set_time_range(float min, float max) noexcept {
-        if (min > max) std::swap(min, max);
         time_min_ = min;
         time_max_ = max;
-        return set_time_precise(time_);
+        if (min <= max) return set_time_precise(time_);  // false for NaN too: clamp needs order
+        return *this;
     }
 
     // --- chainable builders (docs/parameters.md, "Builders") ----------------------------------------------------
@@ -110,6 +114,13 @@ public:
                                 {target_weight_delay, "target weight delay"},
                                 {auto_fade_out_time, "auto fade-out time"}})
             if (auto s = finite(v, field); !s) return s;
+        if (time_min_ > time_max_)
+            return {errc::invalid_argument, who + "time range [" + std::to_string(time_min_) + ", " +
+                                                std::to_string(time_max_) + "] has its minimum above its maximum"};
+        if (time_min_ < 0.0f || time_max_ > animation_->length())
+            return {errc::out_of_range, who + "time range [" + std::to_string(time_min_) + ", " +
+                                            std::to_string(time_max_) + "] lies outside the animation's [0, " +
+                                            std::to_string(animation_->length()) + "]"};
         if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
         if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
         return {};
