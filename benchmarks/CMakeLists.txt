@@ -18,7 +18,6 @@ endforeach()
 # (ratio_report.hpp). See docs/benchmarks.md.
 add_executable(crowd_bench crowd_bench.cpp)
 target_link_libraries(crowd_bench PRIVATE anim::anim anim_warnings benchmark::benchmark Threads::Threads)
-target_include_directories(crowd_bench PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
 # ozz-animation, the crowd's peer, has no Debian package: build it yourself and point
 # ANIM_OZZ_ROOT at its install prefix (include/ozz, lib/libozz_animation*), see

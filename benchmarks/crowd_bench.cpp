@@ -19,9 +19,9 @@
 #include "crowd_ozz.hpp"
 #endif
 #include "ratio_report.hpp"
-#include "thread_pool.hpp"
 
 #include <anim/anim.hpp>
+#include <anim/executors/thread_pool.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -113,7 +113,7 @@ static_assert(anim::scene_adapter<pose_array_adapter>);
 
 struct crowd {
     virtual ~crowd() = default;
-    virtual void frame(const example::thread_pool_executor* pool) = 0;
+    virtual void frame(const anim::thread_pool_executor* pool) = 0;
     virtual const anim::transform& probe() const = 0;
 };
 
@@ -129,7 +129,7 @@ void play_both(Controller& ctrl, std::size_t i) {
 /// One frame: each character is one job, update() and then its bones, on the calling thread
 /// (serial executor) or spread over the pool in chunks of characters.
 template <class Controllers>
-void step_frame(Controllers& controllers, const example::thread_pool_executor* pool) {
+void step_frame(Controllers& controllers, const anim::thread_pool_executor* pool) {
     const anim::update_report report = pool ? anim::update_and_evaluate_bones(controllers, dt, *pool)
                                             : anim::update_and_evaluate_bones(controllers, dt);
     if (!report) std::fprintf(stderr, "crowd_bench: %s\n", report.first_error().message().c_str());
@@ -157,7 +157,7 @@ struct embedded_crowd final : crowd {
         }
         step_frame(controllers, nullptr);  // binds outside the timed loop
     }
-    void frame(const example::thread_pool_executor* pool) override { step_frame(controllers, pool); }
+    void frame(const anim::thread_pool_executor* pool) override { step_frame(controllers, pool); }
     const anim::transform& probe() const override { return last->local_transform(); }
 };
 
@@ -173,7 +173,7 @@ struct pose_array_crowd final : crowd {
                       i);
         step_frame(controllers, nullptr);
     }
-    void frame(const example::thread_pool_executor* pool) override { step_frame(controllers, pool); }
+    void frame(const anim::thread_pool_executor* pool) override { step_frame(controllers, pool); }
     const anim::transform& probe() const override { return characters.back().pose[joint_count - 1]; }
 };
 
@@ -250,7 +250,7 @@ struct reference_crowd final : crowd {
         }
     }
 
-    void frame(const example::thread_pool_executor* pool) override {
+    void frame(const anim::thread_pool_executor* pool) override {
         if (pool)
             pool->run(characters.size(), [this](std::size_t i) { character(i); });
         else
@@ -266,7 +266,7 @@ struct ozz_crowd final : crowd {
     std::size_t count;
     mutable anim::transform probed{};
     explicit ozz_crowd(std::size_t n) : impl(crowd_ozz::make_crowd_fixture(n)), count(n) {}
-    void frame(const example::thread_pool_executor* pool) override { impl->frame(pool); }
+    void frame(const anim::thread_pool_executor* pool) override { impl->frame(pool); }
     const anim::transform& probe() const override {
         probed = impl->joint_pose(count - 1, joint_count - 1);
         return probed;
@@ -298,8 +298,8 @@ crowd& fixture(std::string_view variant, std::size_t count) {
     return *current;
 }
 
-example::thread_pool& pool() {
-    static example::thread_pool p(1);  // one worker + the calling thread = 2 threads
+anim::thread_pool& pool() {
+    static anim::thread_pool p(1);  // one worker + the calling thread = 2 threads
     return p;
 }
 
@@ -307,7 +307,7 @@ void run_crowd(benchmark::State& state, std::string variant) {
     const auto count = static_cast<std::size_t>(state.range(0));
     const bool two_threads = state.range(1) == 2;
     crowd& c = fixture(variant, count);
-    const example::thread_pool_executor executor{pool()};
+    const anim::thread_pool_executor executor{pool()};
     for (auto _ : state) {
         c.frame(two_threads ? &executor : nullptr);
         benchmark::DoNotOptimize(c.probe());
@@ -444,7 +444,7 @@ bool variants_agree() {
             }
         }
     // The 2-thread frame must give the serial frame's poses bit for bit.
-    const example::thread_pool_executor executor{pool()};
+    const anim::thread_pool_executor executor{pool()};
     embedded_crowd embedded_threaded(count);
     pose_array_crowd array_threaded(count);
     for (int f = 0; f < 45; ++f) {

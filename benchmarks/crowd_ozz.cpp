@@ -140,7 +140,7 @@ public:
         frame(nullptr);  // warms the caches outside the timed loop, like the other fixtures
     }
 
-    void frame(const example::thread_pool_executor* pool) override {
+    void frame(const anim::thread_pool_executor* pool) override {
         if (pool)
             pool->run(characters_.size(), [this](std::size_t i) { character(i); });
         else

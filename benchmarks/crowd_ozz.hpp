@@ -3,9 +3,8 @@
 // peer"). Only this declaration is shared with crowd_bench.cpp, so that ozz's headers stay in
 // crowd_ozz.cpp, the one translation unit built when CMake finds ozz (ANIM_OZZ_ROOT).
 
-#include "thread_pool.hpp"
-
 #include <anim/core/math.hpp>
+#include <anim/executors/thread_pool.hpp>
 
 #include <cstddef>
 #include <memory>
@@ -19,7 +18,7 @@ public:
     virtual ~crowd_fixture() = default;
     /// Advances every character by crowd_data::dt and samples and blends its pose; with a pool,
     /// characters are spread over its threads.
-    virtual void frame(const example::thread_pool_executor* pool) = 0;
+    virtual void frame(const anim::thread_pool_executor* pool) = 0;
     /// Joint `joint` (numbered as in crowd_data::joints()) of character `character`, converted
     /// from ozz's SoA pose. Not part of a frame: ozz users hand the SoA pose on as it is.
     virtual anim::transform joint_pose(std::size_t character, std::size_t joint) const = 0;

@@ -1,4 +1,4 @@
-// Bone evaluation for many characters on a thread pool (docs/design.md, "Bone evaluation").
+// Bone evaluation for many characters on a thread pool (docs/executors.md).
 //
 // 512 characters, each with a 24-bone chain and its own controller whose policies defer bone
 // evaluation. Every frame: update() all controllers (time, weights, plain nodes), then
@@ -6,11 +6,10 @@
 // it is available — and check that the poses are bit-identical.
 
 #include <anim/anim.hpp>
-
-#include "thread_pool.hpp"
+#include <anim/executors/thread_pool.hpp>
 
 #if defined(ANIM_EXAMPLE_HAS_TBB)
-#include <tbb/parallel_for.h>
+#include <anim/executors/tbb.hpp>
 #endif
 
 #include <chrono>
@@ -30,16 +29,6 @@ using controller = anim::basic_embedded_controller<anim::default_value_types, de
 constexpr int characters = 512;
 constexpr int bones = 24;
 constexpr int keys = 30;
-
-#if defined(ANIM_EXAMPLE_HAS_TBB)
-/// oneTBB adapter: the whole executor contract in three lines.
-struct tbb_executor {
-    template <class Job>
-    void run(std::size_t count, Job&& job) const {
-        tbb::parallel_for(std::size_t{0}, count, [&](std::size_t i) { job(i); });
-    }
-};
-#endif
 
 std::shared_ptr<anim::animation> make_wave() {
     auto a = std::make_shared<anim::animation>("wave");
@@ -91,7 +80,7 @@ int main() {
                           .set_speed(0.5f + static_cast<float>(c % 5) * 0.25f));
     }
 
-    example::thread_pool pool;
+    anim::thread_pool pool;
     const auto time_frames = [&](const char* name, auto&& evaluate) {
         double total_ms = 0.0;
         constexpr int frames = 60;
@@ -114,12 +103,12 @@ int main() {
     reset();
     const auto serial = time_frames("serial", [&] { anim::evaluate_bones(controllers); });
     reset();
-    const auto pooled = time_frames("std::thread pool",
-                                    [&] { anim::evaluate_bones(controllers, example::thread_pool_executor{pool}); });
+    const auto pooled =
+        time_frames("std::thread pool", [&] { anim::evaluate_bones(controllers, anim::thread_pool_executor{pool}); });
     bool ok = same_bits(serial, pooled);
 #if defined(ANIM_EXAMPLE_HAS_TBB)
     reset();
-    const auto tbb = time_frames("oneTBB", [&] { anim::evaluate_bones(controllers, tbb_executor{}); });
+    const auto tbb = time_frames("oneTBB", [&] { anim::evaluate_bones(controllers, anim::tbb_executor{}); });
     ok = ok && same_bits(serial, tbb);
 #endif
     std::printf("pool workers: %zu; poses identical to serial: %s\n", pool.size(), ok ? "yes" : "NO");

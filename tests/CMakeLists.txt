@@ -47,6 +47,12 @@ if(TARGET assimp::assimp)
   target_link_libraries(anim_tests PRIVATE assimp::assimp)
   target_compile_definitions(anim_tests PRIVATE ANIM_HAVE_ASSIMP)
 endif()
+# oneTBB: the tests of anim/executors/tbb.hpp are compiled in when it is found.
+find_package(TBB CONFIG QUIET)
+if(TARGET TBB::tbb)
+  target_link_libraries(anim_tests PRIVATE TBB::tbb)
+  target_compile_definitions(anim_tests PRIVATE ANIM_HAVE_TBB)
+endif()
 find_package(OpenSceneGraph QUIET COMPONENTS osg)
 if(OpenSceneGraph_FOUND)
   target_include_directories(anim_tests SYSTEM PRIVATE ${OPENSCENEGRAPH_INCLUDE_DIRS})
@@ -174,10 +180,14 @@ set_tests_properties(configure_without_doctest PROPERTIES
 # (f) Every public header compiles as its own translation unit under strict warnings, so a
 # header that misses an include, or warns in a user's stricter build, fails here. The
 # integration headers over assimp, tinygltf and OpenSceneGraph need those libraries and are
-# compiled by their tests and examples instead.
+# compiled by their tests and examples instead; the oneTBB executor is checked here when TBB
+# is found.
 file(GLOB_RECURSE anim_public_headers RELATIVE ${ANIM_ROOT_DIR}/include CONFIGURE_DEPENDS
      ${ANIM_ROOT_DIR}/include/anim/*.hpp)
 list(FILTER anim_public_headers EXCLUDE REGEX "^anim/(io/(assimp|gltf)|scene/adapters/(assimp|osg)_adapter)\\.hpp$")
+if(NOT TARGET TBB::tbb)
+  list(FILTER anim_public_headers EXCLUDE REGEX "^anim/executors/tbb\\.hpp$")
+endif()
 set(anim_header_check_sources "")
 foreach(header IN LISTS anim_public_headers)
   string(MAKE_C_IDENTIFIER "${header}" id)
@@ -187,6 +197,9 @@ foreach(header IN LISTS anim_public_headers)
 endforeach()
 add_library(anim_header_check OBJECT ${anim_header_check_sources})
 target_link_libraries(anim_header_check PRIVATE anim::anim)
+if(TARGET TBB::tbb)
+  target_link_libraries(anim_header_check PRIVATE TBB::tbb)
+endif()
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(anim_header_check PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                          -Wdouble-promotion -Wold-style-cast -Werror)

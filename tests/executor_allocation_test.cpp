@@ -1,13 +1,17 @@
-// The example thread pool (examples/thread_pool.hpp) must not touch the heap per frame:
-// anim::evaluate_bones through it, in steady state, allocates nothing on any thread.
+// The shipped executors (anim/executors/thread_pool.hpp, anim/executors/tbb.hpp) must not
+// touch the heap per frame: anim::evaluate_bones through them, in steady state, allocates
+// nothing on any thread (docs/executors.md).
 
 #include <anim/anim.hpp>
+#include <anim/executors/thread_pool.hpp>
 #include <doctest/doctest.h>
 
-#include "test_support.hpp"
+#if defined(ANIM_HAVE_TBB)
+#include <anim/executors/tbb.hpp>
+#endif
 
-#include "../examples/thread_pool.hpp"
 #include "allocation_counter.hpp"
+#include "test_support.hpp"
 
 #include <atomic>
 #include <memory>
@@ -62,8 +66,8 @@ TEST_CASE("thread pool: evaluate_bones allocates nothing per frame in steady sta
         ctrl.play_new(anim::animation_parameters(wave).set_looped());
     }
 
-    example::thread_pool pool(2);
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(2);
+    const anim::thread_pool_executor executor{pool};
     const auto frame = [&] {
         bool ok = true;
         for (auto& c : controllers) ok = c->update(0.125f).ok() && ok;
@@ -115,8 +119,8 @@ TEST_CASE("thread pool: update_controllers and update_and_evaluate_bones allocat
             [&fired](deferred_controller&, const deferred_controller::trigger_event&) { ++fired; });
     }
 
-    example::thread_pool pool(1);  // one worker + the calling thread
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(1);  // one worker + the calling thread
+    const anim::thread_pool_executor executor{pool};
     const auto frame = [&](int i) {
         // Alternate the two entry points; each frame advances every controller once.
         if (i % 2 == 0) return anim::update_and_evaluate_bones(controllers, 0.125f, executor).ok();
@@ -136,3 +140,38 @@ TEST_CASE("thread pool: update_controllers and update_and_evaluate_bones allocat
     CHECK(fired.load() == 26 * characters);
     for (const auto* bone : first_bones) CHECK(bone->local_transform().position.x == doctest::Approx(1.0f));
 }
+
+#if defined(ANIM_HAVE_TBB)
+TEST_CASE("oneTBB executor: evaluate_bones and update_and_evaluate_bones call no operator new per frame") {
+    constexpr int characters = 16;
+    constexpr int bones = 3;
+    const auto wave = make_wave(bones);
+
+    anim::scene scene;
+    std::vector<std::unique_ptr<deferred_controller>> controllers;
+    std::vector<anim::scene_node*> first_bones;
+    for (int c = 0; c < characters; ++c) {
+        const anim_test::character character = anim_test::make_character(scene, "character" + std::to_string(c), bones);
+        first_bones.push_back(character.bones[0]);
+        auto& ctrl = *controllers.emplace_back(std::make_unique<deferred_controller>(scene, *character.actor));
+        ctrl.play_new(anim::animation_parameters(wave).set_looped());
+    }
+    const anim::tbb_executor executor{};
+    const auto frame = [&](int i) {
+        if (i % 2 == 0) return anim::update_and_evaluate_bones(controllers, 0.125f, executor).ok();
+        const bool ok = anim::update_controllers(controllers, 0.125f, executor).ok();
+        anim::evaluate_bones(controllers, executor);
+        return ok;
+    };
+    for (int i = 0; i < 10; ++i) REQUIRE(frame(i));  // warm-up: bindings, capacities, TBB's arena
+
+    bool ok = true;
+    const std::size_t frame_allocations = allocations_during([&] {
+        for (int i = 0; i < 200; ++i) ok = frame(i) && ok;
+    });
+    CHECK(ok);
+    CHECK(frame_allocations == 0);
+    // 210 frames of 1/8 s on a 1 s loop end at time 0.25: key 1, x = 1.
+    for (const auto* bone : first_bones) CHECK(bone->local_transform().position.x == doctest::Approx(1.0f));
+}
+#endif

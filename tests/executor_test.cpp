@@ -2,11 +2,17 @@
 // and deferring it leaves the skeleton alone until evaluate_bones runs.
 
 #include <anim/anim.hpp>
+#include <anim/executors/thread_pool.hpp>
 #include <doctest/doctest.h>
+
+#if defined(ANIM_HAVE_TBB)
+#include <anim/executors/tbb.hpp>
+#endif
 
 #include <atomic>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -145,3 +151,121 @@ TEST_CASE("bone_executor accepts executors that take a capturing callable, rejec
     generic_executor{}.run(4, [&](std::size_t i) { total += i; });
     CHECK(total == 6);
 }
+
+namespace {
+/// Plays `frames` frames on `threaded` through `executor` and on `reference` serially, and
+/// checks after each that every bone is bit-identical and that the frame moved the bones.
+template <class Executor>
+void check_matches_serial(crowd& reference, crowd& threaded, const Executor& executor, int frames) {
+    for (int frame = 0; frame < frames; ++frame) {
+        const auto before = threaded.pose();
+        if (frame % 2 == 0) {
+            reference.step();
+            threaded.step();
+            anim::evaluate_bones(reference.controllers);
+            anim::evaluate_bones(threaded.controllers, executor);
+        } else {
+            REQUIRE(anim::update_and_evaluate_bones(reference.controllers, 0.05f).ok());
+            REQUIRE(anim::update_and_evaluate_bones(threaded.controllers, 0.05f, executor).ok());
+        }
+        const auto a = reference.pose(), b = threaded.pose();
+        REQUIRE(a.size() == b.size());
+        CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(anim::transform)) == 0);
+        CHECK(std::memcmp(before.data(), b.data(), b.size() * sizeof(anim::transform)) != 0);
+    }
+}
+}  // namespace
+
+TEST_CASE("the shipped thread pool executor matches serial evaluation bit for bit, for any pool size") {
+    static_assert(anim::bone_executor<anim::thread_pool_executor>);
+    for (unsigned workers : {0u, 1u, 3u}) {
+        CAPTURE(workers);
+        anim::thread_pool pool(workers);
+        CHECK(pool.size() == workers);
+        crowd reference, threaded;
+        check_matches_serial(reference, threaded, anim::thread_pool_executor{pool}, 8);
+    }
+}
+
+TEST_CASE("the shipped thread pool runs every index once: chunks, nested calls and calls from two threads") {
+    anim::thread_pool pool(2);
+    // 1000 jobs in chunks (the executor) and one by one (the pool): each index exactly once.
+    for (std::size_t count : {std::size_t{1}, std::size_t{7}, std::size_t{1000}}) {
+        std::vector<std::atomic<int>> runs(count);
+        anim::thread_pool_executor{pool}.run(count, [&](std::size_t i) { ++runs[i]; });
+        int total = 0;
+        for (auto& r : runs) total += r.load() == 1 ? 1 : 0;
+        CHECK(total == static_cast<int>(count));
+    }
+    // A job that calls into its own pool gets the inner loop run in place: 8 x 8 = 64 runs.
+    std::atomic<int> inner{0};
+    pool.parallel_for(8, [&](std::size_t) { pool.parallel_for(8, [&](std::size_t) { ++inner; }); });
+    CHECK(inner.load() == 64);
+    // Two threads calling at once take turns: 2 x 500 x (0 + 1 + ... + 9) = 45,000.
+    std::atomic<int> sum{0};
+    const auto caller = [&] {
+        for (int k = 0; k < 500; ++k) pool.parallel_for(10, [&](std::size_t i) { sum += static_cast<int>(i); });
+    };
+    std::thread other(caller);
+    caller();
+    other.join();
+    CHECK(sum.load() == 45000);
+}
+
+TEST_CASE("the shipped thread pool executor forwards a job's exception and stays usable") {
+    anim::thread_pool pool(2);
+    const anim::thread_pool_executor executor{pool};
+    std::atomic<int> ran{0};
+    bool caught = false;
+    try {
+        executor.run(100, [&](std::size_t i) {
+            ++ran;
+            if (i == 37) throw std::runtime_error("job 37");
+        });
+    } catch (const std::runtime_error& e) {
+        caught = true;
+        CHECK(std::string(e.what()) == "job 37");
+    }
+    CHECK(caught);
+    CHECK(ran.load() >= 1);
+    CHECK(ran.load() <= 100);  // jobs not started when it threw are skipped
+    std::atomic<int> after{0};
+    executor.run(100, [&](std::size_t) { ++after; });
+    CHECK(after.load() == 100);
+}
+
+#if defined(ANIM_HAVE_TBB)
+TEST_CASE("the shipped oneTBB executor matches serial evaluation bit for bit and forwards exceptions") {
+    static_assert(anim::bone_executor<anim::tbb_executor>);
+    {
+        crowd reference, threaded;
+        check_matches_serial(reference, threaded, anim::tbb_executor{}, 8);
+    }
+    {
+        crowd reference, threaded;
+        check_matches_serial(reference, threaded, anim::tbb_executor{8}, 4);  // grain of 8 controllers
+    }
+    std::vector<std::atomic<int>> runs(1000);
+    anim::tbb_executor{}.run(runs.size(), [&](std::size_t i) { ++runs[i]; });
+    int once = 0;
+    for (auto& r : runs) once += r.load() == 1 ? 1 : 0;
+    CHECK(once == 1000);
+    std::atomic<int> none{0};
+    anim::tbb_executor{}.run(0, [&](std::size_t) { ++none; });
+    CHECK(none.load() == 0);
+
+    bool caught = false;
+    try {
+        anim::tbb_executor{}.run(100, [&](std::size_t i) {
+            if (i == 37) throw std::runtime_error("job 37");
+        });
+    } catch (const std::runtime_error& e) {
+        caught = true;
+        CHECK(std::string(e.what()) == "job 37");
+    }
+    CHECK(caught);
+    std::atomic<int> after{0};
+    anim::tbb_executor{}.run(100, [&](std::size_t) { ++after; });
+    CHECK(after.load() == 100);
+}
+#endif

@@ -4,9 +4,8 @@
 // updating.
 
 #include <anim/anim.hpp>
+#include <anim/executors/thread_pool.hpp>
 #include <doctest/doctest.h>
-
-#include "../examples/thread_pool.hpp"
 
 #include <atomic>
 #include <cstring>
@@ -101,8 +100,8 @@ void check_hand_values(const Crowd& c, int frames) {
 
 TEST_CASE("update_controllers on a 2-thread pool leaves every node as serial updates do, bit for bit") {
     constexpr int characters = 48, frames = 10;
-    example::thread_pool pool(1);  // one worker + the calling thread
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(1);  // one worker + the calling thread
+    const anim::thread_pool_executor executor{pool};
 
     crowd<deferred_controller> serial(characters), threaded(characters), combined(characters);
     crowd<immediate_controller> immediate_serial(characters), immediate_threaded(characters);
@@ -151,8 +150,8 @@ TEST_CASE("update_and_evaluate_bones evaluates the bones of deferring controller
 
 TEST_CASE("update_controllers counts failures, reports the first failing position and updates the others") {
     constexpr int characters = 40, frames = 30;
-    example::thread_pool pool(1);
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(1);
+    const anim::thread_pool_executor executor{pool};
     crowd<deferred_controller> c(characters);
 
     // Position 17: a controller whose node was removed from the scene (invalid_state);
@@ -191,8 +190,8 @@ TEST_CASE("update_controllers counts failures, reports the first failing positio
 }
 
 TEST_CASE("update_controllers with a bad dt fails on every controller and changes nothing") {
-    example::thread_pool pool(1);
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(1);
+    const anim::thread_pool_executor executor{pool};
     crowd<deferred_controller> c(12);
     CHECK(anim::update_and_evaluate_bones(c.controllers, dt, executor).ok());
     const auto before = c.pose();
@@ -213,8 +212,8 @@ TEST_CASE("update_controllers with a bad dt fails on every controller and change
 
 TEST_CASE("update_controllers on an empty range does nothing and reports success") {
     std::vector<std::unique_ptr<deferred_controller>> none;
-    example::thread_pool pool(1);
-    const anim::update_report r = anim::update_and_evaluate_bones(none, dt, example::thread_pool_executor{pool});
+    anim::thread_pool pool(1);
+    const anim::update_report r = anim::update_and_evaluate_bones(none, dt, anim::thread_pool_executor{pool});
     CHECK(r.ok());
     CHECK(r.failed() == 0);
     CHECK(r.first_failed() == anim::npos);
@@ -223,8 +222,8 @@ TEST_CASE("update_controllers on an empty range does nothing and reports success
 
 TEST_CASE("an exception from a callback on a pool thread reaches the caller, and the pool stays usable") {
     constexpr int characters = 32;
-    example::thread_pool pool(1);
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(1);
+    const anim::thread_pool_executor executor{pool};
     crowd<deferred_controller> c(characters);
     // Character 29 (in the last chunk, which either thread may take) throws at the trigger.
     int thrown = 0;
@@ -251,8 +250,8 @@ TEST_CASE("an exception from a callback on a pool thread reaches the caller, and
     CHECK(c.controllers[29]->get_animation_parameters(0)->get_time_precise() == doctest::Approx(before + dt));
 }
 
-TEST_CASE("the example pool rethrows on the caller when jobs on both threads throw") {
-    example::thread_pool pool(1);
+TEST_CASE("the thread pool rethrows on the caller when jobs on both threads throw") {
+    anim::thread_pool pool(1);
     std::atomic<int> inside{0};
     std::atomic<int> ran{0};
     const auto job = [&](std::size_t i) {

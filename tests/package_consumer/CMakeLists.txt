@@ -37,5 +37,15 @@ if(NOT TARGET anim::anim)
   message(FATAL_ERROR "anim::anim is not defined")
 endif()
 
+# The optional executors: the std::thread pool needs a thread library; the oneTBB one is used
+# when TBB is found.
+find_package(Threads REQUIRED)
+find_package(TBB CONFIG QUIET)
+
 add_executable(anim_consumer main.cpp)
-target_link_libraries(anim_consumer PRIVATE anim::anim)
+target_link_libraries(anim_consumer PRIVATE anim::anim Threads::Threads)
+if(TARGET TBB::tbb)
+  target_link_libraries(anim_consumer PRIVATE TBB::tbb)
+  target_compile_definitions(anim_consumer PRIVATE ANIM_CONSUMER_HAS_TBB)
+  message(STATUS "anim consumer: with the oneTBB executor")
+endif()

@@ -73,7 +73,8 @@ endif()
 run_step("running the consumer" "${exe}")
 message(STATUS "anim consumer (${MODE}) configured, built and ran")
 
-# The installed pkg-config file must give flags that build the same consumer without CMake.
+# The installed pkg-config file must give flags that build the same consumer without CMake
+# (with the thread pool executor; -pthread is the thread library it needs, as documented).
 if(MODE STREQUAL "package" AND CXX_COMPILER)
   find_program(PKG_CONFIG_EXECUTABLE pkg-config)
   if(PKG_CONFIG_EXECUTABLE)
@@ -99,7 +100,7 @@ if(MODE STREQUAL "package" AND CXX_COMPILER)
     endif()
     set(pc_exe "${WORK_DIR}/anim_consumer_pkgconfig${CMAKE_EXECUTABLE_SUFFIX}")
     run_step("building the consumer with pkg-config flags"
-             "${CXX_COMPILER}" ${pc_flags} "${CONSUMER_SOURCE_DIR}/main.cpp" -o "${pc_exe}")
+             "${CXX_COMPILER}" ${pc_flags} "${CONSUMER_SOURCE_DIR}/main.cpp" -o "${pc_exe}" -pthread)
     run_step("running the pkg-config consumer" "${pc_exe}")
     message(STATUS "anim consumer built with pkg-config flags: ${pc_cflags}")
   else()
