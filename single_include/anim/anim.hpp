@@ -1,6 +1,6 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (61 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (62 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -78,6 +78,94 @@ constexpr name_hash hash_name(std::string_view name) noexcept {
 
 }  // namespace anim
 // ---- end anim/core/hash.hpp ----
+// ---- begin anim/core/integer_blend.hpp ----
+// Interpolating and adding integers of any width exactly where the result is exact: the
+// integer part of every step is integer arithmetic, only the fraction goes through double.
+// A round trip through double would lose the low bits of 64-bit values above 2^53, and a
+// plain sum would wrap (docs/resource.md, "Interpolation").
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <limits>
+#include <type_traits>
+
+namespace anim::detail {
+
+/// |a - b| as the unsigned type of the same width: exact for every pair of values.
+template <std::integral T>
+constexpr std::make_unsigned_t<T> integer_distance(T a, T b) noexcept {
+    using U = std::make_unsigned_t<T>;
+    return a < b ? static_cast<U>(static_cast<U>(b) - static_cast<U>(a))
+                 : static_cast<U>(static_cast<U>(a) - static_cast<U>(b));
+}
+
+/// `from` moved by `steps` upward (`up`) or downward, saturated to T's range.
+template <std::integral T>
+constexpr T integer_move(T from, std::make_unsigned_t<T> steps, bool up) noexcept {
+    using U = std::make_unsigned_t<T>;
+    if (up) {
+        if (steps > integer_distance(std::numeric_limits<T>::max(), from)) return std::numeric_limits<T>::max();
+        return static_cast<T>(static_cast<U>(static_cast<U>(from) + steps));  // modular, in range
+    }
+    if (steps > integer_distance(from, std::numeric_limits<T>::min())) return std::numeric_limits<T>::min();
+    return static_cast<T>(static_cast<U>(static_cast<U>(from) - steps));
+}
+
+template <std::integral T>
+constexpr bool integer_negative(T v) noexcept {
+    if constexpr (std::is_signed_v<T>)
+        return v < 0;
+    else
+        return (void)v, false;
+}
+
+/// `from` moved by `distance` (>= 0, in units of T) upward or downward, rounded half away
+/// from zero and saturated to T's range. Whole steps are counted in the unsigned type, so a
+/// whole `distance` (weight 1) moves exactly.
+template <std::integral T>
+T integer_move_rounded(T from, double distance, bool up) noexcept {
+    using U = std::make_unsigned_t<T>;
+    const double whole = std::floor(distance);
+    const double fraction = distance - whole;  // exact: whole and distance share their exponent
+    // 2^bits of U as a double (exact); U's maximum itself may round up to it.
+    constexpr double limit = static_cast<double>(std::numeric_limits<U>::max() / 2 + 1) * 2.0;
+    if (!(whole < limit)) return up ? std::numeric_limits<T>::max() : std::numeric_limits<T>::min();
+    const T moved = integer_move(from, static_cast<U>(whole), up);
+    // Half away from zero: the value lies at moved +- 0.5; the neighbour in the direction of
+    // travel is farther from zero when `moved` is on that side of zero (or is zero).
+    const bool next = fraction > 0.5 ||
+                      (fraction == 0.5 && (up ? !integer_negative(moved) : moved == T{0} || integer_negative(moved)));
+    return next ? integer_move(moved, U{1}, up) : moved;
+}
+
+/// a + (b - a) * t for t in [0, 1], rounded half away from zero; a at t <= 0 and b at t >= 1
+/// exactly. The result always lies between a and b.
+template <std::integral T>
+T integer_lerp(T a, T b, float t) noexcept {
+    if (!(t > 0.0f)) return a;
+    if (t >= 1.0f) return b;
+    const auto span = integer_distance(a, b);
+    // span * t < span, so the result stays between a and b; it only needs the clamp below
+    // when span does not fit a double exactly and rounds up.
+    const double distance = std::min(static_cast<double>(span) * static_cast<double>(t), static_cast<double>(span));
+    const T r = integer_move_rounded(a, distance, a < b);
+    return a < b ? std::min(r, b) : std::max(r, b);
+}
+
+/// base + (sample - reference) * w, rounded half away from zero and saturated to T's range;
+/// exact whenever w is 1 (or 0).
+template <std::integral T>
+T integer_add_difference(T base, T sample, T reference, float w) noexcept {
+    if (w == 0.0f || std::isnan(w) || sample == reference) return base;
+    const auto difference = integer_distance(sample, reference);
+    const bool up = (sample > reference) == (w > 0.0f);
+    if (w == 1.0f || w == -1.0f) return integer_move(base, difference, up);
+    return integer_move_rounded(base, static_cast<double>(difference) * static_cast<double>(std::fabs(w)), up);
+}
+
+}  // namespace anim::detail
+// ---- end anim/core/integer_blend.hpp ----
 // ---- begin anim/core/math.hpp ----
 // Math types (GLM) plus the few helpers every part of the library shares.
 
@@ -862,14 +950,9 @@ struct value_traits<T> {
     static bool finite(T v) { return std::isfinite(v); }
 };
 
-namespace detail {
-template <class I>
-I round_to(double v) {
-    return static_cast<I>(std::llround(v));
-}
-}  // namespace detail
-
-/// Integers interpolate linearly and round half away from zero; cubic falls back to step.
+/// Integers interpolate linearly and round half away from zero; additive blending saturates
+/// to the type's range; cubic falls back to step. Exact wherever the result is (whole steps
+/// never go through double, see core/integer_blend.hpp).
 template <class T>
 requires(std::integral<T> && !std::same_as<T, bool>) struct value_traits<T> {
     static constexpr bool interpolable = true;
@@ -877,15 +960,10 @@ requires(std::integral<T> && !std::same_as<T, bool>) struct value_traits<T> {
     static constexpr bool additive = true;
     static constexpr const char* name = sizeof(T) == 8 ? "int64" : "int";
 
-    static T lerp(T a, T b, float t) {
-        return detail::round_to<T>(static_cast<double>(a) +
-                                   (static_cast<double>(b) - static_cast<double>(a)) * static_cast<double>(t));
-    }
+    static T lerp(T a, T b, float t) { return detail::integer_lerp(a, b, t); }
     static T hermite(T p0, T, T, T, float) { return p0; }
     static T add_difference(T base, T sample, T reference, float w) {
-        return detail::round_to<T>(static_cast<double>(base) +
-                                   (static_cast<double>(sample) - static_cast<double>(reference)) *
-                                       static_cast<double>(w));
+        return detail::integer_add_difference(base, sample, reference, w);
     }
     static bool finite(T) { return true; }
 };
@@ -3091,15 +3169,19 @@ public:
     basic_animation_parameters& set_time(float t) noexcept { return set_time_precise(static_cast<double>(t)); }
     /// Same, keeping double precision (what the scheduling policy and snapshots use).
     basic_animation_parameters& set_time_precise(double t) noexcept {
-        time_ = std::isfinite(t) ? std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_)) : t;
+        const bool clamp = std::isfinite(t) && time_min_ <= time_max_;  // else validate() rejects
+        time_ = clamp ? std::clamp(t, static_cast<double>(time_min_), static_cast<double>(time_max_)) : t;
         return *this;
     }
-    /// Sets the range (given in either order) and clamps the time into it.
+    /// Sets the range and clamps the time into it. A range the animation cannot play (not
+    /// within [0, length], min > max, not finite) is kept as given and the time is left
+    /// alone, so that the call that later receives the parameters rejects them, naming itself
+    /// (docs/parameters.md, "Validation"); builders cannot fail.
     basic_animation_parameters& set_time_range(float min, float max) noexcept {
-        if (min > max) std::swap(min, max);
         time_min_ = min;
         time_max_ = max;
-        return set_time_precise(time_);
+        if (min <= max) return set_time_precise(time_);  // false for NaN too: clamp needs order
+        return *this;
     }
 
     // --- chainable builders (docs/parameters.md, "Builders") ----------------------------------------------------
@@ -3142,6 +3224,13 @@ public:
                                 {target_weight_delay, "target weight delay"},
                                 {auto_fade_out_time, "auto fade-out time"}})
             if (auto s = finite(v, field); !s) return s;
+        if (time_min_ > time_max_)
+            return {errc::invalid_argument, who + "time range [" + std::to_string(time_min_) + ", " +
+                                                std::to_string(time_max_) + "] has its minimum above its maximum"};
+        if (time_min_ < 0.0f || time_max_ > animation_->length())
+            return {errc::out_of_range, who + "time range [" + std::to_string(time_min_) + ", " +
+                                            std::to_string(time_max_) + "] lies outside the animation's [0, " +
+                                            std::to_string(animation_->length()) + "]"};
         if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
         if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
         return {};
@@ -7204,7 +7293,7 @@ status basic_animation_controller<Adapter, Policies>::update_animation(std::size
         return fail({errc::invalid_argument, "update_animation: instance index of instance " + std::to_string(index) +
                                                  " is " + std::to_string(inst.params.instance_index) +
                                                  " and cannot change to " + std::to_string(p.instance_index)});
-    if (auto s = p.validate(); !s) return fail(std::move(s));
+    if (auto s = p.validate(); !s) return fail(detail::prefixed("update_animation", s));
     const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
     if (p.layer != inst.params.layer) order_dirty_ = true;
     inst.params = p;
