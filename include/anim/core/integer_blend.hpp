@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Interpolating and adding integers of any width exactly where the result is exact: the
 // integer part of every step is integer arithmetic, only the fraction goes through double.

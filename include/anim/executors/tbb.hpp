@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The executor over oneTBB (docs/executors.md). Optional: it includes TBB's headers, so
 // neither the umbrella header nor the single header includes it; a program that includes it

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A plain std::thread pool and the executor adapter that runs anim's multi-controller calls
 // (evaluate_bones, update_controllers, update_and_evaluate_bones) on it (docs/executors.md).
