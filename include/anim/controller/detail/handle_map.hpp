@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A map keyed by an adapter's handle type, for bind-time indices (docs/controller.md,
 // "Binding"): hashed when std::hash knows the handle (pointers, integers), otherwise a

@@ -1,17 +1,20 @@
+// SPDX-License-Identifier: MIT
 #pragma once
-// A plain std::thread pool and the anim executor adapter for it. Engines have their own job
-// systems; this shows the whole contract an adapter has to meet: run(count, job) calls
-// job(i) once for each i and returns when all are done.
+// A plain std::thread pool and the executor adapter that runs anim's multi-controller calls
+// (evaluate_bones, update_controllers, update_and_evaluate_bones) on it (docs/executors.md).
+// Optional: the umbrella header does not include it. It needs only the standard library
+// (and a thread library to link, e.g. CMake's Threads::Threads), and none of anim's own
+// headers, so it also works next to the single header.
 //
 // No allocation per call: the pool keeps a pointer to the caller's job and a plain function
 // that knows its type (the job lives on the caller's stack and outlives the call, because
 // run() waits for every worker). A std::function would allocate once per frame as soon as
 // the job's captures exceed its small-buffer size.
 //
-// A job that throws (built with exceptions): the jobs not started yet are skipped, run() waits
-// for the running ones and then rethrows the first exception on the calling thread, and the
-// pool stays usable. Without this a throw on the calling thread would leave the workers
-// running a job that no longer exists, and one on a worker would end the program.
+// A job that throws (built with exceptions): the jobs not started yet are skipped, the call
+// waits for the running ones and then rethrows the first exception on the calling thread,
+// and the pool stays usable. Without this a throw on the calling thread would leave the
+// workers running a job that no longer exists, and one on a worker would end the program.
 
 #include <algorithm>
 #include <atomic>
@@ -24,32 +27,45 @@
 #include <utility>
 #include <vector>
 
-namespace example {
+namespace anim {
 
 class thread_pool {
 public:
+    /// Starts `workers` threads; the thread that calls parallel_for works too, so a pool of
+    /// one worker runs jobs on two threads and a pool of none runs them on the caller alone.
     explicit thread_pool(unsigned workers = std::max(1u, std::thread::hardware_concurrency())) {
-        for (unsigned i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
-    }
-    ~thread_pool() {
-        {
-            std::lock_guard lock(mutex_);
-            stopping_ = true;
+        threads_.reserve(workers);
+#if defined(__cpp_exceptions)
+        try {
+            for (unsigned i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
+        } catch (...) {
+            stop();  // the threads already started must be joined before they are destroyed
+            throw;
         }
-        wake_.notify_all();
-        for (auto& t : threads_) t.join();
+#else
+        for (unsigned i = 0; i < workers; ++i) threads_.emplace_back([this] { work(); });
+#endif
     }
+    ~thread_pool() { stop(); }
     thread_pool(const thread_pool&) = delete;
     thread_pool& operator=(const thread_pool&) = delete;
 
     std::size_t size() const noexcept { return threads_.size(); }
 
-    /// Runs job(i) for i in [0, count) on the workers and the calling thread; blocks until done.
+    /// Runs job(i) for i in [0, count) on the workers and the calling thread; blocks until
+    /// done. Calls from several threads take turns. A job that calls parallel_for of the pool
+    /// that runs it gets the inner loop run in place, on its own thread (the workers are
+    /// busy with the outer call, waiting for them would never end).
     template <class Job>
     void parallel_for(std::size_t count, const Job& job) {
         if (count == 0) return;
+        if (running_here() == this) {
+            for (std::size_t i = 0; i < count; ++i) job(i);
+            return;
+        }
         const erased_job erased{std::addressof(job),
                                 [](const void* j, std::size_t i) { (*static_cast<const Job*>(j))(i); }};
+        const std::lock_guard turn(call_mutex_);
         {
             std::lock_guard lock(mutex_);
             job_ = &erased;
@@ -81,12 +97,29 @@ private:
     /// Runs the indices it claims; returns how many it claimed, run or skipped after a throw,
     /// so that the pending count still reaches zero.
     std::size_t drain(const erased_job& job, std::size_t count) noexcept {
+        const thread_pool* const outer = std::exchange(running_here(), this);
         std::size_t finished = 0;
         for (std::size_t i; (i = next_.fetch_add(1)) < count;) {
             if (!failed_.load(std::memory_order_relaxed)) run_one(job, i);
             ++finished;
         }
+        running_here() = outer;
         return finished;
+    }
+
+    /// The pool whose job this thread is running, if any.
+    static const thread_pool*& running_here() noexcept {
+        thread_local const thread_pool* pool = nullptr;
+        return pool;
+    }
+
+    void stop() noexcept {
+        {
+            std::lock_guard lock(mutex_);
+            stopping_ = true;
+        }
+        wake_.notify_all();
+        for (auto& t : threads_) t.join();
     }
 
     void run_one(const erased_job& job, std::size_t i) noexcept {
@@ -126,6 +159,7 @@ private:
     }
 
     std::vector<std::thread> threads_;
+    std::mutex call_mutex_;  ///< held for the whole of one parallel_for
     std::mutex mutex_;
     std::condition_variable wake_, done_;
     const erased_job* job_ = nullptr;
@@ -139,7 +173,9 @@ private:
     bool stopping_ = false;
 };
 
-/// anim executor adapter: anim::evaluate_bones(controllers, thread_pool_executor{pool}).
+/// The executor over a pool: anim::evaluate_bones(controllers, anim::thread_pool_executor{pool}).
+/// It splits [0, count) into contiguous chunks, so each job index runs exactly once, and
+/// forwards the first exception of a job to the caller.
 struct thread_pool_executor {
     thread_pool& pool;
 
@@ -158,4 +194,4 @@ struct thread_pool_executor {
     }
 };
 
-}  // namespace example
+}  // namespace anim
