@@ -44,7 +44,6 @@ anim::scene_node& make_actor(anim::scene& scene, const char* name) {
 
 float bone_x(const anim::scene_node& actor) { return actor.child(0).position().x; }
 
-
 TEST_CASE("rename: an @/Name track on one actor stops no controller's deferred bones") {
     anim::scene scene;
     auto& actor1 = make_actor(scene, "Actor1");
