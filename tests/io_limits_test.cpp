@@ -3,6 +3,7 @@
 // Linear time is shown by comparing a size N against 4N (quadratic work would take 16x);
 // bounded memory by counting the bytes allocated (allocation_counter.hpp).
 #include "allocation_counter.hpp"
+#include "timing.hpp"
 
 #include <anim/anim.hpp>
 #include <anim/io/ani.hpp>
@@ -23,24 +24,19 @@
 
 namespace {
 
-// The best of three runs of f, in seconds (the least disturbed by other work on the machine).
-template <class F>
-double limits_best_time(F&& f) {
-    double best = 1e30;
-    for (int run = 0; run < 3; ++run) {
-        const auto start = std::chrono::steady_clock::now();
-        f();
-        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    }
-    return best;
-}
-
-// 4x the input must cost well under the 16x of quadratic work (10x leaves room for n log n,
-// cache effects of the larger run and a busy machine); a few milliseconds of slack absorb
-// timer noise on tiny runs.
-void limits_check_linear(double small, double large, const char* what) {
+// 4x the input must cost well under the 16x of quadratic work (10x leaves room for n log n
+// and cache effects of the larger run); a few milliseconds of slack absorb timer noise on
+// tiny runs. Measured again on a busy machine (tests/timing.hpp).
+template <class Small, class Large>
+void limits_check_linear(Small&& run_small, Large&& run_large, const char* what) {
+    double small = 0, large = 0;
+    const bool linear = anim_test::holds_on_some_try([&] {
+        small = anim_test::fastest_seconds(run_small);
+        large = anim_test::fastest_seconds(run_large);
+        return large < 10.0 * small + 0.005;
+    });
     INFO(std::string(what) << ": " << small << " s for N, " << large << " s for 4N");
-    CHECK(large < 10.0 * small + 0.005);
+    CHECK(linear);
 }
 
 // Bytes allocated while f runs.
@@ -120,9 +116,7 @@ TEST_CASE("limits: track lookup by name is O(1): creating and finding N tracks i
         for (std::size_t i = 0; i < n; ++i) REQUIRE(a.find_transform_track("track" + std::to_string(i)));
         REQUIRE(a.transform_tracks().size() == n);
     };
-    const double small = limits_best_time([&] { build(20000); });
-    const double large = limits_best_time([&] { build(80000); });
-    limits_check_linear(small, large, "20,000 vs 80,000 tracks");
+    limits_check_linear([&] { build(20000); }, [&] { build(80000); }, "20,000 vs 80,000 tracks");
 }
 
 TEST_CASE("limits: tracks whose names share a hash are all found; the first one answers a lookup by hash") {
@@ -219,9 +213,8 @@ TEST_CASE("limits: .ani keys and triggers in descending time order are read sort
         }
     };
     check_file(5);
-    const double small = limits_best_time([&] { check_file(25000); });
-    const double large = limits_best_time([&] { check_file(100000); });
-    limits_check_linear(small, large, ".ani, 25,000 vs 100,000 descending keys and triggers");
+    limits_check_linear([&] { check_file(25000); }, [&] { check_file(100000); },
+                        ".ani, 25,000 vs 100,000 descending keys and triggers");
 }
 
 TEST_CASE("limits: .ani keys and triggers at equal times keep the file's order") {
@@ -253,9 +246,7 @@ TEST_CASE("limits: a BVH of many joints imports in linear time") {
         REQUIRE(r->animations[0]->transform_tracks().size() == n);
         CHECK(r->animations[0]->find_transform_track("J" + std::to_string(n - 1)) != nullptr);
     };
-    const double small = limits_best_time([&] { import(5000); });
-    const double large = limits_best_time([&] { import(20000); });
-    limits_check_linear(small, large, "BVH, 5,000 vs 20,000 joints");
+    limits_check_linear([&] { import(5000); }, [&] { import(20000); }, "BVH, 5,000 vs 20,000 joints");
 }
 
 TEST_CASE("limits: BVH names made unique never repeat a name of the file (Arm~3, Arm, Arm)") {

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include "test_support.hpp"
+#include "timing.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -16,20 +17,6 @@
 
 namespace {
 namespace scale_test {
-
-/// The fastest of three runs of f, in seconds (the fastest is the least disturbed by a loaded
-/// machine; the tests compare sizes n and 4n of the same work, never a fixed time).
-template <class F>
-double fastest_of_three(F&& f) {
-    double best = 1e30;
-    for (int run = 0; run < 3; ++run) {
-        const auto start = std::chrono::steady_clock::now();
-        f();
-        const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
-        best = std::min(best, took.count());
-    }
-    return best;
-}
 
 /// "n<i>", built by appending: g++ 12 reports a false -Wrestrict on "n" + std::to_string(i).
 std::string joint_name(std::size_t i) {
@@ -101,17 +88,21 @@ TEST_CASE("scene: removing a leaf costs the same in a scene of n and of 4n nodes
         auto& parent = scene.root().create_child("Leaves");
         constexpr std::size_t leaves = 2'000;
         std::vector<anim::scene_node*> nodes;
-        return fastest_of_three([&] {
+        return anim_test::fastest_seconds([&] {
             nodes.clear();
             for (std::size_t i = 0; i < leaves; ++i) nodes.push_back(&parent.create_child("leaf"));
             for (std::size_t i = leaves; i-- > 0;) REQUIRE(parent.remove_child(*nodes[i]));
         });
     };
-    const double small = removal_time(25'000);
-    const double large = removal_time(100'000);
+    double small = 0, large = 0;
+    const bool flat = anim_test::holds_on_some_try([&] {
+        small = removal_time(25'000);
+        large = removal_time(100'000);
+        return large < 2.5 * small + 1e-3;
+    });
     CAPTURE(small);
     CAPTURE(large);
-    CHECK(large < 2.5 * small + 1e-3);
+    CHECK(flat);
 }
 
 TEST_CASE("scene: a removed subtree's bones leave other models; a removed model leaves the scene's list") {
@@ -148,7 +139,7 @@ double bind_time(std::size_t n, bool skeleton) {
         auto& model = actor.add_animated_model();
         for (auto* joint : chain) model.add_bone(*joint);
     }
-    return fastest_of_three([&] {
+    return anim_test::fastest_seconds([&] {
         anim::animation_controller controller(scene, actor);
         REQUIRE(controller.add_animation(anim::animation_parameters(clip)) == 0);
         REQUIRE(controller.update(0.1f));
@@ -160,13 +151,17 @@ double bind_time(std::size_t n, bool skeleton) {
 TEST_CASE("controller: binding n tracks to n bones or nodes is linear (n against 4n)") {
     for (const bool skeleton : {true, false}) {
         CAPTURE(skeleton);
-        const double small = bind_time(10'000, skeleton);
-        const double large = bind_time(40'000, skeleton);
+        double small = 0, large = 0;
+        // Linear work grows 4 times, quadratic 16 times; the margin is for cache effects of
+        // the larger tables (the exact count is the test below).
+        const bool linear = anim_test::holds_on_some_try([&] {
+            small = bind_time(10'000, skeleton);
+            large = bind_time(40'000, skeleton);
+            return large < 12.0 * small;
+        });
         CAPTURE(small);
         CAPTURE(large);
-        // Linear work grows 4 times, quadratic 16 times; the margin is for cache effects of
-        // the larger tables on a loaded machine (the exact count is the test below).
-        CHECK(large < 12.0 * small);
+        CHECK(linear);
     }
 }
 

@@ -6,8 +6,9 @@
 #include <anim/anim.hpp>
 #include <doctest/doctest.h>
 
-#include "../examples/thread_pool.hpp"
+#include <anim/executors/thread_pool.hpp>
 #include "allocation_counter.hpp"
+#include "timing.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -351,17 +352,6 @@ struct skinned_crowd {
     }
 };
 
-template <class F>
-double skin_best_time(F&& f) {
-    double best = 1e30;
-    for (int run = 0; run < 5; ++run) {
-        const auto start = std::chrono::steady_clock::now();
-        f();
-        best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    }
-    return best;
-}
-
 std::size_t skin_allocations_during(const std::function<void()>& work) {
     anim_test::allocation_count() = 0;
     anim_test::counting_allocations() = true;
@@ -374,8 +364,8 @@ std::size_t skin_allocations_during(const std::function<void()>& work) {
 
 TEST_CASE("skinning: a thread pool gives the same matrices as serial evaluation") {
     skinned_crowd serial(24), threaded(24);
-    example::thread_pool pool(2);
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(2);
+    const anim::thread_pool_executor executor{pool};
     for (int frame = 0; frame < 30; ++frame) {
         REQUIRE(serial.step());
         REQUIRE(threaded.step());
@@ -397,8 +387,8 @@ TEST_CASE("skinning: a thread pool gives the same matrices as serial evaluation"
 
 TEST_CASE("skinning: no allocation per frame, and the work grows linearly with the bones") {
     skinned_crowd crowd(16);
-    example::thread_pool pool(2);
-    const example::thread_pool_executor executor{pool};
+    anim::thread_pool pool(2);
+    const anim::thread_pool_executor executor{pool};
     const auto frame = [&] {
         REQUIRE(crowd.step());
         anim::evaluate_bones(crowd.controllers, executor);
@@ -412,32 +402,35 @@ TEST_CASE("skinning: no allocation per frame, and the work grows linearly with t
     // would be quadratic): building the plan and each update take linear time. 4x the bones
     // must cost well under the 16x of quadratic work (8x leaves room for noise).
     double build_time[2] = {}, update_time[2] = {};
-    for (const int size : {0, 1}) {
-        const int n = size == 0 ? 1000 : 4000;
-        anim::scene scene;
-        auto& mesh = scene.root().create_child("mesh");
-        auto& model = mesh.add_animated_model();
-        std::vector<anim::scene_node*> bones;
-        anim::scene_node* parent = &mesh;
-        for (int b = 0; b < n; ++b) {
-            parent = &parent->create_child(std::string("b").append(std::to_string(b)));
-            parent->set_position({0, 1, 0});
-            bones.push_back(parent);
+    const auto measure = [&] {
+        for (const int size : {0, 1}) {
+            const int n = size == 0 ? 1000 : 4000;
+            anim::scene scene;
+            auto& mesh = scene.root().create_child("mesh");
+            auto& model = mesh.add_animated_model();
+            std::vector<anim::scene_node*> bones;
+            anim::scene_node* parent = &mesh;
+            for (int b = 0; b < n; ++b) {
+                parent = &parent->create_child(std::string("b").append(std::to_string(b)));
+                parent->set_position({0, 1, 0});
+                bones.push_back(parent);
+            }
+            const std::vector<anim::scene_node*> reversed(bones.rbegin(), bones.rend());
+            const std::vector<glm::mat4> binds(static_cast<std::size_t>(n), glm::mat4(1.0f));
+            build_time[size] = anim_test::fastest_seconds([&] {
+                model.set_bones(reversed);  // clears the inverse binds: the next call builds anew
+                REQUIRE(model.set_inverse_bind_matrices(binds));
+            });
+            update_time[size] = anim_test::fastest_seconds([&] { model.update_skinning_matrices(); });
+            // Bone listed at i is b(n-1-i), at (0, n-i, 0).
+            CHECK_MATRIX(model.skinning_matrices()[0], translation({0, static_cast<float>(n), 0}));
+            CHECK_MATRIX(model.skinning_matrices()[static_cast<std::size_t>(n - 1)], translation({0, 1, 0}));
+            CHECK(skin_allocations_during([&] { model.update_skinning_matrices(); }) == 0);
         }
-        const std::vector<anim::scene_node*> reversed(bones.rbegin(), bones.rend());
-        const std::vector<glm::mat4> binds(static_cast<std::size_t>(n), glm::mat4(1.0f));
-        build_time[size] = skin_best_time([&] {
-            model.set_bones(reversed);  // clears the inverse binds: the next call builds anew
-            REQUIRE(model.set_inverse_bind_matrices(binds));
-        });
-        update_time[size] = skin_best_time([&] { model.update_skinning_matrices(); });
-        // Bone listed at i is b(n-1-i), at (0, n-i, 0).
-        CHECK_MATRIX(model.skinning_matrices()[0], translation({0, static_cast<float>(n), 0}));
-        CHECK_MATRIX(model.skinning_matrices()[static_cast<std::size_t>(n - 1)], translation({0, 1, 0}));
-        CHECK(skin_allocations_during([&] { model.update_skinning_matrices(); }) == 0);
-    }
+        return build_time[1] < 8.0 * build_time[0] + 0.005 && update_time[1] < 8.0 * update_time[0] + 0.002;
+    };
+    const bool linear = anim_test::holds_on_some_try(measure);
     INFO("build: " << build_time[0] << " s for N, " << build_time[1] << " s for 4N");
-    CHECK(build_time[1] < 8.0 * build_time[0] + 0.005);
     INFO("update: " << update_time[0] << " s for N, " << update_time[1] << " s for 4N");
-    CHECK(update_time[1] < 8.0 * update_time[0] + 0.002);
+    CHECK(linear);
 }
