@@ -505,10 +505,19 @@ private:
     void snapshot_round_trip(byte_reader& in) {
         const auto format = in.flag() ? anim::snapshot_format::text : anim::snapshot_format::binary;
         const auto saved = anim::save_snapshot(*controller_, format);
-        if (!saved) {
+        const auto state = controller_->get_all_animation_parameters();
+        // A shortened playing animation leaves its instances with a range that no longer
+        // validates: the writer refuses those (see replicate below).
+        const bool valid = std::all_of(state.begin(), state.end(), [](const auto& p) { return p.validate().ok(); });
+        if (!saved && valid) {
             broken_ = "save_snapshot refused the controller's own state: " + saved.error().message();
             return;
         }
+        if (saved && !valid) {
+            broken_ = "save_snapshot wrote parameters that do not validate";
+            return;
+        }
+        if (!saved) return;
         const auto resolver = [this](const std::string& name) { return resolve(name); };
         const anim::status loaded = anim::load_snapshot(*receiver_, *saved, resolver);
         if (!loaded) {
@@ -556,8 +565,16 @@ private:
         const auto state = controller_->get_all_animation_parameters();
         const bool exact = in.flag();
         const float elapsed = exact ? 0.0f : in.real(), fade = exact ? 0.0f : in.real();
+        // The script may shorten a playing animation: its instances keep their old time range,
+        // which no longer validates (docs/parameters.md, "Validation"), and the receiver must
+        // refuse such a list without changing.
+        const bool valid = std::all_of(state.begin(), state.end(), [](const auto& p) { return p.validate().ok(); });
+        const auto before = receiver_->get_all_animation_parameters();
         const anim::status s = receiver_->replace_animations(state, elapsed, fade);
-        if (exact && !s) broken_ = "the receiver refused the sender's own state: " + s.message();
+        if (!valid && s) broken_ = "the receiver took a list with invalid parameters";
+        if (!valid && !same_state(before, receiver_->get_all_animation_parameters()))
+            broken_ = "a refused list changed the receiver";
+        if (valid && exact && !s) broken_ = "the receiver refused the sender's own state: " + s.message();
         if (exact && s && !same_state(state, receiver_->get_all_animation_parameters()))
             broken_ = "an exact replication differs from the sender";
         if (in.flag()) (void)receiver_->update(in.real());

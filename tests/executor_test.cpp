@@ -52,17 +52,17 @@ struct crowd {
     crowd() {
         REQUIRE(wave->set_length(1.0f));
         for (int b = 0; b < 8; ++b) {
-            auto& track = wave->add_transform_track("bone" + std::to_string(b));
+            auto& track = wave->add_transform_track(std::string("bone").append(std::to_string(b)));
             for (int k = 0; k < 5; ++k)
                 REQUIRE(track.add_key({0.25f * static_cast<float>(k), glm::vec3(static_cast<float>(b + k)),
                                        glm::angleAxis(0.1f * static_cast<float>(k + b), glm::vec3(0, 1, 0))}));
         }
         for (int c = 0; c < 40; ++c) {
-            auto& actor = scene.root().create_child("c" + std::to_string(c));
+            auto& actor = scene.root().create_child(std::string("c").append(std::to_string(c)));
             auto& model = actor.add_animated_model();
             anim::scene_node* parent = &actor;
             for (int b = 0; b < 8; ++b) {
-                parent = &parent->create_child("bone" + std::to_string(b));
+                parent = &parent->create_child(std::string("bone").append(std::to_string(b)));
                 model.add_bone(*parent);
                 bones.push_back(parent);
             }

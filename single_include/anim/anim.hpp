@@ -5959,7 +5959,8 @@ public:
     void clear() noexcept { map_.clear(); }
 
 private:
-    std::conditional_t<hashable_handle<Handle>, std::unordered_map<Handle, Value>, std::vector<std::pair<Handle, Value>>>
+    std::conditional_t<hashable_handle<Handle>, std::unordered_map<Handle, Value>,
+                       std::vector<std::pair<Handle, Value>>>
         map_;
 };
 
