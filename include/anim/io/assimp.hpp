@@ -58,12 +58,40 @@ status read_assimp_keys(const Key* keys, unsigned count, double tps, imported_ch
     return {};
 }
 
+/// assimp names an unnamed glTF node by its place in the file, "nodes[<i>]"; the number
+/// when `name` is such a name of a glTF source, else npos (docs/io.md, "Root and names").
+inline std::size_t assimp_gltf_node_number(std::string_view path, std::string_view name) noexcept {
+    const auto ends_with = [&](std::string_view ext) {
+        if (path.size() < ext.size()) return false;
+        for (std::size_t i = 0; i < ext.size(); ++i) {
+            char c = path[path.size() - ext.size() + i];
+            if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+            if (c != ext[i]) return false;
+        }
+        return true;
+    };
+    if (!ends_with(".gltf") && !ends_with(".glb")) return npos;
+    constexpr std::string_view prefix = "nodes[";
+    if (name.size() < prefix.size() + 2 || name.substr(0, prefix.size()) != prefix || name.back() != ']') return npos;
+    const std::string_view digits = name.substr(prefix.size(), name.size() - prefix.size() - 1);
+    if (digits.size() > 9) return npos;
+    std::size_t n = 0;
+    for (const char c : digits) {
+        if (c < '0' || c > '9') return npos;
+        n = n * 10 + static_cast<std::size_t>(c - '0');
+    }
+    return n;
+}
+
 }  // namespace detail
 
-/// Converts a scene assimp has already read (for callers with their own Assimp::Importer
-/// settings). `path` names the source in errors. On error nothing is created.
-inline result<import_result> import_assimp_scene(const aiScene& scene_in, const std::string& path, scene_node& parent,
-                                                 const import_options& options = {}) {
+/// Reads a scene assimp has already read (for callers with their own Assimp::Importer
+/// settings), no anim scene involved (docs/io.md, "Scene-free reads"). `path` names the
+/// source in errors and warnings.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_assimp_scene(const aiScene& scene_in, const std::string& path,
+                                                        const import_options& options = {}) {
+    basic_read_result<ValueTypes> out;
     const aiScene* ai = &scene_in;
     if (!ai->mRootNode) return status{errc::parse_error, path + ": the file has no node tree"};
 
@@ -85,7 +113,10 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
             return status{errc::parse_error, path + ": node '" + std::string(node->mName.C_Str()) +
                                                  "' is nested deeper than " + std::to_string(detail::max_node_depth) +
                                                  " levels"};
-        const std::size_t i = plan.add(node->mName.C_Str(), detail::decompose(node->mTransformation), parent_index);
+        // An unnamed glTF node ("nodes[<i>]" from assimp) is named as anim's glTF reader names it.
+        const std::size_t number = detail::assimp_gltf_node_number(path, node->mName.C_Str());
+        const std::size_t i = plan.add(number != npos ? std::string() : std::string(node->mName.C_Str()),
+                                       detail::decompose(node->mTransformation), parent_index, number);
         ai_nodes.push_back(node);
         for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], i, level + 1});
     }
@@ -93,11 +124,7 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
     std::unordered_map<std::string, std::size_t> by_original_name;
     // A repeated name refers to its first node (depth-first order), as binding does.
     for (std::size_t i = 0; i < ai_nodes.size(); ++i) by_original_name.emplace(ai_nodes[i]->mName.C_Str(), i);
-    const std::vector<std::string> original_names = [&] {
-        std::vector<std::string> names(plan.nodes.size());
-        for (std::size_t i = 0; i < names.size(); ++i) names[i] = plan.nodes[i].name;
-        return names;
-    }();
+    const std::vector<std::string> original_names = plan.names();
     plan.make_names_unique();
     const auto node_named = [&](const std::string& name) -> std::size_t {
         auto it = by_original_name.find(name);
@@ -118,10 +145,13 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
             planned.has_model = true;
             for (unsigned b = 0; b < mesh->mNumBones; ++b) {
                 const std::size_t bone = node_named(mesh->mBones[b]->mName.C_Str());
-                if (bone == npos)
-                    return status{errc::parse_error, path + ": mesh '" + mesh->mName.C_Str() + "' has bone '" +
-                                                         mesh->mBones[b]->mName.C_Str() +
-                                                         "' with no node of that name"};
+                if (bone == npos) {
+                    // Skipped, not fatal: assimp itself keeps such a mesh (X/anim_test.x).
+                    out.warnings.push_back(path + ": mesh '" + mesh->mName.C_Str() + "' has bone '" +
+                                           mesh->mBones[b]->mName.C_Str() +
+                                           "' with no node of that name; the bone is left out");
+                    continue;
+                }
                 if (std::find(planned.bones.begin(), planned.bones.end(), bone) != planned.bones.end()) continue;
                 // The offset matrix maps the mesh's space to the bone's in the bind pose: the
                 // inverse bind matrix (docs/io.md, "Skinning"). A bone shared by two meshes of
@@ -144,7 +174,6 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
     }
 
     // --- animations ---
-    std::vector<std::shared_ptr<animation>> animations;
     if (options.import_animations) {
         for (unsigned a = 0; a < ai->mNumAnimations; ++a) {
             const aiAnimation& src = *ai->mAnimations[a];
@@ -220,29 +249,51 @@ inline result<import_result> import_assimp_scene(const aiScene& scene_in, const 
                 for (auto& tr : tracks) anim_in.floats.push_back(std::move(tr));
             }
             anim_in.length = std::max(static_cast<float>(src.mDuration / tps), last);
-            auto built = detail::build_animation(anim_in, path);
+            auto built = detail::build_animation<ValueTypes>(anim_in, path, out.warnings);
             if (!built) return built.error();
-            animations.push_back(std::move(*built));
+            out.animations.push_back(std::move(*built));
         }
     }
-
-    import_result out;
-    out.animations = std::move(animations);
-    if (options.import_hierarchy) out.root = plan.commit(parent, out.models);
+    out.skeleton = plan.to_skeleton(original_names);
     return out;
 }
 
-/// Imports `path` with assimp. On error nothing is created and the message starts with the
+/// read_assimp_scene, then the node tree created under `parent`. On error nothing is created.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_assimp_scene(const aiScene& scene_in, const std::string& path,
+                                                            basic_scene_node<ValueTypes>& parent,
+                                                            const import_options& options = {}) {
+    return detail::import_into(read_assimp_scene<ValueTypes>(scene_in, path, options), parent, options);
+}
+
+/// Reads `path` with assimp, no anim scene involved. The message of an error starts with the
 /// path.
-inline result<import_result> import_assimp(const std::string& path, scene& /*scene*/, scene_node& parent,
-                                           const import_options& options = {}) {
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_assimp(const std::string& path, const import_options& options = {}) {
     Assimp::Importer importer;
     // Without this FBX files get "$AssimpFbx$" helper nodes between a bone and its parent,
     // and the tracks would target those helpers instead of the bones.
     importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
     const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure);
     if (!ai) return status{errc::parse_error, path + ": assimp: " + importer.GetErrorString()};
-    return import_assimp_scene(*ai, path, parent, options);
+    return read_assimp_scene<ValueTypes>(*ai, path, options);
+}
+
+/// Imports `path` with assimp under `parent`, a node of `scene`. On error nothing is created
+/// and the message starts with the path.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_assimp(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                      basic_scene_node<ValueTypes>& parent,
+                                                      const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
+    return detail::import_into(read_assimp<ValueTypes>(path, options), parent, options);
+}
+
+/// import_assimp under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_assimp(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                      const import_options& options = {}) {
+    return import_assimp(path, scene, scene.root(), options);
 }
 
 }  // namespace anim::io

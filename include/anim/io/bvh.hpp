@@ -395,34 +395,71 @@ inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
 
 }  // namespace detail
 
-/// Imports BVH text held in memory; `source` (usually the path) starts every error message.
-/// The animation is called "Motion"; tracks carry the joint names (docs/io.md). On error
-/// nothing is created.
-inline result<import_result> import_bvh_text(std::string_view text, const std::string& source, scene& /*scene*/,
-                                             scene_node& parent, const import_options& options = {}) {
+/// Reads BVH text held in memory, no scene involved: the animation "Motion" (tracks carry
+/// the joints' unique names) and the joint tree (docs/io.md, "Scene-free reads"). `source`
+/// (usually the path) starts every error message.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh_text(std::string_view text, const std::string& source,
+                                                    const import_options& options = {}) {
     detail::bvh_cursor in(text, source);
     detail::bvh_file file;
     if (auto s = detail::parse_bvh_hierarchy(in, file); !s) return s;
+    const std::vector<std::string> file_names = file.plan.names();
     // Joint names are unique for binding; tracks are named after the unique names.
     file.plan.make_names_unique();
     if (auto s = detail::parse_bvh_motion(in, file, options.import_animations); !s) return s;
 
-    import_result out;
+    basic_read_result<ValueTypes> out;
     if (options.import_animations) {
-        auto built = detail::build_animation(file.motion, source);
+        auto built = detail::build_animation<ValueTypes>(file.motion, source, out.warnings);
         if (!built) return built.error();
         out.animations.push_back(std::move(*built));
     }
-    if (options.import_hierarchy) out.root = file.plan.commit(parent, out.models);
+    out.skeleton = file.plan.to_skeleton(file_names);
     return out;
 }
 
-/// Reads the whole file at `path`, then import_bvh_text.
-inline result<import_result> import_bvh(const std::string& path, scene& scene, scene_node& parent,
-                                        const import_options& options = {}) {
+/// Reads the whole file at `path`, then read_bvh_text.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh(const std::string& path, const import_options& options = {}) {
     const auto text = detail::read_file_bytes(path);
     if (!text) return text.error();
-    return import_bvh_text(*text, path, scene, parent, options);
+    return read_bvh_text<ValueTypes>(*text, path, options);
+}
+
+/// read_bvh_text, then the joint tree created under `parent`, which must be a node of
+/// `scene`. On error nothing is created.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        basic_scene_node<ValueTypes>& parent,
+                                                        const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, source); !s) return s;
+    return detail::import_into(read_bvh_text<ValueTypes>(text, source, options), parent, options);
+}
+
+/// import_bvh_text under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        const import_options& options = {}) {
+    return import_bvh_text(text, source, scene, scene.root(), options);
+}
+
+/// Reads the whole file at `path`, then import_bvh_text.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   basic_scene_node<ValueTypes>& parent,
+                                                   const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
+    return detail::import_into(read_bvh<ValueTypes>(path, options), parent, options);
+}
+
+/// import_bvh under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   const import_options& options = {}) {
+    return import_bvh(path, scene, scene.root(), options);
 }
 
 }  // namespace anim::io

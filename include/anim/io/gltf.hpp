@@ -245,16 +245,12 @@ inline status gltf_inverse_binds(const tinygltf::Model& m, int skin_index, const
     return {};
 }
 
-inline std::string file_name(std::string_view path) {
-    const std::size_t slash = path.find_last_of("/\\");
-    return std::string(slash == std::string_view::npos ? path : path.substr(slash + 1));
-}
-
 /// Everything after tinygltf has parsed the file: checked and planned, then committed.
 /// `file_bytes`: the size of the file image tinygltf parsed (with its buffers, what the file
 /// can back: see read_gltf_floats).
-inline result<import_result> import_gltf_model(const tinygltf::Model& m, const std::string& source, scene_node& parent,
-                                               const import_options& options, std::size_t file_bytes) {
+template <class ValueTypes>
+result<basic_read_result<ValueTypes>> read_gltf_model(const tinygltf::Model& m, const std::string& source,
+                                                      const import_options& options, std::size_t file_bytes) {
     auto fail = [&](std::string why) { return status{errc::parse_error, source + ": " + std::move(why)}; };
     const std::size_t node_count = m.nodes.size();
     std::size_t input_bytes = file_bytes;
@@ -265,18 +261,11 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
 
     // Scene roots: the default scene, else the first, else every node without a parent.
     std::vector<int> roots;
-    // The file's root node: named after the scene, or after the file (extension included,
-    // so that it does not take the name of the node the file is about).
-    std::string root_name = file_name(source);
     const int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
     if (scene_index >= 0) {
         if (static_cast<std::size_t>(scene_index) >= m.scenes.size())
             return fail("the default scene #" + std::to_string(scene_index) + " does not exist");
         roots = m.scenes[static_cast<std::size_t>(scene_index)].nodes;
-        const std::string& scene_name = m.scenes[static_cast<std::size_t>(scene_index)].name;
-        const bool taken =
-            std::any_of(m.nodes.begin(), m.nodes.end(), [&](const tinygltf::Node& n) { return n.name == scene_name; });
-        if (!scene_name.empty() && !taken) root_name = scene_name;
     }
     std::vector<int> parent_of(node_count, -1);
     for (std::size_t i = 0; i < node_count; ++i)
@@ -291,9 +280,14 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
         for (std::size_t i = 0; i < node_count; ++i)
             if (parent_of[i] < 0) roots.push_back(static_cast<int>(i));
 
-    // Plan: a root node for the file, then the scene's nodes depth-first.
+    // Plan: the scene's nodes depth-first; one root (docs/io.md, "Root and names"): the
+    // scene's only root node, else an added node "ROOT" over the several roots.
     scene_plan plan;
-    plan.add(root_name, transform{}, npos);
+    const std::size_t top = roots.size() > 1 ? 0 : npos;
+    if (roots.size() > 1) {
+        plan.add("ROOT", transform{}, npos);
+        plan.nodes.back().file_index = npos;
+    }
     std::vector<std::size_t> plan_of(node_count, npos);
     struct pending {
         int node;
@@ -301,7 +295,7 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
         std::size_t level;  // 1 for a root of the scene
     };
     std::vector<pending> stack;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, 0, 1});
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, top, 1});
     while (!stack.empty()) {
         const auto [gi, parent_plan, level] = stack.back();
         stack.pop_back();
@@ -316,9 +310,10 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
         transform local;
         if (auto st = gltf_local_transform(n, source + ": " + node_label(g), local); !st) return st;
         // Unnamed: "node<g>", made unique with the other names (scene_plan::make_names_unique).
-        plan_of[g] = plan.add(n.name, local, parent_plan, g);
+        plan_of[g] = plan.add(n.name, local, parent_plan, g, g);
         for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.push_back({*c, plan_of[g], level + 1});
     }
+    const std::vector<std::string> file_names = plan.names();
     plan.make_names_unique();
     auto track_name = [&](std::size_t g) {
         return plan_of[g] != npos ? plan.nodes[plan_of[g]].name
@@ -360,7 +355,7 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
         }
     }
 
-    std::vector<std::shared_ptr<animation>> animations;
+    basic_read_result<ValueTypes> result_out;
     if (options.import_animations) {
         // Track of each node in the current animation; made once and reset per animation
         // where it was set, so many animations over many nodes stay linear in the file.
@@ -372,7 +367,6 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
             out.name = src.name.empty() ? "animation" + std::to_string(ai) : src.name;
             for (const std::size_t g : tracked) track_of[g] = npos;
             tracked.clear();
-            float last = 0.0f;
             for (std::size_t ci = 0; ci < src.channels.size(); ++ci) {
                 const tinygltf::AnimationChannel& ch = src.channels[ci];
                 const std::string where = "animation '" + out.name + "' channel #" + std::to_string(ci);
@@ -397,12 +391,11 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                 if (auto st = read_gltf_floats(m, s.input, 1, times, source + ": " + where + " input", input_bytes);
                     !st)
                     return st;
-                for (std::size_t k = 0; k < times.size(); ++k) {
-                    if (!is_finite(times[k]) || times[k] < 0.0f)
-                        return fail(where + " input key #" + std::to_string(k) + " has time " +
-                                    std::to_string(times[k]) + " (must be finite and >= 0)");
-                    last = std::max(last, times[k]);
-                }
+                // Negative times are shifted by the rule of every reader (build_animation).
+                for (std::size_t k = 0; k < times.size(); ++k)
+                    if (!is_finite(times[k]))
+                        return status{errc::non_finite, source + ": " + where + " input key #" +
+                                                            std::to_string(k) + " has a non-finite time"};
                 const std::string& path = ch.target_path;
                 if (path == "weights") {
                     const std::size_t morphs = gltf_morph_count(m, m.nodes[g]);
@@ -480,16 +473,13 @@ inline result<import_result> import_gltf_model(const tinygltf::Model& m, const s
                     st = fill(track.scale, vec3);
                 if (!st) return st;
             }
-            out.length = last;
-            auto built = build_animation(out, source);
+            out.length = 0.0f;  // the last key (build_animation)
+            auto built = build_animation<ValueTypes>(out, source, result_out.warnings);
             if (!built) return built.error();
-            animations.push_back(std::move(*built));
+            result_out.animations.push_back(std::move(*built));
         }
     }
-
-    import_result result_out;
-    result_out.animations = std::move(animations);
-    if (options.import_hierarchy) result_out.root = plan.commit(parent, result_out.models);
+    result_out.skeleton = plan.to_skeleton(file_names);
     return result_out;
 }
 
@@ -521,11 +511,13 @@ inline status check_glb_container(std::span<const std::byte> bytes, const std::s
 
 }  // namespace detail
 
-/// Imports a glTF 2.0 file image held in memory; `source_name` prefixes errors, `base_dir`
-/// resolves external buffer URIs (.gltf). Binary (GLB) when it starts with "glTF".
-inline result<import_result> import_gltf_memory(std::span<const std::byte> bytes, const std::string& source_name,
-                                                const std::string& base_dir, scene& /*scene*/, scene_node& parent,
-                                                const import_options& options = {}) {
+/// Reads a glTF 2.0 file image held in memory, no scene involved (docs/io.md, "Scene-free
+/// reads"); `source_name` prefixes errors, `base_dir` resolves external buffer URIs (.gltf).
+/// Binary (GLB) when it starts with "glTF".
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_gltf_memory(std::span<const std::byte> bytes,
+                                                       const std::string& source_name, const std::string& base_dir,
+                                                       const import_options& options = {}) {
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&detail::skip_gltf_image, nullptr);
     tinygltf::Model model;
@@ -546,17 +538,54 @@ inline result<import_result> import_gltf_memory(std::span<const std::byte> bytes
         return status{errc::parse_error,
                       source_name + ": tinygltf: " + (err.empty() ? std::string("cannot parse the file") : err)};
     }
-    return detail::import_gltf_model(model, source_name, parent, options, bytes.size());
+    return detail::read_gltf_model<ValueTypes>(model, source_name, options, bytes.size());
 }
 
-/// Imports a .gltf (with its buffers) or .glb file.
-inline result<import_result> import_gltf(const std::string& path, scene& scene, scene_node& parent,
-                                         const import_options& options = {}) {
+/// Reads a .gltf (with its buffers) or .glb file, no scene involved.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_gltf(const std::string& path, const import_options& options = {}) {
     const auto bytes = detail::read_file_bytes(path);
     if (!bytes) return bytes.error();
     const std::size_t slash = path.find_last_of("/\\");
     const std::string base_dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-    return import_gltf_memory(std::as_bytes(std::span<const char>(*bytes)), path, base_dir, scene, parent, options);
+    return read_gltf_memory<ValueTypes>(std::as_bytes(std::span<const char>(*bytes)), path, base_dir, options);
+}
+
+/// read_gltf_memory, then the node tree created under `parent`, which must be a node of
+/// `scene`. On error nothing is created.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_gltf_memory(std::span<const std::byte> bytes,
+                                                           const std::string& source_name, const std::string& base_dir,
+                                                           basic_scene<ValueTypes>& scene,
+                                                           basic_scene_node<ValueTypes>& parent,
+                                                           const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, source_name); !s) return s;
+    return detail::import_into(read_gltf_memory<ValueTypes>(bytes, source_name, base_dir, options), parent, options);
+}
+
+/// import_gltf_memory under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_gltf_memory(std::span<const std::byte> bytes,
+                                                           const std::string& source_name, const std::string& base_dir,
+                                                           basic_scene<ValueTypes>& scene,
+                                                           const import_options& options = {}) {
+    return import_gltf_memory(bytes, source_name, base_dir, scene, scene.root(), options);
+}
+
+/// Imports a .gltf (with its buffers) or .glb file under `parent`, a node of `scene`.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_gltf(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                    basic_scene_node<ValueTypes>& parent,
+                                                    const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
+    return detail::import_into(read_gltf<ValueTypes>(path, options), parent, options);
+}
+
+/// import_gltf under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_gltf(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                    const import_options& options = {}) {
+    return import_gltf(path, scene, scene.root(), options);
 }
 
 }  // namespace anim::io

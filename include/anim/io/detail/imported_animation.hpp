@@ -6,6 +6,7 @@
 
 #include <anim/resource/animation.hpp>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,9 +73,40 @@ inline status fill_transform_track(transform_track& track, const imported_transf
     return {};
 }
 
-/// Builds the finished animation; `source` (the file) prefixes any error.
-inline result<std::shared_ptr<animation>> build_animation(const imported_animation& in, std::string_view source) {
-    auto out = std::make_shared<animation>(in.name);
+/// The key-time rule of every reader (docs/io.md, "Key times"): when the earliest key of
+/// the animation lies before 0, every key time is shifted by the same amount so that the
+/// clip starts at 0, and a warning says so. (Key order does not matter: the tracks'
+/// bulk paths sort.) The length is at least the last key.
+inline void normalise_key_times(imported_animation& a, std::string_view source, std::vector<std::string>& warnings) {
+    float earliest = 0.0f;
+    float latest = 0.0f;
+    const auto scan = [&](const std::vector<float>& times) {
+        for (const float t : times) earliest = std::min(earliest, t), latest = std::max(latest, t);
+    };
+    for (const auto& t : a.transforms) scan(t.position.times), scan(t.rotation.times), scan(t.scale.times);
+    for (const auto& t : a.floats) scan(t.keys.times);
+    if (earliest < 0.0f) {
+        const auto shift = [&](std::vector<float>& times) {
+            for (float& t : times) t -= earliest;
+        };
+        for (auto& t : a.transforms) shift(t.position.times), shift(t.rotation.times), shift(t.scale.times);
+        for (auto& t : a.floats) shift(t.keys.times);
+        latest -= earliest;
+        a.length -= earliest;
+        warnings.push_back(std::string(source) + ": animation '" + a.name + "': the earliest key lies at " +
+                           std::to_string(earliest) + " s; every key is shifted by " + std::to_string(-earliest) +
+                           " s so that the clip starts at 0");
+    }
+    a.length = std::max(a.length, latest);
+}
+
+/// Builds the finished animation; `source` (the file) prefixes any error. Applies the
+/// key-time rule first (normalise_key_times).
+template <class ValueTypes>
+result<std::shared_ptr<basic_animation<ValueTypes>>> build_animation(imported_animation& in, std::string_view source,
+                                                                      std::vector<std::string>& warnings) {
+    normalise_key_times(in, source, warnings);
+    auto out = std::make_shared<basic_animation<ValueTypes>>(in.name);
     const std::string where = std::string(source) + ": animation '" + in.name + "'";
     if (auto s = out->set_length(in.length); !s) return status{s.code(), where + ": " + s.message()};
     for (const auto& t : in.transforms) {
@@ -85,12 +117,17 @@ inline result<std::shared_ptr<animation>> build_animation(const imported_animati
         auto& track = out->add_transform_track(t.name, mask);
         if (auto s = fill_transform_track(track, t); !s) return status{s.code(), where + ": " + s.message()};
     }
-    for (const auto& t : in.floats) {
-        auto track = out->add_variant_track<float>(t.name, t.keys.mode);
-        if (!track) return status{track.error().code(), where + ": " + track.error().message()};
-        // The bulk path: sorted once, O(n log n) in any key order.
-        if (auto s = track->set_keys(t.keys.times, t.keys.values, t.keys.in_tangents, t.keys.out_tangents); !s)
-            return status{s.code(), where + ": " + s.message()};
+    if constexpr (ValueTypes::template contains<float>) {
+        for (const auto& t : in.floats) {
+            auto track = out->template add_variant_track<float>(t.name, t.keys.mode);
+            if (!track) return status{track.error().code(), where + ": " + track.error().message()};
+            // The bulk path: sorted once, O(n log n) in any key order.
+            if (auto s = track->set_keys(t.keys.times, t.keys.values, t.keys.in_tangents, t.keys.out_tangents); !s)
+                return status{s.code(), where + ": " + s.message()};
+        }
+    } else if (!in.floats.empty()) {
+        warnings.push_back(where + ": " + std::to_string(in.floats.size()) +
+                           " morph weight tracks left out: the value-type list has no float");
     }
     return out;
 }

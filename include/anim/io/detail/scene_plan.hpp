@@ -3,7 +3,8 @@
 // Importer-side form of a node tree: read completely and checked first, then created in the
 // embedded scene in one pass that cannot fail (no half-built scene after a broken file).
 
-#include <anim/io/import.hpp>
+#include <anim/io/skeleton.hpp>
+#include <anim/core/math.hpp>
 
 #include <cassert>
 #include <string>
@@ -28,13 +29,18 @@ struct planned_node {
     std::size_t number = npos;  // what an unnamed node is numbered by (its index in the file), else npos
     // Empty, or one per bone, checked finite (docs/io.md, "Skinning").
     std::vector<glm::mat4> inverse_binds;
+    std::size_t file_index = npos;  // the node's index in the file (docs/io.md); npos for an added root
 };
 
 struct scene_plan {
     std::vector<planned_node> nodes;  // parents before children, children in file order
 
-    std::size_t add(std::string name, const transform& local, std::size_t parent, std::size_t number = npos) {
-        nodes.push_back({std::move(name), local, parent, {}, {}, false, number, {}});
+    /// `number`: what an unnamed node is numbered by; `file_index`: npos means the plan index.
+    std::size_t add(std::string name, const transform& local, std::size_t parent, std::size_t number = npos,
+                    std::size_t file_index = npos) {
+        const std::size_t index = nodes.size();
+        nodes.push_back({std::move(name), local, parent, {}, {}, false, number, {},
+                         file_index == npos ? index : file_index});
         return nodes.size() - 1;
     }
 
@@ -78,28 +84,31 @@ struct scene_plan {
         return path;
     }
 
-    /// Creates the nodes under `parent`; returns the root node. Cannot fail.
-    scene_node* commit(scene_node& parent, std::vector<animated_model*>& models) const {
-        std::vector<scene_node*> created(nodes.size(), nullptr);
+    /// The public description (docs/io.md, "Scene-free reads"); the plan is left empty.
+    /// `file_name`: the names as the file gave them, captured before make_names_unique.
+    file_skeleton to_skeleton(const std::vector<std::string>& file_names) {
+        file_skeleton out;
+        out.nodes.reserve(nodes.size());
         for (std::size_t i = 0; i < nodes.size(); ++i) {
-            scene_node& under = nodes[i].parent == npos ? parent : *created[nodes[i].parent];
-            created[i] = &under.create_child(nodes[i].name);
-            created[i]->set_local_transform(nodes[i].local);
+            auto& n = nodes[i];
+            out.nodes.push_back({std::move(n.name), i < file_names.size() ? file_names[i] : std::string(), n.parent,
+                                 n.local, n.file_index});
         }
         for (std::size_t i = 0; i < nodes.size(); ++i) {
-            if (!nodes[i].has_model) continue;
-            animated_model& m = created[i]->add_animated_model();
-            std::vector<scene_node*> bones;
-            for (std::size_t b : nodes[i].bones) bones.push_back(created[b]);
-            m.set_bones(std::move(bones));
-            // Checked when planned (count and finiteness), so this cannot fail.
-            [[maybe_unused]] const status skin = m.set_inverse_bind_matrices(nodes[i].inverse_binds);
-            assert(skin.ok());
-            m.set_morph_count(nodes[i].morph_weights.size());
-            m.morph_weights() = nodes[i].morph_weights;
-            models.push_back(&m);
+            auto& n = nodes[i];
+            if (!n.has_model) continue;
+            out.models.push_back({i, std::move(n.bones), std::move(n.morph_weights), std::move(n.inverse_binds)});
         }
-        return created.empty() ? nullptr : created[0];
+        nodes.clear();
+        return out;
+    }
+
+    /// The names as they stand (before make_names_unique: as the file gives them).
+    std::vector<std::string> names() const {
+        std::vector<std::string> out;
+        out.reserve(nodes.size());
+        for (const auto& n : nodes) out.push_back(n.name);
+        return out;
     }
 };
 
