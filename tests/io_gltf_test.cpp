@@ -147,11 +147,12 @@ anim::result<anim::io::import_result> import_text(const std::string& json, anim:
 }
 
 void check_synthetic(const anim::io::import_result& r) {
+    // The scene's only root node is the file's root (no node added for the scene).
     REQUIRE(r.root);
-    CHECK(r.root->name() == "Synthetic");
-    REQUIRE(r.root->child_count() == 1);
-    const anim::scene_node& body = r.root->child(0);
-    CHECK(body.name() == "Body");
+    CHECK(r.root->name() == "Body");
+    REQUIRE(r.root->parent());
+    CHECK(r.root->parent()->child_count() == 1);
+    const anim::scene_node& body = *r.root;
     CHECK(body.position() == glm::vec3(0, 1, 0));
     REQUIRE(body.child_count() == 1);
     CHECK(body.child(0).name() == "Arm");
@@ -189,8 +190,8 @@ void check_synthetic(const anim::io::import_result& r) {
     CHECK(at_one.scale.x == doctest::Approx(expected_x));
     CHECK(at_one.scale.y == doctest::Approx(expected_y));
 
-    const auto* w0 = a.find_variant_track("Body/@AnimatedModel/Morphs/0");
-    const auto* w1 = a.find_variant_track("Body/@AnimatedModel/Morphs/1");
+    const auto* w0 = a.find_variant_track("@AnimatedModel/Morphs/0");
+    const auto* w1 = a.find_variant_track("@AnimatedModel/Morphs/1");
     REQUIRE(w0);
     REQUIRE(w1);
     CHECK(w0->mode() == anim::interpolation::step);
@@ -272,8 +273,8 @@ TEST_CASE("glTF: AnimatedMorphCube - morph weights keyed as in the file reach th
     const std::vector<float> weights = raw_floats(raw, sampler.output);  // per key: target 0, target 1
     REQUIRE(weights.size() == 2 * times.size());
     CHECK(a.length() == times.back());
-    const auto* w0 = a.find_variant_track("AnimatedMorphCube/@AnimatedModel/Morphs/0");
-    const auto* w1 = a.find_variant_track("AnimatedMorphCube/@AnimatedModel/Morphs/1");
+    const auto* w0 = a.find_variant_track("@AnimatedModel/Morphs/0");
+    const auto* w1 = a.find_variant_track("@AnimatedModel/Morphs/1");
     REQUIRE(w0);
     REQUIRE(w1);
     REQUIRE(w0->size() == times.size());
@@ -290,7 +291,9 @@ TEST_CASE("glTF: AnimatedMorphCube - morph weights keyed as in the file reach th
     }
     CHECK(bad == 0);
 
-    const anim::scene_node* cube = r->root->find_child("AnimatedMorphCube");
+    // The file's only node is its root.
+    const anim::scene_node* cube = r->root;
+    CHECK(cube->name() == "AnimatedMorphCube");
     REQUIRE(cube);
     const anim::animated_model* model = cube->animated_model_component();
     REQUIRE(model);
@@ -310,10 +313,8 @@ TEST_CASE("glTF: simple_skin - unnamed nodes, the skin's joints become the model
     anim::scene scene;
     auto r = anim::io::import_gltf(path, scene, scene.root());
     REQUIRE_MESSAGE(r.ok(), r.error().message());
-    // file root -> node0 (mesh + skin) -> node1 (translation 0 1 0) -> node2
-    CHECK(r->root->name() == "simple_skin.gltf");
-    REQUIRE(r->root->child_count() == 1);
-    const anim::scene_node& n0 = r->root->child(0);
+    // node0 (mesh + skin, the scene's only root) -> node1 (translation 0 1 0) -> node2
+    const anim::scene_node& n0 = *r->root;
     CHECK(n0.name() == "node0");
     REQUIRE(n0.child_count() == 1);
     const anim::scene_node& n1 = n0.child(0);

@@ -394,7 +394,7 @@ TEST_CASE("limits: glTF node transforms and morph weights are checked like keys,
                           ok_scene);
     // Z is not in the scene's node list: only R is imported.
     REQUIRE_MESSAGE(ok.ok(), ok.error().message());
-    const anim::scene_node& rnode = ok->root->child(0);
+    const anim::scene_node& rnode = *ok->root;  // the scene's only root node
     CHECK(rnode.rotation() == glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
     CHECK(rnode.position() == glm::vec3(1.0f, 2.0f, 3.0f));
     anim::scene z_scene;
@@ -402,19 +402,20 @@ TEST_CASE("limits: glTF node transforms and morph weights are checked like keys,
                          R"({"name":"Z","matrix":[0,0,0,0, 0,0,0,0, 0,0,0,0, 4,5,6,1]}]})",
                          z_scene);
     REQUIRE_MESSAGE(z.ok(), z.error().message());
-    CHECK(z->root->child(0).rotation() == glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
-    CHECK(z->root->child(0).position() == glm::vec3(4.0f, 5.0f, 6.0f));
-    CHECK(z->root->child(0).scale() == glm::vec3(0.0f));
+    CHECK(z->root->rotation() == glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+    CHECK(z->root->position() == glm::vec3(4.0f, 5.0f, 6.0f));
+    CHECK(z->root->scale() == glm::vec3(0.0f));
 }
 
 TEST_CASE("limits: glTF names made unique never repeat a name of the file") {
-    // Plan: the file's root 0, then A~3 (1), A (2), A (3), node1 (4), unnamed node #4 (5).
+    // Plan: the root "ROOT" added over the scene's five roots 0, then A~3 (1), A (2), A (3), node1 (4), unnamed node #4 (5).
     anim::scene scene;
     auto r = limits_gltf(R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1,2,3,4]}],"nodes":[)"
                          R"({"name":"A~3"},{"name":"A"},{"name":"A"},{"name":"node4"},{}]})",
                          scene);
     REQUIRE_MESSAGE(r.ok(), r.error().message());
     const anim::scene_node& root = *r->root;
+    CHECK(root.name() == "ROOT");
     REQUIRE(root.child_count() == 5);
     CHECK(root.child(0).name() == "A~3");
     CHECK(root.child(1).name() == "A");

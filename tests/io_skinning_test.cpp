@@ -86,7 +86,8 @@ std::vector<glm::mat4> simple_skin_expected(const tinygltf::Model& m, float t) {
         glm::vec3 p(0.0f), s(1.0f);
         glm::quat r(1.0f, 0.0f, 0.0f, 0.0f);
         if (n.translation.size() == 3) p = {n.translation[0], n.translation[1], n.translation[2]};
-        if (n.rotation.size() == 4) r = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
+        if (n.rotation.size() == 4)
+            r = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
         if (n.scale.size() == 3) s = {n.scale[0], n.scale[1], n.scale[2]};
         local[i] = trs(p, r, s);
         for (int c : n.children) parent[static_cast<std::size_t>(c)] = static_cast<int>(i);
@@ -153,7 +154,8 @@ TEST_CASE("glTF simple_skin: skinning matrices at time t match the file's joints
     for (std::size_t j = 0; j < model.bone_count(); ++j)
         for (int c = 0; c < 4; ++c)
             for (int row = 0; row < 4; ++row)
-                CHECK(model.inverse_bind_matrices()[j][c][row] == binds[16 * j + static_cast<std::size_t>(4 * c + row)]);
+                CHECK(model.inverse_bind_matrices()[j][c][row] ==
+                      binds[16 * j + static_cast<std::size_t>(4 * c + row)]);
 
     // 1e-5 of the largest element: the file's floats through a few products and one slerp.
     const float tolerance = 1e-5f;
@@ -167,7 +169,8 @@ TEST_CASE("glTF simple_skin: skinning matrices at time t match the file's joints
             REQUIRE(ctrl.update(0.0f));
             const auto expected = simple_skin_expected(raw, t);
             REQUIRE(model.skinning_matrices().size() == expected.size());
-            for (std::size_t j = 0; j < expected.size(); ++j) CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
+            for (std::size_t j = 0; j < expected.size(); ++j)
+                CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
         }
     }
     SUBCASE("controller on result.root: the joints are plain nodes, the matrices updated by hand") {
@@ -176,7 +179,8 @@ TEST_CASE("glTF simple_skin: skinning matrices at time t match the file's joints
         REQUIRE(ctrl.update(0.0f));
         model.update_skinning_matrices();
         const auto expected = simple_skin_expected(raw, 1.3f);
-        for (std::size_t j = 0; j < expected.size(); ++j) CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
+        for (std::size_t j = 0; j < expected.size(); ++j)
+            CHECK(skin_near(model.skinning_matrices()[j], expected[j], tolerance));
     }
 }
 #endif
@@ -388,8 +392,7 @@ TEST_CASE("FBX skin through assimp: skinning matrices match assimp's node transf
         std::vector<std::pair<std::string, glm::mat4>> worlds;
         raw_worlds(*raw, *raw->mAnimations[0], t, raw->mRootNode, glm::mat4(1.0f), worlds);
         const auto world_of = [&](const std::string& name) {
-            const auto it =
-                std::find_if(worlds.begin(), worlds.end(), [&](const auto& w) { return w.first == name; });
+            const auto it = std::find_if(worlds.begin(), worlds.end(), [&](const auto& w) { return w.first == name; });
             REQUIRE(it != worlds.end());
             return it->second;
         };

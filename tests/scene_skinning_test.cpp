@@ -40,12 +40,12 @@ bool near_matrix(const glm::mat4& a, const glm::mat4& b, float tolerance = skin_
     return true;
 }
 
-#define CHECK_MATRIX(actual, expected)                                                                                 \
-    do {                                                                                                               \
-        const glm::mat4 skin_actual_ = (actual), skin_expected_ = (expected);                                          \
-        INFO("actual:   " << skin_actual_[0] << skin_actual_[1] << skin_actual_[2] << skin_actual_[3]);                \
-        INFO("expected: " << skin_expected_[0] << skin_expected_[1] << skin_expected_[2] << skin_expected_[3]);        \
-        CHECK(near_matrix(skin_actual_, skin_expected_));                                                              \
+#define CHECK_MATRIX(actual, expected)                                                                          \
+    do {                                                                                                        \
+        const glm::mat4 skin_actual_ = (actual), skin_expected_ = (expected);                                   \
+        INFO("actual:   " << skin_actual_[0] << skin_actual_[1] << skin_actual_[2] << skin_actual_[3]);         \
+        INFO("expected: " << skin_expected_[0] << skin_expected_[1] << skin_expected_[2] << skin_expected_[3]); \
+        CHECK(near_matrix(skin_actual_, skin_expected_));                                                       \
     } while (false)
 
 anim::transform make_transform(glm::vec3 p, glm::quat r = anim::identity_rotation(), glm::vec3 s = glm::vec3(1.0f)) {
@@ -330,11 +330,12 @@ struct skinned_crowd {
             head.set_position({0, 1, 0});
             auto& model = mesh.add_animated_model();
             model.set_bones({&head, &hip_node, &spine});
-            REQUIRE(model.set_inverse_bind_matrices({translation({0, -3, 0}), glm::mat4(1.0f), translation({0, -2, 0})}));
+            REQUIRE(
+                model.set_inverse_bind_matrices({translation({0, -3, 0}), glm::mat4(1.0f), translation({0, -2, 0})}));
             models.push_back(&model);
             auto& ctrl = *controllers.emplace_back(std::make_unique<skin_deferred_controller>(scene, mesh));
-            REQUIRE(ctrl.play_new(anim::animation_parameters(clip).set_looped().set_time(0.03f * static_cast<float>(c))) ==
-                    0);
+            REQUIRE(ctrl.play_new(
+                        anim::animation_parameters(clip).set_looped().set_time(0.03f * static_cast<float>(c))) == 0);
         }
     }
     bool step() {
@@ -344,7 +345,8 @@ struct skinned_crowd {
     }
     std::vector<glm::mat4> matrices() const {
         std::vector<glm::mat4> out;
-        for (const auto* m : models) out.insert(out.end(), m->skinning_matrices().begin(), m->skinning_matrices().end());
+        for (const auto* m : models)
+            out.insert(out.end(), m->skinning_matrices().begin(), m->skinning_matrices().end());
         return out;
     }
 };

@@ -237,9 +237,8 @@ inline status gltf_inverse_binds(const tinygltf::Model& m, int skin_index, const
             for (int r = 0; r < 4; ++r) {
                 const float v = raw[16 * j + static_cast<std::size_t>(c * 4 + r)];  // column-major
                 if (!is_finite(v))
-                    return {errc::non_finite, where + ": inverse bind matrix #" + std::to_string(j) +
-                                                  " (joint node #" + std::to_string(skin.joints[j]) +
-                                                  ") is not finite"};
+                    return {errc::non_finite, where + ": inverse bind matrix #" + std::to_string(j) + " (joint node #" +
+                                                  std::to_string(skin.joints[j]) + ") is not finite"};
                 out[j][c][r] = v;
             }
     return {};
@@ -394,8 +393,8 @@ result<basic_read_result<ValueTypes>> read_gltf_model(const tinygltf::Model& m, 
                 // Negative times are shifted by the rule of every reader (build_animation).
                 for (std::size_t k = 0; k < times.size(); ++k)
                     if (!is_finite(times[k]))
-                        return status{errc::non_finite, source + ": " + where + " input key #" +
-                                                            std::to_string(k) + " has a non-finite time"};
+                        return status{errc::non_finite, source + ": " + where + " input key #" + std::to_string(k) +
+                                                            " has a non-finite time"};
                 const std::string& path = ch.target_path;
                 if (path == "weights") {
                     const std::size_t morphs = gltf_morph_count(m, m.nodes[g]);
@@ -515,8 +514,8 @@ inline status check_glb_container(std::span<const std::byte> bytes, const std::s
 /// reads"); `source_name` prefixes errors, `base_dir` resolves external buffer URIs (.gltf).
 /// Binary (GLB) when it starts with "glTF".
 template <class ValueTypes = default_value_types>
-result<basic_read_result<ValueTypes>> read_gltf_memory(std::span<const std::byte> bytes,
-                                                       const std::string& source_name, const std::string& base_dir,
+result<basic_read_result<ValueTypes>> read_gltf_memory(std::span<const std::byte> bytes, const std::string& source_name,
+                                                       const std::string& base_dir,
                                                        const import_options& options = {}) {
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&detail::skip_gltf_image, nullptr);

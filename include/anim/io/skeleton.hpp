@@ -30,9 +30,9 @@ struct skeleton_node {
 
 /// A node that carries a mesh with bones or morph targets.
 struct skeleton_model {
-    std::size_t node = npos;              // index in file_skeleton::nodes
-    std::vector<std::size_t> bones;       // indices in file_skeleton::nodes, in the skin's order
-    std::vector<float> morph_weights;     // initial weights; size = morph count
+    std::size_t node = npos;               // index in file_skeleton::nodes
+    std::vector<std::size_t> bones;        // indices in file_skeleton::nodes, in the skin's order
+    std::vector<float> morph_weights;      // initial weights; size = morph count
     std::vector<glm::mat4> inverse_binds;  // empty, or one per bone (docs/io.md, "Skinning")
 };
 

@@ -104,7 +104,7 @@ inline void normalise_key_times(imported_animation& a, std::string_view source, 
 /// key-time rule first (normalise_key_times).
 template <class ValueTypes>
 result<std::shared_ptr<basic_animation<ValueTypes>>> build_animation(imported_animation& in, std::string_view source,
-                                                                      std::vector<std::string>& warnings) {
+                                                                     std::vector<std::string>& warnings) {
     normalise_key_times(in, source, warnings);
     auto out = std::make_shared<basic_animation<ValueTypes>>(in.name);
     const std::string where = std::string(source) + ": animation '" + in.name + "'";

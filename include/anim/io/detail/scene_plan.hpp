@@ -39,8 +39,8 @@ struct scene_plan {
     std::size_t add(std::string name, const transform& local, std::size_t parent, std::size_t number = npos,
                     std::size_t file_index = npos) {
         const std::size_t index = nodes.size();
-        nodes.push_back({std::move(name), local, parent, {}, {}, false, number, {},
-                         file_index == npos ? index : file_index});
+        nodes.push_back(
+            {std::move(name), local, parent, {}, {}, false, number, {}, file_index == npos ? index : file_index});
         return nodes.size() - 1;
     }
 
