@@ -57,6 +57,10 @@ std::pair<std::size_t, float> bracket(const std::vector<float>& times, float t) 
 
 namespace {
 
+glm::vec3 skin_vec3(const std::vector<double>& v) {
+    return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
 std::vector<float> skin_raw_floats(const tinygltf::Model& m, int accessor) {
     const auto& acc = m.accessors[static_cast<std::size_t>(accessor)];
     const auto& view = m.bufferViews[static_cast<std::size_t>(acc.bufferView)];
@@ -85,10 +89,11 @@ std::vector<glm::mat4> simple_skin_expected(const tinygltf::Model& m, float t) {
         const auto& n = m.nodes[i];
         glm::vec3 p(0.0f), s(1.0f);
         glm::quat r(1.0f, 0.0f, 0.0f, 0.0f);
-        if (n.translation.size() == 3) p = {n.translation[0], n.translation[1], n.translation[2]};
+        if (n.translation.size() == 3) p = skin_vec3(n.translation);
         if (n.rotation.size() == 4)
-            r = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
-        if (n.scale.size() == 3) s = {n.scale[0], n.scale[1], n.scale[2]};
+            r = glm::quat(static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]),
+                          static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2]));
+        if (n.scale.size() == 3) s = skin_vec3(n.scale);
         local[i] = trs(p, r, s);
         for (int c : n.children) parent[static_cast<std::size_t>(c)] = static_cast<int>(i);
     }
@@ -105,7 +110,7 @@ std::vector<glm::mat4> simple_skin_expected(const tinygltf::Model& m, float t) {
     const glm::quat r = f == 0.0f ? key(k) : io_test::slerp_by_hand(key(k), key(k + 1), f);
     const auto& target = m.nodes[static_cast<std::size_t>(channel.target_node)];
     glm::vec3 p(0.0f);
-    if (target.translation.size() == 3) p = {target.translation[0], target.translation[1], target.translation[2]};
+    if (target.translation.size() == 3) p = skin_vec3(target.translation);
     local[static_cast<std::size_t>(channel.target_node)] = trs(p, glm::normalize(r), glm::vec3(1.0f));
 
     const auto world = [&](int i) {
@@ -209,12 +214,17 @@ std::string skinned_gltf(const std::vector<glm::mat4>& matrices, bool with_acces
     std::string json = R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],)"
                        R"("nodes":[{"name":"M","skin":0,"children":[1]},{"name":"J","translation":[0,2,0]}],)";
     if (!with_accessor) return json + R"("skins":[{"name":"S","joints":[1]}]})";
-    json += R"("skins":[{"name":"S","joints":[1],"inverseBindMatrices":0}],)";
-    json += R"("accessors":[{"bufferView":0,"componentType":5126,"count":)" + std::to_string(matrices.size()) +
-            R"(,"type":"MAT4"}],)";
-    json += R"("bufferViews":[{"buffer":0,"byteLength":)" + std::to_string(bytes.size()) + "}],";
-    json += R"("buffers":[{"byteLength":)" + std::to_string(bytes.size()) +
-            R"(,"uri":"data:application/octet-stream;base64,)" + skin_base64(bytes) + R"("}]})";
+    // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + std::string.
+    json.append(R"("skins":[{"name":"S","joints":[1],"inverseBindMatrices":0}],)");
+    json.append(R"("accessors":[{"bufferView":0,"componentType":5126,"count":)")
+        .append(std::to_string(matrices.size()))
+        .append(R"(,"type":"MAT4"}],)");
+    json.append(R"("bufferViews":[{"buffer":0,"byteLength":)").append(std::to_string(bytes.size())).append("}],");
+    json.append(R"("buffers":[{"byteLength":)")
+        .append(std::to_string(bytes.size()))
+        .append(R"(,"uri":"data:application/octet-stream;base64,)")
+        .append(skin_base64(bytes))
+        .append(R"("}]})");
     return json;
 }
 

@@ -321,7 +321,7 @@ struct skinned_crowd {
         REQUIRE(neck.add_key({0.0f, {0, 0, 0}}));
         REQUIRE(neck.add_key({1.0f, {0, 1, 0}}));
         for (int c = 0; c < count; ++c) {
-            auto& mesh = scene.root().create_child("mesh" + std::to_string(c));
+            auto& mesh = scene.root().create_child(std::string("mesh").append(std::to_string(c)));
             auto& hip_node = mesh.create_child("armature").create_child("hip");
             auto& spine = hip_node.create_child("spine");
             auto& head = spine.create_child("neck").create_child("head");
@@ -420,7 +420,7 @@ TEST_CASE("skinning: no allocation per frame, and the work grows linearly with t
         std::vector<anim::scene_node*> bones;
         anim::scene_node* parent = &mesh;
         for (int b = 0; b < n; ++b) {
-            parent = &parent->create_child("b" + std::to_string(b));
+            parent = &parent->create_child(std::string("b").append(std::to_string(b)));
             parent->set_position({0, 1, 0});
             bones.push_back(parent);
         }
