@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (62 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (63 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1994,8 +1994,7 @@ public:
     /// first and links last, so a failed allocation leaves the index as it was.
     void add(name_hash h) {
         const auto i = static_cast<std::uint32_t>(next_.size());
-        // Geometric growth (reserving one more each time would copy the array per track).
-        if (next_.size() == next_.capacity()) next_.reserve(next_.empty() ? 8 : 2 * next_.size());
+        next_.reserve(next_.size() + 1);
         const auto [it, created] = chains_.try_emplace(h, chain{i, i});
         next_.push_back(none);
         if (!created) {
@@ -2818,12 +2817,10 @@ status basic_variant_track<type_list<Ts...>>::assign_variants(std::span<const fl
         return {};
     };
     const auto view = [](const array& a, std::size_t n) {
-        if constexpr (std::is_same_v<T, bool>) {
+        if constexpr (std::is_same_v<T, bool>)
             return std::span<const bool>(a.get(), n);
-        } else {
-            (void)n;
+        else
             return std::span<const T>(a);
-        }
     };
     array typed_values, typed_in, typed_out;
     if (auto s = unpack(values, typed_values, "key"); !s) return s;
@@ -4481,10 +4478,113 @@ using reflected_component = basic_reflected_component<default_value_types, S>;
 // The "AnimatedModel" component of the embedded scene: a skeleton of scene nodes plus morph
 // weights.
 
+// ---- begin anim/scene/detail/skinning_plan.hpp ----
+// The cached structure behind an animated model's skinning matrices: which nodes lie between
+// the model's node and its bones, and in which order to multiply their local matrices
+// (docs/scene_adapter.md, "Skinning").
+
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+namespace anim::detail {
+
+/// Every node needed to bring the bones into the model node's space, each once, parents
+/// first. Only the nodes between the model node, the bones and their lowest common ancestor
+/// take part: what lies above that ancestor cancels out of inverse(world(model)) x
+/// world(bone), so it is neither read nor multiplied.
+template <class Node>
+class skinning_plan {
+public:
+    bool built_for(std::uint64_t version) const noexcept { return built_ && version_ == version; }
+    void invalidate() noexcept { built_ = false; }
+
+    /// Precondition: every bone is a node of the model's scene (the tree has one root).
+    void build(const Node& model, std::span<Node* const> bones, std::uint64_t version) {
+        steps_.clear();
+        bone_entry_.clear();
+        std::vector<const Node*> up;  // the model node, its parent, ... the root
+        std::unordered_map<const Node*, std::size_t> up_index;
+        for (const Node* n = &model; n; n = n->parent()) {
+            up_index.emplace(n, up.size());
+            up.push_back(n);
+        }
+        // The lowest common ancestor: the highest node of the model's chain a bone reaches.
+        std::size_t top = 0;
+        {
+            std::unordered_set<const Node*> seen;
+            for (const Node* bone : bones)
+                for (const Node* n = bone; n; n = n->parent()) {
+                    if (const auto it = up_index.find(n); it != up_index.end()) {
+                        top = std::max(top, it->second);
+                        break;
+                    }
+                    if (!seen.insert(n).second) break;  // this path was walked already
+                }
+        }
+        std::unordered_map<const Node*, std::uint32_t> entry;
+        steps_.push_back({nullptr, 0, false});  // the model node: identity
+        entry.emplace(up[0], 0u);
+        // Going up: the parent's matrix in model space is the child's times inverse(child local).
+        for (std::size_t j = 1; j <= top; ++j) {
+            entry.emplace(up[j], static_cast<std::uint32_t>(j));
+            steps_.push_back({&up[j - 1]->local_transform(), static_cast<std::uint32_t>(j - 1), true});
+        }
+        std::vector<const Node*> path;
+        for (const Node* bone : bones) {
+            path.clear();
+            for (const Node* n = bone; !entry.contains(n); n = n->parent()) path.push_back(n);
+            for (auto it = path.rbegin(); it != path.rend(); ++it) {
+                entry.emplace(*it, static_cast<std::uint32_t>(steps_.size()));
+                steps_.push_back({&(*it)->local_transform(), entry.at((*it)->parent()), false});
+            }
+            bone_entry_.push_back(entry.at(bone));
+        }
+        space_.assign(steps_.size(), glm::mat4(1.0f));
+        version_ = version;
+        built_ = true;
+    }
+
+    /// out[i] = (bone i in model space) x inverse_binds[i]. No allocation.
+    /// Precondition: built; both spans have one element per bone.
+    void evaluate(std::span<const glm::mat4> inverse_binds, std::span<glm::mat4> out) {
+        for (std::size_t k = 1; k < steps_.size(); ++k) {
+            const step& s = steps_[k];
+            const glm::mat4 local = to_matrix(*s.local);
+            space_[k] = space_[s.from] * (s.up ? glm::inverse(local) : local);
+        }
+        for (std::size_t i = 0; i < bone_entry_.size(); ++i) out[i] = space_[bone_entry_[i]] * inverse_binds[i];
+    }
+
+    /// How many nodes take part (the model node included): the per-frame work.
+    std::size_t node_count() const noexcept { return steps_.size(); }
+
+private:
+    struct step {
+        const transform* local;  // the node's own local transform, or (up) its child's on the model's chain
+        std::uint32_t from;      // the entry this one is derived from
+        bool up;
+    };
+    std::vector<step> steps_;  // entry 0 is the model node
+    std::vector<std::uint32_t> bone_entry_;
+    std::vector<glm::mat4> space_;  // per entry: the node's matrix in the model node's space
+    std::uint64_t version_ = 0;
+    bool built_ = false;
+};
+
+}  // namespace anim::detail
+// ---- end anim/scene/detail/skinning_plan.hpp ----
 
 #include <algorithm>
 #include <cassert>
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -4512,13 +4612,22 @@ public:
             bone_run_ = bone.local_;
         else if (bone_run_ && bone.local_ != bone_run_ + (bones_.size() - 1))
             bone_run_ = nullptr;
+        if (!inverse_binds_.empty()) {
+            // The pairing with inverse binds survives: the new bone starts with identity.
+            inverse_binds_.emplace_back(1.0f);
+            skinning_.emplace_back(1.0f);
+        }
+        skin_plan_.invalidate();
         this->node().bump_structure();
         return bones_.size() - 1;
     }
-    /// Replaces the whole bone list. Precondition: no null entries, all of the same scene.
+    /// Replaces the whole bone list and clears the inverse bind matrices (they belonged to the
+    /// old list). Precondition: no null entries, all of the same scene.
     void set_bones(std::vector<node_type*> bones) {
         assert(std::none_of(bones.begin(), bones.end(), [](const node_type* b) { return b == nullptr; }));
         bones_ = std::move(bones);
+        inverse_binds_.clear();
+        skinning_.clear();
         refresh_bone_transforms();
         this->node().bump_structure();
     }
@@ -4546,6 +4655,22 @@ public:
         this->node().bump_structure();
     }
 
+    // --- skinning (docs/scene_adapter.md, "Skinning") --------------------------------------
+
+    /// One matrix per bone (bind-pose model space to bone space), or none to switch skinning
+    /// off. Fails, changing nothing, on a count other than bone_count() or a non-finite
+    /// matrix (the error names the bone). On success the skinning matrices are computed.
+    status set_inverse_bind_matrices(std::vector<glm::mat4> matrices);
+    const std::vector<glm::mat4>& inverse_bind_matrices() const noexcept { return inverse_binds_; }
+    /// Per bone: inverse(world(model node)) x world(bone node) x inverse bind, as of the last
+    /// update_skinning_matrices(); empty without inverse binds.
+    const std::vector<glm::mat4>& skinning_matrices() const noexcept { return skinning_; }
+    /// Recomputes the skinning matrices from the current node transforms. Without inverse
+    /// binds it returns at once; otherwise it allocates only after a structure change.
+    void update_skinning_matrices() {
+        if (!inverse_binds_.empty()) compute_skinning();
+    }
+
 private:
     friend class basic_scene_node<ValueTypes>;
     friend class basic_embedded_adapter<ValueTypes>;
@@ -4555,8 +4680,23 @@ private:
     /// Drops bones that are about to be destroyed; `dying` is sorted.
     bool forget_bones(const std::vector<const node_type*>& dying) {
         const auto before = bones_.size();
-        std::erase_if(bones_, [&](const node_type* b) { return std::binary_search(dying.begin(), dying.end(), b); });
-        if (bones_.size() == before) return false;
+        const bool skinned = !inverse_binds_.empty();
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < before; ++i) {
+            if (std::binary_search(dying.begin(), dying.end(), bones_[i])) continue;
+            // A bone's inverse bind leaves with it, so the rest stay paired with their bones.
+            if (skinned) {
+                inverse_binds_[kept] = inverse_binds_[i];
+                skinning_[kept] = skinning_[i];
+            }
+            bones_[kept++] = bones_[i];
+        }
+        if (kept == before) return false;
+        bones_.resize(kept);
+        if (skinned) {
+            inverse_binds_.resize(kept);
+            skinning_.resize(kept);
+        }
         refresh_bone_transforms();
         return true;
     }
@@ -4566,6 +4706,7 @@ private:
     transform& bone_transform(std::size_t i) noexcept { return bone_run_ ? bone_run_[i] : *bone_transforms_[i]; }
 
     void refresh_bone_transforms();
+    void compute_skinning();
 
     std::vector<node_type*> bones_;
     // bones_[i]->local_, kept in step with bones_: a node's slot never moves while it lives.
@@ -4574,6 +4715,9 @@ private:
     // created in a row, in bone order), else null: then a pose write reads no pointer array.
     transform* bone_run_ = nullptr;
     std::vector<float> morph_weights_;
+    std::vector<glm::mat4> inverse_binds_;  // empty, or one per bone
+    std::vector<glm::mat4> skinning_;       // as many as inverse_binds_
+    detail::skinning_plan<node_type> skin_plan_;
 };
 
 template <class ValueTypes>
@@ -4584,6 +4728,36 @@ void basic_animated_model<ValueTypes>::refresh_bone_transforms() {
         bone_transforms_[i] = bones_[i]->local_;
         if (bone_run_ && bone_transforms_[i] != bone_run_ + i) bone_run_ = nullptr;
     }
+    skin_plan_.invalidate();
+}
+
+template <class ValueTypes>
+status basic_animated_model<ValueTypes>::set_inverse_bind_matrices(std::vector<glm::mat4> matrices) {
+    const auto where = [&] { return "animated model of node '" + this->node().name() + "'"; };
+    if (!matrices.empty() && matrices.size() != bones_.size())
+        return {errc::invalid_argument, where() + ": " + std::to_string(matrices.size()) +
+                                            " inverse bind matrices for " + std::to_string(bones_.size()) + " bones"};
+    for (std::size_t i = 0; i < matrices.size(); ++i)
+        for (glm::length_t c = 0; c < 4; ++c)
+            if (!is_finite(matrices[i][c]))
+                return {errc::non_finite, where() + ": the inverse bind matrix of bone " + std::to_string(i) + " ('" +
+                                              bones_[i]->name() + "') is not finite (column " + std::to_string(c) +
+                                              ")"};
+    inverse_binds_ = std::move(matrices);
+    skinning_.assign(inverse_binds_.size(), glm::mat4(1.0f));
+    skin_plan_.invalidate();
+    update_skinning_matrices();
+    return {};
+}
+
+template <class ValueTypes>
+void basic_animated_model<ValueTypes>::compute_skinning() {
+    // The plan holds node addresses: rebuilt after any structure change (one comparison to
+    // notice) besides the bone-list changes that invalidate it directly.
+    const std::uint64_t version = this->node().scene().structure_version();
+    if (!skin_plan_.built_for(version))
+        skin_plan_.build(this->node(), std::span<node_type* const>(bones_.data(), bones_.size()), version);
+    skin_plan_.evaluate(inverse_binds_, skinning_);
 }
 
 using animated_model = basic_animated_model<>;
@@ -5299,6 +5473,9 @@ public:
     void set_bone_pose(skeleton_handle s, std::size_t i, const transform& t) const noexcept {
         s->bone_transform(i) = t;
     }
+    /// Optional adapter member (docs/scene_adapter.md, "Skinning"): called by the controller
+    /// after it evaluated the bones; touches only this skeleton's matrices.
+    void update_skinning(skeleton_handle s) const { s->update_skinning_matrices(); }
 
     // --- variant attributes ----------------------------------------------------------------
 
@@ -6448,6 +6625,8 @@ public:
         if (!resolver_.current(a)) {
             resolver_.reset();
             pose_.clear();
+            // Also with no instance: the skeleton is then known for skinning updates.
+            resolver_.begin(a, root);
             for (auto& inst : instances) bind(a, root, inst);
             return;
         }
@@ -6522,6 +6701,12 @@ public:
         pose_.template blend_variants<blending>(instances, order);
         pose_.write_nodes(a, resolver_);
         pose_.write_variants(a, resolver_);
+    }
+
+    /// The skeleton on the controller's node if the bindings were resolved against the
+    /// scene's current structure (so the handle is live), else a null handle.
+    typename Adapter::skeleton_handle current_skeleton(const Adapter& a) const {
+        return resolver_.current(a) ? resolver_.skeleton() : typename Adapter::skeleton_handle{};
     }
 
     /// Blends every instance's bone tracks into the skeleton pose.
@@ -7586,6 +7771,11 @@ void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
     if (!node_status_) return;
     update_order();
     bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    // An output of the pose step (docs/scene_adapter.md, "Skinning"), for adapters that offer it.
+    if constexpr (requires(typename Adapter::skeleton_handle s) { adapter_.update_skinning(s); }) {
+        if (const auto s = bindings_.current_skeleton(adapter_); s != typename Adapter::skeleton_handle{})
+            adapter_.update_skinning(s);
+    }
 }
 
 template <class Adapter, class Policies>
