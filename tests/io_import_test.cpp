@@ -179,9 +179,8 @@ TEST_CASE("import: a foreign scene graph built from read_bvh plays the clip as t
         }
     }
     // Back to the rest pose through the description.
-    read->skeleton.apply_rest_pose([&](std::size_t i, const anim::transform& rest) {
-        adapter.set_local_transform(made[i], rest);
-    });
+    read->skeleton.apply_rest_pose(
+        [&](std::size_t i, const anim::transform& rest) { adapter.set_local_transform(made[i], rest); });
     CHECK(import_same(adapter.local_transform(made[0]), anim::transform{{1, 2, 3}, import_identity, {1, 1, 1}}));
     CHECK(foreign_controller.binding_errors().empty());
 }
@@ -193,7 +192,8 @@ TEST_CASE("import: X/anim_test.x - a bone with no node of its name is left out w
     auto r = anim::io::import_assimp(path, scene);
     REQUIRE_MESSAGE(r.ok(), r.error().message());
     REQUIRE_FALSE(r->warnings.empty());
-    CHECK(r->warnings[0] == path + ": mesh 'pCylinder1' has bone 'joint3' with no node of that name; the bone is left out");
+    CHECK(r->warnings[0] ==
+          path + ": mesh 'pCylinder1' has bone 'joint3' with no node of that name; the bone is left out");
     CHECK_FALSE(r->animations.empty());
     for (const auto& a : r->animations) CHECK(a->validate().ok());
 }
@@ -305,7 +305,8 @@ template <class Key, class Convert>
 auto import_sorted_keys(const Key* keys, unsigned n, double tps, float shift, Convert convert) {
     using T = decltype(convert(keys[0].mValue));
     std::vector<std::pair<float, T>> out;
-    for (unsigned k = 0; k < n; ++k) out.emplace_back(static_cast<float>(keys[k].mTime / tps) + shift, convert(keys[k].mValue));
+    for (unsigned k = 0; k < n; ++k)
+        out.emplace_back(static_cast<float>(keys[k].mTime / tps) + shift, convert(keys[k].mValue));
     std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     return out;
 }
@@ -318,7 +319,8 @@ int import_check_keys(const std::vector<std::pair<float, T>>& keys, Sample sampl
     const std::size_t n = keys.size();
     const std::size_t step = std::max<std::size_t>(1, n / 8);
     for (std::size_t k = 0; k < n; k += step) {
-        const bool shared = (k > 0 && keys[k - 1].first == keys[k].first) || (k + 1 < n && keys[k + 1].first == keys[k].first);
+        const bool shared =
+            (k > 0 && keys[k - 1].first == keys[k].first) || (k + 1 < n && keys[k + 1].first == keys[k].first);
         if (!shared && !same(sample(keys[k].first), keys[k].second)) ++bad;
         if (k + 1 < n && keys[k + 1].first > keys[k].first && !shared &&
             (k + 2 >= n || keys[k + 2].first != keys[k + 1].first)) {
@@ -339,8 +341,10 @@ int import_check_clip(const aiAnimation& raw, const anim::animation& clip, const
     double earliest = 0.0;
     for (unsigned c = 0; c < raw.mNumChannels; ++c) {
         const aiNodeAnim& ch = *raw.mChannels[c];
-        for (unsigned k = 0; k < ch.mNumPositionKeys; ++k) earliest = std::min(earliest, ch.mPositionKeys[k].mTime / tps);
-        for (unsigned k = 0; k < ch.mNumRotationKeys; ++k) earliest = std::min(earliest, ch.mRotationKeys[k].mTime / tps);
+        for (unsigned k = 0; k < ch.mNumPositionKeys; ++k)
+            earliest = std::min(earliest, ch.mPositionKeys[k].mTime / tps);
+        for (unsigned k = 0; k < ch.mNumRotationKeys; ++k)
+            earliest = std::min(earliest, ch.mRotationKeys[k].mTime / tps);
         for (unsigned k = 0; k < ch.mNumScalingKeys; ++k) earliest = std::min(earliest, ch.mScalingKeys[k].mTime / tps);
     }
     const float shift = static_cast<float>(-earliest);
@@ -361,17 +365,22 @@ int import_check_clip(const aiAnimation& raw, const anim::animation& clip, const
         }
         anim::transform_hint hint;
         const auto sample = [&](float t) { return track->sample(t, clip.length(), false, hint); };
-        const auto has = [&](anim::channel x) { return !present_only || (track->channels() & x) != anim::channel::none; };
+        const auto has = [&](anim::channel x) {
+            return !present_only || (track->channels() & x) != anim::channel::none;
+        };
         const int before = bad;
         if (has(anim::channel::position))
-            bad += import_check_keys(import_sorted_keys(ch.mPositionKeys, ch.mNumPositionKeys, tps, shift, vec),
-                                     [&](float t) { return sample(t).position; }, lerp, same_vec);
+            bad += import_check_keys(
+                import_sorted_keys(ch.mPositionKeys, ch.mNumPositionKeys, tps, shift, vec),
+                [&](float t) { return sample(t).position; }, lerp, same_vec);
         if (has(anim::channel::rotation))
-            bad += import_check_keys(import_sorted_keys(ch.mRotationKeys, ch.mNumRotationKeys, tps, shift, quat),
-                                     [&](float t) { return sample(t).rotation; }, io_test::slerp_by_hand, same_quat);
+            bad += import_check_keys(
+                import_sorted_keys(ch.mRotationKeys, ch.mNumRotationKeys, tps, shift, quat),
+                [&](float t) { return sample(t).rotation; }, io_test::slerp_by_hand, same_quat);
         if (has(anim::channel::scale))
-            bad += import_check_keys(import_sorted_keys(ch.mScalingKeys, ch.mNumScalingKeys, tps, shift, vec),
-                                     [&](float t) { return sample(t).scale; }, lerp, same_vec);
+            bad += import_check_keys(
+                import_sorted_keys(ch.mScalingKeys, ch.mNumScalingKeys, tps, shift, vec),
+                [&](float t) { return sample(t).scale; }, lerp, same_vec);
         if (bad != before && first.empty()) first = "channel '" + names[c] + "'";
     }
     return bad;
@@ -383,14 +392,16 @@ TEST_CASE("import: every animated assimp-testmodels file - sampled poses match t
     if (io_test::models_dir().empty()) return;
     // The formats whose assimp readers produce node animations (docs/io.md, "The
     // assimp-testmodels sweep"); other files carry none.
-    const std::set<std::string> animated_formats = {".bvh", ".fbx", ".dae", ".x", ".gltf", ".glb", ".lws", ".ms3d",
-                                                     ".b3d", ".smd", ".md5anim", ".irr", ".ase", ".3ds", ".cob"};
+    const std::set<std::string> animated_formats = {".bvh",     ".fbx", ".dae",  ".x",   ".gltf",
+                                                    ".glb",     ".lws", ".ms3d", ".b3d", ".smd",
+                                                    ".md5anim", ".irr", ".ase",  ".3ds", ".cob"};
     int files = 0, animated = 0;
     std::vector<std::string> unreadable;
     for (const auto& e : std::filesystem::recursive_directory_iterator(io_test::models_dir())) {
         if (!e.is_regular_file()) continue;
         std::string ext = e.path().extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+        std::transform(ext.begin(), ext.end(), ext.begin(),
+                       [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
         if (animated_formats.count(ext) == 0) continue;
         const std::string path = e.path().string();
         ++files;
@@ -430,8 +441,8 @@ TEST_CASE("import: every animated assimp-testmodels file - sampled poses match t
 #endif
             if (own) {
                 std::string own_first;
-                CHECK_MESSAGE(import_check_clip(*raw->mAnimations[a], *own, names, true, own_first) == 0, "anim's reader: ",
-                              own_first);
+                CHECK_MESSAGE(import_check_clip(*raw->mAnimations[a], *own, names, true, own_first) == 0,
+                              "anim's reader: ", own_first);
                 CHECK(own->validate().ok());
             }
         }

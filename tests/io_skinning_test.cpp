@@ -162,8 +162,10 @@ TEST_CASE("glTF simple_skin: skinning matrices at time t match the file's joints
                 CHECK(model.inverse_bind_matrices()[j][c][row] ==
                       binds[16 * j + static_cast<std::size_t>(4 * c + row)]);
 
-    // 1e-5 of the largest element: the file's floats through a few products and one slerp.
-    const float tolerance = 1e-5f;
+    // 2e-4 of the largest element: the default rotation interpolation is within 0.004 degrees
+    // (7e-5 rad) of exact slerp (docs/resource.md, "Rotation accuracy contract"), and the
+    // joints sit up to 2 units from the rotated node; the rest is float rounding.
+    const float tolerance = 2e-4f;
     SUBCASE("controller on the model's node: bone evaluation updates the matrices") {
         anim::animation_controller ctrl(scene, model.node());
         for (const float t : {0.0f, 0.7f, 1.3f, 2.25f, 3.9f, 5.5f}) {

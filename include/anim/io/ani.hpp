@@ -16,6 +16,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace anim::io {
@@ -57,7 +58,13 @@ inline std::size_t transform_key_bytes(std::uint8_t mask) noexcept {
 }
 
 /// Builds the animation in a local object; the caller only ever sees a complete one.
-inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> bytes, std::string_view source) {
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const std::byte> bytes,
+                                                               std::string_view source) {
+    // The format's value types are the default list's (docs/io.md, ".ani"); a template only
+    // so that nothing is instantiated until used (docs/benchmarks.md, "Compile time").
+    static_assert(std::is_same_v<ValueTypes, default_value_types>,
+                  ".ani files are read and written with default_value_types");
     byte_reader in(bytes, source);
     char id[4] = {};
     in.read_bytes(id, 4, "file id");
@@ -77,8 +84,8 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
         return in.error();
     }
 
-    auto anim_ptr = std::make_shared<animation>(in.cstring("animation name"));
-    animation& a = *anim_ptr;
+    auto anim_ptr = std::make_shared<basic_animation<ValueTypes>>(in.cstring("animation name"));
+    basic_animation<ValueTypes>& a = *anim_ptr;
     const float length = in.finite_f32("animation length");
     if (in.failed()) return in.error();
     if (auto s = a.set_length(length); !s) {
@@ -248,7 +255,7 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
             if (auto s = t.set_weight(c, w); !s) return fail_at(where, s);
     }
     const std::uint32_t trigger_count = in.count("trigger count", 6);
-    std::vector<animation::trigger_type> triggers;
+    std::vector<typename basic_animation<ValueTypes>::trigger_type> triggers;
     triggers.reserve(trigger_count);  // fits in the rest of the file (in.count)
     for (std::uint32_t i = 0; i < trigger_count && !in.failed(); ++i) {
         const std::string where = "trigger #" + std::to_string(i);
@@ -278,22 +285,30 @@ inline result<std::shared_ptr<animation>> parse_ani(std::span<const std::byte> b
 }  // namespace detail
 
 /// Reads a .ani file image. `source_name` (usually the path) starts every error message.
-inline result<std::shared_ptr<animation>> read_ani(std::span<const std::byte> bytes, std::string_view source_name) {
-    return detail::parse_ani(bytes, source_name);
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> read_ani(std::span<const std::byte> bytes,
+                                                              std::string_view source_name) {
+    return detail::parse_ani<ValueTypes>(bytes, source_name);
 }
 
 /// Reads the whole file at `path`, then read_ani.
-inline result<std::shared_ptr<animation>> load_ani(const std::string& path) {
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> load_ani(const std::string& path) {
     const auto bytes = detail::read_file_bytes(path);
     if (!bytes) return bytes.error();
-    return read_ani(std::as_bytes(std::span<const char>(*bytes)), path);
+    return read_ani<ValueTypes>(std::as_bytes(std::span<const char>(*bytes)), path);
 }
 
 /// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
 /// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
 /// that need the extension block are written there (docs/io.md).
-inline result<std::vector<std::byte>> write_ani(const animation& a,
-                                                ani_version version = ani_version::rbfx_track_weights) {
+template <class ValueTypes>
+result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
+                                         ani_version version = ani_version::rbfx_track_weights) {
+    // The format's value types are the default list's (docs/io.md, ".ani"); a template only
+    // so that nothing is instantiated until used (docs/benchmarks.md, "Compile time").
+    static_assert(std::is_same_v<ValueTypes, default_value_types>,
+                  ".ani files are read and written with default_value_types");
     const auto v = static_cast<std::uint32_t>(version);
     if (v < 1 || v > 3) return status{errc::invalid_argument, "write_ani: unknown version " + std::to_string(v)};
     const std::string who = "write_ani('" + a.name() + "')";
@@ -359,14 +374,15 @@ inline result<std::vector<std::byte>> write_ani(const animation& a,
             if (t.weight() != 1.0f && version != ani_version::rbfx_track_weights)
                 return status{errc::invalid_argument, where + " has weight " + std::to_string(t.weight()) +
                                                           "; weights need version rbfx_track_weights"};
-            const auto first = t.size() ? t.value(0) : animation::value_type{};
-            const std::uint8_t type_id = detail::urho_type_of_value(t.size() ? first : animation::value_type{});
+            const auto first = t.size() ? t.value(0) : typename basic_animation<ValueTypes>::value_type{};
+            const std::uint8_t type_id =
+                detail::urho_type_of_value(t.size() ? first : typename basic_animation<ValueTypes>::value_type{});
             if (t.size() && type_id == 0)
                 return status{errc::invalid_argument, where + ": type " + t.type_name() + " has no .ani equivalent"};
             // An empty track has no value to take the type from; the type index decides.
             std::uint8_t stored_type = type_id;
             if (!t.size()) {
-                animation::value_type probe;
+                typename basic_animation<ValueTypes>::value_type probe;
                 [&]<std::size_t... I>(std::index_sequence<I...>) {
                     ((I == t.type_index() ? (void)probe.template emplace<I>() : (void)0), ...);
                 }
@@ -413,8 +429,9 @@ inline result<std::vector<std::byte>> write_ani(const animation& a,
 }
 
 /// write_ani, then the bytes to `path`.
-inline status save_ani(const animation& a, const std::string& path,
-                       ani_version version = ani_version::rbfx_track_weights) {
+template <class ValueTypes>
+status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
+                ani_version version = ani_version::rbfx_track_weights) {
     auto bytes = write_ani(a, version);
     if (!bytes) return bytes.error();
     std::ofstream file(path, std::ios::binary | std::ios::trunc);
