@@ -58,3 +58,7 @@
 #include <anim/controller/animation_controller.hpp>
 
 #include <anim/io/snapshot.hpp>
+// The readers that need no third-party library (docs/io.md); templates, so they cost a unit
+// nothing until called (docs/benchmarks.md, "Compile time").
+#include <anim/io/ani.hpp>
+#include <anim/io/bvh.hpp>
