@@ -25,7 +25,8 @@
 namespace {
 
 // Hips (OFFSET 1 2 3, six channels) -> Arm (OFFSET 0 1 0, rotation) -> End Site (0 0 2).
-// Frame 1 moves Hips to (4, 5, 6) and turns Arm 90 degrees about y.
+// Hips' position channels replace its OFFSET: (0, 0, 0) at frame 0, (4, 5, 6) at frame 1;
+// Arm turns from 0 to 90 degrees about y.
 const std::string import_bvh_file = R"(HIERARCHY
 ROOT Hips
 {
@@ -114,11 +115,11 @@ TEST_CASE("import: restore_rest_pose puts every node back at the file's rest tra
     REQUIRE_MESSAGE(r.ok(), r.error().message());
     anim::animation_controller controller(scene, *r->root);
     controller.play_new(anim::animation_parameters(r->animations[0]));
-    REQUIRE(controller.update(0.5f));
-    // Frame 1: Hips at (4, 5, 6), Arm 90 degrees about y.
-    CHECK(r->root->position() == glm::vec3(4, 5, 6));
-    const float h = std::sqrt(0.5f);
-    CHECK(io_test::same_rotation(r->root->child(0).rotation(), glm::quat(h, 0, h, 0)));
+    REQUIRE(controller.update(0.25f));
+    // Halfway: Hips at (2, 2.5, 3), Arm 45 degrees about y.
+    CHECK(io_test::near(r->root->position(), glm::vec3(2.0f, 2.5f, 3.0f), 1e-6f));
+    const float half = 3.14159265358979f / 8.0f;
+    CHECK(io_test::same_rotation(r->root->child(0).rotation(), glm::quat(std::cos(half), 0, std::sin(half), 0)));
     r->restore_rest_pose();
     for (std::size_t i = 0; i < r->nodes.size(); ++i) {
         CHECK(r->nodes[i]->position() == r->skeleton.nodes[i].rest.position);
@@ -135,10 +136,10 @@ TEST_CASE("import: a user value-type list imports into basic_scene<my_types> and
     REQUIRE_MESSAGE(r.ok(), r.error().message());
     static_assert(std::is_same_v<decltype(r->animations[0]), std::shared_ptr<anim::basic_animation<import_my_types>>&>);
     anim::basic_embedded_controller<import_my_types> controller(scene, *r->root);
-    controller.play_new(anim::basic_animation_parameters<import_my_types>(r->animations[0]));
+    controller.play_new(anim::basic_animation_parameters<anim::basic_animation<import_my_types>>(r->animations[0]));
     REQUIRE(controller.update(0.25f));
-    // Halfway between the frames: Hips at (2.5, 3.5, 4.5), Arm 45 degrees about y.
-    CHECK(io_test::near(r->root->position(), glm::vec3(2.5f, 3.5f, 4.5f), 1e-6f));
+    // Halfway between the frames: Hips at (2, 2.5, 3), Arm 45 degrees about y.
+    CHECK(io_test::near(r->root->position(), glm::vec3(2.0f, 2.5f, 3.0f), 1e-6f));
     const float half = 3.14159265358979f / 8.0f;
     CHECK(io_test::same_rotation(r->root->child(0).rotation(), glm::quat(std::cos(half), 0, std::sin(half), 0)));
     CHECK(controller.binding_errors().empty());
@@ -169,8 +170,8 @@ TEST_CASE("import: a foreign scene graph built from read_bvh plays the clip as t
     REQUIRE_MESSAGE(imported.ok(), imported.error().message());
     anim::animation_controller controller(scene, *imported->root);
     controller.play_new(anim::animation_parameters(imported->animations[0]));
-    // Steps to the times 0, 0.1, 0.25 and 0.5.
-    for (const float dt : {0.0f, 0.1f, 0.15f, 0.25f}) {
+    // Steps to the times 0, 0.1, 0.25 and 0.4.
+    for (const float dt : {0.0f, 0.1f, 0.15f, 0.15f}) {
         REQUIRE(foreign_controller.update(dt));
         REQUIRE(controller.update(dt));
         for (std::size_t i = 0; i < made.size(); ++i) {
@@ -276,7 +277,7 @@ TEST_CASE("import: a user value-type list reads glTF; morph weights play on its 
     REQUIRE_MESSAGE(r.ok(), r.error().message());
     REQUIRE(r->models.size() == 1);
     anim::basic_embedded_controller<import_my_types> controller(scene, *r->root);
-    controller.play_new(anim::basic_animation_parameters<import_my_types>(r->animations[0]));
+    controller.play_new(anim::basic_animation_parameters<anim::basic_animation<import_my_types>>(r->animations[0]));
     // The default-typed import of the same file, for the expected weights.
     anim::scene plain;
     auto d = anim::io::import_gltf(path, plain);

@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (63 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (73 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -1994,7 +1994,8 @@ public:
     /// first and links last, so a failed allocation leaves the index as it was.
     void add(name_hash h) {
         const auto i = static_cast<std::uint32_t>(next_.size());
-        next_.reserve(next_.size() + 1);
+        // Geometric growth (reserving one more each time would copy the array per track).
+        if (next_.size() == next_.capacity()) next_.reserve(next_.empty() ? 8 : 2 * next_.size());
         const auto [it, created] = chains_.try_emplace(h, chain{i, i});
         next_.push_back(none);
         if (!created) {
@@ -2817,10 +2818,12 @@ status basic_variant_track<type_list<Ts...>>::assign_variants(std::span<const fl
         return {};
     };
     const auto view = [](const array& a, std::size_t n) {
-        if constexpr (std::is_same_v<T, bool>)
+        if constexpr (std::is_same_v<T, bool>) {
             return std::span<const bool>(a.get(), n);
-        else
+        } else {
+            (void)n;
             return std::span<const T>(a);
+        }
     };
     array typed_values, typed_in, typed_out;
     if (auto s = unpack(values, typed_values, "key"); !s) return s;
@@ -8544,4 +8547,1765 @@ status load_snapshot(Controller& controller, std::string_view data, Resolver&& r
 
 }  // namespace anim
 // ---- end anim/io/snapshot.hpp ----
+// The readers that need no third-party library (docs/io.md); templates, so they cost a unit
+// nothing until called (docs/benchmarks.md, "Compile time").
+// ---- begin anim/io/ani.hpp ----
+// Urho3D / Rebel Fork (rbfx) binary animations (.ani): read and write. No dependency beyond
+// the core. Versions, the optional anim extension block and every limit are in docs/io.md.
+
+// ---- begin anim/io/detail/byte_reader.hpp ----
+// Bounds-checked little-endian reading of a byte span: every read either succeeds or records
+// one error that names the source, the byte offset and what was being read. Used by the
+// binary readers in anim/io (see docs/io.md); no read ever goes past the end.
+
+
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace anim::io::detail {
+
+class byte_reader {
+public:
+    byte_reader(std::span<const std::byte> bytes, std::string_view source) : bytes_(bytes), source_(source) {}
+
+    std::size_t offset() const noexcept { return offset_; }
+    std::size_t remaining() const noexcept { return bytes_.size() - offset_; }
+    bool failed() const noexcept { return failed_; }
+    /// "<source>: offset <n>: <kind><context><what>", built only when asked for.
+    status error() const {
+        if (!failed_) return {};
+        return {errc::parse_error, source_ + ": offset " + std::to_string(fail_offset_) + ": " + kind_ + description_};
+    }
+
+    /// Records the first error only: later reads after a failure return zeros and stay quiet.
+    void fail(std::string what, std::string kind = {}) {
+        if (failed_) return;
+        failed_ = true;
+        fail_offset_ = offset_;
+        kind_ = std::move(kind);
+        description_ = std::move(what);
+    }
+    /// Names the record a failed read belonged to (cheap reads in loops pass short names and
+    /// add the record's name only when something went wrong).
+    void add_context(std::string_view context) {
+        if (failed_) description_.insert(0, std::string(context) + " ");
+    }
+
+    bool read_bytes(void* out, std::size_t n, std::string_view what) {
+        if (failed()) return false;
+        if (n > remaining()) {
+            fail(std::string(what) + " needs " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " left",
+                 "truncated: ");
+            return false;
+        }
+        std::memcpy(out, bytes_.data() + offset_, n);
+        offset_ += n;
+        return true;
+    }
+
+    std::uint8_t u8(std::string_view what) {
+        std::uint8_t v = 0;
+        read_bytes(&v, 1, what);
+        return v;
+    }
+    std::uint32_t u32(std::string_view what) {
+        unsigned char b[4] = {};
+        if (!read_bytes(b, 4, what)) return 0;
+        return static_cast<std::uint32_t>(b[0]) | static_cast<std::uint32_t>(b[1]) << 8 |
+               static_cast<std::uint32_t>(b[2]) << 16 | static_cast<std::uint32_t>(b[3]) << 24;
+    }
+    std::int32_t i32(std::string_view what) { return static_cast<std::int32_t>(u32(what)); }
+    std::uint64_t u64(std::string_view what) {
+        const std::uint64_t lo = u32(what);
+        const std::uint64_t hi = u32(what);
+        return lo | hi << 32;
+    }
+    float f32(std::string_view what) { return std::bit_cast<float>(u32(what)); }
+    double f64(std::string_view what) { return std::bit_cast<double>(u64(what)); }
+
+    /// A float that must be finite (NaN or infinity is an error naming `what`).
+    float finite_f32(std::string_view what) {
+        const float v = f32(what);
+        if (!failed() && !is_finite(v)) fail(std::string(what) + " is not finite");
+        return v;
+    }
+
+    /// A zero-terminated string; a missing terminator is an error.
+    std::string cstring(std::string_view what) {
+        if (failed()) return {};
+        const auto* begin = reinterpret_cast<const char*>(bytes_.data() + offset_);
+        const auto* end = static_cast<const char*>(std::memchr(begin, 0, remaining()));
+        if (!end) {
+            fail(std::string(what) + " has no terminating zero byte", "truncated: ");
+            return {};
+        }
+        std::string s(begin, end);
+        offset_ += s.size() + 1;
+        return s;
+    }
+
+    /// A count of records of at least `min_record_bytes` each: a count that cannot fit in the
+    /// remaining bytes is reported as a bad count before anything is allocated for it.
+    std::uint32_t count(std::string_view what, std::size_t min_record_bytes) {
+        const std::size_t at = offset_;
+        const std::uint32_t n = u32(what);
+        if (failed()) return 0;
+        if (min_record_bytes > 0 && n > remaining() / min_record_bytes) {
+            offset_ = at;
+            fail(std::string(what) + " is " + std::to_string(n) + " but only " + std::to_string(remaining() - 4) +
+                     " bytes follow (at least " + std::to_string(min_record_bytes) + " per record)",
+                 "bad count: ");
+            offset_ = at + 4;
+            return 0;
+        }
+        return n;
+    }
+
+private:
+    std::span<const std::byte> bytes_;
+    std::string source_;
+    std::size_t offset_ = 0;
+    bool failed_ = false;
+    std::size_t fail_offset_ = 0;
+    std::string kind_, description_;
+};
+
+}  // namespace anim::io::detail
+// ---- end anim/io/detail/byte_reader.hpp ----
+// ---- begin anim/io/detail/byte_writer.hpp ----
+// Little-endian writing into a growing byte vector; the counterpart of byte_reader.
+
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace anim::io::detail {
+
+class byte_writer {
+public:
+    std::vector<std::byte>& bytes() noexcept { return bytes_; }
+
+    void u8(std::uint8_t v) { bytes_.push_back(static_cast<std::byte>(v)); }
+    void u32(std::uint32_t v) {
+        for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
+    }
+    void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
+    void u64(std::uint64_t v) {
+        u32(static_cast<std::uint32_t>(v));
+        u32(static_cast<std::uint32_t>(v >> 32));
+    }
+    void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+    void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+    void raw(std::string_view s) {
+        for (char c : s) u8(static_cast<std::uint8_t>(c));
+    }
+    /// Zero-terminated, as the readers expect.
+    void cstring(std::string_view s) {
+        raw(s);
+        u8(0);
+    }
+
+private:
+    std::vector<std::byte> bytes_;
+};
+
+}  // namespace anim::io::detail
+// ---- end anim/io/detail/byte_writer.hpp ----
+// ---- begin anim/io/detail/file_bytes.hpp ----
+// Reads a whole file into memory for the readers that parse from a buffer (.ani, BVH, glTF);
+// the error starts with the path, as every reader's errors do (docs/io.md).
+
+
+#include <fstream>
+#include <string>
+
+namespace anim::io::detail {
+
+/// The file's bytes, read with one sized read.
+inline result<std::string> read_file_bytes(const std::string& path) {
+    std::ifstream file(path, std::ios::binary | std::ios::ate);
+    if (!file) return status{errc::invalid_argument, path + ": cannot open the file"};
+    const std::streamoff size = file.tellg();
+    if (size < 0) return status{errc::invalid_argument, path + ": cannot read the file's size"};
+    std::string bytes(static_cast<std::size_t>(size), '\0');
+    file.seekg(0);
+    if (!file.read(bytes.data(), static_cast<std::streamsize>(size)))
+        return status{errc::invalid_argument, path + ": reading the file failed"};
+    return bytes;
+}
+
+}  // namespace anim::io::detail
+// ---- end anim/io/detail/file_bytes.hpp ----
+// ---- begin anim/io/detail/urho_variant.hpp ----
+// The value types of Urho3D / rbfx variant tracks and triggers in the binary .ani format: a
+// one-byte type id followed by the value's data. Maps those ids onto anim's value types.
+
+
+#include <cstdint>
+#include <string>
+#include <variant>
+
+namespace anim::io::detail {
+
+// Urho3D's VariantType numbering (the ids stored in the file).
+enum class urho_type : std::uint8_t {
+    none = 0,
+    int32 = 1,
+    boolean = 2,
+    float32 = 3,
+    vector2 = 4,
+    vector3 = 5,
+    vector4 = 6,
+    quaternion = 7,
+    colour = 8,
+    string = 9,
+    int_vector2 = 17,
+    float64 = 22,
+    int_vector3 = 25,
+    int64 = 26,
+};
+
+inline const char* urho_type_name(std::uint8_t id) noexcept {
+    switch (id) {
+    case 0: return "None";
+    case 1: return "Int";
+    case 2: return "Bool";
+    case 3: return "Float";
+    case 4: return "Vector2";
+    case 5: return "Vector3";
+    case 6: return "Vector4";
+    case 7: return "Quaternion";
+    case 8: return "Color";
+    case 9: return "String";
+    case 10: return "Buffer";
+    case 12: return "ResourceRef";
+    case 13: return "ResourceRefList";
+    case 14: return "VariantVector";
+    case 15: return "VariantMap";
+    case 16: return "IntRect";
+    case 17: return "IntVector2";
+    case 19: return "Matrix3";
+    case 20: return "Matrix3x4";
+    case 21: return "Matrix4";
+    case 22: return "Double";
+    case 23: return "StringVector";
+    case 24: return "Rect";
+    case 25: return "IntVector3";
+    case 26: return "Int64";
+    default: return "unknown";
+    }
+}
+
+/// Index in anim::default_value_types of the type stored as `id`, or npos when anim has no
+/// equivalent.
+inline std::size_t value_index_of(std::uint8_t id) noexcept {
+    using L = default_value_types;
+    switch (static_cast<urho_type>(id)) {
+    case urho_type::int32: return L::index_of<int>;
+    case urho_type::boolean: return L::index_of<bool>;
+    case urho_type::float32: return L::index_of<float>;
+    case urho_type::vector2: return L::index_of<glm::vec2>;
+    case urho_type::vector3: return L::index_of<glm::vec3>;
+    case urho_type::vector4: return L::index_of<glm::vec4>;
+    case urho_type::quaternion: return L::index_of<glm::quat>;
+    case urho_type::colour: return L::index_of<colour>;
+    case urho_type::string: return L::index_of<std::string>;
+    case urho_type::int_vector2: return L::index_of<glm::ivec2>;
+    case urho_type::float64: return L::index_of<double>;
+    case urho_type::int_vector3: return L::index_of<glm::ivec3>;
+    case urho_type::int64: return L::index_of<std::int64_t>;
+    default: return npos;
+    }
+}
+
+template <class T>
+constexpr urho_type urho_type_of() noexcept {
+    if constexpr (std::is_same_v<T, int>)
+        return urho_type::int32;
+    else if constexpr (std::is_same_v<T, bool>)
+        return urho_type::boolean;
+    else if constexpr (std::is_same_v<T, float>)
+        return urho_type::float32;
+    else if constexpr (std::is_same_v<T, glm::vec2>)
+        return urho_type::vector2;
+    else if constexpr (std::is_same_v<T, glm::vec3>)
+        return urho_type::vector3;
+    else if constexpr (std::is_same_v<T, glm::vec4>)
+        return urho_type::vector4;
+    else if constexpr (std::is_same_v<T, glm::quat>)
+        return urho_type::quaternion;
+    else if constexpr (std::is_same_v<T, colour>)
+        return urho_type::colour;
+    else if constexpr (std::is_same_v<T, std::string>)
+        return urho_type::string;
+    else if constexpr (std::is_same_v<T, glm::ivec2>)
+        return urho_type::int_vector2;
+    else if constexpr (std::is_same_v<T, double>)
+        return urho_type::float64;
+    else if constexpr (std::is_same_v<T, glm::ivec3>)
+        return urho_type::int_vector3;
+    else if constexpr (std::is_same_v<T, std::int64_t>)
+        return urho_type::int64;
+    else
+        return urho_type::none;
+}
+
+inline glm::vec3 read_vec3(byte_reader& in, std::string_view what) {
+    glm::vec3 v;
+    for (int i = 0; i < 3; ++i) v[i] = in.f32(what);
+    return v;
+}
+/// Quaternions are stored w, x, y, z.
+inline glm::quat read_quat(byte_reader& in, std::string_view what) {
+    const float w = in.f32(what), x = in.f32(what), y = in.f32(what), z = in.f32(what);
+    return {w, x, y, z};
+}
+inline void write_vec3(byte_writer& out, const glm::vec3& v) {
+    for (int i = 0; i < 3; ++i) out.f32(v[i]);
+}
+inline void write_quat(byte_writer& out, const glm::quat& q) { out.f32(q.w), out.f32(q.x), out.f32(q.y), out.f32(q.z); }
+
+/// Reads one value of the anim type at `type_index` (from value_index_of).
+inline default_value_types::variant read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
+    using L = default_value_types;
+    using V = L::variant;
+    switch (type_index) {
+    case L::index_of<int>: return V(in.i32(what));
+    case L::index_of<bool>: return V(in.u8(what) != 0);
+    case L::index_of<float>: return V(in.f32(what));
+    case L::index_of<glm::vec2>: {
+        const float x = in.f32(what), y = in.f32(what);
+        return V(glm::vec2(x, y));
+    }
+    case L::index_of<glm::vec3>: return V(read_vec3(in, what));
+    case L::index_of<glm::vec4>: {
+        glm::vec4 v;
+        for (int i = 0; i < 4; ++i) v[i] = in.f32(what);
+        return V(v);
+    }
+    case L::index_of<glm::quat>: return V(read_quat(in, what));
+    case L::index_of<colour>: {
+        colour c;
+        c.r = in.f32(what), c.g = in.f32(what), c.b = in.f32(what), c.a = in.f32(what);
+        return V(c);
+    }
+    case L::index_of<std::string>: return V(in.cstring(what));
+    case L::index_of<glm::ivec2>: {
+        const int x = in.i32(what), y = in.i32(what);
+        return V(glm::ivec2(x, y));
+    }
+    case L::index_of<double>: return V(in.f64(what));
+    case L::index_of<glm::ivec3>: {
+        const int x = in.i32(what), y = in.i32(what), z = in.i32(what);
+        return V(glm::ivec3(x, y, z));
+    }
+    case L::index_of<std::int64_t>: return V(static_cast<std::int64_t>(in.u64(what)));
+    default: in.fail(std::string(what) + ": unsupported value type"); return V{};
+    }
+}
+
+/// Smallest number of bytes a value of the type takes (strings: the terminator).
+inline std::size_t min_value_bytes(std::size_t type_index) noexcept {
+    using L = default_value_types;
+    switch (type_index) {
+    case L::index_of<bool>:
+    case L::index_of<std::string>: return 1;
+    case L::index_of<int>:
+    case L::index_of<float>: return 4;
+    case L::index_of<glm::vec2>:
+    case L::index_of<glm::ivec2>:
+    case L::index_of<double>:
+    case L::index_of<std::int64_t>: return 8;
+    case L::index_of<glm::vec3>:
+    case L::index_of<glm::ivec3>: return 12;
+    default: return 16;
+    }
+}
+
+/// Writes a value; returns false for a type the format cannot hold (a user-extended list).
+template <class Variant>
+bool write_value(byte_writer& out, const Variant& value) {
+    return std::visit(
+        [&]<class T>(const T& v) {
+            if constexpr (std::is_same_v<T, int>)
+                out.i32(v);
+            else if constexpr (std::is_same_v<T, bool>)
+                out.u8(v ? 1 : 0);
+            else if constexpr (std::is_same_v<T, float>)
+                out.f32(v);
+            else if constexpr (std::is_same_v<T, glm::vec2>)
+                out.f32(v.x), out.f32(v.y);
+            else if constexpr (std::is_same_v<T, glm::vec3>)
+                write_vec3(out, v);
+            else if constexpr (std::is_same_v<T, glm::vec4>)
+                out.f32(v.x), out.f32(v.y), out.f32(v.z), out.f32(v.w);
+            else if constexpr (std::is_same_v<T, glm::quat>)
+                write_quat(out, v);
+            else if constexpr (std::is_same_v<T, colour>)
+                out.f32(v.r), out.f32(v.g), out.f32(v.b), out.f32(v.a);
+            else if constexpr (std::is_same_v<T, std::string>)
+                out.cstring(v);
+            else if constexpr (std::is_same_v<T, glm::ivec2>)
+                out.i32(v.x), out.i32(v.y);
+            else if constexpr (std::is_same_v<T, double>)
+                out.f64(v);
+            else if constexpr (std::is_same_v<T, glm::ivec3>)
+                out.i32(v.x), out.i32(v.y), out.i32(v.z);
+            else if constexpr (std::is_same_v<T, std::int64_t>)
+                out.u64(static_cast<std::uint64_t>(v));
+            else
+                return false;
+            return true;
+        },
+        value);
+}
+
+template <class Variant>
+std::uint8_t urho_type_of_value(const Variant& value) {
+    return std::visit([]<class T>(const T&) { return static_cast<std::uint8_t>(urho_type_of<T>()); }, value);
+}
+
+}  // namespace anim::io::detail
+// ---- end anim/io/detail/urho_variant.hpp ----
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+namespace anim::io {
+
+/// The layouts of the binary format. `urho3d` is the original "UANI" file; the others start
+/// with "UAN2" and a version number.
+enum class ani_version : std::uint32_t {
+    urho3d = 1,               ///< transform tracks only
+    rbfx_variant_tracks = 2,  ///< + variant tracks
+    rbfx_track_weights = 3,   ///< + a weight per transform and per variant track (rbfx's current)
+};
+
+namespace detail {
+
+inline constexpr std::string_view ani_extension_id = "AEXT";
+inline constexpr std::uint32_t ani_extension_version = 1;
+
+inline interpolation interpolation_from_urho(std::uint8_t v) noexcept {
+    switch (v) {
+    case 0: return interpolation::step;
+    case 2: return interpolation::tension_spline;
+    case 3: return interpolation::cubic;
+    default: return interpolation::linear;
+    }
+}
+inline std::uint8_t interpolation_to_urho(interpolation m) noexcept {
+    switch (m) {
+    case interpolation::step: return 0;
+    case interpolation::linear: return 1;
+    case interpolation::linear_exact: return 1;  // the format has one linear mode
+    case interpolation::tension_spline: return 2;
+    case interpolation::cubic: return 3;
+    }
+    return 1;
+}
+
+inline std::size_t transform_key_bytes(std::uint8_t mask) noexcept {
+    return 4 + ((mask & 1) ? 12u : 0u) + ((mask & 2) ? 16u : 0u) + ((mask & 4) ? 12u : 0u);
+}
+
+/// Builds the animation in a local object; the caller only ever sees a complete one.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const std::byte> bytes,
+                                                               std::string_view source) {
+    // The format's value types are the default list's (docs/io.md, ".ani"); a template only
+    // so that nothing is instantiated until used (docs/benchmarks.md, "Compile time").
+    static_assert(std::is_same_v<ValueTypes, default_value_types>,
+                  ".ani files are read and written with default_value_types");
+    byte_reader in(bytes, source);
+    char id[4] = {};
+    in.read_bytes(id, 4, "file id");
+    if (in.failed()) return in.error();
+    const std::string_view file_id(id, 4);
+    std::uint32_t version = 1;
+    if (file_id == "UAN2") {
+        version = in.u32("version");
+        if (in.failed()) return in.error();
+        if (version < 2 || version > 3) {
+            in.fail("unknown version " + std::to_string(version) +
+                    " (this reader knows UANI and UAN2 versions 2 and 3)");
+            return in.error();
+        }
+    } else if (file_id != "UANI") {
+        in.fail("not an animation file: the file id is not UANI or UAN2");
+        return in.error();
+    }
+
+    auto anim_ptr = std::make_shared<basic_animation<ValueTypes>>(in.cstring("animation name"));
+    basic_animation<ValueTypes>& a = *anim_ptr;
+    const float length = in.finite_f32("animation length");
+    if (in.failed()) return in.error();
+    if (auto s = a.set_length(length); !s) {
+        in.fail(s.message());
+        return in.error();
+    }
+
+    const auto fail_at = [&](std::string where, const status& s) -> status {
+        in.fail(where + ": " + s.message());
+        return in.error();
+    };
+
+    // Smallest possible track: empty name, mask, (weight), zero key count.
+    const std::uint32_t track_count = in.count("transform track count", version >= 3 ? 10 : 6);
+    std::vector<transform_track*> tracks_by_index;
+    tracks_by_index.reserve(track_count);
+    for (std::uint32_t i = 0; i < track_count && !in.failed(); ++i) {
+        const std::string where = "transform track #" + std::to_string(i);
+        std::string name = in.cstring(where + " name");
+        const std::uint8_t mask = in.u8(where + " channel mask");
+        if (in.failed()) break;
+        const std::string named = where + " '" + name + "'";
+        if (mask & ~7u) {
+            in.fail(named + ": channel mask " + std::to_string(mask) +
+                    " has bits other than position (1), rotation (2), scale (4)");
+            break;
+        }
+        float weight = 1.0f;
+        if (version >= 3) weight = in.finite_f32(named + " weight");
+        const std::uint32_t keys = in.count(named + " key count", transform_key_bytes(mask));
+        if (in.failed()) break;
+        if (a.find_transform_track(name)) {
+            in.fail(named + ": a transform track of that name already exists");
+            break;
+        }
+        transform_track& t = a.add_transform_track(name, static_cast<channel>(mask));
+        tracks_by_index.push_back(&t);
+        if (auto s = t.set_weight(channel::all, weight); !s) return fail_at(named, s);
+        // Read whole, then stored through the bulk path: sorted once, so keys in any order
+        // cost O(n log n) (docs/io.md). `keys` fits in the rest of the file (in.count).
+        std::vector<float> times;
+        std::vector<glm::vec3> positions, scales;
+        std::vector<glm::quat> rotations;
+        times.reserve(keys);
+        if (mask & 1) positions.reserve(keys);
+        if (mask & 2) rotations.reserve(keys);
+        if (mask & 4) scales.reserve(keys);
+        for (std::uint32_t k = 0; k < keys; ++k) {
+            times.push_back(in.finite_f32("time"));
+            if (mask & 1) positions.push_back(read_vec3(in, "position"));
+            if (mask & 2) rotations.push_back(read_quat(in, "rotation"));
+            if (mask & 4) scales.push_back(read_vec3(in, "scale"));
+            if (in.failed()) {
+                in.add_context(named + " key #" + std::to_string(k));
+                break;
+            }
+        }
+        if (in.failed()) break;
+        if (mask & 1)
+            if (auto s = t.set_position_keys(times, positions); !s) return fail_at(named, s);
+        if (mask & 2)
+            if (auto s = t.set_rotation_keys(times, rotations); !s) return fail_at(named, s);
+        if (mask & 4)
+            if (auto s = t.set_scale_keys(times, scales); !s) return fail_at(named, s);
+    }
+    if (in.failed()) return in.error();
+
+    if (version >= 2) {
+        // Smallest variant track: name, type, interpolation, tension, (weight), key count.
+        const std::uint32_t variant_count = in.count("variant track count", version >= 3 ? 15 : 11);
+        for (std::uint32_t i = 0; i < variant_count && !in.failed(); ++i) {
+            const std::string where = "variant track #" + std::to_string(i);
+            std::string name = in.cstring(where + " name");
+            const std::string named = where + " '" + name + "'";
+            const std::uint8_t type_id = in.u8(named + " value type");
+            const std::uint8_t interp = in.u8(named + " interpolation");
+            const float tension = in.finite_f32(named + " spline tension");
+            float weight = 1.0f;
+            if (version >= 3) weight = in.finite_f32(named + " weight");
+            if (in.failed()) break;
+            const std::size_t type_index = value_index_of(type_id);
+            if (type_index == npos) {
+                in.fail(named + ": value type " + std::to_string(type_id) + " (" + urho_type_name(type_id) +
+                        ") has no anim equivalent");
+                break;
+            }
+            if (interp > 3) {
+                in.fail(named + ": unknown interpolation " + std::to_string(interp) + " (0..3 are defined)");
+                break;
+            }
+            const interpolation mode = interpolation_from_urho(interp);
+            const bool tangents = mode == interpolation::cubic;
+            const std::size_t value_bytes = min_value_bytes(type_index);
+            const std::uint32_t keys = in.count(named + " key count", 4 + value_bytes * (tangents ? 3 : 1));
+            if (in.failed()) break;
+            if (a.find_variant_track(name)) {
+                in.fail(named + ": a variant track of that name already exists");
+                break;
+            }
+            auto added = a.add_variant_track(name, type_index, mode);
+            if (!added) return fail_at(named, added.error());
+            auto& track = **added;
+            if (auto s = track.set_tension(tension); !s) return fail_at(named, s);
+            if (auto s = track.set_weight(weight); !s) return fail_at(named, s);
+            std::vector<float> times(keys);
+            std::vector<default_value_types::variant> values(keys);
+            for (std::uint32_t k = 0; k < keys; ++k) {
+                times[k] = in.finite_f32("time");
+                values[k] = read_value(in, type_index, "value");
+                if (in.failed()) {
+                    in.add_context(named + " key #" + std::to_string(k));
+                    break;
+                }
+            }
+            if (in.failed()) break;
+            std::vector<default_value_types::variant> in_tangents, out_tangents;
+            if (tangents) {
+                // The tangents follow all keys, in and out per key.
+                in_tangents.resize(keys);
+                out_tangents.resize(keys);
+                for (std::uint32_t k = 0; k < keys; ++k) {
+                    in_tangents[k] = read_value(in, type_index, "in-tangent");
+                    out_tangents[k] = read_value(in, type_index, "out-tangent");
+                    if (in.failed()) {
+                        in.add_context(named + " key #" + std::to_string(k));
+                        break;
+                    }
+                }
+                if (in.failed()) break;
+            }
+            // The bulk path sorts once: keys in any order cost O(n log n) (docs/io.md).
+            if (auto s = track.set_keys(times, values, in_tangents, out_tangents); !s) return fail_at(named, s);
+        }
+        if (in.failed()) return in.error();
+    }
+
+    // anim's own extension (docs/io.md): per-channel weights and triggers. Engines that
+    // read only the rbfx layout stop before it.
+    if (in.remaining() == 0) return anim_ptr;
+    char ext[4] = {};
+    in.read_bytes(ext, 4, "extension id");
+    if (std::string_view(ext, 4) != ani_extension_id) {
+        in.fail("unexpected " + std::to_string(in.remaining() + 4) + " bytes after the last track");
+        return in.error();
+    }
+    const std::uint32_t ext_version = in.u32("extension version");
+    if (!in.failed() && ext_version != ani_extension_version) {
+        in.fail("unknown extension version " + std::to_string(ext_version) + " (this reader knows 1)");
+        return in.error();
+    }
+    const std::uint32_t weight_count = in.count("channel weight record count", 16);
+    for (std::uint32_t i = 0; i < weight_count && !in.failed(); ++i) {
+        const std::string where = "channel weight record #" + std::to_string(i);
+        const std::uint32_t track_index = in.u32(where + " track index");
+        const float wp = in.finite_f32(where + " position weight");
+        const float wr = in.finite_f32(where + " rotation weight");
+        const float ws = in.finite_f32(where + " scale weight");
+        if (in.failed()) break;
+        if (track_index >= tracks_by_index.size()) {
+            in.fail(where + ": track index " + std::to_string(track_index) + " but the file has " +
+                    std::to_string(tracks_by_index.size()) + " transform tracks");
+            break;
+        }
+        transform_track& t = *tracks_by_index[track_index];
+        for (auto [c, w] :
+             {std::pair{channel::position, wp}, std::pair{channel::rotation, wr}, std::pair{channel::scale, ws}})
+            if (auto s = t.set_weight(c, w); !s) return fail_at(where, s);
+    }
+    const std::uint32_t trigger_count = in.count("trigger count", 6);
+    std::vector<typename basic_animation<ValueTypes>::trigger_type> triggers;
+    triggers.reserve(trigger_count);  // fits in the rest of the file (in.count)
+    for (std::uint32_t i = 0; i < trigger_count && !in.failed(); ++i) {
+        const std::string where = "trigger #" + std::to_string(i);
+        const float time = in.finite_f32(where + " time");
+        const std::uint8_t type_id = in.u8(where + " value type");
+        if (in.failed()) break;
+        const std::size_t type_index = value_index_of(type_id);
+        if (type_index == npos) {
+            in.fail(where + ": value type " + std::to_string(type_id) + " (" + urho_type_name(type_id) +
+                    ") has no anim equivalent");
+            break;
+        }
+        auto payload = read_value(in, type_index, where + " payload");
+        if (in.failed()) break;
+        triggers.push_back({time, std::move(payload)});
+    }
+    if (in.failed()) return in.error();
+    // Sorted once however the file orders them (docs/io.md).
+    if (auto s = a.add_triggers(std::move(triggers)); !s) return fail_at("triggers", s);
+    if (in.remaining() != 0) {
+        in.fail("unexpected " + std::to_string(in.remaining()) + " bytes after the extension block");
+        return in.error();
+    }
+    return anim_ptr;
+}
+
+}  // namespace detail
+
+/// Reads a .ani file image. `source_name` (usually the path) starts every error message.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> read_ani(std::span<const std::byte> bytes,
+                                                              std::string_view source_name) {
+    return detail::parse_ani<ValueTypes>(bytes, source_name);
+}
+
+/// Reads the whole file at `path`, then read_ani.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> load_ani(const std::string& path) {
+    const auto bytes = detail::read_file_bytes(path);
+    if (!bytes) return bytes.error();
+    return read_ani<ValueTypes>(std::as_bytes(std::span<const char>(*bytes)), path);
+}
+
+/// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
+/// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
+/// that need the extension block are written there (docs/io.md).
+template <class ValueTypes>
+result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
+                                         ani_version version = ani_version::rbfx_track_weights) {
+    // The format's value types are the default list's (docs/io.md, ".ani"); a template only
+    // so that nothing is instantiated until used (docs/benchmarks.md, "Compile time").
+    static_assert(std::is_same_v<ValueTypes, default_value_types>,
+                  ".ani files are read and written with default_value_types");
+    const auto v = static_cast<std::uint32_t>(version);
+    if (v < 1 || v > 3) return status{errc::invalid_argument, "write_ani: unknown version " + std::to_string(v)};
+    const std::string who = "write_ani('" + a.name() + "')";
+    detail::byte_writer out;
+    if (version == ani_version::urho3d) {
+        out.raw("UANI");
+    } else {
+        out.raw("UAN2");
+        out.u32(v);
+    }
+    out.cstring(a.name());
+    out.f32(a.length());
+
+    struct weight_record {
+        std::uint32_t index;
+        float p, r, s;
+    };
+    std::vector<weight_record> weight_records;
+    out.u32(static_cast<std::uint32_t>(a.transform_tracks().size()));
+    std::uint32_t index = 0;
+    for (const transform_track& t : a.transform_tracks()) {
+        const std::string where = who + ": transform track '" + t.name() + "'";
+        const auto mask = static_cast<std::uint8_t>(t.channels());
+        // One time per key for all channels: the channels in the mask must share their times.
+        std::span<const float> times;
+        bool first = true;
+        for (channel c : {channel::position, channel::rotation, channel::scale}) {
+            if (!has_channel(t.channels(), c)) continue;
+            if (t.mode(c) != interpolation::linear)
+                return status{errc::invalid_argument, where + " uses " + std::string(to_string(t.mode(c))) +
+                                                          " interpolation; .ani transform tracks are always linear"};
+            if (first)
+                times = t.times(c), first = false;
+            else if (!std::equal(times.begin(), times.end(), t.times(c).begin(), t.times(c).end()))
+                return status{errc::invalid_argument,
+                              where + ": its channels have different key times; .ani stores one time per key"};
+        }
+        out.cstring(t.name());
+        out.u8(mask);
+        const float wp = t.weight(channel::position), wr = t.weight(channel::rotation), ws = t.weight(channel::scale);
+        const bool uniform = wp == wr && wr == ws;
+        if (version == ani_version::rbfx_track_weights) out.f32(uniform ? wp : 1.0f);
+        if (!(uniform && (version == ani_version::rbfx_track_weights || wp == 1.0f)))
+            weight_records.push_back({index, wp, wr, ws});
+        out.u32(static_cast<std::uint32_t>(times.size()));
+        for (std::size_t k = 0; k < times.size(); ++k) {
+            out.f32(times[k]);
+            if (mask & 1) detail::write_vec3(out, t.positions()[k]);
+            if (mask & 2) detail::write_quat(out, t.rotations()[k]);
+            if (mask & 4) detail::write_vec3(out, t.scales()[k]);
+        }
+        ++index;
+    }
+
+    if (version == ani_version::urho3d) {
+        if (!a.variant_tracks().empty())
+            return status{errc::invalid_argument, who + ": variant track '" + a.variant_tracks().front().name() +
+                                                      "' needs version rbfx_variant_tracks or later"};
+    } else {
+        out.u32(static_cast<std::uint32_t>(a.variant_tracks().size()));
+        for (const auto& t : a.variant_tracks()) {
+            const std::string where = who + ": variant track '" + t.name() + "'";
+            if (t.weight() != 1.0f && version != ani_version::rbfx_track_weights)
+                return status{errc::invalid_argument, where + " has weight " + std::to_string(t.weight()) +
+                                                          "; weights need version rbfx_track_weights"};
+            const auto first = t.size() ? t.value(0) : typename basic_animation<ValueTypes>::value_type{};
+            const std::uint8_t type_id =
+                detail::urho_type_of_value(t.size() ? first : typename basic_animation<ValueTypes>::value_type{});
+            if (t.size() && type_id == 0)
+                return status{errc::invalid_argument, where + ": type " + t.type_name() + " has no .ani equivalent"};
+            // An empty track has no value to take the type from; the type index decides.
+            std::uint8_t stored_type = type_id;
+            if (!t.size()) {
+                typename basic_animation<ValueTypes>::value_type probe;
+                [&]<std::size_t... I>(std::index_sequence<I...>) {
+                    ((I == t.type_index() ? (void)probe.template emplace<I>() : (void)0), ...);
+                }
+                (std::make_index_sequence<default_value_types::size>{});
+                stored_type = detail::urho_type_of_value(probe);
+            }
+            out.cstring(t.name());
+            out.u8(stored_type);
+            out.u8(detail::interpolation_to_urho(t.mode()));
+            out.f32(t.tension());
+            if (version == ani_version::rbfx_track_weights) out.f32(t.weight());
+            out.u32(static_cast<std::uint32_t>(t.size()));
+            for (std::size_t k = 0; k < t.size(); ++k) {
+                out.f32(t.times()[k]);
+                detail::write_value(out, t.value(k));
+            }
+            // Cubic tracks: the tangents follow all keys, in and out per key (zero when the
+            // keys were added without tangents, as sampling treats them).
+            if (t.mode() == interpolation::cubic)
+                for (std::size_t k = 0; k < t.size(); ++k) {
+                    detail::write_value(out, t.in_tangent(k));
+                    detail::write_value(out, t.out_tangent(k));
+                }
+        }
+    }
+
+    if (!weight_records.empty() || !a.triggers().empty()) {
+        out.raw(detail::ani_extension_id);
+        out.u32(detail::ani_extension_version);
+        out.u32(static_cast<std::uint32_t>(weight_records.size()));
+        for (const auto& r : weight_records) out.u32(r.index), out.f32(r.p), out.f32(r.r), out.f32(r.s);
+        out.u32(static_cast<std::uint32_t>(a.triggers().size()));
+        for (const auto& tr : a.triggers()) {
+            const std::uint8_t type_id = detail::urho_type_of_value(tr.payload);
+            if (type_id == 0)
+                return status{errc::invalid_argument, who + ": a trigger at time " + std::to_string(tr.time) +
+                                                          " has a payload type with no .ani equivalent"};
+            out.f32(tr.time);
+            out.u8(type_id);
+            detail::write_value(out, tr.payload);
+        }
+    }
+    return std::move(out.bytes());
+}
+
+/// write_ani, then the bytes to `path`.
+template <class ValueTypes>
+status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
+                ani_version version = ani_version::rbfx_track_weights) {
+    auto bytes = write_ani(a, version);
+    if (!bytes) return bytes.error();
+    std::ofstream file(path, std::ios::binary | std::ios::trunc);
+    if (!file) return {errc::invalid_argument, path + ": cannot open the file for writing"};
+    file.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+    if (!file) return {errc::invalid_argument, path + ": writing the file failed"};
+    return {};
+}
+
+}  // namespace anim::io
+// ---- end anim/io/ani.hpp ----
+// ---- begin anim/io/bvh.hpp ----
+// Biovision BVH motion capture (text): the joint hierarchy into the embedded scene and one
+// animation with per-channel keys. No dependency beyond the core. The grammar accepted, the
+// naming (the same as the assimp path) and every limit are in docs/io.md.
+
+// ---- begin anim/io/detail/imported_animation.hpp ----
+// Importer-side form of an animation: per-channel key arrays as the file stores them, built
+// into an anim::animation in one step once the whole file has been read (so a failure never
+// leaves a half-built animation). Shared by the assimp and glTF importers.
+
+
+#include <algorithm>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace anim::io::detail {
+
+template <class T>
+struct imported_channel {
+    std::vector<float> times;
+    std::vector<T> values;
+    std::vector<T> in_tangents, out_tangents;  // empty unless mode == cubic
+    interpolation mode = interpolation::linear;
+    bool present() const noexcept { return !times.empty(); }
+};
+
+struct imported_transform_track {
+    std::string name;
+    imported_channel<glm::vec3> position;
+    imported_channel<glm::quat> rotation;
+    imported_channel<glm::vec3> scale;
+
+    channel_mask mask() const noexcept {
+        channel m = channel::none;
+        if (position.present()) m = m | channel::position;
+        if (rotation.present()) m = m | channel::rotation;
+        if (scale.present()) m = m | channel::scale;
+        return m;
+    }
+};
+
+struct imported_float_track {
+    std::string name;
+    imported_channel<float> keys;
+};
+
+struct imported_animation {
+    std::string name;
+    float length = 0.0f;
+    std::vector<imported_transform_track> transforms;
+    std::vector<imported_float_track> floats;
+};
+
+inline status fill_transform_track(transform_track& track, const imported_transform_track& in) {
+    if (in.position.present()) {
+        track.set_interpolation(channel::position, in.position.mode);
+        if (auto s = track.set_position_keys(in.position.times, in.position.values, in.position.in_tangents,
+                                             in.position.out_tangents);
+            !s)
+            return s;
+    }
+    if (in.rotation.present()) {
+        track.set_interpolation(channel::rotation, in.rotation.mode);
+        if (auto s = track.set_rotation_keys(in.rotation.times, in.rotation.values, in.rotation.in_tangents,
+                                             in.rotation.out_tangents);
+            !s)
+            return s;
+    }
+    if (in.scale.present()) {
+        track.set_interpolation(channel::scale, in.scale.mode);
+        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents);
+            !s)
+            return s;
+    }
+    return {};
+}
+
+/// The key-time rule of every reader (docs/io.md, "Key times"): when the earliest key of
+/// the animation lies before 0, every key time is shifted by the same amount so that the
+/// clip starts at 0, and a warning says so. (Key order does not matter: the tracks'
+/// bulk paths sort.) The length is at least the last key.
+inline void normalise_key_times(imported_animation& a, std::string_view source, std::vector<std::string>& warnings) {
+    float earliest = 0.0f;
+    float latest = 0.0f;
+    const auto scan = [&](const std::vector<float>& times) {
+        for (const float t : times) earliest = std::min(earliest, t), latest = std::max(latest, t);
+    };
+    for (const auto& t : a.transforms) scan(t.position.times), scan(t.rotation.times), scan(t.scale.times);
+    for (const auto& t : a.floats) scan(t.keys.times);
+    if (earliest < 0.0f) {
+        const auto shift = [&](std::vector<float>& times) {
+            for (float& t : times) t -= earliest;
+        };
+        for (auto& t : a.transforms) shift(t.position.times), shift(t.rotation.times), shift(t.scale.times);
+        for (auto& t : a.floats) shift(t.keys.times);
+        latest -= earliest;
+        a.length -= earliest;
+        warnings.push_back(std::string(source) + ": animation '" + a.name + "': the earliest key lies at " +
+                           std::to_string(earliest) + " s; every key is shifted by " + std::to_string(-earliest) +
+                           " s so that the clip starts at 0");
+    }
+    a.length = std::max(a.length, latest);
+}
+
+/// Builds the finished animation; `source` (the file) prefixes any error. Applies the
+/// key-time rule first (normalise_key_times).
+template <class ValueTypes>
+result<std::shared_ptr<basic_animation<ValueTypes>>> build_animation(imported_animation& in, std::string_view source,
+                                                                     std::vector<std::string>& warnings) {
+    normalise_key_times(in, source, warnings);
+    auto out = std::make_shared<basic_animation<ValueTypes>>(in.name);
+    const std::string where = std::string(source) + ": animation '" + in.name + "'";
+    if (auto s = out->set_length(in.length); !s) return status{s.code(), where + ": " + s.message()};
+    for (const auto& t : in.transforms) {
+        const channel_mask mask = t.mask();
+        if (mask == channel::none) continue;
+        if (out->find_transform_track(t.name))
+            return status{errc::duplicate_name, where + ": two transform tracks for node '" + t.name + "'"};
+        auto& track = out->add_transform_track(t.name, mask);
+        if (auto s = fill_transform_track(track, t); !s) return status{s.code(), where + ": " + s.message()};
+    }
+    if constexpr (ValueTypes::template contains<float>) {
+        for (const auto& t : in.floats) {
+            auto track = out->template add_variant_track<float>(t.name, t.keys.mode);
+            if (!track) return status{track.error().code(), where + ": " + track.error().message()};
+            // The bulk path: sorted once, O(n log n) in any key order.
+            if (auto s = track->set_keys(t.keys.times, t.keys.values, t.keys.in_tangents, t.keys.out_tangents); !s)
+                return status{s.code(), where + ": " + s.message()};
+        }
+    } else if (!in.floats.empty()) {
+        warnings.push_back(where + ": " + std::to_string(in.floats.size()) +
+                           " morph weight tracks left out: the value-type list has no float");
+    }
+    return out;
+}
+
+}  // namespace anim::io::detail
+// ---- end anim/io/detail/imported_animation.hpp ----
+// ---- begin anim/io/detail/scene_plan.hpp ----
+// Importer-side form of a node tree: read completely and checked first, then created in the
+// embedded scene in one pass that cannot fail (no half-built scene after a broken file).
+
+// ---- begin anim/io/skeleton.hpp ----
+// What a reader gives besides the clips: the file's node tree as plain data (names tracks
+// bind by, parents, rest transforms, models), so that any scene graph can be built from it
+// (docs/io.md, "Scene-free reads").
+
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim::io {
+
+struct skeleton_node {
+    /// Unique within the file: what transform tracks bind by (docs/io.md, "Names").
+    std::string name;
+    /// As the file gives it; empty for an unnamed node (and for the root a reader adds).
+    std::string file_name;
+    /// Index in file_skeleton::nodes, always smaller than this node's; npos for the root.
+    std::size_t parent = npos;
+    /// The rest (bind) local transform from the file.
+    transform rest;
+    /// The node's index in the file (glTF: its index in "nodes"; BVH: joints and End Sites
+    /// in file order; assimp: depth-first order); npos for a root a reader adds.
+    std::size_t file_index = npos;
+};
+
+/// A node that carries a mesh with bones or morph targets.
+struct skeleton_model {
+    std::size_t node = npos;               // index in file_skeleton::nodes
+    std::vector<std::size_t> bones;        // indices in file_skeleton::nodes, in the skin's order
+    std::vector<float> morph_weights;      // initial weights; size = morph count
+    std::vector<glm::mat4> inverse_binds;  // empty, or one per bone (docs/io.md, "Skinning")
+};
+
+struct file_skeleton {
+    /// Parents before children, children in file order; nodes[0] is the root when not empty.
+    std::vector<skeleton_node> nodes;
+    /// In node order.
+    std::vector<skeleton_model> models;
+
+    /// Index of the node called `name` (the unique name), or npos. Linear: for set-up code.
+    std::size_t find(std::string_view name) const noexcept {
+        for (std::size_t i = 0; i < nodes.size(); ++i)
+            if (nodes[i].name == name) return i;
+        return npos;
+    }
+
+    /// Calls set_local(i, nodes[i].rest) for every node: puts a scene built from this
+    /// skeleton back into the file's rest pose (a foreign graph's adapter, say).
+    template <class SetLocal>
+    void apply_rest_pose(SetLocal&& set_local) const {
+        for (std::size_t i = 0; i < nodes.size(); ++i) set_local(i, nodes[i].rest);
+    }
+};
+
+}  // namespace anim::io
+// ---- end anim/io/skeleton.hpp ----
+
+#include <cassert>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+namespace anim::io::detail {
+
+/// Deepest nesting of nodes any reader accepts, counted from a root of the file (level 1).
+/// Real skeletons are a few dozen levels deep; the bound keeps a hostile file from building a
+/// scene whose depth recursive code (an engine's, a user's) and per-node paths (O(depth)
+/// each) would pay for (docs/io.md, "Limits").
+inline constexpr std::size_t max_node_depth = 1000;
+
+struct planned_node {
+    std::string name;
+    transform local;
+    std::size_t parent = npos;         // index in scene_plan::nodes; npos for the root
+    std::vector<std::size_t> bones;    // node indices; bones of the animated model on this node
+    std::vector<float> morph_weights;  // initial weights; size = morph count
+    bool has_model = false;
+    std::size_t number = npos;  // what an unnamed node is numbered by (its index in the file), else npos
+    // Empty, or one per bone, checked finite (docs/io.md, "Skinning").
+    std::vector<glm::mat4> inverse_binds;
+    std::size_t file_index = npos;  // the node's index in the file (docs/io.md); npos for an added root
+};
+
+struct scene_plan {
+    std::vector<planned_node> nodes;  // parents before children, children in file order
+
+    /// `number`: what an unnamed node is numbered by; `file_index`: npos means the plan index.
+    std::size_t add(std::string name, const transform& local, std::size_t parent, std::size_t number = npos,
+                    std::size_t file_index = npos) {
+        const std::size_t index = nodes.size();
+        nodes.push_back(
+            {std::move(name), local, parent, {}, {}, false, number, {}, file_index == npos ? index : file_index});
+        return nodes.size() - 1;
+    }
+
+    /// Names unique within the file: an unnamed node is "node<n>" (n = `number`, else the
+    /// node's index in the plan), a repeated name gets "~<i>" appended on the later node (i =
+    /// its index in the plan). A generated name never takes a name the file gives any node (or
+    /// one generated before): then "~2", "~3", ... is appended until it is free. Tracks bind
+    /// by name, so two nodes of one name could not be animated separately otherwise
+    /// (docs/io.md). Linear in the total length of the names.
+    void make_names_unique() {
+        std::unordered_set<std::string> given;
+        for (const auto& n : nodes)
+            if (!n.name.empty()) given.insert(n.name);
+        std::unordered_set<std::string> used;
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+            auto& n = nodes[i];
+            // Generated names avoid every given one, so a given name is free until its first node.
+            if (!n.name.empty() && used.insert(n.name).second) continue;
+            // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
+            std::string base;
+            if (n.name.empty())
+                base.append("node").append(std::to_string(n.number != npos ? n.number : i));
+            else
+                base.append(n.name).append("~").append(std::to_string(i));
+            std::string candidate = base;
+            for (std::size_t k = 2; given.count(candidate) != 0 || used.count(candidate) != 0; ++k)
+                candidate = std::string(base).append("~").append(std::to_string(k));
+            used.insert(candidate);
+            n.name = std::move(candidate);
+        }
+    }
+
+    /// Path of node `i` relative to the root node ("" for the root itself), as variant
+    /// track names use it: "Child/Grandchild/".
+    std::string path_from_root(std::size_t i) const {
+        std::string path;
+        while (i != npos && nodes[i].parent != npos) {
+            path = nodes[i].name + "/" + path;
+            i = nodes[i].parent;
+        }
+        return path;
+    }
+
+    /// The public description (docs/io.md, "Scene-free reads"); the plan is left empty.
+    /// `file_name`: the names as the file gave them, captured before make_names_unique.
+    file_skeleton to_skeleton(const std::vector<std::string>& file_names) {
+        file_skeleton out;
+        out.nodes.reserve(nodes.size());
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+            auto& n = nodes[i];
+            out.nodes.push_back({std::move(n.name), i < file_names.size() ? file_names[i] : std::string(), n.parent,
+                                 n.local, n.file_index});
+        }
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+            auto& n = nodes[i];
+            if (!n.has_model) continue;
+            out.models.push_back({i, std::move(n.bones), std::move(n.morph_weights), std::move(n.inverse_binds)});
+        }
+        nodes.clear();
+        return out;
+    }
+
+    /// The names as they stand (before make_names_unique: as the file gives them).
+    std::vector<std::string> names() const {
+        std::vector<std::string> out;
+        out.reserve(nodes.size());
+        for (const auto& n : nodes) out.push_back(n.name);
+        return out;
+    }
+};
+
+}  // namespace anim::io::detail
+// ---- end anim/io/detail/scene_plan.hpp ----
+// ---- begin anim/io/import.hpp ----
+// What every reader and scene importer in anim/io takes and gives back (docs/io.md).
+
+
+#include <algorithm>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace anim::io {
+
+struct import_options {
+    bool import_animations = true;
+    /// Create the file's node tree under `parent` (with bones and morph counts). Without
+    /// it only animations are read and import_result::root stays null. Reads (read_*)
+    /// always describe the tree.
+    bool import_hierarchy = true;
+};
+
+/// A scene-free read: clips, the node tree as data, and what was tolerated.
+template <class ValueTypes = default_value_types>
+struct basic_read_result {
+    /// In file order; names from the file (unnamed ones get "animation<i>").
+    std::vector<std::shared_ptr<basic_animation<ValueTypes>>> animations;
+    file_skeleton skeleton;
+    /// What the reader tolerated and changed, one sentence each, naming the file.
+    std::vector<std::string> warnings;
+};
+using read_result = basic_read_result<>;
+
+template <class ValueTypes = default_value_types>
+struct basic_import_result {
+    using node_type = basic_scene_node<ValueTypes>;
+    using animated_model_type = basic_animated_model<ValueTypes>;
+
+    /// The node created for the file's root, a child of `parent`. Place the controller here:
+    /// transform tracks carry the file's node names, variant tracks (morph weights) carry
+    /// paths relative to this node.
+    node_type* root = nullptr;
+    /// In file order; names from the file (unnamed ones get "animation<i>").
+    std::vector<std::shared_ptr<basic_animation<ValueTypes>>> animations;
+    /// One per mesh-carrying node that has bones or morph targets, in node order
+    /// (parallel to skeleton.models).
+    std::vector<animated_model_type*> models;
+    /// The created node of each skeleton node (parallel to skeleton.nodes).
+    std::vector<node_type*> nodes;
+    /// The created node of each file node index; null where the file's node is not in the
+    /// scene (a glTF node outside the imported scene).
+    std::vector<node_type*> file_nodes;
+    file_skeleton skeleton;
+    std::vector<std::string> warnings;
+
+    /// The node created for the file's node `file_index`, or null.
+    node_type* node_of_file_index(std::size_t file_index) const noexcept {
+        return file_index < file_nodes.size() ? file_nodes[file_index] : nullptr;
+    }
+
+    /// Puts every created node back at the file's rest transform and every model's morph
+    /// weights at the file's initial weights. Nodes the caller removed since must not be
+    /// asked for (the pointers are not tracked).
+    void restore_rest_pose() const {
+        for (std::size_t i = 0; i < nodes.size(); ++i)
+            if (nodes[i]) nodes[i]->set_local_transform(skeleton.nodes[i].rest);
+        for (std::size_t m = 0; m < models.size(); ++m) {
+            auto& weights = models[m]->morph_weights();
+            const auto& initial = skeleton.models[m].morph_weights;
+            for (std::size_t k = 0; k < weights.size() && k < initial.size(); ++k) weights[k] = initial[k];
+        }
+    }
+};
+using import_result = basic_import_result<>;
+
+namespace detail {
+
+/// Creates the skeleton's nodes under `parent` (with its models). Cannot fail: the read
+/// checked everything before.
+template <class ValueTypes>
+void instantiate_skeleton(basic_import_result<ValueTypes>& out, basic_scene_node<ValueTypes>& parent) {
+    const file_skeleton& sk = out.skeleton;
+    out.nodes.assign(sk.nodes.size(), nullptr);
+    std::size_t file_count = 0;
+    for (const auto& n : sk.nodes)
+        if (n.file_index != npos) file_count = std::max(file_count, n.file_index + 1);
+    out.file_nodes.assign(file_count, nullptr);
+    for (std::size_t i = 0; i < sk.nodes.size(); ++i) {
+        auto& under = sk.nodes[i].parent == npos ? parent : *out.nodes[sk.nodes[i].parent];
+        out.nodes[i] = &under.create_child(sk.nodes[i].name);
+        out.nodes[i]->set_local_transform(sk.nodes[i].rest);
+        if (sk.nodes[i].file_index != npos) out.file_nodes[sk.nodes[i].file_index] = out.nodes[i];
+    }
+    for (const auto& model : sk.models) {
+        auto& m = out.nodes[model.node]->add_animated_model();
+        std::vector<basic_scene_node<ValueTypes>*> bones;
+        bones.reserve(model.bones.size());
+        for (std::size_t b : model.bones) bones.push_back(out.nodes[b]);
+        m.set_bones(std::move(bones));
+        m.set_morph_count(model.morph_weights.size());
+        m.morph_weights() = model.morph_weights;
+        // Checked finite and one per bone by the reader: cannot fail here.
+        if (!model.inverse_binds.empty()) (void)m.set_inverse_bind_matrices(model.inverse_binds);
+        out.models.push_back(&m);
+    }
+    out.root = out.nodes.empty() ? nullptr : out.nodes[0];
+}
+
+/// The scene import every reader shares: `parent` must be a node of `scene`; on an error
+/// nothing is created.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_into(result<basic_read_result<ValueTypes>> read,
+                                                    basic_scene_node<ValueTypes>& parent,
+                                                    const import_options& options) {
+    if (!read) return read.error();
+    basic_import_result<ValueTypes> out;
+    out.animations = std::move(read->animations);
+    out.skeleton = std::move(read->skeleton);
+    out.warnings = std::move(read->warnings);
+    if (options.import_hierarchy) instantiate_skeleton(out, parent);
+    return out;
+}
+
+template <class ValueTypes>
+status check_parent(const basic_scene<ValueTypes>& scene, const basic_scene_node<ValueTypes>& parent,
+                    const std::string& source) {
+    if (scene.node_id(&parent) == 0)
+        return {errc::invalid_argument,
+                source + ": the parent node '" + parent.name() + "' is not a node of the scene passed to the import"};
+    return {};
+}
+
+}  // namespace detail
+
+}  // namespace anim::io
+// ---- end anim/io/import.hpp ----
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+namespace anim::io {
+
+namespace detail {
+
+/// Cursor over the text that counts lines; errors read "<source>: line <n>: <what>".
+class bvh_cursor {
+public:
+    bvh_cursor(std::string_view text, std::string_view source) noexcept
+        : p_(text.data()), end_(text.data() + text.size()), source_(source) {}
+
+    std::size_t line() const noexcept { return line_; }
+    std::size_t remaining() const noexcept { return static_cast<std::size_t>(end_ - p_); }
+    bool at_end() noexcept {
+        skip_space();
+        return p_ == end_;
+    }
+
+    status fail(std::string_view what) const { return fail_at(line_, what); }
+    status fail_at(std::size_t line, std::string_view what) const {
+        return {errc::parse_error, std::string(source_) + ": line " + std::to_string(line) + ": " + std::string(what)};
+    }
+
+    /// The next whitespace-separated word, or "" at the end of the text.
+    std::string_view word() noexcept {
+        skip_space();
+        const char* start = p_;
+        while (p_ != end_ && !is_space(*p_)) ++p_;
+        return {start, static_cast<std::size_t>(p_ - start)};
+    }
+
+    /// The rest of the current line without surrounding blanks (joint names may hold spaces).
+    std::string_view rest_of_line() noexcept {
+        skip_blanks();
+        const char* start = p_;
+        while (p_ != end_ && *p_ != '\n') ++p_;
+        const char* stop = p_;
+        while (stop != start && is_space(stop[-1])) --stop;
+        return {start, static_cast<std::size_t>(stop - start)};
+    }
+
+    /// Reads a finite number that ends at whitespace; on failure `why` says what was found.
+    template <class T>
+    bool number(T& out, std::string& why, bool same_line = false) {
+        if (same_line)
+            skip_blanks();
+        else
+            skip_space();
+        if (p_ == end_ || *p_ == '\n') {
+            why = "a number is missing";
+            return false;
+        }
+        const char* start = p_;
+        if (*p_ == '+') ++p_;  // from_chars does not take a leading '+'
+        const auto [stop, ec] = std::from_chars(p_, end_, out);
+        if (ec != std::errc{} || (stop != end_ && !is_space(*stop)) || !number_is_finite(out)) {
+            p_ = start;
+            // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
+            why.assign(1, '\'').append(token_at(start));
+            why.append(std::is_floating_point_v<T> ? "' is not a finite number"
+                                                   : "' is not a count (a whole number >= 0)");
+            return false;
+        }
+        p_ = stop;
+        return true;
+    }
+
+    /// Skips blanks; true when the line ends here (the newline is consumed).
+    bool end_of_line() noexcept {
+        skip_blanks();
+        if (p_ == end_) return true;
+        if (*p_ != '\n') return false;
+        ++p_;
+        ++line_;
+        return true;
+    }
+
+    /// At the start of something that looks like a number (after skipping whitespace).
+    bool at_number() noexcept {
+        skip_space();
+        return p_ != end_ && ((*p_ >= '0' && *p_ <= '9') || *p_ == '-' || *p_ == '+' || *p_ == '.');
+    }
+
+    std::string_view token_here() noexcept {
+        skip_blanks();
+        return token_at(p_);
+    }
+
+private:
+    static bool is_space(char c) noexcept {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+    }
+    template <class T>
+    static bool number_is_finite(T v) noexcept {
+        if constexpr (std::is_floating_point_v<T>)
+            return std::isfinite(v);
+        else
+            return true;
+    }
+    std::string_view token_at(const char* start) const noexcept {
+        const char* stop = start;
+        while (stop != end_ && !is_space(*stop) && stop - start < 40) ++stop;
+        return {start, static_cast<std::size_t>(stop - start)};
+    }
+    void skip_space() noexcept {
+        for (; p_ != end_ && is_space(*p_); ++p_)
+            if (*p_ == '\n') ++line_;
+    }
+    void skip_blanks() noexcept {
+        while (p_ != end_ && *p_ != '\n' && is_space(*p_)) ++p_;
+    }
+
+    const char* p_;
+    const char* end_;
+    std::string_view source_;
+    std::size_t line_ = 1;
+};
+
+/// Deepest nesting of joints and End Sites accepted: the bound of every reader (docs/io.md).
+inline constexpr std::size_t bvh_max_depth = max_node_depth;
+
+/// One joint's channels in file order: 0..2 position x/y/z, 3..5 rotation about x/y/z.
+struct bvh_joint {
+    std::size_t node = 0;   // index in the scene plan
+    std::size_t track = 0;  // index in imported_animation::transforms
+    std::array<std::uint8_t, 6> kinds{};
+    std::uint8_t count = 0;
+    bool has_position = false;
+    bool has_rotation = false;
+};
+
+inline int bvh_channel_kind(std::string_view name) noexcept {
+    constexpr std::string_view names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
+    for (int i = 0; i < 6; ++i)
+        if (name == names[i]) return i;
+    return -1;
+}
+
+struct bvh_file {
+    scene_plan plan;
+    std::vector<bvh_joint> joints;  // depth-first, file order
+    imported_animation motion;
+};
+
+inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
+    if (in.word() != "HIERARCHY") return in.fail("the file does not start with HIERARCHY (not a BVH file)");
+    if (const auto root = in.word(); root != "ROOT")
+        return in.fail("expected ROOT after HIERARCHY, found '" + std::string(root) + "'");
+
+    struct open_node {
+        std::size_t node;
+        std::size_t joint;  // npos for an End Site
+        std::size_t line;
+        bool has_offset;
+    };
+    std::vector<open_node> open;
+    // Opens a joint or End Site: its name has been read; the brace may end the name's line.
+    const auto open_joint = [&](std::string_view name, bool end_site, bool brace_read) -> status {
+        const std::size_t line = in.line();
+        // A bound on the nesting, as in every reader (scene_plan.hpp, max_node_depth).
+        if (open.size() >= bvh_max_depth)
+            return in.fail("joints nested deeper than " + std::to_string(bvh_max_depth) + " levels");
+        if (!brace_read) {
+            if (const auto brace = in.word(); brace != "{")
+                return in.fail("expected '{' after " + std::string(end_site ? "End Site" : name) + ", found '" +
+                               std::string(brace) + "'");
+        }
+        const std::size_t parent = open.empty() ? npos : open.back().node;
+        std::string node_name = end_site ? "EndSite_" + out.plan.nodes[parent].name : std::string(name);
+        const std::size_t node = out.plan.add(std::move(node_name), transform{}, parent);
+        std::size_t joint = npos;
+        if (!end_site) {
+            joint = out.joints.size();
+            out.joints.push_back({});
+            out.joints.back().node = node;
+        }
+        open.push_back({node, joint, line, false});
+        return {};
+    };
+    const auto read_name = [&](std::string_view keyword, std::string_view& name, bool& brace) -> status {
+        name = in.rest_of_line();
+        brace = false;
+        if (!name.empty() && name.back() == '{') {
+            brace = true;
+            name.remove_suffix(1);
+            while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
+        }
+        if (name.empty()) return in.fail(std::string(keyword) + " without a name");
+        return {};
+    };
+
+    std::string_view name;
+    bool brace = false;
+    if (auto s = read_name("ROOT", name, brace); !s) return s;
+    if (auto s = open_joint(name, false, brace); !s) return s;
+    std::string why;
+    while (!open.empty()) {
+        open_node& top = open.back();
+        const std::string what = top.joint == npos
+                                     ? "End Site of '" + out.plan.nodes[out.plan.nodes[top.node].parent].name + "'"
+                                     : "joint '" + out.plan.nodes[top.node].name + "'";
+        const std::string_view keyword = in.word();
+        if (keyword == "OFFSET") {
+            if (top.has_offset) return in.fail(what + " has a second OFFSET");
+            glm::vec3& offset = out.plan.nodes[top.node].local.position;
+            for (int axis = 0; axis < 3; ++axis)
+                if (!in.number(offset[axis], why, true))
+                    return in.fail("OFFSET of " + what + ": " + why + " (3 expected)");
+            if (!in.end_of_line()) return in.fail("OFFSET of " + what + " has more than 3 numbers");
+            top.has_offset = true;
+        } else if (keyword == "CHANNELS") {
+            if (top.joint == npos) return in.fail("an End Site has no CHANNELS");
+            bvh_joint& j = out.joints[top.joint];
+            if (j.count != 0) return in.fail(what + " has a second CHANNELS line");
+            unsigned count = 0;
+            if (!in.number(count, why, true)) return in.fail("CHANNELS of " + what + ": " + why);
+            if (count > 6)
+                return in.fail("CHANNELS of " + what + " says " + std::to_string(count) +
+                               "; at most 6 exist (X/Y/Z position and rotation)");
+            for (unsigned c = 0; c < count; ++c) {
+                const std::string_view channel_name = in.token_here();
+                if (channel_name.empty())
+                    return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but lists " +
+                                   std::to_string(c));
+                const int kind = bvh_channel_kind(channel_name);
+                if (kind < 0)
+                    return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but channel #" +
+                                   std::to_string(c) + " is '" + std::string(channel_name) +
+                                   "' (expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation)");
+                (void)in.word();
+                for (unsigned k = 0; k < c; ++k)
+                    if (j.kinds[k] == kind)
+                        return in.fail(what + " lists channel " + std::string(channel_name) + " twice");
+                j.kinds[c] = static_cast<std::uint8_t>(kind);
+                (kind < 3 ? j.has_position : j.has_rotation) = true;
+            }
+            j.count = static_cast<std::uint8_t>(count);
+            if (!in.end_of_line())
+                return in.fail("CHANNELS of " + what + " says " + std::to_string(count) + " but lists more ('" +
+                               std::string(in.token_here()) + "')");
+        } else if (keyword == "JOINT") {
+            if (top.joint == npos) return in.fail("an End Site cannot have joints");
+            if (auto s = read_name("JOINT", name, brace); !s) return s;
+            if (auto s = open_joint(name, false, brace); !s) return s;
+        } else if (keyword == "End") {
+            if (top.joint == npos) return in.fail("an End Site cannot have an End Site");
+            if (const auto site = in.word(); site != "Site" && site != "Site{")
+                return in.fail("expected 'End Site', found 'End " + std::string(site) + "'");
+            else if (auto s = open_joint({}, true, site == "Site{"); !s)
+                return s;
+        } else if (keyword == "}") {
+            open.pop_back();
+        } else if (keyword.empty()) {
+            return in.fail_at(top.line, "the file ends inside " + what + " (a '}' is missing)");
+        } else {
+            return in.fail("unexpected '" + std::string(keyword) + "' in " + what +
+                           " (expected OFFSET, CHANNELS, JOINT, End Site or '}')");
+        }
+    }
+    return {};
+}
+
+inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
+    const std::string_view motion = in.word();
+    if (motion.empty()) return in.fail("the MOTION section is missing (the file ends after the hierarchy)");
+    if (motion == "ROOT") return in.fail("a second ROOT: only one hierarchy per file is supported");
+    if (motion != "MOTION") return in.fail("expected MOTION after the hierarchy, found '" + std::string(motion) + "'");
+    std::string why;
+    if (in.word() != "Frames:") return in.fail("expected 'Frames: <count>' after MOTION");
+    std::uint64_t frames = 0;
+    if (!in.number(frames, why, true)) return in.fail("Frames: " + why);
+    // Key indices are 32-bit in anim's tracks.
+    if (frames > 0xFFFFFFFEull) return in.fail("Frames: " + std::to_string(frames) + " is more than a track can hold");
+    if (in.word() != "Frame" || in.word() != "Time:") return in.fail("expected 'Frame Time: <seconds>' after Frames");
+    double frame_time = 0.0;
+    if (!in.number(frame_time, why, true)) return in.fail("Frame Time: " + why);
+    if (!(frame_time > 0.0)) return in.fail("Frame Time must be positive");
+    if (!in.end_of_line()) return in.fail("unexpected '" + std::string(in.token_here()) + "' after Frame Time");
+
+    std::size_t per_frame = 0;
+    for (const auto& j : out.joints) per_frame += j.count;
+    out.motion.name = "Motion";  // BVH has no clip name; assimp uses this one too
+    out.motion.length = static_cast<float>(static_cast<double>(frames == 0 ? 0 : frames - 1) * frame_time);
+
+    // One track per joint with channels, named after its (unique) node.
+    auto& tracks = out.motion.transforms;
+    for (auto& j : out.joints) {
+        if (j.count == 0) continue;
+        j.track = tracks.size();
+        tracks.emplace_back();
+        tracks.back().name = out.plan.nodes[j.node].name;
+    }
+    // Reserve no more than the rest of the text can hold (each value takes two bytes at
+    // least), so a huge Frames count in a short file allocates nothing big.
+    if (keep && per_frame > 0) {
+        const std::size_t reserve =
+            static_cast<std::size_t>(std::min<std::uint64_t>(frames, in.remaining() / (2 * per_frame) + 1));
+        for (const auto& j : out.joints) {
+            if (j.count == 0) continue;
+            auto& t = tracks[j.track];
+            if (j.has_position) t.position.times.reserve(reserve), t.position.values.reserve(reserve);
+            if (j.has_rotation) t.rotation.times.reserve(reserve), t.rotation.values.reserve(reserve);
+        }
+    }
+
+    constexpr float half_degree = 3.14159265358979323846f / 360.0f;
+    const glm::vec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    // One line of values; `store` false checks the line without keeping it.
+    const auto read_frame = [&](std::uint64_t f, bool store) -> status {
+        const std::size_t frame_line = in.line();
+        const float time = static_cast<float>(static_cast<double>(f) * frame_time);
+        std::size_t read = 0;
+        for (const auto& j : out.joints) {
+            if (j.count == 0) continue;
+            float v[6];
+            for (std::uint8_t c = 0; c < j.count; ++c, ++read)
+                if (!in.number(v[c], why, true)) {
+                    if (why == "a number is missing")
+                        return in.fail_at(frame_line, "frame #" + std::to_string(f) + " has " + std::to_string(read) +
+                                                          " values, expected " + std::to_string(per_frame));
+                    return in.fail_at(frame_line, "frame #" + std::to_string(f) + " value #" + std::to_string(read) +
+                                                      " (" + out.plan.nodes[j.node].name + "): " + why);
+                }
+            if (!store) continue;
+            auto& t = tracks[j.track];
+            if (j.has_position) {
+                // Position channels replace the OFFSET's components; the others keep it.
+                glm::vec3 p = out.plan.nodes[j.node].local.position;
+                for (std::uint8_t c = 0; c < j.count; ++c)
+                    if (j.kinds[c] < 3) p[j.kinds[c]] = v[c];
+                t.position.times.push_back(time);
+                t.position.values.push_back(p);
+            }
+            if (j.has_rotation) {
+                // Rotations compose in the order the channels are listed: R = R1 * R2 * R3.
+                glm::quat q(1.0f, 0.0f, 0.0f, 0.0f);
+                for (std::uint8_t c = 0; c < j.count; ++c) {
+                    if (j.kinds[c] < 3) continue;
+                    const float half = v[c] * half_degree;
+                    q = q * glm::quat(std::cos(half), std::sin(half) * axes[j.kinds[c] - 3]);
+                }
+                t.rotation.times.push_back(time);
+                t.rotation.values.push_back(q);
+            }
+        }
+        if (!in.end_of_line())
+            return in.fail_at(frame_line, "frame #" + std::to_string(f) + " has more than the " +
+                                              std::to_string(per_frame) + " values the channels need ('" +
+                                              std::string(in.token_here()) + "')");
+        return {};
+    };
+    if (per_frame == 0) {
+        // Frames of zero values are empty lines: nothing may follow.
+        if (!in.at_end())
+            return in.fail("unexpected '" + std::string(in.token_here()) + "': the joints have no channels");
+        return {};
+    }
+    for (std::uint64_t f = 0; f < frames; ++f) {
+        if (in.at_end())
+            return in.fail("frame #" + std::to_string(f) + " is missing: Frames says " + std::to_string(frames) +
+                           " but the file ends after " + std::to_string(f));
+        if (auto s = read_frame(f, keep); !s) return s;
+    }
+    // Real files sometimes hold more frame lines than Frames announces (assimp-testmodels'
+    // Boxing_Toes.bvh: one more). Frames decides; the extra lines must still be whole frames.
+    for (std::uint64_t f = frames; !in.at_end(); ++f) {
+        if (!in.at_number())
+            return in.fail("unexpected '" + std::string(in.token_here()) + "' after the " + std::to_string(frames) +
+                           " frames (a BVH file holds one hierarchy and its motion)");
+        if (auto s = read_frame(f, false); !s) return s;
+    }
+    return {};
+}
+
+}  // namespace detail
+
+/// Reads BVH text held in memory, no scene involved: the animation "Motion" (tracks carry
+/// the joints' unique names) and the joint tree (docs/io.md, "Scene-free reads"). `source`
+/// (usually the path) starts every error message.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh_text(std::string_view text, const std::string& source,
+                                                    const import_options& options = {}) {
+    detail::bvh_cursor in(text, source);
+    detail::bvh_file file;
+    if (auto s = detail::parse_bvh_hierarchy(in, file); !s) return s;
+    const std::vector<std::string> file_names = file.plan.names();
+    // Joint names are unique for binding; tracks are named after the unique names.
+    file.plan.make_names_unique();
+    if (auto s = detail::parse_bvh_motion(in, file, options.import_animations); !s) return s;
+
+    basic_read_result<ValueTypes> out;
+    if (options.import_animations) {
+        auto built = detail::build_animation<ValueTypes>(file.motion, source, out.warnings);
+        if (!built) return built.error();
+        out.animations.push_back(std::move(*built));
+    }
+    out.skeleton = file.plan.to_skeleton(file_names);
+    return out;
+}
+
+/// Reads the whole file at `path`, then read_bvh_text.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh(const std::string& path, const import_options& options = {}) {
+    const auto text = detail::read_file_bytes(path);
+    if (!text) return text.error();
+    return read_bvh_text<ValueTypes>(*text, path, options);
+}
+
+/// read_bvh_text, then the joint tree created under `parent`, which must be a node of
+/// `scene`. On error nothing is created.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        basic_scene_node<ValueTypes>& parent,
+                                                        const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, source); !s) return s;
+    return detail::import_into(read_bvh_text<ValueTypes>(text, source, options), parent, options);
+}
+
+/// import_bvh_text under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        const import_options& options = {}) {
+    return import_bvh_text(text, source, scene, scene.root(), options);
+}
+
+/// Reads the whole file at `path`, then import_bvh_text.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   basic_scene_node<ValueTypes>& parent,
+                                                   const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
+    return detail::import_into(read_bvh<ValueTypes>(path, options), parent, options);
+}
+
+/// import_bvh under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   const import_options& options = {}) {
+    return import_bvh(path, scene, scene.root(), options);
+}
+
+}  // namespace anim::io
+// ---- end anim/io/bvh.hpp ----
 // ---- end anim/anim.hpp ----

@@ -97,8 +97,9 @@ int main() {
           "validate() reports a trigger outside [0, length]");
 
     // The readers without a dependency are in the single header: BVH into a scene, .ani back and forth.
-    const std::string bvh = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
-                            " End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.5\n0 0 0\n2 4 6\n";
+    const std::string bvh =
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+        " End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.5\n0 0 0\n2 4 6\n";
     anim::scene bvh_scene;
     auto imported = anim::io::import_bvh_text(bvh, "tiny.bvh", bvh_scene);
     check(imported.ok() && imported->root && imported->root->name() == "Hips", "BVH import");
@@ -107,7 +108,8 @@ int main() {
         c.play_new(anim::animation_parameters(imported->animations[0]));
         check(c.update(0.25f) && near(imported->root->position(), glm::vec3(1, 2, 3)), "BVH clip plays");
         auto bytes = anim::io::write_ani(*imported->animations[0]);
-        auto back = bytes.ok() ? anim::io::read_ani(*bytes, "tiny.ani") : anim::result<std::shared_ptr<anim::animation>>(bytes.error());
+        auto back = bytes.ok() ? anim::io::read_ani(*bytes, "tiny.ani")
+                               : anim::result<std::shared_ptr<anim::animation>>(bytes.error());
         check(back.ok() && (*back)->transform_tracks().size() == 1, ".ani round trip");
     }
 
