@@ -47,7 +47,10 @@ if [ "${ANIM_SANITIZE:-1}" != "0" ]; then
         -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
         -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
     cmake --build "$asan_dir" -j "$jobs" --target anim_tests
-    "$asan_dir/tests/anim_tests"
+    # Leaks inside third-party libraries (assimp, on files it fails to read) are not ours:
+    # tests/lsan_suppressions.txt names them.
+    LSAN_OPTIONS="suppressions=$ANIM_ROOT/tests/lsan_suppressions.txt${LSAN_OPTIONS:+:$LSAN_OPTIONS}" \
+        "$asan_dir/tests/anim_tests"
 fi
 
 # The doctest suite once more built by clang (warnings as errors there too), so the headers
