@@ -82,7 +82,10 @@ TEST_CASE("rename: with default policies the renamed controller's own bones keep
     REQUIRE(controller.add_animation(anim::animation_parameters(clip)) == 0);
     const std::array<std::pair<float, const char*>, 4> expected{
         {{0.1f, "Idle"}, {0.2f, "Walk"}, {0.3f, "Run"}, {0.4f, "Jump"}}};
-    for (const auto& [x, name] : expected) {
+    for (const auto& step : expected) {
+        // Plain copies: clang 14 cannot capture structured bindings in CAPTURE's lambda.
+        const float x = step.first;
+        const char* const name = step.second;
         CAPTURE(x);
         REQUIRE(controller.update(0.1f));
         CHECK(bone_x(actor) == doctest::Approx(x).epsilon(1e-5));
