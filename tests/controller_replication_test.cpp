@@ -404,7 +404,7 @@ TEST_CASE("replace_animations: replaying recorded states reproduces the sender b
 
 namespace {
 
-/// A looped 2 s clip moving "Quad 2" by `magnitude` around (0, 1, 0): the seed test's clips.
+/// A looped 2 s clip moving "Quad 2" by `magnitude` around (0, 1, 0): the clips of the Rebel Fork controller's own test.
 std::shared_ptr<anim::animation> seed_translation(const std::string& name, glm::vec3 magnitude) {
     auto a = std::make_shared<anim::animation>(name);
     REQUIRE(a->set_length(2.0f));
@@ -434,7 +434,8 @@ void check_state(const params& p, double time, float weight, float target, float
 }  // namespace
 
 TEST_CASE("replace_animations: a recorded cross-fade replayed with latency and a fade matches the recording") {
-    // The seed's "AnimationController merges result in smooth transition", in our API.
+    // The Rebel Fork Framework's test "AnimationController merges result in smooth transition",
+    // in our API.
     const auto x = seed_translation("TranslateX", {1, 0, 0});
     const auto z = seed_translation("TranslateZ", {0, 0, 2});
 
@@ -510,21 +511,21 @@ TEST_CASE("replace_animations: random scripts replayed with latency and a fade m
     // (sum, difference, fmod's base added back) at magnitudes below length + elapsed * |speed|
     // (at most 2 + 8 s), each at most half an ulp there. A fading-out instance keeps its own
     // copy on the receiver (its entry is dropped) for at most fade / smallest step = 30 more
-    // updates, each adding one rounding. 64 half-ulps at 10 s covers both. The seed compares
-    // with exact equality; its own test uses 0.25 s steps, where every sum is exact.
+    // updates, each adding one rounding. 64 half-ulps at 10 s covers both. The original test compares
+    // with exact equality; it uses 0.25 s steps, where every sum is exact.
     const double time_tolerance = 64.0 * 10.0 * std::numeric_limits<double>::epsilon() / 2.0;
 
     std::size_t ramps_in_flight = 0;  // matched instances mid-ramp: where the delay rule matters
     std::size_t dropped_seen = 0;
-    for (unsigned seed = 1; seed <= 24; ++seed) {
-        std::mt19937 rng(seed);
+    for (unsigned script = 1; script <= 24; ++script) {
+        std::mt19937 rng(script);
         const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng() % n); };
         anim::scene scene_a, scene_b;
         anim::animation_controller sender(scene_a, scene_a.root().create_child("Actor"));
         anim::animation_controller receiver(scene_b, scene_b.root().create_child("Actor"));
 
         for (int frame = 0; frame < 150; ++frame) {
-            INFO("seed " << seed << " frame " << frame);
+            INFO("script " << script << " frame " << frame);
             const auto& clip = clips[pick(clips.size())];
             const std::size_t last = sender.find_last_animation(clip);
             const bool fading_out = last != anim::npos && sender.get_animation_parameters(last).target_weight == 0.0f;
