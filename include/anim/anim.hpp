@@ -13,6 +13,7 @@
 #include <anim/resource/animation.hpp>
 #include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/interpolation.hpp>
+#include <anim/resource/key_reduction.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_track.hpp>
 #include <anim/resource/trigger.hpp>

@@ -1,0 +1,6 @@
+#pragma once
+#include "doc_snippets/common.hpp"
+
+#include <anim/resource/key_reduction.hpp>
+
+#include <cstdio>
