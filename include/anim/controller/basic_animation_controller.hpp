@@ -210,6 +210,29 @@ public:
     /// replace_animations(list, 0, 0) restores.
     std::vector<parameters> get_all_animation_parameters() const;
 
+    // --- layer masks (docs/masks.md, "Layer masks") ----------------------------------------
+
+    /// Multiplies the transform tracks of every instance in `layer` by `mask` (replacing the
+    /// layer's previous mask). An invalid mask is rejected, nothing changed.
+    status set_layer_mask(unsigned layer, bone_mask_ref mask) {
+        if (!mask) return fail({errc::invalid_argument, "set_layer_mask: layer " + std::to_string(layer) +
+                                                            ": the mask is null (clear_layer_mask removes one)"});
+        if (auto s = mask->validate(); !s)
+            return fail(detail::prefixed("set_layer_mask", {s.code(), "layer " + std::to_string(layer) + ": " +
+                                                                          s.message()}));
+        bindings_.set_layer_mask(layer, mask.shared());
+        rebind_layer(layer);
+        return {};
+    }
+    /// Removes the mask of `layer` (nothing if it has none).
+    void clear_layer_mask(unsigned layer) {
+        if (!bindings_.layer_mask(layer)) return;
+        bindings_.set_layer_mask(layer, nullptr);
+        rebind_layer(layer);
+    }
+    /// The mask of `layer`, or null.
+    const bone_mask* layer_mask(unsigned layer) const noexcept { return bindings_.layer_mask(layer); }
+
 private:
     status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
                              const detail::affected_layers& layers) {
@@ -367,6 +390,11 @@ private:
     parameters* last_params(ref clip) {
         const std::size_t index = find_last_animation(clip);
         return index == npos ? nullptr : &instances_[index].params;
+    }
+
+    void rebind_layer(unsigned layer) noexcept {
+        for (auto& inst : instances_)
+            if (inst.params.layer == layer) inst.bound = false;
     }
 
     void release_instance_index(const instance_type& inst) {
@@ -594,7 +622,9 @@ status basic_animation_controller<Adapter, Policies>::update_animation(std::size
                                                  " is " + std::to_string(inst.params.instance_index) +
                                                  " and cannot change to " + std::to_string(p.instance_index)});
     if (auto s = p.validate(); !s) return fail(detail::prefixed("update_animation", s));
-    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
+    // A mask, or a layer whose mask differs, changes what the tracks weigh (docs/masks.md).
+    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode ||
+                        p.mask != inst.params.mask || (p.layer != inst.params.layer && bindings_.has_layer_masks());
     if (p.layer != inst.params.layer) order_dirty_ = true;
     inst.params = p;
     if (rebind) inst.bound = false;

@@ -10,10 +10,13 @@
 #include <anim/controller/target_handle.hpp>
 #include <anim/controller/target_resolver.hpp>
 #include <anim/core/status.hpp>
+#include <anim/parameters/bone_mask.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_track.hpp>
 
+#include <algorithm>
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -132,6 +135,7 @@ public:
             inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index(), held);
             ++j;
         }
+        resolve_masks(a, root, inst);
         pose_.match(resolver_);
     }
 
@@ -162,8 +166,54 @@ public:
         pose_.write_bones(a, resolver_);
     }
 
+    // --- layer masks (docs/masks.md, "Layer masks") -------------------------------------------
+    /// The mask of `layer`, or null.
+    const bone_mask* layer_mask(unsigned layer) const noexcept {
+        for (const auto& [l, m] : layer_masks_)
+            if (l == layer) return m.get();
+        return nullptr;
+    }
+    bool has_layer_masks() const noexcept { return !layer_masks_.empty(); }
+    /// Sets (or, with null, removes) the mask of `layer`; the caller rebinds that layer.
+    void set_layer_mask(unsigned layer, std::shared_ptr<const bone_mask> mask) {
+        const auto it = std::find_if(layer_masks_.begin(), layer_masks_.end(),
+                                     [layer](const auto& e) { return e.first == layer; });
+        if (!mask) {
+            if (it != layer_masks_.end()) layer_masks_.erase(it);
+        } else if (it != layer_masks_.end()) {
+            it->second = std::move(mask);
+        } else {
+            layer_masks_.emplace_back(layer, std::move(mask));
+        }
+    }
+
 private:
+    /// The per-track weights of the instance's and its layer's masks, resolved once here;
+    /// left empty when no mask applies or all weights are 1, so that the blend loops take
+    /// their unmasked path (docs/masks.md, "Cost").
+    template <class Instance>
+    void resolve_masks(Adapter& a, node_handle root, Instance& inst) {
+        inst.mask_weights.clear();
+        const bone_mask* own = inst.params.mask.get();
+        const bone_mask* layer = layer_mask(inst.params.layer);
+        if (!own && !layer) return;
+        const std::size_t count = inst.transform_targets.size();
+        std::vector<float> weights(count + 4, 1.0f);
+        const std::string owner = "animation '" + inst.params.animation()->name() + "'";
+        if (own)
+            resolver_.apply_mask(a, root, *own, inst.transform_targets, std::span<float>(weights.data(), count), owner);
+        if (layer)
+            resolver_.apply_mask(a, root, *layer, inst.transform_targets, std::span<float>(weights.data(), count),
+                                 std::string("layer ").append(std::to_string(inst.params.layer)).append(" mask"));
+        if (std::all_of(weights.begin(), weights.begin() + static_cast<std::ptrdiff_t>(count),
+                        [](float w) { return w == 1.0f; }))
+            return;
+        std::fill(weights.begin() + static_cast<std::ptrdiff_t>(count), weights.end(), 0.0f);
+        inst.mask_weights = std::move(weights);
+    }
+
     target_resolver<Adapter> resolver_;
+    std::vector<std::pair<unsigned, std::shared_ptr<const bone_mask>>> layer_masks_;
     pose_accumulator<Adapter> pose_;
 };
 

@@ -23,7 +23,7 @@ struct controller_instance {
 
     Parameters params;
     bool remove = false;
-    bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
+    bool bound = false;  ///< false until resolved, and again after a start bone, blend mode or mask change
     std::vector<transform_hint> transform_hints;
     std::vector<frame_hint> variant_hints;
     std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
@@ -40,6 +40,10 @@ struct controller_instance {
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
+    /// Per transform track, the product of the instance's and its layer's mask weights,
+    /// followed by 4 zeros (a 4-wide block may load past the last track); empty when no mask
+    /// applies or every weight is 1, so an unmasked instance pays nothing (docs/masks.md).
+    std::vector<float> mask_weights;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is

@@ -76,16 +76,39 @@ public:
                 // program changed since every track was found current, none of these did.
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
-                if (inst.plan_checked == latest)
-                    blend_planned<Blending, false>(slots, kind, plan_tracks{plan.tracks.data()},
-                                                   plan_tracks{plan.tracks.data() + plan.tracks.size()}, plan, target,
-                                                   hint, pass, inst.plan_stale);
-                else
-                    blend_planned<Blending, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint, pass,
-                                                  inst.plan_stale);
+                // A masked instance takes its own instantiation: the unmasked loops stay as
+                // they were (docs/masks.md, "Cost").
+                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
+                const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
+                if (inst.plan_checked == latest) {
+                    if (mask)
+                        blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
+                                                             inst.plan_stale, mask);
+                    else
+                        blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
+                                                              inst.plan_stale, nullptr);
+                } else if (mask) {
+                    blend_planned<Blending, true, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
+                                                        pass, inst.plan_stale, mask);
+                } else {
+                    blend_planned<Blending, true, false>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
+                                                         pass, inst.plan_stale, nullptr);
+                }
                 continue;
             }
             segment_memo memo;
+            if (!inst.mask_weights.empty()) {
+                // Weight 0 skips the track, so its targets keep their value to the bit.
+                const float* mask = inst.mask_weights.data();
+                for (const auto& track : clip.transform_tracks()) {
+                    if (target->kind == kind && *mask > 0.0f)
+                        blend_transform<Blending>(slots[target->index], track, *hint, masked(pass, *mask), memo);
+                    ++target;
+                    ++hint;
+                    ++mask;
+                }
+                continue;
+            }
             for (const auto& track : clip.transform_tracks()) {
                 if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
                 ++target;
@@ -258,6 +281,12 @@ private:
         bool looped, additive;
         float weight;  ///< the instance weight, in (0, 1]
     };
+    /// `pass` for one track whose mask weight is `m` (in (0, 1]; 1 leaves the weight exact).
+    ANIM_INLINE static sample_pass masked(const sample_pass& pass, float m) noexcept {
+        sample_pass out = pass;
+        out.weight = pass.weight * m;
+        return out;
+    }
 
     template <class Blending>
     ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
@@ -298,24 +327,34 @@ private:
     /// plan), sample themselves as in blend_transform.
     /// `Check`: whether each track must still be compared with its plan entry; without it the
     /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
-    template <class Blending, bool Check, class TrackIt>
+    /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
+    template <class Blending, bool Check, bool Masked, class TrackIt>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
                               const transform_plan& plan, const target_handle* target, transform_hint* hint,
-                              const sample_pass& pass, bool& stale) {
+                              const sample_pass& pass, bool& stale, const float* mask) {
         const planned_track* p = plan.tracks.data();
         planned_cursor cursor;
         while (it != end) {
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                it = blend_block<Blending, Check>(slots, kind, plan, b, it, p, target, hint, pass, stale, cursor);
+                it = blend_block<Blending, Check, Masked>(slots, kind, plan, b, it, p, target, hint, pass, stale,
+                                                          cursor, mask);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
+                if constexpr (Masked) mask += b.lanes;
                 continue;
             }
 #endif
-            blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+            if constexpr (Masked) {
+                if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
+                    blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, masked(pass, *mask), stale,
+                                                       cursor);
+                ++mask;
+            } else {
+                blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+            }
             ++it;
             ++target;
             ++hint;
@@ -439,12 +478,13 @@ private:
 
     /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
     /// still the one planned.
+    /// A lane whose mask weight (`m`) is 0 is left out like one of the other kind.
     template <bool Check>
     ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
                                        const planned_track& p, const target_handle& target,
                                        std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
-                                       bool& current) noexcept {
-        if (target.kind != kind) return;
+                                       bool& current, float m = 1.0f) noexcept {
+        if (target.kind != kind || !(m > 0.0f)) return;
         if constexpr (Check) current = current && p.current(track);
         lane_slot[l] = &slots[target.index];
         active |= 1u << l;
@@ -456,20 +496,28 @@ private:
     /// calls, track by track, with the samples of the lanes. A block with a changed track,
     /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
     /// Returns `it` advanced past the block.
-    template <class Blending, bool Check, class TrackIt>
+    /// `Masked`: lane l's weight is the instance weight times `mask[l]` (docs/masks.md).
+    template <class Blending, bool Check, bool Masked, class TrackIt>
     ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                                            const soa_block& b, TrackIt it, const planned_track* p,
                                            const target_handle* target, transform_hint* hint, const sample_pass& pass,
-                                           bool& stale, planned_cursor& cursor) {
+                                           bool& stale, planned_cursor& cursor, const float* mask) {
         constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
         bool current = true;
         const TrackIt first = it;
         // Written out, so that the four lanes compile to straight code.
-        block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
-        for (std::uint32_t l = 1; l < 4; ++l)
-            if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+        if constexpr (Masked) {
+            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current, mask[0]);
+            for (std::uint32_t l = 1; l < 4; ++l)
+                if (l < b.lanes)
+                    block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current, mask[l]);
+        } else {
+            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+            for (std::uint32_t l = 1; l < 4; ++l)
+                if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+        }
         ++it;
         if (active == 0) return it;
         bool distinct = true;
@@ -483,8 +531,16 @@ private:
         }
         if (!current || !distinct) {
             TrackIt track = first;
-            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track)
-                blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale, cursor);
+            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track) {
+                if constexpr (Masked) {
+                    if (mask[l] > 0.0f)
+                        blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l],
+                                                           masked(pass, mask[l]), stale, cursor);
+                } else {
+                    blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale,
+                                                       cursor);
+                }
+            }
             return it;
         }
         if (b.times_group != cursor.group) {
@@ -505,7 +561,10 @@ private:
         }
 
         if constexpr (lanes_blend) {
-            blend_lanes(lane_slot, active, b, sample, pass.weight);
+            if constexpr (Masked)  // the 4 padding zeros after the last track keep this load in bounds
+                blend_lanes(lane_slot, active, b, sample, _mm_mul_ps(_mm_set1_ps(pass.weight), _mm_loadu_ps(mask)));
+            else
+                blend_lanes(lane_slot, active, b, sample, _mm_set1_ps(pass.weight));
         } else {
             alignas(16) float rows[10][4];
             _mm_store_ps(rows[0], sample.position.x);
@@ -518,9 +577,10 @@ private:
             for (std::uint32_t l = 0; l < b.lanes; ++l) {
                 if (!(active & (1u << l))) continue;
                 pose_slot& acc = *lane_slot[l];
-                const float wp = pass.weight * b.weights[0].lane[l];
-                const float wr = pass.weight * b.weights[1].lane[l];
-                const float ws = pass.weight * b.weights[2].lane[l];
+                const float lw = Masked ? pass.weight * mask[l] : pass.weight;
+                const float wp = lw * b.weights[0].lane[l];
+                const float wr = lw * b.weights[1].lane[l];
+                const float ws = lw * b.weights[2].lane[l];
                 if (wp > 0.0f)
                     accumulate<Blending>(acc.written, channel::position, acc.value.position,
                                          glm::vec3(rows[0][l], rows[1][l], rows[2][l]), wp, position_tag{});
@@ -541,17 +601,17 @@ private:
     /// accumulate with default_blending for the four lanes of a block: per lane and channel,
     /// nothing when its weight is not positive, the sample when the slot's channel was not
     /// written yet or the weight is 1 or more, otherwise the lerp (fast_slerp for rotations)
-    /// from the slot's value toward the sample by the weight. Lanes not in `active` write
+    /// from the slot's value toward the sample by the lane's weight `w` (the instance weight,
+    /// times the lane's mask weight when masked). Lanes not in `active` write
     /// only to the unused slot.
     ANIM_INLINE static void blend_lanes(pose_slot* const (&lane_slot)[4], unsigned active, const soa_block& b,
-                                        const transform4& sample, float weight) {
+                                        const transform4& sample, __m128 w) {
         const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         const __m128 in_use = _mm_castsi128_ps(
             _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
         const __m128i was =
             _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
                            static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
-        const __m128 w = _mm_set1_ps(weight);
         __m128i now = was;
         struct lanes {
             __m128 cw, on, take;

@@ -179,7 +179,9 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
                                             ? std::max(p.target_weight_delay, fade)
                                             : old.params.target_weight_delay;
             }
-            const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
+            // A mask, or a layer (its layer mask) changes what the tracks weigh (docs/masks.md).
+            const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode ||
+                                p.mask != old.params.mask || p.layer != old.params.layer;
             old.params = std::move(p);
             if (rebind) old.bound = false;
             out.push_back(std::move(old));

@@ -8,12 +8,14 @@
 #include <anim/controller/target_handle.hpp>
 #include <anim/core/config.hpp>
 #include <anim/core/status.hpp>
+#include <anim/parameters/bone_mask.hpp>
 #include <anim/scene/attribute_path.hpp>
 #include <anim/scene/scene_adapter.hpp>
 
 #include <concepts>
 #include <cstdint>
 #include <map>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -220,6 +222,36 @@ public:
         const auto slot = static_cast<std::uint32_t>(variants_.size() - 1);
         variant_slots_.emplace(std::pair{name, type_index}, slot);
         return {target_kind::variant, slot};
+    }
+
+    /// Multiplies `weights[j]` by the weight `mask` gives the node of `targets[j]` (bind time
+    /// only). Entry names are found as the start bone is; an entry whose name is not found is
+    /// reported once and ignored. Entries apply in order, each overriding the earlier ones on
+    /// the nodes it covers (docs/masks.md, "Rules").
+    void apply_mask(const Adapter& a, node_handle root, const bone_mask& mask, std::span<const target_handle> targets,
+                    std::span<float> weights, const std::string& owner) {
+        std::vector<node_handle> target_nodes(targets.size());
+        for (std::size_t j = 0; j < targets.size(); ++j)
+            if (targets[j].kind != target_kind::none) target_nodes[j] = held_of(targets[j]).node;
+        std::vector<float> masked(targets.size(), mask.default_weight());
+        for (const bone_mask::entry& e : mask.entries()) {
+            const node_handle n = find_start(a, root, e.bone);
+            if (n == node_handle{}) {
+                report(owner + ": mask bone '" + e.bone + "'",
+                       {errc::unresolved_binding,
+                        owner + ": mask bone '" + e.bone + "' not found; that entry of the mask is ignored"});
+                continue;
+            }
+            if (!e.subtree) {
+                for (std::size_t j = 0; j < targets.size(); ++j)
+                    if (target_nodes[j] == n) masked[j] = e.weight;
+                continue;
+            }
+            const search_index& below = search(a, n);  // no other search() while it is used
+            for (std::size_t j = 0; j < targets.size(); ++j)
+                if (target_nodes[j] != node_handle{} && below.contains(target_nodes[j])) masked[j] = e.weight;
+        }
+        for (std::size_t j = 0; j < targets.size(); ++j) weights[j] *= masked[j];
     }
 
 private:

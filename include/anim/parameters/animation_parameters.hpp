@@ -7,6 +7,7 @@
 #include <anim/core/hash.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/blend_mode.hpp>
+#include <anim/parameters/bone_mask.hpp>
 #include <anim/resource/animation.hpp>
 
 #include <algorithm>
@@ -46,6 +47,9 @@ public:
     float weight = 1.0f;
     float target_weight = 1.0f;
     float target_weight_delay = 0.0f;
+    /// Per-bone weights on top of `weight`, shared and compared by content; none by default
+    /// (docs/masks.md).
+    bone_mask_ref mask;
 
     // --- time, always inside [time_min, time_max] ------------------------------------------
     // Kept in double so that hours of playback in small steps advance exactly; get_time()
@@ -88,6 +92,9 @@ public:
     }
     basic_animation_parameters& set_speed(float value) noexcept { return speed = value, *this; }
     basic_animation_parameters& set_start_bone(std::string name) { return start_bone = std::move(name), *this; }
+    /// Masks the instance's transform tracks (docs/masks.md); an empty reference clears it.
+    basic_animation_parameters& set_mask(bone_mask_ref value) noexcept { return mask = std::move(value), *this; }
+    basic_animation_parameters& clear_mask() noexcept { return mask = {}, *this; }
     basic_animation_parameters& set_auto_fade_out(float seconds) noexcept {
         return auto_fade_out_time = seconds, *this;
     }
@@ -124,6 +131,8 @@ public:
                                             std::to_string(animation_->length()) + "]"};
         if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
         if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
+        if (mask)
+            if (auto s = mask->validate(); !s) return {s.code(), who + s.message()};
         return {};
     }
 
@@ -139,7 +148,7 @@ public:
            << " auto_fade_out_time=" << p.auto_fade_out_time << " time=" << p.time_ << " [" << p.time_min_ << ", "
            << p.time_max_ << "] speed=" << p.speed << " remove_on_zero_weight=" << p.remove_on_zero_weight
            << " weight=" << p.weight << " target_weight=" << p.target_weight
-           << " target_weight_delay=" << p.target_weight_delay << "}";
+           << " target_weight_delay=" << p.target_weight_delay << " mask=" << p.mask << "}";
         return os;
     }
 

@@ -1,0 +1,379 @@
+// docs/masks.md: per-bone weight masks on instances and layers, resolved at binding time.
+
+#include <anim/anim.hpp>
+#include <doctest/doctest.h>
+
+#include "allocation_counter.hpp"
+#include "test_support.hpp"
+
+#ifdef ANIM_HAVE_ASSIMP
+#include <anim/scene/adapters/assimp_adapter.hpp>
+#endif
+#ifdef ANIM_HAVE_OSG
+#include <anim/scene/adapters/osg_adapter.hpp>
+#endif
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using anim::channel;
+
+// The skeleton of these tests (all bones of the actor's animated model):
+//   Hips
+//     LeftUpLeg
+//       LeftLeg
+//     Spine
+//       Spine1
+//         LeftArm
+//           LeftForeArm
+//         RightArm
+//         Head
+const char* const mask_bones[] = {"Hips",   "LeftUpLeg", "LeftLeg",     "Spine", "Spine1",
+                                  "LeftArm", "LeftForeArm", "RightArm", "Head"};
+const int mask_parent[] = {-1, 0, 1, 0, 3, 4, 5, 4, 4};
+constexpr int mask_bone_count = 9;
+
+struct mask_rig {
+    anim::scene scene;
+    anim::scene_node* actor = nullptr;
+    std::vector<anim::scene_node*> bones;
+
+    mask_rig() {
+        actor = &scene.root().create_child("Actor");
+        auto& model = actor->add_animated_model();
+        for (int b = 0; b < mask_bone_count; ++b) {
+            anim::scene_node& parent = mask_parent[b] < 0 ? *actor : *bones[static_cast<std::size_t>(mask_parent[b])];
+            bones.push_back(&parent.create_child(mask_bones[b]));
+            model.add_bone(*bones.back());
+        }
+    }
+    anim::scene_node& bone(const char* name) const {
+        for (int b = 0; b < mask_bone_count; ++b)
+            if (std::string(mask_bones[b]) == name) return *bones[static_cast<std::size_t>(b)];
+        FAIL("no bone " << name);
+        return *actor;
+    }
+};
+
+/// Every bone keyed with the same position at 0 s and 1 s (so the sampling plan groups the
+/// tracks into 4-wide blocks; the sample is exactly that position at any time).
+std::shared_ptr<anim::animation> constant_pose(const char* name, glm::vec3 position) {
+    auto a = anim_test::empty_animation(name);
+    for (const char* bone : mask_bones) {
+        auto& t = a->add_transform_track(bone, channel::position);
+        REQUIRE(t.add_key({0.0f, position}));
+        REQUIRE(t.add_key({1.0f, position}));
+    }
+    return a;
+}
+
+/// Every bone moving and turning, each differently, on shared key times: a "walk" or "wave".
+std::shared_ptr<anim::animation> moving_pose(const char* name, float seed_angle) {
+    auto a = anim_test::empty_animation(name);
+    int b = 0;
+    for (const char* bone : mask_bones) {
+        auto& t = a->add_transform_track(bone);
+        for (int k = 0; k <= 8; ++k) {
+            const float f = static_cast<float>(k) / 8.0f;
+            const float angle = seed_angle * static_cast<float>(b + 1) * (1.0f + f);
+            REQUIRE(t.add_key({f, glm::vec3(f * static_cast<float>(b), seed_angle, -f),
+                               glm::angleAxis(angle, glm::normalize(glm::vec3(1, static_cast<float>(b), 2))),
+                               glm::vec3(1.0f + f * seed_angle)}));
+        }
+        ++b;
+    }
+    return a;
+}
+
+bool same_bits(const anim::scene_node& a, const anim::scene_node& b) {
+    const anim::transform x = a.local_transform(), y = b.local_transform();
+    return std::memcmp(&x, &y, sizeof x) == 0;
+}
+
+bool contains(const std::string& text, const char* part) { return text.find(part) != std::string::npos; }
+
+const anim::bone_mask upper_body = anim::bone_mask(0.0f).set_subtree("Spine1", 1.0f);
+
+}  // namespace
+
+TEST_CASE("mask: an upper-body wave masked onto a walk leaves every leg joint bit-identical to the walk alone") {
+    const auto walk = moving_pose("walk", 0.3f);
+    const auto wave = moving_pose("wave", 1.1f);
+    mask_rig alone, masked, wave_alone;
+    anim::animation_controller c_alone(alone.scene, *alone.actor);
+    anim::animation_controller c_masked(masked.scene, *masked.actor);
+    anim::animation_controller c_wave(wave_alone.scene, *wave_alone.actor);
+    REQUIRE(c_alone.add_animation(anim::animation_parameters(walk).set_looped()) == 0);
+    REQUIRE(c_masked.add_animation(anim::animation_parameters(walk).set_looped()) == 0);
+    REQUIRE(c_masked.add_animation(anim::animation_parameters(wave).set_looped().set_mask(upper_body)) == 1);
+    REQUIRE(c_wave.add_animation(anim::animation_parameters(wave).set_looped()) == 0);
+    // The clips share key times, so their plans sample in 4-wide blocks: the masked block path is covered.
+    REQUIRE(wave->sampling_plan());
+    CHECK_FALSE(wave->sampling_plan()->blocks.empty());
+    for (int frame = 0; frame < 50; ++frame) {
+        REQUIRE(c_alone.update(1.0f / 30.0f));
+        REQUIRE(c_masked.update(1.0f / 30.0f));
+        REQUIRE(c_wave.update(1.0f / 30.0f));
+        // Hips, legs and Spine (mask 0): the walk's pose to the bit. Spine1 and below (mask
+        // 1, instance weight 1): the wave overrides, so the wave's pose to the bit.
+        for (int b = 0; b < mask_bone_count; ++b) {
+            const auto i = static_cast<std::size_t>(b);
+            const bool upper = b >= 4;
+            CAPTURE(frame);
+            CAPTURE(b);
+            CHECK(same_bits(*masked.bones[i], upper ? *wave_alone.bones[i] : *alone.bones[i]));
+        }
+    }
+    CHECK(c_masked.binding_errors().empty());
+}
+
+TEST_CASE("mask: a 0.5 arm weight gives exactly half the lerp; bones not named keep the default") {
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("walk", {0, 0, 0}))) == 0);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("wave", {2, 4, 6}))
+                                         .set_mask(anim::bone_mask(0.0f).set("LeftArm", 0.5f))) == 1);
+    REQUIRE(controller.update(0.25f));
+    // LeftArm: lerp((0,0,0), (2,4,6), 1 * 0.5) = (0 + 2*0.5, 0 + 4*0.5, 0 + 6*0.5) = (1, 2, 3).
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(1, 2, 3));
+    // set() names one bone only: LeftForeArm has the default 0, the walk's (0, 0, 0).
+    CHECK(rig.bone("LeftForeArm").position() == glm::vec3(0, 0, 0));
+    CHECK(rig.bone("Hips").position() == glm::vec3(0, 0, 0));
+
+    // Instance weight 0.5 times mask 0.5: lerp by 0.25, (2*0.25, 4*0.25, 6*0.25) = (0.5, 1, 1.5).
+    auto p = *controller.get_animation_parameters(1);
+    p.set_weight(0.5f);
+    REQUIRE(controller.update_animation(1, p));
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(0.5f, 1.0f, 1.5f));
+    // A mask weight of 1 is exactly the unmasked blend: default 1 leaves Head at lerp by 0.5
+    // = (1, 2, 3) once the mask is changed to default 1 (a mask change rebinds).
+    p.set_mask(anim::bone_mask(1.0f).set("LeftArm", 0.5f));
+    REQUIRE(controller.update_animation(1, p));
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("Head").position() == glm::vec3(1, 2, 3));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(0.5f, 1.0f, 1.5f));
+}
+
+TEST_CASE("mask: additive instances add only where the mask lets them, scaled by the mask") {
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("base", {1, 1, 1}))) == 0);
+    auto lean = anim_test::empty_animation("lean");
+    for (const char* bone : mask_bones) {
+        auto& t = lean->add_transform_track(bone, channel::position);
+        REQUIRE(t.add_key({0.0f, {0, 0, 0}}));
+        REQUIRE(t.add_key({1.0f, {4, 8, 12}}));
+    }
+    REQUIRE(controller.add_animation(anim::animation_parameters(lean)
+                                         .set_additive()
+                                         .set_keep_on_completion()
+                                         .set_time(1.0f)
+                                         .set_mask(anim::bone_mask(0.0f).set("LeftArm", 0.5f).set("Head", 1.0f))) ==
+            1);
+    REQUIRE(controller.update(0.0f));
+    // LeftArm: (1,1,1) + ((4,8,12) - (0,0,0)) * 0.5 = (1+2, 1+4, 1+6) = (3, 5, 7).
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(3, 5, 7));
+    // Head: mask 1, (1,1,1) + (4,8,12) = (5, 9, 13).
+    CHECK(rig.bone("Head").position() == glm::vec3(5, 9, 13));
+    // Everything else: mask 0, the base alone.
+    CHECK(rig.bone("LeftForeArm").position() == glm::vec3(1, 1, 1));
+    CHECK(rig.bone("Hips").position() == glm::vec3(1, 1, 1));
+}
+
+TEST_CASE("mask: entries apply in order, a later one overriding an earlier one on the bones both cover") {
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("walk", {0, 0, 0}))) == 0);
+    const auto wave = constant_pose("wave", {2, 4, 6});
+    REQUIRE(controller.add_animation(anim::animation_parameters(wave).set_mask(anim::bone_mask(0.0f)
+                                                                                   .set_subtree("Spine1", 1.0f)
+                                                                                   .set_subtree("LeftArm", 0.5f)
+                                                                                   .set("LeftForeArm", 0.25f))) == 1);
+    REQUIRE(controller.update(0.0f));
+    // Spine1, RightArm, Head: 1 -> (2, 4, 6). LeftArm: 0.5 -> (1, 2, 3). LeftForeArm: the
+    // subtree's 0.5, then its own 0.25 -> (2*0.25, 4*0.25, 6*0.25) = (0.5, 1, 1.5).
+    // Hips, Spine, legs: the default 0 -> (0, 0, 0).
+    CHECK(rig.bone("Spine1").position() == glm::vec3(2, 4, 6));
+    CHECK(rig.bone("RightArm").position() == glm::vec3(2, 4, 6));
+    CHECK(rig.bone("Head").position() == glm::vec3(2, 4, 6));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(1, 2, 3));
+    CHECK(rig.bone("LeftForeArm").position() == glm::vec3(0.5f, 1.0f, 1.5f));
+    CHECK(rig.bone("Spine").position() == glm::vec3(0, 0, 0));
+    CHECK(rig.bone("LeftLeg").position() == glm::vec3(0, 0, 0));
+
+    // The other order: the Spine1 subtree comes last and covers LeftArm again -> 1 everywhere below.
+    auto p = *controller.get_animation_parameters(1);
+    p.set_mask(anim::bone_mask(0.0f).set_subtree("LeftArm", 0.5f).set_subtree("Spine1", 1.0f));
+    REQUIRE(controller.update_animation(1, p));
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(2, 4, 6));
+    CHECK(rig.bone("LeftForeArm").position() == glm::vec3(2, 4, 6));
+    CHECK(rig.bone("Spine").position() == glm::vec3(0, 0, 0));
+}
+
+TEST_CASE("mask: a layer mask multiplies the masks of the layer's instances") {
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("walk", {0, 0, 0}))) == 0);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("wave", {2, 4, 6}))
+                                         .set_layer(1)
+                                         .set_mask(anim::bone_mask(1.0f).set("LeftArm", 0.5f))) == 1);
+    REQUIRE(controller.set_layer_mask(1, anim::bone_mask(0.0f).set_subtree("Spine1", 0.5f)));
+    REQUIRE(controller.layer_mask(1) != nullptr);
+    CHECK(controller.layer_mask(0) == nullptr);
+    REQUIRE(controller.update(0.0f));
+    // LeftArm: 0.5 (instance) * 0.5 (layer) = 0.25 -> (0.5, 1, 1.5). RightArm: 1 * 0.5 ->
+    // (1, 2, 3). Hips: 1 * 0 -> the walk's (0, 0, 0).
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(0.5f, 1.0f, 1.5f));
+    CHECK(rig.bone("RightArm").position() == glm::vec3(1, 2, 3));
+    CHECK(rig.bone("Hips").position() == glm::vec3(0, 0, 0));
+
+    // Without the layer mask only the instance's remains: LeftArm 0.5 -> (1, 2, 3), Hips 1 -> (2, 4, 6).
+    controller.clear_layer_mask(1);
+    CHECK(controller.layer_mask(1) == nullptr);
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(1, 2, 3));
+    CHECK(rig.bone("Hips").position() == glm::vec3(2, 4, 6));
+
+    // Moving the instance into a masked layer rebinds it: layer 2 masks everything to 0.
+    REQUIRE(controller.set_layer_mask(2, anim::bone_mask(0.0f)));
+    auto p = *controller.get_animation_parameters(1);
+    p.set_layer(2);
+    REQUIRE(controller.update_animation(1, p));
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("RightArm").position() == glm::vec3(0, 0, 0));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(0, 0, 0));
+}
+
+TEST_CASE("mask: an unknown bone name is reported once and its entry ignored; the others still apply") {
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    std::vector<std::string> reported;
+    controller.set_error_callback([&](const anim::status& s) { reported.push_back(s.message()); });
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("walk", {0, 0, 0}))) == 0);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("wave", {2, 4, 6}))
+                                         .set_mask(anim::bone_mask(0.0f).set("Tail", 1.0f).set("Head", 0.5f))) == 1);
+    REQUIRE(controller.update(0.0f));
+    REQUIRE(controller.update(0.0f));
+    REQUIRE(controller.binding_errors().size() == 1);
+    CHECK(controller.binding_errors()[0].code() == anim::errc::unresolved_binding);
+    CHECK(controller.binding_errors()[0].message() ==
+          "animation 'wave': mask bone 'Tail' not found; that entry of the mask is ignored");
+    REQUIRE(reported.size() == 1);
+    CHECK(reported[0] == controller.binding_errors()[0].message());
+    CHECK(rig.bone("Head").position() == glm::vec3(1, 2, 3));  // 0 + 2*0.5, 4*0.5, 6*0.5
+    CHECK(rig.bone("Hips").position() == glm::vec3(0, 0, 0));
+
+    // A layer mask's unknown bone names the layer.
+    REQUIRE(controller.set_layer_mask(0, anim::bone_mask().set("Wing", 0.5f)));
+    REQUIRE(controller.update(0.0f));
+    REQUIRE(controller.binding_errors().size() >= 2);
+    CHECK(controller.binding_errors()[1].message() ==
+          "layer 0 mask: mask bone 'Wing' not found; that entry of the mask is ignored");
+}
+
+TEST_CASE("mask: NaN, out-of-range weights and empty names are rejected and change nothing") {
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    const auto walk = constant_pose("walk", {0, 0, 0});
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+
+    CHECK(controller.add_animation(anim::animation_parameters(walk).set_mask(anim::bone_mask().set("LeftArm", 1.5f))) ==
+          anim::npos);
+    CHECK(controller.get_num_animations() == 0);
+    CHECK(controller.last_error().code() == anim::errc::out_of_range);
+    CHECK(controller.last_error().message() == "add_animation: animation parameters of 'walk': bone mask: entry #0 "
+                                               "('LeftArm'): weight 1.500000 is not a number in [0, 1]");
+
+    CHECK(controller.add_animation(anim::animation_parameters(walk).set_mask(anim::bone_mask(nan))) == anim::npos);
+    CHECK(controller.last_error().code() == anim::errc::non_finite);
+    CHECK(contains(controller.last_error().message(), "bone mask: default weight"));
+    CHECK(controller.add_animation(anim::animation_parameters(walk).set_mask(anim::bone_mask().set_subtree("", 1))) ==
+          anim::npos);
+    CHECK(controller.last_error().message() ==
+          "add_animation: animation parameters of 'walk': bone mask: entry #0 has an empty bone name");
+    CHECK(controller.get_num_animations() == 0);
+
+    // update_animation with a bad mask keeps the old parameters.
+    const anim::bone_mask good = anim::bone_mask(0.0f).set("Head", 0.5f);
+    REQUIRE(controller.add_animation(anim::animation_parameters(walk).set_mask(good)) == 0);
+    auto p = *controller.get_animation_parameters(0);
+    p.set_mask(anim::bone_mask().set("Head", -0.25f));
+    CHECK_FALSE(controller.update_animation(0, p));
+    CHECK(controller.last_error().code() == anim::errc::out_of_range);
+    REQUIRE(controller.get_animation_parameters(0)->mask);
+    CHECK(*controller.get_animation_parameters(0)->mask == good);
+
+    // set_layer_mask: rejected, the layer's mask stays as it was.
+    REQUIRE(controller.set_layer_mask(3, good));
+    const anim::status s = controller.set_layer_mask(3, anim::bone_mask().set("Head", nan));
+    CHECK(s.code() == anim::errc::non_finite);
+    CHECK(s.message() == "set_layer_mask: layer 3: bone mask: entry #0 ('Head'): weight nan is not a number in [0, 1]");
+    REQUIRE(controller.layer_mask(3) != nullptr);
+    CHECK(*controller.layer_mask(3) == good);
+    CHECK_FALSE(controller.set_layer_mask(4, anim::bone_mask_ref{}));
+    CHECK(controller.layer_mask(4) == nullptr);
+}
+
+TEST_CASE("mask: parameters compare, print and replicate the mask by content") {
+    const auto walk = constant_pose("walk", {0, 0, 0});
+    const auto a = anim::animation_parameters(walk).set_mask(anim::bone_mask(0.0f).set_subtree("Spine1", 0.5f));
+    const auto b = anim::animation_parameters(walk).set_mask(anim::bone_mask(0.0f).set_subtree("Spine1", 0.5f));
+    CHECK(a.mask.get() != b.mask.get());  // two masks ...
+    CHECK(a == b);                        // ... equal by content
+    CHECK(anim::identical(a, b));
+    const auto c = anim::animation_parameters(walk).set_mask(anim::bone_mask(0.0f).set("Spine1", 0.5f));
+    CHECK_FALSE(a == c);  // set is not set_subtree
+    CHECK_FALSE(anim::identical(a, c));
+    CHECK_FALSE(a == anim::animation_parameters(walk));
+    std::ostringstream text;
+    text << a;
+    CHECK(contains(text.str(), "mask={default=0 subtree 'Spine1'=0.5}"));
+
+    // replace_animations carries it and rebinds: the new mask takes effect at once.
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(constant_pose("base", {0, 0, 0}))) == 0);
+    const auto wave = constant_pose("wave", {2, 4, 6});
+    REQUIRE(controller.add_animation(anim::animation_parameters(wave)) == 1);
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("Head").position() == glm::vec3(2, 4, 6));
+    auto list = controller.get_all_animation_parameters();
+    list[1].set_mask(anim::bone_mask(0.0f).set("Head", 0.5f));
+    REQUIRE(controller.replace_animations(list, 0.0f, 0.0f));
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("Head").position() == glm::vec3(1, 2, 3));
+    CHECK(rig.bone("RightArm").position() == glm::vec3(0, 0, 0));
+}
+
+TEST_CASE("mask: update() allocates nothing in steady state with instance and layer masks") {
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(moving_pose("walk", 0.3f)).set_looped()) == 0);
+    REQUIRE(controller.add_animation(
+                anim::animation_parameters(moving_pose("wave", 1.1f)).set_looped().set_layer(1).set_mask(upper_body)) ==
+            1);
+    REQUIRE(controller.add_animation(anim::animation_parameters(moving_pose("lean", 0.7f))
+                                         .set_looped()
+                                         .set_additive()
+                                         .set_layer(2)
+                                         .set_mask(anim::bone_mask(0.0f).set("Spine", 0.5f))) == 2);
+    REQUIRE(controller.set_layer_mask(1, anim::bone_mask().set_subtree("LeftArm", 0.5f)));
+    for (int i = 0; i < 30; ++i) REQUIRE(controller.update(1.0f / 30.0f));  // warm-up
+
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    bool ok = true;
+    for (int i = 0; i < 300; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
+    anim_test::counting_allocations() = false;
+    CHECK(ok);
+    CHECK(anim_test::allocation_count().load() == 0);
+}
