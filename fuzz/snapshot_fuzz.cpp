@@ -76,13 +76,16 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
     const auto text = anim::write_snapshot_text(state);
     if (!binary || !text) violated("accepted state does not serialise");
     if (binary_input) {
-        // A version 1 input is written back as the current version, same layout.
+        // A version 1 input is written back as version 2 would, same layout; from version 3
+        // on each record ends in a mask block, so older inputs are only compared by value.
         std::string expected(input);
+        const bool current = expected.size() >= 10 && static_cast<unsigned char>(expected[9]) == 0 &&
+                             static_cast<unsigned char>(expected[8]) >= anim::snapshot_mask_version;
         if (expected.size() >= 10) {
             expected[8] = static_cast<char>(anim::snapshot_version & 0xff);
             expected[9] = static_cast<char>(anim::snapshot_version >> 8);
         }
-        if (*binary != expected) violated("binary snapshot not reproduced byte for byte");
+        if (current && *binary != expected) violated("binary snapshot not reproduced byte for byte");
     }
     const auto from_binary = anim::read_snapshot_binary(*binary, w);
     const auto from_text = anim::read_snapshot_text(*text, w);

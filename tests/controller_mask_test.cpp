@@ -377,3 +377,118 @@ TEST_CASE("mask: update() allocates nothing in steady state with instance and la
     CHECK(ok);
     CHECK(anim_test::allocation_count().load() == 0);
 }
+
+TEST_CASE("mask: a snapshot round trip keeps the mask, in both forms, and the pose plays on the same") {
+    const auto walk = moving_pose("walk", 0.3f);
+    const auto wave = moving_pose("wave", 1.1f);
+    const auto find = [&](const std::string& name) -> std::shared_ptr<const anim::animation> {
+        if (name == "walk") return walk;
+        if (name == "wave") return wave;
+        return nullptr;
+    };
+    mask_rig source_rig;
+    anim::animation_controller source(source_rig.scene, *source_rig.actor);
+    REQUIRE(source.add_animation(anim::animation_parameters(walk).set_looped()) == 0);
+    // Weights whose decimal forms are long (0.1f is 0.100000001490116...): the text form
+    // must still restore their bits.
+    const anim::bone_mask mask =
+        anim::bone_mask(0.1f).set_subtree("Spine1", 0.7f).set("Left \"Arm\"; x", 0.3f).set("LeftArm", 1.0f / 3.0f);
+    REQUIRE(source.add_animation(anim::animation_parameters(wave).set_looped().set_weight(0.75f).set_mask(mask)) == 1);
+    REQUIRE(source.update(0.1f));
+
+    for (const auto format : {anim::snapshot_format::binary, anim::snapshot_format::text}) {
+        CAPTURE(static_cast<int>(format));
+        const auto saved = anim::save_snapshot(source, format);
+        REQUIRE_MESSAGE(saved, saved.error().message());
+        mask_rig rig;
+        anim::animation_controller restored(rig.scene, *rig.actor);
+        REQUIRE(anim::load_snapshot(restored, *saved, find));
+        const auto p = restored.get_animation_parameters(1);
+        REQUIRE(p->mask);
+        CHECK(*p->mask == mask);
+        CHECK(p->mask->entries()[1].bone == "Left \"Arm\"; x");
+        CHECK(anim::identical(*p, *source.get_animation_parameters(1)));
+        CHECK_FALSE(restored.get_animation_parameters(0)->mask);
+        // The unmasked instance stays unmasked; and both play on to the same bits.
+        mask_rig copy_rig;
+        anim::animation_controller copy(copy_rig.scene, *copy_rig.actor);
+        REQUIRE(copy.replace_animations(source.get_all_animation_parameters(), 0.0f, 0.0f));
+        for (int frame = 0; frame < 10; ++frame) {
+            REQUIRE(copy.update(1.0f / 30.0f));
+            REQUIRE(restored.update(1.0f / 30.0f));
+            for (std::size_t b = 0; b < rig.bones.size(); ++b) CHECK(same_bits(*rig.bones[b], *copy_rig.bones[b]));
+        }
+    }
+}
+
+TEST_CASE("mask: snapshot text and binary masks are read exactly as written; broken masks are rejected") {
+    const auto walk = constant_pose("walk", {0, 0, 0});
+    const auto find = [&](const std::string& name) -> std::shared_ptr<const anim::animation> {
+        return name == "walk" ? walk : nullptr;
+    };
+    const std::string line =
+        "animation=\"walk\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"\" looped=false "
+        "remove_on_completion=true remove_on_zero_weight=true time=0 time_min=0 time_max=1 speed=1 weight=1 "
+        "target_weight=1 target_weight_delay=0 auto_fade_out_time=0 ";
+    const auto text = [&](const std::string& mask) { return "anim-snapshot 3 instances=1\n" + line + mask + "\nend\n"; };
+    {
+        const auto read = anim::read_snapshot_text(text("mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5"), find);
+        REQUIRE_MESSAGE(read, read.error().message());
+        REQUIRE((*read)[0].mask);
+        CHECK(*(*read)[0].mask == anim::bone_mask(0.0f).set_subtree("Spine1", 1.0f).set("LeftArm", 0.5f));
+        // Written back: the same line.
+        const auto again = anim::write_snapshot_text(*read);
+        REQUIRE(again);
+        CHECK(*again == text("mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5"));
+    }
+    const auto rejected = [&](const std::string& data) {
+        const auto read = anim::read_snapshot_text(data, find);
+        REQUIRE_FALSE(read);
+        return read.error().message();
+    };
+    CHECK(rejected(text("mask=1.5")) == "text snapshot: line 2: instance 0: animation parameters of 'walk': bone "
+                                         "mask: default weight 1.500000 is not a number in [0, 1]");
+    // `line` is 243 characters, so "mask=" starts in column 244: the X of "mask=1;X" is in
+    // column 244 + 7 = 251 and the x of mask=1;B"Head"=x in 244 + 15 = 259.
+    REQUIRE(line.size() == 243);
+    CHECK(rejected(text("mask=1;X\"Head\"=1")) ==
+          "text snapshot: line 2, column 251: expected S (subtree) or B (bone) in a mask entry");
+    CHECK(rejected(text("mask=1;B\"Head\"=x")) ==
+          "text snapshot: line 2, column 259: expected a mask weight, found 'x'");
+    CHECK(rejected(text("")) == "text snapshot: line 2, column 244: missing key 'mask'");
+    // Version 2 lines have no mask key, and may not have one.
+    const std::string v2 = "anim-snapshot 2 instances=1\n" + line + "\nend\n";
+    const auto old = anim::read_snapshot_text(v2, find);
+    REQUIRE_MESSAGE(old, old.error().message());
+    CHECK_FALSE((*old)[0].mask);
+    CHECK(rejected("anim-snapshot 2 instances=1\n" + line + "mask=none\nend\n") ==
+          "text snapshot: line 2, column 244: unknown key 'mask'");
+
+    // Binary: the record of `walk` ends at byte 76 with the mask flag; then default weight,
+    // entry count, and per entry name, weight, subtree flag.
+    auto p = anim::animation_parameters(walk).set_mask(anim::bone_mask(0.5f).set_subtree("Hips", 0.25f));
+    const auto binary = anim::write_snapshot_binary(std::vector<anim::animation_parameters>{p});
+    REQUIRE(binary);
+    // 0.5f = 0x3F000000, 0.25f = 0x3E800000, little-endian.
+    const std::string mask_block = std::string("\x01", 1) + std::string("\x00\x00\x00\x3F", 4) +
+                                   std::string("\x01\x00\x00\x00", 4) + std::string("\x04\x00\x00\x00", 4) + "Hips" +
+                                   std::string("\x00\x00\x80\x3E", 4) + std::string("\x01", 1);
+    REQUIRE(binary->size() == 76 + mask_block.size());
+    CHECK(binary->substr(76) == mask_block);
+    const auto back = anim::read_snapshot_binary(*binary, find);
+    REQUIRE_MESSAGE(back, back.error().message());
+    CHECK(anim::identical((*back)[0], p));
+    std::string broken = *binary;
+    broken[76] = 2;
+    const auto bad_flag = anim::read_snapshot_binary(broken, find);
+    REQUIRE_FALSE(bad_flag);
+    CHECK(bad_flag.error().message() == "binary snapshot: byte 76: instance 0: mask flag 2 is not 0 or 1");
+    broken = *binary;
+    broken[binary->size() - 2] = 0x7F;  // weight 0.25 -> 0x7F800000, infinity
+    broken[binary->size() - 3] = static_cast<char>(0x80);
+    const auto infinite = anim::read_snapshot_binary(broken, find);
+    REQUIRE_FALSE(infinite);
+    CHECK(infinite.error().message() ==
+          "binary snapshot: byte 14: instance 0: animation parameters of 'walk': bone mask: entry #0 ('Hips'): weight "
+          "inf is not a number in [0, 1]");
+}

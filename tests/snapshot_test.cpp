@@ -131,8 +131,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte")
     p.target_weight_delay = 1.0f;
     const auto saved = anim::write_snapshot_binary(std::vector<params>{p});
     REQUIRE(saved);
-    const std::string expected = std::string("ANIMSNAP", 8) + bytes({2, 0}) +
-                                 bytes({1, 0, 0, 0}) +                                    // version 2, 1 instance
+    const std::string expected = std::string("ANIMSNAP", 8) + bytes({3, 0}) +
+                                 bytes({1, 0, 0, 0}) +                                    // version 3, 1 instance
                                  bytes({4, 0, 0, 0}) + "walk" +                           // animation name
                                  bytes({2, 1, 0, 0, 0, 0, 0, 0}) +                        // instance_index 258
                                  bytes({3, 0, 0, 0}) +                                    // layer 3
@@ -142,8 +142,9 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte")
                                  bytes({0, 0, 0, 0}) + bytes({0, 0, 0x80, 0x3F}) +        // time_min 0, time_max 1
                                  bytes({0, 0, 0, 0x40}) +                                 // speed 2
                                  bytes({0, 0, 0x80, 0x3E}) + bytes({0, 0, 0x80, 0x3F}) +  // weight 0.25, target 1
-                                 bytes({0, 0, 0x80, 0x3F}) + bytes({0, 0, 0, 0});         // delay 1, auto fade-out 0
-    CHECK(saved->size() == 14 + 58 + 4);  // header, fixed record part, "walk"
+                                 bytes({0, 0, 0x80, 0x3F}) + bytes({0, 0, 0, 0}) +        // delay 1, auto fade-out 0
+                                 bytes({0});                                              // no mask (version 3)
+    CHECK(saved->size() == 14 + 58 + 4 + 1);  // header, fixed record part, "walk", mask flag
     CHECK(*saved == expected);
 }
 
@@ -156,10 +157,10 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the text layout") {
     REQUIRE(saved);
     // 0.1f prints as 0.10000000149011612 in double (the time is kept in double).
     CHECK(*saved ==
-          "anim-snapshot 2 instances=1\n"
+          "anim-snapshot 3 instances=1\n"
           "animation=\"wave \\\"big\\\"\\n\\\\\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"Spine\" "
           "looped=false remove_on_completion=true remove_on_zero_weight=true time=0.10000000149011612 time_min=0 "
-          "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0\n"
+          "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0 mask=none\n"
           "end\n");
     const auto back = anim::read_snapshot_text(*saved, lib);
     REQUIRE_MESSAGE(back, back.error().message());
@@ -184,7 +185,7 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     const auto before = controller.get_all_animation_parameters();
     params p = params(walk);
     const std::string good = *anim::write_snapshot_binary(std::vector<params>{p});
-    REQUIRE(good.size() == 76);
+    REQUIRE(good.size() == 77);
     // Offsets in `good`: header 0-13, name 14-21, instance_index 22, layer 30, flags 34,
     // blend 35, start bone 36, time 40, time_min 48, max 52, speed 56, weight 60, ...
     std::string data = good, expected;
@@ -201,16 +202,16 @@ TEST_CASE_FIXTURE(snapshot_fixture,
             "(text)";
     }
     SUBCASE("unsupported version") {
-        data[8] = 3;
-        expected = "binary snapshot: byte 8: version 3 is not supported (this reader reads versions 1 to 2)";
+        data[8] = 4;
+        expected = "binary snapshot: byte 8: version 4 is not supported (this reader reads versions 1 to 3)";
     }
     SUBCASE("instance count larger than the data") {
         put32(10, 2);
-        expected = "binary snapshot: byte 10: instance count 2 needs at least 116 bytes, 62 left";
+        expected = "binary snapshot: byte 10: instance count 2 needs at least 116 bytes, 63 left";
     }
     SUBCASE("name length past the end") {
         put32(14, 1000);
-        expected = "binary snapshot: byte 14: truncated: animation name of 1000 bytes, 58 left";
+        expected = "binary snapshot: byte 14: truncated: animation name of 1000 bytes, 59 left";
     }
     SUBCASE("unknown animation") {
         data[19] = 'x';  // "walk" -> "wxlk"
@@ -243,12 +244,12 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     }
     SUBCASE("trailing garbage") {
         data += "xy";
-        expected = "binary snapshot: byte 76: 2 bytes of trailing garbage after the last instance";
+        expected = "binary snapshot: byte 77: 2 bytes of trailing garbage after the last instance";
     }
     SUBCASE("a repeated instance") {
         put32(10, 2);
         data += good.substr(14);
-        expected = "binary snapshot: byte 76: instance 1: animation 'walk' instance_index 0 appears twice";
+        expected = "binary snapshot: byte 77: instance 1: animation 'walk' instance_index 0 appears twice";
     }
     std::string seen;
     controller.set_error_callback([&](const anim::status& e) { seen = e.message(); });
@@ -298,7 +299,7 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     }
     SUBCASE("unsupported version") {
         data = "anim-snapshot 7 instances=1\n" + line + end;
-        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads versions 1 to 2)";
+        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads versions 1 to 3)";
     }
     SUBCASE("count with garbage") {
         data = "anim-snapshot 2 instances=1x\n" + line + end;
@@ -460,13 +461,14 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values roun
 }
 
 TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: a text snapshot cut inside its last number is rejected") {
-    REQUIRE(controller.play_new(params(nod).set_auto_fade_out(0.25f)) != anim::npos);
+    // From version 3 the line ends in the mask, here a mask whose default weight is 0.25.
+    REQUIRE(controller.play_new(params(nod).set_auto_fade_out(0.25f).set_mask(anim::bone_mask(0.25f))) != anim::npos);
     const std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
-    const std::string field = "auto_fade_out_time=0.25\n";
+    const std::string field = "mask=0.25\n";
     const auto at = good.rfind(field);
     REQUIRE(at != std::string::npos);
-    const std::string cut = good.substr(0, at + field.size() - 3);  // "...auto_fade_out_time=0."
-    REQUIRE(cut.substr(cut.size() - 21) == "auto_fade_out_time=0.");
+    const std::string cut = good.substr(0, at + field.size() - 3);  // "...mask=0."
+    REQUIRE(cut.substr(cut.size() - 7) == "mask=0.");
     const auto read = anim::read_snapshot_text(cut, lib);
     REQUIRE_FALSE(read);
     CHECK(read.error().message() ==
@@ -491,8 +493,10 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still rea
     CHECK((*from_text)[0].speed == 2.0f);
 
     std::string binary = *anim::write_snapshot_binary(*from_text);
-    REQUIRE(binary[8] == 2);
+    REQUIRE(binary[8] == 3);
     binary[8] = 1;
+    REQUIRE(binary.back() == 0);  // version 3's mask flag (no mask), which version 1 lacks
+    binary.pop_back();
     const auto from_binary = anim::read_snapshot_binary(binary, lib);
     REQUIRE_MESSAGE(from_binary, from_binary.error().message());
     check_identical(*from_text, *from_binary);

@@ -12,6 +12,7 @@
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/blend_mode.hpp>
+#include <anim/parameters/bone_mask.hpp>
 
 #include <algorithm>
 #include <bit>
@@ -37,8 +38,10 @@ enum class snapshot_format : std::uint8_t {
 };
 
 /// The format version written (docs/controller.md, "Versioning"). Readers also read version
-/// 1, whose text form has no end line.
-inline constexpr std::uint16_t snapshot_version = 2;
+/// 1, whose text form has no end line, and version 2, which has no masks.
+inline constexpr std::uint16_t snapshot_version = 3;
+/// The first version whose records carry a bone mask (docs/masks.md, "Snapshots").
+inline constexpr std::uint16_t snapshot_mask_version = 3;
 /// The oldest version the readers read.
 inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
@@ -61,6 +64,10 @@ struct snapshot_record {
     double time = 0.0;
     float time_min = 0.0f, time_max = 0.0f, speed = 1.0f, weight = 1.0f, target_weight = 1.0f,
           target_weight_delay = 0.0f, auto_fade_out_time = 0.0f;
+    // --- version 3: the instance's bone mask (docs/masks.md, "Snapshots") ------------------
+    bool has_mask = false;
+    bone_mask mask;
+    // --- end of version 3 ------------------------------------------------------------------
 };
 
 template <class Parameters>
@@ -82,6 +89,9 @@ snapshot_record to_record(const Parameters& p) {
     r.target_weight = p.target_weight;
     r.target_weight_delay = p.target_weight_delay;
     r.auto_fade_out_time = p.auto_fade_out_time;
+    // version 3
+    r.has_mask = static_cast<bool>(p.mask);
+    if (r.has_mask) r.mask = *p.mask;
     return r;
 }
 
@@ -143,6 +153,7 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
         p.target_weight = r.target_weight;
         p.target_weight_delay = r.target_weight_delay;
         p.auto_fade_out_time = r.auto_fade_out_time;
+        if (r.has_mask) p.set_mask(r.mask);  // version 3; validate() checks its weights
         if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};
         out.push_back(std::move(p));
     }
@@ -334,7 +345,8 @@ inline constexpr const char* text_keys[] = {"animation",
                                             "weight",
                                             "target_weight",
                                             "target_weight_delay",
-                                            "auto_fade_out_time"};
+                                            "auto_fade_out_time",
+                                            "mask"};  // version 3
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -441,7 +453,47 @@ public:
                false;
     }
 
+    // --- version 3: the mask value, `none` or D;S"bone"=W;B"bone"=W... (docs/masks.md) ----
+    bool mask(bool& has, bone_mask& out) {
+        if (!at_end() && line_[at_] == 'n') {
+            const std::string_view w = value_word();
+            if (w != "none") return fail(column() - w.size(), errc::parse_error, "expected none or a mask"), false;
+            return has = false, true;
+        }
+        has = true;
+        float default_weight = 0.0f;
+        if (!mask_number(default_weight)) return false;
+        out = bone_mask(default_weight);
+        while (!at_end() && line_[at_] == ';') {
+            ++at_;
+            const char kind = at_end() ? '\0' : line_[at_];
+            if (kind != 'S' && kind != 'B')
+                return fail(errc::parse_error, "expected S (subtree) or B (bone) in a mask entry"), false;
+            ++at_;
+            std::string bone;
+            float weight = 0.0f;
+            if (!quoted(bone) || !expect('=') || !mask_number(weight)) return false;
+            if (kind == 'S')
+                out.set_subtree(std::move(bone), weight);
+            else
+                out.set(std::move(bone), weight);
+        }
+        return true;
+    }
+
 private:
+    /// A number of a mask: up to the next ';' or blank.
+    bool mask_number(float& out) {
+        const std::size_t from = at_;
+        while (!at_end() && line_[at_] != ' ' && line_[at_] != '\t' && line_[at_] != ';') ++at_;
+        const std::string_view w = line_.substr(from, at_ - from);
+        const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
+        if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
+            return fail(from + 1, errc::parse_error, "expected a mask weight, found '" + std::string(w) + "'"), false;
+        return true;
+    }
+    // --- end of version 3 ------------------------------------------------------------------
+
     static int hex_digit(char c) noexcept {
         if (c >= '0' && c <= '9') return c - '0';
         if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -460,14 +512,16 @@ private:
     status error_;
 };
 
-inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
+inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
+    // The last key, mask, exists from version 3 on.
+    const std::size_t key_count = version >= snapshot_mask_version ? text_key_count : text_key_count - 1;
     bool seen[text_key_count] = {};
     while (in.ok() && !in.at_end()) {
         const std::size_t key_column = in.column();
         const std::string_view key = in.word();
         std::size_t k = 0;
-        while (k < text_key_count && key != text_keys[k]) ++k;
-        if (k == text_key_count)
+        while (k < key_count && key != text_keys[k]) ++k;
+        if (k == key_count)
             return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
@@ -489,11 +543,12 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
         case 12: good = in.number(r.weight); break;
         case 13: good = in.number(r.target_weight); break;
         case 14: good = in.number(r.target_weight_delay); break;
-        default: good = in.number(r.auto_fade_out_time); break;
+        case 15: good = in.number(r.auto_fade_out_time); break;
+        default: good = in.mask(r.has_mask, r.mask); break;  // version 3
         }
         if (!good || !in.separator()) return false;
     }
-    for (std::size_t k = 0; k < text_key_count; ++k)
+    for (std::size_t k = 0; k < key_count; ++k)
         if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
     return in.ok();
 }
@@ -530,6 +585,23 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
         for (float v :
              {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
             w.f32(v);
+        // --- version 3: u8 has mask; then f32 default, u32 entry count, per entry str bone,
+        // f32 weight, u8 subtree (docs/masks.md, "Snapshots") ---------------------------------
+        w.u8(r.has_mask ? 1 : 0);
+        if (r.has_mask) {
+            const auto& entries = r.mask.entries();
+            if (entries.size() > std::numeric_limits<std::uint32_t>::max())
+                return status{errc::out_of_range, "write_snapshot_binary: a mask has too many entries"};
+            w.f32(r.mask.default_weight());
+            w.u32(static_cast<std::uint32_t>(entries.size()));
+            for (const bone_mask::entry& e : entries) {
+                if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
+                    return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
+                w.str(e.bone);
+                w.f32(e.weight);
+                w.u8(e.subtree ? 1 : 0);
+            }
+        }
     }
     return w.take();
 }
@@ -565,6 +637,19 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("target_weight"), detail::append_number(out, r.target_weight);
         key("target_weight_delay"), detail::append_number(out, r.target_weight_delay);
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
+        // version 3: none, or the default weight then ;S"bone"=weight (subtree) / ;B"bone"=weight
+        key("mask");
+        if (!r.has_mask) {
+            out += "none";
+        } else {
+            detail::append_number(out, r.mask.default_weight());
+            for (const bone_mask::entry& e : r.mask.entries()) {
+                out += e.subtree ? ";S" : ";B";
+                detail::append_quoted(out, e.bone);
+                out.push_back('=');
+                detail::append_number(out, e.weight);
+            }
+        }
         out.push_back('\n');
     }
     out.append(snapshot_text_end).push_back('\n');
@@ -590,7 +675,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    // Versions 1 and 2 share the binary layout.
+    // Versions 1 and 2 share the binary layout; version 3 adds the mask block to each record.
     if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
@@ -622,6 +707,40 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         for (float* v : {&r.time_min, &r.time_max, &r.speed, &r.weight, &r.target_weight, &r.target_weight_delay,
                          &r.auto_fade_out_time})
             *v = in.f32("float field");
+        // --- version 3: the mask block --------------------------------------------------------
+        if (version >= snapshot_mask_version) {
+            const std::size_t mask_at = in.offset();
+            const std::uint64_t has = in.uint(1, "mask flag");
+            if (in.ok() && has > 1)
+                in.fail(mask_at, errc::invalid_argument,
+                        "instance " + std::to_string(i) + ": mask flag " + std::to_string(has) + " is not 0 or 1");
+            r.has_mask = has == 1;
+            if (in.ok() && r.has_mask) {
+                r.mask = bone_mask(in.f32("mask default weight"));
+                const std::size_t count_at = in.offset();
+                const std::uint64_t entries = in.uint(4, "mask entry count");
+                // Each entry needs at least 4 + 4 + 1 bytes.
+                if (in.ok() && entries > in.remaining() / 9)
+                    in.fail(count_at, errc::parse_error,
+                            "instance " + std::to_string(i) + ": mask entry count " + std::to_string(entries) +
+                                " exceeds what the input can hold");
+                for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
+                    std::string bone = in.str("mask bone name");
+                    const float weight = in.f32("mask weight");
+                    const std::size_t subtree_at = in.offset();
+                    const std::uint64_t subtree = in.uint(1, "mask subtree flag");
+                    if (in.ok() && subtree > 1)
+                        in.fail(subtree_at, errc::invalid_argument,
+                                "instance " + std::to_string(i) + ": mask subtree flag " + std::to_string(subtree) +
+                                    " is not 0 or 1");
+                    if (subtree == 1)
+                        r.mask.set_subtree(std::move(bone), weight);
+                    else
+                        r.mask.set(std::move(bone), weight);
+                }
+            }
+        }
+        // --- end of version 3 ---------------------------------------------------------------
         if (!in.ok()) break;
         if (auto s = detail::check_record(r); !s)
             in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
@@ -643,6 +762,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
     bool has_end_line = true;
+    std::uint64_t text_version = snapshot_version;
     // Next line without its '\n'; the last line may lack one.
     const auto next_line = [&](std::string_view& line) {
         if (at >= data.size()) return false;
@@ -679,6 +799,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
         has_end_line = version >= 2;
+        text_version = version;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
         if (!next_line(line))
@@ -691,7 +812,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                                                  ": the snapshot ends after " + std::to_string(i) + " of " +
                                                  std::to_string(records.size()) + " instances"};
         detail::text_line_reader in(line, line_number);
-        if (!detail::parse_text_record(in, records[i])) return in.error();
+        if (!detail::parse_text_record(in, records[i], text_version)) return in.error();
         if (auto s = detail::check_record(records[i]); !s)
             return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
                                         std::to_string(i) + ": " + s.message()};
