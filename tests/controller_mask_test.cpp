@@ -492,3 +492,123 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
           "binary snapshot: byte 14: instance 0: animation parameters of 'walk': bone mask: entry #0 ('Hips'): weight "
           "inf is not a number in [0, 1]");
 }
+
+#ifdef ANIM_HAVE_ASSIMP
+
+namespace {
+
+// Model (one mesh whose bones are Hips and Spine)
+//   Hips
+//     Spine
+//   Prop
+struct mask_assimp_model {
+    std::unique_ptr<aiScene> scene = std::make_unique<aiScene>();
+    aiNode* model = new aiNode("Model");
+    aiNode* hips = new aiNode("Hips");
+    aiNode* spine = new aiNode("Spine");
+    aiNode* prop = new aiNode("Prop");
+    aiMesh* mesh = new aiMesh;
+
+    mask_assimp_model() {
+        scene->mRootNode = model;
+        aiNode* top[2] = {hips, prop};
+        model->addChildren(2, top);
+        hips->addChildren(1, &spine);
+        scene->mNumMeshes = 1;
+        scene->mMeshes = new aiMesh* [1] { mesh };
+        model->mNumMeshes = 1;
+        model->mMeshes = new unsigned[1]{0};
+        mesh->mNumBones = 2;
+        mesh->mBones = new aiBone* [2] { new aiBone, new aiBone };
+        mesh->mBones[0]->mName = aiString("Hips");
+        mesh->mBones[1]->mName = aiString("Spine");
+    }
+};
+
+aiVector3D translation_of(const aiNode* n) {
+    return {n->mTransformation.a4, n->mTransformation.b4, n->mTransformation.c4};
+}
+
+struct deferred_mask_bones : anim::default_policies {
+    static constexpr bool defer_bone_evaluation = true;
+};
+
+}  // namespace
+
+TEST_CASE("mask: through the assimp adapter, on bones (evaluate_bones) and plain nodes (update)") {
+    mask_assimp_model m;
+    anim::assimp_adapter adapter(*m.scene);
+    const auto pose = [](const char* name, glm::vec3 p) {
+        auto a = anim_test::empty_animation(name);
+        for (const char* track : {"Hips", "Spine", "Prop"})
+            REQUIRE(a->add_transform_track(track, channel::position).add_key({0.0f, p}));
+        return a;
+    };
+    anim::basic_animation_controller<anim::assimp_adapter, deferred_mask_bones> controller(adapter, m.model);
+    REQUIRE(controller.add_animation(anim::animation_parameters(pose("base", {0, 0, 0}))) == 0);
+    REQUIRE(controller.add_animation(anim::animation_parameters(pose("wave", {2, 4, 6}))
+                                         .set_mask(anim::bone_mask(0.0f).set_subtree("Spine", 0.5f))) == 1);
+    REQUIRE(controller.set_layer_mask(0, anim::bone_mask().set("Prop", 0.25f)));
+    REQUIRE(controller.update(0.0f));
+    controller.evaluate_bones();
+    // Spine: 0.5 (instance) * 1 (layer default) -> (2*0.5, 4*0.5, 6*0.5) = (1, 2, 3).
+    CHECK(translation_of(m.spine) == aiVector3D(1, 2, 3));
+    // Hips: instance default 0 -> the base's (0, 0, 0).
+    CHECK(translation_of(m.hips) == aiVector3D(0, 0, 0));
+    // Prop, a plain node: instance default 0 times the layer's 0.25 = 0 -> (0, 0, 0).
+    CHECK(translation_of(m.prop) == aiVector3D(0, 0, 0));
+    // Without the instance mask the layer's 0.25 is left on Prop: (0.5, 1, 1.5); bones at 1.
+    auto p = *controller.get_animation_parameters(1);
+    REQUIRE(controller.update_animation(1, p.clear_mask()));
+    REQUIRE(controller.update(0.0f));
+    controller.evaluate_bones();
+    CHECK(translation_of(m.prop) == aiVector3D(0.5f, 1.0f, 1.5f));
+    CHECK(translation_of(m.spine) == aiVector3D(2, 4, 6));
+    CHECK(controller.binding_errors().empty());
+}
+
+#endif  // ANIM_HAVE_ASSIMP
+
+#ifdef ANIM_HAVE_OSG
+
+TEST_CASE("mask: through the OpenSceneGraph adapter, on transform nodes") {
+    // World
+    //   Actor (PositionAttitudeTransform)
+    //     Spine (PositionAttitudeTransform)
+    //       Arm (MatrixTransform)
+    //     Leg (PositionAttitudeTransform)
+    osg::ref_ptr<osg::Group> world = new osg::Group;
+    osg::ref_ptr<osg::PositionAttitudeTransform> actor = new osg::PositionAttitudeTransform;
+    osg::ref_ptr<osg::PositionAttitudeTransform> spine = new osg::PositionAttitudeTransform;
+    osg::ref_ptr<osg::MatrixTransform> arm = new osg::MatrixTransform;
+    osg::ref_ptr<osg::PositionAttitudeTransform> leg = new osg::PositionAttitudeTransform;
+    world->setName("World");
+    actor->setName("Actor");
+    spine->setName("Spine");
+    arm->setName("Arm");
+    leg->setName("Leg");
+    world->addChild(actor);
+    actor->addChild(spine);
+    spine->addChild(arm);
+    actor->addChild(leg);
+
+    const auto pose = [](const char* name, glm::vec3 p) {
+        auto a = anim_test::empty_animation(name);
+        for (const char* track : {"Spine", "Arm", "Leg"})
+            REQUIRE(a->add_transform_track(track, channel::position).add_key({0.0f, p}));
+        return a;
+    };
+    anim::osg_adapter adapter(*world);
+    anim::basic_animation_controller<anim::osg_adapter> controller(adapter, actor.get());
+    REQUIRE(controller.add_animation(anim::animation_parameters(pose("base", {0, 0, 0}))) == 0);
+    REQUIRE(controller.add_animation(
+                anim::animation_parameters(pose("wave", {2, 4, 6}))
+                    .set_mask(anim::bone_mask(0.0f).set_subtree("Spine", 1.0f).set("Arm", 0.5f))) == 1);
+    REQUIRE(controller.update(0.0f));
+    CHECK(spine->getPosition() == osg::Vec3d(2, 4, 6));          // subtree weight 1
+    CHECK(arm->getMatrix().getTrans() == osg::Vec3d(1, 2, 3));    // its own 0.5: (2, 4, 6) * 0.5
+    CHECK(leg->getPosition() == osg::Vec3d(0, 0, 0));             // default 0: the base
+    CHECK(controller.binding_errors().empty());
+}
+
+#endif  // ANIM_HAVE_OSG
