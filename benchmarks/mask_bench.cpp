@@ -61,7 +61,8 @@ struct masked_crowd {
                              .set_weight(0.5f)
                              .set_time(start_time(i, clip));
                 if (clip == 1) p.set_mask(mask);  // the run
-                if (c.play_new(p) == anim::npos) std::fprintf(stderr, "mask_bench: %s\n", c.last_error().message().c_str());
+                if (c.play_new(p) == anim::npos)
+                    std::fprintf(stderr, "mask_bench: %s\n", c.last_error().message().c_str());
             }
         }
         frame();  // binds outside the timed loop
@@ -98,9 +99,39 @@ void run(benchmark::State& state, std::string variant) {
     state.counters["items"] = static_cast<double>(count * joint_count * 2);
 }
 
+// Instruction counting (callgrind, deterministic on a loaded machine): one function per
+// variant, so that --toggle-collect='*measured_frame*' counts only the frames.
+[[gnu::noipa]] void measured_frame_unmasked(masked_crowd& c) { c.frame(); }
+[[gnu::noipa]] void measured_frame_upper_body(masked_crowd& c) { c.frame(); }
+[[gnu::noipa]] void measured_frame_half_lower(masked_crowd& c) { c.frame(); }
+
+void run_frames(std::size_t count, int frames) {
+    for (const char* variant : {"unmasked", "upper_body", "half_lower"}) {
+        masked_crowd c(count, mask_of(variant));
+        const std::string_view v(variant);
+        for (int f = 0; f < frames; ++f) {
+            if (v == "unmasked")
+                measured_frame_unmasked(c);
+            else if (v == "upper_body")
+                measured_frame_upper_body(c);
+            else
+                measured_frame_half_lower(c);
+        }
+        benchmark::DoNotOptimize(c.last->local_transform());
+    }
+    std::printf("%d frames x %zu joint-instances per variant\n", frames, count * joint_count * 2);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    // --frames=N [--chars=C]: no timing, N serial frames of each variant for callgrind.
+    if (argc >= 2 && std::string_view(argv[1]).substr(0, 9) == "--frames=") {
+        const bool chars_given = argc >= 3 && std::string_view(argv[2]).substr(0, 8) == "--chars=";
+        run_frames(chars_given ? static_cast<std::size_t>(std::stoul(argv[2] + 8)) : 100,
+                   std::stoi(std::string(argv[1] + 9)));
+        return 0;
+    }
     for (int count : {100, 1000})
         for (const char* variant : {"unmasked", "upper_body", "half_lower"})
             benchmark::RegisterBenchmark(variant, run, std::string(variant))

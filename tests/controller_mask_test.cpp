@@ -35,7 +35,7 @@ using anim::channel;
 //           LeftForeArm
 //         RightArm
 //         Head
-const char* const mask_bones[] = {"Hips",   "LeftUpLeg", "LeftLeg",     "Spine", "Spine1",
+const char* const mask_bones[] = {"Hips",    "LeftUpLeg",   "LeftLeg",  "Spine", "Spine1",
                                   "LeftArm", "LeftForeArm", "RightArm", "Head"};
 const int mask_parent[] = {-1, 0, 1, 0, 3, 4, 5, 4, 4};
 constexpr int mask_bone_count = 9;
@@ -172,12 +172,9 @@ TEST_CASE("mask: additive instances add only where the mask lets them, scaled by
         REQUIRE(t.add_key({0.0f, {0, 0, 0}}));
         REQUIRE(t.add_key({1.0f, {4, 8, 12}}));
     }
-    REQUIRE(controller.add_animation(anim::animation_parameters(lean)
-                                         .set_additive()
-                                         .set_keep_on_completion()
-                                         .set_time(1.0f)
-                                         .set_mask(anim::bone_mask(0.0f).set("LeftArm", 0.5f).set("Head", 1.0f))) ==
-            1);
+    REQUIRE(controller.add_animation(
+                anim::animation_parameters(lean).set_additive().set_keep_on_completion().set_time(1.0f).set_mask(
+                    anim::bone_mask(0.0f).set("LeftArm", 0.5f).set("Head", 1.0f))) == 1);
     REQUIRE(controller.update(0.0f));
     // LeftArm: (1,1,1) + ((4,8,12) - (0,0,0)) * 0.5 = (1+2, 1+4, 1+6) = (3, 5, 7).
     CHECK(rig.bone("LeftArm").position() == glm::vec3(3, 5, 7));
@@ -290,8 +287,9 @@ TEST_CASE("mask: NaN, out-of-range weights and empty names are rejected and chan
           anim::npos);
     CHECK(controller.get_num_animations() == 0);
     CHECK(controller.last_error().code() == anim::errc::out_of_range);
-    CHECK(controller.last_error().message() == "add_animation: animation parameters of 'walk': bone mask: entry #0 "
-                                               "('LeftArm'): weight 1.500000 is not a number in [0, 1]");
+    CHECK(controller.last_error().message() ==
+          "add_animation: animation parameters of 'walk': bone mask: entry #0 "
+          "('LeftArm'): weight 1.500000 is not a number in [0, 1]");
 
     CHECK(controller.add_animation(anim::animation_parameters(walk).set_mask(anim::bone_mask(nan))) == anim::npos);
     CHECK(controller.last_error().code() == anim::errc::non_finite);
@@ -430,7 +428,9 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
         "animation=\"walk\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"\" looped=false "
         "remove_on_completion=true remove_on_zero_weight=true time=0 time_min=0 time_max=1 speed=1 weight=1 "
         "target_weight=1 target_weight_delay=0 auto_fade_out_time=0 ";
-    const auto text = [&](const std::string& mask) { return "anim-snapshot 3 instances=1\n" + line + mask + "\nend\n"; };
+    const auto text = [&](const std::string& mask) {
+        return "anim-snapshot 3 instances=1\n" + line + mask + "\nend\n";
+    };
     {
         const auto read = anim::read_snapshot_text(text("mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5"), find);
         REQUIRE_MESSAGE(read, read.error().message());
@@ -446,8 +446,9 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
         REQUIRE_FALSE(read);
         return read.error().message();
     };
-    CHECK(rejected(text("mask=1.5")) == "text snapshot: line 2: instance 0: animation parameters of 'walk': bone "
-                                         "mask: default weight 1.500000 is not a number in [0, 1]");
+    CHECK(rejected(text("mask=1.5")) ==
+          "text snapshot: line 2: instance 0: animation parameters of 'walk': bone "
+          "mask: default weight 1.500000 is not a number in [0, 1]");
     // `line` is 243 characters, so "mask=" starts in column 244: the X of "mask=1;X" is in
     // column 244 + 7 = 251 and the x of mask=1;B"Head"=x in 244 + 15 = 259.
     REQUIRE(line.size() == 243);
@@ -605,9 +606,9 @@ TEST_CASE("mask: through the OpenSceneGraph adapter, on transform nodes") {
                 anim::animation_parameters(pose("wave", {2, 4, 6}))
                     .set_mask(anim::bone_mask(0.0f).set_subtree("Spine", 1.0f).set("Arm", 0.5f))) == 1);
     REQUIRE(controller.update(0.0f));
-    CHECK(spine->getPosition() == osg::Vec3d(2, 4, 6));          // subtree weight 1
-    CHECK(arm->getMatrix().getTrans() == osg::Vec3d(1, 2, 3));    // its own 0.5: (2, 4, 6) * 0.5
-    CHECK(leg->getPosition() == osg::Vec3d(0, 0, 0));             // default 0: the base
+    CHECK(spine->getPosition() == osg::Vec3d(2, 4, 6));         // subtree weight 1
+    CHECK(arm->getMatrix().getTrans() == osg::Vec3d(1, 2, 3));  // its own 0.5: (2, 4, 6) * 0.5
+    CHECK(leg->getPosition() == osg::Vec3d(0, 0, 0));           // default 0: the base
     CHECK(controller.binding_errors().empty());
 }
 

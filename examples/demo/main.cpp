@@ -4,6 +4,8 @@
 //   poses.png     the skeleton at several instants, front (x-y) and side (z-y) projections
 //   timeline.png  every instance's time and weight per step, stacked like the diagrams in
 //                 docs (latest instance on top, colour strength = weight)
+//   masked_blend.png  part B over part A without a mask and with an upper-body bone mask
+//                 (Spine1 and below; docs/masks.md), next to part A alone
 // and prints a short summary per half second.
 //
 //   demo [clip.bvh [output-dir]]   defaults: the clip and build/demo-output found by CMake
@@ -210,6 +212,59 @@ demo::canvas draw_timeline(const std::vector<step>& steps, const std::string& ti
     return img;
 }
 
+/// masked_blend.png: the clip imported three times, each scene playing part A (seconds 2-6)
+/// and, in two of them, part B (12-16) on top at weight 1: without a mask B replaces the
+/// whole pose; with bone_mask(0).set_subtree("Spine1", 1) it replaces only the upper body,
+/// the hips and legs keep part A to the bit (docs/masks.md).
+bool write_masked_blend(const std::string& clip, const std::string& path, const std::string& title) {
+    struct variant {
+        anim::scene scene;
+        anim::scene_node* root = nullptr;
+        std::unique_ptr<anim::animation_controller> controller;
+        std::vector<joint> joints;
+    };
+    const anim::bone_mask upper_body = anim::bone_mask(0.0f).set_subtree("Spine1", 1.0f);
+    variant variants[3];
+    for (int v = 0; v < 3; ++v) {
+        auto imported = anim::io::import_bvh(clip, variants[v].scene, variants[v].scene.root());
+        if (!imported || !imported->root || imported->animations.empty()) return false;
+        const auto mocap = imported->animations.front();
+        variants[v].root = imported->root;
+        collect(*imported->root, -1, variants[v].joints);
+        variants[v].controller = std::make_unique<anim::animation_controller>(variants[v].scene, *imported->root);
+        auto& c = *variants[v].controller;
+        c.set_error_callback([](const anim::status& s) { std::fprintf(stderr, "error: %s\n", s.message().c_str()); });
+        if (c.add_animation(anim::animation_parameters(mocap).set_looped().set_time_range(2.0f, 6.0f).set_time(2.0f)) ==
+            anim::npos)
+            return false;
+        if (v == 0) continue;
+        auto b = anim::animation_parameters(mocap).set_looped().set_time_range(12.0f, 16.0f).set_time(12.0f);
+        if (v == 2) b.set_mask(upper_body);
+        if (c.add_animation(b) == anim::npos) return false;
+    }
+    const char* const labels[3][2] = {{"part A", ""}, {"part A", "part B"}, {"part A", "B, Spine1 down"}};
+    std::vector<snapshot> shots;
+    const float instants[] = {0.5f, 1.5f};
+    const int total = static_cast<int>(std::lround(instants[1] / frame_dt));
+    for (int frame = 0; frame <= total; ++frame) {
+        const float now = static_cast<float>(frame) * frame_dt;
+        for (auto& v : variants)
+            if (!v.controller->update(frame == 0 ? 0.0f : frame_dt)) return false;
+        for (float instant : instants) {
+            if (std::abs(now - instant) >= frame_dt * 0.5f) continue;
+            for (int v = 0; v < 3; ++v) {
+                snapshot s{instant, {}, {}};
+                for (int i = 0; i < (v == 0 ? 1 : 2); ++i) s.instances.push_back({"", labels[v][i], 0.0f, 1.0f, i});
+                for (const auto& j : variants[v].joints) s.positions.push_back(glm::vec3(j.node->world_matrix()[3]));
+                shots.push_back(std::move(s));
+            }
+        }
+    }
+    for (const auto& v : variants)
+        if (!v.controller->binding_errors().empty()) return false;
+    return demo::write_png(path, draw_poses(variants[0].joints, shots, title));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -316,6 +371,7 @@ int main(int argc, char** argv) {
     const std::string name = std::filesystem::path(clip).filename().string();
     const std::string poses = (std::filesystem::path(out) / "poses.png").string();
     const std::string timeline = (std::filesystem::path(out) / "timeline.png").string();
+    const std::string masked = (std::filesystem::path(out) / "masked_blend.png").string();
     if (!demo::write_png(poses, draw_poses(joints, shots, name + ": poses (blue = left, red = right)"))) {
         std::fprintf(stderr, "error: cannot write %s\n", poses.c_str());
         ok = false;
@@ -324,12 +380,17 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "error: cannot write %s\n", timeline.c_str());
         ok = false;
     }
+    if (!write_masked_blend(clip, masked,
+                            name + ": part B over part A; left to right: A alone, B unmasked, B upper body")) {
+        std::fprintf(stderr, "error: cannot write %s\n", masked.c_str());
+        ok = false;
+    }
     // After the cross-fade and the lean's fade-out only part B is left.
     if (controller.get_num_animations() != 1) {
         std::fprintf(stderr, "error: %zu instances left, expected part B alone\n", controller.get_num_animations());
         ok = false;
     }
     if (!ok) return 1;
-    std::printf("\npictures written:\n  %s\n  %s\n", poses.c_str(), timeline.c_str());
+    std::printf("\npictures written:\n  %s\n  %s\n  %s\n", poses.c_str(), timeline.c_str(), masked.c_str());
     return 0;
 }

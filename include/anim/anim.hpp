@@ -21,6 +21,7 @@
 
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/blend_mode.hpp>
+#include <anim/parameters/bone_mask.hpp>
 #include <anim/parameters/identical.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
 

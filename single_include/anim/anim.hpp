@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (75 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (76 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -3301,6 +3301,115 @@ std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& o
 
 }  // namespace anim
 // ---- end anim/parameters/blend_mode.hpp ----
+// ---- begin anim/parameters/bone_mask.hpp ----
+// A per-bone weight mask: which part of a skeleton (or node tree) an instance or a layer
+// animates, and how strongly (docs/masks.md). Plain data with chainable builders; names are
+// resolved to targets when the controller binds, never per frame.
+
+
+#include <cmath>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace anim {
+
+class bone_mask {
+public:
+    /// One rule: `weight` for the bone named `bone`, and with `subtree` also for every node
+    /// below it.
+    struct entry {
+        std::string bone;
+        float weight = 1.0f;
+        bool subtree = false;
+        friend bool operator==(const entry&, const entry&) = default;
+    };
+
+    /// A mask whose bones not named by any entry get `default_weight` (1: a mask without
+    /// entries changes nothing; docs/masks.md, "Rules").
+    explicit bone_mask(float default_weight = 1.0f) noexcept : default_weight_(default_weight) {}
+
+    /// `weight` for the bone (or node) `name` alone.
+    bone_mask& set(std::string name, float weight) {
+        entries_.push_back({std::move(name), weight, false});
+        return *this;
+    }
+    /// `weight` for the bone `name` and everything below it.
+    bone_mask& set_subtree(std::string name, float weight) {
+        entries_.push_back({std::move(name), weight, true});
+        return *this;
+    }
+    bone_mask& set_default(float weight) noexcept { return default_weight_ = weight, *this; }
+
+    float default_weight() const noexcept { return default_weight_; }
+    /// The rules in the order they were added: a later one overrides an earlier one for the
+    /// bones both cover (docs/masks.md, "Rules").
+    const std::vector<entry>& entries() const noexcept { return entries_; }
+
+    /// Every weight finite and in [0, 1], every name non-empty. Builders cannot fail, so the
+    /// calls that receive a mask check it (docs/masks.md, "Validation").
+    status validate() const {
+        const auto bad = [](float w) { return !std::isfinite(w) || w < 0.0f || w > 1.0f; };
+        if (bad(default_weight_))
+            return {std::isfinite(default_weight_) ? errc::out_of_range : errc::non_finite,
+                    "bone mask: default weight " + std::to_string(default_weight_) + " is not a number in [0, 1]"};
+        for (std::size_t i = 0; i < entries_.size(); ++i) {
+            const entry& e = entries_[i];
+            const std::string who = std::string("bone mask: entry #").append(std::to_string(i));
+            if (e.bone.empty()) return {errc::invalid_argument, who + " has an empty bone name"};
+            if (bad(e.weight))
+                return {std::isfinite(e.weight) ? errc::out_of_range : errc::non_finite,
+                        who + " ('" + e.bone + "'): weight " + std::to_string(e.weight) + " is not a number in [0, 1]"};
+        }
+        return {};
+    }
+
+    friend bool operator==(const bone_mask&, const bone_mask&) = default;
+
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const bone_mask& m) {
+        os << "{default=" << m.default_weight_;
+        for (const entry& e : m.entries_) os << (e.subtree ? " subtree '" : " bone '") << e.bone << "'=" << e.weight;
+        return os << "}";
+    }
+
+private:
+    float default_weight_ = 1.0f;
+    std::vector<entry> entries_;
+};
+
+/// A shared, immutable mask as parameters hold it: cheap to copy with the parameters, and
+/// compared by content (a snapshot round trip makes a new mask equal to the old one).
+class bone_mask_ref {
+public:
+    bone_mask_ref() = default;
+    bone_mask_ref(std::shared_ptr<const bone_mask> mask) noexcept : mask_(std::move(mask)) {}     // NOLINT: implicit
+    bone_mask_ref(bone_mask mask) : mask_(std::make_shared<const bone_mask>(std::move(mask))) {}  // NOLINT
+
+    const bone_mask* get() const noexcept { return mask_.get(); }
+    const std::shared_ptr<const bone_mask>& shared() const noexcept { return mask_; }
+    explicit operator bool() const noexcept { return mask_ != nullptr; }
+    const bone_mask& operator*() const noexcept { return *mask_; }
+    const bone_mask* operator->() const noexcept { return mask_.get(); }
+
+    friend bool operator==(const bone_mask_ref& a, const bone_mask_ref& b) noexcept {
+        return a.mask_ == b.mask_ || (a.mask_ && b.mask_ && *a.mask_ == *b.mask_);
+    }
+
+    template <class Char, class Traits>
+    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const bone_mask_ref& m) {
+        if (!m.mask_) return os << "none";
+        return os << *m.mask_;
+    }
+
+private:
+    std::shared_ptr<const bone_mask> mask_;
+};
+
+}  // namespace anim
+// ---- end anim/parameters/bone_mask.hpp ----
 
 #include <algorithm>
 #include <cmath>
@@ -3339,6 +3448,9 @@ public:
     float weight = 1.0f;
     float target_weight = 1.0f;
     float target_weight_delay = 0.0f;
+    /// Per-bone weights on top of `weight`, shared and compared by content; none by default
+    /// (docs/masks.md).
+    bone_mask_ref mask;
 
     // --- time, always inside [time_min, time_max] ------------------------------------------
     // Kept in double so that hours of playback in small steps advance exactly; get_time()
@@ -3381,6 +3493,9 @@ public:
     }
     basic_animation_parameters& set_speed(float value) noexcept { return speed = value, *this; }
     basic_animation_parameters& set_start_bone(std::string name) { return start_bone = std::move(name), *this; }
+    /// Masks the instance's transform tracks (docs/masks.md); an empty reference clears it.
+    basic_animation_parameters& set_mask(bone_mask_ref value) noexcept { return mask = std::move(value), *this; }
+    basic_animation_parameters& clear_mask() noexcept { return mask = {}, *this; }
     basic_animation_parameters& set_auto_fade_out(float seconds) noexcept {
         return auto_fade_out_time = seconds, *this;
     }
@@ -3417,6 +3532,8 @@ public:
                                             std::to_string(animation_->length()) + "]"};
         if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
         if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
+        if (mask)
+            if (auto s = mask->validate(); !s) return {s.code(), who + s.message()};
         return {};
     }
 
@@ -3432,7 +3549,7 @@ public:
            << " auto_fade_out_time=" << p.auto_fade_out_time << " time=" << p.time_ << " [" << p.time_min_ << ", "
            << p.time_max_ << "] speed=" << p.speed << " remove_on_zero_weight=" << p.remove_on_zero_weight
            << " weight=" << p.weight << " target_weight=" << p.target_weight
-           << " target_weight_delay=" << p.target_weight_delay << "}";
+           << " target_weight_delay=" << p.target_weight_delay << " mask=" << p.mask << "}";
         return os;
     }
 
@@ -3473,7 +3590,8 @@ bool identical(const Parameters& a, const Parameters& b) noexcept {
            std::bit_cast<std::uint64_t>(a.get_time_precise()) == std::bit_cast<std::uint64_t>(b.get_time_precise()) &&
            same(a.time_min(), b.time_min()) && same(a.time_max(), b.time_max()) && same(a.speed, b.speed) &&
            a.remove_on_zero_weight == b.remove_on_zero_weight && same(a.weight, b.weight) &&
-           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay);
+           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay) &&
+           a.mask == b.mask;  // by content (docs/masks.md)
 }
 
 }  // namespace anim
@@ -5871,7 +5989,7 @@ struct controller_instance {
 
     Parameters params;
     bool remove = false;
-    bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
+    bool bound = false;  ///< false until resolved, and again after a start bone, blend mode or mask change
     std::vector<transform_hint> transform_hints;
     std::vector<frame_hint> variant_hints;
     std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
@@ -5888,6 +6006,10 @@ struct controller_instance {
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
+    /// Per transform track, the product of the instance's and its layer's mask weights,
+    /// followed by 4 zeros (a 4-wide block may load past the last track); empty when no mask
+    /// applies or every weight is 1, so an unmasked instance pays nothing (docs/masks.md).
+    std::vector<float> mask_weights;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is
@@ -5970,6 +6092,7 @@ private:
 #include <concepts>
 #include <cstdint>
 #include <map>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -6178,6 +6301,36 @@ public:
         return {target_kind::variant, slot};
     }
 
+    /// Multiplies `weights[j]` by the weight `mask` gives the node of `targets[j]` (bind time
+    /// only). Entry names are found as the start bone is; an entry whose name is not found is
+    /// reported once and ignored. Entries apply in order, each overriding the earlier ones on
+    /// the nodes it covers (docs/masks.md, "Rules").
+    void apply_mask(const Adapter& a, node_handle root, const bone_mask& mask, std::span<const target_handle> targets,
+                    std::span<float> weights, const std::string& owner) {
+        std::vector<node_handle> target_nodes(targets.size());
+        for (std::size_t j = 0; j < targets.size(); ++j)
+            if (targets[j].kind != target_kind::none) target_nodes[j] = held_of(targets[j]).node;
+        std::vector<float> masked(targets.size(), mask.default_weight());
+        for (const bone_mask::entry& e : mask.entries()) {
+            const node_handle n = find_start(a, root, e.bone);
+            if (n == node_handle{}) {
+                report(owner + ": mask bone '" + e.bone + "'",
+                       {errc::unresolved_binding,
+                        owner + ": mask bone '" + e.bone + "' not found; that entry of the mask is ignored"});
+                continue;
+            }
+            if (!e.subtree) {
+                for (std::size_t j = 0; j < targets.size(); ++j)
+                    if (target_nodes[j] == n) masked[j] = e.weight;
+                continue;
+            }
+            const search_index& below = search(a, n);  // no other search() while it is used
+            for (std::size_t j = 0; j < targets.size(); ++j)
+                if (target_nodes[j] != node_handle{} && below.contains(target_nodes[j])) masked[j] = e.weight;
+        }
+        for (std::size_t j = 0; j < targets.size(); ++j) weights[j] *= masked[j];
+    }
+
 private:
     /// The first node of each name below one search root (depth-first, pre-order, children
     /// in order: the first one met wins) and the set of those nodes, built in one iterative
@@ -6356,16 +6509,39 @@ public:
                 // program changed since every track was found current, none of these did.
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
-                if (inst.plan_checked == latest)
-                    blend_planned<Blending, false>(slots, kind, plan_tracks{plan.tracks.data()},
-                                                   plan_tracks{plan.tracks.data() + plan.tracks.size()}, plan, target,
-                                                   hint, pass, inst.plan_stale);
-                else
-                    blend_planned<Blending, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint, pass,
-                                                  inst.plan_stale);
+                // A masked instance takes its own instantiation: the unmasked loops stay as
+                // they were (docs/masks.md, "Cost").
+                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
+                const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
+                if (inst.plan_checked == latest) {
+                    if (mask)
+                        blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
+                                                             inst.plan_stale, mask);
+                    else
+                        blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
+                                                              inst.plan_stale, nullptr);
+                } else if (mask) {
+                    blend_planned<Blending, true, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
+                                                        pass, inst.plan_stale, mask);
+                } else {
+                    blend_planned<Blending, true, false>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
+                                                         pass, inst.plan_stale, nullptr);
+                }
                 continue;
             }
             segment_memo memo;
+            if (!inst.mask_weights.empty()) {
+                // Weight 0 skips the track, so its targets keep their value to the bit.
+                const float* mask = inst.mask_weights.data();
+                for (const auto& track : clip.transform_tracks()) {
+                    if (target->kind == kind && *mask > 0.0f)
+                        blend_transform<Blending>(slots[target->index], track, *hint, masked(pass, *mask), memo);
+                    ++target;
+                    ++hint;
+                    ++mask;
+                }
+                continue;
+            }
             for (const auto& track : clip.transform_tracks()) {
                 if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
                 ++target;
@@ -6538,6 +6714,12 @@ private:
         bool looped, additive;
         float weight;  ///< the instance weight, in (0, 1]
     };
+    /// `pass` for one track whose mask weight is `m` (in (0, 1]; 1 leaves the weight exact).
+    ANIM_INLINE static sample_pass masked(const sample_pass& pass, float m) noexcept {
+        sample_pass out = pass;
+        out.weight = pass.weight * m;
+        return out;
+    }
 
     template <class Blending>
     ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
@@ -6578,24 +6760,34 @@ private:
     /// plan), sample themselves as in blend_transform.
     /// `Check`: whether each track must still be compared with its plan entry; without it the
     /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
-    template <class Blending, bool Check, class TrackIt>
+    /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
+    template <class Blending, bool Check, bool Masked, class TrackIt>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
                               const transform_plan& plan, const target_handle* target, transform_hint* hint,
-                              const sample_pass& pass, bool& stale) {
+                              const sample_pass& pass, bool& stale, const float* mask) {
         const planned_track* p = plan.tracks.data();
         planned_cursor cursor;
         while (it != end) {
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                it = blend_block<Blending, Check>(slots, kind, plan, b, it, p, target, hint, pass, stale, cursor);
+                it = blend_block<Blending, Check, Masked>(slots, kind, plan, b, it, p, target, hint, pass, stale,
+                                                          cursor, mask);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
+                if constexpr (Masked) mask += b.lanes;
                 continue;
             }
 #endif
-            blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+            if constexpr (Masked) {
+                if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
+                    blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, masked(pass, *mask), stale,
+                                                       cursor);
+                ++mask;
+            } else {
+                blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+            }
             ++it;
             ++target;
             ++hint;
@@ -6719,12 +6911,13 @@ private:
 
     /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
     /// still the one planned.
+    /// A lane whose mask weight (`m`) is 0 is left out like one of the other kind.
     template <bool Check>
     ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
                                        const planned_track& p, const target_handle& target,
                                        std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
-                                       bool& current) noexcept {
-        if (target.kind != kind) return;
+                                       bool& current, float m = 1.0f) noexcept {
+        if (target.kind != kind || !(m > 0.0f)) return;
         if constexpr (Check) current = current && p.current(track);
         lane_slot[l] = &slots[target.index];
         active |= 1u << l;
@@ -6736,20 +6929,28 @@ private:
     /// calls, track by track, with the samples of the lanes. A block with a changed track,
     /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
     /// Returns `it` advanced past the block.
-    template <class Blending, bool Check, class TrackIt>
+    /// `Masked`: lane l's weight is the instance weight times `mask[l]` (docs/masks.md).
+    template <class Blending, bool Check, bool Masked, class TrackIt>
     ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                                            const soa_block& b, TrackIt it, const planned_track* p,
                                            const target_handle* target, transform_hint* hint, const sample_pass& pass,
-                                           bool& stale, planned_cursor& cursor) {
+                                           bool& stale, planned_cursor& cursor, const float* mask) {
         constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
         bool current = true;
         const TrackIt first = it;
         // Written out, so that the four lanes compile to straight code.
-        block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
-        for (std::uint32_t l = 1; l < 4; ++l)
-            if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+        if constexpr (Masked) {
+            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current, mask[0]);
+            for (std::uint32_t l = 1; l < 4; ++l)
+                if (l < b.lanes)
+                    block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current, mask[l]);
+        } else {
+            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+            for (std::uint32_t l = 1; l < 4; ++l)
+                if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+        }
         ++it;
         if (active == 0) return it;
         bool distinct = true;
@@ -6763,8 +6964,16 @@ private:
         }
         if (!current || !distinct) {
             TrackIt track = first;
-            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track)
-                blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale, cursor);
+            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track) {
+                if constexpr (Masked) {
+                    if (mask[l] > 0.0f)
+                        blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l],
+                                                           masked(pass, mask[l]), stale, cursor);
+                } else {
+                    blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale,
+                                                       cursor);
+                }
+            }
             return it;
         }
         if (b.times_group != cursor.group) {
@@ -6785,7 +6994,10 @@ private:
         }
 
         if constexpr (lanes_blend) {
-            blend_lanes(lane_slot, active, b, sample, pass.weight);
+            if constexpr (Masked)  // the 4 padding zeros after the last track keep this load in bounds
+                blend_lanes(lane_slot, active, b, sample, _mm_mul_ps(_mm_set1_ps(pass.weight), _mm_loadu_ps(mask)));
+            else
+                blend_lanes(lane_slot, active, b, sample, _mm_set1_ps(pass.weight));
         } else {
             alignas(16) float rows[10][4];
             _mm_store_ps(rows[0], sample.position.x);
@@ -6798,9 +7010,10 @@ private:
             for (std::uint32_t l = 0; l < b.lanes; ++l) {
                 if (!(active & (1u << l))) continue;
                 pose_slot& acc = *lane_slot[l];
-                const float wp = pass.weight * b.weights[0].lane[l];
-                const float wr = pass.weight * b.weights[1].lane[l];
-                const float ws = pass.weight * b.weights[2].lane[l];
+                const float lw = Masked ? pass.weight * mask[l] : pass.weight;
+                const float wp = lw * b.weights[0].lane[l];
+                const float wr = lw * b.weights[1].lane[l];
+                const float ws = lw * b.weights[2].lane[l];
                 if (wp > 0.0f)
                     accumulate<Blending>(acc.written, channel::position, acc.value.position,
                                          glm::vec3(rows[0][l], rows[1][l], rows[2][l]), wp, position_tag{});
@@ -6821,17 +7034,17 @@ private:
     /// accumulate with default_blending for the four lanes of a block: per lane and channel,
     /// nothing when its weight is not positive, the sample when the slot's channel was not
     /// written yet or the weight is 1 or more, otherwise the lerp (fast_slerp for rotations)
-    /// from the slot's value toward the sample by the weight. Lanes not in `active` write
+    /// from the slot's value toward the sample by the lane's weight `w` (the instance weight,
+    /// times the lane's mask weight when masked). Lanes not in `active` write
     /// only to the unused slot.
     ANIM_INLINE static void blend_lanes(pose_slot* const (&lane_slot)[4], unsigned active, const soa_block& b,
-                                        const transform4& sample, float weight) {
+                                        const transform4& sample, __m128 w) {
         const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         const __m128 in_use = _mm_castsi128_ps(
             _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
         const __m128i was =
             _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
                            static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
-        const __m128 w = _mm_set1_ps(weight);
         __m128i now = was;
         struct lanes {
             __m128 cw, on, take;
@@ -6969,7 +7182,9 @@ private:
 }  // namespace anim::detail
 // ---- end anim/controller/pose_accumulator.hpp ----
 
+#include <algorithm>
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -7088,6 +7303,7 @@ public:
             inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index(), held);
             ++j;
         }
+        resolve_masks(a, root, inst);
         pose_.match(resolver_);
     }
 
@@ -7118,8 +7334,54 @@ public:
         pose_.write_bones(a, resolver_);
     }
 
+    // --- layer masks (docs/masks.md, "Layer masks") -------------------------------------------
+    /// The mask of `layer`, or null.
+    const bone_mask* layer_mask(unsigned layer) const noexcept {
+        for (const auto& [l, m] : layer_masks_)
+            if (l == layer) return m.get();
+        return nullptr;
+    }
+    bool has_layer_masks() const noexcept { return !layer_masks_.empty(); }
+    /// Sets (or, with null, removes) the mask of `layer`; the caller rebinds that layer.
+    void set_layer_mask(unsigned layer, std::shared_ptr<const bone_mask> mask) {
+        const auto it =
+            std::find_if(layer_masks_.begin(), layer_masks_.end(), [layer](const auto& e) { return e.first == layer; });
+        if (!mask) {
+            if (it != layer_masks_.end()) layer_masks_.erase(it);
+        } else if (it != layer_masks_.end()) {
+            it->second = std::move(mask);
+        } else {
+            layer_masks_.emplace_back(layer, std::move(mask));
+        }
+    }
+
 private:
+    /// The per-track weights of the instance's and its layer's masks, resolved once here;
+    /// left empty when no mask applies or all weights are 1, so that the blend loops take
+    /// their unmasked path (docs/masks.md, "Cost").
+    template <class Instance>
+    void resolve_masks(Adapter& a, node_handle root, Instance& inst) {
+        inst.mask_weights.clear();
+        const bone_mask* own = inst.params.mask.get();
+        const bone_mask* layer = layer_mask(inst.params.layer);
+        if (!own && !layer) return;
+        const std::size_t count = inst.transform_targets.size();
+        std::vector<float> weights(count + 4, 1.0f);
+        const std::string owner = "animation '" + inst.params.animation()->name() + "'";
+        if (own)
+            resolver_.apply_mask(a, root, *own, inst.transform_targets, std::span<float>(weights.data(), count), owner);
+        if (layer)
+            resolver_.apply_mask(a, root, *layer, inst.transform_targets, std::span<float>(weights.data(), count),
+                                 std::string("layer ").append(std::to_string(inst.params.layer)).append(" mask"));
+        if (std::all_of(weights.begin(), weights.begin() + static_cast<std::ptrdiff_t>(count),
+                        [](float w) { return w == 1.0f; }))
+            return;
+        std::fill(weights.begin() + static_cast<std::ptrdiff_t>(count), weights.end(), 0.0f);
+        inst.mask_weights = std::move(weights);
+    }
+
     target_resolver<Adapter> resolver_;
+    std::vector<std::pair<unsigned, std::shared_ptr<const bone_mask>>> layer_masks_;
     pose_accumulator<Adapter> pose_;
 };
 
@@ -7437,7 +7699,9 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
                                             ? std::max(p.target_weight_delay, fade)
                                             : old.params.target_weight_delay;
             }
-            const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
+            // A mask, or a layer (its layer mask) changes what the tracks weigh (docs/masks.md).
+            const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode ||
+                                p.mask != old.params.mask || p.layer != old.params.layer;
             old.params = std::move(p);
             if (rebind) old.bound = false;
             out.push_back(std::move(old));
@@ -7690,6 +7954,30 @@ public:
     /// replace_animations(list, 0, 0) restores.
     std::vector<parameters> get_all_animation_parameters() const;
 
+    // --- layer masks (docs/masks.md, "Layer masks") ----------------------------------------
+
+    /// Multiplies the transform tracks of every instance in `layer` by `mask` (replacing the
+    /// layer's previous mask). An invalid mask is rejected, nothing changed.
+    status set_layer_mask(unsigned layer, bone_mask_ref mask) {
+        if (!mask)
+            return fail({errc::invalid_argument, "set_layer_mask: layer " + std::to_string(layer) +
+                                                     ": the mask is null (clear_layer_mask removes one)"});
+        if (auto s = mask->validate(); !s)
+            return fail(
+                detail::prefixed("set_layer_mask", {s.code(), "layer " + std::to_string(layer) + ": " + s.message()}));
+        bindings_.set_layer_mask(layer, mask.shared());
+        rebind_layer(layer);
+        return {};
+    }
+    /// Removes the mask of `layer` (nothing if it has none).
+    void clear_layer_mask(unsigned layer) {
+        if (!bindings_.layer_mask(layer)) return;
+        bindings_.set_layer_mask(layer, nullptr);
+        rebind_layer(layer);
+    }
+    /// The mask of `layer`, or null.
+    const bone_mask* layer_mask(unsigned layer) const noexcept { return bindings_.layer_mask(layer); }
+
 private:
     status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
                              const detail::affected_layers& layers) {
@@ -7847,6 +8135,11 @@ private:
     parameters* last_params(ref clip) {
         const std::size_t index = find_last_animation(clip);
         return index == npos ? nullptr : &instances_[index].params;
+    }
+
+    void rebind_layer(unsigned layer) noexcept {
+        for (auto& inst : instances_)
+            if (inst.params.layer == layer) inst.bound = false;
     }
 
     void release_instance_index(const instance_type& inst) {
@@ -8074,7 +8367,9 @@ status basic_animation_controller<Adapter, Policies>::update_animation(std::size
                                                  " is " + std::to_string(inst.params.instance_index) +
                                                  " and cannot change to " + std::to_string(p.instance_index)});
     if (auto s = p.validate(); !s) return fail(detail::prefixed("update_animation", s));
-    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
+    // A mask, or a layer whose mask differs, changes what the tracks weigh (docs/masks.md).
+    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode ||
+                        p.mask != inst.params.mask || (p.layer != inst.params.layer && bindings_.has_layer_masks());
     if (p.layer != inst.params.layer) order_dirty_ = true;
     inst.params = p;
     if (rebind) inst.bound = false;
@@ -8387,8 +8682,10 @@ enum class snapshot_format : std::uint8_t {
 };
 
 /// The format version written (docs/controller.md, "Versioning"). Readers also read version
-/// 1, whose text form has no end line.
-inline constexpr std::uint16_t snapshot_version = 2;
+/// 1, whose text form has no end line, and version 2, which has no masks.
+inline constexpr std::uint16_t snapshot_version = 3;
+/// The first version whose records carry a bone mask (docs/masks.md, "Snapshots").
+inline constexpr std::uint16_t snapshot_mask_version = 3;
 /// The oldest version the readers read.
 inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
@@ -8411,6 +8708,10 @@ struct snapshot_record {
     double time = 0.0;
     float time_min = 0.0f, time_max = 0.0f, speed = 1.0f, weight = 1.0f, target_weight = 1.0f,
           target_weight_delay = 0.0f, auto_fade_out_time = 0.0f;
+    // --- version 3: the instance's bone mask (docs/masks.md, "Snapshots") ------------------
+    bool has_mask = false;
+    bone_mask mask;
+    // --- end of version 3 ------------------------------------------------------------------
 };
 
 template <class Parameters>
@@ -8432,6 +8733,9 @@ snapshot_record to_record(const Parameters& p) {
     r.target_weight = p.target_weight;
     r.target_weight_delay = p.target_weight_delay;
     r.auto_fade_out_time = p.auto_fade_out_time;
+    // version 3
+    r.has_mask = static_cast<bool>(p.mask);
+    if (r.has_mask) r.mask = *p.mask;
     return r;
 }
 
@@ -8493,6 +8797,7 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
         p.target_weight = r.target_weight;
         p.target_weight_delay = r.target_weight_delay;
         p.auto_fade_out_time = r.auto_fade_out_time;
+        if (r.has_mask) p.set_mask(r.mask);  // version 3; validate() checks its weights
         if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};
         out.push_back(std::move(p));
     }
@@ -8684,7 +8989,8 @@ inline constexpr const char* text_keys[] = {"animation",
                                             "weight",
                                             "target_weight",
                                             "target_weight_delay",
-                                            "auto_fade_out_time"};
+                                            "auto_fade_out_time",
+                                            "mask"};  // version 3
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -8791,7 +9097,47 @@ public:
                false;
     }
 
+    // --- version 3: the mask value, `none` or D;S"bone"=W;B"bone"=W... (docs/masks.md) ----
+    bool mask(bool& has, bone_mask& out) {
+        if (!at_end() && line_[at_] == 'n') {
+            const std::string_view w = value_word();
+            if (w != "none") return fail(column() - w.size(), errc::parse_error, "expected none or a mask"), false;
+            return has = false, true;
+        }
+        has = true;
+        float default_weight = 0.0f;
+        if (!mask_number(default_weight)) return false;
+        out = bone_mask(default_weight);
+        while (!at_end() && line_[at_] == ';') {
+            ++at_;
+            const char kind = at_end() ? '\0' : line_[at_];
+            if (kind != 'S' && kind != 'B')
+                return fail(errc::parse_error, "expected S (subtree) or B (bone) in a mask entry"), false;
+            ++at_;
+            std::string bone;
+            float weight = 0.0f;
+            if (!quoted(bone) || !expect('=') || !mask_number(weight)) return false;
+            if (kind == 'S')
+                out.set_subtree(std::move(bone), weight);
+            else
+                out.set(std::move(bone), weight);
+        }
+        return true;
+    }
+
 private:
+    /// A number of a mask: up to the next ';' or blank.
+    bool mask_number(float& out) {
+        const std::size_t from = at_;
+        while (!at_end() && line_[at_] != ' ' && line_[at_] != '\t' && line_[at_] != ';') ++at_;
+        const std::string_view w = line_.substr(from, at_ - from);
+        const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
+        if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
+            return fail(from + 1, errc::parse_error, "expected a mask weight, found '" + std::string(w) + "'"), false;
+        return true;
+    }
+    // --- end of version 3 ------------------------------------------------------------------
+
     static int hex_digit(char c) noexcept {
         if (c >= '0' && c <= '9') return c - '0';
         if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -8810,14 +9156,16 @@ private:
     status error_;
 };
 
-inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
+inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
+    // The last key, mask, exists from version 3 on.
+    const std::size_t key_count = version >= snapshot_mask_version ? text_key_count : text_key_count - 1;
     bool seen[text_key_count] = {};
     while (in.ok() && !in.at_end()) {
         const std::size_t key_column = in.column();
         const std::string_view key = in.word();
         std::size_t k = 0;
-        while (k < text_key_count && key != text_keys[k]) ++k;
-        if (k == text_key_count)
+        while (k < key_count && key != text_keys[k]) ++k;
+        if (k == key_count)
             return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
@@ -8839,11 +9187,12 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
         case 12: good = in.number(r.weight); break;
         case 13: good = in.number(r.target_weight); break;
         case 14: good = in.number(r.target_weight_delay); break;
-        default: good = in.number(r.auto_fade_out_time); break;
+        case 15: good = in.number(r.auto_fade_out_time); break;
+        default: good = in.mask(r.has_mask, r.mask); break;  // version 3
         }
         if (!good || !in.separator()) return false;
     }
-    for (std::size_t k = 0; k < text_key_count; ++k)
+    for (std::size_t k = 0; k < key_count; ++k)
         if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
     return in.ok();
 }
@@ -8880,6 +9229,23 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
         for (float v :
              {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
             w.f32(v);
+        // --- version 3: u8 has mask; then f32 default, u32 entry count, per entry str bone,
+        // f32 weight, u8 subtree (docs/masks.md, "Snapshots") ---------------------------------
+        w.u8(r.has_mask ? 1 : 0);
+        if (r.has_mask) {
+            const auto& entries = r.mask.entries();
+            if (entries.size() > std::numeric_limits<std::uint32_t>::max())
+                return status{errc::out_of_range, "write_snapshot_binary: a mask has too many entries"};
+            w.f32(r.mask.default_weight());
+            w.u32(static_cast<std::uint32_t>(entries.size()));
+            for (const bone_mask::entry& e : entries) {
+                if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
+                    return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
+                w.str(e.bone);
+                w.f32(e.weight);
+                w.u8(e.subtree ? 1 : 0);
+            }
+        }
     }
     return w.take();
 }
@@ -8915,6 +9281,19 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("target_weight"), detail::append_number(out, r.target_weight);
         key("target_weight_delay"), detail::append_number(out, r.target_weight_delay);
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
+        // version 3: none, or the default weight then ;S"bone"=weight (subtree) / ;B"bone"=weight
+        key("mask");
+        if (!r.has_mask) {
+            out += "none";
+        } else {
+            detail::append_number(out, r.mask.default_weight());
+            for (const bone_mask::entry& e : r.mask.entries()) {
+                out += e.subtree ? ";S" : ";B";
+                detail::append_quoted(out, e.bone);
+                out.push_back('=');
+                detail::append_number(out, e.weight);
+            }
+        }
         out.push_back('\n');
     }
     out.append(snapshot_text_end).push_back('\n');
@@ -8940,7 +9319,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    // Versions 1 and 2 share the binary layout.
+    // Versions 1 and 2 share the binary layout; version 3 adds the mask block to each record.
     if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
@@ -8972,6 +9351,40 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         for (float* v : {&r.time_min, &r.time_max, &r.speed, &r.weight, &r.target_weight, &r.target_weight_delay,
                          &r.auto_fade_out_time})
             *v = in.f32("float field");
+        // --- version 3: the mask block --------------------------------------------------------
+        if (version >= snapshot_mask_version) {
+            const std::size_t mask_at = in.offset();
+            const std::uint64_t has = in.uint(1, "mask flag");
+            if (in.ok() && has > 1)
+                in.fail(mask_at, errc::invalid_argument,
+                        "instance " + std::to_string(i) + ": mask flag " + std::to_string(has) + " is not 0 or 1");
+            r.has_mask = has == 1;
+            if (in.ok() && r.has_mask) {
+                r.mask = bone_mask(in.f32("mask default weight"));
+                const std::size_t count_at = in.offset();
+                const std::uint64_t entries = in.uint(4, "mask entry count");
+                // Each entry needs at least 4 + 4 + 1 bytes.
+                if (in.ok() && entries > in.remaining() / 9)
+                    in.fail(count_at, errc::parse_error,
+                            "instance " + std::to_string(i) + ": mask entry count " + std::to_string(entries) +
+                                " exceeds what the input can hold");
+                for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
+                    std::string bone = in.str("mask bone name");
+                    const float weight = in.f32("mask weight");
+                    const std::size_t subtree_at = in.offset();
+                    const std::uint64_t subtree = in.uint(1, "mask subtree flag");
+                    if (in.ok() && subtree > 1)
+                        in.fail(subtree_at, errc::invalid_argument,
+                                "instance " + std::to_string(i) + ": mask subtree flag " + std::to_string(subtree) +
+                                    " is not 0 or 1");
+                    if (subtree == 1)
+                        r.mask.set_subtree(std::move(bone), weight);
+                    else
+                        r.mask.set(std::move(bone), weight);
+                }
+            }
+        }
+        // --- end of version 3 ---------------------------------------------------------------
         if (!in.ok()) break;
         if (auto s = detail::check_record(r); !s)
             in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
@@ -8993,6 +9406,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
     bool has_end_line = true;
+    std::uint64_t text_version = snapshot_version;
     // Next line without its '\n'; the last line may lack one.
     const auto next_line = [&](std::string_view& line) {
         if (at >= data.size()) return false;
@@ -9029,6 +9443,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
         has_end_line = version >= 2;
+        text_version = version;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
         if (!next_line(line))
@@ -9041,7 +9456,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                                                  ": the snapshot ends after " + std::to_string(i) + " of " +
                                                  std::to_string(records.size()) + " instances"};
         detail::text_line_reader in(line, line_number);
-        if (!detail::parse_text_record(in, records[i])) return in.error();
+        if (!detail::parse_text_record(in, records[i], text_version)) return in.error();
         if (auto s = detail::check_record(records[i]); !s)
             return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
                                         std::to_string(i) + ": " + s.message()};

@@ -215,11 +215,12 @@ public:
     /// Multiplies the transform tracks of every instance in `layer` by `mask` (replacing the
     /// layer's previous mask). An invalid mask is rejected, nothing changed.
     status set_layer_mask(unsigned layer, bone_mask_ref mask) {
-        if (!mask) return fail({errc::invalid_argument, "set_layer_mask: layer " + std::to_string(layer) +
-                                                            ": the mask is null (clear_layer_mask removes one)"});
+        if (!mask)
+            return fail({errc::invalid_argument, "set_layer_mask: layer " + std::to_string(layer) +
+                                                     ": the mask is null (clear_layer_mask removes one)"});
         if (auto s = mask->validate(); !s)
-            return fail(detail::prefixed("set_layer_mask", {s.code(), "layer " + std::to_string(layer) + ": " +
-                                                                          s.message()}));
+            return fail(
+                detail::prefixed("set_layer_mask", {s.code(), "layer " + std::to_string(layer) + ": " + s.message()}));
         bindings_.set_layer_mask(layer, mask.shared());
         rebind_layer(layer);
         return {};

@@ -176,8 +176,8 @@ public:
     bool has_layer_masks() const noexcept { return !layer_masks_.empty(); }
     /// Sets (or, with null, removes) the mask of `layer`; the caller rebinds that layer.
     void set_layer_mask(unsigned layer, std::shared_ptr<const bone_mask> mask) {
-        const auto it = std::find_if(layer_masks_.begin(), layer_masks_.end(),
-                                     [layer](const auto& e) { return e.first == layer; });
+        const auto it =
+            std::find_if(layer_masks_.begin(), layer_masks_.end(), [layer](const auto& e) { return e.first == layer; });
         if (!mask) {
             if (it != layer_masks_.end()) layer_masks_.erase(it);
         } else if (it != layer_masks_.end()) {

@@ -60,8 +60,7 @@ public:
             if (e.bone.empty()) return {errc::invalid_argument, who + " has an empty bone name"};
             if (bad(e.weight))
                 return {std::isfinite(e.weight) ? errc::out_of_range : errc::non_finite,
-                        who + " ('" + e.bone + "'): weight " + std::to_string(e.weight) +
-                            " is not a number in [0, 1]"};
+                        who + " ('" + e.bone + "'): weight " + std::to_string(e.weight) + " is not a number in [0, 1]"};
         }
         return {};
     }
@@ -85,7 +84,7 @@ private:
 class bone_mask_ref {
 public:
     bone_mask_ref() = default;
-    bone_mask_ref(std::shared_ptr<const bone_mask> mask) noexcept : mask_(std::move(mask)) {}  // NOLINT: implicit
+    bone_mask_ref(std::shared_ptr<const bone_mask> mask) noexcept : mask_(std::move(mask)) {}     // NOLINT: implicit
     bone_mask_ref(bone_mask mask) : mask_(std::make_shared<const bone_mask>(std::move(mask))) {}  // NOLINT
 
     const bone_mask* get() const noexcept { return mask_.get(); }
