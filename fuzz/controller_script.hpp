@@ -118,7 +118,7 @@ public:
     /// holds, else a description of the first one broken.
     std::string step(byte_reader& in) {
         const std::uint8_t op = in.byte();
-        last_op_ = op % 36;
+        last_op_ = op % 37;
         broken_.clear();
         try {
             run(last_op_, in);
@@ -398,6 +398,7 @@ private:
             controller_ = std::move(moved);
             break;
         }
+        case 36: mask_op(in); break;
         default: {  // a value written into the scene by the user: keeps "untouched" channels honest
             if (!live_actor()) break;
             actor_->set_position(glm::vec3(in.real() > 0.0f ? 1.0f : -1.0f));
@@ -578,6 +579,60 @@ private:
         if (exact && s && !same_state(state, receiver_->get_all_animation_parameters()))
             broken_ = "an exact replication differs from the sender";
         if (in.flag()) (void)receiver_->update(in.real());
+    }
+
+    /// Bone masks (docs/masks.md): a mask of arbitrary weights and names (some unknown, some
+    /// empty) set on an instance or a layer, or cleared. An invalid mask must be rejected with
+    /// nothing changed; a valid one taken as given.
+    void mask_op(byte_reader& in) {
+        static const char* names[] = {"Hips", "Spine", "Prop", "Tail", "", "Actor"};
+        anim::bone_mask mask(in.flag() ? in.real() : (in.flag() ? 1.0f : 0.0f));
+        for (std::size_t k = in.below(4); k > 0; --k) {
+            const char* name = names[in.below(6)];
+            const float w = in.flag() ? in.real() : 0.5f;
+            if (in.flag())
+                mask.set_subtree(name, w);
+            else
+                mask.set(name, w);
+        }
+        const bool valid = mask.validate().ok();
+        auto& c = *controller_;
+        switch (in.below(4)) {
+        case 0: {  // an instance's own mask
+            const std::size_t n = c.get_num_animations();
+            if (n == 0) break;
+            const std::size_t i = in.below(n);
+            const auto before = c.get_all_animation_parameters();
+            auto p = *c.get_animation_parameters(i);
+            const bool others_valid = p.validate().ok();
+            const anim::status s = c.update_animation(i, p.set_mask(mask));
+            if (!valid && s) broken_ = "update_animation took an invalid mask";
+            if (!s && !error_callback_changes_ && !same_state(before, c.get_all_animation_parameters()))
+                broken_ = "a refused mask changed the instances";
+            if (valid && others_valid && !s) broken_ = "update_animation refused a valid mask: " + s.message();
+            break;
+        }
+        case 1: {  // an instance's mask cleared
+            const std::size_t n = c.get_num_animations();
+            if (n == 0) break;
+            auto p = *c.get_animation_parameters(in.below(n));
+            (void)c.update_animation(in.below(n), p.clear_mask());
+            break;
+        }
+        case 2: {  // a layer mask
+            const unsigned layer = static_cast<unsigned>(in.below(3));
+            const anim::bone_mask* old = c.layer_mask(layer);
+            const anim::bone_mask before = old ? *old : anim::bone_mask();
+            const bool had = old != nullptr;
+            const anim::status s = c.set_layer_mask(layer, mask);
+            if (valid != s.ok()) broken_ = "set_layer_mask: valid mask " + std::string(valid ? "refused" : "taken");
+            if (!s && (had != (c.layer_mask(layer) != nullptr) || (had && !(*c.layer_mask(layer) == before))))
+                broken_ = "a refused layer mask changed the layer's mask";
+            if (s && !(*c.layer_mask(layer) == mask)) broken_ = "set_layer_mask stored another mask";
+            break;
+        }
+        default: c.clear_layer_mask(static_cast<unsigned>(in.below(3))); break;
+        }
     }
 
     bool live_actor() const { return actor_ != nullptr; }
