@@ -15,6 +15,7 @@
 #include <anim/controller/instance_index_pool.hpp>
 #include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>
+#include <anim/controller/root_motion_state.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
@@ -31,6 +32,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace anim {
@@ -209,6 +211,21 @@ public:
     /// Every instance's parameters in list order: what a snapshot stores and what
     /// replace_animations(list, 0, 0) restores.
     std::vector<parameters> get_all_animation_parameters() const;
+
+    // --- root motion (docs/root_motion.md) ---------------------------------------------------
+
+    /// Extracts the motion of `settings.bone` in every update() from now on. The bone must be
+    /// the controller's node (""), a node below it or a bone of its skeleton; the mode must
+    /// extract something and the up axis must be finite and non-zero. On error nothing changes.
+    status set_root_motion(root_motion_settings settings);
+    /// Turns root motion off; the root moves in the pose again.
+    void clear_root_motion() noexcept { root_motion_.clear(); }
+    bool has_root_motion() const noexcept { return root_motion_.enabled(); }
+    /// The settings in use (up axis normalised); meaningful while has_root_motion().
+    const root_motion_settings& get_root_motion_settings() const noexcept { return root_motion_.settings(); }
+    /// The blended motion of the last update(): identity when root motion is off, dt was 0 or
+    /// no instance moves the root.
+    const root_motion_delta& root_motion() const noexcept { return root_motion_.delta(); }
 
 private:
     status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
@@ -487,6 +504,28 @@ private:
     status node_status_;
     std::uint64_t node_id_ = 0;
     std::uint64_t checked_version_ = 0;
+    detail::root_motion_state<Policies> root_motion_;
+
+    /// Whether a node named `name` is `n` or below it (set_root_motion only, not per frame).
+    bool has_named_node(node_handle n, std::string_view name) const {
+        if (n == node_handle{}) return false;
+        if (std::string_view(adapter_.name(n)) == name) return true;
+        const std::size_t count = adapter_.child_count(n);
+        for (std::size_t i = 0; i < count; ++i)
+            if (has_named_node(adapter_.child(n, i), name)) return true;
+        return false;
+    }
+
+    /// Keep-in-place: after the pose of `kind` targets was written, the root's extracted
+    /// components are taken out again (docs/root_motion.md, "Keeping the root in place").
+    void keep_root_in_place(detail::target_kind kind) {
+        if (!root_motion_.enabled() || !root_motion_.settings().keep_root_in_place) return;
+        const detail::target_handle t = root_motion_.root_target(instances_, order_);
+        if (t.kind != kind) return;
+        bindings_.modify_transform(adapter_, t, [this](transform& local) {
+            detail::root_motion_policy_t<Policies>::keep_in_place(local, root_motion_.settings());
+        });
+    }
 };
 
 // The calls that do work are defined out of the class body, not inline: with the controller
@@ -523,7 +562,8 @@ basic_animation_controller<Adapter, Policies>::basic_animation_controller(basic_
       last_error_(std::move(other.last_error_)),
       node_status_(std::move(other.node_status_)),
       node_id_(other.node_id_),
-      checked_version_(other.checked_version_) {
+      checked_version_(other.checked_version_),
+      root_motion_(std::move(other.root_motion_)) {
     other.detach_moved_from();
 }
 
@@ -547,6 +587,7 @@ auto basic_animation_controller<Adapter, Policies>::operator=(basic_animation_co
     node_status_ = std::move(other.node_status_);
     node_id_ = other.node_id_;
     checked_version_ = other.checked_version_;
+    root_motion_ = std::move(other.root_motion_);
     other.detach_moved_from();
     return *this;
 }
@@ -737,9 +778,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();
+    const bool root_motion = root_motion_.enabled();
     for (auto& inst : instances_) {
         const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
         if (result.step.moved) collect_triggers(inst.params, result.step);
+        if (root_motion) root_motion_.step(inst, result.step);
         inst.remove = result.remove;
     }
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
@@ -747,6 +790,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         return inst.remove;
     });
     if (removed > 0) order_dirty_ = true;
+    // Blended like the pose that this update applies: surviving instances, application order.
+    if (root_motion) {
+        update_order();
+        root_motion_.blend(instances_, order_);
+    }
 
     const status applied = apply();
 
@@ -781,6 +829,7 @@ status basic_animation_controller<Adapter, Policies>::apply() {
     bindings_.refresh(adapter_, node_, instances_);
     update_order();  // after the callbacks, which may have changed the list
     bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+    keep_root_in_place(detail::target_kind::node);
     forward_binding_errors();
     if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
     return {};
@@ -791,6 +840,7 @@ void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
     if (!node_status_) return;
     update_order();
     bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    keep_root_in_place(detail::target_kind::bone);
     // An output of the pose step (docs/scene_adapter.md, "Skinning"), for adapters that offer it.
     if constexpr (requires(typename Adapter::skeleton_handle s) { adapter_.update_skinning(s); }) {
         if (const auto s = bindings_.current_skeleton(adapter_); s != typename Adapter::skeleton_handle{})
@@ -824,6 +874,43 @@ auto basic_animation_controller<Adapter, Policies>::get_all_animation_parameters
     all.reserve(instances_.size());
     for (const auto& inst : instances_) all.push_back(inst.params);
     return all;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::set_root_motion(root_motion_settings settings) {
+    if (!node_status_) return fail(detached("set_root_motion"));
+    const glm::vec3 up = settings.up;
+    const float length = std::sqrt(up.x * up.x + up.y * up.y + up.z * up.z);
+    if (!is_finite(up) || !std::isfinite(length) || !(length > 1e-6f))
+        return fail({errc::invalid_argument, "set_root_motion: the up axis (" + std::to_string(up.x) + ", " +
+                                                 std::to_string(up.y) + ", " + std::to_string(up.z) +
+                                                 ") must be finite and non-zero; root motion unchanged"});
+    const auto bits = static_cast<unsigned>(settings.mode);
+    constexpr auto known = static_cast<unsigned>(root_motion_mode::full_translation | root_motion_mode::yaw |
+                                                 root_motion_mode::full_rotation);
+    if (bits == 0 || (bits & ~known) != 0)
+        return fail({errc::invalid_argument, "set_root_motion: mode " + std::to_string(bits) +
+                                                 " extracts nothing or has unknown bits (use clear_root_motion() "
+                                                 "to turn root motion off); root motion unchanged"});
+    if (!settings.bone.empty() && !has_named_node(node_, settings.bone)) {
+        bool is_bone = false;
+        const auto skeleton = adapter_.skeleton(node_);
+        if (skeleton != typename Adapter::skeleton_handle{}) {
+            const std::size_t count = adapter_.bone_count(skeleton);
+            for (std::size_t i = 0; i < count && !is_bone; ++i) {
+                const node_handle b = adapter_.bone_node(skeleton, i);
+                is_bone = b != node_handle{} && std::string_view(adapter_.name(b)) == settings.bone;
+            }
+        }
+        if (!is_bone)
+            return fail({errc::invalid_argument,
+                         "set_root_motion: bone '" + settings.bone + "' is neither below the controller's node '" +
+                             std::string(adapter_.name(node_)) +
+                             "' nor a bone of its skeleton; root motion unchanged"});
+    }
+    settings.up = up / length;
+    root_motion_.set(std::move(settings));
+    return {};
 }
 
 template <class Adapter, class Policies>

@@ -162,6 +162,26 @@ public:
         pose_.write_bones(a, resolver_);
     }
 
+    /// Passes the local transform of one resolved node or bone target through `f` and writes
+    /// it back: root motion's keep-in-place after the pose was written (docs/root_motion.md).
+    /// Nothing for other targets, or while the bindings are stale.
+    template <class F>
+    void modify_transform(Adapter& a, target_handle t, F&& f) {
+        if (!resolver_.current(a)) return;
+        if (t.kind == target_kind::node && t.index < resolver_.nodes().size()) {
+            const auto n = resolver_.nodes()[t.index];
+            transform v = a.local_transform(n);
+            f(v);
+            a.set_local_transform(n, v);
+        } else if (t.kind == target_kind::bone && t.index < resolver_.bones().size()) {
+            const auto s = resolver_.skeleton();
+            const auto bone = resolver_.bones()[t.index];
+            transform v = a.bone_pose(s, bone);
+            f(v);
+            a.set_bone_pose(s, bone, v);
+        }
+    }
+
 private:
     target_resolver<Adapter> resolver_;
     pose_accumulator<Adapter> pose_;

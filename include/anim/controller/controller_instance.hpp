@@ -3,6 +3,7 @@
 // One playing instance inside a controller: its parameters plus the cached targets and key
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
+#include <anim/controller/root_motion_state.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_plan.hpp>
@@ -40,6 +41,8 @@ struct controller_instance {
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
+    /// The root track and this step's motion, used only with root motion on (docs/root_motion.md).
+    root_motion_cache root_motion;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace anim {
@@ -17,6 +18,9 @@ struct time_step {
     bool forward = true;      ///< direction of travel
     bool wrapped = false;     ///< crossed the loop seam
     bool full_cycle = false;  ///< travelled at least one whole loop
+    /// How often a looped step crossed the seam (0 when not wrapped); root motion adds a
+    /// whole cycle for each crossing after the first (docs/root_motion.md, "Loops").
+    std::uint64_t wraps = 0;
     bool completed = false;   ///< non-looped instance reached its end in this step
     float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
 };
@@ -42,12 +46,19 @@ struct default_scheduling {
         if (p.looped) {
             if (range <= 1e-6) return step;  // degenerate range: time stays
             double next = t;
+            // Crossings: the one at the end, then one per whole range beyond it (as fmod
+            // counts them), capped where a double stops counting exactly.
+            const auto crossings = [range](double past) {
+                return static_cast<std::uint64_t>(1.0 + std::min(std::floor(past / range), 9.0e15));
+            };
             if (past_max) {
                 next = min + std::fmod(std::max(0.0, t - max), range);
                 step.wrapped = true;
+                step.wraps = crossings(std::max(0.0, t - max));
             } else if (past_min) {
                 next = max - std::fmod(std::max(0.0, min - t), range);
                 step.wrapped = true;
+                step.wraps = crossings(std::max(0.0, min - t));
             }
             step.full_cycle = std::abs(s) >= range;
             p.set_time_precise(next);

@@ -1,0 +1,227 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The controller's side of root motion: per instance, the root track found at bind time and
+// the delta of its last step (across loop wraps); per controller, the settings and the
+// blended delta of the last update (docs/root_motion.md).
+
+#include <anim/controller/target_handle.hpp>
+#include <anim/core/hash.hpp>
+#include <anim/core/math.hpp>
+#include <anim/parameters/blend_mode.hpp>
+#include <anim/policies/channel_tag.hpp>
+#include <anim/policies/root_motion.hpp>
+#include <anim/policies/scheduling.hpp>
+#include <anim/resource/transform_track.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+
+namespace anim::detail {
+
+/// The bundle's root-motion policy; bundles written before it existed get the stock one.
+template <class Policies>
+struct root_motion_policy_of {
+    using type = default_root_motion;
+};
+template <class Policies>
+requires requires { typename Policies::root_motion; }
+struct root_motion_policy_of<Policies> {
+    using type = typename Policies::root_motion;
+};
+template <class Policies>
+using root_motion_policy_t = typename root_motion_policy_of<Policies>::type;
+
+/// One instance's root track and last delta. `generation` says for which settings the track
+/// was looked up (0: never), `track_count` for which length of the animation's track list: a
+/// track added later may be the root, so the lookup runs again then — never per frame.
+struct root_motion_cache {
+    const transform_track* track = nullptr;
+    std::uint32_t track_index = 0;
+    std::uint64_t generation = 0;
+    std::size_t track_count = 0;
+    root_motion_delta delta;
+    bool translates = false;  ///< the delta's translation takes part in blending
+    bool rotates = false;     ///< the delta's rotation takes part in blending
+};
+
+/// Counts wraps for scheduling policies that only say whether a step wrapped.
+inline std::uint64_t wraps_of(const time_step& step) noexcept {
+    return step.wrapped ? std::max<std::uint64_t>(step.wraps, 1) : 0;
+}
+
+/// `d` repeated `k` times, by squaring: O(log k) for the huge steps the scheduler allows.
+inline root_motion_delta repeat(root_motion_delta d, std::uint64_t k) noexcept {
+    root_motion_delta result;
+    while (k != 0) {
+        if (k & 1u) result = result.then(d);
+        k >>= 1;
+        if (k != 0) d = d.then(d);
+    }
+    return result;
+}
+
+/// The settings and the blended delta of one controller.
+template <class Policies>
+class root_motion_state {
+public:
+    using policy = root_motion_policy_t<Policies>;
+    using blending = typename Policies::blending;
+
+    bool enabled() const noexcept { return enabled_; }
+    const root_motion_settings& settings() const noexcept { return settings_; }
+    const root_motion_delta& delta() const noexcept { return delta_; }
+
+    /// `s` was validated by the controller (its up axis is normalised).
+    void set(root_motion_settings s) {
+        settings_ = std::move(s);
+        hash_ = hash_name(settings_.bone);
+        enabled_ = true;
+        ++generation_;
+        delta_ = {};
+    }
+    void clear() noexcept {
+        enabled_ = false;
+        ++generation_;
+        delta_ = {};
+    }
+
+    /// Looks the root track up when the settings or the animation's track list changed.
+    template <class Instance>
+    void resolve(Instance& inst) const {
+        auto& c = inst.root_motion;
+        const auto& tracks = inst.params.animation()->transform_tracks();
+        if (c.generation == generation_ && c.track_count == tracks.size()) return;
+        c.generation = generation_;
+        c.track_count = tracks.size();
+        c.track = inst.params.animation()->find_transform_track(hash_);
+        c.track_index = 0;
+        if (c.track == nullptr) return;
+        std::uint32_t j = 0;
+        for (const auto& t : tracks) {
+            if (&t == c.track) break;
+            ++j;
+        }
+        c.track_index = j;
+    }
+
+    /// The instance's motion over `step`: from the sample at the step's start to the one at its
+    /// end, through the loop seam as often as the step crossed it (docs/root_motion.md, "Loops").
+    template <class Instance>
+    void step(Instance& inst, const time_step& step) const {
+        auto& c = inst.root_motion;
+        resolve(inst);
+        c.delta = {};
+        c.translates = c.rotates = false;
+        if (c.track == nullptr || !step.moved) return;
+        const transform_track& track = *c.track;
+        const channel keyed = track.keyed_channels();
+        c.translates = has_channel(keyed, channel::position) &&
+                       has_mode(settings_.mode, root_motion_mode::full_translation);
+        c.rotates = has_channel(keyed, channel::rotation) &&
+                    has_mode(settings_.mode, root_motion_mode::yaw | root_motion_mode::full_rotation);
+        if (!c.translates && !c.rotates) return;
+        const auto& p = inst.params;
+        const float length = p.animation()->length();
+        const bool looped = p.looped;
+        const auto at = [&](float t) {
+            transform_hint hint;
+            transform local;
+            track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
+            return policy::extract(local, settings_);
+        };
+        // Motion from frame a to frame b, in a's frame.
+        const auto between = [](const root_motion_delta& a, const root_motion_delta& b) {
+            const glm::quat back = glm::conjugate(a.rotation);
+            return root_motion_delta{back * (b.translation - a.translation), glm::normalize(back * b.rotation)};
+        };
+        const root_motion_delta from = at(step.from), to = at(step.to);
+        const std::uint64_t wraps = looped ? wraps_of(step) : 0;
+        if (wraps == 0) {
+            c.delta = between(from, to);
+            return;
+        }
+        // Forward: from -> max, (wraps - 1) whole cycles min -> max, min -> to; backward the
+        // mirror. The seam itself is a jump of the clip, not motion.
+        const root_motion_delta lo = at(p.time_min()), hi = at(p.time_max());
+        const root_motion_delta& leave = step.forward ? hi : lo;
+        const root_motion_delta& enter = step.forward ? lo : hi;
+        c.delta = between(from, leave).then(repeat(between(enter, leave), wraps - 1)).then(between(enter, to));
+    }
+
+    /// Blends the instances' deltas in application order as the pose blends the root's
+    /// channels: lerp instances move toward their delta by their weight (the first one sets
+    /// it), additive ones add theirs on top of what is there (docs/root_motion.md, "Blending").
+    template <class Instances, class Order>
+    void blend(const Instances& instances, const Order& order) {
+        delta_ = {};
+        bool moved = false, turned = false;
+        const glm::vec3 no_translation(0.0f);
+        const glm::quat no_rotation(1.0f, 0.0f, 0.0f, 0.0f);
+        for (const std::size_t i : order) {
+            const auto& inst = instances[i];
+            const auto& c = inst.root_motion;
+            if (c.track == nullptr || c.generation != generation_) continue;
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f)) continue;
+            const bool additive = inst.params.blend_mode == blend_mode::additive;
+            const float wp = c.translates ? w * c.track->weight(channel::position) : 0.0f;
+            const float wr = c.rotates ? w * c.track->weight(channel::rotation) : 0.0f;
+            if (wp > 0.0f) {
+                if (additive) {
+                    if (moved)
+                        blending::add(delta_.translation, c.delta.translation, no_translation, wp, position_tag{});
+                } else if (!moved) {
+                    delta_.translation = c.delta.translation;
+                    moved = true;
+                } else {
+                    blending::lerp(delta_.translation, c.delta.translation, wp, false, position_tag{});
+                }
+            }
+            if (wr > 0.0f) {
+                if (additive) {
+                    if (turned) blending::add(delta_.rotation, c.delta.rotation, no_rotation, wr, rotation_tag{});
+                } else if (!turned) {
+                    delta_.rotation = c.delta.rotation;
+                    turned = true;
+                } else {
+                    blending::lerp(delta_.rotation, c.delta.rotation, wr, false, rotation_tag{});
+                }
+            }
+        }
+        // The final guard of the pose, for the same reason: huge keys may overflow.
+        if (!is_finite(delta_.translation)) delta_.translation = no_translation;
+        if (!is_finite(delta_.rotation) || !(glm::dot(delta_.rotation, delta_.rotation) > 1e-12f))
+            delta_.rotation = no_rotation;
+        else
+            delta_.rotation = glm::normalize(delta_.rotation);
+    }
+
+    /// The target of the root track of the first instance in application order that writes
+    /// the root this frame; none if no instance does.
+    template <class Instances, class Order>
+    target_handle root_target(Instances& instances, const Order& order) const {
+        for (const std::size_t i : order) {
+            if (i >= instances.size()) continue;
+            auto& inst = instances[i];
+            if (!inst.is_bound() || !(inst.params.weight > 0.0f)) continue;
+            resolve(inst);
+            const auto& c = inst.root_motion;
+            if (c.track != nullptr && c.track_index < inst.transform_targets.size()) {
+                const target_handle t = inst.transform_targets[c.track_index];
+                if (t.kind == target_kind::node || t.kind == target_kind::bone) return t;
+            }
+        }
+        return {};
+    }
+
+private:
+    root_motion_settings settings_;
+    name_hash hash_ = 0;
+    bool enabled_ = false;
+    std::uint64_t generation_ = 1;
+    root_motion_delta delta_;
+};
+
+}  // namespace anim::detail
