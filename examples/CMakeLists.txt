@@ -77,7 +77,7 @@ if(anim_demo_missing)
   string(REPLACE ";" ", " anim_demo_missing "${anim_demo_missing}")
   message(STATUS "anim: demo skipped, missing: ${anim_demo_missing}")
 else()
-  add_executable(demo demo/main.cpp demo/png_writer.cpp)
+  add_executable(demo demo/main.cpp demo/png_writer.cpp demo/root_motion_path.cpp)
   target_link_libraries(demo PRIVATE anim::anim anim_warnings)
   target_include_directories(demo SYSTEM PRIVATE ${ANIM_STB_INCLUDE_DIR})
   target_compile_definitions(demo PRIVATE "ANIM_DEMO_CLIP=\"${ANIM_BVH_CLIP}\""

@@ -86,14 +86,26 @@ TEST_CASE("update() allocates nothing in steady state: transforms, bones, varian
     REQUIRE(controller.play_new(anim::animation_parameters(walk).set_looped(), 0.0f) == 0);
     REQUIRE(controller.play_new(anim::animation_parameters(run).set_looped().set_weight(0.5f), 0.0f) == 1);
     REQUIRE(controller.play_new(anim::animation_parameters(run).set_looped().set_additive().set_layer(1), 0.0f) == 2);
+    SUBCASE("without root motion") {}
+    SUBCASE("with root motion, kept in place (docs/root_motion.md)") {
+        anim::root_motion_settings root;
+        root.bone = "Hips";
+        root.mode = anim::root_motion_mode::full_translation | anim::root_motion_mode::yaw;
+        REQUIRE(controller.set_root_motion(root));
+    }
     for (int i = 0; i < 30; ++i) REQUIRE(controller.update(1.0f / 30.0f));  // warm-up: capacities settle
 
     allocations = 0;
     counting = true;
     bool ok = true;
-    for (int i = 0; i < 300; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
+    float travelled = 0.0f;
+    for (int i = 0; i < 300; ++i) {
+        ok = controller.update(1.0f / 30.0f).ok() && ok;
+        travelled += controller.root_motion().translation.x;
+    }
     counting = false;
     CHECK(ok);
     CHECK(allocations.load() == 0);
     CHECK(triggers >= 3 * 10);  // 10 s of looping at 1 s per loop, 3 instances
+    if (controller.has_root_motion()) CHECK(travelled != 0.0f);
 }

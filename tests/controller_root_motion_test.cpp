@@ -7,6 +7,13 @@
 
 #include "test_support.hpp"
 
+#ifdef ANIM_HAVE_ASSIMP
+#include <anim/scene/adapters/assimp_adapter.hpp>
+#endif
+#ifdef ANIM_HAVE_OSG
+#include <anim/scene/adapters/osg_adapter.hpp>
+#endif
+
 #include <cmath>
 #include <memory>
 #include <string>
@@ -299,3 +306,63 @@ TEST_CASE("root motion: the up axis is a setting (+z up) and is normalised") {
     CHECK(c.root_motion().translation.y == doctest::Approx(0.05f));
     CHECK(s.hips->position() == glm::vec3(0.0f));
 }
+
+// The same walk through the foreign scene graphs: the delta comes from the clip alone, the
+// keep-in-place rewrite goes through the adapter's local transforms.
+// At 0.25 s: hips at (0.25, 0.05, 0) in the clip; delta 0.25 m along x; pose (0, 0.05, 0).
+
+#ifdef ANIM_HAVE_ASSIMP
+TEST_CASE("root motion through the assimp adapter") {
+    auto scene = std::make_unique<aiScene>();
+    aiNode* model = new aiNode("Model");
+    aiNode* hips = new aiNode("Hips");
+    scene->mRootNode = model;
+    model->addChildren(1, &hips);
+    anim::assimp_adapter adapter(*scene);
+    anim::basic_animation_controller<anim::assimp_adapter> c(adapter, model);
+    REQUIRE(c.set_root_motion(rm_ground()));
+    auto bad = rm_ground();
+    bad.bone = "Spine";
+    CHECK(c.set_root_motion(bad).code() == anim::errc::invalid_argument);
+    REQUIRE(c.add_animation(anim::animation_parameters(rm_walk("walk", 1.0f)).set_looped()) == 0);
+    REQUIRE(c.update(0.25f));
+    CHECK(c.root_motion().translation.x == doctest::Approx(0.25f));
+    CHECK(hips->mTransformation.a4 == doctest::Approx(0.0f));
+    CHECK(hips->mTransformation.b4 == doctest::Approx(0.05f));
+    CHECK(hips->mTransformation.c4 == doctest::Approx(0.0f));
+}
+#endif
+
+#ifdef ANIM_HAVE_OSG
+TEST_CASE("root motion through the OpenSceneGraph adapter") {
+    osg::ref_ptr<osg::Group> world = new osg::Group;
+    osg::ref_ptr<osg::PositionAttitudeTransform> actor = new osg::PositionAttitudeTransform;
+    osg::ref_ptr<osg::MatrixTransform> hips = new osg::MatrixTransform;
+    world->setName("World");
+    actor->setName("Actor");
+    hips->setName("Hips");
+    world->addChild(actor);
+    actor->addChild(hips);
+    anim::osg_adapter adapter(*world);
+    anim::basic_animation_controller<anim::osg_adapter> c(adapter, actor.get());
+    REQUIRE(c.set_root_motion(rm_ground()));
+    REQUIRE(c.add_animation(anim::animation_parameters(rm_walk("walk", 1.0f)).set_looped()) == 0);
+    REQUIRE(c.update(0.25f));
+    CHECK(c.root_motion().translation.x == doctest::Approx(0.25f));
+    const osg::Vec3d at = hips->getMatrix().getTrans();
+    CHECK(at.x() == doctest::Approx(0.0));
+    CHECK(at.y() == doctest::Approx(0.05));
+    CHECK(at.z() == doctest::Approx(0.0));
+    // The walk over 10 cycles in steps of 0.3 s (33 of them, then 0.1 s): 10 m.
+    const glm::vec3 d = glm::vec3(0.25f, 0, 0) + [&] {
+        glm::vec3 sum(0.0f);
+        for (int i = 0; i < 33; ++i) {
+            REQUIRE(c.update(0.3f));
+            sum += c.root_motion().translation;
+        }
+        return sum;
+    }();
+    // 0.25 + 9.9 = 10.15 m after 10.15 s.
+    CHECK(d.x == doctest::Approx(10.15f).epsilon(1e-5));
+}
+#endif

@@ -4,6 +4,8 @@
 //   poses.png     the skeleton at several instants, front (x-y) and side (z-y) projections
 //   timeline.png  every instance's time and weight per step, stacked like the diagrams in
 //                 docs (latest instance on top, colour strength = weight)
+//   root_motion.png  part A looped with root motion: the character's path seen from above
+//                 (root_motion_path.cpp, docs/root_motion.md)
 // and prints a short summary per half second.
 //
 //   demo [clip.bvh [output-dir]]   defaults: the clip and build/demo-output found by CMake
@@ -14,6 +16,7 @@
 //           7 s   the lean fades out over 1 s; the demo ends at 8 s
 
 #include "canvas.hpp"
+#include "root_motion_path.hpp"
 
 #include <anim/anim.hpp>
 #include <anim/io/bvh.hpp>
@@ -324,12 +327,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "error: cannot write %s\n", timeline.c_str());
         ok = false;
     }
+    const std::string root_motion = (std::filesystem::path(out) / "root_motion.png").string();
+    if (!demo::write_root_motion_path(clip, root_motion, 2.0f, 6.0f, 16.0f)) ok = false;
     // After the cross-fade and the lean's fade-out only part B is left.
     if (controller.get_num_animations() != 1) {
         std::fprintf(stderr, "error: %zu instances left, expected part B alone\n", controller.get_num_animations());
         ok = false;
     }
     if (!ok) return 1;
-    std::printf("\npictures written:\n  %s\n  %s\n", poses.c_str(), timeline.c_str());
+    std::printf("\npictures written:\n  %s\n  %s\n  %s\n", poses.c_str(), timeline.c_str(), root_motion.c_str());
     return 0;
 }
