@@ -195,8 +195,11 @@ TEST_CASE("root motion: instances blend by weight as the pose does; additive add
 
     SUBCASE("an additive instance on a higher layer adds its delta times its weight") {
         // A 2 m/s additive walk at weight 0.5 adds 0.2 * 0.5 = 0.1 m: 0.25 + 0.1 = 0.35 m.
-        REQUIRE(c.add_animation(
-                    anim::animation_parameters(rm_walk("lean", 2.0f)).set_looped().set_additive().set_weight(0.5f).set_layer(1)) == 2);
+        REQUIRE(c.add_animation(anim::animation_parameters(rm_walk("lean", 2.0f))
+                                    .set_looped()
+                                    .set_additive()
+                                    .set_weight(0.5f)
+                                    .set_layer(1)) == 2);
         REQUIRE(c.update(0.1f));
         CHECK(c.root_motion().translation.x == doctest::Approx(0.35f));
     }

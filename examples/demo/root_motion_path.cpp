@@ -42,7 +42,9 @@ glm::vec2 ground(const glm::vec3& v) { return {v.x, v.z}; }
 bool write_root_motion_path(const std::string& clip, const std::string& png, float from, float to, float seconds) {
     played with, without;
     if (!import_into(clip, with) || !import_into(clip, without)) return false;
-    const auto play = [&](played& p) { return anim::animation_parameters(p.clip).set_looped().set_time_range(from, to).set_time(from); };
+    const auto play = [&](played& p) {
+        return anim::animation_parameters(p.clip).set_looped().set_time_range(from, to).set_time(from);
+    };
 
     // The controllers sit on the imported root, whose own track ("Hips") is the root track.
     anim::animation_controller moving(with.scene, *with.root);
@@ -132,8 +134,9 @@ bool write_root_motion_path(const std::string& clip, const std::string& png, flo
                   name.c_str(), static_cast<double>(from), static_cast<double>(to), static_cast<double>(seconds));
     img.text(margin / 2, 12, line, ink, 2);
     img.text(margin / 2, 40, "blue: the character moved by controller.root_motion() (red dots: loop seams)", blue, 2);
-    std::snprintf(line, sizeof line, "grey: the hips in the pose without root motion, back at the start every loop "
-                                     "(grid %g units)",
+    std::snprintf(line, sizeof line,
+                  "grey: the hips in the pose without root motion, back at the start every loop "
+                  "(grid %g units)",
                   static_cast<double>(step));
     img.text(margin / 2, 64, line, grey, 2);
     if (!write_png(png, img)) {
@@ -141,10 +144,11 @@ bool write_root_motion_path(const std::string& clip, const std::string& png, flo
         return false;
     }
     const glm::vec2 travelled = path.back() - path.front();
-    std::printf("\nroot motion: %zu loops, the character travelled %.1f units (%.1f, %.1f) in x-z; the kept-in-place "
-                "hips stayed within %.3f units of the origin\n",
-                seams.size(), static_cast<double>(glm::length(travelled)), static_cast<double>(travelled.x),
-                static_cast<double>(travelled.y), static_cast<double>(kept_off));
+    std::printf(
+        "\nroot motion: %zu loops, the character travelled %.1f units (%.1f, %.1f) in x-z; the kept-in-place "
+        "hips stayed within %.3f units of the origin\n",
+        seams.size(), static_cast<double>(glm::length(travelled)), static_cast<double>(travelled.x),
+        static_cast<double>(travelled.y), static_cast<double>(kept_off));
     return kept_off < 1e-3f;
 }
 

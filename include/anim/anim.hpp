@@ -28,6 +28,7 @@
 #include <anim/policies/channel_tag.hpp>
 #include <anim/policies/default_policies.hpp>
 #include <anim/policies/fading.hpp>
+#include <anim/policies/root_motion.hpp>
 #include <anim/policies/scheduling.hpp>
 #include <anim/policies/policy_concepts.hpp>
 
@@ -55,6 +56,7 @@
 #include <anim/controller/instance_index_pool.hpp>
 #include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>
+#include <anim/controller/root_motion_state.hpp>
 #include <anim/controller/basic_animation_controller.hpp>
 #include <anim/controller/animation_controller.hpp>
 

@@ -778,11 +778,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();
-    const bool root_motion = root_motion_.enabled();
+    const bool extract_motion = root_motion_.enabled();
     for (auto& inst : instances_) {
         const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
         if (result.step.moved) collect_triggers(inst.params, result.step);
-        if (root_motion) root_motion_.step(inst, result.step);
+        if (extract_motion) root_motion_.step(inst, result.step);
         inst.remove = result.remove;
     }
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
@@ -791,7 +791,7 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
     });
     if (removed > 0) order_dirty_ = true;
     // Blended like the pose that this update applies: surviving instances, application order.
-    if (root_motion) {
+    if (extract_motion) {
         update_order();
         root_motion_.blend(instances_, order_);
     }
@@ -903,10 +903,10 @@ status basic_animation_controller<Adapter, Policies>::set_root_motion(root_motio
             }
         }
         if (!is_bone)
-            return fail({errc::invalid_argument,
-                         "set_root_motion: bone '" + settings.bone + "' is neither below the controller's node '" +
-                             std::string(adapter_.name(node_)) +
-                             "' nor a bone of its skeleton; root motion unchanged"});
+            return fail({errc::invalid_argument, "set_root_motion: bone '" + settings.bone +
+                                                     "' is neither below the controller's node '" +
+                                                     std::string(adapter_.name(node_)) +
+                                                     "' nor a bone of its skeleton; root motion unchanged"});
     }
     settings.up = up / length;
     root_motion_.set(std::move(settings));

@@ -14,9 +14,11 @@
 #include <anim/resource/transform_track.hpp>
 
 #include <algorithm>
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 namespace anim::detail {
 
@@ -68,6 +70,13 @@ class root_motion_state {
 public:
     using policy = root_motion_policy_t<Policies>;
     using blending = typename Policies::blending;
+    static_assert(
+        requires(const transform& t, transform& m, const root_motion_settings& s) {
+            { policy::extract(t, s) } -> std::convertible_to<root_motion_delta>;
+            policy::keep_in_place(m, s);
+        },
+        "anim: root motion policy needs 'static root_motion_delta extract(const transform&, const "
+        "root_motion_settings&)' and 'static void keep_in_place(transform&, const root_motion_settings&)'");
 
     bool enabled() const noexcept { return enabled_; }
     const root_motion_settings& settings() const noexcept { return settings_; }
@@ -109,16 +118,16 @@ public:
     /// The instance's motion over `step`: from the sample at the step's start to the one at its
     /// end, through the loop seam as often as the step crossed it (docs/root_motion.md, "Loops").
     template <class Instance>
-    void step(Instance& inst, const time_step& step) const {
+    void step(Instance& inst, const time_step& ts) const {
         auto& c = inst.root_motion;
         resolve(inst);
         c.delta = {};
         c.translates = c.rotates = false;
-        if (c.track == nullptr || !step.moved) return;
+        if (c.track == nullptr || !ts.moved) return;
         const transform_track& track = *c.track;
         const channel keyed = track.keyed_channels();
-        c.translates = has_channel(keyed, channel::position) &&
-                       has_mode(settings_.mode, root_motion_mode::full_translation);
+        c.translates =
+            has_channel(keyed, channel::position) && has_mode(settings_.mode, root_motion_mode::full_translation);
         c.rotates = has_channel(keyed, channel::rotation) &&
                     has_mode(settings_.mode, root_motion_mode::yaw | root_motion_mode::full_rotation);
         if (!c.translates && !c.rotates) return;
@@ -136,8 +145,8 @@ public:
             const glm::quat back = glm::conjugate(a.rotation);
             return root_motion_delta{back * (b.translation - a.translation), glm::normalize(back * b.rotation)};
         };
-        const root_motion_delta from = at(step.from), to = at(step.to);
-        const std::uint64_t wraps = looped ? wraps_of(step) : 0;
+        const root_motion_delta from = at(ts.from), to = at(ts.to);
+        const std::uint64_t wraps = looped ? wraps_of(ts) : 0;
         if (wraps == 0) {
             c.delta = between(from, to);
             return;
@@ -145,8 +154,8 @@ public:
         // Forward: from -> max, (wraps - 1) whole cycles min -> max, min -> to; backward the
         // mirror. The seam itself is a jump of the clip, not motion.
         const root_motion_delta lo = at(p.time_min()), hi = at(p.time_max());
-        const root_motion_delta& leave = step.forward ? hi : lo;
-        const root_motion_delta& enter = step.forward ? lo : hi;
+        const root_motion_delta& leave = ts.forward ? hi : lo;
+        const root_motion_delta& enter = ts.forward ? lo : hi;
         c.delta = between(from, leave).then(repeat(between(enter, leave), wraps - 1)).then(between(enter, to));
     }
 

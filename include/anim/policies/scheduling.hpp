@@ -18,11 +18,11 @@ struct time_step {
     bool forward = true;      ///< direction of travel
     bool wrapped = false;     ///< crossed the loop seam
     bool full_cycle = false;  ///< travelled at least one whole loop
+    bool completed = false;   ///< non-looped instance reached its end in this step
+    float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
     /// How often a looped step crossed the seam (0 when not wrapped); root motion adds a
     /// whole cycle for each crossing after the first (docs/root_motion.md, "Loops").
     std::uint64_t wraps = 0;
-    bool completed = false;   ///< non-looped instance reached its end in this step
-    float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
 };
 
 struct default_scheduling {
