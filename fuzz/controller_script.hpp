@@ -118,7 +118,7 @@ public:
     /// holds, else a description of the first one broken.
     std::string step(byte_reader& in) {
         const std::uint8_t op = in.byte();
-        last_op_ = op % 36;
+        last_op_ = op % 38;
         broken_.clear();
         try {
             run(last_op_, in);
@@ -398,12 +398,40 @@ private:
             controller_ = std::move(moved);
             break;
         }
+        case 37: root_motion(in); break;
         default: {  // a value written into the scene by the user: keeps "untouched" channels honest
             if (!live_actor()) break;
             actor_->set_position(glm::vec3(in.real() > 0.0f ? 1.0f : -1.0f));
             break;
         }
         }
+    }
+
+    /// Root motion (docs/root_motion.md): random settings are accepted or rejected with nothing
+    /// changed; after an update the delta is finite with a unit rotation.
+    void root_motion(byte_reader& in) {
+        if (in.flag()) {
+            controller_->clear_root_motion();
+            return;
+        }
+        static const char* names[] = {"Hips", "Spine", "Prop", "Actor", "Nobody", ""};
+        anim::root_motion_settings settings;
+        settings.bone = names[in.below(6)];
+        settings.mode = static_cast<anim::root_motion_mode>(in.byte() & 0x1f);
+        settings.keep_root_in_place = in.flag();
+        settings.up = glm::vec3(in.real(), in.real(), in.real());
+        const bool was_on = controller_->has_root_motion();
+        const std::string old_bone = controller_->get_root_motion_settings().bone;
+        if (!controller_->set_root_motion(settings)) {
+            if (controller_->has_root_motion() != was_on || controller_->get_root_motion_settings().bone != old_bone)
+                broken_ = "a rejected set_root_motion changed the settings";
+            return;
+        }
+        if (!controller_->update(std::abs(in.real()) * 0.05f)) return;
+        const anim::root_motion_delta& d = controller_->root_motion();
+        if (!anim::is_finite(d.translation) || !anim::is_finite(d.rotation) ||
+            std::abs(glm::dot(d.rotation, d.rotation) - 1.0f) > 1e-3f)
+            broken_ = "root motion delta is not finite or its rotation not unit";
     }
 
     /// An instance index as a peer might send one: small, near or past the accepted limit.
