@@ -14,8 +14,6 @@
 
 namespace demo {
 
-bool write_png(const std::string& path, const canvas& c);
-
 namespace {
 
 struct played {
@@ -98,8 +96,8 @@ bool write_root_motion_path(const std::string& clip, const std::string& png, flo
         return glm::vec2(width * 0.5f + (p.x - centre.x) * scale,
                          title_h + (height - title_h) * 0.5f + (p.y - centre.y) * scale);
     };
-    const rgb white{255, 255, 255}, ink{40, 40, 48}, grid{228, 228, 236}, grey{160, 160, 170}, blue{45, 95, 215},
-        red{215, 55, 55};
+    const rgb white{255, 255, 255}, ink{40, 40, 48}, grid{228, 228, 236}, grey{150, 150, 162}, band{205, 205, 214},
+        blue{45, 95, 215}, red{215, 55, 55};
     canvas img(width, height, white);
     // Grid lines every power of ten of scene units that gives at least 8 lines across.
     const float step = std::pow(10.0f, std::floor(std::log10(span / 8.0f)));
@@ -119,7 +117,7 @@ bool write_root_motion_path(const std::string& clip, const std::string& png, flo
             img.line(a.x, a.y, b.x, b.y, thickness, c);
         }
     };
-    polyline(pose, 3.0f, grey);
+    polyline(pose, 14.0f, band);  // wide, so it shows under the first loop of the path
     polyline(path, 4.0f, blue);
     for (const glm::vec2& s : seams) {
         const glm::vec2 at = px(s);
@@ -130,13 +128,11 @@ bool write_root_motion_path(const std::string& clip, const std::string& png, flo
     img.disc(last.x, last.y, 8.0f, blue);
     const std::string name = clip.substr(clip.find_last_of("/\\") + 1);
     char line[200];
-    std::snprintf(line, sizeof line, "%s, seconds %.0f-%.0f looped for %.0f s: root motion seen from above (x-z)",
-                  name.c_str(), static_cast<double>(from), static_cast<double>(to), static_cast<double>(seconds));
+    std::snprintf(line, sizeof line, "%s, seconds %.0f-%.0f looped for %.0f s, seen from above (x-z)", name.c_str(),
+                  static_cast<double>(from), static_cast<double>(to), static_cast<double>(seconds));
     img.text(margin / 2, 12, line, ink, 2);
-    img.text(margin / 2, 40, "blue: the character moved by controller.root_motion() (red dots: loop seams)", blue, 2);
-    std::snprintf(line, sizeof line,
-                  "grey: the hips in the pose without root motion, back at the start every loop "
-                  "(grid %g units)",
+    img.text(margin / 2, 40, "blue: the character moved by root_motion() (red: loop seams)", blue, 2);
+    std::snprintf(line, sizeof line, "grey band: the hips without root motion, back every loop (grid %g)",
                   static_cast<double>(step));
     img.text(margin / 2, 64, line, grey, 2);
     if (!write_png(png, img)) {

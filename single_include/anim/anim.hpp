@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (75 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (77 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -3567,12 +3567,127 @@ struct linear_fading {
 
 }  // namespace anim
 // ---- end anim/policies/fading.hpp ----
+// ---- begin anim/policies/root_motion.hpp ----
+// Root-motion policy: which part of the root bone's local transform becomes the character's
+// motion, and what stays in the pose when the root is kept in place (docs/root_motion.md).
+// The settings, the per-update delta and its composition live here too, so that a policy
+// replacement sees the whole vocabulary in one header.
+
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+namespace anim {
+
+/// Which components of the root's motion are extracted; combine with `|`.
+enum class root_motion_mode : std::uint8_t {
+    none = 0,
+    ground_translation = 1,    ///< translation in the plane perpendicular to the up axis
+    vertical_translation = 2,  ///< translation along the up axis
+    full_translation = 3,      ///< both
+    yaw = 4,                   ///< rotation about the up axis (the heading)
+    full_rotation = 8,         ///< the whole rotation (includes the yaw)
+};
+
+constexpr root_motion_mode operator|(root_motion_mode a, root_motion_mode b) noexcept {
+    return static_cast<root_motion_mode>(static_cast<std::uint8_t>(a) | static_cast<std::uint8_t>(b));
+}
+constexpr root_motion_mode operator&(root_motion_mode a, root_motion_mode b) noexcept {
+    return static_cast<root_motion_mode>(static_cast<std::uint8_t>(a) & static_cast<std::uint8_t>(b));
+}
+constexpr bool has_mode(root_motion_mode set, root_motion_mode m) noexcept {
+    return (set & m) != root_motion_mode::none;
+}
+
+/// What controller.set_root_motion() takes (docs/root_motion.md, "Settings").
+struct root_motion_settings {
+    /// The transform track (and so the node or bone) whose motion is extracted; "" is the
+    /// controller's own node, as for any transform track.
+    std::string bone;
+    root_motion_mode mode = root_motion_mode::ground_translation | root_motion_mode::yaw;
+    /// Remove the extracted components from the root's pose, so the character does not move
+    /// twice (once by the pose, once by the user applying the delta).
+    bool keep_root_in_place = true;
+    /// The scene's up axis, in the root's parent space; normalised by set_root_motion().
+    glm::vec3 up{0.0f, 1.0f, 0.0f};
+};
+
+/// A rigid motion: first translate by `translation`, then turn by `rotation`, both expressed
+/// in the frame the motion starts from (docs/root_motion.md, "The delta").
+struct root_motion_delta {
+    glm::vec3 translation{0.0f};
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+
+    /// This motion followed by `next` (whose frame is where this one ends).
+    root_motion_delta then(const root_motion_delta& next) const noexcept {
+        return {translation + rotation * next.translation, glm::normalize(rotation * next.rotation)};
+    }
+    /// The motion that undoes this one.
+    root_motion_delta inverse() const noexcept {
+        const glm::quat back = glm::conjugate(rotation);
+        return {back * -translation, back};
+    }
+    friend bool operator==(const root_motion_delta&, const root_motion_delta&) = default;
+};
+
+/// Moves a character's transform (in its parent's space) by one delta: what a character
+/// controller does with controller.root_motion() each frame.
+inline void apply_root_motion(transform& character, const root_motion_delta& d) noexcept {
+    character.position += character.rotation * (character.scale * d.translation);
+    character.rotation = glm::normalize(character.rotation * d.rotation);
+}
+
+/// The stock policy. A replacement provides the same two static functions:
+///   `root_motion_delta extract(const transform& local, const root_motion_settings&)` — the
+///   extracted part of one sample of the root, as a pose relative to the parent's origin;
+///   `void keep_in_place(transform& local, const root_motion_settings&)` — removes that part.
+struct default_root_motion {
+    /// The rotation about `up` contained in q (its "twist"); identity when q turns `up`
+    /// upside down (no heading is defined then).
+    static glm::quat yaw_of(const glm::quat& q, const glm::vec3& up) noexcept {
+        const float along = q.x * up.x + q.y * up.y + q.z * up.z;
+        glm::quat twist(q.w, up.x * along, up.y * along, up.z * along);
+        const float length2 = glm::dot(twist, twist);
+        if (!(length2 > 1e-12f)) return glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+        return twist * (1.0f / std::sqrt(length2));
+    }
+
+    static root_motion_delta extract(const transform& local, const root_motion_settings& s) noexcept {
+        root_motion_delta d;
+        const glm::vec3 vertical = s.up * glm::dot(local.position, s.up);
+        if (has_mode(s.mode, root_motion_mode::ground_translation)) d.translation += local.position - vertical;
+        if (has_mode(s.mode, root_motion_mode::vertical_translation)) d.translation += vertical;
+        if (has_mode(s.mode, root_motion_mode::full_rotation))
+            d.rotation = local.rotation;
+        else if (has_mode(s.mode, root_motion_mode::yaw))
+            d.rotation = yaw_of(local.rotation, s.up);
+        return d;
+    }
+
+    /// Extracted translation components become 0 (the vertical bob stays in ground-plane
+    /// mode); an extracted yaw is taken off the rotation (tilt and roll stay), a full rotation
+    /// becomes identity (docs/root_motion.md, "Keeping the root in place").
+    static void keep_in_place(transform& local, const root_motion_settings& s) noexcept {
+        const glm::vec3 vertical = s.up * glm::dot(local.position, s.up);
+        if (has_mode(s.mode, root_motion_mode::ground_translation)) local.position = vertical;
+        if (has_mode(s.mode, root_motion_mode::vertical_translation)) local.position -= vertical;
+        if (has_mode(s.mode, root_motion_mode::full_rotation))
+            local.rotation = glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+        else if (has_mode(s.mode, root_motion_mode::yaw))
+            local.rotation = glm::normalize(glm::conjugate(yaw_of(local.rotation, s.up)) * local.rotation);
+    }
+};
+
+}  // namespace anim
+// ---- end anim/policies/root_motion.hpp ----
 // ---- begin anim/policies/scheduling.hpp ----
 // Scheduling policy: how one instance's time advances in update(dt) (docs/controller_api.md, "One update", step 1).
 // A replacement provides the same static `advance` and `order` functions.
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace anim {
@@ -3587,6 +3702,9 @@ struct time_step {
     bool full_cycle = false;  ///< travelled at least one whole loop
     bool completed = false;   ///< non-looped instance reached its end in this step
     float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
+    /// How often a looped step crossed the seam (0 when not wrapped); root motion adds a
+    /// whole cycle for each crossing after the first (docs/root_motion.md, "Loops").
+    std::uint64_t wraps = 0;
 };
 
 struct default_scheduling {
@@ -3610,12 +3728,19 @@ struct default_scheduling {
         if (p.looped) {
             if (range <= 1e-6) return step;  // degenerate range: time stays
             double next = t;
+            // Crossings: the one at the end, then one per whole range beyond it (as fmod
+            // counts them), capped where a double stops counting exactly.
+            const auto crossings = [range](double past) {
+                return static_cast<std::uint64_t>(1.0 + std::min(std::floor(past / range), 9.0e15));
+            };
             if (past_max) {
                 next = min + std::fmod(std::max(0.0, t - max), range);
                 step.wrapped = true;
+                step.wraps = crossings(std::max(0.0, t - max));
             } else if (past_min) {
                 next = max - std::fmod(std::max(0.0, min - t), range);
                 step.wrapped = true;
+                step.wraps = crossings(std::max(0.0, min - t));
             }
             step.full_cycle = std::abs(s) >= range;
             p.set_time_precise(next);
@@ -3666,6 +3791,8 @@ struct default_policies {
     using scheduling = default_scheduling;
     using fading = linear_fading;
     using blending = default_blending;
+    /// Optional in a bundle: one without it gets default_root_motion (docs/root_motion.md).
+    using root_motion = default_root_motion;
     /// When true, update() leaves bone tracks for evaluate_bones(), which may run many
     /// controllers' skeletons on a thread pool; when false, update() evaluates them serially.
     static constexpr bool defer_bone_evaluation = false;
@@ -5837,6 +5964,11 @@ private:
 // One playing instance inside a controller: its parameters plus the cached targets and key
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
+// ---- begin anim/controller/root_motion_state.hpp ----
+// The controller's side of root motion: per instance, the root track found at bind time and
+// the delta of its last step (across loop wraps); per controller, the settings and the
+// blended delta of the last update (docs/root_motion.md).
+
 // ---- begin anim/controller/target_handle.hpp ----
 // What one bound track writes: a plain node, a skeleton bone or an attribute, as an index into
 // the controller's list of targets of that kind (docs/controller.md, "Binding").
@@ -5855,6 +5987,229 @@ struct target_handle {
 
 }  // namespace anim::detail
 // ---- end anim/controller/target_handle.hpp ----
+
+#include <algorithm>
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <utility>
+
+namespace anim::detail {
+
+/// The bundle's root-motion policy; bundles written before it existed get the stock one.
+template <class Policies>
+struct root_motion_policy_of {
+    using type = default_root_motion;
+};
+template <class Policies>
+requires requires { typename Policies::root_motion; }
+struct root_motion_policy_of<Policies> {
+    using type = typename Policies::root_motion;
+};
+template <class Policies>
+using root_motion_policy_t = typename root_motion_policy_of<Policies>::type;
+
+/// One instance's root track and last delta. `generation` says for which settings the track
+/// was looked up (0: never), `track_count` for which length of the animation's track list: a
+/// track added later may be the root, so the lookup runs again then — never per frame.
+struct root_motion_cache {
+    const transform_track* track = nullptr;
+    std::uint32_t track_index = 0;
+    std::uint64_t generation = 0;
+    std::size_t track_count = 0;
+    root_motion_delta delta;
+    bool translates = false;  ///< the delta's translation takes part in blending
+    bool rotates = false;     ///< the delta's rotation takes part in blending
+};
+
+/// Counts wraps for scheduling policies that only say whether a step wrapped.
+inline std::uint64_t wraps_of(const time_step& step) noexcept {
+    return step.wrapped ? std::max<std::uint64_t>(step.wraps, 1) : 0;
+}
+
+/// `d` repeated `k` times, by squaring: O(log k) for the huge steps the scheduler allows.
+inline root_motion_delta repeat(root_motion_delta d, std::uint64_t k) noexcept {
+    root_motion_delta result;
+    while (k != 0) {
+        if (k & 1u) result = result.then(d);
+        k >>= 1;
+        if (k != 0) d = d.then(d);
+    }
+    return result;
+}
+
+/// The settings and the blended delta of one controller.
+template <class Policies>
+class root_motion_state {
+public:
+    using policy = root_motion_policy_t<Policies>;
+    using blending = typename Policies::blending;
+    static_assert(
+        requires(const transform& t, transform& m, const root_motion_settings& s) {
+            { policy::extract(t, s) } -> std::convertible_to<root_motion_delta>;
+            policy::keep_in_place(m, s);
+        },
+        "anim: root motion policy needs 'static root_motion_delta extract(const transform&, const "
+        "root_motion_settings&)' and 'static void keep_in_place(transform&, const root_motion_settings&)'");
+
+    bool enabled() const noexcept { return enabled_; }
+    const root_motion_settings& settings() const noexcept { return settings_; }
+    const root_motion_delta& delta() const noexcept { return delta_; }
+
+    /// `s` was validated by the controller (its up axis is normalised).
+    void set(root_motion_settings s) {
+        settings_ = std::move(s);
+        hash_ = hash_name(settings_.bone);
+        enabled_ = true;
+        ++generation_;
+        delta_ = {};
+    }
+    void clear() noexcept {
+        enabled_ = false;
+        ++generation_;
+        delta_ = {};
+    }
+
+    /// Looks the root track up when the settings or the animation's track list changed.
+    template <class Instance>
+    void resolve(Instance& inst) const {
+        auto& c = inst.root_motion;
+        const auto& tracks = inst.params.animation()->transform_tracks();
+        if (c.generation == generation_ && c.track_count == tracks.size()) return;
+        c.generation = generation_;
+        c.track_count = tracks.size();
+        c.track = inst.params.animation()->find_transform_track(hash_);
+        c.track_index = 0;
+        if (c.track == nullptr) return;
+        std::uint32_t j = 0;
+        for (const auto& t : tracks) {
+            if (&t == c.track) break;
+            ++j;
+        }
+        c.track_index = j;
+    }
+
+    /// The instance's motion over `step`: from the sample at the step's start to the one at its
+    /// end, through the loop seam as often as the step crossed it (docs/root_motion.md, "Loops").
+    template <class Instance>
+    void step(Instance& inst, const time_step& ts) const {
+        auto& c = inst.root_motion;
+        resolve(inst);
+        c.delta = {};
+        c.translates = c.rotates = false;
+        if (c.track == nullptr || !ts.moved) return;
+        const transform_track& track = *c.track;
+        const channel keyed = track.keyed_channels();
+        c.translates =
+            has_channel(keyed, channel::position) && has_mode(settings_.mode, root_motion_mode::full_translation);
+        c.rotates = has_channel(keyed, channel::rotation) &&
+                    has_mode(settings_.mode, root_motion_mode::yaw | root_motion_mode::full_rotation);
+        if (!c.translates && !c.rotates) return;
+        const auto& p = inst.params;
+        const float length = p.animation()->length();
+        const bool looped = p.looped;
+        const auto at = [&](float t) {
+            transform_hint hint;
+            transform local;
+            track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
+            return policy::extract(local, settings_);
+        };
+        // Motion from frame a to frame b, in a's frame.
+        const auto between = [](const root_motion_delta& a, const root_motion_delta& b) {
+            const glm::quat back = glm::conjugate(a.rotation);
+            return root_motion_delta{back * (b.translation - a.translation), glm::normalize(back * b.rotation)};
+        };
+        const root_motion_delta from = at(ts.from), to = at(ts.to);
+        const std::uint64_t wraps = looped ? wraps_of(ts) : 0;
+        if (wraps == 0) {
+            c.delta = between(from, to);
+            return;
+        }
+        // Forward: from -> max, (wraps - 1) whole cycles min -> max, min -> to; backward the
+        // mirror. The seam itself is a jump of the clip, not motion.
+        const root_motion_delta lo = at(p.time_min()), hi = at(p.time_max());
+        const root_motion_delta& leave = ts.forward ? hi : lo;
+        const root_motion_delta& enter = ts.forward ? lo : hi;
+        c.delta = between(from, leave).then(repeat(between(enter, leave), wraps - 1)).then(between(enter, to));
+    }
+
+    /// Blends the instances' deltas in application order as the pose blends the root's
+    /// channels: lerp instances move toward their delta by their weight (the first one sets
+    /// it), additive ones add theirs on top of what is there (docs/root_motion.md, "Blending").
+    template <class Instances, class Order>
+    void blend(const Instances& instances, const Order& order) {
+        delta_ = {};
+        bool moved = false, turned = false;
+        const glm::vec3 no_translation(0.0f);
+        const glm::quat no_rotation(1.0f, 0.0f, 0.0f, 0.0f);
+        for (const std::size_t i : order) {
+            const auto& inst = instances[i];
+            const auto& c = inst.root_motion;
+            if (c.track == nullptr || c.generation != generation_) continue;
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f)) continue;
+            const bool additive = inst.params.blend_mode == blend_mode::additive;
+            const float wp = c.translates ? w * c.track->weight(channel::position) : 0.0f;
+            const float wr = c.rotates ? w * c.track->weight(channel::rotation) : 0.0f;
+            if (wp > 0.0f) {
+                if (additive) {
+                    if (moved)
+                        blending::add(delta_.translation, c.delta.translation, no_translation, wp, position_tag{});
+                } else if (!moved) {
+                    delta_.translation = c.delta.translation;
+                    moved = true;
+                } else {
+                    blending::lerp(delta_.translation, c.delta.translation, wp, false, position_tag{});
+                }
+            }
+            if (wr > 0.0f) {
+                if (additive) {
+                    if (turned) blending::add(delta_.rotation, c.delta.rotation, no_rotation, wr, rotation_tag{});
+                } else if (!turned) {
+                    delta_.rotation = c.delta.rotation;
+                    turned = true;
+                } else {
+                    blending::lerp(delta_.rotation, c.delta.rotation, wr, false, rotation_tag{});
+                }
+            }
+        }
+        // The final guard of the pose, for the same reason: huge keys may overflow.
+        if (!is_finite(delta_.translation)) delta_.translation = no_translation;
+        if (!is_finite(delta_.rotation) || !(glm::dot(delta_.rotation, delta_.rotation) > 1e-12f))
+            delta_.rotation = no_rotation;
+        else
+            delta_.rotation = glm::normalize(delta_.rotation);
+    }
+
+    /// The target of the root track of the first instance in application order that writes
+    /// the root this frame; none if no instance does.
+    template <class Instances, class Order>
+    target_handle root_target(Instances& instances, const Order& order) const {
+        for (const std::size_t i : order) {
+            if (i >= instances.size()) continue;
+            auto& inst = instances[i];
+            if (!inst.is_bound() || !(inst.params.weight > 0.0f)) continue;
+            resolve(inst);
+            const auto& c = inst.root_motion;
+            if (c.track != nullptr && c.track_index < inst.transform_targets.size()) {
+                const target_handle t = inst.transform_targets[c.track_index];
+                if (t.kind == target_kind::node || t.kind == target_kind::bone) return t;
+            }
+        }
+        return {};
+    }
+
+private:
+    root_motion_settings settings_;
+    name_hash hash_ = 0;
+    bool enabled_ = false;
+    std::uint64_t generation_ = 1;
+    root_motion_delta delta_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/root_motion_state.hpp ----
 
 #include <cstdint>
 #include <memory>
@@ -5888,6 +6243,8 @@ struct controller_instance {
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
+    /// The root track and this step's motion, used only with root motion on (docs/root_motion.md).
+    root_motion_cache root_motion;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is
@@ -7118,6 +7475,26 @@ public:
         pose_.write_bones(a, resolver_);
     }
 
+    /// Passes the local transform of one resolved node or bone target through `f` and writes
+    /// it back: root motion's keep-in-place after the pose was written (docs/root_motion.md).
+    /// Nothing for other targets, or while the bindings are stale.
+    template <class F>
+    void modify_transform(Adapter& a, target_handle t, F&& f) {
+        if (!resolver_.current(a)) return;
+        if (t.kind == target_kind::node && t.index < resolver_.nodes().size()) {
+            const auto n = resolver_.nodes()[t.index];
+            transform v = a.local_transform(n);
+            f(v);
+            a.set_local_transform(n, v);
+        } else if (t.kind == target_kind::bone && t.index < resolver_.bones().size()) {
+            const auto s = resolver_.skeleton();
+            const auto bone = resolver_.bones()[t.index];
+            transform v = a.bone_pose(s, bone);
+            f(v);
+            a.set_bone_pose(s, bone, v);
+        }
+    }
+
 private:
     target_resolver<Adapter> resolver_;
     pose_accumulator<Adapter> pose_;
@@ -7511,6 +7888,7 @@ inline status check_fade(const char* where, float fade) {
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace anim {
@@ -7689,6 +8067,21 @@ public:
     /// Every instance's parameters in list order: what a snapshot stores and what
     /// replace_animations(list, 0, 0) restores.
     std::vector<parameters> get_all_animation_parameters() const;
+
+    // --- root motion (docs/root_motion.md) ---------------------------------------------------
+
+    /// Extracts the motion of `settings.bone` in every update() from now on. The bone must be
+    /// the controller's node (""), a node below it or a bone of its skeleton; the mode must
+    /// extract something and the up axis must be finite and non-zero. On error nothing changes.
+    status set_root_motion(root_motion_settings settings);
+    /// Turns root motion off; the root moves in the pose again.
+    void clear_root_motion() noexcept { root_motion_.clear(); }
+    bool has_root_motion() const noexcept { return root_motion_.enabled(); }
+    /// The settings in use (up axis normalised); meaningful while has_root_motion().
+    const root_motion_settings& get_root_motion_settings() const noexcept { return root_motion_.settings(); }
+    /// The blended motion of the last update(): identity when root motion is off, dt was 0 or
+    /// no instance moves the root.
+    const root_motion_delta& root_motion() const noexcept { return root_motion_.delta(); }
 
 private:
     status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
@@ -7967,6 +8360,28 @@ private:
     status node_status_;
     std::uint64_t node_id_ = 0;
     std::uint64_t checked_version_ = 0;
+    detail::root_motion_state<Policies> root_motion_;
+
+    /// Whether a node named `name` is `n` or below it (set_root_motion only, not per frame).
+    bool has_named_node(node_handle n, std::string_view name) const {
+        if (n == node_handle{}) return false;
+        if (std::string_view(adapter_.name(n)) == name) return true;
+        const std::size_t count = adapter_.child_count(n);
+        for (std::size_t i = 0; i < count; ++i)
+            if (has_named_node(adapter_.child(n, i), name)) return true;
+        return false;
+    }
+
+    /// Keep-in-place: after the pose of `kind` targets was written, the root's extracted
+    /// components are taken out again (docs/root_motion.md, "Keeping the root in place").
+    void keep_root_in_place(detail::target_kind kind) {
+        if (!root_motion_.enabled() || !root_motion_.settings().keep_root_in_place) return;
+        const detail::target_handle t = root_motion_.root_target(instances_, order_);
+        if (t.kind != kind) return;
+        bindings_.modify_transform(adapter_, t, [this](transform& local) {
+            detail::root_motion_policy_t<Policies>::keep_in_place(local, root_motion_.settings());
+        });
+    }
 };
 
 // The calls that do work are defined out of the class body, not inline: with the controller
@@ -8003,7 +8418,8 @@ basic_animation_controller<Adapter, Policies>::basic_animation_controller(basic_
       last_error_(std::move(other.last_error_)),
       node_status_(std::move(other.node_status_)),
       node_id_(other.node_id_),
-      checked_version_(other.checked_version_) {
+      checked_version_(other.checked_version_),
+      root_motion_(std::move(other.root_motion_)) {
     other.detach_moved_from();
 }
 
@@ -8027,6 +8443,7 @@ auto basic_animation_controller<Adapter, Policies>::operator=(basic_animation_co
     node_status_ = std::move(other.node_status_);
     node_id_ = other.node_id_;
     checked_version_ = other.checked_version_;
+    root_motion_ = std::move(other.root_motion_);
     other.detach_moved_from();
     return *this;
 }
@@ -8217,9 +8634,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();
+    const bool extract_motion = root_motion_.enabled();
     for (auto& inst : instances_) {
         const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
         if (result.step.moved) collect_triggers(inst.params, result.step);
+        if (extract_motion) root_motion_.step(inst, result.step);
         inst.remove = result.remove;
     }
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
@@ -8227,6 +8646,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         return inst.remove;
     });
     if (removed > 0) order_dirty_ = true;
+    // Blended like the pose that this update applies: surviving instances, application order.
+    if (extract_motion) {
+        update_order();
+        root_motion_.blend(instances_, order_);
+    }
 
     const status applied = apply();
 
@@ -8261,6 +8685,7 @@ status basic_animation_controller<Adapter, Policies>::apply() {
     bindings_.refresh(adapter_, node_, instances_);
     update_order();  // after the callbacks, which may have changed the list
     bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+    keep_root_in_place(detail::target_kind::node);
     forward_binding_errors();
     if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
     return {};
@@ -8271,6 +8696,7 @@ void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
     if (!node_status_) return;
     update_order();
     bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    keep_root_in_place(detail::target_kind::bone);
     // An output of the pose step (docs/scene_adapter.md, "Skinning"), for adapters that offer it.
     if constexpr (requires(typename Adapter::skeleton_handle s) { adapter_.update_skinning(s); }) {
         if (const auto s = bindings_.current_skeleton(adapter_); s != typename Adapter::skeleton_handle{})
@@ -8304,6 +8730,43 @@ auto basic_animation_controller<Adapter, Policies>::get_all_animation_parameters
     all.reserve(instances_.size());
     for (const auto& inst : instances_) all.push_back(inst.params);
     return all;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::set_root_motion(root_motion_settings settings) {
+    if (!node_status_) return fail(detached("set_root_motion"));
+    const glm::vec3 up = settings.up;
+    const float length = std::sqrt(up.x * up.x + up.y * up.y + up.z * up.z);
+    if (!is_finite(up) || !std::isfinite(length) || !(length > 1e-6f))
+        return fail({errc::invalid_argument, "set_root_motion: the up axis (" + std::to_string(up.x) + ", " +
+                                                 std::to_string(up.y) + ", " + std::to_string(up.z) +
+                                                 ") must be finite and non-zero; root motion unchanged"});
+    const auto bits = static_cast<unsigned>(settings.mode);
+    constexpr auto known = static_cast<unsigned>(root_motion_mode::full_translation | root_motion_mode::yaw |
+                                                 root_motion_mode::full_rotation);
+    if (bits == 0 || (bits & ~known) != 0)
+        return fail({errc::invalid_argument, "set_root_motion: mode " + std::to_string(bits) +
+                                                 " extracts nothing or has unknown bits (use clear_root_motion() "
+                                                 "to turn root motion off); root motion unchanged"});
+    if (!settings.bone.empty() && !has_named_node(node_, settings.bone)) {
+        bool is_bone = false;
+        const auto skeleton = adapter_.skeleton(node_);
+        if (skeleton != typename Adapter::skeleton_handle{}) {
+            const std::size_t count = adapter_.bone_count(skeleton);
+            for (std::size_t i = 0; i < count && !is_bone; ++i) {
+                const node_handle b = adapter_.bone_node(skeleton, i);
+                is_bone = b != node_handle{} && std::string_view(adapter_.name(b)) == settings.bone;
+            }
+        }
+        if (!is_bone)
+            return fail({errc::invalid_argument, "set_root_motion: bone '" + settings.bone +
+                                                     "' is neither below the controller's node '" +
+                                                     std::string(adapter_.name(node_)) +
+                                                     "' nor a bone of its skeleton; root motion unchanged"});
+    }
+    settings.up = up / length;
+    root_motion_.set(std::move(settings));
+    return {};
 }
 
 template <class Adapter, class Policies>
