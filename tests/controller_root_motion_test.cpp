@@ -109,6 +109,13 @@ TEST_CASE("root motion: a looped walk of 1 m per cycle travels 10 m in 10 cycles
         const glm::vec3 d = glm::vec3(-0.3f, 0, 0) + rm_travel(c, 32, 0.3f) + rm_travel(c, 1, 0.1f);
         CHECK(d.x == doctest::Approx(-10.0f).epsilon(1e-5));
     }
+    SUBCASE("a time set between updates is where the next step starts") {
+        REQUIRE(c.update(0.25f));
+        // Jump to 0.5 s by hand: the next step runs 0.5 -> 0.6, 0.1 m; the jump is no motion.
+        REQUIRE(c.update_animation_time(c.get_animation_parameters(0)->animation(), 0.5f));
+        REQUIRE(c.update(0.1f));
+        CHECK(c.root_motion().translation.x == doctest::Approx(0.1f));
+    }
     SUBCASE("update(0) and a paused instance move nothing") {
         REQUIRE(c.update(0.25f));
         CHECK(c.root_motion().translation.x == doctest::Approx(0.25f));
@@ -202,6 +209,12 @@ TEST_CASE("root motion: instances blend by weight as the pose does; additive add
                                     .set_layer(1)) == 2);
         REQUIRE(c.update(0.1f));
         CHECK(c.root_motion().translation.x == doctest::Approx(0.35f));
+    }
+    SUBCASE("a paused instance blends in no motion, as it blends in a still pose") {
+        // The run paused (speed 0) at weight 0.75: 0.1 + (0 - 0.1) * 0.75 = 0.025 m.
+        REQUIRE(c.update_animation_speed(c.get_animation_parameters(1)->animation(), 0.0f));
+        REQUIRE(c.update(0.1f));
+        CHECK(c.root_motion().translation.x == doctest::Approx(0.025f));
     }
     SUBCASE("weight as of the step: a fade-in ramps the run's share") {
         // Run restarted at weight 0 fading to 1 over 0.2 s: after the 0.1 s step its weight is
