@@ -8,6 +8,9 @@
 // Frames are serial (one thread), so the ratio is the feature's cost, not scheduling noise.
 //
 //   root_motion_bench --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+// Instructions (deterministic), N serial frames of 100 characters per variant:
+//   valgrind --tool=callgrind --toggle-collect='*measured_frame*' root_motion_bench --frames=N
+//   callgrind_annotate --inclusive=yes callgrind.out.<pid> | grep measured_frame
 
 #include "crowd_data.hpp"
 #include "ratio_report.hpp"
@@ -16,6 +19,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <string>
@@ -86,9 +91,26 @@ void run(benchmark::State& state, std::string variant) {
     state.counters["items"] = static_cast<double>(count);  // characters per frame
 }
 
+// One function per variant (noipa: identical bodies must not fold into one symbol), so that
+// callgrind's --toggle-collect counts exactly one variant's frames.
+[[gnu::noipa]] void measured_frame_off(root_motion_crowd& c) { c.frame(); }
+[[gnu::noipa]] void measured_frame_on(root_motion_crowd& c) { c.frame(); }
+[[gnu::noipa]] void measured_frame_on_moving(root_motion_crowd& c) { c.frame(); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc >= 2 && std::strncmp(argv[1], "--frames=", 9) == 0) {
+        const int frames = std::atoi(argv[1] + 9);
+        root_motion_crowd off(100, "off"), on(100, "on"), moving(100, "on_moving");
+        for (int f = 0; f < frames; ++f) {
+            measured_frame_off(off);
+            measured_frame_on(on);
+            measured_frame_on_moving(moving);
+        }
+        std::printf("character 0 travelled %.4f (x) with root motion on\n", static_cast<double>(on.character.position.x));
+        return 0;
+    }
     for (int count : {100, 1000})
         for (const char* variant : {"off", "on", "on_moving"})
             benchmark::RegisterBenchmark(variant, run, std::string(variant))
