@@ -6,6 +6,8 @@
 //                 docs (latest instance on top, colour strength = weight)
 //   masked_blend.png  part B over part A without a mask and with an upper-body bone mask
 //                 (Spine1 and below; docs/masks.md), next to part A alone
+//   root_motion.png  part A looped with root motion: the character's path seen from above
+//                 (root_motion_path.cpp, docs/root_motion.md)
 // and prints a short summary per half second.
 //
 //   demo [clip.bvh [output-dir]]   defaults: the clip and build/demo-output found by CMake
@@ -16,6 +18,7 @@
 //           7 s   the lean fades out over 1 s; the demo ends at 8 s
 
 #include "canvas.hpp"
+#include "root_motion_path.hpp"
 
 #include <anim/anim.hpp>
 #include <anim/io/bvh.hpp>
@@ -385,12 +388,15 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "error: cannot write %s\n", masked.c_str());
         ok = false;
     }
+    const std::string root_motion = (std::filesystem::path(out) / "root_motion.png").string();
+    if (!demo::write_root_motion_path(clip, root_motion, 2.0f, 6.0f, 16.0f)) ok = false;
     // After the cross-fade and the lean's fade-out only part B is left.
     if (controller.get_num_animations() != 1) {
         std::fprintf(stderr, "error: %zu instances left, expected part B alone\n", controller.get_num_animations());
         ok = false;
     }
     if (!ok) return 1;
-    std::printf("\npictures written:\n  %s\n  %s\n  %s\n", poses.c_str(), timeline.c_str(), masked.c_str());
+    std::printf("\npictures written:\n  %s\n  %s\n  %s\n  %s\n", poses.c_str(), timeline.c_str(), masked.c_str(),
+                root_motion.c_str());
     return 0;
 }

@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (76 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (77 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -3274,283 +3274,6 @@ ANIM_VARIANT_TRACK_KEYS(std::string);
 
 }  // namespace anim
 // ---- end anim/resource/animation.hpp ----
-// ---- begin anim/resource/key_reduction.hpp ----
-// Key reduction at build time: removes the keys of linear channels that the kept neighbours
-// reproduce within a tolerance measured as position error in model space, for the joint and
-// every point within a radius of it and of its descendants (docs/compact_clips.md, "Key
-// reduction").
-
-
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <cstddef>
-#include <span>
-#include <string>
-#include <string_view>
-#include <vector>
-
-namespace anim {
-
-struct key_reduction_settings {
-    /// Largest position error allowed anywhere on the character, in scene units (1 mm when
-    /// the scene is in metres).
-    float tolerance = 0.001f;
-    /// How far from a joint its skin reaches: a leaf's rotation error moves points at this
-    /// distance (ozz's optimiser calls it the joint's distance).
-    float joint_radius = 0.1f;
-    /// A kept key is never further than this many keys from the previous kept one: bounds
-    /// the build cost at O(keys * max_span) for very long linear runs.
-    std::size_t max_span = 512;
-};
-
-/// Keys of one track before and after, per channel (position, rotation, scale).
-struct key_reduction_track {
-    std::string name;
-    std::array<std::size_t, 3> keys_before{};
-    std::array<std::size_t, 3> keys_after{};
-    /// The skeleton had no joint of this name: reduced as a leaf at the root (no
-    /// descendants), which may understate the error of joints bound below it.
-    bool unmatched = false;
-};
-
-struct key_reduction_report {
-    std::vector<key_reduction_track> tracks;
-    std::size_t keys_before = 0;
-    std::size_t keys_after = 0;
-    /// Animated joints on the longest chain: the tolerance is split evenly among them.
-    std::size_t chain_length = 0;
-};
-
-namespace detail {
-
-/// Angle between two rotations, in radians (0..pi).
-inline float rotation_angle(const glm::quat& a, const glm::quat& b) noexcept {
-    const float d = std::min(1.0f, std::abs(glm::dot(glm::normalize(a), glm::normalize(b))));
-    return 2.0f * std::acos(d);
-}
-
-inline float max_abs_component(const glm::vec3& v) noexcept {
-    return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
-}
-
-/// Indices of the keys to keep on one linear channel: greedy, from each kept key extend as
-/// far as the straight (or slerped) line to a later key reproduces every key in between,
-/// and the half-way points between them, within `error(value, reproduced) <= 1`.
-template <class T, class Interpolate, class Error>
-std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::span<const T> values,
-                                          std::size_t max_span, Interpolate interpolate, Error error) {
-    const std::size_t n = times.size();
-    std::vector<std::size_t> kept;
-    if (n == 0) return kept;
-    // A channel whose every key matches the first needs only that one.
-    bool constant = true;
-    for (std::size_t k = 1; k < n && constant; ++k) constant = error(values[k], values[0]) <= 1.0f;
-    kept.push_back(0);
-    if (constant || n == 1) return kept;
-    const auto reproduces = [&](std::size_t a, std::size_t b) {
-        const float span = times[b] - times[a];
-        for (std::size_t k = a; k < b; ++k) {
-            if (k > a) {
-                const float f = span > 0.0f ? (times[k] - times[a]) / span : 0.0f;
-                if (error(values[k], interpolate(values[a], values[b], f)) > 1.0f) return false;
-            }
-            // Between two original keys the original is itself interpolated: check half-way.
-            const float mid = 0.5f * (times[k] + times[k + 1]);
-            const T original = interpolate(values[k], values[k + 1], 0.5f);
-            const float f = span > 0.0f ? (mid - times[a]) / span : 0.0f;
-            if (error(original, interpolate(values[a], values[b], f)) > 1.0f) return false;
-        }
-        return true;
-    };
-    std::size_t a = 0;
-    while (a + 1 < n) {
-        std::size_t b = a + 1;
-        while (b + 1 < n && b + 1 - a <= max_span && reproduces(a, b + 1)) ++b;
-        kept.push_back(b);
-        a = b;
-    }
-    return kept;
-}
-
-/// Step channels: a key equal to the one before it changes nothing.
-template <class T>
-std::vector<std::size_t> keep_step_keys(std::span<const T> values) {
-    std::vector<std::size_t> kept;
-    for (std::size_t k = 0; k < values.size(); ++k)
-        if (k == 0 || !(values[k] == values[k - 1])) kept.push_back(k);
-    return kept;
-}
-
-template <class T>
-std::vector<T> pick(std::span<const T> all, const std::vector<std::size_t>& kept) {
-    std::vector<T> out;
-    out.reserve(kept.size());
-    for (std::size_t i : kept) out.push_back(all[i]);
-    return out;
-}
-
-}  // namespace detail
-
-/// Reduces the keys of `clip` in place. `joints` is the skeleton the clip plays on: a range of
-/// records with `name`, `parent` (index of an earlier record, or anim::npos) and `rest`
-/// (anim::transform), such as io::file_skeleton::nodes. Only channels with linear
-/// interpolation and no tangents lose keys (step channels lose repeated values; cubic and
-/// spline channels are kept as they are). On an error nothing changes.
-template <class ValueTypes, class Joints>
-result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, const Joints& joints,
-                                         const key_reduction_settings& settings = {}) {
-    const auto bad = [](std::string what) { return status{errc::invalid_argument, "reduce_keys: " + std::move(what)}; };
-    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
-        return bad("tolerance must be finite and positive");
-    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
-        return bad("joint radius must be finite and not negative");
-    if (settings.max_span < 1) return bad("max span must be at least 1");
-
-    const std::size_t count = static_cast<std::size_t>(std::size(joints));
-    std::vector<std::string_view> names;
-    std::vector<std::size_t> parents;
-    std::vector<transform> rests;
-    names.reserve(count);
-    parents.reserve(count);
-    rests.reserve(count);
-    for (const auto& j : joints) {
-        const std::size_t i = names.size();
-        if (j.parent != npos && j.parent >= i)
-            return bad("joint " + std::to_string(i) + " ('" + std::string(j.name) +
-                       "') has a parent that is not an earlier joint");
-        names.emplace_back(j.name);
-        parents.push_back(j.parent);
-        rests.push_back(j.rest);
-    }
-
-    // Which track drives which joint (first joint of the name, as binding does).
-    const auto& tracks = clip.transform_tracks();
-    std::vector<std::size_t> joint_of_track(tracks.size(), npos);
-    std::vector<std::size_t> track_of_joint(count, npos);
-    for (std::size_t t = 0; t < tracks.size(); ++t)
-        for (std::size_t j = 0; j < count; ++j)
-            if (track_of_joint[j] == npos && names[j] == tracks[t].name()) {
-                joint_of_track[t] = j;
-                track_of_joint[j] = t;
-                break;
-            }
-
-    // Per joint: longest translation and largest scale over the rest pose and the keys.
-    std::vector<float> length(count), scale(count);
-    for (std::size_t j = 0; j < count; ++j) {
-        length[j] = glm::length(rests[j].position);
-        scale[j] = detail::max_abs_component(rests[j].scale);
-        if (const std::size_t t = track_of_joint[j]; t != npos) {
-            for (const glm::vec3& p : tracks[t].positions()) length[j] = std::max(length[j], glm::length(p));
-            for (const glm::vec3& s : tracks[t].scales()) scale[j] = std::max(scale[j], detail::max_abs_component(s));
-        }
-    }
-    // Reach: how far from a joint (in its own space, before its scale) the points it moves
-    // can be; children come after parents, so one backward pass suffices.
-    std::vector<float> reach(count, settings.joint_radius);
-    for (std::size_t j = count; j-- > 0;)
-        if (parents[j] != npos)
-            reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
-    // Magnification by the ancestors' scales, and animated joints along the chains.
-    const auto animated = [&](std::size_t j) {
-        const std::size_t t = track_of_joint[j];
-        if (t == npos) return false;
-        for (channel c : {channel::position, channel::rotation, channel::scale})
-            if (tracks[t].size(c) > 1) return true;
-        return false;
-    };
-    std::vector<float> magnification(count, 1.0f);
-    std::vector<std::size_t> depth(count, 0);
-    std::size_t chain = 0;
-    for (std::size_t j = 0; j < count; ++j) {
-        const std::size_t p = parents[j];
-        magnification[j] = p == npos ? 1.0f : magnification[p] * scale[p];
-        depth[j] = (p == npos ? 0 : depth[p]) + (animated(j) ? 1 : 0);
-        chain = std::max(chain, depth[j]);
-    }
-    for (std::size_t t = 0; t < tracks.size(); ++t)
-        if (joint_of_track[t] == npos) chain = std::max<std::size_t>(chain, 1);
-    const float share = settings.tolerance / static_cast<float>(std::max<std::size_t>(chain, 1));
-
-    key_reduction_report report;
-    report.chain_length = chain;
-    basic_animation<ValueTypes> reduced = clip;  // on an error the clip stays as it was
-    for (std::size_t t = 0; t < tracks.size(); ++t) {
-        const transform_track& track = tracks[t];
-        const std::size_t j = joint_of_track[t];
-        key_reduction_track entry;
-        entry.name = track.name();
-        entry.unmatched = j == npos;
-        // The error budget of this joint, and its distances (see above).
-        const float budget = share / (j == npos ? 1.0f : std::max(magnification[j], 1e-30f));
-        const float own_reach = j == npos ? settings.joint_radius : reach[j];
-        const float own_scale = j == npos ? 1.0f : scale[j];
-        transform_track& out = reduced.add_transform_track(track.name());
-        for (channel c : {channel::position, channel::rotation, channel::scale}) {
-            const std::size_t slot = c == channel::position ? 0 : c == channel::rotation ? 1 : 2;
-            entry.keys_before[slot] = entry.keys_after[slot] = track.size(c);
-            if (track.size(c) < 2 || track.has_tangents(c)) continue;
-            const interpolation mode = track.mode(c);
-            if (mode != interpolation::linear && mode != interpolation::step) continue;
-            const std::span<const float> times = track.times(c);
-            status s;
-            if (c == channel::rotation) {
-                const auto values = track.rotations();
-                std::vector<std::size_t> kept;
-                if (mode == interpolation::step) {
-                    kept = detail::keep_step_keys(values);
-                } else {
-                    // Moves points at own_reach (times the joint's scale) by angle * distance.
-                    const float allowed = budget / std::max(own_reach * own_scale, 1e-30f);
-                    kept = detail::keep_linear_keys<glm::quat>(
-                        times, values, settings.max_span,
-                        [](const glm::quat& a, const glm::quat& b, float f) { return fast_slerp(a, b, f); },
-                        [allowed](const glm::quat& a, const glm::quat& b) {
-                            return detail::rotation_angle(a, b) / allowed;
-                        });
-                }
-                entry.keys_after[slot] = kept.size();
-                if (kept.size() != values.size())
-                    s = out.set_rotation_keys(detail::pick(times, kept), detail::pick(values, kept));
-            } else {
-                const auto values = c == channel::position ? track.positions() : track.scales();
-                // A position error moves everything below by itself; a scale error moves
-                // points at own_reach by its largest component times the distance.
-                const float allowed = c == channel::position ? budget : budget / std::max(own_reach, 1e-30f);
-                std::vector<std::size_t> kept;
-                if (mode == interpolation::step)
-                    kept = detail::keep_step_keys(values);
-                else
-                    kept = detail::keep_linear_keys<glm::vec3>(
-                        times, values, settings.max_span,
-                        [](const glm::vec3& a, const glm::vec3& b, float f) { return a + (b - a) * f; },
-                        [allowed, c](const glm::vec3& a, const glm::vec3& b) {
-                            return (c == channel::position ? glm::length(a - b) : detail::max_abs_component(a - b)) /
-                                   allowed;
-                        });
-                entry.keys_after[slot] = kept.size();
-                if (kept.size() != values.size()) {
-                    const auto picked_times = detail::pick(times, kept);
-                    const auto picked_values = detail::pick(values, kept);
-                    s = c == channel::position ? out.set_position_keys(picked_times, picked_values)
-                                               : out.set_scale_keys(picked_times, picked_values);
-                }
-            }
-            if (!s) return bad("track '" + track.name() + "': " + s.message());
-        }
-        for (std::size_t k = 0; k < 3; ++k) {
-            report.keys_before += entry.keys_before[k];
-            report.keys_after += entry.keys_after[k];
-        }
-        report.tracks.push_back(std::move(entry));
-    }
-    clip = std::move(reduced);
-    return report;
-}
-
-}  // namespace anim
-// ---- end anim/resource/key_reduction.hpp ----
 
 // ---- begin anim/parameters/animation_parameters.hpp ----
 // How one instance of an animation plays (docs/parameters.md). Plain data with chainable builders; the
@@ -3578,115 +3301,6 @@ std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& o
 
 }  // namespace anim
 // ---- end anim/parameters/blend_mode.hpp ----
-// ---- begin anim/parameters/bone_mask.hpp ----
-// A per-bone weight mask: which part of a skeleton (or node tree) an instance or a layer
-// animates, and how strongly (docs/masks.md). Plain data with chainable builders; names are
-// resolved to targets when the controller binds, never per frame.
-
-
-#include <cmath>
-#include <iosfwd>
-#include <memory>
-#include <string>
-#include <utility>
-#include <vector>
-
-namespace anim {
-
-class bone_mask {
-public:
-    /// One rule: `weight` for the bone named `bone`, and with `subtree` also for every node
-    /// below it.
-    struct entry {
-        std::string bone;
-        float weight = 1.0f;
-        bool subtree = false;
-        friend bool operator==(const entry&, const entry&) = default;
-    };
-
-    /// A mask whose bones not named by any entry get `default_weight` (1: a mask without
-    /// entries changes nothing; docs/masks.md, "Rules").
-    explicit bone_mask(float default_weight = 1.0f) noexcept : default_weight_(default_weight) {}
-
-    /// `weight` for the bone (or node) `name` alone.
-    bone_mask& set(std::string name, float weight) {
-        entries_.push_back({std::move(name), weight, false});
-        return *this;
-    }
-    /// `weight` for the bone `name` and everything below it.
-    bone_mask& set_subtree(std::string name, float weight) {
-        entries_.push_back({std::move(name), weight, true});
-        return *this;
-    }
-    bone_mask& set_default(float weight) noexcept { return default_weight_ = weight, *this; }
-
-    float default_weight() const noexcept { return default_weight_; }
-    /// The rules in the order they were added: a later one overrides an earlier one for the
-    /// bones both cover (docs/masks.md, "Rules").
-    const std::vector<entry>& entries() const noexcept { return entries_; }
-
-    /// Every weight finite and in [0, 1], every name non-empty. Builders cannot fail, so the
-    /// calls that receive a mask check it (docs/masks.md, "Validation").
-    status validate() const {
-        const auto bad = [](float w) { return !std::isfinite(w) || w < 0.0f || w > 1.0f; };
-        if (bad(default_weight_))
-            return {std::isfinite(default_weight_) ? errc::out_of_range : errc::non_finite,
-                    "bone mask: default weight " + std::to_string(default_weight_) + " is not a number in [0, 1]"};
-        for (std::size_t i = 0; i < entries_.size(); ++i) {
-            const entry& e = entries_[i];
-            const std::string who = std::string("bone mask: entry #").append(std::to_string(i));
-            if (e.bone.empty()) return {errc::invalid_argument, who + " has an empty bone name"};
-            if (bad(e.weight))
-                return {std::isfinite(e.weight) ? errc::out_of_range : errc::non_finite,
-                        who + " ('" + e.bone + "'): weight " + std::to_string(e.weight) + " is not a number in [0, 1]"};
-        }
-        return {};
-    }
-
-    friend bool operator==(const bone_mask&, const bone_mask&) = default;
-
-    template <class Char, class Traits>
-    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const bone_mask& m) {
-        os << "{default=" << m.default_weight_;
-        for (const entry& e : m.entries_) os << (e.subtree ? " subtree '" : " bone '") << e.bone << "'=" << e.weight;
-        return os << "}";
-    }
-
-private:
-    float default_weight_ = 1.0f;
-    std::vector<entry> entries_;
-};
-
-/// A shared, immutable mask as parameters hold it: cheap to copy with the parameters, and
-/// compared by content (a snapshot round trip makes a new mask equal to the old one).
-class bone_mask_ref {
-public:
-    bone_mask_ref() = default;
-    bone_mask_ref(std::shared_ptr<const bone_mask> mask) noexcept : mask_(std::move(mask)) {}     // NOLINT: implicit
-    bone_mask_ref(bone_mask mask) : mask_(std::make_shared<const bone_mask>(std::move(mask))) {}  // NOLINT
-
-    const bone_mask* get() const noexcept { return mask_.get(); }
-    const std::shared_ptr<const bone_mask>& shared() const noexcept { return mask_; }
-    explicit operator bool() const noexcept { return mask_ != nullptr; }
-    const bone_mask& operator*() const noexcept { return *mask_; }
-    const bone_mask* operator->() const noexcept { return mask_.get(); }
-
-    friend bool operator==(const bone_mask_ref& a, const bone_mask_ref& b) noexcept {
-        return a.mask_ == b.mask_ || (a.mask_ && b.mask_ && *a.mask_ == *b.mask_);
-    }
-
-    template <class Char, class Traits>
-    friend std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& os, const bone_mask_ref& m) {
-        if (!m.mask_) return os << "none";
-        return os << *m.mask_;
-    }
-
-private:
-    std::shared_ptr<const bone_mask> mask_;
-};
-
-}  // namespace anim
-// ---- end anim/parameters/bone_mask.hpp ----
 
 #include <algorithm>
 #include <cmath>
@@ -3725,9 +3339,6 @@ public:
     float weight = 1.0f;
     float target_weight = 1.0f;
     float target_weight_delay = 0.0f;
-    /// Per-bone weights on top of `weight`, shared and compared by content; none by default
-    /// (docs/masks.md).
-    bone_mask_ref mask;
 
     // --- time, always inside [time_min, time_max] ------------------------------------------
     // Kept in double so that hours of playback in small steps advance exactly; get_time()
@@ -3770,9 +3381,6 @@ public:
     }
     basic_animation_parameters& set_speed(float value) noexcept { return speed = value, *this; }
     basic_animation_parameters& set_start_bone(std::string name) { return start_bone = std::move(name), *this; }
-    /// Masks the instance's transform tracks (docs/masks.md); an empty reference clears it.
-    basic_animation_parameters& set_mask(bone_mask_ref value) noexcept { return mask = std::move(value), *this; }
-    basic_animation_parameters& clear_mask() noexcept { return mask = {}, *this; }
     basic_animation_parameters& set_auto_fade_out(float seconds) noexcept {
         return auto_fade_out_time = seconds, *this;
     }
@@ -3809,8 +3417,6 @@ public:
                                             std::to_string(animation_->length()) + "]"};
         if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
         if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
-        if (mask)
-            if (auto s = mask->validate(); !s) return {s.code(), who + s.message()};
         return {};
     }
 
@@ -3826,7 +3432,7 @@ public:
            << " auto_fade_out_time=" << p.auto_fade_out_time << " time=" << p.time_ << " [" << p.time_min_ << ", "
            << p.time_max_ << "] speed=" << p.speed << " remove_on_zero_weight=" << p.remove_on_zero_weight
            << " weight=" << p.weight << " target_weight=" << p.target_weight
-           << " target_weight_delay=" << p.target_weight_delay << " mask=" << p.mask << "}";
+           << " target_weight_delay=" << p.target_weight_delay << "}";
         return os;
     }
 
@@ -3867,8 +3473,7 @@ bool identical(const Parameters& a, const Parameters& b) noexcept {
            std::bit_cast<std::uint64_t>(a.get_time_precise()) == std::bit_cast<std::uint64_t>(b.get_time_precise()) &&
            same(a.time_min(), b.time_min()) && same(a.time_max(), b.time_max()) && same(a.speed, b.speed) &&
            a.remove_on_zero_weight == b.remove_on_zero_weight && same(a.weight, b.weight) &&
-           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay) &&
-           a.mask == b.mask;  // by content (docs/masks.md)
+           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay);
 }
 
 }  // namespace anim
@@ -3962,12 +3567,127 @@ struct linear_fading {
 
 }  // namespace anim
 // ---- end anim/policies/fading.hpp ----
+// ---- begin anim/policies/root_motion.hpp ----
+// Root-motion policy: which part of the root bone's local transform becomes the character's
+// motion, and what stays in the pose when the root is kept in place (docs/root_motion.md).
+// The settings, the per-update delta and its composition live here too, so that a policy
+// replacement sees the whole vocabulary in one header.
+
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+namespace anim {
+
+/// Which components of the root's motion are extracted; combine with `|`.
+enum class root_motion_mode : std::uint8_t {
+    none = 0,
+    ground_translation = 1,    ///< translation in the plane perpendicular to the up axis
+    vertical_translation = 2,  ///< translation along the up axis
+    full_translation = 3,      ///< both
+    yaw = 4,                   ///< rotation about the up axis (the heading)
+    full_rotation = 8,         ///< the whole rotation (includes the yaw)
+};
+
+constexpr root_motion_mode operator|(root_motion_mode a, root_motion_mode b) noexcept {
+    return static_cast<root_motion_mode>(static_cast<std::uint8_t>(a) | static_cast<std::uint8_t>(b));
+}
+constexpr root_motion_mode operator&(root_motion_mode a, root_motion_mode b) noexcept {
+    return static_cast<root_motion_mode>(static_cast<std::uint8_t>(a) & static_cast<std::uint8_t>(b));
+}
+constexpr bool has_mode(root_motion_mode set, root_motion_mode m) noexcept {
+    return (set & m) != root_motion_mode::none;
+}
+
+/// What controller.set_root_motion() takes (docs/root_motion.md, "Settings").
+struct root_motion_settings {
+    /// The transform track (and so the node or bone) whose motion is extracted; "" is the
+    /// controller's own node, as for any transform track.
+    std::string bone;
+    root_motion_mode mode = root_motion_mode::ground_translation | root_motion_mode::yaw;
+    /// Remove the extracted components from the root's pose, so the character does not move
+    /// twice (once by the pose, once by the user applying the delta).
+    bool keep_root_in_place = true;
+    /// The scene's up axis, in the root's parent space; normalised by set_root_motion().
+    glm::vec3 up{0.0f, 1.0f, 0.0f};
+};
+
+/// A rigid motion: first translate by `translation`, then turn by `rotation`, both expressed
+/// in the frame the motion starts from (docs/root_motion.md, "The delta").
+struct root_motion_delta {
+    glm::vec3 translation{0.0f};
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+
+    /// This motion followed by `next` (whose frame is where this one ends).
+    root_motion_delta then(const root_motion_delta& next) const noexcept {
+        return {translation + rotation * next.translation, glm::normalize(rotation * next.rotation)};
+    }
+    /// The motion that undoes this one.
+    root_motion_delta inverse() const noexcept {
+        const glm::quat back = glm::conjugate(rotation);
+        return {back * -translation, back};
+    }
+    friend bool operator==(const root_motion_delta&, const root_motion_delta&) = default;
+};
+
+/// Moves a character's transform (in its parent's space) by one delta: what a character
+/// controller does with controller.root_motion() each frame.
+inline void apply_root_motion(transform& character, const root_motion_delta& d) noexcept {
+    character.position += character.rotation * (character.scale * d.translation);
+    character.rotation = glm::normalize(character.rotation * d.rotation);
+}
+
+/// The stock policy. A replacement provides the same two static functions:
+///   `root_motion_delta extract(const transform& local, const root_motion_settings&)` — the
+///   extracted part of one sample of the root, as a pose relative to the parent's origin;
+///   `void keep_in_place(transform& local, const root_motion_settings&)` — removes that part.
+struct default_root_motion {
+    /// The rotation about `up` contained in q (its "twist"); identity when q turns `up`
+    /// upside down (no heading is defined then).
+    static glm::quat yaw_of(const glm::quat& q, const glm::vec3& up) noexcept {
+        const float along = q.x * up.x + q.y * up.y + q.z * up.z;
+        glm::quat twist(q.w, up.x * along, up.y * along, up.z * along);
+        const float length2 = glm::dot(twist, twist);
+        if (!(length2 > 1e-12f)) return glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+        return twist * (1.0f / std::sqrt(length2));
+    }
+
+    static root_motion_delta extract(const transform& local, const root_motion_settings& s) noexcept {
+        root_motion_delta d;
+        const glm::vec3 vertical = s.up * glm::dot(local.position, s.up);
+        if (has_mode(s.mode, root_motion_mode::ground_translation)) d.translation += local.position - vertical;
+        if (has_mode(s.mode, root_motion_mode::vertical_translation)) d.translation += vertical;
+        if (has_mode(s.mode, root_motion_mode::full_rotation))
+            d.rotation = local.rotation;
+        else if (has_mode(s.mode, root_motion_mode::yaw))
+            d.rotation = yaw_of(local.rotation, s.up);
+        return d;
+    }
+
+    /// Extracted translation components become 0 (the vertical bob stays in ground-plane
+    /// mode); an extracted yaw is taken off the rotation (tilt and roll stay), a full rotation
+    /// becomes identity (docs/root_motion.md, "Keeping the root in place").
+    static void keep_in_place(transform& local, const root_motion_settings& s) noexcept {
+        const glm::vec3 vertical = s.up * glm::dot(local.position, s.up);
+        if (has_mode(s.mode, root_motion_mode::ground_translation)) local.position = vertical;
+        if (has_mode(s.mode, root_motion_mode::vertical_translation)) local.position -= vertical;
+        if (has_mode(s.mode, root_motion_mode::full_rotation))
+            local.rotation = glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+        else if (has_mode(s.mode, root_motion_mode::yaw))
+            local.rotation = glm::normalize(glm::conjugate(yaw_of(local.rotation, s.up)) * local.rotation);
+    }
+};
+
+}  // namespace anim
+// ---- end anim/policies/root_motion.hpp ----
 // ---- begin anim/policies/scheduling.hpp ----
 // Scheduling policy: how one instance's time advances in update(dt) (docs/controller_api.md, "One update", step 1).
 // A replacement provides the same static `advance` and `order` functions.
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace anim {
@@ -3982,6 +3702,9 @@ struct time_step {
     bool full_cycle = false;  ///< travelled at least one whole loop
     bool completed = false;   ///< non-looped instance reached its end in this step
     float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
+    /// How often a looped step crossed the seam (0 when not wrapped); root motion adds a
+    /// whole cycle for each crossing after the first (docs/root_motion.md, "Loops").
+    std::uint64_t wraps = 0;
 };
 
 struct default_scheduling {
@@ -4005,12 +3728,19 @@ struct default_scheduling {
         if (p.looped) {
             if (range <= 1e-6) return step;  // degenerate range: time stays
             double next = t;
+            // Crossings: the one at the end, then one per whole range beyond it (as fmod
+            // counts them), capped where a double stops counting exactly.
+            const auto crossings = [range](double past) {
+                return static_cast<std::uint64_t>(1.0 + std::min(std::floor(past / range), 9.0e15));
+            };
             if (past_max) {
                 next = min + std::fmod(std::max(0.0, t - max), range);
                 step.wrapped = true;
+                step.wraps = crossings(std::max(0.0, t - max));
             } else if (past_min) {
                 next = max - std::fmod(std::max(0.0, min - t), range);
                 step.wrapped = true;
+                step.wraps = crossings(std::max(0.0, min - t));
             }
             step.full_cycle = std::abs(s) >= range;
             p.set_time_precise(next);
@@ -4061,6 +3791,8 @@ struct default_policies {
     using scheduling = default_scheduling;
     using fading = linear_fading;
     using blending = default_blending;
+    /// Optional in a bundle: one without it gets default_root_motion (docs/root_motion.md).
+    using root_motion = default_root_motion;
     /// When true, update() leaves bone tracks for evaluate_bones(), which may run many
     /// controllers' skeletons on a thread pool; when false, update() evaluates them serially.
     static constexpr bool defer_bone_evaluation = false;
@@ -6232,6 +5964,11 @@ private:
 // One playing instance inside a controller: its parameters plus the cached targets and key
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
+// ---- begin anim/controller/root_motion_state.hpp ----
+// The controller's side of root motion: per instance, the root track found at bind time and
+// the delta of its last step (across loop wraps); per controller, the settings and the
+// blended delta of the last update (docs/root_motion.md).
+
 // ---- begin anim/controller/target_handle.hpp ----
 // What one bound track writes: a plain node, a skeleton bone or an attribute, as an index into
 // the controller's list of targets of that kind (docs/controller.md, "Binding").
@@ -6251,6 +5988,229 @@ struct target_handle {
 }  // namespace anim::detail
 // ---- end anim/controller/target_handle.hpp ----
 
+#include <algorithm>
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <utility>
+
+namespace anim::detail {
+
+/// The bundle's root-motion policy; bundles written before it existed get the stock one.
+template <class Policies>
+struct root_motion_policy_of {
+    using type = default_root_motion;
+};
+template <class Policies>
+requires requires { typename Policies::root_motion; }
+struct root_motion_policy_of<Policies> {
+    using type = typename Policies::root_motion;
+};
+template <class Policies>
+using root_motion_policy_t = typename root_motion_policy_of<Policies>::type;
+
+/// One instance's root track and last delta. `generation` says for which settings the track
+/// was looked up (0: never), `track_count` for which length of the animation's track list: a
+/// track added later may be the root, so the lookup runs again then — never per frame.
+struct root_motion_cache {
+    const transform_track* track = nullptr;
+    std::uint32_t track_index = 0;
+    std::uint64_t generation = 0;
+    std::size_t track_count = 0;
+    root_motion_delta delta;
+    bool translates = false;  ///< the delta's translation takes part in blending
+    bool rotates = false;     ///< the delta's rotation takes part in blending
+};
+
+/// Counts wraps for scheduling policies that only say whether a step wrapped.
+inline std::uint64_t wraps_of(const time_step& step) noexcept {
+    return step.wrapped ? std::max<std::uint64_t>(step.wraps, 1) : 0;
+}
+
+/// `d` repeated `k` times, by squaring: O(log k) for the huge steps the scheduler allows.
+inline root_motion_delta repeat(root_motion_delta d, std::uint64_t k) noexcept {
+    root_motion_delta result;
+    while (k != 0) {
+        if (k & 1u) result = result.then(d);
+        k >>= 1;
+        if (k != 0) d = d.then(d);
+    }
+    return result;
+}
+
+/// The settings and the blended delta of one controller.
+template <class Policies>
+class root_motion_state {
+public:
+    using policy = root_motion_policy_t<Policies>;
+    using blending = typename Policies::blending;
+    static_assert(
+        requires(const transform& t, transform& m, const root_motion_settings& s) {
+            { policy::extract(t, s) } -> std::convertible_to<root_motion_delta>;
+            policy::keep_in_place(m, s);
+        },
+        "anim: root motion policy needs 'static root_motion_delta extract(const transform&, const "
+        "root_motion_settings&)' and 'static void keep_in_place(transform&, const root_motion_settings&)'");
+
+    bool enabled() const noexcept { return enabled_; }
+    const root_motion_settings& settings() const noexcept { return settings_; }
+    const root_motion_delta& delta() const noexcept { return delta_; }
+
+    /// `s` was validated by the controller (its up axis is normalised).
+    void set(root_motion_settings s) {
+        settings_ = std::move(s);
+        hash_ = hash_name(settings_.bone);
+        enabled_ = true;
+        ++generation_;
+        delta_ = {};
+    }
+    void clear() noexcept {
+        enabled_ = false;
+        ++generation_;
+        delta_ = {};
+    }
+
+    /// Looks the root track up when the settings or the animation's track list changed.
+    template <class Instance>
+    void resolve(Instance& inst) const {
+        auto& c = inst.root_motion;
+        const auto& tracks = inst.params.animation()->transform_tracks();
+        if (c.generation == generation_ && c.track_count == tracks.size()) return;
+        c.generation = generation_;
+        c.track_count = tracks.size();
+        c.track = inst.params.animation()->find_transform_track(hash_);
+        c.track_index = 0;
+        if (c.track == nullptr) return;
+        std::uint32_t j = 0;
+        for (const auto& t : tracks) {
+            if (&t == c.track) break;
+            ++j;
+        }
+        c.track_index = j;
+    }
+
+    /// The instance's motion over `step`: from the sample at the step's start to the one at its
+    /// end, through the loop seam as often as the step crossed it (docs/root_motion.md, "Loops").
+    template <class Instance>
+    void step(Instance& inst, const time_step& ts) const {
+        auto& c = inst.root_motion;
+        resolve(inst);
+        c.delta = {};
+        c.translates = c.rotates = false;
+        if (c.track == nullptr || !ts.moved) return;
+        const transform_track& track = *c.track;
+        const channel keyed = track.keyed_channels();
+        c.translates =
+            has_channel(keyed, channel::position) && has_mode(settings_.mode, root_motion_mode::full_translation);
+        c.rotates = has_channel(keyed, channel::rotation) &&
+                    has_mode(settings_.mode, root_motion_mode::yaw | root_motion_mode::full_rotation);
+        if (!c.translates && !c.rotates) return;
+        const auto& p = inst.params;
+        const float length = p.animation()->length();
+        const bool looped = p.looped;
+        const auto at = [&](float t) {
+            transform_hint hint;
+            transform local;
+            track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
+            return policy::extract(local, settings_);
+        };
+        // Motion from frame a to frame b, in a's frame.
+        const auto between = [](const root_motion_delta& a, const root_motion_delta& b) {
+            const glm::quat back = glm::conjugate(a.rotation);
+            return root_motion_delta{back * (b.translation - a.translation), glm::normalize(back * b.rotation)};
+        };
+        const root_motion_delta from = at(ts.from), to = at(ts.to);
+        const std::uint64_t wraps = looped ? wraps_of(ts) : 0;
+        if (wraps == 0) {
+            c.delta = between(from, to);
+            return;
+        }
+        // Forward: from -> max, (wraps - 1) whole cycles min -> max, min -> to; backward the
+        // mirror. The seam itself is a jump of the clip, not motion.
+        const root_motion_delta lo = at(p.time_min()), hi = at(p.time_max());
+        const root_motion_delta& leave = ts.forward ? hi : lo;
+        const root_motion_delta& enter = ts.forward ? lo : hi;
+        c.delta = between(from, leave).then(repeat(between(enter, leave), wraps - 1)).then(between(enter, to));
+    }
+
+    /// Blends the instances' deltas in application order as the pose blends the root's
+    /// channels: lerp instances move toward their delta by their weight (the first one sets
+    /// it), additive ones add theirs on top of what is there (docs/root_motion.md, "Blending").
+    template <class Instances, class Order>
+    void blend(const Instances& instances, const Order& order) {
+        delta_ = {};
+        bool moved = false, turned = false;
+        const glm::vec3 no_translation(0.0f);
+        const glm::quat no_rotation(1.0f, 0.0f, 0.0f, 0.0f);
+        for (const std::size_t i : order) {
+            const auto& inst = instances[i];
+            const auto& c = inst.root_motion;
+            if (c.track == nullptr || c.generation != generation_) continue;
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f)) continue;
+            const bool additive = inst.params.blend_mode == blend_mode::additive;
+            const float wp = c.translates ? w * c.track->weight(channel::position) : 0.0f;
+            const float wr = c.rotates ? w * c.track->weight(channel::rotation) : 0.0f;
+            if (wp > 0.0f) {
+                if (additive) {
+                    if (moved)
+                        blending::add(delta_.translation, c.delta.translation, no_translation, wp, position_tag{});
+                } else if (!moved) {
+                    delta_.translation = c.delta.translation;
+                    moved = true;
+                } else {
+                    blending::lerp(delta_.translation, c.delta.translation, wp, false, position_tag{});
+                }
+            }
+            if (wr > 0.0f) {
+                if (additive) {
+                    if (turned) blending::add(delta_.rotation, c.delta.rotation, no_rotation, wr, rotation_tag{});
+                } else if (!turned) {
+                    delta_.rotation = c.delta.rotation;
+                    turned = true;
+                } else {
+                    blending::lerp(delta_.rotation, c.delta.rotation, wr, false, rotation_tag{});
+                }
+            }
+        }
+        // The final guard of the pose, for the same reason: huge keys may overflow.
+        if (!is_finite(delta_.translation)) delta_.translation = no_translation;
+        if (!is_finite(delta_.rotation) || !(glm::dot(delta_.rotation, delta_.rotation) > 1e-12f))
+            delta_.rotation = no_rotation;
+        else
+            delta_.rotation = glm::normalize(delta_.rotation);
+    }
+
+    /// The target of the root track of the first instance in application order that writes
+    /// the root this frame; none if no instance does.
+    template <class Instances, class Order>
+    target_handle root_target(Instances& instances, const Order& order) const {
+        for (const std::size_t i : order) {
+            if (i >= instances.size()) continue;
+            auto& inst = instances[i];
+            if (!inst.is_bound() || !(inst.params.weight > 0.0f)) continue;
+            resolve(inst);
+            const auto& c = inst.root_motion;
+            if (c.track != nullptr && c.track_index < inst.transform_targets.size()) {
+                const target_handle t = inst.transform_targets[c.track_index];
+                if (t.kind == target_kind::node || t.kind == target_kind::bone) return t;
+            }
+        }
+        return {};
+    }
+
+private:
+    root_motion_settings settings_;
+    name_hash hash_ = 0;
+    bool enabled_ = false;
+    std::uint64_t generation_ = 1;
+    root_motion_delta delta_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/root_motion_state.hpp ----
+
 #include <cstdint>
 #include <memory>
 #include <utility>
@@ -6266,7 +6226,7 @@ struct controller_instance {
 
     Parameters params;
     bool remove = false;
-    bool bound = false;  ///< false until resolved, and again after a start bone, blend mode or mask change
+    bool bound = false;  ///< false until resolved, and again after a start bone or blend mode change
     std::vector<transform_hint> transform_hints;
     std::vector<frame_hint> variant_hints;
     std::vector<target_handle> transform_targets;  ///< a node or bone target, or none
@@ -6283,10 +6243,8 @@ struct controller_instance {
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
-    /// Per transform track, the product of the instance's and its layer's mask weights,
-    /// followed by 4 zeros (a 4-wide block may load past the last track); empty when no mask
-    /// applies or every weight is 1, so an unmasked instance pays nothing (docs/masks.md).
-    std::vector<float> mask_weights;
+    /// The root track and this step's motion, used only with root motion on (docs/root_motion.md).
+    root_motion_cache root_motion;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is
@@ -6369,7 +6327,6 @@ private:
 #include <concepts>
 #include <cstdint>
 #include <map>
-#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -6578,36 +6535,6 @@ public:
         return {target_kind::variant, slot};
     }
 
-    /// Multiplies `weights[j]` by the weight `mask` gives the node of `targets[j]` (bind time
-    /// only). Entry names are found as the start bone is; an entry whose name is not found is
-    /// reported once and ignored. Entries apply in order, each overriding the earlier ones on
-    /// the nodes it covers (docs/masks.md, "Rules").
-    void apply_mask(const Adapter& a, node_handle root, const bone_mask& mask, std::span<const target_handle> targets,
-                    std::span<float> weights, const std::string& owner) {
-        std::vector<node_handle> target_nodes(targets.size());
-        for (std::size_t j = 0; j < targets.size(); ++j)
-            if (targets[j].kind != target_kind::none) target_nodes[j] = held_of(targets[j]).node;
-        std::vector<float> masked(targets.size(), mask.default_weight());
-        for (const bone_mask::entry& e : mask.entries()) {
-            const node_handle n = find_start(a, root, e.bone);
-            if (n == node_handle{}) {
-                report(owner + ": mask bone '" + e.bone + "'",
-                       {errc::unresolved_binding,
-                        owner + ": mask bone '" + e.bone + "' not found; that entry of the mask is ignored"});
-                continue;
-            }
-            if (!e.subtree) {
-                for (std::size_t j = 0; j < targets.size(); ++j)
-                    if (target_nodes[j] == n) masked[j] = e.weight;
-                continue;
-            }
-            const search_index& below = search(a, n);  // no other search() while it is used
-            for (std::size_t j = 0; j < targets.size(); ++j)
-                if (target_nodes[j] != node_handle{} && below.contains(target_nodes[j])) masked[j] = e.weight;
-        }
-        for (std::size_t j = 0; j < targets.size(); ++j) weights[j] *= masked[j];
-    }
-
 private:
     /// The first node of each name below one search root (depth-first, pre-order, children
     /// in order: the first one met wins) and the set of those nodes, built in one iterative
@@ -6786,39 +6713,16 @@ public:
                 // program changed since every track was found current, none of these did.
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
-                // A masked instance takes its own instantiation: the unmasked loops stay as
-                // they were (docs/masks.md, "Cost").
-                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
-                if (inst.plan_checked == latest) {
-                    if (mask)
-                        blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
-                                                             inst.plan_stale, mask);
-                    else
-                        blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
-                                                              inst.plan_stale, nullptr);
-                } else if (mask) {
-                    blend_planned<Blending, true, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                        pass, inst.plan_stale, mask);
-                } else {
-                    blend_planned<Blending, true, false>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                         pass, inst.plan_stale, nullptr);
-                }
+                if (inst.plan_checked == latest)
+                    blend_planned<Blending, false>(slots, kind, plan_tracks{plan.tracks.data()},
+                                                   plan_tracks{plan.tracks.data() + plan.tracks.size()}, plan, target,
+                                                   hint, pass, inst.plan_stale);
+                else
+                    blend_planned<Blending, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint, pass,
+                                                  inst.plan_stale);
                 continue;
             }
             segment_memo memo;
-            if (!inst.mask_weights.empty()) {
-                // Weight 0 skips the track, so its targets keep their value to the bit.
-                const float* mask = inst.mask_weights.data();
-                for (const auto& track : clip.transform_tracks()) {
-                    if (target->kind == kind && *mask > 0.0f)
-                        blend_transform<Blending>(slots[target->index], track, *hint, masked(pass, *mask), memo);
-                    ++target;
-                    ++hint;
-                    ++mask;
-                }
-                continue;
-            }
             for (const auto& track : clip.transform_tracks()) {
                 if (target->kind == kind) blend_transform<Blending>(slots[target->index], track, *hint, pass, memo);
                 ++target;
@@ -6991,12 +6895,6 @@ private:
         bool looped, additive;
         float weight;  ///< the instance weight, in (0, 1]
     };
-    /// `pass` for one track whose mask weight is `m` (in (0, 1]; 1 leaves the weight exact).
-    ANIM_INLINE static sample_pass masked(const sample_pass& pass, float m) noexcept {
-        sample_pass out = pass;
-        out.weight = pass.weight * m;
-        return out;
-    }
 
     template <class Blending>
     ANIM_INLINE static void blend_transform(pose_slot& acc, const transform_track& track, transform_hint& hint,
@@ -7037,34 +6935,24 @@ private:
     /// plan), sample themselves as in blend_transform.
     /// `Check`: whether each track must still be compared with its plan entry; without it the
     /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
-    /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
-    template <class Blending, bool Check, bool Masked, class TrackIt>
+    template <class Blending, bool Check, class TrackIt>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
                               const transform_plan& plan, const target_handle* target, transform_hint* hint,
-                              const sample_pass& pass, bool& stale, const float* mask) {
+                              const sample_pass& pass, bool& stale) {
         const planned_track* p = plan.tracks.data();
         planned_cursor cursor;
         while (it != end) {
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                it = blend_block<Blending, Check, Masked>(slots, kind, plan, b, it, p, target, hint, pass, stale,
-                                                          cursor, mask);
+                it = blend_block<Blending, Check>(slots, kind, plan, b, it, p, target, hint, pass, stale, cursor);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
-                if constexpr (Masked) mask += b.lanes;
                 continue;
             }
 #endif
-            if constexpr (Masked) {
-                if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
-                    blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, masked(pass, *mask), stale,
-                                                       cursor);
-                ++mask;
-            } else {
-                blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
-            }
+            blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
             ++it;
             ++target;
             ++hint;
@@ -7188,13 +7076,12 @@ private:
 
     /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
     /// still the one planned.
-    /// A lane whose mask weight (`m`) is 0 is left out like one of the other kind.
     template <bool Check>
     ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
                                        const planned_track& p, const target_handle& target,
                                        std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
-                                       bool& current, float m = 1.0f) noexcept {
-        if (target.kind != kind || !(m > 0.0f)) return;
+                                       bool& current) noexcept {
+        if (target.kind != kind) return;
         if constexpr (Check) current = current && p.current(track);
         lane_slot[l] = &slots[target.index];
         active |= 1u << l;
@@ -7206,28 +7093,20 @@ private:
     /// calls, track by track, with the samples of the lanes. A block with a changed track,
     /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
     /// Returns `it` advanced past the block.
-    /// `Masked`: lane l's weight is the instance weight times `mask[l]` (docs/masks.md).
-    template <class Blending, bool Check, bool Masked, class TrackIt>
+    template <class Blending, bool Check, class TrackIt>
     ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                                            const soa_block& b, TrackIt it, const planned_track* p,
                                            const target_handle* target, transform_hint* hint, const sample_pass& pass,
-                                           bool& stale, planned_cursor& cursor, const float* mask) {
+                                           bool& stale, planned_cursor& cursor) {
         constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
         bool current = true;
         const TrackIt first = it;
         // Written out, so that the four lanes compile to straight code.
-        if constexpr (Masked) {
-            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current, mask[0]);
-            for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes)
-                    block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current, mask[l]);
-        } else {
-            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
-            for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
-        }
+        block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+        for (std::uint32_t l = 1; l < 4; ++l)
+            if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
         ++it;
         if (active == 0) return it;
         bool distinct = true;
@@ -7241,16 +7120,8 @@ private:
         }
         if (!current || !distinct) {
             TrackIt track = first;
-            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track) {
-                if constexpr (Masked) {
-                    if (mask[l] > 0.0f)
-                        blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l],
-                                                           masked(pass, mask[l]), stale, cursor);
-                } else {
-                    blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale,
-                                                       cursor);
-                }
-            }
+            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track)
+                blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale, cursor);
             return it;
         }
         if (b.times_group != cursor.group) {
@@ -7271,10 +7142,7 @@ private:
         }
 
         if constexpr (lanes_blend) {
-            if constexpr (Masked)  // the 4 padding zeros after the last track keep this load in bounds
-                blend_lanes(lane_slot, active, b, sample, _mm_mul_ps(_mm_set1_ps(pass.weight), _mm_loadu_ps(mask)));
-            else
-                blend_lanes(lane_slot, active, b, sample, _mm_set1_ps(pass.weight));
+            blend_lanes(lane_slot, active, b, sample, pass.weight);
         } else {
             alignas(16) float rows[10][4];
             _mm_store_ps(rows[0], sample.position.x);
@@ -7287,10 +7155,9 @@ private:
             for (std::uint32_t l = 0; l < b.lanes; ++l) {
                 if (!(active & (1u << l))) continue;
                 pose_slot& acc = *lane_slot[l];
-                const float lw = Masked ? pass.weight * mask[l] : pass.weight;
-                const float wp = lw * b.weights[0].lane[l];
-                const float wr = lw * b.weights[1].lane[l];
-                const float ws = lw * b.weights[2].lane[l];
+                const float wp = pass.weight * b.weights[0].lane[l];
+                const float wr = pass.weight * b.weights[1].lane[l];
+                const float ws = pass.weight * b.weights[2].lane[l];
                 if (wp > 0.0f)
                     accumulate<Blending>(acc.written, channel::position, acc.value.position,
                                          glm::vec3(rows[0][l], rows[1][l], rows[2][l]), wp, position_tag{});
@@ -7311,17 +7178,17 @@ private:
     /// accumulate with default_blending for the four lanes of a block: per lane and channel,
     /// nothing when its weight is not positive, the sample when the slot's channel was not
     /// written yet or the weight is 1 or more, otherwise the lerp (fast_slerp for rotations)
-    /// from the slot's value toward the sample by the lane's weight `w` (the instance weight,
-    /// times the lane's mask weight when masked). Lanes not in `active` write
+    /// from the slot's value toward the sample by the weight. Lanes not in `active` write
     /// only to the unused slot.
     ANIM_INLINE static void blend_lanes(pose_slot* const (&lane_slot)[4], unsigned active, const soa_block& b,
-                                        const transform4& sample, __m128 w) {
+                                        const transform4& sample, float weight) {
         const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         const __m128 in_use = _mm_castsi128_ps(
             _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
         const __m128i was =
             _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
                            static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
+        const __m128 w = _mm_set1_ps(weight);
         __m128i now = was;
         struct lanes {
             __m128 cw, on, take;
@@ -7459,9 +7326,7 @@ private:
 }  // namespace anim::detail
 // ---- end anim/controller/pose_accumulator.hpp ----
 
-#include <algorithm>
 #include <cstddef>
-#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -7580,7 +7445,6 @@ public:
             inst.variant_targets[j] = resolver_.bind_variant(a, root, track.name(), track.type_index(), held);
             ++j;
         }
-        resolve_masks(a, root, inst);
         pose_.match(resolver_);
     }
 
@@ -7611,54 +7475,28 @@ public:
         pose_.write_bones(a, resolver_);
     }
 
-    // --- layer masks (docs/masks.md, "Layer masks") -------------------------------------------
-    /// The mask of `layer`, or null.
-    const bone_mask* layer_mask(unsigned layer) const noexcept {
-        for (const auto& [l, m] : layer_masks_)
-            if (l == layer) return m.get();
-        return nullptr;
-    }
-    bool has_layer_masks() const noexcept { return !layer_masks_.empty(); }
-    /// Sets (or, with null, removes) the mask of `layer`; the caller rebinds that layer.
-    void set_layer_mask(unsigned layer, std::shared_ptr<const bone_mask> mask) {
-        const auto it =
-            std::find_if(layer_masks_.begin(), layer_masks_.end(), [layer](const auto& e) { return e.first == layer; });
-        if (!mask) {
-            if (it != layer_masks_.end()) layer_masks_.erase(it);
-        } else if (it != layer_masks_.end()) {
-            it->second = std::move(mask);
-        } else {
-            layer_masks_.emplace_back(layer, std::move(mask));
+    /// Passes the local transform of one resolved node or bone target through `f` and writes
+    /// it back: root motion's keep-in-place after the pose was written (docs/root_motion.md).
+    /// Nothing for other targets, or while the bindings are stale.
+    template <class F>
+    void modify_transform(Adapter& a, target_handle t, F&& f) {
+        if (!resolver_.current(a)) return;
+        if (t.kind == target_kind::node && t.index < resolver_.nodes().size()) {
+            const auto n = resolver_.nodes()[t.index];
+            transform v = a.local_transform(n);
+            f(v);
+            a.set_local_transform(n, v);
+        } else if (t.kind == target_kind::bone && t.index < resolver_.bones().size()) {
+            const auto s = resolver_.skeleton();
+            const auto bone = resolver_.bones()[t.index];
+            transform v = a.bone_pose(s, bone);
+            f(v);
+            a.set_bone_pose(s, bone, v);
         }
     }
 
 private:
-    /// The per-track weights of the instance's and its layer's masks, resolved once here;
-    /// left empty when no mask applies or all weights are 1, so that the blend loops take
-    /// their unmasked path (docs/masks.md, "Cost").
-    template <class Instance>
-    void resolve_masks(Adapter& a, node_handle root, Instance& inst) {
-        inst.mask_weights.clear();
-        const bone_mask* own = inst.params.mask.get();
-        const bone_mask* layer = layer_mask(inst.params.layer);
-        if (!own && !layer) return;
-        const std::size_t count = inst.transform_targets.size();
-        std::vector<float> weights(count + 4, 1.0f);
-        const std::string owner = "animation '" + inst.params.animation()->name() + "'";
-        if (own)
-            resolver_.apply_mask(a, root, *own, inst.transform_targets, std::span<float>(weights.data(), count), owner);
-        if (layer)
-            resolver_.apply_mask(a, root, *layer, inst.transform_targets, std::span<float>(weights.data(), count),
-                                 std::string("layer ").append(std::to_string(inst.params.layer)).append(" mask"));
-        if (std::all_of(weights.begin(), weights.begin() + static_cast<std::ptrdiff_t>(count),
-                        [](float w) { return w == 1.0f; }))
-            return;
-        std::fill(weights.begin() + static_cast<std::ptrdiff_t>(count), weights.end(), 0.0f);
-        inst.mask_weights = std::move(weights);
-    }
-
     target_resolver<Adapter> resolver_;
-    std::vector<std::pair<unsigned, std::shared_ptr<const bone_mask>>> layer_masks_;
     pose_accumulator<Adapter> pose_;
 };
 
@@ -7976,9 +7814,7 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
                                             ? std::max(p.target_weight_delay, fade)
                                             : old.params.target_weight_delay;
             }
-            // A mask, or a layer (its layer mask) changes what the tracks weigh (docs/masks.md).
-            const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode ||
-                                p.mask != old.params.mask || p.layer != old.params.layer;
+            const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
             old.params = std::move(p);
             if (rebind) old.bound = false;
             out.push_back(std::move(old));
@@ -8052,6 +7888,7 @@ inline status check_fade(const char* where, float fade) {
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace anim {
@@ -8231,29 +8068,20 @@ public:
     /// replace_animations(list, 0, 0) restores.
     std::vector<parameters> get_all_animation_parameters() const;
 
-    // --- layer masks (docs/masks.md, "Layer masks") ----------------------------------------
+    // --- root motion (docs/root_motion.md) ---------------------------------------------------
 
-    /// Multiplies the transform tracks of every instance in `layer` by `mask` (replacing the
-    /// layer's previous mask). An invalid mask is rejected, nothing changed.
-    status set_layer_mask(unsigned layer, bone_mask_ref mask) {
-        if (!mask)
-            return fail({errc::invalid_argument, "set_layer_mask: layer " + std::to_string(layer) +
-                                                     ": the mask is null (clear_layer_mask removes one)"});
-        if (auto s = mask->validate(); !s)
-            return fail(
-                detail::prefixed("set_layer_mask", {s.code(), "layer " + std::to_string(layer) + ": " + s.message()}));
-        bindings_.set_layer_mask(layer, mask.shared());
-        rebind_layer(layer);
-        return {};
-    }
-    /// Removes the mask of `layer` (nothing if it has none).
-    void clear_layer_mask(unsigned layer) {
-        if (!bindings_.layer_mask(layer)) return;
-        bindings_.set_layer_mask(layer, nullptr);
-        rebind_layer(layer);
-    }
-    /// The mask of `layer`, or null.
-    const bone_mask* layer_mask(unsigned layer) const noexcept { return bindings_.layer_mask(layer); }
+    /// Extracts the motion of `settings.bone` in every update() from now on. The bone must be
+    /// the controller's node (""), a node below it or a bone of its skeleton; the mode must
+    /// extract something and the up axis must be finite and non-zero. On error nothing changes.
+    status set_root_motion(root_motion_settings settings);
+    /// Turns root motion off; the root moves in the pose again.
+    void clear_root_motion() noexcept { root_motion_.clear(); }
+    bool has_root_motion() const noexcept { return root_motion_.enabled(); }
+    /// The settings in use (up axis normalised); meaningful while has_root_motion().
+    const root_motion_settings& get_root_motion_settings() const noexcept { return root_motion_.settings(); }
+    /// The blended motion of the last update(): identity when root motion is off, dt was 0 or
+    /// no instance moves the root.
+    const root_motion_delta& root_motion() const noexcept { return root_motion_.delta(); }
 
 private:
     status replace_in_layers(std::span<const parameters> list, float elapsed, float fade,
@@ -8414,11 +8242,6 @@ private:
         return index == npos ? nullptr : &instances_[index].params;
     }
 
-    void rebind_layer(unsigned layer) noexcept {
-        for (auto& inst : instances_)
-            if (inst.params.layer == layer) inst.bound = false;
-    }
-
     void release_instance_index(const instance_type& inst) {
         instance_indices_.release(inst.params.animation().get(), inst.params.instance_index);
     }
@@ -8537,6 +8360,28 @@ private:
     status node_status_;
     std::uint64_t node_id_ = 0;
     std::uint64_t checked_version_ = 0;
+    detail::root_motion_state<Policies> root_motion_;
+
+    /// Whether a node named `name` is `n` or below it (set_root_motion only, not per frame).
+    bool has_named_node(node_handle n, std::string_view name) const {
+        if (n == node_handle{}) return false;
+        if (std::string_view(adapter_.name(n)) == name) return true;
+        const std::size_t count = adapter_.child_count(n);
+        for (std::size_t i = 0; i < count; ++i)
+            if (has_named_node(adapter_.child(n, i), name)) return true;
+        return false;
+    }
+
+    /// Keep-in-place: after the pose of `kind` targets was written, the root's extracted
+    /// components are taken out again (docs/root_motion.md, "Keeping the root in place").
+    void keep_root_in_place(detail::target_kind kind) {
+        if (!root_motion_.enabled() || !root_motion_.settings().keep_root_in_place) return;
+        const detail::target_handle t = root_motion_.root_target(instances_, order_);
+        if (t.kind != kind) return;
+        bindings_.modify_transform(adapter_, t, [this](transform& local) {
+            detail::root_motion_policy_t<Policies>::keep_in_place(local, root_motion_.settings());
+        });
+    }
 };
 
 // The calls that do work are defined out of the class body, not inline: with the controller
@@ -8573,7 +8418,8 @@ basic_animation_controller<Adapter, Policies>::basic_animation_controller(basic_
       last_error_(std::move(other.last_error_)),
       node_status_(std::move(other.node_status_)),
       node_id_(other.node_id_),
-      checked_version_(other.checked_version_) {
+      checked_version_(other.checked_version_),
+      root_motion_(std::move(other.root_motion_)) {
     other.detach_moved_from();
 }
 
@@ -8597,6 +8443,7 @@ auto basic_animation_controller<Adapter, Policies>::operator=(basic_animation_co
     node_status_ = std::move(other.node_status_);
     node_id_ = other.node_id_;
     checked_version_ = other.checked_version_;
+    root_motion_ = std::move(other.root_motion_);
     other.detach_moved_from();
     return *this;
 }
@@ -8644,9 +8491,7 @@ status basic_animation_controller<Adapter, Policies>::update_animation(std::size
                                                  " is " + std::to_string(inst.params.instance_index) +
                                                  " and cannot change to " + std::to_string(p.instance_index)});
     if (auto s = p.validate(); !s) return fail(detail::prefixed("update_animation", s));
-    // A mask, or a layer whose mask differs, changes what the tracks weigh (docs/masks.md).
-    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode ||
-                        p.mask != inst.params.mask || (p.layer != inst.params.layer && bindings_.has_layer_masks());
+    const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
     if (p.layer != inst.params.layer) order_dirty_ = true;
     inst.params = p;
     if (rebind) inst.bound = false;
@@ -8789,9 +8634,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();
+    const bool extract_motion = root_motion_.enabled();
     for (auto& inst : instances_) {
         const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
         if (result.step.moved) collect_triggers(inst.params, result.step);
+        if (extract_motion) root_motion_.step(inst, result.step);
         inst.remove = result.remove;
     }
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
@@ -8799,6 +8646,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         return inst.remove;
     });
     if (removed > 0) order_dirty_ = true;
+    // Blended like the pose that this update applies: surviving instances, application order.
+    if (extract_motion) {
+        update_order();
+        root_motion_.blend(instances_, order_);
+    }
 
     const status applied = apply();
 
@@ -8833,6 +8685,7 @@ status basic_animation_controller<Adapter, Policies>::apply() {
     bindings_.refresh(adapter_, node_, instances_);
     update_order();  // after the callbacks, which may have changed the list
     bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
+    keep_root_in_place(detail::target_kind::node);
     forward_binding_errors();
     if constexpr (!Policies::defer_bone_evaluation) evaluate_bones();
     return {};
@@ -8843,6 +8696,7 @@ void basic_animation_controller<Adapter, Policies>::evaluate_bones() {
     if (!node_status_) return;
     update_order();
     bindings_.template apply_bones<Policies>(adapter_, instances_, order_);
+    keep_root_in_place(detail::target_kind::bone);
     // An output of the pose step (docs/scene_adapter.md, "Skinning"), for adapters that offer it.
     if constexpr (requires(typename Adapter::skeleton_handle s) { adapter_.update_skinning(s); }) {
         if (const auto s = bindings_.current_skeleton(adapter_); s != typename Adapter::skeleton_handle{})
@@ -8876,6 +8730,43 @@ auto basic_animation_controller<Adapter, Policies>::get_all_animation_parameters
     all.reserve(instances_.size());
     for (const auto& inst : instances_) all.push_back(inst.params);
     return all;
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::set_root_motion(root_motion_settings settings) {
+    if (!node_status_) return fail(detached("set_root_motion"));
+    const glm::vec3 up = settings.up;
+    const float length = std::sqrt(up.x * up.x + up.y * up.y + up.z * up.z);
+    if (!is_finite(up) || !std::isfinite(length) || !(length > 1e-6f))
+        return fail({errc::invalid_argument, "set_root_motion: the up axis (" + std::to_string(up.x) + ", " +
+                                                 std::to_string(up.y) + ", " + std::to_string(up.z) +
+                                                 ") must be finite and non-zero; root motion unchanged"});
+    const auto bits = static_cast<unsigned>(settings.mode);
+    constexpr auto known = static_cast<unsigned>(root_motion_mode::full_translation | root_motion_mode::yaw |
+                                                 root_motion_mode::full_rotation);
+    if (bits == 0 || (bits & ~known) != 0)
+        return fail({errc::invalid_argument, "set_root_motion: mode " + std::to_string(bits) +
+                                                 " extracts nothing or has unknown bits (use clear_root_motion() "
+                                                 "to turn root motion off); root motion unchanged"});
+    if (!settings.bone.empty() && !has_named_node(node_, settings.bone)) {
+        bool is_bone = false;
+        const auto skeleton = adapter_.skeleton(node_);
+        if (skeleton != typename Adapter::skeleton_handle{}) {
+            const std::size_t count = adapter_.bone_count(skeleton);
+            for (std::size_t i = 0; i < count && !is_bone; ++i) {
+                const node_handle b = adapter_.bone_node(skeleton, i);
+                is_bone = b != node_handle{} && std::string_view(adapter_.name(b)) == settings.bone;
+            }
+        }
+        if (!is_bone)
+            return fail({errc::invalid_argument, "set_root_motion: bone '" + settings.bone +
+                                                     "' is neither below the controller's node '" +
+                                                     std::string(adapter_.name(node_)) +
+                                                     "' nor a bone of its skeleton; root motion unchanged"});
+    }
+    settings.up = up / length;
+    root_motion_.set(std::move(settings));
+    return {};
 }
 
 template <class Adapter, class Policies>
@@ -8959,10 +8850,8 @@ enum class snapshot_format : std::uint8_t {
 };
 
 /// The format version written (docs/controller.md, "Versioning"). Readers also read version
-/// 1, whose text form has no end line, and version 2, which has no masks.
-inline constexpr std::uint16_t snapshot_version = 3;
-/// The first version whose records carry a bone mask (docs/masks.md, "Snapshots").
-inline constexpr std::uint16_t snapshot_mask_version = 3;
+/// 1, whose text form has no end line.
+inline constexpr std::uint16_t snapshot_version = 2;
 /// The oldest version the readers read.
 inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
@@ -8985,10 +8874,6 @@ struct snapshot_record {
     double time = 0.0;
     float time_min = 0.0f, time_max = 0.0f, speed = 1.0f, weight = 1.0f, target_weight = 1.0f,
           target_weight_delay = 0.0f, auto_fade_out_time = 0.0f;
-    // --- version 3: the instance's bone mask (docs/masks.md, "Snapshots") ------------------
-    bool has_mask = false;
-    bone_mask mask;
-    // --- end of version 3 ------------------------------------------------------------------
 };
 
 template <class Parameters>
@@ -9010,9 +8895,6 @@ snapshot_record to_record(const Parameters& p) {
     r.target_weight = p.target_weight;
     r.target_weight_delay = p.target_weight_delay;
     r.auto_fade_out_time = p.auto_fade_out_time;
-    // version 3
-    r.has_mask = static_cast<bool>(p.mask);
-    if (r.has_mask) r.mask = *p.mask;
     return r;
 }
 
@@ -9074,7 +8956,6 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
         p.target_weight = r.target_weight;
         p.target_weight_delay = r.target_weight_delay;
         p.auto_fade_out_time = r.auto_fade_out_time;
-        if (r.has_mask) p.set_mask(r.mask);  // version 3; validate() checks its weights
         if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};
         out.push_back(std::move(p));
     }
@@ -9266,8 +9147,7 @@ inline constexpr const char* text_keys[] = {"animation",
                                             "weight",
                                             "target_weight",
                                             "target_weight_delay",
-                                            "auto_fade_out_time",
-                                            "mask"};  // version 3
+                                            "auto_fade_out_time"};
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -9374,47 +9254,7 @@ public:
                false;
     }
 
-    // --- version 3: the mask value, `none` or D;S"bone"=W;B"bone"=W... (docs/masks.md) ----
-    bool mask(bool& has, bone_mask& out) {
-        if (!at_end() && line_[at_] == 'n') {
-            const std::string_view w = value_word();
-            if (w != "none") return fail(column() - w.size(), errc::parse_error, "expected none or a mask"), false;
-            return has = false, true;
-        }
-        has = true;
-        float default_weight = 0.0f;
-        if (!mask_number(default_weight)) return false;
-        out = bone_mask(default_weight);
-        while (!at_end() && line_[at_] == ';') {
-            ++at_;
-            const char kind = at_end() ? '\0' : line_[at_];
-            if (kind != 'S' && kind != 'B')
-                return fail(errc::parse_error, "expected S (subtree) or B (bone) in a mask entry"), false;
-            ++at_;
-            std::string bone;
-            float weight = 0.0f;
-            if (!quoted(bone) || !expect('=') || !mask_number(weight)) return false;
-            if (kind == 'S')
-                out.set_subtree(std::move(bone), weight);
-            else
-                out.set(std::move(bone), weight);
-        }
-        return true;
-    }
-
 private:
-    /// A number of a mask: up to the next ';' or blank.
-    bool mask_number(float& out) {
-        const std::size_t from = at_;
-        while (!at_end() && line_[at_] != ' ' && line_[at_] != '\t' && line_[at_] != ';') ++at_;
-        const std::string_view w = line_.substr(from, at_ - from);
-        const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
-        if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
-            return fail(from + 1, errc::parse_error, "expected a mask weight, found '" + std::string(w) + "'"), false;
-        return true;
-    }
-    // --- end of version 3 ------------------------------------------------------------------
-
     static int hex_digit(char c) noexcept {
         if (c >= '0' && c <= '9') return c - '0';
         if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -9433,16 +9273,14 @@ private:
     status error_;
 };
 
-inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
-    // The last key, mask, exists from version 3 on.
-    const std::size_t key_count = version >= snapshot_mask_version ? text_key_count : text_key_count - 1;
+inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
     bool seen[text_key_count] = {};
     while (in.ok() && !in.at_end()) {
         const std::size_t key_column = in.column();
         const std::string_view key = in.word();
         std::size_t k = 0;
-        while (k < key_count && key != text_keys[k]) ++k;
-        if (k == key_count)
+        while (k < text_key_count && key != text_keys[k]) ++k;
+        if (k == text_key_count)
             return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
@@ -9464,12 +9302,11 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uin
         case 12: good = in.number(r.weight); break;
         case 13: good = in.number(r.target_weight); break;
         case 14: good = in.number(r.target_weight_delay); break;
-        case 15: good = in.number(r.auto_fade_out_time); break;
-        default: good = in.mask(r.has_mask, r.mask); break;  // version 3
+        default: good = in.number(r.auto_fade_out_time); break;
         }
         if (!good || !in.separator()) return false;
     }
-    for (std::size_t k = 0; k < key_count; ++k)
+    for (std::size_t k = 0; k < text_key_count; ++k)
         if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
     return in.ok();
 }
@@ -9506,23 +9343,6 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
         for (float v :
              {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
             w.f32(v);
-        // --- version 3: u8 has mask; then f32 default, u32 entry count, per entry str bone,
-        // f32 weight, u8 subtree (docs/masks.md, "Snapshots") ---------------------------------
-        w.u8(r.has_mask ? 1 : 0);
-        if (r.has_mask) {
-            const auto& entries = r.mask.entries();
-            if (entries.size() > std::numeric_limits<std::uint32_t>::max())
-                return status{errc::out_of_range, "write_snapshot_binary: a mask has too many entries"};
-            w.f32(r.mask.default_weight());
-            w.u32(static_cast<std::uint32_t>(entries.size()));
-            for (const bone_mask::entry& e : entries) {
-                if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
-                    return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
-                w.str(e.bone);
-                w.f32(e.weight);
-                w.u8(e.subtree ? 1 : 0);
-            }
-        }
     }
     return w.take();
 }
@@ -9558,19 +9378,6 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("target_weight"), detail::append_number(out, r.target_weight);
         key("target_weight_delay"), detail::append_number(out, r.target_weight_delay);
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
-        // version 3: none, or the default weight then ;S"bone"=weight (subtree) / ;B"bone"=weight
-        key("mask");
-        if (!r.has_mask) {
-            out += "none";
-        } else {
-            detail::append_number(out, r.mask.default_weight());
-            for (const bone_mask::entry& e : r.mask.entries()) {
-                out += e.subtree ? ";S" : ";B";
-                detail::append_quoted(out, e.bone);
-                out.push_back('=');
-                detail::append_number(out, e.weight);
-            }
-        }
         out.push_back('\n');
     }
     out.append(snapshot_text_end).push_back('\n');
@@ -9596,7 +9403,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    // Versions 1 and 2 share the binary layout; version 3 adds the mask block to each record.
+    // Versions 1 and 2 share the binary layout.
     if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
@@ -9628,40 +9435,6 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         for (float* v : {&r.time_min, &r.time_max, &r.speed, &r.weight, &r.target_weight, &r.target_weight_delay,
                          &r.auto_fade_out_time})
             *v = in.f32("float field");
-        // --- version 3: the mask block --------------------------------------------------------
-        if (version >= snapshot_mask_version) {
-            const std::size_t mask_at = in.offset();
-            const std::uint64_t has = in.uint(1, "mask flag");
-            if (in.ok() && has > 1)
-                in.fail(mask_at, errc::invalid_argument,
-                        "instance " + std::to_string(i) + ": mask flag " + std::to_string(has) + " is not 0 or 1");
-            r.has_mask = has == 1;
-            if (in.ok() && r.has_mask) {
-                r.mask = bone_mask(in.f32("mask default weight"));
-                const std::size_t count_at = in.offset();
-                const std::uint64_t entries = in.uint(4, "mask entry count");
-                // Each entry needs at least 4 + 4 + 1 bytes.
-                if (in.ok() && entries > in.remaining() / 9)
-                    in.fail(count_at, errc::parse_error,
-                            "instance " + std::to_string(i) + ": mask entry count " + std::to_string(entries) +
-                                " exceeds what the input can hold");
-                for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
-                    std::string bone = in.str("mask bone name");
-                    const float weight = in.f32("mask weight");
-                    const std::size_t subtree_at = in.offset();
-                    const std::uint64_t subtree = in.uint(1, "mask subtree flag");
-                    if (in.ok() && subtree > 1)
-                        in.fail(subtree_at, errc::invalid_argument,
-                                "instance " + std::to_string(i) + ": mask subtree flag " + std::to_string(subtree) +
-                                    " is not 0 or 1");
-                    if (subtree == 1)
-                        r.mask.set_subtree(std::move(bone), weight);
-                    else
-                        r.mask.set(std::move(bone), weight);
-                }
-            }
-        }
-        // --- end of version 3 ---------------------------------------------------------------
         if (!in.ok()) break;
         if (auto s = detail::check_record(r); !s)
             in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
@@ -9683,7 +9456,6 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
     bool has_end_line = true;
-    std::uint64_t text_version = snapshot_version;
     // Next line without its '\n'; the last line may lack one.
     const auto next_line = [&](std::string_view& line) {
         if (at >= data.size()) return false;
@@ -9720,7 +9492,6 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
         has_end_line = version >= 2;
-        text_version = version;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
         if (!next_line(line))
@@ -9733,7 +9504,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                                                  ": the snapshot ends after " + std::to_string(i) + " of " +
                                                  std::to_string(records.size()) + " instances"};
         detail::text_line_reader in(line, line_number);
-        if (!detail::parse_text_record(in, records[i], text_version)) return in.error();
+        if (!detail::parse_text_record(in, records[i])) return in.error();
         if (auto s = detail::check_record(records[i]); !s)
             return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
                                         std::to_string(i) + ": " + s.message()};

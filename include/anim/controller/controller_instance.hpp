@@ -3,6 +3,7 @@
 // One playing instance inside a controller: its parameters plus the cached targets and key
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
+#include <anim/controller/root_motion_state.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_plan.hpp>
@@ -44,6 +45,8 @@ struct controller_instance {
     /// followed by 4 zeros (a 4-wide block may load past the last track); empty when no mask
     /// applies or every weight is 1, so an unmasked instance pays nothing (docs/masks.md).
     std::vector<float> mask_weights;
+    /// The root track and this step's motion, used only with root motion on (docs/root_motion.md).
+    root_motion_cache root_motion;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is
