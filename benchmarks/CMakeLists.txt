@@ -18,6 +18,9 @@ endforeach()
 # (ratio_report.hpp). See docs/benchmarks.md.
 add_executable(crowd_bench crowd_bench.cpp)
 target_link_libraries(crowd_bench PRIVATE anim::anim anim_warnings benchmark::benchmark Threads::Threads)
+# The cost of a sync group on the same crowd (docs/sync.md).
+add_executable(sync_bench sync_bench.cpp)
+target_link_libraries(sync_bench PRIVATE anim::anim anim_warnings benchmark::benchmark Threads::Threads)
 
 # ozz-animation, the crowd's peer, has no Debian package: build it yourself and point
 # ANIM_OZZ_ROOT at its install prefix (include/ozz, lib/libozz_animation*), see

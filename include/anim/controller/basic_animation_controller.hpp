@@ -15,6 +15,7 @@
 #include <anim/controller/instance_index_pool.hpp>
 #include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>
+#include <anim/controller/sync_groups.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/parameters_lookup.hpp>
@@ -31,6 +32,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace anim {
@@ -171,6 +173,16 @@ public:
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
     bool update_animation_weight(ref clip, float weight, float fade = 0.0f);
     bool update_animation_speed(ref clip, float speed);
+
+    // --- sync groups (docs/sync.md) ----------------------------------------------------------
+
+    /// Pins the leader of sync group `group` to the instance at list position `index`, which
+    /// must be in that group. The pin lasts while that instance stays in the group.
+    status set_sync_leader(std::string_view group, std::size_t index);
+    /// Back to the default leader (highest weight, ties to the first in application order).
+    status clear_sync_leader(std::string_view group);
+    /// List position of the instance that leads `group` now, or npos if no instance is in it.
+    std::size_t get_sync_leader(std::string_view group) const;
 
     // --- update ----------------------------------------------------------------------------
 
@@ -450,12 +462,15 @@ private:
         const auto& clip = p.animation();
         const auto triggers = clip->triggers();
         if (triggers.empty()) return;
-        detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
-                                 p.time_min(), p.time_max(), [&](const trigger_type& tr) {
-                                     const auto at = static_cast<std::size_t>(&tr - triggers.data());
-                                     pending_triggers_.push_back(
-                                         {clip, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
-                                 });
+        const auto push = [&](const trigger_type& tr) {
+            const auto at = static_cast<std::size_t>(&tr - triggers.data());
+            pending_triggers_.push_back({clip, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
+        };
+        if (step.bounces == 1 && !step.full_cycle)  // ping-pong (docs/sync.md, "Ping-pong")
+            detail::for_each_crossed_bounce(triggers, step.from, step.bounce_at, step.to, step.forward, push);
+        else
+            detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
+                                     p.time_min(), p.time_max(), push);
     }
 
     void fire(const pending_trigger& pending) {
@@ -476,6 +491,7 @@ private:
     instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
     std::vector<pending_trigger> pending_triggers_, firing_triggers_;
+    detail::sync_groups sync_;
     std::size_t forwarded_errors_ = 0;
     bool firing_ = false;
     bool in_error_callback_ = false;
@@ -517,6 +533,7 @@ basic_animation_controller<Adapter, Policies>::basic_animation_controller(basic_
       bindings_(std::move(other.bindings_)),
       pending_triggers_(std::move(other.pending_triggers_)),
       firing_triggers_(std::move(other.firing_triggers_)),
+      sync_(std::move(other.sync_)),
       forwarded_errors_(other.forwarded_errors_),
       on_trigger_(std::move(other.on_trigger_)),
       on_error_(std::move(other.on_error_)),
@@ -540,6 +557,7 @@ auto basic_animation_controller<Adapter, Policies>::operator=(basic_animation_co
     bindings_ = std::move(other.bindings_);
     pending_triggers_ = std::move(other.pending_triggers_);
     firing_triggers_ = std::move(other.firing_triggers_);
+    sync_ = std::move(other.sync_);
     forwarded_errors_ = other.forwarded_errors_;
     on_trigger_ = std::move(other.on_trigger_);
     on_error_ = std::move(other.on_error_);
@@ -597,6 +615,7 @@ status basic_animation_controller<Adapter, Policies>::update_animation(std::size
     const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
     if (p.layer != inst.params.layer) order_dirty_ = true;
     inst.params = p;
+    inst.refresh_sync_key();
     if (rebind) inst.bound = false;
     return {};
 }
@@ -721,6 +740,51 @@ bool basic_animation_controller<Adapter, Policies>::update_animation_speed(ref c
 }
 
 template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::set_sync_leader(std::string_view group, std::size_t index) {
+    if (index >= instances_.size()) return fail(detail::out_of_range("set_sync_leader", index));
+    const auto& p = instances_[index].params;
+    if (group.empty() || p.sync_group != group)
+        return fail({errc::invalid_argument, std::string("set_sync_leader: instance ")
+                                                 .append(std::to_string(index))
+                                                 .append(" is in sync group '")
+                                                 .append(p.sync_group)
+                                                 .append("', not '")
+                                                 .append(group)
+                                                 .append("'")});
+    sync_.set_pin(hash_name(group), p.animation().get(), p.instance_index);
+    return {};
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::clear_sync_leader(std::string_view group) {
+    sync_.clear_pin(hash_name(group));
+    return {};
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::get_sync_leader(std::string_view group) const {
+    // The rule of sync_groups::begin, asked outside update(): pinned, else highest weight,
+    // ties to the first in application order.
+    const name_hash key = hash_name(group);
+    std::vector<std::size_t> order(instances_.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    Policies::scheduling::order(order, [this](std::size_t i) { return instances_[i].params.layer; });
+    std::size_t best = npos;
+    float best_weight = 0.0f;
+    for (const std::size_t i : order) {
+        const auto& inst = instances_[i];
+        if (!inst.sync_member || inst.sync_key != key) continue;
+        for (const auto& pin : sync_.pins())
+            if (pin.group == key && pin.animation == inst.params.animation().get() &&
+                pin.instance_index == inst.params.instance_index)
+                return i;
+        const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+        if (best == npos || w > best_weight) best = i, best_weight = w;
+    }
+    return best;
+}
+
+template <class Adapter, class Policies>
 status basic_animation_controller<Adapter, Policies>::update(float dt) {
     if (!std::isfinite(dt) || dt < 0.0f)
         return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
@@ -737,11 +801,15 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();
+    update_order();
+    const bool synced = sync_.begin(instances_, order_);  // sync groups (docs/sync.md)
     for (auto& inst : instances_) {
-        const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
+        const auto result =
+            sync_.step(inst, [&](parameters& p) { return detail::step_instance<Policies>(p, dt, zero_weight); });
         if (result.step.moved) collect_triggers(inst.params, result.step);
         inst.remove = result.remove;
     }
+    if (synced) sync_.align(instances_);
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
         if (inst.remove) release_instance_index(inst);
         return inst.remove;

@@ -4,6 +4,7 @@
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
 #include <anim/controller/target_handle.hpp>
+#include <anim/core/hash.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
@@ -19,7 +20,14 @@ template <class Parameters>
 struct controller_instance {
     using value_type = typename Parameters::animation_type::value_type;
 
-    explicit controller_instance(Parameters p) : params(std::move(p)) {}
+    explicit controller_instance(Parameters p) : params(std::move(p)) { refresh_sync_key(); }
+
+    /// Hashes the sync group name; called wherever params are replaced, so that update()
+    /// never hashes it (docs/sync.md).
+    void refresh_sync_key() noexcept {
+        sync_member = !params.sync_group.empty();
+        sync_key = sync_member ? hash_name(params.sync_group) : 0;
+    }
 
     Parameters params;
     bool remove = false;
@@ -40,6 +48,11 @@ struct controller_instance {
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
+    /// Sync group membership (controller/sync_groups.hpp): the hash of params.sync_group and
+    /// the group's slot in the current update.
+    bool sync_member = false;
+    name_hash sync_key = 0;
+    std::uint32_t sync_slot = 0;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is

@@ -181,6 +181,7 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
             }
             const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
             old.params = std::move(p);
+            old.refresh_sync_key();
             if (rebind) old.bound = false;
             out.push_back(std::move(old));
         } else {

@@ -36,9 +36,9 @@ enum class snapshot_format : std::uint8_t {
     text,    ///< one instance per line, key=value, shortest round-trip decimal numbers
 };
 
-/// The format version written (docs/controller.md, "Versioning"). Readers also read version
-/// 1, whose text form has no end line.
-inline constexpr std::uint16_t snapshot_version = 2;
+/// The format version written (docs/controller.md, "Versioning"). Readers also read versions
+/// 1 (its text form has no end line) and 2 (without the synchronised-playback fields).
+inline constexpr std::uint16_t snapshot_version = 3;
 /// The oldest version the readers read.
 inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
@@ -61,6 +61,10 @@ struct snapshot_record {
     double time = 0.0;
     float time_min = 0.0f, time_max = 0.0f, speed = 1.0f, weight = 1.0f, target_weight = 1.0f,
           target_weight_delay = 0.0f, auto_fade_out_time = 0.0f;
+    // --- version 3: synchronised playback (docs/sync.md) -------------------------------------
+    bool ping_pong = false, ping_pong_reversed = false;
+    std::string sync_group;
+    // --- end of version 3 ----------------------------------------------------------------
 };
 
 template <class Parameters>
@@ -82,6 +86,9 @@ snapshot_record to_record(const Parameters& p) {
     r.target_weight = p.target_weight;
     r.target_weight_delay = p.target_weight_delay;
     r.auto_fade_out_time = p.auto_fade_out_time;
+    r.ping_pong = p.ping_pong;  // version 3
+    r.ping_pong_reversed = p.ping_pong_reversed;
+    r.sync_group = p.sync_group;
     return r;
 }
 
@@ -143,6 +150,9 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
         p.target_weight = r.target_weight;
         p.target_weight_delay = r.target_weight_delay;
         p.auto_fade_out_time = r.auto_fade_out_time;
+        p.ping_pong = r.ping_pong;  // version 3
+        p.ping_pong_reversed = r.ping_pong_reversed;
+        p.sync_group = r.sync_group;
         if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};
         out.push_back(std::move(p));
     }
@@ -334,7 +344,13 @@ inline constexpr const char* text_keys[] = {"animation",
                                             "weight",
                                             "target_weight",
                                             "target_weight_delay",
-                                            "auto_fade_out_time"};
+                                            "auto_fade_out_time",
+                                            // version 3 on (docs/sync.md)
+                                            "ping_pong",
+                                            "ping_pong_reversed",
+                                            "sync_group"};
+/// Keys of versions 1 and 2: the first sixteen.
+inline constexpr std::size_t text_key_count_v2 = 16;
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -460,14 +476,15 @@ private:
     status error_;
 };
 
-inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
+inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
     bool seen[text_key_count] = {};
+    const std::size_t keys = version >= 3 ? text_key_count : text_key_count_v2;
     while (in.ok() && !in.at_end()) {
         const std::size_t key_column = in.column();
         const std::string_view key = in.word();
         std::size_t k = 0;
-        while (k < text_key_count && key != text_keys[k]) ++k;
-        if (k == text_key_count)
+        while (k < keys && key != text_keys[k]) ++k;
+        if (k == keys)
             return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
@@ -489,11 +506,14 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
         case 12: good = in.number(r.weight); break;
         case 13: good = in.number(r.target_weight); break;
         case 14: good = in.number(r.target_weight_delay); break;
-        default: good = in.number(r.auto_fade_out_time); break;
+        case 15: good = in.number(r.auto_fade_out_time); break;
+        case 16: good = in.boolean(r.ping_pong); break;  // version 3
+        case 17: good = in.boolean(r.ping_pong_reversed); break;
+        default: good = in.quoted(r.sync_group); break;
         }
         if (!good || !in.separator()) return false;
     }
-    for (std::size_t k = 0; k < text_key_count; ++k)
+    for (std::size_t k = 0; k < keys; ++k)
         if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
     return in.ok();
 }
@@ -517,15 +537,18 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
     for (const Parameters& p : instances) {
         const detail::snapshot_record r = detail::to_record(p);
         if (r.animation.size() > std::numeric_limits<std::uint32_t>::max() ||
-            r.start_bone.size() > std::numeric_limits<std::uint32_t>::max())
+            r.start_bone.size() > std::numeric_limits<std::uint32_t>::max() ||
+            r.sync_group.size() > std::numeric_limits<std::uint32_t>::max())
             return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
         w.str(r.animation);
         w.u64(r.instance_index);
         w.u32(static_cast<std::uint32_t>(r.layer));
         w.u8(static_cast<std::uint8_t>((r.looped ? 1u : 0u) | (r.remove_on_completion ? 2u : 0u) |
-                                       (r.remove_on_zero_weight ? 4u : 0u)));
+                                       (r.remove_on_zero_weight ? 4u : 0u) | (r.ping_pong ? 8u : 0u) |
+                                       (r.ping_pong_reversed ? 16u : 0u)));
         w.u8(r.blend);
         w.str(r.start_bone);
+        w.str(r.sync_group);  // version 3
         w.f64(r.time);
         for (float v :
              {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
@@ -565,6 +588,9 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("target_weight"), detail::append_number(out, r.target_weight);
         key("target_weight_delay"), detail::append_number(out, r.target_weight_delay);
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
+        key("ping_pong"), out += r.ping_pong ? "true" : "false";  // version 3
+        key("ping_pong_reversed"), out += r.ping_pong_reversed ? "true" : "false";
+        key("sync_group"), detail::append_quoted(out, r.sync_group);
         out.push_back('\n');
     }
     out.append(snapshot_text_end).push_back('\n');
@@ -590,7 +616,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    // Versions 1 and 2 share the binary layout.
+    // Versions 1 and 2 share the binary layout; version 3 adds two flag bits and the sync group.
     if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
@@ -610,14 +636,18 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         r.layer = in.uint(4, "layer");
         const std::size_t flags_at = in.offset();
         const std::uint64_t flags = in.uint(1, "flags");
-        if (in.ok() && (flags & ~std::uint64_t{7}) != 0)
+        const std::uint64_t known_flags = version >= 3 ? 31u : 7u;
+        if (in.ok() && (flags & ~known_flags) != 0)
             in.fail(flags_at, errc::invalid_argument,
                     "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
         r.looped = (flags & 1u) != 0;
         r.remove_on_completion = (flags & 2u) != 0;
         r.remove_on_zero_weight = (flags & 4u) != 0;
+        r.ping_pong = (flags & 8u) != 0;
+        r.ping_pong_reversed = (flags & 16u) != 0;
         r.blend = static_cast<std::uint8_t>(in.uint(1, "blend mode"));
         r.start_bone = in.str("start bone");
+        if (version >= 3) r.sync_group = in.str("sync group");
         r.time = in.f64("time");
         for (float* v : {&r.time_min, &r.time_max, &r.speed, &r.weight, &r.target_weight, &r.target_weight_delay,
                          &r.auto_fade_out_time})
@@ -643,6 +673,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
     bool has_end_line = true;
+    std::uint64_t text_version = snapshot_version;
     // Next line without its '\n'; the last line may lack one.
     const auto next_line = [&](std::string_view& line) {
         if (at >= data.size()) return false;
@@ -679,6 +710,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
         has_end_line = version >= 2;
+        text_version = version;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
         if (!next_line(line))
@@ -691,7 +723,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                                                  ": the snapshot ends after " + std::to_string(i) + " of " +
                                                  std::to_string(records.size()) + " instances"};
         detail::text_line_reader in(line, line_number);
-        if (!detail::parse_text_record(in, records[i])) return in.error();
+        if (!detail::parse_text_record(in, records[i], text_version)) return in.error();
         if (auto s = detail::check_record(records[i]); !s)
             return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
                                         std::to_string(i) + ": " + s.message()};

@@ -46,6 +46,14 @@ public:
     float weight = 1.0f;
     float target_weight = 1.0f;
     float target_weight_delay = 0.0f;
+    // --- synchronised playback (docs/sync.md) ---------------------------------------------------
+    /// When looped, bounce at the ends instead of wrapping (docs/sync.md, "Ping-pong").
+    bool ping_pong = false;
+    /// Ping-pong direction state: true while travelling against the sign of `speed`. Flipped
+    /// by the scheduling policy at each bounce; snapshots and replication carry it.
+    bool ping_pong_reversed = false;
+    /// Name of the sync group this instance follows; empty = not synchronised (docs/sync.md).
+    std::string sync_group;
 
     // --- time, always inside [time_min, time_max] ------------------------------------------
     // Kept in double so that hours of playback in small steps advance exactly; get_time()
@@ -97,6 +105,13 @@ public:
     basic_animation_parameters& set_keep_on_zero_weight(bool value = true) noexcept {
         return remove_on_zero_weight = !value, *this;
     }
+    /// Bounce at the ends when looped (docs/sync.md, "Ping-pong"); clears the direction state.
+    basic_animation_parameters& set_ping_pong(bool value = true) noexcept {
+        ping_pong = value;
+        ping_pong_reversed = false;
+        return *this;
+    }
+    basic_animation_parameters& set_sync_group(std::string name) { return sync_group = std::move(name), *this; }
 
     /// Checks every field; the controller calls it before accepting parameters.
     status validate() const {
@@ -139,7 +154,8 @@ public:
            << " auto_fade_out_time=" << p.auto_fade_out_time << " time=" << p.time_ << " [" << p.time_min_ << ", "
            << p.time_max_ << "] speed=" << p.speed << " remove_on_zero_weight=" << p.remove_on_zero_weight
            << " weight=" << p.weight << " target_weight=" << p.target_weight
-           << " target_weight_delay=" << p.target_weight_delay << "}";
+           << " target_weight_delay=" << p.target_weight_delay << " ping_pong=" << p.ping_pong
+           << " ping_pong_reversed=" << p.ping_pong_reversed << " sync_group='" << p.sync_group << "'}";
         return os;
     }
 

@@ -19,6 +19,12 @@ struct time_step {
     bool full_cycle = false;  ///< travelled at least one whole loop
     bool completed = false;   ///< non-looped instance reached its end in this step
     float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
+    /// Ping-pong (docs/sync.md, "Ping-pong"): how many ends the step bounced off (0, 1, or 2
+    /// for two or more, which also sets full_cycle) and the end it first bounced off. With
+    /// one bounce the step travelled from -> bounce_at in `forward`'s direction, then back
+    /// to `to`; `wrapped` stays false.
+    unsigned bounces = 0;
+    float bounce_at = 0.0f;
 };
 
 struct default_scheduling {
@@ -39,6 +45,9 @@ struct default_scheduling {
         // a step that lands on max up to float rounding wraps or completes in that step.
         const bool past_max = s > 0.0 && static_cast<float>(t) >= p.time_max();
         const bool past_min = s < 0.0 && static_cast<float>(t) <= p.time_min();
+        if constexpr (requires { p.ping_pong; }) {
+            if (p.looped && p.ping_pong) return bounce(p, step, s, min, range);
+        }
         if (p.looped) {
             if (range <= 1e-6) return step;  // degenerate range: time stays
             double next = t;
@@ -72,6 +81,32 @@ struct default_scheduling {
         }
         step.to = p.get_time();
         step.moved = step.wrapped || p.get_time_precise() != now;
+        return step;
+    }
+
+    /// Ping-pong: the time moves on a sawtooth unfolded to [0, 2 range): u in [0, range] is
+    /// travelling towards max, u in [range, 2 range] back towards min. One fmod keeps any
+    /// step O(1); landing exactly on an end counts as bouncing off it (docs/sync.md).
+    template <class Params>
+    static time_step bounce(Params& p, time_step step, double s, double min, double range) {
+        if (range <= 1e-6) return step;  // degenerate range: time stays, as for looping
+        const double now = p.get_time_precise();
+        const double x = std::clamp(now - min, 0.0, range);
+        // At an end the direction is already the one away from it (an end is never a start).
+        const double u0 = std::fmod((s > 0.0) != p.ping_pong_reversed ? x : 2.0 * range - x, 2.0 * range);
+        const bool up = u0 < range;  // travelling towards max
+        const double u1 = u0 + std::abs(s);
+        const double ends = std::floor(u1 / range) - std::floor(u0 / range);  // multiples of range in (u0, u1]
+        const double u = std::fmod(u1, 2.0 * range);
+        const bool up_after = u < range;
+        step.forward = up;
+        step.bounces = ends >= 2.0 ? 2u : (ends >= 1.0 ? 1u : 0u);
+        step.bounce_at = static_cast<float>(up ? min + range : min);
+        step.full_cycle = step.bounces >= 2;
+        p.ping_pong_reversed = up_after != (s > 0.0);
+        p.set_time_precise(min + (up_after ? u : 2.0 * range - u));
+        step.to = p.get_time();
+        step.moved = step.bounces > 0 || p.get_time_precise() != now;
         return step;
     }
 

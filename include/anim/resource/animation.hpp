@@ -13,6 +13,7 @@
 #include <anim/resource/transform_plan.hpp>
 #include <anim/resource/track_name_index.hpp>
 #include <anim/resource/transform_track.hpp>
+#include <anim/resource/sync_marker.hpp>
 #include <anim/resource/trigger.hpp>
 #include <anim/resource/variant_track.hpp>
 
@@ -113,6 +114,13 @@ public:
     status add_triggers(std::vector<trigger_type> triggers);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
+    // --- sync markers (docs/sync.md, "Sync markers") ----------------------------------------
+
+    /// Adds a named marker at `time`, which must be finite and within [0, length]; the list
+    /// stays sorted by time (equal times keep the order added). Nothing changes on error.
+    status add_sync_marker(std::string_view name, float time) { return markers_.add(name_, name, time, length_); }
+    std::span<const sync_marker> sync_markers() const noexcept { return markers_.view(); }
+
     /// Checks the whole resource: every track has keys (a transform track on at least one
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const;
@@ -180,6 +188,7 @@ private:
     result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
                                                      interpolation mode);
     std::vector<trigger_type> triggers_;
+    detail::sync_marker_list markers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
 
@@ -252,7 +261,7 @@ status basic_animation<ValueTypes>::validate() const {
             return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
                                             std::to_string(triggers_[i].time) + " lies outside [0, " +
                                             std::to_string(length_) + "]"};
-    return {};
+    return markers_.check(name_, length_);
 }
 
 template <class ValueTypes>

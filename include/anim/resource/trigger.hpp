@@ -39,6 +39,20 @@ void for_each_crossed(std::span<const trigger<Payload>> triggers, float from, fl
     }
 }
 
+/// A ping-pong step that bounced once (docs/sync.md, "Ping-pong"): from -> `end` in the
+/// direction `forward`, then back from `end` to `to`. A trigger passed on both legs is
+/// reported once, on the first, so a step still reports each trigger at most once.
+template <class Payload, class F>
+void for_each_crossed_bounce(std::span<const trigger<Payload>> triggers, float from, float end, float to, bool forward,
+                             F&& f) {
+    for (const auto& tr : triggers) {
+        const float t = tr.time;
+        const bool first = forward ? (t > from && t <= end) : (t >= end && t < from);
+        const bool second = forward ? (t >= to && t < end) : (t > end && t <= to);
+        if (first || second) f(tr);
+    }
+}
+
 }  // namespace detail
 
 }  // namespace anim
