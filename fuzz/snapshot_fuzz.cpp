@@ -75,15 +75,11 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
     const auto binary = anim::write_snapshot_binary(state);
     const auto text = anim::write_snapshot_text(state);
     if (!binary || !text) violated("accepted state does not serialise");
-    if (binary_input) {
-        // A version 1 input is written back as the current version, same layout.
-        std::string expected(input);
-        if (expected.size() >= 10) {
-            expected[8] = static_cast<char>(anim::snapshot_version & 0xff);
-            expected[9] = static_cast<char>(anim::snapshot_version >> 8);
-        }
-        if (*binary != expected) violated("binary snapshot not reproduced byte for byte");
-    }
+    // Only an input of the current version is written back byte for byte: versions 1 and 2
+    // lack version 3's sync group field (docs/sync.md), so their layout differs.
+    const bool current = input.size() >= 10 && static_cast<unsigned char>(input[8]) == (anim::snapshot_version & 0xff) &&
+                         static_cast<unsigned char>(input[9]) == (anim::snapshot_version >> 8);
+    if (binary_input && current && *binary != input) violated("binary snapshot not reproduced byte for byte");
     const auto from_binary = anim::read_snapshot_binary(*binary, w);
     const auto from_text = anim::read_snapshot_text(*text, w);
     if (!from_binary) violated("re-read binary", from_binary.error().message());

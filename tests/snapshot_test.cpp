@@ -131,19 +131,20 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte")
     p.target_weight_delay = 1.0f;
     const auto saved = anim::write_snapshot_binary(std::vector<params>{p});
     REQUIRE(saved);
-    const std::string expected = std::string("ANIMSNAP", 8) + bytes({2, 0}) +
-                                 bytes({1, 0, 0, 0}) +                                    // version 2, 1 instance
+    const std::string expected = std::string("ANIMSNAP", 8) + bytes({3, 0}) +
+                                 bytes({1, 0, 0, 0}) +                                    // version 3, 1 instance
                                  bytes({4, 0, 0, 0}) + "walk" +                           // animation name
                                  bytes({2, 1, 0, 0, 0, 0, 0, 0}) +                        // instance_index 258
                                  bytes({3, 0, 0, 0}) +                                    // layer 3
                                  bytes({1 | 2 | 4}) + bytes({1}) +                        // flags, blend mode additive
                                  bytes({0, 0, 0, 0}) +                                    // start bone ""
+                                 bytes({0, 0, 0, 0}) +                                    // sync group ""
                                  bytes({0, 0, 0, 0, 0, 0, 0xE0, 0x3F}) +                  // time 0.5 (double)
                                  bytes({0, 0, 0, 0}) + bytes({0, 0, 0x80, 0x3F}) +        // time_min 0, time_max 1
                                  bytes({0, 0, 0, 0x40}) +                                 // speed 2
                                  bytes({0, 0, 0x80, 0x3E}) + bytes({0, 0, 0x80, 0x3F}) +  // weight 0.25, target 1
                                  bytes({0, 0, 0x80, 0x3F}) + bytes({0, 0, 0, 0});         // delay 1, auto fade-out 0
-    CHECK(saved->size() == 14 + 58 + 4);  // header, fixed record part, "walk"
+    CHECK(saved->size() == 14 + 62 + 4);  // header, fixed record part, "walk"
     CHECK(*saved == expected);
 }
 
@@ -156,10 +157,11 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the text layout") {
     REQUIRE(saved);
     // 0.1f prints as 0.10000000149011612 in double (the time is kept in double).
     CHECK(*saved ==
-          "anim-snapshot 2 instances=1\n"
+          "anim-snapshot 3 instances=1\n"
           "animation=\"wave \\\"big\\\"\\n\\\\\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"Spine\" "
           "looped=false remove_on_completion=true remove_on_zero_weight=true time=0.10000000149011612 time_min=0 "
-          "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0\n"
+          "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0 "
+          "ping_pong=false ping_pong_reversed=false sync_group=\"\"\n"
           "end\n");
     const auto back = anim::read_snapshot_text(*saved, lib);
     REQUIRE_MESSAGE(back, back.error().message());
@@ -184,9 +186,9 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     const auto before = controller.get_all_animation_parameters();
     params p = params(walk);
     const std::string good = *anim::write_snapshot_binary(std::vector<params>{p});
-    REQUIRE(good.size() == 76);
+    REQUIRE(good.size() == 80);
     // Offsets in `good`: header 0-13, name 14-21, instance_index 22, layer 30, flags 34,
-    // blend 35, start bone 36, time 40, time_min 48, max 52, speed 56, weight 60, ...
+    // blend 35, start bone 36, sync group 40, time 44, time_min 52, max 56, speed 60, weight 64, ...
     std::string data = good, expected;
     const auto put32 = [&](std::size_t at, std::uint32_t v) {
         for (int i = 0; i < 4; ++i) data[at + static_cast<std::size_t>(i)] = static_cast<char>(v >> (8 * i));
@@ -201,54 +203,54 @@ TEST_CASE_FIXTURE(snapshot_fixture,
             "(text)";
     }
     SUBCASE("unsupported version") {
-        data[8] = 3;
-        expected = "binary snapshot: byte 8: version 3 is not supported (this reader reads versions 1 to 2)";
+        data[8] = 4;
+        expected = "binary snapshot: byte 8: version 4 is not supported (this reader reads versions 1 to 3)";
     }
     SUBCASE("instance count larger than the data") {
         put32(10, 2);
-        expected = "binary snapshot: byte 10: instance count 2 needs at least 116 bytes, 62 left";
+        expected = "binary snapshot: byte 10: instance count 2 needs at least 116 bytes, 66 left";
     }
     SUBCASE("name length past the end") {
         put32(14, 1000);
-        expected = "binary snapshot: byte 14: truncated: animation name of 1000 bytes, 58 left";
+        expected = "binary snapshot: byte 14: truncated: animation name of 1000 bytes, 62 left";
     }
     SUBCASE("unknown animation") {
         data[19] = 'x';  // "walk" -> "wxlk"
         expected = "binary snapshot: byte 14: instance 0: unknown animation 'wxlk'";
     }
     SUBCASE("unknown flag bits") {
-        data[34] = 8 | 2 | 4;
-        expected = "binary snapshot: byte 34: instance 0: unknown flag bits 14";
+        data[34] = 32 | 2 | 4;  // bits 3 and 4 are ping-pong's (version 3)
+        expected = "binary snapshot: byte 34: instance 0: unknown flag bits 38";
     }
     SUBCASE("bad blend mode") {
         data[35] = 2;
         expected = "binary snapshot: byte 14: instance 0: blend mode 2 is not 0 (lerp) or 1 (additive)";
     }
     SUBCASE("non-finite weight") {
-        put32(60, 0x7FC00000u);
+        put32(64, 0x7FC00000u);
         expected = "binary snapshot: byte 14: instance 0: weight is not finite";
     }
     SUBCASE("time_min above time_max") {
-        put32(48, 0x3F800000u);  // time_min 1
-        put32(52, 0x3F000000u);  // time_max 0.5
+        put32(52, 0x3F800000u);  // time_min 1
+        put32(56, 0x3F000000u);  // time_max 0.5
         expected = "binary snapshot: byte 14: instance 0: time_min is greater than time_max";
     }
     SUBCASE("time outside its range") {
-        data[47] = 0x40;  // time 2.0 in [0, 1]
+        data[51] = 0x40;  // time 2.0 in [0, 1]
         expected = "binary snapshot: byte 14: instance 0: time lies outside [time_min, time_max]";
     }
     SUBCASE("negative delay") {
-        put32(68, 0xBF800000u);
+        put32(72, 0xBF800000u);
         expected = "binary snapshot: byte 14: instance 0: target_weight_delay is negative";
     }
     SUBCASE("trailing garbage") {
         data += "xy";
-        expected = "binary snapshot: byte 76: 2 bytes of trailing garbage after the last instance";
+        expected = "binary snapshot: byte 80: 2 bytes of trailing garbage after the last instance";
     }
     SUBCASE("a repeated instance") {
         put32(10, 2);
         data += good.substr(14);
-        expected = "binary snapshot: byte 76: instance 1: animation 'walk' instance_index 0 appears twice";
+        expected = "binary snapshot: byte 80: instance 1: animation 'walk' instance_index 0 appears twice";
     }
     std::string seen;
     controller.set_error_callback([&](const anim::status& e) { seen = e.message(); });
@@ -298,7 +300,7 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     }
     SUBCASE("unsupported version") {
         data = "anim-snapshot 7 instances=1\n" + line + end;
-        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads versions 1 to 2)";
+        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads versions 1 to 3)";
     }
     SUBCASE("count with garbage") {
         data = "anim-snapshot 2 instances=1x\n" + line + end;

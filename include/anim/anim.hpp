@@ -15,6 +15,7 @@
 #include <anim/resource/interpolation.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_track.hpp>
+#include <anim/resource/sync_marker.hpp>
 #include <anim/resource/trigger.hpp>
 #include <anim/resource/value_traits.hpp>
 #include <anim/resource/variant_track.hpp>
@@ -55,6 +56,7 @@
 #include <anim/controller/instance_index_pool.hpp>
 #include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>
+#include <anim/controller/sync_groups.hpp>
 #include <anim/controller/basic_animation_controller.hpp>
 #include <anim/controller/animation_controller.hpp>
 

@@ -55,7 +55,7 @@ public:
             auto& inst = instances[i];
             if (!inst.sync_member) continue;
             inst.sync_slot = slot_of(inst.sync_key);
-            group& g = groups_[inst.sync_slot];
+            group_state& g = groups_[inst.sync_slot];
             const auto& p = inst.params;
             const float w = std::clamp(p.weight, 0.0f, 1.0f);
             if (is_pinned(g.key, p.animation().get(), p.instance_index)) {
@@ -72,7 +72,7 @@ public:
             }
         }
         drop_stale_pins();
-        for (group& g : groups_) {
+        for (group_state& g : groups_) {
             const auto& lp = instances[g.leader].params;
             const double range = static_cast<double>(lp.time_max()) - static_cast<double>(lp.time_min());
             // Group cycle duration D = sum(w_i D_i) / sum(w_i); all weights 0: the leader's own.
@@ -94,7 +94,7 @@ public:
     auto step(Instance& inst, StepFn&& step_fn) {
         if (!inst.sync_member) return step_fn(inst.params);
         auto& p = inst.params;
-        const group& g = groups_[inst.sync_slot];
+        const group_state& g = groups_[inst.sync_slot];
         const float own_speed = p.speed;
         const bool own_up = own_speed > 0.0f;
         const double range = static_cast<double>(p.time_max()) - static_cast<double>(p.time_min());
@@ -122,7 +122,7 @@ public:
     }
 
 private:
-    struct group {
+    struct group_state {
         name_hash key = 0;
         std::size_t leader = npos;
         float leader_weight = 0.0f;
@@ -134,7 +134,7 @@ private:
     std::uint32_t slot_of(name_hash key) {
         for (std::size_t k = 0; k < groups_.size(); ++k)
             if (groups_[k].key == key) return static_cast<std::uint32_t>(k);
-        groups_.push_back(group{key});  // capacity reserved in begin()
+        groups_.push_back(group_state{key});  // capacity reserved in begin()
         return static_cast<std::uint32_t>(groups_.size() - 1);
     }
 
@@ -149,7 +149,7 @@ private:
     /// same identity does not inherit the pin.
     void drop_stale_pins() noexcept {
         std::erase_if(pins_, [this](const pin& p) {
-            for (const group& g : groups_)
+            for (const group_state& g : groups_)
                 if (g.key == p.group) return !g.pinned;
             return true;
         });
@@ -195,9 +195,9 @@ private:
             const auto fm = follower.animation()->sync_markers();
             if (lm.empty() || fm.empty()) return false;
             const double t = leader.get_time_precise();
-            const double lrange = static_cast<double>(leader.time_max()) - leader.time_min();
+            const double lrange = static_cast<double>(leader.time_max()) - static_cast<double>(leader.time_min());
             auto after = static_cast<std::size_t>(
-                std::upper_bound(lm.begin(), lm.end(), t, [](double x, const sync_marker& m) { return x < m.time; }) -
+                std::upper_bound(lm.begin(), lm.end(), t, [](double x, const sync_marker& m) { return x < static_cast<double>(m.time); }) -
                 lm.begin());
             std::size_t a = 0, b = 0;
             double ta = 0.0, tb = 0.0;
@@ -216,7 +216,7 @@ private:
             }
             if (tb - ta <= 0.0) return false;
             const double fraction = (t - ta) / (tb - ta);
-            const double frange = static_cast<double>(follower.time_max()) - follower.time_min();
+            const double frange = static_cast<double>(follower.time_max()) - static_cast<double>(follower.time_min());
             for (std::size_t j = 0; j < fm.size(); ++j) {
                 if (fm[j].hash != lm[a].hash) continue;
                 double fa = fm[j].time, fb = 0.0;
@@ -229,7 +229,7 @@ private:
                 }
                 if (fb - fa <= 0.0) continue;
                 double at = fa + fraction * (fb - fa);
-                if (at > follower.time_max()) at -= frange;  // wrapped past the seam
+                if (at > static_cast<double>(follower.time_max())) at -= frange;  // wrapped past the seam
                 target = at;
                 return true;
             }
@@ -237,7 +237,7 @@ private:
         }
     }
 
-    std::vector<group> groups_;  ///< rebuilt each update within reserved capacity
+    std::vector<group_state> groups_;  ///< rebuilt each update within reserved capacity
     std::vector<pin> pins_;
 };
 
