@@ -88,7 +88,10 @@ bool synced_in_step() {
 int main(int argc, char** argv) {
     if (!synced_in_step()) return 1;
     for (int count : {100, 1000}) {
-        benchmark::RegisterBenchmark("unsynced", run, false)->ArgName("chars")->Arg(count)->Unit(benchmark::kMicrosecond);
+        benchmark::RegisterBenchmark("unsynced", run, false)
+            ->ArgName("chars")
+            ->Arg(count)
+            ->Unit(benchmark::kMicrosecond);
         benchmark::RegisterBenchmark("synced", run, true)->ArgName("chars")->Arg(count)->Unit(benchmark::kMicrosecond);
     }
     return anim_bench::run_with_ratios(argc, argv, "unsynced");

@@ -77,7 +77,8 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
     if (!binary || !text) violated("accepted state does not serialise");
     // Only an input of the current version is written back byte for byte: versions 1 and 2
     // lack version 3's sync group field (docs/sync.md), so their layout differs.
-    const bool current = input.size() >= 10 && static_cast<unsigned char>(input[8]) == (anim::snapshot_version & 0xff) &&
+    const bool current = input.size() >= 10 &&
+                         static_cast<unsigned char>(input[8]) == (anim::snapshot_version & 0xff) &&
                          static_cast<unsigned char>(input[9]) == (anim::snapshot_version >> 8);
     if (binary_input && current && *binary != input) violated("binary snapshot not reproduced byte for byte");
     const auto from_binary = anim::read_snapshot_binary(*binary, w);

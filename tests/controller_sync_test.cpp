@@ -276,7 +276,7 @@ TEST_CASE_FIXTURE(sync_fixture, "ping-pong: bounces at the ends, O(1) for big st
         REQUIRE(controller.update(0.75f));  // 0.5 -> 0 (bounce) -> 0.25 going up
         CHECK(time(0) == 0.25);
         CHECK(controller.get_animation_parameters(0)->ping_pong_reversed);  // against the sign of speed
-        REQUIRE(controller.update(0.5f));  // 0.25 -> 0.75
+        REQUIRE(controller.update(0.5f));                                   // 0.25 -> 0.75
         CHECK(time(0) == 0.75);
     }
     SUBCASE("not looped: ping-pong does nothing, the instance completes") {

@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (75 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (77 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -2109,6 +2109,75 @@ private:
 
 }  // namespace anim::detail
 // ---- end anim/resource/track_name_index.hpp ----
+// ---- begin anim/resource/sync_marker.hpp ----
+// Sync markers: named points of an animation's cycle ("left foot down") by which the followers
+// of a sync group line up with their leader (docs/sync.md, "Sync markers").
+
+
+#include <algorithm>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim {
+
+struct sync_marker {
+    std::string name;
+    name_hash hash = hash_name("");  ///< of name, computed when added so that nothing hashes per frame
+    float time = 0.0f;
+};
+
+namespace detail {
+
+/// Markers kept sorted by time; at equal times in the order added.
+class sync_marker_list {
+public:
+    /// `owner` names the animation in errors; `length` is its current length.
+    status add(std::string_view owner, std::string_view name, float time, float length) {
+        const auto who = [&] {
+            return std::string("animation '").append(owner).append("': sync marker '").append(name).append("'");
+        };
+        if (name.empty())
+            return {errc::invalid_argument,
+                    std::string("animation '").append(owner).append("': a sync marker needs a name")};
+        if (!is_finite(time)) return {errc::non_finite, who().append(" has a non-finite time")};
+        if (time < 0.0f || time > length)
+            return {errc::out_of_range, who()
+                                            .append(" at time ")
+                                            .append(std::to_string(time))
+                                            .append(" lies outside [0, ")
+                                            .append(std::to_string(length))
+                                            .append("]")};
+        const auto at = std::upper_bound(markers_.begin(), markers_.end(), time,
+                                         [](float t, const sync_marker& m) { return t < m.time; });
+        markers_.insert(at, sync_marker{std::string(name), hash_name(name), time});
+        return {};
+    }
+    /// For animation::validate(): every marker still inside [0, length].
+    status check(std::string_view owner, float length) const {
+        for (const auto& m : markers_)
+            if (m.time < 0.0f || m.time > length)
+                return {errc::out_of_range, std::string("animation '")
+                                                .append(owner)
+                                                .append("': sync marker '")
+                                                .append(m.name)
+                                                .append("' at time ")
+                                                .append(std::to_string(m.time))
+                                                .append(" lies outside [0, ")
+                                                .append(std::to_string(length))
+                                                .append("]")};
+        return {};
+    }
+    std::span<const sync_marker> view() const noexcept { return markers_; }
+
+private:
+    std::vector<sync_marker> markers_;
+};
+
+}  // namespace detail
+}  // namespace anim
+// ---- end anim/resource/sync_marker.hpp ----
 // ---- begin anim/resource/trigger.hpp ----
 // Trigger points: payloads attached to times that fire when playback crosses them.
 
@@ -2146,6 +2215,20 @@ void for_each_crossed(std::span<const trigger<Payload>> triggers, float from, fl
             hit = wrapped ? (in_closed_open(t, min, from) || (t >= to && t <= max)) : in_closed_open(t, to, from);
         }
         if (hit) f(tr);
+    }
+}
+
+/// A ping-pong step that bounced once (docs/sync.md, "Ping-pong"): from -> `end` in the
+/// direction `forward`, then back from `end` to `to`. A trigger passed on both legs is
+/// reported once, on the first, so a step still reports each trigger at most once.
+template <class Payload, class F>
+void for_each_crossed_bounce(std::span<const trigger<Payload>> triggers, float from, float end, float to, bool forward,
+                             F&& f) {
+    for (const auto& tr : triggers) {
+        const float t = tr.time;
+        const bool first = forward ? (t > from && t <= end) : (t >= end && t < from);
+        const bool second = forward ? (t >= to && t < end) : (t > end && t <= to);
+        if (first || second) f(tr);
     }
 }
 
@@ -3074,6 +3157,13 @@ public:
     status add_triggers(std::vector<trigger_type> triggers);
     std::span<const trigger_type> triggers() const noexcept { return triggers_; }
 
+    // --- sync markers (docs/sync.md, "Sync markers") ----------------------------------------
+
+    /// Adds a named marker at `time`, which must be finite and within [0, length]; the list
+    /// stays sorted by time (equal times keep the order added). Nothing changes on error.
+    status add_sync_marker(std::string_view name, float time) { return markers_.add(name_, name, time, length_); }
+    std::span<const sync_marker> sync_markers() const noexcept { return markers_.view(); }
+
     /// Checks the whole resource: every track has keys (a transform track on at least one
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const;
@@ -3141,6 +3231,7 @@ private:
     result<variant_track*> add_variant_track_of_kind(std::string_view name, typename variant_track::value_kind kind,
                                                      interpolation mode);
     std::vector<trigger_type> triggers_;
+    detail::sync_marker_list markers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
 };
 
@@ -3213,7 +3304,7 @@ status basic_animation<ValueTypes>::validate() const {
             return {errc::out_of_range, "animation '" + name_ + "': trigger #" + std::to_string(i) + " at time " +
                                             std::to_string(triggers_[i].time) + " lies outside [0, " +
                                             std::to_string(length_) + "]"};
-    return {};
+    return markers_.check(name_, length_);
 }
 
 template <class ValueTypes>
@@ -3339,6 +3430,14 @@ public:
     float weight = 1.0f;
     float target_weight = 1.0f;
     float target_weight_delay = 0.0f;
+    // --- synchronised playback (docs/sync.md) ---------------------------------------------------
+    /// When looped, bounce at the ends instead of wrapping (docs/sync.md, "Ping-pong").
+    bool ping_pong = false;
+    /// Ping-pong direction state: true while travelling against the sign of `speed`. Flipped
+    /// by the scheduling policy at each bounce; snapshots and replication carry it.
+    bool ping_pong_reversed = false;
+    /// Name of the sync group this instance follows; empty = not synchronised (docs/sync.md).
+    std::string sync_group;
 
     // --- time, always inside [time_min, time_max] ------------------------------------------
     // Kept in double so that hours of playback in small steps advance exactly; get_time()
@@ -3390,6 +3489,13 @@ public:
     basic_animation_parameters& set_keep_on_zero_weight(bool value = true) noexcept {
         return remove_on_zero_weight = !value, *this;
     }
+    /// Bounce at the ends when looped (docs/sync.md, "Ping-pong"); clears the direction state.
+    basic_animation_parameters& set_ping_pong(bool value = true) noexcept {
+        ping_pong = value;
+        ping_pong_reversed = false;
+        return *this;
+    }
+    basic_animation_parameters& set_sync_group(std::string name) { return sync_group = std::move(name), *this; }
 
     /// Checks every field; the controller calls it before accepting parameters.
     status validate() const {
@@ -3432,7 +3538,8 @@ public:
            << " auto_fade_out_time=" << p.auto_fade_out_time << " time=" << p.time_ << " [" << p.time_min_ << ", "
            << p.time_max_ << "] speed=" << p.speed << " remove_on_zero_weight=" << p.remove_on_zero_weight
            << " weight=" << p.weight << " target_weight=" << p.target_weight
-           << " target_weight_delay=" << p.target_weight_delay << "}";
+           << " target_weight_delay=" << p.target_weight_delay << " ping_pong=" << p.ping_pong
+           << " ping_pong_reversed=" << p.ping_pong_reversed << " sync_group='" << p.sync_group << "'}";
         return os;
     }
 
@@ -3473,7 +3580,8 @@ bool identical(const Parameters& a, const Parameters& b) noexcept {
            std::bit_cast<std::uint64_t>(a.get_time_precise()) == std::bit_cast<std::uint64_t>(b.get_time_precise()) &&
            same(a.time_min(), b.time_min()) && same(a.time_max(), b.time_max()) && same(a.speed, b.speed) &&
            a.remove_on_zero_weight == b.remove_on_zero_weight && same(a.weight, b.weight) &&
-           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay);
+           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay) &&
+           a.ping_pong == b.ping_pong && a.ping_pong_reversed == b.ping_pong_reversed && a.sync_group == b.sync_group;
 }
 
 }  // namespace anim
@@ -3587,6 +3695,12 @@ struct time_step {
     bool full_cycle = false;  ///< travelled at least one whole loop
     bool completed = false;   ///< non-looped instance reached its end in this step
     float overtime = 0.0f;    ///< real seconds past the end (unscaled by speed)
+    /// Ping-pong (docs/sync.md, "Ping-pong"): how many ends the step bounced off (0, 1, or 2
+    /// for two or more, which also sets full_cycle) and the end it first bounced off. With
+    /// one bounce the step travelled from -> bounce_at in `forward`'s direction, then back
+    /// to `to`; `wrapped` stays false.
+    unsigned bounces = 0;
+    float bounce_at = 0.0f;
 };
 
 struct default_scheduling {
@@ -3607,6 +3721,9 @@ struct default_scheduling {
         // a step that lands on max up to float rounding wraps or completes in that step.
         const bool past_max = s > 0.0 && static_cast<float>(t) >= p.time_max();
         const bool past_min = s < 0.0 && static_cast<float>(t) <= p.time_min();
+        if constexpr (requires { p.ping_pong; }) {
+            if (p.looped && p.ping_pong) return bounce(p, step, s, min, range);
+        }
         if (p.looped) {
             if (range <= 1e-6) return step;  // degenerate range: time stays
             double next = t;
@@ -3640,6 +3757,32 @@ struct default_scheduling {
         }
         step.to = p.get_time();
         step.moved = step.wrapped || p.get_time_precise() != now;
+        return step;
+    }
+
+    /// Ping-pong: the time moves on a sawtooth unfolded to [0, 2 range): u in [0, range] is
+    /// travelling towards max, u in [range, 2 range] back towards min. One fmod keeps any
+    /// step O(1); landing exactly on an end counts as bouncing off it (docs/sync.md).
+    template <class Params>
+    static time_step bounce(Params& p, time_step step, double s, double min, double range) {
+        if (range <= 1e-6) return step;  // degenerate range: time stays, as for looping
+        const double now = p.get_time_precise();
+        const double x = std::clamp(now - min, 0.0, range);
+        // At an end the direction is already the one away from it (an end is never a start).
+        const double u0 = std::fmod((s > 0.0) != p.ping_pong_reversed ? x : 2.0 * range - x, 2.0 * range);
+        const bool up = u0 < range;  // travelling towards max
+        const double u1 = u0 + std::abs(s);
+        const double ends = std::floor(u1 / range) - std::floor(u0 / range);  // multiples of range in (u0, u1]
+        const double u = std::fmod(u1, 2.0 * range);
+        const bool up_after = u < range;
+        step.forward = up;
+        step.bounces = ends >= 2.0 ? 2u : (ends >= 1.0 ? 1u : 0u);
+        step.bounce_at = static_cast<float>(up ? min + range : min);
+        step.full_cycle = step.bounces >= 2;
+        p.ping_pong_reversed = up_after != (s > 0.0);
+        p.set_time_precise(min + (up_after ? u : 2.0 * range - u));
+        step.to = p.get_time();
+        step.moved = step.bounces > 0 || p.get_time_precise() != now;
         return step;
     }
 
@@ -5867,7 +6010,14 @@ template <class Parameters>
 struct controller_instance {
     using value_type = typename Parameters::animation_type::value_type;
 
-    explicit controller_instance(Parameters p) : params(std::move(p)) {}
+    explicit controller_instance(Parameters p) : params(std::move(p)) { refresh_sync_key(); }
+
+    /// Hashes the sync group name; called wherever params are replaced, so that update()
+    /// never hashes it (docs/sync.md).
+    void refresh_sync_key() noexcept {
+        sync_member = !params.sync_group.empty();
+        sync_key = sync_member ? hash_name(params.sync_group) : 0;
+    }
 
     Parameters params;
     bool remove = false;
@@ -5888,6 +6038,11 @@ struct controller_instance {
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
+    /// Sync group membership (controller/sync_groups.hpp): the hash of params.sync_group and
+    /// the group's slot in the current update.
+    bool sync_member = false;
+    name_hash sync_key = 0;
+    std::uint32_t sync_slot = 0;
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is
@@ -7439,6 +7594,7 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
             }
             const bool rebind = p.start_bone != old.params.start_bone || p.blend_mode != old.params.blend_mode;
             old.params = std::move(p);
+            old.refresh_sync_key();
             if (rebind) old.bound = false;
             out.push_back(std::move(old));
         } else {
@@ -7455,6 +7611,248 @@ std::vector<std::size_t> merge_replacement(std::vector<Instance>& instances, std
 
 }  // namespace anim::detail
 // ---- end anim/controller/replace_animations.hpp ----
+// ---- begin anim/controller/sync_groups.hpp ----
+// Sync groups: the instances that share a sync group name follow one leader's normalised
+// phase, or its position between sync markers, and the group plays at the weight-blended rate
+// of its members (docs/sync.md, "Rules"). The controller asks begin() once per update, steps
+// each member through step() and finally calls align(). Group names are hashed when
+// parameters enter the controller (controller_instance::refresh_sync_key), never per frame.
+
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+namespace anim::detail {
+
+class sync_groups {
+public:
+    /// A leader chosen by the user, remembered by identity (animation and instance index), so
+    /// that it survives removals before it in the list.
+    struct pin {
+        name_hash group = 0;
+        const void* animation = nullptr;
+        std::size_t instance_index = 0;
+    };
+
+    void set_pin(name_hash group, const void* animation, std::size_t instance_index) {
+        clear_pin(group);
+        pins_.push_back({group, animation, instance_index});
+    }
+    void clear_pin(name_hash group) noexcept {
+        std::erase_if(pins_, [group](const pin& p) { return p.group == group; });
+    }
+    std::span<const pin> pins() const noexcept { return pins_; }
+
+    /// Called before the instances are stepped. Finds each group's leader (the pinned one,
+    /// else the highest weight, ties to the first in application order `order`), its rate
+    /// and moves newcomers onto the leader (docs/sync.md, "Entering and leaving"). Returns
+    /// false, having done nothing else, when no instance is in a group: sync costs one test
+    /// per instance when unused.
+    template <class Instances, class Order>
+    bool begin(Instances& instances, const Order& order) {
+        bool any = false;
+        for (const auto& inst : instances) any = any || inst.sync_member;
+        if (!any) return false;
+        groups_.clear();
+        if (groups_.capacity() < instances.size()) groups_.reserve(instances.size());  // grows with the list only
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            if (!inst.sync_member) continue;
+            inst.sync_slot = slot_of(inst.sync_key);
+            group_state& g = groups_[inst.sync_slot];
+            const auto& p = inst.params;
+            const float w = std::clamp(p.weight, 0.0f, 1.0f);
+            if (is_pinned(g.key, p.animation().get(), p.instance_index)) {
+                g.leader = i;
+                g.pinned = true;
+            } else if (!g.pinned && (g.leader == npos || w > g.leader_weight)) {
+                g.leader = i;
+                g.leader_weight = w;
+            }
+            const double range = static_cast<double>(p.time_max()) - static_cast<double>(p.time_min());
+            if (p.speed != 0.0f && range > 1e-6) {
+                g.weighted_duration += static_cast<double>(w) * range / std::abs(static_cast<double>(p.speed));
+                g.weight_sum += static_cast<double>(w);
+            }
+        }
+        drop_stale_pins();
+        for (group_state& g : groups_) {
+            const auto& lp = instances[g.leader].params;
+            const double range = static_cast<double>(lp.time_max()) - static_cast<double>(lp.time_min());
+            // Group cycle duration D = sum(w_i D_i) / sum(w_i); all weights 0: the leader's own.
+            double duration = 0.0;
+            if (g.weight_sum > 0.0)
+                duration = g.weighted_duration / g.weight_sum;
+            else if (lp.speed != 0.0f && range > 1e-6)
+                duration = range / std::abs(static_cast<double>(lp.speed));
+            g.phase_rate = duration > 0.0 ? (lp.speed > 0.0f ? 1.0 : -1.0) / duration : 0.0;
+        }
+        align(instances);
+        return true;
+    }
+
+    /// Steps one instance through `step_fn(params)`; a member advances by the group's phase
+    /// rate times its own time range, so that the whole group keeps one phase (the scheduling
+    /// policy still decides wraps, bounces, completion and triggers).
+    template <class Instance, class StepFn>
+    auto step(Instance& inst, StepFn&& step_fn) {
+        if (!inst.sync_member) return step_fn(inst.params);
+        auto& p = inst.params;
+        const group_state& g = groups_[inst.sync_slot];
+        const float own_speed = p.speed;
+        const bool own_up = own_speed > 0.0f;
+        const double range = static_cast<double>(p.time_max()) - static_cast<double>(p.time_min());
+        p.speed = static_cast<float>(g.phase_rate * range);
+        // The ping-pong direction flag is relative to the sign of speed: keep the direction
+        // of travel while the sign is borrowed from the leader.
+        const bool group_up = p.speed > 0.0f;
+        if (group_up != own_up && p.speed != 0.0f) p.ping_pong_reversed = !p.ping_pong_reversed;
+        auto result = step_fn(p);
+        if (group_up != own_up && p.speed != 0.0f) p.ping_pong_reversed = !p.ping_pong_reversed;
+        p.speed = own_speed;
+        return result;
+    }
+
+    /// Puts every follower at its leader's position: between the same pair of sync markers
+    /// when both have it, else at the same normalised phase.
+    template <class Instances>
+    void align(Instances& instances) const {
+        for (std::size_t i = 0; i < instances.size(); ++i) {
+            auto& inst = instances[i];
+            if (!inst.sync_member) continue;
+            const std::size_t leader = groups_[inst.sync_slot].leader;
+            if (leader != i) follow(instances[leader].params, inst.params);
+        }
+    }
+
+private:
+    struct group_state {
+        name_hash key = 0;
+        std::size_t leader = npos;
+        float leader_weight = 0.0f;
+        bool pinned = false;
+        double weighted_duration = 0.0, weight_sum = 0.0;
+        double phase_rate = 0.0;  ///< signed phase per second
+    };
+
+    std::uint32_t slot_of(name_hash key) {
+        for (std::size_t k = 0; k < groups_.size(); ++k)
+            if (groups_[k].key == key) return static_cast<std::uint32_t>(k);
+        groups_.push_back(group_state{key});  // capacity reserved in begin()
+        return static_cast<std::uint32_t>(groups_.size() - 1);
+    }
+
+    bool is_pinned(name_hash key, const void* animation, std::size_t instance_index) const noexcept {
+        for (const pin& p : pins_)
+            if (p.group == key && p.animation == animation && p.instance_index == instance_index) return true;
+        return false;
+    }
+
+    /// A pin whose instance left the group or was removed is forgotten (docs/sync.md): the
+    /// group falls back to the highest weight, and a later instance that happens to get the
+    /// same identity does not inherit the pin.
+    void drop_stale_pins() noexcept {
+        std::erase_if(pins_, [this](const pin& p) {
+            for (const group_state& g : groups_)
+                if (g.key == p.group) return !g.pinned;
+            return true;
+        });
+    }
+
+    /// Whether the markers of a time range are read cyclically (looped, not ping-pong).
+    template <class Params>
+    static bool cyclic(const Params& p) noexcept {
+        return p.looped && !p.ping_pong;
+    }
+
+    template <class Params>
+    static void follow(const Params& leader, Params& follower) {
+        const double lmin = leader.time_min(), lrange = static_cast<double>(leader.time_max()) - lmin;
+        const double fmin = follower.time_min(), frange = static_cast<double>(follower.time_max()) - fmin;
+        if (lrange <= 1e-6) return;  // the leader has no phase
+        // A follower that does not loop stays at the end it reached, rather than following a
+        // looping leader back to the start (docs/sync.md, "Rules").
+        const bool forward = leader.speed >= 0.0f;
+        if (!follower.looped &&
+            follower.get_time_precise() == static_cast<double>(forward ? follower.time_max() : follower.time_min()))
+            return;
+        double target = 0.0;
+        if (!by_markers(leader, follower, target))
+            target = fmin + std::clamp((leader.get_time_precise() - lmin) / lrange, 0.0, 1.0) * frange;
+        follower.set_time_precise(target);
+        if (leader.ping_pong && follower.ping_pong) {
+            // Same direction of travel as the leader, relative to the follower's own speed sign.
+            const bool leader_up = (leader.speed > 0.0f) != leader.ping_pong_reversed;
+            follower.ping_pong_reversed = leader_up != (follower.speed > 0.0f);
+        }
+    }
+
+    /// The leader's position as (previous marker, fraction to the next); the follower goes to
+    /// the first of its marker pairs with the same two names at the same fraction. False when
+    /// either has no such pair (then phase is used).
+    template <class Params>
+    static bool by_markers(const Params& leader, const Params& follower, double& target) {
+        if constexpr (!requires { leader.animation()->sync_markers(); }) {
+            return false;
+        } else {
+            const auto lm = leader.animation()->sync_markers();
+            const auto fm = follower.animation()->sync_markers();
+            if (lm.empty() || fm.empty()) return false;
+            const double t = leader.get_time_precise();
+            const double lrange = static_cast<double>(leader.time_max()) - static_cast<double>(leader.time_min());
+            auto after = static_cast<std::size_t>(
+                std::upper_bound(lm.begin(), lm.end(), t,
+                                 [](double x, const sync_marker& m) { return x < static_cast<double>(m.time); }) -
+                lm.begin());
+            std::size_t a = 0, b = 0;
+            double ta = 0.0, tb = 0.0;
+            if (after == 0 || after == lm.size()) {
+                if (!cyclic(leader)) return false;  // before the first or after the last marker
+                a = lm.size() - 1;
+                b = 0;
+                ta = lm[a].time;
+                tb = static_cast<double>(lm[b].time) + lrange;
+                if (after == 0) ta -= lrange, tb -= lrange;
+            } else {
+                a = after - 1;
+                b = after;
+                ta = lm[a].time;
+                tb = lm[b].time;
+            }
+            if (tb - ta <= 0.0) return false;
+            const double fraction = (t - ta) / (tb - ta);
+            const double frange = static_cast<double>(follower.time_max()) - static_cast<double>(follower.time_min());
+            for (std::size_t j = 0; j < fm.size(); ++j) {
+                if (fm[j].hash != lm[a].hash) continue;
+                double fa = fm[j].time, fb = 0.0;
+                if (j + 1 < fm.size()) {
+                    if (fm[j + 1].hash != lm[b].hash) continue;
+                    fb = fm[j + 1].time;
+                } else {
+                    if (!cyclic(follower) || fm[0].hash != lm[b].hash) continue;
+                    fb = static_cast<double>(fm[0].time) + frange;
+                }
+                if (fb - fa <= 0.0) continue;
+                double at = fa + fraction * (fb - fa);
+                if (at > static_cast<double>(follower.time_max())) at -= frange;  // wrapped past the seam
+                target = at;
+                return true;
+            }
+            return false;
+        }
+    }
+
+    std::vector<group_state> groups_;  ///< rebuilt each update within reserved capacity
+    std::vector<pin> pins_;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/sync_groups.hpp ----
 // ---- begin anim/controller/basic_animation_controller.hpp ----
 // The animation controller: schedules, fades, layers and blends animation instances on the
 // sub-tree of one scene node (docs/controller.md, docs/controller_api.md). It is a template over a scene adapter (how to talk
@@ -7511,6 +7909,7 @@ inline status check_fade(const char* where, float fade) {
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace anim {
@@ -7651,6 +8050,16 @@ public:
     /// fade == 0 sets weight and target at once; otherwise fades to `weight` over `fade` s.
     bool update_animation_weight(ref clip, float weight, float fade = 0.0f);
     bool update_animation_speed(ref clip, float speed);
+
+    // --- sync groups (docs/sync.md) ----------------------------------------------------------
+
+    /// Pins the leader of sync group `group` to the instance at list position `index`, which
+    /// must be in that group. The pin lasts while that instance stays in the group.
+    status set_sync_leader(std::string_view group, std::size_t index);
+    /// Back to the default leader (highest weight, ties to the first in application order).
+    status clear_sync_leader(std::string_view group);
+    /// List position of the instance that leads `group` now, or npos if no instance is in it.
+    std::size_t get_sync_leader(std::string_view group) const;
 
     // --- update ----------------------------------------------------------------------------
 
@@ -7930,12 +8339,15 @@ private:
         const auto& clip = p.animation();
         const auto triggers = clip->triggers();
         if (triggers.empty()) return;
-        detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
-                                 p.time_min(), p.time_max(), [&](const trigger_type& tr) {
-                                     const auto at = static_cast<std::size_t>(&tr - triggers.data());
-                                     pending_triggers_.push_back(
-                                         {clip, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
-                                 });
+        const auto push = [&](const trigger_type& tr) {
+            const auto at = static_cast<std::size_t>(&tr - triggers.data());
+            pending_triggers_.push_back({clip, p.instance_index, tr.time, at - first_at_or_after(triggers, tr.time)});
+        };
+        if (step.bounces == 1 && !step.full_cycle)  // ping-pong (docs/sync.md, "Ping-pong")
+            detail::for_each_crossed_bounce(triggers, step.from, step.bounce_at, step.to, step.forward, push);
+        else
+            detail::for_each_crossed(triggers, step.from, step.to, step.forward, step.wrapped, step.full_cycle,
+                                     p.time_min(), p.time_max(), push);
     }
 
     void fire(const pending_trigger& pending) {
@@ -7956,6 +8368,7 @@ private:
     instance_index_pool<animation_type> instance_indices_;
     bindings_type bindings_;
     std::vector<pending_trigger> pending_triggers_, firing_triggers_;
+    detail::sync_groups sync_;
     std::size_t forwarded_errors_ = 0;
     bool firing_ = false;
     bool in_error_callback_ = false;
@@ -7997,6 +8410,7 @@ basic_animation_controller<Adapter, Policies>::basic_animation_controller(basic_
       bindings_(std::move(other.bindings_)),
       pending_triggers_(std::move(other.pending_triggers_)),
       firing_triggers_(std::move(other.firing_triggers_)),
+      sync_(std::move(other.sync_)),
       forwarded_errors_(other.forwarded_errors_),
       on_trigger_(std::move(other.on_trigger_)),
       on_error_(std::move(other.on_error_)),
@@ -8020,6 +8434,7 @@ auto basic_animation_controller<Adapter, Policies>::operator=(basic_animation_co
     bindings_ = std::move(other.bindings_);
     pending_triggers_ = std::move(other.pending_triggers_);
     firing_triggers_ = std::move(other.firing_triggers_);
+    sync_ = std::move(other.sync_);
     forwarded_errors_ = other.forwarded_errors_;
     on_trigger_ = std::move(other.on_trigger_);
     on_error_ = std::move(other.on_error_);
@@ -8077,6 +8492,7 @@ status basic_animation_controller<Adapter, Policies>::update_animation(std::size
     const bool rebind = p.start_bone != inst.params.start_bone || p.blend_mode != inst.params.blend_mode;
     if (p.layer != inst.params.layer) order_dirty_ = true;
     inst.params = p;
+    inst.refresh_sync_key();
     if (rebind) inst.bound = false;
     return {};
 }
@@ -8201,6 +8617,51 @@ bool basic_animation_controller<Adapter, Policies>::update_animation_speed(ref c
 }
 
 template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::set_sync_leader(std::string_view group, std::size_t index) {
+    if (index >= instances_.size()) return fail(detail::out_of_range("set_sync_leader", index));
+    const auto& p = instances_[index].params;
+    if (group.empty() || p.sync_group != group)
+        return fail({errc::invalid_argument, std::string("set_sync_leader: instance ")
+                                                 .append(std::to_string(index))
+                                                 .append(" is in sync group '")
+                                                 .append(p.sync_group)
+                                                 .append("', not '")
+                                                 .append(group)
+                                                 .append("'")});
+    sync_.set_pin(hash_name(group), p.animation().get(), p.instance_index);
+    return {};
+}
+
+template <class Adapter, class Policies>
+status basic_animation_controller<Adapter, Policies>::clear_sync_leader(std::string_view group) {
+    sync_.clear_pin(hash_name(group));
+    return {};
+}
+
+template <class Adapter, class Policies>
+std::size_t basic_animation_controller<Adapter, Policies>::get_sync_leader(std::string_view group) const {
+    // The rule of sync_groups::begin, asked outside update(): pinned, else highest weight,
+    // ties to the first in application order.
+    const name_hash key = hash_name(group);
+    std::vector<std::size_t> order(instances_.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    Policies::scheduling::order(order, [this](std::size_t i) { return instances_[i].params.layer; });
+    std::size_t best = npos;
+    float best_weight = 0.0f;
+    for (const std::size_t i : order) {
+        const auto& inst = instances_[i];
+        if (!inst.sync_member || inst.sync_key != key) continue;
+        for (const auto& pin : sync_.pins())
+            if (pin.group == key && pin.animation == inst.params.animation().get() &&
+                pin.instance_index == inst.params.instance_index)
+                return i;
+        const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+        if (best == npos || w > best_weight) best = i, best_weight = w;
+    }
+    return best;
+}
+
+template <class Adapter, class Policies>
 status basic_animation_controller<Adapter, Policies>::update(float dt) {
     if (!std::isfinite(dt) || dt < 0.0f)
         return fail({errc::invalid_argument, "update: dt " + std::to_string(dt) + " must be finite and >= 0"});
@@ -8217,11 +8678,15 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();
+    update_order();
+    const bool synced = sync_.begin(instances_, order_);  // sync groups (docs/sync.md)
     for (auto& inst : instances_) {
-        const auto result = detail::step_instance<Policies>(inst.params, dt, zero_weight);
+        const auto result =
+            sync_.step(inst, [&](parameters& p) { return detail::step_instance<Policies>(p, dt, zero_weight); });
         if (result.step.moved) collect_triggers(inst.params, result.step);
         inst.remove = result.remove;
     }
+    if (synced) sync_.align(instances_);
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
         if (inst.remove) release_instance_index(inst);
         return inst.remove;
@@ -8386,9 +8851,9 @@ enum class snapshot_format : std::uint8_t {
     text,    ///< one instance per line, key=value, shortest round-trip decimal numbers
 };
 
-/// The format version written (docs/controller.md, "Versioning"). Readers also read version
-/// 1, whose text form has no end line.
-inline constexpr std::uint16_t snapshot_version = 2;
+/// The format version written (docs/controller.md, "Versioning"). Readers also read versions
+/// 1 (its text form has no end line) and 2 (without the synchronised-playback fields).
+inline constexpr std::uint16_t snapshot_version = 3;
 /// The oldest version the readers read.
 inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
@@ -8411,6 +8876,10 @@ struct snapshot_record {
     double time = 0.0;
     float time_min = 0.0f, time_max = 0.0f, speed = 1.0f, weight = 1.0f, target_weight = 1.0f,
           target_weight_delay = 0.0f, auto_fade_out_time = 0.0f;
+    // --- version 3: synchronised playback (docs/sync.md) -------------------------------------
+    bool ping_pong = false, ping_pong_reversed = false;
+    std::string sync_group;
+    // --- end of version 3 ----------------------------------------------------------------
 };
 
 template <class Parameters>
@@ -8432,6 +8901,9 @@ snapshot_record to_record(const Parameters& p) {
     r.target_weight = p.target_weight;
     r.target_weight_delay = p.target_weight_delay;
     r.auto_fade_out_time = p.auto_fade_out_time;
+    r.ping_pong = p.ping_pong;  // version 3
+    r.ping_pong_reversed = p.ping_pong_reversed;
+    r.sync_group = p.sync_group;
     return r;
 }
 
@@ -8493,6 +8965,9 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
         p.target_weight = r.target_weight;
         p.target_weight_delay = r.target_weight_delay;
         p.auto_fade_out_time = r.auto_fade_out_time;
+        p.ping_pong = r.ping_pong;  // version 3
+        p.ping_pong_reversed = r.ping_pong_reversed;
+        p.sync_group = r.sync_group;
         if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};
         out.push_back(std::move(p));
     }
@@ -8669,22 +9144,14 @@ void append_number(std::string& out, Float v) {
     out.append(buffer, r.ptr);
 }
 
-inline constexpr const char* text_keys[] = {"animation",
-                                            "instance_index",
-                                            "layer",
-                                            "blend_mode",
-                                            "start_bone",
-                                            "looped",
-                                            "remove_on_completion",
-                                            "remove_on_zero_weight",
-                                            "time",
-                                            "time_min",
-                                            "time_max",
-                                            "speed",
-                                            "weight",
-                                            "target_weight",
-                                            "target_weight_delay",
-                                            "auto_fade_out_time"};
+inline constexpr const char* text_keys[] = {"animation", "instance_index", "layer", "blend_mode", "start_bone",
+                                            "looped", "remove_on_completion", "remove_on_zero_weight", "time",
+                                            "time_min", "time_max", "speed", "weight", "target_weight",
+                                            "target_weight_delay", "auto_fade_out_time",
+                                            // version 3 on (docs/sync.md)
+                                            "ping_pong", "ping_pong_reversed", "sync_group"};
+/// Keys of versions 1 and 2: the first sixteen.
+inline constexpr std::size_t text_key_count_v2 = 16;
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -8810,15 +9277,15 @@ private:
     status error_;
 };
 
-inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
+inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
     bool seen[text_key_count] = {};
+    const std::size_t keys = version >= 3 ? text_key_count : text_key_count_v2;
     while (in.ok() && !in.at_end()) {
         const std::size_t key_column = in.column();
         const std::string_view key = in.word();
         std::size_t k = 0;
-        while (k < text_key_count && key != text_keys[k]) ++k;
-        if (k == text_key_count)
-            return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        while (k < keys && key != text_keys[k]) ++k;
+        if (k == keys) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
         if (!in.expect('=')) return false;
@@ -8839,11 +9306,14 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r) {
         case 12: good = in.number(r.weight); break;
         case 13: good = in.number(r.target_weight); break;
         case 14: good = in.number(r.target_weight_delay); break;
-        default: good = in.number(r.auto_fade_out_time); break;
+        case 15: good = in.number(r.auto_fade_out_time); break;
+        case 16: good = in.boolean(r.ping_pong); break;  // version 3
+        case 17: good = in.boolean(r.ping_pong_reversed); break;
+        default: good = in.quoted(r.sync_group); break;
         }
         if (!good || !in.separator()) return false;
     }
-    for (std::size_t k = 0; k < text_key_count; ++k)
+    for (std::size_t k = 0; k < keys; ++k)
         if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
     return in.ok();
 }
@@ -8867,15 +9337,18 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
     for (const Parameters& p : instances) {
         const detail::snapshot_record r = detail::to_record(p);
         if (r.animation.size() > std::numeric_limits<std::uint32_t>::max() ||
-            r.start_bone.size() > std::numeric_limits<std::uint32_t>::max())
+            r.start_bone.size() > std::numeric_limits<std::uint32_t>::max() ||
+            r.sync_group.size() > std::numeric_limits<std::uint32_t>::max())
             return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
         w.str(r.animation);
         w.u64(r.instance_index);
         w.u32(static_cast<std::uint32_t>(r.layer));
         w.u8(static_cast<std::uint8_t>((r.looped ? 1u : 0u) | (r.remove_on_completion ? 2u : 0u) |
-                                       (r.remove_on_zero_weight ? 4u : 0u)));
+                                       (r.remove_on_zero_weight ? 4u : 0u) | (r.ping_pong ? 8u : 0u) |
+                                       (r.ping_pong_reversed ? 16u : 0u)));
         w.u8(r.blend);
         w.str(r.start_bone);
+        w.str(r.sync_group);  // version 3
         w.f64(r.time);
         for (float v :
              {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
@@ -8915,6 +9388,9 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("target_weight"), detail::append_number(out, r.target_weight);
         key("target_weight_delay"), detail::append_number(out, r.target_weight_delay);
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
+        key("ping_pong"), out += r.ping_pong ? "true" : "false";  // version 3
+        key("ping_pong_reversed"), out += r.ping_pong_reversed ? "true" : "false";
+        key("sync_group"), detail::append_quoted(out, r.sync_group);
         out.push_back('\n');
     }
     out.append(snapshot_text_end).push_back('\n');
@@ -8940,7 +9416,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    // Versions 1 and 2 share the binary layout.
+    // Versions 1 and 2 share the binary layout; version 3 adds two flag bits and the sync group.
     if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
@@ -8960,14 +9436,18 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         r.layer = in.uint(4, "layer");
         const std::size_t flags_at = in.offset();
         const std::uint64_t flags = in.uint(1, "flags");
-        if (in.ok() && (flags & ~std::uint64_t{7}) != 0)
+        const std::uint64_t known_flags = version >= 3 ? 31u : 7u;
+        if (in.ok() && (flags & ~known_flags) != 0)
             in.fail(flags_at, errc::invalid_argument,
                     "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
         r.looped = (flags & 1u) != 0;
         r.remove_on_completion = (flags & 2u) != 0;
         r.remove_on_zero_weight = (flags & 4u) != 0;
+        r.ping_pong = (flags & 8u) != 0;
+        r.ping_pong_reversed = (flags & 16u) != 0;
         r.blend = static_cast<std::uint8_t>(in.uint(1, "blend mode"));
         r.start_bone = in.str("start bone");
+        if (version >= 3) r.sync_group = in.str("sync group");
         r.time = in.f64("time");
         for (float* v : {&r.time_min, &r.time_max, &r.speed, &r.weight, &r.target_weight, &r.target_weight_delay,
                          &r.auto_fade_out_time})
@@ -8993,6 +9473,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
     bool has_end_line = true;
+    std::uint64_t text_version = snapshot_version;
     // Next line without its '\n'; the last line may lack one.
     const auto next_line = [&](std::string_view& line) {
         if (at >= data.size()) return false;
@@ -9029,6 +9510,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         records.resize(static_cast<std::size_t>(count));
         lines.resize(records.size());
         has_end_line = version >= 2;
+        text_version = version;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
         if (!next_line(line))
@@ -9041,7 +9523,7 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                                                  ": the snapshot ends after " + std::to_string(i) + " of " +
                                                  std::to_string(records.size()) + " instances"};
         detail::text_line_reader in(line, line_number);
-        if (!detail::parse_text_record(in, records[i])) return in.error();
+        if (!detail::parse_text_record(in, records[i], text_version)) return in.error();
         if (auto s = detail::check_record(records[i]); !s)
             return status{s.code(), "text snapshot: line " + std::to_string(line_number) + ": instance " +
                                         std::to_string(i) + ": " + s.message()};

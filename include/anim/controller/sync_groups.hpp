@@ -197,7 +197,8 @@ private:
             const double t = leader.get_time_precise();
             const double lrange = static_cast<double>(leader.time_max()) - static_cast<double>(leader.time_min());
             auto after = static_cast<std::size_t>(
-                std::upper_bound(lm.begin(), lm.end(), t, [](double x, const sync_marker& m) { return x < static_cast<double>(m.time); }) -
+                std::upper_bound(lm.begin(), lm.end(), t,
+                                 [](double x, const sync_marker& m) { return x < static_cast<double>(m.time); }) -
                 lm.begin());
             std::size_t a = 0, b = 0;
             double ta = 0.0, tb = 0.0;

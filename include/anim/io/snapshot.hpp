@@ -329,26 +329,12 @@ void append_number(std::string& out, Float v) {
     out.append(buffer, r.ptr);
 }
 
-inline constexpr const char* text_keys[] = {"animation",
-                                            "instance_index",
-                                            "layer",
-                                            "blend_mode",
-                                            "start_bone",
-                                            "looped",
-                                            "remove_on_completion",
-                                            "remove_on_zero_weight",
-                                            "time",
-                                            "time_min",
-                                            "time_max",
-                                            "speed",
-                                            "weight",
-                                            "target_weight",
-                                            "target_weight_delay",
-                                            "auto_fade_out_time",
+inline constexpr const char* text_keys[] = {"animation", "instance_index", "layer", "blend_mode", "start_bone",
+                                            "looped", "remove_on_completion", "remove_on_zero_weight", "time",
+                                            "time_min", "time_max", "speed", "weight", "target_weight",
+                                            "target_weight_delay", "auto_fade_out_time",
                                             // version 3 on (docs/sync.md)
-                                            "ping_pong",
-                                            "ping_pong_reversed",
-                                            "sync_group"};
+                                            "ping_pong", "ping_pong_reversed", "sync_group"};
 /// Keys of versions 1 and 2: the first sixteen.
 inline constexpr std::size_t text_key_count_v2 = 16;
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
@@ -484,8 +470,7 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uin
         const std::string_view key = in.word();
         std::size_t k = 0;
         while (k < keys && key != text_keys[k]) ++k;
-        if (k == keys)
-            return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        if (k == keys) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
         if (!in.expect('=')) return false;

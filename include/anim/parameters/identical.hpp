@@ -21,8 +21,8 @@ bool identical(const Parameters& a, const Parameters& b) noexcept {
            std::bit_cast<std::uint64_t>(a.get_time_precise()) == std::bit_cast<std::uint64_t>(b.get_time_precise()) &&
            same(a.time_min(), b.time_min()) && same(a.time_max(), b.time_max()) && same(a.speed, b.speed) &&
            a.remove_on_zero_weight == b.remove_on_zero_weight && same(a.weight, b.weight) &&
-           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay) && a.ping_pong == b.ping_pong &&
-           a.ping_pong_reversed == b.ping_pong_reversed && a.sync_group == b.sync_group;
+           same(a.target_weight, b.target_weight) && same(a.target_weight_delay, b.target_weight_delay) &&
+           a.ping_pong == b.ping_pong && a.ping_pong_reversed == b.ping_pong_reversed && a.sync_group == b.sync_group;
 }
 
 }  // namespace anim

@@ -36,8 +36,12 @@ public:
                     std::string("animation '").append(owner).append("': a sync marker needs a name")};
         if (!is_finite(time)) return {errc::non_finite, who().append(" has a non-finite time")};
         if (time < 0.0f || time > length)
-            return {errc::out_of_range, who().append(" at time ").append(std::to_string(time)).append(
-                                            " lies outside [0, ").append(std::to_string(length)).append("]")};
+            return {errc::out_of_range, who()
+                                            .append(" at time ")
+                                            .append(std::to_string(time))
+                                            .append(" lies outside [0, ")
+                                            .append(std::to_string(length))
+                                            .append("]")};
         const auto at = std::upper_bound(markers_.begin(), markers_.end(), time,
                                          [](float t, const sync_marker& m) { return t < m.time; });
         markers_.insert(at, sync_marker{std::string(name), hash_name(name), time});
