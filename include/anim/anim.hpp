@@ -16,6 +16,7 @@
 #include <anim/resource/key_reduction.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_track.hpp>
+#include <anim/resource/sync_marker.hpp>
 #include <anim/resource/trigger.hpp>
 #include <anim/resource/value_traits.hpp>
 #include <anim/resource/variant_track.hpp>
@@ -59,6 +60,7 @@
 #include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>
 #include <anim/controller/root_motion_state.hpp>
+#include <anim/controller/sync_groups.hpp>
 #include <anim/controller/basic_animation_controller.hpp>
 #include <anim/controller/animation_controller.hpp>
 

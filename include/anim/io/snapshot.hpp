@@ -37,10 +37,11 @@ enum class snapshot_format : std::uint8_t {
     text,    ///< one instance per line, key=value, shortest round-trip decimal numbers
 };
 
-/// The format version written (docs/controller.md, "Versioning"). Readers also read version
-/// 1, whose text form has no end line, and version 2, which has no masks.
+/// The format version written (docs/controller.md, "Versioning"). Readers also read versions
+/// 1 (its text form has no end line) and 2 (without bone masks and synchronised playback).
 inline constexpr std::uint16_t snapshot_version = 3;
-/// The first version whose records carry a bone mask (docs/masks.md, "Snapshots").
+/// The first version whose records carry a bone mask (docs/masks.md, "Snapshots") and the
+/// synchronised-playback fields (docs/sync.md).
 inline constexpr std::uint16_t snapshot_mask_version = 3;
 /// The oldest version the readers read.
 inline constexpr std::uint16_t snapshot_oldest_version = 1;
@@ -68,6 +69,10 @@ struct snapshot_record {
     bool has_mask = false;
     bone_mask mask;
     // --- end of version 3 ------------------------------------------------------------------
+    // --- version 3: synchronised playback (docs/sync.md) -------------------------------------
+    bool ping_pong = false, ping_pong_reversed = false;
+    std::string sync_group;
+    // --- end of version 3 ----------------------------------------------------------------
 };
 
 template <class Parameters>
@@ -92,6 +97,9 @@ snapshot_record to_record(const Parameters& p) {
     // version 3
     r.has_mask = static_cast<bool>(p.mask);
     if (r.has_mask) r.mask = *p.mask;
+    r.ping_pong = p.ping_pong;  // version 3
+    r.ping_pong_reversed = p.ping_pong_reversed;
+    r.sync_group = p.sync_group;
     return r;
 }
 
@@ -154,6 +162,9 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
         p.target_weight_delay = r.target_weight_delay;
         p.auto_fade_out_time = r.auto_fade_out_time;
         if (r.has_mask) p.set_mask(r.mask);  // version 3; validate() checks its weights
+        p.ping_pong = r.ping_pong;  // version 3
+        p.ping_pong_reversed = r.ping_pong_reversed;
+        p.sync_group = r.sync_group;
         if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};
         out.push_back(std::move(p));
     }
@@ -330,23 +341,14 @@ void append_number(std::string& out, Float v) {
     out.append(buffer, r.ptr);
 }
 
-inline constexpr const char* text_keys[] = {"animation",
-                                            "instance_index",
-                                            "layer",
-                                            "blend_mode",
-                                            "start_bone",
-                                            "looped",
-                                            "remove_on_completion",
-                                            "remove_on_zero_weight",
-                                            "time",
-                                            "time_min",
-                                            "time_max",
-                                            "speed",
-                                            "weight",
-                                            "target_weight",
-                                            "target_weight_delay",
-                                            "auto_fade_out_time",
-                                            "mask"};  // version 3
+inline constexpr const char* text_keys[] = {"animation", "instance_index", "layer", "blend_mode", "start_bone",
+                                            "looped", "remove_on_completion", "remove_on_zero_weight", "time",
+                                            "time_min", "time_max", "speed", "weight", "target_weight",
+                                            "target_weight_delay", "auto_fade_out_time",
+                                            // version 3 on (docs/masks.md, docs/sync.md)
+                                            "mask", "ping_pong", "ping_pong_reversed", "sync_group"};
+/// Keys of versions 1 and 2: the first sixteen.
+inline constexpr std::size_t text_key_count_v2 = 16;
 inline constexpr std::size_t text_key_count = sizeof text_keys / sizeof text_keys[0];
 
 /// Reads one line of the text form; errors name the line and column (both from 1).
@@ -513,16 +515,14 @@ private:
 };
 
 inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
-    // The last key, mask, exists from version 3 on.
-    const std::size_t key_count = version >= snapshot_mask_version ? text_key_count : text_key_count - 1;
     bool seen[text_key_count] = {};
+    const std::size_t keys = version >= 3 ? text_key_count : text_key_count_v2;
     while (in.ok() && !in.at_end()) {
         const std::size_t key_column = in.column();
         const std::string_view key = in.word();
         std::size_t k = 0;
-        while (k < key_count && key != text_keys[k]) ++k;
-        if (k == key_count)
-            return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        while (k < keys && key != text_keys[k]) ++k;
+        if (k == keys) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
         if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
         seen[k] = true;
         if (!in.expect('=')) return false;
@@ -544,11 +544,14 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uin
         case 13: good = in.number(r.target_weight); break;
         case 14: good = in.number(r.target_weight_delay); break;
         case 15: good = in.number(r.auto_fade_out_time); break;
-        default: good = in.mask(r.has_mask, r.mask); break;  // version 3
+        case 16: good = in.mask(r.has_mask, r.mask); break;  // version 3
+        case 17: good = in.boolean(r.ping_pong); break;
+        case 18: good = in.boolean(r.ping_pong_reversed); break;
+        default: good = in.quoted(r.sync_group); break;
         }
         if (!good || !in.separator()) return false;
     }
-    for (std::size_t k = 0; k < key_count; ++k)
+    for (std::size_t k = 0; k < keys; ++k)
         if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
     return in.ok();
 }
@@ -572,15 +575,18 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
     for (const Parameters& p : instances) {
         const detail::snapshot_record r = detail::to_record(p);
         if (r.animation.size() > std::numeric_limits<std::uint32_t>::max() ||
-            r.start_bone.size() > std::numeric_limits<std::uint32_t>::max())
+            r.start_bone.size() > std::numeric_limits<std::uint32_t>::max() ||
+            r.sync_group.size() > std::numeric_limits<std::uint32_t>::max())
             return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
         w.str(r.animation);
         w.u64(r.instance_index);
         w.u32(static_cast<std::uint32_t>(r.layer));
         w.u8(static_cast<std::uint8_t>((r.looped ? 1u : 0u) | (r.remove_on_completion ? 2u : 0u) |
-                                       (r.remove_on_zero_weight ? 4u : 0u)));
+                                       (r.remove_on_zero_weight ? 4u : 0u) | (r.ping_pong ? 8u : 0u) |
+                                       (r.ping_pong_reversed ? 16u : 0u)));
         w.u8(r.blend);
         w.str(r.start_bone);
+        w.str(r.sync_group);  // version 3
         w.f64(r.time);
         for (float v :
              {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
@@ -650,6 +656,9 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
                 detail::append_number(out, e.weight);
             }
         }
+        key("ping_pong"), out += r.ping_pong ? "true" : "false";  // version 3
+        key("ping_pong_reversed"), out += r.ping_pong_reversed ? "true" : "false";
+        key("sync_group"), detail::append_quoted(out, r.sync_group);
         out.push_back('\n');
     }
     out.append(snapshot_text_end).push_back('\n');
@@ -675,7 +684,8 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     if (!in.ok()) return in.error();
     in.uint(static_cast<int>(snapshot_binary_magic.size()), "magic");
     const std::uint64_t version = in.uint(2, "version");
-    // Versions 1 and 2 share the binary layout; version 3 adds the mask block to each record.
+    // Versions 1 and 2 share the binary layout; version 3 adds two flag bits, the sync group
+    // and the mask block to each record.
     if (in.ok() && !detail::known_version(version)) in.fail(8, errc::parse_error, detail::unsupported_version(version));
     const std::uint64_t count = in.uint(4, "instance count");
     if (in.ok() && count > in.remaining() / detail::binary_record_fixed_size)
@@ -695,14 +705,18 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         r.layer = in.uint(4, "layer");
         const std::size_t flags_at = in.offset();
         const std::uint64_t flags = in.uint(1, "flags");
-        if (in.ok() && (flags & ~std::uint64_t{7}) != 0)
+        const std::uint64_t known_flags = version >= 3 ? 31u : 7u;
+        if (in.ok() && (flags & ~known_flags) != 0)
             in.fail(flags_at, errc::invalid_argument,
                     "instance " + std::to_string(i) + ": unknown flag bits " + std::to_string(flags));
         r.looped = (flags & 1u) != 0;
         r.remove_on_completion = (flags & 2u) != 0;
         r.remove_on_zero_weight = (flags & 4u) != 0;
+        r.ping_pong = (flags & 8u) != 0;
+        r.ping_pong_reversed = (flags & 16u) != 0;
         r.blend = static_cast<std::uint8_t>(in.uint(1, "blend mode"));
         r.start_bone = in.str("start bone");
+        if (version >= 3) r.sync_group = in.str("sync group");
         r.time = in.f64("time");
         for (float* v : {&r.time_min, &r.time_max, &r.speed, &r.weight, &r.target_weight, &r.target_weight_delay,
                          &r.auto_fade_out_time})
