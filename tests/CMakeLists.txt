@@ -19,7 +19,8 @@ if(ANIM_TESTS_UNITY_BUILD)
       "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order"
       "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan"
       "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf"
-      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move")
+      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move"
+      "blend_space")
   set(anim_group_number 0)
   foreach(group IN LISTS anim_test_groups)
     math(EXPR anim_group_number "${anim_group_number} + 1")
