@@ -367,7 +367,8 @@ TEST_CASE("blend spaces reject bad input with an error naming the call, and chan
           "blend_space_2d 'flat': set_samples: a 2D blend space needs at least 3 samples, it has 2");
     auto run = anim_test::constant_position("run", {6, 0, 0});
     REQUIRE(flat.set_samples({{idle, {0, 0}}, {walk, {1, 0}}, {run, {0, 1}}}));
-    CHECK(flat.start(controller, {0.0f, nan_value}).message() == "blend_space_2d 'flat': start: parameter is not finite");
+    CHECK(flat.start(controller, {0.0f, nan_value}).message() ==
+          "blend_space_2d 'flat': start: parameter is not finite");
 }
 
 TEST_CASE("blend spaces: start on a detached controller fails and adds nothing") {

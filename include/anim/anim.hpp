@@ -58,6 +58,11 @@
 #include <anim/controller/basic_animation_controller.hpp>
 #include <anim/controller/animation_controller.hpp>
 
+// Blend spaces: users of the controller's public calls (docs/blend_spaces.md).
+#include <anim/blend/blend_weights.hpp>
+#include <anim/blend/blend_space_1d.hpp>
+#include <anim/blend/blend_space_2d.hpp>
+
 #include <anim/io/snapshot.hpp>
 // The readers that need no third-party library (docs/io.md); templates, so they cost a unit
 // nothing until called (docs/benchmarks.md, "Compile time").

@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (75 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (79 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -8352,6 +8352,535 @@ ANIM_DEFAULT_INSTANTIATION class basic_animation_controller<basic_embedded_adapt
 
 }  // namespace anim
 // ---- end anim/controller/animation_controller.hpp ----
+
+// Blend spaces: users of the controller's public calls (docs/blend_spaces.md).
+// ---- begin anim/blend/blend_weights.hpp ----
+// The weight maths of blend spaces (docs/blend_spaces.md, "How the weights are computed"):
+// linear interpolation between the two neighbours on a line, gradient band interpolation on a
+// plane. Pure functions over positions, with no controller: testable alone, and usable to
+// blend anything else by weights.
+
+
+#include <glm/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <span>
+#include <string>
+
+namespace anim {
+
+/// Checks positions for blend_weights_1d: at least 2, finite, no two equal (a duplicate would
+/// leave the weight between them undefined). Any order. `who` starts the messages.
+inline status check_blend_positions_1d(std::span<const float> positions, const std::string& who) {
+    if (positions.size() < 2)
+        return {errc::invalid_argument,
+                who + ": a 1D blend space needs at least 2 samples, it has " + std::to_string(positions.size())};
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+        if (!std::isfinite(positions[i]))
+            return {errc::non_finite, who + ": the position of sample " + std::to_string(i) + " is not finite"};
+        for (std::size_t j = 0; j < i; ++j)
+            if (positions[j] == positions[i])
+                return {errc::invalid_argument, who + ": samples " + std::to_string(j) + " and " + std::to_string(i) +
+                                                    " have the same position " + std::to_string(positions[i])};
+    }
+    return {};
+}
+
+/// Weights of the samples at `positions` (checked by check_blend_positions_1d, any order) for
+/// the parameter `x`, written to `out` (one per position): `x` is clamped into
+/// [min, max]; the nearest sample at or below it gets 1 - f, the nearest above it gets f, with f
+/// the fraction of the way between them; every other sample gets 0. A NaN `x` counts as the
+/// minimum (the blend spaces reject it before calling). Allocation-free, O(n).
+inline void blend_weights_1d(std::span<const float> positions, float x, std::span<float> out) noexcept {
+    std::fill(out.begin(), out.end(), 0.0f);
+    if (positions.empty() || out.size() < positions.size()) return;
+    std::size_t lowest = 0, highest = 0;
+    for (std::size_t i = 1; i < positions.size(); ++i) {
+        if (positions[i] < positions[lowest]) lowest = i;
+        if (positions[i] > positions[highest]) highest = i;
+    }
+    if (!(x > positions[lowest])) {  // below the range, or NaN
+        out[lowest] = 1.0f;
+        return;
+    }
+    if (x >= positions[highest]) {
+        out[highest] = 1.0f;
+        return;
+    }
+    // The neighbours: the greatest position <= x and the smallest position > x (both exist now).
+    std::size_t below = lowest, above = highest;
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+        if (positions[i] <= x && positions[i] > positions[below]) below = i;
+        if (positions[i] > x && positions[i] < positions[above]) above = i;
+    }
+    const float f = (x - positions[below]) / (positions[above] - positions[below]);
+    out[below] = 1.0f - f;
+    out[above] = f;
+}
+
+/// Checks positions for gradient_band_weights: at least 3 (two samples make a line: use a 1D
+/// blend space), finite, no two equal. Points on one line are allowed: gradient bands need
+/// no triangle (docs/blend_spaces.md, "Rules").
+inline status check_blend_positions_2d(std::span<const glm::vec2> positions, const std::string& who) {
+    if (positions.size() < 3)
+        return {errc::invalid_argument,
+                who + ": a 2D blend space needs at least 3 samples, it has " + std::to_string(positions.size())};
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+        if (!std::isfinite(positions[i].x) || !std::isfinite(positions[i].y))
+            return {errc::non_finite, who + ": the position of sample " + std::to_string(i) + " is not finite"};
+        for (std::size_t j = 0; j < i; ++j)
+            if (positions[j] == positions[i])
+                return {errc::invalid_argument, who + ": samples " + std::to_string(j) + " and " + std::to_string(i) +
+                                                    " have the same position (" + std::to_string(positions[i].x) +
+                                                    ", " + std::to_string(positions[i].y) + ")"};
+    }
+    return {};
+}
+
+/// Gradient band interpolation on the plane (Cartesian form; docs/blend_spaces.md, "How the
+/// weights are computed"). For sample i and every other sample j,
+///   h_ij = 1 - dot(p - p_i, p_j - p_i) / |p_j - p_i|^2,
+/// the sample's influence is min over j of clamp(h_ij, 0, 1), and the weights are the
+/// influences divided by their sum. The sample nearest to `p` always has influence >= 1/2,
+/// so the sum is never 0. Positions checked by check_blend_positions_2d; `out` gets one weight
+/// per position. Allocation-free, O(n^2).
+inline void gradient_band_weights(std::span<const glm::vec2> positions, glm::vec2 p, std::span<float> out) noexcept {
+    std::fill(out.begin(), out.end(), 0.0f);
+    if (positions.empty() || out.size() < positions.size()) return;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return;  // the blend spaces reject it before calling
+    float sum = 0.0f;
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+        const glm::vec2 to_p = p - positions[i];
+        float influence = 1.0f;
+        for (std::size_t j = 0; j < positions.size() && influence > 0.0f; ++j) {
+            if (j == i) continue;
+            const glm::vec2 edge = positions[j] - positions[i];
+            const float h = 1.0f - (to_p.x * edge.x + to_p.y * edge.y) / (edge.x * edge.x + edge.y * edge.y);
+            influence = std::min(influence, std::clamp(h, 0.0f, 1.0f));
+        }
+        out[i] = influence;
+        sum += influence;
+    }
+    if (!(sum > 0.0f)) return;  // cannot happen for checked positions (see above)
+    for (std::size_t i = 0; i < positions.size(); ++i) out[i] /= sum;
+}
+
+/// The instance weights that make the controller's blend, which applies instances one after
+/// another (the first writer sets a value, each later one lerps toward its own by its weight;
+/// docs/controller.md, "Applying to the scene"), produce the weighted sum of `weights` (which
+/// sum to 1) given in application order: out[k] = weights[k] / (weights[0] + ... + weights[k]),
+/// 0 while that sum is 0 (docs/blend_spaces.md, "Instance weights"). The first non-zero one is 1,
+/// so the set as a whole overrides what lower layers wrote.
+inline void sequential_lerp_weights(std::span<const float> weights, std::span<float> out) noexcept {
+    float sum = 0.0f;
+    for (std::size_t k = 0; k < weights.size() && k < out.size(); ++k) {
+        sum += weights[k];
+        out[k] = sum > 0.0f ? weights[k] / sum : 0.0f;
+    }
+}
+
+}  // namespace anim
+// ---- end anim/blend/blend_weights.hpp ----
+// ---- begin anim/blend/blend_space_1d.hpp ----
+// A 1D blend space: clips placed on a line (speed, say), blended by one parameter
+// (docs/blend_spaces.md). An ordinary user of the controller's public calls: it plays one
+// instance per clip and sets their weights.
+
+// ---- begin anim/blend/detail/blended_clips.hpp ----
+// The clips of a blend space as instances of one controller, driven by weights through the
+// controller's public calls only: play_new to start, update_animation_weight each frame,
+// stop to end (docs/blend_spaces.md, "Rules"). The 1D and 2D blend spaces share it; they
+// differ only in how the weights are computed.
+
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace anim::detail {
+
+template <class Controller>
+class blended_clips {
+public:
+    using animation_ptr = typename Controller::animation_ptr;
+    using parameters = typename Controller::parameters;
+
+    /// `kind` and `name` start every message: "blend_space_1d 'locomotion': start: ...".
+    blended_clips(const char* kind, std::string name) : kind_(kind), name_(std::move(name)) {}
+
+    const std::string& name() const noexcept { return name_; }
+    bool started() const noexcept { return started_; }
+    std::size_t size() const noexcept { return clips_.size(); }
+    const animation_ptr& clip(std::size_t i) const noexcept { return clips_[i]; }
+
+    /// "<kind> '<name>': <call>", the start of every message.
+    std::string who(const char* call) const {
+        return std::string(kind_).append(" '").append(name_).append("': ").append(call);
+    }
+    /// "<kind> '<name>': <call>: <text>", built only when there is an error to report.
+    status error(errc code, const char* call, const std::string& text) const {
+        return {code, who(call).append(": ").append(text)};
+    }
+
+    /// Takes the clips; every later per-frame buffer is reserved here (docs/blend_spaces.md,
+    /// "Cost"). A null clip, or a clip given twice, is an error and changes nothing: the
+    /// blend space addresses its instances by clip (update_animation_weight), so one clip
+    /// can hold only one place.
+    status set_clips(std::span<const animation_ptr> clips, const char* call) {
+        if (started_) return error(errc::invalid_state, call, "cannot change the samples while started (stop first)");
+        for (std::size_t i = 0; i < clips.size(); ++i) {
+            if (!clips[i])
+                return error(errc::invalid_argument, call, "the clip of sample " + std::to_string(i) + " is null");
+            for (std::size_t j = 0; j < i; ++j)
+                if (clips[j] == clips[i])
+                    return error(errc::invalid_argument, call,
+                                 "samples " + std::to_string(j) + " and " + std::to_string(i) +
+                                     " play the same clip '" + clips[i]->name() +
+                                     "' (each clip can hold one place only)");
+        }
+        clips_.assign(clips.begin(), clips.end());
+        instance_indices_.assign(clips_.size(), 0);
+        delays_.assign(clips_.size(), 0.0f);
+        instance_weights_.assign(clips_.size(), 0.0f);
+        return {};
+    }
+
+    /// Adds one looped instance per clip in `layer` with play_new, fading in to `weights` (the
+    /// blend weights, summing to 1) over `fade` seconds. On failure the instances already
+    /// added are removed again.
+    status start(Controller& c, unsigned layer, float fade, std::span<const float> weights, const char* call) {
+        if (started_) return c.report(error(errc::invalid_state, call, "already started (stop first)"));
+        if (clips_.empty()) return c.report(error(errc::invalid_state, call, "has no samples (set_samples first)"));
+        if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
+        sequential_lerp_weights(weights, instance_weights_);
+        std::size_t added = 0;
+        for (; added < clips_.size(); ++added) {
+            auto p = parameters(clips_[added])
+                         .set_looped()
+                         .set_layer(layer)
+                         .set_keep_on_zero_weight()
+                         .set_weight(instance_weights_[added]);
+            join_sync_group(p);
+            const std::size_t index = c.play_new(std::move(p), fade);
+            if (index == Controller::npos) break;  // the controller reported why
+            instance_indices_[added] = c.get_animation_parameters(index).instance_index;
+        }
+        if (added < clips_.size()) {
+            const status why = c.last_error();
+            // play_new appends, so ours are the last `added` instances.
+            for (std::size_t k = 0; k < added; ++k) c.remove_animation(c.get_num_animations() - 1).ignore();
+            return c.report(error(why.code(), call, "clip '" + clips_[added]->name() + "': " + why.message()));
+        }
+        started_ = true;
+        leader_set_ = false;
+        lead_sync_group(c, weights);
+        return {};
+    }
+
+    /// Sets every instance's weight for the blend weights `weights`: at once with `fade == 0`, else over `fade` seconds; a fade
+    /// still running (the fade-in of start) keeps its end and moves to the new weight. Checks
+    /// all instances first, so an error changes nothing. Allocation-free.
+    status set_weights(Controller& c, std::span<const float> weights, float fade, const char* call) {
+        if (!started_) return c.report(error(errc::invalid_state, call, "not started (start first)"));
+        if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
+        for (std::size_t k = 0; k < clips_.size(); ++k) {
+            const std::size_t index = c.find_last_animation(clips_[k]);
+            if (index == Controller::npos)
+                return c.report(error(errc::invalid_state, call,
+                                      "clip '" + clips_[k]->name() + "' no longer plays (stopped or removed)"));
+            const auto p = c.get_animation_parameters(index);
+            if (p.instance_index != instance_indices_[k])
+                return c.report(error(errc::invalid_state, call,
+                                      "another instance of clip '" + clips_[k]->name() +
+                                          "' was added after the blend space started; the blend space drives "
+                                          "the last instance of each of its clips"));
+            delays_[k] = std::max(fade, p.target_weight_delay);
+        }
+        sequential_lerp_weights(weights, instance_weights_);
+        for (std::size_t k = 0; k < clips_.size(); ++k)
+            if (!c.update_animation_weight(clips_[k], instance_weights_[k], delays_[k]))
+                return c.last_error();  // not reached: checked above
+        lead_sync_group(c, weights);
+        return {};
+    }
+
+    /// Stops (fades out and removes) the instances that are still the blend space's own.
+    status stop(Controller& c, float fade, const char* call) {
+        if (!started_) return c.report(error(errc::invalid_state, call, "not started"));
+        if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
+        for (std::size_t k = 0; k < clips_.size(); ++k) {
+            const std::size_t index = c.find_last_animation(clips_[k]);
+            if (index != Controller::npos && c.get_animation_parameters(index).instance_index == instance_indices_[k])
+                c.stop(clips_[k], fade);
+        }
+        started_ = false;
+        return {};
+    }
+
+private:
+    status check_fade(float fade, const char* call) const {
+        if (!std::isfinite(fade)) return error(errc::non_finite, call, "fade time is not finite");
+        if (fade < 0.0f)
+            return error(errc::invalid_argument, call, "fade time " + std::to_string(fade) + " is negative");
+        return {};
+    }
+
+    // --- sync groups (docs/blend_spaces.md, "Keeping the clips in step") -------------------------
+    // The clips join one sync group named after the blend space, led by the heaviest clip.
+    // Compiled only where the parameters and the controller offer sync groups.
+    void join_sync_group(parameters& p) const {
+        if constexpr (requires { p.set_sync_group(name_); }) p.set_sync_group(name_);
+    }
+    void lead_sync_group(Controller& c, std::span<const float> weights) {
+        if constexpr (requires { c.set_sync_leader(name_, std::size_t{}); }) {
+            const auto heaviest =
+                static_cast<std::size_t>(std::max_element(weights.begin(), weights.end()) - weights.begin());
+            if (heaviest == leader_ && leader_set_) return;
+            const std::size_t index = c.find_last_animation(clips_[heaviest]);
+            if (index == Controller::npos) return;
+            (void)c.set_sync_leader(name_, index);
+            leader_ = heaviest;
+            leader_set_ = true;
+        } else {
+            (void)c;
+            (void)weights;
+        }
+    }
+    std::size_t leader_ = 0;
+    bool leader_set_ = false;
+    // --- end of sync groups ----------------------------------------------------------------------
+
+    const char* kind_;
+    std::string name_;
+    std::vector<animation_ptr> clips_;
+    std::vector<std::size_t> instance_indices_;  ///< of each clip's instance, from start
+    std::vector<float> delays_;                  ///< scratch of set_weights, reserved by set_clips
+    std::vector<float> instance_weights_;        ///< scratch of start and set_weights, likewise
+    bool started_ = false;
+};
+
+}  // namespace anim::detail
+// ---- end anim/blend/detail/blended_clips.hpp ----
+
+#include <cmath>
+#include <cstddef>
+#include <initializer_list>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace anim {
+
+template <class Controller>
+class blend_space_1d {
+public:
+    using controller_type = Controller;
+    using animation_ptr = typename Controller::animation_ptr;
+
+    /// A clip and its place on the line.
+    struct sample {
+        animation_ptr clip;
+        float position = 0.0f;
+    };
+
+    /// `name` appears in error messages and names the sync group of the clips.
+    explicit blend_space_1d(std::string name = "blend_space_1d") : clips_("blend_space_1d", std::move(name)) {}
+
+    /// Replaces the samples (any order). At least 2, each clip non-null and used once, each
+    /// position finite and different from the others; otherwise an error that changes
+    /// nothing. Not while started.
+    status set_samples(std::span<const sample> samples) {
+        std::vector<animation_ptr> clips;
+        std::vector<float> positions;
+        clips.reserve(samples.size());
+        positions.reserve(samples.size());
+        for (const auto& s : samples) {
+            clips.push_back(s.clip);
+            positions.push_back(s.position);
+        }
+        if (clips_.started())
+            return clips_.error(errc::invalid_state, "set_samples",
+                                "cannot change the samples while started (stop first)");
+        if (auto s = check_blend_positions_1d(positions, clips_.who("set_samples")); !s) return s;
+        if (auto s = clips_.set_clips(clips, "set_samples"); !s) return s;
+        positions_ = std::move(positions);
+        weights_.assign(positions_.size(), 0.0f);
+        next_.assign(positions_.size(), 0.0f);  // set_parameter's scratch: no allocation per frame
+        return {};
+    }
+    status set_samples(std::initializer_list<sample> samples) {
+        return set_samples(std::span<const sample>(samples.begin(), samples.size()));
+    }
+
+    /// Plays every clip (looped, in `layer`) weighted for `parameter`, fading in over `fade`.
+    status start(Controller& c, float parameter, unsigned layer = 0, float fade = 0.0f) {
+        if (!std::isfinite(parameter))
+            return c.report(clips_.error(errc::non_finite, "start", "parameter is not finite"));
+        if (clips_.started())
+            return c.report(clips_.error(errc::invalid_state, "start", "already started (stop first)"));
+        blend_weights_1d(positions_, parameter, scratch());
+        if (auto s = clips_.start(c, layer, fade, next_, "start"); !s) return s;
+        commit(parameter);
+        return {};
+    }
+
+    /// Each frame: the weights for `parameter` (clamped into the samples' range), at once or
+    /// over `fade` seconds. A non-finite parameter is an error and changes nothing.
+    status set_parameter(Controller& c, float parameter, float fade = 0.0f) {
+        if (!std::isfinite(parameter))
+            return c.report(clips_.error(errc::non_finite, "set_parameter", "parameter is not finite"));
+        blend_weights_1d(positions_, parameter, scratch());
+        if (auto s = clips_.set_weights(c, next_, fade, "set_parameter"); !s) return s;
+        commit(parameter);
+        return {};
+    }
+
+    /// Fades out and removes the clips' instances over `fade` seconds.
+    status stop(Controller& c, float fade = 0.0f) { return clips_.stop(c, fade, "stop"); }
+
+    const std::string& name() const noexcept { return clips_.name(); }
+    bool started() const noexcept { return clips_.started(); }
+    std::size_t size() const noexcept { return positions_.size(); }
+    const animation_ptr& clip(std::size_t i) const noexcept { return clips_.clip(i); }
+    float position(std::size_t i) const noexcept { return positions_[i]; }
+    /// The parameter of the last successful start or set_parameter.
+    float parameter() const noexcept { return parameter_; }
+    /// The weights last given to the clips, in sample order; they sum to 1.
+    std::span<const float> weights() const noexcept { return weights_; }
+
+private:
+    std::span<float> scratch() noexcept { return next_; }
+    void commit(float parameter) {
+        parameter_ = parameter;
+        weights_.swap(next_);
+    }
+
+    detail::blended_clips<Controller> clips_;
+    std::vector<float> positions_;
+    std::vector<float> weights_;
+    std::vector<float> next_;
+    float parameter_ = 0.0f;
+};
+
+}  // namespace anim
+// ---- end anim/blend/blend_space_1d.hpp ----
+// ---- begin anim/blend/blend_space_2d.hpp ----
+// A 2D blend space: clips placed on a plane (sideways and forward speed, say), blended by a
+// 2D parameter with gradient band interpolation (docs/blend_spaces.md). An ordinary user of the controller's public calls: it plays one
+// instance per clip and sets their weights.
+
+
+#include <glm/vec2.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <initializer_list>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace anim {
+
+template <class Controller>
+class blend_space_2d {
+public:
+    using controller_type = Controller;
+    using animation_ptr = typename Controller::animation_ptr;
+
+    /// A clip and its place on the plane.
+    struct sample {
+        animation_ptr clip;
+        glm::vec2 position{0.0f, 0.0f};
+    };
+
+    /// `name` appears in error messages and names the sync group of the clips.
+    explicit blend_space_2d(std::string name = "blend_space_2d") : clips_("blend_space_2d", std::move(name)) {}
+
+    /// Replaces the samples (any order). At least 3, each clip non-null and used once, each
+    /// position finite and different from the others; otherwise an error that changes
+    /// nothing. Not while started.
+    status set_samples(std::span<const sample> samples) {
+        std::vector<animation_ptr> clips;
+        std::vector<glm::vec2> positions;
+        clips.reserve(samples.size());
+        positions.reserve(samples.size());
+        for (const auto& s : samples) {
+            clips.push_back(s.clip);
+            positions.push_back(s.position);
+        }
+        if (clips_.started())
+            return clips_.error(errc::invalid_state, "set_samples",
+                                "cannot change the samples while started (stop first)");
+        if (auto s = check_blend_positions_2d(positions, clips_.who("set_samples")); !s) return s;
+        if (auto s = clips_.set_clips(clips, "set_samples"); !s) return s;
+        positions_ = std::move(positions);
+        weights_.assign(positions_.size(), 0.0f);
+        next_.assign(positions_.size(), 0.0f);  // set_parameter's scratch: no allocation per frame
+        return {};
+    }
+    status set_samples(std::initializer_list<sample> samples) {
+        return set_samples(std::span<const sample>(samples.begin(), samples.size()));
+    }
+
+    /// Plays every clip (looped, in `layer`) weighted for `parameter`, fading in over `fade`.
+    status start(Controller& c, glm::vec2 parameter, unsigned layer = 0, float fade = 0.0f) {
+        if (!finite(parameter)) return c.report(clips_.error(errc::non_finite, "start", "parameter is not finite"));
+        if (clips_.started())
+            return c.report(clips_.error(errc::invalid_state, "start", "already started (stop first)"));
+        gradient_band_weights(positions_, parameter, scratch());
+        if (auto s = clips_.start(c, layer, fade, next_, "start"); !s) return s;
+        commit(parameter);
+        return {};
+    }
+
+    /// Each frame: the weights for `parameter` (anywhere on the plane; docs/blend_spaces.md,
+    /// "Outside the samples"), at once or over `fade` seconds. A non-finite parameter is an
+    /// error and changes nothing.
+    status set_parameter(Controller& c, glm::vec2 parameter, float fade = 0.0f) {
+        if (!finite(parameter))
+            return c.report(clips_.error(errc::non_finite, "set_parameter", "parameter is not finite"));
+        gradient_band_weights(positions_, parameter, scratch());
+        if (auto s = clips_.set_weights(c, next_, fade, "set_parameter"); !s) return s;
+        commit(parameter);
+        return {};
+    }
+
+    /// Fades out and removes the clips' instances over `fade` seconds.
+    status stop(Controller& c, float fade = 0.0f) { return clips_.stop(c, fade, "stop"); }
+
+    const std::string& name() const noexcept { return clips_.name(); }
+    bool started() const noexcept { return clips_.started(); }
+    std::size_t size() const noexcept { return positions_.size(); }
+    const animation_ptr& clip(std::size_t i) const noexcept { return clips_.clip(i); }
+    glm::vec2 position(std::size_t i) const noexcept { return positions_[i]; }
+    /// The parameter of the last successful start or set_parameter.
+    glm::vec2 parameter() const noexcept { return parameter_; }
+    /// The weights last given to the clips, in sample order; they sum to 1.
+    std::span<const float> weights() const noexcept { return weights_; }
+
+private:
+    static bool finite(glm::vec2 v) noexcept { return std::isfinite(v.x) && std::isfinite(v.y); }
+    std::span<float> scratch() noexcept { return next_; }
+    void commit(glm::vec2 parameter) {
+        parameter_ = parameter;
+        weights_.swap(next_);
+    }
+
+    detail::blended_clips<Controller> clips_;
+    std::vector<glm::vec2> positions_;
+    std::vector<float> weights_;
+    std::vector<float> next_;
+    glm::vec2 parameter_{0.0f, 0.0f};
+};
+
+}  // namespace anim
+// ---- end anim/blend/blend_space_2d.hpp ----
 
 // ---- begin anim/io/snapshot.hpp ----
 // Snapshots of a controller's whole state: every instance with every parameter field, in a

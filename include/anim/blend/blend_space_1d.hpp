@@ -45,7 +45,8 @@ public:
             positions.push_back(s.position);
         }
         if (clips_.started())
-            return clips_.error(errc::invalid_state, "set_samples", "cannot change the samples while started (stop first)");
+            return clips_.error(errc::invalid_state, "set_samples",
+                                "cannot change the samples while started (stop first)");
         if (auto s = check_blend_positions_1d(positions, clips_.who("set_samples")); !s) return s;
         if (auto s = clips_.set_clips(clips, "set_samples"); !s) return s;
         positions_ = std::move(positions);
@@ -61,7 +62,8 @@ public:
     status start(Controller& c, float parameter, unsigned layer = 0, float fade = 0.0f) {
         if (!std::isfinite(parameter))
             return c.report(clips_.error(errc::non_finite, "start", "parameter is not finite"));
-        if (clips_.started()) return c.report(clips_.error(errc::invalid_state, "start", "already started (stop first)"));
+        if (clips_.started())
+            return c.report(clips_.error(errc::invalid_state, "start", "already started (stop first)"));
         blend_weights_1d(positions_, parameter, scratch());
         if (auto s = clips_.start(c, layer, fade, next_, "start"); !s) return s;
         commit(parameter);

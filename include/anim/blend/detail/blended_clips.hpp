@@ -48,12 +48,14 @@ public:
     status set_clips(std::span<const animation_ptr> clips, const char* call) {
         if (started_) return error(errc::invalid_state, call, "cannot change the samples while started (stop first)");
         for (std::size_t i = 0; i < clips.size(); ++i) {
-            if (!clips[i]) return error(errc::invalid_argument, call, "the clip of sample " + std::to_string(i) + " is null");
+            if (!clips[i])
+                return error(errc::invalid_argument, call, "the clip of sample " + std::to_string(i) + " is null");
             for (std::size_t j = 0; j < i; ++j)
                 if (clips[j] == clips[i])
                     return error(errc::invalid_argument, call,
-                                 "samples " + std::to_string(j) + " and " + std::to_string(i) + " play the same clip '" +
-                                     clips[i]->name() + "' (each clip can hold one place only)");
+                                 "samples " + std::to_string(j) + " and " + std::to_string(i) +
+                                     " play the same clip '" + clips[i]->name() +
+                                     "' (each clip can hold one place only)");
         }
         clips_.assign(clips.begin(), clips.end());
         instance_indices_.assign(clips_.size(), 0);
@@ -72,8 +74,11 @@ public:
         sequential_lerp_weights(weights, instance_weights_);
         std::size_t added = 0;
         for (; added < clips_.size(); ++added) {
-            auto p = parameters(clips_[added]).set_looped().set_layer(layer).set_keep_on_zero_weight().set_weight(
-                instance_weights_[added]);
+            auto p = parameters(clips_[added])
+                         .set_looped()
+                         .set_layer(layer)
+                         .set_keep_on_zero_weight()
+                         .set_weight(instance_weights_[added]);
             join_sync_group(p);
             const std::size_t index = c.play_new(std::move(p), fade);
             if (index == Controller::npos) break;  // the controller reported why
@@ -134,7 +139,8 @@ public:
 private:
     status check_fade(float fade, const char* call) const {
         if (!std::isfinite(fade)) return error(errc::non_finite, call, "fade time is not finite");
-        if (fade < 0.0f) return error(errc::invalid_argument, call, "fade time " + std::to_string(fade) + " is negative");
+        if (fade < 0.0f)
+            return error(errc::invalid_argument, call, "fade time " + std::to_string(fade) + " is negative");
         return {};
     }
 
