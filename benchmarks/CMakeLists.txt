@@ -16,6 +16,10 @@ endforeach()
 
 # Scenario benchmarks: their own main() prints ns per item and ratios to the in-run peer
 # (ratio_report.hpp). See docs/benchmarks.md.
+# Blend spaces against the same crowd without them (docs/benchmarks.md, "Blend spaces").
+add_executable(blend_space_bench blend_space_bench.cpp)
+target_link_libraries(blend_space_bench PRIVATE anim::anim anim_warnings benchmark::benchmark)
+
 add_executable(crowd_bench crowd_bench.cpp)
 target_link_libraries(crowd_bench PRIVATE anim::anim anim_warnings benchmark::benchmark Threads::Threads)
 

@@ -461,3 +461,16 @@ TEST_CASE("blend_space_1d through the assimp adapter: the same hand blend on an 
     CHECK(controller.binding_errors().empty());
 }
 #endif
+
+TEST_CASE("peek_animation_parameters: the parameters at an index without a copy, null out of range") {
+    anim::scene scene;
+    auto& actor = scene.root().create_child("Actor");
+    auto idle = anim_test::constant_position("idle", {0, 0, 0});
+    anim::animation_controller controller(scene, actor);
+    REQUIRE(controller.play_new(anim::animation_parameters(idle).set_weight(0.25f)) == 0);
+    const auto* p = controller.peek_animation_parameters(0);
+    REQUIRE(p != nullptr);
+    CHECK(*p == controller.get_animation_parameters(0).value());
+    CHECK(p->weight == 0.25f);
+    CHECK(controller.peek_animation_parameters(1) == nullptr);
+}

@@ -7601,6 +7601,11 @@ public:
     /// The parameters at list position `index`, or "none" (has_value() false, null
     /// animation) when out of range.
     parameters_lookup<parameters> get_animation_parameters(std::size_t index) const;
+    /// The parameters at list position `index` without a copy, or null when out of range;
+    /// valid until the instance list changes. For per-frame readers (docs/controller_api.md).
+    const parameters* peek_animation_parameters(std::size_t index) const noexcept {
+        return index < instances_.size() ? &instances_[index].params : nullptr;
+    }
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.
@@ -8594,7 +8599,7 @@ public:
             if (index == Controller::npos)
                 return c.report(error(errc::invalid_state, call,
                                       "clip '" + clips_[k]->name() + "' no longer plays (stopped or removed)"));
-            const auto p = c.get_animation_parameters(index);
+            const auto& p = read_parameters(c, index);
             if (p.instance_index != instance_indices_[k])
                 return c.report(error(errc::invalid_state, call,
                                       "another instance of clip '" + clips_[k]->name() +
@@ -8624,6 +8629,16 @@ public:
     }
 
 private:
+    /// Reads without a copy where the controller offers it (a copy costs a reference-count
+    /// round trip on the clip and a string copy per clip per frame; docs/benchmarks.md,
+    /// "Blend spaces").
+    static decltype(auto) read_parameters(const Controller& c, std::size_t index) {
+        if constexpr (requires { c.peek_animation_parameters(index); })
+            return *c.peek_animation_parameters(index);
+        else
+            return c.get_animation_parameters(index);
+    }
+
     status check_fade(float fade, const char* call) const {
         if (!std::isfinite(fade)) return error(errc::non_finite, call, "fade time is not finite");
         if (fade < 0.0f)

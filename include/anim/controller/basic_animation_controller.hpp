@@ -121,6 +121,11 @@ public:
     /// The parameters at list position `index`, or "none" (has_value() false, null
     /// animation) when out of range.
     parameters_lookup<parameters> get_animation_parameters(std::size_t index) const;
+    /// The parameters at list position `index` without a copy, or null when out of range;
+    /// valid until the instance list changes. For per-frame readers (docs/controller_api.md).
+    const parameters* peek_animation_parameters(std::size_t index) const noexcept {
+        return index < instances_.size() ? &instances_[index].params : nullptr;
+    }
 
     /// Appends an instance; the controller assigns its instance index. Returns its position,
     /// or npos if the parameters are invalid.

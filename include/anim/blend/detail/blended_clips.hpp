@@ -107,7 +107,7 @@ public:
             if (index == Controller::npos)
                 return c.report(error(errc::invalid_state, call,
                                       "clip '" + clips_[k]->name() + "' no longer plays (stopped or removed)"));
-            const auto p = c.get_animation_parameters(index);
+            const auto& p = read_parameters(c, index);
             if (p.instance_index != instance_indices_[k])
                 return c.report(error(errc::invalid_state, call,
                                       "another instance of clip '" + clips_[k]->name() +
@@ -137,6 +137,16 @@ public:
     }
 
 private:
+    /// Reads without a copy where the controller offers it (a copy costs a reference-count
+    /// round trip on the clip and a string copy per clip per frame; docs/benchmarks.md,
+    /// "Blend spaces").
+    static decltype(auto) read_parameters(const Controller& c, std::size_t index) {
+        if constexpr (requires { c.peek_animation_parameters(index); })
+            return *c.peek_animation_parameters(index);
+        else
+            return c.get_animation_parameters(index);
+    }
+
     status check_fade(float fade, const char* call) const {
         if (!std::isfinite(fade)) return error(errc::non_finite, call, "fade time is not finite");
         if (fade < 0.0f)
