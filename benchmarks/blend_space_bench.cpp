@@ -73,10 +73,9 @@ struct crowd {
             if (v == variant::plain || v == variant::by_hand) {
                 const std::array<float, clip_count> weights{0.0f, 1.0f, 0.5f, 0.0f};
                 for (std::size_t c = 0; c < clips.size(); ++c)
-                    if (controller.play_new(anim::animation_parameters(clips[c])
-                                                .set_looped()
-                                                .set_keep_on_zero_weight()
-                                                .set_weight(weights[c])) == anim::npos)
+                    if (controller.play_new(
+                            anim::animation_parameters(clips[c]).set_looped().set_keep_on_zero_weight().set_weight(
+                                weights[c])) == anim::npos)
                         std::abort();
             } else if (v != variant::set_2d) {
                 auto& s = spaces_1d.emplace_back();
