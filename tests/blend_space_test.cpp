@@ -474,3 +474,19 @@ TEST_CASE("peek_animation_parameters: the parameters at an index without a copy,
     CHECK(p->weight == 0.25f);
     CHECK(controller.peek_animation_parameters(1) == nullptr);
 }
+
+TEST_CASE("blend weights stay finite for samples near the float range's ends") {
+    // 1D at -3e38 and 3e38: the span 6e38 overflows float; in double x = 0 is halfway.
+    std::array<float, 2> w1{};
+    anim::blend_weights_1d(std::array<float, 2>{-3e38f, 3e38f}, 0.0f, w1);
+    CHECK(w1 == std::array<float, 2>{0.5f, 0.5f});
+    // 2D: a triangle (-3e38, 0), (3e38, 0), (0, 3e38); at the origin: the bottom samples'
+    // bands toward each other give 1 - (3e38 * 6e38) / 3.6e77 = 0.5, toward the top one
+    // 1 - (3e38 * 3e38) / (2 * 9e76) = 0.5; the top one toward either bottom one:
+    // 1 - (-3e38 * -3e38 ... ) -> p - p_top = (0, -3e38), edge (-+3e38, -3e38): 1 - 9e76 / 1.8e77 = 0.5.
+    // All 0.5 -> (1/3, 1/3, 1/3).
+    std::array<float, 3> w2{};
+    anim::gradient_band_weights(
+        std::array<glm::vec2, 3>{glm::vec2(-3e38f, 0), glm::vec2(3e38f, 0), glm::vec2(0, 3e38f)}, {0.0f, 0.0f}, w2);
+    for (float w : w2) CHECK(w == doctest::Approx(1.0f / 3).epsilon(1e-6));
+}

@@ -8420,9 +8420,11 @@ inline void blend_weights_1d(std::span<const float> positions, float x, std::spa
         if (positions[i] <= x && positions[i] > positions[below]) below = i;
         if (positions[i] > x && positions[i] < positions[above]) above = i;
     }
-    const float f = (x - positions[below]) / (positions[above] - positions[below]);
-    out[below] = 1.0f - f;
-    out[above] = f;
+    // In double: positions near +-3e38 would overflow the difference in float (and give NaN).
+    const double lo = static_cast<double>(positions[below]);
+    const double f = (static_cast<double>(x) - lo) / (static_cast<double>(positions[above]) - lo);
+    out[below] = static_cast<float>(1.0 - f);
+    out[above] = static_cast<float>(f);
 }
 
 /// Checks positions for gradient_band_weights: at least 3 (two samples make a line: use a 1D
@@ -8455,21 +8457,25 @@ inline void gradient_band_weights(std::span<const glm::vec2> positions, glm::vec
     std::fill(out.begin(), out.end(), 0.0f);
     if (positions.empty() || out.size() < positions.size()) return;
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return;  // the blend spaces reject it before calling
-    float sum = 0.0f;
+    // In double: differences and squares of finite floats stay finite there (no NaN from
+    // inf / inf for samples near +-3e38).
+    double sum = 0.0;
     for (std::size_t i = 0; i < positions.size(); ++i) {
-        const glm::vec2 to_p = p - positions[i];
-        float influence = 1.0f;
-        for (std::size_t j = 0; j < positions.size() && influence > 0.0f; ++j) {
+        const double xi = static_cast<double>(positions[i].x), yi = static_cast<double>(positions[i].y);
+        const double to_x = static_cast<double>(p.x) - xi, to_y = static_cast<double>(p.y) - yi;
+        double influence = 1.0;
+        for (std::size_t j = 0; j < positions.size() && influence > 0.0; ++j) {
             if (j == i) continue;
-            const glm::vec2 edge = positions[j] - positions[i];
-            const float h = 1.0f - (to_p.x * edge.x + to_p.y * edge.y) / (edge.x * edge.x + edge.y * edge.y);
-            influence = std::min(influence, std::clamp(h, 0.0f, 1.0f));
+            const double edge_x = static_cast<double>(positions[j].x) - xi;
+            const double edge_y = static_cast<double>(positions[j].y) - yi;
+            const double h = 1.0 - (to_x * edge_x + to_y * edge_y) / (edge_x * edge_x + edge_y * edge_y);
+            influence = std::min(influence, std::clamp(h, 0.0, 1.0));
         }
-        out[i] = influence;
+        out[i] = static_cast<float>(influence);
         sum += influence;
     }
-    if (!(sum > 0.0f)) return;  // cannot happen for checked positions (see above)
-    for (std::size_t i = 0; i < positions.size(); ++i) out[i] /= sum;
+    if (!(sum > 0.0)) return;  // cannot happen for checked positions (see above)
+    for (std::size_t i = 0; i < positions.size(); ++i) out[i] = static_cast<float>(static_cast<double>(out[i]) / sum);
 }
 
 /// The instance weights that make the controller's blend, which applies instances one after
@@ -8594,6 +8600,9 @@ public:
     status set_weights(Controller& c, std::span<const float> weights, float fade, const char* call) {
         if (!started_) return c.report(error(errc::invalid_state, call, "not started (start first)"));
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
+        sequential_lerp_weights(weights, instance_weights_);
+        for (float w : instance_weights_)  // the maths keeps them finite; checked so a slip cannot half-apply
+            if (!std::isfinite(w)) return c.report(error(errc::non_finite, call, "a computed weight is not finite"));
         for (std::size_t k = 0; k < clips_.size(); ++k) {
             const std::size_t index = c.find_last_animation(clips_[k]);
             if (index == Controller::npos)
@@ -8607,7 +8616,6 @@ public:
                                           "the last instance of each of its clips"));
             delays_[k] = std::max(fade, p.target_weight_delay);
         }
-        sequential_lerp_weights(weights, instance_weights_);
         for (std::size_t k = 0; k < clips_.size(); ++k)
             if (!c.update_animation_weight(clips_[k], instance_weights_[k], delays_[k]))
                 return c.last_error();  // not reached: checked above
@@ -8621,7 +8629,7 @@ public:
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
         for (std::size_t k = 0; k < clips_.size(); ++k) {
             const std::size_t index = c.find_last_animation(clips_[k]);
-            if (index != Controller::npos && c.get_animation_parameters(index).instance_index == instance_indices_[k])
+            if (index != Controller::npos && read_parameters(c, index).instance_index == instance_indices_[k])
                 c.stop(clips_[k], fade);
         }
         started_ = false;

@@ -102,6 +102,9 @@ public:
     status set_weights(Controller& c, std::span<const float> weights, float fade, const char* call) {
         if (!started_) return c.report(error(errc::invalid_state, call, "not started (start first)"));
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
+        sequential_lerp_weights(weights, instance_weights_);
+        for (float w : instance_weights_)  // the maths keeps them finite; checked so a slip cannot half-apply
+            if (!std::isfinite(w)) return c.report(error(errc::non_finite, call, "a computed weight is not finite"));
         for (std::size_t k = 0; k < clips_.size(); ++k) {
             const std::size_t index = c.find_last_animation(clips_[k]);
             if (index == Controller::npos)
@@ -115,7 +118,6 @@ public:
                                           "the last instance of each of its clips"));
             delays_[k] = std::max(fade, p.target_weight_delay);
         }
-        sequential_lerp_weights(weights, instance_weights_);
         for (std::size_t k = 0; k < clips_.size(); ++k)
             if (!c.update_animation_weight(clips_[k], instance_weights_[k], delays_[k]))
                 return c.last_error();  // not reached: checked above
@@ -129,7 +131,7 @@ public:
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
         for (std::size_t k = 0; k < clips_.size(); ++k) {
             const std::size_t index = c.find_last_animation(clips_[k]);
-            if (index != Controller::npos && c.get_animation_parameters(index).instance_index == instance_indices_[k])
+            if (index != Controller::npos && read_parameters(c, index).instance_index == instance_indices_[k])
                 c.stop(clips_[k], fade);
         }
         started_ = false;
