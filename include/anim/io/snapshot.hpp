@@ -162,7 +162,7 @@ result<std::vector<basic_animation_parameters<Animation>>> build_parameters(cons
         p.target_weight_delay = r.target_weight_delay;
         p.auto_fade_out_time = r.auto_fade_out_time;
         if (r.has_mask) p.set_mask(r.mask);  // version 3; validate() checks its weights
-        p.ping_pong = r.ping_pong;  // version 3
+        p.ping_pong = r.ping_pong;           // version 3
         p.ping_pong_reversed = r.ping_pong_reversed;
         p.sync_group = r.sync_group;
         if (auto s = p.validate(); !s) return status{s.code(), where(i) + s.message()};

@@ -69,8 +69,8 @@ inline float max_abs_component(const glm::vec3& v) noexcept {
 /// far as the straight (or slerped) line to a later key reproduces every key in between,
 /// and the half-way points between them, within `error(value, reproduced) <= 1`.
 template <class T, class Interpolate, class Error>
-std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::span<const T> values,
-                                          std::size_t max_span, Interpolate interpolate, Error error) {
+std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::span<const T> values, std::size_t max_span,
+                                          Interpolate interpolate, Error error) {
     const std::size_t n = times.size();
     std::vector<std::size_t> kept;
     if (n == 0) return kept;
@@ -181,8 +181,7 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     // can be; children come after parents, so one backward pass suffices.
     std::vector<float> reach(count, settings.joint_radius);
     for (std::size_t j = count; j-- > 0;)
-        if (parents[j] != npos)
-            reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
+        if (parents[j] != npos) reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
     // Magnification by the ancestors' scales, and animated joints along the chains.
     const auto animated = [&](std::size_t j) {
         const std::size_t t = track_of_joint[j];
