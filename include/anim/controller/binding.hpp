@@ -184,56 +184,57 @@ public:
             it->second = std::move(mask);
         } else {
             layer_masks_.emplace_back(layer, std::move(mask));
-            /// Passes the local transform of one resolved node or bone target through `f` and writes
-            /// it back: root motion's keep-in-place after the pose was written (docs/root_motion.md).
-            /// Nothing for other targets, or while the bindings are stale.
-            template <class F>
-            void modify_transform(Adapter & a, target_handle t, F && f) {
-                if (!resolver_.current(a)) return;
-                if (t.kind == target_kind::node && t.index < resolver_.nodes().size()) {
-                    const auto n = resolver_.nodes()[t.index];
-                    transform v = a.local_transform(n);
-                    f(v);
-                    a.set_local_transform(n, v);
-                } else if (t.kind == target_kind::bone && t.index < resolver_.bones().size()) {
-                    const auto s = resolver_.skeleton();
-                    const auto bone = resolver_.bones()[t.index];
-                    transform v = a.bone_pose(s, bone);
-                    f(v);
-                    a.set_bone_pose(s, bone, v);
-                }
-            }
+        }
+    }
 
-        private:
-            /// The per-track weights of the instance's and its layer's masks, resolved once here;
-            /// left empty when no mask applies or all weights are 1, so that the blend loops take
-            /// their unmasked path (docs/masks.md, "Cost").
-            template <class Instance>
-            void resolve_masks(Adapter & a, node_handle root, Instance & inst) {
-                inst.mask_weights.clear();
-                const bone_mask* own = inst.params.mask.get();
-                const bone_mask* layer = layer_mask(inst.params.layer);
-                if (!own && !layer) return;
-                const std::size_t count = inst.transform_targets.size();
-                std::vector<float> weights(count + 4, 1.0f);
-                const std::string owner = "animation '" + inst.params.animation()->name() + "'";
-                if (own)
-                    resolver_.apply_mask(a, root, *own, inst.transform_targets, std::span<float>(weights.data(), count),
-                                         owner);
-                if (layer)
-                    resolver_.apply_mask(
-                        a, root, *layer, inst.transform_targets, std::span<float>(weights.data(), count),
-                        std::string("layer ").append(std::to_string(inst.params.layer)).append(" mask"));
-                if (std::all_of(weights.begin(), weights.begin() + static_cast<std::ptrdiff_t>(count),
-                                [](float w) { return w == 1.0f; }))
-                    return;
-                std::fill(weights.begin() + static_cast<std::ptrdiff_t>(count), weights.end(), 0.0f);
-                inst.mask_weights = std::move(weights);
-            }
+    /// Passes the local transform of one resolved node or bone target through `f` and writes
+    /// it back: root motion's keep-in-place after the pose was written (docs/root_motion.md).
+    /// Nothing for other targets, or while the bindings are stale.
+    template <class F>
+    void modify_transform(Adapter& a, target_handle t, F&& f) {
+        if (!resolver_.current(a)) return;
+        if (t.kind == target_kind::node && t.index < resolver_.nodes().size()) {
+            const auto n = resolver_.nodes()[t.index];
+            transform v = a.local_transform(n);
+            f(v);
+            a.set_local_transform(n, v);
+        } else if (t.kind == target_kind::bone && t.index < resolver_.bones().size()) {
+            const auto s = resolver_.skeleton();
+            const auto bone = resolver_.bones()[t.index];
+            transform v = a.bone_pose(s, bone);
+            f(v);
+            a.set_bone_pose(s, bone, v);
+        }
+    }
 
-            target_resolver<Adapter> resolver_;
-            std::vector<std::pair<unsigned, std::shared_ptr<const bone_mask>>> layer_masks_;
-            pose_accumulator<Adapter> pose_;
-        };
+private:
+    /// The per-track weights of the instance's and its layer's masks, resolved once here;
+    /// left empty when no mask applies or all weights are 1, so that the blend loops take
+    /// their unmasked path (docs/masks.md, "Cost").
+    template <class Instance>
+    void resolve_masks(Adapter& a, node_handle root, Instance& inst) {
+        inst.mask_weights.clear();
+        const bone_mask* own = inst.params.mask.get();
+        const bone_mask* layer = layer_mask(inst.params.layer);
+        if (!own && !layer) return;
+        const std::size_t count = inst.transform_targets.size();
+        std::vector<float> weights(count + 4, 1.0f);
+        const std::string owner = "animation '" + inst.params.animation()->name() + "'";
+        if (own)
+            resolver_.apply_mask(a, root, *own, inst.transform_targets, std::span<float>(weights.data(), count), owner);
+        if (layer)
+            resolver_.apply_mask(a, root, *layer, inst.transform_targets, std::span<float>(weights.data(), count),
+                                 std::string("layer ").append(std::to_string(inst.params.layer)).append(" mask"));
+        if (std::all_of(weights.begin(), weights.begin() + static_cast<std::ptrdiff_t>(count),
+                        [](float w) { return w == 1.0f; }))
+            return;
+        std::fill(weights.begin() + static_cast<std::ptrdiff_t>(count), weights.end(), 0.0f);
+        inst.mask_weights = std::move(weights);
+    }
 
-    }  // namespace anim::detail
+    target_resolver<Adapter> resolver_;
+    std::vector<std::pair<unsigned, std::shared_ptr<const bone_mask>>> layer_masks_;
+    pose_accumulator<Adapter> pose_;
+};
+
+}  // namespace anim::detail
