@@ -108,7 +108,8 @@ int main(int argc, char** argv) {
             measured_frame_on(on);
             measured_frame_on_moving(moving);
         }
-        std::printf("character 0 travelled %.4f (x) with root motion on\n", static_cast<double>(on.character.position.x));
+        std::printf("character 0 travelled %.4f (x) with root motion on\n",
+                    static_cast<double>(on.character.position.x));
         return 0;
     }
     for (int count : {100, 1000})

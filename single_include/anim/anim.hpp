@@ -6021,6 +6021,15 @@ struct root_motion_cache {
     root_motion_delta delta;
     bool translates = false;  ///< the delta's translation takes part in blending
     bool rotates = false;     ///< the delta's rotation takes part in blending
+    /// The extracted sample at the end of the last step, which is where the next one starts
+    /// unless the time, the track, the length or the loop flag changed in between: one sample
+    /// per step instead of two, with a hint that makes forward playback O(1).
+    transform_hint hint;
+    bool has_sample = false;
+    bool sampled_looped = false;
+    float sampled_at = 0.0f, sampled_length = 0.0f;
+    std::uint64_t sampled_revision = 0;
+    root_motion_delta sampled;
 };
 
 /// Counts wraps for scheduling policies that only say whether a step wrapped.
@@ -6079,6 +6088,7 @@ public:
         if (c.generation == generation_ && c.track_count == tracks.size()) return;
         c.generation = generation_;
         c.track_count = tracks.size();
+        c.has_sample = false;
         c.track = inst.params.animation()->find_transform_track(hash_);
         c.track_index = 0;
         if (c.track == nullptr) return;
@@ -6098,29 +6108,43 @@ public:
         resolve(inst);
         c.delta = {};
         c.translates = c.rotates = false;
-        if (c.track == nullptr || !ts.moved) return;
+        if (c.track == nullptr) return;
         const transform_track& track = *c.track;
         const channel keyed = track.keyed_channels();
         c.translates =
             has_channel(keyed, channel::position) && has_mode(settings_.mode, root_motion_mode::full_translation);
         c.rotates = has_channel(keyed, channel::rotation) &&
                     has_mode(settings_.mode, root_motion_mode::yaw | root_motion_mode::full_rotation);
-        if (!c.translates && !c.rotates) return;
+        // An instance whose time stands still still blends, with no motion, as it still poses.
+        if (!ts.moved || (!c.translates && !c.rotates)) return;
         const auto& p = inst.params;
         const float length = p.animation()->length();
         const bool looped = p.looped;
-        const auto at = [&](float t) {
-            transform_hint hint;
+        const auto sample = [&](float t, transform_hint& hint) {
             transform local;
             track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
             return policy::extract(local, settings_);
+        };
+        const auto at = [&](float t) {
+            transform_hint hint;
+            return sample(t, hint);
         };
         // Motion from frame a to frame b, in a's frame.
         const auto between = [](const root_motion_delta& a, const root_motion_delta& b) {
             const glm::quat back = glm::conjugate(a.rotation);
             return root_motion_delta{back * (b.translation - a.translation), glm::normalize(back * b.rotation)};
         };
-        const root_motion_delta from = at(ts.from), to = at(ts.to);
+        const std::uint64_t revision = track.revision();
+        const bool reuse = c.has_sample && c.sampled_at == ts.from && c.sampled_revision == revision &&
+                           c.sampled_length == length && c.sampled_looped == looped;
+        const root_motion_delta from = reuse ? c.sampled : sample(ts.from, c.hint);
+        const root_motion_delta to = sample(ts.to, c.hint);
+        c.has_sample = true;
+        c.sampled = to;
+        c.sampled_at = ts.to;
+        c.sampled_revision = revision;
+        c.sampled_length = length;
+        c.sampled_looped = looped;
         const std::uint64_t wraps = looped ? wraps_of(ts) : 0;
         if (wraps == 0) {
             c.delta = between(from, to);
