@@ -14,6 +14,9 @@
 #ifdef ANIM_HAVE_ASSIMP
 #include <anim/scene/adapters/assimp_adapter.hpp>
 #endif
+#ifdef ANIM_HAVE_OSG
+#include <anim/scene/adapters/osg_adapter.hpp>
+#endif
 
 #include <array>
 #include <cmath>
@@ -490,3 +493,27 @@ TEST_CASE("blend weights stay finite for samples near the float range's ends") {
         std::array<glm::vec2, 3>{glm::vec2(-3e38f, 0), glm::vec2(3e38f, 0), glm::vec2(0, 3e38f)}, {0.0f, 0.0f}, w2);
     for (float w : w2) CHECK(w == doctest::Approx(1.0f / 3).epsilon(1e-6));
 }
+
+#ifdef ANIM_HAVE_OSG
+TEST_CASE("blend_space_2d through the OpenSceneGraph adapter: the same hand blend on a PositionAttitudeTransform") {
+    osg::ref_ptr<osg::Group> world = new osg::Group;
+    osg::ref_ptr<osg::PositionAttitudeTransform> actor = new osg::PositionAttitudeTransform;
+    world->addChild(actor);
+    auto a = anim_test::constant_position("a", {0, 0, 0});
+    auto b = anim_test::constant_position("b", {4, 0, 0});
+    auto c = anim_test::constant_position("c", {0, 4, 0});
+    using controller_type = anim::basic_animation_controller<anim::osg_adapter>;
+    controller_type controller(*world, actor.get());
+    anim::blend_space_2d<controller_type> s("osg");
+    REQUIRE(s.set_samples({{a, {0, 0}}, {b, {1, 0}}, {c, {0, 1}}}));
+    // (0.5, 0) -> (.5, .5, 0) (worked in "blend_space_2d over a lower layer"): x = .5 * 4 = 2.
+    REQUIRE(s.start(controller, {0.5f, 0.0f}));
+    REQUIRE(controller.update(0.0f));
+    CHECK(actor->getPosition() == osg::Vec3d(2, 0, 0));
+    // (0, 0.5) -> by symmetry (.5, 0, .5): y = 2.
+    REQUIRE(s.set_parameter(controller, {0.0f, 0.5f}));
+    REQUIRE(controller.update(0.0f));
+    CHECK(actor->getPosition() == osg::Vec3d(0, 2, 0));
+    CHECK(controller.binding_errors().empty());
+}
+#endif
