@@ -463,7 +463,14 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values roun
 
 TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: a text snapshot cut inside its last number is rejected") {
     REQUIRE(controller.play_new(params(nod).set_auto_fade_out(0.25f)) != anim::npos);
-    const std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
+    std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
+    // Version 3's keys moved to the front of the line (any order reads), so that the line
+    // ends with a number again.
+    const std::string v3_keys = " ping_pong=false ping_pong_reversed=false sync_group=\"\"";
+    const auto v3_at = good.find(v3_keys);
+    REQUIRE(v3_at != std::string::npos);
+    good.erase(v3_at, v3_keys.size());
+    good.insert(good.find("\nanimation=") + 1, v3_keys.substr(1) + " ");
     const std::string field = "auto_fade_out_time=0.25\n";
     const auto at = good.rfind(field);
     REQUIRE(at != std::string::npos);
@@ -479,7 +486,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: a text snapshot cut inside its la
 }
 
 TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still read") {
-    // Version 1: the same binary layout, a text form without the end line.
+    // Version 1: the binary layout of version 2 (version 3 without the sync group), a text
+    // form without the end line.
     const std::string text =
         "anim-snapshot 1 instances=1\n"
         "animation=\"walk\" instance_index=3 layer=1 blend_mode=lerp start_bone=\"\" looped=true "
@@ -493,8 +501,11 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still rea
     CHECK((*from_text)[0].speed == 2.0f);
 
     std::string binary = *anim::write_snapshot_binary(*from_text);
-    REQUIRE(binary[8] == 2);
+    REQUIRE(binary[8] == 3);
     binary[8] = 1;
+    // Version 1 has no sync group string: 4 bytes at offset 40 = header 14 + "walk" 8 +
+    // instance index 8 + layer 4 + flags and blend 2 + start bone "" 4.
+    binary.erase(40, 4);
     const auto from_binary = anim::read_snapshot_binary(binary, lib);
     REQUIRE_MESSAGE(from_binary, from_binary.error().message());
     check_identical(*from_text, *from_binary);
