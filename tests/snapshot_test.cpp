@@ -463,9 +463,16 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: extreme and subnormal values roun
 }
 
 TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: a text snapshot cut inside its last number is rejected") {
-    // From version 3 the line ends in the mask, here a mask whose default weight is 0.25.
+    // From version 3 the line has the mask, here a mask whose default weight is 0.25.
     REQUIRE(controller.play_new(params(nod).set_auto_fade_out(0.25f).set_mask(anim::bone_mask(0.25f))) != anim::npos);
-    const std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
+    std::string good = *anim::save_snapshot(controller, anim::snapshot_format::text);
+    // Version 3's sync keys moved to the front of the line (any order reads), so that the
+    // line ends with the mask's number.
+    const std::string v3_keys = " ping_pong=false ping_pong_reversed=false sync_group=\"\"";
+    const auto v3_at = good.find(v3_keys);
+    REQUIRE(v3_at != std::string::npos);
+    good.erase(v3_at, v3_keys.size());
+    good.insert(good.find("\nanimation=") + 1, v3_keys.substr(1) + " ");
     const std::string field = "mask=0.25\n";
     const auto at = good.rfind(field);
     REQUIRE(at != std::string::npos);
@@ -481,7 +488,9 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: a text snapshot cut inside its la
 }
 
 TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still read") {
-    // Version 1: the same binary layout, a text form without the end line.
+    // Version 1: the binary layout of version 2 (version 3 without the sync group and the
+    // mask block), a text
+    // form without the end line.
     const std::string text =
         "anim-snapshot 1 instances=1\n"
         "animation=\"walk\" instance_index=3 layer=1 blend_mode=lerp start_bone=\"\" looped=true "
@@ -499,6 +508,9 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still rea
     binary[8] = 1;
     REQUIRE(binary.back() == 0);  // version 3's mask flag (no mask), which version 1 lacks
     binary.pop_back();
+    // Nor the sync group string: 4 bytes at offset 40 = header 14 + "walk" 8 + instance index
+    // 8 + layer 4 + flags and blend 2 + start bone "" 4.
+    binary.erase(40, 4);
     const auto from_binary = anim::read_snapshot_binary(binary, lib);
     REQUIRE_MESSAGE(from_binary, from_binary.error().message());
     check_identical(*from_text, *from_binary);
