@@ -489,8 +489,7 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: a text snapshot cut inside its la
 
 TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still read") {
     // Version 1: the binary layout of version 2 (version 3 without the sync group and the
-    // mask block), a text
-    // form without the end line.
+    // mask block), a text form without the end line.
     const std::string text =
         "anim-snapshot 1 instances=1\n"
         "animation=\"walk\" instance_index=3 layer=1 blend_mode=lerp start_bone=\"\" looped=true "
