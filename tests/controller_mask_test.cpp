@@ -424,10 +424,13 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
     const auto find = [&](const std::string& name) -> std::shared_ptr<const anim::animation> {
         return name == "walk" ? walk : nullptr;
     };
-    const std::string line =
+    // Version 2's sixteen keys; version 3 adds the sync keys (docs/sync.md) and the mask.
+    const std::string v2_line =
         "animation=\"walk\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"\" looped=false "
         "remove_on_completion=true remove_on_zero_weight=true time=0 time_min=0 time_max=1 speed=1 weight=1 "
         "target_weight=1 target_weight_delay=0 auto_fade_out_time=0 ";
+    const std::string sync_keys = "ping_pong=false ping_pong_reversed=false sync_group=\"\"";
+    const std::string line = v2_line + sync_keys + " ";
     const auto text = [&](const std::string& mask) {
         return "anim-snapshot 3 instances=1\n" + line + mask + "\nend\n";
     };
@@ -439,7 +442,9 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
         // Written back: the same line.
         const auto again = anim::write_snapshot_text(*read);
         REQUIRE(again);
-        CHECK(*again == text("mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5"));
+        // Written back: the keys in the writer's order (mask before the sync keys).
+        CHECK(*again == "anim-snapshot 3 instances=1\n" + v2_line + "mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5 " + sync_keys +
+                            "\nend\n");
     }
     const auto rejected = [&](const std::string& data) {
         const auto read = anim::read_snapshot_text(data, find);
@@ -449,24 +454,26 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
     CHECK(rejected(text("mask=1.5")) ==
           "text snapshot: line 2: instance 0: animation parameters of 'walk': bone "
           "mask: default weight 1.500000 is not a number in [0, 1]");
-    // `line` is 243 characters, so "mask=" starts in column 244: the X of "mask=1;X" is in
-    // column 244 + 7 = 251 and the x of mask=1;B"Head"=x in 244 + 15 = 259.
-    REQUIRE(line.size() == 243);
+    // `line` is 243 + 54 + 1 = 298 characters, so "mask=" starts in column 299: the X of
+    // "mask=1;X" is in column 299 + 7 = 306 and the x of mask=1;B"Head"=x in 299 + 15 = 314.
+    REQUIRE(v2_line.size() == 243);
+    REQUIRE(line.size() == 298);
     CHECK(rejected(text("mask=1;X\"Head\"=1")) ==
-          "text snapshot: line 2, column 251: expected S (subtree) or B (bone) in a mask entry");
+          "text snapshot: line 2, column 306: expected S (subtree) or B (bone) in a mask entry");
     CHECK(rejected(text("mask=1;B\"Head\"=x")) ==
-          "text snapshot: line 2, column 259: expected a mask weight, found 'x'");
-    CHECK(rejected(text("")) == "text snapshot: line 2, column 244: missing key 'mask'");
+          "text snapshot: line 2, column 314: expected a mask weight, found 'x'");
+    CHECK(rejected(text("")) == "text snapshot: line 2, column 299: missing key 'mask'");
     // Version 2 lines have no mask key, and may not have one.
-    const std::string v2 = "anim-snapshot 2 instances=1\n" + line + "\nend\n";
+    const std::string v2 = "anim-snapshot 2 instances=1\n" + v2_line + "\nend\n";
     const auto old = anim::read_snapshot_text(v2, find);
     REQUIRE_MESSAGE(old, old.error().message());
     CHECK_FALSE((*old)[0].mask);
-    CHECK(rejected("anim-snapshot 2 instances=1\n" + line + "mask=none\nend\n") ==
+    CHECK(rejected("anim-snapshot 2 instances=1\n" + v2_line + "mask=none\nend\n") ==
           "text snapshot: line 2, column 244: unknown key 'mask'");
 
-    // Binary: the record of `walk` ends at byte 76 with the mask flag; then default weight,
-    // entry count, and per entry name, weight, subtree flag.
+    // Binary: the record of `walk` ends at byte 80 with the mask flag (76 in version 2, plus
+    // the empty sync group's 4-byte length); then default weight, entry count, and per entry
+    // name, weight, subtree flag.
     auto p = anim::animation_parameters(walk).set_mask(anim::bone_mask(0.5f).set_subtree("Hips", 0.25f));
     const auto binary = anim::write_snapshot_binary(std::vector<anim::animation_parameters>{p});
     REQUIRE(binary);
@@ -474,16 +481,16 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
     const std::string mask_block = std::string("\x01", 1) + std::string("\x00\x00\x00\x3F", 4) +
                                    std::string("\x01\x00\x00\x00", 4) + std::string("\x04\x00\x00\x00", 4) + "Hips" +
                                    std::string("\x00\x00\x80\x3E", 4) + std::string("\x01", 1);
-    REQUIRE(binary->size() == 76 + mask_block.size());
-    CHECK(binary->substr(76) == mask_block);
+    REQUIRE(binary->size() == 80 + mask_block.size());
+    CHECK(binary->substr(80) == mask_block);
     const auto back = anim::read_snapshot_binary(*binary, find);
     REQUIRE_MESSAGE(back, back.error().message());
     CHECK(anim::identical((*back)[0], p));
     std::string broken = *binary;
-    broken[76] = 2;
+    broken[80] = 2;
     const auto bad_flag = anim::read_snapshot_binary(broken, find);
     REQUIRE_FALSE(bad_flag);
-    CHECK(bad_flag.error().message() == "binary snapshot: byte 76: instance 0: mask flag 2 is not 0 or 1");
+    CHECK(bad_flag.error().message() == "binary snapshot: byte 80: instance 0: mask flag 2 is not 0 or 1");
     broken = *binary;
     broken[binary->size() - 2] = 0x7F;  // weight 0.25 -> 0x7F800000, infinity
     broken[binary->size() - 3] = static_cast<char>(0x80);
