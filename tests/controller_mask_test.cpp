@@ -443,8 +443,8 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
         const auto again = anim::write_snapshot_text(*read);
         REQUIRE(again);
         // Written back: the keys in the writer's order (mask before the sync keys).
-        CHECK(*again == "anim-snapshot 3 instances=1\n" + v2_line + "mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5 " + sync_keys +
-                            "\nend\n");
+        CHECK(*again == "anim-snapshot 3 instances=1\n" + v2_line + "mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5 " +
+                            sync_keys + "\nend\n");
     }
     const auto rejected = [&](const std::string& data) {
         const auto read = anim::read_snapshot_text(data, find);
