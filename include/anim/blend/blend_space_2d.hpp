@@ -83,6 +83,14 @@ public:
         return {};
     }
 
+    /// A factor r on every clip's speed, applied from the next start or set_parameter: the
+    /// clips' common cycle lasts D* / r (docs/blend_spaces.md, "Keeping the clips in step").
+    /// Not finite: an error that changes nothing.
+    status set_playback_rate(float rate) { return clips_.set_playback_rate(rate, "set_playback_rate"); }
+    float playback_rate() const noexcept { return clips_.playback_rate(); }
+    /// The speed last given to sample i's instance: r * L_i / D*, D* = sum of weight * length.
+    float speed(std::size_t i) const noexcept { return clips_.speed(i); }
+
     /// Fades out and removes the clips' instances over `fade` seconds.
     status stop(Controller& c, float fade = 0.0f) { return clips_.stop(c, fade, "stop"); }
 

@@ -883,10 +883,20 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         const auto result =
             sync_.step(inst, [&](parameters& p) { return detail::step_instance<Policies>(p, dt, zero_weight); });
         if (result.step.moved) collect_triggers(inst.params, result.step);
-        if (extract_motion) root_motion_.step(inst, result.step);
+        // A sync member's motion waits for align: it follows the time the pose plays
+        // (docs/root_motion.md, "Sync groups").
+        if (extract_motion && synced && inst.sync_member)
+            inst.root_motion.pending = result.step;
+        else if (extract_motion)
+            root_motion_.step(inst, result.step);
         inst.remove = result.remove;
     }
-    if (synced) sync_.align(instances_);
+    if (synced) {
+        sync_.align(instances_);
+        if (extract_motion)
+            for (auto& inst : instances_)
+                if (inst.sync_member) root_motion_.step(inst, detail::aligned_step(inst.params, inst.root_motion.pending));
+    }
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
         if (inst.remove) release_instance_index(inst);
         return inst.remove;

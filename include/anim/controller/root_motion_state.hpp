@@ -55,7 +55,36 @@ struct root_motion_cache {
     float sampled_at = 0.0f, sampled_length = 0.0f;
     std::uint64_t sampled_revision = 0;
     root_motion_delta sampled;
+    /// A sync member's scheduled step, kept until the group is aligned (docs/root_motion.md,
+    /// "Sync groups").
+    time_step pending;
 };
+
+/// A sync member's step as the pose plays it: the scheduled step `ts` ends where align() put
+/// the instance (docs/root_motion.md, "Sync groups"). Align moves are taken as the shorter way
+/// round a cyclic loop, so one that carries the time across the seam adds or removes a wrap.
+/// Ping-pong and non-looped motion is sample(to) - sample(from) whatever the path, so only
+/// `to` changes there.
+template <class Params>
+time_step aligned_step(const Params& p, time_step ts) noexcept {
+    const double now = p.get_time_precise();
+    const double shift = now - static_cast<double>(ts.to);
+    ts.to = static_cast<float>(now);
+    if (shift == 0.0) return ts;
+    ts.moved = true;
+    const double range = static_cast<double>(p.time_max()) - static_cast<double>(p.time_min());
+    if (!p.looped || p.ping_pong || !(range > 0.0)) return ts;
+    auto wraps = static_cast<long long>(ts.wrapped ? std::max<std::uint64_t>(ts.wraps, 1) : 0);
+    if (shift > 0.5 * range) wraps += ts.forward ? -1 : 1;  // pulled back across the seam
+    else if (shift < -0.5 * range) wraps += ts.forward ? 1 : -1;  // pushed on across the seam
+    if (wraps < 0) {  // a tiny step pulled back across the seam: it travelled backwards
+        ts.forward = !ts.forward;
+        wraps = 1;
+    }
+    ts.wraps = static_cast<std::uint64_t>(wraps);
+    ts.wrapped = wraps > 0;
+    return ts;
+}
 
 /// Counts wraps for scheduling policies that only say whether a step wrapped.
 inline std::uint64_t wraps_of(const time_step& step) noexcept {

@@ -58,6 +58,9 @@ public:
                                      "' (each clip can hold one place only)");
         }
         clips_.assign(clips.begin(), clips.end());
+        lengths_.resize(clips_.size());
+        for (std::size_t i = 0; i < clips_.size(); ++i) lengths_[i] = clips_[i]->length();
+        speeds_.assign(clips_.size(), 1.0f);
         instance_indices_.assign(clips_.size(), 0);
         delays_.assign(clips_.size(), 0.0f);
         instance_weights_.assign(clips_.size(), 0.0f);
@@ -72,14 +75,16 @@ public:
         if (clips_.empty()) return c.report(error(errc::invalid_state, call, "has no samples (set_samples first)"));
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
         sequential_lerp_weights(weights, instance_weights_);
+        compute_speeds(weights);
         std::size_t added = 0;
         for (; added < clips_.size(); ++added) {
             auto p = parameters(clips_[added])
                          .set_looped()
                          .set_layer(layer)
                          .set_keep_on_zero_weight()
-                         .set_weight(instance_weights_[added]);
-            join_sync_group(p);
+                         .set_weight(instance_weights_[added])
+                         .set_speed(speeds_[added])
+                         .set_sync_group(name_);
             const std::size_t index = c.play_new(std::move(p), fade);
             if (index == Controller::npos) break;  // the controller reported why
             instance_indices_[added] = c.get_animation_parameters(index).instance_index;
@@ -92,8 +97,7 @@ public:
         }
         started_ = true;
         leader_set_ = false;
-        lead_sync_group(c, weights);
-        return {};
+        return lead_sync_group(c, weights, call);
     }
 
     /// Sets every instance's weight for the blend weights `weights`: at once with `fade == 0`, else over `fade` seconds; a fade
@@ -103,6 +107,7 @@ public:
         if (!started_) return c.report(error(errc::invalid_state, call, "not started (start first)"));
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
         sequential_lerp_weights(weights, instance_weights_);
+        compute_speeds(weights);
         for (float w : instance_weights_)  // the maths keeps them finite; checked so a slip cannot half-apply
             if (!std::isfinite(w)) return c.report(error(errc::non_finite, call, "a computed weight is not finite"));
         for (std::size_t k = 0; k < clips_.size(); ++k) {
@@ -119,11 +124,23 @@ public:
             delays_[k] = std::max(fade, p.target_weight_delay);
         }
         for (std::size_t k = 0; k < clips_.size(); ++k)
-            if (!c.update_animation_weight(clips_[k], instance_weights_[k], delays_[k]))
+            if (!c.update_animation_weight(clips_[k], instance_weights_[k], delays_[k]) ||
+                !c.update_animation_speed(clips_[k], speeds_[k]))
                 return c.last_error();  // not reached: checked above
-        lead_sync_group(c, weights);
+        return lead_sync_group(c, weights, call);
+    }
+
+    /// The user's playback rate r, a factor on every clip's speed from the next start or
+    /// set_weights (docs/blend_spaces.md, "Keeping the clips in step"). Finite, else an error
+    /// that changes nothing; 0 holds the clips, a negative rate plays them backwards.
+    status set_playback_rate(float rate, const char* call) {
+        if (!std::isfinite(rate)) return error(errc::non_finite, call, "playback rate is not finite");
+        rate_ = rate;
         return {};
     }
+    float playback_rate() const noexcept { return rate_; }
+    /// The speed last given to clip k's instance.
+    float speed(std::size_t k) const noexcept { return speeds_[k]; }
 
     /// Stops (fades out and removes) the instances that are still the blend space's own.
     status stop(Controller& c, float fade, const char* call) {
@@ -156,30 +173,41 @@ private:
         return {};
     }
 
-    // --- sync groups (docs/blend_spaces.md, "Keeping the clips in step") -------------------------
-    // The clips join one sync group named after the blend space, led by the heaviest clip.
-    // Compiled only where the parameters and the controller offer sync groups.
-    void join_sync_group(parameters& p) const {
-        if constexpr (requires { p.set_sync_group(name_); }) p.set_sync_group(name_);
+    // --- keeping the clips in step (docs/blend_spaces.md, "Keeping the clips in step") -----------
+    // s_k = r * L_k / D* with D* = sum(b_k L_k): every clip's cycle then lasts D* / r, so the sync
+    // group's weight-blended duration is D* / r whatever the instance weights (which are
+    // sequential-lerp weights, not the blend weights b_k).
+    void compute_speeds(std::span<const float> weights) noexcept {
+        double blended = 0.0;
+        for (std::size_t k = 0; k < clips_.size(); ++k)
+            blended += static_cast<double>(weights[k]) * static_cast<double>(lengths_[k]);
+        for (std::size_t k = 0; k < clips_.size(); ++k)
+            speeds_[k] = blended > 0.0 && lengths_[k] > 0.0f
+                             ? static_cast<float>(static_cast<double>(rate_) * static_cast<double>(lengths_[k]) / blended)
+                             : rate_;
     }
-    void lead_sync_group(Controller& c, std::span<const float> weights) {
-        if constexpr (requires { c.set_sync_leader(name_, std::size_t{}); }) {
-            const auto heaviest =
-                static_cast<std::size_t>(std::max_element(weights.begin(), weights.end()) - weights.begin());
-            if (heaviest == leader_ && leader_set_) return;
-            const std::size_t index = c.find_last_animation(clips_[heaviest]);
-            if (index == Controller::npos) return;
-            (void)c.set_sync_leader(name_, index);
-            leader_ = heaviest;
-            leader_set_ = true;
-        } else {
-            (void)c;
-            (void)weights;
-        }
+    // The clips share one sync group named after the blend space, led by the heaviest clip
+    // (pinned with set_sync_leader, by list position); the pin moves only when the heaviest
+    // clip changes, so the steady state does not touch the pin list.
+    status lead_sync_group(Controller& c, std::span<const float> weights, const char* call) {
+        const auto heaviest =
+            static_cast<std::size_t>(std::max_element(weights.begin(), weights.end()) - weights.begin());
+        if (heaviest == leader_ && leader_set_) return {};
+        const std::size_t index = c.find_last_animation(clips_[heaviest]);
+        if (index == Controller::npos)
+            return c.report(error(errc::invalid_state, call,
+                                  "clip '" + clips_[heaviest]->name() + "' no longer plays (stopped or removed)"));
+        if (auto s = c.set_sync_leader(name_, index); !s) return c.report(error(s.code(), call, s.message()));
+        leader_ = heaviest;
+        leader_set_ = true;
+        return {};
     }
     std::size_t leader_ = 0;
     bool leader_set_ = false;
-    // --- end of sync groups ----------------------------------------------------------------------
+    float rate_ = 1.0f;
+    std::vector<float> lengths_;  ///< L_k, each clip's length, from set_clips
+    std::vector<float> speeds_;   ///< s_k, scratch of start and set_weights, reserved by set_clips
+    // --- end of keeping the clips in step -------------------------------------------------------
 
     const char* kind_;
     std::string name_;
