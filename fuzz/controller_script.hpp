@@ -118,7 +118,7 @@ public:
     /// holds, else a description of the first one broken.
     std::string step(byte_reader& in) {
         const std::uint8_t op = in.byte();
-        last_op_ = op % 38;
+        last_op_ = op % 41;
         broken_.clear();
         try {
             run(last_op_, in);
@@ -400,6 +400,9 @@ private:
         }
         case 36: mask_op(in); break;
         case 37: root_motion(in); break;
+        case 38: sync_op(in); break;
+        case 39: ping_pong_op(in); break;
+        case 40: blend_space_op(in); break;
         default: {  // a value written into the scene by the user: keeps "untouched" channels honest
             if (!live_actor()) break;
             actor_->set_position(glm::vec3(in.real() > 0.0f ? 1.0f : -1.0f));
@@ -433,6 +436,106 @@ private:
         if (!anim::is_finite(d.translation) || !anim::is_finite(d.rotation) ||
             std::abs(glm::dot(d.rotation, d.rotation) - 1.0f) > 1e-3f)
             broken_ = "root motion delta is not finite or its rotation not unit";
+    }
+
+    /// Sync groups (docs/sync.md): membership, leader pins with any index, markers on the clips.
+    void sync_op(byte_reader& in) {
+        static const char* groups[] = {"", "a", "b", "locomotion"};
+        static const char* markers[] = {"left", "right", ""};
+        auto& c = *controller_;
+        const std::size_t n = c.get_num_animations();
+        switch (in.below(4)) {
+        case 0: {  // join or leave a group
+            if (n == 0) break;
+            const std::size_t i = in.below(n);
+            auto p = *c.get_animation_parameters(i);
+            if (c.update_animation(i, p.set_sync_group(groups[in.below(4)])) &&
+                c.get_animation_parameters(i)->sync_group != p.sync_group)
+                broken_ = "update_animation did not store the sync group";
+            break;
+        }
+        case 1: {  // pin a leader: any index, any group
+            const char* group = groups[in.below(4)];
+            const std::size_t i = in.below(n + 2);
+            const anim::status s = c.set_sync_leader(group, i);
+            if (i >= n && s) broken_ = "set_sync_leader took an index past the list";
+            if (i >= n && !s && s.code() != anim::errc::out_of_range)
+                broken_ = "set_sync_leader past the list: not out_of_range";
+            if (s && c.get_animation_parameters(i)->sync_group != group)
+                broken_ = "set_sync_leader pinned an instance of another group";
+            break;
+        }
+        case 2: (void)c.clear_sync_leader(groups[in.below(4)]); break;
+        default: {  // a marker on one of the script's clips, at most 8 each
+            auto& a = pick_animation(in);
+            if (a->sync_markers().size() >= 8) break;
+            const std::size_t before = a->sync_markers().size();
+            const float t = in.real();
+            const bool valid = std::isfinite(t) && t >= 0.0f && t <= a->length();
+            const char* name = markers[in.below(3)];
+            const anim::status s = a->add_sync_marker(name, t);
+            if (s.ok() != (valid && *name != '\0')) broken_ = "add_sync_marker accepted a bad or refused a good marker";
+            if (a->sync_markers().size() != before + (s ? 1u : 0u)) broken_ = "add_sync_marker changed the count wrongly";
+            break;
+        }
+        }
+        if (!broken_.empty()) return;
+        if (!c.update(std::abs(in.real()) * 0.05f)) return;
+        for (const char* g : groups) {
+            const std::size_t leader = c.get_sync_leader(g);
+            if (leader != anim::npos &&
+                (leader >= c.get_num_animations() || c.get_animation_parameters(leader)->sync_group != g))
+                broken_ = std::string("get_sync_leader of '").append(g).append("' is not a member");
+        }
+    }
+
+    /// Ping-pong on or off on an instance; set_ping_pong clears the direction (docs/sync.md).
+    void ping_pong_op(byte_reader& in) {
+        auto& c = *controller_;
+        const std::size_t n = c.get_num_animations();
+        if (n == 0) return;
+        const std::size_t i = in.below(n);
+        auto p = *c.get_animation_parameters(i);
+        const bool on = in.flag();
+        if (in.flag()) p.set_looped();
+        if (!c.update_animation(i, p.set_ping_pong(on))) return;
+        const auto q = c.get_animation_parameters(i);
+        if (q->ping_pong != on || q->ping_pong_reversed) broken_ = "set_ping_pong was not stored as given";
+    }
+
+    /// A blend space (1D or 2D) on the script's clips, started, moved or stopped; its weights
+    /// must stay finite and sum to 1 (docs/blend_spaces.md).
+    void blend_space_op(byte_reader& in) {
+        auto& c = *controller_;
+        const bool plane = in.flag();
+        if (plane) {
+            if (plane_.size() == 0)
+                (void)plane_.set_samples({{animations_[0], {0, 0}}, {animations_[1], {0, 1}}, {animations_[2], {1, 0}}});
+        } else if (line_.size() == 0) {
+            (void)line_.set_samples({{animations_[0], 0.0f}, {animations_[1], 1.0f}, {animations_[2], 2.5f}});
+        }
+        const float x = in.real(), y = in.real(), fade = std::abs(in.real()) * 0.1f;
+        unsigned layer = 0;
+        anim::status s;
+        switch (in.below(4)) {
+        case 0:
+            if (c.get_num_animations() + 3 > max_instances) break;  // keeps every step cheap
+            layer = static_cast<unsigned>(in.below(3));
+            s = plane ? plane_.start(c, {x, y}, layer, fade) : line_.start(c, x, layer, fade); break;
+        case 1: s = plane ? plane_.stop(c, fade) : line_.stop(c, fade); break;
+        case 2: s = plane ? plane_.set_playback_rate(x) : line_.set_playback_rate(x); break;
+        default: s = plane ? plane_.set_parameter(c, {x, y}, fade) : line_.set_parameter(c, x, fade); break;
+        }
+        const auto weights = plane ? plane_.weights() : line_.weights();
+        float sum = 0.0f;
+        for (float w : weights) {
+            if (!std::isfinite(w) || w < 0.0f) broken_ = "a blend weight is not finite or negative";
+            sum += w;
+        }
+        if ((plane ? plane_.started() : line_.started()) && std::abs(sum - 1.0f) > 1e-4f)
+            broken_ = "the blend weights of a started blend space do not sum to 1";
+        (void)s;
+        (void)c.update(std::abs(in.real()) * 0.05f);
     }
 
     /// An instance index as a peer might send one: small, near or past the accepted limit.
@@ -673,6 +776,8 @@ private:
     anim::scene receiver_scene_;
     std::unique_ptr<controller_type> receiver_;  ///< gets the controller's lists and snapshots
     std::string broken_;                         ///< an invariant an operation itself found broken
+    anim::blend_space_1d<controller_type> line_{"line"};    ///< operation 40
+    anim::blend_space_2d<controller_type> plane_{"plane"};  ///< operation 40
     bool error_callback_changes_ = false;        ///< the error callback plays, updates or throws
     std::uint8_t last_op_ = 0;
 };

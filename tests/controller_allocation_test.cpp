@@ -109,3 +109,53 @@ TEST_CASE("update() allocates nothing in steady state: transforms, bones, varian
     CHECK(triggers >= 3 * 10);  // 10 s of looping at 1 s per loop, 3 instances
     if (controller.has_root_motion()) CHECK(travelled != 0.0f);
 }
+
+TEST_CASE("update() allocates nothing in steady state: sync groups, markers, ping-pong, root motion, a blend space") {
+    anim::scene scene;
+    auto& actor = scene.root().create_child("Actor");
+    auto& hips = actor.create_child("Hips");
+    auto make = [](const char* name, float length) {
+        auto a = std::make_shared<anim::animation>(name);
+        REQUIRE(a->set_length(length));
+        auto& t = a->add_transform_track("Hips");
+        for (int k = 0; k < 10; ++k)
+            REQUIRE(t.add_key({static_cast<float>(k) * length / 9.0f, glm::vec3(static_cast<float>(k), 0, 0),
+                               glm::angleAxis(static_cast<float>(k) * 0.1f, glm::vec3(0, 1, 0))}));
+        REQUIRE(a->add_sync_marker("left", 0.1f * length));
+        REQUIRE(a->add_sync_marker("right", 0.6f * length));
+        return a;
+    };
+    auto walk = make("walk", 1.2f), run = make("run", 0.8f), idle = make("idle", 1.0f), sway = make("sway", 2.0f);
+    anim::animation_controller controller(scene, actor);
+    (void)hips;
+    anim::root_motion_settings root;
+    root.bone = "Hips";
+    REQUIRE(controller.set_root_motion(root));
+    // A sync group of two ping-pong instances on layer 1, and a blend space (its own group).
+    using params = anim::animation_parameters;
+    REQUIRE(controller.play_new(params(idle).set_looped().set_ping_pong().set_sync_group("upper").set_layer(1),
+                                0.0f) != anim::npos);
+    REQUIRE(controller.play_new(
+                params(sway).set_looped().set_ping_pong().set_sync_group("upper").set_layer(1).set_weight(0.5f),
+                0.0f) != anim::npos);
+    anim::blend_space_1d<anim::animation_controller> locomotion("locomotion");
+    REQUIRE(locomotion.set_samples({{walk, 0.0f}, {run, 1.0f}}));
+    REQUIRE(locomotion.start(controller, 0.0f));
+    for (int i = 0; i < 30; ++i) {  // warm-up: capacities settle, both leaders pinned once
+        REQUIRE(locomotion.set_parameter(controller, static_cast<float>(i % 2)));
+        REQUIRE(controller.update(1.0f / 30.0f));
+    }
+    allocations = 0;
+    counting = true;
+    bool ok = true;
+    float travelled = 0.0f;
+    for (int i = 0; i < 300; ++i) {
+        ok = locomotion.set_parameter(controller, static_cast<float>(i % 13) / 12.0f).ok() && ok;
+        ok = controller.update(1.0f / 30.0f).ok() && ok;
+        travelled += controller.root_motion().translation.x;
+    }
+    counting = false;
+    CHECK(ok);
+    CHECK(allocations.load() == 0);
+    CHECK(travelled != 0.0f);
+}
