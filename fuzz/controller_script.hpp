@@ -475,7 +475,8 @@ private:
             const char* name = markers[in.below(3)];
             const anim::status s = a->add_sync_marker(name, t);
             if (s.ok() != (valid && *name != '\0')) broken_ = "add_sync_marker accepted a bad or refused a good marker";
-            if (a->sync_markers().size() != before + (s ? 1u : 0u)) broken_ = "add_sync_marker changed the count wrongly";
+            if (a->sync_markers().size() != before + (s ? 1u : 0u))
+                broken_ = "add_sync_marker changed the count wrongly";
             break;
         }
         }
@@ -510,7 +511,8 @@ private:
         const bool plane = in.flag();
         if (plane) {
             if (plane_.size() == 0)
-                (void)plane_.set_samples({{animations_[0], {0, 0}}, {animations_[1], {0, 1}}, {animations_[2], {1, 0}}});
+                (void)plane_.set_samples(
+                    {{animations_[0], {0, 0}}, {animations_[1], {0, 1}}, {animations_[2], {1, 0}}});
         } else if (line_.size() == 0) {
             (void)line_.set_samples({{animations_[0], 0.0f}, {animations_[1], 1.0f}, {animations_[2], 2.5f}});
         }
@@ -521,7 +523,8 @@ private:
         case 0:
             if (c.get_num_animations() + 3 > max_instances) break;  // keeps every step cheap
             layer = static_cast<unsigned>(in.below(3));
-            s = plane ? plane_.start(c, {x, y}, layer, fade) : line_.start(c, x, layer, fade); break;
+            s = plane ? plane_.start(c, {x, y}, layer, fade) : line_.start(c, x, layer, fade);
+            break;
         case 1: s = plane ? plane_.stop(c, fade) : line_.stop(c, fade); break;
         case 2: s = plane ? plane_.set_playback_rate(x) : line_.set_playback_rate(x); break;
         default: s = plane ? plane_.set_parameter(c, {x, y}, fade) : line_.set_parameter(c, x, fade); break;
@@ -774,11 +777,11 @@ private:
     std::vector<std::shared_ptr<anim::animation>> animations_;
     std::unique_ptr<controller_type> controller_;
     anim::scene receiver_scene_;
-    std::unique_ptr<controller_type> receiver_;  ///< gets the controller's lists and snapshots
-    std::string broken_;                         ///< an invariant an operation itself found broken
+    std::unique_ptr<controller_type> receiver_;             ///< gets the controller's lists and snapshots
+    std::string broken_;                                    ///< an invariant an operation itself found broken
     anim::blend_space_1d<controller_type> line_{"line"};    ///< operation 40
     anim::blend_space_2d<controller_type> plane_{"plane"};  ///< operation 40
-    bool error_callback_changes_ = false;        ///< the error callback plays, updates or throws
+    bool error_callback_changes_ = false;                   ///< the error callback plays, updates or throws
     std::uint8_t last_op_ = 0;
 };
 

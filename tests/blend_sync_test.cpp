@@ -65,7 +65,7 @@ TEST_CASE_FIXTURE(blend_sync_fixture, "blend space sync: parameter 0.25 and 0.75
     CHECK(locomotion.speed(0) == doctest::Approx(1.2 / 1.1).epsilon(tight));
     CHECK(locomotion.speed(1) == doctest::Approx(0.8 / 1.1).epsilon(tight));
     CHECK(controller.get_sync_leader("locomotion") == 0);  // walk weighs 0.75
-    REQUIRE(controller.update(0.55f));  // phase 0.55 / 1.1 = 0.5: walk 0.6, run 0.4
+    REQUIRE(controller.update(0.55f));                     // phase 0.55 / 1.1 = 0.5: walk 0.6, run 0.4
     CHECK(clip_time(0) == doctest::Approx(0.6).epsilon(tight));
     CHECK(clip_time(1) == doctest::Approx(0.4).epsilon(tight));
     // b = (0.25, 0.75): D* = 0.25 * 1.2 + 0.75 * 0.8 = 0.3 + 0.6 = 0.9 s; run now leads.
@@ -78,7 +78,8 @@ TEST_CASE_FIXTURE(blend_sync_fixture, "blend space sync: parameter 0.25 and 0.75
     CHECK(clip_time(1) == doctest::Approx(0.6).epsilon(tight));
 }
 
-TEST_CASE_FIXTURE(blend_sync_fixture, "blend space sync: a playback rate scales every speed; bad rates change nothing") {
+TEST_CASE_FIXTURE(blend_sync_fixture,
+                  "blend space sync: a playback rate scales every speed; bad rates change nothing") {
     REQUIRE(locomotion.set_playback_rate(2.0f));
     CHECK(locomotion.playback_rate() == 2.0f);
     REQUIRE(locomotion.start(controller, 0.5f));

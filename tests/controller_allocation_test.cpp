@@ -133,8 +133,8 @@ TEST_CASE("update() allocates nothing in steady state: sync groups, markers, pin
     REQUIRE(controller.set_root_motion(root));
     // A sync group of two ping-pong instances on layer 1, and a blend space (its own group).
     using params = anim::animation_parameters;
-    REQUIRE(controller.play_new(params(idle).set_looped().set_ping_pong().set_sync_group("upper").set_layer(1),
-                                0.0f) != anim::npos);
+    REQUIRE(controller.play_new(params(idle).set_looped().set_ping_pong().set_sync_group("upper").set_layer(1), 0.0f) !=
+            anim::npos);
     REQUIRE(controller.play_new(
                 params(sway).set_looped().set_ping_pong().set_sync_group("upper").set_layer(1).set_weight(0.5f),
                 0.0f) != anim::npos);

@@ -6567,7 +6567,38 @@ struct root_motion_cache {
     float sampled_at = 0.0f, sampled_length = 0.0f;
     std::uint64_t sampled_revision = 0;
     root_motion_delta sampled;
+    /// A sync member's scheduled step, kept until the group is aligned (docs/root_motion.md,
+    /// "Sync groups").
+    time_step pending;
 };
+
+/// A sync member's step as the pose plays it: the scheduled step `ts` ends where align() put
+/// the instance (docs/root_motion.md, "Sync groups"). Align moves are taken as the shorter way
+/// round a cyclic loop, so one that carries the time across the seam adds or removes a wrap.
+/// Ping-pong and non-looped motion is sample(to) - sample(from) whatever the path, so only
+/// `to` changes there.
+template <class Params>
+time_step aligned_step(const Params& p, time_step ts) noexcept {
+    const double now = p.get_time_precise();
+    const double shift = now - static_cast<double>(ts.to);
+    ts.to = static_cast<float>(now);
+    if (shift == 0.0) return ts;
+    ts.moved = true;
+    const double range = static_cast<double>(p.time_max()) - static_cast<double>(p.time_min());
+    if (!p.looped || p.ping_pong || !(range > 0.0)) return ts;
+    auto wraps = static_cast<long long>(ts.wrapped ? std::max<std::uint64_t>(ts.wraps, 1) : 0);
+    if (shift > 0.5 * range)
+        wraps += ts.forward ? -1 : 1;  // pulled back across the seam
+    else if (shift < -0.5 * range)
+        wraps += ts.forward ? 1 : -1;  // pushed on across the seam
+    if (wraps < 0) {                   // a tiny step pulled back across the seam: it travelled backwards
+        ts.forward = !ts.forward;
+        wraps = 1;
+    }
+    ts.wraps = static_cast<std::uint64_t>(wraps);
+    ts.wrapped = wraps > 0;
+    return ts;
+}
 
 /// Counts wraps for scheduling policies that only say whether a step wrapped.
 inline std::uint64_t wraps_of(const time_step& step) noexcept {
@@ -9700,10 +9731,21 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         const auto result =
             sync_.step(inst, [&](parameters& p) { return detail::step_instance<Policies>(p, dt, zero_weight); });
         if (result.step.moved) collect_triggers(inst.params, result.step);
-        if (extract_motion) root_motion_.step(inst, result.step);
+        // A sync member's motion waits for align: it follows the time the pose plays
+        // (docs/root_motion.md, "Sync groups").
+        if (extract_motion && synced && inst.sync_member)
+            inst.root_motion.pending = result.step;
+        else if (extract_motion)
+            root_motion_.step(inst, result.step);
         inst.remove = result.remove;
     }
-    if (synced) sync_.align(instances_);
+    if (synced) {
+        sync_.align(instances_);
+        if (extract_motion)
+            for (auto& inst : instances_)
+                if (inst.sync_member)
+                    root_motion_.step(inst, detail::aligned_step(inst.params, inst.root_motion.pending));
+    }
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
         if (inst.remove) release_instance_index(inst);
         return inst.remove;
@@ -10077,6 +10119,9 @@ public:
                                      "' (each clip can hold one place only)");
         }
         clips_.assign(clips.begin(), clips.end());
+        lengths_.resize(clips_.size());
+        for (std::size_t i = 0; i < clips_.size(); ++i) lengths_[i] = clips_[i]->length();
+        speeds_.assign(clips_.size(), 1.0f);
         instance_indices_.assign(clips_.size(), 0);
         delays_.assign(clips_.size(), 0.0f);
         instance_weights_.assign(clips_.size(), 0.0f);
@@ -10091,14 +10136,16 @@ public:
         if (clips_.empty()) return c.report(error(errc::invalid_state, call, "has no samples (set_samples first)"));
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
         sequential_lerp_weights(weights, instance_weights_);
+        compute_speeds(weights);
         std::size_t added = 0;
         for (; added < clips_.size(); ++added) {
             auto p = parameters(clips_[added])
                          .set_looped()
                          .set_layer(layer)
                          .set_keep_on_zero_weight()
-                         .set_weight(instance_weights_[added]);
-            join_sync_group(p);
+                         .set_weight(instance_weights_[added])
+                         .set_speed(speeds_[added])
+                         .set_sync_group(name_);
             const std::size_t index = c.play_new(std::move(p), fade);
             if (index == Controller::npos) break;  // the controller reported why
             instance_indices_[added] = c.get_animation_parameters(index).instance_index;
@@ -10111,8 +10158,7 @@ public:
         }
         started_ = true;
         leader_set_ = false;
-        lead_sync_group(c, weights);
-        return {};
+        return lead_sync_group(c, weights, call);
     }
 
     /// Sets every instance's weight for the blend weights `weights`: at once with `fade == 0`, else over `fade` seconds; a fade
@@ -10122,6 +10168,7 @@ public:
         if (!started_) return c.report(error(errc::invalid_state, call, "not started (start first)"));
         if (auto s = check_fade(fade, call); !s) return c.report(std::move(s));
         sequential_lerp_weights(weights, instance_weights_);
+        compute_speeds(weights);
         for (float w : instance_weights_)  // the maths keeps them finite; checked so a slip cannot half-apply
             if (!std::isfinite(w)) return c.report(error(errc::non_finite, call, "a computed weight is not finite"));
         for (std::size_t k = 0; k < clips_.size(); ++k) {
@@ -10138,11 +10185,23 @@ public:
             delays_[k] = std::max(fade, p.target_weight_delay);
         }
         for (std::size_t k = 0; k < clips_.size(); ++k)
-            if (!c.update_animation_weight(clips_[k], instance_weights_[k], delays_[k]))
+            if (!c.update_animation_weight(clips_[k], instance_weights_[k], delays_[k]) ||
+                !c.update_animation_speed(clips_[k], speeds_[k]))
                 return c.last_error();  // not reached: checked above
-        lead_sync_group(c, weights);
+        return lead_sync_group(c, weights, call);
+    }
+
+    /// The user's playback rate r, a factor on every clip's speed from the next start or
+    /// set_weights (docs/blend_spaces.md, "Keeping the clips in step"). Finite, else an error
+    /// that changes nothing; 0 holds the clips, a negative rate plays them backwards.
+    status set_playback_rate(float rate, const char* call) {
+        if (!std::isfinite(rate)) return error(errc::non_finite, call, "playback rate is not finite");
+        rate_ = rate;
         return {};
     }
+    float playback_rate() const noexcept { return rate_; }
+    /// The speed last given to clip k's instance.
+    float speed(std::size_t k) const noexcept { return speeds_[k]; }
 
     /// Stops (fades out and removes) the instances that are still the blend space's own.
     status stop(Controller& c, float fade, const char* call) {
@@ -10175,30 +10234,42 @@ private:
         return {};
     }
 
-    // --- sync groups (docs/blend_spaces.md, "Keeping the clips in step") -------------------------
-    // The clips join one sync group named after the blend space, led by the heaviest clip.
-    // Compiled only where the parameters and the controller offer sync groups.
-    void join_sync_group(parameters& p) const {
-        if constexpr (requires { p.set_sync_group(name_); }) p.set_sync_group(name_);
+    // --- keeping the clips in step (docs/blend_spaces.md, "Keeping the clips in step") -----------
+    // s_k = r * L_k / D* with D* = sum(b_k L_k): every clip's cycle then lasts D* / r, so the sync
+    // group's weight-blended duration is D* / r whatever the instance weights (which are
+    // sequential-lerp weights, not the blend weights b_k).
+    void compute_speeds(std::span<const float> weights) noexcept {
+        double blended = 0.0;
+        for (std::size_t k = 0; k < clips_.size(); ++k)
+            blended += static_cast<double>(weights[k]) * static_cast<double>(lengths_[k]);
+        for (std::size_t k = 0; k < clips_.size(); ++k)
+            speeds_[k] =
+                blended > 0.0 && lengths_[k] > 0.0f
+                    ? static_cast<float>(static_cast<double>(rate_) * static_cast<double>(lengths_[k]) / blended)
+                    : rate_;
     }
-    void lead_sync_group(Controller& c, std::span<const float> weights) {
-        if constexpr (requires { c.set_sync_leader(name_, std::size_t{}); }) {
-            const auto heaviest =
-                static_cast<std::size_t>(std::max_element(weights.begin(), weights.end()) - weights.begin());
-            if (heaviest == leader_ && leader_set_) return;
-            const std::size_t index = c.find_last_animation(clips_[heaviest]);
-            if (index == Controller::npos) return;
-            (void)c.set_sync_leader(name_, index);
-            leader_ = heaviest;
-            leader_set_ = true;
-        } else {
-            (void)c;
-            (void)weights;
-        }
+    // The clips share one sync group named after the blend space, led by the heaviest clip
+    // (pinned with set_sync_leader, by list position); the pin moves only when the heaviest
+    // clip changes, so the steady state does not touch the pin list.
+    status lead_sync_group(Controller& c, std::span<const float> weights, const char* call) {
+        const auto heaviest =
+            static_cast<std::size_t>(std::max_element(weights.begin(), weights.end()) - weights.begin());
+        if (heaviest == leader_ && leader_set_) return {};
+        const std::size_t index = c.find_last_animation(clips_[heaviest]);
+        if (index == Controller::npos)
+            return c.report(error(errc::invalid_state, call,
+                                  "clip '" + clips_[heaviest]->name() + "' no longer plays (stopped or removed)"));
+        if (auto s = c.set_sync_leader(name_, index); !s) return c.report(error(s.code(), call, s.message()));
+        leader_ = heaviest;
+        leader_set_ = true;
+        return {};
     }
     std::size_t leader_ = 0;
     bool leader_set_ = false;
-    // --- end of sync groups ----------------------------------------------------------------------
+    float rate_ = 1.0f;
+    std::vector<float> lengths_;  ///< L_k, each clip's length, from set_clips
+    std::vector<float> speeds_;   ///< s_k, scratch of start and set_weights, reserved by set_clips
+    // --- end of keeping the clips in step -------------------------------------------------------
 
     const char* kind_;
     std::string name_;
@@ -10284,6 +10355,14 @@ public:
         commit(parameter);
         return {};
     }
+
+    /// A factor r on every clip's speed, applied from the next start or set_parameter: the
+    /// clips' common cycle lasts D* / r (docs/blend_spaces.md, "Keeping the clips in step").
+    /// Not finite: an error that changes nothing.
+    status set_playback_rate(float rate) { return clips_.set_playback_rate(rate, "set_playback_rate"); }
+    float playback_rate() const noexcept { return clips_.playback_rate(); }
+    /// The speed last given to sample i's instance: r * L_i / D*, D* = sum of weight * length.
+    float speed(std::size_t i) const noexcept { return clips_.speed(i); }
 
     /// Fades out and removes the clips' instances over `fade` seconds.
     status stop(Controller& c, float fade = 0.0f) { return clips_.stop(c, fade, "stop"); }
@@ -10394,6 +10473,14 @@ public:
         commit(parameter);
         return {};
     }
+
+    /// A factor r on every clip's speed, applied from the next start or set_parameter: the
+    /// clips' common cycle lasts D* / r (docs/blend_spaces.md, "Keeping the clips in step").
+    /// Not finite: an error that changes nothing.
+    status set_playback_rate(float rate) { return clips_.set_playback_rate(rate, "set_playback_rate"); }
+    float playback_rate() const noexcept { return clips_.playback_rate(); }
+    /// The speed last given to sample i's instance: r * L_i / D*, D* = sum of weight * length.
+    float speed(std::size_t i) const noexcept { return clips_.speed(i); }
 
     /// Fades out and removes the clips' instances over `fade` seconds.
     status stop(Controller& c, float fade = 0.0f) { return clips_.stop(c, fade, "stop"); }

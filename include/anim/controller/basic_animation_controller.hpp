@@ -895,7 +895,8 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         sync_.align(instances_);
         if (extract_motion)
             for (auto& inst : instances_)
-                if (inst.sync_member) root_motion_.step(inst, detail::aligned_step(inst.params, inst.root_motion.pending));
+                if (inst.sync_member)
+                    root_motion_.step(inst, detail::aligned_step(inst.params, inst.root_motion.pending));
     }
     const auto removed = std::erase_if(instances_, [this](const instance_type& inst) {
         if (inst.remove) release_instance_index(inst);

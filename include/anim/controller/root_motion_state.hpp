@@ -75,9 +75,11 @@ time_step aligned_step(const Params& p, time_step ts) noexcept {
     const double range = static_cast<double>(p.time_max()) - static_cast<double>(p.time_min());
     if (!p.looped || p.ping_pong || !(range > 0.0)) return ts;
     auto wraps = static_cast<long long>(ts.wrapped ? std::max<std::uint64_t>(ts.wraps, 1) : 0);
-    if (shift > 0.5 * range) wraps += ts.forward ? -1 : 1;  // pulled back across the seam
-    else if (shift < -0.5 * range) wraps += ts.forward ? 1 : -1;  // pushed on across the seam
-    if (wraps < 0) {  // a tiny step pulled back across the seam: it travelled backwards
+    if (shift > 0.5 * range)
+        wraps += ts.forward ? -1 : 1;  // pulled back across the seam
+    else if (shift < -0.5 * range)
+        wraps += ts.forward ? 1 : -1;  // pushed on across the seam
+    if (wraps < 0) {                   // a tiny step pulled back across the seam: it travelled backwards
         ts.forward = !ts.forward;
         wraps = 1;
     }

@@ -182,9 +182,10 @@ private:
         for (std::size_t k = 0; k < clips_.size(); ++k)
             blended += static_cast<double>(weights[k]) * static_cast<double>(lengths_[k]);
         for (std::size_t k = 0; k < clips_.size(); ++k)
-            speeds_[k] = blended > 0.0 && lengths_[k] > 0.0f
-                             ? static_cast<float>(static_cast<double>(rate_) * static_cast<double>(lengths_[k]) / blended)
-                             : rate_;
+            speeds_[k] =
+                blended > 0.0 && lengths_[k] > 0.0f
+                    ? static_cast<float>(static_cast<double>(rate_) * static_cast<double>(lengths_[k]) / blended)
+                    : rate_;
     }
     // The clips share one sync group named after the blend space, led by the heaviest clip
     // (pinned with set_sync_leader, by list position); the pin moves only when the heaviest
