@@ -109,10 +109,11 @@ TEST_CASE("root motion x ping-pong: there and back is 0, half a cycle the clip's
     // A whole there-and-back cycle in one step, 0 -> 1.2 -> 0: 0.
     REQUIRE(controller.update(2.4f));
     CHECK(controller.root_motion().translation.x == doctest::Approx(0.0).epsilon(1e-5));
-    // One bounce inside a step: 0 -> 0.3 (+0.5), then 0.3 -> 1.2 -> 0.9 = (0.9 - 0.3) * 5/3 = +1.
+    // One bounce inside a step: 0 -> 0.3 (+0.5), then a 1.2 s step 0.3 -> 1.2 (0.9 s) -> 0.9
+    // (0.3 s back): (0.9 - 0.3) * 5/3 = +1.
     REQUIRE(controller.update(0.3f));
     CHECK(controller.root_motion().translation.x == doctest::Approx(0.5).epsilon(1e-5));
-    REQUIRE(controller.update(1.5f));
+    REQUIRE(controller.update(1.2f));
     CHECK(controller.get_animation_parameters(0)->get_time_precise() == doctest::Approx(0.9).epsilon(1e-5));
     CHECK(controller.root_motion().translation.x == doctest::Approx(1.0).epsilon(1e-5));
 }
