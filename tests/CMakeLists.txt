@@ -20,7 +20,7 @@ if(ANIM_TESTS_UNITY_BUILD)
       "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan"
       "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf"
       "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move"
-      "io_bvh io_import io_limits io_skinning scene_skinning scene_storage resource_key_reduction")
+      "io_bvh io_import io_limits io_skinning scene_skinning scene_storage resource_key_reduction resource_compact")
   set(anim_group_number 0)
   foreach(group IN LISTS anim_test_groups)
     math(EXPR anim_group_number "${anim_group_number} + 1")

@@ -11,6 +11,9 @@
 #include <anim/core/type_list.hpp>
 
 #include <anim/resource/animation.hpp>
+#include <anim/resource/compact/compact_animation.hpp>
+#include <anim/resource/compact/compact_build.hpp>
+#include <anim/resource/compact/quantize.hpp>
 #include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/interpolation.hpp>
 #include <anim/resource/key_reduction.hpp>
@@ -64,3 +67,4 @@
 // nothing until called (docs/benchmarks.md, "Compile time").
 #include <anim/io/ani.hpp>
 #include <anim/io/bvh.hpp>
+#include <anim/io/compact.hpp>

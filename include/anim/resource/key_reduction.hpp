@@ -121,23 +121,23 @@ std::vector<T> pick(std::span<const T> all, const std::vector<std::size_t>& kept
     return out;
 }
 
-}  // namespace detail
 
-/// Reduces the keys of `clip` in place. `joints` is the skeleton the clip plays on: a range of
-/// records with `name`, `parent` (index of an earlier record, or anim::npos) and `rest`
-/// (anim::transform), such as io::file_skeleton::nodes. Only channels with linear
-/// interpolation and no tangents lose keys (step channels lose repeated values; cubic and
-/// spline channels are kept as they are). On an error nothing changes.
+/// What the model-space bound needs to know of the skeleton a clip plays on
+/// (docs/compact_clips.md, "The error it bounds"): which joint each track drives, each
+/// joint's reach, largest scale, magnification by its ancestors, and the longest chain of
+/// animated joints.
+struct joint_reach {
+    std::vector<std::size_t> parents;
+    std::vector<std::size_t> joint_of_track;  ///< npos: the track matches no joint
+    std::vector<std::size_t> track_of_joint;  ///< npos: the joint has no track
+    std::vector<float> reach, scale, magnification;
+    std::vector<std::size_t> depth;  ///< animated joints from the root down to this one
+    std::size_t chain = 0;
+};
+
 template <class ValueTypes, class Joints>
-result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, const Joints& joints,
-                                         const key_reduction_settings& settings = {}) {
-    const auto bad = [](std::string what) { return status{errc::invalid_argument, "reduce_keys: " + std::move(what)}; };
-    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
-        return bad("tolerance must be finite and positive");
-    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
-        return bad("joint radius must be finite and not negative");
-    if (settings.max_span < 1) return bad("max span must be at least 1");
-
+status measure_reach(const basic_animation<ValueTypes>& clip, const Joints& joints, float joint_radius,
+                     joint_reach& result_out) {
     const std::size_t count = static_cast<std::size_t>(std::size(joints));
     std::vector<std::string_view> names;
     std::vector<std::size_t> parents;
@@ -148,8 +148,8 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     for (const auto& j : joints) {
         const std::size_t i = names.size();
         if (j.parent != npos && j.parent >= i)
-            return bad("joint " + std::to_string(i) + " ('" + std::string(j.name) +
-                       "') has a parent that is not an earlier joint");
+            return status{errc::invalid_argument, "joint " + std::to_string(i) + " ('" + std::string(j.name) +
+                       "') has a parent that is not an earlier joint"};
         names.emplace_back(j.name);
         parents.push_back(j.parent);
         rests.push_back(j.rest);
@@ -179,7 +179,7 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     }
     // Reach: how far from a joint (in its own space, before its scale) the points it moves
     // can be; children come after parents, so one backward pass suffices.
-    std::vector<float> reach(count, settings.joint_radius);
+    std::vector<float> reach(count, joint_radius);
     for (std::size_t j = count; j-- > 0;)
         if (parents[j] != npos)
             reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
@@ -202,6 +202,44 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     }
     for (std::size_t t = 0; t < tracks.size(); ++t)
         if (joint_of_track[t] == npos) chain = std::max<std::size_t>(chain, 1);
+
+    result_out.parents = std::move(parents);
+    result_out.joint_of_track = std::move(joint_of_track);
+    result_out.track_of_joint = std::move(track_of_joint);
+    result_out.reach = std::move(reach);
+    result_out.scale = std::move(scale);
+    result_out.magnification = std::move(magnification);
+    result_out.depth = std::move(depth);
+    result_out.chain = chain;
+    return {};
+}
+
+}  // namespace detail
+
+/// Reduces the keys of `clip` in place. `joints` is the skeleton the clip plays on: a range of
+/// records with `name`, `parent` (index of an earlier record, or anim::npos) and `rest`
+/// (anim::transform), such as io::file_skeleton::nodes. Only channels with linear
+/// interpolation and no tangents lose keys (step channels lose repeated values; cubic and
+/// spline channels are kept as they are). On an error nothing changes.
+template <class ValueTypes, class Joints>
+result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, const Joints& joints,
+                                         const key_reduction_settings& settings = {}) {
+    const auto bad = [](std::string what) { return status{errc::invalid_argument, "reduce_keys: " + std::move(what)}; };
+    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
+        return bad("tolerance must be finite and positive");
+    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
+        return bad("joint radius must be finite and not negative");
+    if (settings.max_span < 1) return bad("max span must be at least 1");
+
+    detail::joint_reach skeleton;
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s)
+        return bad(s.message());
+    const auto& tracks = clip.transform_tracks();
+    const std::vector<std::size_t>& joint_of_track = skeleton.joint_of_track;
+    const std::vector<float>& reach = skeleton.reach;
+    const std::vector<float>& scale = skeleton.scale;
+    const std::vector<float>& magnification = skeleton.magnification;
+    const std::size_t chain = skeleton.chain;
     const float share = settings.tolerance / static_cast<float>(std::max<std::size_t>(chain, 1));
 
     key_reduction_report report;

@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The versioned binary form of compact clips (docs/compact_clips.md, "Binary form"): every
+// size is checked against the input before anything is allocated, every index and value is
+// checked before the clip is built, and writing what was read gives the same bytes.
+
+#include <anim/core/status.hpp>
+#include <anim/io/detail/byte_reader.hpp>
+#include <anim/io/detail/byte_writer.hpp>
+#include <anim/resource/compact/compact_animation.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim::io {
+
+inline constexpr std::string_view compact_magic = "ANIMCOMP";
+inline constexpr std::uint32_t compact_version = 1;
+
+namespace detail {
+
+inline void write_compact_channel(byte_writer& out, const compact_channel& c) {
+    out.u32(c.first);
+    out.u32(c.count);
+    out.u8(c.step ? 1 : 0);
+}
+inline void write_compact_range(byte_writer& out, const compact_channel& c) {
+    for (int i = 0; i < 3; ++i) out.f32(c.min[i]);
+    for (int i = 0; i < 3; ++i) out.f32(c.extent[i]);
+}
+inline void write_words(byte_writer& out, const std::vector<std::uint16_t>& words) {
+    for (std::uint16_t w : words) {
+        out.u8(static_cast<std::uint8_t>(w & 0xffu));
+        out.u8(static_cast<std::uint8_t>(w >> 8));
+    }
+}
+
+inline void read_compact_channel(byte_reader& in, compact_channel& c) {
+    c.first = in.u32("first key");
+    c.count = in.u32("key count");
+    const std::uint8_t step = in.u8("step flag");
+    if (!in.failed() && step > 1) in.fail("step flag is " + std::to_string(step) + ", not 0 or 1");
+    c.step = step == 1;
+}
+inline void read_compact_range(byte_reader& in, compact_channel& c) {
+    for (int i = 0; i < 3; ++i) c.min[i] = in.finite_f32("range minimum");
+    for (int i = 0; i < 3; ++i) c.extent[i] = in.finite_f32("range extent");
+}
+/// `n` words; the caller has checked that they fit in the input.
+inline void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n) {
+    words.resize(n);
+    for (std::uint16_t& w : words) {
+        const std::uint8_t lo = in.u8("key word");
+        const std::uint8_t hi = in.u8("key word");
+        w = static_cast<std::uint16_t>(lo | (hi << 8));
+    }
+}
+
+}  // namespace detail
+
+/// The binary form of `clip`; its size is clip.bytes().
+inline result<std::string> write_compact_binary(const compact_animation& clip) {
+    const compact_parts& p = clip.parts();
+    detail::byte_writer out;
+    out.raw(compact_magic);
+    out.u32(compact_version);
+    out.f32(p.length);
+    out.f32(p.frame_rate);
+    out.f32(p.error_bound);
+    out.f32(p.quantisation_error);
+    out.u32(static_cast<std::uint32_t>(p.name.size()));
+    out.raw(p.name);
+    out.u32(static_cast<std::uint32_t>(p.tracks.size()));
+    out.u32(static_cast<std::uint32_t>(p.position_frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.rotation_frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.scale_frames.size()));
+    for (const compact_track& t : p.tracks) {
+        out.u32(static_cast<std::uint32_t>(t.name.size()));
+        out.raw(t.name);
+        detail::write_compact_channel(out, t.position);
+        detail::write_compact_channel(out, t.rotation);
+        detail::write_compact_channel(out, t.scale);
+        detail::write_compact_range(out, t.position);
+        detail::write_compact_range(out, t.scale);
+    }
+    detail::write_words(out, p.position_frames);
+    detail::write_words(out, p.positions);
+    detail::write_words(out, p.rotation_frames);
+    detail::write_words(out, p.rotations);
+    detail::write_words(out, p.scale_frames);
+    detail::write_words(out, p.scales);
+    const auto& bytes = out.bytes();
+    return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+/// Reads what write_compact_binary wrote. An error names the byte offset and what was wrong.
+inline result<compact_animation> read_compact_binary(std::string_view input) {
+    detail::byte_reader in(std::as_bytes(std::span<const char>(input.data(), input.size())), "compact clip");
+    char magic[8] = {};
+    if (!in.read_bytes(magic, sizeof magic, "magic") || std::string_view(magic, sizeof magic) != compact_magic) {
+        in.fail("does not start with \"ANIMCOMP\"");
+        return in.error();
+    }
+    const std::uint32_t version = in.u32("version");
+    if (!in.failed() && version != compact_version)
+        in.fail("version " + std::to_string(version) + " is not 1 (the only version this reader knows)");
+    compact_parts p;
+    p.length = in.finite_f32("length");
+    p.frame_rate = in.finite_f32("frame rate");
+    p.error_bound = in.finite_f32("error bound");
+    p.quantisation_error = in.finite_f32("quantisation error");
+    const auto text = [&in](std::string& s, std::string_view what) {
+        const std::uint32_t n = in.count(what, 1);
+        if (in.failed()) return;
+        s.resize(n);
+        in.read_bytes(s.data(), n, what);
+    };
+    text(p.name, "name length");
+    const std::uint32_t tracks = in.count("track count", compact_animation::track_bytes);
+    std::uint64_t keys[3] = {};
+    for (std::uint64_t& k : keys) k = in.u32("key count");
+    if (in.failed()) return in.error();
+    p.tracks.resize(tracks);
+    for (std::uint32_t t = 0; t < tracks && !in.failed(); ++t) {
+        compact_track& track = p.tracks[t];
+        text(track.name, "track name length");
+        detail::read_compact_channel(in, track.position);
+        detail::read_compact_channel(in, track.rotation);
+        detail::read_compact_channel(in, track.scale);
+        detail::read_compact_range(in, track.position);
+        detail::read_compact_range(in, track.scale);
+        in.add_context("track " + std::to_string(t));
+    }
+    if (in.failed()) return in.error();
+    // Eight bytes per key: refused before the arrays are allocated when they cannot fit.
+    const std::uint64_t needed = compact_animation::key_bytes * (keys[0] + keys[1] + keys[2]);
+    if (needed != in.remaining()) {
+        in.fail(std::to_string(keys[0] + keys[1] + keys[2]) + " keys need " + std::to_string(needed) + " bytes, " +
+                    std::to_string(in.remaining()) + " follow",
+                "bad count: ");
+        return in.error();
+    }
+    detail::read_words(in, p.position_frames, keys[0]);
+    detail::read_words(in, p.positions, 3 * keys[0]);
+    detail::read_words(in, p.rotation_frames, keys[1]);
+    detail::read_words(in, p.rotations, 3 * keys[1]);
+    detail::read_words(in, p.scale_frames, keys[2]);
+    detail::read_words(in, p.scales, 3 * keys[2]);
+    if (in.failed()) return in.error();
+    auto clip = compact_animation::from_parts(std::move(p));
+    if (!clip) return status{errc::parse_error, clip.error().message()};
+    return clip;
+}
+
+}  // namespace anim::io

@@ -1,0 +1,218 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Building a compact clip from a float clip: key reduction, then quantisation, within one
+// model-space error budget (docs/compact_clips.md, "The error budget").
+
+#include <anim/core/config.hpp>
+#include <anim/core/math.hpp>
+#include <anim/core/status.hpp>
+#include <anim/resource/animation.hpp>
+#include <anim/resource/compact/compact_animation.hpp>
+#include <anim/resource/compact/quantize.hpp>
+#include <anim/resource/key_reduction.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace anim {
+
+struct compact_settings {
+    /// Largest position error allowed anywhere on the character, in scene units, for the
+    /// reduction and the quantisation together.
+    float tolerance = 0.001f;
+    /// How far from a joint its skin reaches (as key_reduction_settings::joint_radius).
+    float joint_radius = 0.1f;
+    /// Key times are stored as frame indices at this rate; every key must lie on its grid.
+    float frame_rate = 30.0f;
+    /// As key_reduction_settings::max_span.
+    std::size_t max_span = 512;
+};
+
+namespace detail {
+
+/// Range of one vector channel: per component min and max - min over its keys.
+inline void compact_range(std::span<const glm::vec3> keys, compact_channel& c) noexcept {
+    glm::vec3 lo(0.0f), hi(0.0f);
+    if (!keys.empty()) lo = hi = keys[0];
+    for (const glm::vec3& v : keys) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+    }
+    c.min = lo;
+    c.extent = hi - lo;
+}
+
+inline std::array<std::uint16_t, 3> compact_encode(const glm::vec3& v, const compact_channel& c) noexcept {
+    return {compact::encode_unit(v.x, c.min.x, c.extent.x, compact::vector_code_max),
+            compact::encode_unit(v.y, c.min.y, c.extent.y, compact::vector_code_max),
+            compact::encode_unit(v.z, c.min.z, c.extent.z, compact::vector_code_max)};
+}
+
+inline glm::vec3 compact_decode(const std::array<std::uint16_t, 3>& w, const compact_channel& c) noexcept {
+    return {compact::decode_unit(w[0], c.min.x, c.extent.x, compact::vector_code_max),
+            compact::decode_unit(w[1], c.min.y, c.extent.y, compact::vector_code_max),
+            compact::decode_unit(w[2], c.min.z, c.extent.z, compact::vector_code_max)};
+}
+
+}  // namespace detail
+
+/// Builds the compact form of `clip` for the skeleton `joints` (records with `name`, `parent`
+/// and `rest`, as reduce_keys takes). The quantisation error of every key is measured first
+/// and its model-space bound set aside; the reduction gets the rest of the tolerance. Refused
+/// with a status saying what and where: bad settings, an empty clip, cubic or tangent
+/// channels, key times off the frame grid or beyond frame 65535, a quantisation error alone
+/// above the tolerance. `report`, when given, receives the reduction's report.
+template <class ValueTypes, class Joints>
+result<compact_animation> make_compact_animation(const basic_animation<ValueTypes>& clip, const Joints& joints,
+                                                 const compact_settings& settings = {},
+                                                 key_reduction_report* report = nullptr) {
+    const auto bad = [&clip](std::string what) {
+        return status{errc::invalid_argument, "make_compact_animation('" + clip.name() + "'): " + std::move(what)};
+    };
+    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
+        return bad("tolerance must be finite and positive");
+    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
+        return bad("joint radius must be finite and not negative");
+    if (!(settings.frame_rate > 0.0f) || !std::isfinite(settings.frame_rate))
+        return bad("frame rate must be finite and positive");
+    if (settings.max_span < 1) return bad("max span must be at least 1");
+    const auto& tracks = clip.transform_tracks();
+    if (tracks.empty()) return bad("the clip has no transform tracks");
+    const float frames_long = clip.length() * settings.frame_rate;
+    if (!(frames_long <= 65535.0f))
+        return bad(std::string("the clip is ")
+                       .append(std::to_string(frames_long))
+                       .append(" frames long at ")
+                       .append(std::to_string(settings.frame_rate))
+                       .append(" Hz; frame indices reach 65535"));
+
+    // Every channel must be linear or step, on the frame grid (snapped within 1/1000 of a frame).
+    static constexpr channel kinds[3] = {channel::position, channel::rotation, channel::scale};
+    static constexpr const char* labels[3] = {"position", "rotation", "scale"};
+    for (const transform_track& track : tracks)
+        for (std::size_t c = 0; c < 3; ++c) {
+            if (!has_channel(track.keyed_channels(), kinds[c])) continue;
+            const std::string where = "track '" + track.name() + "' " + labels[c];
+            const interpolation mode = track.mode(kinds[c]);
+            if (track.has_tangents(kinds[c]) || (mode != interpolation::linear && mode != interpolation::step))
+                return bad(where + ": only linear and step channels without tangents can be compacted");
+            const std::span<const float> times = track.times(kinds[c]);
+            for (std::size_t k = 0; k < times.size(); ++k) {
+                const float f = times[k] * settings.frame_rate;
+                if (!(std::abs(f - std::round(f)) <= 0.001f) || !(f <= 65535.0f) || !(f >= 0.0f))
+                    return bad(where + " key " + std::to_string(k) + " at " + std::to_string(times[k]) +
+                               " s is not on the " + std::to_string(settings.frame_rate) + " Hz frame grid");
+            }
+        }
+
+    detail::joint_reach skeleton;
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+
+    // Ranges from every original key (the kept keys are among them), and the largest
+    // quantisation error per track: position distance, rotation angle, scale component.
+    std::vector<compact_track> layout(tracks.size());
+    std::vector<float> contribution(tracks.size(), 0.0f);
+    for (std::size_t t = 0; t < tracks.size(); ++t) {
+        const transform_track& track = tracks[t];
+        compact_track& out = layout[t];
+        out.name = track.name();
+        detail::compact_range(track.positions(), out.position);
+        detail::compact_range(track.scales(), out.scale);
+        float position_error = 0.0f, angle_error = 0.0f, scale_error = 0.0f;
+        for (const glm::vec3& p : track.positions())
+            position_error =
+                std::max(position_error, glm::length(detail::compact_decode(detail::compact_encode(p, out.position),
+                                                                             out.position) -
+                                                      p));
+        for (const glm::vec3& v : track.scales())
+            scale_error = std::max(scale_error, detail::max_abs_component(detail::compact_decode(
+                                                                             detail::compact_encode(v, out.scale), out.scale) -
+                                                                         v));
+        for (const glm::quat& q : track.rotations()) {
+            const compact::packed_rotation w = compact::encode_rotation(q);
+            angle_error = std::max(angle_error, compact::rotation_error(compact::decode_rotation(w.data()), q));
+        }
+        // The distances each error moves points by, as the reduction counts them.
+        const std::size_t j = skeleton.joint_of_track[t];
+        const float reach = j == npos ? settings.joint_radius : skeleton.reach[j];
+        const float scale = j == npos ? 1.0f : skeleton.scale[j];
+        const float magnification = j == npos ? 1.0f : skeleton.magnification[j];
+        contribution[t] = magnification * (position_error + angle_error * reach * scale + scale_error * reach);
+    }
+    // Errors add along a chain: the quantisation bound is the largest sum from a root down.
+    float quantisation = 0.0f;
+    std::vector<float> along(skeleton.parents.size(), 0.0f);
+    for (std::size_t j = 0; j < along.size(); ++j) {
+        const std::size_t p = skeleton.parents[j];
+        const std::size_t t = skeleton.track_of_joint[j];
+        along[j] = (p == npos ? 0.0f : along[p]) + (t == npos ? 0.0f : contribution[t]);
+        quantisation = std::max(quantisation, along[j]);
+    }
+    for (std::size_t t = 0; t < tracks.size(); ++t)
+        if (skeleton.joint_of_track[t] == npos) quantisation = std::max(quantisation, contribution[t]);
+    if (!(quantisation < settings.tolerance))
+        return bad("quantisation alone may move points by " + std::to_string(quantisation) +
+                   ", not below the tolerance " + std::to_string(settings.tolerance));
+
+    basic_animation<ValueTypes> reduced = clip;
+    key_reduction_settings reduction;
+    reduction.tolerance = settings.tolerance - quantisation;
+    reduction.joint_radius = settings.joint_radius;
+    reduction.max_span = settings.max_span;
+    auto reduced_report = reduce_keys(reduced, joints, reduction);
+    if (!reduced_report) return bad(reduced_report.error().message());
+    if (report) *report = std::move(*reduced_report);
+
+    compact_parts parts;
+    parts.name = clip.name();
+    parts.length = clip.length();
+    parts.frame_rate = settings.frame_rate;
+    parts.quantisation_error = quantisation;
+    parts.error_bound = reduction.tolerance + quantisation;
+    const auto frame = [&settings](float time) {
+        return static_cast<std::uint16_t>(std::lround(time * settings.frame_rate));
+    };
+    const auto& kept = reduced.transform_tracks();
+    for (std::size_t t = 0; t < kept.size(); ++t) {
+        const transform_track& track = kept[t];
+        compact_track& out = layout[t];
+        const channel keyed = track.keyed_channels();
+        if (has_channel(keyed, channel::position)) {
+            out.position.first = static_cast<std::uint32_t>(parts.position_frames.size());
+            out.position.count = static_cast<std::uint32_t>(track.positions().size());
+            out.position.step = track.mode(channel::position) == interpolation::step;
+            for (std::size_t k = 0; k < track.positions().size(); ++k) {
+                parts.position_frames.push_back(frame(track.position_times()[k]));
+                for (std::uint16_t w : detail::compact_encode(track.positions()[k], out.position))
+                    parts.positions.push_back(w);
+            }
+        }
+        if (has_channel(keyed, channel::rotation)) {
+            out.rotation.first = static_cast<std::uint32_t>(parts.rotation_frames.size());
+            out.rotation.count = static_cast<std::uint32_t>(track.rotations().size());
+            out.rotation.step = track.mode(channel::rotation) == interpolation::step;
+            for (std::size_t k = 0; k < track.rotations().size(); ++k) {
+                parts.rotation_frames.push_back(frame(track.rotation_times()[k]));
+                for (std::uint16_t w : compact::encode_rotation(track.rotations()[k])) parts.rotations.push_back(w);
+            }
+        }
+        if (has_channel(keyed, channel::scale)) {
+            out.scale.first = static_cast<std::uint32_t>(parts.scale_frames.size());
+            out.scale.count = static_cast<std::uint32_t>(track.scales().size());
+            out.scale.step = track.mode(channel::scale) == interpolation::step;
+            for (std::size_t k = 0; k < track.scales().size(); ++k) {
+                parts.scale_frames.push_back(frame(track.scale_times()[k]));
+                for (std::uint16_t w : detail::compact_encode(track.scales()[k], out.scale)) parts.scales.push_back(w);
+            }
+        }
+    }
+    parts.tracks = std::move(layout);
+    return compact_animation::from_parts(std::move(parts));
+}
+
+}  // namespace anim

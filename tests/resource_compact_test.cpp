@@ -1,0 +1,370 @@
+// Compact clips (docs/compact_clips.md, "Quantised storage", "Sampling", "Binary form"):
+// hand-worked quantisation, frame-index times, the model-space bound on 01_01.bvh, bytes,
+// no allocation in sample(), the binary form's round trip and refusals.
+#include "allocation_counter.hpp"
+#include "io_test_support.hpp"
+
+#include <anim/core/transform_math.hpp>
+#include <anim/io/bvh.hpp>
+#include <anim/io/compact.hpp>
+#include <anim/resource/compact/compact_build.hpp>
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct compact_joint {
+    std::string name;
+    std::size_t parent = anim::npos;
+    anim::transform rest;
+};
+
+// "line": x = t on 31 keys at 30 Hz and a constant identity rotation on "Hips".
+anim::animation compact_line() {
+    anim::animation clip("line");
+    REQUIRE(clip.set_length(1.0f));
+    auto& track = clip.add_transform_track("Hips", anim::channel::position | anim::channel::rotation);
+    for (int k = 0; k <= 30; ++k) {
+        const float t = static_cast<float>(k) / 30.0f;
+        REQUIRE(track.add_position_key(t, glm::vec3(t, 0.0f, 0.0f)));
+        REQUIRE(track.add_rotation_key(t, glm::quat(1.0f, 0.0f, 0.0f, 0.0f)));
+    }
+    return clip;
+}
+
+const std::vector<compact_joint>& compact_hips() {
+    static const std::vector<compact_joint> joints{{"Hips", anim::npos, {}}};
+    return joints;
+}
+
+// Model-space points (each joint and one radius along each of its axes) from local poses.
+std::vector<glm::vec3> compact_points(const std::vector<anim::io::skeleton_node>& nodes,
+                                      const std::vector<anim::transform>& local, float radius) {
+    std::vector<anim::transform> world(nodes.size());
+    std::vector<glm::vec3> points;
+    for (std::size_t j = 0; j < nodes.size(); ++j) {
+        world[j] = nodes[j].parent == anim::npos ? local[j] : anim::detail::compose(world[nodes[j].parent], local[j]);
+        points.push_back(world[j].position);
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::vec3 offset(0.0f);
+            offset[axis] = radius;
+            points.push_back(world[j].position + world[j].rotation * (world[j].scale * offset));
+        }
+    }
+    return points;
+}
+
+}  // namespace
+
+TEST_CASE("compact: 16-bit vectors quantise against the range, within half a step") {
+    // Range [-2, 6]: extent 8, step 8 / 65535 = 1.2207e-4. 1.0 sits at (1 + 2) / 8 * 65535 =
+    // 24575.625 steps: code 24576, decoding to -2 + 24576 * 8 / 65535 = 1.0000057, off by
+    // 5.7e-6 <= step / 2 = 6.1e-5. The ends are exact: -2 -> 0, 6 -> 65535.
+    const std::uint16_t code = anim::compact::encode_unit(1.0f, -2.0f, 8.0f, 65535);
+    CHECK(code == 24576);
+    const float back = anim::compact::decode_unit(code, -2.0f, 8.0f, 65535);
+    CHECK(back == doctest::Approx(1.0000057f).epsilon(1e-6));
+    CHECK(std::abs(back - 1.0f) <= 0.5f * 8.0f / 65535.0f);
+    CHECK(anim::compact::encode_unit(-2.0f, -2.0f, 8.0f, 65535) == 0);
+    CHECK(anim::compact::encode_unit(6.0f, -2.0f, 8.0f, 65535) == 65535);
+    CHECK(anim::compact::decode_unit(65535, -2.0f, 8.0f, 65535) == 6.0f);
+    // Out of range and NaN land on the ends; an empty range decodes to its minimum.
+    CHECK(anim::compact::encode_unit(100.0f, -2.0f, 8.0f, 65535) == 65535);
+    CHECK(anim::compact::encode_unit(std::nanf(""), -2.0f, 8.0f, 65535) == 0);
+    CHECK(anim::compact::decode_unit(0, 3.0f, 0.0f, 65535) == 3.0f);
+}
+
+TEST_CASE("compact: smallest-three rotations in 48 bits, within the worked angle bound") {
+    // Identity: the largest component is w (index 3 = binary 11, one bit in words 0 and 1);
+    // x, y, z = 0 sit at 0.7071 / 1.4142 * 32766 = 16383 steps: words 16383 + 32768 = 49151,
+    // 49151 and 16383, and 0 decodes exactly (32766 is even).
+    const auto identity = anim::compact::encode_rotation(glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+    CHECK(identity[0] == 49151);
+    CHECK(identity[1] == 49151);
+    CHECK(identity[2] == 16383);
+    const glm::quat back = anim::compact::decode_rotation(identity.data());
+    CHECK(back.w == doctest::Approx(1.0f).epsilon(1e-7));
+    CHECK(std::abs(back.x) < 1e-6f);
+    // The bound: each stored component is off by at most half a step,
+    // e = (1.4142 / 32766) / 2 = 1 / (sqrt2 * 32766) = 2.158e-5. The largest, rebuilt as
+    // w = sqrt(1 - a^2 - b^2 - c^2) with w >= 1/2, moves by |a da + b db + c dc| / w <=
+    // e * sqrt(3 (1 - w^2)) / w <= 3e. So |q' - q| <= sqrt(3 e^2 + 9 e^2) = 2 sqrt3 e and the
+    // rotation angle, twice the 4D angle, is at most 4 sqrt3 e = 1.495e-4 rad (first order).
+    const float bound = 4.0f * std::sqrt(3.0f) / (std::sqrt(2.0f) * 32766.0f);
+    CHECK(bound == doctest::Approx(1.495e-4f).epsilon(1e-3));
+    float worst = 0.0f;
+    for (int i = 0; i < 400; ++i) {
+        // Axes spread over the sphere, angles over (0, 2 pi), negative w included.
+        const float u = static_cast<float>(i) * 0.61803399f;
+        const glm::vec3 axis = glm::normalize(glm::vec3(std::sin(u * 7.0f), std::cos(u * 3.0f), std::sin(u * 5.0f + 1.0f)));
+        const glm::quat q = glm::angleAxis(static_cast<float>(i) * 0.0157f, axis);
+        const auto words = anim::compact::encode_rotation(q);
+        CHECK((words[2] & 0x8000u) == 0);
+        const glm::quat d = anim::compact::decode_rotation(words.data());
+        worst = std::max(worst, anim::compact::rotation_error(d, q));
+    }
+    MESSAGE("largest smallest-three angle error: ", worst, " rad, bound ", bound);
+    CHECK(worst <= bound);
+    // Any three words decode to a unit quaternion (all 15-bit codes at the top: the sum of
+    // squares 1.5 exceeds 1, the largest becomes 0, then normalised).
+    const std::uint16_t damaged[3] = {0xffff, 0xffff, 0x7fff};
+    const glm::quat any = anim::compact::decode_rotation(damaged);
+    CHECK(glm::dot(any, any) == doctest::Approx(1.0f));
+}
+
+TEST_CASE("compact: key times as frame indices, bytes and error bound reported") {
+    const anim::animation clip = compact_line();
+    anim::compact_settings settings;  // 1 mm, radius 0.1, 30 Hz
+    anim::key_reduction_report report;
+    const auto compact = anim::make_compact_animation(clip, compact_hips(), settings, &report);
+    REQUIRE(compact);
+    // The line keeps its two ends (frames 0 and 30), the constant rotation one key (frame 0).
+    CHECK(report.keys_after == 3);
+    const auto& parts = compact->parts();
+    REQUIRE(parts.position_frames.size() == 2);
+    CHECK(parts.position_frames[0] == 0);
+    CHECK(parts.position_frames[1] == 30);
+    REQUIRE(parts.rotation_frames.size() == 1);
+    CHECK(parts.rotation_frames[0] == 0);
+    CHECK(compact->key_count() == 3);
+    // 48 header + 4 ("line") + 79 per track + 4 ("Hips") + 8 per key * 3 = 159 bytes.
+    CHECK(compact->bytes() == 159);
+    // Quantisation: x in [0, 1] is exact at both ends and y, z have an empty range, identity
+    // decodes exactly: no error, so the reduction had the whole 1 mm.
+    CHECK(compact->quantisation_error() == doctest::Approx(0.0f));
+    CHECK(compact->error_bound() == doctest::Approx(0.001f));
+    // Sampling between the frames: x(0.4) = 0.4 (0 and 1 decode exactly).
+    anim::transform_hint hint;
+    const auto s = compact->sample_track(0, 0.4f, hint);
+    REQUIRE(s);
+    CHECK(s->position.x == doctest::Approx(0.4f).epsilon(1e-6));
+    CHECK(s->rotation.w == doctest::Approx(1.0f));
+    // Through sample(), looped at t = 1: the wrap segment from the last key (frame 30)
+    // through the length (frame 30) to the first is empty, so the last key holds: x = 1.
+    auto hints = compact->make_hints();
+    std::vector<anim::transform> out(1);
+    REQUIRE(compact->sample(1.0f, hints, out, true));
+    CHECK(out[0].position.x == doctest::Approx(1.0f));
+    REQUIRE(compact->sample(0.5f, hints, out));
+    CHECK(out[0].position.x == doctest::Approx(0.5f).epsilon(1e-6));
+}
+
+TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
+    // Keys at frames 0 and 15 (x = 0 and 1) of a 30-frame clip at 30 Hz, looped: the wrap
+    // segment runs 15 frames from x = 1 back to x = 0, so at frame 20 (t = 2/3) it is a third
+    // of the way: x = 1 - 5/15 = 0.6667. Not looped, frame 20 holds the last key: x = 1.
+    anim::animation clip("wrap");
+    REQUIRE(clip.set_length(1.0f));
+    auto& track = clip.add_transform_track("Hips", anim::channel::position);
+    REQUIRE(track.add_position_key(0.0f, glm::vec3(0.0f)));
+    REQUIRE(track.add_position_key(0.5f, glm::vec3(1.0f, 0.0f, 0.0f)));
+    const auto compact = anim::make_compact_animation(clip, compact_hips());
+    REQUIRE(compact);
+    anim::transform_hint hint;
+    const auto looped = compact->sample_track(0, 2.0f / 3.0f, hint, true);
+    REQUIRE(looped);
+    CHECK(looped->position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));
+    const auto held = compact->sample_track(0, 2.0f / 3.0f, hint, false);
+    REQUIRE(held);
+    CHECK(held->position.x == doctest::Approx(1.0f));
+    // The float track agrees at both.
+    anim::transform_hint float_hint;
+    CHECK(track.sample(2.0f / 3.0f, 1.0f, true, float_hint).position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));
+}
+
+TEST_CASE("compact: bad settings, clips and calls are refused with what and where") {
+    const anim::animation clip = compact_line();
+    anim::compact_settings nan;
+    nan.tolerance = std::nanf("");
+    auto r = anim::make_compact_animation(clip, compact_hips(), nan);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("tolerance") != std::string::npos);
+    anim::compact_settings zero_rate;
+    zero_rate.frame_rate = 0.0f;
+    CHECK_FALSE(anim::make_compact_animation(clip, compact_hips(), zero_rate));
+
+    const anim::animation empty("empty");
+    r = anim::make_compact_animation(empty, compact_hips());
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("no transform tracks") != std::string::npos);
+
+    // 3000 s at 30 Hz = 90000 frames: beyond the 16-bit frame index.
+    anim::animation long_clip("long");
+    REQUIRE(long_clip.set_length(3000.0f));
+    auto& long_track = long_clip.add_transform_track("Hips", anim::channel::position);
+    REQUIRE(long_track.add_position_key(0.0f, glm::vec3(0.0f)));
+    r = anim::make_compact_animation(long_clip, compact_hips());
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("65535") != std::string::npos);
+
+    // A key at 0.01 s is 0.3 frames at 30 Hz: off the grid.
+    anim::animation off("off");
+    REQUIRE(off.set_length(1.0f));
+    auto& off_track = off.add_transform_track("Hips", anim::channel::position);
+    REQUIRE(off_track.add_position_key(0.0f, glm::vec3(0.0f)));
+    REQUIRE(off_track.add_position_key(0.01f, glm::vec3(1.0f)));
+    r = anim::make_compact_animation(off, compact_hips());
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("track 'Hips' position key 1") != std::string::npos);
+
+    // Cubic channels are not compacted.
+    anim::animation cubic_clip("cubic");
+    REQUIRE(cubic_clip.set_length(1.0f));
+    auto& cubic_track = cubic_clip.add_transform_track("Hips", anim::channel::position);
+    REQUIRE(cubic_track.add_position_key(0.0f, glm::vec3(0.0f)));
+    REQUIRE(cubic_track.add_position_key(1.0f, glm::vec3(1.0f)));
+    cubic_track.set_interpolation(anim::interpolation::cubic);
+    r = anim::make_compact_animation(cubic_clip, compact_hips());
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("only linear and step") != std::string::npos);
+
+    // A tolerance below what 16 bits can give: x in [0, 1000] steps 1000 / 65535 = 0.0153;
+    // 333.3 is 21842.7 steps, code 21843 decodes to 333.3028, off by 0.0028 > 0.001.
+    anim::animation wide("wide");
+    REQUIRE(wide.set_length(1.0f));
+    auto& wide_track = wide.add_transform_track("Hips", anim::channel::position);
+    REQUIRE(wide_track.add_position_key(0.0f, glm::vec3(0.0f)));
+    REQUIRE(wide_track.add_position_key(0.5f, glm::vec3(333.3f, 0.0f, 0.0f)));
+    REQUIRE(wide_track.add_position_key(1.0f, glm::vec3(1000.0f, 0.0f, 0.0f)));
+    r = anim::make_compact_animation(wide, compact_hips());
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("quantisation alone") != std::string::npos);
+
+    // Calls: spans of the wrong size, a track index out of range.
+    const auto compact = anim::make_compact_animation(clip, compact_hips());
+    REQUIRE(compact);
+    std::vector<anim::transform_hint> hints(2);
+    std::vector<anim::transform> out(1, anim::transform{});
+    const anim::status s = compact->sample(0.5f, hints, out);
+    REQUIRE_FALSE(s);
+    CHECK(s.message().find("2 hints and 1 transforms for 1 tracks") != std::string::npos);
+    CHECK(out[0].position.x == 0.0f);  // unchanged
+    anim::transform_hint hint;
+    const auto one = compact->sample_track(1, 0.5f, hint);
+    REQUIRE_FALSE(one);
+    CHECK(one.error().message().find("track 1 of 1") != std::string::npos);
+}
+
+TEST_CASE("compact: sample() allocates nothing") {
+    const auto compact = anim::make_compact_animation(compact_line(), compact_hips());
+    REQUIRE(compact);
+    auto hints = compact->make_hints();
+    std::vector<anim::transform> out(compact->track_count());
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    bool ok = true;
+    for (int frame = 0; frame < 120; ++frame)
+        ok = ok && compact->sample(static_cast<float>(frame) / 60.0f, hints, out, true).ok();
+    anim_test::counting_allocations() = false;
+    CHECK(ok);
+    CHECK(anim_test::allocation_count() == 0);
+}
+
+TEST_CASE("compact: the binary form round-trips byte for byte and refuses bad input") {
+    const auto compact = anim::make_compact_animation(compact_line(), compact_hips());
+    REQUIRE(compact);
+    const auto bytes = anim::io::write_compact_binary(*compact);
+    REQUIRE(bytes);
+    CHECK(bytes->size() == compact->bytes());
+    CHECK(bytes->substr(0, 8) == "ANIMCOMP");
+    const auto back = anim::io::read_compact_binary(*bytes);
+    REQUIRE(back);
+    const auto again = anim::io::write_compact_binary(*back);
+    REQUIRE(again);
+    CHECK(*again == *bytes);
+    CHECK(back->name() == "line");
+    CHECK(back->error_bound() == compact->error_bound());
+
+    // Every truncation is refused.
+    for (std::size_t n = 0; n < bytes->size(); ++n) CHECK_FALSE(anim::io::read_compact_binary(bytes->substr(0, n)));
+    // The position key count (offset 48 - 12 + 4 name bytes = 40) claiming 4 billion keys in
+    // 159 bytes: a bad count, not an allocation.
+    std::string huge = *bytes;
+    huge[40] = huge[41] = huge[42] = huge[43] = static_cast<char>(0xff);
+    auto r = anim::io::read_compact_binary(huge);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("bad count") != std::string::npos);
+    // The track's position channel starting at key 5 of 2 (first key at 52 + 8 = 60).
+    std::string index = *bytes;
+    index[60] = 5;
+    r = anim::io::read_compact_binary(index);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("track 0 ('Hips') position: keys 5..7 beyond the 2 stored") != std::string::npos);
+    // Version 2 is unknown.
+    std::string version = *bytes;
+    version[8] = 2;
+    r = anim::io::read_compact_binary(version);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("version 2") != std::string::npos);
+}
+
+#if defined(ANIM_ASSIMP_MODELS_DIR)
+TEST_CASE("compact: 01_01.bvh within error_bound() everywhere on the skeleton, in fewer bytes") {
+    auto read = anim::io::read_bvh(io_test::models_dir() + "/BVH/01_01.bvh");
+    REQUIRE(read);
+    const anim::animation& original = *read->animations.at(0);
+    const auto& nodes = read->skeleton.nodes;
+    // The keys' own rate: 1 / the first key interval (120 Hz frames of 0.0083333 s).
+    const auto times = original.transform_tracks()[0].times(anim::channel::rotation);
+    REQUIRE(times.size() > 1);
+    anim::compact_settings settings;
+    settings.tolerance = 0.1f;  // units of the file (hips ~ 17 units high), as the reduction test
+    settings.joint_radius = 5.0f;
+    settings.frame_rate = 1.0f / (times[1] - times[0]);
+    anim::key_reduction_report report;
+    const auto compact = anim::make_compact_animation(original, nodes, settings, &report);
+    REQUIRE(compact);
+
+    // Bytes of the float clip: per key a float time and 12 (position, scale) or 16 (rotation).
+    std::size_t float_bytes = 0;
+    for (const auto& track : original.transform_tracks())
+        float_bytes += track.positions().size() * 16 + track.rotations().size() * 20 + track.scales().size() * 16;
+    MESSAGE("01_01.bvh: ", report.keys_before, " keys, ", float_bytes, " bytes as floats; compact ",
+            compact->key_count(), " keys, ", compact->bytes(), " bytes (", float_bytes / compact->bytes(),
+            "x smaller, ", static_cast<double>(compact->bytes()) / static_cast<double>(compact->key_count()),
+            " bytes per key); bound ", compact->error_bound(), " of which quantisation ",
+            compact->quantisation_error());
+    CHECK(compact->bytes() < float_bytes);
+
+    // The bound, measured at 120 samples a second over every joint and radius point.
+    std::vector<anim::transform> local(nodes.size()), packed(nodes.size());
+    std::vector<anim::transform> sampled(compact->track_count());
+    auto hints = compact->make_hints();
+    float worst = 0.0f;
+    double sum = 0.0;
+    std::size_t count = 0;
+    const int samples = static_cast<int>(original.length() * 120.0f);
+    for (int i = 0; i <= samples; ++i) {
+        const float t = original.length() * static_cast<float>(i) / static_cast<float>(samples);
+        REQUIRE(compact->sample(t, hints, sampled));
+        for (std::size_t j = 0; j < nodes.size(); ++j) {
+            local[j] = packed[j] = nodes[j].rest;
+            if (const auto* track = original.find_transform_track(nodes[j].name)) {
+                anim::transform_hint hint;
+                track->sample(t, original.length(), false, hint, local[j]);
+            }
+            const std::size_t c = compact->find_track(nodes[j].name);
+            if (c != anim::npos) {
+                const anim::compact_track& ct = compact->track(c);
+                if (ct.position.count > 0) packed[j].position = sampled[c].position;
+                if (ct.rotation.count > 0) packed[j].rotation = sampled[c].rotation;
+                if (ct.scale.count > 0) packed[j].scale = sampled[c].scale;
+            }
+        }
+        const auto a = compact_points(nodes, local, settings.joint_radius);
+        const auto b = compact_points(nodes, packed, settings.joint_radius);
+        for (std::size_t p = 0; p < a.size(); ++p) {
+            const float e = glm::length(a[p] - b[p]);
+            worst = std::max(worst, e);
+            sum += e;
+            ++count;
+        }
+    }
+    MESSAGE("largest position error ", worst, ", mean ", sum / static_cast<double>(count));
+    CHECK(worst <= compact->error_bound() * 1.001f);
+}
+#endif
