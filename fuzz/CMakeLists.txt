@@ -10,6 +10,7 @@ endfunction()
 
 anim_add_fuzzer(controller_fuzz controller_fuzz.cpp)
 anim_add_fuzzer(snapshot_fuzz snapshot_fuzz.cpp)
+anim_add_fuzzer(compact_fuzz compact_fuzz.cpp)
 
 # The readers of anim/io (binary .ani, BVH text); the GLB reader needs tinygltf.
 anim_add_fuzzer(ani_fuzz ani_fuzz.cpp)
