@@ -62,12 +62,13 @@ std::vector<glm::vec3> compact_points(const std::vector<anim::io::skeleton_node>
 
 TEST_CASE("compact: 16-bit vectors quantise against the range, within half a step") {
     // Range [-2, 6]: extent 8, step 8 / 65535 = 1.2207e-4. 1.0 sits at (1 + 2) / 8 * 65535 =
-    // 24575.625 steps: code 24576, decoding to -2 + 24576 * 8 / 65535 = 1.0000057, off by
-    // 5.7e-6 <= step / 2 = 6.1e-5. The ends are exact: -2 -> 0, 6 -> 65535.
+    // 24575.625 steps: code 24576, decoding to -2 + 24576 * 8 / 65535 = -2 + 3 + 3 / 65535 =
+    // 1.0000458, off by 0.375 steps = 4.58e-5 <= step / 2 = 6.1e-5. The ends are exact:
+    // -2 -> 0, 6 -> 65535.
     const std::uint16_t code = anim::compact::encode_unit(1.0f, -2.0f, 8.0f, 65535);
     CHECK(code == 24576);
     const float back = anim::compact::decode_unit(code, -2.0f, 8.0f, 65535);
-    CHECK(back == doctest::Approx(1.0000057f).epsilon(1e-6));
+    CHECK(back == doctest::Approx(1.0000458f).epsilon(1e-6));
     CHECK(std::abs(back - 1.0f) <= 0.5f * 8.0f / 65535.0f);
     CHECK(anim::compact::encode_unit(-2.0f, -2.0f, 8.0f, 65535) == 0);
     CHECK(anim::compact::encode_unit(6.0f, -2.0f, 8.0f, 65535) == 65535);
@@ -324,8 +325,8 @@ TEST_CASE("compact: 01_01.bvh within error_bound() everywhere on the skeleton, i
     for (const auto& track : original.transform_tracks())
         float_bytes += track.positions().size() * 16 + track.rotations().size() * 20 + track.scales().size() * 16;
     MESSAGE("01_01.bvh: ", report.keys_before, " keys, ", float_bytes, " bytes as floats; compact ",
-            compact->key_count(), " keys, ", compact->bytes(), " bytes (", float_bytes / compact->bytes(),
-            "x smaller, ", static_cast<double>(compact->bytes()) / static_cast<double>(compact->key_count()),
+            compact->key_count(), " keys, ", compact->bytes(), " bytes (",
+            static_cast<double>(float_bytes) / static_cast<double>(compact->bytes()), "x smaller, ", static_cast<double>(compact->bytes()) / static_cast<double>(compact->key_count()),
             " bytes per key); bound ", compact->error_bound(), " of which quantisation ",
             compact->quantisation_error());
     CHECK(compact->bytes() < float_bytes);
