@@ -66,7 +66,8 @@ void float_clip(benchmark::State& state, const anim::animation& clip) {
         for (std::size_t i = 0; i < instances; ++i) {
             float at = t + phase(i, clip.length());
             at -= clip.length() * static_cast<float>(static_cast<int>(at / clip.length()));
-            for (std::size_t k = 0; k < tracks.size(); ++k) tracks[k].sample(at, clip.length(), true, hints[i][k], out[k]);
+            for (std::size_t k = 0; k < tracks.size(); ++k)
+                tracks[k].sample(at, clip.length(), true, hints[i][k], out[k]);
             benchmark::DoNotOptimize(out.data());
         }
     }

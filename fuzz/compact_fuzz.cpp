@@ -44,8 +44,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     auto hints = clip->make_hints();
     std::vector<anim::transform> out(clip->track_count());
     const float length = clip->length();
-    const float times[] = {0.0f, 0.25f * length, 0.5f * length, length, 0.1f * length, -1.0f, length * 2.0f,
-                           std::nanf("")};
+    const float times[] = {0.0f,          0.25f * length, 0.5f * length, length,
+                           0.1f * length, -1.0f,          length * 2.0f, std::nanf("")};
     for (bool looped : {false, true})
         for (float t : times) {
             if (!clip->sample(t, hints, out, looped)) violated("sample refused matching spans");

@@ -101,7 +101,8 @@ TEST_CASE("compact: smallest-three rotations in 48 bits, within the worked angle
     for (int i = 0; i < 400; ++i) {
         // Axes spread over the sphere, angles over (0, 2 pi), negative w included.
         const float u = static_cast<float>(i) * 0.61803399f;
-        const glm::vec3 axis = glm::normalize(glm::vec3(std::sin(u * 7.0f), std::cos(u * 3.0f), std::sin(u * 5.0f + 1.0f)));
+        const glm::vec3 axis =
+            glm::normalize(glm::vec3(std::sin(u * 7.0f), std::cos(u * 3.0f), std::sin(u * 5.0f + 1.0f)));
         const glm::quat q = glm::angleAxis(static_cast<float>(i) * 0.0157f, axis);
         const auto words = anim::compact::encode_rotation(q);
         CHECK((words[2] & 0x8000u) == 0);
@@ -326,7 +327,8 @@ TEST_CASE("compact: 01_01.bvh within error_bound() everywhere on the skeleton, i
         float_bytes += track.positions().size() * 16 + track.rotations().size() * 20 + track.scales().size() * 16;
     MESSAGE("01_01.bvh: ", report.keys_before, " keys, ", float_bytes, " bytes as floats; compact ",
             compact->key_count(), " keys, ", compact->bytes(), " bytes (",
-            static_cast<double>(float_bytes) / static_cast<double>(compact->bytes()), "x smaller, ", static_cast<double>(compact->bytes()) / static_cast<double>(compact->key_count()),
+            static_cast<double>(float_bytes) / static_cast<double>(compact->bytes()), "x smaller, ",
+            static_cast<double>(compact->bytes()) / static_cast<double>(compact->key_count()),
             " bytes per key); bound ", compact->error_bound(), " of which quantisation ",
             compact->quantisation_error());
     CHECK(compact->bytes() < float_bytes);

@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (76 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (80 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -3274,6 +3274,351 @@ ANIM_VARIANT_TRACK_KEYS(std::string);
 
 }  // namespace anim
 // ---- end anim/resource/animation.hpp ----
+// ---- begin anim/resource/compact/compact_animation.hpp ----
+// A clip in quantised storage, sampled straight from its 16-bit codes: per-channel arrays
+// of frame indices and packed values, keys in forward order (docs/compact_clips.md,
+// "Quantised storage" and "Sampling").
+
+// ---- begin anim/resource/compact/quantize.hpp ----
+// Quantisation of compact clips: rotations as smallest-three in 48 bits, vectors as 16 bits
+// per component against a range (docs/compact_clips.md, "Quantised storage").
+
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace anim::compact {
+
+/// Largest value of a 15-bit rotation component code, and of a 16-bit vector code.
+inline constexpr std::uint16_t rotation_code_max = 32766;  // even: 0 is exact
+inline constexpr std::uint16_t vector_code_max = 65535;
+/// The three smallest components of a unit quaternion lie in [-1/sqrt2, 1/sqrt2].
+inline constexpr float smallest_three_bound = 0.70710678f;
+
+/// One rotation in three 16-bit words: words 0..2 hold the three smaller components in
+/// 15 bits each (in x, y, z, w order, skipping the largest); bit 15 of words 0 and 1 holds
+/// the index (0..3) of the largest component, high bit first; bit 15 of word 2 is 0. The
+/// largest component is made positive (q and -q are the same rotation), so it needs no sign.
+using packed_rotation = std::array<std::uint16_t, 3>;
+
+ANIM_INLINE std::uint16_t encode_unit(float v, float lo, float extent, std::uint16_t code_max) noexcept {
+    if (!(extent > 0.0f)) return 0;
+    const float f = (v - lo) / extent * static_cast<float>(code_max);
+    // NaN and out-of-range values land on the nearest end (written so NaN gives 0).
+    const float c = f > 0.0f ? std::min(f, static_cast<float>(code_max)) : 0.0f;
+    return static_cast<std::uint16_t>(c + 0.5f);
+}
+ANIM_INLINE float decode_unit(std::uint16_t code, float lo, float extent, std::uint16_t code_max) noexcept {
+    return lo + static_cast<float>(code) * (extent / static_cast<float>(code_max));
+}
+
+inline packed_rotation encode_rotation(glm::quat q) noexcept {
+    const float c[4] = {q.x, q.y, q.z, q.w};
+    std::uint16_t largest = 0;
+    for (std::uint16_t i = 1; i < 4; ++i)
+        if (std::abs(c[i]) > std::abs(c[largest])) largest = i;
+    const float sign = c[largest] < 0.0f ? -1.0f : 1.0f;
+    packed_rotation out{};
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < 4; ++i) {
+        if (i == largest) continue;
+        out[w++] = encode_unit(sign * c[i], -smallest_three_bound, 2.0f * smallest_three_bound, rotation_code_max);
+    }
+    out[0] = static_cast<std::uint16_t>(out[0] | ((largest >> 1) << 15));
+    out[1] = static_cast<std::uint16_t>(out[1] | ((largest & 1u) << 15));
+    return out;
+}
+
+/// Any three words decode to a unit quaternion (a sum of squares above 1 gives the largest
+/// component 0 before the normalisation), so a damaged clip cannot produce NaN.
+ANIM_INLINE glm::quat decode_rotation(const std::uint16_t* words) noexcept {
+    const unsigned largest = (static_cast<unsigned>(words[0] >> 15) << 1) | static_cast<unsigned>(words[1] >> 15);
+    float small[3];
+    for (std::size_t i = 0; i < 3; ++i)
+        small[i] = decode_unit(static_cast<std::uint16_t>(words[i] & 0x7fffu), -smallest_three_bound,
+                               2.0f * smallest_three_bound, rotation_code_max);
+    const float rest = 1.0f - (small[0] * small[0] + small[1] * small[1] + small[2] * small[2]);
+    const float big = rest > 0.0f ? std::sqrt(rest) : 0.0f;
+    float c[4];
+    std::size_t k = 0;
+    for (unsigned i = 0; i < 4; ++i) c[i] = i == largest ? big : small[k++];
+    const float n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
+    const float inv = 1.0f / std::sqrt(n2);  // n2 >= 1 but for rounding: never 0
+    return glm::quat(c[3] * inv, c[0] * inv, c[1] * inv, c[2] * inv);
+}
+
+/// Angle between two rotations in radians, accurate down to 1e-7 rad (an acos of the dot
+/// product in float loses everything below ~7e-4 rad, where quantisation errors lie).
+inline float rotation_error(const glm::quat& a, const glm::quat& b) noexcept {
+    const glm::dquat d = glm::conjugate(glm::dquat(a)) * glm::dquat(b);
+    const double v = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+    return static_cast<float>(2.0 * std::atan2(v, std::abs(d.w)));
+}
+
+}  // namespace anim::compact
+// ---- end anim/resource/compact/quantize.hpp ----
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace anim {
+
+/// One channel of one compact track: `count` keys from index `first` of the clip's arrays
+/// for that channel kind. Positions and scales decode against `min` and `extent`.
+struct compact_channel {
+    std::uint32_t first = 0;
+    std::uint32_t count = 0;  ///< 0: the channel is not keyed (sampling leaves it untouched)
+    bool step = false;        ///< hold each key (interpolation::step) instead of interpolating
+    glm::vec3 min{0.0f};
+    glm::vec3 extent{0.0f};
+};
+
+struct compact_track {
+    std::string name;
+    compact_channel position, rotation, scale;
+};
+
+/// Everything a compact clip stores, as the binary form lays it out (docs/compact_clips.md,
+/// "Binary form"). Frames are key times in frames of `frame_rate`; values are three 16-bit
+/// words per key (compact::encode_rotation, compact::encode_unit).
+struct compact_parts {
+    std::string name;
+    float length = 0.0f;
+    float frame_rate = 30.0f;
+    float error_bound = 0.0f;
+    float quantisation_error = 0.0f;
+    std::vector<compact_track> tracks;
+    std::vector<std::uint16_t> position_frames, rotation_frames, scale_frames;
+    std::vector<std::uint16_t> positions, rotations, scales;
+};
+
+class compact_animation {
+public:
+    compact_animation() = default;
+
+    /// Checks every size, index and value of `parts` (so that sampling can trust them) and
+    /// takes them over. An error says what and where.
+    static result<compact_animation> from_parts(compact_parts parts) {
+        const auto bad = [](std::string what) {
+            return status{errc::invalid_argument, "compact clip: " + std::move(what)};
+        };
+        if (!(parts.length >= 0.0f) || !std::isfinite(parts.length)) return bad("length is not finite and >= 0");
+        if (!(parts.frame_rate > 0.0f) || !std::isfinite(parts.frame_rate))
+            return bad("frame rate is not finite and positive");
+        if (!(parts.error_bound >= 0.0f) || !std::isfinite(parts.error_bound) || !(parts.quantisation_error >= 0.0f) ||
+            !std::isfinite(parts.quantisation_error))
+            return bad("error bound is not finite and >= 0");
+        const std::vector<std::uint16_t>* frames[3] = {&parts.position_frames, &parts.rotation_frames,
+                                                       &parts.scale_frames};
+        const std::vector<std::uint16_t>* values[3] = {&parts.positions, &parts.rotations, &parts.scales};
+        static constexpr const char* kinds[3] = {"position", "rotation", "scale"};
+        for (std::size_t c = 0; c < 3; ++c)
+            if (values[c]->size() != 3 * frames[c]->size())
+                return bad(std::string(kinds[c]) + " values are not three words per key");
+        for (std::size_t k = 0; k < parts.rotation_frames.size(); ++k)
+            if (parts.rotations[3 * k + 2] & 0x8000u)
+                return bad(std::string("rotation key ").append(std::to_string(k)).append(" has its spare bit set"));
+        for (std::size_t t = 0; t < parts.tracks.size(); ++t) {
+            const compact_track& track = parts.tracks[t];
+            const compact_channel* channels[3] = {&track.position, &track.rotation, &track.scale};
+            for (std::size_t c = 0; c < 3; ++c) {
+                const compact_channel& ch = *channels[c];
+                const std::string where = std::string("track ")
+                                              .append(std::to_string(t))
+                                              .append(" ('")
+                                              .append(track.name)
+                                              .append("') ")
+                                              .append(kinds[c]);
+                if (std::uint64_t{ch.first} + ch.count > frames[c]->size())
+                    return bad(where + ": keys " + std::to_string(ch.first) + ".." +
+                               std::to_string(std::uint64_t{ch.first} + ch.count) + " beyond the " +
+                               std::to_string(frames[c]->size()) + " stored");
+                for (std::size_t k = 1; k < ch.count; ++k)
+                    if ((*frames[c])[ch.first + k] < (*frames[c])[ch.first + k - 1])
+                        return bad(where + ": key " + std::to_string(k) + " precedes the key before it");
+                for (int i = 0; i < 3; ++i)
+                    if (!std::isfinite(ch.min[i]) || !(ch.extent[i] >= 0.0f) || !std::isfinite(ch.extent[i]) ||
+                        !std::isfinite(ch.min[i] + ch.extent[i]))
+                        return bad(where + ": range is not finite");
+            }
+        }
+        compact_animation out;
+        out.parts_ = std::move(parts);
+        return out;
+    }
+
+    const compact_parts& parts() const noexcept { return parts_; }
+    const std::string& name() const noexcept { return parts_.name; }
+    float length() const noexcept { return parts_.length; }
+    float frame_rate() const noexcept { return parts_.frame_rate; }
+    std::size_t track_count() const noexcept { return parts_.tracks.size(); }
+    const compact_track& track(std::size_t i) const noexcept { return parts_.tracks[i]; }
+    /// Index of the first track of this name, or npos (a search: resolve at bind time).
+    std::size_t find_track(std::string_view name) const noexcept {
+        for (std::size_t i = 0; i < parts_.tracks.size(); ++i)
+            if (parts_.tracks[i].name == name) return i;
+        return npos;
+    }
+    std::size_t key_count() const noexcept {
+        return parts_.position_frames.size() + parts_.rotation_frames.size() + parts_.scale_frames.size();
+    }
+    /// Largest model-space position error against the clip it was built from: the reduction's
+    /// share plus quantisation_error() (docs/compact_clips.md, "The error budget").
+    float error_bound() const noexcept { return parts_.error_bound; }
+    /// The part of error_bound() that the quantisation of the kept keys accounts for.
+    float quantisation_error() const noexcept { return parts_.quantisation_error; }
+
+    /// Storage in bytes, headers and names included: exactly the size of the binary form.
+    std::size_t bytes() const noexcept {
+        std::size_t n = header_bytes + parts_.name.size() + key_bytes * key_count();
+        for (const compact_track& t : parts_.tracks) n += track_bytes + t.name.size();
+        return n;
+    }
+    /// Fixed sizes of the binary form (docs/compact_clips.md, "Binary form").
+    static constexpr std::size_t header_bytes = 48;
+    static constexpr std::size_t track_bytes = 79;
+    static constexpr std::size_t key_bytes = 8;
+
+    /// One hint per track, for sample(): keep one per playing instance.
+    std::vector<transform_hint> make_hints() const { return std::vector<transform_hint>(parts_.tracks.size()); }
+
+    /// Samples every track at `time` into `out[track]` (channels without keys are left as they
+    /// are), with `hints[track]` caching each channel's key for O(1) forward playback. Looping
+    /// and clamping follow the float tracks (docs/resource.md). No allocation unless refused.
+    status sample(float time, std::span<transform_hint> hints, std::span<transform> out, bool looped = false) const {
+        if (hints.size() != parts_.tracks.size() || out.size() != parts_.tracks.size())
+            return {errc::out_of_range, "compact_animation::sample: " + std::to_string(hints.size()) + " hints and " +
+                                            std::to_string(out.size()) + " transforms for " +
+                                            std::to_string(parts_.tracks.size()) + " tracks"};
+        const float f = frame_of(time);
+        const float end = parts_.length * parts_.frame_rate;
+        for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_one(t, f, end, looped, hints[t], out[t]);
+        return {};
+    }
+
+    /// One track, for tests and tools; an index out of range is refused.
+    result<transform> sample_track(std::size_t track, float time, transform_hint& hint, bool looped = false) const {
+        if (track >= parts_.tracks.size())
+            return status{errc::out_of_range, "compact_animation::sample_track: track " + std::to_string(track) +
+                                                  " of " + std::to_string(parts_.tracks.size())};
+        transform out;
+        sample_one(track, frame_of(time), parts_.length * parts_.frame_rate, looped, hint, out);
+        return out;
+    }
+
+private:
+    struct segment {
+        std::uint32_t a = 0, b = 0;
+        float factor = 0.0f;
+    };
+
+    float frame_of(float time) const noexcept {
+        // Written so that NaN lands on 0, as the float tracks do.
+        const float t = time > 0.0f ? std::min(time, parts_.length) : 0.0f;
+        return t * parts_.frame_rate;
+    }
+
+    /// The keys around frame position `f` of one channel (key_search.hpp's rules, on frame
+    /// indices): the hint gives forward playback O(1).
+    ANIM_INLINE static segment find(const std::uint16_t* frames, std::uint32_t n, float f, float end, bool looped,
+                                    frame_hint& hint) noexcept {
+        segment s;
+        if (n <= 1) return s;
+        const std::uint32_t last = n - 1;
+        std::uint32_t k = std::min(hint.index, last);
+        const auto later = [](float v, std::uint16_t x) { return v < static_cast<float>(x); };
+        if (static_cast<float>(frames[k]) <= f) {
+            // Forward playback advances by a key or two per frame; further is a jump.
+            for (int step = 0; k < last && static_cast<float>(frames[k + 1]) <= f; ++step) {
+                if (step == 2) {
+                    k = static_cast<std::uint32_t>(std::upper_bound(frames + k, frames + n, f, later) - frames) - 1;
+                    break;
+                }
+                ++k;
+            }
+        } else if (static_cast<float>(frames[0]) > f) {
+            hint.index = 0;
+            if (looped) wrap(frames, last, f + (end - static_cast<float>(frames[last])), end, s);
+            return s;
+        } else {
+            k = static_cast<std::uint32_t>(std::upper_bound(frames, frames + k, f, later) - frames) - 1;
+        }
+        hint.index = k;
+        if (k == last) {
+            if (looped && f > static_cast<float>(frames[last]))
+                wrap(frames, last, f - static_cast<float>(frames[last]), end, s);
+            else
+                s.a = s.b = last;
+            return s;
+        }
+        s.a = k;
+        s.b = k + 1;
+        const float span = static_cast<float>(frames[k + 1]) - static_cast<float>(frames[k]);
+        s.factor = span > 0.0f ? (f - static_cast<float>(frames[k])) / span : 0.0f;
+        return s;
+    }
+    static void wrap(const std::uint16_t* frames, std::uint32_t last, float elapsed, float end, segment& s) noexcept {
+        const float span = (end - static_cast<float>(frames[last])) + static_cast<float>(frames[0]);
+        s.a = s.b = last;
+        if (!(span > 0.0f)) return;
+        s.b = 0;
+        s.factor = std::clamp(elapsed / span, 0.0f, 1.0f);
+    }
+
+    ANIM_INLINE static glm::vec3 decode_vector(const std::uint16_t* w, const compact_channel& c) noexcept {
+        return {compact::decode_unit(w[0], c.min.x, c.extent.x, compact::vector_code_max),
+                compact::decode_unit(w[1], c.min.y, c.extent.y, compact::vector_code_max),
+                compact::decode_unit(w[2], c.min.z, c.extent.z, compact::vector_code_max)};
+    }
+
+    ANIM_INLINE glm::vec3 sample_vector(const compact_channel& c, const std::vector<std::uint16_t>& frames,
+                                        const std::vector<std::uint16_t>& values, float f, float end, bool looped,
+                                        frame_hint& hint) const noexcept {
+        const segment s = find(frames.data() + c.first, c.count, f, end, looped, hint);
+        const std::uint16_t* base = values.data() + 3 * std::size_t{c.first};
+        const glm::vec3 a = decode_vector(base + 3 * std::size_t{s.a}, c);
+        if (s.a == s.b || c.step) return a;
+        const glm::vec3 b = decode_vector(base + 3 * std::size_t{s.b}, c);
+        return a + (b - a) * s.factor;
+    }
+
+    ANIM_INLINE void sample_one(std::size_t t, float f, float end, bool looped, transform_hint& hint,
+                                transform& out) const noexcept {
+        const compact_track& track = parts_.tracks[t];
+        if (track.position.count > 0)
+            out.position =
+                sample_vector(track.position, parts_.position_frames, parts_.positions, f, end, looped, hint.position);
+        if (track.rotation.count > 0) {
+            const compact_channel& c = track.rotation;
+            const segment s = find(parts_.rotation_frames.data() + c.first, c.count, f, end, looped, hint.rotation);
+            const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
+            const glm::quat a = compact::decode_rotation(base + 3 * std::size_t{s.a});
+            out.rotation = s.a == s.b || c.step
+                               ? a
+                               : fast_slerp(a, compact::decode_rotation(base + 3 * std::size_t{s.b}), s.factor);
+        }
+        if (track.scale.count > 0)
+            out.scale = sample_vector(track.scale, parts_.scale_frames, parts_.scales, f, end, looped, hint.scale);
+    }
+
+    compact_parts parts_;
+};
+
+}  // namespace anim
+// ---- end anim/resource/compact/compact_animation.hpp ----
+// ---- begin anim/resource/compact/compact_build.hpp ----
+// Building a compact clip from a float clip: key reduction, then quantisation, within one
+// model-space error budget (docs/compact_clips.md, "The error budget").
+
 // ---- begin anim/resource/key_reduction.hpp ----
 // Key reduction at build time: removes the keys of linear channels that the kept neighbours
 // reproduce within a tolerance measured as position error in model space, for the joint and
@@ -3338,8 +3683,8 @@ inline float max_abs_component(const glm::vec3& v) noexcept {
 /// far as the straight (or slerped) line to a later key reproduces every key in between,
 /// and the half-way points between them, within `error(value, reproduced) <= 1`.
 template <class T, class Interpolate, class Error>
-std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::span<const T> values,
-                                          std::size_t max_span, Interpolate interpolate, Error error) {
+std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::span<const T> values, std::size_t max_span,
+                                          Interpolate interpolate, Error error) {
     const std::size_t n = times.size();
     std::vector<std::size_t> kept;
     if (n == 0) return kept;
@@ -3390,23 +3735,22 @@ std::vector<T> pick(std::span<const T> all, const std::vector<std::size_t>& kept
     return out;
 }
 
-}  // namespace detail
+/// What the model-space bound needs to know of the skeleton a clip plays on
+/// (docs/compact_clips.md, "The error it bounds"): which joint each track drives, each
+/// joint's reach, largest scale, magnification by its ancestors, and the longest chain of
+/// animated joints.
+struct joint_reach {
+    std::vector<std::size_t> parents;
+    std::vector<std::size_t> joint_of_track;  ///< npos: the track matches no joint
+    std::vector<std::size_t> track_of_joint;  ///< npos: the joint has no track
+    std::vector<float> reach, scale, magnification;
+    std::vector<std::size_t> depth;  ///< animated joints from the root down to this one
+    std::size_t chain = 0;
+};
 
-/// Reduces the keys of `clip` in place. `joints` is the skeleton the clip plays on: a range of
-/// records with `name`, `parent` (index of an earlier record, or anim::npos) and `rest`
-/// (anim::transform), such as io::file_skeleton::nodes. Only channels with linear
-/// interpolation and no tangents lose keys (step channels lose repeated values; cubic and
-/// spline channels are kept as they are). On an error nothing changes.
 template <class ValueTypes, class Joints>
-result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, const Joints& joints,
-                                         const key_reduction_settings& settings = {}) {
-    const auto bad = [](std::string what) { return status{errc::invalid_argument, "reduce_keys: " + std::move(what)}; };
-    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
-        return bad("tolerance must be finite and positive");
-    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
-        return bad("joint radius must be finite and not negative");
-    if (settings.max_span < 1) return bad("max span must be at least 1");
-
+status measure_reach(const basic_animation<ValueTypes>& clip, const Joints& joints, float joint_radius,
+                     joint_reach& result_out) {
     const std::size_t count = static_cast<std::size_t>(std::size(joints));
     std::vector<std::string_view> names;
     std::vector<std::size_t> parents;
@@ -3417,8 +3761,8 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     for (const auto& j : joints) {
         const std::size_t i = names.size();
         if (j.parent != npos && j.parent >= i)
-            return bad("joint " + std::to_string(i) + " ('" + std::string(j.name) +
-                       "') has a parent that is not an earlier joint");
+            return status{errc::invalid_argument, "joint " + std::to_string(i) + " ('" + std::string(j.name) +
+                                                      "') has a parent that is not an earlier joint"};
         names.emplace_back(j.name);
         parents.push_back(j.parent);
         rests.push_back(j.rest);
@@ -3448,10 +3792,9 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     }
     // Reach: how far from a joint (in its own space, before its scale) the points it moves
     // can be; children come after parents, so one backward pass suffices.
-    std::vector<float> reach(count, settings.joint_radius);
+    std::vector<float> reach(count, joint_radius);
     for (std::size_t j = count; j-- > 0;)
-        if (parents[j] != npos)
-            reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
+        if (parents[j] != npos) reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
     // Magnification by the ancestors' scales, and animated joints along the chains.
     const auto animated = [&](std::size_t j) {
         const std::size_t t = track_of_joint[j];
@@ -3471,6 +3814,43 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     }
     for (std::size_t t = 0; t < tracks.size(); ++t)
         if (joint_of_track[t] == npos) chain = std::max<std::size_t>(chain, 1);
+
+    result_out.parents = std::move(parents);
+    result_out.joint_of_track = std::move(joint_of_track);
+    result_out.track_of_joint = std::move(track_of_joint);
+    result_out.reach = std::move(reach);
+    result_out.scale = std::move(scale);
+    result_out.magnification = std::move(magnification);
+    result_out.depth = std::move(depth);
+    result_out.chain = chain;
+    return {};
+}
+
+}  // namespace detail
+
+/// Reduces the keys of `clip` in place. `joints` is the skeleton the clip plays on: a range of
+/// records with `name`, `parent` (index of an earlier record, or anim::npos) and `rest`
+/// (anim::transform), such as io::file_skeleton::nodes. Only channels with linear
+/// interpolation and no tangents lose keys (step channels lose repeated values; cubic and
+/// spline channels are kept as they are). On an error nothing changes.
+template <class ValueTypes, class Joints>
+result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, const Joints& joints,
+                                         const key_reduction_settings& settings = {}) {
+    const auto bad = [](std::string what) { return status{errc::invalid_argument, "reduce_keys: " + std::move(what)}; };
+    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
+        return bad("tolerance must be finite and positive");
+    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
+        return bad("joint radius must be finite and not negative");
+    if (settings.max_span < 1) return bad("max span must be at least 1");
+
+    detail::joint_reach skeleton;
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+    const auto& tracks = clip.transform_tracks();
+    const std::vector<std::size_t>& joint_of_track = skeleton.joint_of_track;
+    const std::vector<float>& reach = skeleton.reach;
+    const std::vector<float>& scale = skeleton.scale;
+    const std::vector<float>& magnification = skeleton.magnification;
+    const std::size_t chain = skeleton.chain;
     const float share = settings.tolerance / static_cast<float>(std::max<std::size_t>(chain, 1));
 
     key_reduction_report report;
@@ -3551,6 +3931,212 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
 
 }  // namespace anim
 // ---- end anim/resource/key_reduction.hpp ----
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace anim {
+
+struct compact_settings {
+    /// Largest position error allowed anywhere on the character, in scene units, for the
+    /// reduction and the quantisation together.
+    float tolerance = 0.001f;
+    /// How far from a joint its skin reaches (as key_reduction_settings::joint_radius).
+    float joint_radius = 0.1f;
+    /// Key times are stored as frame indices at this rate; every key must lie on its grid.
+    float frame_rate = 30.0f;
+    /// As key_reduction_settings::max_span.
+    std::size_t max_span = 512;
+};
+
+namespace detail {
+
+/// Range of one vector channel: per component min and max - min over its keys.
+inline void compact_range(std::span<const glm::vec3> keys, compact_channel& c) noexcept {
+    glm::vec3 lo(0.0f), hi(0.0f);
+    if (!keys.empty()) lo = hi = keys[0];
+    for (const glm::vec3& v : keys) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+    }
+    c.min = lo;
+    c.extent = hi - lo;
+}
+
+inline std::array<std::uint16_t, 3> compact_encode(const glm::vec3& v, const compact_channel& c) noexcept {
+    return {compact::encode_unit(v.x, c.min.x, c.extent.x, compact::vector_code_max),
+            compact::encode_unit(v.y, c.min.y, c.extent.y, compact::vector_code_max),
+            compact::encode_unit(v.z, c.min.z, c.extent.z, compact::vector_code_max)};
+}
+
+inline glm::vec3 compact_decode(const std::array<std::uint16_t, 3>& w, const compact_channel& c) noexcept {
+    return {compact::decode_unit(w[0], c.min.x, c.extent.x, compact::vector_code_max),
+            compact::decode_unit(w[1], c.min.y, c.extent.y, compact::vector_code_max),
+            compact::decode_unit(w[2], c.min.z, c.extent.z, compact::vector_code_max)};
+}
+
+}  // namespace detail
+
+/// Builds the compact form of `clip` for the skeleton `joints` (records with `name`, `parent`
+/// and `rest`, as reduce_keys takes). The quantisation error of every key is measured first
+/// and its model-space bound set aside; the reduction gets the rest of the tolerance. Refused
+/// with a status saying what and where: bad settings, an empty clip, cubic or tangent
+/// channels, key times off the frame grid or beyond frame 65535, a quantisation error alone
+/// above the tolerance. `report`, when given, receives the reduction's report.
+template <class ValueTypes, class Joints>
+result<compact_animation> make_compact_animation(const basic_animation<ValueTypes>& clip, const Joints& joints,
+                                                 const compact_settings& settings = {},
+                                                 key_reduction_report* report = nullptr) {
+    const auto bad = [&clip](std::string what) {
+        return status{errc::invalid_argument, "make_compact_animation('" + clip.name() + "'): " + std::move(what)};
+    };
+    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
+        return bad("tolerance must be finite and positive");
+    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
+        return bad("joint radius must be finite and not negative");
+    if (!(settings.frame_rate > 0.0f) || !std::isfinite(settings.frame_rate))
+        return bad("frame rate must be finite and positive");
+    if (settings.max_span < 1) return bad("max span must be at least 1");
+    const auto& tracks = clip.transform_tracks();
+    if (tracks.empty()) return bad("the clip has no transform tracks");
+    const float frames_long = clip.length() * settings.frame_rate;
+    if (!(frames_long <= 65535.0f))
+        return bad(std::string("the clip is ")
+                       .append(std::to_string(frames_long))
+                       .append(" frames long at ")
+                       .append(std::to_string(settings.frame_rate))
+                       .append(" Hz; frame indices reach 65535"));
+
+    // Every channel must be linear or step, on the frame grid (snapped within 1/1000 of a frame).
+    static constexpr channel kinds[3] = {channel::position, channel::rotation, channel::scale};
+    static constexpr const char* labels[3] = {"position", "rotation", "scale"};
+    for (const transform_track& track : tracks)
+        for (std::size_t c = 0; c < 3; ++c) {
+            if (!has_channel(track.keyed_channels(), kinds[c])) continue;
+            const std::string where = "track '" + track.name() + "' " + labels[c];
+            const interpolation mode = track.mode(kinds[c]);
+            if (track.has_tangents(kinds[c]) || (mode != interpolation::linear && mode != interpolation::step))
+                return bad(where + ": only linear and step channels without tangents can be compacted");
+            const std::span<const float> times = track.times(kinds[c]);
+            for (std::size_t k = 0; k < times.size(); ++k) {
+                const float f = times[k] * settings.frame_rate;
+                if (!(std::abs(f - std::round(f)) <= 0.001f) || !(f <= 65535.0f) || !(f >= 0.0f))
+                    return bad(where + " key " + std::to_string(k) + " at " + std::to_string(times[k]) +
+                               " s is not on the " + std::to_string(settings.frame_rate) + " Hz frame grid");
+            }
+        }
+
+    detail::joint_reach skeleton;
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+
+    // Ranges from every original key (the kept keys are among them), and the largest
+    // quantisation error per track: position distance, rotation angle, scale component.
+    std::vector<compact_track> layout(tracks.size());
+    std::vector<float> contribution(tracks.size(), 0.0f);
+    for (std::size_t t = 0; t < tracks.size(); ++t) {
+        const transform_track& track = tracks[t];
+        compact_track& out = layout[t];
+        out.name = track.name();
+        detail::compact_range(track.positions(), out.position);
+        detail::compact_range(track.scales(), out.scale);
+        float position_error = 0.0f, angle_error = 0.0f, scale_error = 0.0f;
+        for (const glm::vec3& p : track.positions())
+            position_error = std::max(
+                position_error,
+                glm::length(detail::compact_decode(detail::compact_encode(p, out.position), out.position) - p));
+        for (const glm::vec3& v : track.scales())
+            scale_error = std::max(
+                scale_error,
+                detail::max_abs_component(detail::compact_decode(detail::compact_encode(v, out.scale), out.scale) - v));
+        for (const glm::quat& q : track.rotations()) {
+            const compact::packed_rotation w = compact::encode_rotation(q);
+            angle_error = std::max(angle_error, compact::rotation_error(compact::decode_rotation(w.data()), q));
+        }
+        // The distances each error moves points by, as the reduction counts them.
+        const std::size_t j = skeleton.joint_of_track[t];
+        const float reach = j == npos ? settings.joint_radius : skeleton.reach[j];
+        const float scale = j == npos ? 1.0f : skeleton.scale[j];
+        const float magnification = j == npos ? 1.0f : skeleton.magnification[j];
+        contribution[t] = magnification * (position_error + angle_error * reach * scale + scale_error * reach);
+    }
+    // Errors add along a chain: the quantisation bound is the largest sum from a root down.
+    float quantisation = 0.0f;
+    std::vector<float> along(skeleton.parents.size(), 0.0f);
+    for (std::size_t j = 0; j < along.size(); ++j) {
+        const std::size_t p = skeleton.parents[j];
+        const std::size_t t = skeleton.track_of_joint[j];
+        along[j] = (p == npos ? 0.0f : along[p]) + (t == npos ? 0.0f : contribution[t]);
+        quantisation = std::max(quantisation, along[j]);
+    }
+    for (std::size_t t = 0; t < tracks.size(); ++t)
+        if (skeleton.joint_of_track[t] == npos) quantisation = std::max(quantisation, contribution[t]);
+    if (!(quantisation < settings.tolerance))
+        return bad("quantisation alone may move points by " + std::to_string(quantisation) +
+                   ", not below the tolerance " + std::to_string(settings.tolerance));
+
+    basic_animation<ValueTypes> reduced = clip;
+    key_reduction_settings reduction;
+    reduction.tolerance = settings.tolerance - quantisation;
+    reduction.joint_radius = settings.joint_radius;
+    reduction.max_span = settings.max_span;
+    auto reduced_report = reduce_keys(reduced, joints, reduction);
+    if (!reduced_report) return bad(reduced_report.error().message());
+    if (report) *report = std::move(*reduced_report);
+
+    compact_parts parts;
+    parts.name = clip.name();
+    parts.length = clip.length();
+    parts.frame_rate = settings.frame_rate;
+    parts.quantisation_error = quantisation;
+    parts.error_bound = reduction.tolerance + quantisation;
+    const auto frame = [&settings](float time) {
+        return static_cast<std::uint16_t>(std::lround(time * settings.frame_rate));
+    };
+    const auto& kept = reduced.transform_tracks();
+    for (std::size_t t = 0; t < kept.size(); ++t) {
+        const transform_track& track = kept[t];
+        compact_track& out = layout[t];
+        const channel keyed = track.keyed_channels();
+        if (has_channel(keyed, channel::position)) {
+            out.position.first = static_cast<std::uint32_t>(parts.position_frames.size());
+            out.position.count = static_cast<std::uint32_t>(track.positions().size());
+            out.position.step = track.mode(channel::position) == interpolation::step;
+            for (std::size_t k = 0; k < track.positions().size(); ++k) {
+                parts.position_frames.push_back(frame(track.position_times()[k]));
+                for (std::uint16_t w : detail::compact_encode(track.positions()[k], out.position))
+                    parts.positions.push_back(w);
+            }
+        }
+        if (has_channel(keyed, channel::rotation)) {
+            out.rotation.first = static_cast<std::uint32_t>(parts.rotation_frames.size());
+            out.rotation.count = static_cast<std::uint32_t>(track.rotations().size());
+            out.rotation.step = track.mode(channel::rotation) == interpolation::step;
+            for (std::size_t k = 0; k < track.rotations().size(); ++k) {
+                parts.rotation_frames.push_back(frame(track.rotation_times()[k]));
+                for (std::uint16_t w : compact::encode_rotation(track.rotations()[k])) parts.rotations.push_back(w);
+            }
+        }
+        if (has_channel(keyed, channel::scale)) {
+            out.scale.first = static_cast<std::uint32_t>(parts.scale_frames.size());
+            out.scale.count = static_cast<std::uint32_t>(track.scales().size());
+            out.scale.step = track.mode(channel::scale) == interpolation::step;
+            for (std::size_t k = 0; k < track.scales().size(); ++k) {
+                parts.scale_frames.push_back(frame(track.scale_times()[k]));
+                for (std::uint16_t w : detail::compact_encode(track.scales()[k], out.scale)) parts.scales.push_back(w);
+            }
+        }
+    }
+    parts.tracks = std::move(layout);
+    return compact_animation::from_parts(std::move(parts));
+}
+
+}  // namespace anim
+// ---- end anim/resource/compact/compact_build.hpp ----
 
 // ---- begin anim/parameters/animation_parameters.hpp ----
 // How one instance of an animation plays (docs/parameters.md). Plain data with chainable builders; the
@@ -11139,4 +11725,159 @@ result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basi
 
 }  // namespace anim::io
 // ---- end anim/io/bvh.hpp ----
+// ---- begin anim/io/compact.hpp ----
+// The versioned binary form of compact clips (docs/compact_clips.md, "Binary form"): every
+// size is checked against the input before anything is allocated, every index and value is
+// checked before the clip is built, and writing what was read gives the same bytes.
+
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anim::io {
+
+inline constexpr std::string_view compact_magic = "ANIMCOMP";
+inline constexpr std::uint32_t compact_version = 1;
+
+namespace detail {
+
+inline void write_compact_channel(byte_writer& out, const compact_channel& c) {
+    out.u32(c.first);
+    out.u32(c.count);
+    out.u8(c.step ? 1 : 0);
+}
+inline void write_compact_range(byte_writer& out, const compact_channel& c) {
+    for (int i = 0; i < 3; ++i) out.f32(c.min[i]);
+    for (int i = 0; i < 3; ++i) out.f32(c.extent[i]);
+}
+inline void write_words(byte_writer& out, const std::vector<std::uint16_t>& words) {
+    for (std::uint16_t w : words) {
+        out.u8(static_cast<std::uint8_t>(w & 0xffu));
+        out.u8(static_cast<std::uint8_t>(w >> 8));
+    }
+}
+
+inline void read_compact_channel(byte_reader& in, compact_channel& c) {
+    c.first = in.u32("first key");
+    c.count = in.u32("key count");
+    const std::uint8_t step = in.u8("step flag");
+    if (!in.failed() && step > 1) in.fail("step flag is " + std::to_string(step) + ", not 0 or 1");
+    c.step = step == 1;
+}
+inline void read_compact_range(byte_reader& in, compact_channel& c) {
+    for (int i = 0; i < 3; ++i) c.min[i] = in.finite_f32("range minimum");
+    for (int i = 0; i < 3; ++i) c.extent[i] = in.finite_f32("range extent");
+}
+/// `n` words; the caller has checked that they fit in the input.
+inline void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n) {
+    words.resize(n);
+    for (std::uint16_t& w : words) {
+        const std::uint8_t lo = in.u8("key word");
+        const std::uint8_t hi = in.u8("key word");
+        w = static_cast<std::uint16_t>(lo | (hi << 8));
+    }
+}
+
+}  // namespace detail
+
+/// The binary form of `clip`; its size is clip.bytes().
+inline result<std::string> write_compact_binary(const compact_animation& clip) {
+    const compact_parts& p = clip.parts();
+    detail::byte_writer out;
+    out.raw(compact_magic);
+    out.u32(compact_version);
+    out.f32(p.length);
+    out.f32(p.frame_rate);
+    out.f32(p.error_bound);
+    out.f32(p.quantisation_error);
+    out.u32(static_cast<std::uint32_t>(p.name.size()));
+    out.raw(p.name);
+    out.u32(static_cast<std::uint32_t>(p.tracks.size()));
+    out.u32(static_cast<std::uint32_t>(p.position_frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.rotation_frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.scale_frames.size()));
+    for (const compact_track& t : p.tracks) {
+        out.u32(static_cast<std::uint32_t>(t.name.size()));
+        out.raw(t.name);
+        detail::write_compact_channel(out, t.position);
+        detail::write_compact_channel(out, t.rotation);
+        detail::write_compact_channel(out, t.scale);
+        detail::write_compact_range(out, t.position);
+        detail::write_compact_range(out, t.scale);
+    }
+    detail::write_words(out, p.position_frames);
+    detail::write_words(out, p.positions);
+    detail::write_words(out, p.rotation_frames);
+    detail::write_words(out, p.rotations);
+    detail::write_words(out, p.scale_frames);
+    detail::write_words(out, p.scales);
+    const auto& bytes = out.bytes();
+    return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+/// Reads what write_compact_binary wrote. An error names the byte offset and what was wrong.
+inline result<compact_animation> read_compact_binary(std::string_view input) {
+    detail::byte_reader in(std::as_bytes(std::span<const char>(input.data(), input.size())), "compact clip");
+    char magic[8] = {};
+    if (!in.read_bytes(magic, sizeof magic, "magic") || std::string_view(magic, sizeof magic) != compact_magic) {
+        in.fail("does not start with \"ANIMCOMP\"");
+        return in.error();
+    }
+    const std::uint32_t version = in.u32("version");
+    if (!in.failed() && version != compact_version)
+        in.fail("version " + std::to_string(version) + " is not 1 (the only version this reader knows)");
+    compact_parts p;
+    p.length = in.finite_f32("length");
+    p.frame_rate = in.finite_f32("frame rate");
+    p.error_bound = in.finite_f32("error bound");
+    p.quantisation_error = in.finite_f32("quantisation error");
+    const auto text = [&in](std::string& s, std::string_view what) {
+        const std::uint32_t n = in.count(what, 1);
+        if (in.failed()) return;
+        s.resize(n);
+        in.read_bytes(s.data(), n, what);
+    };
+    text(p.name, "name length");
+    const std::uint32_t tracks = in.count("track count", compact_animation::track_bytes);
+    std::uint64_t keys[3] = {};
+    for (std::uint64_t& k : keys) k = in.u32("key count");
+    if (in.failed()) return in.error();
+    p.tracks.resize(tracks);
+    for (std::uint32_t t = 0; t < tracks && !in.failed(); ++t) {
+        compact_track& track = p.tracks[t];
+        text(track.name, "track name length");
+        detail::read_compact_channel(in, track.position);
+        detail::read_compact_channel(in, track.rotation);
+        detail::read_compact_channel(in, track.scale);
+        detail::read_compact_range(in, track.position);
+        detail::read_compact_range(in, track.scale);
+        in.add_context("track " + std::to_string(t));
+    }
+    if (in.failed()) return in.error();
+    // Eight bytes per key: refused before the arrays are allocated when they cannot fit.
+    const std::uint64_t needed = compact_animation::key_bytes * (keys[0] + keys[1] + keys[2]);
+    if (needed != in.remaining()) {
+        in.fail(std::to_string(keys[0] + keys[1] + keys[2]) + " keys need " + std::to_string(needed) + " bytes, " +
+                    std::to_string(in.remaining()) + " follow",
+                "bad count: ");
+        return in.error();
+    }
+    detail::read_words(in, p.position_frames, keys[0]);
+    detail::read_words(in, p.positions, 3 * keys[0]);
+    detail::read_words(in, p.rotation_frames, keys[1]);
+    detail::read_words(in, p.rotations, 3 * keys[1]);
+    detail::read_words(in, p.scale_frames, keys[2]);
+    detail::read_words(in, p.scales, 3 * keys[2]);
+    if (in.failed()) return in.error();
+    auto clip = compact_animation::from_parts(std::move(p));
+    if (!clip) return status{errc::parse_error, clip.error().message()};
+    return clip;
+}
+
+}  // namespace anim::io
+// ---- end anim/io/compact.hpp ----
 // ---- end anim/anim.hpp ----

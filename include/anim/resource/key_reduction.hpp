@@ -69,8 +69,8 @@ inline float max_abs_component(const glm::vec3& v) noexcept {
 /// far as the straight (or slerped) line to a later key reproduces every key in between,
 /// and the half-way points between them, within `error(value, reproduced) <= 1`.
 template <class T, class Interpolate, class Error>
-std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::span<const T> values,
-                                          std::size_t max_span, Interpolate interpolate, Error error) {
+std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::span<const T> values, std::size_t max_span,
+                                          Interpolate interpolate, Error error) {
     const std::size_t n = times.size();
     std::vector<std::size_t> kept;
     if (n == 0) return kept;
@@ -121,7 +121,6 @@ std::vector<T> pick(std::span<const T> all, const std::vector<std::size_t>& kept
     return out;
 }
 
-
 /// What the model-space bound needs to know of the skeleton a clip plays on
 /// (docs/compact_clips.md, "The error it bounds"): which joint each track drives, each
 /// joint's reach, largest scale, magnification by its ancestors, and the longest chain of
@@ -149,7 +148,7 @@ status measure_reach(const basic_animation<ValueTypes>& clip, const Joints& join
         const std::size_t i = names.size();
         if (j.parent != npos && j.parent >= i)
             return status{errc::invalid_argument, "joint " + std::to_string(i) + " ('" + std::string(j.name) +
-                       "') has a parent that is not an earlier joint"};
+                                                      "') has a parent that is not an earlier joint"};
         names.emplace_back(j.name);
         parents.push_back(j.parent);
         rests.push_back(j.rest);
@@ -181,8 +180,7 @@ status measure_reach(const basic_animation<ValueTypes>& clip, const Joints& join
     // can be; children come after parents, so one backward pass suffices.
     std::vector<float> reach(count, joint_radius);
     for (std::size_t j = count; j-- > 0;)
-        if (parents[j] != npos)
-            reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
+        if (parents[j] != npos) reach[parents[j]] = std::max(reach[parents[j]], length[j] + scale[j] * reach[j]);
     // Magnification by the ancestors' scales, and animated joints along the chains.
     const auto animated = [&](std::size_t j) {
         const std::size_t t = track_of_joint[j];
@@ -232,8 +230,7 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
     if (settings.max_span < 1) return bad("max span must be at least 1");
 
     detail::joint_reach skeleton;
-    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s)
-        return bad(s.message());
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
     const auto& tracks = clip.transform_tracks();
     const std::vector<std::size_t>& joint_of_track = skeleton.joint_of_track;
     const std::vector<float>& reach = skeleton.reach;

@@ -66,8 +66,8 @@ public:
         if (!(parts.length >= 0.0f) || !std::isfinite(parts.length)) return bad("length is not finite and >= 0");
         if (!(parts.frame_rate > 0.0f) || !std::isfinite(parts.frame_rate))
             return bad("frame rate is not finite and positive");
-        if (!(parts.error_bound >= 0.0f) || !std::isfinite(parts.error_bound) ||
-            !(parts.quantisation_error >= 0.0f) || !std::isfinite(parts.quantisation_error))
+        if (!(parts.error_bound >= 0.0f) || !std::isfinite(parts.error_bound) || !(parts.quantisation_error >= 0.0f) ||
+            !std::isfinite(parts.quantisation_error))
             return bad("error bound is not finite and >= 0");
         const std::vector<std::uint16_t>* frames[3] = {&parts.position_frames, &parts.rotation_frames,
                                                        &parts.scale_frames};
@@ -247,15 +247,16 @@ private:
                                 transform& out) const noexcept {
         const compact_track& track = parts_.tracks[t];
         if (track.position.count > 0)
-            out.position = sample_vector(track.position, parts_.position_frames, parts_.positions, f, end, looped,
-                                         hint.position);
+            out.position =
+                sample_vector(track.position, parts_.position_frames, parts_.positions, f, end, looped, hint.position);
         if (track.rotation.count > 0) {
             const compact_channel& c = track.rotation;
             const segment s = find(parts_.rotation_frames.data() + c.first, c.count, f, end, looped, hint.rotation);
             const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
             const glm::quat a = compact::decode_rotation(base + 3 * std::size_t{s.a});
-            out.rotation =
-                s.a == s.b || c.step ? a : fast_slerp(a, compact::decode_rotation(base + 3 * std::size_t{s.b}), s.factor);
+            out.rotation = s.a == s.b || c.step
+                               ? a
+                               : fast_slerp(a, compact::decode_rotation(base + 3 * std::size_t{s.b}), s.factor);
         }
         if (track.scale.count > 0)
             out.scale = sample_vector(track.scale, parts_.scale_frames, parts_.scales, f, end, looped, hint.scale);

@@ -125,14 +125,13 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
         detail::compact_range(track.scales(), out.scale);
         float position_error = 0.0f, angle_error = 0.0f, scale_error = 0.0f;
         for (const glm::vec3& p : track.positions())
-            position_error =
-                std::max(position_error, glm::length(detail::compact_decode(detail::compact_encode(p, out.position),
-                                                                             out.position) -
-                                                      p));
+            position_error = std::max(
+                position_error,
+                glm::length(detail::compact_decode(detail::compact_encode(p, out.position), out.position) - p));
         for (const glm::vec3& v : track.scales())
-            scale_error = std::max(scale_error, detail::max_abs_component(detail::compact_decode(
-                                                                             detail::compact_encode(v, out.scale), out.scale) -
-                                                                         v));
+            scale_error = std::max(
+                scale_error,
+                detail::max_abs_component(detail::compact_decode(detail::compact_encode(v, out.scale), out.scale) - v));
         for (const glm::quat& q : track.rotations()) {
             const compact::packed_rotation w = compact::encode_rotation(q);
             angle_error = std::max(angle_error, compact::rotation_error(compact::decode_rotation(w.data()), q));
