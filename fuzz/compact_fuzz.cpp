@@ -2,7 +2,8 @@
 // Checked on every input:
 // - nothing crashes, leaks or hits UB (build with -fsanitize=fuzzer,address,undefined), and
 //   no allocation exceeds what the input's size can justify (libFuzzer's -rss_limit_mb);
-// - a rejected input has a message naming the byte offset;
+// - a rejected input has a message naming the byte offset, or the track or key whose
+//   values are wrong;
 // - an accepted input is written back byte for byte, its bytes() is the input's size, and
 //   sampling every track at a spread of times, forward, backward, looped and not, gives
 //   finite values and unit rotations.
@@ -32,7 +33,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string_view input(reinterpret_cast<const char*>(data), size);
     const auto clip = anim::io::read_compact_binary(input);
     if (!clip) {
-        if (clip.error().message().find("offset ") == std::string::npos)
+        const std::string& m = clip.error().message();
+        if (m.find("offset ") == std::string::npos && m.find("track ") == std::string::npos &&
+            m.find("key ") == std::string::npos)
             violated("error without a position", clip.error().message());
         return 0;
     }

@@ -66,6 +66,8 @@ public:
         if (!(parts.length >= 0.0f) || !std::isfinite(parts.length)) return bad("length is not finite and >= 0");
         if (!(parts.frame_rate > 0.0f) || !std::isfinite(parts.frame_rate))
             return bad("frame rate is not finite and positive");
+        // Frame positions up to the length must stay finite and within the 16-bit index.
+        if (!(parts.length * parts.frame_rate <= 65535.0f)) return bad("length exceeds frame index 65535");
         if (!(parts.error_bound >= 0.0f) || !std::isfinite(parts.error_bound) || !(parts.quantisation_error >= 0.0f) ||
             !std::isfinite(parts.quantisation_error))
             return bad("error bound is not finite and >= 0");
