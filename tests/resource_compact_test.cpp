@@ -12,6 +12,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -296,6 +297,15 @@ TEST_CASE("compact: the binary form round-trips byte for byte and refuses bad in
     r = anim::io::read_compact_binary(index);
     REQUIRE_FALSE(r);
     CHECK(r.error().message().find("track 0 ('Hips') position: keys 5..7 beyond the 2 stored") != std::string::npos);
+    // A length of 1e38 s (offset 12) would make frame positions infinite and samples NaN
+    // (found by compact_fuzz): refused, as is a length past frame 65535 (2185 s at 30 Hz).
+    for (float length : {1e38f, 2185.0f}) {
+        std::string longer = *bytes;
+        std::memcpy(longer.data() + 12, &length, 4);
+        r = anim::io::read_compact_binary(longer);
+        REQUIRE_FALSE(r);
+        CHECK(r.error().message().find("exceeds frame index 65535") != std::string::npos);
+    }
     // Version 2 is unknown.
     std::string version = *bytes;
     version[8] = 2;
