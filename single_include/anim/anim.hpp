@@ -3414,6 +3414,8 @@ public:
         if (!(parts.length >= 0.0f) || !std::isfinite(parts.length)) return bad("length is not finite and >= 0");
         if (!(parts.frame_rate > 0.0f) || !std::isfinite(parts.frame_rate))
             return bad("frame rate is not finite and positive");
+        // Frame positions up to the length must stay finite and within the 16-bit index.
+        if (!(parts.length * parts.frame_rate <= 65535.0f)) return bad("length exceeds frame index 65535");
         if (!(parts.error_bound >= 0.0f) || !std::isfinite(parts.error_bound) || !(parts.quantisation_error >= 0.0f) ||
             !std::isfinite(parts.quantisation_error))
             return bad("error bound is not finite and >= 0");
@@ -11831,10 +11833,17 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
     if (!in.failed() && version != compact_version)
         in.fail("version " + std::to_string(version) + " is not 1 (the only version this reader knows)");
     compact_parts p;
-    p.length = in.finite_f32("length");
-    p.frame_rate = in.finite_f32("frame rate");
-    p.error_bound = in.finite_f32("error bound");
-    p.quantisation_error = in.finite_f32("quantisation error");
+    const auto at_least = [&in](float v, float lo, bool strict, std::string_view what) {
+        if (!in.failed() && !(strict ? v > lo : v >= lo))
+            in.fail(std::string(what).append(strict ? " is not positive" : " is negative"));
+        return v;
+    };
+    p.length = at_least(in.finite_f32("length"), 0.0f, false, "length");
+    p.frame_rate = at_least(in.finite_f32("frame rate"), 0.0f, true, "frame rate");
+    if (!in.failed() && !(p.length * p.frame_rate <= 65535.0f))
+        in.fail("length of " + std::to_string(p.length * p.frame_rate) + " frames exceeds frame index 65535");
+    p.error_bound = at_least(in.finite_f32("error bound"), 0.0f, false, "error bound");
+    p.quantisation_error = at_least(in.finite_f32("quantisation error"), 0.0f, false, "quantisation error");
     const auto text = [&in](std::string& s, std::string_view what) {
         const std::uint32_t n = in.count(what, 1);
         if (in.failed()) return;
