@@ -12,6 +12,10 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
+# Each stage prints how long it took, so a slow CI run shows where its time went.
+stage_start=$SECONDS
+stage_done() { echo "== test.sh: $1 took $((SECONDS - stage_start)) s (total $SECONDS s)"; stage_start=$SECONDS; }
+
 # libtbb-dev is optional for users; installed here so the oneTBB executor adapter is tested.
 anim_require_packages cmake make g++ libglm-dev libboost-dev doctest-dev libbenchmark-dev libtbb-dev
 # The importers' optional dependencies and the real files their tests read (anim/io).
@@ -29,13 +33,16 @@ jobs="$(anim_jobs)"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${ANIM_BUILD_TYPE:-Release}" \
     -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=ON -DANIM_BUILD_BENCHMARKS=ON -DANIM_INSTALL=ON
 cmake --build "$build_dir" -j "$jobs"
+stage_done "configure and Release build"
 cd "$build_dir"
 ctest --output-on-failure -j "$jobs"
+stage_done "ctest"
 cd "$ANIM_ROOT"
 
 # The API reference: Doxygen over the public headers, warnings as errors (docs/Doxyfile).
 anim_require_packages doxygen
 doxygen docs/Doxyfile
+stage_done "Doxygen"
 echo "API reference: $ANIM_ROOT/build-docs/html/index.html"
 
 # The doctest suite once more under AddressSanitizer and UndefinedBehaviorSanitizer (Debug),
@@ -47,10 +54,12 @@ if [ "${ANIM_SANITIZE:-1}" != "0" ]; then
         -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" \
         -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
     cmake --build "$asan_dir" -j "$jobs" --target anim_tests
+    stage_done "sanitizer build"
     # Leaks inside third-party libraries (assimp, on files it fails to read) are not ours:
     # tests/lsan_suppressions.txt names them.
     LSAN_OPTIONS="suppressions=$ANIM_ROOT/tests/lsan_suppressions.txt${LSAN_OPTIONS:+:$LSAN_OPTIONS}" \
         "$asan_dir/tests/anim_tests"
+    stage_done "sanitizer tests"
 fi
 
 # The doctest suite once more built by clang (warnings as errors there too), so the headers
@@ -61,7 +70,9 @@ if [ "${ANIM_CLANG:-1}" != "0" ]; then
     CXX=clang++ cmake -S . -B "$clang_dir" -DCMAKE_BUILD_TYPE=Release \
         -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
     cmake --build "$clang_dir" -j "$jobs" --target anim_tests anim_header_check
+    stage_done "clang build"
     "$clang_dir/tests/anim_tests"
+    stage_done "clang tests"
 fi
 
 # The libFuzzer targets (fuzz/, clang only: controller, snapshot, ani, bvh, glb), each for a
@@ -75,6 +86,7 @@ if [ "${ANIM_CLANG:-1}" != "0" ] && [ "${ANIM_FUZZ:-1}" != "0" ] && [ "$fuzz_sec
     CXX=clang++ cmake -S . -B "$fuzz_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANIM_BUILD_FUZZERS=ON \
         -DANIM_BUILD_TESTS=OFF -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
     cmake --build "$fuzz_dir" -j "$jobs"
+    stage_done "fuzzer build"
     for fuzzer in "$fuzz_dir"/fuzz/*_fuzz; do
         [ -x "$fuzzer" ] || continue
         corpus="$fuzz_dir/corpus/$(basename "$fuzzer")"
@@ -94,4 +106,5 @@ if [ "${ANIM_CLANG:-1}" != "0" ] && [ "${ANIM_FUZZ:-1}" != "0" ] && [ "$fuzz_sec
         "$fuzzer" -seed=1 -max_total_time="$fuzz_seconds" -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$fuzz_dir/" \
             "$corpus" ${seeds:+"$seeds"}
     done
+    stage_done "fuzzing"
 fi

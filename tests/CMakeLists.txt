@@ -17,12 +17,10 @@ if(ANIM_TESTS_UNITY_BUILD)
   set_target_properties(anim_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   set(anim_test_groups
       "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order"
-      "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan"
-      "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf"
-      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move"
-      "io_bvh io_import io_limits io_skinning scene_skinning scene_storage resource_key_reduction resource_compact"
-      "controller_mask controller_root_motion controller_sync blend_space"
-      "blend_sync root_motion_sync")
+      "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan controller_root_motion blend_sync"
+      "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf controller_sync controller_mask"
+      "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move blend_space root_motion_sync"
+      "io_bvh io_import io_limits io_skinning scene_skinning scene_storage resource_key_reduction resource_compact")
   set(anim_group_number 0)
   foreach(group IN LISTS anim_test_groups)
     math(EXPR anim_group_number "${anim_group_number} + 1")
