@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (89 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (90 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -10651,11 +10651,19 @@ inline void sequential_lerp_weights(std::span<const float> weights, std::span<fl
 // (docs/blend_spaces.md). An ordinary user of the controller's public calls: it plays one
 // instance per clip and sets their weights.
 
+// ---- begin anim/blend/detail/basic_blend_space.hpp ----
+// What the 1D and 2D blend spaces share (docs/blend_spaces.md): samples, parameter, weights and
+// the clips' instances. A Geometry says what a position is and how it turns into weights:
+//   using position_type;                              float or glm::vec2
+//   static status check(span<const position_type>, const std::string& who);
+//   static void weights(span<const position_type>, position_type, span<float> out) noexcept;
+//   static bool finite(position_type) noexcept;
+
 // ---- begin anim/blend/detail/blended_clips.hpp ----
 // The clips of a blend space as instances of one controller, driven by weights through the
 // controller's public calls only: play_new to start, update_animation_weight each frame,
 // stop to end (docs/blend_spaces.md, "Rules"). The 1D and 2D blend spaces share it; they
-// differ only in how the weights are computed.
+// differ only in how the weights are computed (detail/basic_blend_space.hpp).
 
 
 #include <algorithm>
@@ -10872,36 +10880,33 @@ private:
 }  // namespace anim::detail
 // ---- end anim/blend/detail/blended_clips.hpp ----
 
-#include <cmath>
 #include <cstddef>
 #include <initializer_list>
 #include <span>
 #include <string>
 #include <vector>
 
-namespace anim {
+namespace anim::detail {
 
-template <class Controller>
-class blend_space_1d {
+template <class Controller, class Geometry>
+class basic_blend_space {
 public:
     using controller_type = Controller;
     using animation_ptr = typename Controller::animation_ptr;
+    using position_type = typename Geometry::position_type;
 
-    /// A clip and its place on the line.
+    /// A clip and its place.
     struct sample {
         animation_ptr clip;
-        float position = 0.0f;
+        position_type position{};
     };
 
-    /// `name` appears in error messages and names the sync group of the clips.
-    explicit blend_space_1d(std::string name = "blend_space_1d") : clips_("blend_space_1d", std::move(name)) {}
-
-    /// Replaces the samples (any order). At least 2, each clip non-null and used once, each
-    /// position finite and different from the others; otherwise an error that changes
+    /// Replaces the samples (any order): each clip non-null and used once, the positions as the
+    /// geometry requires (docs/blend_spaces.md, "Rules"); otherwise an error that changes
     /// nothing. Not while started.
     status set_samples(std::span<const sample> samples) {
         std::vector<animation_ptr> clips;
-        std::vector<float> positions;
+        std::vector<position_type> positions;
         clips.reserve(samples.size());
         positions.reserve(samples.size());
         for (const auto& s : samples) {
@@ -10911,7 +10916,7 @@ public:
         if (clips_.started())
             return clips_.error(errc::invalid_state, "set_samples",
                                 "cannot change the samples while started (stop first)");
-        if (auto s = check_blend_positions_1d(positions, clips_.who("set_samples")); !s) return s;
+        if (auto s = Geometry::check(positions, clips_.who("set_samples")); !s) return s;
         if (auto s = clips_.set_clips(clips, "set_samples"); !s) return s;
         positions_ = std::move(positions);
         weights_.assign(positions_.size(), 0.0f);
@@ -10923,23 +10928,23 @@ public:
     }
 
     /// Plays every clip (looped, in `layer`) weighted for `parameter`, fading in over `fade`.
-    status start(Controller& c, float parameter, unsigned layer = 0, float fade = 0.0f) {
-        if (!std::isfinite(parameter))
+    status start(Controller& c, position_type parameter, unsigned layer = 0, float fade = 0.0f) {
+        if (!Geometry::finite(parameter))
             return c.report(clips_.error(errc::non_finite, "start", "parameter is not finite"));
         if (clips_.started())
             return c.report(clips_.error(errc::invalid_state, "start", "already started (stop first)"));
-        blend_weights_1d(positions_, parameter, scratch());
+        Geometry::weights(positions_, parameter, next_);
         if (auto s = clips_.start(c, layer, fade, next_, "start"); !s) return s;
         commit(parameter);
         return {};
     }
 
-    /// Each frame: the weights for `parameter` (clamped into the samples' range), at once or
-    /// over `fade` seconds. A non-finite parameter is an error and changes nothing.
-    status set_parameter(Controller& c, float parameter, float fade = 0.0f) {
-        if (!std::isfinite(parameter))
+    /// Each frame: the weights for `parameter`, at once or over `fade` seconds. A non-finite
+    /// parameter is an error and changes nothing.
+    status set_parameter(Controller& c, position_type parameter, float fade = 0.0f) {
+        if (!Geometry::finite(parameter))
             return c.report(clips_.error(errc::non_finite, "set_parameter", "parameter is not finite"));
-        blend_weights_1d(positions_, parameter, scratch());
+        Geometry::weights(positions_, parameter, next_);
         if (auto s = clips_.set_weights(c, next_, fade, "set_parameter"); !s) return s;
         commit(parameter);
         return {};
@@ -10960,143 +10965,97 @@ public:
     bool started() const noexcept { return clips_.started(); }
     std::size_t size() const noexcept { return positions_.size(); }
     const animation_ptr& clip(std::size_t i) const noexcept { return clips_.clip(i); }
-    float position(std::size_t i) const noexcept { return positions_[i]; }
+    position_type position(std::size_t i) const noexcept { return positions_[i]; }
     /// The parameter of the last successful start or set_parameter.
-    float parameter() const noexcept { return parameter_; }
+    position_type parameter() const noexcept { return parameter_; }
     /// The weights last given to the clips, in sample order; they sum to 1.
     std::span<const float> weights() const noexcept { return weights_; }
 
+protected:
+    basic_blend_space(const char* kind, std::string name) : clips_(kind, std::move(name)) {}
+
 private:
-    std::span<float> scratch() noexcept { return next_; }
-    void commit(float parameter) {
+    void commit(position_type parameter) {
         parameter_ = parameter;
         weights_.swap(next_);
     }
 
-    detail::blended_clips<Controller> clips_;
-    std::vector<float> positions_;
+    blended_clips<Controller> clips_;
+    std::vector<position_type> positions_;
     std::vector<float> weights_;
     std::vector<float> next_;
-    float parameter_ = 0.0f;
+    position_type parameter_{};
+};
+
+}  // namespace anim::detail
+// ---- end anim/blend/detail/basic_blend_space.hpp ----
+
+#include <cmath>
+#include <span>
+#include <string>
+
+namespace anim {
+
+namespace detail {
+/// Positions on a line: at least 2, finite, all different; the parameter is clamped into
+/// their range (docs/blend_spaces.md, "How the weights are computed").
+struct line_geometry {
+    using position_type = float;
+    static status check(std::span<const float> positions, const std::string& who) {
+        return check_blend_positions_1d(positions, who);
+    }
+    static void weights(std::span<const float> positions, float x, std::span<float> out) noexcept {
+        blend_weights_1d(positions, x, out);
+    }
+    static bool finite(float x) noexcept { return std::isfinite(x); }
+};
+}  // namespace detail
+
+template <class Controller>
+class blend_space_1d : public detail::basic_blend_space<Controller, detail::line_geometry> {
+public:
+    /// `name` appears in error messages and names the sync group of the clips.
+    explicit blend_space_1d(std::string name = "blend_space_1d")
+        : detail::basic_blend_space<Controller, detail::line_geometry>("blend_space_1d", std::move(name)) {}
 };
 
 }  // namespace anim
 // ---- end anim/blend/blend_space_1d.hpp ----
 // ---- begin anim/blend/blend_space_2d.hpp ----
 // A 2D blend space: clips placed on a plane (sideways and forward speed, say), blended by a
-// 2D parameter with gradient band interpolation (docs/blend_spaces.md). An ordinary user of the controller's public calls: it plays one
-// instance per clip and sets their weights.
+// 2D parameter with gradient band interpolation (docs/blend_spaces.md). An ordinary user of
+// the controller's public calls: it plays one instance per clip and sets their weights.
 
 
 #include <glm/vec2.hpp>
 
 #include <cmath>
-#include <cstddef>
-#include <initializer_list>
 #include <span>
 #include <string>
-#include <vector>
 
 namespace anim {
 
-template <class Controller>
-class blend_space_2d {
-public:
-    using controller_type = Controller;
-    using animation_ptr = typename Controller::animation_ptr;
-
-    /// A clip and its place on the plane.
-    struct sample {
-        animation_ptr clip;
-        glm::vec2 position{0.0f, 0.0f};
-    };
-
-    /// `name` appears in error messages and names the sync group of the clips.
-    explicit blend_space_2d(std::string name = "blend_space_2d") : clips_("blend_space_2d", std::move(name)) {}
-
-    /// Replaces the samples (any order). At least 3, each clip non-null and used once, each
-    /// position finite and different from the others; otherwise an error that changes
-    /// nothing. Not while started.
-    status set_samples(std::span<const sample> samples) {
-        std::vector<animation_ptr> clips;
-        std::vector<glm::vec2> positions;
-        clips.reserve(samples.size());
-        positions.reserve(samples.size());
-        for (const auto& s : samples) {
-            clips.push_back(s.clip);
-            positions.push_back(s.position);
-        }
-        if (clips_.started())
-            return clips_.error(errc::invalid_state, "set_samples",
-                                "cannot change the samples while started (stop first)");
-        if (auto s = check_blend_positions_2d(positions, clips_.who("set_samples")); !s) return s;
-        if (auto s = clips_.set_clips(clips, "set_samples"); !s) return s;
-        positions_ = std::move(positions);
-        weights_.assign(positions_.size(), 0.0f);
-        next_.assign(positions_.size(), 0.0f);  // set_parameter's scratch: no allocation per frame
-        return {};
+namespace detail {
+/// Positions on a plane: at least 3, finite, no two equal; any parameter on the plane
+/// (docs/blend_spaces.md, "Outside the samples").
+struct plane_geometry {
+    using position_type = glm::vec2;
+    static status check(std::span<const glm::vec2> positions, const std::string& who) {
+        return check_blend_positions_2d(positions, who);
     }
-    status set_samples(std::initializer_list<sample> samples) {
-        return set_samples(std::span<const sample>(samples.begin(), samples.size()));
+    static void weights(std::span<const glm::vec2> positions, glm::vec2 p, std::span<float> out) noexcept {
+        gradient_band_weights(positions, p, out);
     }
-
-    /// Plays every clip (looped, in `layer`) weighted for `parameter`, fading in over `fade`.
-    status start(Controller& c, glm::vec2 parameter, unsigned layer = 0, float fade = 0.0f) {
-        if (!finite(parameter)) return c.report(clips_.error(errc::non_finite, "start", "parameter is not finite"));
-        if (clips_.started())
-            return c.report(clips_.error(errc::invalid_state, "start", "already started (stop first)"));
-        gradient_band_weights(positions_, parameter, scratch());
-        if (auto s = clips_.start(c, layer, fade, next_, "start"); !s) return s;
-        commit(parameter);
-        return {};
-    }
-
-    /// Each frame: the weights for `parameter` (anywhere on the plane; docs/blend_spaces.md,
-    /// "Outside the samples"), at once or over `fade` seconds. A non-finite parameter is an
-    /// error and changes nothing.
-    status set_parameter(Controller& c, glm::vec2 parameter, float fade = 0.0f) {
-        if (!finite(parameter))
-            return c.report(clips_.error(errc::non_finite, "set_parameter", "parameter is not finite"));
-        gradient_band_weights(positions_, parameter, scratch());
-        if (auto s = clips_.set_weights(c, next_, fade, "set_parameter"); !s) return s;
-        commit(parameter);
-        return {};
-    }
-
-    /// A factor r on every clip's speed, applied from the next start or set_parameter: the
-    /// clips' common cycle lasts D* / r (docs/blend_spaces.md, "Keeping the clips in step").
-    /// Not finite: an error that changes nothing.
-    status set_playback_rate(float rate) { return clips_.set_playback_rate(rate, "set_playback_rate"); }
-    float playback_rate() const noexcept { return clips_.playback_rate(); }
-    /// The speed last given to sample i's instance: r * L_i / D*, D* = sum of weight * length.
-    float speed(std::size_t i) const noexcept { return clips_.speed(i); }
-
-    /// Fades out and removes the clips' instances over `fade` seconds.
-    status stop(Controller& c, float fade = 0.0f) { return clips_.stop(c, fade, "stop"); }
-
-    const std::string& name() const noexcept { return clips_.name(); }
-    bool started() const noexcept { return clips_.started(); }
-    std::size_t size() const noexcept { return positions_.size(); }
-    const animation_ptr& clip(std::size_t i) const noexcept { return clips_.clip(i); }
-    glm::vec2 position(std::size_t i) const noexcept { return positions_[i]; }
-    /// The parameter of the last successful start or set_parameter.
-    glm::vec2 parameter() const noexcept { return parameter_; }
-    /// The weights last given to the clips, in sample order; they sum to 1.
-    std::span<const float> weights() const noexcept { return weights_; }
-
-private:
     static bool finite(glm::vec2 v) noexcept { return std::isfinite(v.x) && std::isfinite(v.y); }
-    std::span<float> scratch() noexcept { return next_; }
-    void commit(glm::vec2 parameter) {
-        parameter_ = parameter;
-        weights_.swap(next_);
-    }
+};
+}  // namespace detail
 
-    detail::blended_clips<Controller> clips_;
-    std::vector<glm::vec2> positions_;
-    std::vector<float> weights_;
-    std::vector<float> next_;
-    glm::vec2 parameter_{0.0f, 0.0f};
+template <class Controller>
+class blend_space_2d : public detail::basic_blend_space<Controller, detail::plane_geometry> {
+public:
+    /// `name` appears in error messages and names the sync group of the clips.
+    explicit blend_space_2d(std::string name = "blend_space_2d")
+        : detail::basic_blend_space<Controller, detail::plane_geometry>("blend_space_2d", std::move(name)) {}
 };
 
 }  // namespace anim

@@ -3,7 +3,7 @@
 // The clips of a blend space as instances of one controller, driven by weights through the
 // controller's public calls only: play_new to start, update_animation_weight each frame,
 // stop to end (docs/blend_spaces.md, "Rules"). The 1D and 2D blend spaces share it; they
-// differ only in how the weights are computed.
+// differ only in how the weights are computed (detail/basic_blend_space.hpp).
 
 #include <anim/blend/blend_weights.hpp>
 #include <anim/core/status.hpp>
