@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -264,6 +265,52 @@ TEST_CASE("assimp: a broken or missing file is an error naming it, and nothing i
     REQUIRE_FALSE(broken.ok());
     CHECK(broken.error().message().rfind(path + ": ", 0) == 0);
     CHECK(holder.child_count() == 0);
+}
+
+TEST_CASE("assimp: a node transform that is not finite or out of bounds is an error naming the node") {
+    const std::string path = io_test::models_dir() + "/Collada/box_nested_animation.dae";
+    raw_file raw(path);
+    REQUIRE(raw.scene);
+    REQUIRE(raw.scene->mRootNode->mNumChildren > 0);
+    // The importer owns the scene; it is altered in place to make the bad file.
+    aiNode* child = raw.scene->mRootNode->mChildren[0];
+    const std::string name = child->mName.C_Str();
+    const aiMatrix4x4 good = child->mTransformation;
+    anim::scene scene;
+    anim::scene_node& holder = scene.root().create_child("Holder");
+
+    // Node #1 in depth-first order (the root is #0), element a4 = row 0, column 3.
+    child->mTransformation.a4 = std::numeric_limits<float>::quiet_NaN();
+    auto nan = anim::io::import_assimp_scene(*raw.scene, path, holder);
+    REQUIRE_FALSE(nan.ok());
+    CHECK(nan.error().code() == anim::errc::non_finite);
+    CHECK(nan.error().message() ==
+          path + ": node #1 '" + name + "': transformation matrix element [0][3] is not a finite float");
+    CHECK(holder.child_count() == 0);
+
+    // A translation of 1e30 is finite but beyond the key bound of +-1e18.
+    child->mTransformation = good;
+    child->mTransformation.b4 = 1e30f;
+    auto far = anim::io::read_assimp_scene(*raw.scene, path);
+    REQUIRE_FALSE(far.ok());
+    CHECK(far.error().code() == anim::errc::parse_error);
+    CHECK(far.error().message() ==
+          path + ": node #1 '" + name + "': transformation matrix has a translation or scale beyond +-1e18");
+
+    // Scale 0 on every axis leaves the rotation undetermined: identity, as the glTF reader does,
+    // with the translation (1, 2, 3) of column 3 kept.
+    child->mTransformation = aiMatrix4x4(0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, 1);
+    auto flat = anim::io::read_assimp_scene(*raw.scene, path);
+    REQUIRE_MESSAGE(flat.ok(), flat.error().message());
+    const anim::transform& rest = flat->skeleton.nodes.at(1).rest;
+    CHECK(rest.position == glm::vec3(1.0f, 2.0f, 3.0f));
+    CHECK(rest.rotation == glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+    CHECK(rest.scale == glm::vec3(0.0f));
+
+    child->mTransformation = good;
+    auto again = anim::io::import_assimp_scene(*raw.scene, path, holder);
+    REQUIRE_MESSAGE(again.ok(), again.error().message());
+    CHECK(holder.child_count() > 0);
 }
 
 #endif

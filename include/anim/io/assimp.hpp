@@ -14,6 +14,7 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <unordered_map>
 
@@ -38,6 +39,29 @@ inline transform decompose(const aiMatrix4x4& m) {
     aiQuaternion r;
     m.Decompose(s, r, p);
     return {to_glm(p), to_glm(r), to_glm(s)};
+}
+
+// A node's transform follows the rules of key values (docs/io.md, "Values checked as keys
+// are"): every matrix element a finite float, the decomposed position and scale within
+// +-1e18, a rotation that is not the zero quaternion. `where` names the node.
+inline status checked_node_transform(const aiMatrix4x4& m, const std::string& where, transform& out) {
+    for (unsigned row = 0; row < 4; ++row)
+        for (unsigned col = 0; col < 4; ++col)
+            if (!std::isfinite(m[row][col]))
+                return {errc::non_finite, where + ": transformation matrix element [" + std::to_string(row) + "][" +
+                                              std::to_string(col) + "] is not a finite float"};
+    transform t = decompose(m);
+    if (!is_finite(t.position) || !is_finite(t.scale) || !anim::detail::within_key_bound(t.position) ||
+        !anim::detail::within_key_bound(t.scale))
+        return {errc::parse_error, where + ": transformation matrix has a translation or scale beyond +-1e18"};
+    if (t.scale.x == 0.0f || t.scale.y == 0.0f || t.scale.z == 0.0f)
+        t.rotation = glm::quat(1.0f, 0.0f, 0.0f, 0.0f);  // undetermined: any will do, as in the glTF reader
+    else if (!is_finite(t.rotation) || t.rotation == glm::quat(0.0f, 0.0f, 0.0f, 0.0f))
+        return {errc::parse_error, where + ": transformation matrix does not decompose into a rotation"};
+    else
+        t.rotation = anim::detail::normalize_rotation(t.rotation);
+    out = t;
+    return {};
 }
 
 // assimp keeps an animation's time in ticks; 0 ticks per second means "unspecified".
@@ -115,8 +139,15 @@ result<basic_read_result<ValueTypes>> read_assimp_scene(const aiScene& scene_in,
                                                  " levels"};
         // An unnamed glTF node ("nodes[<i>]" from assimp) is named as anim's glTF reader names it.
         const std::size_t number = detail::assimp_gltf_node_number(path, node->mName.C_Str());
-        const std::size_t i = plan.add(number != npos ? std::string() : std::string(node->mName.C_Str()),
-                                       detail::decompose(node->mTransformation), parent_index, number);
+        transform rest;
+        if (auto s = detail::checked_node_transform(
+                node->mTransformation,
+                path + ": node #" + std::to_string(ai_nodes.size()) + " '" + std::string(node->mName.C_Str()) + "'",
+                rest);
+            !s)
+            return s;
+        const std::size_t i =
+            plan.add(number != npos ? std::string() : std::string(node->mName.C_Str()), rest, parent_index, number);
         ai_nodes.push_back(node);
         for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], i, level + 1});
     }
