@@ -637,6 +637,10 @@ private:
     /// Saves the controller in either form, loads it into the receiver (which must then hold
     /// exactly the saved state), then loads a damaged copy: rejected with nothing changed, or
     /// accepted as a valid state.
+    static std::string text_of(const controller_type& c) {
+        const auto text = anim::save_snapshot(c, anim::snapshot_format::text);
+        return text ? *text : text.error().message();
+    }
     void snapshot_round_trip(byte_reader& in) {
         const auto format = in.flag() ? anim::snapshot_format::text : anim::snapshot_format::binary;
         const auto saved = anim::save_snapshot(*controller_, format);
@@ -656,11 +660,19 @@ private:
         const auto resolver = [this](const std::string& name) { return resolve(name); };
         const anim::status loaded = anim::load_snapshot(*receiver_, *saved, resolver);
         if (!loaded) {
+            // The one refusal allowed: a root-motion bone the receiver's scene lacks (its node
+            // was renamed or removed on the sender's side, or never existed on this one).
+            if (controller_->has_root_motion() && loaded.message().rfind("set_root_motion: bone '", 0) == 0) return;
             broken_ = "load_snapshot refused what save_snapshot wrote: " + loaded.message();
             return;
         }
         if (!same_state(controller_->get_all_animation_parameters(), receiver_->get_all_animation_parameters())) {
             broken_ = "a loaded snapshot differs from the saved state";
+            return;
+        }
+        if (!(anim::controller_state_of(*controller_) == anim::controller_state_of(*receiver_))) {
+            broken_ = "a loaded snapshot differs from the saved controller state (masks, root motion, leaders): " +
+                      text_of(*controller_) + " vs " + text_of(*receiver_);
             return;
         }
         std::string damaged = *saved;

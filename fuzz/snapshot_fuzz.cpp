@@ -8,7 +8,9 @@
 //   byte for byte (but for the version, which the writer brings up to date), and a
 //   controller restored from it holds exactly those parameters and keeps updating with
 //   finite values while its nodes are renamed and removed and its instances removed, and
-//   every state on the way saves and loads back exactly.
+//   every state on the way saves and loads back exactly;
+// - the controller state (layer masks, root motion, sync leaders) round-trips the same way; a
+//   load may refuse it only for a root-motion bone the scene lacks, with set_root_motion's error.
 
 #include <anim/anim.hpp>
 
@@ -70,10 +72,16 @@ void check_error(const anim::status& s) {
         violated("error without a position", m);
 }
 
-void accepted(const std::vector<params>& state, std::string_view input, bool binary_input) {
+/// A load refused only because the stored root-motion bone is not in this scene.
+bool missing_root_motion_bone(const anim::status& s, const anim::snapshot_controller_state& st, bool stored) {
+    return stored && st.has_root_motion && s.message().rfind("set_root_motion: bone '", 0) == 0;
+}
+
+void accepted(const std::vector<params>& state, const anim::snapshot_controller_state& own, bool stored,
+              std::string_view input, bool binary_input) {
     world& w = the_world();
-    const auto binary = anim::write_snapshot_binary(state);
-    const auto text = anim::write_snapshot_text(state);
+    const auto binary = stored ? anim::write_snapshot_binary(state, own) : anim::write_snapshot_binary(state);
+    const auto text = stored ? anim::write_snapshot_text(state, own) : anim::write_snapshot_text(state);
     if (!binary || !text) violated("accepted state does not serialise");
     // Only an input of the current version is written back byte for byte: versions 1 and 2
     // lack version 3's sync group field (docs/sync.md), so their layout differs.
@@ -81,12 +89,16 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
                          static_cast<unsigned char>(input[8]) == (anim::snapshot_version & 0xff) &&
                          static_cast<unsigned char>(input[9]) == (anim::snapshot_version >> 8);
     if (binary_input && current && *binary != input) violated("binary snapshot not reproduced byte for byte");
-    const auto from_binary = anim::read_snapshot_binary(*binary, w);
-    const auto from_text = anim::read_snapshot_text(*text, w);
+    anim::snapshot_controller_state own_binary, own_text;
+    bool stored_binary = false, stored_text = false;
+    const auto from_binary = anim::read_snapshot_binary(*binary, w, own_binary, &stored_binary);
+    const auto from_text = anim::read_snapshot_text(*text, w, own_text, &stored_text);
     if (!from_binary) violated("re-read binary", from_binary.error().message());
     if (!from_text) violated("re-read text", from_text.error().message());
     check_same(state, *from_binary, "binary round trip");
     check_same(state, *from_text, "text round trip");
+    if (stored_binary != stored || stored_text != stored || (stored && (!(own_binary == own) || !(own_text == own))))
+        violated("controller state round trip");
 
     // A scene of its own: the steps below rename and remove its nodes.
     anim::scene scene;
@@ -94,8 +106,12 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
     actor.create_child("Spine").create_child("Hand");
     anim::animation_controller controller(scene, actor);
     controller.set_trigger_callback([](anim::animation_controller& c, const auto&) { c.stop_all(0.1f); });
-    if (!anim::load_snapshot(controller, input, w)) violated("load_snapshot rejects what the reader accepted");
+    if (const anim::status s = anim::load_snapshot(controller, input, w); !s) {
+        if (missing_root_motion_bone(s, own, stored)) return;
+        violated("load_snapshot rejects what the reader accepted", s.message());
+    }
     check_same(state, controller.get_all_animation_parameters(), "restored controller");
+    if (stored && !(anim::controller_state_of(controller) == own)) violated("restored controller state");
     for (std::size_t frame = 0; frame < 4; ++frame) {
         // Between updates, chosen by the input's bytes: a rename, a removed node or instance.
         const auto choice = static_cast<unsigned char>(input[(frame * 7919) % input.size()]);
@@ -122,8 +138,13 @@ void accepted(const std::vector<params>& state, std::string_view input, bool bin
             const auto saved = anim::save_snapshot(controller, format);
             if (!saved) violated("save_snapshot refused a running state", saved.error().message());
             anim::animation_controller copy(w.scene, w.actor);
-            if (!anim::load_snapshot(copy, *saved, w)) violated("load_snapshot refused what save_snapshot wrote");
+            const anim::snapshot_controller_state saved_state = anim::controller_state_of(controller);
+            if (const anim::status s = anim::load_snapshot(copy, *saved, w); !s) {
+                if (missing_root_motion_bone(s, saved_state, true)) continue;
+                violated("load_snapshot refused what save_snapshot wrote", s.message());
+            }
             check_same(now, copy.get_all_animation_parameters(), "saved and loaded state");
+            if (!(anim::controller_state_of(copy) == saved_state)) violated("saved and loaded controller state");
         }
     }
 }
@@ -134,15 +155,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     world& w = the_world();
     const std::string_view input(reinterpret_cast<const char*>(data), size);
 
-    const auto binary = anim::read_snapshot_binary(input, w);
+    anim::snapshot_controller_state binary_state, text_state;
+    bool binary_stored = false, text_stored = false;
+    const auto binary = anim::read_snapshot_binary(input, w, binary_state, &binary_stored);
     if (binary)
-        accepted(*binary, input, true);
+        accepted(*binary, binary_state, binary_stored, input, true);
     else
         check_error(binary.error());
 
-    const auto text = anim::read_snapshot_text(input, w);
+    const auto text = anim::read_snapshot_text(input, w, text_state, &text_stored);
     if (text)
-        accepted(*text, input, false);
+        accepted(*text, text_state, text_stored, input, false);
     else
         check_error(text.error());
 

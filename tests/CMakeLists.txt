@@ -16,7 +16,7 @@ option(ANIM_TESTS_UNITY_BUILD "Compile the anim_tests sources in a few unity gro
 if(ANIM_TESTS_UNITY_BUILD)
   set_target_properties(anim_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   set(anim_test_groups
-      "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order"
+      "resource_channels scene_foreign_adapters controller_api controller_extension controller_replication controller_allocation controller_diagrams controller_order snapshot_controller_state"
       "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan controller_root_motion blend_sync"
       "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf controller_sync controller_mask"
       "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move blend_space root_motion_sync"

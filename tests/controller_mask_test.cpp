@@ -443,7 +443,7 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
         const auto again = anim::write_snapshot_text(*read);
         REQUIRE(again);
         // Written back: the keys in the writer's order (mask before the sync keys).
-        CHECK(*again == "anim-snapshot 3 instances=1\n" + v2_line + "mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5 " +
+        CHECK(*again == "anim-snapshot 4 instances=1\n" + v2_line + "mask=0;S\"Spine1\"=1;B\"LeftArm\"=0.5 " +
                             sync_keys + "\nend\n");
     }
     const auto rejected = [&](const std::string& data) {
@@ -481,8 +481,9 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
     const std::string mask_block = std::string("\x01", 1) + std::string("\x00\x00\x00\x3F", 4) +
                                    std::string("\x01\x00\x00\x00", 4) + std::string("\x04\x00\x00\x00", 4) + "Hips" +
                                    std::string("\x00\x00\x80\x3E", 4) + std::string("\x01", 1);
-    REQUIRE(binary->size() == 80 + mask_block.size());
-    CHECK(binary->substr(80) == mask_block);
+    // The instance list alone: the controller state flag 0 (version 4) ends the snapshot.
+    REQUIRE(binary->size() == 80 + mask_block.size() + 1);
+    CHECK(binary->substr(80) == mask_block + std::string("\x00", 1));
     const auto back = anim::read_snapshot_binary(*binary, find);
     REQUIRE_MESSAGE(back, back.error().message());
     CHECK(anim::identical((*back)[0], p));
@@ -492,8 +493,8 @@ TEST_CASE("mask: snapshot text and binary masks are read exactly as written; bro
     REQUIRE_FALSE(bad_flag);
     CHECK(bad_flag.error().message() == "binary snapshot: byte 80: instance 0: mask flag 2 is not 0 or 1");
     broken = *binary;
-    broken[binary->size() - 2] = 0x7F;  // weight 0.25 -> 0x7F800000, infinity
-    broken[binary->size() - 3] = static_cast<char>(0x80);
+    broken[binary->size() - 3] = 0x7F;  // weight 0.25 -> 0x7F800000, infinity (before subtree and state flags)
+    broken[binary->size() - 4] = static_cast<char>(0x80);
     const auto infinite = anim::read_snapshot_binary(broken, find);
     REQUIRE_FALSE(infinite);
     CHECK(infinite.error().message() ==

@@ -382,3 +382,19 @@ TEST_CASE("root motion through the OpenSceneGraph adapter") {
     CHECK(d.x == doctest::Approx(10.15f).epsilon(1e-5));
 }
 #endif
+
+TEST_CASE("root motion: set_root_motion after the controller's node was removed is an error, nothing read") {
+    // Found by a long controller_fuzz run: the bone lookup read the removed node.
+    anim::scene scene;
+    anim::scene_node& actor = scene.root().create_child("Actor");
+    actor.create_child("Hips");
+    anim::animation_controller c(scene, actor);
+    scene.root().remove_child(actor);
+    anim::root_motion_settings settings;
+    settings.bone = "Hips";
+    const anim::status s = c.set_root_motion(settings);
+    REQUIRE_FALSE(s);
+    CHECK(s.code() == anim::errc::invalid_state);
+    CHECK(s.message() == "set_root_motion: animation controller: its node was removed from the scene");
+    CHECK_FALSE(c.has_root_motion());
+}

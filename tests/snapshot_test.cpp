@@ -131,8 +131,8 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte")
     p.target_weight_delay = 1.0f;
     const auto saved = anim::write_snapshot_binary(std::vector<params>{p});
     REQUIRE(saved);
-    const std::string expected = std::string("ANIMSNAP", 8) + bytes({3, 0}) +
-                                 bytes({1, 0, 0, 0}) +                                    // version 3, 1 instance
+    const std::string expected = std::string("ANIMSNAP", 8) + bytes({4, 0}) +
+                                 bytes({1, 0, 0, 0}) +                                    // version 4, 1 instance
                                  bytes({4, 0, 0, 0}) + "walk" +                           // animation name
                                  bytes({2, 1, 0, 0, 0, 0, 0, 0}) +                        // instance_index 258
                                  bytes({3, 0, 0, 0}) +                                    // layer 3
@@ -144,8 +144,9 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the binary layout, byte by byte")
                                  bytes({0, 0, 0, 0x40}) +                                 // speed 2
                                  bytes({0, 0, 0x80, 0x3E}) + bytes({0, 0, 0x80, 0x3F}) +  // weight 0.25, target 1
                                  bytes({0, 0, 0x80, 0x3F}) + bytes({0, 0, 0, 0}) +        // delay 1, auto fade-out 0
-                                 bytes({0});                                              // no mask (version 3)
-    CHECK(saved->size() == 14 + 62 + 4 + 1);  // header, fixed record part, "walk", mask flag
+                                 bytes({0}) +                                             // no mask (version 3)
+                                 bytes({0});      // no controller state (version 4)
+    CHECK(saved->size() == 14 + 62 + 4 + 1 + 1);  // header, fixed record part, "walk", mask flag, state flag
     CHECK(*saved == expected);
 }
 
@@ -158,7 +159,7 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: the text layout") {
     REQUIRE(saved);
     // 0.1f prints as 0.10000000149011612 in double (the time is kept in double).
     CHECK(*saved ==
-          "anim-snapshot 3 instances=1\n"
+          "anim-snapshot 4 instances=1\n"
           "animation=\"wave \\\"big\\\"\\n\\\\\" instance_index=0 layer=0 blend_mode=lerp start_bone=\"Spine\" "
           "looped=false remove_on_completion=true remove_on_zero_weight=true time=0.10000000149011612 time_min=0 "
           "time_max=0.8 speed=-0 weight=0.3 target_weight=1 target_weight_delay=0.5 auto_fade_out_time=0 mask=none "
@@ -187,7 +188,7 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     const auto before = controller.get_all_animation_parameters();
     params p = params(walk);
     const std::string good = *anim::write_snapshot_binary(std::vector<params>{p});
-    REQUIRE(good.size() == 81);
+    REQUIRE(good.size() == 82);
     // Offsets in `good`: header 0-13, name 14-21, instance_index 22, layer 30, flags 34,
     // blend 35, start bone 36, sync group 40, time 44, time_min 52, max 56, speed 60, weight 64, ...
     std::string data = good, expected;
@@ -204,16 +205,16 @@ TEST_CASE_FIXTURE(snapshot_fixture,
             "(text)";
     }
     SUBCASE("unsupported version") {
-        data[8] = 4;
-        expected = "binary snapshot: byte 8: version 4 is not supported (this reader reads versions 1 to 3)";
+        data[8] = 5;
+        expected = "binary snapshot: byte 8: version 5 is not supported (this reader reads versions 1 to 4)";
     }
     SUBCASE("instance count larger than the data") {
         put32(10, 2);
-        expected = "binary snapshot: byte 10: instance count 2 needs at least 116 bytes, 67 left";
+        expected = "binary snapshot: byte 10: instance count 2 needs at least 116 bytes, 68 left";  // 82 - 14
     }
     SUBCASE("name length past the end") {
         put32(14, 1000);
-        expected = "binary snapshot: byte 14: truncated: animation name of 1000 bytes, 63 left";
+        expected = "binary snapshot: byte 14: truncated: animation name of 1000 bytes, 64 left";  // 82 - 18
     }
     SUBCASE("unknown animation") {
         data[19] = 'x';  // "walk" -> "wxlk"
@@ -246,10 +247,11 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     }
     SUBCASE("trailing garbage") {
         data += "xy";
-        expected = "binary snapshot: byte 81: 2 bytes of trailing garbage after the last instance";
+        expected = "binary snapshot: byte 82: 2 bytes of trailing garbage after the last instance";
     }
     SUBCASE("a repeated instance") {
         put32(10, 2);
+        data.pop_back();  // the controller state flag moves behind the second record
         data += good.substr(14);
         expected = "binary snapshot: byte 81: instance 1: animation 'walk' instance_index 0 appears twice";
     }
@@ -301,7 +303,7 @@ TEST_CASE_FIXTURE(snapshot_fixture,
     }
     SUBCASE("unsupported version") {
         data = "anim-snapshot 7 instances=1\n" + line + end;
-        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads versions 1 to 3)";
+        expected = "text snapshot: line 1, column 15: version 7 is not supported (this reader reads versions 1 to 4)";
     }
     SUBCASE("count with garbage") {
         data = "anim-snapshot 2 instances=1x\n" + line + end;
@@ -503,9 +505,11 @@ TEST_CASE_FIXTURE(snapshot_fixture, "snapshot: version 1 snapshots are still rea
     CHECK((*from_text)[0].speed == 2.0f);
 
     std::string binary = *anim::write_snapshot_binary(*from_text);
-    REQUIRE(binary[8] == 3);
+    REQUIRE(binary[8] == 4);
     binary[8] = 1;
-    REQUIRE(binary.back() == 0);  // version 3's mask flag (no mask), which version 1 lacks
+    REQUIRE(binary.back() == 0);  // version 4's controller state flag (none), which version 1 lacks
+    binary.pop_back();
+    REQUIRE(binary.back() == 0);  // version 3's mask flag (no mask), likewise
     binary.pop_back();
     // Nor the sync group string: 4 bytes at offset 40 = header 14 + "walk" 8 + instance index
     // 8 + layer 4 + flags and blend 2 + start bone "" 4.

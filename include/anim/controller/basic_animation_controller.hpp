@@ -189,6 +189,22 @@ public:
     status clear_sync_leader(std::string_view group);
     /// List position of the instance that leads `group` now, or npos if no instance is in it.
     std::size_t get_sync_leader(std::string_view group) const;
+    /// Calls f(std::string_view group, std::size_t list position) for every leader pinned with
+    /// set_sync_leader that still plays in its group (what a snapshot stores).
+    template <class F>
+    void for_each_sync_leader(F&& f) const {
+        for (const auto& pin : sync_.pins())
+            for (std::size_t i = 0; i < instances_.size(); ++i) {
+                const auto& p = instances_[i].params;
+                if (p.animation().get() == pin.animation && p.instance_index == pin.instance_index) {
+                    if (!p.sync_group.empty() && hash_name(p.sync_group) == pin.group)
+                        f(std::string_view(p.sync_group), i);
+                    break;
+                }
+            }
+    }
+    /// Back to the default leader in every group.
+    void clear_sync_leaders() noexcept { sync_.clear_pins(); }
 
     // --- update ----------------------------------------------------------------------------
 
@@ -251,6 +267,16 @@ public:
     }
     /// The mask of `layer`, or null.
     const bone_mask* layer_mask(unsigned layer) const noexcept { return bindings_.layer_mask(layer); }
+    /// Calls f(unsigned layer, const bone_mask&) for every layer that has a mask, in the order
+    /// the masks were set (what a snapshot stores: docs/controller.md, "Controller state").
+    template <class F>
+    void for_each_layer_mask(F&& f) const {
+        for (const auto& [layer, mask] : bindings_.layer_masks()) f(layer, *mask);
+    }
+    /// Removes every layer mask.
+    void clear_layer_masks() {
+        while (!bindings_.layer_masks().empty()) clear_layer_mask(bindings_.layer_masks().back().first);
+    }
     // --- root motion (docs/root_motion.md) ---------------------------------------------------
 
     /// Extracts the motion of `settings.bone` in every update() from now on. The bone must be
@@ -991,7 +1017,8 @@ auto basic_animation_controller<Adapter, Policies>::get_all_animation_parameters
 
 template <class Adapter, class Policies>
 status basic_animation_controller<Adapter, Policies>::set_root_motion(root_motion_settings settings) {
-    if (!node_status_) return fail(detached("set_root_motion"));
+    // The bone is looked up below the node, so a removed node must be noticed first.
+    if (auto s = check_node("set_root_motion"); !s) return s;
     const glm::vec3 up = settings.up;
     const float length = std::sqrt(up.x * up.x + up.y * up.y + up.z * up.z);
     if (!is_finite(up) || !std::isfinite(length) || !(length > 1e-6f))
@@ -1021,7 +1048,9 @@ status basic_animation_controller<Adapter, Policies>::set_root_motion(root_motio
                                                      std::string(adapter_.name(node_)) +
                                                      "' nor a bone of its skeleton; root motion unchanged"});
     }
-    settings.up = up / length;
+    // Within 1e-6 of unit length it is kept as it is: normalising is not idempotent in float,
+    // and settings read back from a controller (a snapshot) must set the same bits again.
+    if (std::fabs(length - 1.0f) > 1e-6f) settings.up = up / length;
     root_motion_.set(std::move(settings));
     return {};
 }

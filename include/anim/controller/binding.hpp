@@ -174,6 +174,10 @@ public:
         return nullptr;
     }
     bool has_layer_masks() const noexcept { return !layer_masks_.empty(); }
+    /// Every layer with a mask, with its mask, in the order they were set.
+    const std::vector<std::pair<unsigned, std::shared_ptr<const bone_mask>>>& layer_masks() const noexcept {
+        return layer_masks_;
+    }
     /// Sets (or, with null, removes) the mask of `layer`; the caller rebinds that layer.
     void set_layer_mask(unsigned layer, std::shared_ptr<const bone_mask> mask) {
         const auto it =

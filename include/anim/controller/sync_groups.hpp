@@ -38,6 +38,7 @@ public:
         std::erase_if(pins_, [group](const pin& p) { return p.group == group; });
     }
     std::span<const pin> pins() const noexcept { return pins_; }
+    void clear_pins() noexcept { pins_.clear(); }
 
     /// Called before the instances are stepped. Finds each group's leader (the pinned one,
     /// else the highest weight, ties to the first in application order `order`), its rate

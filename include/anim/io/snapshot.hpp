@@ -13,6 +13,7 @@
 #include <anim/parameters/animation_parameters.hpp>
 #include <anim/parameters/blend_mode.hpp>
 #include <anim/parameters/bone_mask.hpp>
+#include <anim/policies/root_motion.hpp>
 
 #include <algorithm>
 #include <bit>
@@ -38,11 +39,14 @@ enum class snapshot_format : std::uint8_t {
 };
 
 /// The format version written (docs/controller.md, "Versioning"). Readers also read versions
-/// 1 (its text form has no end line) and 2 (without bone masks and synchronised playback).
-inline constexpr std::uint16_t snapshot_version = 3;
+/// 1 (its text form has no end line), 2 (without bone masks and synchronised playback) and 3
+/// (without the controller's own state).
+inline constexpr std::uint16_t snapshot_version = 4;
 /// The first version whose records carry a bone mask (docs/masks.md, "Snapshots") and the
 /// synchronised-playback fields (docs/sync.md).
 inline constexpr std::uint16_t snapshot_mask_version = 3;
+/// The first version that can carry the controller's own state (snapshot_controller_state).
+inline constexpr std::uint16_t snapshot_controller_state_version = 4;
 /// The oldest version the readers read.
 inline constexpr std::uint16_t snapshot_oldest_version = 1;
 /// First bytes of a binary snapshot.
@@ -51,6 +55,37 @@ inline constexpr std::string_view snapshot_binary_magic{"ANIMSNAP", 8};
 inline constexpr std::string_view snapshot_text_magic{"anim-snapshot"};
 /// The line that ends a text snapshot from version 2 on: a cut file misses it.
 inline constexpr std::string_view snapshot_text_end{"end"};
+
+/// What a snapshot keeps of the controller besides its instances (version 4 on;
+/// docs/controller.md, "Controller state"): the layer masks, the root-motion settings and the
+/// pinned sync leaders. save_snapshot stores it and load_snapshot restores it; the writers
+/// and readers of instance lists alone leave it out.
+struct snapshot_controller_state {
+    struct layer_mask_entry {
+        unsigned layer = 0;
+        bone_mask mask;
+        friend bool operator==(const layer_mask_entry&, const layer_mask_entry&) = default;
+    };
+    struct sync_leader_entry {
+        std::string group;
+        std::size_t instance = 0;  ///< the leader's position in the instance list
+        friend bool operator==(const sync_leader_entry&, const sync_leader_entry&) = default;
+    };
+    std::vector<layer_mask_entry> layer_masks;  ///< ascending layers, each once
+    bool has_root_motion = false;
+    root_motion_settings root_motion;             ///< meaningful when has_root_motion
+    std::vector<sync_leader_entry> sync_leaders;  ///< ascending group names, each once
+
+    friend bool operator==(const snapshot_controller_state& a, const snapshot_controller_state& b) {
+        const bool same_root_motion =
+            a.has_root_motion == b.has_root_motion &&
+            (!a.has_root_motion ||
+             (a.root_motion.bone == b.root_motion.bone && a.root_motion.mode == b.root_motion.mode &&
+              a.root_motion.keep_root_in_place == b.root_motion.keep_root_in_place &&
+              a.root_motion.up == b.root_motion.up));
+        return same_root_motion && a.layer_masks == b.layer_masks && a.sync_leaders == b.sync_leaders;
+    }
+};
 
 namespace detail {
 
@@ -127,6 +162,45 @@ inline status check_record(const snapshot_record& r) {
         return {errc::invalid_argument, "time lies outside [time_min, time_max]"};
     if (r.target_weight_delay < 0.0f) return {errc::invalid_argument, "target_weight_delay is negative"};
     if (r.auto_fade_out_time < 0.0f) return {errc::invalid_argument, "auto_fade_out_time is negative"};
+    return {};
+}
+
+/// The checks both readers and both writers apply to the controller state, against the
+/// instance list it comes with: `groups[i]` is instance i's sync group.
+template <class GroupOf>
+status check_controller_state(const snapshot_controller_state& st, std::size_t instance_count, GroupOf group_of) {
+    for (std::size_t i = 0; i < st.layer_masks.size(); ++i) {
+        const auto& e = st.layer_masks[i];
+        const std::string who = "layer mask of layer " + std::to_string(e.layer) + ": ";
+        if (i > 0 && st.layer_masks[i - 1].layer >= e.layer)
+            return {errc::invalid_argument, who + "layers must ascend, each once"};
+        if (auto s = e.mask.validate(); !s) return {s.code(), who + s.message()};
+    }
+    if (st.has_root_motion) {
+        const auto bits = static_cast<unsigned>(st.root_motion.mode);
+        constexpr auto known = static_cast<unsigned>(root_motion_mode::full_translation | root_motion_mode::yaw |
+                                                     root_motion_mode::full_rotation);
+        if (bits == 0 || (bits & ~known) != 0)
+            return {errc::invalid_argument,
+                    "root motion: mode " + std::to_string(bits) + " extracts nothing or has unknown bits"};
+        const glm::vec3 up = st.root_motion.up;
+        if (!std::isfinite(up.x) || !std::isfinite(up.y) || !std::isfinite(up.z))
+            return {errc::non_finite, "root motion: the up axis is not finite"};
+        if (up == glm::vec3(0.0f)) return {errc::invalid_argument, "root motion: the up axis is zero"};
+    }
+    for (std::size_t i = 0; i < st.sync_leaders.size(); ++i) {
+        const auto& e = st.sync_leaders[i];
+        const std::string who = "sync leader of group '" + e.group + "': ";
+        if (e.group.empty()) return {errc::invalid_argument, "sync leader: the group name is empty"};
+        if (i > 0 && !(st.sync_leaders[i - 1].group < e.group))
+            return {errc::invalid_argument, who + "groups must ascend by name, each once"};
+        if (e.instance >= instance_count)
+            return {errc::out_of_range, who + "instance " + std::to_string(e.instance) + " is not in the list of " +
+                                            std::to_string(instance_count) + " instances"};
+        if (group_of(e.instance) != e.group)
+            return {errc::invalid_argument, who + "instance " + std::to_string(e.instance) + " is in sync group '" +
+                                                std::string(group_of(e.instance)) + "'"};
+    }
     return {};
 }
 
@@ -219,6 +293,12 @@ status check_writable(std::span<const Parameters> instances, const char* who) {
     return {};
 }
 
+inline status unknown_snapshot_format() {
+    return {errc::parse_error,
+            "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
+            "or \"anim-snapshot\" (text)"};
+}
+
 inline bool known_version(std::uint64_t version) noexcept {
     return version >= snapshot_oldest_version && version <= snapshot_version;
 }
@@ -308,6 +388,127 @@ private:
     status error_;
 };
 
+/// A bone mask: f32 default weight, u32 entry count, per entry str bone, f32 weight, u8
+/// subtree (docs/controller.md, "Binary form").
+inline status write_binary_mask(binary_writer& w, const bone_mask& mask, const char* who) {
+    const auto& entries = mask.entries();
+    if (entries.size() > std::numeric_limits<std::uint32_t>::max())
+        return {errc::out_of_range, std::string(who) + ": a mask has too many entries"};
+    w.f32(mask.default_weight());
+    w.u32(static_cast<std::uint32_t>(entries.size()));
+    for (const bone_mask::entry& e : entries) {
+        if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(e.bone);
+        w.f32(e.weight);
+        w.u8(e.subtree ? 1 : 0);
+    }
+    return {};
+}
+/// Reads what write_binary_mask wrote; `who` starts the messages ("instance 3").
+inline void read_binary_mask(binary_reader& in, bone_mask& out, const std::string& who) {
+    out = bone_mask(in.f32("mask default weight"));
+    const std::size_t count_at = in.offset();
+    const std::uint64_t entries = in.uint(4, "mask entry count");
+    // Each entry needs at least 4 + 4 + 1 bytes.
+    if (in.ok() && entries > in.remaining() / 9)
+        in.fail(count_at, errc::parse_error,
+                who + ": mask entry count " + std::to_string(entries) + " exceeds what the input can hold");
+    for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
+        std::string bone = in.str("mask bone name");
+        const float weight = in.f32("mask weight");
+        const std::size_t subtree_at = in.offset();
+        const std::uint64_t subtree = in.uint(1, "mask subtree flag");
+        if (in.ok() && subtree > 1)
+            in.fail(subtree_at, errc::invalid_argument,
+                    who + ": mask subtree flag " + std::to_string(subtree) + " is not 0 or 1");
+        if (subtree == 1)
+            out.set_subtree(std::move(bone), weight);
+        else
+            out.set(std::move(bone), weight);
+    }
+}
+
+// --- version 4: the controller state block (docs/controller.md, "Controller state") --------
+// u8 flag (0: none stored, 1: stored); then u32 layer mask count and per mask u32 layer and the
+// mask; u8 root motion flag and for 1: str bone, u8 mode, u8 keep_root_in_place, f32 up x y z;
+// u32 sync leader count and per leader str group, u32 instance position.
+inline status write_binary_state(binary_writer& w, const snapshot_controller_state* st, const char* who) {
+    w.u8(st ? 1 : 0);
+    if (!st) return {};
+    w.u32(static_cast<std::uint32_t>(st->layer_masks.size()));
+    for (const auto& e : st->layer_masks) {
+        w.u32(e.layer);
+        if (auto s = write_binary_mask(w, e.mask, who); !s) return s;
+    }
+    w.u8(st->has_root_motion ? 1 : 0);
+    if (st->has_root_motion) {
+        if (st->root_motion.bone.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(st->root_motion.bone);
+        w.u8(static_cast<std::uint8_t>(st->root_motion.mode));
+        w.u8(st->root_motion.keep_root_in_place ? 1 : 0);
+        for (float v : {st->root_motion.up.x, st->root_motion.up.y, st->root_motion.up.z}) w.f32(v);
+    }
+    w.u32(static_cast<std::uint32_t>(st->sync_leaders.size()));
+    for (const auto& e : st->sync_leaders) {
+        if (e.group.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(e.group);
+        w.u32(static_cast<std::uint32_t>(e.instance));
+    }
+    return {};
+}
+/// Reads the block; `stored` says whether the writer stored a state.
+inline void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored) {
+    const std::size_t flag_at = in.offset();
+    const std::uint64_t flag = in.uint(1, "controller state flag");
+    if (in.ok() && flag > 1)
+        in.fail(flag_at, errc::invalid_argument, "controller state flag " + std::to_string(flag) + " is not 0 or 1");
+    stored = flag == 1;
+    if (!in.ok() || !stored) return;
+    const std::size_t masks_at = in.offset();
+    const std::uint64_t masks = in.uint(4, "layer mask count");
+    // Each needs at least 4 + 4 + 4 bytes.
+    if (in.ok() && masks > in.remaining() / 12)
+        in.fail(masks_at, errc::parse_error,
+                "layer mask count " + std::to_string(masks) + " exceeds what the input can hold");
+    for (std::uint64_t i = 0; i < masks && in.ok(); ++i) {
+        snapshot_controller_state::layer_mask_entry e;
+        e.layer = static_cast<unsigned>(in.uint(4, "layer"));
+        read_binary_mask(in, e.mask, "layer mask of layer " + std::to_string(e.layer));
+        st.layer_masks.push_back(std::move(e));
+    }
+    const std::size_t root_at = in.offset();
+    const std::uint64_t root = in.uint(1, "root motion flag");
+    if (in.ok() && root > 1)
+        in.fail(root_at, errc::invalid_argument, "root motion flag " + std::to_string(root) + " is not 0 or 1");
+    st.has_root_motion = root == 1;
+    if (in.ok() && st.has_root_motion) {
+        st.root_motion.bone = in.str("root motion bone");
+        st.root_motion.mode = static_cast<root_motion_mode>(in.uint(1, "root motion mode"));
+        const std::size_t keep_at = in.offset();
+        const std::uint64_t keep = in.uint(1, "keep_root_in_place");
+        if (in.ok() && keep > 1)
+            in.fail(keep_at, errc::invalid_argument, "keep_root_in_place " + std::to_string(keep) + " is not 0 or 1");
+        st.root_motion.keep_root_in_place = keep == 1;
+        for (float* v : {&st.root_motion.up.x, &st.root_motion.up.y, &st.root_motion.up.z}) *v = in.f32("up axis");
+    }
+    const std::size_t leaders_at = in.offset();
+    const std::uint64_t leaders = in.uint(4, "sync leader count");
+    // Each needs at least 4 + 4 bytes.
+    if (in.ok() && leaders > in.remaining() / 8)
+        in.fail(leaders_at, errc::parse_error,
+                "sync leader count " + std::to_string(leaders) + " exceeds what the input can hold");
+    for (std::uint64_t i = 0; i < leaders && in.ok(); ++i) {
+        snapshot_controller_state::sync_leader_entry e;
+        e.group = in.str("sync leader group");
+        e.instance = static_cast<std::size_t>(in.uint(4, "sync leader instance"));
+        st.sync_leaders.push_back(std::move(e));
+    }
+}
+// --- end of version 4 ------------------------------------------------------------------------
+
 // --- text ---------------------------------------------------------------------------------
 
 inline void append_quoted(std::string& out, std::string_view s) {
@@ -340,6 +541,63 @@ void append_number(std::string& out, Float v) {
     const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
     out.append(buffer, r.ptr);
 }
+
+/// A mask value: the default weight, then `;S"bone"=w` / `;B"bone"=w` per entry.
+inline void append_mask(std::string& out, const bone_mask& mask) {
+    append_number(out, mask.default_weight());
+    for (const bone_mask::entry& e : mask.entries()) {
+        out += e.subtree ? ";S" : ";B";
+        append_quoted(out, e.bone);
+        out.push_back('=');
+        append_number(out, e.weight);
+    }
+}
+
+// --- version 4: the controller state lines (docs/controller.md, "Controller state") --------
+inline constexpr std::pair<root_motion_mode, const char*> root_motion_mode_names[] = {
+    {root_motion_mode::ground_translation, "ground_translation"},
+    {root_motion_mode::vertical_translation, "vertical_translation"},
+    {root_motion_mode::yaw, "yaw"},
+    {root_motion_mode::full_rotation, "full_rotation"}};
+
+/// `controller layer_masks=M root_motion=B sync_leaders=S`, then the M + (B ? 1 : 0) + S lines.
+inline void append_text_state(std::string& out, const snapshot_controller_state& st) {
+    out.append("controller layer_masks=").append(std::to_string(st.layer_masks.size()));
+    out.append(" root_motion=").append(st.has_root_motion ? "true" : "false");
+    out.append(" sync_leaders=").append(std::to_string(st.sync_leaders.size())).push_back('\n');
+    for (const auto& e : st.layer_masks) {
+        out.append("layer_mask layer=").append(std::to_string(e.layer)).append(" mask=");
+        append_mask(out, e.mask);
+        out.push_back('\n');
+    }
+    if (st.has_root_motion) {
+        out.append("root_motion bone=");
+        append_quoted(out, st.root_motion.bone);
+        out.append(" mode=");
+        bool first = true;
+        for (const auto& [bit, name] : root_motion_mode_names)
+            if (has_mode(st.root_motion.mode, bit)) {
+                if (!first) out.push_back('|');
+                out.append(name);
+                first = false;
+            }
+        if (first) out.append(std::to_string(static_cast<unsigned>(st.root_motion.mode)));  // refused by the check
+        out.append(" keep_root_in_place=").append(st.root_motion.keep_root_in_place ? "true" : "false");
+        out.append(" up=");
+        append_number(out, st.root_motion.up.x);
+        out.push_back(',');
+        append_number(out, st.root_motion.up.y);
+        out.push_back(',');
+        append_number(out, st.root_motion.up.z);
+        out.push_back('\n');
+    }
+    for (const auto& e : st.sync_leaders) {
+        out.append("sync_leader group=");
+        append_quoted(out, e.group);
+        out.append(" instance=").append(std::to_string(e.instance)).push_back('\n');
+    }
+}
+// --- end of version 4 ------------------------------------------------------------------------
 
 inline constexpr const char* text_keys[] = {"animation", "instance_index", "layer", "blend_mode", "start_bone",
                                             "looped", "remove_on_completion", "remove_on_zero_weight", "time",
@@ -483,6 +741,42 @@ public:
         return true;
     }
 
+    // --- version 4: the root motion mode (names joined by '|') and the up axis (x,y,z) -------
+    bool mode(root_motion_mode& out) {
+        const std::size_t from = at_;
+        const std::string_view w = value_word();
+        unsigned bits = 0;
+        for (std::size_t start = 0; start <= w.size();) {
+            const std::size_t bar = std::min(w.find('|', start), w.size());
+            const std::string_view name = w.substr(start, bar - start);
+            unsigned bit = 0;
+            for (const auto& [m, known] : root_motion_mode_names)
+                if (name == known) bit = static_cast<unsigned>(m);
+            if (name == "full_translation") bit = static_cast<unsigned>(root_motion_mode::full_translation);
+            if (bit == 0)
+                return fail(from + start + 1, errc::invalid_argument,
+                            "unknown root motion mode '" + std::string(name) + "'"),
+                       false;
+            bits |= bit;
+            start = bar + 1;
+        }
+        out = static_cast<root_motion_mode>(bits);
+        return true;
+    }
+    bool vec3(glm::vec3& out) {
+        for (int c = 0; c < 3; ++c) {
+            const std::size_t from = at_;
+            while (!at_end() && line_[at_] != ' ' && line_[at_] != '\t' && line_[at_] != ',') ++at_;
+            const std::string_view w = line_.substr(from, at_ - from);
+            const auto r = std::from_chars(w.data(), w.data() + w.size(), out[c]);
+            if (w.empty() || r.ec != std::errc{} || r.ptr != w.data() + w.size())
+                return fail(from + 1, errc::parse_error, "expected a number, found '" + std::string(w) + "'"), false;
+            if (c < 2 && !expect(',')) return false;
+        }
+        return true;
+    }
+    // --- end of version 4 --------------------------------------------------------------------
+
 private:
     /// A number of a mask: up to the next ';' or blank.
     bool mask_number(float& out) {
@@ -556,16 +850,115 @@ inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uin
     return in.ok();
 }
 
+// --- version 4: the controller state lines -------------------------------------------------
+/// `word key=value ...`: the line's first word must be `word`; every key of `names` once, in
+/// any order; `value(k)` reads key k's value.
+template <std::size_t N, class Value>
+bool parse_text_line(text_line_reader& in, std::string_view word, const char* const (&names)[N], Value value) {
+    if (in.word() != word) return in.fail(1, errc::parse_error, "expected a '" + std::string(word) + "' line"), false;
+    if (!in.separator()) return false;
+    bool seen[N] = {};
+    while (in.ok() && !in.at_end()) {
+        const std::size_t key_column = in.column();
+        const std::string_view key = in.word();
+        std::size_t k = 0;
+        while (k < N && key != names[k]) ++k;
+        if (k == N) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
+        seen[k] = true;
+        if (!in.expect('=') || !value(k) || !in.separator()) return false;
+    }
+    for (std::size_t k = 0; k < N; ++k)
+        if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + names[k] + "'"), false;
+    return in.ok();
+}
+
+/// Reads the state lines after the instances: `next_line(line)` gives the next line and
+/// `line_number()` its number. The first line was read already and starts with "controller".
+template <class NextLine, class LineNumber>
+status parse_text_state(std::string_view line, NextLine next_line, LineNumber line_number,
+                        snapshot_controller_state& st) {
+    std::uint64_t masks = 0, leaders = 0;
+    bool root = false;
+    {
+        text_line_reader in(line, line_number());
+        static constexpr const char* names[] = {"layer_masks", "root_motion", "sync_leaders"};
+        if (!parse_text_line(in, "controller", names, [&](std::size_t k) {
+                return k == 0 ? in.unsigned_number(masks) : k == 1 ? in.boolean(root) : in.unsigned_number(leaders);
+            }))
+            return in.error();
+    }
+    const auto missing = [&](const char* what) {
+        return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number() + 1) +
+                                             ": truncated: the " + what + " line is missing"};
+    };
+    for (std::uint64_t i = 0; i < masks; ++i) {
+        if (!next_line(line)) return missing("layer_mask");
+        text_line_reader in(line, line_number());
+        static constexpr const char* names[] = {"layer", "mask"};
+        std::uint64_t layer = 0;
+        bool has = false;
+        snapshot_controller_state::layer_mask_entry e;
+        if (!parse_text_line(in, "layer_mask", names,
+                             [&](std::size_t k) { return k == 0 ? in.unsigned_number(layer) : in.mask(has, e.mask); }))
+            return in.error();
+        if (!has || layer > std::numeric_limits<unsigned>::max())
+            return status{errc::invalid_argument,
+                          "text snapshot: line " + std::to_string(line_number()) +
+                              ": a layer mask needs a layer that fits an unsigned int and a mask"};
+        e.layer = static_cast<unsigned>(layer);
+        st.layer_masks.push_back(std::move(e));
+    }
+    st.has_root_motion = root;
+    if (root) {
+        if (!next_line(line)) return missing("root_motion");
+        text_line_reader in(line, line_number());
+        static constexpr const char* names[] = {"bone", "mode", "keep_root_in_place", "up"};
+        if (!parse_text_line(in, "root_motion", names, [&](std::size_t k) {
+                switch (k) {
+                case 0: return in.quoted(st.root_motion.bone);
+                case 1: return in.mode(st.root_motion.mode);
+                case 2: return in.boolean(st.root_motion.keep_root_in_place);
+                default: return in.vec3(st.root_motion.up);
+                }
+            }))
+            return in.error();
+    }
+    for (std::uint64_t i = 0; i < leaders; ++i) {
+        if (!next_line(line)) return missing("sync_leader");
+        text_line_reader in(line, line_number());
+        static constexpr const char* names[] = {"group", "instance"};
+        snapshot_controller_state::sync_leader_entry e;
+        std::uint64_t instance = 0;
+        if (!parse_text_line(in, "sync_leader", names,
+                             [&](std::size_t k) { return k == 0 ? in.quoted(e.group) : in.unsigned_number(instance); }))
+            return in.error();
+        e.instance =
+            static_cast<std::size_t>(std::min<std::uint64_t>(instance, std::numeric_limits<std::size_t>::max()));
+        st.sync_leaders.push_back(std::move(e));
+    }
+    return {};
+}
+// --- end of version 4 ------------------------------------------------------------------------
+
 }  // namespace detail
 
 // --- writing ------------------------------------------------------------------------------
 
-/// The binary form of `instances` (for example controller.get_all_animation_parameters()).
-/// Fails, naming the instance, on parameters a reader would reject (null animation,
-/// non-finite fields, time outside its range).
+namespace detail {
 template <class Parameters>
-result<std::string> write_snapshot_binary(std::span<const Parameters> instances) {
+status check_writable_state(std::span<const Parameters> instances, const snapshot_controller_state* state,
+                            const char* who) {
+    if (!state) return {};
+    const auto s = check_controller_state(*state, instances.size(),
+                                          [&](std::size_t i) -> std::string_view { return instances[i].sync_group; });
+    return s ? s : status{s.code(), std::string(who) + ": controller state: " + s.message()};
+}
+
+template <class Parameters>
+result<std::string> write_binary(std::span<const Parameters> instances, const snapshot_controller_state* state) {
     if (auto s = detail::check_writable(instances, "write_snapshot_binary"); !s) return s;
+    if (auto s = check_writable_state(instances, state, "write_snapshot_binary"); !s) return s;
     if (instances.size() > std::numeric_limits<std::uint32_t>::max())
         return status{errc::out_of_range, "write_snapshot_binary: too many instances"};
     detail::binary_writer w;
@@ -591,35 +984,41 @@ result<std::string> write_snapshot_binary(std::span<const Parameters> instances)
         for (float v :
              {r.time_min, r.time_max, r.speed, r.weight, r.target_weight, r.target_weight_delay, r.auto_fade_out_time})
             w.f32(v);
-        // --- version 3: u8 has mask; then f32 default, u32 entry count, per entry str bone,
-        // f32 weight, u8 subtree (docs/masks.md, "Snapshots") ---------------------------------
+        // --- version 3: u8 has mask, then the mask (docs/masks.md, "Snapshots") -------------
         w.u8(r.has_mask ? 1 : 0);
-        if (r.has_mask) {
-            const auto& entries = r.mask.entries();
-            if (entries.size() > std::numeric_limits<std::uint32_t>::max())
-                return status{errc::out_of_range, "write_snapshot_binary: a mask has too many entries"};
-            w.f32(r.mask.default_weight());
-            w.u32(static_cast<std::uint32_t>(entries.size()));
-            for (const bone_mask::entry& e : entries) {
-                if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
-                    return status{errc::out_of_range, "write_snapshot_binary: a name is longer than 4 GiB"};
-                w.str(e.bone);
-                w.f32(e.weight);
-                w.u8(e.subtree ? 1 : 0);
-            }
-        }
+        if (r.has_mask)
+            if (auto s = detail::write_binary_mask(w, r.mask, "write_snapshot_binary"); !s) return s;
     }
+    if (auto s = detail::write_binary_state(w, state, "write_snapshot_binary"); !s) return s;  // version 4
     return w.take();
+}
+}  // namespace detail
+
+/// The binary form of `instances` (for example controller.get_all_animation_parameters()),
+/// without the controller's own state.
+/// Fails, naming the instance, on parameters a reader would reject (null animation,
+/// non-finite fields, time outside its range).
+template <class Parameters>
+result<std::string> write_snapshot_binary(std::span<const Parameters> instances) {
+    return detail::write_binary(instances, nullptr);
 }
 template <class Parameters>
 result<std::string> write_snapshot_binary(const std::vector<Parameters>& instances) {
     return write_snapshot_binary(std::span<const Parameters>(instances));
 }
-
-/// The text form of `instances`: a header line, one line per instance, then the line `end`.
+/// The same with the controller's own state (what save_snapshot writes); the state is checked
+/// against the instances (a sync leader's position and group) first.
 template <class Parameters>
-result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
+result<std::string> write_snapshot_binary(const std::vector<Parameters>& instances,
+                                          const snapshot_controller_state& state) {
+    return detail::write_binary(std::span<const Parameters>(instances), &state);
+}
+
+namespace detail {
+template <class Parameters>
+result<std::string> write_text(std::span<const Parameters> instances, const snapshot_controller_state* state) {
     if (auto s = detail::check_writable(instances, "write_snapshot_text"); !s) return s;
+    if (auto s = check_writable_state(instances, state, "write_snapshot_text"); !s) return s;
     std::string out(snapshot_text_magic);
     out += " " + std::to_string(snapshot_version) + " instances=" + std::to_string(instances.size()) + "\n";
     for (const Parameters& p : instances) {
@@ -645,38 +1044,48 @@ result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
         key("auto_fade_out_time"), detail::append_number(out, r.auto_fade_out_time);
         // version 3: none, or the default weight then ;S"bone"=weight (subtree) / ;B"bone"=weight
         key("mask");
-        if (!r.has_mask) {
+        if (!r.has_mask)
             out += "none";
-        } else {
-            detail::append_number(out, r.mask.default_weight());
-            for (const bone_mask::entry& e : r.mask.entries()) {
-                out += e.subtree ? ";S" : ";B";
-                detail::append_quoted(out, e.bone);
-                out.push_back('=');
-                detail::append_number(out, e.weight);
-            }
-        }
+        else
+            detail::append_mask(out, r.mask);
         key("ping_pong"), out += r.ping_pong ? "true" : "false";  // version 3
         key("ping_pong_reversed"), out += r.ping_pong_reversed ? "true" : "false";
         key("sync_group"), detail::append_quoted(out, r.sync_group);
         out.push_back('\n');
     }
+    if (state) detail::append_text_state(out, *state);  // version 4
     out.append(snapshot_text_end).push_back('\n');
     return out;
+}
+}  // namespace detail
+
+/// The text form of `instances`: a header line, one line per instance, then the line `end`;
+/// without the controller's own state.
+template <class Parameters>
+result<std::string> write_snapshot_text(std::span<const Parameters> instances) {
+    return detail::write_text(instances, nullptr);
 }
 template <class Parameters>
 result<std::string> write_snapshot_text(const std::vector<Parameters>& instances) {
     return write_snapshot_text(std::span<const Parameters>(instances));
+}
+/// The same with the controller's own state (what save_snapshot writes): its lines come
+/// between the last instance and `end`.
+template <class Parameters>
+result<std::string> write_snapshot_text(const std::vector<Parameters>& instances,
+                                        const snapshot_controller_state& state) {
+    return detail::write_text(std::span<const Parameters>(instances), &state);
 }
 
 // --- reading ------------------------------------------------------------------------------
 // `resolve` is called as resolve(const std::string& name) and returns a shared_ptr to the
 // animation of that name, or null when there is none (the snapshot is then rejected).
 
-template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
-result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(
-    std::string_view data, Resolver&& resolve) {
-    using animation_type = std::remove_const_t<Animation>;
+namespace detail {
+template <class Animation, class Resolver>
+result<std::vector<basic_animation_parameters<Animation>>> read_binary(std::string_view data, Resolver& resolve,
+                                                                       snapshot_controller_state* state, bool* stored) {
+    using animation_type = Animation;
     detail::binary_reader in(data);
     if (in.need(snapshot_binary_magic.size(), "magic") &&
         data.substr(0, snapshot_binary_magic.size()) != snapshot_binary_magic)
@@ -729,49 +1138,59 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
                 in.fail(mask_at, errc::invalid_argument,
                         "instance " + std::to_string(i) + ": mask flag " + std::to_string(has) + " is not 0 or 1");
             r.has_mask = has == 1;
-            if (in.ok() && r.has_mask) {
-                r.mask = bone_mask(in.f32("mask default weight"));
-                const std::size_t count_at = in.offset();
-                const std::uint64_t entries = in.uint(4, "mask entry count");
-                // Each entry needs at least 4 + 4 + 1 bytes.
-                if (in.ok() && entries > in.remaining() / 9)
-                    in.fail(count_at, errc::parse_error,
-                            "instance " + std::to_string(i) + ": mask entry count " + std::to_string(entries) +
-                                " exceeds what the input can hold");
-                for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
-                    std::string bone = in.str("mask bone name");
-                    const float weight = in.f32("mask weight");
-                    const std::size_t subtree_at = in.offset();
-                    const std::uint64_t subtree = in.uint(1, "mask subtree flag");
-                    if (in.ok() && subtree > 1)
-                        in.fail(subtree_at, errc::invalid_argument,
-                                "instance " + std::to_string(i) + ": mask subtree flag " + std::to_string(subtree) +
-                                    " is not 0 or 1");
-                    if (subtree == 1)
-                        r.mask.set_subtree(std::move(bone), weight);
-                    else
-                        r.mask.set(std::move(bone), weight);
-                }
-            }
+            if (in.ok() && r.has_mask) detail::read_binary_mask(in, r.mask, "instance " + std::to_string(i));
         }
         // --- end of version 3 ---------------------------------------------------------------
         if (!in.ok()) break;
         if (auto s = detail::check_record(r); !s)
             in.fail(offsets[i], s.code(), "instance " + std::to_string(i) + ": " + s.message());
     }
+    // --- version 4: the controller state block ---------------------------------------------
+    snapshot_controller_state st;
+    bool has_state = false;
+    const std::size_t state_at = in.offset();
+    if (in.ok() && version >= snapshot_controller_state_version) {
+        read_binary_state(in, st, has_state);
+        if (in.ok() && has_state)
+            if (auto s = check_controller_state(
+                    st, records.size(), [&](std::size_t i) -> std::string_view { return records[i].sync_group; });
+                !s)
+                in.fail(state_at, s.code(), "controller state: " + s.message());
+    }
+    // --- end of version 4 ---------------------------------------------------------------------
     if (in.ok() && in.remaining() != 0)
         in.fail(in.offset(), errc::parse_error,
-                std::to_string(in.remaining()) + " bytes of trailing garbage after the last instance");
+                std::to_string(in.remaining()) + " bytes of trailing garbage after the " +
+                    (has_state ? "controller state" : "last instance"));
     if (!in.ok()) return in.error();
-    return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
+    auto built = detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
         return "binary snapshot: byte " + std::to_string(offsets[i]) + ": instance " + std::to_string(i) + ": ";
     });
+    if (built && state) *state = std::move(st);
+    if (built && stored) *stored = has_state;
+    return built;
+}
+}  // namespace detail
+
+/// The instances of a binary snapshot; a controller state it carries is checked and skipped.
+template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(
+    std::string_view data, Resolver&& resolve) {
+    return detail::read_binary<std::remove_const_t<Animation>>(data, resolve, nullptr, nullptr);
+}
+/// The instances and, in `state`, the controller state; `stored` (when given) says whether the
+/// snapshot carries one (save_snapshot's do, from version 4 on). `state` is left alone on error.
+template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_binary(
+    std::string_view data, Resolver&& resolve, snapshot_controller_state& state, bool* stored = nullptr) {
+    return detail::read_binary<std::remove_const_t<Animation>>(data, resolve, &state, stored);
 }
 
-template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
-result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(
-    std::string_view data, Resolver&& resolve) {
-    using animation_type = std::remove_const_t<Animation>;
+namespace detail {
+template <class Animation, class Resolver>
+result<std::vector<basic_animation_parameters<Animation>>> read_text(std::string_view data, Resolver& resolve,
+                                                                     snapshot_controller_state* state, bool* stored) {
+    using animation_type = Animation;
     std::vector<detail::snapshot_record> records;
     std::vector<std::size_t> lines;
     std::size_t at = 0, line_number = 0;
@@ -833,11 +1252,32 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
     }
     // The end line tells a complete snapshot from one cut inside its last instance, whose
     // prefix may still read as a valid line (a number cut to "0.").
+    snapshot_controller_state st;
+    bool has_state = false;
     if (has_end_line) {
         if (!next_line(line))
             return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
                                                  ": truncated: the line '" + std::string(snapshot_text_end) +
                                                  "' after the last instance is missing"};
+        // --- version 4: the controller state lines, before the end line ----------------------
+        if (text_version >= snapshot_controller_state_version && line.substr(0, 11) == "controller ") {
+            has_state = true;
+            const std::size_t first = line_number;
+            if (auto s = parse_text_state(
+                    line, next_line, [&] { return line_number; }, st);
+                !s)
+                return s;
+            if (auto s = check_controller_state(
+                    st, records.size(), [&](std::size_t i) -> std::string_view { return records[i].sync_group; });
+                !s)
+                return status{s.code(),
+                              "text snapshot: line " + std::to_string(first) + ": controller state: " + s.message()};
+            if (!next_line(line))
+                return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
+                                                     ": truncated: the line '" + std::string(snapshot_text_end) +
+                                                     "' after the controller state is missing"};
+        }
+        // --- end of version 4 ----------------------------------------------------------------
         if (line != snapshot_text_end)
             return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number) +
                                                  ", column 1: expected '" + std::string(snapshot_text_end) +
@@ -847,9 +1287,26 @@ result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> 
         return status{errc::parse_error, "text snapshot: line " + std::to_string(line_number + 1) +
                                              ": trailing garbage after the " +
                                              (has_end_line ? "end line" : "last instance")};
-    return detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
+    auto built = detail::build_parameters<animation_type>(records, resolve, [&](std::size_t i) {
         return "text snapshot: line " + std::to_string(lines[i]) + ": instance " + std::to_string(i) + ": ";
     });
+    if (built && state) *state = std::move(st);
+    if (built && stored) *stored = has_state;
+    return built;
+}
+}  // namespace detail
+
+/// The instances of a text snapshot; a controller state it carries is checked and skipped.
+template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(
+    std::string_view data, Resolver&& resolve) {
+    return detail::read_text<std::remove_const_t<Animation>>(data, resolve, nullptr, nullptr);
+}
+/// The instances and, in `state`, the controller state (see read_snapshot_binary).
+template <class Resolver, class Animation = detail::resolved_animation_t<Resolver>>
+result<std::vector<basic_animation_parameters<std::remove_const_t<Animation>>>> read_snapshot_text(
+    std::string_view data, Resolver&& resolve, snapshot_controller_state& state, bool* stored = nullptr) {
+    return detail::read_text<std::remove_const_t<Animation>>(data, resolve, &state, stored);
 }
 
 /// Either form, told apart by its first bytes.
@@ -858,30 +1315,86 @@ auto read_snapshot(std::string_view data, Resolver&& resolve) -> decltype(read_s
     if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic)
         return read_snapshot_binary(data, resolve);
     if (data.substr(0, snapshot_text_magic.size()) == snapshot_text_magic) return read_snapshot_text(data, resolve);
-    return status{errc::parse_error,
-                  "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
-                  "or \"anim-snapshot\" (text)"};
+    return detail::unknown_snapshot_format();
+}
+/// Either form, with the controller state (see read_snapshot_binary).
+template <class Resolver>
+auto read_snapshot(std::string_view data, Resolver&& resolve, snapshot_controller_state& state, bool* stored = nullptr)
+    -> decltype(read_snapshot_binary(data, resolve)) {
+    if (data.substr(0, snapshot_binary_magic.size()) == snapshot_binary_magic)
+        return read_snapshot_binary(data, resolve, state, stored);
+    if (data.substr(0, snapshot_text_magic.size()) == snapshot_text_magic)
+        return read_snapshot_text(data, resolve, state, stored);
+    return detail::unknown_snapshot_format();
 }
 
 // --- controllers --------------------------------------------------------------------------
 
-/// The whole state of `controller` in `format`.
+/// The controller's own state as a snapshot stores it (docs/controller.md, "Controller state").
+template <class Controller>
+snapshot_controller_state controller_state_of(const Controller& controller) {
+    snapshot_controller_state st;
+    controller.for_each_layer_mask([&](unsigned layer, const bone_mask& mask) {
+        st.layer_masks.push_back({layer, mask});
+    });
+    std::sort(st.layer_masks.begin(), st.layer_masks.end(),
+              [](const auto& a, const auto& b) { return a.layer < b.layer; });
+    st.has_root_motion = controller.has_root_motion();
+    if (st.has_root_motion) st.root_motion = controller.get_root_motion_settings();
+    controller.for_each_sync_leader([&](std::string_view group, std::size_t position) {
+        st.sync_leaders.push_back({std::string(group), position});
+    });
+    std::sort(st.sync_leaders.begin(), st.sync_leaders.end(),
+              [](const auto& a, const auto& b) { return a.group < b.group; });
+    return st;
+}
+
+/// The whole state of `controller` in `format`: its instances and its own state (layer
+/// masks, root-motion settings, pinned sync leaders).
 template <class Controller>
 result<std::string> save_snapshot(const Controller& controller, snapshot_format format = snapshot_format::binary) {
     const auto all = controller.get_all_animation_parameters();
-    return format == snapshot_format::binary ? write_snapshot_binary(all) : write_snapshot_text(all);
+    const snapshot_controller_state st = controller_state_of(controller);
+    return format == snapshot_format::binary ? write_snapshot_binary(all, st) : write_snapshot_text(all, st);
 }
 
 /// Replaces the whole state of `controller` with the snapshot in `data` (either form): the
-/// instance list becomes exactly the stored one. On any error nothing changes; the error is
+/// instance list becomes exactly the stored one and, when the snapshot carries the
+/// controller's own state (save_snapshot's from version 4 on), the layer masks, root motion
+/// and sync leaders become the stored ones. On any error nothing changes; the error is
 /// reported through the controller (last_error() and its error callback) and returned.
 template <class Controller, class Resolver>
 status load_snapshot(Controller& controller, std::string_view data, Resolver&& resolve) {
-    auto decoded = read_snapshot(data, resolve);
+    snapshot_controller_state st;
+    bool stored = false;
+    auto decoded = read_snapshot(data, resolve, st, &stored);
     // Reported like the controller's own errors: last_error() and the error callback.
     if (!decoded) return controller.report(decoded.error());
     const std::vector<typename Controller::parameters>& list = *decoded;
-    return controller.replace_animations(list, 0.0f, 0.0f);
+    if (!stored) return controller.replace_animations(list, 0.0f, 0.0f);
+
+    // Root motion first: it is the one part that can still fail (its bone must exist under
+    // this controller's node), and it can be put back exactly if the list is refused.
+    const bool had_root_motion = controller.has_root_motion();
+    const root_motion_settings old_root_motion = controller.get_root_motion_settings();
+    if (st.has_root_motion) {
+        if (auto s = controller.set_root_motion(st.root_motion); !s) return s;  // reported by the call
+    } else {
+        controller.clear_root_motion();
+    }
+    if (auto s = controller.replace_animations(list, 0.0f, 0.0f); !s) {
+        if (had_root_motion)
+            controller.set_root_motion(old_root_motion).ignore();
+        else
+            controller.clear_root_motion();
+        return s;
+    }
+    // Checked against the list by the reader: these cannot fail now.
+    controller.clear_layer_masks();
+    for (const auto& e : st.layer_masks) controller.set_layer_mask(e.layer, e.mask).ignore();
+    controller.clear_sync_leaders();
+    for (const auto& e : st.sync_leaders) controller.set_sync_leader(e.group, e.instance).ignore();
+    return {};
 }
 
 }  // namespace anim
