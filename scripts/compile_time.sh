@@ -5,6 +5,8 @@
 #      -DANIM_SEPARATE_COMPILATION (alternating); its preprocessed line count; the one-off cost
 #      of the implementation unit of separate compilation (median of 3);
 #      the functions left in each object file (nm: count, bytes, std::variant machinery);
+#      separate compilation again, alternating with the same unit using a precompiled single
+#      header (and the one-off cost of precompiling it);
 #   2. with clang++ available, one -ftime-trace of the same unit, summarised (frontend /
 #      backend, parsing, template instantiation, code generation);
 #   3. unless --no-suite, the whole test suite (target anim_tests) built from scratch with
@@ -61,7 +63,7 @@ report() {
     printf '%s: median wall %.2f s, median cpu %.2f s\n' "$label" "$(median < "$out_dir/${tag}_times.txt")" \
         "$(median < "$out_dir/${tag}_cpu.txt")" | tee -a "$report"
 }
-rm -f "$out_dir"/{tu,tu_separate,implementation}_{times,cpu}.txt
+rm -f "$out_dir"/{tu,tu_separate,implementation,pch,pch_unit,tu_separate_again}_{times,cpu}.txt
 for run in 1 2 3 4 5; do
     compile tu "${flags[@]}" -o "$out_dir/tu.o"
     compile tu_separate "${flags[@]}" -DANIM_SEPARATE_COMPILATION -o "$out_dir/tu_separate.o"
@@ -77,6 +79,25 @@ for run in 1 2 3; do
 done
 report implementation "$cxx -O2, the implementation unit (ANIM_IMPLEMENTATION, once per program)"
 
+# Separate compilation with the single header precompiled (docs/build_modes.md, "Precompiled
+# header"): the header is compiled once into a .gch next to a copy of it, which g++ then
+# loads instead of parsing it (it looks for <header>.gch first); the unit's 5 runs alternate
+# with 5 more runs without it, and the .gch's own cost (once per target) is reported.
+pch_dir="$out_dir/pch"
+rm -rf "$pch_dir" "$out_dir"/{pch,tu_separate_again,pch_unit}_{times,cpu}.txt
+mkdir -p "$pch_dir/anim"
+cp single_include/anim/anim.hpp "$pch_dir/anim/anim.hpp"
+compile pch -std=c++20 -O2 -DNDEBUG -DANIM_SEPARATE_COMPILATION -x c++-header "$pch_dir/anim/anim.hpp" \
+    -o "$pch_dir/anim/anim.hpp.gch"
+for run in 1 2 3 4 5; do
+    compile pch_unit -std=c++20 -O2 -DNDEBUG -DANIM_SEPARATE_COMPILATION -I"$pch_dir" -Winvalid-pch -Werror -c "$tu" \
+        -o "$out_dir/tu_pch.o"
+    compile tu_separate_again "${flags[@]}" -DANIM_SEPARATE_COMPILATION -o "$out_dir/tu_separate.o"
+done
+report pch "$cxx -O2, precompiling the single header (-DANIM_SEPARATE_COMPILATION, once per target)"
+report pch_unit "$cxx -O2, -DANIM_SEPARATE_COMPILATION with the precompiled header"
+report tu_separate_again "$cxx -O2, -DANIM_SEPARATE_COMPILATION (alternating with the previous line)"
+
 # What the compiler still generated (deterministic, unlike the times): functions in each
 # object file, their bytes, and how many of those bytes are the value variant's machinery
 # (std::visit tables, variant special members), the per-value-type code that variant tracks
@@ -88,6 +109,21 @@ if command -v nm >/dev/null 2>&1; then
             END { printf "%s: %d functions, %d bytes of code, %d of them std::variant machinery\n", name, n, bytes, variant }'
     done | tee -a "$report"
 fi
+
+# g++'s own account of one header-only compile: its top phases and passes (user + system).
+"$cxx" "${flags[@]}" -ftime-report -o "$out_dir/tu_report.o" 2> "$out_dir/tu_time_report.txt"
+python3 - "$out_dir/tu_time_report.txt" <<'PY' | tee -a "$report"
+import re, sys
+rows = []
+for line in open(sys.argv[1]):
+    m = re.match(r"\s*(.+?)\s*:\s*([\d.]+)\s*\(\s*\d+%\)\s*([\d.]+)\s*\(\s*\d+%\)", line)
+    if m:
+        rows.append((float(m.group(2)) + float(m.group(3)), m.group(1)))
+total = max((t for t, name in rows if name == "TOTAL"), default=0.0) or 1.0
+print(f"g++ -ftime-report, header-only (one run): {total:.2f} s user + system")
+for t, name in sorted((r for r in rows if r[1] != "TOTAL"), reverse=True)[:10]:
+    print(f"  {name:36s} {t:6.2f} s  {100 * t / total:5.1f} %")
+PY
 
 clang=""
 for candidate in clang++ clang++-14; do
@@ -106,6 +142,29 @@ for phase in ("Frontend", "Source", "InstantiateClass", "InstantiateFunction", "
               "Backend", "CodeGen Function", "OptModule", "CodeGenPasses"):
     if phase in total:
         print(f"  {phase:30s} {total[phase] / 1e6:6.2f} s  {100 * total[phase] / whole:5.1f} %")
+def brief(name):
+    # Template arguments beyond the first level are elided: "basic_animation<…>".
+    out, depth = [], 0
+    for ch in name:
+        if ch == "<":
+            depth += 1
+            out.append(ch if depth == 1 else "…" if depth == 2 else "")
+        elif ch == ">":
+            out.append(ch if depth == 1 else "")
+            depth -= 1
+        elif depth <= 1:
+            out.append(ch)
+    return "".join(out)[:110]
+for kind, label in (("InstantiateFunction", "function instantiations"), ("InstantiateClass", "class instantiations"),
+                    ("Source", "headers")):
+    cost = {}
+    for e in events:
+        if e.get("name") == kind and e.get("ph") == "X":
+            key = brief(e["args"]["detail"])
+            cost[key] = cost.get(key, 0) + e["dur"]
+    print(f"  top {label} (inclusive, same names summed):")
+    for key, dur in sorted(cost.items(), key=lambda kv: -kv[1])[:8]:
+        print(f"    {dur / 1e6:5.2f} s  {key}")
 PY
 else
     echo "clang++ not found: no -ftime-trace summary" | tee -a "$report"
