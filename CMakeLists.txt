@@ -76,6 +76,13 @@ target_compile_definitions(anim_compiled INTERFACE ANIM_SEPARATE_COMPILATION)
 if(ANIM_TOP_LEVEL)
   target_link_libraries(anim_compiled PRIVATE anim_warnings)
 endif()
+# Opt-in (docs/build_modes.md, "Precompiled header"): every target that links
+# anim::anim_compiled precompiles <anim/anim.hpp> once and loads it in each of its units,
+# since parsing the header is most of what a separate-mode unit costs.
+option(ANIM_PRECOMPILE_HEADER "Targets linking anim::anim_compiled precompile <anim/anim.hpp>" OFF)
+if(ANIM_PRECOMPILE_HEADER)
+  target_precompile_headers(anim_compiled INTERFACE <anim/anim.hpp>)
+endif()
 
 if(ANIM_INSTALL)
   include(CMakePackageConfigHelpers)

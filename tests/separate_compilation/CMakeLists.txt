@@ -9,7 +9,9 @@
 #    separate-mode units really leave the controller to the implementation unit.
 set(anim_separate_user_units walk_unit.cpp blend_unit.cpp custom_unit.cpp custom_controller.cpp header_only_unit.cpp
                              separate_compilation_test.cpp)
-set_source_files_properties(header_only_unit.cpp PROPERTIES COMPILE_OPTIONS "-UANIM_SEPARATE_COMPILATION")
+# Header-only, so not with the separate-mode precompiled header of ANIM_PRECOMPILE_HEADER.
+set_source_files_properties(header_only_unit.cpp PROPERTIES COMPILE_OPTIONS "-UANIM_SEPARATE_COMPILATION"
+                                                            SKIP_PRECOMPILE_HEADERS ON)
 
 add_executable(anim_separate_compilation ${anim_separate_user_units})
 target_link_libraries(anim_separate_compilation PRIVATE anim::anim_compiled anim_warnings doctest::doctest)
