@@ -119,7 +119,11 @@ for line in open(sys.argv[1]):
     m = re.match(r"\s*(.+?)\s*:\s*([\d.]+)\s*\(\s*\d+%\)\s*([\d.]+)\s*\(\s*\d+%\)", line)
     if m:
         rows.append((float(m.group(2)) + float(m.group(3)), m.group(1)))
-total = max((t for t, name in rows if name == "TOTAL"), default=0.0) or 1.0
+total = 1.0
+for line in open(sys.argv[1]):
+    m = re.match(r"\s*TOTAL\s*:\s*([\d.]+)\s+([\d.]+)", line)  # no percentages on this line
+    if m:
+        total = float(m.group(1)) + float(m.group(2))
 print(f"g++ -ftime-report, header-only (one run): {total:.2f} s user + system")
 for t, name in sorted((r for r in rows if r[1] != "TOTAL"), reverse=True)[:10]:
     print(f"  {name:36s} {t:6.2f} s  {100 * t / total:5.1f} %")
