@@ -269,6 +269,12 @@ TEST_CASE_FIXTURE(cs_fixture, "snapshot: bad controller state is refused with wh
         data = replace(text, "up=0,0,1", "up=0,0,0");
         expected = "text snapshot: line 4: controller state: root motion: the up axis is zero";
     }
+    SUBCASE("an up axis that is not of unit length") {
+        // A controller holds it normalised, so a snapshot must too: 0,0,2 has length 2.
+        data = replace(text, "up=0,0,1", "up=0,0,2");
+        expected = "text snapshot: line 4: controller state: root motion: the up axis has length 2.000000, not 1 "
+                   "(within 1e-6)";
+    }
     SUBCASE("a layer mask weight outside [0, 1]") {
         data = replace(text, "S\"Spine\"=1\n", "S\"Spine\"=2\n");
         expected = "text snapshot: line 4: controller state: layer mask of layer 1: bone mask: entry #0 ('Spine'): "
