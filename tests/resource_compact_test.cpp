@@ -125,35 +125,76 @@ TEST_CASE("compact: key times as frame indices, bytes and error bound reported")
     anim::key_reduction_report report;
     const auto compact = anim::make_compact_animation(clip, compact_hips(), settings, &report);
     REQUIRE(compact);
-    // The line keeps its two ends (frames 0 and 30), the constant rotation one key (frame 0).
+    // The line keeps its two ends (frames 0 and 30), the constant rotation one key (frame 0):
+    // two frame lists, so two groups.
     CHECK(report.keys_after == 3);
     const auto& parts = compact->parts();
-    REQUIRE(parts.position_frames.size() == 2);
-    CHECK(parts.position_frames[0] == 0);
-    CHECK(parts.position_frames[1] == 30);
-    REQUIRE(parts.rotation_frames.size() == 1);
-    CHECK(parts.rotation_frames[0] == 0);
+    REQUIRE(parts.groups.size() == 2);
+    const anim::compact_track& hips = compact->track(0);
+    REQUIRE(hips.position.group == 0);
+    REQUIRE(hips.rotation.group == 1);
+    CHECK(hips.scale.group == anim::compact_no_group);
+    CHECK(hips.position.count == 2);
+    CHECK(hips.rotation.count == 1);
+    REQUIRE(parts.frames.size() == 3);
+    CHECK(parts.frames[parts.groups[0].first] == 0);
+    CHECK(parts.frames[parts.groups[0].first + 1] == 30);
+    CHECK(parts.frames[parts.groups[1].first] == 0);
     CHECK(compact->key_count() == 3);
-    // 48 header + 4 ("line") + 79 per track + 4 ("Hips") + 8 per key * 3 = 159 bytes.
-    CHECK(compact->bytes() == 159);
+    // 56 header + 4 ("line") + 79 per track + 4 ("Hips") + 8 per group * 2 + 2 per frame * 3
+    // + 6 per key * 3 = 56 + 4 + 83 + 16 + 6 + 18 = 183 bytes.
+    CHECK(compact->bytes() == 183);
     // Quantisation: x in [0, 1] is exact at both ends and y, z have an empty range, identity
     // decodes exactly: no error, so the reduction had the whole 1 mm.
     CHECK(compact->quantisation_error() == doctest::Approx(0.0f));
     CHECK(compact->error_bound() == doctest::Approx(0.001f));
     // Sampling between the frames: x(0.4) = 0.4 (0 and 1 decode exactly).
-    anim::transform_hint hint;
-    const auto s = compact->sample_track(0, 0.4f, hint);
+    const auto s = compact->sample_track(0, 0.4f);
     REQUIRE(s);
     CHECK(s->position.x == doctest::Approx(0.4f).epsilon(1e-6));
     CHECK(s->rotation.w == doctest::Approx(1.0f));
     // Through sample(), looped at t = 1: the wrap segment from the last key (frame 30)
     // through the length (frame 30) to the first is empty, so the last key holds: x = 1.
-    auto hints = compact->make_hints();
+    auto cursors = compact->make_cursors();
     std::vector<anim::transform> out(1);
-    REQUIRE(compact->sample(1.0f, hints, out, true));
+    REQUIRE(compact->sample(1.0f, cursors, out, true));
     CHECK(out[0].position.x == doctest::Approx(1.0f));
-    REQUIRE(compact->sample(0.5f, hints, out));
+    REQUIRE(compact->sample(0.5f, cursors, out));
     CHECK(out[0].position.x == doctest::Approx(0.5f).epsilon(1e-6));
+}
+
+TEST_CASE("compact: channels that keep the same frames share one frame group") {
+    // Position x = 2t and a rotation about z of angle t (rad) on keys at frames 0, 15 and 30
+    // (30 Hz): both are linear in t (the slerp of a single-axis rotation is linear in its
+    // angle), so each keeps its two ends, frames {0, 30}: one group for both channels.
+    anim::animation clip("pair");
+    REQUIRE(clip.set_length(1.0f));
+    auto& track = clip.add_transform_track("Hips", anim::channel::position | anim::channel::rotation);
+    for (int k = 0; k <= 2; ++k) {
+        const float t = 0.5f * static_cast<float>(k);
+        REQUIRE(track.add_position_key(t, glm::vec3(2.0f * t, 0.0f, 0.0f)));
+        REQUIRE(track.add_rotation_key(t, glm::angleAxis(t, glm::vec3(0.0f, 0.0f, 1.0f))));
+    }
+    const auto compact = anim::make_compact_animation(clip, compact_hips());
+    REQUIRE(compact);
+    REQUIRE(compact->group_count() == 1);
+    CHECK(compact->track(0).position.group == 0);
+    CHECK(compact->track(0).rotation.group == 0);
+    REQUIRE(compact->parts().frames.size() == 2);
+    CHECK(compact->parts().frames[0] == 0);
+    CHECK(compact->parts().frames[1] == 30);
+    // 56 + 4 ("pair") + 79 + 4 ("Hips") + 8 (one group) + 2 * 2 (its frames) + 6 * 4 keys = 179.
+    CHECK(compact->bytes() == 179);
+    // One search serves both: at t = 0.25 (frame 7.5 of 30, a quarter) x = 0.5 and the
+    // angle 0.25 rad, w = cos(0.125) = 0.992198.
+    auto cursors = compact->make_cursors();
+    std::vector<anim::transform> out(1);
+    REQUIRE(compact->sample(0.25f, cursors, out));
+    CHECK(out[0].position.x == doctest::Approx(0.5f).epsilon(1e-4));
+    CHECK(std::abs(out[0].rotation.w) == doctest::Approx(0.992198f).epsilon(1e-4));
+    CHECK(cursors[0].a == 0);
+    CHECK(cursors[0].b == 1);
+    CHECK(cursors[0].factor == doctest::Approx(0.25f));
 }
 
 TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
@@ -167,11 +208,10 @@ TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
     REQUIRE(track.add_position_key(0.5f, glm::vec3(1.0f, 0.0f, 0.0f)));
     const auto compact = anim::make_compact_animation(clip, compact_hips());
     REQUIRE(compact);
-    anim::transform_hint hint;
-    const auto looped = compact->sample_track(0, 2.0f / 3.0f, hint, true);
+    const auto looped = compact->sample_track(0, 2.0f / 3.0f, true);
     REQUIRE(looped);
     CHECK(looped->position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));
-    const auto held = compact->sample_track(0, 2.0f / 3.0f, hint, false);
+    const auto held = compact->sample_track(0, 2.0f / 3.0f, false);
     REQUIRE(held);
     CHECK(held->position.x == doctest::Approx(1.0f));
     // The float track agrees at both.
@@ -240,14 +280,13 @@ TEST_CASE("compact: bad settings, clips and calls are refused with what and wher
     // Calls: spans of the wrong size, a track index out of range.
     const auto compact = anim::make_compact_animation(clip, compact_hips());
     REQUIRE(compact);
-    std::vector<anim::transform_hint> hints(2);
+    std::vector<anim::compact_cursor> cursors(3);
     std::vector<anim::transform> out(1, anim::transform{});
-    const anim::status s = compact->sample(0.5f, hints, out);
+    const anim::status s = compact->sample(0.5f, cursors, out);
     REQUIRE_FALSE(s);
-    CHECK(s.message().find("2 hints and 1 transforms for 1 tracks") != std::string::npos);
+    CHECK(s.message().find("3 cursors and 1 transforms for 2 frame groups and 1 tracks") != std::string::npos);
     CHECK(out[0].position.x == 0.0f);  // unchanged
-    anim::transform_hint hint;
-    const auto one = compact->sample_track(1, 0.5f, hint);
+    const auto one = compact->sample_track(1, 0.5f);
     REQUIRE_FALSE(one);
     CHECK(one.error().message().find("track 1 of 1") != std::string::npos);
 }
@@ -255,13 +294,13 @@ TEST_CASE("compact: bad settings, clips and calls are refused with what and wher
 TEST_CASE("compact: sample() allocates nothing") {
     const auto compact = anim::make_compact_animation(compact_line(), compact_hips());
     REQUIRE(compact);
-    auto hints = compact->make_hints();
+    auto cursors = compact->make_cursors();
     std::vector<anim::transform> out(compact->track_count());
     anim_test::allocation_count() = 0;
     anim_test::counting_allocations() = true;
     bool ok = true;
     for (int frame = 0; frame < 120; ++frame)
-        ok = ok && compact->sample(static_cast<float>(frame) / 60.0f, hints, out, true).ok();
+        ok = ok && compact->sample(static_cast<float>(frame) / 60.0f, cursors, out, true).ok();
     anim_test::counting_allocations() = false;
     CHECK(ok);
     CHECK(anim_test::allocation_count() == 0);
@@ -284,19 +323,34 @@ TEST_CASE("compact: the binary form round-trips byte for byte and refuses bad in
 
     // Every truncation is refused.
     for (std::size_t n = 0; n < bytes->size(); ++n) CHECK_FALSE(anim::io::read_compact_binary(bytes->substr(0, n)));
-    // The position key count (offset 48 - 12 + 4 name bytes = 40) claiming 4 billion keys in
-    // 159 bytes: a bad count, not an allocation.
+    // Offsets: magic 8, version 4, four floats 16, name length 4 and "line" 4: the counts
+    // start at 36 (tracks), 40 (groups), 44 (frames), 48, 52, 56 (keys); the two groups at
+    // 60..75; the track's name length at 76, "Hips" at 80, its position channel's group at
+    // 84 and first key at 88.
+    // The frame count claiming 4 billion frames in 183 bytes: a bad count, not an allocation.
     std::string huge = *bytes;
-    huge[40] = huge[41] = huge[42] = huge[43] = static_cast<char>(0xff);
+    huge[44] = huge[45] = huge[46] = huge[47] = static_cast<char>(0xff);
     auto r = anim::io::read_compact_binary(huge);
     REQUIRE_FALSE(r);
     CHECK(r.error().message().find("bad count") != std::string::npos);
-    // The track's position channel starting at key 5 of 2 (first key at 52 + 8 = 60).
+    // The track's position channel starting at key 5 of 2.
     std::string index = *bytes;
-    index[60] = 5;
+    index[88] = 5;
     r = anim::io::read_compact_binary(index);
     REQUIRE_FALSE(r);
     CHECK(r.error().message().find("track 0 ('Hips') position: keys 5..7 beyond the 2 stored") != std::string::npos);
+    // Its frame group 7 of 2.
+    std::string group = *bytes;
+    group[84] = 7;
+    r = anim::io::read_compact_binary(group);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("track 0 ('Hips') position: frame group 7 of 2") != std::string::npos);
+    // The first group's frames 0..2 moved to start at frame 2: 2..4 beyond the 3 stored.
+    std::string frames = *bytes;
+    frames[60] = 2;
+    r = anim::io::read_compact_binary(frames);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("frame group 0: frames 2..4 beyond the 3 stored") != std::string::npos);
     // A length of 1e38 s (offset 12) would make frame positions infinite and samples NaN
     // (found by compact_fuzz): refused, as is a length past frame 65535 (2185 s at 30 Hz).
     for (float length : {1e38f, 2185.0f}) {
@@ -306,12 +360,16 @@ TEST_CASE("compact: the binary form round-trips byte for byte and refuses bad in
         REQUIRE_FALSE(r);
         CHECK(r.error().message().find("exceeds frame index 65535") != std::string::npos);
     }
-    // Version 2 is unknown.
+    // Version 3 is unknown; version 1 (before frame groups) is refused, saying so.
     std::string version = *bytes;
-    version[8] = 2;
+    version[8] = 3;
     r = anim::io::read_compact_binary(version);
     REQUIRE_FALSE(r);
-    CHECK(r.error().message().find("version 2") != std::string::npos);
+    CHECK(r.error().message().find("version 3") != std::string::npos);
+    version[8] = 1;
+    r = anim::io::read_compact_binary(version);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("version 1 (before frame groups) is no longer read") != std::string::npos);
 }
 
 #if defined(ANIM_ASSIMP_MODELS_DIR)
@@ -346,7 +404,7 @@ TEST_CASE("compact: 01_01.bvh within error_bound() everywhere on the skeleton, i
     // The bound, measured at 120 samples a second over every joint and radius point.
     std::vector<anim::transform> local(nodes.size()), packed(nodes.size());
     std::vector<anim::transform> sampled(compact->track_count());
-    auto hints = compact->make_hints();
+    auto hints = compact->make_cursors();
     float worst = 0.0f;
     double sum = 0.0;
     std::size_t count = 0;

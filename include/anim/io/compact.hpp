@@ -19,13 +19,15 @@
 namespace anim::io {
 
 inline constexpr std::string_view compact_magic = "ANIMCOMP";
-inline constexpr std::uint32_t compact_version = 1;
+/// Version 2 stores frame groups (docs/compact_clips.md, "Binary form"); version 1, written
+/// before them, is refused with a message saying so.
+inline constexpr std::uint32_t compact_version = 2;
 
 namespace detail {
 
 inline void write_compact_channel(byte_writer& out, const compact_channel& c) {
+    out.u32(c.group);
     out.u32(c.first);
-    out.u32(c.count);
     out.u8(c.step ? 1 : 0);
 }
 inline void write_compact_range(byte_writer& out, const compact_channel& c) {
@@ -40,8 +42,8 @@ inline void write_words(byte_writer& out, const std::vector<std::uint16_t>& word
 }
 
 inline void read_compact_channel(byte_reader& in, compact_channel& c) {
+    c.group = in.u32("frame group");
     c.first = in.u32("first key");
-    c.count = in.u32("key count");
     const std::uint8_t step = in.u8("step flag");
     if (!in.failed() && step > 1) in.fail("step flag is " + std::to_string(step) + ", not 0 or 1");
     c.step = step == 1;
@@ -75,9 +77,15 @@ inline result<std::string> write_compact_binary(const compact_animation& clip) {
     out.u32(static_cast<std::uint32_t>(p.name.size()));
     out.raw(p.name);
     out.u32(static_cast<std::uint32_t>(p.tracks.size()));
-    out.u32(static_cast<std::uint32_t>(p.position_frames.size()));
-    out.u32(static_cast<std::uint32_t>(p.rotation_frames.size()));
-    out.u32(static_cast<std::uint32_t>(p.scale_frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.groups.size()));
+    out.u32(static_cast<std::uint32_t>(p.frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.positions.size() / 3));
+    out.u32(static_cast<std::uint32_t>(p.rotations.size() / 3));
+    out.u32(static_cast<std::uint32_t>(p.scales.size() / 3));
+    for (const compact_group& g : p.groups) {
+        out.u32(g.first);
+        out.u32(g.count);
+    }
     for (const compact_track& t : p.tracks) {
         out.u32(static_cast<std::uint32_t>(t.name.size()));
         out.raw(t.name);
@@ -87,11 +95,9 @@ inline result<std::string> write_compact_binary(const compact_animation& clip) {
         detail::write_compact_range(out, t.position);
         detail::write_compact_range(out, t.scale);
     }
-    detail::write_words(out, p.position_frames);
+    detail::write_words(out, p.frames);
     detail::write_words(out, p.positions);
-    detail::write_words(out, p.rotation_frames);
     detail::write_words(out, p.rotations);
-    detail::write_words(out, p.scale_frames);
     detail::write_words(out, p.scales);
     const auto& bytes = out.bytes();
     return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -106,8 +112,10 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
         return in.error();
     }
     const std::uint32_t version = in.u32("version");
-    if (!in.failed() && version != compact_version)
-        in.fail("version " + std::to_string(version) + " is not 1 (the only version this reader knows)");
+    if (!in.failed() && version == 1)
+        in.fail("version 1 (before frame groups) is no longer read: build the clip again from its source");
+    else if (!in.failed() && version != compact_version)
+        in.fail("version " + std::to_string(version) + " is not 2 (the only version this reader knows)");
     compact_parts p;
     const auto at_least = [&in](float v, float lo, bool strict, std::string_view what) {
         if (!in.failed() && !(strict ? v > lo : v >= lo))
@@ -128,8 +136,16 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
     };
     text(p.name, "name length");
     const std::uint32_t tracks = in.count("track count", compact_animation::track_bytes);
+    const std::uint32_t groups = in.count("frame group count", compact_animation::group_bytes);
+    const std::uint64_t frames = in.u32("frame count");
     std::uint64_t keys[3] = {};
     for (std::uint64_t& k : keys) k = in.u32("key count");
+    if (in.failed()) return in.error();
+    p.groups.resize(groups);
+    for (compact_group& g : p.groups) {
+        g.first = in.u32("group's first frame");
+        g.count = in.u32("group's frame count");
+    }
     if (in.failed()) return in.error();
     p.tracks.resize(tracks);
     for (std::uint32_t t = 0; t < tracks && !in.failed(); ++t) {
@@ -143,19 +159,19 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
         in.add_context("track " + std::to_string(t));
     }
     if (in.failed()) return in.error();
-    // Eight bytes per key: refused before the arrays are allocated when they cannot fit.
-    const std::uint64_t needed = compact_animation::key_bytes * (keys[0] + keys[1] + keys[2]);
+    // Two bytes per frame, six per key: refused before the arrays are allocated when they
+    // cannot fit.
+    const std::uint64_t needed = compact_animation::frame_bytes * frames +
+                                 compact_animation::value_bytes * (keys[0] + keys[1] + keys[2]);
     if (needed != in.remaining()) {
-        in.fail(std::to_string(keys[0] + keys[1] + keys[2]) + " keys need " + std::to_string(needed) + " bytes, " +
-                    std::to_string(in.remaining()) + " follow",
+        in.fail(std::to_string(frames) + " frames and " + std::to_string(keys[0] + keys[1] + keys[2]) +
+                    " keys need " + std::to_string(needed) + " bytes, " + std::to_string(in.remaining()) + " follow",
                 "bad count: ");
         return in.error();
     }
-    detail::read_words(in, p.position_frames, keys[0]);
+    detail::read_words(in, p.frames, frames);
     detail::read_words(in, p.positions, 3 * keys[0]);
-    detail::read_words(in, p.rotation_frames, keys[1]);
     detail::read_words(in, p.rotations, 3 * keys[1]);
-    detail::read_words(in, p.scale_frames, keys[2]);
     detail::read_words(in, p.scales, 3 * keys[2]);
     if (in.failed()) return in.error();
     auto clip = compact_animation::from_parts(std::move(p));

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// A clip in quantised storage, sampled straight from its 16-bit codes: per-channel arrays
-// of frame indices and packed values, keys in forward order (docs/compact_clips.md,
-// "Quantised storage" and "Sampling").
+// A clip in quantised storage, sampled straight from its 16-bit codes: channels that kept the
+// same frames share one frame list (a group) and one key search per sample, values are packed
+// per channel kind, keys in forward order (docs/compact_clips.md, "Quantised storage" and
+// "Sampling").
 
 #include <anim/core/config.hpp>
 #include <anim/core/math.hpp>
@@ -24,14 +25,27 @@
 
 namespace anim {
 
-/// One channel of one compact track: `count` keys from index `first` of the clip's arrays
-/// for that channel kind. Positions and scales decode against `min` and `extent`.
-struct compact_channel {
+/// One list of key frames, shared by every channel that kept exactly these frames:
+/// `count` frame indices from `first` of compact_parts::frames, in time order.
+struct compact_group {
     std::uint32_t first = 0;
-    std::uint32_t count = 0;  ///< 0: the channel is not keyed (sampling leaves it untouched)
+    std::uint32_t count = 0;
+};
+
+/// Marks a channel without keys (compact_channel::group).
+inline constexpr std::uint32_t compact_no_group = 0xffffffffu;
+
+/// One channel of one compact track: the keys of frame group `group`, whose values are
+/// `count` keys from index `first` of the clip's value array for that channel kind.
+/// Positions and scales decode against `min` and `extent`.
+struct compact_channel {
+    std::uint32_t group = compact_no_group;  ///< compact_no_group: not keyed (sampling leaves it untouched)
+    std::uint32_t first = 0;
+    std::uint32_t count = 0;  ///< the group's key count (0 when not keyed); set by from_parts
     bool step = false;        ///< hold each key (interpolation::step) instead of interpolating
     glm::vec3 min{0.0f};
     glm::vec3 extent{0.0f};
+    glm::vec3 unit{0.0f};  ///< extent / 65535, one code step; set by from_parts, not stored
 };
 
 struct compact_track {
@@ -40,8 +54,8 @@ struct compact_track {
 };
 
 /// Everything a compact clip stores, as the binary form lays it out (docs/compact_clips.md,
-/// "Binary form"). Frames are key times in frames of `frame_rate`; values are three 16-bit
-/// words per key (compact::encode_rotation, compact::encode_unit).
+/// "Binary form"). Frames are key times in frames of `frame_rate`, one list per group;
+/// values are three 16-bit words per key (compact::encode_rotation, compact::encode_unit).
 struct compact_parts {
     std::string name;
     float length = 0.0f;
@@ -49,8 +63,18 @@ struct compact_parts {
     float error_bound = 0.0f;
     float quantisation_error = 0.0f;
     std::vector<compact_track> tracks;
-    std::vector<std::uint16_t> position_frames, rotation_frames, scale_frames;
+    std::vector<compact_group> groups;
+    std::vector<std::uint16_t> frames;
     std::vector<std::uint16_t> positions, rotations, scales;
+};
+
+/// Where one instance stands in one frame group: the last key found (forward playback
+/// continues from it) and the segment of the latest sample, which every channel of the
+/// group reads.
+struct compact_cursor {
+    std::uint32_t index = 0;
+    std::uint32_t a = 0, b = 0;
+    float factor = 0.0f;
 };
 
 class compact_animation {
@@ -71,38 +95,55 @@ public:
         if (!(parts.error_bound >= 0.0f) || !std::isfinite(parts.error_bound) || !(parts.quantisation_error >= 0.0f) ||
             !std::isfinite(parts.quantisation_error))
             return bad("error bound is not finite and >= 0");
-        const std::vector<std::uint16_t>* frames[3] = {&parts.position_frames, &parts.rotation_frames,
-                                                       &parts.scale_frames};
         const std::vector<std::uint16_t>* values[3] = {&parts.positions, &parts.rotations, &parts.scales};
         static constexpr const char* kinds[3] = {"position", "rotation", "scale"};
         for (std::size_t c = 0; c < 3; ++c)
-            if (values[c]->size() != 3 * frames[c]->size())
-                return bad(std::string(kinds[c]) + " values are not three words per key");
-        for (std::size_t k = 0; k < parts.rotation_frames.size(); ++k)
+            if (values[c]->size() % 3 != 0) return bad(std::string(kinds[c]) + " values are not three words per key");
+        for (std::size_t k = 0; k < parts.rotations.size() / 3; ++k)
             if (parts.rotations[3 * k + 2] & 0x8000u)
                 return bad(std::string("rotation key ").append(std::to_string(k)).append(" has its spare bit set"));
+        for (std::size_t g = 0; g < parts.groups.size(); ++g) {
+            const compact_group& group = parts.groups[g];
+            const std::string where = std::string("frame group ").append(std::to_string(g));
+            if (std::uint64_t{group.first} + group.count > parts.frames.size())
+                return bad(where + ": frames " + std::to_string(group.first) + ".." +
+                           std::to_string(std::uint64_t{group.first} + group.count) + " beyond the " +
+                           std::to_string(parts.frames.size()) + " stored");
+            if (group.count == 0) return bad(where + " has no frames");
+            for (std::size_t k = 1; k < group.count; ++k)
+                if (parts.frames[group.first + k] < parts.frames[group.first + k - 1])
+                    return bad(where + ": key " + std::to_string(k) + " precedes the key before it");
+        }
         for (std::size_t t = 0; t < parts.tracks.size(); ++t) {
-            const compact_track& track = parts.tracks[t];
-            const compact_channel* channels[3] = {&track.position, &track.rotation, &track.scale};
+            compact_track& track = parts.tracks[t];
+            compact_channel* channels[3] = {&track.position, &track.rotation, &track.scale};
             for (std::size_t c = 0; c < 3; ++c) {
-                const compact_channel& ch = *channels[c];
+                compact_channel& ch = *channels[c];
                 const std::string where = std::string("track ")
                                               .append(std::to_string(t))
                                               .append(" ('")
                                               .append(track.name)
                                               .append("') ")
                                               .append(kinds[c]);
-                if (std::uint64_t{ch.first} + ch.count > frames[c]->size())
+                if (ch.group == compact_no_group) {
+                    ch.count = 0;
+                } else {
+                    if (ch.group >= parts.groups.size())
+                        return bad(where + ": frame group " + std::to_string(ch.group) + " of " +
+                                   std::to_string(parts.groups.size()));
+                    ch.count = parts.groups[ch.group].count;
+                }
+                const std::size_t stored = values[c]->size() / 3;
+                if (std::uint64_t{ch.first} + ch.count > stored)
                     return bad(where + ": keys " + std::to_string(ch.first) + ".." +
                                std::to_string(std::uint64_t{ch.first} + ch.count) + " beyond the " +
-                               std::to_string(frames[c]->size()) + " stored");
-                for (std::size_t k = 1; k < ch.count; ++k)
-                    if ((*frames[c])[ch.first + k] < (*frames[c])[ch.first + k - 1])
-                        return bad(where + ": key " + std::to_string(k) + " precedes the key before it");
+                               std::to_string(stored) + " stored");
                 for (int i = 0; i < 3; ++i)
                     if (!std::isfinite(ch.min[i]) || !(ch.extent[i] >= 0.0f) || !std::isfinite(ch.extent[i]) ||
                         !std::isfinite(ch.min[i] + ch.extent[i]))
                         return bad(where + ": range is not finite");
+                // The same division compact::decode_unit makes, once: decoding stays bit-identical.
+                ch.unit = ch.extent / static_cast<float>(compact::vector_code_max);
             }
         }
         compact_animation out;
@@ -115,6 +156,7 @@ public:
     float length() const noexcept { return parts_.length; }
     float frame_rate() const noexcept { return parts_.frame_rate; }
     std::size_t track_count() const noexcept { return parts_.tracks.size(); }
+    std::size_t group_count() const noexcept { return parts_.groups.size(); }
     const compact_track& track(std::size_t i) const noexcept { return parts_.tracks[i]; }
     /// Index of the first track of this name, or npos (a search: resolve at bind time).
     std::size_t find_track(std::string_view name) const noexcept {
@@ -122,8 +164,9 @@ public:
             if (parts_.tracks[i].name == name) return i;
         return npos;
     }
+    /// Keys of all channels (a key of a channel in a shared group counts once per channel).
     std::size_t key_count() const noexcept {
-        return parts_.position_frames.size() + parts_.rotation_frames.size() + parts_.scale_frames.size();
+        return (parts_.positions.size() + parts_.rotations.size() + parts_.scales.size()) / 3;
     }
     /// Largest model-space position error against the clip it was built from: the reduction's
     /// share plus quantisation_error() (docs/compact_clips.md, "The error budget").
@@ -133,62 +176,81 @@ public:
 
     /// Storage in bytes, headers and names included: exactly the size of the binary form.
     std::size_t bytes() const noexcept {
-        std::size_t n = header_bytes + parts_.name.size() + key_bytes * key_count();
+        std::size_t n = header_bytes + parts_.name.size() + group_bytes * parts_.groups.size() +
+                        frame_bytes * parts_.frames.size() + value_bytes * key_count();
         for (const compact_track& t : parts_.tracks) n += track_bytes + t.name.size();
         return n;
     }
     /// Fixed sizes of the binary form (docs/compact_clips.md, "Binary form").
-    static constexpr std::size_t header_bytes = 48;
+    static constexpr std::size_t header_bytes = 56;
     static constexpr std::size_t track_bytes = 79;
-    static constexpr std::size_t key_bytes = 8;
+    static constexpr std::size_t group_bytes = 8;
+    static constexpr std::size_t frame_bytes = 2;
+    static constexpr std::size_t value_bytes = 6;
 
-    /// One hint per track, for sample(): keep one per playing instance.
-    std::vector<transform_hint> make_hints() const { return std::vector<transform_hint>(parts_.tracks.size()); }
+    /// One cursor per frame group, for sample(): keep one set per playing instance.
+    std::vector<compact_cursor> make_cursors() const { return std::vector<compact_cursor>(parts_.groups.size()); }
 
     /// Samples every track at `time` into `out[track]` (channels without keys are left as they
-    /// are), with `hints[track]` caching each channel's key for O(1) forward playback. Looping
-    /// and clamping follow the float tracks (docs/resource.md). No allocation unless refused.
-    status sample(float time, std::span<transform_hint> hints, std::span<transform> out, bool looped = false) const {
-        if (hints.size() != parts_.tracks.size() || out.size() != parts_.tracks.size())
-            return {errc::out_of_range, "compact_animation::sample: " + std::to_string(hints.size()) + " hints and " +
-                                            std::to_string(out.size()) + " transforms for " +
+    /// are). The keys around the time are found once per frame group, from `cursors[group]`
+    /// (O(1) for forward playback), then every channel decodes its two keys. Looping and
+    /// clamping follow the float tracks (docs/resource.md). No allocation unless refused.
+    status sample(float time, std::span<compact_cursor> cursors, std::span<transform> out, bool looped = false) const {
+        if (cursors.size() != parts_.groups.size() || out.size() != parts_.tracks.size())
+            return {errc::out_of_range, "compact_animation::sample: " + std::to_string(cursors.size()) +
+                                            " cursors and " + std::to_string(out.size()) + " transforms for " +
+                                            std::to_string(parts_.groups.size()) + " frame groups and " +
                                             std::to_string(parts_.tracks.size()) + " tracks"};
         const float f = frame_of(time);
         const float end = parts_.length * parts_.frame_rate;
-        for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_one(t, f, end, looped, hints[t], out[t]);
+        const std::uint16_t* frames = parts_.frames.data();
+        for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
+            const compact_group& group = parts_.groups[g];
+            find(frames + group.first, group.count, f, end, looped, cursors[g]);
+        }
+        for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_one(parts_.tracks[t], cursors.data(), out[t]);
         return {};
     }
 
-    /// One track, for tests and tools; an index out of range is refused.
-    result<transform> sample_track(std::size_t track, float time, transform_hint& hint, bool looped = false) const {
+    /// One track, searching from scratch: for tests and tools. An index out of range is refused.
+    result<transform> sample_track(std::size_t track, float time, bool looped = false) const {
         if (track >= parts_.tracks.size())
             return status{errc::out_of_range, "compact_animation::sample_track: track " + std::to_string(track) +
                                                   " of " + std::to_string(parts_.tracks.size())};
+        const compact_track& tr = parts_.tracks[track];
+        const float f = frame_of(time);
+        const float end = parts_.length * parts_.frame_rate;
+        // Local cursors for this track's (at most three) groups, indexed through a remapped copy.
+        compact_track local = tr;
+        compact_cursor cursors[3];
+        compact_channel* channels[3] = {&local.position, &local.rotation, &local.scale};
+        for (std::uint32_t c = 0; c < 3; ++c) {
+            if (channels[c]->group == compact_no_group) continue;
+            const compact_group& group = parts_.groups[channels[c]->group];
+            find(parts_.frames.data() + group.first, group.count, f, end, looped, cursors[c]);
+            channels[c]->group = c;
+        }
         transform out;
-        sample_one(track, frame_of(time), parts_.length * parts_.frame_rate, looped, hint, out);
+        sample_one(local, cursors, out);
         return out;
     }
 
 private:
-    struct segment {
-        std::uint32_t a = 0, b = 0;
-        float factor = 0.0f;
-    };
-
     float frame_of(float time) const noexcept {
         // Written so that NaN lands on 0, as the float tracks do.
         const float t = time > 0.0f ? std::min(time, parts_.length) : 0.0f;
         return t * parts_.frame_rate;
     }
 
-    /// The keys around frame position `f` of one channel (key_search.hpp's rules, on frame
-    /// indices): the hint gives forward playback O(1).
-    ANIM_INLINE static segment find(const std::uint16_t* frames, std::uint32_t n, float f, float end, bool looped,
-                                    frame_hint& hint) noexcept {
-        segment s;
-        if (n <= 1) return s;
+    /// The keys around frame position `f` of one frame group (key_search.hpp's rules, on
+    /// frame indices), into `s.a`, `s.b`, `s.factor`; `s.index` gives forward playback O(1).
+    ANIM_INLINE static void find(const std::uint16_t* frames, std::uint32_t n, float f, float end, bool looped,
+                                 compact_cursor& s) noexcept {
+        s.a = s.b = 0;
+        s.factor = 0.0f;
+        if (n <= 1) return;
         const std::uint32_t last = n - 1;
-        std::uint32_t k = std::min(hint.index, last);
+        std::uint32_t k = std::min(s.index, last);
         const auto later = [](float v, std::uint16_t x) { return v < static_cast<float>(x); };
         if (static_cast<float>(frames[k]) <= f) {
             // Forward playback advances by a key or two per frame; further is a jump.
@@ -200,27 +262,27 @@ private:
                 ++k;
             }
         } else if (static_cast<float>(frames[0]) > f) {
-            hint.index = 0;
+            s.index = 0;
             if (looped) wrap(frames, last, f + (end - static_cast<float>(frames[last])), end, s);
-            return s;
+            return;
         } else {
             k = static_cast<std::uint32_t>(std::upper_bound(frames, frames + k, f, later) - frames) - 1;
         }
-        hint.index = k;
+        s.index = k;
         if (k == last) {
             if (looped && f > static_cast<float>(frames[last]))
                 wrap(frames, last, f - static_cast<float>(frames[last]), end, s);
             else
                 s.a = s.b = last;
-            return s;
+            return;
         }
         s.a = k;
         s.b = k + 1;
         const float span = static_cast<float>(frames[k + 1]) - static_cast<float>(frames[k]);
         s.factor = span > 0.0f ? (f - static_cast<float>(frames[k])) / span : 0.0f;
-        return s;
     }
-    static void wrap(const std::uint16_t* frames, std::uint32_t last, float elapsed, float end, segment& s) noexcept {
+    static void wrap(const std::uint16_t* frames, std::uint32_t last, float elapsed, float end,
+                     compact_cursor& s) noexcept {
         const float span = (end - static_cast<float>(frames[last])) + static_cast<float>(frames[0]);
         s.a = s.b = last;
         if (!(span > 0.0f)) return;
@@ -229,39 +291,34 @@ private:
     }
 
     ANIM_INLINE static glm::vec3 decode_vector(const std::uint16_t* w, const compact_channel& c) noexcept {
-        return {compact::decode_unit(w[0], c.min.x, c.extent.x, compact::vector_code_max),
-                compact::decode_unit(w[1], c.min.y, c.extent.y, compact::vector_code_max),
-                compact::decode_unit(w[2], c.min.z, c.extent.z, compact::vector_code_max)};
+        return {c.min.x + static_cast<float>(w[0]) * c.unit.x, c.min.y + static_cast<float>(w[1]) * c.unit.y,
+                c.min.z + static_cast<float>(w[2]) * c.unit.z};
     }
 
-    ANIM_INLINE glm::vec3 sample_vector(const compact_channel& c, const std::vector<std::uint16_t>& frames,
-                                        const std::vector<std::uint16_t>& values, float f, float end, bool looped,
-                                        frame_hint& hint) const noexcept {
-        const segment s = find(frames.data() + c.first, c.count, f, end, looped, hint);
-        const std::uint16_t* base = values.data() + 3 * std::size_t{c.first};
+    ANIM_INLINE static glm::vec3 sample_vector(const compact_channel& c, const std::uint16_t* values,
+                                               const compact_cursor& s) noexcept {
+        const std::uint16_t* base = values + 3 * std::size_t{c.first};
         const glm::vec3 a = decode_vector(base + 3 * std::size_t{s.a}, c);
         if (s.a == s.b || c.step) return a;
         const glm::vec3 b = decode_vector(base + 3 * std::size_t{s.b}, c);
         return a + (b - a) * s.factor;
     }
 
-    ANIM_INLINE void sample_one(std::size_t t, float f, float end, bool looped, transform_hint& hint,
+    ANIM_INLINE void sample_one(const compact_track& track, const compact_cursor* cursors,
                                 transform& out) const noexcept {
-        const compact_track& track = parts_.tracks[t];
-        if (track.position.count > 0)
-            out.position =
-                sample_vector(track.position, parts_.position_frames, parts_.positions, f, end, looped, hint.position);
-        if (track.rotation.count > 0) {
+        if (track.position.group != compact_no_group)
+            out.position = sample_vector(track.position, parts_.positions.data(), cursors[track.position.group]);
+        if (track.rotation.group != compact_no_group) {
             const compact_channel& c = track.rotation;
-            const segment s = find(parts_.rotation_frames.data() + c.first, c.count, f, end, looped, hint.rotation);
+            const compact_cursor& s = cursors[c.group];
             const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
             const glm::quat a = compact::decode_rotation(base + 3 * std::size_t{s.a});
             out.rotation = s.a == s.b || c.step
                                ? a
                                : fast_slerp(a, compact::decode_rotation(base + 3 * std::size_t{s.b}), s.factor);
         }
-        if (track.scale.count > 0)
-            out.scale = sample_vector(track.scale, parts_.scale_frames, parts_.scales, f, end, looped, hint.scale);
+        if (track.scale.group != compact_no_group)
+            out.scale = sample_vector(track.scale, parts_.scales.data(), cursors[track.scale.group]);
     }
 
     compact_parts parts_;

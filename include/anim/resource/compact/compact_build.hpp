@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
@@ -176,38 +177,47 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     const auto frame = [&settings](float time) {
         return static_cast<std::uint16_t>(std::lround(time * settings.frame_rate));
     };
+    // Channels that kept the same frames share one frame list and one key search per sample
+    // (docs/compact_clips.md, "Frame groups"); groups are numbered in the order playback meets
+    // them.
+    std::map<std::vector<std::uint16_t>, std::uint32_t> group_of;
+    std::vector<std::uint16_t> frames;
+    const auto group_for = [&](std::span<const float> times) {
+        frames.clear();
+        for (float time : times) frames.push_back(frame(time));
+        const auto [it, added] = group_of.try_emplace(frames, static_cast<std::uint32_t>(parts.groups.size()));
+        if (added) {
+            parts.groups.push_back({static_cast<std::uint32_t>(parts.frames.size()),
+                                    static_cast<std::uint32_t>(frames.size())});
+            parts.frames.insert(parts.frames.end(), frames.begin(), frames.end());
+        }
+        return it->second;
+    };
     const auto& kept = reduced.transform_tracks();
     for (std::size_t t = 0; t < kept.size(); ++t) {
         const transform_track& track = kept[t];
         compact_track& out = layout[t];
         const channel keyed = track.keyed_channels();
-        if (has_channel(keyed, channel::position)) {
-            out.position.first = static_cast<std::uint32_t>(parts.position_frames.size());
-            out.position.count = static_cast<std::uint32_t>(track.positions().size());
+        if (has_channel(keyed, channel::position) && !track.positions().empty()) {
+            out.position.group = group_for(track.position_times());
+            out.position.first = static_cast<std::uint32_t>(parts.positions.size() / 3);
             out.position.step = track.mode(channel::position) == interpolation::step;
-            for (std::size_t k = 0; k < track.positions().size(); ++k) {
-                parts.position_frames.push_back(frame(track.position_times()[k]));
-                for (std::uint16_t w : detail::compact_encode(track.positions()[k], out.position))
-                    parts.positions.push_back(w);
-            }
+            for (const glm::vec3& v : track.positions())
+                for (std::uint16_t w : detail::compact_encode(v, out.position)) parts.positions.push_back(w);
         }
-        if (has_channel(keyed, channel::rotation)) {
-            out.rotation.first = static_cast<std::uint32_t>(parts.rotation_frames.size());
-            out.rotation.count = static_cast<std::uint32_t>(track.rotations().size());
+        if (has_channel(keyed, channel::rotation) && !track.rotations().empty()) {
+            out.rotation.group = group_for(track.rotation_times());
+            out.rotation.first = static_cast<std::uint32_t>(parts.rotations.size() / 3);
             out.rotation.step = track.mode(channel::rotation) == interpolation::step;
-            for (std::size_t k = 0; k < track.rotations().size(); ++k) {
-                parts.rotation_frames.push_back(frame(track.rotation_times()[k]));
-                for (std::uint16_t w : compact::encode_rotation(track.rotations()[k])) parts.rotations.push_back(w);
-            }
+            for (const glm::quat& q : track.rotations())
+                for (std::uint16_t w : compact::encode_rotation(q)) parts.rotations.push_back(w);
         }
-        if (has_channel(keyed, channel::scale)) {
-            out.scale.first = static_cast<std::uint32_t>(parts.scale_frames.size());
-            out.scale.count = static_cast<std::uint32_t>(track.scales().size());
+        if (has_channel(keyed, channel::scale) && !track.scales().empty()) {
+            out.scale.group = group_for(track.scale_times());
+            out.scale.first = static_cast<std::uint32_t>(parts.scales.size() / 3);
             out.scale.step = track.mode(channel::scale) == interpolation::step;
-            for (std::size_t k = 0; k < track.scales().size(); ++k) {
-                parts.scale_frames.push_back(frame(track.scale_times()[k]));
-                for (std::uint16_t w : detail::compact_encode(track.scales()[k], out.scale)) parts.scales.push_back(w);
-            }
+            for (const glm::vec3& v : track.scales())
+                for (std::uint16_t w : detail::compact_encode(v, out.scale)) parts.scales.push_back(w);
         }
     }
     parts.tracks = std::move(layout);

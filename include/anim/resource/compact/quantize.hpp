@@ -53,22 +53,37 @@ inline packed_rotation encode_rotation(glm::quat q) noexcept {
     return out;
 }
 
-/// Any three words decode to a unit quaternion (a sum of squares above 1 gives the largest
-/// component 0 before the normalisation), so a damaged clip cannot produce NaN.
+/// Any three words decode to a unit quaternion: the largest component is rebuilt as
+/// sqrt(1 - a^2 - b^2 - c^2), which makes the four unit-length by construction; only a sum of
+/// squares above 1 (damaged words: the largest becomes 0) needs the normalisation, so a damaged
+/// clip cannot produce NaN either (docs/compact_clips.md, "Quantised storage").
 ANIM_INLINE glm::quat decode_rotation(const std::uint16_t* words) noexcept {
     const unsigned largest = (static_cast<unsigned>(words[0] >> 15) << 1) | static_cast<unsigned>(words[1] >> 15);
-    float small[3];
-    for (std::size_t i = 0; i < 3; ++i)
-        small[i] = decode_unit(static_cast<std::uint16_t>(words[i] & 0x7fffu), -smallest_three_bound,
-                               2.0f * smallest_three_bound, rotation_code_max);
-    const float rest = 1.0f - (small[0] * small[0] + small[1] * small[1] + small[2] * small[2]);
-    const float big = rest > 0.0f ? std::sqrt(rest) : 0.0f;
-    float c[4];
-    std::size_t k = 0;
-    for (unsigned i = 0; i < 4; ++i) c[i] = i == largest ? big : small[k++];
-    const float n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
-    const float inv = 1.0f / std::sqrt(n2);  // n2 >= 1 but for rounding: never 0
-    return glm::quat(c[3] * inv, c[0] * inv, c[1] * inv, c[2] * inv);
+    constexpr float step = 2.0f * smallest_three_bound / static_cast<float>(rotation_code_max);
+    const float a = static_cast<float>(words[0] & 0x7fffu) * step - smallest_three_bound;
+    const float b = static_cast<float>(words[1] & 0x7fffu) * step - smallest_three_bound;
+    const float c = static_cast<float>(words[2] & 0x7fffu) * step - smallest_three_bound;
+    const float rest = 1.0f - (a * a + b * b + c * c);
+    glm::quat q;
+    if (rest > 0.0f) {
+        const float big = std::sqrt(rest);
+        switch (largest) {
+            case 0: q = glm::quat(c, big, a, b); break;
+            case 1: q = glm::quat(c, a, big, b); break;
+            case 2: q = glm::quat(c, a, b, big); break;
+            default: q = glm::quat(big, a, b, c); break;
+        }
+        return q;
+    }
+    // The sum of squares is at least 1 (never 0): normalise the three, the largest is 0.
+    const float inv = 1.0f / std::sqrt(1.0f - rest);
+    switch (largest) {
+        case 0: q = glm::quat(c * inv, 0.0f, a * inv, b * inv); break;
+        case 1: q = glm::quat(c * inv, a * inv, 0.0f, b * inv); break;
+        case 2: q = glm::quat(c * inv, a * inv, b * inv, 0.0f); break;
+        default: q = glm::quat(0.0f, a * inv, b * inv, c * inv); break;
+    }
+    return q;
 }
 
 /// Angle between two rotations in radians, accurate down to 1e-7 rad (an acos of the dot
