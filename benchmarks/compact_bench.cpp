@@ -3,7 +3,7 @@
 // and the crowd's walk and jog clips (crowd_data.hpp), the same measurement for every form:
 //   bytes:     float keys as stored (4-byte time + 12 or 16 bytes of value), compact bytes(),
 //              ozz's animation.size();
-//   error:     model-space distance to the float clip as read, at 120 samples a second, of
+//   error:     model-space distance to the float clip as read, at 240 samples a second, of
 //              every joint and of the three points one joint radius along its axes;
 //   sampling:  64 instances at different phases playing forward at 60 Hz, every joint of the
 //              skeleton sampled into local transforms, CPU time per joint-instance.
@@ -35,7 +35,7 @@
 namespace {
 
 constexpr std::size_t instances = 64;
-constexpr float measure_rate = 120.0f;
+constexpr float measure_rate = 240.0f;  // on every 120 Hz key and half-way between
 
 struct bench_joint {
     std::string name;
@@ -228,31 +228,54 @@ void print_table() {
                     c.compact.key_count(), c.compact.group_count(), c.compact.parts().frames.size());
 #if defined(ANIM_BENCH_HAS_OZZ)
         const auto joints = ozz_joints(c);
+        error_stats ozz_same;
         {
             auto same = compact_ozz::make_form(c.original, joints, c.tolerance, c.radius, 0);
-            row("ozz, same tolerance", same->bytes(), measure(c, ozz_sampler(*same)));
+            ozz_same = measure(c, ozz_sampler(*same));
+            row("ozz, same tolerance", same->bytes(), ozz_same);
         }
         // The largest ozz tolerance whose measured largest error stays within ours: bisection
-        // on a log scale between 1/100 and 10 times our tolerance.
-        float lo = c.tolerance * 0.01f, hi = c.tolerance * 10.0f;
-        std::unique_ptr<compact_ozz::form> best;
-        float best_tolerance = lo;
-        for (int step = 0; step < 12; ++step) {
+        // on a log scale between 1/1000 and 10 times our tolerance. Below some tolerance ozz
+        // keeps every key and its error is its quantisation's: then no tolerance matches.
+        float lo = c.tolerance * 0.001f, hi = c.tolerance * 10.0f;
+        bool matched = false;
+        for (int step = 0; step < 14; ++step) {
             const float mid = std::sqrt(lo * hi);
             auto form = compact_ozz::make_form(c.original, joints, mid, c.radius, 0);
             if (measure(c, ozz_sampler(*form)).max <= ours.max) {
                 lo = mid;
-                best = std::move(form);
-                best_tolerance = mid;
+                matched = true;
             } else {
                 hi = mid;
             }
         }
-        if (!best) best = compact_ozz::make_form(c.original, joints, lo, c.radius, 0);
-        c.ozz_tolerance = best_tolerance;
-        c.ozz = compact_ozz::make_form(c.original, joints, best_tolerance, c.radius, instances);
-        row("ozz, tolerance " + std::to_string(best_tolerance).substr(0, 8) + " (same max)", c.ozz->bytes(),
-            measure(c, ozz_sampler(*c.ozz)));
+        c.ozz_tolerance = lo;
+        c.ozz = compact_ozz::make_form(c.original, joints, lo, c.radius, instances);
+        row("ozz, tolerance " + std::to_string(lo).substr(0, 8) + (matched ? " (max <= ours)" : " (its least error)"),
+            c.ozz->bytes(), measure(c, ozz_sampler(*c.ozz)));
+        // And the other way round: our largest tolerance whose measured error stays within
+        // ozz's at the same tolerance, bisected between ours and 100 times ours.
+        float ours_lo = c.tolerance, ours_hi = c.tolerance * 100.0f;
+        bench_case coarse;
+        for (int step = 0; step < 10; ++step) {
+            const float mid = std::sqrt(ours_lo * ours_hi);
+            bench_case trial;
+            trial.name = c.name;
+            trial.original = c.original;
+            trial.joints = c.joints;
+            trial.tolerance = mid;
+            trial.radius = c.radius;
+            finish(trial, c.compact.frame_rate());
+            if (measure(trial, compact_sampler(trial)).max <= ozz_same.max) {
+                ours_lo = mid;
+                coarse = std::move(trial);
+            } else {
+                ours_hi = mid;
+            }
+        }
+        if (!coarse.joints.empty())
+            row("compact, tolerance " + std::to_string(ours_lo).substr(0, 6) + " (max <= ozz's)", coarse.compact.bytes(),
+                measure(coarse, compact_sampler(coarse)));
 #endif
     }
     std::fflush(stdout);

@@ -1,6 +1,7 @@
 // Compact clips (docs/compact_clips.md, "Quantised storage", "Sampling", "Binary form"):
 // hand-worked quantisation, frame-index times, the model-space bound on 01_01.bvh, bytes,
 // no allocation in sample(), the binary form's round trip and refusals.
+#include "../benchmarks/crowd_data.hpp"
 #include "allocation_counter.hpp"
 #include "io_test_support.hpp"
 
@@ -11,6 +12,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -57,6 +59,54 @@ std::vector<glm::vec3> compact_points(const std::vector<anim::io::skeleton_node>
         }
     }
     return points;
+}
+
+
+struct compact_error {
+    float max = 0.0f;
+    double mean = 0.0;
+};
+
+// The largest and mean model-space distance between `original` and `compact` over `nodes`
+// (every joint and its three radius points), at 240 samples a second (on every key of a 120 Hz
+// clip and half-way between, as benchmarks/compact_bench.cpp measures); a joint without a track
+// or channel stays at its rest pose in both.
+compact_error compact_measure(const anim::animation& original, const anim::compact_animation& compact,
+                              const std::vector<anim::io::skeleton_node>& nodes, float radius) {
+    std::vector<anim::transform> local(nodes.size()), packed(nodes.size());
+    std::vector<anim::transform> sampled(compact.track_count());
+    auto cursors = compact.make_cursors();
+    compact_error e;
+    std::size_t count = 0;
+    const int samples = std::max(1, static_cast<int>(std::lround(original.length() * 240.0f)));
+    for (int i = 0; i <= samples; ++i) {
+        const float t = original.length() * static_cast<float>(i) / static_cast<float>(samples);
+        REQUIRE(compact.sample(t, cursors, sampled));
+        for (std::size_t j = 0; j < nodes.size(); ++j) {
+            local[j] = packed[j] = nodes[j].rest;
+            if (const auto* track = original.find_transform_track(nodes[j].name)) {
+                anim::transform_hint hint;
+                track->sample(t, original.length(), false, hint, local[j]);
+            }
+            const std::size_t c = compact.find_track(nodes[j].name);
+            if (c != anim::npos) {
+                const anim::compact_track& ct = compact.track(c);
+                if (ct.position.count > 0) packed[j].position = sampled[c].position;
+                if (ct.rotation.count > 0) packed[j].rotation = sampled[c].rotation;
+                if (ct.scale.count > 0) packed[j].scale = sampled[c].scale;
+            }
+        }
+        const auto a = compact_points(nodes, local, radius);
+        const auto b = compact_points(nodes, packed, radius);
+        for (std::size_t p = 0; p < a.size(); ++p) {
+            const float d = glm::length(a[p] - b[p]);
+            e.max = std::max(e.max, d);
+            e.mean += static_cast<double>(d);
+            ++count;
+        }
+    }
+    e.mean /= static_cast<double>(count);
+    return e;
 }
 
 }  // namespace
@@ -401,41 +451,49 @@ TEST_CASE("compact: 01_01.bvh within error_bound() everywhere on the skeleton, i
             compact->quantisation_error());
     CHECK(compact->bytes() < float_bytes);
 
-    // The bound, measured at 120 samples a second over every joint and radius point.
-    std::vector<anim::transform> local(nodes.size()), packed(nodes.size());
-    std::vector<anim::transform> sampled(compact->track_count());
-    auto hints = compact->make_cursors();
-    float worst = 0.0f;
-    double sum = 0.0;
-    std::size_t count = 0;
-    const int samples = static_cast<int>(original.length() * 120.0f);
-    for (int i = 0; i <= samples; ++i) {
-        const float t = original.length() * static_cast<float>(i) / static_cast<float>(samples);
-        REQUIRE(compact->sample(t, hints, sampled));
-        for (std::size_t j = 0; j < nodes.size(); ++j) {
-            local[j] = packed[j] = nodes[j].rest;
-            if (const auto* track = original.find_transform_track(nodes[j].name)) {
-                anim::transform_hint hint;
-                track->sample(t, original.length(), false, hint, local[j]);
-            }
-            const std::size_t c = compact->find_track(nodes[j].name);
-            if (c != anim::npos) {
-                const anim::compact_track& ct = compact->track(c);
-                if (ct.position.count > 0) packed[j].position = sampled[c].position;
-                if (ct.rotation.count > 0) packed[j].rotation = sampled[c].rotation;
-                if (ct.scale.count > 0) packed[j].scale = sampled[c].scale;
-            }
-        }
-        const auto a = compact_points(nodes, local, settings.joint_radius);
-        const auto b = compact_points(nodes, packed, settings.joint_radius);
-        for (std::size_t p = 0; p < a.size(); ++p) {
-            const float e = glm::length(a[p] - b[p]);
-            worst = std::max(worst, e);
-            sum += e;
-            ++count;
-        }
-    }
-    MESSAGE("largest position error ", worst, ", mean ", sum / static_cast<double>(count));
-    CHECK(worst <= compact->error_bound() * 1.001f);
+    // The bound, measured at 240 samples a second over every joint and radius point. The
+    // stated bound is the tolerance: error_bound() = 0.1 (the reduction gets 0.1 minus the
+    // quantisation's share), and no point may move further than that.
+    CHECK(compact->error_bound() <= settings.tolerance);
+    const compact_error e = compact_measure(original, *compact, nodes, settings.joint_radius);
+    MESSAGE("largest position error ", e.max, ", mean ", e.mean);
+    CHECK(e.max <= compact->error_bound() * 1.001f);
 }
 #endif
+
+TEST_CASE("compact: the crowd's walk and jog clips within error_bound() everywhere on the skeleton") {
+    // The crowd's 67-joint skeleton (benchmarks/crowd_data.hpp) in metres, 30 Hz keys: at
+    // 1 cm with 10 cm of skin. Its chains run 12 animated joints from the hips to a finger tip,
+    // over bones of 0.1 + 0.01 j m (up to 0.76 m), so a 15-bit rotation error of 1.5e-4 rad
+    // on the hips alone moves a finger tip (some 4 m of bones away) by about 0.6 mm: 1 mm leaves
+    // the reduction nothing (the builder refuses it, below), 1 cm leaves it most of the budget.
+    std::vector<anim::io::skeleton_node> nodes;
+    for (const auto& j : crowd_data::joints()) {
+        anim::io::skeleton_node n;
+        n.name = j.name;
+        n.parent = j.parent < 0 ? anim::npos : static_cast<std::size_t>(j.parent);
+        nodes.push_back(n);
+    }
+    anim::compact_settings settings;
+    settings.tolerance = 0.01f;
+    settings.joint_radius = 0.1f;
+    settings.frame_rate = crowd_data::key_rate;
+    for (int c = 0; c < 2; ++c) {
+        const anim::animation& original = *crowd_data::clips()[static_cast<std::size_t>(c)];
+        CAPTURE(c);
+        const auto compact = anim::make_compact_animation(original, nodes, settings);
+        REQUIRE(compact);
+        CHECK(compact->error_bound() <= settings.tolerance);
+        const compact_error e = compact_measure(original, *compact, nodes, settings.joint_radius);
+        MESSAGE(original.name(), ": ", compact->key_count(), " keys in ", compact->group_count(), " frame groups, ",
+                compact->bytes(), " bytes; largest error ", e.max, ", mean ", e.mean, ", bound ",
+                compact->error_bound());
+        CHECK(e.max <= compact->error_bound() * 1.001f);
+        CHECK(e.max > 0.0f);  // the measurement sees the quantisation at least
+    }
+    // 1 mm is below what the 15-bit rotations alone guarantee on these chains: refused.
+    settings.tolerance = 0.001f;
+    const auto refused = anim::make_compact_animation(*crowd_data::clips()[0], nodes, settings);
+    REQUIRE_FALSE(refused);
+    CHECK(refused.error().message().find("quantisation alone") != std::string::npos);
+}
