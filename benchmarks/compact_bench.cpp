@@ -212,10 +212,11 @@ sampler ozz_sampler(compact_ozz::form& form) {
 }
 #endif
 
-void print_table() {
+void print_table(const std::string& only = {}) {
     std::printf("%-6s %-28s %9s %11s %9s %11s %11s\n", "clip", "form", "keys", "bytes", "B/key", "max error",
                 "mean error");
     for (bench_case& c : cases()) {
+        if (!only.empty() && c.name != only) continue;
         const std::size_t keys = float_keys(c.original);
         const auto row = [&](const std::string& form, std::size_t bytes, const error_stats& e) {
             std::printf("%-6s %-28s %9zu %11zu %9.2f %11.5f %11.6f\n", c.name.c_str(), form.c_str(), keys, bytes,
@@ -287,56 +288,104 @@ float wrapped(float t, std::size_t i, float length) {
     return at - length * static_cast<float>(static_cast<int>(at / length));
 }
 
+// One frame of every instance, per form: not inlined, so that callgrind can count the
+// instructions of exactly this (--toggle-collect=frame_*, see docs/benchmarks.md).
+struct float_state {
+    std::vector<std::vector<anim::transform_hint>> hints;
+    std::vector<anim::transform> out;
+};
+[[gnu::noinline]] void frame_float(const bench_case& c, float t, float_state& s) {
+    const auto& tracks = c.original.transform_tracks();
+    const float length = c.original.length();
+    for (std::size_t i = 0; i < instances; ++i) {
+        const float at = wrapped(t, i, length);
+        for (std::size_t n = 0; n < tracks.size(); ++n) tracks[n].sample(at, length, true, s.hints[i][n], s.out[n]);
+        benchmark::DoNotOptimize(s.out.data());
+    }
+}
+float_state make_float_state(const bench_case& c) {
+    const std::size_t n = c.original.transform_tracks().size();
+    return {std::vector<std::vector<anim::transform_hint>>(instances, std::vector<anim::transform_hint>(n)),
+            std::vector<anim::transform>(n)};
+}
+
+struct compact_state {
+    std::vector<std::vector<anim::compact_cursor>> cursors;
+    std::vector<anim::transform> out;
+};
+[[gnu::noinline]] bool frame_compact(const bench_case& c, float t, compact_state& s) {
+    bool ok = true;
+    for (std::size_t i = 0; i < instances; ++i) {
+        ok = c.compact.sample(wrapped(t, i, c.compact.length()), s.cursors[i], s.out, true).ok() && ok;
+        benchmark::DoNotOptimize(s.out.data());
+    }
+    return ok;
+}
+compact_state make_compact_state(const bench_case& c) {
+    return {std::vector<std::vector<anim::compact_cursor>>(instances, c.compact.make_cursors()),
+            std::vector<anim::transform>(c.compact.track_count())};
+}
+
+#if defined(ANIM_BENCH_HAS_OZZ)
+[[gnu::noinline]] void frame_ozz(bench_case& c, float t) {
+    for (std::size_t i = 0; i < instances; ++i) c.ozz->sample_instance(i, wrapped(t, i, c.original.length()));
+}
+#endif
+
 void BM_float(benchmark::State& state, std::size_t k) {
     const bench_case& c = cases()[k];
-    const auto& tracks = c.original.transform_tracks();
-    std::vector<std::vector<anim::transform_hint>> hints(instances, std::vector<anim::transform_hint>(tracks.size()));
-    std::vector<anim::transform> out(tracks.size());
-    const float length = c.original.length();
+    float_state s = make_float_state(c);
     float t = 0.0f;
-    for (auto _ : state) {
-        t += 1.0f / 60.0f;
-        for (std::size_t i = 0; i < instances; ++i) {
-            const float at = wrapped(t, i, length);
-            for (std::size_t n = 0; n < tracks.size(); ++n) tracks[n].sample(at, length, true, hints[i][n], out[n]);
-            benchmark::DoNotOptimize(out.data());
-        }
-    }
+    for (auto _ : state) frame_float(c, t += 1.0f / 60.0f, s);
     state.counters["items"] = static_cast<double>(instances * c.joints.size());
 }
 
 void BM_compact(benchmark::State& state, std::size_t k) {
     const bench_case& c = cases()[k];
-    std::vector<std::vector<anim::compact_cursor>> cursors(instances, c.compact.make_cursors());
-    std::vector<anim::transform> out(c.compact.track_count());
-    const float length = c.compact.length();
+    compact_state s = make_compact_state(c);
     float t = 0.0f;
-    for (auto _ : state) {
-        t += 1.0f / 60.0f;
-        for (std::size_t i = 0; i < instances; ++i) {
-            if (!c.compact.sample(wrapped(t, i, length), cursors[i], out, true)) state.SkipWithError("refused");
-            benchmark::DoNotOptimize(out.data());
-        }
-    }
+    for (auto _ : state)
+        if (!frame_compact(c, t += 1.0f / 60.0f, s)) state.SkipWithError("refused");
     state.counters["items"] = static_cast<double>(instances * c.joints.size());
 }
 
 #if defined(ANIM_BENCH_HAS_OZZ)
 void BM_ozz(benchmark::State& state, std::size_t k) {
     bench_case& c = cases()[k];
-    const float length = c.original.length();
     float t = 0.0f;
-    for (auto _ : state) {
-        t += 1.0f / 60.0f;
-        for (std::size_t i = 0; i < instances; ++i) c.ozz->sample_instance(i, wrapped(t, i, length));
-    }
+    for (auto _ : state) frame_ozz(c, t += 1.0f / 60.0f);
     state.counters["items"] = static_cast<double>(instances * c.joints.size());
 }
 #endif
 
+/// --frames=N CLIP: instead of the benchmarks, N frames of every form of one clip (for callgrind).
+void run_frames(int frames, const std::string& only) {
+    for (bench_case& c : cases()) {
+        if (c.name != only) continue;
+        float_state fs = make_float_state(c);
+        compact_state cs = make_compact_state(c);
+        float t = 0.0f;
+        for (int f = 0; f < frames; ++f) frame_float(c, t += 1.0f / 60.0f, fs);
+        t = 0.0f;
+        for (int f = 0; f < frames; ++f)
+            if (!frame_compact(c, t += 1.0f / 60.0f, cs)) std::abort();
+#if defined(ANIM_BENCH_HAS_OZZ)
+        t = 0.0f;
+        for (int f = 0; f < frames; ++f) frame_ozz(c, t += 1.0f / 60.0f);
+#endif
+        std::printf("%s: %d frames of %zu instances x %zu joints per form\n", c.name.c_str(), frames, instances,
+                    c.joints.size());
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc > 2 && std::string(argv[1]).rfind("--frames=", 0) == 0) {
+        print_table(argv[2]);
+        run_frames(std::atoi(argv[1] + 9), argv[2]);
+        return 0;
+    }
     print_table();
     for (std::size_t k = 0; k < cases().size(); ++k) {
         const std::string& name = cases()[k].name;
