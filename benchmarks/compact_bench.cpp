@@ -117,8 +117,8 @@ error_stats measure(const bench_case& c, const sampler& sample) {
 sampler compact_sampler(const bench_case& c) {
     return [&c](float t, std::vector<anim::transform>& local) {
         std::vector<anim::transform> tracks(c.compact.track_count());
-        auto cursors = c.compact.make_cursors();
-        if (!c.compact.sample(t, cursors, tracks)) std::abort();
+        auto context = c.compact.make_context();
+        if (!c.compact.sample(t, context, tracks)) std::abort();
         local.resize(c.joints.size());
         for (std::size_t j = 0; j < c.joints.size(); ++j) {
             local[j] = c.joints[j].rest;
@@ -310,19 +310,19 @@ float_state make_float_state(const bench_case& c) {
 }
 
 struct compact_state {
-    std::vector<std::vector<anim::compact_cursor>> cursors;
+    std::vector<anim::compact_context> contexts;
     std::vector<anim::transform> out;
 };
 [[gnu::noinline]] bool frame_compact(const bench_case& c, float t, compact_state& s) {
     bool ok = true;
     for (std::size_t i = 0; i < instances; ++i) {
-        ok = c.compact.sample(wrapped(t, i, c.compact.length()), s.cursors[i], s.out, true).ok() && ok;
+        ok = c.compact.sample(wrapped(t, i, c.compact.length()), s.contexts[i], s.out, true).ok() && ok;
         benchmark::DoNotOptimize(s.out.data());
     }
     return ok;
 }
 compact_state make_compact_state(const bench_case& c) {
-    return {std::vector<std::vector<anim::compact_cursor>>(instances, c.compact.make_cursors()),
+    return {std::vector<anim::compact_context>(instances, c.compact.make_context()),
             std::vector<anim::transform>(c.compact.track_count())};
 }
 

@@ -44,14 +44,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (*written != input) violated("not reproduced byte for byte");
     if (clip->bytes() != size) violated("bytes() differs from the input's size");
 
-    auto cursors = clip->make_cursors();
+    auto context = clip->make_context();
     std::vector<anim::transform> out(clip->track_count());
     const float length = clip->length();
     const float times[] = {0.0f,          0.25f * length, 0.5f * length, length,
                            0.1f * length, -1.0f,          length * 2.0f, std::nanf("")};
     for (bool looped : {false, true})
         for (float t : times) {
-            if (!clip->sample(t, cursors, out, looped)) violated("sample refused matching spans");
+            if (!clip->sample(t, context, out, looped)) violated("sample refused matching spans");
             for (const anim::transform& x : out) {
                 const float n = glm::dot(x.rotation, x.rotation);
                 if (!finite(x.position) || !finite(x.scale) || !(std::abs(n - 1.0f) < 1e-3f))

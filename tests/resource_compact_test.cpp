@@ -75,13 +75,13 @@ compact_error compact_measure(const anim::animation& original, const anim::compa
                               const std::vector<anim::io::skeleton_node>& nodes, float radius) {
     std::vector<anim::transform> local(nodes.size()), packed(nodes.size());
     std::vector<anim::transform> sampled(compact.track_count());
-    auto cursors = compact.make_cursors();
+    auto context = compact.make_context();
     compact_error e;
     std::size_t count = 0;
     const int samples = std::max(1, static_cast<int>(std::lround(original.length() * 240.0f)));
     for (int i = 0; i <= samples; ++i) {
         const float t = original.length() * static_cast<float>(i) / static_cast<float>(samples);
-        REQUIRE(compact.sample(t, cursors, sampled));
+        REQUIRE(compact.sample(t, context, sampled));
         for (std::size_t j = 0; j < nodes.size(); ++j) {
             local[j] = packed[j] = nodes[j].rest;
             if (const auto* track = original.find_transform_track(nodes[j].name)) {
@@ -205,11 +205,11 @@ TEST_CASE("compact: key times as frame indices, bytes and error bound reported")
     CHECK(s->rotation.w == doctest::Approx(1.0f));
     // Through sample(), looped at t = 1: the wrap segment from the last key (frame 30)
     // through the length (frame 30) to the first is empty, so the last key holds: x = 1.
-    auto cursors = compact->make_cursors();
+    auto context = compact->make_context();
     std::vector<anim::transform> out(1);
-    REQUIRE(compact->sample(1.0f, cursors, out, true));
+    REQUIRE(compact->sample(1.0f, context, out, true));
     CHECK(out[0].position.x == doctest::Approx(1.0f));
-    REQUIRE(compact->sample(0.5f, cursors, out));
+    REQUIRE(compact->sample(0.5f, context, out));
     CHECK(out[0].position.x == doctest::Approx(0.5f).epsilon(1e-6));
 }
 
@@ -237,14 +237,20 @@ TEST_CASE("compact: channels that keep the same frames share one frame group") {
     CHECK(compact->bytes() == 179);
     // One search serves both: at t = 0.25 (frame 7.5 of 30, a quarter) x = 0.5 and the
     // angle 0.25 rad, w = cos(0.125) = 0.992198.
-    auto cursors = compact->make_cursors();
+    auto context = compact->make_context();
     std::vector<anim::transform> out(1);
-    REQUIRE(compact->sample(0.25f, cursors, out));
+    REQUIRE(compact->sample(0.25f, context, out));
     CHECK(out[0].position.x == doctest::Approx(0.5f).epsilon(1e-4));
     CHECK(std::abs(out[0].rotation.w) == doctest::Approx(0.992198f).epsilon(1e-4));
-    CHECK(cursors[0].a == 0);
-    CHECK(cursors[0].b == 1);
-    CHECK(cursors[0].factor == doctest::Approx(0.25f));
+    CHECK(context.cursors[0].a == 0);
+    CHECK(context.cursors[0].b == 1);
+    CHECK(context.cursors[0].factor == doctest::Approx(0.25f));
+    CHECK(context.cursors[0].fresh);  // the first sample decodes
+    // A later sample in the same segment reuses the decoded keys: t = 0.5 (frame 15), x = 1.
+    REQUIRE(compact->sample(0.5f, context, out));
+    CHECK_FALSE(context.cursors[0].fresh);
+    CHECK(out[0].position.x == doctest::Approx(1.0f).epsilon(1e-4));
+    CHECK(context.cursors[0].factor == doctest::Approx(0.5f));
 }
 
 TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
@@ -330,11 +336,13 @@ TEST_CASE("compact: bad settings, clips and calls are refused with what and wher
     // Calls: spans of the wrong size, a track index out of range.
     const auto compact = anim::make_compact_animation(clip, compact_hips());
     REQUIRE(compact);
-    std::vector<anim::compact_cursor> cursors(3);
+    anim::compact_context wrong;
+    wrong.cursors.resize(3);
     std::vector<anim::transform> out(1, anim::transform{});
-    const anim::status s = compact->sample(0.5f, cursors, out);
+    const anim::status s = compact->sample(0.5f, wrong, out);
     REQUIRE_FALSE(s);
-    CHECK(s.message().find("3 cursors and 1 transforms for 2 frame groups and 1 tracks") != std::string::npos);
+    CHECK(s.message().find("a context of 3 cursors and 0 tracks and 1 transforms for 2 frame groups and 1 tracks") !=
+          std::string::npos);
     CHECK(out[0].position.x == 0.0f);  // unchanged
     const auto one = compact->sample_track(1, 0.5f);
     REQUIRE_FALSE(one);
@@ -344,13 +352,13 @@ TEST_CASE("compact: bad settings, clips and calls are refused with what and wher
 TEST_CASE("compact: sample() allocates nothing") {
     const auto compact = anim::make_compact_animation(compact_line(), compact_hips());
     REQUIRE(compact);
-    auto cursors = compact->make_cursors();
+    auto context = compact->make_context();
     std::vector<anim::transform> out(compact->track_count());
     anim_test::allocation_count() = 0;
     anim_test::counting_allocations() = true;
     bool ok = true;
     for (int frame = 0; frame < 120; ++frame)
-        ok = ok && compact->sample(static_cast<float>(frame) / 60.0f, cursors, out, true).ok();
+        ok = ok && compact->sample(static_cast<float>(frame) / 60.0f, context, out, true).ok();
     anim_test::counting_allocations() = false;
     CHECK(ok);
     CHECK(anim_test::allocation_count() == 0);
@@ -496,4 +504,49 @@ TEST_CASE("compact: the crowd's walk and jog clips within error_bound() everywhe
     const auto refused = anim::make_compact_animation(*crowd_data::clips()[0], nodes, settings);
     REQUIRE_FALSE(refused);
     CHECK(refused.error().message().find("quantisation alone") != std::string::npos);
+}
+
+TEST_CASE("compact: a context kept across samples gives what a fresh one gives, in any order") {
+    // The context's shortcut (same segment: no search, no decoding) must not change a single
+    // bit: every sample through one long-lived context equals a sample from a fresh context and
+    // sample_track() (which searches and decodes from scratch), forward at 60 Hz over two
+    // loops, backward, in jumps, past both ends, looped and not.
+    std::vector<anim::io::skeleton_node> nodes;
+    for (const auto& j : crowd_data::joints()) {
+        anim::io::skeleton_node n;
+        n.name = j.name;
+        n.parent = j.parent < 0 ? anim::npos : static_cast<std::size_t>(j.parent);
+        nodes.push_back(n);
+    }
+    anim::compact_settings settings;
+    settings.tolerance = 0.01f;
+    settings.frame_rate = crowd_data::key_rate;
+    const auto compact = anim::make_compact_animation(*crowd_data::clips()[0], nodes, settings);
+    REQUIRE(compact);
+    const float length = compact->length();
+    std::vector<float> times;
+    for (int i = 0; i < 200; ++i) times.push_back(std::fmod(static_cast<float>(i) / 60.0f, length));
+    for (int i = 80; i >= 0; --i) times.push_back(static_cast<float>(i) / 60.0f);
+    for (int i = 0; i < 40; ++i) times.push_back(std::fmod(static_cast<float>(i) * 0.377f, length));
+    for (float t : {-1.0f, length, 2.0f * length, 0.0f, length - 0.001f}) times.push_back(t);
+    auto context = compact->make_context();
+    std::vector<anim::transform> kept(compact->track_count()), fresh(compact->track_count());
+    std::size_t mismatches = 0, reused = 0;
+    for (bool looped : {true, false})
+        for (float t : times) {
+            REQUIRE(compact->sample(t, context, kept, looped));
+            for (const anim::compact_cursor& c : context.cursors) reused += c.fresh ? 0 : 1;
+            auto once = compact->make_context();
+            REQUIRE(compact->sample(t, once, fresh, looped));
+            for (std::size_t k = 0; k < kept.size(); ++k) {
+                const auto one = compact->sample_track(k, t, looped);
+                REQUIRE(one);
+                const bool same = kept[k].position == fresh[k].position && kept[k].rotation == fresh[k].rotation &&
+                                  kept[k].scale == fresh[k].scale && one->position == fresh[k].position &&
+                                  one->rotation == fresh[k].rotation && one->scale == fresh[k].scale;
+                mismatches += same ? 0 : 1;
+            }
+        }
+    CHECK(mismatches == 0);
+    CHECK(reused > 0);  // the shortcut was taken
 }

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -70,11 +71,35 @@ struct compact_parts {
 
 /// Where one instance stands in one frame group: the last key found (forward playback
 /// continues from it) and the segment of the latest sample, which every channel of the
-/// group reads.
+/// group reads; `fresh` when that segment differs from the sample before (its channels
+/// decode their two keys again).
 struct compact_cursor {
     std::uint32_t index = 0;
-    std::uint32_t a = 0, b = 0;
+    std::uint32_t a = 0xffffffffu, b = 0xffffffffu;  ///< no segment yet: the first sample decodes
     float factor = 0.0f;
+    bool fresh = true;
+    /// Frame positions in [start, next) stay in this segment, at factor (f - origin) *
+    /// inv_span (an empty range for a wrap segment and before the first sample; a held key
+    /// has inv_span 0 and an infinite end).
+    float start = 0.0f, next = -1.0f, origin = 0.0f, inv_span = 0.0f;
+};
+
+/// The two decoded keys of the current segment of one track's channels.
+struct compact_track_keys {
+    glm::vec3 position[2]{};
+    glm::quat rotation[2]{};
+    glm::vec3 scale[2]{};
+};
+
+/// What one playing instance of one compact clip keeps between samples
+/// (docs/compact_clips.md, "Sampling"): a cursor per frame group and the decoded keys of
+/// every track's current segment, so that a sample in the same segment as the one before
+/// only interpolates. compact_animation::make_context() sizes it; it belongs to that clip
+/// (sampling another clip with it starts it afresh).
+struct compact_context {
+    std::vector<compact_cursor> cursors;
+    std::vector<compact_track_keys> keys;
+    const void* clip = nullptr;  ///< the clip the cached keys come from
 };
 
 class compact_animation {
@@ -188,27 +213,54 @@ public:
     static constexpr std::size_t frame_bytes = 2;
     static constexpr std::size_t value_bytes = 6;
 
-    /// One cursor per frame group, for sample(): keep one set per playing instance.
-    std::vector<compact_cursor> make_cursors() const { return std::vector<compact_cursor>(parts_.groups.size()); }
+    /// The state of one playing instance, for sample(): keep one per instance.
+    compact_context make_context() const {
+        compact_context c;
+        c.cursors.resize(parts_.groups.size());
+        c.keys.resize(parts_.tracks.size());
+        c.clip = this;
+        return c;
+    }
 
     /// Samples every track at `time` into `out[track]` (channels without keys are left as they
-    /// are). The keys around the time are found once per frame group, from `cursors[group]`
-    /// (O(1) for forward playback), then every channel decodes its two keys. Looping and
-    /// clamping follow the float tracks (docs/resource.md). No allocation unless refused.
-    status sample(float time, std::span<compact_cursor> cursors, std::span<transform> out, bool looped = false) const {
-        if (cursors.size() != parts_.groups.size() || out.size() != parts_.tracks.size())
-            return {errc::out_of_range, "compact_animation::sample: " + std::to_string(cursors.size()) +
-                                            " cursors and " + std::to_string(out.size()) + " transforms for " +
+    /// are). The keys around the time are found once per frame group, from the context's
+    /// cursor (O(1) for forward playback); a channel whose group moved to another segment
+    /// decodes its two keys into the context, then every channel interpolates its two keys.
+    /// Looping and clamping follow the float tracks (docs/resource.md). No allocation unless
+    /// refused; a context of the wrong size is refused before anything is written.
+    status sample(float time, compact_context& context, std::span<transform> out, bool looped = false) const {
+        if (context.cursors.size() != parts_.groups.size() || context.keys.size() != parts_.tracks.size() ||
+            out.size() != parts_.tracks.size())
+            return {errc::out_of_range, "compact_animation::sample: a context of " +
+                                            std::to_string(context.cursors.size()) + " cursors and " +
+                                            std::to_string(context.keys.size()) + " tracks and " +
+                                            std::to_string(out.size()) + " transforms for " +
                                             std::to_string(parts_.groups.size()) + " frame groups and " +
                                             std::to_string(parts_.tracks.size()) + " tracks"};
+        if (context.clip != this) {
+            // Keys cached from another clip (or a copy of this one): start afresh.
+            for (compact_cursor& c : context.cursors) c = compact_cursor{};
+            context.clip = this;
+        }
         const float f = frame_of(time);
         const float end = parts_.length * parts_.frame_rate;
         const std::uint16_t* frames = parts_.frames.data();
+        compact_cursor* cursors = context.cursors.data();
         for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
             const compact_group& group = parts_.groups[g];
-            find(frames + group.first, group.count, f, end, looped, cursors[g]);
+            compact_cursor& c = cursors[g];
+            if (f >= c.start && f < c.next) {
+                // Still in the same segment (the usual case of forward playback): no search.
+                c.factor = (f - c.origin) * c.inv_span;
+                c.fresh = false;
+                continue;
+            }
+            const std::uint32_t a = c.a, b = c.b;
+            find(frames + group.first, group.count, f, end, looped, c);
+            c.fresh = c.a != a || c.b != b;
         }
-        for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_one(parts_.tracks[t], cursors.data(), out[t]);
+        compact_track_keys* keys = context.keys.data();
+        for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_cached(parts_.tracks[t], cursors, keys[t], out[t]);
         return {};
     }
 
@@ -246,9 +298,18 @@ private:
     /// frame indices), into `s.a`, `s.b`, `s.factor`; `s.index` gives forward playback O(1).
     ANIM_INLINE static void find(const std::uint16_t* frames, std::uint32_t n, float f, float end, bool looped,
                                  compact_cursor& s) noexcept {
+        constexpr float inf = std::numeric_limits<float>::infinity();
         s.a = s.b = 0;
         s.factor = 0.0f;
-        if (n <= 1) return;
+        s.inv_span = 0.0f;
+        s.origin = 0.0f;
+        s.start = 0.0f;
+        s.next = -1.0f;  // no shortcut unless set below
+        if (n <= 1) {
+            s.start = -inf;  // one key holds at every time
+            s.next = inf;
+            return;
+        }
         const std::uint32_t last = n - 1;
         std::uint32_t k = std::min(s.index, last);
         const auto later = [](float v, std::uint16_t x) { return v < static_cast<float>(x); };
@@ -263,23 +324,37 @@ private:
             }
         } else if (static_cast<float>(frames[0]) > f) {
             s.index = 0;
-            if (looped) wrap(frames, last, f + (end - static_cast<float>(frames[last])), end, s);
+            if (looped) {
+                wrap(frames, last, f + (end - static_cast<float>(frames[last])), end, s);
+            } else {
+                s.start = -inf;  // the first key holds until its frame
+                s.next = static_cast<float>(frames[0]);
+            }
             return;
         } else {
             k = static_cast<std::uint32_t>(std::upper_bound(frames, frames + k, f, later) - frames) - 1;
         }
         s.index = k;
         if (k == last) {
-            if (looped && f > static_cast<float>(frames[last]))
+            if (looped && f > static_cast<float>(frames[last])) {
                 wrap(frames, last, f - static_cast<float>(frames[last]), end, s);
-            else
+            } else {
                 s.a = s.b = last;
+                if (!looped) {
+                    s.start = static_cast<float>(frames[last]);  // the last key holds from its frame on
+                    s.next = inf;
+                }
+            }
             return;
         }
         s.a = k;
         s.b = k + 1;
-        const float span = static_cast<float>(frames[k + 1]) - static_cast<float>(frames[k]);
-        s.factor = span > 0.0f ? (f - static_cast<float>(frames[k])) / span : 0.0f;
+        s.start = static_cast<float>(frames[k]);
+        s.next = static_cast<float>(frames[k + 1]);
+        s.origin = s.start;
+        const float span = s.next - s.start;
+        s.inv_span = span > 0.0f ? 1.0f / span : 0.0f;
+        s.factor = (f - s.origin) * s.inv_span;
     }
     static void wrap(const std::uint16_t* frames, std::uint32_t last, float elapsed, float end,
                      compact_cursor& s) noexcept {
@@ -302,6 +377,40 @@ private:
         if (s.a == s.b || c.step) return a;
         const glm::vec3 b = decode_vector(base + 3 * std::size_t{s.b}, c);
         return a + (b - a) * s.factor;
+    }
+
+    /// As sample_one, through the decoded keys of `keys`, refreshed where the group moved.
+    ANIM_INLINE void sample_cached(const compact_track& track, const compact_cursor* cursors, compact_track_keys& keys,
+                                   transform& out) const noexcept {
+        if (track.position.group != compact_no_group) {
+            const compact_channel& c = track.position;
+            const compact_cursor& s = cursors[c.group];
+            if (s.fresh) decode_pair(c, parts_.positions.data(), s, keys.position);
+            out.position = c.step ? keys.position[0] : keys.position[0] + (keys.position[1] - keys.position[0]) * s.factor;
+        }
+        if (track.rotation.group != compact_no_group) {
+            const compact_channel& c = track.rotation;
+            const compact_cursor& s = cursors[c.group];
+            if (s.fresh) {
+                const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
+                keys.rotation[0] = compact::decode_rotation(base + 3 * std::size_t{s.a});
+                keys.rotation[1] = compact::decode_rotation(base + 3 * std::size_t{s.b});
+            }
+            out.rotation = c.step || s.a == s.b ? keys.rotation[0]
+                                                : fast_slerp(keys.rotation[0], keys.rotation[1], s.factor);
+        }
+        if (track.scale.group != compact_no_group) {
+            const compact_channel& c = track.scale;
+            const compact_cursor& s = cursors[c.group];
+            if (s.fresh) decode_pair(c, parts_.scales.data(), s, keys.scale);
+            out.scale = c.step ? keys.scale[0] : keys.scale[0] + (keys.scale[1] - keys.scale[0]) * s.factor;
+        }
+    }
+    ANIM_INLINE static void decode_pair(const compact_channel& c, const std::uint16_t* values, const compact_cursor& s,
+                                        glm::vec3* pair) noexcept {
+        const std::uint16_t* base = values + 3 * std::size_t{c.first};
+        pair[0] = decode_vector(base + 3 * std::size_t{s.a}, c);
+        pair[1] = decode_vector(base + 3 * std::size_t{s.b}, c);
     }
 
     ANIM_INLINE void sample_one(const compact_track& track, const compact_cursor* cursors,
