@@ -270,6 +270,16 @@ TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
     const auto held = compact->sample_track(0, 2.0f / 3.0f, false);
     REQUIRE(held);
     CHECK(held->position.x == doctest::Approx(1.0f));
+    // One context through both modes (found by compact_fuzz): the held last key's shortcut
+    // must not serve the looped sample, which wraps.
+    auto context = compact->make_context();
+    std::vector<anim::transform> out(1);
+    REQUIRE(compact->sample(2.0f / 3.0f, context, out, false));
+    CHECK(out[0].position.x == doctest::Approx(1.0f));
+    REQUIRE(compact->sample(2.0f / 3.0f, context, out, true));
+    CHECK(out[0].position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));
+    REQUIRE(compact->sample(0.7f, context, out, false));
+    CHECK(out[0].position.x == doctest::Approx(1.0f));
     // The float track agrees at both.
     anim::transform_hint float_hint;
     CHECK(track.sample(2.0f / 3.0f, 1.0f, true, float_hint).position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));

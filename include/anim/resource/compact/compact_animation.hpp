@@ -100,6 +100,7 @@ struct compact_context {
     std::vector<compact_cursor> cursors;
     std::vector<compact_track_keys> keys;
     const void* clip = nullptr;  ///< the clip the cached keys come from
+    bool looped = false;         ///< the mode of the latest sample (a held key's shortcut depends on it)
 };
 
 class compact_animation {
@@ -241,6 +242,12 @@ public:
             // Keys cached from another clip (or a copy of this one): start afresh.
             for (compact_cursor& c : context.cursors) c = compact_cursor{};
             context.clip = this;
+        }
+        if (context.looped != looped) {
+            // Before the first key and after the last, a looped sample wraps where another
+            // holds: no cursor may take its shortcut from the other mode.
+            for (compact_cursor& c : context.cursors) c.next = -1.0f;
+            context.looped = looped;
         }
         const float f = frame_of(time);
         const float end = parts_.length * parts_.frame_rate;
