@@ -72,12 +72,14 @@ struct compact_parts {
 /// Where one instance stands in one frame group: the last key found (forward playback
 /// continues from it) and the segment of the latest sample, which every channel of the
 /// group reads; `fresh` when that segment differs from the sample before (its channels
-/// decode their two keys again).
+/// decode their keys again), `shifted` when it starts at the key the one before ended at
+/// (forward playback: the channels decode only the new second key).
 struct compact_cursor {
     std::uint32_t index = 0;
     std::uint32_t a = 0xffffffffu, b = 0xffffffffu;  ///< no segment yet: the first sample decodes
     float factor = 0.0f;
     bool fresh = true;
+    bool shifted = false;
     /// Frame positions in [start, next) stay in this segment, at factor (f - origin) *
     /// inv_span (an empty range for a wrap segment and before the first sample; a held key
     /// has inv_span 0 and an infinite end).
@@ -265,6 +267,7 @@ public:
             const std::uint32_t a = c.a, b = c.b;
             find(frames + group.first, group.count, f, end, looped, c);
             c.fresh = c.a != a || c.b != b;
+            c.shifted = c.a == b;
         }
         compact_track_keys* keys = context.keys.data();
         for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_cached(parts_.tracks[t], cursors, keys[t], out[t]);
@@ -400,7 +403,8 @@ private:
             const compact_cursor& s = cursors[c.group];
             if (s.fresh) {
                 const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
-                keys.rotation[0] = compact::decode_rotation(base + 3 * std::size_t{s.a});
+                // The segment's first key is the one before's second when playback moved on by one.
+                keys.rotation[0] = s.shifted ? keys.rotation[1] : compact::decode_rotation(base + 3 * std::size_t{s.a});
                 keys.rotation[1] = compact::decode_rotation(base + 3 * std::size_t{s.b});
             }
             out.rotation = c.step || s.a == s.b ? keys.rotation[0]
@@ -416,7 +420,7 @@ private:
     ANIM_INLINE static void decode_pair(const compact_channel& c, const std::uint16_t* values, const compact_cursor& s,
                                         glm::vec3* pair) noexcept {
         const std::uint16_t* base = values + 3 * std::size_t{c.first};
-        pair[0] = decode_vector(base + 3 * std::size_t{s.a}, c);
+        pair[0] = s.shifted ? pair[1] : decode_vector(base + 3 * std::size_t{s.a}, c);
         pair[1] = decode_vector(base + 3 * std::size_t{s.b}, c);
     }
 
