@@ -275,8 +275,8 @@ void print_table(const std::string& only = {}) {
             }
         }
         if (!coarse.joints.empty())
-            row("compact, tolerance " + std::to_string(ours_lo).substr(0, 6) + " (max <= ozz's)", coarse.compact.bytes(),
-                measure(coarse, compact_sampler(coarse)));
+            row("compact, tolerance " + std::to_string(ours_lo).substr(0, 6) + " (max <= ozz's)",
+                coarse.compact.bytes(), measure(coarse, compact_sampler(coarse)));
 #endif
     }
     std::fflush(stdout);

@@ -61,7 +61,6 @@ std::vector<glm::vec3> compact_points(const std::vector<anim::io::skeleton_node>
     return points;
 }
 
-
 struct compact_error {
     float max = 0.0f;
     double mean = 0.0;

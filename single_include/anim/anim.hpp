@@ -3366,9 +3366,10 @@ ANIM_VARIANT_TRACK_KEYS(std::string);
 }  // namespace anim
 // ---- end anim/resource/animation.hpp ----
 // ---- begin anim/resource/compact/compact_animation.hpp ----
-// A clip in quantised storage, sampled straight from its 16-bit codes: per-channel arrays
-// of frame indices and packed values, keys in forward order (docs/compact_clips.md,
-// "Quantised storage" and "Sampling").
+// A clip in quantised storage, sampled straight from its 16-bit codes: channels that kept the
+// same frames share one frame list (a group) and one key search per sample, values are packed
+// per channel kind, keys in forward order (docs/compact_clips.md, "Quantised storage" and
+// "Sampling").
 
 // ---- begin anim/resource/compact/quantize.hpp ----
 // Quantisation of compact clips: rotations as smallest-three in 48 bits, vectors as 16 bits
@@ -3422,22 +3423,37 @@ inline packed_rotation encode_rotation(glm::quat q) noexcept {
     return out;
 }
 
-/// Any three words decode to a unit quaternion (a sum of squares above 1 gives the largest
-/// component 0 before the normalisation), so a damaged clip cannot produce NaN.
+/// Any three words decode to a unit quaternion: the largest component is rebuilt as
+/// sqrt(1 - a^2 - b^2 - c^2), which makes the four unit-length by construction; only a sum of
+/// squares above 1 (damaged words: the largest becomes 0) needs the normalisation, so a damaged
+/// clip cannot produce NaN either (docs/compact_clips.md, "Quantised storage").
 ANIM_INLINE glm::quat decode_rotation(const std::uint16_t* words) noexcept {
     const unsigned largest = (static_cast<unsigned>(words[0] >> 15) << 1) | static_cast<unsigned>(words[1] >> 15);
-    float small[3];
-    for (std::size_t i = 0; i < 3; ++i)
-        small[i] = decode_unit(static_cast<std::uint16_t>(words[i] & 0x7fffu), -smallest_three_bound,
-                               2.0f * smallest_three_bound, rotation_code_max);
-    const float rest = 1.0f - (small[0] * small[0] + small[1] * small[1] + small[2] * small[2]);
-    const float big = rest > 0.0f ? std::sqrt(rest) : 0.0f;
-    float c[4];
-    std::size_t k = 0;
-    for (unsigned i = 0; i < 4; ++i) c[i] = i == largest ? big : small[k++];
-    const float n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
-    const float inv = 1.0f / std::sqrt(n2);  // n2 >= 1 but for rounding: never 0
-    return glm::quat(c[3] * inv, c[0] * inv, c[1] * inv, c[2] * inv);
+    constexpr float step = 2.0f * smallest_three_bound / static_cast<float>(rotation_code_max);
+    const float a = static_cast<float>(words[0] & 0x7fffu) * step - smallest_three_bound;
+    const float b = static_cast<float>(words[1] & 0x7fffu) * step - smallest_three_bound;
+    const float c = static_cast<float>(words[2] & 0x7fffu) * step - smallest_three_bound;
+    const float rest = 1.0f - (a * a + b * b + c * c);
+    glm::quat q;
+    if (rest > 0.0f) {
+        const float big = std::sqrt(rest);
+        switch (largest) {
+        case 0: q = glm::quat(c, big, a, b); break;
+        case 1: q = glm::quat(c, a, big, b); break;
+        case 2: q = glm::quat(c, a, b, big); break;
+        default: q = glm::quat(big, a, b, c); break;
+        }
+        return q;
+    }
+    // The sum of squares is at least 1 (never 0): normalise the three, the largest is 0.
+    const float inv = 1.0f / std::sqrt(1.0f - rest);
+    switch (largest) {
+    case 0: q = glm::quat(c * inv, 0.0f, a * inv, b * inv); break;
+    case 1: q = glm::quat(c * inv, a * inv, 0.0f, b * inv); break;
+    case 2: q = glm::quat(c * inv, a * inv, b * inv, 0.0f); break;
+    default: q = glm::quat(0.0f, a * inv, b * inv, c * inv); break;
+    }
+    return q;
 }
 
 /// Angle between two rotations in radians, accurate down to 1e-7 rad (an acos of the dot
@@ -3455,6 +3471,7 @@ inline float rotation_error(const glm::quat& a, const glm::quat& b) noexcept {
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -3463,14 +3480,27 @@ inline float rotation_error(const glm::quat& a, const glm::quat& b) noexcept {
 
 namespace anim {
 
-/// One channel of one compact track: `count` keys from index `first` of the clip's arrays
-/// for that channel kind. Positions and scales decode against `min` and `extent`.
-struct compact_channel {
+/// One list of key frames, shared by every channel that kept exactly these frames:
+/// `count` frame indices from `first` of compact_parts::frames, in time order.
+struct compact_group {
     std::uint32_t first = 0;
-    std::uint32_t count = 0;  ///< 0: the channel is not keyed (sampling leaves it untouched)
+    std::uint32_t count = 0;
+};
+
+/// Marks a channel without keys (compact_channel::group).
+inline constexpr std::uint32_t compact_no_group = 0xffffffffu;
+
+/// One channel of one compact track: the keys of frame group `group`, whose values are
+/// `count` keys from index `first` of the clip's value array for that channel kind.
+/// Positions and scales decode against `min` and `extent`.
+struct compact_channel {
+    std::uint32_t group = compact_no_group;  ///< compact_no_group: not keyed (sampling leaves it untouched)
+    std::uint32_t first = 0;
+    std::uint32_t count = 0;  ///< the group's key count (0 when not keyed); set by from_parts
     bool step = false;        ///< hold each key (interpolation::step) instead of interpolating
     glm::vec3 min{0.0f};
     glm::vec3 extent{0.0f};
+    glm::vec3 unit{0.0f};  ///< extent / 65535, one code step; set by from_parts, not stored
 };
 
 struct compact_track {
@@ -3479,8 +3509,8 @@ struct compact_track {
 };
 
 /// Everything a compact clip stores, as the binary form lays it out (docs/compact_clips.md,
-/// "Binary form"). Frames are key times in frames of `frame_rate`; values are three 16-bit
-/// words per key (compact::encode_rotation, compact::encode_unit).
+/// "Binary form"). Frames are key times in frames of `frame_rate`, one list per group;
+/// values are three 16-bit words per key (compact::encode_rotation, compact::encode_unit).
 struct compact_parts {
     std::string name;
     float length = 0.0f;
@@ -3488,8 +3518,45 @@ struct compact_parts {
     float error_bound = 0.0f;
     float quantisation_error = 0.0f;
     std::vector<compact_track> tracks;
-    std::vector<std::uint16_t> position_frames, rotation_frames, scale_frames;
+    std::vector<compact_group> groups;
+    std::vector<std::uint16_t> frames;
     std::vector<std::uint16_t> positions, rotations, scales;
+};
+
+/// Where one instance stands in one frame group: the last key found (forward playback
+/// continues from it) and the segment of the latest sample, which every channel of the
+/// group reads; `fresh` when that segment differs from the sample before (its channels
+/// decode their keys again), `shifted` when it starts at the key the one before ended at
+/// (forward playback: the channels decode only the new second key).
+struct compact_cursor {
+    std::uint32_t index = 0;
+    std::uint32_t a = 0xffffffffu, b = 0xffffffffu;  ///< no segment yet: the first sample decodes
+    float factor = 0.0f;
+    bool fresh = true;
+    bool shifted = false;
+    /// Frame positions in [start, next) stay in this segment, at factor (f - origin) *
+    /// inv_span (an empty range for a wrap segment and before the first sample; a held key
+    /// has inv_span 0 and an infinite end).
+    float start = 0.0f, next = -1.0f, origin = 0.0f, inv_span = 0.0f;
+};
+
+/// The two decoded keys of the current segment of one track's channels.
+struct compact_track_keys {
+    glm::vec3 position[2]{};
+    glm::quat rotation[2]{};
+    glm::vec3 scale[2]{};
+};
+
+/// What one playing instance of one compact clip keeps between samples
+/// (docs/compact_clips.md, "Sampling"): a cursor per frame group and the decoded keys of
+/// every track's current segment, so that a sample in the same segment as the one before
+/// only interpolates. compact_animation::make_context() sizes it; it belongs to that clip
+/// (sampling another clip with it starts it afresh).
+struct compact_context {
+    std::vector<compact_cursor> cursors;
+    std::vector<compact_track_keys> keys;
+    const void* clip = nullptr;  ///< the clip the cached keys come from
+    bool looped = false;         ///< the mode of the latest sample (a held key's shortcut depends on it)
 };
 
 class compact_animation {
@@ -3510,38 +3577,55 @@ public:
         if (!(parts.error_bound >= 0.0f) || !std::isfinite(parts.error_bound) || !(parts.quantisation_error >= 0.0f) ||
             !std::isfinite(parts.quantisation_error))
             return bad("error bound is not finite and >= 0");
-        const std::vector<std::uint16_t>* frames[3] = {&parts.position_frames, &parts.rotation_frames,
-                                                       &parts.scale_frames};
         const std::vector<std::uint16_t>* values[3] = {&parts.positions, &parts.rotations, &parts.scales};
         static constexpr const char* kinds[3] = {"position", "rotation", "scale"};
         for (std::size_t c = 0; c < 3; ++c)
-            if (values[c]->size() != 3 * frames[c]->size())
-                return bad(std::string(kinds[c]) + " values are not three words per key");
-        for (std::size_t k = 0; k < parts.rotation_frames.size(); ++k)
+            if (values[c]->size() % 3 != 0) return bad(std::string(kinds[c]) + " values are not three words per key");
+        for (std::size_t k = 0; k < parts.rotations.size() / 3; ++k)
             if (parts.rotations[3 * k + 2] & 0x8000u)
                 return bad(std::string("rotation key ").append(std::to_string(k)).append(" has its spare bit set"));
+        for (std::size_t g = 0; g < parts.groups.size(); ++g) {
+            const compact_group& group = parts.groups[g];
+            const std::string where = std::string("frame group ").append(std::to_string(g));
+            if (std::uint64_t{group.first} + group.count > parts.frames.size())
+                return bad(where + ": frames " + std::to_string(group.first) + ".." +
+                           std::to_string(std::uint64_t{group.first} + group.count) + " beyond the " +
+                           std::to_string(parts.frames.size()) + " stored");
+            if (group.count == 0) return bad(where + " has no frames");
+            for (std::size_t k = 1; k < group.count; ++k)
+                if (parts.frames[group.first + k] < parts.frames[group.first + k - 1])
+                    return bad(where + ": key " + std::to_string(k) + " precedes the key before it");
+        }
         for (std::size_t t = 0; t < parts.tracks.size(); ++t) {
-            const compact_track& track = parts.tracks[t];
-            const compact_channel* channels[3] = {&track.position, &track.rotation, &track.scale};
+            compact_track& track = parts.tracks[t];
+            compact_channel* channels[3] = {&track.position, &track.rotation, &track.scale};
             for (std::size_t c = 0; c < 3; ++c) {
-                const compact_channel& ch = *channels[c];
+                compact_channel& ch = *channels[c];
                 const std::string where = std::string("track ")
                                               .append(std::to_string(t))
                                               .append(" ('")
                                               .append(track.name)
                                               .append("') ")
                                               .append(kinds[c]);
-                if (std::uint64_t{ch.first} + ch.count > frames[c]->size())
+                if (ch.group == compact_no_group) {
+                    ch.count = 0;
+                } else {
+                    if (ch.group >= parts.groups.size())
+                        return bad(where + ": frame group " + std::to_string(ch.group) + " of " +
+                                   std::to_string(parts.groups.size()));
+                    ch.count = parts.groups[ch.group].count;
+                }
+                const std::size_t stored = values[c]->size() / 3;
+                if (std::uint64_t{ch.first} + ch.count > stored)
                     return bad(where + ": keys " + std::to_string(ch.first) + ".." +
                                std::to_string(std::uint64_t{ch.first} + ch.count) + " beyond the " +
-                               std::to_string(frames[c]->size()) + " stored");
-                for (std::size_t k = 1; k < ch.count; ++k)
-                    if ((*frames[c])[ch.first + k] < (*frames[c])[ch.first + k - 1])
-                        return bad(where + ": key " + std::to_string(k) + " precedes the key before it");
+                               std::to_string(stored) + " stored");
                 for (int i = 0; i < 3; ++i)
                     if (!std::isfinite(ch.min[i]) || !(ch.extent[i] >= 0.0f) || !std::isfinite(ch.extent[i]) ||
                         !std::isfinite(ch.min[i] + ch.extent[i]))
                         return bad(where + ": range is not finite");
+                // The same division compact::decode_unit makes, once: decoding stays bit-identical.
+                ch.unit = ch.extent / static_cast<float>(compact::vector_code_max);
             }
         }
         compact_animation out;
@@ -3554,6 +3638,7 @@ public:
     float length() const noexcept { return parts_.length; }
     float frame_rate() const noexcept { return parts_.frame_rate; }
     std::size_t track_count() const noexcept { return parts_.tracks.size(); }
+    std::size_t group_count() const noexcept { return parts_.groups.size(); }
     const compact_track& track(std::size_t i) const noexcept { return parts_.tracks[i]; }
     /// Index of the first track of this name, or npos (a search: resolve at bind time).
     std::size_t find_track(std::string_view name) const noexcept {
@@ -3561,8 +3646,9 @@ public:
             if (parts_.tracks[i].name == name) return i;
         return npos;
     }
+    /// Keys of all channels (a key of a channel in a shared group counts once per channel).
     std::size_t key_count() const noexcept {
-        return parts_.position_frames.size() + parts_.rotation_frames.size() + parts_.scale_frames.size();
+        return (parts_.positions.size() + parts_.rotations.size() + parts_.scales.size()) / 3;
     }
     /// Largest model-space position error against the clip it was built from: the reduction's
     /// share plus quantisation_error() (docs/compact_clips.md, "The error budget").
@@ -3572,62 +3658,124 @@ public:
 
     /// Storage in bytes, headers and names included: exactly the size of the binary form.
     std::size_t bytes() const noexcept {
-        std::size_t n = header_bytes + parts_.name.size() + key_bytes * key_count();
+        std::size_t n = header_bytes + parts_.name.size() + group_bytes * parts_.groups.size() +
+                        frame_bytes * parts_.frames.size() + value_bytes * key_count();
         for (const compact_track& t : parts_.tracks) n += track_bytes + t.name.size();
         return n;
     }
     /// Fixed sizes of the binary form (docs/compact_clips.md, "Binary form").
-    static constexpr std::size_t header_bytes = 48;
+    static constexpr std::size_t header_bytes = 56;
     static constexpr std::size_t track_bytes = 79;
-    static constexpr std::size_t key_bytes = 8;
+    static constexpr std::size_t group_bytes = 8;
+    static constexpr std::size_t frame_bytes = 2;
+    static constexpr std::size_t value_bytes = 6;
 
-    /// One hint per track, for sample(): keep one per playing instance.
-    std::vector<transform_hint> make_hints() const { return std::vector<transform_hint>(parts_.tracks.size()); }
+    /// The state of one playing instance, for sample(): keep one per instance.
+    compact_context make_context() const {
+        compact_context c;
+        c.cursors.resize(parts_.groups.size());
+        c.keys.resize(parts_.tracks.size());
+        c.clip = this;
+        return c;
+    }
 
     /// Samples every track at `time` into `out[track]` (channels without keys are left as they
-    /// are), with `hints[track]` caching each channel's key for O(1) forward playback. Looping
-    /// and clamping follow the float tracks (docs/resource.md). No allocation unless refused.
-    status sample(float time, std::span<transform_hint> hints, std::span<transform> out, bool looped = false) const {
-        if (hints.size() != parts_.tracks.size() || out.size() != parts_.tracks.size())
-            return {errc::out_of_range, "compact_animation::sample: " + std::to_string(hints.size()) + " hints and " +
-                                            std::to_string(out.size()) + " transforms for " +
-                                            std::to_string(parts_.tracks.size()) + " tracks"};
+    /// are). The keys around the time are found once per frame group, from the context's
+    /// cursor (O(1) for forward playback); a channel whose group moved to another segment
+    /// decodes its two keys into the context, then every channel interpolates its two keys.
+    /// Looping and clamping follow the float tracks (docs/resource.md). No allocation unless
+    /// refused; a context of the wrong size is refused before anything is written.
+    status sample(float time, compact_context& context, std::span<transform> out, bool looped = false) const {
+        if (context.cursors.size() != parts_.groups.size() || context.keys.size() != parts_.tracks.size() ||
+            out.size() != parts_.tracks.size())
+            return {errc::out_of_range,
+                    "compact_animation::sample: a context of " + std::to_string(context.cursors.size()) +
+                        " cursors and " + std::to_string(context.keys.size()) + " tracks and " +
+                        std::to_string(out.size()) + " transforms for " + std::to_string(parts_.groups.size()) +
+                        " frame groups and " + std::to_string(parts_.tracks.size()) + " tracks"};
+        if (context.clip != this) {
+            // Keys cached from another clip (or a copy of this one): start afresh.
+            for (compact_cursor& c : context.cursors) c = compact_cursor{};
+            context.clip = this;
+        }
+        if (context.looped != looped) {
+            // Before the first key and after the last, a looped sample wraps where another
+            // holds: no cursor may take its shortcut from the other mode.
+            for (compact_cursor& c : context.cursors) c.next = -1.0f;
+            context.looped = looped;
+        }
         const float f = frame_of(time);
         const float end = parts_.length * parts_.frame_rate;
-        for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_one(t, f, end, looped, hints[t], out[t]);
+        const std::uint16_t* frames = parts_.frames.data();
+        compact_cursor* cursors = context.cursors.data();
+        for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
+            const compact_group& group = parts_.groups[g];
+            compact_cursor& c = cursors[g];
+            if (f >= c.start && f < c.next) {
+                // Still in the same segment (the usual case of forward playback): no search.
+                c.factor = (f - c.origin) * c.inv_span;
+                c.fresh = false;
+                continue;
+            }
+            const std::uint32_t a = c.a, b = c.b;
+            find(frames + group.first, group.count, f, end, looped, c);
+            c.fresh = c.a != a || c.b != b;
+            c.shifted = c.a == b;
+        }
+        compact_track_keys* keys = context.keys.data();
+        for (std::size_t t = 0; t < parts_.tracks.size(); ++t)
+            sample_cached(parts_.tracks[t], cursors, keys[t], out[t]);
         return {};
     }
 
-    /// One track, for tests and tools; an index out of range is refused.
-    result<transform> sample_track(std::size_t track, float time, transform_hint& hint, bool looped = false) const {
+    /// One track, searching from scratch: for tests and tools. An index out of range is refused.
+    result<transform> sample_track(std::size_t track, float time, bool looped = false) const {
         if (track >= parts_.tracks.size())
             return status{errc::out_of_range, "compact_animation::sample_track: track " + std::to_string(track) +
                                                   " of " + std::to_string(parts_.tracks.size())};
+        const compact_track& tr = parts_.tracks[track];
+        const float f = frame_of(time);
+        const float end = parts_.length * parts_.frame_rate;
+        // Local cursors for this track's (at most three) groups, indexed through a remapped copy.
+        compact_track local = tr;
+        compact_cursor cursors[3];
+        compact_channel* channels[3] = {&local.position, &local.rotation, &local.scale};
+        for (std::uint32_t c = 0; c < 3; ++c) {
+            if (channels[c]->group == compact_no_group) continue;
+            const compact_group& group = parts_.groups[channels[c]->group];
+            find(parts_.frames.data() + group.first, group.count, f, end, looped, cursors[c]);
+            channels[c]->group = c;
+        }
         transform out;
-        sample_one(track, frame_of(time), parts_.length * parts_.frame_rate, looped, hint, out);
+        sample_one(local, cursors, out);
         return out;
     }
 
 private:
-    struct segment {
-        std::uint32_t a = 0, b = 0;
-        float factor = 0.0f;
-    };
-
     float frame_of(float time) const noexcept {
         // Written so that NaN lands on 0, as the float tracks do.
         const float t = time > 0.0f ? std::min(time, parts_.length) : 0.0f;
         return t * parts_.frame_rate;
     }
 
-    /// The keys around frame position `f` of one channel (key_search.hpp's rules, on frame
-    /// indices): the hint gives forward playback O(1).
-    ANIM_INLINE static segment find(const std::uint16_t* frames, std::uint32_t n, float f, float end, bool looped,
-                                    frame_hint& hint) noexcept {
-        segment s;
-        if (n <= 1) return s;
+    /// The keys around frame position `f` of one frame group (key_search.hpp's rules, on
+    /// frame indices), into `s.a`, `s.b`, `s.factor`; `s.index` gives forward playback O(1).
+    ANIM_INLINE static void find(const std::uint16_t* frames, std::uint32_t n, float f, float end, bool looped,
+                                 compact_cursor& s) noexcept {
+        constexpr float inf = std::numeric_limits<float>::infinity();
+        s.a = s.b = 0;
+        s.factor = 0.0f;
+        s.inv_span = 0.0f;
+        s.origin = 0.0f;
+        s.start = 0.0f;
+        s.next = -1.0f;  // no shortcut unless set below
+        if (n <= 1) {
+            s.start = -inf;  // one key holds at every time
+            s.next = inf;
+            return;
+        }
         const std::uint32_t last = n - 1;
-        std::uint32_t k = std::min(hint.index, last);
+        std::uint32_t k = std::min(s.index, last);
         const auto later = [](float v, std::uint16_t x) { return v < static_cast<float>(x); };
         if (static_cast<float>(frames[k]) <= f) {
             // Forward playback advances by a key or two per frame; further is a jump.
@@ -3639,27 +3787,41 @@ private:
                 ++k;
             }
         } else if (static_cast<float>(frames[0]) > f) {
-            hint.index = 0;
-            if (looped) wrap(frames, last, f + (end - static_cast<float>(frames[last])), end, s);
-            return s;
+            s.index = 0;
+            if (looped) {
+                wrap(frames, last, f + (end - static_cast<float>(frames[last])), end, s);
+            } else {
+                s.start = -inf;  // the first key holds until its frame
+                s.next = static_cast<float>(frames[0]);
+            }
+            return;
         } else {
             k = static_cast<std::uint32_t>(std::upper_bound(frames, frames + k, f, later) - frames) - 1;
         }
-        hint.index = k;
+        s.index = k;
         if (k == last) {
-            if (looped && f > static_cast<float>(frames[last]))
+            if (looped && f > static_cast<float>(frames[last])) {
                 wrap(frames, last, f - static_cast<float>(frames[last]), end, s);
-            else
+            } else {
                 s.a = s.b = last;
-            return s;
+                if (!looped) {
+                    s.start = static_cast<float>(frames[last]);  // the last key holds from its frame on
+                    s.next = inf;
+                }
+            }
+            return;
         }
         s.a = k;
         s.b = k + 1;
-        const float span = static_cast<float>(frames[k + 1]) - static_cast<float>(frames[k]);
-        s.factor = span > 0.0f ? (f - static_cast<float>(frames[k])) / span : 0.0f;
-        return s;
+        s.start = static_cast<float>(frames[k]);
+        s.next = static_cast<float>(frames[k + 1]);
+        s.origin = s.start;
+        const float span = s.next - s.start;
+        s.inv_span = span > 0.0f ? 1.0f / span : 0.0f;
+        s.factor = (f - s.origin) * s.inv_span;
     }
-    static void wrap(const std::uint16_t* frames, std::uint32_t last, float elapsed, float end, segment& s) noexcept {
+    static void wrap(const std::uint16_t* frames, std::uint32_t last, float elapsed, float end,
+                     compact_cursor& s) noexcept {
         const float span = (end - static_cast<float>(frames[last])) + static_cast<float>(frames[0]);
         s.a = s.b = last;
         if (!(span > 0.0f)) return;
@@ -3668,39 +3830,70 @@ private:
     }
 
     ANIM_INLINE static glm::vec3 decode_vector(const std::uint16_t* w, const compact_channel& c) noexcept {
-        return {compact::decode_unit(w[0], c.min.x, c.extent.x, compact::vector_code_max),
-                compact::decode_unit(w[1], c.min.y, c.extent.y, compact::vector_code_max),
-                compact::decode_unit(w[2], c.min.z, c.extent.z, compact::vector_code_max)};
+        return {c.min.x + static_cast<float>(w[0]) * c.unit.x, c.min.y + static_cast<float>(w[1]) * c.unit.y,
+                c.min.z + static_cast<float>(w[2]) * c.unit.z};
     }
 
-    ANIM_INLINE glm::vec3 sample_vector(const compact_channel& c, const std::vector<std::uint16_t>& frames,
-                                        const std::vector<std::uint16_t>& values, float f, float end, bool looped,
-                                        frame_hint& hint) const noexcept {
-        const segment s = find(frames.data() + c.first, c.count, f, end, looped, hint);
-        const std::uint16_t* base = values.data() + 3 * std::size_t{c.first};
+    ANIM_INLINE static glm::vec3 sample_vector(const compact_channel& c, const std::uint16_t* values,
+                                               const compact_cursor& s) noexcept {
+        const std::uint16_t* base = values + 3 * std::size_t{c.first};
         const glm::vec3 a = decode_vector(base + 3 * std::size_t{s.a}, c);
         if (s.a == s.b || c.step) return a;
         const glm::vec3 b = decode_vector(base + 3 * std::size_t{s.b}, c);
         return a + (b - a) * s.factor;
     }
 
-    ANIM_INLINE void sample_one(std::size_t t, float f, float end, bool looped, transform_hint& hint,
-                                transform& out) const noexcept {
-        const compact_track& track = parts_.tracks[t];
-        if (track.position.count > 0)
+    /// As sample_one, through the decoded keys of `keys`, refreshed where the group moved.
+    ANIM_INLINE void sample_cached(const compact_track& track, const compact_cursor* cursors, compact_track_keys& keys,
+                                   transform& out) const noexcept {
+        if (track.position.group != compact_no_group) {
+            const compact_channel& c = track.position;
+            const compact_cursor& s = cursors[c.group];
+            if (s.fresh) decode_pair(c, parts_.positions.data(), s, keys.position);
             out.position =
-                sample_vector(track.position, parts_.position_frames, parts_.positions, f, end, looped, hint.position);
-        if (track.rotation.count > 0) {
+                c.step ? keys.position[0] : keys.position[0] + (keys.position[1] - keys.position[0]) * s.factor;
+        }
+        if (track.rotation.group != compact_no_group) {
             const compact_channel& c = track.rotation;
-            const segment s = find(parts_.rotation_frames.data() + c.first, c.count, f, end, looped, hint.rotation);
+            const compact_cursor& s = cursors[c.group];
+            if (s.fresh) {
+                const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
+                // The segment's first key is the one before's second when playback moved on by one.
+                keys.rotation[0] = s.shifted ? keys.rotation[1] : compact::decode_rotation(base + 3 * std::size_t{s.a});
+                keys.rotation[1] = compact::decode_rotation(base + 3 * std::size_t{s.b});
+            }
+            out.rotation =
+                c.step || s.a == s.b ? keys.rotation[0] : fast_slerp(keys.rotation[0], keys.rotation[1], s.factor);
+        }
+        if (track.scale.group != compact_no_group) {
+            const compact_channel& c = track.scale;
+            const compact_cursor& s = cursors[c.group];
+            if (s.fresh) decode_pair(c, parts_.scales.data(), s, keys.scale);
+            out.scale = c.step ? keys.scale[0] : keys.scale[0] + (keys.scale[1] - keys.scale[0]) * s.factor;
+        }
+    }
+    ANIM_INLINE static void decode_pair(const compact_channel& c, const std::uint16_t* values, const compact_cursor& s,
+                                        glm::vec3* pair) noexcept {
+        const std::uint16_t* base = values + 3 * std::size_t{c.first};
+        pair[0] = s.shifted ? pair[1] : decode_vector(base + 3 * std::size_t{s.a}, c);
+        pair[1] = decode_vector(base + 3 * std::size_t{s.b}, c);
+    }
+
+    ANIM_INLINE void sample_one(const compact_track& track, const compact_cursor* cursors,
+                                transform& out) const noexcept {
+        if (track.position.group != compact_no_group)
+            out.position = sample_vector(track.position, parts_.positions.data(), cursors[track.position.group]);
+        if (track.rotation.group != compact_no_group) {
+            const compact_channel& c = track.rotation;
+            const compact_cursor& s = cursors[c.group];
             const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
             const glm::quat a = compact::decode_rotation(base + 3 * std::size_t{s.a});
             out.rotation = s.a == s.b || c.step
                                ? a
                                : fast_slerp(a, compact::decode_rotation(base + 3 * std::size_t{s.b}), s.factor);
         }
-        if (track.scale.count > 0)
-            out.scale = sample_vector(track.scale, parts_.scale_frames, parts_.scales, f, end, looped, hint.scale);
+        if (track.scale.group != compact_no_group)
+            out.scale = sample_vector(track.scale, parts_.scales.data(), cursors[track.scale.group]);
     }
 
     compact_parts parts_;
@@ -4029,6 +4222,7 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
@@ -4190,38 +4384,47 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     const auto frame = [&settings](float time) {
         return static_cast<std::uint16_t>(std::lround(time * settings.frame_rate));
     };
+    // Channels that kept the same frames share one frame list and one key search per sample
+    // (docs/compact_clips.md, "Frame groups"); groups are numbered in the order playback meets
+    // them.
+    std::map<std::vector<std::uint16_t>, std::uint32_t> group_of;
+    std::vector<std::uint16_t> frames;
+    const auto group_for = [&](std::span<const float> times) {
+        frames.clear();
+        for (float time : times) frames.push_back(frame(time));
+        const auto [it, added] = group_of.try_emplace(frames, static_cast<std::uint32_t>(parts.groups.size()));
+        if (added) {
+            parts.groups.push_back(
+                {static_cast<std::uint32_t>(parts.frames.size()), static_cast<std::uint32_t>(frames.size())});
+            parts.frames.insert(parts.frames.end(), frames.begin(), frames.end());
+        }
+        return it->second;
+    };
     const auto& kept = reduced.transform_tracks();
     for (std::size_t t = 0; t < kept.size(); ++t) {
         const transform_track& track = kept[t];
         compact_track& out = layout[t];
         const channel keyed = track.keyed_channels();
-        if (has_channel(keyed, channel::position)) {
-            out.position.first = static_cast<std::uint32_t>(parts.position_frames.size());
-            out.position.count = static_cast<std::uint32_t>(track.positions().size());
+        if (has_channel(keyed, channel::position) && !track.positions().empty()) {
+            out.position.group = group_for(track.position_times());
+            out.position.first = static_cast<std::uint32_t>(parts.positions.size() / 3);
             out.position.step = track.mode(channel::position) == interpolation::step;
-            for (std::size_t k = 0; k < track.positions().size(); ++k) {
-                parts.position_frames.push_back(frame(track.position_times()[k]));
-                for (std::uint16_t w : detail::compact_encode(track.positions()[k], out.position))
-                    parts.positions.push_back(w);
-            }
+            for (const glm::vec3& v : track.positions())
+                for (std::uint16_t w : detail::compact_encode(v, out.position)) parts.positions.push_back(w);
         }
-        if (has_channel(keyed, channel::rotation)) {
-            out.rotation.first = static_cast<std::uint32_t>(parts.rotation_frames.size());
-            out.rotation.count = static_cast<std::uint32_t>(track.rotations().size());
+        if (has_channel(keyed, channel::rotation) && !track.rotations().empty()) {
+            out.rotation.group = group_for(track.rotation_times());
+            out.rotation.first = static_cast<std::uint32_t>(parts.rotations.size() / 3);
             out.rotation.step = track.mode(channel::rotation) == interpolation::step;
-            for (std::size_t k = 0; k < track.rotations().size(); ++k) {
-                parts.rotation_frames.push_back(frame(track.rotation_times()[k]));
-                for (std::uint16_t w : compact::encode_rotation(track.rotations()[k])) parts.rotations.push_back(w);
-            }
+            for (const glm::quat& q : track.rotations())
+                for (std::uint16_t w : compact::encode_rotation(q)) parts.rotations.push_back(w);
         }
-        if (has_channel(keyed, channel::scale)) {
-            out.scale.first = static_cast<std::uint32_t>(parts.scale_frames.size());
-            out.scale.count = static_cast<std::uint32_t>(track.scales().size());
+        if (has_channel(keyed, channel::scale) && !track.scales().empty()) {
+            out.scale.group = group_for(track.scale_times());
+            out.scale.first = static_cast<std::uint32_t>(parts.scales.size() / 3);
             out.scale.step = track.mode(channel::scale) == interpolation::step;
-            for (std::size_t k = 0; k < track.scales().size(); ++k) {
-                parts.scale_frames.push_back(frame(track.scale_times()[k]));
-                for (std::uint16_t w : detail::compact_encode(track.scales()[k], out.scale)) parts.scales.push_back(w);
-            }
+            for (const glm::vec3& v : track.scales())
+                for (std::uint16_t w : detail::compact_encode(v, out.scale)) parts.scales.push_back(w);
         }
     }
     parts.tracks = std::move(layout);
@@ -13761,13 +13964,15 @@ result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basi
 namespace anim::io {
 
 inline constexpr std::string_view compact_magic = "ANIMCOMP";
-inline constexpr std::uint32_t compact_version = 1;
+/// Version 2 stores frame groups (docs/compact_clips.md, "Binary form"); version 1, written
+/// before them, is refused with a message saying so.
+inline constexpr std::uint32_t compact_version = 2;
 
 namespace detail {
 
 inline void write_compact_channel(byte_writer& out, const compact_channel& c) {
+    out.u32(c.group);
     out.u32(c.first);
-    out.u32(c.count);
     out.u8(c.step ? 1 : 0);
 }
 inline void write_compact_range(byte_writer& out, const compact_channel& c) {
@@ -13782,8 +13987,8 @@ inline void write_words(byte_writer& out, const std::vector<std::uint16_t>& word
 }
 
 inline void read_compact_channel(byte_reader& in, compact_channel& c) {
+    c.group = in.u32("frame group");
     c.first = in.u32("first key");
-    c.count = in.u32("key count");
     const std::uint8_t step = in.u8("step flag");
     if (!in.failed() && step > 1) in.fail("step flag is " + std::to_string(step) + ", not 0 or 1");
     c.step = step == 1;
@@ -13817,9 +14022,15 @@ inline result<std::string> write_compact_binary(const compact_animation& clip) {
     out.u32(static_cast<std::uint32_t>(p.name.size()));
     out.raw(p.name);
     out.u32(static_cast<std::uint32_t>(p.tracks.size()));
-    out.u32(static_cast<std::uint32_t>(p.position_frames.size()));
-    out.u32(static_cast<std::uint32_t>(p.rotation_frames.size()));
-    out.u32(static_cast<std::uint32_t>(p.scale_frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.groups.size()));
+    out.u32(static_cast<std::uint32_t>(p.frames.size()));
+    out.u32(static_cast<std::uint32_t>(p.positions.size() / 3));
+    out.u32(static_cast<std::uint32_t>(p.rotations.size() / 3));
+    out.u32(static_cast<std::uint32_t>(p.scales.size() / 3));
+    for (const compact_group& g : p.groups) {
+        out.u32(g.first);
+        out.u32(g.count);
+    }
     for (const compact_track& t : p.tracks) {
         out.u32(static_cast<std::uint32_t>(t.name.size()));
         out.raw(t.name);
@@ -13829,11 +14040,9 @@ inline result<std::string> write_compact_binary(const compact_animation& clip) {
         detail::write_compact_range(out, t.position);
         detail::write_compact_range(out, t.scale);
     }
-    detail::write_words(out, p.position_frames);
+    detail::write_words(out, p.frames);
     detail::write_words(out, p.positions);
-    detail::write_words(out, p.rotation_frames);
     detail::write_words(out, p.rotations);
-    detail::write_words(out, p.scale_frames);
     detail::write_words(out, p.scales);
     const auto& bytes = out.bytes();
     return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -13848,8 +14057,10 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
         return in.error();
     }
     const std::uint32_t version = in.u32("version");
-    if (!in.failed() && version != compact_version)
-        in.fail("version " + std::to_string(version) + " is not 1 (the only version this reader knows)");
+    if (!in.failed() && version == 1)
+        in.fail("version 1 (before frame groups) is no longer read: build the clip again from its source");
+    else if (!in.failed() && version != compact_version)
+        in.fail("version " + std::to_string(version) + " is not 2 (the only version this reader knows)");
     compact_parts p;
     const auto at_least = [&in](float v, float lo, bool strict, std::string_view what) {
         if (!in.failed() && !(strict ? v > lo : v >= lo))
@@ -13870,8 +14081,16 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
     };
     text(p.name, "name length");
     const std::uint32_t tracks = in.count("track count", compact_animation::track_bytes);
+    const std::uint32_t groups = in.count("frame group count", compact_animation::group_bytes);
+    const std::uint64_t frames = in.u32("frame count");
     std::uint64_t keys[3] = {};
     for (std::uint64_t& k : keys) k = in.u32("key count");
+    if (in.failed()) return in.error();
+    p.groups.resize(groups);
+    for (compact_group& g : p.groups) {
+        g.first = in.u32("group's first frame");
+        g.count = in.u32("group's frame count");
+    }
     if (in.failed()) return in.error();
     p.tracks.resize(tracks);
     for (std::uint32_t t = 0; t < tracks && !in.failed(); ++t) {
@@ -13885,19 +14104,19 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
         in.add_context("track " + std::to_string(t));
     }
     if (in.failed()) return in.error();
-    // Eight bytes per key: refused before the arrays are allocated when they cannot fit.
-    const std::uint64_t needed = compact_animation::key_bytes * (keys[0] + keys[1] + keys[2]);
+    // Two bytes per frame, six per key: refused before the arrays are allocated when they
+    // cannot fit.
+    const std::uint64_t needed =
+        compact_animation::frame_bytes * frames + compact_animation::value_bytes * (keys[0] + keys[1] + keys[2]);
     if (needed != in.remaining()) {
-        in.fail(std::to_string(keys[0] + keys[1] + keys[2]) + " keys need " + std::to_string(needed) + " bytes, " +
-                    std::to_string(in.remaining()) + " follow",
+        in.fail(std::to_string(frames) + " frames and " + std::to_string(keys[0] + keys[1] + keys[2]) + " keys need " +
+                    std::to_string(needed) + " bytes, " + std::to_string(in.remaining()) + " follow",
                 "bad count: ");
         return in.error();
     }
-    detail::read_words(in, p.position_frames, keys[0]);
+    detail::read_words(in, p.frames, frames);
     detail::read_words(in, p.positions, 3 * keys[0]);
-    detail::read_words(in, p.rotation_frames, keys[1]);
     detail::read_words(in, p.rotations, 3 * keys[1]);
-    detail::read_words(in, p.scale_frames, keys[2]);
     detail::read_words(in, p.scales, 3 * keys[2]);
     if (in.failed()) return in.error();
     auto clip = compact_animation::from_parts(std::move(p));

@@ -161,11 +161,11 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
     if (in.failed()) return in.error();
     // Two bytes per frame, six per key: refused before the arrays are allocated when they
     // cannot fit.
-    const std::uint64_t needed = compact_animation::frame_bytes * frames +
-                                 compact_animation::value_bytes * (keys[0] + keys[1] + keys[2]);
+    const std::uint64_t needed =
+        compact_animation::frame_bytes * frames + compact_animation::value_bytes * (keys[0] + keys[1] + keys[2]);
     if (needed != in.remaining()) {
-        in.fail(std::to_string(frames) + " frames and " + std::to_string(keys[0] + keys[1] + keys[2]) +
-                    " keys need " + std::to_string(needed) + " bytes, " + std::to_string(in.remaining()) + " follow",
+        in.fail(std::to_string(frames) + " frames and " + std::to_string(keys[0] + keys[1] + keys[2]) + " keys need " +
+                    std::to_string(needed) + " bytes, " + std::to_string(in.remaining()) + " follow",
                 "bad count: ");
         return in.error();
     }

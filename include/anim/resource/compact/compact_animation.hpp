@@ -234,12 +234,11 @@ public:
     status sample(float time, compact_context& context, std::span<transform> out, bool looped = false) const {
         if (context.cursors.size() != parts_.groups.size() || context.keys.size() != parts_.tracks.size() ||
             out.size() != parts_.tracks.size())
-            return {errc::out_of_range, "compact_animation::sample: a context of " +
-                                            std::to_string(context.cursors.size()) + " cursors and " +
-                                            std::to_string(context.keys.size()) + " tracks and " +
-                                            std::to_string(out.size()) + " transforms for " +
-                                            std::to_string(parts_.groups.size()) + " frame groups and " +
-                                            std::to_string(parts_.tracks.size()) + " tracks"};
+            return {errc::out_of_range,
+                    "compact_animation::sample: a context of " + std::to_string(context.cursors.size()) +
+                        " cursors and " + std::to_string(context.keys.size()) + " tracks and " +
+                        std::to_string(out.size()) + " transforms for " + std::to_string(parts_.groups.size()) +
+                        " frame groups and " + std::to_string(parts_.tracks.size()) + " tracks"};
         if (context.clip != this) {
             // Keys cached from another clip (or a copy of this one): start afresh.
             for (compact_cursor& c : context.cursors) c = compact_cursor{};
@@ -270,7 +269,8 @@ public:
             c.shifted = c.a == b;
         }
         compact_track_keys* keys = context.keys.data();
-        for (std::size_t t = 0; t < parts_.tracks.size(); ++t) sample_cached(parts_.tracks[t], cursors, keys[t], out[t]);
+        for (std::size_t t = 0; t < parts_.tracks.size(); ++t)
+            sample_cached(parts_.tracks[t], cursors, keys[t], out[t]);
         return {};
     }
 
@@ -396,7 +396,8 @@ private:
             const compact_channel& c = track.position;
             const compact_cursor& s = cursors[c.group];
             if (s.fresh) decode_pair(c, parts_.positions.data(), s, keys.position);
-            out.position = c.step ? keys.position[0] : keys.position[0] + (keys.position[1] - keys.position[0]) * s.factor;
+            out.position =
+                c.step ? keys.position[0] : keys.position[0] + (keys.position[1] - keys.position[0]) * s.factor;
         }
         if (track.rotation.group != compact_no_group) {
             const compact_channel& c = track.rotation;
@@ -407,8 +408,8 @@ private:
                 keys.rotation[0] = s.shifted ? keys.rotation[1] : compact::decode_rotation(base + 3 * std::size_t{s.a});
                 keys.rotation[1] = compact::decode_rotation(base + 3 * std::size_t{s.b});
             }
-            out.rotation = c.step || s.a == s.b ? keys.rotation[0]
-                                                : fast_slerp(keys.rotation[0], keys.rotation[1], s.factor);
+            out.rotation =
+                c.step || s.a == s.b ? keys.rotation[0] : fast_slerp(keys.rotation[0], keys.rotation[1], s.factor);
         }
         if (track.scale.group != compact_no_group) {
             const compact_channel& c = track.scale;

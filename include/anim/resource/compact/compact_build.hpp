@@ -187,8 +187,8 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
         for (float time : times) frames.push_back(frame(time));
         const auto [it, added] = group_of.try_emplace(frames, static_cast<std::uint32_t>(parts.groups.size()));
         if (added) {
-            parts.groups.push_back({static_cast<std::uint32_t>(parts.frames.size()),
-                                    static_cast<std::uint32_t>(frames.size())});
+            parts.groups.push_back(
+                {static_cast<std::uint32_t>(parts.frames.size()), static_cast<std::uint32_t>(frames.size())});
             parts.frames.insert(parts.frames.end(), frames.begin(), frames.end());
         }
         return it->second;

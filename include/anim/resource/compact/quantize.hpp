@@ -68,20 +68,20 @@ ANIM_INLINE glm::quat decode_rotation(const std::uint16_t* words) noexcept {
     if (rest > 0.0f) {
         const float big = std::sqrt(rest);
         switch (largest) {
-            case 0: q = glm::quat(c, big, a, b); break;
-            case 1: q = glm::quat(c, a, big, b); break;
-            case 2: q = glm::quat(c, a, b, big); break;
-            default: q = glm::quat(big, a, b, c); break;
+        case 0: q = glm::quat(c, big, a, b); break;
+        case 1: q = glm::quat(c, a, big, b); break;
+        case 2: q = glm::quat(c, a, b, big); break;
+        default: q = glm::quat(big, a, b, c); break;
         }
         return q;
     }
     // The sum of squares is at least 1 (never 0): normalise the three, the largest is 0.
     const float inv = 1.0f / std::sqrt(1.0f - rest);
     switch (largest) {
-        case 0: q = glm::quat(c * inv, 0.0f, a * inv, b * inv); break;
-        case 1: q = glm::quat(c * inv, a * inv, 0.0f, b * inv); break;
-        case 2: q = glm::quat(c * inv, a * inv, b * inv, 0.0f); break;
-        default: q = glm::quat(0.0f, a * inv, b * inv, c * inv); break;
+    case 0: q = glm::quat(c * inv, 0.0f, a * inv, b * inv); break;
+    case 1: q = glm::quat(c * inv, a * inv, 0.0f, b * inv); break;
+    case 2: q = glm::quat(c * inv, a * inv, b * inv, 0.0f); break;
+    default: q = glm::quat(0.0f, a * inv, b * inv, c * inv); break;
     }
     return q;
 }
