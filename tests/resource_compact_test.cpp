@@ -371,6 +371,34 @@ TEST_CASE("compact: sample() allocates nothing") {
     anim_test::counting_allocations() = false;
     CHECK(ok);
     CHECK(anim_test::allocation_count() == 0);
+
+    // The crowd's walk (133 frame groups, every path of the context: shortcuts, moves by one
+    // key, jumps, wraps), 64 instances for two loops forward, then backward and looped off.
+    std::vector<anim::io::skeleton_node> nodes;
+    for (const auto& j : crowd_data::joints()) {
+        anim::io::skeleton_node n;
+        n.name = j.name;
+        n.parent = j.parent < 0 ? anim::npos : static_cast<std::size_t>(j.parent);
+        nodes.push_back(n);
+    }
+    anim::compact_settings settings;
+    settings.tolerance = 0.01f;
+    settings.frame_rate = crowd_data::key_rate;
+    const auto walk = anim::make_compact_animation(*crowd_data::clips()[0], nodes, settings);
+    REQUIRE(walk);
+    std::vector<anim::compact_context> contexts(64, walk->make_context());
+    std::vector<anim::transform> pose(walk->track_count());
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    for (int frame = 0; frame < 160; ++frame)
+        for (std::size_t i = 0; i < contexts.size(); ++i) {
+            const float t = static_cast<float>(frame) / 60.0f + 0.02f * static_cast<float>(i);
+            ok = walk->sample(std::fmod(t, walk->length()), contexts[i], pose, true).ok() && ok;
+            ok = walk->sample(walk->length() - std::fmod(t, walk->length()), contexts[i], pose, false).ok() && ok;
+        }
+    anim_test::counting_allocations() = false;
+    CHECK(ok);
+    CHECK(anim_test::allocation_count() == 0);
 }
 
 TEST_CASE("compact: the binary form round-trips byte for byte and refuses bad input") {
