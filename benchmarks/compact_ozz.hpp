@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // ozz-animation 0.16 as the compact clips' peer (docs/benchmarks.md, "Compact clips"): the
 // same clip on the same skeleton, reduced by offline::AnimationOptimizer and baked by
