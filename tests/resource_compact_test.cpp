@@ -1,6 +1,7 @@
 // Compact clips (docs/compact_clips.md, "Quantised storage", "Sampling", "Binary form"):
 // hand-worked quantisation, frame-index times, the model-space bound on 01_01.bvh, bytes,
 // no allocation in sample(), the binary form's round trip and refusals.
+#include "../benchmarks/crowd_data.hpp"
 #include "allocation_counter.hpp"
 #include "io_test_support.hpp"
 
@@ -11,6 +12,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -57,6 +59,53 @@ std::vector<glm::vec3> compact_points(const std::vector<anim::io::skeleton_node>
         }
     }
     return points;
+}
+
+struct compact_error {
+    float max = 0.0f;
+    double mean = 0.0;
+};
+
+// The largest and mean model-space distance between `original` and `compact` over `nodes`
+// (every joint and its three radius points), at 240 samples a second (on every key of a 120 Hz
+// clip and half-way between, as benchmarks/compact_bench.cpp measures); a joint without a track
+// or channel stays at its rest pose in both.
+compact_error compact_measure(const anim::animation& original, const anim::compact_animation& compact,
+                              const std::vector<anim::io::skeleton_node>& nodes, float radius) {
+    std::vector<anim::transform> local(nodes.size()), packed(nodes.size());
+    std::vector<anim::transform> sampled(compact.track_count());
+    auto context = compact.make_context();
+    compact_error e;
+    std::size_t count = 0;
+    const int samples = std::max(1, static_cast<int>(std::lround(original.length() * 240.0f)));
+    for (int i = 0; i <= samples; ++i) {
+        const float t = original.length() * static_cast<float>(i) / static_cast<float>(samples);
+        REQUIRE(compact.sample(t, context, sampled));
+        for (std::size_t j = 0; j < nodes.size(); ++j) {
+            local[j] = packed[j] = nodes[j].rest;
+            if (const auto* track = original.find_transform_track(nodes[j].name)) {
+                anim::transform_hint hint;
+                track->sample(t, original.length(), false, hint, local[j]);
+            }
+            const std::size_t c = compact.find_track(nodes[j].name);
+            if (c != anim::npos) {
+                const anim::compact_track& ct = compact.track(c);
+                if (ct.position.count > 0) packed[j].position = sampled[c].position;
+                if (ct.rotation.count > 0) packed[j].rotation = sampled[c].rotation;
+                if (ct.scale.count > 0) packed[j].scale = sampled[c].scale;
+            }
+        }
+        const auto a = compact_points(nodes, local, radius);
+        const auto b = compact_points(nodes, packed, radius);
+        for (std::size_t p = 0; p < a.size(); ++p) {
+            const float d = glm::length(a[p] - b[p]);
+            e.max = std::max(e.max, d);
+            e.mean += static_cast<double>(d);
+            ++count;
+        }
+    }
+    e.mean /= static_cast<double>(count);
+    return e;
 }
 
 }  // namespace
@@ -125,35 +174,82 @@ TEST_CASE("compact: key times as frame indices, bytes and error bound reported")
     anim::key_reduction_report report;
     const auto compact = anim::make_compact_animation(clip, compact_hips(), settings, &report);
     REQUIRE(compact);
-    // The line keeps its two ends (frames 0 and 30), the constant rotation one key (frame 0).
+    // The line keeps its two ends (frames 0 and 30), the constant rotation one key (frame 0):
+    // two frame lists, so two groups.
     CHECK(report.keys_after == 3);
     const auto& parts = compact->parts();
-    REQUIRE(parts.position_frames.size() == 2);
-    CHECK(parts.position_frames[0] == 0);
-    CHECK(parts.position_frames[1] == 30);
-    REQUIRE(parts.rotation_frames.size() == 1);
-    CHECK(parts.rotation_frames[0] == 0);
+    REQUIRE(parts.groups.size() == 2);
+    const anim::compact_track& hips = compact->track(0);
+    REQUIRE(hips.position.group == 0);
+    REQUIRE(hips.rotation.group == 1);
+    CHECK(hips.scale.group == anim::compact_no_group);
+    CHECK(hips.position.count == 2);
+    CHECK(hips.rotation.count == 1);
+    REQUIRE(parts.frames.size() == 3);
+    CHECK(parts.frames[parts.groups[0].first] == 0);
+    CHECK(parts.frames[parts.groups[0].first + 1] == 30);
+    CHECK(parts.frames[parts.groups[1].first] == 0);
     CHECK(compact->key_count() == 3);
-    // 48 header + 4 ("line") + 79 per track + 4 ("Hips") + 8 per key * 3 = 159 bytes.
-    CHECK(compact->bytes() == 159);
+    // 56 header + 4 ("line") + 79 per track + 4 ("Hips") + 8 per group * 2 + 2 per frame * 3
+    // + 6 per key * 3 = 56 + 4 + 83 + 16 + 6 + 18 = 183 bytes.
+    CHECK(compact->bytes() == 183);
     // Quantisation: x in [0, 1] is exact at both ends and y, z have an empty range, identity
     // decodes exactly: no error, so the reduction had the whole 1 mm.
     CHECK(compact->quantisation_error() == doctest::Approx(0.0f));
     CHECK(compact->error_bound() == doctest::Approx(0.001f));
     // Sampling between the frames: x(0.4) = 0.4 (0 and 1 decode exactly).
-    anim::transform_hint hint;
-    const auto s = compact->sample_track(0, 0.4f, hint);
+    const auto s = compact->sample_track(0, 0.4f);
     REQUIRE(s);
     CHECK(s->position.x == doctest::Approx(0.4f).epsilon(1e-6));
     CHECK(s->rotation.w == doctest::Approx(1.0f));
     // Through sample(), looped at t = 1: the wrap segment from the last key (frame 30)
     // through the length (frame 30) to the first is empty, so the last key holds: x = 1.
-    auto hints = compact->make_hints();
+    auto context = compact->make_context();
     std::vector<anim::transform> out(1);
-    REQUIRE(compact->sample(1.0f, hints, out, true));
+    REQUIRE(compact->sample(1.0f, context, out, true));
     CHECK(out[0].position.x == doctest::Approx(1.0f));
-    REQUIRE(compact->sample(0.5f, hints, out));
+    REQUIRE(compact->sample(0.5f, context, out));
     CHECK(out[0].position.x == doctest::Approx(0.5f).epsilon(1e-6));
+}
+
+TEST_CASE("compact: channels that keep the same frames share one frame group") {
+    // Position x = 2t and a rotation about z of angle t (rad) on keys at frames 0, 15 and 30
+    // (30 Hz): both are linear in t (the slerp of a single-axis rotation is linear in its
+    // angle), so each keeps its two ends, frames {0, 30}: one group for both channels.
+    anim::animation clip("pair");
+    REQUIRE(clip.set_length(1.0f));
+    auto& track = clip.add_transform_track("Hips", anim::channel::position | anim::channel::rotation);
+    for (int k = 0; k <= 2; ++k) {
+        const float t = 0.5f * static_cast<float>(k);
+        REQUIRE(track.add_position_key(t, glm::vec3(2.0f * t, 0.0f, 0.0f)));
+        REQUIRE(track.add_rotation_key(t, glm::angleAxis(t, glm::vec3(0.0f, 0.0f, 1.0f))));
+    }
+    const auto compact = anim::make_compact_animation(clip, compact_hips());
+    REQUIRE(compact);
+    REQUIRE(compact->group_count() == 1);
+    CHECK(compact->track(0).position.group == 0);
+    CHECK(compact->track(0).rotation.group == 0);
+    REQUIRE(compact->parts().frames.size() == 2);
+    CHECK(compact->parts().frames[0] == 0);
+    CHECK(compact->parts().frames[1] == 30);
+    // 56 + 4 ("pair") + 79 + 4 ("Hips") + 8 (one group) + 2 * 2 (its frames) + 6 * 4 keys = 179.
+    CHECK(compact->bytes() == 179);
+    // One search serves both: at t = 0.25 (frame 7.5 of 30, a quarter) x = 0.5 and the
+    // angle 0.25 rad, w = cos(0.125) = 0.992198.
+    auto context = compact->make_context();
+    std::vector<anim::transform> out(1);
+    REQUIRE(compact->sample(0.25f, context, out));
+    CHECK(out[0].position.x == doctest::Approx(0.5f).epsilon(1e-4));
+    CHECK(std::abs(out[0].rotation.w) == doctest::Approx(0.992198f).epsilon(1e-4));
+    CHECK(context.cursors[0].a == 0);
+    CHECK(context.cursors[0].b == 1);
+    CHECK(context.cursors[0].factor == doctest::Approx(0.25f));
+    CHECK(context.cursors[0].fresh);  // the first sample decodes
+    // A later sample in the same segment reuses the decoded keys: t = 0.5 (frame 15), x = 1.
+    REQUIRE(compact->sample(0.5f, context, out));
+    CHECK_FALSE(context.cursors[0].fresh);
+    CHECK(out[0].position.x == doctest::Approx(1.0f).epsilon(1e-4));
+    CHECK(context.cursors[0].factor == doctest::Approx(0.5f));
 }
 
 TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
@@ -167,13 +263,22 @@ TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
     REQUIRE(track.add_position_key(0.5f, glm::vec3(1.0f, 0.0f, 0.0f)));
     const auto compact = anim::make_compact_animation(clip, compact_hips());
     REQUIRE(compact);
-    anim::transform_hint hint;
-    const auto looped = compact->sample_track(0, 2.0f / 3.0f, hint, true);
+    const auto looped = compact->sample_track(0, 2.0f / 3.0f, true);
     REQUIRE(looped);
     CHECK(looped->position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));
-    const auto held = compact->sample_track(0, 2.0f / 3.0f, hint, false);
+    const auto held = compact->sample_track(0, 2.0f / 3.0f, false);
     REQUIRE(held);
     CHECK(held->position.x == doctest::Approx(1.0f));
+    // One context through both modes (found by compact_fuzz): the held last key's shortcut
+    // must not serve the looped sample, which wraps.
+    auto context = compact->make_context();
+    std::vector<anim::transform> out(1);
+    REQUIRE(compact->sample(2.0f / 3.0f, context, out, false));
+    CHECK(out[0].position.x == doctest::Approx(1.0f));
+    REQUIRE(compact->sample(2.0f / 3.0f, context, out, true));
+    CHECK(out[0].position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));
+    REQUIRE(compact->sample(0.7f, context, out, false));
+    CHECK(out[0].position.x == doctest::Approx(1.0f));
     // The float track agrees at both.
     anim::transform_hint float_hint;
     CHECK(track.sample(2.0f / 3.0f, 1.0f, true, float_hint).position.x == doctest::Approx(2.0f / 3.0f).epsilon(1e-5));
@@ -240,14 +345,15 @@ TEST_CASE("compact: bad settings, clips and calls are refused with what and wher
     // Calls: spans of the wrong size, a track index out of range.
     const auto compact = anim::make_compact_animation(clip, compact_hips());
     REQUIRE(compact);
-    std::vector<anim::transform_hint> hints(2);
+    anim::compact_context wrong;
+    wrong.cursors.resize(3);
     std::vector<anim::transform> out(1, anim::transform{});
-    const anim::status s = compact->sample(0.5f, hints, out);
+    const anim::status s = compact->sample(0.5f, wrong, out);
     REQUIRE_FALSE(s);
-    CHECK(s.message().find("2 hints and 1 transforms for 1 tracks") != std::string::npos);
+    CHECK(s.message().find("a context of 3 cursors and 0 tracks and 1 transforms for 2 frame groups and 1 tracks") !=
+          std::string::npos);
     CHECK(out[0].position.x == 0.0f);  // unchanged
-    anim::transform_hint hint;
-    const auto one = compact->sample_track(1, 0.5f, hint);
+    const auto one = compact->sample_track(1, 0.5f);
     REQUIRE_FALSE(one);
     CHECK(one.error().message().find("track 1 of 1") != std::string::npos);
 }
@@ -255,13 +361,41 @@ TEST_CASE("compact: bad settings, clips and calls are refused with what and wher
 TEST_CASE("compact: sample() allocates nothing") {
     const auto compact = anim::make_compact_animation(compact_line(), compact_hips());
     REQUIRE(compact);
-    auto hints = compact->make_hints();
+    auto context = compact->make_context();
     std::vector<anim::transform> out(compact->track_count());
     anim_test::allocation_count() = 0;
     anim_test::counting_allocations() = true;
     bool ok = true;
     for (int frame = 0; frame < 120; ++frame)
-        ok = ok && compact->sample(static_cast<float>(frame) / 60.0f, hints, out, true).ok();
+        ok = ok && compact->sample(static_cast<float>(frame) / 60.0f, context, out, true).ok();
+    anim_test::counting_allocations() = false;
+    CHECK(ok);
+    CHECK(anim_test::allocation_count() == 0);
+
+    // The crowd's walk (133 frame groups, every path of the context: shortcuts, moves by one
+    // key, jumps, wraps), 64 instances for two loops forward, then backward and looped off.
+    std::vector<anim::io::skeleton_node> nodes;
+    for (const auto& j : crowd_data::joints()) {
+        anim::io::skeleton_node n;
+        n.name = j.name;
+        n.parent = j.parent < 0 ? anim::npos : static_cast<std::size_t>(j.parent);
+        nodes.push_back(n);
+    }
+    anim::compact_settings settings;
+    settings.tolerance = 0.01f;
+    settings.frame_rate = crowd_data::key_rate;
+    const auto walk = anim::make_compact_animation(*crowd_data::clips()[0], nodes, settings);
+    REQUIRE(walk);
+    std::vector<anim::compact_context> contexts(64, walk->make_context());
+    std::vector<anim::transform> pose(walk->track_count());
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    for (int frame = 0; frame < 160; ++frame)
+        for (std::size_t i = 0; i < contexts.size(); ++i) {
+            const float t = static_cast<float>(frame) / 60.0f + 0.02f * static_cast<float>(i);
+            ok = walk->sample(std::fmod(t, walk->length()), contexts[i], pose, true).ok() && ok;
+            ok = walk->sample(walk->length() - std::fmod(t, walk->length()), contexts[i], pose, false).ok() && ok;
+        }
     anim_test::counting_allocations() = false;
     CHECK(ok);
     CHECK(anim_test::allocation_count() == 0);
@@ -284,19 +418,34 @@ TEST_CASE("compact: the binary form round-trips byte for byte and refuses bad in
 
     // Every truncation is refused.
     for (std::size_t n = 0; n < bytes->size(); ++n) CHECK_FALSE(anim::io::read_compact_binary(bytes->substr(0, n)));
-    // The position key count (offset 48 - 12 + 4 name bytes = 40) claiming 4 billion keys in
-    // 159 bytes: a bad count, not an allocation.
+    // Offsets: magic 8, version 4, four floats 16, name length 4 and "line" 4: the counts
+    // start at 36 (tracks), 40 (groups), 44 (frames), 48, 52, 56 (keys); the two groups at
+    // 60..75; the track's name length at 76, "Hips" at 80, its position channel's group at
+    // 84 and first key at 88.
+    // The frame count claiming 4 billion frames in 183 bytes: a bad count, not an allocation.
     std::string huge = *bytes;
-    huge[40] = huge[41] = huge[42] = huge[43] = static_cast<char>(0xff);
+    huge[44] = huge[45] = huge[46] = huge[47] = static_cast<char>(0xff);
     auto r = anim::io::read_compact_binary(huge);
     REQUIRE_FALSE(r);
     CHECK(r.error().message().find("bad count") != std::string::npos);
-    // The track's position channel starting at key 5 of 2 (first key at 52 + 8 = 60).
+    // The track's position channel starting at key 5 of 2.
     std::string index = *bytes;
-    index[60] = 5;
+    index[88] = 5;
     r = anim::io::read_compact_binary(index);
     REQUIRE_FALSE(r);
     CHECK(r.error().message().find("track 0 ('Hips') position: keys 5..7 beyond the 2 stored") != std::string::npos);
+    // Its frame group 7 of 2.
+    std::string group = *bytes;
+    group[84] = 7;
+    r = anim::io::read_compact_binary(group);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("track 0 ('Hips') position: frame group 7 of 2") != std::string::npos);
+    // The first group's frames 0..2 moved to start at frame 2: 2..4 beyond the 3 stored.
+    std::string frames = *bytes;
+    frames[60] = 2;
+    r = anim::io::read_compact_binary(frames);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("frame group 0: frames 2..4 beyond the 3 stored") != std::string::npos);
     // A length of 1e38 s (offset 12) would make frame positions infinite and samples NaN
     // (found by compact_fuzz): refused, as is a length past frame 65535 (2185 s at 30 Hz).
     for (float length : {1e38f, 2185.0f}) {
@@ -306,12 +455,16 @@ TEST_CASE("compact: the binary form round-trips byte for byte and refuses bad in
         REQUIRE_FALSE(r);
         CHECK(r.error().message().find("exceeds frame index 65535") != std::string::npos);
     }
-    // Version 2 is unknown.
+    // Version 3 is unknown; version 1 (before frame groups) is refused, saying so.
     std::string version = *bytes;
-    version[8] = 2;
+    version[8] = 3;
     r = anim::io::read_compact_binary(version);
     REQUIRE_FALSE(r);
-    CHECK(r.error().message().find("version 2") != std::string::npos);
+    CHECK(r.error().message().find("version 3") != std::string::npos);
+    version[8] = 1;
+    r = anim::io::read_compact_binary(version);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().message().find("version 1 (before frame groups) is no longer read") != std::string::npos);
 }
 
 #if defined(ANIM_ASSIMP_MODELS_DIR)
@@ -343,41 +496,94 @@ TEST_CASE("compact: 01_01.bvh within error_bound() everywhere on the skeleton, i
             compact->quantisation_error());
     CHECK(compact->bytes() < float_bytes);
 
-    // The bound, measured at 120 samples a second over every joint and radius point.
-    std::vector<anim::transform> local(nodes.size()), packed(nodes.size());
-    std::vector<anim::transform> sampled(compact->track_count());
-    auto hints = compact->make_hints();
-    float worst = 0.0f;
-    double sum = 0.0;
-    std::size_t count = 0;
-    const int samples = static_cast<int>(original.length() * 120.0f);
-    for (int i = 0; i <= samples; ++i) {
-        const float t = original.length() * static_cast<float>(i) / static_cast<float>(samples);
-        REQUIRE(compact->sample(t, hints, sampled));
-        for (std::size_t j = 0; j < nodes.size(); ++j) {
-            local[j] = packed[j] = nodes[j].rest;
-            if (const auto* track = original.find_transform_track(nodes[j].name)) {
-                anim::transform_hint hint;
-                track->sample(t, original.length(), false, hint, local[j]);
-            }
-            const std::size_t c = compact->find_track(nodes[j].name);
-            if (c != anim::npos) {
-                const anim::compact_track& ct = compact->track(c);
-                if (ct.position.count > 0) packed[j].position = sampled[c].position;
-                if (ct.rotation.count > 0) packed[j].rotation = sampled[c].rotation;
-                if (ct.scale.count > 0) packed[j].scale = sampled[c].scale;
-            }
-        }
-        const auto a = compact_points(nodes, local, settings.joint_radius);
-        const auto b = compact_points(nodes, packed, settings.joint_radius);
-        for (std::size_t p = 0; p < a.size(); ++p) {
-            const float e = glm::length(a[p] - b[p]);
-            worst = std::max(worst, e);
-            sum += e;
-            ++count;
-        }
-    }
-    MESSAGE("largest position error ", worst, ", mean ", sum / static_cast<double>(count));
-    CHECK(worst <= compact->error_bound() * 1.001f);
+    // The bound, measured at 240 samples a second over every joint and radius point. The
+    // stated bound is the tolerance: error_bound() = 0.1 (the reduction gets 0.1 minus the
+    // quantisation's share), and no point may move further than that.
+    CHECK(compact->error_bound() <= settings.tolerance);
+    const compact_error e = compact_measure(original, *compact, nodes, settings.joint_radius);
+    MESSAGE("largest position error ", e.max, ", mean ", e.mean);
+    CHECK(e.max <= compact->error_bound() * 1.001f);
 }
 #endif
+
+TEST_CASE("compact: the crowd's walk and jog clips within error_bound() everywhere on the skeleton") {
+    // The crowd's 67-joint skeleton (benchmarks/crowd_data.hpp) in metres, 30 Hz keys: at
+    // 1 cm with 10 cm of skin. Its chains run 12 animated joints from the hips to a finger tip,
+    // over bones of 0.1 + 0.01 j m (up to 0.76 m), so a 15-bit rotation error of 1.5e-4 rad
+    // on the hips alone moves a finger tip (some 4 m of bones away) by about 0.6 mm: 1 mm leaves
+    // the reduction nothing (the builder refuses it, below), 1 cm leaves it most of the budget.
+    std::vector<anim::io::skeleton_node> nodes;
+    for (const auto& j : crowd_data::joints()) {
+        anim::io::skeleton_node n;
+        n.name = j.name;
+        n.parent = j.parent < 0 ? anim::npos : static_cast<std::size_t>(j.parent);
+        nodes.push_back(n);
+    }
+    anim::compact_settings settings;
+    settings.tolerance = 0.01f;
+    settings.joint_radius = 0.1f;
+    settings.frame_rate = crowd_data::key_rate;
+    for (int c = 0; c < 2; ++c) {
+        const anim::animation& original = *crowd_data::clips()[static_cast<std::size_t>(c)];
+        CAPTURE(c);
+        const auto compact = anim::make_compact_animation(original, nodes, settings);
+        REQUIRE(compact);
+        CHECK(compact->error_bound() <= settings.tolerance);
+        const compact_error e = compact_measure(original, *compact, nodes, settings.joint_radius);
+        MESSAGE(original.name(), ": ", compact->key_count(), " keys in ", compact->group_count(), " frame groups, ",
+                compact->bytes(), " bytes; largest error ", e.max, ", mean ", e.mean, ", bound ",
+                compact->error_bound());
+        CHECK(e.max <= compact->error_bound() * 1.001f);
+        CHECK(e.max > 0.0f);  // the measurement sees the quantisation at least
+    }
+    // 1 mm is below what the 15-bit rotations alone guarantee on these chains: refused.
+    settings.tolerance = 0.001f;
+    const auto refused = anim::make_compact_animation(*crowd_data::clips()[0], nodes, settings);
+    REQUIRE_FALSE(refused);
+    CHECK(refused.error().message().find("quantisation alone") != std::string::npos);
+}
+
+TEST_CASE("compact: a context kept across samples gives what a fresh one gives, in any order") {
+    // The context's shortcut (same segment: no search, no decoding) must not change a single
+    // bit: every sample through one long-lived context equals a sample from a fresh context and
+    // sample_track() (which searches and decodes from scratch), forward at 60 Hz over two
+    // loops, backward, in jumps, past both ends, looped and not.
+    std::vector<anim::io::skeleton_node> nodes;
+    for (const auto& j : crowd_data::joints()) {
+        anim::io::skeleton_node n;
+        n.name = j.name;
+        n.parent = j.parent < 0 ? anim::npos : static_cast<std::size_t>(j.parent);
+        nodes.push_back(n);
+    }
+    anim::compact_settings settings;
+    settings.tolerance = 0.01f;
+    settings.frame_rate = crowd_data::key_rate;
+    const auto compact = anim::make_compact_animation(*crowd_data::clips()[0], nodes, settings);
+    REQUIRE(compact);
+    const float length = compact->length();
+    std::vector<float> times;
+    for (int i = 0; i < 200; ++i) times.push_back(std::fmod(static_cast<float>(i) / 60.0f, length));
+    for (int i = 80; i >= 0; --i) times.push_back(static_cast<float>(i) / 60.0f);
+    for (int i = 0; i < 40; ++i) times.push_back(std::fmod(static_cast<float>(i) * 0.377f, length));
+    for (float t : {-1.0f, length, 2.0f * length, 0.0f, length - 0.001f}) times.push_back(t);
+    auto context = compact->make_context();
+    std::vector<anim::transform> kept(compact->track_count()), fresh(compact->track_count());
+    std::size_t mismatches = 0, reused = 0;
+    for (bool looped : {true, false})
+        for (float t : times) {
+            REQUIRE(compact->sample(t, context, kept, looped));
+            for (const anim::compact_cursor& c : context.cursors) reused += c.fresh ? 0 : 1;
+            auto once = compact->make_context();
+            REQUIRE(compact->sample(t, once, fresh, looped));
+            for (std::size_t k = 0; k < kept.size(); ++k) {
+                const auto one = compact->sample_track(k, t, looped);
+                REQUIRE(one);
+                const bool same = kept[k].position == fresh[k].position && kept[k].rotation == fresh[k].rotation &&
+                                  kept[k].scale == fresh[k].scale && one->position == fresh[k].position &&
+                                  one->rotation == fresh[k].rotation && one->scale == fresh[k].scale;
+                mismatches += same ? 0 : 1;
+            }
+        }
+    CHECK(mismatches == 0);
+    CHECK(reused > 0);  // the shortcut was taken
+}
