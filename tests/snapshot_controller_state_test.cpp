@@ -56,9 +56,8 @@ struct cs_fixture {
     /// as the leader, where the default would be the heavier walk.
     void set_up(anim::animation_controller& c) {
         REQUIRE(c.play_new(anim::animation_parameters(walk).set_looped().set_sync_group("loco")) == 0);
-        REQUIRE(c.play_new(
-                    anim::animation_parameters(run).set_looped().set_layer(1).set_weight(0.5f).set_sync_group("loco")) ==
-                1);
+        REQUIRE(c.play_new(anim::animation_parameters(run).set_looped().set_layer(1).set_weight(0.5f).set_sync_group(
+                    "loco")) == 1);
         REQUIRE(c.set_layer_mask(1, anim::bone_mask(0.0f).set_subtree("Spine", 1.0f)));
         anim::root_motion_settings rm;
         rm.bone = "Hips";
@@ -104,7 +103,6 @@ TEST_CASE_FIXTURE(cs_fixture, "snapshot: the controller's layer masks, root moti
     REQUIRE(text->size() > state_lines.size());
     CHECK(text->substr(text->size() - state_lines.size()) == state_lines);
     CHECK(text->rfind("anim-snapshot 4 instances=2\n", 0) == 0);
-
 
     for (const auto format : {anim::snapshot_format::text, anim::snapshot_format::binary}) {
         CAPTURE(format == anim::snapshot_format::text ? "text" : "binary");
@@ -252,13 +250,15 @@ TEST_CASE_FIXTURE(cs_fixture, "snapshot: bad controller state is refused with wh
     std::string data, expected;
     SUBCASE("a sync leader past the list") {
         data = replace(text, "instance=1\nend", "instance=5\nend");
-        expected = "text snapshot: line 4: controller state: sync leader of group 'loco': instance 5 is not in the "
-                   "list of 2 instances";
+        expected =
+            "text snapshot: line 4: controller state: sync leader of group 'loco': instance 5 is not in the "
+            "list of 2 instances";
     }
     SUBCASE("a sync leader outside its group") {
         data = replace(text, "sync_leader group=\"loco\"", "sync_leader group=\"jump\"");
-        expected = "text snapshot: line 4: controller state: sync leader of group 'jump': instance 1 is in sync "
-                   "group 'loco'";
+        expected =
+            "text snapshot: line 4: controller state: sync leader of group 'jump': instance 1 is in sync "
+            "group 'loco'";
     }
     SUBCASE("an unknown root motion mode") {
         data = replace(text, "mode=ground_translation", "mode=ground_translation|sideways");
@@ -272,13 +272,15 @@ TEST_CASE_FIXTURE(cs_fixture, "snapshot: bad controller state is refused with wh
     SUBCASE("an up axis that is not of unit length") {
         // A controller holds it normalised, so a snapshot must too: 0,0,2 has length 2.
         data = replace(text, "up=0,0,1", "up=0,0,2");
-        expected = "text snapshot: line 4: controller state: root motion: the up axis has length 2.000000, not 1 "
-                   "(within 1e-6)";
+        expected =
+            "text snapshot: line 4: controller state: root motion: the up axis has length 2.000000, not 1 "
+            "(within 1e-6)";
     }
     SUBCASE("a layer mask weight outside [0, 1]") {
         data = replace(text, "S\"Spine\"=1\n", "S\"Spine\"=2\n");
-        expected = "text snapshot: line 4: controller state: layer mask of layer 1: bone mask: entry #0 ('Spine'): "
-                   "weight 2.000000 is not a number in [0, 1]";
+        expected =
+            "text snapshot: line 4: controller state: layer mask of layer 1: bone mask: entry #0 ('Spine'): "
+            "weight 2.000000 is not a number in [0, 1]";
     }
     SUBCASE("a state line missing") {
         data = replace(text, "sync_leader group=\"loco\" instance=1\n", "");
@@ -307,8 +309,9 @@ TEST_CASE_FIXTURE(cs_fixture, "snapshot: bad controller state is refused with wh
         data = *anim::save_snapshot(a);
         cs_scene short_scene(false);
         anim::animation_controller c(short_scene.scene, *short_scene.actor);
-        expected = "set_root_motion: bone 'Tail' is neither below the controller's node 'Actor' nor a bone of its "
-                   "skeleton; root motion unchanged";
+        expected =
+            "set_root_motion: bone 'Tail' is neither below the controller's node 'Actor' nor a bone of its "
+            "skeleton; root motion unchanged";
         REQUIRE(c.play_new(anim::animation_parameters(walk)) == 0);
         REQUIRE(c.set_layer_mask(0, anim::bone_mask(0.25f)));
         const auto c_before = c.get_all_animation_parameters();
@@ -336,8 +339,9 @@ TEST_CASE_FIXTURE(cs_fixture, "snapshot: the writers refuse a controller state t
     st.sync_leaders.push_back({"loco", 3});
     const auto binary = anim::write_snapshot_binary(list, st);
     REQUIRE_FALSE(binary);
-    CHECK(binary.error().message() == "write_snapshot_binary: controller state: sync leader of group 'loco': "
-                                      "instance 3 is not in the list of 1 instances");
+    CHECK(binary.error().message() ==
+          "write_snapshot_binary: controller state: sync leader of group 'loco': "
+          "instance 3 is not in the list of 1 instances");
     st.sync_leaders.clear();
     st.layer_masks.push_back({2, anim::bone_mask(0.0f)});
     st.layer_masks.push_back({1, anim::bone_mask(0.0f)});

@@ -11483,8 +11483,8 @@ status check_controller_state(const snapshot_controller_state& st, std::size_t i
         // As a controller holds it (set_root_motion normalises): what is restored is what is stored.
         const float length = std::sqrt(up.x * up.x + up.y * up.y + up.z * up.z);
         if (!(std::fabs(length - 1.0f) <= 1e-6f))
-            return {errc::invalid_argument, "root motion: the up axis has length " + std::to_string(length) +
-                                                ", not 1 (within 1e-6)"};
+            return {errc::invalid_argument,
+                    "root motion: the up axis has length " + std::to_string(length) + ", not 1 (within 1e-6)"};
     }
     for (std::size_t i = 0; i < st.sync_leaders.size(); ++i) {
         const auto& e = st.sync_leaders[i];
