@@ -71,6 +71,7 @@ public:
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
+                inst.bone_lanes.made = false;
             }
         }
         resolver_.end_bind();
@@ -94,6 +95,7 @@ public:
         inst.plan = clip.sampling_plan();
         inst.plan_stale = false;
         inst.plan_checked = 0;
+        inst.bone_lanes.made = false;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
         // up only when some track has no live held node.

@@ -7,6 +7,7 @@
 #include <anim/controller/target_handle.hpp>
 #include <anim/core/hash.hpp>
 #include <anim/resource/key_search.hpp>
+#include <anim/controller/bone_lanes.hpp>
 #include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
 
@@ -46,6 +47,9 @@ struct controller_instance {
     /// `plan`; while it is still the latest, no track anywhere changed and the per-frame loop
     /// skips the checks (0: not checked since the plan was fetched).
     std::uint64_t plan_checked = 0;
+    /// The plan's blocks mapped onto the four-wide bone pose (bone_lanes.hpp); remade after
+    /// every new binding or plan.
+    bone_lane_map bone_lanes;
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;

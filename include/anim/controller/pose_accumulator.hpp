@@ -5,6 +5,7 @@
 // write per target through the adapter (docs/controller.md, "Applying to the scene"). Which
 // slot a track feeds was decided by target_resolver.hpp at bind time.
 
+#include <anim/controller/bone_lanes.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/controller/target_resolver.hpp>
 #include <anim/core/config.hpp>
@@ -42,11 +43,17 @@ public:
     void match(const resolver_type& r) {
         node_pose_.resize(r.nodes().size());
         bone_pose_.resize(r.bones().size());
+#if ANIM_FAST_SLERP_SSE
+        bone_quads_.resize((r.bones().size() + 3) / 4);
+#endif
         variant_values_.resize(r.variants().size());
     }
     void clear() noexcept {
         node_pose_.clear();
         bone_pose_.clear();
+#if ANIM_FAST_SLERP_SSE
+        bone_quads_.clear();
+#endif
         variant_values_.clear();
     }
 
@@ -55,6 +62,10 @@ public:
     template <class Blending, class Instances, class Order>
     void blend_transforms(target_kind kind, Instances& instances, const Order& order) {
         auto& slots = kind == target_kind::bone ? bone_pose_ : node_pose_;
+#if ANIM_FAST_SLERP_SSE
+        if constexpr (std::is_same_v<Blending, default_blending>)
+            if (kind == target_kind::bone && blend_bone_quads(instances, order)) return;
+#endif
         for (auto& t : slots) t.written = channel::none;
         for (const std::size_t i : order) {
             auto& inst = instances[i];
@@ -116,6 +127,75 @@ public:
             }
         }
     }
+
+#if ANIM_FAST_SLERP_SSE
+    /// The bone pass of blend_transforms with the pose kept four-wide (bone_lanes.hpp): taken
+    /// when every instance that drives bones is unmasked, not additive, on a plan found
+    /// current, and its blocks feed the bones in lane order; otherwise false, nothing done.
+    template <class Instances, class Order>
+    bool blend_bone_quads(Instances& instances, const Order& order) {
+        const std::uint64_t latest = track_revision::latest();
+        bool any = false;
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
+            const auto& tracks = inst.params.animation()->transform_tracks();
+            if (inst.params.blend_mode == blend_mode::additive || !inst.mask_weights.empty() || !inst.plan ||
+                inst.plan->tracks.size() != inst.transform_targets.size() || inst.plan->tracks.size() != tracks.size())
+                return false;
+            if (inst.plan_checked != latest && inst.plan->current(tracks)) inst.plan_checked = latest;
+            if (inst.plan_checked != latest) return false;
+            if (!inst.bone_lanes.made) inst.bone_lanes.make(*inst.plan, inst.transform_targets.data());
+            if (!inst.bone_lanes.usable) return false;
+            any = true;
+        }
+        if (!any) return false;
+        for (auto& q : bone_quads_) _mm_store_si128(reinterpret_cast<__m128i*>(q.written), _mm_setzero_si128());
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
+            const auto& clip = *inst.params.animation();
+            const transform_plan& plan = *inst.plan;
+            const float time = inst.params.get_time(), length = clip.length();
+            const bool looped = inst.params.looped;
+            const __m128 weight = _mm_set1_ps(w);
+            transform_hint* hint = inst.transform_hints.data();
+            const block_lanes* map = inst.bone_lanes.blocks.data();
+            std::uint32_t group = 0xFFFFFFFFu;
+            key_segment seg;
+            for (std::size_t k = 0; k < plan.blocks.size(); ++k) {
+                if (map[k].lanes == 0) continue;
+                const soa_block& b = plan.blocks[k];
+                if (b.times_group != group) {
+                    // As in blend_block: the block's first track searches and keeps its hint.
+                    seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count), time,
+                                       length, looped, hint[b.first_track].position);
+                    group = b.times_group;
+                }
+                __m128 sample[10];
+                sample_block_rows(plan, b, seg, sample);
+                blend_into_quad(bone_quads_[map[k].quad], b, sample, weight, map[k].lanes);
+            }
+        }
+        // One transpose per quad into the per-bone slots that write_bones reads.
+        pose_slot spare;
+        for (std::size_t q = 0; q < bone_quads_.size(); ++q) {
+            const bone_quad& quad = bone_quads_[q];
+            float* f[4];
+            for (std::size_t l = 0; l < 4; ++l) {
+                const std::size_t bone = 4 * q + l;
+                pose_slot& slot = bone < bone_pose_.size() ? bone_pose_[bone] : spare;
+                slot.written = static_cast<channel>(quad.written[l]);
+                f[l] = reinterpret_cast<float*>(&slot.value);
+            }
+            const auto row = [&quad](int r) { return _mm_load_ps(quad.rows[r].lane); };
+            scatter({{row(0), row(1), row(2)}, {{row(3), row(4), row(5), row(6)}}, {row(7), row(8), row(9)}}, f);
+        }
+        return true;
+    }
+#endif
 
     /// Every bound instance's variant tracks, in application order.
     template <class Blending, class Instances, class Order>
@@ -743,6 +823,9 @@ private:
 
     std::vector<pose_slot> node_pose_;
     std::vector<pose_slot> bone_pose_;
+#if ANIM_FAST_SLERP_SSE
+    std::vector<bone_quad> bone_quads_;  ///< bone 4 q + l is lane l of quad q (bone_lanes.hpp)
+#endif
     std::vector<variant_slot> variant_values_;
 };
 
