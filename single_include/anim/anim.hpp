@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (89 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (90 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -7090,10 +7090,14 @@ private:
 // One playing instance inside a controller: its parameters plus the cached targets and key
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
-// ---- begin anim/controller/root_motion_state.hpp ----
-// The controller's side of root motion: per instance, the root track found at bind time and
-// the delta of its last step (across loop wraps); per controller, the settings and the
-// blended delta of the last update (docs/root_motion.md).
+// ---- begin anim/controller/bone_lanes.hpp ----
+// The bone pose kept four-wide while a controller's instances are blended: bone 4q + l is
+// lane l of quad q, and a plan block (resource/transform_plan.hpp) whose lanes feed the
+// bones 4q .. 4q + 3 in lane order is sampled and blended into quad q without a transpose;
+// the quads are transposed into the per-bone slots once per frame. Used only when every
+// instance that drives bones qualifies, with the default blend policy on SSE2; the
+// arithmetic is the per-lane arithmetic of the block path, so the pose is the same to the
+// bit (docs/benchmarks.md, "Against ozz-animation 0.16 (2026-12-20)").
 
 // ---- begin anim/controller/target_handle.hpp ----
 // What one bound track writes: a plain node, a skeleton bone or an attribute, as an index into
@@ -7113,6 +7117,139 @@ struct target_handle {
 
 }  // namespace anim::detail
 // ---- end anim/controller/target_handle.hpp ----
+
+#include <cstdint>
+#include <vector>
+
+namespace anim::detail {
+
+/// Where plan block i of an instance lands in the four-wide pose: lane l feeds lane l of
+/// quad `quad` when bit l of `lanes` is set (0: the block drives no bone).
+struct block_lanes {
+    std::uint32_t quad = 0;
+    std::uint32_t lanes = 0;
+};
+
+/// An instance's blocks mapped onto the quads, made once per binding or plan (bind time):
+/// `made` is cleared wherever the instance's targets or plan are replaced (binding.hpp).
+struct bone_lane_map {
+    std::vector<block_lanes> blocks;
+    bool made = false;
+    /// True when every track that drives a bone is in a plan block and the block's bone lanes
+    /// feed one quad in lane order.
+    bool usable = false;
+
+    void make(const transform_plan& plan, const target_handle* targets) {
+        made = true;
+        usable = false;
+        blocks.assign(plan.blocks.size(), block_lanes{});
+        for (std::size_t i = 0; i < plan.tracks.size(); ++i)
+            if (targets[i].kind == target_kind::bone && !plan.tracks[i].direct) return;
+        for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
+            const soa_block& b = plan.blocks[i];
+            block_lanes m;
+            for (std::uint32_t l = 0; l < b.lanes; ++l) {
+                const target_handle t = targets[b.first_track + l];
+                if (t.kind != target_kind::bone) continue;
+                if (t.index % 4 != l || (m.lanes != 0 && t.index / 4 != m.quad)) return;
+                m.quad = t.index / 4;
+                m.lanes |= 1u << l;
+            }
+            blocks[i] = m;
+        }
+        usable = true;
+    }
+};
+
+#if ANIM_FAST_SLERP_SSE
+/// Four bones' accumulated transforms: row r holds float r of each lane's anim::transform
+/// (as in a plan block's keys), `written` each lane's channel bits.
+struct alignas(16) bone_quad {
+    soa_row rows[10];
+    alignas(16) std::int32_t written[4] = {0, 0, 0, 0};
+};
+
+/// Samples block `b` at `seg` into ten rows: the block path's load, 4-wide lerp and
+/// fast_slerp4, operation for operation.
+ANIM_INLINE void sample_block_rows(const transform_plan& plan, const soa_block& b, const key_segment& seg,
+                                   __m128 (&out)[10]) noexcept {
+    const soa_row* k0 = plan.block_keys.data() + b.keys + std::size_t{10} * seg.first;
+    for (int r = 0; r < 10; ++r) out[r] = _mm_load_ps(k0[r].lane);
+    if (seg.first == seg.second) return;
+    const soa_row* k1 = plan.block_keys.data() + b.keys + std::size_t{10} * seg.second;
+    const __m128 f = _mm_set1_ps(seg.factor);
+    for (int r : {0, 1, 2, 7, 8, 9})
+        out[r] = _mm_add_ps(out[r], _mm_mul_ps(_mm_sub_ps(_mm_load_ps(k1[r].lane), out[r]), f));
+    const quat4 a{{out[3], out[4], out[5], out[6]}};
+    const quat4 n{{_mm_load_ps(k1[3].lane), _mm_load_ps(k1[4].lane), _mm_load_ps(k1[5].lane), _mm_load_ps(k1[6].lane)}};
+    const quat4 q = fast_slerp4(a, n, f);
+    for (int c = 0; c < 4; ++c) out[3 + c] = q.c[c];
+}
+
+/// One channel of blend_into_quad: rows First .. First + Rows - 1 (Rows 4: the rotation).
+template <int Bit, int First, int Rows>
+ANIM_INLINE void blend_quad_channel(bone_quad& q, const soa_row& weights, const __m128 (&sample)[10], __m128 w,
+                                    __m128 in_use, __m128i was, __m128i& now) noexcept {
+    const __m128i bit = _mm_set1_epi32(Bit);
+    const __m128 written = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(was, bit), bit));
+    const __m128 cw = _mm_mul_ps(w, _mm_load_ps(weights.lane));
+    const __m128 on = _mm_and_ps(in_use, _mm_cmpgt_ps(cw, _mm_setzero_ps()));
+    const int on_bits = _mm_movemask_ps(on);
+    if (on_bits == 0) return;
+    const __m128 take =
+        _mm_or_ps(_mm_andnot_ps(written, _mm_castsi128_ps(_mm_set1_epi32(-1))), _mm_cmpge_ps(cw, _mm_set1_ps(1.0f)));
+    const int take_bits = _mm_movemask_ps(_mm_and_ps(on, take));
+    now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(on), bit));
+    soa_row* row = q.rows + First;
+    if (take_bits == 0xF) {  // the first instance: every lane takes its sample
+        for (int r = 0; r < Rows; ++r) _mm_store_ps(row[r].lane, sample[First + r]);
+        return;
+    }
+    __m128 current[Rows], blended[Rows];
+    for (int r = 0; r < Rows; ++r) current[r] = _mm_load_ps(row[r].lane);
+    if (take_bits != on_bits) {  // some lane blends toward its sample
+        if constexpr (Rows == 4) {
+            const quat4 r = fast_slerp4(quat4{{current[0], current[1], current[2], current[3]}},
+                                        quat4{{sample[3], sample[4], sample[5], sample[6]}}, cw);
+            for (int c = 0; c < 4; ++c) blended[c] = r.c[c];
+        } else {
+            for (int r = 0; r < Rows; ++r)
+                blended[r] = _mm_add_ps(current[r], _mm_mul_ps(_mm_sub_ps(sample[First + r], current[r]), cw));
+        }
+    } else {
+        for (int r = 0; r < Rows; ++r) blended[r] = sample[First + r];
+    }
+    for (int r = 0; r < Rows; ++r) {
+        const __m128 chosen = _mm_or_ps(_mm_and_ps(take, sample[First + r]), _mm_andnot_ps(take, blended[r]));
+        _mm_store_ps(row[r].lane, _mm_or_ps(_mm_and_ps(on, chosen), _mm_andnot_ps(on, current[r])));
+    }
+}
+
+/// Blends a block's sample into its quad by default_blending's rule, per lane and channel:
+/// nothing where the lane is not in `lanes` or its weight (`w` times the block's channel
+/// weight) is not positive; the sample where the channel was not written yet or the weight
+/// is 1 or more; otherwise the lerp (fast_slerp4 for rotations) toward the sample.
+ANIM_INLINE void blend_into_quad(bone_quad& q, const soa_block& b, const __m128 (&sample)[10], __m128 w,
+                                 unsigned lanes) noexcept {
+    const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
+    const __m128 in_use =
+        _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(lanes)), lane_bits), lane_bits));
+    const __m128i was = _mm_load_si128(reinterpret_cast<const __m128i*>(q.written));
+    __m128i now = was;
+    blend_quad_channel<1, 0, 3>(q, b.weights[0], sample, w, in_use, was, now);  // position
+    blend_quad_channel<2, 3, 4>(q, b.weights[1], sample, w, in_use, was, now);  // rotation
+    blend_quad_channel<4, 7, 3>(q, b.weights[2], sample, w, in_use, was, now);  // scale
+    _mm_store_si128(reinterpret_cast<__m128i*>(q.written), now);
+}
+#endif
+
+}  // namespace anim::detail
+// ---- end anim/controller/bone_lanes.hpp ----
+// ---- begin anim/controller/root_motion_state.hpp ----
+// The controller's side of root motion: per instance, the root track found at bind time and
+// the delta of its last step (across loop wraps); per controller, the settings and the
+// blended delta of the last update (docs/root_motion.md).
+
 
 #include <algorithm>
 #include <concepts>
@@ -7428,6 +7565,9 @@ struct controller_instance {
     /// `plan`; while it is still the latest, no track anywhere changed and the per-frame loop
     /// skips the checks (0: not checked since the plan was fetched).
     std::uint64_t plan_checked = 0;
+    /// The plan's blocks mapped onto the four-wide bone pose (bone_lanes.hpp); remade after
+    /// every new binding or plan.
+    bone_lane_map bone_lanes;
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
@@ -7907,11 +8047,17 @@ public:
     void match(const resolver_type& r) {
         node_pose_.resize(r.nodes().size());
         bone_pose_.resize(r.bones().size());
+#if ANIM_FAST_SLERP_SSE
+        bone_quads_.resize((r.bones().size() + 3) / 4);
+#endif
         variant_values_.resize(r.variants().size());
     }
     void clear() noexcept {
         node_pose_.clear();
         bone_pose_.clear();
+#if ANIM_FAST_SLERP_SSE
+        bone_quads_.clear();
+#endif
         variant_values_.clear();
     }
 
@@ -7920,6 +8066,10 @@ public:
     template <class Blending, class Instances, class Order>
     void blend_transforms(target_kind kind, Instances& instances, const Order& order) {
         auto& slots = kind == target_kind::bone ? bone_pose_ : node_pose_;
+#if ANIM_FAST_SLERP_SSE
+        if constexpr (std::is_same_v<Blending, default_blending>)
+            if (kind == target_kind::bone && blend_bone_quads(instances, order)) return;
+#endif
         for (auto& t : slots) t.written = channel::none;
         for (const std::size_t i : order) {
             auto& inst = instances[i];
@@ -7981,6 +8131,75 @@ public:
             }
         }
     }
+
+#if ANIM_FAST_SLERP_SSE
+    /// The bone pass of blend_transforms with the pose kept four-wide (bone_lanes.hpp): taken
+    /// when every instance that drives bones is unmasked, not additive, on a plan found
+    /// current, and its blocks feed the bones in lane order; otherwise false, nothing done.
+    template <class Instances, class Order>
+    bool blend_bone_quads(Instances& instances, const Order& order) {
+        const std::uint64_t latest = track_revision::latest();
+        bool any = false;
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
+            const auto& tracks = inst.params.animation()->transform_tracks();
+            if (inst.params.blend_mode == blend_mode::additive || !inst.mask_weights.empty() || !inst.plan ||
+                inst.plan->tracks.size() != inst.transform_targets.size() || inst.plan->tracks.size() != tracks.size())
+                return false;
+            if (inst.plan_checked != latest && inst.plan->current(tracks)) inst.plan_checked = latest;
+            if (inst.plan_checked != latest) return false;
+            if (!inst.bone_lanes.made) inst.bone_lanes.make(*inst.plan, inst.transform_targets.data());
+            if (!inst.bone_lanes.usable) return false;
+            any = true;
+        }
+        if (!any) return false;
+        for (auto& q : bone_quads_) _mm_store_si128(reinterpret_cast<__m128i*>(q.written), _mm_setzero_si128());
+        for (const std::size_t i : order) {
+            auto& inst = instances[i];
+            const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+            if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
+            const auto& clip = *inst.params.animation();
+            const transform_plan& plan = *inst.plan;
+            const float time = inst.params.get_time(), length = clip.length();
+            const bool looped = inst.params.looped;
+            const __m128 weight = _mm_set1_ps(w);
+            transform_hint* hint = inst.transform_hints.data();
+            const block_lanes* map = inst.bone_lanes.blocks.data();
+            std::uint32_t group = 0xFFFFFFFFu;
+            key_segment seg;
+            for (std::size_t k = 0; k < plan.blocks.size(); ++k) {
+                if (map[k].lanes == 0) continue;
+                const soa_block& b = plan.blocks[k];
+                if (b.times_group != group) {
+                    // As in blend_block: the block's first track searches and keeps its hint.
+                    seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count), time,
+                                       length, looped, hint[b.first_track].position);
+                    group = b.times_group;
+                }
+                __m128 sample[10];
+                sample_block_rows(plan, b, seg, sample);
+                blend_into_quad(bone_quads_[map[k].quad], b, sample, weight, map[k].lanes);
+            }
+        }
+        // One transpose per quad into the per-bone slots that write_bones reads.
+        pose_slot spare;
+        for (std::size_t q = 0; q < bone_quads_.size(); ++q) {
+            const bone_quad& quad = bone_quads_[q];
+            float* f[4];
+            for (std::size_t l = 0; l < 4; ++l) {
+                const std::size_t bone = 4 * q + l;
+                pose_slot& slot = bone < bone_pose_.size() ? bone_pose_[bone] : spare;
+                slot.written = static_cast<channel>(quad.written[l]);
+                f[l] = reinterpret_cast<float*>(&slot.value);
+            }
+            const auto row = [&quad](int r) { return _mm_load_ps(quad.rows[r].lane); };
+            scatter({{row(0), row(1), row(2)}, {{row(3), row(4), row(5), row(6)}}, {row(7), row(8), row(9)}}, f);
+        }
+        return true;
+    }
+#endif
 
     /// Every bound instance's variant tracks, in application order.
     template <class Blending, class Instances, class Order>
@@ -8608,6 +8827,9 @@ private:
 
     std::vector<pose_slot> node_pose_;
     std::vector<pose_slot> bone_pose_;
+#if ANIM_FAST_SLERP_SSE
+    std::vector<bone_quad> bone_quads_;  ///< bone 4 q + l is lane l of quad q (bone_lanes.hpp)
+#endif
     std::vector<variant_slot> variant_values_;
 };
 
@@ -8671,6 +8893,7 @@ public:
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
+                inst.bone_lanes.made = false;
             }
         }
         resolver_.end_bind();
@@ -8694,6 +8917,7 @@ public:
         inst.plan = clip.sampling_plan();
         inst.plan_stale = false;
         inst.plan_checked = 0;
+        inst.bone_lanes.made = false;
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
         // up only when some track has no live held node.

@@ -16,6 +16,7 @@
 #include <anim/resource/transform_track.hpp>
 
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 namespace anim::detail {
@@ -93,8 +94,8 @@ ANIM_INLINE void blend_quad_channel(bone_quad& q, const soa_row& weights, const 
     const __m128 on = _mm_and_ps(in_use, _mm_cmpgt_ps(cw, _mm_setzero_ps()));
     const int on_bits = _mm_movemask_ps(on);
     if (on_bits == 0) return;
-    const __m128 take = _mm_or_ps(_mm_andnot_ps(written, _mm_castsi128_ps(_mm_set1_epi32(-1))),
-                                  _mm_cmpge_ps(cw, _mm_set1_ps(1.0f)));
+    const __m128 take =
+        _mm_or_ps(_mm_andnot_ps(written, _mm_castsi128_ps(_mm_set1_epi32(-1))), _mm_cmpge_ps(cw, _mm_set1_ps(1.0f)));
     const int take_bits = _mm_movemask_ps(_mm_and_ps(on, take));
     now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(on), bit));
     soa_row* row = q.rows + First;
@@ -129,8 +130,8 @@ ANIM_INLINE void blend_quad_channel(bone_quad& q, const soa_row& weights, const 
 ANIM_INLINE void blend_into_quad(bone_quad& q, const soa_block& b, const __m128 (&sample)[10], __m128 w,
                                  unsigned lanes) noexcept {
     const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
-    const __m128 in_use = _mm_castsi128_ps(
-        _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(lanes)), lane_bits), lane_bits));
+    const __m128 in_use =
+        _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(lanes)), lane_bits), lane_bits));
     const __m128i was = _mm_load_si128(reinterpret_cast<const __m128i*>(q.written));
     __m128i now = was;
     blend_quad_channel<1, 0, 3>(q, b.weights[0], sample, w, in_use, was, now);  // position

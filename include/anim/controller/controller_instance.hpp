@@ -3,11 +3,11 @@
 // One playing instance inside a controller: its parameters plus the cached targets and key
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
+#include <anim/controller/bone_lanes.hpp>
 #include <anim/controller/root_motion_state.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/core/hash.hpp>
 #include <anim/resource/key_search.hpp>
-#include <anim/controller/bone_lanes.hpp>
 #include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
 

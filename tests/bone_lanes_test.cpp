@@ -1,0 +1,202 @@
+// docs/benchmarks.md, "Against ozz-animation 0.16 (2026-12-20)": when every instance that
+// drives bones feeds them through plan blocks in lane order, the controller keeps the bone
+// pose four-wide (controller/bone_lanes.hpp) and transposes it once per frame. The pose must
+// be what the track-by-track rules give: the first writer of a channel sets it, later
+// instances blend toward their sample by their weight, the rotation is renormalised.
+
+#include <anim/anim.hpp>
+#include <doctest/doctest.h>
+
+#include "allocation_counter.hpp"
+#include "test_support.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+/// Key k (at k seconds) of bone j of clip c: positions and scales that move by whole steps,
+/// rotations about an axis of their own by 0.6 rad (fast_slerp corrects) or 0.04 rad per key.
+anim::transform lanes_key(int c, int j, int k) {
+    const float fj = static_cast<float>(j), fk = static_cast<float>(k), fc = static_cast<float>(c);
+    const glm::vec3 axis = glm::normalize(glm::vec3(1.0f + fc, 2.0f + fj, 1.0f + fk));
+    return {glm::vec3(fj - fk, 2.0f * fk + fc, 4.0f * fk), glm::angleAxis((j % 2 == 0 ? 0.6f : 0.04f) * fk + fc, axis),
+            glm::vec3(1.0f + fk, 2.0f + fj * 0.5f, 1.0f + fc)};
+}
+
+/// Clip `c` with one track per bone "bone0" .. in bone order: keys at 0, 1, 2 s.
+std::shared_ptr<anim::animation> lanes_clip(int c, int bones) {
+    auto clip = anim_test::empty_animation(c == 0 ? "first" : "second", 2.0f);
+    for (int j = 0; j < bones; ++j) {
+        std::string name("bone");
+        name.append(std::to_string(j));
+        auto& track = clip->add_transform_track(name);
+        for (int k = 0; k < 3; ++k) {
+            const anim::transform key = lanes_key(c, j, k);
+            REQUIRE(track.add_key({static_cast<float>(k), key.position, key.rotation, key.scale}));
+        }
+    }
+    return clip;
+}
+
+/// Bone j of `clip` at t in [0, 2) by the public scalar functions: segment [floor t, floor t
+/// + 1], factor t - floor t (exact for the quarter seconds used here).
+anim::transform lanes_sample(const anim::animation& clip, int j, float t) {
+    const auto& track = clip.transform_tracks()[static_cast<std::size_t>(j)];
+    const std::size_t k = t < 1.0f ? 0 : 1;
+    const float f = t - static_cast<float>(k);
+    const glm::vec3 p0 = track.positions()[k], p1 = track.positions()[k + 1];
+    const glm::vec3 s0 = track.scales()[k], s1 = track.scales()[k + 1];
+    return {p0 + (p1 - p0) * f, anim::fast_slerp(track.rotations()[k], track.rotations()[k + 1], f),
+            s0 + (s1 - s0) * f};
+}
+
+/// `first` sets, `second` blends at weight w, then the documented renormalisation.
+anim::transform lanes_expected(const anim::animation& first, const anim::animation& second, int j, float t0, float t1,
+                               float w) {
+    const anim::transform a = lanes_sample(first, j, t0), b = lanes_sample(second, j, t1);
+    anim::transform v{a.position + (b.position - a.position) * w, anim::fast_slerp(a.rotation, b.rotation, w),
+                      a.scale + (b.scale - a.scale) * w};
+    v.rotation = v.rotation * (1.0f / std::sqrt(glm::dot(v.rotation, v.rotation)));
+    return v;
+}
+
+bool lanes_same(const anim::transform& a, const anim::transform& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST_CASE("bone quads: blocks map onto the quads only in lane order") {
+    using anim::detail::target_handle;
+    using anim::detail::target_kind;
+    // Six tracks on one set of key times: blocks of 4 and 2.
+    auto clip = lanes_clip(0, 6);
+    const auto plan = clip->sampling_plan();
+#if ANIM_FAST_SLERP_SSE
+    REQUIRE(plan->blocks.size() == 2);
+    anim::detail::bone_lane_map map;
+    SUBCASE("bones 0-5 in track order: quads 0 and 1, every lane used") {
+        std::vector<target_handle> t;
+        for (std::uint32_t j = 0; j < 6; ++j) t.push_back({target_kind::bone, j});
+        map.make(*plan, t.data());
+        CHECK(map.usable);
+        CHECK(map.blocks[0].quad == 0);
+        CHECK(map.blocks[0].lanes == 0xFu);
+        CHECK(map.blocks[1].quad == 1);
+        CHECK(map.blocks[1].lanes == 0x3u);  // bones 4 and 5: lanes 0 and 1
+    }
+    SUBCASE("a node or an unbound track leaves its lane out") {
+        std::vector<target_handle> t;
+        for (std::uint32_t j = 0; j < 6; ++j) t.push_back({target_kind::bone, j});
+        t[1] = {target_kind::node, 0};
+        t[4] = target_handle{};
+        map.make(*plan, t.data());
+        CHECK(map.usable);
+        CHECK(map.blocks[0].lanes == 0xDu);  // lanes 0, 2, 3 = 1 + 4 + 8
+        CHECK(map.blocks[1].lanes == 0x2u);  // bone 5 only
+    }
+    SUBCASE("bones out of lane order: not usable") {
+        std::vector<target_handle> t;
+        for (std::uint32_t j = 0; j < 6; ++j) t.push_back({target_kind::bone, 5 - j});
+        map.make(*plan, t.data());
+        CHECK_FALSE(map.usable);
+    }
+#else
+    CHECK(plan->blocks.empty());
+#endif
+}
+
+TEST_CASE("bone quads: two clips on 1 to 9 bones give the track-by-track results to the bit") {
+    for (int n = 1; n <= 9; ++n) {
+        CAPTURE(n);
+        anim::scene scene;
+        anim_test::character c = anim_test::make_character(scene, "Actor", n);
+        const auto first = lanes_clip(0, n), second = lanes_clip(1, n);
+        anim::animation_controller controller(scene, *c.actor);
+        REQUIRE(controller.add_animation(anim::animation_parameters(first)) != anim::npos);
+        REQUIRE(controller.add_animation(anim::animation_parameters(second).set_weight(0.5f).set_time(0.75f)) !=
+                anim::npos);
+        float t0 = 0.0f, t1 = 0.75f;
+        for (const float dt : {0.25f, 0.5f, 0.25f}) {
+            REQUIRE(controller.update(dt));
+            t0 += dt;
+            t1 += dt;
+            for (int j = 0; j < n; ++j) {
+                CAPTURE(j);
+                CAPTURE(t0);
+                CHECK(lanes_same(c.bones[static_cast<std::size_t>(j)]->local_transform(),
+                                 lanes_expected(*first, *second, j, t0, t1, 0.5f)));
+            }
+        }
+    }
+}
+
+TEST_CASE("bone quads: worked values, first writer and full weight") {
+    anim::scene scene;
+    anim_test::character c = anim_test::make_character(scene, "Actor", 5);
+    auto a = anim_test::empty_animation("a", 1.0f);
+    auto b = anim_test::empty_animation("b", 1.0f);
+    for (int j = 0; j < 5; ++j) {
+        std::string name("bone");
+        name.append(std::to_string(j));
+        auto& ta = a->add_transform_track(name);
+        REQUIRE(ta.add_key({0.0f, {0, 0, 0}, glm::quat(1, 0, 0, 0), {1, 1, 1}}));
+        REQUIRE(ta.add_key({1.0f, {4, 0, 0}, glm::quat(1, 0, 0, 0), {3, 3, 3}}));
+        auto& tb = b->add_transform_track(name);
+        REQUIRE(tb.add_key({0.0f, {10, 0, 0}, glm::quat(1, 0, 0, 0), {4, 4, 4}}));
+        REQUIRE(tb.add_key({1.0f, {10, 0, 0}, glm::quat(1, 0, 0, 0), {4, 4, 4}}));
+    }
+    anim::animation_controller controller(scene, *c.actor);
+    // a at weight 0.25 is the first writer: it sets its sample whatever its weight.
+    REQUIRE(controller.add_animation(anim::animation_parameters(a).set_weight(0.25f)) != anim::npos);
+    REQUIRE(controller.add_animation(anim::animation_parameters(b).set_weight(0.5f)) != anim::npos);
+    REQUIRE(controller.update(0.5f));
+    for (anim::scene_node* bone : c.bones) {
+        // a at 0.5 s: position 0 + (4 - 0) 0.5 = 2, scale 1 + (3 - 1) 0.5 = 2; b blends half way:
+        // 2 + (10 - 2) 0.5 = 6 and 2 + (4 - 2) 0.5 = 3; identity rotations stay the identity.
+        CHECK(bone->local_transform().position == glm::vec3(6, 0, 0));
+        CHECK(bone->local_transform().scale == glm::vec3(3, 3, 3));
+        CHECK(bone->local_transform().rotation == glm::quat(1, 0, 0, 0));
+    }
+    // At weight 1 the later instance replaces the first writer's value: (10, 0, 0), (4, 4, 4).
+    auto full = controller.get_animation_parameters(1).value();
+    full.set_weight(1.0f);
+    REQUIRE(controller.update_animation(1, full));
+    REQUIRE(controller.update(0.0f));
+    for (anim::scene_node* bone : c.bones) {
+        CHECK(bone->local_transform().position == glm::vec3(10, 0, 0));
+        CHECK(bone->local_transform().scale == glm::vec3(4, 4, 4));
+    }
+    // A track changed while playing: bone 2 of a now moves from (0, 0, 0) to (8, 0, 0); with b
+    // back at 0.5, bone 2 is 4 + (10 - 4) 0.5 = 7 at a's 0.5 s, the others still 6.
+    full.set_weight(0.5f);
+    REQUIRE(controller.update_animation(1, full));
+    const float times[] = {0.0f, 1.0f};
+    const glm::vec3 values[] = {{0, 0, 0}, {8, 0, 0}};
+    REQUIRE(a->add_transform_track("bone2").set_position_keys(times, values));  // the existing track
+    REQUIRE(controller.update(0.0f));  // the stale plan: the per-track path
+    CHECK(c.bones[2]->local_transform().position == glm::vec3(7, 0, 0));
+    CHECK(c.bones[1]->local_transform().position == glm::vec3(6, 0, 0));
+    REQUIRE(controller.update(0.0f));  // the new plan, mapped onto the quads again
+    CHECK(c.bones[2]->local_transform().position == glm::vec3(7, 0, 0));
+    CHECK(c.bones[1]->local_transform().position == glm::vec3(6, 0, 0));
+}
+
+TEST_CASE("bone quads: a steady-state frame allocates nothing") {
+    anim::scene scene;
+    anim_test::character c = anim_test::make_character(scene, "Actor", 7);
+    const auto first = lanes_clip(0, 7), second = lanes_clip(1, 7);
+    anim::animation_controller controller(scene, *c.actor);
+    REQUIRE(controller.play_new(anim::animation_parameters(first).set_looped(), 0.0f) == 0);
+    REQUIRE(controller.play_new(anim::animation_parameters(second).set_looped().set_weight(0.5f), 0.0f) == 1);
+    for (int i = 0; i < 10; ++i) REQUIRE(controller.update(1.0f / 30.0f));
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    bool ok = true;
+    for (int i = 0; i < 100; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
+    anim_test::counting_allocations() = false;
+    CHECK(ok);
+    CHECK(anim_test::allocation_count().load() == 0);
+}
