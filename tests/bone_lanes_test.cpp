@@ -176,7 +176,7 @@ TEST_CASE("bone quads: worked values, first writer and full weight") {
     const float times[] = {0.0f, 1.0f};
     const glm::vec3 values[] = {{0, 0, 0}, {8, 0, 0}};
     REQUIRE(a->add_transform_track("bone2").set_position_keys(times, values));  // the existing track
-    REQUIRE(controller.update(0.0f));  // the stale plan: the per-track path
+    REQUIRE(controller.update(0.0f));                                           // the stale plan: the per-track path
     CHECK(c.bones[2]->local_transform().position == glm::vec3(7, 0, 0));
     CHECK(c.bones[1]->local_transform().position == glm::vec3(6, 0, 0));
     REQUIRE(controller.update(0.0f));  // the new plan, mapped onto the quads again

@@ -7119,6 +7119,7 @@ struct target_handle {
 // ---- end anim/controller/target_handle.hpp ----
 
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 namespace anim::detail {
@@ -8070,7 +8071,10 @@ public:
         if constexpr (std::is_same_v<Blending, default_blending>)
             if (kind == target_kind::bone && blend_bone_quads(instances, order)) return;
 #endif
-        for (auto& t : slots) t.written = channel::none;
+        for (auto& t : slots) {
+            t.written = channel::none;
+            t.checked = false;
+        }
         for (const std::size_t i : order) {
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
@@ -8183,21 +8187,58 @@ public:
                 blend_into_quad(bone_quads_[map[k].quad], b, sample, weight, map[k].lanes);
             }
         }
-        // One transpose per quad into the per-bone slots that write_bones reads.
+        // One transpose per quad into the per-bone slots that write_bones reads, with
+        // write_poses' usual case (all channels written and finite, the rotation's squared
+        // length in the safe range) checked and renormalised for four bones at once.
         pose_slot spare;
         for (std::size_t q = 0; q < bone_quads_.size(); ++q) {
             const bone_quad& quad = bone_quads_[q];
             float* f[4];
+            pose_slot* slot[4];
             for (std::size_t l = 0; l < 4; ++l) {
                 const std::size_t bone = 4 * q + l;
-                pose_slot& slot = bone < bone_pose_.size() ? bone_pose_[bone] : spare;
-                slot.written = static_cast<channel>(quad.written[l]);
-                f[l] = reinterpret_cast<float*>(&slot.value);
+                slot[l] = bone < bone_pose_.size() ? &bone_pose_[bone] : &spare;
+                slot[l]->written = static_cast<channel>(quad.written[l]);
+                f[l] = reinterpret_cast<float*>(&slot[l]->value);
             }
-            const auto row = [&quad](int r) { return _mm_load_ps(quad.rows[r].lane); };
-            scatter({{row(0), row(1), row(2)}, {{row(3), row(4), row(5), row(6)}}, {row(7), row(8), row(9)}}, f);
+            transform4 v = {{row_of(quad, 0), row_of(quad, 1), row_of(quad, 2)},
+                            {{row_of(quad, 3), row_of(quad, 4), row_of(quad, 5), row_of(quad, 6)}},
+                            {row_of(quad, 7), row_of(quad, 8), row_of(quad, 9)}};
+            const int ok = normalise_checked(v, quad);
+            scatter(v, f);
+            for (int l = 0; l < 4; ++l) slot[l]->checked = (ok >> l) & 1;
         }
         return true;
+    }
+
+    ANIM_INLINE static __m128 row_of(const bone_quad& q, int r) noexcept { return _mm_load_ps(q.rows[r].lane); }
+
+    /// sanitise's usual case on four lanes: the lanes with every channel written, all ten
+    /// floats finite (x - x == 0) and the rotation's squared length in (1e-6, 1e6) get their
+    /// rotation scaled by 1 / sqrt of it, computed in normalise's order (x x + w w) + (z z +
+    /// y y), so each lane is what normalise gives to the bit. Returns those lanes' bits; the
+    /// others are left as they are for write_poses to check one by one.
+    /// (`Lanes` is transform4, declared further down.)
+    template <class Lanes>
+    ANIM_INLINE static int normalise_checked(Lanes& v, const bone_quad& q) noexcept {
+        const __m128i all = _mm_set1_epi32(static_cast<int>(channel::all));
+        __m128 ok = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(q.written)), all));
+        const __m128 zero = _mm_setzero_ps();
+        const auto finite = [zero](__m128 x) { return _mm_cmpeq_ps(_mm_sub_ps(x, x), zero); };
+        ok = _mm_and_ps(ok, _mm_and_ps(_mm_and_ps(finite(v.position.x), finite(v.position.y)), finite(v.position.z)));
+        ok = _mm_and_ps(ok, _mm_and_ps(_mm_and_ps(finite(v.scale.x), finite(v.scale.y)), finite(v.scale.z)));
+        const quat4& r = v.rotation;
+        ok = _mm_and_ps(
+            ok, _mm_and_ps(_mm_and_ps(finite(r.c[0]), finite(r.c[1])), _mm_and_ps(finite(r.c[2]), finite(r.c[3]))));
+        const __m128 length2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r.c[0], r.c[0]), _mm_mul_ps(r.c[3], r.c[3])),
+                                          _mm_add_ps(_mm_mul_ps(r.c[2], r.c[2]), _mm_mul_ps(r.c[1], r.c[1])));
+        ok = _mm_and_ps(
+            ok, _mm_and_ps(_mm_cmpgt_ps(length2, _mm_set1_ps(1e-6f)), _mm_cmplt_ps(length2, _mm_set1_ps(1e6f))));
+        const int bits = _mm_movemask_ps(ok);
+        if (bits == 0) return 0;
+        const __m128 scale = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(length2));
+        for (int c = 0; c < 4; ++c) v.rotation.c[c] = select(ok, _mm_mul_ps(r.c[c], scale), r.c[c]);
+        return bits;
     }
 #endif
 
@@ -8251,6 +8292,9 @@ private:
         transform value;
         channel written = channel::none;
         bool reported = false;  ///< a non-finite result was reported already
+        /// Every channel written, finite and the rotation renormalised already (the four-wide
+        /// bone pass checks four at once): write_poses need not check again.
+        bool checked = false;
     };
     using variant_slot = detail::variant_slot<value_type>;
 
@@ -8262,7 +8306,7 @@ private:
         for (std::size_t i = 0; i < slots.size(); ++i) {
             auto& t = slots[i];
             if (t.written == channel::none) continue;
-            if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
+            if (!t.checked && !sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
             if (t.written == channel::all)
                 write(i, t.value);
             else if (t.written != channel::none)
