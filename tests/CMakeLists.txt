@@ -22,7 +22,8 @@ if(ANIM_TESTS_UNITY_BUILD)
       "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move"
       "io_bvh io_import io_limits io_skinning scene_skinning scene_storage resource_key_reduction resource_compact"
       "controller_mask controller_root_motion controller_sync blend_space"
-      "blend_sync root_motion_sync")
+      "blend_sync root_motion_sync"
+      "controller_fused")
   set(anim_group_number 0)
   foreach(group IN LISTS anim_test_groups)
     math(EXPR anim_group_number "${anim_group_number} + 1")
