@@ -37,11 +37,13 @@ std::shared_ptr<anim::animation> fused_clip(int c, int count, bool scaled = fals
         const channel channels = scaled ? channel::all : channel::position | channel::rotation;
         auto& track = clip->add_transform_track(fused_name(j), channels);
         for (int k = 0; k < 3; ++k) {
-            const float angle = 0.8f * static_cast<float>(c) + 0.3f * static_cast<float>(k) + 0.1f * static_cast<float>(j);
+            const float angle =
+                0.8f * static_cast<float>(c) + 0.3f * static_cast<float>(k) + 0.1f * static_cast<float>(j);
             const glm::vec3 axis = glm::normalize(glm::vec3(1.0f, static_cast<float>(j % 3), static_cast<float>(c)));
             const glm::quat q = glm::angleAxis(angle, axis);
             const glm::vec3 p(static_cast<float>(c + j), static_cast<float>(k), 0.5f * static_cast<float>(c * k));
-            REQUIRE(track.add_key({0.5f * static_cast<float>(k), p, q, glm::vec3(1.0f + 0.25f * static_cast<float>(k))}));
+            REQUIRE(
+                track.add_key({0.5f * static_cast<float>(k), p, q, glm::vec3(1.0f + 0.25f * static_cast<float>(k))}));
         }
     }
     return clip;

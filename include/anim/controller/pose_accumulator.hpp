@@ -201,10 +201,13 @@ private:
             auto& t = slots[i];
             if (t.written == channel::none) continue;
             if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
-            if (t.written == channel::all)
+            if (t.written == channel::all) {
                 write(i, t.value);
-            else if (t.written != channel::none)
-                write(i, merge(read(i), t.value, t.written));
+            } else if (t.written != channel::none) {
+                // The slot's unwritten channels are never read: they take the current ones.
+                keep_unwritten(t.value, read(i), t.written);
+                write(i, t.value);
+            }
         }
     }
 
@@ -251,11 +254,19 @@ private:
         // The usual cases, all three channels or position and rotation written and finite, in
         // one test of the floats (x - x is 0 only for finite x); then only the rotation may fail.
         static_assert(sizeof(transform) == 10 * sizeof(float));
-        const float* f = reinterpret_cast<const float*>(&value);
+        float* f = reinterpret_cast<float*>(&value);
         if (written == (channel::position | channel::rotation)) {  // tracks without scale keys
             const __m128 a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 3), zero = _mm_setzero_ps();
-            if (_mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(a, a), zero), _mm_cmpeq_ps(_mm_sub_ps(b, b), zero))) ==
-                0xF) {
+            if (_mm_movemask_ps(
+                    _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(a, a), zero), _mm_cmpeq_ps(_mm_sub_ps(b, b), zero))) == 0xF) {
+                // normalise's usual case, here so that it needs no call (b holds the rotation).
+                const __m128 squares = _mm_mul_ps(b, b);
+                const __m128 pairs = _mm_add_ps(squares, _mm_shuffle_ps(squares, squares, _MM_SHUFFLE(2, 1, 0, 3)));
+                const float length2 = _mm_cvtss_f32(_mm_add_ss(pairs, _mm_movehl_ps(pairs, pairs)));
+                if (length2 > 1e-6f && length2 < 1e6f) {
+                    _mm_storeu_ps(f + 3, _mm_mul_ps(b, _mm_set1_ps(1.0f / std::sqrt(length2))));
+                    return true;
+                }
                 if (normalise(value.rotation)) return true;
                 written = channel::position;
                 return false;
@@ -299,11 +310,10 @@ private:
                                               "(reported once)"});
     }
 
-    static transform merge(transform current, const transform& value, channel written) {
-        if (has_channel(written, channel::position)) current.position = value.position;
-        if (has_channel(written, channel::rotation)) current.rotation = value.rotation;
-        if (has_channel(written, channel::scale)) current.scale = value.scale;
-        return current;
+    static void keep_unwritten(transform& value, const transform& current, channel written) noexcept {
+        if (!has_channel(written, channel::position)) value.position = current.position;
+        if (!has_channel(written, channel::rotation)) value.rotation = current.rotation;
+        if (!has_channel(written, channel::scale)) value.scale = current.scale;
     }
 
     /// What every track of one instance is sampled with in one pass.
@@ -778,9 +788,6 @@ private:
             const __m128i was =
                 _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
                                static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
-            __m128i now = was;
-            transform4 value;  // set by the first blend_held
-            bool loaded = false;
             for (std::size_t k = 0; k < n; ++k) {
                 fused_member& mk = m[k];
                 const soa_block& b = mk.blocks[j];
@@ -789,6 +796,38 @@ private:
                                           mk.looped, mk.hint[b.first_track].position);
                     mk.group = b.times_group;
                 }
+            }
+            if (plain_run(m, n, j, was, static_cast<int>(active))) {
+                // blend_held's two usual cases for every instance: the first takes its sample,
+                // the others lerp toward theirs. One channel at a time, so that fewer values
+                // are live at once.
+                vec3x4 position = sample_position(m[0], m[0].blocks[j]);
+                for (std::size_t k = 1; k < n; ++k)
+                    position = lerp4(position, sample_position(m[k], m[k].blocks[j]), m[k].weight);
+                quat4 rotation = sample_rotation(m[0], m[0].blocks[j]);
+                for (std::size_t k = 1; k < n; ++k)
+                    rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
+                // The first sample's scale rows: the identity, as the lerp of two of them gives.
+                const soa_row* first = m[0].keys + m[0].blocks[j].keys + std::size_t{10} * m[0].seg.first;
+                const transform4 value{
+                    position,
+                    rotation,
+                    {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
+                scatter(value, f);
+                const __m128i now = _mm_or_si128(
+                    was, _mm_and_si128(_mm_castps_si128(in_use),
+                                       _mm_set1_epi32(static_cast<int>(channel::position | channel::rotation))));
+                alignas(16) std::int32_t written[4];
+                _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
+                for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
+                continue;
+            }
+            __m128i now = was;
+            transform4 value;  // set by the first blend_held
+            bool loaded = false;
+            for (std::size_t k = 0; k < n; ++k) {
+                fused_member& mk = m[k];
+                const soa_block& b = mk.blocks[j];
                 const soa_row* keys = mk.keys + b.keys;
                 transform4 sample = load_key(keys + std::size_t{10} * mk.seg.first);
                 if (mk.seg.first != mk.seg.second) {
@@ -810,6 +849,44 @@ private:
                 for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
             }
         }
+    }
+
+    /// Whether block j of a run takes blend_held's two usual cases for every instance: each
+    /// block samples position and rotation at lane weight 1 and no scale, nothing is written
+    /// yet in the used lanes, and every instance after the first weighs less than 1.
+    static bool plain_run(const fused_member* m, std::size_t n, std::size_t j, __m128i was, int used) noexcept {
+        const int blank = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128())));
+        if ((blank & used) != used) return false;
+        const __m128 one = _mm_set1_ps(1.0f);
+        for (std::size_t k = 0; k < n; ++k) {
+            const soa_block& b = m[k].blocks[j];
+            const int plain = _mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[0].lane), one),
+                                                         _mm_cmpeq_ps(_mm_load_ps(b.weights[1].lane), one)));
+            const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
+            if ((plain & used) != used || unscaled != 0xF || (k > 0 && !(_mm_cvtss_f32(m[k].weight) < 1.0f)))
+                return false;
+        }
+        return true;
+    }
+    /// The position rows of a member's sample of block b at its segment, as blend_fused
+    /// computes them with the other rows.
+    ANIM_INLINE static vec3x4 sample_position(const fused_member& mk, const soa_block& b) noexcept {
+        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const vec3x4 at{_mm_load_ps(a[0].lane), _mm_load_ps(a[1].lane), _mm_load_ps(a[2].lane)};
+        if (mk.seg.first == mk.seg.second) return at;
+        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
+        return lerp4(at, {_mm_load_ps(c[0].lane), _mm_load_ps(c[1].lane), _mm_load_ps(c[2].lane)},
+                     _mm_set1_ps(mk.seg.factor));
+    }
+    ANIM_INLINE static quat4 sample_rotation(const fused_member& mk, const soa_block& b) noexcept {
+        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const quat4 at{
+            {_mm_load_ps(a[3].lane), _mm_load_ps(a[4].lane), _mm_load_ps(a[5].lane), _mm_load_ps(a[6].lane)}};
+        if (mk.seg.first == mk.seg.second) return at;
+        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
+        return fast_slerp4(
+            at, {{_mm_load_ps(c[3].lane), _mm_load_ps(c[4].lane), _mm_load_ps(c[5].lane), _mm_load_ps(c[6].lane)}},
+            _mm_set1_ps(mk.seg.factor));
     }
 
     /// The lane decisions of one channel (see blend_lanes).
@@ -860,8 +937,7 @@ private:
             } else if (_mm_cvtss_f32(w) < 1.0f) {
                 // Position and rotation written in every used lane and an instance weight
                 // below 1: both lerp by the instance weight; the written channels stay.
-                const int written =
-                    _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(now, pr), pr)));
+                const int written = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(now, pr), pr)));
                 if ((written & used) == used) {
                     value.position = lerp4(value.position, sample.position, w);
                     value.rotation = fast_slerp4(value.rotation, sample.rotation, w);
@@ -887,21 +963,21 @@ private:
         else if (dp.lerp_only == used)
             value.position = lerp4(value.position, sample.position, dp.cw);
         else if ((dp.sample_only | dp.lerp_only) != 0)
-            value.position = select(dp.on,
-                                    select(dp.take, sample.position,
-                                           dp.lerp_only != 0 ? lerp4(value.position, sample.position, dp.cw)
-                                                             : sample.position),
-                                    value.position);
+            value.position =
+                select(dp.on,
+                       select(dp.take, sample.position,
+                              dp.lerp_only != 0 ? lerp4(value.position, sample.position, dp.cw) : sample.position),
+                       value.position);
         if (dr.sample_only == used)
             value.rotation = sample.rotation;
         else if (dr.lerp_only == used)
             value.rotation = fast_slerp4(value.rotation, sample.rotation, dr.cw);
         else if ((dr.sample_only | dr.lerp_only) != 0)
-            value.rotation = select(dr.on,
-                                    select(dr.take, sample.rotation,
-                                           dr.lerp_only != 0 ? fast_slerp4(value.rotation, sample.rotation, dr.cw)
-                                                             : sample.rotation),
-                                    value.rotation);
+            value.rotation = select(
+                dr.on,
+                select(dr.take, sample.rotation,
+                       dr.lerp_only != 0 ? fast_slerp4(value.rotation, sample.rotation, dr.cw) : sample.rotation),
+                value.rotation);
         if (ds.sample_only == used)
             value.scale = sample.scale;
         else if (ds.lerp_only == used)
