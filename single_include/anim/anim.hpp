@@ -7889,6 +7889,7 @@ private:
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -7908,11 +7909,19 @@ public:
         node_pose_.resize(r.nodes().size());
         bone_pose_.resize(r.bones().size());
         variant_values_.resize(r.variants().size());
+#if ANIM_FAST_SLERP_SSE
+        fused_pairs_[0].clear();  // targets may have changed
+        fused_pairs_[1].clear();
+#endif
     }
     void clear() noexcept {
         node_pose_.clear();
         bone_pose_.clear();
         variant_values_.clear();
+#if ANIM_FAST_SLERP_SSE
+        fused_pairs_[0].clear();
+        fused_pairs_[1].clear();
+#endif
     }
 
     /// The one blending loop of nodes and bones: every bound instance's transform tracks
@@ -7921,8 +7930,20 @@ public:
     void blend_transforms(target_kind kind, Instances& instances, const Order& order) {
         auto& slots = kind == target_kind::bone ? bone_pose_ : node_pose_;
         for (auto& t : slots) t.written = channel::none;
-        for (const std::size_t i : order) {
-            auto& inst = instances[i];
+        for (std::size_t at = 0; at < order.size(); ++at) {
+            auto& inst = instances[order[at]];
+#if ANIM_FAST_SLERP_SSE
+            if constexpr (std::is_same_v<Blending, default_blending>) {
+                // Consecutive instances whose blocks feed the same slots: one pass over the
+                // blocks for all of them (docs/controller.md, "Applying to the scene").
+                const std::size_t run = fused_run(kind, instances, order, at);
+                if (run > 1) {
+                    blend_fused(slots, kind, instances, order, at, run);
+                    at += run - 1;
+                    continue;
+                }
+            }
+#endif
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound()) continue;
             if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0) continue;
@@ -7988,6 +8009,7 @@ public:
         for (auto& t : variant_values_) t.written = false;
         for (const std::size_t i : order) {
             auto& inst = instances[i];
+            if (inst.params.animation()->variant_tracks().empty()) continue;  // before the costlier tests
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound()) continue;
             std::size_t j = 0;
@@ -8044,10 +8066,13 @@ private:
             auto& t = slots[i];
             if (t.written == channel::none) continue;
             if (!sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
-            if (t.written == channel::all)
+            if (t.written == channel::all) {
                 write(i, t.value);
-            else if (t.written != channel::none)
-                write(i, merge(read(i), t.value, t.written));
+            } else if (t.written != channel::none) {
+                // The slot's unwritten channels are never read: they take the current ones.
+                keep_unwritten(t.value, read(i), t.written);
+                write(i, t.value);
+            }
         }
     }
 
@@ -8091,11 +8116,28 @@ private:
     /// Drops the written channels whose value is not finite; false if any was dropped.
     static bool sanitise(transform& value, channel& written) noexcept {
 #if ANIM_FAST_SLERP_SSE
-        // The usual case, all three channels written and finite, in one test of the ten floats
-        // (x - x is 0 only for finite x); then only the rotation may still fail.
+        // The usual cases, all three channels or position and rotation written and finite, in
+        // one test of the floats (x - x is 0 only for finite x); then only the rotation may fail.
         static_assert(sizeof(transform) == 10 * sizeof(float));
+        float* f = reinterpret_cast<float*>(&value);
+        if (written == (channel::position | channel::rotation)) {  // tracks without scale keys
+            const __m128 a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 3), zero = _mm_setzero_ps();
+            if (_mm_movemask_ps(
+                    _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(a, a), zero), _mm_cmpeq_ps(_mm_sub_ps(b, b), zero))) == 0xF) {
+                // normalise's usual case, here so that it needs no call (b holds the rotation).
+                const __m128 squares = _mm_mul_ps(b, b);
+                const __m128 pairs = _mm_add_ps(squares, _mm_shuffle_ps(squares, squares, _MM_SHUFFLE(2, 1, 0, 3)));
+                const float length2 = _mm_cvtss_f32(_mm_add_ss(pairs, _mm_movehl_ps(pairs, pairs)));
+                if (length2 > 1e-6f && length2 < 1e6f) {
+                    _mm_storeu_ps(f + 3, _mm_mul_ps(b, _mm_set1_ps(1.0f / std::sqrt(length2))));
+                    return true;
+                }
+                if (normalise(value.rotation)) return true;
+                written = channel::position;
+                return false;
+            }
+        }
         if (written == channel::all) {
-            const float* f = reinterpret_cast<const float*>(&value);
             const __m128 a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 4), c = _mm_loadu_ps(f + 6);
             const __m128 zero = _mm_setzero_ps();
             const __m128 finite_lanes =
@@ -8133,11 +8175,10 @@ private:
                                               "(reported once)"});
     }
 
-    static transform merge(transform current, const transform& value, channel written) {
-        if (has_channel(written, channel::position)) current.position = value.position;
-        if (has_channel(written, channel::rotation)) current.rotation = value.rotation;
-        if (has_channel(written, channel::scale)) current.scale = value.scale;
-        return current;
+    static void keep_unwritten(transform& value, const transform& current, channel written) noexcept {
+        if (!has_channel(written, channel::position)) value.position = current.position;
+        if (!has_channel(written, channel::rotation)) value.rotation = current.rotation;
+        if (!has_channel(written, channel::scale)) value.scale = current.scale;
     }
 
     /// What every track of one instance is sampled with in one pass.
@@ -8463,6 +8504,356 @@ private:
         return it;
     }
 
+    // --- several instances over one layout of blocks -----------------------------------------
+    // Instances that follow each other in the application order, whose plans cut the tracks
+    // into the same blocks and whose tracks feed the same slots (the clips of one character),
+    // are blended block by block: the four slots of a block are read once, every instance's
+    // sample is blended into them in registers in application order, and they are written
+    // once. Each slot sees the same operations in the same order as instance by instance, so
+    // the results are the same to the bit (docs/controller.md, "Applying to the scene").
+
+    /// At most this many instances are blended together (their state lives on the stack).
+    static constexpr std::size_t max_fused = 8;
+
+    /// Whether `inst` may join a fused run: bound, weighted, unmasked, not additive, with a
+    /// plan found current (the check the plan path makes, with the same effect).
+    template <class Instance>
+    static bool fusable(target_kind kind, Instance& inst) noexcept {
+        const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
+        if (!(w > 0.0f) || !inst.plan || !inst.mask_weights.empty() || inst.params.blend_mode == blend_mode::additive)
+            return false;
+        if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0 || !inst.is_bound()) return false;
+        const auto& tracks = inst.params.animation()->transform_tracks();
+        const transform_plan& plan = *inst.plan;
+        if (plan.tracks.size() != inst.transform_targets.size() || plan.tracks.size() != tracks.size()) return false;
+        const std::uint64_t latest = track_revision::latest();
+        if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
+        return inst.plan_checked == latest;
+    }
+
+    /// Whether two consecutive instances of the order share one layout: every track of the
+    /// first in a block, the same lanes per block and the same targets, and the first's
+    /// targets of `kind` rising strictly, so that no two of its tracks feed one slot
+    /// (blending block by block would change their order). Cached per position with the
+    /// plans it was found for; the plans are held, so their addresses cannot be reused.
+    struct fused_pair {
+        const target_handle* lead_targets = nullptr;
+        const target_handle* next_targets = nullptr;
+        std::shared_ptr<const transform_plan> lead_plan, next_plan;
+        bool same = false;
+    };
+
+    template <class Instance>
+    static bool same_layout(target_kind kind, const Instance& lead, const Instance& next) noexcept {
+        const transform_plan& lp = *lead.plan;
+        const transform_plan& np = *next.plan;
+        if (np.blocks.size() != lp.blocks.size() || np.tracks.size() != lp.tracks.size()) return false;
+        std::size_t covered = 0;
+        for (std::size_t j = 0; j < lp.blocks.size(); ++j) {
+            if (np.blocks[j].lanes != lp.blocks[j].lanes) return false;
+            covered += lp.blocks[j].lanes;
+        }
+        if (covered != lp.tracks.size()) return false;
+        const target_handle* a = lead.transform_targets.data();
+        const target_handle* b = next.transform_targets.data();
+        bool any = false;
+        std::uint32_t last = 0;
+        for (std::size_t t = 0; t < lp.tracks.size(); ++t) {
+            if (a[t].kind != b[t].kind || a[t].index != b[t].index) return false;
+            if (a[t].kind != kind) continue;
+            if (any && a[t].index <= last) return false;
+            last = a[t].index;
+            any = true;
+        }
+        return true;
+    }
+
+    /// How many instances from order[at] on can be blended together (0 or 1: none).
+    template <class Instances, class Order>
+    std::size_t fused_run(target_kind kind, Instances& instances, const Order& order, std::size_t at) {
+        if (at + 1 >= order.size()) return 0;
+        auto& lead = instances[order[at]];
+        if (!fusable(kind, lead)) return 0;
+        auto& pairs = fused_pairs_[kind == target_kind::bone ? 1 : 0];
+        if (pairs.size() < order.size()) pairs.resize(order.size());  // after a bind only
+        std::size_t n = 1;
+        while (n < max_fused && at + n < order.size()) {
+            const auto& before = instances[order[at + n - 1]];
+            auto& next = instances[order[at + n]];
+            if (!fusable(kind, next)) break;
+            fused_pair& pair = pairs[at + n];
+            if (pair.lead_targets != before.transform_targets.data() ||
+                pair.next_targets != next.transform_targets.data() || pair.lead_plan != before.plan ||
+                pair.next_plan != next.plan) {
+                pair.lead_targets = before.transform_targets.data();
+                pair.next_targets = next.transform_targets.data();
+                pair.lead_plan = before.plan;
+                pair.next_plan = next.plan;
+                pair.same = same_layout(kind, before, next);
+            }
+            if (!pair.same) break;
+            ++n;
+        }
+        return n < 2 ? 0 : n;
+    }
+
+    /// One instance of a fused run: what blend_block reads from its plan and its pass, and
+    /// its own key search (the cursor of blend_planned).
+    struct fused_member {
+        const soa_block* blocks;
+        const soa_row* keys;
+        const float* times;
+        transform_hint* hint;
+        float time, length;
+        bool looped;
+        __m128 weight;
+        std::uint32_t group;
+        key_segment seg;
+    };
+
+    /// blend_planned for the `n` instances order[at] .. order[at + n - 1] of a fused run.
+    template <class Instances, class Order>
+    static void blend_fused(std::vector<pose_slot>& slots, target_kind kind, Instances& instances, const Order& order,
+                            std::size_t at, std::size_t n) {
+        fused_member m[max_fused];
+        for (std::size_t k = 0; k < n; ++k) {
+            auto& inst = instances[order[at + k]];
+            const transform_plan& plan = *inst.plan;
+            m[k] = {plan.blocks.data(),
+                    plan.block_keys.data(),
+                    plan.block_times.data(),
+                    inst.transform_hints.data(),
+                    inst.params.get_time(),
+                    inst.params.animation()->length(),
+                    inst.params.looped,
+                    _mm_set1_ps(std::clamp(inst.params.weight, 0.0f, 1.0f)),
+                    0xFFFFFFFFu,
+                    {}};
+        }
+        const auto& lead = instances[order[at]];
+        const target_handle* target = lead.transform_targets.data();
+        const std::size_t block_count = lead.plan->blocks.size();
+        const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
+        pose_slot unused;
+        for (std::size_t j = 0; j < block_count; ++j) {
+            const soa_block& b0 = m[0].blocks[j];
+            pose_slot* lane_slot[4] = {&unused, &unused, &unused, &unused};
+            unsigned active = 0;
+            for (std::uint32_t l = 0; l < b0.lanes; ++l) {
+                const target_handle& t = target[b0.first_track + l];
+                if (t.kind != kind) continue;
+                lane_slot[l] = &slots[t.index];
+                active |= 1u << l;
+            }
+            if (active == 0) continue;
+            float* f[4];
+            for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+            const __m128 in_use = _mm_castsi128_ps(
+                _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
+            const __m128i was =
+                _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
+                               static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
+            for (std::size_t k = 0; k < n; ++k) {
+                fused_member& mk = m[k];
+                const soa_block& b = mk.blocks[j];
+                if (b.times_group != mk.group) {
+                    mk.seg = find_segment(std::span<const float>(mk.times + b.times, b.key_count), mk.time, mk.length,
+                                          mk.looped, mk.hint[b.first_track].position);
+                    mk.group = b.times_group;
+                }
+            }
+            if (plain_run(m, n, j, was, static_cast<int>(active))) {
+                // blend_held's two usual cases for every instance: the first takes its sample,
+                // the others lerp toward theirs. One channel at a time, so that fewer values
+                // are live at once.
+                vec3x4 position = sample_position(m[0], m[0].blocks[j]);
+                for (std::size_t k = 1; k < n; ++k)
+                    position = lerp4(position, sample_position(m[k], m[k].blocks[j]), m[k].weight);
+                quat4 rotation = sample_rotation(m[0], m[0].blocks[j]);
+                for (std::size_t k = 1; k < n; ++k)
+                    rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
+                // The first sample's scale rows: the identity, as the lerp of two of them gives.
+                const soa_row* first = m[0].keys + m[0].blocks[j].keys + std::size_t{10} * m[0].seg.first;
+                const transform4 value{
+                    position,
+                    rotation,
+                    {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
+                scatter(value, f);
+                const __m128i now = _mm_or_si128(
+                    was, _mm_and_si128(_mm_castps_si128(in_use),
+                                       _mm_set1_epi32(static_cast<int>(channel::position | channel::rotation))));
+                alignas(16) std::int32_t written[4];
+                _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
+                for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
+                continue;
+            }
+            __m128i now = was;
+            transform4 value;  // set by the first blend_held
+            bool loaded = false;
+            for (std::size_t k = 0; k < n; ++k) {
+                fused_member& mk = m[k];
+                const soa_block& b = mk.blocks[j];
+                const soa_row* keys = mk.keys + b.keys;
+                transform4 sample = load_key(keys + std::size_t{10} * mk.seg.first);
+                if (mk.seg.first != mk.seg.second) {
+                    const transform4 next = load_key(keys + std::size_t{10} * mk.seg.second);
+                    const __m128 factor = _mm_set1_ps(mk.seg.factor);
+                    sample.position = lerp4(sample.position, next.position, factor);
+                    sample.rotation = fast_slerp4(sample.rotation, next.rotation, factor);
+                    // A block that samples no scale holds the identity in both keys' scale rows,
+                    // which the lerp would give back unchanged.
+                    if (_mm_movemask_ps(_mm_cmpgt_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps())) != 0)
+                        sample.scale = lerp4(sample.scale, next.scale, factor);
+                }
+                blend_held(value, loaded, now, f, in_use, static_cast<int>(active), b, sample, mk.weight);
+            }
+            scatter(value, f);
+            if (_mm_movemask_epi8(_mm_cmpeq_epi32(now, was)) != 0xFFFF) {
+                alignas(16) std::int32_t written[4];
+                _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
+                for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
+            }
+        }
+    }
+
+    /// Whether block j of a run takes blend_held's two usual cases for every instance: each
+    /// block samples position and rotation at lane weight 1 and no scale, nothing is written
+    /// yet in the used lanes, and every instance after the first weighs less than 1.
+    static bool plain_run(const fused_member* m, std::size_t n, std::size_t j, __m128i was, int used) noexcept {
+        const int blank = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128())));
+        if ((blank & used) != used) return false;
+        const __m128 one = _mm_set1_ps(1.0f);
+        for (std::size_t k = 0; k < n; ++k) {
+            const soa_block& b = m[k].blocks[j];
+            const int plain = _mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[0].lane), one),
+                                                         _mm_cmpeq_ps(_mm_load_ps(b.weights[1].lane), one)));
+            const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
+            if ((plain & used) != used || unscaled != 0xF || (k > 0 && !(_mm_cvtss_f32(m[k].weight) < 1.0f)))
+                return false;
+        }
+        return true;
+    }
+    /// The position rows of a member's sample of block b at its segment, as blend_fused
+    /// computes them with the other rows.
+    ANIM_INLINE static vec3x4 sample_position(const fused_member& mk, const soa_block& b) noexcept {
+        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const vec3x4 at{_mm_load_ps(a[0].lane), _mm_load_ps(a[1].lane), _mm_load_ps(a[2].lane)};
+        if (mk.seg.first == mk.seg.second) return at;
+        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
+        return lerp4(at, {_mm_load_ps(c[0].lane), _mm_load_ps(c[1].lane), _mm_load_ps(c[2].lane)},
+                     _mm_set1_ps(mk.seg.factor));
+    }
+    ANIM_INLINE static quat4 sample_rotation(const fused_member& mk, const soa_block& b) noexcept {
+        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const quat4 at{
+            {_mm_load_ps(a[3].lane), _mm_load_ps(a[4].lane), _mm_load_ps(a[5].lane), _mm_load_ps(a[6].lane)}};
+        if (mk.seg.first == mk.seg.second) return at;
+        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
+        return fast_slerp4(
+            at, {{_mm_load_ps(c[3].lane), _mm_load_ps(c[4].lane), _mm_load_ps(c[5].lane), _mm_load_ps(c[6].lane)}},
+            _mm_set1_ps(mk.seg.factor));
+    }
+
+    /// The lane decisions of one channel (see blend_lanes).
+    struct lane_choice {
+        __m128 cw, on, take;
+        int sample_only, lerp_only, unread;
+    };
+    ANIM_INLINE static lane_choice choose(channel c, const soa_row& weights, __m128 w, __m128 in_use, __m128i was,
+                                          __m128i& now) noexcept {
+        const __m128i bit = _mm_set1_epi32(static_cast<int>(c));
+        const __m128 written = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(was, bit), bit));
+        lane_choice d;
+        d.cw = _mm_mul_ps(w, _mm_load_ps(weights.lane));
+        d.on = _mm_and_ps(in_use, _mm_cmpgt_ps(d.cw, _mm_setzero_ps()));
+        d.take = _mm_or_ps(_mm_andnot_ps(written, _mm_castsi128_ps(_mm_set1_epi32(-1))),
+                           _mm_cmpge_ps(d.cw, _mm_set1_ps(1.0f)));
+        d.sample_only = _mm_movemask_ps(_mm_and_ps(d.on, d.take));
+        d.lerp_only = _mm_movemask_ps(_mm_andnot_ps(d.take, d.on));
+        d.unread = d.sample_only | _mm_movemask_ps(_mm_andnot_ps(_mm_or_ps(d.on, written), in_use));
+        now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(d.on), bit));
+        return d;
+    }
+
+    /// blend_lanes on four slots held in registers: `value` stands for the slots' values
+    /// once `loaded` (read from `f` when first needed), `now` for their written channels.
+    /// The same decisions and arithmetic as blend_lanes, so the same results.
+    ANIM_INLINE static void blend_held(transform4& value, bool& loaded, __m128i& now, float* const (&f)[4],
+                                       __m128 in_use, int used, const soa_block& b, const transform4& sample,
+                                       __m128 w) noexcept {
+        // The usual cases, for blocks of tracks that sample position and rotation at lane
+        // weight 1 and no scale: what the choices below come to, found in fewer steps.
+        const __m128 one = _mm_set1_ps(1.0f);
+        const int plain = _mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[0].lane), one),
+                                                     _mm_cmpeq_ps(_mm_load_ps(b.weights[1].lane), one)));
+        const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
+        if ((plain & used) == used && unscaled == 0xF) {
+            const __m128i pr = _mm_set1_epi32(static_cast<int>(channel::position | channel::rotation));
+            if (!loaded) {
+                // Nothing written yet in the used lanes: the sample is taken as it is, and
+                // position and rotation become written there.
+                const int blank = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(now, _mm_setzero_si128())));
+                if ((blank & used) == used) {
+                    value = sample;
+                    loaded = true;
+                    now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(in_use), pr));
+                    return;
+                }
+            } else if (_mm_cvtss_f32(w) < 1.0f) {
+                // Position and rotation written in every used lane and an instance weight
+                // below 1: both lerp by the instance weight; the written channels stay.
+                const int written = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(now, pr), pr)));
+                if ((written & used) == used) {
+                    value.position = lerp4(value.position, sample.position, w);
+                    value.rotation = fast_slerp4(value.rotation, sample.rotation, w);
+                    return;
+                }
+            }
+        }
+        const __m128i was = now;
+        const lane_choice dp = choose(channel::position, b.weights[0], w, in_use, was, now);
+        const lane_choice dr = choose(channel::rotation, b.weights[1], w, in_use, was, now);
+        const lane_choice ds = choose(channel::scale, b.weights[2], w, in_use, was, now);
+        if ((dp.unread & dr.unread & ds.unread) == used) {  // blend_lanes writes the sample as it is
+            value = sample;
+            loaded = true;
+            return;
+        }
+        if (!loaded) {
+            value = gather(f);
+            loaded = true;
+        }
+        if (dp.sample_only == used)
+            value.position = sample.position;
+        else if (dp.lerp_only == used)
+            value.position = lerp4(value.position, sample.position, dp.cw);
+        else if ((dp.sample_only | dp.lerp_only) != 0)
+            value.position =
+                select(dp.on,
+                       select(dp.take, sample.position,
+                              dp.lerp_only != 0 ? lerp4(value.position, sample.position, dp.cw) : sample.position),
+                       value.position);
+        if (dr.sample_only == used)
+            value.rotation = sample.rotation;
+        else if (dr.lerp_only == used)
+            value.rotation = fast_slerp4(value.rotation, sample.rotation, dr.cw);
+        else if ((dr.sample_only | dr.lerp_only) != 0)
+            value.rotation = select(
+                dr.on,
+                select(dr.take, sample.rotation,
+                       dr.lerp_only != 0 ? fast_slerp4(value.rotation, sample.rotation, dr.cw) : sample.rotation),
+                value.rotation);
+        if (ds.sample_only == used)
+            value.scale = sample.scale;
+        else if (ds.lerp_only == used)
+            value.scale = lerp4(value.scale, sample.scale, ds.cw);
+        else if ((ds.sample_only | ds.lerp_only) != 0)
+            value.scale = select(ds.on,
+                                 select(ds.take, sample.scale,
+                                        ds.lerp_only != 0 ? lerp4(value.scale, sample.scale, ds.cw) : sample.scale),
+                                 value.scale);
+    }
+
     /// accumulate with default_blending for the four lanes of a block: per lane and channel,
     /// nothing when its weight is not positive, the sample when the slot's channel was not
     /// written yet or the weight is 1 or more, otherwise the lerp (fast_slerp for rotations)
@@ -8609,6 +9000,11 @@ private:
     std::vector<pose_slot> node_pose_;
     std::vector<pose_slot> bone_pose_;
     std::vector<variant_slot> variant_values_;
+#if ANIM_FAST_SLERP_SSE
+    /// What fused_run found for order[p - 1] and order[p] at position p, nodes [0] and bones
+    /// [1]; emptied whenever an instance is bound, since that is when targets change.
+    std::vector<fused_pair> fused_pairs_[2];
+#endif
 };
 
 }  // namespace anim::detail
