@@ -9236,9 +9236,26 @@ private:
                            _mm_cmpge_ps(d.cw, _mm_set1_ps(1.0f)));
         d.sample_only = _mm_movemask_ps(_mm_and_ps(d.on, d.take));
         d.lerp_only = _mm_movemask_ps(_mm_andnot_ps(d.take, d.on));
+        // A channel no track wrote is never read (write_poses merges only written ones).
         d.unread = d.sample_only | _mm_movemask_ps(_mm_andnot_ps(_mm_or_ps(d.on, written), in_use));
         now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(d.on), bit));
         return d;
+    }
+
+    /// One channel of four lanes by its lane_choice: the sample where every used lane takes
+    /// it, the lerp where every used lane lerps (a later instance, the usual case),
+    /// otherwise a choice per lane.
+    template <class T, class Lerp>
+    ANIM_INLINE static void blend_channel(const lane_choice& d, int used, T& current, const T& sampled,
+                                          const Lerp& lerp) noexcept {
+        if (d.sample_only == used) {
+            current = sampled;
+        } else if (d.lerp_only == used) {
+            current = lerp();
+        } else if ((d.sample_only | d.lerp_only) != 0) {
+            const T blended = d.lerp_only != 0 ? lerp() : sampled;
+            current = select(d.on, select(d.take, sampled, blended), current);
+        }
     }
 
     /// blend_lanes on four slots held in registers: `value` stands for the slots' values
@@ -9289,35 +9306,11 @@ private:
             value = gather(f);
             loaded = true;
         }
-        if (dp.sample_only == used)
-            value.position = sample.position;
-        else if (dp.lerp_only == used)
-            value.position = lerp4(value.position, sample.position, dp.cw);
-        else if ((dp.sample_only | dp.lerp_only) != 0)
-            value.position =
-                select(dp.on,
-                       select(dp.take, sample.position,
-                              dp.lerp_only != 0 ? lerp4(value.position, sample.position, dp.cw) : sample.position),
-                       value.position);
-        if (dr.sample_only == used)
-            value.rotation = sample.rotation;
-        else if (dr.lerp_only == used)
-            value.rotation = fast_slerp4(value.rotation, sample.rotation, dr.cw);
-        else if ((dr.sample_only | dr.lerp_only) != 0)
-            value.rotation = select(
-                dr.on,
-                select(dr.take, sample.rotation,
-                       dr.lerp_only != 0 ? fast_slerp4(value.rotation, sample.rotation, dr.cw) : sample.rotation),
-                value.rotation);
-        if (ds.sample_only == used)
-            value.scale = sample.scale;
-        else if (ds.lerp_only == used)
-            value.scale = lerp4(value.scale, sample.scale, ds.cw);
-        else if ((ds.sample_only | ds.lerp_only) != 0)
-            value.scale = select(ds.on,
-                                 select(ds.take, sample.scale,
-                                        ds.lerp_only != 0 ? lerp4(value.scale, sample.scale, ds.cw) : sample.scale),
-                                 value.scale);
+        blend_channel(dp, used, value.position, sample.position,
+                      [&] { return lerp4(value.position, sample.position, dp.cw); });
+        blend_channel(dr, used, value.rotation, sample.rotation,
+                      [&] { return fast_slerp4(value.rotation, sample.rotation, dr.cw); });
+        blend_channel(ds, used, value.scale, sample.scale, [&] { return lerp4(value.scale, sample.scale, ds.cw); });
     }
 
     /// accumulate with default_blending for the four lanes of a block: per lane and channel,
@@ -9335,29 +9328,9 @@ private:
             _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
                            static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
         __m128i now = was;
-        struct lanes {
-            __m128 cw, on, take;
-            int sample_only, lerp_only;  // lane bits that take the sample, that take the lerp
-            int unread;                  // lane bits whose slot value this channel does not need
-        };
-        const auto decide = [&](channel c, const soa_row& weights) {
-            const __m128i bit = _mm_set1_epi32(static_cast<int>(c));
-            const __m128 written = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(was, bit), bit));
-            lanes d;
-            d.cw = _mm_mul_ps(w, _mm_load_ps(weights.lane));
-            d.on = _mm_and_ps(in_use, _mm_cmpgt_ps(d.cw, _mm_setzero_ps()));
-            d.take = _mm_or_ps(_mm_andnot_ps(written, _mm_castsi128_ps(_mm_set1_epi32(-1))),
-                               _mm_cmpge_ps(d.cw, _mm_set1_ps(1.0f)));
-            d.sample_only = _mm_movemask_ps(_mm_and_ps(d.on, d.take));
-            d.lerp_only = _mm_movemask_ps(_mm_andnot_ps(d.take, d.on));
-            // A channel no track wrote is never read (write_poses merges only written ones).
-            d.unread = d.sample_only | _mm_movemask_ps(_mm_andnot_ps(_mm_or_ps(d.on, written), in_use));
-            now = _mm_or_si128(now, _mm_and_si128(_mm_castps_si128(d.on), bit));
-            return d;
-        };
-        const lanes dp = decide(channel::position, b.weights[0]);
-        const lanes dr = decide(channel::rotation, b.weights[1]);
-        const lanes ds = decide(channel::scale, b.weights[2]);
+        const lane_choice dp = choose(channel::position, b.weights[0], w, in_use, was, now);
+        const lane_choice dr = choose(channel::rotation, b.weights[1], w, in_use, was, now);
+        const lane_choice ds = choose(channel::scale, b.weights[2], w, in_use, was, now);
         float* f[4];
         for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
         const int used = static_cast<int>(active);
@@ -9365,22 +9338,11 @@ private:
             scatter(sample, f);  // first writers only: the slots need not be read
         } else {
             transform4 value = gather(f);
-            // One channel: the lerp where every used lane lerps (a later instance, the usual
-            // case), otherwise a choice per lane.
-            const auto blend = [used](const lanes& d, auto& current, const auto& sampled, const auto& lerp) {
-                if (d.sample_only == used) {
-                    current = sampled;
-                } else if (d.lerp_only == used) {
-                    current = lerp();
-                } else if ((d.sample_only | d.lerp_only) != 0) {
-                    const auto blended = d.lerp_only != 0 ? lerp() : sampled;
-                    current = select(d.on, select(d.take, sampled, blended), current);
-                }
-            };
-            blend(dp, value.position, sample.position, [&] { return lerp4(value.position, sample.position, dp.cw); });
-            blend(dr, value.rotation, sample.rotation,
-                  [&] { return fast_slerp4(value.rotation, sample.rotation, dr.cw); });
-            blend(ds, value.scale, sample.scale, [&] { return lerp4(value.scale, sample.scale, ds.cw); });
+            blend_channel(dp, used, value.position, sample.position,
+                          [&] { return lerp4(value.position, sample.position, dp.cw); });
+            blend_channel(dr, used, value.rotation, sample.rotation,
+                          [&] { return fast_slerp4(value.rotation, sample.rotation, dr.cw); });
+            blend_channel(ds, used, value.scale, sample.scale, [&] { return lerp4(value.scale, sample.scale, ds.cw); });
             scatter(value, f);
         }
         if (_mm_movemask_epi8(_mm_cmpeq_epi32(now, was)) != 0xFFFF) {  // some lane wrote a channel first
