@@ -162,6 +162,42 @@ TEST_CASE("mask: a 0.5 arm weight gives exactly half the lerp; bones not named k
     CHECK(rig.bone("LeftArm").position() == glm::vec3(0.5f, 1.0f, 1.5f));
 }
 
+TEST_CASE("mask: tracks changed while playing count at the next update, masked or not, then through a new plan") {
+    // docs/resource.md, "Revisions and the sampling plan": the frame after a change samples
+    // every track of the changed animation by itself, the following ones go through its new
+    // plan (the 9 tracks with equal key times fill blocks of four), with the same values.
+    mask_rig rig;
+    anim::animation_controller controller(rig.scene, *rig.actor);
+    const auto walk = constant_pose("walk", {0, 0, 0});
+    const auto wave = constant_pose("wave", {2, 4, 6});
+    REQUIRE(controller.add_animation(anim::animation_parameters(walk)) == 0);
+    REQUIRE(controller.add_animation(
+                anim::animation_parameters(wave).set_mask(anim::bone_mask(0.0f).set("LeftArm", 0.5f))) == 1);
+    REQUIRE(controller.update(0.25f));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(1, 2, 3));  // (2, 4, 6) * 0.5
+    const float times[] = {0.0f, 1.0f};
+    // The masked instance's LeftArm track moves to (4, 8, 12) at both keys.
+    const glm::vec3 wave_keys[] = {{4, 8, 12}, {4, 8, 12}};
+    REQUIRE(wave->add_transform_track("LeftArm", channel::position).set_position_keys(times, wave_keys));
+    REQUIRE(controller.update(0.0f));
+    // lerp((0, 0, 0), (4, 8, 12), 0.5) = (2, 4, 6); Hips (mask 0) keeps the walk's (0, 0, 0).
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(2, 4, 6));
+    CHECK(rig.bone("Hips").position() == glm::vec3(0, 0, 0));
+    REQUIRE(controller.update(0.0f));  // through the new plan
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(2, 4, 6));
+    // The unmasked instance's Hips track moves to (8, 0, 0): Hips is the walk's alone (the
+    // wave's mask is 0 there), LeftArm = lerp((0, 0, 0), (4, 8, 12), 0.5) as before.
+    const glm::vec3 walk_keys[] = {{8, 0, 0}, {8, 0, 0}};
+    REQUIRE(walk->add_transform_track("Hips", channel::position).set_position_keys(times, walk_keys));
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("Hips").position() == glm::vec3(8, 0, 0));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(2, 4, 6));
+    CHECK(rig.bone("Head").position() == glm::vec3(0, 0, 0));
+    REQUIRE(controller.update(0.0f));
+    CHECK(rig.bone("Hips").position() == glm::vec3(8, 0, 0));
+    CHECK(rig.bone("LeftArm").position() == glm::vec3(2, 4, 6));
+}
+
 TEST_CASE("mask: additive instances add only where the mask lets them, scaled by the mask") {
     mask_rig rig;
     anim::animation_controller controller(rig.scene, *rig.actor);

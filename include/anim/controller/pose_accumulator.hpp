@@ -111,25 +111,24 @@ public:
                 // program changed since every track was found current, none of these did.
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
-                // A masked instance takes its own instantiation: the unmasked loops stay as
-                // they were (docs/masks.md, "Cost").
-                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                 if (inst.plan_checked == latest) {
+                    // A masked instance takes its own instantiation: the unmasked loops stay
+                    // as they were (docs/masks.md, "Cost").
+                    const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
+                    const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                     if (mask)
                         blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
                                                              inst.plan_stale, mask);
                     else
                         blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
                                                               inst.plan_stale, nullptr);
-                } else if (mask) {
-                    blend_planned<Blending, true, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                        pass, inst.plan_stale, mask);
-                } else {
-                    blend_planned<Blending, true, false>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                         pass, inst.plan_stale, nullptr);
+                    continue;
                 }
-                continue;
+                // A track of this animation changed since the plan was made: only this frame,
+                // every track samples itself below (the same bits as through the plan) and
+                // the next refresh fetches a new plan. No plan-checking copy of the loops is
+                // compiled (docs/resource.md, "Revisions and the sampling plan").
+                inst.plan_stale = true;
             }
             segment_memo memo;
             if (!inst.mask_weights.empty()) {
@@ -491,6 +490,7 @@ private:
     /// plan), sample themselves as in blend_transform.
     /// `Check`: whether each track must still be compared with its plan entry; without it the
     /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
+    /// blend_transforms passes false only: a plan not found current is not used that frame.
     /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
     template <class Blending, bool Check, bool Masked, class TrackIt>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
