@@ -434,11 +434,7 @@ status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
                 ani_version version = ani_version::rbfx_track_weights) {
     auto bytes = write_ani(a, version);
     if (!bytes) return bytes.error();
-    std::ofstream file(path, std::ios::binary | std::ios::trunc);
-    if (!file) return {errc::invalid_argument, path + ": cannot open the file for writing"};
-    file.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
-    if (!file) return {errc::invalid_argument, path + ": writing the file failed"};
-    return {};
+    return detail::write_file_bytes(path, bytes->data(), bytes->size());
 }
 
 }  // namespace anim::io
