@@ -8579,7 +8579,9 @@ private:
     static bool finite(const glm::vec3& v) noexcept { return (v.x - v.x) + (v.y - v.y) + (v.z - v.z) == 0.0f; }
 
     /// Drops the written channels whose value is not finite; false if any was dropped.
-    static bool sanitise(transform& value, channel& written) noexcept {
+    /// Forced inline: it runs once per written target and frame, and g++ stopped inlining it
+    /// into apply() when blend_transforms shrank (node scenario +5.9 % instructions).
+    ANIM_INLINE static bool sanitise(transform& value, channel& written) noexcept {
 #if ANIM_FAST_SLERP_SSE
         // The usual cases, all three channels or position and rotation written and finite, in
         // one test of the floats (x - x is 0 only for finite x); then only the rotation may fail.
