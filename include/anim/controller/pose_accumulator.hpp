@@ -317,8 +317,8 @@ private:
     /// Writes every slot some track wrote, once. The current transform is read back only
     /// when a channel is missing (an adapter may pay a matrix decomposition for it).
     template <class Name, class Read, class Write>
-    static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name, const Read& read,
-                            const Write& write) {
+    ANIM_INLINE static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name,
+                                        const Read& read, const Write& write) {
         for (std::size_t i = 0; i < slots.size(); ++i) {
             auto& t = slots[i];
             if (t.written == channel::none) continue;
@@ -371,8 +371,9 @@ private:
     static bool finite(const glm::vec3& v) noexcept { return (v.x - v.x) + (v.y - v.y) + (v.z - v.z) == 0.0f; }
 
     /// Drops the written channels whose value is not finite; false if any was dropped.
-    /// Forced inline: it runs once per written target and frame, and g++ stopped inlining it
-    /// into apply() when blend_transforms shrank (node scenario +5.9 % instructions).
+    /// Forced inline, as write_poses: it runs once per written target and frame, and g++
+    /// stopped inlining both into apply() when blend_transforms shrank (node scenario +5.9 %
+    /// instructions).
     ANIM_INLINE static bool sanitise(transform& value, channel& written) noexcept {
 #if ANIM_FAST_SLERP_SSE
         // The usual cases, all three channels or position and rotation written and finite, in
