@@ -8319,25 +8319,24 @@ public:
                 // program changed since every track was found current, none of these did.
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
-                // A masked instance takes its own instantiation: the unmasked loops stay as
-                // they were (docs/masks.md, "Cost").
-                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                 if (inst.plan_checked == latest) {
+                    // A masked instance takes its own instantiation: the unmasked loops stay
+                    // as they were (docs/masks.md, "Cost").
+                    const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
+                    const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                     if (mask)
                         blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
                                                              inst.plan_stale, mask);
                     else
                         blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
                                                               inst.plan_stale, nullptr);
-                } else if (mask) {
-                    blend_planned<Blending, true, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                        pass, inst.plan_stale, mask);
-                } else {
-                    blend_planned<Blending, true, false>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                         pass, inst.plan_stale, nullptr);
+                    continue;
                 }
-                continue;
+                // A track of this animation changed since the plan was made: only this frame,
+                // every track samples itself below (the same bits as through the plan) and
+                // the next refresh fetches a new plan. No plan-checking copy of the loops is
+                // compiled (docs/resource.md, "Revisions and the sampling plan").
+                inst.plan_stale = true;
             }
             segment_memo memo;
             if (!inst.mask_weights.empty()) {
@@ -8526,8 +8525,8 @@ private:
     /// Writes every slot some track wrote, once. The current transform is read back only
     /// when a channel is missing (an adapter may pay a matrix decomposition for it).
     template <class Name, class Read, class Write>
-    static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name, const Read& read,
-                            const Write& write) {
+    ANIM_INLINE static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name,
+                                        const Read& read, const Write& write) {
         for (std::size_t i = 0; i < slots.size(); ++i) {
             auto& t = slots[i];
             if (t.written == channel::none) continue;
@@ -8580,7 +8579,10 @@ private:
     static bool finite(const glm::vec3& v) noexcept { return (v.x - v.x) + (v.y - v.y) + (v.z - v.z) == 0.0f; }
 
     /// Drops the written channels whose value is not finite; false if any was dropped.
-    static bool sanitise(transform& value, channel& written) noexcept {
+    /// Forced inline, as write_poses: it runs once per written target and frame, and g++
+    /// stopped inlining both into apply() when blend_transforms shrank (node scenario +5.9 %
+    /// instructions).
+    ANIM_INLINE static bool sanitise(transform& value, channel& written) noexcept {
 #if ANIM_FAST_SLERP_SSE
         // The usual cases, all three channels or position and rotation written and finite, in
         // one test of the floats (x - x is 0 only for finite x); then only the rotation may fail.
@@ -8699,6 +8701,7 @@ private:
     /// plan), sample themselves as in blend_transform.
     /// `Check`: whether each track must still be compared with its plan entry; without it the
     /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
+    /// blend_transforms passes false only: a plan not found current is not used that frame.
     /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
     template <class Blending, bool Check, bool Masked, class TrackIt>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
@@ -13495,26 +13498,60 @@ private:
 }  // namespace anim::io::detail
 // ---- end anim/io/detail/byte_writer.hpp ----
 // ---- begin anim/io/detail/file_bytes.hpp ----
-// Reads a whole file into memory for the readers that parse from a buffer (.ani, BVH, glTF);
-// the error starts with the path, as every reader's errors do (docs/io.md).
+// Reads a whole file into memory for the readers that parse from a buffer (.ani, BVH, glTF),
+// and writes a buffer out (save_ani); errors start with the path, as every reader's errors do
+// (docs/io.md). Through <cstdio>, not <fstream>: the stream headers are about 3,100 lines that
+// every unit including anim would parse for these two calls (docs/benchmarks.md, "Compile
+// time (2026-12-20, second pass)").
 
 
-#include <fstream>
+#include <cstdio>
 #include <string>
 
 namespace anim::io::detail {
 
+/// The file opened in binary `mode` ("rb" or "wb"), or null.
+inline std::FILE* open_file(const std::string& path, const char* mode) noexcept {
+#ifdef _MSC_VER
+    std::FILE* file = nullptr;  // MSVC deprecates fopen (warning C4996)
+    return fopen_s(&file, path.c_str(), mode) == 0 ? file : nullptr;
+#else
+    return std::fopen(path.c_str(), mode);
+#endif
+}
+
+/// Closes the file when the function using it returns.
+struct file_closer {
+    std::FILE* file;
+    explicit file_closer(std::FILE* f) noexcept : file(f) {}
+    file_closer(const file_closer&) = delete;
+    file_closer& operator=(const file_closer&) = delete;
+    ~file_closer() {
+        if (file) std::fclose(file);
+    }
+};
+
 /// The file's bytes, read with one sized read.
 inline result<std::string> read_file_bytes(const std::string& path) {
-    std::ifstream file(path, std::ios::binary | std::ios::ate);
-    if (!file) return status{errc::invalid_argument, path + ": cannot open the file"};
-    const std::streamoff size = file.tellg();
-    if (size < 0) return status{errc::invalid_argument, path + ": cannot read the file's size"};
+    const file_closer file{open_file(path, "rb")};
+    if (!file.file) return status{errc::invalid_argument, path + ": cannot open the file"};
+    const long size = std::fseek(file.file, 0, SEEK_END) == 0 ? std::ftell(file.file) : -1L;
+    if (size < 0 || std::fseek(file.file, 0, SEEK_SET) != 0)
+        return status{errc::invalid_argument, path + ": cannot read the file's size"};
     std::string bytes(static_cast<std::size_t>(size), '\0');
-    file.seekg(0);
-    if (!file.read(bytes.data(), static_cast<std::streamsize>(size)))
+    if (std::fread(bytes.data(), 1, bytes.size(), file.file) != bytes.size())
         return status{errc::invalid_argument, path + ": reading the file failed"};
     return bytes;
+}
+
+/// Writes `size` bytes to `path`, replacing the file.
+inline status write_file_bytes(const std::string& path, const void* data, std::size_t size) {
+    std::FILE* file = open_file(path, "wb");
+    if (!file) return {errc::invalid_argument, path + ": cannot open the file for writing"};
+    const bool written = std::fwrite(data, 1, size, file) == size;
+    // A failed close can lose buffered bytes: it fails the write too.
+    if (std::fclose(file) != 0 || !written) return {errc::invalid_argument, path + ": writing the file failed"};
+    return {};
 }
 
 }  // namespace anim::io::detail
@@ -14176,11 +14213,7 @@ status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
                 ani_version version = ani_version::rbfx_track_weights) {
     auto bytes = write_ani(a, version);
     if (!bytes) return bytes.error();
-    std::ofstream file(path, std::ios::binary | std::ios::trunc);
-    if (!file) return {errc::invalid_argument, path + ": cannot open the file for writing"};
-    file.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
-    if (!file) return {errc::invalid_argument, path + ": writing the file failed"};
-    return {};
+    return detail::write_file_bytes(path, bytes->data(), bytes->size());
 }
 
 }  // namespace anim::io

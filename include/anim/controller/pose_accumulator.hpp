@@ -111,25 +111,24 @@ public:
                 // program changed since every track was found current, none of these did.
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
-                // A masked instance takes its own instantiation: the unmasked loops stay as
-                // they were (docs/masks.md, "Cost").
-                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                 if (inst.plan_checked == latest) {
+                    // A masked instance takes its own instantiation: the unmasked loops stay
+                    // as they were (docs/masks.md, "Cost").
+                    const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
+                    const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                     if (mask)
                         blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
                                                              inst.plan_stale, mask);
                     else
                         blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
                                                               inst.plan_stale, nullptr);
-                } else if (mask) {
-                    blend_planned<Blending, true, true>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                        pass, inst.plan_stale, mask);
-                } else {
-                    blend_planned<Blending, true, false>(slots, kind, tracks.begin(), tracks.end(), plan, target, hint,
-                                                         pass, inst.plan_stale, nullptr);
+                    continue;
                 }
-                continue;
+                // A track of this animation changed since the plan was made: only this frame,
+                // every track samples itself below (the same bits as through the plan) and
+                // the next refresh fetches a new plan. No plan-checking copy of the loops is
+                // compiled (docs/resource.md, "Revisions and the sampling plan").
+                inst.plan_stale = true;
             }
             segment_memo memo;
             if (!inst.mask_weights.empty()) {
@@ -318,8 +317,8 @@ private:
     /// Writes every slot some track wrote, once. The current transform is read back only
     /// when a channel is missing (an adapter may pay a matrix decomposition for it).
     template <class Name, class Read, class Write>
-    static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name, const Read& read,
-                            const Write& write) {
+    ANIM_INLINE static void write_poses(std::vector<pose_slot>& slots, resolver_type& r, const Name& name,
+                                        const Read& read, const Write& write) {
         for (std::size_t i = 0; i < slots.size(); ++i) {
             auto& t = slots[i];
             if (t.written == channel::none) continue;
@@ -372,7 +371,10 @@ private:
     static bool finite(const glm::vec3& v) noexcept { return (v.x - v.x) + (v.y - v.y) + (v.z - v.z) == 0.0f; }
 
     /// Drops the written channels whose value is not finite; false if any was dropped.
-    static bool sanitise(transform& value, channel& written) noexcept {
+    /// Forced inline, as write_poses: it runs once per written target and frame, and g++
+    /// stopped inlining both into apply() when blend_transforms shrank (node scenario +5.9 %
+    /// instructions).
+    ANIM_INLINE static bool sanitise(transform& value, channel& written) noexcept {
 #if ANIM_FAST_SLERP_SSE
         // The usual cases, all three channels or position and rotation written and finite, in
         // one test of the floats (x - x is 0 only for finite x); then only the rotation may fail.
@@ -491,6 +493,7 @@ private:
     /// plan), sample themselves as in blend_transform.
     /// `Check`: whether each track must still be compared with its plan entry; without it the
     /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
+    /// blend_transforms passes false only: a plan not found current is not used that frame.
     /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
     template <class Blending, bool Check, bool Masked, class TrackIt>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
