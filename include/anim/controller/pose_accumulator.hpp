@@ -51,6 +51,7 @@ public:
 #if ANIM_FAST_SLERP_SSE
         fused_pairs_[0].clear();  // targets may have changed
         fused_pairs_[1].clear();
+        forget_fused_layouts();
 #endif
     }
     void clear() noexcept {
@@ -63,6 +64,7 @@ public:
 #if ANIM_FAST_SLERP_SSE
         fused_pairs_[0].clear();
         fused_pairs_[1].clear();
+        forget_fused_layouts();
 #endif
     }
 
@@ -87,7 +89,9 @@ public:
                 // blocks for all of them (docs/controller.md, "Applying to the scene").
                 const std::size_t run = fused_run(kind, instances, order, at);
                 if (run > 1) {
-                    blend_fused(slots, kind, instances, order, at, run);
+                    // A run that ends the order is the last writer of its slots this pass.
+                    blend_fused(slots, kind, instances, order, at, run, fused_layout_of(kind, instances, order, at, run),
+                                at + run == order.size());
                     at += run - 1;
                     continue;
                 }
@@ -848,6 +852,7 @@ private:
                 pair.lead_plan = before.plan;
                 pair.next_plan = next.plan;
                 pair.same = same_layout(kind, before, next);
+                ++fused_generation_[kind == target_kind::bone ? 1 : 0];  // the runs' layouts are made again
             }
             if (!pair.same) break;
             ++n;
@@ -869,10 +874,82 @@ private:
         key_segment seg;
     };
 
-    /// blend_planned for the `n` instances order[at] .. order[at + n - 1] of a fused run.
+    /// What blend_fused decides per block of a run from the members' plans and the lead's
+    /// targets alone, so once per layout rather than every frame (docs/controller.md,
+    /// "Applying to the scene"): the lanes' slots, which lanes feed this pass's kind, whether
+    /// some member leaves its run of key times there (and so searches), and whether every
+    /// member samples position and rotation at lane weight 1 and no scale in the used lanes.
+    struct fused_block {
+        static constexpr std::uint32_t no_slot = 0xFFFFFFFFu;
+        std::uint32_t slot[4] = {no_slot, no_slot, no_slot, no_slot};
+        unsigned active = 0;
+        bool search = false;
+        bool plain = false;
+    };
+    struct fused_layout {
+        std::uint64_t generation = 0;  ///< fused_generation_ when made; 0: never
+        std::size_t n = 0;
+        std::vector<fused_block> blocks;
+    };
+
+    void forget_fused_layouts() noexcept {
+        ++fused_generation_[0];  // the layouts keep their storage for the next binding
+        ++fused_generation_[1];
+    }
+
+    /// The layout of the run of `n` instances from order[at], made again when some pair of
+    /// the run was found again since (a binding, a new plan) or the run's length changed.
+    template <class Instances, class Order>
+    const fused_layout& fused_layout_of(target_kind kind, Instances& instances, const Order& order, std::size_t at,
+                                        std::size_t n) {
+        const std::size_t which = kind == target_kind::bone ? 1 : 0;
+        auto& layouts = fused_layouts_[which];
+        if (layouts.size() < order.size()) layouts.resize(order.size());  // after a bind only
+        fused_layout& layout = layouts[at];
+        if (layout.generation == fused_generation_[which] && layout.n == n) return layout;
+        const auto& lead = instances[order[at]];
+        const target_handle* target = lead.transform_targets.data();
+        const std::size_t block_count = lead.plan->blocks.size();
+        layout.blocks.assign(block_count, fused_block{});
+        std::uint32_t group[max_fused];
+        for (std::size_t k = 0; k < n; ++k) group[k] = 0xFFFFFFFFu;
+        const __m128 one = _mm_set1_ps(1.0f);
+        for (std::size_t j = 0; j < block_count; ++j) {
+            fused_block& fb = layout.blocks[j];
+            const soa_block& b0 = lead.plan->blocks[j];
+            for (std::uint32_t l = 0; l < b0.lanes; ++l) {
+                const target_handle& t = target[b0.first_track + l];
+                if (t.kind != kind) continue;
+                fb.slot[l] = t.index;
+                fb.active |= 1u << l;
+            }
+            if (fb.active == 0) continue;  // blend_fused skips the block, searching nothing
+            const int used = static_cast<int>(fb.active);
+            fb.plain = true;
+            for (std::size_t k = 0; k < n; ++k) {
+                const soa_block& b = instances[order[at + k]].plan->blocks[j];
+                if (b.times_group != group[k]) {
+                    fb.search = true;
+                    group[k] = b.times_group;
+                }
+                const int plain = _mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[0].lane), one),
+                                                             _mm_cmpeq_ps(_mm_load_ps(b.weights[1].lane), one)));
+                const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
+                if ((plain & used) != used || unscaled != 0xF) fb.plain = false;
+            }
+        }
+        layout.generation = fused_generation_[which];
+        layout.n = n;
+        return layout;
+    }
+
+    /// blend_planned for the `n` instances order[at] .. order[at + n - 1] of a fused run, whose
+    /// per-block decisions are `layout`'s. `last`: no instance after the run writes its slots
+    /// in this pass, so the usual blocks are checked and renormalised here, four at once
+    /// (write_poses then skips them).
     template <class Instances, class Order>
     static void blend_fused(std::vector<pose_slot>& slots, target_kind kind, Instances& instances, const Order& order,
-                            std::size_t at, std::size_t n) {
+                            std::size_t at, std::size_t n, const fused_layout& layout, bool last) {
         fused_member m[max_fused];
         for (std::size_t k = 0; k < n; ++k) {
             auto& inst = instances[order[at + k]];
@@ -888,22 +965,20 @@ private:
                     0xFFFFFFFFu,
                     {}};
         }
-        const auto& lead = instances[order[at]];
-        const target_handle* target = lead.transform_targets.data();
-        const std::size_t block_count = lead.plan->blocks.size();
+        (void)kind;  // the layout holds which lanes feed this pass's kind
+        // blend_held's lerp case needs every instance after the first below weight 1.
+        bool later_below_one = true;
+        for (std::size_t k = 1; k < n; ++k) later_below_one = later_below_one && _mm_cvtss_f32(m[k].weight) < 1.0f;
+        const std::size_t block_count = layout.blocks.size();
         const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         pose_slot unused;
         for (std::size_t j = 0; j < block_count; ++j) {
-            const soa_block& b0 = m[0].blocks[j];
-            pose_slot* lane_slot[4] = {&unused, &unused, &unused, &unused};
-            unsigned active = 0;
-            for (std::uint32_t l = 0; l < b0.lanes; ++l) {
-                const target_handle& t = target[b0.first_track + l];
-                if (t.kind != kind) continue;
-                lane_slot[l] = &slots[t.index];
-                active |= 1u << l;
-            }
+            const fused_block& fb = layout.blocks[j];
+            const unsigned active = fb.active;
             if (active == 0) continue;
+            pose_slot* lane_slot[4];
+            for (int l = 0; l < 4; ++l)
+                lane_slot[l] = fb.slot[l] == fused_block::no_slot ? &unused : &slots[fb.slot[l]];
             float* f[4];
             for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
             const __m128 in_use = _mm_castsi128_ps(
@@ -911,16 +986,20 @@ private:
             const __m128i was =
                 _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
                                static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
-            for (std::size_t k = 0; k < n; ++k) {
-                fused_member& mk = m[k];
-                const soa_block& b = mk.blocks[j];
-                if (b.times_group != mk.group) {
-                    mk.seg = find_segment(std::span<const float>(mk.times + b.times, b.key_count), mk.time, mk.length,
-                                          mk.looped, mk.hint[b.first_track].position);
-                    mk.group = b.times_group;
+            if (fb.search) {
+                for (std::size_t k = 0; k < n; ++k) {
+                    fused_member& mk = m[k];
+                    const soa_block& b = mk.blocks[j];
+                    if (b.times_group != mk.group) {
+                        mk.seg = find_segment(std::span<const float>(mk.times + b.times, b.key_count), mk.time,
+                                              mk.length, mk.looped, mk.hint[b.first_track].position);
+                        mk.group = b.times_group;
+                    }
                 }
             }
-            if (plain_run(m, n, j, was, static_cast<int>(active))) {
+            const int used = static_cast<int>(active);
+            if (fb.plain && later_below_one &&
+                (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128()))) & used) == used) {
                 // blend_held's two usual cases for every instance: the first takes its sample,
                 // the others lerp toward theirs. One channel at a time, so that fewer values
                 // are live at once.
@@ -932,17 +1011,19 @@ private:
                     rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
                 // The first sample's scale rows: the identity, as the lerp of two of them gives.
                 const soa_row* first = m[0].keys + m[0].blocks[j].keys + std::size_t{10} * m[0].seg.first;
+                // Nothing was written in the used lanes: now position and rotation are.
+                for (int l = 0; l < 4; ++l)
+                    if (used & (1 << l)) lane_slot[l]->written = channel::position | channel::rotation;
+                // The last writer: write_poses' finite check and renormalisation, four at once.
+                if (last) {
+                    const int ok = normalise_written(position, rotation, in_use);
+                    for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+                }
                 const transform4 value{
                     position,
                     rotation,
                     {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
                 scatter(value, f);
-                const __m128i now = _mm_or_si128(
-                    was, _mm_and_si128(_mm_castps_si128(in_use),
-                                       _mm_set1_epi32(static_cast<int>(channel::position | channel::rotation))));
-                alignas(16) std::int32_t written[4];
-                _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
-                for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
                 continue;
             }
             __m128i now = was;
@@ -974,22 +1055,27 @@ private:
         }
     }
 
-    /// Whether block j of a run takes blend_held's two usual cases for every instance: each
-    /// block samples position and rotation at lane weight 1 and no scale, nothing is written
-    /// yet in the used lanes, and every instance after the first weighs less than 1.
-    static bool plain_run(const fused_member* m, std::size_t n, std::size_t j, __m128i was, int used) noexcept {
-        const int blank = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128())));
-        if ((blank & used) != used) return false;
-        const __m128 one = _mm_set1_ps(1.0f);
-        for (std::size_t k = 0; k < n; ++k) {
-            const soa_block& b = m[k].blocks[j];
-            const int plain = _mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[0].lane), one),
-                                                         _mm_cmpeq_ps(_mm_load_ps(b.weights[1].lane), one)));
-            const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
-            if ((plain & used) != used || unscaled != 0xF || (k > 0 && !(_mm_cvtss_f32(m[k].weight) < 1.0f)))
-                return false;
-        }
-        return true;
+    /// sanitise's usual case for slots whose written channels are position and rotation, on
+    /// the lanes of `in_use`: where the seven floats are finite (x - x == 0) and the
+    /// rotation's squared length lies in (1e-6, 1e6), the rotation is scaled by 1 / sqrt of
+    /// it, the length summed in sanitise's order (c0 c0 + c3 c3) + (c2 c2 + c1 c1), so each
+    /// lane is what sanitise gives to the bit. Returns those lanes' bits; write_poses checks
+    /// the others one by one, reporting what fails.
+    ANIM_INLINE static int normalise_written(const vec3x4& p, quat4& r, __m128 in_use) noexcept {
+        const __m128 zero = _mm_setzero_ps();
+        const auto finite = [zero](__m128 x) { return _mm_cmpeq_ps(_mm_sub_ps(x, x), zero); };
+        __m128 ok = _mm_and_ps(in_use, _mm_and_ps(_mm_and_ps(finite(p.x), finite(p.y)), finite(p.z)));
+        ok = _mm_and_ps(
+            ok, _mm_and_ps(_mm_and_ps(finite(r.c[0]), finite(r.c[1])), _mm_and_ps(finite(r.c[2]), finite(r.c[3]))));
+        const __m128 length2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r.c[0], r.c[0]), _mm_mul_ps(r.c[3], r.c[3])),
+                                          _mm_add_ps(_mm_mul_ps(r.c[2], r.c[2]), _mm_mul_ps(r.c[1], r.c[1])));
+        ok = _mm_and_ps(
+            ok, _mm_and_ps(_mm_cmpgt_ps(length2, _mm_set1_ps(1e-6f)), _mm_cmplt_ps(length2, _mm_set1_ps(1e6f))));
+        const int bits = _mm_movemask_ps(ok);
+        if (bits == 0) return 0;
+        const __m128 scale = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(length2));
+        for (int c = 0; c < 4; ++c) r.c[c] = select(ok, _mm_mul_ps(r.c[c], scale), r.c[c]);
+        return bits;
     }
     /// The position rows of a member's sample of block b at its segment, as blend_fused
     /// computes them with the other rows.
@@ -1227,6 +1313,11 @@ private:
     /// What fused_run found for order[p - 1] and order[p] at position p, nodes [0] and bones
     /// [1]; emptied whenever an instance is bound, since that is when targets change.
     std::vector<fused_pair> fused_pairs_[2];
+    /// What blend_fused found for the run that starts at position p, nodes [0] and bones [1];
+    /// valid while no pair of fused_pairs_ was found again since (the generation) and the run
+    /// has as many instances.
+    std::vector<fused_layout> fused_layouts_[2];
+    std::uint64_t fused_generation_[2] = {1, 1};
 #endif
 };
 

@@ -68,35 +68,68 @@ struct quat4 {
     __m128 c[4];
 };
 
+/// fast_slerp4's constants, four equal lanes per row: 1/2, 1, 0.995, then k0's, k1's and k2's
+/// coefficients p0 .. p3 as fast_slerp_factor writes them.
+alignas(16) inline constexpr float fast_slerp4_rows[15][4] = {
+    {0.5f, 0.5f, 0.5f, 0.5f},
+    {1.0f, 1.0f, 1.0f, 1.0f},
+    {0.995f, 0.995f, 0.995f, 0.995f},
+    {0.85936787f, 0.85936787f, 0.85936787f, 0.85936787f},
+    {-1.14297405f, -1.14297405f, -1.14297405f, -1.14297405f},
+    {0.39747871f, 0.39747871f, 0.39747871f, 0.39747871f},
+    {-0.11704061f, -0.11704061f, -0.11704061f, -0.11704061f},
+    {0.81026364f, 0.81026364f, 0.81026364f, 0.81026364f},
+    {-1.94222283f, -1.94222283f, -1.94222283f, -1.94222283f},
+    {1.40866326f, 1.40866326f, 1.40866326f, 1.40866326f},
+    {-0.26526471f, -0.26526471f, -0.26526471f, -0.26526471f},
+    {1.21045540f, 1.21045540f, 1.21045540f, 1.21045540f},
+    {-5.00042990f, -5.00042990f, -5.00042990f, -5.00042990f},
+    {7.37278594f, 7.37278594f, 7.37278594f, 7.37278594f},
+    {-3.71430529f, -3.71430529f, -3.71430529f, -3.71430529f}};
+
+/// fast_slerp4_rows through a pointer the compiler cannot see into. GCC otherwise builds
+/// each vector of four equal constants from one float at every use (movss and shufps,
+/// again after every spill); read through this pointer, each constant is an operand of
+/// the instruction that uses it (docs/benchmarks.md, "Node scenario (2026-12-20, second
+/// pass)"). The values and the arithmetic are the same.
+ANIM_INLINE const float* fast_slerp4_constants() noexcept {
+    const float* rows = &fast_slerp4_rows[0][0];
+#if defined(__GNUC__)
+    __asm__("" : "+r"(rows));
+#endif
+    return rows;
+}
+
 /// fast_slerp on four pairs at once, lane by lane, with a factor per lane. Every step is
 /// the one fast_slerp takes, in the same order (the dot product as (c0 c0' + c1 c1') +
 /// (c2 c2' + c3 c3'), then fast_slerp_factor, the weighted sum and the division by the
 /// length), so each lane's result equals fast_slerp's to the bit.
 ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept {
+    const float* rows = fast_slerp4_constants();
+    const auto row = [rows](int r) { return _mm_load_ps(rows + 4 * r); };
     const __m128 cosine = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.c[0], b.c[0]), _mm_mul_ps(a.c[1], b.c[1])),
                                      _mm_add_ps(_mm_mul_ps(a.c[2], b.c[2]), _mm_mul_ps(a.c[3], b.c[3])));
     const __m128 sign = _mm_set1_ps(-0.0f);
     const __m128 d = _mm_andnot_ps(sign, cosine);
-    const __m128 far = _mm_cmplt_ps(d, _mm_set1_ps(0.995f));  // false for NaN, as in the scalar test
+    const __m128 far = _mm_cmplt_ps(d, row(2));  // d < 0.995: false for NaN, as in the scalar test
     __m128 tc = t;
     if (_mm_movemask_ps(far) != 0) {  // keys close together (every lane near) need no correction
-        const __m128 u = _mm_sub_ps(t, _mm_set1_ps(0.5f));
+        const __m128 u = _mm_sub_ps(t, row(0));
         const __m128 u2 = _mm_mul_ps(u, u);
-        // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it.
-        const auto cubic = [d](float p0, float p1, float p2, float p3) {
-            __m128 r = _mm_add_ps(_mm_set1_ps(p2), _mm_mul_ps(d, _mm_set1_ps(p3)));
-            r = _mm_add_ps(_mm_set1_ps(p1), _mm_mul_ps(d, r));
-            return _mm_add_ps(_mm_set1_ps(p0), _mm_mul_ps(d, r));
+        // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it; p0 is row `first`.
+        const auto cubic = [d, &row](int first) {
+            __m128 r = _mm_add_ps(row(first + 2), _mm_mul_ps(d, row(first + 3)));
+            r = _mm_add_ps(row(first + 1), _mm_mul_ps(d, r));
+            return _mm_add_ps(row(first), _mm_mul_ps(d, r));
         };
-        const __m128 k0 = cubic(0.85936787f, -1.14297405f, 0.39747871f, -0.11704061f);
-        const __m128 k1 = cubic(0.81026364f, -1.94222283f, 1.40866326f, -0.26526471f);
-        const __m128 k2 = cubic(1.21045540f, -5.00042990f, 7.37278594f, -3.71430529f);
+        const __m128 k0 = cubic(3);
+        const __m128 k1 = cubic(7);
+        const __m128 k2 = cubic(11);
         const __m128 k = _mm_add_ps(k0, _mm_mul_ps(u2, _mm_add_ps(k1, _mm_mul_ps(u2, k2))));
-        const __m128 corrected =
-            _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, _mm_set1_ps(1.0f))), k));
+        const __m128 corrected = _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, row(1))), k));
         tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
     }
-    const __m128 wa = _mm_sub_ps(_mm_set1_ps(1.0f), tc);
+    const __m128 wa = _mm_sub_ps(row(1), tc);
     const __m128 wb = _mm_xor_ps(tc, _mm_and_ps(_mm_cmplt_ps(cosine, _mm_setzero_ps()), sign));
     quat4 q;
     for (int i = 0; i < 4; ++i) q.c[i] = _mm_add_ps(_mm_mul_ps(wa, a.c[i]), _mm_mul_ps(wb, b.c[i]));
