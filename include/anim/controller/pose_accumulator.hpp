@@ -872,6 +872,19 @@ private:
         __m128 weight;
         std::uint32_t group;
         key_segment seg;
+        /// The rows of seg's two keys in a block at offset 0 and the factor between them,
+        /// set with seg: a block's rows are these plus its `keys` (blend_fused's usual case).
+        const soa_row* first_rows;
+        const soa_row* second_rows;
+        __m128 factor;
+        bool hold;  ///< seg.first == seg.second: the first key's rows as they are
+        void found(const key_segment& s) noexcept {
+            seg = s;
+            first_rows = keys + std::size_t{10} * s.first;
+            second_rows = keys + std::size_t{10} * s.second;
+            factor = _mm_set1_ps(s.factor);
+            hold = s.first == s.second;
+        }
     };
 
     /// What blend_fused decides per block of a run from the members' plans and the lead's
@@ -963,7 +976,11 @@ private:
                     inst.params.looped,
                     _mm_set1_ps(std::clamp(inst.params.weight, 0.0f, 1.0f)),
                     0xFFFFFFFFu,
-                    {}};
+                    {},
+                    nullptr,
+                    nullptr,
+                    _mm_setzero_ps(),
+                    true};
         }
         (void)kind;  // the layout holds which lanes feed this pass's kind
         // blend_held's lerp case needs every instance after the first below weight 1.
@@ -991,8 +1008,8 @@ private:
                     fused_member& mk = m[k];
                     const soa_block& b = mk.blocks[j];
                     if (b.times_group != mk.group) {
-                        mk.seg = find_segment(std::span<const float>(mk.times + b.times, b.key_count), mk.time,
-                                              mk.length, mk.looped, mk.hint[b.first_track].position);
+                        mk.found(find_segment(std::span<const float>(mk.times + b.times, b.key_count), mk.time,
+                                              mk.length, mk.looped, mk.hint[b.first_track].position));
                         mk.group = b.times_group;
                     }
                 }
@@ -1010,7 +1027,7 @@ private:
                 for (std::size_t k = 1; k < n; ++k)
                     rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
                 // The first sample's scale rows: the identity, as the lerp of two of them gives.
-                const soa_row* first = m[0].keys + m[0].blocks[j].keys + std::size_t{10} * m[0].seg.first;
+                const soa_row* first = m[0].first_rows + m[0].blocks[j].keys;
                 // Nothing was written in the used lanes: now position and rotation are.
                 for (int l = 0; l < 4; ++l)
                     if (used & (1 << l)) lane_slot[l]->written = channel::position | channel::rotation;
@@ -1080,22 +1097,21 @@ private:
     /// The position rows of a member's sample of block b at its segment, as blend_fused
     /// computes them with the other rows.
     ANIM_INLINE static vec3x4 sample_position(const fused_member& mk, const soa_block& b) noexcept {
-        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const soa_row* a = mk.first_rows + b.keys;
         const vec3x4 at{_mm_load_ps(a[0].lane), _mm_load_ps(a[1].lane), _mm_load_ps(a[2].lane)};
-        if (mk.seg.first == mk.seg.second) return at;
-        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
-        return lerp4(at, {_mm_load_ps(c[0].lane), _mm_load_ps(c[1].lane), _mm_load_ps(c[2].lane)},
-                     _mm_set1_ps(mk.seg.factor));
+        if (mk.hold) return at;
+        const soa_row* c = mk.second_rows + b.keys;
+        return lerp4(at, {_mm_load_ps(c[0].lane), _mm_load_ps(c[1].lane), _mm_load_ps(c[2].lane)}, mk.factor);
     }
     ANIM_INLINE static quat4 sample_rotation(const fused_member& mk, const soa_block& b) noexcept {
-        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const soa_row* a = mk.first_rows + b.keys;
         const quat4 at{
             {_mm_load_ps(a[3].lane), _mm_load_ps(a[4].lane), _mm_load_ps(a[5].lane), _mm_load_ps(a[6].lane)}};
-        if (mk.seg.first == mk.seg.second) return at;
-        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
+        if (mk.hold) return at;
+        const soa_row* c = mk.second_rows + b.keys;
         return fast_slerp4(
             at, {{_mm_load_ps(c[3].lane), _mm_load_ps(c[4].lane), _mm_load_ps(c[5].lane), _mm_load_ps(c[6].lane)}},
-            _mm_set1_ps(mk.seg.factor));
+            mk.factor);
     }
 
     /// The lane decisions of one channel (see blend_lanes).
