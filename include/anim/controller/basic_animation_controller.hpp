@@ -961,11 +961,15 @@ template <class Adapter, class Policies>
 status basic_animation_controller<Adapter, Policies>::apply() {
     if (auto s = check_node("apply"); !s) return s;
     bindings_.refresh(adapter_, node_, instances_);
+    const std::size_t forwarded = forwarded_errors_;
     forward_binding_errors();
     // The error callback may have changed the list or the scene, even removed our node:
-    // check again and bring the bindings up to date (cheap when nothing changed).
-    if (auto s = check_node("apply"); !s) return s;
-    bindings_.refresh(adapter_, node_, instances_);
+    // check again and bring the bindings up to date. Without a new error no callback ran,
+    // and then only an adapter whose binding changed the scene's structure needs it.
+    if (forwarded_errors_ != forwarded || !bindings_.current(adapter_)) {
+        if (auto s = check_node("apply"); !s) return s;
+        bindings_.refresh(adapter_, node_, instances_);
+    }
     update_order();  // after the callbacks, which may have changed the list
     bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
     keep_root_in_place(detail::target_kind::node);

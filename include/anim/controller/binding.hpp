@@ -64,9 +64,11 @@ public:
             resolver_.end_bind();
             return;
         }
+        bool bound_any = false;
         for (auto& inst : instances) {
             if (!inst.is_bound()) {
                 bind(a, root, inst);
+                bound_any = true;
             } else if (inst.plan_stale) {
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
@@ -74,7 +76,8 @@ public:
                 inst.bone_lanes.made = false;
             }
         }
-        resolver_.end_bind();
+        // Every refresh ends with the bind-time indices freed: with nothing bound they are still.
+        if (bound_any) resolver_.end_bind();
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once. Track j
@@ -151,6 +154,9 @@ public:
         pose_.write_nodes(a, resolver_);
         pose_.write_variants(a, resolver_);
     }
+
+    /// Whether the bindings were resolved against the scene's current structure.
+    bool current(const Adapter& a) const { return resolver_.current(a); }
 
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.
