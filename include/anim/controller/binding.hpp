@@ -74,6 +74,7 @@ public:
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
                 inst.bone_lanes.made = false;
+                reserve_fused_blocks(inst);
             }
         }
         // Every refresh ends with the bind-time indices freed: with nothing bound they are still.
@@ -141,7 +142,17 @@ public:
             ++j;
         }
         resolve_masks(a, root, inst);
+        reserve_fused_blocks(inst);
         pose_.match(resolver_);
+    }
+
+    /// Room for the blocks of the fused runs `inst` may lead (controller_instance.hpp), so
+    /// that no frame allocates for them.
+    template <class Instance>
+    static void reserve_fused_blocks(Instance& inst) {
+        const std::size_t blocks = inst.plan ? inst.plan->blocks.size() : 0;
+        if (inst.node_tracks > 0) inst.fused_blocks[0].reserve(blocks);
+        if (inst.bone_tracks > 0) inst.fused_blocks[1].reserve(blocks);
     }
 
     /// Blends every instance's plain-node and variant tracks, in the application order

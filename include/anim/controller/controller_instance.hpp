@@ -4,6 +4,7 @@
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
 #include <anim/controller/bone_lanes.hpp>
+#include <anim/controller/fused_block.hpp>
 #include <anim/controller/root_motion_state.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/core/hash.hpp>
@@ -50,6 +51,9 @@ struct controller_instance {
     /// The plan's blocks mapped onto the four-wide bone pose (bone_lanes.hpp); remade after
     /// every new binding or plan.
     bone_lane_map bone_lanes;
+    /// Room for the blocks of a fused run this instance leads, nodes [0] and bones [1]
+    /// (fused_block.hpp): reserved for the plan's blocks at bind time.
+    std::vector<fused_block> fused_blocks[2];
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;

@@ -6,6 +6,7 @@
 // slot a track feeds was decided by target_resolver.hpp at bind time.
 
 #include <anim/controller/bone_lanes.hpp>
+#include <anim/controller/fused_block.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/controller/target_resolver.hpp>
 #include <anim/core/config.hpp>
@@ -329,6 +330,10 @@ private:
             if (t.written == channel::none) continue;
             if (!t.checked && !sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
             if (t.written == channel::all) {
+                write(i, t.value);
+            } else if (t.written == (channel::position | channel::rotation)) {
+                // Tracks without scale keys, the usual partial case: only the scale is read back.
+                t.value.scale = read(i).scale;
                 write(i, t.value);
             } else if (t.written != channel::none) {
                 // The slot's unwritten channels are never read: they take the current ones.
@@ -892,17 +897,10 @@ private:
     /// "Applying to the scene"): the lanes' slots, which lanes feed this pass's kind, whether
     /// some member leaves its run of key times there (and so searches), and whether every
     /// member samples position and rotation at lane weight 1 and no scale in the used lanes.
-    struct fused_block {
-        static constexpr std::uint32_t no_slot = 0xFFFFFFFFu;
-        std::uint32_t slot[4] = {no_slot, no_slot, no_slot, no_slot};
-        unsigned active = 0;
-        bool search = false;
-        bool plain = false;
-    };
+    /// Which run a position's lead holds the blocks of (fused_block.hpp).
     struct fused_layout {
         std::uint64_t generation = 0;  ///< fused_generation_ when made; 0: never
         std::size_t n = 0;
-        std::vector<fused_block> blocks;
     };
 
     void forget_fused_layouts() noexcept {
@@ -913,22 +911,23 @@ private:
     /// The layout of the run of `n` instances from order[at], made again when some pair of
     /// the run was found again since (a binding, a new plan) or the run's length changed.
     template <class Instances, class Order>
-    const fused_layout& fused_layout_of(target_kind kind, Instances& instances, const Order& order, std::size_t at,
-                                        std::size_t n) {
+    std::span<const fused_block> fused_layout_of(target_kind kind, Instances& instances, const Order& order,
+                                                 std::size_t at, std::size_t n) {
         const std::size_t which = kind == target_kind::bone ? 1 : 0;
         auto& layouts = fused_layouts_[which];
         if (layouts.size() < order.size()) layouts.resize(order.size());  // after a bind only
         fused_layout& layout = layouts[at];
-        if (layout.generation == fused_generation_[which] && layout.n == n) return layout;
-        const auto& lead = instances[order[at]];
+        auto& lead = instances[order[at]];
+        std::vector<fused_block>& blocks = lead.fused_blocks[which];  // reserved when bound
+        if (layout.generation == fused_generation_[which] && layout.n == n) return blocks;
         const target_handle* target = lead.transform_targets.data();
         const std::size_t block_count = lead.plan->blocks.size();
-        layout.blocks.assign(block_count, fused_block{});
+        blocks.assign(block_count, fused_block{});
         std::uint32_t group[max_fused];
         for (std::size_t k = 0; k < n; ++k) group[k] = 0xFFFFFFFFu;
         const __m128 one = _mm_set1_ps(1.0f);
         for (std::size_t j = 0; j < block_count; ++j) {
-            fused_block& fb = layout.blocks[j];
+            fused_block& fb = blocks[j];
             const soa_block& b0 = lead.plan->blocks[j];
             for (std::uint32_t l = 0; l < b0.lanes; ++l) {
                 const target_handle& t = target[b0.first_track + l];
@@ -953,7 +952,7 @@ private:
         }
         layout.generation = fused_generation_[which];
         layout.n = n;
-        return layout;
+        return blocks;
     }
 
     /// blend_planned for the `n` instances order[at] .. order[at + n - 1] of a fused run, whose
@@ -962,7 +961,7 @@ private:
     /// (write_poses then skips them).
     template <class Instances, class Order>
     static void blend_fused(std::vector<pose_slot>& slots, target_kind kind, Instances& instances, const Order& order,
-                            std::size_t at, std::size_t n, const fused_layout& layout, bool last) {
+                            std::size_t at, std::size_t n, std::span<const fused_block> layout, bool last) {
         fused_member m[max_fused];
         for (std::size_t k = 0; k < n; ++k) {
             auto& inst = instances[order[at + k]];
@@ -986,11 +985,11 @@ private:
         // blend_held's lerp case needs every instance after the first below weight 1.
         bool later_below_one = true;
         for (std::size_t k = 1; k < n; ++k) later_below_one = later_below_one && _mm_cvtss_f32(m[k].weight) < 1.0f;
-        const std::size_t block_count = layout.blocks.size();
+        const std::size_t block_count = layout.size();
         const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         pose_slot unused;
         for (std::size_t j = 0; j < block_count; ++j) {
-            const fused_block& fb = layout.blocks[j];
+            const fused_block& fb = layout[j];
             const unsigned active = fb.active;
             if (active == 0) continue;
             pose_slot* lane_slot[4];
@@ -1028,9 +1027,9 @@ private:
                     rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
                 // The first sample's scale rows: the identity, as the lerp of two of them gives.
                 const soa_row* first = m[0].first_rows + m[0].blocks[j].keys;
-                // Nothing was written in the used lanes: now position and rotation are.
-                for (int l = 0; l < 4; ++l)
-                    if (used & (1 << l)) lane_slot[l]->written = channel::position | channel::rotation;
+                // Nothing was written in the used lanes: now position and rotation are (the
+                // other lanes write to `unused`).
+                for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
                 // The last writer: write_poses' finite check and renormalisation, four at once.
                 if (last) {
                     const int ok = normalise_written(position, rotation, in_use);
@@ -1073,17 +1072,17 @@ private:
     }
 
     /// sanitise's usual case for slots whose written channels are position and rotation, on
-    /// the lanes of `in_use`: where the seven floats are finite (x - x == 0) and the
-    /// rotation's squared length lies in (1e-6, 1e6), the rotation is scaled by 1 / sqrt of
-    /// it, the length summed in sanitise's order (c0 c0 + c3 c3) + (c2 c2 + c1 c1), so each
-    /// lane is what sanitise gives to the bit. Returns those lanes' bits; write_poses checks
-    /// the others one by one, reporting what fails.
+    /// the lanes of `in_use`: where the seven floats are finite and the rotation's squared
+    /// length lies in (1e-6, 1e6), the rotation is scaled by 1 / sqrt of it, the length
+    /// summed in sanitise's order (c0 c0 + c3 c3) + (c2 c2 + c1 c1), so each lane is what
+    /// sanitise gives to the bit. Returns those lanes' bits; write_poses checks the others
+    /// one by one, reporting what fails. The length's range already holds only for a finite
+    /// rotation (an infinite or NaN component makes it infinite or NaN), and the position is
+    /// finite where x + y + z is (s - s == 0); a sum that overflows only sends its lane to the
+    /// check one by one.
     ANIM_INLINE static int normalise_written(const vec3x4& p, quat4& r, __m128 in_use) noexcept {
-        const __m128 zero = _mm_setzero_ps();
-        const auto finite = [zero](__m128 x) { return _mm_cmpeq_ps(_mm_sub_ps(x, x), zero); };
-        __m128 ok = _mm_and_ps(in_use, _mm_and_ps(_mm_and_ps(finite(p.x), finite(p.y)), finite(p.z)));
-        ok = _mm_and_ps(
-            ok, _mm_and_ps(_mm_and_ps(finite(r.c[0]), finite(r.c[1])), _mm_and_ps(finite(r.c[2]), finite(r.c[3]))));
+        const __m128 sum = _mm_add_ps(_mm_add_ps(p.x, p.y), p.z);
+        __m128 ok = _mm_and_ps(in_use, _mm_cmpeq_ps(_mm_sub_ps(sum, sum), _mm_setzero_ps()));
         const __m128 length2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r.c[0], r.c[0]), _mm_mul_ps(r.c[3], r.c[3])),
                                           _mm_add_ps(_mm_mul_ps(r.c[2], r.c[2]), _mm_mul_ps(r.c[1], r.c[1])));
         ok = _mm_and_ps(
