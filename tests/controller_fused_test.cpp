@@ -188,6 +188,55 @@ TEST_CASE("fused instances: runs broken by a weight of 0, a mask, another layout
     }
 }
 
+TEST_CASE("fused instances: runs that change length, lead or layout between frames") {
+    // Four instances over nine nodes. Frame by frame: all four fuse; the second drops to
+    // weight 0 (runs of one and two); it comes back; a new node changes the scene's structure
+    // (everything is bound again); the order changes (another layer). The per-block
+    // decisions each run keeps are made again every time, and every node still gets the
+    // instance-by-instance result to the bit.
+    const int count = 9;
+    fused_scene<anim::default_policies> fused(count);
+    fused_scene<fused_reference_policies> reference(count);
+    std::vector<std::shared_ptr<anim::animation>> clips;
+    for (int c = 0; c < 4; ++c) clips.push_back(fused_clip(c, count));
+    for (int c = 0; c < 4; ++c) {
+        const auto p = anim::animation_parameters(clips[static_cast<std::size_t>(c)])
+                           .set_looped()
+                           .set_time(0.2f * static_cast<float>(c))
+                           .set_weight(c == 0 ? 1.0f : 0.4f)
+                           .set_keep_on_zero_weight();  // weight 0 keeps the instance
+        REQUIRE(fused.controller->add_animation(p) != anim::npos);
+        REQUIRE(reference.controller->add_animation(p) != anim::npos);
+    }
+    const auto compare = [&] {
+        for (int j = 0; j < count; ++j) {
+            CAPTURE(j);
+            CHECK(fused_same(fused.nodes[static_cast<std::size_t>(j)]->local_transform(),
+                             reference.nodes[static_cast<std::size_t>(j)]->local_transform()));
+        }
+    };
+    // Instance i's parameters changed by `change`, in both controllers.
+    const auto both = [&](std::size_t i, auto&& change) {
+        auto p = *fused.controller->peek_animation_parameters(i);
+        change(p);
+        REQUIRE(fused.controller->update_animation(i, p));
+        REQUIRE(reference.controller->update_animation(i, p));
+    };
+    for (int frame = 0; frame < 8; ++frame) {
+        CAPTURE(frame);
+        if (frame == 2) both(1, [](anim::animation_parameters& p) { p.set_weight(0.0f); });
+        if (frame == 4) both(1, [](anim::animation_parameters& p) { p.set_weight(0.4f); });
+        if (frame == 5) {
+            fused.actor.create_child("extra");
+            reference.actor.create_child("extra");
+        }
+        if (frame == 6) both(0, [](anim::animation_parameters& p) { p.set_layer(3); });
+        REQUIRE(fused.controller->update(0.05f));
+        REQUIRE(reference.controller->update(0.05f));
+        compare();
+    }
+}
+
 TEST_CASE("fused instances: update() allocates nothing in steady state") {
     fused_scene<anim::default_policies> s(9);
     std::vector<std::shared_ptr<anim::animation>> clips;
