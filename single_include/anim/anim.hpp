@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (91 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (92 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -567,35 +567,67 @@ struct quat4 {
     __m128 c[4];
 };
 
+/// fast_slerp4's constants, four equal lanes per row: 1/2, 1, 0.995, then k0's, k1's and k2's
+/// coefficients p0 .. p3 as fast_slerp_factor writes them.
+alignas(16) inline constexpr float fast_slerp4_rows[15][4] = {{0.5f, 0.5f, 0.5f, 0.5f},
+                                                              {1.0f, 1.0f, 1.0f, 1.0f},
+                                                              {0.995f, 0.995f, 0.995f, 0.995f},
+                                                              {0.85936787f, 0.85936787f, 0.85936787f, 0.85936787f},
+                                                              {-1.14297405f, -1.14297405f, -1.14297405f, -1.14297405f},
+                                                              {0.39747871f, 0.39747871f, 0.39747871f, 0.39747871f},
+                                                              {-0.11704061f, -0.11704061f, -0.11704061f, -0.11704061f},
+                                                              {0.81026364f, 0.81026364f, 0.81026364f, 0.81026364f},
+                                                              {-1.94222283f, -1.94222283f, -1.94222283f, -1.94222283f},
+                                                              {1.40866326f, 1.40866326f, 1.40866326f, 1.40866326f},
+                                                              {-0.26526471f, -0.26526471f, -0.26526471f, -0.26526471f},
+                                                              {1.21045540f, 1.21045540f, 1.21045540f, 1.21045540f},
+                                                              {-5.00042990f, -5.00042990f, -5.00042990f, -5.00042990f},
+                                                              {7.37278594f, 7.37278594f, 7.37278594f, 7.37278594f},
+                                                              {-3.71430529f, -3.71430529f, -3.71430529f, -3.71430529f}};
+
+/// fast_slerp4_rows through a pointer the compiler cannot see into. GCC otherwise builds
+/// each vector of four equal constants from one float at every use (movss and shufps,
+/// again after every spill); read through this pointer, each constant is an operand of
+/// the instruction that uses it (docs/benchmarks.md, "Node scenario (2026-12-20, second
+/// pass)"). The values and the arithmetic are the same.
+ANIM_INLINE const float* fast_slerp4_constants() noexcept {
+    const float* rows = &fast_slerp4_rows[0][0];
+#if defined(__GNUC__)
+    __asm__("" : "+r"(rows));
+#endif
+    return rows;
+}
+
 /// fast_slerp on four pairs at once, lane by lane, with a factor per lane. Every step is
 /// the one fast_slerp takes, in the same order (the dot product as (c0 c0' + c1 c1') +
 /// (c2 c2' + c3 c3'), then fast_slerp_factor, the weighted sum and the division by the
 /// length), so each lane's result equals fast_slerp's to the bit.
 ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept {
+    const float* rows = fast_slerp4_constants();
+    const auto row = [rows](int r) { return _mm_load_ps(rows + 4 * r); };
     const __m128 cosine = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.c[0], b.c[0]), _mm_mul_ps(a.c[1], b.c[1])),
                                      _mm_add_ps(_mm_mul_ps(a.c[2], b.c[2]), _mm_mul_ps(a.c[3], b.c[3])));
     const __m128 sign = _mm_set1_ps(-0.0f);
     const __m128 d = _mm_andnot_ps(sign, cosine);
-    const __m128 far = _mm_cmplt_ps(d, _mm_set1_ps(0.995f));  // false for NaN, as in the scalar test
+    const __m128 far = _mm_cmplt_ps(d, row(2));  // d < 0.995: false for NaN, as in the scalar test
     __m128 tc = t;
     if (_mm_movemask_ps(far) != 0) {  // keys close together (every lane near) need no correction
-        const __m128 u = _mm_sub_ps(t, _mm_set1_ps(0.5f));
+        const __m128 u = _mm_sub_ps(t, row(0));
         const __m128 u2 = _mm_mul_ps(u, u);
-        // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it.
-        const auto cubic = [d](float p0, float p1, float p2, float p3) {
-            __m128 r = _mm_add_ps(_mm_set1_ps(p2), _mm_mul_ps(d, _mm_set1_ps(p3)));
-            r = _mm_add_ps(_mm_set1_ps(p1), _mm_mul_ps(d, r));
-            return _mm_add_ps(_mm_set1_ps(p0), _mm_mul_ps(d, r));
+        // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it; p0 is row `first`.
+        const auto cubic = [d, &row](int first) {
+            __m128 r = _mm_add_ps(row(first + 2), _mm_mul_ps(d, row(first + 3)));
+            r = _mm_add_ps(row(first + 1), _mm_mul_ps(d, r));
+            return _mm_add_ps(row(first), _mm_mul_ps(d, r));
         };
-        const __m128 k0 = cubic(0.85936787f, -1.14297405f, 0.39747871f, -0.11704061f);
-        const __m128 k1 = cubic(0.81026364f, -1.94222283f, 1.40866326f, -0.26526471f);
-        const __m128 k2 = cubic(1.21045540f, -5.00042990f, 7.37278594f, -3.71430529f);
+        const __m128 k0 = cubic(3);
+        const __m128 k1 = cubic(7);
+        const __m128 k2 = cubic(11);
         const __m128 k = _mm_add_ps(k0, _mm_mul_ps(u2, _mm_add_ps(k1, _mm_mul_ps(u2, k2))));
-        const __m128 corrected =
-            _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, _mm_set1_ps(1.0f))), k));
+        const __m128 corrected = _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, row(1))), k));
         tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
     }
-    const __m128 wa = _mm_sub_ps(_mm_set1_ps(1.0f), tc);
+    const __m128 wa = _mm_sub_ps(row(1), tc);
     const __m128 wb = _mm_xor_ps(tc, _mm_and_ps(_mm_cmplt_ps(cosine, _mm_setzero_ps()), sign));
     quat4 q;
     for (int i = 0; i < 4; ++i) q.c[i] = _mm_add_ps(_mm_mul_ps(wa, a.c[i]), _mm_mul_ps(wb, b.c[i]));
@@ -7449,6 +7481,29 @@ ANIM_INLINE void blend_into_quad(bone_quad& q, const soa_block& b, const __m128 
 
 }  // namespace anim::detail
 // ---- end anim/controller/bone_lanes.hpp ----
+// ---- begin anim/controller/fused_block.hpp ----
+// The per-block decisions of a fused run of instances (pose_accumulator.hpp, blend_fused),
+// taken once per layout rather than every frame (docs/controller.md, "Applying to the scene").
+
+#include <cstdint>
+
+namespace anim::detail {
+
+/// One block of a fused run: the slots of its four lanes, which lanes feed the pass's kind,
+/// whether some member leaves its run of key times there (and so searches), and whether
+/// every member samples position and rotation at lane weight 1 and no scale in the used
+/// lanes. Each instance holds room for the blocks of the runs it leads, sized when it is
+/// bound, so that making them again never allocates.
+struct fused_block {
+    static constexpr std::uint32_t no_slot = 0xFFFFFFFFu;
+    std::uint32_t slot[4] = {no_slot, no_slot, no_slot, no_slot};
+    unsigned active = 0;
+    bool search = false;
+    bool plain = false;
+};
+
+}  // namespace anim::detail
+// ---- end anim/controller/fused_block.hpp ----
 // ---- begin anim/controller/root_motion_state.hpp ----
 // The controller's side of root motion: per instance, the root track found at bind time and
 // the delta of its last step (across loop wraps); per controller, the settings and the
@@ -7772,6 +7827,9 @@ struct controller_instance {
     /// The plan's blocks mapped onto the four-wide bone pose (bone_lanes.hpp); remade after
     /// every new binding or plan.
     bone_lane_map bone_lanes;
+    /// Room for the blocks of a fused run this instance leads, nodes [0] and bones [1]
+    /// (fused_block.hpp): reserved for the plan's blocks at bind time.
+    std::vector<fused_block> fused_blocks[2];
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
@@ -8259,6 +8317,7 @@ public:
 #if ANIM_FAST_SLERP_SSE
         fused_pairs_[0].clear();  // targets may have changed
         fused_pairs_[1].clear();
+        forget_fused_layouts();
 #endif
     }
     void clear() noexcept {
@@ -8271,6 +8330,7 @@ public:
 #if ANIM_FAST_SLERP_SSE
         fused_pairs_[0].clear();
         fused_pairs_[1].clear();
+        forget_fused_layouts();
 #endif
     }
 
@@ -8295,7 +8355,9 @@ public:
                 // blocks for all of them (docs/controller.md, "Applying to the scene").
                 const std::size_t run = fused_run(kind, instances, order, at);
                 if (run > 1) {
-                    blend_fused(slots, kind, instances, order, at, run);
+                    // A run that ends the order is the last writer of its slots this pass.
+                    blend_fused(slots, kind, instances, order, at, run,
+                                fused_layout_of(kind, instances, order, at, run), at + run == order.size());
                     at += run - 1;
                     continue;
                 }
@@ -8533,6 +8595,10 @@ private:
             if (t.written == channel::none) continue;
             if (!t.checked && !sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
             if (t.written == channel::all) {
+                write(i, t.value);
+            } else if (t.written == (channel::position | channel::rotation)) {
+                // Tracks without scale keys, the usual partial case: only the scale is read back.
+                t.value.scale = read(i).scale;
                 write(i, t.value);
             } else if (t.written != channel::none) {
                 // The slot's unwritten channels are never read: they take the current ones.
@@ -9056,6 +9122,7 @@ private:
                 pair.lead_plan = before.plan;
                 pair.next_plan = next.plan;
                 pair.same = same_layout(kind, before, next);
+                ++fused_generation_[kind == target_kind::bone ? 1 : 0];  // the runs' layouts are made again
             }
             if (!pair.same) break;
             ++n;
@@ -9075,12 +9142,91 @@ private:
         __m128 weight;
         std::uint32_t group;
         key_segment seg;
+        /// The rows of seg's two keys in a block at offset 0 and the factor between them,
+        /// set with seg: a block's rows are these plus its `keys` (blend_fused's usual case).
+        const soa_row* first_rows;
+        const soa_row* second_rows;
+        __m128 factor;
+        bool hold;  ///< seg.first == seg.second: the first key's rows as they are
+        void found(const key_segment& s) noexcept {
+            seg = s;
+            first_rows = keys + std::size_t{10} * s.first;
+            second_rows = keys + std::size_t{10} * s.second;
+            factor = _mm_set1_ps(s.factor);
+            hold = s.first == s.second;
+        }
     };
 
-    /// blend_planned for the `n` instances order[at] .. order[at + n - 1] of a fused run.
+    /// What blend_fused decides per block of a run from the members' plans and the lead's
+    /// targets alone, so once per layout rather than every frame (docs/controller.md,
+    /// "Applying to the scene"): the lanes' slots, which lanes feed this pass's kind, whether
+    /// some member leaves its run of key times there (and so searches), and whether every
+    /// member samples position and rotation at lane weight 1 and no scale in the used lanes.
+    /// Which run a position's lead holds the blocks of (fused_block.hpp).
+    struct fused_layout {
+        std::uint64_t generation = 0;  ///< fused_generation_ when made; 0: never
+        std::size_t n = 0;
+    };
+
+    void forget_fused_layouts() noexcept {
+        ++fused_generation_[0];  // the layouts keep their storage for the next binding
+        ++fused_generation_[1];
+    }
+
+    /// The layout of the run of `n` instances from order[at], made again when some pair of
+    /// the run was found again since (a binding, a new plan) or the run's length changed.
+    template <class Instances, class Order>
+    std::span<const fused_block> fused_layout_of(target_kind kind, Instances& instances, const Order& order,
+                                                 std::size_t at, std::size_t n) {
+        const std::size_t which = kind == target_kind::bone ? 1 : 0;
+        auto& layouts = fused_layouts_[which];
+        if (layouts.size() < order.size()) layouts.resize(order.size());  // after a bind only
+        fused_layout& layout = layouts[at];
+        auto& lead = instances[order[at]];
+        std::vector<fused_block>& blocks = lead.fused_blocks[which];  // reserved when bound
+        if (layout.generation == fused_generation_[which] && layout.n == n) return blocks;
+        const target_handle* target = lead.transform_targets.data();
+        const std::size_t block_count = lead.plan->blocks.size();
+        blocks.assign(block_count, fused_block{});
+        std::uint32_t group[max_fused];
+        for (std::size_t k = 0; k < n; ++k) group[k] = 0xFFFFFFFFu;
+        const __m128 one = _mm_set1_ps(1.0f);
+        for (std::size_t j = 0; j < block_count; ++j) {
+            fused_block& fb = blocks[j];
+            const soa_block& b0 = lead.plan->blocks[j];
+            for (std::uint32_t l = 0; l < b0.lanes; ++l) {
+                const target_handle& t = target[b0.first_track + l];
+                if (t.kind != kind) continue;
+                fb.slot[l] = t.index;
+                fb.active |= 1u << l;
+            }
+            if (fb.active == 0) continue;  // blend_fused skips the block, searching nothing
+            const int used = static_cast<int>(fb.active);
+            fb.plain = true;
+            for (std::size_t k = 0; k < n; ++k) {
+                const soa_block& b = instances[order[at + k]].plan->blocks[j];
+                if (b.times_group != group[k]) {
+                    fb.search = true;
+                    group[k] = b.times_group;
+                }
+                const int plain = _mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[0].lane), one),
+                                                             _mm_cmpeq_ps(_mm_load_ps(b.weights[1].lane), one)));
+                const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
+                if ((plain & used) != used || unscaled != 0xF) fb.plain = false;
+            }
+        }
+        layout.generation = fused_generation_[which];
+        layout.n = n;
+        return blocks;
+    }
+
+    /// blend_planned for the `n` instances order[at] .. order[at + n - 1] of a fused run, whose
+    /// per-block decisions are `layout`'s. `last`: no instance after the run writes its slots
+    /// in this pass, so the usual blocks are checked and renormalised here, four at once
+    /// (write_poses then skips them).
     template <class Instances, class Order>
     static void blend_fused(std::vector<pose_slot>& slots, target_kind kind, Instances& instances, const Order& order,
-                            std::size_t at, std::size_t n) {
+                            std::size_t at, std::size_t n, std::span<const fused_block> layout, bool last) {
         fused_member m[max_fused];
         for (std::size_t k = 0; k < n; ++k) {
             auto& inst = instances[order[at + k]];
@@ -9094,24 +9240,26 @@ private:
                     inst.params.looped,
                     _mm_set1_ps(std::clamp(inst.params.weight, 0.0f, 1.0f)),
                     0xFFFFFFFFu,
-                    {}};
+                    {},
+                    nullptr,
+                    nullptr,
+                    _mm_setzero_ps(),
+                    true};
         }
-        const auto& lead = instances[order[at]];
-        const target_handle* target = lead.transform_targets.data();
-        const std::size_t block_count = lead.plan->blocks.size();
+        (void)kind;  // the layout holds which lanes feed this pass's kind
+        // blend_held's lerp case needs every instance after the first below weight 1.
+        bool later_below_one = true;
+        for (std::size_t k = 1; k < n; ++k) later_below_one = later_below_one && _mm_cvtss_f32(m[k].weight) < 1.0f;
+        const std::size_t block_count = layout.size();
         const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         pose_slot unused;
         for (std::size_t j = 0; j < block_count; ++j) {
-            const soa_block& b0 = m[0].blocks[j];
-            pose_slot* lane_slot[4] = {&unused, &unused, &unused, &unused};
-            unsigned active = 0;
-            for (std::uint32_t l = 0; l < b0.lanes; ++l) {
-                const target_handle& t = target[b0.first_track + l];
-                if (t.kind != kind) continue;
-                lane_slot[l] = &slots[t.index];
-                active |= 1u << l;
-            }
+            const fused_block& fb = layout[j];
+            const unsigned active = fb.active;
             if (active == 0) continue;
+            pose_slot* lane_slot[4];
+            for (int l = 0; l < 4; ++l)
+                lane_slot[l] = fb.slot[l] == fused_block::no_slot ? &unused : &slots[fb.slot[l]];
             float* f[4];
             for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
             const __m128 in_use = _mm_castsi128_ps(
@@ -9119,16 +9267,20 @@ private:
             const __m128i was =
                 _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
                                static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
-            for (std::size_t k = 0; k < n; ++k) {
-                fused_member& mk = m[k];
-                const soa_block& b = mk.blocks[j];
-                if (b.times_group != mk.group) {
-                    mk.seg = find_segment(std::span<const float>(mk.times + b.times, b.key_count), mk.time, mk.length,
-                                          mk.looped, mk.hint[b.first_track].position);
-                    mk.group = b.times_group;
+            if (fb.search) {
+                for (std::size_t k = 0; k < n; ++k) {
+                    fused_member& mk = m[k];
+                    const soa_block& b = mk.blocks[j];
+                    if (b.times_group != mk.group) {
+                        mk.found(find_segment(std::span<const float>(mk.times + b.times, b.key_count), mk.time,
+                                              mk.length, mk.looped, mk.hint[b.first_track].position));
+                        mk.group = b.times_group;
+                    }
                 }
             }
-            if (plain_run(m, n, j, was, static_cast<int>(active))) {
+            const int used = static_cast<int>(active);
+            if (fb.plain && later_below_one &&
+                (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128()))) & used) == used) {
                 // blend_held's two usual cases for every instance: the first takes its sample,
                 // the others lerp toward theirs. One channel at a time, so that fewer values
                 // are live at once.
@@ -9139,18 +9291,20 @@ private:
                 for (std::size_t k = 1; k < n; ++k)
                     rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
                 // The first sample's scale rows: the identity, as the lerp of two of them gives.
-                const soa_row* first = m[0].keys + m[0].blocks[j].keys + std::size_t{10} * m[0].seg.first;
+                const soa_row* first = m[0].first_rows + m[0].blocks[j].keys;
+                // Nothing was written in the used lanes: now position and rotation are (the
+                // other lanes write to `unused`).
+                for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
+                // The last writer: write_poses' finite check and renormalisation, four at once.
+                if (last) {
+                    const int ok = normalise_written(position, rotation, in_use);
+                    for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+                }
                 const transform4 value{
                     position,
                     rotation,
                     {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
                 scatter(value, f);
-                const __m128i now = _mm_or_si128(
-                    was, _mm_and_si128(_mm_castps_si128(in_use),
-                                       _mm_set1_epi32(static_cast<int>(channel::position | channel::rotation))));
-                alignas(16) std::int32_t written[4];
-                _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
-                for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
                 continue;
             }
             __m128i now = was;
@@ -9182,42 +9336,46 @@ private:
         }
     }
 
-    /// Whether block j of a run takes blend_held's two usual cases for every instance: each
-    /// block samples position and rotation at lane weight 1 and no scale, nothing is written
-    /// yet in the used lanes, and every instance after the first weighs less than 1.
-    static bool plain_run(const fused_member* m, std::size_t n, std::size_t j, __m128i was, int used) noexcept {
-        const int blank = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128())));
-        if ((blank & used) != used) return false;
-        const __m128 one = _mm_set1_ps(1.0f);
-        for (std::size_t k = 0; k < n; ++k) {
-            const soa_block& b = m[k].blocks[j];
-            const int plain = _mm_movemask_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[0].lane), one),
-                                                         _mm_cmpeq_ps(_mm_load_ps(b.weights[1].lane), one)));
-            const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
-            if ((plain & used) != used || unscaled != 0xF || (k > 0 && !(_mm_cvtss_f32(m[k].weight) < 1.0f)))
-                return false;
-        }
-        return true;
+    /// sanitise's usual case for slots whose written channels are position and rotation, on
+    /// the lanes of `in_use`: where the seven floats are finite and the rotation's squared
+    /// length lies in (1e-6, 1e6), the rotation is scaled by 1 / sqrt of it, the length
+    /// summed in sanitise's order (c0 c0 + c3 c3) + (c2 c2 + c1 c1), so each lane is what
+    /// sanitise gives to the bit. Returns those lanes' bits; write_poses checks the others
+    /// one by one, reporting what fails. The length's range already holds only for a finite
+    /// rotation (an infinite or NaN component makes it infinite or NaN), and the position is
+    /// finite where x + y + z is (s - s == 0); a sum that overflows only sends its lane to the
+    /// check one by one.
+    ANIM_INLINE static int normalise_written(const vec3x4& p, quat4& r, __m128 in_use) noexcept {
+        const __m128 sum = _mm_add_ps(_mm_add_ps(p.x, p.y), p.z);
+        __m128 ok = _mm_and_ps(in_use, _mm_cmpeq_ps(_mm_sub_ps(sum, sum), _mm_setzero_ps()));
+        const __m128 length2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r.c[0], r.c[0]), _mm_mul_ps(r.c[3], r.c[3])),
+                                          _mm_add_ps(_mm_mul_ps(r.c[2], r.c[2]), _mm_mul_ps(r.c[1], r.c[1])));
+        ok = _mm_and_ps(
+            ok, _mm_and_ps(_mm_cmpgt_ps(length2, _mm_set1_ps(1e-6f)), _mm_cmplt_ps(length2, _mm_set1_ps(1e6f))));
+        const int bits = _mm_movemask_ps(ok);
+        if (bits == 0) return 0;
+        const __m128 scale = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(length2));
+        for (int c = 0; c < 4; ++c) r.c[c] = select(ok, _mm_mul_ps(r.c[c], scale), r.c[c]);
+        return bits;
     }
     /// The position rows of a member's sample of block b at its segment, as blend_fused
     /// computes them with the other rows.
     ANIM_INLINE static vec3x4 sample_position(const fused_member& mk, const soa_block& b) noexcept {
-        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const soa_row* a = mk.first_rows + b.keys;
         const vec3x4 at{_mm_load_ps(a[0].lane), _mm_load_ps(a[1].lane), _mm_load_ps(a[2].lane)};
-        if (mk.seg.first == mk.seg.second) return at;
-        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
-        return lerp4(at, {_mm_load_ps(c[0].lane), _mm_load_ps(c[1].lane), _mm_load_ps(c[2].lane)},
-                     _mm_set1_ps(mk.seg.factor));
+        if (mk.hold) return at;
+        const soa_row* c = mk.second_rows + b.keys;
+        return lerp4(at, {_mm_load_ps(c[0].lane), _mm_load_ps(c[1].lane), _mm_load_ps(c[2].lane)}, mk.factor);
     }
     ANIM_INLINE static quat4 sample_rotation(const fused_member& mk, const soa_block& b) noexcept {
-        const soa_row* a = mk.keys + b.keys + std::size_t{10} * mk.seg.first;
+        const soa_row* a = mk.first_rows + b.keys;
         const quat4 at{
             {_mm_load_ps(a[3].lane), _mm_load_ps(a[4].lane), _mm_load_ps(a[5].lane), _mm_load_ps(a[6].lane)}};
-        if (mk.seg.first == mk.seg.second) return at;
-        const soa_row* c = mk.keys + b.keys + std::size_t{10} * mk.seg.second;
+        if (mk.hold) return at;
+        const soa_row* c = mk.second_rows + b.keys;
         return fast_slerp4(
             at, {{_mm_load_ps(c[3].lane), _mm_load_ps(c[4].lane), _mm_load_ps(c[5].lane), _mm_load_ps(c[6].lane)}},
-            _mm_set1_ps(mk.seg.factor));
+            mk.factor);
     }
 
     /// The lane decisions of one channel (see blend_lanes).
@@ -9435,6 +9593,11 @@ private:
     /// What fused_run found for order[p - 1] and order[p] at position p, nodes [0] and bones
     /// [1]; emptied whenever an instance is bound, since that is when targets change.
     std::vector<fused_pair> fused_pairs_[2];
+    /// What blend_fused found for the run that starts at position p, nodes [0] and bones [1];
+    /// valid while no pair of fused_pairs_ was found again since (the generation) and the run
+    /// has as many instances.
+    std::vector<fused_layout> fused_layouts_[2];
+    std::uint64_t fused_generation_[2] = {1, 1};
 #endif
 };
 
@@ -9491,17 +9654,21 @@ public:
             resolver_.end_bind();
             return;
         }
+        bool bound_any = false;
         for (auto& inst : instances) {
             if (!inst.is_bound()) {
                 bind(a, root, inst);
+                bound_any = true;
             } else if (inst.plan_stale) {
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
                 inst.bone_lanes.made = false;
+                reserve_fused_blocks(inst);
             }
         }
-        resolver_.end_bind();
+        // Every refresh ends with the bind-time indices freed: with nothing bound they are still.
+        if (bound_any) resolver_.end_bind();
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once. Track j
@@ -9565,7 +9732,17 @@ public:
             ++j;
         }
         resolve_masks(a, root, inst);
+        reserve_fused_blocks(inst);
         pose_.match(resolver_);
+    }
+
+    /// Room for the blocks of the fused runs `inst` may lead (controller_instance.hpp), so
+    /// that no frame allocates for them.
+    template <class Instance>
+    static void reserve_fused_blocks(Instance& inst) {
+        const std::size_t blocks = inst.plan ? inst.plan->blocks.size() : 0;
+        if (inst.node_tracks > 0) inst.fused_blocks[0].reserve(blocks);
+        if (inst.bone_tracks > 0) inst.fused_blocks[1].reserve(blocks);
     }
 
     /// Blends every instance's plain-node and variant tracks, in the application order
@@ -9578,6 +9755,9 @@ public:
         pose_.write_nodes(a, resolver_);
         pose_.write_variants(a, resolver_);
     }
+
+    /// Whether the bindings were resolved against the scene's current structure.
+    bool current(const Adapter& a) const { return resolver_.current(a); }
 
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.
@@ -11232,11 +11412,15 @@ template <class Adapter, class Policies>
 status basic_animation_controller<Adapter, Policies>::apply() {
     if (auto s = check_node("apply"); !s) return s;
     bindings_.refresh(adapter_, node_, instances_);
+    const std::size_t forwarded = forwarded_errors_;
     forward_binding_errors();
     // The error callback may have changed the list or the scene, even removed our node:
-    // check again and bring the bindings up to date (cheap when nothing changed).
-    if (auto s = check_node("apply"); !s) return s;
-    bindings_.refresh(adapter_, node_, instances_);
+    // check again and bring the bindings up to date. Without a new error no callback ran,
+    // and then only an adapter whose binding changed the scene's structure needs it.
+    if (forwarded_errors_ != forwarded || !bindings_.current(adapter_)) {
+        if (auto s = check_node("apply"); !s) return s;
+        bindings_.refresh(adapter_, node_, instances_);
+    }
     update_order();  // after the callbacks, which may have changed the list
     bindings_.template apply_nodes<Policies>(adapter_, instances_, order_);
     keep_root_in_place(detail::target_kind::node);

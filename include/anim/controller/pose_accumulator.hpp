@@ -91,8 +91,8 @@ public:
                 const std::size_t run = fused_run(kind, instances, order, at);
                 if (run > 1) {
                     // A run that ends the order is the last writer of its slots this pass.
-                    blend_fused(slots, kind, instances, order, at, run, fused_layout_of(kind, instances, order, at, run),
-                                at + run == order.size());
+                    blend_fused(slots, kind, instances, order, at, run,
+                                fused_layout_of(kind, instances, order, at, run), at + run == order.size());
                     at += run - 1;
                     continue;
                 }
