@@ -64,17 +64,21 @@ public:
             resolver_.end_bind();
             return;
         }
+        bool bound_any = false;
         for (auto& inst : instances) {
             if (!inst.is_bound()) {
                 bind(a, root, inst);
+                bound_any = true;
             } else if (inst.plan_stale) {
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
                 inst.bone_lanes.made = false;
+                reserve_fused_blocks(inst);
             }
         }
-        resolver_.end_bind();
+        // Every refresh ends with the bind-time indices freed: with nothing bound they are still.
+        if (bound_any) resolver_.end_bind();
     }
 
     /// Resolves every track of one instance. Unresolvable tracks are reported once. Track j
@@ -138,7 +142,17 @@ public:
             ++j;
         }
         resolve_masks(a, root, inst);
+        reserve_fused_blocks(inst);
         pose_.match(resolver_);
+    }
+
+    /// Room for the blocks of the fused runs `inst` may lead (controller_instance.hpp), so
+    /// that no frame allocates for them.
+    template <class Instance>
+    static void reserve_fused_blocks(Instance& inst) {
+        const std::size_t blocks = inst.plan ? inst.plan->blocks.size() : 0;
+        if (inst.node_tracks > 0) inst.fused_blocks[0].reserve(blocks);
+        if (inst.bone_tracks > 0) inst.fused_blocks[1].reserve(blocks);
     }
 
     /// Blends every instance's plain-node and variant tracks, in the application order
@@ -151,6 +165,9 @@ public:
         pose_.write_nodes(a, resolver_);
         pose_.write_variants(a, resolver_);
     }
+
+    /// Whether the bindings were resolved against the scene's current structure.
+    bool current(const Adapter& a) const { return resolver_.current(a); }
 
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.
