@@ -20,7 +20,8 @@ if(ANIM_TESTS_UNITY_BUILD)
       "scene_embedded controller_binding resource_limits policy_concepts resource_channels_binding controller_update controller_property controller_safety controller_sampling_plan controller_root_motion blend_sync"
       "adapter_conformance resource_tracks executor_allocation controller_finite snapshot controller_time io_ani io_assimp io_gltf controller_sync controller_mask"
       "resource_sampling executor executor_update resource_validation resource_fast_slerp scene_reflection variant_kinds_clip soa_sampling controller_rename scene_scale controller_move blend_space root_motion_sync controller_fused"
-      "io_bvh io_import io_limits io_skinning scene_skinning scene_storage resource_key_reduction resource_compact bone_lanes")
+      "io_bvh io_import io_limits io_skinning scene_skinning scene_storage resource_key_reduction resource_compact bone_lanes"
+      "controller_compact")
   set(anim_group_number 0)
   foreach(group IN LISTS anim_test_groups)
     math(EXPR anim_group_number "${anim_group_number} + 1")

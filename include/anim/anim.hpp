@@ -11,6 +11,7 @@
 #include <anim/core/type_list.hpp>
 
 #include <anim/resource/animation.hpp>
+#include <anim/resource/compact/attach_compact.hpp>
 #include <anim/resource/compact/compact_animation.hpp>
 #include <anim/resource/compact/compact_build.hpp>
 #include <anim/resource/compact/quantize.hpp>
@@ -59,6 +60,7 @@
 
 #include <anim/controller/animation_ref.hpp>
 #include <anim/controller/binding.hpp>
+#include <anim/controller/compact_sampling.hpp>
 #include <anim/controller/instance_index_pool.hpp>
 #include <anim/controller/instance_step.hpp>
 #include <anim/controller/replace_animations.hpp>

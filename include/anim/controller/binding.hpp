@@ -67,12 +67,15 @@ public:
         for (auto& inst : instances) {
             if (!inst.is_bound()) {
                 bind(a, root, inst);
-            } else if (inst.plan_stale) {
+                continue;
+            }
+            if (inst.plan_stale) {
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
                 inst.bone_lanes.made = false;
             }
+            if (compact_changed(inst)) bind_compact(inst);  // attached or detached since the bind
         }
         resolver_.end_bind();
     }
@@ -96,6 +99,7 @@ public:
         inst.plan_stale = false;
         inst.plan_checked = 0;
         inst.bone_lanes.made = false;
+        bind_compact(inst);
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
         // up only when some track has no live held node.

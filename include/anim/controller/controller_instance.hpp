@@ -4,6 +4,7 @@
 // hints of its tracks, parallel to its animation's track lists (docs/controller.md, "Binding").
 
 #include <anim/controller/bone_lanes.hpp>
+#include <anim/controller/compact_sampling.hpp>
 #include <anim/controller/root_motion_state.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/core/hash.hpp>
@@ -59,6 +60,9 @@ struct controller_instance {
     std::vector<float> mask_weights;
     /// The root track and this step's motion, used only with root motion on (docs/root_motion.md).
     root_motion_cache root_motion;
+    /// The clip's compact form, when it has one, with its context and samples (sized at
+    /// bind time; docs/compact_clips.md, "Playing compact clips").
+    compact_playback compact;
     /// Sync group membership (controller/sync_groups.hpp): the hash of params.sync_group and
     /// the group's slot in the current update.
     bool sync_member = false;

@@ -6,6 +6,7 @@
 // slot a track feeds was decided by target_resolver.hpp at bind time.
 
 #include <anim/controller/bone_lanes.hpp>
+#include <anim/controller/compact_sampling.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/controller/target_resolver.hpp>
 #include <anim/core/config.hpp>
@@ -100,6 +101,22 @@ public:
             const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
                                    inst.params.blend_mode == blend_mode::additive, w};
             const target_handle* target = inst.transform_targets.data();
+            if (const compact_animation* form = compact_of(inst)) {
+                // The compact form's samples, blended as the float ones (docs/compact_clips.md,
+                // "Playing compact clips"); a mask weight of 0 leaves the target as it was.
+                if (!sample_compact(inst, *form, pass.time, pass.looped)) continue;
+                const transform* sample = inst.compact.pose.data();
+                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
+                for (const auto& track : clip.transform_tracks()) {
+                    const float m = mask ? *mask++ : 1.0f;
+                    if (target->kind == kind && m > 0.0f)
+                        blend_sample<Blending>(slots[target->index], track, track.keyed_channels(), *sample,
+                                               mask ? masked(pass, m) : pass);
+                    ++target;
+                    ++sample;
+                }
+                continue;
+            }
             transform_hint* hint = inst.transform_hints.data();
             // The plan's blocks step over several tracks at once: it must match the tracks
             // as well as the targets in number.
@@ -164,6 +181,7 @@ public:
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
+            if (compact_of(inst)) return false;  // sampled from its compact form (compact_sampling.hpp)
             const auto& tracks = inst.params.animation()->transform_tracks();
             if (inst.params.blend_mode == blend_mode::additive || !inst.mask_weights.empty() || !inst.plan ||
                 inst.plan->tracks.size() != inst.transform_targets.size() || inst.plan->tracks.size() != tracks.size())
@@ -459,6 +477,15 @@ private:
         if (mask == channel::none) return;            // contributes nothing, not even as a first writer
         transform sample;
         track.sample(pass.time, pass.length, pass.looped, hint, sample, mask, memo);
+        blend_sample<Blending>(acc, track, mask, sample, pass);
+    }
+
+    /// The blending half of blend_transform, shared with the samples of a compact form:
+    /// `sample` holds the track's channels `mask` at the pass's time.
+    template <class Blending>
+    ANIM_INLINE static void blend_sample(pose_slot& acc, const transform_track& track, channel mask,
+                                         const transform& sample, const sample_pass& pass) {
+        if (mask == channel::none) return;
         const float w = pass.weight;
         // Only channels this track has and whose weight is positive take part.
         const float wp = has_channel(mask, channel::position) ? w * track.weight(channel::position) : 0.0f;
@@ -778,7 +805,8 @@ private:
     template <class Instance>
     static bool fusable(target_kind kind, Instance& inst) noexcept {
         const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-        if (!(w > 0.0f) || !inst.plan || !inst.mask_weights.empty() || inst.params.blend_mode == blend_mode::additive)
+        if (!(w > 0.0f) || !inst.plan || !inst.mask_weights.empty() || inst.params.blend_mode == blend_mode::additive ||
+            compact_of(inst))
             return false;
         if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0 || !inst.is_bound()) return false;
         const auto& tracks = inst.params.animation()->transform_tracks();

@@ -4,6 +4,7 @@
 // the delta of its last step (across loop wraps); per controller, the settings and the
 // blended delta of the last update (docs/root_motion.md).
 
+#include <anim/controller/compact_sampling.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/core/hash.hpp>
 #include <anim/core/math.hpp>
@@ -176,9 +177,12 @@ public:
         const auto& p = inst.params;
         const float length = p.animation()->length();
         const bool looped = p.looped;
+        // A clip with a compact form moves the root as its pose does (docs/compact_clips.md).
+        const compact_animation* form = compact_of(inst);
         const auto sample = [&](float t, transform_hint& hint) {
             transform local;
-            track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
+            if (!(form && sample_compact_track(*form, c.track_index, t, looped, local)))
+                track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
             return policy::extract(local, settings_);
         };
         const auto at = [&](float t) {

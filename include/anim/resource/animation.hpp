@@ -30,6 +30,11 @@
 
 namespace anim {
 
+class compact_animation;  // resource/compact/compact_animation.hpp
+namespace detail {
+struct compact_form_access;  // resource/compact/attach_compact.hpp
+}
+
 /// The value types variant tracks, node variables and attributes support by default. Extend
 /// it with `default_value_types::append<my_type>`.
 using default_value_types = type_list<float, double, int, std::int64_t, bool, glm::vec2, glm::vec3, glm::vec4,
@@ -125,7 +130,13 @@ public:
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const;
 
+    /// The quantised form of the transform tracks that controllers sample instead of them,
+    /// or null; set only through anim::attach_compact, which checks it against the tracks
+    /// (docs/compact_clips.md, "Playing compact clips").
+    const std::shared_ptr<const compact_animation>& compact_form() const noexcept { return compact_; }
+
 private:
+    friend struct detail::compact_form_access;
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
         return const_cast<transform_track*>(find_in(transform_tracks_, transform_index_, hash, name));
     }
@@ -190,6 +201,7 @@ private:
     std::vector<trigger_type> triggers_;
     detail::sync_marker_list markers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
+    std::shared_ptr<const compact_animation> compact_;  ///< copies share it (it is immutable)
 };
 
 // Defined out of the class body, like the other calls that do work below, so that separate

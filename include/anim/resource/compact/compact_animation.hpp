@@ -274,7 +274,8 @@ public:
         return {};
     }
 
-    /// One track, searching from scratch: for tests and tools. An index out of range is refused.
+    /// One track, searching from scratch: for tests, tools and the controller's root motion.
+    /// No allocation unless refused; an index out of range is refused.
     result<transform> sample_track(std::size_t track, float time, bool looped = false) const {
         if (track >= parts_.tracks.size())
             return status{errc::out_of_range, "compact_animation::sample_track: track " + std::to_string(track) +
@@ -282,8 +283,13 @@ public:
         const compact_track& tr = parts_.tracks[track];
         const float f = frame_of(time);
         const float end = parts_.length * parts_.frame_rate;
-        // Local cursors for this track's (at most three) groups, indexed through a remapped copy.
-        compact_track local = tr;
+        // Local cursors for this track's (at most three) groups, indexed through a remapped copy
+        // of its channels (not its name: the controller's root motion calls this every step,
+        // docs/compact_clips.md, "Playing compact clips", so it must not allocate).
+        compact_track local;
+        local.position = tr.position;
+        local.rotation = tr.rotation;
+        local.scale = tr.scale;
         compact_cursor cursors[3];
         compact_channel* channels[3] = {&local.position, &local.rotation, &local.scale};
         for (std::uint32_t c = 0; c < 3; ++c) {
