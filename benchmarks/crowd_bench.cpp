@@ -9,6 +9,9 @@
 //                  standing in for ozz-animation where ozz is not built)
 //   ozz            ozz-animation's SamplingJob and BlendingJob (crowd_ozz.cpp), only when
 //                  CMake finds ozz (ANIM_OZZ_ROOT, docs/benchmarks.md)
+//   embedded_compact, pose_array_compact
+//                  the same two crowds with both clips in compact form (attach_compact, the
+//                  compact bench's 1 cm tolerance; docs/benchmarks.md, "Crowd with compact clips")
 // One iteration is one frame: anim::update_and_evaluate_bones, i.e. update() and then the
 // deferred bone evaluation of each character as one job, serially or through a thread-pool
 // executor. The summary prints ns per
@@ -117,10 +120,50 @@ struct crowd {
     virtual const anim::transform& probe() const = 0;
 };
 
+// --- compact cells: both clips with a compact form attached ------------------------------------
+
+/// The compact bench's settings for the crowd's clips (benchmarks/compact_bench.cpp): 1 cm in
+/// model space, a skin radius of 10 cm, the keys' own 30 Hz.
+constexpr float compact_tolerance = 0.01f, compact_radius = 0.1f;
+
+/// Copies of clips() with their compact forms attached; the largest error bound of the two.
+struct compact_set {
+    std::array<std::shared_ptr<anim::animation>, 2> clips;
+    float bound = 0.0f;
+};
+const compact_set& compact_clips() {
+    static const compact_set set = [] {
+        compact_set out;
+        std::vector<anim::io::skeleton_node> nodes;
+        for (const joint_def& j : joints()) {
+            anim::io::skeleton_node n;
+            n.name = j.name;
+            n.parent = j.parent < 0 ? anim::npos : static_cast<std::size_t>(j.parent);
+            nodes.push_back(n);
+        }
+        anim::compact_settings settings;
+        settings.tolerance = compact_tolerance;
+        settings.joint_radius = compact_radius;
+        settings.frame_rate = key_rate;
+        for (std::size_t c = 0; c < 2; ++c) {
+            auto compact = anim::make_compact_animation(*clips()[c], nodes, settings);
+            out.clips[c] = std::make_shared<anim::animation>(*clips()[c]);
+            if (!compact || !anim::attach_compact(*out.clips[c], std::move(*compact))) {
+                std::fprintf(stderr, "crowd_bench: the compact form of clip %zu failed\n", c);
+                std::exit(1);
+            }
+            out.bound = std::max(out.bound, out.clips[c]->compact_form()->error_bound());
+        }
+        return out;
+    }();
+    return set;
+}
+
 template <class Controller>
-void play_both(Controller& ctrl, std::size_t i) {
+void play_both(Controller& ctrl, std::size_t i, bool compact = false) {
+    const auto& set = compact ? compact_clips().clips : clips();
     for (int c = 0; c < 2; ++c)
-        ctrl.play_new(anim::animation_parameters(clips()[static_cast<std::size_t>(c)])
+        ctrl.play_new(anim::animation_parameters(set[static_cast<std::size_t>(c)])
                           .set_looped()
                           .set_weight(0.5f)
                           .set_time(start_time(i, c)));
@@ -142,7 +185,7 @@ struct embedded_crowd final : crowd {
     std::vector<anim::scene_node*> actors;
     anim::scene_node* last = nullptr;
 
-    explicit embedded_crowd(std::size_t count) {
+    explicit embedded_crowd(std::size_t count, bool compact = false) {
         for (std::size_t i = 0; i < count; ++i) {
             auto& actor = *actors.emplace_back(&scene.root().create_child("character" + std::to_string(i)));
             auto& model = actor.add_animated_model();
@@ -153,7 +196,7 @@ struct embedded_crowd final : crowd {
                 model.add_bone(*nodes.back());
             }
             last = nodes.back();
-            play_both(*controllers.emplace_back(std::make_unique<controller>(scene, actor)), i);
+            play_both(*controllers.emplace_back(std::make_unique<controller>(scene, actor)), i, compact);
         }
         step_frame(controllers, nullptr);  // binds outside the timed loop
     }
@@ -166,11 +209,11 @@ struct pose_array_crowd final : crowd {
     std::vector<pose_character> characters;
     std::vector<std::unique_ptr<controller>> controllers;
 
-    explicit pose_array_crowd(std::size_t count) : characters(count) {
+    explicit pose_array_crowd(std::size_t count, bool compact = false) : characters(count) {
         for (std::size_t i = 0; i < count; ++i)
             play_both(*controllers.emplace_back(std::make_unique<controller>(
                           pose_array_adapter{}, pose_array_adapter::node_handle{&characters[i], -1})),
-                      i);
+                      i, compact);
         step_frame(controllers, nullptr);
     }
     void frame(const anim::thread_pool_executor* pool) override { step_frame(controllers, pool); }
@@ -280,6 +323,8 @@ std::unique_ptr<crowd> make_crowd(std::string_view variant, std::size_t count) {
 #endif
     if (variant == "embedded") return std::make_unique<embedded_crowd>(count);
     if (variant == "pose_array") return std::make_unique<pose_array_crowd>(count);
+    if (variant == "embedded_compact") return std::make_unique<embedded_crowd>(count, true);
+    if (variant == "pose_array_compact") return std::make_unique<pose_array_crowd>(count, true);
     return std::make_unique<reference_crowd>(count);
 }
 
@@ -321,12 +366,15 @@ void run_crowd(benchmark::State& state, std::string variant) {
 [[gnu::noipa]] void measured_frame_embedded(crowd& c) { c.frame(nullptr); }
 [[gnu::noipa]] void measured_frame_pose_array(crowd& c) { c.frame(nullptr); }
 [[gnu::noipa]] void measured_frame_reference_loop(crowd& c) { c.frame(nullptr); }
+[[gnu::noipa]] void measured_frame_embedded_compact(crowd& c) { c.frame(nullptr); }
+[[gnu::noipa]] void measured_frame_pose_array_compact(crowd& c) { c.frame(nullptr); }
 #ifdef ANIM_BENCH_HAS_OZZ
 [[gnu::noipa]] void measured_frame_ozz(crowd& c) { c.frame(nullptr); }
 #endif
 
 void run_frames(std::size_t count, int frames) {
-    for (const char* variant : {"embedded", "pose_array", "reference_loop"}) {
+    for (const char* variant :
+         {"embedded", "pose_array", "reference_loop", "embedded_compact", "pose_array_compact"}) {
         const auto c = make_crowd(variant, count);
         const std::string_view v(variant);
         for (int f = 0; f < frames; ++f) {
@@ -334,6 +382,10 @@ void run_frames(std::size_t count, int frames) {
                 measured_frame_embedded(*c);
             else if (v == "pose_array")
                 measured_frame_pose_array(*c);
+            else if (v == "embedded_compact")
+                measured_frame_embedded_compact(*c);
+            else if (v == "pose_array_compact")
+                measured_frame_pose_array_compact(*c);
             else
                 measured_frame_reference_loop(*c);
         }
@@ -464,6 +516,36 @@ bool variants_agree() {
                 return false;
             }
         }
+    // The compact cells: within the compact clips' error bound of the floats. The bound is a
+    // model-space distance (docs/compact_clips.md, "The error budget"): a joint's local position
+    // may be off by it, its rotation and scale by it over the skin radius (the least reach).
+    {
+        const float bound = compact_clips().bound;
+        const float angle = bound / compact_radius + 1e-4f;
+        embedded_crowd embedded_compact(count, true);
+        pose_array_crowd array_compact(count, true);
+        for (int f = 0; f < 45; ++f) {
+            embedded_compact.frame(nullptr);
+            array_compact.frame(nullptr);
+        }
+        const auto within = [&](const anim::transform& a, const anim::transform& b) {
+            return glm::length(a.position - b.position) <= bound + 1e-4f &&
+                   std::abs(glm::dot(a.rotation, b.rotation)) >= std::cos(0.5f * angle) &&
+                   glm::length(a.scale - b.scale) <= angle;
+        };
+        for (std::size_t i = 0; i < count; ++i)
+            for (std::size_t j = 0; j < joint_count; ++j) {
+                const anim::transform& a = array.characters[i].pose[j];
+                const anim::transform& ac = array_compact.characters[i].pose[j];
+                const anim::transform ec = embedded_compact.controllers[i]->adapter().bone_pose(
+                    embedded_compact.controllers[i]->adapter().skeleton(embedded_compact.actors[i]), j);
+                if (!within(a, ac) || !within(a, ec)) {
+                    std::fprintf(stderr, "crowd_bench: character %zu joint %zu (%s): compact beyond its bound %g\n",
+                                 i, j, joints()[j].name, static_cast<double>(bound));
+                    return false;
+                }
+            }
+    }
 #ifdef ANIM_BENCH_HAS_OZZ
     // ozz stores translations and scales as half floats and rotations as 16-bit integers
     // (its documented key compression), so positions and scales get a wider tolerance.
@@ -502,7 +584,7 @@ int main(int argc, char** argv) {
         run_frames(chars_given ? static_cast<std::size_t>(std::atol(argv[2] + 8)) : 100, std::atoi(argv[1] + 9));
         return 0;
     }
-    for (const char* variant : {"embedded", "pose_array", "reference_loop"})
+    for (const char* variant : {"embedded", "pose_array", "reference_loop", "embedded_compact", "pose_array_compact"})
         for (int count : {100, 1000, 10000})
             benchmark::RegisterBenchmark(variant, run_crowd, std::string(variant))
                 ->ArgNames({"chars", "threads"})
