@@ -373,8 +373,7 @@ void run_crowd(benchmark::State& state, std::string variant) {
 #endif
 
 void run_frames(std::size_t count, int frames) {
-    for (const char* variant :
-         {"embedded", "pose_array", "reference_loop", "embedded_compact", "pose_array_compact"}) {
+    for (const char* variant : {"embedded", "pose_array", "reference_loop", "embedded_compact", "pose_array_compact"}) {
         const auto c = make_crowd(variant, count);
         const std::string_view v(variant);
         for (int f = 0; f < frames; ++f) {
@@ -540,8 +539,8 @@ bool variants_agree() {
                 const anim::transform ec = embedded_compact.controllers[i]->adapter().bone_pose(
                     embedded_compact.controllers[i]->adapter().skeleton(embedded_compact.actors[i]), j);
                 if (!within(a, ac) || !within(a, ec)) {
-                    std::fprintf(stderr, "crowd_bench: character %zu joint %zu (%s): compact beyond its bound %g\n",
-                                 i, j, joints()[j].name, static_cast<double>(bound));
+                    std::fprintf(stderr, "crowd_bench: character %zu joint %zu (%s): compact beyond its bound %g\n", i,
+                                 j, joints()[j].name, static_cast<double>(bound));
                     return false;
                 }
             }

@@ -40,7 +40,8 @@ std::shared_ptr<anim::animation> cc_hand_clip(const char* name, bool moving) {
     auto clip = anim_test::empty_animation(name, 1.0f);
     const glm::quat half_turn(0.0f, 1.0f, 0.0f, 0.0f), identity(1.0f, 0.0f, 0.0f, 0.0f);
     auto& hips = clip->add_transform_track("Hips", channel::position | channel::rotation);
-    REQUIRE(hips.add_key({0.0f, moving ? glm::vec3(0.0f) : glm::vec3(0.0f, 2.0f, 0.0f), moving ? half_turn : identity}));
+    REQUIRE(
+        hips.add_key({0.0f, moving ? glm::vec3(0.0f) : glm::vec3(0.0f, 2.0f, 0.0f), moving ? half_turn : identity}));
     REQUIRE(hips.add_key(
         {1.0f, moving ? glm::vec3(cc_x, 0.0f, 0.0f) : glm::vec3(0.0f, 2.0f, 0.0f), moving ? half_turn : identity}));
     auto& spine = clip->add_transform_track("Spine", channel::position | channel::rotation);
@@ -222,7 +223,8 @@ TEST_CASE("compact playback: attach errors name the difference and leave the ani
             auto& t = with_scale->add_transform_track(name);
             REQUIRE(t.add_key({0.0f, glm::vec3(0.0f), glm::quat(1.0f, 0.0f, 0.0f, 0.0f), glm::vec3(1.0f)}));
         }
-        const anim::status s = anim::attach_compact(*scaled, cc_compact(*with_scale, cc_hand_joints(), 4.0f, 0.01f, 0.1f));
+        const anim::status s =
+            anim::attach_compact(*scaled, cc_compact(*with_scale, cc_hand_joints(), 4.0f, 0.01f, 0.1f));
         CHECK(s.code() == anim::errc::invalid_argument);
         CHECK(s.message().find("transform track 0 ('Hips') has other keyed channels") != std::string::npos);
         CHECK(scaled->compact_form() == before);
@@ -271,8 +273,8 @@ TEST_CASE("compact playback: the crowd's walk and jog within the compact clips' 
         for (int frame = 0; frame < 150; ++frame) {  // 2.5 s at 60 Hz: both clips loop
             REQUIRE(with_float.controller.update(crowd_data::dt));
             REQUIRE(with_compact.controller.update(crowd_data::dt));
-            largest = std::max(largest,
-                               cc_largest_distance(with_float.model_positions(joints), with_compact.model_positions(joints)));
+            largest = std::max(
+                largest, cc_largest_distance(with_float.model_positions(joints), with_compact.model_positions(joints)));
             root_largest = std::max(root_largest, glm::length(with_float.controller.root_motion().translation -
                                                               with_compact.controller.root_motion().translation));
         }

@@ -201,7 +201,8 @@ private:
     std::vector<trigger_type> triggers_;
     detail::sync_marker_list markers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
-    std::shared_ptr<const compact_animation> compact_;  ///< copies share it (it is immutable)
+    /// The compact form (attach_compact.hpp); copies share it, it is immutable.
+    std::shared_ptr<const compact_animation> compact_;
 };
 
 // Defined out of the class body, like the other calls that do work below, so that separate
