@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (91 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (93 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -3073,6 +3073,11 @@ private:
 
 namespace anim {
 
+class compact_animation;  // resource/compact/compact_animation.hpp
+namespace detail {
+struct compact_form_access;  // resource/compact/attach_compact.hpp
+}
+
 /// The value types variant tracks, node variables and attributes support by default. Extend
 /// it with `default_value_types::append<my_type>`.
 using default_value_types = type_list<float, double, int, std::int64_t, bool, glm::vec2, glm::vec3, glm::vec4,
@@ -3168,7 +3173,13 @@ public:
     /// channel) and every key time and trigger lies in [0, length]. Returns the first problem found, naming the track and key.
     status validate() const;
 
+    /// The quantised form of the transform tracks that controllers sample instead of them,
+    /// or null; set only through anim::attach_compact, which checks it against the tracks
+    /// (docs/compact_clips.md, "Playing compact clips").
+    const std::shared_ptr<const compact_animation>& compact_form() const noexcept { return compact_; }
+
 private:
+    friend struct detail::compact_form_access;
     transform_track* find_transform_track_mutable(name_hash hash, std::string_view name) {
         return const_cast<transform_track*>(find_in(transform_tracks_, transform_index_, hash, name));
     }
@@ -3233,6 +3244,8 @@ private:
     std::vector<trigger_type> triggers_;
     detail::sync_marker_list markers_;
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
+    /// The compact form (attach_compact.hpp); copies share it, it is immutable.
+    std::shared_ptr<const compact_animation> compact_;
 };
 
 // Defined out of the class body, like the other calls that do work below, so that separate
@@ -3365,6 +3378,10 @@ ANIM_VARIANT_TRACK_KEYS(std::string);
 
 }  // namespace anim
 // ---- end anim/resource/animation.hpp ----
+// ---- begin anim/resource/compact/attach_compact.hpp ----
+// Attaching a compact clip to the float clip it was built from, so that controllers sample the
+// compact form of the transform tracks (docs/compact_clips.md, "Playing compact clips").
+
 // ---- begin anim/resource/compact/compact_animation.hpp ----
 // A clip in quantised storage, sampled straight from its 16-bit codes: channels that kept the
 // same frames share one frame list (a group) and one key search per sample, values are packed
@@ -3728,7 +3745,8 @@ public:
         return {};
     }
 
-    /// One track, searching from scratch: for tests and tools. An index out of range is refused.
+    /// One track, searching from scratch: for tests, tools and the controller's root motion.
+    /// No allocation unless refused; an index out of range is refused.
     result<transform> sample_track(std::size_t track, float time, bool looped = false) const {
         if (track >= parts_.tracks.size())
             return status{errc::out_of_range, "compact_animation::sample_track: track " + std::to_string(track) +
@@ -3736,8 +3754,13 @@ public:
         const compact_track& tr = parts_.tracks[track];
         const float f = frame_of(time);
         const float end = parts_.length * parts_.frame_rate;
-        // Local cursors for this track's (at most three) groups, indexed through a remapped copy.
-        compact_track local = tr;
+        // Local cursors for this track's (at most three) groups, indexed through a remapped copy
+        // of its channels (not its name: the controller's root motion calls this every step,
+        // docs/compact_clips.md, "Playing compact clips", so it must not allocate).
+        compact_track local;
+        local.position = tr.position;
+        local.rotation = tr.rotation;
+        local.scale = tr.scale;
         compact_cursor cursors[3];
         compact_channel* channels[3] = {&local.position, &local.rotation, &local.scale};
         for (std::uint32_t c = 0; c < 3; ++c) {
@@ -3901,6 +3924,89 @@ private:
 
 }  // namespace anim
 // ---- end anim/resource/compact/compact_animation.hpp ----
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <utility>
+
+namespace anim {
+
+namespace detail {
+
+/// The one writer of basic_animation's compact form (a friend of it).
+struct compact_form_access {
+    template <class ValueTypes>
+    static void set(basic_animation<ValueTypes>& clip, std::shared_ptr<const compact_animation> form) noexcept {
+        clip.compact_ = std::move(form);
+    }
+};
+
+/// The channels of a compact track that have keys, as transform_track::keyed_channels says it.
+inline channel_mask compact_keyed_channels(const compact_track& t) noexcept {
+    channel_mask out = channel::none;
+    if (t.position.group != compact_no_group) out = out | channel::position;
+    if (t.rotation.group != compact_no_group) out = out | channel::rotation;
+    if (t.scale.group != compact_no_group) out = out | channel::scale;
+    return out;
+}
+
+}  // namespace detail
+
+/// Whether `form` can stand for the transform tracks of `clip`: the same length, the same
+/// number of tracks with the same names in the same order and the same keyed channels
+/// (docs/compact_clips.md, "Playing compact clips", "Rules"). The error names the first
+/// difference.
+template <class ValueTypes>
+status check_compact(const basic_animation<ValueTypes>& clip, const compact_animation& form) {
+    const std::string where = "attach_compact: animation '" + clip.name() + "'";
+    const auto& tracks = clip.transform_tracks();
+    if (form.track_count() != tracks.size())
+        return {errc::invalid_argument, where + " has " + std::to_string(tracks.size()) +
+                                            " transform tracks, the compact clip '" + form.name() + "' " +
+                                            std::to_string(form.track_count())};
+    if (form.length() != clip.length())
+        return {errc::invalid_argument, where + " is " + std::to_string(clip.length()) + " s long, the compact clip '" +
+                                            form.name() + "' " + std::to_string(form.length()) + " s"};
+    for (std::size_t t = 0; t < tracks.size(); ++t) {
+        const compact_track& c = form.track(t);
+        if (c.name != tracks[t].name())
+            return {errc::invalid_argument, where + ": transform track " + std::to_string(t) + " is '" +
+                                                tracks[t].name() + "', in the compact clip '" + c.name + "'"};
+        if (detail::compact_keyed_channels(c) != tracks[t].keyed_channels())
+            return {errc::invalid_argument, where + ": transform track " + std::to_string(t) + " ('" + c.name +
+                                                "') has other keyed channels than in the compact clip"};
+    }
+    return {};
+}
+
+/// Attaches `form` to `clip`: from the next binding on, controllers sample it instead of the
+/// clip's transform tracks (variant tracks, triggers, sync markers and the tracks' weights
+/// still come from `clip`). Checked with check_compact; on an error (or a null `form`)
+/// nothing changes.
+template <class ValueTypes>
+status attach_compact(basic_animation<ValueTypes>& clip, std::shared_ptr<const compact_animation> form) {
+    if (!form)
+        return {errc::invalid_argument, "attach_compact: animation '" + clip.name() + "': no compact clip given"};
+    if (status s = check_compact(clip, *form); !s) return s;
+    detail::compact_form_access::set(clip, std::move(form));
+    return {};
+}
+template <class ValueTypes>
+status attach_compact(basic_animation<ValueTypes>& clip, compact_animation form) {
+    if (status s = check_compact(clip, form); !s) return s;
+    detail::compact_form_access::set(clip, std::make_shared<const compact_animation>(std::move(form)));
+    return {};
+}
+
+/// Removes the compact form: controllers sample the float tracks again.
+template <class ValueTypes>
+void detach_compact(basic_animation<ValueTypes>& clip) noexcept {
+    detail::compact_form_access::set(clip, nullptr);
+}
+
+}  // namespace anim
+// ---- end anim/resource/compact/attach_compact.hpp ----
 // ---- begin anim/resource/compact/compact_build.hpp ----
 // Building a compact clip from a float clip: key reduction, then quantisation, within one
 // model-space error budget (docs/compact_clips.md, "The error budget").
@@ -7449,6 +7555,90 @@ ANIM_INLINE void blend_into_quad(bone_quad& q, const soa_block& b, const __m128 
 
 }  // namespace anim::detail
 // ---- end anim/controller/bone_lanes.hpp ----
+// ---- begin anim/controller/compact_sampling.hpp ----
+// What a controller instance keeps to play a clip's compact form (resource/compact/
+// attach_compact.hpp): the sampling context and a transform per track, both sized when the
+// instance is bound, so that sampling allocates nothing per frame (docs/compact_clips.md,
+// "Playing compact clips").
+
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace anim::detail {
+
+/// Per instance: the compact form it was bound for (null: it plays the float tracks), its
+/// context, and the latest sample of every track with the time and mode it was taken at.
+struct compact_playback {
+    std::shared_ptr<const compact_animation> form;
+    compact_context context;
+    std::vector<transform> pose;
+    float sampled_time = std::numeric_limits<float>::quiet_NaN();  ///< NaN: no sample yet
+    bool sampled_looped = false;
+};
+
+/// The compact form `inst` samples this frame, or null. Only the form it was bound for
+/// counts: one attached or detached since is taken up by the next refresh (bind_compact),
+/// so that this per-frame test is one pointer comparison.
+template <class Instance>
+const compact_animation* compact_of(const Instance& inst) noexcept {
+    const compact_animation* form = inst.compact.form.get();
+    return form != nullptr && form == inst.params.animation()->compact_form().get() ? form : nullptr;
+}
+
+/// Whether the instance's compact state no longer matches its animation's compact form.
+template <class Instance>
+bool compact_changed(const Instance& inst) noexcept {
+    return inst.compact.form != inst.params.animation()->compact_form();
+}
+
+/// Bind time: sizes the context and the samples for the animation's compact form, or drops
+/// them when it has none or no longer fits its tracks (changed after attach_compact: the
+/// float tracks play).
+template <class Instance>
+void bind_compact(Instance& inst) {
+    const auto& clip = *inst.params.animation();
+    compact_playback& c = inst.compact;
+    const auto& form = clip.compact_form();
+    c.sampled_time = std::numeric_limits<float>::quiet_NaN();
+    if (!form || form->track_count() != clip.transform_tracks().size() || form->length() != clip.length()) {
+        c = compact_playback{};
+        return;
+    }
+    if (c.form != form || c.context.clip != form.get()) c.context = form->make_context();
+    c.pose.assign(form->track_count(), transform{});
+    c.form = form;
+}
+
+/// The samples of every track of `form` at the instance's time into inst.compact.pose, once
+/// per time and mode (the node and bone passes of one frame share them; a context gives the
+/// same values whatever it sampled before, docs/compact_clips.md, "Sampling"). False if the
+/// form refused (it cannot, once bound: the sizes were set for it).
+template <class Instance>
+bool sample_compact(Instance& inst, const compact_animation& form, float time, bool looped) {
+    compact_playback& c = inst.compact;
+    if (c.sampled_time == time && c.sampled_looped == looped) return true;
+    c.sampled_time = std::numeric_limits<float>::quiet_NaN();
+    if (!form.sample(time, c.context, std::span<transform>(c.pose), looped)) return false;
+    c.sampled_time = time;
+    c.sampled_looped = looped;
+    return true;
+}
+
+/// One track of the compact form (root motion's samples at a step's ends); false if none.
+inline bool sample_compact_track(const compact_animation& form, std::size_t track, float time, bool looped,
+                                 transform& out) {
+    auto sampled = form.sample_track(track, time, looped);
+    if (!sampled) return false;
+    out = *sampled;
+    return true;
+}
+
+}  // namespace anim::detail
+// ---- end anim/controller/compact_sampling.hpp ----
 // ---- begin anim/controller/root_motion_state.hpp ----
 // The controller's side of root motion: per instance, the root track found at bind time and
 // the delta of its last step (across loop wraps); per controller, the settings and the
@@ -7618,9 +7808,12 @@ public:
         const auto& p = inst.params;
         const float length = p.animation()->length();
         const bool looped = p.looped;
+        // A clip with a compact form moves the root as its pose does (docs/compact_clips.md).
+        const compact_animation* form = compact_of(inst);
         const auto sample = [&](float t, transform_hint& hint) {
             transform local;
-            track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
+            if (!(form && sample_compact_track(*form, c.track_index, t, looped, local)))
+                track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
             return policy::extract(local, settings_);
         };
         const auto at = [&](float t) {
@@ -7781,6 +7974,9 @@ struct controller_instance {
     std::vector<float> mask_weights;
     /// The root track and this step's motion, used only with root motion on (docs/root_motion.md).
     root_motion_cache root_motion;
+    /// The clip's compact form, when it has one, with its context and samples (sized at
+    /// bind time; docs/compact_clips.md, "Playing compact clips").
+    compact_playback compact;
     /// Sync group membership (controller/sync_groups.hpp): the hash of params.sync_group and
     /// the group's slot in the current update.
     bool sync_member = false;
@@ -8308,6 +8504,22 @@ public:
             const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
                                    inst.params.blend_mode == blend_mode::additive, w};
             const target_handle* target = inst.transform_targets.data();
+            if (const compact_animation* form = compact_of(inst)) {
+                // The compact form's samples, blended as the float ones (docs/compact_clips.md,
+                // "Playing compact clips"); a mask weight of 0 leaves the target as it was.
+                if (!sample_compact(inst, *form, pass.time, pass.looped)) continue;
+                const transform* sample = inst.compact.pose.data();
+                const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
+                for (const auto& track : clip.transform_tracks()) {
+                    const float m = mask ? *mask++ : 1.0f;
+                    if (target->kind == kind && m > 0.0f)
+                        blend_sample<Blending>(slots[target->index], track, track.keyed_channels(), *sample,
+                                               mask ? masked(pass, m) : pass);
+                    ++target;
+                    ++sample;
+                }
+                continue;
+            }
             transform_hint* hint = inst.transform_hints.data();
             // The plan's blocks step over several tracks at once: it must match the tracks
             // as well as the targets in number.
@@ -8372,6 +8584,7 @@ public:
             auto& inst = instances[i];
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
+            if (compact_of(inst)) return false;  // sampled from its compact form (compact_sampling.hpp)
             const auto& tracks = inst.params.animation()->transform_tracks();
             if (inst.params.blend_mode == blend_mode::additive || !inst.mask_weights.empty() || !inst.plan ||
                 inst.plan->tracks.size() != inst.transform_targets.size() || inst.plan->tracks.size() != tracks.size())
@@ -8667,6 +8880,15 @@ private:
         if (mask == channel::none) return;            // contributes nothing, not even as a first writer
         transform sample;
         track.sample(pass.time, pass.length, pass.looped, hint, sample, mask, memo);
+        blend_sample<Blending>(acc, track, mask, sample, pass);
+    }
+
+    /// The blending half of blend_transform, shared with the samples of a compact form:
+    /// `sample` holds the track's channels `mask` at the pass's time.
+    template <class Blending>
+    ANIM_INLINE static void blend_sample(pose_slot& acc, const transform_track& track, channel mask,
+                                         const transform& sample, const sample_pass& pass) {
+        if (mask == channel::none) return;
         const float w = pass.weight;
         // Only channels this track has and whose weight is positive take part.
         const float wp = has_channel(mask, channel::position) ? w * track.weight(channel::position) : 0.0f;
@@ -8986,7 +9208,8 @@ private:
     template <class Instance>
     static bool fusable(target_kind kind, Instance& inst) noexcept {
         const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-        if (!(w > 0.0f) || !inst.plan || !inst.mask_weights.empty() || inst.params.blend_mode == blend_mode::additive)
+        if (!(w > 0.0f) || !inst.plan || !inst.mask_weights.empty() || inst.params.blend_mode == blend_mode::additive ||
+            compact_of(inst))
             return false;
         if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0 || !inst.is_bound()) return false;
         const auto& tracks = inst.params.animation()->transform_tracks();
@@ -9494,12 +9717,15 @@ public:
         for (auto& inst : instances) {
             if (!inst.is_bound()) {
                 bind(a, root, inst);
-            } else if (inst.plan_stale) {
+                continue;
+            }
+            if (inst.plan_stale) {
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
                 inst.bone_lanes.made = false;
             }
+            if (compact_changed(inst)) bind_compact(inst);  // attached or detached since the bind
         }
         resolver_.end_bind();
     }
@@ -9523,6 +9749,7 @@ public:
         inst.plan_stale = false;
         inst.plan_checked = 0;
         inst.bone_lanes.made = false;
+        bind_compact(inst);
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
         // up only when some track has no live held node.
