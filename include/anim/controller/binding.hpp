@@ -69,13 +69,16 @@ public:
             if (!inst.is_bound()) {
                 bind(a, root, inst);
                 bound_any = true;
-            } else if (inst.plan_stale) {
+                continue;
+            }
+            if (inst.plan_stale) {
                 inst.plan = inst.params.animation()->sampling_plan();
                 inst.plan_stale = false;
                 inst.plan_checked = 0;
                 inst.bone_lanes.made = false;
                 reserve_fused_blocks(inst);
             }
+            if (compact_changed(inst)) bind_compact(inst);  // attached or detached since the bind
         }
         // Every refresh ends with the bind-time indices freed: with nothing bound they are still.
         if (bound_any) resolver_.end_bind();
@@ -100,6 +103,7 @@ public:
         inst.plan_stale = false;
         inst.plan_checked = 0;
         inst.bone_lanes.made = false;
+        bind_compact(inst);
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
         // up only when some track has no live held node.
