@@ -200,3 +200,69 @@ TEST_CASE("bone quads: a steady-state frame allocates nothing") {
     CHECK(ok);
     CHECK(anim_test::allocation_count().load() == 0);
 }
+
+// docs/benchmarks.md, "Crowd (2026-12-20, second pass)": the quads are scratch on the stack up
+// to 4 * 64 = 256 bones and a per-thread buffer beyond; bones whose channels are all written
+// go from the quads straight to the scene, the others through their slot and its checks.
+TEST_CASE("bone quads: 260 bones, past the stack quads, give the track-by-track results to the bit") {
+    constexpr int n = 260;  // 65 quads: one more than the stack holds
+    anim::scene scene;
+    anim_test::character c = anim_test::make_character(scene, "Actor", n);
+    const auto first = lanes_clip(0, n), second = lanes_clip(1, n);
+    anim::animation_controller controller(scene, *c.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(first)) != anim::npos);
+    REQUIRE(controller.add_animation(anim::animation_parameters(second).set_weight(0.5f).set_time(0.75f)) !=
+            anim::npos);
+    float t0 = 0.0f, t1 = 0.75f;
+    for (const float dt : {0.25f, 0.5f}) {
+        REQUIRE(controller.update(dt));
+        t0 += dt;
+        t1 += dt;
+        int differing = 0;
+        for (int j = 0; j < n; ++j)
+            if (!lanes_same(c.bones[static_cast<std::size_t>(j)]->local_transform(),
+                            lanes_expected(*first, *second, j, t0, t1, 0.5f)))
+                ++differing;
+        CHECK(differing == 0);
+    }
+    // A small skeleton on the same thread afterwards takes the stack quads again.
+    anim::scene small_scene;
+    anim_test::character small = anim_test::make_character(small_scene, "Small", 3);
+    const auto small_first = lanes_clip(0, 3);
+    anim::animation_controller small_controller(small_scene, *small.actor);
+    REQUIRE(small_controller.add_animation(anim::animation_parameters(small_first).set_time(0.5f)) != anim::npos);
+    REQUIRE(small_controller.update(0.0f));
+    // Bone 1 of the first clip at 0.5 s: keys (1 - 0, 0, 0) and (1 - 1, 2, 4), half way
+    // (0.5, 1, 2); scale (1, 2.5, 1) and (2, 2.5, 1), half way (1.5, 2.5, 1).
+    CHECK(small.bones[1]->local_transform().position == glm::vec3(0.5f, 1.0f, 2.0f));
+    CHECK(small.bones[1]->local_transform().scale == glm::vec3(1.5f, 2.5f, 1.0f));
+}
+
+TEST_CASE("bone quads: tracks without scale keys keep each bone's own scale") {
+    anim::scene scene;
+    anim_test::character c = anim_test::make_character(scene, "Actor", 5);
+    auto clip = anim_test::empty_animation("no_scale", 1.0f);
+    const float times[] = {0.0f, 1.0f};
+    const glm::quat rotations[] = {glm::quat(1, 0, 0, 0), glm::quat(1, 0, 0, 0)};
+    for (int j = 0; j < 5; ++j) {
+        std::string name("bone");
+        name.append(std::to_string(j));
+        const float fj = static_cast<float>(j);
+        const glm::vec3 positions[] = {{0, fj, 0}, {4, fj, 0}};
+        auto& track = clip->add_transform_track(name);
+        REQUIRE(track.set_position_keys(times, positions));
+        REQUIRE(track.set_rotation_keys(times, rotations));
+        c.bones[static_cast<std::size_t>(j)]->set_scale(glm::vec3(1.0f + fj));
+    }
+    anim::animation_controller controller(scene, *c.actor);
+    REQUIRE(controller.add_animation(anim::animation_parameters(clip)) != anim::npos);
+    REQUIRE(controller.update(0.25f));
+    for (int j = 0; j < 5; ++j) {
+        CAPTURE(j);
+        const float fj = static_cast<float>(j);
+        const anim::transform& t = c.bones[static_cast<std::size_t>(j)]->local_transform();
+        CHECK(t.position == glm::vec3(1.0f, fj, 0.0f));  // 0 + (4 - 0) 0.25 = 1
+        CHECK(t.rotation == glm::quat(1, 0, 0, 0));
+        CHECK(t.scale == glm::vec3(1.0f + fj));  // not keyed: the bone's own, set above
+    }
+}

@@ -7297,7 +7297,7 @@ private:
 // The bone pose kept four-wide while a controller's instances are blended: bone 4q + l is
 // lane l of quad q, and a plan block (resource/transform_plan.hpp) whose lanes feed the
 // bones 4q .. 4q + 3 in lane order is sampled and blended into quad q without a transpose;
-// the quads are transposed into the per-bone slots once per frame. Used only when every
+// the quads are written out once per frame, four bones per transpose. Used only when every
 // instance that drives bones qualifies, with the default blend policy on SSE2; the
 // arithmetic is the per-lane arithmetic of the block path, so the pose is the same to the
 // bit (docs/benchmarks.md, "Against ozz-animation 0.16 (2026-12-20)").
@@ -7370,8 +7370,22 @@ struct bone_lane_map {
 /// (as in a plan block's keys), `written` each lane's channel bits.
 struct alignas(16) bone_quad {
     soa_row rows[10];
-    alignas(16) std::int32_t written[4] = {0, 0, 0, 0};
+    alignas(16) std::int32_t written[4];  // no initialiser: a pass clears it (stack scratch)
 };
+
+/// The quads of a bone pass are scratch, not state: each pass clears their written bits
+/// first and writes the bones from them before it returns, so they live on the stack for
+/// skeletons of up to 4 * stack_bone_quads bones (the same addresses for every controller a
+/// thread evaluates, warm in the cache) and a character keeps no four-wide pose of its own
+/// between frames (docs/benchmarks.md, "Crowd (2026-12-20, second pass)").
+inline constexpr std::size_t stack_bone_quads = 64;
+
+/// Larger skeletons use one buffer per thread instead, which grows only when a larger
+/// skeleton comes by.
+inline std::vector<bone_quad>& bone_quad_scratch() {
+    static thread_local std::vector<bone_quad> quads;
+    return quads;
+}
 
 /// Samples block `b` at `seg` into ten rows: the block path's load, 4-wide lerp and
 /// fast_slerp4, operation for operation.
@@ -7422,6 +7436,10 @@ ANIM_INLINE void blend_quad_channel(bone_quad& q, const soa_row& weights, const 
         }
     } else {
         for (int r = 0; r < Rows; ++r) blended[r] = sample[First + r];
+    }
+    if (take_bits == 0 && on_bits == 0xF) {  // every lane blends (a later instance): no selects
+        for (int r = 0; r < Rows; ++r) _mm_store_ps(row[r].lane, blended[r]);
+        return;
     }
     for (int r = 0; r < Rows; ++r) {
         const __m128 chosen = _mm_or_ps(_mm_and_ps(take, sample[First + r]), _mm_andnot_ps(take, blended[r]));
@@ -7772,6 +7790,9 @@ struct controller_instance {
     /// The plan's blocks mapped onto the four-wide bone pose (bone_lanes.hpp); remade after
     /// every new binding or plan.
     bone_lane_map bone_lanes;
+    /// Set by the four-wide bone pass for the instances it blends this frame (decided once per
+    /// frame, so its blending loop repeats none of the tests; pose_accumulator.hpp).
+    bool quad_pass = false;
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
@@ -8252,9 +8273,6 @@ public:
     void match(const resolver_type& r) {
         node_pose_.resize(r.nodes().size());
         bone_pose_.resize(r.bones().size());
-#if ANIM_FAST_SLERP_SSE
-        bone_quads_.resize((r.bones().size() + 3) / 4);
-#endif
         variant_values_.resize(r.variants().size());
 #if ANIM_FAST_SLERP_SSE
         fused_pairs_[0].clear();  // targets may have changed
@@ -8264,9 +8282,6 @@ public:
     void clear() noexcept {
         node_pose_.clear();
         bone_pose_.clear();
-#if ANIM_FAST_SLERP_SSE
-        bone_quads_.clear();
-#endif
         variant_values_.clear();
 #if ANIM_FAST_SLERP_SSE
         fused_pairs_[0].clear();
@@ -8279,10 +8294,6 @@ public:
     template <class Blending, class Instances, class Order>
     void blend_transforms(target_kind kind, Instances& instances, const Order& order) {
         auto& slots = kind == target_kind::bone ? bone_pose_ : node_pose_;
-#if ANIM_FAST_SLERP_SSE
-        if constexpr (std::is_same_v<Blending, default_blending>)
-            if (kind == target_kind::bone && blend_bone_quads(instances, order)) return;
-#endif
         for (auto& t : slots) {
             t.written = channel::none;
             t.checked = false;
@@ -8301,9 +8312,9 @@ public:
                 }
             }
 #endif
+            if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0) continue;  // cheapest first
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound()) continue;
-            if ((kind == target_kind::bone ? inst.bone_tracks : inst.node_tracks) == 0) continue;
             const auto& clip = *inst.params.animation();
             const sample_pass pass{inst.params.get_time(), clip.length(), inst.params.looped,
                                    inst.params.blend_mode == blend_mode::additive, w};
@@ -8365,13 +8376,17 @@ public:
     /// when every instance that drives bones is unmasked, not additive, on a plan found
     /// current, and its blocks feed the bones in lane order; otherwise false, nothing done.
     template <class Instances, class Order>
-    bool blend_bone_quads(Instances& instances, const Order& order) {
+    bool blend_bone_quads(bone_quad* quad, std::size_t quad_count, Instances& instances, const Order& order) {
         const std::uint64_t latest = track_revision::latest();
         bool any = false;
+        // Which instances blend is decided here, once per instance and frame; the blending
+        // loop below reads only the flag (docs/benchmarks.md, "Crowd (2026-12-20, second pass)").
         for (const std::size_t i : order) {
             auto& inst = instances[i];
+            inst.quad_pass = false;
+            if (inst.bone_tracks == 0) continue;  // before is_bound, the costlier test
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
+            if (!(w > 0.0f) || !inst.is_bound()) continue;
             const auto& tracks = inst.params.animation()->transform_tracks();
             if (inst.params.blend_mode == blend_mode::additive || !inst.mask_weights.empty() || !inst.plan ||
                 inst.plan->tracks.size() != inst.transform_targets.size() || inst.plan->tracks.size() != tracks.size())
@@ -8380,14 +8395,16 @@ public:
             if (inst.plan_checked != latest) return false;
             if (!inst.bone_lanes.made) inst.bone_lanes.make(*inst.plan, inst.transform_targets.data());
             if (!inst.bone_lanes.usable) return false;
+            inst.quad_pass = true;
             any = true;
         }
         if (!any) return false;
-        for (auto& q : bone_quads_) _mm_store_si128(reinterpret_cast<__m128i*>(q.written), _mm_setzero_si128());
+        for (std::size_t q = 0; q < quad_count; ++q)
+            _mm_store_si128(reinterpret_cast<__m128i*>(quad[q].written), _mm_setzero_si128());
         for (const std::size_t i : order) {
             auto& inst = instances[i];
+            if (!inst.quad_pass) continue;
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
-            if (!(w > 0.0f) || !inst.is_bound() || inst.bone_tracks == 0) continue;
             const auto& clip = *inst.params.animation();
             const transform_plan& plan = *inst.plan;
             const float time = inst.params.get_time(), length = clip.length();
@@ -8408,31 +8425,51 @@ public:
                 }
                 __m128 sample[10];
                 sample_block_rows(plan, b, seg, sample);
-                blend_into_quad(bone_quads_[map[k].quad], b, sample, weight, map[k].lanes);
+                blend_into_quad(quad[map[k].quad], b, sample, weight, map[k].lanes);
             }
         }
-        // One transpose per quad into the per-bone slots that write_bones reads, with
-        // write_poses' usual case (all channels written and finite, the rotation's squared
-        // length in the safe range) checked and renormalised for four bones at once.
-        pose_slot spare;
-        for (std::size_t q = 0; q < bone_quads_.size(); ++q) {
-            const bone_quad& quad = bone_quads_[q];
-            float* f[4];
-            pose_slot* slot[4];
-            for (std::size_t l = 0; l < 4; ++l) {
-                const std::size_t bone = 4 * q + l;
-                slot[l] = bone < bone_pose_.size() ? &bone_pose_[bone] : &spare;
-                slot[l]->written = static_cast<channel>(quad.written[l]);
-                f[l] = reinterpret_cast<float*>(&slot[l]->value);
-            }
+        return true;
+    }
+
+    /// write_bones after a four-wide bone pass: one transpose per quad, with write_poses'
+    /// usual case (all channels written and finite, the rotation's squared length in the safe
+    /// range) checked and renormalised for four bones at once; such a bone goes straight to
+    /// the adapter, without a copy in its slot. The other written bones take their slot and
+    /// write_slot's checks, as in write_poses; bones are written in index order either way.
+    void write_bone_quads(Adapter& a, resolver_type& r, const bone_quad* quads) {
+        const auto skeleton = r.skeleton();
+        // Read once: the pose writes cannot change them, but the compiler cannot tell.
+        const auto* const index = r.bones().data();
+        const auto name = [&](std::size_t i) { return "bone " + std::to_string(index[i]); };
+        const auto read = [&](std::size_t i) { return transform(a.bone_pose(skeleton, index[i])); };
+        const auto write = [&a, skeleton, index](std::size_t i, const transform& v) {
+            a.set_bone_pose(skeleton, index[i], v);
+        };
+        const std::size_t bones = bone_pose_.size();
+        for (std::size_t q = 0; 4 * q < bones; ++q) {
+            const bone_quad& quad = quads[q];
             transform4 v = {{row_of(quad, 0), row_of(quad, 1), row_of(quad, 2)},
                             {{row_of(quad, 3), row_of(quad, 4), row_of(quad, 5), row_of(quad, 6)}},
                             {row_of(quad, 7), row_of(quad, 8), row_of(quad, 9)}};
             const int ok = normalise_checked(v, quad);
+            transform out[4];
+            float* const f[4] = {reinterpret_cast<float*>(&out[0]), reinterpret_cast<float*>(&out[1]),
+                                 reinterpret_cast<float*>(&out[2]), reinterpret_cast<float*>(&out[3])};
             scatter(v, f);
-            for (int l = 0; l < 4; ++l) slot[l]->checked = (ok >> l) & 1;
+            const std::size_t lanes = std::min<std::size_t>(4, bones - 4 * q);
+            for (std::size_t l = 0; l < lanes; ++l) {
+                const std::size_t bone = 4 * q + l;
+                if ((ok >> l) & 1) {
+                    write(bone, out[l]);
+                } else if (quad.written[l] != 0) {
+                    pose_slot& t = bone_pose_[bone];
+                    t.value = out[l];
+                    t.written = static_cast<channel>(quad.written[l]);
+                    t.checked = false;
+                    write_slot(t, bone, r, name, read, write);
+                }
+            }
         }
-        return true;
     }
 
     ANIM_INLINE static __m128 row_of(const bone_quad& q, int r) noexcept { return _mm_load_ps(q.rows[r].lane); }
@@ -8499,6 +8536,28 @@ public:
             [&](std::size_t i) { return transform(a.bone_pose(skeleton, r.bones()[i])); },
             [&](std::size_t i, const transform& v) { a.set_bone_pose(skeleton, r.bones()[i], v); });
     }
+
+    /// The bone step: blend_transforms for bones, then write_bones; with the default blend
+    /// policy on SSE2, the four-wide pass when every instance qualifies (blend_bone_quads).
+    template <class Blending, class Instances, class Order>
+    void apply_bones(Adapter& a, resolver_type& r, Instances& instances, const Order& order) {
+#if ANIM_FAST_SLERP_SSE
+        if constexpr (std::is_same_v<Blending, default_blending>) {
+            const std::size_t quad_count = (bone_pose_.size() + 3) / 4;
+            if (quad_count <= stack_bone_quads) {
+                bone_quad quads[stack_bone_quads];  // not initialised: blend_bone_quads clears what it uses
+                if (blend_bone_quads(quads, quad_count, instances, order)) return write_bone_quads(a, r, quads);
+            } else {
+                std::vector<bone_quad>& quads = bone_quad_scratch();
+                if (quads.size() < quad_count) quads.resize(quad_count);
+                if (blend_bone_quads(quads.data(), quad_count, instances, order))
+                    return write_bone_quads(a, r, quads.data());
+            }
+        }
+#endif
+        blend_transforms<Blending>(target_kind::bone, instances, order);
+        write_bones(a, r);
+    }
     void write_variants(Adapter& a, resolver_type& r) {
         for (std::size_t i = 0; i < variant_values_.size(); ++i) {
             auto& t = variant_values_[i];
@@ -8531,14 +8590,20 @@ private:
         for (std::size_t i = 0; i < slots.size(); ++i) {
             auto& t = slots[i];
             if (t.written == channel::none) continue;
-            if (!t.checked && !sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
-            if (t.written == channel::all) {
-                write(i, t.value);
-            } else if (t.written != channel::none) {
-                // The slot's unwritten channels are never read: they take the current ones.
-                keep_unwritten(t.value, read(i), t.written);
-                write(i, t.value);
-            }
+            write_slot(t, i, r, name, read, write);
+        }
+    }
+    /// One written slot of write_poses: the final guard, then the write.
+    template <class Name, class Read, class Write>
+    ANIM_INLINE static void write_slot(pose_slot& t, std::size_t i, resolver_type& r, const Name& name,
+                                       const Read& read, const Write& write) {
+        if (!t.checked && !sanitise(t.value, t.written) && !t.reported) report_non_finite(r, t.reported, name(i));
+        if (t.written == channel::all) {
+            write(i, t.value);
+        } else if (t.written != channel::none) {
+            // The slot's unwritten channels are never read: they take the current ones.
+            keep_unwritten(t.value, read(i), t.written);
+            write(i, t.value);
         }
     }
 
@@ -9427,9 +9492,6 @@ private:
 
     std::vector<pose_slot> node_pose_;
     std::vector<pose_slot> bone_pose_;
-#if ANIM_FAST_SLERP_SSE
-    std::vector<bone_quad> bone_quads_;  ///< bone 4 q + l is lane l of quad q (bone_lanes.hpp)
-#endif
     std::vector<variant_slot> variant_values_;
 #if ANIM_FAST_SLERP_SSE
     /// What fused_run found for order[p - 1] and order[p] at position p, nodes [0] and bones
@@ -9591,8 +9653,7 @@ public:
         // Deferred evaluation may run after the scene changed or before new instances were
         // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
         if (resolver_.bones().empty() || !resolver_.current(a)) return;
-        pose_.template blend_transforms<typename Policies::blending>(target_kind::bone, instances, order);
-        pose_.write_bones(a, resolver_);
+        pose_.template apply_bones<typename Policies::blending>(a, resolver_, instances, order);
     }
 
     // --- layer masks (docs/masks.md, "Layer masks") -------------------------------------------

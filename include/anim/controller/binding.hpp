@@ -164,8 +164,7 @@ public:
         // Deferred evaluation may run after the scene changed or before new instances were
         // bound; stale bone indices must not reach the adapter, so wait for the next refresh.
         if (resolver_.bones().empty() || !resolver_.current(a)) return;
-        pose_.template blend_transforms<typename Policies::blending>(target_kind::bone, instances, order);
-        pose_.write_bones(a, resolver_);
+        pose_.template apply_bones<typename Policies::blending>(a, resolver_, instances, order);
     }
 
     // --- layer masks (docs/masks.md, "Layer masks") -------------------------------------------

@@ -3,7 +3,7 @@
 // The bone pose kept four-wide while a controller's instances are blended: bone 4q + l is
 // lane l of quad q, and a plan block (resource/transform_plan.hpp) whose lanes feed the
 // bones 4q .. 4q + 3 in lane order is sampled and blended into quad q without a transpose;
-// the quads are transposed into the per-bone slots once per frame. Used only when every
+// the quads are written out once per frame, four bones per transpose. Used only when every
 // instance that drives bones qualifies, with the default blend policy on SSE2; the
 // arithmetic is the per-lane arithmetic of the block path, so the pose is the same to the
 // bit (docs/benchmarks.md, "Against ozz-animation 0.16 (2026-12-20)").
@@ -64,8 +64,22 @@ struct bone_lane_map {
 /// (as in a plan block's keys), `written` each lane's channel bits.
 struct alignas(16) bone_quad {
     soa_row rows[10];
-    alignas(16) std::int32_t written[4] = {0, 0, 0, 0};
+    alignas(16) std::int32_t written[4];  // no initialiser: a pass clears it (stack scratch)
 };
+
+/// The quads of a bone pass are scratch, not state: each pass clears their written bits
+/// first and writes the bones from them before it returns, so they live on the stack for
+/// skeletons of up to 4 * stack_bone_quads bones (the same addresses for every controller a
+/// thread evaluates, warm in the cache) and a character keeps no four-wide pose of its own
+/// between frames (docs/benchmarks.md, "Crowd (2026-12-20, second pass)").
+inline constexpr std::size_t stack_bone_quads = 64;
+
+/// Larger skeletons use one buffer per thread instead, which grows only when a larger
+/// skeleton comes by.
+inline std::vector<bone_quad>& bone_quad_scratch() {
+    static thread_local std::vector<bone_quad> quads;
+    return quads;
+}
 
 /// Samples block `b` at `seg` into ten rows: the block path's load, 4-wide lerp and
 /// fast_slerp4, operation for operation.
@@ -116,6 +130,10 @@ ANIM_INLINE void blend_quad_channel(bone_quad& q, const soa_row& weights, const 
         }
     } else {
         for (int r = 0; r < Rows; ++r) blended[r] = sample[First + r];
+    }
+    if (take_bits == 0 && on_bits == 0xF) {  // every lane blends (a later instance): no selects
+        for (int r = 0; r < Rows; ++r) _mm_store_ps(row[r].lane, blended[r]);
+        return;
     }
     for (int r = 0; r < Rows; ++r) {
         const __m128 chosen = _mm_or_ps(_mm_and_ps(take, sample[First + r]), _mm_andnot_ps(take, blended[r]));

@@ -50,6 +50,9 @@ struct controller_instance {
     /// The plan's blocks mapped onto the four-wide bone pose (bone_lanes.hpp); remade after
     /// every new binding or plan.
     bone_lane_map bone_lanes;
+    /// Set by the four-wide bone pass for the instances it blends this frame (decided once per
+    /// frame, so its blending loop repeats none of the tests; pose_accumulator.hpp).
+    bool quad_pass = false;
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
