@@ -266,3 +266,21 @@ TEST_CASE("bone quads: tracks without scale keys keep each bone's own scale") {
         CHECK(t.scale == glm::vec3(1.0f + fj));  // not keyed: the bone's own, set above
     }
 }
+
+TEST_CASE("bone quads: past the stack quads, a steady-state frame allocates nothing either") {
+    constexpr int n = 260;  // the per-thread buffer: it grows in the first frame only
+    anim::scene scene;
+    anim_test::character c = anim_test::make_character(scene, "Actor", n);
+    const auto first = lanes_clip(0, n), second = lanes_clip(1, n);
+    anim::animation_controller controller(scene, *c.actor);
+    REQUIRE(controller.play_new(anim::animation_parameters(first).set_looped(), 0.0f) == 0);
+    REQUIRE(controller.play_new(anim::animation_parameters(second).set_looped().set_weight(0.5f), 0.0f) == 1);
+    for (int i = 0; i < 10; ++i) REQUIRE(controller.update(1.0f / 30.0f));
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    bool ok = true;
+    for (int i = 0; i < 20; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
+    anim_test::counting_allocations() = false;
+    CHECK(ok);
+    CHECK(anim_test::allocation_count().load() == 0);
+}
