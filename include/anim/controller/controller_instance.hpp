@@ -55,6 +55,9 @@ struct controller_instance {
     /// Room for the blocks of a fused run this instance leads, nodes [0] and bones [1]
     /// (fused_block.hpp): reserved for the plan's blocks at bind time.
     std::vector<fused_block> fused_blocks[2];
+    /// Set by the four-wide bone pass for the instances it blends this frame (decided once per
+    /// frame, so its blending loop repeats none of the tests; pose_accumulator.hpp).
+    bool quad_pass = false;
     /// How many transform tracks target nodes and bones: a pass over one kind skips the
     /// instances with none (set with the targets at bind time).
     std::uint32_t node_tracks = 0, bone_tracks = 0;
