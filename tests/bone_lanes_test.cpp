@@ -66,6 +66,26 @@ anim::transform lanes_expected(const anim::animation& first, const anim::animati
 
 bool lanes_same(const anim::transform& a, const anim::transform& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+/// Heap allocations during `frames` steady-state updates of a character of `bones` bones
+/// playing two lanes clips (weights 1 and 0.5), after 10 warm-up updates; every update must
+/// succeed.
+std::size_t steady_state_allocations(int bones, int frames) {
+    anim::scene scene;
+    anim_test::character c = anim_test::make_character(scene, "Actor", bones);
+    const auto first = lanes_clip(0, bones), second = lanes_clip(1, bones);
+    anim::animation_controller controller(scene, *c.actor);
+    REQUIRE(controller.play_new(anim::animation_parameters(first).set_looped(), 0.0f) == 0);
+    REQUIRE(controller.play_new(anim::animation_parameters(second).set_looped().set_weight(0.5f), 0.0f) == 1);
+    for (int i = 0; i < 10; ++i) REQUIRE(controller.update(1.0f / 30.0f));
+    anim_test::allocation_count() = 0;
+    anim_test::counting_allocations() = true;
+    bool ok = true;
+    for (int i = 0; i < frames; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
+    anim_test::counting_allocations() = false;
+    CHECK(ok);
+    return anim_test::allocation_count().load();
+}
+
 }  // namespace
 
 TEST_CASE("bone quads: blocks map onto the quads only in lane order") {
@@ -184,22 +204,7 @@ TEST_CASE("bone quads: worked values, first writer and full weight") {
     CHECK(c.bones[1]->local_transform().position == glm::vec3(6, 0, 0));
 }
 
-TEST_CASE("bone quads: a steady-state frame allocates nothing") {
-    anim::scene scene;
-    anim_test::character c = anim_test::make_character(scene, "Actor", 7);
-    const auto first = lanes_clip(0, 7), second = lanes_clip(1, 7);
-    anim::animation_controller controller(scene, *c.actor);
-    REQUIRE(controller.play_new(anim::animation_parameters(first).set_looped(), 0.0f) == 0);
-    REQUIRE(controller.play_new(anim::animation_parameters(second).set_looped().set_weight(0.5f), 0.0f) == 1);
-    for (int i = 0; i < 10; ++i) REQUIRE(controller.update(1.0f / 30.0f));
-    anim_test::allocation_count() = 0;
-    anim_test::counting_allocations() = true;
-    bool ok = true;
-    for (int i = 0; i < 100; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
-    anim_test::counting_allocations() = false;
-    CHECK(ok);
-    CHECK(anim_test::allocation_count().load() == 0);
-}
+TEST_CASE("bone quads: a steady-state frame allocates nothing") { CHECK(steady_state_allocations(7, 100) == 0); }
 
 // docs/benchmarks.md, "Crowd (2026-12-20, second pass)": the quads are scratch on the stack up
 // to 4 * 64 = 256 bones and a per-thread buffer beyond; bones whose channels are all written
@@ -268,19 +273,6 @@ TEST_CASE("bone quads: tracks without scale keys keep each bone's own scale") {
 }
 
 TEST_CASE("bone quads: past the stack quads, a steady-state frame allocates nothing either") {
-    constexpr int n = 260;  // the per-thread buffer: it grows in the first frame only
-    anim::scene scene;
-    anim_test::character c = anim_test::make_character(scene, "Actor", n);
-    const auto first = lanes_clip(0, n), second = lanes_clip(1, n);
-    anim::animation_controller controller(scene, *c.actor);
-    REQUIRE(controller.play_new(anim::animation_parameters(first).set_looped(), 0.0f) == 0);
-    REQUIRE(controller.play_new(anim::animation_parameters(second).set_looped().set_weight(0.5f), 0.0f) == 1);
-    for (int i = 0; i < 10; ++i) REQUIRE(controller.update(1.0f / 30.0f));
-    anim_test::allocation_count() = 0;
-    anim_test::counting_allocations() = true;
-    bool ok = true;
-    for (int i = 0; i < 20; ++i) ok = controller.update(1.0f / 30.0f).ok() && ok;
-    anim_test::counting_allocations() = false;
-    CHECK(ok);
-    CHECK(anim_test::allocation_count().load() == 0);
+    // 260 bones: past the stack quads, the per-thread buffer grows in the first frames only.
+    CHECK(steady_state_allocations(260, 20) == 0);
 }

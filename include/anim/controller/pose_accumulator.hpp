@@ -284,6 +284,13 @@ public:
         const quat4& r = v.rotation;
         ok = _mm_and_ps(
             ok, _mm_and_ps(_mm_and_ps(finite(r.c[0]), finite(r.c[1])), _mm_and_ps(finite(r.c[2]), finite(r.c[3]))));
+        return renormalise_lanes(v.rotation, ok);
+    }
+
+    /// The rotations of the lanes in `ok` whose squared length, summed in sanitise's order
+    /// (c0 c0 + c3 c3) + (c2 c2 + c1 c1), lies in (1e-6, 1e6), scaled by 1 / sqrt of it;
+    /// returns those lanes' bits (the others are left as they are).
+    ANIM_INLINE static int renormalise_lanes(quat4& r, __m128 ok) noexcept {
         const __m128 length2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r.c[0], r.c[0]), _mm_mul_ps(r.c[3], r.c[3])),
                                           _mm_add_ps(_mm_mul_ps(r.c[2], r.c[2]), _mm_mul_ps(r.c[1], r.c[1])));
         ok = _mm_and_ps(
@@ -291,7 +298,7 @@ public:
         const int bits = _mm_movemask_ps(ok);
         if (bits == 0) return 0;
         const __m128 scale = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(length2));
-        for (int c = 0; c < 4; ++c) v.rotation.c[c] = select(ok, _mm_mul_ps(r.c[c], scale), r.c[c]);
+        for (int c = 0; c < 4; ++c) r.c[c] = select(ok, _mm_mul_ps(r.c[c], scale), r.c[c]);
         return bits;
     }
 #endif
@@ -1157,16 +1164,7 @@ private:
     /// check one by one.
     ANIM_INLINE static int normalise_written(const vec3x4& p, quat4& r, __m128 in_use) noexcept {
         const __m128 sum = _mm_add_ps(_mm_add_ps(p.x, p.y), p.z);
-        __m128 ok = _mm_and_ps(in_use, _mm_cmpeq_ps(_mm_sub_ps(sum, sum), _mm_setzero_ps()));
-        const __m128 length2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r.c[0], r.c[0]), _mm_mul_ps(r.c[3], r.c[3])),
-                                          _mm_add_ps(_mm_mul_ps(r.c[2], r.c[2]), _mm_mul_ps(r.c[1], r.c[1])));
-        ok = _mm_and_ps(
-            ok, _mm_and_ps(_mm_cmpgt_ps(length2, _mm_set1_ps(1e-6f)), _mm_cmplt_ps(length2, _mm_set1_ps(1e6f))));
-        const int bits = _mm_movemask_ps(ok);
-        if (bits == 0) return 0;
-        const __m128 scale = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(length2));
-        for (int c = 0; c < 4; ++c) r.c[c] = select(ok, _mm_mul_ps(r.c[c], scale), r.c[c]);
-        return bits;
+        return renormalise_lanes(r, _mm_and_ps(in_use, _mm_cmpeq_ps(_mm_sub_ps(sum, sum), _mm_setzero_ps())));
     }
     /// The position rows of a member's sample of block b at its segment, as blend_fused
     /// computes them with the other rows.
