@@ -5,8 +5,12 @@
 // instance is bound, so that sampling allocates nothing per frame (docs/compact_clips.md,
 // "Playing compact clips").
 
+#include <anim/core/config.hpp>
 #include <anim/core/math.hpp>
+#include <anim/resource/animation.hpp>
 #include <anim/resource/compact/compact_animation.hpp>
+#include <anim/resource/fast_slerp.hpp>
+#include <anim/resource/transform_plan.hpp>
 
 #include <cstddef>
 #include <limits>
@@ -18,12 +22,20 @@ namespace anim::detail {
 
 /// Per instance: the compact form it was bound for (null: it plays the float tracks), its
 /// context, and the latest sample of every track with the time and mode it was taken at.
+/// The decoding is called through `sampler` (the animation's compact_sampler), so a unit that
+/// never attaches a form does not compile it (docs/compact_clips.md, "Cost"). The four-wide
+/// bone pass samples into `lanes` instead, one per block of `lanes_plan`, with a context of
+/// its own (docs/compact_clips.md, "Playing compact clips").
 struct compact_playback {
     std::shared_ptr<const compact_animation> form;
+    const compact_sampler* sampler = nullptr;
     compact_context context;
     std::vector<transform> pose;
     float sampled_time = std::numeric_limits<float>::quiet_NaN();  ///< NaN: no sample yet
     bool sampled_looped = false;
+    std::shared_ptr<const transform_plan> lanes_plan;  ///< the plan `lanes` is sized for; null: none yet
+    compact_context lanes_context;
+    std::vector<compact_lane_block> lanes;
 };
 
 /// The compact form `inst` samples this frame, or null. Only the form it was bound for
@@ -50,13 +62,16 @@ void bind_compact(Instance& inst) {
     compact_playback& c = inst.compact;
     const auto& form = clip.compact_form();
     c.sampled_time = std::numeric_limits<float>::quiet_NaN();
-    if (!form || form->track_count() != clip.transform_tracks().size() || form->length() != clip.length()) {
+    c.lanes_plan.reset();  // the four-wide pass sizes its lanes again
+    if (!form || !clip.compact_sampler() || form->track_count() != clip.transform_tracks().size() ||
+        form->length() != clip.length()) {
         c = compact_playback{};
         return;
     }
     if (c.form != form || c.context.clip != form.get()) c.context = form->make_context();
     c.pose.assign(form->track_count(), transform{});
     c.form = form;
+    c.sampler = clip.compact_sampler();
 }
 
 /// The samples of every track of `form` at the instance's time into inst.compact.pose, once
@@ -68,19 +83,56 @@ bool sample_compact(Instance& inst, const compact_animation& form, float time, b
     compact_playback& c = inst.compact;
     if (c.sampled_time == time && c.sampled_looped == looped) return true;
     c.sampled_time = std::numeric_limits<float>::quiet_NaN();
-    if (!form.sample(time, c.context, std::span<transform>(c.pose), looped)) return false;
+    if (!c.sampler->sample(form, c.context, std::span<transform>(c.pose), time, looped)) return false;
     c.sampled_time = time;
     c.sampled_looped = looped;
     return true;
 }
 
 /// One track of the compact form (root motion's samples at a step's ends); false if none.
-inline bool sample_compact_track(const compact_animation& form, std::size_t track, float time, bool looped,
-                                 transform& out) {
-    auto sampled = form.sample_track(track, time, looped);
-    if (!sampled) return false;
-    out = *sampled;
+inline bool sample_compact_track(const compact_playback& c, const compact_animation& form, std::size_t track,
+                                 float time, bool looped, transform& out) {
+    return c.sampler->sample_track(form, track, time, looped, out);
+}
+
+/// Bind time of the four-wide bone pass (or after its plan changed): one lane block per
+/// block of `plan`, all lanes decoded afresh by the first sample. False (nothing changed) if
+/// a block lies beyond the form's tracks.
+inline bool prepare_compact_lanes(compact_playback& c, const compact_animation& form,
+                                  const std::shared_ptr<const transform_plan>& plan) {
+    if (c.lanes_plan == plan) return true;
+    for (const soa_block& b : plan->blocks)
+        if (std::size_t{b.first_track} + b.lanes > form.track_count()) return false;
+    c.lanes.assign(plan->blocks.size(), compact_lane_block{});
+    c.lanes_context.cursors.assign(form.group_count(), compact_cursor{});
+    c.lanes_context.keys.clear();
+    c.lanes_context.clip = nullptr;  // the first sample starts every cursor afresh
+    c.lanes_plan = plan;
     return true;
 }
+
+#if ANIM_FAST_SLERP_SSE
+/// Block `lanes` interpolated into ten rows, as sample_block_rows does a plan block: each lane
+/// is what compact_animation::sample gives its track, to the bit (the same lerp, fast_slerp4
+/// is fast_slerp per lane, a held rotation keeps key 0).
+ANIM_INLINE void sample_compact_rows(const compact_lane_block& lanes, __m128 (&out)[10]) noexcept {
+    const __m128 fp = _mm_load_ps(lanes.factor[0].lane), fs = _mm_load_ps(lanes.factor[2].lane);
+    for (int r = 0; r < 3; ++r) {
+        const __m128 a = _mm_load_ps(lanes.key[0][r].lane);
+        out[r] = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(_mm_load_ps(lanes.key[1][r].lane), a), fp));
+    }
+    for (int r = 7; r < 10; ++r) {
+        const __m128 a = _mm_load_ps(lanes.key[0][r].lane);
+        out[r] = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(_mm_load_ps(lanes.key[1][r].lane), a), fs));
+    }
+    const quat4 a{{_mm_load_ps(lanes.key[0][3].lane), _mm_load_ps(lanes.key[0][4].lane),
+                   _mm_load_ps(lanes.key[0][5].lane), _mm_load_ps(lanes.key[0][6].lane)}};
+    const quat4 b{{_mm_load_ps(lanes.key[1][3].lane), _mm_load_ps(lanes.key[1][4].lane),
+                   _mm_load_ps(lanes.key[1][5].lane), _mm_load_ps(lanes.key[1][6].lane)}};
+    const quat4 q = fast_slerp4(a, b, _mm_load_ps(lanes.factor[1].lane));
+    const __m128 hold = _mm_load_ps(reinterpret_cast<const float*>(lanes.hold));
+    for (int c = 0; c < 4; ++c) out[3 + c] = _mm_or_ps(_mm_and_ps(hold, a.c[c]), _mm_andnot_ps(hold, q.c[c]));
+}
+#endif
 
 }  // namespace anim::detail

@@ -179,7 +179,7 @@ public:
             if (inst.bone_tracks == 0) continue;  // before is_bound, the costlier test
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound()) continue;
-            if (compact_of(inst)) return false;  // sampled from its compact form (compact_sampling.hpp)
+            const compact_animation* form = compact_of(inst);
             const auto& tracks = inst.params.animation()->transform_tracks();
             if (inst.params.blend_mode == blend_mode::additive || !inst.mask_weights.empty() || !inst.plan ||
                 inst.plan->tracks.size() != inst.transform_targets.size() || inst.plan->tracks.size() != tracks.size())
@@ -188,6 +188,8 @@ public:
             if (inst.plan_checked != latest) return false;
             if (!inst.bone_lanes.made) inst.bone_lanes.make(*inst.plan, inst.transform_targets.data());
             if (!inst.bone_lanes.usable) return false;
+            // A compact form is decoded into lanes of the same blocks (compact_sampling.hpp).
+            if (form && !prepare_compact_lanes(inst.compact, *form, inst.plan)) return false;
             inst.quad_pass = true;
             any = true;
         }
@@ -205,6 +207,19 @@ public:
             const __m128 weight = _mm_set1_ps(w);
             transform_hint* hint = inst.transform_hints.data();
             const block_lanes* map = inst.bone_lanes.blocks.data();
+            if (const compact_animation* form = compact_of(inst)) {
+                compact_playback& c = inst.compact;
+                if (!c.sampler->sample_lanes(*form, c.lanes_context, plan.blocks.data(), c.lanes.data(),
+                                             c.lanes.size(), time, looped))
+                    continue;  // as the track-by-track pass skips a refused sample
+                for (std::size_t k = 0; k < plan.blocks.size(); ++k) {
+                    if (map[k].lanes == 0) continue;
+                    __m128 sample[10];
+                    sample_compact_rows(c.lanes[k], sample);
+                    blend_into_quad(quad[map[k].quad], plan.blocks[k], sample, weight, map[k].lanes);
+                }
+                continue;
+            }
             std::uint32_t group = 0xFFFFFFFFu;
             key_segment seg;
             for (std::size_t k = 0; k < plan.blocks.size(); ++k) {

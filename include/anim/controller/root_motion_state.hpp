@@ -181,7 +181,7 @@ public:
         const compact_animation* form = compact_of(inst);
         const auto sample = [&](float t, transform_hint& hint) {
             transform local;
-            if (!(form && sample_compact_track(*form, c.track_index, t, looped, local)))
+            if (!(form && sample_compact_track(inst.compact, *form, c.track_index, t, looped, local)))
                 track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
             return policy::extract(local, settings_);
         };

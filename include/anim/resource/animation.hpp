@@ -23,6 +23,7 @@
 #include <deque>
 #include <iterator>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -30,10 +31,24 @@
 
 namespace anim {
 
-class compact_animation;  // resource/compact/compact_animation.hpp
+class compact_animation;   // resource/compact/compact_animation.hpp
+struct compact_context;    // resource/compact/compact_animation.hpp
+struct compact_lane_block;  // resource/compact/compact_animation.hpp
 namespace detail {
 struct compact_form_access;  // resource/compact/attach_compact.hpp
-}
+
+/// How a controller samples a compact form: through pointers, set by attach_compact, so that
+/// only a unit that attaches a compact form compiles its decoding (docs/compact_clips.md,
+/// "Cost"). The one instance is detail::compact_decoding (resource/compact/compact_animation.hpp);
+/// each call is the compact_animation member of the same name and returns whether it sampled.
+struct compact_sampler {
+    bool (*sample)(const compact_animation& form, compact_context& context, std::span<transform> out, float time,
+                   bool looped);
+    bool (*sample_track)(const compact_animation& form, std::size_t track, float time, bool looped, transform& out);
+    bool (*sample_lanes)(const compact_animation& form, compact_context& context, const soa_block* blocks,
+                         compact_lane_block* out, std::size_t count, float time, bool looped);
+};
+}  // namespace detail
 
 /// The value types variant tracks, node variables and attributes support by default. Extend
 /// it with `default_value_types::append<my_type>`.
@@ -134,6 +149,8 @@ public:
     /// or null; set only through anim::attach_compact, which checks it against the tracks
     /// (docs/compact_clips.md, "Playing compact clips").
     const std::shared_ptr<const compact_animation>& compact_form() const noexcept { return compact_; }
+    /// How controllers sample compact_form(): null exactly when it is null.
+    const detail::compact_sampler* compact_sampler() const noexcept { return compact_sampler_; }
 
 private:
     friend struct detail::compact_form_access;
@@ -203,6 +220,7 @@ private:
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
     /// The compact form (attach_compact.hpp); copies share it, it is immutable.
     std::shared_ptr<const compact_animation> compact_;
+    const detail::compact_sampler* compact_sampler_ = nullptr;  ///< set with compact_
 };
 
 // Defined out of the class body, like the other calls that do work below, so that separate

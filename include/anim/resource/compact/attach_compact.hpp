@@ -17,10 +17,30 @@ namespace anim {
 
 namespace detail {
 
+/// The controller's calls into a compact form (resource/animation.hpp, compact_sampler),
+/// which attach_compact gives the animation: defined here so that only units that attach a
+/// form compile the decoding (docs/compact_clips.md, "Cost").
+inline constexpr compact_sampler compact_decoding{
+    [](const compact_animation& form, compact_context& context, std::span<transform> out, float time, bool looped) {
+        return form.sample(time, context, out, looped).ok();
+    },
+    [](const compact_animation& form, std::size_t track, float time, bool looped, transform& out) {
+        auto sampled = form.sample_track(track, time, looped);
+        if (!sampled) return false;
+        out = *sampled;
+        return true;
+    },
+    [](const compact_animation& form, compact_context& context, const soa_block* blocks, compact_lane_block* out,
+       std::size_t count, float time, bool looped) {
+        return form.sample_lanes(time, context, blocks, out, count, looped);
+    }};
+
+
 /// The one writer of basic_animation's compact form (a friend of it).
 struct compact_form_access {
     template <class ValueTypes>
     static void set(basic_animation<ValueTypes>& clip, std::shared_ptr<const compact_animation> form) noexcept {
+        clip.compact_sampler_ = form ? &compact_decoding : nullptr;
         clip.compact_ = std::move(form);
     }
 };

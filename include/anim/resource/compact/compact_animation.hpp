@@ -11,12 +11,14 @@
 #include <anim/resource/compact/quantize.hpp>
 #include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/key_search.hpp>
+#include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <string>
@@ -103,6 +105,31 @@ struct compact_context {
     std::vector<compact_track_keys> keys;
     const void* clip = nullptr;  ///< the clip the cached keys come from
     bool looped = false;         ///< the mode of the latest sample (a held key's shortcut depends on it)
+};
+
+/// The decoded keys of the current segments of the four tracks of one sampling-plan block
+/// (resource/transform_plan.hpp), lane l for the block's track l, in the block's row layout
+/// (row r: float r of anim::transform), with each lane's factor per channel: what the
+/// controller's four-wide paths interpolate instead of the plan's float keys
+/// (docs/compact_clips.md, "Playing compact clips"). A lane without a track or a channel
+/// without keys holds the identity at factor 0; `hold` is all ones where the rotation keeps
+/// key 0 (a step channel or a held key), as compact_animation::sample does.
+struct alignas(16) compact_lane_block {
+    detail::soa_row key[2][10];
+    detail::soa_row factor[3];  ///< position, rotation, scale
+    alignas(16) std::int32_t hold[4];
+
+    compact_lane_block() noexcept {
+        const transform identity;
+        float f[10];
+        static_assert(sizeof(transform) == sizeof f);
+        std::memcpy(f, &identity, sizeof f);
+        for (int r = 0; r < 10; ++r)
+            for (int l = 0; l < 4; ++l) key[0][r].lane[l] = key[1][r].lane[l] = f[r];
+        for (auto& row : factor)
+            for (float& x : row.lane) x = 0.0f;
+        for (std::int32_t& h : hold) h = -1;
+    }
 };
 
 class compact_animation {
@@ -239,35 +266,8 @@ public:
                         " cursors and " + std::to_string(context.keys.size()) + " tracks and " +
                         std::to_string(out.size()) + " transforms for " + std::to_string(parts_.groups.size()) +
                         " frame groups and " + std::to_string(parts_.tracks.size()) + " tracks"};
-        if (context.clip != this) {
-            // Keys cached from another clip (or a copy of this one): start afresh.
-            for (compact_cursor& c : context.cursors) c = compact_cursor{};
-            context.clip = this;
-        }
-        if (context.looped != looped) {
-            // Before the first key and after the last, a looped sample wraps where another
-            // holds: no cursor may take its shortcut from the other mode.
-            for (compact_cursor& c : context.cursors) c.next = -1.0f;
-            context.looped = looped;
-        }
-        const float f = frame_of(time);
-        const float end = parts_.length * parts_.frame_rate;
-        const std::uint16_t* frames = parts_.frames.data();
-        compact_cursor* cursors = context.cursors.data();
-        for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
-            const compact_group& group = parts_.groups[g];
-            compact_cursor& c = cursors[g];
-            if (f >= c.start && f < c.next) {
-                // Still in the same segment (the usual case of forward playback): no search.
-                c.factor = (f - c.origin) * c.inv_span;
-                c.fresh = false;
-                continue;
-            }
-            const std::uint32_t a = c.a, b = c.b;
-            find(frames + group.first, group.count, f, end, looped, c);
-            c.fresh = c.a != a || c.b != b;
-            c.shifted = c.a == b;
-        }
+        advance(time, context, looped);
+        const compact_cursor* cursors = context.cursors.data();
         compact_track_keys* keys = context.keys.data();
         for (std::size_t t = 0; t < parts_.tracks.size(); ++t)
             sample_cached(parts_.tracks[t], cursors, keys[t], out[t]);
@@ -303,7 +303,110 @@ public:
         return out;
     }
 
+    /// As sample(), into the lanes of `count` plan blocks (compact_lane_block): for each block,
+    /// its tracks' keys decoded where their group moved to another segment and every lane's
+    /// factors, so that interpolating a block four-wide gives each lane what sample() gives
+    /// its track, to the bit. `context` serves this call only (its `keys` may be empty): its
+    /// cursors say what the lanes hold. No allocation; a context of the wrong size or a block
+    /// beyond the tracks is refused before anything is written.
+    bool sample_lanes(float time, compact_context& context, const detail::soa_block* blocks, compact_lane_block* out,
+                      std::size_t count, bool looped) const {
+        if (context.cursors.size() != parts_.groups.size()) return false;
+        for (std::size_t i = 0; i < count; ++i)
+            if (std::size_t{blocks[i].first_track} + blocks[i].lanes > parts_.tracks.size() || blocks[i].lanes > 4)
+                return false;
+        advance(time, context, looped);
+        const compact_cursor* cursors = context.cursors.data();
+        for (std::size_t i = 0; i < count; ++i) {
+            compact_lane_block& lanes = out[i];
+            for (std::uint32_t l = 0; l < blocks[i].lanes; ++l) {
+                const compact_track& track = parts_.tracks[blocks[i].first_track + l];
+                if (track.position.group != compact_no_group)
+                    lane_vector(track.position, parts_.positions.data(), cursors[track.position.group], lanes, 0, l);
+                if (track.rotation.group != compact_no_group) {
+                    const compact_channel& c = track.rotation;
+                    const compact_cursor& s = cursors[c.group];
+                    lanes.factor[1].lane[l] = s.factor;
+                    if (s.fresh) {
+                        const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
+                        float q[4];
+                        if (s.shifted) {
+                            for (int r = 0; r < 4; ++r) lanes.key[0][3 + r].lane[l] = lanes.key[1][3 + r].lane[l];
+                        } else {
+                            const glm::quat a = compact::decode_rotation(base + 3 * std::size_t{s.a});
+                            std::memcpy(q, &a, sizeof q);  // glm::quat's memory order, as the rows
+                            for (int r = 0; r < 4; ++r) lanes.key[0][3 + r].lane[l] = q[r];
+                        }
+                        const glm::quat b = compact::decode_rotation(base + 3 * std::size_t{s.b});
+                        std::memcpy(q, &b, sizeof q);
+                        for (int r = 0; r < 4; ++r) lanes.key[1][3 + r].lane[l] = q[r];
+                        lanes.hold[l] = c.step || s.a == s.b ? -1 : 0;
+                    }
+                }
+                if (track.scale.group != compact_no_group)
+                    lane_vector(track.scale, parts_.scales.data(), cursors[track.scale.group], lanes, 7, l);
+            }
+        }
+        return true;
+    }
+
 private:
+    /// Moves every group's cursor to the frame of `time` (sample's first half): a search only
+    /// where the time left the cursor's segment; `fresh` and `shifted` say what changed.
+    ANIM_INLINE void advance(float time, compact_context& context, bool looped) const noexcept {
+        if (context.clip != this) {
+            // Keys cached from another clip (or a copy of this one): start afresh.
+            for (compact_cursor& c : context.cursors) c = compact_cursor{};
+            context.clip = this;
+        }
+        if (context.looped != looped) {
+            // Before the first key and after the last, a looped sample wraps where another
+            // holds: no cursor may take its shortcut from the other mode.
+            for (compact_cursor& c : context.cursors) c.next = -1.0f;
+            context.looped = looped;
+        }
+        const float f = frame_of(time);
+        const float end = parts_.length * parts_.frame_rate;
+        const std::uint16_t* frames = parts_.frames.data();
+        compact_cursor* cursors = context.cursors.data();
+        for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
+            const compact_group& group = parts_.groups[g];
+            compact_cursor& c = cursors[g];
+            if (f >= c.start && f < c.next) {
+                // Still in the same segment (the usual case of forward playback): no search.
+                c.factor = (f - c.origin) * c.inv_span;
+                c.fresh = false;
+                continue;
+            }
+            const std::uint32_t a = c.a, b = c.b;
+            find(frames + group.first, group.count, f, end, looped, c);
+            c.fresh = c.a != a || c.b != b;
+            c.shifted = c.a == b;
+        }
+    }
+
+    /// One vector channel of sample_lanes into rows `row` .. `row` + 2 of lane `l`. A step
+    /// channel gets key 0 twice: the lerp then gives key 0 to the bit (decoded values are
+    /// finite and never -0, docs/compact_clips.md).
+    ANIM_INLINE static void lane_vector(const compact_channel& c, const std::uint16_t* values, const compact_cursor& s,
+                                        compact_lane_block& lanes, int row, std::uint32_t l) noexcept {
+        lanes.factor[row == 0 ? 0 : 2].lane[l] = s.factor;
+        if (!s.fresh) return;
+        const std::uint16_t* base = values + 3 * std::size_t{c.first};
+        if (!s.shifted) {
+            const glm::vec3 a = decode_vector(base + 3 * std::size_t{s.a}, c);
+            for (int r = 0; r < 3; ++r) lanes.key[0][row + r].lane[l] = a[r];
+        } else {
+            for (int r = 0; r < 3; ++r) lanes.key[0][row + r].lane[l] = lanes.key[1][row + r].lane[l];
+        }
+        if (c.step) {
+            for (int r = 0; r < 3; ++r) lanes.key[1][row + r].lane[l] = lanes.key[0][row + r].lane[l];
+            return;
+        }
+        const glm::vec3 b = decode_vector(base + 3 * std::size_t{s.b}, c);
+        for (int r = 0; r < 3; ++r) lanes.key[1][row + r].lane[l] = b[r];
+    }
+
     float frame_of(float time) const noexcept {
         // Written so that NaN lands on 0, as the float tracks do.
         const float t = time > 0.0f ? std::min(time, parts_.length) : 0.0f;
