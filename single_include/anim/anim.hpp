@@ -3098,6 +3098,7 @@ private:
 #include <deque>
 #include <iterator>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -3105,10 +3106,28 @@ private:
 
 namespace anim {
 
-class compact_animation;  // resource/compact/compact_animation.hpp
+class compact_animation;    // resource/compact/compact_animation.hpp
+struct compact_context;     // resource/compact/compact_animation.hpp
+struct compact_lane_block;  // resource/compact/compact_animation.hpp
 namespace detail {
 struct compact_form_access;  // resource/compact/attach_compact.hpp
-}
+
+/// How a controller samples a compact form: through pointers, set by attach_compact, so that
+/// only a unit that attaches a compact form compiles its decoding (docs/compact_clips.md,
+/// "Cost"). The one instance is detail::compact_decoding (resource/compact/compact_animation.hpp);
+/// each call is the compact_animation member of the same name and returns whether it sampled.
+struct compact_sampler {
+    bool (*sample)(const compact_animation& form, compact_context& context, std::span<transform> out, float time,
+                   bool looped);
+    bool (*sample_track)(const compact_animation& form, std::size_t track, float time, bool looped, transform& out);
+    bool (*sample_lanes)(const compact_animation& form, compact_context& context, const soa_block* blocks,
+                         compact_lane_block* out, std::size_t count, float time, bool looped);
+    /// Sizes `context` and `lanes` for the blocks of `plan` (bind time); false if a block lies
+    /// beyond the form's tracks (nothing changed).
+    bool (*make_lanes)(const compact_animation& form, const transform_plan& plan, compact_context& context,
+                       std::vector<compact_lane_block>& lanes);
+};
+}  // namespace detail
 
 /// The value types variant tracks, node variables and attributes support by default. Extend
 /// it with `default_value_types::append<my_type>`.
@@ -3209,6 +3228,8 @@ public:
     /// or null; set only through anim::attach_compact, which checks it against the tracks
     /// (docs/compact_clips.md, "Playing compact clips").
     const std::shared_ptr<const compact_animation>& compact_form() const noexcept { return compact_; }
+    /// How controllers sample compact_form(): null exactly when it is null.
+    const detail::compact_sampler* compact_sampler() const noexcept { return compact_sampler_; }
 
 private:
     friend struct detail::compact_form_access;
@@ -3278,6 +3299,7 @@ private:
     detail::transform_plan_cache plan_cache_;  ///< copies start empty
     /// The compact form (attach_compact.hpp); copies share it, it is immutable.
     std::shared_ptr<const compact_animation> compact_;
+    const detail::compact_sampler* compact_sampler_ = nullptr;  ///< set with compact_
 };
 
 // Defined out of the class body, like the other calls that do work below, so that separate
@@ -3520,6 +3542,7 @@ inline float rotation_error(const glm::quat& a, const glm::quat& b) noexcept {
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <string>
@@ -3606,6 +3629,31 @@ struct compact_context {
     std::vector<compact_track_keys> keys;
     const void* clip = nullptr;  ///< the clip the cached keys come from
     bool looped = false;         ///< the mode of the latest sample (a held key's shortcut depends on it)
+};
+
+/// The decoded keys of the current segments of the four tracks of one sampling-plan block
+/// (resource/transform_plan.hpp), lane l for the block's track l, in the block's row layout
+/// (row r: float r of anim::transform), with each lane's factor per channel: what the
+/// controller's four-wide paths interpolate instead of the plan's float keys
+/// (docs/compact_clips.md, "Playing compact clips"). A lane without a track or a channel
+/// without keys holds the identity at factor 0; `hold` is all ones where the rotation keeps
+/// key 0 (a step channel or a held key), as compact_animation::sample does.
+struct alignas(16) compact_lane_block {
+    detail::soa_row key[2][10];
+    detail::soa_row factor[3];  ///< position, rotation, scale
+    alignas(16) std::int32_t hold[4];
+
+    compact_lane_block() noexcept {
+        const transform identity;
+        float f[10];
+        static_assert(sizeof(transform) == sizeof f);
+        std::memcpy(f, &identity, sizeof f);
+        for (int r = 0; r < 10; ++r)
+            for (int l = 0; l < 4; ++l) key[0][r].lane[l] = key[1][r].lane[l] = f[r];
+        for (auto& row : factor)
+            for (float& x : row.lane) x = 0.0f;
+        for (std::int32_t& h : hold) h = -1;
+    }
 };
 
 class compact_animation {
@@ -3742,35 +3790,8 @@ public:
                         " cursors and " + std::to_string(context.keys.size()) + " tracks and " +
                         std::to_string(out.size()) + " transforms for " + std::to_string(parts_.groups.size()) +
                         " frame groups and " + std::to_string(parts_.tracks.size()) + " tracks"};
-        if (context.clip != this) {
-            // Keys cached from another clip (or a copy of this one): start afresh.
-            for (compact_cursor& c : context.cursors) c = compact_cursor{};
-            context.clip = this;
-        }
-        if (context.looped != looped) {
-            // Before the first key and after the last, a looped sample wraps where another
-            // holds: no cursor may take its shortcut from the other mode.
-            for (compact_cursor& c : context.cursors) c.next = -1.0f;
-            context.looped = looped;
-        }
-        const float f = frame_of(time);
-        const float end = parts_.length * parts_.frame_rate;
-        const std::uint16_t* frames = parts_.frames.data();
-        compact_cursor* cursors = context.cursors.data();
-        for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
-            const compact_group& group = parts_.groups[g];
-            compact_cursor& c = cursors[g];
-            if (f >= c.start && f < c.next) {
-                // Still in the same segment (the usual case of forward playback): no search.
-                c.factor = (f - c.origin) * c.inv_span;
-                c.fresh = false;
-                continue;
-            }
-            const std::uint32_t a = c.a, b = c.b;
-            find(frames + group.first, group.count, f, end, looped, c);
-            c.fresh = c.a != a || c.b != b;
-            c.shifted = c.a == b;
-        }
+        advance(time, context, looped);
+        const compact_cursor* cursors = context.cursors.data();
         compact_track_keys* keys = context.keys.data();
         for (std::size_t t = 0; t < parts_.tracks.size(); ++t)
             sample_cached(parts_.tracks[t], cursors, keys[t], out[t]);
@@ -3806,7 +3827,110 @@ public:
         return out;
     }
 
+    /// As sample(), into the lanes of `count` plan blocks (compact_lane_block): for each block,
+    /// its tracks' keys decoded where their group moved to another segment and every lane's
+    /// factors, so that interpolating a block four-wide gives each lane what sample() gives
+    /// its track, to the bit. `context` serves this call only (its `keys` may be empty): its
+    /// cursors say what the lanes hold. No allocation; a context of the wrong size or a block
+    /// beyond the tracks is refused before anything is written.
+    bool sample_lanes(float time, compact_context& context, const detail::soa_block* blocks, compact_lane_block* out,
+                      std::size_t count, bool looped) const {
+        if (context.cursors.size() != parts_.groups.size()) return false;
+        for (std::size_t i = 0; i < count; ++i)
+            if (std::size_t{blocks[i].first_track} + blocks[i].lanes > parts_.tracks.size() || blocks[i].lanes > 4)
+                return false;
+        advance(time, context, looped);
+        const compact_cursor* cursors = context.cursors.data();
+        for (std::size_t i = 0; i < count; ++i) {
+            compact_lane_block& lanes = out[i];
+            for (std::uint32_t l = 0; l < blocks[i].lanes; ++l) {
+                const compact_track& track = parts_.tracks[blocks[i].first_track + l];
+                if (track.position.group != compact_no_group)
+                    lane_vector(track.position, parts_.positions.data(), cursors[track.position.group], lanes, 0, l);
+                if (track.rotation.group != compact_no_group) {
+                    const compact_channel& c = track.rotation;
+                    const compact_cursor& s = cursors[c.group];
+                    lanes.factor[1].lane[l] = s.factor;
+                    if (s.fresh) {
+                        const std::uint16_t* base = parts_.rotations.data() + 3 * std::size_t{c.first};
+                        float q[4];
+                        if (s.shifted) {
+                            for (int r = 0; r < 4; ++r) lanes.key[0][3 + r].lane[l] = lanes.key[1][3 + r].lane[l];
+                        } else {
+                            const glm::quat a = compact::decode_rotation(base + 3 * std::size_t{s.a});
+                            std::memcpy(q, &a, sizeof q);  // glm::quat's memory order, as the rows
+                            for (int r = 0; r < 4; ++r) lanes.key[0][3 + r].lane[l] = q[r];
+                        }
+                        const glm::quat b = compact::decode_rotation(base + 3 * std::size_t{s.b});
+                        std::memcpy(q, &b, sizeof q);
+                        for (int r = 0; r < 4; ++r) lanes.key[1][3 + r].lane[l] = q[r];
+                        lanes.hold[l] = c.step || s.a == s.b ? -1 : 0;
+                    }
+                }
+                if (track.scale.group != compact_no_group)
+                    lane_vector(track.scale, parts_.scales.data(), cursors[track.scale.group], lanes, 7, l);
+            }
+        }
+        return true;
+    }
+
 private:
+    /// Moves every group's cursor to the frame of `time` (sample's first half): a search only
+    /// where the time left the cursor's segment; `fresh` and `shifted` say what changed.
+    ANIM_INLINE void advance(float time, compact_context& context, bool looped) const noexcept {
+        if (context.clip != this) {
+            // Keys cached from another clip (or a copy of this one): start afresh.
+            for (compact_cursor& c : context.cursors) c = compact_cursor{};
+            context.clip = this;
+        }
+        if (context.looped != looped) {
+            // Before the first key and after the last, a looped sample wraps where another
+            // holds: no cursor may take its shortcut from the other mode.
+            for (compact_cursor& c : context.cursors) c.next = -1.0f;
+            context.looped = looped;
+        }
+        const float f = frame_of(time);
+        const float end = parts_.length * parts_.frame_rate;
+        const std::uint16_t* frames = parts_.frames.data();
+        compact_cursor* cursors = context.cursors.data();
+        for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
+            const compact_group& group = parts_.groups[g];
+            compact_cursor& c = cursors[g];
+            if (f >= c.start && f < c.next) {
+                // Still in the same segment (the usual case of forward playback): no search.
+                c.factor = (f - c.origin) * c.inv_span;
+                c.fresh = false;
+                continue;
+            }
+            const std::uint32_t a = c.a, b = c.b;
+            find(frames + group.first, group.count, f, end, looped, c);
+            c.fresh = c.a != a || c.b != b;
+            c.shifted = c.a == b;
+        }
+    }
+
+    /// One vector channel of sample_lanes into rows `row` .. `row` + 2 of lane `l`. A step
+    /// channel gets key 0 twice: the lerp then gives key 0 to the bit (decoded values are
+    /// finite and never -0, docs/compact_clips.md).
+    ANIM_INLINE static void lane_vector(const compact_channel& c, const std::uint16_t* values, const compact_cursor& s,
+                                        compact_lane_block& lanes, int row, std::uint32_t l) noexcept {
+        lanes.factor[row == 0 ? 0 : 2].lane[l] = s.factor;
+        if (!s.fresh) return;
+        const std::uint16_t* base = values + 3 * std::size_t{c.first};
+        if (!s.shifted) {
+            const glm::vec3 a = decode_vector(base + 3 * std::size_t{s.a}, c);
+            for (int r = 0; r < 3; ++r) lanes.key[0][row + r].lane[l] = a[r];
+        } else {
+            for (int r = 0; r < 3; ++r) lanes.key[0][row + r].lane[l] = lanes.key[1][row + r].lane[l];
+        }
+        if (c.step) {
+            for (int r = 0; r < 3; ++r) lanes.key[1][row + r].lane[l] = lanes.key[0][row + r].lane[l];
+            return;
+        }
+        const glm::vec3 b = decode_vector(base + 3 * std::size_t{s.b}, c);
+        for (int r = 0; r < 3; ++r) lanes.key[1][row + r].lane[l] = b[r];
+    }
+
     float frame_of(float time) const noexcept {
         // Written so that NaN lands on 0, as the float tracks do.
         const float t = time > 0.0f ? std::min(time, parts_.length) : 0.0f;
@@ -3959,17 +4083,53 @@ private:
 
 #include <cstddef>
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace anim {
 
 namespace detail {
 
+/// The controller's calls into a compact form (resource/animation.hpp, compact_sampler),
+/// which attach_compact gives the animation: defined here so that only units that attach a
+/// form compile the decoding (docs/compact_clips.md, "Cost").
+struct compact_decoder {
+    static bool sample(const compact_animation& form, compact_context& context, std::span<transform> out, float time,
+                       bool looped) {
+        return form.sample(time, context, out, looped).ok();
+    }
+    static bool sample_track(const compact_animation& form, std::size_t track, float time, bool looped,
+                             transform& out) {
+        auto sampled = form.sample_track(track, time, looped);
+        if (!sampled) return false;
+        out = *sampled;
+        return true;
+    }
+    static bool sample_lanes(const compact_animation& form, compact_context& context, const soa_block* blocks,
+                             compact_lane_block* out, std::size_t count, float time, bool looped) {
+        return form.sample_lanes(time, context, blocks, out, count, looped);
+    }
+    static bool make_lanes(const compact_animation& form, const transform_plan& plan, compact_context& context,
+                           std::vector<compact_lane_block>& lanes) {
+        for (const soa_block& b : plan.blocks)
+            if (std::size_t{b.first_track} + b.lanes > form.track_count()) return false;
+        lanes.assign(plan.blocks.size(), compact_lane_block{});
+        context.cursors.assign(form.group_count(), compact_cursor{});
+        context.keys.clear();
+        context.clip = nullptr;  // the first sample starts every cursor afresh
+        return true;
+    }
+};
+inline constexpr compact_sampler compact_decoding{&compact_decoder::sample, &compact_decoder::sample_track,
+                                                  &compact_decoder::sample_lanes, &compact_decoder::make_lanes};
+
 /// The one writer of basic_animation's compact form (a friend of it).
 struct compact_form_access {
     template <class ValueTypes>
     static void set(basic_animation<ValueTypes>& clip, std::shared_ptr<const compact_animation> form) noexcept {
+        clip.compact_sampler_ = form ? &compact_decoding : nullptr;
         clip.compact_ = std::move(form);
     }
 };
@@ -7622,12 +7782,20 @@ namespace anim::detail {
 
 /// Per instance: the compact form it was bound for (null: it plays the float tracks), its
 /// context, and the latest sample of every track with the time and mode it was taken at.
+/// The decoding is called through `sampler` (the animation's compact_sampler), so a unit that
+/// never attaches a form does not compile it (docs/compact_clips.md, "Cost"). The four-wide
+/// bone pass samples into `lanes` instead, one per block of `lanes_plan`, with a context of
+/// its own (docs/compact_clips.md, "Playing compact clips").
 struct compact_playback {
     std::shared_ptr<const compact_animation> form;
+    const compact_sampler* sampler = nullptr;
     compact_context context;
     std::vector<transform> pose;
     float sampled_time = std::numeric_limits<float>::quiet_NaN();  ///< NaN: no sample yet
     bool sampled_looped = false;
+    std::shared_ptr<const transform_plan> lanes_plan;  ///< the plan `lanes` is sized for; null: none yet
+    compact_context lanes_context;
+    std::vector<compact_lane_block> lanes;
 };
 
 /// The compact form `inst` samples this frame, or null. Only the form it was bound for
@@ -7654,13 +7822,16 @@ void bind_compact(Instance& inst) {
     compact_playback& c = inst.compact;
     const auto& form = clip.compact_form();
     c.sampled_time = std::numeric_limits<float>::quiet_NaN();
-    if (!form || form->track_count() != clip.transform_tracks().size() || form->length() != clip.length()) {
+    c.lanes_plan.reset();  // the four-wide pass sizes its lanes again
+    if (!form || !clip.compact_sampler() || form->track_count() != clip.transform_tracks().size() ||
+        form->length() != clip.length()) {
         c = compact_playback{};
         return;
     }
     if (c.form != form || c.context.clip != form.get()) c.context = form->make_context();
     c.pose.assign(form->track_count(), transform{});
     c.form = form;
+    c.sampler = clip.compact_sampler();
 }
 
 /// The samples of every track of `form` at the instance's time into inst.compact.pose, once
@@ -7672,20 +7843,52 @@ bool sample_compact(Instance& inst, const compact_animation& form, float time, b
     compact_playback& c = inst.compact;
     if (c.sampled_time == time && c.sampled_looped == looped) return true;
     c.sampled_time = std::numeric_limits<float>::quiet_NaN();
-    if (!form.sample(time, c.context, std::span<transform>(c.pose), looped)) return false;
+    if (!c.sampler->sample(form, c.context, std::span<transform>(c.pose), time, looped)) return false;
     c.sampled_time = time;
     c.sampled_looped = looped;
     return true;
 }
 
 /// One track of the compact form (root motion's samples at a step's ends); false if none.
-inline bool sample_compact_track(const compact_animation& form, std::size_t track, float time, bool looped,
-                                 transform& out) {
-    auto sampled = form.sample_track(track, time, looped);
-    if (!sampled) return false;
-    out = *sampled;
+inline bool sample_compact_track(const compact_playback& c, const compact_animation& form, std::size_t track,
+                                 float time, bool looped, transform& out) {
+    return c.sampler->sample_track(form, track, time, looped, out);
+}
+
+/// Bind time of the four-wide bone pass (or after its plan changed): one lane block per
+/// block of `plan`, all lanes decoded afresh by the first sample (through the sampler, as
+/// the decoding). False (nothing changed) if a block lies beyond the form's tracks.
+inline bool prepare_compact_lanes(compact_playback& c, const compact_animation& form,
+                                  const std::shared_ptr<const transform_plan>& plan) {
+    if (c.lanes_plan == plan) return true;
+    if (!c.sampler->make_lanes(form, *plan, c.lanes_context, c.lanes)) return false;
+    c.lanes_plan = plan;
     return true;
 }
+
+#if ANIM_FAST_SLERP_SSE
+/// Block `lanes` interpolated into ten rows, as sample_block_rows does a plan block: each lane
+/// is what compact_animation::sample gives its track, to the bit (the same lerp, fast_slerp4
+/// is fast_slerp per lane, a held rotation keeps key 0).
+ANIM_INLINE void sample_compact_rows(const compact_lane_block& lanes, __m128 (&out)[10]) noexcept {
+    const __m128 fp = _mm_load_ps(lanes.factor[0].lane), fs = _mm_load_ps(lanes.factor[2].lane);
+    for (int r = 0; r < 3; ++r) {
+        const __m128 a = _mm_load_ps(lanes.key[0][r].lane);
+        out[r] = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(_mm_load_ps(lanes.key[1][r].lane), a), fp));
+    }
+    for (int r = 7; r < 10; ++r) {
+        const __m128 a = _mm_load_ps(lanes.key[0][r].lane);
+        out[r] = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(_mm_load_ps(lanes.key[1][r].lane), a), fs));
+    }
+    const quat4 a{{_mm_load_ps(lanes.key[0][3].lane), _mm_load_ps(lanes.key[0][4].lane),
+                   _mm_load_ps(lanes.key[0][5].lane), _mm_load_ps(lanes.key[0][6].lane)}};
+    const quat4 b{{_mm_load_ps(lanes.key[1][3].lane), _mm_load_ps(lanes.key[1][4].lane),
+                   _mm_load_ps(lanes.key[1][5].lane), _mm_load_ps(lanes.key[1][6].lane)}};
+    const quat4 q = fast_slerp4(a, b, _mm_load_ps(lanes.factor[1].lane));
+    const __m128 hold = _mm_load_ps(reinterpret_cast<const float*>(lanes.hold));
+    for (int c = 0; c < 4; ++c) out[3 + c] = _mm_or_ps(_mm_and_ps(hold, a.c[c]), _mm_andnot_ps(hold, q.c[c]));
+}
+#endif
 
 }  // namespace anim::detail
 // ---- end anim/controller/compact_sampling.hpp ----
@@ -7885,7 +8088,7 @@ public:
         const compact_animation* form = compact_of(inst);
         const auto sample = [&](float t, transform_hint& hint) {
             transform local;
-            if (!(form && sample_compact_track(*form, c.track_index, t, looped, local)))
+            if (!(form && sample_compact_track(inst.compact, *form, c.track_index, t, looped, local)))
                 track.sample(t, length, looped, hint, local, channel::position | channel::rotation);
             return policy::extract(local, settings_);
         };
@@ -8660,7 +8863,7 @@ public:
             if (inst.bone_tracks == 0) continue;  // before is_bound, the costlier test
             const float w = std::clamp(inst.params.weight, 0.0f, 1.0f);
             if (!(w > 0.0f) || !inst.is_bound()) continue;
-            if (compact_of(inst)) return false;  // sampled from its compact form (compact_sampling.hpp)
+            const compact_animation* form = compact_of(inst);
             const auto& tracks = inst.params.animation()->transform_tracks();
             if (inst.params.blend_mode == blend_mode::additive || !inst.mask_weights.empty() || !inst.plan ||
                 inst.plan->tracks.size() != inst.transform_targets.size() || inst.plan->tracks.size() != tracks.size())
@@ -8669,6 +8872,8 @@ public:
             if (inst.plan_checked != latest) return false;
             if (!inst.bone_lanes.made) inst.bone_lanes.make(*inst.plan, inst.transform_targets.data());
             if (!inst.bone_lanes.usable) return false;
+            // A compact form is decoded into lanes of the same blocks (compact_sampling.hpp).
+            if (form && !prepare_compact_lanes(inst.compact, *form, inst.plan)) return false;
             inst.quad_pass = true;
             any = true;
         }
@@ -8686,6 +8891,19 @@ public:
             const __m128 weight = _mm_set1_ps(w);
             transform_hint* hint = inst.transform_hints.data();
             const block_lanes* map = inst.bone_lanes.blocks.data();
+            if (const compact_animation* form = compact_of(inst)) {
+                compact_playback& c = inst.compact;
+                if (!c.sampler->sample_lanes(*form, c.lanes_context, plan.blocks.data(), c.lanes.data(), c.lanes.size(),
+                                             time, looped))
+                    continue;  // as the track-by-track pass skips a refused sample
+                for (std::size_t k = 0; k < plan.blocks.size(); ++k) {
+                    if (map[k].lanes == 0) continue;
+                    __m128 sample[10];
+                    sample_compact_rows(c.lanes[k], sample);
+                    blend_into_quad(quad[map[k].quad], plan.blocks[k], sample, weight, map[k].lanes);
+                }
+                continue;
+            }
             std::uint32_t group = 0xFFFFFFFFu;
             key_segment seg;
             for (std::size_t k = 0; k < plan.blocks.size(); ++k) {

@@ -96,17 +96,12 @@ inline bool sample_compact_track(const compact_playback& c, const compact_animat
 }
 
 /// Bind time of the four-wide bone pass (or after its plan changed): one lane block per
-/// block of `plan`, all lanes decoded afresh by the first sample. False (nothing changed) if
-/// a block lies beyond the form's tracks.
+/// block of `plan`, all lanes decoded afresh by the first sample (through the sampler, as
+/// the decoding). False (nothing changed) if a block lies beyond the form's tracks.
 inline bool prepare_compact_lanes(compact_playback& c, const compact_animation& form,
                                   const std::shared_ptr<const transform_plan>& plan) {
     if (c.lanes_plan == plan) return true;
-    for (const soa_block& b : plan->blocks)
-        if (std::size_t{b.first_track} + b.lanes > form.track_count()) return false;
-    c.lanes.assign(plan->blocks.size(), compact_lane_block{});
-    c.lanes_context.cursors.assign(form.group_count(), compact_cursor{});
-    c.lanes_context.keys.clear();
-    c.lanes_context.clip = nullptr;  // the first sample starts every cursor afresh
+    if (!c.sampler->make_lanes(form, *plan, c.lanes_context, c.lanes)) return false;
     c.lanes_plan = plan;
     return true;
 }

@@ -209,8 +209,8 @@ public:
             const block_lanes* map = inst.bone_lanes.blocks.data();
             if (const compact_animation* form = compact_of(inst)) {
                 compact_playback& c = inst.compact;
-                if (!c.sampler->sample_lanes(*form, c.lanes_context, plan.blocks.data(), c.lanes.data(),
-                                             c.lanes.size(), time, looped))
+                if (!c.sampler->sample_lanes(*form, c.lanes_context, plan.blocks.data(), c.lanes.data(), c.lanes.size(),
+                                             time, looped))
                     continue;  // as the track-by-track pass skips a refused sample
                 for (std::size_t k = 0; k < plan.blocks.size(); ++k) {
                     if (map[k].lanes == 0) continue;

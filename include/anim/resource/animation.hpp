@@ -31,8 +31,8 @@
 
 namespace anim {
 
-class compact_animation;   // resource/compact/compact_animation.hpp
-struct compact_context;    // resource/compact/compact_animation.hpp
+class compact_animation;    // resource/compact/compact_animation.hpp
+struct compact_context;     // resource/compact/compact_animation.hpp
 struct compact_lane_block;  // resource/compact/compact_animation.hpp
 namespace detail {
 struct compact_form_access;  // resource/compact/attach_compact.hpp
@@ -47,6 +47,10 @@ struct compact_sampler {
     bool (*sample_track)(const compact_animation& form, std::size_t track, float time, bool looped, transform& out);
     bool (*sample_lanes)(const compact_animation& form, compact_context& context, const soa_block* blocks,
                          compact_lane_block* out, std::size_t count, float time, bool looped);
+    /// Sizes `context` and `lanes` for the blocks of `plan` (bind time); false if a block lies
+    /// beyond the form's tracks (nothing changed).
+    bool (*make_lanes)(const compact_animation& form, const transform_plan& plan, compact_context& context,
+                       std::vector<compact_lane_block>& lanes);
 };
 }  // namespace detail
 

@@ -10,8 +10,10 @@
 
 #include <cstddef>
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace anim {
 
@@ -20,21 +22,35 @@ namespace detail {
 /// The controller's calls into a compact form (resource/animation.hpp, compact_sampler),
 /// which attach_compact gives the animation: defined here so that only units that attach a
 /// form compile the decoding (docs/compact_clips.md, "Cost").
-inline constexpr compact_sampler compact_decoding{
-    [](const compact_animation& form, compact_context& context, std::span<transform> out, float time, bool looped) {
+struct compact_decoder {
+    static bool sample(const compact_animation& form, compact_context& context, std::span<transform> out, float time,
+                       bool looped) {
         return form.sample(time, context, out, looped).ok();
-    },
-    [](const compact_animation& form, std::size_t track, float time, bool looped, transform& out) {
+    }
+    static bool sample_track(const compact_animation& form, std::size_t track, float time, bool looped,
+                             transform& out) {
         auto sampled = form.sample_track(track, time, looped);
         if (!sampled) return false;
         out = *sampled;
         return true;
-    },
-    [](const compact_animation& form, compact_context& context, const soa_block* blocks, compact_lane_block* out,
-       std::size_t count, float time, bool looped) {
+    }
+    static bool sample_lanes(const compact_animation& form, compact_context& context, const soa_block* blocks,
+                             compact_lane_block* out, std::size_t count, float time, bool looped) {
         return form.sample_lanes(time, context, blocks, out, count, looped);
-    }};
-
+    }
+    static bool make_lanes(const compact_animation& form, const transform_plan& plan, compact_context& context,
+                           std::vector<compact_lane_block>& lanes) {
+        for (const soa_block& b : plan.blocks)
+            if (std::size_t{b.first_track} + b.lanes > form.track_count()) return false;
+        lanes.assign(plan.blocks.size(), compact_lane_block{});
+        context.cursors.assign(form.group_count(), compact_cursor{});
+        context.keys.clear();
+        context.clip = nullptr;  // the first sample starts every cursor afresh
+        return true;
+    }
+};
+inline constexpr compact_sampler compact_decoding{&compact_decoder::sample, &compact_decoder::sample_track,
+                                                  &compact_decoder::sample_lanes, &compact_decoder::make_lanes};
 
 /// The one writer of basic_animation's compact form (a friend of it).
 struct compact_form_access {
