@@ -3229,7 +3229,7 @@ public:
     /// (docs/compact_clips.md, "Playing compact clips").
     const std::shared_ptr<const compact_animation>& compact_form() const noexcept { return compact_; }
     /// How controllers sample compact_form(): null exactly when it is null.
-    const detail::compact_sampler* compact_sampler() const noexcept { return compact_sampler_; }
+    const detail::compact_sampler* compact_sampler() const noexcept { return compact_ ? compact_sampler_ : nullptr; }
 
 private:
     friend struct detail::compact_form_access;
