@@ -8608,13 +8608,10 @@ public:
                     // A masked instance takes its own instantiation: the unmasked loops stay
                     // as they were (docs/masks.md, "Cost").
                     const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                    const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                     if (mask)
-                        blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
-                                                             inst.plan_stale, mask);
+                        blend_planned<Blending, true>(slots, kind, plan, target, hint, pass, mask);
                     else
-                        blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
-                                                              inst.plan_stale, nullptr);
+                        blend_planned<Blending, false>(slots, kind, plan, target, hint, pass, nullptr);
                     continue;
                 }
                 // A track of this animation changed since the plan was made: only this frame,
@@ -9056,25 +9053,23 @@ private:
 
     /// blend_transforms for one non-additive instance through its animation's sampling plan:
     /// direct tracks are sampled here, one key search per run of tracks with equal times, four
-    /// tracks at once where the plan has blocks (blend_block); other tracks, and tracks changed
-    /// since the plan was made (`stale` is then set so that the next refresh fetches a new
-    /// plan), sample themselves as in blend_transform.
-    /// `Check`: whether each track must still be compared with its plan entry; without it the
-    /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
-    /// blend_transforms passes false only: a plan not found current is not used that frame.
+    /// tracks at once where the plan has blocks (blend_block); other tracks sample themselves
+    /// as in blend_transform. The plan must have been found current (blend_transforms checks
+    /// it once per instance), so the tracks are reached through the plan's own pointers
+    /// rather than the deque.
     /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
-    template <class Blending, bool Check, bool Masked, class TrackIt>
-    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
-                              const transform_plan& plan, const target_handle* target, transform_hint* hint,
-                              const sample_pass& pass, bool& stale, const float* mask) {
+    template <class Blending, bool Masked>
+    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
+                              const target_handle* target, transform_hint* hint, const sample_pass& pass,
+                              const float* mask) {
         const planned_track* p = plan.tracks.data();
+        const planned_track* const end = p + plan.tracks.size();
         planned_cursor cursor;
-        while (it != end) {
+        while (p != end) {
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                it = blend_block<Blending, Check, Masked>(slots, kind, plan, b, it, p, target, hint, pass, stale,
-                                                          cursor, mask);
+                blend_block<Blending, Masked>(slots, kind, plan, b, p, target, hint, pass, cursor, mask);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
@@ -9084,13 +9079,11 @@ private:
 #endif
             if constexpr (Masked) {
                 if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
-                    blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, masked(pass, *mask), stale,
-                                                       cursor);
+                    blend_planned_one<Blending>(slots, kind, *p, *target, *hint, masked(pass, *mask), cursor);
                 ++mask;
             } else {
-                blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+                blend_planned_one<Blending>(slots, kind, *p, *target, *hint, pass, cursor);
             }
-            ++it;
             ++target;
             ++hint;
             ++p;
@@ -9107,29 +9100,15 @@ private:
         pose_slot unused;
     };
 
-    /// The tracks of a plan known to be current, walked through the plan's own pointers.
-    struct plan_tracks {
-        const planned_track* p;
-        const transform_track& operator*() const noexcept { return *p->track; }
-        plan_tracks& operator++() noexcept {
-            ++p;
-            return *this;
-        }
-        bool operator!=(const plan_tracks& other) const noexcept { return p != other.p; }
-    };
-
     /// One track of blend_planned, on its own.
-    template <class Blending, bool Check>
-    ANIM_INLINE static void blend_planned_one(std::vector<pose_slot>& slots, target_kind kind,
-                                              const transform_track& track, const planned_track& p,
+    template <class Blending>
+    ANIM_INLINE static void blend_planned_one(std::vector<pose_slot>& slots, target_kind kind, const planned_track& p,
                                               const target_handle& target, transform_hint& hint,
-                                              const sample_pass& pass, bool& stale, planned_cursor& cursor) {
+                                              const sample_pass& pass, planned_cursor& cursor) {
         if (target.kind != kind) return;
         pose_slot& acc = slots[target.index];
-        const bool current = !Check || p.current(track);
-        if (!current) stale = true;
-        if (!current || !p.direct) {
-            blend_transform<Blending>(acc, track, hint, pass, cursor.memo);
+        if (!p.direct) {
+            blend_transform<Blending>(acc, *p.track, hint, pass, cursor.memo);
             return;
         }
         if (p.times_group != cursor.group) {
@@ -9211,16 +9190,12 @@ private:
         _mm_storeu_ps(f[3] + 6, c3);
     }
 
-    /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
-    /// still the one planned.
+    /// Lane l of a block: its slot when its target is of `kind`.
     /// A lane whose mask weight (`m`) is 0 is left out like one of the other kind.
-    template <bool Check>
-    ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
-                                       const planned_track& p, const target_handle& target,
+    ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const target_handle& target,
                                        std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
-                                       bool& current, float m = 1.0f) noexcept {
+                                       float m = 1.0f) noexcept {
         if (target.kind != kind || !(m > 0.0f)) return;
-        if constexpr (Check) current = current && p.current(track);
         lane_slot[l] = &slots[target.index];
         active |= 1u << l;
     }
@@ -9228,33 +9203,28 @@ private:
     /// The four tracks of a plan block (soa_block) sampled and blended at once, lane by lane
     /// the same arithmetic as blend_direct and default_blending, so the results are the same
     /// to the bit. Only the default policy blends in lanes: any other gets its own lerp
-    /// calls, track by track, with the samples of the lanes. A block with a changed track,
-    /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
-    /// Returns `it` advanced past the block.
+    /// calls, track by track, with the samples of the lanes. A block with (default policy)
+    /// two lanes feeding one slot takes the per-track path instead.
     /// `Masked`: lane l's weight is the instance weight times `mask[l]` (docs/masks.md).
-    template <class Blending, bool Check, bool Masked, class TrackIt>
-    ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
-                                           const soa_block& b, TrackIt it, const planned_track* p,
-                                           const target_handle* target, transform_hint* hint, const sample_pass& pass,
-                                           bool& stale, planned_cursor& cursor, const float* mask) {
+    template <class Blending, bool Masked>
+    ANIM_INLINE static void blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
+                                        const soa_block& b, const planned_track* p, const target_handle* target,
+                                        transform_hint* hint, const sample_pass& pass, planned_cursor& cursor,
+                                        const float* mask) {
         constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
-        bool current = true;
-        const TrackIt first = it;
         // Written out, so that the four lanes compile to straight code.
         if constexpr (Masked) {
-            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current, mask[0]);
+            block_lane(0, kind, target[0], slots, lane_slot, active, mask[0]);
             for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes)
-                    block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current, mask[l]);
+                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active, mask[l]);
         } else {
-            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+            block_lane(0, kind, target[0], slots, lane_slot, active);
             for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active);
         }
-        ++it;
-        if (active == 0) return it;
+        if (active == 0) return;
         bool distinct = true;
         if constexpr (lanes_blend) {
             // Tracks usually come in the order of their targets: then three comparisons do.
@@ -9264,19 +9234,17 @@ private:
                     for (int m = l + 1; m < 4; ++m)
                         distinct = distinct && (lane_slot[l] != lane_slot[m] || lane_slot[l] == &cursor.unused);
         }
-        if (!current || !distinct) {
-            TrackIt track = first;
-            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track) {
+        if (!distinct) {
+            for (std::uint32_t l = 0; l < b.lanes; ++l) {
                 if constexpr (Masked) {
                     if (mask[l] > 0.0f)
-                        blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l],
-                                                           masked(pass, mask[l]), stale, cursor);
+                        blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], masked(pass, mask[l]),
+                                                    cursor);
                 } else {
-                    blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale,
-                                                       cursor);
+                    blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], pass, cursor);
                 }
             }
-            return it;
+            return;
         }
         if (b.times_group != cursor.group) {
             cursor.seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count), pass.time,
@@ -9330,7 +9298,6 @@ private:
                                          glm::vec3(rows[7][l], rows[8][l], rows[9][l]), ws, scale_tag{});
             }
         }
-        return it;
     }
 
     // --- several instances over one layout of blocks -----------------------------------------
@@ -9948,10 +9915,7 @@ public:
                 continue;
             }
             if (inst.plan_stale) {
-                inst.plan = inst.params.animation()->sampling_plan();
-                inst.plan_stale = false;
-                inst.plan_checked = 0;
-                inst.bone_lanes.made = false;
+                take_plan(inst);
                 reserve_fused_blocks(inst);
             }
             if (compact_changed(inst)) bind_compact(inst);  // attached or detached since the bind
@@ -9975,10 +9939,7 @@ public:
         inst.transform_targets.assign(transform_count, target_handle{});
         inst.variant_targets.assign(variant_count, target_handle{});
         inst.bound = true;
-        inst.plan = clip.sampling_plan();
-        inst.plan_stale = false;
-        inst.plan_checked = 0;
-        inst.bone_lanes.made = false;
+        take_plan(inst);
         bind_compact(inst);
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
@@ -10024,6 +9985,17 @@ public:
         resolve_masks(a, root, inst);
         reserve_fused_blocks(inst);
         pose_.match(resolver_);
+    }
+
+    /// The animation's current sampling plan, not yet found current and without its bone
+    /// lanes (made at the next bone pass): what bind() and a refresh after a track changed
+    /// both start from.
+    template <class Instance>
+    static void take_plan(Instance& inst) {
+        inst.plan = inst.params.animation()->sampling_plan();
+        inst.plan_stale = false;
+        inst.plan_checked = 0;
+        inst.bone_lanes.made = false;
     }
 
     /// Room for the blocks of the fused runs `inst` may lead (controller_instance.hpp), so

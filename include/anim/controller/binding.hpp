@@ -72,10 +72,7 @@ public:
                 continue;
             }
             if (inst.plan_stale) {
-                inst.plan = inst.params.animation()->sampling_plan();
-                inst.plan_stale = false;
-                inst.plan_checked = 0;
-                inst.bone_lanes.made = false;
+                take_plan(inst);
                 reserve_fused_blocks(inst);
             }
             if (compact_changed(inst)) bind_compact(inst);  // attached or detached since the bind
@@ -99,10 +96,7 @@ public:
         inst.transform_targets.assign(transform_count, target_handle{});
         inst.variant_targets.assign(variant_count, target_handle{});
         inst.bound = true;
-        inst.plan = clip.sampling_plan();
-        inst.plan_stale = false;
-        inst.plan_checked = 0;
-        inst.bone_lanes.made = false;
+        take_plan(inst);
         bind_compact(inst);
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
@@ -148,6 +142,17 @@ public:
         resolve_masks(a, root, inst);
         reserve_fused_blocks(inst);
         pose_.match(resolver_);
+    }
+
+    /// The animation's current sampling plan, not yet found current and without its bone
+    /// lanes (made at the next bone pass): what bind() and a refresh after a track changed
+    /// both start from.
+    template <class Instance>
+    static void take_plan(Instance& inst) {
+        inst.plan = inst.params.animation()->sampling_plan();
+        inst.plan_stale = false;
+        inst.plan_checked = 0;
+        inst.bone_lanes.made = false;
     }
 
     /// Room for the blocks of the fused runs `inst` may lead (controller_instance.hpp), so
