@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -180,6 +181,34 @@ TEST_CASE("animation::sampling_plan is kept while the tracks are unchanged and r
     CHECK(third->tracks[0].direct);
     CHECK_FALSE(third->tracks[1].direct);
     CHECK_FALSE(third->tracks[2].direct);
+}
+
+TEST_CASE("animation::sampling_plan requested from several threads at once makes one plan, handed to all") {
+    auto clip = anim_test::empty_animation("clip");
+    for (int i = 0; i < 64; ++i) {
+        auto& t = clip->add_transform_track(std::string("t").append(std::to_string(i)), channel::position);
+        REQUIRE(t.add_key({0.0f, {0, 0, 0}}));
+        REQUIRE(t.add_key({1.0f, {1, 0, 0}}));
+    }
+    constexpr int threads = 4, requests = 200;
+    std::vector<std::vector<const anim::detail::transform_plan*>> seen(threads);
+    {
+        std::vector<std::thread> pool;
+        for (int k = 0; k < threads; ++k)
+            pool.emplace_back([&clip, &seen, k] {
+                for (int i = 0; i < requests; ++i)
+                    seen[static_cast<std::size_t>(k)].push_back(clip->sampling_plan().get());
+            });
+        for (auto& th : pool) th.join();
+    }
+    // No track changed: the first request made the plan, every later one got that plan.
+    const auto plan = clip->sampling_plan();
+    REQUIRE(plan);
+    CHECK(plan->tracks.size() == 64);
+    for (const auto& each : seen) {
+        REQUIRE(each.size() == static_cast<std::size_t>(requests));
+        for (const auto* p : each) CHECK(p == plan.get());
+    }
 }
 
 TEST_CASE_FIXTURE(plan_fixture, "a key added to a playing track is sampled from the next update on") {

@@ -1266,7 +1266,6 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
-#include <numeric>
 #include <span>
 #include <string>
 #include <string_view>
@@ -1812,7 +1811,7 @@ status transform_track::assign(detail::key_channel<T>& c, const char* kind, std:
     }
     // Sort a permutation once (stable: keys at equal times keep their input order).
     std::vector<std::uint32_t> order(n);
-    std::iota(order.begin(), order.end(), 0u);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
     if (!std::is_sorted(times.begin(), times.end()))
         std::stable_sort(order.begin(), order.end(),
                          [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
@@ -1862,11 +1861,11 @@ ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::quat>(detail::key
 // ---- end anim/resource/transform_track.hpp ----
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <vector>
 
 namespace anim::detail {
@@ -2049,24 +2048,45 @@ struct transform_plan {
 /// An animation's plan, made on first request and again after a track changed. Requests from
 /// several threads (controllers updating in parallel) are serialised; a plan handed out stays
 /// alive while an instance holds it. Copies of the cache start empty.
+/// The lock is an atomic flag that waits (C++20 atomic wait) rather than a std::mutex: it is
+/// taken at bind time only, and <mutex> would add about 1,800 lines to every unit that
+/// includes the library (docs/benchmarks.md, "Compile time (2026-12-25)").
 class transform_plan_cache {
 public:
     transform_plan_cache() = default;
     transform_plan_cache(const transform_plan_cache&) noexcept {}
     transform_plan_cache& operator=(const transform_plan_cache&) noexcept {
-        const std::lock_guard<std::mutex> lock(mutex_);
+        const lock_guard lock(busy_);
         plan_.reset();
         return *this;
     }
 
     std::shared_ptr<const transform_plan> get(const std::deque<transform_track>& tracks) const {
-        const std::lock_guard<std::mutex> lock(mutex_);
+        const lock_guard lock(busy_);
         if (!plan_ || !plan_->current(tracks)) plan_ = std::make_shared<const transform_plan>(tracks);
         return plan_;
     }
 
 private:
-    mutable std::mutex mutex_;
+    /// Holds `flag` while alive; a thread that finds it held sleeps until it is released.
+    /// Unlocked also when the plan's construction throws.
+    class lock_guard {
+    public:
+        explicit lock_guard(std::atomic_flag& flag) noexcept : flag_(flag) {
+            while (flag_.test_and_set(std::memory_order_acquire)) flag_.wait(true, std::memory_order_relaxed);
+        }
+        lock_guard(const lock_guard&) = delete;
+        lock_guard& operator=(const lock_guard&) = delete;
+        ~lock_guard() {
+            flag_.clear(std::memory_order_release);
+            flag_.notify_one();
+        }
+
+    private:
+        std::atomic_flag& flag_;
+    };
+
+    mutable std::atomic_flag busy_;  // clear: C++20 value-initialises it
     mutable std::shared_ptr<const transform_plan> plan_;
 };
 
@@ -6175,7 +6195,6 @@ using reflected_component = basic_reflected_component<default_value_types, S>;
 #include <cstdint>
 #include <span>
 #include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 namespace anim::detail {
@@ -6203,14 +6222,14 @@ public:
         // The lowest common ancestor: the highest node of the model's chain a bone reaches.
         std::size_t top = 0;
         {
-            std::unordered_set<const Node*> seen;
+            std::unordered_map<const Node*, bool> seen;  // a set (<unordered_set> is not worth its parse)
             for (const Node* bone : bones)
                 for (const Node* n = bone; n; n = n->parent()) {
                     if (const auto it = up_index.find(n); it != up_index.end()) {
                         top = std::max(top, it->second);
                         break;
                     }
-                    if (!seen.insert(n).second) break;  // this path was walked already
+                    if (!seen.emplace(n, true).second) break;  // this path was walked already
                 }
         }
         std::unordered_map<const Node*, std::uint32_t> entry;
@@ -8147,7 +8166,6 @@ private:
 #include <string>
 #include <string_view>
 #include <unordered_map>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -8242,7 +8260,7 @@ public:
     /// Reports a problem once per key (a track or start bone name).
     void report(std::string key, status s) {
         unresolved_ = true;
-        if (!reported_.insert(std::move(key)).second) return;
+        if (!reported_.emplace(std::move(key), true).second) return;
         errors_.push_back(std::move(s));
     }
     /// Reports a problem every time (callers keep their own once-only flag).
@@ -8488,7 +8506,7 @@ private:
     bool unresolved_ = false;  ///< some name did not resolve since the last reset
     bool root_name_known_ = false;
     std::string root_name_;
-    std::unordered_set<std::string> reported_;
+    std::unordered_map<std::string, bool> reported_;  ///< a set (<unordered_set> is not worth its parse)
     std::vector<status> errors_;
 
     // Bind-time indices (end_bind frees them): built on first use within one refresh.
@@ -14127,10 +14145,12 @@ inline void write_vec3(byte_writer& out, const glm::vec3& v) {
 }
 inline void write_quat(byte_writer& out, const glm::quat& q) { out.f32(q.w), out.f32(q.x), out.f32(q.y), out.f32(q.z); }
 
-/// Reads one value of the anim type at `type_index` (from value_index_of).
-inline default_value_types::variant read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
+/// Reads one value of the anim type at `type_index` (from value_index_of). `V` is
+/// default_value_types::variant; a template parameter so that the variant's constructors are
+/// instantiated only in units that read files (docs/benchmarks.md, "Compile time (2026-12-25)").
+template <class V>
+V read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
     using L = default_value_types;
-    using V = L::variant;
     switch (type_index) {
     case L::index_of<int>: return V(in.i32(what));
     case L::index_of<bool>: return V(in.u8(what) != 0);
@@ -14412,24 +14432,24 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
             if (auto s = track.set_tension(tension); !s) return fail_at(named, s);
             if (auto s = track.set_weight(weight); !s) return fail_at(named, s);
             std::vector<float> times(keys);
-            std::vector<default_value_types::variant> values(keys);
+            std::vector<typename ValueTypes::variant> values(keys);
             for (std::uint32_t k = 0; k < keys; ++k) {
                 times[k] = in.finite_f32("time");
-                values[k] = read_value(in, type_index, "value");
+                values[k] = read_value<typename ValueTypes::variant>(in, type_index, "value");
                 if (in.failed()) {
                     in.add_context(named + " key #" + std::to_string(k));
                     break;
                 }
             }
             if (in.failed()) break;
-            std::vector<default_value_types::variant> in_tangents, out_tangents;
+            std::vector<typename ValueTypes::variant> in_tangents, out_tangents;
             if (tangents) {
                 // The tangents follow all keys, in and out per key.
                 in_tangents.resize(keys);
                 out_tangents.resize(keys);
                 for (std::uint32_t k = 0; k < keys; ++k) {
-                    in_tangents[k] = read_value(in, type_index, "in-tangent");
-                    out_tangents[k] = read_value(in, type_index, "out-tangent");
+                    in_tangents[k] = read_value<typename ValueTypes::variant>(in, type_index, "in-tangent");
+                    out_tangents[k] = read_value<typename ValueTypes::variant>(in, type_index, "out-tangent");
                     if (in.failed()) {
                         in.add_context(named + " key #" + std::to_string(k));
                         break;
@@ -14489,7 +14509,7 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
                     ") has no anim equivalent");
             break;
         }
-        auto payload = read_value(in, type_index, where + " payload");
+        auto payload = read_value<typename ValueTypes::variant>(in, type_index, where + " payload");
         if (in.failed()) break;
         triggers.push_back({time, std::move(payload)});
     }
@@ -14864,7 +14884,7 @@ struct file_skeleton {
 
 #include <cassert>
 #include <string>
-#include <unordered_set>
+#include <unordered_map>
 #include <vector>
 
 namespace anim::io::detail {
@@ -14907,14 +14927,15 @@ struct scene_plan {
     /// by name, so two nodes of one name could not be animated separately otherwise
     /// (docs/io.md). Linear in the total length of the names.
     void make_names_unique() {
-        std::unordered_set<std::string> given;
+        // Sets of names, as maps (<unordered_set> is not worth its parse).
+        std::unordered_map<std::string, bool> given;
         for (const auto& n : nodes)
-            if (!n.name.empty()) given.insert(n.name);
-        std::unordered_set<std::string> used;
+            if (!n.name.empty()) given.emplace(n.name, true);
+        std::unordered_map<std::string, bool> used;
         for (std::size_t i = 0; i < nodes.size(); ++i) {
             auto& n = nodes[i];
             // Generated names avoid every given one, so a given name is free until its first node.
-            if (!n.name.empty() && used.insert(n.name).second) continue;
+            if (!n.name.empty() && used.emplace(n.name, true).second) continue;
             // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
             std::string base;
             if (n.name.empty())
@@ -14924,7 +14945,7 @@ struct scene_plan {
             std::string candidate = base;
             for (std::size_t k = 2; given.count(candidate) != 0 || used.count(candidate) != 0; ++k)
                 candidate = std::string(base).append("~").append(std::to_string(k));
-            used.insert(candidate);
+            used.emplace(candidate, true);
             n.name = std::move(candidate);
         }
     }

@@ -19,7 +19,6 @@
 #include <string>
 #include <string_view>
 #include <unordered_map>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -114,7 +113,7 @@ public:
     /// Reports a problem once per key (a track or start bone name).
     void report(std::string key, status s) {
         unresolved_ = true;
-        if (!reported_.insert(std::move(key)).second) return;
+        if (!reported_.emplace(std::move(key), true).second) return;
         errors_.push_back(std::move(s));
     }
     /// Reports a problem every time (callers keep their own once-only flag).
@@ -360,7 +359,7 @@ private:
     bool unresolved_ = false;  ///< some name did not resolve since the last reset
     bool root_name_known_ = false;
     std::string root_name_;
-    std::unordered_set<std::string> reported_;
+    std::unordered_map<std::string, bool> reported_;  ///< a set (<unordered_set> is not worth its parse)
     std::vector<status> errors_;
 
     // Bind-time indices (end_bind frees them): built on first use within one refresh.

@@ -191,24 +191,24 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
             if (auto s = track.set_tension(tension); !s) return fail_at(named, s);
             if (auto s = track.set_weight(weight); !s) return fail_at(named, s);
             std::vector<float> times(keys);
-            std::vector<default_value_types::variant> values(keys);
+            std::vector<typename ValueTypes::variant> values(keys);
             for (std::uint32_t k = 0; k < keys; ++k) {
                 times[k] = in.finite_f32("time");
-                values[k] = read_value(in, type_index, "value");
+                values[k] = read_value<typename ValueTypes::variant>(in, type_index, "value");
                 if (in.failed()) {
                     in.add_context(named + " key #" + std::to_string(k));
                     break;
                 }
             }
             if (in.failed()) break;
-            std::vector<default_value_types::variant> in_tangents, out_tangents;
+            std::vector<typename ValueTypes::variant> in_tangents, out_tangents;
             if (tangents) {
                 // The tangents follow all keys, in and out per key.
                 in_tangents.resize(keys);
                 out_tangents.resize(keys);
                 for (std::uint32_t k = 0; k < keys; ++k) {
-                    in_tangents[k] = read_value(in, type_index, "in-tangent");
-                    out_tangents[k] = read_value(in, type_index, "out-tangent");
+                    in_tangents[k] = read_value<typename ValueTypes::variant>(in, type_index, "in-tangent");
+                    out_tangents[k] = read_value<typename ValueTypes::variant>(in, type_index, "out-tangent");
                     if (in.failed()) {
                         in.add_context(named + " key #" + std::to_string(k));
                         break;
@@ -268,7 +268,7 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
                     ") has no anim equivalent");
             break;
         }
-        auto payload = read_value(in, type_index, where + " payload");
+        auto payload = read_value<typename ValueTypes::variant>(in, type_index, where + " payload");
         if (in.failed()) break;
         triggers.push_back({time, std::move(payload)});
     }

@@ -13,11 +13,11 @@
 #include <anim/resource/transform_track.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <vector>
 
 namespace anim::detail {
@@ -200,24 +200,45 @@ struct transform_plan {
 /// An animation's plan, made on first request and again after a track changed. Requests from
 /// several threads (controllers updating in parallel) are serialised; a plan handed out stays
 /// alive while an instance holds it. Copies of the cache start empty.
+/// The lock is an atomic flag that waits (C++20 atomic wait) rather than a std::mutex: it is
+/// taken at bind time only, and <mutex> would add about 1,800 lines to every unit that
+/// includes the library (docs/benchmarks.md, "Compile time (2026-12-25)").
 class transform_plan_cache {
 public:
     transform_plan_cache() = default;
     transform_plan_cache(const transform_plan_cache&) noexcept {}
     transform_plan_cache& operator=(const transform_plan_cache&) noexcept {
-        const std::lock_guard<std::mutex> lock(mutex_);
+        const lock_guard lock(busy_);
         plan_.reset();
         return *this;
     }
 
     std::shared_ptr<const transform_plan> get(const std::deque<transform_track>& tracks) const {
-        const std::lock_guard<std::mutex> lock(mutex_);
+        const lock_guard lock(busy_);
         if (!plan_ || !plan_->current(tracks)) plan_ = std::make_shared<const transform_plan>(tracks);
         return plan_;
     }
 
 private:
-    mutable std::mutex mutex_;
+    /// Holds `flag` while alive; a thread that finds it held sleeps until it is released.
+    /// Unlocked also when the plan's construction throws.
+    class lock_guard {
+    public:
+        explicit lock_guard(std::atomic_flag& flag) noexcept : flag_(flag) {
+            while (flag_.test_and_set(std::memory_order_acquire)) flag_.wait(true, std::memory_order_relaxed);
+        }
+        lock_guard(const lock_guard&) = delete;
+        lock_guard& operator=(const lock_guard&) = delete;
+        ~lock_guard() {
+            flag_.clear(std::memory_order_release);
+            flag_.notify_one();
+        }
+
+    private:
+        std::atomic_flag& flag_;
+    };
+
+    mutable std::atomic_flag busy_;  // clear: C++20 value-initialises it
     mutable std::shared_ptr<const transform_plan> plan_;
 };
 

@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
-#include <numeric>
 #include <span>
 #include <string>
 #include <string_view>
@@ -559,7 +558,7 @@ status transform_track::assign(detail::key_channel<T>& c, const char* kind, std:
     }
     // Sort a permutation once (stable: keys at equal times keep their input order).
     std::vector<std::uint32_t> order(n);
-    std::iota(order.begin(), order.end(), 0u);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
     if (!std::is_sorted(times.begin(), times.end()))
         std::stable_sort(order.begin(), order.end(),
                          [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });

@@ -8,7 +8,7 @@
 
 #include <cassert>
 #include <string>
-#include <unordered_set>
+#include <unordered_map>
 #include <vector>
 
 namespace anim::io::detail {
@@ -51,14 +51,15 @@ struct scene_plan {
     /// by name, so two nodes of one name could not be animated separately otherwise
     /// (docs/io.md). Linear in the total length of the names.
     void make_names_unique() {
-        std::unordered_set<std::string> given;
+        // Sets of names, as maps (<unordered_set> is not worth its parse).
+        std::unordered_map<std::string, bool> given;
         for (const auto& n : nodes)
-            if (!n.name.empty()) given.insert(n.name);
-        std::unordered_set<std::string> used;
+            if (!n.name.empty()) given.emplace(n.name, true);
+        std::unordered_map<std::string, bool> used;
         for (std::size_t i = 0; i < nodes.size(); ++i) {
             auto& n = nodes[i];
             // Generated names avoid every given one, so a given name is free until its first node.
-            if (!n.name.empty() && used.insert(n.name).second) continue;
+            if (!n.name.empty() && used.emplace(n.name, true).second) continue;
             // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
             std::string base;
             if (n.name.empty())
@@ -68,7 +69,7 @@ struct scene_plan {
             std::string candidate = base;
             for (std::size_t k = 2; given.count(candidate) != 0 || used.count(candidate) != 0; ++k)
                 candidate = std::string(base).append("~").append(std::to_string(k));
-            used.insert(candidate);
+            used.emplace(candidate, true);
             n.name = std::move(candidate);
         }
     }

@@ -132,10 +132,12 @@ inline void write_vec3(byte_writer& out, const glm::vec3& v) {
 }
 inline void write_quat(byte_writer& out, const glm::quat& q) { out.f32(q.w), out.f32(q.x), out.f32(q.y), out.f32(q.z); }
 
-/// Reads one value of the anim type at `type_index` (from value_index_of).
-inline default_value_types::variant read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
+/// Reads one value of the anim type at `type_index` (from value_index_of). `V` is
+/// default_value_types::variant; a template parameter so that the variant's constructors are
+/// instantiated only in units that read files (docs/benchmarks.md, "Compile time (2026-12-25)").
+template <class V>
+V read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
     using L = default_value_types;
-    using V = L::variant;
     switch (type_index) {
     case L::index_of<int>: return V(in.i32(what));
     case L::index_of<bool>: return V(in.u8(what) != 0);

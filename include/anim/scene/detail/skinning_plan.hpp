@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <span>
 #include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 namespace anim::detail {
@@ -40,14 +39,14 @@ public:
         // The lowest common ancestor: the highest node of the model's chain a bone reaches.
         std::size_t top = 0;
         {
-            std::unordered_set<const Node*> seen;
+            std::unordered_map<const Node*, bool> seen;  // a set (<unordered_set> is not worth its parse)
             for (const Node* bone : bones)
                 for (const Node* n = bone; n; n = n->parent()) {
                     if (const auto it = up_index.find(n); it != up_index.end()) {
                         top = std::max(top, it->second);
                         break;
                     }
-                    if (!seen.insert(n).second) break;  // this path was walked already
+                    if (!seen.emplace(n, true).second) break;  // this path was walked already
                 }
         }
         std::unordered_map<const Node*, std::uint32_t> entry;
