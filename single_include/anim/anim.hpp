@@ -1266,7 +1266,6 @@ T sample_channel(std::span<const T> values, std::span<const T> in_tangents, std:
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
-#include <numeric>
 #include <span>
 #include <string>
 #include <string_view>
@@ -1812,7 +1811,7 @@ status transform_track::assign(detail::key_channel<T>& c, const char* kind, std:
     }
     // Sort a permutation once (stable: keys at equal times keep their input order).
     std::vector<std::uint32_t> order(n);
-    std::iota(order.begin(), order.end(), 0u);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
     if (!std::is_sorted(times.begin(), times.end()))
         std::stable_sort(order.begin(), order.end(),
                          [&](std::uint32_t a, std::uint32_t b) { return times[a] < times[b]; });
@@ -1862,11 +1861,11 @@ ANIM_DEFAULT_INSTANTIATION status transform_track::assign<glm::quat>(detail::key
 // ---- end anim/resource/transform_track.hpp ----
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <vector>
 
 namespace anim::detail {
@@ -2049,24 +2048,45 @@ struct transform_plan {
 /// An animation's plan, made on first request and again after a track changed. Requests from
 /// several threads (controllers updating in parallel) are serialised; a plan handed out stays
 /// alive while an instance holds it. Copies of the cache start empty.
+/// The lock is an atomic flag that waits (C++20 atomic wait) rather than a std::mutex: it is
+/// taken at bind time only, and <mutex> would add about 1,800 lines to every unit that
+/// includes the library (docs/benchmarks.md, "Compile time (2026-12-25)").
 class transform_plan_cache {
 public:
     transform_plan_cache() = default;
     transform_plan_cache(const transform_plan_cache&) noexcept {}
     transform_plan_cache& operator=(const transform_plan_cache&) noexcept {
-        const std::lock_guard<std::mutex> lock(mutex_);
+        const lock_guard lock(busy_);
         plan_.reset();
         return *this;
     }
 
     std::shared_ptr<const transform_plan> get(const std::deque<transform_track>& tracks) const {
-        const std::lock_guard<std::mutex> lock(mutex_);
+        const lock_guard lock(busy_);
         if (!plan_ || !plan_->current(tracks)) plan_ = std::make_shared<const transform_plan>(tracks);
         return plan_;
     }
 
 private:
-    mutable std::mutex mutex_;
+    /// Holds `flag` while alive; a thread that finds it held sleeps until it is released.
+    /// Unlocked also when the plan's construction throws.
+    class lock_guard {
+    public:
+        explicit lock_guard(std::atomic_flag& flag) noexcept : flag_(flag) {
+            while (flag_.test_and_set(std::memory_order_acquire)) flag_.wait(true, std::memory_order_relaxed);
+        }
+        lock_guard(const lock_guard&) = delete;
+        lock_guard& operator=(const lock_guard&) = delete;
+        ~lock_guard() {
+            flag_.clear(std::memory_order_release);
+            flag_.notify_one();
+        }
+
+    private:
+        std::atomic_flag& flag_;
+    };
+
+    mutable std::atomic_flag busy_;  // clear: C++20 value-initialises it
     mutable std::shared_ptr<const transform_plan> plan_;
 };
 
@@ -6335,7 +6355,6 @@ using reflected_component = basic_reflected_component<default_value_types, S>;
 #include <cstdint>
 #include <span>
 #include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 namespace anim::detail {
@@ -6363,14 +6382,14 @@ public:
         // The lowest common ancestor: the highest node of the model's chain a bone reaches.
         std::size_t top = 0;
         {
-            std::unordered_set<const Node*> seen;
+            std::unordered_map<const Node*, bool> seen;  // a set (<unordered_set> is not worth its parse)
             for (const Node* bone : bones)
                 for (const Node* n = bone; n; n = n->parent()) {
                     if (const auto it = up_index.find(n); it != up_index.end()) {
                         top = std::max(top, it->second);
                         break;
                     }
-                    if (!seen.insert(n).second) break;  // this path was walked already
+                    if (!seen.emplace(n, true).second) break;  // this path was walked already
                 }
         }
         std::unordered_map<const Node*, std::uint32_t> entry;
@@ -8350,7 +8369,6 @@ private:
 #include <string>
 #include <string_view>
 #include <unordered_map>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -8445,7 +8463,7 @@ public:
     /// Reports a problem once per key (a track or start bone name).
     void report(std::string key, status s) {
         unresolved_ = true;
-        if (!reported_.insert(std::move(key)).second) return;
+        if (!reported_.emplace(std::move(key), true).second) return;
         errors_.push_back(std::move(s));
     }
     /// Reports a problem every time (callers keep their own once-only flag).
@@ -8691,7 +8709,7 @@ private:
     bool unresolved_ = false;  ///< some name did not resolve since the last reset
     bool root_name_known_ = false;
     std::string root_name_;
-    std::unordered_set<std::string> reported_;
+    std::unordered_map<std::string, bool> reported_;  ///< a set (<unordered_set> is not worth its parse)
     std::vector<status> errors_;
 
     // Bind-time indices (end_bind frees them): built on first use within one refresh.
@@ -8811,13 +8829,10 @@ public:
                     // A masked instance takes its own instantiation: the unmasked loops stay
                     // as they were (docs/masks.md, "Cost").
                     const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                    const plan_tracks first{plan.tracks.data()}, last{plan.tracks.data() + plan.tracks.size()};
                     if (mask)
-                        blend_planned<Blending, false, true>(slots, kind, first, last, plan, target, hint, pass,
-                                                             inst.plan_stale, mask);
+                        blend_planned<Blending, true>(slots, kind, plan, target, hint, pass, mask);
                     else
-                        blend_planned<Blending, false, false>(slots, kind, first, last, plan, target, hint, pass,
-                                                              inst.plan_stale, nullptr);
+                        blend_planned<Blending, false>(slots, kind, plan, target, hint, pass, nullptr);
                     continue;
                 }
                 // A track of this animation changed since the plan was made: only this frame,
@@ -9274,25 +9289,23 @@ private:
 
     /// blend_transforms for one non-additive instance through its animation's sampling plan:
     /// direct tracks are sampled here, one key search per run of tracks with equal times, four
-    /// tracks at once where the plan has blocks (blend_block); other tracks, and tracks changed
-    /// since the plan was made (`stale` is then set so that the next refresh fetches a new
-    /// plan), sample themselves as in blend_transform.
-    /// `Check`: whether each track must still be compared with its plan entry; without it the
-    /// tracks are reached through the plan (`TrackIt` is plan_tracks) rather than the deque.
-    /// blend_transforms passes false only: a plan not found current is not used that frame.
+    /// tracks at once where the plan has blocks (blend_block); other tracks sample themselves
+    /// as in blend_transform. The plan must have been found current (blend_transforms checks
+    /// it once per instance), so the tracks are reached through the plan's own pointers
+    /// rather than the deque.
     /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
-    template <class Blending, bool Check, bool Masked, class TrackIt>
-    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, TrackIt it, const TrackIt end,
-                              const transform_plan& plan, const target_handle* target, transform_hint* hint,
-                              const sample_pass& pass, bool& stale, const float* mask) {
+    template <class Blending, bool Masked>
+    static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
+                              const target_handle* target, transform_hint* hint, const sample_pass& pass,
+                              const float* mask) {
         const planned_track* p = plan.tracks.data();
+        const planned_track* const end = p + plan.tracks.size();
         planned_cursor cursor;
-        while (it != end) {
+        while (p != end) {
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                it = blend_block<Blending, Check, Masked>(slots, kind, plan, b, it, p, target, hint, pass, stale,
-                                                          cursor, mask);
+                blend_block<Blending, Masked>(slots, kind, plan, b, p, target, hint, pass, cursor, mask);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
@@ -9302,13 +9315,11 @@ private:
 #endif
             if constexpr (Masked) {
                 if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
-                    blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, masked(pass, *mask), stale,
-                                                       cursor);
+                    blend_planned_one<Blending>(slots, kind, *p, *target, *hint, masked(pass, *mask), cursor);
                 ++mask;
             } else {
-                blend_planned_one<Blending, Check>(slots, kind, *it, *p, *target, *hint, pass, stale, cursor);
+                blend_planned_one<Blending>(slots, kind, *p, *target, *hint, pass, cursor);
             }
-            ++it;
             ++target;
             ++hint;
             ++p;
@@ -9325,29 +9336,15 @@ private:
         pose_slot unused;
     };
 
-    /// The tracks of a plan known to be current, walked through the plan's own pointers.
-    struct plan_tracks {
-        const planned_track* p;
-        const transform_track& operator*() const noexcept { return *p->track; }
-        plan_tracks& operator++() noexcept {
-            ++p;
-            return *this;
-        }
-        bool operator!=(const plan_tracks& other) const noexcept { return p != other.p; }
-    };
-
     /// One track of blend_planned, on its own.
-    template <class Blending, bool Check>
-    ANIM_INLINE static void blend_planned_one(std::vector<pose_slot>& slots, target_kind kind,
-                                              const transform_track& track, const planned_track& p,
+    template <class Blending>
+    ANIM_INLINE static void blend_planned_one(std::vector<pose_slot>& slots, target_kind kind, const planned_track& p,
                                               const target_handle& target, transform_hint& hint,
-                                              const sample_pass& pass, bool& stale, planned_cursor& cursor) {
+                                              const sample_pass& pass, planned_cursor& cursor) {
         if (target.kind != kind) return;
         pose_slot& acc = slots[target.index];
-        const bool current = !Check || p.current(track);
-        if (!current) stale = true;
-        if (!current || !p.direct) {
-            blend_transform<Blending>(acc, track, hint, pass, cursor.memo);
+        if (!p.direct) {
+            blend_transform<Blending>(acc, *p.track, hint, pass, cursor.memo);
             return;
         }
         if (p.times_group != cursor.group) {
@@ -9429,16 +9426,12 @@ private:
         _mm_storeu_ps(f[3] + 6, c3);
     }
 
-    /// Lane l of a block: its slot when its target is of `kind`, and whether its track is
-    /// still the one planned.
+    /// Lane l of a block: its slot when its target is of `kind`.
     /// A lane whose mask weight (`m`) is 0 is left out like one of the other kind.
-    template <bool Check>
-    ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const transform_track& track,
-                                       const planned_track& p, const target_handle& target,
+    ANIM_INLINE static void block_lane(std::uint32_t l, target_kind kind, const target_handle& target,
                                        std::vector<pose_slot>& slots, pose_slot* (&lane_slot)[4], unsigned& active,
-                                       bool& current, float m = 1.0f) noexcept {
+                                       float m = 1.0f) noexcept {
         if (target.kind != kind || !(m > 0.0f)) return;
-        if constexpr (Check) current = current && p.current(track);
         lane_slot[l] = &slots[target.index];
         active |= 1u << l;
     }
@@ -9446,33 +9439,28 @@ private:
     /// The four tracks of a plan block (soa_block) sampled and blended at once, lane by lane
     /// the same arithmetic as blend_direct and default_blending, so the results are the same
     /// to the bit. Only the default policy blends in lanes: any other gets its own lerp
-    /// calls, track by track, with the samples of the lanes. A block with a changed track,
-    /// or (default policy) two lanes feeding one slot, takes the per-track path instead.
-    /// Returns `it` advanced past the block.
+    /// calls, track by track, with the samples of the lanes. A block with (default policy)
+    /// two lanes feeding one slot takes the per-track path instead.
     /// `Masked`: lane l's weight is the instance weight times `mask[l]` (docs/masks.md).
-    template <class Blending, bool Check, bool Masked, class TrackIt>
-    ANIM_INLINE static TrackIt blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
-                                           const soa_block& b, TrackIt it, const planned_track* p,
-                                           const target_handle* target, transform_hint* hint, const sample_pass& pass,
-                                           bool& stale, planned_cursor& cursor, const float* mask) {
+    template <class Blending, bool Masked>
+    ANIM_INLINE static void blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
+                                        const soa_block& b, const planned_track* p, const target_handle* target,
+                                        transform_hint* hint, const sample_pass& pass, planned_cursor& cursor,
+                                        const float* mask) {
         constexpr bool lanes_blend = std::is_same_v<Blending, default_blending>;
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
-        bool current = true;
-        const TrackIt first = it;
         // Written out, so that the four lanes compile to straight code.
         if constexpr (Masked) {
-            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current, mask[0]);
+            block_lane(0, kind, target[0], slots, lane_slot, active, mask[0]);
             for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes)
-                    block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current, mask[l]);
+                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active, mask[l]);
         } else {
-            block_lane<Check>(0, kind, *it, p[0], target[0], slots, lane_slot, active, current);
+            block_lane(0, kind, target[0], slots, lane_slot, active);
             for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes) block_lane<Check>(l, kind, *++it, p[l], target[l], slots, lane_slot, active, current);
+                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active);
         }
-        ++it;
-        if (active == 0) return it;
+        if (active == 0) return;
         bool distinct = true;
         if constexpr (lanes_blend) {
             // Tracks usually come in the order of their targets: then three comparisons do.
@@ -9482,19 +9470,17 @@ private:
                     for (int m = l + 1; m < 4; ++m)
                         distinct = distinct && (lane_slot[l] != lane_slot[m] || lane_slot[l] == &cursor.unused);
         }
-        if (!current || !distinct) {
-            TrackIt track = first;
-            for (std::uint32_t l = 0; l < b.lanes; ++l, ++track) {
+        if (!distinct) {
+            for (std::uint32_t l = 0; l < b.lanes; ++l) {
                 if constexpr (Masked) {
                     if (mask[l] > 0.0f)
-                        blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l],
-                                                           masked(pass, mask[l]), stale, cursor);
+                        blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], masked(pass, mask[l]),
+                                                    cursor);
                 } else {
-                    blend_planned_one<Blending, Check>(slots, kind, *track, p[l], target[l], hint[l], pass, stale,
-                                                       cursor);
+                    blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], pass, cursor);
                 }
             }
-            return it;
+            return;
         }
         if (b.times_group != cursor.group) {
             cursor.seg = find_segment(std::span<const float>(plan.block_times.data() + b.times, b.key_count), pass.time,
@@ -9548,7 +9534,6 @@ private:
                                          glm::vec3(rows[7][l], rows[8][l], rows[9][l]), ws, scale_tag{});
             }
         }
-        return it;
     }
 
     // --- several instances over one layout of blocks -----------------------------------------
@@ -10166,10 +10151,7 @@ public:
                 continue;
             }
             if (inst.plan_stale) {
-                inst.plan = inst.params.animation()->sampling_plan();
-                inst.plan_stale = false;
-                inst.plan_checked = 0;
-                inst.bone_lanes.made = false;
+                take_plan(inst);
                 reserve_fused_blocks(inst);
             }
             if (compact_changed(inst)) bind_compact(inst);  // attached or detached since the bind
@@ -10193,10 +10175,7 @@ public:
         inst.transform_targets.assign(transform_count, target_handle{});
         inst.variant_targets.assign(variant_count, target_handle{});
         inst.bound = true;
-        inst.plan = clip.sampling_plan();
-        inst.plan_stale = false;
-        inst.plan_checked = 0;
-        inst.bone_lanes.made = false;
+        take_plan(inst);
         bind_compact(inst);
 
         // Start bone: a bone of the skeleton, else a node below the controller's node; looked
@@ -10242,6 +10221,17 @@ public:
         resolve_masks(a, root, inst);
         reserve_fused_blocks(inst);
         pose_.match(resolver_);
+    }
+
+    /// The animation's current sampling plan, not yet found current and without its bone
+    /// lanes (made at the next bone pass): what bind() and a refresh after a track changed
+    /// both start from.
+    template <class Instance>
+    static void take_plan(Instance& inst) {
+        inst.plan = inst.params.animation()->sampling_plan();
+        inst.plan_stale = false;
+        inst.plan_checked = 0;
+        inst.bone_lanes.made = false;
     }
 
     /// Room for the blocks of the fused runs `inst` may lead (controller_instance.hpp), so
@@ -14373,10 +14363,12 @@ inline void write_vec3(byte_writer& out, const glm::vec3& v) {
 }
 inline void write_quat(byte_writer& out, const glm::quat& q) { out.f32(q.w), out.f32(q.x), out.f32(q.y), out.f32(q.z); }
 
-/// Reads one value of the anim type at `type_index` (from value_index_of).
-inline default_value_types::variant read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
+/// Reads one value of the anim type at `type_index` (from value_index_of). `V` is
+/// default_value_types::variant; a template parameter so that the variant's constructors are
+/// instantiated only in units that read files (docs/benchmarks.md, "Compile time (2026-12-25)").
+template <class V>
+V read_value(byte_reader& in, std::size_t type_index, std::string_view what) {
     using L = default_value_types;
-    using V = L::variant;
     switch (type_index) {
     case L::index_of<int>: return V(in.i32(what));
     case L::index_of<bool>: return V(in.u8(what) != 0);
@@ -14658,24 +14650,24 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
             if (auto s = track.set_tension(tension); !s) return fail_at(named, s);
             if (auto s = track.set_weight(weight); !s) return fail_at(named, s);
             std::vector<float> times(keys);
-            std::vector<default_value_types::variant> values(keys);
+            std::vector<typename ValueTypes::variant> values(keys);
             for (std::uint32_t k = 0; k < keys; ++k) {
                 times[k] = in.finite_f32("time");
-                values[k] = read_value(in, type_index, "value");
+                values[k] = read_value<typename ValueTypes::variant>(in, type_index, "value");
                 if (in.failed()) {
                     in.add_context(named + " key #" + std::to_string(k));
                     break;
                 }
             }
             if (in.failed()) break;
-            std::vector<default_value_types::variant> in_tangents, out_tangents;
+            std::vector<typename ValueTypes::variant> in_tangents, out_tangents;
             if (tangents) {
                 // The tangents follow all keys, in and out per key.
                 in_tangents.resize(keys);
                 out_tangents.resize(keys);
                 for (std::uint32_t k = 0; k < keys; ++k) {
-                    in_tangents[k] = read_value(in, type_index, "in-tangent");
-                    out_tangents[k] = read_value(in, type_index, "out-tangent");
+                    in_tangents[k] = read_value<typename ValueTypes::variant>(in, type_index, "in-tangent");
+                    out_tangents[k] = read_value<typename ValueTypes::variant>(in, type_index, "out-tangent");
                     if (in.failed()) {
                         in.add_context(named + " key #" + std::to_string(k));
                         break;
@@ -14735,7 +14727,7 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
                     ") has no anim equivalent");
             break;
         }
-        auto payload = read_value(in, type_index, where + " payload");
+        auto payload = read_value<typename ValueTypes::variant>(in, type_index, where + " payload");
         if (in.failed()) break;
         triggers.push_back({time, std::move(payload)});
     }
@@ -15110,7 +15102,7 @@ struct file_skeleton {
 
 #include <cassert>
 #include <string>
-#include <unordered_set>
+#include <unordered_map>
 #include <vector>
 
 namespace anim::io::detail {
@@ -15153,14 +15145,15 @@ struct scene_plan {
     /// by name, so two nodes of one name could not be animated separately otherwise
     /// (docs/io.md). Linear in the total length of the names.
     void make_names_unique() {
-        std::unordered_set<std::string> given;
+        // Sets of names, as maps (<unordered_set> is not worth its parse).
+        std::unordered_map<std::string, bool> given;
         for (const auto& n : nodes)
-            if (!n.name.empty()) given.insert(n.name);
-        std::unordered_set<std::string> used;
+            if (!n.name.empty()) given.emplace(n.name, true);
+        std::unordered_map<std::string, bool> used;
         for (std::size_t i = 0; i < nodes.size(); ++i) {
             auto& n = nodes[i];
             // Generated names avoid every given one, so a given name is free until its first node.
-            if (!n.name.empty() && used.insert(n.name).second) continue;
+            if (!n.name.empty() && used.emplace(n.name, true).second) continue;
             // Appended piecewise: g++ 12 warns falsely (-Wrestrict) on "literal" + string here.
             std::string base;
             if (n.name.empty())
@@ -15170,7 +15163,7 @@ struct scene_plan {
             std::string candidate = base;
             for (std::size_t k = 2; given.count(candidate) != 0 || used.count(candidate) != 0; ++k)
                 candidate = std::string(base).append("~").append(std::to_string(k));
-            used.insert(candidate);
+            used.emplace(candidate, true);
             n.name = std::move(candidate);
         }
     }
