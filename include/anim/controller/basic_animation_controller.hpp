@@ -899,6 +899,11 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         ++nested_updates_;
     }
     if (auto s = check_node("update"); !s) return s;
+    // With many characters this controller's state is out of the cache: ask for all of it
+    // before the first use (docs/benchmarks.md, "Crowd (2026-12-25)").
+    detail::prefetch_elements(instances_);
+    detail::prefetch_elements(order_);
+    bindings_.prefetch(instances_);
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();

@@ -9,6 +9,7 @@
 #include <anim/controller/pose_accumulator.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/controller/target_resolver.hpp>
+#include <anim/core/prefetch.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/bone_mask.hpp>
 #include <anim/resource/key_search.hpp>
@@ -172,6 +173,14 @@ public:
 
     /// Whether the bindings were resolved against the scene's current structure.
     bool current(const Adapter& a) const { return resolver_.current(a); }
+
+    /// Prefetches the lines a frame reads from the instances' and the resolver's heap blocks
+    /// (core/prefetch.hpp), so that their misses overlap.
+    template <class Instances>
+    void prefetch(const Instances& instances) const noexcept {
+        prefetch_elements(resolver_.bones());
+        for (const auto& inst : instances) inst.prefetch_frame_state();
+    }
 
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.

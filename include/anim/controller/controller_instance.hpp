@@ -9,6 +9,7 @@
 #include <anim/controller/root_motion_state.hpp>
 #include <anim/controller/target_handle.hpp>
 #include <anim/core/hash.hpp>
+#include <anim/core/prefetch.hpp>
 #include <anim/resource/key_search.hpp>
 #include <anim/resource/transform_plan.hpp>
 #include <anim/resource/transform_track.hpp>
@@ -75,6 +76,14 @@ struct controller_instance {
     bool sync_member = false;
     name_hash sync_key = 0;
     std::uint32_t sync_slot = 0;
+
+    /// Asks for the lines of this instance's own heap blocks that a frame reads: the block map
+    /// of the four-wide bone pass and the key hint its first block searches from
+    /// (core/prefetch.hpp). A hint only: nothing is read or changed.
+    void prefetch_frame_state() const noexcept {
+        prefetch_elements(bone_lanes.blocks);
+        prefetch_lines(transform_hints.data(), transform_hints.empty() ? 0 : sizeof(transform_hint));
+    }
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is

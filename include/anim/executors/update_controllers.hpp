@@ -11,6 +11,7 @@
 #include <anim/executors/evaluate_bones.hpp>
 #include <anim/executors/serial_executor.hpp>
 #include <anim/executors/update_report.hpp>
+#include <anim/core/prefetch.hpp>
 
 #include <cstddef>
 #include <iterator>
@@ -35,6 +36,9 @@ update_report update_each(Range& controllers, float dt, Executor& executor) {
     const auto count = static_cast<std::size_t>(std::size(controllers));
     update_collector failures;
     executor.run(count, [&](std::size_t i) {
+        // The next controller's own lines are asked for now, to be in the cache when its job
+        // starts (core/prefetch.hpp; only its address is computed, nothing of it is read).
+        if (i + 1 < count) prefetch_object(deref(first[static_cast<std::ptrdiff_t>(i + 1)]));
         auto& controller = deref(first[static_cast<std::ptrdiff_t>(i)]);
         if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
         if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
