@@ -178,9 +178,11 @@ public:
     /// (core/prefetch.hpp), so that their misses overlap.
     template <class Instances>
     void prefetch(const Instances& instances) const noexcept {
-        prefetch_elements(resolver_.bones());
+        prefetch_own();
         for (const auto& inst : instances) inst.prefetch_frame_state();
     }
+    /// The part of prefetch() that reads only this table, not the instances.
+    void prefetch_own() const noexcept { prefetch_elements(resolver_.bones()); }
 
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.

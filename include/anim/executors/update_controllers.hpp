@@ -13,6 +13,7 @@
 #include <anim/executors/update_report.hpp>
 #include <anim/core/prefetch.hpp>
 
+#include <algorithm>
 #include <cstddef>
 #include <iterator>
 #include <type_traits>
@@ -30,19 +31,36 @@ constexpr bool evaluates_bones_separately() {
         return true;
 }
 
+/// How many consecutive controllers one job of update_each takes: a job prefetches its next
+/// controllers' state while it updates one, which is safe only for controllers of its own
+/// (another job's may be changing). Groups of 16 from 1,024 controllers on, where the state
+/// no longer stays in the cache between frames; fewer below, down to one.
+inline std::size_t prefetch_group(std::size_t count) noexcept {
+    return std::clamp<std::size_t>(count / 64, 1, 16);
+}
+
 template <bool WithBones, class Range, class Executor>
 update_report update_each(Range& controllers, float dt, Executor& executor) {
     const auto first = std::begin(controllers);
     const auto count = static_cast<std::size_t>(std::size(controllers));
+    const auto at = [first](std::size_t i) -> auto& { return deref(first[static_cast<std::ptrdiff_t>(i)]); };
+    const std::size_t group = prefetch_group(count);
     update_collector failures;
-    executor.run(count, [&](std::size_t i) {
-        // The next controller's own lines are asked for now, to be in the cache when its job
-        // starts (core/prefetch.hpp; only its address is computed, nothing of it is read).
-        if (i + 1 < count) prefetch_object(deref(first[static_cast<std::ptrdiff_t>(i + 1)]));
-        auto& controller = deref(first[static_cast<std::ptrdiff_t>(i)]);
-        if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
-        if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
-            controller.evaluate_bones();
+    executor.run((count + group - 1) / group, [&](std::size_t g) {
+        const std::size_t begin = g * group, end = std::min(count, begin + group);
+        for (std::size_t i = begin; i < end; ++i) {
+            // The prefetch pipeline (core/prefetch.hpp, docs/benchmarks.md "Crowd (2026-12-25)"):
+            // the controller two ahead is asked for by address only (nothing of it is read, so
+            // also across a group's end); the next one of this group, whose own lines were
+            // asked for a step ago, asks for the blocks its members point to.
+            if (i + 2 < count) prefetch_object(at(i + 2));
+            if constexpr (requires { at(i).prefetch_state(); })
+                if (i + 1 < end) at(i + 1).prefetch_state();
+            auto& controller = at(i);
+            if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
+            if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
+                controller.evaluate_bones();
+        }
     });
     return failures.report();
 }
