@@ -78,11 +78,11 @@ struct controller_instance {
     std::uint32_t sync_slot = 0;
 
     /// Asks for the lines of this instance's own heap blocks that a frame reads: the block map
-    /// of the four-wide bone pass and the key hint its first block searches from
-    /// (core/prefetch.hpp). A hint only: nothing is read or changed.
+    /// of the four-wide bone pass and the key hints its blocks search from (core/prefetch.hpp).
+    /// A hint only: nothing is read or changed.
     void prefetch_frame_state() const noexcept {
         prefetch_elements(bone_lanes.blocks);
-        prefetch_lines(transform_hints.data(), transform_hints.empty() ? 0 : sizeof(transform_hint));
+        prefetch_elements(transform_hints);
     }
 
     /// Whether the cached targets match the animation's track lists. An instance added by a
