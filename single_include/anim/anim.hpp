@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (94 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (95 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -5541,7 +5541,57 @@ struct update_collector {
 // and while nothing else changes the scene's structure or the animations they play; the rule
 // is spelled out in the docs. Failures are counted, the others still update.
 
+// ---- begin anim/core/prefetch.hpp ----
+// Cache prefetch hints. With thousands of characters a character's per-frame state (its
+// controller, instances, block maps, key hints, bone index list) is out of the cache at the
+// start of its update, spread over separate heap blocks; asking for those lines up front lets
+// their misses overlap instead of stalling one after another (docs/benchmarks.md, "Crowd
+// (2026-12-25)"). A hint changes no value and never faults; where the compiler offers no
+// prefetch it does nothing.
 
+
+#include <cstddef>
+#include <cstdint>
+
+#if !defined(__GNUC__) && !defined(__clang__) && defined(_MSC_VER) && (defined(_M_X64) || defined(_M_IX86))
+#include <xmmintrin.h>
+#define ANIM_PREFETCH_MM 1
+#endif
+
+namespace anim::detail {
+
+inline constexpr std::size_t prefetch_line_bytes = 64;
+
+/// Asks for every cache line of [p, p + bytes) to be brought in for reading.
+ANIM_INLINE void prefetch_lines(const void* p, std::size_t bytes) noexcept {
+    if (p == nullptr || bytes == 0) return;
+    const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(p) & ~std::uintptr_t{prefetch_line_bytes - 1};
+    const std::uintptr_t last = reinterpret_cast<std::uintptr_t>(p) + bytes - 1;
+    for (std::uintptr_t a = first; a <= last; a += prefetch_line_bytes) {
+#if defined(__GNUC__) || defined(__clang__)
+        __builtin_prefetch(reinterpret_cast<const void*>(a), 0, 3);
+#elif defined(ANIM_PREFETCH_MM)
+        _mm_prefetch(reinterpret_cast<const char*>(a), _MM_HINT_T0);
+#endif
+    }
+}
+
+/// The lines of one object.
+template <class T>
+ANIM_INLINE void prefetch_object(const T& v) noexcept {
+    prefetch_lines(&v, sizeof(T));
+}
+
+/// The lines of a contiguous container's elements (a std::vector, std::span, ...).
+template <class Container>
+ANIM_INLINE void prefetch_elements(const Container& c) noexcept {
+    prefetch_lines(c.data(), c.size() * sizeof(*c.data()));
+}
+
+}  // namespace anim::detail
+// ---- end anim/core/prefetch.hpp ----
+
+#include <algorithm>
 #include <cstddef>
 #include <iterator>
 #include <type_traits>
@@ -5559,16 +5609,34 @@ constexpr bool evaluates_bones_separately() {
         return true;
 }
 
+/// How many consecutive controllers one job of update_each takes: a job prefetches its next
+/// controllers' state while it updates one, which is safe only for controllers of its own
+/// (another job's may be changing). Groups of 16 from 1,024 controllers on, where the state
+/// no longer stays in the cache between frames; fewer below, down to one.
+inline std::size_t prefetch_group(std::size_t count) noexcept { return std::clamp<std::size_t>(count / 64, 1, 16); }
+
 template <bool WithBones, class Range, class Executor>
 update_report update_each(Range& controllers, float dt, Executor& executor) {
     const auto first = std::begin(controllers);
     const auto count = static_cast<std::size_t>(std::size(controllers));
+    const auto at = [first](std::size_t i) -> auto& { return deref(first[static_cast<std::ptrdiff_t>(i)]); };
+    const std::size_t group = prefetch_group(count);
     update_collector failures;
-    executor.run(count, [&](std::size_t i) {
-        auto& controller = deref(first[static_cast<std::ptrdiff_t>(i)]);
-        if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
-        if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
-            controller.evaluate_bones();
+    executor.run((count + group - 1) / group, [&](std::size_t g) {
+        const std::size_t begin = g * group, end = std::min(count, begin + group);
+        for (std::size_t i = begin; i < end; ++i) {
+            // The prefetch pipeline (core/prefetch.hpp, docs/benchmarks.md "Crowd (2026-12-25)"):
+            // the controller two ahead is asked for by address only (nothing of it is read, so
+            // also across a group's end); the next one of this group, whose own lines were
+            // asked for a step ago, asks for the blocks its members point to.
+            if (i + 2 < count) prefetch_object(at(i + 2));
+            if constexpr (requires { at(i).prefetch_state(); })
+                if (i + 1 < end) at(i + 1).prefetch_state();
+            auto& controller = at(i);
+            if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
+            if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
+                controller.evaluate_bones();
+        }
     });
     return failures.report();
 }
@@ -8062,6 +8130,14 @@ struct controller_instance {
     name_hash sync_key = 0;
     std::uint32_t sync_slot = 0;
 
+    /// Asks for the lines of this instance's own heap blocks that a frame reads: the block map
+    /// of the four-wide bone pass and the key hints its blocks search from (core/prefetch.hpp).
+    /// A hint only: nothing is read or changed.
+    void prefetch_frame_state() const noexcept {
+        prefetch_elements(bone_lanes.blocks);
+        prefetch_elements(transform_hints);
+    }
+
     /// Whether the cached targets match the animation's track lists. An instance added by a
     /// callback during apply, or whose animation gained tracks, is not yet bound: it is
     /// skipped until the next refresh binds it.
@@ -10049,6 +10125,16 @@ public:
     /// Whether the bindings were resolved against the scene's current structure.
     bool current(const Adapter& a) const { return resolver_.current(a); }
 
+    /// Prefetches the lines a frame reads from the instances' and the resolver's heap blocks
+    /// (core/prefetch.hpp), so that their misses overlap.
+    template <class Instances>
+    void prefetch(const Instances& instances) const noexcept {
+        prefetch_own();
+        for (const auto& inst : instances) inst.prefetch_frame_state();
+    }
+    /// The part of prefetch() that reads only this table, not the instances.
+    void prefetch_own() const noexcept { prefetch_elements(resolver_.bones()); }
+
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.
     typename Adapter::skeleton_handle current_skeleton(const Adapter& a) const {
@@ -10961,6 +11047,17 @@ public:
     /// no callback; problems it finds are reported by the next apply()).
     void evaluate_bones();
 
+    /// A cache hint for loops over many controllers (update_and_evaluate_bones): asks for the
+    /// lines of this controller's per-frame state (its instances, their order, the bone index
+    /// list) a character ahead of its update(), so that a frame over thousands of characters
+    /// does not wait on each block in turn (docs/benchmarks.md, "Crowd (2026-12-25)"). Reads
+    /// only the controller's own members and changes nothing.
+    void prefetch_state() const noexcept {
+        detail::prefetch_elements(instances_);
+        detail::prefetch_elements(order_);
+        bindings_.prefetch_own();
+    }
+
     // --- replication and snapshots ---------------------------------------------------------
     // Rules in docs/controller.md, "Replication: replace_animations" and "Snapshots".
 
@@ -11639,6 +11736,9 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         ++nested_updates_;
     }
     if (auto s = check_node("update"); !s) return s;
+    // With many characters this controller's state is out of the cache: ask for all of it
+    // before the first use (docs/benchmarks.md, "Crowd (2026-12-25)").
+    bindings_.prefetch(instances_);
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();

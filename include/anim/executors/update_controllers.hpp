@@ -35,9 +35,7 @@ constexpr bool evaluates_bones_separately() {
 /// controllers' state while it updates one, which is safe only for controllers of its own
 /// (another job's may be changing). Groups of 16 from 1,024 controllers on, where the state
 /// no longer stays in the cache between frames; fewer below, down to one.
-inline std::size_t prefetch_group(std::size_t count) noexcept {
-    return std::clamp<std::size_t>(count / 64, 1, 16);
-}
+inline std::size_t prefetch_group(std::size_t count) noexcept { return std::clamp<std::size_t>(count / 64, 1, 16); }
 
 template <bool WithBones, class Range, class Executor>
 update_report update_each(Range& controllers, float dt, Executor& executor) {
