@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
@@ -187,6 +188,64 @@ TEST_CASE("update_controllers counts failures, reports the first failing positio
         CHECK(c.nodes[i * (bone_count + 2) + 1]->position().x == doctest::Approx(4.0f * t));
         CHECK(c.nodes[i * (bone_count + 2) + bone_count + 1]->position().z == doctest::Approx(2.0f * t));
     }
+}
+
+/// Calls the jobs in order on the calling thread and keeps the job count it was given.
+struct counting_executor {
+    std::size_t* jobs;
+    template <class Job>
+    void run(std::size_t count, Job&& job) const {
+        *jobs = count;
+        for (std::size_t i = 0; i < count; ++i) job(i);
+    }
+};
+
+TEST_CASE("update_and_evaluate_bones over a thousand controllers: jobs of 16, each controller updated once") {
+    // 1,034 positions: from 1,024 on a job takes 16 consecutive controllers and prefetches the
+    // next ones' state (docs/benchmarks.md, "Crowd (2026-12-25)"), so 64 jobs of 16 and one
+    // of 10. Four null-node controllers fail at the first position, the first and last
+    // position of the second job and the very last position.
+    constexpr int characters = 1030, frames = 3;
+    crowd<deferred_controller> c(characters), serial(characters);
+    std::vector<std::unique_ptr<deferred_controller>> failing;
+    std::vector<deferred_controller*> range;
+    std::size_t next = 0;
+    for (std::size_t p = 0; p < 1034; ++p) {
+        if (p == 0 || p == 16 || p == 31 || p == 1033)
+            range.push_back(
+                failing.emplace_back(std::make_unique<deferred_controller>(anim::embedded_adapter(c.scene), nullptr))
+                    .get());
+        else
+            range.push_back(c.controllers[next++].get());
+    }
+    REQUIRE(next == static_cast<std::size_t>(characters));
+
+    anim::thread_pool pool(1);
+    const anim::thread_pool_executor threaded{pool};
+    for (int f = 0; f < frames; ++f) {
+        for (auto& ctrl : serial.controllers) REQUIRE(ctrl->update(dt));
+        anim::evaluate_bones(serial.controllers);
+        std::size_t jobs = 0;
+        const anim::update_report r = f == 1 ? anim::update_and_evaluate_bones(range, dt, threaded)
+                                             : anim::update_and_evaluate_bones(range, dt, counting_executor{&jobs});
+        if (f != 1) CHECK(jobs == 65);
+        CHECK(r.failed() == 4);
+        CHECK(r.first_failed() == 0);
+        CHECK(r.first_error().code() == anim::errc::invalid_argument);
+        CHECK(same_bits(c.pose(), serial.pose()));
+    }
+    // Each of the others moved exactly 3 frames: time i / 128 + 3 / 16 wrapped into the 1 s
+    // loop (every term exact in binary), bone b at b + 4t, the prop at 2t.
+    for (std::size_t i = 0; i < c.controllers.size(); ++i) {
+        const float t = std::fmod(static_cast<float>(i) / 128.0f + 3.0f / 16.0f, 1.0f);
+        CHECK(c.nodes[i * (bone_count + 2) + 2]->position().x == doctest::Approx(1.0f + 4.0f * t));
+        CHECK(c.nodes[i * (bone_count + 2) + bone_count + 1]->position().z == doctest::Approx(2.0f * t));
+    }
+    // Below 128 controllers a job is one controller, as before.
+    std::size_t small_jobs = 0;
+    crowd<deferred_controller> small(48);
+    CHECK(anim::update_and_evaluate_bones(small.controllers, dt, counting_executor{&small_jobs}).ok());
+    CHECK(small_jobs == 48);
 }
 
 TEST_CASE("update_controllers with a bad dt fails on every controller and changes nothing") {

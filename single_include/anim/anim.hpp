@@ -5611,8 +5611,9 @@ constexpr bool evaluates_bones_separately() {
 
 /// How many consecutive controllers one job of update_each takes: a job prefetches its next
 /// controllers' state while it updates one, which is safe only for controllers of its own
-/// (another job's may be changing). Groups of 16 from 1,024 controllers on, where the state
-/// no longer stays in the cache between frames; fewer below, down to one.
+/// (another job's may be changing them). 16 from 1,024 controllers on, fewer below; below 128
+/// one, without prefetching: so few characters' state stays in the cache between frames, and
+/// the hints would only add instructions (docs/benchmarks.md, "Crowd (2026-12-25)").
 inline std::size_t prefetch_group(std::size_t count) noexcept { return std::clamp<std::size_t>(count / 64, 1, 16); }
 
 template <bool WithBones, class Range, class Executor>
@@ -5625,14 +5626,18 @@ update_report update_each(Range& controllers, float dt, Executor& executor) {
     executor.run((count + group - 1) / group, [&](std::size_t g) {
         const std::size_t begin = g * group, end = std::min(count, begin + group);
         for (std::size_t i = begin; i < end; ++i) {
-            // The prefetch pipeline (core/prefetch.hpp, docs/benchmarks.md "Crowd (2026-12-25)"):
-            // the controller two ahead is asked for by address only (nothing of it is read, so
-            // also across a group's end); the next one of this group, whose own lines were
-            // asked for a step ago, asks for the blocks its members point to.
-            if (i + 2 < count) prefetch_object(at(i + 2));
-            if constexpr (requires { at(i).prefetch_state(); })
-                if (i + 1 < end) at(i + 1).prefetch_state();
             auto& controller = at(i);
+            if constexpr (requires { controller.prefetch_state(); }) {
+                // The pipeline: the controller two ahead is asked for by address only (nothing
+                // of it is read, so also past the group's end); the next one of this group,
+                // whose own lines were asked for a step ago, asks for its instances and bone
+                // list; this one, for the blocks its instances point to.
+                if (group > 1) {
+                    if (i + 2 < count) prefetch_object(at(i + 2));
+                    if (i + 1 < end) at(i + 1).prefetch_state();
+                    controller.prefetch_instances();
+                }
+            }
             if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
             if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
                 controller.evaluate_bones();
@@ -11047,16 +11052,19 @@ public:
     /// no callback; problems it finds are reported by the next apply()).
     void evaluate_bones();
 
-    /// A cache hint for loops over many controllers (update_and_evaluate_bones): asks for the
-    /// lines of this controller's per-frame state (its instances, their order, the bone index
-    /// list) a character ahead of its update(), so that a frame over thousands of characters
-    /// does not wait on each block in turn (docs/benchmarks.md, "Crowd (2026-12-25)"). Reads
-    /// only the controller's own members and changes nothing.
+    /// Cache hints for loops over many controllers (update_and_evaluate_bones from 128 of
+    /// them on): prefetch_state() asks for the lines of this controller's per-frame state
+    /// (its instances, their order, the bone index list) a character ahead of its update();
+    /// prefetch_instances(), once those lines are in, for the blocks the instances point to
+    /// (block maps, key hints). With thousands of characters the misses then overlap instead of
+    /// stalling one after another (docs/benchmarks.md, "Crowd (2026-12-25)"). Both read only
+    /// this controller's members and change nothing.
     void prefetch_state() const noexcept {
         detail::prefetch_elements(instances_);
         detail::prefetch_elements(order_);
         bindings_.prefetch_own();
     }
+    void prefetch_instances() const noexcept { bindings_.prefetch(instances_); }
 
     // --- replication and snapshots ---------------------------------------------------------
     // Rules in docs/controller.md, "Replication: replace_animations" and "Snapshots".
@@ -11736,9 +11744,6 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         ++nested_updates_;
     }
     if (auto s = check_node("update"); !s) return s;
-    // With many characters this controller's state is out of the cache: ask for all of it
-    // before the first use (docs/benchmarks.md, "Crowd (2026-12-25)").
-    bindings_.prefetch(instances_);
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();

@@ -221,16 +221,19 @@ public:
     /// no callback; problems it finds are reported by the next apply()).
     void evaluate_bones();
 
-    /// A cache hint for loops over many controllers (update_and_evaluate_bones): asks for the
-    /// lines of this controller's per-frame state (its instances, their order, the bone index
-    /// list) a character ahead of its update(), so that a frame over thousands of characters
-    /// does not wait on each block in turn (docs/benchmarks.md, "Crowd (2026-12-25)"). Reads
-    /// only the controller's own members and changes nothing.
+    /// Cache hints for loops over many controllers (update_and_evaluate_bones from 128 of
+    /// them on): prefetch_state() asks for the lines of this controller's per-frame state
+    /// (its instances, their order, the bone index list) a character ahead of its update();
+    /// prefetch_instances(), once those lines are in, for the blocks the instances point to
+    /// (block maps, key hints). With thousands of characters the misses then overlap instead of
+    /// stalling one after another (docs/benchmarks.md, "Crowd (2026-12-25)"). Both read only
+    /// this controller's members and change nothing.
     void prefetch_state() const noexcept {
         detail::prefetch_elements(instances_);
         detail::prefetch_elements(order_);
         bindings_.prefetch_own();
     }
+    void prefetch_instances() const noexcept { bindings_.prefetch(instances_); }
 
     // --- replication and snapshots ---------------------------------------------------------
     // Rules in docs/controller.md, "Replication: replace_animations" and "Snapshots".
@@ -910,9 +913,6 @@ status basic_animation_controller<Adapter, Policies>::update(float dt) {
         ++nested_updates_;
     }
     if (auto s = check_node("update"); !s) return s;
-    // With many characters this controller's state is out of the cache: ask for all of it
-    // before the first use (docs/benchmarks.md, "Crowd (2026-12-25)").
-    bindings_.prefetch(instances_);
     ++update_depth_;
     const scope_exit leave{[this] { --update_depth_; }};
     if (!firing_) pending_triggers_.clear();

@@ -33,8 +33,9 @@ constexpr bool evaluates_bones_separately() {
 
 /// How many consecutive controllers one job of update_each takes: a job prefetches its next
 /// controllers' state while it updates one, which is safe only for controllers of its own
-/// (another job's may be changing). Groups of 16 from 1,024 controllers on, where the state
-/// no longer stays in the cache between frames; fewer below, down to one.
+/// (another job's may be changing them). 16 from 1,024 controllers on, fewer below; below 128
+/// one, without prefetching: so few characters' state stays in the cache between frames, and
+/// the hints would only add instructions (docs/benchmarks.md, "Crowd (2026-12-25)").
 inline std::size_t prefetch_group(std::size_t count) noexcept { return std::clamp<std::size_t>(count / 64, 1, 16); }
 
 template <bool WithBones, class Range, class Executor>
@@ -47,14 +48,18 @@ update_report update_each(Range& controllers, float dt, Executor& executor) {
     executor.run((count + group - 1) / group, [&](std::size_t g) {
         const std::size_t begin = g * group, end = std::min(count, begin + group);
         for (std::size_t i = begin; i < end; ++i) {
-            // The prefetch pipeline (core/prefetch.hpp, docs/benchmarks.md "Crowd (2026-12-25)"):
-            // the controller two ahead is asked for by address only (nothing of it is read, so
-            // also across a group's end); the next one of this group, whose own lines were
-            // asked for a step ago, asks for the blocks its members point to.
-            if (i + 2 < count) prefetch_object(at(i + 2));
-            if constexpr (requires { at(i).prefetch_state(); })
-                if (i + 1 < end) at(i + 1).prefetch_state();
             auto& controller = at(i);
+            if constexpr (requires { controller.prefetch_state(); }) {
+                // The pipeline: the controller two ahead is asked for by address only (nothing
+                // of it is read, so also past the group's end); the next one of this group,
+                // whose own lines were asked for a step ago, asks for its instances and bone
+                // list; this one, for the blocks its instances point to.
+                if (group > 1) {
+                    if (i + 2 < count) prefetch_object(at(i + 2));
+                    if (i + 1 < end) at(i + 1).prefetch_state();
+                    controller.prefetch_instances();
+                }
+            }
             if (status s = controller.update(dt); !s) failures.record(i, std::move(s));
             if constexpr (WithBones && evaluates_bones_separately<std::remove_cvref_t<decltype(controller)>>())
                 controller.evaluate_bones();
