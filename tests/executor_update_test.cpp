@@ -7,6 +7,7 @@
 #include <anim/executors/thread_pool.hpp>
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -234,10 +235,12 @@ TEST_CASE("update_and_evaluate_bones over a thousand controllers: jobs of 16, ea
         CHECK(r.first_error().code() == anim::errc::invalid_argument);
         CHECK(same_bits(c.pose(), serial.pose()));
     }
-    // Each of the others moved exactly 3 frames: time i / 128 + 3 / 16 wrapped into the 1 s
-    // loop (every term exact in binary), bone b at b + 4t, the prop at 2t.
+    // Each of the others moved exactly 3 frames: from its start time i / 128, which set_time
+    // clamps into the clip's [0, 1 s] (1 s from character 128 on), by 3 / 16 s, wrapped into
+    // the loop (every term exact in binary); bone b at b + 4t, the prop at 2t.
     for (std::size_t i = 0; i < c.controllers.size(); ++i) {
-        const float t = std::fmod(static_cast<float>(i) / 128.0f + 3.0f / 16.0f, 1.0f);
+        const float start = std::min(static_cast<float>(i) / 128.0f, 1.0f);
+        const float t = std::fmod(start + 3.0f / 16.0f, 1.0f);
         CHECK(c.nodes[i * (bone_count + 2) + 2]->position().x == doctest::Approx(1.0f + 4.0f * t));
         CHECK(c.nodes[i * (bone_count + 2) + bone_count + 1]->position().z == doctest::Approx(2.0f * t));
     }
