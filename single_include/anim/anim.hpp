@@ -48,6 +48,22 @@
 #define ANIM_DEFAULT_INSTANTIATION extern template
 #endif
 
+// The file formats' code that does not depend on the user's types (docs/build_modes.md, "What
+// is compiled where"): inline in header-only mode; in separate mode declared in every unit
+// and defined once, in the implementation unit, so that the other units do not parse it.
+// ANIM_COMPILED_DEFINITIONS is 1 where those definitions are seen; ANIM_COMPILED_INLINE is
+// what precedes them (`inline` only in header-only mode, where every unit defines them).
+#if defined(ANIM_IMPLEMENTATION)
+#define ANIM_COMPILED_DEFINITIONS 1
+#define ANIM_COMPILED_INLINE
+#elif defined(ANIM_SEPARATE_COMPILATION)
+#define ANIM_COMPILED_DEFINITIONS 0
+#define ANIM_COMPILED_INLINE
+#else
+#define ANIM_COMPILED_DEFINITIONS 1
+#define ANIM_COMPILED_INLINE inline
+#endif
+
 #include <cstddef>
 #include <cstdint>
 
@@ -12739,31 +12755,7 @@ snapshot_record to_record(const Parameters& p) {
 }
 
 /// The value checks both readers apply; the message says which field and why.
-inline status check_record(const snapshot_record& r) {
-    if (r.layer > std::numeric_limits<unsigned>::max())
-        return {errc::out_of_range, "layer " + std::to_string(r.layer) + " does not fit an unsigned int"};
-    if (r.instance_index > detail::max_replicated_instance_index)
-        return {errc::out_of_range, "instance_index " + std::to_string(r.instance_index) + " exceeds the limit " +
-                                        std::to_string(detail::max_replicated_instance_index)};
-    if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
-        return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
-    if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
-    const std::pair<float, const char*> floats[] = {{r.time_min, "time_min"},
-                                                    {r.time_max, "time_max"},
-                                                    {r.speed, "speed"},
-                                                    {r.weight, "weight"},
-                                                    {r.target_weight, "target_weight"},
-                                                    {r.target_weight_delay, "target_weight_delay"},
-                                                    {r.auto_fade_out_time, "auto_fade_out_time"}};
-    for (const auto& [value, field] : floats)
-        if (!std::isfinite(value)) return {errc::non_finite, std::string(field) + " is not finite"};
-    if (r.time_min > r.time_max) return {errc::invalid_argument, "time_min is greater than time_max"};
-    if (r.time < static_cast<double>(r.time_min) || r.time > static_cast<double>(r.time_max))
-        return {errc::invalid_argument, "time lies outside [time_min, time_max]"};
-    if (r.target_weight_delay < 0.0f) return {errc::invalid_argument, "target_weight_delay is negative"};
-    if (r.auto_fade_out_time < 0.0f) return {errc::invalid_argument, "auto_fade_out_time is negative"};
-    return {};
-}
+ANIM_COMPILED_INLINE status check_record(const snapshot_record& r);
 
 /// The checks both readers and both writers apply to the controller state, against the
 /// instance list it comes with: `groups[i]` is instance i's sync group.
@@ -12898,19 +12890,12 @@ status check_writable(std::span<const Parameters> instances, const char* who) {
     return {};
 }
 
-inline status unknown_snapshot_format() {
-    return {errc::parse_error,
-            "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
-            "or \"anim-snapshot\" (text)"};
-}
+ANIM_COMPILED_INLINE status unknown_snapshot_format();
 
 inline bool known_version(std::uint64_t version) noexcept {
     return version >= snapshot_oldest_version && version <= snapshot_version;
 }
-inline std::string unsupported_version(std::uint64_t version) {
-    return "version " + std::to_string(version) + " is not supported (this reader reads versions " +
-           std::to_string(snapshot_oldest_version) + " to " + std::to_string(snapshot_version) + ")";
-}
+ANIM_COMPILED_INLINE std::string unsupported_version(std::uint64_t version);
 
 // --- binary -------------------------------------------------------------------------------
 
@@ -12995,149 +12980,22 @@ private:
 
 /// A bone mask: f32 default weight, u32 entry count, per entry str bone, f32 weight, u8
 /// subtree (docs/controller.md, "Binary form").
-inline status write_binary_mask(binary_writer& w, const bone_mask& mask, const char* who) {
-    const auto& entries = mask.entries();
-    if (entries.size() > std::numeric_limits<std::uint32_t>::max())
-        return {errc::out_of_range, std::string(who) + ": a mask has too many entries"};
-    w.f32(mask.default_weight());
-    w.u32(static_cast<std::uint32_t>(entries.size()));
-    for (const bone_mask::entry& e : entries) {
-        if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
-            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
-        w.str(e.bone);
-        w.f32(e.weight);
-        w.u8(e.subtree ? 1 : 0);
-    }
-    return {};
-}
+ANIM_COMPILED_INLINE status write_binary_mask(binary_writer& w, const bone_mask& mask, const char* who);
 /// Reads what write_binary_mask wrote; `who` starts the messages ("instance 3").
-inline void read_binary_mask(binary_reader& in, bone_mask& out, const std::string& who) {
-    out = bone_mask(in.f32("mask default weight"));
-    const std::size_t count_at = in.offset();
-    const std::uint64_t entries = in.uint(4, "mask entry count");
-    // Each entry needs at least 4 + 4 + 1 bytes.
-    if (in.ok() && entries > in.remaining() / 9)
-        in.fail(count_at, errc::parse_error,
-                who + ": mask entry count " + std::to_string(entries) + " exceeds what the input can hold");
-    for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
-        std::string bone = in.str("mask bone name");
-        const float weight = in.f32("mask weight");
-        const std::size_t subtree_at = in.offset();
-        const std::uint64_t subtree = in.uint(1, "mask subtree flag");
-        if (in.ok() && subtree > 1)
-            in.fail(subtree_at, errc::invalid_argument,
-                    who + ": mask subtree flag " + std::to_string(subtree) + " is not 0 or 1");
-        if (subtree == 1)
-            out.set_subtree(std::move(bone), weight);
-        else
-            out.set(std::move(bone), weight);
-    }
-}
+ANIM_COMPILED_INLINE void read_binary_mask(binary_reader& in, bone_mask& out, const std::string& who);
 
 // --- version 4: the controller state block (docs/controller.md, "Controller state") --------
 // u8 flag (0: none stored, 1: stored); then u32 layer mask count and per mask u32 layer and the
 // mask; u8 root motion flag and for 1: str bone, u8 mode, u8 keep_root_in_place, f32 up x y z;
 // u32 sync leader count and per leader str group, u32 instance position.
-inline status write_binary_state(binary_writer& w, const snapshot_controller_state* st, const char* who) {
-    w.u8(st ? 1 : 0);
-    if (!st) return {};
-    w.u32(static_cast<std::uint32_t>(st->layer_masks.size()));
-    for (const auto& e : st->layer_masks) {
-        w.u32(e.layer);
-        if (auto s = write_binary_mask(w, e.mask, who); !s) return s;
-    }
-    w.u8(st->has_root_motion ? 1 : 0);
-    if (st->has_root_motion) {
-        if (st->root_motion.bone.size() > std::numeric_limits<std::uint32_t>::max())
-            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
-        w.str(st->root_motion.bone);
-        w.u8(static_cast<std::uint8_t>(st->root_motion.mode));
-        w.u8(st->root_motion.keep_root_in_place ? 1 : 0);
-        for (float v : {st->root_motion.up.x, st->root_motion.up.y, st->root_motion.up.z}) w.f32(v);
-    }
-    w.u32(static_cast<std::uint32_t>(st->sync_leaders.size()));
-    for (const auto& e : st->sync_leaders) {
-        if (e.group.size() > std::numeric_limits<std::uint32_t>::max())
-            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
-        w.str(e.group);
-        w.u32(static_cast<std::uint32_t>(e.instance));
-    }
-    return {};
-}
+ANIM_COMPILED_INLINE status write_binary_state(binary_writer& w, const snapshot_controller_state* st, const char* who);
 /// Reads the block; `stored` says whether the writer stored a state.
-inline void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored) {
-    const std::size_t flag_at = in.offset();
-    const std::uint64_t flag = in.uint(1, "controller state flag");
-    if (in.ok() && flag > 1)
-        in.fail(flag_at, errc::invalid_argument, "controller state flag " + std::to_string(flag) + " is not 0 or 1");
-    stored = flag == 1;
-    if (!in.ok() || !stored) return;
-    const std::size_t masks_at = in.offset();
-    const std::uint64_t masks = in.uint(4, "layer mask count");
-    // Each needs at least 4 + 4 + 4 bytes.
-    if (in.ok() && masks > in.remaining() / 12)
-        in.fail(masks_at, errc::parse_error,
-                "layer mask count " + std::to_string(masks) + " exceeds what the input can hold");
-    for (std::uint64_t i = 0; i < masks && in.ok(); ++i) {
-        snapshot_controller_state::layer_mask_entry e;
-        e.layer = static_cast<unsigned>(in.uint(4, "layer"));
-        read_binary_mask(in, e.mask, "layer mask of layer " + std::to_string(e.layer));
-        st.layer_masks.push_back(std::move(e));
-    }
-    const std::size_t root_at = in.offset();
-    const std::uint64_t root = in.uint(1, "root motion flag");
-    if (in.ok() && root > 1)
-        in.fail(root_at, errc::invalid_argument, "root motion flag " + std::to_string(root) + " is not 0 or 1");
-    st.has_root_motion = root == 1;
-    if (in.ok() && st.has_root_motion) {
-        st.root_motion.bone = in.str("root motion bone");
-        st.root_motion.mode = static_cast<root_motion_mode>(in.uint(1, "root motion mode"));
-        const std::size_t keep_at = in.offset();
-        const std::uint64_t keep = in.uint(1, "keep_root_in_place");
-        if (in.ok() && keep > 1)
-            in.fail(keep_at, errc::invalid_argument, "keep_root_in_place " + std::to_string(keep) + " is not 0 or 1");
-        st.root_motion.keep_root_in_place = keep == 1;
-        for (float* v : {&st.root_motion.up.x, &st.root_motion.up.y, &st.root_motion.up.z}) *v = in.f32("up axis");
-    }
-    const std::size_t leaders_at = in.offset();
-    const std::uint64_t leaders = in.uint(4, "sync leader count");
-    // Each needs at least 4 + 4 bytes.
-    if (in.ok() && leaders > in.remaining() / 8)
-        in.fail(leaders_at, errc::parse_error,
-                "sync leader count " + std::to_string(leaders) + " exceeds what the input can hold");
-    for (std::uint64_t i = 0; i < leaders && in.ok(); ++i) {
-        snapshot_controller_state::sync_leader_entry e;
-        e.group = in.str("sync leader group");
-        e.instance = static_cast<std::size_t>(in.uint(4, "sync leader instance"));
-        st.sync_leaders.push_back(std::move(e));
-    }
-}
+ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored);
 // --- end of version 4 ------------------------------------------------------------------------
 
 // --- text ---------------------------------------------------------------------------------
 
-inline void append_quoted(std::string& out, std::string_view s) {
-    static constexpr char hex[] = "0123456789abcdef";
-    out.push_back('"');
-    for (char c : s) {
-        const auto u = static_cast<unsigned char>(c);
-        if (c == '"' || c == '\\') {
-            out.push_back('\\');
-            out.push_back(c);
-        } else if (c == '\n') {
-            out.append("\\n");
-        } else if (c == '\t') {
-            out.append("\\t");
-        } else if (u < 0x20 || u == 0x7f) {
-            out.append("\\x");
-            out.push_back(hex[u >> 4]);
-            out.push_back(hex[u & 0xf]);
-        } else {
-            out.push_back(c);
-        }
-    }
-    out.push_back('"');
-}
+ANIM_COMPILED_INLINE void append_quoted(std::string& out, std::string_view s);
 
 /// Shortest decimal that reads back to the same bits (std::to_chars: locale-independent).
 template <class Float>
@@ -13148,15 +13006,7 @@ void append_number(std::string& out, Float v) {
 }
 
 /// A mask value: the default weight, then `;S"bone"=w` / `;B"bone"=w` per entry.
-inline void append_mask(std::string& out, const bone_mask& mask) {
-    append_number(out, mask.default_weight());
-    for (const bone_mask::entry& e : mask.entries()) {
-        out += e.subtree ? ";S" : ";B";
-        append_quoted(out, e.bone);
-        out.push_back('=');
-        append_number(out, e.weight);
-    }
-}
+ANIM_COMPILED_INLINE void append_mask(std::string& out, const bone_mask& mask);
 
 // --- version 4: the controller state lines (docs/controller.md, "Controller state") --------
 inline constexpr std::pair<root_motion_mode, const char*> root_motion_mode_names[] = {
@@ -13166,42 +13016,7 @@ inline constexpr std::pair<root_motion_mode, const char*> root_motion_mode_names
     {root_motion_mode::full_rotation, "full_rotation"}};
 
 /// `controller layer_masks=M root_motion=B sync_leaders=S`, then the M + (B ? 1 : 0) + S lines.
-inline void append_text_state(std::string& out, const snapshot_controller_state& st) {
-    out.append("controller layer_masks=").append(std::to_string(st.layer_masks.size()));
-    out.append(" root_motion=").append(st.has_root_motion ? "true" : "false");
-    out.append(" sync_leaders=").append(std::to_string(st.sync_leaders.size())).push_back('\n');
-    for (const auto& e : st.layer_masks) {
-        out.append("layer_mask layer=").append(std::to_string(e.layer)).append(" mask=");
-        append_mask(out, e.mask);
-        out.push_back('\n');
-    }
-    if (st.has_root_motion) {
-        out.append("root_motion bone=");
-        append_quoted(out, st.root_motion.bone);
-        out.append(" mode=");
-        bool first = true;
-        for (const auto& [bit, name] : root_motion_mode_names)
-            if (has_mode(st.root_motion.mode, bit)) {
-                if (!first) out.push_back('|');
-                out.append(name);
-                first = false;
-            }
-        if (first) out.append(std::to_string(static_cast<unsigned>(st.root_motion.mode)));  // refused by the check
-        out.append(" keep_root_in_place=").append(st.root_motion.keep_root_in_place ? "true" : "false");
-        out.append(" up=");
-        append_number(out, st.root_motion.up.x);
-        out.push_back(',');
-        append_number(out, st.root_motion.up.y);
-        out.push_back(',');
-        append_number(out, st.root_motion.up.z);
-        out.push_back('\n');
-    }
-    for (const auto& e : st.sync_leaders) {
-        out.append("sync_leader group=");
-        append_quoted(out, e.group);
-        out.append(" instance=").append(std::to_string(e.instance)).push_back('\n');
-    }
-}
+ANIM_COMPILED_INLINE void append_text_state(std::string& out, const snapshot_controller_state& st);
 // --- end of version 4 ------------------------------------------------------------------------
 
 inline constexpr const char* text_keys[] = {"animation", "instance_index", "layer", "blend_mode", "start_bone",
@@ -13413,47 +13228,7 @@ private:
     status error_;
 };
 
-inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
-    bool seen[text_key_count] = {};
-    const std::size_t keys = version >= 3 ? text_key_count : text_key_count_v2;
-    while (in.ok() && !in.at_end()) {
-        const std::size_t key_column = in.column();
-        const std::string_view key = in.word();
-        std::size_t k = 0;
-        while (k < keys && key != text_keys[k]) ++k;
-        if (k == keys) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
-        if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
-        seen[k] = true;
-        if (!in.expect('=')) return false;
-        bool good = false;
-        switch (k) {
-        case 0: good = in.quoted(r.animation); break;
-        case 1: good = in.unsigned_number(r.instance_index); break;
-        case 2: good = in.unsigned_number(r.layer); break;
-        case 3: good = in.blend(r.blend); break;
-        case 4: good = in.quoted(r.start_bone); break;
-        case 5: good = in.boolean(r.looped); break;
-        case 6: good = in.boolean(r.remove_on_completion); break;
-        case 7: good = in.boolean(r.remove_on_zero_weight); break;
-        case 8: good = in.number(r.time); break;
-        case 9: good = in.number(r.time_min); break;
-        case 10: good = in.number(r.time_max); break;
-        case 11: good = in.number(r.speed); break;
-        case 12: good = in.number(r.weight); break;
-        case 13: good = in.number(r.target_weight); break;
-        case 14: good = in.number(r.target_weight_delay); break;
-        case 15: good = in.number(r.auto_fade_out_time); break;
-        case 16: good = in.mask(r.has_mask, r.mask); break;  // version 3
-        case 17: good = in.boolean(r.ping_pong); break;
-        case 18: good = in.boolean(r.ping_pong_reversed); break;
-        default: good = in.quoted(r.sync_group); break;
-        }
-        if (!good || !in.separator()) return false;
-    }
-    for (std::size_t k = 0; k < keys; ++k)
-        if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
-    return in.ok();
-}
+ANIM_COMPILED_INLINE bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version);
 
 // --- version 4: the controller state lines -------------------------------------------------
 /// `word key=value ...`: the line's first word must be `word`; every key of `names` once, in
@@ -14003,6 +13778,276 @@ status load_snapshot(Controller& controller, std::string_view data, Resolver&& r
 }
 
 }  // namespace anim
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::detail {
+
+ANIM_COMPILED_INLINE status check_record(const snapshot_record& r) {
+    if (r.layer > std::numeric_limits<unsigned>::max())
+        return {errc::out_of_range, "layer " + std::to_string(r.layer) + " does not fit an unsigned int"};
+    if (r.instance_index > detail::max_replicated_instance_index)
+        return {errc::out_of_range, "instance_index " + std::to_string(r.instance_index) + " exceeds the limit " +
+                                        std::to_string(detail::max_replicated_instance_index)};
+    if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
+        return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
+    if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
+    const std::pair<float, const char*> floats[] = {{r.time_min, "time_min"},
+                                                    {r.time_max, "time_max"},
+                                                    {r.speed, "speed"},
+                                                    {r.weight, "weight"},
+                                                    {r.target_weight, "target_weight"},
+                                                    {r.target_weight_delay, "target_weight_delay"},
+                                                    {r.auto_fade_out_time, "auto_fade_out_time"}};
+    for (const auto& [value, field] : floats)
+        if (!std::isfinite(value)) return {errc::non_finite, std::string(field) + " is not finite"};
+    if (r.time_min > r.time_max) return {errc::invalid_argument, "time_min is greater than time_max"};
+    if (r.time < static_cast<double>(r.time_min) || r.time > static_cast<double>(r.time_max))
+        return {errc::invalid_argument, "time lies outside [time_min, time_max]"};
+    if (r.target_weight_delay < 0.0f) return {errc::invalid_argument, "target_weight_delay is negative"};
+    if (r.auto_fade_out_time < 0.0f) return {errc::invalid_argument, "auto_fade_out_time is negative"};
+    return {};
+}
+
+ANIM_COMPILED_INLINE status unknown_snapshot_format() {
+    return {errc::parse_error,
+            "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
+            "or \"anim-snapshot\" (text)"};
+}
+
+ANIM_COMPILED_INLINE std::string unsupported_version(std::uint64_t version) {
+    return "version " + std::to_string(version) + " is not supported (this reader reads versions " +
+           std::to_string(snapshot_oldest_version) + " to " + std::to_string(snapshot_version) + ")";
+}
+
+ANIM_COMPILED_INLINE status write_binary_mask(binary_writer& w, const bone_mask& mask, const char* who) {
+    const auto& entries = mask.entries();
+    if (entries.size() > std::numeric_limits<std::uint32_t>::max())
+        return {errc::out_of_range, std::string(who) + ": a mask has too many entries"};
+    w.f32(mask.default_weight());
+    w.u32(static_cast<std::uint32_t>(entries.size()));
+    for (const bone_mask::entry& e : entries) {
+        if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(e.bone);
+        w.f32(e.weight);
+        w.u8(e.subtree ? 1 : 0);
+    }
+    return {};
+}
+
+ANIM_COMPILED_INLINE void read_binary_mask(binary_reader& in, bone_mask& out, const std::string& who) {
+    out = bone_mask(in.f32("mask default weight"));
+    const std::size_t count_at = in.offset();
+    const std::uint64_t entries = in.uint(4, "mask entry count");
+    // Each entry needs at least 4 + 4 + 1 bytes.
+    if (in.ok() && entries > in.remaining() / 9)
+        in.fail(count_at, errc::parse_error,
+                who + ": mask entry count " + std::to_string(entries) + " exceeds what the input can hold");
+    for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
+        std::string bone = in.str("mask bone name");
+        const float weight = in.f32("mask weight");
+        const std::size_t subtree_at = in.offset();
+        const std::uint64_t subtree = in.uint(1, "mask subtree flag");
+        if (in.ok() && subtree > 1)
+            in.fail(subtree_at, errc::invalid_argument,
+                    who + ": mask subtree flag " + std::to_string(subtree) + " is not 0 or 1");
+        if (subtree == 1)
+            out.set_subtree(std::move(bone), weight);
+        else
+            out.set(std::move(bone), weight);
+    }
+}
+
+ANIM_COMPILED_INLINE status write_binary_state(binary_writer& w, const snapshot_controller_state* st, const char* who) {
+    w.u8(st ? 1 : 0);
+    if (!st) return {};
+    w.u32(static_cast<std::uint32_t>(st->layer_masks.size()));
+    for (const auto& e : st->layer_masks) {
+        w.u32(e.layer);
+        if (auto s = write_binary_mask(w, e.mask, who); !s) return s;
+    }
+    w.u8(st->has_root_motion ? 1 : 0);
+    if (st->has_root_motion) {
+        if (st->root_motion.bone.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(st->root_motion.bone);
+        w.u8(static_cast<std::uint8_t>(st->root_motion.mode));
+        w.u8(st->root_motion.keep_root_in_place ? 1 : 0);
+        for (float v : {st->root_motion.up.x, st->root_motion.up.y, st->root_motion.up.z}) w.f32(v);
+    }
+    w.u32(static_cast<std::uint32_t>(st->sync_leaders.size()));
+    for (const auto& e : st->sync_leaders) {
+        if (e.group.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(e.group);
+        w.u32(static_cast<std::uint32_t>(e.instance));
+    }
+    return {};
+}
+
+ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored) {
+    const std::size_t flag_at = in.offset();
+    const std::uint64_t flag = in.uint(1, "controller state flag");
+    if (in.ok() && flag > 1)
+        in.fail(flag_at, errc::invalid_argument, "controller state flag " + std::to_string(flag) + " is not 0 or 1");
+    stored = flag == 1;
+    if (!in.ok() || !stored) return;
+    const std::size_t masks_at = in.offset();
+    const std::uint64_t masks = in.uint(4, "layer mask count");
+    // Each needs at least 4 + 4 + 4 bytes.
+    if (in.ok() && masks > in.remaining() / 12)
+        in.fail(masks_at, errc::parse_error,
+                "layer mask count " + std::to_string(masks) + " exceeds what the input can hold");
+    for (std::uint64_t i = 0; i < masks && in.ok(); ++i) {
+        snapshot_controller_state::layer_mask_entry e;
+        e.layer = static_cast<unsigned>(in.uint(4, "layer"));
+        read_binary_mask(in, e.mask, "layer mask of layer " + std::to_string(e.layer));
+        st.layer_masks.push_back(std::move(e));
+    }
+    const std::size_t root_at = in.offset();
+    const std::uint64_t root = in.uint(1, "root motion flag");
+    if (in.ok() && root > 1)
+        in.fail(root_at, errc::invalid_argument, "root motion flag " + std::to_string(root) + " is not 0 or 1");
+    st.has_root_motion = root == 1;
+    if (in.ok() && st.has_root_motion) {
+        st.root_motion.bone = in.str("root motion bone");
+        st.root_motion.mode = static_cast<root_motion_mode>(in.uint(1, "root motion mode"));
+        const std::size_t keep_at = in.offset();
+        const std::uint64_t keep = in.uint(1, "keep_root_in_place");
+        if (in.ok() && keep > 1)
+            in.fail(keep_at, errc::invalid_argument, "keep_root_in_place " + std::to_string(keep) + " is not 0 or 1");
+        st.root_motion.keep_root_in_place = keep == 1;
+        for (float* v : {&st.root_motion.up.x, &st.root_motion.up.y, &st.root_motion.up.z}) *v = in.f32("up axis");
+    }
+    const std::size_t leaders_at = in.offset();
+    const std::uint64_t leaders = in.uint(4, "sync leader count");
+    // Each needs at least 4 + 4 bytes.
+    if (in.ok() && leaders > in.remaining() / 8)
+        in.fail(leaders_at, errc::parse_error,
+                "sync leader count " + std::to_string(leaders) + " exceeds what the input can hold");
+    for (std::uint64_t i = 0; i < leaders && in.ok(); ++i) {
+        snapshot_controller_state::sync_leader_entry e;
+        e.group = in.str("sync leader group");
+        e.instance = static_cast<std::size_t>(in.uint(4, "sync leader instance"));
+        st.sync_leaders.push_back(std::move(e));
+    }
+}
+
+ANIM_COMPILED_INLINE void append_quoted(std::string& out, std::string_view s) {
+    static constexpr char hex[] = "0123456789abcdef";
+    out.push_back('"');
+    for (char c : s) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '"' || c == '\\') {
+            out.push_back('\\');
+            out.push_back(c);
+        } else if (c == '\n') {
+            out.append("\\n");
+        } else if (c == '\t') {
+            out.append("\\t");
+        } else if (u < 0x20 || u == 0x7f) {
+            out.append("\\x");
+            out.push_back(hex[u >> 4]);
+            out.push_back(hex[u & 0xf]);
+        } else {
+            out.push_back(c);
+        }
+    }
+    out.push_back('"');
+}
+
+ANIM_COMPILED_INLINE void append_mask(std::string& out, const bone_mask& mask) {
+    append_number(out, mask.default_weight());
+    for (const bone_mask::entry& e : mask.entries()) {
+        out += e.subtree ? ";S" : ";B";
+        append_quoted(out, e.bone);
+        out.push_back('=');
+        append_number(out, e.weight);
+    }
+}
+
+ANIM_COMPILED_INLINE void append_text_state(std::string& out, const snapshot_controller_state& st) {
+    out.append("controller layer_masks=").append(std::to_string(st.layer_masks.size()));
+    out.append(" root_motion=").append(st.has_root_motion ? "true" : "false");
+    out.append(" sync_leaders=").append(std::to_string(st.sync_leaders.size())).push_back('\n');
+    for (const auto& e : st.layer_masks) {
+        out.append("layer_mask layer=").append(std::to_string(e.layer)).append(" mask=");
+        append_mask(out, e.mask);
+        out.push_back('\n');
+    }
+    if (st.has_root_motion) {
+        out.append("root_motion bone=");
+        append_quoted(out, st.root_motion.bone);
+        out.append(" mode=");
+        bool first = true;
+        for (const auto& [bit, name] : root_motion_mode_names)
+            if (has_mode(st.root_motion.mode, bit)) {
+                if (!first) out.push_back('|');
+                out.append(name);
+                first = false;
+            }
+        if (first) out.append(std::to_string(static_cast<unsigned>(st.root_motion.mode)));  // refused by the check
+        out.append(" keep_root_in_place=").append(st.root_motion.keep_root_in_place ? "true" : "false");
+        out.append(" up=");
+        append_number(out, st.root_motion.up.x);
+        out.push_back(',');
+        append_number(out, st.root_motion.up.y);
+        out.push_back(',');
+        append_number(out, st.root_motion.up.z);
+        out.push_back('\n');
+    }
+    for (const auto& e : st.sync_leaders) {
+        out.append("sync_leader group=");
+        append_quoted(out, e.group);
+        out.append(" instance=").append(std::to_string(e.instance)).push_back('\n');
+    }
+}
+
+ANIM_COMPILED_INLINE bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
+    bool seen[text_key_count] = {};
+    const std::size_t keys = version >= 3 ? text_key_count : text_key_count_v2;
+    while (in.ok() && !in.at_end()) {
+        const std::size_t key_column = in.column();
+        const std::string_view key = in.word();
+        std::size_t k = 0;
+        while (k < keys && key != text_keys[k]) ++k;
+        if (k == keys) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
+        seen[k] = true;
+        if (!in.expect('=')) return false;
+        bool good = false;
+        switch (k) {
+        case 0: good = in.quoted(r.animation); break;
+        case 1: good = in.unsigned_number(r.instance_index); break;
+        case 2: good = in.unsigned_number(r.layer); break;
+        case 3: good = in.blend(r.blend); break;
+        case 4: good = in.quoted(r.start_bone); break;
+        case 5: good = in.boolean(r.looped); break;
+        case 6: good = in.boolean(r.remove_on_completion); break;
+        case 7: good = in.boolean(r.remove_on_zero_weight); break;
+        case 8: good = in.number(r.time); break;
+        case 9: good = in.number(r.time_min); break;
+        case 10: good = in.number(r.time_max); break;
+        case 11: good = in.number(r.speed); break;
+        case 12: good = in.number(r.weight); break;
+        case 13: good = in.number(r.target_weight); break;
+        case 14: good = in.number(r.target_weight_delay); break;
+        case 15: good = in.number(r.auto_fade_out_time); break;
+        case 16: good = in.mask(r.has_mask, r.mask); break;  // version 3
+        case 17: good = in.boolean(r.ping_pong); break;
+        case 18: good = in.boolean(r.ping_pong_reversed); break;
+        default: good = in.quoted(r.sync_group); break;
+        }
+        if (!good || !in.separator()) return false;
+    }
+    for (std::size_t k = 0; k < keys; ++k)
+        if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
+    return in.ok();
+}
+
+}  // namespace anim::detail
+#endif
 // ---- end anim/io/snapshot.hpp ----
 // The readers that need no third-party library (docs/io.md); templates, so they cost a unit
 // nothing until called (docs/benchmarks.md, "Compile time").
@@ -14210,7 +14255,18 @@ struct file_closer {
 };
 
 /// The file's bytes, read with one sized read.
-inline result<std::string> read_file_bytes(const std::string& path) {
+ANIM_COMPILED_INLINE result<std::string> read_file_bytes(const std::string& path);
+
+/// Writes `size` bytes to `path`, replacing the file.
+ANIM_COMPILED_INLINE status write_file_bytes(const std::string& path, const void* data, std::size_t size);
+
+}  // namespace anim::io::detail
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE result<std::string> read_file_bytes(const std::string& path) {
     const file_closer file{open_file(path, "rb")};
     if (!file.file) return status{errc::invalid_argument, path + ": cannot open the file"};
     const long size = std::fseek(file.file, 0, SEEK_END) == 0 ? std::ftell(file.file) : -1L;
@@ -14222,8 +14278,7 @@ inline result<std::string> read_file_bytes(const std::string& path) {
     return bytes;
 }
 
-/// Writes `size` bytes to `path`, replacing the file.
-inline status write_file_bytes(const std::string& path, const void* data, std::size_t size) {
+ANIM_COMPILED_INLINE status write_file_bytes(const std::string& path, const void* data, std::size_t size) {
     std::FILE* file = open_file(path, "wb");
     if (!file) return {errc::invalid_argument, path + ": cannot open the file for writing"};
     const bool written = std::fwrite(data, 1, size, file) == size;
@@ -14233,6 +14288,7 @@ inline status write_file_bytes(const std::string& path, const void* data, std::s
 }
 
 }  // namespace anim::io::detail
+#endif
 // ---- end anim/io/detail/file_bytes.hpp ----
 // ---- begin anim/io/detail/urho_variant.hpp ----
 // The value types of Urho3D / rbfx variant tracks and triggers in the binary .ani format: a
@@ -14243,6 +14299,9 @@ inline status write_file_bytes(const std::string& path, const void* data, std::s
 #include <string>
 #include <variant>
 
+// Only the .ani reader and writer use these, and they are defined only where
+// ANIM_COMPILED_DEFINITIONS is 1 (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
 namespace anim::io::detail {
 
 // Urho3D's VariantType numbering (the ids stored in the file).
@@ -14466,6 +14525,7 @@ std::uint8_t urho_type_of_value(const Variant& value) {
 }
 
 }  // namespace anim::io::detail
+#endif
 // ---- end anim/io/detail/urho_variant.hpp ----
 
 #include <algorithm>
@@ -14487,6 +14547,54 @@ enum class ani_version : std::uint32_t {
     rbfx_variant_tracks = 2,  ///< + variant tracks
     rbfx_track_weights = 3,   ///< + a weight per transform and per variant track (rbfx's current)
 };
+
+namespace detail {
+
+/// Builds the animation in a local object; the caller only ever sees a complete one.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const std::byte> bytes,
+                                                               std::string_view source);
+
+}  // namespace detail
+
+/// Reads a .ani file image. `source_name` (usually the path) starts every error message.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> read_ani(std::span<const std::byte> bytes,
+                                                              std::string_view source_name) {
+    return detail::parse_ani<ValueTypes>(bytes, source_name);
+}
+
+/// Reads the whole file at `path`, then read_ani.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> load_ani(const std::string& path) {
+    const auto bytes = detail::read_file_bytes(path);
+    if (!bytes) return bytes.error();
+    return read_ani<ValueTypes>(std::as_bytes(std::span<const char>(*bytes)), path);
+}
+
+/// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
+/// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
+/// that need the extension block are written there (docs/io.md).
+template <class ValueTypes>
+result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
+                                         ani_version version = ani_version::rbfx_track_weights);
+
+/// write_ani, then the bytes to `path`.
+template <class ValueTypes>
+status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
+                ani_version version = ani_version::rbfx_track_weights) {
+    auto bytes = write_ani(a, version);
+    if (!bytes) return bytes.error();
+    return detail::write_file_bytes(path, bytes->data(), bytes->size());
+}
+
+}  // namespace anim::io
+
+// The reader and the writer, with their helpers: defined once per program in separate mode,
+// instantiated there for the only value types the format has (docs/build_modes.md, "What is
+// compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io {
 
 namespace detail {
 
@@ -14517,7 +14625,7 @@ inline std::size_t transform_key_bytes(std::uint8_t mask) noexcept {
 }
 
 /// Builds the animation in a local object; the caller only ever sees a complete one.
-template <class ValueTypes = default_value_types>
+template <class ValueTypes>
 result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const std::byte> bytes,
                                                                std::string_view source) {
     // The format's value types are the default list's (docs/io.md, ".ani"); a template only
@@ -14743,27 +14851,8 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
 
 }  // namespace detail
 
-/// Reads a .ani file image. `source_name` (usually the path) starts every error message.
-template <class ValueTypes = default_value_types>
-result<std::shared_ptr<basic_animation<ValueTypes>>> read_ani(std::span<const std::byte> bytes,
-                                                              std::string_view source_name) {
-    return detail::parse_ani<ValueTypes>(bytes, source_name);
-}
-
-/// Reads the whole file at `path`, then read_ani.
-template <class ValueTypes = default_value_types>
-result<std::shared_ptr<basic_animation<ValueTypes>>> load_ani(const std::string& path) {
-    const auto bytes = detail::read_file_bytes(path);
-    if (!bytes) return bytes.error();
-    return read_ani<ValueTypes>(std::as_bytes(std::span<const char>(*bytes)), path);
-}
-
-/// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
-/// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
-/// that need the extension block are written there (docs/io.md).
 template <class ValueTypes>
-result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
-                                         ani_version version = ani_version::rbfx_track_weights) {
+result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a, ani_version version) {
     // The format's value types are the default list's (docs/io.md, ".ani"); a template only
     // so that nothing is instantiated until used (docs/benchmarks.md, "Compile time").
     static_assert(std::is_same_v<ValueTypes, default_value_types>,
@@ -14887,16 +14976,18 @@ result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
     return std::move(out.bytes());
 }
 
-/// write_ani, then the bytes to `path`.
-template <class ValueTypes>
-status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
-                ani_version version = ani_version::rbfx_track_weights) {
-    auto bytes = write_ani(a, version);
-    if (!bytes) return bytes.error();
-    return detail::write_file_bytes(path, bytes->data(), bytes->size());
-}
-
 }  // namespace anim::io
+#endif
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+namespace anim::io {
+namespace detail {
+ANIM_DEFAULT_INSTANTIATION result<std::shared_ptr<animation>> parse_ani<default_value_types>(std::span<const std::byte>,
+                                                                                             std::string_view);
+}  // namespace detail
+ANIM_DEFAULT_INSTANTIATION result<std::vector<std::byte>> write_ani<default_value_types>(const animation&, ani_version);
+}  // namespace anim::io
+#endif
 // ---- end anim/io/ani.hpp ----
 // ---- begin anim/io/bvh.hpp ----
 // Biovision BVH motion capture (text): the joint hierarchy into the embedded scene and one
@@ -14952,56 +15043,14 @@ struct imported_animation {
     std::vector<imported_float_track> floats;
 };
 
-inline status fill_transform_track(transform_track& track, const imported_transform_track& in) {
-    if (in.position.present()) {
-        track.set_interpolation(channel::position, in.position.mode);
-        if (auto s = track.set_position_keys(in.position.times, in.position.values, in.position.in_tangents,
-                                             in.position.out_tangents);
-            !s)
-            return s;
-    }
-    if (in.rotation.present()) {
-        track.set_interpolation(channel::rotation, in.rotation.mode);
-        if (auto s = track.set_rotation_keys(in.rotation.times, in.rotation.values, in.rotation.in_tangents,
-                                             in.rotation.out_tangents);
-            !s)
-            return s;
-    }
-    if (in.scale.present()) {
-        track.set_interpolation(channel::scale, in.scale.mode);
-        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents);
-            !s)
-            return s;
-    }
-    return {};
-}
+ANIM_COMPILED_INLINE status fill_transform_track(transform_track& track, const imported_transform_track& in);
 
 /// The key-time rule of every reader (docs/io.md, "Key times"): when the earliest key of
 /// the animation lies before 0, every key time is shifted by the same amount so that the
 /// clip starts at 0, and a warning says so. (Key order does not matter: the tracks'
 /// bulk paths sort.) The length is at least the last key.
-inline void normalise_key_times(imported_animation& a, std::string_view source, std::vector<std::string>& warnings) {
-    float earliest = 0.0f;
-    float latest = 0.0f;
-    const auto scan = [&](const std::vector<float>& times) {
-        for (const float t : times) earliest = std::min(earliest, t), latest = std::max(latest, t);
-    };
-    for (const auto& t : a.transforms) scan(t.position.times), scan(t.rotation.times), scan(t.scale.times);
-    for (const auto& t : a.floats) scan(t.keys.times);
-    if (earliest < 0.0f) {
-        const auto shift = [&](std::vector<float>& times) {
-            for (float& t : times) t -= earliest;
-        };
-        for (auto& t : a.transforms) shift(t.position.times), shift(t.rotation.times), shift(t.scale.times);
-        for (auto& t : a.floats) shift(t.keys.times);
-        latest -= earliest;
-        a.length -= earliest;
-        warnings.push_back(std::string(source) + ": animation '" + a.name + "': the earliest key lies at " +
-                           std::to_string(earliest) + " s; every key is shifted by " + std::to_string(-earliest) +
-                           " s so that the clip starts at 0");
-    }
-    a.length = std::max(a.length, latest);
-}
+ANIM_COMPILED_INLINE void normalise_key_times(imported_animation& a, std::string_view source,
+                                              std::vector<std::string>& warnings);
 
 /// Builds the finished animation; `source` (the file) prefixes any error. Applies the
 /// key-time rule first (normalise_key_times).
@@ -15036,6 +15085,61 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> build_animation(imported_an
 }
 
 }  // namespace anim::io::detail
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE status fill_transform_track(transform_track& track, const imported_transform_track& in) {
+    if (in.position.present()) {
+        track.set_interpolation(channel::position, in.position.mode);
+        if (auto s = track.set_position_keys(in.position.times, in.position.values, in.position.in_tangents,
+                                             in.position.out_tangents);
+            !s)
+            return s;
+    }
+    if (in.rotation.present()) {
+        track.set_interpolation(channel::rotation, in.rotation.mode);
+        if (auto s = track.set_rotation_keys(in.rotation.times, in.rotation.values, in.rotation.in_tangents,
+                                             in.rotation.out_tangents);
+            !s)
+            return s;
+    }
+    if (in.scale.present()) {
+        track.set_interpolation(channel::scale, in.scale.mode);
+        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents);
+            !s)
+            return s;
+    }
+    return {};
+}
+
+ANIM_COMPILED_INLINE void normalise_key_times(imported_animation& a, std::string_view source,
+                                              std::vector<std::string>& warnings) {
+    float earliest = 0.0f;
+    float latest = 0.0f;
+    const auto scan = [&](const std::vector<float>& times) {
+        for (const float t : times) earliest = std::min(earliest, t), latest = std::max(latest, t);
+    };
+    for (const auto& t : a.transforms) scan(t.position.times), scan(t.rotation.times), scan(t.scale.times);
+    for (const auto& t : a.floats) scan(t.keys.times);
+    if (earliest < 0.0f) {
+        const auto shift = [&](std::vector<float>& times) {
+            for (float& t : times) t -= earliest;
+        };
+        for (auto& t : a.transforms) shift(t.position.times), shift(t.rotation.times), shift(t.scale.times);
+        for (auto& t : a.floats) shift(t.keys.times);
+        latest -= earliest;
+        a.length -= earliest;
+        warnings.push_back(std::string(source) + ": animation '" + a.name + "': the earliest key lies at " +
+                           std::to_string(earliest) + " s; every key is shifted by " + std::to_string(-earliest) +
+                           " s so that the clip starts at 0");
+    }
+    a.length = std::max(a.length, latest);
+}
+
+}  // namespace anim::io::detail
+#endif
 // ---- end anim/io/detail/imported_animation.hpp ----
 // ---- begin anim/io/detail/scene_plan.hpp ----
 // Importer-side form of a node tree: read completely and checked first, then created in the
@@ -15497,7 +15601,86 @@ struct bvh_file {
     imported_animation motion;
 };
 
-inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
+ANIM_COMPILED_INLINE status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out);
+
+ANIM_COMPILED_INLINE status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep);
+
+}  // namespace detail
+
+/// Reads BVH text held in memory, no scene involved: the animation "Motion" (tracks carry
+/// the joints' unique names) and the joint tree (docs/io.md, "Scene-free reads"). `source`
+/// (usually the path) starts every error message.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh_text(std::string_view text, const std::string& source,
+                                                    const import_options& options = {}) {
+    detail::bvh_cursor in(text, source);
+    detail::bvh_file file;
+    if (auto s = detail::parse_bvh_hierarchy(in, file); !s) return s;
+    const std::vector<std::string> file_names = file.plan.names();
+    // Joint names are unique for binding; tracks are named after the unique names.
+    file.plan.make_names_unique();
+    if (auto s = detail::parse_bvh_motion(in, file, options.import_animations); !s) return s;
+
+    basic_read_result<ValueTypes> out;
+    if (options.import_animations) {
+        auto built = detail::build_animation<ValueTypes>(file.motion, source, out.warnings);
+        if (!built) return built.error();
+        out.animations.push_back(std::move(*built));
+    }
+    out.skeleton = file.plan.to_skeleton(file_names);
+    return out;
+}
+
+/// Reads the whole file at `path`, then read_bvh_text.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh(const std::string& path, const import_options& options = {}) {
+    const auto text = detail::read_file_bytes(path);
+    if (!text) return text.error();
+    return read_bvh_text<ValueTypes>(*text, path, options);
+}
+
+/// read_bvh_text, then the joint tree created under `parent`, which must be a node of
+/// `scene`. On error nothing is created.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        basic_scene_node<ValueTypes>& parent,
+                                                        const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, source); !s) return s;
+    return detail::import_into(read_bvh_text<ValueTypes>(text, source, options), parent, options);
+}
+
+/// import_bvh_text under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        const import_options& options = {}) {
+    return import_bvh_text(text, source, scene, scene.root(), options);
+}
+
+/// Reads the whole file at `path`, then import_bvh_text.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   basic_scene_node<ValueTypes>& parent,
+                                                   const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
+    return detail::import_into(read_bvh<ValueTypes>(path, options), parent, options);
+}
+
+/// import_bvh under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   const import_options& options = {}) {
+    return import_bvh(path, scene, scene.root(), options);
+}
+
+}  // namespace anim::io
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
     if (in.word() != "HIERARCHY") return in.fail("the file does not start with HIERARCHY (not a BVH file)");
     if (const auto root = in.word(); root != "ROOT")
         return in.fail("expected ROOT after HIERARCHY, found '" + std::string(root) + "'");
@@ -15615,7 +15798,7 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
     return {};
 }
 
-inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
+ANIM_COMPILED_INLINE status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
     const std::string_view motion = in.word();
     if (motion.empty()) return in.fail("the MOTION section is missing (the file ends after the hierarchy)");
     if (motion == "ROOT") return in.fail("a second ROOT: only one hierarchy per file is supported");
@@ -15727,76 +15910,16 @@ inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
     return {};
 }
 
-}  // namespace detail
+}  // namespace anim::io::detail
+#endif
 
-/// Reads BVH text held in memory, no scene involved: the animation "Motion" (tracks carry
-/// the joints' unique names) and the joint tree (docs/io.md, "Scene-free reads"). `source`
-/// (usually the path) starts every error message.
-template <class ValueTypes = default_value_types>
-result<basic_read_result<ValueTypes>> read_bvh_text(std::string_view text, const std::string& source,
-                                                    const import_options& options = {}) {
-    detail::bvh_cursor in(text, source);
-    detail::bvh_file file;
-    if (auto s = detail::parse_bvh_hierarchy(in, file); !s) return s;
-    const std::vector<std::string> file_names = file.plan.names();
-    // Joint names are unique for binding; tracks are named after the unique names.
-    file.plan.make_names_unique();
-    if (auto s = detail::parse_bvh_motion(in, file, options.import_animations); !s) return s;
-
-    basic_read_result<ValueTypes> out;
-    if (options.import_animations) {
-        auto built = detail::build_animation<ValueTypes>(file.motion, source, out.warnings);
-        if (!built) return built.error();
-        out.animations.push_back(std::move(*built));
-    }
-    out.skeleton = file.plan.to_skeleton(file_names);
-    return out;
-}
-
-/// Reads the whole file at `path`, then read_bvh_text.
-template <class ValueTypes = default_value_types>
-result<basic_read_result<ValueTypes>> read_bvh(const std::string& path, const import_options& options = {}) {
-    const auto text = detail::read_file_bytes(path);
-    if (!text) return text.error();
-    return read_bvh_text<ValueTypes>(*text, path, options);
-}
-
-/// read_bvh_text, then the joint tree created under `parent`, which must be a node of
-/// `scene`. On error nothing is created.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
-                                                        basic_scene<ValueTypes>& scene,
-                                                        basic_scene_node<ValueTypes>& parent,
-                                                        const import_options& options = {}) {
-    if (auto s = detail::check_parent(scene, parent, source); !s) return s;
-    return detail::import_into(read_bvh_text<ValueTypes>(text, source, options), parent, options);
-}
-
-/// import_bvh_text under the scene's root.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
-                                                        basic_scene<ValueTypes>& scene,
-                                                        const import_options& options = {}) {
-    return import_bvh_text(text, source, scene, scene.root(), options);
-}
-
-/// Reads the whole file at `path`, then import_bvh_text.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
-                                                   basic_scene_node<ValueTypes>& parent,
-                                                   const import_options& options = {}) {
-    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
-    return detail::import_into(read_bvh<ValueTypes>(path, options), parent, options);
-}
-
-/// import_bvh under the scene's root.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
-                                                   const import_options& options = {}) {
-    return import_bvh(path, scene, scene.root(), options);
-}
-
+#ifdef ANIM_DEFAULT_INSTANTIATION
+namespace anim::io {
+ANIM_DEFAULT_INSTANTIATION result<read_result> read_bvh_text<default_value_types>(std::string_view, const std::string&,
+                                                                                  const import_options&);
+ANIM_DEFAULT_INSTANTIATION result<read_result> read_bvh<default_value_types>(const std::string&, const import_options&);
 }  // namespace anim::io
+#endif
 // ---- end anim/io/bvh.hpp ----
 // ---- begin anim/io/compact.hpp ----
 // The versioned binary form of compact clips (docs/compact_clips.md, "Binary form"): every
@@ -15820,35 +15943,61 @@ inline constexpr std::uint32_t compact_version = 2;
 
 namespace detail {
 
-inline void write_compact_channel(byte_writer& out, const compact_channel& c) {
+ANIM_COMPILED_INLINE void write_compact_channel(byte_writer& out, const compact_channel& c);
+ANIM_COMPILED_INLINE void write_compact_range(byte_writer& out, const compact_channel& c);
+ANIM_COMPILED_INLINE void write_words(byte_writer& out, const std::vector<std::uint16_t>& words);
+
+ANIM_COMPILED_INLINE void read_compact_channel(byte_reader& in, compact_channel& c);
+ANIM_COMPILED_INLINE void read_compact_range(byte_reader& in, compact_channel& c);
+/// `n` words; the caller has checked that they fit in the input.
+ANIM_COMPILED_INLINE void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n);
+
+}  // namespace detail
+
+/// The binary form of `clip`; its size is clip.bytes().
+ANIM_COMPILED_INLINE result<std::string> write_compact_binary(const compact_animation& clip);
+
+/// Reads what write_compact_binary wrote. An error names the byte offset and what was wrong.
+ANIM_COMPILED_INLINE result<compact_animation> read_compact_binary(std::string_view input);
+
+}  // namespace anim::io
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE void write_compact_channel(byte_writer& out, const compact_channel& c) {
     out.u32(c.group);
     out.u32(c.first);
     out.u8(c.step ? 1 : 0);
 }
-inline void write_compact_range(byte_writer& out, const compact_channel& c) {
+
+ANIM_COMPILED_INLINE void write_compact_range(byte_writer& out, const compact_channel& c) {
     for (int i = 0; i < 3; ++i) out.f32(c.min[i]);
     for (int i = 0; i < 3; ++i) out.f32(c.extent[i]);
 }
-inline void write_words(byte_writer& out, const std::vector<std::uint16_t>& words) {
+
+ANIM_COMPILED_INLINE void write_words(byte_writer& out, const std::vector<std::uint16_t>& words) {
     for (std::uint16_t w : words) {
         out.u8(static_cast<std::uint8_t>(w & 0xffu));
         out.u8(static_cast<std::uint8_t>(w >> 8));
     }
 }
 
-inline void read_compact_channel(byte_reader& in, compact_channel& c) {
+ANIM_COMPILED_INLINE void read_compact_channel(byte_reader& in, compact_channel& c) {
     c.group = in.u32("frame group");
     c.first = in.u32("first key");
     const std::uint8_t step = in.u8("step flag");
     if (!in.failed() && step > 1) in.fail("step flag is " + std::to_string(step) + ", not 0 or 1");
     c.step = step == 1;
 }
-inline void read_compact_range(byte_reader& in, compact_channel& c) {
+
+ANIM_COMPILED_INLINE void read_compact_range(byte_reader& in, compact_channel& c) {
     for (int i = 0; i < 3; ++i) c.min[i] = in.finite_f32("range minimum");
     for (int i = 0; i < 3; ++i) c.extent[i] = in.finite_f32("range extent");
 }
-/// `n` words; the caller has checked that they fit in the input.
-inline void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n) {
+
+ANIM_COMPILED_INLINE void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n) {
     words.resize(n);
     for (std::uint16_t& w : words) {
         const std::uint8_t lo = in.u8("key word");
@@ -15857,10 +16006,14 @@ inline void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::
     }
 }
 
-}  // namespace detail
+}  // namespace anim::io::detail
+#endif
 
-/// The binary form of `clip`; its size is clip.bytes().
-inline result<std::string> write_compact_binary(const compact_animation& clip) {
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io {
+
+ANIM_COMPILED_INLINE result<std::string> write_compact_binary(const compact_animation& clip) {
     const compact_parts& p = clip.parts();
     detail::byte_writer out;
     out.raw(compact_magic);
@@ -15898,8 +16051,7 @@ inline result<std::string> write_compact_binary(const compact_animation& clip) {
     return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-/// Reads what write_compact_binary wrote. An error names the byte offset and what was wrong.
-inline result<compact_animation> read_compact_binary(std::string_view input) {
+ANIM_COMPILED_INLINE result<compact_animation> read_compact_binary(std::string_view input) {
     detail::byte_reader in(std::as_bytes(std::span<const char>(input.data(), input.size())), "compact clip");
     char magic[8] = {};
     if (!in.read_bytes(magic, sizeof magic, "magic") || std::string_view(magic, sizeof magic) != compact_magic) {
@@ -15975,5 +16127,6 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
 }
 
 }  // namespace anim::io
+#endif
 // ---- end anim/io/compact.hpp ----
 // ---- end anim/anim.hpp ----

@@ -32,6 +32,22 @@
 #define ANIM_DEFAULT_INSTANTIATION extern template
 #endif
 
+// The file formats' code that does not depend on the user's types (docs/build_modes.md, "What
+// is compiled where"): inline in header-only mode; in separate mode declared in every unit
+// and defined once, in the implementation unit, so that the other units do not parse it.
+// ANIM_COMPILED_DEFINITIONS is 1 where those definitions are seen; ANIM_COMPILED_INLINE is
+// what precedes them (`inline` only in header-only mode, where every unit defines them).
+#if defined(ANIM_IMPLEMENTATION)
+#define ANIM_COMPILED_DEFINITIONS 1
+#define ANIM_COMPILED_INLINE
+#elif defined(ANIM_SEPARATE_COMPILATION)
+#define ANIM_COMPILED_DEFINITIONS 0
+#define ANIM_COMPILED_INLINE
+#else
+#define ANIM_COMPILED_DEFINITIONS 1
+#define ANIM_COMPILED_INLINE inline
+#endif
+
 #include <cstddef>
 #include <cstdint>
 

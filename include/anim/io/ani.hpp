@@ -3,6 +3,7 @@
 // Urho3D / Rebel Fork (rbfx) binary animations (.ani): read and write. No dependency beyond
 // the core. Versions, the optional anim extension block and every limit are in docs/io.md.
 
+#include <anim/core/config.hpp>
 #include <anim/io/detail/byte_reader.hpp>
 #include <anim/io/detail/byte_writer.hpp>
 #include <anim/io/detail/file_bytes.hpp>
@@ -28,6 +29,54 @@ enum class ani_version : std::uint32_t {
     rbfx_variant_tracks = 2,  ///< + variant tracks
     rbfx_track_weights = 3,   ///< + a weight per transform and per variant track (rbfx's current)
 };
+
+namespace detail {
+
+/// Builds the animation in a local object; the caller only ever sees a complete one.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const std::byte> bytes,
+                                                               std::string_view source);
+
+}  // namespace detail
+
+/// Reads a .ani file image. `source_name` (usually the path) starts every error message.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> read_ani(std::span<const std::byte> bytes,
+                                                              std::string_view source_name) {
+    return detail::parse_ani<ValueTypes>(bytes, source_name);
+}
+
+/// Reads the whole file at `path`, then read_ani.
+template <class ValueTypes = default_value_types>
+result<std::shared_ptr<basic_animation<ValueTypes>>> load_ani(const std::string& path) {
+    const auto bytes = detail::read_file_bytes(path);
+    if (!bytes) return bytes.error();
+    return read_ani<ValueTypes>(std::as_bytes(std::span<const char>(*bytes)), path);
+}
+
+/// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
+/// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
+/// that need the extension block are written there (docs/io.md).
+template <class ValueTypes>
+result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
+                                         ani_version version = ani_version::rbfx_track_weights);
+
+/// write_ani, then the bytes to `path`.
+template <class ValueTypes>
+status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
+                ani_version version = ani_version::rbfx_track_weights) {
+    auto bytes = write_ani(a, version);
+    if (!bytes) return bytes.error();
+    return detail::write_file_bytes(path, bytes->data(), bytes->size());
+}
+
+}  // namespace anim::io
+
+// The reader and the writer, with their helpers: defined once per program in separate mode,
+// instantiated there for the only value types the format has (docs/build_modes.md, "What is
+// compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io {
 
 namespace detail {
 
@@ -58,7 +107,7 @@ inline std::size_t transform_key_bytes(std::uint8_t mask) noexcept {
 }
 
 /// Builds the animation in a local object; the caller only ever sees a complete one.
-template <class ValueTypes = default_value_types>
+template <class ValueTypes>
 result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const std::byte> bytes,
                                                                std::string_view source) {
     // The format's value types are the default list's (docs/io.md, ".ani"); a template only
@@ -284,27 +333,8 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> parse_ani(std::span<const s
 
 }  // namespace detail
 
-/// Reads a .ani file image. `source_name` (usually the path) starts every error message.
-template <class ValueTypes = default_value_types>
-result<std::shared_ptr<basic_animation<ValueTypes>>> read_ani(std::span<const std::byte> bytes,
-                                                              std::string_view source_name) {
-    return detail::parse_ani<ValueTypes>(bytes, source_name);
-}
-
-/// Reads the whole file at `path`, then read_ani.
-template <class ValueTypes = default_value_types>
-result<std::shared_ptr<basic_animation<ValueTypes>>> load_ani(const std::string& path) {
-    const auto bytes = detail::read_file_bytes(path);
-    if (!bytes) return bytes.error();
-    return read_ani<ValueTypes>(std::as_bytes(std::span<const char>(*bytes)), path);
-}
-
-/// Writes `a` in the given layout. Anything the layout cannot hold is an error naming the
-/// track (nothing is dropped silently): variant tracks before rbfx_variant_tracks, weights
-/// that need the extension block are written there (docs/io.md).
 template <class ValueTypes>
-result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
-                                         ani_version version = ani_version::rbfx_track_weights) {
+result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a, ani_version version) {
     // The format's value types are the default list's (docs/io.md, ".ani"); a template only
     // so that nothing is instantiated until used (docs/benchmarks.md, "Compile time").
     static_assert(std::is_same_v<ValueTypes, default_value_types>,
@@ -428,13 +458,15 @@ result<std::vector<std::byte>> write_ani(const basic_animation<ValueTypes>& a,
     return std::move(out.bytes());
 }
 
-/// write_ani, then the bytes to `path`.
-template <class ValueTypes>
-status save_ani(const basic_animation<ValueTypes>& a, const std::string& path,
-                ani_version version = ani_version::rbfx_track_weights) {
-    auto bytes = write_ani(a, version);
-    if (!bytes) return bytes.error();
-    return detail::write_file_bytes(path, bytes->data(), bytes->size());
-}
-
 }  // namespace anim::io
+#endif
+
+#ifdef ANIM_DEFAULT_INSTANTIATION
+namespace anim::io {
+namespace detail {
+ANIM_DEFAULT_INSTANTIATION result<std::shared_ptr<animation>> parse_ani<default_value_types>(std::span<const std::byte>,
+                                                                                             std::string_view);
+}  // namespace detail
+ANIM_DEFAULT_INSTANTIATION result<std::vector<std::byte>> write_ani<default_value_types>(const animation&, ani_version);
+}  // namespace anim::io
+#endif

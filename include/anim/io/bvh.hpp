@@ -4,6 +4,7 @@
 // animation with per-channel keys. No dependency beyond the core. The grammar accepted, the
 // naming (the same as the assimp path) and every limit are in docs/io.md.
 
+#include <anim/core/config.hpp>
 #include <anim/io/detail/file_bytes.hpp>
 #include <anim/io/detail/imported_animation.hpp>
 #include <anim/io/detail/scene_plan.hpp>
@@ -163,7 +164,86 @@ struct bvh_file {
     imported_animation motion;
 };
 
-inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
+ANIM_COMPILED_INLINE status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out);
+
+ANIM_COMPILED_INLINE status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep);
+
+}  // namespace detail
+
+/// Reads BVH text held in memory, no scene involved: the animation "Motion" (tracks carry
+/// the joints' unique names) and the joint tree (docs/io.md, "Scene-free reads"). `source`
+/// (usually the path) starts every error message.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh_text(std::string_view text, const std::string& source,
+                                                    const import_options& options = {}) {
+    detail::bvh_cursor in(text, source);
+    detail::bvh_file file;
+    if (auto s = detail::parse_bvh_hierarchy(in, file); !s) return s;
+    const std::vector<std::string> file_names = file.plan.names();
+    // Joint names are unique for binding; tracks are named after the unique names.
+    file.plan.make_names_unique();
+    if (auto s = detail::parse_bvh_motion(in, file, options.import_animations); !s) return s;
+
+    basic_read_result<ValueTypes> out;
+    if (options.import_animations) {
+        auto built = detail::build_animation<ValueTypes>(file.motion, source, out.warnings);
+        if (!built) return built.error();
+        out.animations.push_back(std::move(*built));
+    }
+    out.skeleton = file.plan.to_skeleton(file_names);
+    return out;
+}
+
+/// Reads the whole file at `path`, then read_bvh_text.
+template <class ValueTypes = default_value_types>
+result<basic_read_result<ValueTypes>> read_bvh(const std::string& path, const import_options& options = {}) {
+    const auto text = detail::read_file_bytes(path);
+    if (!text) return text.error();
+    return read_bvh_text<ValueTypes>(*text, path, options);
+}
+
+/// read_bvh_text, then the joint tree created under `parent`, which must be a node of
+/// `scene`. On error nothing is created.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        basic_scene_node<ValueTypes>& parent,
+                                                        const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, source); !s) return s;
+    return detail::import_into(read_bvh_text<ValueTypes>(text, source, options), parent, options);
+}
+
+/// import_bvh_text under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
+                                                        basic_scene<ValueTypes>& scene,
+                                                        const import_options& options = {}) {
+    return import_bvh_text(text, source, scene, scene.root(), options);
+}
+
+/// Reads the whole file at `path`, then import_bvh_text.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   basic_scene_node<ValueTypes>& parent,
+                                                   const import_options& options = {}) {
+    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
+    return detail::import_into(read_bvh<ValueTypes>(path, options), parent, options);
+}
+
+/// import_bvh under the scene's root.
+template <class ValueTypes>
+result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
+                                                   const import_options& options = {}) {
+    return import_bvh(path, scene, scene.root(), options);
+}
+
+}  // namespace anim::io
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
     if (in.word() != "HIERARCHY") return in.fail("the file does not start with HIERARCHY (not a BVH file)");
     if (const auto root = in.word(); root != "ROOT")
         return in.fail("expected ROOT after HIERARCHY, found '" + std::string(root) + "'");
@@ -281,7 +361,7 @@ inline status parse_bvh_hierarchy(bvh_cursor& in, bvh_file& out) {
     return {};
 }
 
-inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
+ANIM_COMPILED_INLINE status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
     const std::string_view motion = in.word();
     if (motion.empty()) return in.fail("the MOTION section is missing (the file ends after the hierarchy)");
     if (motion == "ROOT") return in.fail("a second ROOT: only one hierarchy per file is supported");
@@ -393,73 +473,13 @@ inline status parse_bvh_motion(bvh_cursor& in, bvh_file& out, bool keep) {
     return {};
 }
 
-}  // namespace detail
+}  // namespace anim::io::detail
+#endif
 
-/// Reads BVH text held in memory, no scene involved: the animation "Motion" (tracks carry
-/// the joints' unique names) and the joint tree (docs/io.md, "Scene-free reads"). `source`
-/// (usually the path) starts every error message.
-template <class ValueTypes = default_value_types>
-result<basic_read_result<ValueTypes>> read_bvh_text(std::string_view text, const std::string& source,
-                                                    const import_options& options = {}) {
-    detail::bvh_cursor in(text, source);
-    detail::bvh_file file;
-    if (auto s = detail::parse_bvh_hierarchy(in, file); !s) return s;
-    const std::vector<std::string> file_names = file.plan.names();
-    // Joint names are unique for binding; tracks are named after the unique names.
-    file.plan.make_names_unique();
-    if (auto s = detail::parse_bvh_motion(in, file, options.import_animations); !s) return s;
-
-    basic_read_result<ValueTypes> out;
-    if (options.import_animations) {
-        auto built = detail::build_animation<ValueTypes>(file.motion, source, out.warnings);
-        if (!built) return built.error();
-        out.animations.push_back(std::move(*built));
-    }
-    out.skeleton = file.plan.to_skeleton(file_names);
-    return out;
-}
-
-/// Reads the whole file at `path`, then read_bvh_text.
-template <class ValueTypes = default_value_types>
-result<basic_read_result<ValueTypes>> read_bvh(const std::string& path, const import_options& options = {}) {
-    const auto text = detail::read_file_bytes(path);
-    if (!text) return text.error();
-    return read_bvh_text<ValueTypes>(*text, path, options);
-}
-
-/// read_bvh_text, then the joint tree created under `parent`, which must be a node of
-/// `scene`. On error nothing is created.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
-                                                        basic_scene<ValueTypes>& scene,
-                                                        basic_scene_node<ValueTypes>& parent,
-                                                        const import_options& options = {}) {
-    if (auto s = detail::check_parent(scene, parent, source); !s) return s;
-    return detail::import_into(read_bvh_text<ValueTypes>(text, source, options), parent, options);
-}
-
-/// import_bvh_text under the scene's root.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh_text(std::string_view text, const std::string& source,
-                                                        basic_scene<ValueTypes>& scene,
-                                                        const import_options& options = {}) {
-    return import_bvh_text(text, source, scene, scene.root(), options);
-}
-
-/// Reads the whole file at `path`, then import_bvh_text.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
-                                                   basic_scene_node<ValueTypes>& parent,
-                                                   const import_options& options = {}) {
-    if (auto s = detail::check_parent(scene, parent, path); !s) return s;
-    return detail::import_into(read_bvh<ValueTypes>(path, options), parent, options);
-}
-
-/// import_bvh under the scene's root.
-template <class ValueTypes>
-result<basic_import_result<ValueTypes>> import_bvh(const std::string& path, basic_scene<ValueTypes>& scene,
-                                                   const import_options& options = {}) {
-    return import_bvh(path, scene, scene.root(), options);
-}
-
+#ifdef ANIM_DEFAULT_INSTANTIATION
+namespace anim::io {
+ANIM_DEFAULT_INSTANTIATION result<read_result> read_bvh_text<default_value_types>(std::string_view, const std::string&,
+                                                                                  const import_options&);
+ANIM_DEFAULT_INSTANTIATION result<read_result> read_bvh<default_value_types>(const std::string&, const import_options&);
 }  // namespace anim::io
+#endif

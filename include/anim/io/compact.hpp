@@ -4,6 +4,7 @@
 // size is checked against the input before anything is allocated, every index and value is
 // checked before the clip is built, and writing what was read gives the same bytes.
 
+#include <anim/core/config.hpp>
 #include <anim/core/status.hpp>
 #include <anim/io/detail/byte_reader.hpp>
 #include <anim/io/detail/byte_writer.hpp>
@@ -25,35 +26,61 @@ inline constexpr std::uint32_t compact_version = 2;
 
 namespace detail {
 
-inline void write_compact_channel(byte_writer& out, const compact_channel& c) {
+ANIM_COMPILED_INLINE void write_compact_channel(byte_writer& out, const compact_channel& c);
+ANIM_COMPILED_INLINE void write_compact_range(byte_writer& out, const compact_channel& c);
+ANIM_COMPILED_INLINE void write_words(byte_writer& out, const std::vector<std::uint16_t>& words);
+
+ANIM_COMPILED_INLINE void read_compact_channel(byte_reader& in, compact_channel& c);
+ANIM_COMPILED_INLINE void read_compact_range(byte_reader& in, compact_channel& c);
+/// `n` words; the caller has checked that they fit in the input.
+ANIM_COMPILED_INLINE void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n);
+
+}  // namespace detail
+
+/// The binary form of `clip`; its size is clip.bytes().
+ANIM_COMPILED_INLINE result<std::string> write_compact_binary(const compact_animation& clip);
+
+/// Reads what write_compact_binary wrote. An error names the byte offset and what was wrong.
+ANIM_COMPILED_INLINE result<compact_animation> read_compact_binary(std::string_view input);
+
+}  // namespace anim::io
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE void write_compact_channel(byte_writer& out, const compact_channel& c) {
     out.u32(c.group);
     out.u32(c.first);
     out.u8(c.step ? 1 : 0);
 }
-inline void write_compact_range(byte_writer& out, const compact_channel& c) {
+
+ANIM_COMPILED_INLINE void write_compact_range(byte_writer& out, const compact_channel& c) {
     for (int i = 0; i < 3; ++i) out.f32(c.min[i]);
     for (int i = 0; i < 3; ++i) out.f32(c.extent[i]);
 }
-inline void write_words(byte_writer& out, const std::vector<std::uint16_t>& words) {
+
+ANIM_COMPILED_INLINE void write_words(byte_writer& out, const std::vector<std::uint16_t>& words) {
     for (std::uint16_t w : words) {
         out.u8(static_cast<std::uint8_t>(w & 0xffu));
         out.u8(static_cast<std::uint8_t>(w >> 8));
     }
 }
 
-inline void read_compact_channel(byte_reader& in, compact_channel& c) {
+ANIM_COMPILED_INLINE void read_compact_channel(byte_reader& in, compact_channel& c) {
     c.group = in.u32("frame group");
     c.first = in.u32("first key");
     const std::uint8_t step = in.u8("step flag");
     if (!in.failed() && step > 1) in.fail("step flag is " + std::to_string(step) + ", not 0 or 1");
     c.step = step == 1;
 }
-inline void read_compact_range(byte_reader& in, compact_channel& c) {
+
+ANIM_COMPILED_INLINE void read_compact_range(byte_reader& in, compact_channel& c) {
     for (int i = 0; i < 3; ++i) c.min[i] = in.finite_f32("range minimum");
     for (int i = 0; i < 3; ++i) c.extent[i] = in.finite_f32("range extent");
 }
-/// `n` words; the caller has checked that they fit in the input.
-inline void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n) {
+
+ANIM_COMPILED_INLINE void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::size_t n) {
     words.resize(n);
     for (std::uint16_t& w : words) {
         const std::uint8_t lo = in.u8("key word");
@@ -62,10 +89,14 @@ inline void read_words(byte_reader& in, std::vector<std::uint16_t>& words, std::
     }
 }
 
-}  // namespace detail
+}  // namespace anim::io::detail
+#endif
 
-/// The binary form of `clip`; its size is clip.bytes().
-inline result<std::string> write_compact_binary(const compact_animation& clip) {
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io {
+
+ANIM_COMPILED_INLINE result<std::string> write_compact_binary(const compact_animation& clip) {
     const compact_parts& p = clip.parts();
     detail::byte_writer out;
     out.raw(compact_magic);
@@ -103,8 +134,7 @@ inline result<std::string> write_compact_binary(const compact_animation& clip) {
     return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-/// Reads what write_compact_binary wrote. An error names the byte offset and what was wrong.
-inline result<compact_animation> read_compact_binary(std::string_view input) {
+ANIM_COMPILED_INLINE result<compact_animation> read_compact_binary(std::string_view input) {
     detail::byte_reader in(std::as_bytes(std::span<const char>(input.data(), input.size())), "compact clip");
     char magic[8] = {};
     if (!in.read_bytes(magic, sizeof magic, "magic") || std::string_view(magic, sizeof magic) != compact_magic) {
@@ -180,3 +210,4 @@ inline result<compact_animation> read_compact_binary(std::string_view input) {
 }
 
 }  // namespace anim::io
+#endif

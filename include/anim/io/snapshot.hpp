@@ -8,6 +8,7 @@
 //   auto bytes = anim::save_snapshot(controller, anim::snapshot_format::binary);
 //   anim::status s = anim::load_snapshot(other, *bytes, [&](const std::string& name) { return library.find(name); });
 
+#include <anim/core/config.hpp>
 #include <anim/controller/replace_animations.hpp>
 #include <anim/core/status.hpp>
 #include <anim/parameters/animation_parameters.hpp>
@@ -139,31 +140,7 @@ snapshot_record to_record(const Parameters& p) {
 }
 
 /// The value checks both readers apply; the message says which field and why.
-inline status check_record(const snapshot_record& r) {
-    if (r.layer > std::numeric_limits<unsigned>::max())
-        return {errc::out_of_range, "layer " + std::to_string(r.layer) + " does not fit an unsigned int"};
-    if (r.instance_index > detail::max_replicated_instance_index)
-        return {errc::out_of_range, "instance_index " + std::to_string(r.instance_index) + " exceeds the limit " +
-                                        std::to_string(detail::max_replicated_instance_index)};
-    if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
-        return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
-    if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
-    const std::pair<float, const char*> floats[] = {{r.time_min, "time_min"},
-                                                    {r.time_max, "time_max"},
-                                                    {r.speed, "speed"},
-                                                    {r.weight, "weight"},
-                                                    {r.target_weight, "target_weight"},
-                                                    {r.target_weight_delay, "target_weight_delay"},
-                                                    {r.auto_fade_out_time, "auto_fade_out_time"}};
-    for (const auto& [value, field] : floats)
-        if (!std::isfinite(value)) return {errc::non_finite, std::string(field) + " is not finite"};
-    if (r.time_min > r.time_max) return {errc::invalid_argument, "time_min is greater than time_max"};
-    if (r.time < static_cast<double>(r.time_min) || r.time > static_cast<double>(r.time_max))
-        return {errc::invalid_argument, "time lies outside [time_min, time_max]"};
-    if (r.target_weight_delay < 0.0f) return {errc::invalid_argument, "target_weight_delay is negative"};
-    if (r.auto_fade_out_time < 0.0f) return {errc::invalid_argument, "auto_fade_out_time is negative"};
-    return {};
-}
+ANIM_COMPILED_INLINE status check_record(const snapshot_record& r);
 
 /// The checks both readers and both writers apply to the controller state, against the
 /// instance list it comes with: `groups[i]` is instance i's sync group.
@@ -298,19 +275,12 @@ status check_writable(std::span<const Parameters> instances, const char* who) {
     return {};
 }
 
-inline status unknown_snapshot_format() {
-    return {errc::parse_error,
-            "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
-            "or \"anim-snapshot\" (text)"};
-}
+ANIM_COMPILED_INLINE status unknown_snapshot_format();
 
 inline bool known_version(std::uint64_t version) noexcept {
     return version >= snapshot_oldest_version && version <= snapshot_version;
 }
-inline std::string unsupported_version(std::uint64_t version) {
-    return "version " + std::to_string(version) + " is not supported (this reader reads versions " +
-           std::to_string(snapshot_oldest_version) + " to " + std::to_string(snapshot_version) + ")";
-}
+ANIM_COMPILED_INLINE std::string unsupported_version(std::uint64_t version);
 
 // --- binary -------------------------------------------------------------------------------
 
@@ -395,149 +365,22 @@ private:
 
 /// A bone mask: f32 default weight, u32 entry count, per entry str bone, f32 weight, u8
 /// subtree (docs/controller.md, "Binary form").
-inline status write_binary_mask(binary_writer& w, const bone_mask& mask, const char* who) {
-    const auto& entries = mask.entries();
-    if (entries.size() > std::numeric_limits<std::uint32_t>::max())
-        return {errc::out_of_range, std::string(who) + ": a mask has too many entries"};
-    w.f32(mask.default_weight());
-    w.u32(static_cast<std::uint32_t>(entries.size()));
-    for (const bone_mask::entry& e : entries) {
-        if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
-            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
-        w.str(e.bone);
-        w.f32(e.weight);
-        w.u8(e.subtree ? 1 : 0);
-    }
-    return {};
-}
+ANIM_COMPILED_INLINE status write_binary_mask(binary_writer& w, const bone_mask& mask, const char* who);
 /// Reads what write_binary_mask wrote; `who` starts the messages ("instance 3").
-inline void read_binary_mask(binary_reader& in, bone_mask& out, const std::string& who) {
-    out = bone_mask(in.f32("mask default weight"));
-    const std::size_t count_at = in.offset();
-    const std::uint64_t entries = in.uint(4, "mask entry count");
-    // Each entry needs at least 4 + 4 + 1 bytes.
-    if (in.ok() && entries > in.remaining() / 9)
-        in.fail(count_at, errc::parse_error,
-                who + ": mask entry count " + std::to_string(entries) + " exceeds what the input can hold");
-    for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
-        std::string bone = in.str("mask bone name");
-        const float weight = in.f32("mask weight");
-        const std::size_t subtree_at = in.offset();
-        const std::uint64_t subtree = in.uint(1, "mask subtree flag");
-        if (in.ok() && subtree > 1)
-            in.fail(subtree_at, errc::invalid_argument,
-                    who + ": mask subtree flag " + std::to_string(subtree) + " is not 0 or 1");
-        if (subtree == 1)
-            out.set_subtree(std::move(bone), weight);
-        else
-            out.set(std::move(bone), weight);
-    }
-}
+ANIM_COMPILED_INLINE void read_binary_mask(binary_reader& in, bone_mask& out, const std::string& who);
 
 // --- version 4: the controller state block (docs/controller.md, "Controller state") --------
 // u8 flag (0: none stored, 1: stored); then u32 layer mask count and per mask u32 layer and the
 // mask; u8 root motion flag and for 1: str bone, u8 mode, u8 keep_root_in_place, f32 up x y z;
 // u32 sync leader count and per leader str group, u32 instance position.
-inline status write_binary_state(binary_writer& w, const snapshot_controller_state* st, const char* who) {
-    w.u8(st ? 1 : 0);
-    if (!st) return {};
-    w.u32(static_cast<std::uint32_t>(st->layer_masks.size()));
-    for (const auto& e : st->layer_masks) {
-        w.u32(e.layer);
-        if (auto s = write_binary_mask(w, e.mask, who); !s) return s;
-    }
-    w.u8(st->has_root_motion ? 1 : 0);
-    if (st->has_root_motion) {
-        if (st->root_motion.bone.size() > std::numeric_limits<std::uint32_t>::max())
-            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
-        w.str(st->root_motion.bone);
-        w.u8(static_cast<std::uint8_t>(st->root_motion.mode));
-        w.u8(st->root_motion.keep_root_in_place ? 1 : 0);
-        for (float v : {st->root_motion.up.x, st->root_motion.up.y, st->root_motion.up.z}) w.f32(v);
-    }
-    w.u32(static_cast<std::uint32_t>(st->sync_leaders.size()));
-    for (const auto& e : st->sync_leaders) {
-        if (e.group.size() > std::numeric_limits<std::uint32_t>::max())
-            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
-        w.str(e.group);
-        w.u32(static_cast<std::uint32_t>(e.instance));
-    }
-    return {};
-}
+ANIM_COMPILED_INLINE status write_binary_state(binary_writer& w, const snapshot_controller_state* st, const char* who);
 /// Reads the block; `stored` says whether the writer stored a state.
-inline void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored) {
-    const std::size_t flag_at = in.offset();
-    const std::uint64_t flag = in.uint(1, "controller state flag");
-    if (in.ok() && flag > 1)
-        in.fail(flag_at, errc::invalid_argument, "controller state flag " + std::to_string(flag) + " is not 0 or 1");
-    stored = flag == 1;
-    if (!in.ok() || !stored) return;
-    const std::size_t masks_at = in.offset();
-    const std::uint64_t masks = in.uint(4, "layer mask count");
-    // Each needs at least 4 + 4 + 4 bytes.
-    if (in.ok() && masks > in.remaining() / 12)
-        in.fail(masks_at, errc::parse_error,
-                "layer mask count " + std::to_string(masks) + " exceeds what the input can hold");
-    for (std::uint64_t i = 0; i < masks && in.ok(); ++i) {
-        snapshot_controller_state::layer_mask_entry e;
-        e.layer = static_cast<unsigned>(in.uint(4, "layer"));
-        read_binary_mask(in, e.mask, "layer mask of layer " + std::to_string(e.layer));
-        st.layer_masks.push_back(std::move(e));
-    }
-    const std::size_t root_at = in.offset();
-    const std::uint64_t root = in.uint(1, "root motion flag");
-    if (in.ok() && root > 1)
-        in.fail(root_at, errc::invalid_argument, "root motion flag " + std::to_string(root) + " is not 0 or 1");
-    st.has_root_motion = root == 1;
-    if (in.ok() && st.has_root_motion) {
-        st.root_motion.bone = in.str("root motion bone");
-        st.root_motion.mode = static_cast<root_motion_mode>(in.uint(1, "root motion mode"));
-        const std::size_t keep_at = in.offset();
-        const std::uint64_t keep = in.uint(1, "keep_root_in_place");
-        if (in.ok() && keep > 1)
-            in.fail(keep_at, errc::invalid_argument, "keep_root_in_place " + std::to_string(keep) + " is not 0 or 1");
-        st.root_motion.keep_root_in_place = keep == 1;
-        for (float* v : {&st.root_motion.up.x, &st.root_motion.up.y, &st.root_motion.up.z}) *v = in.f32("up axis");
-    }
-    const std::size_t leaders_at = in.offset();
-    const std::uint64_t leaders = in.uint(4, "sync leader count");
-    // Each needs at least 4 + 4 bytes.
-    if (in.ok() && leaders > in.remaining() / 8)
-        in.fail(leaders_at, errc::parse_error,
-                "sync leader count " + std::to_string(leaders) + " exceeds what the input can hold");
-    for (std::uint64_t i = 0; i < leaders && in.ok(); ++i) {
-        snapshot_controller_state::sync_leader_entry e;
-        e.group = in.str("sync leader group");
-        e.instance = static_cast<std::size_t>(in.uint(4, "sync leader instance"));
-        st.sync_leaders.push_back(std::move(e));
-    }
-}
+ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored);
 // --- end of version 4 ------------------------------------------------------------------------
 
 // --- text ---------------------------------------------------------------------------------
 
-inline void append_quoted(std::string& out, std::string_view s) {
-    static constexpr char hex[] = "0123456789abcdef";
-    out.push_back('"');
-    for (char c : s) {
-        const auto u = static_cast<unsigned char>(c);
-        if (c == '"' || c == '\\') {
-            out.push_back('\\');
-            out.push_back(c);
-        } else if (c == '\n') {
-            out.append("\\n");
-        } else if (c == '\t') {
-            out.append("\\t");
-        } else if (u < 0x20 || u == 0x7f) {
-            out.append("\\x");
-            out.push_back(hex[u >> 4]);
-            out.push_back(hex[u & 0xf]);
-        } else {
-            out.push_back(c);
-        }
-    }
-    out.push_back('"');
-}
+ANIM_COMPILED_INLINE void append_quoted(std::string& out, std::string_view s);
 
 /// Shortest decimal that reads back to the same bits (std::to_chars: locale-independent).
 template <class Float>
@@ -548,15 +391,7 @@ void append_number(std::string& out, Float v) {
 }
 
 /// A mask value: the default weight, then `;S"bone"=w` / `;B"bone"=w` per entry.
-inline void append_mask(std::string& out, const bone_mask& mask) {
-    append_number(out, mask.default_weight());
-    for (const bone_mask::entry& e : mask.entries()) {
-        out += e.subtree ? ";S" : ";B";
-        append_quoted(out, e.bone);
-        out.push_back('=');
-        append_number(out, e.weight);
-    }
-}
+ANIM_COMPILED_INLINE void append_mask(std::string& out, const bone_mask& mask);
 
 // --- version 4: the controller state lines (docs/controller.md, "Controller state") --------
 inline constexpr std::pair<root_motion_mode, const char*> root_motion_mode_names[] = {
@@ -566,42 +401,7 @@ inline constexpr std::pair<root_motion_mode, const char*> root_motion_mode_names
     {root_motion_mode::full_rotation, "full_rotation"}};
 
 /// `controller layer_masks=M root_motion=B sync_leaders=S`, then the M + (B ? 1 : 0) + S lines.
-inline void append_text_state(std::string& out, const snapshot_controller_state& st) {
-    out.append("controller layer_masks=").append(std::to_string(st.layer_masks.size()));
-    out.append(" root_motion=").append(st.has_root_motion ? "true" : "false");
-    out.append(" sync_leaders=").append(std::to_string(st.sync_leaders.size())).push_back('\n');
-    for (const auto& e : st.layer_masks) {
-        out.append("layer_mask layer=").append(std::to_string(e.layer)).append(" mask=");
-        append_mask(out, e.mask);
-        out.push_back('\n');
-    }
-    if (st.has_root_motion) {
-        out.append("root_motion bone=");
-        append_quoted(out, st.root_motion.bone);
-        out.append(" mode=");
-        bool first = true;
-        for (const auto& [bit, name] : root_motion_mode_names)
-            if (has_mode(st.root_motion.mode, bit)) {
-                if (!first) out.push_back('|');
-                out.append(name);
-                first = false;
-            }
-        if (first) out.append(std::to_string(static_cast<unsigned>(st.root_motion.mode)));  // refused by the check
-        out.append(" keep_root_in_place=").append(st.root_motion.keep_root_in_place ? "true" : "false");
-        out.append(" up=");
-        append_number(out, st.root_motion.up.x);
-        out.push_back(',');
-        append_number(out, st.root_motion.up.y);
-        out.push_back(',');
-        append_number(out, st.root_motion.up.z);
-        out.push_back('\n');
-    }
-    for (const auto& e : st.sync_leaders) {
-        out.append("sync_leader group=");
-        append_quoted(out, e.group);
-        out.append(" instance=").append(std::to_string(e.instance)).push_back('\n');
-    }
-}
+ANIM_COMPILED_INLINE void append_text_state(std::string& out, const snapshot_controller_state& st);
 // --- end of version 4 ------------------------------------------------------------------------
 
 inline constexpr const char* text_keys[] = {"animation", "instance_index", "layer", "blend_mode", "start_bone",
@@ -813,47 +613,7 @@ private:
     status error_;
 };
 
-inline bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
-    bool seen[text_key_count] = {};
-    const std::size_t keys = version >= 3 ? text_key_count : text_key_count_v2;
-    while (in.ok() && !in.at_end()) {
-        const std::size_t key_column = in.column();
-        const std::string_view key = in.word();
-        std::size_t k = 0;
-        while (k < keys && key != text_keys[k]) ++k;
-        if (k == keys) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
-        if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
-        seen[k] = true;
-        if (!in.expect('=')) return false;
-        bool good = false;
-        switch (k) {
-        case 0: good = in.quoted(r.animation); break;
-        case 1: good = in.unsigned_number(r.instance_index); break;
-        case 2: good = in.unsigned_number(r.layer); break;
-        case 3: good = in.blend(r.blend); break;
-        case 4: good = in.quoted(r.start_bone); break;
-        case 5: good = in.boolean(r.looped); break;
-        case 6: good = in.boolean(r.remove_on_completion); break;
-        case 7: good = in.boolean(r.remove_on_zero_weight); break;
-        case 8: good = in.number(r.time); break;
-        case 9: good = in.number(r.time_min); break;
-        case 10: good = in.number(r.time_max); break;
-        case 11: good = in.number(r.speed); break;
-        case 12: good = in.number(r.weight); break;
-        case 13: good = in.number(r.target_weight); break;
-        case 14: good = in.number(r.target_weight_delay); break;
-        case 15: good = in.number(r.auto_fade_out_time); break;
-        case 16: good = in.mask(r.has_mask, r.mask); break;  // version 3
-        case 17: good = in.boolean(r.ping_pong); break;
-        case 18: good = in.boolean(r.ping_pong_reversed); break;
-        default: good = in.quoted(r.sync_group); break;
-        }
-        if (!good || !in.separator()) return false;
-    }
-    for (std::size_t k = 0; k < keys; ++k)
-        if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
-    return in.ok();
-}
+ANIM_COMPILED_INLINE bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version);
 
 // --- version 4: the controller state lines -------------------------------------------------
 /// `word key=value ...`: the line's first word must be `word`; every key of `names` once, in
@@ -1403,3 +1163,273 @@ status load_snapshot(Controller& controller, std::string_view data, Resolver&& r
 }
 
 }  // namespace anim
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::detail {
+
+ANIM_COMPILED_INLINE status check_record(const snapshot_record& r) {
+    if (r.layer > std::numeric_limits<unsigned>::max())
+        return {errc::out_of_range, "layer " + std::to_string(r.layer) + " does not fit an unsigned int"};
+    if (r.instance_index > detail::max_replicated_instance_index)
+        return {errc::out_of_range, "instance_index " + std::to_string(r.instance_index) + " exceeds the limit " +
+                                        std::to_string(detail::max_replicated_instance_index)};
+    if (r.blend > static_cast<std::uint8_t>(blend_mode::additive))
+        return {errc::invalid_argument, "blend mode " + std::to_string(r.blend) + " is not 0 (lerp) or 1 (additive)"};
+    if (!std::isfinite(r.time)) return {errc::non_finite, "time is not finite"};
+    const std::pair<float, const char*> floats[] = {{r.time_min, "time_min"},
+                                                    {r.time_max, "time_max"},
+                                                    {r.speed, "speed"},
+                                                    {r.weight, "weight"},
+                                                    {r.target_weight, "target_weight"},
+                                                    {r.target_weight_delay, "target_weight_delay"},
+                                                    {r.auto_fade_out_time, "auto_fade_out_time"}};
+    for (const auto& [value, field] : floats)
+        if (!std::isfinite(value)) return {errc::non_finite, std::string(field) + " is not finite"};
+    if (r.time_min > r.time_max) return {errc::invalid_argument, "time_min is greater than time_max"};
+    if (r.time < static_cast<double>(r.time_min) || r.time > static_cast<double>(r.time_max))
+        return {errc::invalid_argument, "time lies outside [time_min, time_max]"};
+    if (r.target_weight_delay < 0.0f) return {errc::invalid_argument, "target_weight_delay is negative"};
+    if (r.auto_fade_out_time < 0.0f) return {errc::invalid_argument, "auto_fade_out_time is negative"};
+    return {};
+}
+
+ANIM_COMPILED_INLINE status unknown_snapshot_format() {
+    return {errc::parse_error,
+            "snapshot: byte 0: unknown format: a snapshot starts with \"ANIMSNAP\" (binary) "
+            "or \"anim-snapshot\" (text)"};
+}
+
+ANIM_COMPILED_INLINE std::string unsupported_version(std::uint64_t version) {
+    return "version " + std::to_string(version) + " is not supported (this reader reads versions " +
+           std::to_string(snapshot_oldest_version) + " to " + std::to_string(snapshot_version) + ")";
+}
+
+ANIM_COMPILED_INLINE status write_binary_mask(binary_writer& w, const bone_mask& mask, const char* who) {
+    const auto& entries = mask.entries();
+    if (entries.size() > std::numeric_limits<std::uint32_t>::max())
+        return {errc::out_of_range, std::string(who) + ": a mask has too many entries"};
+    w.f32(mask.default_weight());
+    w.u32(static_cast<std::uint32_t>(entries.size()));
+    for (const bone_mask::entry& e : entries) {
+        if (e.bone.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(e.bone);
+        w.f32(e.weight);
+        w.u8(e.subtree ? 1 : 0);
+    }
+    return {};
+}
+
+ANIM_COMPILED_INLINE void read_binary_mask(binary_reader& in, bone_mask& out, const std::string& who) {
+    out = bone_mask(in.f32("mask default weight"));
+    const std::size_t count_at = in.offset();
+    const std::uint64_t entries = in.uint(4, "mask entry count");
+    // Each entry needs at least 4 + 4 + 1 bytes.
+    if (in.ok() && entries > in.remaining() / 9)
+        in.fail(count_at, errc::parse_error,
+                who + ": mask entry count " + std::to_string(entries) + " exceeds what the input can hold");
+    for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
+        std::string bone = in.str("mask bone name");
+        const float weight = in.f32("mask weight");
+        const std::size_t subtree_at = in.offset();
+        const std::uint64_t subtree = in.uint(1, "mask subtree flag");
+        if (in.ok() && subtree > 1)
+            in.fail(subtree_at, errc::invalid_argument,
+                    who + ": mask subtree flag " + std::to_string(subtree) + " is not 0 or 1");
+        if (subtree == 1)
+            out.set_subtree(std::move(bone), weight);
+        else
+            out.set(std::move(bone), weight);
+    }
+}
+
+ANIM_COMPILED_INLINE status write_binary_state(binary_writer& w, const snapshot_controller_state* st, const char* who) {
+    w.u8(st ? 1 : 0);
+    if (!st) return {};
+    w.u32(static_cast<std::uint32_t>(st->layer_masks.size()));
+    for (const auto& e : st->layer_masks) {
+        w.u32(e.layer);
+        if (auto s = write_binary_mask(w, e.mask, who); !s) return s;
+    }
+    w.u8(st->has_root_motion ? 1 : 0);
+    if (st->has_root_motion) {
+        if (st->root_motion.bone.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(st->root_motion.bone);
+        w.u8(static_cast<std::uint8_t>(st->root_motion.mode));
+        w.u8(st->root_motion.keep_root_in_place ? 1 : 0);
+        for (float v : {st->root_motion.up.x, st->root_motion.up.y, st->root_motion.up.z}) w.f32(v);
+    }
+    w.u32(static_cast<std::uint32_t>(st->sync_leaders.size()));
+    for (const auto& e : st->sync_leaders) {
+        if (e.group.size() > std::numeric_limits<std::uint32_t>::max())
+            return {errc::out_of_range, std::string(who) + ": a name is longer than 4 GiB"};
+        w.str(e.group);
+        w.u32(static_cast<std::uint32_t>(e.instance));
+    }
+    return {};
+}
+
+ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored) {
+    const std::size_t flag_at = in.offset();
+    const std::uint64_t flag = in.uint(1, "controller state flag");
+    if (in.ok() && flag > 1)
+        in.fail(flag_at, errc::invalid_argument, "controller state flag " + std::to_string(flag) + " is not 0 or 1");
+    stored = flag == 1;
+    if (!in.ok() || !stored) return;
+    const std::size_t masks_at = in.offset();
+    const std::uint64_t masks = in.uint(4, "layer mask count");
+    // Each needs at least 4 + 4 + 4 bytes.
+    if (in.ok() && masks > in.remaining() / 12)
+        in.fail(masks_at, errc::parse_error,
+                "layer mask count " + std::to_string(masks) + " exceeds what the input can hold");
+    for (std::uint64_t i = 0; i < masks && in.ok(); ++i) {
+        snapshot_controller_state::layer_mask_entry e;
+        e.layer = static_cast<unsigned>(in.uint(4, "layer"));
+        read_binary_mask(in, e.mask, "layer mask of layer " + std::to_string(e.layer));
+        st.layer_masks.push_back(std::move(e));
+    }
+    const std::size_t root_at = in.offset();
+    const std::uint64_t root = in.uint(1, "root motion flag");
+    if (in.ok() && root > 1)
+        in.fail(root_at, errc::invalid_argument, "root motion flag " + std::to_string(root) + " is not 0 or 1");
+    st.has_root_motion = root == 1;
+    if (in.ok() && st.has_root_motion) {
+        st.root_motion.bone = in.str("root motion bone");
+        st.root_motion.mode = static_cast<root_motion_mode>(in.uint(1, "root motion mode"));
+        const std::size_t keep_at = in.offset();
+        const std::uint64_t keep = in.uint(1, "keep_root_in_place");
+        if (in.ok() && keep > 1)
+            in.fail(keep_at, errc::invalid_argument, "keep_root_in_place " + std::to_string(keep) + " is not 0 or 1");
+        st.root_motion.keep_root_in_place = keep == 1;
+        for (float* v : {&st.root_motion.up.x, &st.root_motion.up.y, &st.root_motion.up.z}) *v = in.f32("up axis");
+    }
+    const std::size_t leaders_at = in.offset();
+    const std::uint64_t leaders = in.uint(4, "sync leader count");
+    // Each needs at least 4 + 4 bytes.
+    if (in.ok() && leaders > in.remaining() / 8)
+        in.fail(leaders_at, errc::parse_error,
+                "sync leader count " + std::to_string(leaders) + " exceeds what the input can hold");
+    for (std::uint64_t i = 0; i < leaders && in.ok(); ++i) {
+        snapshot_controller_state::sync_leader_entry e;
+        e.group = in.str("sync leader group");
+        e.instance = static_cast<std::size_t>(in.uint(4, "sync leader instance"));
+        st.sync_leaders.push_back(std::move(e));
+    }
+}
+
+ANIM_COMPILED_INLINE void append_quoted(std::string& out, std::string_view s) {
+    static constexpr char hex[] = "0123456789abcdef";
+    out.push_back('"');
+    for (char c : s) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '"' || c == '\\') {
+            out.push_back('\\');
+            out.push_back(c);
+        } else if (c == '\n') {
+            out.append("\\n");
+        } else if (c == '\t') {
+            out.append("\\t");
+        } else if (u < 0x20 || u == 0x7f) {
+            out.append("\\x");
+            out.push_back(hex[u >> 4]);
+            out.push_back(hex[u & 0xf]);
+        } else {
+            out.push_back(c);
+        }
+    }
+    out.push_back('"');
+}
+
+ANIM_COMPILED_INLINE void append_mask(std::string& out, const bone_mask& mask) {
+    append_number(out, mask.default_weight());
+    for (const bone_mask::entry& e : mask.entries()) {
+        out += e.subtree ? ";S" : ";B";
+        append_quoted(out, e.bone);
+        out.push_back('=');
+        append_number(out, e.weight);
+    }
+}
+
+ANIM_COMPILED_INLINE void append_text_state(std::string& out, const snapshot_controller_state& st) {
+    out.append("controller layer_masks=").append(std::to_string(st.layer_masks.size()));
+    out.append(" root_motion=").append(st.has_root_motion ? "true" : "false");
+    out.append(" sync_leaders=").append(std::to_string(st.sync_leaders.size())).push_back('\n');
+    for (const auto& e : st.layer_masks) {
+        out.append("layer_mask layer=").append(std::to_string(e.layer)).append(" mask=");
+        append_mask(out, e.mask);
+        out.push_back('\n');
+    }
+    if (st.has_root_motion) {
+        out.append("root_motion bone=");
+        append_quoted(out, st.root_motion.bone);
+        out.append(" mode=");
+        bool first = true;
+        for (const auto& [bit, name] : root_motion_mode_names)
+            if (has_mode(st.root_motion.mode, bit)) {
+                if (!first) out.push_back('|');
+                out.append(name);
+                first = false;
+            }
+        if (first) out.append(std::to_string(static_cast<unsigned>(st.root_motion.mode)));  // refused by the check
+        out.append(" keep_root_in_place=").append(st.root_motion.keep_root_in_place ? "true" : "false");
+        out.append(" up=");
+        append_number(out, st.root_motion.up.x);
+        out.push_back(',');
+        append_number(out, st.root_motion.up.y);
+        out.push_back(',');
+        append_number(out, st.root_motion.up.z);
+        out.push_back('\n');
+    }
+    for (const auto& e : st.sync_leaders) {
+        out.append("sync_leader group=");
+        append_quoted(out, e.group);
+        out.append(" instance=").append(std::to_string(e.instance)).push_back('\n');
+    }
+}
+
+ANIM_COMPILED_INLINE bool parse_text_record(text_line_reader& in, snapshot_record& r, std::uint64_t version) {
+    bool seen[text_key_count] = {};
+    const std::size_t keys = version >= 3 ? text_key_count : text_key_count_v2;
+    while (in.ok() && !in.at_end()) {
+        const std::size_t key_column = in.column();
+        const std::string_view key = in.word();
+        std::size_t k = 0;
+        while (k < keys && key != text_keys[k]) ++k;
+        if (k == keys) return in.fail(key_column, errc::parse_error, "unknown key '" + std::string(key) + "'"), false;
+        if (seen[k]) return in.fail(key_column, errc::parse_error, "key '" + std::string(key) + "' given twice"), false;
+        seen[k] = true;
+        if (!in.expect('=')) return false;
+        bool good = false;
+        switch (k) {
+        case 0: good = in.quoted(r.animation); break;
+        case 1: good = in.unsigned_number(r.instance_index); break;
+        case 2: good = in.unsigned_number(r.layer); break;
+        case 3: good = in.blend(r.blend); break;
+        case 4: good = in.quoted(r.start_bone); break;
+        case 5: good = in.boolean(r.looped); break;
+        case 6: good = in.boolean(r.remove_on_completion); break;
+        case 7: good = in.boolean(r.remove_on_zero_weight); break;
+        case 8: good = in.number(r.time); break;
+        case 9: good = in.number(r.time_min); break;
+        case 10: good = in.number(r.time_max); break;
+        case 11: good = in.number(r.speed); break;
+        case 12: good = in.number(r.weight); break;
+        case 13: good = in.number(r.target_weight); break;
+        case 14: good = in.number(r.target_weight_delay); break;
+        case 15: good = in.number(r.auto_fade_out_time); break;
+        case 16: good = in.mask(r.has_mask, r.mask); break;  // version 3
+        case 17: good = in.boolean(r.ping_pong); break;
+        case 18: good = in.boolean(r.ping_pong_reversed); break;
+        default: good = in.quoted(r.sync_group); break;
+        }
+        if (!good || !in.separator()) return false;
+    }
+    for (std::size_t k = 0; k < keys; ++k)
+        if (!seen[k]) return in.fail(errc::parse_error, std::string("missing key '") + text_keys[k] + "'"), false;
+    return in.ok();
+}
+
+}  // namespace anim::detail
+#endif

@@ -6,6 +6,7 @@
 // every unit including anim would parse for these two calls (docs/benchmarks.md, "Compile
 // time (2026-12-20, second pass)").
 
+#include <anim/core/config.hpp>
 #include <anim/core/status.hpp>
 
 #include <cstdio>
@@ -35,7 +36,18 @@ struct file_closer {
 };
 
 /// The file's bytes, read with one sized read.
-inline result<std::string> read_file_bytes(const std::string& path) {
+ANIM_COMPILED_INLINE result<std::string> read_file_bytes(const std::string& path);
+
+/// Writes `size` bytes to `path`, replacing the file.
+ANIM_COMPILED_INLINE status write_file_bytes(const std::string& path, const void* data, std::size_t size);
+
+}  // namespace anim::io::detail
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE result<std::string> read_file_bytes(const std::string& path) {
     const file_closer file{open_file(path, "rb")};
     if (!file.file) return status{errc::invalid_argument, path + ": cannot open the file"};
     const long size = std::fseek(file.file, 0, SEEK_END) == 0 ? std::ftell(file.file) : -1L;
@@ -47,8 +59,7 @@ inline result<std::string> read_file_bytes(const std::string& path) {
     return bytes;
 }
 
-/// Writes `size` bytes to `path`, replacing the file.
-inline status write_file_bytes(const std::string& path, const void* data, std::size_t size) {
+ANIM_COMPILED_INLINE status write_file_bytes(const std::string& path, const void* data, std::size_t size) {
     std::FILE* file = open_file(path, "wb");
     if (!file) return {errc::invalid_argument, path + ": cannot open the file for writing"};
     const bool written = std::fwrite(data, 1, size, file) == size;
@@ -58,3 +69,4 @@ inline status write_file_bytes(const std::string& path, const void* data, std::s
 }
 
 }  // namespace anim::io::detail
+#endif

@@ -4,6 +4,7 @@
 // into an anim::animation in one step once the whole file has been read (so a failure never
 // leaves a half-built animation). Shared by the assimp and glTF importers.
 
+#include <anim/core/config.hpp>
 #include <anim/resource/animation.hpp>
 
 #include <algorithm>
@@ -49,56 +50,14 @@ struct imported_animation {
     std::vector<imported_float_track> floats;
 };
 
-inline status fill_transform_track(transform_track& track, const imported_transform_track& in) {
-    if (in.position.present()) {
-        track.set_interpolation(channel::position, in.position.mode);
-        if (auto s = track.set_position_keys(in.position.times, in.position.values, in.position.in_tangents,
-                                             in.position.out_tangents);
-            !s)
-            return s;
-    }
-    if (in.rotation.present()) {
-        track.set_interpolation(channel::rotation, in.rotation.mode);
-        if (auto s = track.set_rotation_keys(in.rotation.times, in.rotation.values, in.rotation.in_tangents,
-                                             in.rotation.out_tangents);
-            !s)
-            return s;
-    }
-    if (in.scale.present()) {
-        track.set_interpolation(channel::scale, in.scale.mode);
-        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents);
-            !s)
-            return s;
-    }
-    return {};
-}
+ANIM_COMPILED_INLINE status fill_transform_track(transform_track& track, const imported_transform_track& in);
 
 /// The key-time rule of every reader (docs/io.md, "Key times"): when the earliest key of
 /// the animation lies before 0, every key time is shifted by the same amount so that the
 /// clip starts at 0, and a warning says so. (Key order does not matter: the tracks'
 /// bulk paths sort.) The length is at least the last key.
-inline void normalise_key_times(imported_animation& a, std::string_view source, std::vector<std::string>& warnings) {
-    float earliest = 0.0f;
-    float latest = 0.0f;
-    const auto scan = [&](const std::vector<float>& times) {
-        for (const float t : times) earliest = std::min(earliest, t), latest = std::max(latest, t);
-    };
-    for (const auto& t : a.transforms) scan(t.position.times), scan(t.rotation.times), scan(t.scale.times);
-    for (const auto& t : a.floats) scan(t.keys.times);
-    if (earliest < 0.0f) {
-        const auto shift = [&](std::vector<float>& times) {
-            for (float& t : times) t -= earliest;
-        };
-        for (auto& t : a.transforms) shift(t.position.times), shift(t.rotation.times), shift(t.scale.times);
-        for (auto& t : a.floats) shift(t.keys.times);
-        latest -= earliest;
-        a.length -= earliest;
-        warnings.push_back(std::string(source) + ": animation '" + a.name + "': the earliest key lies at " +
-                           std::to_string(earliest) + " s; every key is shifted by " + std::to_string(-earliest) +
-                           " s so that the clip starts at 0");
-    }
-    a.length = std::max(a.length, latest);
-}
+ANIM_COMPILED_INLINE void normalise_key_times(imported_animation& a, std::string_view source,
+                                              std::vector<std::string>& warnings);
 
 /// Builds the finished animation; `source` (the file) prefixes any error. Applies the
 /// key-time rule first (normalise_key_times).
@@ -133,3 +92,58 @@ result<std::shared_ptr<basic_animation<ValueTypes>>> build_animation(imported_an
 }
 
 }  // namespace anim::io::detail
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::io::detail {
+
+ANIM_COMPILED_INLINE status fill_transform_track(transform_track& track, const imported_transform_track& in) {
+    if (in.position.present()) {
+        track.set_interpolation(channel::position, in.position.mode);
+        if (auto s = track.set_position_keys(in.position.times, in.position.values, in.position.in_tangents,
+                                             in.position.out_tangents);
+            !s)
+            return s;
+    }
+    if (in.rotation.present()) {
+        track.set_interpolation(channel::rotation, in.rotation.mode);
+        if (auto s = track.set_rotation_keys(in.rotation.times, in.rotation.values, in.rotation.in_tangents,
+                                             in.rotation.out_tangents);
+            !s)
+            return s;
+    }
+    if (in.scale.present()) {
+        track.set_interpolation(channel::scale, in.scale.mode);
+        if (auto s = track.set_scale_keys(in.scale.times, in.scale.values, in.scale.in_tangents, in.scale.out_tangents);
+            !s)
+            return s;
+    }
+    return {};
+}
+
+ANIM_COMPILED_INLINE void normalise_key_times(imported_animation& a, std::string_view source,
+                                              std::vector<std::string>& warnings) {
+    float earliest = 0.0f;
+    float latest = 0.0f;
+    const auto scan = [&](const std::vector<float>& times) {
+        for (const float t : times) earliest = std::min(earliest, t), latest = std::max(latest, t);
+    };
+    for (const auto& t : a.transforms) scan(t.position.times), scan(t.rotation.times), scan(t.scale.times);
+    for (const auto& t : a.floats) scan(t.keys.times);
+    if (earliest < 0.0f) {
+        const auto shift = [&](std::vector<float>& times) {
+            for (float& t : times) t -= earliest;
+        };
+        for (auto& t : a.transforms) shift(t.position.times), shift(t.rotation.times), shift(t.scale.times);
+        for (auto& t : a.floats) shift(t.keys.times);
+        latest -= earliest;
+        a.length -= earliest;
+        warnings.push_back(std::string(source) + ": animation '" + a.name + "': the earliest key lies at " +
+                           std::to_string(earliest) + " s; every key is shifted by " + std::to_string(-earliest) +
+                           " s so that the clip starts at 0");
+    }
+    a.length = std::max(a.length, latest);
+}
+
+}  // namespace anim::io::detail
+#endif

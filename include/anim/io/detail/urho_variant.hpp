@@ -3,6 +3,7 @@
 // The value types of Urho3D / rbfx variant tracks and triggers in the binary .ani format: a
 // one-byte type id followed by the value's data. Maps those ids onto anim's value types.
 
+#include <anim/core/config.hpp>
 #include <anim/core/math.hpp>
 #include <anim/io/detail/byte_reader.hpp>
 #include <anim/io/detail/byte_writer.hpp>
@@ -12,6 +13,9 @@
 #include <string>
 #include <variant>
 
+// Only the .ani reader and writer use these, and they are defined only where
+// ANIM_COMPILED_DEFINITIONS is 1 (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
 namespace anim::io::detail {
 
 // Urho3D's VariantType numbering (the ids stored in the file).
@@ -235,3 +239,4 @@ std::uint8_t urho_type_of_value(const Variant& value) {
 }
 
 }  // namespace anim::io::detail
+#endif
