@@ -4250,6 +4250,7 @@ void detach_compact(basic_animation<ValueTypes>& clip) noexcept {
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <deque>
 #include <span>
 #include <string>
 #include <string_view>
@@ -4298,6 +4299,112 @@ inline float rotation_angle(const glm::quat& a, const glm::quat& b) noexcept {
 inline float max_abs_component(const glm::vec3& v) noexcept {
     return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
 }
+
+/// What the model-space bound needs to know of the skeleton a clip plays on
+/// (docs/compact_clips.md, "The error it bounds"): which joint each track drives, each
+/// joint's reach, largest scale, magnification by its ancestors, and the longest chain of
+/// animated joints.
+struct joint_reach {
+    std::vector<std::size_t> parents;
+    std::vector<std::size_t> joint_of_track;  ///< npos: the track matches no joint
+    std::vector<std::size_t> track_of_joint;  ///< npos: the joint has no track
+    std::vector<float> reach, scale, magnification;
+    std::vector<std::size_t> depth;  ///< animated joints from the root down to this one
+    std::size_t chain = 0;
+};
+
+/// measure_reach once the joints' records are read: `parents` and `rests` are moved from.
+ANIM_COMPILED_INLINE status measure_reach_of(const std::deque<transform_track>& tracks,
+                                             std::span<const std::string_view> names, std::vector<std::size_t>& parents,
+                                             std::vector<transform>& rests, float joint_radius,
+                                             joint_reach& result_out);
+
+/// The channels of one track reduced into `out` (reduce_keys, below); `entry` counts the keys.
+ANIM_COMPILED_INLINE status reduce_track(const transform_track& track, transform_track& out, float budget,
+                                         float own_reach, float own_scale, const key_reduction_settings& settings,
+                                         key_reduction_track& entry);
+
+template <class ValueTypes, class Joints>
+status measure_reach(const basic_animation<ValueTypes>& clip, const Joints& joints, float joint_radius,
+                     joint_reach& result_out) {
+    const std::size_t count = static_cast<std::size_t>(std::size(joints));
+    std::vector<std::string_view> names;
+    std::vector<std::size_t> parents;
+    std::vector<transform> rests;
+    names.reserve(count);
+    parents.reserve(count);
+    rests.reserve(count);
+    for (const auto& j : joints) {
+        const std::size_t i = names.size();
+        if (j.parent != npos && j.parent >= i)
+            return status{errc::invalid_argument, "joint " + std::to_string(i) + " ('" + std::string(j.name) +
+                                                      "') has a parent that is not an earlier joint"};
+        names.emplace_back(j.name);
+        parents.push_back(j.parent);
+        rests.push_back(j.rest);
+    }
+
+    return measure_reach_of(clip.transform_tracks(), names, parents, rests, joint_radius, result_out);
+}
+
+}  // namespace detail
+
+/// Reduces the keys of `clip` in place. `joints` is the skeleton the clip plays on: a range of
+/// records with `name`, `parent` (index of an earlier record, or anim::npos) and `rest`
+/// (anim::transform), such as io::file_skeleton::nodes. Only channels with linear
+/// interpolation and no tangents lose keys (step channels lose repeated values; cubic and
+/// spline channels are kept as they are). On an error nothing changes.
+template <class ValueTypes, class Joints>
+result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, const Joints& joints,
+                                         const key_reduction_settings& settings = {}) {
+    const auto bad = [](std::string what) { return status{errc::invalid_argument, "reduce_keys: " + std::move(what)}; };
+    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
+        return bad("tolerance must be finite and positive");
+    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
+        return bad("joint radius must be finite and not negative");
+    if (settings.max_span < 1) return bad("max span must be at least 1");
+
+    detail::joint_reach skeleton;
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+    const auto& tracks = clip.transform_tracks();
+    const std::vector<std::size_t>& joint_of_track = skeleton.joint_of_track;
+    const std::vector<float>& reach = skeleton.reach;
+    const std::vector<float>& scale = skeleton.scale;
+    const std::vector<float>& magnification = skeleton.magnification;
+    const std::size_t chain = skeleton.chain;
+    const float share = settings.tolerance / static_cast<float>(std::max<std::size_t>(chain, 1));
+
+    key_reduction_report report;
+    report.chain_length = chain;
+    basic_animation<ValueTypes> reduced = clip;  // on an error the clip stays as it was
+    for (std::size_t t = 0; t < tracks.size(); ++t) {
+        const transform_track& track = tracks[t];
+        const std::size_t j = joint_of_track[t];
+        key_reduction_track entry;
+        entry.name = track.name();
+        entry.unmatched = j == npos;
+        // The error budget of this joint, and its distances (see above).
+        const float budget = share / (j == npos ? 1.0f : std::max(magnification[j], 1e-30f));
+        const float own_reach = j == npos ? settings.joint_radius : reach[j];
+        const float own_scale = j == npos ? 1.0f : scale[j];
+        transform_track& out = reduced.add_transform_track(track.name());
+        if (status s = detail::reduce_track(track, out, budget, own_reach, own_scale, settings, entry); !s)
+            return bad("track '" + track.name() + "': " + s.message());
+        for (std::size_t k = 0; k < 3; ++k) {
+            report.keys_before += entry.keys_before[k];
+            report.keys_after += entry.keys_after[k];
+        }
+        report.tracks.push_back(std::move(entry));
+    }
+    clip = std::move(reduced);
+    return report;
+}
+
+}  // namespace anim
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::detail {
 
 /// Indices of the keys to keep on one linear channel: greedy, from each kept key extend as
 /// far as the straight (or slerped) line to a later key reproduces every key in between,
@@ -4355,41 +4462,12 @@ std::vector<T> pick(std::span<const T> all, const std::vector<std::size_t>& kept
     return out;
 }
 
-/// What the model-space bound needs to know of the skeleton a clip plays on
-/// (docs/compact_clips.md, "The error it bounds"): which joint each track drives, each
-/// joint's reach, largest scale, magnification by its ancestors, and the longest chain of
-/// animated joints.
-struct joint_reach {
-    std::vector<std::size_t> parents;
-    std::vector<std::size_t> joint_of_track;  ///< npos: the track matches no joint
-    std::vector<std::size_t> track_of_joint;  ///< npos: the joint has no track
-    std::vector<float> reach, scale, magnification;
-    std::vector<std::size_t> depth;  ///< animated joints from the root down to this one
-    std::size_t chain = 0;
-};
-
-template <class ValueTypes, class Joints>
-status measure_reach(const basic_animation<ValueTypes>& clip, const Joints& joints, float joint_radius,
-                     joint_reach& result_out) {
-    const std::size_t count = static_cast<std::size_t>(std::size(joints));
-    std::vector<std::string_view> names;
-    std::vector<std::size_t> parents;
-    std::vector<transform> rests;
-    names.reserve(count);
-    parents.reserve(count);
-    rests.reserve(count);
-    for (const auto& j : joints) {
-        const std::size_t i = names.size();
-        if (j.parent != npos && j.parent >= i)
-            return status{errc::invalid_argument, "joint " + std::to_string(i) + " ('" + std::string(j.name) +
-                                                      "') has a parent that is not an earlier joint"};
-        names.emplace_back(j.name);
-        parents.push_back(j.parent);
-        rests.push_back(j.rest);
-    }
-
+ANIM_COMPILED_INLINE status measure_reach_of(const std::deque<transform_track>& tracks,
+                                             std::span<const std::string_view> names, std::vector<std::size_t>& parents,
+                                             std::vector<transform>& rests, float joint_radius,
+                                             joint_reach& result_out) {
+    const std::size_t count = names.size();
     // Which track drives which joint (first joint of the name, as binding does).
-    const auto& tracks = clip.transform_tracks();
     std::vector<std::size_t> joint_of_track(tracks.size(), npos);
     std::vector<std::size_t> track_of_joint(count, npos);
     for (std::size_t t = 0; t < tracks.size(); ++t)
@@ -4446,116 +4524,73 @@ status measure_reach(const basic_animation<ValueTypes>& clip, const Joints& join
     return {};
 }
 
-}  // namespace detail
-
-/// Reduces the keys of `clip` in place. `joints` is the skeleton the clip plays on: a range of
-/// records with `name`, `parent` (index of an earlier record, or anim::npos) and `rest`
-/// (anim::transform), such as io::file_skeleton::nodes. Only channels with linear
-/// interpolation and no tangents lose keys (step channels lose repeated values; cubic and
-/// spline channels are kept as they are). On an error nothing changes.
-template <class ValueTypes, class Joints>
-result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, const Joints& joints,
-                                         const key_reduction_settings& settings = {}) {
-    const auto bad = [](std::string what) { return status{errc::invalid_argument, "reduce_keys: " + std::move(what)}; };
-    if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
-        return bad("tolerance must be finite and positive");
-    if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
-        return bad("joint radius must be finite and not negative");
-    if (settings.max_span < 1) return bad("max span must be at least 1");
-
-    detail::joint_reach skeleton;
-    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
-    const auto& tracks = clip.transform_tracks();
-    const std::vector<std::size_t>& joint_of_track = skeleton.joint_of_track;
-    const std::vector<float>& reach = skeleton.reach;
-    const std::vector<float>& scale = skeleton.scale;
-    const std::vector<float>& magnification = skeleton.magnification;
-    const std::size_t chain = skeleton.chain;
-    const float share = settings.tolerance / static_cast<float>(std::max<std::size_t>(chain, 1));
-
-    key_reduction_report report;
-    report.chain_length = chain;
-    basic_animation<ValueTypes> reduced = clip;  // on an error the clip stays as it was
-    for (std::size_t t = 0; t < tracks.size(); ++t) {
-        const transform_track& track = tracks[t];
-        const std::size_t j = joint_of_track[t];
-        key_reduction_track entry;
-        entry.name = track.name();
-        entry.unmatched = j == npos;
-        // The error budget of this joint, and its distances (see above).
-        const float budget = share / (j == npos ? 1.0f : std::max(magnification[j], 1e-30f));
-        const float own_reach = j == npos ? settings.joint_radius : reach[j];
-        const float own_scale = j == npos ? 1.0f : scale[j];
-        transform_track& out = reduced.add_transform_track(track.name());
-        for (channel c : {channel::position, channel::rotation, channel::scale}) {
-            const std::size_t slot = c == channel::position ? 0 : c == channel::rotation ? 1 : 2;
-            entry.keys_before[slot] = entry.keys_after[slot] = track.size(c);
-            if (track.size(c) < 2 || track.has_tangents(c)) continue;
-            const interpolation mode = track.mode(c);
-            if (mode != interpolation::linear && mode != interpolation::step) continue;
-            const std::span<const float> times = track.times(c);
-            status s;
-            if (c == channel::rotation) {
-                const auto values = track.rotations();
-                std::vector<std::size_t> kept;
-                if (mode == interpolation::step) {
-                    kept = detail::keep_step_keys(values);
-                } else {
-                    // Moves points at own_reach (times the joint's scale) by angle * distance.
-                    const float allowed = budget / std::max(own_reach * own_scale, 1e-30f);
-                    kept = detail::keep_linear_keys<glm::quat>(
-                        times, values, settings.max_span,
-                        [](const glm::quat& a, const glm::quat& b, float f) { return fast_slerp(a, b, f); },
-                        [allowed](const glm::quat& a, const glm::quat& b) {
-                            return detail::rotation_angle(a, b) / allowed;
-                        });
-                }
-                entry.keys_after[slot] = kept.size();
-                if (kept.size() != values.size())
-                    s = out.set_rotation_keys(detail::pick(times, kept), detail::pick(values, kept));
+ANIM_COMPILED_INLINE status reduce_track(const transform_track& track, transform_track& out, float budget,
+                                         float own_reach, float own_scale, const key_reduction_settings& settings,
+                                         key_reduction_track& entry) {
+    for (channel c : {channel::position, channel::rotation, channel::scale}) {
+        const std::size_t slot = c == channel::position ? 0 : c == channel::rotation ? 1 : 2;
+        entry.keys_before[slot] = entry.keys_after[slot] = track.size(c);
+        if (track.size(c) < 2 || track.has_tangents(c)) continue;
+        const interpolation mode = track.mode(c);
+        if (mode != interpolation::linear && mode != interpolation::step) continue;
+        const std::span<const float> times = track.times(c);
+        status s;
+        if (c == channel::rotation) {
+            const auto values = track.rotations();
+            std::vector<std::size_t> kept;
+            if (mode == interpolation::step) {
+                kept = detail::keep_step_keys(values);
             } else {
-                const auto values = c == channel::position ? track.positions() : track.scales();
-                // A position error moves everything below by itself; a scale error moves
-                // points at own_reach by its largest component times the distance.
-                const float allowed = c == channel::position ? budget : budget / std::max(own_reach, 1e-30f);
-                std::vector<std::size_t> kept;
-                if (mode == interpolation::step)
-                    kept = detail::keep_step_keys(values);
-                else
-                    kept = detail::keep_linear_keys<glm::vec3>(
-                        times, values, settings.max_span,
-                        [](const glm::vec3& a, const glm::vec3& b, float f) { return a + (b - a) * f; },
-                        [allowed, c](const glm::vec3& a, const glm::vec3& b) {
-                            return (c == channel::position ? glm::length(a - b) : detail::max_abs_component(a - b)) /
-                                   allowed;
-                        });
-                entry.keys_after[slot] = kept.size();
-                if (kept.size() != values.size()) {
-                    const auto picked_times = detail::pick(times, kept);
-                    const auto picked_values = detail::pick(values, kept);
-                    s = c == channel::position ? out.set_position_keys(picked_times, picked_values)
-                                               : out.set_scale_keys(picked_times, picked_values);
-                }
+                // Moves points at own_reach (times the joint's scale) by angle * distance.
+                const float allowed = budget / std::max(own_reach * own_scale, 1e-30f);
+                kept = detail::keep_linear_keys<glm::quat>(
+                    times, values, settings.max_span,
+                    [](const glm::quat& a, const glm::quat& b, float f) { return fast_slerp(a, b, f); },
+                    [allowed](const glm::quat& a, const glm::quat& b) {
+                        return detail::rotation_angle(a, b) / allowed;
+                    });
             }
-            if (!s) return bad("track '" + track.name() + "': " + s.message());
+            entry.keys_after[slot] = kept.size();
+            if (kept.size() != values.size())
+                s = out.set_rotation_keys(detail::pick(times, kept), detail::pick(values, kept));
+        } else {
+            const auto values = c == channel::position ? track.positions() : track.scales();
+            // A position error moves everything below by itself; a scale error moves
+            // points at own_reach by its largest component times the distance.
+            const float allowed = c == channel::position ? budget : budget / std::max(own_reach, 1e-30f);
+            std::vector<std::size_t> kept;
+            if (mode == interpolation::step)
+                kept = detail::keep_step_keys(values);
+            else
+                kept = detail::keep_linear_keys<glm::vec3>(
+                    times, values, settings.max_span,
+                    [](const glm::vec3& a, const glm::vec3& b, float f) { return a + (b - a) * f; },
+                    [allowed, c](const glm::vec3& a, const glm::vec3& b) {
+                        return (c == channel::position ? glm::length(a - b) : detail::max_abs_component(a - b)) /
+                               allowed;
+                    });
+            entry.keys_after[slot] = kept.size();
+            if (kept.size() != values.size()) {
+                const auto picked_times = detail::pick(times, kept);
+                const auto picked_values = detail::pick(values, kept);
+                s = c == channel::position ? out.set_position_keys(picked_times, picked_values)
+                                           : out.set_scale_keys(picked_times, picked_values);
+            }
         }
-        for (std::size_t k = 0; k < 3; ++k) {
-            report.keys_before += entry.keys_before[k];
-            report.keys_after += entry.keys_after[k];
-        }
-        report.tracks.push_back(std::move(entry));
+        if (!s) return s;
     }
-    clip = std::move(reduced);
-    return report;
+    return {};
 }
 
-}  // namespace anim
+}  // namespace anim::detail
+#endif
 // ---- end anim/resource/key_reduction.hpp ----
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <span>
 #include <string>
@@ -4601,6 +4636,23 @@ inline glm::vec3 compact_decode(const std::array<std::uint16_t, 3>& w, const com
             compact::decode_unit(w[2], c.min.z, c.extent.z, compact::vector_code_max)};
 }
 
+/// The settings and the channels make_compact_animation (below) refuses; the message says what and where.
+ANIM_COMPILED_INLINE status check_compactable(const std::deque<transform_track>& tracks, float length,
+                                              const compact_settings& settings);
+
+/// Each track's ranges into `layout`, and the quantisation's model-space bound; an error if
+/// that alone reaches the tolerance.
+ANIM_COMPILED_INLINE status measure_quantisation(const std::deque<transform_track>& tracks, const joint_reach& skeleton,
+                                                 const compact_settings& settings, std::vector<compact_track>& layout,
+                                                 float& quantisation);
+
+/// The compact form of the reduced tracks `kept`, laid out as `layout` says.
+ANIM_COMPILED_INLINE result<compact_animation> assemble_compact(std::string name, float length,
+                                                                const std::deque<transform_track>& kept,
+                                                                std::vector<compact_track> layout, float quantisation,
+                                                                float reduction_tolerance,
+                                                                const compact_settings& settings);
+
 }  // namespace detail
 
 /// Builds the compact form of `clip` for the skeleton `joints` (records with `name`, `parent`
@@ -4616,22 +4668,56 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     const auto bad = [&clip](std::string what) {
         return status{errc::invalid_argument, "make_compact_animation('" + clip.name() + "'): " + std::move(what)};
     };
+    if (status s = detail::check_compactable(clip.transform_tracks(), clip.length(), settings); !s)
+        return bad(s.message());
+
+    detail::joint_reach skeleton;
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+
+    std::vector<compact_track> layout;
+    float quantisation = 0.0f;
+    if (status s = detail::measure_quantisation(clip.transform_tracks(), skeleton, settings, layout, quantisation); !s)
+        return bad(s.message());
+
+    basic_animation<ValueTypes> reduced = clip;
+    key_reduction_settings reduction;
+    reduction.tolerance = settings.tolerance - quantisation;
+    reduction.joint_radius = settings.joint_radius;
+    reduction.max_span = settings.max_span;
+    auto reduced_report = reduce_keys(reduced, joints, reduction);
+    if (!reduced_report) return bad(reduced_report.error().message());
+    if (report) *report = std::move(*reduced_report);
+
+    return detail::assemble_compact(clip.name(), clip.length(), reduced.transform_tracks(), std::move(layout),
+                                    quantisation, reduction.tolerance, settings);
+}
+
+}  // namespace anim
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::detail {
+
+/// The error of check_compactable and measure_quantisation; make_compact_animation names the clip.
+ANIM_COMPILED_INLINE status detail_bad(std::string what) { return status{errc::invalid_argument, std::move(what)}; }
+
+ANIM_COMPILED_INLINE status check_compactable(const std::deque<transform_track>& tracks, float length,
+                                              const compact_settings& settings) {
     if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
-        return bad("tolerance must be finite and positive");
+        return detail_bad("tolerance must be finite and positive");
     if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
-        return bad("joint radius must be finite and not negative");
+        return detail_bad("joint radius must be finite and not negative");
     if (!(settings.frame_rate > 0.0f) || !std::isfinite(settings.frame_rate))
-        return bad("frame rate must be finite and positive");
-    if (settings.max_span < 1) return bad("max span must be at least 1");
-    const auto& tracks = clip.transform_tracks();
-    if (tracks.empty()) return bad("the clip has no transform tracks");
-    const float frames_long = clip.length() * settings.frame_rate;
+        return detail_bad("frame rate must be finite and positive");
+    if (settings.max_span < 1) return detail_bad("max span must be at least 1");
+    if (tracks.empty()) return detail_bad("the clip has no transform tracks");
+    const float frames_long = length * settings.frame_rate;
     if (!(frames_long <= 65535.0f))
-        return bad(std::string("the clip is ")
-                       .append(std::to_string(frames_long))
-                       .append(" frames long at ")
-                       .append(std::to_string(settings.frame_rate))
-                       .append(" Hz; frame indices reach 65535"));
+        return detail_bad(std::string("the clip is ")
+                              .append(std::to_string(frames_long))
+                              .append(" frames long at ")
+                              .append(std::to_string(settings.frame_rate))
+                              .append(" Hz; frame indices reach 65535"));
 
     // Every channel must be linear or step, on the frame grid (snapped within 1/1000 of a frame).
     static constexpr channel kinds[3] = {channel::position, channel::rotation, channel::scale};
@@ -4642,22 +4728,25 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
             const std::string where = "track '" + track.name() + "' " + labels[c];
             const interpolation mode = track.mode(kinds[c]);
             if (track.has_tangents(kinds[c]) || (mode != interpolation::linear && mode != interpolation::step))
-                return bad(where + ": only linear and step channels without tangents can be compacted");
+                return detail_bad(where + ": only linear and step channels without tangents can be compacted");
             const std::span<const float> times = track.times(kinds[c]);
             for (std::size_t k = 0; k < times.size(); ++k) {
                 const float f = times[k] * settings.frame_rate;
                 if (!(std::abs(f - std::round(f)) <= 0.001f) || !(f <= 65535.0f) || !(f >= 0.0f))
-                    return bad(where + " key " + std::to_string(k) + " at " + std::to_string(times[k]) +
-                               " s is not on the " + std::to_string(settings.frame_rate) + " Hz frame grid");
+                    return detail_bad(where + " key " + std::to_string(k) + " at " + std::to_string(times[k]) +
+                                      " s is not on the " + std::to_string(settings.frame_rate) + " Hz frame grid");
             }
         }
 
-    detail::joint_reach skeleton;
-    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+    return {};
+}
 
+ANIM_COMPILED_INLINE status measure_quantisation(const std::deque<transform_track>& tracks, const joint_reach& skeleton,
+                                                 const compact_settings& settings, std::vector<compact_track>& layout,
+                                                 float& quantisation) {
     // Ranges from every original key (the kept keys are among them), and the largest
     // quantisation error per track: position distance, rotation angle, scale component.
-    std::vector<compact_track> layout(tracks.size());
+    layout.assign(tracks.size(), compact_track{});
     std::vector<float> contribution(tracks.size(), 0.0f);
     for (std::size_t t = 0; t < tracks.size(); ++t) {
         const transform_track& track = tracks[t];
@@ -4686,7 +4775,7 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
         contribution[t] = magnification * (position_error + angle_error * reach * scale + scale_error * reach);
     }
     // Errors add along a chain: the quantisation bound is the largest sum from a root down.
-    float quantisation = 0.0f;
+    quantisation = 0.0f;
     std::vector<float> along(skeleton.parents.size(), 0.0f);
     for (std::size_t j = 0; j < along.size(); ++j) {
         const std::size_t p = skeleton.parents[j];
@@ -4697,24 +4786,23 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     for (std::size_t t = 0; t < tracks.size(); ++t)
         if (skeleton.joint_of_track[t] == npos) quantisation = std::max(quantisation, contribution[t]);
     if (!(quantisation < settings.tolerance))
-        return bad("quantisation alone may move points by " + std::to_string(quantisation) +
-                   ", not below the tolerance " + std::to_string(settings.tolerance));
+        return detail_bad("quantisation alone may move points by " + std::to_string(quantisation) +
+                          ", not below the tolerance " + std::to_string(settings.tolerance));
 
-    basic_animation<ValueTypes> reduced = clip;
-    key_reduction_settings reduction;
-    reduction.tolerance = settings.tolerance - quantisation;
-    reduction.joint_radius = settings.joint_radius;
-    reduction.max_span = settings.max_span;
-    auto reduced_report = reduce_keys(reduced, joints, reduction);
-    if (!reduced_report) return bad(reduced_report.error().message());
-    if (report) *report = std::move(*reduced_report);
+    return {};
+}
 
+ANIM_COMPILED_INLINE result<compact_animation> assemble_compact(std::string name, float length,
+                                                                const std::deque<transform_track>& kept,
+                                                                std::vector<compact_track> layout, float quantisation,
+                                                                float reduction_tolerance,
+                                                                const compact_settings& settings) {
     compact_parts parts;
-    parts.name = clip.name();
-    parts.length = clip.length();
+    parts.name = std::move(name);
+    parts.length = length;
     parts.frame_rate = settings.frame_rate;
     parts.quantisation_error = quantisation;
-    parts.error_bound = reduction.tolerance + quantisation;
+    parts.error_bound = reduction_tolerance + quantisation;
     const auto frame = [&settings](float time) {
         return static_cast<std::uint16_t>(std::lround(time * settings.frame_rate));
     };
@@ -4734,7 +4822,6 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
         }
         return it->second;
     };
-    const auto& kept = reduced.transform_tracks();
     for (std::size_t t = 0; t < kept.size(); ++t) {
         const transform_track& track = kept[t];
         compact_track& out = layout[t];
@@ -4765,7 +4852,8 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     return compact_animation::from_parts(std::move(parts));
 }
 
-}  // namespace anim
+}  // namespace anim::detail
+#endif
 // ---- end anim/resource/compact/compact_build.hpp ----
 
 // ---- begin anim/parameters/animation_parameters.hpp ----

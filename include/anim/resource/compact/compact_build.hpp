@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <span>
 #include <string>
@@ -60,6 +61,23 @@ inline glm::vec3 compact_decode(const std::array<std::uint16_t, 3>& w, const com
             compact::decode_unit(w[2], c.min.z, c.extent.z, compact::vector_code_max)};
 }
 
+/// The settings and the channels make_compact_animation (below) refuses; the message says what and where.
+ANIM_COMPILED_INLINE status check_compactable(const std::deque<transform_track>& tracks, float length,
+                                              const compact_settings& settings);
+
+/// Each track's ranges into `layout`, and the quantisation's model-space bound; an error if
+/// that alone reaches the tolerance.
+ANIM_COMPILED_INLINE status measure_quantisation(const std::deque<transform_track>& tracks, const joint_reach& skeleton,
+                                                 const compact_settings& settings, std::vector<compact_track>& layout,
+                                                 float& quantisation);
+
+/// The compact form of the reduced tracks `kept`, laid out as `layout` says.
+ANIM_COMPILED_INLINE result<compact_animation> assemble_compact(std::string name, float length,
+                                                                const std::deque<transform_track>& kept,
+                                                                std::vector<compact_track> layout, float quantisation,
+                                                                float reduction_tolerance,
+                                                                const compact_settings& settings);
+
 }  // namespace detail
 
 /// Builds the compact form of `clip` for the skeleton `joints` (records with `name`, `parent`
@@ -75,22 +93,56 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     const auto bad = [&clip](std::string what) {
         return status{errc::invalid_argument, "make_compact_animation('" + clip.name() + "'): " + std::move(what)};
     };
+    if (status s = detail::check_compactable(clip.transform_tracks(), clip.length(), settings); !s)
+        return bad(s.message());
+
+    detail::joint_reach skeleton;
+    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+
+    std::vector<compact_track> layout;
+    float quantisation = 0.0f;
+    if (status s = detail::measure_quantisation(clip.transform_tracks(), skeleton, settings, layout, quantisation); !s)
+        return bad(s.message());
+
+    basic_animation<ValueTypes> reduced = clip;
+    key_reduction_settings reduction;
+    reduction.tolerance = settings.tolerance - quantisation;
+    reduction.joint_radius = settings.joint_radius;
+    reduction.max_span = settings.max_span;
+    auto reduced_report = reduce_keys(reduced, joints, reduction);
+    if (!reduced_report) return bad(reduced_report.error().message());
+    if (report) *report = std::move(*reduced_report);
+
+    return detail::assemble_compact(clip.name(), clip.length(), reduced.transform_tracks(), std::move(layout),
+                                    quantisation, reduction.tolerance, settings);
+}
+
+}  // namespace anim
+
+// Defined once per program in separate mode (docs/build_modes.md, "What is compiled where").
+#if ANIM_COMPILED_DEFINITIONS
+namespace anim::detail {
+
+/// The error of check_compactable and measure_quantisation; make_compact_animation names the clip.
+ANIM_COMPILED_INLINE status detail_bad(std::string what) { return status{errc::invalid_argument, std::move(what)}; }
+
+ANIM_COMPILED_INLINE status check_compactable(const std::deque<transform_track>& tracks, float length,
+                                              const compact_settings& settings) {
     if (!(settings.tolerance > 0.0f) || !std::isfinite(settings.tolerance))
-        return bad("tolerance must be finite and positive");
+        return detail_bad("tolerance must be finite and positive");
     if (!(settings.joint_radius >= 0.0f) || !std::isfinite(settings.joint_radius))
-        return bad("joint radius must be finite and not negative");
+        return detail_bad("joint radius must be finite and not negative");
     if (!(settings.frame_rate > 0.0f) || !std::isfinite(settings.frame_rate))
-        return bad("frame rate must be finite and positive");
-    if (settings.max_span < 1) return bad("max span must be at least 1");
-    const auto& tracks = clip.transform_tracks();
-    if (tracks.empty()) return bad("the clip has no transform tracks");
-    const float frames_long = clip.length() * settings.frame_rate;
+        return detail_bad("frame rate must be finite and positive");
+    if (settings.max_span < 1) return detail_bad("max span must be at least 1");
+    if (tracks.empty()) return detail_bad("the clip has no transform tracks");
+    const float frames_long = length * settings.frame_rate;
     if (!(frames_long <= 65535.0f))
-        return bad(std::string("the clip is ")
-                       .append(std::to_string(frames_long))
-                       .append(" frames long at ")
-                       .append(std::to_string(settings.frame_rate))
-                       .append(" Hz; frame indices reach 65535"));
+        return detail_bad(std::string("the clip is ")
+                              .append(std::to_string(frames_long))
+                              .append(" frames long at ")
+                              .append(std::to_string(settings.frame_rate))
+                              .append(" Hz; frame indices reach 65535"));
 
     // Every channel must be linear or step, on the frame grid (snapped within 1/1000 of a frame).
     static constexpr channel kinds[3] = {channel::position, channel::rotation, channel::scale};
@@ -101,22 +153,25 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
             const std::string where = "track '" + track.name() + "' " + labels[c];
             const interpolation mode = track.mode(kinds[c]);
             if (track.has_tangents(kinds[c]) || (mode != interpolation::linear && mode != interpolation::step))
-                return bad(where + ": only linear and step channels without tangents can be compacted");
+                return detail_bad(where + ": only linear and step channels without tangents can be compacted");
             const std::span<const float> times = track.times(kinds[c]);
             for (std::size_t k = 0; k < times.size(); ++k) {
                 const float f = times[k] * settings.frame_rate;
                 if (!(std::abs(f - std::round(f)) <= 0.001f) || !(f <= 65535.0f) || !(f >= 0.0f))
-                    return bad(where + " key " + std::to_string(k) + " at " + std::to_string(times[k]) +
-                               " s is not on the " + std::to_string(settings.frame_rate) + " Hz frame grid");
+                    return detail_bad(where + " key " + std::to_string(k) + " at " + std::to_string(times[k]) +
+                                      " s is not on the " + std::to_string(settings.frame_rate) + " Hz frame grid");
             }
         }
 
-    detail::joint_reach skeleton;
-    if (status s = detail::measure_reach(clip, joints, settings.joint_radius, skeleton); !s) return bad(s.message());
+    return {};
+}
 
+ANIM_COMPILED_INLINE status measure_quantisation(const std::deque<transform_track>& tracks, const joint_reach& skeleton,
+                                                 const compact_settings& settings, std::vector<compact_track>& layout,
+                                                 float& quantisation) {
     // Ranges from every original key (the kept keys are among them), and the largest
     // quantisation error per track: position distance, rotation angle, scale component.
-    std::vector<compact_track> layout(tracks.size());
+    layout.assign(tracks.size(), compact_track{});
     std::vector<float> contribution(tracks.size(), 0.0f);
     for (std::size_t t = 0; t < tracks.size(); ++t) {
         const transform_track& track = tracks[t];
@@ -145,7 +200,7 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
         contribution[t] = magnification * (position_error + angle_error * reach * scale + scale_error * reach);
     }
     // Errors add along a chain: the quantisation bound is the largest sum from a root down.
-    float quantisation = 0.0f;
+    quantisation = 0.0f;
     std::vector<float> along(skeleton.parents.size(), 0.0f);
     for (std::size_t j = 0; j < along.size(); ++j) {
         const std::size_t p = skeleton.parents[j];
@@ -156,24 +211,23 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     for (std::size_t t = 0; t < tracks.size(); ++t)
         if (skeleton.joint_of_track[t] == npos) quantisation = std::max(quantisation, contribution[t]);
     if (!(quantisation < settings.tolerance))
-        return bad("quantisation alone may move points by " + std::to_string(quantisation) +
-                   ", not below the tolerance " + std::to_string(settings.tolerance));
+        return detail_bad("quantisation alone may move points by " + std::to_string(quantisation) +
+                          ", not below the tolerance " + std::to_string(settings.tolerance));
 
-    basic_animation<ValueTypes> reduced = clip;
-    key_reduction_settings reduction;
-    reduction.tolerance = settings.tolerance - quantisation;
-    reduction.joint_radius = settings.joint_radius;
-    reduction.max_span = settings.max_span;
-    auto reduced_report = reduce_keys(reduced, joints, reduction);
-    if (!reduced_report) return bad(reduced_report.error().message());
-    if (report) *report = std::move(*reduced_report);
+    return {};
+}
 
+ANIM_COMPILED_INLINE result<compact_animation> assemble_compact(std::string name, float length,
+                                                                const std::deque<transform_track>& kept,
+                                                                std::vector<compact_track> layout, float quantisation,
+                                                                float reduction_tolerance,
+                                                                const compact_settings& settings) {
     compact_parts parts;
-    parts.name = clip.name();
-    parts.length = clip.length();
+    parts.name = std::move(name);
+    parts.length = length;
     parts.frame_rate = settings.frame_rate;
     parts.quantisation_error = quantisation;
-    parts.error_bound = reduction.tolerance + quantisation;
+    parts.error_bound = reduction_tolerance + quantisation;
     const auto frame = [&settings](float time) {
         return static_cast<std::uint16_t>(std::lround(time * settings.frame_rate));
     };
@@ -193,7 +247,6 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
         }
         return it->second;
     };
-    const auto& kept = reduced.transform_tracks();
     for (std::size_t t = 0; t < kept.size(); ++t) {
         const transform_track& track = kept[t];
         compact_track& out = layout[t];
@@ -224,4 +277,5 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     return compact_animation::from_parts(std::move(parts));
 }
 
-}  // namespace anim
+}  // namespace anim::detail
+#endif
