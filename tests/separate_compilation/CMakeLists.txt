@@ -8,7 +8,7 @@
 #    implementation unit must fail to link for want of the controller, proving that the
 #    separate-mode units really leave the controller to the implementation unit.
 set(anim_separate_user_units walk_unit.cpp blend_unit.cpp custom_unit.cpp custom_controller.cpp header_only_unit.cpp
-                             separate_compilation_test.cpp)
+                             io_write_unit.cpp io_read_unit.cpp separate_compilation_test.cpp)
 # Header-only, so not with the separate-mode precompiled header of ANIM_PRECOMPILE_HEADER.
 set_source_files_properties(header_only_unit.cpp PROPERTIES COMPILE_OPTIONS "-UANIM_SEPARATE_COMPILATION"
                                                             SKIP_PRECOMPILE_HEADERS ON)

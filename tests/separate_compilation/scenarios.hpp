@@ -7,6 +7,10 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include <cstddef>
+#include <string>
+#include <vector>
+
 namespace scenario {
 
 /// One looped clip on node "hips": position keys (0,0,0) at 0 and (4,0,0) at 1, rotation from
@@ -39,5 +43,29 @@ blend_result blend();
 namespace custom {
 walk_result walk();
 }  // namespace custom
+
+/// The files (io_write_unit.cpp, io_read_unit.cpp): a BVH text of one joint moving from
+/// (0,0,0) to (2,0,0) in three frames 0.5 s apart is read; its clip written as .ani and, built
+/// compact at 2 Hz, as a compact binary; the other unit reads both back.
+namespace io {
+struct written {
+    std::size_t bvh_nodes = 0;
+    std::vector<std::byte> ani;
+    std::size_t keys_before = 0, keys_after = 0;  // the compact build's key reduction
+    std::string compact;
+    bool ok = false;
+};
+struct read_back {
+    std::string ani_track;
+    float ani_length = 0.0f;
+    std::size_t ani_positions = 0;
+    glm::vec3 ani_middle{0.0f};
+    std::size_t compact_tracks = 0, compact_keys = 0;
+    float compact_frame_rate = 0.0f;
+    bool ok = false;
+};
+written write_line();
+read_back read_line(const written& w);
+}  // namespace io
 
 }  // namespace scenario

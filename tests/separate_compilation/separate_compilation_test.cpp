@@ -58,3 +58,24 @@ TEST_CASE("separate compilation: a controller over the user's own policies, inst
     CHECK(near(r.position_at_three_quarters, {3.0f, 0.0f, 0.0f}));
     CHECK(near(r.rotation_at_quarter, glm::angleAxis(glm::radians(22.5f), glm::vec3(0, 0, 1))));
 }
+
+TEST_CASE("separate compilation: files written in one unit are read back in another") {
+    const scenario::io::written w = scenario::io::write_line();
+    REQUIRE(w.ok);
+    // The BVH text has one joint and no End Site.
+    CHECK(w.bvh_nodes == 1);
+    // Three collinear position keys: the middle one is what the line between the others gives.
+    CHECK(w.keys_before == 3);
+    CHECK(w.keys_after == 2);
+    const scenario::io::read_back r = scenario::io::read_line(w);
+    REQUIRE(r.ok);
+    // The .ani holds the clip as read (not reduced): three keys, 1 s, the middle at (1,0,0).
+    CHECK(r.ani_track == "Hips");
+    CHECK(r.ani_length == 1.0f);
+    CHECK(r.ani_positions == 3);
+    CHECK(r.ani_middle == glm::vec3(1.0f, 0.0f, 0.0f));
+    // The compact clip: one track, the two kept keys, at 2 Hz.
+    CHECK(r.compact_tracks == 1);
+    CHECK(r.compact_keys == 2);
+    CHECK(r.compact_frame_rate == 2.0f);
+}
