@@ -532,16 +532,26 @@ inline constexpr float fast_slerp_max_error_degrees = 0.004f;
 
 namespace detail {
 
-/// The corrected factor t' of fast_slerp for |a.b| = d (see fast_slerp).
+/// k's fitted coefficients: row i those of d^i, column j those of u^2j.
+inline constexpr float fast_slerp_k[4][3] = {{0.85936787f, 0.81026364f, 1.21045540f},
+                                             {-1.14297405f, -1.94222283f, -5.00042990f},
+                                             {0.39747871f, 1.40866326f, 7.37278594f},
+                                             {-0.11704061f, -0.26526471f, -3.71430529f}};
+
+/// The corrected factor t' of fast_slerp for |a.b| = d (see fast_slerp), summed as
+/// ((t + b0) + d b1) + d^2 (b2 + d b3) with b_i = t u (t - 1) a_i and a_i the polynomials in
+/// u^2 (k_i0 + u^2 (k_i1 + u^2 k_i2)): the b_i depend on t alone, so from d, which comes
+/// last (it needs the rotations), to t' is four dependent steps, where Horner's scheme in d,
+/// then in u^2, then the product with t u (t - 1) took twelve (docs/benchmarks.md, "Node
+/// scenario (2026-12-25)").
 ANIM_INLINE float fast_slerp_factor(float d, float t) noexcept {
     if (!(d < 0.995f)) return t;
     const float u = t - 0.5f;
     const float u2 = u * u;
-    const float k0 = 0.85936787f + d * (-1.14297405f + d * (0.39747871f + d * -0.11704061f));
-    const float k1 = 0.81026364f + d * (-1.94222283f + d * (1.40866326f + d * -0.26526471f));
-    const float k2 = 1.21045540f + d * (-5.00042990f + d * (7.37278594f + d * -3.71430529f));
-    const float k = k0 + u2 * (k1 + u2 * k2);
-    return t + t * u * (t - 1.0f) * k;
+    const float s = t * u * (t - 1.0f);
+    float b[4];
+    for (int i = 0; i < 4; ++i) b[i] = s * (fast_slerp_k[i][0] + u2 * (fast_slerp_k[i][1] + u2 * fast_slerp_k[i][2]));
+    return ((t + b[0]) + d * b[1]) + (d * d) * (b[2] + d * b[3]);
 }
 
 /// fast_slerp without SIMD: the fallback, and the reference the SIMD form is tested against.
@@ -567,22 +577,22 @@ struct quat4 {
     __m128 c[4];
 };
 
-/// fast_slerp4's constants, four equal lanes per row: 1/2, 1, 0.995, then k0's, k1's and k2's
-/// coefficients p0 .. p3 as fast_slerp_factor writes them.
+/// fast_slerp4's constants, four equal lanes per row: 1/2, 1, 0.995, then fast_slerp_k row
+/// by row.
 alignas(16) inline constexpr float fast_slerp4_rows[15][4] = {{0.5f, 0.5f, 0.5f, 0.5f},
                                                               {1.0f, 1.0f, 1.0f, 1.0f},
                                                               {0.995f, 0.995f, 0.995f, 0.995f},
                                                               {0.85936787f, 0.85936787f, 0.85936787f, 0.85936787f},
-                                                              {-1.14297405f, -1.14297405f, -1.14297405f, -1.14297405f},
-                                                              {0.39747871f, 0.39747871f, 0.39747871f, 0.39747871f},
-                                                              {-0.11704061f, -0.11704061f, -0.11704061f, -0.11704061f},
                                                               {0.81026364f, 0.81026364f, 0.81026364f, 0.81026364f},
-                                                              {-1.94222283f, -1.94222283f, -1.94222283f, -1.94222283f},
-                                                              {1.40866326f, 1.40866326f, 1.40866326f, 1.40866326f},
-                                                              {-0.26526471f, -0.26526471f, -0.26526471f, -0.26526471f},
                                                               {1.21045540f, 1.21045540f, 1.21045540f, 1.21045540f},
+                                                              {-1.14297405f, -1.14297405f, -1.14297405f, -1.14297405f},
+                                                              {-1.94222283f, -1.94222283f, -1.94222283f, -1.94222283f},
                                                               {-5.00042990f, -5.00042990f, -5.00042990f, -5.00042990f},
+                                                              {0.39747871f, 0.39747871f, 0.39747871f, 0.39747871f},
+                                                              {1.40866326f, 1.40866326f, 1.40866326f, 1.40866326f},
                                                               {7.37278594f, 7.37278594f, 7.37278594f, 7.37278594f},
+                                                              {-0.11704061f, -0.11704061f, -0.11704061f, -0.11704061f},
+                                                              {-0.26526471f, -0.26526471f, -0.26526471f, -0.26526471f},
                                                               {-3.71430529f, -3.71430529f, -3.71430529f, -3.71430529f}};
 
 /// fast_slerp4_rows through a pointer the compiler cannot see into. GCC otherwise builds
@@ -600,8 +610,8 @@ ANIM_INLINE const float* fast_slerp4_constants() noexcept {
 
 /// fast_slerp on four pairs at once, lane by lane, with a factor per lane. Every step is
 /// the one fast_slerp takes, in the same order (the dot product as (c0 c0' + c1 c1') +
-/// (c2 c2' + c3 c3'), then fast_slerp_factor, the weighted sum and the division by the
-/// length), so each lane's result equals fast_slerp's to the bit.
+/// (c2 c2' + c3 c3'), then fast_slerp_factor, the weighted sum and the product with the
+/// reciprocal of the length), so each lane's result equals fast_slerp's to the bit.
 ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept {
     const float* rows = fast_slerp4_constants();
     const auto row = [rows](int r) { return _mm_load_ps(rows + 4 * r); };
@@ -614,17 +624,16 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
     if (_mm_movemask_ps(far) != 0) {  // keys close together (every lane near) need no correction
         const __m128 u = _mm_sub_ps(t, row(0));
         const __m128 u2 = _mm_mul_ps(u, u);
-        // p0 + d (p1 + d (p2 + d p3)), as fast_slerp_factor writes it; p0 is row `first`.
-        const auto cubic = [d, &row](int first) {
-            __m128 r = _mm_add_ps(row(first + 2), _mm_mul_ps(d, row(first + 3)));
-            r = _mm_add_ps(row(first + 1), _mm_mul_ps(d, r));
-            return _mm_add_ps(row(first), _mm_mul_ps(d, r));
-        };
-        const __m128 k0 = cubic(3);
-        const __m128 k1 = cubic(7);
-        const __m128 k2 = cubic(11);
-        const __m128 k = _mm_add_ps(k0, _mm_mul_ps(u2, _mm_add_ps(k1, _mm_mul_ps(u2, k2))));
-        const __m128 corrected = _mm_add_ps(t, _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, row(1))), k));
+        // b_i = t u (t - 1) (k_i0 + u^2 (k_i1 + u^2 k_i2)), then ((t + b0) + d b1) + d^2 (b2 +
+        // d b3), as fast_slerp_factor writes them; k_i0 is row 3 + 3 i.
+        const __m128 s = _mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, row(1)));
+        __m128 b[4];
+        for (int i = 0; i < 4; ++i)
+            b[i] = _mm_mul_ps(
+                s,
+                _mm_add_ps(row(3 + 3 * i), _mm_mul_ps(u2, _mm_add_ps(row(4 + 3 * i), _mm_mul_ps(u2, row(5 + 3 * i))))));
+        const __m128 corrected = _mm_add_ps(_mm_add_ps(_mm_add_ps(t, b[0]), _mm_mul_ps(d, b[1])),
+                                            _mm_mul_ps(_mm_mul_ps(d, d), _mm_add_ps(b[2], _mm_mul_ps(d, b[3]))));
         tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
     }
     const __m128 wa = _mm_sub_ps(row(1), tc);
@@ -633,7 +642,10 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
     for (int i = 0; i < 4; ++i) q.c[i] = _mm_add_ps(_mm_mul_ps(wa, a.c[i]), _mm_mul_ps(wb, b.c[i]));
     const __m128 length = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(q.c[0], q.c[0]), _mm_mul_ps(q.c[1], q.c[1])),
                                                  _mm_add_ps(_mm_mul_ps(q.c[2], q.c[2]), _mm_mul_ps(q.c[3], q.c[3]))));
-    for (int i = 0; i < 4; ++i) q.c[i] = _mm_div_ps(q.c[i], length);
+    // One division and four products rather than four divisions: a quarter of the
+    // divider's work (docs/benchmarks.md, "Node scenario (2026-12-25)").
+    const __m128 scale = _mm_div_ps(row(1), length);
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm_mul_ps(q.c[i], scale);
     return q;
 }
 #endif
@@ -662,8 +674,8 @@ ANIM_INLINE glm::quat fast_slerp(const glm::quat& a, const glm::quat& b_in, floa
     const __m128 wb = _mm_set1_ps(cosine < 0.0f ? -tc : tc);
     const __m128 q = _mm_add_ps(_mm_mul_ps(wa, va), _mm_mul_ps(wb, vb));
     // |q| >= cos(45 deg) for unit inputs (the chord midpoint at the widest angle), so the
-    // division is safe.
-    const __m128 r = _mm_div_ps(q, _mm_sqrt_ps(detail::sum_lanes(_mm_mul_ps(q, q))));
+    // division is safe. Scaled by 1 / |q| as fast_slerp4 does (one division, not four).
+    const __m128 r = _mm_mul_ps(q, _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(detail::sum_lanes(_mm_mul_ps(q, q)))));
     glm::quat out;
     _mm_storeu_ps(reinterpret_cast<float*>(&out), r);
     return out;
