@@ -125,16 +125,16 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
     if (_mm_movemask_ps(far) != 0) {  // keys close together (every lane near) need no correction
         const __m128 u = _mm_sub_ps(t, row(0));
         const __m128 u2 = _mm_mul_ps(u, u);
-        // b_i = t u (t - 1) (k_i0 + u^2 (k_i1 + u^2 k_i2)), then ((t + b0) + d b1) + d^2 (b2 +
-        // d b3), as fast_slerp_factor writes them; k_i0 is row 3 + 3 i.
+        // fast_slerp_factor's b_i = t u (t - 1) (k_i0 + u^2 (k_i1 + u^2 k_i2)), then ((t + b0)
+        // + d b1) + d^2 (b2 + d b3), in its order; k_i0 is row 3 + 3 i.
         const __m128 s = _mm_mul_ps(_mm_mul_ps(t, u), _mm_sub_ps(t, row(1)));
-        __m128 b[4];
+        __m128 bi[4];
         for (int i = 0; i < 4; ++i)
-            b[i] = _mm_mul_ps(
+            bi[i] = _mm_mul_ps(
                 s,
                 _mm_add_ps(row(3 + 3 * i), _mm_mul_ps(u2, _mm_add_ps(row(4 + 3 * i), _mm_mul_ps(u2, row(5 + 3 * i))))));
-        const __m128 corrected = _mm_add_ps(_mm_add_ps(_mm_add_ps(t, b[0]), _mm_mul_ps(d, b[1])),
-                                            _mm_mul_ps(_mm_mul_ps(d, d), _mm_add_ps(b[2], _mm_mul_ps(d, b[3]))));
+        const __m128 corrected = _mm_add_ps(_mm_add_ps(_mm_add_ps(t, bi[0]), _mm_mul_ps(d, bi[1])),
+                                            _mm_mul_ps(_mm_mul_ps(d, d), _mm_add_ps(bi[2], _mm_mul_ps(d, bi[3]))));
         tc = _mm_or_ps(_mm_and_ps(far, corrected), _mm_andnot_ps(far, t));
     }
     const __m128 wa = _mm_sub_ps(row(1), tc);
