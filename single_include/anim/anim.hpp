@@ -594,22 +594,21 @@ struct quat4 {
 };
 
 /// fast_slerp4's constants, four equal lanes per row: 1/2, 1, 0.995, then fast_slerp_k row
-/// by row.
-alignas(16) inline constexpr float fast_slerp4_rows[15][4] = {{0.5f, 0.5f, 0.5f, 0.5f},
-                                                              {1.0f, 1.0f, 1.0f, 1.0f},
-                                                              {0.995f, 0.995f, 0.995f, 0.995f},
-                                                              {0.85936787f, 0.85936787f, 0.85936787f, 0.85936787f},
-                                                              {0.81026364f, 0.81026364f, 0.81026364f, 0.81026364f},
-                                                              {1.21045540f, 1.21045540f, 1.21045540f, 1.21045540f},
-                                                              {-1.14297405f, -1.14297405f, -1.14297405f, -1.14297405f},
-                                                              {-1.94222283f, -1.94222283f, -1.94222283f, -1.94222283f},
-                                                              {-5.00042990f, -5.00042990f, -5.00042990f, -5.00042990f},
-                                                              {0.39747871f, 0.39747871f, 0.39747871f, 0.39747871f},
-                                                              {1.40866326f, 1.40866326f, 1.40866326f, 1.40866326f},
-                                                              {7.37278594f, 7.37278594f, 7.37278594f, 7.37278594f},
-                                                              {-0.11704061f, -0.11704061f, -0.11704061f, -0.11704061f},
-                                                              {-0.26526471f, -0.26526471f, -0.26526471f, -0.26526471f},
-                                                              {-3.71430529f, -3.71430529f, -3.71430529f, -3.71430529f}};
+/// by row (built from it, so the scalar and four-wide forms cannot drift apart).
+struct fast_slerp4_table {
+    alignas(16) float rows[15][4];
+};
+inline constexpr fast_slerp4_table fast_slerp4_rows = [] {
+    fast_slerp4_table t{};
+    for (int l = 0; l < 4; ++l) {
+        t.rows[0][l] = 0.5f;
+        t.rows[1][l] = 1.0f;
+        t.rows[2][l] = 0.995f;
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 3; ++j) t.rows[3 + 3 * i + j][l] = fast_slerp_k[i][j];
+    }
+    return t;
+}();
 
 /// fast_slerp4_rows through a pointer the compiler cannot see into. GCC otherwise builds
 /// each vector of four equal constants from one float at every use (movss and shufps,
@@ -617,7 +616,7 @@ alignas(16) inline constexpr float fast_slerp4_rows[15][4] = {{0.5f, 0.5f, 0.5f,
 /// the instruction that uses it (docs/benchmarks.md, "Node scenario (2026-12-20, second
 /// pass)"). The values and the arithmetic are the same.
 ANIM_INLINE const float* fast_slerp4_constants() noexcept {
-    const float* rows = &fast_slerp4_rows[0][0];
+    const float* rows = &fast_slerp4_rows.rows[0][0];
 #if defined(__GNUC__)
     __asm__("" : "+r"(rows));
 #endif
@@ -3162,7 +3161,7 @@ struct compact_form_access;  // resource/compact/attach_compact.hpp
 
 /// How a controller samples a compact form: through pointers, set by attach_compact, so that
 /// only a unit that attaches a compact form compiles its decoding (docs/compact_clips.md,
-/// "Cost"). The one instance is detail::compact_decoding (resource/compact/compact_animation.hpp);
+/// "Cost"). The one instance is detail::compact_decoding (resource/compact/attach_compact.hpp);
 /// each call is the compact_animation member of the same name and returns whether it sampled.
 struct compact_sampler {
     bool (*sample)(const compact_animation& form, compact_context& context, std::span<transform> out, float time,
@@ -13160,6 +13159,15 @@ public:
         at_ += static_cast<std::size_t>(count);
         return v;
     }
+    /// A u8 that must be 0 or 1; a non-empty `who` starts the message ("instance 3").
+    bool flag(const char* what, const std::string& who = {}) {
+        const std::size_t at = at_;
+        const std::uint64_t v = uint(1, what);
+        if (ok() && v > 1)
+            fail(at, errc::invalid_argument,
+                 (who.empty() ? std::string() : who + ": ") + what + " " + std::to_string(v) + " is not 0 or 1");
+        return v == 1;
+    }
     float f32(const char* what) { return std::bit_cast<float>(static_cast<std::uint32_t>(uint(4, what))); }
     double f64(const char* what) { return std::bit_cast<double>(uint(8, what)); }
     std::string str(const char* what) {
@@ -13717,13 +13725,9 @@ result<std::vector<basic_animation_parameters<Animation>>> read_binary(std::stri
             *v = in.f32("float field");
         // --- version 3: the mask block --------------------------------------------------------
         if (version >= snapshot_mask_version) {
-            const std::size_t mask_at = in.offset();
-            const std::uint64_t has = in.uint(1, "mask flag");
-            if (in.ok() && has > 1)
-                in.fail(mask_at, errc::invalid_argument,
-                        "instance " + std::to_string(i) + ": mask flag " + std::to_string(has) + " is not 0 or 1");
-            r.has_mask = has == 1;
-            if (in.ok() && r.has_mask) detail::read_binary_mask(in, r.mask, "instance " + std::to_string(i));
+            const std::string who = "instance " + std::to_string(i);
+            r.has_mask = in.flag("mask flag", who);
+            if (in.ok() && r.has_mask) detail::read_binary_mask(in, r.mask, who);
         }
         // --- end of version 3 ---------------------------------------------------------------
         if (!in.ok()) break;
@@ -14052,12 +14056,7 @@ ANIM_COMPILED_INLINE void read_binary_mask(binary_reader& in, bone_mask& out, co
     for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
         std::string bone = in.str("mask bone name");
         const float weight = in.f32("mask weight");
-        const std::size_t subtree_at = in.offset();
-        const std::uint64_t subtree = in.uint(1, "mask subtree flag");
-        if (in.ok() && subtree > 1)
-            in.fail(subtree_at, errc::invalid_argument,
-                    who + ": mask subtree flag " + std::to_string(subtree) + " is not 0 or 1");
-        if (subtree == 1)
+        if (in.flag("mask subtree flag", who))
             out.set_subtree(std::move(bone), weight);
         else
             out.set(std::move(bone), weight);
@@ -14092,11 +14091,7 @@ ANIM_COMPILED_INLINE status write_binary_state(binary_writer& w, const snapshot_
 }
 
 ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored) {
-    const std::size_t flag_at = in.offset();
-    const std::uint64_t flag = in.uint(1, "controller state flag");
-    if (in.ok() && flag > 1)
-        in.fail(flag_at, errc::invalid_argument, "controller state flag " + std::to_string(flag) + " is not 0 or 1");
-    stored = flag == 1;
+    stored = in.flag("controller state flag");
     if (!in.ok() || !stored) return;
     const std::size_t masks_at = in.offset();
     const std::uint64_t masks = in.uint(4, "layer mask count");
@@ -14110,19 +14105,11 @@ ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controll
         read_binary_mask(in, e.mask, "layer mask of layer " + std::to_string(e.layer));
         st.layer_masks.push_back(std::move(e));
     }
-    const std::size_t root_at = in.offset();
-    const std::uint64_t root = in.uint(1, "root motion flag");
-    if (in.ok() && root > 1)
-        in.fail(root_at, errc::invalid_argument, "root motion flag " + std::to_string(root) + " is not 0 or 1");
-    st.has_root_motion = root == 1;
+    st.has_root_motion = in.flag("root motion flag");
     if (in.ok() && st.has_root_motion) {
         st.root_motion.bone = in.str("root motion bone");
         st.root_motion.mode = static_cast<root_motion_mode>(in.uint(1, "root motion mode"));
-        const std::size_t keep_at = in.offset();
-        const std::uint64_t keep = in.uint(1, "keep_root_in_place");
-        if (in.ok() && keep > 1)
-            in.fail(keep_at, errc::invalid_argument, "keep_root_in_place " + std::to_string(keep) + " is not 0 or 1");
-        st.root_motion.keep_root_in_place = keep == 1;
+        st.root_motion.keep_root_in_place = in.flag("keep_root_in_place");
         for (float* v : {&st.root_motion.up.x, &st.root_motion.up.y, &st.root_motion.up.z}) *v = in.f32("up axis");
     }
     const std::size_t leaders_at = in.offset();

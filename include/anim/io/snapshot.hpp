@@ -340,6 +340,15 @@ public:
         at_ += static_cast<std::size_t>(count);
         return v;
     }
+    /// A u8 that must be 0 or 1; a non-empty `who` starts the message ("instance 3").
+    bool flag(const char* what, const std::string& who = {}) {
+        const std::size_t at = at_;
+        const std::uint64_t v = uint(1, what);
+        if (ok() && v > 1)
+            fail(at, errc::invalid_argument,
+                 (who.empty() ? std::string() : who + ": ") + what + " " + std::to_string(v) + " is not 0 or 1");
+        return v == 1;
+    }
     float f32(const char* what) { return std::bit_cast<float>(static_cast<std::uint32_t>(uint(4, what))); }
     double f64(const char* what) { return std::bit_cast<double>(uint(8, what)); }
     std::string str(const char* what) {
@@ -897,13 +906,9 @@ result<std::vector<basic_animation_parameters<Animation>>> read_binary(std::stri
             *v = in.f32("float field");
         // --- version 3: the mask block --------------------------------------------------------
         if (version >= snapshot_mask_version) {
-            const std::size_t mask_at = in.offset();
-            const std::uint64_t has = in.uint(1, "mask flag");
-            if (in.ok() && has > 1)
-                in.fail(mask_at, errc::invalid_argument,
-                        "instance " + std::to_string(i) + ": mask flag " + std::to_string(has) + " is not 0 or 1");
-            r.has_mask = has == 1;
-            if (in.ok() && r.has_mask) detail::read_binary_mask(in, r.mask, "instance " + std::to_string(i));
+            const std::string who = "instance " + std::to_string(i);
+            r.has_mask = in.flag("mask flag", who);
+            if (in.ok() && r.has_mask) detail::read_binary_mask(in, r.mask, who);
         }
         // --- end of version 3 ---------------------------------------------------------------
         if (!in.ok()) break;
@@ -1232,12 +1237,7 @@ ANIM_COMPILED_INLINE void read_binary_mask(binary_reader& in, bone_mask& out, co
     for (std::uint64_t e = 0; e < entries && in.ok(); ++e) {
         std::string bone = in.str("mask bone name");
         const float weight = in.f32("mask weight");
-        const std::size_t subtree_at = in.offset();
-        const std::uint64_t subtree = in.uint(1, "mask subtree flag");
-        if (in.ok() && subtree > 1)
-            in.fail(subtree_at, errc::invalid_argument,
-                    who + ": mask subtree flag " + std::to_string(subtree) + " is not 0 or 1");
-        if (subtree == 1)
+        if (in.flag("mask subtree flag", who))
             out.set_subtree(std::move(bone), weight);
         else
             out.set(std::move(bone), weight);
@@ -1272,11 +1272,7 @@ ANIM_COMPILED_INLINE status write_binary_state(binary_writer& w, const snapshot_
 }
 
 ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controller_state& st, bool& stored) {
-    const std::size_t flag_at = in.offset();
-    const std::uint64_t flag = in.uint(1, "controller state flag");
-    if (in.ok() && flag > 1)
-        in.fail(flag_at, errc::invalid_argument, "controller state flag " + std::to_string(flag) + " is not 0 or 1");
-    stored = flag == 1;
+    stored = in.flag("controller state flag");
     if (!in.ok() || !stored) return;
     const std::size_t masks_at = in.offset();
     const std::uint64_t masks = in.uint(4, "layer mask count");
@@ -1290,19 +1286,11 @@ ANIM_COMPILED_INLINE void read_binary_state(binary_reader& in, snapshot_controll
         read_binary_mask(in, e.mask, "layer mask of layer " + std::to_string(e.layer));
         st.layer_masks.push_back(std::move(e));
     }
-    const std::size_t root_at = in.offset();
-    const std::uint64_t root = in.uint(1, "root motion flag");
-    if (in.ok() && root > 1)
-        in.fail(root_at, errc::invalid_argument, "root motion flag " + std::to_string(root) + " is not 0 or 1");
-    st.has_root_motion = root == 1;
+    st.has_root_motion = in.flag("root motion flag");
     if (in.ok() && st.has_root_motion) {
         st.root_motion.bone = in.str("root motion bone");
         st.root_motion.mode = static_cast<root_motion_mode>(in.uint(1, "root motion mode"));
-        const std::size_t keep_at = in.offset();
-        const std::uint64_t keep = in.uint(1, "keep_root_in_place");
-        if (in.ok() && keep > 1)
-            in.fail(keep_at, errc::invalid_argument, "keep_root_in_place " + std::to_string(keep) + " is not 0 or 1");
-        st.root_motion.keep_root_in_place = keep == 1;
+        st.root_motion.keep_root_in_place = in.flag("keep_root_in_place");
         for (float* v : {&st.root_motion.up.x, &st.root_motion.up.y, &st.root_motion.up.z}) *v = in.f32("up axis");
     }
     const std::size_t leaders_at = in.offset();

@@ -39,7 +39,7 @@ struct compact_form_access;  // resource/compact/attach_compact.hpp
 
 /// How a controller samples a compact form: through pointers, set by attach_compact, so that
 /// only a unit that attaches a compact form compiles its decoding (docs/compact_clips.md,
-/// "Cost"). The one instance is detail::compact_decoding (resource/compact/compact_animation.hpp);
+/// "Cost"). The one instance is detail::compact_decoding (resource/compact/attach_compact.hpp);
 /// each call is the compact_animation member of the same name and returns whether it sampled.
 struct compact_sampler {
     bool (*sample)(const compact_animation& form, compact_context& context, std::span<transform> out, float time,

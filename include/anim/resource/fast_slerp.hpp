@@ -79,22 +79,21 @@ struct quat4 {
 };
 
 /// fast_slerp4's constants, four equal lanes per row: 1/2, 1, 0.995, then fast_slerp_k row
-/// by row.
-alignas(16) inline constexpr float fast_slerp4_rows[15][4] = {{0.5f, 0.5f, 0.5f, 0.5f},
-                                                              {1.0f, 1.0f, 1.0f, 1.0f},
-                                                              {0.995f, 0.995f, 0.995f, 0.995f},
-                                                              {0.85936787f, 0.85936787f, 0.85936787f, 0.85936787f},
-                                                              {0.81026364f, 0.81026364f, 0.81026364f, 0.81026364f},
-                                                              {1.21045540f, 1.21045540f, 1.21045540f, 1.21045540f},
-                                                              {-1.14297405f, -1.14297405f, -1.14297405f, -1.14297405f},
-                                                              {-1.94222283f, -1.94222283f, -1.94222283f, -1.94222283f},
-                                                              {-5.00042990f, -5.00042990f, -5.00042990f, -5.00042990f},
-                                                              {0.39747871f, 0.39747871f, 0.39747871f, 0.39747871f},
-                                                              {1.40866326f, 1.40866326f, 1.40866326f, 1.40866326f},
-                                                              {7.37278594f, 7.37278594f, 7.37278594f, 7.37278594f},
-                                                              {-0.11704061f, -0.11704061f, -0.11704061f, -0.11704061f},
-                                                              {-0.26526471f, -0.26526471f, -0.26526471f, -0.26526471f},
-                                                              {-3.71430529f, -3.71430529f, -3.71430529f, -3.71430529f}};
+/// by row (built from it, so the scalar and four-wide forms cannot drift apart).
+struct fast_slerp4_table {
+    alignas(16) float rows[15][4];
+};
+inline constexpr fast_slerp4_table fast_slerp4_rows = [] {
+    fast_slerp4_table t{};
+    for (int l = 0; l < 4; ++l) {
+        t.rows[0][l] = 0.5f;
+        t.rows[1][l] = 1.0f;
+        t.rows[2][l] = 0.995f;
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 3; ++j) t.rows[3 + 3 * i + j][l] = fast_slerp_k[i][j];
+    }
+    return t;
+}();
 
 /// fast_slerp4_rows through a pointer the compiler cannot see into. GCC otherwise builds
 /// each vector of four equal constants from one float at every use (movss and shufps,
@@ -102,7 +101,7 @@ alignas(16) inline constexpr float fast_slerp4_rows[15][4] = {{0.5f, 0.5f, 0.5f,
 /// the instruction that uses it (docs/benchmarks.md, "Node scenario (2026-12-20, second
 /// pass)"). The values and the arithmetic are the same.
 ANIM_INLINE const float* fast_slerp4_constants() noexcept {
-    const float* rows = &fast_slerp4_rows[0][0];
+    const float* rows = &fast_slerp4_rows.rows[0][0];
 #if defined(__GNUC__)
     __asm__("" : "+r"(rows));
 #endif
