@@ -65,13 +65,15 @@ fi
 # The doctest suite once more built by clang (warnings as errors there too), so the headers
 # stay portable beyond g++. Unoptimised, with assertions on: clang's warnings do not depend on
 # the optimiser, and -O0 compiles a test unit about 4x faster than -O3 (20 s against 80 s of
-# CPU for the largest one). ANIM_CLANG=0 skips it.
+# CPU for the largest one). The docs' snippets are built here too: they instantiate the
+# controller under the strict warnings (-Wconversion, -Wdouble-promotion), which clang applies
+# in places g++ does not. ANIM_CLANG=0 skips it.
 if [ "${ANIM_CLANG:-1}" != "0" ]; then
     anim_require_packages clang
     clang_dir="${build_dir}-clang"
     CXX=clang++ cmake -S . -B "$clang_dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 \
         -DANIM_BUILD_TESTS=ON -DANIM_BUILD_EXAMPLES=OFF -DANIM_BUILD_BENCHMARKS=OFF -DANIM_INSTALL=OFF
-    cmake --build "$clang_dir" -j "$jobs" --target anim_tests anim_header_check
+    cmake --build "$clang_dir" -j "$jobs" --target anim_tests anim_header_check anim_doc_snippets
     stage_done "clang build"
     "$clang_dir/tests/anim_tests"
     stage_done "clang tests"

@@ -5451,7 +5451,7 @@ struct default_scheduling {
         const double s = static_cast<double>(dt) * static_cast<double>(p.speed);
         if (s == 0.0) return step;
         step.forward = s > 0.0;
-        const double min = p.time_min(), max = p.time_max();
+        const double min = static_cast<double>(p.time_min()), max = static_cast<double>(p.time_max());
         const double range = max - min;
         const double t = now + s;
         // The end is reached when the result, as the float get_time() reports, is at the end:
@@ -11050,8 +11050,10 @@ private:
 
     template <class Params>
     static void follow(const Params& leader, Params& follower) {
-        const double lmin = leader.time_min(), lrange = static_cast<double>(leader.time_max()) - lmin;
-        const double fmin = follower.time_min(), frange = static_cast<double>(follower.time_max()) - fmin;
+        const double lmin = static_cast<double>(leader.time_min()),
+                     lrange = static_cast<double>(leader.time_max()) - lmin;
+        const double fmin = static_cast<double>(follower.time_min()),
+                     frange = static_cast<double>(follower.time_max()) - fmin;
         if (lrange <= 1e-6) return;  // the leader has no phase
         // A follower that does not loop stays at the end it reached, rather than following a
         // looping leader back to the start (docs/sync.md, "Rules").
@@ -11093,24 +11095,24 @@ private:
                 if (!cyclic(leader)) return false;  // before the first or after the last marker
                 a = lm.size() - 1;
                 b = 0;
-                ta = lm[a].time;
+                ta = static_cast<double>(lm[a].time);
                 tb = static_cast<double>(lm[b].time) + lrange;
                 if (after == 0) ta -= lrange, tb -= lrange;
             } else {
                 a = after - 1;
                 b = after;
-                ta = lm[a].time;
-                tb = lm[b].time;
+                ta = static_cast<double>(lm[a].time);
+                tb = static_cast<double>(lm[b].time);
             }
             if (tb - ta <= 0.0) return false;
             const double fraction = (t - ta) / (tb - ta);
             const double frange = static_cast<double>(follower.time_max()) - static_cast<double>(follower.time_min());
             for (std::size_t j = 0; j < fm.size(); ++j) {
                 if (fm[j].hash != lm[a].hash) continue;
-                double fa = fm[j].time, fb = 0.0;
+                double fa = static_cast<double>(fm[j].time), fb = 0.0;
                 if (j + 1 < fm.size()) {
                     if (fm[j + 1].hash != lm[b].hash) continue;
-                    fb = fm[j + 1].time;
+                    fb = static_cast<double>(fm[j + 1].time);
                 } else {
                     if (!cyclic(follower) || fm[0].hash != lm[b].hash) continue;
                     fb = static_cast<double>(fm[0].time) + frange;

@@ -42,7 +42,7 @@ struct default_scheduling {
         const double s = static_cast<double>(dt) * static_cast<double>(p.speed);
         if (s == 0.0) return step;
         step.forward = s > 0.0;
-        const double min = p.time_min(), max = p.time_max();
+        const double min = static_cast<double>(p.time_min()), max = static_cast<double>(p.time_max());
         const double range = max - min;
         const double t = now + s;
         // The end is reached when the result, as the float get_time() reports, is at the end:

@@ -99,9 +99,10 @@ public:
 
     void set_local_transform(node_handle n, const transform& t) const noexcept {
         if (auto* pat = as_pat(n)) {
-            pat->setPosition(osg::Vec3d(t.position.x, t.position.y, t.position.z));
-            pat->setAttitude(osg::Quat(t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w));
-            pat->setScale(osg::Vec3d(t.scale.x, t.scale.y, t.scale.z));
+            const auto d = [](float v) { return static_cast<double>(v); };  // OSG stores doubles
+            pat->setPosition(osg::Vec3d(d(t.position.x), d(t.position.y), d(t.position.z)));
+            pat->setAttitude(osg::Quat(d(t.rotation.x), d(t.rotation.y), d(t.rotation.z), d(t.rotation.w)));
+            pat->setScale(osg::Vec3d(d(t.scale.x), d(t.scale.y), d(t.scale.z)));
         } else if (auto* mt = as_matrix(n)) {
             mt->setMatrix(to_osg(compose_matrix(t)));
             const auto it = state_->transforms.find(n);
