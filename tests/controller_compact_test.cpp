@@ -57,8 +57,9 @@ const std::vector<cc_joint>& cc_hand_joints() {
 }
 
 anim::compact_animation cc_compact(const anim::animation& clip, const std::vector<cc_joint>& joints, float rate,
-                                   float tolerance, float radius) {
+                                   float tolerance, float radius, bool share_block_frames = true) {
     anim::compact_settings settings;
+    settings.share_block_frames = share_block_frames;
     settings.tolerance = tolerance;
     settings.joint_radius = radius;
     settings.frame_rate = rate;
@@ -345,44 +346,50 @@ TEST_CASE("compact playback: update() allocates nothing in steady state, bones a
 TEST_CASE("compact playback: the four-wide bone pass gives compact_animation::sample's pose to the bit") {
     const std::vector<cc_joint> joints = cc_crowd_joints();
     const auto& clips = crowd_data::clips();
-    const auto walk = cc_with_compact(*clips[0], cc_compact(*clips[0], joints, crowd_data::key_rate, 0.01f, 0.1f));
-    const auto jog = cc_with_compact(*clips[1], cc_compact(*clips[1], joints, crowd_data::key_rate, 0.01f, 0.1f));
-    cc_scene s(joints);
-    s.actor.add_animated_model().set_bones(s.nodes);
-    REQUIRE(s.controller.play_new(anim::animation_parameters(walk).set_looped(), 0.0f) == 0);
-    REQUIRE(s.controller.play_new(anim::animation_parameters(jog).set_looped().set_weight(0.5f).set_time(0.3f), 0.0f) ==
-            1);
-    const anim::compact_animation& wf = *walk->compact_form();
-    const anim::compact_animation& jf = *jog->compact_form();
-    anim::compact_context wc = wf.make_context(), jc = jf.make_context();
-    std::vector<anim::transform> a(wf.track_count()), b(jf.track_count());
-    REQUIRE(a.size() == joints.size());
-    std::size_t compared = 0;
-    // 200 frames at 1/60 s: many segments of every group, and both clips past their loop.
-    for (int frame = 0; frame < 200; ++frame) {
-        std::vector<anim::transform> before(joints.size());
-        for (std::size_t j = 0; j < joints.size(); ++j) before[j] = s.nodes[j]->local_transform();
-        REQUIRE(s.controller.update(1.0f / 60.0f));
-        const float t0 = s.controller.peek_animation_parameters(0)->get_time();
-        const float t1 = s.controller.peek_animation_parameters(1)->get_time();
-        REQUIRE(wf.sample(t0, wc, a, true));
-        REQUIRE(jf.sample(t1, jc, b, true));
-        for (std::size_t j = 0; j < joints.size(); ++j) {
-            CAPTURE(frame);
-            CAPTURE(j);
-            const channel keyed = walk->transform_tracks()[j].keyed_channels();
-            REQUIRE(keyed == jog->transform_tracks()[j].keyed_channels());
-            anim::transform v = before[j];
-            if (anim::has_channel(keyed, channel::position))
-                v.position = a[j].position + (b[j].position - a[j].position) * 0.5f;
-            if (anim::has_channel(keyed, channel::rotation))
-                v.rotation = anim::fast_slerp(a[j].rotation, b[j].rotation, 0.5f);
-            if (anim::has_channel(keyed, channel::scale)) v.scale = a[j].scale + (b[j].scale - a[j].scale) * 0.5f;
-            v.rotation = v.rotation * (1.0f / std::sqrt(glm::dot(v.rotation, v.rotation)));
-            const anim::transform got = s.nodes[j]->local_transform();
-            CHECK(std::memcmp(&got, &v, sizeof v) == 0);
-            ++compared;
+    // With block frames (one cursor per block, docs/compact_clips.md, "Block frames") and without.
+    for (const bool share : {true, false}) {
+        CAPTURE(share);
+        const auto walk =
+            cc_with_compact(*clips[0], cc_compact(*clips[0], joints, crowd_data::key_rate, 0.01f, 0.1f, share));
+        const auto jog =
+            cc_with_compact(*clips[1], cc_compact(*clips[1], joints, crowd_data::key_rate, 0.01f, 0.1f, share));
+        cc_scene s(joints);
+        s.actor.add_animated_model().set_bones(s.nodes);
+        REQUIRE(s.controller.play_new(anim::animation_parameters(walk).set_looped(), 0.0f) == 0);
+        REQUIRE(s.controller.play_new(anim::animation_parameters(jog).set_looped().set_weight(0.5f).set_time(0.3f),
+                                      0.0f) == 1);
+        const anim::compact_animation& wf = *walk->compact_form();
+        const anim::compact_animation& jf = *jog->compact_form();
+        anim::compact_context wc = wf.make_context(), jc = jf.make_context();
+        std::vector<anim::transform> a(wf.track_count()), b(jf.track_count());
+        REQUIRE(a.size() == joints.size());
+        std::size_t compared = 0;
+        // 200 frames at 1/60 s: many segments of every group, and both clips past their loop.
+        for (int frame = 0; frame < 200; ++frame) {
+            std::vector<anim::transform> before(joints.size());
+            for (std::size_t j = 0; j < joints.size(); ++j) before[j] = s.nodes[j]->local_transform();
+            REQUIRE(s.controller.update(1.0f / 60.0f));
+            const float t0 = s.controller.peek_animation_parameters(0)->get_time();
+            const float t1 = s.controller.peek_animation_parameters(1)->get_time();
+            REQUIRE(wf.sample(t0, wc, a, true));
+            REQUIRE(jf.sample(t1, jc, b, true));
+            for (std::size_t j = 0; j < joints.size(); ++j) {
+                CAPTURE(frame);
+                CAPTURE(j);
+                const channel keyed = walk->transform_tracks()[j].keyed_channels();
+                REQUIRE(keyed == jog->transform_tracks()[j].keyed_channels());
+                anim::transform v = before[j];
+                if (anim::has_channel(keyed, channel::position))
+                    v.position = a[j].position + (b[j].position - a[j].position) * 0.5f;
+                if (anim::has_channel(keyed, channel::rotation))
+                    v.rotation = anim::fast_slerp(a[j].rotation, b[j].rotation, 0.5f);
+                if (anim::has_channel(keyed, channel::scale)) v.scale = a[j].scale + (b[j].scale - a[j].scale) * 0.5f;
+                v.rotation = v.rotation * (1.0f / std::sqrt(glm::dot(v.rotation, v.rotation)));
+                const anim::transform got = s.nodes[j]->local_transform();
+                CHECK(std::memcmp(&got, &v, sizeof v) == 0);
+                ++compared;
+            }
         }
+        CHECK(compared == 200 * joints.size());
     }
-    CHECK(compared == 200 * joints.size());
 }

@@ -252,6 +252,72 @@ TEST_CASE("compact: channels that keep the same frames share one frame group") {
     CHECK(context.cursors[0].factor == doctest::Approx(0.5f));
 }
 
+TEST_CASE("compact: the channels of a block of four tracks keep the same frames, within the same bound") {
+    // Two root tracks on keys at frames 0, 15 and 30 (30 Hz), one run of the sampling plan and
+    // so one block: A's x = 0, 0.5, 1 is a line (alone it keeps frames {0, 30}); B's x = 0, 1,
+    // 0 peaks (it keeps all three). Together they keep {0, 15, 30}: one frame group.
+    anim::animation clip("ab");
+    REQUIRE(clip.set_length(1.0f));
+    auto& a = clip.add_transform_track("A", anim::channel::position);
+    auto& b = clip.add_transform_track("B", anim::channel::position);
+    for (int k = 0; k <= 2; ++k) {
+        const float t = 0.5f * static_cast<float>(k);
+        REQUIRE(a.add_position_key(t, glm::vec3(t, 0.0f, 0.0f)));
+        REQUIRE(b.add_position_key(t, glm::vec3(k == 1 ? 1.0f : 0.0f, 0.0f, 0.0f)));
+    }
+    const std::vector<compact_joint> joints{{"A", anim::npos, {}}, {"B", anim::npos, {}}};
+    anim::compact_settings settings;  // 1 mm
+    settings.share_block_frames = false;
+    anim::key_reduction_report report;
+    const auto apart = anim::make_compact_animation(clip, joints, settings, &report);
+    REQUIRE(apart);
+    CHECK(report.keys_after == 5);
+    REQUIRE(apart->group_count() == 2);
+    CHECK(apart->track(0).position.count == 2);
+    CHECK(apart->track(1).position.count == 3);
+    // 56 + 2 ("ab") + (79 + 1) * 2 + 8 * 2 groups + 2 * 5 frames + 6 * 5 keys = 274 bytes.
+    CHECK(apart->bytes() == 274);
+
+    settings.share_block_frames = true;
+    const auto shared = anim::make_compact_animation(clip, joints, settings, &report);
+    REQUIRE(shared);
+    CHECK(report.keys_after == 6);
+    CHECK(report.tracks[0].keys_after[0] == 3);
+    REQUIRE(shared->group_count() == 1);
+    CHECK(shared->track(0).position.group == 0);
+    CHECK(shared->track(1).position.group == 0);
+    REQUIRE(shared->parts().frames.size() == 3);
+    CHECK(shared->parts().frames[1] == 15);
+    // 56 + 2 + 160 + 8 * 1 group + 2 * 3 frames + 6 * 6 keys = 268 bytes.
+    CHECK(shared->bytes() == 268);
+    // The same bound: A's middle key quantises to 32768 / 65535 = 0.5000076 (half a step off),
+    // the rest exactly, so the reduction had 1 mm less that.
+    CHECK(shared->error_bound() == apart->error_bound());
+    CHECK(shared->quantisation_error() == doctest::Approx(0.5f / 65535.0f).epsilon(1e-3));
+    // At t = 0.25 (frame 7.5): A's x half-way to its middle key, 0.2500038; B's 0.5.
+    const auto sa = shared->sample_track(0, 0.25f);
+    const auto sb = shared->sample_track(1, 0.25f);
+    REQUIRE(sa);
+    REQUIRE(sb);
+    CHECK(sa->position.x == doctest::Approx(0.2500038f).epsilon(1e-6));
+    CHECK(sb->position.x == doctest::Approx(0.5f).epsilon(1e-6));
+    // The block's one group for sample_lanes (compact_context::block_groups): track 0 and 1
+    // as one block share group 0; apart, the pair has none, A alone has its own.
+    anim::detail::soa_block pair;
+    pair.first_track = 0;
+    pair.lanes = 2;
+    std::vector<std::uint32_t> groups;
+    shared->block_groups(&pair, 1, groups);
+    REQUIRE(groups.size() == 1);
+    CHECK(groups[0] == 0);
+    apart->block_groups(&pair, 1, groups);
+    CHECK(groups[0] == anim::compact_no_group);
+    anim::detail::soa_block first = pair;
+    first.lanes = 1;
+    apart->block_groups(&first, 1, groups);
+    CHECK(groups[0] == apart->track(0).position.group);
+}
+
 TEST_CASE("compact: looped sampling wraps from the last frame to the first") {
     // Keys at frames 0 and 15 (x = 0 and 1) of a 30-frame clip at 30 Hz, looped: the wrap
     // segment runs 15 frames from x = 1 back to x = 0, so at frame 20 (t = 2/3) it is a third
@@ -523,11 +589,16 @@ TEST_CASE("compact: the crowd's walk and jog clips within error_bound() everywhe
     settings.tolerance = 0.01f;
     settings.joint_radius = 0.1f;
     settings.frame_rate = crowd_data::key_rate;
-    for (int c = 0; c < 2; ++c) {
+    for (int run = 0; run < 4; ++run) {
+        const int c = run % 2;
+        settings.share_block_frames = run < 2;
         const anim::animation& original = *crowd_data::clips()[static_cast<std::size_t>(c)];
         CAPTURE(c);
+        CAPTURE(settings.share_block_frames);
         const auto compact = anim::make_compact_animation(original, nodes, settings);
         REQUIRE(compact);
+        // Block frames: at most a group per block of four tracks, and one for the constant channels.
+        if (settings.share_block_frames) CHECK(compact->group_count() <= (compact->track_count() + 3) / 4 + 1);
         CHECK(compact->error_bound() <= settings.tolerance);
         const compact_error e = compact_measure(original, *compact, nodes, settings.joint_radius);
         MESSAGE(original.name(), ": ", compact->key_count(), " keys in ", compact->group_count(), " frame groups, ",

@@ -43,6 +43,8 @@ struct compact_decoder {
         for (const soa_block& b : plan.blocks)
             if (std::size_t{b.first_track} + b.lanes > form.track_count()) return false;
         lanes.assign(plan.blocks.size(), compact_lane_block{});
+        form.block_groups(plan.blocks.data(), plan.blocks.size(), context.block_groups);
+        context.blocks = plan.blocks.data();
         context.cursors.assign(form.group_count(), compact_cursor{});
         context.keys.clear();
         context.clip = nullptr;  // the first sample starts every cursor afresh

@@ -105,7 +105,17 @@ struct compact_context {
     std::vector<compact_track_keys> keys;
     const void* clip = nullptr;  ///< the clip the cached keys come from
     bool looped = false;         ///< the mode of the latest sample (a held key's shortcut depends on it)
+    /// For sample_lanes: per block of `blocks`, the one frame group that all its channels of
+    /// more than one key are in (compact_block_static: none has more than one key;
+    /// compact_no_group: no such group), as compact_animation::block_groups gives it; empty:
+    /// every block takes the lane-by-lane path (docs/compact_clips.md, "Block frames").
+    std::vector<std::uint32_t> block_groups;
+    const void* blocks = nullptr;  ///< the blocks block_groups was made for
+    bool single_fresh = true;      ///< a group of one key moved this sample (its lanes decode)
 };
+
+/// compact_context::block_groups of a block whose channels all hold one key (or none).
+inline constexpr std::uint32_t compact_block_static = 0xfffffffeu;
 
 /// The decoded keys of the current segments of the four tracks of one sampling-plan block
 /// (resource/transform_plan.hpp), lane l for the block's track l, in the block's row layout
@@ -303,6 +313,30 @@ public:
         return out;
     }
 
+    /// For compact_context::block_groups: per block of `blocks` (each within the tracks), the
+    /// frame group that every channel of more than one key of its lanes is in, none of them
+    /// a step channel; compact_block_static when none has more than one key; compact_no_group
+    /// otherwise. share_block_frames (compact_build.hpp) makes the first the usual case.
+    void block_groups(const detail::soa_block* blocks, std::size_t count, std::vector<std::uint32_t>& out) const {
+        out.assign(count, compact_no_group);
+        for (std::size_t i = 0; i < count; ++i) {
+            std::uint32_t shared = compact_block_static;
+            bool one = true;
+            for (std::uint32_t l = 0; l < blocks[i].lanes && one; ++l) {
+                const compact_track& track = parts_.tracks[blocks[i].first_track + l];
+                for (const compact_channel* c : {&track.position, &track.rotation, &track.scale}) {
+                    if (c->group == compact_no_group || c->count <= 1) continue;
+                    if (c->step || (shared != compact_block_static && shared != c->group)) {
+                        one = false;
+                        break;
+                    }
+                    shared = c->group;
+                }
+            }
+            if (one) out[i] = shared;
+        }
+    }
+
     /// As sample(), into the lanes of `count` plan blocks (compact_lane_block): for each block,
     /// its tracks' keys decoded where their group moved to another segment and every lane's
     /// factors, so that interpolating a block four-wide gives each lane what sample() gives
@@ -317,8 +351,21 @@ public:
                 return false;
         advance(time, context, looped);
         const compact_cursor* cursors = context.cursors.data();
+        // Blocks on one frame group (block_groups): one cursor serves all their lanes.
+        const std::uint32_t* shared =
+            context.blocks == blocks && context.block_groups.size() == count && !context.single_fresh
+                ? context.block_groups.data()
+                : nullptr;
         for (std::size_t i = 0; i < count; ++i) {
             compact_lane_block& lanes = out[i];
+            if (shared && shared[i] != compact_no_group) {
+                if (shared[i] == compact_block_static) continue;  // decoded by an earlier sample
+                const compact_cursor& s = cursors[shared[i]];
+                if (!s.fresh || s.shifted) {
+                    shared_block(blocks[i], s, shared[i], lanes);
+                    continue;
+                }
+            }
             for (std::uint32_t l = 0; l < blocks[i].lanes; ++l) {
                 const compact_track& track = parts_.tracks[blocks[i].first_track + l];
                 if (track.position.group != compact_no_group)
@@ -351,6 +398,40 @@ public:
     }
 
 private:
+    /// sample_lanes on a block whose lanes' channels of more than one key are all in group
+    /// `g`, its cursor `s` not fresh or shifted: the one factor in every lane (a channel of
+    /// one key, or none, holds two equal keys, which any factor gives to the bit); when
+    /// shifted, key 1 becomes key 0 in every row and the new key 1 is decoded.
+    ANIM_INLINE void shared_block(const detail::soa_block& block, const compact_cursor& s, std::uint32_t g,
+                                  compact_lane_block& lanes) const noexcept {
+        for (auto& row : lanes.factor)
+            for (float& x : row.lane) x = s.factor;
+        if (!s.fresh) return;
+        for (int r = 0; r < 10; ++r) lanes.key[0][r] = lanes.key[1][r];
+        for (std::uint32_t l = 0; l < block.lanes; ++l) {
+            const compact_track& track = parts_.tracks[block.first_track + l];
+            if (track.position.group == g) {
+                const compact_channel& c = track.position;
+                const glm::vec3 b = decode_vector(parts_.positions.data() + 3 * (std::size_t{c.first} + s.b), c);
+                for (int r = 0; r < 3; ++r) lanes.key[1][r].lane[l] = b[r];
+            }
+            if (track.rotation.group == g) {
+                const compact_channel& c = track.rotation;
+                const glm::quat b =
+                    compact::decode_rotation(parts_.rotations.data() + 3 * (std::size_t{c.first} + s.b));
+                float q[4];
+                std::memcpy(q, &b, sizeof q);
+                for (int r = 0; r < 4; ++r) lanes.key[1][3 + r].lane[l] = q[r];
+                lanes.hold[l] = s.a == s.b ? -1 : 0;
+            }
+            if (track.scale.group == g) {
+                const compact_channel& c = track.scale;
+                const glm::vec3 b = decode_vector(parts_.scales.data() + 3 * (std::size_t{c.first} + s.b), c);
+                for (int r = 0; r < 3; ++r) lanes.key[1][7 + r].lane[l] = b[r];
+            }
+        }
+    }
+
     /// Moves every group's cursor to the frame of `time` (sample's first half): a search only
     /// where the time left the cursor's segment; `fresh` and `shifted` say what changed.
     ANIM_INLINE void advance(float time, compact_context& context, bool looped) const noexcept {
@@ -369,6 +450,7 @@ private:
         const float end = parts_.length * parts_.frame_rate;
         const std::uint16_t* frames = parts_.frames.data();
         compact_cursor* cursors = context.cursors.data();
+        bool single_fresh = false;
         for (std::size_t g = 0; g < parts_.groups.size(); ++g) {
             const compact_group& group = parts_.groups[g];
             compact_cursor& c = cursors[g];
@@ -382,7 +464,9 @@ private:
             find(frames + group.first, group.count, f, end, looped, c);
             c.fresh = c.a != a || c.b != b;
             c.shifted = c.a == b;
+            single_fresh = single_fresh || (c.fresh && group.count <= 1);
         }
+        context.single_fresh = single_fresh;
     }
 
     /// One vector channel of sample_lanes into rows `row` .. `row` + 2 of lane `l`. A step

@@ -9,7 +9,9 @@
 #include <anim/resource/animation.hpp>
 #include <anim/resource/compact/compact_animation.hpp>
 #include <anim/resource/compact/quantize.hpp>
+#include <anim/resource/fast_slerp.hpp>
 #include <anim/resource/key_reduction.hpp>
+#include <anim/resource/transform_plan.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -33,6 +35,11 @@ struct compact_settings {
     float frame_rate = 30.0f;
     /// As key_reduction_settings::max_span.
     std::size_t max_span = 512;
+    /// Reduce the linear channels of each four-track block of the sampling plan together, so
+    /// that they keep the same frames and share one frame group: one cursor and one key
+    /// search per block when played, for somewhat more keys (docs/compact_clips.md, "Block
+    /// frames"). The error bound is the same either way.
+    bool share_block_frames = true;
 };
 
 namespace detail {
@@ -70,6 +77,18 @@ ANIM_COMPILED_INLINE status check_compactable(const std::deque<transform_track>&
 ANIM_COMPILED_INLINE status measure_quantisation(const std::deque<transform_track>& tracks, const joint_reach& skeleton,
                                                  const compact_settings& settings, std::vector<compact_track>& layout,
                                                  float& quantisation);
+
+/// With settings.share_block_frames: the linear channels of every block of four tracks that
+/// the sampling plan makes of `tracks` (resource/transform_plan.hpp: runs of tracks on the
+/// same key times) reduced again, together, into `kept` (the tracks as reduce_keys left
+/// them): a frame is kept when any of the block's channels needs it, by reduce_keys' own
+/// test with each channel's own budget, so the error bound holds as it did. A channel that
+/// reduce_keys left with one key (constant within its budget) keeps it. `report`, when
+/// given, counts the keys kept.
+ANIM_COMPILED_INLINE status share_block_frames(const std::deque<transform_track>& tracks,
+                                               std::deque<transform_track>& kept, const joint_reach& skeleton,
+                                               float tolerance, const compact_settings& settings,
+                                               key_reduction_report* report);
 
 /// The compact form of the reduced tracks `kept`, laid out as `layout` says.
 ANIM_COMPILED_INLINE result<compact_animation> assemble_compact(std::string name, float length,
@@ -111,10 +130,19 @@ result<compact_animation> make_compact_animation(const basic_animation<ValueType
     reduction.max_span = settings.max_span;
     auto reduced_report = reduce_keys(reduced, joints, reduction);
     if (!reduced_report) return bad(reduced_report.error().message());
+    if (!settings.share_block_frames) {
+        if (report) *report = std::move(*reduced_report);
+        return detail::assemble_compact(clip.name(), clip.length(), reduced.transform_tracks(), std::move(layout),
+                                        quantisation, reduction.tolerance, settings);
+    }
+    std::deque<transform_track> kept = reduced.transform_tracks();
+    if (status s = detail::share_block_frames(clip.transform_tracks(), kept, skeleton, reduction.tolerance, settings,
+                                              &*reduced_report);
+        !s)
+        return bad(s.message());
     if (report) *report = std::move(*reduced_report);
-
-    return detail::assemble_compact(clip.name(), clip.length(), reduced.transform_tracks(), std::move(layout),
-                                    quantisation, reduction.tolerance, settings);
+    return detail::assemble_compact(clip.name(), clip.length(), kept, std::move(layout), quantisation,
+                                    reduction.tolerance, settings);
 }
 
 }  // namespace anim
@@ -214,6 +242,128 @@ ANIM_COMPILED_INLINE status measure_quantisation(const std::deque<transform_trac
         return detail_bad("quantisation alone may move points by " + std::to_string(quantisation) +
                           ", not below the tolerance " + std::to_string(settings.tolerance));
 
+    return {};
+}
+
+/// Whether the linear channel `values` (on `times`) between keys a and b is reproduced by
+/// interpolating them, within error 1: keep_linear_keys' test (key_reduction.hpp), for
+/// share_block_frames.
+template <class T, class Interpolate, class Error>
+bool compact_reproduces(std::span<const float> times, std::span<const T> values, std::size_t a, std::size_t b,
+                        Interpolate interpolate, Error error) {
+    const float span = times[b] - times[a];
+    for (std::size_t k = a; k < b; ++k) {
+        if (k > a) {
+            const float f = span > 0.0f ? (times[k] - times[a]) / span : 0.0f;
+            if (error(values[k], interpolate(values[a], values[b], f)) > 1.0f) return false;
+        }
+        const float mid = 0.5f * (times[k] + times[k + 1]);
+        const T original = interpolate(values[k], values[k + 1], 0.5f);
+        const float f = span > 0.0f ? (mid - times[a]) / span : 0.0f;
+        if (error(original, interpolate(values[a], values[b], f)) > 1.0f) return false;
+    }
+    return true;
+}
+
+ANIM_COMPILED_INLINE status share_block_frames(const std::deque<transform_track>& tracks,
+                                               std::deque<transform_track>& kept, const joint_reach& skeleton,
+                                               float tolerance, const compact_settings& settings,
+                                               key_reduction_report* report) {
+    // The plan's blocks: runs of direct tracks on equal key times, cut into fours from each
+    // run's start (transform_plan::make_blocks).
+    std::vector<planned_track> planned;
+    planned.reserve(tracks.size());
+    for (const transform_track& t : tracks) planned.push_back(transform_plan::plan_one(t));
+    const auto same_times = [&](std::size_t i, std::size_t j) {
+        return planned[i].direct && planned[j].direct && planned[i].key_count == planned[j].key_count &&
+               std::equal(planned[i].times, planned[i].times + planned[i].key_count, planned[j].times);
+    };
+    const float share = tolerance / static_cast<float>(std::max<std::size_t>(skeleton.chain, 1));
+    // One channel of a block: its track and kind (0 position, 1 rotation, 2 scale) and the
+    // error that counts as 1, as reduce_keys sets them.
+    struct joint_channel {
+        std::size_t track;
+        int kind;
+        float allowed;
+    };
+    std::vector<joint_channel> channels;
+    std::vector<std::size_t> frames;
+    static constexpr channel kinds[3] = {channel::position, channel::rotation, channel::scale};
+    for (std::size_t first = 0; first < tracks.size();) {
+        if (!planned[first].direct) {
+            ++first;
+            continue;
+        }
+        std::size_t end = first + 1;
+        while (end < tracks.size() && same_times(first, end)) ++end;
+        for (std::size_t b = first; b < end; b += 4) {
+            const std::size_t lanes = std::min<std::size_t>(4, end - b);
+            const std::span<const float> times(planned[b].times, planned[b].key_count);
+            const std::size_t n = times.size();
+            channels.clear();
+            for (std::size_t t = b; t < b + lanes; ++t) {
+                const std::size_t j = skeleton.joint_of_track[t];
+                const float budget = share / (j == npos ? 1.0f : std::max(skeleton.magnification[j], 1e-30f));
+                const float reach = j == npos ? settings.joint_radius : skeleton.reach[j];
+                const float scale = j == npos ? 1.0f : skeleton.scale[j];
+                for (int c = 0; c < 3; ++c) {
+                    // Direct tracks are linear without tangents; one kept key: constant.
+                    if (!has_channel(tracks[t].keyed_channels(), kinds[c]) || kept[t].size(kinds[c]) < 2) continue;
+                    const float allowed = c == 0   ? budget
+                                          : c == 1 ? budget / std::max(reach * scale, 1e-30f)
+                                                   : budget / std::max(reach, 1e-30f);
+                    channels.push_back({t, c, allowed});
+                }
+            }
+            if (channels.size() < 2 || n < 2) continue;  // nothing to share
+            const auto reproduced = [&](std::size_t a, std::size_t z) {
+                for (const joint_channel& ch : channels) {
+                    const transform_track& track = tracks[ch.track];
+                    const float allowed = ch.allowed;
+                    bool ok;
+                    if (ch.kind == 1)
+                        ok = compact_reproduces<glm::quat>(
+                            times, track.rotations(), a, z,
+                            [](const glm::quat& p, const glm::quat& q, float f) { return fast_slerp(p, q, f); },
+                            [allowed](const glm::quat& p, const glm::quat& q) {
+                                return rotation_angle(p, q) / allowed;
+                            });
+                    else
+                        ok = compact_reproduces<glm::vec3>(
+                            times, ch.kind == 0 ? track.positions() : track.scales(), a, z,
+                            [](const glm::vec3& p, const glm::vec3& q, float f) { return p + (q - p) * f; },
+                            [allowed, &ch](const glm::vec3& p, const glm::vec3& q) {
+                                return (ch.kind == 0 ? glm::length(p - q) : max_abs_component(p - q)) / allowed;
+                            });
+                    if (!ok) return false;
+                }
+                return true;
+            };
+            // keep_linear_keys' greedy walk, every channel of the block at once.
+            frames.assign(1, 0);
+            for (std::size_t a = 0; a + 1 < n;) {
+                std::size_t z = a + 1;
+                while (z + 1 < n && z + 1 - a <= settings.max_span && reproduced(a, z + 1)) ++z;
+                frames.push_back(z);
+                a = z;
+            }
+            for (const joint_channel& ch : channels) {
+                const transform_track& from = tracks[ch.track];
+                transform_track& to = kept[ch.track];
+                const auto picked_times = pick(times, frames);
+                status s = ch.kind == 0   ? to.set_position_keys(picked_times, pick(from.positions(), frames))
+                           : ch.kind == 1 ? to.set_rotation_keys(picked_times, pick(from.rotations(), frames))
+                                          : to.set_scale_keys(picked_times, pick(from.scales(), frames));
+                if (!s) return detail_bad("track '" + from.name() + "': " + s.message());
+                if (report && ch.track < report->tracks.size()) {
+                    std::size_t& after = report->tracks[ch.track].keys_after[static_cast<std::size_t>(ch.kind)];
+                    report->keys_after = report->keys_after - after + frames.size();
+                    after = frames.size();
+                }
+            }
+        }
+        first = end;
+    }
     return {};
 }
 
