@@ -124,13 +124,10 @@ public:
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
                 if (inst.plan_checked == latest) {
-                    // A masked instance takes its own instantiation: the unmasked loops stay
-                    // as they were (docs/masks.md, "Cost").
+                    // Masked or not, one loop: the mask is a run-time test per block and per
+                    // track, not a second instantiation (docs/masks.md, "Cost").
                     const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                    if (mask)
-                        blend_planned<Blending, true>(slots, kind, plan, target, hint, pass, mask);
-                    else
-                        blend_planned<Blending, false>(slots, kind, plan, target, hint, pass, nullptr);
+                    blend_planned<Blending>(slots, kind, plan, target, hint, pass, mask);
                     continue;
                 }
                 // A track of this animation changed since the plan was made: only this frame,
@@ -591,11 +588,17 @@ private:
     /// as in blend_transform. The plan must have been found current (blend_transforms checks
     /// it once per instance), so the tracks are reached through the plan's own pointers
     /// rather than the deque.
-    /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
-    template <class Blending, bool Masked>
+    /// `mask` holds one weight per track (docs/masks.md), or is null for an unmasked instance.
+    template <class Blending>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                               const target_handle* target, transform_hint* hint, const sample_pass& pass,
                               const float* mask) {
+        // Unmasked: weight 1 for every track, read from four ones that do not advance. The
+        // weight times 1 is the weight to the bit, so one loop serves both and no second copy
+        // is compiled (docs/masks.md, "Cost").
+        static constexpr float unmasked[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+        const std::size_t mask_step = mask ? 1 : 0;
+        if (!mask) mask = unmasked;
         const planned_track* p = plan.tracks.data();
         const planned_track* const end = p + plan.tracks.size();
         planned_cursor cursor;
@@ -603,21 +606,17 @@ private:
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                blend_block<Blending, Masked>(slots, kind, plan, b, p, target, hint, pass, cursor, mask);
+                blend_block<Blending>(slots, kind, plan, b, p, target, hint, pass, cursor, mask);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
-                if constexpr (Masked) mask += b.lanes;
+                mask += mask_step * b.lanes;
                 continue;
             }
 #endif
-            if constexpr (Masked) {
-                if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
-                    blend_planned_one<Blending>(slots, kind, *p, *target, *hint, masked(pass, *mask), cursor);
-                ++mask;
-            } else {
-                blend_planned_one<Blending>(slots, kind, *p, *target, *hint, pass, cursor);
-            }
+            if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
+                blend_planned_one<Blending>(slots, kind, *p, *target, *hint, masked(pass, *mask), cursor);
+            mask += mask_step;
             ++target;
             ++hint;
             ++p;
@@ -739,8 +738,8 @@ private:
     /// to the bit. Only the default policy blends in lanes: any other gets its own lerp
     /// calls, track by track, with the samples of the lanes. A block with (default policy)
     /// two lanes feeding one slot takes the per-track path instead.
-    /// `Masked`: lane l's weight is the instance weight times `mask[l]` (docs/masks.md).
-    template <class Blending, bool Masked>
+    /// Lane l's weight is the instance weight times `mask[l]` (1 unmasked; docs/masks.md).
+    template <class Blending>
     ANIM_INLINE static void blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                                         const soa_block& b, const planned_track* p, const target_handle* target,
                                         transform_hint* hint, const sample_pass& pass, planned_cursor& cursor,
@@ -749,15 +748,9 @@ private:
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
         // Written out, so that the four lanes compile to straight code.
-        if constexpr (Masked) {
-            block_lane(0, kind, target[0], slots, lane_slot, active, mask[0]);
-            for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active, mask[l]);
-        } else {
-            block_lane(0, kind, target[0], slots, lane_slot, active);
-            for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active);
-        }
+        block_lane(0, kind, target[0], slots, lane_slot, active, mask[0]);
+        for (std::uint32_t l = 1; l < 4; ++l)
+            if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active, mask[l]);
         if (active == 0) return;
         bool distinct = true;
         if constexpr (lanes_blend) {
@@ -770,13 +763,8 @@ private:
         }
         if (!distinct) {
             for (std::uint32_t l = 0; l < b.lanes; ++l) {
-                if constexpr (Masked) {
-                    if (mask[l] > 0.0f)
-                        blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], masked(pass, mask[l]),
-                                                    cursor);
-                } else {
-                    blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], pass, cursor);
-                }
+                if (mask[l] > 0.0f)
+                    blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], masked(pass, mask[l]), cursor);
             }
             return;
         }
@@ -798,10 +786,8 @@ private:
         }
 
         if constexpr (lanes_blend) {
-            if constexpr (Masked)  // the 4 padding zeros after the last track keep this load in bounds
-                blend_lanes(lane_slot, active, b, sample, _mm_mul_ps(_mm_set1_ps(pass.weight), _mm_loadu_ps(mask)));
-            else
-                blend_lanes(lane_slot, active, b, sample, _mm_set1_ps(pass.weight));
+            // The 4 padding zeros after a mask's last track keep this load in bounds.
+            blend_lanes(lane_slot, active, b, sample, _mm_mul_ps(_mm_set1_ps(pass.weight), _mm_loadu_ps(mask)));
         } else {
             alignas(16) float rows[10][4];
             _mm_store_ps(rows[0], sample.position.x);
@@ -814,7 +800,7 @@ private:
             for (std::uint32_t l = 0; l < b.lanes; ++l) {
                 if (!(active & (1u << l))) continue;
                 pose_slot& acc = *lane_slot[l];
-                const float lw = Masked ? pass.weight * mask[l] : pass.weight;
+                const float lw = pass.weight * mask[l];
                 const float wp = lw * b.weights[0].lane[l];
                 const float wr = lw * b.weights[1].lane[l];
                 const float ws = lw * b.weights[2].lane[l];

@@ -6,6 +6,7 @@
 // track's type with check_node_attribute_type, so every adapter spells and reports them
 // alike (docs/scene_adapter.md, "Node attributes").
 
+#include <anim/core/config.hpp>
 #include <anim/core/math.hpp>
 #include <anim/core/status.hpp>
 #include <anim/core/type_list.hpp>
@@ -88,16 +89,28 @@ inline std::string describe_node_attribute(std::string_view attribute, std::stri
     return text;
 }
 
+/// The error of check_value_type: attribute type `type` against the track's `track_type`
+/// (null: `type` is not in the value type list). One body for every type, kept out of line:
+/// it is bind-time error reporting (docs/benchmarks.md, "Compile time (2026-12-25, second pass)").
+ANIM_NOINLINE inline status node_attribute_type_error(std::string_view attribute, std::string_view where,
+                                                      const char* type, const char* track_type) {
+    std::string text = describe_node_attribute(attribute, where);
+    text.append(" has type ").append(type);
+    if (track_type)
+        text.append(" but the track has type ").append(track_type);
+    else
+        text.append(", which is not in the value type list");
+    return {errc::type_mismatch, std::move(text)};
+}
+
 template <class T, class ValueTypes>
 status check_value_type(std::string_view attribute, std::string_view where, std::size_t type_index) {
-    if constexpr (!ValueTypes::template contains<T>) {
-        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
-                                         std::string(value_type_name<T>()) + ", which is not in the value type list"};
-    } else {
+    if constexpr (ValueTypes::template contains<T>) {
         if (type_index == ValueTypes::template index_of<T>) return {};
-        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
-                                         std::string(value_type_name<T>()) + " but the track has type " +
-                                         value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+        return node_attribute_type_error(attribute, where, value_type_name<T>(),
+                                         value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index));
+    } else {
+        return node_attribute_type_error(attribute, where, value_type_name<T>(), nullptr);
     }
 }
 
