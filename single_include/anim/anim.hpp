@@ -289,7 +289,9 @@ std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& o
 // status (or result<T>) carrying a code and a message that says what and where.
 
 
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #if ANIM_HAS_EXCEPTIONS
@@ -366,6 +368,22 @@ private:
     errc code_ = errc::ok;
     std::string message_;
 };
+
+namespace detail {
+
+/// The parts of an error message joined into one string. Error paths call this once, out of
+/// line, instead of compiling a chain of std::string operator+ (an allocation and its cleanup
+/// per step) where they stand (docs/benchmarks.md, "Compile time (2026-12-25, second pass)").
+ANIM_NOINLINE inline std::string join_text(std::initializer_list<std::string_view> parts) {
+    std::size_t size = 0;
+    for (const std::string_view part : parts) size += part.size();
+    std::string text;
+    text.reserve(size);
+    for (const std::string_view part : parts) text.append(part);
+    return text;
+}
+
+}  // namespace detail
 
 /// A value or the status explaining why there is none.
 template <class T>
@@ -1703,11 +1721,10 @@ private:
 
     /// "transform track 'hips': rotation key #3 (time 0.5) has a zero rotation quaternion"
     status key_error(errc code, std::string_view which, std::size_t index, float time, std::string_view why) const {
-        std::string where = "transform track '" + name_ + "': ";
-        if (!which.empty()) where += std::string(which) + " ";
-        where += "key #" + std::to_string(index);
-        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
-        return {code, where + " " + std::string(why)};
+        const bool timed = is_finite(time);
+        return {code, detail::join_text({"transform track '", name_, "': ", which, which.empty() ? "" : " ", "key #",
+                                         std::to_string(index), timed ? " (time " : "",
+                                         timed ? std::to_string(time) : std::string(), timed ? ")" : "", " ", why})};
     }
 
     // Why a key is unacceptable, or nullptr. `kind` names the channel. The bounds keep every
@@ -2816,15 +2833,17 @@ private:
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
     status key_error(errc code, std::size_t index, float time, std::string_view why) const {
-        std::string where = "variant track '" + name_ + "': key #" + std::to_string(index);
-        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
-        return {code, where + " " + std::string(why)};
+        const bool timed = is_finite(time);
+        return {code,
+                detail::join_text({"variant track '", name_, "': key #", std::to_string(index), timed ? " (time " : "",
+                                   timed ? std::to_string(time) : std::string(), timed ? ")" : "", " ", why})};
     }
 
     template <class T>
     status type_error(std::size_t index) const {
-        return {errc::type_mismatch, "variant track '" + name_ + "': key #" + std::to_string(index) + " has type " +
-                                         std::string(value_type_name<T>()) + " but the track holds " + type_name()};
+        return {errc::type_mismatch,
+                detail::join_text({"variant track '", name_, "': key #", std::to_string(index), " has type ",
+                                   value_type_name<T>(), " but the track holds ", type_name()})};
     }
 
     /// The first problem of one key, or ok.
@@ -7620,12 +7639,13 @@ public:
         component_type* c = n->find_component(path.component, path.component_index);
         if (!c) {
             const std::size_t have = n->component_count(path.component);
-            return status{errc::unresolved_binding, "node '" + n->name() + "' has no component " +
-                                                        describe(path.component, path.component_index) + " (it has " +
-                                                        std::to_string(have) + " of that type)"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"node '", n->name(), "' has no component ",
+                                             describe(path.component, path.component_index), " (it has ",
+                                             std::to_string(have), " of that type)"})};
         }
-        const std::string where =
-            "component " + describe(path.component, path.component_index) + " of node '" + n->name() + "'";
+        const std::string where = detail::join_text(
+            {"component ", describe(path.component, path.component_index), " of node '", n->name(), "'"});
         if (c == n->animated_model_component() && path.attribute == "Morphs")
             return resolve_morph(*n->animated_model_component(), path, type_index, where);
 
@@ -7637,9 +7657,10 @@ public:
         }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
-            return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({where, " has no attribute '", path.attribute, "'"})};
         if (v->index() != type_index)
-            return mismatch("attribute '" + std::string(path.attribute) + "' of " + where, v->index(), type_index);
+            return mismatch(detail::join_text({"attribute '", path.attribute, "' of ", where}), v->index(), type_index);
         return attribute_handle{embedded_target::stored_value<ValueTypes>{v}};
     }
 
@@ -7674,7 +7695,7 @@ public:
 
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
-        const std::string where = "node '" + n.name() + "'";
+        const std::string where = detail::join_text({"node '", n.name(), "'"});
         if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
         const auto attribute = anim::resolve_node_attribute(
             path, where, all_node_attributes, "node attributes: Position, Rotation, Scale, Name, Variables");
@@ -7708,54 +7729,58 @@ private:
     result<attribute_handle> resolve_variable(node_type& n, const attribute_path& path, std::size_t type_index,
                                               const std::string& where) {
         if (path.sub.empty())
-            return status{errc::unresolved_binding, "attribute 'Variables' of " + where + " needs a variable name"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"attribute 'Variables' of ", where, " needs a variable name"})};
         value_type& v = n.ensure_variable(path.sub, type_index);
         if (v.index() != type_index)
-            return mismatch("variable '" + std::string(path.sub) + "' of " + where, v.index(), type_index);
+            return mismatch(detail::join_text({"variable '", path.sub, "' of ", where}), v.index(), type_index);
         return attribute_handle{embedded_target::stored_value<ValueTypes>{&v}};
     }
 
     result<attribute_handle> resolve_morph(animated_model_type& model, const attribute_path& path,
                                            std::size_t type_index, const std::string& where) {
         if (path.sub.empty())
-            return status{errc::unresolved_binding, "attribute 'Morphs' of " + where + " needs a morph index"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"attribute 'Morphs' of ", where, " needs a morph index"})};
         std::size_t index = 0;
         const char* first = path.sub.data();
         const char* last = first + path.sub.size();
         const auto [end, ec] = std::from_chars(first, last, index);
         if (ec != std::errc{} || end != last)
             return status{errc::unresolved_binding,
-                          "morph index '" + std::string(path.sub) + "' of " + where + " is not a decimal number"};
+                          detail::join_text({"morph index '", path.sub, "' of ", where, " is not a decimal number"})};
         if (index >= model.morph_count())
-            return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
-                                                        std::to_string(model.morph_count()) + ")"};
-        if (auto s = expect<float>("morph " + std::to_string(index) + " of " + where, type_index); !s) return s;
+            return status{errc::unresolved_binding,
+                          detail::join_text({where, " has no morph ", std::to_string(index), " (it has ",
+                                             std::to_string(model.morph_count()), ")"})};
+        if (auto s = expect<float>(detail::join_text({"morph ", std::to_string(index), " of ", where}), type_index); !s)
+            return s;
         return attribute_handle{embedded_target::morph_weight<ValueTypes>{&model, index}};
     }
 
     /// The target holds a T; the track must too.
     template <class T>
-    static status expect(const std::string& what, std::size_t type_index) {
+    static status expect(std::string_view what, std::size_t type_index) {
         if constexpr (!ValueTypes::template contains<T>) {
-            return {errc::type_mismatch,
-                    what + " has type " + std::string(value_type_name<T>()) + ", which is not in the value type list"};
+            return {errc::type_mismatch, detail::join_text({what, " has type ", value_type_name<T>(),
+                                                            ", which is not in the value type list"})};
         } else {
             if (type_index == ValueTypes::template index_of<T>) return {};
             return mismatch(what, ValueTypes::template index_of<T>, type_index);
         }
     }
 
-    static status mismatch(const std::string& what, std::size_t have, std::size_t want) {
+    static status mismatch(std::string_view what, std::size_t have, std::size_t want) {
         return {errc::type_mismatch,
-                what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
+                detail::join_text({what, " has type ", type_name(have), " but the track has type ", type_name(want)})};
     }
 
     static status no_sub_attribute(const attribute_path& path, const std::string& where) {
-        return {errc::unresolved_binding, "attribute '" + std::string(path.attribute) + "' of " + where +
-                                              " has no sub-attribute '" + std::string(path.sub) + "'"};
+        return {errc::unresolved_binding, detail::join_text({"attribute '", path.attribute, "' of ", where,
+                                                             " has no sub-attribute '", path.sub, "'"})};
     }
 
-    static std::string type_name(std::size_t index) {
+    static const char* type_name(std::size_t index) {
         return value_type_name_at(static_cast<const ValueTypes*>(nullptr), index);
     }
 
@@ -8723,9 +8748,10 @@ public:
         }
         if (const node_handle n = search(a, search_root).first_named(name); n != node_handle{})
             return node_target_for(a, n);
-        report("transform track '" + name + "'",
-               {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
-                                              std::string(a.name(search_root)) + "'"});
+        report(detail::join_text({"transform track '", name, "'"}),
+               {errc::unresolved_binding,
+                detail::join_text({"transform track '", name, "': no node or bone of that name under '",
+                                   std::string_view(a.name(search_root)), "'"})});
         return {};
     }
 
@@ -8752,7 +8778,7 @@ public:
                                        static_cast<std::uint32_t>(i));
         if (const auto it = variant_slots_.find(std::pair{name, type_index}); it != variant_slots_.end())
             return {target_kind::variant, it->second};
-        const std::string who = "variant track '" + name + "'";
+        const std::string who = detail::join_text({"variant track '", name, "'"});
         auto path = parse_attribute_path(name);
         if (!path) {
             report(who, path.error());
@@ -8765,14 +8791,14 @@ public:
             for (std::string_view part : path->nodes) {
                 n = find_child(a, n, part);
                 if (n == node_handle{}) {
-                    report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
+                    report(who, {errc::unresolved_binding, detail::join_text({who, ": node '", part, "' not found"})});
                     return {};
                 }
             }
         }
         auto handle = a.resolve_attribute(n, *path, type_index);
         if (!handle) {
-            report(who, {handle.error().code(), who + ": " + handle.error().message()});
+            report(who, {handle.error().code(), detail::join_text({who, ": ", handle.error().message()})});
             return {};
         }
         variants_.push_back({name, type_index, *handle, hold(a, n)});
@@ -8794,9 +8820,10 @@ public:
         for (const bone_mask::entry& e : mask.entries()) {
             const node_handle n = find_start(a, root, e.bone);
             if (n == node_handle{}) {
-                report(owner + ": mask bone '" + e.bone + "'",
-                       {errc::unresolved_binding,
-                        owner + ": mask bone '" + e.bone + "' not found; that entry of the mask is ignored"});
+                report(
+                    detail::join_text({owner, ": mask bone '", e.bone, "'"}),
+                    {errc::unresolved_binding, detail::join_text({owner, ": mask bone '", e.bone,
+                                                                  "' not found; that entry of the mask is ignored"})});
                 continue;
             }
             if (!e.subtree) {

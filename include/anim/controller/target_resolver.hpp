@@ -165,9 +165,10 @@ public:
         }
         if (const node_handle n = search(a, search_root).first_named(name); n != node_handle{})
             return node_target_for(a, n);
-        report("transform track '" + name + "'",
-               {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
-                                              std::string(a.name(search_root)) + "'"});
+        report(detail::join_text({"transform track '", name, "'"}),
+               {errc::unresolved_binding,
+                detail::join_text({"transform track '", name, "': no node or bone of that name under '",
+                                   std::string_view(a.name(search_root)), "'"})});
         return {};
     }
 
@@ -194,7 +195,7 @@ public:
                                        static_cast<std::uint32_t>(i));
         if (const auto it = variant_slots_.find(std::pair{name, type_index}); it != variant_slots_.end())
             return {target_kind::variant, it->second};
-        const std::string who = "variant track '" + name + "'";
+        const std::string who = detail::join_text({"variant track '", name, "'"});
         auto path = parse_attribute_path(name);
         if (!path) {
             report(who, path.error());
@@ -207,14 +208,14 @@ public:
             for (std::string_view part : path->nodes) {
                 n = find_child(a, n, part);
                 if (n == node_handle{}) {
-                    report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
+                    report(who, {errc::unresolved_binding, detail::join_text({who, ": node '", part, "' not found"})});
                     return {};
                 }
             }
         }
         auto handle = a.resolve_attribute(n, *path, type_index);
         if (!handle) {
-            report(who, {handle.error().code(), who + ": " + handle.error().message()});
+            report(who, {handle.error().code(), detail::join_text({who, ": ", handle.error().message()})});
             return {};
         }
         variants_.push_back({name, type_index, *handle, hold(a, n)});
@@ -236,9 +237,10 @@ public:
         for (const bone_mask::entry& e : mask.entries()) {
             const node_handle n = find_start(a, root, e.bone);
             if (n == node_handle{}) {
-                report(owner + ": mask bone '" + e.bone + "'",
-                       {errc::unresolved_binding,
-                        owner + ": mask bone '" + e.bone + "' not found; that entry of the mask is ignored"});
+                report(
+                    detail::join_text({owner, ": mask bone '", e.bone, "'"}),
+                    {errc::unresolved_binding, detail::join_text({owner, ": mask bone '", e.bone,
+                                                                  "' not found; that entry of the mask is ignored"})});
                 continue;
             }
             if (!e.subtree) {

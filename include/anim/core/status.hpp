@@ -5,7 +5,9 @@
 
 #include <anim/core/config.hpp>
 
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #if ANIM_HAS_EXCEPTIONS
@@ -82,6 +84,22 @@ private:
     errc code_ = errc::ok;
     std::string message_;
 };
+
+namespace detail {
+
+/// The parts of an error message joined into one string. Error paths call this once, out of
+/// line, instead of compiling a chain of std::string operator+ (an allocation and its cleanup
+/// per step) where they stand (docs/benchmarks.md, "Compile time (2026-12-25, second pass)").
+ANIM_NOINLINE inline std::string join_text(std::initializer_list<std::string_view> parts) {
+    std::size_t size = 0;
+    for (const std::string_view part : parts) size += part.size();
+    std::string text;
+    text.reserve(size);
+    for (const std::string_view part : parts) text.append(part);
+    return text;
+}
+
+}  // namespace detail
 
 /// A value or the status explaining why there is none.
 template <class T>

@@ -423,11 +423,10 @@ private:
 
     /// "transform track 'hips': rotation key #3 (time 0.5) has a zero rotation quaternion"
     status key_error(errc code, std::string_view which, std::size_t index, float time, std::string_view why) const {
-        std::string where = "transform track '" + name_ + "': ";
-        if (!which.empty()) where += std::string(which) + " ";
-        where += "key #" + std::to_string(index);
-        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
-        return {code, where + " " + std::string(why)};
+        const bool timed = is_finite(time);
+        return {code, detail::join_text({"transform track '", name_, "': ", which, which.empty() ? "" : " ", "key #",
+                                         std::to_string(index), timed ? " (time " : "",
+                                         timed ? std::to_string(time) : std::string(), timed ? ")" : "", " ", why})};
     }
 
     // Why a key is unacceptable, or nullptr. `kind` names the channel. The bounds keep every

@@ -368,15 +368,17 @@ private:
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
     status key_error(errc code, std::size_t index, float time, std::string_view why) const {
-        std::string where = "variant track '" + name_ + "': key #" + std::to_string(index);
-        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
-        return {code, where + " " + std::string(why)};
+        const bool timed = is_finite(time);
+        return {code,
+                detail::join_text({"variant track '", name_, "': key #", std::to_string(index), timed ? " (time " : "",
+                                   timed ? std::to_string(time) : std::string(), timed ? ")" : "", " ", why})};
     }
 
     template <class T>
     status type_error(std::size_t index) const {
-        return {errc::type_mismatch, "variant track '" + name_ + "': key #" + std::to_string(index) + " has type " +
-                                         std::string(value_type_name<T>()) + " but the track holds " + type_name()};
+        return {errc::type_mismatch,
+                detail::join_text({"variant track '", name_, "': key #", std::to_string(index), " has type ",
+                                   value_type_name<T>(), " but the track holds ", type_name()})};
     }
 
     /// The first problem of one key, or ok.

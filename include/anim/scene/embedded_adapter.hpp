@@ -90,12 +90,13 @@ public:
         component_type* c = n->find_component(path.component, path.component_index);
         if (!c) {
             const std::size_t have = n->component_count(path.component);
-            return status{errc::unresolved_binding, "node '" + n->name() + "' has no component " +
-                                                        describe(path.component, path.component_index) + " (it has " +
-                                                        std::to_string(have) + " of that type)"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"node '", n->name(), "' has no component ",
+                                             describe(path.component, path.component_index), " (it has ",
+                                             std::to_string(have), " of that type)"})};
         }
-        const std::string where =
-            "component " + describe(path.component, path.component_index) + " of node '" + n->name() + "'";
+        const std::string where = detail::join_text(
+            {"component ", describe(path.component, path.component_index), " of node '", n->name(), "'"});
         if (c == n->animated_model_component() && path.attribute == "Morphs")
             return resolve_morph(*n->animated_model_component(), path, type_index, where);
 
@@ -107,9 +108,10 @@ public:
         }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
-            return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({where, " has no attribute '", path.attribute, "'"})};
         if (v->index() != type_index)
-            return mismatch("attribute '" + std::string(path.attribute) + "' of " + where, v->index(), type_index);
+            return mismatch(detail::join_text({"attribute '", path.attribute, "' of ", where}), v->index(), type_index);
         return attribute_handle{embedded_target::stored_value<ValueTypes>{v}};
     }
 
@@ -144,7 +146,7 @@ public:
 
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
-        const std::string where = "node '" + n.name() + "'";
+        const std::string where = detail::join_text({"node '", n.name(), "'"});
         if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
         const auto attribute = anim::resolve_node_attribute(
             path, where, all_node_attributes, "node attributes: Position, Rotation, Scale, Name, Variables");
@@ -178,54 +180,58 @@ private:
     result<attribute_handle> resolve_variable(node_type& n, const attribute_path& path, std::size_t type_index,
                                               const std::string& where) {
         if (path.sub.empty())
-            return status{errc::unresolved_binding, "attribute 'Variables' of " + where + " needs a variable name"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"attribute 'Variables' of ", where, " needs a variable name"})};
         value_type& v = n.ensure_variable(path.sub, type_index);
         if (v.index() != type_index)
-            return mismatch("variable '" + std::string(path.sub) + "' of " + where, v.index(), type_index);
+            return mismatch(detail::join_text({"variable '", path.sub, "' of ", where}), v.index(), type_index);
         return attribute_handle{embedded_target::stored_value<ValueTypes>{&v}};
     }
 
     result<attribute_handle> resolve_morph(animated_model_type& model, const attribute_path& path,
                                            std::size_t type_index, const std::string& where) {
         if (path.sub.empty())
-            return status{errc::unresolved_binding, "attribute 'Morphs' of " + where + " needs a morph index"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"attribute 'Morphs' of ", where, " needs a morph index"})};
         std::size_t index = 0;
         const char* first = path.sub.data();
         const char* last = first + path.sub.size();
         const auto [end, ec] = std::from_chars(first, last, index);
         if (ec != std::errc{} || end != last)
             return status{errc::unresolved_binding,
-                          "morph index '" + std::string(path.sub) + "' of " + where + " is not a decimal number"};
+                          detail::join_text({"morph index '", path.sub, "' of ", where, " is not a decimal number"})};
         if (index >= model.morph_count())
-            return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
-                                                        std::to_string(model.morph_count()) + ")"};
-        if (auto s = expect<float>("morph " + std::to_string(index) + " of " + where, type_index); !s) return s;
+            return status{errc::unresolved_binding,
+                          detail::join_text({where, " has no morph ", std::to_string(index), " (it has ",
+                                             std::to_string(model.morph_count()), ")"})};
+        if (auto s = expect<float>(detail::join_text({"morph ", std::to_string(index), " of ", where}), type_index); !s)
+            return s;
         return attribute_handle{embedded_target::morph_weight<ValueTypes>{&model, index}};
     }
 
     /// The target holds a T; the track must too.
     template <class T>
-    static status expect(const std::string& what, std::size_t type_index) {
+    static status expect(std::string_view what, std::size_t type_index) {
         if constexpr (!ValueTypes::template contains<T>) {
-            return {errc::type_mismatch,
-                    what + " has type " + std::string(value_type_name<T>()) + ", which is not in the value type list"};
+            return {errc::type_mismatch, detail::join_text({what, " has type ", value_type_name<T>(),
+                                                            ", which is not in the value type list"})};
         } else {
             if (type_index == ValueTypes::template index_of<T>) return {};
             return mismatch(what, ValueTypes::template index_of<T>, type_index);
         }
     }
 
-    static status mismatch(const std::string& what, std::size_t have, std::size_t want) {
+    static status mismatch(std::string_view what, std::size_t have, std::size_t want) {
         return {errc::type_mismatch,
-                what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
+                detail::join_text({what, " has type ", type_name(have), " but the track has type ", type_name(want)})};
     }
 
     static status no_sub_attribute(const attribute_path& path, const std::string& where) {
-        return {errc::unresolved_binding, "attribute '" + std::string(path.attribute) + "' of " + where +
-                                              " has no sub-attribute '" + std::string(path.sub) + "'"};
+        return {errc::unresolved_binding, detail::join_text({"attribute '", path.attribute, "' of ", where,
+                                                             " has no sub-attribute '", path.sub, "'"})};
     }
 
-    static std::string type_name(std::size_t index) {
+    static const char* type_name(std::size_t index) {
         return value_type_name_at(static_cast<const ValueTypes*>(nullptr), index);
     }
 
