@@ -15,6 +15,7 @@
 #include <memory>
 #include <iosfwd>
 #include <string>
+#include <string_view>
 
 namespace anim {
 
@@ -122,13 +123,14 @@ public:
 
     /// Checks every field; the controller calls it before accepting parameters.
     status validate() const {
-        const std::string who = "animation parameters of '" + (animation_ ? animation_->name() : std::string()) + "': ";
-        auto finite = [&](float v, const char* field) -> status {
-            if (std::isfinite(v)) return {};
-            return {errc::non_finite, who + field + " is not finite"};
+        // The message is built only on failure, in one out-of-line join (detail::join_text).
+        const std::string_view name = animation_ ? std::string_view(animation_->name()) : std::string_view();
+        const auto fail = [name](errc code, std::string_view what, std::string_view more = {},
+                                 std::string_view tail = {}) -> status {
+            return {code, detail::join_text({"animation parameters of '", name, "': ", what, more, tail})};
         };
-        if (!animation_) return {errc::invalid_argument, who + "animation is null"};
-        if (!std::isfinite(time_)) return {errc::non_finite, who + "time is not finite"};
+        if (!animation_) return fail(errc::invalid_argument, "animation is null");
+        if (!std::isfinite(time_)) return fail(errc::non_finite, "time is not finite");
         for (auto [v, field] : {std::pair{time_min_, "time min"},
                                 {time_max_, "time max"},
                                 {speed, "speed"},
@@ -136,18 +138,18 @@ public:
                                 {target_weight, "target weight"},
                                 {target_weight_delay, "target weight delay"},
                                 {auto_fade_out_time, "auto fade-out time"}})
-            if (auto s = finite(v, field); !s) return s;
-        if (time_min_ > time_max_)
-            return {errc::invalid_argument, who + "time range [" + std::to_string(time_min_) + ", " +
-                                                std::to_string(time_max_) + "] has its minimum above its maximum"};
-        if (time_min_ < 0.0f || time_max_ > animation_->length())
-            return {errc::out_of_range, who + "time range [" + std::to_string(time_min_) + ", " +
-                                            std::to_string(time_max_) + "] lies outside the animation's [0, " +
-                                            std::to_string(animation_->length()) + "]"};
-        if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
-        if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
+            if (!std::isfinite(v)) return fail(errc::non_finite, field, " is not finite");
+        if (time_min_ > time_max_ || time_min_ < 0.0f || time_max_ > animation_->length()) {
+            const std::string range =
+                detail::join_text({"time range [", std::to_string(time_min_), ", ", std::to_string(time_max_), "] "});
+            if (time_min_ > time_max_) return fail(errc::invalid_argument, range, "has its minimum above its maximum");
+            return fail(errc::out_of_range, range, "lies outside the animation's [0, ",
+                        detail::join_text({std::to_string(animation_->length()), "]"}));
+        }
+        if (target_weight_delay < 0.0f) return fail(errc::invalid_argument, "target weight delay is negative");
+        if (auto_fade_out_time < 0.0f) return fail(errc::invalid_argument, "auto fade-out time is negative");
         if (mask)
-            if (auto s = mask->validate(); !s) return {s.code(), who + s.message()};
+            if (auto s = mask->validate(); !s) return fail(s.code(), s.message());
         return {};
     }
 

@@ -56,11 +56,13 @@ public:
                     "bone mask: default weight " + std::to_string(default_weight_) + " is not a number in [0, 1]"};
         for (std::size_t i = 0; i < entries_.size(); ++i) {
             const entry& e = entries_[i];
-            const std::string who = std::string("bone mask: entry #").append(std::to_string(i));
-            if (e.bone.empty()) return {errc::invalid_argument, who + " has an empty bone name"};
+            if (e.bone.empty())
+                return {errc::invalid_argument,
+                        detail::join_text({"bone mask: entry #", std::to_string(i), " has an empty bone name"})};
             if (bad(e.weight))
                 return {std::isfinite(e.weight) ? errc::out_of_range : errc::non_finite,
-                        who + " ('" + e.bone + "'): weight " + std::to_string(e.weight) + " is not a number in [0, 1]"};
+                        detail::join_text({"bone mask: entry #", std::to_string(i), " ('", e.bone, "'): weight ",
+                                           std::to_string(e.weight), " is not a number in [0, 1]"})};
         }
         return {};
     }
