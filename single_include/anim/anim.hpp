@@ -289,7 +289,9 @@ std::basic_ostream<Char, Traits>& operator<<(std::basic_ostream<Char, Traits>& o
 // status (or result<T>) carrying a code and a message that says what and where.
 
 
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #if ANIM_HAS_EXCEPTIONS
@@ -366,6 +368,22 @@ private:
     errc code_ = errc::ok;
     std::string message_;
 };
+
+namespace detail {
+
+/// The parts of an error message joined into one string. Error paths call this once, out of
+/// line, instead of compiling a chain of std::string operator+ (an allocation and its cleanup
+/// per step) where they stand (docs/benchmarks.md, "Compile time (2026-12-25, second pass)").
+ANIM_NOINLINE inline std::string join_text(std::initializer_list<std::string_view> parts) {
+    std::size_t size = 0;
+    for (const std::string_view part : parts) size += part.size();
+    std::string text;
+    text.reserve(size);
+    for (const std::string_view part : parts) text.append(part);
+    return text;
+}
+
+}  // namespace detail
 
 /// A value or the status explaining why there is none.
 template <class T>
@@ -1703,11 +1721,10 @@ private:
 
     /// "transform track 'hips': rotation key #3 (time 0.5) has a zero rotation quaternion"
     status key_error(errc code, std::string_view which, std::size_t index, float time, std::string_view why) const {
-        std::string where = "transform track '" + name_ + "': ";
-        if (!which.empty()) where += std::string(which) + " ";
-        where += "key #" + std::to_string(index);
-        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
-        return {code, where + " " + std::string(why)};
+        const bool timed = is_finite(time);
+        return {code, detail::join_text({"transform track '", name_, "': ", which, which.empty() ? "" : " ", "key #",
+                                         std::to_string(index), timed ? " (time " : "",
+                                         timed ? std::to_string(time) : std::string(), timed ? ")" : "", " ", why})};
     }
 
     // Why a key is unacceptable, or nullptr. `kind` names the channel. The bounds keep every
@@ -2816,15 +2833,17 @@ private:
 
     /// "variant track 'x': key #3 (time 0.5) has a non-finite value"
     status key_error(errc code, std::size_t index, float time, std::string_view why) const {
-        std::string where = "variant track '" + name_ + "': key #" + std::to_string(index);
-        if (is_finite(time)) where += " (time " + std::to_string(time) + ")";
-        return {code, where + " " + std::string(why)};
+        const bool timed = is_finite(time);
+        return {code,
+                detail::join_text({"variant track '", name_, "': key #", std::to_string(index), timed ? " (time " : "",
+                                   timed ? std::to_string(time) : std::string(), timed ? ")" : "", " ", why})};
     }
 
     template <class T>
     status type_error(std::size_t index) const {
-        return {errc::type_mismatch, "variant track '" + name_ + "': key #" + std::to_string(index) + " has type " +
-                                         std::string(value_type_name<T>()) + " but the track holds " + type_name()};
+        return {errc::type_mismatch,
+                detail::join_text({"variant track '", name_, "': key #", std::to_string(index), " has type ",
+                                   value_type_name<T>(), " but the track holds ", type_name()})};
     }
 
     /// The first problem of one key, or ok.
@@ -5183,11 +5202,13 @@ public:
                     "bone mask: default weight " + std::to_string(default_weight_) + " is not a number in [0, 1]"};
         for (std::size_t i = 0; i < entries_.size(); ++i) {
             const entry& e = entries_[i];
-            const std::string who = std::string("bone mask: entry #").append(std::to_string(i));
-            if (e.bone.empty()) return {errc::invalid_argument, who + " has an empty bone name"};
+            if (e.bone.empty())
+                return {errc::invalid_argument,
+                        detail::join_text({"bone mask: entry #", std::to_string(i), " has an empty bone name"})};
             if (bad(e.weight))
                 return {std::isfinite(e.weight) ? errc::out_of_range : errc::non_finite,
-                        who + " ('" + e.bone + "'): weight " + std::to_string(e.weight) + " is not a number in [0, 1]"};
+                        detail::join_text({"bone mask: entry #", std::to_string(i), " ('", e.bone, "'): weight ",
+                                           std::to_string(e.weight), " is not a number in [0, 1]"})};
         }
         return {};
     }
@@ -5242,6 +5263,7 @@ private:
 #include <memory>
 #include <iosfwd>
 #include <string>
+#include <string_view>
 
 namespace anim {
 
@@ -5349,13 +5371,14 @@ public:
 
     /// Checks every field; the controller calls it before accepting parameters.
     status validate() const {
-        const std::string who = "animation parameters of '" + (animation_ ? animation_->name() : std::string()) + "': ";
-        auto finite = [&](float v, const char* field) -> status {
-            if (std::isfinite(v)) return {};
-            return {errc::non_finite, who + field + " is not finite"};
+        // The message is built only on failure, in one out-of-line join (detail::join_text).
+        const std::string_view name = animation_ ? std::string_view(animation_->name()) : std::string_view();
+        const auto fail = [name](errc code, std::string_view what, std::string_view more = {},
+                                 std::string_view tail = {}) -> status {
+            return {code, detail::join_text({"animation parameters of '", name, "': ", what, more, tail})};
         };
-        if (!animation_) return {errc::invalid_argument, who + "animation is null"};
-        if (!std::isfinite(time_)) return {errc::non_finite, who + "time is not finite"};
+        if (!animation_) return fail(errc::invalid_argument, "animation is null");
+        if (!std::isfinite(time_)) return fail(errc::non_finite, "time is not finite");
         for (auto [v, field] : {std::pair{time_min_, "time min"},
                                 {time_max_, "time max"},
                                 {speed, "speed"},
@@ -5363,18 +5386,18 @@ public:
                                 {target_weight, "target weight"},
                                 {target_weight_delay, "target weight delay"},
                                 {auto_fade_out_time, "auto fade-out time"}})
-            if (auto s = finite(v, field); !s) return s;
-        if (time_min_ > time_max_)
-            return {errc::invalid_argument, who + "time range [" + std::to_string(time_min_) + ", " +
-                                                std::to_string(time_max_) + "] has its minimum above its maximum"};
-        if (time_min_ < 0.0f || time_max_ > animation_->length())
-            return {errc::out_of_range, who + "time range [" + std::to_string(time_min_) + ", " +
-                                            std::to_string(time_max_) + "] lies outside the animation's [0, " +
-                                            std::to_string(animation_->length()) + "]"};
-        if (target_weight_delay < 0.0f) return {errc::invalid_argument, who + "target weight delay is negative"};
-        if (auto_fade_out_time < 0.0f) return {errc::invalid_argument, who + "auto fade-out time is negative"};
+            if (!std::isfinite(v)) return fail(errc::non_finite, field, " is not finite");
+        if (time_min_ > time_max_ || time_min_ < 0.0f || time_max_ > animation_->length()) {
+            const std::string range =
+                detail::join_text({"time range [", std::to_string(time_min_), ", ", std::to_string(time_max_), "] "});
+            if (time_min_ > time_max_) return fail(errc::invalid_argument, range, "has its minimum above its maximum");
+            return fail(errc::out_of_range, range, "lies outside the animation's [0, ",
+                        detail::join_text({std::to_string(animation_->length()), "]"}));
+        }
+        if (target_weight_delay < 0.0f) return fail(errc::invalid_argument, "target weight delay is negative");
+        if (auto_fade_out_time < 0.0f) return fail(errc::invalid_argument, "auto fade-out time is negative");
         if (mask)
-            if (auto s = mask->validate(); !s) return {s.code(), who + s.message()};
+            if (auto s = mask->validate(); !s) return fail(s.code(), s.message());
         return {};
     }
 
@@ -6509,16 +6532,28 @@ inline std::string describe_node_attribute(std::string_view attribute, std::stri
     return text;
 }
 
+/// The error of check_value_type: attribute type `type` against the track's `track_type`
+/// (null: `type` is not in the value type list). One body for every type, kept out of line:
+/// it is bind-time error reporting (docs/benchmarks.md, "Compile time (2026-12-25, second pass)").
+ANIM_NOINLINE inline status node_attribute_type_error(std::string_view attribute, std::string_view where,
+                                                      const char* type, const char* track_type) {
+    std::string text = describe_node_attribute(attribute, where);
+    text.append(" has type ").append(type);
+    if (track_type)
+        text.append(" but the track has type ").append(track_type);
+    else
+        text.append(", which is not in the value type list");
+    return {errc::type_mismatch, std::move(text)};
+}
+
 template <class T, class ValueTypes>
 status check_value_type(std::string_view attribute, std::string_view where, std::size_t type_index) {
-    if constexpr (!ValueTypes::template contains<T>) {
-        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
-                                         std::string(value_type_name<T>()) + ", which is not in the value type list"};
-    } else {
+    if constexpr (ValueTypes::template contains<T>) {
         if (type_index == ValueTypes::template index_of<T>) return {};
-        return {errc::type_mismatch, describe_node_attribute(attribute, where) + " has type " +
-                                         std::string(value_type_name<T>()) + " but the track has type " +
-                                         value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index)};
+        return node_attribute_type_error(attribute, where, value_type_name<T>(),
+                                         value_type_name_at(static_cast<const ValueTypes*>(nullptr), type_index));
+    } else {
+        return node_attribute_type_error(attribute, where, value_type_name<T>(), nullptr);
     }
 }
 
@@ -7842,12 +7877,13 @@ public:
         component_type* c = n->find_component(path.component, path.component_index);
         if (!c) {
             const std::size_t have = n->component_count(path.component);
-            return status{errc::unresolved_binding, "node '" + n->name() + "' has no component " +
-                                                        describe(path.component, path.component_index) + " (it has " +
-                                                        std::to_string(have) + " of that type)"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"node '", n->name(), "' has no component ",
+                                             describe(path.component, path.component_index), " (it has ",
+                                             std::to_string(have), " of that type)"})};
         }
-        const std::string where =
-            "component " + describe(path.component, path.component_index) + " of node '" + n->name() + "'";
+        const std::string where = detail::join_text(
+            {"component ", describe(path.component, path.component_index), " of node '", n->name(), "'"});
         if (c == n->animated_model_component() && path.attribute == "Morphs")
             return resolve_morph(*n->animated_model_component(), path, type_index, where);
 
@@ -7859,9 +7895,10 @@ public:
         }
         value_type* v = c->find_attribute_mutable(path.attribute);
         if (!v)
-            return status{errc::unresolved_binding, where + " has no attribute '" + std::string(path.attribute) + "'"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({where, " has no attribute '", path.attribute, "'"})};
         if (v->index() != type_index)
-            return mismatch("attribute '" + std::string(path.attribute) + "' of " + where, v->index(), type_index);
+            return mismatch(detail::join_text({"attribute '", path.attribute, "' of ", where}), v->index(), type_index);
         return attribute_handle{embedded_target::stored_value<ValueTypes>{v}};
     }
 
@@ -7896,7 +7933,7 @@ public:
 
 private:
     result<attribute_handle> resolve_node_attribute(node_type& n, const attribute_path& path, std::size_t type_index) {
-        const std::string where = "node '" + n.name() + "'";
+        const std::string where = detail::join_text({"node '", n.name(), "'"});
         if (path.attribute == "Variables") return resolve_variable(n, path, type_index, where);
         const auto attribute = anim::resolve_node_attribute(
             path, where, all_node_attributes, "node attributes: Position, Rotation, Scale, Name, Variables");
@@ -7930,54 +7967,58 @@ private:
     result<attribute_handle> resolve_variable(node_type& n, const attribute_path& path, std::size_t type_index,
                                               const std::string& where) {
         if (path.sub.empty())
-            return status{errc::unresolved_binding, "attribute 'Variables' of " + where + " needs a variable name"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"attribute 'Variables' of ", where, " needs a variable name"})};
         value_type& v = n.ensure_variable(path.sub, type_index);
         if (v.index() != type_index)
-            return mismatch("variable '" + std::string(path.sub) + "' of " + where, v.index(), type_index);
+            return mismatch(detail::join_text({"variable '", path.sub, "' of ", where}), v.index(), type_index);
         return attribute_handle{embedded_target::stored_value<ValueTypes>{&v}};
     }
 
     result<attribute_handle> resolve_morph(animated_model_type& model, const attribute_path& path,
                                            std::size_t type_index, const std::string& where) {
         if (path.sub.empty())
-            return status{errc::unresolved_binding, "attribute 'Morphs' of " + where + " needs a morph index"};
+            return status{errc::unresolved_binding,
+                          detail::join_text({"attribute 'Morphs' of ", where, " needs a morph index"})};
         std::size_t index = 0;
         const char* first = path.sub.data();
         const char* last = first + path.sub.size();
         const auto [end, ec] = std::from_chars(first, last, index);
         if (ec != std::errc{} || end != last)
             return status{errc::unresolved_binding,
-                          "morph index '" + std::string(path.sub) + "' of " + where + " is not a decimal number"};
+                          detail::join_text({"morph index '", path.sub, "' of ", where, " is not a decimal number"})};
         if (index >= model.morph_count())
-            return status{errc::unresolved_binding, where + " has no morph " + std::to_string(index) + " (it has " +
-                                                        std::to_string(model.morph_count()) + ")"};
-        if (auto s = expect<float>("morph " + std::to_string(index) + " of " + where, type_index); !s) return s;
+            return status{errc::unresolved_binding,
+                          detail::join_text({where, " has no morph ", std::to_string(index), " (it has ",
+                                             std::to_string(model.morph_count()), ")"})};
+        if (auto s = expect<float>(detail::join_text({"morph ", std::to_string(index), " of ", where}), type_index); !s)
+            return s;
         return attribute_handle{embedded_target::morph_weight<ValueTypes>{&model, index}};
     }
 
     /// The target holds a T; the track must too.
     template <class T>
-    static status expect(const std::string& what, std::size_t type_index) {
+    static status expect(std::string_view what, std::size_t type_index) {
         if constexpr (!ValueTypes::template contains<T>) {
-            return {errc::type_mismatch,
-                    what + " has type " + std::string(value_type_name<T>()) + ", which is not in the value type list"};
+            return {errc::type_mismatch, detail::join_text({what, " has type ", value_type_name<T>(),
+                                                            ", which is not in the value type list"})};
         } else {
             if (type_index == ValueTypes::template index_of<T>) return {};
             return mismatch(what, ValueTypes::template index_of<T>, type_index);
         }
     }
 
-    static status mismatch(const std::string& what, std::size_t have, std::size_t want) {
+    static status mismatch(std::string_view what, std::size_t have, std::size_t want) {
         return {errc::type_mismatch,
-                what + " has type " + type_name(have) + " but the track has type " + type_name(want)};
+                detail::join_text({what, " has type ", type_name(have), " but the track has type ", type_name(want)})};
     }
 
     static status no_sub_attribute(const attribute_path& path, const std::string& where) {
-        return {errc::unresolved_binding, "attribute '" + std::string(path.attribute) + "' of " + where +
-                                              " has no sub-attribute '" + std::string(path.sub) + "'"};
+        return {errc::unresolved_binding, detail::join_text({"attribute '", path.attribute, "' of ", where,
+                                                             " has no sub-attribute '", path.sub, "'"})};
     }
 
-    static std::string type_name(std::size_t index) {
+    static const char* type_name(std::size_t index) {
         return value_type_name_at(static_cast<const ValueTypes*>(nullptr), index);
     }
 
@@ -8945,9 +8986,10 @@ public:
         }
         if (const node_handle n = search(a, search_root).first_named(name); n != node_handle{})
             return node_target_for(a, n);
-        report("transform track '" + name + "'",
-               {errc::unresolved_binding, "transform track '" + name + "': no node or bone of that name under '" +
-                                              std::string(a.name(search_root)) + "'"});
+        report(detail::join_text({"transform track '", name, "'"}),
+               {errc::unresolved_binding,
+                detail::join_text({"transform track '", name, "': no node or bone of that name under '",
+                                   std::string_view(a.name(search_root)), "'"})});
         return {};
     }
 
@@ -8974,7 +9016,7 @@ public:
                                        static_cast<std::uint32_t>(i));
         if (const auto it = variant_slots_.find(std::pair{name, type_index}); it != variant_slots_.end())
             return {target_kind::variant, it->second};
-        const std::string who = "variant track '" + name + "'";
+        const std::string who = detail::join_text({"variant track '", name, "'"});
         auto path = parse_attribute_path(name);
         if (!path) {
             report(who, path.error());
@@ -8987,14 +9029,14 @@ public:
             for (std::string_view part : path->nodes) {
                 n = find_child(a, n, part);
                 if (n == node_handle{}) {
-                    report(who, {errc::unresolved_binding, who + ": node '" + std::string(part) + "' not found"});
+                    report(who, {errc::unresolved_binding, detail::join_text({who, ": node '", part, "' not found"})});
                     return {};
                 }
             }
         }
         auto handle = a.resolve_attribute(n, *path, type_index);
         if (!handle) {
-            report(who, {handle.error().code(), who + ": " + handle.error().message()});
+            report(who, {handle.error().code(), detail::join_text({who, ": ", handle.error().message()})});
             return {};
         }
         variants_.push_back({name, type_index, *handle, hold(a, n)});
@@ -9016,9 +9058,10 @@ public:
         for (const bone_mask::entry& e : mask.entries()) {
             const node_handle n = find_start(a, root, e.bone);
             if (n == node_handle{}) {
-                report(owner + ": mask bone '" + e.bone + "'",
-                       {errc::unresolved_binding,
-                        owner + ": mask bone '" + e.bone + "' not found; that entry of the mask is ignored"});
+                report(
+                    detail::join_text({owner, ": mask bone '", e.bone, "'"}),
+                    {errc::unresolved_binding, detail::join_text({owner, ": mask bone '", e.bone,
+                                                                  "' not found; that entry of the mask is ignored"})});
                 continue;
             }
             if (!e.subtree) {
@@ -9256,13 +9299,10 @@ public:
                 const std::uint64_t latest = track_revision::latest();
                 if (inst.plan_checked != latest && plan.current(tracks)) inst.plan_checked = latest;
                 if (inst.plan_checked == latest) {
-                    // A masked instance takes its own instantiation: the unmasked loops stay
-                    // as they were (docs/masks.md, "Cost").
+                    // Masked or not, one loop: the mask is a run-time test per block and per
+                    // track, not a second instantiation (docs/masks.md, "Cost").
                     const float* mask = inst.mask_weights.empty() ? nullptr : inst.mask_weights.data();
-                    if (mask)
-                        blend_planned<Blending, true>(slots, kind, plan, target, hint, pass, mask);
-                    else
-                        blend_planned<Blending, false>(slots, kind, plan, target, hint, pass, nullptr);
+                    blend_planned<Blending>(slots, kind, plan, target, hint, pass, mask);
                     continue;
                 }
                 // A track of this animation changed since the plan was made: only this frame,
@@ -9723,11 +9763,17 @@ private:
     /// as in blend_transform. The plan must have been found current (blend_transforms checks
     /// it once per instance), so the tracks are reached through the plan's own pointers
     /// rather than the deque.
-    /// `Masked`: `mask` holds one weight per track (docs/masks.md); otherwise it is null.
-    template <class Blending, bool Masked>
+    /// `mask` holds one weight per track (docs/masks.md), or is null for an unmasked instance.
+    template <class Blending>
     static void blend_planned(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                               const target_handle* target, transform_hint* hint, const sample_pass& pass,
                               const float* mask) {
+        // Unmasked: weight 1 for every track, read from four ones that do not advance. The
+        // weight times 1 is the weight to the bit, so one loop serves both and no second copy
+        // is compiled (docs/masks.md, "Cost").
+        static constexpr float unmasked[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+        const std::size_t mask_step = mask ? 1 : 0;
+        if (!mask) mask = unmasked;
         const planned_track* p = plan.tracks.data();
         const planned_track* const end = p + plan.tracks.size();
         planned_cursor cursor;
@@ -9735,21 +9781,17 @@ private:
 #if ANIM_FAST_SLERP_SSE
             if (p->block != planned_track::no_block) {
                 const soa_block& b = plan.blocks[p->block];
-                blend_block<Blending, Masked>(slots, kind, plan, b, p, target, hint, pass, cursor, mask);
+                blend_block<Blending>(slots, kind, plan, b, p, target, hint, pass, cursor, mask);
                 p += b.lanes;
                 target += b.lanes;
                 hint += b.lanes;
-                if constexpr (Masked) mask += b.lanes;
+                mask += mask_step * b.lanes;
                 continue;
             }
 #endif
-            if constexpr (Masked) {
-                if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
-                    blend_planned_one<Blending>(slots, kind, *p, *target, *hint, masked(pass, *mask), cursor);
-                ++mask;
-            } else {
-                blend_planned_one<Blending>(slots, kind, *p, *target, *hint, pass, cursor);
-            }
+            if (*mask > 0.0f)  // weight 0: the target keeps its value to the bit
+                blend_planned_one<Blending>(slots, kind, *p, *target, *hint, masked(pass, *mask), cursor);
+            mask += mask_step;
             ++target;
             ++hint;
             ++p;
@@ -9871,8 +9913,8 @@ private:
     /// to the bit. Only the default policy blends in lanes: any other gets its own lerp
     /// calls, track by track, with the samples of the lanes. A block with (default policy)
     /// two lanes feeding one slot takes the per-track path instead.
-    /// `Masked`: lane l's weight is the instance weight times `mask[l]` (docs/masks.md).
-    template <class Blending, bool Masked>
+    /// Lane l's weight is the instance weight times `mask[l]` (1 unmasked; docs/masks.md).
+    template <class Blending>
     ANIM_INLINE static void blend_block(std::vector<pose_slot>& slots, target_kind kind, const transform_plan& plan,
                                         const soa_block& b, const planned_track* p, const target_handle* target,
                                         transform_hint* hint, const sample_pass& pass, planned_cursor& cursor,
@@ -9881,15 +9923,9 @@ private:
         pose_slot* lane_slot[4] = {&cursor.unused, &cursor.unused, &cursor.unused, &cursor.unused};
         unsigned active = 0;
         // Written out, so that the four lanes compile to straight code.
-        if constexpr (Masked) {
-            block_lane(0, kind, target[0], slots, lane_slot, active, mask[0]);
-            for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active, mask[l]);
-        } else {
-            block_lane(0, kind, target[0], slots, lane_slot, active);
-            for (std::uint32_t l = 1; l < 4; ++l)
-                if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active);
-        }
+        block_lane(0, kind, target[0], slots, lane_slot, active, mask[0]);
+        for (std::uint32_t l = 1; l < 4; ++l)
+            if (l < b.lanes) block_lane(l, kind, target[l], slots, lane_slot, active, mask[l]);
         if (active == 0) return;
         bool distinct = true;
         if constexpr (lanes_blend) {
@@ -9902,13 +9938,8 @@ private:
         }
         if (!distinct) {
             for (std::uint32_t l = 0; l < b.lanes; ++l) {
-                if constexpr (Masked) {
-                    if (mask[l] > 0.0f)
-                        blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], masked(pass, mask[l]),
-                                                    cursor);
-                } else {
-                    blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], pass, cursor);
-                }
+                if (mask[l] > 0.0f)
+                    blend_planned_one<Blending>(slots, kind, p[l], target[l], hint[l], masked(pass, mask[l]), cursor);
             }
             return;
         }
@@ -9930,10 +9961,8 @@ private:
         }
 
         if constexpr (lanes_blend) {
-            if constexpr (Masked)  // the 4 padding zeros after the last track keep this load in bounds
-                blend_lanes(lane_slot, active, b, sample, _mm_mul_ps(_mm_set1_ps(pass.weight), _mm_loadu_ps(mask)));
-            else
-                blend_lanes(lane_slot, active, b, sample, _mm_set1_ps(pass.weight));
+            // The 4 padding zeros after a mask's last track keep this load in bounds.
+            blend_lanes(lane_slot, active, b, sample, _mm_mul_ps(_mm_set1_ps(pass.weight), _mm_loadu_ps(mask)));
         } else {
             alignas(16) float rows[10][4];
             _mm_store_ps(rows[0], sample.position.x);
@@ -9946,7 +9975,7 @@ private:
             for (std::uint32_t l = 0; l < b.lanes; ++l) {
                 if (!(active & (1u << l))) continue;
                 pose_slot& acc = *lane_slot[l];
-                const float lw = Masked ? pass.weight * mask[l] : pass.weight;
+                const float lw = pass.weight * mask[l];
                 const float wp = lw * b.weights[0].lane[l];
                 const float wr = lw * b.weights[1].lane[l];
                 const float ws = lw * b.weights[2].lane[l];
