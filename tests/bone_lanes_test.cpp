@@ -106,6 +106,31 @@ TEST_CASE("bone quads: blocks map onto the quads only in lane order") {
         CHECK(map.blocks[0].lanes == 0xFu);
         CHECK(map.blocks[1].quad == 1);
         CHECK(map.blocks[1].lanes == 0x3u);  // bones 4 and 5: lanes 0 and 1
+        // Block k feeds quad k with all its lanes: the shared identity table stands in.
+        CHECK(map.identity);
+        // One run of key times, searched from track 0's hint only.
+        CHECK(map.hints_read == 1);
+    }
+    SUBCASE("bones 4-9 in track order: usable, but block 0 feeds quad 1, not the identity") {
+        std::vector<target_handle> t;
+        for (std::uint32_t j = 0; j < 6; ++j) t.push_back({target_kind::bone, j + 4});
+        map.make(*plan, t.data());
+        CHECK(map.usable);
+        CHECK(map.blocks[0].quad == 1);
+        CHECK(map.blocks[1].quad == 2);
+        CHECK_FALSE(map.identity);
+        CHECK(map.hints_read == 1);
+    }
+    SUBCASE("the second block drives no bone: the first one's lanes only") {
+        std::vector<target_handle> t;
+        for (std::uint32_t j = 0; j < 4; ++j) t.push_back({target_kind::bone, j});
+        t.push_back({target_kind::node, 0});
+        t.push_back({target_kind::node, 1});
+        map.make(*plan, t.data());
+        CHECK(map.usable);
+        CHECK(map.blocks[1].lanes == 0u);
+        CHECK_FALSE(map.identity);  // block 1 feeds no lane of quad 1
+        CHECK(map.hints_read == 1);
     }
     SUBCASE("a node or an unbound track leaves its lane out") {
         std::vector<target_handle> t;
@@ -116,12 +141,14 @@ TEST_CASE("bone quads: blocks map onto the quads only in lane order") {
         CHECK(map.usable);
         CHECK(map.blocks[0].lanes == 0xDu);  // lanes 0, 2, 3 = 1 + 4 + 8
         CHECK(map.blocks[1].lanes == 0x2u);  // bone 5 only
+        CHECK_FALSE(map.identity);
     }
     SUBCASE("bones out of lane order: not usable") {
         std::vector<target_handle> t;
         for (std::uint32_t j = 0; j < 6; ++j) t.push_back({target_kind::bone, 5 - j});
         map.make(*plan, t.data());
         CHECK_FALSE(map.usable);
+        CHECK_FALSE(map.identity);
     }
 #else
     CHECK(plan->blocks.empty());
@@ -149,6 +176,38 @@ TEST_CASE("bone quads: two clips on 1 to 9 bones give the track-by-track results
                 CHECK(lanes_same(c.bones[static_cast<std::size_t>(j)]->local_transform(),
                                  lanes_expected(*first, *second, j, t0, t1, 0.5f)));
             }
+        }
+    }
+}
+
+TEST_CASE("bone quads: tracks of later bones, in and out of the skeleton's order, write those bones only") {
+    // Bones 3, 4, 5 of six, in either track order: the slots are not the bones (the resolver's
+    // bone list is read), the blocks still feed the quads in lane order.
+    for (const bool reversed : {false, true}) {
+        CAPTURE(reversed);
+        anim::scene scene;
+        anim_test::character c = anim_test::make_character(scene, "Actor", 6);
+        for (int j = 0; j < 3; ++j) c.bones[static_cast<std::size_t>(j)]->set_position({0, 7, 0});
+        auto clip = anim_test::empty_animation("part", 1.0f);
+        for (int i = 0; i < 3; ++i) {
+            const int j = reversed ? 5 - i : 3 + i;
+            auto& track = clip->add_transform_track("bone" + std::to_string(j));
+            const float fj = static_cast<float>(j);
+            REQUIRE(track.add_key({0.0f, {fj, 0, 0}, glm::quat(1, 0, 0, 0), {1, 1, 1}}));
+            REQUIRE(track.add_key({1.0f, {fj + 2.0f, 0, 0}, glm::quat(1, 0, 0, 0), {2, 2, 2}}));
+        }
+        anim::animation_controller controller(scene, *c.actor);
+        REQUIRE(controller.add_animation(anim::animation_parameters(clip)) != anim::npos);
+        REQUIRE(controller.update(0.5f));
+        for (int j = 0; j < 3; ++j)
+            CHECK(c.bones[static_cast<std::size_t>(j)]->local_transform().position == glm::vec3(0, 7, 0));
+        for (int j = 3; j < 6; ++j) {
+            CAPTURE(j);
+            // Half way: j + (j + 2 - j) 0.5 = j + 1, scale 1 + (2 - 1) 0.5 = 1.5.
+            const anim::transform& t = c.bones[static_cast<std::size_t>(j)]->local_transform();
+            CHECK(t.position == glm::vec3(static_cast<float>(j) + 1.0f, 0, 0));
+            CHECK(t.scale == glm::vec3(1.5f, 1.5f, 1.5f));
+            CHECK(t.rotation == glm::quat(1, 0, 0, 0));
         }
     }
 }

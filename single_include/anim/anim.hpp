@@ -7839,6 +7839,19 @@ struct block_lanes {
     std::uint32_t lanes = 0;
 };
 
+/// The identity map (block k feeds quad k, every lane) for up to 64 blocks, shared by every
+/// instance whose map is the identity, so that their own maps' lines are never read. A block
+/// of fewer than four lanes may take all four: its lanes past `lanes` have weight 0 in every
+/// channel (transform_plan.hpp), so the blend leaves them alone as when they are not in use.
+inline constexpr std::size_t identity_lane_blocks = 64;
+struct identity_lane_table {
+    block_lanes blocks[identity_lane_blocks];
+    constexpr identity_lane_table() noexcept : blocks{} {
+        for (std::size_t k = 0; k < identity_lane_blocks; ++k) blocks[k] = {static_cast<std::uint32_t>(k), 0xFu};
+    }
+};
+inline constexpr identity_lane_table identity_lanes{};
+
 /// An instance's blocks mapped onto the quads, made once per binding or plan (bind time):
 /// `made` is cleared wherever the instance's targets or plan are replaced (binding.hpp).
 struct bone_lane_map {
@@ -7847,10 +7860,20 @@ struct bone_lane_map {
     /// True when every track that drives a bone is in a plan block and the block's bone lanes
     /// feed one quad in lane order.
     bool usable = false;
+    /// True when usable and block i feeds quad i with all its lanes (a clip whose tracks are
+    /// the skeleton's bones in order), for at most identity_lane_blocks blocks: the pass then
+    /// reads identity_lanes instead of `blocks`, whose lines stay out of the cache
+    /// (docs/benchmarks.md, "Crowd (2026-12-25, second pass)").
+    bool identity = false;
+    /// How many key hints from the first the four-wide pass may read (one past the last
+    /// track that starts a run of shared key times): the hints worth prefetching.
+    std::uint32_t hints_read = 0;
 
     void make(const transform_plan& plan, const target_handle* targets) {
         made = true;
         usable = false;
+        identity = false;
+        hints_read = 0;
         blocks.assign(plan.blocks.size(), block_lanes{});
         for (std::size_t i = 0; i < plan.tracks.size(); ++i)
             if (targets[i].kind == target_kind::bone && !plan.tracks[i].direct) return;
@@ -7867,6 +7890,17 @@ struct bone_lane_map {
             blocks[i] = m;
         }
         usable = true;
+        identity = plan.blocks.size() <= identity_lane_blocks;
+        std::uint32_t group = 0xFFFFFFFFu;
+        for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
+            const soa_block& b = plan.blocks[i];
+            if (blocks[i].quad != i || blocks[i].lanes != (1u << b.lanes) - 1) identity = false;
+            // As the pass: a block that drives no bone searches nothing.
+            if (blocks[i].lanes != 0 && b.times_group != group) {
+                group = b.times_group;
+                hints_read = b.first_track + 1;
+            }
+        }
     }
 };
 
@@ -8473,9 +8507,16 @@ struct controller_instance {
     std::uint32_t sync_slot = 0;
 
     /// Asks for the lines of this instance's own heap blocks that a frame reads: the block map
-    /// of the four-wide bone pass and the key hints its blocks search from (core/prefetch.hpp).
-    /// A hint only: nothing is read or changed.
+    /// of the four-wide bone pass and the key hints its blocks search from (core/prefetch.hpp);
+    /// once that pass's map is made, only what it reads: no identity map (bone_lanes.hpp), the
+    /// hints up to the last one searched from. A hint only: nothing is read or changed.
     void prefetch_frame_state() const noexcept {
+        if (bone_lanes.usable && compact.form == nullptr) {
+            if (!bone_lanes.identity) prefetch_elements(bone_lanes.blocks);
+            if (bone_lanes.hints_read != 0 && bone_lanes.hints_read <= transform_hints.size())
+                prefetch_lines(transform_hints.data(), bone_lanes.hints_read * sizeof(transform_hint));
+            return;
+        }
         prefetch_elements(bone_lanes.blocks);
         prefetch_elements(transform_hints);
     }
@@ -8606,6 +8647,7 @@ public:
         nodes_.clear();
         node_ids_.clear();
         bones_.clear();
+        bones_in_order_ = true;
         bone_nodes_.clear();
         variants_.clear();
         unresolved_ = false;
@@ -8652,6 +8694,9 @@ public:
 
     const std::vector<node_handle>& nodes() const noexcept { return nodes_; }
     const std::vector<std::size_t>& bones() const noexcept { return bones_; }
+    /// Whether bones()[i] == i for every slot i (the tracks drive the skeleton's bones from the
+    /// first, in order): the per-frame writes then skip the index list and its cache lines.
+    bool bones_in_order() const noexcept { return bones_in_order_; }
     const std::vector<variant_binding>& variants() const noexcept { return variants_; }
     skeleton_handle skeleton() const noexcept { return skeleton_; }
 
@@ -8885,6 +8930,7 @@ private:
             for (std::size_t i = 0; i < bones_.size(); ++i) bone_slots_[bones_[i]] = static_cast<std::uint32_t>(i);
         }
         if (bone_slots_[bone] != npos32) return {target_kind::bone, bone_slots_[bone]};
+        bones_in_order_ = bones_in_order_ && bone == bones_.size();
         bones_.push_back(bone);
         bone_nodes_.push_back(hold(a, a.bone_node(skeleton_, bone)));
         bone_slots_[bone] = static_cast<std::uint32_t>(bones_.size() - 1);
@@ -8896,6 +8942,7 @@ private:
     std::vector<node_handle> nodes_;
     std::vector<std::uint64_t> node_ids_;  ///< parallel to nodes_ when the adapter has node_id
     std::vector<std::size_t> bones_;
+    bool bones_in_order_ = true;         ///< bones_[i] == i for every i
     std::vector<held_node> bone_nodes_;  ///< parallel to bones_
     std::vector<variant_binding> variants_;
     skeleton_handle skeleton_{};
@@ -9117,6 +9164,9 @@ public:
             }
             std::uint32_t group = 0xFFFFFFFFu;
             key_segment seg;
+            // An identity map is read from the shared table: the instance's stays out of the
+            // cache (bone_lanes.hpp).
+            if (inst.bone_lanes.identity) map = identity_lanes.blocks;
             for (std::size_t k = 0; k < plan.blocks.size(); ++k) {
                 if (map[k].lanes == 0) continue;
                 const soa_block& b = plan.blocks[k];
@@ -9143,10 +9193,14 @@ public:
         const auto skeleton = r.skeleton();
         // Read once: the pose writes cannot change them, but the compiler cannot tell.
         const auto* const index = r.bones().data();
-        const auto name = [&](std::size_t i) { return "bone " + std::to_string(index[i]); };
-        const auto read = [&](std::size_t i) { return transform(a.bone_pose(skeleton, index[i])); };
-        const auto write = [&a, skeleton, index](std::size_t i, const transform& v) {
-            a.set_bone_pose(skeleton, index[i], v);
+        // Slots in bone order (a clip of the whole skeleton): the list is not read, so its
+        // lines stay out of the cache.
+        const bool in_order = r.bones_in_order();
+        const auto bone_of = [index, in_order](std::size_t i) { return in_order ? i : index[i]; };
+        const auto name = [&](std::size_t i) { return "bone " + std::to_string(bone_of(i)); };
+        const auto read = [&](std::size_t i) { return transform(a.bone_pose(skeleton, bone_of(i))); };
+        const auto write = [&a, skeleton, bone_of](std::size_t i, const transform& v) {
+            a.set_bone_pose(skeleton, bone_of(i), v);
         };
         const std::size_t bones = bone_pose_.size();
         for (std::size_t q = 0; 4 * q < bones; ++q) {
@@ -10461,7 +10515,9 @@ public:
         for (const auto& inst : instances) inst.prefetch_frame_state();
     }
     /// The part of prefetch() that reads only this table, not the instances.
-    void prefetch_own() const noexcept { prefetch_elements(resolver_.bones()); }
+    void prefetch_own() const noexcept {
+        if (!resolver_.bones_in_order()) prefetch_elements(resolver_.bones());  // else not read
+    }
 
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.

@@ -187,7 +187,9 @@ public:
         for (const auto& inst : instances) inst.prefetch_frame_state();
     }
     /// The part of prefetch() that reads only this table, not the instances.
-    void prefetch_own() const noexcept { prefetch_elements(resolver_.bones()); }
+    void prefetch_own() const noexcept {
+        if (!resolver_.bones_in_order()) prefetch_elements(resolver_.bones());  // else not read
+    }
 
     /// The skeleton on the controller's node if the bindings were resolved against the
     /// scene's current structure (so the handle is live), else a null handle.

@@ -28,6 +28,19 @@ struct block_lanes {
     std::uint32_t lanes = 0;
 };
 
+/// The identity map (block k feeds quad k, every lane) for up to 64 blocks, shared by every
+/// instance whose map is the identity, so that their own maps' lines are never read. A block
+/// of fewer than four lanes may take all four: its lanes past `lanes` have weight 0 in every
+/// channel (transform_plan.hpp), so the blend leaves them alone as when they are not in use.
+inline constexpr std::size_t identity_lane_blocks = 64;
+struct identity_lane_table {
+    block_lanes blocks[identity_lane_blocks];
+    constexpr identity_lane_table() noexcept : blocks{} {
+        for (std::size_t k = 0; k < identity_lane_blocks; ++k) blocks[k] = {static_cast<std::uint32_t>(k), 0xFu};
+    }
+};
+inline constexpr identity_lane_table identity_lanes{};
+
 /// An instance's blocks mapped onto the quads, made once per binding or plan (bind time):
 /// `made` is cleared wherever the instance's targets or plan are replaced (binding.hpp).
 struct bone_lane_map {
@@ -36,10 +49,20 @@ struct bone_lane_map {
     /// True when every track that drives a bone is in a plan block and the block's bone lanes
     /// feed one quad in lane order.
     bool usable = false;
+    /// True when usable and block i feeds quad i with all its lanes (a clip whose tracks are
+    /// the skeleton's bones in order), for at most identity_lane_blocks blocks: the pass then
+    /// reads identity_lanes instead of `blocks`, whose lines stay out of the cache
+    /// (docs/benchmarks.md, "Crowd (2026-12-25, second pass)").
+    bool identity = false;
+    /// How many key hints from the first the four-wide pass may read (one past the last
+    /// track that starts a run of shared key times): the hints worth prefetching.
+    std::uint32_t hints_read = 0;
 
     void make(const transform_plan& plan, const target_handle* targets) {
         made = true;
         usable = false;
+        identity = false;
+        hints_read = 0;
         blocks.assign(plan.blocks.size(), block_lanes{});
         for (std::size_t i = 0; i < plan.tracks.size(); ++i)
             if (targets[i].kind == target_kind::bone && !plan.tracks[i].direct) return;
@@ -56,6 +79,17 @@ struct bone_lane_map {
             blocks[i] = m;
         }
         usable = true;
+        identity = plan.blocks.size() <= identity_lane_blocks;
+        std::uint32_t group = 0xFFFFFFFFu;
+        for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
+            const soa_block& b = plan.blocks[i];
+            if (blocks[i].quad != i || blocks[i].lanes != (1u << b.lanes) - 1) identity = false;
+            // As the pass: a block that drives no bone searches nothing.
+            if (blocks[i].lanes != 0 && b.times_group != group) {
+                group = b.times_group;
+                hints_read = b.first_track + 1;
+            }
+        }
     }
 };
 

@@ -78,9 +78,16 @@ struct controller_instance {
     std::uint32_t sync_slot = 0;
 
     /// Asks for the lines of this instance's own heap blocks that a frame reads: the block map
-    /// of the four-wide bone pass and the key hints its blocks search from (core/prefetch.hpp).
-    /// A hint only: nothing is read or changed.
+    /// of the four-wide bone pass and the key hints its blocks search from (core/prefetch.hpp);
+    /// once that pass's map is made, only what it reads: no identity map (bone_lanes.hpp), the
+    /// hints up to the last one searched from. A hint only: nothing is read or changed.
     void prefetch_frame_state() const noexcept {
+        if (bone_lanes.usable && compact.form == nullptr) {
+            if (!bone_lanes.identity) prefetch_elements(bone_lanes.blocks);
+            if (bone_lanes.hints_read != 0 && bone_lanes.hints_read <= transform_hints.size())
+                prefetch_lines(transform_hints.data(), bone_lanes.hints_read * sizeof(transform_hint));
+            return;
+        }
         prefetch_elements(bone_lanes.blocks);
         prefetch_elements(transform_hints);
     }

@@ -219,6 +219,9 @@ public:
             }
             std::uint32_t group = 0xFFFFFFFFu;
             key_segment seg;
+            // An identity map is read from the shared table: the instance's stays out of the
+            // cache (bone_lanes.hpp).
+            if (inst.bone_lanes.identity) map = identity_lanes.blocks;
             for (std::size_t k = 0; k < plan.blocks.size(); ++k) {
                 if (map[k].lanes == 0) continue;
                 const soa_block& b = plan.blocks[k];
@@ -245,10 +248,14 @@ public:
         const auto skeleton = r.skeleton();
         // Read once: the pose writes cannot change them, but the compiler cannot tell.
         const auto* const index = r.bones().data();
-        const auto name = [&](std::size_t i) { return "bone " + std::to_string(index[i]); };
-        const auto read = [&](std::size_t i) { return transform(a.bone_pose(skeleton, index[i])); };
-        const auto write = [&a, skeleton, index](std::size_t i, const transform& v) {
-            a.set_bone_pose(skeleton, index[i], v);
+        // Slots in bone order (a clip of the whole skeleton): the list is not read, so its
+        // lines stay out of the cache.
+        const bool in_order = r.bones_in_order();
+        const auto bone_of = [index, in_order](std::size_t i) { return in_order ? i : index[i]; };
+        const auto name = [&](std::size_t i) { return "bone " + std::to_string(bone_of(i)); };
+        const auto read = [&](std::size_t i) { return transform(a.bone_pose(skeleton, bone_of(i))); };
+        const auto write = [&a, skeleton, bone_of](std::size_t i, const transform& v) {
+            a.set_bone_pose(skeleton, bone_of(i), v);
         };
         const std::size_t bones = bone_pose_.size();
         for (std::size_t q = 0; 4 * q < bones; ++q) {

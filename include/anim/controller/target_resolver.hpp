@@ -60,6 +60,7 @@ public:
         nodes_.clear();
         node_ids_.clear();
         bones_.clear();
+        bones_in_order_ = true;
         bone_nodes_.clear();
         variants_.clear();
         unresolved_ = false;
@@ -106,6 +107,9 @@ public:
 
     const std::vector<node_handle>& nodes() const noexcept { return nodes_; }
     const std::vector<std::size_t>& bones() const noexcept { return bones_; }
+    /// Whether bones()[i] == i for every slot i (the tracks drive the skeleton's bones from the
+    /// first, in order): the per-frame writes then skip the index list and its cache lines.
+    bool bones_in_order() const noexcept { return bones_in_order_; }
     const std::vector<variant_binding>& variants() const noexcept { return variants_; }
     skeleton_handle skeleton() const noexcept { return skeleton_; }
 
@@ -339,6 +343,7 @@ private:
             for (std::size_t i = 0; i < bones_.size(); ++i) bone_slots_[bones_[i]] = static_cast<std::uint32_t>(i);
         }
         if (bone_slots_[bone] != npos32) return {target_kind::bone, bone_slots_[bone]};
+        bones_in_order_ = bones_in_order_ && bone == bones_.size();
         bones_.push_back(bone);
         bone_nodes_.push_back(hold(a, a.bone_node(skeleton_, bone)));
         bone_slots_[bone] = static_cast<std::uint32_t>(bones_.size() - 1);
@@ -350,6 +355,7 @@ private:
     std::vector<node_handle> nodes_;
     std::vector<std::uint64_t> node_ids_;  ///< parallel to nodes_ when the adapter has node_id
     std::vector<std::size_t> bones_;
+    bool bones_in_order_ = true;         ///< bones_[i] == i for every i
     std::vector<held_node> bone_nodes_;  ///< parallel to bones_
     std::vector<variant_binding> variants_;
     skeleton_handle skeleton_{};
