@@ -10,7 +10,8 @@ namespace anim::detail {
 /// One block of a fused run: the slots of its four lanes, which lanes feed the pass's kind,
 /// whether some member leaves its run of key times there (and so searches), and whether
 /// every member samples position and rotation at lane weight 1 and no scale in the used
-/// lanes. Each instance holds room for the blocks of the runs it leads, sized when it is
+/// lanes; and whether it can be blended together with the block before it (pairs: plain,
+/// no search, no slot of the block before). Each instance holds room for the blocks of the runs it leads, sized when it is
 /// bound, so that making them again never allocates.
 struct fused_block {
     static constexpr std::uint32_t no_slot = 0xFFFFFFFFu;
@@ -18,6 +19,7 @@ struct fused_block {
     unsigned active = 0;
     bool search = false;
     bool plain = false;
+    bool pairs = false;
 };
 
 }  // namespace anim::detail

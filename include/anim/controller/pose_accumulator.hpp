@@ -1013,6 +1013,14 @@ private:
                 const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
                 if ((plain & used) != used || unscaled != 0xF) fb.plain = false;
             }
+            if (j > 0 && fb.plain && !fb.search) {
+                // The pair's slots are read before the block before writes its own.
+                const fused_block& before = blocks[j - 1];
+                fb.pairs = true;
+                for (int l = 0; l < 4; ++l)
+                    for (int e = 0; e < 4; ++e)
+                        if (fb.slot[l] != fused_block::no_slot && fb.slot[l] == before.slot[e]) fb.pairs = false;
+            }
         }
         layout.generation = fused_generation_[which];
         layout.n = n;
@@ -1050,22 +1058,11 @@ private:
         bool later_below_one = true;
         for (std::size_t k = 1; k < n; ++k) later_below_one = later_below_one && _mm_cvtss_f32(m[k].weight) < 1.0f;
         const std::size_t block_count = layout.size();
-        const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         pose_slot unused;
         for (std::size_t j = 0; j < block_count; ++j) {
             const fused_block& fb = layout[j];
             const unsigned active = fb.active;
             if (active == 0) continue;
-            pose_slot* lane_slot[4];
-            for (int l = 0; l < 4; ++l)
-                lane_slot[l] = fb.slot[l] == fused_block::no_slot ? &unused : &slots[fb.slot[l]];
-            float* f[4];
-            for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
-            const __m128 in_use = _mm_castsi128_ps(
-                _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
-            const __m128i was =
-                _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
-                               static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
             if (fb.search) {
                 for (std::size_t k = 0; k < n; ++k) {
                     fused_member& mk = m[k];
@@ -1077,35 +1074,32 @@ private:
                     }
                 }
             }
-            const int used = static_cast<int>(active);
-            if (fb.plain && later_below_one &&
-                (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128()))) & used) == used) {
-                // blend_held's two usual cases for every instance: the first takes its sample,
-                // the others lerp toward theirs. One channel at a time, so that fewer values
-                // are live at once.
-                vec3x4 position = sample_position(m[0], m[0].blocks[j]);
-                for (std::size_t k = 1; k < n; ++k)
-                    position = lerp4(position, sample_position(m[k], m[k].blocks[j]), m[k].weight);
-                quat4 rotation = sample_rotation(m[0], m[0].blocks[j]);
-                for (std::size_t k = 1; k < n; ++k)
-                    rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
-                // The first sample's scale rows: the identity, as the lerp of two of them gives.
-                const soa_row* first = m[0].first_rows + m[0].blocks[j].keys;
-                // Nothing was written in the used lanes: now position and rotation are (the
-                // other lanes write to `unused`).
-                for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
-                // The last writer: write_poses' finite check and renormalisation, four at once.
-                if (last) {
-                    const int ok = normalise_written(position, rotation, in_use);
-                    for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+            fused_lanes lanes[2];
+            lanes[0] = lanes_of(slots, fb, unused);
+            if (fb.plain && later_below_one && lanes[0].blank) {
+                // The next block too when it is as usual and needs no search: the two blocks'
+                // rotation chains, independent of each other, are interleaved so that one's
+                // steps fill the other's waits (docs/benchmarks.md, "Node scenario
+                // (2026-12-25, second pass)").
+                if (j + 1 < block_count) {
+                    const fused_block& next = layout[j + 1];
+                    if (next.pairs) {
+                        lanes[1] = lanes_of(slots, next, unused);
+                        if (lanes[1].blank) {
+                            blend_plain<2>(m, n, j, lanes, last);
+                            ++j;
+                            continue;
+                        }
+                    }
                 }
-                const transform4 value{
-                    position,
-                    rotation,
-                    {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
-                scatter(value, f);
+                blend_plain<1>(m, n, j, lanes, last);
                 continue;
             }
+            pose_slot* const(&lane_slot)[4] = lanes[0].slot;
+            float* f[4];
+            for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+            const __m128 in_use = lanes[0].in_use;
+            const __m128i was = lanes[0].was;
             __m128i now = was;
             transform4 value;  // set by the first blend_held
             bool loaded = false;
@@ -1132,6 +1126,66 @@ private:
                 _mm_store_si128(reinterpret_cast<__m128i*>(written), now);
                 for (int l = 0; l < 4; ++l) lane_slot[l]->written = static_cast<channel>(written[l]);
             }
+        }
+    }
+
+    /// A block's four slots in a pass (`unused` for the lanes not in use), those lanes as a
+    /// mask, the slots' written channels, and whether none is written yet in the used lanes.
+    struct fused_lanes {
+        pose_slot* slot[4];
+        __m128 in_use;
+        __m128i was;
+        bool blank;
+    };
+    ANIM_INLINE static fused_lanes lanes_of(std::vector<pose_slot>& slots, const fused_block& fb,
+                                            pose_slot& unused) noexcept {
+        fused_lanes r;
+        for (int l = 0; l < 4; ++l) r.slot[l] = fb.slot[l] == fused_block::no_slot ? &unused : &slots[fb.slot[l]];
+        const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
+        const int used = static_cast<int>(fb.active);
+        r.in_use = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(used), lane_bits), lane_bits));
+        r.was = _mm_setr_epi32(static_cast<int>(r.slot[0]->written), static_cast<int>(r.slot[1]->written),
+                               static_cast<int>(r.slot[2]->written), static_cast<int>(r.slot[3]->written));
+        r.blank = (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(r.was, _mm_setzero_si128()))) & used) == used;
+        return r;
+    }
+
+    /// blend_held's two usual cases for every member on P consecutive blocks from j whose
+    /// layouts are plain and whose used slots are blank: the first member takes its sample,
+    /// the others lerp toward theirs. One channel at a time, so that fewer values are live
+    /// at once; the blocks step by step, so that their chains overlap.
+    template <int P>
+    ANIM_INLINE static void blend_plain(const fused_member* m, std::size_t n, std::size_t j,
+                                        const fused_lanes (&lanes)[2], bool last) noexcept {
+        vec3x4 position[P];
+        for (int p = 0; p < P; ++p) position[p] = sample_position(m[0], m[0].blocks[j + p]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int p = 0; p < P; ++p)
+                position[p] = lerp4(position[p], sample_position(m[k], m[k].blocks[j + p]), m[k].weight);
+        quat4 rotation[P];
+        for (int p = 0; p < P; ++p) rotation[p] = sample_rotation(m[0], m[0].blocks[j + p]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int p = 0; p < P; ++p)
+                rotation[p] = fast_slerp4(rotation[p], sample_rotation(m[k], m[k].blocks[j + p]), m[k].weight);
+        for (int p = 0; p < P; ++p) {
+            pose_slot* const(&lane_slot)[4] = lanes[p].slot;
+            // The first sample's scale rows: the identity, as the lerp of two of them gives.
+            const soa_row* first = m[0].first_rows + m[0].blocks[j + p].keys;
+            // Nothing was written in the used lanes: now position and rotation are (the
+            // other lanes write to `unused`).
+            for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
+            // The last writer: write_poses' finite check and renormalisation, four at once.
+            if (last) {
+                const int ok = normalise_written(position[p], rotation[p], lanes[p].in_use);
+                for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+            }
+            const transform4 value{
+                position[p],
+                rotation[p],
+                {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
+            float* f[4];
+            for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+            scatter(value, f);
         }
     }
 
