@@ -1014,12 +1014,13 @@ private:
                 if ((plain & used) != used || unscaled != 0xF) fb.plain = false;
             }
             if (j > 0 && fb.plain && !fb.search) {
-                // The pair's slots are read before the block before writes its own.
-                const fused_block& before = blocks[j - 1];
-                fb.pairs = true;
-                for (int l = 0; l < 4; ++l)
-                    for (int e = 0; e < 4; ++e)
-                        if (fb.slot[l] != fused_block::no_slot && fb.slot[l] == before.slot[e]) fb.pairs = false;
+                // A step's blocks read their slots' written channels before any of them writes.
+                fb.joins = true;
+                for (std::size_t i = j - std::min(j, fused_block::max_joined - 1); i < j; ++i)
+                    for (int l = 0; l < 4; ++l)
+                        for (int e = 0; e < 4; ++e)
+                            if (fb.slot[l] != fused_block::no_slot && fb.slot[l] == blocks[i].slot[e])
+                                fb.joins = false;
             }
         }
         layout.generation = fused_generation_[which];
@@ -1074,25 +1075,33 @@ private:
                     }
                 }
             }
-            fused_lanes lanes[2];
+            fused_lanes lanes[max_plain];
             lanes[0] = lanes_of(slots, fb, unused);
             if (fb.plain && later_below_one && lanes[0].blank) {
-                // The next block too when it is as usual and needs no search: the two blocks'
+                // The next blocks too while they are as usual and need no search: the blocks'
                 // rotation chains, independent of each other, are interleaved so that one's
-                // steps fill the other's waits (docs/benchmarks.md, "Node scenario
+                // steps fill the others' waits (docs/benchmarks.md, "Node scenario
                 // (2026-12-25, second pass)").
-                if (j + 1 < block_count) {
-                    const fused_block& next = layout[j + 1];
-                    if (next.pairs) {
-                        lanes[1] = lanes_of(slots, next, unused);
-                        if (lanes[1].blank) {
-                            blend_plain<2>(m, n, j, lanes, last);
-                            ++j;
-                            continue;
-                        }
-                    }
+                std::size_t p = 1;
+                while (p < max_plain && j + p < block_count && layout[j + p].joins) {
+                    lanes[p] = lanes_of(slots, layout[j + p], unused);
+                    if (!lanes[p].blank) break;
+                    ++p;
                 }
-                blend_plain<1>(m, n, j, lanes, last);
+#if ANIM_FAST_SLERP_AVX
+                if (p > 1 && avx_available) {
+                    blend_plain_avx(m, n, j, lanes, p, last);
+                    j += p - 1;
+                    continue;
+                }
+#endif
+                switch (p) {
+                    case 1: blend_plain<1>(m, n, j, lanes, last); break;
+                    case 2: blend_plain<2>(m, n, j, lanes, last); break;
+                    case 3: blend_plain<3>(m, n, j, lanes, last); break;
+                    default: blend_plain<4>(m, n, j, lanes, last); break;
+                }
+                j += p - 1;
                 continue;
             }
             pose_slot* const(&lane_slot)[4] = lanes[0].slot;
@@ -1131,6 +1140,7 @@ private:
 
     /// A block's four slots in a pass (`unused` for the lanes not in use), those lanes as a
     /// mask, the slots' written channels, and whether none is written yet in the used lanes.
+    static constexpr std::size_t max_plain = fused_block::max_joined;
     struct fused_lanes {
         pose_slot* slot[4];
         __m128 in_use;
@@ -1151,12 +1161,13 @@ private:
     }
 
     /// blend_held's two usual cases for every member on P consecutive blocks from j whose
-    /// layouts are plain and whose used slots are blank: the first member takes its sample,
-    /// the others lerp toward theirs. One channel at a time, so that fewer values are live
-    /// at once; the blocks step by step, so that their chains overlap.
+    /// layouts are plain and whose used slots are blank (lanes[p] those of block j + p): the
+    /// first member takes its sample, the others lerp toward theirs. One channel at a time,
+    /// so that fewer values are live at once; the blocks step by step, so that their chains
+    /// overlap.
     template <int P>
-    ANIM_INLINE static void blend_plain(const fused_member* m, std::size_t n, std::size_t j,
-                                        const fused_lanes (&lanes)[2], bool last) noexcept {
+    ANIM_INLINE static void blend_plain(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
+                                        bool last) noexcept {
         vec3x4 position[P];
         for (int p = 0; p < P; ++p) position[p] = sample_position(m[0], m[0].blocks[j + p]);
         for (std::size_t k = 1; k < n; ++k)
@@ -1167,27 +1178,115 @@ private:
         for (std::size_t k = 1; k < n; ++k)
             for (int p = 0; p < P; ++p)
                 rotation[p] = fast_slerp4(rotation[p], sample_rotation(m[k], m[k].blocks[j + p]), m[k].weight);
-        for (int p = 0; p < P; ++p) {
-            pose_slot* const(&lane_slot)[4] = lanes[p].slot;
-            // The first sample's scale rows: the identity, as the lerp of two of them gives.
-            const soa_row* first = m[0].first_rows + m[0].blocks[j + p].keys;
-            // Nothing was written in the used lanes: now position and rotation are (the
-            // other lanes write to `unused`).
-            for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
-            // The last writer: write_poses' finite check and renormalisation, four at once.
-            if (last) {
-                const int ok = normalise_written(position[p], rotation[p], lanes[p].in_use);
-                for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+        for (int p = 0; p < P; ++p) write_plain(m[0], m[0].blocks[j + p], lanes[p], position[p], rotation[p], last);
+    }
+
+    /// blend_plain's result for one block into its slots.
+    ANIM_INLINE static void write_plain(const fused_member& m0, const soa_block& b, const fused_lanes& lanes,
+                                        vec3x4 position, quat4 rotation, bool last) noexcept {
+        pose_slot* const(&lane_slot)[4] = lanes.slot;
+        // The first sample's scale rows: the identity, as the lerp of two of them gives.
+        const soa_row* first = m0.first_rows + b.keys;
+        // Nothing was written in the used lanes: now position and rotation are (the other
+        // lanes write to `unused`).
+        for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
+        // The last writer: write_poses' finite check and renormalisation, four at once.
+        if (last) {
+            const int ok = normalise_written(position, rotation, lanes.in_use);
+            for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+        }
+        const transform4 value{
+            position,
+            rotation,
+            {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
+        float* f[4];
+        for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+        scatter(value, f);
+    }
+
+#if ANIM_FAST_SLERP_AVX
+    /// Three coordinates of eight vectors, one per lane: two blocks' vec3x4 side by side.
+    struct vec3x8 {
+        __m256 x, y, z;
+    };
+    ANIM_AVX static __m256 join(__m128 low, __m128 high) noexcept {
+        return _mm256_insertf128_ps(_mm256_castps128_ps256(low), high, 1);
+    }
+    ANIM_AVX static __m128 half(__m256 v, int h) noexcept {
+        return h == 0 ? _mm256_castps256_ps128(v) : _mm256_extractf128_ps(v, 1);
+    }
+    ANIM_AVX static __m256 rows8(const soa_row* a, const soa_row* b, int r) noexcept {
+        return join(_mm_load_ps(a[r].lane), _mm_load_ps(b[r].lane));
+    }
+    /// lerp4 on eight lanes.
+    ANIM_AVX static vec3x8 lerp8(const vec3x8& a, const vec3x8& b, __m256 f) noexcept {
+        return {_mm256_add_ps(a.x, _mm256_mul_ps(_mm256_sub_ps(b.x, a.x), f)),
+                _mm256_add_ps(a.y, _mm256_mul_ps(_mm256_sub_ps(b.y, a.y), f)),
+                _mm256_add_ps(a.z, _mm256_mul_ps(_mm256_sub_ps(b.z, a.z), f))};
+    }
+    /// sample_position of blocks b0 and b1, side by side.
+    ANIM_AVX static vec3x8 sample_position8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
+        const soa_row* a0 = mk.first_rows + b0.keys;
+        const soa_row* a1 = mk.first_rows + b1.keys;
+        const vec3x8 at{rows8(a0, a1, 0), rows8(a0, a1, 1), rows8(a0, a1, 2)};
+        if (mk.hold) return at;
+        const soa_row* c0 = mk.second_rows + b0.keys;
+        const soa_row* c1 = mk.second_rows + b1.keys;
+        return lerp8(at, {rows8(c0, c1, 0), rows8(c0, c1, 1), rows8(c0, c1, 2)}, join(mk.factor, mk.factor));
+    }
+    /// sample_rotation of blocks b0 and b1, side by side.
+    ANIM_AVX static quat8 sample_rotation8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
+        const soa_row* a0 = mk.first_rows + b0.keys;
+        const soa_row* a1 = mk.first_rows + b1.keys;
+        const quat8 at{{rows8(a0, a1, 3), rows8(a0, a1, 4), rows8(a0, a1, 5), rows8(a0, a1, 6)}};
+        if (mk.hold) return at;
+        const soa_row* c0 = mk.second_rows + b0.keys;
+        const soa_row* c1 = mk.second_rows + b1.keys;
+        return fast_slerp8(at, {{rows8(c0, c1, 3), rows8(c0, c1, 4), rows8(c0, c1, 5), rows8(c0, c1, 6)}},
+                           join(mk.factor, mk.factor));
+    }
+    /// blend_plain on 2 G blocks from j, two per eight-wide step: the same operations on each
+    /// lane, so the same results.
+    template <int G>
+    ANIM_AVX static void blend_plain8(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
+                                      bool last) noexcept {
+        vec3x8 position[G];
+        for (int g = 0; g < G; ++g)
+            position[g] = sample_position8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int g = 0; g < G; ++g)
+                position[g] = lerp8(position[g],
+                                    sample_position8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
+                                    join(m[k].weight, m[k].weight));
+        quat8 rotation[G];
+        for (int g = 0; g < G; ++g)
+            rotation[g] = sample_rotation8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int g = 0; g < G; ++g)
+                rotation[g] = fast_slerp8(rotation[g],
+                                          sample_rotation8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
+                                          join(m[k].weight, m[k].weight));
+        for (int g = 0; g < G; ++g)
+            for (int h = 0; h < 2; ++h) {
+                const vec3x8& p = position[g];
+                const quat8& r = rotation[g];
+                write_plain(m[0], m[0].blocks[j + 2 * g + h], lanes[2 * g + h],
+                            {half(p.x, h), half(p.y, h), half(p.z, h)},
+                            {{half(r.c[0], h), half(r.c[1], h), half(r.c[2], h), half(r.c[3], h)}}, last);
             }
-            const transform4 value{
-                position[p],
-                rotation[p],
-                {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
-            float* f[4];
-            for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
-            scatter(value, f);
+    }
+    /// blend_plain of `count` (2 to max_plain) blocks, compiled for AVX.
+    ANIM_AVX_ENTRY static void blend_plain_avx(const fused_member* m, std::size_t n, std::size_t j,
+                                               const fused_lanes* lanes, std::size_t count, bool last) noexcept {
+        static_assert(max_plain == 4);
+        if (count == 4) {
+            blend_plain8<2>(m, n, j, lanes, last);
+        } else {
+            blend_plain8<1>(m, n, j, lanes, last);
+            if (count == 3) blend_plain<1>(m, n, j + 2, lanes + 2, last);
         }
     }
+#endif
 
     /// sanitise's usual case for slots whose written channels are position and rotation, on
     /// the lanes of `in_use`: where the seven floats are finite and the rotation's squared

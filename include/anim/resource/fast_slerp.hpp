@@ -24,6 +24,24 @@
 #include <emmintrin.h>
 #endif
 
+// ANIM_FAST_SLERP_AVX: the eight-wide form below, compiled for AVX whatever the build's
+// flags and used only where the processor has it (avx_available, asked once at start-up).
+// GCC and clang on x86 only; defining it to 0 before the first include leaves it out.
+#ifndef ANIM_FAST_SLERP_AVX
+#if ANIM_FAST_SLERP_SSE && (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+#define ANIM_FAST_SLERP_AVX 1
+#else
+#define ANIM_FAST_SLERP_AVX 0
+#endif
+#endif
+#if ANIM_FAST_SLERP_AVX
+#include <immintrin.h>
+/// A function compiled for AVX (without FMA: no product and sum is fused, so every lane
+/// rounds as the SSE2 and scalar forms do); the helpers it calls are inlined into it.
+#define ANIM_AVX __attribute__((target("avx"), always_inline)) inline
+#define ANIM_AVX_ENTRY __attribute__((target("avx"), noinline))
+#endif
+
 namespace anim {
 
 /// Largest rotation error of fast_slerp against exact slerp over all pairs of unit
@@ -146,6 +164,62 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
     // divider's work (docs/benchmarks.md, "Node scenario (2026-12-25)").
     const __m128 scale = _mm_div_ps(row(1), length);
     for (int i = 0; i < 4; ++i) q.c[i] = _mm_mul_ps(q.c[i], scale);
+    return q;
+}
+#endif
+
+#if ANIM_FAST_SLERP_AVX
+/// Whether this processor and its operating system run AVX, asked once at start-up (a
+/// reading before then gives false: the SSE2 forms, with the same results).
+inline const bool avx_available = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx") != 0;
+}();
+
+/// Eight quaternions, one per lane, as quat4 holds four.
+struct quat8 {
+    __m256 c[4];
+};
+
+/// Row r of fast_slerp4_constants' table in all eight lanes (a function, since a lambda would not be
+/// compiled for AVX).
+ANIM_AVX __m256 row8(const float* rows, int r) noexcept { return _mm256_broadcast_ss(rows + 4 * r); }
+
+/// fast_slerp4 on eight lanes: the same steps in the same order on each lane, so each
+/// lane's result equals fast_slerp's to the bit (the correction is computed for every lane
+/// when some lane needs it, and kept only in those, as fast_slerp4 does on four).
+ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, __m256 t) noexcept {
+    const float* rows = fast_slerp4_constants();
+    const __m256 cosine =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a.c[0], b.c[0]), _mm256_mul_ps(a.c[1], b.c[1])),
+                      _mm256_add_ps(_mm256_mul_ps(a.c[2], b.c[2]), _mm256_mul_ps(a.c[3], b.c[3])));
+    const __m256 sign = _mm256_set1_ps(-0.0f);
+    const __m256 d = _mm256_andnot_ps(sign, cosine);
+    const __m256 far = _mm256_cmp_ps(d, row8(rows, 2), _CMP_LT_OS);
+    __m256 tc = t;
+    if (_mm256_movemask_ps(far) != 0) {
+        const __m256 u = _mm256_sub_ps(t, row8(rows, 0));
+        const __m256 u2 = _mm256_mul_ps(u, u);
+        const __m256 s = _mm256_mul_ps(_mm256_mul_ps(t, u), _mm256_sub_ps(t, row8(rows, 1)));
+        __m256 bi[4];
+        for (int i = 0; i < 4; ++i)
+            bi[i] = _mm256_mul_ps(
+                s, _mm256_add_ps(row8(rows, 3 + 3 * i),
+                                 _mm256_mul_ps(u2, _mm256_add_ps(row8(rows, 4 + 3 * i), _mm256_mul_ps(u2, row8(rows, 5 + 3 * i))))));
+        const __m256 corrected =
+            _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(t, bi[0]), _mm256_mul_ps(d, bi[1])),
+                          _mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_add_ps(bi[2], _mm256_mul_ps(d, bi[3]))));
+        tc = _mm256_blendv_ps(t, corrected, far);
+    }
+    const __m256 wa = _mm256_sub_ps(row8(rows, 1), tc);
+    const __m256 wb = _mm256_xor_ps(tc, _mm256_and_ps(_mm256_cmp_ps(cosine, _mm256_setzero_ps(), _CMP_LT_OS), sign));
+    quat8 q;
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_add_ps(_mm256_mul_ps(wa, a.c[i]), _mm256_mul_ps(wb, b.c[i]));
+    const __m256 length =
+        _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(q.c[0], q.c[0]), _mm256_mul_ps(q.c[1], q.c[1])),
+                                     _mm256_add_ps(_mm256_mul_ps(q.c[2], q.c[2]), _mm256_mul_ps(q.c[3], q.c[3]))));
+    const __m256 scale = _mm256_div_ps(row8(rows, 1), length);
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_mul_ps(q.c[i], scale);
     return q;
 }
 #endif
