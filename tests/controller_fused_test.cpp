@@ -237,6 +237,61 @@ TEST_CASE("fused instances: runs that change length, lead or layout between fram
     }
 }
 
+TEST_CASE("fused instances: long runs of usual blocks, eight-wide and four-wide, to the bit") {
+    // Usual blocks (position and rotation at lane weight 1, nothing written before) are
+    // blended several at a time: up to eight with AVX, two blocks per eight-wide step, four at
+    // a time without (docs/benchmarks.md, "Node scenario (2026-12-25, second pass)"). 37 and 30
+    // nodes give runs of ten and eight blocks with a last one of one or two lanes; node n5 is
+    // missing from the scene (an unused lane in the second block); where `broken`, clip 2's
+    // n13 has rotation weight 0.5, so the fourth block is not usual and splits the run.
+#if ANIM_FAST_SLERP_AVX
+    const bool had_avx = anim::detail::use_avx;
+    for (const bool avx : {had_avx, false}) {
+        anim::detail::use_avx = avx;
+        CAPTURE(avx);
+#endif
+        for (const int count : {37, 30})
+            for (const bool broken : {false, true}) {
+                CAPTURE(count);
+                CAPTURE(broken);
+                fused_scene<anim::default_policies> fused(0);
+                fused_scene<fused_reference_policies> reference(0);
+                std::vector<anim::scene_node*> fused_nodes, reference_nodes;
+                for (int j = 0; j < count; ++j) {
+                    if (j == 5) continue;
+                    fused_nodes.push_back(&fused.actor.create_child(fused_name(j)));
+                    reference_nodes.push_back(&reference.actor.create_child(fused_name(j)));
+                }
+                std::vector<std::shared_ptr<anim::animation>> clips;
+                for (int c = 0; c < 4; ++c) clips.push_back(fused_clip(c, count));
+                if (broken)
+                    REQUIRE(clips[2]
+                                ->add_transform_track("n13", channel::position | channel::rotation)
+                                .set_weight(channel::rotation, 0.5f));
+                const float weights[4] = {1.0f, 0.5f, 0.33f, 0.25f};
+                for (int c = 0; c < 4; ++c) {
+                    const auto p = anim::animation_parameters(clips[static_cast<std::size_t>(c)])
+                                       .set_looped()
+                                       .set_time(0.125f * static_cast<float>(c))
+                                       .set_weight(weights[c]);
+                    REQUIRE(fused.controller->add_animation(p) != anim::npos);
+                    REQUIRE(reference.controller->add_animation(p) != anim::npos);
+                }
+                for (const float dt : {0.0f, 0.1f, 0.3f, 0.45f, 0.2f}) {
+                    REQUIRE(fused.controller->update(dt));
+                    REQUIRE(reference.controller->update(dt));
+                    for (std::size_t j = 0; j < fused_nodes.size(); ++j) {
+                        CAPTURE(j);
+                        CHECK(fused_same(fused_nodes[j]->local_transform(), reference_nodes[j]->local_transform()));
+                    }
+                }
+            }
+#if ANIM_FAST_SLERP_AVX
+    }
+    anim::detail::use_avx = had_avx;
+#endif
+}
+
 TEST_CASE("fused instances: update() allocates nothing in steady state") {
     fused_scene<anim::default_policies> s(9);
     std::vector<std::shared_ptr<anim::animation>> clips;

@@ -539,6 +539,24 @@ concept value_type_list = is_type_list<List>::value && [] {
 #include <emmintrin.h>
 #endif
 
+// ANIM_FAST_SLERP_AVX: the eight-wide form below, compiled for AVX whatever the build's
+// flags and used only where the processor has it (detail::use_avx, asked once at start-up).
+// GCC and clang on x86 only; defining it to 0 before the first include leaves it out.
+#ifndef ANIM_FAST_SLERP_AVX
+#if ANIM_FAST_SLERP_SSE && (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+#define ANIM_FAST_SLERP_AVX 1
+#else
+#define ANIM_FAST_SLERP_AVX 0
+#endif
+#endif
+#if ANIM_FAST_SLERP_AVX
+#include <immintrin.h>
+/// A function compiled for AVX (without FMA: no product and sum is fused, so every lane
+/// rounds as the SSE2 and scalar forms do); the helpers it calls are inlined into it.
+#define ANIM_AVX __attribute__((target("avx"), always_inline)) inline
+#define ANIM_AVX_ENTRY __attribute__((target("avx"), noinline))
+#endif
+
 namespace anim {
 
 /// Largest rotation error of fast_slerp against exact slerp over all pairs of unit
@@ -661,6 +679,63 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
     // divider's work (docs/benchmarks.md, "Node scenario (2026-12-25)").
     const __m128 scale = _mm_div_ps(row(1), length);
     for (int i = 0; i < 4; ++i) q.c[i] = _mm_mul_ps(q.c[i], scale);
+    return q;
+}
+#endif
+
+#if ANIM_FAST_SLERP_AVX
+/// Whether the eight-wide forms are used: whether this processor and its operating system
+/// run AVX, asked once at start-up (a reading before then gives false: the SSE2 forms, with
+/// the same results). The tests set it to false to run the SSE2 forms on the same machine.
+inline bool use_avx = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx") != 0;
+}();
+
+/// Eight quaternions, one per lane, as quat4 holds four.
+struct quat8 {
+    __m256 c[4];
+};
+
+/// Row r of fast_slerp4_constants' table in all eight lanes (a function, since a lambda would not be
+/// compiled for AVX).
+ANIM_AVX __m256 row8(const float* rows, int r) noexcept { return _mm256_broadcast_ss(rows + 4 * r); }
+
+/// fast_slerp4 on eight lanes: the same steps in the same order on each lane, so each
+/// lane's result equals fast_slerp's to the bit (the correction is computed for every lane
+/// when some lane needs it, and kept only in those, as fast_slerp4 does on four).
+ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, __m256 t) noexcept {
+    const float* rows = fast_slerp4_constants();
+    const __m256 cosine = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a.c[0], b.c[0]), _mm256_mul_ps(a.c[1], b.c[1])),
+                                        _mm256_add_ps(_mm256_mul_ps(a.c[2], b.c[2]), _mm256_mul_ps(a.c[3], b.c[3])));
+    const __m256 sign = _mm256_set1_ps(-0.0f);
+    const __m256 d = _mm256_andnot_ps(sign, cosine);
+    const __m256 far = _mm256_cmp_ps(d, row8(rows, 2), _CMP_LT_OS);
+    __m256 tc = t;
+    if (_mm256_movemask_ps(far) != 0) {
+        const __m256 u = _mm256_sub_ps(t, row8(rows, 0));
+        const __m256 u2 = _mm256_mul_ps(u, u);
+        const __m256 s = _mm256_mul_ps(_mm256_mul_ps(t, u), _mm256_sub_ps(t, row8(rows, 1)));
+        __m256 bi[4];
+        for (int i = 0; i < 4; ++i)
+            bi[i] = _mm256_mul_ps(
+                s, _mm256_add_ps(row8(rows, 3 + 3 * i),
+                                 _mm256_mul_ps(u2, _mm256_add_ps(row8(rows, 4 + 3 * i),
+                                                                 _mm256_mul_ps(u2, row8(rows, 5 + 3 * i))))));
+        const __m256 corrected =
+            _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(t, bi[0]), _mm256_mul_ps(d, bi[1])),
+                          _mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_add_ps(bi[2], _mm256_mul_ps(d, bi[3]))));
+        tc = _mm256_blendv_ps(t, corrected, far);
+    }
+    const __m256 wa = _mm256_sub_ps(row8(rows, 1), tc);
+    const __m256 wb = _mm256_xor_ps(tc, _mm256_and_ps(_mm256_cmp_ps(cosine, _mm256_setzero_ps(), _CMP_LT_OS), sign));
+    quat8 q;
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_add_ps(_mm256_mul_ps(wa, a.c[i]), _mm256_mul_ps(wb, b.c[i]));
+    const __m256 length =
+        _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(q.c[0], q.c[0]), _mm256_mul_ps(q.c[1], q.c[1])),
+                                     _mm256_add_ps(_mm256_mul_ps(q.c[2], q.c[2]), _mm256_mul_ps(q.c[3], q.c[3]))));
+    const __m256 scale = _mm256_div_ps(row8(rows, 1), length);
+    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_mul_ps(q.c[i], scale);
     return q;
 }
 #endif
@@ -8103,6 +8178,7 @@ ANIM_INLINE void sample_compact_rows(const compact_lane_block& lanes, __m128 (&o
 // The per-block decisions of a fused run of instances (pose_accumulator.hpp, blend_fused),
 // taken once per layout rather than every frame (docs/controller.md, "Applying to the scene").
 
+#include <cstddef>
 #include <cstdint>
 
 namespace anim::detail {
@@ -8110,14 +8186,19 @@ namespace anim::detail {
 /// One block of a fused run: the slots of its four lanes, which lanes feed the pass's kind,
 /// whether some member leaves its run of key times there (and so searches), and whether
 /// every member samples position and rotation at lane weight 1 and no scale in the used
-/// lanes. Each instance holds room for the blocks of the runs it leads, sized when it is
+/// lanes; and whether it can be blended in one step with the blocks before it (joins:
+/// plain, no search, none of its slots in the max_joined - 1 blocks before). Each instance holds room for the blocks of the runs it leads, sized when it is
 /// bound, so that making them again never allocates.
 struct fused_block {
     static constexpr std::uint32_t no_slot = 0xFFFFFFFFu;
+    /// The most blocks blended in one step: eight with AVX (four eight-wide chains), four at a
+    /// time without (docs/benchmarks.md, "Node scenario (2026-12-25, second pass)").
+    static constexpr std::size_t max_joined = 8;
     std::uint32_t slot[4] = {no_slot, no_slot, no_slot, no_slot};
     unsigned active = 0;
     bool search = false;
     bool plain = false;
+    bool joins = false;
 };
 
 }  // namespace anim::detail
@@ -9911,6 +9992,14 @@ private:
                 const int unscaled = _mm_movemask_ps(_mm_cmpeq_ps(_mm_load_ps(b.weights[2].lane), _mm_setzero_ps()));
                 if ((plain & used) != used || unscaled != 0xF) fb.plain = false;
             }
+            if (j > 0 && fb.plain && !fb.search) {
+                // A step's blocks read their slots' written channels before any of them writes.
+                fb.joins = true;
+                for (std::size_t i = j - std::min(j, fused_block::max_joined - 1); i < j; ++i)
+                    for (int l = 0; l < 4; ++l)
+                        for (int e = 0; e < 4; ++e)
+                            if (fb.slot[l] != fused_block::no_slot && fb.slot[l] == blocks[i].slot[e]) fb.joins = false;
+            }
         }
         layout.generation = fused_generation_[which];
         layout.n = n;
@@ -9948,22 +10037,11 @@ private:
         bool later_below_one = true;
         for (std::size_t k = 1; k < n; ++k) later_below_one = later_below_one && _mm_cvtss_f32(m[k].weight) < 1.0f;
         const std::size_t block_count = layout.size();
-        const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
         pose_slot unused;
         for (std::size_t j = 0; j < block_count; ++j) {
             const fused_block& fb = layout[j];
             const unsigned active = fb.active;
             if (active == 0) continue;
-            pose_slot* lane_slot[4];
-            for (int l = 0; l < 4; ++l)
-                lane_slot[l] = fb.slot[l] == fused_block::no_slot ? &unused : &slots[fb.slot[l]];
-            float* f[4];
-            for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
-            const __m128 in_use = _mm_castsi128_ps(
-                _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(active)), lane_bits), lane_bits));
-            const __m128i was =
-                _mm_setr_epi32(static_cast<int>(lane_slot[0]->written), static_cast<int>(lane_slot[1]->written),
-                               static_cast<int>(lane_slot[2]->written), static_cast<int>(lane_slot[3]->written));
             if (fb.search) {
                 for (std::size_t k = 0; k < n; ++k) {
                     fused_member& mk = m[k];
@@ -9975,35 +10053,43 @@ private:
                     }
                 }
             }
-            const int used = static_cast<int>(active);
-            if (fb.plain && later_below_one &&
-                (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(was, _mm_setzero_si128()))) & used) == used) {
-                // blend_held's two usual cases for every instance: the first takes its sample,
-                // the others lerp toward theirs. One channel at a time, so that fewer values
-                // are live at once.
-                vec3x4 position = sample_position(m[0], m[0].blocks[j]);
-                for (std::size_t k = 1; k < n; ++k)
-                    position = lerp4(position, sample_position(m[k], m[k].blocks[j]), m[k].weight);
-                quat4 rotation = sample_rotation(m[0], m[0].blocks[j]);
-                for (std::size_t k = 1; k < n; ++k)
-                    rotation = fast_slerp4(rotation, sample_rotation(m[k], m[k].blocks[j]), m[k].weight);
-                // The first sample's scale rows: the identity, as the lerp of two of them gives.
-                const soa_row* first = m[0].first_rows + m[0].blocks[j].keys;
-                // Nothing was written in the used lanes: now position and rotation are (the
-                // other lanes write to `unused`).
-                for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
-                // The last writer: write_poses' finite check and renormalisation, four at once.
-                if (last) {
-                    const int ok = normalise_written(position, rotation, in_use);
-                    for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+            fused_lanes lanes[max_plain];
+            lanes[0] = lanes_of(slots, fb, unused);
+            if (fb.plain && later_below_one && lanes[0].blank) {
+                // The next blocks too while they are as usual and need no search: the blocks'
+                // rotation chains, independent of each other, are interleaved so that one's
+                // steps fill the others' waits (docs/benchmarks.md, "Node scenario
+                // (2026-12-25, second pass)").
+                std::size_t p = 1;
+                while (p < max_plain && j + p < block_count && layout[j + p].joins) {
+                    lanes[p] = lanes_of(slots, layout[j + p], unused);
+                    if (!lanes[p].blank) break;
+                    ++p;
                 }
-                const transform4 value{
-                    position,
-                    rotation,
-                    {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
-                scatter(value, f);
+#if ANIM_FAST_SLERP_AVX
+                if (p > 1 && use_avx) {
+                    blend_plain_avx(m, n, j, lanes, p, last);
+                    j += p - 1;
+                    continue;
+                }
+#endif
+                // Four at a time on SSE2's sixteen registers (measured best).
+                for (std::size_t q = 0; q < p; q += 4) {
+                    switch (std::min<std::size_t>(p - q, 4)) {
+                    case 1: blend_plain<1>(m, n, j + q, lanes + q, last); break;
+                    case 2: blend_plain<2>(m, n, j + q, lanes + q, last); break;
+                    case 3: blend_plain<3>(m, n, j + q, lanes + q, last); break;
+                    default: blend_plain<4>(m, n, j + q, lanes + q, last); break;
+                    }
+                }
+                j += p - 1;
                 continue;
             }
+            pose_slot* const(&lane_slot)[4] = lanes[0].slot;
+            float* f[4];
+            for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+            const __m128 in_use = lanes[0].in_use;
+            const __m128i was = lanes[0].was;
             __m128i now = was;
             transform4 value;  // set by the first blend_held
             bool loaded = false;
@@ -10032,6 +10118,154 @@ private:
             }
         }
     }
+
+    /// A block's four slots in a pass (`unused` for the lanes not in use), those lanes as a
+    /// mask, the slots' written channels, and whether none is written yet in the used lanes.
+    static constexpr std::size_t max_plain = fused_block::max_joined;
+    struct fused_lanes {
+        pose_slot* slot[4];
+        __m128 in_use;
+        __m128i was;
+        bool blank;
+    };
+    ANIM_INLINE static fused_lanes lanes_of(std::vector<pose_slot>& slots, const fused_block& fb,
+                                            pose_slot& unused) noexcept {
+        fused_lanes r;
+        for (int l = 0; l < 4; ++l) r.slot[l] = fb.slot[l] == fused_block::no_slot ? &unused : &slots[fb.slot[l]];
+        const __m128i lane_bits = _mm_setr_epi32(1, 2, 4, 8);
+        const int used = static_cast<int>(fb.active);
+        r.in_use = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(used), lane_bits), lane_bits));
+        r.was = _mm_setr_epi32(static_cast<int>(r.slot[0]->written), static_cast<int>(r.slot[1]->written),
+                               static_cast<int>(r.slot[2]->written), static_cast<int>(r.slot[3]->written));
+        r.blank = (_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(r.was, _mm_setzero_si128()))) & used) == used;
+        return r;
+    }
+
+    /// blend_held's two usual cases for every member on P consecutive blocks from j whose
+    /// layouts are plain and whose used slots are blank (lanes[p] those of block j + p): the
+    /// first member takes its sample, the others lerp toward theirs. One channel at a time,
+    /// so that fewer values are live at once; the blocks step by step, so that their chains
+    /// overlap.
+    template <int P>
+    ANIM_INLINE static void blend_plain(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
+                                        bool last) noexcept {
+        vec3x4 position[P];
+        for (int p = 0; p < P; ++p) position[p] = sample_position(m[0], m[0].blocks[j + p]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int p = 0; p < P; ++p)
+                position[p] = lerp4(position[p], sample_position(m[k], m[k].blocks[j + p]), m[k].weight);
+        quat4 rotation[P];
+        for (int p = 0; p < P; ++p) rotation[p] = sample_rotation(m[0], m[0].blocks[j + p]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int p = 0; p < P; ++p)
+                rotation[p] = fast_slerp4(rotation[p], sample_rotation(m[k], m[k].blocks[j + p]), m[k].weight);
+        for (int p = 0; p < P; ++p) write_plain(m[0], m[0].blocks[j + p], lanes[p], position[p], rotation[p], last);
+    }
+
+    /// blend_plain's result for one block into its slots.
+    ANIM_INLINE static void write_plain(const fused_member& m0, const soa_block& b, const fused_lanes& lanes,
+                                        vec3x4 position, quat4 rotation, bool last) noexcept {
+        pose_slot* const(&lane_slot)[4] = lanes.slot;
+        // The first sample's scale rows: the identity, as the lerp of two of them gives.
+        const soa_row* first = m0.first_rows + b.keys;
+        // Nothing was written in the used lanes: now position and rotation are (the other
+        // lanes write to `unused`).
+        for (int l = 0; l < 4; ++l) lane_slot[l]->written = channel::position | channel::rotation;
+        // The last writer: write_poses' finite check and renormalisation, four at once.
+        if (last) {
+            const int ok = normalise_written(position, rotation, lanes.in_use);
+            for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
+        }
+        const transform4 value{
+            position, rotation, {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
+        float* f[4];
+        for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
+        scatter(value, f);
+    }
+
+#if ANIM_FAST_SLERP_AVX
+    /// Three coordinates of eight vectors, one per lane: two blocks' vec3x4 side by side.
+    struct vec3x8 {
+        __m256 x, y, z;
+    };
+    ANIM_AVX static __m256 join(__m128 low, __m128 high) noexcept {
+        return _mm256_insertf128_ps(_mm256_castps128_ps256(low), high, 1);
+    }
+    ANIM_AVX static __m128 half(__m256 v, int h) noexcept {
+        return h == 0 ? _mm256_castps256_ps128(v) : _mm256_extractf128_ps(v, 1);
+    }
+    ANIM_AVX static __m256 rows8(const soa_row* a, const soa_row* b, int r) noexcept {
+        return join(_mm_load_ps(a[r].lane), _mm_load_ps(b[r].lane));
+    }
+    /// lerp4 on eight lanes.
+    ANIM_AVX static vec3x8 lerp8(const vec3x8& a, const vec3x8& b, __m256 f) noexcept {
+        return {_mm256_add_ps(a.x, _mm256_mul_ps(_mm256_sub_ps(b.x, a.x), f)),
+                _mm256_add_ps(a.y, _mm256_mul_ps(_mm256_sub_ps(b.y, a.y), f)),
+                _mm256_add_ps(a.z, _mm256_mul_ps(_mm256_sub_ps(b.z, a.z), f))};
+    }
+    /// sample_position of blocks b0 and b1, side by side.
+    ANIM_AVX static vec3x8 sample_position8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
+        const soa_row* a0 = mk.first_rows + b0.keys;
+        const soa_row* a1 = mk.first_rows + b1.keys;
+        const vec3x8 at{rows8(a0, a1, 0), rows8(a0, a1, 1), rows8(a0, a1, 2)};
+        if (mk.hold) return at;
+        const soa_row* c0 = mk.second_rows + b0.keys;
+        const soa_row* c1 = mk.second_rows + b1.keys;
+        return lerp8(at, {rows8(c0, c1, 0), rows8(c0, c1, 1), rows8(c0, c1, 2)}, join(mk.factor, mk.factor));
+    }
+    /// sample_rotation of blocks b0 and b1, side by side.
+    ANIM_AVX static quat8 sample_rotation8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
+        const soa_row* a0 = mk.first_rows + b0.keys;
+        const soa_row* a1 = mk.first_rows + b1.keys;
+        const quat8 at{{rows8(a0, a1, 3), rows8(a0, a1, 4), rows8(a0, a1, 5), rows8(a0, a1, 6)}};
+        if (mk.hold) return at;
+        const soa_row* c0 = mk.second_rows + b0.keys;
+        const soa_row* c1 = mk.second_rows + b1.keys;
+        return fast_slerp8(at, {{rows8(c0, c1, 3), rows8(c0, c1, 4), rows8(c0, c1, 5), rows8(c0, c1, 6)}},
+                           join(mk.factor, mk.factor));
+    }
+    /// blend_plain on 2 G blocks from j, two per eight-wide step: the same operations on each
+    /// lane, so the same results.
+    template <int G>
+    ANIM_AVX static void blend_plain8(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
+                                      bool last) noexcept {
+        vec3x8 position[G];
+        for (int g = 0; g < G; ++g)
+            position[g] = sample_position8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int g = 0; g < G; ++g)
+                position[g] =
+                    lerp8(position[g], sample_position8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
+                          join(m[k].weight, m[k].weight));
+        quat8 rotation[G];
+        for (int g = 0; g < G; ++g)
+            rotation[g] = sample_rotation8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
+        for (std::size_t k = 1; k < n; ++k)
+            for (int g = 0; g < G; ++g)
+                rotation[g] =
+                    fast_slerp8(rotation[g], sample_rotation8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
+                                join(m[k].weight, m[k].weight));
+        for (int g = 0; g < G; ++g)
+            for (int h = 0; h < 2; ++h) {
+                const vec3x8& p = position[g];
+                const quat8& r = rotation[g];
+                write_plain(m[0], m[0].blocks[j + 2 * g + h], lanes[2 * g + h],
+                            {half(p.x, h), half(p.y, h), half(p.z, h)},
+                            {{half(r.c[0], h), half(r.c[1], h), half(r.c[2], h), half(r.c[3], h)}}, last);
+            }
+    }
+    /// blend_plain of `count` (2 to max_plain) blocks, compiled for AVX.
+    ANIM_AVX_ENTRY static void blend_plain_avx(const fused_member* m, std::size_t n, std::size_t j,
+                                               const fused_lanes* lanes, std::size_t count, bool last) noexcept {
+        switch (count / 2) {
+        case 1: blend_plain8<1>(m, n, j, lanes, last); break;
+        case 2: blend_plain8<2>(m, n, j, lanes, last); break;
+        case 3: blend_plain8<3>(m, n, j, lanes, last); break;
+        default: blend_plain8<4>(m, n, j, lanes, last); break;
+        }
+        if (count % 2 != 0) blend_plain<1>(m, n, j + count - 1, lanes + count - 1, last);
+    }
+#endif
 
     /// sanitise's usual case for slots whose written channels are position and rotation, on
     /// the lanes of `in_use`: where the seven floats are finite and the rotation's squared

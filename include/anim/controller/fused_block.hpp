@@ -16,9 +16,9 @@ namespace anim::detail {
 /// bound, so that making them again never allocates.
 struct fused_block {
     static constexpr std::uint32_t no_slot = 0xFFFFFFFFu;
-    /// The most blocks blended in one step (docs/benchmarks.md, "Node scenario (2026-12-25,
-    /// second pass)": four measured best).
-    static constexpr std::size_t max_joined = 4;
+    /// The most blocks blended in one step: eight with AVX (four eight-wide chains), four at a
+    /// time without (docs/benchmarks.md, "Node scenario (2026-12-25, second pass)").
+    static constexpr std::size_t max_joined = 8;
     std::uint32_t slot[4] = {no_slot, no_slot, no_slot, no_slot};
     unsigned active = 0;
     bool search = false;

@@ -1019,8 +1019,7 @@ private:
                 for (std::size_t i = j - std::min(j, fused_block::max_joined - 1); i < j; ++i)
                     for (int l = 0; l < 4; ++l)
                         for (int e = 0; e < 4; ++e)
-                            if (fb.slot[l] != fused_block::no_slot && fb.slot[l] == blocks[i].slot[e])
-                                fb.joins = false;
+                            if (fb.slot[l] != fused_block::no_slot && fb.slot[l] == blocks[i].slot[e]) fb.joins = false;
             }
         }
         layout.generation = fused_generation_[which];
@@ -1089,17 +1088,20 @@ private:
                     ++p;
                 }
 #if ANIM_FAST_SLERP_AVX
-                if (p > 1 && avx_available) {
+                if (p > 1 && use_avx) {
                     blend_plain_avx(m, n, j, lanes, p, last);
                     j += p - 1;
                     continue;
                 }
 #endif
-                switch (p) {
-                    case 1: blend_plain<1>(m, n, j, lanes, last); break;
-                    case 2: blend_plain<2>(m, n, j, lanes, last); break;
-                    case 3: blend_plain<3>(m, n, j, lanes, last); break;
-                    default: blend_plain<4>(m, n, j, lanes, last); break;
+                // Four at a time on SSE2's sixteen registers (measured best).
+                for (std::size_t q = 0; q < p; q += 4) {
+                    switch (std::min<std::size_t>(p - q, 4)) {
+                    case 1: blend_plain<1>(m, n, j + q, lanes + q, last); break;
+                    case 2: blend_plain<2>(m, n, j + q, lanes + q, last); break;
+                    case 3: blend_plain<3>(m, n, j + q, lanes + q, last); break;
+                    default: blend_plain<4>(m, n, j + q, lanes + q, last); break;
+                    }
                 }
                 j += p - 1;
                 continue;
@@ -1196,9 +1198,7 @@ private:
             for (int l = 0; l < 4; ++l) lane_slot[l]->checked = (ok >> l) & 1;
         }
         const transform4 value{
-            position,
-            rotation,
-            {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
+            position, rotation, {_mm_load_ps(first[7].lane), _mm_load_ps(first[8].lane), _mm_load_ps(first[9].lane)}};
         float* f[4];
         for (int l = 0; l < 4; ++l) f[l] = reinterpret_cast<float*>(&lane_slot[l]->value);
         scatter(value, f);
@@ -1255,17 +1255,17 @@ private:
             position[g] = sample_position8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
         for (std::size_t k = 1; k < n; ++k)
             for (int g = 0; g < G; ++g)
-                position[g] = lerp8(position[g],
-                                    sample_position8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
-                                    join(m[k].weight, m[k].weight));
+                position[g] =
+                    lerp8(position[g], sample_position8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
+                          join(m[k].weight, m[k].weight));
         quat8 rotation[G];
         for (int g = 0; g < G; ++g)
             rotation[g] = sample_rotation8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
         for (std::size_t k = 1; k < n; ++k)
             for (int g = 0; g < G; ++g)
-                rotation[g] = fast_slerp8(rotation[g],
-                                          sample_rotation8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
-                                          join(m[k].weight, m[k].weight));
+                rotation[g] =
+                    fast_slerp8(rotation[g], sample_rotation8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
+                                join(m[k].weight, m[k].weight));
         for (int g = 0; g < G; ++g)
             for (int h = 0; h < 2; ++h) {
                 const vec3x8& p = position[g];
@@ -1278,13 +1278,13 @@ private:
     /// blend_plain of `count` (2 to max_plain) blocks, compiled for AVX.
     ANIM_AVX_ENTRY static void blend_plain_avx(const fused_member* m, std::size_t n, std::size_t j,
                                                const fused_lanes* lanes, std::size_t count, bool last) noexcept {
-        static_assert(max_plain == 4);
-        if (count == 4) {
-            blend_plain8<2>(m, n, j, lanes, last);
-        } else {
-            blend_plain8<1>(m, n, j, lanes, last);
-            if (count == 3) blend_plain<1>(m, n, j + 2, lanes + 2, last);
+        switch (count / 2) {
+        case 1: blend_plain8<1>(m, n, j, lanes, last); break;
+        case 2: blend_plain8<2>(m, n, j, lanes, last); break;
+        case 3: blend_plain8<3>(m, n, j, lanes, last); break;
+        default: blend_plain8<4>(m, n, j, lanes, last); break;
         }
+        if (count % 2 != 0) blend_plain<1>(m, n, j + count - 1, lanes + count - 1, last);
     }
 #endif
 

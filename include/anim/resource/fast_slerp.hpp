@@ -25,7 +25,7 @@
 #endif
 
 // ANIM_FAST_SLERP_AVX: the eight-wide form below, compiled for AVX whatever the build's
-// flags and used only where the processor has it (avx_available, asked once at start-up).
+// flags and used only where the processor has it (detail::use_avx, asked once at start-up).
 // GCC and clang on x86 only; defining it to 0 before the first include leaves it out.
 #ifndef ANIM_FAST_SLERP_AVX
 #if ANIM_FAST_SLERP_SSE && (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
@@ -169,9 +169,10 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
 #endif
 
 #if ANIM_FAST_SLERP_AVX
-/// Whether this processor and its operating system run AVX, asked once at start-up (a
-/// reading before then gives false: the SSE2 forms, with the same results).
-inline const bool avx_available = [] {
+/// Whether the eight-wide forms are used: whether this processor and its operating system
+/// run AVX, asked once at start-up (a reading before then gives false: the SSE2 forms, with
+/// the same results). The tests set it to false to run the SSE2 forms on the same machine.
+inline bool use_avx = [] {
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx") != 0;
 }();
@@ -190,9 +191,8 @@ ANIM_AVX __m256 row8(const float* rows, int r) noexcept { return _mm256_broadcas
 /// when some lane needs it, and kept only in those, as fast_slerp4 does on four).
 ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, __m256 t) noexcept {
     const float* rows = fast_slerp4_constants();
-    const __m256 cosine =
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a.c[0], b.c[0]), _mm256_mul_ps(a.c[1], b.c[1])),
-                      _mm256_add_ps(_mm256_mul_ps(a.c[2], b.c[2]), _mm256_mul_ps(a.c[3], b.c[3])));
+    const __m256 cosine = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a.c[0], b.c[0]), _mm256_mul_ps(a.c[1], b.c[1])),
+                                        _mm256_add_ps(_mm256_mul_ps(a.c[2], b.c[2]), _mm256_mul_ps(a.c[3], b.c[3])));
     const __m256 sign = _mm256_set1_ps(-0.0f);
     const __m256 d = _mm256_andnot_ps(sign, cosine);
     const __m256 far = _mm256_cmp_ps(d, row8(rows, 2), _CMP_LT_OS);
@@ -205,7 +205,8 @@ ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, __m256 t) noexcept {
         for (int i = 0; i < 4; ++i)
             bi[i] = _mm256_mul_ps(
                 s, _mm256_add_ps(row8(rows, 3 + 3 * i),
-                                 _mm256_mul_ps(u2, _mm256_add_ps(row8(rows, 4 + 3 * i), _mm256_mul_ps(u2, row8(rows, 5 + 3 * i))))));
+                                 _mm256_mul_ps(u2, _mm256_add_ps(row8(rows, 4 + 3 * i),
+                                                                 _mm256_mul_ps(u2, row8(rows, 5 + 3 * i))))));
         const __m256 corrected =
             _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(t, bi[0]), _mm256_mul_ps(d, bi[1])),
                           _mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_add_ps(bi[2], _mm256_mul_ps(d, bi[3]))));
