@@ -1140,9 +1140,10 @@ private:
         }
     }
 
+    /// The most usual blocks blended in one step.
+    static constexpr std::size_t max_plain = fused_block::max_joined;
     /// A block's four slots in a pass (`unused` for the lanes not in use), those lanes as a
     /// mask, the slots' written channels, and whether none is written yet in the used lanes.
-    static constexpr std::size_t max_plain = fused_block::max_joined;
     struct fused_lanes {
         pose_slot* slot[4];
         __m128 in_use;
