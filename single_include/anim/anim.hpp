@@ -2,7 +2,7 @@
 // anim 0.1.0 - header-only C++20 animation playback, single-header edition.
 // Copyright (c) 2026 the anim authors. MIT licence: see LICENSE in the repository.
 //
-// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (95 headers)
+// GENERATED FILE - DO NOT EDIT. It was produced from include/anim/anim.hpp (96 headers)
 // by running, from the repository root:
 //
 //     cmake -P scripts/amalgamate.cmake
@@ -567,13 +567,87 @@ concept value_type_list = is_type_list<List>::value && [] {
 #define ANIM_FAST_SLERP_AVX 0
 #endif
 #endif
+// ---- begin anim/core/avx8.hpp ----
+// Eight floats in one AVX register, for the eight-wide rotation blend (resource/fast_slerp.hpp,
+// controller/pose_accumulator.hpp). Written with the compilers' vector extensions instead of
+// <immintrin.h>: that header declares every instruction set up to AVX-512 (about 36,000 lines
+// in each unit that includes it, +25 % compile time of a typical unit), and these few
+// operations are all the library needs (docs/benchmarks.md, "Node scenario (2026-12-25,
+// second pass)"). Every operation is one AVX instruction with the rounding of its SSE2
+// twin, so a lane computes what the four-wide form computes, to the bit. No product and sum
+// is fused: the functions are compiled for "avx" only, which has no FMA.
+//
+// resource/fast_slerp.hpp decides ANIM_FAST_SLERP_AVX (GCC and clang on x86 with SSE2;
+// defining it to 0 before the first include leaves these out) and includes this header; the
+// processor is asked once at start-up whether it runs AVX (detail::use_avx).
+
+
+#include <cstddef>
+
 #if ANIM_FAST_SLERP_AVX
-#include <immintrin.h>
-/// A function compiled for AVX (without FMA: no product and sum is fused, so every lane
-/// rounds as the SSE2 and scalar forms do); the helpers it calls are inlined into it.
+#include <emmintrin.h>
+
+/// A function compiled for AVX whatever the build's flags; the helpers it calls are inlined
+/// into it.
 #define ANIM_AVX __attribute__((target("avx"), always_inline)) inline
 #define ANIM_AVX_ENTRY __attribute__((target("avx"), noinline))
+
+namespace anim::detail {
+
+/// Whether the eight-wide forms are used: whether this processor and its operating system
+/// run AVX, asked once at start-up (a reading before then gives false: the SSE2 forms, with
+/// the same results). The tests set it to false to run the SSE2 forms on the same machine.
+inline bool use_avx = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx") != 0;
+}();
+
+namespace avx {
+
+using f8 = float __attribute__((vector_size(32)));
+using i8 = int __attribute__((vector_size(32)));
+using f4 = float __attribute__((vector_size(16)));
+
+ANIM_AVX f8 splat(float x) noexcept { return f8{x, x, x, x, x, x, x, x}; }
+ANIM_AVX f8 zero() noexcept { return f8{}; }
+ANIM_AVX f8 add(f8 a, f8 b) noexcept { return a + b; }
+ANIM_AVX f8 sub(f8 a, f8 b) noexcept { return a - b; }
+ANIM_AVX f8 mul(f8 a, f8 b) noexcept { return a * b; }
+ANIM_AVX f8 div(f8 a, f8 b) noexcept { return a / b; }
+ANIM_AVX f8 sqrt(f8 a) noexcept { return __builtin_ia32_sqrtps256(a); }
+/// All bits set in the lanes where a < b (ordered: false when either is NaN), else zero.
+ANIM_AVX f8 less(f8 a, f8 b) noexcept { return __builtin_bit_cast(f8, a < b); }
+ANIM_AVX f8 bit_and(f8 a, f8 b) noexcept {
+    return __builtin_bit_cast(f8, __builtin_bit_cast(i8, a) & __builtin_bit_cast(i8, b));
+}
+/// ~a & b, bit by bit.
+ANIM_AVX f8 and_not(f8 a, f8 b) noexcept {
+    return __builtin_bit_cast(f8, ~__builtin_bit_cast(i8, a) & __builtin_bit_cast(i8, b));
+}
+ANIM_AVX f8 bit_xor(f8 a, f8 b) noexcept {
+    return __builtin_bit_cast(f8, __builtin_bit_cast(i8, a) ^ __builtin_bit_cast(i8, b));
+}
+/// b where `mask` (a comparison's result) is set, a elsewhere.
+ANIM_AVX f8 select(f8 a, f8 b, f8 mask) noexcept {
+    const i8 m = __builtin_bit_cast(i8, mask);
+    return __builtin_bit_cast(f8, (__builtin_bit_cast(i8, a) & ~m) | (__builtin_bit_cast(i8, b) & m));
+}
+/// One bit per lane: its sign bit (lane 0 in bit 0).
+ANIM_AVX int sign_bits(f8 a) noexcept { return __builtin_ia32_movmskps256(a); }
+/// Two four-lane vectors side by side: `low` in lanes 0-3.
+ANIM_AVX f8 join(__m128 low, __m128 high) noexcept {
+    return __builtin_shufflevector(static_cast<f4>(low), static_cast<f4>(high), 0, 1, 2, 3, 4, 5, 6, 7);
+}
+/// Lanes 0-3 (h == 0) or 4-7 (h == 1).
+ANIM_AVX __m128 half(f8 v, std::size_t h) noexcept {
+    return h == 0 ? static_cast<__m128>(__builtin_shufflevector(v, v, 0, 1, 2, 3))
+                  : static_cast<__m128>(__builtin_shufflevector(v, v, 4, 5, 6, 7));
+}
+
+}  // namespace avx
+}  // namespace anim::detail
 #endif
+// ---- end anim/core/avx8.hpp ----
 
 namespace anim {
 
@@ -702,58 +776,47 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
 #endif
 
 #if ANIM_FAST_SLERP_AVX
-/// Whether the eight-wide forms are used: whether this processor and its operating system
-/// run AVX, asked once at start-up (a reading before then gives false: the SSE2 forms, with
-/// the same results). The tests set it to false to run the SSE2 forms on the same machine.
-inline bool use_avx = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx") != 0;
-}();
-
 /// Eight quaternions, one per lane, as quat4 holds four.
 struct quat8 {
-    __m256 c[4];
+    avx::f8 c[4];
 };
 
 /// Row r of fast_slerp4_constants' table in all eight lanes (a function, since a lambda would not be
 /// compiled for AVX).
-ANIM_AVX __m256 row8(const float* rows, int r) noexcept { return _mm256_broadcast_ss(rows + 4 * r); }
+ANIM_AVX avx::f8 row8(const float* rows, int r) noexcept { return avx::splat(rows[4 * r]); }
 
 /// fast_slerp4 on eight lanes: the same steps in the same order on each lane, so each
 /// lane's result equals fast_slerp's to the bit (the correction is computed for every lane
 /// when some lane needs it, and kept only in those, as fast_slerp4 does on four).
-ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, __m256 t) noexcept {
+ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, avx::f8 t) noexcept {
     const float* rows = fast_slerp4_constants();
-    const __m256 cosine = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a.c[0], b.c[0]), _mm256_mul_ps(a.c[1], b.c[1])),
-                                        _mm256_add_ps(_mm256_mul_ps(a.c[2], b.c[2]), _mm256_mul_ps(a.c[3], b.c[3])));
-    const __m256 sign = _mm256_set1_ps(-0.0f);
-    const __m256 d = _mm256_andnot_ps(sign, cosine);
-    const __m256 far = _mm256_cmp_ps(d, row8(rows, 2), _CMP_LT_OS);
-    __m256 tc = t;
-    if (_mm256_movemask_ps(far) != 0) {
-        const __m256 u = _mm256_sub_ps(t, row8(rows, 0));
-        const __m256 u2 = _mm256_mul_ps(u, u);
-        const __m256 s = _mm256_mul_ps(_mm256_mul_ps(t, u), _mm256_sub_ps(t, row8(rows, 1)));
-        __m256 bi[4];
+    const avx::f8 cosine = avx::add(avx::add(avx::mul(a.c[0], b.c[0]), avx::mul(a.c[1], b.c[1])),
+                                    avx::add(avx::mul(a.c[2], b.c[2]), avx::mul(a.c[3], b.c[3])));
+    const avx::f8 sign = avx::splat(-0.0f);
+    const avx::f8 d = avx::and_not(sign, cosine);
+    const avx::f8 far = avx::less(d, row8(rows, 2));
+    avx::f8 tc = t;
+    if (avx::sign_bits(far) != 0) {
+        const avx::f8 u = avx::sub(t, row8(rows, 0));
+        const avx::f8 u2 = avx::mul(u, u);
+        const avx::f8 s = avx::mul(avx::mul(t, u), avx::sub(t, row8(rows, 1)));
+        avx::f8 bi[4];
         for (int i = 0; i < 4; ++i)
-            bi[i] = _mm256_mul_ps(
-                s, _mm256_add_ps(row8(rows, 3 + 3 * i),
-                                 _mm256_mul_ps(u2, _mm256_add_ps(row8(rows, 4 + 3 * i),
-                                                                 _mm256_mul_ps(u2, row8(rows, 5 + 3 * i))))));
-        const __m256 corrected =
-            _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(t, bi[0]), _mm256_mul_ps(d, bi[1])),
-                          _mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_add_ps(bi[2], _mm256_mul_ps(d, bi[3]))));
-        tc = _mm256_blendv_ps(t, corrected, far);
+            bi[i] = avx::mul(
+                s, avx::add(row8(rows, 3 + 3 * i),
+                            avx::mul(u2, avx::add(row8(rows, 4 + 3 * i), avx::mul(u2, row8(rows, 5 + 3 * i))))));
+        const avx::f8 corrected = avx::add(avx::add(avx::add(t, bi[0]), avx::mul(d, bi[1])),
+                                           avx::mul(avx::mul(d, d), avx::add(bi[2], avx::mul(d, bi[3]))));
+        tc = avx::select(t, corrected, far);
     }
-    const __m256 wa = _mm256_sub_ps(row8(rows, 1), tc);
-    const __m256 wb = _mm256_xor_ps(tc, _mm256_and_ps(_mm256_cmp_ps(cosine, _mm256_setzero_ps(), _CMP_LT_OS), sign));
+    const avx::f8 wa = avx::sub(row8(rows, 1), tc);
+    const avx::f8 wb = avx::bit_xor(tc, avx::bit_and(avx::less(cosine, avx::zero()), sign));
     quat8 q;
-    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_add_ps(_mm256_mul_ps(wa, a.c[i]), _mm256_mul_ps(wb, b.c[i]));
-    const __m256 length =
-        _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(q.c[0], q.c[0]), _mm256_mul_ps(q.c[1], q.c[1])),
-                                     _mm256_add_ps(_mm256_mul_ps(q.c[2], q.c[2]), _mm256_mul_ps(q.c[3], q.c[3]))));
-    const __m256 scale = _mm256_div_ps(row8(rows, 1), length);
-    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_mul_ps(q.c[i], scale);
+    for (int i = 0; i < 4; ++i) q.c[i] = avx::add(avx::mul(wa, a.c[i]), avx::mul(wb, b.c[i]));
+    const avx::f8 length = avx::sqrt(avx::add(avx::add(avx::mul(q.c[0], q.c[0]), avx::mul(q.c[1], q.c[1])),
+                                              avx::add(avx::mul(q.c[2], q.c[2]), avx::mul(q.c[3], q.c[3]))));
+    const avx::f8 scale = avx::div(row8(rows, 1), length);
+    for (int i = 0; i < 4; ++i) q.c[i] = avx::mul(q.c[i], scale);
     return q;
 }
 #endif
@@ -10464,20 +10527,21 @@ private:
     /// first member takes its sample, the others lerp toward theirs. One channel at a time,
     /// so that fewer values are live at once; the blocks step by step, so that their chains
     /// overlap.
-    template <int P>
+    template <std::size_t P>
     ANIM_INLINE static void blend_plain(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
                                         bool last) noexcept {
         vec3x4 position[P];
-        for (int p = 0; p < P; ++p) position[p] = sample_position(m[0], m[0].blocks[j + p]);
+        for (std::size_t p = 0; p < P; ++p) position[p] = sample_position(m[0], m[0].blocks[j + p]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int p = 0; p < P; ++p)
+            for (std::size_t p = 0; p < P; ++p)
                 position[p] = lerp4(position[p], sample_position(m[k], m[k].blocks[j + p]), m[k].weight);
         quat4 rotation[P];
-        for (int p = 0; p < P; ++p) rotation[p] = sample_rotation(m[0], m[0].blocks[j + p]);
+        for (std::size_t p = 0; p < P; ++p) rotation[p] = sample_rotation(m[0], m[0].blocks[j + p]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int p = 0; p < P; ++p)
+            for (std::size_t p = 0; p < P; ++p)
                 rotation[p] = fast_slerp4(rotation[p], sample_rotation(m[k], m[k].blocks[j + p]), m[k].weight);
-        for (int p = 0; p < P; ++p) write_plain(m[0], m[0].blocks[j + p], lanes[p], position[p], rotation[p], last);
+        for (std::size_t p = 0; p < P; ++p)
+            write_plain(m[0], m[0].blocks[j + p], lanes[p], position[p], rotation[p], last);
     }
 
     /// blend_plain's result for one block into its slots.
@@ -10504,22 +10568,15 @@ private:
 #if ANIM_FAST_SLERP_AVX
     /// Three coordinates of eight vectors, one per lane: two blocks' vec3x4 side by side.
     struct vec3x8 {
-        __m256 x, y, z;
+        avx::f8 x, y, z;
     };
-    ANIM_AVX static __m256 join(__m128 low, __m128 high) noexcept {
-        return _mm256_insertf128_ps(_mm256_castps128_ps256(low), high, 1);
-    }
-    ANIM_AVX static __m128 half(__m256 v, int h) noexcept {
-        return h == 0 ? _mm256_castps256_ps128(v) : _mm256_extractf128_ps(v, 1);
-    }
-    ANIM_AVX static __m256 rows8(const soa_row* a, const soa_row* b, int r) noexcept {
-        return join(_mm_load_ps(a[r].lane), _mm_load_ps(b[r].lane));
+    ANIM_AVX static avx::f8 rows8(const soa_row* a, const soa_row* b, int r) noexcept {
+        return avx::join(_mm_load_ps(a[r].lane), _mm_load_ps(b[r].lane));
     }
     /// lerp4 on eight lanes.
-    ANIM_AVX static vec3x8 lerp8(const vec3x8& a, const vec3x8& b, __m256 f) noexcept {
-        return {_mm256_add_ps(a.x, _mm256_mul_ps(_mm256_sub_ps(b.x, a.x), f)),
-                _mm256_add_ps(a.y, _mm256_mul_ps(_mm256_sub_ps(b.y, a.y), f)),
-                _mm256_add_ps(a.z, _mm256_mul_ps(_mm256_sub_ps(b.z, a.z), f))};
+    ANIM_AVX static vec3x8 lerp8(const vec3x8& a, const vec3x8& b, avx::f8 f) noexcept {
+        return {avx::add(a.x, avx::mul(avx::sub(b.x, a.x), f)), avx::add(a.y, avx::mul(avx::sub(b.y, a.y), f)),
+                avx::add(a.z, avx::mul(avx::sub(b.z, a.z), f))};
     }
     /// sample_position of blocks b0 and b1, side by side.
     ANIM_AVX static vec3x8 sample_position8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
@@ -10529,7 +10586,7 @@ private:
         if (mk.hold) return at;
         const soa_row* c0 = mk.second_rows + b0.keys;
         const soa_row* c1 = mk.second_rows + b1.keys;
-        return lerp8(at, {rows8(c0, c1, 0), rows8(c0, c1, 1), rows8(c0, c1, 2)}, join(mk.factor, mk.factor));
+        return lerp8(at, {rows8(c0, c1, 0), rows8(c0, c1, 1), rows8(c0, c1, 2)}, avx::join(mk.factor, mk.factor));
     }
     /// sample_rotation of blocks b0 and b1, side by side.
     ANIM_AVX static quat8 sample_rotation8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
@@ -10540,36 +10597,37 @@ private:
         const soa_row* c0 = mk.second_rows + b0.keys;
         const soa_row* c1 = mk.second_rows + b1.keys;
         return fast_slerp8(at, {{rows8(c0, c1, 3), rows8(c0, c1, 4), rows8(c0, c1, 5), rows8(c0, c1, 6)}},
-                           join(mk.factor, mk.factor));
+                           avx::join(mk.factor, mk.factor));
     }
     /// blend_plain on 2 G blocks from j, two per eight-wide step: the same operations on each
     /// lane, so the same results.
-    template <int G>
+    template <std::size_t G>
     ANIM_AVX static void blend_plain8(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
                                       bool last) noexcept {
         vec3x8 position[G];
-        for (int g = 0; g < G; ++g)
+        for (std::size_t g = 0; g < G; ++g)
             position[g] = sample_position8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int g = 0; g < G; ++g)
+            for (std::size_t g = 0; g < G; ++g)
                 position[g] =
                     lerp8(position[g], sample_position8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
-                          join(m[k].weight, m[k].weight));
+                          avx::join(m[k].weight, m[k].weight));
         quat8 rotation[G];
-        for (int g = 0; g < G; ++g)
+        for (std::size_t g = 0; g < G; ++g)
             rotation[g] = sample_rotation8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int g = 0; g < G; ++g)
+            for (std::size_t g = 0; g < G; ++g)
                 rotation[g] =
                     fast_slerp8(rotation[g], sample_rotation8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
-                                join(m[k].weight, m[k].weight));
-        for (int g = 0; g < G; ++g)
-            for (int h = 0; h < 2; ++h) {
+                                avx::join(m[k].weight, m[k].weight));
+        for (std::size_t g = 0; g < G; ++g)
+            for (std::size_t h = 0; h < 2; ++h) {
                 const vec3x8& p = position[g];
                 const quat8& r = rotation[g];
                 write_plain(m[0], m[0].blocks[j + 2 * g + h], lanes[2 * g + h],
-                            {half(p.x, h), half(p.y, h), half(p.z, h)},
-                            {{half(r.c[0], h), half(r.c[1], h), half(r.c[2], h), half(r.c[3], h)}}, last);
+                            {avx::half(p.x, h), avx::half(p.y, h), avx::half(p.z, h)},
+                            {{avx::half(r.c[0], h), avx::half(r.c[1], h), avx::half(r.c[2], h), avx::half(r.c[3], h)}},
+                            last);
             }
     }
     /// blend_plain of `count` (2 to max_plain) blocks, compiled for AVX.

@@ -1161,20 +1161,21 @@ private:
     /// first member takes its sample, the others lerp toward theirs. One channel at a time,
     /// so that fewer values are live at once; the blocks step by step, so that their chains
     /// overlap.
-    template <int P>
+    template <std::size_t P>
     ANIM_INLINE static void blend_plain(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
                                         bool last) noexcept {
         vec3x4 position[P];
-        for (int p = 0; p < P; ++p) position[p] = sample_position(m[0], m[0].blocks[j + p]);
+        for (std::size_t p = 0; p < P; ++p) position[p] = sample_position(m[0], m[0].blocks[j + p]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int p = 0; p < P; ++p)
+            for (std::size_t p = 0; p < P; ++p)
                 position[p] = lerp4(position[p], sample_position(m[k], m[k].blocks[j + p]), m[k].weight);
         quat4 rotation[P];
-        for (int p = 0; p < P; ++p) rotation[p] = sample_rotation(m[0], m[0].blocks[j + p]);
+        for (std::size_t p = 0; p < P; ++p) rotation[p] = sample_rotation(m[0], m[0].blocks[j + p]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int p = 0; p < P; ++p)
+            for (std::size_t p = 0; p < P; ++p)
                 rotation[p] = fast_slerp4(rotation[p], sample_rotation(m[k], m[k].blocks[j + p]), m[k].weight);
-        for (int p = 0; p < P; ++p) write_plain(m[0], m[0].blocks[j + p], lanes[p], position[p], rotation[p], last);
+        for (std::size_t p = 0; p < P; ++p)
+            write_plain(m[0], m[0].blocks[j + p], lanes[p], position[p], rotation[p], last);
     }
 
     /// blend_plain's result for one block into its slots.
@@ -1201,22 +1202,15 @@ private:
 #if ANIM_FAST_SLERP_AVX
     /// Three coordinates of eight vectors, one per lane: two blocks' vec3x4 side by side.
     struct vec3x8 {
-        __m256 x, y, z;
+        avx::f8 x, y, z;
     };
-    ANIM_AVX static __m256 join(__m128 low, __m128 high) noexcept {
-        return _mm256_insertf128_ps(_mm256_castps128_ps256(low), high, 1);
-    }
-    ANIM_AVX static __m128 half(__m256 v, int h) noexcept {
-        return h == 0 ? _mm256_castps256_ps128(v) : _mm256_extractf128_ps(v, 1);
-    }
-    ANIM_AVX static __m256 rows8(const soa_row* a, const soa_row* b, int r) noexcept {
-        return join(_mm_load_ps(a[r].lane), _mm_load_ps(b[r].lane));
+    ANIM_AVX static avx::f8 rows8(const soa_row* a, const soa_row* b, int r) noexcept {
+        return avx::join(_mm_load_ps(a[r].lane), _mm_load_ps(b[r].lane));
     }
     /// lerp4 on eight lanes.
-    ANIM_AVX static vec3x8 lerp8(const vec3x8& a, const vec3x8& b, __m256 f) noexcept {
-        return {_mm256_add_ps(a.x, _mm256_mul_ps(_mm256_sub_ps(b.x, a.x), f)),
-                _mm256_add_ps(a.y, _mm256_mul_ps(_mm256_sub_ps(b.y, a.y), f)),
-                _mm256_add_ps(a.z, _mm256_mul_ps(_mm256_sub_ps(b.z, a.z), f))};
+    ANIM_AVX static vec3x8 lerp8(const vec3x8& a, const vec3x8& b, avx::f8 f) noexcept {
+        return {avx::add(a.x, avx::mul(avx::sub(b.x, a.x), f)), avx::add(a.y, avx::mul(avx::sub(b.y, a.y), f)),
+                avx::add(a.z, avx::mul(avx::sub(b.z, a.z), f))};
     }
     /// sample_position of blocks b0 and b1, side by side.
     ANIM_AVX static vec3x8 sample_position8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
@@ -1226,7 +1220,7 @@ private:
         if (mk.hold) return at;
         const soa_row* c0 = mk.second_rows + b0.keys;
         const soa_row* c1 = mk.second_rows + b1.keys;
-        return lerp8(at, {rows8(c0, c1, 0), rows8(c0, c1, 1), rows8(c0, c1, 2)}, join(mk.factor, mk.factor));
+        return lerp8(at, {rows8(c0, c1, 0), rows8(c0, c1, 1), rows8(c0, c1, 2)}, avx::join(mk.factor, mk.factor));
     }
     /// sample_rotation of blocks b0 and b1, side by side.
     ANIM_AVX static quat8 sample_rotation8(const fused_member& mk, const soa_block& b0, const soa_block& b1) noexcept {
@@ -1237,36 +1231,37 @@ private:
         const soa_row* c0 = mk.second_rows + b0.keys;
         const soa_row* c1 = mk.second_rows + b1.keys;
         return fast_slerp8(at, {{rows8(c0, c1, 3), rows8(c0, c1, 4), rows8(c0, c1, 5), rows8(c0, c1, 6)}},
-                           join(mk.factor, mk.factor));
+                           avx::join(mk.factor, mk.factor));
     }
     /// blend_plain on 2 G blocks from j, two per eight-wide step: the same operations on each
     /// lane, so the same results.
-    template <int G>
+    template <std::size_t G>
     ANIM_AVX static void blend_plain8(const fused_member* m, std::size_t n, std::size_t j, const fused_lanes* lanes,
                                       bool last) noexcept {
         vec3x8 position[G];
-        for (int g = 0; g < G; ++g)
+        for (std::size_t g = 0; g < G; ++g)
             position[g] = sample_position8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int g = 0; g < G; ++g)
+            for (std::size_t g = 0; g < G; ++g)
                 position[g] =
                     lerp8(position[g], sample_position8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
-                          join(m[k].weight, m[k].weight));
+                          avx::join(m[k].weight, m[k].weight));
         quat8 rotation[G];
-        for (int g = 0; g < G; ++g)
+        for (std::size_t g = 0; g < G; ++g)
             rotation[g] = sample_rotation8(m[0], m[0].blocks[j + 2 * g], m[0].blocks[j + 2 * g + 1]);
         for (std::size_t k = 1; k < n; ++k)
-            for (int g = 0; g < G; ++g)
+            for (std::size_t g = 0; g < G; ++g)
                 rotation[g] =
                     fast_slerp8(rotation[g], sample_rotation8(m[k], m[k].blocks[j + 2 * g], m[k].blocks[j + 2 * g + 1]),
-                                join(m[k].weight, m[k].weight));
-        for (int g = 0; g < G; ++g)
-            for (int h = 0; h < 2; ++h) {
+                                avx::join(m[k].weight, m[k].weight));
+        for (std::size_t g = 0; g < G; ++g)
+            for (std::size_t h = 0; h < 2; ++h) {
                 const vec3x8& p = position[g];
                 const quat8& r = rotation[g];
                 write_plain(m[0], m[0].blocks[j + 2 * g + h], lanes[2 * g + h],
-                            {half(p.x, h), half(p.y, h), half(p.z, h)},
-                            {{half(r.c[0], h), half(r.c[1], h), half(r.c[2], h), half(r.c[3], h)}}, last);
+                            {avx::half(p.x, h), avx::half(p.y, h), avx::half(p.z, h)},
+                            {{avx::half(r.c[0], h), avx::half(r.c[1], h), avx::half(r.c[2], h), avx::half(r.c[3], h)}},
+                            last);
             }
     }
     /// blend_plain of `count` (2 to max_plain) blocks, compiled for AVX.

@@ -34,13 +34,7 @@
 #define ANIM_FAST_SLERP_AVX 0
 #endif
 #endif
-#if ANIM_FAST_SLERP_AVX
-#include <immintrin.h>
-/// A function compiled for AVX (without FMA: no product and sum is fused, so every lane
-/// rounds as the SSE2 and scalar forms do); the helpers it calls are inlined into it.
-#define ANIM_AVX __attribute__((target("avx"), always_inline)) inline
-#define ANIM_AVX_ENTRY __attribute__((target("avx"), noinline))
-#endif
+#include <anim/core/avx8.hpp>
 
 namespace anim {
 
@@ -169,58 +163,47 @@ ANIM_INLINE quat4 fast_slerp4(const quat4& a, const quat4& b, __m128 t) noexcept
 #endif
 
 #if ANIM_FAST_SLERP_AVX
-/// Whether the eight-wide forms are used: whether this processor and its operating system
-/// run AVX, asked once at start-up (a reading before then gives false: the SSE2 forms, with
-/// the same results). The tests set it to false to run the SSE2 forms on the same machine.
-inline bool use_avx = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx") != 0;
-}();
-
 /// Eight quaternions, one per lane, as quat4 holds four.
 struct quat8 {
-    __m256 c[4];
+    avx::f8 c[4];
 };
 
 /// Row r of fast_slerp4_constants' table in all eight lanes (a function, since a lambda would not be
 /// compiled for AVX).
-ANIM_AVX __m256 row8(const float* rows, int r) noexcept { return _mm256_broadcast_ss(rows + 4 * r); }
+ANIM_AVX avx::f8 row8(const float* rows, int r) noexcept { return avx::splat(rows[4 * r]); }
 
 /// fast_slerp4 on eight lanes: the same steps in the same order on each lane, so each
 /// lane's result equals fast_slerp's to the bit (the correction is computed for every lane
 /// when some lane needs it, and kept only in those, as fast_slerp4 does on four).
-ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, __m256 t) noexcept {
+ANIM_AVX quat8 fast_slerp8(const quat8& a, const quat8& b, avx::f8 t) noexcept {
     const float* rows = fast_slerp4_constants();
-    const __m256 cosine = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a.c[0], b.c[0]), _mm256_mul_ps(a.c[1], b.c[1])),
-                                        _mm256_add_ps(_mm256_mul_ps(a.c[2], b.c[2]), _mm256_mul_ps(a.c[3], b.c[3])));
-    const __m256 sign = _mm256_set1_ps(-0.0f);
-    const __m256 d = _mm256_andnot_ps(sign, cosine);
-    const __m256 far = _mm256_cmp_ps(d, row8(rows, 2), _CMP_LT_OS);
-    __m256 tc = t;
-    if (_mm256_movemask_ps(far) != 0) {
-        const __m256 u = _mm256_sub_ps(t, row8(rows, 0));
-        const __m256 u2 = _mm256_mul_ps(u, u);
-        const __m256 s = _mm256_mul_ps(_mm256_mul_ps(t, u), _mm256_sub_ps(t, row8(rows, 1)));
-        __m256 bi[4];
+    const avx::f8 cosine = avx::add(avx::add(avx::mul(a.c[0], b.c[0]), avx::mul(a.c[1], b.c[1])),
+                                    avx::add(avx::mul(a.c[2], b.c[2]), avx::mul(a.c[3], b.c[3])));
+    const avx::f8 sign = avx::splat(-0.0f);
+    const avx::f8 d = avx::and_not(sign, cosine);
+    const avx::f8 far = avx::less(d, row8(rows, 2));
+    avx::f8 tc = t;
+    if (avx::sign_bits(far) != 0) {
+        const avx::f8 u = avx::sub(t, row8(rows, 0));
+        const avx::f8 u2 = avx::mul(u, u);
+        const avx::f8 s = avx::mul(avx::mul(t, u), avx::sub(t, row8(rows, 1)));
+        avx::f8 bi[4];
         for (int i = 0; i < 4; ++i)
-            bi[i] = _mm256_mul_ps(
-                s, _mm256_add_ps(row8(rows, 3 + 3 * i),
-                                 _mm256_mul_ps(u2, _mm256_add_ps(row8(rows, 4 + 3 * i),
-                                                                 _mm256_mul_ps(u2, row8(rows, 5 + 3 * i))))));
-        const __m256 corrected =
-            _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(t, bi[0]), _mm256_mul_ps(d, bi[1])),
-                          _mm256_mul_ps(_mm256_mul_ps(d, d), _mm256_add_ps(bi[2], _mm256_mul_ps(d, bi[3]))));
-        tc = _mm256_blendv_ps(t, corrected, far);
+            bi[i] = avx::mul(
+                s, avx::add(row8(rows, 3 + 3 * i),
+                            avx::mul(u2, avx::add(row8(rows, 4 + 3 * i), avx::mul(u2, row8(rows, 5 + 3 * i))))));
+        const avx::f8 corrected = avx::add(avx::add(avx::add(t, bi[0]), avx::mul(d, bi[1])),
+                                           avx::mul(avx::mul(d, d), avx::add(bi[2], avx::mul(d, bi[3]))));
+        tc = avx::select(t, corrected, far);
     }
-    const __m256 wa = _mm256_sub_ps(row8(rows, 1), tc);
-    const __m256 wb = _mm256_xor_ps(tc, _mm256_and_ps(_mm256_cmp_ps(cosine, _mm256_setzero_ps(), _CMP_LT_OS), sign));
+    const avx::f8 wa = avx::sub(row8(rows, 1), tc);
+    const avx::f8 wb = avx::bit_xor(tc, avx::bit_and(avx::less(cosine, avx::zero()), sign));
     quat8 q;
-    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_add_ps(_mm256_mul_ps(wa, a.c[i]), _mm256_mul_ps(wb, b.c[i]));
-    const __m256 length =
-        _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(q.c[0], q.c[0]), _mm256_mul_ps(q.c[1], q.c[1])),
-                                     _mm256_add_ps(_mm256_mul_ps(q.c[2], q.c[2]), _mm256_mul_ps(q.c[3], q.c[3]))));
-    const __m256 scale = _mm256_div_ps(row8(rows, 1), length);
-    for (int i = 0; i < 4; ++i) q.c[i] = _mm256_mul_ps(q.c[i], scale);
+    for (int i = 0; i < 4; ++i) q.c[i] = avx::add(avx::mul(wa, a.c[i]), avx::mul(wb, b.c[i]));
+    const avx::f8 length = avx::sqrt(avx::add(avx::add(avx::mul(q.c[0], q.c[0]), avx::mul(q.c[1], q.c[1])),
+                                              avx::add(avx::mul(q.c[2], q.c[2]), avx::mul(q.c[3], q.c[3]))));
+    const avx::f8 scale = avx::div(row8(rows, 1), length);
+    for (int i = 0; i < 4; ++i) q.c[i] = avx::mul(q.c[i], scale);
     return q;
 }
 #endif
