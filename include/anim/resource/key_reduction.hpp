@@ -172,6 +172,27 @@ result<key_reduction_report> reduce_keys(basic_animation<ValueTypes>& clip, cons
 #if ANIM_COMPILED_DEFINITIONS
 namespace anim::detail {
 
+/// Whether the linear channel `values` (on `times`) between keys a and b is reproduced by
+/// interpolating them, within `error(value, reproduced) <= 1`: every key in between and the
+/// half-way points between neighbouring keys (between two original keys the original is
+/// itself interpolated). keep_linear_keys' test, and compact_build's for shared frames.
+template <class T, class Interpolate, class Error>
+bool segment_reproduces(std::span<const float> times, std::span<const T> values, std::size_t a, std::size_t b,
+                        Interpolate interpolate, Error error) {
+    const float span = times[b] - times[a];
+    for (std::size_t k = a; k < b; ++k) {
+        if (k > a) {
+            const float f = span > 0.0f ? (times[k] - times[a]) / span : 0.0f;
+            if (error(values[k], interpolate(values[a], values[b], f)) > 1.0f) return false;
+        }
+        const float mid = 0.5f * (times[k] + times[k + 1]);
+        const T original = interpolate(values[k], values[k + 1], 0.5f);
+        const float f = span > 0.0f ? (mid - times[a]) / span : 0.0f;
+        if (error(original, interpolate(values[a], values[b], f)) > 1.0f) return false;
+    }
+    return true;
+}
+
 /// Indices of the keys to keep on one linear channel: greedy, from each kept key extend as
 /// far as the straight (or slerped) line to a later key reproduces every key in between,
 /// and the half-way points between them, within `error(value, reproduced) <= 1`.
@@ -187,19 +208,7 @@ std::vector<std::size_t> keep_linear_keys(std::span<const float> times, std::spa
     kept.push_back(0);
     if (constant || n == 1) return kept;
     const auto reproduces = [&](std::size_t a, std::size_t b) {
-        const float span = times[b] - times[a];
-        for (std::size_t k = a; k < b; ++k) {
-            if (k > a) {
-                const float f = span > 0.0f ? (times[k] - times[a]) / span : 0.0f;
-                if (error(values[k], interpolate(values[a], values[b], f)) > 1.0f) return false;
-            }
-            // Between two original keys the original is itself interpolated: check half-way.
-            const float mid = 0.5f * (times[k] + times[k + 1]);
-            const T original = interpolate(values[k], values[k + 1], 0.5f);
-            const float f = span > 0.0f ? (mid - times[a]) / span : 0.0f;
-            if (error(original, interpolate(values[a], values[b], f)) > 1.0f) return false;
-        }
-        return true;
+        return segment_reproduces<T>(times, values, a, b, interpolate, error);
     };
     std::size_t a = 0;
     while (a + 1 < n) {

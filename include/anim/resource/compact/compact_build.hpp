@@ -245,26 +245,6 @@ ANIM_COMPILED_INLINE status measure_quantisation(const std::deque<transform_trac
     return {};
 }
 
-/// Whether the linear channel `values` (on `times`) between keys a and b is reproduced by
-/// interpolating them, within error 1: keep_linear_keys' test (key_reduction.hpp), for
-/// share_block_frames.
-template <class T, class Interpolate, class Error>
-bool compact_reproduces(std::span<const float> times, std::span<const T> values, std::size_t a, std::size_t b,
-                        Interpolate interpolate, Error error) {
-    const float span = times[b] - times[a];
-    for (std::size_t k = a; k < b; ++k) {
-        if (k > a) {
-            const float f = span > 0.0f ? (times[k] - times[a]) / span : 0.0f;
-            if (error(values[k], interpolate(values[a], values[b], f)) > 1.0f) return false;
-        }
-        const float mid = 0.5f * (times[k] + times[k + 1]);
-        const T original = interpolate(values[k], values[k + 1], 0.5f);
-        const float f = span > 0.0f ? (mid - times[a]) / span : 0.0f;
-        if (error(original, interpolate(values[a], values[b], f)) > 1.0f) return false;
-    }
-    return true;
-}
-
 ANIM_COMPILED_INLINE status share_block_frames(const std::deque<transform_track>& tracks,
                                                std::deque<transform_track>& kept, const joint_reach& skeleton,
                                                float tolerance, const compact_settings& settings,
@@ -322,14 +302,14 @@ ANIM_COMPILED_INLINE status share_block_frames(const std::deque<transform_track>
                     const float allowed = ch.allowed;
                     bool ok;
                     if (ch.kind == 1)
-                        ok = compact_reproduces<glm::quat>(
+                        ok = segment_reproduces<glm::quat>(
                             times, track.rotations(), a, z,
                             [](const glm::quat& p, const glm::quat& q, float f) { return fast_slerp(p, q, f); },
                             [allowed](const glm::quat& p, const glm::quat& q) {
                                 return rotation_angle(p, q) / allowed;
                             });
                     else
-                        ok = compact_reproduces<glm::vec3>(
+                        ok = segment_reproduces<glm::vec3>(
                             times, ch.kind == 0 ? track.positions() : track.scales(), a, z,
                             [](const glm::vec3& p, const glm::vec3& q, float f) { return p + (q - p) * f; },
                             [allowed, &ch](const glm::vec3& p, const glm::vec3& q) {
